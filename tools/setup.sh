@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Shared by run.sh and test.sh: install the Debian packages that are missing, then build.
+set -euo pipefail
+
+TEXVIEW_PACKAGES=(cmake g++ pkg-config libglfw3-dev libimgui-dev libglm-dev libstb-dev catch2
+                  nlohmann-json3-dev libcli11-dev libgl1-mesa-dri xvfb xauth xdotool)
+
+install_missing() {
+  local missing=()
+  for p in "${TEXVIEW_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if ((${#missing[@]})); then
+    echo "texview: installing missing packages: ${missing[*]}"
+    local sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+}
+
+build() {  # build DIR [extra cmake args...]
+  local dir=$1; shift
+  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+  cmake --build "$dir" -j"$(nproc)"
+}
