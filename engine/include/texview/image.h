@@ -1,0 +1,34 @@
+#pragma once
+// A CPU image in memory (raylib's Image): RGBA8, row 0 is the first row of the file.
+#include <texview/result.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace texview {
+
+struct Image {
+    int width = 0;
+    int height = 0;
+    std::vector<std::uint8_t> rgba;  // width * height * 4 bytes
+
+    Image() = default;
+    Image(int w, int h) : width(w), height(h), rgba(std::size_t(w) * h * 4, 0) {}
+    std::uint8_t* texel(int x, int y) { return &rgba[(std::size_t(y) * width + x) * 4]; }
+    const std::uint8_t* texel(int x, int y) const { return &rgba[(std::size_t(y) * width + x) * 4]; }
+};
+
+constexpr int kMaxImageSide = 16384;
+constexpr std::size_t kMaxImageBytes = std::size_t(256) << 20;
+
+// PNG, JPEG, BMP, TGA through stb_image. The header is checked (stbi_info) before decoding;
+// errors name the file and the reason ("bricks.png: truncated or corrupt PNG data").
+Result<Image> loadImage(const std::string& path);
+// The clearly marked stand-in for an image that failed to load: magenta and black checks.
+Image placeholderImage(int size = 64, int cell = 8);
+// PNG through stb_image_write, written atomically. Returns "" or the reason.
+std::string writePng(const std::string& path, const Image& image);
+std::string writePng(const std::string& path, int width, int height, const std::uint8_t* rgba);
+
+}  // namespace texview

@@ -1,0 +1,24 @@
+#pragma once
+// Shapes of SPEC §2 as indexed triangle meshes in object space. Triangles wind counter-clockwise
+// seen from outside. Hard edges (cube edges, cylinder rims) have split vertices.
+#include <texview/scene.h>
+
+#include <glm/glm.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace texview {
+
+struct Mesh {
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals;
+    std::vector<glm::vec2> uvs;        // the shape's own parametrisation (SPEC §4)
+    std::vector<std::uint32_t> indices;
+    bool closed = true;                // closed meshes are back-face culled
+    std::size_t triangleCount() const { return indices.size() / 3; }
+};
+
+Mesh buildMesh(Shape shape, int segments);
+
+}  // namespace texview

@@ -1,0 +1,51 @@
+#pragma once
+// scene in, pixels out. A frame runs: vertex stage -> clip -> bin into tiles -> raster (depth and
+// triangle id) -> shade each visible pixel once.
+#include <texview/framebuffer.h>
+#include <texview/scene.h>
+#include <texview/texture.h>
+
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace texview {
+
+struct FrameStats {
+    double totalMs = 0;
+    double geometryMs = 0;   // vertex stage, clipping, setup, binning
+    double rasterMs = 0;     // coverage and depth
+    double shadeMs = 0;      // texturing and lighting of visible pixels
+    std::size_t trianglesIn = 0;     // triangles of every object's mesh
+    std::size_t trianglesDrawn = 0;  // triangles that reached the rasterizer (after culling/clipping)
+    std::size_t pixelsShaded = 0;
+    int threads = 1;
+};
+
+class Renderer {
+public:
+    Renderer();
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    // Renders scene.camera's view at scene.render.width x height into fb (resized as needed).
+    FrameStats render(const Scene& scene, Framebuffer& fb);
+
+    // Texture errors found while rendering, each reported once.
+    std::vector<std::string> takeMessages();
+    TextureLibrary& textures();
+    // Tessellation actually used for an object (resolves "auto").
+    int segmentsFor(const Scene& scene, const Object& object) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+// Colour buffer as an Image (for PNG output).
+struct Image;
+Image toImage(const Framebuffer& fb);
+
+}  // namespace texview

@@ -1,0 +1,29 @@
+#pragma once
+// A value or the reason there is none. Loaders return this; they never throw through the API.
+#include <optional>
+#include <string>
+#include <utility>
+
+namespace texview {
+
+template <class T>
+class Result {
+public:
+    Result(T value) : value_(std::move(value)) {}
+    static Result failure(std::string message) { Result r; r.error_ = std::move(message); return r; }
+
+    explicit operator bool() const { return value_.has_value(); }
+    bool ok() const { return value_.has_value(); }
+    T& operator*() { return *value_; }
+    const T& operator*() const { return *value_; }
+    T* operator->() { return &*value_; }
+    const T* operator->() const { return &*value_; }
+    const std::string& error() const { return error_; }
+
+private:
+    Result() = default;
+    std::optional<T> value_;
+    std::string error_;
+};
+
+}  // namespace texview

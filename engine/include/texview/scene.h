@@ -1,0 +1,138 @@
+#pragma once
+// The scene model of SPEC §5: a flat list of objects, one light, one camera, render settings.
+// Every member's initialiser is the documented default.
+#include <texview/result.h>
+
+#include <glm/glm.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace texview {
+
+enum class Shape { Cube, Sphere, Cylinder, Plane };
+enum class Shading { Flat, Gouraud, Phong };
+enum class TexCoordMode { Affine, Subdivided, Perspective };
+enum class Filter { Nearest, Bilinear, Trilinear };
+enum class DebugView { None, Depth, Normals, Uv, Overdraw };
+enum class Projection { Uv, Planar, Cylindrical, Spherical };
+enum class TextureType { None, Image, Procedural };
+enum class ProceduralFunction { Checker, Stripes, Marble, Wood, Noise, Dots };
+enum class BumpMode { Noise, VertexRandom };
+
+struct Camera {
+    glm::vec3 position{0, -30, 12};
+    glm::vec3 target{0, 0, 0};
+    glm::vec3 up{0, 0, 1};
+    float fovYDeg = 60;
+    float near = 0.1f;
+    float far = 200;
+};
+
+struct Light {
+    glm::vec3 position{10, -20, 30};
+    glm::vec3 color{1, 1, 1};
+    float intensity = 1;
+    glm::vec3 ambient{0.1f, 0.1f, 0.1f};
+};
+
+struct RenderSettings {
+    int width = 1280;
+    int height = 720;
+    Shading shading = Shading::Gouraud;
+    TexCoordMode texcoords = TexCoordMode::Perspective;
+    int span = 16;                      // pixels between exact texcoords in Subdivided mode
+    Filter filter = Filter::Bilinear;
+    bool textures = true;               // false draws every object untextured (texel = 1)
+    glm::vec3 background{0, 0, 0};
+    int threads = 0;                    // 0: all hardware threads
+    DebugView debug = DebugView::None;
+};
+
+struct Material {
+    glm::vec3 color{0.8f, 0.3f, 0.3f};
+    float ka = 1.0f;
+    float kd = 0.8f;
+    float ks = 0.5f;
+    float shininess = 32;
+};
+
+// Parameters of the solid textures C(p); which ones a function reads is documented in docs/textures.md.
+struct ProceduralParams {
+    ProceduralFunction function = ProceduralFunction::Checker;
+    glm::vec3 color0{0.95f, 0.95f, 0.95f};
+    glm::vec3 color1{0.15f, 0.15f, 0.15f};
+    float frequency = 4;     // pattern repeats per object-space unit
+    float turbulence = 1;    // marble, wood: noise added to the phase
+    int octaves = 4;         // marble, wood, noise: fractal octaves
+    float rings = 8;         // wood: rings per unit radius
+    float radius = 0.3f;     // dots: dot radius as a fraction of the cell
+};
+
+struct TextureDesc {
+    TextureType type = TextureType::None;
+    std::string image;                  // as written in the scene file
+    Projection projection = Projection::Uv;
+    glm::vec2 scale{1, 1};
+    glm::vec2 offset{0, 0};
+    ProceduralParams procedural;
+};
+
+struct Bump {
+    BumpMode mode = BumpMode::Noise;
+    float amplitude = 0;     // 0: no bump
+    float frequency = 8;
+    std::uint32_t seed = 1;  // vertex-random only
+};
+
+struct Object {
+    std::string name;        // optional label for the viewer
+    Shape shape = Shape::Cube;
+    int segments = 32;
+    bool autoSegments = false;  // "segments": "auto"
+    glm::vec3 position{0, 0, 0};
+    glm::vec3 rotationDeg{0, 0, 0};
+    glm::vec3 scale{1, 1, 1};
+    Material material;
+    TextureDesc texture;
+    Bump bump;
+};
+
+struct Scene {
+    Camera camera;
+    Light light;
+    RenderSettings render;
+    std::vector<Object> objects;
+    std::string sourceDir;   // folder image paths resolve against ("" = current directory)
+};
+
+// world = T(position) * Rz * Ry * Rx * S(scale)  (SPEC §1)
+glm::mat4 worldFromObject(const Object& object);
+
+const char* toString(Shape);
+const char* toString(Shading);
+const char* toString(TexCoordMode);
+const char* toString(Filter);
+const char* toString(DebugView);
+const char* toString(Projection);
+const char* toString(TextureType);
+const char* toString(ProceduralFunction);
+const char* toString(BumpMode);
+
+// Loading: errors read "FILE: json.path: what is wrong", e.g.
+// "scene.json: objects[3].material.kd: must be in [0,1], got 1.7".
+// `overrides` are "path=value" strings (the --set of SPEC §6) applied before validation; a value
+// that parses as JSON is taken as JSON, otherwise as a string.
+Result<Scene> loadScene(const std::string& path, const std::vector<std::string>& overrides = {});
+Result<Scene> parseScene(const std::string& jsonText, const std::string& label, const std::string& sceneDir,
+                         const std::vector<std::string>& overrides = {});
+
+// Saving writes every field, so a saved scene reloads to the same Scene.
+std::string sceneToJson(const Scene& scene);
+// Atomic: writes PATH.tmp, keeps the previous file as PATH.bak, renames. Returns "" or the reason.
+std::string saveScene(const std::string& path, const Scene& scene);
+// Write bytes to a temporary file beside `path`, then rename over it. Returns "" or the reason.
+std::string writeFileAtomic(const std::string& path, const void* data, std::size_t size);
+
+}  // namespace texview

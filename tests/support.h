@@ -1,0 +1,25 @@
+#pragma once
+// Shared test helpers: where outputs go, and image comparison with a diff image on failure.
+#include <texview/framebuffer.h>
+#include <texview/image.h>
+#include <texview/scene.h>
+
+#include <string>
+
+namespace texview::test {
+
+std::string sourcePath(const std::string& relative);  // path inside the source tree
+std::string outPath(const std::string& name);         // path under the build's test output folder
+
+// A minimal scene: camera at (0,-5,0) looking at the origin, small frame, no objects.
+Scene tinyScene(int width = 64, int height = 48);
+
+struct ImageDiff {
+    int maxChannelDiff = 0;     // largest |a-b| over all channels
+    std::size_t pixelsOver = 0; // pixels whose largest channel difference exceeds the tolerance
+    std::string diffPath;       // written when pixelsOver > 0
+};
+// Compares two images channel by channel; on mismatch writes a diff image (red = difference).
+ImageDiff compareImages(const Image& actual, const Image& expected, int tolerance, const std::string& name);
+
+}  // namespace texview::test
