@@ -1,0 +1,163 @@
+#include <texview/camera_path.h>
+
+#include "support.h"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using namespace texview;
+
+namespace {
+
+const char* kTwoKeys = R"({"keyframes": [
+  {"time": 0, "position": [0,-10,0], "target": [0,0,0]},
+  {"time": 2, "position": [4,-10,2], "target": [2,0,0], "up": [0,0,2], "fov_y_deg": 40}
+]})";
+
+std::string slurp(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+void spit(const std::string& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+}
+
+std::string parseError(const std::string& text) {
+    Result<CameraPath> r = parseCameraPath(text, "p.json");
+    REQUIRE_FALSE(r.ok());
+    return r.error();
+}
+
+}  // namespace
+
+TEST_CASE("camera path parses keyframes and their defaults", "[camera_path]") {
+    Result<CameraPath> r = parseCameraPath(kTwoKeys, "p.json");
+    REQUIRE(r.ok());
+    REQUIRE(r->keyframes.size() == 2);
+    const CameraKeyframe& a = r->keyframes[0];
+    CHECK(a.timeS == 0);
+    CHECK(a.position == glm::vec3(0, -10, 0));
+    CHECK(a.up == glm::vec3(0, 0, 1));
+    CHECK(a.fovYDeg == 60);
+    const CameraKeyframe& b = r->keyframes[1];
+    CHECK(b.up == glm::vec3(0, 0, 2));
+    CHECK(b.fovYDeg == 40);
+    CHECK(pathDuration(*r) == 2.0);
+}
+
+TEST_CASE("camera path samples linearly and clamps at the ends", "[camera_path]") {
+    Result<CameraPath> r = parseCameraPath(kTwoKeys, "p.json");
+    REQUIRE(r.ok());
+    Camera base;
+    base.near = 0.5f;
+    base.far = 77;
+
+    Camera mid = cameraAt(*r, 0.5, base);
+    CHECK(mid.position.x == Approx(1.0));
+    CHECK(mid.position.y == Approx(-10.0));
+    CHECK(mid.position.z == Approx(0.5));
+    CHECK(mid.target.x == Approx(0.5));
+    CHECK(mid.fovYDeg == Approx(55.0));
+    CHECK(glm::length(mid.up) == Approx(1.0));
+    CHECK(mid.near == 0.5f);
+    CHECK(mid.far == 77);
+
+    Camera before = cameraAt(*r, -3, base);
+    CHECK(before.position == glm::vec3(0, -10, 0));
+    Camera after = cameraAt(*r, 99, base);
+    CHECK(after.position == glm::vec3(4, -10, 2));
+    CHECK(after.fovYDeg == 40);
+    Camera atEnd = cameraAt(*r, 2.0, base);
+    CHECK(atEnd.target == glm::vec3(2, 0, 0));
+
+    CameraPath empty;
+    Camera same = cameraAt(empty, 1, base);
+    CHECK(same.position == base.position);
+    CHECK(pathDuration(empty) == 0);
+}
+
+TEST_CASE("camera path keyframes with equal times jump without dividing by zero", "[camera_path]") {
+    Result<CameraPath> r = parseCameraPath(R"({"keyframes": [
+      {"time": 0, "position": [0,-1,0], "target": [0,0,0]},
+      {"time": 1, "position": [0,-2,0], "target": [0,0,0]},
+      {"time": 1, "position": [0,-8,0], "target": [0,0,0]},
+      {"time": 3, "position": [0,-10,0], "target": [0,0,0]}]})",
+                                           "p.json");
+    REQUIRE(r.ok());
+    Camera base;
+    CHECK(cameraAt(*r, 0.999, base).position.y == Approx(-1.999));
+    CHECK(cameraAt(*r, 1.0, base).position.y == Approx(-8.0));
+    CHECK(cameraAt(*r, 2.0, base).position.y == Approx(-9.0));
+}
+
+TEST_CASE("camera path saves atomically and reloads to the same keyframes", "[camera_path]") {
+    Result<CameraPath> r = parseCameraPath(kTwoKeys, "p.json");
+    REQUIRE(r.ok());
+    CameraPath path = *r;
+    path.keyframes[1].timeS = 2.125;
+    path.keyframes[1].position = {1.5f, -2.25f, 3.0f};
+
+    std::string file = test::outPath("camera_path_roundtrip.json");
+    std::filesystem::remove(file);
+    REQUIRE(saveCameraPath(file, path) == "");
+    Result<CameraPath> back = loadCameraPath(file);
+    REQUIRE(back.ok());
+    REQUIRE(back->keyframes.size() == 2);
+    for (std::size_t i = 0; i < 2; ++i) {
+        CHECK(back->keyframes[i].timeS == path.keyframes[i].timeS);
+        CHECK(back->keyframes[i].position == path.keyframes[i].position);
+        CHECK(back->keyframes[i].target == path.keyframes[i].target);
+        CHECK(back->keyframes[i].up == path.keyframes[i].up);
+        CHECK(back->keyframes[i].fovYDeg == path.keyframes[i].fovYDeg);
+    }
+    CHECK_FALSE(std::filesystem::exists(file + ".tmp"));
+
+    // Refusing to save an empty path leaves the previous file as it was.
+    std::string before = slurp(file);
+    std::string err = saveCameraPath(file, CameraPath{});
+    CHECK(err.find("no keyframes") != std::string::npos);
+    CHECK(slurp(file) == before);
+}
+
+TEST_CASE("camera path errors name the file and the field", "[camera_path]") {
+    CHECK(parseError("{\"keyframes\": [").find("p.json: invalid JSON") == 0);
+    CHECK(parseError("[]") == "p.json: (root): must be an object, got array");
+    CHECK(parseError("{}") == "p.json: keyframes: is required");
+    CHECK(parseError(R"({"keyframes": []})") == "p.json: keyframes: must hold at least one keyframe");
+    CHECK(parseError(R"({"keyframes": [], "speed": 2})") == "p.json: speed: unknown key");
+    CHECK(parseError(R"({"keyframes": [{"time": 0, "position": [0,-1,0], "target": [0,0,0], "zoom": 1}]})") ==
+          "p.json: keyframes[0].zoom: unknown key");
+    CHECK(parseError(R"({"keyframes": [{"position": [0,-1,0], "target": [0,0,0]}]})") ==
+          "p.json: keyframes[0].time: is required");
+    CHECK(parseError(R"({"keyframes": [{"time": "0", "position": [0,-1,0], "target": [0,0,0]}]})") ==
+          "p.json: keyframes[0].time: must be a number, got string");
+    CHECK(parseError(R"({"keyframes": [{"time": 0, "position": [0,-1], "target": [0,0,0]}]})") ==
+          "p.json: keyframes[0].position: must be an array of 3 numbers");
+    CHECK(parseError(R"({"keyframes": [{"time": 0, "position": [0,-1,0], "target": [0,0,0], "fov_y_deg": 180}]})") ==
+          "p.json: keyframes[0].fov_y_deg: must be in (0,180), got 180");
+    CHECK(parseError(R"({"keyframes": [{"time": 0, "position": [0,0,0], "target": [0,0,0]}]})") ==
+          "p.json: keyframes[0].target: must differ from position");
+    CHECK(parseError(R"({"keyframes": [{"time": 0, "position": [0,0,-1], "target": [0,0,0]}]})") ==
+          "p.json: keyframes[0].up: must not be parallel to the view direction");
+    CHECK(parseError(R"({"keyframes": [
+        {"time": 1.5, "position": [0,-1,0], "target": [0,0,0]},
+        {"time": 1.2, "position": [0,-1,0], "target": [0,0,0]}]})") ==
+          "p.json: keyframes[1].time: must be >= 1.5 (the previous time), got 1.2");
+
+    Result<CameraPath> missing = loadCameraPath(test::outPath("no_such_path.json"));
+    REQUIRE_FALSE(missing.ok());
+    CHECK(missing.error().find("no_such_path.json: cannot open") != std::string::npos);
+
+    std::string truncated = test::outPath("camera_path_truncated.json");
+    spit(truncated, std::string(kTwoKeys).substr(0, 40));
+    Result<CameraPath> bad = loadCameraPath(truncated);
+    REQUIRE_FALSE(bad.ok());
+    CHECK(bad.error().find("camera_path_truncated.json: invalid JSON") != std::string::npos);
+}
