@@ -3,7 +3,9 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -78,7 +80,14 @@ bool readKeyframe(Checker& c, const json& j, const std::string& where, CameraKey
 
 glm::vec3 lerp(glm::vec3 a, glm::vec3 b, float s) { return a + (b - a) * s; }
 
-json toJson(glm::vec3 v) { return json::array({v.x, v.y, v.z}); }
+// The shortest decimal that reads back to the same float, so 0.1f is written as 0.1.
+double shortest(float f) {
+    char buf[32];
+    auto end = std::to_chars(buf, buf + sizeof buf, f).ptr;
+    return std::strtod(std::string(buf, end).c_str(), nullptr);
+}
+
+json toJson(glm::vec3 v) { return json::array({shortest(v.x), shortest(v.y), shortest(v.z)}); }
 
 }  // namespace
 
@@ -146,7 +155,7 @@ std::string cameraPathToJson(const CameraPath& path) {
                                     {"position", toJson(k.position)},
                                     {"target", toJson(k.target)},
                                     {"up", toJson(k.up)},
-                                    {"fov_y_deg", k.fovYDeg}};
+                                    {"fov_y_deg", shortest(k.fovYDeg)}};
         out += "  " + j.dump() + (i + 1 < path.keyframes.size() ? ",\n" : "\n");
     }
     return out + "]}\n";
