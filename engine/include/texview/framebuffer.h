@@ -11,7 +11,7 @@ struct Framebuffer {
     int width = 0;
     int height = 0;
     std::vector<std::uint32_t> color;   // RGBA8: bytes R,G,B,A in memory; row 0 is the top row
-    std::vector<float> depth;           // window depth in [0,1] (NDC z mapped); 1 = nothing drawn
+    std::vector<float> depth;           // window depth in [0,1] (NDC z mapped); +inf = nothing drawn
     std::vector<std::int32_t> objectId; // index into Scene::objects; -1 = background
     std::vector<std::uint16_t> overdraw;// fragments rasterised per pixel (filled for debug=overdraw)
     std::vector<glm::vec2> uv;          // texture coordinate after scale/offset (filled for debug=uv)

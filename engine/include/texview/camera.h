@@ -1,0 +1,22 @@
+#pragma once
+// SPEC §1: view = lookAt(position, target, up); projection = perspective(fovY, width/height, near, far)
+// in OpenGL clip space. Pixel (0,0) is the top-left pixel; NDC y = +1 is the top row.
+//
+//            | f/aspect  0       0             0          |
+//   clip  =  |   0       f       0             0          | * view,   f = 1 / tan(fovY / 2)
+//            |   0       0  (far+near)/(near-far)  2 far near/(near-far) |
+//            |   0       0      -1             0          |
+#include <texview/scene.h>
+
+#include <glm/glm.hpp>
+
+namespace texview {
+
+glm::mat4 viewFromWorld(const Camera& camera);
+glm::mat4 clipFromView(const Camera& camera, float aspect);
+glm::mat4 clipFromWorld(const Camera& camera, int width, int height);
+
+// Pixel position (x right, y down, pixel centres at +0.5) of a world point; w <= 0 means behind.
+glm::vec4 projectToScreen(const Camera& camera, int width, int height, glm::vec3 world);
+
+}  // namespace texview

@@ -1,0 +1,24 @@
+#include <texview/camera.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+namespace texview {
+
+glm::mat4 viewFromWorld(const Camera& c) { return glm::lookAt(c.position, c.target, c.up); }
+
+glm::mat4 clipFromView(const Camera& c, float aspect) {
+    return glm::perspective(glm::radians(c.fovYDeg), aspect, c.near, c.far);
+}
+
+glm::mat4 clipFromWorld(const Camera& c, int width, int height) {
+    return clipFromView(c, float(width) / float(height)) * viewFromWorld(c);
+}
+
+glm::vec4 projectToScreen(const Camera& c, int width, int height, glm::vec3 world) {
+    const glm::vec4 clip = clipFromWorld(c, width, height) * glm::vec4(world, 1);
+    if (clip.w <= 0) return {0, 0, 0, clip.w};
+    const glm::vec3 ndc = glm::vec3(clip) / clip.w;
+    return {(ndc.x * 0.5f + 0.5f) * float(width), (0.5f - ndc.y * 0.5f) * float(height), ndc.z * 0.5f + 0.5f, clip.w};
+}
+
+}  // namespace texview

@@ -1,0 +1,64 @@
+#include "parallel.h"
+
+#include <algorithm>
+
+namespace texview {
+
+WorkerPool::~WorkerPool() {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        stop_ = true;
+    }
+    wake_.notify_all();
+    for (auto& t : workers_) t.join();
+}
+
+void WorkerPool::ensureWorkers(int n) {
+    while (int(workers_.size()) < n) {
+        const int index = int(workers_.size());
+        workers_.emplace_back([this, index] { workerLoop(index); });
+    }
+}
+
+void WorkerPool::drain() {
+    for (int i = next_.fetch_add(1); i < count_; i = next_.fetch_add(1)) (*body_)(i);
+}
+
+void WorkerPool::workerLoop(int index) {
+    unsigned seen = 0;
+    for (;;) {
+        {
+            std::unique_lock<std::mutex> lock(mutex_);
+            wake_.wait(lock, [&] { return stop_ || (generation_ != seen && index < active_); });
+            if (stop_) return;
+            seen = generation_;
+        }
+        drain();
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (--running_ == 0) done_.notify_all();
+    }
+}
+
+void WorkerPool::parallelFor(int threads, int count, const std::function<void(int)>& body) {
+    const int helpers = std::min(threads, count) - 1;
+    if (helpers <= 0) {
+        for (int i = 0; i < count; ++i) body(i);
+        return;
+    }
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ensureWorkers(helpers);
+        body_ = &body;
+        count_ = count;
+        next_ = 0;
+        active_ = helpers;
+        running_ = helpers;
+        ++generation_;
+    }
+    wake_.notify_all();
+    drain();
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [&] { return running_ == 0; });
+}
+
+}  // namespace texview

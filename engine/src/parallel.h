@@ -1,0 +1,39 @@
+#pragma once
+// A small persistent worker pool: parallelFor(n, f) runs f(i) for i in [0,n) on `threads` threads
+// (the caller is one of them) and returns when all are done.
+#include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace texview {
+
+class WorkerPool {
+public:
+    WorkerPool() = default;
+    ~WorkerPool();
+    WorkerPool(const WorkerPool&) = delete;
+    WorkerPool& operator=(const WorkerPool&) = delete;
+
+    void parallelFor(int threads, int count, const std::function<void(int)>& body);
+
+private:
+    void ensureWorkers(int n);
+    void workerLoop(int index);
+    void drain();
+
+    std::vector<std::thread> workers_;
+    std::mutex mutex_;
+    std::condition_variable wake_, done_;
+    const std::function<void(int)>* body_ = nullptr;
+    std::atomic<int> next_{0};
+    int count_ = 0;
+    int active_ = 0;          // workers asked to join the current job
+    int running_ = 0;         // workers still inside the current job
+    unsigned generation_ = 0;
+    bool stop_ = false;
+};
+
+}  // namespace texview

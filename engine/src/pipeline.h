@@ -1,0 +1,89 @@
+#pragma once
+// Data that flows between the stages of a frame: vertex -> clip -> raster -> shade.
+#include <texview/scene.h>
+#include <texview/texture.h>
+
+#include <glm/glm.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace texview {
+
+// Everything interpolated across a triangle. Clipping blends these linearly in clip space; the
+// shade stage blends them perspective-correctly (SPEC §3 Gouraud: D and S too).
+struct Varyings {
+    glm::vec3 world;     // world-space position
+    glm::vec3 normal;    // world-space shading normal (unit at the vertices)
+    glm::vec3 object;    // object-space position, for projections and solid textures
+    glm::vec2 uv;        // the shape's own parametrisation
+    glm::vec3 diffuse;   // Gouraud D
+    glm::vec3 specular;  // Gouraud S
+};
+static_assert(sizeof(Varyings) == 17 * sizeof(float), "Varyings is blended as a flat float array");
+
+Varyings lerp(const Varyings& a, const Varyings& b, float t);
+
+struct ClipVertex {
+    glm::vec4 clip;      // clip-space position (OpenGL convention)
+    Varyings var;
+};
+
+// A vertex after the perspective divide and viewport transform.
+struct ScreenVertex {
+    float x, y;          // pixels, y down, pixel centres at +0.5
+    float z;             // window depth in [0,1]
+    float invW;          // 1 / clip.w
+};
+
+// Per-object state the shade stage reads, set up once per frame.
+struct DrawState {
+    const Object* object = nullptr;
+    std::int32_t objectIndex = -1;
+    Shading shading = Shading::Gouraud;
+    bool textured = false;           // image or procedural texture applies this frame
+    const Texture* texture = nullptr;// image texture (nullptr for procedural)
+    bool projectPerPixel = false;    // projective image texture in perspective mode
+    bool bumpPerPixel = false;       // noise bump evaluated per pixel (Phong)
+    bool backSide = false;           // two-sided plane seen from behind: lit with -N
+    glm::mat3 normalFromObject{1.0f};
+};
+
+// A triangle that reached the rasterizer, in submission order (lower object index first).
+struct Triangle {
+    std::uint32_t v[3];              // indices into the frame's vertex arrays
+    std::uint32_t state;             // index into the frame's DrawStates
+    float x0, y0;                    // screen position of v[0]
+    float l1x, l1y, l2x, l2y;        // screen-space gradients of barycentrics 1 and 2
+    glm::vec2 uv[3];                 // texture coordinates, scale/offset applied, seams unwrapped
+    glm::vec3 flatDiffuse, flatSpecular;  // flat shading terms (centroid, face normal)
+};
+
+struct LightingContext {
+    glm::vec3 lightPosition;
+    glm::vec3 lightRadiance;         // colour * intensity
+    glm::vec3 ambient;
+    glm::vec3 eye;
+};
+
+struct LightTerms {
+    glm::vec3 diffuse;
+    glm::vec3 specular;
+};
+
+// SPEC §3, with P and N in world space and N unit length.
+inline LightTerms blinnPhong(const LightingContext& lc, const Material& m, glm::vec3 p, glm::vec3 n) {
+    const glm::vec3 l = glm::normalize(lc.lightPosition - p);
+    const glm::vec3 v = glm::normalize(lc.eye - p);
+    const float nl = glm::dot(n, l);
+    LightTerms t;
+    t.diffuse = m.ka * lc.ambient + m.kd * glm::max(nl, 0.0f) * lc.lightRadiance;
+    t.specular = glm::vec3(0);
+    if (nl > 0) {
+        const glm::vec3 h = glm::normalize(l + v);
+        t.specular = m.ks * std::pow(glm::max(glm::dot(n, h), 0.0f), m.shininess) * lc.lightRadiance;
+    }
+    return t;
+}
+
+}  // namespace texview

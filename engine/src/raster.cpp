@@ -1,0 +1,91 @@
+#include "raster.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace texview {
+
+bool setupRasterTriangle(const glm::i64vec2 p[3], const float z[3], int width, int height, RasterTriangle& t) {
+    const std::int64_t area = orientation(p[0], p[1], p[2]);
+    if (area <= 0) return false;
+
+    // Pixel centres (x + 0.5) inside the fixed-point bounding box.
+    const std::int64_t half = kSubpixelOne / 2;
+    const auto lo = [&](std::int64_t v) { return std::int32_t((v - half + kSubpixelOne - 1) >> kSubpixelBits); };
+    const auto hi = [&](std::int64_t v) { return std::int32_t((v - half) >> kSubpixelBits); };
+    t.minX = std::max(0, lo(std::min({p[0].x, p[1].x, p[2].x})));
+    t.minY = std::max(0, lo(std::min({p[0].y, p[1].y, p[2].y})));
+    t.maxX = std::min(width - 1, hi(std::max({p[0].x, p[1].x, p[2].x})));
+    t.maxY = std::min(height - 1, hi(std::max({p[0].y, p[1].y, p[2].y})));
+    if (t.minX > t.maxX || t.minY > t.maxY) return false;
+
+    for (int i = 0; i < 3; ++i) {
+        const glm::i64vec2 a = p[(i + 1) % 3], b = p[(i + 2) % 3];
+        const std::int64_t dx = b.x - a.x, dy = b.y - a.y;
+        // E(P) = dx * (P.y - a.y) - dy * (P.x - a.x)
+        t.a[i] = -dy;
+        t.b[i] = dx;
+        t.c[i] = dy * a.x - dx * a.y;
+        // Top-left rule (y down, clockwise): a top edge is horizontal going +x, a left edge goes up.
+        const bool topLeft = (dy == 0 && dx > 0) || dy < 0;
+        if (!topLeft) t.c[i] -= 1;
+    }
+
+    // Depth plane through the three vertices, in pixel units.
+    const double x0 = double(p[0].x) / kSubpixelOne, y0 = double(p[0].y) / kSubpixelOne;
+    const double x1 = double(p[1].x) / kSubpixelOne - x0, y1 = double(p[1].y) / kSubpixelOne - y0;
+    const double x2 = double(p[2].x) / kSubpixelOne - x0, y2 = double(p[2].y) / kSubpixelOne - y0;
+    const double det = x1 * y2 - x2 * y1;
+    const double dz1 = double(z[1]) - z[0], dz2 = double(z[2]) - z[0];
+    const double zx = (dz1 * y2 - dz2 * y1) / det, zy = (dz2 * x1 - dz1 * x2) / det;
+    t.zx = float(zx);
+    t.zy = float(zy);
+    t.zc = float(double(z[0]) - zx * x0 - zy * y0);
+    return true;
+}
+
+void rasterizeTile(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
+                   std::size_t count) {
+    constexpr std::int64_t one = kSubpixelOne, half = kSubpixelOne / 2;
+    for (std::size_t k = 0; k < count; ++k) {
+        const std::uint32_t id = list[k];
+        const RasterTriangle& t = triangles[id];
+        const int xs = std::max(t.minX, target.x0), xe = std::min(t.maxX + 1, target.x1);
+        const int ys = std::max(t.minY, target.y0), ye = std::min(t.maxY + 1, target.y1);
+        if (xs >= xe || ys >= ye) continue;
+
+        const std::int64_t px = std::int64_t(xs) * one + half, py = std::int64_t(ys) * one + half;
+        std::int64_t row0 = t.a[0] * px + t.b[0] * py + t.c[0];
+        std::int64_t row1 = t.a[1] * px + t.b[1] * py + t.c[1];
+        std::int64_t row2 = t.a[2] * px + t.b[2] * py + t.c[2];
+        const std::int64_t sx0 = t.a[0] * one, sx1 = t.a[1] * one, sx2 = t.a[2] * one;
+        const std::int64_t sy0 = t.b[0] * one, sy1 = t.b[1] * one, sy2 = t.b[2] * one;
+        float zRow = t.zx * (float(xs) + 0.5f) + t.zy * (float(ys) + 0.5f) + t.zc;
+
+        for (int y = ys; y < ye; ++y) {
+            std::int64_t e0 = row0, e1 = row1, e2 = row2;
+            float z = zRow;
+            const std::size_t rowBase = std::size_t(y) * target.stride;
+            for (int x = xs; x < xe; ++x) {
+                if ((e0 | e1 | e2) >= 0) {
+                    const std::size_t i = rowBase + x;
+                    if (target.overdraw) ++target.overdraw[i];
+                    if (z < target.depth[i]) {
+                        target.depth[i] = z;
+                        target.triangleId[i] = id;
+                    }
+                }
+                e0 += sx0;
+                e1 += sx1;
+                e2 += sx2;
+                z += t.zx;
+            }
+            row0 += sy0;
+            row1 += sy1;
+            row2 += sy2;
+            zRow += t.zy;
+        }
+    }
+}
+
+}  // namespace texview

@@ -1,0 +1,450 @@
+#include <texview/renderer.h>
+
+#include <texview/camera.h>
+#include <texview/image.h>
+#include <texview/mesh.h>
+
+#include "clip.h"
+#include "parallel.h"
+#include "pipeline.h"
+#include "raster.h"
+#include "shade.h"
+
+#include <glm/gtc/constants.hpp>
+#include <glm/gtc/matrix_inverse.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <thread>
+
+namespace texview {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// Radius of the object-space bounding sphere of each shape.
+float boundRadius(Shape shape) {
+    switch (shape) {
+    case Shape::Cube: return std::sqrt(3.0f);
+    case Shape::Sphere: return 1.0f;
+    default: return std::sqrt(2.0f);
+    }
+}
+
+// The coursework's §2.8 rough surface: a fixed random vector per vertex position (not per vertex
+// index, so split seam vertices agree), reproducible from the seed.
+glm::vec3 vertexRandom(glm::vec3 p, std::uint32_t seed) {
+    std::uint32_t bits[3];
+    const glm::vec3 q = glm::round(p * 4096.0f) / 4096.0f + 0.0f;
+    std::memcpy(bits, &q, sizeof bits);
+    glm::vec3 r;
+    std::uint32_t h = seed * 0x9E3779B9u + 0x632BE5ABu;
+    for (int c = 0; c < 3; ++c) {
+        for (std::uint32_t b : bits) {
+            h ^= b + 0x9E3779B9u + (h << 6) + (h >> 2);
+            h *= 0x85EBCA6Bu;
+            h ^= h >> 13;
+        }
+        r[c] = float(h & 0xffffff) / float(0xffffff) * 2.0f - 1.0f;
+        h += std::uint32_t(c + 1) * 0xC2B2AE35u;
+    }
+    return r;
+}
+
+// Per-vertex projected coordinates: keep u continuous across the u = 0/1 seam, and give a pole
+// vertex (where the angle is undefined) the mean u of the other two.
+void unwrapAngular(glm::vec2 uv[3], const glm::vec3 p[3]) {
+    bool pole[3];
+    for (int i = 0; i < 3; ++i) pole[i] = p[i].x * p[i].x + p[i].y * p[i].y <= 1e-12f * glm::dot(p[i], p[i]);
+    float lo = 2, hi = -1;
+    for (int i = 0; i < 3; ++i)
+        if (!pole[i]) lo = std::min(lo, uv[i].x), hi = std::max(hi, uv[i].x);
+    if (hi - lo > 0.5f)
+        for (int i = 0; i < 3; ++i)
+            if (!pole[i] && uv[i].x < 0.5f) uv[i].x += 1.0f;
+    for (int i = 0; i < 3; ++i) {
+        if (!pole[i]) continue;
+        float sum = 0;
+        int n = 0;
+        for (int j = 0; j < 3; ++j)
+            if (!pole[j]) sum += uv[j].x, ++n;
+        uv[i].x = n ? sum / float(n) : 0.5f;
+    }
+}
+
+struct FrustumPlanes {
+    glm::vec4 plane[6];
+    explicit FrustumPlanes(const glm::mat4& m) {
+        const glm::mat4 t = glm::transpose(m);
+        for (int i = 0; i < 3; ++i) {
+            plane[2 * i] = t[3] + t[i];
+            plane[2 * i + 1] = t[3] - t[i];
+        }
+    }
+    bool outside(glm::vec3 centre, float radius) const {
+        for (const glm::vec4& p : plane)
+            if (glm::dot(glm::vec3(p), centre) + p.w < -radius * glm::length(glm::vec3(p))) return true;
+        return false;
+    }
+};
+
+}  // namespace
+
+Image toImage(const Framebuffer& fb) {
+    Image img(fb.width, fb.height);
+    std::memcpy(img.rgba.data(), fb.color.data(), img.rgba.size());
+    return img;
+}
+
+struct Renderer::Impl {
+    TextureLibrary textures;
+    std::map<std::pair<int, int>, Mesh> meshes;
+    WorkerPool pool;
+
+    // Frame data, kept between frames to avoid reallocation.
+    std::vector<ClipVertex> objectVertices;
+    std::vector<unsigned> outcodes;
+    std::vector<std::uint32_t> remap;
+    std::vector<ScreenVertex> screen;
+    std::vector<Varyings> varyings;
+    std::vector<Triangle> triangles;
+    std::vector<RasterTriangle> rasterTriangles;
+    std::vector<DrawState> states;
+    std::vector<ShadeRunFn> kernels;
+    std::vector<std::vector<std::uint32_t>> bins;
+    std::vector<std::uint32_t> triangleId;
+
+    // Per-frame constants.
+    int width = 0, height = 0, tilesX = 0, tilesY = 0;
+    glm::mat4 clipFromWorld{1.0f};
+    LightingContext light{};
+
+    const Mesh& mesh(Shape shape, int segments) {
+        const auto key = std::make_pair(int(shape), segments);
+        auto it = meshes.find(key);
+        if (it == meshes.end()) {
+            if (meshes.size() > 64) meshes.clear();  // "auto" tessellation changes with the view
+            it = meshes.emplace(key, buildMesh(shape, segments)).first;
+        }
+        return it->second;
+    }
+
+    std::uint32_t addVertex(const ClipVertex& v) {
+        const float invW = 1.0f / v.clip.w;
+        const glm::vec3 ndc = glm::vec3(v.clip) * invW;
+        screen.push_back({(ndc.x * 0.5f + 0.5f) * float(width), (0.5f - ndc.y * 0.5f) * float(height),
+                          ndc.z * 0.5f + 0.5f, invW});
+        varyings.push_back(v.var);
+        return std::uint32_t(screen.size() - 1);
+    }
+
+    void emitTriangle(std::uint32_t g[3], glm::vec2 uv[3], const LightTerms& flat, std::uint32_t state);
+    void drawObject(const Scene& scene, std::size_t index, const Renderer& self, FrameStats& stats);
+};
+
+void Renderer::Impl::emitTriangle(std::uint32_t g[3], glm::vec2 uv[3], const LightTerms& flat, std::uint32_t state) {
+    glm::i64vec2 p[3];
+    for (int i = 0; i < 3; ++i) p[i] = toFixed(screen[g[i]].x, screen[g[i]].y);
+    const std::int64_t area = orientation(p[0], p[1], p[2]);
+    if (area == 0) return;
+    if (area < 0) {
+        std::swap(g[1], g[2]);
+        std::swap(uv[1], uv[2]);
+        std::swap(p[1], p[2]);
+    }
+    RasterTriangle rt;
+    const float z[3] = {screen[g[0]].z, screen[g[1]].z, screen[g[2]].z};
+    if (!setupRasterTriangle(p, z, width, height, rt)) return;
+
+    // Barycentric gradients from the same fixed-point positions the coverage test used.
+    Triangle t;
+    const double x0 = double(p[0].x) / kSubpixelOne, y0 = double(p[0].y) / kSubpixelOne;
+    const double d1x = double(p[1].x) / kSubpixelOne - x0, d1y = double(p[1].y) / kSubpixelOne - y0;
+    const double d2x = double(p[2].x) / kSubpixelOne - x0, d2y = double(p[2].y) / kSubpixelOne - y0;
+    const double det = d1x * d2y - d2x * d1y;
+    t.x0 = float(x0);
+    t.y0 = float(y0);
+    t.l1x = float(d2y / det);
+    t.l1y = float(-d2x / det);
+    t.l2x = float(-d1y / det);
+    t.l2y = float(d1x / det);
+    for (int i = 0; i < 3; ++i) {
+        t.v[i] = g[i];
+        t.uv[i] = uv[i];
+    }
+    t.state = state;
+    t.flatDiffuse = flat.diffuse;
+    t.flatSpecular = flat.specular;
+
+    const std::uint32_t id = std::uint32_t(triangles.size());
+    triangles.push_back(t);
+    rasterTriangles.push_back(rt);
+    for (int ty = rt.minY / kTileSize; ty <= rt.maxY / kTileSize; ++ty)
+        for (int tx = rt.minX / kTileSize; tx <= rt.maxX / kTileSize; ++tx) bins[std::size_t(ty) * tilesX + tx].push_back(id);
+}
+
+void Renderer::Impl::drawObject(const Scene& scene, std::size_t index, const Renderer& self, FrameStats& stats) {
+    const Object& o = scene.objects[index];
+    const RenderSettings& rs = scene.render;
+    const Mesh& m = mesh(o.shape, self.segmentsFor(scene, o));
+    stats.trianglesIn += m.triangleCount();
+
+    const glm::mat4 worldFromObj = worldFromObject(o);
+    const glm::mat3 linear(worldFromObj);
+    const float det = glm::determinant(linear);
+    if (det == 0) return;
+    const glm::vec3 centre(worldFromObj[3]);
+    const float scaleBound = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+    if (FrustumPlanes(clipFromWorld).outside(centre, boundRadius(o.shape) * scaleBound)) return;  // off screen
+
+    DrawState st;
+    st.object = &o;
+    st.objectIndex = std::int32_t(index);
+    st.shading = rs.shading;
+    st.normalFromObject = glm::inverseTranspose(linear);
+    const glm::vec3 eye = scene.camera.position;
+    if (!m.closed) st.backSide = glm::dot(st.normalFromObject * glm::vec3(0, 0, 1), eye - centre) < 0;
+
+    TexKind kind = TexKind::None;
+    const TextureDesc& td = o.texture;
+    const bool angular = td.projection == Projection::Cylindrical || td.projection == Projection::Spherical;
+    if (rs.textures && td.type == TextureType::Procedural) kind = TexKind::Procedural;
+    if (rs.textures && td.type == TextureType::Image) {
+        st.texture = &textures.get(td.image, scene.sourceDir);
+        st.projectPerPixel = td.projection != Projection::Uv && rs.texcoords == TexCoordMode::Perspective;
+        kind = st.projectPerPixel ? TexKind::ProjectPerPixel : TexKind::TriangleUv;
+    }
+    st.textured = kind != TexKind::None;
+    const bool bumpNoise = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise;
+    const bool bumpRandom = o.bump.amplitude > 0 && o.bump.mode == BumpMode::VertexRandom;
+    st.bumpPerPixel = bumpNoise && rs.shading == Shading::Phong;
+    const std::uint32_t stateIndex = std::uint32_t(states.size());
+    states.push_back(st);
+    kernels.push_back(rs.debug == DebugView::Normals ? normalsDebugKernel()
+                                                     : selectShadeKernel(rs.shading, kind, rs.texcoords));
+
+    // Vertex stage: object -> world -> clip, normals through the inverse transpose.
+    const glm::mat4 clipFromObject = clipFromWorld * worldFromObj;
+    const std::size_t nv = m.positions.size();
+    objectVertices.resize(nv);
+    outcodes.resize(nv);
+    remap.assign(nv, kNoTriangle);
+    for (std::size_t i = 0; i < nv; ++i) {
+        const glm::vec3 p = m.positions[i];
+        glm::vec3 n = m.normals[i];
+        if (bumpRandom) n = glm::normalize(n + o.bump.amplitude * vertexRandom(p, o.bump.seed));
+        ClipVertex& v = objectVertices[i];
+        v.clip = clipFromObject * glm::vec4(p, 1);
+        v.var.world = glm::vec3(worldFromObj * glm::vec4(p, 1));
+        v.var.normal = glm::normalize(st.normalFromObject * n) * (st.backSide ? -1.0f : 1.0f);
+        if (bumpNoise && !st.bumpPerPixel)
+            v.var.normal = perturbNormal(v.var.normal, st.normalFromObject * bumpGradient(p, o.bump.frequency),
+                                         o.bump.amplitude);
+        v.var.object = p;
+        v.var.uv = m.uvs[i];
+        if (rs.shading == Shading::Gouraud) {
+            const LightTerms lt = blinnPhong(light, o.material, v.var.world, v.var.normal);
+            v.var.diffuse = lt.diffuse;
+            v.var.specular = lt.specular;
+        } else {
+            v.var.diffuse = v.var.specular = glm::vec3(0);
+        }
+        outcodes[i] = outcode(v.clip);
+    }
+
+    // Primitive stage: cull, per-triangle terms, clip, emit.
+    const float outward = det < 0 ? -1.0f : 1.0f;  // a mirroring transform flips the winding
+    const std::size_t nt = m.triangleCount();
+    for (std::size_t k = 0; k < nt; ++k) {
+        const std::uint32_t idx[3] = {m.indices[3 * k], m.indices[3 * k + 1], m.indices[3 * k + 2]};
+        const unsigned c0 = outcodes[idx[0]], c1 = outcodes[idx[1]], c2 = outcodes[idx[2]];
+        if (c0 & c1 & c2) continue;
+        const ClipVertex* cv[3] = {&objectVertices[idx[0]], &objectVertices[idx[1]], &objectVertices[idx[2]]};
+        const glm::vec3 w0 = cv[0]->var.world;
+        const glm::vec3 face = glm::cross(cv[1]->var.world - w0, cv[2]->var.world - w0) * outward;
+        if (m.closed && glm::dot(face, eye - w0) <= 0) continue;
+
+        LightTerms flat{glm::vec3(0), glm::vec3(0)};
+        if (rs.shading == Shading::Flat) {
+            const glm::vec3 centroid = (w0 + cv[1]->var.world + cv[2]->var.world) / 3.0f;
+            glm::vec3 n = glm::normalize(face) * (st.backSide ? -1.0f : 1.0f);
+            if (bumpNoise) {
+                const glm::vec3 po = (cv[0]->var.object + cv[1]->var.object + cv[2]->var.object) / 3.0f;
+                n = perturbNormal(n, st.normalFromObject * bumpGradient(po, o.bump.frequency), o.bump.amplitude);
+            }
+            flat = blinnPhong(light, o.material, centroid, n);
+        }
+
+        glm::vec2 uv[3] = {cv[0]->var.uv, cv[1]->var.uv, cv[2]->var.uv};
+        if (kind == TexKind::TriangleUv) {
+            if (td.projection != Projection::Uv) {
+                const glm::vec3 p[3] = {cv[0]->var.object, cv[1]->var.object, cv[2]->var.object};
+                for (int i = 0; i < 3; ++i) uv[i] = projectTexcoord(td.projection, p[i], uv[i]);
+                if (angular) unwrapAngular(uv, p);
+            }
+            for (glm::vec2& c : uv) c = applyScaleOffset(td, c);
+        }
+
+        if ((c0 | c1 | c2) == 0) {
+            std::uint32_t g[3];
+            for (int i = 0; i < 3; ++i) {
+                if (remap[idx[i]] == kNoTriangle) remap[idx[i]] = addVertex(*cv[i]);
+                g[i] = remap[idx[i]];
+            }
+            emitTriangle(g, uv, flat, stateIndex);
+            continue;
+        }
+        // Crosses a clip plane: clip a copy that carries this triangle's texture coordinates.
+        ClipVertex local[3] = {*cv[0], *cv[1], *cv[2]};
+        for (int i = 0; i < 3; ++i) local[i].var.uv = uv[i];
+        const ClipVertex* in[3] = {&local[0], &local[1], &local[2]};
+        ClipVertex poly[kMaxClipVertices];
+        const int n = clipTriangle(in, c0 | c1 | c2, poly);
+        if (n < 3) continue;
+        std::uint32_t first = kNoTriangle;
+        for (int i = 0; i < n; ++i) {
+            const std::uint32_t gi = addVertex(poly[i]);
+            if (i == 0) first = gi;
+        }
+        for (int i = 1; i + 1 < n; ++i) {
+            std::uint32_t g[3] = {first, first + std::uint32_t(i), first + std::uint32_t(i + 1)};
+            glm::vec2 puv[3] = {poly[0].var.uv, poly[i].var.uv, poly[i + 1].var.uv};
+            emitTriangle(g, puv, flat, stateIndex);
+        }
+    }
+}
+
+Renderer::Renderer() : impl_(std::make_unique<Impl>()) {}
+Renderer::~Renderer() = default;
+
+TextureLibrary& Renderer::textures() { return impl_->textures; }
+std::vector<std::string> Renderer::takeMessages() { return impl_->textures.takeMessages(); }
+
+int Renderer::segmentsFor(const Scene& scene, const Object& o) const {
+    if (!o.autoSegments) return o.segments;
+    if (o.shape == Shape::Cube || o.shape == Shape::Plane) return 1;  // flat faces: exact silhouette
+    // Smallest n whose polygon stays within half a pixel of the circle it approximates:
+    // r (1 - cos(pi/n)) <= 0.5, with r the projected radius in pixels.
+    const glm::mat3 linear(worldFromObject(o));
+    const float radius = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+    const float dist = glm::length(o.position - scene.camera.position);
+    const float focalPx = 0.5f * float(scene.render.height) / std::tan(glm::radians(scene.camera.fovYDeg) * 0.5f);
+    constexpr int kMin = 8, kMax = 512;
+    if (dist <= radius * 1.01f) return kMax;
+    const float rPx = radius * focalPx / std::sqrt(dist * dist - radius * radius);
+    if (rPx <= 1.0f) return kMin;
+    const int n = int(std::ceil(glm::pi<float>() / std::acos(1.0f - 0.5f / rPx)));
+    return std::clamp((n + 1) / 2 * 2, kMin, kMax);
+}
+
+FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
+    const auto t0 = Clock::now();
+    Impl& s = *impl_;
+    const RenderSettings& rs = scene.render;
+    FrameStats stats;
+    stats.threads = rs.threads > 0 ? rs.threads : std::max(1, int(std::thread::hardware_concurrency()));
+
+    s.width = rs.width;
+    s.height = rs.height;
+    if (fb.width != s.width || fb.height != s.height) fb.resize(s.width, s.height);
+    const std::size_t pixels = std::size_t(s.width) * s.height;
+    if (rs.debug == DebugView::Overdraw) fb.overdraw.assign(pixels, 0);
+    else fb.overdraw.clear();
+    if (rs.debug == DebugView::Uv) fb.uv.assign(pixels, glm::vec2(0));
+    else fb.uv.clear();
+    s.triangleId.resize(pixels);
+
+    s.tilesX = (s.width + kTileSize - 1) / kTileSize;
+    s.tilesY = (s.height + kTileSize - 1) / kTileSize;
+    s.bins.resize(std::size_t(s.tilesX) * s.tilesY);
+    for (auto& b : s.bins) b.clear();
+    s.screen.clear();
+    s.varyings.clear();
+    s.triangles.clear();
+    s.rasterTriangles.clear();
+    s.states.clear();
+    s.kernels.clear();
+
+    s.clipFromWorld = clipFromWorld(scene.camera, s.width, s.height);
+    s.light = {scene.light.position, scene.light.color * scene.light.intensity, scene.light.ambient,
+               scene.camera.position};
+
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) s.drawObject(scene, i, *this, stats);
+    stats.trianglesDrawn = s.triangles.size();
+    stats.geometryMs = msSince(t0);
+
+    const int tileCount = s.tilesX * s.tilesY;
+    const auto tileRect = [&](int tile, int r[4]) {
+        r[0] = (tile % s.tilesX) * kTileSize;
+        r[1] = (tile / s.tilesX) * kTileSize;
+        r[2] = std::min(r[0] + kTileSize, s.width);
+        r[3] = std::min(r[1] + kTileSize, s.height);
+    };
+
+    const auto t1 = Clock::now();
+    s.pool.parallelFor(stats.threads, tileCount, [&](int tile) {
+        int r[4];
+        tileRect(tile, r);
+        for (int y = r[1]; y < r[3]; ++y) {
+            const std::size_t row = std::size_t(y) * s.width;
+            std::fill(fb.depth.begin() + row + r[0], fb.depth.begin() + row + r[2], std::numeric_limits<float>::infinity());
+            std::fill(s.triangleId.begin() + row + r[0], s.triangleId.begin() + row + r[2], kNoTriangle);
+        }
+        const TileTarget target{r[0], r[1], r[2], r[3], s.width, fb.depth.data(), s.triangleId.data(),
+                                fb.overdraw.empty() ? nullptr : fb.overdraw.data()};
+        const auto& bin = s.bins[std::size_t(tile)];
+        rasterizeTile(target, s.rasterTriangles.data(), bin.data(), bin.size());
+    });
+    stats.rasterMs = msSince(t1);
+
+    const auto t2 = Clock::now();
+    const ShadeInputs inputs{s.screen.data(), s.varyings.data(), s.triangles.data(), s.states.data(), s.light,
+                             rs.filter, std::max(1, rs.span)};
+    const glm::vec3 bg = rs.background;
+    std::vector<std::size_t> shadedPerTile(std::size_t(tileCount), 0);
+    const float nearZ = scene.camera.near, farZ = scene.camera.far;
+    s.pool.parallelFor(stats.threads, tileCount, [&](int tile) {
+        int r[4];
+        tileRect(tile, r);
+        const ShadeTarget target{r[0], r[1], r[2], r[3], s.width, s.triangleId.data(), fb.color.data(),
+                                 fb.objectId.data(), fb.uv.empty() ? nullptr : fb.uv.data(), packColor(bg)};
+        shadeTile(inputs, s.kernels.data(), target);
+        std::size_t shaded = 0;
+        for (int y = r[1]; y < r[3]; ++y)
+            for (int x = r[0]; x < r[2]; ++x) {
+                const std::size_t i = std::size_t(y) * s.width + x;
+                const bool covered = s.triangleId[i] != kNoTriangle;
+                shaded += covered;
+                switch (rs.debug) {
+                case DebugView::Depth:
+                    if (covered) {
+                        // Linear view depth on a log scale from near (white) to far (black).
+                        const float zn = fb.depth[i] * 2 - 1;
+                        const float d = 2 * farZ * nearZ / ((farZ + nearZ) - zn * (farZ - nearZ));
+                        fb.color[i] = packColor(glm::vec3(1 - std::log(d / nearZ) / std::log(farZ / nearZ)));
+                    }
+                    break;
+                case DebugView::Overdraw: fb.color[i] = packColor(glm::vec3(std::min(1.0f, fb.overdraw[i] * 32 / 255.0f))); break;
+                case DebugView::Uv:
+                    if (covered) {
+                        const glm::vec2 f = fb.uv[i] - glm::floor(fb.uv[i]);
+                        fb.color[i] = packColor(glm::vec3(f.x, f.y, 0));
+                    }
+                    break;
+                default: break;
+                }
+            }
+        shadedPerTile[std::size_t(tile)] = shaded;
+    });
+    for (std::size_t n : shadedPerTile) stats.pixelsShaded += n;
+    stats.shadeMs = msSince(t2);
+    stats.totalMs = msSince(t0);
+    return stats;
+}
+
+}  // namespace texview

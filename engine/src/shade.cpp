@@ -1,0 +1,237 @@
+#include "shade.h"
+
+#include <texview/texture.h>
+
+#include <cmath>
+
+namespace texview {
+namespace {
+
+// Screen-space barycentrics at a pixel centre, and their perspective-correct counterparts:
+// with q = 1/w interpolated linearly, b_i = l_i * q_i / q.
+struct Bary {
+    float l1, l2;   // screen-linear
+    float b1, b2;   // perspective-correct
+    float q;        // interpolated 1/w
+};
+
+struct TriangleFrame {
+    const Varyings* v[3];
+    float iw0, diw1, diw2;
+    float qx, qy;   // d(1/w)/dx, d(1/w)/dy
+
+    TriangleFrame(const ShadeInputs& in, const Triangle& t) {
+        for (int i = 0; i < 3; ++i) v[i] = &in.varyings[t.v[i]];
+        iw0 = in.screen[t.v[0]].invW;
+        diw1 = in.screen[t.v[1]].invW - iw0;
+        diw2 = in.screen[t.v[2]].invW - iw0;
+        qx = t.l1x * diw1 + t.l2x * diw2;
+        qy = t.l1y * diw1 + t.l2y * diw2;
+    }
+
+    Bary at(const Triangle& t, float px, float py) const {
+        Bary b;
+        b.l1 = t.l1x * px + t.l1y * py;
+        b.l2 = t.l2x * px + t.l2y * py;
+        b.q = iw0 + b.l1 * diw1 + b.l2 * diw2;
+        const float inv = 1.0f / b.q;
+        b.b1 = b.l1 * (iw0 + diw1) * inv;
+        b.b2 = b.l2 * (iw0 + diw2) * inv;
+        return b;
+    }
+};
+
+template <class T>
+inline T blend3(const T& a, const T& b, const T& c, float w1, float w2) {
+    return a + (b - a) * w1 + (c - a) * w2;
+}
+
+// d(attribute)/dx and /dy of a perspective-correct attribute a = A/q, with A and q linear.
+template <class T>
+struct PerspectiveGradient {
+    T ax, ay;
+    PerspectiveGradient(const Triangle& t, const TriangleFrame& f, const T& a0, const T& a1, const T& a2) {
+        const float iw1 = f.iw0 + f.diw1, iw2 = f.iw0 + f.diw2;
+        const T d1 = a1 * iw1 - a0 * f.iw0, d2 = a2 * iw2 - a0 * f.iw0;
+        ax = d1 * t.l1x + d2 * t.l2x;
+        ay = d1 * t.l1y + d2 * t.l2y;
+    }
+    T dx(const TriangleFrame& f, const T& a, float q) const { return (ax - a * f.qx) / q; }
+    T dy(const TriangleFrame& f, const T& a, float q) const { return (ay - a * f.qy) / q; }
+};
+
+// Wraps a coordinate difference across the u = 0/1 seam of the angular projections.
+inline float wrapDelta(float d) { return d - std::round(d); }
+
+template <Shading S, TexKind K, TexCoordMode M>
+void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
+              glm::vec2* uvOut) {
+    const DrawState& st = in.states[t.state];
+    const Object& obj = *st.object;
+    const Material& mat = obj.material;
+    const TriangleFrame f(in, t);
+    const float py = float(y) + 0.5f - t.y0;
+    const bool trilinear = in.filter == Filter::Trilinear;
+
+    // Per-run constants for texture-coordinate derivatives (trilinear LOD).
+    glm::vec2 affineDx{0}, affineDy{0};
+    PerspectiveGradient<glm::vec2> uvGrad(t, f, t.uv[0], t.uv[1], t.uv[2]);
+    PerspectiveGradient<glm::vec3> pGrad(t, f, f.v[0]->object, f.v[1]->object, f.v[2]->object);
+    if constexpr (K == TexKind::TriangleUv && M == TexCoordMode::Affine) {
+        affineDx = (t.uv[1] - t.uv[0]) * t.l1x + (t.uv[2] - t.uv[0]) * t.l2x;
+        affineDy = (t.uv[1] - t.uv[0]) * t.l1y + (t.uv[2] - t.uv[0]) * t.l2y;
+    }
+
+    // Subdivided: exact coordinates at screen columns that are multiples of `span`, linear between.
+    int segEnd = xBegin;
+    glm::vec2 segUv0{0}, segStep{0};
+    int segStart = xBegin;
+
+    for (int x = xBegin; x < xEnd; ++x) {
+        const float px = float(x) + 0.5f - t.x0;
+        const Bary b = f.at(t, px, py);
+
+        glm::vec3 albedo = mat.color;
+        if constexpr (K != TexKind::None) {
+            glm::vec2 uv{0}, dx{0}, dy{0};
+            if constexpr (K == TexKind::TriangleUv) {
+                if constexpr (M == TexCoordMode::Perspective) {
+                    uv = blend3(t.uv[0], t.uv[1], t.uv[2], b.b1, b.b2);
+                } else if constexpr (M == TexCoordMode::Affine) {
+                    uv = blend3(t.uv[0], t.uv[1], t.uv[2], b.l1, b.l2);
+                    dx = affineDx;
+                    dy = affineDy;
+                } else {
+                    if (x == segEnd) {
+                        segStart = x;
+                        segEnd = (x / in.span + 1) * in.span;
+                        const Bary e = f.at(t, float(segEnd) + 0.5f - t.x0, py);
+                        segUv0 = blend3(t.uv[0], t.uv[1], t.uv[2], b.b1, b.b2);
+                        const glm::vec2 segUv1 = blend3(t.uv[0], t.uv[1], t.uv[2], e.b1, e.b2);
+                        segStep = (segUv1 - segUv0) / float(segEnd - segStart);
+                    }
+                    uv = segUv0 + segStep * float(x - segStart);
+                }
+                if (trilinear && M != TexCoordMode::Affine) {
+                    dx = uvGrad.dx(f, uv, b.q);
+                    dy = uvGrad.dy(f, uv, b.q);
+                }
+            }
+            if constexpr (K == TexKind::ProjectPerPixel || K == TexKind::Procedural) {
+                const glm::vec3 p = blend3(f.v[0]->object, f.v[1]->object, f.v[2]->object, b.b1, b.b2);
+                if constexpr (K == TexKind::Procedural) {
+                    albedo *= evalProcedural(obj.texture.procedural, p);
+                } else {
+                    const TextureDesc& td = obj.texture;
+                    const glm::vec2 meshUv = blend3(f.v[0]->uv, f.v[1]->uv, f.v[2]->uv, b.b1, b.b2);
+                    const glm::vec2 raw = projectTexcoord(td.projection, p, meshUv);
+                    uv = applyScaleOffset(td, raw);
+                    if (trilinear) {
+                        const bool angular = td.projection == Projection::Cylindrical ||
+                                             td.projection == Projection::Spherical;
+                        auto delta = [&](glm::vec3 dp) {
+                            glm::vec2 d = projectTexcoord(td.projection, p + dp, meshUv) - raw;
+                            if (angular) d.x = wrapDelta(d.x);
+                            return d * td.scale;
+                        };
+                        dx = delta(pGrad.dx(f, p, b.q));
+                        dy = delta(pGrad.dy(f, p, b.q));
+                    }
+                }
+            }
+            if constexpr (K != TexKind::Procedural) {
+                albedo *= st.texture->sample(in.filter, uv, dx, dy);
+                if (uvOut) uvOut[x - xBegin] = uv;
+            }
+        }
+
+        glm::vec3 diffuse, specular;
+        if constexpr (S == Shading::Flat) {
+            diffuse = t.flatDiffuse;
+            specular = t.flatSpecular;
+        } else if constexpr (S == Shading::Gouraud) {
+            diffuse = blend3(f.v[0]->diffuse, f.v[1]->diffuse, f.v[2]->diffuse, b.b1, b.b2);
+            specular = blend3(f.v[0]->specular, f.v[1]->specular, f.v[2]->specular, b.b1, b.b2);
+        } else {
+            const glm::vec3 p = blend3(f.v[0]->world, f.v[1]->world, f.v[2]->world, b.b1, b.b2);
+            glm::vec3 n = glm::normalize(blend3(f.v[0]->normal, f.v[1]->normal, f.v[2]->normal, b.b1, b.b2));
+            if (st.bumpPerPixel) {
+                const glm::vec3 po = blend3(f.v[0]->object, f.v[1]->object, f.v[2]->object, b.b1, b.b2);
+                n = perturbNormal(n, st.normalFromObject * bumpGradient(po, obj.bump.frequency), obj.bump.amplitude);
+            }
+            const LightTerms lt = blinnPhong(in.light, mat, p, n);
+            diffuse = lt.diffuse;
+            specular = lt.specular;
+        }
+        out[x - xBegin] = packColor(albedo * diffuse + specular);
+    }
+}
+
+void normalsRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
+                glm::vec2*) {
+    const TriangleFrame f(in, t);
+    const float py = float(y) + 0.5f - t.y0;
+    for (int x = xBegin; x < xEnd; ++x) {
+        const Bary b = f.at(t, float(x) + 0.5f - t.x0, py);
+        const glm::vec3 n = glm::normalize(blend3(f.v[0]->normal, f.v[1]->normal, f.v[2]->normal, b.b1, b.b2));
+        out[x - xBegin] = packColor(n * 0.5f + 0.5f);
+    }
+}
+
+template <Shading S, TexKind K>
+ShadeRunFn byMode(TexCoordMode mode) {
+    switch (mode) {
+    case TexCoordMode::Affine: return &shadeRun<S, K, TexCoordMode::Affine>;
+    case TexCoordMode::Subdivided: return &shadeRun<S, K, TexCoordMode::Subdivided>;
+    default: return &shadeRun<S, K, TexCoordMode::Perspective>;
+    }
+}
+
+template <Shading S>
+ShadeRunFn byKind(TexKind kind, TexCoordMode mode) {
+    switch (kind) {
+    case TexKind::TriangleUv: return byMode<S, TexKind::TriangleUv>(mode);
+    case TexKind::ProjectPerPixel: return &shadeRun<S, TexKind::ProjectPerPixel, TexCoordMode::Perspective>;
+    case TexKind::Procedural: return &shadeRun<S, TexKind::Procedural, TexCoordMode::Perspective>;
+    default: return &shadeRun<S, TexKind::None, TexCoordMode::Perspective>;
+    }
+}
+
+}  // namespace
+
+ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode) {
+    switch (shading) {
+    case Shading::Flat: return byKind<Shading::Flat>(kind, mode);
+    case Shading::Phong: return byKind<Shading::Phong>(kind, mode);
+    default: return byKind<Shading::Gouraud>(kind, mode);
+    }
+}
+
+ShadeRunFn normalsDebugKernel() { return &normalsRun; }
+
+void shadeTile(const ShadeInputs& in, const ShadeRunFn* kernels, const ShadeTarget& target) {
+    for (int y = target.y0; y < target.y1; ++y) {
+        const std::size_t row = std::size_t(y) * target.stride;
+        const std::uint32_t* ids = target.triangleId + row;
+        int x = target.x0;
+        while (x < target.x1) {
+            const std::uint32_t id = ids[x];
+            int end = x + 1;
+            while (end < target.x1 && ids[end] == id) ++end;
+            if (id == kNoTriangle) {
+                for (int i = x; i < end; ++i) {
+                    target.color[row + i] = target.background;
+                    target.objectId[row + i] = -1;
+                }
+            } else {
+                const Triangle& t = in.triangles[id];
+                kernels[t.state](in, t, y, x, end, target.color + row + x, target.uv ? target.uv + row + x : nullptr);
+                const std::int32_t object = in.states[t.state].objectIndex;
+                for (int i = x; i < end; ++i) target.objectId[row + i] = object;
+            }
+            x = end;
+        }
+    }
+}
+
+}  // namespace texview

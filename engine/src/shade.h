@@ -1,0 +1,48 @@
+#pragma once
+// The fragment stage: texturing and lighting for each visible pixel, once, after the depth test.
+// Kernels are specialised per shading model, texture kind and texcoord mode (a table of template
+// instances), so the pixel loop carries no per-pixel state branches.
+#include "pipeline.h"
+#include "raster.h"
+
+namespace texview {
+
+struct ShadeInputs {
+    const ScreenVertex* screen;
+    const Varyings* varyings;
+    const Triangle* triangles;
+    const DrawState* states;
+    LightingContext light;
+    Filter filter;
+    int span;                        // Subdivided texcoords: exact every `span` pixels
+};
+
+struct ShadeTarget {
+    int x0, y0, x1, y1;              // pixel rectangle [x0,x1) x [y0,y1)
+    int stride;
+    const std::uint32_t* triangleId;
+    std::uint32_t* color;
+    std::int32_t* objectId;
+    glm::vec2* uv;                   // nullptr unless the uv debug view asks for coordinates
+    std::uint32_t background;
+};
+
+// How a draw's texture coordinates are produced per pixel.
+enum class TexKind { None, TriangleUv, ProjectPerPixel, Procedural };
+
+using ShadeRunFn = void (*)(const ShadeInputs&, const Triangle&, int y, int xBegin, int xEnd, std::uint32_t* out,
+                            glm::vec2* uvOut);
+
+ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode);
+ShadeRunFn normalsDebugKernel();
+
+// Shades one tile. `kernels` holds one kernel per DrawState.
+void shadeTile(const ShadeInputs& in, const ShadeRunFn* kernels, const ShadeTarget& target);
+
+inline std::uint32_t packColor(glm::vec3 c) {
+    c = glm::clamp(c, 0.0f, 1.0f);
+    return std::uint32_t(c.r * 255.0f + 0.5f) | (std::uint32_t(c.g * 255.0f + 0.5f) << 8) |
+           (std::uint32_t(c.b * 255.0f + 0.5f) << 16) | 0xff000000u;
+}
+
+}  // namespace texview
