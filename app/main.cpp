@@ -1,0 +1,187 @@
+// texview: the viewer (default), `render` (one frame to PNG), `bench` (timed frames, one JSON line),
+// `study` (the coursework's §4 experiment) and `gen-textures` (the texture library generator).
+#include "viewer.h"
+
+#include <texview/camera_path.h>
+#include <texview/image.h>
+#include <texview/renderer.h>
+#include <texview/scene.h>
+#include <texview/study.h>
+#include <texview/texgen.h>
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <numeric>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace texview;
+
+constexpr int kBadInput = 2;
+
+int fail(const std::string& message) {
+    std::fprintf(stderr, "texview: %s\n", message.c_str());
+    return kBadInput;
+}
+
+std::vector<std::string> sizeOverrides(std::vector<std::string> sets, int width, int height) {
+    if (width > 0) sets.push_back("render.width=" + std::to_string(width));
+    if (height > 0) sets.push_back("render.height=" + std::to_string(height));
+    return sets;
+}
+
+void printMessages(Renderer& renderer) {
+    for (const std::string& m : renderer.takeMessages()) std::fprintf(stderr, "texview: warning: %s\n", m.c_str());
+}
+
+int runRender(const std::string& scenePath, const std::string& out, int width, int height,
+              const std::vector<std::string>& sets) {
+    Result<Scene> scene = loadScene(scenePath, sizeOverrides(sets, width, height));
+    if (!scene) return fail(scene.error());
+    Renderer renderer;
+    Framebuffer fb;
+    const FrameStats st = renderer.render(*scene, fb);
+    printMessages(renderer);
+    const std::string err = writePng(out, toImage(fb));
+    if (!err.empty()) return fail(err);
+    std::printf("wrote %s (%dx%d, %.1f ms, %zu triangles drawn)\n", out.c_str(), fb.width, fb.height, st.totalMs,
+                st.trianglesDrawn);
+    return 0;
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct BenchResult {
+    std::vector<double> total, geometry, raster, shade;
+    FrameStats last;
+};
+
+// Three unmeasured frames, then `frames` timed ones. Along a camera path, frame i sits at
+// t = i / (frames - 1) of its duration (warm-up frames at t = 0).
+BenchResult benchScene(Scene& scene, int frames, const CameraPath* path) {
+    Renderer renderer;
+    Framebuffer fb;
+    const Camera base = scene.camera;
+    BenchResult r;
+    for (int i = -3; i < frames; ++i) {
+        if (path) {
+            const double t = frames > 1 ? std::max(0, i) * pathDuration(*path) / (frames - 1) : 0.0;
+            scene.camera = cameraAt(*path, t, base);
+        }
+        const FrameStats st = renderer.render(scene, fb);
+        if (i < 0) continue;
+        r.total.push_back(st.totalMs);
+        r.geometry.push_back(st.geometryMs);
+        r.raster.push_back(st.rasterMs);
+        r.shade.push_back(st.shadeMs);
+        r.last = st;
+    }
+    printMessages(renderer);
+    return r;
+}
+
+int runBench(const std::string& scenePath, int frames, int threads, const std::string& pathFile,
+             const std::vector<std::string>& sets) {
+    std::vector<std::string> all = sets;
+    if (threads >= 0) all.push_back("render.threads=" + std::to_string(threads));
+    Result<Scene> scene = loadScene(scenePath, all);
+    if (!scene) return fail(scene.error());
+    std::optional<CameraPath> path;
+    if (!pathFile.empty()) {
+        Result<CameraPath> p = loadCameraPath(pathFile);
+        if (!p) return fail(p.error());
+        path = *p;
+    }
+    const BenchResult r = benchScene(*scene, frames, path ? &*path : nullptr);
+    const auto [mn, mx] = std::minmax_element(r.total.begin(), r.total.end());
+    const double mean = std::accumulate(r.total.begin(), r.total.end(), 0.0) / double(r.total.size());
+    std::printf("{\"scene\": \"%s\", \"frames\": %d, \"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f, "
+                "\"mean_ms\": %.3f, \"geometry_ms\": %.3f, \"raster_ms\": %.3f, \"shade_ms\": %.3f, "
+                "\"triangles_in\": %zu, \"triangles_drawn\": %zu, \"pixels_shaded\": %zu, \"threads\": %d, "
+                "\"width\": %d, \"height\": %d}\n",
+                scenePath.c_str(), frames, median(r.total), *mn, *mx, mean, median(r.geometry), median(r.raster),
+                median(r.shade), r.last.trianglesIn, r.last.trianglesDrawn, r.last.pixelsShaded, r.last.threads,
+                scene->render.width, scene->render.height);
+    return 0;
+}
+
+int runGenTextures(const std::string& dir) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    for (const NamedImage& ni : generateTextureLibrary()) {
+        const std::string path = (std::filesystem::path(dir) / ni.name).string();
+        const std::string err = writePng(path, ni.image);
+        if (!err.empty()) return fail(err);
+        std::printf("wrote %s (%dx%d)\n", path.c_str(), ni.image.width, ni.image.height);
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"texview: a real-time CPU renderer for texture mapping"};
+    app.require_subcommand(0, 1);
+
+    app::ViewerOptions viewer;
+    int viewerWidth = 0, viewerHeight = 0;
+    app.add_option("scene", viewer.scenePath, "Scene file to open (default: the built-in default scene)");
+    app.add_option("--width", viewerWidth, "Window width")->check(CLI::Range(1, 16384));
+    app.add_option("--height", viewerHeight, "Window height")->check(CLI::Range(1, 16384));
+    app.add_option("--frames", viewer.frames, "Exit after N frames")->check(CLI::NonNegativeNumber);
+    app.add_option("--screenshot", viewer.screenshotPath, "Write the last frame to this PNG");
+    app.add_flag("--hide-ui", viewer.hideUi, "Leave the UI out of the screenshot");
+    app.add_option("--play", viewer.playPath, "Fly this recorded camera path");
+    app.add_option("--stats", viewer.statsPath, "Write per-frame engine/present milliseconds as CSV");
+
+    std::string scene, out, pathFile, dir = "assets/textures";
+    int width = 0, height = 0, frames = 30, threads = -1;
+    std::vector<std::string> sets;
+
+    CLI::App* render = app.add_subcommand("render", "Render one frame to a PNG");
+    render->add_option("scene", scene, "Scene file")->required();
+    render->add_option("-o,--output", out, "Output PNG")->required();
+    render->add_option("--width", width, "Override render.width")->check(CLI::Range(1, 16384));
+    render->add_option("--height", height, "Override render.height")->check(CLI::Range(1, 16384));
+    render->add_option("--set", sets, "Override a scene field: PATH=VALUE (e.g. render.shading=phong)");
+
+    CLI::App* bench = app.add_subcommand("bench", "Time N frames and print one JSON line");
+    bench->add_option("scene", scene, "Scene file")->required();
+    bench->add_option("--frames", frames, "Measured frames (after 3 unmeasured)")->check(CLI::Range(1, 100000));
+    bench->add_option("--threads", threads, "Render threads (0 = all)")->check(CLI::NonNegativeNumber);
+    bench->add_option("--path", pathFile, "Fly this camera path during the timed frames");
+    bench->add_option("--width", width, "Override render.width")->check(CLI::Range(1, 16384));
+    bench->add_option("--height", height, "Override render.height")->check(CLI::Range(1, 16384));
+    bench->add_option("--set", sets, "Override a scene field: PATH=VALUE");
+
+    CLI::App* gen = app.add_subcommand("gen-textures", "Write the generated texture library");
+    gen->add_option("dir", dir, "Output folder (default assets/textures)");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::string what = e.what();
+        return fail(what + " (run texview --help)");
+    }
+
+    if (*render) return runRender(scene, out, width, height, sets);
+    if (*bench) return runBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height));
+    if (*gen) return runGenTextures(dir);
+    if (viewerWidth > 0) viewer.width = viewerWidth;
+    if (viewerHeight > 0) viewer.height = viewerHeight;
+    return app::runViewer(viewer);
+}

@@ -1,0 +1,351 @@
+// Coverage: watertightness with the top-left rule, depth order, and the near plane.
+#include "support.h"
+
+#include <texview/camera.h>
+#include <texview/mesh.h>
+#include <texview/renderer.h>
+
+#include <catch2/catch.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <cmath>
+
+using namespace texview;
+
+namespace {
+
+struct Projected {
+    glm::dvec2 p[3];
+};
+
+// The mesh's front-facing triangles projected to pixels, in double precision, by the same SPEC
+// matrices but none of the renderer's code.
+std::vector<Projected> frontTriangles(const Scene& s, const Object& o) {
+    const Mesh m = buildMesh(o.shape, o.segments);
+    const glm::dmat4 clip = glm::dmat4(clipFromWorld(s.camera, s.render.width, s.render.height)) *
+                            glm::dmat4(worldFromObject(o));
+    std::vector<Projected> out;
+    for (std::size_t t = 0; t < m.triangleCount(); ++t) {
+        Projected pr;
+        for (int i = 0; i < 3; ++i) {
+            const glm::dvec4 c = clip * glm::dvec4(glm::dvec3(m.positions[m.indices[3 * t + i]]), 1.0);
+            REQUIRE(c.w > 0);
+            pr.p[i] = {(c.x / c.w * 0.5 + 0.5) * s.render.width, (0.5 - c.y / c.w * 0.5) * s.render.height};
+        }
+        const double area = (pr.p[1].x - pr.p[0].x) * (pr.p[2].y - pr.p[0].y) -
+                            (pr.p[1].y - pr.p[0].y) * (pr.p[2].x - pr.p[0].x);
+        if (m.closed ? area > 0 : area != 0) out.push_back(pr);  // clockwise on screen = front
+    }
+    return out;
+}
+
+// Signed distance (pixels) from q to the triangle's boundary; > 0 inside.
+double insideDistance(const Projected& t, glm::dvec2 q) {
+    double d = 1e30;
+    double area = (t.p[1].x - t.p[0].x) * (t.p[2].y - t.p[0].y) - (t.p[1].y - t.p[0].y) * (t.p[2].x - t.p[0].x);
+    const double sign = area > 0 ? 1 : -1;
+    for (int i = 0; i < 3; ++i) {
+        const glm::dvec2 a = t.p[i], b = t.p[(i + 1) % 3];
+        const glm::dvec2 e = b - a;
+        const double len = glm::length(e);
+        if (len == 0) return -1;
+        d = std::min(d, sign * (e.x * (q.y - a.y) - e.y * (q.x - a.x)) / len);
+    }
+    return d;
+}
+
+struct CoverageReport {
+    std::size_t twice = 0, missed = 0, extra = 0, covered = 0, ambiguous = 0;
+};
+
+CoverageReport checkCoverage(Scene s) {
+    s.render.debug = DebugView::Overdraw;
+    Renderer r;
+    Framebuffer fb;
+    r.render(s, fb);
+    const auto tris = frontTriangles(s, s.objects[0]);
+    CoverageReport rep;
+    for (int y = 0; y < fb.height; ++y)
+        for (int x = 0; x < fb.width; ++x) {
+            const glm::dvec2 q{x + 0.5, y + 0.5};
+            double best = -1e30;
+            for (const auto& t : tris) best = std::max(best, insideDistance(t, q));
+            const int count = fb.overdraw[fb.index(x, y)];
+            rep.covered += count > 0;
+            if (count > 1) ++rep.twice;
+            if (std::abs(best) < 0.01) {  // within the 1/256-pixel vertex snap of a silhouette edge: either answer is right
+                ++rep.ambiguous;
+                continue;
+            }
+            if (best > 0 && count == 0) ++rep.missed;
+            if (best < 0 && count > 0) ++rep.extra;
+        }
+    return rep;
+}
+
+Scene facingPlaneScene(glm::vec3 camPos, glm::vec3 rot, float segments) {
+    Scene s = test::tinyScene(97, 61);
+    s.camera.position = camPos;
+    s.camera.target = {0.013f, 0.021f, 0};
+    s.camera.up = {0, 1, 0};
+    Object o;
+    o.shape = Shape::Plane;
+    o.segments = int(segments);
+    o.rotationDeg = rot;
+    o.scale = {1.3f, 0.9f, 1};
+    s.objects.push_back(o);
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("a subdivided plane facing the camera covers each pixel of its silhouette exactly once", "[raster]") {
+    const glm::vec3 poses[] = {{0, 0, 3}, {0.37f, -0.21f, 2.71f}, {-0.5f, 0.25f, 1.93f}};
+    const glm::vec3 rotations[] = {{0, 0, 0}, {3.7f, -11.3f, 17.9f}, {0, 0, 45}};
+    for (const auto& pos : poses)
+        for (const auto& rot : rotations) {
+            const CoverageReport rep = checkCoverage(facingPlaneScene(pos, rot, 7));
+            INFO("camera " << pos.x << "," << pos.y << "," << pos.z << " rotation " << rot.x << "," << rot.y << "," << rot.z);
+            CHECK(rep.covered > 500);
+            CHECK(rep.twice == 0);
+            CHECK(rep.missed == 0);
+            CHECK(rep.extra == 0);
+        }
+}
+
+TEST_CASE("a 64-segment sphere covers its silhouette exactly once from several poses", "[raster]") {
+    const glm::vec3 poses[] = {{0, -4, 0}, {1.37f, -3.11f, 0.73f}, {-2.5f, 1.25f, 2.05f}};
+    const glm::vec3 rotations[] = {{0, 0, 0}, {13.1f, 27.7f, 5.3f}};
+    for (const auto& pos : poses)
+        for (const auto& rot : rotations) {
+            Scene s = test::tinyScene(128, 96);
+            s.camera.position = pos;
+            s.camera.target = {0.031f, -0.017f, 0.009f};
+            Object o;
+            o.shape = Shape::Sphere;
+            o.segments = 64;
+            o.position = {0.05f, 0.02f, -0.03f};
+            o.rotationDeg = rot;
+            s.objects.push_back(o);
+            const CoverageReport rep = checkCoverage(s);
+            INFO("camera " << pos.x << "," << pos.y << "," << pos.z);
+            CHECK(rep.covered > 1000);
+            CHECK(rep.twice == 0);
+            CHECK(rep.missed == 0);
+            CHECK(rep.extra == 0);
+        }
+}
+
+TEST_CASE("edges through exact pixel centres go to exactly one triangle (top-left rule)", "[raster]") {
+    // The screen spans [-1,1] in 64 pixels (1/32 each); a 9x9 plane of half-size 31.5/32 puts every
+    // grid vertex and grid line on pixel centres 0, 7, ..., 63. Left/top edges own their centres,
+    // right/bottom ones do not: exactly 63 x 63 pixels, none twice.
+    Scene s = test::tinyScene(64, 64);
+    s.camera.position = {0, 0, 2};
+    s.camera.target = {0, 0, 0};
+    s.camera.up = {0, 1, 0};
+    s.camera.fovYDeg = float(2 * glm::degrees(std::atan(0.5)));
+    Object o;
+    o.shape = Shape::Plane;
+    o.segments = 9;
+    o.scale = {31.5f / 32, 31.5f / 32, 1};
+    s.objects.push_back(o);
+    s.render.debug = DebugView::Overdraw;
+    Renderer r;
+    Framebuffer fb;
+    r.render(s, fb);
+    std::size_t twice = 0, once = 0;
+    for (std::uint16_t c : fb.overdraw) {
+        twice += c > 1;
+        once += c == 1;
+    }
+    CHECK(twice == 0);
+    CHECK(once == 63u * 63u);
+    CHECK(fb.overdraw[fb.index(0, 0)] == 1);
+    CHECK(fb.overdraw[fb.index(63, 10)] == 0);
+    CHECK(fb.overdraw[fb.index(10, 63)] == 0);
+}
+
+TEST_CASE("overlapping objects give the same image in either draw order", "[raster]") {
+    Scene s = test::tinyScene(96, 72);
+    s.camera.position = {1, -5, 2};
+    Object a;
+    a.shape = Shape::Sphere;
+    a.segments = 24;
+    a.material.color = {0.9f, 0.2f, 0.2f};
+    Object b;
+    b.shape = Shape::Cube;
+    b.segments = 2;
+    b.position = {0.6f, -0.3f, 0.2f};
+    b.rotationDeg = {10, 20, 30};
+    b.scale = {0.7f, 0.7f, 0.7f};
+    b.material.color = {0.2f, 0.3f, 0.9f};
+    s.objects = {a, b};
+    Renderer r;
+    Framebuffer f1, f2;
+    r.render(s, f1);
+    s.objects = {b, a};
+    r.render(s, f2);
+    std::size_t differ = 0, redPixels = 0, bluePixels = 0;
+    for (int y = 0; y < f1.height; ++y)
+        for (int x = 0; x < f1.width; ++x) {
+            differ += f1.pixel(x, y) != f2.pixel(x, y);
+            const auto p = f1.pixel(x, y);
+            redPixels += p.r > p.b + 20;
+            bluePixels += p.b > p.r + 20;
+        }
+    CHECK(differ == 0);
+    CHECK(redPixels > 100);
+    CHECK(bluePixels > 100);
+}
+
+namespace {
+
+// Ray from the eye through pixel centre (x, y), in world space.
+glm::dvec3 rayDirection(const Scene& s, double x, double y) {
+    const glm::dmat4 inv = glm::inverse(glm::dmat4(clipFromWorld(s.camera, s.render.width, s.render.height)));
+    const double nx = x / s.render.width * 2 - 1, ny = 1 - y / s.render.height * 2;
+    const glm::dvec4 far = inv * glm::dvec4(nx, ny, 1, 1);
+    return glm::normalize(glm::dvec3(far) / far.w - glm::dvec3(s.camera.position));
+}
+
+double viewDepth(const Scene& s, glm::dvec3 p) {
+    const glm::dvec3 fwd = glm::normalize(glm::dvec3(s.camera.target - s.camera.position));
+    return glm::dot(p - glm::dvec3(s.camera.position), fwd);
+}
+
+// Allows a mismatch only where the analytic answer itself changes within one pixel.
+std::size_t mismatchesAwayFromEdges(const std::vector<int>& expected, const Framebuffer& fb) {
+    std::size_t bad = 0;
+    for (int y = 0; y < fb.height; ++y)
+        for (int x = 0; x < fb.width; ++x) {
+            const int e = expected[fb.index(x, y)];
+            if (fb.objectId[fb.index(x, y)] == e) continue;
+            bool edge = false;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const int xx = x + dx, yy = y + dy;
+                    if (xx >= 0 && yy >= 0 && xx < fb.width && yy < fb.height && expected[fb.index(xx, yy)] != e)
+                        edge = true;
+                }
+            bad += !edge;
+        }
+    return bad;
+}
+
+bool finiteFrame(const Framebuffer& fb) {
+    for (std::size_t i = 0; i < fb.depth.size(); ++i)
+        if (fb.objectId[i] >= 0 && !(fb.depth[i] >= 0 && fb.depth[i] <= 1)) return false;
+    return true;
+}
+
+}  // namespace
+
+TEST_CASE("a near plane cutting through a sphere leaves the true coverage, no NaN, no streaks", "[raster][clip]") {
+    Scene s = test::tinyScene(160, 120);
+    s.camera.near = 0.7f;
+    s.camera.position = {0.1f, -1.6f, 0.05f};  // 0.6 outside the surface, so the near plane cuts it
+    s.camera.target = {0, 0, 0};
+    Object o;
+    o.shape = Shape::Sphere;
+    o.segments = 256;
+    s.objects.push_back(o);
+    Renderer r;
+    Framebuffer fb;
+    r.render(s, fb);
+    REQUIRE(finiteFrame(fb));
+
+    // Closed and back-face culled: a pixel shows the sphere iff the ray's entry point lies in [near, far].
+    std::vector<int> expected(fb.color.size(), -1);
+    std::size_t hole = 0, covered = 0;
+    const glm::dvec3 eye(s.camera.position);
+    for (int y = 0; y < fb.height; ++y)
+        for (int x = 0; x < fb.width; ++x) {
+            const glm::dvec3 d = rayDirection(s, x + 0.5, y + 0.5);
+            const double b = glm::dot(eye, d), c = glm::dot(eye, eye) - 1, disc = b * b - c;
+            if (disc < 0) continue;
+            const double t = -b - std::sqrt(disc);
+            const double depth = viewDepth(s, eye + t * d);
+            if (depth >= s.camera.near && depth <= s.camera.far) {
+                expected[fb.index(x, y)] = 0;
+                ++covered;
+            } else if (t > 0) {
+                ++hole;
+            }
+        }
+    REQUIRE(hole > 500);     // the cut is really in view
+    REQUIRE(covered > 500);
+    CHECK(mismatchesAwayFromEdges(expected, fb) == 0);
+}
+
+TEST_CASE("a camera inside a room of planes sees every wall it should, with no gaps", "[raster][clip]") {
+    Scene s = test::tinyScene(160, 120);
+    s.camera.position = {0.3f, -0.7f, 0.2f};
+    s.camera.target = {2.0f, 1.0f, 0.4f};
+    s.camera.near = 0.05f;
+    s.camera.fovYDeg = 100;
+    // Walls of the box [-1,1]^3, two-sided planes, each with its own id.
+    const glm::vec3 positions[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    const glm::vec3 rotations[6] = {{0, 90, 0}, {0, 90, 0}, {90, 0, 0}, {90, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    for (int i = 0; i < 6; ++i) {
+        Object w;
+        w.shape = Shape::Plane;
+        w.segments = 3;
+        w.position = positions[i];
+        w.rotationDeg = rotations[i];
+        s.objects.push_back(w);
+    }
+    Renderer r;
+    Framebuffer fb;
+    r.render(s, fb);
+    REQUIRE(finiteFrame(fb));
+    std::vector<int> expected(fb.color.size(), -1);
+    const glm::dvec3 eye(s.camera.position);
+    for (int y = 0; y < fb.height; ++y)
+        for (int x = 0; x < fb.width; ++x) {
+            const glm::dvec3 d = rayDirection(s, x + 0.5, y + 0.5);
+            double best = 1e30;
+            int id = -1;
+            for (int i = 0; i < 6; ++i) {
+                const int axis = i / 2;
+                const double wall = i % 2 ? -1 : 1;
+                if (d[axis] == 0) continue;
+                const double t = (wall - eye[axis]) / d[axis];
+                if (t > 0 && t < best) best = t, id = i;
+            }
+            expected[fb.index(x, y)] = id;
+        }
+    std::size_t background = 0;
+    for (std::int32_t id : fb.objectId) background += id < 0;
+    CHECK(background == 0);
+    CHECK(mismatchesAwayFromEdges(expected, fb) == 0);
+}
+
+TEST_CASE("triangles behind the camera or crossing w = 0 never reach the rasterizer unclipped", "[raster][clip]") {
+    // A huge floor under a level camera extends far behind it; without clipping it would wrap.
+    Scene s = test::tinyScene(120, 80);
+    s.camera.position = {0.2f, 0.1f, 1};
+    s.camera.target = {0, 10, 0.5f};
+    s.camera.far = 5000;
+    Object floor;
+    floor.shape = Shape::Plane;
+    floor.segments = 1;
+    floor.scale = {1000, 1000, 1};
+    s.objects.push_back(floor);
+    Renderer r;
+    Framebuffer fb;
+    r.render(s, fb);
+    REQUIRE(finiteFrame(fb));
+    std::vector<int> expected(fb.color.size(), -1);
+    const glm::dvec3 eye(s.camera.position);
+    std::size_t floorPixels = 0;
+    for (int y = 0; y < fb.height; ++y)
+        for (int x = 0; x < fb.width; ++x) {
+            const glm::dvec3 d = rayDirection(s, x + 0.5, y + 0.5);
+            if (d.z >= 0) continue;
+            const glm::dvec3 hit = eye + (-eye.z / d.z) * d;
+            if (std::abs(hit.x) <= 1000 && std::abs(hit.y) <= 1000) expected[fb.index(x, y)] = 0, ++floorPixels;
+        }
+    REQUIRE(floorPixels > 2000);
+    CHECK(mismatchesAwayFromEdges(expected, fb) == 0);
+}
