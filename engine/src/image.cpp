@@ -1,0 +1,146 @@
+#include <texview/image.h>
+
+#include <texview/scene.h>
+
+#include <stb_image.h>
+#include <stb_image_write.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <system_error>
+
+namespace texview {
+
+namespace {
+
+// A compressed file can't sensibly be larger than the largest image it may decode to.
+constexpr std::uintmax_t kMaxFileBytes = kMaxImageBytes + (std::uintmax_t(16) << 20);
+
+std::string sizeText(long long w, long long h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+// stbi_info refuses some huge PNG headers without reporting their size (and its reason is then
+// overwritten by the other formats' probes). Reading the IHDR ourselves keeps the message about
+// the size, not about corruption.
+bool peekPngSize(const std::vector<unsigned char>& bytes, long long& w, long long& h) {
+    static const unsigned char kSignature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
+    if (bytes.size() < 24 || std::memcmp(bytes.data(), kSignature, 8) != 0 ||
+        std::memcmp(bytes.data() + 12, "IHDR", 4) != 0)
+        return false;
+    auto be32 = [&](std::size_t at) {
+        long long v = 0;
+        for (int k = 0; k < 4; ++k) v = (v << 8) | bytes[at + std::size_t(k)];
+        return v;
+    };
+    w = be32(16);
+    h = be32(20);
+    return true;
+}
+
+std::string checkSize(const std::string& path, long long w, long long h) {
+    if (w <= 0 || h <= 0) return path + ": corrupt or truncated image (" + sizeText(w, h) + " pixels)";
+    if (w > kMaxImageSide || h > kMaxImageSide)
+        return path + ": " + sizeText(w, h) + " is over the " + std::to_string(kMaxImageSide) + "-pixel limit";
+    unsigned long long bytes = (unsigned long long)w * (unsigned long long)h * 4;
+    if (bytes > kMaxImageBytes)
+        return path + ": " + sizeText(w, h) + " decodes to " + std::to_string(bytes >> 20) + " MiB, over the " +
+               std::to_string(kMaxImageBytes >> 20) + " MiB limit";
+    return "";
+}
+
+const char* stbReason() {
+    const char* r = stbi_failure_reason();
+    return r ? r : "unknown error";
+}
+
+}  // namespace
+
+Result<Image> loadImage(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::file_status st = fs::status(path, ec);
+    if (!fs::exists(st)) return Result<Image>::failure(path + ": no such file");
+    if (fs::is_directory(st)) return Result<Image>::failure(path + ": is a directory, not an image");
+    std::uintmax_t fileBytes = fs::file_size(path, ec);
+    if (ec) return Result<Image>::failure(path + ": cannot read (" + ec.message() + ")");
+    if (fileBytes == 0) return Result<Image>::failure(path + ": empty file");
+    if (fileBytes > kMaxFileBytes)
+        return Result<Image>::failure(path + ": file is " + std::to_string(fileBytes >> 20) +
+                                      " MiB, over the limit for an image");
+
+    std::vector<unsigned char> bytes(fileBytes);
+    {
+        std::ifstream in(path, std::ios::binary);
+        if (!in) return Result<Image>::failure(path + ": cannot open for reading");
+        in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size()));
+        if (std::size_t(in.gcount()) != bytes.size()) return Result<Image>::failure(path + ": read failed");
+    }
+    const int len = int(bytes.size());
+
+    // Header first: refuse what is too big before allocating for it.
+    int w = 0, h = 0, channels = 0;
+    if (!stbi_info_from_memory(bytes.data(), len, &w, &h, &channels)) {
+        const std::string reason = stbReason();
+        long long pw = 0, ph = 0;
+        if (peekPngSize(bytes, pw, ph)) {
+            std::string sizeError = checkSize(path, pw, ph);
+            if (!sizeError.empty()) return Result<Image>::failure(sizeError);
+        }
+        return Result<Image>::failure(path + ": corrupt or truncated image (" + reason + ")");
+    }
+    if (std::string sizeError = checkSize(path, w, h); !sizeError.empty()) return Result<Image>::failure(sizeError);
+
+    int dw = 0, dh = 0;
+    stbi_uc* pixels = stbi_load_from_memory(bytes.data(), len, &dw, &dh, &channels, 4);
+    if (!pixels) return Result<Image>::failure(path + ": corrupt or truncated image (" + stbReason() + ")");
+    if (dw != w || dh != h) {
+        stbi_image_free(pixels);
+        return Result<Image>::failure(path + ": corrupt or truncated image (header says " + sizeText(w, h) +
+                                      ", data " + sizeText(dw, dh) + ")");
+    }
+    Image image(w, h);
+    std::memcpy(image.rgba.data(), pixels, image.rgba.size());
+    stbi_image_free(pixels);
+    return image;
+}
+
+Image placeholderImage(int size, int cell) {
+    if (size < 1) size = 1;
+    if (cell < 1) cell = 1;
+    Image image(size, size);
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            bool magenta = ((x / cell) + (y / cell)) % 2 == 0;
+            std::uint8_t* t = image.texel(x, y);
+            t[0] = magenta ? 255 : 0;
+            t[1] = 0;
+            t[2] = magenta ? 255 : 0;
+            t[3] = 255;
+        }
+    return image;
+}
+
+std::string writePng(const std::string& path, int width, int height, const std::uint8_t* rgba) {
+    if (width < 1 || height < 1 || width > kMaxImageSide || height > kMaxImageSide)
+        return path + ": cannot write a " + sizeText(width, height) + " image";
+    if (!rgba) return path + ": no pixel data";
+    std::vector<unsigned char> png;
+    auto append = [](void* context, void* data, int size) {
+        auto* out = static_cast<std::vector<unsigned char>*>(context);
+        const auto* p = static_cast<const unsigned char*>(data);
+        out->insert(out->end(), p, p + size);
+    };
+    if (!stbi_write_png_to_func(append, &png, width, height, 4, rgba, width * 4) || png.empty())
+        return path + ": PNG encoding failed";
+    return writeFileAtomic(path, png.data(), png.size());
+}
+
+std::string writePng(const std::string& path, const Image& image) {
+    if (image.rgba.size() != std::size_t(image.width) * std::size_t(image.height) * 4 || image.rgba.empty())
+        return path + ": image has " + std::to_string(image.rgba.size()) + " bytes for " +
+               sizeText(image.width, image.height) + " pixels";
+    return writePng(path, image.width, image.height, image.rgba.data());
+}
+
+}  // namespace texview
