@@ -1,0 +1,196 @@
+#include <texview/texture.h>
+
+#include <stb_perlin.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace texview {
+
+namespace {
+
+constexpr float kPi = 3.14159265358979323846f;
+// Cell boundaries are nudged by this many cells so that a face lying exactly on a boundary
+// (a cube face at x = 1 with frequency 4) falls on one side consistently instead of flickering.
+constexpr float kCellBias = 1.0e-3f;
+
+inline int clampOctaves(int octaves) { return std::clamp(octaves, 1, 12); }
+
+inline glm::vec3 mixColor(const ProceduralParams& params, float s) {
+    s = std::clamp(s, 0.0f, 1.0f);
+    return params.color0 + (params.color1 - params.color0) * s;
+}
+
+inline float smoothstep(float e0, float e1, float x) {
+    float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
+    return t * t * (3.0f - 2.0f * t);
+}
+
+// Sum of |noise| over octaves (Perlin's turbulence), normalised to about [0,1].
+float turbulence(glm::vec3 q, int octaves) {
+    float norm = 2.0f * (1.0f - std::ldexp(1.0f, -octaves));  // sum of the octave weights
+    return stb_perlin_turbulence_noise3(q.x, q.y, q.z, 2.0f, 0.5f, octaves) / norm;
+}
+
+// Fractal sum of noise over octaves, normalised to about [-1,1] (typically within +-0.6).
+float fbm(glm::vec3 q, int octaves) {
+    float norm = 2.0f * (1.0f - std::ldexp(1.0f, -octaves));
+    return stb_perlin_fbm_noise3(q.x, q.y, q.z, 2.0f, 0.5f, octaves) / norm;
+}
+
+glm::vec3 checker(const ProceduralParams& params, glm::vec3 q) {
+    int parity = int(std::floor(q.x + kCellBias)) + int(std::floor(q.y + kCellBias)) +
+                 int(std::floor(q.z + kCellBias));
+    return (parity & 1) ? params.color1 : params.color0;
+}
+
+glm::vec3 stripes(const ProceduralParams& params, glm::vec3 q) {
+    float t = q.x + kCellBias;
+    return (t - std::floor(t)) < 0.5f ? params.color0 : params.color1;
+}
+
+// Veins where sin(pi (x + turbulence T(q))) crosses zero: dark lines with a soft halo on a
+// cloudy base. The noise runs at half the vein rate so veins wander rather than scribble.
+glm::vec3 marble(const ProceduralParams& params, glm::vec3 q) {
+    const int octaves = clampOctaves(params.octaves);
+    const float phase = 0.5f * q.x + params.turbulence * 1.5f * turbulence(q * 0.5f, octaves);
+    const float wave = std::fabs(std::sin(kPi * phase));
+    const float vein = std::pow(1.0f - wave, 5.0f);
+    const float halo = std::pow(1.0f - wave, 1.5f);
+    const float cloud = 0.5f + 0.5f * fbm(q * 0.75f + glm::vec3(31.7f, 7.3f, 3.1f), octaves);
+    return mixColor(params, 0.85f * vein + 0.2f * halo + 0.15f * cloud);
+}
+
+// Rings around the object's z axis, `rings` per unit radius, wobbled by noise that varies
+// slowly along z (long straight grain); each ring darkens slowly and ends in a steep but
+// continuous fall back to early wood.
+glm::vec3 wood(const ProceduralParams& params, glm::vec3 p, glm::vec3 q) {
+    const int octaves = clampOctaves(params.octaves);
+    const float r = std::sqrt(p.x * p.x + p.y * p.y);
+    const glm::vec3 qn(q.x, q.y, q.z * 0.25f);
+    const float phase = params.rings * r + params.turbulence * 0.4f * fbm(qn, octaves);
+    const float t = phase - std::floor(phase);
+    constexpr float kFall = 0.94f;  // ring phase where late wood turns back to early wood
+    const float rise = t / kFall;
+    const float ring = t < kFall ? 0.75f * rise * rise * rise * rise + 0.25f * smoothstep(0.8f, 1.0f, rise)
+                                 : (1.0f - t) / (1.0f - kFall);
+    const float grain = 0.06f * stb_perlin_noise3(q.x * 8.0f, q.y * 8.0f, q.z * 0.5f, 0, 0, 0);
+    return mixColor(params, 0.1f + 0.8f * ring + grain);
+}
+
+glm::vec3 noise(const ProceduralParams& params, glm::vec3 q) {
+    return mixColor(params, 0.5f + 0.9f * fbm(q, clampOctaves(params.octaves)));
+}
+
+// A sphere of `radius` (in cells) centred on every lattice point of q. Centres on the lattice,
+// not in the cells, so faces on cell planes (cube faces) cut the dots through their middles.
+glm::vec3 dots(const ProceduralParams& params, glm::vec3 q) {
+    const glm::vec3 d = q - glm::floor(q + 0.5f);
+    const float dist = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+    const float edge = 0.01f;
+    return mixColor(params, 1.0f - smoothstep(params.radius - edge, params.radius + edge, dist));
+}
+
+// Gradient noise with its analytic derivative (the bump field). Our own lattice hash rather
+// than stb_perlin, because the shading normal needs the exact gradient, cheaply, per pixel.
+inline std::uint32_t hashLattice(int x, int y, int z) {
+    std::uint32_t h = std::uint32_t(x) * 0x8da6b343u ^ std::uint32_t(y) * 0xd8163841u ^
+                      std::uint32_t(z) * 0xcb1ab31fu;
+    h ^= h >> 16;
+    h *= 0x7feb352du;
+    h ^= h >> 15;
+    h *= 0x846ca68bu;
+    h ^= h >> 16;
+    return h;
+}
+
+// Perlin's 12 cube-edge directions, four repeated to make 16.
+constexpr float kGradients[16][3] = {{1, 1, 0},  {-1, 1, 0}, {1, -1, 0}, {-1, -1, 0}, {1, 0, 1},  {-1, 0, 1},
+                                     {1, 0, -1}, {-1, 0, -1}, {0, 1, 1}, {0, -1, 1},  {0, 1, -1}, {0, -1, -1},
+                                     {1, 1, 0},  {-1, 1, 0},  {0, -1, 1}, {0, -1, -1}};
+
+struct NoiseSample {
+    float value;
+    glm::vec3 gradient;
+};
+
+NoiseSample gradientNoise(glm::vec3 q) {
+    const float fx = std::floor(q.x), fy = std::floor(q.y), fz = std::floor(q.z);
+    const int ix = int(fx), iy = int(fy), iz = int(fz);
+    const glm::vec3 f(q.x - fx, q.y - fy, q.z - fz);
+    // Quintic fade and its derivative.
+    const glm::vec3 u = f * f * f * (f * (f * 6.0f - 15.0f) + 10.0f);
+    const glm::vec3 du = 30.0f * f * f * (f * (f - 2.0f) + 1.0f);
+
+    glm::vec3 g[8];
+    float n[8];
+    for (int c = 0; c < 8; ++c) {
+        const int cx = c & 1, cy = (c >> 1) & 1, cz = c >> 2;
+        const float* gr = kGradients[hashLattice(ix + cx, iy + cy, iz + cz) & 15];
+        g[c] = glm::vec3(gr[0], gr[1], gr[2]);
+        n[c] = glm::dot(g[c], f - glm::vec3(cx, cy, cz));
+    }
+    // value = k0 + k1 u + k2 v + k3 w + k4 uv + k5 vw + k6 wu + k7 uvw (corners indexed x + 2y + 4z)
+    const float k0 = n[0], k1 = n[1] - n[0], k2 = n[2] - n[0], k3 = n[4] - n[0];
+    const float k4 = n[0] - n[1] - n[2] + n[3];
+    const float k5 = n[0] - n[2] - n[4] + n[6];
+    const float k6 = n[0] - n[1] - n[4] + n[5];
+    const float k7 = -n[0] + n[1] + n[2] - n[3] + n[4] - n[5] - n[6] + n[7];
+    const glm::vec3 g0 = g[0], g1 = g[1] - g[0], g2 = g[2] - g[0], g3 = g[4] - g[0];
+    const glm::vec3 g4 = g[0] - g[1] - g[2] + g[3];
+    const glm::vec3 g5 = g[0] - g[2] - g[4] + g[6];
+    const glm::vec3 g6 = g[0] - g[1] - g[4] + g[5];
+    const glm::vec3 g7 = -g[0] + g[1] + g[2] - g[3] + g[4] - g[5] - g[6] + g[7];
+
+    NoiseSample s;
+    s.value = k0 + k1 * u.x + k2 * u.y + k3 * u.z + k4 * u.x * u.y + k5 * u.y * u.z + k6 * u.z * u.x +
+              k7 * u.x * u.y * u.z;
+    s.gradient = g0 + g1 * u.x + g2 * u.y + g3 * u.z + g4 * (u.x * u.y) + g5 * (u.y * u.z) + g6 * (u.z * u.x) +
+                 g7 * (u.x * u.y * u.z) +
+                 du * glm::vec3(k1 + k4 * u.y + k6 * u.z + k7 * u.y * u.z, k2 + k5 * u.z + k4 * u.x + k7 * u.z * u.x,
+                                k3 + k6 * u.x + k5 * u.y + k7 * u.x * u.y);
+    return s;
+}
+
+// Two octaves; the second is shifted so the lattice zeros of the two don't coincide.
+const glm::vec3 kOctaveShift(17.31f, 5.13f, 9.77f);
+constexpr float kBumpNorm = 1.0f / 1.5f;
+
+}  // namespace
+
+glm::vec3 evalProcedural(const ProceduralParams& params, glm::vec3 p) {
+    const glm::vec3 q = p * params.frequency;
+    switch (params.function) {
+    case ProceduralFunction::Checker: return checker(params, q);
+    case ProceduralFunction::Stripes: return stripes(params, q);
+    case ProceduralFunction::Marble: return marble(params, q);
+    case ProceduralFunction::Wood: return wood(params, p, q);
+    case ProceduralFunction::Noise: return noise(params, q);
+    case ProceduralFunction::Dots: return dots(params, q);
+    }
+    return params.color0;
+}
+
+float bumpNoise(glm::vec3 p) {
+    return (gradientNoise(p).value + 0.5f * gradientNoise(p * 2.0f + kOctaveShift).value) * kBumpNorm;
+}
+
+glm::vec3 bumpGradient(glm::vec3 p, float frequency) {
+    const glm::vec3 q = p * frequency;
+    const glm::vec3 g = gradientNoise(q).gradient + gradientNoise(q * 2.0f + kOctaveShift).gradient;
+    // d/dp of N(f p) = f N'(f p); the second octave's inner factor 2 cancels its weight 0.5.
+    return g * (frequency * kBumpNorm);
+}
+
+glm::vec3 perturbNormal(glm::vec3 n, glm::vec3 gradient, float amplitude) {
+    if (amplitude == 0.0f) return n;
+    // Remove the gradient's normal component: only the tangential slope tilts the normal.
+    const glm::vec3 tangential = gradient - glm::dot(gradient, n) * n;
+    const glm::vec3 bent = n - amplitude * tangential;
+    const float len2 = glm::dot(bent, bent);
+    if (!(len2 > 1.0e-20f)) return n;
+    return bent / std::sqrt(len2);
+}
+
+}  // namespace texview
