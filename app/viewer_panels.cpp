@@ -1,0 +1,665 @@
+// The viewer's ImGui panels: menu bar, the editor (scene, object, material, texture, bump), the
+// view panel (camera, light, render, stats, messages), dialogs, the help overlay and the gizmos.
+// Every widget edits the scene in place; the engine shows the change in the next frame.
+#include "viewer_state.h"
+
+#include <texview/camera.h>
+#include <texview/texture.h>
+
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include <algorithm>
+#include <array>
+#include <cfloat>
+#include <cmath>
+#include <filesystem>
+#include <thread>
+
+namespace texview::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kStatusShowS = 10.0;  // how long the last message stays in the status bar
+
+template <class E, std::size_t N>
+bool comboEnum(const char* label, E& value, const std::array<E, N>& values) {
+    bool changed = false;
+    if (ImGui::BeginCombo(label, toString(value))) {
+        for (E e : values) {
+            bool isSelected = e == value;
+            if (ImGui::Selectable(toString(e), isSelected)) {
+                changed = e != value;
+                value = e;
+            }
+            if (isSelected) ImGui::SetItemDefaultFocus();
+        }
+        ImGui::EndCombo();
+    }
+    return changed;
+}
+
+constexpr std::array kShapes{Shape::Cube, Shape::Sphere, Shape::Cylinder, Shape::Plane};
+constexpr std::array kShadings{Shading::Flat, Shading::Gouraud, Shading::Phong};
+constexpr std::array kTexCoords{TexCoordMode::Affine, TexCoordMode::Subdivided, TexCoordMode::Perspective};
+constexpr std::array kFilters{Filter::Nearest, Filter::Bilinear, Filter::Trilinear};
+constexpr std::array kDebugViews{DebugView::None, DebugView::Depth, DebugView::Normals, DebugView::Uv,
+                                 DebugView::Overdraw};
+constexpr std::array kProjections{Projection::Uv, Projection::Planar, Projection::Cylindrical, Projection::Spherical};
+constexpr std::array kTextureTypes{TextureType::None, TextureType::Procedural, TextureType::Image};
+constexpr std::array kFunctions{ProceduralFunction::Checker, ProceduralFunction::Stripes, ProceduralFunction::Marble,
+                                ProceduralFunction::Wood,    ProceduralFunction::Noise,   ProceduralFunction::Dots};
+constexpr std::array kBumpModes{BumpMode::Noise, BumpMode::VertexRandom};
+
+// Scale components must stay non-zero (SPEC §5): a drag through 0 stops at +-0.001.
+void keepNonZero(glm::vec3& s) {
+    for (int i = 0; i < 3; ++i)
+        if (std::abs(s[i]) < 1e-3f) s[i] = s[i] < 0 ? -1e-3f : 1e-3f;
+}
+void keepNonZero(glm::vec2& s) {
+    for (int i = 0; i < 2; ++i)
+        if (std::abs(s[i]) < 1e-3f) s[i] = s[i] < 0 ? -1e-3f : 1e-3f;
+}
+
+std::string objectLabel(const Object& o, int index) {
+    std::string label = std::to_string(index) + ": ";
+    label += o.name.empty() ? std::string(toString(o.shape)) : o.name;
+    if (o.texture.type == TextureType::Image) label += "  [" + fs::path(o.texture.image).filename().string() + "]";
+    if (o.texture.type == TextureType::Procedural) label += std::string("  [") + toString(o.texture.procedural.function) + "]";
+    return label + "##obj" + std::to_string(index);
+}
+
+struct KeyHelp {
+    const char* keys;
+    const char* action;
+};
+
+const KeyHelp kHelp[] = {
+    {"Right mouse (hold)", "look around (fly camera, cursor captured)"},
+    {"W / S", "fly forward / back"},
+    {"A / D", "fly left / right"},
+    {"Q / E", "fly down / up"},
+    {"Shift / Alt (held)", "fly 4x faster / 4x slower"},
+    {"Mouse wheel", "fly speed (shown in the status bar); zoom in orbit mode"},
+    {"H / K (held)", "turn left / right (coursework keys; a short tap on H shows this help)"},
+    {"U / J (held)", "look up / down (coursework keys)"},
+    {"Arrow keys", "turn and look, like H K U J"},
+    {"O", "switch fly / orbit camera"},
+    {"Left drag", "orbit mode: orbit around the selected object"},
+    {"Left click", "select the object under the cursor (background: none)"},
+    {"Left drag on light dot", "move the light in the view plane"},
+    {"F", "frame the selected object (or the whole scene)"},
+    {"Home", "reset the camera to the scene's camera"},
+    {"T", "textures on / off"},
+    {"R", "start / stop recording a camera path"},
+    {"P", "play / stop the camera path"},
+    {"F12", "screenshot of the frame without UI (timestamped PNG in the current folder)"},
+    {"Tab", "hide / show the UI"},
+    {"Delete / Ctrl+D", "delete / duplicate the selected object"},
+    {"Ctrl+O", "open a scene by path (or drop a .json on the window)"},
+    {"Ctrl+S / Ctrl+Shift+S", "save / save as (atomic; previous file kept as .bak)"},
+    {"Ctrl+Q", "quit (asks first if there are unsaved changes)"},
+    {"Drop an image file", "use it as the selected object's texture"},
+    {"H (tap) / F1", "this help"},
+    {"Esc", "close help / stop playback / clear the selection"},
+};
+
+}  // namespace
+
+void Viewer::drawUi() {
+    if (showUi) {
+        drawMenuBar();
+        drawGizmos();
+        if (showEditor) drawEditor();
+        if (showViewPanel) drawViewPanel();
+        drawStatusBar();
+    }
+    if (showHelp) drawHelp();
+    drawDialogs();
+    modalOpen = ImGui::IsPopupOpen("", ImGuiPopupFlags_AnyPopupId | ImGuiPopupFlags_AnyPopupLevel);
+}
+
+void Viewer::drawMenuBar() {
+    if (!ImGui::BeginMainMenuBar()) return;
+    if (ImGui::BeginMenu("File")) {
+        if (ImGui::MenuItem("Open...", "Ctrl+O")) openDialogRequested = true;
+        if (ImGui::MenuItem("Save", "Ctrl+S")) save();
+        if (ImGui::MenuItem("Save as...", "Ctrl+Shift+S")) saveAsDialogRequested = true;
+        ImGui::Separator();
+        if (ImGui::MenuItem("Screenshot", "F12")) takeScreenshot();
+        ImGui::Separator();
+        if (ImGui::MenuItem("Quit", "Ctrl+Q")) requestQuit();
+        ImGui::EndMenu();
+    }
+    if (ImGui::BeginMenu("View")) {
+        ImGui::MenuItem("Editor panel", nullptr, &showEditor);
+        ImGui::MenuItem("View panel", nullptr, &showViewPanel);
+        ImGui::MenuItem("Light gizmo", nullptr, &showLightGizmo);
+        if (ImGui::MenuItem("Hide UI", "Tab")) showUi = false;
+        ImGui::MenuItem("Help", "H", &showHelp);
+        ImGui::EndMenu();
+    }
+    if (ImGui::BeginMenu("Camera")) {
+        if (ImGui::MenuItem("Fly", "O", cameraMode == CameraMode::Fly)) cameraMode = CameraMode::Fly;
+        if (ImGui::MenuItem("Orbit selection", "O", cameraMode == CameraMode::Orbit)) cameraMode = CameraMode::Orbit;
+        if (ImGui::MenuItem("Frame selection", "F")) frameSelection();
+        if (ImGui::MenuItem("Reset to scene camera", "Home")) resetCamera();
+        ImGui::Separator();
+        if (ImGui::MenuItem(recording ? "Stop recording" : "Record path", "R")) toggleRecording();
+        if (ImGui::MenuItem(playing ? "Stop playback" : "Play path", "P")) togglePlayback();
+        ImGui::EndMenu();
+    }
+    ImGui::EndMainMenuBar();
+}
+
+void Viewer::drawEditor() {
+    ImGuiIO& io = ImGui::GetIO();
+    float top = ImGui::GetFrameHeight();
+    float width = 310 * uiScale;
+    float bottom = ImGui::GetFrameHeightWithSpacing() + 4 * uiScale;
+    ImGui::SetNextWindowPos(ImVec2(0, top), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(width, io.DisplaySize.y - top - bottom), ImGuiCond_Always);
+    if (!ImGui::Begin("Editor", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize)) {
+        ImGui::End();
+        return;
+    }
+    ImGui::PushItemWidth(-90 * uiScale);
+
+    if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) {
+        ImGui::BeginChild("objects", ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * 7), true);
+        for (int i = 0; i < int(scene.objects.size()); ++i)
+            if (ImGui::Selectable(objectLabel(scene.objects[i], i).c_str(), selected == i)) selected = i;
+        if (scene.objects.empty()) ImGui::TextDisabled("no objects: add one below");
+        ImGui::EndChild();
+        ImGui::TextUnformatted("Add in front of the camera:");
+        for (Shape s : kShapes) {
+            if (s != Shape::Cube) ImGui::SameLine();
+            if (ImGui::Button(toString(s))) addObject(s);
+        }
+        bool haveSelection = selected >= 0 && selected < int(scene.objects.size());
+        if (!haveSelection) ImGui::BeginDisabled();
+        if (ImGui::Button("Duplicate (Ctrl+D)")) duplicateSelected();
+        ImGui::SameLine();
+        if (ImGui::Button("Delete (Del)")) deleteSelected();
+        if (!haveSelection) ImGui::EndDisabled();
+        ImGui::TextDisabled("Click an object in the view to select it.");
+    }
+
+    if (selected < 0 || selected >= int(scene.objects.size())) {
+        ImGui::Separator();
+        ImGui::TextWrapped("Select an object to edit its transform, material, texture and bump.");
+        ImGui::PopItemWidth();
+        ImGui::End();
+        return;
+    }
+    Object& o = scene.objects[selected];
+    float dragStep = std::max(0.001f, sceneBounds(scene).radius * 0.002f);
+
+    if (ImGui::CollapsingHeader("Object", ImGuiTreeNodeFlags_DefaultOpen)) {
+        if (ImGui::InputText("name", &o.name)) markDirty();
+        if (comboEnum("shape", o.shape, kShapes)) markDirty();
+        if (ImGui::DragFloat3("position", &o.position.x, dragStep, 0, 0, "%.3f")) markDirty();
+        if (ImGui::DragFloat3("rotation", &o.rotationDeg.x, 0.5f, -360, 360, "%.1f deg")) markDirty();
+        if (ImGui::DragFloat3("scale", &o.scale.x, 0.01f, 0, 0, "%.3f")) {
+            keepNonZero(o.scale);
+            markDirty();
+        }
+        if (ImGui::Checkbox("auto tessellation", &o.autoSegments)) markDirty();
+        int minSegments = (o.shape == Shape::Sphere || o.shape == Shape::Cylinder) ? 3 : 1;
+        if (!o.autoSegments) {
+            if (ImGui::SliderInt("segments", &o.segments, minSegments, 256, "%d", ImGuiSliderFlags_Logarithmic)) {
+                o.segments = std::clamp(o.segments, minSegments, 4096);
+                markDirty();
+            }
+        }
+        ImGui::TextDisabled("in use: %d segments (Ctrl+click a slider to type)", selectedSegmentsUsed);
+    }
+
+    if (ImGui::CollapsingHeader("Material", ImGuiTreeNodeFlags_DefaultOpen)) {
+        Material& m = o.material;
+        if (ImGui::ColorEdit3("colour", &m.color.x)) markDirty();
+        if (ImGui::SliderFloat("ka", &m.ka, 0, 1)) markDirty();
+        if (ImGui::SliderFloat("kd", &m.kd, 0, 1)) markDirty();
+        if (ImGui::SliderFloat("ks", &m.ks, 0, 1)) markDirty();
+        if (ImGui::SliderFloat("shininess", &m.shininess, 0, 512, "%.1f", ImGuiSliderFlags_Logarithmic)) {
+            m.shininess = std::max(0.0f, m.shininess);
+            markDirty();
+        }
+    }
+
+    if (ImGui::CollapsingHeader("Texture", ImGuiTreeNodeFlags_DefaultOpen)) {
+        TextureDesc& t = o.texture;
+        TextureType before = t.type;
+        if (comboEnum("type", t.type, kTextureTypes)) {
+            markDirty();
+            if (t.type == TextureType::Image && t.image.empty()) {
+                // Start from the checker of the library so the choice shows at once.
+                t.image = TextureLibrary::resolve("checker.png", "").empty() ? "" : "checker.png";
+                if (t.image.empty()) t.type = before;
+            }
+        }
+        if (t.type == TextureType::Procedural) {
+            ProceduralParams& p = t.procedural;
+            ProceduralFunction f = p.function;
+            if (comboEnum("function", p.function, kFunctions)) markDirty();
+            if (ImGui::ColorEdit3("colour 0", &p.color0.x)) markDirty();
+            if (ImGui::ColorEdit3("colour 1", &p.color1.x)) markDirty();
+            if (ImGui::SliderFloat("frequency", &p.frequency, 0.1f, 64, "%.2f", ImGuiSliderFlags_Logarithmic)) markDirty();
+            if (f == ProceduralFunction::Marble || f == ProceduralFunction::Wood)
+                if (ImGui::SliderFloat("turbulence", &p.turbulence, 0, 8)) markDirty();
+            if (f == ProceduralFunction::Marble || f == ProceduralFunction::Wood || f == ProceduralFunction::Noise)
+                if (ImGui::SliderInt("octaves", &p.octaves, 1, 8)) markDirty();
+            if (f == ProceduralFunction::Wood)
+                if (ImGui::SliderFloat("rings", &p.rings, 1, 32)) markDirty();
+            if (f == ProceduralFunction::Dots)
+                if (ImGui::SliderFloat("dot radius", &p.radius, 0.02f, 0.5f)) markDirty();
+        }
+        if (t.type == TextureType::Image) {
+            ImGui::TextWrapped("image: %s", t.image.c_str());
+            if (texturePathInput.empty()) texturePathInput = t.image;
+            ImGui::InputTextWithHint("##texpath", "any image file (PNG, JPEG, BMP, TGA)", &texturePathInput);
+            ImGui::SameLine();
+            if (ImGui::Button("Open")) applyImageTexture(texturePathInput);
+            ImGui::TextDisabled("or drop an image file on the window");
+            if (ImGui::TreeNodeEx("Library", ImGuiTreeNodeFlags_DefaultOpen)) {
+                if (!thumbnailsLoaded) loadThumbnails();
+                float side = 48 * uiScale;
+                float avail = ImGui::GetContentRegionAvail().x;
+                int perRow = std::max(1, int(avail / (side + ImGui::GetStyle().ItemSpacing.x + 8 * uiScale)));
+                for (int i = 0; i < int(thumbnails.size()); ++i) {
+                    const Thumbnail& th = thumbnails[i];
+                    if (i % perRow) ImGui::SameLine();
+                    bool current = fs::path(t.image).filename() == th.name;
+                    ImGui::PushID(i);
+                    ImVec4 bg = current ? ImVec4(0.9f, 0.7f, 0.1f, 1) : ImVec4(0, 0, 0, 0);
+                    if (ImGui::ImageButton(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(th.texture)),
+                                           ImVec2(side, side), ImVec2(0, 0), ImVec2(1, 1), int(3 * uiScale), bg))
+                        if (applyImageTexture(th.name)) texturePathInput = th.name;
+                    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s (%dx%d)", th.name.c_str(), th.width, th.height);
+                    ImGui::PopID();
+                }
+                if (thumbnails.empty()) ImGui::TextDisabled("no PNG files in %s", TextureLibrary::libraryDir().c_str());
+                ImGui::TreePop();
+            }
+            if (comboEnum("projection", t.projection, kProjections)) markDirty();
+            if (ImGui::DragFloat2("scale##tex", &t.scale.x, 0.01f, 0, 0, "%.2f")) {
+                keepNonZero(t.scale);
+                markDirty();
+            }
+            if (ImGui::DragFloat2("offset", &t.offset.x, 0.005f, 0, 0, "%.3f")) markDirty();
+        }
+        if (t.type == TextureType::None) ImGui::TextDisabled("untextured: the material colour alone");
+    }
+
+    if (ImGui::CollapsingHeader("Bump", ImGuiTreeNodeFlags_DefaultOpen)) {
+        Bump& b = o.bump;
+        if (comboEnum("mode", b.mode, kBumpModes)) markDirty();
+        if (ImGui::SliderFloat("amplitude", &b.amplitude, 0, 1, b.amplitude == 0 ? "off" : "%.3f")) markDirty();
+        if (ImGui::SliderFloat("frequency##bump", &b.frequency, 0.25f, 64, "%.2f", ImGuiSliderFlags_Logarithmic))
+            markDirty();
+        if (b.mode == BumpMode::VertexRandom) {
+            int seed = int(b.seed);
+            if (ImGui::InputInt("seed", &seed)) {
+                b.seed = std::uint32_t(std::max(0, seed));
+                markDirty();
+            }
+        }
+    }
+    ImGui::PopItemWidth();
+    ImGui::End();
+}
+
+void Viewer::drawViewPanel() {
+    ImGuiIO& io = ImGui::GetIO();
+    float top = ImGui::GetFrameHeight();
+    float width = 310 * uiScale;
+    float bottom = ImGui::GetFrameHeightWithSpacing() + 4 * uiScale;
+    ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - width, top), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(width, io.DisplaySize.y - top - bottom), ImGuiCond_Always);
+    if (!ImGui::Begin("View", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize)) {
+        ImGui::End();
+        return;
+    }
+    ImGui::PushItemWidth(-90 * uiScale);
+    float radius = sceneBounds(scene).radius;
+
+    if (ImGui::CollapsingHeader("Camera", ImGuiTreeNodeFlags_DefaultOpen)) {
+        int mode = int(cameraMode);
+        ImGui::RadioButton("fly", &mode, int(CameraMode::Fly));
+        ImGui::SameLine();
+        ImGui::RadioButton("orbit selection (O)", &mode, int(CameraMode::Orbit));
+        cameraMode = CameraMode(mode);
+        ImGui::Text("speed %.2f units/s (wheel; Shift x4, Alt x0.25)", camera.speed());
+        ImGui::SliderFloat("speed x", &camera.speedScale(), 1.0f / 256, 256, "%.3f", ImGuiSliderFlags_Logarithmic);
+        Camera c = camera.camera();
+        bool changed = ImGui::DragFloat3("position##cam", &c.position.x, radius * 0.002f, 0, 0, "%.2f");
+        changed |= ImGui::DragFloat3("target", &c.target.x, radius * 0.002f, 0, 0, "%.2f");
+        changed |= ImGui::SliderFloat("fov y", &c.fovYDeg, 5, 150, "%.1f deg");
+        if (changed && glm::length(c.target - c.position) > 1e-4f &&
+            glm::length(glm::cross(glm::normalize(c.target - c.position), glm::normalize(c.up))) > 1e-3f)
+            camera.setCamera(c);
+        if (ImGui::Button("Frame (F)")) frameSelection();
+        ImGui::SameLine();
+        if (ImGui::Button("Reset (Home)")) resetCamera();
+        ImGui::SameLine();
+        if (ImGui::Button("Use as scene camera")) {
+            scene.camera = camera.camera();
+            markDirty();
+        }
+
+        ImGui::Separator();
+        ImGui::TextDisabled("camera path");
+        if (ImGui::Button(recording ? "Stop recording (R)" : "Record (R)")) toggleRecording();
+        ImGui::SameLine();
+        if (ImGui::Button(playing ? "Stop (P)" : "Play (P)")) togglePlayback();
+        ImGui::SameLine();
+        ImGui::Checkbox("loop", &playLoop);
+        ImGui::Text("%zu keyframes, %.1f s%s", path.keyframes.size(), pathDuration(path),
+                    recording ? "  (recording)" : "");
+        ImGui::InputText("path file", &pathFile);
+        if (ImGui::Button("Save path")) savePath(pathFile);
+        ImGui::SameLine();
+        if (ImGui::Button("Load path")) loadPath(pathFile);
+    }
+
+    if (ImGui::CollapsingHeader("Light", ImGuiTreeNodeFlags_DefaultOpen)) {
+        Light& l = scene.light;
+        if (ImGui::DragFloat3("position##light", &l.position.x, radius * 0.005f, 0, 0, "%.2f")) markDirty();
+        ImGui::Checkbox("show the light's dot (drag it)", &showLightGizmo);
+        ImGuiColorEditFlags hdr = ImGuiColorEditFlags_Float | ImGuiColorEditFlags_HDR;
+        if (ImGui::ColorEdit3("colour##light", &l.color.x, hdr)) {
+            l.color = glm::max(l.color, glm::vec3(0));
+            markDirty();
+        }
+        if (ImGui::SliderFloat("intensity", &l.intensity, 0, 4)) {
+            l.intensity = std::max(0.0f, l.intensity);
+            markDirty();
+        }
+        if (ImGui::ColorEdit3("ambient", &l.ambient.x, hdr)) {
+            l.ambient = glm::max(l.ambient, glm::vec3(0));
+            markDirty();
+        }
+    }
+
+    if (ImGui::CollapsingHeader("Render", ImGuiTreeNodeFlags_DefaultOpen)) {
+        RenderSettings& r = scene.render;
+        if (comboEnum("shading", r.shading, kShadings)) markDirty();
+        if (comboEnum("texcoords", r.texcoords, kTexCoords)) markDirty();
+        if (r.texcoords == TexCoordMode::Subdivided)
+            if (ImGui::SliderInt("span", &r.span, 1, 64, "%d px")) {
+                r.span = std::max(1, r.span);
+                markDirty();
+            }
+        if (comboEnum("filter", r.filter, kFilters)) markDirty();
+        if (ImGui::Checkbox("textures (T)", &r.textures)) markDirty();
+        if (comboEnum("debug view", r.debug, kDebugViews)) markDirty();
+        int hw = int(std::max(1u, std::thread::hardware_concurrency()));
+        if (ImGui::SliderInt("threads", &r.threads, 0, std::max(hw, 16), r.threads == 0 ? "all" : "%d")) {
+            r.threads = std::max(0, r.threads);
+            markDirty();
+        }
+        if (ImGui::ColorEdit3("background", &r.background.x)) markDirty();
+        ImGui::Separator();
+        ImGui::TextDisabled("viewer settings (not saved in the scene)");
+        char scaleText[64];
+        std::snprintf(scaleText, sizeof scaleText, "%%.2f (%dx%d)", fb.width, fb.height);
+        ImGui::SliderFloat("render scale", &renderScale, 0.25f, 1.0f, scaleText);
+        renderScale = std::clamp(renderScale, 0.25f, 1.0f);
+        ImGui::Checkbox("vsync", &vsync);
+        static float uiScaleEdit = 0;
+        if (uiScaleEdit == 0 || !ImGui::IsAnyItemActive()) uiScaleEdit = uiScale;
+        ImGui::SliderFloat("UI scale", &uiScaleEdit, 0.5f, 3.0f, "%.2f");
+        if (ImGui::IsItemDeactivatedAfterEdit()) uiScale = std::clamp(uiScaleEdit, 0.5f, 3.0f);
+        if (ImGui::Button("Reload textures")) {
+            renderer.textures().clear();
+            freeThumbnails();
+            thumbnailsLoaded = false;
+        }
+    }
+
+    if (ImGui::CollapsingHeader("Stats", ImGuiTreeNodeFlags_DefaultOpen)) {
+        double engine = 0, upload = 0, present = 0, frame = 0;
+        for (const FrameTimes& t : history) {
+            engine += t.engineMs;
+            upload += t.uploadMs;
+            present += t.presentMs + t.uiMs;
+            frame += t.frameMs;
+        }
+        double n = std::max<std::size_t>(1, history.size());
+        ImGui::Text("%.1f fps   frame %.2f ms (mean of %.0f s)", frame > 0 ? 1000.0 * n / frame : 0.0, frame / n,
+                    history.empty() ? 0.0 : history.back().timeS - history.front().timeS);
+        ImGui::Text("engine          %7.2f ms", engine / n);
+        ImGui::Text("  geometry %.2f  raster %.2f  shade %.2f", stats.geometryMs, stats.rasterMs, stats.shadeMs);
+        ImGui::Text("upload          %7.2f ms", upload / n);
+        ImGui::Text("UI + present    %7.2f ms", present / n);
+        std::vector<float> engineMs, presentMs;
+        for (const FrameTimes& t : history) {
+            engineMs.push_back(float(t.engineMs));
+            presentMs.push_back(float(t.uploadMs + t.uiMs + t.presentMs));
+        }
+        float graphH = 48 * uiScale;
+        char overlay[64];
+        std::snprintf(overlay, sizeof overlay, "engine ms, last %.0f s", 5.0);
+        ImGui::PlotLines("##engine", engineMs.data(), int(engineMs.size()), 0, overlay, 0, FLT_MAX,
+                         ImVec2(-1, graphH));
+        std::snprintf(overlay, sizeof overlay, "upload + UI + present ms");
+        ImGui::PlotLines("##present", presentMs.data(), int(presentMs.size()), 0, overlay, 0, FLT_MAX,
+                         ImVec2(-1, graphH));
+        ImGui::Text("triangles in %zu, drawn %zu", stats.trianglesIn, stats.trianglesDrawn);
+        ImGui::Text("pixels shaded %zu", stats.pixelsShaded);
+        ImGui::Text("render %dx%d, %d threads", fb.width, fb.height, stats.threads);
+    }
+
+    if (ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen)) {
+        if (ImGui::SmallButton("Clear")) log.clear();
+        ImGui::BeginChild("log", ImVec2(0, 0), true);
+        for (const LogLine& line : log) {
+            if (line.error) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.45f, 0.4f, 1));
+            ImGui::TextWrapped("%s", line.text.c_str());
+            if (line.error) ImGui::PopStyleColor();
+        }
+        if (ImGui::GetScrollY() >= ImGui::GetScrollMaxY()) ImGui::SetScrollHereY(1.0f);
+        ImGui::EndChild();
+    }
+    ImGui::PopItemWidth();
+    ImGui::End();
+}
+
+void Viewer::drawStatusBar() {
+    ImGuiIO& io = ImGui::GetIO();
+    float h = ImGui::GetFrameHeightWithSpacing() + 4 * uiScale;
+    ImGui::SetNextWindowPos(ImVec2(0, io.DisplaySize.y - h), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(io.DisplaySize.x, h), ImGuiCond_Always);
+    ImGuiWindowFlags flags = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
+                             ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoBringToFrontOnFocus;
+    if (ImGui::Begin("##status", nullptr, flags)) {
+        double frame = history.empty() ? 0 : history.back().frameMs;
+        ImGui::Text("%s%s | %s %.2f u/s | %s%s%.0f fps | H: help", scenePath.empty() ? "untitled" : scenePath.c_str(),
+                    dirty ? " *" : "", cameraMode == CameraMode::Fly ? "fly" : "orbit", camera.speed(),
+                    recording ? "REC | " : "", playing ? "PLAY | " : "", frame > 0 ? 1000 / frame : 0.0);
+        if (!log.empty() && ImGui::GetTime() >= 0 && glfwGetTime() - log.back().timeS < kStatusShowS) {
+            ImGui::SameLine();
+            ImGui::TextColored(log.back().error ? ImVec4(1, 0.45f, 0.4f, 1) : ImVec4(0.6f, 0.9f, 0.6f, 1), "| %s",
+                               log.back().text.c_str());
+        }
+    }
+    ImGui::End();
+}
+
+void Viewer::drawHelp() {
+    ImGuiIO& io = ImGui::GetIO();
+    ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x * 0.5f, io.DisplaySize.y * 0.5f), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+    ImGui::SetNextWindowBgAlpha(0.94f);
+    if (ImGui::Begin("Keys and mouse (H or Esc closes)", &showHelp,
+                     ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoMove)) {
+        if (ImGui::BeginTable("keys", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) {
+            for (const KeyHelp& k : kHelp) {
+                ImGui::TableNextRow();
+                ImGui::TableNextColumn();
+                ImGui::TextUnformatted(k.keys);
+                ImGui::TableNextColumn();
+                ImGui::TextUnformatted(k.action);
+            }
+            ImGui::EndTable();
+        }
+    }
+    ImGui::End();
+}
+
+void Viewer::drawDialogs() {
+    // Open by path.
+    if (openDialogRequested) {
+        openDialogRequested = false;
+        if (openPathInput.empty()) openPathInput = scenePath;
+        ImGui::OpenPopup("Open scene");
+    }
+    if (ImGui::BeginPopupModal("Open scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+        if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
+        bool go = ImGui::InputText("path", &openPathInput, ImGuiInputTextFlags_EnterReturnsTrue);
+        ImGui::TextDisabled("scenes in %s/scenes:", fs::path(TextureLibrary::libraryDir()).parent_path().c_str());
+        ImGui::BeginChild("scenes", ImVec2(420 * uiScale, 140 * uiScale), true);
+        std::error_code ec;
+        std::vector<fs::path> files;
+        for (const auto& e : fs::directory_iterator(fs::path(TextureLibrary::libraryDir()).parent_path() / "scenes", ec))
+            if (e.path().extension() == ".json") files.push_back(e.path());
+        std::sort(files.begin(), files.end());
+        for (const fs::path& f : files) {
+            if (ImGui::Selectable(f.filename().c_str(), openPathInput == f.string(), ImGuiSelectableFlags_AllowDoubleClick)) {
+                openPathInput = f.string();
+                if (ImGui::IsMouseDoubleClicked(0)) go = true;
+            }
+        }
+        ImGui::EndChild();
+        if (ImGui::Button("Open") || go) {
+            if (requestOpen(openPathInput)) ImGui::CloseCurrentPopup();
+        }
+        ImGui::SameLine();
+        if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+        if (!log.empty() && log.back().error && glfwGetTime() - log.back().timeS < kStatusShowS)
+            ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", log.back().text.c_str());
+        ImGui::EndPopup();
+    }
+
+    // Save as.
+    if (saveAsDialogRequested) {
+        saveAsDialogRequested = false;
+        if (saveAsPathInput.empty()) saveAsPathInput = scenePath.empty() ? "scene.json" : scenePath;
+        ImGui::OpenPopup("Save scene as");
+    }
+    if (ImGui::BeginPopupModal("Save scene as", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+        if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
+        bool go = ImGui::InputText("path", &saveAsPathInput, ImGuiInputTextFlags_EnterReturnsTrue);
+        ImGui::TextDisabled("Written atomically; an existing file is kept as NAME.bak.");
+        if (ImGui::Button("Save") || go) {
+            if (saveAs(saveAsPathInput)) {
+                ImGui::CloseCurrentPopup();
+                if (continueAfterSaveAs) continuePending();
+                continueAfterSaveAs = false;
+            }
+        }
+        ImGui::SameLine();
+        if (ImGui::Button("Cancel")) {
+            ImGui::CloseCurrentPopup();
+            if (continueAfterSaveAs) pending = Pending::None;
+            continueAfterSaveAs = false;
+        }
+        if (!log.empty() && log.back().error && glfwGetTime() - log.back().timeS < kStatusShowS)
+            ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", log.back().text.c_str());
+        ImGui::EndPopup();
+    }
+
+    // Unsaved changes before quitting or opening another scene.
+    if (pending != Pending::None && !continueAfterSaveAs && !ImGui::IsPopupOpen("Unsaved changes"))
+        ImGui::OpenPopup("Unsaved changes");
+    if (ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+        ImGui::Text("%s has unsaved changes.", scenePath.empty() ? "The scene" : scenePath.c_str());
+        ImGui::Text(pending == Pending::Quit ? "Save them before quitting?" : "Save them before opening %s?",
+                    pendingScenePath.c_str());
+        auto pressed = [&](int key) {
+            for (const KeyEvent& e : framePresses)
+                if (e.key == key && !e.mods) return true;
+            return false;
+        };
+        if (ImGui::Button("Save (S)") || pressed(GLFW_KEY_S)) {
+            if (scenePath.empty()) {
+                continueAfterSaveAs = true;
+                saveAsDialogRequested = true;
+                ImGui::CloseCurrentPopup();
+            } else if (save()) {
+                ImGui::CloseCurrentPopup();
+                continuePending();
+            }
+        }
+        ImGui::SameLine();
+        if (ImGui::Button("Discard (D)") || pressed(GLFW_KEY_D)) {
+            ImGui::CloseCurrentPopup();
+            continuePending();
+        }
+        ImGui::SameLine();
+        if (ImGui::Button("Cancel (Esc)") || pressed(GLFW_KEY_ESCAPE)) {
+            ImGui::CloseCurrentPopup();
+            pending = Pending::None;
+        }
+        if (pending == Pending::None) ImGui::CloseCurrentPopup();
+        if (!log.empty() && log.back().error && glfwGetTime() - log.back().timeS < kStatusShowS)
+            ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", log.back().text.c_str());
+        ImGui::EndPopup();
+    }
+}
+
+bool Viewer::lightGizmoHit(double x, double y) const {
+    ImGuiIO& io = ImGui::GetIO();
+    glm::vec4 p = projectToWindow(camera.camera(), io.DisplaySize.x, io.DisplaySize.y, scene.light.position);
+    if (p.w <= 0) return false;
+    return std::hypot(x - p.x, y - p.y) <= 10.0 * uiScale;
+}
+
+void Viewer::drawGizmos() {
+    ImGuiIO& io = ImGui::GetIO();
+    ImDrawList* draw = ImGui::GetBackgroundDrawList();
+    const Camera& cam = camera.camera();
+    float w = io.DisplaySize.x, h = io.DisplaySize.y;
+
+    // The selected object's box, drawn as a wire frame.
+    if (selected >= 0 && selected < int(scene.objects.size())) {
+        const Object& o = scene.objects[selected];
+        glm::mat4 world = worldFromObject(o);
+        float zExtent = o.shape == Shape::Plane ? 0.0f : 1.0f;
+        glm::vec4 corners[8];
+        bool visible = true;
+        for (int i = 0; i < 8; ++i) {
+            glm::vec3 p((i & 1) ? 1 : -1, (i & 2) ? 1 : -1, (i & 4) ? zExtent : -zExtent);
+            corners[i] = projectToWindow(cam, w, h, glm::vec3(world * glm::vec4(p, 1)));
+            visible &= corners[i].w > cam.near;
+        }
+        if (visible) {
+            ImU32 colour = IM_COL32(255, 200, 40, 200);
+            for (int i = 0; i < 8; ++i)
+                for (int bit : {1, 2, 4})
+                    if (!(i & bit)) {
+                        int j = i | bit;
+                        draw->AddLine(ImVec2(corners[i].x, corners[i].y), ImVec2(corners[j].x, corners[j].y), colour,
+                                      1.5f * uiScale);
+                    }
+        }
+    }
+
+    // The light: a dot in its own colour at its projected position.
+    if (showLightGizmo) {
+        glm::vec4 p = projectToWindow(cam, w, h, scene.light.position);
+        if (p.w > 0) {
+            glm::vec3 c = glm::clamp(scene.light.color, glm::vec3(0), glm::vec3(1));
+            float r = 7 * uiScale;
+            ImVec2 at(p.x, p.y);
+            draw->AddCircleFilled(at, r + 2 * uiScale, IM_COL32(0, 0, 0, 200));
+            draw->AddCircleFilled(at, r, IM_COL32(int(c.r * 255), int(c.g * 255), int(c.b * 255), 255));
+            draw->AddCircle(at, r + 5 * uiScale, IM_COL32(255, 230, 120, draggingLight ? 255 : 140), 0, 1.5f * uiScale);
+            draw->AddText(ImVec2(at.x + r + 6 * uiScale, at.y - r), IM_COL32(255, 230, 120, 255), "light");
+        }
+    }
+}
+
+}  // namespace texview::app

@@ -1,0 +1,185 @@
+#pragma once
+// Everything the viewer holds between frames: the document (scene, file, unsaved flag), the
+// engine's output, the view camera, the camera path, messages and the UI's own state.
+// viewer.cpp owns the loop, input and file actions; viewer_panels.cpp draws the ImGui panels.
+#include "viewer.h"
+#include "viewer_camera.h"
+#include "viewer_gl.h"
+
+#include <texview/camera_path.h>
+#include <texview/framebuffer.h>
+#include <texview/renderer.h>
+#include <texview/scene.h>
+
+#include <cstdio>
+#include <deque>
+#include <string>
+#include <vector>
+
+struct GLFWwindow;
+
+namespace texview::app {
+
+struct LogLine {
+    std::string text;
+    bool error = false;
+    double timeS = 0;  // glfwGetTime() when logged
+};
+
+// One frame's timings, milliseconds.
+struct FrameTimes {
+    double timeS = 0;
+    double engineMs = 0;   // Renderer::render, wall clock
+    double uploadMs = 0;   // glTexSubImage2D
+    double uiMs = 0;       // building the ImGui panels
+    double presentMs = 0;  // drawing the frame and the UI, swap
+    double frameMs = 0;    // whole loop iteration
+};
+
+// What to do once the unsaved-changes question is answered.
+enum class Pending { None, Quit, Open };
+
+struct Thumbnail {
+    std::string name;  // file name inside the library (what the scene stores)
+    unsigned texture = 0;
+    int width = 0, height = 0;
+};
+
+struct Viewer {
+    ViewerOptions options;
+    GLFWwindow* window = nullptr;
+
+    // The document.
+    Scene scene;
+    std::string scenePath;  // "" = untitled (the built-in scene)
+    bool dirty = false;
+    int selected = -1;      // index into scene.objects, -1 = none
+
+    // The engine's output.
+    Renderer renderer;
+    Framebuffer fb;
+    FrameStats stats;
+    FrameView frameView;
+    int selectedSegmentsUsed = 0;  // tessellation the engine used for the selection
+    std::string titleShown;
+
+    // The view.
+    CameraController camera;
+    CameraMode cameraMode = CameraMode::Fly;
+    float renderScale = 1;
+    bool vsync = true;
+    bool vsyncApplied = true;
+    float uiScale = 1;
+    float uiScaleApplied = 0;
+    bool showUi = true;
+    bool showHelp = false;
+    bool showEditor = true;
+    bool showViewPanel = true;
+    bool showLightGizmo = true;
+
+    // Camera path: recording, playback, file.
+    CameraPath path;
+    bool recording = false;
+    double recordStartS = 0;
+    double lastKeyS = -1;
+    bool playing = false;
+    double playStartS = 0;
+    bool playLoop = false;
+    bool fixedPlayClock = false;  // --play with --frames: 1/30 s per frame, reproducible
+    std::string pathFile = "camera_path.json";
+
+    // Messages: everything logged, and the last line shown in the status bar for a while.
+    std::vector<LogLine> log;
+
+    // Stats: the last few seconds, for the graphs.
+    std::deque<FrameTimes> history;
+    FrameTimes last;
+    std::FILE* statsFile = nullptr;
+    long frameIndex = 0;
+
+    // Dialogs.
+    bool openDialogRequested = false;
+    bool saveAsDialogRequested = false;
+    bool continueAfterSaveAs = false;  // the unsaved-changes "Save" of an untitled scene
+    bool modalOpen = false;            // any popup modal was open last frame
+    std::string openPathInput;
+    std::string saveAsPathInput;
+    std::string texturePathInput;
+    Pending pending = Pending::None;
+    Scene pendingScene;                // loaded, waiting for the unsaved-changes answer
+    std::string pendingScenePath;
+    bool quitNow = false;
+
+    // Library thumbnails, loaded when the texture panel first needs them.
+    std::vector<Thumbnail> thumbnails;
+    bool thumbnailsLoaded = false;
+
+    // Input: events queued by the GLFW callbacks, consumed once per frame.
+    struct KeyEvent {
+        int key = 0;
+        int mods = 0;
+        bool press = true;  // false: release
+    };
+    std::vector<KeyEvent> keyEvents;
+    std::vector<KeyEvent> framePresses;  // this frame's presses, for dialogs that answer to keys
+    struct ButtonEvent {
+        int button = 0;
+        bool press = true;
+        double x = 0, y = 0;  // cursor, window coordinates
+    };
+    std::vector<ButtonEvent> buttonEvents;
+    std::vector<std::string> droppedPaths;
+    bool looking = false;          // right button held: cursor captured
+    bool leftHeld = false;
+    bool leftDragging = false;
+    bool draggingLight = false;
+    double leftPressX = 0, leftPressY = 0;
+    double cursorX = 0, cursorY = 0;
+    double hPressS = -1;           // H held since; a short tap toggles help, holding turns
+
+    // --- actions (viewer.cpp) ---
+    void info(const std::string& text);
+    void error(const std::string& text);
+    void markDirty() { dirty = true; }
+
+    bool requestOpen(const std::string& path);  // loads; asks first when there are unsaved changes
+    void adoptScene(Scene scene, const std::string& path);
+    bool save();                                // to scenePath, or asks for a path
+    bool saveAs(const std::string& path);
+    void requestQuit();
+    void continuePending();
+
+    void addObject(Shape shape);
+    void duplicateSelected();
+    void deleteSelected();
+    void frameSelection();
+    void resetCamera();
+    glm::vec3 pivot() const;
+
+    // Validates the image before it replaces the selected object's texture.
+    bool applyImageTexture(const std::string& pathOrName);
+    void takeScreenshot();
+    void toggleRecording();
+    void togglePlayback();
+    bool savePath(const std::string& file);
+    bool loadPath(const std::string& file);
+
+    void loadThumbnails();
+    void freeThumbnails();
+
+    // --- panels (viewer_panels.cpp) ---
+    void drawUi();
+    void drawMenuBar();
+    void drawEditor();
+    void drawViewPanel();
+    void drawHelp();
+    void drawStatusBar();
+    void drawDialogs();
+    void drawGizmos();
+    bool lightGizmoHit(double x, double y) const;  // window coordinates near the light dot
+};
+
+// The light's dot and the selection box are projected with the view camera at the window size.
+glm::vec4 projectToWindow(const Camera& camera, float windowWidth, float windowHeight, glm::vec3 world);
+
+}  // namespace texview::app
