@@ -45,7 +45,7 @@ bool setupRasterTriangle(const glm::i64vec2 p[3], const float z[3], int width, i
 }
 
 void rasterizeTile(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
-                   std::size_t count) {
+                   std::size_t count, std::uint32_t idBase) {
     constexpr std::int64_t one = kSubpixelOne, half = kSubpixelOne / 2;
     for (std::size_t k = 0; k < count; ++k) {
         const std::uint32_t id = list[k];
@@ -72,7 +72,7 @@ void rasterizeTile(const TileTarget& target, const RasterTriangle* triangles, co
                     if (target.overdraw) ++target.overdraw[i];
                     if (z < target.depth[i]) {
                         target.depth[i] = z;
-                        target.triangleId[i] = id;
+                        target.triangleId[i] = idBase | id;
                     }
                 }
                 e0 += sx0;

@@ -41,8 +41,9 @@ struct TileTarget {
     std::uint16_t* overdraw;               // nullptr unless counting fragments
 };
 
-// Rasterizes the listed triangles, in order, into one tile. Ties in depth keep the earlier one.
+// Rasterizes the listed triangles, in order, into one tile; a covered pixel records
+// idBase | index. Ties in depth keep the earlier triangle.
 void rasterizeTile(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
-                   std::size_t count);
+                   std::size_t count, std::uint32_t idBase);
 
 }  // namespace texview

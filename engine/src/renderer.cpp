@@ -101,53 +101,68 @@ Image toImage(const Framebuffer& fb) {
     return img;
 }
 
-struct Renderer::Impl {
-    TextureLibrary textures;
-    std::map<std::pair<int, int>, Mesh> meshes;
-    WorkerPool pool;
+// Per-object state fixed before the parallel geometry stage (texture lookups and the mesh cache
+// are not thread-safe; everything after this is).
+struct ObjectPrep {
+    const Mesh* mesh = nullptr;
+    glm::mat4 worldFromObj{1.0f};
+    float det = 1;
+    TexKind kind = TexKind::None;
+    std::uint32_t state = 0;
+    bool visible = false;
+};
 
-    // Frame data, kept between frames to avoid reallocation.
-    std::vector<ClipVertex> objectVertices;
-    std::vector<unsigned> outcodes;
-    std::vector<std::uint32_t> remap;
+struct FrameConstants {
+    int width = 0, height = 0, tilesX = 0;
+    glm::mat4 clipFromWorld{1.0f};
+    LightingContext light{};
+    const RenderSettings* settings = nullptr;
+    glm::vec3 eye{0};
+};
+
+// The geometry of a contiguous range of objects: its own vertices, triangles and tile bins, so
+// ranges run in parallel while the rasterizer still visits triangles in object order.
+// A pixel's triangle id packs the batch into its top bits.
+constexpr int kBatchShift = 28;
+constexpr std::uint32_t kLocalMask = (1u << kBatchShift) - 1;
+constexpr int kMaxBatches = 15;  // batch 15 with local id 0x0fffffff is kNoTriangle
+
+struct Batch {
     std::vector<ScreenVertex> screen;
     std::vector<Varyings> varyings;
     std::vector<Triangle> triangles;
     std::vector<RasterTriangle> rasterTriangles;
-    std::vector<DrawState> states;
-    std::vector<ShadeRunFn> kernels;
     std::vector<std::vector<std::uint32_t>> bins;
-    std::vector<std::uint32_t> triangleId;
+    // Scratch for one object at a time.
+    std::vector<ClipVertex> objectVertices;
+    std::vector<unsigned> outcodes;
+    std::vector<std::uint32_t> remap;
 
-    // Per-frame constants.
-    int width = 0, height = 0, tilesX = 0, tilesY = 0;
-    glm::mat4 clipFromWorld{1.0f};
-    LightingContext light{};
-
-    const Mesh& mesh(Shape shape, int segments) {
-        const auto key = std::make_pair(int(shape), segments);
-        auto it = meshes.find(key);
-        if (it == meshes.end()) {
-            if (meshes.size() > 64) meshes.clear();  // "auto" tessellation changes with the view
-            it = meshes.emplace(key, buildMesh(shape, segments)).first;
-        }
-        return it->second;
+    void reset(std::size_t tiles) {
+        screen.clear();
+        varyings.clear();
+        triangles.clear();
+        rasterTriangles.clear();
+        bins.resize(tiles);
+        for (auto& b : bins) b.clear();
     }
 
-    std::uint32_t addVertex(const ClipVertex& v) {
+    std::uint32_t addVertex(const FrameConstants& fc, const ClipVertex& v) {
         const float invW = 1.0f / v.clip.w;
         const glm::vec3 ndc = glm::vec3(v.clip) * invW;
-        screen.push_back({(ndc.x * 0.5f + 0.5f) * float(width), (0.5f - ndc.y * 0.5f) * float(height),
+        screen.push_back({(ndc.x * 0.5f + 0.5f) * float(fc.width), (0.5f - ndc.y * 0.5f) * float(fc.height),
                           ndc.z * 0.5f + 0.5f, invW});
         varyings.push_back(v.var);
         return std::uint32_t(screen.size() - 1);
     }
 
-    void emitTriangle(std::uint32_t g[3], glm::vec2 uv[3], const LightTerms& flat, std::uint32_t state);
-    void drawObject(const Scene& scene, std::size_t index, const Renderer& self, FrameStats& stats);
+    void emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2 uv[3], const LightTerms& flat,
+                      std::uint32_t state);
+    void drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st);
 };
 
-void Renderer::Impl::emitTriangle(std::uint32_t g[3], glm::vec2 uv[3], const LightTerms& flat, std::uint32_t state) {
+void Batch::emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2 uv[3], const LightTerms& flat,
+                         std::uint32_t state) {
     glm::i64vec2 p[3];
     for (int i = 0; i < 3; ++i) p[i] = toFixed(screen[g[i]].x, screen[g[i]].y);
     const std::int64_t area = orientation(p[0], p[1], p[2]);
@@ -159,7 +174,7 @@ void Renderer::Impl::emitTriangle(std::uint32_t g[3], glm::vec2 uv[3], const Lig
     }
     RasterTriangle rt;
     const float z[3] = {screen[g[0]].z, screen[g[1]].z, screen[g[2]].z};
-    if (!setupRasterTriangle(p, z, width, height, rt)) return;
+    if (!setupRasterTriangle(p, z, fc.width, fc.height, rt)) return;
 
     // Barycentric gradients from the same fixed-point positions the coverage test used.
     Triangle t;
@@ -185,51 +200,23 @@ void Renderer::Impl::emitTriangle(std::uint32_t g[3], glm::vec2 uv[3], const Lig
     triangles.push_back(t);
     rasterTriangles.push_back(rt);
     for (int ty = rt.minY / kTileSize; ty <= rt.maxY / kTileSize; ++ty)
-        for (int tx = rt.minX / kTileSize; tx <= rt.maxX / kTileSize; ++tx) bins[std::size_t(ty) * tilesX + tx].push_back(id);
+        for (int tx = rt.minX / kTileSize; tx <= rt.maxX / kTileSize; ++tx)
+            bins[std::size_t(ty) * fc.tilesX + tx].push_back(id);
 }
 
-void Renderer::Impl::drawObject(const Scene& scene, std::size_t index, const Renderer& self, FrameStats& stats) {
-    const Object& o = scene.objects[index];
-    const RenderSettings& rs = scene.render;
-    const Mesh& m = mesh(o.shape, self.segmentsFor(scene, o));
-    stats.trianglesIn += m.triangleCount();
-
-    const glm::mat4 worldFromObj = worldFromObject(o);
-    const glm::mat3 linear(worldFromObj);
-    const float det = glm::determinant(linear);
-    if (det == 0) return;
-    const glm::vec3 centre(worldFromObj[3]);
-    const float scaleBound = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
-    if (FrustumPlanes(clipFromWorld).outside(centre, boundRadius(o.shape) * scaleBound)) return;  // off screen
-
-    DrawState st;
-    st.object = &o;
-    st.objectIndex = std::int32_t(index);
-    st.shading = rs.shading;
-    st.normalFromObject = glm::inverseTranspose(linear);
-    const glm::vec3 eye = scene.camera.position;
-    if (!m.closed) st.backSide = glm::dot(st.normalFromObject * glm::vec3(0, 0, 1), eye - centre) < 0;
-
-    TexKind kind = TexKind::None;
+void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st) {
+    const RenderSettings& rs = *fc.settings;
+    const Mesh& m = *prep.mesh;
+    const glm::mat4& worldFromObj = prep.worldFromObj;
+    const glm::vec3 eye = fc.eye;
+    const TexKind kind = prep.kind;
     const TextureDesc& td = o.texture;
     const bool angular = td.projection == Projection::Cylindrical || td.projection == Projection::Spherical;
-    if (rs.textures && td.type == TextureType::Procedural) kind = TexKind::Procedural;
-    if (rs.textures && td.type == TextureType::Image) {
-        st.texture = &textures.get(td.image, scene.sourceDir);
-        st.projectPerPixel = td.projection != Projection::Uv && rs.texcoords == TexCoordMode::Perspective;
-        kind = st.projectPerPixel ? TexKind::ProjectPerPixel : TexKind::TriangleUv;
-    }
-    st.textured = kind != TexKind::None;
     const bool bumpNoise = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise;
     const bool bumpRandom = o.bump.amplitude > 0 && o.bump.mode == BumpMode::VertexRandom;
-    st.bumpPerPixel = bumpNoise && rs.shading == Shading::Phong;
-    const std::uint32_t stateIndex = std::uint32_t(states.size());
-    states.push_back(st);
-    kernels.push_back(rs.debug == DebugView::Normals ? normalsDebugKernel()
-                                                     : selectShadeKernel(rs.shading, kind, rs.texcoords));
 
     // Vertex stage: object -> world -> clip, normals through the inverse transpose.
-    const glm::mat4 clipFromObject = clipFromWorld * worldFromObj;
+    const glm::mat4 clipFromObject = fc.clipFromWorld * worldFromObj;
     const std::size_t nv = m.positions.size();
     objectVertices.resize(nv);
     outcodes.resize(nv);
@@ -248,7 +235,7 @@ void Renderer::Impl::drawObject(const Scene& scene, std::size_t index, const Ren
         v.var.object = p;
         v.var.uv = m.uvs[i];
         if (rs.shading == Shading::Gouraud) {
-            const LightTerms lt = blinnPhong(light, o.material, v.var.world, v.var.normal);
+            const LightTerms lt = blinnPhong(fc.light, o.material, v.var.world, v.var.normal);
             v.var.diffuse = lt.diffuse;
             v.var.specular = lt.specular;
         } else {
@@ -258,7 +245,7 @@ void Renderer::Impl::drawObject(const Scene& scene, std::size_t index, const Ren
     }
 
     // Primitive stage: cull, per-triangle terms, clip, emit.
-    const float outward = det < 0 ? -1.0f : 1.0f;  // a mirroring transform flips the winding
+    const float outward = prep.det < 0 ? -1.0f : 1.0f;  // a mirroring transform flips the winding
     const std::size_t nt = m.triangleCount();
     for (std::size_t k = 0; k < nt; ++k) {
         const std::uint32_t idx[3] = {m.indices[3 * k], m.indices[3 * k + 1], m.indices[3 * k + 2]};
@@ -277,7 +264,7 @@ void Renderer::Impl::drawObject(const Scene& scene, std::size_t index, const Ren
                 const glm::vec3 po = (cv[0]->var.object + cv[1]->var.object + cv[2]->var.object) / 3.0f;
                 n = perturbNormal(n, st.normalFromObject * bumpGradient(po, o.bump.frequency), o.bump.amplitude);
             }
-            flat = blinnPhong(light, o.material, centroid, n);
+            flat = blinnPhong(fc.light, o.material, centroid, n);
         }
 
         glm::vec2 uv[3] = {cv[0]->var.uv, cv[1]->var.uv, cv[2]->var.uv};
@@ -293,10 +280,10 @@ void Renderer::Impl::drawObject(const Scene& scene, std::size_t index, const Ren
         if ((c0 | c1 | c2) == 0) {
             std::uint32_t g[3];
             for (int i = 0; i < 3; ++i) {
-                if (remap[idx[i]] == kNoTriangle) remap[idx[i]] = addVertex(*cv[i]);
+                if (remap[idx[i]] == kNoTriangle) remap[idx[i]] = addVertex(fc, *cv[i]);
                 g[i] = remap[idx[i]];
             }
-            emitTriangle(g, uv, flat, stateIndex);
+            emitTriangle(fc, g, uv, flat, prep.state);
             continue;
         }
         // Crosses a clip plane: clip a copy that carries this triangle's texture coordinates.
@@ -306,16 +293,80 @@ void Renderer::Impl::drawObject(const Scene& scene, std::size_t index, const Ren
         ClipVertex poly[kMaxClipVertices];
         const int n = clipTriangle(in, c0 | c1 | c2, poly);
         if (n < 3) continue;
-        std::uint32_t first = kNoTriangle;
-        for (int i = 0; i < n; ++i) {
-            const std::uint32_t gi = addVertex(poly[i]);
-            if (i == 0) first = gi;
-        }
+        const std::uint32_t first = std::uint32_t(screen.size());
+        for (int i = 0; i < n; ++i) addVertex(fc, poly[i]);
         for (int i = 1; i + 1 < n; ++i) {
             std::uint32_t g[3] = {first, first + std::uint32_t(i), first + std::uint32_t(i + 1)};
             glm::vec2 puv[3] = {poly[0].var.uv, poly[i].var.uv, poly[i + 1].var.uv};
-            emitTriangle(g, puv, flat, stateIndex);
+            emitTriangle(fc, g, puv, flat, prep.state);
         }
+    }
+}
+
+struct Renderer::Impl {
+    TextureLibrary textures;
+    std::map<std::pair<int, int>, Mesh> meshes;
+    WorkerPool pool;
+    std::vector<ObjectPrep> preps;
+    std::vector<DrawState> states;
+    std::vector<ShadeRunFn> kernels;
+    std::vector<Batch> batches;
+    std::vector<std::uint32_t> triangleId;
+
+    const Mesh& mesh(Shape shape, int segments) {
+        const auto key = std::make_pair(int(shape), segments);
+        auto it = meshes.find(key);
+        if (it == meshes.end()) {
+            if (meshes.size() > 64) meshes.clear();  // "auto" tessellation changes with the view
+            it = meshes.emplace(key, buildMesh(shape, segments)).first;
+        }
+        return it->second;
+    }
+
+    void prepareObjects(const Scene& scene, const FrameConstants& fc, const Renderer& self, FrameStats& stats);
+};
+
+// Serial part of the geometry stage: tessellation, object culling, textures, kernels.
+void Renderer::Impl::prepareObjects(const Scene& scene, const FrameConstants& fc, const Renderer& self,
+                                    FrameStats& stats) {
+    const RenderSettings& rs = scene.render;
+    preps.assign(scene.objects.size(), ObjectPrep{});
+    states.clear();
+    kernels.clear();
+    const FrustumPlanes frustum(fc.clipFromWorld);
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Object& o = scene.objects[i];
+        ObjectPrep& prep = preps[i];
+        prep.mesh = &mesh(o.shape, self.segmentsFor(scene, o));
+        stats.trianglesIn += prep.mesh->triangleCount();
+        prep.worldFromObj = worldFromObject(o);
+        const glm::mat3 linear(prep.worldFromObj);
+        prep.det = glm::determinant(linear);
+        if (prep.det == 0) continue;
+        const glm::vec3 centre(prep.worldFromObj[3]);
+        const float scaleBound = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+        if (frustum.outside(centre, boundRadius(o.shape) * scaleBound)) continue;  // off screen: no work
+        prep.visible = true;
+
+        DrawState st;
+        st.object = &o;
+        st.objectIndex = std::int32_t(i);
+        st.shading = rs.shading;
+        st.normalFromObject = glm::inverseTranspose(linear);
+        if (!prep.mesh->closed) st.backSide = glm::dot(st.normalFromObject * glm::vec3(0, 0, 1), fc.eye - centre) < 0;
+        const TextureDesc& td = o.texture;
+        if (rs.textures && td.type == TextureType::Procedural) prep.kind = TexKind::Procedural;
+        if (rs.textures && td.type == TextureType::Image) {
+            st.texture = &textures.get(td.image, scene.sourceDir);
+            st.projectPerPixel = td.projection != Projection::Uv && rs.texcoords == TexCoordMode::Perspective;
+            prep.kind = st.projectPerPixel ? TexKind::ProjectPerPixel : TexKind::TriangleUv;
+        }
+        st.textured = prep.kind != TexKind::None;
+        st.bumpPerPixel = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise && rs.shading == Shading::Phong;
+        prep.state = std::uint32_t(states.size());
+        states.push_back(st);
+        kernels.push_back(rs.debug == DebugView::Normals ? normalsDebugKernel()
+                                                         : selectShadeKernel(rs.shading, prep.kind, rs.texcoords));
     }
 }
 
@@ -349,41 +400,62 @@ FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
     FrameStats stats;
     stats.threads = rs.threads > 0 ? rs.threads : std::max(1, int(std::thread::hardware_concurrency()));
 
-    s.width = rs.width;
-    s.height = rs.height;
-    if (fb.width != s.width || fb.height != s.height) fb.resize(s.width, s.height);
-    const std::size_t pixels = std::size_t(s.width) * s.height;
+    FrameConstants fc;
+    fc.width = rs.width;
+    fc.height = rs.height;
+    if (fb.width != fc.width || fb.height != fc.height) fb.resize(fc.width, fc.height);
+    const std::size_t pixels = std::size_t(fc.width) * fc.height;
     if (rs.debug == DebugView::Overdraw) fb.overdraw.assign(pixels, 0);
     else fb.overdraw.clear();
     if (rs.debug == DebugView::Uv) fb.uv.assign(pixels, glm::vec2(0));
     else fb.uv.clear();
     s.triangleId.resize(pixels);
 
-    s.tilesX = (s.width + kTileSize - 1) / kTileSize;
-    s.tilesY = (s.height + kTileSize - 1) / kTileSize;
-    s.bins.resize(std::size_t(s.tilesX) * s.tilesY);
-    for (auto& b : s.bins) b.clear();
-    s.screen.clear();
-    s.varyings.clear();
-    s.triangles.clear();
-    s.rasterTriangles.clear();
-    s.states.clear();
-    s.kernels.clear();
+    fc.tilesX = (fc.width + kTileSize - 1) / kTileSize;
+    const int tilesY = (fc.height + kTileSize - 1) / kTileSize;
+    const int tileCount = fc.tilesX * tilesY;
+    fc.clipFromWorld = clipFromWorld(scene.camera, fc.width, fc.height);
+    fc.light = {scene.light.position, scene.light.color * scene.light.intensity, scene.light.ambient,
+                scene.camera.position};
+    fc.settings = &rs;
+    fc.eye = scene.camera.position;
 
-    s.clipFromWorld = clipFromWorld(scene.camera, s.width, s.height);
-    s.light = {scene.light.position, scene.light.color * scene.light.intensity, scene.light.ambient,
-               scene.camera.position};
+    s.prepareObjects(scene, fc, *this, stats);
 
-    for (std::size_t i = 0; i < scene.objects.size(); ++i) s.drawObject(scene, i, *this, stats);
-    stats.trianglesDrawn = s.triangles.size();
+    // Contiguous object ranges of roughly equal triangle counts, one batch each.
+    std::vector<std::size_t> visible;
+    std::size_t work = 0;
+    for (std::size_t i = 0; i < s.preps.size(); ++i)
+        if (s.preps[i].visible) visible.push_back(i), work += s.preps[i].mesh->triangleCount();
+    const int batchCount = std::clamp(std::min(int(visible.size()), 2 * stats.threads), 1, kMaxBatches);
+    std::vector<std::size_t> batchStart(std::size_t(batchCount) + 1, visible.size());
+    batchStart[0] = 0;
+    {
+        std::size_t acc = 0;
+        int b = 1;
+        for (std::size_t k = 0; k < visible.size() && b < batchCount; ++k) {
+            acc += s.preps[visible[k]].mesh->triangleCount();
+            if (acc * std::size_t(batchCount) >= work * std::size_t(b)) batchStart[std::size_t(b++)] = k + 1;
+        }
+        for (; b < batchCount; ++b) batchStart[std::size_t(b)] = visible.size();
+    }
+    s.batches.resize(std::size_t(batchCount));
+    s.pool.parallelFor(stats.threads, batchCount, [&](int b) {
+        Batch& batch = s.batches[std::size_t(b)];
+        batch.reset(std::size_t(tileCount));
+        for (std::size_t k = batchStart[std::size_t(b)]; k < batchStart[std::size_t(b) + 1]; ++k) {
+            const std::size_t i = visible[k];
+            batch.drawObject(fc, scene.objects[i], s.preps[i], s.states[s.preps[i].state]);
+        }
+    });
+    for (const Batch& b : s.batches) stats.trianglesDrawn += b.triangles.size();
     stats.geometryMs = msSince(t0);
 
-    const int tileCount = s.tilesX * s.tilesY;
     const auto tileRect = [&](int tile, int r[4]) {
-        r[0] = (tile % s.tilesX) * kTileSize;
-        r[1] = (tile / s.tilesX) * kTileSize;
-        r[2] = std::min(r[0] + kTileSize, s.width);
-        r[3] = std::min(r[1] + kTileSize, s.height);
+        r[0] = (tile % fc.tilesX) * kTileSize;
+        r[1] = (tile / fc.tilesX) * kTileSize;
+        r[2] = std::min(r[0] + kTileSize, fc.width);
+        r[3] = std::min(r[1] + kTileSize, fc.height);
     };
 
     const auto t1 = Clock::now();
@@ -391,33 +463,38 @@ FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
         int r[4];
         tileRect(tile, r);
         for (int y = r[1]; y < r[3]; ++y) {
-            const std::size_t row = std::size_t(y) * s.width;
+            const std::size_t row = std::size_t(y) * fc.width;
             std::fill(fb.depth.begin() + row + r[0], fb.depth.begin() + row + r[2], std::numeric_limits<float>::infinity());
             std::fill(s.triangleId.begin() + row + r[0], s.triangleId.begin() + row + r[2], kNoTriangle);
         }
-        const TileTarget target{r[0], r[1], r[2], r[3], s.width, fb.depth.data(), s.triangleId.data(),
+        const TileTarget target{r[0], r[1], r[2], r[3], fc.width, fb.depth.data(), s.triangleId.data(),
                                 fb.overdraw.empty() ? nullptr : fb.overdraw.data()};
-        const auto& bin = s.bins[std::size_t(tile)];
-        rasterizeTile(target, s.rasterTriangles.data(), bin.data(), bin.size());
+        for (std::size_t b = 0; b < s.batches.size(); ++b) {
+            const auto& bin = s.batches[b].bins[std::size_t(tile)];
+            rasterizeTile(target, s.batches[b].rasterTriangles.data(), bin.data(), bin.size(),
+                          std::uint32_t(b) << kBatchShift);
+        }
     });
     stats.rasterMs = msSince(t1);
 
     const auto t2 = Clock::now();
-    const ShadeInputs inputs{s.screen.data(), s.varyings.data(), s.triangles.data(), s.states.data(), s.light,
-                             rs.filter, std::max(1, rs.span)};
+    std::vector<ShadeInputs> inputs;
+    for (const Batch& b : s.batches)
+        inputs.push_back({b.screen.data(), b.varyings.data(), b.triangles.data(), s.states.data(), fc.light, rs.filter,
+                          std::max(1, rs.span)});
     const glm::vec3 bg = rs.background;
     std::vector<std::size_t> shadedPerTile(std::size_t(tileCount), 0);
     const float nearZ = scene.camera.near, farZ = scene.camera.far;
     s.pool.parallelFor(stats.threads, tileCount, [&](int tile) {
         int r[4];
         tileRect(tile, r);
-        const ShadeTarget target{r[0], r[1], r[2], r[3], s.width, s.triangleId.data(), fb.color.data(),
+        const ShadeTarget target{r[0], r[1], r[2], r[3], fc.width, s.triangleId.data(), fb.color.data(),
                                  fb.objectId.data(), fb.uv.empty() ? nullptr : fb.uv.data(), packColor(bg)};
-        shadeTile(inputs, s.kernels.data(), target);
+        shadeTile(inputs.data(), kBatchShift, s.kernels.data(), target);
         std::size_t shaded = 0;
         for (int y = r[1]; y < r[3]; ++y)
             for (int x = r[0]; x < r[2]; ++x) {
-                const std::size_t i = std::size_t(y) * s.width + x;
+                const std::size_t i = std::size_t(y) * fc.width + x;
                 const bool covered = s.triangleId[i] != kNoTriangle;
                 shaded += covered;
                 switch (rs.debug) {

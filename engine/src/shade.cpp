@@ -209,7 +209,8 @@ ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode) {
 
 ShadeRunFn normalsDebugKernel() { return &normalsRun; }
 
-void shadeTile(const ShadeInputs& in, const ShadeRunFn* kernels, const ShadeTarget& target) {
+void shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeRunFn* kernels, const ShadeTarget& target) {
+    const std::uint32_t localMask = (1u << batchShift) - 1;
     for (int y = target.y0; y < target.y1; ++y) {
         const std::size_t row = std::size_t(y) * target.stride;
         const std::uint32_t* ids = target.triangleId + row;
@@ -224,7 +225,8 @@ void shadeTile(const ShadeInputs& in, const ShadeRunFn* kernels, const ShadeTarg
                     target.objectId[row + i] = -1;
                 }
             } else {
-                const Triangle& t = in.triangles[id];
+                const ShadeInputs& in = inputs[id >> batchShift];
+                const Triangle& t = in.triangles[id & localMask];
                 kernels[t.state](in, t, y, x, end, target.color + row + x, target.uv ? target.uv + row + x : nullptr);
                 const std::int32_t object = in.states[t.state].objectIndex;
                 for (int i = x; i < end; ++i) target.objectId[row + i] = object;

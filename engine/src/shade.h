@@ -36,8 +36,9 @@ using ShadeRunFn = void (*)(const ShadeInputs&, const Triangle&, int y, int xBeg
 ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode);
 ShadeRunFn normalsDebugKernel();
 
-// Shades one tile. `kernels` holds one kernel per DrawState.
-void shadeTile(const ShadeInputs& in, const ShadeRunFn* kernels, const ShadeTarget& target);
+// Shades one tile. A pixel's triangle id is (batch << batchShift) | index, `inputs` holds one
+// entry per batch and `kernels` one kernel per DrawState.
+void shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeRunFn* kernels, const ShadeTarget& target);
 
 inline std::uint32_t packColor(glm::vec3 c) {
     c = glm::clamp(c, 0.0f, 1.0f);

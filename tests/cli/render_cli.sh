@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# texview render / bench / gen-textures from the command line: outputs, exit codes and messages.
+set -u
+bin=$1 src=$2 out=$3
+mkdir -p "$out"
+fails=0
+check() {  # check NAME CONDITION...
+  local name=$1; shift
+  if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fails=$((fails + 1)); fi
+}
+expect_error() {  # expect_error NAME PATTERN ARGS...: exit 2 and one stderr line matching PATTERN
+  local name=$1 pattern=$2; shift 2
+  "$bin" "$@" >"$out/stdout.txt" 2>"$out/stderr.txt"
+  local rc=$?
+  local lines; lines=$(wc -l <"$out/stderr.txt")
+  if [ "$rc" -eq 2 ] && [ "$lines" -eq 1 ] && grep -Eq -- "$pattern" "$out/stderr.txt"; then
+    echo "ok   $name"
+  else
+    echo "FAIL $name (exit $rc, $lines stderr lines): $(cat "$out/stderr.txt")"; fails=$((fails + 1))
+  fi
+}
+png_size() { od -An -tu1 -j16 -N8 "$1" | awk '{print $3*256+$4 "x" $7*256+$8}'; }
+
+# render writes a PNG of the requested size
+rm -f "$out/shapes.png"
+"$bin" render "$src/assets/scenes/shapes.json" -o "$out/shapes.png" --width 160 --height 90 >/dev/null
+check "render exits 0 and writes a PNG" test -s "$out/shapes.png"
+check "render honours --width/--height" test "$(png_size "$out/shapes.png")" = "160x90"
+"$bin" render "$src/assets/scenes/shapes.json" -o "$out/set.png" --set render.width=50 --set render.height=20 \
+  --set render.shading=flat >/dev/null
+check "render --set overrides fields" test "$(png_size "$out/set.png")" = "50x20"
+
+# bad input: exit 2 with one line naming the file and the field
+printf '{"render": {"shading": "phongg"}}' >"$out/bad_enum.json"
+expect_error "bad enum names the field" 'bad_enum.json: render.shading: must be one of' render "$out/bad_enum.json" -o "$out/x.png"
+printf '{"objects": [{"shape": "cube", "material": {"kd": 1.7}}]}' >"$out/bad_range.json"
+expect_error "out of range names the path" 'objects\[0\]\.material\.kd: must be in \[0,1\], got 1.7' render "$out/bad_range.json" -o "$out/x.png"
+printf '{"camera": {"fov": 60}}' >"$out/bad_key.json"
+expect_error "unknown key" 'camera\.fov: unknown key' render "$out/bad_key.json" -o "$out/x.png"
+printf '{"camera": [' >"$out/bad_json.json"
+expect_error "malformed JSON gives line and column" 'bad_json.json: line 1, column' render "$out/bad_json.json" -o "$out/x.png"
+expect_error "missing scene file" 'no_such.json: cannot open' render "$out/no_such.json" -o "$out/x.png"
+expect_error "bad --set" 'render\.width' render "$src/assets/scenes/shapes.json" -o "$out/x.png" --set render.width=0
+expect_error "missing -o" 'output' render "$src/assets/scenes/shapes.json"
+expect_error "unknown subcommand option" 'frobnicate' bench "$src/assets/scenes/shapes.json" --frobnicate
+expect_error "unwritable output" 'x.png' render "$src/assets/scenes/shapes.json" -o /nonexistent-dir/x.png --width 8 --height 8
+
+# bench prints one JSON line with the SPEC §6 fields
+line=$("$bin" bench "$src/assets/scenes/grid50.json" --frames 2 --threads 1 --width 320 --height 180)
+check "bench exits 0" test $? -eq 0
+for key in median_ms min_ms max_ms triangles_in triangles_drawn pixels_shaded threads width height; do
+  check "bench reports $key" grep -q "\"$key\": " <<<"$line"
+done
+check "bench reports the thread count asked for" grep -q '"threads": 1,' <<<"$line"
+check "bench reports the overridden size" grep -q '"width": 320, "height": 180' <<<"$line"
+check "bench output is one line" test "$(wc -l <<<"$line")" -eq 1
+
+# gen-textures reproduces the committed library
+"$bin" gen-textures "$out/textures" >/dev/null
+for f in "$src"/assets/textures/*.png; do
+  check "gen-textures reproduces $(basename "$f")" cmp -s "$f" "$out/textures/$(basename "$f")"
+done
+
+echo "$fails failed"
+[ "$fails" -eq 0 ]
