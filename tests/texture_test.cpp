@@ -171,7 +171,7 @@ TEST_CASE("odd-sized mip levels are area-weighted averages that keep the mean", 
 // ---------------------------------------------------------------------------------------------
 // Filters (SPEC §4: texel (u,v) at column u*W, row v*H; repeat addressing)
 
-TEST_CASE("nearest takes the texel containing (u*W, v*H), repeating outside [0,1)", "[texture][filter]") {
+TEST_CASE("nearest takes the texel containing the sample point and repeats outside the unit square", "[texture][filter]") {
     const Texture tex(coordinateImage(8, 4));
     auto at = [&](float u, float v) { return glm::ivec3(glm::round(bytesOf(tex.sampleNearest({u, v})))); };
     CHECK(at(0.01f, 0.01f) == glm::ivec3(0, 0, 7));
@@ -184,7 +184,7 @@ TEST_CASE("nearest takes the texel containing (u*W, v*H), repeating outside [0,1
     CHECK(at(-3.0f, 5.0f) == glm::ivec3(0, 0, 7));
 }
 
-TEST_CASE("bilinear blends the four nearest texel centres (i+0.5)/W", "[texture][filter]") {
+TEST_CASE("bilinear blends the four nearest texel centres", "[texture][filter]") {
     const Texture tex(coordinateImage(8, 4));
     auto at = [&](float u, float v) { return bytesOf(tex.sampleBilinear({u, v})); };
     // At a texel centre: that texel exactly.
@@ -397,7 +397,7 @@ TEST_CASE("bad image files give an error naming the file and the reason", "[text
     CHECK(contains(r.error(), outDir()));
 }
 
-TEST_CASE("the library resolves scene folder first, then assets/textures", "[texture][library]") {
+TEST_CASE("the library resolves the scene folder first and then assets/textures", "[texture][library]") {
     CHECK(TextureLibrary::libraryDir().size() > 9);
     CHECK(TextureLibrary::libraryDir().substr(TextureLibrary::libraryDir().size() - 9) == "/textures");
     CHECK(TextureLibrary::resolve("checker.png", "/nonexistent-folder") ==
@@ -429,7 +429,7 @@ TEST_CASE("the library resolves scene folder first, then assets/textures", "[tex
     else unsetenv("TEXVIEW_ASSETS");
 }
 
-TEST_CASE("a texture that fails to load is the placeholder, reported once", "[texture][library]") {
+TEST_CASE("a texture that fails to load is the placeholder and is reported once", "[texture][library]") {
     const std::string dir = outDir();
     writeBytes(outPath("texture_lib_empty.png"), "", 0);
     const std::vector<char> png = readBytes(sourcePath("assets/textures/checker.png"));
@@ -506,7 +506,7 @@ TEST_CASE("procedural textures are deterministic and stay between their two colo
     }
 }
 
-TEST_CASE("procedural checker, stripes and dots give the documented colours", "[texture][procedural]") {
+TEST_CASE("procedural checker stripes and dots give the documented colours", "[texture][procedural]") {
     ProceduralParams p = paramsFor(ProceduralFunction::Checker);  // frequency 4: cells 0.25 wide
     CHECK(evalProcedural(p, {0.1f, 0.1f, 0.1f}) == p.color0);
     CHECK(evalProcedural(p, {0.3f, 0.1f, 0.1f}) == p.color1);
@@ -532,7 +532,7 @@ TEST_CASE("procedural checker, stripes and dots give the documented colours", "[
     CHECK(maxDiff(evalProcedural(d, {0.1f, 0, 0}), d.color0) < 1e-6f);    // 0.4 of a cell
 }
 
-TEST_CASE("smooth procedural textures are continuous, across cube edges too", "[texture][procedural]") {
+TEST_CASE("smooth procedural textures are continuous and so is the cube edge", "[texture][procedural]") {
     std::mt19937 rng(9);
     std::uniform_real_distribution<float> coord(-1.0f, 1.0f);
     std::uniform_real_distribution<float> dir(-1.0f, 1.0f);
@@ -564,7 +564,7 @@ TEST_CASE("smooth procedural textures are continuous, across cube edges too", "[
 // ---------------------------------------------------------------------------------------------
 // Bump field
 
-TEST_CASE("bumpGradient is the gradient of bumpNoise(p * frequency)", "[texture][bump]") {
+TEST_CASE("bumpGradient is the gradient of bumpNoise at p times frequency", "[texture][bump]") {
     std::mt19937 rng(10);
     std::uniform_real_distribution<float> coord(-2.0f, 2.0f);
     const float frequency = 8, h = 1e-3f;
@@ -585,7 +585,7 @@ TEST_CASE("bumpGradient is the gradient of bumpNoise(p * frequency)", "[texture]
     CHECK(largest > frequency);  // a real slope, not zero
 }
 
-TEST_CASE("bump noise is bounded, deterministic and continuous", "[texture][bump]") {
+TEST_CASE("bump noise is bounded and deterministic and continuous", "[texture][bump]") {
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> coord(-50.0f, 50.0f);
     float lo = 1, hi = -1;
@@ -658,7 +658,7 @@ TEST_CASE("the generator makes the eight documented images", "[texture][texgen]"
     }
 }
 
-TEST_CASE("checker.png is SPEC §7's checker exactly", "[texture][texgen]") {
+TEST_CASE("checker.png is exactly the SPEC 7 study checker", "[texture][texgen]") {
     const Image& c = generated()[1].image;
     REQUIRE(generated()[1].name == "checker.png");
     REQUIRE((c.width == 512 && c.height == 512));
