@@ -207,3 +207,40 @@ TEST_CASE("a mirroring scale keeps the outward faces (culling follows det < 0)",
     CHECK(covered > 300);
     CHECK(st.trianglesDrawn < st.trianglesIn);  // half of them culled as back faces
 }
+
+TEST_CASE("debug views: normals encode the normal, depth is brighter nearer, overdraw counts", "[shade][debug]") {
+    Scene s = test::tinyScene(64, 64);
+    Object near, far;
+    near.shape = far.shape = Shape::Sphere;
+    near.segments = far.segments = 48;
+    near.position = {-1.2f, -1, 0};
+    far.position = {1.2f, 2, 0};
+    s.objects = {near, far};
+    s.camera.target = {0, 0, 0};
+    Renderer r;
+    Framebuffer fb;
+
+    s.render.debug = DebugView::Normals;
+    r.render(s, fb);
+    // The sphere point nearest the camera faces it: N = -view direction.
+    const glm::vec4 c = projectToScreen(s.camera, 64, 64, near.position + glm::normalize(s.camera.position - near.position));
+    const glm::vec3 n = glm::normalize(s.camera.position - near.position);
+    const auto px = fb.pixel(int(c.x), int(c.y));
+    CHECK(std::abs(int(px.r) - int(std::lround((n.x * 0.5f + 0.5f) * 255))) <= 6);
+    CHECK(std::abs(int(px.g) - int(std::lround((n.y * 0.5f + 0.5f) * 255))) <= 6);
+    CHECK(std::abs(int(px.b) - int(std::lround((n.z * 0.5f + 0.5f) * 255))) <= 6);
+
+    s.render.debug = DebugView::Depth;
+    r.render(s, fb);
+    const glm::vec4 cn = projectToScreen(s.camera, 64, 64, near.position);
+    const glm::vec4 cf = projectToScreen(s.camera, 64, 64, far.position);
+    CHECK(fb.pixel(int(cn.x), int(cn.y)).r > fb.pixel(int(cf.x), int(cf.y)).r);
+    CHECK(fb.pixel(0, 0).r == 0);  // background
+
+    s.render.debug = DebugView::Overdraw;
+    s.objects[1].position = s.objects[0].position + glm::vec3(0, 2.5f, 0);  // behind the first, same line of sight
+    r.render(s, fb);
+    const glm::vec4 co = projectToScreen(s.camera, 64, 64, s.objects[0].position);
+    CHECK(fb.overdraw[fb.index(int(co.x), int(co.y))] == 2);
+    CHECK(int(fb.pixel(int(co.x), int(co.y)).r) == 64);
+}
