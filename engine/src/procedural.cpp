@@ -55,10 +55,11 @@ glm::vec3 stripes(const ProceduralParams& params, glm::vec3 q) {
 glm::vec3 marble(const ProceduralParams& params, glm::vec3 q) {
     const int octaves = clampOctaves(params.octaves);
     const float phase = 0.5f * q.x + params.turbulence * 1.5f * turbulence(q * 0.5f, octaves);
-    const float wave = std::fabs(std::sin(kPi * phase));
-    const float vein = std::pow(1.0f - wave, 5.0f);
-    const float halo = std::pow(1.0f - wave, 1.5f);
-    const float cloud = 0.5f + 0.5f * fbm(q * 0.75f + glm::vec3(31.7f, 7.3f, 3.1f), octaves);
+    const float trough = 1.0f - std::fabs(std::sin(kPi * phase));
+    const float trough2 = trough * trough;
+    const float vein = trough2 * trough2 * trough;      // (1 - |sin|)^5
+    const float halo = trough * std::sqrt(trough);     // (1 - |sin|)^1.5
+    const float cloud = 0.5f + 0.5f * fbm(q * 0.75f + glm::vec3(31.7f, 7.3f, 3.1f), std::min(octaves, 3));
     return mixColor(params, 0.85f * vein + 0.2f * halo + 0.15f * cloud);
 }
 
