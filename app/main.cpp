@@ -115,6 +115,51 @@ int runBench(const std::string& scenePath, int frames, int threads, const std::s
     return 0;
 }
 
+// The coursework's §4 experiment: every shape at 50..500 objects, with and without texture.
+// Prints a table (and CSV to `csvPath`), plus a least-squares line per series and its R^2, the
+// test of the coursework's finding that time grows linearly with object count.
+int runStudy(int frames, int threads, const std::string& csvPath, const std::vector<int>& counts) {
+    std::FILE* csv = nullptr;
+    if (!csvPath.empty() && !(csv = std::fopen(csvPath.c_str(), "w"))) return fail(csvPath + ": cannot write");
+    if (csv) std::fprintf(csv, "shape,count,textured,median_ms,geometry_ms,raster_ms,shade_ms,triangles_in,triangles_drawn,pixels_shaded,threads\n");
+    std::printf("%-9s %6s %9s %10s %9s %9s %9s %12s %10s\n", "shape", "count", "textured", "median_ms", "geom_ms",
+                "raster_ms", "shade_ms", "tris_drawn", "pixels");
+    for (Shape shape : {Shape::Cube, Shape::Cylinder, Shape::Sphere})
+        for (bool textured : {false, true}) {
+            std::vector<double> xs, ys;
+            for (int count : counts) {
+                Scene scene = makeStudyScene(shape, count, textured);
+                scene.render.threads = threads;
+                scene.sourceDir = "";
+                const BenchResult r = benchScene(scene, frames, nullptr);
+                const double ms = median(r.total);
+                xs.push_back(count);
+                ys.push_back(ms);
+                std::printf("%-9s %6d %9s %10.2f %9.2f %9.2f %9.2f %12zu %10zu\n", toString(shape), count,
+                            textured ? "yes" : "no", ms, median(r.geometry), median(r.raster), median(r.shade),
+                            r.last.trianglesDrawn, r.last.pixelsShaded);
+                if (csv)
+                    std::fprintf(csv, "%s,%d,%d,%.3f,%.3f,%.3f,%.3f,%zu,%zu,%zu,%d\n", toString(shape), count, int(textured),
+                                 ms, median(r.geometry), median(r.raster), median(r.shade), r.last.trianglesIn,
+                                 r.last.trianglesDrawn, r.last.pixelsShaded, r.last.threads);
+            }
+            // Least squares y = a + b x.
+            const double n = double(xs.size());
+            const double mx = std::accumulate(xs.begin(), xs.end(), 0.0) / n, my = std::accumulate(ys.begin(), ys.end(), 0.0) / n;
+            double sxy = 0, sxx = 0, syy = 0;
+            for (std::size_t i = 0; i < xs.size(); ++i) {
+                sxy += (xs[i] - mx) * (ys[i] - my);
+                sxx += (xs[i] - mx) * (xs[i] - mx);
+                syy += (ys[i] - my) * (ys[i] - my);
+            }
+            const double b = sxx > 0 ? sxy / sxx : 0, r2 = sxx > 0 && syy > 0 ? sxy * sxy / (sxx * syy) : 1;
+            std::printf("%-9s %6s %9s  fit: %.3f ms + %.4f ms/object, R^2 = %.4f\n", toString(shape), "", textured ? "yes" : "no",
+                        my - b * mx, b, r2);
+        }
+    if (csv) std::fclose(csv);
+    return 0;
+}
+
 int runGenTextures(const std::string& dir) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
@@ -167,6 +212,15 @@ int main(int argc, char** argv) {
     CLI::App* gen = app.add_subcommand("gen-textures", "Write the generated texture library");
     gen->add_option("dir", dir, "Output folder (default assets/textures)");
 
+    std::string csvPath;
+    std::vector<int> counts{50, 100, 200, 500};
+    int studyFrames = 10;
+    CLI::App* study = app.add_subcommand("study", "Run the coursework's object-count study (SPEC §7)");
+    study->add_option("--frames", studyFrames, "Measured frames per scene")->check(CLI::Range(1, 1000));
+    study->add_option("--threads", threads, "Render threads (0 = all)")->check(CLI::NonNegativeNumber);
+    study->add_option("--counts", counts, "Object counts (default 50 100 200 500)")->check(CLI::Range(1, 100000));
+    study->add_option("--csv", csvPath, "Also write the table as CSV");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -181,6 +235,7 @@ int main(int argc, char** argv) {
     if (*render) return runRender(scene, out, width, height, sets);
     if (*bench) return runBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height));
     if (*gen) return runGenTextures(dir);
+    if (*study) return runStudy(studyFrames, std::max(0, threads), csvPath, counts);
     if (viewerWidth > 0) viewer.width = viewerWidth;
     if (viewerHeight > 0) viewer.height = viewerHeight;
     return app::runViewer(viewer);
