@@ -482,9 +482,19 @@ FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
     for (const Batch& b : s.batches)
         inputs.push_back({b.screen.data(), b.varyings.data(), b.triangles.data(), s.states.data(), fc.light, rs.filter,
                           std::max(1, rs.span)});
-    const glm::vec3 bg = rs.background;
+    // Debug views draw on black; the depth view stretches the frame's own depth range.
+    const glm::vec3 bg = rs.debug == DebugView::None ? rs.background : glm::vec3(0);
+    float depthMin = 1, depthMax = 0;
+    if (rs.debug == DebugView::Depth)
+        for (float z : fb.depth)
+            if (z <= 1) depthMin = std::min(depthMin, z), depthMax = std::max(depthMax, z);
+    const auto viewDepth = [&](float window) {
+        const float zn = window * 2 - 1;
+        return 2 * scene.camera.far * scene.camera.near /
+               ((scene.camera.far + scene.camera.near) - zn * (scene.camera.far - scene.camera.near));
+    };
+    const float nearView = viewDepth(depthMin), viewRange = std::max(1e-6f, viewDepth(depthMax) - nearView);
     std::vector<std::size_t> shadedPerTile(std::size_t(tileCount), 0);
-    const float nearZ = scene.camera.near, farZ = scene.camera.far;
     s.pool.parallelFor(stats.threads, tileCount, [&](int tile) {
         int r[4];
         tileRect(tile, r);
@@ -499,12 +509,8 @@ FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
                 shaded += covered;
                 switch (rs.debug) {
                 case DebugView::Depth:
-                    if (covered) {
-                        // Linear view depth on a log scale from near (white) to far (black).
-                        const float zn = fb.depth[i] * 2 - 1;
-                        const float d = 2 * farZ * nearZ / ((farZ + nearZ) - zn * (farZ - nearZ));
-                        fb.color[i] = packColor(glm::vec3(1 - std::log(d / nearZ) / std::log(farZ / nearZ)));
-                    }
+                    // Linear view depth: white at the nearest visible point, dark grey at the farthest.
+                    if (covered) fb.color[i] = packColor(glm::vec3(1 - 0.8f * (viewDepth(fb.depth[i]) - nearView) / viewRange));
                     break;
                 case DebugView::Overdraw: fb.color[i] = packColor(glm::vec3(std::min(1.0f, fb.overdraw[i] * 32 / 255.0f))); break;
                 case DebugView::Uv:
