@@ -882,8 +882,9 @@ int runViewer(const ViewerOptions& options) {
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
         bool lastFrame = (options.frames > 0 && v.frameIndex + 1 >= options.frames) || v.quitNow || gStopSignal ||
                          glfwWindowShouldClose(v.window);
-        if (lastFrame && !options.screenshotPath.empty() && !options.hideUi)
-            windowShot = readBackWindow(fbWidth, fbHeight);
+        // The screenshot is what the window shows (--hide-ui hides the UI), so it covers the
+        // upload and the presentation as well as the engine.
+        if (lastFrame && !options.screenshotPath.empty()) windowShot = readBackWindow(fbWidth, fbHeight);
         glfwSwapBuffers(v.window);
         v.last.presentMs = msSince(t0);
         v.last.frameMs = msSince(frameStart);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace texview::app {
 
@@ -34,18 +35,21 @@ Sphere objectBounds(const Object& object) {
 }
 
 Sphere sceneBounds(const Scene& scene) {
-    if (scene.objects.empty()) return {glm::vec3(0), 1.0f};
+    // Planes are mostly floors and walls much larger than what stands on them, so they count
+    // only when the scene has nothing else.
+    std::vector<Sphere> spheres;
+    for (const Object& o : scene.objects)
+        if (o.shape != Shape::Plane) spheres.push_back(objectBounds(o));
+    if (spheres.empty())
+        for (const Object& o : scene.objects) spheres.push_back(objectBounds(o));
+    if (spheres.empty()) return {glm::vec3(0), 1.0f};
     glm::vec3 lo(1e30f), hi(-1e30f);
-    for (const Object& o : scene.objects) {
-        Sphere b = objectBounds(o);
+    for (const Sphere& b : spheres) {
         lo = glm::min(lo, b.centre - b.radius);
         hi = glm::max(hi, b.centre + b.radius);
     }
     Sphere all{(lo + hi) * 0.5f, 0.0f};
-    for (const Object& o : scene.objects) {
-        Sphere b = objectBounds(o);
-        all.radius = std::max(all.radius, glm::length(b.centre - all.centre) + b.radius);
-    }
+    for (const Sphere& b : spheres) all.radius = std::max(all.radius, glm::length(b.centre - all.centre) + b.radius);
     return all;
 }
 

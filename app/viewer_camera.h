@@ -26,6 +26,7 @@ struct Sphere {
     float radius = 1;
 };
 Sphere objectBounds(const Object& object);
+// Of every object but planes (floors, walls), unless the scene has only planes.
 Sphere sceneBounds(const Scene& scene);
 
 class CameraController {

@@ -112,6 +112,10 @@ void FrameView::draw(int viewportWidth, int viewportHeight) const {
     glUseProgram(program_);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, texture_);
+    // One texel per pixel shows the engine's bytes exactly; a reduced render scale is smoothed.
+    int filter = (width_ == viewportWidth && height_ == viewportHeight) ? GL_NEAREST : GL_LINEAR;
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
     glBindVertexArray(vao_);
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glBindVertexArray(0);

@@ -332,7 +332,8 @@ void Viewer::drawViewPanel() {
         ImGui::SameLine();
         ImGui::RadioButton("orbit selection (O)", &mode, int(CameraMode::Orbit));
         cameraMode = CameraMode(mode);
-        ImGui::Text("speed %.2f units/s (wheel; Shift x4, Alt x0.25)", camera.speed());
+        ImGui::Text("speed %.2f units/s (wheel)", camera.speed());
+        ImGui::TextDisabled("Shift x4, Alt x0.25 while held");
         ImGui::SliderFloat("speed x", &camera.speedScale(), 1.0f / 256, 256, "%.3f", ImGuiSliderFlags_Logarithmic);
         Camera c = camera.camera();
         bool changed = ImGui::DragFloat3("position##cam", &c.position.x, radius * 0.002f, 0, 0, "%.2f");
