@@ -7,6 +7,7 @@
 #include <texview/texture.h>
 
 #include <catch2/catch.hpp>
+#include <stb_image_write.h>
 
 #include <algorithm>
 #include <cmath>
@@ -395,6 +396,38 @@ TEST_CASE("bad image files give an error naming the file and the reason", "[text
     r = loadImage(outDir());
     REQUIRE_FALSE(r.ok());
     CHECK(contains(r.error(), outDir()));
+}
+
+TEST_CASE("JPEG BMP and TGA load and their truncated files are errors", "[texture][image]") {
+    const Image image = randomImage(61, 43, 13);
+    struct Format {
+        const char* name;
+        int (*write)(const char*, int, int, int, const void*);
+    } formats[] = {
+        {"bmp", [](const char* f, int w, int h, int c, const void* d) { return stbi_write_bmp(f, w, h, c, d); }},
+        {"tga", [](const char* f, int w, int h, int c, const void* d) { return stbi_write_tga(f, w, h, c, d); }},
+        {"jpg", [](const char* f, int w, int h, int c, const void* d) { return stbi_write_jpg(f, w, h, c, d, 95); }},
+    };
+    for (const Format& f : formats) {
+        INFO(f.name);
+        const std::string whole = outPath(std::string("texture_whole.") + f.name);
+        REQUIRE(f.write(whole.c_str(), image.width, image.height, 4, image.rgba.data()) != 0);
+        Result<Image> r = loadImage(whole);
+        REQUIRE(r.ok());
+        CHECK(r->width == 61);
+        CHECK(r->height == 43);
+        if (std::string(f.name) != "jpg") CHECK(r->rgba == image.rgba);  // lossless formats
+
+        const std::vector<char> bytes = readBytes(whole);
+        for (std::size_t keep : {bytes.size() / 2, bytes.size() - 1}) {
+            if (std::string(f.name) == "jpg" && keep == bytes.size() - 1) continue;  // only the end marker lost
+            const std::string cut = outPath(std::string("texture_cut.") + f.name);
+            writeBytes(cut, bytes.data(), keep);
+            r = loadImage(cut);
+            REQUIRE_FALSE(r.ok());
+            CHECK(contains(r.error(), cut + ": corrupt or truncated image ("));
+        }
+    }
 }
 
 TEST_CASE("the library resolves the scene folder first and then assets/textures", "[texture][library]") {

@@ -38,6 +38,57 @@ bool peekPngSize(const std::vector<unsigned char>& bytes, long long& w, long lon
     return true;
 }
 
+std::uint32_t le(const std::vector<unsigned char>& b, std::size_t at, int bytes) {
+    std::uint32_t v = 0;
+    for (int k = bytes - 1; k >= 0; --k) v = (v << 8) | b[at + std::size_t(k)];
+    return v;
+}
+
+bool startsWith(const std::vector<unsigned char>& b, const char* magic) {
+    const std::size_t n = std::strlen(magic);
+    return b.size() >= n && std::memcmp(b.data(), magic, n) == 0;
+}
+
+// stb_image reads past the end of a BMP or TGA as zeros and reports success, which would show a
+// truncated file as a half-black image. Their pixel data has a size the header fixes, so check it.
+bool rawDataTruncated(const std::vector<unsigned char>& b, int w, int h) {
+    const std::size_t size = b.size();
+    if (startsWith(b, "BM")) {
+        if (size < 30) return true;
+        const std::uint32_t dataOffset = le(b, 10, 4), headerSize = le(b, 14, 4);
+        const std::uint32_t bitsPerPixel = headerSize == 12 ? le(b, 24, 2) : le(b, 28, 2);
+        const std::uint32_t compression = headerSize >= 40 && size >= 34 ? le(b, 30, 4) : 0;
+        if (compression != 0 && compression != 3) return false;  // not a fixed-size layout
+        const std::uint64_t stride = ((std::uint64_t(w) * bitsPerPixel + 31) / 32) * 4;
+        return std::uint64_t(dataOffset) + stride * std::uint64_t(h) > size;
+    }
+    // TGA has no signature: rule out the other formats stb_image knows by their magic first.
+    static const char* const kOtherMagic[] = {"\x89PNG", "\xff\xd8", "GIF8", "8BPS", "#?", "P5", "P6",
+                                              "\x53\x80\xf6\x34"};
+    for (const char* magic : kOtherMagic)
+        if (startsWith(b, magic)) return false;
+    if (size < 18) return true;
+    const unsigned type = b[2];
+    const std::uint64_t pixelBytes = (std::uint64_t(b[16]) + 7) / 8;
+    std::uint64_t at = 18 + std::uint64_t(b[0]);
+    if (b[1] == 1) at += std::uint64_t(le(b, 5, 2)) * ((std::uint64_t(b[7]) + 7) / 8);  // colour map
+    const std::uint64_t pixels = std::uint64_t(w) * std::uint64_t(h);
+    if (type == 1 || type == 2 || type == 3) return at + pixels * pixelBytes > size;
+    if (type == 9 || type == 10 || type == 11) {
+        // Walk the run-length packets without decoding them.
+        std::uint64_t covered = 0;
+        while (covered < pixels) {
+            if (at >= size) return true;
+            const unsigned header = b[std::size_t(at++)];
+            const std::uint64_t count = (header & 127u) + 1;
+            at += (header & 128u) ? pixelBytes : count * pixelBytes;
+            if (at > size) return true;
+            covered += count;
+        }
+    }
+    return false;
+}
+
 std::string checkSize(const std::string& path, long long w, long long h) {
     if (w <= 0 || h <= 0) return path + ": corrupt or truncated image (" + sizeText(w, h) + " pixels)";
     if (w > kMaxImageSide || h > kMaxImageSide)
@@ -90,6 +141,8 @@ Result<Image> loadImage(const std::string& path) {
         return Result<Image>::failure(path + ": corrupt or truncated image (" + reason + ")");
     }
     if (std::string sizeError = checkSize(path, w, h); !sizeError.empty()) return Result<Image>::failure(sizeError);
+    if (rawDataTruncated(bytes, w, h))
+        return Result<Image>::failure(path + ": corrupt or truncated image (pixel data ends early)");
 
     int dw = 0, dh = 0;
     stbi_uc* pixels = stbi_load_from_memory(bytes.data(), len, &dw, &dh, &channels, 4);
