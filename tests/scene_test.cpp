@@ -279,7 +279,7 @@ TEST_CASE("required fields", "[scene]") {
                 "scene.json: objects[0].texture.type: required", 0) == 0);
 }
 
-TEST_CASE("--set overrides apply before validation", "[scene]") {
+TEST_CASE("overrides (the --set of SPEC 6) apply before validation", "[scene]") {
     const std::string base = R"({"objects": [{"shape": "cube"}, {"shape": "sphere"}]})";
 
     SECTION("a bare word is a string") {
