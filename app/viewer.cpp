@@ -213,6 +213,10 @@ void pick(Viewer& v, double x, double y) {
     if (px < 0 || py < 0 || px >= v.fb.width || py >= v.fb.height) return;
     int id = v.fb.objectId[v.fb.index(px, py)];
     v.selected = (id >= 0 && id < int(v.scene.objects.size())) ? id : -1;
+    if (v.selected >= 0) {
+        const Object& o = v.scene.objects[v.selected];
+        v.info("selected " + std::to_string(v.selected) + ": " + (o.name.empty() ? toString(o.shape) : o.name));
+    }
 }
 
 // Moves the light in the view plane through its current depth, under the cursor.
