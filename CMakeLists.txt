@@ -17,7 +17,9 @@ add_library(texview_options INTERFACE)
 target_compile_options(texview_options INTERFACE -Wall -Wextra -Wno-missing-field-initializers
   $<$<CONFIG:Release>:-O2 -march=x86-64-v2 -fno-math-errno>)
 if(TEXVIEW_SANITIZE)
-  target_compile_options(texview_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  # GCC 12 gives false -Wmaybe-uninitialized warnings under ASan instrumentation.
+  target_compile_options(texview_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+    -Wno-maybe-uninitialized)
   target_link_options(texview_options INTERFACE -fsanitize=address,undefined)
 endif()
 
