@@ -488,6 +488,7 @@ void Viewer::adoptScene(Scene loaded, const std::string& file) {
     scenePath = file;
     dirty = false;
     selected = -1;
+    texturePathFor = -2;
     recording = playing = false;
     camera.reset(scene.camera, sceneBounds(scene).radius);
     renderer.textures().clear();
@@ -571,6 +572,7 @@ void Viewer::deleteSelected() {
     if (selected < 0 || selected >= int(scene.objects.size())) return;
     scene.objects.erase(scene.objects.begin() + selected);
     selected = -1;
+    texturePathFor = -2;
     markDirty();
 }
 

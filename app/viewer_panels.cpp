@@ -215,7 +215,7 @@ void Viewer::drawEditor() {
                 markDirty();
             }
         }
-        ImGui::TextDisabled("in use: %d segments (Ctrl+click a slider to type)", selectedSegmentsUsed);
+        ImGui::TextDisabled("the engine uses %d segments", selectedSegmentsUsed);
     }
 
     if (ImGui::CollapsingHeader("Material", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -259,7 +259,10 @@ void Viewer::drawEditor() {
         }
         if (t.type == TextureType::Image) {
             ImGui::TextWrapped("image: %s", t.image.c_str());
-            if (texturePathInput.empty()) texturePathInput = t.image;
+            if (texturePathFor != selected) {
+                texturePathInput = t.image;
+                texturePathFor = selected;
+            }
             ImGui::InputTextWithHint("##texpath", "any image file (PNG, JPEG, BMP, TGA)", &texturePathInput);
             ImGui::SameLine();
             if (ImGui::Button("Open")) applyImageTexture(texturePathInput);
@@ -345,8 +348,7 @@ void Viewer::drawViewPanel() {
         if (ImGui::Button("Frame (F)")) frameSelection();
         ImGui::SameLine();
         if (ImGui::Button("Reset (Home)")) resetCamera();
-        ImGui::SameLine();
-        if (ImGui::Button("Use as scene camera")) {
+        if (ImGui::Button("Use the view as the scene's camera")) {
             scene.camera = camera.camera();
             markDirty();
         }
@@ -510,6 +512,12 @@ void Viewer::drawHelp() {
     ImGui::End();
 }
 
+bool Viewer::pressedThisFrame(int key) const {
+    for (const KeyEvent& e : framePresses)
+        if (e.key == key && !e.mods) return true;
+    return false;
+}
+
 void Viewer::drawDialogs() {
     // Open by path.
     if (openDialogRequested) {
@@ -538,7 +546,7 @@ void Viewer::drawDialogs() {
             if (requestOpen(openPathInput)) ImGui::CloseCurrentPopup();
         }
         ImGui::SameLine();
-        if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+        if (ImGui::Button("Cancel (Esc)") || pressedThisFrame(GLFW_KEY_ESCAPE)) ImGui::CloseCurrentPopup();
         if (!log.empty() && log.back().error && glfwGetTime() - log.back().timeS < kStatusShowS)
             ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", log.back().text.c_str());
         ImGui::EndPopup();
@@ -562,7 +570,7 @@ void Viewer::drawDialogs() {
             }
         }
         ImGui::SameLine();
-        if (ImGui::Button("Cancel")) {
+        if (ImGui::Button("Cancel (Esc)") || pressedThisFrame(GLFW_KEY_ESCAPE)) {
             ImGui::CloseCurrentPopup();
             if (continueAfterSaveAs) pending = Pending::None;
             continueAfterSaveAs = false;
@@ -579,12 +587,7 @@ void Viewer::drawDialogs() {
         ImGui::Text("%s has unsaved changes.", scenePath.empty() ? "The scene" : scenePath.c_str());
         ImGui::Text(pending == Pending::Quit ? "Save them before quitting?" : "Save them before opening %s?",
                     pendingScenePath.c_str());
-        auto pressed = [&](int key) {
-            for (const KeyEvent& e : framePresses)
-                if (e.key == key && !e.mods) return true;
-            return false;
-        };
-        if (ImGui::Button("Save (S)") || pressed(GLFW_KEY_S)) {
+        if (ImGui::Button("Save (S)") || pressedThisFrame(GLFW_KEY_S)) {
             if (scenePath.empty()) {
                 continueAfterSaveAs = true;
                 saveAsDialogRequested = true;
@@ -595,12 +598,12 @@ void Viewer::drawDialogs() {
             }
         }
         ImGui::SameLine();
-        if (ImGui::Button("Discard (D)") || pressed(GLFW_KEY_D)) {
+        if (ImGui::Button("Discard (D)") || pressedThisFrame(GLFW_KEY_D)) {
             ImGui::CloseCurrentPopup();
             continuePending();
         }
         ImGui::SameLine();
-        if (ImGui::Button("Cancel (Esc)") || pressed(GLFW_KEY_ESCAPE)) {
+        if (ImGui::Button("Cancel (Esc)") || pressedThisFrame(GLFW_KEY_ESCAPE)) {
             ImGui::CloseCurrentPopup();
             pending = Pending::None;
         }

@@ -105,6 +105,7 @@ struct Viewer {
     std::string openPathInput;
     std::string saveAsPathInput;
     std::string texturePathInput;
+    int texturePathFor = -2;           // the object texturePathInput was filled from
     Pending pending = Pending::None;
     Scene pendingScene;                // loaded, waiting for the unsaved-changes answer
     std::string pendingScenePath;
@@ -176,7 +177,8 @@ struct Viewer {
     void drawStatusBar();
     void drawDialogs();
     void drawGizmos();
-    bool lightGizmoHit(double x, double y) const;  // window coordinates near the light dot
+    bool lightGizmoHit(double x, double y) const;
+    bool pressedThisFrame(int key) const;  // a key without modifiers, from this frame's events  // window coordinates near the light dot
 };
 
 // The light's dot and the selection box are projected with the view camera at the window size.

@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
-# Real input events into the viewer window (xdotool through the X server's XTEST extension):
-# F12, hold W to fly forward, T to switch textures off, F12 again, then a mouse look, holding K,
-# Home, a click that selects the sphere and Delete, and Ctrl+Q answered with D (discard) in the
-# unsaved-changes prompt.
-# Asserts, from --stats and the screenshots:
-#   - the camera moved forward along its view direction while W was held, turned right on the
-#     look and on K, and went back to the scene's camera on Home;
-#   - the first F12 frame equals `texview render` of the scene (textured, start camera);
-#   - the second equals `texview render --set render.textures=false` at the moved camera, and
-#     differs clearly from the textured render at that camera;
-#   - the click selected the sphere and Delete removed it (fewer triangles in);
-#   - the viewer exits 0.
-# It runs on its own private X server so no other window can take the keyboard focus.
+# Real input events into the viewer window (xdotool, through the X server's XTEST extension).
+# The steps, and what --stats, stdout and the F12 screenshots must show afterwards:
+#   F12; hold W; T; F12    the camera flew forward along its view direction; the first screenshot
+#                          equals `texview render` (textured, start camera), the second equals the
+#                          untextured render at the moved camera and differs clearly from the
+#                          textured render there
+#   right-drag; hold K     the view turned right (mouse look, then the coursework key), in place
+#   Home                   the camera is the scene's again
+#   click the sphere; F    the sphere is selected and framed (target at its centre)
+#   O; left-drag; wheel    orbit: same distance and target while dragging, 0.85^2 after 2 notches
+#   Ctrl+D; Delete         one more sphere's triangles, then back
+#   R; hold W; R; Home; P  a recorded path replays to where the recording ended
+#   Ctrl+Q; D              the unsaved-changes prompt waits, D discards, the viewer exits 0
+# It runs on its own private X server so that no other window can take the keyboard focus.
 set -u
 bin=$(realpath "$1") src=$(realpath "$2") out=$3/viewer_input
 if [ -z "${TEXVIEW_PRIVATE_X:-}" ]; then
@@ -26,22 +27,22 @@ check() {  # check NAME CONDITION...
   local name=$1; shift
   if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fails=$((fails + 1)); fi
 }
-differing() {
+differing() {  # pixels differing by more than 1%; a missing image counts as all of them
   local n
   n=$(compare -metric AE -fuzz 1% "$1" "$2" null: 2>&1)
   if [[ "$n" =~ ^[0-9]+$ ]]; then echo "$n"; else echo 999999999; fi
 }
 le() { [ "$1" -le "$2" ]; }
 ge() { [ "$1" -ge "$2" ]; }
-# wait_for SECONDS COMMAND...: poll until the command succeeds
-wait_for() {
+wait_for() {  # wait_for SECONDS COMMAND...: poll until the command succeeds
   local limit=$1; shift
   local i
   for ((i = 0; i < limit * 10; i++)); do "$@" && return 0; sleep 0.1; done
   return 1
 }
 rows() { [ "$(wc -l <stats.csv)" -ge "$1" ]; }
-shots() { [ "$(grep -c 'screenshot saved to' stdout.txt)" -ge "$1" ]; }
+said() { [ "$(grep -c "$1" stdout.txt)" -ge "$2" ]; }
+snap() { sleep "${1:-0.3}"; tail -1 stats.csv; }  # the latest stats row, after letting frames run
 W=960 H=540
 
 cat >scene.json <<'JSON'
@@ -59,54 +60,67 @@ cat >scene.json <<'JSON'
 }
 JSON
 
-timeout 120 "$bin" scene.json --width $W --height $H --stats stats.csv >stdout.txt 2>stderr.txt &
+timeout 180 "$bin" scene.json --width $W --height $H --stats stats.csv >stdout.txt 2>stderr.txt &
 viewer=$!
 wid=$(timeout 30 xdotool search --sync --onlyvisible --name texview | head -1)
 check "the viewer window appears" test -n "$wid"
 if [ -z "$wid" ]; then kill "$viewer" 2>/dev/null; cat stderr.txt; exit 1; fi
 xdotool windowfocus --sync "$wid"
-xdotool mousemove --window "$wid" $((W / 2)) $((H / 2 + 40))
+xdotool mousemove --window "$wid" $((W / 2)) $((H / 2))
 check "frames are being drawn" wait_for 30 rows 4
 
 xdotool key F12
-check "F12 saves a screenshot and says where" wait_for 10 shots 1
-before=$(tail -1 stats.csv)
-
-xdotool keydown w
-sleep 0.6
-xdotool keyup w
-sleep 0.3
-moved=$(tail -1 stats.csv)
+check "F12 saves a screenshot and says where" wait_for 10 said 'screenshot saved to' 1
+start=$(snap 0)
+xdotool keydown w; sleep 0.6; xdotool keyup w
+moved=$(snap)
 xdotool key t
 sleep 0.5
 xdotool key F12
-check "second F12 screenshot" wait_for 10 shots 2
-after_t=$(tail -1 stats.csv)
+check "second F12 screenshot" wait_for 10 said 'screenshot saved to' 2
+untextured=$(snap 0)
 
-# A look to the right: hold the right button and move the mouse.
 xdotool mousedown 3
 sleep 0.2
 for i in 1 2 3 4 5; do xdotool mousemove_relative -- 12 0; sleep 0.05; done
 xdotool mouseup 3
-sleep 0.3
-looked=$(tail -1 stats.csv)
-# The coursework's K turns right while held; Home returns to the scene's camera.
-xdotool keydown k
-sleep 0.4
-xdotool keyup k
-sleep 0.2
-turned=$(tail -1 stats.csv)
+looked=$(snap)
+xdotool keydown k; sleep 0.4; xdotool keyup k
+turned=$(snap 0.2)
 xdotool key Home
-sleep 0.3
-homed=$(tail -1 stats.csv)
-# Click the sphere (the middle of the view), delete it.
-xdotool mousemove --window "$wid" $((W / 2)) $((H / 2 + 40))
+homed=$(snap)
+
+xdotool mousemove --window "$wid" $((W / 2)) $((H / 2))
 sleep 0.2
 xdotool click 1
-sleep 0.4
+sleep 0.3
+xdotool key f
+framed=$(snap)
+xdotool key o
+sleep 0.2
+xdotool mousedown 1
+for i in 1 2 3 4 5; do xdotool mousemove_relative -- 12 0; sleep 0.05; done
+xdotool mouseup 1
+orbited=$(snap)
+xdotool click 4; sleep 0.1; xdotool click 4
+zoomed=$(snap)
+xdotool key o
+xdotool key ctrl+d
+duplicated=$(snap)
 xdotool key Delete
-sleep 0.4
-deleted=$(tail -1 stats.csv)
+deleted=$(snap)
+
+xdotool key r
+sleep 0.2
+xdotool keydown s; sleep 0.4; xdotool keyup s
+xdotool key r
+recorded=$(snap)
+check "R, R records a path and says so" wait_for 10 said 'recorded [0-9]* keyframes' 1
+xdotool key Home
+sleep 0.3
+xdotool key p
+check "P plays it to the end" wait_for 10 said 'path playback finished' 1
+replayed=$(snap 0.2)
 
 xdotool key ctrl+q
 sleep 0.5
@@ -116,48 +130,70 @@ wait "$viewer"
 rc=$?
 check "the viewer exits 0 after Ctrl+Q, D (discard)" test $rc -eq 0
 
-# Camera columns: 18-20 position, 21-23 target; 17 textures; 13 triangles in.
-read -r -a vec < <(python3 - "$before" "$moved" "$looked" "$turned" "$homed" <<'PY'
+# Stats columns (1-based): 13 triangles in, 17 textures, 18-20 camera position, 21-23 target.
+python3 - "$start" "$moved" "$looked" "$turned" "$homed" "$framed" "$orbited" "$zoomed" "$recorded" "$replayed" \
+  >camera_checks.txt <<'PY'
 import sys, math
 def cam(row):
     f = row.split(",")
     return [float(x) for x in f[17:20]], [float(x) for x in f[20:23]]
-(p0, t0), (p1, t1), (p2, t2), (p3, t3), (p4, t4) = [cam(a) for a in sys.argv[1:6]]
+start, moved, looked, turned, homed, framed, orbited, zoomed, recorded, replayed = [cam(a) for a in sys.argv[1:]]
 sub = lambda a, b: [x - y for x, y in zip(a, b)]
 dot = lambda a, b: sum(x * y for x, y in zip(a, b))
 norm = lambda a: math.sqrt(dot(a, a))
-fwd = sub(t0, p0); fwd = [x / norm(fwd) for x in fwd]
-d = sub(p1, p0)
+def yaw(a, b):  # signed turn in degrees about +z from view direction a to b
+    return math.degrees(math.atan2(a[0] * b[1] - a[1] * b[0], a[0] * b[0] + a[1] * b[1]))
+view = lambda c: sub(c[1], c[0])
+fwd = [x / norm(view(start)) for x in view(start)]
+d = sub(moved[0], start[0])
 along = dot(d, fwd)
 side = norm(sub(d, [along * x for x in fwd]))
-d1 = sub(t1, p1); d2 = sub(t2, p2)
-turn = math.degrees(math.atan2(d1[0] * d2[1] - d1[1] * d2[0], d1[0] * d2[0] + d1[1] * d2[1]))
-d3 = sub(t3, p3)
-kturn = math.degrees(math.atan2(d2[0] * d3[1] - d2[1] * d3[0], d2[0] * d3[0] + d2[1] * d3[1]))
-home = norm(sub(p4, [0, -6, 2.5])) + norm(sub(t4, [0, 0, 0.3]))
-print(f"{along:.4f} {side:.6f} {turn:.3f} {norm(sub(p2, p1)):.6f} {kturn:.3f} {home:.6f}")
+ball = [0, 0, 0.3]
+out = {
+    "flew_along": along, "flew_sideways": side,
+    "look_deg": yaw(view(moved), view(looked)), "look_moved": norm(sub(looked[0], moved[0])),
+    "k_deg": yaw(view(looked), view(turned)),
+    "home_error": norm(sub(homed[0], [0, -6, 2.5])) + norm(sub(homed[1], ball)),
+    "framed_target_error": norm(sub(framed[1], ball)), "framed_distance": norm(sub(framed[0], ball)),
+    "orbit_deg": yaw(sub(framed[0], ball), sub(orbited[0], ball)),
+    "orbit_distance_change": abs(norm(sub(orbited[0], ball)) - norm(sub(framed[0], ball))),
+    "orbit_target_error": norm(sub(orbited[1], ball)),
+    "zoom_ratio": norm(sub(zoomed[0], ball)) / norm(sub(orbited[0], ball)),
+    "replay_error": norm(sub(replayed[0], recorded[0])) + norm(sub(replayed[1], recorded[1])),
+    "record_moved": norm(sub(recorded[0], zoomed[0])),
+}
+for k, v in out.items(): print(f"{k} {v:.6f}")
 PY
-)
-echo "     flew ${vec[0]} along the view, ${vec[1]} sideways; the look turned ${vec[2]} deg and moved ${vec[3]}"
-check "holding W flew forward" python3 -c "import sys; sys.exit(0 if float('${vec[0]}') > 0.05 else 1)"
-check "the flight stayed on the view direction" python3 -c "import sys; sys.exit(0 if float('${vec[1]}') < 1e-3 else 1)"
-check "right-drag turned the view right" python3 -c "import sys; sys.exit(0 if float('${vec[2]}') < -1 else 1)"
-check "looking did not move the camera" python3 -c "import sys; sys.exit(0 if float('${vec[3]}') < 1e-6 else 1)"
-echo "     holding K turned ${vec[4]} deg; after Home the camera is ${vec[5]} from the scene's"
-check "holding K (coursework key) turned right" python3 -c "import sys; sys.exit(0 if float('${vec[4]}') < -5 else 1)"
-check "Home reset the camera to the scene's" python3 -c "import sys; sys.exit(0 if float('${vec[5]}') < 1e-5 else 1)"
-check "textures were on before T" test "$(echo "$before" | cut -d, -f17)" = 1
-check "T switched textures off" test "$(echo "$after_t" | cut -d, -f17)" = 0
-tri_before=$(echo "$looked" | cut -d, -f13) tri_after=$(echo "$deleted" | cut -d, -f13)
-check "stdout names the selected sphere" grep -q "selected 1: ball" stdout.txt
-check "Delete removed it ($tri_before -> $tri_after triangles in)" test "$tri_after" -lt "$tri_before"
+cat camera_checks.txt | sed 's/^/     /'
+val() { awk -v k="$1" '$1 == k {print $2}' camera_checks.txt; }
+within() { python3 -c "import sys; v=float(sys.argv[1]); sys.exit(0 if float(sys.argv[2]) <= v <= float(sys.argv[3]) else 1)" "$(val "$1")" "$2" "$3"; }
+check "holding W flew forward" within flew_along 0.05 100
+check "the flight stayed on the view direction" within flew_sideways 0 1e-3
+check "right-drag turned the view right" within look_deg -20 -1
+check "looking did not move the camera" within look_moved 0 1e-6
+check "holding K (coursework key) turned right" within k_deg -90 -5
+check "Home reset the camera to the scene's" within home_error 0 1e-5
+check "F framed the selected sphere" within framed_target_error 0 1e-4
+check "F put it at the framing distance (1/sin 25 deg x 1.05 = 2.485)" within framed_distance 2.475 2.495
+check "orbit drag swung the camera around the sphere" within orbit_deg -30 -5
+check "orbit kept the distance" within orbit_distance_change 0 1e-3
+check "orbit kept looking at the sphere" within orbit_target_error 0 1e-4
+check "two wheel notches zoomed in by 0.85^2" within zoom_ratio 0.715 0.73
+check "recording moved the camera (S held)" within record_moved 0.05 100
+check "P replayed the path to where the recording ended" within replay_error 0 1e-3
+
+check "textures were on at the start" test "$(echo "$start" | cut -d, -f17)" = 1
+check "T switched textures off" test "$(echo "$untextured" | cut -d, -f17)" = 0
+check "the click selected the sphere (stdout)" grep -q "selected 1: ball" stdout.txt
+tri=$(echo "$orbited" | cut -d, -f13) tri_dup=$(echo "$duplicated" | cut -d, -f13) tri_del=$(echo "$deleted" | cut -d, -f13)
+check "Ctrl+D duplicated the sphere ($tri -> $tri_dup triangles in)" test $((tri_dup - tri)) -ge 1000
+check "Delete removed the copy ($tri_dup -> $tri_del)" test "$tri_del" -eq "$tri"
 
 mapfile -t shot < <(sed -n 's/.*screenshot saved to //p' stdout.txt)
 "$bin" render scene.json -o textured_start.png --width $W --height $H >/dev/null
 n=$(differing "${shot[0]}" textured_start.png)
 check "first F12 frame equals the textured render at the start camera ($n pixels differ)" le "$n" $((W * H / 1000))
-
-pos=$(echo "$after_t" | cut -d, -f18-20) tgt=$(echo "$after_t" | cut -d, -f21-23)
+pos=$(echo "$untextured" | cut -d, -f18-20) tgt=$(echo "$untextured" | cut -d, -f21-23)
 "$bin" render scene.json -o untextured_moved.png --width $W --height $H --set render.textures=false \
   --set "camera.position=[$pos]" --set "camera.target=[$tgt]" >/dev/null
 "$bin" render scene.json -o textured_moved.png --width $W --height $H \
@@ -170,6 +206,6 @@ n=$(differing textured_start.png textured_moved.png)
 check "the moved camera sees a different picture ($n pixels differ)" ge "$n" $((W * H / 20))
 
 if [ $fails -ne 0 ]; then
-  echo "$fails viewer input check(s) failed; viewer stderr:"; cat stderr.txt; exit 1
+  echo "$fails viewer input check(s) failed; viewer stdout and stderr:"; cat stdout.txt stderr.txt; exit 1
 fi
 echo "all viewer input checks passed"
