@@ -6,5 +6,6 @@ target_link_libraries(texview_engine
   PUBLIC glm::glm texview_options
   PRIVATE nlohmann_json::nlohmann_json texview::stb Threads::Threads)
 target_compile_definitions(texview_engine PRIVATE
-  TEXVIEW_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")
+  TEXVIEW_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets"
+  GLM_FORCE_INLINE)
 target_compile_definitions(texview_engine PUBLIC GLM_ENABLE_EXPERIMENTAL)

@@ -53,6 +53,7 @@ struct DrawState {
 struct Triangle {
     std::uint32_t v[3];              // indices into the frame's vertex arrays
     std::uint32_t state;             // index into the frame's DrawStates
+    float invW[3];                   // 1/w at the vertices, for perspective correction
     float x0, y0;                    // screen position of v[0]
     float l1x, l1y, l2x, l2y;        // screen-space gradients of barycentrics 1 and 2
     glm::vec2 uv[3];                 // texture coordinates, scale/offset applied, seams unwrapped

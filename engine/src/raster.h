@@ -2,6 +2,7 @@
 // Coverage and depth: half-space edge functions in fixed point (kSubpixelBits), top-left fill
 // rule, one screen tile at a time. Writes depth and the id of the nearest triangle per pixel;
 // shading happens afterwards, once per visible pixel.
+#include <cmath>
 #include <cstdint>
 #include <glm/glm.hpp>
 
@@ -13,8 +14,9 @@ constexpr int kTileSize = 64;
 constexpr std::uint32_t kNoTriangle = 0xffffffffu;
 
 // Screen position in fixed point (pixels * kSubpixelOne), y down.
+// Scaling by a power of two is exact in float, so rounding the product is exact too.
 inline glm::i64vec2 toFixed(float x, float y) {
-    return {std::int64_t(std::llround(double(x) * kSubpixelOne)), std::int64_t(std::llround(double(y) * kSubpixelOne))};
+    return {std::int64_t(std::lrintf(x * float(kSubpixelOne))), std::int64_t(std::lrintf(y * float(kSubpixelOne)))};
 }
 
 // Twice the signed area in fixed point; > 0 means clockwise on screen (y down), our raster order.

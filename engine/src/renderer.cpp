@@ -181,15 +181,16 @@ void Batch::emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2
     const double x0 = double(p[0].x) / kSubpixelOne, y0 = double(p[0].y) / kSubpixelOne;
     const double d1x = double(p[1].x) / kSubpixelOne - x0, d1y = double(p[1].y) / kSubpixelOne - y0;
     const double d2x = double(p[2].x) / kSubpixelOne - x0, d2y = double(p[2].y) / kSubpixelOne - y0;
-    const double det = d1x * d2y - d2x * d1y;
+    const double invDet = 1.0 / (d1x * d2y - d2x * d1y);
     t.x0 = float(x0);
     t.y0 = float(y0);
-    t.l1x = float(d2y / det);
-    t.l1y = float(-d2x / det);
-    t.l2x = float(-d1y / det);
-    t.l2y = float(d1x / det);
+    t.l1x = float(d2y * invDet);
+    t.l1y = float(-d2x * invDet);
+    t.l2x = float(-d1y * invDet);
+    t.l2y = float(d1x * invDet);
     for (int i = 0; i < 3; ++i) {
         t.v[i] = g[i];
+        t.invW[i] = screen[g[i]].invW;
         t.uv[i] = uv[i];
     }
     t.state = state;
@@ -500,13 +501,12 @@ FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
         tileRect(tile, r);
         const ShadeTarget target{r[0], r[1], r[2], r[3], fc.width, s.triangleId.data(), fb.color.data(),
                                  fb.objectId.data(), fb.uv.empty() ? nullptr : fb.uv.data(), packColor(bg)};
-        shadeTile(inputs.data(), kBatchShift, s.kernels.data(), target);
-        std::size_t shaded = 0;
+        shadedPerTile[std::size_t(tile)] = shadeTile(inputs.data(), kBatchShift, s.kernels.data(), target);
+        if (rs.debug == DebugView::None || rs.debug == DebugView::Normals) return;
         for (int y = r[1]; y < r[3]; ++y)
             for (int x = r[0]; x < r[2]; ++x) {
                 const std::size_t i = std::size_t(y) * fc.width + x;
                 const bool covered = s.triangleId[i] != kNoTriangle;
-                shaded += covered;
                 switch (rs.debug) {
                 case DebugView::Depth:
                     // Linear view depth: white at the nearest visible point, dark grey at the farthest.
@@ -522,7 +522,6 @@ FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
                 default: break;
                 }
             }
-        shadedPerTile[std::size_t(tile)] = shaded;
     });
     for (std::size_t n : shadedPerTile) stats.pixelsShaded += n;
     stats.shadeMs = msSince(t2);

@@ -22,9 +22,9 @@ struct TriangleFrame {
 
     TriangleFrame(const ShadeInputs& in, const Triangle& t) {
         for (int i = 0; i < 3; ++i) v[i] = &in.varyings[t.v[i]];
-        iw0 = in.screen[t.v[0]].invW;
-        diw1 = in.screen[t.v[1]].invW - iw0;
-        diw2 = in.screen[t.v[2]].invW - iw0;
+        iw0 = t.invW[0];
+        diw1 = t.invW[1] - iw0;
+        diw2 = t.invW[2] - iw0;
         qx = t.l1x * diw1 + t.l2x * diw2;
         qy = t.l1y * diw1 + t.l2y * diw2;
     }
@@ -49,7 +49,8 @@ inline T blend3(const T& a, const T& b, const T& c, float w1, float w2) {
 // d(attribute)/dx and /dy of a perspective-correct attribute a = A/q, with A and q linear.
 template <class T>
 struct PerspectiveGradient {
-    T ax, ay;
+    T ax{0}, ay{0};
+    PerspectiveGradient() = default;
     PerspectiveGradient(const Triangle& t, const TriangleFrame& f, const T& a0, const T& a1, const T& a2) {
         const float iw1 = f.iw0 + f.diw1, iw2 = f.iw0 + f.diw2;
         const T d1 = a1 * iw1 - a0 * f.iw0, d2 = a2 * iw2 - a0 * f.iw0;
@@ -75,8 +76,10 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
 
     // Per-run constants for texture-coordinate derivatives (trilinear LOD).
     glm::vec2 affineDx{0}, affineDy{0};
-    PerspectiveGradient<glm::vec2> uvGrad(t, f, t.uv[0], t.uv[1], t.uv[2]);
-    PerspectiveGradient<glm::vec3> pGrad(t, f, f.v[0]->object, f.v[1]->object, f.v[2]->object);
+    PerspectiveGradient<glm::vec2> uvGrad;
+    PerspectiveGradient<glm::vec3> pGrad;
+    if (trilinear && K == TexKind::TriangleUv) uvGrad = {t, f, t.uv[0], t.uv[1], t.uv[2]};
+    if (trilinear && K == TexKind::ProjectPerPixel) pGrad = {t, f, f.v[0]->object, f.v[1]->object, f.v[2]->object};
     if constexpr (K == TexKind::TriangleUv && M == TexCoordMode::Affine) {
         affineDx = (t.uv[1] - t.uv[0]) * t.l1x + (t.uv[2] - t.uv[0]) * t.l2x;
         affineDy = (t.uv[1] - t.uv[0]) * t.l1y + (t.uv[2] - t.uv[0]) * t.l2y;
@@ -209,8 +212,9 @@ ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode) {
 
 ShadeRunFn normalsDebugKernel() { return &normalsRun; }
 
-void shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeRunFn* kernels, const ShadeTarget& target) {
+std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeRunFn* kernels, const ShadeTarget& target) {
     const std::uint32_t localMask = (1u << batchShift) - 1;
+    std::size_t shaded = 0;
     for (int y = target.y0; y < target.y1; ++y) {
         const std::size_t row = std::size_t(y) * target.stride;
         const std::uint32_t* ids = target.triangleId + row;
@@ -230,10 +234,12 @@ void shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeRunFn* kern
                 kernels[t.state](in, t, y, x, end, target.color + row + x, target.uv ? target.uv + row + x : nullptr);
                 const std::int32_t object = in.states[t.state].objectIndex;
                 for (int i = x; i < end; ++i) target.objectId[row + i] = object;
+                shaded += std::size_t(end - x);
             }
             x = end;
         }
     }
+    return shaded;
 }
 
 }  // namespace texview

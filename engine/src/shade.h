@@ -38,7 +38,8 @@ ShadeRunFn normalsDebugKernel();
 
 // Shades one tile. A pixel's triangle id is (batch << batchShift) | index, `inputs` holds one
 // entry per batch and `kernels` one kernel per DrawState.
-void shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeRunFn* kernels, const ShadeTarget& target);
+// Returns the number of pixels shaded.
+std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeRunFn* kernels, const ShadeTarget& target);
 
 inline std::uint32_t packColor(glm::vec3 c) {
     c = glm::clamp(c, 0.0f, 1.0f);
