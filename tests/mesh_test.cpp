@@ -117,3 +117,35 @@ TEST_CASE("plane: [-1,1]^2 at z = 0, normal +z, open", "[mesh]") {
         REQUIRE(m.uvs[i].y == Approx((m.positions[i].y + 1) / 2));
     }
 }
+
+#include <texview/renderer.h>
+
+TEST_CASE("segments auto: the smallest even tessellation whose silhouette error is under half a pixel", "[mesh]") {
+    Scene s;
+    s.render.width = 1280;
+    s.render.height = 720;
+    Object o;
+    o.shape = Shape::Sphere;
+    o.autoSegments = true;
+    Renderer r;
+    const float focal = 360.0f / std::tan(glm::radians(30.0f));
+    int previous = 1 << 20;
+    for (float dist : {3.0f, 6.0f, 12.0f, 24.0f, 48.0f}) {
+        o.position = s.camera.position + glm::vec3(0, dist, 0);
+        const int n = r.segmentsFor(s, o);
+        const float rPx = focal / std::sqrt(dist * dist - 1);
+        INFO("distance " << dist << " radius " << rPx << " px, segments " << n);
+        CHECK(n % 2 == 0);
+        CHECK(n <= previous);  // farther never needs more
+        if (n > 8 && n < 512) {
+            CHECK(rPx * (1 - std::cos(glm::pi<float>() / float(n))) <= 0.5f);
+            CHECK(rPx * (1 - std::cos(glm::pi<float>() / float(n - 2))) > 0.5f);
+        }
+        previous = n;
+    }
+    o.shape = Shape::Cube;
+    CHECK(r.segmentsFor(s, o) == 1);
+    o.autoSegments = false;
+    o.segments = 7;
+    CHECK(r.segmentsFor(s, o) == 7);
+}
