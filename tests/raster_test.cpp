@@ -349,3 +349,39 @@ TEST_CASE("triangles behind the camera or crossing w = 0 never reach the rasteri
     REQUIRE(floorPixels > 2000);
     CHECK(mismatchesAwayFromEdges(expected, fb) == 0);
 }
+
+namespace {
+
+// Two parallel planes facing the camera, `gap` apart at view depth `dist`; the far one drawn
+// first. Returns the fraction of overlap pixels where the far plane wrongly shows through.
+double zFightFraction(float dist, float gap, float nearPlane) {
+    Scene s = test::tinyScene(64, 64);
+    s.camera.position = {0, 0, dist};
+    s.camera.target = {0, 0, 0};
+    s.camera.up = {0, 1, 0};
+    s.camera.near = nearPlane;
+    s.camera.far = 2 * dist;
+    s.camera.fovYDeg = 10;
+    Object back, front;
+    back.shape = front.shape = Shape::Plane;
+    back.segments = front.segments = 4;
+    back.scale = front.scale = {dist, dist, 1};
+    front.position = {0, 0, gap};
+    s.objects = {back, front};
+    Renderer r;
+    Framebuffer fb;
+    r.render(s, fb);
+    std::size_t wrong = 0;
+    for (std::int32_t id : fb.objectId) wrong += id == 0;
+    return double(wrong) / double(fb.objectId.size());
+}
+
+}  // namespace
+
+TEST_CASE("depth precision: 32-bit window z resolves near/d^2-sized gaps and fights below them", "[raster][depth]") {
+    // Resolution of window z at view depth d is about 6e-8 * d^2 / near (docs/architecture.md).
+    CHECK(zFightFraction(10, 0.001f, 0.1f) == 0);    // 1 mm at 10 units: 16x the bound
+    CHECK(zFightFraction(100, 0.05f, 0.1f) == 0);    // 5 cm at 100 units: 8x the bound
+    CHECK(zFightFraction(100, 0.0005f, 0.1f) > 0.2); // 0.5 mm at 100 units: z-fighting
+    CHECK(zFightFraction(100, 0.0005f, 10.0f) == 0); // the same gap with near = 10 resolves
+}
