@@ -550,8 +550,9 @@ void Viewer::addObject(Shape shape) {
     o.name = std::string(toString(shape)) + " " + std::to_string(scene.objects.size());
     o.autoSegments = shape == Shape::Sphere || shape == Shape::Cylinder;
     o.segments = shape == Shape::Cube ? 4 : shape == Shape::Plane ? 8 : 32;
+    // Far enough that the unit-sized shape fills about a third of the view's height.
     const Camera& c = camera.camera();
-    float dist = std::clamp(0.5f * glm::length(c.target - c.position), 2.0f, 20.0f);
+    float dist = std::max(1.0f / (std::tan(glm::radians(c.fovYDeg) * 0.5f) * 0.35f), 2 * c.near);
     o.position = c.position + camera.forward() * dist;
     scene.objects.push_back(o);
     selected = int(scene.objects.size()) - 1;

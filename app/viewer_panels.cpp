@@ -435,7 +435,7 @@ void Viewer::drawViewPanel() {
         ImGui::Text("%.1f fps   frame %.2f ms (mean of %.0f s)", frame > 0 ? 1000.0 * n / frame : 0.0, frame / n,
                     history.empty() ? 0.0 : history.back().timeS - history.front().timeS);
         ImGui::Text("engine          %7.2f ms", engine / n);
-        ImGui::Text("  geometry %.2f  raster %.2f  shade %.2f", stats.geometryMs, stats.rasterMs, stats.shadeMs);
+        ImGui::Text("  geometry %.1f  raster %.1f  shade %.1f", stats.geometryMs, stats.rasterMs, stats.shadeMs);
         ImGui::Text("upload          %7.2f ms", upload / n);
         ImGui::Text("UI + present    %7.2f ms", present / n);
         std::vector<float> engineMs, presentMs;
@@ -443,14 +443,12 @@ void Viewer::drawViewPanel() {
             engineMs.push_back(float(t.engineMs));
             presentMs.push_back(float(t.uploadMs + t.uiMs + t.presentMs));
         }
-        float graphH = 48 * uiScale;
+        ImVec2 graph(ImGui::GetContentRegionAvail().x, 48 * uiScale);  // 1.86's PlotLines takes no -1 width
         char overlay[64];
         std::snprintf(overlay, sizeof overlay, "engine ms, last %.0f s", 5.0);
-        ImGui::PlotLines("##engine", engineMs.data(), int(engineMs.size()), 0, overlay, 0, FLT_MAX,
-                         ImVec2(-1, graphH));
+        ImGui::PlotLines("##engine", engineMs.data(), int(engineMs.size()), 0, overlay, 0, FLT_MAX, graph);
         std::snprintf(overlay, sizeof overlay, "upload + UI + present ms");
-        ImGui::PlotLines("##present", presentMs.data(), int(presentMs.size()), 0, overlay, 0, FLT_MAX,
-                         ImVec2(-1, graphH));
+        ImGui::PlotLines("##present", presentMs.data(), int(presentMs.size()), 0, overlay, 0, FLT_MAX, graph);
         ImGui::Text("triangles in %zu, drawn %zu", stats.trianglesIn, stats.trianglesDrawn);
         ImGui::Text("pixels shaded %zu", stats.pixelsShaded);
         ImGui::Text("render %dx%d, %d threads", fb.width, fb.height, stats.threads);

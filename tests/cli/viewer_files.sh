@@ -4,11 +4,14 @@
 #   a scene whose texture is missing      the error is shown (stderr mirrors the UI's messages)
 #   Ctrl+O a bad scene                    the error names the field; the scene is unchanged
 #   Ctrl+O a good scene                   it is opened (other triangles in)
+#   drop a.json, then b.json on the window  each is opened
+#   click the cube, drop a broken PNG     the error names the file; the texture is unchanged
+#   drop a good PNG                       it becomes the cube's texture, stored relative to the scene
 #   T, then Ctrl+S while the save fails   the error says why; the file on disk is unchanged
 #   close the window, Esc                 the unsaved-changes prompt stays; the viewer runs on
 #   close the window, S                   it saves (atomically, previous file as .bak) and exits 0
 set -u
-bin=$(realpath "$1") src=$(realpath "$2") out=$3/viewer_files
+bin=$(realpath "$1") src=$(realpath "$2") out=$(realpath -m "$3")/viewer_files
 if [ -z "${TEXVIEW_PRIVATE_X:-}" ]; then
   TEXVIEW_PRIVATE_X=1 exec xvfb-run -a -s "-screen 0 1280x1024x24" bash "$0" "$@"
 fi
@@ -60,6 +63,95 @@ x.XCloseDisplay(d)
 PY
 }
 
+# drop_files WINDOW X Y FILE...: what a file manager does when files are dropped (XDND)
+cat >xdnd_drop.py <<'PY'
+# Drops files on an X window the way a file manager does (XDND v5, text/uri-list).
+import ctypes, sys, time, os
+from urllib.parse import quote
+C = ctypes
+x = C.cdll.LoadLibrary("libX11.so.6")
+x.XOpenDisplay.restype = C.c_void_p
+x.XOpenDisplay.argtypes = [C.c_char_p]
+x.XInternAtom.argtypes = [C.c_void_p, C.c_char_p, C.c_int]
+x.XInternAtom.restype = C.c_ulong
+x.XDefaultRootWindow.argtypes = [C.c_void_p]
+x.XDefaultRootWindow.restype = C.c_ulong
+x.XCreateSimpleWindow.argtypes = [C.c_void_p, C.c_ulong, C.c_int, C.c_int, C.c_uint, C.c_uint, C.c_uint, C.c_ulong, C.c_ulong]
+x.XCreateSimpleWindow.restype = C.c_ulong
+x.XSetSelectionOwner.argtypes = [C.c_void_p, C.c_ulong, C.c_ulong, C.c_ulong]
+x.XFlush.argtypes = x.XCloseDisplay.argtypes = x.XPending.argtypes = [C.c_void_p]
+x.XChangeProperty.argtypes = [C.c_void_p, C.c_ulong, C.c_ulong, C.c_ulong, C.c_int, C.c_int, C.c_char_p, C.c_int]
+x.XTranslateCoordinates.argtypes = [C.c_void_p, C.c_ulong, C.c_ulong, C.c_int, C.c_int,
+                                    C.POINTER(C.c_int), C.POINTER(C.c_int), C.POINTER(C.c_ulong)]
+
+class ClientMessage(C.Structure):
+    _fields_ = [("type", C.c_int), ("serial", C.c_ulong), ("send_event", C.c_int), ("display", C.c_void_p),
+                ("window", C.c_ulong), ("message_type", C.c_ulong), ("format", C.c_int), ("data", C.c_long * 5)]
+class SelectionRequest(C.Structure):
+    _fields_ = [("type", C.c_int), ("serial", C.c_ulong), ("send_event", C.c_int), ("display", C.c_void_p),
+                ("owner", C.c_ulong), ("requestor", C.c_ulong), ("selection", C.c_ulong), ("target", C.c_ulong),
+                ("property", C.c_ulong), ("time", C.c_ulong)]
+class Selection(C.Structure):
+    _fields_ = [("type", C.c_int), ("serial", C.c_ulong), ("send_event", C.c_int), ("display", C.c_void_p),
+                ("requestor", C.c_ulong), ("selection", C.c_ulong), ("target", C.c_ulong), ("property", C.c_ulong),
+                ("time", C.c_ulong)]
+class Event(C.Union):
+    _fields_ = [("type", C.c_int), ("xclient", ClientMessage), ("xselectionrequest", SelectionRequest),
+                ("xselection", Selection), ("pad", C.c_long * 24)]
+x.XSendEvent.argtypes = [C.c_void_p, C.c_ulong, C.c_int, C.c_long, C.POINTER(Event)]
+x.XNextEvent.argtypes = [C.c_void_p, C.POINTER(Event)]
+
+target, px, py, files = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), sys.argv[4:]
+d = x.XOpenDisplay(None)
+if not d:
+    sys.exit("cannot open the display")
+atom = lambda name: x.XInternAtom(d, name.encode(), 0)
+root = x.XDefaultRootWindow(d)
+source = x.XCreateSimpleWindow(d, root, 0, 0, 1, 1, 0, 0, 0)
+uris = "".join("file://" + quote(os.path.abspath(f)) + "\r\n" for f in files).encode()
+x.XSetSelectionOwner(d, atom("XdndSelection"), source, 0)
+
+def send(kind, *data):
+    e = Event()
+    e.xclient.type = 33  # ClientMessage
+    e.xclient.window = target
+    e.xclient.message_type = atom(kind)
+    e.xclient.format = 32
+    for i, v in enumerate(data):
+        e.xclient.data[i] = v
+    x.XSendEvent(d, target, 0, 0, C.byref(e))
+    x.XFlush(d)
+
+rx, ry, child = C.c_int(), C.c_int(), C.c_ulong()
+x.XTranslateCoordinates(d, target, root, px, py, C.byref(rx), C.byref(ry), C.byref(child))
+send("XdndEnter", source, 5 << 24, atom("text/uri-list"), 0, 0)
+send("XdndPosition", source, 0, (rx.value << 16) | ry.value, 0, atom("XdndActionCopy"))
+dropped = finished = False
+deadline = time.time() + 5
+while time.time() < deadline and not finished:
+    while x.XPending(d):
+        e = Event()
+        x.XNextEvent(d, C.byref(e))
+        if e.type == 33 and e.xclient.message_type == atom("XdndStatus") and not dropped:
+            send("XdndDrop", source, 0, 0)
+            dropped = True
+        elif e.type == 33 and e.xclient.message_type == atom("XdndFinished"):
+            finished = True
+        elif e.type == 30:  # SelectionRequest: hand over the file list
+            r = e.xselectionrequest
+            x.XChangeProperty(d, r.requestor, r.property, r.target, 8, 0, uris, len(uris))
+            n = Event()
+            n.xselection.type = 31  # SelectionNotify
+            n.xselection.requestor, n.xselection.selection = r.requestor, r.selection
+            n.xselection.target, n.xselection.property, n.xselection.time = r.target, r.property, r.time
+            x.XSendEvent(d, r.requestor, 0, 0, C.byref(n))
+            x.XFlush(d)
+    time.sleep(0.01)
+x.XCloseDisplay(d)
+sys.exit(0 if finished else "the window did not finish the drop")
+PY
+drop_files() { python3 xdnd_drop.py "$@"; }
+
 cat >a.json <<'JSON'
 {"camera": {"position": [0, -6, 2.5], "target": [0, 0, 0]},
  "render": {"width": 640, "height": 360},
@@ -106,6 +198,21 @@ check "Ctrl+O opens a scene by path" wait_for 10 said "opened b.json" stdout.txt
 tri_b=$(triangles)
 check "the opened scene is drawn ($tri_a -> $tri_b triangles in)" test "$tri_b" != "$tri_a"
 
+check "a.json can be dropped" drop_files "$wid" 320 180 a.json
+check "dropping a .json opens it" wait_for 10 said "opened $out/a.json" stdout.txt
+check "b.json can be dropped" drop_files "$wid" 320 180 b.json
+check "and the dropped b.json is open again" wait_for 10 said "opened $out/b.json" stdout.txt
+xdotool mousemove --window "$wid" 320 180
+sleep 0.2
+xdotool click 1
+check "the click selects the cube" wait_for 10 said "selected 0: cube" stdout.txt
+head -c 200 "$src/assets/textures/checker.png" >broken.png
+cp "$src/assets/textures/checker.png" mytex.png
+check "broken.png can be dropped" drop_files "$wid" 320 180 broken.png
+check "a broken image dropped on the window names the file" wait_for 10 said "broken.png: .*scene is unchanged" stderr.txt
+check "mytex.png can be dropped" drop_files "$wid" 320 180 mytex.png
+check "a good image becomes the selected object's texture" wait_for 10 said "texture mytex.png (512x512)" stdout.txt
+
 xdotool key t
 mkdir b.json.tmp  # the atomic save's temporary file cannot be created
 xdotool key ctrl+s
@@ -126,6 +233,7 @@ wait "$viewer"
 rc=$?
 check "closing again and answering S saves and exits 0 (exit $rc)" test $rc -eq 0
 check "the saved scene has textures off" grep -Eq '"textures": *false' b.json
+check "and the dropped texture, relative to the scene" grep -Eq '"image": *"mytex.png"' b.json
 check "the previous version is kept as b.json.bak" cmp -s b.json.bak b_original.json
 renders() { "$bin" render "$1" -o "$2" --width 64 --height 36 >/dev/null; }
 check "the saved scene loads again" renders b.json b.png

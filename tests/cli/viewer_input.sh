@@ -14,7 +14,7 @@
 #   Ctrl+Q; D              the unsaved-changes prompt waits, D discards, the viewer exits 0
 # It runs on its own private X server so that no other window can take the keyboard focus.
 set -u
-bin=$(realpath "$1") src=$(realpath "$2") out=$3/viewer_input
+bin=$(realpath "$1") src=$(realpath "$2") out=$(realpath -m "$3")/viewer_input
 if [ -z "${TEXVIEW_PRIVATE_X:-}" ]; then
   TEXVIEW_PRIVATE_X=1 exec xvfb-run -a -s "-screen 0 1280x1024x24" bash "$0" "$@"
 fi

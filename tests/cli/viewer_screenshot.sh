@@ -4,7 +4,7 @@
 # Also: without --hide-ui the screenshot shows the UI; --play flies a path on a fixed 1/30 s clock;
 # a scene, path or stats file that cannot be used exits 2 with one line on stderr, before any window.
 set -u
-bin=$(realpath "$1") src=$(realpath "$2") out=$3/viewer_screenshot
+bin=$(realpath "$1") src=$(realpath "$2") out=$(realpath -m "$3")/viewer_screenshot
 if [ -z "${DISPLAY:-}" ]; then
   exec xvfb-run -a -s "-screen 0 1280x1024x24" bash "$0" "$@"
 fi
