@@ -103,7 +103,10 @@ std::string outDir() { return std::filesystem::path(outPath("texture_probe")).pa
 // ---------------------------------------------------------------------------------------------
 // Mip chain
 
-TEST_CASE("mip levels halve down to 1x1 and each texel averages its 2x2 parents", "[texture][mip]") {
+// Levels are stored as bytes: a texel is right when it is within half a byte of the exact mean.
+constexpr double kHalfByte = 0.5 / 255.0;
+
+TEST_CASE("mip levels halve down to 1x1 and each texel is the rounded mean of the base texels it covers", "[texture][mip]") {
     const Image image = randomImage(64, 16, 1);
     const Texture tex(image);
     REQUIRE(tex.levels() == 7);  // 64x16, 32x8, 16x4, 8x2, 4x1, 2x1, 1x1
@@ -117,21 +120,28 @@ TEST_CASE("mip levels halve down to 1x1 and each texel averages its 2x2 parents"
             const std::uint8_t* t = image.texel(x, y);
             REQUIRE(tex.texel(0, x, y) == glm::vec4(t[0], t[1], t[2], t[3]) / 255.0f);
         }
-    float worst = 0;
+    // Level l texel (x, y) covers a whole block of base texels. Rounding each level from the
+    // previous rounded one would drift by more than half a byte; the chain must not.
+    double worst = 0;
+    int rounded = 0;
     for (int l = 1; l < tex.levels(); ++l) {
-        const bool halvesY = tex.height(l - 1) > 1;
+        const int bw = 64 / tex.width(l), bh = 16 / tex.height(l);
         for (int y = 0; y < tex.height(l); ++y)
             for (int x = 0; x < tex.width(l); ++x) {
-                glm::vec4 mean = (tex.texel(l - 1, 2 * x, halvesY ? 2 * y : y) +
-                                  tex.texel(l - 1, 2 * x + 1, halvesY ? 2 * y : y) +
-                                  tex.texel(l - 1, 2 * x, halvesY ? 2 * y + 1 : y) +
-                                  tex.texel(l - 1, 2 * x + 1, halvesY ? 2 * y + 1 : y)) *
-                                 0.25f;
-                glm::vec4 d = glm::abs(tex.texel(l, x, y) - mean);
+                glm::dvec4 mean(0);
+                for (int j = 0; j < bh; ++j)
+                    for (int i = 0; i < bw; ++i) {
+                        const std::uint8_t* t = image.texel(x * bw + i, y * bh + j);
+                        mean += glm::dvec4(t[0], t[1], t[2], t[3]);
+                    }
+                mean /= 255.0 * bw * bh;
+                const glm::dvec4 d = glm::abs(glm::dvec4(tex.texel(l, x, y)) - mean);
                 worst = std::max({worst, d.x, d.y, d.z, d.w});
+                rounded += std::max({d.x, d.y, d.z, d.w}) > 1e-6;
             }
     }
-    CHECK(worst < 1e-6f);
+    CHECK(worst <= kHalfByte + 1e-6);
+    CHECK(rounded > 100);  // random means are rarely whole bytes, so the bound above is the one that bites
 }
 
 TEST_CASE("odd-sized mip levels are area-weighted averages that keep the mean", "[texture][mip]") {
@@ -144,17 +154,22 @@ TEST_CASE("odd-sized mip levels are area-weighted averages that keep the mean", 
     CHECK(tex.height(2) == 1);
     CHECK(tex.width(5) == 1);
 
-    // Level 1 texel (0,0) covers source columns [0, 37/18) and rows [0, 2.5).
+    // Level 1 texel (i, j) covers source columns [i*37/18, (i+1)*37/18) and rows [j*2.5, (j+1)*2.5).
     const double sx = 37.0 / 18.0, sy = 2.5;
-    glm::dvec4 expect(0);
-    for (int y = 0; y < 3; ++y)
-        for (int x = 0; x < 3; ++x) {
-            double wx = std::max(0.0, std::min(sx, x + 1.0) - x), wy = std::max(0.0, std::min(sy, y + 1.0) - y);
-            expect += glm::dvec4(tex.texel(0, x, y)) * (wx * wy / (sx * sy));
+    double worst = 0;
+    for (int j = 0; j < 2; ++j)
+        for (int i = 0; i < 18; ++i) {
+            glm::dvec4 expect(0);
+            for (int y = 0; y < 5; ++y)
+                for (int x = 0; x < 37; ++x) {
+                    const double wx = std::max(0.0, std::min((i + 1) * sx, x + 1.0) - std::max(i * sx, double(x)));
+                    const double wy = std::max(0.0, std::min((j + 1) * sy, y + 1.0) - std::max(j * sy, double(y)));
+                    expect += glm::dvec4(tex.texel(0, x, y)) * (wx * wy / (sx * sy));
+                }
+            const glm::dvec4 d = glm::abs(glm::dvec4(tex.texel(1, i, j)) - expect);
+            worst = std::max({worst, d.x, d.y, d.z, d.w});
         }
-    glm::dvec4 got(tex.texel(1, 0, 0));
-    CHECK(std::abs(got.x - expect.x) < 1e-6);
-    CHECK(std::abs(got.w - expect.w) < 1e-6);
+    CHECK(worst <= kHalfByte + 1e-6);
 
     auto mean = [&](int l) {
         glm::dvec4 sum(0);
@@ -165,7 +180,7 @@ TEST_CASE("odd-sized mip levels are area-weighted averages that keep the mean", 
     const glm::dvec4 m0 = mean(0);
     for (int l = 1; l < tex.levels(); ++l) {
         glm::dvec4 d = glm::abs(mean(l) - m0);
-        CHECK(std::max({d.x, d.y, d.z, d.w}) < 1e-5);
+        CHECK(std::max({d.x, d.y, d.z, d.w}) <= kHalfByte + 1e-6);
     }
 }
 
@@ -249,21 +264,27 @@ TEST_CASE("a minified checker converges to its mean under trilinear and aliases 
     std::uniform_real_distribution<float> uv(0.0f, 1.0f);
     // A footprint of 80 texels (lod 6.3): wider than two cells.
     const glm::vec2 dx(80.0f / 512, 0), dy(0, 80.0f / 512);
-    double varTri = 0, varNear = 0, worstTri = 0;
     const int n = 2000;
+    std::vector<glm::vec3> tri(n), nearest(n);
     for (int i = 0; i < n; ++i) {
         const glm::vec2 p(uv(rng), uv(rng));
-        const glm::vec3 t = tex.sampleTrilinear(p, dx, dy) - mean;
-        const glm::vec3 s = tex.sampleNearest(p) - mean;
-        varTri += glm::dot(t, t) / 3.0;
-        varNear += glm::dot(s, s) / 3.0;
-        worstTri = std::max(worstTri, double(maxDiff(t + mean, mean)));
+        tri[std::size_t(i)] = tex.sampleTrilinear(p, dx, dy);
+        nearest[std::size_t(i)] = tex.sampleNearest(p);
     }
-    varTri /= n;
-    varNear /= n;
-    CHECK(worstTri < 1e-5);  // levels 6 and up average whole pairs of cells
-    CHECK(varTri < 1e-9);
-    CHECK(varNear > 0.05);   // half the samples white, half blue: variance ~0.072
+    auto variance = [&](const std::vector<glm::vec3>& samples) {
+        glm::dvec3 m(0);
+        for (glm::vec3 s : samples) m += glm::dvec3(s);
+        m /= double(n);
+        double v = 0;
+        for (glm::vec3 s : samples) v += glm::dot(glm::dvec3(s) - m, glm::dvec3(s) - m) / 3.0;
+        return v / n;
+    };
+    double worstTri = 0;
+    for (glm::vec3 t : tri) worstTri = std::max(worstTri, double(maxDiff(t, mean)));
+    // Levels 6 and up average whole pairs of cells: the mean, rounded to bytes (159.5 -> 160).
+    CHECK(worstTri <= kHalfByte + 1e-6);
+    CHECK(variance(tri) < 1e-9);
+    CHECK(variance(nearest) > 0.05);  // half the samples white, half blue: variance ~0.072
 }
 
 // ---------------------------------------------------------------------------------------------

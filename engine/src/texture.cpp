@@ -6,6 +6,10 @@
 #include <filesystem>
 #include <system_error>
 
+#if defined(__SSE4_1__)
+#include <smmintrin.h>
+#endif
+
 namespace texview {
 
 namespace {
@@ -78,33 +82,70 @@ glm::vec2 projectTexcoord(Projection projection, glm::vec3 p, glm::vec2 meshUv) 
 }
 
 // ---------------------------------------------------------------------------------------------
-// Texture: float texels and the box-filtered mip chain
+// Texture: RGBA8 texels and the box-filtered mip chain
+
+namespace {
+
+inline std::uint32_t packTexel(const std::uint8_t* t) {
+    return std::uint32_t(t[0]) | std::uint32_t(t[1]) << 8 | std::uint32_t(t[2]) << 16 | std::uint32_t(t[3]) << 24;
+}
+
+// A level filtered in float, in byte units [0,255], kept exact until it is stored.
+struct FloatLevel {
+    int width = 0, height = 0;
+    std::vector<glm::vec4> texels;
+};
+
+inline std::uint8_t roundToByte(float v) { return std::uint8_t(std::clamp(v + 0.5f, 0.0f, 255.0f)); }
+
+inline std::uint32_t packRounded(glm::vec4 v) {
+    return std::uint32_t(roundToByte(v.r)) | std::uint32_t(roundToByte(v.g)) << 8 |
+           std::uint32_t(roundToByte(v.b)) << 16 | std::uint32_t(roundToByte(v.a)) << 24;
+}
+
+#if defined(__SSE4_1__)
+// Four bytes to four floats in [0,255].
+inline __m128 unpackTexel(std::uint32_t t) {
+    return _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(int(t))));
+}
+#endif
+
+inline glm::vec3 rgbOf(std::uint32_t t) {
+    return glm::vec3(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u)) / 255.0f;
+}
+
+}  // namespace
 
 Texture::Texture(const Image& base) {
+    FloatLevel src;
     Level level0;
     const bool valid = base.width > 0 && base.height > 0 &&
                        base.rgba.size() == std::size_t(base.width) * std::size_t(base.height) * 4;
     if (!valid) {
         // Internal misuse; stay safe with one magenta texel rather than reading out of bounds.
         level0.width = level0.height = 1;
-        level0.texels.assign(1, glm::vec4(1, 0, 1, 1));
+        level0.texels.assign(1, 0xffff00ffu);
     } else {
         level0.width = base.width;
         level0.height = base.height;
         level0.texels.resize(std::size_t(base.width) * std::size_t(base.height));
-        for (std::size_t i = 0; i < level0.texels.size(); ++i) {
-            const std::uint8_t* t = &base.rgba[i * 4];
-            level0.texels[i] = glm::vec4(t[0], t[1], t[2], t[3]) / 255.0f;
-        }
+        for (std::size_t i = 0; i < level0.texels.size(); ++i) level0.texels[i] = packTexel(&base.rgba[i * 4]);
+    }
+    src.width = level0.width;
+    src.height = level0.height;
+    src.texels.resize(level0.texels.size());
+    for (std::size_t i = 0; i < src.texels.size(); ++i) {
+        const std::uint32_t t = level0.texels[i];
+        src.texels[i] = glm::vec4(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u), float(t >> 24));
     }
     levels_.push_back(std::move(level0));
 
     // Each level halves (rounding down, at least 1) and averages its parent with a box filter,
-    // separably: rows first into `rows`, then columns.
+    // separably: rows first into `rows`, then columns. The chain runs in float so rounding to
+    // bytes happens once per level, never compounded.
     std::vector<glm::vec4> rows;
-    while (levels_.back().width > 1 || levels_.back().height > 1) {
-        const Level& src = levels_.back();
-        Level dst;
+    FloatLevel dst;
+    while (src.width > 1 || src.height > 1) {
         dst.width = std::max(1, src.width / 2);
         dst.height = std::max(1, src.height / 2);
         std::vector<BoxTaps> tx = boxTaps(src.width, dst.width);
@@ -131,20 +172,27 @@ Texture::Texture(const Image& base) {
                 for (int x = 0; x < dst.width; ++x) out[x] += in[x] * w;
             }
         }
-        levels_.push_back(std::move(dst));
+        Level level;
+        level.width = dst.width;
+        level.height = dst.height;
+        level.texels.resize(dst.texels.size());
+        for (std::size_t i = 0; i < dst.texels.size(); ++i) level.texels[i] = packRounded(dst.texels[i]);
+        levels_.push_back(std::move(level));
+        std::swap(src, dst);
     }
 }
 
 glm::vec4 Texture::texel(int level, int x, int y) const {
     const Level& l = levels_[std::size_t(std::clamp(level, 0, levels() - 1))];
-    return l.texels[std::size_t(wrapIndex(y, l.height)) * l.width + wrapIndex(x, l.width)];
+    const std::uint32_t t = l.texels[std::size_t(wrapIndex(y, l.height)) * l.width + wrapIndex(x, l.width)];
+    return glm::vec4(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u), float(t >> 24)) / 255.0f;
 }
 
 glm::vec3 Texture::sampleNearest(glm::vec2 uv) const {
     const Level& l = levels_[0];
     int x = wrapIndex(floorToInt(sanitize(uv.x * float(l.width))), l.width);
     int y = wrapIndex(floorToInt(sanitize(uv.y * float(l.height))), l.height);
-    return glm::vec3(l.texels[std::size_t(y) * l.width + x]);
+    return rgbOf(l.texels[std::size_t(y) * l.width + x]);
 }
 
 glm::vec3 Texture::sampleBilinear(glm::vec2 uv, int level) const {
@@ -157,13 +205,29 @@ glm::vec3 Texture::sampleBilinear(glm::vec2 uv, int level) const {
     const int x0 = wrapIndex(ix, l.width), y0 = wrapIndex(iy, l.height);
     const int x1 = x0 + 1 == l.width ? 0 : x0 + 1;
     const int y1 = y0 + 1 == l.height ? 0 : y0 + 1;
-    const glm::vec4* row0 = &l.texels[std::size_t(y0) * l.width];
-    const glm::vec4* row1 = &l.texels[std::size_t(y1) * l.width];
-    const glm::vec3 a = glm::vec3(row0[x0]), b = glm::vec3(row0[x1]);
-    const glm::vec3 c = glm::vec3(row1[x0]), d = glm::vec3(row1[x1]);
+    const std::uint32_t* row0 = &l.texels[std::size_t(y0) * l.width];
+    const std::uint32_t* row1 = &l.texels[std::size_t(y1) * l.width];
+    // Blend in byte units, then one division: at a texel centre the result is exactly byte/255.
+#if defined(__SSE4_1__)
+    const __m128 a = unpackTexel(row0[x0]), b = unpackTexel(row0[x1]);
+    const __m128 c = unpackTexel(row1[x0]), d = unpackTexel(row1[x1]);
+    const __m128 vx = _mm_set1_ps(tx), vy = _mm_set1_ps(ty);
+    const __m128 top = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), vx));
+    const __m128 bottom = _mm_add_ps(c, _mm_mul_ps(_mm_sub_ps(d, c), vx));
+    const __m128 v = _mm_div_ps(_mm_add_ps(top, _mm_mul_ps(_mm_sub_ps(bottom, top), vy)), _mm_set1_ps(255.0f));
+    alignas(16) float out[4];
+    _mm_store_ps(out, v);
+    return {out[0], out[1], out[2]};
+#else
+    auto bytes = [](std::uint32_t t) {
+        return glm::vec3(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u));
+    };
+    const glm::vec3 a = bytes(row0[x0]), b = bytes(row0[x1]);
+    const glm::vec3 c = bytes(row1[x0]), d = bytes(row1[x1]);
     const glm::vec3 top = a + (b - a) * tx;
     const glm::vec3 bottom = c + (d - c) * tx;
-    return top + (bottom - top) * ty;
+    return (top + (bottom - top) * ty) / 255.0f;
+#endif
 }
 
 float Texture::lod(glm::vec2 duvdx, glm::vec2 duvdy) const {

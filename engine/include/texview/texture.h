@@ -6,6 +6,7 @@
 
 #include <glm/glm.hpp>
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
@@ -19,8 +20,8 @@ glm::vec2 projectTexcoord(Projection projection, glm::vec3 p, glm::vec2 meshUv);
 // u' = u * scale + offset
 inline glm::vec2 applyScaleOffset(const TextureDesc& t, glm::vec2 uv) { return uv * t.scale + t.offset; }
 
-// An image prepared for sampling: float texels and a box-filtered mip chain built at load time.
-// Addressing repeats. Colours are in [0,1], no gamma.
+// An image prepared for sampling: RGBA8 texels and a box-filtered mip chain built at load time
+// (filtered in float, each level rounded to 8 bits). Addressing repeats. Colours are in [0,1], no gamma.
 class Texture {
 public:
     explicit Texture(const Image& base);
@@ -46,7 +47,7 @@ public:
 private:
     struct Level {
         int width = 0, height = 0;
-        std::vector<glm::vec4> texels;
+        std::vector<std::uint32_t> texels;  // RGBA8, red in the low byte
     };
     std::vector<Level> levels_;
 };
