@@ -1,5 +1,6 @@
 // texview: the viewer (default), `render` (one frame to PNG), `bench` (timed frames, one JSON line),
 // `study` (the coursework's §4 experiment) and `gen-textures` (the texture library generator).
+#include "glbench.h"
 #include "viewer.h"
 
 #include <texview/camera_path.h>
@@ -118,7 +119,16 @@ int runBench(const std::string& scenePath, int frames, int threads, const std::s
 // The coursework's §4 experiment: every shape at 50..500 objects, with and without texture.
 // Prints a table (and CSV to `csvPath`), plus a least-squares line per series and its R^2, the
 // test of the coursework's finding that time grows linearly with object count.
-int runStudy(int frames, int threads, const std::string& csvPath, const std::vector<int>& counts) {
+// With `gl`, every scene is drawn by OpenGL instead (one context for the whole study); the stage
+// columns are then 0, as GL does not report them.
+int runStudy(int frames, int threads, const std::string& csvPath, const std::vector<int>& counts, bool gl) {
+    std::unique_ptr<app::GlBench> glBench;
+    if (gl) {
+        app::setLlvmpipeThreads(threads);
+        std::string error;
+        if (!(glBench = app::GlBench::create(error))) return fail(error);
+        std::printf("renderer: %s, LP_NUM_THREADS %s\n", glBench->renderer().c_str(), app::llvmpipeThreadsJson().c_str());
+    }
     std::FILE* csv = nullptr;
     if (!csvPath.empty() && !(csv = std::fopen(csvPath.c_str(), "w"))) return fail(csvPath + ": cannot write");
     if (csv) std::fprintf(csv, "shape,count,textured,median_ms,geometry_ms,raster_ms,shade_ms,triangles_in,triangles_drawn,pixels_shaded,threads\n");
@@ -131,7 +141,18 @@ int runStudy(int frames, int threads, const std::string& csvPath, const std::vec
                 Scene scene = makeStudyScene(shape, count, textured);
                 scene.render.threads = threads;
                 scene.sourceDir = "";
-                const BenchResult r = benchScene(scene, frames, nullptr);
+                BenchResult r;
+                if (glBench) {
+                    Result<app::GlFrameTimes> g = glBench->bench(scene, frames, nullptr, nullptr);
+                    for (const std::string& m : glBench->takeMessages()) std::fprintf(stderr, "texview: warning: %s\n", m.c_str());
+                    if (!g) return fail(g.error());
+                    r.total = g->frameMs;
+                    r.geometry = r.raster = r.shade = std::vector<double>(r.total.size(), 0.0);
+                    r.last.trianglesIn = g->trianglesIn;
+                    r.last.threads = app::llvmpipeThreads();
+                } else {
+                    r = benchScene(scene, frames, nullptr);
+                }
                 const double ms = median(r.total);
                 xs.push_back(count);
                 ys.push_back(ms);
@@ -208,6 +229,9 @@ int main(int argc, char** argv) {
     bench->add_option("--width", width, "Override render.width")->check(CLI::Range(1, 16384));
     bench->add_option("--height", height, "Override render.height")->check(CLI::Range(1, 16384));
     bench->add_option("--set", sets, "Override a scene field: PATH=VALUE");
+    bool gl = false;
+    CLI::Option* glFlag = bench->add_flag("--gl", gl, "Draw with OpenGL 3.3 core (llvmpipe; --threads sets LP_NUM_THREADS)");
+    bench->add_option("-o,--output", out, "With --gl: write the last frame to this PNG")->needs(glFlag);
 
     CLI::App* gen = app.add_subcommand("gen-textures", "Write the generated texture library");
     gen->add_option("dir", dir, "Output folder (default assets/textures)");
@@ -220,6 +244,7 @@ int main(int argc, char** argv) {
     study->add_option("--threads", threads, "Render threads (0 = all)")->check(CLI::NonNegativeNumber);
     study->add_option("--counts", counts, "Object counts (default 50 100 200 500)")->check(CLI::Range(1, 100000));
     study->add_option("--csv", csvPath, "Also write the table as CSV");
+    study->add_flag("--gl", gl, "Draw with OpenGL 3.3 core (llvmpipe; --threads sets LP_NUM_THREADS)");
 
     try {
         app.parse(argc, argv);
@@ -233,9 +258,10 @@ int main(int argc, char** argv) {
     }
 
     if (*render) return runRender(scene, out, width, height, sets);
+    if (*bench && gl) return app::runGlBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height), out);
     if (*bench) return runBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height));
     if (*gen) return runGenTextures(dir);
-    if (*study) return runStudy(studyFrames, std::max(0, threads), csvPath, counts);
+    if (*study) return runStudy(studyFrames, std::max(0, threads), csvPath, counts, gl);
     if (viewerWidth > 0) viewer.width = viewerWidth;
     if (viewerHeight > 0) viewer.height = viewerHeight;
     return app::runViewer(viewer);

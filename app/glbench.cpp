@@ -1,0 +1,697 @@
+#include "glbench.h"
+
+#include <texview/camera.h>
+#include <texview/mesh.h>
+#include <texview/renderer.h>
+#include <texview/texture.h>
+
+#include <GLFW/glfw3.h>
+
+#include <glm/gtc/matrix_inverse.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <numeric>
+#include <optional>
+#include <set>
+
+namespace texview::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// ---- shaders ---------------------------------------------------------------------------------
+// One source per stage, specialised by #defines (SHADING_*, TEX_*), as the engine specialises its
+// shade kernels. SPEC §3 is written once, in kLighting, and shared by every stage that lights.
+
+const char* kCommon = R"(
+uniform vec3 lightPosition;
+uniform vec3 lightRadiance;   // colour * intensity
+uniform vec3 ambient;
+uniform vec3 eye;
+uniform vec3 materialColor;
+uniform float ka, kd, ks, shininess;
+uniform vec2 texScale, texOffset;
+
+#ifdef SHADING_FLAT
+#define TERMS flat
+#else
+#define TERMS smooth
+#endif
+#define VARYINGS { vec3 world; vec3 normal; vec3 object; vec2 meshUv; vec2 uv; \
+                   TERMS vec3 diffuse; TERMS vec3 specular; }
+
+// SPEC §3 Blinn-Phong; N unit, P and N in world space. pow(0, 0) is 1, as in C++.
+void blinnPhong(vec3 p, vec3 n, out vec3 diffuse, out vec3 specular) {
+    vec3 l = normalize(lightPosition - p);
+    vec3 v = normalize(eye - p);
+    float nl = dot(n, l);
+    diffuse = ka * ambient + kd * max(nl, 0.0) * lightRadiance;
+    specular = vec3(0.0);
+    if (nl > 0.0) {
+        vec3 h = normalize(l + v);
+        float nh = max(dot(n, h), 0.0);
+        specular = ks * (shininess > 0.0 ? pow(nh, shininess) : 1.0) * lightRadiance;
+    }
+}
+)";
+
+const char* kVertex = R"(
+layout(location = 0) in vec3 objectPosition;
+layout(location = 1) in vec3 objectNormal;
+layout(location = 2) in vec2 objectUv;
+uniform mat4 clipFromObject;
+uniform mat4 worldFromObject;
+uniform mat3 normalFromObject;
+uniform float normalSign;     // -1: a two-sided plane seen from behind is lit with -N
+out Varyings VARYINGS vary;
+void main() {
+    gl_Position = clipFromObject * vec4(objectPosition, 1.0);
+    vary.world = (worldFromObject * vec4(objectPosition, 1.0)).xyz;
+    vary.normal = normalize(normalFromObject * objectNormal) * normalSign;
+    vary.object = objectPosition;
+    vary.meshUv = objectUv;
+    vary.uv = objectUv * texScale + texOffset;   // linear, so scaling before interpolation is exact
+#ifdef SHADING_GOURAUD
+    blinnPhong(vary.world, vary.normal, vary.diffuse, vary.specular);
+#else
+    vary.diffuse = vec3(0.0);
+    vary.specular = vec3(0.0);
+#endif
+}
+)";
+
+// Flat: once per triangle at its centroid with the face normal (the engine's cross product of
+// the world-space edges, flipped by a mirroring transform and for a plane's back).
+const char* kGeometry = R"(
+layout(triangles) in;
+layout(triangle_strip, max_vertices = 3) out;
+uniform float faceSign;
+in Varyings VARYINGS inVary[];
+out Varyings VARYINGS vary;
+void main() {
+    vec3 w0 = inVary[0].world, w1 = inVary[1].world, w2 = inVary[2].world;
+    vec3 n = normalize(cross(w1 - w0, w2 - w0)) * faceSign;
+    vec3 diffuse, specular;
+    blinnPhong((w0 + w1 + w2) / 3.0, n, diffuse, specular);
+    for (int i = 0; i < 3; ++i) {
+        gl_Position = gl_in[i].gl_Position;
+        vary.world = inVary[i].world;
+        vary.normal = inVary[i].normal;
+        vary.object = inVary[i].object;
+        vary.meshUv = inVary[i].meshUv;
+        vary.uv = inVary[i].uv;
+        vary.diffuse = diffuse;
+        vary.specular = specular;
+        EmitVertex();
+    }
+    EndPrimitive();
+}
+)";
+
+const char* kFragment = R"(
+in Varyings VARYINGS vary;
+uniform sampler2D albedoMap;
+out vec4 fragColor;
+const float kInvTwoPi = 0.15915494309189535;
+const float kInvPi = 0.3183098861837907;
+
+// SPEC §4 projections of the object-space point, evaluated per pixel as the engine does in
+// perspective mode.
+vec2 project(vec3 p) {
+#if defined(TEX_PLANAR)
+    return vec2((p.x + 1.0) * 0.5, (p.y + 1.0) * 0.5);
+#elif defined(TEX_CYLINDRICAL)
+    return vec2(atan(p.y, p.x) * kInvTwoPi + 0.5, (p.z + 1.0) * 0.5);
+#else
+    float r = length(p);
+    float cosA = r > 0.0 ? clamp(p.z / r, -1.0, 1.0) : 0.0;
+    return vec2(atan(p.y, p.x) * kInvTwoPi + 0.5, acos(cosA) * kInvPi);
+#endif
+}
+
+void main() {
+    vec3 albedo = materialColor;
+#if defined(TEX_UV)
+    albedo *= texture(albedoMap, vary.uv).rgb;
+#elif defined(TEX_PLANAR) || defined(TEX_CYLINDRICAL) || defined(TEX_SPHERICAL)
+    vec2 raw = project(vary.object);
+    vec2 dx = dFdx(raw), dy = dFdy(raw);
+#if !defined(TEX_PLANAR)
+    dx.x -= round(dx.x);   // the u = 0/1 seam is not a footprint
+    dy.x -= round(dy.x);
+#endif
+    albedo *= textureGrad(albedoMap, raw * texScale + texOffset, dx * texScale, dy * texScale).rgb;
+#endif
+    vec3 diffuse, specular;
+#ifdef SHADING_PHONG
+    blinnPhong(vary.world, normalize(vary.normal), diffuse, specular);
+#else
+    diffuse = vary.diffuse;
+    specular = vary.specular;
+#endif
+    fragColor = vec4(clamp(albedo * diffuse + specular, 0.0, 1.0), 1.0);
+}
+)";
+
+enum class TexCode { None, Uv, Planar, Cylindrical, Spherical };
+
+const char* defineFor(Shading s) {
+    switch (s) {
+    case Shading::Flat: return "#define SHADING_FLAT\n";
+    case Shading::Phong: return "#define SHADING_PHONG\n";
+    default: return "#define SHADING_GOURAUD\n";
+    }
+}
+
+const char* defineFor(TexCode t) {
+    switch (t) {
+    case TexCode::Uv: return "#define TEX_UV\n";
+    case TexCode::Planar: return "#define TEX_PLANAR\n";
+    case TexCode::Cylindrical: return "#define TEX_CYLINDRICAL\n";
+    case TexCode::Spherical: return "#define TEX_SPHERICAL\n";
+    default: return "#define TEX_NONE\n";
+    }
+}
+
+struct Program {
+    GLuint id = 0;
+    GLint clipFromObject = -1, worldFromObject = -1, normalFromObject = -1, normalSign = -1, faceSign = -1;
+    GLint materialColor = -1, ka = -1, kd = -1, ks = -1, shininess = -1, texScale = -1, texOffset = -1;
+    GLint lightPosition = -1, lightRadiance = -1, ambient = -1, eye = -1, albedoMap = -1;
+};
+
+// Compiles one stage; "" or the compiler's log.
+std::string compileStage(GLenum type, const std::string& source, GLuint& shader) {
+    shader = glCreateShader(type);
+    const char* text = source.c_str();
+    glShaderSource(shader, 1, &text, nullptr);
+    glCompileShader(shader);
+    GLint ok = 0;
+    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    if (ok) return "";
+    char log[2048] = {};
+    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
+    glDeleteShader(shader);
+    shader = 0;
+    return log;
+}
+
+Result<Program> buildProgram(Shading shading, TexCode tex) {
+    const std::string prefix = std::string("#version 330 core\n") + defineFor(shading) + defineFor(tex) + kCommon;
+    std::vector<std::pair<GLenum, const char*>> stages{{GL_VERTEX_SHADER, kVertex}, {GL_FRAGMENT_SHADER, kFragment}};
+    if (shading == Shading::Flat) stages.push_back({GL_GEOMETRY_SHADER, kGeometry});
+    Program p;
+    p.id = glCreateProgram();
+    std::vector<GLuint> shaders;
+    for (const auto& [type, body] : stages) {
+        GLuint shader = 0;
+        const std::string log = compileStage(type, prefix + body, shader);
+        if (!log.empty()) {
+            for (GLuint s : shaders) glDeleteShader(s);
+            glDeleteProgram(p.id);
+            return Result<Program>::failure(std::string("GL shader (") + toString(shading) + ") does not compile: " + log);
+        }
+        glAttachShader(p.id, shader);
+        shaders.push_back(shader);
+    }
+    glLinkProgram(p.id);
+    for (GLuint s : shaders) glDeleteShader(s);
+    GLint ok = 0;
+    glGetProgramiv(p.id, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[2048] = {};
+        glGetProgramInfoLog(p.id, sizeof log, nullptr, log);
+        glDeleteProgram(p.id);
+        return Result<Program>::failure(std::string("GL program (") + toString(shading) + ") does not link: " + log);
+    }
+    const auto at = [&](const char* name) { return glGetUniformLocation(p.id, name); };
+    p.clipFromObject = at("clipFromObject");
+    p.worldFromObject = at("worldFromObject");
+    p.normalFromObject = at("normalFromObject");
+    p.normalSign = at("normalSign");
+    p.faceSign = at("faceSign");
+    p.materialColor = at("materialColor");
+    p.ka = at("ka");
+    p.kd = at("kd");
+    p.ks = at("ks");
+    p.shininess = at("shininess");
+    p.texScale = at("texScale");
+    p.texOffset = at("texOffset");
+    p.lightPosition = at("lightPosition");
+    p.lightRadiance = at("lightRadiance");
+    p.ambient = at("ambient");
+    p.eye = at("eye");
+    p.albedoMap = at("albedoMap");
+    glUseProgram(p.id);
+    glUniform1i(p.albedoMap, 0);
+    glUseProgram(0);
+    return p;
+}
+
+// ---- scene-side helpers, the same as the engine's object stage ----------------------------
+
+struct GpuMesh {
+    GLuint vao = 0, vbo = 0, ibo = 0;
+    GLsizei indexCount = 0;
+    std::size_t triangles = 0;
+    bool closed = true;
+};
+
+// Radius of the object-space bounding sphere of each shape (as the engine culls whole objects).
+float boundRadius(Shape shape) {
+    switch (shape) {
+    case Shape::Cube: return std::sqrt(3.0f);
+    case Shape::Sphere: return 1.0f;
+    default: return std::sqrt(2.0f);
+    }
+}
+
+// Gribb-Hartmann planes of clip space; an object whose bounding sphere lies outside one is skipped.
+struct FrustumPlanes {
+    glm::vec4 plane[6];
+    explicit FrustumPlanes(const glm::mat4& m) {
+        const glm::mat4 t = glm::transpose(m);
+        for (int i = 0; i < 3; ++i) {
+            plane[2 * i] = t[3] + t[i];
+            plane[2 * i + 1] = t[3] - t[i];
+        }
+    }
+    bool outside(glm::vec3 centre, float radius) const {
+        for (const glm::vec4& p : plane)
+            if (glm::dot(glm::vec3(p), centre) + p.w < -radius * glm::length(glm::vec3(p))) return true;
+        return false;
+    }
+};
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string jsonEscape(const std::string& s) {
+    std::string out;
+    for (char c : s) {
+        if (c == '"' || c == '\\') out += '\\';
+        if (static_cast<unsigned char>(c) < 0x20) continue;
+        out += c;
+    }
+    return out;
+}
+
+std::string g_glfwError;
+void onGlfwError(int, const char* description) { g_glfwError = description ? description : "unknown error"; }
+
+}  // namespace
+
+// ---- GlBench ---------------------------------------------------------------------------------
+
+struct GlBench::Impl {
+    GLFWwindow* window = nullptr;
+    GLuint fbo = 0, colorBuffer = 0, depthBuffer = 0;
+    int targetWidth = 0, targetHeight = 0;
+    GLuint samplers[3] = {0, 0, 0};  // indexed by Filter
+    std::map<std::pair<int, int>, GpuMesh> meshes;
+    std::map<std::string, GLuint> textures;  // key: resolved path, or "\0" + name for a placeholder
+    std::map<int, Program> programs;
+    std::set<std::string> reported;
+    std::vector<std::string> messages;
+    Renderer tessellation;  // only for segmentsFor ("auto" resolves exactly as the engine's)
+
+    ~Impl();
+    void warnOnce(const std::string& m) {
+        if (reported.insert(m).second) messages.push_back(m);
+    }
+    const GpuMesh& mesh(Shape shape, int segments);
+    GLuint texture(const std::string& name, const std::string& sceneDir);
+    Result<const Program*> program(Shading shading, TexCode tex);
+    std::string resizeTarget(int width, int height);
+    TexCode textureCode(const Scene& scene, const Object& o);
+    Result<std::size_t> drawFrame(const Scene& scene);
+    Image readBack() const;
+};
+
+GlBench::Impl::~Impl() {
+    if (!window) return;
+    for (auto& [key, m] : meshes) {
+        glDeleteVertexArrays(1, &m.vao);
+        glDeleteBuffers(1, &m.vbo);
+        glDeleteBuffers(1, &m.ibo);
+    }
+    for (auto& [key, t] : textures) glDeleteTextures(1, &t);
+    for (auto& [key, p] : programs) glDeleteProgram(p.id);
+    glDeleteSamplers(3, samplers);
+    glDeleteFramebuffers(1, &fbo);
+    glDeleteRenderbuffers(1, &colorBuffer);
+    glDeleteRenderbuffers(1, &depthBuffer);
+    glfwDestroyWindow(window);
+    glfwTerminate();
+}
+
+const GpuMesh& GlBench::Impl::mesh(Shape shape, int segments) {
+    const auto key = std::make_pair(int(shape), segments);
+    if (auto it = meshes.find(key); it != meshes.end()) return it->second;
+    const Mesh m = buildMesh(shape, segments);
+    // Interleaved position, normal, uv: 8 floats a vertex.
+    std::vector<float> vertices;
+    vertices.reserve(m.positions.size() * 8);
+    for (std::size_t i = 0; i < m.positions.size(); ++i) {
+        const glm::vec3 p = m.positions[i], n = m.normals[i];
+        const glm::vec2 uv = m.uvs[i];
+        vertices.insert(vertices.end(), {p.x, p.y, p.z, n.x, n.y, n.z, uv.x, uv.y});
+    }
+    GpuMesh g;
+    g.indexCount = GLsizei(m.indices.size());
+    g.triangles = m.triangleCount();
+    g.closed = m.closed;
+    glGenVertexArrays(1, &g.vao);
+    glBindVertexArray(g.vao);
+    glGenBuffers(1, &g.vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(vertices.size() * sizeof(float)), vertices.data(), GL_STATIC_DRAW);
+    glGenBuffers(1, &g.ibo);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ibo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(m.indices.size() * sizeof(std::uint32_t)), m.indices.data(),
+                 GL_STATIC_DRAW);
+    const GLsizei stride = 8 * sizeof(float);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(0));
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(3 * sizeof(float)));
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(6 * sizeof(float)));
+    glBindVertexArray(0);
+    return meshes.emplace(key, g).first->second;
+}
+
+// Resolved like the engine's TextureLibrary; a missing or broken image becomes the placeholder.
+GLuint GlBench::Impl::texture(const std::string& name, const std::string& sceneDir) {
+    const std::string resolved = TextureLibrary::resolve(name, sceneDir);
+    const std::string key = resolved.empty() ? std::string(1, '\0') + sceneDir + '\0' + name : resolved;
+    if (auto it = textures.find(key); it != textures.end()) return it->second;
+    Image image;
+    if (resolved.empty()) {
+        warnOnce("texture " + name + ": not found in " + (sceneDir.empty() ? std::string(".") : sceneDir) + "/ or " +
+                 TextureLibrary::libraryDir());
+        image = placeholderImage();
+    } else if (Result<Image> loaded = loadImage(resolved); loaded) {
+        image = std::move(*loaded);
+    } else {
+        warnOnce("texture " + name + ": " + loaded.error());
+        image = placeholderImage();
+    }
+    // Row 0 of the file is t = 0, as SPEC §4 puts row 0 at v = 0.
+    GLuint id = 0;
+    glGenTextures(1, &id);
+    glBindTexture(GL_TEXTURE_2D, id);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, image.width, image.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba.data());
+    glGenerateMipmap(GL_TEXTURE_2D);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    textures.emplace(key, id);
+    return id;
+}
+
+Result<const Program*> GlBench::Impl::program(Shading shading, TexCode tex) {
+    const int key = int(shading) * 8 + int(tex);
+    if (auto it = programs.find(key); it != programs.end()) return &it->second;
+    Result<Program> p = buildProgram(shading, tex);
+    if (!p) return Result<const Program*>::failure(p.error());
+    return &programs.emplace(key, *p).first->second;
+}
+
+std::string GlBench::Impl::resizeTarget(int width, int height) {
+    if (width == targetWidth && height == targetHeight) return "";
+    if (!fbo) {
+        glGenFramebuffers(1, &fbo);
+        glGenRenderbuffers(1, &colorBuffer);
+        glGenRenderbuffers(1, &depthBuffer);
+    }
+    glBindRenderbuffer(GL_RENDERBUFFER, colorBuffer);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+    glBindRenderbuffer(GL_RENDERBUFFER, depthBuffer);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colorBuffer);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depthBuffer);
+    const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+        char hex[16];
+        std::snprintf(hex, sizeof hex, "0x%04x", unsigned(status));
+        return "GL framebuffer " + std::to_string(width) + "x" + std::to_string(height) + " is incomplete (" + hex + ")";
+    }
+    targetWidth = width;
+    targetHeight = height;
+    return "";
+}
+
+// What the GL path draws of an object's texture; what it cannot draw is named once.
+TexCode GlBench::Impl::textureCode(const Scene& scene, const Object& o) {
+    if (o.bump.amplitude > 0) warnOnce("gl: bump mapping is not drawn (objects keep their smooth normals)");
+    const TextureDesc& td = o.texture;
+    if (!scene.render.textures || td.type == TextureType::None) return TexCode::None;
+    if (td.type == TextureType::Procedural) {
+        warnOnce("gl: procedural textures are not drawn (those objects are untextured)");
+        return TexCode::None;
+    }
+    switch (td.projection) {
+    case Projection::Planar: return TexCode::Planar;
+    case Projection::Cylindrical: return TexCode::Cylindrical;
+    case Projection::Spherical: return TexCode::Spherical;
+    default: return TexCode::Uv;
+    }
+}
+
+// One frame: clear, every object as one draw call, in object order (GL_LESS keeps the first of
+// two equal depths, as SPEC §2 asks). Returns the triangles submitted.
+Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
+    const RenderSettings& rs = scene.render;
+    if (std::string err = resizeTarget(rs.width, rs.height); !err.empty()) return Result<std::size_t>::failure(err);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glViewport(0, 0, rs.width, rs.height);
+    glClearColor(rs.background.r, rs.background.g, rs.background.b, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glCullFace(GL_BACK);
+
+    const glm::mat4 clipFromWorldM = clipFromWorld(scene.camera, rs.width, rs.height);
+    const FrustumPlanes frustum(clipFromWorldM);
+    const glm::vec3 eye = scene.camera.position;
+    const glm::vec3 radiance = scene.light.color * scene.light.intensity;
+    const int filter = std::clamp(int(rs.filter), 0, 2);
+    std::size_t trianglesIn = 0;
+    GLuint current = 0;
+    for (const Object& o : scene.objects) {
+        const GpuMesh& m = mesh(o.shape, tessellation.segmentsFor(scene, o));
+        trianglesIn += m.triangles;
+        const glm::mat4 worldFromObj = worldFromObject(o);
+        const glm::mat3 linear(worldFromObj);
+        const float det = glm::determinant(linear);
+        if (det == 0) continue;
+        const glm::vec3 centre(worldFromObj[3]);
+        const float scaleBound = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+        if (frustum.outside(centre, boundRadius(o.shape) * scaleBound)) continue;
+
+        const glm::mat3 normalFromObj = glm::inverseTranspose(linear);
+        const bool backSide = !m.closed && glm::dot(normalFromObj * glm::vec3(0, 0, 1), eye - centre) < 0;
+        const float normalSign = backSide ? -1.0f : 1.0f;
+        const TexCode tex = textureCode(scene, o);
+        Result<const Program*> pr = program(rs.shading, tex);
+        if (!pr) return Result<std::size_t>::failure(pr.error());
+        const Program& p = **pr;
+        if (p.id != current) {
+            current = p.id;
+            glUseProgram(p.id);
+            glUniform3fv(p.lightPosition, 1, glm::value_ptr(scene.light.position));
+            glUniform3fv(p.lightRadiance, 1, glm::value_ptr(radiance));
+            glUniform3fv(p.ambient, 1, glm::value_ptr(scene.light.ambient));
+            glUniform3fv(p.eye, 1, glm::value_ptr(eye));
+        }
+        const glm::mat4 clipFromObject = clipFromWorldM * worldFromObj;
+        glUniformMatrix4fv(p.clipFromObject, 1, GL_FALSE, glm::value_ptr(clipFromObject));
+        glUniformMatrix4fv(p.worldFromObject, 1, GL_FALSE, glm::value_ptr(worldFromObj));
+        glUniformMatrix3fv(p.normalFromObject, 1, GL_FALSE, glm::value_ptr(normalFromObj));
+        glUniform1f(p.normalSign, normalSign);
+        glUniform1f(p.faceSign, (det < 0 ? -1.0f : 1.0f) * normalSign);
+        const Material& mat = o.material;
+        glUniform3fv(p.materialColor, 1, glm::value_ptr(mat.color));
+        glUniform1f(p.ka, mat.ka);
+        glUniform1f(p.kd, mat.kd);
+        glUniform1f(p.ks, mat.ks);
+        glUniform1f(p.shininess, mat.shininess);
+        if (tex != TexCode::None) {
+            glUniform2fv(p.texScale, 1, glm::value_ptr(o.texture.scale));
+            glUniform2fv(p.texOffset, 1, glm::value_ptr(o.texture.offset));
+            glActiveTexture(GL_TEXTURE0);
+            glBindTexture(GL_TEXTURE_2D, texture(o.texture.image, scene.sourceDir));
+            glBindSampler(0, samplers[filter]);
+        }
+        // Closed shapes lose their back faces; a mirroring transform turns CCW-outside into CW.
+        if (m.closed) {
+            glEnable(GL_CULL_FACE);
+            glFrontFace(det < 0 ? GL_CW : GL_CCW);
+        } else {
+            glDisable(GL_CULL_FACE);
+        }
+        glBindVertexArray(m.vao);
+        glDrawElements(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr);
+    }
+    glBindVertexArray(0);
+    if (const GLenum e = glGetError(); e != GL_NO_ERROR)
+        return Result<std::size_t>::failure("GL error 0x" + std::to_string(unsigned(e)) + " while drawing");
+    return trianglesIn;
+}
+
+Image GlBench::Impl::readBack() const {
+    Image image(targetWidth, targetHeight);
+    std::vector<std::uint8_t> rows(image.rgba.size());
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, targetWidth, targetHeight, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+    // GL's first row is the bottom one; the engine's and a PNG's is the top one.
+    const std::size_t stride = std::size_t(targetWidth) * 4;
+    for (int y = 0; y < targetHeight; ++y)
+        std::memcpy(image.rgba.data() + std::size_t(y) * stride, rows.data() + std::size_t(targetHeight - 1 - y) * stride,
+                    stride);
+    return image;
+}
+
+GlBench::GlBench(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+GlBench::~GlBench() = default;
+
+std::unique_ptr<GlBench> GlBench::create(std::string& error) {
+    glfwSetErrorCallback(onGlfwError);
+    if (!glfwInit()) {
+        error = "gl: cannot initialise GLFW (" + g_glfwError + "); is DISPLAY set? try xvfb-run -a";
+        return nullptr;
+    }
+    glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    GLFWwindow* window = glfwCreateWindow(16, 16, "texview gl bench", nullptr, nullptr);
+    if (!window) {
+        error = "gl: cannot create an OpenGL 3.3 core context (" + g_glfwError + ")";
+        glfwTerminate();
+        return nullptr;
+    }
+    glfwMakeContextCurrent(window);
+    glfwSwapInterval(0);
+
+    auto impl = std::make_unique<Impl>();
+    impl->window = window;
+    glGenSamplers(3, impl->samplers);
+    const GLint minFilter[3] = {GL_NEAREST, GL_LINEAR, GL_LINEAR_MIPMAP_LINEAR};  // Filter order
+    const GLint magFilter[3] = {GL_NEAREST, GL_LINEAR, GL_LINEAR};
+    for (int i = 0; i < 3; ++i) {
+        glSamplerParameteri(impl->samplers[i], GL_TEXTURE_MIN_FILTER, minFilter[i]);
+        glSamplerParameteri(impl->samplers[i], GL_TEXTURE_MAG_FILTER, magFilter[i]);
+        glSamplerParameteri(impl->samplers[i], GL_TEXTURE_WRAP_S, GL_REPEAT);
+        glSamplerParameteri(impl->samplers[i], GL_TEXTURE_WRAP_T, GL_REPEAT);
+    }
+    static_assert(int(Filter::Nearest) == 0 && int(Filter::Bilinear) == 1 && int(Filter::Trilinear) == 2);
+    return std::unique_ptr<GlBench>(new GlBench(std::move(impl)));
+}
+
+std::string GlBench::renderer() const {
+    const GLubyte* name = glGetString(GL_RENDERER);
+    return name ? reinterpret_cast<const char*>(name) : "unknown";
+}
+
+std::vector<std::string> GlBench::takeMessages() {
+    std::vector<std::string> out;
+    out.swap(impl_->messages);
+    return out;
+}
+
+Result<GlFrameTimes> GlBench::bench(const Scene& sceneIn, int frames, const CameraPath* path, Image* lastFrame) {
+    Scene scene = sceneIn;
+    const RenderSettings& rs = scene.render;
+    if (rs.debug != DebugView::None) impl_->warnOnce("gl: debug views are not drawn (the shaded image is)");
+    if (rs.texcoords != TexCoordMode::Perspective)
+        impl_->warnOnce(std::string("gl: render.texcoords ") + toString(rs.texcoords) +
+                        " is not drawn (GL interpolates perspective-correctly)");
+    const Camera base = scene.camera;
+    GlFrameTimes out;
+    for (int i = -3; i < frames; ++i) {
+        if (path) {
+            const double t = frames > 1 ? std::max(0, i) * pathDuration(*path) / (frames - 1) : 0.0;
+            scene.camera = cameraAt(*path, t, base);
+        }
+        const auto t0 = Clock::now();
+        Result<std::size_t> drawn = impl_->drawFrame(scene);
+        glFinish();
+        const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+        if (!drawn) return Result<GlFrameTimes>::failure(drawn.error());
+        out.trianglesIn = *drawn;
+        if (i >= 0) out.frameMs.push_back(ms);
+    }
+    if (lastFrame) *lastFrame = impl_->readBack();
+    return out;
+}
+
+// ---- LP_NUM_THREADS and the bench subcommand ------------------------------------------------
+
+void setLlvmpipeThreads(int threads) {
+    if (threads > 0) setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 1);
+}
+
+int llvmpipeThreads() {
+    const char* v = std::getenv("LP_NUM_THREADS");
+    return v ? std::max(0, std::atoi(v)) : 0;
+}
+
+std::string llvmpipeThreadsJson() {
+    const int n = llvmpipeThreads();
+    return n > 0 ? std::to_string(n) : "\"default\"";
+}
+
+int runGlBench(const std::string& scenePath, int frames, int threads, const std::string& pathFile,
+               const std::vector<std::string>& sets, const std::string& outPng) {
+    const auto fail = [](const std::string& message, int status) {
+        std::fprintf(stderr, "texview: %s\n", message.c_str());
+        return status;
+    };
+    Result<Scene> scene = loadScene(scenePath, sets);
+    if (!scene) return fail(scene.error(), 2);
+    std::optional<CameraPath> path;
+    if (!pathFile.empty()) {
+        Result<CameraPath> p = loadCameraPath(pathFile);
+        if (!p) return fail(p.error(), 2);
+        path = *p;
+    }
+    // --threads wins; otherwise render.threads; 0 leaves llvmpipe's own choice (all CPUs).
+    setLlvmpipeThreads(threads >= 0 ? threads : scene->render.threads);
+
+    std::string error;
+    std::unique_ptr<GlBench> gl = GlBench::create(error);
+    if (!gl) return fail(error, 1);
+    Image last;
+    Result<GlFrameTimes> r = gl->bench(*scene, frames, path ? &*path : nullptr, outPng.empty() ? nullptr : &last);
+    for (const std::string& m : gl->takeMessages()) std::fprintf(stderr, "texview: warning: %s\n", m.c_str());
+    if (!r) return fail(r.error(), 1);
+    if (!outPng.empty())
+        if (std::string err = writePng(outPng, last); !err.empty()) return fail(err, 2);
+
+    const std::vector<double>& t = r->frameMs;
+    const auto [mn, mx] = std::minmax_element(t.begin(), t.end());
+    const double mean = std::accumulate(t.begin(), t.end(), 0.0) / double(t.size());
+    std::printf("{\"scene\": \"%s\", \"frames\": %d, \"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f, "
+                "\"mean_ms\": %.3f, \"triangles_in\": %zu, \"threads\": %s, \"width\": %d, \"height\": %d, "
+                "\"renderer\": \"%s\"}\n",
+                jsonEscape(scenePath).c_str(), frames, median(t), *mn, *mx, mean, r->trianglesIn,
+                llvmpipeThreadsJson().c_str(), scene->render.width, scene->render.height,
+                jsonEscape(gl->renderer()).c_str());
+    return 0;
+}
+
+}  // namespace texview::app
