@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# texview bench --gl draws the same scene as the engine: the OpenGL frame (llvmpipe here) and
+# `texview render` agree pixel for pixel within a stated tolerance, and a real difference
+# (textures off, flat instead of Phong) exceeds it, so the comparison can fail.
+#
+# Tolerance: at most 0.5% of the pixels (288 of 320x180) may differ by more than 2% (-fuzz 2%,
+# about 5/255). Why not zero: the two rasterizers snap vertices to different subpixel grids, so a
+# pixel centre within a subpixel of a silhouette can fall on either side; GL's float maths (pow,
+# normalize) may round a channel one level the other way (under the fuzz); and the study's checker
+# is minified without mip maps (bilinear), so a texture coordinate that differs by a fraction of a
+# texel can land in the other cell (llvmpipe also blends with 8-bit weights). Measured when
+# written: untextured scenes 0-1 pixels over the fuzz, the textured study scenes 15 and 53, all on
+# checker edges and silhouettes.
+set -u
+bin=$1 src=$2 out=$3/glbench
+if [ -z "${DISPLAY:-}" ]; then
+  exec xvfb-run -a -s "-screen 0 640x480x24" bash "$0" "$@"
+fi
+mkdir -p "$out"
+fails=0
+check() {  # check NAME CONDITION...
+  local name=$1; shift
+  if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fails=$((fails + 1)); fi
+}
+command -v compare >/dev/null || { echo "FAIL ImageMagick's compare is missing (tools/setup.sh installs it)"; exit 1; }
+
+width=320 height=180
+fuzz=2%
+limit=$((width * height / 200))  # 0.5% of the pixels
+
+# differing NAME A.png B.png: pixels further apart than the fuzz; a diff image is left beside them.
+differing() {
+  compare -metric AE -fuzz "$fuzz" "$2" "$3" "$out/diff_$1.png" 2>&1 >/dev/null | awk '{print int($1)}'
+}
+
+# render_both NAME SCENE [--set ...]: gl_NAME.png by bench --gl, cpu_NAME.png by render.
+render_both() {
+  local name=$1 scene=$2; shift 2
+  rm -f "$out/gl_$name.png" "$out/cpu_$name.png"
+  "$bin" bench "$scene" --gl --frames 2 -o "$out/gl_$name.png" --width $width --height $height "$@" \
+    >"$out/gl_$name.json" 2>"$out/gl_$name.err"
+  check "$name: bench --gl exits 0" test $? -eq 0
+  "$bin" render "$scene" -o "$out/cpu_$name.png" --width $width --height $height "$@" >/dev/null
+  check "$name: render exits 0" test $? -eq 0
+}
+
+agree() {  # agree NAME: GL and engine images within the tolerance
+  local n; n=$(differing "$1" "$out/gl_$1.png" "$out/cpu_$1.png")
+  echo "     $1: $n of $((width * height)) pixels differ by more than $fuzz (limit $limit)"
+  check "$1: GL and engine images agree" test "${n:-999999}" -le "$limit"
+}
+
+shapes=$src/assets/scenes/shapes.json
+study=$src/assets/scenes/study/sphere50-textured.json
+
+render_both gouraud "$shapes" --set render.shading=gouraud
+agree gouraud
+render_both phong "$shapes" --set render.shading=phong
+agree phong
+render_both textured "$study"
+agree textured
+render_both cube_textured "$src/assets/scenes/study/cube50-textured.json"
+agree cube_textured
+
+# The JSON line has the bench's shape plus the GL renderer.
+line=$(cat "$out/gl_gouraud.json")
+for key in median_ms min_ms max_ms frames threads width height renderer; do
+  check "bench --gl reports $key" grep -q "\"$key\": " <<<"$line"
+done
+check "bench --gl reports the size" grep -q '"width": 320, "height": 180' <<<"$line"
+check "bench --gl output is one line" test "$(wc -l <"$out/gl_gouraud.json")" -eq 1
+check "bench --gl is quiet on supported scenes" test ! -s "$out/gl_gouraud.err"
+LP_NUM_THREADS=1 "$bin" bench "$shapes" --gl --frames 1 --width 64 --height 36 >"$out/lp.json"
+check "bench --gl reports LP_NUM_THREADS" grep -q '"threads": 1,' "$out/lp.json"
+"$bin" bench "$shapes" --gl --frames 1 --threads 2 --width 64 --height 36 >"$out/lp2.json"
+check "bench --gl --threads sets LP_NUM_THREADS" grep -q '"threads": 2,' "$out/lp2.json"
+
+# Controls: differences the test must see. Textures off and flat shading both exceed the limit.
+"$bin" render "$study" -o "$out/cpu_untextured.png" --width $width --height $height \
+  --set render.textures=false >/dev/null
+n=$(differing control_textures "$out/gl_textured.png" "$out/cpu_untextured.png")
+echo "     control: textured GL vs untextured engine: $n pixels differ"
+check "control: a missing texture is seen" test "${n:-0}" -gt "$((4 * limit))"
+"$bin" render "$shapes" -o "$out/cpu_flat.png" --width $width --height $height --set render.shading=flat >/dev/null
+n=$(differing control_flat "$out/gl_phong.png" "$out/cpu_flat.png")
+echo "     control: Phong GL vs flat engine: $n pixels differ"
+check "control: other shading is seen" test "${n:-0}" -gt "$((4 * limit))"
+
+# -o belongs to --gl; without it the option is an error (exit 2).
+"$bin" bench "$shapes" -o "$out/x.png" --frames 1 >/dev/null 2>&1
+check "bench -o without --gl is refused" test $? -eq 2
+
+if [ "$fails" -ne 0 ]; then echo "$fails check(s) failed; images and diffs in $out"; exit 1; fi
+echo "all GL bench checks passed"
