@@ -396,7 +396,8 @@ void handleInput(Viewer& v, double dtS) {
     }
 
     if (v.recording) {
-        double t = nowS() - v.recordStartS;
+        // Whole milliseconds, starting at 0, keep the saved file readable.
+        double t = v.lastKeyS < 0 ? 0.0 : std::round((nowS() - v.recordStartS) * 1000) / 1000;
         if (v.lastKeyS < 0 || t - v.lastKeyS >= kKeyframeStepS) {
             const Camera& c = v.camera.camera();
             v.path.keyframes.push_back({t, c.position, c.target, c.up, c.fovYDeg});
@@ -660,7 +661,7 @@ void Viewer::toggleRecording() {
         return;
     }
     const Camera& c = camera.camera();
-    double t = nowS() - recordStartS;
+    double t = std::round((nowS() - recordStartS) * 1000) / 1000;
     if (path.keyframes.empty() || t > path.keyframes.back().timeS)
         path.keyframes.push_back({t, c.position, c.target, c.up, c.fovYDeg});
     recording = false;

@@ -15,7 +15,9 @@ bin=$(realpath "$1") src=$(realpath "$2") out=$(realpath -m "$3")/viewer_files
 if [ -z "${TEXVIEW_PRIVATE_X:-}" ]; then
   TEXVIEW_PRIVATE_X=1 exec xvfb-run -a -s "-screen 0 1280x1024x24" bash "$0" "$@"
 fi
-command -v xdotool >/dev/null || { echo "FAIL: xdotool is not installed"; exit 1; }
+for tool in xdotool python3; do
+  command -v $tool >/dev/null || { echo "FAIL: $tool is missing (./test.sh installs imagemagick, python3, xdotool)"; exit 1; }
+done
 rm -rf "$out"
 mkdir -p "$out"
 cd "$out" || exit 1

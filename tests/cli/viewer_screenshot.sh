@@ -8,6 +8,9 @@ bin=$(realpath "$1") src=$(realpath "$2") out=$(realpath -m "$3")/viewer_screens
 if [ -z "${DISPLAY:-}" ]; then
   exec xvfb-run -a -s "-screen 0 1280x1024x24" bash "$0" "$@"
 fi
+for tool in compare; do
+  command -v $tool >/dev/null || { echo "FAIL: $tool is missing (./test.sh installs imagemagick, python3, xdotool)"; exit 1; }
+done
 mkdir -p "$out"
 cd "$out" || exit 1
 fails=0
