@@ -647,12 +647,12 @@ void setLlvmpipeThreads(int threads) {
 
 int llvmpipeThreads() {
     const char* v = std::getenv("LP_NUM_THREADS");
-    return v ? std::max(0, std::atoi(v)) : 0;
+    return v && *v ? std::max(0, std::atoi(v)) : -1;
 }
 
 std::string llvmpipeThreadsJson() {
     const int n = llvmpipeThreads();
-    return n > 0 ? std::to_string(n) : "\"default\"";
+    return n >= 0 ? std::to_string(n) : "\"default\"";
 }
 
 int runGlBench(const std::string& scenePath, int frames, int threads, const std::string& pathFile,

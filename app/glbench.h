@@ -45,8 +45,8 @@ private:
 };
 
 // LP_NUM_THREADS for llvmpipe: set from `threads` when > 0 (before the context exists). The value
-// in effect: the variable's number, 0 when unset (llvmpipe then uses every CPU); as JSON, the
-// number or "default".
+// in effect: the variable's number (0: llvmpipe rasterizes on the calling thread), -1 when unset
+// (llvmpipe then starts one rasterizer thread per CPU); as JSON, the number or "default".
 void setLlvmpipeThreads(int threads);
 int llvmpipeThreads();
 std::string llvmpipeThreadsJson();
