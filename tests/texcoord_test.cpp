@@ -478,12 +478,13 @@ struct SeamDiff {
     int worstColumn = 0;   // most such pixels in one column
 };
 
-SeamDiff seamDiff(const Framebuffer& a, const Framebuffer& b, int tolerance) {
+// Compares the pixels where `mask` is set.
+SeamDiff seamDiff(const Framebuffer& a, const Framebuffer& b, int tolerance, const std::vector<bool>& mask) {
     SeamDiff d;
     for (int x = 0; x < a.width; ++x) {
         int inColumn = 0;
         for (int y = 0; y < a.height; ++y) {
-            if (a.objectId[a.index(x, y)] != 0 || b.objectId[b.index(x, y)] != 0) continue;
+            if (!mask[a.index(x, y)]) continue;
             const int m = maxChannelDiff(a.pixel(x, y), b.pixel(x, y));
             d.maxDiff = std::max(d.maxDiff, m);
             inColumn += m > tolerance;
@@ -494,6 +495,21 @@ SeamDiff seamDiff(const Framebuffer& a, const Framebuffer& b, int tolerance) {
     return d;
 }
 
+// Pixels of the object away from its silhouette and from the poles (v within 0.08 of 0 or 1),
+// where the per-triangle and per-pixel footprints legitimately pick different mip levels.
+std::vector<bool> seamMask(Scene s) {
+    s.render.texcoords = TexCoordMode::Perspective;
+    s.render.debug = DebugView::Uv;
+    const Framebuffer fb = renderFrame(s);
+    std::vector<bool> mask(fb.uv.size(), false);
+    for (int y = 0; y < fb.height; ++y)
+        for (int x = 0; x < fb.width; ++x) {
+            const float v = fb.uv[fb.index(x, y)].y;
+            mask[fb.index(x, y)] = interior(fb, x, y, 0, 2) && v > 0.08f && v < 0.92f;
+        }
+    return mask;
+}
+
 }  // namespace
 
 TEST_CASE("per-vertex spherical and cylindrical coordinates leave no band along the u = 0/1 seam",
@@ -501,30 +517,38 @@ TEST_CASE("per-vertex spherical and cylindrical coordinates leave no band along 
     const std::string tex = smoothUTexture();
     for (auto [shape, projection] : {std::pair{Shape::Sphere, Projection::Spherical},
                                      std::pair{Shape::Cylinder, Projection::Cylindrical}}) {
-        Scene s = seamScene(shape, projection, tex);
-        const Framebuffer exact = renderFrame(s);  // perspective: projected per pixel
-        REQUIRE(coveredPixels(exact) > 3000);
-        REQUIRE(seamPixels(s, 0.02) > 100);  // the seam runs through the view
-        for (TexCoordMode mode : {TexCoordMode::Affine, TexCoordMode::Subdivided}) {
-            s.render.texcoords = mode;
-            s.render.span = 8;
-            const Framebuffer fb = renderFrame(s);
-            const SeamDiff d = seamDiff(fb, exact, 6);
-            if (printMeasurements())
-                std::printf("seam, %s %s vs per-pixel: max diff %d, %zu px over 6, worst column %d\n",
-                            toString(shape), toString(mode), d.maxDiff, d.over, d.worstColumn);
-            INFO(toString(shape) << " " << toString(mode) << ": max diff " << d.maxDiff << ", " << d.over
-                                 << " pixels over 6, worst column " << d.worstColumn);
-            // A triangle interpolating across the whole texture would differ by up to 200 levels
-            // in a band one triangle (~7 pixels) wide and the height of the object.
-            CHECK(d.maxDiff <= 12);
-            CHECK(d.worstColumn <= 4);
-            CHECK(coveredPixels(fb) == coveredPixels(exact));
+        Scene base = seamScene(shape, projection, tex);
+        REQUIRE(seamPixels(base, 0.02) > 100);  // the seam runs through the view
+        const std::vector<bool> mask = seamMask(base);
+        REQUIRE(std::size_t(std::count(mask.begin(), mask.end(), true)) > 2500);
+        // Trilinear too: a derivative that jumped by a whole turn at the seam would pick the
+        // 1x1 level there and draw a grey line.
+        for (Filter filter : {Filter::Bilinear, Filter::Trilinear}) {
+            Scene s = base;
+            s.render.filter = filter;
+            const Framebuffer exact = renderFrame(s);  // perspective: projected per pixel
+            REQUIRE(coveredPixels(exact) > 3000);
+            for (TexCoordMode mode : {TexCoordMode::Affine, TexCoordMode::Subdivided}) {
+                s.render.texcoords = mode;
+                s.render.span = 8;
+                const Framebuffer fb = renderFrame(s);
+                const SeamDiff d = seamDiff(fb, exact, 6, mask);
+                if (printMeasurements())
+                    std::printf("seam, %s %s %s vs per-pixel: max diff %d, %zu px over 6, worst column %d\n",
+                                toString(shape), toString(mode), toString(filter), d.maxDiff, d.over, d.worstColumn);
+                INFO(toString(shape) << " " << toString(mode) << " " << toString(filter) << ": max diff " << d.maxDiff
+                                     << ", " << d.over << " pixels over 6, worst column " << d.worstColumn);
+                // A triangle interpolating across the whole texture would differ by up to 200
+                // levels in a band one triangle (~7 pixels) wide and the height of the object.
+                CHECK(d.maxDiff <= 12);
+                CHECK(d.worstColumn <= 4);
+                CHECK(coveredPixels(fb) == coveredPixels(exact));
+            }
+            // The comparison can see a band: the same texture turned by 1/8 of a turn differs widely.
+            s.render.texcoords = TexCoordMode::Affine;
+            s.objects[0].texture.offset = {0.125f, 0};
+            CHECK(seamDiff(renderFrame(s), exact, 6, mask).worstColumn > 20);
         }
-        // The comparison can see a band: the same texture turned by 1/8 of a turn differs widely.
-        s.render.texcoords = TexCoordMode::Affine;
-        s.objects[0].texture.offset = {0.125f, 0};
-        CHECK(seamDiff(renderFrame(s), exact, 6).worstColumn > 20);
     }
 }
 
