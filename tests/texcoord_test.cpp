@@ -576,11 +576,19 @@ AngularError measureAngular(Shape shape, Projection projection) {
         d.x -= std::round(d.x);  // u = 0 and u = 1 are the same texel column
         return glm::abs(d);
     };
-    const auto reference = [&](int x, int y) -> std::optional<glm::dvec2> {
-        const std::optional<glm::dvec3> p = meshHit(mesh, toObject(pixelRay(s, x, y), o));
-        if (!p || std::abs(p->z) > 0.999) return std::nullopt;  // missed, or on a cylinder cap
-        return specProject(projection, *p);
-    };
+    // The exact coordinate of the facet under each pixel centre (one more row and column for the
+    // footprint), cast once per pixel.
+    const int gw = fb.width + 1, gh = fb.height + 1;
+    std::vector<std::optional<glm::dvec2>> grid(std::size_t(gw) * gh);
+    for (int y = 0; y < gh; ++y)
+        for (int x = 0; x < gw; ++x) {
+            const Ray r = toObject(pixelRay(s, x, y), o);
+            if (!smoothHit(Shape::Sphere, {r.origin / std::sqrt(2.0), r.dir})) continue;  // misses the bound
+            const std::optional<glm::dvec3> p = meshHit(mesh, r);
+            if (!p || std::abs(p->z) > 0.999) continue;  // missed, or on a cylinder cap
+            grid[std::size_t(y) * gw + x] = specProject(projection, *p);
+        }
+    const auto reference = [&](int x, int y) { return grid[std::size_t(y) * gw + x]; };
     AngularError e;
     for (int y = 0; y < fb.height; ++y)
         for (int x = 0; x < fb.width; ++x) {
