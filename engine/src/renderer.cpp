@@ -176,12 +176,16 @@ void Batch::emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2
     const float z[3] = {screen[g[0]].z, screen[g[1]].z, screen[g[2]].z};
     if (!setupRasterTriangle(p, z, fc.width, fc.height, rt)) return;
 
-    // Barycentric gradients from the same fixed-point positions the coverage test used.
+    // Barycentric gradients from the unsnapped positions that 1/w and the attributes belong to:
+    // snapping moves a vertex by up to 1/512 pixel, which a minified texture turns into texels.
     Triangle t;
-    const double x0 = double(p[0].x) / kSubpixelOne, y0 = double(p[0].y) / kSubpixelOne;
-    const double d1x = double(p[1].x) / kSubpixelOne - x0, d1y = double(p[1].y) / kSubpixelOne - y0;
-    const double d2x = double(p[2].x) / kSubpixelOne - x0, d2y = double(p[2].y) / kSubpixelOne - y0;
-    const double invDet = 1.0 / (d1x * d2y - d2x * d1y);
+    const ScreenVertex &s0 = screen[g[0]], &s1 = screen[g[1]], &s2 = screen[g[2]];
+    const double x0 = s0.x, y0 = s0.y;
+    const double d1x = double(s1.x) - x0, d1y = double(s1.y) - y0;
+    const double d2x = double(s2.x) - x0, d2y = double(s2.y) - y0;
+    const double det = d1x * d2y - d2x * d1y;
+    if (det == 0) return;
+    const double invDet = 1.0 / det;
     t.x0 = float(x0);
     t.y0 = float(y0);
     t.l1x = float(d2y * invDet);
