@@ -412,9 +412,10 @@ void Viewer::drawViewPanel() {
         ImGui::SliderFloat("render scale", &renderScale, 0.25f, 1.0f, scaleText);
         renderScale = std::clamp(renderScale, 0.25f, 1.0f);
         ImGui::Checkbox("vsync", &vsync);
-        static float uiScaleEdit = 0;
-        if (uiScaleEdit == 0 || !ImGui::IsAnyItemActive()) uiScaleEdit = uiScale;
+        // Applied when the slider is let go: rebuilding the font while dragging would move it.
+        if (!uiScaleEditing) uiScaleEdit = uiScale;
         ImGui::SliderFloat("UI scale", &uiScaleEdit, 0.5f, 3.0f, "%.2f");
+        uiScaleEditing = ImGui::IsItemActive();
         if (ImGui::IsItemDeactivatedAfterEdit()) uiScale = std::clamp(uiScaleEdit, 0.5f, 3.0f);
         if (ImGui::Button("Reload textures")) {
             renderer.textures().clear();
@@ -481,7 +482,7 @@ void Viewer::drawStatusBar() {
         ImGui::Text("%s%s | %s %.2f u/s | %s%s%.0f fps | H: help", scenePath.empty() ? "untitled" : scenePath.c_str(),
                     dirty ? " *" : "", cameraMode == CameraMode::Fly ? "fly" : "orbit", camera.speed(),
                     recording ? "REC | " : "", playing ? "PLAY | " : "", frame > 0 ? 1000 / frame : 0.0);
-        if (!log.empty() && ImGui::GetTime() >= 0 && glfwGetTime() - log.back().timeS < kStatusShowS) {
+        if (!log.empty() && glfwGetTime() - log.back().timeS < kStatusShowS) {
             ImGui::SameLine();
             ImGui::TextColored(log.back().error ? ImVec4(1, 0.45f, 0.4f, 1) : ImVec4(0.6f, 0.9f, 0.6f, 1), "| %s",
                                log.back().text.c_str());
@@ -518,24 +519,26 @@ bool Viewer::pressedThisFrame(int key) const {
 
 void Viewer::drawDialogs() {
     // Open by path.
+    fs::path scenesDir = fs::path(TextureLibrary::libraryDir()).parent_path() / "scenes";
     if (openDialogRequested) {
         openDialogRequested = false;
         if (openPathInput.empty()) openPathInput = scenePath;
+        sceneFiles.clear();
+        std::error_code ec;
+        for (const auto& e : fs::directory_iterator(scenesDir, ec))
+            if (e.path().extension() == ".json") sceneFiles.push_back(e.path().string());
+        std::sort(sceneFiles.begin(), sceneFiles.end());
         ImGui::OpenPopup("Open scene");
     }
     if (ImGui::BeginPopupModal("Open scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
         if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
         bool go = ImGui::InputText("path", &openPathInput, ImGuiInputTextFlags_EnterReturnsTrue);
-        ImGui::TextDisabled("scenes in %s/scenes:", fs::path(TextureLibrary::libraryDir()).parent_path().c_str());
+        ImGui::TextDisabled("scenes in %s:", scenesDir.c_str());
         ImGui::BeginChild("scenes", ImVec2(420 * uiScale, 140 * uiScale), true);
-        std::error_code ec;
-        std::vector<fs::path> files;
-        for (const auto& e : fs::directory_iterator(fs::path(TextureLibrary::libraryDir()).parent_path() / "scenes", ec))
-            if (e.path().extension() == ".json") files.push_back(e.path());
-        std::sort(files.begin(), files.end());
-        for (const fs::path& f : files) {
-            if (ImGui::Selectable(f.filename().c_str(), openPathInput == f.string(), ImGuiSelectableFlags_AllowDoubleClick)) {
-                openPathInput = f.string();
+        for (const std::string& f : sceneFiles) {
+            std::string name = fs::path(f).filename().string();
+            if (ImGui::Selectable(name.c_str(), openPathInput == f, ImGuiSelectableFlags_AllowDoubleClick)) {
+                openPathInput = f;
                 if (ImGui::IsMouseDoubleClicked(0)) go = true;
             }
         }

@@ -71,6 +71,8 @@ struct Viewer {
     bool vsyncApplied = true;
     float uiScale = 1;
     float uiScaleApplied = 0;
+    float uiScaleEdit = 1;             // the slider's value until it is let go
+    bool uiScaleEditing = false;
     bool showUi = true;
     bool showHelp = false;
     bool showEditor = true;
@@ -103,6 +105,7 @@ struct Viewer {
     bool continueAfterSaveAs = false;  // the unsaved-changes "Save" of an untitled scene
     bool modalOpen = false;            // any popup modal was open last frame
     std::string openPathInput;
+    std::vector<std::string> sceneFiles;  // assets/scenes/*.json, listed when Open is asked for
     std::string saveAsPathInput;
     std::string texturePathInput;
     int texturePathFor = -2;           // the object texturePathInput was filled from
