@@ -11,6 +11,7 @@
 #   O; left-drag; wheel    orbit: same distance and target while dragging, 0.85^2 after 2 notches
 #   Ctrl+D; Delete         one more sphere's triangles, then back
 #   R; hold W; R; Home; P  a recorded path replays to where the recording ended
+#   minimise, restore      no frames while minimised (WM_STATE set as a window manager does)
 #   Ctrl+Q; D              the unsaved-changes prompt waits, D discards, the viewer exits 0
 # It runs on its own private X server so that no other window can take the keyboard focus.
 set -u
@@ -46,6 +47,27 @@ rows() { [ "$(wc -l <stats.csv)" -ge "$1" ]; }
 said() { [ "$(grep -c "$1" stdout.txt)" -ge "$2" ]; }
 snap() { sleep "${1:-0.3}"; tail -1 stats.csv; }  # the latest stats row, after letting frames run
 W=960 H=540
+# set_wm_state WINDOW 3|1: minimise or restore, as a window manager marks it
+cat >wm_state.py <<'PY'
+# Sets WM_STATE on a window the way a window manager does when it minimises (3) or restores (1) it.
+import ctypes as C, sys
+x = C.cdll.LoadLibrary("libX11.so.6")
+x.XOpenDisplay.restype = C.c_void_p
+x.XOpenDisplay.argtypes = [C.c_char_p]
+x.XInternAtom.argtypes = [C.c_void_p, C.c_char_p, C.c_int]
+x.XInternAtom.restype = C.c_ulong
+x.XChangeProperty.argtypes = [C.c_void_p, C.c_ulong, C.c_ulong, C.c_ulong, C.c_int, C.c_int, C.c_void_p, C.c_int]
+x.XFlush.argtypes = x.XCloseDisplay.argtypes = [C.c_void_p]
+d = x.XOpenDisplay(None)
+if not d:
+    sys.exit("cannot open the display")
+state = (C.c_long * 2)(int(sys.argv[2]), 0)
+wm_state = x.XInternAtom(d, b"WM_STATE", 0)
+x.XChangeProperty(d, int(sys.argv[1]), wm_state, wm_state, 32, 0, state, 2)
+x.XFlush(d)
+x.XCloseDisplay(d)
+PY
+set_wm_state() { python3 wm_state.py "$@"; }
 
 cat >scene.json <<'JSON'
 {
@@ -123,6 +145,15 @@ sleep 0.3
 xdotool key p
 check "P plays it to the end" wait_for 10 said 'path playback finished' 1
 replayed=$(snap 0.2)
+
+check "the window can be marked minimised" set_wm_state "$wid" 3
+sleep 0.3
+n1=$(wc -l <stats.csv)
+sleep 1
+n2=$(wc -l <stats.csv)
+check "a minimised window draws no frames ($n1 -> $n2 stats rows in 1 s)" test "$n2" -le $((n1 + 1))
+set_wm_state "$wid" 1
+check "restored, it draws again" wait_for 10 rows $((n2 + 3))
 
 xdotool key ctrl+q
 sleep 0.5
