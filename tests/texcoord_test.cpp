@@ -635,8 +635,8 @@ TEST_CASE("per-pixel spherical and cylindrical coordinates equal the projection 
         REQUIRE(e.smoothPixels > 1500);
         // Against the ray-sphere (ray-cylinder) hit: only the 32-segment tessellation separates them.
         CHECK(e.worstSmooth <= 0.01);
-        // Against the facets themselves: exact up to vertex snapping (see the next test).
-        CHECK(e.worstPixels <= 0.02);
+        // Against the facets themselves: exact, up to float rounding (the next test asks 1/1000 px).
+        CHECK(e.worstPixels <= 0.004);
     }
 }
 
