@@ -172,11 +172,17 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
 
 void normalsRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
                 glm::vec2*) {
+    const DrawState& st = in.states[t.state];
     const TriangleFrame f(in, t);
     const float py = float(y) + 0.5f - t.y0;
     for (int x = xBegin; x < xEnd; ++x) {
         const Bary b = f.at(t, float(x) + 0.5f - t.x0, py);
-        const glm::vec3 n = glm::normalize(blend3(f.v[0]->normal, f.v[1]->normal, f.v[2]->normal, b.b1, b.b2));
+        glm::vec3 n = glm::normalize(blend3(f.v[0]->normal, f.v[1]->normal, f.v[2]->normal, b.b1, b.b2));
+        if (st.bumpPerPixel) {  // the shading normal, as Phong sees it
+            const glm::vec3 po = blend3(f.v[0]->object, f.v[1]->object, f.v[2]->object, b.b1, b.b2);
+            n = perturbNormal(n, st.normalFromObject * bumpGradient(po, st.object->bump.frequency),
+                              st.object->bump.amplitude);
+        }
         out[x - xBegin] = packColor(n * 0.5f + 0.5f);
     }
 }
