@@ -82,9 +82,12 @@ void onGlfwError(int code, const char* text) { std::fprintf(stderr, "texview: GL
 
 Scene builtinScene() {
     Scene s;
-    s.camera.position = {0, -9, 4.5f};
-    s.camera.target = {0, 0, 0.6f};
-    s.light.position = {6, -8, 10};
+    s.camera.position = {0, -5.5f, 2.6f};
+    s.camera.target = {0, 0, -0.2f};
+    s.camera.fovYDeg = 50;
+    s.light.position = {4, -6, 8};
+    s.render.shading = Shading::Phong;
+    s.render.background = {0.55f, 0.62f, 0.72f};
     Object floor;
     floor.name = "floor";
     floor.shape = Shape::Plane;
@@ -94,7 +97,9 @@ Scene builtinScene() {
     floor.material.color = {0.9f, 0.9f, 0.9f};
     floor.texture.type = TextureType::Procedural;
     floor.texture.procedural.function = ProceduralFunction::Checker;
-    floor.texture.procedural.frequency = 1;
+    floor.texture.procedural.frequency = 3;
+    floor.texture.procedural.color0 = {0.9f, 0.9f, 0.88f};
+    floor.texture.procedural.color1 = {0.35f, 0.4f, 0.5f};
     s.objects.push_back(floor);
     Object ball;
     ball.name = "marble ball";
@@ -108,7 +113,7 @@ Scene builtinScene() {
     box.name = "wood box";
     box.shape = Shape::Cube;
     box.segments = 4;
-    box.position = {1.6f, 0, 0};
+    box.position = {1.6f, 0, -0.2f};
     box.rotationDeg = {0, 0, 30};
     box.scale = {0.8f, 0.8f, 0.8f};
     box.material.color = {1, 1, 1};
