@@ -618,10 +618,10 @@ bool Viewer::applyImageTexture(const std::string& given) {
         stored = abs.string();
         fs::path inLibrary = fs::path(TextureLibrary::libraryDir()) / abs.filename();
         std::string viaScene = TextureLibrary::resolve(abs.filename().string(), scene.sourceDir);
-        if (!scene.sourceDir.empty()) {
-            std::string rel = fs::relative(abs, scene.sourceDir, ec).string();
-            if (!rel.empty() && sameFile(TextureLibrary::resolve(rel, scene.sourceDir), abs)) stored = rel;
-        }
+        // An empty sourceDir means paths resolve against the current folder.
+        fs::path base = scene.sourceDir.empty() ? fs::current_path() : fs::path(scene.sourceDir);
+        std::string rel = fs::relative(abs, base, ec).string();
+        if (!rel.empty() && sameFile(TextureLibrary::resolve(rel, scene.sourceDir), abs)) stored = rel;
         if (sameFile(inLibrary, abs) && sameFile(viaScene, abs)) stored = abs.filename().string();
     } else {
         resolved = TextureLibrary::resolve(given, scene.sourceDir);
