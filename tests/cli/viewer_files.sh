@@ -34,8 +34,11 @@ wait_for() {  # wait_for SECONDS COMMAND...: poll until the command succeeds
 }
 rows() { [ "$(wc -l <stats.csv)" -ge "$1" ]; }
 said() { grep -q -- "$1" "$2"; }
-triangles() { sleep 0.3; tail -1 stats.csv | cut -d, -f13; }
-hold() { xdotool keydown "$1"; sleep 0.2; xdotool keyup "$1"; }  # ImGui 1.86 samples keys once a frame
+# Inputs wait for drawn frames, not fixed times, so slow (sanitizer) builds see each of them.
+frames() { wait_for 120 rows $(($(wc -l <stats.csv) + $1)) || echo "FAIL: no new frames for 120 s" >&2; }
+triangles() { frames 2; tail -1 stats.csv | cut -d, -f13; }
+# ImGui 1.86 samples key state once a frame, so its own keys are held across two frames.
+hold() { xdotool keydown "$1"; sleep 0.1; frames 2; xdotool keyup "$1"; frames 1; }
 close_window() {  # what a window manager sends when its close button is pressed
   python3 - "$1" <<'PY'
 import ctypes, sys
@@ -169,7 +172,7 @@ JSON
 cp b.json b_original.json
 printf '{"objects": [{"shape": "cube", "material": {"kd": 1.7}}]}' >bad.json
 
-timeout 180 "$bin" a.json --stats stats.csv >stdout.txt 2>stderr.txt &
+timeout 900 "$bin" a.json --stats stats.csv >stdout.txt 2>stderr.txt &
 viewer=$!
 wid=$(timeout 30 xdotool search --sync --onlyvisible --name texview | head -1)
 check "the viewer window appears" test -n "$wid"
@@ -177,48 +180,50 @@ if [ -z "$wid" ]; then kill "$viewer" 2>/dev/null; cat stderr.txt; exit 1; fi
 xdotool windowfocus --sync "$wid"
 xdotool mousemove --window "$wid" 320 200
 check "frames are being drawn" wait_for 30 rows 4
-check "a missing texture is reported" wait_for 10 said "texture missing_texture.png" stderr.txt
+check "a missing texture is reported" wait_for 60 said "texture missing_texture.png" stderr.txt
 tri_a=$(triangles)
 
 xdotool key ctrl+o
-sleep 0.5
+frames 3
 hold ctrl+a
 xdotool type --delay 30 bad.json
+frames 1
 hold Return
-check "opening a bad scene names the field" wait_for 10 said "bad.json: objects\[0\].material.kd" stderr.txt
+check "opening a bad scene names the field" wait_for 60 said "bad.json: objects\[0\].material.kd" stderr.txt
 check "and says the current scene is unchanged" said "the current scene is unchanged" stderr.txt
 xdotool key Escape
 tri=$(triangles)
 check "the scene is unchanged ($tri_a triangles in)" test "$tri" = "$tri_a"
 
 xdotool key ctrl+o
-sleep 0.5
+frames 3
 hold ctrl+a
 xdotool type --delay 30 b.json
+frames 1
 hold Return
-check "Ctrl+O opens a scene by path" wait_for 10 said "opened b.json" stdout.txt
+check "Ctrl+O opens a scene by path" wait_for 60 said "opened b.json" stdout.txt
 tri_b=$(triangles)
 check "the opened scene is drawn ($tri_a -> $tri_b triangles in)" test "$tri_b" != "$tri_a"
 
 check "a.json can be dropped" drop_files "$wid" 320 180 a.json
-check "dropping a .json opens it" wait_for 10 said "opened $out/a.json" stdout.txt
+check "dropping a .json opens it" wait_for 60 said "opened $out/a.json" stdout.txt
 check "b.json can be dropped" drop_files "$wid" 320 180 b.json
-check "and the dropped b.json is open again" wait_for 10 said "opened $out/b.json" stdout.txt
+check "and the dropped b.json is open again" wait_for 60 said "opened $out/b.json" stdout.txt
 xdotool mousemove --window "$wid" 320 180
-sleep 0.2
+frames 1
 xdotool click 1
-check "the click selects the cube" wait_for 10 said "selected 0: cube" stdout.txt
+check "the click selects the cube" wait_for 60 said "selected 0: cube" stdout.txt
 head -c 200 "$src/assets/textures/checker.png" >broken.png
 cp "$src/assets/textures/checker.png" mytex.png
 check "broken.png can be dropped" drop_files "$wid" 320 180 broken.png
-check "a broken image dropped on the window names the file" wait_for 10 said "broken.png: .*scene is unchanged" stderr.txt
+check "a broken image dropped on the window names the file" wait_for 60 said "broken.png: .*scene is unchanged" stderr.txt
 check "mytex.png can be dropped" drop_files "$wid" 320 180 mytex.png
-check "a good image becomes the selected object's texture" wait_for 10 said "texture mytex.png (512x512)" stdout.txt
+check "a good image becomes the selected object's texture" wait_for 60 said "texture mytex.png (512x512)" stdout.txt
 
 xdotool key t
 mkdir b.json.tmp  # the atomic save's temporary file cannot be created
 xdotool key ctrl+s
-check "a failed save says why" wait_for 10 said "save failed: " stderr.txt
+check "a failed save says why" wait_for 60 said "save failed: " stderr.txt
 check "and leaves the old file intact" cmp -s b.json b_original.json
 rmdir b.json.tmp
 

@@ -45,7 +45,17 @@ wait_for() {  # wait_for SECONDS COMMAND...: poll until the command succeeds
 }
 rows() { [ "$(wc -l <stats.csv)" -ge "$1" ]; }
 said() { [ "$(grep -c "$1" stdout.txt)" -ge "$2" ]; }
-snap() { sleep "${1:-0.3}"; tail -1 stats.csv; }  # the latest stats row, after letting frames run
+# Everything waits for drawn frames rather than for fixed times, so a slow build (a sanitizer
+# build draws about one frame a second) sees every press, hold and drag.
+frames() { wait_for 120 rows $(($(wc -l <stats.csv) + $1)) || echo "FAIL: no new frames for 120 s" >&2; }
+snap() { frames 2; tail -1 stats.csv; }  # the stats row of a frame drawn after the last input
+hold() { xdotool keydown "$1"; sleep "$2"; frames 2; xdotool keyup "$1"; frames 1; }
+drag() {  # drag BUTTON DX: press, move right in 5 steps, release, a frame between each
+  xdotool mousedown "$1"; frames 1
+  for i in 1 2 3 4 5; do xdotool mousemove_relative -- $(($2 / 5)) 0; frames 1; done
+  xdotool mouseup "$1"; frames 1
+}
+press() { xdotool key "$@"; frames 2; }
 W=960 H=540
 # set_wm_state WINDOW 3|1: minimise or restore, as a window manager marks it
 cat >wm_state.py <<'PY'
@@ -84,7 +94,7 @@ cat >scene.json <<'JSON'
 }
 JSON
 
-timeout 180 "$bin" scene.json --width $W --height $H --stats stats.csv >stdout.txt 2>stderr.txt &
+timeout 900 "$bin" scene.json --width $W --height $H --stats stats.csv >stdout.txt 2>stderr.txt &
 viewer=$!
 wid=$(timeout 30 xdotool search --sync --onlyvisible --name texview | head -1)
 check "the viewer window appears" test -n "$wid"
@@ -93,58 +103,51 @@ xdotool windowfocus --sync "$wid"
 xdotool mousemove --window "$wid" $((W / 2)) $((H / 2))
 check "frames are being drawn" wait_for 30 rows 4
 
-xdotool key F12
-check "F12 saves a screenshot and says where" wait_for 10 said 'screenshot saved to' 1
-start=$(snap 0)
-xdotool keydown w; sleep 0.6; xdotool keyup w
+press F12
+check "F12 saves a screenshot and says where" wait_for 60 said 'screenshot saved to' 1
+start=$(snap)
+hold w 0.6
 moved=$(snap)
-xdotool key t
-sleep 0.5
-xdotool key F12
-check "second F12 screenshot" wait_for 10 said 'screenshot saved to' 2
-untextured=$(snap 0)
+press t
+press F12
+check "second F12 screenshot" wait_for 60 said 'screenshot saved to' 2
+untextured=$(snap)
 
-xdotool mousedown 3
-sleep 0.2
-for i in 1 2 3 4 5; do xdotool mousemove_relative -- 12 0; sleep 0.05; done
-xdotool mouseup 3
+drag 3 60
 looked=$(snap)
-xdotool keydown k; sleep 0.4; xdotool keyup k
-turned=$(snap 0.2)
-xdotool key Home
+hold k 0.4
+turned=$(snap)
+press Home
 homed=$(snap)
 
 xdotool mousemove --window "$wid" $((W / 2)) $((H / 2))
-sleep 0.2
+frames 1
 xdotool click 1
-sleep 0.3
-xdotool key f
+frames 2
+press f
 framed=$(snap)
-xdotool key o
-sleep 0.2
-xdotool mousedown 1
-for i in 1 2 3 4 5; do xdotool mousemove_relative -- 12 0; sleep 0.05; done
-xdotool mouseup 1
+press o
+drag 1 60
 orbited=$(snap)
-xdotool click 4; sleep 0.1; xdotool click 4
+xdotool click 4
+frames 1
+xdotool click 4
 zoomed=$(snap)
-xdotool key o
-xdotool key ctrl+d
+press o
+press ctrl+d
 duplicated=$(snap)
-xdotool key Delete
+press Delete
 deleted=$(snap)
 
-xdotool key r
-sleep 0.2
-xdotool keydown s; sleep 0.4; xdotool keyup s
-xdotool key r
+press r
+hold s 0.4
+press r
 recorded=$(snap)
-check "R, R records a path and says so" wait_for 10 said 'recorded [0-9]* keyframes' 1
-xdotool key Home
-sleep 0.3
-xdotool key p
-check "P plays it to the end" wait_for 10 said 'path playback finished' 1
-replayed=$(snap 0.2)
+check "R, R records a path and says so" wait_for 60 said 'recorded [0-9]* keyframes' 1
+press Home
+press p
+check "P plays it to the end" wait_for 60 said 'path playback finished' 1
+replayed=$(snap)
 
 check "the window can be marked minimised" set_wm_state "$wid" 3
 sleep 0.3
@@ -153,7 +156,7 @@ sleep 1
 n2=$(wc -l <stats.csv)
 check "a minimised window draws no frames ($n1 -> $n2 stats rows in 1 s)" test "$n2" -le $((n1 + 1))
 set_wm_state "$wid" 1
-check "restored, it draws again" wait_for 10 rows $((n2 + 3))
+check "restored, it draws again" wait_for 60 rows $((n2 + 3))
 
 xdotool key ctrl+q
 sleep 0.5
