@@ -6,10 +6,6 @@
 #include <filesystem>
 #include <system_error>
 
-#if defined(__SSE4_1__)
-#include <smmintrin.h>
-#endif
-
 namespace texview {
 
 namespace {
@@ -17,22 +13,6 @@ namespace {
 constexpr float kPi = 3.14159265358979323846f;
 constexpr float kInvTwoPi = 1.0f / (2.0f * kPi);
 constexpr float kInvPi = 1.0f / kPi;
-
-// floor for |f| < 2^31 without a libm call.
-inline int floorToInt(float f) {
-    int i = int(f);
-    return i - (f < float(i));
-}
-
-// Texel coordinates beyond this (or NaN) carry no position information left; they map to 0.
-inline float sanitize(float x) { return std::fabs(x) < 1.0e9f ? x : 0.0f; }
-
-// Repeat addressing; power-of-two sizes (the common case) avoid the division.
-inline int wrapIndex(int i, int n) {
-    if ((n & (n - 1)) == 0) return i & (n - 1);
-    int r = i % n;
-    return r < 0 ? r + n : r;
-}
 
 // Weights of a box filter that shrinks n source texels to m (m = max(1, n/2)): output texel i
 // covers the source interval [i*n/m, (i+1)*n/m), each source texel weighted by its overlap.
@@ -103,16 +83,7 @@ inline std::uint32_t packRounded(glm::vec4 v) {
            std::uint32_t(roundToByte(v.b)) << 16 | std::uint32_t(roundToByte(v.a)) << 24;
 }
 
-#if defined(__SSE4_1__)
-// Four bytes to four floats in [0,255].
-inline __m128 unpackTexel(std::uint32_t t) {
-    return _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(int(t))));
-}
-#endif
-
-inline glm::vec3 rgbOf(std::uint32_t t) {
-    return glm::vec3(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u)) / 255.0f;
-}
+inline bool isPow2(int n) { return (n & (n - 1)) == 0; }
 
 }  // namespace
 
@@ -180,86 +151,18 @@ Texture::Texture(const Image& base) {
         levels_.push_back(std::move(level));
         std::swap(src, dst);
     }
+    for (Level& l : levels_) {
+        l.widthF = float(l.width);
+        l.heightF = float(l.height);
+        l.pow2 = isPow2(l.width) && isPow2(l.height);
+    }
 }
 
 glm::vec4 Texture::texel(int level, int x, int y) const {
-    const Level& l = levels_[std::size_t(std::clamp(level, 0, levels() - 1))];
-    const std::uint32_t t = l.texels[std::size_t(wrapIndex(y, l.height)) * l.width + wrapIndex(x, l.width)];
+    const Level& l = this->level(level);
+    const int wx = detail::wrapIndex(x, l.width), wy = detail::wrapIndex(y, l.height);
+    const std::uint32_t t = l.texels[std::size_t(wy) * std::size_t(l.width) + std::size_t(wx)];
     return glm::vec4(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u), float(t >> 24)) / 255.0f;
-}
-
-glm::vec3 Texture::sampleNearest(glm::vec2 uv) const {
-    const Level& l = levels_[0];
-    int x = wrapIndex(floorToInt(sanitize(uv.x * float(l.width))), l.width);
-    int y = wrapIndex(floorToInt(sanitize(uv.y * float(l.height))), l.height);
-    return rgbOf(l.texels[std::size_t(y) * l.width + x]);
-}
-
-glm::vec3 Texture::sampleBilinear(glm::vec2 uv, int level) const {
-    const Level& l = levels_[std::size_t(std::clamp(level, 0, levels() - 1))];
-    // Texel centres sit at (i + 0.5) / W, so the blend is between floor(u*W - 0.5) and the next.
-    const float fx = sanitize(uv.x * float(l.width) - 0.5f);
-    const float fy = sanitize(uv.y * float(l.height) - 0.5f);
-    const int ix = floorToInt(fx), iy = floorToInt(fy);
-    const float tx = fx - float(ix), ty = fy - float(iy);
-    const int x0 = wrapIndex(ix, l.width), y0 = wrapIndex(iy, l.height);
-    const int x1 = x0 + 1 == l.width ? 0 : x0 + 1;
-    const int y1 = y0 + 1 == l.height ? 0 : y0 + 1;
-    const std::uint32_t* row0 = &l.texels[std::size_t(y0) * l.width];
-    const std::uint32_t* row1 = &l.texels[std::size_t(y1) * l.width];
-    // Blend in byte units, then one division: at a texel centre the result is exactly byte/255.
-#if defined(__SSE4_1__)
-    const __m128 a = unpackTexel(row0[x0]), b = unpackTexel(row0[x1]);
-    const __m128 c = unpackTexel(row1[x0]), d = unpackTexel(row1[x1]);
-    const __m128 vx = _mm_set1_ps(tx), vy = _mm_set1_ps(ty);
-    const __m128 top = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), vx));
-    const __m128 bottom = _mm_add_ps(c, _mm_mul_ps(_mm_sub_ps(d, c), vx));
-    const __m128 v = _mm_div_ps(_mm_add_ps(top, _mm_mul_ps(_mm_sub_ps(bottom, top), vy)), _mm_set1_ps(255.0f));
-    alignas(16) float out[4];
-    _mm_store_ps(out, v);
-    return {out[0], out[1], out[2]};
-#else
-    auto bytes = [](std::uint32_t t) {
-        return glm::vec3(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u));
-    };
-    const glm::vec3 a = bytes(row0[x0]), b = bytes(row0[x1]);
-    const glm::vec3 c = bytes(row1[x0]), d = bytes(row1[x1]);
-    const glm::vec3 top = a + (b - a) * tx;
-    const glm::vec3 bottom = c + (d - c) * tx;
-    return (top + (bottom - top) * ty) / 255.0f;
-#endif
-}
-
-float Texture::lod(glm::vec2 duvdx, glm::vec2 duvdy) const {
-    // lod = log2 of the longer screen-pixel footprint axis, measured in level-0 texels.
-    const float w = float(levels_[0].width), h = float(levels_[0].height);
-    const float ax = duvdx.x * w, ay = duvdx.y * h;
-    const float bx = duvdy.x * w, by = duvdy.y * h;
-    const float longest2 = std::max(ax * ax + ay * ay, bx * bx + by * by);
-    // log2(sqrt(x)) = 0.5 log2(x); a zero footprint gives a large negative, finite lod.
-    return 0.5f * std::log2(std::max(longest2, 1.0e-30f));
-}
-
-glm::vec3 Texture::sampleTrilinear(glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy) const {
-    const float maxLevel = float(levels() - 1);
-    float l = lod(duvdx, duvdy);
-    if (!(l > 0.0f)) return sampleBilinear(uv, 0);  // magnified (also NaN footprints)
-    if (l >= maxLevel) return sampleBilinear(uv, levels() - 1);
-    const int l0 = int(l);
-    const float t = l - float(l0);
-    const glm::vec3 a = sampleBilinear(uv, l0);
-    if (t == 0.0f) return a;
-    const glm::vec3 b = sampleBilinear(uv, l0 + 1);
-    return a + (b - a) * t;
-}
-
-glm::vec3 Texture::sample(Filter filter, glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy) const {
-    switch (filter) {
-    case Filter::Nearest: return sampleNearest(uv);
-    case Filter::Bilinear: return sampleBilinear(uv, 0);
-    case Filter::Trilinear: return sampleTrilinear(uv, duvdx, duvdy);
-    }
-    return sampleBilinear(uv, 0);
 }
 
 // ---------------------------------------------------------------------------------------------

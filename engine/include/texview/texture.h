@@ -6,11 +6,17 @@
 
 #include <glm/glm.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
+
+#if defined(__SSE4_1__)
+#include <smmintrin.h>
+#endif
 
 namespace texview {
 
@@ -47,10 +53,157 @@ public:
 private:
     struct Level {
         int width = 0, height = 0;
-        std::vector<std::uint32_t> texels;  // RGBA8, red in the low byte
+        float widthF = 0, heightF = 0;       // the same sizes, to scale sample points
+        bool pow2 = false;                   // both sides powers of two: wrap with a mask
+        std::vector<std::uint32_t> texels;   // RGBA8, red in the low byte
     };
+    const Level& level(int l) const { return levels_[std::size_t(std::clamp(l, 0, levels() - 1))]; }
+    static glm::vec3 bilinear(const Level& l, glm::vec2 uv);
+    // Squared length of the longer footprint axis in level-0 texels.
+    float footprint2(glm::vec2 duvdx, glm::vec2 duvdy) const;
+
     std::vector<Level> levels_;
 };
+
+// ---------------------------------------------------------------------------------------------
+// Sampling, inline: the shading kernels call these per pixel from another translation unit.
+
+#if defined(__GNUC__)
+#define TEXVIEW_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define TEXVIEW_ALWAYS_INLINE inline
+#endif
+
+namespace detail {
+
+// floor for |f| < 2^31 without a libm call.
+inline int floorToInt(float f) {
+    const int i = int(f);
+    return i - (f < float(i));
+}
+
+// Texel coordinates beyond this (or NaN) carry no position information left; they map to 0.
+inline float sanitizeTexelCoord(float x) { return std::fabs(x) < 1.0e9f ? x : 0.0f; }
+
+// Repeat addressing for any size.
+inline int wrapIndex(int i, int n) {
+    if ((n & (n - 1)) == 0) return i & (n - 1);
+    const int r = i % n;
+    return r < 0 ? r + n : r;
+}
+
+// Where a sample point falls among the texels of a level: the cell's corner (ix, iy) and the
+// fractions (tx, ty) past it. `shift` is 0.5 for bilinear (texel centres) and 0 for nearest.
+struct TexelCell {
+    int ix, iy;
+    float tx, ty;
+};
+
+TEXVIEW_ALWAYS_INLINE TexelCell texelCell(glm::vec2 uv, float width, float height, float shift) {
+#if defined(__SSE4_1__)
+    // Both axes at once; floor is one instruction here.
+    const __m128 p = _mm_setr_ps(uv.x, uv.y, 0.0f, 0.0f);
+    const __m128 f0 = _mm_sub_ps(_mm_mul_ps(p, _mm_setr_ps(width, height, 0.0f, 0.0f)), _mm_set1_ps(shift));
+    const __m128 finite = _mm_cmplt_ps(_mm_andnot_ps(_mm_set1_ps(-0.0f), f0), _mm_set1_ps(1.0e9f));
+    const __m128 f = _mm_and_ps(f0, finite);
+    const __m128 fl = _mm_floor_ps(f);
+    const __m128 t = _mm_sub_ps(f, fl);
+    const __m128i i = _mm_cvttps_epi32(fl);
+    return {_mm_cvtsi128_si32(i), _mm_extract_epi32(i, 1), _mm_cvtss_f32(t), _mm_cvtss_f32(_mm_shuffle_ps(t, t, 1))};
+#else
+    const float fx = sanitizeTexelCoord(uv.x * width - shift), fy = sanitizeTexelCoord(uv.y * height - shift);
+    const int ix = floorToInt(fx), iy = floorToInt(fy);
+    return {ix, iy, fx - float(ix), fy - float(iy)};
+#endif
+}
+
+}  // namespace detail
+
+TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::bilinear(const Level& l, glm::vec2 uv) {
+    // Texel centres sit at (i + 0.5) / W, so the blend is between floor(u*W - 0.5) and the next.
+    const detail::TexelCell c = detail::texelCell(uv, l.widthF, l.heightF, 0.5f);
+    int x0, x1, y0, y1;
+    if (l.pow2) {
+        const int mx = l.width - 1, my = l.height - 1;
+        x0 = c.ix & mx, x1 = (c.ix + 1) & mx;
+        y0 = c.iy & my, y1 = (c.iy + 1) & my;
+    } else {
+        x0 = detail::wrapIndex(c.ix, l.width), y0 = detail::wrapIndex(c.iy, l.height);
+        x1 = x0 + 1 == l.width ? 0 : x0 + 1;
+        y1 = y0 + 1 == l.height ? 0 : y0 + 1;
+    }
+    const std::uint32_t* row0 = l.texels.data() + std::size_t(y0) * std::size_t(l.width);
+    const std::uint32_t* row1 = l.texels.data() + std::size_t(y1) * std::size_t(l.width);
+    // Blend in byte units, then one division: at a texel centre the result is exactly byte/255.
+#if defined(__SSE4_1__)
+    auto unpack = [](std::uint32_t t) { return _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(int(t)))); };
+    const __m128 a = unpack(row0[x0]), b = unpack(row0[x1]);
+    const __m128 cc = unpack(row1[x0]), d = unpack(row1[x1]);
+    const __m128 vx = _mm_set1_ps(c.tx), vy = _mm_set1_ps(c.ty);
+    const __m128 top = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), vx));
+    const __m128 bottom = _mm_add_ps(cc, _mm_mul_ps(_mm_sub_ps(d, cc), vx));
+    const __m128 v = _mm_div_ps(_mm_add_ps(top, _mm_mul_ps(_mm_sub_ps(bottom, top), vy)), _mm_set1_ps(255.0f));
+    alignas(16) float out[4];
+    _mm_store_ps(out, v);
+    return {out[0], out[1], out[2]};
+#else
+    auto bytes = [](std::uint32_t t) {
+        return glm::vec3(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u));
+    };
+    const glm::vec3 a = bytes(row0[x0]), b = bytes(row0[x1]);
+    const glm::vec3 cc = bytes(row1[x0]), d = bytes(row1[x1]);
+    const glm::vec3 top = a + (b - a) * c.tx;
+    const glm::vec3 bottom = cc + (d - cc) * c.tx;
+    return (top + (bottom - top) * c.ty) / 255.0f;
+#endif
+}
+
+TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleNearest(glm::vec2 uv) const {
+    const Level& l = levels_[0];
+    const detail::TexelCell c = detail::texelCell(uv, l.widthF, l.heightF, 0.0f);
+    const int x = l.pow2 ? c.ix & (l.width - 1) : detail::wrapIndex(c.ix, l.width);
+    const int y = l.pow2 ? c.iy & (l.height - 1) : detail::wrapIndex(c.iy, l.height);
+    const std::uint32_t t = l.texels[std::size_t(y) * std::size_t(l.width) + std::size_t(x)];
+    return glm::vec3(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u)) / 255.0f;
+}
+
+TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleBilinear(glm::vec2 uv, int lvl) const { return bilinear(level(lvl), uv); }
+
+inline float Texture::footprint2(glm::vec2 duvdx, glm::vec2 duvdy) const {
+    const float w = levels_[0].widthF, h = levels_[0].heightF;
+    const float ax = duvdx.x * w, ay = duvdx.y * h;
+    const float bx = duvdy.x * w, by = duvdy.y * h;
+    return std::max(ax * ax + ay * ay, bx * bx + by * by);
+}
+
+inline float Texture::lod(glm::vec2 duvdx, glm::vec2 duvdy) const {
+    // lod = log2 of the longer footprint axis = 0.5 log2(footprint^2); a zero footprint gives a
+    // large negative, finite lod.
+    return 0.5f * std::log2(std::max(footprint2(duvdx, duvdy), 1.0e-30f));
+}
+
+TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleTrilinear(glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy) const {
+    const float f2 = footprint2(duvdx, duvdy);
+    if (!(f2 > 1.0f)) return bilinear(levels_[0], uv);  // magnified, lod <= 0 (also NaN footprints)
+    const int last = levels() - 1;
+    const float l = 0.5f * std::log2(f2);
+    if (!(l < float(last))) return bilinear(levels_[std::size_t(last)], uv);
+    const int l0 = int(l);
+    const float t = l - float(l0);
+    const glm::vec3 a = bilinear(levels_[std::size_t(l0)], uv);
+    if (t == 0.0f) return a;
+    const glm::vec3 b = bilinear(levels_[std::size_t(l0) + 1], uv);
+    return a + (b - a) * t;
+}
+
+TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sample(Filter filter, glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy) const {
+    switch (filter) {
+    case Filter::Nearest: return sampleNearest(uv);
+    case Filter::Bilinear: return bilinear(levels_[0], uv);
+    case Filter::Trilinear: return sampleTrilinear(uv, duvdx, duvdy);
+    }
+    return bilinear(levels_[0], uv);
+}
 
 // Resolves and caches image textures. An image that fails to load is replaced by the
 // placeholder and its error is reported once through takeMessages().
