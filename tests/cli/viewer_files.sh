@@ -8,8 +8,9 @@
 #   click the cube, drop a broken PNG     the error names the file; the texture is unchanged
 #   drop a good PNG                       it becomes the cube's texture, stored relative to the scene
 #   T, then Ctrl+S while the save fails   the error says why; the file on disk is unchanged
-#   close the window, Esc                 the unsaved-changes prompt stays; the viewer runs on
-#   close the window, S                   it saves (atomically, previous file as .bak) and exits 0
+#   Ctrl+Shift+S c.json                   saved as c.json
+#   T, close the window, Esc              the unsaved-changes prompt stays; the viewer runs on
+#   close the window, S                   it saves c.json (previous version as c.json.bak), exits 0
 set -u
 bin=$(realpath "$1") src=$(realpath "$2") out=$(realpath -m "$3")/viewer_files
 if [ -z "${TEXVIEW_PRIVATE_X:-}" ]; then
@@ -227,6 +228,16 @@ check "a failed save says why" wait_for 60 said "save failed: " stderr.txt
 check "and leaves the old file intact" cmp -s b.json b_original.json
 rmdir b.json.tmp
 
+xdotool key ctrl+shift+s
+frames 3
+hold ctrl+a
+xdotool type --delay 30 c.json
+frames 1
+hold Return
+check "Ctrl+Shift+S saves as another file" wait_for 60 said "saved c.json" stdout.txt
+check "the saved-as scene has textures off" grep -Eq '"textures": *false' c.json
+xdotool key t  # textures on again: unsaved once more
+
 check "the close message can be sent" close_window "$wid"
 sleep 0.6
 check "closing with unsaved changes asks instead of quitting" kill -0 "$viewer"
@@ -239,11 +250,12 @@ xdotool key s
 wait "$viewer"
 rc=$?
 check "closing again and answering S saves and exits 0 (exit $rc)" test $rc -eq 0
-check "the saved scene has textures off" grep -Eq '"textures": *false' b.json
-check "and the dropped texture, relative to the scene" grep -Eq '"image": *"mytex.png"' b.json
-check "the previous version is kept as b.json.bak" cmp -s b.json.bak b_original.json
+check "the failed save never touched b.json" cmp -s b.json b_original.json
+check "S saved to the file saved as last (textures on again)" grep -Eq '"textures": *true' c.json
+check "with the dropped texture, relative to the scene" grep -Eq '"image": *"mytex.png"' c.json
+check "the previous version is kept as c.json.bak" grep -Eq '"textures": *false' c.json.bak
 renders() { "$bin" render "$1" -o "$2" --width 64 --height 36 >/dev/null; }
-check "the saved scene loads again" renders b.json b.png
+check "the saved scene loads again" renders c.json c.png
 
 if [ $fails -ne 0 ]; then
   echo "$fails viewer file check(s) failed; viewer stdout and stderr:"; cat stdout.txt stderr.txt; exit 1

@@ -11,6 +11,7 @@
 #   O; left-drag; wheel    orbit: same distance and target while dragging, 0.85^2 after 2 notches
 #   Ctrl+D; Delete         one more sphere's triangles, then back
 #   R; hold W; R; Home; P  a recorded path replays to where the recording ended
+#   resize                 the frame is rendered at the new window size
 #   minimise, restore      no frames while minimised (WM_STATE set as a window manager does)
 #   Ctrl+Q; D              the unsaved-changes prompt waits, D discards, the viewer exits 0
 # It runs on its own private X server so that no other window can take the keyboard focus.
@@ -148,6 +149,10 @@ press Home
 press p
 check "P plays it to the end" wait_for 60 said 'path playback finished' 1
 replayed=$(snap)
+
+xdotool windowsize --sync "$wid" 640 360
+resized=$(snap)
+check "resizing the window renders at the new size" test "$(echo "$resized" | cut -d, -f11-12)" = "640,360"
 
 check "the window can be marked minimised" set_wm_state "$wid" 3
 sleep 0.3
