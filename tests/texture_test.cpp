@@ -227,6 +227,18 @@ TEST_CASE("lod is log2 of the longer footprint in texels", "[texture][filter]") 
     CHECK(tex.lod({3.0f / 256, 4.0f / 128}, {0, 0}) == Approx(std::log2(5.0f)).margin(1e-5));
     CHECK(tex.lod({0.25f / 256, 0}, {0, 0.25f / 128}) == Approx(-2.0f).margin(1e-5));
     CHECK(std::isfinite(tex.lod({0, 0}, {0, 0})));
+    // Exact at powers of two and within 2e-6 of log2 over the whole minified range.
+    for (int k = -8; k <= 14; ++k) CHECK(tex.lod({std::ldexp(1.0f, k) / 256, 0}, {0, 0}) == float(k));
+    std::mt19937 rng(31);
+    std::uniform_real_distribution<float> exponent(-10.0f, 20.0f);
+    double worst = 0;
+    for (int i = 0; i < 20000; ++i) {
+        const float f = std::exp2(exponent(rng));
+        worst = std::max(worst, std::abs(double(tex.lod({f / 256, 0}, {0, 0})) - std::log2(double(f))));
+    }
+    CHECK(worst < 2e-6);
+    CHECK(std::isinf(tex.lod({INFINITY, 0}, {0, 0})));
+    CHECK(std::isnan(tex.lod({NAN, 0}, {0, 0})));
 }
 
 TEST_CASE("trilinear equals bilinear when magnified and blends levels when minified", "[texture][filter]") {
@@ -247,6 +259,23 @@ TEST_CASE("trilinear equals bilinear when magnified and blends levels when minif
     CHECK(maxDiff(tex.sampleTrilinear(p, {footprint, 0}, {0, footprint}), expect) < 1e-5f);
     // Beyond the last level: the 1x1 level, the image mean.
     CHECK(maxDiff(tex.sampleTrilinear(p, {100, 0}, {0, 0}), glm::vec3(tex.texel(tex.levels() - 1, 0, 0))) < 1e-6f);
+    CHECK(tex.sampleTrilinear(p, {INFINITY, 0}, {0, 0}) == tex.sampleBilinear(p, tex.levels() - 1));
+    CHECK(tex.sampleTrilinear(p, {NAN, 0}, {0, 0}) == tex.sampleBilinear(p, 0));
+    // Every lod in between, including whole levels and the ends of the chain: the two levels
+    // floor(lod) and floor(lod) + 1 of lod(), blended by its fraction.
+    double worst = 0;
+    for (int i = 0; i < 4000; ++i) {
+        const glm::vec2 q(uv(rng), uv(rng));
+        const float lod = i < 7 ? float(i) : std::uniform_real_distribution<float>(0.0f, 6.0f)(rng);
+        const glm::vec2 dx = glm::vec2(std::exp2(lod) / 64, 0), dy(0, 0.5f / 64);
+        const float l = tex.lod(dx, dy);
+        const int l0 = std::min(int(l), tex.levels() - 1);
+        const glm::vec3 want = l0 == tex.levels() - 1
+                                   ? tex.sampleBilinear(q, l0)
+                                   : glm::mix(tex.sampleBilinear(q, l0), tex.sampleBilinear(q, l0 + 1), l - float(l0));
+        worst = std::max(worst, double(maxDiff(tex.sampleTrilinear(q, dx, dy), want)));
+    }
+    CHECK(worst < 1e-5);
 }
 
 TEST_CASE("a minified checker converges to its mean under trilinear and aliases under nearest", "[texture][filter]") {

@@ -156,6 +156,7 @@ Texture::Texture(const Image& base) {
         l.heightF = float(l.height);
         l.pow2 = isPow2(l.width) && isPow2(l.height);
     }
+    lastLevelFootprint2_ = std::ldexp(1.0f, 2 * (levels() - 1));
 }
 
 glm::vec4 Texture::texel(int level, int x, int y) const {

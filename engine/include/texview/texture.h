@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <string>
@@ -26,8 +27,24 @@ glm::vec2 projectTexcoord(Projection projection, glm::vec3 p, glm::vec2 meshUv);
 // u' = u * scale + offset
 inline glm::vec2 applyScaleOffset(const TextureDesc& t, glm::vec2 uv) { return uv * t.scale + t.offset; }
 
+#if defined(__GNUC__)
+#define TEXVIEW_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define TEXVIEW_ALWAYS_INLINE inline
+#endif
+
+namespace detail {
+// A colour in byte units [0,255] while a sample is being blended (SSE: r, g, b, a lanes).
+#if defined(__SSE4_1__)
+using ByteRgb = __m128;
+#else
+using ByteRgb = glm::vec3;
+#endif
+}  // namespace detail
+
 // An image prepared for sampling: RGBA8 texels and a box-filtered mip chain built at load time
 // (filtered in float, each level rounded to 8 bits). Addressing repeats. Colours are in [0,1], no gamma.
+// The samplers are inline (below): the shading kernels call them per pixel.
 class Texture {
 public:
     explicit Texture(const Image& base);
@@ -58,21 +75,16 @@ private:
         std::vector<std::uint32_t> texels;   // RGBA8, red in the low byte
     };
     const Level& level(int l) const { return levels_[std::size_t(std::clamp(l, 0, levels() - 1))]; }
-    static glm::vec3 bilinear(const Level& l, glm::vec2 uv);
+    static detail::ByteRgb bilinearBytes(const Level& l, glm::vec2 uv);
     // Squared length of the longer footprint axis in level-0 texels.
     float footprint2(glm::vec2 duvdx, glm::vec2 duvdy) const;
 
     std::vector<Level> levels_;
+    float lastLevelFootprint2_ = 1;  // 4^(levels - 1): from this footprint on, the last level alone
 };
 
 // ---------------------------------------------------------------------------------------------
 // Sampling, inline: the shading kernels call these per pixel from another translation unit.
-
-#if defined(__GNUC__)
-#define TEXVIEW_ALWAYS_INLINE inline __attribute__((always_inline))
-#else
-#define TEXVIEW_ALWAYS_INLINE inline
-#endif
 
 namespace detail {
 
@@ -90,6 +102,21 @@ inline int wrapIndex(int i, int n) {
     if ((n & (n - 1)) == 0) return i & (n - 1);
     const int r = i % n;
     return r < 0 ? r + n : r;
+}
+
+// log2 of a positive, finite, normal x without a libm call: x = 2^e m with m in [sqrt(1/2), sqrt(2)),
+// and log2 m = 2 atanh(s) / ln 2 with s = (m - 1) / (m + 1), |s| < 0.172; the series to s^7 is
+// within 1e-7 of log2 m, and exact (0) at powers of two.
+inline float log2Positive(float x) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    const std::int32_t e = (std::int32_t(bits) - 0x3f3504f3) >> 23;  // 0x3f3504f3: sqrt(1/2)
+    bits -= std::uint32_t(e) << 23;
+    float m;
+    std::memcpy(&m, &bits, sizeof m);
+    const float s = (m - 1.0f) / (m + 1.0f), s2 = s * s;
+    const float lnM = s * (2.0f + s2 * (2.0f / 3.0f + s2 * (2.0f / 5.0f + s2 * (2.0f / 7.0f))));
+    return float(e) + lnM * 1.44269504088896341f;
 }
 
 // Where a sample point falls among the texels of a level: the cell's corner (ix, iy) and the
@@ -117,9 +144,31 @@ TEXVIEW_ALWAYS_INLINE TexelCell texelCell(glm::vec2 uv, float width, float heigh
 #endif
 }
 
+#if defined(__SSE4_1__)
+TEXVIEW_ALWAYS_INLINE ByteRgb unpackBytes(std::uint32_t t) {
+    return _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(int(t))));
+}
+TEXVIEW_ALWAYS_INLINE ByteRgb lerpBytes(ByteRgb a, ByteRgb b, float t) {
+    return _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), _mm_set1_ps(t)));
+}
+TEXVIEW_ALWAYS_INLINE glm::vec3 unitFromBytes(ByteRgb v) {
+    alignas(16) float out[4];
+    _mm_store_ps(out, _mm_div_ps(v, _mm_set1_ps(255.0f)));
+    return {out[0], out[1], out[2]};
+}
+#else
+inline ByteRgb unpackBytes(std::uint32_t t) {
+    return glm::vec3(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u));
+}
+inline ByteRgb lerpBytes(ByteRgb a, ByteRgb b, float t) { return a + (b - a) * t; }
+inline glm::vec3 unitFromBytes(ByteRgb v) { return v / 255.0f; }
+#endif
+
 }  // namespace detail
 
-TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::bilinear(const Level& l, glm::vec2 uv) {
+// Colours blend in byte units and are divided by 255 once, so a sample at a texel centre is
+// exactly byte/255.
+TEXVIEW_ALWAYS_INLINE detail::ByteRgb Texture::bilinearBytes(const Level& l, glm::vec2 uv) {
     // Texel centres sit at (i + 0.5) / W, so the blend is between floor(u*W - 0.5) and the next.
     const detail::TexelCell c = detail::texelCell(uv, l.widthF, l.heightF, 0.5f);
     int x0, x1, y0, y1;
@@ -134,28 +183,10 @@ TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::bilinear(const Level& l, glm::vec2 uv) 
     }
     const std::uint32_t* row0 = l.texels.data() + std::size_t(y0) * std::size_t(l.width);
     const std::uint32_t* row1 = l.texels.data() + std::size_t(y1) * std::size_t(l.width);
-    // Blend in byte units, then one division: at a texel centre the result is exactly byte/255.
-#if defined(__SSE4_1__)
-    auto unpack = [](std::uint32_t t) { return _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(int(t)))); };
-    const __m128 a = unpack(row0[x0]), b = unpack(row0[x1]);
-    const __m128 cc = unpack(row1[x0]), d = unpack(row1[x1]);
-    const __m128 vx = _mm_set1_ps(c.tx), vy = _mm_set1_ps(c.ty);
-    const __m128 top = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), vx));
-    const __m128 bottom = _mm_add_ps(cc, _mm_mul_ps(_mm_sub_ps(d, cc), vx));
-    const __m128 v = _mm_div_ps(_mm_add_ps(top, _mm_mul_ps(_mm_sub_ps(bottom, top), vy)), _mm_set1_ps(255.0f));
-    alignas(16) float out[4];
-    _mm_store_ps(out, v);
-    return {out[0], out[1], out[2]};
-#else
-    auto bytes = [](std::uint32_t t) {
-        return glm::vec3(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u));
-    };
-    const glm::vec3 a = bytes(row0[x0]), b = bytes(row0[x1]);
-    const glm::vec3 cc = bytes(row1[x0]), d = bytes(row1[x1]);
-    const glm::vec3 top = a + (b - a) * c.tx;
-    const glm::vec3 bottom = cc + (d - cc) * c.tx;
-    return (top + (bottom - top) * c.ty) / 255.0f;
-#endif
+    const detail::ByteRgb top = detail::lerpBytes(detail::unpackBytes(row0[x0]), detail::unpackBytes(row0[x1]), c.tx);
+    const detail::ByteRgb bottom =
+        detail::lerpBytes(detail::unpackBytes(row1[x0]), detail::unpackBytes(row1[x1]), c.tx);
+    return detail::lerpBytes(top, bottom, c.ty);
 }
 
 TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleNearest(glm::vec2 uv) const {
@@ -163,11 +194,12 @@ TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleNearest(glm::vec2 uv) const {
     const detail::TexelCell c = detail::texelCell(uv, l.widthF, l.heightF, 0.0f);
     const int x = l.pow2 ? c.ix & (l.width - 1) : detail::wrapIndex(c.ix, l.width);
     const int y = l.pow2 ? c.iy & (l.height - 1) : detail::wrapIndex(c.iy, l.height);
-    const std::uint32_t t = l.texels[std::size_t(y) * std::size_t(l.width) + std::size_t(x)];
-    return glm::vec3(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u)) / 255.0f;
+    return detail::unitFromBytes(detail::unpackBytes(l.texels[std::size_t(y) * std::size_t(l.width) + std::size_t(x)]));
 }
 
-TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleBilinear(glm::vec2 uv, int lvl) const { return bilinear(level(lvl), uv); }
+TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleBilinear(glm::vec2 uv, int lvl) const {
+    return detail::unitFromBytes(bilinearBytes(level(lvl), uv));
+}
 
 inline float Texture::footprint2(glm::vec2 duvdx, glm::vec2 duvdy) const {
     const float w = levels_[0].widthF, h = levels_[0].heightF;
@@ -178,31 +210,35 @@ inline float Texture::footprint2(glm::vec2 duvdx, glm::vec2 duvdy) const {
 
 inline float Texture::lod(glm::vec2 duvdx, glm::vec2 duvdy) const {
     // lod = log2 of the longer footprint axis = 0.5 log2(footprint^2); a zero footprint gives a
-    // large negative, finite lod.
-    return 0.5f * std::log2(std::max(footprint2(duvdx, duvdy), 1.0e-30f));
+    // large negative, finite lod; infinite and NaN footprints stay infinite and NaN.
+    const float f2 = footprint2(duvdx, duvdy);
+    if (!(f2 <= 3.0e38f)) return 0.5f * std::log2(f2);
+    return 0.5f * detail::log2Positive(std::max(f2, 1.0e-30f));
 }
 
 TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleTrilinear(glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy) const {
+    // Decided on the squared footprint, so only the blended band pays for the logarithm.
     const float f2 = footprint2(duvdx, duvdy);
-    if (!(f2 > 1.0f)) return bilinear(levels_[0], uv);  // magnified, lod <= 0 (also NaN footprints)
-    const int last = levels() - 1;
-    const float l = 0.5f * std::log2(f2);
-    if (!(l < float(last))) return bilinear(levels_[std::size_t(last)], uv);
-    const int l0 = int(l);
-    const float t = l - float(l0);
-    const glm::vec3 a = bilinear(levels_[std::size_t(l0)], uv);
-    if (t == 0.0f) return a;
-    const glm::vec3 b = bilinear(levels_[std::size_t(l0) + 1], uv);
-    return a + (b - a) * t;
+    if (!(f2 > 1.0f)) return detail::unitFromBytes(bilinearBytes(levels_[0], uv));  // magnified (also NaN)
+    if (!(f2 < lastLevelFootprint2_)) return detail::unitFromBytes(bilinearBytes(levels_.back(), uv));
+    // floor(lod) is half the exponent of f2 (1 < f2 < 4^(levels-1), so l0 <= levels-2): the texel
+    // addresses don't wait for the logarithm, which only the blend weight needs.
+    std::uint32_t bits;
+    std::memcpy(&bits, &f2, sizeof bits);
+    const int l0 = (int(bits >> 23) - 127) >> 1;
+    const float t = 0.5f * detail::log2Positive(f2) - float(l0);  // in [0, 1]
+    const detail::ByteRgb a = bilinearBytes(levels_[std::size_t(l0)], uv);
+    if (t == 0.0f) return detail::unitFromBytes(a);
+    return detail::unitFromBytes(detail::lerpBytes(a, bilinearBytes(levels_[std::size_t(l0) + 1], uv), t));
 }
 
 TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sample(Filter filter, glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy) const {
     switch (filter) {
     case Filter::Nearest: return sampleNearest(uv);
-    case Filter::Bilinear: return bilinear(levels_[0], uv);
+    case Filter::Bilinear: return detail::unitFromBytes(bilinearBytes(levels_[0], uv));
     case Filter::Trilinear: return sampleTrilinear(uv, duvdx, duvdy);
     }
-    return bilinear(levels_[0], uv);
+    return detail::unitFromBytes(bilinearBytes(levels_[0], uv));
 }
 
 // Resolves and caches image textures. An image that fails to load is replaced by the
