@@ -6,6 +6,10 @@
 #include <cmath>
 #include <cstdint>
 
+#if defined(__SSE4_1__)
+#include <smmintrin.h>
+#endif
+
 namespace texview {
 
 namespace {
@@ -27,17 +31,54 @@ inline float smoothstep(float e0, float e1, float x) {
     return t * t * (3.0f - 2.0f * t);
 }
 
+// ---------------------------------------------------------------------------------------------
+// Lattice noise
+
+// Perlin's 12 cube-edge directions, four repeated to make 16.
+constexpr float kGradients[16][3] = {{1, 1, 0},  {-1, 1, 0}, {1, -1, 0}, {-1, -1, 0}, {1, 0, 1},  {-1, 0, 1},
+                                     {1, 0, -1}, {-1, 0, -1}, {0, 1, 1}, {0, -1, 1},  {0, 1, -1}, {0, -1, -1},
+                                     {1, 1, 0},  {-1, 1, 0},  {0, -1, 1}, {0, -1, -1}};
+
+#if defined(__SSE4_1__)
+// One 16-byte table per gradient component, for pshufb: -1 is 0xff.
+struct alignas(16) GradientBytes {
+    std::int8_t b[16];
+};
+constexpr GradientBytes gradientBytes(int axis) {
+    GradientBytes t{};
+    for (int i = 0; i < 16; ++i) t.b[i] = std::int8_t(kGradients[i][axis]);
+    return t;
+}
+constexpr GradientBytes kGradientBytes[3] = {gradientBytes(0), gradientBytes(1), gradientBytes(2)};
+
+inline __m128i gradientTable(int axis) {
+    return _mm_load_si128(reinterpret_cast<const __m128i*>(kGradientBytes[axis].b));
+}
+
+// Components of the gradients with indices idx (bytes 0, 4, 8, 12; the other bytes 0x80).
+inline __m128 gradientComponent(__m128i table, __m128i idx) {
+    const __m128i b = _mm_shuffle_epi8(table, idx);
+    return _mm_cvtepi32_ps(_mm_srai_epi32(_mm_slli_epi32(b, 24), 24));
+}
+#endif
+
+// Sum of the octave weights 1 + 1/2 + ... doubled: 2 (1 - 2^-octaves), octaves in [1, 12] (exact).
+inline float octaveNorm(int octaves) { return 2.0f * (1.0f - 1.0f / float(1 << octaves)); }
+
 // Sum of |noise| over octaves (Perlin's turbulence), normalised to about [0,1].
 float turbulence(glm::vec3 q, int octaves) {
-    float norm = 2.0f * (1.0f - std::ldexp(1.0f, -octaves));  // sum of the octave weights
+    const float norm = octaveNorm(octaves);
     return stb_perlin_turbulence_noise3(q.x, q.y, q.z, 2.0f, 0.5f, octaves) / norm;
 }
 
 // Fractal sum of noise over octaves, normalised to about [-1,1] (typically within +-0.6).
 float fbm(glm::vec3 q, int octaves) {
-    float norm = 2.0f * (1.0f - std::ldexp(1.0f, -octaves));
+    const float norm = octaveNorm(octaves);
     return stb_perlin_fbm_noise3(q.x, q.y, q.z, 2.0f, 0.5f, octaves) / norm;
 }
+
+// ---------------------------------------------------------------------------------------------
+// Patterns
 
 glm::vec3 checker(const ProceduralParams& params, glm::vec3 q) {
     int parity = int(std::floor(q.x + kCellBias)) + int(std::floor(q.y + kCellBias)) +
@@ -106,16 +147,88 @@ inline std::uint32_t hashLattice(int x, int y, int z) {
     return h;
 }
 
-// Perlin's 12 cube-edge directions, four repeated to make 16.
-constexpr float kGradients[16][3] = {{1, 1, 0},  {-1, 1, 0}, {1, -1, 0}, {-1, -1, 0}, {1, 0, 1},  {-1, 0, 1},
-                                     {1, 0, -1}, {-1, 0, -1}, {0, 1, 1}, {0, -1, 1},  {0, 1, -1}, {0, -1, -1},
-                                     {1, 1, 0},  {-1, 1, 0},  {0, -1, 1}, {0, -1, -1}};
-
 struct NoiseSample {
     float value;
     glm::vec3 gradient;
 };
 
+#if defined(__SSE4_1__)
+// The same noise with the eight corners in SSE lanes (corners 0-3 and 4-7, indexed x + 2y + 4z),
+// bit-identical to the scalar version below: every lane runs the scalar operations in the
+// scalar order.
+
+inline __m128i finalizeHash(__m128i h) {
+    h = _mm_xor_si128(h, _mm_srli_epi32(h, 16));
+    h = _mm_mullo_epi32(h, _mm_set1_epi32(int(0x7feb352du)));
+    h = _mm_xor_si128(h, _mm_srli_epi32(h, 15));
+    h = _mm_mullo_epi32(h, _mm_set1_epi32(int(0x846ca68bu)));
+    return _mm_xor_si128(h, _mm_srli_epi32(h, 16));
+}
+
+inline void transpose(__m128& a, __m128& b, __m128& c, __m128& d) { _MM_TRANSPOSE4_PS(a, b, c, d); }
+
+inline __attribute__((always_inline)) NoiseSample gradientNoise(glm::vec3 q) {
+    const float fx = std::floor(q.x), fy = std::floor(q.y), fz = std::floor(q.z);
+    const int ix = int(fx), iy = int(fy), iz = int(fz);
+    const glm::vec3 f(q.x - fx, q.y - fy, q.z - fz);
+    const glm::vec3 u = f * f * f * (f * (f * 6.0f - 15.0f) + 10.0f);
+    const glm::vec3 du = 30.0f * f * f * (f * (f - 2.0f) + 1.0f);
+
+    // hashLattice for the corners: (i + 1) * m = i * m + m, so three products serve all eight.
+    const std::uint32_t hx = std::uint32_t(ix) * 0x8da6b343u, hy = std::uint32_t(iy) * 0xd8163841u;
+    const std::uint32_t hz = std::uint32_t(iz) * 0xcb1ab31fu;
+    const __m128i xy = _mm_xor_si128(_mm_setr_epi32(int(hx), int(hx + 0x8da6b343u), int(hx), int(hx + 0x8da6b343u)),
+                                     _mm_setr_epi32(int(hy), int(hy), int(hy + 0xd8163841u), int(hy + 0xd8163841u)));
+    const __m128i low4 = _mm_set1_epi32(15), noBytes = _mm_set1_epi32(int(0x80808000u));
+    auto gradientIndices = [&](std::uint32_t z) {
+        return _mm_or_si128(_mm_and_si128(finalizeHash(_mm_xor_si128(xy, _mm_set1_epi32(int(z)))), low4), noBytes);
+    };
+    const __m128i idxLo = gradientIndices(hz), idxHi = gradientIndices(hz + 0xcb1ab31fu);
+
+    // Corner vectors V_c = (n_c, g_c) with n_c = dot(g_c, f - c).
+    const __m128 dx = _mm_setr_ps(f.x, f.x - 1.0f, f.x, f.x - 1.0f);
+    const __m128 dy = _mm_setr_ps(f.y, f.y, f.y - 1.0f, f.y - 1.0f);
+    __m128 v[8];
+    for (int half = 0; half < 2; ++half) {
+        const __m128i idx = half ? idxHi : idxLo;
+        const __m128 dz = _mm_set1_ps(half ? f.z - 1.0f : f.z);
+        __m128 gx = gradientComponent(gradientTable(0), idx), gy = gradientComponent(gradientTable(1), idx);
+        __m128 gz = gradientComponent(gradientTable(2), idx);
+        __m128 n = _mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, dx), _mm_mul_ps(gy, dy)), _mm_mul_ps(gz, dz));
+        transpose(n, gx, gy, gz);
+        v[4 * half + 0] = n, v[4 * half + 1] = gx, v[4 * half + 2] = gy, v[4 * half + 3] = gz;
+    }
+    // value = k0 + k1 u + k2 v + k3 w + k4 uv + k5 vw + k6 wu + k7 uvw: the coefficients of n and
+    // of g at once (lanes n, gx, gy, gz); the sum is taken for g, the value keeps its scalar form.
+    const __m128 c0 = v[0];
+    const __m128 c1 = _mm_sub_ps(v[1], v[0]), c2 = _mm_sub_ps(v[2], v[0]), c3 = _mm_sub_ps(v[4], v[0]);
+    const __m128 c4 = _mm_add_ps(_mm_sub_ps(_mm_sub_ps(v[0], v[1]), v[2]), v[3]);
+    const __m128 c5 = _mm_add_ps(_mm_sub_ps(_mm_sub_ps(v[0], v[2]), v[4]), v[6]);
+    const __m128 c6 = _mm_add_ps(_mm_sub_ps(_mm_sub_ps(v[0], v[1]), v[4]), v[5]);
+    __m128 c7 = _mm_add_ps(_mm_xor_ps(v[0], _mm_set1_ps(-0.0f)), v[1]);
+    c7 = _mm_sub_ps(_mm_add_ps(c7, v[2]), v[3]);
+    c7 = _mm_sub_ps(_mm_add_ps(c7, v[4]), v[5]);
+    c7 = _mm_add_ps(_mm_sub_ps(c7, v[6]), v[7]);
+    __m128 r = _mm_add_ps(c0, _mm_mul_ps(c1, _mm_set1_ps(u.x)));
+    r = _mm_add_ps(r, _mm_mul_ps(c2, _mm_set1_ps(u.y)));
+    r = _mm_add_ps(r, _mm_mul_ps(c3, _mm_set1_ps(u.z)));
+    r = _mm_add_ps(r, _mm_mul_ps(c4, _mm_set1_ps(u.x * u.y)));
+    r = _mm_add_ps(r, _mm_mul_ps(c5, _mm_set1_ps(u.y * u.z)));
+    r = _mm_add_ps(r, _mm_mul_ps(c6, _mm_set1_ps(u.z * u.x)));
+    r = _mm_add_ps(r, _mm_mul_ps(c7, _mm_set1_ps(u.x * u.y * u.z)));
+    alignas(16) float out[4];
+    _mm_store_ps(out, r);
+    const float k0 = _mm_cvtss_f32(c0), k1 = _mm_cvtss_f32(c1), k2 = _mm_cvtss_f32(c2), k3 = _mm_cvtss_f32(c3);
+    const float k4 = _mm_cvtss_f32(c4), k5 = _mm_cvtss_f32(c5), k6 = _mm_cvtss_f32(c6), k7 = _mm_cvtss_f32(c7);
+    NoiseSample s;
+    s.value = k0 + k1 * u.x + k2 * u.y + k3 * u.z + k4 * u.x * u.y + k5 * u.y * u.z + k6 * u.z * u.x +
+              k7 * u.x * u.y * u.z;
+    s.gradient = glm::vec3(out[1], out[2], out[3]) +
+                 du * glm::vec3(k1 + k4 * u.y + k6 * u.z + k7 * u.y * u.z, k2 + k5 * u.z + k4 * u.x + k7 * u.z * u.x,
+                                k3 + k6 * u.x + k5 * u.y + k7 * u.x * u.y);
+    return s;
+}
+#else
 NoiseSample gradientNoise(glm::vec3 q) {
     const float fx = std::floor(q.x), fy = std::floor(q.y), fz = std::floor(q.z);
     const int ix = int(fx), iy = int(fy), iz = int(fz);
@@ -153,6 +266,8 @@ NoiseSample gradientNoise(glm::vec3 q) {
                                 k3 + k6 * u.x + k5 * u.y + k7 * u.x * u.y);
     return s;
 }
+
+#endif
 
 // Two octaves; the second is shifted so the lattice zeros of the two don't coincide.
 const glm::vec3 kOctaveShift(17.31f, 5.13f, 9.77f);
