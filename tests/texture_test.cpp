@@ -8,6 +8,7 @@
 
 #include <catch2/catch.hpp>
 #include <stb_image_write.h>
+#include <stb_perlin.h>
 
 #include <algorithm>
 #include <cmath>
@@ -587,6 +588,32 @@ TEST_CASE("procedural textures are deterministic and stay between their two colo
         }
         CHECK(distinct > 200);  // a pattern, not a constant
     }
+}
+
+TEST_CASE("procedural noise is libstb's fBm bit for bit at every octave count", "[texture][procedural]") {
+    // docs/textures.md: noise = 0.5 + 0.9 fbm, fbm = stb_perlin_fbm_noise3 (lacunarity 2, gain 0.5)
+    // over the sum of the octave weights. With colours 0 and 1 the texel is that number itself.
+    ProceduralParams params = paramsFor(ProceduralFunction::Noise);
+    params.color0 = glm::vec3(0);
+    params.color1 = glm::vec3(1);
+    params.frequency = 3;
+    std::mt19937 rng(14);
+    std::uniform_real_distribution<float> coord(-40.0f, 40.0f);
+    int mismatches = 0, clamped = 0;
+    for (int octaves = 1; octaves <= 12; ++octaves) {
+        params.octaves = octaves;
+        const float norm = 2.0f * (1.0f - std::ldexp(1.0f, -octaves));
+        for (int i = 0; i < 500; ++i) {
+            const glm::vec3 p(coord(rng), coord(rng), coord(rng));
+            const glm::vec3 q = p * params.frequency;
+            const float s = 0.5f + 0.9f * (stb_perlin_fbm_noise3(q.x, q.y, q.z, 2.0f, 0.5f, octaves) / norm);
+            const glm::vec3 c = evalProcedural(params, p);
+            mismatches += !(c == glm::vec3(std::clamp(s, 0.0f, 1.0f)));
+            clamped += s < 0.0f || s > 1.0f;
+        }
+    }
+    CHECK(mismatches == 0);
+    CHECK(clamped < 300);  // most samples are inside (0,1), so the comparison is of noise, not of clamps
 }
 
 TEST_CASE("procedural checker stripes and dots give the documented colours", "[texture][procedural]") {

@@ -1,5 +1,15 @@
 #include <texview/texture.h>
 
+// stb_perlin's implementation compiled into this file, under our own names so it cannot clash
+// with libstb's: the SSE noise below reads its permutation and gradient tables.
+#define stb_perlin_noise3 texview_stb_perlin_noise3
+#define stb_perlin_noise3_seed texview_stb_perlin_noise3_seed
+#define stb_perlin_ridge_noise3 texview_stb_perlin_ridge_noise3
+#define stb_perlin_fbm_noise3 texview_stb_perlin_fbm_noise3
+#define stb_perlin_turbulence_noise3 texview_stb_perlin_turbulence_noise3
+#define stb_perlin_noise3_wrap_nonpow2 texview_stb_perlin_noise3_wrap_nonpow2
+#define stb_perlin_noise3_internal texview_stb_perlin_noise3_internal
+#define STB_PERLIN_IMPLEMENTATION
 #include <stb_perlin.h>
 
 #include <algorithm>
@@ -60,6 +70,57 @@ inline __m128 gradientComponent(__m128i table, __m128i idx) {
     const __m128i b = _mm_shuffle_epi8(table, idx);
     return _mm_cvtepi32_ps(_mm_srai_epi32(_mm_slli_epi32(b, 24), 24));
 }
+
+// stb_perlin_noise3_internal(x, y, z, 0, 0, 0, seed) with the eight corners in SSE lanes. Each
+// lane runs stb's operations in stb's order on stb's tables, so the values are identical to
+// libstb's (the tests compare); the lattice lookups stay scalar, the arithmetic is 4-wide.
+inline float perlinNoise(float x, float y, float z, unsigned char seed) {
+    const int px = stb__perlin_fastfloor(x), py = stb__perlin_fastfloor(y), pz = stb__perlin_fastfloor(z);
+    const int x0 = px & 255, x1 = (px + 1) & 255;
+    const int y0 = py & 255, y1 = (py + 1) & 255;
+    const int z0 = pz & 255, z1 = (pz + 1) & 255;
+    x -= float(px);
+    y -= float(py);
+    z -= float(pz);
+    const float u = stb__perlin_ease(x), v = stb__perlin_ease(y), w = stb__perlin_ease(z);
+
+    const unsigned char* perm = stb__perlin_randtab;
+    const unsigned char* gradIdx = stb__perlin_randtab_grad_idx;
+    const int r0 = perm[x0 + seed], r1 = perm[x1 + seed];
+    const int r00 = perm[r0 + y0], r01 = perm[r0 + y1], r10 = perm[r1 + y0], r11 = perm[r1 + y1];
+    // Gradient indices of the corners n000 n001 n010 n011 n100 n101 n110 n111 (bytes 0-7).
+    const std::uint64_t idx8 =
+        std::uint64_t(gradIdx[r00 + z0]) | std::uint64_t(gradIdx[r00 + z1]) << 8 |
+        std::uint64_t(gradIdx[r01 + z0]) << 16 | std::uint64_t(gradIdx[r01 + z1]) << 24 |
+        std::uint64_t(gradIdx[r10 + z0]) << 32 | std::uint64_t(gradIdx[r10 + z1]) << 40 |
+        std::uint64_t(gradIdx[r11 + z0]) << 48 | std::uint64_t(gradIdx[r11 + z1]) << 56;
+    const __m128i idx = _mm_cvtsi64_si128(std::int64_t(idx8));
+    const __m128i idxHi = _mm_srli_si128(idx, 4);
+    auto component = [&](int axis, __m128i i) {
+        return _mm_cvtepi32_ps(_mm_cvtepi8_epi32(_mm_shuffle_epi8(gradientTable(axis), i)));
+    };
+    // stb__perlin_grad: g.x * x + g.y * y + g.z * z at each corner's offsets.
+    const __m128 dy = _mm_setr_ps(y, y, y - 1, y - 1), dz = _mm_setr_ps(z, z - 1, z, z - 1);
+    auto dots = [&](__m128i i, __m128 dx) {
+        return _mm_add_ps(_mm_add_ps(_mm_mul_ps(component(0, i), dx), _mm_mul_ps(component(1, i), dy)),
+                          _mm_mul_ps(component(2, i), dz));
+    };
+    const __m128 nLo = dots(idx, _mm_set1_ps(x)), nHi = dots(idxHi, _mm_set1_ps(x - 1));
+    // The lerps along z, then y, then x, pairwise in lanes.
+    auto lerp = [](__m128 a, __m128 b, float t) {
+        return _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), _mm_set1_ps(t)));
+    };
+    auto evens = [](__m128 a, __m128 b) { return _mm_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0)); };
+    auto odds = [](__m128 a, __m128 b) { return _mm_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1)); };
+    const __m128 nz = lerp(evens(nLo, nHi), odds(nLo, nHi), w);  // n00 n01 n10 n11
+    const __m128 ny = lerp(evens(nz, nz), odds(nz, nz), v);      // n0 n1
+    const float n0 = _mm_cvtss_f32(ny), n1 = _mm_cvtss_f32(_mm_shuffle_ps(ny, ny, 1));
+    return n0 + (n1 - n0) * u;
+}
+#else
+inline float perlinNoise(float x, float y, float z, unsigned char seed) {
+    return stb_perlin_noise3_internal(x, y, z, 0, 0, 0, seed);
+}
 #endif
 
 // Sum of the octave weights 1 + 1/2 + ... doubled: 2 (1 - 2^-octaves), octaves in [1, 12] (exact).
@@ -68,13 +129,28 @@ inline float octaveNorm(int octaves) { return 2.0f * (1.0f - 1.0f / float(1 << o
 // Sum of |noise| over octaves (Perlin's turbulence), normalised to about [0,1].
 float turbulence(glm::vec3 q, int octaves) {
     const float norm = octaveNorm(octaves);
-    return stb_perlin_turbulence_noise3(q.x, q.y, q.z, 2.0f, 0.5f, octaves) / norm;
+    // stb_perlin_turbulence_noise3(q, 2, 0.5, octaves), step for step.
+    float frequency = 1.0f, amplitude = 1.0f, sum = 0.0f;
+    for (int i = 0; i < octaves; ++i) {
+        const float r = perlinNoise(q.x * frequency, q.y * frequency, q.z * frequency, (unsigned char)i) * amplitude;
+        sum += std::fabs(r);
+        frequency *= 2.0f;
+        amplitude *= 0.5f;
+    }
+    return sum / norm;
 }
 
 // Fractal sum of noise over octaves, normalised to about [-1,1] (typically within +-0.6).
 float fbm(glm::vec3 q, int octaves) {
     const float norm = octaveNorm(octaves);
-    return stb_perlin_fbm_noise3(q.x, q.y, q.z, 2.0f, 0.5f, octaves) / norm;
+    // stb_perlin_fbm_noise3(q, 2, 0.5, octaves), step for step.
+    float frequency = 1.0f, amplitude = 1.0f, sum = 0.0f;
+    for (int i = 0; i < octaves; ++i) {
+        sum += perlinNoise(q.x * frequency, q.y * frequency, q.z * frequency, (unsigned char)i) * amplitude;
+        frequency *= 2.0f;
+        amplitude *= 0.5f;
+    }
+    return sum / norm;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -117,7 +193,7 @@ glm::vec3 wood(const ProceduralParams& params, glm::vec3 p, glm::vec3 q) {
     const float rise = t / kFall;
     const float ring = t < kFall ? 0.75f * rise * rise * rise * rise + 0.25f * smoothstep(0.8f, 1.0f, rise)
                                  : (1.0f - t) / (1.0f - kFall);
-    const float grain = 0.06f * stb_perlin_noise3(q.x * 8.0f, q.y * 8.0f, q.z * 0.5f, 0, 0, 0);
+    const float grain = 0.06f * perlinNoise(q.x * 8.0f, q.y * 8.0f, q.z * 0.5f, 0);
     return mixColor(params, 0.1f + 0.8f * ring + grain);
 }
 
