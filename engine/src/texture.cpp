@@ -70,12 +70,6 @@ inline std::uint32_t packTexel(const std::uint8_t* t) {
     return std::uint32_t(t[0]) | std::uint32_t(t[1]) << 8 | std::uint32_t(t[2]) << 16 | std::uint32_t(t[3]) << 24;
 }
 
-// A level filtered in float, in byte units [0,255], kept exact until it is stored.
-struct FloatLevel {
-    int width = 0, height = 0;
-    std::vector<glm::vec4> texels;
-};
-
 inline std::uint8_t roundToByte(float v) { return std::uint8_t(std::clamp(v + 0.5f, 0.0f, 255.0f)); }
 
 inline std::uint32_t packRounded(glm::vec4 v) {
@@ -85,10 +79,43 @@ inline std::uint32_t packRounded(glm::vec4 v) {
 
 inline bool isPow2(int n) { return (n & (n - 1)) == 0; }
 
+// Source texels for the box filter, in byte units: the RGBA8 base level or a float level.
+inline glm::vec4 byteUnits(std::uint32_t t) {
+    return glm::vec4(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u), float(t >> 24));
+}
+inline glm::vec4 byteUnits(const glm::vec4& t) { return t; }
+
+// Shrinks a w x h level to the next one, separably: rows first into `rows`, then columns into `out`.
+template <class Texel>
+void boxFilter(const Texel* src, int w, int h, int dstW, int dstH, std::vector<glm::vec4>& rows,
+               std::vector<glm::vec4>& out) {
+    const std::vector<BoxTaps> tx = boxTaps(w, dstW), ty = boxTaps(h, dstH);
+    rows.assign(std::size_t(dstW) * std::size_t(h), glm::vec4(0));
+    for (int y = 0; y < h; ++y) {
+        const Texel* in = src + std::size_t(y) * std::size_t(w);
+        glm::vec4* row = &rows[std::size_t(y) * std::size_t(dstW)];
+        for (int x = 0; x < dstW; ++x) {
+            const BoxTaps& t = tx[std::size_t(x)];
+            glm::vec4 sum(0);
+            for (int k = 0; k < t.count; ++k) sum += byteUnits(in[t.first + k]) * t.weight[k];
+            row[x] = sum;
+        }
+    }
+    out.assign(std::size_t(dstW) * std::size_t(dstH), glm::vec4(0));
+    for (int y = 0; y < dstH; ++y) {
+        const BoxTaps& t = ty[std::size_t(y)];
+        glm::vec4* o = &out[std::size_t(y) * std::size_t(dstW)];
+        for (int k = 0; k < t.count; ++k) {
+            const glm::vec4* in = &rows[std::size_t(t.first + k) * std::size_t(dstW)];
+            const float wk = t.weight[k];
+            for (int x = 0; x < dstW; ++x) o[x] += in[x] * wk;
+        }
+    }
+}
+
 }  // namespace
 
 Texture::Texture(const Image& base) {
-    FloatLevel src;
     Level level0;
     const bool valid = base.width > 0 && base.height > 0 &&
                        base.rgba.size() == std::size_t(base.width) * std::size_t(base.height) * 4;
@@ -102,54 +129,24 @@ Texture::Texture(const Image& base) {
         level0.texels.resize(std::size_t(base.width) * std::size_t(base.height));
         for (std::size_t i = 0; i < level0.texels.size(); ++i) level0.texels[i] = packTexel(&base.rgba[i * 4]);
     }
-    src.width = level0.width;
-    src.height = level0.height;
-    src.texels.resize(level0.texels.size());
-    for (std::size_t i = 0; i < src.texels.size(); ++i) {
-        const std::uint32_t t = level0.texels[i];
-        src.texels[i] = glm::vec4(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u), float(t >> 24));
-    }
     levels_.push_back(std::move(level0));
 
-    // Each level halves (rounding down, at least 1) and averages its parent with a box filter,
-    // separably: rows first into `rows`, then columns. The chain runs in float so rounding to
-    // bytes happens once per level, never compounded.
-    std::vector<glm::vec4> rows;
-    FloatLevel dst;
-    while (src.width > 1 || src.height > 1) {
-        dst.width = std::max(1, src.width / 2);
-        dst.height = std::max(1, src.height / 2);
-        std::vector<BoxTaps> tx = boxTaps(src.width, dst.width);
-        std::vector<BoxTaps> ty = boxTaps(src.height, dst.height);
-
-        rows.assign(std::size_t(dst.width) * std::size_t(src.height), glm::vec4(0));
-        for (int y = 0; y < src.height; ++y) {
-            const glm::vec4* in = &src.texels[std::size_t(y) * src.width];
-            glm::vec4* out = &rows[std::size_t(y) * dst.width];
-            for (int x = 0; x < dst.width; ++x) {
-                const BoxTaps& t = tx[std::size_t(x)];
-                glm::vec4 sum(0);
-                for (int k = 0; k < t.count; ++k) sum += in[t.first + k] * t.weight[k];
-                out[x] = sum;
-            }
-        }
-        dst.texels.assign(std::size_t(dst.width) * std::size_t(dst.height), glm::vec4(0));
-        for (int y = 0; y < dst.height; ++y) {
-            const BoxTaps& t = ty[std::size_t(y)];
-            glm::vec4* out = &dst.texels[std::size_t(y) * dst.width];
-            for (int k = 0; k < t.count; ++k) {
-                const glm::vec4* in = &rows[std::size_t(t.first + k) * dst.width];
-                const float w = t.weight[k];
-                for (int x = 0; x < dst.width; ++x) out[x] += in[x] * w;
-            }
-        }
+    // Each level halves (rounding down, at least 1) and box-filters its parent. The chain runs
+    // in float (byte units) so rounding to bytes happens once per level, never compounded.
+    std::vector<glm::vec4> rows, parent, child;
+    int w = levels_[0].width, h = levels_[0].height;
+    while (w > 1 || h > 1) {
+        const int dstW = std::max(1, w / 2), dstH = std::max(1, h / 2);
+        if (levels() == 1) boxFilter(levels_[0].texels.data(), w, h, dstW, dstH, rows, child);
+        else boxFilter(parent.data(), w, h, dstW, dstH, rows, child);
         Level level;
-        level.width = dst.width;
-        level.height = dst.height;
-        level.texels.resize(dst.texels.size());
-        for (std::size_t i = 0; i < dst.texels.size(); ++i) level.texels[i] = packRounded(dst.texels[i]);
+        level.width = dstW;
+        level.height = dstH;
+        level.texels.resize(child.size());
+        for (std::size_t i = 0; i < child.size(); ++i) level.texels[i] = packRounded(child[i]);
         levels_.push_back(std::move(level));
-        std::swap(src, dst);
+        std::swap(parent, child);
+        w = dstW, h = dstH;
     }
     for (Level& l : levels_) {
         l.widthF = float(l.width);
