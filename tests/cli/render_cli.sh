@@ -1,13 +1,9 @@
 #!/usr/bin/env bash
 # texview render / bench / gen-textures from the command line: outputs, exit codes and messages.
 set -u
+source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
 bin=$1 src=$2 out=$3
 mkdir -p "$out"
-fails=0
-check() {  # check NAME CONDITION...
-  local name=$1; shift
-  if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fails=$((fails + 1)); fi
-}
 expect_error() {  # expect_error NAME PATTERN ARGS...: exit 2 and one stderr line matching PATTERN
   local name=$1 pattern=$2; shift 2
   "$bin" "$@" >"$out/stdout.txt" 2>"$out/stderr.txt"

@@ -12,27 +12,15 @@
 #   T, close the window, Esc              the unsaved-changes prompt stays; the viewer runs on
 #   close the window, S                   it saves c.json (previous version as c.json.bak), exits 0
 set -u
+source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
 bin=$(realpath "$1") src=$(realpath "$2") out=$(realpath -m "$3")/viewer_files
 if [ -z "${TEXVIEW_PRIVATE_X:-}" ]; then
   TEXVIEW_PRIVATE_X=1 exec xvfb-run -a -s "-screen 0 1280x1024x24" bash "$0" "$@"
 fi
-for tool in xdotool python3; do
-  command -v $tool >/dev/null || { echo "FAIL: $tool is missing (./test.sh installs imagemagick, python3, xdotool)"; exit 1; }
-done
+require_tools xdotool python3
 rm -rf "$out"
 mkdir -p "$out"
 cd "$out" || exit 1
-fails=0
-check() {  # check NAME CONDITION...
-  local name=$1; shift
-  if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fails=$((fails + 1)); fi
-}
-wait_for() {  # wait_for SECONDS COMMAND...: poll until the command succeeds
-  local limit=$1; shift
-  local i
-  for ((i = 0; i < limit * 10; i++)); do "$@" && return 0; sleep 0.1; done
-  return 1
-}
 rows() { [ "$(wc -l <stats.csv)" -ge "$1" ]; }
 said() { grep -q -- "$1" "$2"; }
 # Inputs wait for drawn frames, not fixed times, so slow (sanitizer) builds see each of them.

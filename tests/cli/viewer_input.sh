@@ -16,21 +16,15 @@
 #   Ctrl+Q; D              the unsaved-changes prompt waits, D discards, the viewer exits 0
 # It runs on its own private X server so that no other window can take the keyboard focus.
 set -u
+source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
 bin=$(realpath "$1") src=$(realpath "$2") out=$(realpath -m "$3")/viewer_input
 if [ -z "${TEXVIEW_PRIVATE_X:-}" ]; then
   TEXVIEW_PRIVATE_X=1 exec xvfb-run -a -s "-screen 0 1280x1024x24" bash "$0" "$@"
 fi
-for tool in xdotool compare python3; do
-  command -v $tool >/dev/null || { echo "FAIL: $tool is missing (./test.sh installs imagemagick, python3, xdotool)"; exit 1; }
-done
+require_tools xdotool compare python3
 rm -rf "$out"
 mkdir -p "$out"
 cd "$out" || exit 1
-fails=0
-check() {  # check NAME CONDITION...
-  local name=$1; shift
-  if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fails=$((fails + 1)); fi
-}
 differing() {  # pixels differing by more than 1%; a missing image counts as all of them
   local n
   n=$(compare -metric AE -fuzz 1% "$1" "$2" null: 2>&1)
@@ -38,12 +32,6 @@ differing() {  # pixels differing by more than 1%; a missing image counts as all
 }
 le() { [ "$1" -le "$2" ]; }
 ge() { [ "$1" -ge "$2" ]; }
-wait_for() {  # wait_for SECONDS COMMAND...: poll until the command succeeds
-  local limit=$1; shift
-  local i
-  for ((i = 0; i < limit * 10; i++)); do "$@" && return 0; sleep 0.1; done
-  return 1
-}
 rows() { [ "$(wc -l <stats.csv)" -ge "$1" ]; }
 said() { [ "$(grep -c "$1" stdout.txt)" -ge "$2" ]; }
 # Everything waits for drawn frames rather than for fixed times, so a slow build (a sanitizer

@@ -4,20 +4,14 @@
 # Also: without --hide-ui the screenshot shows the UI; --play flies a path on a fixed 1/30 s clock;
 # a scene, path or stats file that cannot be used exits 2 with one line on stderr, before any window.
 set -u
+source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
 bin=$(realpath "$1") src=$(realpath "$2") out=$(realpath -m "$3")/viewer_screenshot
 if [ -z "${DISPLAY:-}" ]; then
   exec xvfb-run -a -s "-screen 0 1280x1024x24" bash "$0" "$@"
 fi
-for tool in compare; do
-  command -v $tool >/dev/null || { echo "FAIL: $tool is missing (./test.sh installs imagemagick, python3, xdotool)"; exit 1; }
-done
+require_tools compare
 mkdir -p "$out"
 cd "$out" || exit 1
-fails=0
-check() {  # check NAME CONDITION...
-  local name=$1; shift
-  if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fails=$((fails + 1)); fi
-}
 # differing PIXELS A B: pixels whose colours differ by more than 1% (ImageMagick AE metric)
 # (a missing or unreadable image counts as all pixels differing)
 differing() {
