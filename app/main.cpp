@@ -37,8 +37,12 @@ std::vector<std::string> sizeOverrides(std::vector<std::string> sets, int width,
     return sets;
 }
 
-void printMessages(Renderer& renderer) {
-    for (const std::string& m : renderer.takeMessages()) std::fprintf(stderr, "texview: warning: %s\n", m.c_str());
+// Problems the renderer worked around (a placeholder for a missing texture, a capped
+// tessellation): the frame is still produced, but the input was bad, so the exit status is 2.
+bool printMessages(Renderer& renderer, const std::string& scenePath) {
+    const std::vector<std::string> messages = renderer.takeMessages();
+    for (const std::string& m : messages) std::fprintf(stderr, "texview: %s: %s\n", scenePath.c_str(), m.c_str());
+    return messages.empty();
 }
 
 int runRender(const std::string& scenePath, const std::string& out, int width, int height,
@@ -48,12 +52,12 @@ int runRender(const std::string& scenePath, const std::string& out, int width, i
     Renderer renderer;
     Framebuffer fb;
     const FrameStats st = renderer.render(*scene, fb);
-    printMessages(renderer);
+    const bool clean = printMessages(renderer, scenePath);
     const std::string err = writePng(out, toImage(fb));
     if (!err.empty()) return fail(err);
     std::printf("wrote %s (%dx%d, %.1f ms, %zu triangles drawn)\n", out.c_str(), fb.width, fb.height, st.totalMs,
                 st.trianglesDrawn);
-    return 0;
+    return clean ? 0 : kBadInput;
 }
 
 double median(std::vector<double> v) {
@@ -65,6 +69,7 @@ double median(std::vector<double> v) {
 struct BenchResult {
     std::vector<double> total, geometry, raster, shade;
     FrameStats last;
+    std::vector<std::string> messages;
 };
 
 // Three unmeasured frames, then `frames` timed ones. Along a camera path, frame i sits at
@@ -87,7 +92,7 @@ BenchResult benchScene(Scene& scene, int frames, const CameraPath* path) {
         r.shade.push_back(st.shadeMs);
         r.last = st;
     }
-    printMessages(renderer);
+    r.messages = renderer.takeMessages();
     return r;
 }
 
@@ -104,6 +109,10 @@ int runBench(const std::string& scenePath, int frames, int threads, const std::s
         path = *p;
     }
     const BenchResult r = benchScene(*scene, frames, path ? &*path : nullptr);
+    if (!r.messages.empty()) {  // timings of a placeholder frame would mislead
+        for (const std::string& m : r.messages) std::fprintf(stderr, "texview: %s: %s\n", scenePath.c_str(), m.c_str());
+        return kBadInput;
+    }
     const auto [mn, mx] = std::minmax_element(r.total.begin(), r.total.end());
     const double mean = std::accumulate(r.total.begin(), r.total.end(), 0.0) / double(r.total.size());
     std::printf("{\"scene\": \"%s\", \"frames\": %d, \"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f, "
@@ -257,12 +266,17 @@ int main(int argc, char** argv) {
         return fail(what + " (run texview --help)");
     }
 
-    if (*render) return runRender(scene, out, width, height, sets);
-    if (*bench && gl) return app::runGlBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height), out);
-    if (*bench) return runBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height));
-    if (*gen) return runGenTextures(dir);
-    if (*study) return runStudy(studyFrames, std::max(0, threads), csvPath, counts, gl);
-    if (viewerWidth > 0) viewer.width = viewerWidth;
-    if (viewerHeight > 0) viewer.height = viewerHeight;
-    return app::runViewer(viewer);
+    // Out of memory, or a thread that cannot start: one line and status 2, never an abort.
+    try {
+        if (*render) return runRender(scene, out, width, height, sets);
+        if (*bench && gl) return app::runGlBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height), out);
+        if (*bench) return runBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height));
+        if (*gen) return runGenTextures(dir);
+        if (*study) return runStudy(studyFrames, std::max(0, threads), csvPath, counts, gl);
+        if (viewerWidth > 0) viewer.width = viewerWidth;
+        if (viewerHeight > 0) viewer.height = viewerHeight;
+        return app::runViewer(viewer);
+    } catch (const std::exception& e) {
+        return fail(std::string("cannot finish: ") + e.what());
+    }
 }

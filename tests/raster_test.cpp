@@ -385,3 +385,42 @@ TEST_CASE("depth precision: 32-bit window z resolves near/d^2-sized gaps and fig
     CHECK(zFightFraction(100, 0.0005f, 0.1f) > 0.2); // 0.5 mm at 100 units: z-fighting
     CHECK(zFightFraction(100, 0.0005f, 10.0f) == 0); // the same gap with near = 10 resolves
 }
+
+TEST_CASE("more distinct tessellations in one frame than the mesh cache keeps", "[raster]") {
+    // 70 spheres, each with its own segment count: the cache must not drop meshes mid-frame.
+    Scene s = test::tinyScene(96, 64);
+    s.camera.position = {0, -40, 10};
+    for (int i = 0; i < 70; ++i) {
+        Object o;
+        o.shape = Shape::Sphere;
+        o.segments = 3 + i;
+        o.position = {float(i % 10) * 2.5f - 12, float(i / 10) * 2.5f - 8, 0};
+        s.objects.push_back(o);
+    }
+    Renderer r;
+    Framebuffer fb;
+    const FrameStats first = r.render(s, fb);
+    const FrameStats second = r.render(s, fb);
+    CHECK(first.trianglesIn == second.trianglesIn);
+    CHECK(first.pixelsShaded == second.pixelsShaded);
+    CHECK(first.pixelsShaded > 150);
+}
+
+TEST_CASE("identical surfaces at the same depth: the lower object index wins", "[raster][depth]") {
+    Scene s = test::tinyScene(64, 48);
+    Object a;
+    a.shape = Shape::Sphere;
+    a.segments = 20;
+    a.rotationDeg = {10, 20, 30};
+    a.material.color = {1, 0, 0};
+    Object b = a;
+    b.material.color = {0, 0, 1};
+    s.objects = {a, b};
+    Renderer r;
+    Framebuffer fb;
+    r.render(s, fb);
+    std::size_t first = 0, second = 0;
+    for (std::int32_t id : fb.objectId) first += id == 0, second += id == 1;
+    CHECK(first > 150);
+    CHECK(second == 0);
+}

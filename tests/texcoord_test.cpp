@@ -347,7 +347,9 @@ TEST_CASE("subdivided texcoords get better as the span shrinks and equal perspec
                         e.meanTexels, e.maxResolvedTexels);
         INFO("span " << span << ": max " << e.maxTexels << " mean " << e.meanTexels);
         CHECK(e.pixels == persp.error.pixels);
-        CHECK(e.maxTexels < lastMax);
+        // The worst pixel can sit in a run's last segment, which ends at the run's end for every
+        // span that divides the run start, so the maximum may hold while the mean falls.
+        CHECK(e.maxTexels <= lastMax);
         CHECK(e.meanTexels < lastMean);
         CHECK(e.meanTexels > persp.error.meanTexels);
         lastMax = e.maxTexels;

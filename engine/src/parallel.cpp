@@ -1,6 +1,7 @@
 #include "parallel.h"
 
 #include <algorithm>
+#include <utility>
 
 namespace texview {
 
@@ -20,8 +21,17 @@ void WorkerPool::ensureWorkers(int n) {
     }
 }
 
+// An exception in any worker (say, out of memory) stops the job and reaches the caller.
 void WorkerPool::drain() {
-    for (int i = next_.fetch_add(1); i < count_; i = next_.fetch_add(1)) (*body_)(i);
+    for (int i = next_.fetch_add(1); i < count_; i = next_.fetch_add(1)) {
+        try {
+            (*body_)(i);
+        } catch (...) {
+            std::lock_guard<std::mutex> lock(errorMutex_);
+            if (!error_) error_ = std::current_exception();
+            next_ = count_;
+        }
+    }
 }
 
 void WorkerPool::workerLoop(int index) {
@@ -59,6 +69,7 @@ void WorkerPool::parallelFor(int threads, int count, const std::function<void(in
     drain();
     std::unique_lock<std::mutex> lock(mutex_);
     done_.wait(lock, [&] { return running_ == 0; });
+    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
 }
 
 }  // namespace texview

@@ -1,8 +1,10 @@
 #pragma once
 // A small persistent worker pool: parallelFor(n, f) runs f(i) for i in [0,n) on `threads` threads
-// (the caller is one of them) and returns when all are done.
+// (the caller is one of them) and returns when all are done. An exception thrown by f is
+// rethrown to the caller.
 #include <atomic>
 #include <condition_variable>
+#include <exception>
 #include <functional>
 #include <mutex>
 #include <thread>
@@ -34,6 +36,8 @@ private:
     int running_ = 0;         // workers still inside the current job
     unsigned generation_ = 0;
     bool stop_ = false;
+    std::mutex errorMutex_;
+    std::exception_ptr error_;
 };
 
 }  // namespace texview

@@ -5,6 +5,7 @@
 
 #include <glm/glm.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -42,10 +43,7 @@ struct ScreenVertex {
 struct DrawState {
     const Object* object = nullptr;
     std::int32_t objectIndex = -1;
-    Shading shading = Shading::Gouraud;
-    bool textured = false;           // image or procedural texture applies this frame
     const Texture* texture = nullptr;// image texture (nullptr for procedural)
-    bool projectPerPixel = false;    // projective image texture in perspective mode
     bool bumpPerPixel = false;       // noise bump evaluated per pixel (Phong)
     bool backSide = false;           // two-sided plane seen from behind: lit with -N
     glm::mat3 normalFromObject{1.0f};
@@ -88,7 +86,7 @@ struct LightTerms {
     if (m > 1.41421356f) m *= 0.5f, ++e;
     const float t = (m - 1) / (m + 1), t2 = t * t;
     const float log2m = t * (2.88539008f + t2 * (0.961796694f + t2 * (0.577078016f + t2 * 0.412198585f)));
-    const float z = y * (float(e) + log2m);
+    const float z = std::min(y * (float(e) + log2m), 127.0f);  // x may round a hair above 1
     if (z < -126) return 0;
     // 2^z = 2^i 2^f with i = round(z), f in [-1/2, 1/2].
     const float fi = std::nearbyint(z);

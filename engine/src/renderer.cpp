@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <set>
 #include <thread>
 
 namespace texview {
@@ -26,6 +27,18 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+constexpr int kMaxThreads = 64;
+
+// Tessellation beyond which one object's mesh would outgrow a frame's memory (about 16M
+// triangles); SPEC §5 allows 4096, which for a cube is 201M triangles.
+int maxSegments(Shape shape) {
+    switch (shape) {
+    case Shape::Cube: return 1024;
+    case Shape::Plane: return 2048;
+    default: return 4096;
+    }
+}
 
 // Radius of the object-space bounding sphere of each shape.
 float boundRadius(Shape shape) {
@@ -117,7 +130,6 @@ struct FrameConstants {
     glm::mat4 clipFromWorld{1.0f};
     LightingContext light{};
     const RenderSettings* settings = nullptr;
-    glm::vec3 eye{0};
 };
 
 // The geometry of a contiguous range of objects: its own vertices, triangles and tile bins, so
@@ -213,7 +225,7 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
     const RenderSettings& rs = *fc.settings;
     const Mesh& m = *prep.mesh;
     const glm::mat4& worldFromObj = prep.worldFromObj;
-    const glm::vec3 eye = fc.eye;
+    const glm::vec3 eye = fc.light.eye;
     const TexKind kind = prep.kind;
     const TextureDesc& td = o.texture;
     const bool angular = td.projection == Projection::Cylindrical || td.projection == Projection::Spherical;
@@ -318,13 +330,17 @@ struct Renderer::Impl {
     std::vector<Batch> batches;
     std::vector<std::uint32_t> triangleId;
 
+    std::vector<std::string> messages;  // besides the texture library's own
+    std::set<std::string> reported;      // each message once, not once per frame
+    void report(std::string m) {
+        if (reported.insert(m).second) messages.push_back(std::move(m));
+    }
+
+    // Meshes stay valid for the whole frame: the cache is trimmed only between frames.
     const Mesh& mesh(Shape shape, int segments) {
         const auto key = std::make_pair(int(shape), segments);
         auto it = meshes.find(key);
-        if (it == meshes.end()) {
-            if (meshes.size() > 64) meshes.clear();  // "auto" tessellation changes with the view
-            it = meshes.emplace(key, buildMesh(shape, segments)).first;
-        }
+        if (it == meshes.end()) it = meshes.emplace(key, buildMesh(shape, segments)).first;
         return it->second;
     }
 
@@ -342,7 +358,14 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const FrameConstants& fc
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         ObjectPrep& prep = preps[i];
-        prep.mesh = &mesh(o.shape, self.segmentsFor(scene, o));
+        int segments = self.segmentsFor(scene, o);
+        const int cap = maxSegments(o.shape);
+        if (segments > cap) {
+            report("objects[" + std::to_string(i) + "].segments: " + std::to_string(segments) +
+                   " would need more memory than a frame may use; drawing " + std::to_string(cap));
+            segments = cap;
+        }
+        prep.mesh = &mesh(o.shape, segments);
         stats.trianglesIn += prep.mesh->triangleCount();
         prep.worldFromObj = worldFromObject(o);
         const glm::mat3 linear(prep.worldFromObj);
@@ -356,17 +379,17 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const FrameConstants& fc
         DrawState st;
         st.object = &o;
         st.objectIndex = std::int32_t(i);
-        st.shading = rs.shading;
         st.normalFromObject = glm::inverseTranspose(linear);
-        if (!prep.mesh->closed) st.backSide = glm::dot(st.normalFromObject * glm::vec3(0, 0, 1), fc.eye - centre) < 0;
+        if (!prep.mesh->closed) st.backSide = glm::dot(st.normalFromObject * glm::vec3(0, 0, 1), fc.light.eye - centre) < 0;
         const TextureDesc& td = o.texture;
         if (rs.textures && td.type == TextureType::Procedural) prep.kind = TexKind::Procedural;
         if (rs.textures && td.type == TextureType::Image) {
             st.texture = &textures.get(td.image, scene.sourceDir);
-            st.projectPerPixel = td.projection != Projection::Uv && rs.texcoords == TexCoordMode::Perspective;
-            prep.kind = st.projectPerPixel ? TexKind::ProjectPerPixel : TexKind::TriangleUv;
+            for (std::string& m : textures.takeMessages())
+                report("objects[" + std::to_string(i) + "].texture.image: " + m);
+            const bool perPixel = td.projection != Projection::Uv && rs.texcoords == TexCoordMode::Perspective;
+            prep.kind = perPixel ? TexKind::ProjectPerPixel : TexKind::TriangleUv;
         }
-        st.textured = prep.kind != TexKind::None;
         st.bumpPerPixel = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise && rs.shading == Shading::Phong;
         prep.state = std::uint32_t(states.size());
         states.push_back(st);
@@ -379,7 +402,12 @@ Renderer::Renderer() : impl_(std::make_unique<Impl>()) {}
 Renderer::~Renderer() = default;
 
 TextureLibrary& Renderer::textures() { return impl_->textures; }
-std::vector<std::string> Renderer::takeMessages() { return impl_->textures.takeMessages(); }
+std::vector<std::string> Renderer::takeMessages() {
+    std::vector<std::string> out = std::move(impl_->messages);
+    impl_->messages.clear();
+    for (std::string& m : impl_->textures.takeMessages()) out.push_back(std::move(m));
+    return out;
+}
 
 int Renderer::segmentsFor(const Scene& scene, const Object& o) const {
     if (!o.autoSegments) return o.segments;
@@ -403,7 +431,10 @@ FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
     Impl& s = *impl_;
     const RenderSettings& rs = scene.render;
     FrameStats stats;
-    stats.threads = rs.threads > 0 ? rs.threads : std::max(1, int(std::thread::hardware_concurrency()));
+    // More threads than tiles or cores only adds switching; kMaxThreads bounds a runaway setting.
+    const int hardware = std::max(1, int(std::thread::hardware_concurrency()));
+    stats.threads = std::min(rs.threads > 0 ? rs.threads : hardware, kMaxThreads);
+    if (s.meshes.size() > 64) s.meshes.clear();  // "auto" tessellation changes with the view
 
     FrameConstants fc;
     fc.width = rs.width;
@@ -423,7 +454,6 @@ FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
     fc.light = {scene.light.position, scene.light.color * scene.light.intensity, scene.light.ambient,
                 scene.camera.position};
     fc.settings = &rs;
-    fc.eye = scene.camera.position;
 
     s.prepareObjects(scene, fc, *this, stats);
 

@@ -2,6 +2,7 @@
 
 #include <texview/texture.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace texview {
@@ -61,6 +62,14 @@ struct PerspectiveGradient {
     T dy(const TriangleFrame& f, const T& a, float q) const { return (ay - a * f.qy) / q; }
 };
 
+// The interpolated normal, renormalised, with the per-pixel bump applied (Phong's N).
+inline glm::vec3 shadingNormal(const DrawState& st, const TriangleFrame& f, const Bary& b) {
+    const glm::vec3 n = glm::normalize(blend3(f.v[0]->normal, f.v[1]->normal, f.v[2]->normal, b.b1, b.b2));
+    if (!st.bumpPerPixel) return n;
+    const glm::vec3 po = blend3(f.v[0]->object, f.v[1]->object, f.v[2]->object, b.b1, b.b2);
+    return perturbNormal(n, st.normalFromObject * bumpGradient(po, st.object->bump.frequency), st.object->bump.amplitude);
+}
+
 // Wraps a coordinate difference across the u = 0/1 seam of the angular projections.
 inline float wrapDelta(float d) { return d - std::round(d); }
 
@@ -106,12 +115,18 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
                     dy = affineDy;
                 } else {
                     if (x == segEnd) {
+                        // Exact here and at the next multiple of span, or at the run's last pixel
+                        // if that comes first (so 1/w is never extrapolated past the triangle).
                         segStart = x;
                         segEnd = (x / in.span + 1) * in.span;
-                        const Bary e = f.at(t, float(segEnd) + 0.5f - t.x0, py);
+                        const int last = std::min(segEnd, xEnd - 1);
                         segUv0 = blend3(t.uv[0], t.uv[1], t.uv[2], b.b1, b.b2);
-                        const glm::vec2 segUv1 = blend3(t.uv[0], t.uv[1], t.uv[2], e.b1, e.b2);
-                        segStep = (segUv1 - segUv0) / float(segEnd - segStart);
+                        segStep = glm::vec2(0);
+                        if (last > x) {
+                            const Bary e = f.at(t, float(last) + 0.5f - t.x0, py);
+                            const glm::vec2 segUv1 = blend3(t.uv[0], t.uv[1], t.uv[2], e.b1, e.b2);
+                            segStep = (segUv1 - segUv0) / float(last - segStart);
+                        }
                     }
                     uv = segUv0 + segStep * float(x - segStart);
                 }
@@ -126,14 +141,13 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
                     albedo *= evalProcedural(obj.texture.procedural, p);
                 } else {
                     const TextureDesc& td = obj.texture;
-                    const glm::vec2 meshUv = blend3(f.v[0]->uv, f.v[1]->uv, f.v[2]->uv, b.b1, b.b2);
-                    const glm::vec2 raw = projectTexcoord(td.projection, p, meshUv);
+                    const glm::vec2 raw = projectTexcoord(td.projection, p, glm::vec2(0));  // never Uv here
                     uv = applyScaleOffset(td, raw);
                     if (trilinear) {
                         const bool angular = td.projection == Projection::Cylindrical ||
                                              td.projection == Projection::Spherical;
                         auto delta = [&](glm::vec3 dp) {
-                            glm::vec2 d = projectTexcoord(td.projection, p + dp, meshUv) - raw;
+                            glm::vec2 d = projectTexcoord(td.projection, p + dp, glm::vec2(0)) - raw;
                             if (angular) d.x = wrapDelta(d.x);
                             return d * td.scale;
                         };
@@ -157,12 +171,7 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
             specular = blend3(f.v[0]->specular, f.v[1]->specular, f.v[2]->specular, b.b1, b.b2);
         } else {
             const glm::vec3 p = blend3(f.v[0]->world, f.v[1]->world, f.v[2]->world, b.b1, b.b2);
-            glm::vec3 n = glm::normalize(blend3(f.v[0]->normal, f.v[1]->normal, f.v[2]->normal, b.b1, b.b2));
-            if (st.bumpPerPixel) {
-                const glm::vec3 po = blend3(f.v[0]->object, f.v[1]->object, f.v[2]->object, b.b1, b.b2);
-                n = perturbNormal(n, st.normalFromObject * bumpGradient(po, obj.bump.frequency), obj.bump.amplitude);
-            }
-            const LightTerms lt = blinnPhong(in.light, mat, p, n);
+            const LightTerms lt = blinnPhong(in.light, mat, p, shadingNormal(st, f, b));
             diffuse = lt.diffuse;
             specular = lt.specular;
         }
@@ -177,13 +186,7 @@ void normalsRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int
     const float py = float(y) + 0.5f - t.y0;
     for (int x = xBegin; x < xEnd; ++x) {
         const Bary b = f.at(t, float(x) + 0.5f - t.x0, py);
-        glm::vec3 n = glm::normalize(blend3(f.v[0]->normal, f.v[1]->normal, f.v[2]->normal, b.b1, b.b2));
-        if (st.bumpPerPixel) {  // the shading normal, as Phong sees it
-            const glm::vec3 po = blend3(f.v[0]->object, f.v[1]->object, f.v[2]->object, b.b1, b.b2);
-            n = perturbNormal(n, st.normalFromObject * bumpGradient(po, st.object->bump.frequency),
-                              st.object->bump.amplitude);
-        }
-        out[x - xBegin] = packColor(n * 0.5f + 0.5f);
+        out[x - xBegin] = packColor(shadingNormal(st, f, b) * 0.5f + 0.5f);
     }
 }
 

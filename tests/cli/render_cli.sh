@@ -41,6 +41,16 @@ expect_error "missing -o" 'output' render "$src/assets/scenes/shapes.json"
 expect_error "unknown subcommand option" 'frobnicate' bench "$src/assets/scenes/shapes.json" --frobnicate
 expect_error "unwritable output" 'x.png' render "$src/assets/scenes/shapes.json" -o /nonexistent-dir/x.png --width 8 --height 8
 
+# input the renderer works around still yields a frame, and exit 2 with the field named
+printf '{"render": {"width": 16, "height": 16}, "objects": [{"shape": "cube", "texture": {"image": "nope.png"}}]}' >"$out/missing_tex.json"
+expect_error "missing texture: placeholder frame, exit 2" 'objects\[0\]\.texture\.image: texture nope.png' render "$out/missing_tex.json" -o "$out/missing_tex.png"
+check "missing texture: the frame is still written" test -s "$out/missing_tex.png"
+expect_error "bench refuses to time a placeholder frame" 'objects\[0\]\.texture\.image' bench "$out/missing_tex.json" --frames 1
+printf '{"render": {"width": 16, "height": 16}, "objects": [{"shape": "cube", "segments": 4096}]}' >"$out/huge.json"
+expect_error "a cube of 4096 segments is capped, not an abort" 'objects\[0\]\.segments: 4096 .* drawing 1024' render "$out/huge.json" -o "$out/huge.png"
+"$bin" render "$src/assets/scenes/shapes.json" -o "$out/threads.png" --width 64 --height 36 --set render.threads=100000 >/dev/null
+check "a huge render.threads is bounded, not an abort" test $? -eq 0
+
 # bench prints one JSON line with the SPEC §6 fields
 line=$("$bin" bench "$src/assets/scenes/grid50.json" --frames 2 --threads 1 --width 320 --height 180)
 check "bench exits 0" test $? -eq 0

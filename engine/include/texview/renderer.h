@@ -33,7 +33,8 @@ public:
     // Renders scene.camera's view at scene.render.width x height into fb (resized as needed).
     FrameStats render(const Scene& scene, Framebuffer& fb);
 
-    // Texture errors found while rendering, each reported once.
+    // Problems found while rendering (a texture that failed to load, a tessellation that was
+    // capped), each reported once and naming the object's field.
     std::vector<std::string> takeMessages();
     TextureLibrary& textures();
     // Tessellation actually used for an object (resolves "auto").
