@@ -323,6 +323,7 @@ struct GlBench::Impl {
     std::map<int, Program> programs;
     std::set<std::string> reported;
     std::vector<std::string> messages;
+    std::vector<std::string> inputErrors;  // texture load failures since the last bench()
     Renderer tessellation;  // only for segmentsFor ("auto" resolves exactly as the engine's)
 
     ~Impl();
@@ -398,13 +399,13 @@ GLuint GlBench::Impl::texture(const std::string& name, const std::string& sceneD
     if (auto it = textures.find(key); it != textures.end()) return it->second;
     Image image;
     if (resolved.empty()) {
-        warnOnce("texture " + name + ": not found in " + (sceneDir.empty() ? std::string(".") : sceneDir) + "/ or " +
-                 TextureLibrary::libraryDir());
+        inputErrors.push_back("texture " + name + ": not found in " + (sceneDir.empty() ? std::string(".") : sceneDir) +
+                              "/ or " + TextureLibrary::libraryDir());
         image = placeholderImage();
     } else if (Result<Image> loaded = loadImage(resolved); loaded) {
         image = std::move(*loaded);
     } else {
-        warnOnce("texture " + name + ": " + loaded.error());
+        inputErrors.push_back("texture " + name + ": " + loaded.error());
         image = placeholderImage();
     }
     // Row 0 of the file is t = 0, as SPEC §4 puts row 0 at v = 0.
@@ -636,6 +637,7 @@ Result<GlFrameTimes> GlBench::bench(const Scene& sceneIn, int frames, const Came
         if (i >= 0) out.frameMs.push_back(ms);
     }
     if (lastFrame) *lastFrame = impl_->readBack();
+    out.inputErrors.swap(impl_->inputErrors);
     return out;
 }
 
@@ -679,6 +681,10 @@ int runGlBench(const std::string& scenePath, int frames, int threads, const std:
     Result<GlFrameTimes> r = gl->bench(*scene, frames, path ? &*path : nullptr, outPng.empty() ? nullptr : &last);
     for (const std::string& m : gl->takeMessages()) std::fprintf(stderr, "texview: warning: %s\n", m.c_str());
     if (!r) return fail(r.error(), 1);
+    if (!r->inputErrors.empty()) {  // timings of a placeholder frame would mislead
+        for (const std::string& m : r->inputErrors) fail(scenePath + ": " + m, 2);
+        return 2;
+    }
     if (!outPng.empty())
         if (std::string err = writePng(outPng, last); !err.empty()) return fail(err, 2);
 

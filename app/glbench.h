@@ -18,6 +18,9 @@ namespace texview::app {
 struct GlFrameTimes {
     std::vector<double> frameMs;     // measured frames: clear, draw every object, glFinish
     std::size_t trianglesIn = 0;     // triangles of every object's mesh (last frame)
+    // Bad input met on the way (an image that did not load and was drawn as the placeholder):
+    // the timings are of a different frame than the scene asks for.
+    std::vector<std::string> inputErrors;
 };
 
 // A hidden GLFW window with a 3.3 core context and an offscreen framebuffer. Meshes, textures and
@@ -35,7 +38,7 @@ public:
     // t = i / (frames - 1) of its duration (warm-up frames at t = 0), as in the CPU bench.
     // `lastFrame`, if given, receives the last frame with row 0 on top. Fails on GL errors.
     Result<GlFrameTimes> bench(const Scene& scene, int frames, const CameraPath* path, Image* lastFrame);
-    // Warnings (unsupported features, texture errors), each once since the last call.
+    // Warnings about what GL does not draw (procedural, bump, ...), each once since the last call.
     std::vector<std::string> takeMessages();
 
 private:
@@ -52,7 +55,8 @@ int llvmpipeThreads();
 std::string llvmpipeThreadsJson();
 
 // `texview bench SCENE --gl`: one JSON line shaped like the CPU bench's, plus "renderer";
-// `outPng` (optional) receives the last frame. Returns the exit status.
+// `outPng` (optional) receives the last frame. Returns the exit status: 2 for bad input
+// (including an image texture that does not load), 1 when GL fails.
 int runGlBench(const std::string& scenePath, int frames, int threads, const std::string& pathFile,
                const std::vector<std::string>& sets, const std::string& outPng);
 

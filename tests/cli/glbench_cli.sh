@@ -8,29 +8,28 @@
 # pixel centre within a subpixel of a silhouette can fall on either side; GL's float maths (pow,
 # normalize) may round a channel one level the other way (under the fuzz); and the study's checker
 # is minified without mip maps (bilinear), so a texture coordinate that differs by a fraction of a
-# texel can land in the other cell (llvmpipe also blends with 8-bit weights). Measured when
-# written: untextured scenes 0-1 pixels over the fuzz, the textured study scenes 15 and 53, all on
-# checker edges and silhouettes.
+# texel can land in the other cell (llvmpipe also blends with 8-bit weights). Measured:
+# untextured scenes 0-1 pixels over the fuzz; the textured study scenes 15 and 53 while the engine
+# filtered its mip chain in float, 0 and 0 since it keeps RGBA8 texels as GL does.
 set -u
+source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
 bin=$1 src=$2 out=$3/glbench
 if [ -z "${DISPLAY:-}" ]; then
   exec xvfb-run -a -s "-screen 0 640x480x24" bash "$0" "$@"
 fi
+require_tools compare
 mkdir -p "$out"
-fails=0
-check() {  # check NAME CONDITION...
-  local name=$1; shift
-  if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fails=$((fails + 1)); fi
-}
-command -v compare >/dev/null || { echo "FAIL ImageMagick's compare is missing (tools/setup.sh installs it)"; exit 1; }
 
 width=320 height=180
 fuzz=2%
 limit=$((width * height / 200))  # 0.5% of the pixels
 
 # differing NAME A.png B.png: pixels further apart than the fuzz; a diff image is left beside them.
+# A missing or unreadable image counts as every pixel differing.
 differing() {
-  compare -metric AE -fuzz "$fuzz" "$2" "$3" "$out/diff_$1.png" 2>&1 >/dev/null | awk '{print int($1)}'
+  local n
+  n=$(compare -metric AE -fuzz "$fuzz" "$2" "$3" "$out/diff_$1.png" 2>&1 >/dev/null)
+  if [[ "$n" =~ ^[0-9.e+]+$ ]]; then awk -v n="$n" 'BEGIN { printf "%d\n", n }'; else echo 999999999; fi
 }
 
 # render_both NAME SCENE [--set ...]: gl_NAME.png by bench --gl, cpu_NAME.png by render.
@@ -47,7 +46,7 @@ render_both() {
 agree() {  # agree NAME: GL and engine images within the tolerance
   local n; n=$(differing "$1" "$out/gl_$1.png" "$out/cpu_$1.png")
   echo "     $1: $n of $((width * height)) pixels differ by more than $fuzz (limit $limit)"
-  check "$1: GL and engine images agree" test "${n:-999999}" -le "$limit"
+  check "$1: GL and engine images agree" test "$n" -le "$limit"
 }
 
 shapes=$src/assets/scenes/shapes.json
@@ -80,11 +79,18 @@ check "bench --gl --threads sets LP_NUM_THREADS" grep -q '"threads": 2,' "$out/l
   --set render.textures=false >/dev/null
 n=$(differing control_textures "$out/gl_textured.png" "$out/cpu_untextured.png")
 echo "     control: textured GL vs untextured engine: $n pixels differ"
-check "control: a missing texture is seen" test "${n:-0}" -gt "$((4 * limit))"
+check "control: a missing texture is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
 "$bin" render "$shapes" -o "$out/cpu_flat.png" --width $width --height $height --set render.shading=flat >/dev/null
 n=$(differing control_flat "$out/gl_phong.png" "$out/cpu_flat.png")
 echo "     control: Phong GL vs flat engine: $n pixels differ"
-check "control: other shading is seen" test "${n:-0}" -gt "$((4 * limit))"
+check "control: other shading is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
+
+# A texture that does not load is bad input: exit 2 naming it, and no timings of the placeholder.
+printf '{"objects": [{"shape": "cube", "texture": {"type": "image", "image": "no_such.png"}}]}' >"$out/missing.json"
+"$bin" bench "$out/missing.json" --gl --frames 1 --width 64 --height 36 >"$out/missing.out" 2>"$out/missing.err"
+check "bench --gl: a missing texture exits 2" test $? -eq 2
+check "bench --gl: the error names the texture" grep -q 'no_such.png' "$out/missing.err"
+check "bench --gl: no timings for a placeholder frame" test ! -s "$out/missing.out"
 
 # -o belongs to --gl; without it the option is an error (exit 2).
 "$bin" bench "$shapes" -o "$out/x.png" --frames 1 >/dev/null 2>&1
