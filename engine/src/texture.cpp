@@ -190,7 +190,11 @@ std::string TextureLibrary::resolve(const std::string& name, const std::string& 
 
 const Texture& TextureLibrary::get(const std::string& name, const std::string& sceneDir) {
     if (!placeholder_) placeholder_ = std::make_unique<Texture>(placeholderImage());
-    const std::string resolved = resolve(name, sceneDir);
+    // Resolving touches the file system; do it once per (folder, name) until clear().
+    const std::string lookup = sceneDir + '\0' + name;
+    auto named = resolved_.find(lookup);
+    if (named == resolved_.end()) named = resolved_.emplace(lookup, resolve(name, sceneDir)).first;
+    const std::string& resolved = named->second;
     // Unresolved names get a key no real path can have, so they are reported once as well.
     const std::string key = resolved.empty() ? std::string(1, '\0') + sceneDir + '\0' + name : resolved;
     if (auto it = cache_.find(key); it != cache_.end()) return it->second ? *it->second : *placeholder_;
@@ -220,6 +224,7 @@ std::vector<std::string> TextureLibrary::takeMessages() {
 
 void TextureLibrary::clear() {
     cache_.clear();
+    resolved_.clear();
     messages_.clear();
 }
 

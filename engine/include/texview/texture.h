@@ -258,6 +258,7 @@ public:
 
 private:
     std::map<std::string, std::unique_ptr<Texture>> cache_;  // key: resolved path or name
+    std::map<std::string, std::string> resolved_;            // sceneDir '\0' name -> resolved path
     std::vector<std::string> messages_;
     std::unique_ptr<Texture> placeholder_;
 };
