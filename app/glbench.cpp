@@ -264,31 +264,7 @@ struct GpuMesh {
     bool closed = true;
 };
 
-// Radius of the object-space bounding sphere of each shape (as the engine culls whole objects).
-float boundRadius(Shape shape) {
-    switch (shape) {
-    case Shape::Cube: return std::sqrt(3.0f);
-    case Shape::Sphere: return 1.0f;
-    default: return std::sqrt(2.0f);
-    }
-}
 
-// Gribb-Hartmann planes of clip space; an object whose bounding sphere lies outside one is skipped.
-struct FrustumPlanes {
-    glm::vec4 plane[6];
-    explicit FrustumPlanes(const glm::mat4& m) {
-        const glm::mat4 t = glm::transpose(m);
-        for (int i = 0; i < 3; ++i) {
-            plane[2 * i] = t[3] + t[i];
-            plane[2 * i + 1] = t[3] - t[i];
-        }
-    }
-    bool outside(glm::vec3 centre, float radius) const {
-        for (const glm::vec4& p : plane)
-            if (glm::dot(glm::vec3(p), centre) + p.w < -radius * glm::length(glm::vec3(p))) return true;
-        return false;
-    }
-};
 
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -484,7 +460,7 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     glCullFace(GL_BACK);
 
     const glm::mat4 clipFromWorldM = clipFromWorld(scene.camera, rs.width, rs.height);
-    const FrustumPlanes frustum(clipFromWorldM);
+    const Frustum frustum(clipFromWorldM);
     const glm::vec3 eye = scene.camera.position;
     const glm::vec3 radiance = scene.light.color * scene.light.intensity;
     const int filter = std::clamp(int(rs.filter), 0, 2);
@@ -499,7 +475,7 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         if (det == 0) continue;
         const glm::vec3 centre(worldFromObj[3]);
         const float scaleBound = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
-        if (frustum.outside(centre, boundRadius(o.shape) * scaleBound)) continue;
+        if (frustum.outside(centre, boundingRadius(o.shape) * scaleBound)) continue;
 
         const glm::mat3 normalFromObj = glm::inverseTranspose(linear);
         const bool backSide = !m.closed && glm::dot(normalFromObj * glm::vec3(0, 0, 1), eye - centre) < 0;

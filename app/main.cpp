@@ -155,12 +155,17 @@ int runStudy(int frames, int threads, const std::string& csvPath, const std::vec
                     Result<app::GlFrameTimes> g = glBench->bench(scene, frames, nullptr, nullptr);
                     for (const std::string& m : glBench->takeMessages()) std::fprintf(stderr, "texview: warning: %s\n", m.c_str());
                     if (!g) return fail(g.error());
+                    r.messages = g->inputErrors;
                     r.total = g->frameMs;
                     r.geometry = r.raster = r.shade = std::vector<double>(r.total.size(), 0.0);
                     r.last.trianglesIn = g->trianglesIn;
                     r.last.threads = app::llvmpipeThreads();
                 } else {
                     r = benchScene(scene, frames, nullptr);
+                }
+                if (!r.messages.empty()) {  // a placeholder frame's timings would mislead
+                    for (const std::string& m : r.messages) std::fprintf(stderr, "texview: study: %s\n", m.c_str());
+                    return kBadInput;
                 }
                 const double ms = median(r.total);
                 xs.push_back(count);

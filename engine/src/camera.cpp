@@ -14,6 +14,20 @@ glm::mat4 clipFromWorld(const Camera& c, int width, int height) {
     return clipFromView(c, float(width) / float(height)) * viewFromWorld(c);
 }
 
+Frustum::Frustum(const glm::mat4& m) {
+    const glm::mat4 t = glm::transpose(m);
+    for (int i = 0; i < 3; ++i) {
+        plane_[2 * i] = t[3] + t[i];
+        plane_[2 * i + 1] = t[3] - t[i];
+    }
+}
+
+bool Frustum::outside(glm::vec3 centre, float radius) const {
+    for (const glm::vec4& p : plane_)
+        if (glm::dot(glm::vec3(p), centre) + p.w < -radius * glm::length(glm::vec3(p))) return true;
+    return false;
+}
+
 glm::vec4 projectToScreen(const Camera& c, int width, int height, glm::vec3 world) {
     const glm::vec4 clip = clipFromWorld(c, width, height) * glm::vec4(world, 1);
     if (clip.w <= 0) return {0, 0, 0, clip.w};

@@ -122,6 +122,14 @@ Mesh plane(int segments) {
 
 }  // namespace
 
+float boundingRadius(Shape shape) {
+    switch (shape) {
+    case Shape::Cube: return std::sqrt(3.0f);
+    case Shape::Sphere: return 1.0f;
+    default: return std::sqrt(2.0f);  // cylinder (rim), plane (corner)
+    }
+}
+
 Mesh buildMesh(Shape shape, int segments) {
     switch (shape) {
     case Shape::Sphere: return sphere(std::max(3, segments));

@@ -40,15 +40,6 @@ int maxSegments(Shape shape) {
     }
 }
 
-// Radius of the object-space bounding sphere of each shape.
-float boundRadius(Shape shape) {
-    switch (shape) {
-    case Shape::Cube: return std::sqrt(3.0f);
-    case Shape::Sphere: return 1.0f;
-    default: return std::sqrt(2.0f);
-    }
-}
-
 // The coursework's §2.8 rough surface: a fixed random vector per vertex position (not per vertex
 // index, so split seam vertices agree), reproducible from the seed.
 glm::vec3 vertexRandom(glm::vec3 p, std::uint32_t seed) {
@@ -90,21 +81,6 @@ void unwrapAngular(glm::vec2 uv[3], const glm::vec3 p[3]) {
     }
 }
 
-struct FrustumPlanes {
-    glm::vec4 plane[6];
-    explicit FrustumPlanes(const glm::mat4& m) {
-        const glm::mat4 t = glm::transpose(m);
-        for (int i = 0; i < 3; ++i) {
-            plane[2 * i] = t[3] + t[i];
-            plane[2 * i + 1] = t[3] - t[i];
-        }
-    }
-    bool outside(glm::vec3 centre, float radius) const {
-        for (const glm::vec4& p : plane)
-            if (glm::dot(glm::vec3(p), centre) + p.w < -radius * glm::length(glm::vec3(p))) return true;
-        return false;
-    }
-};
 
 }  // namespace
 
@@ -354,7 +330,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const FrameConstants& fc
     preps.assign(scene.objects.size(), ObjectPrep{});
     states.clear();
     kernels.clear();
-    const FrustumPlanes frustum(fc.clipFromWorld);
+    const Frustum frustum(fc.clipFromWorld);
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         ObjectPrep& prep = preps[i];
@@ -373,7 +349,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const FrameConstants& fc
         if (prep.det == 0) continue;
         const glm::vec3 centre(prep.worldFromObj[3]);
         const float scaleBound = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
-        if (frustum.outside(centre, boundRadius(o.shape) * scaleBound)) continue;  // off screen: no work
+        if (frustum.outside(centre, boundingRadius(o.shape) * scaleBound)) continue;  // off screen: no work
         prep.visible = true;
 
         DrawState st;

@@ -16,6 +16,17 @@ glm::mat4 viewFromWorld(const Camera& camera);
 glm::mat4 clipFromView(const Camera& camera, float aspect);
 glm::mat4 clipFromWorld(const Camera& camera, int width, int height);
 
+// The six planes of the view volume of a clip-from-world matrix (Gribb-Hartmann), for
+// whole-object culling: a bounding sphere wholly outside one plane is off screen.
+class Frustum {
+public:
+    explicit Frustum(const glm::mat4& clipFromWorld);
+    bool outside(glm::vec3 centre, float radius) const;
+
+private:
+    glm::vec4 plane_[6];
+};
+
 // Pixel position (x right, y down, pixel centres at +0.5) of a world point; w <= 0 means behind.
 glm::vec4 projectToScreen(const Camera& camera, int width, int height, glm::vec3 world);
 

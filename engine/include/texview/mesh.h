@@ -21,4 +21,7 @@ struct Mesh {
 
 Mesh buildMesh(Shape shape, int segments);
 
+// Radius of the shape's object-space bounding sphere about the origin.
+float boundingRadius(Shape shape);
+
 }  // namespace texview
