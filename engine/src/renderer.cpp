@@ -204,7 +204,7 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
     const glm::vec3 eye = fc.light.eye;
     const TexKind kind = prep.kind;
     const TextureDesc& td = o.texture;
-    const bool angular = td.projection == Projection::Cylindrical || td.projection == Projection::Spherical;
+    const bool angular = isAngular(td.projection);
     const bool bumpNoise = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise;
     const bool bumpRandom = o.bump.amplitude > 0 && o.bump.mode == BumpMode::VertexRandom;
 

@@ -13,7 +13,7 @@ namespace {
 struct Bary {
     float l1, l2;   // screen-linear
     float b1, b2;   // perspective-correct
-    float q;        // interpolated 1/w
+    float invQ;     // 1 / (interpolated 1/w), i.e. w
 };
 
 struct TriangleFrame {
@@ -34,8 +34,8 @@ struct TriangleFrame {
         Bary b;
         b.l1 = t.l1x * px + t.l1y * py;
         b.l2 = t.l2x * px + t.l2y * py;
-        b.q = iw0 + b.l1 * diw1 + b.l2 * diw2;
-        const float inv = 1.0f / b.q;
+        const float inv = 1.0f / (iw0 + b.l1 * diw1 + b.l2 * diw2);
+        b.invQ = inv;
         b.b1 = b.l1 * (iw0 + diw1) * inv;
         b.b2 = b.l2 * (iw0 + diw2) * inv;
         return b;
@@ -58,8 +58,8 @@ struct PerspectiveGradient {
         ax = d1 * t.l1x + d2 * t.l2x;
         ay = d1 * t.l1y + d2 * t.l2y;
     }
-    T dx(const TriangleFrame& f, const T& a, float q) const { return (ax - a * f.qx) / q; }
-    T dy(const TriangleFrame& f, const T& a, float q) const { return (ay - a * f.qy) / q; }
+    T dx(const TriangleFrame& f, const T& a, float invQ) const { return (ax - a * f.qx) * invQ; }
+    T dy(const TriangleFrame& f, const T& a, float invQ) const { return (ay - a * f.qy) * invQ; }
 };
 
 // The interpolated normal, renormalised, with the per-pixel bump applied (Phong's N).
@@ -93,6 +93,8 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
         affineDx = (t.uv[1] - t.uv[0]) * t.l1x + (t.uv[2] - t.uv[0]) * t.l2x;
         affineDy = (t.uv[1] - t.uv[0]) * t.l1y + (t.uv[2] - t.uv[0]) * t.l2y;
     }
+
+    const bool angular = isAngular(obj.texture.projection);
 
     // Subdivided: exact coordinates at screen columns that are multiples of `span`, linear between.
     int segEnd = xBegin;
@@ -131,8 +133,8 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
                     uv = segUv0 + segStep * float(x - segStart);
                 }
                 if (trilinear && M != TexCoordMode::Affine) {
-                    dx = uvGrad.dx(f, uv, b.q);
-                    dy = uvGrad.dy(f, uv, b.q);
+                    dx = uvGrad.dx(f, uv, b.invQ);
+                    dy = uvGrad.dy(f, uv, b.invQ);
                 }
             }
             if constexpr (K == TexKind::ProjectPerPixel || K == TexKind::Procedural) {
@@ -144,15 +146,13 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
                     const glm::vec2 raw = projectTexcoord(td.projection, p, glm::vec2(0));  // never Uv here
                     uv = applyScaleOffset(td, raw);
                     if (trilinear) {
-                        const bool angular = td.projection == Projection::Cylindrical ||
-                                             td.projection == Projection::Spherical;
                         auto delta = [&](glm::vec3 dp) {
                             glm::vec2 d = projectTexcoord(td.projection, p + dp, glm::vec2(0)) - raw;
-                            if (angular) d.x = wrapDelta(d.x);
+                            if (angular) d.x = wrapDelta(d.x);  // seam of the angular projections
                             return d * td.scale;
                         };
-                        dx = delta(pGrad.dx(f, p, b.q));
-                        dy = delta(pGrad.dy(f, p, b.q));
+                        dx = delta(pGrad.dx(f, p, b.invQ));
+                        dy = delta(pGrad.dy(f, p, b.invQ));
                     }
                 }
             }

@@ -24,6 +24,8 @@ namespace texview {
 // Texture coordinates before scale/offset. `meshUv` is the shape's own parametrisation, used by
 // Projection::Uv; the projections use the object-space point p.
 glm::vec2 projectTexcoord(Projection projection, glm::vec3 p, glm::vec2 meshUv);
+// Projections whose u is an angle, with a seam at u = 0/1.
+inline bool isAngular(Projection p) { return p == Projection::Cylindrical || p == Projection::Spherical; }
 // u' = u * scale + offset
 inline glm::vec2 applyScaleOffset(const TextureDesc& t, glm::vec2 uv) { return uv * t.scale + t.offset; }
 
