@@ -264,14 +264,6 @@ struct GpuMesh {
     bool closed = true;
 };
 
-
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 std::string jsonEscape(const std::string& s) {
     std::string out;
     for (char c : s) {
@@ -674,6 +666,12 @@ int runGlBench(const std::string& scenePath, int frames, int threads, const std:
                 llvmpipeThreadsJson().c_str(), scene->render.width, scene->render.height,
                 jsonEscape(gl->renderer()).c_str());
     return 0;
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 }  // namespace texview::app

@@ -60,11 +60,7 @@ int runRender(const std::string& scenePath, const std::string& out, int width, i
     return clean ? 0 : kBadInput;
 }
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using app::median;
 
 struct BenchResult {
     std::vector<double> total, geometry, raster, shade;
