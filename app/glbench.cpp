@@ -292,7 +292,6 @@ struct GlBench::Impl {
     std::set<std::string> reported;
     std::vector<std::string> messages;
     std::vector<std::string> inputErrors;  // texture load failures since the last bench()
-    Renderer tessellation;  // only for segmentsFor ("auto" resolves exactly as the engine's)
 
     ~Impl();
     void warnOnce(const std::string& m) {
@@ -459,7 +458,7 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     std::size_t trianglesIn = 0;
     GLuint current = 0;
     for (const Object& o : scene.objects) {
-        const GpuMesh& m = mesh(o.shape, tessellation.segmentsFor(scene, o));
+        const GpuMesh& m = mesh(o.shape, segmentsFor(o, viewOf(scene), scene.render));
         trianglesIn += m.triangles;
         const glm::mat4 worldFromObj = worldFromObject(o);
         const glm::mat3 linear(worldFromObj);

@@ -6,6 +6,7 @@
 
 #include <texview/camera.h>
 #include <texview/image.h>
+#include <texview/mesh.h>
 #include <texview/texture.h>
 
 #include <GLFW/glfw3.h>
@@ -423,7 +424,7 @@ double renderFrame(Viewer& v, int fbWidth, int fbHeight) {
     v.stats = v.renderer.render(v.scene, v.fb);
     double ms = msSince(t0);
     if (v.selected >= 0 && v.selected < int(v.scene.objects.size()))
-        v.selectedSegmentsUsed = v.renderer.segmentsFor(v.scene, v.scene.objects[v.selected]);
+        v.selectedSegmentsUsed = segmentsFor(v.scene.objects[v.selected], viewOf(v.scene), v.scene.render);
     v.scene.camera = sceneCamera;
     v.scene.render.width = sceneWidth;
     v.scene.render.height = sceneHeight;

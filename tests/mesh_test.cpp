@@ -127,12 +127,11 @@ TEST_CASE("segments auto: the smallest even tessellation whose silhouette error 
     Object o;
     o.shape = Shape::Sphere;
     o.autoSegments = true;
-    Renderer r;
     const float focal = 360.0f / std::tan(glm::radians(30.0f));
     int previous = 1 << 20;
     for (float dist : {3.0f, 6.0f, 12.0f, 24.0f, 48.0f}) {
         o.position = s.camera.position + glm::vec3(0, dist, 0);
-        const int n = r.segmentsFor(s, o);
+        const int n = segmentsFor(o, viewOf(s), s.render);
         const float rPx = focal / std::sqrt(dist * dist - 1);
         INFO("distance " << dist << " radius " << rPx << " px, segments " << n);
         CHECK(n % 2 == 0);
@@ -144,8 +143,8 @@ TEST_CASE("segments auto: the smallest even tessellation whose silhouette error 
         previous = n;
     }
     o.shape = Shape::Cube;
-    CHECK(r.segmentsFor(s, o) == 1);
+    CHECK(segmentsFor(o, viewOf(s), s.render) == 1);
     o.autoSegments = false;
     o.segments = 7;
-    CHECK(r.segmentsFor(s, o) == 7);
+    CHECK(segmentsFor(o, viewOf(s), s.render) == 7);
 }

@@ -2,6 +2,7 @@
 
 #include <glm/gtc/constants.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace texview {
@@ -139,5 +140,33 @@ Mesh buildMesh(Shape shape, int segments) {
     }
     return {};
 }
+
+// Tessellation beyond which one object's mesh would outgrow a frame's memory (about 16M
+// triangles); SPEC §5 allows 4096, which for a cube is 201M triangles.
+int maxSegments(Shape shape) {
+    switch (shape) {
+    case Shape::Cube: return 1024;
+    case Shape::Plane: return 2048;
+    default: return 4096;
+    }
+}
+
+int segmentsFor(const Object& o, const View& view, const RenderSettings& /*render*/) {
+    if (!o.autoSegments) return o.segments;
+    if (o.shape == Shape::Cube || o.shape == Shape::Plane) return 1;  // flat faces: exact silhouette
+    // Smallest n whose polygon stays within half a pixel of the circle it approximates:
+    // r (1 - cos(pi/n)) <= 0.5, with r the projected radius in pixels.
+    const glm::mat3 linear(worldFromObject(o));
+    const float radius = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+    const float dist = glm::length(o.position - view.camera.position);
+    const float focalPx = 0.5f * float(view.height) / std::tan(glm::radians(view.camera.fovYDeg) * 0.5f);
+    constexpr int kMin = 8, kMax = 512;
+    if (dist <= radius * 1.01f) return kMax;
+    const float rPx = radius * focalPx / std::sqrt(dist * dist - radius * radius);
+    if (rPx <= 1.0f) return kMin;
+    const int n = int(std::ceil(glm::pi<float>() / std::acos(1.0f - 0.5f / rPx)));
+    return std::clamp((n + 1) / 2 * 2, kMin, kMax);
+}
+
 
 }  // namespace texview

@@ -30,16 +30,6 @@ double msSince(Clock::time_point t) { return std::chrono::duration<double, std::
 
 constexpr int kMaxThreads = 64;
 
-// Tessellation beyond which one object's mesh would outgrow a frame's memory (about 16M
-// triangles); SPEC §5 allows 4096, which for a cube is 201M triangles.
-int maxSegments(Shape shape) {
-    switch (shape) {
-    case Shape::Cube: return 1024;
-    case Shape::Plane: return 2048;
-    default: return 4096;
-    }
-}
-
 // The coursework's §2.8 rough surface: a fixed random vector per vertex position (not per vertex
 // index, so split seam vertices agree), reproducible from the seed.
 glm::vec3 vertexRandom(glm::vec3 p, std::uint32_t seed) {
@@ -320,12 +310,11 @@ struct Renderer::Impl {
         return it->second;
     }
 
-    void prepareObjects(const Scene& scene, const FrameConstants& fc, const Renderer& self, FrameStats& stats);
+    void prepareObjects(const Scene& scene, const FrameConstants& fc, FrameStats& stats);
 };
 
 // Serial part of the geometry stage: tessellation, object culling, textures, kernels.
-void Renderer::Impl::prepareObjects(const Scene& scene, const FrameConstants& fc, const Renderer& self,
-                                    FrameStats& stats) {
+void Renderer::Impl::prepareObjects(const Scene& scene, const FrameConstants& fc, FrameStats& stats) {
     const RenderSettings& rs = scene.render;
     preps.assign(scene.objects.size(), ObjectPrep{});
     states.clear();
@@ -334,7 +323,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const FrameConstants& fc
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         ObjectPrep& prep = preps[i];
-        int segments = self.segmentsFor(scene, o);
+        int segments = segmentsFor(o, viewOf(scene), scene.render);
         const int cap = maxSegments(o.shape);
         if (segments > cap) {
             report("objects[" + std::to_string(i) + "].segments: " + std::to_string(segments) +
@@ -385,23 +374,6 @@ std::vector<std::string> Renderer::takeMessages() {
     return out;
 }
 
-int Renderer::segmentsFor(const Scene& scene, const Object& o) const {
-    if (!o.autoSegments) return o.segments;
-    if (o.shape == Shape::Cube || o.shape == Shape::Plane) return 1;  // flat faces: exact silhouette
-    // Smallest n whose polygon stays within half a pixel of the circle it approximates:
-    // r (1 - cos(pi/n)) <= 0.5, with r the projected radius in pixels.
-    const glm::mat3 linear(worldFromObject(o));
-    const float radius = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
-    const float dist = glm::length(o.position - scene.camera.position);
-    const float focalPx = 0.5f * float(scene.render.height) / std::tan(glm::radians(scene.camera.fovYDeg) * 0.5f);
-    constexpr int kMin = 8, kMax = 512;
-    if (dist <= radius * 1.01f) return kMax;
-    const float rPx = radius * focalPx / std::sqrt(dist * dist - radius * radius);
-    if (rPx <= 1.0f) return kMin;
-    const int n = int(std::ceil(glm::pi<float>() / std::acos(1.0f - 0.5f / rPx)));
-    return std::clamp((n + 1) / 2 * 2, kMin, kMax);
-}
-
 FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
     const auto t0 = Clock::now();
     Impl& s = *impl_;
@@ -431,7 +403,7 @@ FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
                 scene.camera.position};
     fc.settings = &rs;
 
-    s.prepareObjects(scene, fc, *this, stats);
+    s.prepareObjects(scene, fc, stats);
 
     // Contiguous object ranges of roughly equal triangle counts, one batch each.
     std::vector<std::size_t> visible;

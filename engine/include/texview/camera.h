@@ -12,6 +12,14 @@
 
 namespace texview {
 
+// What a frame looks through: the camera and the image size in pixels. The renderer takes it
+// apart from the scene, so a viewer can fly its own camera without writing into the scene.
+struct View {
+    Camera camera;
+    int width = 1280, height = 720;
+};
+inline View viewOf(const Scene& scene) { return {scene.camera, scene.render.width, scene.render.height}; }
+
 glm::mat4 viewFromWorld(const Camera& camera);
 glm::mat4 clipFromView(const Camera& camera, float aspect);
 glm::mat4 clipFromWorld(const Camera& camera, int width, int height);

@@ -1,6 +1,7 @@
 #pragma once
 // Shapes of SPEC §2 as indexed triangle meshes in object space. Triangles wind counter-clockwise
 // seen from outside. Hard edges (cube edges, cylinder rims) have split vertices.
+#include <texview/camera.h>
 #include <texview/scene.h>
 
 #include <glm/glm.hpp>
@@ -20,6 +21,13 @@ struct Mesh {
 };
 
 Mesh buildMesh(Shape shape, int segments);
+
+// Tessellation an object is drawn with in this view: its own `segments`, or for "auto" the level
+// chosen from its projected error in pixels.
+int segmentsFor(const Object& object, const View& view, const RenderSettings& render);
+
+// Tessellation beyond which one object's mesh would outgrow a frame's memory.
+int maxSegments(Shape shape);
 
 // Radius of the shape's object-space bounding sphere about the origin.
 float boundingRadius(Shape shape);

@@ -37,8 +37,6 @@ public:
     // capped), each reported once and naming the object's field.
     std::vector<std::string> takeMessages();
     TextureLibrary& textures();
-    // Tessellation actually used for an object (resolves "auto").
-    int segmentsFor(const Scene& scene, const Object& object) const;
 
 private:
     struct Impl;
