@@ -413,21 +413,15 @@ void handleInput(Viewer& v, double dtS) {
 }
 
 // Step 4: the engine renders the view camera at the framebuffer size times the render scale.
-// The scene's own camera and size are what Save writes, so they are put back afterwards.
+// The scene's own camera and size stay as loaded: they are what Save writes.
 double renderFrame(Viewer& v, int fbWidth, int fbHeight) {
-    Camera sceneCamera = v.scene.camera;
-    int sceneWidth = v.scene.render.width, sceneHeight = v.scene.render.height;
-    v.scene.camera = v.camera.camera();
-    v.scene.render.width = std::max(1, int(std::lround(fbWidth * v.renderScale)));
-    v.scene.render.height = std::max(1, int(std::lround(fbHeight * v.renderScale)));
+    const View view{v.camera.camera(), std::max(1, int(std::lround(fbWidth * v.renderScale))),
+                    std::max(1, int(std::lround(fbHeight * v.renderScale)))};
     auto t0 = std::chrono::steady_clock::now();
-    v.stats = v.renderer.render(v.scene, v.fb);
+    v.stats = v.renderer.render(v.scene, view, v.fb);
     double ms = msSince(t0);
     if (v.selected >= 0 && v.selected < int(v.scene.objects.size()))
-        v.selectedSegmentsUsed = segmentsFor(v.scene.objects[v.selected], viewOf(v.scene), v.scene.render);
-    v.scene.camera = sceneCamera;
-    v.scene.render.width = sceneWidth;
-    v.scene.render.height = sceneHeight;
+        v.selectedSegmentsUsed = segmentsFor(v.scene.objects[v.selected], view, v.scene.render);
     for (const std::string& m : v.renderer.takeMessages()) v.error(m);
     return ms;
 }

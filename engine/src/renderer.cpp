@@ -4,10 +4,11 @@
 #include <texview/image.h>
 #include <texview/mesh.h>
 
-#include "clip.h"
+#include "debug_views.h"
 #include "parallel.h"
 #include "pipeline.h"
 #include "raster.h"
+#include "setup.h"
 #include "shade.h"
 
 #include <glm/gtc/constants.hpp>
@@ -29,261 +30,12 @@ using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 constexpr int kMaxThreads = 64;
-
-// The coursework's §2.8 rough surface: a fixed random vector per vertex position (not per vertex
-// index, so split seam vertices agree), reproducible from the seed.
-glm::vec3 vertexRandom(glm::vec3 p, std::uint32_t seed) {
-    std::uint32_t bits[3];
-    const glm::vec3 q = glm::round(p * 4096.0f) / 4096.0f + 0.0f;
-    std::memcpy(bits, &q, sizeof bits);
-    glm::vec3 r;
-    std::uint32_t h = seed * 0x9E3779B9u + 0x632BE5ABu;
-    for (int c = 0; c < 3; ++c) {
-        for (std::uint32_t b : bits) {
-            h ^= b + 0x9E3779B9u + (h << 6) + (h >> 2);
-            h *= 0x85EBCA6Bu;
-            h ^= h >> 13;
-        }
-        r[c] = float(h & 0xffffff) / float(0xffffff) * 2.0f - 1.0f;
-        h += std::uint32_t(c + 1) * 0xC2B2AE35u;
-    }
-    return r;
-}
-
-// Per-vertex projected coordinates: keep u continuous across the u = 0/1 seam, and give a pole
-// vertex (where the angle is undefined) the mean u of the other two.
-void unwrapAngular(glm::vec2 uv[3], const glm::vec3 p[3]) {
-    bool pole[3];
-    for (int i = 0; i < 3; ++i) pole[i] = p[i].x * p[i].x + p[i].y * p[i].y <= 1e-12f * glm::dot(p[i], p[i]);
-    float lo = 2, hi = -1;
-    for (int i = 0; i < 3; ++i)
-        if (!pole[i]) lo = std::min(lo, uv[i].x), hi = std::max(hi, uv[i].x);
-    if (hi - lo > 0.5f)
-        for (int i = 0; i < 3; ++i)
-            if (!pole[i] && uv[i].x < 0.5f) uv[i].x += 1.0f;
-    for (int i = 0; i < 3; ++i) {
-        if (!pole[i]) continue;
-        float sum = 0;
-        int n = 0;
-        for (int j = 0; j < 3; ++j)
-            if (!pole[j]) sum += uv[j].x, ++n;
-        uv[i].x = n ? sum / float(n) : 0.5f;
-    }
-}
-
-
 }  // namespace
 
 Image toImage(const Framebuffer& fb) {
     Image img(fb.width, fb.height);
     std::memcpy(img.rgba.data(), fb.color.data(), img.rgba.size());
     return img;
-}
-
-// Per-object state fixed before the parallel geometry stage (texture lookups and the mesh cache
-// are not thread-safe; everything after this is).
-struct ObjectPrep {
-    const Mesh* mesh = nullptr;
-    glm::mat4 worldFromObj{1.0f};
-    float det = 1;
-    TexKind kind = TexKind::None;
-    std::uint32_t state = 0;
-    bool visible = false;
-};
-
-struct FrameConstants {
-    int width = 0, height = 0, tilesX = 0;
-    glm::mat4 clipFromWorld{1.0f};
-    LightingContext light{};
-    const RenderSettings* settings = nullptr;
-};
-
-// The geometry of a contiguous range of objects: its own vertices, triangles and tile bins, so
-// ranges run in parallel while the rasterizer still visits triangles in object order.
-// A pixel's triangle id packs the batch into its top bits.
-constexpr int kBatchShift = 28;
-constexpr std::uint32_t kLocalMask = (1u << kBatchShift) - 1;
-constexpr int kMaxBatches = 15;  // batch 15 with local id 0x0fffffff is kNoTriangle
-
-struct Batch {
-    std::vector<ScreenVertex> screen;
-    std::vector<Varyings> varyings;
-    std::vector<Triangle> triangles;
-    std::vector<RasterTriangle> rasterTriangles;
-    std::vector<std::vector<std::uint32_t>> bins;
-    // Scratch for one object at a time.
-    std::vector<ClipVertex> objectVertices;
-    std::vector<unsigned> outcodes;
-    std::vector<std::uint32_t> remap;
-
-    void reset(std::size_t tiles) {
-        screen.clear();
-        varyings.clear();
-        triangles.clear();
-        rasterTriangles.clear();
-        bins.resize(tiles);
-        for (auto& b : bins) b.clear();
-    }
-
-    std::uint32_t addVertex(const FrameConstants& fc, const ClipVertex& v) {
-        const float invW = 1.0f / v.clip.w;
-        const glm::vec3 ndc = glm::vec3(v.clip) * invW;
-        screen.push_back({(ndc.x * 0.5f + 0.5f) * float(fc.width), (0.5f - ndc.y * 0.5f) * float(fc.height),
-                          ndc.z * 0.5f + 0.5f, invW});
-        varyings.push_back(v.var);
-        return std::uint32_t(screen.size() - 1);
-    }
-
-    void emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2 uv[3], const LightTerms& flat,
-                      std::uint32_t state);
-    void drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st);
-};
-
-void Batch::emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2 uv[3], const LightTerms& flat,
-                         std::uint32_t state) {
-    glm::i64vec2 p[3];
-    for (int i = 0; i < 3; ++i) p[i] = toFixed(screen[g[i]].x, screen[g[i]].y);
-    const std::int64_t area = orientation(p[0], p[1], p[2]);
-    if (area == 0) return;
-    if (area < 0) {
-        std::swap(g[1], g[2]);
-        std::swap(uv[1], uv[2]);
-        std::swap(p[1], p[2]);
-    }
-    RasterTriangle rt;
-    const float z[3] = {screen[g[0]].z, screen[g[1]].z, screen[g[2]].z};
-    if (!setupRasterTriangle(p, z, fc.width, fc.height, rt)) return;
-
-    // Barycentric gradients from the unsnapped positions that 1/w and the attributes belong to:
-    // snapping moves a vertex by up to 1/512 pixel, which a minified texture turns into texels.
-    Triangle t;
-    const ScreenVertex &s0 = screen[g[0]], &s1 = screen[g[1]], &s2 = screen[g[2]];
-    const double x0 = s0.x, y0 = s0.y;
-    const double d1x = double(s1.x) - x0, d1y = double(s1.y) - y0;
-    const double d2x = double(s2.x) - x0, d2y = double(s2.y) - y0;
-    const double det = d1x * d2y - d2x * d1y;
-    if (det == 0) return;
-    const double invDet = 1.0 / det;
-    t.x0 = float(x0);
-    t.y0 = float(y0);
-    t.l1x = float(d2y * invDet);
-    t.l1y = float(-d2x * invDet);
-    t.l2x = float(-d1y * invDet);
-    t.l2y = float(d1x * invDet);
-    for (int i = 0; i < 3; ++i) {
-        t.v[i] = g[i];
-        t.invW[i] = screen[g[i]].invW;
-        t.uv[i] = uv[i];
-    }
-    t.state = state;
-    t.flatDiffuse = flat.diffuse;
-    t.flatSpecular = flat.specular;
-
-    const std::uint32_t id = std::uint32_t(triangles.size());
-    triangles.push_back(t);
-    rasterTriangles.push_back(rt);
-    for (int ty = rt.minY / kTileSize; ty <= rt.maxY / kTileSize; ++ty)
-        for (int tx = rt.minX / kTileSize; tx <= rt.maxX / kTileSize; ++tx)
-            bins[std::size_t(ty) * fc.tilesX + tx].push_back(id);
-}
-
-void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st) {
-    const RenderSettings& rs = *fc.settings;
-    const Mesh& m = *prep.mesh;
-    const glm::mat4& worldFromObj = prep.worldFromObj;
-    const glm::vec3 eye = fc.light.eye;
-    const TexKind kind = prep.kind;
-    const TextureDesc& td = o.texture;
-    const bool angular = isAngular(td.projection);
-    const bool bumpNoise = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise;
-    const bool bumpRandom = o.bump.amplitude > 0 && o.bump.mode == BumpMode::VertexRandom;
-
-    // Vertex stage: object -> world -> clip, normals through the inverse transpose.
-    const glm::mat4 clipFromObject = fc.clipFromWorld * worldFromObj;
-    const std::size_t nv = m.positions.size();
-    objectVertices.resize(nv);
-    outcodes.resize(nv);
-    remap.assign(nv, kNoTriangle);
-    for (std::size_t i = 0; i < nv; ++i) {
-        const glm::vec3 p = m.positions[i];
-        glm::vec3 n = m.normals[i];
-        if (bumpRandom) n = glm::normalize(n + o.bump.amplitude * vertexRandom(p, o.bump.seed));
-        ClipVertex& v = objectVertices[i];
-        v.clip = clipFromObject * glm::vec4(p, 1);
-        v.var.world = glm::vec3(worldFromObj * glm::vec4(p, 1));
-        v.var.normal = glm::normalize(st.normalFromObject * n) * (st.backSide ? -1.0f : 1.0f);
-        if (bumpNoise && !st.bumpPerPixel)
-            v.var.normal = perturbNormal(v.var.normal, st.normalFromObject * bumpGradient(p, o.bump.frequency),
-                                         o.bump.amplitude);
-        v.var.object = p;
-        v.var.uv = m.uvs[i];
-        if (rs.shading == Shading::Gouraud) {
-            const LightTerms lt = blinnPhong(fc.light, o.material, v.var.world, v.var.normal);
-            v.var.diffuse = lt.diffuse;
-            v.var.specular = lt.specular;
-        } else {
-            v.var.diffuse = v.var.specular = glm::vec3(0);
-        }
-        outcodes[i] = outcode(v.clip);
-    }
-
-    // Primitive stage: cull, per-triangle terms, clip, emit.
-    const float outward = prep.det < 0 ? -1.0f : 1.0f;  // a mirroring transform flips the winding
-    const std::size_t nt = m.triangleCount();
-    for (std::size_t k = 0; k < nt; ++k) {
-        const std::uint32_t idx[3] = {m.indices[3 * k], m.indices[3 * k + 1], m.indices[3 * k + 2]};
-        const unsigned c0 = outcodes[idx[0]], c1 = outcodes[idx[1]], c2 = outcodes[idx[2]];
-        if (c0 & c1 & c2) continue;
-        const ClipVertex* cv[3] = {&objectVertices[idx[0]], &objectVertices[idx[1]], &objectVertices[idx[2]]};
-        const glm::vec3 w0 = cv[0]->var.world;
-        const glm::vec3 face = glm::cross(cv[1]->var.world - w0, cv[2]->var.world - w0) * outward;
-        if (m.closed && glm::dot(face, eye - w0) <= 0) continue;
-
-        LightTerms flat{glm::vec3(0), glm::vec3(0)};
-        if (rs.shading == Shading::Flat) {
-            const glm::vec3 centroid = (w0 + cv[1]->var.world + cv[2]->var.world) / 3.0f;
-            glm::vec3 n = glm::normalize(face) * (st.backSide ? -1.0f : 1.0f);
-            if (bumpNoise) {
-                const glm::vec3 po = (cv[0]->var.object + cv[1]->var.object + cv[2]->var.object) / 3.0f;
-                n = perturbNormal(n, st.normalFromObject * bumpGradient(po, o.bump.frequency), o.bump.amplitude);
-            }
-            flat = blinnPhong(fc.light, o.material, centroid, n);
-        }
-
-        glm::vec2 uv[3] = {cv[0]->var.uv, cv[1]->var.uv, cv[2]->var.uv};
-        if (kind == TexKind::TriangleUv) {
-            if (td.projection != Projection::Uv) {
-                const glm::vec3 p[3] = {cv[0]->var.object, cv[1]->var.object, cv[2]->var.object};
-                for (int i = 0; i < 3; ++i) uv[i] = projectTexcoord(td.projection, p[i], uv[i]);
-                if (angular) unwrapAngular(uv, p);
-            }
-            for (glm::vec2& c : uv) c = applyScaleOffset(td, c);
-        }
-
-        if ((c0 | c1 | c2) == 0) {
-            std::uint32_t g[3];
-            for (int i = 0; i < 3; ++i) {
-                if (remap[idx[i]] == kNoTriangle) remap[idx[i]] = addVertex(fc, *cv[i]);
-                g[i] = remap[idx[i]];
-            }
-            emitTriangle(fc, g, uv, flat, prep.state);
-            continue;
-        }
-        // Crosses a clip plane: clip a copy that carries this triangle's texture coordinates.
-        ClipVertex local[3] = {*cv[0], *cv[1], *cv[2]};
-        for (int i = 0; i < 3; ++i) local[i].var.uv = uv[i];
-        const ClipVertex* in[3] = {&local[0], &local[1], &local[2]};
-        ClipVertex poly[kMaxClipVertices];
-        const int n = clipTriangle(in, c0 | c1 | c2, poly);
-        if (n < 3) continue;
-        const std::uint32_t first = std::uint32_t(screen.size());
-        for (int i = 0; i < n; ++i) addVertex(fc, poly[i]);
-        for (int i = 1; i + 1 < n; ++i) {
-            std::uint32_t g[3] = {first, first + std::uint32_t(i), first + std::uint32_t(i + 1)};
-            glm::vec2 puv[3] = {poly[0].var.uv, poly[i].var.uv, poly[i + 1].var.uv};
-            emitTriangle(fc, g, puv, flat, prep.state);
-        }
-    }
 }
 
 struct Renderer::Impl {
@@ -310,11 +62,11 @@ struct Renderer::Impl {
         return it->second;
     }
 
-    void prepareObjects(const Scene& scene, const FrameConstants& fc, FrameStats& stats);
+    void prepareObjects(const Scene& scene, const View& view, const FrameConstants& fc, FrameStats& stats);
 };
 
 // Serial part of the geometry stage: tessellation, object culling, textures, kernels.
-void Renderer::Impl::prepareObjects(const Scene& scene, const FrameConstants& fc, FrameStats& stats) {
+void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const FrameConstants& fc, FrameStats& stats) {
     const RenderSettings& rs = scene.render;
     preps.assign(scene.objects.size(), ObjectPrep{});
     states.clear();
@@ -323,7 +75,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const FrameConstants& fc
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         ObjectPrep& prep = preps[i];
-        int segments = segmentsFor(o, viewOf(scene), scene.render);
+        int segments = segmentsFor(o, view, scene.render);
         const int cap = maxSegments(o.shape);
         if (segments > cap) {
             report("objects[" + std::to_string(i) + "].segments: " + std::to_string(segments) +
@@ -374,7 +126,9 @@ std::vector<std::string> Renderer::takeMessages() {
     return out;
 }
 
-FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
+FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) { return render(scene, viewOf(scene), fb); }
+
+FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& fb) {
     const auto t0 = Clock::now();
     Impl& s = *impl_;
     const RenderSettings& rs = scene.render;
@@ -385,8 +139,8 @@ FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
     if (s.meshes.size() > 64) s.meshes.clear();  // "auto" tessellation changes with the view
 
     FrameConstants fc;
-    fc.width = rs.width;
-    fc.height = rs.height;
+    fc.width = view.width;
+    fc.height = view.height;
     if (fb.width != fc.width || fb.height != fc.height) fb.resize(fc.width, fc.height);
     const std::size_t pixels = std::size_t(fc.width) * fc.height;
     if (rs.debug == DebugView::Overdraw) fb.overdraw.assign(pixels, 0);
@@ -398,12 +152,12 @@ FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
     fc.tilesX = (fc.width + kTileSize - 1) / kTileSize;
     const int tilesY = (fc.height + kTileSize - 1) / kTileSize;
     const int tileCount = fc.tilesX * tilesY;
-    fc.clipFromWorld = clipFromWorld(scene.camera, fc.width, fc.height);
+    fc.clipFromWorld = clipFromWorld(view.camera, fc.width, fc.height);
     fc.light = {scene.light.position, scene.light.color * scene.light.intensity, scene.light.ambient,
-                scene.camera.position};
+                view.camera.position};
     fc.settings = &rs;
 
-    s.prepareObjects(scene, fc, stats);
+    s.prepareObjects(scene, view, fc, stats);
 
     // Contiguous object ranges of roughly equal triangle counts, one batch each.
     std::vector<std::size_t> visible;
@@ -455,7 +209,7 @@ FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
         for (std::size_t b = 0; b < s.batches.size(); ++b) {
             const auto& bin = s.batches[b].bins[std::size_t(tile)];
             rasterizeTile(target, s.batches[b].rasterTriangles.data(), bin.data(), bin.size(),
-                          std::uint32_t(b) << kBatchShift);
+                          triangleIdBase(b));
         }
     });
     stats.rasterMs = msSince(t1);
@@ -467,16 +221,7 @@ FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
                           std::max(1, rs.span)});
     // Debug views draw on black; the depth view stretches the frame's own depth range.
     const glm::vec3 bg = rs.debug == DebugView::None ? rs.background : glm::vec3(0);
-    float depthMin = 1, depthMax = 0;
-    if (rs.debug == DebugView::Depth)
-        for (float z : fb.depth)
-            if (z <= 1) depthMin = std::min(depthMin, z), depthMax = std::max(depthMax, z);
-    const auto viewDepth = [&](float window) {
-        const float zn = window * 2 - 1;
-        return 2 * scene.camera.far * scene.camera.near /
-               ((scene.camera.far + scene.camera.near) - zn * (scene.camera.far - scene.camera.near));
-    };
-    const float nearView = viewDepth(depthMin), viewRange = std::max(1e-6f, viewDepth(depthMax) - nearView);
+    const DebugViewFrame debugView = prepareDebugView(rs.debug, view.camera, fb);
     std::vector<std::size_t> shadedPerTile(std::size_t(tileCount), 0);
     s.pool.parallelFor(stats.threads, tileCount, [&](int tile) {
         int r[4];
@@ -484,26 +229,7 @@ FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) {
         const ShadeTarget target{r[0], r[1], r[2], r[3], fc.width, s.triangleId.data(), fb.color.data(),
                                  fb.objectId.data(), fb.uv.empty() ? nullptr : fb.uv.data(), packColor(bg)};
         shadedPerTile[std::size_t(tile)] = shadeTile(inputs.data(), kBatchShift, s.kernels.data(), target);
-        if (rs.debug == DebugView::None || rs.debug == DebugView::Normals) return;
-        for (int y = r[1]; y < r[3]; ++y)
-            for (int x = r[0]; x < r[2]; ++x) {
-                const std::size_t i = std::size_t(y) * fc.width + x;
-                const bool covered = s.triangleId[i] != kNoTriangle;
-                switch (rs.debug) {
-                case DebugView::Depth:
-                    // Linear view depth: white at the nearest visible point, dark grey at the farthest.
-                    if (covered) fb.color[i] = packColor(glm::vec3(1 - 0.8f * (viewDepth(fb.depth[i]) - nearView) / viewRange));
-                    break;
-                case DebugView::Overdraw: fb.color[i] = packColor(glm::vec3(std::min(1.0f, fb.overdraw[i] * 32 / 255.0f))); break;
-                case DebugView::Uv:
-                    if (covered) {
-                        const glm::vec2 f = fb.uv[i] - glm::floor(fb.uv[i]);
-                        fb.color[i] = packColor(glm::vec3(f.x, f.y, 0));
-                    }
-                    break;
-                default: break;
-                }
-            }
+        applyDebugView(debugView, r[0], r[1], r[2], r[3], s.triangleId.data(), fb);
     });
     for (std::size_t n : shadedPerTile) stats.pixelsShaded += n;
     stats.shadeMs = msSince(t2);

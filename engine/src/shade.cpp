@@ -1,5 +1,8 @@
 #include "shade.h"
 
+#include "lighting.h"
+#include "texcoord.h"
+
 #include <texview/texture.h>
 
 #include <algorithm>
@@ -69,9 +72,6 @@ inline glm::vec3 shadingNormal(const DrawState& st, const TriangleFrame& f, cons
     const glm::vec3 po = blend3(f.v[0]->object, f.v[1]->object, f.v[2]->object, b.b1, b.b2);
     return perturbNormal(n, st.normalFromObject * bumpGradient(po, st.object->bump.frequency), st.object->bump.amplitude);
 }
-
-// Wraps a coordinate difference across the u = 0/1 seam of the angular projections.
-inline float wrapDelta(float d) { return d - std::round(d); }
 
 template <Shading S, TexKind K, TexCoordMode M>
 void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,

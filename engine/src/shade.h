@@ -27,9 +27,6 @@ struct ShadeTarget {
     std::uint32_t background;
 };
 
-// How a draw's texture coordinates are produced per pixel.
-enum class TexKind { None, TriangleUv, ProjectPerPixel, Procedural };
-
 using ShadeRunFn = void (*)(const ShadeInputs&, const Triangle&, int y, int xBegin, int xEnd, std::uint32_t* out,
                             glm::vec2* uvOut);
 

@@ -10,10 +10,6 @@ namespace texview {
 
 namespace {
 
-constexpr float kPi = 3.14159265358979323846f;
-constexpr float kInvTwoPi = 1.0f / (2.0f * kPi);
-constexpr float kInvPi = 1.0f / kPi;
-
 // Weights of a box filter that shrinks n source texels to m (m = max(1, n/2)): output texel i
 // covers the source interval [i*n/m, (i+1)*n/m), each source texel weighted by its overlap.
 struct BoxTaps {
@@ -39,27 +35,6 @@ std::vector<BoxTaps> boxTaps(int n, int m) {
 }
 
 }  // namespace
-
-// ---------------------------------------------------------------------------------------------
-// Texture coordinates (SPEC §4)
-
-glm::vec2 projectTexcoord(Projection projection, glm::vec3 p, glm::vec2 meshUv) {
-    switch (projection) {
-    case Projection::Uv:
-        return meshUv;
-    case Projection::Planar:
-        return {(p.x + 1.0f) * 0.5f, (p.y + 1.0f) * 0.5f};
-    case Projection::Cylindrical:
-        return {std::atan2(p.y, p.x) * kInvTwoPi + 0.5f, (p.z + 1.0f) * 0.5f};
-    case Projection::Spherical: {
-        float r = std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
-        // The centre has no direction; give it the equator rather than NaN.
-        float cosA = r > 0.0f ? std::clamp(p.z / r, -1.0f, 1.0f) : 0.0f;
-        return {std::atan2(p.y, p.x) * kInvTwoPi + 0.5f, std::acos(cosA) * kInvPi};
-    }
-    }
-    return meshUv;
-}
 
 // ---------------------------------------------------------------------------------------------
 // Texture: RGBA8 texels and the box-filtered mip chain

@@ -1,6 +1,7 @@
 #pragma once
 // scene in, pixels out. A frame runs: vertex stage -> clip -> bin into tiles -> raster (depth and
 // triangle id) -> shade each visible pixel once.
+#include <texview/camera.h>
 #include <texview/framebuffer.h>
 #include <texview/scene.h>
 #include <texview/texture.h>
@@ -30,7 +31,10 @@ public:
     Renderer(const Renderer&) = delete;
     Renderer& operator=(const Renderer&) = delete;
 
-    // Renders scene.camera's view at scene.render.width x height into fb (resized as needed).
+    // Renders the scene through view (camera and size) into fb (resized as needed). The scene's
+    // own camera and render size are not read, so a viewer flies its camera without touching it.
+    FrameStats render(const Scene& scene, const View& view, Framebuffer& fb);
+    // The scene's own view: render(scene, viewOf(scene), fb).
     FrameStats render(const Scene& scene, Framebuffer& fb);
 
     // Problems found while rendering (a texture that failed to load, a tessellation that was

@@ -1,0 +1,142 @@
+#include "setup.h"
+
+#include "clip.h"
+#include "lighting.h"
+#include "texcoord.h"
+#include "vertex.h"
+
+#include <algorithm>
+
+namespace texview {
+
+void Batch::reset(std::size_t tiles) {
+    screen.clear();
+    varyings.clear();
+    triangles.clear();
+    rasterTriangles.clear();
+    bins.resize(tiles);
+    for (auto& b : bins) b.clear();
+}
+
+std::uint32_t Batch::addVertex(const FrameConstants& fc, const ClipVertex& v) {
+    const float invW = 1.0f / v.clip.w;
+    const glm::vec3 ndc = glm::vec3(v.clip) * invW;
+    screen.push_back({(ndc.x * 0.5f + 0.5f) * float(fc.width), (0.5f - ndc.y * 0.5f) * float(fc.height),
+                      ndc.z * 0.5f + 0.5f, invW});
+    varyings.push_back(v.var);
+    return std::uint32_t(screen.size() - 1);
+}
+
+void Batch::emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2 uv[3], const LightTerms& flat,
+                         std::uint32_t state) {
+    glm::i64vec2 p[3];
+    for (int i = 0; i < 3; ++i) p[i] = toFixed(screen[g[i]].x, screen[g[i]].y);
+    const std::int64_t area = orientation(p[0], p[1], p[2]);
+    if (area == 0) return;
+    if (area < 0) {
+        std::swap(g[1], g[2]);
+        std::swap(uv[1], uv[2]);
+        std::swap(p[1], p[2]);
+    }
+    RasterTriangle rt;
+    const float z[3] = {screen[g[0]].z, screen[g[1]].z, screen[g[2]].z};
+    if (!setupRasterTriangle(p, z, fc.width, fc.height, rt)) return;
+
+    // Barycentric gradients from the unsnapped positions that 1/w and the attributes belong to:
+    // snapping moves a vertex by up to 1/512 pixel, which a minified texture turns into texels.
+    Triangle t;
+    const ScreenVertex &s0 = screen[g[0]], &s1 = screen[g[1]], &s2 = screen[g[2]];
+    const double x0 = s0.x, y0 = s0.y;
+    const double d1x = double(s1.x) - x0, d1y = double(s1.y) - y0;
+    const double d2x = double(s2.x) - x0, d2y = double(s2.y) - y0;
+    const double det = d1x * d2y - d2x * d1y;
+    if (det == 0) return;
+    const double invDet = 1.0 / det;
+    t.x0 = float(x0);
+    t.y0 = float(y0);
+    t.l1x = float(d2y * invDet);
+    t.l1y = float(-d2x * invDet);
+    t.l2x = float(-d1y * invDet);
+    t.l2y = float(d1x * invDet);
+    for (int i = 0; i < 3; ++i) {
+        t.v[i] = g[i];
+        t.invW[i] = screen[g[i]].invW;
+        t.uv[i] = uv[i];
+    }
+    t.state = state;
+    t.flatDiffuse = flat.diffuse;
+    t.flatSpecular = flat.specular;
+
+    const std::uint32_t id = std::uint32_t(triangles.size());
+    triangles.push_back(t);
+    rasterTriangles.push_back(rt);
+    for (int ty = rt.minY / kTileSize; ty <= rt.maxY / kTileSize; ++ty)
+        for (int tx = rt.minX / kTileSize; tx <= rt.maxX / kTileSize; ++tx)
+            bins[std::size_t(ty) * fc.tilesX + tx].push_back(id);
+}
+
+void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st) {
+    const RenderSettings& rs = *fc.settings;
+    const Mesh& m = *prep.mesh;
+    const glm::vec3 eye = fc.light.eye;
+    const bool bumpNoise = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise;
+
+    transformVertices(fc, o, m, prep.worldFromObj, st, objectVertices, outcodes);
+    remap.assign(m.positions.size(), kNoTriangle);
+
+    // Primitive stage: cull, per-triangle terms, clip, emit.
+    const float outward = prep.det < 0 ? -1.0f : 1.0f;  // a mirroring transform flips the winding
+    const std::size_t nt = m.triangleCount();
+    for (std::size_t k = 0; k < nt; ++k) {
+        const std::uint32_t idx[3] = {m.indices[3 * k], m.indices[3 * k + 1], m.indices[3 * k + 2]};
+        const unsigned c0 = outcodes[idx[0]], c1 = outcodes[idx[1]], c2 = outcodes[idx[2]];
+        if (c0 & c1 & c2) continue;
+        const ClipVertex* cv[3] = {&objectVertices[idx[0]], &objectVertices[idx[1]], &objectVertices[idx[2]]};
+        const glm::vec3 w0 = cv[0]->var.world;
+        const glm::vec3 face = glm::cross(cv[1]->var.world - w0, cv[2]->var.world - w0) * outward;
+        if (m.closed && glm::dot(face, eye - w0) <= 0) continue;
+
+        LightTerms flat{glm::vec3(0), glm::vec3(0)};
+        if (rs.shading == Shading::Flat) {
+            const glm::vec3 centroid = (w0 + cv[1]->var.world + cv[2]->var.world) / 3.0f;
+            glm::vec3 n = glm::normalize(face) * (st.backSide ? -1.0f : 1.0f);
+            if (bumpNoise) {
+                const glm::vec3 po = (cv[0]->var.object + cv[1]->var.object + cv[2]->var.object) / 3.0f;
+                n = perturbNormal(n, st.normalFromObject * bumpGradient(po, o.bump.frequency), o.bump.amplitude);
+            }
+            flat = blinnPhong(fc.light, o.material, centroid, n);
+        }
+
+        glm::vec2 uv[3] = {cv[0]->var.uv, cv[1]->var.uv, cv[2]->var.uv};
+        if (prep.kind == TexKind::TriangleUv) {
+            const glm::vec3 p[3] = {cv[0]->var.object, cv[1]->var.object, cv[2]->var.object};
+            triangleTexcoords(o.texture, p, uv);
+        }
+
+        if ((c0 | c1 | c2) == 0) {
+            std::uint32_t g[3];
+            for (int i = 0; i < 3; ++i) {
+                if (remap[idx[i]] == kNoTriangle) remap[idx[i]] = addVertex(fc, *cv[i]);
+                g[i] = remap[idx[i]];
+            }
+            emitTriangle(fc, g, uv, flat, prep.state);
+            continue;
+        }
+        // Crosses a clip plane: clip a copy that carries this triangle's texture coordinates.
+        ClipVertex local[3] = {*cv[0], *cv[1], *cv[2]};
+        for (int i = 0; i < 3; ++i) local[i].var.uv = uv[i];
+        const ClipVertex* in[3] = {&local[0], &local[1], &local[2]};
+        ClipVertex poly[kMaxClipVertices];
+        const int n = clipTriangle(in, c0 | c1 | c2, poly);
+        if (n < 3) continue;
+        const std::uint32_t first = std::uint32_t(screen.size());
+        for (int i = 0; i < n; ++i) addVertex(fc, poly[i]);
+        for (int i = 1; i + 1 < n; ++i) {
+            std::uint32_t g[3] = {first, first + std::uint32_t(i), first + std::uint32_t(i + 1)};
+            glm::vec2 puv[3] = {poly[0].var.uv, poly[i].var.uv, poly[i + 1].var.uv};
+            emitTriangle(fc, g, puv, flat, prep.state);
+        }
+    }
+}
+
+}  // namespace texview

@@ -1,0 +1,61 @@
+#pragma once
+// Triangle setup: primitive assembly (back-face culling, flat terms, per-vertex texture
+// coordinates, clipping), the perspective divide and viewport, snapping to the raster's fixed
+// point, the barycentric gradients the shade stage reads, and binning into 64x64 tiles.
+// Also the one definition of the per-pixel triangle-id format.
+#include <texview/mesh.h>
+
+#include "pipeline.h"
+#include "raster.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace texview {
+
+// The per-pixel triangle id: a batch of the frame's geometry in the top bits, the triangle's
+// index in that batch below; kNoTriangle (all ones) is an uncovered pixel.
+constexpr int kBatchShift = 28;
+constexpr std::uint32_t kLocalMask = (1u << kBatchShift) - 1;
+constexpr int kMaxBatches = 15;  // batch 15 with local id 0x0fffffff is kNoTriangle
+inline std::uint32_t triangleIdBase(std::size_t batch) { return std::uint32_t(batch) << kBatchShift; }
+inline std::size_t batchOfId(std::uint32_t id) { return id >> kBatchShift; }
+inline std::uint32_t localOfId(std::uint32_t id) { return id & kLocalMask; }
+
+// Per-object state fixed before the parallel geometry stage (texture lookups and the mesh cache
+// are not thread-safe; everything after this is).
+struct ObjectPrep {
+    const Mesh* mesh = nullptr;
+    glm::mat4 worldFromObj{1.0f};
+    float det = 1;
+    TexKind kind = TexKind::None;
+    std::uint32_t state = 0;
+    bool visible = false;
+};
+
+// The geometry of a contiguous range of objects: its own vertices, triangles and tile bins, so
+// ranges run in parallel while the rasterizer still visits triangles in object order.
+struct Batch {
+    std::vector<ScreenVertex> screen;
+    std::vector<Varyings> varyings;
+    std::vector<Triangle> triangles;
+    std::vector<RasterTriangle> rasterTriangles;
+    std::vector<std::vector<std::uint32_t>> bins;
+    // Scratch for one object at a time.
+    std::vector<ClipVertex> objectVertices;
+    std::vector<unsigned> outcodes;
+    std::vector<std::uint32_t> remap;
+
+    void reset(std::size_t tiles);
+    // Vertex stage, then primitive assembly and setup for every triangle of the object.
+    void drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st);
+
+    // Perspective divide and viewport; returns the new screen vertex's index.
+    std::uint32_t addVertex(const FrameConstants& fc, const ClipVertex& v);
+    // Snaps, orients clockwise, sets up edges, depth plane and barycentric gradients, and bins.
+    // g are screen-vertex indices, uv the triangle's texture coordinates (both may be reordered).
+    void emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2 uv[3], const LightTerms& flat,
+                      std::uint32_t state);
+};
+
+}  // namespace texview

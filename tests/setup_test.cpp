@@ -1,0 +1,133 @@
+// Triangle setup on its own: the viewport transform, winding, barycentric gradients, binning and
+// the triangle-id format.
+#include "setup.h"
+
+#include <catch2/catch.hpp>
+
+using namespace texview;
+
+namespace {
+
+ClipVertex at(float ndcX, float ndcY, float ndcZ, float w, glm::vec2 uv) {
+    ClipVertex v{};
+    v.clip = {ndcX * w, ndcY * w, ndcZ * w, w};
+    v.var.uv = uv;
+    return v;
+}
+
+struct Frame {
+    RenderSettings rs;
+    FrameConstants fc;
+    Frame(int w, int h) {
+        fc.width = w;
+        fc.height = h;
+        fc.tilesX = (w + kTileSize - 1) / kTileSize;
+        fc.settings = &rs;
+    }
+};
+
+}  // namespace
+
+TEST_CASE("Triangle ids pack the batch above the local index", "[setup]") {
+    for (std::size_t batch : {0u, 1u, 7u, 14u})
+        for (std::uint32_t local : {0u, 1u, 12345u, kLocalMask - 1}) {
+            const std::uint32_t id = triangleIdBase(batch) | local;
+            CHECK(batchOfId(id) == batch);
+            CHECK(localOfId(id) == local);
+            CHECK(id != kNoTriangle);
+        }
+    CHECK(std::size_t(kMaxBatches) <= batchOfId(kNoTriangle));
+}
+
+TEST_CASE("Setup maps NDC to pixels and keeps 1/w", "[setup]") {
+    Frame f(200, 100);
+    Batch b;
+    b.reset(std::size_t(f.fc.tilesX) * 2);
+    const std::uint32_t i = b.addVertex(f.fc, at(-1, 1, -1, 2, {0, 0}));
+    const std::uint32_t j = b.addVertex(f.fc, at(0.5f, -0.5f, 1, 4, {0, 0}));
+    CHECK(b.screen[i].x == 0);
+    CHECK(b.screen[i].y == 0);
+    CHECK(b.screen[i].z == 0);
+    CHECK(b.screen[i].invW == 0.5f);
+    CHECK(b.screen[j].x == 150);
+    CHECK(b.screen[j].y == 75);
+    CHECK(b.screen[j].z == 1);
+    CHECK(b.screen[j].invW == 0.25f);
+}
+
+TEST_CASE("Setup orders triangles clockwise, with gradients that reproduce the barycentrics", "[setup]") {
+    Frame f(256, 192);
+    for (bool counterClockwise : {false, true}) {
+        Batch b;
+        b.reset(std::size_t(f.fc.tilesX) * 3);
+        std::uint32_t g[3] = {b.addVertex(f.fc, at(-0.8f, 0.7f, 0, 1, {0, 0})),
+                              b.addVertex(f.fc, at(0.6f, 0.5f, 0, 2, {1, 0})),
+                              b.addVertex(f.fc, at(-0.1f, -0.9f, 0, 3, {0, 1}))};
+        glm::vec2 uv[3] = {{0, 0}, {1, 0}, {0, 1}};
+        if (counterClockwise) std::swap(g[1], g[2]), std::swap(uv[1], uv[2]);
+        b.emitTriangle(f.fc, g, uv, {glm::vec3(0), glm::vec3(0)}, 7);
+        REQUIRE(b.triangles.size() == 1);
+        const Triangle& t = b.triangles[0];
+        CHECK(t.state == 7);
+        // Whatever the input order, the stored order is clockwise on screen (y down) and each
+        // vertex keeps its own texture coordinate.
+        const ScreenVertex &s0 = b.screen[t.v[0]], &s1 = b.screen[t.v[1]], &s2 = b.screen[t.v[2]];
+        CHECK((s1.x - s0.x) * (s2.y - s0.y) - (s1.y - s0.y) * (s2.x - s0.x) > 0);
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t original = t.v[k] == g[0] ? 0 : t.v[k] == g[1] ? 1 : 2;
+            CHECK(t.uv[k] == uv[original]);
+            CHECK(t.invW[k] == b.screen[t.v[k]].invW);
+        }
+        // l1 and l2 are 1 at their own vertex and 0 at the others.
+        const auto l = [&](const ScreenVertex& s) {
+            const float px = s.x - t.x0, py = s.y - t.y0;
+            return glm::vec2(t.l1x * px + t.l1y * py, t.l2x * px + t.l2y * py);
+        };
+        CHECK(l(s0).x == Approx(0).margin(1e-6));
+        CHECK(l(s0).y == Approx(0).margin(1e-6));
+        CHECK(l(s1).x == Approx(1).margin(1e-5));
+        CHECK(l(s1).y == Approx(0).margin(1e-5));
+        CHECK(l(s2).x == Approx(0).margin(1e-5));
+        CHECK(l(s2).y == Approx(1).margin(1e-5));
+    }
+}
+
+TEST_CASE("Setup bins a triangle into exactly the tiles its bounding box touches", "[setup]") {
+    Frame f(320, 200);  // 5 x 4 tiles, the last row and column partial
+    Batch b;
+    const int tiles = f.fc.tilesX * 4;
+    b.reset(std::size_t(tiles));
+    // Pixels (70..250) x (10..140): tile columns 1..3, rows 0..2.
+    const auto ndc = [&](float px, float py) { return glm::vec2(px / 160.0f - 1, 1 - py / 100.0f); };
+    const glm::vec2 a = ndc(70, 10), c = ndc(250, 60), e = ndc(90, 140);
+    std::uint32_t g[3] = {b.addVertex(f.fc, at(a.x, a.y, 0, 1, {})), b.addVertex(f.fc, at(c.x, c.y, 0, 1, {})),
+                          b.addVertex(f.fc, at(e.x, e.y, 0, 1, {}))};
+    glm::vec2 uv[3] = {};
+    b.emitTriangle(f.fc, g, uv, {glm::vec3(0), glm::vec3(0)}, 0);
+    REQUIRE(b.triangles.size() == 1);
+    for (int tile = 0; tile < tiles; ++tile) {
+        const int tx = tile % f.fc.tilesX, ty = tile / f.fc.tilesX;
+        const bool inside = tx >= 1 && tx <= 3 && ty >= 0 && ty <= 2;
+        INFO("tile " << tx << "," << ty);
+        CHECK(b.bins[std::size_t(tile)].size() == (inside ? 1u : 0u));
+    }
+}
+
+TEST_CASE("Setup drops triangles that cover no pixel centre or have no area", "[setup]") {
+    Frame f(64, 64);
+    Batch b;
+    b.reset(1);
+    // Collinear.
+    std::uint32_t g[3] = {b.addVertex(f.fc, at(-0.5f, -0.5f, 0, 1, {})), b.addVertex(f.fc, at(0, 0, 0, 1, {})),
+                          b.addVertex(f.fc, at(0.5f, 0.5f, 0, 1, {}))};
+    glm::vec2 uv[3] = {};
+    b.emitTriangle(f.fc, g, uv, {glm::vec3(0), glm::vec3(0)}, 0);
+    // A sliver between pixel centres: x from 10.6 to 10.9 pixels.
+    const auto ndcX = [](float px) { return px / 32.0f - 1; };
+    std::uint32_t h[3] = {b.addVertex(f.fc, at(ndcX(10.6f), 0.5f, 0, 1, {})),
+                          b.addVertex(f.fc, at(ndcX(10.9f), 0.5f, 0, 1, {})),
+                          b.addVertex(f.fc, at(ndcX(10.7f), -0.5f, 0, 1, {}))};
+    b.emitTriangle(f.fc, h, uv, {glm::vec3(0), glm::vec3(0)}, 0);
+    CHECK(b.triangles.empty());
+    CHECK(b.bins[0].empty());
+}
