@@ -10,6 +10,12 @@ target_compile_definitions(texview_tests PRIVATE
 include(Catch)
 catch_discover_tests(texview_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
+# The steady-state frame allocates nothing: its own program, since it replaces operator new.
+add_executable(texview_alloc_test alloc/alloc_test.cpp)
+target_link_libraries(texview_alloc_test PRIVATE texview_engine)
+target_compile_definitions(texview_alloc_test PRIVATE TEXVIEW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME alloc.steady_frame COMMAND texview_alloc_test)
+
 # Command-line and window tests run the real binary (shell scripts under tests/cli).
 if(TEXVIEW_BUILD_APP)
   file(GLOB TEXVIEW_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)

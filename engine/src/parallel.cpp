@@ -25,7 +25,7 @@ void WorkerPool::ensureWorkers(int n) {
 void WorkerPool::drain() {
     for (int i = next_.fetch_add(1); i < count_; i = next_.fetch_add(1)) {
         try {
-            (*body_)(i);
+            thunk_(body_, i);
         } catch (...) {
             std::lock_guard<std::mutex> lock(errorMutex_);
             if (!error_) error_ = std::current_exception();
@@ -49,16 +49,17 @@ void WorkerPool::workerLoop(int index) {
     }
 }
 
-void WorkerPool::parallelFor(int threads, int count, const std::function<void(int)>& body) {
+void WorkerPool::run(int threads, int count, Thunk thunk, void* body) {
     const int helpers = std::min(threads, count) - 1;
     if (helpers <= 0) {
-        for (int i = 0; i < count; ++i) body(i);
+        for (int i = 0; i < count; ++i) thunk(body, i);
         return;
     }
     {
         std::lock_guard<std::mutex> lock(mutex_);
         ensureWorkers(helpers);
-        body_ = &body;
+        thunk_ = thunk;
+        body_ = body;
         count_ = count;
         next_ = 0;
         active_ = helpers;

@@ -47,6 +47,11 @@ struct Renderer::Impl {
     std::vector<ShadeRunFn> kernels;
     std::vector<Batch> batches;
     std::vector<std::uint32_t> triangleId;
+    // Per-frame lists, kept between frames so that a steady frame allocates nothing.
+    std::vector<std::size_t> visible;
+    std::vector<std::size_t> batchStart;
+    std::vector<ShadeInputs> inputs;
+    std::vector<std::size_t> shadedPerTile;
 
     std::vector<std::string> messages;  // besides the texture library's own
     std::set<std::string> reported;      // each message once, not once per frame
@@ -160,12 +165,14 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
     s.prepareObjects(scene, view, fc, stats);
 
     // Contiguous object ranges of roughly equal triangle counts, one batch each.
-    std::vector<std::size_t> visible;
+    std::vector<std::size_t>& visible = s.visible;
+    visible.clear();
     std::size_t work = 0;
     for (std::size_t i = 0; i < s.preps.size(); ++i)
         if (s.preps[i].visible) visible.push_back(i), work += s.preps[i].mesh->triangleCount();
     const int batchCount = std::clamp(std::min(int(visible.size()), 2 * stats.threads), 1, kMaxBatches);
-    std::vector<std::size_t> batchStart(std::size_t(batchCount) + 1, visible.size());
+    std::vector<std::size_t>& batchStart = s.batchStart;
+    batchStart.assign(std::size_t(batchCount) + 1, visible.size());
     batchStart[0] = 0;
     {
         std::size_t acc = 0;
@@ -215,14 +222,16 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
     stats.rasterMs = msSince(t1);
 
     const auto t2 = Clock::now();
-    std::vector<ShadeInputs> inputs;
+    std::vector<ShadeInputs>& inputs = s.inputs;
+    inputs.clear();
     for (const Batch& b : s.batches)
         inputs.push_back({b.screen.data(), b.varyings.data(), b.triangles.data(), s.states.data(), fc.light, rs.filter,
                           std::max(1, rs.span)});
     // Debug views draw on black; the depth view stretches the frame's own depth range.
     const glm::vec3 bg = rs.debug == DebugView::None ? rs.background : glm::vec3(0);
     const DebugViewFrame debugView = prepareDebugView(rs.debug, view.camera, fb);
-    std::vector<std::size_t> shadedPerTile(std::size_t(tileCount), 0);
+    std::vector<std::size_t>& shadedPerTile = s.shadedPerTile;
+    shadedPerTile.assign(std::size_t(tileCount), 0);
     s.pool.parallelFor(stats.threads, tileCount, [&](int tile) {
         int r[4];
         tileRect(tile, r);

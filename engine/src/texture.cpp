@@ -166,12 +166,13 @@ std::string TextureLibrary::resolve(const std::string& name, const std::string& 
 const Texture& TextureLibrary::get(const std::string& name, const std::string& sceneDir) {
     if (!placeholder_) placeholder_ = std::make_unique<Texture>(placeholderImage());
     // Resolving touches the file system; do it once per (folder, name) until clear().
-    const std::string lookup = sceneDir + '\0' + name;
-    auto named = resolved_.find(lookup);
-    if (named == resolved_.end()) named = resolved_.emplace(lookup, resolve(name, sceneDir)).first;
+    lookup_.assign(sceneDir).append(1, '\0').append(name);
+    auto named = resolved_.find(lookup_);
+    if (named == resolved_.end()) named = resolved_.emplace(lookup_, resolve(name, sceneDir)).first;
     const std::string& resolved = named->second;
     // Unresolved names get a key no real path can have, so they are reported once as well.
-    const std::string key = resolved.empty() ? std::string(1, '\0') + sceneDir + '\0' + name : resolved;
+    if (resolved.empty()) key_.assign(1, '\0').append(lookup_);
+    const std::string& key = resolved.empty() ? key_ : resolved;
     if (auto it = cache_.find(key); it != cache_.end()) return it->second ? *it->second : *placeholder_;
 
     std::unique_ptr<Texture> texture;

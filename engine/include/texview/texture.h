@@ -263,6 +263,7 @@ private:
     std::map<std::string, std::string> resolved_;            // sceneDir '\0' name -> resolved path
     std::vector<std::string> messages_;
     std::unique_ptr<Texture> placeholder_;
+    std::string lookup_, key_;  // reused key buffers: a frame that finds every texture allocates nothing
 };
 
 // Solid texture colour at object-space point p (the seed's §2.6).
