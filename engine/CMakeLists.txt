@@ -4,8 +4,12 @@ add_library(texview_engine STATIC ${TEXVIEW_ENGINE_SOURCES})
 target_include_directories(texview_engine PUBLIC include PRIVATE src)
 target_link_libraries(texview_engine
   PUBLIC glm::glm texview_options
-  PRIVATE nlohmann_json::nlohmann_json texview::stb Threads::Threads)
+  PRIVATE nlohmann_json::nlohmann_json texview::stb texview::hwy Threads::Threads)
 target_compile_definitions(texview_engine PRIVATE
   TEXVIEW_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets"
   GLM_FORCE_INLINE)
 target_compile_definitions(texview_engine PUBLIC GLM_ENABLE_EXPERIMENTAL)
+# The SIMD kernels repeat the scalar kernels' arithmetic operation for operation, so that the
+# colours agree bit for bit. GCC contracts a*b+c into FMA by default in C++ wherever the target
+# has FMA (the AVX2 and AVX-512 builds of these files); forbid it here.
+set_source_files_properties(src/shade_simd.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -1,7 +1,7 @@
 # One test program, one file per pipeline stage (tests/<stage>_test.cpp), registered with CTest.
 file(GLOB TEXVIEW_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(texview_tests test_main.cpp support.cpp ${TEXVIEW_TEST_SOURCES})
-target_link_libraries(texview_tests PRIVATE texview_engine Catch2::Catch2 texview::stb)
+target_link_libraries(texview_tests PRIVATE texview_engine Catch2::Catch2 texview::stb texview::hwy)
 # The private stage headers (setup, shade, the SIMD kernels) have unit tests of their own.
 target_include_directories(texview_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_compile_definitions(texview_tests PRIVATE

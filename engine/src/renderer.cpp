@@ -116,7 +116,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         prep.state = std::uint32_t(states.size());
         states.push_back(st);
         kernels.push_back(rs.debug == DebugView::Normals ? normalsDebugKernel()
-                                                         : selectShadeKernel(rs.shading, prep.kind, rs.texcoords));
+                                                         : selectShadeKernel(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
     }
 }
 

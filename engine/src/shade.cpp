@@ -1,6 +1,7 @@
 #include "shade.h"
 
 #include "lighting.h"
+#include "shade_simd.h"
 #include "texcoord.h"
 
 #include <texview/texture.h>
@@ -211,12 +212,17 @@ ShadeRunFn byKind(TexKind kind, TexCoordMode mode) {
 
 }  // namespace
 
-ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode) {
+ShadeRunFn selectScalarShadeKernel(Shading shading, TexKind kind, TexCoordMode mode) {
     switch (shading) {
     case Shading::Flat: return byKind<Shading::Flat>(kind, mode);
     case Shading::Phong: return byKind<Shading::Phong>(kind, mode);
     default: return byKind<Shading::Gouraud>(kind, mode);
     }
+}
+
+ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
+    if (ShadeRunFn simd = selectSimdShadeKernel(shading, kind, mode, bumpPerPixel)) return simd;
+    return selectScalarShadeKernel(shading, kind, mode);
 }
 
 ShadeRunFn normalsDebugKernel() { return &normalsRun; }

@@ -30,7 +30,10 @@ struct ShadeTarget {
 using ShadeRunFn = void (*)(const ShadeInputs&, const Triangle&, int y, int xBegin, int xEnd, std::uint32_t* out,
                             glm::vec2* uvOut);
 
-ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode);
+// The kernel a draw uses: the SIMD one where it exists (shade_simd.h), else the scalar one.
+ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
+// The scalar reference kernel, one pixel at a time.
+ShadeRunFn selectScalarShadeKernel(Shading shading, TexKind kind, TexCoordMode mode);
 ShadeRunFn normalsDebugKernel();
 
 // Shades one tile. A pixel's triangle id is (batch << batchShift) | index, `inputs` holds one

@@ -1,0 +1,251 @@
+// The SIMD shading kernels: the pixels of a run in vectors of 4 (SSE4), 8 (AVX2) or 16 (AVX-512)
+// lanes, structure of arrays, compiled once per target by Highway and picked at run time
+// (HWY_DYNAMIC_DISPATCH), so one binary uses the widest unit the CPU has.
+//
+// Every lane performs the scalar kernel's floating-point operations in the scalar kernel's
+// order (shade.cpp, lighting.h; no fused multiply-add, exact division and square root), so the
+// colours equal the scalar path's bit for bit; simd_test.cpp checks it on every target. The
+// texture sample itself is fetched lane by lane with the scalar sampler.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "shade_simd.cpp"
+#include <hwy/foreach_target.h>  // must come before highway.h
+#include <hwy/highway.h>
+
+#include "shade_simd.h"
+
+#include <texview/texture.h>
+
+#include <cstring>
+
+HWY_BEFORE_NAMESPACE();
+namespace texview {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using D = hn::ScalableTag<float>;
+using DI = hn::RebindToSigned<D>;
+using V = hn::Vec<D>;
+using VI = hn::Vec<DI>;
+
+constexpr int kMaxLanes = 16;  // AVX-512 floats
+
+struct V3 {
+    V x, y, z;
+};
+
+HWY_INLINE V3 set3(D d, glm::vec3 a) { return {hn::Set(d, a.x), hn::Set(d, a.y), hn::Set(d, a.z)}; }
+
+// a + (b - a) * w1 + (c - a) * w2, per component, as blend3 in shade.cpp.
+HWY_INLINE V blend(D d, float a, float b, float c, V w1, V w2) {
+    return hn::Add(hn::Add(hn::Set(d, a), hn::Mul(hn::Set(d, b - a), w1)), hn::Mul(hn::Set(d, c - a), w2));
+}
+HWY_INLINE V3 blend3(D d, glm::vec3 a, glm::vec3 b, glm::vec3 c, V w1, V w2) {
+    return {blend(d, a.x, b.x, c.x, w1, w2), blend(d, a.y, b.y, c.y, w1, w2), blend(d, a.z, b.z, c.z, w1, w2)};
+}
+
+// glm::dot: (x + y) + z of the products.
+HWY_INLINE V dot3(V3 a, V3 b) { return hn::Add(hn::Add(hn::Mul(a.x, b.x), hn::Mul(a.y, b.y)), hn::Mul(a.z, b.z)); }
+// glm::normalize: v * (1 / sqrt(dot(v, v))).
+HWY_INLINE V3 normalize3(D d, V3 v) {
+    const V inv = hn::Div(hn::Set(d, 1.0f), hn::Sqrt(dot3(v, v)));
+    return {hn::Mul(v.x, inv), hn::Mul(v.y, inv), hn::Mul(v.z, inv)};
+}
+// glm::max(x, y) = x < y ? y : x, and glm::min(x, y) = y < x ? y : x (NaN behaves as there).
+HWY_INLINE V glmMax(V x, V y) { return hn::IfThenElse(hn::Lt(x, y), y, x); }
+HWY_INLINE V glmMin(V x, V y) { return hn::IfThenElse(hn::Lt(y, x), y, x); }
+
+// powUnit (lighting.h) lane by lane: the same polynomials, the same steps.
+HWY_INLINE V powUnit(D d, V x, float y) {
+    const DI di;
+    VI bits = hn::BitCast(di, x);
+    VI e = hn::Sub(hn::And(hn::ShiftRight<23>(bits), hn::Set(di, 0xff)), hn::Set(di, 127));
+    bits = hn::Or(hn::And(bits, hn::Set(di, 0x7fffff)), hn::Set(di, 0x3f800000));
+    V m = hn::BitCast(d, bits);
+    const auto big = hn::Gt(m, hn::Set(d, 1.41421356f));
+    m = hn::IfThenElse(big, hn::Mul(m, hn::Set(d, 0.5f)), m);
+    e = hn::IfThenElse(hn::RebindMask(di, big), hn::Add(e, hn::Set(di, 1)), e);
+    const V one = hn::Set(d, 1.0f);
+    const V t = hn::Div(hn::Sub(m, one), hn::Add(m, one)), t2 = hn::Mul(t, t);
+    V poly = hn::Add(hn::Set(d, 0.577078016f), hn::Mul(t2, hn::Set(d, 0.412198585f)));
+    poly = hn::Add(hn::Set(d, 0.961796694f), hn::Mul(t2, poly));
+    poly = hn::Add(hn::Set(d, 2.88539008f), hn::Mul(t2, poly));
+    const V log2m = hn::Mul(t, poly);
+    const V z = glmMin(hn::Mul(hn::Set(d, y), hn::Add(hn::ConvertTo(d, e), log2m)), hn::Set(d, 127.0f));
+    const V fi = hn::Round(z);
+    const V f = hn::Mul(hn::Sub(z, fi), hn::Set(d, 0.693147181f));
+    V p = hn::Add(hn::Set(d, 0.00833333333f), hn::Mul(f, hn::Set(d, 0.00138888889f)));
+    p = hn::Add(hn::Set(d, 0.0416666667f), hn::Mul(f, p));
+    p = hn::Add(hn::Set(d, 0.166666667f), hn::Mul(f, p));
+    p = hn::Add(hn::Set(d, 0.5f), hn::Mul(f, p));
+    p = hn::Add(one, hn::Mul(f, p));
+    p = hn::Add(one, hn::Mul(f, p));
+    const VI scaleBits = hn::ShiftLeft<23>(hn::Add(hn::ConvertTo(di, fi), hn::Set(di, 127)));
+    V r = hn::Mul(p, hn::BitCast(d, scaleBits));
+    r = hn::IfThenZeroElse(hn::Lt(z, hn::Set(d, -126.0f)), r);
+    // !(x > 0): 1 for a zero exponent, else 0.
+    return hn::IfThenElse(hn::Gt(x, hn::Zero(d)), r, hn::Set(d, y == 0 ? 1.0f : 0.0f));
+}
+
+// packColor: clamp to [0,1], * 255 + 0.5, truncate; RGBA8 with alpha 255.
+HWY_INLINE VI packColor(D d, V3 c) {
+    const DI di;
+    const V zero = hn::Zero(d), one = hn::Set(d, 1.0f), k = hn::Set(d, 255.0f), half = hn::Set(d, 0.5f);
+    const auto byte = [&](V v) { return hn::ConvertTo(di, hn::Add(hn::Mul(glmMin(glmMax(v, zero), one), k), half)); };
+    return hn::Or(hn::Or(byte(c.x), hn::ShiftLeft<8>(byte(c.y))),
+                  hn::Or(hn::ShiftLeft<16>(byte(c.z)), hn::Set(di, std::int32_t(0xff000000u))));
+}
+
+template <Shading S, bool Textured>
+void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
+               glm::vec2* uvOut) {
+    const D d;
+    const DI di;
+    const int lanes = int(hn::Lanes(d));
+    const DrawState& st = in.states[t.state];
+    const Material& mat = st.object->material;
+    const LightingContext& lc = in.light;
+    const Varyings* v[3] = {&in.varyings[t.v[0]], &in.varyings[t.v[1]], &in.varyings[t.v[2]]};
+
+    // TriangleFrame and PerspectiveGradient of shade.cpp, per run.
+    const float iw0 = t.invW[0], diw1 = t.invW[1] - iw0, diw2 = t.invW[2] - iw0;
+    const float qx = t.l1x * diw1 + t.l2x * diw2, qy = t.l1y * diw1 + t.l2y * diw2;
+    const float py = float(y) + 0.5f - t.y0;
+    const bool trilinear = in.filter == Filter::Trilinear;
+    glm::vec2 ax{0}, ay{0};
+    if (Textured && trilinear) {
+        const float iw1 = iw0 + diw1, iw2 = iw0 + diw2;
+        const glm::vec2 d1 = t.uv[1] * iw1 - t.uv[0] * iw0, d2 = t.uv[2] * iw2 - t.uv[0] * iw0;
+        ax = d1 * t.l1x + d2 * t.l2x;
+        ay = d1 * t.l1y + d2 * t.l2y;
+    }
+
+    const V vl1x = hn::Set(d, t.l1x), vl2x = hn::Set(d, t.l2x);
+    const V vl1y = hn::Set(d, t.l1y * py), vl2y = hn::Set(d, t.l2y * py);
+    const V viw0 = hn::Set(d, iw0), vdiw1 = hn::Set(d, diw1), vdiw2 = hn::Set(d, diw2);
+    const V viw1 = hn::Set(d, iw0 + diw1), viw2 = hn::Set(d, iw0 + diw2);
+    const V half = hn::Set(d, 0.5f), x0 = hn::Set(d, t.x0), one = hn::Set(d, 1.0f);
+    const V3 diffuseBase = set3(d, mat.ka * lc.ambient);
+
+    HWY_ALIGN float ua[kMaxLanes], va[kMaxLanes], dux[kMaxLanes], dvx[kMaxLanes], duy[kMaxLanes], dvy[kMaxLanes];
+    HWY_ALIGN float ar[kMaxLanes], ag[kMaxLanes], ab[kMaxLanes];
+    HWY_ALIGN std::int32_t packed[kMaxLanes];
+
+    for (int x = xBegin; x < xEnd; x += lanes) {
+        const int count = std::min(lanes, xEnd - x);
+        const V px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::Iota(di, x)), half), x0);
+        const V l1 = hn::Add(hn::Mul(vl1x, px), vl1y);
+        const V l2 = hn::Add(hn::Mul(vl2x, px), vl2y);
+        const V invQ = hn::Div(one, hn::Add(hn::Add(viw0, hn::Mul(l1, vdiw1)), hn::Mul(l2, vdiw2)));
+        const V b1 = hn::Mul(hn::Mul(l1, viw1), invQ);
+        const V b2 = hn::Mul(hn::Mul(l2, viw2), invQ);
+
+        V3 albedo = set3(d, mat.color);
+        if constexpr (Textured) {
+            const V u = blend(d, t.uv[0].x, t.uv[1].x, t.uv[2].x, b1, b2);
+            const V w = blend(d, t.uv[0].y, t.uv[1].y, t.uv[2].y, b1, b2);
+            hn::Store(u, d, ua);
+            hn::Store(w, d, va);
+            if (trilinear) {
+                const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
+                hn::Store(hn::Mul(hn::Sub(hn::Set(d, ax.x), hn::Mul(u, vqx)), invQ), d, dux);
+                hn::Store(hn::Mul(hn::Sub(hn::Set(d, ax.y), hn::Mul(w, vqx)), invQ), d, dvx);
+                hn::Store(hn::Mul(hn::Sub(hn::Set(d, ay.x), hn::Mul(u, vqy)), invQ), d, duy);
+                hn::Store(hn::Mul(hn::Sub(hn::Set(d, ay.y), hn::Mul(w, vqy)), invQ), d, dvy);
+            }
+            for (int i = 0; i < count; ++i) {
+                const glm::vec2 uv(ua[i], va[i]);
+                const glm::vec2 dx = trilinear ? glm::vec2(dux[i], dvx[i]) : glm::vec2(0);
+                const glm::vec2 dy = trilinear ? glm::vec2(duy[i], dvy[i]) : glm::vec2(0);
+                const glm::vec3 c = mat.color * st.texture->sample(in.filter, uv, dx, dy);
+                ar[i] = c.x, ag[i] = c.y, ab[i] = c.z;
+                if (uvOut) uvOut[x - xBegin + i] = uv;
+            }
+            for (int i = count; i < lanes; ++i) ar[i] = ag[i] = ab[i] = 0;
+            albedo = {hn::Load(d, ar), hn::Load(d, ag), hn::Load(d, ab)};
+        }
+
+        V3 diffuse, specular;
+        if constexpr (S == Shading::Flat) {
+            diffuse = set3(d, t.flatDiffuse);
+            specular = set3(d, t.flatSpecular);
+        } else if constexpr (S == Shading::Gouraud) {
+            diffuse = blend3(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse, b1, b2);
+            specular = blend3(d, v[0]->specular, v[1]->specular, v[2]->specular, b1, b2);
+        } else {
+            // blinnPhong (lighting.h) with P and N interpolated.
+            const V3 p = blend3(d, v[0]->world, v[1]->world, v[2]->world, b1, b2);
+            const V3 n = normalize3(d, blend3(d, v[0]->normal, v[1]->normal, v[2]->normal, b1, b2));
+            const V3 lp = set3(d, lc.lightPosition), eye = set3(d, lc.eye);
+            const V3 l = normalize3(d, {hn::Sub(lp.x, p.x), hn::Sub(lp.y, p.y), hn::Sub(lp.z, p.z)});
+            const V3 e = normalize3(d, {hn::Sub(eye.x, p.x), hn::Sub(eye.y, p.y), hn::Sub(eye.z, p.z)});
+            const V nl = dot3(n, l);
+            const V kdNl = hn::Mul(hn::Set(d, mat.kd), glmMax(nl, hn::Zero(d)));
+            diffuse = {hn::Add(diffuseBase.x, hn::Mul(kdNl, hn::Set(d, lc.lightRadiance.x))),
+                       hn::Add(diffuseBase.y, hn::Mul(kdNl, hn::Set(d, lc.lightRadiance.y))),
+                       hn::Add(diffuseBase.z, hn::Mul(kdNl, hn::Set(d, lc.lightRadiance.z)))};
+            const V3 h = normalize3(d, {hn::Add(l.x, e.x), hn::Add(l.y, e.y), hn::Add(l.z, e.z)});
+            const V nh = glmMax(dot3(n, h), hn::Zero(d));
+            const V ksPow = hn::Mul(hn::Set(d, mat.ks), powUnit(d, nh, mat.shininess));
+            const auto lit = hn::Gt(nl, hn::Zero(d));
+            specular = {hn::IfThenElseZero(lit, hn::Mul(ksPow, hn::Set(d, lc.lightRadiance.x))),
+                        hn::IfThenElseZero(lit, hn::Mul(ksPow, hn::Set(d, lc.lightRadiance.y))),
+                        hn::IfThenElseZero(lit, hn::Mul(ksPow, hn::Set(d, lc.lightRadiance.z)))};
+        }
+        const V3 c = {hn::Add(hn::Mul(albedo.x, diffuse.x), specular.x), hn::Add(hn::Mul(albedo.y, diffuse.y), specular.y),
+                      hn::Add(hn::Mul(albedo.z, diffuse.z), specular.z)};
+        const VI rgba = packColor(d, c);
+        if (count == lanes) {
+            hn::StoreU(rgba, di, reinterpret_cast<std::int32_t*>(out + (x - xBegin)));
+        } else {
+            hn::Store(rgba, di, packed);
+            std::memcpy(out + (x - xBegin), packed, std::size_t(count) * sizeof(std::uint32_t));
+        }
+    }
+}
+
+// One entry point per target; `which` is a SimdKernel.
+void shadeRunSimd(int which, const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd,
+                  std::uint32_t* out, glm::vec2* uvOut) {
+    switch (SimdKernel(which)) {
+    case SimdKernel::FlatPlain: return shadeRunT<Shading::Flat, false>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::FlatTextured: return shadeRunT<Shading::Flat, true>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::GouraudPlain: return shadeRunT<Shading::Gouraud, false>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::GouraudTextured: return shadeRunT<Shading::Gouraud, true>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::PhongPlain: return shadeRunT<Shading::Phong, false>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::PhongTextured: return shadeRunT<Shading::Phong, true>(in, t, y, xBegin, xEnd, out, uvOut);
+    }
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace texview
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace texview {
+
+HWY_EXPORT(shadeRunSimd);
+
+namespace {
+template <SimdKernel K>
+void dispatched(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
+                glm::vec2* uvOut) {
+    HWY_DYNAMIC_DISPATCH(shadeRunSimd)(int(K), in, t, y, xBegin, xEnd, out, uvOut);
+}
+}  // namespace
+
+ShadeRunFn selectSimdShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
+    const bool textured = kind == TexKind::TriangleUv && mode == TexCoordMode::Perspective;
+    if (!(kind == TexKind::None || textured)) return nullptr;
+    switch (shading) {
+    case Shading::Flat: return textured ? &dispatched<SimdKernel::FlatTextured> : &dispatched<SimdKernel::FlatPlain>;
+    case Shading::Gouraud:
+        return textured ? &dispatched<SimdKernel::GouraudTextured> : &dispatched<SimdKernel::GouraudPlain>;
+    case Shading::Phong:
+        if (bumpPerPixel) return nullptr;
+        return textured ? &dispatched<SimdKernel::PhongTextured> : &dispatched<SimdKernel::PhongPlain>;
+    }
+    return nullptr;
+}
+
+}  // namespace texview
+#endif  // HWY_ONCE
