@@ -86,8 +86,11 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
     const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
     REQUIRE(!targets.empty());
     Fixture f;
+    // A power-of-two chain takes the gathering sampler, an odd one the per-lane scalar sampler.
     const Texture pow2(randomImage(f.rng, 64, 32));
     const Texture odd(randomImage(f.rng, 37, 23));
+    REQUIRE(pow2.mipTables().pow2);
+    REQUIRE(!odd.mipTables().pow2);
 
     for (std::int64_t target : targets) {
         hwy::SetSupportedTargetsForTest(target);

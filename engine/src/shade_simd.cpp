@@ -4,13 +4,15 @@
 //
 // Every lane performs the scalar kernel's floating-point operations in the scalar kernel's
 // order (shade.cpp, lighting.h; no fused multiply-add, exact division and square root), so the
-// colours equal the scalar path's bit for bit; simd_test.cpp checks it on every target. The
-// texture sample itself is fetched lane by lane with the scalar sampler.
+// colours equal the scalar path's bit for bit; simd_test.cpp checks it on every target. Texels
+// are gathered per lane from the flat mip chain (sample_simd-inl.h); a texture with a level that
+// is not a power of two is sampled lane by lane with the scalar sampler.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "shade_simd.cpp"
 #include <hwy/foreach_target.h>  // must come before highway.h
 #include <hwy/highway.h>
 
+#include "sample_simd-inl.h"
 #include "shade_simd.h"
 
 #include <texview/texture.h>
@@ -125,8 +127,9 @@ void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
     const V viw1 = hn::Set(d, iw0 + diw1), viw2 = hn::Set(d, iw0 + diw2);
     const V half = hn::Set(d, 0.5f), x0 = hn::Set(d, t.x0), one = hn::Set(d, 1.0f);
     const V3 diffuseBase = set3(d, mat.ka * lc.ambient);
+    const bool gather = Textured && st.texture->mipTables().pow2;
 
-    HWY_ALIGN float ua[kMaxLanes], va[kMaxLanes], dux[kMaxLanes], dvx[kMaxLanes], duy[kMaxLanes], dvy[kMaxLanes];
+    HWY_ALIGN float ua[kMaxLanes], va[kMaxLanes], dx0[kMaxLanes], dx1[kMaxLanes], dy0[kMaxLanes], dy1[kMaxLanes];
     HWY_ALIGN float ar[kMaxLanes], ag[kMaxLanes], ab[kMaxLanes];
     HWY_ALIGN std::int32_t packed[kMaxLanes];
 
@@ -143,25 +146,37 @@ void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
         if constexpr (Textured) {
             const V u = blend(d, t.uv[0].x, t.uv[1].x, t.uv[2].x, b1, b2);
             const V w = blend(d, t.uv[0].y, t.uv[1].y, t.uv[2].y, b1, b2);
-            hn::Store(u, d, ua);
-            hn::Store(w, d, va);
+            V dux = hn::Zero(d), dvx = dux, duy = dux, dvy = dux;
             if (trilinear) {
                 const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
-                hn::Store(hn::Mul(hn::Sub(hn::Set(d, ax.x), hn::Mul(u, vqx)), invQ), d, dux);
-                hn::Store(hn::Mul(hn::Sub(hn::Set(d, ax.y), hn::Mul(w, vqx)), invQ), d, dvx);
-                hn::Store(hn::Mul(hn::Sub(hn::Set(d, ay.x), hn::Mul(u, vqy)), invQ), d, duy);
-                hn::Store(hn::Mul(hn::Sub(hn::Set(d, ay.y), hn::Mul(w, vqy)), invQ), d, dvy);
+                dux = hn::Mul(hn::Sub(hn::Set(d, ax.x), hn::Mul(u, vqx)), invQ);
+                dvx = hn::Mul(hn::Sub(hn::Set(d, ax.y), hn::Mul(w, vqx)), invQ);
+                duy = hn::Mul(hn::Sub(hn::Set(d, ay.x), hn::Mul(u, vqy)), invQ);
+                dvy = hn::Mul(hn::Sub(hn::Set(d, ay.y), hn::Mul(w, vqy)), invQ);
             }
-            for (int i = 0; i < count; ++i) {
-                const glm::vec2 uv(ua[i], va[i]);
-                const glm::vec2 dx = trilinear ? glm::vec2(dux[i], dvx[i]) : glm::vec2(0);
-                const glm::vec2 dy = trilinear ? glm::vec2(duy[i], dvy[i]) : glm::vec2(0);
-                const glm::vec3 c = mat.color * st.texture->sample(in.filter, uv, dx, dy);
-                ar[i] = c.x, ag[i] = c.y, ab[i] = c.z;
-                if (uvOut) uvOut[x - xBegin + i] = uv;
+            if (uvOut) {
+                hn::Store(u, d, ua);
+                hn::Store(w, d, va);
+                for (int i = 0; i < count; ++i) uvOut[x - xBegin + i] = glm::vec2(ua[i], va[i]);
             }
-            for (int i = count; i < lanes; ++i) ar[i] = ag[i] = ab[i] = 0;
-            albedo = {hn::Load(d, ar), hn::Load(d, ag), hn::Load(d, ab)};
+            if (gather) {
+                const sample::Rgb<D> c = sample::sample(d, *st.texture, in.filter, u, w, dux, dvx, duy, dvy);
+                albedo = {hn::Mul(albedo.x, c.r), hn::Mul(albedo.y, c.g), hn::Mul(albedo.z, c.b)};
+            } else {
+                hn::Store(u, d, ua);
+                hn::Store(w, d, va);
+                hn::Store(dux, d, dx0);
+                hn::Store(dvx, d, dx1);
+                hn::Store(duy, d, dy0);
+                hn::Store(dvy, d, dy1);
+                for (int i = 0; i < count; ++i) {
+                    const glm::vec2 uv(ua[i], va[i]);
+                    const glm::vec3 c = mat.color * st.texture->sample(in.filter, uv, {dx0[i], dx1[i]}, {dy0[i], dy1[i]});
+                    ar[i] = c.x, ag[i] = c.y, ab[i] = c.z;
+                }
+                for (int i = count; i < lanes; ++i) ar[i] = ag[i] = ab[i] = 0;
+                albedo = {hn::Load(d, ar), hn::Load(d, ag), hn::Load(d, ab)};
+            }
         }
 
         V3 diffuse, specular;

@@ -94,15 +94,18 @@ Texture::Texture(const Image& base) {
     Level level0;
     const bool valid = base.width > 0 && base.height > 0 &&
                        base.rgba.size() == std::size_t(base.width) * std::size_t(base.height) * 4;
+    // The whole chain is at most 4/3 of the base level (+1 texel per level for odd sides).
+    const std::size_t baseTexels = valid ? std::size_t(base.width) * std::size_t(base.height) : 1;
+    texels_.reserve(baseTexels + baseTexels / 3 + 64);
     if (!valid) {
         // Internal misuse; stay safe with one magenta texel rather than reading out of bounds.
         level0.width = level0.height = 1;
-        level0.texels.assign(1, 0xffff00ffu);
+        texels_.assign(1, 0xffff00ffu);
     } else {
         level0.width = base.width;
         level0.height = base.height;
-        level0.texels.resize(std::size_t(base.width) * std::size_t(base.height));
-        for (std::size_t i = 0; i < level0.texels.size(); ++i) level0.texels[i] = packTexel(&base.rgba[i * 4]);
+        texels_.resize(baseTexels);
+        for (std::size_t i = 0; i < baseTexels; ++i) texels_[i] = packTexel(&base.rgba[i * 4]);
     }
     levels_.push_back(std::move(level0));
 
@@ -112,13 +115,13 @@ Texture::Texture(const Image& base) {
     int w = levels_[0].width, h = levels_[0].height;
     while (w > 1 || h > 1) {
         const int dstW = std::max(1, w / 2), dstH = std::max(1, h / 2);
-        if (levels() == 1) boxFilter(levels_[0].texels.data(), w, h, dstW, dstH, rows, child);
+        if (levels() == 1) boxFilter(texels_.data(), w, h, dstW, dstH, rows, child);
         else boxFilter(parent.data(), w, h, dstW, dstH, rows, child);
         Level level;
         level.width = dstW;
         level.height = dstH;
-        level.texels.resize(child.size());
-        for (std::size_t i = 0; i < child.size(); ++i) level.texels[i] = packRounded(child[i]);
+        level.offset = texels_.size();
+        for (const glm::vec4& c : child) texels_.push_back(packRounded(c));
         levels_.push_back(std::move(level));
         std::swap(parent, child);
         w = dstW, h = dstH;
@@ -127,6 +130,12 @@ Texture::Texture(const Image& base) {
         l.widthF = float(l.width);
         l.heightF = float(l.height);
         l.pow2 = isPow2(l.width) && isPow2(l.height);
+        tables_.width.push_back(l.width);
+        tables_.height.push_back(l.height);
+        tables_.offset.push_back(std::int32_t(l.offset));
+        tables_.widthF.push_back(l.widthF);
+        tables_.heightF.push_back(l.heightF);
+        tables_.pow2 = tables_.pow2 && l.pow2;
     }
     lastLevelFootprint2_ = std::ldexp(1.0f, 2 * (levels() - 1));
 }
@@ -134,7 +143,7 @@ Texture::Texture(const Image& base) {
 glm::vec4 Texture::texel(int level, int x, int y) const {
     const Level& l = this->level(level);
     const int wx = detail::wrapIndex(x, l.width), wy = detail::wrapIndex(y, l.height);
-    const std::uint32_t t = l.texels[std::size_t(wy) * std::size_t(l.width) + std::size_t(wx)];
+    const std::uint32_t t = texels_[l.offset + std::size_t(wy) * std::size_t(l.width) + std::size_t(wx)];
     return glm::vec4(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u), float(t >> 24)) / 255.0f;
 }
 

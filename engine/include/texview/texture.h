@@ -69,19 +69,32 @@ public:
 
     glm::vec3 sample(Filter filter, glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy) const;
 
+    // The mip chain as flat per-level tables, for the engine's vector samplers
+    // (engine/src/sample_simd-inl.h), which gather texels of different levels in one vector.
+    struct MipTables {
+        std::vector<std::int32_t> width, height, offset;  // offset: first texel in texelData()
+        std::vector<float> widthF, heightF;
+        bool pow2 = true;                                 // every level's sides are powers of two
+    };
+    const MipTables& mipTables() const { return tables_; }
+    const std::uint32_t* texelData() const { return texels_.data(); }
+    float lastLevelFootprint2() const { return lastLevelFootprint2_; }
+
 private:
     struct Level {
         int width = 0, height = 0;
         float widthF = 0, heightF = 0;       // the same sizes, to scale sample points
         bool pow2 = false;                   // both sides powers of two: wrap with a mask
-        std::vector<std::uint32_t> texels;   // RGBA8, red in the low byte
+        std::size_t offset = 0;              // first texel in texels_
     };
     const Level& level(int l) const { return levels_[std::size_t(std::clamp(l, 0, levels() - 1))]; }
-    static detail::ByteRgb bilinearBytes(const Level& l, glm::vec2 uv);
+    detail::ByteRgb bilinearBytes(const Level& l, glm::vec2 uv) const;
     // Squared length of the longer footprint axis in level-0 texels.
     float footprint2(glm::vec2 duvdx, glm::vec2 duvdy) const;
 
     std::vector<Level> levels_;
+    std::vector<std::uint32_t> texels_;  // RGBA8, red in the low byte; level after level
+    MipTables tables_;
     float lastLevelFootprint2_ = 1;  // 4^(levels - 1): from this footprint on, the last level alone
 };
 
@@ -170,7 +183,7 @@ inline glm::vec3 unitFromBytes(ByteRgb v) { return v / 255.0f; }
 
 // Colours blend in byte units and are divided by 255 once, so a sample at a texel centre is
 // exactly byte/255.
-TEXVIEW_ALWAYS_INLINE detail::ByteRgb Texture::bilinearBytes(const Level& l, glm::vec2 uv) {
+TEXVIEW_ALWAYS_INLINE detail::ByteRgb Texture::bilinearBytes(const Level& l, glm::vec2 uv) const {
     // Texel centres sit at (i + 0.5) / W, so the blend is between floor(u*W - 0.5) and the next.
     const detail::TexelCell c = detail::texelCell(uv, l.widthF, l.heightF, 0.5f);
     int x0, x1, y0, y1;
@@ -183,8 +196,8 @@ TEXVIEW_ALWAYS_INLINE detail::ByteRgb Texture::bilinearBytes(const Level& l, glm
         x1 = x0 + 1 == l.width ? 0 : x0 + 1;
         y1 = y0 + 1 == l.height ? 0 : y0 + 1;
     }
-    const std::uint32_t* row0 = l.texels.data() + std::size_t(y0) * std::size_t(l.width);
-    const std::uint32_t* row1 = l.texels.data() + std::size_t(y1) * std::size_t(l.width);
+    const std::uint32_t* row0 = texels_.data() + l.offset + std::size_t(y0) * std::size_t(l.width);
+    const std::uint32_t* row1 = texels_.data() + l.offset + std::size_t(y1) * std::size_t(l.width);
     const detail::ByteRgb top = detail::lerpBytes(detail::unpackBytes(row0[x0]), detail::unpackBytes(row0[x1]), c.tx);
     const detail::ByteRgb bottom =
         detail::lerpBytes(detail::unpackBytes(row1[x0]), detail::unpackBytes(row1[x1]), c.tx);
@@ -196,7 +209,7 @@ TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleNearest(glm::vec2 uv) const {
     const detail::TexelCell c = detail::texelCell(uv, l.widthF, l.heightF, 0.0f);
     const int x = l.pow2 ? c.ix & (l.width - 1) : detail::wrapIndex(c.ix, l.width);
     const int y = l.pow2 ? c.iy & (l.height - 1) : detail::wrapIndex(c.iy, l.height);
-    return detail::unitFromBytes(detail::unpackBytes(l.texels[std::size_t(y) * std::size_t(l.width) + std::size_t(x)]));
+    return detail::unitFromBytes(detail::unpackBytes(texels_[l.offset + std::size_t(y) * std::size_t(l.width) + std::size_t(x)]));
 }
 
 TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleBilinear(glm::vec2 uv, int lvl) const {

@@ -1,0 +1,145 @@
+// Texture sampling for a vector of pixels: nearest, bilinear and trilinear with the texels
+// gathered from the flat mip chain (Texture::mipTables), each lane on its own level. Included once
+// per Highway target from inside a HWY_NAMESPACE (Highway's -inl.h convention).
+//
+// Every step is the scalar sampler's (texture.h) in the same order: the texel cell with floor and
+// the 1e9 guard, power-of-two wrapping, the byte-unit blends, the footprint, the level from the
+// exponent and log2Positive's polynomial, the division by 255. So each lane's colour equals what
+// Texture::sample returns for it. Textures whose levels are not all powers of two wrap with a
+// modulo; callers keep the scalar sampler for those (mipTables().pow2 is false).
+#if defined(TEXVIEW_SAMPLE_SIMD_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef TEXVIEW_SAMPLE_SIMD_INL_H_
+#undef TEXVIEW_SAMPLE_SIMD_INL_H_
+#else
+#define TEXVIEW_SAMPLE_SIMD_INL_H_
+#endif
+
+#include <hwy/highway.h>
+
+#include <texview/texture.h>
+
+HWY_BEFORE_NAMESPACE();
+namespace texview {
+namespace HWY_NAMESPACE {
+namespace sample {
+namespace hn = hwy::HWY_NAMESPACE;
+
+template <class D>
+struct Rgb {
+    hn::Vec<D> r, g, b;
+};
+
+// Bytes r, g, b of RGBA8 texels (red in the low byte) as floats.
+template <class D, class VI>
+HWY_INLINE Rgb<D> unpack(D d, VI t) {
+    const hn::RebindToSigned<D> di;
+    const VI byte = hn::Set(di, 255);
+    return {hn::ConvertTo(d, hn::And(t, byte)), hn::ConvertTo(d, hn::And(hn::ShiftRight<8>(t), byte)),
+            hn::ConvertTo(d, hn::And(hn::ShiftRight<16>(t), byte))};
+}
+
+// a + (b - a) * t per channel (lerpBytes).
+template <class D, class V>
+HWY_INLINE Rgb<D> lerp(Rgb<D> a, Rgb<D> b, V t) {
+    return {hn::Add(a.r, hn::Mul(hn::Sub(b.r, a.r), t)), hn::Add(a.g, hn::Mul(hn::Sub(b.g, a.g), t)),
+            hn::Add(a.b, hn::Mul(hn::Sub(b.b, a.b), t))};
+}
+
+// texelCell: floor(u * size - shift), with coordinates beyond 1e9 (or NaN) mapped to 0.
+template <class D, class V>
+HWY_INLINE void cell(D d, V u, V size, float shift, hn::Vec<hn::RebindToSigned<D>>& i, V& t) {
+    const hn::RebindToSigned<D> di;
+    const V f0 = hn::Sub(hn::Mul(u, size), hn::Set(d, shift));
+    const V f = hn::IfThenElseZero(hn::Lt(hn::Abs(f0), hn::Set(d, 1.0e9f)), f0);
+    const V fl = hn::Floor(f);
+    t = hn::Sub(f, fl);
+    i = hn::ConvertTo(di, fl);
+}
+
+// The bilinear blend, in byte units, on level `level` of each lane (power-of-two levels).
+template <class D, class V, class VI>
+HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, VI level, V u, V v) {
+    const hn::RebindToSigned<D> di;
+    const Texture::MipTables& mt = tex.mipTables();
+    const VI w = hn::GatherIndex(di, mt.width.data(), level), h = hn::GatherIndex(di, mt.height.data(), level);
+    const VI offset = hn::GatherIndex(di, mt.offset.data(), level);
+    VI ix, iy;
+    V tx, ty;
+    cell(d, u, hn::GatherIndex(d, mt.widthF.data(), level), 0.5f, ix, tx);
+    cell(d, v, hn::GatherIndex(d, mt.heightF.data(), level), 0.5f, iy, ty);
+    const VI one = hn::Set(di, 1);
+    const VI mx = hn::Sub(w, one), my = hn::Sub(h, one);
+    const VI x0 = hn::And(ix, mx), x1 = hn::And(hn::Add(ix, one), mx);
+    const VI row0 = hn::Add(offset, hn::Mul(hn::And(iy, my), w));
+    const VI row1 = hn::Add(offset, hn::Mul(hn::And(hn::Add(iy, one), my), w));
+    const std::int32_t* texels = reinterpret_cast<const std::int32_t*>(tex.texelData());
+    const Rgb<D> t00 = unpack(d, hn::GatherIndex(di, texels, hn::Add(row0, x0)));
+    const Rgb<D> t01 = unpack(d, hn::GatherIndex(di, texels, hn::Add(row0, x1)));
+    const Rgb<D> t10 = unpack(d, hn::GatherIndex(di, texels, hn::Add(row1, x0)));
+    const Rgb<D> t11 = unpack(d, hn::GatherIndex(di, texels, hn::Add(row1, x1)));
+    return lerp(lerp(t00, t01, tx), lerp(t10, t11, tx), ty);
+}
+
+// detail::log2Positive, lane by lane.
+template <class D, class V>
+HWY_INLINE V log2Positive(D d, V x) {
+    const hn::RebindToSigned<D> di;
+    auto bits = hn::BitCast(di, x);
+    const auto e = hn::ShiftRight<23>(hn::Sub(bits, hn::Set(di, 0x3f3504f3)));
+    bits = hn::Sub(bits, hn::ShiftLeft<23>(e));
+    const V m = hn::BitCast(d, bits), one = hn::Set(d, 1.0f);
+    const V s = hn::Div(hn::Sub(m, one), hn::Add(m, one)), s2 = hn::Mul(s, s);
+    V poly = hn::Add(hn::Set(d, 2.0f / 5.0f), hn::Mul(s2, hn::Set(d, 2.0f / 7.0f)));
+    poly = hn::Add(hn::Set(d, 2.0f / 3.0f), hn::Mul(s2, poly));
+    poly = hn::Add(hn::Set(d, 2.0f), hn::Mul(s2, poly));
+    const V lnM = hn::Mul(s, poly);
+    return hn::Add(hn::ConvertTo(d, e), hn::Mul(lnM, hn::Set(d, 1.44269504088896341f)));
+}
+
+// Texture::sample for a vector of lanes, colours in [0,1]; requires mipTables().pow2.
+template <class D, class V>
+HWY_INLINE Rgb<D> sample(D d, const Texture& tex, Filter filter, V u, V v, V dux, V dvx, V duy, V dvy) {
+    const hn::RebindToSigned<D> di;
+    const V k = hn::Set(d, 255.0f);
+    Rgb<D> c;
+    if (filter == Filter::Nearest) {
+        const Texture::MipTables& mt = tex.mipTables();
+        hn::Vec<decltype(di)> ix, iy;
+        V tx, ty;
+        cell(d, u, hn::Set(d, mt.widthF[0]), 0.0f, ix, tx);
+        cell(d, v, hn::Set(d, mt.heightF[0]), 0.0f, iy, ty);
+        const auto x = hn::And(ix, hn::Set(di, mt.width[0] - 1)), y = hn::And(iy, hn::Set(di, mt.height[0] - 1));
+        const std::int32_t* texels = reinterpret_cast<const std::int32_t*>(tex.texelData());
+        c = unpack(d, hn::GatherIndex(di, texels, hn::Add(hn::Mul(y, hn::Set(di, mt.width[0])), x)));
+    } else if (filter == Filter::Bilinear) {
+        c = bilinearBytes(d, tex, hn::Zero(di), u, v);
+    } else {
+        // footprint2, then the level: magnified (or NaN) -> 0, beyond the chain -> the last,
+        // otherwise floor(lod) from the exponent and the blend weight from the logarithm.
+        const V w0 = hn::Set(d, tex.mipTables().widthF[0]), h0 = hn::Set(d, tex.mipTables().heightF[0]);
+        const V ax = hn::Mul(dux, w0), ay = hn::Mul(dvx, h0), bx = hn::Mul(duy, w0), by = hn::Mul(dvy, h0);
+        const V fa = hn::Add(hn::Mul(ax, ax), hn::Mul(ay, ay)), fb = hn::Add(hn::Mul(bx, bx), hn::Mul(by, by));
+        const V f2 = hn::IfThenElse(hn::Lt(fa, fb), fb, fa);  // std::max
+        const auto magnified = hn::Not(hn::Gt(f2, hn::Set(d, 1.0f)));
+        const auto beyond = hn::AndNot(magnified, hn::Not(hn::Lt(f2, hn::Set(d, tex.lastLevelFootprint2()))));
+        const auto band = hn::Not(hn::Or(magnified, beyond));
+        const auto l0 = hn::ShiftRight<1>(hn::Sub(hn::ShiftRight<23>(hn::BitCast(di, f2)), hn::Set(di, 127)));
+        const V t = hn::Sub(hn::Mul(hn::Set(d, 0.5f), log2Positive(d, f2)), hn::ConvertTo(d, l0));
+        const auto last = hn::Set(di, tex.levels() - 1);
+        const auto bandI = hn::RebindMask(di, band);
+        const auto lo = hn::IfThenElse(bandI, l0, hn::IfThenElseZero(hn::RebindMask(di, beyond), last));
+        const auto hi = hn::IfThenElse(bandI, hn::Add(l0, hn::Set(di, 1)), lo);
+        const Rgb<D> a = bilinearBytes(d, tex, lo, u, v);
+        const Rgb<D> b = bilinearBytes(d, tex, hi, u, v);
+        // t = 0 gives a exactly (b - a is finite), as the scalar path's early return does.
+        c = lerp(a, b, hn::IfThenElseZero(band, t));
+    }
+    return {hn::Div(c.r, k), hn::Div(c.g, k), hn::Div(c.b, k)};
+}
+
+}  // namespace sample
+}  // namespace HWY_NAMESPACE
+}  // namespace texview
+HWY_AFTER_NAMESPACE();
+
+#endif  // TEXVIEW_SAMPLE_SIMD_INL_H_
