@@ -414,9 +414,31 @@ void handleInput(Viewer& v, double dtS) {
 
 // Step 4: the engine renders the view camera at the framebuffer size times the render scale.
 // The scene's own camera and size stay as loaded: they are what Save writes.
+bool sameCamera(const Camera& a, const Camera& b) {
+    return a.position == b.position && a.target == b.target && a.up == b.up && a.fovYDeg == b.fovYDeg &&
+           a.near == b.near && a.far == b.far;
+}
+
+// Dynamic resolution: the engine's time goes with the pixel count, scale^2, so the scale that
+// fits the budget is the last one times sqrt(budget / time). Three quarters of the frame go to the
+// engine, the rest to upload, UI and swap. Steps of 1/20 keep the buffers from resizing every frame.
+float frameScale(Viewer& v) {
+    const bool moving = !sameCamera(v.camera.camera(), v.lastCamera);
+    v.lastCamera = v.camera.camera();
+    if (!v.dynamicResolution || !moving) return v.renderScale;
+    const double budgetMs = 750.0 / std::max(1.0f, v.targetFps);
+    if (v.last.engineMs > 0) {
+        const float ideal = v.scaleUsed * float(std::sqrt(budgetMs / v.last.engineMs));
+        v.dynamicScale = std::clamp(v.dynamicScale + 0.5f * (ideal - v.dynamicScale), 0.25f, 1.0f);
+    }
+    const float stepped = std::max(0.25f, std::floor(v.dynamicScale * 20) / 20);
+    return std::min(v.renderScale, stepped);
+}
+
 double renderFrame(Viewer& v, int fbWidth, int fbHeight) {
-    const View view{v.camera.camera(), std::max(1, int(std::lround(fbWidth * v.renderScale))),
-                    std::max(1, int(std::lround(fbHeight * v.renderScale)))};
+    v.scaleUsed = frameScale(v);
+    const View view{v.camera.camera(), std::max(1, int(std::lround(fbWidth * v.scaleUsed))),
+                    std::max(1, int(std::lround(fbHeight * v.scaleUsed)))};
     auto t0 = std::chrono::steady_clock::now();
     v.stats = v.renderer.render(v.scene, view, v.fb);
     double ms = msSince(t0);
@@ -772,6 +794,8 @@ int runViewer(const ViewerOptions& options) {
         v.playing = true;
         v.fixedPlayClock = options.frames > 0;
     }
+    // A run of a fixed number of frames is a script (screenshots, timings): every frame at the set scale.
+    if (options.frames > 0) v.dynamicResolution = false;
     if (!options.statsPath.empty()) {
         v.statsFile = std::fopen(options.statsPath.c_str(), "w");
         if (!v.statsFile) {

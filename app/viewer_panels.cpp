@@ -411,6 +411,12 @@ void Viewer::drawViewPanel() {
         std::snprintf(scaleText, sizeof scaleText, "%%.2f (%dx%d)", fb.width, fb.height);
         ImGui::SliderFloat("render scale", &renderScale, 0.25f, 1.0f, scaleText);
         renderScale = std::clamp(renderScale, 0.25f, 1.0f);
+        ImGui::Checkbox("dynamic resolution", &dynamicResolution);
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("while the camera moves, lower the scale to hold the target fps");
+        if (dynamicResolution) {
+            ImGui::SliderFloat("target fps", &targetFps, 15.0f, 144.0f, "%.0f");
+            targetFps = std::clamp(targetFps, 15.0f, 144.0f);
+        }
         ImGui::Checkbox("vsync", &vsync);
         // Applied when the slider is let go: rebuilding the font while dragging would move it.
         if (!uiScaleEditing) uiScaleEdit = uiScale;
@@ -479,9 +485,11 @@ void Viewer::drawStatusBar() {
                              ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoBringToFrontOnFocus;
     if (ImGui::Begin("##status", nullptr, flags)) {
         double frame = history.empty() ? 0 : history.back().frameMs;
-        ImGui::Text("%s%s | %s %.2f u/s | %s%s%.0f fps | H: help", scenePath.empty() ? "untitled" : scenePath.c_str(),
-                    dirty ? " *" : "", cameraMode == CameraMode::Fly ? "fly" : "orbit", camera.speed(),
-                    recording ? "REC | " : "", playing ? "PLAY | " : "", frame > 0 ? 1000 / frame : 0.0);
+        ImGui::Text("%s%s | %s %.2f u/s | %s%s%.0f fps | scale %.2f%s | H: help",
+                    scenePath.empty() ? "untitled" : scenePath.c_str(), dirty ? " *" : "",
+                    cameraMode == CameraMode::Fly ? "fly" : "orbit", camera.speed(), recording ? "REC | " : "",
+                    playing ? "PLAY | " : "", frame > 0 ? 1000 / frame : 0.0, scaleUsed,
+                    scaleUsed < renderScale ? " (moving)" : "");
         if (!log.empty() && glfwGetTime() - log.back().timeS < kStatusShowS) {
             ImGui::SameLine();
             ImGui::TextColored(log.back().error ? ImVec4(1, 0.45f, 0.4f, 1) : ImVec4(0.6f, 0.9f, 0.6f, 1), "| %s",

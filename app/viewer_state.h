@@ -67,6 +67,13 @@ struct Viewer {
     CameraController camera;
     CameraMode cameraMode = CameraMode::Fly;
     float renderScale = 1;
+    // Dynamic resolution: while the camera moves, lower the scale to hold targetFps; the frame
+    // after it stops renders at renderScale again.
+    bool dynamicResolution = true;
+    float targetFps = 60;
+    float dynamicScale = 1;       // the scale the controller would use for a moving camera
+    float scaleUsed = 1;          // the scale of the last frame (shown in the status bar)
+    Camera lastCamera;            // the camera of the last frame, to tell whether it moves
     bool vsync = true;
     bool vsyncApplied = true;
     float uiScale = 1;
