@@ -62,6 +62,10 @@ struct Triangle {
     float x0, y0;                    // screen position of v[0]
     float l1x, l1y, l2x, l2y;        // screen-space gradients of barycentrics 1 and 2
     glm::vec2 uv[3];                 // texture coordinates, scale/offset applied, seams unwrapped
+    // Set up once here, read by every run of pixels: d(1/w)/dx and /dy, and the screen gradients
+    // of uv/w (for the texture-coordinate derivatives that pick the mip level).
+    float qx, qy;
+    glm::vec2 uvOverWdx, uvOverWdy;
     glm::vec3 flatDiffuse, flatSpecular;  // flat shading terms (centroid, face normal)
 };
 

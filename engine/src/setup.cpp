@@ -63,6 +63,13 @@ void Batch::emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2
         t.invW[i] = screen[g[i]].invW;
         t.uv[i] = uv[i];
     }
+    const float iw0 = t.invW[0], diw1 = t.invW[1] - iw0, diw2 = t.invW[2] - iw0;
+    t.qx = t.l1x * diw1 + t.l2x * diw2;
+    t.qy = t.l1y * diw1 + t.l2y * diw2;
+    const float iw1 = iw0 + diw1, iw2 = iw0 + diw2;
+    const glm::vec2 d1 = t.uv[1] * iw1 - t.uv[0] * iw0, d2 = t.uv[2] * iw2 - t.uv[0] * iw0;
+    t.uvOverWdx = d1 * t.l1x + d2 * t.l2x;
+    t.uvOverWdy = d1 * t.l1y + d2 * t.l2y;
     t.state = state;
     t.flatDiffuse = flat.diffuse;
     t.flatSpecular = flat.specular;

@@ -30,8 +30,8 @@ struct TriangleFrame {
         iw0 = t.invW[0];
         diw1 = t.invW[1] - iw0;
         diw2 = t.invW[2] - iw0;
-        qx = t.l1x * diw1 + t.l2x * diw2;
-        qy = t.l1y * diw1 + t.l2y * diw2;
+        qx = t.qx;
+        qy = t.qy;
     }
 
     Bary at(const Triangle& t, float px, float py) const {
@@ -56,6 +56,7 @@ template <class T>
 struct PerspectiveGradient {
     T ax{0}, ay{0};
     PerspectiveGradient() = default;
+    PerspectiveGradient(const T& x, const T& y) : ax(x), ay(y) {}
     PerspectiveGradient(const Triangle& t, const TriangleFrame& f, const T& a0, const T& a1, const T& a2) {
         const float iw1 = f.iw0 + f.diw1, iw2 = f.iw0 + f.diw2;
         const T d1 = a1 * iw1 - a0 * f.iw0, d2 = a2 * iw2 - a0 * f.iw0;
@@ -88,7 +89,7 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
     glm::vec2 affineDx{0}, affineDy{0};
     PerspectiveGradient<glm::vec2> uvGrad;
     PerspectiveGradient<glm::vec3> pGrad;
-    if (trilinear && K == TexKind::TriangleUv) uvGrad = {t, f, t.uv[0], t.uv[1], t.uv[2]};
+    if (trilinear && K == TexKind::TriangleUv) uvGrad = {t.uvOverWdx, t.uvOverWdy};
     if (trilinear && K == TexKind::ProjectPerPixel) pGrad = {t, f, f.v[0]->object, f.v[1]->object, f.v[2]->object};
     if constexpr (K == TexKind::TriangleUv && M == TexCoordMode::Affine) {
         affineDx = (t.uv[1] - t.uv[0]) * t.l1x + (t.uv[2] - t.uv[0]) * t.l2x;

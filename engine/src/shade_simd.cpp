@@ -108,18 +108,12 @@ void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
     const LightingContext& lc = in.light;
     const Varyings* v[3] = {&in.varyings[t.v[0]], &in.varyings[t.v[1]], &in.varyings[t.v[2]]};
 
-    // TriangleFrame and PerspectiveGradient of shade.cpp, per run.
+    // The triangle's frame (TriangleFrame in shade.cpp); its gradients come from setup.
     const float iw0 = t.invW[0], diw1 = t.invW[1] - iw0, diw2 = t.invW[2] - iw0;
-    const float qx = t.l1x * diw1 + t.l2x * diw2, qy = t.l1y * diw1 + t.l2y * diw2;
+    const float qx = t.qx, qy = t.qy;
     const float py = float(y) + 0.5f - t.y0;
     const bool trilinear = in.filter == Filter::Trilinear;
-    glm::vec2 ax{0}, ay{0};
-    if (Textured && trilinear) {
-        const float iw1 = iw0 + diw1, iw2 = iw0 + diw2;
-        const glm::vec2 d1 = t.uv[1] * iw1 - t.uv[0] * iw0, d2 = t.uv[2] * iw2 - t.uv[0] * iw0;
-        ax = d1 * t.l1x + d2 * t.l2x;
-        ay = d1 * t.l1y + d2 * t.l2y;
-    }
+    const glm::vec2 ax = t.uvOverWdx, ay = t.uvOverWdy;
 
     const V vl1x = hn::Set(d, t.l1x), vl2x = hn::Set(d, t.l2x);
     const V vl1y = hn::Set(d, t.l1y * py), vl2y = hn::Set(d, t.l2y * py);
