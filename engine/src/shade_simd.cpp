@@ -212,9 +212,14 @@ void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
     }
 }
 
-// One entry point per target; `which` is a SimdKernel.
-void shadeRunSimd(int which, const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd,
+// One entry point per target; `which` is a SimdKernel and `scalar` the same kernel in scalar form.
+// A run shorter than half a vector goes to the scalar kernel: the vector's fixed cost (the
+// divisions, square roots and gathers of every lane) is more than its few pixels' scalar cost
+// (sphere500-textured, whose triangles are a few pixels wide, shaded 2x slower without this on
+// AVX-512; interleaved bench runs with thresholds 0, 4, 8, 12, 16).
+void shadeRunSimd(int which, ShadeRunFn scalar, const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd,
                   std::uint32_t* out, glm::vec2* uvOut) {
+    if (xEnd - xBegin < int(hn::Lanes(D())) / 2) return scalar(in, t, y, xBegin, xEnd, out, uvOut);
     switch (SimdKernel(which)) {
     case SimdKernel::FlatPlain: return shadeRunT<Shading::Flat, false>(in, t, y, xBegin, xEnd, out, uvOut);
     case SimdKernel::FlatTextured: return shadeRunT<Shading::Flat, true>(in, t, y, xBegin, xEnd, out, uvOut);
@@ -235,10 +240,22 @@ namespace texview {
 HWY_EXPORT(shadeRunSimd);
 
 namespace {
+constexpr Shading shadingOf(SimdKernel k) {
+    return k == SimdKernel::FlatPlain || k == SimdKernel::FlatTextured         ? Shading::Flat
+           : k == SimdKernel::GouraudPlain || k == SimdKernel::GouraudTextured ? Shading::Gouraud
+                                                                               : Shading::Phong;
+}
+constexpr TexKind kindOf(SimdKernel k) {
+    return k == SimdKernel::FlatTextured || k == SimdKernel::GouraudTextured || k == SimdKernel::PhongTextured
+               ? TexKind::TriangleUv
+               : TexKind::None;
+}
+
 template <SimdKernel K>
 void dispatched(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
                 glm::vec2* uvOut) {
-    HWY_DYNAMIC_DISPATCH(shadeRunSimd)(int(K), in, t, y, xBegin, xEnd, out, uvOut);
+    static const ShadeRunFn scalar = selectScalarShadeKernel(shadingOf(K), kindOf(K), TexCoordMode::Perspective);
+    HWY_DYNAMIC_DISPATCH(shadeRunSimd)(int(K), scalar, in, t, y, xBegin, xEnd, out, uvOut);
 }
 }  // namespace
 
