@@ -1,9 +1,91 @@
 #!/usr/bin/env bash
-# Prints the markdown tables of docs/performance.md: texview bench over the example scenes and
-# every shading / texcoord / filter mode, at 1280x720. Usage: tools/bench_table.sh [texview] [frames]
+# Prints the markdown tables of docs/performance.md and docs/llvmpipe.md, at 1280x720.
+#   tools/bench_table.sh [texview] [frames]            bench over the example scenes and every
+#                                                      shading / texcoord / filter mode
+#   tools/bench_table.sh --targets [texview] [frames]  the performance targets (issue 7)
+#   tools/bench_table.sh --llvmpipe [texview] [frames] [rounds]
+#                                                      texview against llvmpipe, 2 threads,
+#                                                      interleaved rounds (needs xvfb-run)
+# Run it on a quiet machine: every figure is a wall-clock time.
 set -euo pipefail
+mode=methods
+case "${1:-}" in --targets) mode=targets; shift ;; --llvmpipe) mode=llvmpipe; shift ;; esac
 bin=${1:-build/app/texview}
 frames=${2:-20}
+rounds=${3:-8}
+machine() {
+  echo "Machine: $(nproc) cores of $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(date -u +%Y-%m-%d)," \
+       "commit $(git rev-parse --short HEAD 2>/dev/null || echo '?'), load average $(cut -d' ' -f1-3 /proc/loadavg)."
+}
+# Medians over runs of each run's median_ms, from "KEY<TAB>json" lines on stdin.
+medians() {
+  python3 -c '
+import json, statistics, sys
+runs = {}
+for line in sys.stdin:
+    key, _, js = line.rstrip("\n").partition("\t")
+    runs.setdefault(key, []).append(json.loads(js))
+for key, rs in runs.items():
+    print(key, statistics.median(r["median_ms"] for r in rs),
+          statistics.median(r.get("shade_ms", 0) for r in rs), statistics.median(r.get("geometry_ms", 0) for r in rs),
+          rs[-1].get("pixels_shaded", 0), rs[-1].get("triangles_in", 0))'
+}
+
+if [ "$mode" = targets ]; then
+  machine
+  study=(assets/scenes/study/*.json)
+  tmp=$(mktemp); trap 'rm -f "$tmp"' EXIT
+  for r in $(seq "$rounds"); do
+    for s in assets/scenes/default.json assets/scenes/grid50.json "${study[@]}"; do
+      for t in 1 2; do printf '%s@%s\t%s\n' "$s" "$t" "$("$bin" bench "$s" --frames "$frames" --threads "$t")"; done
+    done
+  done >"$tmp"
+  medians <"$tmp" >"$tmp.m"
+  get() { awk -v k="$1" -v c="$2" '$1 == k {print $c}' "$tmp.m"; }
+  d2=$(get assets/scenes/default.json@2 2)
+  shade=$(get assets/scenes/default.json@1 3) px=$(get assets/scenes/default.json@1 5)
+  geom=$(get assets/scenes/study/sphere500.json@1 4) tris=$(get assets/scenes/study/sphere500.json@1 6)
+  rss=$(/usr/bin/time -v "$bin" bench assets/scenes/study/sphere500-textured.json --frames "$frames" 2>&1 >/dev/null |
+        awk '/Maximum resident/ {printf "%.1f", $6 / 1024}')
+  echo
+  echo "| target | goal | measured |"
+  echo "|---|---|---|"
+  echo "| default.json, 2 threads, median | <= 16.7 ms | $d2 ms |"
+  echo "| Phong + trilinear shading, 1 thread | <= 20 ns/pixel | $(awk -v s="$shade" -v p="$px" 'BEGIN {printf "%.1f", s * 1e6 / p}') ns/pixel |"
+  echo "| geometry, sphere500, 1 thread | >= 50 M triangles/s | $(awk -v g="$geom" -v t="$tris" 'BEGIN {printf "%.1f", t / g / 1000}') M/s ($geom ms for $tris in) |"
+  echo "| peak RSS, sphere500-textured | <= 150 MB | $rss MB |"
+  echo
+  echo "| scene | 1 thread ms | 2 threads ms | speedup (goal >= 1.8) |"
+  echo "|---|--:|--:|--:|"
+  for s in assets/scenes/default.json assets/scenes/grid50.json "${study[@]}"; do
+    a=$(get "$s@1" 2) b=$(get "$s@2" 2)
+    echo "| $(basename "$s" .json) | $a | $b | $(awk -v a="$a" -v b="$b" 'BEGIN {printf "%.2f", a / b}') |"
+  done
+  rm -f "$tmp.m"
+  exit 0
+fi
+
+if [ "$mode" = llvmpipe ]; then
+  machine
+  scenes=(assets/scenes/study/*.json assets/scenes/default.json assets/scenes/shapes.json assets/scenes/projections.json)
+  tmp=$(mktemp); trap 'rm -f "$tmp"' EXIT
+  for r in $(seq "$rounds"); do
+    for s in "${scenes[@]}"; do
+      printf 'cpu %s\t%s\n' "$s" "$("$bin" bench "$s" --frames "$frames" --threads 2)"
+      printf 'gl %s\t%s\n' "$s" "$(xvfb-run -a "$bin" bench "$s" --gl --frames "$frames" --threads 2 2>/dev/null | tail -1)"
+    done
+  done | sed 's/^\(cpu\|gl\) /\1@/' >"$tmp"
+  medians <"$tmp" >"$tmp.m"
+  echo
+  echo "| scene | texview 2 threads ms | llvmpipe LP=2 ms | texview / llvmpipe (goal <= 0.5) |"
+  echo "|---|--:|--:|--:|"
+  for s in "${scenes[@]}"; do
+    a=$(awk -v k="cpu@$s" '$1 == k {print $2}' "$tmp.m") b=$(awk -v k="gl@$s" '$1 == k {print $2}' "$tmp.m")
+    echo "| $(basename "$s" .json) | $a | $b | $(awk -v a="$a" -v b="$b" 'BEGIN {printf "%.2f", a / b}') |"
+  done
+  rm -f "$tmp.m"
+  exit 0
+fi
 field() { grep -o "\"$2\": [0-9.]*" <<<"$1" | awk '{print $2}'; }
 row() {  # row LABEL SCENE ARGS...
   local label=$1 scene=$2; shift 2
