@@ -103,7 +103,7 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         object.material = {f.vec(0.2f, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 1),
                                            f.uniform(0, 200)};
                         DrawState st;
-                        st.object = &object;
+                        st.material = object.material;
                         st.objectIndex = 0;
                         st.texture = texture;
                         RenderSettings rs;

@@ -44,10 +44,15 @@ struct ScreenVertex {
 // How a draw's texture coordinates are produced per pixel.
 enum class TexKind { None, TriangleUv, ProjectPerPixel, Procedural };
 
-// Per-object state the shade stage reads, set up once per frame.
+// Per-draw uniforms the shade stage reads, prepared once per frame from the object (the shade
+// stage never reads Scene objects).
 struct DrawState {
-    const Object* object = nullptr;
     std::int32_t objectIndex = -1;
+    Material material;
+    Projection projection = Projection::Uv;  // per-pixel projections
+    glm::vec2 texScale{1, 1}, texOffset{0, 0};
+    ProceduralParams procedural;
+    float bumpAmplitude = 0, bumpFrequency = 0;
     const Texture* texture = nullptr;// image texture (nullptr for procedural)
     bool bumpPerPixel = false;       // noise bump evaluated per pixel (Phong)
     bool backSide = false;           // two-sided plane seen from behind: lit with -N

@@ -99,8 +99,14 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         prep.visible = true;
 
         DrawState st;
-        st.object = &o;
         st.objectIndex = std::int32_t(i);
+        st.material = o.material;
+        st.projection = o.texture.projection;
+        st.texScale = o.texture.scale;
+        st.texOffset = o.texture.offset;
+        st.procedural = o.texture.procedural;
+        st.bumpAmplitude = o.bump.amplitude;
+        st.bumpFrequency = o.bump.frequency;
         st.normalFromObject = glm::inverseTranspose(linear);
         if (!prep.mesh->closed) st.backSide = glm::dot(st.normalFromObject * glm::vec3(0, 0, 1), fc.light.eye - centre) < 0;
         const TextureDesc& td = o.texture;

@@ -72,15 +72,14 @@ inline glm::vec3 shadingNormal(const DrawState& st, const TriangleFrame& f, cons
     const glm::vec3 n = glm::normalize(blend3(f.v[0]->normal, f.v[1]->normal, f.v[2]->normal, b.b1, b.b2));
     if (!st.bumpPerPixel) return n;
     const glm::vec3 po = blend3(f.v[0]->object, f.v[1]->object, f.v[2]->object, b.b1, b.b2);
-    return perturbNormal(n, st.normalFromObject * bumpGradient(po, st.object->bump.frequency), st.object->bump.amplitude);
+    return perturbNormal(n, st.normalFromObject * bumpGradient(po, st.bumpFrequency), st.bumpAmplitude);
 }
 
 template <Shading S, TexKind K, TexCoordMode M>
 void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
               glm::vec2* uvOut) {
     const DrawState& st = in.states[t.state];
-    const Object& obj = *st.object;
-    const Material& mat = obj.material;
+    const Material& mat = st.material;
     const TriangleFrame f(in, t);
     const float py = float(y) + 0.5f - t.y0;
     const bool trilinear = in.filter == Filter::Trilinear;
@@ -96,7 +95,7 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
         affineDy = (t.uv[1] - t.uv[0]) * t.l1y + (t.uv[2] - t.uv[0]) * t.l2y;
     }
 
-    const bool angular = isAngular(obj.texture.projection);
+    const bool angular = isAngular(st.projection);
 
     // Subdivided: exact coordinates at screen columns that are multiples of `span`, linear between.
     int segEnd = xBegin;
@@ -142,16 +141,15 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
             if constexpr (K == TexKind::ProjectPerPixel || K == TexKind::Procedural) {
                 const glm::vec3 p = blend3(f.v[0]->object, f.v[1]->object, f.v[2]->object, b.b1, b.b2);
                 if constexpr (K == TexKind::Procedural) {
-                    albedo *= evalProcedural(obj.texture.procedural, p);
+                    albedo *= evalProcedural(st.procedural, p);
                 } else {
-                    const TextureDesc& td = obj.texture;
-                    const glm::vec2 raw = projectTexcoord(td.projection, p, glm::vec2(0));  // never Uv here
-                    uv = applyScaleOffset(td, raw);
+                    const glm::vec2 raw = projectTexcoord(st.projection, p, glm::vec2(0));  // never Uv here
+                    uv = raw * st.texScale + st.texOffset;  // applyScaleOffset
                     if (trilinear) {
                         auto delta = [&](glm::vec3 dp) {
-                            glm::vec2 d = projectTexcoord(td.projection, p + dp, glm::vec2(0)) - raw;
+                            glm::vec2 d = projectTexcoord(st.projection, p + dp, glm::vec2(0)) - raw;
                             if (angular) d.x = wrapDelta(d.x);  // seam of the angular projections
-                            return d * td.scale;
+                            return d * st.texScale;
                         };
                         dx = delta(pGrad.dx(f, p, b.invQ));
                         dy = delta(pGrad.dy(f, p, b.invQ));

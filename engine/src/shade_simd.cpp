@@ -104,7 +104,7 @@ void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
     const DI di;
     const int lanes = int(hn::Lanes(d));
     const DrawState& st = in.states[t.state];
-    const Material& mat = st.object->material;
+    const Material& mat = st.material;
     const LightingContext& lc = in.light;
     const Varyings* v[3] = {&in.varyings[t.v[0]], &in.varyings[t.v[1]], &in.varyings[t.v[2]]};
 
