@@ -1,13 +1,14 @@
 // texview: the viewer (default), `render` (one frame to PNG), `bench` (timed frames, one JSON line),
 // `study` (the coursework's §4 experiment) and `gen-textures` (the texture library generator).
-#include "glbench.h"
+#include "bench/cpu_bench.h"
+#include "bench/glbench.h"
+#include "bench/study.h"
 #include "viewer.h"
 
 #include <texview/camera_path.h>
 #include <texview/image.h>
 #include <texview/renderer.h>
 #include <texview/scene.h>
-#include <texview/study.h>
 #include <texview/texgen.h>
 
 #include <CLI/CLI.hpp>
@@ -58,137 +59,6 @@ int runRender(const std::string& scenePath, const std::string& out, int width, i
     std::printf("wrote %s (%dx%d, %.1f ms, %zu triangles drawn)\n", out.c_str(), fb.width, fb.height, st.totalMs,
                 st.trianglesDrawn);
     return clean ? 0 : kBadInput;
-}
-
-using app::median;
-
-struct BenchResult {
-    std::vector<double> total, geometry, raster, shade;
-    FrameStats last;
-    std::vector<std::string> messages;
-};
-
-// Three unmeasured frames, then `frames` timed ones. Along a camera path, frame i sits at
-// t = i / (frames - 1) of its duration (warm-up frames at t = 0).
-BenchResult benchScene(Scene& scene, int frames, const CameraPath* path) {
-    Renderer renderer;
-    Framebuffer fb;
-    const Camera base = scene.camera;
-    BenchResult r;
-    for (int i = -3; i < frames; ++i) {
-        if (path) {
-            const double t = frames > 1 ? std::max(0, i) * pathDuration(*path) / (frames - 1) : 0.0;
-            scene.camera = cameraAt(*path, t, base);
-        }
-        const FrameStats st = renderer.render(scene, fb);
-        if (i < 0) continue;
-        r.total.push_back(st.totalMs);
-        r.geometry.push_back(st.geometryMs);
-        r.raster.push_back(st.rasterMs);
-        r.shade.push_back(st.shadeMs);
-        r.last = st;
-    }
-    r.messages = renderer.takeMessages();
-    return r;
-}
-
-int runBench(const std::string& scenePath, int frames, int threads, const std::string& pathFile,
-             const std::vector<std::string>& sets) {
-    std::vector<std::string> all = sets;
-    if (threads >= 0) all.push_back("render.threads=" + std::to_string(threads));
-    Result<Scene> scene = loadScene(scenePath, all);
-    if (!scene) return fail(scene.error());
-    std::optional<CameraPath> path;
-    if (!pathFile.empty()) {
-        Result<CameraPath> p = loadCameraPath(pathFile);
-        if (!p) return fail(p.error());
-        path = *p;
-    }
-    const BenchResult r = benchScene(*scene, frames, path ? &*path : nullptr);
-    if (!r.messages.empty()) {  // timings of a placeholder frame would mislead
-        for (const std::string& m : r.messages) std::fprintf(stderr, "texview: %s: %s\n", scenePath.c_str(), m.c_str());
-        return kBadInput;
-    }
-    const auto [mn, mx] = std::minmax_element(r.total.begin(), r.total.end());
-    const double mean = std::accumulate(r.total.begin(), r.total.end(), 0.0) / double(r.total.size());
-    std::printf("{\"scene\": \"%s\", \"frames\": %d, \"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f, "
-                "\"mean_ms\": %.3f, \"geometry_ms\": %.3f, \"raster_ms\": %.3f, \"shade_ms\": %.3f, "
-                "\"triangles_in\": %zu, \"triangles_drawn\": %zu, \"pixels_shaded\": %zu, \"threads\": %d, "
-                "\"width\": %d, \"height\": %d}\n",
-                scenePath.c_str(), frames, median(r.total), *mn, *mx, mean, median(r.geometry), median(r.raster),
-                median(r.shade), r.last.trianglesIn, r.last.trianglesDrawn, r.last.pixelsShaded, r.last.threads,
-                scene->render.width, scene->render.height);
-    return 0;
-}
-
-// The coursework's §4 experiment: every shape at 50..500 objects, with and without texture.
-// Prints a table (and CSV to `csvPath`), plus a least-squares line per series and its R^2, the
-// test of the coursework's finding that time grows linearly with object count.
-// With `gl`, every scene is drawn by OpenGL instead (one context for the whole study); the stage
-// columns are then 0, as GL does not report them.
-int runStudy(int frames, int threads, const std::string& csvPath, const std::vector<int>& counts, bool gl) {
-    std::unique_ptr<app::GlBench> glBench;
-    if (gl) {
-        app::setLlvmpipeThreads(threads);
-        std::string error;
-        if (!(glBench = app::GlBench::create(error))) return fail(error);
-        std::printf("renderer: %s, LP_NUM_THREADS %s\n", glBench->renderer().c_str(), app::llvmpipeThreadsJson().c_str());
-    }
-    std::FILE* csv = nullptr;
-    if (!csvPath.empty() && !(csv = std::fopen(csvPath.c_str(), "w"))) return fail(csvPath + ": cannot write");
-    if (csv) std::fprintf(csv, "shape,count,textured,median_ms,geometry_ms,raster_ms,shade_ms,triangles_in,triangles_drawn,pixels_shaded,threads\n");
-    std::printf("%-9s %6s %9s %10s %9s %9s %9s %12s %10s\n", "shape", "count", "textured", "median_ms", "geom_ms",
-                "raster_ms", "shade_ms", "tris_drawn", "pixels");
-    for (Shape shape : {Shape::Cube, Shape::Cylinder, Shape::Sphere})
-        for (bool textured : {false, true}) {
-            std::vector<double> xs, ys;
-            for (int count : counts) {
-                Scene scene = makeStudyScene(shape, count, textured);
-                scene.render.threads = threads;
-                scene.sourceDir = "";
-                BenchResult r;
-                if (glBench) {
-                    Result<app::GlFrameTimes> g = glBench->bench(scene, frames, nullptr, nullptr);
-                    for (const std::string& m : glBench->takeMessages()) std::fprintf(stderr, "texview: warning: %s\n", m.c_str());
-                    if (!g) return fail(g.error());
-                    r.messages = g->inputErrors;
-                    r.total = g->frameMs;
-                    r.geometry = r.raster = r.shade = std::vector<double>(r.total.size(), 0.0);
-                    r.last.trianglesIn = g->trianglesIn;
-                    r.last.threads = app::llvmpipeThreads();
-                } else {
-                    r = benchScene(scene, frames, nullptr);
-                }
-                if (!r.messages.empty()) {  // a placeholder frame's timings would mislead
-                    for (const std::string& m : r.messages) std::fprintf(stderr, "texview: study: %s\n", m.c_str());
-                    return kBadInput;
-                }
-                const double ms = median(r.total);
-                xs.push_back(count);
-                ys.push_back(ms);
-                std::printf("%-9s %6d %9s %10.2f %9.2f %9.2f %9.2f %12zu %10zu\n", toString(shape), count,
-                            textured ? "yes" : "no", ms, median(r.geometry), median(r.raster), median(r.shade),
-                            r.last.trianglesDrawn, r.last.pixelsShaded);
-                if (csv)
-                    std::fprintf(csv, "%s,%d,%d,%.3f,%.3f,%.3f,%.3f,%zu,%zu,%zu,%d\n", toString(shape), count, int(textured),
-                                 ms, median(r.geometry), median(r.raster), median(r.shade), r.last.trianglesIn,
-                                 r.last.trianglesDrawn, r.last.pixelsShaded, r.last.threads);
-            }
-            // Least squares y = a + b x.
-            const double n = double(xs.size());
-            const double mx = std::accumulate(xs.begin(), xs.end(), 0.0) / n, my = std::accumulate(ys.begin(), ys.end(), 0.0) / n;
-            double sxy = 0, sxx = 0, syy = 0;
-            for (std::size_t i = 0; i < xs.size(); ++i) {
-                sxy += (xs[i] - mx) * (ys[i] - my);
-                sxx += (xs[i] - mx) * (xs[i] - mx);
-                syy += (ys[i] - my) * (ys[i] - my);
-            }
-            const double b = sxx > 0 ? sxy / sxx : 0, r2 = sxx > 0 && syy > 0 ? sxy * sxy / (sxx * syy) : 1;
-            std::printf("%-9s %6s %9s  fit: %.3f ms + %.4f ms/object, R^2 = %.4f\n", toString(shape), "", textured ? "yes" : "no",
-                        my - b * mx, b, r2);
-        }
-    if (csv) std::fclose(csv);
-    return 0;
 }
 
 int runGenTextures(const std::string& dir) {
@@ -271,9 +141,9 @@ int main(int argc, char** argv) {
     try {
         if (*render) return runRender(scene, out, width, height, sets);
         if (*bench && gl) return app::runGlBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height), out);
-        if (*bench) return runBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height));
+        if (*bench) return app::runBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height));
         if (*gen) return runGenTextures(dir);
-        if (*study) return runStudy(studyFrames, std::max(0, threads), csvPath, counts, gl);
+        if (*study) return app::runStudy(studyFrames, std::max(0, threads), csvPath, counts, gl);
         if (viewerWidth > 0) viewer.width = viewerWidth;
         if (viewerHeight > 0) viewer.height = viewerHeight;
         return app::runViewer(viewer);

@@ -9,3 +9,5 @@ target_compile_definitions(texview_engine PRIVATE
   TEXVIEW_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets"
   GLM_FORCE_INLINE)
 target_compile_definitions(texview_engine PUBLIC GLM_ENABLE_EXPERIMENTAL)
+
+add_subdirectory(texgen)

@@ -1,7 +1,10 @@
 # One test program, one file per pipeline stage (tests/<stage>_test.cpp), registered with CTest.
 file(GLOB TEXVIEW_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(texview_tests test_main.cpp support.cpp ${TEXVIEW_TEST_SOURCES})
-target_link_libraries(texview_tests PRIVATE texview_engine Catch2::Catch2 texview::stb)
+if(NOT TARGET texview_study)  # the app (and with it app/bench) is not built
+  add_subdirectory(${PROJECT_SOURCE_DIR}/app/bench ${CMAKE_CURRENT_BINARY_DIR}/bench)
+endif()
+target_link_libraries(texview_tests PRIVATE texview_engine texview_study texview_texgen Catch2::Catch2 texview::stb)
 target_compile_definitions(texview_tests PRIVATE
   TEXVIEW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TEXVIEW_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")

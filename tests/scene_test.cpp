@@ -1,7 +1,7 @@
 // Scene files (SPEC §5): defaults, errors with their paths, --set overrides, saving, and the
 // study layout of SPEC §7.
 #include <texview/scene.h>
-#include <texview/study.h>
+#include "study_scene.h"
 
 #include "support.h"
 

@@ -60,7 +60,4 @@ std::string llvmpipeThreadsJson();
 int runGlBench(const std::string& scenePath, int frames, int threads, const std::string& pathFile,
                const std::vector<std::string>& sets, const std::string& outPng);
 
-// Median of frame times, as both `bench` and `bench --gl` report it.
-double median(std::vector<double> values);
-
 }  // namespace texview::app

@@ -1,4 +1,5 @@
 #include "glbench.h"
+#include "stats.h"
 
 #include <texview/camera.h>
 #include <texview/mesh.h>
@@ -665,12 +666,6 @@ int runGlBench(const std::string& scenePath, int frames, int threads, const std:
                 llvmpipeThreadsJson().c_str(), scene->render.width, scene->render.height,
                 jsonEscape(gl->renderer()).c_str());
     return 0;
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 }  // namespace texview::app

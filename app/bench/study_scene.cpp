@@ -1,4 +1,4 @@
-#include <texview/study.h>
+#include "study_scene.h"
 
 #include <cmath>
 

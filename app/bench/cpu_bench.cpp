@@ -1,0 +1,67 @@
+#include "cpu_bench.h"
+#include "stats.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <numeric>
+#include <optional>
+
+namespace texview::app {
+
+int benchFail(const std::string& message, int status) {
+    std::fprintf(stderr, "texview: %s\n", message.c_str());
+    return status;
+}
+
+BenchResult benchScene(Scene& scene, int frames, const CameraPath* path) {
+    Renderer renderer;
+    Framebuffer fb;
+    const Camera base = scene.camera;
+    BenchResult r;
+    for (int i = -3; i < frames; ++i) {
+        if (path) {
+            const double t = frames > 1 ? std::max(0, i) * pathDuration(*path) / (frames - 1) : 0.0;
+            scene.camera = cameraAt(*path, t, base);
+        }
+        const FrameStats st = renderer.render(scene, fb);
+        if (i < 0) continue;
+        r.total.push_back(st.totalMs);
+        r.geometry.push_back(st.geometryMs);
+        r.raster.push_back(st.rasterMs);
+        r.shade.push_back(st.shadeMs);
+        r.last = st;
+    }
+    r.messages = renderer.takeMessages();
+    return r;
+}
+
+int runBench(const std::string& scenePath, int frames, int threads, const std::string& pathFile,
+             const std::vector<std::string>& sets) {
+    std::vector<std::string> all = sets;
+    if (threads >= 0) all.push_back("render.threads=" + std::to_string(threads));
+    Result<Scene> scene = loadScene(scenePath, all);
+    if (!scene) return benchFail(scene.error());
+    std::optional<CameraPath> path;
+    if (!pathFile.empty()) {
+        Result<CameraPath> p = loadCameraPath(pathFile);
+        if (!p) return benchFail(p.error());
+        path = *p;
+    }
+    const BenchResult r = benchScene(*scene, frames, path ? &*path : nullptr);
+    if (!r.messages.empty()) {  // timings of a placeholder frame would mislead
+        for (const std::string& m : r.messages) std::fprintf(stderr, "texview: %s: %s\n", scenePath.c_str(), m.c_str());
+        return 2;
+    }
+    const auto [mn, mx] = std::minmax_element(r.total.begin(), r.total.end());
+    const double mean = std::accumulate(r.total.begin(), r.total.end(), 0.0) / double(r.total.size());
+    std::printf("{\"scene\": \"%s\", \"frames\": %d, \"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f, "
+                "\"mean_ms\": %.3f, \"geometry_ms\": %.3f, \"raster_ms\": %.3f, \"shade_ms\": %.3f, "
+                "\"triangles_in\": %zu, \"triangles_drawn\": %zu, \"pixels_shaded\": %zu, \"threads\": %d, "
+                "\"width\": %d, \"height\": %d}\n",
+                scenePath.c_str(), frames, median(r.total), *mn, *mx, mean, median(r.geometry), median(r.raster),
+                median(r.shade), r.last.trianglesIn, r.last.trianglesDrawn, r.last.pixelsShaded, r.last.threads,
+                scene->render.width, scene->render.height);
+    return 0;
+}
+
+}  // namespace texview::app

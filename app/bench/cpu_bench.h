@@ -1,0 +1,29 @@
+#pragma once
+// `texview bench`: timed engine frames of one scene, printed as one JSON line (SPEC §6).
+#include <texview/camera_path.h>
+#include <texview/renderer.h>
+#include <texview/scene.h>
+
+#include <string>
+#include <vector>
+
+namespace texview::app {
+
+struct BenchResult {
+    std::vector<double> total, geometry, raster, shade;
+    FrameStats last;
+    std::vector<std::string> messages;
+};
+
+// Three unmeasured frames, then `frames` timed ones. Along a camera path, frame i sits at
+// t = i / (frames - 1) of its duration (warm-up frames at t = 0).
+BenchResult benchScene(Scene& scene, int frames, const CameraPath* path);
+
+// One line "texview: MESSAGE" on stderr; returns `status` (2: bad input).
+int benchFail(const std::string& message, int status = 2);
+
+// The bench subcommand; returns the exit status.
+int runBench(const std::string& scenePath, int frames, int threads, const std::string& pathFile,
+             const std::vector<std::string>& sets);
+
+}  // namespace texview::app
