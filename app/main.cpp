@@ -7,6 +7,7 @@
 
 #include <texview/camera_path.h>
 #include <texview/image.h>
+#include <texview/reference.h>
 #include <texview/renderer.h>
 #include <texview/scene.h>
 #include <texview/texgen.h>
@@ -46,10 +47,26 @@ bool printMessages(Renderer& renderer, const std::string& scenePath) {
     return messages.empty();
 }
 
+// --reference: the frame by the analytic ray caster (ground truth), not the rasterizer.
+int runReference(const Scene& scene, const std::string& scenePath, const std::string& out) {
+    if (scene.render.debug != DebugView::None)
+        return fail(scenePath + ": render.debug: the reference draws shaded frames only, got " + toString(scene.render.debug));
+    Framebuffer fb;
+    std::vector<std::string> messages;
+    const ReferenceStats st = renderReference(scene, fb, &messages);
+    for (const std::string& m : messages) std::fprintf(stderr, "texview: %s: %s\n", scenePath.c_str(), m.c_str());
+    const std::string err = writePng(out, toImage(fb));
+    if (!err.empty()) return fail(err);
+    std::printf("wrote %s (%dx%d, %.1f ms, reference ray caster, %d threads)\n", out.c_str(), fb.width, fb.height, st.ms,
+                st.threads);
+    return messages.empty() ? 0 : kBadInput;
+}
+
 int runRender(const std::string& scenePath, const std::string& out, int width, int height,
-              const std::vector<std::string>& sets) {
+              const std::vector<std::string>& sets, bool reference) {
     Result<Scene> scene = loadScene(scenePath, sizeOverrides(sets, width, height));
     if (!scene) return fail(scene.error());
+    if (reference) return runReference(*scene, scenePath, out);
     Renderer renderer;
     Framebuffer fb;
     const FrameStats st = renderer.render(*scene, fb);
@@ -100,6 +117,9 @@ int main(int argc, char** argv) {
     render->add_option("--width", width, "Override render.width")->check(CLI::Range(1, 16384));
     render->add_option("--height", height, "Override render.height")->check(CLI::Range(1, 16384));
     render->add_option("--set", sets, "Override a scene field: PATH=VALUE (e.g. render.shading=phong)");
+    bool reference = false;
+    render->add_flag("--reference", reference,
+                     "Cast rays against the exact shapes instead (ground truth: exact normals and texcoords, per-pixel SPEC 3)");
 
     CLI::App* bench = app.add_subcommand("bench", "Time N frames and print one JSON line");
     bench->add_option("scene", scene, "Scene file")->required();
@@ -139,7 +159,7 @@ int main(int argc, char** argv) {
 
     // Out of memory, or a thread that cannot start: one line and status 2, never an abort.
     try {
-        if (*render) return runRender(scene, out, width, height, sets);
+        if (*render) return runRender(scene, out, width, height, sets, reference);
         if (*bench && gl) return app::runGlBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height), out);
         if (*bench) return app::runBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height));
         if (*gen) return runGenTextures(dir);

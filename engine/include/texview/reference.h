@@ -1,0 +1,83 @@
+#pragma once
+// The reference renderer: ground truth for the rasterizer. One ray through each pixel centre
+// against the exact analytic shapes of SPEC §2 (sphere, cylinder with its caps, cube, plane),
+// cut by the near and far planes as the rasterizer cuts (visible view depth in [near, far]) and
+// culled as it culls (a closed shape shows only its outward side; the plane is two-sided).
+// Every pixel is lit by SPEC §3 with the exact normal (whatever render.shading says), takes the
+// exact SPEC §4 texture coordinates of its hit point, and filters with the pixel's exact
+// footprint (analytic ray differentials for trilinear). It shares with the rasterizer only the
+// scene, the texture sampling and the lighting formula.
+//
+// Not modelled: the vertex-random bump (a property of a mesh's vertices, not of the surface; the
+// reference draws that surface unbumped) and the debug views.
+#include <texview/camera.h>
+#include <texview/framebuffer.h>
+#include <texview/scene.h>
+#include <texview/texture.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace texview {
+
+struct ReferenceStats {
+    double ms = 0;
+    int threads = 1;
+    std::size_t pixelsHit = 0;
+};
+
+// A frame prepared for casting: textures loaded, per-object inverses and tile lists built.
+// Tiles may be cast in any order and on any threads (each writes only its own pixels), so a
+// viewer can fill a frame progressively in the background. The caster owns a copy of the scene
+// and its own texture library.
+class ReferenceCaster {
+public:
+    ReferenceCaster(const Scene& scene, const View& view);
+    ~ReferenceCaster();
+    ReferenceCaster(const ReferenceCaster&) = delete;
+    ReferenceCaster& operator=(const ReferenceCaster&) = delete;
+
+    static constexpr int kTileSize = 32;
+    int width() const;
+    int height() const;
+    int tileCount() const;
+    // Casts one tile into fb (which must already be width() x height(): colour, depth, object id).
+    // Returns the number of pixels that hit a surface.
+    std::size_t castTile(int tile, Framebuffer& fb) const;
+    // The colour of one pixel centre, its object index (-1: background) and view depth.
+    glm::vec3 castPixel(int x, int y, int* objectIndex = nullptr, float* viewDepth = nullptr) const;
+
+    // Bad input met while preparing (an image that did not load), naming the object's field.
+    std::vector<std::string> takeMessages();
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+// The whole frame of scene.camera at scene.render.width x height, on render.threads threads
+// (0: all hardware threads). `messages`, if given, receives the caster's messages.
+ReferenceStats renderReference(const Scene& scene, Framebuffer& fb, std::vector<std::string>* messages = nullptr);
+ReferenceStats renderReference(const Scene& scene, const View& view, Framebuffer& fb,
+                               std::vector<std::string>* messages = nullptr);
+
+// The error of a frame against the reference, over all pixels and again with silhouette pixels
+// left out: a pixel is a silhouette pixel when its object in the reference differs from one of
+// its 8 neighbours' or from the candidate's object there (geometric error: coverage, cuts).
+struct ImageError {
+    double psnrAll = 0, psnrInterior = 0;        // dB over RGB, peak 255; inf when identical
+    double overAll = 0, overInterior = 0;        // fraction of pixels off by more than 8/255 in a channel
+    double maxAll = 0;                           // largest channel difference, in 1/255
+    std::size_t pixels = 0, interiorPixels = 0;
+};
+// Both frames the same size; candidate.objectId may be empty (then only the reference's
+// neighbourhood marks silhouettes).
+ImageError measureError(const Framebuffer& candidate, const Framebuffer& reference);
+// The silhouette mask measureError uses (1 = silhouette), row-major.
+std::vector<std::uint8_t> silhouetteMask(const Framebuffer& candidate, const Framebuffer& reference);
+// A heat map of the difference: black where equal, through red to yellow and white at 64/255 and
+// above; grey where the reference marks a silhouette pixel (when `markSilhouettes`).
+Image errorHeatMap(const Framebuffer& candidate, const Framebuffer& reference, bool markSilhouettes = false);
+
+}  // namespace texview

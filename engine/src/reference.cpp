@@ -1,0 +1,449 @@
+#include <texview/reference.h>
+
+#include <texview/image.h>
+#include <texview/mesh.h>
+
+#include "parallel.h"
+#include "pipeline.h"
+
+#include <glm/gtc/constants.hpp>
+#include <glm/gtc/matrix_inverse.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+namespace texview {
+namespace {
+
+using glm::dvec3;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Which part of a shape a ray entered: the sphere, the cylinder's side or a cap (face = 1 top,
+// -1 bottom), a cube face (axis k and sign), the plane.
+struct Hit {
+    double t = kInf;         // along the pixel ray, whose direction has view depth 1: t is the view depth
+    int part = 0;            // 0: curved side or plane; 1: cap or cube face
+    int axis = 2;
+    double sign = 1;
+};
+
+// The slab |o[k] + t d[k]| <= 1 as an interval of t; false when the ray misses it.
+bool slab(double o, double d, double& t0, double& t1) {
+    if (d == 0) {
+        t0 = -kInf, t1 = kInf;
+        return std::fabs(o) <= 1;
+    }
+    t0 = (-1 - o) / d, t1 = (1 - o) / d;
+    if (t0 > t1) std::swap(t0, t1);
+    return true;
+}
+
+// The outward-facing entry of the ray into the shape, object space. A closed shape is seen only
+// where the ray enters it (where it leaves, the surface faces away and is culled); the plane
+// is two-sided. t may lie outside [near, far]: the caller cuts.
+bool intersect(Shape shape, dvec3 o, dvec3 d, Hit& h) {
+    switch (shape) {
+    case Shape::Sphere: {
+        const double a = glm::dot(d, d), b = glm::dot(o, d), c = glm::dot(o, o) - 1;
+        const double disc = b * b - a * c;
+        if (disc < 0) return false;
+        h.t = (-b - std::sqrt(disc)) / a;
+        return true;
+    }
+    case Shape::Cylinder: {
+        double s0 = -kInf, s1 = kInf;
+        const double a = d.x * d.x + d.y * d.y, b = o.x * d.x + o.y * d.y, c = o.x * o.x + o.y * o.y - 1;
+        if (a == 0) {
+            if (c > 0) return false;
+        } else {
+            const double disc = b * b - a * c;
+            if (disc < 0) return false;
+            s0 = (-b - std::sqrt(disc)) / a, s1 = (-b + std::sqrt(disc)) / a;
+        }
+        double z0, z1;
+        if (!slab(o.z, d.z, z0, z1)) return false;
+        const double enter = std::max(s0, z0), exit = std::min(s1, z1);
+        if (!(enter < exit)) return false;
+        h.t = enter;
+        h.part = z0 > s0 ? 1 : 0;
+        h.sign = d.z < 0 ? 1 : -1;
+        return true;
+    }
+    case Shape::Cube: {
+        double enter = -kInf, exit = kInf;
+        for (int k = 0; k < 3; ++k) {
+            double t0, t1;
+            if (!slab(o[k], d[k], t0, t1)) return false;
+            if (t0 > enter) enter = t0, h.axis = k;
+            exit = std::min(exit, t1);
+        }
+        if (!(enter < exit)) return false;
+        h.t = enter;
+        h.part = 1;
+        h.sign = d[h.axis] < 0 ? 1 : -1;
+        return true;
+    }
+    case Shape::Plane: {
+        if (d.z == 0) return false;
+        h.t = -o.z / d.z;
+        const dvec3 p = o + h.t * d;
+        return std::fabs(p.x) <= 1 && std::fabs(p.y) <= 1;
+    }
+    }
+    return false;
+}
+
+// The outward normal of the part hit, object space (not unit for the sphere off its surface).
+glm::vec3 objectNormal(Shape shape, const Hit& h, glm::vec3 p) {
+    if (shape == Shape::Sphere) return p;
+    if (shape == Shape::Plane) return {0, 0, 1};
+    if (shape == Shape::Cylinder && h.part == 0) return {p.x, p.y, 0};
+    glm::vec3 n{0, 0, 0};
+    n[h.axis] = float(h.sign);
+    return n;
+}
+
+// SPEC §4: the shape's own parametrisation at an object-space point of the part hit. Points a
+// little off the surface (the footprint's ends) map as their projection onto it would.
+glm::vec2 shapeUv(Shape shape, const Hit& h, glm::vec3 p) {
+    const auto angle = [](glm::vec3 q) {
+        float b = std::atan2(q.y, q.x);
+        if (b < 0) b += glm::two_pi<float>();
+        return b / glm::two_pi<float>();
+    };
+    switch (shape) {
+    case Shape::Sphere: {
+        const float r = glm::length(p);
+        return {angle(p), std::acos(std::clamp(r > 0 ? p.z / r : 0.0f, -1.0f, 1.0f)) / glm::pi<float>()};
+    }
+    case Shape::Cylinder:
+        if (h.part == 0) return {angle(p), (p.z + 1) / 2};
+        return {(p.x + 1) / 2, (p.y + 1) / 2};
+    case Shape::Cube: {
+        const int ax = (h.axis + 1) % 3, ay = (h.axis + 2) % 3;
+        return {(p[ax] + 1) / 2, (p[ay] + 1) / 2};
+    }
+    case Shape::Plane: return {(p.x + 1) / 2, (p.y + 1) / 2};
+    }
+    return {0, 0};
+}
+
+// Texture coordinates with a seam at u = 0/1: the shape's own on the sphere and the cylinder's
+// side, and the angular projections.
+bool angularUv(Shape shape, const Hit& h, Projection projection) {
+    if (projection == Projection::Uv) return shape == Shape::Sphere || (shape == Shape::Cylinder && h.part == 0);
+    return isAngular(projection);
+}
+
+std::uint32_t toBytes(glm::vec3 c) {  // SPEC §3: round(255 * colour)
+    c = glm::clamp(c, 0.0f, 1.0f);
+    return std::uint32_t(c.r * 255.0f + 0.5f) | (std::uint32_t(c.g * 255.0f + 0.5f) << 8) |
+           (std::uint32_t(c.b * 255.0f + 0.5f) << 16) | 0xff000000u;
+}
+
+struct RefObject {
+    const Object* object = nullptr;
+    glm::dmat4 objectFromWorld{1.0};
+    glm::mat3 normalFromObject{1.0f};
+    const Texture* texture = nullptr;
+    bool procedural = false;
+    glm::vec3 centre{0};
+    float radius = 0;
+};
+
+}  // namespace
+
+struct ReferenceCaster::Impl {
+    Scene scene;
+    View view;
+    TextureLibrary textures;
+    std::vector<RefObject> objects;
+    std::vector<std::string> messages;
+    LightingContext light{};
+    dvec3 eye{0};
+    glm::dmat3 worldFromView{1.0};
+    double tanHalf = 0, aspect = 1;
+    int tilesX = 0, tilesY = 0;
+
+    // The ray through a pixel position (pixels, y down), direction with view depth 1, world space.
+    dvec3 rayDirection(double px, double py) const {
+        const double nx = px / view.width * 2 - 1, ny = 1 - py / view.height * 2;
+        return worldFromView * dvec3(nx * tanHalf * aspect, ny * tanHalf, -1);
+    }
+
+    bool tileSees(const RefObject& r, int tile) const;
+    glm::vec3 shade(const RefObject& r, const Hit& h, dvec3 o, dvec3 d, int px, int py) const;
+    glm::vec3 cast(int x, int y, const std::vector<int>& candidates, int* objectIndex, float* depth) const;
+};
+
+ReferenceCaster::ReferenceCaster(const Scene& scene, const View& view) : impl_(std::make_unique<Impl>()) {
+    Impl& s = *impl_;
+    s.scene = scene;
+    s.view = view;
+    const Camera& cam = view.camera;
+    s.light = {scene.light.position, scene.light.color * scene.light.intensity, scene.light.ambient, cam.position};
+    s.eye = cam.position;
+    s.worldFromView = glm::dmat3(glm::inverse(glm::dmat4(viewFromWorld(cam))));
+    s.tanHalf = std::tan(glm::radians(double(cam.fovYDeg)) / 2);
+    s.aspect = double(view.width) / double(view.height);
+    s.tilesX = (view.width + kTileSize - 1) / kTileSize;
+    s.tilesY = (view.height + kTileSize - 1) / kTileSize;
+    const RenderSettings& rs = s.scene.render;
+    for (std::size_t i = 0; i < s.scene.objects.size(); ++i) {
+        const Object& o = s.scene.objects[i];
+        RefObject r;
+        r.object = &o;
+        const glm::mat4 worldFromObj = worldFromObject(o);
+        const glm::mat3 linear(worldFromObj);
+        if (glm::determinant(linear) == 0) continue;  // flat to nothing: the rasterizer draws nothing either
+        r.objectFromWorld = glm::inverse(glm::dmat4(worldFromObj));
+        r.normalFromObject = glm::inverseTranspose(linear);
+        r.centre = glm::vec3(worldFromObj[3]);
+        r.radius = boundingRadius(o.shape) *
+                   std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])}) * 1.001f;
+        if (rs.textures && o.texture.type == TextureType::Image) {
+            r.texture = &s.textures.get(o.texture.image, s.scene.sourceDir);
+            for (std::string& m : s.textures.takeMessages())
+                s.messages.push_back("objects[" + std::to_string(i) + "].texture.image: " + m);
+        }
+        r.procedural = rs.textures && o.texture.type == TextureType::Procedural;
+        s.objects.push_back(r);
+    }
+}
+
+ReferenceCaster::~ReferenceCaster() = default;
+int ReferenceCaster::width() const { return impl_->view.width; }
+int ReferenceCaster::height() const { return impl_->view.height; }
+int ReferenceCaster::tileCount() const { return impl_->tilesX * impl_->tilesY; }
+std::vector<std::string> ReferenceCaster::takeMessages() { return std::move(impl_->messages); }
+
+// Whether an object's bounding sphere reaches into a tile's slice of the view volume: the four
+// planes through the eye and the tile's edges, and the near and far planes.
+bool ReferenceCaster::Impl::tileSees(const RefObject& r, int tile) const {
+    const double x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
+    const double x1 = std::min<double>(x0 + kTileSize, view.width), y1 = std::min<double>(y0 + kTileSize, view.height);
+    const dvec3 c = dvec3(r.centre) - eye;
+    const dvec3 forward = worldFromView * dvec3(0, 0, -1);
+    const double depth = glm::dot(c, forward);
+    if (depth < view.camera.near - r.radius || depth > view.camera.far + r.radius) return false;
+    const dvec3 a = rayDirection(x0, y0), b = rayDirection(x1, y0), e = rayDirection(x1, y1), f = rayDirection(x0, y1);
+    const dvec3 corners[4] = {a, b, e, f};
+    for (int k = 0; k < 4; ++k) {
+        // Corners run clockwise on screen (y down), so cross(this, next) points into the tile.
+        const dvec3 n = glm::normalize(glm::cross(corners[k], corners[(k + 1) % 4]));
+        if (glm::dot(n, c) < -r.radius) return false;
+    }
+    return true;
+}
+
+glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o, dvec3 d, int px, int py) const {
+    const Object& obj = *r.object;
+    const RenderSettings& rs = scene.render;
+    const glm::vec3 p = glm::vec3(o + h.t * d);
+    const glm::vec3 nObj = objectNormal(obj.shape, h, p);
+    const dvec3 world = eye + h.t * rayDirection(px + 0.5, py + 0.5);
+    glm::vec3 n = glm::normalize(r.normalFromObject * nObj);
+    if (obj.shape == Shape::Plane && glm::dot(glm::dvec3(n), eye - world) < 0) n = -n;  // two-sided: lit with -N
+    if (obj.bump.amplitude > 0 && obj.bump.mode == BumpMode::Noise)
+        n = perturbNormal(n, r.normalFromObject * bumpGradient(p, obj.bump.frequency), obj.bump.amplitude);
+
+    glm::vec3 albedo = obj.material.color;
+    if (r.procedural) albedo *= evalProcedural(obj.texture.procedural, p);
+    if (r.texture) {
+        const TextureDesc& td = obj.texture;
+        const auto uvAt = [&](glm::vec3 q) { return projectTexcoord(td.projection, q, shapeUv(obj.shape, h, q)); };
+        const glm::vec2 uv = applyScaleOffset(td, uvAt(p));
+        glm::vec2 duvdx{0}, duvdy{0};
+        if (rs.filter == Filter::Trilinear) {
+            // Ray differentials (Igehy): a one-pixel step of the ray direction moves the hit point
+            // along the tangent plane by dp = t (dd - (dd.n / d.n) d), all in object space.
+            const glm::dmat3 objFromWorld(r.objectFromWorld);
+            const dvec3 centre = rayDirection(px + 0.5, py + 0.5);
+            const dvec3 nd = dvec3(nObj);
+            const bool angular = angularUv(obj.shape, h, td.projection);
+            const auto footprint = [&](dvec3 worldStep) {
+                const dvec3 dd = objFromWorld * worldStep;
+                const double dn = glm::dot(d, nd);
+                const dvec3 dp = dn != 0 ? h.t * (dd - (glm::dot(dd, nd) / dn) * d) : dvec3(0);
+                glm::vec2 delta = uvAt(p + glm::vec3(dp) * 0.5f) - uvAt(p - glm::vec3(dp) * 0.5f);
+                if (angular) delta.x -= std::round(delta.x);
+                return delta * td.scale;
+            };
+            duvdx = footprint(rayDirection(px + 1.5, py + 0.5) - centre);
+            duvdy = footprint(rayDirection(px + 0.5, py + 1.5) - centre);
+        }
+        albedo *= r.texture->sample(rs.filter, uv, duvdx, duvdy);
+    }
+    const LightTerms lt = blinnPhong(light, obj.material, glm::vec3(world), n);
+    return albedo * lt.diffuse + lt.specular;
+}
+
+glm::vec3 ReferenceCaster::Impl::cast(int x, int y, const std::vector<int>& candidates, int* objectIndex,
+                                      float* depth) const {
+    const dvec3 dir = rayDirection(x + 0.5, y + 0.5);
+    const double near = view.camera.near, far = view.camera.far;
+    Hit best;
+    int bestIndex = -1;
+    dvec3 bestO{0}, bestD{0};
+    for (int k : candidates) {
+        const RefObject& r = objects[std::size_t(k)];
+        const dvec3 o = dvec3(r.objectFromWorld * glm::dvec4(eye, 1)), d = glm::dmat3(r.objectFromWorld) * dir;
+        Hit h;
+        if (!intersect(r.object->shape, o, d, h)) continue;
+        if (h.t < near || h.t > far || !(h.t < best.t)) continue;  // cut, or behind a nearer (or earlier) one
+        best = h, bestIndex = k, bestO = o, bestD = d;
+    }
+    if (depth) *depth = float(best.t);
+    if (bestIndex < 0) {
+        if (objectIndex) *objectIndex = -1;
+        return scene.render.background;
+    }
+    const RefObject& r = objects[std::size_t(bestIndex)];
+    if (objectIndex) *objectIndex = int(r.object - scene.objects.data());
+    return shade(r, best, bestO, bestD, x, y);
+}
+
+glm::vec3 ReferenceCaster::castPixel(int x, int y, int* objectIndex, float* viewDepth) const {
+    std::vector<int> all(impl_->objects.size());
+    for (std::size_t k = 0; k < all.size(); ++k) all[k] = int(k);
+    return impl_->cast(x, y, all, objectIndex, viewDepth);
+}
+
+std::size_t ReferenceCaster::castTile(int tile, Framebuffer& fb) const {
+    const Impl& s = *impl_;
+    std::vector<int> candidates;
+    for (std::size_t k = 0; k < s.objects.size(); ++k)
+        if (s.tileSees(s.objects[k], tile)) candidates.push_back(int(k));
+    const int x0 = (tile % s.tilesX) * kTileSize, y0 = (tile / s.tilesX) * kTileSize;
+    const int x1 = std::min(x0 + kTileSize, s.view.width), y1 = std::min(y0 + kTileSize, s.view.height);
+    const double n = s.view.camera.near, f = s.view.camera.far;
+    std::size_t hits = 0;
+    for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) {
+            int object = -1;
+            float t = 0;
+            const glm::vec3 c = s.cast(x, y, candidates, &object, &t);
+            const std::size_t i = fb.index(x, y);
+            fb.color[i] = toBytes(c);
+            fb.objectId[i] = object;
+            // Window depth as the rasterizer stores it: NDC z of view depth t, mapped to [0,1].
+            fb.depth[i] = object < 0 ? std::numeric_limits<float>::infinity()
+                                     : float(((f + n) / (f - n) - 2 * f * n / ((f - n) * double(t))) * 0.5 + 0.5);
+            hits += object >= 0;
+        }
+    return hits;
+}
+
+ReferenceStats renderReference(const Scene& scene, Framebuffer& fb, std::vector<std::string>* messages) {
+    return renderReference(scene, viewOf(scene), fb, messages);
+}
+
+ReferenceStats renderReference(const Scene& scene, const View& view, Framebuffer& fb,
+                               std::vector<std::string>* messages) {
+    const auto t0 = std::chrono::steady_clock::now();
+    ReferenceCaster caster(scene, view);
+    if (messages)
+        for (std::string& m : caster.takeMessages()) messages->push_back(std::move(m));
+    if (fb.width != view.width || fb.height != view.height) fb.resize(view.width, view.height);
+    fb.overdraw.clear();
+    fb.uv.clear();
+    ReferenceStats stats;
+    const int hardware = std::max(1, int(std::thread::hardware_concurrency()));
+    stats.threads = std::clamp(scene.render.threads > 0 ? scene.render.threads : hardware, 1, 64);
+    std::vector<std::size_t> hits(std::size_t(caster.tileCount()), 0);
+    WorkerPool pool;
+    pool.parallelFor(stats.threads, caster.tileCount(), [&](int tile) { hits[std::size_t(tile)] = caster.castTile(tile, fb); });
+    for (std::size_t h : hits) stats.pixelsHit += h;
+    stats.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return stats;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Error against the reference
+
+std::vector<std::uint8_t> silhouetteMask(const Framebuffer& candidate, const Framebuffer& reference) {
+    const int w = reference.width, h = reference.height;
+    std::vector<std::uint8_t> mask(std::size_t(w) * std::size_t(h), 0);
+    const bool withCandidate = candidate.objectId.size() == mask.size();
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const std::size_t i = reference.index(x, y);
+            const std::int32_t id = reference.objectId[i];
+            bool edge = withCandidate && candidate.objectId[i] != id;
+            for (int dy = -1; dy <= 1 && !edge; ++dy)
+                for (int dx = -1; dx <= 1 && !edge; ++dx) {
+                    const int nx = x + dx, ny = y + dy;
+                    if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+                    edge = reference.objectId[reference.index(nx, ny)] != id;
+                }
+            mask[i] = edge;
+        }
+    return mask;
+}
+
+namespace {
+
+int channelDiff(std::uint32_t a, std::uint32_t b, int c) {
+    return std::abs(int((a >> (8 * c)) & 255u) - int((b >> (8 * c)) & 255u));
+}
+
+double psnrOf(double squared, std::size_t samples) {
+    if (samples == 0) return 99;
+    const double mse = squared / double(samples);
+    return mse > 0 ? std::min(99.0, 10 * std::log10(255.0 * 255.0 / mse)) : 99.0;  // 99: identical
+}
+
+}  // namespace
+
+ImageError measureError(const Framebuffer& candidate, const Framebuffer& reference) {
+    ImageError e;
+    if (candidate.width != reference.width || candidate.height != reference.height) return e;
+    const std::vector<std::uint8_t> mask = silhouetteMask(candidate, reference);
+    double sqAll = 0, sqInterior = 0;
+    std::size_t overAll = 0, overInterior = 0;
+    int maxDiff = 0;
+    for (std::size_t i = 0; i < mask.size(); ++i) {
+        double sq = 0;
+        int m = 0;
+        for (int c = 0; c < 3; ++c) {
+            const int d = channelDiff(candidate.color[i], reference.color[i], c);
+            sq += double(d * d);
+            m = std::max(m, d);
+        }
+        maxDiff = std::max(maxDiff, m);
+        sqAll += sq;
+        overAll += m > 8;
+        if (!mask[i]) sqInterior += sq, overInterior += m > 8, ++e.interiorPixels;
+    }
+    e.pixels = mask.size();
+    e.psnrAll = psnrOf(sqAll, 3 * e.pixels);
+    e.psnrInterior = psnrOf(sqInterior, 3 * e.interiorPixels);
+    e.overAll = e.pixels ? double(overAll) / double(e.pixels) : 0;
+    e.overInterior = e.interiorPixels ? double(overInterior) / double(e.interiorPixels) : 0;
+    e.maxAll = maxDiff;
+    return e;
+}
+
+Image errorHeatMap(const Framebuffer& candidate, const Framebuffer& reference, bool markSilhouettes) {
+    Image img(reference.width, reference.height);
+    if (candidate.width != reference.width || candidate.height != reference.height) return img;
+    const std::vector<std::uint8_t> mask =
+        markSilhouettes ? silhouetteMask(candidate, reference) : std::vector<std::uint8_t>(img.rgba.size() / 4, 0);
+    for (std::size_t i = 0; i < mask.size(); ++i) {
+        int m = 0;
+        for (int c = 0; c < 3; ++c) m = std::max(m, channelDiff(candidate.color[i], reference.color[i], c));
+        const float t = std::min(1.0f, float(m) / 64.0f);
+        glm::vec3 heat{std::min(1.0f, 3 * t), std::clamp(3 * t - 1, 0.0f, 1.0f), std::clamp(3 * t - 2, 0.0f, 1.0f)};
+        if (mask[i] && m > 0) heat = glm::vec3(0.35f);
+        const std::uint32_t bytes = toBytes(heat);
+        std::memcpy(&img.rgba[4 * i], &bytes, 4);
+    }
+    return img;
+}
+
+}  // namespace texview

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# texview render --reference: the analytic ray caster from the command line (outputs, exit codes).
+set -u
+source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
+bin=$1 src=$2 out=$3/reference
+mkdir -p "$out"
+png_size() { od -An -tu1 -j16 -N8 "$1" | awk '{print $3*256+$4 "x" $7*256+$8}'; }
+
+rm -f "$out/ref.png"
+"$bin" render "$src/assets/scenes/shapes.json" --reference -o "$out/ref.png" --width 96 --height 54 >"$out/stdout.txt"
+check "render --reference exits 0 and writes a PNG" test -s "$out/ref.png"
+check "render --reference honours the size" test "$(png_size "$out/ref.png")" = "96x54"
+check "render --reference says it ray-cast" grep -q "reference ray caster" "$out/stdout.txt"
+
+"$bin" render "$src/assets/scenes/shapes.json" --reference -o "$out/dbg.png" --set render.debug=depth \
+  >/dev/null 2>"$out/stderr.txt"
+check "a debug view is refused with status 2" test $? -eq 2
+check "naming render.debug" grep -q "render.debug" "$out/stderr.txt"
+
+printf '{"objects": [{"shape": "sphere", "texture": {"type": "image", "image": "nope.png"}}]}' >"$out/missing.json"
+"$bin" render "$out/missing.json" --reference -o "$out/missing.png" --width 32 --height 18 >/dev/null 2>"$out/stderr.txt"
+check "a missing texture still writes the frame" test -s "$out/missing.png"
+check "and exits 2 naming the field" grep -q "objects\[0\].texture.image" "$out/stderr.txt"
+echo "$fails failed"
+[ "$fails" -eq 0 ]
