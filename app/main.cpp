@@ -1,5 +1,6 @@
 // texview: the viewer (default), `render` (one frame to PNG), `bench` (timed frames, one JSON line),
 // `study` (the coursework's §4 experiment) and `gen-textures` (the texture library generator).
+#include "bench/accuracy.h"
 #include "bench/cpu_bench.h"
 #include "bench/glbench.h"
 #include "bench/study.h"
@@ -146,6 +147,19 @@ int main(int argc, char** argv) {
     study->add_option("--csv", csvPath, "Also write the table as CSV");
     study->add_flag("--gl", gl, "Draw with OpenGL 3.3 core (llvmpipe; --threads sets LP_NUM_THREADS)");
 
+    app::AccuracyOptions accuracy;
+    CLI::App* acc = study->add_subcommand("accuracy", "Speed against accuracy: every method on the accuracy scenes, "
+                                                      "against the reference ray caster; CSV and Pareto charts");
+    acc->add_option("--out", accuracy.outDir, "Folder for accuracy.csv and the charts (default docs/study)");
+    acc->add_option("--scene", accuracy.scenes, "Only these scene files (default: assets/scenes/study/accuracy/ and the 500 spheres)");
+    acc->add_option("--frames", accuracy.frames, "Measured frames per combination")->check(CLI::Range(1, 1000));
+    acc->add_option("--threads", accuracy.threads, "Render threads (default 2; 0 = all)")->check(CLI::NonNegativeNumber);
+    acc->add_option("--width", accuracy.width, "Override render.width")->check(CLI::Range(1, 16384));
+    acc->add_option("--height", accuracy.height, "Override render.height")->check(CLI::Range(1, 16384));
+    acc->add_flag("--quick", accuracy.quick, "A reduced grid (checks the pipeline; its timings mean nothing)");
+    bool noCharts = false;
+    acc->add_flag("--no-charts", noCharts, "Write the CSV and data only (no gnuplot)");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -163,6 +177,10 @@ int main(int argc, char** argv) {
         if (*bench && gl) return app::runGlBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height), out);
         if (*bench) return app::runBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height));
         if (*gen) return runGenTextures(dir);
+        if (*acc) {
+            accuracy.charts = !noCharts;
+            return app::runAccuracy(accuracy);
+        }
         if (*study) return app::runStudy(studyFrames, std::max(0, threads), csvPath, counts, gl);
         if (viewerWidth > 0) viewer.width = viewerWidth;
         if (viewerHeight > 0) viewer.height = viewerHeight;

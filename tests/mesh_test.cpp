@@ -4,9 +4,11 @@
 #include <catch2/catch.hpp>
 #include <glm/gtc/constants.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <tuple>
+#include <vector>
 
 using namespace texview;
 
@@ -120,29 +122,74 @@ TEST_CASE("plane: [-1,1]^2 at z = 0, normal +z, open", "[mesh]") {
 
 #include <texview/renderer.h>
 
-TEST_CASE("segments auto: the smallest even tessellation whose silhouette error is under half a pixel", "[mesh]") {
+TEST_CASE("segments auto: the smallest cached level whose projected error is under lod_tolerance_px", "[mesh][lod]") {
     Scene s;
     s.render.width = 1280;
     s.render.height = 720;
+    s.render.shading = Shading::Phong;
     Object o;
     o.shape = Shape::Sphere;
     o.autoSegments = true;
     const float focal = 360.0f / std::tan(glm::radians(30.0f));
-    int previous = 1 << 20;
-    for (float dist : {3.0f, 6.0f, 12.0f, 24.0f, 48.0f}) {
+    const auto at = [&](float dist) {
         o.position = s.camera.position + glm::vec3(0, dist, 0);
-        const int n = segmentsFor(o, viewOf(s), s.render);
-        const float rPx = focal / std::sqrt(dist * dist - 1);
-        INFO("distance " << dist << " radius " << rPx << " px, segments " << n);
-        CHECK(n % 2 == 0);
-        CHECK(n <= previous);  // farther never needs more
-        if (n > 8 && n < 512) {
-            CHECK(rPx * (1 - std::cos(glm::pi<float>() / float(n))) <= 0.5f);
-            CHECK(rPx * (1 - std::cos(glm::pi<float>() / float(n - 2))) > 0.5f);
+        return segmentsFor(o, viewOf(s), s.render);
+    };
+    // Untextured under Phong only the silhouette counts: the sagitta of a facet, (2 pi / n)^2 / 8 for
+    // a unit sphere, seen from the nearest point of the surface (dist - 1).
+    const auto silhouettePx = [&](int n, float dist) {
+        const float c = glm::two_pi<float>() / float(n);
+        return c * c / 8.0f * focal / (dist - 1.0f);
+    };
+    const std::vector<int> levels{8, 12, 16, 24, 32, 48, 64, 96, 128, 192, 256, 384, 512, 768, 1024};
+    int previous = 1 << 20;
+    for (float dist : {1.5f, 3.0f, 6.0f, 12.0f, 24.0f, 48.0f, 96.0f}) {
+        const int n = at(dist);
+        INFO("distance " << dist << ", segments " << n);
+        const auto level = std::find(levels.begin(), levels.end(), n);
+        REQUIRE(level != levels.end());  // one of a few cached meshes
+        CHECK(n <= previous);            // farther never needs more
+        if (n != levels.front() && n != levels.back()) {
+            CHECK(silhouettePx(n, dist) <= 0.5f * 1.001f);
+            CHECK(silhouettePx(*(level - 1), dist) > 0.5f);
         }
         previous = n;
     }
+    // A texture shifts across an oblique facet too, Gouraud misses highlights, a looser
+    // tolerance allows coarser meshes.
+    const int plain = at(12);
+    o.texture.type = TextureType::Image;
+    CHECK(at(12) > plain);
+    o.texture.type = TextureType::None;
+    s.render.shading = Shading::Gouraud;
+    CHECK(at(12) > plain);
+    s.render.shading = Shading::Phong;
+    s.render.lodTolerancePx = 4;
+    CHECK(at(12) < plain);
+    s.render.lodTolerancePx = 0.5f;
+
+    // The near plane cutting a large sphere: its tight cut circle needs more than the silhouette.
+    o.scale = glm::vec3(10);
+    s.camera.near = 1;
+    s.camera.target = s.camera.position + glm::vec3(0, 1, 0);  // looking straight at it
+    const int outside = at(10 + 1.5f);
+    const int cut = at(10 + 0.99f);
+    CHECK(cut > outside);
+    o.scale = glm::vec3(1);
+
+    // Flat faces: exact under Phong and perspective texture coordinates; Gouraud subdivides a
+    // large close face as its lighting needs, and a far one less.
+    o.shape = Shape::Plane;
+    o.scale = {10, 10, 1};
+    o.position = s.camera.position + glm::vec3(0, 10, -2);
+    CHECK(segmentsFor(o, viewOf(s), s.render) == 1);
+    s.render.shading = Shading::Gouraud;
+    const int closeFace = segmentsFor(o, viewOf(s), s.render);
+    CHECK(closeFace > 4);
+    o.position = s.camera.position + glm::vec3(0, 150, -2);
+    CHECK(segmentsFor(o, viewOf(s), s.render) < closeFace);
     o.shape = Shape::Cube;
+    s.render.shading = Shading::Phong;
     CHECK(segmentsFor(o, viewOf(s), s.render) == 1);
     o.autoSegments = false;
     o.segments = 7;

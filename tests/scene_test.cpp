@@ -78,7 +78,7 @@ bool sameScene(const Scene& a, const Scene& b) {
         return false;
     if (!(r.width == s.width && r.height == s.height && r.shading == s.shading && r.texcoords == s.texcoords &&
           r.span == s.span && r.filter == s.filter && r.textures == s.textures && r.background == s.background &&
-          r.threads == s.threads && r.debug == s.debug))
+          r.threads == s.threads && r.debug == s.debug && r.lodTolerancePx == s.lodTolerancePx))
         return false;
     if (a.objects.size() != b.objects.size()) return false;
     for (std::size_t i = 0; i < a.objects.size(); ++i)
@@ -110,10 +110,11 @@ TEST_CASE("an empty document is a valid scene with every default", "[scene]") {
     requireVec(s.light.ambient, 0.1f, 0.1f, 0.1f);
     REQUIRE(s.render.width == 1280);
     REQUIRE(s.render.height == 720);
-    REQUIRE(s.render.shading == Shading::Gouraud);
+    REQUIRE(s.render.shading == Shading::Phong);
     REQUIRE(s.render.texcoords == TexCoordMode::Perspective);
     REQUIRE(s.render.span == 16);
-    REQUIRE(s.render.filter == Filter::Bilinear);
+    REQUIRE(s.render.filter == Filter::Trilinear);
+    REQUIRE(s.render.lodTolerancePx == 0.5f);
     REQUIRE(s.render.textures);
     requireVec(s.render.background, 0, 0, 0);
     REQUIRE(s.render.threads == 0);

@@ -3,7 +3,8 @@
 set -euo pipefail
 
 TEXVIEW_PACKAGES=(cmake g++ pkg-config libglfw3-dev libimgui-dev libglm-dev libstb-dev catch2
-                  nlohmann-json3-dev libcli11-dev libgl1-mesa-dri xvfb xauth xdotool imagemagick python3)
+                  nlohmann-json3-dev libcli11-dev libgl1-mesa-dri xvfb xauth xdotool imagemagick python3
+                  gnuplot-nox)  # gnuplot-nox: the study's PNG charts (texview study --out)
 
 install_missing() {
   local missing=()

@@ -16,9 +16,14 @@ int benchFail(const std::string& message, int status) {
 BenchResult benchScene(Scene& scene, int frames, const CameraPath* path) {
     Renderer renderer;
     Framebuffer fb;
+    return benchScene(scene, frames, path, renderer, fb, 3);
+}
+
+BenchResult benchScene(Scene& scene, int frames, const CameraPath* path, Renderer& renderer, Framebuffer& fb,
+                       int warmup) {
     const Camera base = scene.camera;
     BenchResult r;
-    for (int i = -3; i < frames; ++i) {
+    for (int i = -warmup; i < frames; ++i) {
         if (path) {
             const double t = frames > 1 ? std::max(0, i) * pathDuration(*path) / (frames - 1) : 0.0;
             scene.camera = cameraAt(*path, t, base);

@@ -18,6 +18,10 @@ struct BenchResult {
 // Three unmeasured frames, then `frames` timed ones. Along a camera path, frame i sits at
 // t = i / (frames - 1) of its duration (warm-up frames at t = 0).
 BenchResult benchScene(Scene& scene, int frames, const CameraPath* path);
+// The same with the caller's renderer (its caches kept across scenes) and `warmup` unmeasured
+// frames; `fb` holds the last frame.
+BenchResult benchScene(Scene& scene, int frames, const CameraPath* path, Renderer& renderer, Framebuffer& fb,
+                       int warmup);
 
 // One line "texview: MESSAGE" on stderr; returns `status` (2: bad input).
 int benchFail(const std::string& message, int status = 2);

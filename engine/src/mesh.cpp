@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 namespace texview {
 namespace {
@@ -151,22 +152,96 @@ int maxSegments(Shape shape) {
     }
 }
 
-int segmentsFor(const Object& o, const View& view, const RenderSettings& /*render*/) {
-    if (!o.autoSegments) return o.segments;
-    if (o.shape == Shape::Cube || o.shape == Shape::Plane) return 1;  // flat faces: exact silhouette
-    // Smallest n whose polygon stays within half a pixel of the circle it approximates:
-    // r (1 - cos(pi/n)) <= 0.5, with r the projected radius in pixels.
-    const glm::mat3 linear(worldFromObject(o));
-    const float radius = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
-    const float dist = glm::length(o.position - view.camera.position);
-    const float focalPx = 0.5f * float(view.height) / std::tan(glm::radians(view.camera.fovYDeg) * 0.5f);
-    constexpr int kMin = 8, kMax = 512;
-    if (dist <= radius * 1.01f) return kMax;
-    const float rPx = radius * focalPx / std::sqrt(dist * dist - radius * radius);
-    if (rPx <= 1.0f) return kMin;
-    const int n = int(std::ceil(glm::pi<float>() / std::acos(1.0f - 0.5f / rPx)));
-    return std::clamp((n + 1) / 2 * 2, kMin, kMax);
+namespace {
+
+// Distance from `eye` to the nearest point of the object's solid (0 inside), world units. The
+// nearest point is found in object space and mapped back, exact for uniform scales.
+float nearestDistance(const Object& o, const glm::mat4& worldFromObj, glm::vec3 eye) {
+    const glm::vec3 q = glm::vec3(glm::inverse(worldFromObj) * glm::vec4(eye, 1));
+    glm::vec3 p = q;
+    switch (o.shape) {
+    case Shape::Sphere:
+        if (glm::length(q) > 1) p = glm::normalize(q);
+        break;
+    case Shape::Cylinder: {
+        const float r = std::sqrt(q.x * q.x + q.y * q.y);
+        if (r > 1) p.x /= r, p.y /= r;
+        p.z = std::clamp(q.z, -1.0f, 1.0f);
+        break;
+    }
+    case Shape::Cube: p = glm::clamp(q, glm::vec3(-1), glm::vec3(1)); break;
+    case Shape::Plane: p = {std::clamp(q.x, -1.0f, 1.0f), std::clamp(q.y, -1.0f, 1.0f), 0}; break;
+    }
+    return glm::length(glm::vec3(worldFromObj * glm::vec4(p, 1)) - eye);
 }
 
+// The tessellations "auto" picks from: about 1.4x apart, so a moving camera steps through a few
+// cached meshes per shape instead of building one per frame.
+constexpr int kCurvedLevels[] = {8, 12, 16, 24, 32, 48, 64, 96, 128, 192, 256, 384, 512, 768, 1024};
+constexpr int kFlatLevels[] = {1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128};
+
+}  // namespace
+
+// "auto" (SPEC §2, docs/study.md): the smallest level whose projected error stays under
+// render.lod_tolerance_px. A facet of world size c across a surface feature of size L (the
+// radius of curvature, the width of a highlight, the length over which perspective bends a
+// texture) is wrong by about c^2 / (8 L) in world units: the sagitta of the silhouette, the
+// shift of the texture and of the interpolated normal across the facet. Seen from the nearest
+// point of the surface (d, at least the near plane: close-ups and near cuts), that is
+// c^2 / (8 L) * f / d pixels, f the focal length in pixels; the smallest L of the terms that apply
+// bounds c, and c gives the segment count.
+int segmentsFor(const Object& o, const View& view, const RenderSettings& render) {
+    if (!o.autoSegments) return o.segments;
+    const bool curved = o.shape == Shape::Sphere || o.shape == Shape::Cylinder;
+    const glm::mat4 worldFromObj = worldFromObject(o);
+    const glm::mat3 linear(worldFromObj);
+    // Size of the curved direction (the radius about z) and of the whole object, world units.
+    const float radius = curved ? std::max(glm::length(linear[0]), glm::length(linear[1]))
+                                : std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+    const float focalPx = 0.5f * float(view.height) / std::tan(glm::radians(view.camera.fovYDeg) * 0.5f);
+    const float near = std::max(view.camera.near, 1e-6f);
+    const float d = std::max(near, nearestDistance(o, worldFromObj, view.camera.position));
+    const bool textured = render.textures && o.texture.type != TextureType::None;
+
+    // 1 / L for each error the tessellation controls (0: that error does not shrink with it).
+    float inverseFeature = 0;
+    if (curved) inverseFeature = (textured ? 2.0f : 1.0f) / radius;  // silhouette; texture and normal shift at oblique views
+    if (render.shading == Shading::Gouraud) {
+        // Lighting interpolated linearly: the highlight is about 1/sqrt(shininess) radians wide,
+        // on a curved surface radius/sqrt(shininess); on a flat one the view direction (and so
+        // the half vector) turns over about twice the distance to the eye.
+        const float sharp = o.material.ks > 0 ? std::sqrt(std::max(1.0f, o.material.shininess)) : 1.0f;
+        inverseFeature = std::max(inverseFeature, sharp * ((curved ? 1.0f / radius : 0.0f) + 1.0f / (2.0f * d)));
+        // A bump lit per vertex: its bumps are about 1/frequency object units across.
+        if (o.bump.amplitude > 0) inverseFeature = std::max(inverseFeature, 4.0f * o.bump.frequency / radius);
+    }
+    if (textured && render.texcoords == TexCoordMode::Affine) inverseFeature = std::max(inverseFeature, 2.0f / d);
+    if (curved) {
+        // The near plane cuts a curved shape along a curve much tighter than the shape: on a sphere
+        // a circle of radius sqrt(R^2 - p^2), p the plane's distance from the centre. It is drawn
+        // as the chords of the facets it crosses, at depth `near`, so that radius is a feature too
+        // (unless the whole cut is under the tolerance on screen).
+        const glm::vec3 forward = glm::normalize(view.camera.target - view.camera.position);
+        const float bound = boundingRadius(o.shape) *
+                            std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+        const float p = glm::dot(glm::vec3(worldFromObj[3]) - view.camera.position, forward) - near;
+        if (std::fabs(p) < bound) {
+            const float cut = std::sqrt(bound * bound - p * p);
+            if (cut * focalPx / near > render.lodTolerancePx) inverseFeature = std::max(inverseFeature, 1.0f / cut);
+        }
+    }
+
+    const int* levels = curved ? kCurvedLevels : kFlatLevels;
+    const int count = curved ? int(std::size(kCurvedLevels)) : int(std::size(kFlatLevels));
+    if (inverseFeature <= 0) return levels[0];
+    // c^2 / 8 * inverseFeature * f / d <= tolerance.
+    const float maxFacet = std::sqrt(8.0f * render.lodTolerancePx * d / (inverseFeature * focalPx));
+    // The facet across the segments: the circumference over n around a curved shape, the side over n on a flat face.
+    const float span = curved ? glm::two_pi<float>() * radius : 2.0f * radius;
+    const float wanted = span / std::max(maxFacet, 1e-9f);
+    for (int i = 0; i < count; ++i)
+        if (float(levels[i]) >= wanted) return levels[i];
+    return levels[count - 1];
+}
 
 }  // namespace texview

@@ -288,7 +288,7 @@ void readRender(const Node& n, RenderSettings& r) {
     constexpr long long kIntMax = std::numeric_limits<int>::max();
     n.requireObject();
     n.checkKeys({"width", "height", "shading", "texcoords", "span", "filter", "textures", "background", "threads",
-                 "debug"});
+                 "debug", "lod_tolerance_px"});
     if (n.has("width")) r.width = int(intInRange(n.child("width"), 1, 16384));
     if (n.has("height")) r.height = int(intInRange(n.child("height"), 1, 16384));
     if (n.has("shading")) r.shading = n.child("shading").enumeration(kShadings);
@@ -299,6 +299,7 @@ void readRender(const Node& n, RenderSettings& r) {
     if (n.has("background")) r.background = color01(n.child("background"));
     if (n.has("threads")) r.threads = int(intInRange(n.child("threads"), 0, kIntMax));
     if (n.has("debug")) r.debug = n.child("debug").enumeration(kDebugViews);
+    if (n.has("lod_tolerance_px")) r.lodTolerancePx = above0(n.child("lod_tolerance_px"));
 }
 
 void readMaterial(const Node& n, Material& m) {
@@ -698,7 +699,8 @@ std::string sceneToJson(const Scene& scene) {
                    {"textures", r.textures},
                    {"background", vec(r.background)},
                    {"threads", r.threads},
-                   {"debug", toString(r.debug)}};
+                   {"debug", toString(r.debug)},
+                   {"lod_tolerance_px", number(r.lodTolerancePx)}};
     j["objects"] = Json::array();
     for (const Object& o : scene.objects) j["objects"].push_back(objectJson(o));
     std::string out;

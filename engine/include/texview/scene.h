@@ -40,14 +40,15 @@ struct Light {
 struct RenderSettings {
     int width = 1280;
     int height = 720;
-    Shading shading = Shading::Gouraud;
+    Shading shading = Shading::Phong;   // docs/study.md: the only default that reaches 40 dB on every accuracy scene
     TexCoordMode texcoords = TexCoordMode::Perspective;
     int span = 16;                      // pixels between exact texcoords in Subdivided mode
-    Filter filter = Filter::Bilinear;
+    Filter filter = Filter::Trilinear;  // docs/study.md: exact footprint; bilinear aliases when minified
     bool textures = true;               // false draws every object untextured (texel = 1)
     glm::vec3 background{0, 0, 0};
     int threads = 0;                    // 0: all hardware threads
     DebugView debug = DebugView::None;
+    float lodTolerancePx = 0.5f;        // "auto" tessellation: largest projected error, pixels
 };
 
 struct Material {

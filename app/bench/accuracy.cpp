@@ -1,0 +1,260 @@
+#include "accuracy.h"
+#include "charts.h"
+#include "cpu_bench.h"
+#include "stats.h"
+#include "study_scene.h"
+
+#include <texview/reference.h>
+#include <texview/renderer.h>
+#include <texview/texture.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+namespace texview::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Method {
+    Shading shading = Shading::Gouraud;
+    TexCoordMode texcoords = TexCoordMode::Perspective;
+    int span = 16;
+    Filter filter = Filter::Bilinear;
+    int segments = 0;  // 0: "auto"
+
+    std::string texcoordName() const {
+        return texcoords == TexCoordMode::Subdivided ? "subdivided" + std::to_string(span) : toString(texcoords);
+    }
+    std::string segmentName() const { return segments ? std::to_string(segments) : "auto"; }
+    std::string label() const {
+        return std::string(toString(shading)) + "/" + texcoordName() + "/" + toString(filter) + "/" + segmentName();
+    }
+    // SPEC §5's render defaults with every object on "auto": what a scene gets out of the box.
+    bool isDefault() const {
+        const RenderSettings d;
+        return shading == d.shading && texcoords == d.texcoords && filter == d.filter && segments == 0;
+    }
+};
+
+struct Row {
+    std::string scene;
+    Method method;
+    double ms = 0;
+    ImageError error;
+    std::size_t trianglesIn = 0;
+    bool pareto = false;
+};
+
+struct NamedScene {
+    std::string name;
+    Scene scene;
+    bool reducedGrid = false;  // the 500 spheres: one texcoord mode and filter (its cost is the tessellation)
+};
+
+bool textured(const Scene& s) {
+    return std::any_of(s.objects.begin(), s.objects.end(),
+                       [](const Object& o) { return o.texture.type != TextureType::None; });
+}
+
+std::vector<Method> methodsFor(const NamedScene& ns, bool quick) {
+    std::vector<Shading> shadings{Shading::Flat, Shading::Gouraud, Shading::Phong};
+    std::vector<std::pair<TexCoordMode, int>> coords{{TexCoordMode::Affine, 16},     {TexCoordMode::Subdivided, 4},
+                                                     {TexCoordMode::Subdivided, 8},  {TexCoordMode::Subdivided, 16},
+                                                     {TexCoordMode::Subdivided, 32}, {TexCoordMode::Perspective, 16}};
+    std::vector<Filter> filters{Filter::Nearest, Filter::Bilinear, Filter::Trilinear};
+    std::vector<int> segments{8, 16, 32, 64, 128, 0};
+    if (quick) {
+        shadings = {Shading::Gouraud, Shading::Phong};
+        coords = {{TexCoordMode::Affine, 16}, {TexCoordMode::Perspective, 16}};
+        filters = {Filter::Bilinear};
+        segments = {8, 0};
+    }
+    if (!textured(ns.scene) || ns.reducedGrid) {  // texture coordinates and filters change nothing / little here
+        coords = {{TexCoordMode::Perspective, 16}};
+        filters = {Filter::Bilinear};
+        if (ns.reducedGrid) shadings = {Shading::Gouraud, Shading::Phong};
+    }
+    std::vector<Method> out;
+    for (Shading s : shadings)
+        for (auto [c, span] : coords)
+            for (Filter f : filters)
+                for (int n : segments) out.push_back({s, c, span, f, n});
+    return out;
+}
+
+Scene withMethod(Scene scene, const Method& m) {
+    scene.render.shading = m.shading;
+    scene.render.texcoords = m.texcoords;
+    scene.render.span = m.span;
+    scene.render.filter = m.filter;
+    for (Object& o : scene.objects) {
+        o.autoSegments = m.segments == 0;
+        if (m.segments) o.segments = m.segments;
+    }
+    return scene;
+}
+
+// Points no other point beats on both time and accuracy (interior PSNR).
+void markPareto(std::vector<Row>& rows) {
+    std::vector<Row*> order;
+    for (Row& r : rows) order.push_back(&r);
+    std::sort(order.begin(), order.end(), [](const Row* a, const Row* b) {
+        return a->ms != b->ms ? a->ms < b->ms : a->error.psnrInterior > b->error.psnrInterior;
+    });
+    double best = -1;
+    for (Row* r : order)
+        if (r->error.psnrInterior > best) r->pareto = true, best = r->error.psnrInterior;
+}
+
+std::string chartScript(const std::string& dir, const std::string& name, const Scene& scene, int threads) {
+    const auto data = [&](const char* part) { return gnuplotQuoted((fs::path(dir) / ("accuracy_" + name + "_" + part + ".dat")).string()); };
+    char title[256];
+    std::snprintf(title, sizeof title, "%s: error against time (%dx%d, %d threads)", name.c_str(), scene.render.width,
+                  scene.render.height, threads);
+    return "set terminal pngcairo size 1000,640 font ',10'\n"
+           "set output " + gnuplotQuoted((fs::path(dir) / ("accuracy_" + name + ".png")).string()) + "\n"
+           "set title " + gnuplotQuoted(title) + "\n"
+           "set xlabel 'median ms per frame (log)'\nset ylabel 'PSNR against the reference, silhouettes excluded (dB)'\n"
+           "set logscale x\nset grid\nset key bottom right\n"
+           "plot " + data("all") + " using 1:2 with points pt 7 ps 0.5 lc rgb '#b0b0b0' title 'every combination', \\\n"
+           "     " + data("auto") + " using 1:2 with points pt 6 ps 1.2 lc rgb '#1f5fbf' title 'segments auto', \\\n"
+           "     " + data("front") + " using 1:2 with linespoints pt 7 ps 0.8 lw 2 lc rgb '#d62728' title 'Pareto front', \\\n"
+           "     " + data("front") + " using 1:2:3 with labels left offset 0.6,0.3 font ',7' tc rgb '#802020' notitle, \\\n"
+           "     " + data("default") + " using 1:2 with points pt 3 ps 2.5 lw 2 lc rgb '#2ca02c' title 'defaults (SPEC 5, auto)'\n";
+}
+
+std::string writeText(const fs::path& path, const std::string& text) {
+    return writeFileAtomic(path.string(), text.data(), text.size());
+}
+
+std::string datLine(const Row& r) {
+    char line[256];
+    std::snprintf(line, sizeof line, "%.4f %.3f %s\n", r.ms, r.error.psnrInterior, r.method.label().c_str());
+    return line;
+}
+
+}  // namespace
+
+int runAccuracy(const AccuracyOptions& opt) {
+    std::vector<NamedScene> scenes;
+    std::vector<std::string> paths = opt.scenes;
+    const bool everything = paths.empty();
+    if (everything) {
+        const fs::path dir = fs::path(TextureLibrary::libraryDir()).parent_path() / "scenes/study/accuracy";
+        std::error_code ec;
+        for (const auto& e : fs::directory_iterator(dir, ec))
+            if (e.path().extension() == ".json") paths.push_back(e.path().string());
+        if (ec || paths.empty()) return benchFail(dir.string() + ": no accuracy scenes there");
+        std::sort(paths.begin(), paths.end());
+    }
+    for (const std::string& p : paths) {
+        std::vector<std::string> sets;
+        if (opt.width > 0) sets.push_back("render.width=" + std::to_string(opt.width));
+        if (opt.height > 0) sets.push_back("render.height=" + std::to_string(opt.height));
+        Result<Scene> s = loadScene(p, sets);
+        if (!s) return benchFail(s.error());
+        scenes.push_back({fs::path(p).stem().string(), *s, false});
+    }
+    if (everything) {  // the coursework's 500 textured spheres (SPEC §7), the issue's own example
+        NamedScene ns{"spheres500-textured", makeStudyScene(Shape::Sphere, opt.quick ? 20 : 500, true), true};
+        if (opt.width > 0) ns.scene.render.width = opt.width;
+        if (opt.height > 0) ns.scene.render.height = opt.height;
+        scenes.push_back(std::move(ns));
+    }
+
+    std::error_code ec;
+    fs::create_directories(opt.outDir, ec);
+    const fs::path out(opt.outDir);
+    std::FILE* csv = std::fopen((out / "accuracy.csv").string().c_str(), "w");
+    if (!csv) return benchFail((out / "accuracy.csv").string() + ": cannot write", 1);
+    std::fprintf(csv, "scene,shading,texcoords,span,filter,segments,median_ms,psnr_all,psnr_interior,over8_all,"
+                      "over8_interior,triangles_in,pareto,default\n");
+
+    std::size_t total = 0, done = 0;
+    for (const NamedScene& ns : scenes) total += methodsFor(ns, opt.quick).size();
+    const auto start = std::chrono::steady_clock::now();
+    int status = 0;
+    std::printf("%-24s %8s %9s %9s %9s   %s\n", "scene", "ms", "dB int", "dB all", ">8 int", "defaults: ");
+    for (NamedScene& ns : scenes) {
+        ns.scene.render.threads = opt.threads;
+        Scene refScene = ns.scene;
+        refScene.render.filter = Filter::Trilinear;  // ground truth: the pixel's exact footprint
+        Framebuffer reference;
+        std::vector<std::string> messages;
+        renderReference(refScene, reference, &messages);
+        if (!messages.empty()) {
+            for (const std::string& m : messages) benchFail(ns.name + ": " + m);
+            std::fclose(csv);
+            return 2;
+        }
+        Renderer renderer;
+        Framebuffer fb;
+        std::vector<Row> rows;
+        for (const Method& m : methodsFor(ns, opt.quick)) {
+            Scene s = withMethod(ns.scene, m);
+            BenchResult r = benchScene(s, opt.frames, nullptr, renderer, fb, 1);
+            if (!r.messages.empty()) {
+                for (const std::string& msg : r.messages) benchFail(ns.name + ": " + msg);
+                std::fclose(csv);
+                return 2;
+            }
+            rows.push_back({ns.name, m, median(r.total), measureError(fb, reference), r.last.trianglesIn});
+            ++done;
+            const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            std::fprintf(stderr, "\rtexview: study accuracy: %zu of %zu done, %zu left, about %.0f s to go   ", done, total,
+                         total - done, elapsed / double(done) * double(total - done));
+        }
+        std::fprintf(stderr, "\n");
+        markPareto(rows);
+        std::string all, front, autos, defaults;
+        std::vector<const Row*> frontRows;
+        const Row* def = nullptr;
+        for (const Row& r : rows) {
+            const Method& m = r.method;
+            std::fprintf(csv, "%s,%s,%s,%d,%s,%s,%.4f,%.3f,%.3f,%.6f,%.6f,%zu,%d,%d\n", r.scene.c_str(), toString(m.shading),
+                         toString(m.texcoords), m.span, toString(m.filter), m.segmentName().c_str(), r.ms, r.error.psnrAll,
+                         r.error.psnrInterior, r.error.overAll, r.error.overInterior, r.trianglesIn, int(r.pareto),
+                         int(m.isDefault()));
+            all += datLine(r);
+            if (m.segments == 0) autos += datLine(r);
+            if (m.isDefault()) defaults += datLine(r), def = &r;
+            if (r.pareto) frontRows.push_back(&r);
+        }
+        std::sort(frontRows.begin(), frontRows.end(), [](const Row* a, const Row* b) { return a->ms < b->ms; });
+        for (const Row* r : frontRows) front += datLine(*r);
+        for (auto [part, text] : {std::pair<const char*, std::string*>{"all", &all}, {"front", &front}, {"auto", &autos},
+                                  {"default", &defaults}})
+            if (std::string err = writeText(out / ("accuracy_" + ns.name + "_" + part + ".dat"), *text); !err.empty())
+                return benchFail(err, 1);
+        if (def)
+            std::printf("%-24s %8.2f %9.2f %9.2f %9.4f   %s\n", ns.name.c_str(), def->ms, def->error.psnrInterior,
+                        def->error.psnrAll, def->error.overInterior, def->method.label().c_str());
+        // Does a fixed tessellation beat "auto" on both counts, with the other methods equal?
+        for (const Row& a : rows) {
+            if (a.method.segments != 0) continue;
+            for (const Row& f : rows) {
+                const Method &x = a.method, &y = f.method;
+                if (y.segments == 0 || x.shading != y.shading || x.texcoords != y.texcoords || x.span != y.span ||
+                    x.filter != y.filter)
+                    continue;
+                if (f.ms < a.ms && f.error.psnrInterior > a.error.psnrInterior)
+                    std::printf("%-24s   note: %s beats auto (%.2f ms, %.2f dB against %.2f ms, %.2f dB)\n", ns.name.c_str(),
+                                y.label().c_str(), f.ms, f.error.psnrInterior, a.ms, a.error.psnrInterior);
+            }
+        }
+        if (opt.charts)
+            if (std::string err = runGnuplot((out / ("accuracy_" + ns.name + ".gp")).string(),
+                                             chartScript(opt.outDir, ns.name, ns.scene, opt.threads));
+                !err.empty())
+                status = benchFail(err, 1);
+    }
+    std::fclose(csv);
+    std::printf("wrote %s\n", (out / "accuracy.csv").string().c_str());
+    return status;
+}
+
+}  // namespace texview::app
