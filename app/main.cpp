@@ -1,6 +1,7 @@
 // texview: the viewer (default), `render` (one frame to PNG), `bench` (timed frames, one JSON line),
 // `study` (the coursework's §4 experiment) and `gen-textures` (the texture library generator).
 #include "bench/accuracy.h"
+#include "bench/coursework.h"
 #include "bench/cpu_bench.h"
 #include "bench/glbench.h"
 #include "bench/study.h"
@@ -146,6 +147,15 @@ int main(int argc, char** argv) {
     study->add_option("--counts", counts, "Object counts (default 50 100 200 500)")->check(CLI::Range(1, 100000));
     study->add_option("--csv", csvPath, "Also write the table as CSV");
     study->add_flag("--gl", gl, "Draw with OpenGL 3.3 core (llvmpipe; --threads sets LP_NUM_THREADS)");
+    app::CourseworkOptions coursework;
+    study->add_option("--out", coursework.outDir,
+                      "Run the full experiment (N = 50..500 step 50, engine and GL interleaved) and write CSV and charts here");
+    bool noGl = false, studyNoCharts = false;
+    study->add_flag("--no-gl", noGl, "With --out: the engine alone (no display needed)");
+    study->add_flag("--no-charts", studyNoCharts, "With --out: CSV and data only (no gnuplot)");
+    int studyWidth = 1280, studyHeight = 720;
+    study->add_option("--width", studyWidth, "With --out: frame width (default 1280)")->check(CLI::Range(1, 16384));
+    study->add_option("--height", studyHeight, "With --out: frame height (default 720)")->check(CLI::Range(1, 16384));
 
     app::AccuracyOptions accuracy;
     CLI::App* acc = study->add_subcommand("accuracy", "Speed against accuracy: every method on the accuracy scenes, "
@@ -180,6 +190,16 @@ int main(int argc, char** argv) {
         if (*acc) {
             accuracy.charts = !noCharts;
             return app::runAccuracy(accuracy);
+        }
+        if (*study && !coursework.outDir.empty()) {
+            if (study->count("--counts")) coursework.counts = counts;
+            coursework.frames = studyFrames;
+            coursework.threads = threads >= 0 ? threads : 2;
+            coursework.gl = !noGl;
+            coursework.charts = !studyNoCharts;
+            coursework.width = studyWidth;
+            coursework.height = studyHeight;
+            return app::runCoursework(coursework);
         }
         if (*study) return app::runStudy(studyFrames, std::max(0, threads), csvPath, counts, gl);
         if (viewerWidth > 0) viewer.width = viewerWidth;

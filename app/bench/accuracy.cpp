@@ -70,13 +70,17 @@ std::vector<Method> methodsFor(const NamedScene& ns, bool quick) {
     if (quick) {
         shadings = {Shading::Gouraud, Shading::Phong};
         coords = {{TexCoordMode::Affine, 16}, {TexCoordMode::Perspective, 16}};
-        filters = {Filter::Bilinear};
+        filters = {RenderSettings().filter};
         segments = {8, 0};
     }
-    if (!textured(ns.scene) || ns.reducedGrid) {  // texture coordinates and filters change nothing / little here
+    if (!textured(ns.scene)) {  // texture coordinates and filters change nothing here
         coords = {{TexCoordMode::Perspective, 16}};
-        filters = {Filter::Bilinear};
-        if (ns.reducedGrid) shadings = {Shading::Gouraud, Shading::Phong};
+        filters = {RenderSettings().filter};
+    }
+    if (ns.reducedGrid) {  // many objects: what matters is the tessellation and the shading
+        coords = {{TexCoordMode::Perspective, 16}};
+        filters = {Filter::Bilinear, Filter::Trilinear};
+        shadings = {Shading::Gouraud, Shading::Phong};
     }
     std::vector<Method> out;
     for (Shading s : shadings)

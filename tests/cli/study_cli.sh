@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# texview study, reduced: the accuracy sweep (--quick) and the coursework experiment (two counts,
+# one frame, a small frame) run end to end and write their CSV and charts. Checks the pipeline and
+# the files, never a timing.
+set -u
+source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
+bin=$1 src=$2 out=$3/study
+if [ -z "${DISPLAY:-}" ]; then
+  exec xvfb-run -a -s "-screen 0 640x480x24" bash "$0" "$@"
+fi
+require_tools gnuplot
+rm -rf "$out"; mkdir -p "$out"
+is_png() { [ -s "$1" ] && [ "$(od -An -tx1 -N8 "$1" | tr -d ' ')" = "89504e470d0a1a0a" ]; }
+
+# --- accuracy sweep ------------------------------------------------------------------------------
+"$bin" study accuracy --quick --width 64 --height 36 --frames 1 --out "$out/acc" >"$out/acc.txt" 2>"$out/acc.err"
+check "study accuracy --quick exits 0" test $? -eq 0
+csv=$out/acc/accuracy.csv
+check "accuracy.csv has its header" grep -q '^scene,shading,texcoords,span,filter,segments,median_ms,psnr_all,psnr_interior' "$csv"
+scenes=$(ls "$src"/assets/scenes/study/accuracy/*.json | wc -l)
+check "the accuracy folder holds the six scenes" test "$scenes" -eq 6
+for f in "$src"/assets/scenes/study/accuracy/*.json; do
+  name=$(basename "$f" .json)
+  check "$name: a chart" is_png "$out/acc/accuracy_$name.png"
+  check "$name: one default row" test "$(awk -F, -v s="$name" '$1 == s && $14 == 1' "$csv" | wc -l)" -eq 1
+  check "$name: a Pareto front" test "$(awk -F, -v s="$name" '$1 == s && $13 == 1' "$csv" | wc -l)" -ge 1
+done
+check "the 500-sphere stand-in is swept too" grep -q '^spheres500-textured,' "$csv"
+check "PSNRs lie in (0, 99] and fractions in [0, 1]" awk -F, 'NR > 1 && !($8 > 0 && $8 <= 99 && $9 > 0 && $9 <= 99 &&
+  $10 >= 0 && $10 <= 1 && $11 >= 0 && $11 <= 1) { bad = 1 } END { exit bad }' "$csv"
+check "interior error never exceeds the error over all pixels by much" awk -F, 'NR > 1 && $9 + 0.5 < $8 { bad = 1 } END { exit bad }' "$csv"
+check "progress and an estimate on stderr" grep -q "left, about" "$out/acc.err"
+check "a summary of the defaults per scene" grep -q "phong/perspective/trilinear/auto" "$out/acc.txt"
+
+"$bin" study accuracy --quick --scene "$out/nope.json" --out "$out/acc2" >/dev/null 2>"$out/err.txt"
+check "a missing scene is refused with status 2" test $? -eq 2
+check "naming the file" grep -q "nope.json" "$out/err.txt"
+
+# --- the coursework experiment -----------------------------------------------------------------
+"$bin" study --out "$out/cw" --counts 2 4 --frames 1 --width 96 --height 54 >"$out/cw.txt" 2>"$out/cw.err"
+check "study --out exits 0" test $? -eq 0
+cw=$out/cw/coursework.csv
+check "coursework.csv: 3 shapes x 2 textures x 2 counts x 2 renderers" test "$(tail -n +2 "$cw" | wc -l)" -eq 24
+check "engine and GL at every point" test "$(grep -c ',engine,' "$cw")" -eq 12
+for c in coursework_ms_vs_n coursework_spheres_textured coursework_ratio; do
+  check "$c.png" is_png "$out/cw/$c.png"
+done
+check "a fit per series" test "$(grep -c 'fit:' "$out/cw.txt")" -eq 12
+check "progress with points left and an estimate" grep -q "of 12 points done, 0 left" "$out/cw.err"
+
+"$bin" study --out "$out/cw2" --no-gl --no-charts --counts 1 --frames 1 --width 32 --height 18 >/dev/null 2>&1
+check "study --out --no-gl: the engine alone" test "$(tail -n +2 "$out/cw2/coursework.csv" | wc -l)" -eq 6
+
+echo "$fails failed"
+[ "$fails" -eq 0 ]
