@@ -2,6 +2,7 @@
 // `study` (the coursework's §4 experiment) and `gen-textures` (the texture library generator).
 #include "bench/accuracy.h"
 #include "bench/coursework.h"
+#include "bench/gallery.h"
 #include "bench/cpu_bench.h"
 #include "bench/glbench.h"
 #include "bench/study.h"
@@ -167,6 +168,15 @@ int main(int argc, char** argv) {
     acc->add_option("--width", accuracy.width, "Override render.width")->check(CLI::Range(1, 16384));
     acc->add_option("--height", accuracy.height, "Override render.height")->check(CLI::Range(1, 16384));
     acc->add_flag("--quick", accuracy.quick, "A reduced grid (checks the pipeline; its timings mean nothing)");
+    std::string galleryOut = "docs/study/gallery";
+    int galleryWidth = 640, galleryHeight = 360;
+    std::vector<std::string> galleryCases;
+    CLI::App* gal = study->add_subcommand("gallery", "Where methods fail: each case's image, difference against the "
+                                                     "reference and number (docs/study.md)");
+    gal->add_option("--out", galleryOut, "Folder for the images and gallery.csv (default docs/study/gallery)");
+    gal->add_option("--case", galleryCases, "Only these cases");
+    gal->add_option("--width", galleryWidth, "Frame width (default 640)")->check(CLI::Range(1, 16384));
+    gal->add_option("--height", galleryHeight, "Frame height (default 360)")->check(CLI::Range(1, 16384));
     bool noCharts = false;
     acc->add_flag("--no-charts", noCharts, "Write the CSV and data only (no gnuplot)");
 
@@ -187,6 +197,7 @@ int main(int argc, char** argv) {
         if (*bench && gl) return app::runGlBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height), out);
         if (*bench) return app::runBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height));
         if (*gen) return runGenTextures(dir);
+        if (*gal) return app::runGallery(galleryOut, galleryCases, galleryWidth, galleryHeight, threads >= 0 ? threads : 2);
         if (*acc) {
             accuracy.charts = !noCharts;
             return app::runAccuracy(accuracy);

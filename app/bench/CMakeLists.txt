@@ -1,7 +1,7 @@
 # The benchmarks and the study: not part of the viewer. texview_study (the SPEC §7 scenes and the
 # statistics) needs only the engine, so the tests link it too; texview_bench adds the CPU bench,
 # the GL peer and the study runners, and is linked into the single texview binary.
-add_library(texview_study STATIC study_scene.cpp stats.cpp)
+add_library(texview_study STATIC gallery.cpp study_scene.cpp stats.cpp)
 target_include_directories(texview_study PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(texview_study PUBLIC texview_engine)
 
