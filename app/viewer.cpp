@@ -289,6 +289,17 @@ void handleKeys(Viewer& v, bool keyboardFree) {
         case GLFW_KEY_R: v.toggleRecording(); break;
         case GLFW_KEY_P: v.togglePlayback(); break;
         case GLFW_KEY_F12: v.takeScreenshot(); break;
+        case GLFW_KEY_F5:
+            v.compare.setReference(!v.compare.referenceOn());
+            v.info(std::string("reference view ") + (v.compare.referenceOn() ? "on" : "off"));
+            break;
+        case GLFW_KEY_F6:
+            v.compare.setSplit(!v.compare.splitOn());
+            v.info(std::string("split view ") + (v.compare.splitOn() ? "on" : "off"));
+            break;
+        case GLFW_KEY_F7: v.compare.toggleHeatMap(); break;
+        case GLFW_KEY_LEFT_BRACKET: v.compare.moveWiper(-0.05f); break;
+        case GLFW_KEY_RIGHT_BRACKET: v.compare.moveWiper(0.05f); break;
         case GLFW_KEY_TAB: v.showUi = !v.showUi; break;
         case GLFW_KEY_DELETE: v.deleteSelected(); break;
         case GLFW_KEY_ESCAPE:
@@ -425,6 +436,7 @@ double renderFrame(Viewer& v, int fbWidth, int fbHeight) {
     double ms = msSince(t0);
     if (v.selected >= 0 && v.selected < int(v.scene.objects.size()))
         v.selectedSegmentsUsed = segmentsFor(v.scene.objects[v.selected], viewOf(v.scene), v.scene.render);
+    if (const std::string line = v.compare.compose(v.scene, v.fb); !line.empty()) v.info(line);
     v.scene.camera = sceneCamera;
     v.scene.render.width = sceneWidth;
     v.scene.render.height = sceneHeight;

@@ -97,6 +97,9 @@ const KeyHelp kHelp[] = {
     {"R", "start / stop recording a camera path"},
     {"P", "play / stop the camera path"},
     {"F12", "screenshot of the frame without UI (timestamped PNG in the current folder)"},
+    {"F5", "reference view: the exact ray-cast image in the background, then the difference as a heat map"},
+    {"F6", "split view: the scene's settings left of the wiper, a second set right (Compare panel)"},
+    {"F7 / [ ]", "heat map or reference image / move the wiper"},
     {"Tab", "hide / show the UI"},
     {"Delete / Ctrl+D", "delete / duplicate the selected object"},
     {"Ctrl+O", "open a scene by path (or drop a .json on the window)"},
@@ -424,6 +427,8 @@ void Viewer::drawViewPanel() {
         }
     }
 
+    compare.drawControls();
+
     if (ImGui::CollapsingHeader("Stats", ImGuiTreeNodeFlags_DefaultOpen)) {
         double engine = 0, upload = 0, present = 0, frame = 0;
         for (const FrameTimes& t : history) {
@@ -437,6 +442,7 @@ void Viewer::drawViewPanel() {
                     history.empty() ? 0.0 : history.back().timeS - history.front().timeS);
         ImGui::Text("engine          %7.2f ms", engine / n);
         ImGui::Text("  geometry %.1f  raster %.1f  shade %.1f", stats.geometryMs, stats.rasterMs, stats.shadeMs);
+        compare.drawStats(engine / n);
         ImGui::Text("upload          %7.2f ms", upload / n);
         ImGui::Text("UI + present    %7.2f ms", present / n);
         std::vector<float> engineMs, presentMs;

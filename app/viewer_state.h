@@ -5,6 +5,7 @@
 #include "viewer.h"
 #include "viewer_camera.h"
 #include "viewer_gl.h"
+#include "viewer_reference.h"
 
 #include <texview/camera_path.h>
 #include <texview/framebuffer.h>
@@ -62,6 +63,7 @@ struct Viewer {
     FrameView frameView;
     int selectedSegmentsUsed = 0;  // tessellation the engine used for the selection
     std::string titleShown;
+    ReferenceView compare;         // reference view (F5) and split view (F6)
 
     // The view.
     CameraController camera;
