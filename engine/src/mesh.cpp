@@ -205,7 +205,9 @@ int segmentsFor(const Object& o, const View& view, const RenderSettings& render)
 
     // 1 / L for each error the tessellation controls (0: that error does not shrink with it).
     float inverseFeature = 0;
-    if (curved) inverseFeature = (textured ? 2.0f : 1.0f) / radius;  // silhouette; texture and normal shift at oblique views
+    // Silhouette; a texture shifts across an oblique facet by a few sagittas (3: measured on the
+    // 500 textured spheres of SPEC §7, where 2 left auto 3.6 dB under 32 segments, docs/study.md).
+    if (curved) inverseFeature = (textured ? 3.0f : 1.0f) / radius;
     if (render.shading == Shading::Gouraud) {
         // Lighting interpolated linearly: the highlight is about 1/sqrt(shininess) radians wide,
         // on a curved surface radius/sqrt(shininess); on a flat one the view direction (and so
