@@ -13,3 +13,5 @@ target_compile_definitions(texview_engine PUBLIC GLM_ENABLE_EXPERIMENTAL)
 # colours agree bit for bit. GCC contracts a*b+c into FMA by default in C++ wherever the target
 # has FMA (the AVX2 and AVX-512 builds of these files); forbid it here.
 set_source_files_properties(src/shade_simd.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+
+add_subdirectory(texgen)
