@@ -55,8 +55,9 @@ int runRender(const std::string& scenePath, const std::string& out, int width, i
     const bool clean = printMessages(renderer, scenePath);
     const std::string err = writePng(out, toImage(fb));
     if (!err.empty()) return fail(err);
-    std::printf("wrote %s (%dx%d, %.1f ms, %zu triangles drawn)\n", out.c_str(), fb.width, fb.height, st.totalMs,
-                st.trianglesDrawn);
+    // With -o - the PNG is the standard output, so the report goes to stderr.
+    std::fprintf(out == "-" ? stderr : stdout, "wrote %s (%dx%d, %.1f ms, %zu triangles drawn)\n",
+                 out == "-" ? "standard output" : out.c_str(), fb.width, fb.height, st.totalMs, st.trianglesDrawn);
     return clean ? 0 : kBadInput;
 }
 

@@ -29,13 +29,6 @@ std::string errorOf(const std::string& text, const std::vector<std::string>& ove
     return r.error();
 }
 
-std::string readText(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 void writeText(const std::string& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary);
     out << text;
@@ -425,26 +418,22 @@ TEST_CASE("saving keeps a backup and a failed save leaves the file alone", "[sce
     REQUIRE(loadScene(path)->render.width == 222);
     REQUIRE(loadScene(path + ".bak")->render.width == 111);
 
-    SECTION("the temporary file cannot be created") {
-        fs::create_directory(path + ".tmp");  // a folder where the temporary file would go
-        const std::string before = readText(path);
-        Scene third;
-        third.render.width = 333;
-        const std::string error = saveScene(path, third);
-        REQUIRE(error == "cannot write " + path + ".tmp: Is a directory");
-        REQUIRE(readText(path) == before);
-        REQUIRE(loadScene(path)->render.width == 222);
+    SECTION("the target is a folder") {
+        const std::string folder = dir + "/folder.json";
+        fs::create_directory(folder);
+        REQUIRE(saveScene(folder, second) == "cannot write " + folder + ": is a folder");
+        REQUIRE(fs::is_directory(folder));
     }
     SECTION("the folder does not exist") {
         const std::string missing = dir + "/no/such/scene.json";
-        REQUIRE(saveScene(missing, second) == "cannot write " + missing + ".tmp: No such file or directory");
+        REQUIRE(saveScene(missing, second) == "cannot write " + missing + ": No such file or directory");
         REQUIRE_FALSE(fs::exists(missing));
         REQUIRE(loadScene(path)->render.width == 222);
     }
-    SECTION("writeFileAtomic replaces the bytes") {
-        const std::string bytes = "hello";
-        REQUIRE(writeFileAtomic(dir + "/raw.bin", bytes.data(), bytes.size()) == "");
-        REQUIRE(readText(dir + "/raw.bin") == "hello");
+    SECTION("no temporary file is left beside the scene") {
+        std::size_t entries = 0;
+        for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+        REQUIRE(entries == 2);  // scene.json and scene.json.bak
     }
 }
 

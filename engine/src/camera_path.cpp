@@ -2,6 +2,7 @@
 
 #include "json_read.h"
 
+#include <texview/fileio.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -137,12 +138,10 @@ Result<CameraPath> parseCameraPath(const std::string& jsonText, const std::strin
 }
 
 Result<CameraPath> loadCameraPath(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return Result<CameraPath>::failure(path + ": cannot open camera path file");
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) return Result<CameraPath>::failure(path + ": read error");
-    return parseCameraPath(text.str(), path);
+    std::string text;  // refuses a FIFO or a device before opening it, so loading never hangs
+    if (std::string err = readFileBytes(path, text, std::size_t(64) << 20); !err.empty())
+        return Result<CameraPath>::failure(err);
+    return parseCameraPath(text, oneLine(path));
 }
 
 std::string cameraPathToJson(const CameraPath& path) {

@@ -1,5 +1,6 @@
 #include <texview/image.h>
 
+#include <texview/fileio.h>
 #include <texview/scene.h>
 
 #include <stb_image.h>
@@ -108,25 +109,20 @@ const char* stbReason() {
 }  // namespace
 
 Result<Image> loadImage(const std::string& path) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    fs::file_status st = fs::status(path, ec);
-    if (!fs::exists(st)) return Result<Image>::failure(path + ": no such file");
-    if (fs::is_directory(st)) return Result<Image>::failure(path + ": is a directory, not an image");
-    std::uintmax_t fileBytes = fs::file_size(path, ec);
-    if (ec) return Result<Image>::failure(path + ": cannot read (" + ec.message() + ")");
-    if (fileBytes == 0) return Result<Image>::failure(path + ": empty file");
-    if (fileBytes > kMaxFileBytes)
-        return Result<Image>::failure(path + ": file is " + std::to_string(fileBytes >> 20) +
-                                      " MiB, over the limit for an image");
-
-    std::vector<unsigned char> bytes(fileBytes);
-    {
-        std::ifstream in(path, std::ios::binary);
-        if (!in) return Result<Image>::failure(path + ": cannot open for reading");
-        in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size()));
-        if (std::size_t(in.gcount()) != bytes.size()) return Result<Image>::failure(path + ": read failed");
+    const std::string name = oneLine(path);  // a newline in a file name cannot split the message
+    // A folder, FIFO, device or link loop is refused by name before anything is opened.
+    if (regularFileProblem(path) == "no such file") return Result<Image>::failure(name + ": no such file");
+    std::string file;
+    if (std::string err = readFileBytes(path, file, std::size_t(kMaxFileBytes)); !err.empty()) {
+        if (err.find("too large") != std::string::npos)
+            return Result<Image>::failure(name + ": file is over the " +
+                                          std::to_string(kMaxFileBytes >> 20) + " MiB limit for an image");
+        return Result<Image>::failure(err);
     }
+    if (file.empty()) return Result<Image>::failure(name + ": empty file");
+    std::vector<unsigned char> bytes(file.begin(), file.end());
+    file.clear();
+    file.shrink_to_fit();
     const int len = int(bytes.size());
 
     // Header first: refuse what is too big before allocating for it.
@@ -135,21 +131,21 @@ Result<Image> loadImage(const std::string& path) {
         const std::string reason = stbReason();
         long long pw = 0, ph = 0;
         if (peekPngSize(bytes, pw, ph)) {
-            std::string sizeError = checkSize(path, pw, ph);
+            std::string sizeError = checkSize(name, pw, ph);
             if (!sizeError.empty()) return Result<Image>::failure(sizeError);
         }
-        return Result<Image>::failure(path + ": corrupt or truncated image (" + reason + ")");
+        return Result<Image>::failure(name + ": corrupt or truncated image (" + reason + ")");
     }
-    if (std::string sizeError = checkSize(path, w, h); !sizeError.empty()) return Result<Image>::failure(sizeError);
+    if (std::string sizeError = checkSize(name, w, h); !sizeError.empty()) return Result<Image>::failure(sizeError);
     if (rawDataTruncated(bytes, w, h))
-        return Result<Image>::failure(path + ": corrupt or truncated image (pixel data ends early)");
+        return Result<Image>::failure(name + ": corrupt or truncated image (pixel data ends early)");
 
     int dw = 0, dh = 0;
     stbi_uc* pixels = stbi_load_from_memory(bytes.data(), len, &dw, &dh, &channels, 4);
-    if (!pixels) return Result<Image>::failure(path + ": corrupt or truncated image (" + stbReason() + ")");
+    if (!pixels) return Result<Image>::failure(name + ": corrupt or truncated image (" + stbReason() + ")");
     if (dw != w || dh != h) {
         stbi_image_free(pixels);
-        return Result<Image>::failure(path + ": corrupt or truncated image (header says " + sizeText(w, h) +
+        return Result<Image>::failure(name + ": corrupt or truncated image (header says " + sizeText(w, h) +
                                       ", data " + sizeText(dw, dh) + ")");
     }
     Image image(w, h);

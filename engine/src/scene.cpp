@@ -2,6 +2,8 @@
 
 #include "json_read.h"
 
+#include <texview/fileio.h>
+
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
@@ -16,6 +18,9 @@
 namespace texview {
 
 using Json = json::Json;
+
+// A scene file is text; anything larger is not one (and would only exhaust memory).
+constexpr std::size_t kMaxSceneBytes = std::size_t(64) << 20;
 
 glm::mat4 worldFromObject(const Object& object) {
     const glm::vec3 r = glm::radians(object.rotationDeg);
@@ -516,15 +521,9 @@ Result<Scene> parseScene(const std::string& jsonText, const std::string& label, 
 Result<Scene> loadScene(const std::string& path, const std::vector<std::string>& overrides) {
     std::string text;
     try {
-        std::FILE* f = std::fopen(path.c_str(), "rb");
-        if (!f) return Result<Scene>::failure(path + ": cannot open: " + std::strerror(errno));
-        char buf[65536];
-        std::size_t n;
-        while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
-        const bool bad = std::ferror(f);
-        const int err = errno;
-        std::fclose(f);
-        if (bad) return Result<Scene>::failure(path + ": cannot read: " + std::strerror(err));
+        // A FIFO, a device or a folder is refused before it is opened, so loading never hangs.
+        if (std::string err = readFileBytes(path, text, kMaxSceneBytes); !err.empty())
+            return Result<Scene>::failure(err);
         return parseScene(text, path, std::filesystem::path(path).parent_path().string(), overrides);
     } catch (const std::exception& e) {
         return Result<Scene>::failure(path + ": " + e.what());
@@ -685,35 +684,16 @@ std::string sceneToJson(const Scene& scene) {
     return out;
 }
 
-std::string writeFileAtomic(const std::string& path, const void* data, std::size_t size) {
-    const std::string tmp = path + ".tmp";
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) return "cannot write " + tmp + ": " + std::strerror(errno);
-    bool ok = std::fwrite(data, 1, size, f) == size;
-    int err = ok ? 0 : errno;
-    if (ok && std::fflush(f) != 0) ok = false, err = errno;
-    if (std::fclose(f) != 0 && ok) ok = false, err = errno;
-    if (!ok) {
-        std::remove(tmp.c_str());
-        return "cannot write " + tmp + ": " + std::strerror(err);
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        err = errno;
-        std::remove(tmp.c_str());
-        return "cannot rename " + tmp + " to " + path + ": " + std::strerror(err);
-    }
-    return "";
-}
-
 std::string saveScene(const std::string& path, const Scene& scene) {
     try {
         const std::string text = sceneToJson(scene);
         // The previous version survives as PATH.bak; PATH itself is only ever replaced whole.
-        std::error_code ec;
-        if (std::filesystem::is_regular_file(path, ec)) {
+        // The backup is written the same crash-safe way, so it too is always whole.
+        std::string previous;
+        if (regularFileProblem(path).empty() && readFileBytes(path, previous).empty()) {
             const std::string bak = path + ".bak";
-            std::filesystem::copy_file(path, bak, std::filesystem::copy_options::overwrite_existing, ec);
-            if (ec) return "cannot keep a backup " + bak + ": " + ec.message();
+            if (std::string err = writeFileAtomic(bak, previous.data(), previous.size()); !err.empty())
+                return "cannot keep a backup: " + err;
         }
         return writeFileAtomic(path, text.data(), text.size());
     } catch (const std::exception& e) {

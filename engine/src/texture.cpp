@@ -1,5 +1,7 @@
 #include <texview/texture.h>
 
+#include <texview/fileio.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -175,9 +177,11 @@ std::string TextureLibrary::libraryDir() {
 std::string TextureLibrary::resolve(const std::string& name, const std::string& sceneDir) {
     namespace fs = std::filesystem;
     if (name.empty()) return "";
+    // Anything that is there (a folder, a link loop, a FIFO too) resolves, so that loadImage says
+    // what it is instead of "not found"; only a name with nothing behind it falls through.
     auto isFile = [](const fs::path& p) {
         std::error_code ec;
-        return fs::exists(p, ec) && !fs::is_directory(p, ec);
+        return fs::exists(fs::symlink_status(p, ec));
     };
     fs::path given(name);
     if (given.is_absolute()) return isFile(given) ? name : "";
@@ -205,11 +209,11 @@ const Texture& TextureLibrary::get(const std::string& name, const std::string& s
                                 ? std::string("no such file")
                                 : "not found in " + (sceneDir.empty() ? std::string(".") : sceneDir) + "/ or " +
                                       libraryDir();
-        messages_.push_back("texture " + name + ": " + where);
+        messages_.push_back("texture " + oneLine(name) + ": " + oneLine(where));
     } else if (Result<Image> image = loadImage(resolved); image) {
         texture = std::make_unique<Texture>(*image);
     } else {
-        messages_.push_back("texture " + name + ": " + image.error());
+        messages_.push_back("texture " + oneLine(name) + ": " + image.error());
     }
     const Texture* result = texture ? texture.get() : placeholder_.get();
     cache_.emplace(key, std::move(texture));

@@ -130,9 +130,8 @@ Result<Scene> parseScene(const std::string& jsonText, const std::string& label, 
 
 // Saving writes every field, so a saved scene reloads to the same Scene.
 std::string sceneToJson(const Scene& scene);
-// Atomic: writes PATH.tmp, keeps the previous file as PATH.bak, renames. Returns "" or the reason.
+// Crash-safe (writeFileAtomic, texview/fileio.h): keeps the previous file as PATH.bak, written the
+// same way, then replaces PATH whole. Returns "" or the reason.
 std::string saveScene(const std::string& path, const Scene& scene);
-// Write bytes to a temporary file beside `path`, then rename over it. Returns "" or the reason.
-std::string writeFileAtomic(const std::string& path, const void* data, std::size_t size);
 
 }  // namespace texview
