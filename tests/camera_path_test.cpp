@@ -128,24 +128,24 @@ TEST_CASE("camera path saves atomically and reloads to the same keyframes", "[ca
 
 TEST_CASE("camera path errors name the file and the field", "[camera_path]") {
     CHECK(parseError("{\"keyframes\": [").rfind("p.json: line 1, column ", 0) == 0);
-    CHECK(parseError("[]") == "p.json: (root): must be an object, got array");
-    CHECK(parseError("{}") == "p.json: keyframes: is required");
+    CHECK(parseError("[]") == "p.json: must be an object, got array");
+    CHECK(parseError("{}") == "p.json: keyframes: required");
     CHECK(parseError(R"({"keyframes": []})") == "p.json: keyframes: must hold at least one keyframe");
     CHECK(parseError(R"({"keyframes": [], "speed": 2})") == "p.json: speed: unknown key");
     CHECK(parseError(R"({"keyframes": [{"time": 0, "position": [0,-1,0], "target": [0,0,0], "zoom": 1}]})") ==
           "p.json: keyframes[0].zoom: unknown key");
     CHECK(parseError(R"({"keyframes": [{"position": [0,-1,0], "target": [0,0,0]}]})") ==
-          "p.json: keyframes[0].time: is required");
+          "p.json: keyframes[0].time: required");
     CHECK(parseError(R"({"keyframes": [{"time": "0", "position": [0,-1,0], "target": [0,0,0]}]})") ==
           "p.json: keyframes[0].time: must be a number, got string");
     CHECK(parseError(R"({"keyframes": [{"time": 0, "position": [0,-1], "target": [0,0,0]}]})") ==
-          "p.json: keyframes[0].position: must be an array of 3 numbers");
+          "p.json: keyframes[0].position: must be an array of 3 numbers, got 2 elements");
     CHECK(parseError(R"({"keyframes": [{"time": 0, "position": [0,-1,0], "target": [0,0,0], "fov_y_deg": 180}]})") ==
           "p.json: keyframes[0].fov_y_deg: must be in (0,180), got 180");
     CHECK(parseError(R"({"keyframes": [{"time": 0, "position": [0,0,0], "target": [0,0,0]}]})") ==
-          "p.json: keyframes[0].target: must differ from position");
+          "p.json: keyframes[0].target: must differ from keyframes[0].position");
     CHECK(parseError(R"({"keyframes": [{"time": 0, "position": [0,0,-1], "target": [0,0,0]}]})") ==
-          "p.json: keyframes[0].up: must not be parallel to the view direction");
+          "p.json: keyframes[0].up: must not be zero or parallel to the view direction (target - position)");
     CHECK(parseError(R"({"keyframes": [
         {"time": 1.5, "position": [0,-1,0], "target": [0,0,0]},
         {"time": 1.2, "position": [0,-1,0], "target": [0,0,0]}]})") ==
@@ -160,6 +160,22 @@ TEST_CASE("camera path errors name the file and the field", "[camera_path]") {
     Result<CameraPath> bad = loadCameraPath(truncated);
     REQUIRE_FALSE(bad.ok());
     CHECK(bad.error().find("camera_path_truncated.json: line ") != std::string::npos);
+}
+
+TEST_CASE("camera paths take the scene's camera rules, with the same tolerance", "[camera_path][hostile]") {
+    // A camera at 3e38 made an infinite view vector; 1e30 away was reported as "up parallel".
+    CHECK(parseError(R"({"keyframes": [{"time": 0, "position": [3e38,0,0], "target": [0,0,0]}]})") ==
+          "p.json: keyframes[0].position[0]: must be in [-1e+09,1e+09], got 3e+38");
+    // The scene loader's tolerance (1e-6 on the sine of the angle): the old path loader refused
+    // at 1e-4, so an up 0.001 off the view direction passed one and failed the other.
+    const std::string nearlyParallel = R"({"keyframes": [{"time": 0, "position": [0,0,10], "target": [0,0,0], "up": [0.001,0,1]}]})";
+    CHECK(parseCameraPath(nearlyParallel, "p.json").ok());
+    CHECK(parseScene(R"({"camera": {"position": [0,0,10], "target": [0,0,0], "up": [0.001,0,1]}})", "s.json", "").ok());
+    CHECK(parseError(R"({"keyframes": [{"time": 0, "position": [0,-1,0], "target": [0,0,0], "fov_y_deg": 0}]})") ==
+          "p.json: keyframes[0].fov_y_deg: must be in (0,180), got 0");
+    // Duplicate keys are refused, as in scene files.
+    CHECK(parseError(R"({"keyframes": [{"time": 0, "time": 1, "position": [0,-1,0], "target": [0,0,0]}]})") ==
+          "p.json: keyframes[0].time: duplicate key (line 1, column 28)");
 }
 
 TEST_CASE("hostile camera paths: deep nesting and huge numbers get one line naming the file", "[camera_path][hostile]") {

@@ -1,5 +1,6 @@
 // Scene files (SPEC §5): defaults, errors with their paths, --set overrides, saving, and the
 // study layout of SPEC §7.
+#include <texview/mesh.h>
 #include <texview/scene.h>
 #include <texview/study.h>
 
@@ -233,7 +234,7 @@ TEST_CASE("values out of range are errors with the value", "[scene]") {
     REQUIRE(errorOf(R"({"objects": [{"shape": "sphere", "segments": 2}]})") ==
             "scene.json: objects[0].segments: must be in [3,4096] for a sphere, got 2");
     REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "segments": 0}]})") ==
-            "scene.json: objects[0].segments: must be in [1,4096] for a cube, got 0");
+            "scene.json: objects[0].segments: must be in [1,1024] for a cube, got 0");
     REQUIRE(errorOf(R"({"objects": [{"shape": "cylinder", "segments": 4097}]})") ==
             "scene.json: objects[0].segments: must be in [3,4096] for a cylinder, got 4097");
     REQUIRE(parse(R"({"objects": [{"shape": "cube", "segments": 1}]})").ok());
@@ -598,4 +599,110 @@ TEST_CASE("no message serialises an unbounded value", "[scene][hostile]") {
     const std::string b = errorOf(R"({"render": {"filter": ")" + std::string(1 << 20, 'x') + "\"}}");
     REQUIRE(b.size() < 140);
     REQUIRE(b.find("...") != std::string::npos);
+}
+
+TEST_CASE("bad input that used to pass silently is refused with the field named", "[scene][hostile]") {
+    // near of 1e-7 made every object vanish and 1e-6 broke them up: float depth cannot resolve it.
+    REQUIRE(errorOf(R"({"camera": {"near": 1e-7, "far": 200}})") ==
+            "scene.json: camera.near: must be at least far / 100000 (0.002) for depth to resolve, got 1e-07");
+    REQUIRE(errorOf(R"({"camera": {"near": 1e-6}})").find("camera.near: must be at least far / 100000") !=
+            std::string::npos);
+    REQUIRE(parse(R"({"camera": {"near": 0.002, "far": 200}})").ok());
+    // A camera at +-3e38 gave an infinite view vector; 1e30 away got "up parallel".
+    REQUIRE(errorOf(R"({"camera": {"position": [3e38, 0, 0]}})") ==
+            "scene.json: camera.position[0]: must be in [-1e+09,1e+09], got 3e+38");
+    REQUIRE(errorOf(R"({"camera": {"position": [0, -1e30, 0]}})") ==
+            "scene.json: camera.position[1]: must be in [-1e+09,1e+09], got -1e+30");
+    // At the bound the view is still well defined (the check runs in double).
+    REQUIRE(parse(R"({"camera": {"position": [0, -1e9, 0], "target": [0, 1e9, 0]}})").ok());
+    REQUIRE(errorOf(R"({"light": {"position": [0, 0, -3e38]}})") ==
+            "scene.json: light.position[2]: must be in [-1e+09,1e+09], got -3e+38");
+    // A procedural frequency of 1e9 overflowed the noise lattice (undefined behaviour).
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "texture": {"function": "marble", "frequency": 1e9}}]})") ==
+            "scene.json: objects[0].texture.frequency: must be at most 10000, got 1e+09");
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "bump": {"amplitude": 0.1, "frequency": 1e9}}]})") ==
+            "scene.json: objects[0].bump.frequency: must be at most 10000, got 1e+09");
+    // A scale of 1e-30 is not zero but makes the normal matrix overflow.
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "scale": [1, 1e-30, 1]}]})") ==
+            "scene.json: objects[0].scale[1]: must have a magnitude in [1e-06,1e+06], got 1e-30");
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "texture": {"function": "checker", "scale": [1e30, 1]}}]})") ==
+            "scene.json: objects[0].texture.scale[0]: must have a magnitude in [1e-06,1e+06], got 1e+30");
+}
+
+TEST_CASE("duplicate keys are refused like unknown ones, with their path", "[scene][hostile]") {
+    REQUIRE(errorOf(R"({"render": {"width": 64, "width": 128}})") ==
+            "scene.json: render.width: duplicate key (line 1, column 26)");
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube"}, {"shape": "cube", "shape": "sphere"}]})") ==
+            "scene.json: objects[1].shape: duplicate key (line 1, column 51)");
+    REQUIRE(errorOf("{\"camera\": {},\n \"camera\": {}}") == "scene.json: camera: duplicate key (line 2, column 2)");
+    // The same key in two different objects is fine, and so is a key that merely appears in a string.
+    REQUIRE(parse(R"({"objects": [{"shape": "cube", "name": "shape"}, {"shape": "cube"}]})").ok());
+}
+
+TEST_CASE("messages stay one line whatever the key, file or value holds", "[scene][hostile]") {
+    const std::string key = errorOf("{\"cam\\nera\": {}}");
+    REQUIRE(key == "scene.json: cam\\nera: unknown key");
+    const Result<Scene> r = parseScene("{\"camra\": 1}", "evil\nname.json", "");
+    REQUIRE(r.error() == "evil\\nname.json: camra: unknown key");
+    // --set with bytes that are not UTF-8: one line, no parser exception text.
+    const std::string utf8 = errorOf("{}", {"objects=\xff\xfe"});
+    REQUIRE(utf8 == "--set: the argument is not valid UTF-8 (byte 9)");
+    REQUIRE(errorOf("{}", {"render.shading=\xc3\x28"}) == "--set: the argument is not valid UTF-8 (byte 16)");
+    REQUIRE(parse("{}", {"objects=[{\"shape\": \"cube\", \"name\": \"caf\xc3\xa9\"}]"}).ok());
+}
+
+TEST_CASE("segments: the documented range is the real one, per shape", "[scene][hostile]") {
+    // A cube of 4096 used to pass the loader, then be capped at 1024 with a PNG still written.
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "segments": 1025}]})") ==
+            "scene.json: objects[0].segments: must be in [1,1024] for a cube, got 1025");
+    REQUIRE(errorOf(R"({"objects": [{"shape": "plane", "segments": 2049}]})") ==
+            "scene.json: objects[0].segments: must be in [1,2048] for a plane, got 2049");
+    REQUIRE(parse(R"({"objects": [{"shape": "cube", "segments": 1024}]})").ok());
+    REQUIRE(parse(R"({"objects": [{"shape": "sphere", "segments": 4096}]})").ok());
+    REQUIRE(parse(R"({"objects": [{"shape": "plane", "segments": 2048}]})").ok());
+    // The estimate the budget uses is the mesh's real size.
+    for (Shape shape : {Shape::Cube, Shape::Sphere, Shape::Cylinder, Shape::Plane})
+        for (int n : {3, 8, 33}) {
+            Object o;
+            o.shape = shape;
+            o.segments = n;
+            REQUIRE(triangleCount(o) >= buildMesh(shape, n).triangleCount());
+            REQUIRE(triangleCount(o) <= buildMesh(shape, n).triangleCount() + 2 * std::size_t(n));
+        }
+}
+
+TEST_CASE("a scene-wide triangle budget refuses what would exhaust memory", "[scene][hostile]") {
+    // 100 000 default spheres took 6.9 GB and with more segments ended in std::bad_alloc.
+    std::string many = R"({"objects": [)";
+    for (int i = 0; i < 100000; ++i) many += i ? R"(,{"shape":"sphere"})" : R"({"shape":"sphere"})";
+    many += "]}";
+    REQUIRE(errorOf(many) == "scene.json: objects: the scene holds 102400000 triangles, over the 16777216 a frame "
+                             "can hold (fewer objects or segments)");
+    REQUIRE(parse(R"({"objects": [{"shape": "cube", "segments": 1024}]})").ok());  // 12.6M: within
+}
+
+TEST_CASE("validate() checks a scene built in code with the reader's messages", "[scene][validate]") {
+    Scene s;
+    REQUIRE(validate(s) == "");
+    Object o;
+    o.shape = Shape::Sphere;
+    s.objects = {o, o};
+    REQUIRE(validate(s) == "");
+    s.objects[1].material.kd = 1.7f;
+    REQUIRE(validate(s) == "objects[1].material.kd: must be in [0,1], got 1.7");
+    s.objects[1].material.kd = 0.5f;
+    s.objects[1].position.x = std::nanf("");
+    REQUIRE(validate(s) == "objects[1].position[0]: must be a finite number, got nan");
+    s.objects[1].position.x = 0;
+    s.objects[0].scale.z = 0;
+    REQUIRE(validate(s) == "objects[0].scale[2]: must be non-zero, got 0");
+    s.objects[0].scale.z = 1;
+    s.camera.target = s.camera.position;
+    REQUIRE(validate(s) == "camera.target: must differ from camera.position");
+    s.camera = Camera{};
+    s.render.width = 0;
+    REQUIRE(validate(s) == "render.width: must be an integer in [1,16384], got 0");
+    s.render.width = 64;
+    s.objects[0].texture.type = TextureType::Image;
+    REQUIRE(validate(s) == "objects[0].texture.image: must not be empty");
 }

@@ -1,6 +1,8 @@
 #include <texview/camera_path.h>
 
+#include "json_node.h"
 #include "json_read.h"
+#include "scene_tables.h"
 
 #include <texview/fileio.h>
 #include <nlohmann/json.hpp>
@@ -16,69 +18,34 @@ namespace texview {
 
 namespace {
 
-using Json = texview::json::Json;
+using Json = json::Json;
+using detail::floatText;
 
-std::string fmt(double v) {
-    std::ostringstream s;
-    s << v;
-    return s.str();
-}
-
-// Collects the first error as "LABEL: json.path: message".
-struct Checker {
-    std::string label;
-    std::string error;
-    bool fail(const std::string& where, const std::string& what) {
-        if (error.empty()) error = label + ": " + where + ": " + what;
-        return false;
-    }
-};
-
-bool readNumber(Checker& c, const Json& j, const std::string& where, double& out) {
-    if (!j.is_number()) return c.fail(where, std::string("must be a number, got ") + j.type_name());
-    out = j.get<double>();
-    if (!std::isfinite(out)) return c.fail(where, "must be finite");
-    return true;
-}
-
-bool readVec3(Checker& c, const Json& j, const std::string& where, glm::vec3& out) {
-    if (!j.is_array() || j.size() != 3) return c.fail(where, "must be an array of 3 numbers");
-    for (int i = 0; i < 3; ++i) {
-        double v = 0;
-        if (!readNumber(c, j[i], where + "[" + std::to_string(i) + "]", v)) return false;
-        out[i] = float(v);
-    }
-    return true;
-}
-
-bool readKeyframe(Checker& c, const Json& j, const std::string& where, CameraKeyframe& k) {
-    if (!j.is_object()) return c.fail(where, std::string("must be an object, got ") + j.type_name());
-    for (auto it = j.begin(); it != j.end(); ++it) {
-        const std::string& key = it.key();
-        if (key != "time" && key != "position" && key != "target" && key != "up" && key != "fov_y_deg")
-            return c.fail(where + "." + key, "unknown key");
-    }
+// A keyframe is the scene file's camera without near and far: the same reader (Node) and the
+// same rules (checkCamera), so a path and a scene accept the same cameras with the same words.
+CameraKeyframe readKeyframe(const json::Node& n) {
+    n.requireObject();
+    n.checkKeys({"time", "position", "target", "up", "fov_y_deg"});
     for (const char* required : {"time", "position", "target"})
-        if (!j.contains(required)) return c.fail(where + "." + required, "is required");
-
-    if (!readNumber(c, j["time"], where + ".time", k.timeS)) return false;
-    if (k.timeS < 0) return c.fail(where + ".time", "must be >= 0, got " + fmt(k.timeS));
-    if (!readVec3(c, j["position"], where + ".position", k.position)) return false;
-    if (!readVec3(c, j["target"], where + ".target", k.target)) return false;
-    if (j.contains("up") && !readVec3(c, j["up"], where + ".up", k.up)) return false;
-    if (j.contains("fov_y_deg")) {
-        double fov = 0;
-        if (!readNumber(c, j["fov_y_deg"], where + ".fov_y_deg", fov)) return false;
-        if (!(fov > 0 && fov < 180)) return c.fail(where + ".fov_y_deg", "must be in (0,180), got " + fmt(fov));
-        k.fovYDeg = float(fov);
+        if (!n.has(required)) json::fail(json::join(n.path(), required), "required");
+    CameraKeyframe k;
+    const json::Node time = n.child("time");
+    k.timeS = time.number();
+    if (k.timeS < 0) json::fail(time.path(), "must be >= 0, got " + json::shown(time.json()));
+    k.position = n.child("position").vec<3>();
+    k.target = n.child("target").vec<3>();
+    if (n.has("up")) k.up = n.child("up").vec<3>();
+    if (n.has("fov_y_deg")) k.fovYDeg = float(n.child("fov_y_deg").number());
+    Camera camera;
+    camera.position = k.position;
+    camera.target = k.target;
+    camera.up = k.up;
+    camera.fovYDeg = k.fovYDeg;
+    if (std::string invalid = checkCamera(camera, n.path()); !invalid.empty()) {
+        const std::size_t colon = invalid.find(": ");
+        json::fail(invalid.substr(0, colon), invalid.substr(colon + 2));
     }
-
-    glm::vec3 view = k.target - k.position;
-    if (glm::length(view) <= 1e-6f) return c.fail(where + ".target", "must differ from position");
-    if (glm::length(k.up) <= 1e-6f) return c.fail(where + ".up", "must not be zero");
-    if (glm::length(glm::cross(glm::normalize(view), glm::normalize(k.up))) < 1e-4f)
-        return c.fail(where + ".up", "must not be parallel to the view direction");
-    return true;
+    return k;
 }
 
 glm::vec3 lerp(glm::vec3 a, glm::vec3 b, float s) { return a + (b - a) * s; }
@@ -97,44 +64,29 @@ Json toJson(glm::vec3 v) { return Json::array({shortest(v.x), shortest(v.y), sho
 Result<CameraPath> parseCameraPath(const std::string& jsonText, const std::string& label) {
     Json root;
     std::string parseError;
-    if (!texview::json::parse(jsonText, root, parseError)) return Result<CameraPath>::failure(label + ": " + parseError);
-    Checker c{label, {}};
-    if (!root.is_object()) {
-        c.fail("(root)", std::string("must be an object, got ") + root.type_name());
-        return Result<CameraPath>::failure(c.error);
-    }
-    for (auto it = root.begin(); it != root.end(); ++it)
-        if (it.key() != "keyframes") {
-            c.fail(it.key(), "unknown key");
-            return Result<CameraPath>::failure(c.error);
+    if (!json::parse(jsonText, root, parseError)) return Result<CameraPath>::failure(label + ": " + oneLine(parseError));
+    try {
+        const json::Node n(root, "");
+        if (!root.is_object()) json::failType("", "an object", root);
+        n.checkKeys({"keyframes"});
+        if (!n.has("keyframes")) json::fail("keyframes", "required");
+        const json::Node frames = n.child("keyframes");
+        if (!frames.json().is_array()) json::failType("keyframes", "an array", frames.json());
+        if (frames.json().empty()) json::fail("keyframes", "must hold at least one keyframe");
+        CameraPath path;
+        for (std::size_t i = 0; i < frames.json().size(); ++i) {
+            const json::Node frame(frames.json()[i], json::index("keyframes", i));
+            CameraKeyframe k = readKeyframe(frame);
+            if (!path.keyframes.empty() && k.timeS < path.keyframes.back().timeS)
+                json::fail(json::join(frame.path(), "time"), "must be >= " + floatText(float(path.keyframes.back().timeS)) +
+                                                                 " (the previous time), got " +
+                                                                 json::shown(frame.json()["time"]));
+            path.keyframes.push_back(k);
         }
-    if (!root.contains("keyframes")) {
-        c.fail("keyframes", "is required");
-        return Result<CameraPath>::failure(c.error);
+        return path;
+    } catch (const json::ReadError& e) {
+        return Result<CameraPath>::failure(label + ": " + oneLine((e.path.empty() ? "" : e.path + ": ") + e.what));
     }
-    const Json& frames = root["keyframes"];
-    if (!frames.is_array()) {
-        c.fail("keyframes", std::string("must be an array, got ") + frames.type_name());
-        return Result<CameraPath>::failure(c.error);
-    }
-    if (frames.empty()) {
-        c.fail("keyframes", "must hold at least one keyframe");
-        return Result<CameraPath>::failure(c.error);
-    }
-
-    CameraPath path;
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-        std::string where = "keyframes[" + std::to_string(i) + "]";
-        CameraKeyframe k;
-        if (!readKeyframe(c, frames[i], where, k)) return Result<CameraPath>::failure(c.error);
-        if (!path.keyframes.empty() && k.timeS < path.keyframes.back().timeS) {
-            c.fail(where + ".time", "must be >= " + fmt(path.keyframes.back().timeS) + " (the previous time), got " +
-                                        fmt(k.timeS));
-            return Result<CameraPath>::failure(c.error);
-        }
-        path.keyframes.push_back(k);
-    }
-    return path;
 }
 
 Result<CameraPath> loadCameraPath(const std::string& path) {

@@ -1,5 +1,9 @@
 #include "json_read.h"
 
+#include <cstdint>
+#include <set>
+#include <vector>
+
 namespace texview::json {
 
 namespace {
@@ -52,21 +56,46 @@ std::string position(std::string_view text, std::size_t byte) {
 }
 
 std::string depthError(std::string_view text, int depthAlready) {
+    // One pass over the text's structure (strings skipped), before any tree is built. Each open
+    // object remembers its keys as written, so a repeated key is found with its path.
+    struct Frame {
+        bool object;
+        std::set<std::string_view> keys;
+        std::string_view key;    // the member being read (object)
+        std::size_t index = 0;   // the element being read (array)
+        bool expectKey = true;
+    };
+    std::vector<Frame> frames;
     int depth = depthAlready;
-    bool inString = false, escaped = false;
     for (std::size_t i = 0; i < text.size(); ++i) {
         const char c = text[i];
-        if (inString) {
-            if (escaped) escaped = false;
-            else if (c == '\\') escaped = true;
-            else if (c == '"') inString = false;
-        } else if (c == '"') {
-            inString = true;
+        if (c == '"') {
+            const std::size_t start = ++i;
+            for (; i < text.size() && text[i] != '"'; ++i)
+                if (text[i] == '\\') ++i;
+            if (frames.empty() || !frames.back().object || !frames.back().expectKey) continue;
+            Frame& f = frames.back();
+            f.key = text.substr(start, std::min(i, text.size()) - start);
+            f.expectKey = false;
+            if (!f.keys.insert(f.key).second) {
+                std::string path;
+                for (std::size_t k = 0; k + 1 < frames.size(); ++k)
+                    path += frames[k].object ? (path.empty() ? "" : ".") + std::string(frames[k].key)
+                                             : "[" + std::to_string(frames[k].index) + "]";
+                path += (path.empty() ? "" : ".") + std::string(f.key);
+                return path + ": duplicate key (" + position(text, start) + ")";
+            }
         } else if (c == '[' || c == '{') {
             if (++depth > kMaxDepth)
                 return position(text, i + 1) + ": nested deeper than " + std::to_string(kMaxDepth) + " levels";
+            frames.push_back(Frame{c == '{', {}, {}, 0, true});
         } else if (c == ']' || c == '}') {
             --depth;
+            if (!frames.empty()) frames.pop_back();
+        } else if (c == ',' && !frames.empty()) {
+            Frame& f = frames.back();
+            if (f.object) f.expectKey = true;
+            else ++f.index;
         }
     }
     return "";
@@ -86,6 +115,26 @@ bool parse(std::string_view text, Json& out, std::string& error, int depthAlread
         error = close == std::string::npos ? what : what.substr(close + 2);
     }
     return false;
+}
+
+std::size_t invalidUtf8At(std::string_view text) {
+    std::size_t i = 0;
+    while (i < text.size()) {
+        const unsigned char c = static_cast<unsigned char>(text[i]);
+        std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
+        if (n == 0 || i + n > text.size() || (n == 2 && c < 0xc2)) return i;
+        std::uint32_t cp = n == 1 ? c : c & (0x7f >> n);
+        for (std::size_t k = 1; k < n; ++k) {
+            const unsigned char t = static_cast<unsigned char>(text[i + k]);
+            if ((t >> 6) != 0x2) return i;
+            cp = (cp << 6) | (t & 0x3f);
+        }
+        // Overlong forms, surrogates and code points past U+10FFFF are not UTF-8 either.
+        if ((n == 3 && cp < 0x800) || (n == 4 && (cp < 0x10000 || cp > 0x10ffff)) || (cp >= 0xd800 && cp <= 0xdfff))
+            return i;
+        i += n;
+    }
+    return std::string_view::npos;
 }
 
 std::string shown(const Json& j) {

@@ -47,7 +47,9 @@ expect_error "missing texture: placeholder frame, exit 2" 'objects\[0\]\.texture
 check "missing texture: the frame is still written" test -s "$out/missing_tex.png"
 expect_error "bench refuses to time a placeholder frame" 'objects\[0\]\.texture\.image' bench "$out/missing_tex.json" --frames 1
 printf '{"render": {"width": 16, "height": 16}, "objects": [{"shape": "cube", "segments": 4096}]}' >"$out/huge.json"
-expect_error "a cube of 4096 segments is capped, not an abort" 'objects\[0\]\.segments: 4096 .* drawing 1024' render "$out/huge.json" -o "$out/huge.png"
+rm -f "$out/huge.png"
+expect_error "a cube of 4096 segments is refused by the documented per-shape range" 'objects\[0\]\.segments: must be in \[1,1024\] for a cube, got 4096' render "$out/huge.json" -o "$out/huge.png"
+check "a refused scene writes no PNG" test ! -e "$out/huge.png"
 "$bin" render "$src/assets/scenes/shapes.json" -o "$out/threads.png" --width 64 --height 36 --set render.threads=100000 >/dev/null
 check "a huge render.threads is bounded, not an abort" test $? -eq 0
 

@@ -5,6 +5,7 @@
 
 #include <glm/glm.hpp>
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -119,6 +120,30 @@ const char* toString(Projection);
 const char* toString(TextureType);
 const char* toString(ProceduralFunction);
 const char* toString(BumpMode);
+
+// ---- Validation: the rules every scene meets, whoever built it (docs/scene-format.md). ----------
+
+// Limits past which float arithmetic stops being meaningful (docs/reliability.md says why each).
+constexpr float kMaxCoordinate = 1e9f;       // camera, target, light and object positions, per axis
+constexpr float kMinScale = 1e-6f, kMaxScale = 1e6f;  // |scale| per axis, object and texture
+constexpr float kMaxDepthRatio = 1e5f;       // camera.far / camera.near
+constexpr float kMaxPatternParameter = 1e4f; // procedural frequency/turbulence/rings, bump
+constexpr int kMaxFrameSide = 16384;
+// Triangles one frame may hold (about 1 GB of frame memory); "auto" objects count at 32 segments.
+constexpr std::size_t kMaxSceneTriangles = std::size_t(1) << 24;
+
+// "" or the first broken rule as "json.path: what is wrong", the same message the file reader
+// gives: "objects[3].material.kd: must be in [0,1], got 1.7".
+std::string validate(const Scene& scene);
+// The camera rules alone, with `path` naming the camera ("camera", "keyframes[2]").
+std::string checkCamera(const Camera& camera, const std::string& path);
+// Smallest `segments` for the shape (3 for sphere and cylinder, 1 for cube and plane); the largest
+// is maxSegments() in texview/mesh.h.
+int minSegments(Shape shape);
+// Triangles the object is drawn with (at 32 segments for "auto").
+std::size_t triangleCount(const Object& object);
+
+// ---- Reading and writing JSON (scene_json.cpp, scene_overrides.cpp) ---------------------------
 
 // Loading: errors read "FILE: json.path: what is wrong", e.g.
 // "scene.json: objects[3].material.kd: must be in [0,1], got 1.7".
