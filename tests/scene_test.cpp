@@ -1,8 +1,10 @@
 // Scene files (SPEC §5): defaults, errors with their paths, --set overrides, saving, and the
 // study layout of SPEC §7.
 #include <texview/mesh.h>
+#include <texview/renderer.h>
 #include <texview/scene.h>
 #include <texview/study.h>
+#include <texview/texture.h>
 
 #include "support.h"
 
@@ -705,4 +707,74 @@ TEST_CASE("validate() checks a scene built in code with the reader's messages", 
     s.render.width = 64;
     s.objects[0].texture.type = TextureType::Image;
     REQUIRE(validate(s) == "objects[0].texture.image: must not be empty");
+}
+
+TEST_CASE("a light exactly on a vertex lights it instead of making NaN", "[scene][hostile]") {
+    // normalize(light - P) at P == light was NaN: a black spot around the vertex under Gouraud.
+    for (Shading shading : {Shading::Gouraud, Shading::Phong, Shading::Flat}) {
+        Scene s = test::tinyScene(64, 64);
+        s.camera.position = {4, 3, 5};
+        s.camera.target = {0, 0, 0};
+        s.render.shading = shading;
+        s.render.background = {0, 0, 1};
+        Object cube;
+        cube.shape = Shape::Cube;
+        cube.segments = 1;
+        s.objects.push_back(cube);
+        s.light.position = {1, 1, 1};  // a corner of the cube
+        s.light.ambient = {0.2f, 0.2f, 0.2f};
+        Renderer renderer;
+        Framebuffer fb;
+        renderer.render(s, fb);
+        std::size_t covered = 0, black = 0;
+        for (int y = 0; y < fb.height; ++y)
+            for (int x = 0; x < fb.width; ++x) {
+                if (fb.objectId[fb.index(x, y)] < 0) continue;
+                ++covered;
+                const glm::u8vec4 p = fb.pixel(x, y);
+                black += p.r == 0 && p.g == 0 && p.b == 0;  // ambient alone is never black
+            }
+        INFO("shading " << toString(shading));
+        REQUIRE(covered > 300);
+        REQUIRE(black == 0);
+    }
+}
+
+TEST_CASE("a missing texture is reported even when its object is off screen", "[scene][hostile]") {
+    // render exited 0 when the object with the missing image happened to be culled.
+    Scene s = test::tinyScene(32, 32);
+    Object behind;
+    behind.shape = Shape::Cube;
+    behind.position = {0, -60, 0};  // the camera at (0,-5,0) looks along +y: this is behind it
+    behind.texture.type = TextureType::Image;
+    behind.texture.image = "no_such_texture_anywhere.png";
+    s.objects.push_back(behind);
+    Renderer renderer;
+    Framebuffer fb;
+    const FrameStats st = renderer.render(s, fb);
+    REQUIRE(st.trianglesDrawn == 0);
+    const std::vector<std::string> messages = renderer.takeMessages();
+    REQUIRE(messages.size() == 1);
+    REQUIRE(messages[0].rfind("objects[0].texture.image: texture no_such_texture_anywhere.png: not found in ", 0) == 0);
+}
+
+TEST_CASE("procedural lattices stay bounded whatever the parameters", "[scene][hostile]") {
+    // frequency 1e9 was signed overflow in procedural.cpp and in stb_perlin's lattice (UBSan
+    // reports it in the sanitizer pass); validate() refuses it, and the lattice is bounded too
+    // for callers that bypass validation.
+    for (ProceduralFunction f : {ProceduralFunction::Checker, ProceduralFunction::Stripes, ProceduralFunction::Marble,
+                                 ProceduralFunction::Wood, ProceduralFunction::Noise, ProceduralFunction::Dots}) {
+        ProceduralParams p;
+        p.function = f;
+        p.frequency = 1e9f;
+        p.octaves = 12;
+        for (glm::vec3 at : {glm::vec3(0.3f, -0.7f, 0.9f), glm::vec3(1e30f, -1e30f, 0), glm::vec3(std::nanf(""))}) {
+            const glm::vec3 c = evalProcedural(p, at);
+            INFO(toString(f));
+            for (int i = 0; i < 3; ++i) REQUIRE((c[i] >= 0 && c[i] <= 1));
+        }
+    }
+    const glm::vec3 g = bumpGradient({0.5f, 0.5f, 0.5f}, 1e9f);
+    for (int i = 0; i < 3; ++i) REQUIRE(std::isfinite(g[i]));
+    REQUIRE(std::isfinite(bumpNoise({1e30f, 1e30f, -1e30f})));
 }

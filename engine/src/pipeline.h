@@ -98,16 +98,23 @@ struct LightTerms {
     return p * s;
 }
 
-// SPEC §3, with P and N in world space and N unit length.
+// normalize(d), or `fallback` where d is zero (a light or eye exactly on the point), not NaN.
+[[gnu::always_inline]] inline glm::vec3 unitOr(glm::vec3 d, glm::vec3 fallback) {
+    const float dd = glm::dot(d, d);
+    return dd > 0 ? d * glm::inversesqrt(dd) : fallback;
+}
+
+// SPEC §3, with P and N in world space and N unit length. A light or eye exactly at P counts as
+// straight along N (the limit from outside the surface).
 [[gnu::always_inline]] inline LightTerms blinnPhong(const LightingContext& lc, const Material& m, glm::vec3 p, glm::vec3 n) {
-    const glm::vec3 l = glm::normalize(lc.lightPosition - p);
-    const glm::vec3 v = glm::normalize(lc.eye - p);
+    const glm::vec3 l = unitOr(lc.lightPosition - p, n);
+    const glm::vec3 v = unitOr(lc.eye - p, n);
     const float nl = glm::dot(n, l);
     LightTerms t;
     t.diffuse = m.ka * lc.ambient + m.kd * glm::max(nl, 0.0f) * lc.lightRadiance;
     t.specular = glm::vec3(0);
     if (nl > 0) {
-        const glm::vec3 h = glm::normalize(l + v);
+        const glm::vec3 h = unitOr(l + v, n);
         t.specular = m.ks * powUnit(glm::max(glm::dot(n, h), 0.0f), m.shininess) * lc.lightRadiance;
     }
     return t;

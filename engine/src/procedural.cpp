@@ -351,8 +351,19 @@ constexpr float kBumpNorm = 1.0f / 1.5f;
 
 }  // namespace
 
+// Lattice coordinates stay where float-to-int is defined even after 12 octaves double them (and
+// NaN becomes a bound): validate() bounds the parameters, this bounds whatever reaches the lattice.
+namespace {
+constexpr float kMaxLattice = float(1 << 18);
+glm::vec3 boundLattice(glm::vec3 q) {
+    for (int i = 0; i < 3; ++i) q[i] = std::fmin(std::fmax(q[i], -kMaxLattice), kMaxLattice);
+    return q;
+}
+}  // namespace
+
 glm::vec3 evalProcedural(const ProceduralParams& params, glm::vec3 p) {
-    const glm::vec3 q = p * params.frequency;
+    const glm::vec3 q = boundLattice(p * params.frequency);
+    p = boundLattice(p);
     switch (params.function) {
     case ProceduralFunction::Checker: return checker(params, q);
     case ProceduralFunction::Stripes: return stripes(params, q);
@@ -365,11 +376,12 @@ glm::vec3 evalProcedural(const ProceduralParams& params, glm::vec3 p) {
 }
 
 float bumpNoise(glm::vec3 p) {
+    p = boundLattice(p);
     return (gradientNoise(p).value + 0.5f * gradientNoise(p * 2.0f + kOctaveShift).value) * kBumpNorm;
 }
 
 glm::vec3 bumpGradient(glm::vec3 p, float frequency) {
-    const glm::vec3 q = p * frequency;
+    const glm::vec3 q = boundLattice(p * frequency);
     const glm::vec3 g = gradientNoise(q).gradient + gradientNoise(q * 2.0f + kOctaveShift).gradient;
     // d/dp of N(f p) = f N'(f p); the second octave's inner factor 2 cancels its weight 0.5.
     return g * (frequency * kBumpNorm);

@@ -330,6 +330,12 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const FrameConstants& fc
                    " would need more memory than a frame may use; drawing " + std::to_string(cap));
             segments = cap;
         }
+        // Loaded even when the object is off screen or degenerate: a missing file is bad input (exit 2).
+        const Texture* image = nullptr;
+        if (rs.textures && o.texture.type == TextureType::Image) {
+            image = &textures.get(o.texture.image, scene.sourceDir);
+            for (std::string& m : textures.takeMessages()) report("objects[" + std::to_string(i) + "].texture.image: " + m);
+        }
         prep.mesh = &mesh(o.shape, segments);
         stats.trianglesIn += prep.mesh->triangleCount();
         prep.worldFromObj = worldFromObject(o);
@@ -349,9 +355,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const FrameConstants& fc
         const TextureDesc& td = o.texture;
         if (rs.textures && td.type == TextureType::Procedural) prep.kind = TexKind::Procedural;
         if (rs.textures && td.type == TextureType::Image) {
-            st.texture = &textures.get(td.image, scene.sourceDir);
-            for (std::string& m : textures.takeMessages())
-                report("objects[" + std::to_string(i) + "].texture.image: " + m);
+            st.texture = image;
             const bool perPixel = td.projection != Projection::Uv && rs.texcoords == TexCoordMode::Perspective;
             prep.kind = perPixel ? TexKind::ProjectPerPixel : TexKind::TriangleUv;
         }
