@@ -16,3 +16,7 @@ if(TEXVIEW_BUILD_APP)
     add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:texview> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/out/cli)
   endforeach()
 endif()
+
+# The viewer's GL-free document unit (app/document.*) is tested here, without the app.
+target_sources(texview_tests PRIVATE ${PROJECT_SOURCE_DIR}/app/document.cpp)
+target_include_directories(texview_tests PRIVATE ${PROJECT_SOURCE_DIR}/app)
