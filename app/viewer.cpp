@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
@@ -412,6 +413,31 @@ void handleInput(Viewer& v, double dtS) {
     }
 }
 
+// Step 3b: every edit is checked before the engine sees it. A value that breaks a rule (a scale
+// typed as 0, a fov of 180, more triangles than a frame holds) is refused with the field named,
+// and the last valid scene comes back, so no singular or NaN transform reaches the renderer.
+void guardEdits(Viewer& v) {
+    if (v.edits == v.editsChecked) return;
+    v.editsChecked = v.edits;
+    if (std::string invalid = validate(v.scene); !invalid.empty()) {
+        v.error("edit refused: " + invalid);
+        v.scene = v.lastValidScene;
+    } else {
+        v.lastValidScene = v.scene;
+    }
+}
+
+// Step 3c: unsaved edits go to the recovery file every autosaveIntervalS.
+void autosaveIfDue(Viewer& v) {
+    if (!v.dirty || nowS() - v.lastAutosaveS < v.autosaveIntervalS) return;
+    v.lastAutosaveS = nowS();
+    Document doc;
+    doc.reset(v.scene, v.scenePath);
+    doc.dirty = true;
+    bool wrote = false;
+    if (std::string err = doc.autosave(v.lastAutosaveS, wrote, 0); !err.empty()) v.error(err);
+}
+
 // Step 4: the engine renders the view camera at the framebuffer size times the render scale.
 // The scene's own camera and size are what Save writes, so they are put back afterwards.
 double renderFrame(Viewer& v, int fbWidth, int fbHeight) {
@@ -494,6 +520,7 @@ void Viewer::adoptScene(Scene loaded, const std::string& file) {
     scene = std::move(loaded);
     scenePath = file;
     dirty = false;
+    ++edits;  // validated again, and becomes the last valid scene
     selected = -1;
     texturePathFor = -2;
     recording = playing = false;
@@ -511,31 +538,39 @@ bool Viewer::save() {
 }
 
 bool Viewer::saveAs(const std::string& file) {
-    if (file.empty()) {
-        error("save: no file name given");
-        return false;
-    }
-    // Image paths written relative to the old folder are rewritten for the new one.
-    Scene toSave = scene;
-    fs::path newDir = fs::absolute(fs::path(file)).parent_path();
-    for (Object& o : toSave.objects) {
-        if (o.texture.type != TextureType::Image || fs::path(o.texture.image).is_absolute()) continue;
-        std::string resolved = TextureLibrary::resolve(o.texture.image, scene.sourceDir);
-        if (resolved.empty() || sameFile(TextureLibrary::resolve(o.texture.image, newDir.string()), resolved)) continue;
-        o.texture.image = fs::relative(fs::absolute(resolved), newDir).string();
-    }
-    bool hadOld = fs::exists(file);
-    std::string err = saveScene(file, toSave);
-    if (!err.empty()) {
+    // The document unit saves: image paths rewritten for the new folder, the recovery file removed.
+    Document doc;
+    doc.reset(scene, scenePath);
+    const bool hadOld = !file.empty() && fs::exists(file);
+    if (std::string err = doc.saveAs(file); !err.empty()) {
         error("save failed: " + err + (hadOld ? " (the previous file is unchanged)" : ""));
         return false;
     }
-    toSave.sourceDir = newDir.string();
-    scene = std::move(toSave);
+    scene = std::move(doc.scene);
     scenePath = file;
     dirty = false;
+    ++edits;  // the paths may have been rewritten: this is the last valid scene now
     info("saved " + file + (hadOld ? " (previous version kept as " + file + ".bak)" : ""));
     return true;
+}
+
+void Viewer::restoreRecovered() {
+    Document doc;
+    doc.reset(scene, scenePath);
+    doc.restore(std::move(recoveredScene));
+    scene = std::move(doc.scene);
+    markDirty();
+    recoveryOffered = false;
+    camera.reset(scene.camera, sceneBounds(scene).radius);
+    renderer.textures().clear();
+    info("restored the unsaved changes from " + Document::recoveryPathFor(scenePath));
+}
+
+void Viewer::discardRecovery() {
+    Document doc;
+    doc.reset(Scene{}, scenePath);
+    doc.discardRecovery();
+    recoveryOffered = false;
 }
 
 void Viewer::requestQuit() {
@@ -546,6 +581,7 @@ void Viewer::requestQuit() {
 }
 
 void Viewer::continuePending() {
+    if (dirty) discardRecovery();  // the unsaved changes were discarded (or saved: then it is gone already)
     if (pending == Pending::Quit) quitNow = true;
     if (pending == Pending::Open) adoptScene(std::move(pendingScene), pendingScenePath);
     pending = Pending::None;
@@ -787,6 +823,16 @@ int runViewer(const ViewerOptions& options) {
         }
         writeStatsHeader(v.statsFile);
     }
+    // Unsaved edits of this scene that a crash or a kill left behind: offered once the window is up.
+    if (Result<Scene> recovered = Document::findRecovery(v.scenePath); recovered) {
+        v.recoveredScene = std::move(*recovered);
+        v.recoveryOffered = true;
+    } else if (!recovered.error().empty()) {
+        v.error("the recovery file cannot be used: " + recovered.error());
+    }
+    if (const char* interval = std::getenv("TEXVIEW_AUTOSAVE_S"); interval && std::atof(interval) > 0)
+        v.autosaveIntervalS = std::atof(interval);
+    v.lastAutosaveS = 0;
     v.camera.reset(v.scene.camera, sceneBounds(v.scene).radius);
     v.showUi = !options.hideUi;
     v.openPathInput = v.scenePath;
@@ -875,6 +921,9 @@ int runViewer(const ViewerOptions& options) {
         // 3. Camera and shortcuts from input, unless ImGui wants the mouse or keyboard.
         handleInput(v, dtS);
 
+        guardEdits(v);
+        autosaveIfDue(v);
+
         // 4. Render with the engine.
         v.last.timeS = nowS();
         v.last.engineMs = renderFrame(v, fbWidth, fbHeight);
@@ -919,7 +968,7 @@ int runViewer(const ViewerOptions& options) {
                                                : options.screenshotPath + ": no frame was rendered";
         if (!err.empty()) {
             std::fprintf(stderr, "texview: screenshot not written: %s\n", err.c_str());
-            status = 1;
+            status = 2;  // bad input (a folder that does not exist), as everywhere else
         }
     }
     if (v.statsFile) std::fclose(v.statsFile);

@@ -581,6 +581,24 @@ void Viewer::drawDialogs() {
         ImGui::EndPopup();
     }
 
+    // Unsaved changes a crash or a kill left in the recovery file, offered once at start.
+    if (recoveryOffered && !ImGui::IsPopupOpen("Recover unsaved changes")) ImGui::OpenPopup("Recover unsaved changes");
+    if (ImGui::BeginPopupModal("Recover unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+        ImGui::Text("%s has unsaved changes from a session that did not end normally.",
+                    scenePath.empty() ? "The untitled scene" : scenePath.c_str());
+        ImGui::Text("Restore them? (Discard deletes them.)");
+        if (ImGui::Button("Restore (R)") || pressedThisFrame(GLFW_KEY_R)) {
+            restoreRecovered();
+            ImGui::CloseCurrentPopup();
+        }
+        ImGui::SameLine();
+        if (ImGui::Button("Discard (D)") || pressedThisFrame(GLFW_KEY_D)) {
+            discardRecovery();
+            ImGui::CloseCurrentPopup();
+        }
+        ImGui::EndPopup();
+    }
+
     // Unsaved changes before quitting or opening another scene.
     if (pending != Pending::None && !continueAfterSaveAs && !ImGui::IsPopupOpen("Unsaved changes"))
         ImGui::OpenPopup("Unsaved changes");

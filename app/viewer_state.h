@@ -2,6 +2,7 @@
 // Everything the viewer holds between frames: the document (scene, file, unsaved flag), the
 // engine's output, the view camera, the camera path, messages and the UI's own state.
 // viewer.cpp owns the loop, input and file actions; viewer_panels.cpp draws the ImGui panels.
+#include "document.h"
 #include "viewer.h"
 #include "viewer_camera.h"
 #include "viewer_gl.h"
@@ -114,6 +115,15 @@ struct Viewer {
     std::string pendingScenePath;
     bool quitNow = false;
 
+    // Edits are validated before the engine sees them (guardEdits); the last valid scene comes
+    // back when one breaks a rule. Unsaved edits are autosaved to the recovery file.
+    long edits = 1, editsChecked = 0;
+    Scene lastValidScene;
+    double autosaveIntervalS = kAutosaveIntervalS;  // TEXVIEW_AUTOSAVE_S overrides it (tests)
+    double lastAutosaveS = 0;
+    bool recoveryOffered = false;      // a recovery file was found at start: ask once
+    Scene recoveredScene;
+
     // Library thumbnails, loaded when the texture panel first needs them.
     std::vector<Thumbnail> thumbnails;
     bool thumbnailsLoaded = false;
@@ -144,12 +154,17 @@ struct Viewer {
     // --- actions (viewer.cpp) ---
     void info(const std::string& text);
     void error(const std::string& text);
-    void markDirty() { dirty = true; }
+    void markDirty() {
+        dirty = true;
+        ++edits;
+    }
 
     bool requestOpen(const std::string& path);  // loads; asks first when there are unsaved changes
     void adoptScene(Scene scene, const std::string& path);
     bool save();                                // to scenePath, or asks for a path
     bool saveAs(const std::string& path);
+    void restoreRecovered();                    // the recovery prompt's "Restore"
+    void discardRecovery();                     // its "Discard", and discarding unsaved changes
     void requestQuit();
     void continuePending();
 

@@ -210,11 +210,11 @@ check "mytex.png can be dropped" drop_files "$wid" 320 180 mytex.png
 check "a good image becomes the selected object's texture" wait_for 60 said "texture mytex.png (512x512)" stdout.txt
 
 xdotool key t
-mkdir b.json.tmp  # the atomic save's temporary file cannot be created
+mkdir b.json.bak  # a folder where the backup must go: the save cannot keep it, so it fails
 xdotool key ctrl+s
 check "a failed save says why" wait_for 60 said "save failed: " stderr.txt
 check "and leaves the old file intact" cmp -s b.json b_original.json
-rmdir b.json.tmp
+rmdir b.json.bak
 
 xdotool key ctrl+shift+s
 frames 3

@@ -1,0 +1,123 @@
+#!/usr/bin/env bash
+# The command line against hostile input (docs/reliability.md lists every case): deep nesting,
+# unsafe output targets, FIFOs, odd texture paths, newlines in names, values that used to pass
+# silently, limits, and SIGKILL during render -o. Each gets exit 2 and one line, or a whole file.
+set -u
+source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
+bin=$(realpath "$1") src=$(realpath "$2") out=$(realpath -m "$3")/hostile
+rm -rf "$out"
+mkdir -p "$out"
+cd "$out" || exit 1
+expect_error() {  # expect_error NAME PATTERN ARGS...: exit 2 and one short stderr line matching PATTERN
+  local name=$1 pattern=$2; shift 2
+  timeout 60 "$bin" "$@" >stdout.txt 2>stderr.txt
+  local rc=$? lines chars
+  lines=$(wc -l <stderr.txt) chars=$(wc -c <stderr.txt)
+  if [ "$rc" -eq 2 ] && [ "$lines" -eq 1 ] && [ "$chars" -lt 400 ] && grep -Eq -- "$pattern" stderr.txt; then
+    echo "ok   $name"
+  else
+    echo "FAIL $name (exit $rc, $lines stderr lines, $chars bytes): $(head -c 300 stderr.txt)"; fails=$((fails + 1))
+  fi
+}
+deep() { python3 -c "print('['*$1 + ']'*$1)"; }
+small=(--width 32 --height 18)
+shapes=$src/assets/scenes/shapes.json
+
+# 1. deep nesting: the error message used to recurse through it and overflow the stack
+printf '{"objects": [{"shape": %s}]}' "$(deep 100000)" >deep.json
+expect_error "an enum nested 100 000 deep" 'deep.json: line 1, column [0-9]+: nested deeper than 32 levels' render deep.json -o x.png
+printf '{"render": {"bump": 1, "shading": %s}}' "$(deep 5000)" >deep2.json
+expect_error "render.shading nested 5 000 deep" 'nested deeper than 32 levels' render deep2.json -o x.png
+expect_error "a --set value nested 50 000 deep" '^texview: --set render\.shading=\[\[\[.*\.\.\.: value: line 1, column [0-9]+: nested deeper' \
+  render "$shapes" -o x.png --set "render.shading=$(deep 50000)"
+printf '{"keyframes": %s}' "$(deep 100000)" >deep_path.json
+expect_error "a camera path nested 100 000 deep" 'deep_path.json: line 1, column 46: nested deeper' bench "$shapes" --path deep_path.json --frames 1
+
+# 2. output targets
+expect_error "-o /dev/full fails with the reason" 'cannot write /dev/full: No space left on device' render "$shapes" -o /dev/full "${small[@]}"
+check "/dev/full is still a device" test -c /dev/full
+"$bin" render "$shapes" -o - "${small[@]}" >stdout.png 2>stderr.txt
+check "-o - writes the PNG to standard output" test "$(head -c 4 stdout.png | od -An -c | tr -d ' ')" = '211PNG'
+check "-o - reports on stderr, not into the PNG" grep -q "wrote standard output" stderr.txt
+echo precious >victim.txt
+ln -s victim.txt planted.png.tmp
+"$bin" render "$shapes" -o planted.png "${small[@]}" >/dev/null 2>&1
+check "a planted OUT.tmp link is not followed" test "$(cat victim.txt)" = precious
+check "and the render lands whole" test -s planted.png
+mkdir folder.png
+expect_error "-o a folder is refused" 'cannot write folder.png: is a folder' render "$shapes" -o folder.png "${small[@]}"
+expect_error "-o into a missing folder" 'no/such/x.png: No such file or directory' render "$shapes" -o no/such/x.png "${small[@]}"
+# Two renders to one path at once: both succeed and the file is one of them, whole.
+"$bin" render "$shapes" -o ref_small.png --width 64 --height 36 >/dev/null
+"$bin" render "$shapes" -o ref_large.png --width 1280 --height 720 >/dev/null
+for round in 1 2 3; do
+  "$bin" render "$shapes" -o race.png --width 64 --height 36 >/dev/null 2>race_a.txt & a=$!
+  "$bin" render "$shapes" -o race.png --width 1280 --height 720 >/dev/null 2>race_b.txt & b=$!
+  wait $a; rc_a=$?; wait $b; rc_b=$?
+  check "concurrent renders $round: both exit 0" test $rc_a -eq 0 -a $rc_b -eq 0
+  check "concurrent renders $round: the file is one of them, whole" bash -c 'cmp -s race.png ref_small.png || cmp -s race.png ref_large.png'
+done
+check "no temporary file is left behind" test -z "$(ls -A | grep '^\.race\.png\.')"
+
+# 3. non-regular inputs never hang
+mkfifo fifo.json
+expect_error "a FIFO as the scene is refused at once" 'fifo.json: is a FIFO' render fifo.json -o x.png
+expect_error "a FIFO as the camera path" 'fifo.json: is a FIFO' bench "$shapes" --path fifo.json --frames 1
+expect_error "a folder as the scene" 'texview: \.: is a folder' render . -o x.png
+mkdir tex_dir.png
+ln -s loop_b.png loop_a.png
+ln -s loop_a.png loop_b.png
+printf '{"render": {"width": 8, "height": 8}, "objects": [{"shape": "cube", "texture": {"image": "tex_dir.png"}}]}' >tex_dir.json
+expect_error "a texture that is a folder says so" 'objects\[0\]\.texture\.image: texture tex_dir.png: .*tex_dir.png: is a folder' render tex_dir.json -o x.png
+printf '{"render": {"width": 8, "height": 8}, "objects": [{"shape": "cube", "texture": {"image": "loop_a.png"}}]}' >tex_loop.json
+expect_error "a texture that is a link loop says so" 'texture loop_a.png: .*loop_a.png: is a symbolic link loop' render tex_loop.json -o x.png
+
+# 4. messages: file names and keys with newlines stay one line; nlohmann's exception text never shows
+printf '{"camra": 1}' >"$(printf 'new\nline.json')"
+expect_error "a file name with a newline is escaped" 'new\\nline.json: camra: unknown key' render "$(printf 'new\nline.json')" -o x.png
+printf '{"cam\\nera": 1}' >key_newline.json
+expect_error "a key with a newline is escaped" 'key_newline.json: cam\\nera: unknown key' render key_newline.json -o x.png
+printf '{"keyframes": [{"time": 1e400, "position": [0,-1,0], "target": [0,0,0]}]}' >big_path.json
+expect_error "a camera path with 1e400 names the file" 'big_path.json: .*1e400' bench "$shapes" --path big_path.json --frames 1
+check "and shows no exception text" bash -c '! grep -q "json.exception" stderr.txt'
+expect_error "--set with bytes that are not UTF-8" '^texview: --set: the argument is not valid UTF-8 \(byte 17\)$' render "$shapes" -o x.png --set "$(printf 'objects[0].name=\xff')"
+
+# 5. bad input that used to pass silently
+printf '{"render": {"width": 16, "height": 16}, "objects": [{"shape": "cube", "position": [0, -80, 0], "texture": {"image": "nope.png"}}]}' >offscreen.json
+expect_error "a missing texture on an off-screen object" 'objects\[0\]\.texture\.image: texture nope.png' render offscreen.json -o x.png
+expect_error "camera.near 1e-7" 'camera\.near: must be at least far / 100000' render "$shapes" -o x.png --set camera.near=1e-7
+expect_error "a camera at 3e38" 'camera\.position\[0\]: must be in \[-1e\+09,1e\+09\], got 3e\+38' render "$shapes" -o x.png --set 'camera.position=[3e38,0,0]'
+expect_error "a camera 1e30 away" 'camera\.position\[1\]: must be in' render "$shapes" -o x.png --set 'camera.position=[0,-1e30,0]'
+expect_error "a procedural frequency of 1e9" 'texture\.frequency: must be at most 10000, got 1e\+09' render "$shapes" -o x.png \
+  --set 'objects[0].texture={"function": "marble", "frequency": 1e9}'
+printf '{"render": {"width": 16, "width": 32}}' >dup.json
+expect_error "a duplicate key" 'dup.json: render\.width: duplicate key \(line 1, column 26\)' render dup.json -o x.png
+
+# 6. limits that hold together
+rm -f cube.png
+expect_error "segments past the cube's cap" 'segments: must be in \[1,1024\] for a cube, got 1025' render "$shapes" -o cube.png \
+  --set 'objects[0]={"shape": "cube", "segments": 1025}'
+check "and no PNG is written" test ! -e cube.png
+python3 -c "import json; print(json.dumps({'objects': [{'shape': 'sphere'}] * 100000}))" >many.json
+expect_error "100 000 spheres exceed the frame budget" 'many.json: objects: the scene holds 102400000 triangles, over the 16777216' render many.json -o x.png
+
+# 7. SIGKILL during render -o: the output is always the old PNG or the new one, whole.
+"$bin" render "$shapes" -o new_ref.png --width 1600 --height 900 >/dev/null
+cp ref_small.png target.png
+kills=0 landed=0
+for round in $(seq 1 15); do
+  "$bin" render "$shapes" -o target.png --width 1600 --height 900 >/dev/null 2>&1 & pid=$!
+  sleep "0.$((RANDOM % 10))$((RANDOM % 10))"
+  kill -KILL $pid 2>/dev/null && kills=$((kills + 1))
+  wait $pid 2>/dev/null
+  cmp -s target.png new_ref.png && landed=$((landed + 1))
+  if ! cmp -s target.png ref_small.png && ! cmp -s target.png new_ref.png; then
+    echo "FAIL render -o killed in round $round left a partial or mixed PNG"; fails=$((fails + 1))
+  fi
+  cp ref_small.png target.png
+  rm -f .target.png.*
+done
+echo "     render -o: $kills of 15 runs killed while running; $landed left the new PNG, the rest the old one, none a partial"
+
+if [ $fails -ne 0 ]; then echo "$fails hostile command-line check(s) failed"; exit 1; fi
+echo "all hostile command-line checks passed"
