@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <sstream>
 
@@ -777,4 +778,69 @@ TEST_CASE("procedural lattices stay bounded whatever the parameters", "[scene][h
     const glm::vec3 g = bumpGradient({0.5f, 0.5f, 0.5f}, 1e9f);
     for (int i = 0; i < 3; ++i) REQUIRE(std::isfinite(g[i]));
     REQUIRE(std::isfinite(bumpNoise({1e30f, 1e30f, -1e30f})));
+}
+
+TEST_CASE("round trips: every asset scene, and a scene after each kind of viewer edit", "[scene][roundtrip]") {
+    auto roundTrip = [](const Scene& s) {
+        const std::string text = sceneToJson(s);
+        const Result<Scene> back = parseScene(text, "rt.json", s.sourceDir);
+        INFO(back.error());
+        REQUIRE(back.ok());
+        REQUIRE(sameScene(*back, s));
+        REQUIRE(sceneToJson(*back) == text);  // every field, written the same way again
+    };
+    int scenes = 0;
+    for (const auto& entry : fs::recursive_directory_iterator(test::sourcePath("assets/scenes"))) {
+        if (entry.path().extension() != ".json") continue;
+        const Result<Scene> r = loadScene(entry.path().string());
+        INFO(entry.path().string());
+        REQUIRE(r.ok());
+        roundTrip(*r);
+        ++scenes;
+    }
+    REQUIRE(scenes >= 3);
+
+    // The edits the viewer's panels and keys make (app/viewer_panels.cpp, app/viewer.cpp).
+    const Result<Scene> base = loadScene(test::sourcePath("assets/scenes/shapes.json"));
+    REQUIRE(base.ok());
+    using Edit = std::function<void(Scene&)>;
+    const std::vector<std::pair<const char*, Edit>> edits = {
+        {"textures off (T)", [](Scene& s) { s.render.textures = false; }},
+        {"shading", [](Scene& s) { s.render.shading = Shading::Phong; }},
+        {"texcoords and span", [](Scene& s) { s.render.texcoords = TexCoordMode::Subdivided; s.render.span = 7; }},
+        {"filter", [](Scene& s) { s.render.filter = Filter::Trilinear; }},
+        {"debug view", [](Scene& s) { s.render.debug = DebugView::Overdraw; }},
+        {"background", [](Scene& s) { s.render.background = {0.1f, 0.2f, 0.3f}; }},
+        {"light", [](Scene& s) { s.light.position = {1.25f, -3, 7.5f}; s.light.color = {1, 0.9f, 0.8f}; s.light.intensity = 1.7f; s.light.ambient = {0.05f, 0.05f, 0.1f}; }},
+        {"camera", [](Scene& s) { s.camera.position = {3, -7, 2}; s.camera.fovYDeg = 45.5f; s.camera.near = 0.05f; s.camera.far = 500; }},
+        {"add each shape", [](Scene& s) {
+             for (Shape shape : {Shape::Cube, Shape::Sphere, Shape::Cylinder, Shape::Plane}) {
+                 Object o;
+                 o.shape = shape;
+                 o.name = std::string(toString(shape)) + " new";
+                 o.autoSegments = shape == Shape::Sphere;
+                 s.objects.push_back(o);
+             } }},
+        {"duplicate", [](Scene& s) { s.objects.push_back(s.objects[0]); }},
+        {"delete", [](Scene& s) { s.objects.erase(s.objects.begin()); }},
+        {"move, rotate, scale", [](Scene& s) { s.objects[0].position = {0.3f, -1.1f, 2}; s.objects[0].rotationDeg = {10, 20.5f, -30}; s.objects[0].scale = {1, -2, 0.5f}; }},
+        {"material", [](Scene& s) { s.objects[0].material = {{0.1f, 0.7f, 0.2f}, 0.9f, 0.3f, 0.65f, 12.5f}; }},
+        {"segments", [](Scene& s) { s.objects[0].segments = 17; s.objects[0].autoSegments = false; }},
+        {"image texture", [](Scene& s) { auto& t = s.objects[0].texture; t.type = TextureType::Image; t.image = "checker.png"; t.projection = Projection::Spherical; t.scale = {2, 3}; t.offset = {0.25f, -0.5f}; }},
+        {"procedural texture", [](Scene& s) {
+             auto& t = s.objects[0].texture;
+             t.type = TextureType::Procedural;
+             t.procedural = {ProceduralFunction::Wood, {1, 0.5f, 0}, {0.2f, 0.1f, 0}, 3.5f, 0.7f, 6, 11, 0.4f};
+         }},
+        {"texture removed", [](Scene& s) { s.objects[0].texture = TextureDesc{}; }},
+        {"bump", [](Scene& s) { s.objects[0].bump = {BumpMode::VertexRandom, 0.15f, 5.5f, 99}; }},
+        {"rename", [](Scene& s) { s.objects[0].name = "renamed \"one\" \xc3\xa9"; }},
+    };
+    for (const auto& [name, edit] : edits) {
+        Scene s = *base;
+        edit(s);
+        INFO(name);
+        REQUIRE(validate(s) == "");
+        roundTrip(s);
+    }
 }
