@@ -25,7 +25,8 @@ said() { grep -q -- "$1" "$2"; }
 start() {  # start ARGS...: the viewer with a stats file; sets $viewer and $wid
   rm -f stats.csv
   [ -e stdout.txt ] && cat stdout.txt stderr.txt >>earlier_runs.txt
-  timeout 600 "$bin" "$@" --stats stats.csv >stdout.txt 2>stderr.txt &
+  # The viewer itself, not a `timeout` wrapper: SIGKILL must reach the process that autosaves.
+  "$bin" "$@" --stats stats.csv >stdout.txt 2>stderr.txt &
   viewer=$!
   wid=$(timeout 30 xdotool search --sync --onlyvisible --name texview | head -1)
   [ -n "$wid" ] || { echo "FAIL: no viewer window"; cat stderr.txt; exit 1; }
@@ -40,6 +41,12 @@ cat >scene.json <<'JSON'
 JSON
 cp scene.json original.json
 recovery=.scene.json.recovery.json
+trap 'kill -KILL $viewer 2>/dev/null' EXIT
+viewer=
+killed() {  # killed: SIGKILL the viewer and check it is gone
+  kill -KILL "$viewer"; wait "$viewer" 2>/dev/null
+  ! kill -0 "$viewer" 2>/dev/null
+}
 
 timeout 120 "$bin" scene.json --frames 2 --screenshot no/such/folder/shot.png >/dev/null 2>shot_err.txt
 check "a screenshot into a missing folder exits 2 (it was 1)" test $? -eq 2
@@ -49,7 +56,7 @@ start scene.json
 hold t
 check "the edit is made" wait_for 30 said "textures off" stdout.txt
 check "the edit is autosaved within the interval" wait_for 30 grep -q '"textures": false' "$recovery"
-kill -KILL "$viewer"; wait "$viewer" 2>/dev/null
+check "SIGKILL ends the viewer" killed
 check "SIGKILL leaves the scene file as it was" cmp -s scene.json original.json
 check "and the recovery file holds the edit" grep -q '"textures": false' "$recovery"
 
@@ -67,7 +74,7 @@ start scene.json
 hold t
 check "with no recovery file there is no prompt (T reaches the viewer)" wait_for 30 said "textures on" stdout.txt
 check "that edit is autosaved too" wait_for 30 grep -q '"textures": true' "$recovery"
-kill -KILL "$viewer"; wait "$viewer" 2>/dev/null
+check "SIGKILL ends the viewer again" killed
 cp scene.json before_discard.json
 start scene.json
 frames 2
@@ -82,7 +89,7 @@ kill -TERM "$viewer"; wait "$viewer" 2>/dev/null
 start
 hold t
 check "an untitled scene autosaves under XDG_STATE_HOME" wait_for 30 test -s state/texview/untitled.recovery.json
-kill -KILL "$viewer"; wait "$viewer" 2>/dev/null
+check "SIGKILL ends the untitled viewer" killed
 start
 frames 2
 hold r
