@@ -142,7 +142,8 @@ Mesh buildMesh(Shape shape, int segments) {
 }
 
 // Tessellation beyond which one object's mesh would outgrow a frame's memory (about 16M
-// triangles); SPEC §5 allows 4096, which for a cube is 201M triangles.
+// triangles): validate() refuses more (docs/scene-format.md lists the caps), so the renderer's own cap
+// only guards scenes built in code that skipped validation.
 int maxSegments(Shape shape) {
     switch (shape) {
     case Shape::Cube: return 1024;
