@@ -844,3 +844,10 @@ TEST_CASE("round trips: every asset scene, and a scene after each kind of viewer
         roundTrip(s);
     }
 }
+
+TEST_CASE("integers past an int are refused, not cut", "[scene][hostile]") {
+    REQUIRE(errorOf(R"({"render": {"width": 4294967297}})") ==
+            "scene.json: render.width: must be an integer in [-2147483648,2147483647], got 4294967297");
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "segments": 1e12}]})") ==
+            "scene.json: objects[0].segments: must be an integer in [-2147483648,2147483647], got 1000000000000.0");
+}

@@ -76,7 +76,7 @@ public:
     int integer32() const {
         const long long v = integer();
         if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
-            fail(path_, "must be an integer of at most 10 digits, got " + shown(j_));
+            fail(path_, "must be an integer in [-2147483648,2147483647], got " + shown(j_));
         return int(v);
     }
     bool boolean() const {
