@@ -8,7 +8,10 @@ target_link_libraries(texview_engine
 target_compile_definitions(texview_engine PRIVATE
   TEXVIEW_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets"
   GLM_FORCE_INLINE)
-target_compile_definitions(texview_engine PUBLIC GLM_ENABLE_EXPERIMENTAL)
+target_compile_definitions(texview_engine PUBLIC GLM_ENABLE_EXPERIMENTAL
+  # SSSE3 is below the x86-64-v2 baseline (SSE4), so its kernels could never be chosen; not
+  # compiling them saves a quarter of shade_simd.cpp's build. Public so tests see the same set.
+  HWY_DISABLED_TARGETS=HWY_SSSE3)
 # The SIMD kernels repeat the scalar kernels' arithmetic operation for operation, so that the
 # colours agree bit for bit. GCC contracts a*b+c into FMA by default in C++ wherever the target
 # has FMA (the AVX2 and AVX-512 builds of these files); forbid it here.

@@ -1,6 +1,9 @@
 // Scene files (SPEC §5): defaults, errors with their paths, --set overrides, saving, and the
 // study layout of SPEC §7.
+#include <texview/mesh.h>
+#include <texview/renderer.h>
 #include <texview/scene.h>
+#include <texview/texture.h>
 #include "study_scene.h"
 
 #include "support.h"
@@ -10,6 +13,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <sstream>
 
@@ -27,13 +31,6 @@ std::string errorOf(const std::string& text, const std::vector<std::string>& ove
     const Result<Scene> r = parse(text, overrides);
     REQUIRE_FALSE(r.ok());
     return r.error();
-}
-
-std::string readText(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
 }
 
 void writeText(const std::string& path, const std::string& text) {
@@ -241,7 +238,7 @@ TEST_CASE("values out of range are errors with the value", "[scene]") {
     REQUIRE(errorOf(R"({"objects": [{"shape": "sphere", "segments": 2}]})") ==
             "scene.json: objects[0].segments: must be in [3,4096] for a sphere, got 2");
     REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "segments": 0}]})") ==
-            "scene.json: objects[0].segments: must be in [1,4096] for a cube, got 0");
+            "scene.json: objects[0].segments: must be in [1,1024] for a cube, got 0");
     REQUIRE(errorOf(R"({"objects": [{"shape": "cylinder", "segments": 4097}]})") ==
             "scene.json: objects[0].segments: must be in [3,4096] for a cylinder, got 4097");
     REQUIRE(parse(R"({"objects": [{"shape": "cube", "segments": 1}]})").ok());
@@ -426,26 +423,22 @@ TEST_CASE("saving keeps a backup and a failed save leaves the file alone", "[sce
     REQUIRE(loadScene(path)->render.width == 222);
     REQUIRE(loadScene(path + ".bak")->render.width == 111);
 
-    SECTION("the temporary file cannot be created") {
-        fs::create_directory(path + ".tmp");  // a folder where the temporary file would go
-        const std::string before = readText(path);
-        Scene third;
-        third.render.width = 333;
-        const std::string error = saveScene(path, third);
-        REQUIRE(error == "cannot write " + path + ".tmp: Is a directory");
-        REQUIRE(readText(path) == before);
-        REQUIRE(loadScene(path)->render.width == 222);
+    SECTION("the target is a folder") {
+        const std::string folder = dir + "/folder.json";
+        fs::create_directory(folder);
+        REQUIRE(saveScene(folder, second) == "cannot write " + folder + ": is a folder");
+        REQUIRE(fs::is_directory(folder));
     }
     SECTION("the folder does not exist") {
         const std::string missing = dir + "/no/such/scene.json";
-        REQUIRE(saveScene(missing, second) == "cannot write " + missing + ".tmp: No such file or directory");
+        REQUIRE(saveScene(missing, second) == "cannot write " + missing + ": No such file or directory");
         REQUIRE_FALSE(fs::exists(missing));
         REQUIRE(loadScene(path)->render.width == 222);
     }
-    SECTION("writeFileAtomic replaces the bytes") {
-        const std::string bytes = "hello";
-        REQUIRE(writeFileAtomic(dir + "/raw.bin", bytes.data(), bytes.size()) == "");
-        REQUIRE(readText(dir + "/raw.bin") == "hello");
+    SECTION("no temporary file is left beside the scene") {
+        std::size_t entries = 0;
+        for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+        REQUIRE(entries == 2);  // scene.json and scene.json.bak
     }
 }
 
@@ -572,4 +565,290 @@ TEST_CASE("every scene under assets/scenes loads", "[scene][assets]") {
     const Result<Scene> grid = loadScene(test::sourcePath("assets/scenes/grid50.json"));
     REQUIRE(grid.ok());
     REQUIRE(sameScene(*grid, makeStudyScene(Shape::Sphere, 50, false)));
+}
+
+// ---- hostile input (docs/reliability.md lists every case) --------------------------------------
+
+TEST_CASE("deep nesting is refused before parsing, in files and in --set", "[scene][hostile]") {
+    // Any enum given as an array nested 100 000 deep crashed the error message, which dumped it.
+    const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+    for (const char* field : {R"({"objects": [{"shape": )", R"({"render": {"shading": )"}) {
+        const std::string e = errorOf(std::string(field) + deep + "}]}");
+        REQUIRE(e.rfind("scene.json: line 1, column ", 0) == 0);
+        REQUIRE(e.find("nested deeper than 32 levels") != std::string::npos);
+        REQUIRE(e.size() < 120);
+    }
+    // Depth 32 is still read (and then refused by the schema with a short message).
+    const std::string at = errorOf(R"({"render": {"shading": )" + std::string(30, '[') + std::string(30, ']') + "}}");
+    REQUIRE(at.rfind("scene.json: render.shading: must be one of flat, gouraud, phong, got [[[[", 0) == 0);
+    REQUIRE(at.size() < 120);
+
+    // Through one --set argument: the value sits under its path, and the echo is cut.
+    const std::string e = errorOf("{}", {"render.shading=" + deep});
+    REQUIRE(e.find("nested deeper than 32 levels") != std::string::npos);
+    REQUIRE(e.size() < 200);
+    std::string longPath = "a";
+    for (int i = 0; i < 40; ++i) longPath += ".a";
+    REQUIRE(errorOf("{}", {longPath + "=1"}).find("the path is deeper than 32 levels") != std::string::npos);
+}
+
+TEST_CASE("no message serialises an unbounded value", "[scene][hostile]") {
+    // A wide value (a million elements, a megabyte string) is shown cut to about 40 characters.
+    std::string wide = "[";
+    for (int i = 0; i < 1000000; ++i) wide += i ? ",1" : "1";
+    wide += "]";
+    const std::string a = errorOf(R"({"objects": [{"shape": )" + wide + "}]}");
+    REQUIRE(a == "scene.json: objects[0].shape: must be one of cube, sphere, cylinder, plane, got [1,1,1,1,1,1,"
+                 "1,1,1,1,1,1,1,1,1,1,1,1,...");
+    const std::string b = errorOf(R"({"render": {"filter": ")" + std::string(1 << 20, 'x') + "\"}}");
+    REQUIRE(b.size() < 140);
+    REQUIRE(b.find("...") != std::string::npos);
+}
+
+TEST_CASE("bad input that used to pass silently is refused with the field named", "[scene][hostile]") {
+    // near of 1e-7 made every object vanish and 1e-6 broke them up: float depth cannot resolve it.
+    REQUIRE(errorOf(R"({"camera": {"near": 1e-7, "far": 200}})") ==
+            "scene.json: camera.near: must be at least far / 100000 (0.002) for depth to resolve, got 1e-07");
+    REQUIRE(errorOf(R"({"camera": {"near": 1e-6}})").find("camera.near: must be at least far / 100000") !=
+            std::string::npos);
+    REQUIRE(parse(R"({"camera": {"near": 0.002, "far": 200}})").ok());
+    // A camera at +-3e38 gave an infinite view vector; 1e30 away got "up parallel".
+    REQUIRE(errorOf(R"({"camera": {"position": [3e38, 0, 0]}})") ==
+            "scene.json: camera.position[0]: must be in [-1e+09,1e+09], got 3e+38");
+    REQUIRE(errorOf(R"({"camera": {"position": [0, -1e30, 0]}})") ==
+            "scene.json: camera.position[1]: must be in [-1e+09,1e+09], got -1e+30");
+    // At the bound the view is still well defined (the check runs in double).
+    REQUIRE(parse(R"({"camera": {"position": [0, -1e9, 0], "target": [0, 1e9, 0]}})").ok());
+    REQUIRE(errorOf(R"({"light": {"position": [0, 0, -3e38]}})") ==
+            "scene.json: light.position[2]: must be in [-1e+09,1e+09], got -3e+38");
+    // A procedural frequency of 1e9 overflowed the noise lattice (undefined behaviour).
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "texture": {"function": "marble", "frequency": 1e9}}]})") ==
+            "scene.json: objects[0].texture.frequency: must be at most 10000, got 1e+09");
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "bump": {"amplitude": 0.1, "frequency": 1e9}}]})") ==
+            "scene.json: objects[0].bump.frequency: must be at most 10000, got 1e+09");
+    // A scale of 1e-30 is not zero but makes the normal matrix overflow.
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "scale": [1, 1e-30, 1]}]})") ==
+            "scene.json: objects[0].scale[1]: must have a magnitude in [1e-06,1e+06], got 1e-30");
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "texture": {"function": "checker", "scale": [1e30, 1]}}]})") ==
+            "scene.json: objects[0].texture.scale[0]: must have a magnitude in [1e-06,1e+06], got 1e+30");
+}
+
+TEST_CASE("duplicate keys are refused like unknown ones, with their path", "[scene][hostile]") {
+    REQUIRE(errorOf(R"({"render": {"width": 64, "width": 128}})") ==
+            "scene.json: render.width: duplicate key (line 1, column 26)");
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube"}, {"shape": "cube", "shape": "sphere"}]})") ==
+            "scene.json: objects[1].shape: duplicate key (line 1, column 51)");
+    REQUIRE(errorOf("{\"camera\": {},\n \"camera\": {}}") == "scene.json: camera: duplicate key (line 2, column 2)");
+    // The same key in two different objects is fine, and so is a key that merely appears in a string.
+    REQUIRE(parse(R"({"objects": [{"shape": "cube", "name": "shape"}, {"shape": "cube"}]})").ok());
+}
+
+TEST_CASE("messages stay one line whatever the key, file or value holds", "[scene][hostile]") {
+    const std::string key = errorOf("{\"cam\\nera\": {}}");
+    REQUIRE(key == "scene.json: cam\\nera: unknown key");
+    const Result<Scene> r = parseScene("{\"camra\": 1}", "evil\nname.json", "");
+    REQUIRE(r.error() == "evil\\nname.json: camra: unknown key");
+    // --set with bytes that are not UTF-8: one line, no parser exception text.
+    const std::string utf8 = errorOf("{}", {"objects=\xff\xfe"});
+    REQUIRE(utf8 == "--set: the argument is not valid UTF-8 (byte 9)");
+    REQUIRE(errorOf("{}", {"render.shading=\xc3\x28"}) == "--set: the argument is not valid UTF-8 (byte 16)");
+    REQUIRE(parse("{}", {"objects=[{\"shape\": \"cube\", \"name\": \"caf\xc3\xa9\"}]"}).ok());
+}
+
+TEST_CASE("segments: the documented range is the real one, per shape", "[scene][hostile]") {
+    // A cube of 4096 used to pass the loader, then be capped at 1024 with a PNG still written.
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "segments": 1025}]})") ==
+            "scene.json: objects[0].segments: must be in [1,1024] for a cube, got 1025");
+    REQUIRE(errorOf(R"({"objects": [{"shape": "plane", "segments": 2049}]})") ==
+            "scene.json: objects[0].segments: must be in [1,2048] for a plane, got 2049");
+    REQUIRE(parse(R"({"objects": [{"shape": "cube", "segments": 1024}]})").ok());
+    REQUIRE(parse(R"({"objects": [{"shape": "sphere", "segments": 4096}]})").ok());
+    REQUIRE(parse(R"({"objects": [{"shape": "plane", "segments": 2048}]})").ok());
+    // The estimate the budget uses is the mesh's real size.
+    for (Shape shape : {Shape::Cube, Shape::Sphere, Shape::Cylinder, Shape::Plane})
+        for (int n : {3, 8, 33}) {
+            Object o;
+            o.shape = shape;
+            o.segments = n;
+            REQUIRE(triangleCount(o) >= buildMesh(shape, n).triangleCount());
+            REQUIRE(triangleCount(o) <= buildMesh(shape, n).triangleCount() + 2 * std::size_t(n));
+        }
+}
+
+TEST_CASE("a scene-wide triangle budget refuses what would exhaust memory", "[scene][hostile]") {
+    // 100 000 default spheres took 6.9 GB and with more segments ended in std::bad_alloc.
+    std::string many = R"({"objects": [)";
+    for (int i = 0; i < 100000; ++i) many += i ? R"(,{"shape":"sphere"})" : R"({"shape":"sphere"})";
+    many += "]}";
+    REQUIRE(errorOf(many) == "scene.json: objects: the scene holds 102400000 triangles, over the 16777216 a frame "
+                             "can hold (fewer objects or segments)");
+    REQUIRE(parse(R"({"objects": [{"shape": "cube", "segments": 1024}]})").ok());  // 12.6M: within
+}
+
+TEST_CASE("validate() checks a scene built in code with the reader's messages", "[scene][validate]") {
+    Scene s;
+    REQUIRE(validate(s) == "");
+    Object o;
+    o.shape = Shape::Sphere;
+    s.objects = {o, o};
+    REQUIRE(validate(s) == "");
+    s.objects[1].material.kd = 1.7f;
+    REQUIRE(validate(s) == "objects[1].material.kd: must be in [0,1], got 1.7");
+    s.objects[1].material.kd = 0.5f;
+    s.objects[1].position.x = std::nanf("");
+    REQUIRE(validate(s) == "objects[1].position[0]: must be a finite number, got nan");
+    s.objects[1].position.x = 0;
+    s.objects[0].scale.z = 0;
+    REQUIRE(validate(s) == "objects[0].scale[2]: must be non-zero, got 0");
+    s.objects[0].scale.z = 1;
+    s.camera.target = s.camera.position;
+    REQUIRE(validate(s) == "camera.target: must differ from camera.position");
+    s.camera = Camera{};
+    s.render.width = 0;
+    REQUIRE(validate(s) == "render.width: must be an integer in [1,16384], got 0");
+    s.render.width = 64;
+    s.objects[0].texture.type = TextureType::Image;
+    REQUIRE(validate(s) == "objects[0].texture.image: must not be empty");
+}
+
+TEST_CASE("a light exactly on a vertex lights it instead of making NaN", "[scene][hostile]") {
+    // normalize(light - P) at P == light was NaN: a black spot around the vertex under Gouraud.
+    for (Shading shading : {Shading::Gouraud, Shading::Phong, Shading::Flat}) {
+        Scene s = test::tinyScene(64, 64);
+        s.camera.position = {4, 3, 5};
+        s.camera.target = {0, 0, 0};
+        s.render.shading = shading;
+        s.render.background = {0, 0, 1};
+        Object cube;
+        cube.shape = Shape::Cube;
+        cube.segments = 1;
+        s.objects.push_back(cube);
+        s.light.position = {1, 1, 1};  // a corner of the cube
+        s.light.ambient = {0.2f, 0.2f, 0.2f};
+        Renderer renderer;
+        Framebuffer fb;
+        renderer.render(s, fb);
+        std::size_t covered = 0, black = 0;
+        for (int y = 0; y < fb.height; ++y)
+            for (int x = 0; x < fb.width; ++x) {
+                if (fb.objectId[fb.index(x, y)] < 0) continue;
+                ++covered;
+                const glm::u8vec4 p = fb.pixel(x, y);
+                black += p.r == 0 && p.g == 0 && p.b == 0;  // ambient alone is never black
+            }
+        INFO("shading " << toString(shading));
+        REQUIRE(covered > 300);
+        REQUIRE(black == 0);
+    }
+}
+
+TEST_CASE("a missing texture is reported even when its object is off screen", "[scene][hostile]") {
+    // render exited 0 when the object with the missing image happened to be culled.
+    Scene s = test::tinyScene(32, 32);
+    Object behind;
+    behind.shape = Shape::Cube;
+    behind.position = {0, -60, 0};  // the camera at (0,-5,0) looks along +y: this is behind it
+    behind.texture.type = TextureType::Image;
+    behind.texture.image = "no_such_texture_anywhere.png";
+    s.objects.push_back(behind);
+    Renderer renderer;
+    Framebuffer fb;
+    const FrameStats st = renderer.render(s, fb);
+    REQUIRE(st.trianglesDrawn == 0);
+    const std::vector<std::string> messages = renderer.takeMessages();
+    REQUIRE(messages.size() == 1);
+    REQUIRE(messages[0].rfind("objects[0].texture.image: texture no_such_texture_anywhere.png: not found in ", 0) == 0);
+}
+
+TEST_CASE("procedural lattices stay bounded whatever the parameters", "[scene][hostile]") {
+    // frequency 1e9 was signed overflow in procedural.cpp and in stb_perlin's lattice (UBSan
+    // reports it in the sanitizer pass); validate() refuses it, and the lattice is bounded too
+    // for callers that bypass validation.
+    for (ProceduralFunction f : {ProceduralFunction::Checker, ProceduralFunction::Stripes, ProceduralFunction::Marble,
+                                 ProceduralFunction::Wood, ProceduralFunction::Noise, ProceduralFunction::Dots}) {
+        ProceduralParams p;
+        p.function = f;
+        p.frequency = 1e9f;
+        p.octaves = 12;
+        for (glm::vec3 at : {glm::vec3(0.3f, -0.7f, 0.9f), glm::vec3(1e30f, -1e30f, 0), glm::vec3(std::nanf(""))}) {
+            const glm::vec3 c = evalProcedural(p, at);
+            INFO(toString(f));
+            for (int i = 0; i < 3; ++i) REQUIRE((c[i] >= 0 && c[i] <= 1));
+        }
+    }
+    const glm::vec3 g = bumpGradient({0.5f, 0.5f, 0.5f}, 1e9f);
+    for (int i = 0; i < 3; ++i) REQUIRE(std::isfinite(g[i]));
+    REQUIRE(std::isfinite(bumpNoise({1e30f, 1e30f, -1e30f})));
+}
+
+TEST_CASE("round trips: every asset scene, and a scene after each kind of viewer edit", "[scene][roundtrip]") {
+    auto roundTrip = [](const Scene& s) {
+        const std::string text = sceneToJson(s);
+        const Result<Scene> back = parseScene(text, "rt.json", s.sourceDir);
+        INFO(back.error());
+        REQUIRE(back.ok());
+        REQUIRE(sameScene(*back, s));
+        REQUIRE(sceneToJson(*back) == text);  // every field, written the same way again
+    };
+    int scenes = 0;
+    for (const auto& entry : fs::recursive_directory_iterator(test::sourcePath("assets/scenes"))) {
+        if (entry.path().extension() != ".json") continue;
+        const Result<Scene> r = loadScene(entry.path().string());
+        INFO(entry.path().string());
+        REQUIRE(r.ok());
+        roundTrip(*r);
+        ++scenes;
+    }
+    REQUIRE(scenes >= 3);
+
+    // The edits the viewer's panels and keys make (app/viewer_panels.cpp, app/viewer.cpp).
+    const Result<Scene> base = loadScene(test::sourcePath("assets/scenes/shapes.json"));
+    REQUIRE(base.ok());
+    using Edit = std::function<void(Scene&)>;
+    const std::vector<std::pair<const char*, Edit>> edits = {
+        {"textures off (T)", [](Scene& s) { s.render.textures = false; }},
+        {"shading", [](Scene& s) { s.render.shading = Shading::Phong; }},
+        {"texcoords and span", [](Scene& s) { s.render.texcoords = TexCoordMode::Subdivided; s.render.span = 7; }},
+        {"filter", [](Scene& s) { s.render.filter = Filter::Trilinear; }},
+        {"debug view", [](Scene& s) { s.render.debug = DebugView::Overdraw; }},
+        {"background", [](Scene& s) { s.render.background = {0.1f, 0.2f, 0.3f}; }},
+        {"light", [](Scene& s) { s.light.position = {1.25f, -3, 7.5f}; s.light.color = {1, 0.9f, 0.8f}; s.light.intensity = 1.7f; s.light.ambient = {0.05f, 0.05f, 0.1f}; }},
+        {"camera", [](Scene& s) { s.camera.position = {3, -7, 2}; s.camera.fovYDeg = 45.5f; s.camera.near = 0.05f; s.camera.far = 500; }},
+        {"add each shape", [](Scene& s) {
+             for (Shape shape : {Shape::Cube, Shape::Sphere, Shape::Cylinder, Shape::Plane}) {
+                 Object o;
+                 o.shape = shape;
+                 o.name = std::string(toString(shape)) + " new";
+                 o.autoSegments = shape == Shape::Sphere;
+                 s.objects.push_back(o);
+             } }},
+        {"duplicate", [](Scene& s) { s.objects.push_back(s.objects[0]); }},
+        {"delete", [](Scene& s) { s.objects.erase(s.objects.begin()); }},
+        {"move, rotate, scale", [](Scene& s) { s.objects[0].position = {0.3f, -1.1f, 2}; s.objects[0].rotationDeg = {10, 20.5f, -30}; s.objects[0].scale = {1, -2, 0.5f}; }},
+        {"material", [](Scene& s) { s.objects[0].material = {{0.1f, 0.7f, 0.2f}, 0.9f, 0.3f, 0.65f, 12.5f}; }},
+        {"segments", [](Scene& s) { s.objects[0].segments = 17; s.objects[0].autoSegments = false; }},
+        {"image texture", [](Scene& s) { auto& t = s.objects[0].texture; t.type = TextureType::Image; t.image = "checker.png"; t.projection = Projection::Spherical; t.scale = {2, 3}; t.offset = {0.25f, -0.5f}; }},
+        {"procedural texture", [](Scene& s) {
+             auto& t = s.objects[0].texture;
+             t.type = TextureType::Procedural;
+             t.procedural = {ProceduralFunction::Wood, {1, 0.5f, 0}, {0.2f, 0.1f, 0}, 3.5f, 0.7f, 6, 11, 0.4f};
+         }},
+        {"texture removed", [](Scene& s) { s.objects[0].texture = TextureDesc{}; }},
+        {"bump", [](Scene& s) { s.objects[0].bump = {BumpMode::VertexRandom, 0.15f, 5.5f, 99}; }},
+        {"rename", [](Scene& s) { s.objects[0].name = "renamed \"one\" \xc3\xa9"; }},
+    };
+    for (const auto& [name, edit] : edits) {
+        Scene s = *base;
+        edit(s);
+        INFO(name);
+        REQUIRE(validate(s) == "");
+        roundTrip(s);
+    }
+}
+
+TEST_CASE("integers past an int are refused, not cut", "[scene][hostile]") {
+    REQUIRE(errorOf(R"({"render": {"width": 4294967297}})") ==
+            "scene.json: render.width: must be an integer in [-2147483648,2147483647], got 4294967297");
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "segments": 1e12}]})") ==
+            "scene.json: objects[0].segments: must be an integer in [-2147483648,2147483647], got 1000000000000.0");
 }

@@ -4,6 +4,7 @@
 #include "stats.h"
 #include "study_scene.h"
 
+#include <texview/fileio.h>
 #include <texview/reference.h>
 #include <texview/renderer.h>
 #include <texview/texture.h>

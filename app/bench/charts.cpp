@@ -1,5 +1,6 @@
 #include "charts.h"
 
+#include <texview/fileio.h>
 #include <texview/scene.h>
 
 #include <cstdlib>

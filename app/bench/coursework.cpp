@@ -5,6 +5,8 @@
 #include "stats.h"
 #include "study_scene.h"
 
+#include <texview/fileio.h>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>

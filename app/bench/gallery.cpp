@@ -1,5 +1,6 @@
 #include "gallery.h"
 
+#include <texview/fileio.h>
 #include <texview/reference.h>
 #include <texview/renderer.h>
 

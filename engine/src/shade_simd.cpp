@@ -52,6 +52,14 @@ HWY_INLINE V3 normalize3(D d, V3 v) {
     const V inv = hn::Div(hn::Set(d, 1.0f), hn::Sqrt(dot3(v, v)));
     return {hn::Mul(v.x, inv), hn::Mul(v.y, inv), hn::Mul(v.z, inv)};
 }
+// unitOr (lighting.h): normalize3, or the fallback in lanes where v is zero.
+HWY_INLINE V3 unitOr3(D d, V3 v, V3 fallback) {
+    const V dd = dot3(v, v);
+    const auto zero = hn::Not(hn::Gt(dd, hn::Zero(d)));
+    const V inv = hn::Div(hn::Set(d, 1.0f), hn::Sqrt(dd));
+    return {hn::IfThenElse(zero, fallback.x, hn::Mul(v.x, inv)), hn::IfThenElse(zero, fallback.y, hn::Mul(v.y, inv)),
+            hn::IfThenElse(zero, fallback.z, hn::Mul(v.z, inv))};
+}
 // glm::max(x, y) = x < y ? y : x, and glm::min(x, y) = y < x ? y : x (NaN behaves as there).
 HWY_INLINE V glmMax(V x, V y) { return hn::IfThenElse(hn::Lt(x, y), y, x); }
 HWY_INLINE V glmMin(V x, V y) { return hn::IfThenElse(hn::Lt(y, x), y, x); }
@@ -185,14 +193,14 @@ void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
             const V3 p = blend3(d, v[0]->world, v[1]->world, v[2]->world, b1, b2);
             const V3 n = normalize3(d, blend3(d, v[0]->normal, v[1]->normal, v[2]->normal, b1, b2));
             const V3 lp = set3(d, lc.lightPosition), eye = set3(d, lc.eye);
-            const V3 l = normalize3(d, {hn::Sub(lp.x, p.x), hn::Sub(lp.y, p.y), hn::Sub(lp.z, p.z)});
-            const V3 e = normalize3(d, {hn::Sub(eye.x, p.x), hn::Sub(eye.y, p.y), hn::Sub(eye.z, p.z)});
+            const V3 l = unitOr3(d, {hn::Sub(lp.x, p.x), hn::Sub(lp.y, p.y), hn::Sub(lp.z, p.z)}, n);
+            const V3 e = unitOr3(d, {hn::Sub(eye.x, p.x), hn::Sub(eye.y, p.y), hn::Sub(eye.z, p.z)}, n);
             const V nl = dot3(n, l);
             const V kdNl = hn::Mul(hn::Set(d, mat.kd), glmMax(nl, hn::Zero(d)));
             diffuse = {hn::Add(diffuseBase.x, hn::Mul(kdNl, hn::Set(d, lc.lightRadiance.x))),
                        hn::Add(diffuseBase.y, hn::Mul(kdNl, hn::Set(d, lc.lightRadiance.y))),
                        hn::Add(diffuseBase.z, hn::Mul(kdNl, hn::Set(d, lc.lightRadiance.z)))};
-            const V3 h = normalize3(d, {hn::Add(l.x, e.x), hn::Add(l.y, e.y), hn::Add(l.z, e.z)});
+            const V3 h = unitOr3(d, {hn::Add(l.x, e.x), hn::Add(l.y, e.y), hn::Add(l.z, e.z)}, n);
             const V nh = glmMax(dot3(n, h), hn::Zero(d));
             const V ksPow = hn::Mul(hn::Set(d, mat.ks), powUnit(d, nh, mat.shininess));
             const auto lit = hn::Gt(nl, hn::Zero(d));
