@@ -89,6 +89,41 @@ bool rawDataTruncated(const std::vector<unsigned char>& b, int w, int h) {
     return false;
 }
 
+// stb_image 2.27 (Debian's libstb) trusts the symbol counts of a JPEG Huffman table: tables of
+// more than 256 symbols write past its arrays, in stbi_info as in the decoder (found by
+// fuzz/image_fuzz.cpp; upstream checks this from 2.28). Walk the markers as stb_image does and
+// find such a table first. Bytes past the end read as 0, as in stb_image.
+bool jpegHuffmanTableTooLarge(const std::vector<unsigned char>& b) {
+    if (!startsWith(b, "\xff\xd8")) return false;
+    const std::size_t size = b.size();
+    auto at = [&](std::size_t i) -> unsigned { return i < size ? b[i] : 0u; };
+    bool entropyData = false;  // after a scan header: skip coded bytes up to the next marker
+    std::size_t i = 2;
+    while (i + 1 < size) {
+        const unsigned m = b[i + 1];
+        if (b[i] != 0xff || m == 0xff) { ++i; continue; }                 // junk or fill bytes
+        if (entropyData && (m == 0x00 || (m >= 0xd0 && m <= 0xd7))) { i += 2; continue; }  // stuffing, restarts
+        if (m == 0xd9 || m == 0xd8 || (m >= 0xd0 && m <= 0xd7) || m == 0x01) { i += 2; continue; }  // no length
+        const std::size_t length = (std::size_t(at(i + 2)) << 8) | at(i + 3);
+        if (m == 0xc4) {
+            long remaining = long(length) - 2;
+            std::size_t p = i + 4;
+            while (remaining > 0) {
+                const unsigned q = at(p);
+                if ((q >> 4) > 1 || (q & 15) > 3) break;  // stb_image refuses the table itself
+                unsigned symbols = 0;
+                for (std::size_t k = 1; k <= 16; ++k) symbols += at(p + k);
+                if (symbols > 256) return true;
+                remaining -= long(17 + symbols);
+                p += 17 + symbols;
+            }
+        }
+        entropyData = m == 0xda;
+        i += 2 + length;
+    }
+    return false;
+}
+
 std::string checkSize(const std::string& path, long long w, long long h) {
     if (w <= 0 || h <= 0) return path + ": corrupt or truncated image (" + sizeText(w, h) + " pixels)";
     if (w > kMaxImageSide || h > kMaxImageSide)
@@ -129,6 +164,8 @@ Result<Image> loadImage(const std::string& path) {
     }
     const int len = int(bytes.size());
 
+    if (jpegHuffmanTableTooLarge(bytes))
+        return Result<Image>::failure(path + ": corrupt or truncated image (JPEG Huffman table of more than 256 codes)");
     // Header first: refuse what is too big before allocating for it.
     int w = 0, h = 0, channels = 0;
     if (!stbi_info_from_memory(bytes.data(), len, &w, &h, &channels)) {

@@ -1,0 +1,34 @@
+// Inputs the fuzzers found (fuzz/regressions/, docs/fuzzing.md), replayed as ordinary tests: each
+// must be refused with a message that names the file and the reason.
+#include <texview/image.h>
+
+#include <catch2/catch.hpp>
+
+#include <string>
+
+namespace {
+
+std::string regression(const char* target, const char* name) {
+    return std::string(TEXVIEW_SOURCE_DIR) + "/fuzz/regressions/" + target + "/" + name;
+}
+
+}  // namespace
+
+TEST_CASE("a JPEG Huffman table of more than 256 codes is refused before stb_image reads it", "[image][fuzz]") {
+    for (const char* name : {"jpeg_dht_257_codes.jpg", "jpeg_dht_many_codes.jpg"}) {
+        const std::string path = regression("image", name);
+        const texview::Result<texview::Image> image = texview::loadImage(path);
+        REQUIRE_FALSE(image);
+        REQUIRE(image.error() == path + ": corrupt or truncated image (JPEG Huffman table of more than 256 codes)");
+    }
+}
+
+TEST_CASE("a valid progressive and a baseline JPEG still load past the Huffman table check", "[image][fuzz]") {
+    for (const char* name : {"baseline.jpg", "progressive.jpg"}) {
+        const std::string path = std::string(TEXVIEW_SOURCE_DIR) + "/fuzz/corpus/image/" + name;
+        const texview::Result<texview::Image> image = texview::loadImage(path);
+        REQUIRE(image);
+        REQUIRE(image->width == 16);
+        REQUIRE(image->height == 8);
+    }
+}
