@@ -32,3 +32,11 @@ TEST_CASE("a valid progressive and a baseline JPEG still load past the Huffman t
         REQUIRE(image->height == 8);
     }
 }
+
+TEST_CASE("bytes of the file in stb_image's reason are escaped, so the message is one printable line", "[image][fuzz]") {
+    // An unknown PNG chunk whose type is 9c ba a6 0a: stb_image names the chunk in its reason.
+    const std::string path = regression("image", "png_chunk_type_newline.png");
+    const texview::Result<texview::Image> image = texview::loadImage(path);
+    REQUIRE_FALSE(image);
+    REQUIRE(image.error() == path + ": corrupt or truncated image (\\x9c\\xba\\xa6\\x0a PNG chunk not known)");
+}

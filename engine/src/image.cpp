@@ -135,9 +135,22 @@ std::string checkSize(const std::string& path, long long w, long long h) {
     return "";
 }
 
-const char* stbReason() {
+// stb_image's reason may carry bytes of the file (the type of an unknown PNG chunk): escape what
+// is not printable ASCII, so that the message stays one readable line (found by the image fuzzer).
+std::string stbReason() {
     const char* r = stbi_failure_reason();
-    return r ? r : "unknown error";
+    if (!r) return "unknown error";
+    std::string out;
+    for (const unsigned char* p = reinterpret_cast<const unsigned char*>(r); *p; ++p) {
+        if (*p >= 0x20 && *p < 0x7f) {
+            out += char(*p);
+        } else {
+            char hex[5];
+            std::snprintf(hex, sizeof hex, "\\x%02x", unsigned(*p));
+            out += hex;
+        }
+    }
+    return out;
 }
 
 }  // namespace
