@@ -127,7 +127,7 @@ TEST_CASE("camera path saves atomically and reloads to the same keyframes", "[ca
 }
 
 TEST_CASE("camera path errors name the file and the field", "[camera_path]") {
-    CHECK(parseError("{\"keyframes\": [").find("p.json: invalid JSON") == 0);
+    CHECK(parseError("{\"keyframes\": [").rfind("p.json: line 1, column ", 0) == 0);
     CHECK(parseError("[]") == "p.json: (root): must be an object, got array");
     CHECK(parseError("{}") == "p.json: keyframes: is required");
     CHECK(parseError(R"({"keyframes": []})") == "p.json: keyframes: must hold at least one keyframe");
@@ -159,5 +159,17 @@ TEST_CASE("camera path errors name the file and the field", "[camera_path]") {
     spit(truncated, std::string(kTwoKeys).substr(0, 40));
     Result<CameraPath> bad = loadCameraPath(truncated);
     REQUIRE_FALSE(bad.ok());
-    CHECK(bad.error().find("camera_path_truncated.json: invalid JSON") != std::string::npos);
+    CHECK(bad.error().find("camera_path_truncated.json: line ") != std::string::npos);
+}
+
+TEST_CASE("hostile camera paths: deep nesting and huge numbers get one line naming the file", "[camera_path][hostile]") {
+    // 100 000 nested arrays crashed the error path; the depth is refused before parsing.
+    const std::string deep = "{\"keyframes\": " + std::string(100000, '[') + std::string(100000, ']') + "}";
+    const std::string e = parseError(deep);
+    CHECK(e == "p.json: line 1, column 46: nested deeper than 32 levels");
+    // A number beyond a double is the parser's range error, with the file named and no exception text.
+    const std::string big = parseError(R"({"keyframes": [{"time": 1e400, "position": [0,-1,0], "target": [0,0,0]}]})");
+    CHECK(big.rfind("p.json: ", 0) == 0);
+    CHECK(big.find("1e400") != std::string::npos);
+    CHECK(big.find("json.exception") == std::string::npos);
 }

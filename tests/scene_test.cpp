@@ -572,3 +572,41 @@ TEST_CASE("every scene under assets/scenes loads", "[scene][assets]") {
     REQUIRE(grid.ok());
     REQUIRE(sameScene(*grid, makeStudyScene(Shape::Sphere, 50, false)));
 }
+
+// ---- hostile input (docs/reliability.md lists every case) --------------------------------------
+
+TEST_CASE("deep nesting is refused before parsing, in files and in --set", "[scene][hostile]") {
+    // Any enum given as an array nested 100 000 deep crashed the error message, which dumped it.
+    const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+    for (const char* field : {R"({"objects": [{"shape": )", R"({"render": {"shading": )"}) {
+        const std::string e = errorOf(std::string(field) + deep + "}]}");
+        REQUIRE(e.rfind("scene.json: line 1, column ", 0) == 0);
+        REQUIRE(e.find("nested deeper than 32 levels") != std::string::npos);
+        REQUIRE(e.size() < 120);
+    }
+    // Depth 32 is still read (and then refused by the schema with a short message).
+    const std::string at = errorOf(R"({"render": {"shading": )" + std::string(30, '[') + std::string(30, ']') + "}}");
+    REQUIRE(at.rfind("scene.json: render.shading: must be one of flat, gouraud, phong, got [[[[", 0) == 0);
+    REQUIRE(at.size() < 120);
+
+    // Through one --set argument: the value sits under its path, and the echo is cut.
+    const std::string e = errorOf("{}", {"render.shading=" + deep});
+    REQUIRE(e.find("nested deeper than 32 levels") != std::string::npos);
+    REQUIRE(e.size() < 200);
+    std::string longPath = "a";
+    for (int i = 0; i < 40; ++i) longPath += ".a";
+    REQUIRE(errorOf("{}", {longPath + "=1"}).find("the path is deeper than 32 levels") != std::string::npos);
+}
+
+TEST_CASE("no message serialises an unbounded value", "[scene][hostile]") {
+    // A wide value (a million elements, a megabyte string) is shown cut to about 40 characters.
+    std::string wide = "[";
+    for (int i = 0; i < 1000000; ++i) wide += i ? ",1" : "1";
+    wide += "]";
+    const std::string a = errorOf(R"({"objects": [{"shape": )" + wide + "}]}");
+    REQUIRE(a == "scene.json: objects[0].shape: must be one of cube, sphere, cylinder, plane, got [1,1,1,1,1,1,"
+                 "1,1,1,1,1,1,1,1,1,1,1,1,...");
+    const std::string b = errorOf(R"({"render": {"filter": ")" + std::string(1 << 20, 'x') + "\"}}");
+    REQUIRE(b.size() < 140);
+    REQUIRE(b.find("...") != std::string::npos);
+}

@@ -1,5 +1,7 @@
 #include <texview/camera_path.h>
 
+#include "json_read.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -13,7 +15,7 @@ namespace texview {
 
 namespace {
 
-using nlohmann::json;
+using Json = texview::json::Json;
 
 std::string fmt(double v) {
     std::ostringstream s;
@@ -31,14 +33,14 @@ struct Checker {
     }
 };
 
-bool readNumber(Checker& c, const json& j, const std::string& where, double& out) {
+bool readNumber(Checker& c, const Json& j, const std::string& where, double& out) {
     if (!j.is_number()) return c.fail(where, std::string("must be a number, got ") + j.type_name());
     out = j.get<double>();
     if (!std::isfinite(out)) return c.fail(where, "must be finite");
     return true;
 }
 
-bool readVec3(Checker& c, const json& j, const std::string& where, glm::vec3& out) {
+bool readVec3(Checker& c, const Json& j, const std::string& where, glm::vec3& out) {
     if (!j.is_array() || j.size() != 3) return c.fail(where, "must be an array of 3 numbers");
     for (int i = 0; i < 3; ++i) {
         double v = 0;
@@ -48,7 +50,7 @@ bool readVec3(Checker& c, const json& j, const std::string& where, glm::vec3& ou
     return true;
 }
 
-bool readKeyframe(Checker& c, const json& j, const std::string& where, CameraKeyframe& k) {
+bool readKeyframe(Checker& c, const Json& j, const std::string& where, CameraKeyframe& k) {
     if (!j.is_object()) return c.fail(where, std::string("must be an object, got ") + j.type_name());
     for (auto it = j.begin(); it != j.end(); ++it) {
         const std::string& key = it.key();
@@ -87,17 +89,14 @@ double shortest(float f) {
     return std::strtod(std::string(buf, end).c_str(), nullptr);
 }
 
-json toJson(glm::vec3 v) { return json::array({shortest(v.x), shortest(v.y), shortest(v.z)}); }
+Json toJson(glm::vec3 v) { return Json::array({shortest(v.x), shortest(v.y), shortest(v.z)}); }
 
 }  // namespace
 
 Result<CameraPath> parseCameraPath(const std::string& jsonText, const std::string& label) {
-    json root;
-    try {
-        root = json::parse(jsonText);
-    } catch (const json::parse_error& e) {
-        return Result<CameraPath>::failure(label + ": invalid JSON: " + e.what());
-    }
+    Json root;
+    std::string parseError;
+    if (!texview::json::parse(jsonText, root, parseError)) return Result<CameraPath>::failure(label + ": " + parseError);
     Checker c{label, {}};
     if (!root.is_object()) {
         c.fail("(root)", std::string("must be an object, got ") + root.type_name());
@@ -112,7 +111,7 @@ Result<CameraPath> parseCameraPath(const std::string& jsonText, const std::strin
         c.fail("keyframes", "is required");
         return Result<CameraPath>::failure(c.error);
     }
-    const json& frames = root["keyframes"];
+    const Json& frames = root["keyframes"];
     if (!frames.is_array()) {
         c.fail("keyframes", std::string("must be an array, got ") + frames.type_name());
         return Result<CameraPath>::failure(c.error);

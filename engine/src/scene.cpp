@@ -1,5 +1,7 @@
 #include <texview/scene.h>
 
+#include "json_read.h"
+
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
@@ -13,7 +15,7 @@
 
 namespace texview {
 
-using Json = nlohmann::ordered_json;
+using Json = json::Json;
 
 glm::mat4 worldFromObject(const Object& object) {
     const glm::vec3 r = glm::radians(object.rotationDeg);
@@ -98,12 +100,8 @@ std::string join(const std::string& path, std::string_view key) {
 }
 std::string index(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
 
-// A value as it would appear in the file, shortened for one-line messages.
-std::string shown(const Json& j) {
-    std::string s = j.dump();
-    if (s.size() > 40) s = s.substr(0, 37) + "...";
-    return s;
-}
+// A value as it would appear in the file, shortened for one-line messages (bounded work).
+std::string shown(const Json& j) { return json::shown(j); }
 
 [[noreturn]] void fail(const std::string& path, std::string what) { throw ReadError{path, std::move(what)}; }
 
@@ -455,12 +453,18 @@ bool parsePath(const std::string& text, std::vector<PathStep>& steps) {
 }
 
 // Returns "" or the reason the override cannot be applied.
-std::string applyOverride(Json& root, const std::string& text) {
-    const std::size_t eq = text.find('=');
+std::string applyOverride(Json& root, const std::string& fullText) {
+    // The argument is echoed in messages: a long one is cut, so no message grows with the input.
+    const std::string text = fullText.size() > 80 ? fullText.substr(0, 77) + "..." : fullText;
+    const std::size_t eq = fullText.find('=');
     std::vector<PathStep> steps;
-    if (eq == std::string::npos || !parsePath(text.substr(0, eq), steps))
+    if (eq == std::string::npos || !parsePath(fullText.substr(0, eq), steps))
         return "--set " + text + ": expected PATH=VALUE";
-    const std::string valueText = text.substr(eq + 1);
+    if (steps.size() > std::size_t(json::kMaxDepth))
+        return "--set " + text + ": the path is deeper than " + std::to_string(json::kMaxDepth) + " levels";
+    const std::string valueText = fullText.substr(eq + 1);
+    const std::string depth = json::depthError(valueText, int(steps.size()));
+    if (!depth.empty()) return "--set " + text + ": value: " + depth;
     Json value = Json::parse(valueText, nullptr, false);
     if (value.is_discarded()) value = valueText;
 
@@ -486,40 +490,14 @@ std::string applyOverride(Json& root, const std::string& text) {
     return "";
 }
 
-// "line L, column C" of a 1-based byte offset.
-std::string position(const std::string& text, std::size_t byte) {
-    const std::size_t at = std::min(byte > 0 ? byte - 1 : 0, text.size());
-    std::size_t line = 1, lineStart = 0;
-    for (std::size_t i = 0; i < at; ++i)
-        if (text[i] == '\n') {
-            ++line;
-            lineStart = i + 1;
-        }
-    return "line " + std::to_string(line) + ", column " + std::to_string(at - lineStart + 1);
-}
-
-// The parser's own words without its "[json.exception...] parse error at ...: " prefix.
-std::string parserMessage(const std::string& what) {
-    const std::size_t start = what.find("parse error");
-    const std::size_t colon = what.find(": ", start == std::string::npos ? 0 : start);
-    return colon == std::string::npos ? what : what.substr(colon + 2);
-}
-
 }  // namespace
 
 Result<Scene> parseScene(const std::string& jsonText, const std::string& label, const std::string& sceneDir,
                          const std::vector<std::string>& overrides) {
     try {
         Json root;
-        try {
-            root = Json::parse(jsonText);
-        } catch (const Json::parse_error& e) {
-            return Result<Scene>::failure(label + ": " + position(jsonText, e.byte) + ": " + parserMessage(e.what()));
-        } catch (const Json::exception& e) {  // e.g. a number too large for a double
-            const std::string what = e.what();
-            const std::size_t close = what.find("] ");
-            return Result<Scene>::failure(label + ": " + (close == std::string::npos ? what : what.substr(close + 2)));
-        }
+        std::string error;
+        if (!json::parse(jsonText, root, error)) return Result<Scene>::failure(label + ": " + error);
         for (const std::string& o : overrides) {
             std::string error = applyOverride(root, o);
             if (!error.empty()) return Result<Scene>::failure(error);
