@@ -15,7 +15,7 @@ std::string regression(const char* target, const char* name) {
 }  // namespace
 
 TEST_CASE("a JPEG Huffman table of more than 256 codes is refused before stb_image reads it", "[image][fuzz]") {
-    for (const char* name : {"jpeg_dht_257_codes.jpg", "jpeg_dht_many_codes.jpg"}) {
+    for (const char* name : {"jpeg_dht_257_codes.jpg", "jpeg_dht_many_codes.jpg", "jpeg_dht_after_ff_fill.jpg"}) {
         const std::string path = regression("image", name);
         const texview::Result<texview::Image> image = texview::loadImage(path);
         REQUIRE_FALSE(image);

@@ -94,11 +94,14 @@ bool rawDataTruncated(const std::vector<unsigned char>& b, int w, int h) {
 // fuzz/image_fuzz.cpp; upstream checks this from 2.28). Walk the markers as stb_image does and
 // find such a table first. Bytes past the end read as 0, as in stb_image.
 bool jpegHuffmanTableTooLarge(const std::vector<unsigned char>& b) {
-    if (!startsWith(b, "\xff\xd8")) return false;
+    // stb_image takes any run of 0xff bytes before the SOI marker (d8) as fill.
     const std::size_t size = b.size();
-    auto at = [&](std::size_t i) -> unsigned { return i < size ? b[i] : 0u; };
+    std::size_t i = 0;
+    while (i < size && b[i] == 0xff) ++i;
+    if (i == 0 || i == size || b[i] != 0xd8) return false;
+    ++i;
+    auto at = [&](std::size_t k) -> unsigned { return k < size ? b[k] : 0u; };
     bool entropyData = false;  // after a scan header: skip coded bytes up to the next marker
-    std::size_t i = 2;
     while (i + 1 < size) {
         const unsigned m = b[i + 1];
         if (b[i] != 0xff || m == 0xff) { ++i; continue; }                 // junk or fill bytes
