@@ -17,8 +17,11 @@ foreach(name ${TEXVIEW_FUZZ_TARGETS})
   if(name STREQUAL "image")
     target_sources(${exe} PRIVATE stb_image_instrumented.cpp)
     target_link_libraries(${exe} PRIVATE texview::stb)
-    # stb_image's own code is third-party: keep its warnings out of ours.
-    set_source_files_properties(stb_image_instrumented.cpp PROPERTIES COMPILE_OPTIONS "-w")
+    # stb_image's own code is third-party: keep its warnings out of ours. It passes a null
+    # buffer with length 0 to memcpy for an empty first IDAT chunk (a legal PNG): harmless, but
+    # UBSan's nonnull-attribute check stops on it, so that one check is off in this file only
+    # (docs/fuzzing.md, fuzz/regressions/image/png_empty_idat.png).
+    set_source_files_properties(stb_image_instrumented.cpp PROPERTIES COMPILE_OPTIONS "-w;-fno-sanitize=nonnull-attribute")
   endif()
 
   # Every seed and every committed crash input must run clean.
