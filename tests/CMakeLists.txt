@@ -9,10 +9,28 @@ include(Catch)
 catch_discover_tests(texview_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
 # Command-line and window tests run the real binary (shell scripts under tests/cli).
+# In the sanitizer build they run the app through tools/sanitized_app.sh (the GL driver stays
+# loaded, see there), by way of a one-line launcher, since the scripts take one binary path.
 if(TEXVIEW_BUILD_APP)
+  set(TEXVIEW_CLI_BINARY $<TARGET_FILE:texview>)
+  if(TEXVIEW_SANITIZE)
+    set(TEXVIEW_CLI_BINARY ${CMAKE_CURRENT_BINARY_DIR}/texview-sanitized)
+    file(GENERATE OUTPUT ${TEXVIEW_CLI_BINARY} FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE
+         CONTENT "#!/bin/sh\nexec '${PROJECT_SOURCE_DIR}/tools/sanitized_app.sh' '$<TARGET_FILE:texview>' \"$@\"\n")
+  endif()
   file(GLOB TEXVIEW_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
   foreach(script ${TEXVIEW_CLI_TESTS})
     get_filename_component(name ${script} NAME_WE)
-    add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:texview> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/out/cli)
+    add_test(NAME cli.${name} COMMAND bash ${script} ${TEXVIEW_CLI_BINARY} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/out/cli)
   endforeach()
+endif()
+
+# Sanitizer build: the LeakSanitizer suppressions for the GL driver still let our own leaks fail.
+if(TEXVIEW_SANITIZE)
+  add_executable(lsan_leak_check lsan_leak_check.cpp)
+  target_link_libraries(lsan_leak_check PRIVATE texview_options)
+  add_test(NAME lsan.own_leak_still_fails COMMAND lsan_leak_check)
+  set_tests_properties(lsan.own_leak_still_fails PROPERTIES
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tools/lsan.supp"
+    PASS_REGULAR_EXPRESSION "SUMMARY: AddressSanitizer: 100 byte\\(s\\) leaked in 1 allocation")
 endif()

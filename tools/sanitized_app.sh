@@ -1,0 +1,19 @@
+#!/bin/sh
+# Runs the sanitizer build of the app (ctest's command-line and window tests, in build-asan) with
+# the GL driver kept loaded until the process exits.
+#
+# Why: Mesa's software driver (swrast_dri.so, llvmpipe under Xvfb) keeps two 56-byte blocks of
+# its shader compiler reachable only from its own globals, and the driver is dlclose'd when the
+# GL display closes. At exit LeakSanitizer then finds the 112 bytes unreachable and, the module
+# gone, names no module or function for them ("<unknown module>"), so no suppression can match
+# them. Preloaded, the driver is never unloaded: the blocks stay reachable and nothing is
+# reported, while a leak of ours still is (tools/lsan.supp, ctest lsan.own_leak_still_fails).
+#   tools/sanitized_app.sh BINARY [ARGS...]
+driver=${TEXVIEW_GL_DRIVER:-/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so}
+if [ -f "$driver" ]; then
+  # The preload comes before the sanitizer runtime in the link order; that is fine here.
+  LD_PRELOAD="$driver${LD_PRELOAD:+:$LD_PRELOAD}"
+  ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}verify_asan_link_order=0"
+  export LD_PRELOAD ASAN_OPTIONS
+fi
+exec "$@"
