@@ -3,7 +3,10 @@
 set -euo pipefail
 
 TEXVIEW_PACKAGES=(cmake g++ pkg-config libglfw3-dev libimgui-dev libglm-dev libstb-dev catch2
-                  nlohmann-json3-dev libcli11-dev libgl1-mesa-dri xvfb xauth xdotool imagemagick python3)
+                  nlohmann-json3-dev libcli11-dev libgl1-mesa-dri xvfb xauth xdotool imagemagick python3
+                  # libFuzzer targets (clang's runtime libraries, llvm-symbolizer for readable
+                  # sanitizer stacks) and the soak's memory chart (docs/fuzzing.md)
+                  clang libclang-rt-14-dev llvm-14 gnuplot-nox)
 
 install_missing() {
   local missing=()
