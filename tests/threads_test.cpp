@@ -14,17 +14,20 @@ using namespace texview;
 
 namespace {
 
-Framebuffer renderWith(const std::string& scenePath, int threads, const std::vector<std::string>& sets) {
-    std::vector<std::string> all = sets;
-    all.push_back("render.threads=" + std::to_string(threads));
-    Result<Scene> scene = loadScene(test::sourcePath(scenePath), all);
+// Renders `scenePath` on one renderer at each thread count in turn (so the worker pool grows and
+// shrinks, and meshes and textures are built once) and returns the frames.
+std::vector<Framebuffer> renderAt(const std::string& scenePath, const std::vector<int>& threads,
+                                  const std::vector<std::string>& sets) {
+    Result<Scene> scene = loadScene(test::sourcePath(scenePath), sets);
     REQUIRE(scene.ok());
     Renderer renderer;
-    Framebuffer fb;
-    renderer.render(*scene, fb);
-    // A second frame on the same renderer reuses its worker pool, meshes and textures.
-    renderer.render(*scene, fb);
-    return fb;
+    std::vector<Framebuffer> frames;
+    for (int n : threads) {
+        scene->render.threads = n;
+        frames.emplace_back();
+        renderer.render(*scene, frames.back());
+    }
+    return frames;
 }
 
 void requireSameFrame(const Framebuffer& a, const Framebuffer& b) {
@@ -41,29 +44,32 @@ void requireSameFrame(const Framebuffer& a, const Framebuffer& b) {
     CHECK(depth == 0);
 }
 
+void requireAllSame(const std::vector<Framebuffer>& frames, const std::vector<int>& threads) {
+    for (std::size_t k = 1; k < frames.size(); ++k) {
+        INFO(threads[k] << " threads against " << threads[0]);
+        requireSameFrame(frames[0], frames[k]);
+    }
+}
+
 }  // namespace
 
 TEST_CASE("every example scene renders the same pixels, ids and depth with 1, 2, 3 and 8 threads", "[threads]") {
-    const std::vector<std::string> small = {"render.width=160", "render.height=90"};
+    const std::vector<int> threads = {1, 2, 3, 8, 1};
     for (const char* scene : {"assets/scenes/default.json", "assets/scenes/shapes.json", "assets/scenes/procedural.json",
                               "assets/scenes/bump.json", "assets/scenes/grid50.json"}) {
         INFO(scene);
-        const Framebuffer one = renderWith(scene, 1, small);
-        for (int threads : {2, 3, 8}) {
-            INFO(threads << " threads");
-            requireSameFrame(one, renderWith(scene, threads, small));
-        }
+        requireAllSame(renderAt(scene, threads, {"render.width=160", "render.height=90"}), threads);
     }
 }
 
 TEST_CASE("frames with more tiles than threads and Phong, trilinear and debug views agree across thread counts",
           "[threads]") {
+    const std::vector<int> threads = {1, 4};
     for (const std::vector<std::string>& sets :
          {std::vector<std::string>{"render.width=333", "render.height=201", "render.shading=phong", "render.filter=trilinear"},
           std::vector<std::string>{"render.width=200", "render.height=120", "render.debug=overdraw"},
           std::vector<std::string>{"render.width=200", "render.height=120", "render.texcoords=subdivided"}}) {
         INFO(sets[2]);
-        requireSameFrame(renderWith("assets/scenes/default.json", 1, sets),
-                         renderWith("assets/scenes/default.json", 4, sets));
+        requireAllSame(renderAt("assets/scenes/default.json", threads, sets), threads);
     }
 }
