@@ -58,19 +58,26 @@ choose() {  # choose COMBO_Y INDEX: open the combo and pick the INDEX-th value
 frames 3
 click $LOOP_X $LOOP_Y  # loop the camera path that --play started
 
-echo "t_s,rss_kb,frames,frame_ms_median,frame_ms_max,objects_added,objects_deleted" >samples.csv
-start=$SECONDS next_sample=0 last_row=1 step=0 finished=0
-while kill -0 "$viewer" 2>/dev/null && ((SECONDS - start < seconds)); do
-  t=$((SECONDS - start))
-  if ((t >= next_sample)); then
+# The sampler runs on its own clock, so that slow frames delay the actions, not the samples.
+sample() {
+  local t0=$SECONDS last=1 now rss
+  echo "t_s,rss_kb,frames,frame_ms_median,frame_ms_max" >samples.csv
+  while kill -0 "$viewer" 2>/dev/null; do
     rss=$(awk '/^VmRSS/ {print $2}' "/proc/$viewer/status" 2>/dev/null)
-    now_row=$(rows)
-    read -r median max < <(tail -n +$((last_row + 1)) stats.csv | head -n $((now_row - last_row)) |
-      awk -F, '{print $3}' | sort -g | awk '{v[NR]=$1} END {if (NR) print v[int((NR+1)/2)], v[NR]; else print "nan nan"}')
-    echo "$t,${rss:-0},$((now_row - last_row)),$median,$max,$added,$deleted" >>samples.csv
-    last_row=$now_row
-    next_sample=$((next_sample + 5))
-  fi
+    now=$(rows)
+    # frame_ms of the rows written since the last sample: median and maximum
+    read -r median max < <(sed -n "$((last + 1)),${now}p" stats.csv | awk -F, '{print $3}' | sort -g |
+      awk '{v[NR]=$1} END {if (NR) print v[int((NR+1)/2)], v[NR]; else print "nan nan"}')
+    [ -n "$rss" ] && echo "$((SECONDS - t0)),$rss,$((now - last)),$median,$max" >>samples.csv
+    last=$now
+    sleep 5
+  done
+}
+sample &
+sampler=$!
+
+start=$SECONDS step=0 finished=0
+while kill -0 "$viewer" 2>/dev/null && ((SECONDS - start < seconds)); do
   # Should the path end all the same, the viewer says so: play it again.
   now_finished=$(grep -c 'path playback finished' stdout.txt)
   if ((now_finished > finished)); then press p; loops=$((loops + 1)); finished=$now_finished; fi
@@ -88,6 +95,10 @@ while kill -0 "$viewer" 2>/dev/null && ((SECONDS - start < seconds)); do
   sleep 1
 done
 
+# The samples end with the soak: the save below builds the whole scene as JSON once, and the
+# memory that takes is not what the soak measures.
+kill "$sampler" 2>/dev/null
+wait "$sampler" 2>/dev/null
 alive=0; kill -0 "$viewer" 2>/dev/null && alive=1
 if ((alive)); then
   frames 3
@@ -155,7 +166,9 @@ set y2label "median frame time (ms)"
 set y2tics
 set key bottom right
 set grid
-plot "samples.csv" every ::1 using 1:(\$2/1024) with linespoints title "RSS (MiB)", \
-     "" every ::1 using 1:4 axes x1y2 with lines title "frame time, 5-s median (ms)"
+set yrange [0:*]
+set y2range [0:*]
+plot "samples.csv" using 1:(\$2/1024) with linespoints title "RSS (MiB)", \
+     "" using 1:4 axes x1y2 with lines title "frame time, 5-s median (ms)"
 GP
 exit $result
