@@ -4,7 +4,10 @@ set -euo pipefail
 
 TEXVIEW_PACKAGES=(cmake g++ pkg-config libglfw3-dev libimgui-dev libglm-dev libstb-dev catch2
                   nlohmann-json3-dev libcli11-dev libhwy-dev libgl1-mesa-dri xvfb xauth xdotool imagemagick python3
-                  gnuplot-nox)  # gnuplot-nox: the study's PNG charts (texview study --out)
+                  # gnuplot-nox: the study's PNG charts and the soak's memory chart; clang and its
+                  # runtime libraries: the libFuzzer targets; llvm-14: llvm-symbolizer for readable
+                  # sanitizer stacks (docs/fuzzing.md)
+                  gnuplot-nox clang libclang-rt-14-dev llvm-14)
 
 install_missing() {
   local missing=()

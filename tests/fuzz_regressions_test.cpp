@@ -1,0 +1,42 @@
+// Inputs the fuzzers found (fuzz/regressions/, docs/fuzzing.md), replayed as ordinary tests: each
+// must be refused with a message that names the file and the reason.
+#include <texview/image.h>
+
+#include <catch2/catch.hpp>
+
+#include <string>
+
+namespace {
+
+std::string regression(const char* target, const char* name) {
+    return std::string(TEXVIEW_SOURCE_DIR) + "/fuzz/regressions/" + target + "/" + name;
+}
+
+}  // namespace
+
+TEST_CASE("a JPEG Huffman table of more than 256 codes is refused before stb_image reads it", "[image][fuzz]") {
+    for (const char* name : {"jpeg_dht_257_codes.jpg", "jpeg_dht_many_codes.jpg", "jpeg_dht_after_ff_fill.jpg"}) {
+        const std::string path = regression("image", name);
+        const texview::Result<texview::Image> image = texview::loadImage(path);
+        REQUIRE_FALSE(image);
+        REQUIRE(image.error() == path + ": corrupt or truncated image (JPEG Huffman table of more than 256 codes)");
+    }
+}
+
+TEST_CASE("a valid progressive and a baseline JPEG still load past the Huffman table check", "[image][fuzz]") {
+    for (const char* name : {"baseline.jpg", "progressive.jpg"}) {
+        const std::string path = std::string(TEXVIEW_SOURCE_DIR) + "/fuzz/corpus/image/" + name;
+        const texview::Result<texview::Image> image = texview::loadImage(path);
+        REQUIRE(image);
+        REQUIRE(image->width == 16);
+        REQUIRE(image->height == 8);
+    }
+}
+
+TEST_CASE("bytes of the file in stb_image's reason are escaped, so the message is one printable line", "[image][fuzz]") {
+    // An unknown PNG chunk whose type is 9c ba a6 0a: stb_image names the chunk in its reason.
+    const std::string path = regression("image", "png_chunk_type_newline.png");
+    const texview::Result<texview::Image> image = texview::loadImage(path);
+    REQUIRE_FALSE(image);
+    REQUIRE(image.error() == path + ": corrupt or truncated image (\\x9c\\xba\\xa6\\x0a PNG chunk not known)");
+}
