@@ -20,7 +20,8 @@ target_compile_options(texview_options INTERFACE -Wall -Wextra -Wno-missing-fiel
   $<$<CONFIG:Release>:-O2 -march=x86-64-v2 -fno-math-errno>)
 if(TEXVIEW_SANITIZE)
   # GCC 12 gives false -Wmaybe-uninitialized warnings under ASan instrumentation.
-  target_compile_options(texview_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+  # -O1 after Release's -O2: the instrumented build compiles in far less time, still fast enough.
+  target_compile_options(texview_options INTERFACE -O1 -fsanitize=address,undefined -fno-omit-frame-pointer
     -Wno-maybe-uninitialized)
   target_link_options(texview_options INTERFACE -fsanitize=address,undefined)
 endif()
@@ -28,7 +29,7 @@ if(TEXVIEW_TSAN)
   if(TEXVIEW_SANITIZE OR TEXVIEW_FUZZ)
     message(FATAL_ERROR "TEXVIEW_TSAN cannot be combined with TEXVIEW_SANITIZE or TEXVIEW_FUZZ")
   endif()
-  target_compile_options(texview_options INTERFACE -fsanitize=thread -fno-omit-frame-pointer -g)
+  target_compile_options(texview_options INTERFACE -O1 -fsanitize=thread -fno-omit-frame-pointer -g)
   target_link_options(texview_options INTERFACE -fsanitize=thread)
 endif()
 if(TEXVIEW_FUZZ)

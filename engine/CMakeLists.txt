@@ -8,10 +8,17 @@ target_link_libraries(texview_engine
 target_compile_definitions(texview_engine PRIVATE
   TEXVIEW_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets"
   GLM_FORCE_INLINE)
+# Sanitizer and fuzz builds also leave out the AVX-512 kernels: they are the same Highway source
+# as the SSE4 and AVX2 ones, which those builds still check, and the Release suite compares every
+# target with the scalar kernel bit for bit (tests/simd_test.cpp). It keeps ./test.sh in budget.
+set(TEXVIEW_HWY_DISABLED "HWY_SSSE3")
+if(TEXVIEW_SANITIZE OR TEXVIEW_TSAN OR TEXVIEW_FUZZ)
+  set(TEXVIEW_HWY_DISABLED "(HWY_SSSE3|HWY_AVX3)")
+endif()
 target_compile_definitions(texview_engine PUBLIC GLM_ENABLE_EXPERIMENTAL
   # SSSE3 is below the x86-64-v2 baseline (SSE4), so its kernels could never be chosen; not
   # compiling them saves a quarter of shade_simd.cpp's build. Public so tests see the same set.
-  HWY_DISABLED_TARGETS=HWY_SSSE3)
+  HWY_DISABLED_TARGETS=${TEXVIEW_HWY_DISABLED})
 # The SIMD kernels repeat the scalar kernels' arithmetic operation for operation, so that the
 # colours agree bit for bit. GCC contracts a*b+c into FMA by default in C++ wherever the target
 # has FMA (the AVX2 and AVX-512 builds of these files); forbid it here.
