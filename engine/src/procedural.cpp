@@ -212,7 +212,7 @@ glm::vec3 dots(const ProceduralParams& params, glm::vec3 q) {
 
 // Gradient noise with its analytic derivative (the bump field). Our own lattice hash rather
 // than stb_perlin, because the shading normal needs the exact gradient, cheaply, per pixel.
-inline std::uint32_t hashLattice(int x, int y, int z) {
+[[maybe_unused]] inline std::uint32_t hashLattice(int x, int y, int z) {
     std::uint32_t h = std::uint32_t(x) * 0x8da6b343u ^ std::uint32_t(y) * 0xd8163841u ^
                       std::uint32_t(z) * 0xcb1ab31fu;
     h ^= h >> 16;
