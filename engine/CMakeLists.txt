@@ -12,8 +12,10 @@ target_compile_definitions(texview_engine PRIVATE
 # as the SSE4 and AVX2 ones, which those builds still check, and the Release suite compares every
 # target with the scalar kernel bit for bit (tests/simd_test.cpp). It keeps ./test.sh in budget.
 set(TEXVIEW_HWY_DISABLED "HWY_SSSE3")
-if(TEXVIEW_SANITIZE OR TEXVIEW_TSAN OR TEXVIEW_FUZZ)
+if(TEXVIEW_SANITIZE OR TEXVIEW_TSAN)
   set(TEXVIEW_HWY_DISABLED "(HWY_SSSE3|HWY_AVX3)")
+elseif(TEXVIEW_FUZZ)  # the fuzz targets read files and never shade: the baseline kernels suffice
+  set(TEXVIEW_HWY_DISABLED "(HWY_SSSE3|HWY_AVX2|HWY_AVX3)")
 endif()
 target_compile_definitions(texview_engine PUBLIC GLM_ENABLE_EXPERIMENTAL
   # SSSE3 is below the x86-64-v2 baseline (SSE4), so its kernels could never be chosen; not
