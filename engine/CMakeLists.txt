@@ -24,6 +24,12 @@ target_compile_definitions(texview_engine PUBLIC GLM_ENABLE_EXPERIMENTAL
 # The SIMD kernels repeat the scalar kernels' arithmetic operation for operation, so that the
 # colours agree bit for bit. GCC contracts a*b+c into FMA by default in C++ wherever the target
 # has FMA (the AVX2 and AVX-512 builds of these files); forbid it here.
-set_source_files_properties(src/shade_simd.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+if(TEXVIEW_FUZZ)
+  # The fuzz targets read files and never shade; clang's fuzzer + ASan instrumentation of the
+  # Highway kernels took over 15 minutes for this one file, so it is built plain and unoptimised.
+  set_source_files_properties(src/shade_simd.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-sanitize=all;-O0")
+else()
+  set_source_files_properties(src/shade_simd.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+endif()
 
 add_subdirectory(texgen)

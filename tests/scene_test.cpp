@@ -650,8 +650,8 @@ TEST_CASE("messages stay one line whatever the key, file or value holds", "[scen
     REQUIRE(r.error() == "evil\\nname.json: camra: unknown key");
     // --set with bytes that are not UTF-8: one line, no parser exception text.
     const std::string utf8 = errorOf("{}", {"objects=\xff\xfe"});
-    REQUIRE(utf8 == "--set: the argument is not valid UTF-8 (byte 9)");
-    REQUIRE(errorOf("{}", {"render.shading=\xc3\x28"}) == "--set: the argument is not valid UTF-8 (byte 16)");
+    REQUIRE(utf8 == "--set argument is not valid UTF-8 (byte 9)");
+    REQUIRE(errorOf("{}", {"render.shading=\xc3\x28"}) == "--set argument is not valid UTF-8 (byte 16)");
     REQUIRE(parse("{}", {"objects=[{\"shape\": \"cube\", \"name\": \"caf\xc3\xa9\"}]"}).ok());
 }
 

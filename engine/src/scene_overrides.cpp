@@ -48,7 +48,7 @@ std::string applyOverride(Json& root, const std::string& fullText) {
     // The argument is echoed in messages, so it must be text: refuse bytes that are not UTF-8
     // (they would also make the scene unsavable), and cut a long one so no message grows with it.
     if (const std::size_t bad = json::invalidUtf8At(fullText); bad != std::string::npos)
-        return "--set: the argument is not valid UTF-8 (byte " + std::to_string(bad + 1) + ")";
+        return "--set argument is not valid UTF-8 (byte " + std::to_string(bad + 1) + ")";
     const std::string text = fullText.size() > 80 ? fullText.substr(0, 77) + "..." : fullText;
     const std::size_t eq = fullText.find('=');
     std::vector<PathStep> steps;

@@ -80,7 +80,7 @@ expect_error "a key with a newline is escaped" 'key_newline.json: cam\\nera: unk
 printf '{"keyframes": [{"time": 1e400, "position": [0,-1,0], "target": [0,0,0]}]}' >big_path.json
 expect_error "a camera path with 1e400 names the file" 'big_path.json: .*1e400' bench "$shapes" --path big_path.json --frames 1
 check "and shows no exception text" bash -c '! grep -q "json.exception" stderr.txt'
-expect_error "--set with bytes that are not UTF-8" '^texview: --set: the argument is not valid UTF-8 \(byte 17\)$' render "$shapes" -o x.png --set "$(printf 'objects[0].name=\xff')"
+expect_error "--set with bytes that are not UTF-8" '^texview: --set argument is not valid UTF-8 \(byte 17\)$' render "$shapes" -o x.png --set "$(printf 'objects[0].name=\xff')"
 
 # 5. bad input that used to pass silently
 printf '{"render": {"width": 16, "height": 16}, "objects": [{"shape": "cube", "position": [0, -80, 0], "texture": {"image": "nope.png"}}]}' >offscreen.json
