@@ -235,10 +235,13 @@ TEST_CASE("SIGKILL at random points during large saves leaves the old or the new
     fs::remove(dir + "/a.ref");
     fs::remove(dir + "/b.ref");
 
+    // Kill until enough kills have landed inside a save (how often they do depends on the build
+    // and the machine's load: 5 in 40 under ASan on a busy machine, a third in Release), within
+    // a bound on the rounds. Every round checks the files, mid-save or not.
     std::mt19937 rng(20261216);
-    constexpr int kKills = 40;
-    int killedMidSave = 0;
-    for (int round = 0; round < kKills; ++round) {
+    constexpr int kMidSaveKills = 8, kMaxRounds = 400;
+    int killedMidSave = 0, round = 0;
+    for (; round < kMaxRounds && killedMidSave < kMidSaveKills; ++round) {
         const pid_t child = ::fork();
         REQUIRE(child >= 0);
         if (child == 0) {
@@ -276,6 +279,6 @@ TEST_CASE("SIGKILL at random points during large saves leaves the old or the new
         killedMidSave += left.empty() ? 0 : 1;
     }
     // The test proves something only if kills really land inside saves.
-    WARN(killedMidSave << " of " << kKills << " kills landed inside a save");
-    CHECK(killedMidSave > kKills / 8);
+    WARN(killedMidSave << " of " << round << " kills landed inside a save");
+    CHECK(killedMidSave >= kMidSaveKills);
 }
