@@ -447,6 +447,24 @@ TEST_CASE("bad image files give an error naming the file and the reason", "[text
     r = loadImage(outDir());
     REQUIRE_FALSE(r.ok());
     CHECK(contains(r.error(), outDir()));
+
+    // Formats stb_image reads but a scene may not use are named and refused before decoding:
+    // a valid GIF, and a 22-byte one whose header claims an 8448x1028 canvas.
+    const std::string gif = sourcePath("fuzz/corpus/image/small.gif");
+    r = loadImage(gif);
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.error() == gif + ": GIF images are not supported (use PNG, JPEG, BMP or TGA)");
+    const unsigned char claims[22] = {'G', 'I', 'F', '8', '9', 'a', 0x00, 0x21, 0x04, 0x04, 0x80};
+    const std::string bigGif = outPath("texture_claims_8448x1028.gif");
+    writeBytes(bigGif, claims, sizeof claims);
+    r = loadImage(bigGif);
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.error() == bigGif + ": GIF images are not supported (use PNG, JPEG, BMP or TGA)");
+    const std::string ppm = outPath("texture.ppm");
+    writeBytes(ppm, "P6\n1 1\n255\n\xff\x00\x00", 14);
+    r = loadImage(ppm);
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.error() == ppm + ": PPM images are not supported (use PNG, JPEG, BMP or TGA)");
 }
 
 TEST_CASE("JPEG BMP and TGA load and their truncated files are errors", "[texture][image]") {

@@ -90,6 +90,19 @@ bool rawDataTruncated(const std::vector<unsigned char>& b, int w, int h) {
     return false;
 }
 
+// stb_image also reads GIF, PSD, HDR, PIC and PNM. They are not formats a scene may use (SPEC §4:
+// PNG, JPEG, BMP and TGA), and its GIF reader allocates and clears the whole canvas a header
+// claims before it looks for the data (80 MB for a 22-byte file, found by fuzz/image_fuzz.cpp).
+// Name them by signature and refuse them before stb_image sees them.
+const char* unsupportedFormat(const std::vector<unsigned char>& b) {
+    static const struct { const char* magic; const char* name; } kUnsupported[] = {
+        {"GIF8", "GIF"}, {"8BPS", "PSD"}, {"#?RADIANCE", "HDR"}, {"#?RGBE", "HDR"},
+        {"\x53\x80\xf6\x34", "PIC"}, {"P5", "PGM"}, {"P6", "PPM"}};
+    for (const auto& f : kUnsupported)
+        if (startsWith(b, f.magic)) return f.name;
+    return nullptr;
+}
+
 // stb_image 2.27 (Debian's libstb) trusts the symbol counts of a JPEG Huffman table: tables of
 // more than 256 symbols write past its arrays, in stbi_info as in the decoder (found by
 // fuzz/image_fuzz.cpp; upstream checks this from 2.28). Walk the markers as stb_image does and
@@ -176,8 +189,10 @@ Result<Image> loadImage(const std::string& path) {
     file.shrink_to_fit();
     const int len = int(bytes.size());
 
+    if (const char* format = unsupportedFormat(bytes))
+        return Result<Image>::failure(name + ": " + format + " images are not supported (use PNG, JPEG, BMP or TGA)");
     if (jpegHuffmanTableTooLarge(bytes))
-        return Result<Image>::failure(path + ": corrupt or truncated image (JPEG Huffman table of more than 256 codes)");
+        return Result<Image>::failure(name + ": corrupt or truncated image (JPEG Huffman table of more than 256 codes)");
     // Header first: refuse what is too big before allocating for it.
     int w = 0, h = 0, channels = 0;
     if (!stbi_info_from_memory(bytes.data(), len, &w, &h, &channels)) {
