@@ -120,6 +120,42 @@ TEST_CASE("plane: [-1,1]^2 at z = 0, normal +z, open", "[mesh]") {
     }
 }
 
+TEST_CASE("placeObject: the transform, its inverse transpose, mirroring, back side and culling", "[mesh]") {
+    Camera cam;
+    cam.position = {0, -5, 2};  // looking at the origin, from a little above the xy plane
+    const Frustum frustum(clipFromWorld(cam, 320, 240));
+    Object o;
+    o.shape = Shape::Cube;
+    o.scale = {2, 1, 1};
+    Placement p = placeObject(o, frustum, cam.position);
+    CHECK(p.visible);
+    CHECK(p.det == Approx(2));
+    CHECK(p.normalFromObject[0][0] == Approx(0.5f));  // a stretch along x shrinks normals along x
+    CHECK_FALSE(p.backSide);                           // closed shapes are culled, never lit from behind
+
+    o.scale = {-1, 1, 1};
+    CHECK(placeObject(o, frustum, cam.position).det == Approx(-1));  // mirrored: the winding flips
+
+    o.scale = {1, 0, 1};
+    p = placeObject(o, frustum, cam.position);
+    CHECK(p.det == 0);
+    CHECK_FALSE(p.visible);  // flattened to nothing
+
+    o.scale = {1, 1, 1};
+    o.position = {0, -50, 0};  // behind the camera
+    CHECK_FALSE(placeObject(o, frustum, cam.position).visible);
+    o.position = {40, 0, 0};  // far off to the side
+    CHECK_FALSE(placeObject(o, frustum, cam.position).visible);
+    o.position = {3.0f, 0, 0};  // off centre, still in view
+    CHECK(placeObject(o, frustum, cam.position).visible);
+
+    o = Object{};
+    o.shape = Shape::Plane;  // normal +z, and the camera above it: its front
+    CHECK_FALSE(placeObject(o, frustum, cam.position).backSide);
+    o.rotationDeg = {180, 0, 0};  // turned over: the camera sees its back, lit with -N
+    CHECK(placeObject(o, frustum, cam.position).backSide);
+}
+
 #include <texview/renderer.h>
 
 TEST_CASE("segments auto: the smallest cached level whose projected error is under lod_tolerance_px", "[mesh][lod]") {

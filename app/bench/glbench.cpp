@@ -8,7 +8,6 @@
 
 #include <GLFW/glfw3.h>
 
-#include <glm/gtc/matrix_inverse.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
@@ -461,17 +460,12 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     for (const Object& o : scene.objects) {
         const GpuMesh& m = mesh(o.shape, segmentsFor(o, viewOf(scene), scene.render));
         trianglesIn += m.triangles;
-        const glm::mat4 worldFromObj = worldFromObject(o);
-        const glm::mat3 linear(worldFromObj);
-        const float det = glm::determinant(linear);
-        if (det == 0) continue;
-        const glm::vec3 centre(worldFromObj[3]);
-        const float scaleBound = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
-        if (frustum.outside(centre, boundingRadius(o.shape) * scaleBound)) continue;
-
-        const glm::mat3 normalFromObj = glm::inverseTranspose(linear);
-        const bool backSide = !m.closed && glm::dot(normalFromObj * glm::vec3(0, 0, 1), eye - centre) < 0;
-        const float normalSign = backSide ? -1.0f : 1.0f;
+        const Placement place = placeObject(o, frustum, eye);
+        if (!place.visible) continue;  // degenerate or off screen, as the engine skips it
+        const glm::mat4& worldFromObj = place.worldFromObject;
+        const glm::mat3& normalFromObj = place.normalFromObject;
+        const float det = place.det;
+        const float normalSign = place.backSide ? -1.0f : 1.0f;
         const TexCode tex = textureCode(scene, o);
         Result<const Program*> pr = program(rs.shading, tex);
         if (!pr) return Result<std::size_t>::failure(pr.error());

@@ -1,6 +1,7 @@
 #include <texview/mesh.h>
 
 #include <glm/gtc/constants.hpp>
+#include <glm/gtc/matrix_inverse.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -118,7 +119,7 @@ Mesh plane(int segments) {
     Mesh m;
     cubeFace(m, 2, 1, segments);
     for (auto& p : m.positions) p.z = 0;
-    m.closed = false;
+    m.closed = isClosed(Shape::Plane);
     return m;
 }
 
@@ -130,6 +131,21 @@ float boundingRadius(Shape shape) {
     case Shape::Sphere: return 1.0f;
     default: return std::sqrt(2.0f);  // cylinder (rim), plane (corner)
     }
+}
+
+Placement placeObject(const Object& object, const Frustum& frustum, glm::vec3 eye) {
+    Placement p;
+    p.worldFromObject = worldFromObject(object);
+    const glm::mat3 linear(p.worldFromObject);
+    p.det = glm::determinant(linear);
+    if (p.det == 0) return p;  // flattened to nothing: no pixel, and no inverse to light it with
+    const glm::vec3 centre(p.worldFromObject[3]);
+    const float scaleBound = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+    if (frustum.outside(centre, boundingRadius(object.shape) * scaleBound)) return p;  // off screen: no work
+    p.visible = true;
+    p.normalFromObject = glm::inverseTranspose(linear);
+    if (!isClosed(object.shape)) p.backSide = glm::dot(p.normalFromObject * glm::vec3(0, 0, 1), eye - centre) < 0;
+    return p;
 }
 
 Mesh buildMesh(Shape shape, int segments) {

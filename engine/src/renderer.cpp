@@ -12,7 +12,6 @@
 #include "shade.h"
 
 #include <glm/gtc/constants.hpp>
-#include <glm/gtc/matrix_inverse.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -95,13 +94,10 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         }
         prep.mesh = &mesh(o.shape, segments);
         stats.trianglesIn += prep.mesh->triangleCount();
-        prep.worldFromObj = worldFromObject(o);
-        const glm::mat3 linear(prep.worldFromObj);
-        prep.det = glm::determinant(linear);
-        if (prep.det == 0) continue;
-        const glm::vec3 centre(prep.worldFromObj[3]);
-        const float scaleBound = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
-        if (frustum.outside(centre, boundingRadius(o.shape) * scaleBound)) continue;  // off screen: no work
+        const Placement place = placeObject(o, frustum, fc.light.eye);
+        prep.worldFromObj = place.worldFromObject;
+        prep.det = place.det;
+        if (!place.visible) continue;  // degenerate or off screen: no work
         prep.visible = true;
 
         DrawState st;
@@ -113,8 +109,8 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         st.procedural = o.texture.procedural;
         st.bumpAmplitude = o.bump.amplitude;
         st.bumpFrequency = o.bump.frequency;
-        st.normalFromObject = glm::inverseTranspose(linear);
-        if (!prep.mesh->closed) st.backSide = glm::dot(st.normalFromObject * glm::vec3(0, 0, 1), fc.light.eye - centre) < 0;
+        st.normalFromObject = place.normalFromObject;
+        st.backSide = place.backSide;
         const TextureDesc& td = o.texture;
         if (rs.textures && td.type == TextureType::Procedural) prep.kind = TexKind::Procedural;
         if (rs.textures && td.type == TextureType::Image) {

@@ -32,4 +32,18 @@ int maxSegments(Shape shape);
 // Radius of the shape's object-space bounding sphere about the origin.
 float boundingRadius(Shape shape);
 
+// Closed shapes show only their outward side and are back-face culled; the plane is two-sided.
+inline bool isClosed(Shape shape) { return shape != Shape::Plane; }
+
+// Where one object stands in a frame: what the rasterizer and the GL peer (texview bench --gl)
+// both derive from it before drawing, computed in one place so that they draw the same thing.
+struct Placement {
+    glm::mat4 worldFromObject{1.0f};
+    glm::mat3 normalFromObject{1.0f};  // inverse transpose of the linear part
+    float det = 1;                     // of the linear part: < 0 mirrors (the winding flips)
+    bool backSide = false;             // a two-sided shape seen from behind: lit with -N
+    bool visible = false;              // not degenerate (det != 0) and its bounding sphere meets the view volume
+};
+Placement placeObject(const Object& object, const Frustum& frustum, glm::vec3 eye);
+
 }  // namespace texview
