@@ -88,8 +88,10 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
     const glm::vec3 eye = fc.light.eye;
     const bool bumpNoise = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise;
 
-    transformVertices(fc, o, m, prep.worldFromObj, st, objectVertices, outcodes);
+    transformPositions(fc, m, prep.worldFromObj, objectVertices, outcodes);
+    const VertexShading shadeVertex(fc, o, m, st);
     remap.assign(m.positions.size(), kNoTriangle);
+    shaded.assign(m.positions.size(), 0);
 
     // Primitive stage: cull, per-triangle terms, clip, emit.
     const float outward = prep.det < 0 ? -1.0f : 1.0f;  // a mirroring transform flips the winding
@@ -102,6 +104,11 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
         const glm::vec3 w0 = cv[0]->var.world;
         const glm::vec3 face = glm::cross(cv[1]->var.world - w0, cv[2]->var.world - w0) * outward;
         if (m.closed && glm::dot(face, eye - w0) <= 0) continue;
+        for (const std::uint32_t v : idx)  // culling is done: complete the vertices this triangle reads
+            if (!shaded[v]) {
+                shadeVertex(v, objectVertices[v]);
+                shaded[v] = 1;
+            }
 
         LightTerms flat{glm::vec3(0), glm::vec3(0)};
         if (rs.shading == Shading::Flat) {

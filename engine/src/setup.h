@@ -45,6 +45,7 @@ struct Batch {
     std::vector<ClipVertex> objectVertices;
     std::vector<unsigned> outcodes;
     std::vector<std::uint32_t> remap;
+    std::vector<std::uint8_t> shaded;  // the vertex's varyings are complete (vertex stage pass 2)
 
     void reset(std::size_t tiles);
     // Vertex stage, then primitive assembly and setup for every triangle of the object.

@@ -25,36 +25,43 @@ glm::vec3 vertexRandom(glm::vec3 p, std::uint32_t seed) {
     return r;
 }
 
-void transformVertices(const FrameConstants& fc, const Object& o, const Mesh& m, const glm::mat4& worldFromObj,
-                       const DrawState& st, std::vector<ClipVertex>& out, std::vector<unsigned>& outcodes) {
-    const RenderSettings& rs = *fc.settings;
-    const bool bumpNoise = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise;
-    const bool bumpRandom = o.bump.amplitude > 0 && o.bump.mode == BumpMode::VertexRandom;
+void transformPositions(const FrameConstants& fc, const Mesh& m, const glm::mat4& worldFromObj,
+                        std::vector<ClipVertex>& out, std::vector<unsigned>& outcodes) {
     const glm::mat4 clipFromObject = fc.clipFromWorld * worldFromObj;
     const std::size_t nv = m.positions.size();
     out.resize(nv);
     outcodes.resize(nv);
     for (std::size_t i = 0; i < nv; ++i) {
         const glm::vec3 p = m.positions[i];
-        glm::vec3 n = m.normals[i];
-        if (bumpRandom) n = glm::normalize(n + o.bump.amplitude * vertexRandom(p, o.bump.seed));
         ClipVertex& v = out[i];
         v.clip = clipFromObject * glm::vec4(p, 1);
         v.var.world = glm::vec3(worldFromObj * glm::vec4(p, 1));
-        v.var.normal = glm::normalize(st.normalFromObject * n) * (st.backSide ? -1.0f : 1.0f);
-        if (bumpNoise && !st.bumpPerPixel)
-            v.var.normal = perturbNormal(v.var.normal, st.normalFromObject * bumpGradient(p, o.bump.frequency),
-                                         o.bump.amplitude);
-        v.var.object = p;
-        v.var.uv = m.uvs[i];
-        if (rs.shading == Shading::Gouraud) {
-            const LightTerms lt = blinnPhong(fc.light, o.material, v.var.world, v.var.normal);
-            v.var.diffuse = lt.diffuse;
-            v.var.specular = lt.specular;
-        } else {
-            v.var.diffuse = v.var.specular = glm::vec3(0);
-        }
         outcodes[i] = outcode(v.clip);
+    }
+}
+
+VertexShading::VertexShading(const FrameConstants& fc, const Object& o, const Mesh& m, const DrawState& st)
+    : fc_(fc), o_(o), m_(m), st_(st),
+      bumpNoise_(o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise && !st.bumpPerPixel),
+      bumpRandom_(o.bump.amplitude > 0 && o.bump.mode == BumpMode::VertexRandom),
+      gouraud_(fc.settings->shading == Shading::Gouraud) {}
+
+void VertexShading::operator()(std::size_t i, ClipVertex& v) const {
+    const glm::vec3 p = m_.positions[i];
+    glm::vec3 n = m_.normals[i];
+    if (bumpRandom_) n = glm::normalize(n + o_.bump.amplitude * vertexRandom(p, o_.bump.seed));
+    v.var.normal = glm::normalize(st_.normalFromObject * n) * (st_.backSide ? -1.0f : 1.0f);
+    if (bumpNoise_)
+        v.var.normal = perturbNormal(v.var.normal, st_.normalFromObject * bumpGradient(p, o_.bump.frequency),
+                                     o_.bump.amplitude);
+    v.var.object = p;
+    v.var.uv = m_.uvs[i];
+    if (gouraud_) {
+        const LightTerms lt = blinnPhong(fc_.light, o_.material, v.var.world, v.var.normal);
+        v.var.diffuse = lt.diffuse;
+        v.var.specular = lt.specular;
+    } else {
+        v.var.diffuse = v.var.specular = glm::vec3(0);
     }
 }
 

@@ -13,9 +13,27 @@ namespace texview {
 // index, so split seam vertices agree), reproducible from the seed.
 glm::vec3 vertexRandom(glm::vec3 p, std::uint32_t seed);
 
-// Transforms and lights every vertex of m for object o drawn with st; out and outcodes are
-// resized to the mesh's vertex count.
-void transformVertices(const FrameConstants& fc, const Object& o, const Mesh& m, const glm::mat4& worldFromObj,
-                       const DrawState& st, std::vector<ClipVertex>& out, std::vector<unsigned>& outcodes);
+// The vertex stage runs in two passes, so that no work goes into a vertex that only back faces
+// or off-screen triangles use (half of a closed shape's vertices):
+// 1. transformPositions, every vertex: clip and world position and the clip outcode, all that
+//    culling reads. out and outcodes are resized to the mesh's vertex count.
+// 2. VertexShading, only the vertices of triangles that survive culling: the shading normal
+//    (with the bump), the texture coordinates and, for Gouraud, the lighting.
+void transformPositions(const FrameConstants& fc, const Mesh& m, const glm::mat4& worldFromObj,
+                        std::vector<ClipVertex>& out, std::vector<unsigned>& outcodes);
+
+class VertexShading {
+public:
+    VertexShading(const FrameConstants& fc, const Object& o, const Mesh& m, const DrawState& st);
+    // Completes out[i]'s varyings; its clip and world position are already set.
+    void operator()(std::size_t i, ClipVertex& v) const;
+
+private:
+    const FrameConstants& fc_;
+    const Object& o_;
+    const Mesh& m_;
+    const DrawState& st_;
+    bool bumpNoise_, bumpRandom_, gouraud_;
+};
 
 }  // namespace texview
