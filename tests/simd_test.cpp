@@ -95,10 +95,12 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
     for (std::int64_t target : targets) {
         hwy::SetSupportedTargetsForTest(target);
         for (Shading shading : {Shading::Flat, Shading::Gouraud, Shading::Phong})
-            for (TexKind kind : {TexKind::None, TexKind::TriangleUv})
+            for (TexKind kind : {TexKind::None, TexKind::TriangleUv, TexKind::Procedural})
                 for (Filter filter : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear})
-                    for (const Texture* texture : {&pow2, &odd}) {
-                        if (kind == TexKind::None && (filter != Filter::Nearest || texture != &pow2)) continue;
+                    for (const Texture* texture : {&pow2, &odd})
+                        for (bool bump : {false, true}) {
+                        if (kind != TexKind::TriangleUv && (filter != Filter::Nearest || texture != &pow2)) continue;
+                        if (bump && shading != Shading::Phong) continue;  // the per-pixel bump is Phong's
                         Object object;
                         object.material = {f.vec(0.2f, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 1),
                                            f.uniform(0, 200)};
@@ -106,6 +108,16 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         st.material = object.material;
                         st.objectIndex = 0;
                         st.texture = texture;
+                        // Procedural: every function in turn, with noise-based ones among them.
+                        static int function = 0;
+                        st.procedural.function = ProceduralFunction(function++ % 6);
+                        st.procedural.frequency = f.uniform(1, 8);
+                        st.procedural.color0 = f.vec(0, 1);
+                        st.procedural.color1 = f.vec(0, 1);
+                        st.bumpPerPixel = bump;
+                        st.bumpAmplitude = f.uniform(0.01f, 0.3f);
+                        st.bumpFrequency = f.uniform(1, 10);
+                        st.normalFromObject = glm::mat3(f.vec(-1, 1), f.vec(-1, 1), f.vec(-1, 1));
                         RenderSettings rs;
                         FrameConstants fc;
                         fc.width = fc.height = kSize;
@@ -129,18 +141,19 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         const ShadeInputs in{batch.screen.data(), batch.varyings.data(), batch.triangles.data(), &st,
                                              light, filter, 8};
                         const ShadeRunFn scalar = selectScalarShadeKernel(shading, kind, TexCoordMode::Perspective);
-                        const ShadeRunFn simd = selectSimdShadeKernel(shading, kind, TexCoordMode::Perspective, false);
+                        const ShadeRunFn simd = selectSimdShadeKernel(shading, kind, TexCoordMode::Perspective, bump);
                         REQUIRE(simd != nullptr);
                         std::size_t pixels = 0, differing = 0;
                         const int worst = compareKernels(in, batch, scalar, simd, pixels, differing);
                         INFO("target " << hwy::TargetName(target) << ", shading " << int(shading) << ", texture kind "
-                                       << int(kind) << ", filter " << int(filter) << ": " << differing << " of "
+                                       << int(kind) << ", filter " << int(filter) << ", bump " << bump << ": "
+                                       << differing << " of "
                                        << pixels << " pixels differ, by up to " << worst);
                         CHECK(pixels > 500);
                         CHECK(worst <= 1);
                         // Stronger than the bar: the lanes repeat the scalar arithmetic exactly.
                         CHECK(differing == 0);
-                    }
+                        }
     }
     hwy::SetSupportedTargetsForTest(0);
 }
@@ -148,10 +161,15 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
 TEST_CASE("Draws without a SIMD kernel fall back to the scalar one", "[simd][shade]") {
     CHECK(selectSimdShadeKernel(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Affine, false) == nullptr);
     CHECK(selectSimdShadeKernel(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Subdivided, false) == nullptr);
-    CHECK(selectSimdShadeKernel(Shading::Phong, TexKind::Procedural, TexCoordMode::Perspective, false) == nullptr);
-    CHECK(selectSimdShadeKernel(Shading::Phong, TexKind::None, TexCoordMode::Perspective, true) == nullptr);
-    CHECK(selectShadeKernel(Shading::Phong, TexKind::Procedural, TexCoordMode::Perspective, false) ==
-          selectScalarShadeKernel(Shading::Phong, TexKind::Procedural, TexCoordMode::Perspective));
+    CHECK(selectSimdShadeKernel(Shading::Phong, TexKind::ProjectPerPixel, TexCoordMode::Perspective, false) == nullptr);
+    CHECK(selectSimdShadeKernel(Shading::Gouraud, TexKind::ProjectPerPixel, TexCoordMode::Perspective, false) == nullptr);
+    CHECK(selectShadeKernel(Shading::Phong, TexKind::ProjectPerPixel, TexCoordMode::Perspective, false) ==
+          selectScalarShadeKernel(Shading::Phong, TexKind::ProjectPerPixel, TexCoordMode::Perspective));
+    // Procedural textures and the per-pixel bump have SIMD kernels, in every texcoord mode (they
+    // have no per-vertex coordinates to interpolate).
+    CHECK(selectSimdShadeKernel(Shading::Phong, TexKind::Procedural, TexCoordMode::Affine, true) != nullptr);
     CHECK(selectShadeKernel(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Perspective, false) ==
           selectSimdShadeKernel(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Perspective, false));
+    CHECK(selectShadeKernel(Shading::Phong, TexKind::None, TexCoordMode::Perspective, true) !=
+          selectShadeKernel(Shading::Phong, TexKind::None, TexCoordMode::Perspective, false));
 }

@@ -6,7 +6,9 @@
 // order (shade.cpp, lighting.h; no fused multiply-add, exact division and square root), so the
 // colours equal the scalar path's bit for bit; simd_test.cpp checks it on every target. Texels
 // are gathered per lane from the flat mip chain (sample_simd-inl.h); a texture with a level that
-// is not a power of two is sampled lane by lane with the scalar sampler.
+// is not a power of two is sampled lane by lane with the scalar sampler. Procedural textures and
+// the per-pixel bump interpolate the object-space point in vectors and evaluate their noise lane
+// by lane with the scalar functions (texture.h), so everything around them runs in vectors.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "shade_simd.cpp"
 #include <hwy/foreach_target.h>  // must come before highway.h
@@ -105,7 +107,10 @@ HWY_INLINE VI packColor(D d, V3 c) {
                   hn::Or(hn::ShiftLeft<16>(byte(c.z)), hn::Set(di, std::int32_t(0xff000000u))));
 }
 
-template <Shading S, bool Textured>
+// What a kernel's albedo comes from.
+enum class Albedo { Plain, Image, Procedural };
+
+template <Shading S, Albedo A, bool Bump>
 void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
                glm::vec2* uvOut) {
     const D d;
@@ -129,8 +134,10 @@ void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
     const V viw1 = hn::Set(d, iw0 + diw1), viw2 = hn::Set(d, iw0 + diw2);
     const V half = hn::Set(d, 0.5f), x0 = hn::Set(d, t.x0), one = hn::Set(d, 1.0f);
     const V3 diffuseBase = set3(d, mat.ka * lc.ambient);
+    constexpr bool Textured = A == Albedo::Image;
     const bool gather = Textured && st.texture->mipTables().pow2;
 
+    HWY_ALIGN float pox[kMaxLanes], poy[kMaxLanes], poz[kMaxLanes];  // object-space point, lane by lane
     HWY_ALIGN float ua[kMaxLanes], va[kMaxLanes], dx0[kMaxLanes], dx1[kMaxLanes], dy0[kMaxLanes], dy1[kMaxLanes];
     HWY_ALIGN float ar[kMaxLanes], ag[kMaxLanes], ab[kMaxLanes];
     HWY_ALIGN std::int32_t packed[kMaxLanes];
@@ -181,6 +188,21 @@ void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
             }
         }
 
+        if constexpr (A == Albedo::Procedural || Bump) {
+            const V3 po = blend3(d, v[0]->object, v[1]->object, v[2]->object, b1, b2);
+            hn::Store(po.x, d, pox);
+            hn::Store(po.y, d, poy);
+            hn::Store(po.z, d, poz);
+        }
+        if constexpr (A == Albedo::Procedural) {
+            for (int i = 0; i < count; ++i) {
+                const glm::vec3 c = mat.color * evalProcedural(st.procedural, {pox[i], poy[i], poz[i]});
+                ar[i] = c.x, ag[i] = c.y, ab[i] = c.z;
+            }
+            for (int i = count; i < lanes; ++i) ar[i] = ag[i] = ab[i] = 0;
+            albedo = {hn::Load(d, ar), hn::Load(d, ag), hn::Load(d, ab)};
+        }
+
         V3 diffuse, specular;
         if constexpr (S == Shading::Flat) {
             diffuse = set3(d, t.flatDiffuse);
@@ -191,7 +213,19 @@ void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
         } else {
             // blinnPhong (lighting.h) with P and N interpolated.
             const V3 p = blend3(d, v[0]->world, v[1]->world, v[2]->world, b1, b2);
-            const V3 n = normalize3(d, blend3(d, v[0]->normal, v[1]->normal, v[2]->normal, b1, b2));
+            V3 n = normalize3(d, blend3(d, v[0]->normal, v[1]->normal, v[2]->normal, b1, b2));
+            if constexpr (Bump) {  // shadingNormal (shade.cpp): the noise bump, lane by lane
+                HWY_ALIGN float nx[kMaxLanes], ny[kMaxLanes], nz[kMaxLanes];
+                hn::Store(n.x, d, nx);
+                hn::Store(n.y, d, ny);
+                hn::Store(n.z, d, nz);
+                for (int i = 0; i < count; ++i) {
+                    const glm::vec3 g = st.normalFromObject * bumpGradient({pox[i], poy[i], poz[i]}, st.bumpFrequency);
+                    const glm::vec3 b = perturbNormal({nx[i], ny[i], nz[i]}, g, st.bumpAmplitude);
+                    nx[i] = b.x, ny[i] = b.y, nz[i] = b.z;
+                }
+                n = {hn::Load(d, nx), hn::Load(d, ny), hn::Load(d, nz)};
+            }
             const V3 lp = set3(d, lc.lightPosition), eye = set3(d, lc.eye);
             const V3 l = unitOr3(d, {hn::Sub(lp.x, p.x), hn::Sub(lp.y, p.y), hn::Sub(lp.z, p.z)}, n);
             const V3 e = unitOr3(d, {hn::Sub(eye.x, p.x), hn::Sub(eye.y, p.y), hn::Sub(eye.z, p.z)}, n);
@@ -229,12 +263,27 @@ void shadeRunSimd(int which, ShadeRunFn scalar, const ShadeInputs& in, const Tri
                   std::uint32_t* out, glm::vec2* uvOut) {
     if (xEnd - xBegin < int(hn::Lanes(D())) / 2) return scalar(in, t, y, xBegin, xEnd, out, uvOut);
     switch (SimdKernel(which)) {
-    case SimdKernel::FlatPlain: return shadeRunT<Shading::Flat, false>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::FlatTextured: return shadeRunT<Shading::Flat, true>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::GouraudPlain: return shadeRunT<Shading::Gouraud, false>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::GouraudTextured: return shadeRunT<Shading::Gouraud, true>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::PhongPlain: return shadeRunT<Shading::Phong, false>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::PhongTextured: return shadeRunT<Shading::Phong, true>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::FlatPlain: return shadeRunT<Shading::Flat, Albedo::Plain, false>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::FlatTextured: return shadeRunT<Shading::Flat, Albedo::Image, false>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::FlatProcedural:
+        return shadeRunT<Shading::Flat, Albedo::Procedural, false>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::GouraudPlain:
+        return shadeRunT<Shading::Gouraud, Albedo::Plain, false>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::GouraudTextured:
+        return shadeRunT<Shading::Gouraud, Albedo::Image, false>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::GouraudProcedural:
+        return shadeRunT<Shading::Gouraud, Albedo::Procedural, false>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::PhongPlain: return shadeRunT<Shading::Phong, Albedo::Plain, false>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::PhongTextured:
+        return shadeRunT<Shading::Phong, Albedo::Image, false>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::PhongProcedural:
+        return shadeRunT<Shading::Phong, Albedo::Procedural, false>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::PhongPlainBump:
+        return shadeRunT<Shading::Phong, Albedo::Plain, true>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::PhongTexturedBump:
+        return shadeRunT<Shading::Phong, Albedo::Image, true>(in, t, y, xBegin, xEnd, out, uvOut);
+    case SimdKernel::PhongProceduralBump:
+        return shadeRunT<Shading::Phong, Albedo::Procedural, true>(in, t, y, xBegin, xEnd, out, uvOut);
     }
 }
 
@@ -249,34 +298,61 @@ HWY_EXPORT(shadeRunSimd);
 
 namespace {
 constexpr Shading shadingOf(SimdKernel k) {
-    return k == SimdKernel::FlatPlain || k == SimdKernel::FlatTextured         ? Shading::Flat
-           : k == SimdKernel::GouraudPlain || k == SimdKernel::GouraudTextured ? Shading::Gouraud
-                                                                               : Shading::Phong;
+    switch (k) {
+    case SimdKernel::FlatPlain:
+    case SimdKernel::FlatTextured:
+    case SimdKernel::FlatProcedural: return Shading::Flat;
+    case SimdKernel::GouraudPlain:
+    case SimdKernel::GouraudTextured:
+    case SimdKernel::GouraudProcedural: return Shading::Gouraud;
+    default: return Shading::Phong;
+    }
 }
 constexpr TexKind kindOf(SimdKernel k) {
-    return k == SimdKernel::FlatTextured || k == SimdKernel::GouraudTextured || k == SimdKernel::PhongTextured
-               ? TexKind::TriangleUv
-               : TexKind::None;
+    switch (k) {
+    case SimdKernel::FlatTextured:
+    case SimdKernel::GouraudTextured:
+    case SimdKernel::PhongTextured:
+    case SimdKernel::PhongTexturedBump: return TexKind::TriangleUv;
+    case SimdKernel::FlatProcedural:
+    case SimdKernel::GouraudProcedural:
+    case SimdKernel::PhongProcedural:
+    case SimdKernel::PhongProceduralBump: return TexKind::Procedural;
+    default: return TexKind::None;
+    }
 }
 
+// The scalar kernel stands in for runs shorter than half a vector; it reads the bump from the
+// draw state, so the bump kernels share it.
 template <SimdKernel K>
 void dispatched(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
                 glm::vec2* uvOut) {
     static const ShadeRunFn scalar = selectScalarShadeKernel(shadingOf(K), kindOf(K), TexCoordMode::Perspective);
     HWY_DYNAMIC_DISPATCH(shadeRunSimd)(int(K), scalar, in, t, y, xBegin, xEnd, out, uvOut);
 }
+
+template <SimdKernel Plain, SimdKernel Image, SimdKernel Procedural>
+ShadeRunFn byAlbedo(TexKind kind) {
+    switch (kind) {
+    case TexKind::TriangleUv: return &dispatched<Image>;
+    case TexKind::Procedural: return &dispatched<Procedural>;
+    default: return &dispatched<Plain>;
+    }
+}
 }  // namespace
 
 ShadeRunFn selectSimdShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
-    const bool textured = kind == TexKind::TriangleUv && mode == TexCoordMode::Perspective;
-    if (!(kind == TexKind::None || textured)) return nullptr;
+    // Per-vertex texture coordinates only in perspective mode; the per-pixel projections stay scalar.
+    const bool supported = kind == TexKind::None || kind == TexKind::Procedural ||
+                           (kind == TexKind::TriangleUv && mode == TexCoordMode::Perspective);
+    if (!supported) return nullptr;
+    using K = SimdKernel;
     switch (shading) {
-    case Shading::Flat: return textured ? &dispatched<SimdKernel::FlatTextured> : &dispatched<SimdKernel::FlatPlain>;
-    case Shading::Gouraud:
-        return textured ? &dispatched<SimdKernel::GouraudTextured> : &dispatched<SimdKernel::GouraudPlain>;
+    case Shading::Flat: return byAlbedo<K::FlatPlain, K::FlatTextured, K::FlatProcedural>(kind);
+    case Shading::Gouraud: return byAlbedo<K::GouraudPlain, K::GouraudTextured, K::GouraudProcedural>(kind);
     case Shading::Phong:
-        if (bumpPerPixel) return nullptr;
-        return textured ? &dispatched<SimdKernel::PhongTextured> : &dispatched<SimdKernel::PhongPlain>;
+        if (bumpPerPixel) return byAlbedo<K::PhongPlainBump, K::PhongTexturedBump, K::PhongProceduralBump>(kind);
+        return byAlbedo<K::PhongPlain, K::PhongTextured, K::PhongProcedural>(kind);
     }
     return nullptr;
 }

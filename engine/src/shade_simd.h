@@ -4,13 +4,18 @@
 
 namespace texview {
 
-// The kernels that exist in SIMD form: flat, Gouraud and Phong, untextured or with per-vertex
-// texture coordinates interpolated perspective-correctly, any filter.
-enum class SimdKernel { FlatPlain, FlatTextured, GouraudPlain, GouraudTextured, PhongPlain, PhongTextured };
+// The kernels that exist in SIMD form: flat, Gouraud and Phong; untextured, with per-vertex
+// texture coordinates interpolated perspective-correctly (any filter), or procedural; Phong also
+// with the per-pixel noise bump.
+enum class SimdKernel {
+    FlatPlain, FlatTextured, FlatProcedural,
+    GouraudPlain, GouraudTextured, GouraudProcedural,
+    PhongPlain, PhongTextured, PhongProcedural,
+    PhongPlainBump, PhongTexturedBump, PhongProceduralBump
+};
 
 // The SIMD kernel for a draw, or nullptr where only the scalar kernel exists (affine and
-// subdivided texture coordinates, per-pixel projections, procedural textures, Phong with the
-// per-pixel bump).
+// subdivided texture coordinates, the per-pixel projections).
 ShadeRunFn selectSimdShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
 
 }  // namespace texview
