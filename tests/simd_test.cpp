@@ -13,6 +13,8 @@
 
 #include <hwy/targets.h>
 
+#include <algorithm>
+#include <cstring>
 #include <random>
 
 using namespace texview;
@@ -39,6 +41,26 @@ struct Fixture {
         v.var.specular = vec(0, 0.5f);
         return v;
     }
+
+    // count random triangles, with random flat terms, through setup into one tile's batch.
+    void triangles(Batch& batch, int count) {
+        RenderSettings rs;
+        FrameConstants fc;
+        fc.width = fc.height = kSize;
+        fc.tilesX = 1;
+        fc.settings = &rs;
+        batch.reset(1);
+        for (int k = 0; k < count; ++k) {
+            std::uint32_t g[3];
+            glm::vec2 uv[3];
+            for (int i = 0; i < 3; ++i) {
+                const ClipVertex v = vertex();
+                g[i] = batch.addVertex(fc, v);
+                uv[i] = v.var.uv;
+            }
+            batch.emitTriangle(fc, g, uv, LightTerms{vec(0, 1), vec(0, 0.5f)}, 0);
+        }
+    }
 };
 
 Image randomImage(std::mt19937& rng, int w, int h) {
@@ -47,16 +69,24 @@ Image randomImage(std::mt19937& rng, int w, int h) {
     return img;
 }
 
-// Shades every covered run of the tile with both kernels; returns the largest channel difference
-// and counts the pixels that differ at all.
+int channelDifference(std::uint32_t a, std::uint32_t b) {
+    int d = 0;
+    for (int c = 0; c < 32; c += 8) d = std::max(d, std::abs(int((a >> c) & 255u) - int((b >> c) & 255u)));
+    return d;
+}
+
+// Shades every covered run of the tile with both kernels, then every triangle's pixels once more
+// as one list gathered from all its rows (the form shadeTile uses for short runs); returns the
+// largest channel difference and counts the pixels that differ at all.
 int compareKernels(const ShadeInputs& in, const Batch& batch, ShadeRunFn scalar, ShadeRunFn simd,
-                   std::size_t& pixels, std::size_t& differing) {
+                   ShadePixelsFn simdPixels, std::size_t& pixels, std::size_t& differing) {
     std::vector<float> depth(kSize * kSize, std::numeric_limits<float>::infinity());
     std::vector<std::uint32_t> ids(kSize * kSize, kNoTriangle);
     const TileTarget target{0, 0, kSize, kSize, kSize, depth.data(), ids.data(), nullptr};
     rasterizeTile(target, batch.rasterTriangles.data(), batch.bins[0].data(), batch.bins[0].size(), 0);
     int worst = 0;
     std::uint32_t a[kSize], b[kSize];
+    std::vector<std::uint32_t> reference(kSize * kSize, 0);
     for (int y = 0; y < kSize; ++y)
         for (int x = 0; x < kSize;) {
             const std::uint32_t id = ids[std::size_t(y) * kSize + x];
@@ -67,9 +97,8 @@ int compareKernels(const ShadeInputs& in, const Batch& batch, ShadeRunFn scalar,
                 scalar(in, t, y, x, end, a, nullptr);
                 simd(in, t, y, x, end, b, nullptr);
                 for (int i = 0; i < end - x; ++i) {
-                    int d = 0;
-                    for (int c = 0; c < 32; c += 8)
-                        d = std::max(d, std::abs(int((a[i] >> c) & 255u) - int((b[i] >> c) & 255u)));
+                    reference[std::size_t(y) * kSize + x + i] = a[i];
+                    const int d = channelDifference(a[i], b[i]);
                     worst = std::max(worst, d);
                     pixels += 1;
                     differing += d != 0;
@@ -77,6 +106,34 @@ int compareKernels(const ShadeInputs& in, const Batch& batch, ShadeRunFn scalar,
             }
             x = end;
         }
+    // Lists: each triangle's pixels in row order, then the whole list again reversed.
+    std::vector<std::int32_t> xs, ys;
+    std::vector<std::uint32_t> out;
+    for (std::uint32_t id = 0; id < batch.triangles.size(); ++id) {
+        xs.clear();
+        ys.clear();
+        for (int i = 0; i < kSize * kSize; ++i)
+            if (ids[std::size_t(i)] == id) xs.push_back(i % kSize), ys.push_back(i / kSize);
+        if (xs.empty()) continue;
+        for (int pass = 0; pass < 2; ++pass) {
+            if (pass == 1) {
+                std::reverse(xs.begin(), xs.end());
+                std::reverse(ys.begin(), ys.end());
+            }
+            const int n = int(xs.size());
+            std::vector<std::int32_t> px(xs), py(ys);
+            px.resize(std::size_t(n + 16), xs.back());
+            py.resize(std::size_t(n + 16), ys.back());
+            out.assign(std::size_t(n), 0);
+            simdPixels(in, batch.triangles[id], px.data(), py.data(), n, out.data(), nullptr);
+            for (int k = 0; k < n; ++k) {
+                const int d = channelDifference(reference[std::size_t(py[k]) * kSize + px[k]], out[std::size_t(k)]);
+                worst = std::max(worst, d);
+                pixels += 1;
+                differing += d != 0;
+            }
+        }
+    }
     return worst;
 }
 
@@ -118,33 +175,20 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         st.bumpAmplitude = f.uniform(0.01f, 0.3f);
                         st.bumpFrequency = f.uniform(1, 10);
                         st.normalFromObject = glm::mat3(f.vec(-1, 1), f.vec(-1, 1), f.vec(-1, 1));
-                        RenderSettings rs;
-                        FrameConstants fc;
-                        fc.width = fc.height = kSize;
-                        fc.tilesX = 1;
-                        fc.settings = &rs;
                         const LightingContext light{f.vec(-5, 5), f.vec(0.5f, 1.5f), f.vec(0, 0.2f), f.vec(-5, 5)};
                         Batch batch;
-                        batch.reset(1);
-                        for (int k = 0; k < 60; ++k) {
-                            std::uint32_t g[3];
-                            glm::vec2 uv[3];
-                            for (int i = 0; i < 3; ++i) {
-                                const ClipVertex v = f.vertex();
-                                g[i] = batch.addVertex(fc, v);
-                                uv[i] = v.var.uv;
-                            }
-                            const LightTerms flat{f.vec(0, 1), f.vec(0, 0.5f)};
-                            batch.emitTriangle(fc, g, uv, flat, 0);
-                        }
+                        f.triangles(batch, 60);
                         REQUIRE(batch.triangles.size() > 20);
                         const ShadeInputs in{batch.screen.data(), batch.varyings.data(), batch.triangles.data(), &st,
                                              light, filter, 8};
                         const ShadeRunFn scalar = selectScalarShadeKernel(shading, kind, TexCoordMode::Perspective);
                         const ShadeRunFn simd = selectSimdShadeKernel(shading, kind, TexCoordMode::Perspective, bump);
+                        const ShadePixelsFn simdPixels =
+                            selectSimdPixelsKernel(shading, kind, TexCoordMode::Perspective, bump);
                         REQUIRE(simd != nullptr);
+                        REQUIRE(simdPixels != nullptr);
                         std::size_t pixels = 0, differing = 0;
-                        const int worst = compareKernels(in, batch, scalar, simd, pixels, differing);
+                        const int worst = compareKernels(in, batch, scalar, simd, simdPixels, pixels, differing);
                         INFO("target " << hwy::TargetName(target) << ", shading " << int(shading) << ", texture kind "
                                        << int(kind) << ", filter " << int(filter) << ", bump " << bump << ": "
                                        << differing << " of "
@@ -172,4 +216,52 @@ TEST_CASE("Draws without a SIMD kernel fall back to the scalar one", "[simd][sha
           selectSimdShadeKernel(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Perspective, false));
     CHECK(selectShadeKernel(Shading::Phong, TexKind::None, TexCoordMode::Perspective, true) !=
           selectShadeKernel(Shading::Phong, TexKind::None, TexCoordMode::Perspective, false));
+}
+
+// shadeTile sets a triangle's short runs aside and shades them as one list at the end of the
+// tile; the tile must come out exactly as when every run is shaded where it stands.
+TEST_CASE("shadeTile's gathered short runs leave every pixel as run-by-run shading does", "[simd][shade]") {
+    Fixture f;
+    const Texture texture(randomImage(f.rng, 64, 64));
+    DrawState st;
+    st.objectIndex = 3;
+    st.texture = &texture;
+    Batch batch;
+    f.triangles(batch, 40);
+    std::vector<float> depth(kSize * kSize, std::numeric_limits<float>::infinity());
+    std::vector<std::uint32_t> ids(kSize * kSize, kNoTriangle);
+    const TileTarget raster{0, 0, kSize, kSize, kSize, depth.data(), ids.data(), nullptr};
+    rasterizeTile(raster, batch.rasterTriangles.data(), batch.bins[0].data(), batch.bins[0].size(), 0);
+    const ShadeInputs in{batch.screen.data(), batch.varyings.data(), batch.triangles.data(), &st,
+                         LightingContext{f.vec(-5, 5), f.vec(0.5f, 1.5f), f.vec(0, 0.2f), f.vec(-5, 5)},
+                         Filter::Trilinear, 8};
+    const ShadeKernel gathered = selectShadeKernels(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Perspective, false);
+    REQUIRE(gathered.pixels != nullptr);
+    const ShadeKernel runByRun{gathered.run, nullptr};
+
+    struct Out {
+        std::vector<std::uint32_t> color = std::vector<std::uint32_t>(kSize * kSize, 0);
+        std::vector<std::int32_t> object = std::vector<std::int32_t>(kSize * kSize, 0);
+        std::vector<glm::vec2> uv = std::vector<glm::vec2>(kSize * kSize, glm::vec2(0));
+    } a, b;
+    const auto shade = [&](const ShadeKernel& kernel, Out& o) {
+        const ShadeTarget t{0, 0, kSize, kSize, kSize, ids.data(), o.color.data(), o.object.data(), o.uv.data(), 0xff000000u};
+        return shadeTile(&in, kBatchShift, &kernel, t);
+    };
+    const std::size_t shadedA = shade(runByRun, a), shadedB = shade(gathered, b);
+    CHECK(shadedA == shadedB);
+    CHECK(shadedA > 1000);
+    // Short runs exist: the tips of these triangles, a few pixels wide.
+    int shortRuns = 0;
+    for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize;) {
+            int end = x + 1;
+            while (end < kSize && ids[std::size_t(y) * kSize + end] == ids[std::size_t(y) * kSize + x]) ++end;
+            shortRuns += ids[std::size_t(y) * kSize + x] != kNoTriangle && end - x < simdShortRun();
+            x = end;
+        }
+    CHECK(shortRuns > 50);
+    CHECK(a.color == b.color);
+    CHECK(a.object == b.object);
+    CHECK(std::memcmp(a.uv.data(), b.uv.data(), a.uv.size() * sizeof(glm::vec2)) == 0);
 }

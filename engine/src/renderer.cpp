@@ -43,7 +43,7 @@ struct Renderer::Impl {
     WorkerPool pool;
     std::vector<ObjectPrep> preps;
     std::vector<DrawState> states;
-    std::vector<ShadeRunFn> kernels;
+    std::vector<ShadeKernel> kernels;
     std::vector<Batch> batches;
     std::vector<std::uint32_t> triangleId;
     // Per-frame lists, kept between frames so that a steady frame allocates nothing.
@@ -121,8 +121,9 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         st.bumpPerPixel = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise && rs.shading == Shading::Phong;
         prep.state = std::uint32_t(states.size());
         states.push_back(st);
-        kernels.push_back(rs.debug == DebugView::Normals ? normalsDebugKernel()
-                                                         : selectShadeKernel(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
+        kernels.push_back(rs.debug == DebugView::Normals
+                              ? ShadeKernel{normalsDebugKernel(), nullptr}
+                              : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
     }
 }
 

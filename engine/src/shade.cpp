@@ -224,10 +224,79 @@ ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, b
     return selectScalarShadeKernel(shading, kind, mode);
 }
 
+ShadeKernel selectShadeKernels(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
+    return {selectShadeKernel(shading, kind, mode, bumpPerPixel), selectSimdPixelsKernel(shading, kind, mode, bumpPerPixel)};
+}
+
 ShadeRunFn normalsDebugKernel() { return &normalsRun; }
 
-std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeRunFn* kernels, const ShadeTarget& target) {
+namespace {
+
+// A run set aside for its triangle's list: y, first x and length, and the triangle id.
+struct ShortRun {
+    std::uint32_t id;
+    std::uint16_t y, x, length;
+};
+
+// A triangle big enough that its short runs (its tips, or a sliver's rows) fill vectors when
+// taken together: at least two vectors' worth of pixels. The screen gradients of the barycentrics
+// are the inverse of the edge matrix, so their determinant is 1 / (twice the area). Runs of
+// smaller triangles gain nothing from the list and would only cost its sorting (sphere500).
+inline bool spansRows(const Triangle& t, int lanes) {
+    const float inverseDoubleArea = std::abs(t.l1x * t.l2y - t.l2x * t.l1y);
+    return inverseDoubleArea * float(4 * lanes) <= 1.0f;
+}
+
+// Shades the set-aside runs triangle by triangle, each triangle's pixels as one list.
+void shadeShortRuns(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target,
+                    ShortRun* runs, int count, int minPixels) {
+    constexpr int kPad = 16;  // the widest vector: lists are readable up to a multiple of it
+    constexpr int kMaxPixels = kTileSize * kTileSize;
+    alignas(64) std::int32_t xs[kMaxPixels + kPad], ys[kMaxPixels + kPad];
+    alignas(64) std::uint32_t out[kMaxPixels];
+    alignas(64) glm::vec2 uv[kMaxPixels];
+    std::sort(runs, runs + count, [](const ShortRun& a, const ShortRun& b) {
+        return a.id != b.id ? a.id < b.id : a.y != b.y ? a.y < b.y : a.x < b.x;
+    });
     const std::uint32_t localMask = (1u << batchShift) - 1;
+    for (int first = 0; first < count;) {
+        const std::uint32_t id = runs[first].id;
+        int n = 0, last = first;
+        for (; last < count && runs[last].id == id; ++last)
+            for (int i = 0; i < runs[last].length; ++i) {
+                xs[n] = runs[last].x + i;
+                ys[n] = runs[last].y;
+                ++n;
+            }
+        const ShadeInputs& in = inputs[id >> batchShift];
+        const Triangle& t = in.triangles[id & localMask];
+        if (n < minPixels) {  // too few to fill half a vector even together: run by run, as scalar
+            for (int r = first; r < last; ++r) {
+                const std::size_t at = std::size_t(runs[r].y) * target.stride + runs[r].x;
+                kernels[t.state].run(in, t, runs[r].y, runs[r].x, runs[r].x + runs[r].length, target.color + at,
+                                     target.uv ? target.uv + at : nullptr);
+            }
+            first = last;
+            continue;
+        }
+        for (int i = n; i < n + kPad; ++i) xs[i] = xs[n - 1], ys[i] = ys[n - 1];
+        kernels[t.state].pixels(in, t, xs, ys, n, out, target.uv ? uv : nullptr);
+        for (int k = 0; k < n; ++k) {
+            const std::size_t i = std::size_t(ys[k]) * target.stride + std::size_t(xs[k]);
+            target.color[i] = out[k];
+            if (target.uv) target.uv[i] = uv[k];
+        }
+        first = last;
+    }
+}
+
+}  // namespace
+
+std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target) {
+    static const int shortRun = simdShortRun();
+    const std::uint32_t localMask = (1u << batchShift) - 1;
+    ShortRun runs[kTileSize * kTileSize];
+    int runCount = 0;
     std::size_t shaded = 0;
     for (int y = target.y0; y < target.y1; ++y) {
         const std::size_t row = std::size_t(y) * target.stride;
@@ -245,7 +314,11 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeRunF
             } else {
                 const ShadeInputs& in = inputs[id >> batchShift];
                 const Triangle& t = in.triangles[id & localMask];
-                kernels[t.state](in, t, y, x, end, target.color + row + x, target.uv ? target.uv + row + x : nullptr);
+                const ShadeKernel& kernel = kernels[t.state];
+                if (kernel.pixels && end - x < shortRun && spansRows(t, shortRun))
+                    runs[runCount++] = {id, std::uint16_t(y), std::uint16_t(x), std::uint16_t(end - x)};
+                else
+                    kernel.run(in, t, y, x, end, target.color + row + x, target.uv ? target.uv + row + x : nullptr);
                 const std::int32_t object = in.states[t.state].objectIndex;
                 for (int i = x; i < end; ++i) target.objectId[row + i] = object;
                 shaded += std::size_t(end - x);
@@ -253,6 +326,7 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeRunF
             x = end;
         }
     }
+    if (runCount > 0) shadeShortRuns(inputs, batchShift, kernels, target, runs, runCount, shortRun / 2);
     return shaded;
 }
 

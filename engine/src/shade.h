@@ -5,6 +5,8 @@
 #include "pipeline.h"
 #include "raster.h"
 
+#include <cstdint>
+
 namespace texview {
 
 struct ShadeInputs {
@@ -30,16 +32,31 @@ struct ShadeTarget {
 using ShadeRunFn = void (*)(const ShadeInputs&, const Triangle&, int y, int xBegin, int xEnd, std::uint32_t* out,
                             glm::vec2* uvOut);
 
+// Shades the n pixels (xs[k], ys[k]) of one triangle into out[0..n) (and uvOut when not null).
+// xs and ys must be readable up to n rounded up to a multiple of 16, padded with pixels of the
+// same triangle.
+using ShadePixelsFn = void (*)(const ShadeInputs&, const Triangle&, const std::int32_t* xs, const std::int32_t* ys,
+                               int n, std::uint32_t* out, glm::vec2* uvOut);
+
+// The kernels a draw uses: `run` for a run of pixels on one row; `pixels`, where it exists, for
+// short runs of one triangle gathered from several rows so that they fill whole vectors.
+struct ShadeKernel {
+    ShadeRunFn run = nullptr;
+    ShadePixelsFn pixels = nullptr;
+};
+
 // The kernel a draw uses: the SIMD one where it exists (shade_simd.h), else the scalar one.
 ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
+ShadeKernel selectShadeKernels(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
 // The scalar reference kernel, one pixel at a time.
 ShadeRunFn selectScalarShadeKernel(Shading shading, TexKind kind, TexCoordMode mode);
 ShadeRunFn normalsDebugKernel();
 
 // Shades one tile. A pixel's triangle id is (batch << batchShift) | index, `inputs` holds one
-// entry per batch and `kernels` one kernel per DrawState.
+// entry per batch and `kernels` one kernel per DrawState. Runs shorter than a vector are set
+// aside and shaded per triangle at the end of the tile, through `pixels`, where the kernel has it.
 // Returns the number of pixels shaded.
-std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeRunFn* kernels, const ShadeTarget& target);
+std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target);
 
 inline std::uint32_t packColor(glm::vec3 c) {
     c = glm::clamp(c, 0.0f, 1.0f);

@@ -110,9 +110,12 @@ HWY_INLINE VI packColor(D d, V3 c) {
 // What a kernel's albedo comes from.
 enum class Albedo { Plain, Image, Procedural };
 
-template <Shading S, Albedo A, bool Bump>
-void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
-               glm::vec2* uvOut) {
+// Shades n pixels of one triangle into out[0..n) (and uvOut): a run of row y from xBegin
+// (List false), or the pixels (xs[k], ys[k]) gathered from several rows (List true; xs and ys are
+// readable up to the next multiple of the vector length).
+template <Shading S, Albedo A, bool Bump, bool List>
+void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const std::int32_t* xs, const std::int32_t* ys,
+            int n, std::uint32_t* out, glm::vec2* uvOut) {
     const D d;
     const DI di;
     const int lanes = int(hn::Lanes(d));
@@ -129,7 +132,8 @@ void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
     const glm::vec2 ax = t.uvOverWdx, ay = t.uvOverWdy;
 
     const V vl1x = hn::Set(d, t.l1x), vl2x = hn::Set(d, t.l2x);
-    const V vl1y = hn::Set(d, t.l1y * py), vl2y = hn::Set(d, t.l2y * py);
+    const V vl1y = hn::Set(d, t.l1y * py), vl2y = hn::Set(d, t.l2y * py);  // a run's row
+    const V l1yc = hn::Set(d, t.l1y), l2yc = hn::Set(d, t.l2y), y0 = hn::Set(d, t.y0);  // a list's rows
     const V viw0 = hn::Set(d, iw0), vdiw1 = hn::Set(d, diw1), vdiw2 = hn::Set(d, diw2);
     const V viw1 = hn::Set(d, iw0 + diw1), viw2 = hn::Set(d, iw0 + diw2);
     const V half = hn::Set(d, 0.5f), x0 = hn::Set(d, t.x0), one = hn::Set(d, 1.0f);
@@ -142,11 +146,20 @@ void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
     HWY_ALIGN float ar[kMaxLanes], ag[kMaxLanes], ab[kMaxLanes];
     HWY_ALIGN std::int32_t packed[kMaxLanes];
 
-    for (int x = xBegin; x < xEnd; x += lanes) {
-        const int count = std::min(lanes, xEnd - x);
-        const V px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::Iota(di, x)), half), x0);
-        const V l1 = hn::Add(hn::Mul(vl1x, px), vl1y);
-        const V l2 = hn::Add(hn::Mul(vl2x, px), vl2y);
+    for (int k = 0; k < n; k += lanes) {
+        const int count = std::min(lanes, n - k);
+        V px, l1, l2;
+        if constexpr (List) {
+            // As the scalar kernel: px = float(x) + 0.5 - x0, py likewise, l = lx * px + ly * py.
+            px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::LoadU(di, xs + k)), half), x0);
+            const V pyv = hn::Sub(hn::Add(hn::ConvertTo(d, hn::LoadU(di, ys + k)), half), y0);
+            l1 = hn::Add(hn::Mul(vl1x, px), hn::Mul(l1yc, pyv));
+            l2 = hn::Add(hn::Mul(vl2x, px), hn::Mul(l2yc, pyv));
+        } else {
+            px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::Iota(di, xBegin + k)), half), x0);
+            l1 = hn::Add(hn::Mul(vl1x, px), vl1y);
+            l2 = hn::Add(hn::Mul(vl2x, px), vl2y);
+        }
         const V invQ = hn::Div(one, hn::Add(hn::Add(viw0, hn::Mul(l1, vdiw1)), hn::Mul(l2, vdiw2)));
         const V b1 = hn::Mul(hn::Mul(l1, viw1), invQ);
         const V b2 = hn::Mul(hn::Mul(l2, viw2), invQ);
@@ -166,7 +179,7 @@ void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
             if (uvOut) {
                 hn::Store(u, d, ua);
                 hn::Store(w, d, va);
-                for (int i = 0; i < count; ++i) uvOut[x - xBegin + i] = glm::vec2(ua[i], va[i]);
+                for (int i = 0; i < count; ++i) uvOut[k + i] = glm::vec2(ua[i], va[i]);
             }
             if (gather) {
                 const sample::Rgb<D> c = sample::sample(d, *st.texture, in.filter, u, w, dux, dvx, duy, dvy);
@@ -246,46 +259,59 @@ void shadeRunT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
                       hn::Add(hn::Mul(albedo.z, diffuse.z), specular.z)};
         const VI rgba = packColor(d, c);
         if (count == lanes) {
-            hn::StoreU(rgba, di, reinterpret_cast<std::int32_t*>(out + (x - xBegin)));
+            hn::StoreU(rgba, di, reinterpret_cast<std::int32_t*>(out + k));
         } else {
             hn::Store(rgba, di, packed);
-            std::memcpy(out + (x - xBegin), packed, std::size_t(count) * sizeof(std::uint32_t));
+            std::memcpy(out + k, packed, std::size_t(count) * sizeof(std::uint32_t));
         }
     }
 }
 
-// One entry point per target; `which` is a SimdKernel and `scalar` the same kernel in scalar form.
-// A run shorter than half a vector goes to the scalar kernel: the vector's fixed cost (the
-// divisions, square roots and gathers of every lane) is more than its few pixels' scalar cost
+// Calls body.template operator()<S, A, Bump>() for the kernel `which` names.
+template <class Body>
+HWY_INLINE void withKernel(int which, Body&& body) {
+    switch (SimdKernel(which)) {
+    case SimdKernel::FlatPlain: return body.template operator()<Shading::Flat, Albedo::Plain, false>();
+    case SimdKernel::FlatTextured: return body.template operator()<Shading::Flat, Albedo::Image, false>();
+    case SimdKernel::FlatProcedural: return body.template operator()<Shading::Flat, Albedo::Procedural, false>();
+    case SimdKernel::GouraudPlain: return body.template operator()<Shading::Gouraud, Albedo::Plain, false>();
+    case SimdKernel::GouraudTextured: return body.template operator()<Shading::Gouraud, Albedo::Image, false>();
+    case SimdKernel::GouraudProcedural: return body.template operator()<Shading::Gouraud, Albedo::Procedural, false>();
+    case SimdKernel::PhongPlain: return body.template operator()<Shading::Phong, Albedo::Plain, false>();
+    case SimdKernel::PhongTextured: return body.template operator()<Shading::Phong, Albedo::Image, false>();
+    case SimdKernel::PhongProcedural: return body.template operator()<Shading::Phong, Albedo::Procedural, false>();
+    case SimdKernel::PhongPlainBump: return body.template operator()<Shading::Phong, Albedo::Plain, true>();
+    case SimdKernel::PhongTexturedBump: return body.template operator()<Shading::Phong, Albedo::Image, true>();
+    case SimdKernel::PhongProceduralBump: return body.template operator()<Shading::Phong, Albedo::Procedural, true>();
+    }
+}
+
+// One entry point per target and form; `which` is a SimdKernel and `scalar` the same kernel in
+// scalar form. Fewer pixels than half a vector go to the scalar kernel: the vector's fixed cost
+// (the divisions, square roots and gathers of every lane) is more than their scalar cost
 // (sphere500-textured, whose triangles are a few pixels wide, shaded 2x slower without this on
-// AVX-512; interleaved bench runs with thresholds 0, 4, 8, 12, 16).
+// AVX-512; interleaved bench runs with thresholds 0, 4, 8, 12, 16). shadeTile gathers a
+// triangle's short runs from several rows into one list first (shortRunSimd).
 void shadeRunSimd(int which, ShadeRunFn scalar, const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd,
                   std::uint32_t* out, glm::vec2* uvOut) {
     if (xEnd - xBegin < int(hn::Lanes(D())) / 2) return scalar(in, t, y, xBegin, xEnd, out, uvOut);
-    switch (SimdKernel(which)) {
-    case SimdKernel::FlatPlain: return shadeRunT<Shading::Flat, Albedo::Plain, false>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::FlatTextured: return shadeRunT<Shading::Flat, Albedo::Image, false>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::FlatProcedural:
-        return shadeRunT<Shading::Flat, Albedo::Procedural, false>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::GouraudPlain:
-        return shadeRunT<Shading::Gouraud, Albedo::Plain, false>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::GouraudTextured:
-        return shadeRunT<Shading::Gouraud, Albedo::Image, false>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::GouraudProcedural:
-        return shadeRunT<Shading::Gouraud, Albedo::Procedural, false>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::PhongPlain: return shadeRunT<Shading::Phong, Albedo::Plain, false>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::PhongTextured:
-        return shadeRunT<Shading::Phong, Albedo::Image, false>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::PhongProcedural:
-        return shadeRunT<Shading::Phong, Albedo::Procedural, false>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::PhongPlainBump:
-        return shadeRunT<Shading::Phong, Albedo::Plain, true>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::PhongTexturedBump:
-        return shadeRunT<Shading::Phong, Albedo::Image, true>(in, t, y, xBegin, xEnd, out, uvOut);
-    case SimdKernel::PhongProceduralBump:
-        return shadeRunT<Shading::Phong, Albedo::Procedural, true>(in, t, y, xBegin, xEnd, out, uvOut);
-    }
+    withKernel(which, [&]<Shading S, Albedo A, bool Bump>() HWY_ATTR {
+        shadeT<S, A, Bump, false>(in, t, y, xBegin, nullptr, nullptr, xEnd - xBegin, out, uvOut);
+    });
 }
+
+void shadePixelsSimd(int which, ShadeRunFn scalar, const ShadeInputs& in, const Triangle& t, const std::int32_t* xs,
+                     const std::int32_t* ys, int n, std::uint32_t* out, glm::vec2* uvOut) {
+    if (n < int(hn::Lanes(D())) / 2) {
+        for (int k = 0; k < n; ++k) scalar(in, t, ys[k], xs[k], xs[k] + 1, out + k, uvOut ? uvOut + k : nullptr);
+        return;
+    }
+    withKernel(which, [&]<Shading S, Albedo A, bool Bump>() HWY_ATTR {
+        shadeT<S, A, Bump, true>(in, t, 0, 0, xs, ys, n, out, uvOut);
+    });
+}
+
+int shortRunSimd() { return int(hn::Lanes(D())); }
 
 }  // namespace HWY_NAMESPACE
 }  // namespace texview
@@ -295,6 +321,8 @@ HWY_AFTER_NAMESPACE();
 namespace texview {
 
 HWY_EXPORT(shadeRunSimd);
+HWY_EXPORT(shadePixelsSimd);
+HWY_EXPORT(shortRunSimd);
 
 namespace {
 constexpr Shading shadingOf(SimdKernel k) {
@@ -331,21 +359,34 @@ void dispatched(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int
     HWY_DYNAMIC_DISPATCH(shadeRunSimd)(int(K), scalar, in, t, y, xBegin, xEnd, out, uvOut);
 }
 
+template <SimdKernel K>
+void dispatchedPixels(const ShadeInputs& in, const Triangle& t, const std::int32_t* xs, const std::int32_t* ys, int n,
+                      std::uint32_t* out, glm::vec2* uvOut) {
+    static const ShadeRunFn scalar = selectScalarShadeKernel(shadingOf(K), kindOf(K), TexCoordMode::Perspective);
+    HWY_DYNAMIC_DISPATCH(shadePixelsSimd)(int(K), scalar, in, t, xs, ys, n, out, uvOut);
+}
+
+struct Entry {
+    ShadeRunFn run;
+    ShadePixelsFn pixels;
+};
+template <SimdKernel K>
+constexpr Entry entry() { return {&dispatched<K>, &dispatchedPixels<K>}; }
+
 template <SimdKernel Plain, SimdKernel Image, SimdKernel Procedural>
-ShadeRunFn byAlbedo(TexKind kind) {
+Entry byAlbedo(TexKind kind) {
     switch (kind) {
-    case TexKind::TriangleUv: return &dispatched<Image>;
-    case TexKind::Procedural: return &dispatched<Procedural>;
-    default: return &dispatched<Plain>;
+    case TexKind::TriangleUv: return entry<Image>();
+    case TexKind::Procedural: return entry<Procedural>();
+    default: return entry<Plain>();
     }
 }
-}  // namespace
 
-ShadeRunFn selectSimdShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
+Entry select(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
     // Per-vertex texture coordinates only in perspective mode; the per-pixel projections stay scalar.
     const bool supported = kind == TexKind::None || kind == TexKind::Procedural ||
                            (kind == TexKind::TriangleUv && mode == TexCoordMode::Perspective);
-    if (!supported) return nullptr;
+    if (!supported) return {nullptr, nullptr};
     using K = SimdKernel;
     switch (shading) {
     case Shading::Flat: return byAlbedo<K::FlatPlain, K::FlatTextured, K::FlatProcedural>(kind);
@@ -354,8 +395,19 @@ ShadeRunFn selectSimdShadeKernel(Shading shading, TexKind kind, TexCoordMode mod
         if (bumpPerPixel) return byAlbedo<K::PhongPlainBump, K::PhongTexturedBump, K::PhongProceduralBump>(kind);
         return byAlbedo<K::PhongPlain, K::PhongTextured, K::PhongProcedural>(kind);
     }
-    return nullptr;
+    return {nullptr, nullptr};
 }
+}  // namespace
+
+ShadeRunFn selectSimdShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
+    return select(shading, kind, mode, bumpPerPixel).run;
+}
+
+ShadePixelsFn selectSimdPixelsKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
+    return select(shading, kind, mode, bumpPerPixel).pixels;
+}
+
+int simdShortRun() { return HWY_DYNAMIC_DISPATCH(shortRunSimd)(); }
 
 }  // namespace texview
 #endif  // HWY_ONCE

@@ -17,5 +17,9 @@ enum class SimdKernel {
 // The SIMD kernel for a draw, or nullptr where only the scalar kernel exists (affine and
 // subdivided texture coordinates, the per-pixel projections).
 ShadeRunFn selectSimdShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
+// The same kernel over a list of pixels gathered from several rows (nullptr where there is none).
+ShadePixelsFn selectSimdPixelsKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
+// The vector length of the kernels the CPU runs: runs shorter than this fill no vector alone.
+int simdShortRun();
 
 }  // namespace texview
