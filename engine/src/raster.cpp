@@ -44,6 +44,40 @@ bool setupRasterTriangle(const glm::i64vec2 p[3], const float z[3], int width, i
     return true;
 }
 
+namespace {
+
+// The pixels k = 0, 1, ... of a row where E(k) = e + s*k >= 0, intersected with [lo, hi]
+// (both inclusive); lo > hi when none. Exact: the quotient comes from a double division and is
+// then corrected by evaluating E in integers, so rounding can never move a pixel in or out.
+inline void clipSpan(std::int64_t e, std::int64_t s, int& lo, int& hi) {
+    if (s == 0) {
+        if (e < 0) hi = lo - 1;
+        return;
+    }
+    if (s > 0) {
+        if (e >= 0) return;  // inside from k = 0 on
+        std::int64_t k = std::int64_t(std::ceil(double(-e) / double(s)));
+        while (k > 0 && e + s * (k - 1) >= 0) --k;
+        while (e + s * k < 0) ++k;
+        if (k > hi) hi = lo - 1; else lo = std::max(lo, int(k));
+    } else {
+        if (e < 0) {  // outside from k = 0 on
+            hi = lo - 1;
+            return;
+        }
+        std::int64_t k = std::int64_t(std::floor(double(e) / double(-s)));
+        while (e + s * (k + 1) >= 0) ++k;
+        while (k >= 0 && e + s * k < 0) --k;
+        if (k < lo) hi = lo - 1; else hi = std::min(hi, int(k));
+    }
+}
+
+// Bounding boxes at most this wide test each pixel's edges; wider ones find each row's covered
+// span first, so that the pixels outside a long thin triangle cost nothing.
+constexpr int kSpanWidth = 8;
+
+}  // namespace
+
 void rasterizeTile(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
                    std::size_t count, std::uint32_t idBase) {
     constexpr std::int64_t one = kSubpixelOne, half = kSubpixelOne / 2;
@@ -60,30 +94,40 @@ void rasterizeTile(const TileTarget& target, const RasterTriangle* triangles, co
         std::int64_t row2 = t.a[2] * px + t.b[2] * py + t.c[2];
         const std::int64_t sx0 = t.a[0] * one, sx1 = t.a[1] * one, sx2 = t.a[2] * one;
         const std::int64_t sy0 = t.b[0] * one, sy1 = t.b[1] * one, sy2 = t.b[2] * one;
-        float zRow = t.zx * (float(xs) + 0.5f) + t.zy * (float(ys) + 0.5f) + t.zc;
+        const bool spans = xe - xs > kSpanWidth;
 
         for (int y = ys; y < ye; ++y) {
-            std::int64_t e0 = row0, e1 = row1, e2 = row2;
-            float z = zRow;
+            // Depth straight from the plane at each pixel centre (no running sum), so a pixel's
+            // depth does not depend on where its tile or run starts.
+            const float zRow = t.zy * (float(y) + 0.5f) + t.zc;
             const std::size_t rowBase = std::size_t(y) * target.stride;
-            for (int x = xs; x < xe; ++x) {
-                if ((e0 | e1 | e2) >= 0) {
-                    const std::size_t i = rowBase + x;
-                    if (target.overdraw) ++target.overdraw[i];
-                    if (z < target.depth[i]) {
-                        target.depth[i] = z;
-                        target.triangleId[i] = idBase | id;
-                    }
+            const auto cover = [&](int x) {
+                const std::size_t i = rowBase + std::size_t(x);
+                if (target.overdraw) ++target.overdraw[i];
+                const float z = t.zx * (float(x) + 0.5f) + zRow;
+                if (z < target.depth[i]) {
+                    target.depth[i] = z;
+                    target.triangleId[i] = idBase | id;
                 }
-                e0 += sx0;
-                e1 += sx1;
-                e2 += sx2;
-                z += t.zx;
+            };
+            if (spans) {
+                int lo = 0, hi = xe - xs - 1;
+                clipSpan(row0, sx0, lo, hi);
+                clipSpan(row1, sx1, lo, hi);
+                clipSpan(row2, sx2, lo, hi);
+                for (int x = xs + lo; x <= xs + hi; ++x) cover(x);
+            } else {
+                std::int64_t e0 = row0, e1 = row1, e2 = row2;
+                for (int x = xs; x < xe; ++x) {
+                    if ((e0 | e1 | e2) >= 0) cover(x);
+                    e0 += sx0;
+                    e1 += sx1;
+                    e2 += sx2;
+                }
             }
             row0 += sy0;
             row1 += sy1;
             row2 += sy2;
-            zRow += t.zy;
         }
     }
 }

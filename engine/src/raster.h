@@ -29,7 +29,7 @@ struct RasterTriangle {
     // Edge i, opposite vertex i: E = a*X + b*Y + c at fixed-point pixel centres, >= 0 inside,
     // already biased by -1 on edges that are not top or left.
     std::int64_t a[3], b[3], c[3];
-    float zx, zy, zc;                      // window depth z = zx*(x+0.5) + zy*(y+0.5) + zc
+    float zx, zy, zc;                      // window depth z = zx*(x+0.5) + (zy*(y+0.5) + zc), in that order
 };
 
 // p[] in fixed point with orientation(p0,p1,p2) > 0. Returns false when no pixel can be covered.
