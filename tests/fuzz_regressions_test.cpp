@@ -40,3 +40,12 @@ TEST_CASE("bytes of the file in stb_image's reason are escaped, so the message i
     REQUIRE_FALSE(image);
     REQUIRE(image.error() == path + ": corrupt or truncated image (\\x9c\\xba\\xa6\\x0a PNG chunk not known)");
 }
+
+TEST_CASE("a corrupt progressive JPEG that underruns stb_image's bit reader is refused with one message", "[image][fuzz]") {
+    // stb_image 2.27 shifts by 32 on this file before it gives up (its bit count goes negative:
+    // upstream issue 1293, harmless, docs/fuzzing.md finding 6); the user gets the file named.
+    const std::string path = regression("image", "jpeg_prog_ac_code_bits_underflow.jpg");
+    const texview::Result<texview::Image> image = texview::loadImage(path);
+    REQUIRE_FALSE(image);
+    REQUIRE(image.error() == path + ": corrupt or truncated image (unknown marker)");
+}
