@@ -41,11 +41,13 @@ TEST_CASE("bytes of the file in stb_image's reason are escaped, so the message i
     REQUIRE(image.error() == path + ": corrupt or truncated image (\\x9c\\xba\\xa6\\x0a PNG chunk not known)");
 }
 
-TEST_CASE("a corrupt progressive JPEG that underruns stb_image's bit reader is refused with one message", "[image][fuzz]") {
-    // stb_image 2.27 shifts by 32 on this file before it gives up (its bit count goes negative:
-    // upstream issue 1293, harmless, docs/fuzzing.md finding 6); the user gets the file named.
-    const std::string path = regression("image", "jpeg_prog_ac_code_bits_underflow.jpg");
-    const texview::Result<texview::Image> image = texview::loadImage(path);
-    REQUIRE_FALSE(image);
-    REQUIRE(image.error() == path + ": corrupt or truncated image (unknown marker)");
+TEST_CASE("a JPEG scan that names a Huffman table no DHT segment defines is refused before stb_image decodes it", "[image][fuzz]") {
+    // stb_image 2.27 decodes such a scan with its uninitialised table: an index far outside its
+    // symbol array in one input, its bit count driven below zero (a shift by 32) in the other.
+    for (const char* name : {"jpeg_prog_ac_undefined_table.jpg", "jpeg_prog_ac_code_bits_underflow.jpg"}) {
+        const std::string path = regression("image", name);
+        const texview::Result<texview::Image> image = texview::loadImage(path);
+        REQUIRE_FALSE(image);
+        REQUIRE(image.error() == path + ": corrupt or truncated image (JPEG scan uses a Huffman table that no DHT segment defines)");
+    }
 }

@@ -103,18 +103,24 @@ const char* unsupportedFormat(const std::vector<unsigned char>& b) {
     return nullptr;
 }
 
-// stb_image 2.27 (Debian's libstb) trusts the symbol counts of a JPEG Huffman table: tables of
-// more than 256 symbols write past its arrays, in stbi_info as in the decoder (found by
-// fuzz/image_fuzz.cpp; upstream checks this from 2.28). Walk the markers as stb_image does and
-// find such a table first. Bytes past the end read as 0, as in stb_image.
-bool jpegHuffmanTableTooLarge(const std::vector<unsigned char>& b) {
+// Two flaws of stb_image 2.27 (Debian's libstb) in JPEG Huffman coding, both memory-safety bugs
+// found by fuzz/image_fuzz.cpp and both fixed upstream from 2.28:
+// - it trusts the symbol counts of a table: tables of more than 256 symbols write past its
+//   arrays, in stbi_info as in the decoder;
+// - a scan may name a Huffman table no DHT segment has defined; stb_image then decodes with the
+//   uninitialised table of its malloc'd decoder, whose offsets index its symbol array anywhere.
+// Walk the markers as stb_image does and find either first. Bytes past the end read as 0, as in
+// stb_image. Returns the reason, or nullptr.
+const char* jpegHuffmanProblem(const std::vector<unsigned char>& b) {
     // stb_image takes any run of 0xff bytes before the SOI marker (d8) as fill.
     const std::size_t size = b.size();
     std::size_t i = 0;
     while (i < size && b[i] == 0xff) ++i;
-    if (i == 0 || i == size || b[i] != 0xd8) return false;
+    if (i == 0 || i == size || b[i] != 0xd8) return nullptr;
     ++i;
     auto at = [&](std::size_t k) -> unsigned { return k < size ? b[k] : 0u; };
+    bool defined[2][4] = {};   // [DC, AC][table id]: a DHT segment has given it
+    bool progressive = false;  // SOF2: scans code either DC or AC coefficients
     bool entropyData = false;  // after a scan header: skip coded bytes up to the next marker
     while (i + 1 < size) {
         const unsigned m = b[i + 1];
@@ -122,6 +128,8 @@ bool jpegHuffmanTableTooLarge(const std::vector<unsigned char>& b) {
         if (entropyData && (m == 0x00 || (m >= 0xd0 && m <= 0xd7))) { i += 2; continue; }  // stuffing, restarts
         if (m == 0xd9 || m == 0xd8 || (m >= 0xd0 && m <= 0xd7) || m == 0x01) { i += 2; continue; }  // no length
         const std::size_t length = (std::size_t(at(i + 2)) << 8) | at(i + 3);
+        if (m == 0xc2) progressive = true;
+        if (m == 0xc0 || m == 0xc1) progressive = false;
         if (m == 0xc4) {
             long remaining = long(length) - 2;
             std::size_t p = i + 4;
@@ -130,15 +138,31 @@ bool jpegHuffmanTableTooLarge(const std::vector<unsigned char>& b) {
                 if ((q >> 4) > 1 || (q & 15) > 3) break;  // stb_image refuses the table itself
                 unsigned symbols = 0;
                 for (std::size_t k = 1; k <= 16; ++k) symbols += at(p + k);
-                if (symbols > 256) return true;
+                if (symbols > 256) return "JPEG Huffman table of more than 256 codes";
+                defined[q >> 4][q & 15] = true;
                 remaining -= long(17 + symbols);
                 p += 17 + symbols;
+            }
+        }
+        if (m == 0xda) {
+            // Ns, then (component, Td << 4 | Ta) per component, then Ss, Se, Ah << 4 | Al.
+            const unsigned components = at(i + 4);
+            const unsigned ss = at(i + 5 + 2 * components), ah = at(i + 7 + 2 * components) >> 4;
+            for (unsigned c = 0; c < components && c < 4; ++c) {
+                const unsigned tables = at(i + 6 + 2 * c), dc = tables >> 4, ac = tables & 15;
+                if (dc > 3 || ac > 3) break;  // stb_image refuses the scan itself
+                // Baseline scans decode both; a progressive DC scan its DC table (only the first
+                // pass; refinements read raw bits), a progressive AC scan its AC table.
+                const bool needsDc = progressive ? ss == 0 && ah == 0 : true;
+                const bool needsAc = progressive ? ss != 0 : true;
+                if ((needsDc && !defined[0][dc]) || (needsAc && !defined[1][ac]))
+                    return "JPEG scan uses a Huffman table that no DHT segment defines";
             }
         }
         entropyData = m == 0xda;
         i += 2 + length;
     }
-    return false;
+    return nullptr;
 }
 
 std::string checkSize(const std::string& path, long long w, long long h) {
@@ -191,8 +215,8 @@ Result<Image> loadImage(const std::string& path) {
 
     if (const char* format = unsupportedFormat(bytes))
         return Result<Image>::failure(name + ": " + format + " images are not supported (use PNG, JPEG, BMP or TGA)");
-    if (jpegHuffmanTableTooLarge(bytes))
-        return Result<Image>::failure(name + ": corrupt or truncated image (JPEG Huffman table of more than 256 codes)");
+    if (const char* problem = jpegHuffmanProblem(bytes))
+        return Result<Image>::failure(name + ": corrupt or truncated image (" + problem + ")");
     // Header first: refuse what is too big before allocating for it.
     int w = 0, h = 0, channels = 0;
     if (!stbi_info_from_memory(bytes.data(), len, &w, &h, &channels)) {
