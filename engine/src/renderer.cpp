@@ -209,8 +209,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         r[3] = std::min(r[1] + kTileSize, fc.height);
     };
 
-    const auto t1 = Clock::now();
-    s.pool.parallelFor(stats.threads, tileCount, [&](int tile) {
+    const auto rasterTile = [&](int tile) {
         int r[4];
         tileRect(tile, r);
         for (int y = r[1]; y < r[3]; ++y) {
@@ -225,10 +224,8 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
             rasterizeTile(target, s.batches[b].rasterTriangles.data(), bin.data(), bin.size(),
                           triangleIdBase(b));
         }
-    });
-    stats.rasterMs = msSince(t1);
+    };
 
-    const auto t2 = Clock::now();
     std::vector<ShadeInputs>& inputs = s.inputs;
     inputs.clear();
     for (const Batch& b : s.batches)
@@ -236,19 +233,45 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
                           std::max(1, rs.span)});
     // Debug views draw on black; the depth view stretches the frame's own depth range.
     const glm::vec3 bg = rs.debug == DebugView::None ? rs.background : glm::vec3(0);
-    const DebugViewFrame debugView = prepareDebugView(rs.debug, view.camera, fb);
     std::vector<std::size_t>& shadedPerTile = s.shadedPerTile;
     shadedPerTile.assign(std::size_t(tileCount), 0);
-    s.pool.parallelFor(stats.threads, tileCount, [&](int tile) {
+    const auto shadeOneTile = [&](int tile, const DebugViewFrame* debugView) {
         int r[4];
         tileRect(tile, r);
         const ShadeTarget target{r[0], r[1], r[2], r[3], fc.width, s.triangleId.data(), fb.color.data(),
                                  fb.objectId.data(), fb.uv.empty() ? nullptr : fb.uv.data(), packColor(bg)};
         shadedPerTile[std::size_t(tile)] = shadeTile(inputs.data(), kBatchShift, s.kernels.data(), target);
-        applyDebugView(debugView, r[0], r[1], r[2], r[3], s.triangleId.data(), fb);
-    });
+        if (debugView) applyDebugView(*debugView, r[0], r[1], r[2], r[3], s.triangleId.data(), fb);
+    };
+
+    const auto t1 = Clock::now();
+    if (rs.debug == DebugView::None || rs.debug == DebugView::Normals) {
+        // A tile's shading reads only that tile's depth and ids: rasterize and shade it in one go,
+        // while they are in this core's cache, with one barrier for both stages. The stage times
+        // split the wall time in proportion to the time the workers spent in each.
+        std::atomic<std::int64_t> rasterNs{0}, shadeNs{0};
+        s.pool.parallelFor(stats.threads, tileCount, [&](int tile) {
+            const auto a = Clock::now();
+            rasterTile(tile);
+            const auto b = Clock::now();
+            shadeOneTile(tile, nullptr);
+            const auto c = Clock::now();
+            rasterNs += std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
+            shadeNs += std::chrono::duration_cast<std::chrono::nanoseconds>(c - b).count();
+        });
+        const double both = msSince(t1), busy = double(rasterNs.load() + shadeNs.load());
+        stats.rasterMs = busy > 0 ? both * double(rasterNs.load()) / busy : 0;
+        stats.shadeMs = both - stats.rasterMs;
+    } else {
+        // The depth and overdraw views colour by frame-wide ranges: the whole frame's depth first.
+        s.pool.parallelFor(stats.threads, tileCount, rasterTile);
+        stats.rasterMs = msSince(t1);
+        const auto t2 = Clock::now();
+        const DebugViewFrame debugView = prepareDebugView(rs.debug, view.camera, fb);
+        s.pool.parallelFor(stats.threads, tileCount, [&](int tile) { shadeOneTile(tile, &debugView); });
+        stats.shadeMs = msSince(t2);
+    }
     for (std::size_t n : shadedPerTile) stats.pixelsShaded += n;
-    stats.shadeMs = msSince(t2);
     stats.totalMs = msSince(t0);
     return stats;
 }
