@@ -38,19 +38,27 @@ void Batch::emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2
         std::swap(uv[1], uv[2]);
         std::swap(p[1], p[2]);
     }
-    RasterTriangle rt;
+    // Both records are built where they are stored (a triangle is 224 bytes, and setup is
+    // store-bound on scenes of small triangles), and dropped again if it covers nothing.
     const float z[3] = {screen[g[0]].z, screen[g[1]].z, screen[g[2]].z};
-    if (!setupRasterTriangle(p, z, fc.width, fc.height, rt)) return;
+    RasterTriangle& rt = rasterTriangles.emplace_back();
+    if (!setupRasterTriangle(p, z, fc.width, fc.height, rt)) {
+        rasterTriangles.pop_back();
+        return;
+    }
 
     // Barycentric gradients from the unsnapped positions that 1/w and the attributes belong to:
     // snapping moves a vertex by up to 1/512 pixel, which a minified texture turns into texels.
-    Triangle t;
     const ScreenVertex &s0 = screen[g[0]], &s1 = screen[g[1]], &s2 = screen[g[2]];
     const double x0 = s0.x, y0 = s0.y;
     const double d1x = double(s1.x) - x0, d1y = double(s1.y) - y0;
     const double d2x = double(s2.x) - x0, d2y = double(s2.y) - y0;
     const double det = d1x * d2y - d2x * d1y;
-    if (det == 0) return;
+    if (det == 0) {
+        rasterTriangles.pop_back();
+        return;
+    }
+    Triangle& t = triangles.emplace_back();
     const double invDet = 1.0 / det;
     t.x0 = float(x0);
     t.y0 = float(y0);
@@ -74,9 +82,7 @@ void Batch::emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2
     t.flatDiffuse = flat.diffuse;
     t.flatSpecular = flat.specular;
 
-    const std::uint32_t id = std::uint32_t(triangles.size());
-    triangles.push_back(t);
-    rasterTriangles.push_back(rt);
+    const std::uint32_t id = std::uint32_t(triangles.size() - 1);
     for (int ty = rt.minY / kTileSize; ty <= rt.maxY / kTileSize; ++ty)
         for (int tx = rt.minX / kTileSize; tx <= rt.maxX / kTileSize; ++tx)
             bins[std::size_t(ty) * fc.tilesX + tx].push_back(id);
