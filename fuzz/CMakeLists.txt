@@ -17,11 +17,17 @@ foreach(name ${TEXVIEW_FUZZ_TARGETS})
   if(name STREQUAL "image")
     target_sources(${exe} PRIVATE stb_image_instrumented.cpp)
     target_link_libraries(${exe} PRIVATE texview::stb)
-    # stb_image's own code is third-party: keep its warnings out of ours. It passes a null
-    # buffer with length 0 to memcpy for an empty first IDAT chunk (a legal PNG): harmless, but
-    # UBSan's nonnull-attribute check stops on it, so that one check is off in this file only
-    # (docs/fuzzing.md, fuzz/regressions/image/png_empty_idat.png).
-    set_source_files_properties(stb_image_instrumented.cpp PROPERTIES COMPILE_OPTIONS "-w;-fno-sanitize=nonnull-attribute")
+    # stb_image's own code is third-party: keep its warnings out of ours. Two of UBSan's checks
+    # are off in this file only, each for a harmless report in Debian's stb_image 2.27 that no
+    # check of ours in front of it can prevent (docs/fuzzing.md, findings 4 and 9):
+    # - nonnull-attribute: memcpy of length 0 from a null buffer for an empty first IDAT chunk
+    #   (a legal PNG; fuzz/regressions/image/png_empty_idat.png);
+    # - shift-exponent: corrupt progressive AC data (an end-of-band run longer than the bits
+    #   left) drives the bit reader's count below zero and it shifts a byte by 32 or more
+    #   (upstream issue 1293, fixed in 2.28). The byte only feeds the pixels of the corrupt
+    #   file; no memory access depends on it (fuzz/regressions/image/jpeg_prog_ac_eob_run_past_data.jpg).
+    set_source_files_properties(stb_image_instrumented.cpp PROPERTIES COMPILE_OPTIONS
+      "-w;-fno-sanitize=nonnull-attribute;-fno-sanitize=shift-exponent")
   endif()
 
   # Every seed and every committed crash input must run clean.

@@ -51,3 +51,15 @@ TEST_CASE("a JPEG scan that names a Huffman table no DHT segment defines is refu
         REQUIRE(image.error() == path + ": corrupt or truncated image (JPEG scan uses a Huffman table that no DHT segment defines)");
     }
 }
+
+TEST_CASE("corrupt progressive AC data that outruns stb_image's bit reader still gives the declared image", "[image][fuzz]") {
+    // The scan's end-of-band run asks for more bits than are left: stb_image 2.27 shifts by 33
+    // (harmless, docs/fuzzing.md finding 9) and decodes garbage, as for any corrupt data. What
+    // the user gets is well formed: the 16x8 image the header declares.
+    const std::string path = regression("image", "jpeg_prog_ac_eob_run_past_data.jpg");
+    const texview::Result<texview::Image> image = texview::loadImage(path);
+    REQUIRE(image);
+    CHECK(image->width == 16);
+    CHECK(image->height == 8);
+    CHECK(image->rgba.size() == 16u * 8u * 4u);
+}
