@@ -35,10 +35,10 @@ if [ "${TEXVIEW_SKIP_SANITIZE:-0}" != 1 ]; then
   stage_done "tests (ASan + UBSan)"
 
   cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=Release -DTEXVIEW_TSAN=ON -DTEXVIEW_BUILD_APP=OFF >/dev/null
-  cmake --build build-tsan -j"$(nproc)" --target texview_tests
-  stage_done "build (ThreadSanitizer: engine, tests)"
+  cmake --build build-tsan -j"$(nproc)" --target texview_thread_tests
+  stage_done "build (ThreadSanitizer: engine, threads and golden tests)"
   echo "== multi-threaded renderer tests (ThreadSanitizer)"
-  (cd build-tsan && TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1" ./tests/texview_tests "[threads],[golden]")
+  (cd build-tsan && TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1" ./tests/texview_thread_tests "[threads],[golden]")
   stage_done "tests (ThreadSanitizer)"
 fi
 

@@ -8,13 +8,13 @@ target_link_libraries(texview_engine
 target_compile_definitions(texview_engine PRIVATE
   TEXVIEW_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets"
   GLM_FORCE_INLINE)
-# Sanitizer and fuzz builds also leave out the AVX-512 kernels: they are the same Highway source
-# as the SSE4 and AVX2 ones, which those builds still check, and the Release suite compares every
-# target with the scalar kernel bit for bit (tests/simd_test.cpp). It keeps ./test.sh in budget.
+# Sanitizer and fuzz builds compile only the baseline (SSE4) kernels: the AVX2 and AVX-512 ones
+# are the same Highway source with wider vectors, and the Release suite compares every target
+# with the scalar kernel bit for bit (tests/simd_test.cpp). Instrumented, each extra target cost
+# about a minute of shade_simd.cpp alone (2 min for SSE4 + AVX2 under GCC's ASan at -O1), on the
+# critical path of ./test.sh.
 set(TEXVIEW_HWY_DISABLED "HWY_SSSE3")
-if(TEXVIEW_SANITIZE OR TEXVIEW_TSAN)
-  set(TEXVIEW_HWY_DISABLED "(HWY_SSSE3|HWY_AVX3)")
-elseif(TEXVIEW_FUZZ)  # the fuzz targets read files and never shade: the baseline kernels suffice
+if(TEXVIEW_SANITIZE OR TEXVIEW_TSAN OR TEXVIEW_FUZZ)
   set(TEXVIEW_HWY_DISABLED "(HWY_SSSE3|HWY_AVX2|HWY_AVX3)")
 endif()
 target_compile_definitions(texview_engine PUBLIC GLM_ENABLE_EXPERIMENTAL

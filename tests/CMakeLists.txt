@@ -13,6 +13,16 @@ target_compile_definitions(texview_tests PRIVATE
 include(Catch)
 catch_discover_tests(texview_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
+# The ThreadSanitizer pass of test.sh runs only the multi-threaded renderer tests: a program of
+# their own, so that build compiles the engine and these files rather than every test and the study.
+if(TEXVIEW_TSAN)
+  add_executable(texview_thread_tests test_main.cpp support.cpp threads_test.cpp golden_test.cpp)
+  target_link_libraries(texview_thread_tests PRIVATE texview_engine Catch2::Catch2)
+  target_compile_definitions(texview_thread_tests PRIVATE
+    TEXVIEW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    TEXVIEW_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
+endif()
+
 # The steady-state frame allocates nothing: its own program, since it replaces operator new.
 add_executable(texview_alloc_test alloc/alloc_test.cpp)
 target_link_libraries(texview_alloc_test PRIVATE texview_engine)
