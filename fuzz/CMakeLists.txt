@@ -22,12 +22,13 @@ foreach(name ${TEXVIEW_FUZZ_TARGETS})
     # check of ours in front of it can prevent (docs/fuzzing.md, findings 4 and 9):
     # - nonnull-attribute: memcpy of length 0 from a null buffer for an empty first IDAT chunk
     #   (a legal PNG; fuzz/regressions/image/png_empty_idat.png);
-    # - shift-exponent: corrupt progressive AC data (an end-of-band run longer than the bits
+    # - shift (shift-exponent; GCC 12 ignores -fno-sanitize=shift-exponent, so the whole
+    #   shift group): corrupt progressive AC data (an end-of-band run longer than the bits
     #   left) drives the bit reader's count below zero and it shifts a byte by 32 or more
     #   (upstream issue 1293, fixed in 2.28). The byte only feeds the pixels of the corrupt
     #   file; no memory access depends on it (fuzz/regressions/image/jpeg_prog_ac_eob_run_past_data.jpg).
     set_source_files_properties(stb_image_instrumented.cpp PROPERTIES COMPILE_OPTIONS
-      "-w;-fno-sanitize=nonnull-attribute;-fno-sanitize=shift-exponent")
+      "-w;-fno-sanitize=nonnull-attribute;-fno-sanitize=shift")
   endif()
 
   # Every seed and every committed crash input must run clean.
