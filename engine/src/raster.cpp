@@ -68,7 +68,7 @@ inline void clipSpan(std::int64_t e, std::int64_t s, int& lo, int& hi) {
         std::int64_t k = std::int64_t(std::floor(double(e) / double(-s)));
         while (e + s * (k + 1) >= 0) ++k;
         while (k >= 0 && e + s * k < 0) --k;
-        if (k < lo) hi = lo - 1; else hi = std::min(hi, int(k));
+        if (k < lo) hi = lo - 1; else hi = int(std::min<std::int64_t>(hi, k));  // k may exceed an int
     }
 }
 

@@ -107,6 +107,18 @@ HWY_INLINE VI packColor(D d, V3 c) {
                   hn::Or(hn::ShiftLeft<16>(byte(c.z)), hn::Set(di, std::int32_t(0xff000000u))));
 }
 
+// A vector triple computed lane by lane with scalar code: f(i) for the lanes i < count, zero in
+// the lanes past the end of the pixels.
+template <class F>
+HWY_INLINE V3 fromLanes(D d, int count, F&& f) {
+    HWY_ALIGN float x[kMaxLanes], y[kMaxLanes], z[kMaxLanes];
+    for (int i = 0; i < int(hn::Lanes(d)); ++i) {
+        const glm::vec3 c = i < count ? f(i) : glm::vec3(0);
+        x[i] = c.x, y[i] = c.y, z[i] = c.z;
+    }
+    return {hn::Load(d, x), hn::Load(d, y), hn::Load(d, z)};
+}
+
 // What a kernel's albedo comes from.
 enum class Albedo { Plain, Image, Procedural };
 
@@ -143,7 +155,6 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
 
     HWY_ALIGN float pox[kMaxLanes], poy[kMaxLanes], poz[kMaxLanes];  // object-space point, lane by lane
     HWY_ALIGN float ua[kMaxLanes], va[kMaxLanes], dx0[kMaxLanes], dx1[kMaxLanes], dy0[kMaxLanes], dy1[kMaxLanes];
-    HWY_ALIGN float ar[kMaxLanes], ag[kMaxLanes], ab[kMaxLanes];
     HWY_ALIGN std::int32_t packed[kMaxLanes];
 
     for (int k = 0; k < n; k += lanes) {
@@ -191,13 +202,9 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
                 hn::Store(dvx, d, dx1);
                 hn::Store(duy, d, dy0);
                 hn::Store(dvy, d, dy1);
-                for (int i = 0; i < count; ++i) {
-                    const glm::vec2 uv(ua[i], va[i]);
-                    const glm::vec3 c = mat.color * st.texture->sample(in.filter, uv, {dx0[i], dx1[i]}, {dy0[i], dy1[i]});
-                    ar[i] = c.x, ag[i] = c.y, ab[i] = c.z;
-                }
-                for (int i = count; i < lanes; ++i) ar[i] = ag[i] = ab[i] = 0;
-                albedo = {hn::Load(d, ar), hn::Load(d, ag), hn::Load(d, ab)};
+                albedo = fromLanes(d, count, [&](int i) HWY_ATTR {
+                    return mat.color * st.texture->sample(in.filter, {ua[i], va[i]}, {dx0[i], dx1[i]}, {dy0[i], dy1[i]});
+                });
             }
         }
 
@@ -208,12 +215,9 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
             hn::Store(po.z, d, poz);
         }
         if constexpr (A == Albedo::Procedural) {
-            for (int i = 0; i < count; ++i) {
-                const glm::vec3 c = mat.color * evalProcedural(st.procedural, {pox[i], poy[i], poz[i]});
-                ar[i] = c.x, ag[i] = c.y, ab[i] = c.z;
-            }
-            for (int i = count; i < lanes; ++i) ar[i] = ag[i] = ab[i] = 0;
-            albedo = {hn::Load(d, ar), hn::Load(d, ag), hn::Load(d, ab)};
+            albedo = fromLanes(d, count, [&](int i) HWY_ATTR {
+                return mat.color * evalProcedural(st.procedural, {pox[i], poy[i], poz[i]});
+            });
         }
 
         V3 diffuse, specular;
@@ -232,12 +236,10 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
                 hn::Store(n.x, d, nx);
                 hn::Store(n.y, d, ny);
                 hn::Store(n.z, d, nz);
-                for (int i = 0; i < count; ++i) {
+                n = fromLanes(d, count, [&](int i) HWY_ATTR {
                     const glm::vec3 g = st.normalFromObject * bumpGradient({pox[i], poy[i], poz[i]}, st.bumpFrequency);
-                    const glm::vec3 b = perturbNormal({nx[i], ny[i], nz[i]}, g, st.bumpAmplitude);
-                    nx[i] = b.x, ny[i] = b.y, nz[i] = b.z;
-                }
-                n = {hn::Load(d, nx), hn::Load(d, ny), hn::Load(d, nz)};
+                    return perturbNormal({nx[i], ny[i], nz[i]}, g, st.bumpAmplitude);
+                });
             }
             const V3 lp = set3(d, lc.lightPosition), eye = set3(d, lc.eye);
             const V3 l = unitOr3(d, {hn::Sub(lp.x, p.x), hn::Sub(lp.y, p.y), hn::Sub(lp.z, p.z)}, n);
@@ -287,11 +289,11 @@ HWY_INLINE void withKernel(int which, Body&& body) {
 }
 
 // One entry point per target and form; `which` is a SimdKernel and `scalar` the same kernel in
-// scalar form. Fewer pixels than half a vector go to the scalar kernel: the vector's fixed cost
+// scalar form. A run of fewer pixels than half a vector goes to the scalar kernel: the vector's fixed cost
 // (the divisions, square roots and gathers of every lane) is more than their scalar cost
 // (sphere500-textured, whose triangles are a few pixels wide, shaded 2x slower without this on
 // AVX-512; interleaved bench runs with thresholds 0, 4, 8, 12, 16). shadeTile gathers a
-// triangle's short runs from several rows into one list first (shortRunSimd).
+// triangle's short runs from several rows into one list first (shadePixelsSimd).
 void shadeRunSimd(int which, ShadeRunFn scalar, const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd,
                   std::uint32_t* out, glm::vec2* uvOut) {
     if (xEnd - xBegin < int(hn::Lanes(D())) / 2) return scalar(in, t, y, xBegin, xEnd, out, uvOut);
@@ -300,12 +302,10 @@ void shadeRunSimd(int which, ShadeRunFn scalar, const ShadeInputs& in, const Tri
     });
 }
 
-void shadePixelsSimd(int which, ShadeRunFn scalar, const ShadeInputs& in, const Triangle& t, const std::int32_t* xs,
-                     const std::int32_t* ys, int n, std::uint32_t* out, glm::vec2* uvOut) {
-    if (n < int(hn::Lanes(D())) / 2) {
-        for (int k = 0; k < n; ++k) scalar(in, t, ys[k], xs[k], xs[k] + 1, out + k, uvOut ? uvOut + k : nullptr);
-        return;
-    }
+// Every list in vectors: shadeTile shades a triangle's short runs one by one instead when, all
+// together, they would not fill half a vector.
+void shadePixelsSimd(int which, const ShadeInputs& in, const Triangle& t, const std::int32_t* xs, const std::int32_t* ys,
+                     int n, std::uint32_t* out, glm::vec2* uvOut) {
     withKernel(which, [&]<Shading S, Albedo A, bool Bump>() HWY_ATTR {
         shadeT<S, A, Bump, true>(in, t, 0, 0, xs, ys, n, out, uvOut);
     });
@@ -362,8 +362,7 @@ void dispatched(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int
 template <SimdKernel K>
 void dispatchedPixels(const ShadeInputs& in, const Triangle& t, const std::int32_t* xs, const std::int32_t* ys, int n,
                       std::uint32_t* out, glm::vec2* uvOut) {
-    static const ShadeRunFn scalar = selectScalarShadeKernel(shadingOf(K), kindOf(K), TexCoordMode::Perspective);
-    HWY_DYNAMIC_DISPATCH(shadePixelsSimd)(int(K), scalar, in, t, xs, ys, n, out, uvOut);
+    HWY_DYNAMIC_DISPATCH(shadePixelsSimd)(int(K), in, t, xs, ys, n, out, uvOut);
 }
 
 struct Entry {
