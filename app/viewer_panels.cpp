@@ -218,7 +218,11 @@ void Viewer::drawEditor() {
                 markDirty();
             }
         }
-        ImGui::TextDisabled("the engine uses %d segments", selectedSegmentsUsed);
+        if (selectedSegmentsUsed.rows > 1)
+            ImGui::TextDisabled("the engine uses %d segments x %d rows", selectedSegmentsUsed.segments,
+                                selectedSegmentsUsed.rows);
+        else
+            ImGui::TextDisabled("the engine uses %d segments", selectedSegmentsUsed.segments);
     }
 
     if (ImGui::CollapsingHeader("Material", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -463,6 +467,9 @@ void Viewer::drawViewPanel() {
         std::snprintf(overlay, sizeof overlay, "upload + UI + present ms");
         ImGui::PlotLines("##present", presentMs.data(), int(presentMs.size()), 0, overlay, 0, FLT_MAX, graph);
         ImGui::Text("triangles in %zu, drawn %zu", stats.trianglesIn, stats.trianglesDrawn);
+        if (stats.lodTolerancePx > scene.render.lodTolerancePx)
+            ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "auto tessellation coarsened to %.1f px: over %.0f triangles a pixel",
+                               stats.lodTolerancePx, double(kAutoTrianglesPerPixel));
         ImGui::Text("pixels shaded %zu", stats.pixelsShaded);
         ImGui::Text("render %dx%d, %d threads", fb.width, fb.height, stats.threads);
     }

@@ -10,6 +10,7 @@
 
 #include <texview/camera_path.h>
 #include <texview/framebuffer.h>
+#include <texview/mesh.h>
 #include <texview/renderer.h>
 #include <texview/scene.h>
 
@@ -62,7 +63,7 @@ struct Viewer {
     Framebuffer fb;
     FrameStats stats;
     FrameView frameView;
-    int selectedSegmentsUsed = 0;  // tessellation the engine used for the selection
+    Tessellation selectedSegmentsUsed;  // tessellation the engine used for the selection
     std::string titleShown;
     ReferenceView compare;         // reference view (F5) and split view (F6)
 

@@ -68,28 +68,35 @@ TEST_CASE("sphere: SPEC parametrisation, outward normals, closed", "[mesh]") {
     }
 }
 
-TEST_CASE("cylinder: radius 1, z in [-1,1], capped, hard rims", "[mesh]") {
-    const Mesh m = buildMesh(Shape::Cylinder, 24);
-    CHECK(m.triangleCount() == 24u * 2u + 2u * 24u);
-    CHECK(watertight(m));
-    CHECK(inwardFaces(m) == 0);
-    std::size_t capVertices = 0, sideVertices = 0;
-    for (std::size_t i = 0; i < m.positions.size(); ++i) {
-        const glm::vec3 p = m.positions[i], n = m.normals[i];
-        if (std::abs(n.z) == 1) {
-            ++capVertices;
-            REQUIRE(p.z == n.z);
-            REQUIRE(m.uvs[i].x == Approx((p.x + 1) / 2));
-            REQUIRE(m.uvs[i].y == Approx((p.y + 1) / 2));
-        } else {
-            ++sideVertices;
-            REQUIRE(n.z == 0);
-            REQUIRE(std::hypot(p.x, p.y) == Approx(1));
-            REQUIRE(m.uvs[i].y == Approx((p.z + 1) / 2));
+TEST_CASE("cylinder: radius 1, z in [-1,1], capped, hard rims, rows along the axis", "[mesh]") {
+    for (const int rows : {1, 5}) {
+        INFO("rows " << rows);
+        const Mesh m = buildMesh(Shape::Cylinder, 24, rows);
+        CHECK(m.triangleCount() == 24u * 2u * std::size_t(rows) + 2u * 24u);
+        CHECK(watertight(m));
+        CHECK(inwardFaces(m) == 0);
+        std::size_t capVertices = 0, sideVertices = 0;
+        for (std::size_t i = 0; i < m.positions.size(); ++i) {
+            const glm::vec3 p = m.positions[i], n = m.normals[i];
+            if (std::abs(n.z) == 1) {
+                ++capVertices;
+                REQUIRE(p.z == n.z);
+                REQUIRE(m.uvs[i].x == Approx((p.x + 1) / 2));
+                REQUIRE(m.uvs[i].y == Approx((p.y + 1) / 2));
+            } else {
+                ++sideVertices;
+                REQUIRE(n.z == 0);
+                REQUIRE(std::hypot(p.x, p.y) == Approx(1));
+                REQUIRE(m.uvs[i].y == Approx((p.z + 1) / 2));
+            }
         }
+        CHECK(capVertices == 2u * 25u);  // each cap: centre + ring, apart from the side's rim vertices
+        CHECK(sideVertices == std::size_t(rows + 1) * 25u);
     }
-    CHECK(capVertices == 2u * 25u);   // each cap: centre + ring, apart from the side's rim vertices
-    CHECK(sideVertices == 2u * 25u);
+    // One row is the SPEC §2 mesh, vertex for vertex.
+    const Mesh spec = buildMesh(Shape::Cylinder, 24), one = buildMesh(Shape::Cylinder, 24, 1);
+    CHECK(spec.positions == one.positions);
+    CHECK(spec.indices == one.indices);
 }
 
 TEST_CASE("cube: [-1,1]^3, segments x segments quads per face, SPEC face uv axes", "[mesh]") {
@@ -169,7 +176,7 @@ TEST_CASE("segments auto: the smallest cached level whose projected error is und
     const float focal = 360.0f / std::tan(glm::radians(30.0f));
     const auto at = [&](float dist) {
         o.position = s.camera.position + glm::vec3(0, dist, 0);
-        return segmentsFor(o, viewOf(s), s.render);
+        return segmentsFor(o, viewOf(s), s.render).segments;
     };
     // Untextured under Phong only the silhouette counts: the sagitta of a facet, (2 pi / n)^2 / 8 for
     // a unit sphere, seen from the nearest point of the surface (dist - 1).
@@ -218,16 +225,104 @@ TEST_CASE("segments auto: the smallest cached level whose projected error is und
     o.shape = Shape::Plane;
     o.scale = {10, 10, 1};
     o.position = s.camera.position + glm::vec3(0, 10, -2);
-    CHECK(segmentsFor(o, viewOf(s), s.render) == 1);
+    CHECK(segmentsFor(o, viewOf(s), s.render).segments == 1);
     s.render.shading = Shading::Gouraud;
-    const int closeFace = segmentsFor(o, viewOf(s), s.render);
+    const int closeFace = segmentsFor(o, viewOf(s), s.render).segments;
     CHECK(closeFace > 4);
     o.position = s.camera.position + glm::vec3(0, 150, -2);
-    CHECK(segmentsFor(o, viewOf(s), s.render) < closeFace);
+    CHECK(segmentsFor(o, viewOf(s), s.render).segments < closeFace);
     o.shape = Shape::Cube;
     s.render.shading = Shading::Phong;
-    CHECK(segmentsFor(o, viewOf(s), s.render) == 1);
+    CHECK(segmentsFor(o, viewOf(s), s.render).segments == 1);
+
+    // Flat shading holds one colour per facet: the facet itself must be under 2 * tolerance pixels
+    // on screen, so a sphere seen at 12 gets about its circumference in pixels, far more than
+    // Gouraud needs; a far one fewer.
+    o.shape = Shape::Sphere;
+    o.scale = glm::vec3(1);
+    s.render.shading = Shading::Gouraud;
+    const int gouraud = at(12);
+    s.render.shading = Shading::Flat;
+    const int flat = at(12);
+    CHECK(flat > gouraud);
+    CHECK(float(flat) >= glm::two_pi<float>() * focal / 11.0f / (2 * s.render.lodTolerancePx));
+    CHECK(at(48) < flat);
+    o.material.kd = o.material.ks = 0;  // ambient alone: one colour everywhere, only the silhouette counts
+    CHECK(at(12) == plain);
+    o.material = Material{};
+
+    // A cylinder is straight along its axis: one row under Phong, rows under Gouraud where a bump
+    // or the highlight varies along it, and more for a bump than for the lighting alone.
+    o.shape = Shape::Cylinder;
+    o.scale = {1, 1, 3};
+    o.position = s.camera.position + glm::vec3(0, 6, 0);
+    s.render.shading = Shading::Phong;
+    CHECK(segmentsFor(o, viewOf(s), s.render).rows == 1);
+    s.render.shading = Shading::Gouraud;
+    const int lightingRows = segmentsFor(o, viewOf(s), s.render).rows;
+    CHECK(lightingRows > 1);
+    o.bump.amplitude = 0.3f;
+    o.bump.frequency = 6;
+    CHECK(segmentsFor(o, viewOf(s), s.render).rows > lightingRows);
+    o.bump = Bump{};
+    o.scale = glm::vec3(1);
+    s.render.shading = Shading::Phong;
     o.autoSegments = false;
     o.segments = 7;
-    CHECK(segmentsFor(o, viewOf(s), s.render) == 7);
+    CHECK(segmentsFor(o, viewOf(s), s.render) == Tessellation{7, 1});
+}
+
+TEST_CASE("triangleCount(shape, tessellation) is the built mesh's", "[mesh][lod]") {
+    for (const Shape shape : {Shape::Sphere, Shape::Cylinder, Shape::Cube, Shape::Plane})
+        for (const int n : {1, 3, 8, 33})
+            for (const int rows : {1, 4}) {
+                INFO("shape " << int(shape) << ", segments " << n << ", rows " << rows);
+                CHECK(triangleCount(shape, {n, rows}) == buildMesh(shape, n, rows).triangleCount());
+            }
+}
+
+TEST_CASE("tessellateFrame: auto objects are coarsened together to the frame's triangle budget", "[mesh][lod]") {
+    Scene s;
+    s.render.width = 320;
+    s.render.height = 180;
+    s.render.shading = Shading::Gouraud;
+    s.camera.position = {0, -16, 0};
+    s.camera.target = {0, 0, 0};
+    s.camera.up = {0, 0, 1};
+    for (int i = 0; i < 100; ++i) {  // a 10 x 10 wall of spheres filling the view
+        Object o;
+        o.shape = Shape::Sphere;
+        o.autoSegments = true;
+        o.position = {float(i % 10) * 2.2f - 9.9f, 0, float(i / 10) * 2.2f - 9.9f};
+        s.objects.push_back(o);
+    }
+    const View view = viewOf(s);
+    const auto autoTriangles = [&](const FrameTessellation& f) {
+        double n = 0;
+        for (std::size_t i = 0; i < s.objects.size(); ++i) n += double(triangleCount(s.objects[i].shape, f.objects[i]));
+        return n;
+    };
+    const double budget = double(kAutoTrianglesPerPixel) * view.width * view.height;
+    // Under Gouraud the wall fits: every object gets its own segmentsFor, at the scene's tolerance.
+    FrameTessellation f = tessellateFrame(s, view);
+    CHECK(f.tolerancePx == s.render.lodTolerancePx);
+    CHECK(autoTriangles(f) <= budget);
+    for (std::size_t i = 0; i < s.objects.size(); ++i) CHECK(f.objects[i] == segmentsFor(s.objects[i], view, s.render));
+    // Flat shading asks for facets of a pixel: over budget, so the tolerance doubles until it fits.
+    s.render.shading = Shading::Flat;
+    double wanted = 0;
+    for (const Object& o : s.objects) wanted += double(triangleCount(o.shape, segmentsFor(o, view, s.render)));
+    REQUIRE(wanted > budget);
+    f = tessellateFrame(s, view);
+    CHECK(f.tolerancePx > s.render.lodTolerancePx);
+    CHECK(autoTriangles(f) <= budget);
+    RenderSettings looser = s.render;
+    looser.lodTolerancePx = f.tolerancePx / 2;  // the step before did not fit
+    double before = 0;
+    for (const Object& o : s.objects) before += double(triangleCount(o.shape, segmentsFor(o, view, looser)));
+    CHECK(before > budget);
+    // Fixed counts are the scene's own, whatever the budget.
+    s.objects[0].autoSegments = false;
+    s.objects[0].segments = 7;
+    CHECK(tessellateFrame(s, view).objects[0] == Tessellation{7, 1});
 }

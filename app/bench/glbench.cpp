@@ -286,7 +286,7 @@ struct GlBench::Impl {
     GLuint fbo = 0, colorBuffer = 0, depthBuffer = 0;
     int targetWidth = 0, targetHeight = 0;
     GLuint samplers[3] = {0, 0, 0};  // indexed by Filter
-    std::map<std::pair<int, int>, GpuMesh> meshes;
+    std::map<std::pair<int, Tessellation>, GpuMesh> meshes;
     std::map<std::string, GLuint> textures;  // key: resolved path, or "\0" + name for a placeholder
     std::map<int, Program> programs;
     std::set<std::string> reported;
@@ -297,7 +297,7 @@ struct GlBench::Impl {
     void warnOnce(const std::string& m) {
         if (reported.insert(m).second) messages.push_back(m);
     }
-    const GpuMesh& mesh(Shape shape, int segments);
+    const GpuMesh& mesh(Shape shape, Tessellation tessellation);
     GLuint texture(const std::string& name, const std::string& sceneDir);
     Result<const Program*> program(Shading shading, TexCode tex);
     std::string resizeTarget(int width, int height);
@@ -323,10 +323,10 @@ GlBench::Impl::~Impl() {
     glfwTerminate();
 }
 
-const GpuMesh& GlBench::Impl::mesh(Shape shape, int segments) {
-    const auto key = std::make_pair(int(shape), segments);
+const GpuMesh& GlBench::Impl::mesh(Shape shape, Tessellation tessellation) {
+    const auto key = std::make_pair(int(shape), tessellation);
     if (auto it = meshes.find(key); it != meshes.end()) return it->second;
-    const Mesh m = buildMesh(shape, segments);
+    const Mesh m = buildMesh(shape, tessellation.segments, tessellation.rows);
     // Interleaved position, normal, uv: 8 floats a vertex.
     std::vector<float> vertices;
     vertices.reserve(m.positions.size() * 8);
@@ -457,8 +457,12 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     const int filter = std::clamp(int(rs.filter), 0, 2);
     std::size_t trianglesIn = 0;
     GLuint current = 0;
-    for (const Object& o : scene.objects) {
-        const GpuMesh& m = mesh(o.shape, segmentsFor(o, viewOf(scene), scene.render));
+    const FrameTessellation tessellation = tessellateFrame(scene, viewOf(scene));
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Object& o = scene.objects[i];
+        Tessellation t = tessellation.objects[i];
+        t.segments = std::min(t.segments, maxSegments(o.shape));  // as the engine caps it
+        const GpuMesh& m = mesh(o.shape, t);
         trianglesIn += m.triangles;
         const Placement place = placeObject(o, frustum, eye);
         if (!place.visible) continue;  // degenerate or off screen, as the engine skips it

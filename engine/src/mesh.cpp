@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <limits>
 
 namespace texview {
 namespace {
@@ -43,22 +44,26 @@ Mesh sphere(int segments) {
     return m;
 }
 
-// Radius 1, z in [-1,1]; the side and each cap have their own vertices so the rims stay hard.
-Mesh cylinder(int segments) {
+// Radius 1, z in [-1,1], the side cut into `rows` along z; the side and each cap have their own
+// vertices so the rims stay hard.
+Mesh cylinder(int segments, int rows) {
     Mesh m;
     const int n = segments;
     for (int j = 0; j <= n; ++j) {
         const float b = glm::two_pi<float>() * float(j) / float(n);
         const glm::vec3 radial{std::cos(b), std::sin(b), 0};
         const float u = float(j) / float(n);
-        addVertex(m, radial + glm::vec3(0, 0, -1), radial, {u, 0});
-        addVertex(m, radial + glm::vec3(0, 0, 1), radial, {u, 1});
+        for (int i = 0; i <= rows; ++i) {
+            const float v = float(i) / float(rows);
+            addVertex(m, radial + glm::vec3(0, 0, 2 * v - 1), radial, {u, v});
+        }
     }
-    for (int j = 0; j < n; ++j) {
-        const std::uint32_t b0 = 2 * j, t0 = b0 + 1, b1 = b0 + 2, t1 = b0 + 3;
-        addTriangle(m, b0, b1, t1);
-        addTriangle(m, b0, t1, t0);
-    }
+    const auto at = [&](int j, int i) { return std::uint32_t(j * (rows + 1) + i); };
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < rows; ++i) {
+            addTriangle(m, at(j, i), at(j + 1, i), at(j + 1, i + 1));
+            addTriangle(m, at(j, i), at(j + 1, i + 1), at(j, i + 1));
+        }
     for (float z : {1.0f, -1.0f}) {
         const glm::vec3 normal{0, 0, z};
         const std::uint32_t centre = std::uint32_t(m.positions.size());
@@ -148,10 +153,10 @@ Placement placeObject(const Object& object, const Frustum& frustum, glm::vec3 ey
     return p;
 }
 
-Mesh buildMesh(Shape shape, int segments) {
+Mesh buildMesh(Shape shape, int segments, int rows) {
     switch (shape) {
     case Shape::Sphere: return sphere(std::max(3, segments));
-    case Shape::Cylinder: return cylinder(std::max(3, segments));
+    case Shape::Cylinder: return cylinder(std::max(3, segments), std::max(1, rows));
     case Shape::Cube: return cube(std::max(1, segments));
     case Shape::Plane: return plane(std::max(1, segments));
     }
@@ -206,9 +211,13 @@ constexpr int kFlatLevels[] = {1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128
 // shift of the texture and of the interpolated normal across the facet. Seen from the nearest
 // point of the surface (d, at least the near plane: close-ups and near cuts), that is
 // c^2 / (8 L) * f / d pixels, f the focal length in pixels; the smallest L of the terms that apply
-// bounds c, and c gives the segment count.
-int segmentsFor(const Object& o, const View& view, const RenderSettings& render) {
-    if (!o.autoSegments) return o.segments;
+// bounds c, and c gives the segment count. Flat shading holds one colour per facet, a
+// first-order error: the lighting is shifted by up to c / 2 whatever L is, so under it the
+// facet itself may be only 2 * tolerance pixels across (on screen, so a far object stays cheap).
+// A cylinder is straight along its axis: its rows answer only the terms that do not come from
+// its curvature.
+Tessellation segmentsFor(const Object& o, const View& view, const RenderSettings& render) {
+    if (!o.autoSegments) return {o.segments, 1};
     const bool curved = o.shape == Shape::Sphere || o.shape == Shape::Cylinder;
     const glm::mat4 worldFromObj = worldFromObject(o);
     const glm::mat3 linear(worldFromObj);
@@ -219,22 +228,32 @@ int segmentsFor(const Object& o, const View& view, const RenderSettings& render)
     const float near = std::max(view.camera.near, 1e-6f);
     const float d = std::max(near, nearestDistance(o, worldFromObj, view.camera.position));
     const bool textured = render.textures && o.texture.type != TextureType::None;
+    const bool lit = o.material.kd > 0 || o.material.ks > 0;
 
-    // 1 / L for each error the tessellation controls (0: that error does not shrink with it).
-    float inverseFeature = 0;
+    // 1 / L for each error the tessellation controls (0: that error does not shrink with it):
+    // `around` the curved direction (or across a flat face), `along` a cylinder's axis.
+    float around = 0, along = 0;
+    const auto both = [&](float inverseFeature) {
+        around = std::max(around, inverseFeature);
+        along = std::max(along, inverseFeature);
+    };
     // Silhouette; a texture shifts across an oblique facet by a few sagittas (3: measured on the
     // 500 textured spheres of SPEC §7, where 2 left auto 3.6 dB under 32 segments, docs/study.md).
-    if (curved) inverseFeature = (textured ? 3.0f : 1.0f) / radius;
-    if (render.shading == Shading::Gouraud) {
+    if (curved) around = (textured ? 3.0f : 1.0f) / radius;
+    if (render.shading == Shading::Gouraud && lit) {
         // Lighting interpolated linearly: the highlight is about 1/sqrt(shininess) radians wide,
         // on a curved surface radius/sqrt(shininess); on a flat one the view direction (and so
         // the half vector) turns over about twice the distance to the eye.
         const float sharp = o.material.ks > 0 ? std::sqrt(std::max(1.0f, o.material.shininess)) : 1.0f;
-        inverseFeature = std::max(inverseFeature, sharp * ((curved ? 1.0f / radius : 0.0f) + 1.0f / (2.0f * d)));
+        around = std::max(around, sharp * ((curved ? 1.0f / radius : 0.0f) + 1.0f / (2.0f * d)));
+        along = std::max(along, sharp / (2.0f * d));
         // A bump lit per vertex: its bumps are about 1/frequency object units across.
-        if (o.bump.amplitude > 0) inverseFeature = std::max(inverseFeature, 4.0f * o.bump.frequency / radius);
+        if (o.bump.amplitude > 0) {
+            around = std::max(around, 4.0f * o.bump.frequency / radius);
+            along = std::max(along, 4.0f * o.bump.frequency / glm::length(linear[2]));
+        }
     }
-    if (textured && render.texcoords == TexCoordMode::Affine) inverseFeature = std::max(inverseFeature, 2.0f / d);
+    if (textured && render.texcoords == TexCoordMode::Affine) both(2.0f / d);
     if (curved) {
         // The near plane cuts a curved shape along a curve much tighter than the shape: on a sphere
         // a circle of radius sqrt(R^2 - p^2), p the plane's distance from the centre. It is drawn
@@ -246,21 +265,67 @@ int segmentsFor(const Object& o, const View& view, const RenderSettings& render)
         const float p = glm::dot(glm::vec3(worldFromObj[3]) - view.camera.position, forward) - near;
         if (std::fabs(p) < bound) {
             const float cut = std::sqrt(bound * bound - p * p);
-            if (cut * focalPx / near > render.lodTolerancePx) inverseFeature = std::max(inverseFeature, 1.0f / cut);
+            if (cut * focalPx / near > render.lodTolerancePx) around = std::max(around, 1.0f / cut);
         }
     }
 
-    const int* levels = curved ? kCurvedLevels : kFlatLevels;
-    const int count = curved ? int(std::size(kCurvedLevels)) : int(std::size(kFlatLevels));
-    if (inverseFeature <= 0) return levels[0];
-    // c^2 / 8 * inverseFeature * f / d <= tolerance.
-    const float maxFacet = std::sqrt(8.0f * render.lodTolerancePx * d / (inverseFeature * focalPx));
+    // The largest facet, world units, that keeps each error under the tolerance:
+    // c^2 / 8 * inverseFeature * f / d <= tolerance, and under flat shading c * f / d <= 2 * tolerance.
+    const bool flat = render.shading == Shading::Flat && lit;
+    const auto maxFacet = [&](float inverseFeature) {
+        float c = inverseFeature > 0 ? std::sqrt(8.0f * render.lodTolerancePx * d / (inverseFeature * focalPx))
+                                     : std::numeric_limits<float>::infinity();
+        if (flat) c = std::min(c, 2.0f * render.lodTolerancePx * d / focalPx);
+        return std::max(c, 1e-9f);
+    };
+    const auto levelFor = [](float wanted, const int* levels, int count) {
+        for (int i = 0; i < count; ++i)
+            if (float(levels[i]) >= wanted) return levels[i];
+        return levels[count - 1];
+    };
     // The facet across the segments: the circumference over n around a curved shape, the side over n on a flat face.
     const float span = curved ? glm::two_pi<float>() * radius : 2.0f * radius;
-    const float wanted = span / std::max(maxFacet, 1e-9f);
-    for (int i = 0; i < count; ++i)
-        if (float(levels[i]) >= wanted) return levels[i];
-    return levels[count - 1];
+    Tessellation t;
+    t.segments = curved ? levelFor(span / maxFacet(around), kCurvedLevels, int(std::size(kCurvedLevels)))
+                        : levelFor(span / maxFacet(around), kFlatLevels, int(std::size(kFlatLevels)));
+    if (o.shape == Shape::Cylinder)
+        t.rows = levelFor(2.0f * glm::length(linear[2]) / maxFacet(along), kFlatLevels, int(std::size(kFlatLevels)));
+    return t;
+}
+
+std::size_t triangleCount(Shape shape, Tessellation t) {
+    const std::size_t n = std::size_t(std::max(t.segments, shape == Shape::Sphere || shape == Shape::Cylinder ? 3 : 1));
+    switch (shape) {
+    case Shape::Sphere: return 2 * n * std::max<std::size_t>(2, n / 2) - 2 * n;  // one triangle per pole quad
+    case Shape::Cylinder: return 2 * n * std::size_t(std::max(1, t.rows)) + 2 * n;
+    case Shape::Cube: return 12 * n * n;
+    case Shape::Plane: return 2 * n * n;
+    }
+    return 0;
+}
+
+void tessellateFrame(const Scene& scene, const View& view, FrameTessellation& out) {
+    out.objects.resize(scene.objects.size());
+    out.counted.resize(scene.objects.size());
+    const Frustum frustum(clipFromWorld(view.camera, view.width, view.height));
+    for (std::size_t i = 0; i < scene.objects.size(); ++i)
+        out.counted[i] = scene.objects[i].autoSegments && placeObject(scene.objects[i], frustum, view.camera.position).visible;
+    const double budget = double(kAutoTrianglesPerPixel) * double(view.width) * double(view.height);
+    RenderSettings rs = scene.render;
+    for (int attempt = 0;; ++attempt) {
+        double autoTriangles = 0;
+        for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+            const Object& o = scene.objects[i];
+            Tessellation& t = out.objects[i];
+            t = segmentsFor(o, view, rs);  // the renderer caps it at maxSegments, and says so
+            if (out.counted[i])
+                autoTriangles += double(triangleCount(o.shape, {std::min(t.segments, maxSegments(o.shape)), t.rows}));
+        }
+        // Each doubling about halves a curved level and quarters the triangles: a few suffice.
+        if (autoTriangles <= budget || attempt == 16) break;
+        rs.lodTolerancePx *= 2;
+    }
+    out.tolerancePx = rs.lodTolerancePx;
 }
 
 }  // namespace texview

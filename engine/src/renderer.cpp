@@ -39,7 +39,7 @@ Image toImage(const Framebuffer& fb) {
 
 struct Renderer::Impl {
     TextureLibrary textures;
-    std::map<std::pair<int, int>, Mesh> meshes;
+    std::map<std::pair<int, Tessellation>, Mesh> meshes;
     WorkerPool pool;
     std::vector<ObjectPrep> preps;
     std::vector<DrawState> states;
@@ -47,6 +47,7 @@ struct Renderer::Impl {
     std::vector<Batch> batches;
     std::vector<std::uint32_t> triangleId;
     // Per-frame lists, kept between frames so that a steady frame allocates nothing.
+    FrameTessellation tessellation;
     std::vector<std::size_t> visible;
     std::vector<std::size_t> batchStart;
     std::vector<ShadeInputs> inputs;
@@ -59,10 +60,10 @@ struct Renderer::Impl {
     }
 
     // Meshes stay valid for the whole frame: the cache is trimmed only between frames.
-    const Mesh& mesh(Shape shape, int segments) {
-        const auto key = std::make_pair(int(shape), segments);
+    const Mesh& mesh(Shape shape, Tessellation t) {
+        const auto key = std::make_pair(int(shape), t);
         auto it = meshes.find(key);
-        if (it == meshes.end()) it = meshes.emplace(key, buildMesh(shape, segments)).first;
+        if (it == meshes.end()) it = meshes.emplace(key, buildMesh(shape, t.segments, t.rows)).first;
         return it->second;
     }
 
@@ -76,15 +77,17 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
     states.clear();
     kernels.clear();
     const Frustum frustum(fc.clipFromWorld);
+    tessellateFrame(scene, view, tessellation);
+    stats.lodTolerancePx = tessellation.tolerancePx;
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         ObjectPrep& prep = preps[i];
-        int segments = segmentsFor(o, view, scene.render);
+        Tessellation tess = tessellation.objects[i];
         const int cap = maxSegments(o.shape);
-        if (segments > cap) {
-            report("objects[" + std::to_string(i) + "].segments: " + std::to_string(segments) +
+        if (tess.segments > cap) {
+            report("objects[" + std::to_string(i) + "].segments: " + std::to_string(tess.segments) +
                    " would need more memory than a frame may use; drawing " + std::to_string(cap));
-            segments = cap;
+            tess.segments = cap;
         }
         // Loaded even when the object is off screen or degenerate: a missing file is bad input (exit 2).
         const Texture* image = nullptr;
@@ -92,7 +95,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
             image = &textures.get(o.texture.image, scene.sourceDir);
             for (std::string& m : textures.takeMessages()) report("objects[" + std::to_string(i) + "].texture.image: " + m);
         }
-        prep.mesh = &mesh(o.shape, segments);
+        prep.mesh = &mesh(o.shape, tess);
         stats.trianglesIn += prep.mesh->triangleCount();
         const Placement place = placeObject(o, frustum, fc.light.eye);
         prep.worldFromObj = place.worldFromObject;

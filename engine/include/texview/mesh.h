@@ -20,11 +20,46 @@ struct Mesh {
     std::size_t triangleCount() const { return indices.size() / 3; }
 };
 
-Mesh buildMesh(Shape shape, int segments);
+// How finely a shape is cut: `segments` around a sphere or cylinder (and across each face of a
+// cube or plane), and `rows` along the cylinder's axis. A fixed count has one row, the SPEC §2
+// mesh; "auto" adds rows where an error along the axis (lighting, a bump, affine texture
+// coordinates) needs them. Other shapes ignore `rows`.
+struct Tessellation {
+    int segments = 1;
+    int rows = 1;
+    friend bool operator==(Tessellation a, Tessellation b) { return a.segments == b.segments && a.rows == b.rows; }
+    friend bool operator<(Tessellation a, Tessellation b) {
+        return a.segments != b.segments ? a.segments < b.segments : a.rows < b.rows;
+    }
+};
+
+Mesh buildMesh(Shape shape, int segments, int rows = 1);
 
 // Tessellation an object is drawn with in this view: its own `segments`, or for "auto" the level
 // chosen from its projected error in pixels.
-int segmentsFor(const Object& object, const View& view, const RenderSettings& render);
+Tessellation segmentsFor(const Object& object, const View& view, const RenderSettings& render);
+
+// Triangles a tessellation of `shape` has, without building it.
+std::size_t triangleCount(Shape shape, Tessellation tessellation);
+
+// Every object's tessellation for one frame: segmentsFor each. The "auto"
+// objects on screen may together ask for more triangles than the frame has pixels to show
+// (facets under a pixel: 500 flat-shaded spheres would ask for 15 M); past
+// kAutoTrianglesPerPixel per pixel they are all coarsened together, the tolerance doubled
+// until they fit, and `tolerancePx` says what was used.
+inline constexpr float kAutoTrianglesPerPixel = 4;
+struct FrameTessellation {
+    std::vector<Tessellation> objects;
+    std::vector<char> counted;  // the auto objects on screen, which the budget counts
+    float tolerancePx = 0;
+};
+// Fills `out`, reusing its storage (a steady frame allocates nothing).
+void tessellateFrame(const Scene& scene, const View& view, FrameTessellation& out);
+inline FrameTessellation tessellateFrame(const Scene& scene, const View& view) {
+    FrameTessellation out;
+    tessellateFrame(scene, view, out);
+    return out;
+}
 
 // Tessellation beyond which one object's mesh would outgrow a frame's memory.
 int maxSegments(Shape shape);

@@ -22,6 +22,9 @@ struct FrameStats {
     std::size_t trianglesDrawn = 0;  // triangles that reached the rasterizer (after culling/clipping)
     std::size_t pixelsShaded = 0;
     int threads = 1;
+    // Tolerance "auto" drew with: render.lod_tolerance_px, or more where the auto objects would
+    // have outgrown the frame's triangle budget (tessellateFrame, texview/mesh.h).
+    float lodTolerancePx = 0;
 };
 
 class Renderer {
