@@ -103,6 +103,18 @@ Scene withMethod(Scene scene, const Method& m) {
     return scene;
 }
 
+// Median ms of `a` and of `b` timed in alternation, A B A B ..., `rounds` times `frames` frames
+// each: a drift of the machine's speed (10-30 % between runs of the study minutes apart on the
+// 2-core VM of docs/study.md) then falls on both alike.
+std::pair<double, double> interleavedMs(Scene a, Scene b, int frames, int rounds, Renderer& renderer, Framebuffer& fb) {
+    std::vector<double> ta, tb;
+    for (int k = 0; k < rounds; ++k) {
+        for (double ms : benchScene(a, frames, nullptr, renderer, fb, 1).total) ta.push_back(ms);
+        for (double ms : benchScene(b, frames, nullptr, renderer, fb, 1).total) tb.push_back(ms);
+    }
+    return {median(ta), median(tb)};
+}
+
 // Points no other point beats on both time and accuracy (interior PSNR).
 void markPareto(std::vector<Row>& rows) {
     std::vector<Row*> order;
@@ -238,17 +250,31 @@ int runAccuracy(const AccuracyOptions& opt) {
         if (def)
             std::printf("%-24s %8.2f %9.2f %9.2f %9.4f   %s\n", ns.name.c_str(), def->ms, def->error.psnrInterior,
                         def->error.psnrAll, def->error.overInterior, def->method.label().c_str());
-        // Does a fixed tessellation beat "auto" on both counts, with the other methods equal?
+        // Does a fixed tessellation beat "auto" on both counts, with the other methods equal? More
+        // accurate by over kMoreAccurateBy dB (2 % of the squared error; less is the same image to
+        // the eye and to the fronts), and faster by over kFasterBy when the two are timed again
+        // interleaved (the sequential medians above drift with the machine).
+        constexpr double kMoreAccurateBy = 0.1, kFasterBy = 0.03;
         for (const Row& a : rows) {
             if (a.method.segments != 0) continue;
             for (const Row& f : rows) {
                 const Method &x = a.method, &y = f.method;
                 if (y.segments == 0 || x.shading != y.shading || x.texcoords != y.texcoords || x.span != y.span ||
-                    x.filter != y.filter)
+                    x.filter != y.filter || !(f.error.psnrInterior > a.error.psnrInterior + kMoreAccurateBy) ||
+                    !(f.ms < a.ms))
                     continue;
-                if (f.ms < a.ms && f.error.psnrInterior > a.error.psnrInterior)
-                    std::printf("%-24s   note: %s beats auto (%.2f ms, %.2f dB against %.2f ms, %.2f dB)\n", ns.name.c_str(),
-                                y.label().c_str(), f.ms, f.error.psnrInterior, a.ms, a.error.psnrInterior);
+                const auto [autoMs, fixedMs] =
+                    interleavedMs(withMethod(ns.scene, x), withMethod(ns.scene, y), opt.frames, 4, renderer, fb);
+                if (fixedMs < autoMs * (1 - kFasterBy))
+                    std::printf("%-24s   note: %s beats auto (timed again interleaved: %.2f ms, %.2f dB against %.2f ms, "
+                                "%.2f dB)\n",
+                                ns.name.c_str(), y.label().c_str(), fixedMs, f.error.psnrInterior, autoMs,
+                                a.error.psnrInterior);
+                else
+                    std::printf("%-24s   checked: %s is %.2f dB more accurate but not faster than auto timed again "
+                                "interleaved (%.2f against %.2f ms)\n",
+                                ns.name.c_str(), y.label().c_str(), f.error.psnrInterior - a.error.psnrInterior, fixedMs,
+                                autoMs);
             }
         }
         if (opt.charts)
