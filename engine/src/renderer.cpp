@@ -253,11 +253,31 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         // while they are in this core's cache, with one barrier for both stages. The stage times
         // split the wall time in proportion to the time the workers spent in each.
         std::atomic<std::int64_t> rasterNs{0}, shadeNs{0};
+        // A tile no bin reaches needs only its depth cleared and the background: no ids written
+        // or scanned (most of a sparse frame's tiles).
+        const auto emptyTile = [&](int tile) {
+            for (const Batch& b : s.batches)
+                if (!b.bins[std::size_t(tile)].empty()) return false;
+            return true;
+        };
         s.pool.parallelFor(stats.threads, tileCount, [&](int tile) {
             const auto a = Clock::now();
-            rasterTile(tile);
+            const bool empty = emptyTile(tile);
+            if (!empty) rasterTile(tile);
             const auto b = Clock::now();
-            shadeOneTile(tile, nullptr);
+            if (empty) {
+                int r[4];
+                tileRect(tile, r);
+                for (int y = r[1]; y < r[3]; ++y) {  // ids live only within the frame: left as they are
+                    const std::size_t row = std::size_t(y) * fc.width;
+                    std::fill(fb.depth.begin() + row + r[0], fb.depth.begin() + row + r[2],
+                              std::numeric_limits<float>::infinity());
+                }
+                fillBackground({r[0], r[1], r[2], r[3], fc.width, s.triangleId.data(), fb.color.data(),
+                                fb.objectId.data(), nullptr, packColor(bg)});
+            } else {
+                shadeOneTile(tile, nullptr);
+            }
             const auto c = Clock::now();
             rasterNs += std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
             shadeNs += std::chrono::duration_cast<std::chrono::nanoseconds>(c - b).count();

@@ -9,6 +9,10 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace texview {
 namespace {
 
@@ -290,7 +294,32 @@ void shadeShortRuns(const ShadeInputs* inputs, int batchShift, const ShadeKernel
     }
 }
 
+// End of the run of equal ids that starts at x: the first index before x1 whose id differs,
+// compared four at a time where SSE2 is there (the scan reads every pixel of the frame).
+inline int runEnd(const std::uint32_t* ids, int x, int x1) {
+    const std::uint32_t id = ids[x];
+    int end = x + 1;
+#if defined(__SSE2__)
+    const __m128i want = _mm_set1_epi32(int(id));
+    for (; end + 4 <= x1; end += 4) {
+        const __m128i four = _mm_loadu_si128(reinterpret_cast<const __m128i*>(ids + end));
+        const int same = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(four, want)));
+        if (same != 0xf) return end + __builtin_ctz(unsigned(~same));
+    }
+#endif
+    while (end < x1 && ids[end] == id) ++end;
+    return end;
+}
+
 }  // namespace
+
+void fillBackground(const ShadeTarget& target) {
+    for (int y = target.y0; y < target.y1; ++y) {
+        const std::size_t row = std::size_t(y) * target.stride;
+        std::fill(target.color + row + target.x0, target.color + row + target.x1, target.background);
+        std::fill(target.objectId + row + target.x0, target.objectId + row + target.x1, -1);
+    }
+}
 
 std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target) {
     static const int shortRun = simdShortRun();
@@ -304,13 +333,10 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
         int x = target.x0;
         while (x < target.x1) {
             const std::uint32_t id = ids[x];
-            int end = x + 1;
-            while (end < target.x1 && ids[end] == id) ++end;
+            const int end = runEnd(ids, x, target.x1);
             if (id == kNoTriangle) {
-                for (int i = x; i < end; ++i) {
-                    target.color[row + i] = target.background;
-                    target.objectId[row + i] = -1;
-                }
+                std::fill(target.color + row + x, target.color + row + end, target.background);
+                std::fill(target.objectId + row + x, target.objectId + row + end, -1);
             } else {
                 const ShadeInputs& in = inputs[id >> batchShift];
                 const Triangle& t = in.triangles[id & localMask];
@@ -319,8 +345,7 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
                     runs[runCount++] = {id, std::uint16_t(y), std::uint16_t(x), std::uint16_t(end - x)};
                 else
                     kernel.run(in, t, y, x, end, target.color + row + x, target.uv ? target.uv + row + x : nullptr);
-                const std::int32_t object = in.states[t.state].objectIndex;
-                for (int i = x; i < end; ++i) target.objectId[row + i] = object;
+                std::fill(target.objectId + row + x, target.objectId + row + end, in.states[t.state].objectIndex);
                 shaded += std::size_t(end - x);
             }
             x = end;

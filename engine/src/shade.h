@@ -57,6 +57,8 @@ ShadeRunFn normalsDebugKernel();
 // aside and shaded per triangle at the end of the tile, through `pixels`, where the kernel has it.
 // Returns the number of pixels shaded.
 std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target);
+// A tile no triangle touches: background colour and no object, without reading ids.
+void fillBackground(const ShadeTarget& target);
 
 inline std::uint32_t packColor(glm::vec3 c) {
     c = glm::clamp(c, 0.0f, 1.0f);
