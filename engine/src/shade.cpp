@@ -259,28 +259,51 @@ void shadeShortRuns(const ShadeInputs* inputs, int batchShift, const ShadeKernel
     alignas(64) std::int32_t xs[kMaxPixels + kPad], ys[kMaxPixels + kPad];
     alignas(64) std::uint32_t out[kMaxPixels];
     alignas(64) glm::vec2 uv[kMaxPixels];
-    std::sort(runs, runs + count, [](const ShortRun& a, const ShortRun& b) {
-        return a.id != b.id ? a.id < b.id : a.y != b.y ? a.y < b.y : a.x < b.x;
-    });
+    // Group the runs by triangle in one pass, keeping their raster order within a triangle: an
+    // open-addressed table from id to its group, and a chain through the runs of each group.
+    alignas(64) std::int16_t next[kMaxPixels];
+    struct Group {
+        std::uint32_t id;
+        std::int16_t head, tail;
+    };
+    alignas(64) Group groups[kMaxPixels];
+    alignas(64) std::int16_t slots[2 * kMaxPixels];
+    int slotMask = 1;
+    while (slotMask + 1 < 2 * count) slotMask = 2 * slotMask + 1;
+    std::fill(slots, slots + slotMask + 1, std::int16_t(-1));
+    int groupCount = 0;
+    for (int r = 0; r < count; ++r) {
+        const std::uint32_t id = runs[r].id;
+        int slot = int((id * 0x9e3779b1u) >> 7) & slotMask;
+        while (slots[slot] >= 0 && groups[slots[slot]].id != id) slot = (slot + 1) & slotMask;
+        next[r] = -1;
+        if (slots[slot] < 0) {
+            slots[slot] = std::int16_t(groupCount);
+            groups[groupCount++] = {id, std::int16_t(r), std::int16_t(r)};
+        } else {
+            Group& g = groups[slots[slot]];
+            next[g.tail] = std::int16_t(r);
+            g.tail = std::int16_t(r);
+        }
+    }
     const std::uint32_t localMask = (1u << batchShift) - 1;
-    for (int first = 0; first < count;) {
-        const std::uint32_t id = runs[first].id;
-        int n = 0, last = first;
-        for (; last < count && runs[last].id == id; ++last)
-            for (int i = 0; i < runs[last].length; ++i) {
-                xs[n] = runs[last].x + i;
-                ys[n] = runs[last].y;
+    for (int gi = 0; gi < groupCount; ++gi) {
+        const std::uint32_t id = groups[gi].id;
+        int n = 0;
+        for (int r = groups[gi].head; r >= 0; r = next[r])
+            for (int i = 0; i < runs[r].length; ++i) {
+                xs[n] = runs[r].x + i;
+                ys[n] = runs[r].y;
                 ++n;
             }
         const ShadeInputs& in = inputs[id >> batchShift];
         const Triangle& t = in.triangles[id & localMask];
         if (n < minPixels) {  // too few to fill half a vector even together: run by run, as scalar
-            for (int r = first; r < last; ++r) {
+            for (int r = groups[gi].head; r >= 0; r = next[r]) {
                 const std::size_t at = std::size_t(runs[r].y) * target.stride + runs[r].x;
                 kernels[t.state].run(in, t, runs[r].y, runs[r].x, runs[r].x + runs[r].length, target.color + at,
                                      target.uv ? target.uv + at : nullptr);
             }
-            first = last;
             continue;
         }
         for (int i = n; i < n + kPad; ++i) xs[i] = xs[n - 1], ys[i] = ys[n - 1];
@@ -290,7 +313,6 @@ void shadeShortRuns(const ShadeInputs* inputs, int batchShift, const ShadeKernel
             target.color[i] = out[k];
             if (target.uv) target.uv[i] = uv[k];
         }
-        first = last;
     }
 }
 
