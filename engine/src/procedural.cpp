@@ -1,5 +1,7 @@
 #include <texview/texture.h>
 
+#include "bump_field.h"
+
 // stb_perlin's implementation compiled into this file, under our own names so it cannot clash
 // with libstb's: the SSE noise below reads its permutation and gradient tables.
 #define stb_perlin_noise3 texview_stb_perlin_noise3
@@ -44,10 +46,7 @@ inline float smoothstep(float e0, float e1, float x) {
 // ---------------------------------------------------------------------------------------------
 // Lattice noise
 
-// Perlin's 12 cube-edge directions, four repeated to make 16.
-constexpr float kGradients[16][3] = {{1, 1, 0},  {-1, 1, 0}, {1, -1, 0}, {-1, -1, 0}, {1, 0, 1},  {-1, 0, 1},
-                                     {1, 0, -1}, {-1, 0, -1}, {0, 1, 1}, {0, -1, 1},  {0, 1, -1}, {0, -1, -1},
-                                     {1, 1, 0},  {-1, 1, 0},  {0, -1, 1}, {0, -1, -1}};
+using bump::kGradients;
 
 #if defined(__SSE4_1__)
 // One 16-byte table per gradient component, for pshufb: -1 is 0xff.
@@ -213,12 +212,12 @@ glm::vec3 dots(const ProceduralParams& params, glm::vec3 q) {
 // Gradient noise with its analytic derivative (the bump field). Our own lattice hash rather
 // than stb_perlin, because the shading normal needs the exact gradient, cheaply, per pixel.
 [[maybe_unused]] inline std::uint32_t hashLattice(int x, int y, int z) {
-    std::uint32_t h = std::uint32_t(x) * 0x8da6b343u ^ std::uint32_t(y) * 0xd8163841u ^
-                      std::uint32_t(z) * 0xcb1ab31fu;
+    std::uint32_t h = std::uint32_t(x) * bump::kHashX ^ std::uint32_t(y) * bump::kHashY ^
+                      std::uint32_t(z) * bump::kHashZ;
     h ^= h >> 16;
-    h *= 0x7feb352du;
+    h *= bump::kFinalMul1;
     h ^= h >> 15;
-    h *= 0x846ca68bu;
+    h *= bump::kFinalMul2;
     h ^= h >> 16;
     return h;
 }
@@ -235,9 +234,9 @@ struct NoiseSample {
 
 inline __m128i finalizeHash(__m128i h) {
     h = _mm_xor_si128(h, _mm_srli_epi32(h, 16));
-    h = _mm_mullo_epi32(h, _mm_set1_epi32(int(0x7feb352du)));
+    h = _mm_mullo_epi32(h, _mm_set1_epi32(int(bump::kFinalMul1)));
     h = _mm_xor_si128(h, _mm_srli_epi32(h, 15));
-    h = _mm_mullo_epi32(h, _mm_set1_epi32(int(0x846ca68bu)));
+    h = _mm_mullo_epi32(h, _mm_set1_epi32(int(bump::kFinalMul2)));
     return _mm_xor_si128(h, _mm_srli_epi32(h, 16));
 }
 
@@ -251,15 +250,15 @@ inline __attribute__((always_inline)) NoiseSample gradientNoise(glm::vec3 q) {
     const glm::vec3 du = 30.0f * f * f * (f * (f - 2.0f) + 1.0f);
 
     // hashLattice for the corners: (i + 1) * m = i * m + m, so three products serve all eight.
-    const std::uint32_t hx = std::uint32_t(ix) * 0x8da6b343u, hy = std::uint32_t(iy) * 0xd8163841u;
-    const std::uint32_t hz = std::uint32_t(iz) * 0xcb1ab31fu;
-    const __m128i xy = _mm_xor_si128(_mm_setr_epi32(int(hx), int(hx + 0x8da6b343u), int(hx), int(hx + 0x8da6b343u)),
-                                     _mm_setr_epi32(int(hy), int(hy), int(hy + 0xd8163841u), int(hy + 0xd8163841u)));
+    const std::uint32_t hx = std::uint32_t(ix) * bump::kHashX, hy = std::uint32_t(iy) * bump::kHashY;
+    const std::uint32_t hz = std::uint32_t(iz) * bump::kHashZ;
+    const __m128i xy = _mm_xor_si128(_mm_setr_epi32(int(hx), int(hx + bump::kHashX), int(hx), int(hx + bump::kHashX)),
+                                     _mm_setr_epi32(int(hy), int(hy), int(hy + bump::kHashY), int(hy + bump::kHashY)));
     const __m128i low4 = _mm_set1_epi32(15), noBytes = _mm_set1_epi32(int(0x80808000u));
     auto gradientIndices = [&](std::uint32_t z) {
         return _mm_or_si128(_mm_and_si128(finalizeHash(_mm_xor_si128(xy, _mm_set1_epi32(int(z)))), low4), noBytes);
     };
-    const __m128i idxLo = gradientIndices(hz), idxHi = gradientIndices(hz + 0xcb1ab31fu);
+    const __m128i idxLo = gradientIndices(hz), idxHi = gradientIndices(hz + bump::kHashZ);
 
     // Corner vectors V_c = (n_c, g_c) with n_c = dot(g_c, f - c).
     const __m128 dx = _mm_setr_ps(f.x, f.x - 1.0f, f.x, f.x - 1.0f);
@@ -345,16 +344,15 @@ NoiseSample gradientNoise(glm::vec3 q) {
 
 #endif
 
-// Two octaves; the second is shifted so the lattice zeros of the two don't coincide.
-const glm::vec3 kOctaveShift(17.31f, 5.13f, 9.77f);
-constexpr float kBumpNorm = 1.0f / 1.5f;
+using bump::kOctaveShift;
+constexpr float kBumpNorm = bump::kNorm;
 
 }  // namespace
 
 // Lattice coordinates stay where float-to-int is defined even after 12 octaves double them (and
 // NaN becomes a bound): validate() bounds the parameters, this bounds whatever reaches the lattice.
 namespace {
-constexpr float kMaxLattice = float(1 << 18);
+constexpr float kMaxLattice = bump::kMaxLattice;
 glm::vec3 boundLattice(glm::vec3 q) {
     for (int i = 0; i < 3; ++i) q[i] = std::fmin(std::fmax(q[i], -kMaxLattice), kMaxLattice);
     return q;

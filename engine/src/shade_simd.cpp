@@ -6,14 +6,16 @@
 // order (shade.cpp, lighting.h; no fused multiply-add, exact division and square root), so the
 // colours equal the scalar path's bit for bit; simd_test.cpp checks it on every target. Texels
 // are gathered per lane from the flat mip chain (sample_simd-inl.h); a texture with a level that
-// is not a power of two is sampled lane by lane with the scalar sampler. Procedural textures and
-// the per-pixel bump interpolate the object-space point in vectors and evaluate their noise lane
-// by lane with the scalar functions (texture.h), so everything around them runs in vectors.
+// is not a power of two is sampled lane by lane with the scalar sampler. The per-pixel noise bump
+// runs in vectors too (one pixel per lane, bump_field.h). Procedural textures interpolate the
+// object-space point in vectors and evaluate their noise lane by lane with the scalar functions
+// (texture.h), so everything around them runs in vectors.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "shade_simd.cpp"
 #include <hwy/foreach_target.h>  // must come before highway.h
 #include <hwy/highway.h>
 
+#include "bump_field.h"
 #include "sample_simd-inl.h"
 #include "shade_simd.h"
 
@@ -105,6 +107,145 @@ HWY_INLINE VI packColor(D d, V3 c) {
     const auto byte = [&](V v) { return hn::ConvertTo(di, hn::Add(hn::Mul(glmMin(glmMax(v, zero), one), k), half)); };
     return hn::Or(hn::Or(byte(c.x), hn::ShiftLeft<8>(byte(c.y))),
                   hn::Or(hn::ShiftLeft<16>(byte(c.z)), hn::Set(di, std::int32_t(0xff000000u))));
+}
+
+// ---------------------------------------------------------------------------------------------
+// The noise bump (bumpGradient and perturbNormal, procedural.cpp) with one pixel per lane: every
+// lane performs the scalar functions' operations in their order, so the normals are the same bits.
+
+// Gradient component `axis` of the lattice gradients with indices idx (0-15), from two 16-bit
+// masks per axis: bit i set where gradient i's component is non-zero, and where it is -1.
+constexpr std::int32_t gradientMask(int axis, float value) {
+    std::int32_t m = 0;
+    for (int i = 0; i < 16; ++i)
+        if (value == 0 ? bump::kGradients[i][axis] != 0 : bump::kGradients[i][axis] == value) m |= 1 << i;
+    return m;
+}
+HWY_INLINE V latticeGradient(D d, VI idx, int axis) {
+    const DI di;
+    constexpr std::int32_t nonZero[3] = {gradientMask(0, 0), gradientMask(1, 0), gradientMask(2, 0)};
+    constexpr std::int32_t negative[3] = {gradientMask(0, -1), gradientMask(1, -1), gradientMask(2, -1)};
+    const VI bit = hn::Set(di, 1);
+    const VI isSet = hn::And(hn::Set(di, nonZero[axis]) >> idx, bit);
+    const VI isNegative = hn::And(hn::Set(di, negative[axis]) >> idx, bit);
+    return hn::ConvertTo(d, hn::Sub(isSet, hn::Add(isNegative, isNegative)));
+}
+
+HWY_INLINE VI finalizeHash(VI h) {
+    const DI di;
+    h = hn::Xor(h, hn::BitCast(di, hn::ShiftRight<16>(hn::BitCast(hn::RebindToUnsigned<DI>(), h))));
+    h = hn::Mul(h, hn::Set(di, std::int32_t(bump::kFinalMul1)));
+    h = hn::Xor(h, hn::BitCast(di, hn::ShiftRight<15>(hn::BitCast(hn::RebindToUnsigned<DI>(), h))));
+    h = hn::Mul(h, hn::Set(di, std::int32_t(bump::kFinalMul2)));
+    return hn::Xor(h, hn::BitCast(di, hn::ShiftRight<16>(hn::BitCast(hn::RebindToUnsigned<DI>(), h))));
+}
+
+// gradientNoise(q).gradient (procedural.cpp).
+HWY_INLINE V3 noiseGradient(D d, V3 q) {
+    const DI di;
+    const V one = hn::Set(d, 1.0f);
+    const V fx = hn::Floor(q.x), fy = hn::Floor(q.y), fz = hn::Floor(q.z);
+    const VI ix = hn::ConvertTo(di, fx), iy = hn::ConvertTo(di, fy), iz = hn::ConvertTo(di, fz);
+    const V3 f = {hn::Sub(q.x, fx), hn::Sub(q.y, fy), hn::Sub(q.z, fz)};
+    // u = f * f * f * (f * (f * 6 - 15) + 10), du = 30 * f * f * (f * (f - 2) + 1), per component.
+    const auto fade = [&](V t) {
+        return hn::Mul(hn::Mul(hn::Mul(t, t), t),
+                       hn::Add(hn::Mul(t, hn::Sub(hn::Mul(t, hn::Set(d, 6.0f)), hn::Set(d, 15.0f))), hn::Set(d, 10.0f)));
+    };
+    const auto fadeSlope = [&](V t) {
+        return hn::Mul(hn::Mul(hn::Mul(hn::Set(d, 30.0f), t), t), hn::Add(hn::Mul(t, hn::Sub(t, hn::Set(d, 2.0f))), one));
+    };
+    const V ux = fade(f.x), uy = fade(f.y), uz = fade(f.z);
+    const V dux = fadeSlope(f.x), duy = fadeSlope(f.y), duz = fadeSlope(f.z);
+
+    const VI hx = hn::Mul(ix, hn::Set(di, std::int32_t(bump::kHashX)));
+    const VI hy = hn::Mul(iy, hn::Set(di, std::int32_t(bump::kHashY)));
+    const VI hz = hn::Mul(iz, hn::Set(di, std::int32_t(bump::kHashZ)));
+    // Corner c = x + 2y + 4z: its value n and gradient g.
+    V n[8], gx[8], gy[8], gz[8];
+    for (int c = 0; c < 8; ++c) {
+        const int cx = c & 1, cy = (c >> 1) & 1, cz = c >> 2;
+        const VI h = hn::Xor(hn::Xor(cx ? hn::Add(hx, hn::Set(di, std::int32_t(bump::kHashX))) : hx,
+                                     cy ? hn::Add(hy, hn::Set(di, std::int32_t(bump::kHashY))) : hy),
+                             cz ? hn::Add(hz, hn::Set(di, std::int32_t(bump::kHashZ))) : hz);
+        const VI idx = hn::And(finalizeHash(h), hn::Set(di, 15));
+        gx[c] = latticeGradient(d, idx, 0);
+        gy[c] = latticeGradient(d, idx, 1);
+        gz[c] = latticeGradient(d, idx, 2);
+        const V dx = cx ? hn::Sub(f.x, one) : f.x, dy = cy ? hn::Sub(f.y, one) : f.y, dz = cz ? hn::Sub(f.z, one) : f.z;
+        n[c] = hn::Add(hn::Add(hn::Mul(gx[c], dx), hn::Mul(gy[c], dy)), hn::Mul(gz[c], dz));
+    }
+    // The coefficients k0..k7 of value = k0 + k1 u + k2 v + k3 w + k4 uv + k5 vw + k6 wu + k7 uvw,
+    // for n and for each component of g.
+    struct K {
+        V k[8];
+    };
+    const auto coefficients = [&](const V* v) {
+        K r;
+        r.k[0] = v[0];
+        r.k[1] = hn::Sub(v[1], v[0]);
+        r.k[2] = hn::Sub(v[2], v[0]);
+        r.k[3] = hn::Sub(v[4], v[0]);
+        r.k[4] = hn::Add(hn::Sub(hn::Sub(v[0], v[1]), v[2]), v[3]);
+        r.k[5] = hn::Add(hn::Sub(hn::Sub(v[0], v[2]), v[4]), v[6]);
+        r.k[6] = hn::Add(hn::Sub(hn::Sub(v[0], v[1]), v[4]), v[5]);
+        V k7 = hn::Add(hn::Neg(v[0]), v[1]);
+        k7 = hn::Sub(hn::Add(k7, v[2]), v[3]);
+        k7 = hn::Sub(hn::Add(k7, v[4]), v[5]);
+        r.k[7] = hn::Add(hn::Sub(k7, v[6]), v[7]);
+        return r;
+    };
+    const V uxy = hn::Mul(ux, uy), uyz = hn::Mul(uy, uz), uzx = hn::Mul(uz, ux), uxyz = hn::Mul(uxy, uz);
+    const auto sum = [&](const K& c) {
+        V r = hn::Add(c.k[0], hn::Mul(c.k[1], ux));
+        r = hn::Add(r, hn::Mul(c.k[2], uy));
+        r = hn::Add(r, hn::Mul(c.k[3], uz));
+        r = hn::Add(r, hn::Mul(c.k[4], uxy));
+        r = hn::Add(r, hn::Mul(c.k[5], uyz));
+        r = hn::Add(r, hn::Mul(c.k[6], uzx));
+        return hn::Add(r, hn::Mul(c.k[7], uxyz));
+    };
+    const K kn = coefficients(n);
+    const V* k = kn.k;
+    const V sx = sum(coefficients(gx)), sy = sum(coefficients(gy)), sz = sum(coefficients(gz));
+    // + du * (k1 + k4 v + k6 w + k7 v w, k2 + k5 w + k4 u + k7 w u, k3 + k6 u + k5 v + k7 u v)
+    const V ex = hn::Add(hn::Add(hn::Add(k[1], hn::Mul(k[4], uy)), hn::Mul(k[6], uz)), hn::Mul(hn::Mul(k[7], uy), uz));
+    const V ey = hn::Add(hn::Add(hn::Add(k[2], hn::Mul(k[5], uz)), hn::Mul(k[4], ux)), hn::Mul(hn::Mul(k[7], uz), ux));
+    const V ez = hn::Add(hn::Add(hn::Add(k[3], hn::Mul(k[6], ux)), hn::Mul(k[5], uy)), hn::Mul(hn::Mul(k[7], ux), uy));
+    return {hn::Add(sx, hn::Mul(dux, ex)), hn::Add(sy, hn::Mul(duy, ey)), hn::Add(sz, hn::Mul(duz, ez))};
+}
+
+// perturbNormal(n, normalFromObject * bumpGradient(p, frequency), amplitude), amplitude > 0.
+HWY_INLINE V3 bumpNormal(D d, V3 p, V3 n, const glm::mat3& normalFromObject, float frequency, float amplitude) {
+    const V lim = hn::Set(d, bump::kMaxLattice), negLim = hn::Set(d, -bump::kMaxLattice);
+    const auto bound = [&](V v) { return hn::Min(hn::Max(v, negLim), lim); };  // boundLattice (finite input)
+    const V fr = hn::Set(d, frequency);
+    const V3 q = {bound(hn::Mul(p.x, fr)), bound(hn::Mul(p.y, fr)), bound(hn::Mul(p.z, fr))};
+    const V two = hn::Set(d, 2.0f);
+    const V3 q2 = {hn::Add(hn::Mul(q.x, two), hn::Set(d, bump::kOctaveShift.x)),
+                   hn::Add(hn::Mul(q.y, two), hn::Set(d, bump::kOctaveShift.y)),
+                   hn::Add(hn::Mul(q.z, two), hn::Set(d, bump::kOctaveShift.z))};
+    const V3 g1 = noiseGradient(d, q), g2 = noiseGradient(d, q2);
+    const V scale = hn::Set(d, frequency * bump::kNorm);
+    const V3 g0 = {hn::Mul(hn::Add(g1.x, g2.x), scale), hn::Mul(hn::Add(g1.y, g2.y), scale),
+                   hn::Mul(hn::Add(g1.z, g2.z), scale)};
+    // glm's mat3 * vec3: row r is m[0][r] x + m[1][r] y + m[2][r] z.
+    const glm::mat3& m = normalFromObject;
+    const auto row = [&](int r) {
+        return hn::Add(hn::Add(hn::Mul(hn::Set(d, m[0][r]), g0.x), hn::Mul(hn::Set(d, m[1][r]), g0.y)),
+                       hn::Mul(hn::Set(d, m[2][r]), g0.z));
+    };
+    const V3 g = {row(0), row(1), row(2)};
+    const V gn = dot3(g, n);
+    const V3 tangential = {hn::Sub(g.x, hn::Mul(gn, n.x)), hn::Sub(g.y, hn::Mul(gn, n.y)), hn::Sub(g.z, hn::Mul(gn, n.z))};
+    const V amp = hn::Set(d, amplitude);
+    const V3 bent = {hn::Sub(n.x, hn::Mul(amp, tangential.x)), hn::Sub(n.y, hn::Mul(amp, tangential.y)),
+                     hn::Sub(n.z, hn::Mul(amp, tangential.z))};
+    const V len2 = dot3(bent, bent);
+    const auto keep = hn::Not(hn::Gt(len2, hn::Set(d, 1.0e-20f)));
+    const V len = hn::Sqrt(len2);
+    return {hn::IfThenElse(keep, n.x, hn::Div(bent.x, len)), hn::IfThenElse(keep, n.y, hn::Div(bent.y, len)),
+            hn::IfThenElse(keep, n.z, hn::Div(bent.z, len))};
 }
 
 // A vector triple computed lane by lane with scalar code: f(i) for the lanes i < count, zero in
@@ -208,7 +349,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
             }
         }
 
-        if constexpr (A == Albedo::Procedural || Bump) {
+        if constexpr (A == Albedo::Procedural) {
             const V3 po = blend3(d, v[0]->object, v[1]->object, v[2]->object, b1, b2);
             hn::Store(po.x, d, pox);
             hn::Store(po.y, d, poy);
@@ -231,15 +372,10 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
             // blinnPhong (lighting.h) with P and N interpolated.
             const V3 p = blend3(d, v[0]->world, v[1]->world, v[2]->world, b1, b2);
             V3 n = normalize3(d, blend3(d, v[0]->normal, v[1]->normal, v[2]->normal, b1, b2));
-            if constexpr (Bump) {  // shadingNormal (shade.cpp): the noise bump, lane by lane
-                HWY_ALIGN float nx[kMaxLanes], ny[kMaxLanes], nz[kMaxLanes];
-                hn::Store(n.x, d, nx);
-                hn::Store(n.y, d, ny);
-                hn::Store(n.z, d, nz);
-                n = fromLanes(d, count, [&](int i) HWY_ATTR {
-                    const glm::vec3 g = st.normalFromObject * bumpGradient({pox[i], poy[i], poz[i]}, st.bumpFrequency);
-                    return perturbNormal({nx[i], ny[i], nz[i]}, g, st.bumpAmplitude);
-                });
+            if constexpr (Bump) {  // shadingNormal (shade.cpp): the noise bump
+                if (st.bumpAmplitude != 0.0f)
+                    n = bumpNormal(d, blend3(d, v[0]->object, v[1]->object, v[2]->object, b1, b2), n,
+                                   st.normalFromObject, st.bumpFrequency, st.bumpAmplitude);
             }
             const V3 lp = set3(d, lc.lightPosition), eye = set3(d, lc.eye);
             const V3 l = unitOr3(d, {hn::Sub(lp.x, p.x), hn::Sub(lp.y, p.y), hn::Sub(lp.z, p.z)}, n);
