@@ -155,9 +155,11 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
             for (TexKind kind : {TexKind::None, TexKind::TriangleUv, TexKind::Procedural})
                 for (Filter filter : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear})
                     for (const Texture* texture : {&pow2, &odd})
-                        for (bool bump : {false, true}) {
+                        for (bool bump : {false, true})
+                        for (int function = 0; function < 6; ++function) {
                         if (kind != TexKind::TriangleUv && (filter != Filter::Nearest || texture != &pow2)) continue;
                         if (bump && shading != Shading::Phong) continue;  // the per-pixel bump is Phong's
+                        if (function > 0 && kind != TexKind::Procedural) continue;
                         Object object;
                         object.material = {f.vec(0.2f, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 1),
                                            f.uniform(0, 200)};
@@ -165,10 +167,11 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         st.material = object.material;
                         st.objectIndex = 0;
                         st.texture = texture;
-                        // Procedural: every function in turn, with noise-based ones among them.
-                        static int function = 0;
-                        st.procedural.function = ProceduralFunction(function++ % 6);
+                        // Procedural: every function, the noise-based ones with any octave count.
+                        st.procedural.function = ProceduralFunction(function);
                         st.procedural.frequency = f.uniform(1, 8);
+                        st.procedural.octaves = 1 + int(f.uniform(0, 11.99f));
+                        st.procedural.turbulence = f.uniform(0, 3);
                         st.procedural.color0 = f.vec(0, 1);
                         st.procedural.color1 = f.vec(0, 1);
                         st.bumpPerPixel = bump;
@@ -190,7 +193,8 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         std::size_t pixels = 0, differing = 0;
                         const int worst = compareKernels(in, batch, scalar, simd, simdPixels, pixels, differing);
                         INFO("target " << hwy::TargetName(target) << ", shading " << int(shading) << ", texture kind "
-                                       << int(kind) << ", filter " << int(filter) << ", bump " << bump << ": "
+                                       << int(kind) << ", filter " << int(filter) << ", bump " << bump
+                                       << ", procedural function " << function << ": "
                                        << differing << " of "
                                        << pixels << " pixels differ, by up to " << worst);
                         CHECK(pixels > 500);

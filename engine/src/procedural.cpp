@@ -1,6 +1,7 @@
 #include <texview/texture.h>
 
 #include "bump_field.h"
+#include "procedural_noise.h"
 
 // stb_perlin's implementation compiled into this file, under our own names so it cannot clash
 // with libstb's: the SSE noise below reads its permutation and gradient tables.
@@ -168,36 +169,33 @@ glm::vec3 stripes(const ProceduralParams& params, glm::vec3 q) {
 
 // Veins where sin(pi (x + turbulence T(q))) crosses zero: dark lines with a soft halo on a
 // cloudy base. The noise runs at half the vein rate so veins wander rather than scribble.
-glm::vec3 marble(const ProceduralParams& params, glm::vec3 q) {
-    const int octaves = clampOctaves(params.octaves);
-    const float phase = 0.5f * q.x + params.turbulence * 1.5f * turbulence(q * 0.5f, octaves);
+glm::vec3 marble(const ProceduralParams& params, glm::vec3 q, ProceduralNoise n) {
+    const float phase = 0.5f * q.x + params.turbulence * 1.5f * n.a;  // n.a: turbulence(q * 0.5, octaves)
     const float trough = 1.0f - std::fabs(std::sin(kPi * phase));
     const float trough2 = trough * trough;
     const float vein = trough2 * trough2 * trough;      // (1 - |sin|)^5
     const float halo = trough * std::sqrt(trough);     // (1 - |sin|)^1.5
-    const float cloud = 0.5f + 0.5f * fbm(q * 0.75f + glm::vec3(31.7f, 7.3f, 3.1f), std::min(octaves, 3));
+    const float cloud = 0.5f + 0.5f * n.b;  // n.b: fbm(q * 0.75 + kMarbleCloudShift, min(octaves, 3))
     return mixColor(params, 0.85f * vein + 0.2f * halo + 0.15f * cloud);
 }
 
 // Rings around the object's z axis, `rings` per unit radius, wobbled by noise that varies
 // slowly along z (long straight grain); each ring darkens slowly and ends in a steep but
 // continuous fall back to early wood.
-glm::vec3 wood(const ProceduralParams& params, glm::vec3 p, glm::vec3 q) {
-    const int octaves = clampOctaves(params.octaves);
+glm::vec3 wood(const ProceduralParams& params, glm::vec3 p, ProceduralNoise n) {
     const float r = std::sqrt(p.x * p.x + p.y * p.y);
-    const glm::vec3 qn(q.x, q.y, q.z * 0.25f);
-    const float phase = params.rings * r + params.turbulence * 0.4f * fbm(qn, octaves);
+    const float phase = params.rings * r + params.turbulence * 0.4f * n.a;  // n.a: fbm((q.x, q.y, q.z / 4), octaves)
     const float t = phase - std::floor(phase);
     constexpr float kFall = 0.94f;  // ring phase where late wood turns back to early wood
     const float rise = t / kFall;
     const float ring = t < kFall ? 0.75f * rise * rise * rise * rise + 0.25f * smoothstep(0.8f, 1.0f, rise)
                                  : (1.0f - t) / (1.0f - kFall);
-    const float grain = 0.06f * perlinNoise(q.x * 8.0f, q.y * 8.0f, q.z * 0.5f, 0);
+    const float grain = 0.06f * n.b;  // n.b: perlinNoise(q.x * 8, q.y * 8, q.z * 0.5, 0)
     return mixColor(params, 0.1f + 0.8f * ring + grain);
 }
 
-glm::vec3 noise(const ProceduralParams& params, glm::vec3 q) {
-    return mixColor(params, 0.5f + 0.9f * fbm(q, clampOctaves(params.octaves)));
+glm::vec3 noise(const ProceduralParams& params, ProceduralNoise n) {
+    return mixColor(params, 0.5f + 0.9f * n.a);  // n.a: fbm(q, octaves)
 }
 
 // A sphere of `radius` (in cells) centred on every lattice point of q. Centres on the lattice,
@@ -353,25 +351,62 @@ constexpr float kBumpNorm = bump::kNorm;
 // NaN becomes a bound): validate() bounds the parameters, this bounds whatever reaches the lattice.
 namespace {
 constexpr float kMaxLattice = bump::kMaxLattice;
+static_assert(kMaxLattice == kProceduralMaxLattice);
 glm::vec3 boundLattice(glm::vec3 q) {
     for (int i = 0; i < 3; ++i) q[i] = std::fmin(std::fmax(q[i], -kMaxLattice), kMaxLattice);
     return q;
 }
 }  // namespace
 
-glm::vec3 evalProcedural(const ProceduralParams& params, glm::vec3 p) {
+ProceduralNoise proceduralNoise(const ProceduralParams& params, glm::vec3 p) {
+    const glm::vec3 q = boundLattice(p * params.frequency);
+    const int octaves = clampOctaves(params.octaves);
+    switch (params.function) {
+    case ProceduralFunction::Marble:
+        return {turbulence(q * 0.5f, octaves), fbm(q * 0.75f + kMarbleCloudShift, std::min(octaves, 3))};
+    case ProceduralFunction::Wood:
+        return {fbm(glm::vec3(q.x, q.y, q.z * 0.25f), octaves), perlinNoise(q.x * 8.0f, q.y * 8.0f, q.z * 0.5f, 0)};
+    case ProceduralFunction::Noise: return {fbm(q, octaves), 0};
+    default: return {};
+    }
+}
+
+glm::vec3 finishProcedural(const ProceduralParams& params, glm::vec3 p, ProceduralNoise n) {
     const glm::vec3 q = boundLattice(p * params.frequency);
     p = boundLattice(p);
     switch (params.function) {
     case ProceduralFunction::Checker: return checker(params, q);
     case ProceduralFunction::Stripes: return stripes(params, q);
-    case ProceduralFunction::Marble: return marble(params, q);
-    case ProceduralFunction::Wood: return wood(params, p, q);
-    case ProceduralFunction::Noise: return noise(params, q);
+    case ProceduralFunction::Marble: return marble(params, q, n);
+    case ProceduralFunction::Wood: return wood(params, p, n);
+    case ProceduralFunction::Noise: return noise(params, n);
     case ProceduralFunction::Dots: return dots(params, q);
     }
     return params.color0;
 }
+
+glm::vec3 evalProcedural(const ProceduralParams& params, glm::vec3 p) {
+    return finishProcedural(params, p, proceduralNoise(params, p));
+}
+
+namespace {
+struct WideTables {
+    std::int32_t permutation[512], gradientIndex[512];
+    WideTables() {
+        for (int i = 0; i < 512; ++i) {
+            permutation[i] = stb__perlin_randtab[i];
+            gradientIndex[i] = stb__perlin_randtab_grad_idx[i];
+        }
+    }
+};
+const WideTables& wideTables() {
+    static const WideTables t;
+    return t;
+}
+}  // namespace
+
+const std::int32_t* perlinPermutation() { return wideTables().permutation; }
+const std::int32_t* perlinGradientIndex() { return wideTables().gradientIndex; }
 
 float bumpNoise(glm::vec3 p) {
     p = boundLattice(p);

@@ -7,15 +7,16 @@
 // colours equal the scalar path's bit for bit; simd_test.cpp checks it on every target. Texels
 // are gathered per lane from the flat mip chain (sample_simd-inl.h); a texture with a level that
 // is not a power of two is sampled lane by lane with the scalar sampler. The per-pixel noise bump
-// runs in vectors too (one pixel per lane, bump_field.h). Procedural textures interpolate the
-// object-space point in vectors and evaluate their noise lane by lane with the scalar functions
-// (texture.h), so everything around them runs in vectors.
+// and the procedural textures' lattice noise run in vectors too, one pixel per lane
+// (bump_field.h, procedural_noise.h); only the last few operations of a procedural function
+// (its sine, its colour ramp) run lane by lane with the scalar code.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "shade_simd.cpp"
 #include <hwy/foreach_target.h>  // must come before highway.h
 #include <hwy/highway.h>
 
 #include "bump_field.h"
+#include "procedural_noise.h"
 #include "sample_simd-inl.h"
 #include "shade_simd.h"
 
@@ -248,6 +249,102 @@ HWY_INLINE V3 bumpNormal(D d, V3 p, V3 n, const glm::mat3& normalFromObject, flo
             hn::IfThenElse(keep, n.z, hn::Div(bent.z, len))};
 }
 
+// ---------------------------------------------------------------------------------------------
+// The procedural textures' lattice noise (procedural_noise.h) with one pixel per lane: stb_perlin's
+// noise, turbulence and fbm, every lane performing their operations in their order.
+
+// stb_perlin_noise3_internal(x, y, z, 0, 0, 0, seed) (perlinNoise in procedural.cpp).
+HWY_INLINE V perlinLanes(D d, V x, V y, V z, int seed) {
+    const DI di;
+    const std::int32_t* perm = perlinPermutation();
+    const std::int32_t* gradIdx = perlinGradientIndex();
+    const VI oneI = hn::Set(di, 1), mask = hn::Set(di, 255);
+    // stb__perlin_fastfloor: truncate, one less where that rounded up.
+    const auto fastFloor = [&](V a) {
+        const VI ai = hn::ConvertTo(di, a);
+        return hn::IfThenElse(hn::RebindMask(di, hn::Lt(a, hn::ConvertTo(d, ai))), hn::Sub(ai, oneI), ai);
+    };
+    const VI px = fastFloor(x), py = fastFloor(y), pz = fastFloor(z);
+    const VI x0 = hn::And(px, mask), x1 = hn::And(hn::Add(px, oneI), mask);
+    const VI y0 = hn::And(py, mask), y1 = hn::And(hn::Add(py, oneI), mask);
+    const VI z0 = hn::And(pz, mask), z1 = hn::And(hn::Add(pz, oneI), mask);
+    x = hn::Sub(x, hn::ConvertTo(d, px));
+    y = hn::Sub(y, hn::ConvertTo(d, py));
+    z = hn::Sub(z, hn::ConvertTo(d, pz));
+    // stb__perlin_ease(a): ((a * 6 - 15) * a + 10) * a * a * a.
+    const auto ease = [&](V a) {
+        const V e = hn::Add(hn::Mul(hn::Sub(hn::Mul(a, hn::Set(d, 6.0f)), hn::Set(d, 15.0f)), a), hn::Set(d, 10.0f));
+        return hn::Mul(hn::Mul(hn::Mul(e, a), a), a);
+    };
+    const V u = ease(x), v = ease(y), w = ease(z);
+    const VI vseed = hn::Set(di, seed);
+    const VI r0 = hn::GatherIndex(di, perm, hn::Add(x0, vseed)), r1 = hn::GatherIndex(di, perm, hn::Add(x1, vseed));
+    const VI r00 = hn::GatherIndex(di, perm, hn::Add(r0, y0)), r01 = hn::GatherIndex(di, perm, hn::Add(r0, y1));
+    const VI r10 = hn::GatherIndex(di, perm, hn::Add(r1, y0)), r11 = hn::GatherIndex(di, perm, hn::Add(r1, y1));
+    const V one = hn::Set(d, 1.0f);
+    const V xm = hn::Sub(x, one), ym = hn::Sub(y, one), zm = hn::Sub(z, one);
+    // stb__perlin_grad: g.x * x + g.y * y + g.z * z for the corner's gradient.
+    const auto grad = [&](VI r, VI zi, V gxOff, V gyOff, V gzOff) {
+        const VI idx = hn::GatherIndex(di, gradIdx, hn::Add(r, zi));
+        return hn::Add(hn::Add(hn::Mul(latticeGradient(d, idx, 0), gxOff), hn::Mul(latticeGradient(d, idx, 1), gyOff)),
+                       hn::Mul(latticeGradient(d, idx, 2), gzOff));
+    };
+    const V n000 = grad(r00, z0, x, y, z), n001 = grad(r00, z1, x, y, zm);
+    const V n010 = grad(r01, z0, x, ym, z), n011 = grad(r01, z1, x, ym, zm);
+    const V n100 = grad(r10, z0, xm, y, z), n101 = grad(r10, z1, xm, y, zm);
+    const V n110 = grad(r11, z0, xm, ym, z), n111 = grad(r11, z1, xm, ym, zm);
+    const auto lerp = [](V a, V b, V t) { return hn::Add(a, hn::Mul(hn::Sub(b, a), t)); };
+    const V n00 = lerp(n000, n001, w), n01 = lerp(n010, n011, w), n10 = lerp(n100, n101, w), n11 = lerp(n110, n111, w);
+    const V n0 = lerp(n00, n01, v), n1 = lerp(n10, n11, v);
+    return lerp(n0, n1, u);
+}
+
+// fbm (Turbulence false) or turbulence (true) of procedural.cpp, normalised as there.
+template <bool Turbulence>
+HWY_INLINE V octaveSum(D d, V3 q, int octaves) {
+    float frequency = 1.0f, amplitude = 1.0f;
+    V sum = hn::Zero(d);
+    for (int i = 0; i < octaves; ++i) {
+        const V f = hn::Set(d, frequency);
+        const V r = hn::Mul(perlinLanes(d, hn::Mul(q.x, f), hn::Mul(q.y, f), hn::Mul(q.z, f), i), hn::Set(d, amplitude));
+        sum = hn::Add(sum, Turbulence ? hn::Abs(r) : r);
+        frequency *= 2.0f;
+        amplitude *= 0.5f;
+    }
+    return hn::Div(sum, hn::Set(d, 2.0f * (1.0f - 1.0f / float(1 << octaves))));
+}
+
+// proceduralNoise(params, p) for the lanes' points p: into a[] and b[].
+HWY_INLINE void proceduralNoiseLanes(D d, const ProceduralParams& params, V3 p, float* a, float* b) {
+    const V lim = hn::Set(d, kProceduralMaxLattice), negLim = hn::Set(d, -kProceduralMaxLattice);
+    const auto bound = [&](V v) { return hn::Min(hn::Max(v, negLim), lim); };  // boundLattice (finite input)
+    const V fr = hn::Set(d, params.frequency);
+    const V3 q = {bound(hn::Mul(p.x, fr)), bound(hn::Mul(p.y, fr)), bound(hn::Mul(p.z, fr))};
+    const int octaves = std::clamp(params.octaves, 1, 12);
+    const auto scaled = [&](float k) { return V3{hn::Mul(q.x, hn::Set(d, k)), hn::Mul(q.y, hn::Set(d, k)), hn::Mul(q.z, hn::Set(d, k))}; };
+    switch (params.function) {
+    case ProceduralFunction::Marble: {
+        hn::Store(octaveSum<true>(d, scaled(0.5f), octaves), d, a);
+        const V3 c = scaled(0.75f);
+        const V3 shifted = {hn::Add(c.x, hn::Set(d, kMarbleCloudShift.x)), hn::Add(c.y, hn::Set(d, kMarbleCloudShift.y)),
+                            hn::Add(c.z, hn::Set(d, kMarbleCloudShift.z))};
+        hn::Store(octaveSum<false>(d, shifted, std::min(octaves, 3)), d, b);
+        break;
+    }
+    case ProceduralFunction::Wood:
+        hn::Store(octaveSum<false>(d, {q.x, q.y, hn::Mul(q.z, hn::Set(d, 0.25f))}, octaves), d, a);
+        hn::Store(perlinLanes(d, hn::Mul(q.x, hn::Set(d, 8.0f)), hn::Mul(q.y, hn::Set(d, 8.0f)),
+                              hn::Mul(q.z, hn::Set(d, 0.5f)), 0),
+                  d, b);
+        break;
+    case ProceduralFunction::Noise:
+        hn::Store(octaveSum<false>(d, q, octaves), d, a);
+        hn::Store(hn::Zero(d), d, b);
+        break;
+    default: break;
+    }
+}
+
 // A vector triple computed lane by lane with scalar code: f(i) for the lanes i < count, zero in
 // the lanes past the end of the pixels.
 template <class F>
@@ -354,10 +451,12 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
             hn::Store(po.x, d, pox);
             hn::Store(po.y, d, poy);
             hn::Store(po.z, d, poz);
-        }
-        if constexpr (A == Albedo::Procedural) {
+            // The noise in lanes, the rest of the function lane by lane.
+            HWY_ALIGN float na[kMaxLanes] = {}, nb[kMaxLanes] = {};
+            if (proceduralReadsNoise(st.procedural.function))
+                proceduralNoiseLanes(d, st.procedural, po, na, nb);
             albedo = fromLanes(d, count, [&](int i) HWY_ATTR {
-                return mat.color * evalProcedural(st.procedural, {pox[i], poy[i], poz[i]});
+                return mat.color * finishProcedural(st.procedural, {pox[i], poy[i], poz[i]}, {na[i], nb[i]});
             });
         }
 

@@ -1,0 +1,42 @@
+#pragma once
+// evalProcedural (texview/texture.h) in two parts, so that the SIMD kernels can compute the
+// expensive part, the lattice noise, with one pixel per lane (shade_simd.cpp) and finish each
+// pixel with the scalar code: evalProcedural(params, p) is
+// finishProcedural(params, p, proceduralNoise(params, p)), bit for bit.
+//
+// What each function reads, at q = boundLattice(p * frequency) (octaves clamped to [1, 12]):
+//   marble: a = turbulence(q * 0.5, octaves), b = fbm(q * 0.75 + kMarbleCloudShift, min(octaves, 3))
+//   wood:   a = fbm((q.x, q.y, q.z * 0.25), octaves), b = perlinNoise(q.x * 8, q.y * 8, q.z * 0.5, seed 0)
+//   noise:  a = fbm(q, octaves)
+//   checker, stripes, dots: nothing.
+// perlinNoise is stb_perlin_noise3_internal with no wrap; turbulence and fbm are stb's, step for
+// step, with lacunarity 2, gain 0.5 and the octave as the seed, normalised by
+// 2 (1 - 2^-octaves).
+#include <texview/scene.h>
+
+#include <glm/glm.hpp>
+
+#include <cstdint>
+
+namespace texview {
+
+struct ProceduralNoise {
+    float a = 0, b = 0;
+};
+
+inline constexpr glm::vec3 kMarbleCloudShift(31.7f, 7.3f, 3.1f);
+inline constexpr float kProceduralMaxLattice = float(1 << 18);
+
+inline bool proceduralReadsNoise(ProceduralFunction f) {
+    return f == ProceduralFunction::Marble || f == ProceduralFunction::Wood || f == ProceduralFunction::Noise;
+}
+
+ProceduralNoise proceduralNoise(const ProceduralParams& params, glm::vec3 p);
+glm::vec3 finishProcedural(const ProceduralParams& params, glm::vec3 p, ProceduralNoise noise);
+
+// stb_perlin's permutation and gradient-index tables (512 entries each) widened to 32 bits, for
+// gathers.
+const std::int32_t* perlinPermutation();
+const std::int32_t* perlinGradientIndex();
+
+}  // namespace texview
