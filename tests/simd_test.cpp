@@ -152,14 +152,18 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
     for (std::int64_t target : targets) {
         hwy::SetSupportedTargetsForTest(target);
         for (Shading shading : {Shading::Flat, Shading::Gouraud, Shading::Phong})
-            for (TexKind kind : {TexKind::None, TexKind::TriangleUv, TexKind::Procedural})
+            for (TexKind kind : {TexKind::None, TexKind::TriangleUv, TexKind::Procedural, TexKind::ProjectPerPixel})
                 for (Filter filter : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear})
                     for (const Texture* texture : {&pow2, &odd})
                         for (bool bump : {false, true})
                         for (int function = 0; function < 6; ++function) {
-                        if (kind != TexKind::TriangleUv && (filter != Filter::Nearest || texture != &pow2)) continue;
+                        const bool sampled = kind == TexKind::TriangleUv || kind == TexKind::ProjectPerPixel;
+                        if (!sampled && (filter != Filter::Nearest || texture != &pow2)) continue;
                         if (bump && shading != Shading::Phong) continue;  // the per-pixel bump is Phong's
-                        if (function > 0 && kind != TexKind::Procedural) continue;
+                        // `function`: the procedural function, or for projections 1-3 the projection.
+                        if (function > 0 && kind != TexKind::Procedural && !(kind == TexKind::ProjectPerPixel && function <= 3))
+                            continue;
+                        if (kind == TexKind::ProjectPerPixel && function == 0) continue;
                         Object object;
                         object.material = {f.vec(0.2f, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 1),
                                            f.uniform(0, 200)};
@@ -174,6 +178,11 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         st.procedural.turbulence = f.uniform(0, 3);
                         st.procedural.color0 = f.vec(0, 1);
                         st.procedural.color1 = f.vec(0, 1);
+                        if (kind == TexKind::ProjectPerPixel) {
+                            st.projection = Projection(function);  // planar, cylindrical, spherical
+                            st.texScale = {f.uniform(0.5f, 3), f.uniform(0.5f, 3)};
+                            st.texOffset = {f.uniform(-1, 1), f.uniform(-1, 1)};
+                        }
                         st.bumpPerPixel = bump;
                         st.bumpAmplitude = f.uniform(0.01f, 0.3f);
                         st.bumpFrequency = f.uniform(1, 10);
@@ -194,7 +203,7 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         const int worst = compareKernels(in, batch, scalar, simd, simdPixels, pixels, differing);
                         INFO("target " << hwy::TargetName(target) << ", shading " << int(shading) << ", texture kind "
                                        << int(kind) << ", filter " << int(filter) << ", bump " << bump
-                                       << ", procedural function " << function << ": "
+                                       << ", procedural function or projection " << function << ": "
                                        << differing << " of "
                                        << pixels << " pixels differ, by up to " << worst);
                         CHECK(pixels > 500);
@@ -209,13 +218,13 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
 TEST_CASE("Draws without a SIMD kernel fall back to the scalar one", "[simd][shade]") {
     CHECK(selectSimdShadeKernel(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Affine, false) == nullptr);
     CHECK(selectSimdShadeKernel(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Subdivided, false) == nullptr);
-    CHECK(selectSimdShadeKernel(Shading::Phong, TexKind::ProjectPerPixel, TexCoordMode::Perspective, false) == nullptr);
-    CHECK(selectSimdShadeKernel(Shading::Gouraud, TexKind::ProjectPerPixel, TexCoordMode::Perspective, false) == nullptr);
-    CHECK(selectShadeKernel(Shading::Phong, TexKind::ProjectPerPixel, TexCoordMode::Perspective, false) ==
-          selectScalarShadeKernel(Shading::Phong, TexKind::ProjectPerPixel, TexCoordMode::Perspective));
-    // Procedural textures and the per-pixel bump have SIMD kernels, in every texcoord mode (they
-    // have no per-vertex coordinates to interpolate).
+    CHECK(selectShadeKernel(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Affine, false) ==
+          selectScalarShadeKernel(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Affine));
+    // Procedural textures, per-pixel projections and the per-pixel bump have SIMD kernels, in
+    // every texcoord mode (they have no per-vertex coordinates to interpolate).
     CHECK(selectSimdShadeKernel(Shading::Phong, TexKind::Procedural, TexCoordMode::Affine, true) != nullptr);
+    CHECK(selectSimdShadeKernel(Shading::Phong, TexKind::ProjectPerPixel, TexCoordMode::Subdivided, false) != nullptr);
+    CHECK(selectSimdShadeKernel(Shading::Gouraud, TexKind::ProjectPerPixel, TexCoordMode::Perspective, false) != nullptr);
     CHECK(selectShadeKernel(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Perspective, false) ==
           selectSimdShadeKernel(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Perspective, false));
     CHECK(selectShadeKernel(Shading::Phong, TexKind::None, TexCoordMode::Perspective, true) !=

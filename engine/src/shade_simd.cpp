@@ -6,7 +6,9 @@
 // order (shade.cpp, lighting.h; no fused multiply-add, exact division and square root), so the
 // colours equal the scalar path's bit for bit; simd_test.cpp checks it on every target. Texels
 // are gathered per lane from the flat mip chain (sample_simd-inl.h); a texture with a level that
-// is not a power of two is sampled lane by lane with the scalar sampler. The per-pixel noise bump
+// is not a power of two is sampled lane by lane with the scalar sampler. A per-pixel projection
+// (planar, cylindrical, spherical) computes its coordinates lane by lane with the scalar
+// projectTexcoord and samples and lights in vectors. The per-pixel noise bump
 // and the procedural textures' lattice noise run in vectors too, one pixel per lane
 // (bump_field.h, procedural_noise.h); only the last few operations of a procedural function
 // (its sine, its colour ramp) run lane by lane with the scalar code.
@@ -19,6 +21,7 @@
 #include "procedural_noise.h"
 #include "sample_simd-inl.h"
 #include "shade_simd.h"
+#include "texcoord.h"
 
 #include <texview/texture.h>
 
@@ -357,8 +360,9 @@ HWY_INLINE V3 fromLanes(D d, int count, F&& f) {
     return {hn::Load(d, x), hn::Load(d, y), hn::Load(d, z)};
 }
 
-// What a kernel's albedo comes from.
-enum class Albedo { Plain, Image, Procedural };
+// What a kernel's albedo comes from: a colour, an image at per-vertex coordinates, a solid
+// texture, or an image at coordinates projected per pixel.
+enum class Albedo { Plain, Image, Procedural, Projected };
 
 // Shades n pixels of one triangle into out[0..n) (and uvOut): a run of row y from xBegin
 // (List false), or the pixels (xs[k], ys[k]) gathered from several rows (List true; xs and ys are
@@ -388,8 +392,17 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
     const V viw1 = hn::Set(d, iw0 + diw1), viw2 = hn::Set(d, iw0 + diw2);
     const V half = hn::Set(d, 0.5f), x0 = hn::Set(d, t.x0), one = hn::Set(d, 1.0f);
     const V3 diffuseBase = set3(d, mat.ka * lc.ambient);
-    constexpr bool Textured = A == Albedo::Image;
+    constexpr bool Textured = A == Albedo::Image || A == Albedo::Projected;
     const bool gather = Textured && st.texture->mipTables().pow2;
+    // A projection's d(p)/dx and d(p)/dy numerators (PerspectiveGradient in shade.cpp), per triangle.
+    const bool angular = isAngular(st.projection);
+    float pax[3] = {0, 0, 0}, pay[3] = {0, 0, 0};
+    if (A == Albedo::Projected && trilinear) {
+        const float iw1 = iw0 + diw1, iw2 = iw0 + diw2;
+        const glm::vec3 d1 = v[1]->object * iw1 - v[0]->object * iw0, d2 = v[2]->object * iw2 - v[0]->object * iw0;
+        const glm::vec3 gax = d1 * t.l1x + d2 * t.l2x, gay = d1 * t.l1y + d2 * t.l2y;
+        for (int c = 0; c < 3; ++c) pax[c] = gax[c], pay[c] = gay[c];
+    }
 
     HWY_ALIGN float pox[kMaxLanes], poy[kMaxLanes], poz[kMaxLanes];  // object-space point, lane by lane
     HWY_ALIGN float ua[kMaxLanes], va[kMaxLanes], dx0[kMaxLanes], dx1[kMaxLanes], dy0[kMaxLanes], dy1[kMaxLanes];
@@ -415,15 +428,55 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
 
         V3 albedo = set3(d, mat.color);
         if constexpr (Textured) {
-            const V u = blend(d, t.uv[0].x, t.uv[1].x, t.uv[2].x, b1, b2);
-            const V w = blend(d, t.uv[0].y, t.uv[1].y, t.uv[2].y, b1, b2);
-            V dux = hn::Zero(d), dvx = dux, duy = dux, dvy = dux;
-            if (trilinear) {
-                const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
-                dux = hn::Mul(hn::Sub(hn::Set(d, ax.x), hn::Mul(u, vqx)), invQ);
-                dvx = hn::Mul(hn::Sub(hn::Set(d, ax.y), hn::Mul(w, vqx)), invQ);
-                duy = hn::Mul(hn::Sub(hn::Set(d, ay.x), hn::Mul(u, vqy)), invQ);
-                dvy = hn::Mul(hn::Sub(hn::Set(d, ay.y), hn::Mul(w, vqy)), invQ);
+            V u, w, dux = hn::Zero(d), dvx = dux, duy = dux, dvy = dux;
+            if constexpr (A == Albedo::Image) {
+                u = blend(d, t.uv[0].x, t.uv[1].x, t.uv[2].x, b1, b2);
+                w = blend(d, t.uv[0].y, t.uv[1].y, t.uv[2].y, b1, b2);
+                if (trilinear) {
+                    const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
+                    dux = hn::Mul(hn::Sub(hn::Set(d, ax.x), hn::Mul(u, vqx)), invQ);
+                    dvx = hn::Mul(hn::Sub(hn::Set(d, ax.y), hn::Mul(w, vqx)), invQ);
+                    duy = hn::Mul(hn::Sub(hn::Set(d, ay.x), hn::Mul(u, vqy)), invQ);
+                    dvy = hn::Mul(hn::Sub(hn::Set(d, ay.y), hn::Mul(w, vqy)), invQ);
+                }
+            } else {
+                // A per-pixel projection (shadeRun in shade.cpp): the object-space point and its
+                // screen derivatives in vectors, the projection (atan2, acos) lane by lane.
+                const V3 po = blend3(d, v[0]->object, v[1]->object, v[2]->object, b1, b2);
+                hn::Store(po.x, d, pox);
+                hn::Store(po.y, d, poy);
+                hn::Store(po.z, d, poz);
+                HWY_ALIGN float gx[3][kMaxLanes], gy[3][kMaxLanes];
+                if (trilinear) {
+                    const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
+                    const V pc[3] = {po.x, po.y, po.z};
+                    for (int c = 0; c < 3; ++c) {
+                        hn::Store(hn::Mul(hn::Sub(hn::Set(d, pax[c]), hn::Mul(pc[c], vqx)), invQ), d, gx[c]);
+                        hn::Store(hn::Mul(hn::Sub(hn::Set(d, pay[c]), hn::Mul(pc[c], vqy)), invQ), d, gy[c]);
+                    }
+                }
+                for (int i = 0; i < lanes; ++i) {
+                    if (i >= count) {  // past the pixels: any texel will do
+                        ua[i] = va[i] = dx0[i] = dx1[i] = dy0[i] = dy1[i] = 0;
+                        continue;
+                    }
+                    const glm::vec3 p(pox[i], poy[i], poz[i]);
+                    const glm::vec2 raw = projectTexcoord(st.projection, p, glm::vec2(0));  // never Uv here
+                    const glm::vec2 uv = raw * st.texScale + st.texOffset;                // applyScaleOffset
+                    glm::vec2 ddx{0}, ddy{0};
+                    if (trilinear) {
+                        auto delta = [&](glm::vec3 dp) {
+                            glm::vec2 dd = projectTexcoord(st.projection, p + dp, glm::vec2(0)) - raw;
+                            if (angular) dd.x = wrapDelta(dd.x);
+                            return dd * st.texScale;
+                        };
+                        ddx = delta({gx[0][i], gx[1][i], gx[2][i]});
+                        ddy = delta({gy[0][i], gy[1][i], gy[2][i]});
+                    }
+                    ua[i] = uv.x, va[i] = uv.y, dx0[i] = ddx.x, dx1[i] = ddx.y, dy0[i] = ddy.x, dy1[i] = ddy.y;
+                }
+                u = hn::Load(d, ua), w = hn::Load(d, va);
+                dux = hn::Load(d, dx0), dvx = hn::Load(d, dx1), duy = hn::Load(d, dy0), dvy = hn::Load(d, dy1);
             }
             if (uvOut) {
                 hn::Store(u, d, ua);
@@ -520,6 +573,10 @@ HWY_INLINE void withKernel(int which, Body&& body) {
     case SimdKernel::PhongPlainBump: return body.template operator()<Shading::Phong, Albedo::Plain, true>();
     case SimdKernel::PhongTexturedBump: return body.template operator()<Shading::Phong, Albedo::Image, true>();
     case SimdKernel::PhongProceduralBump: return body.template operator()<Shading::Phong, Albedo::Procedural, true>();
+    case SimdKernel::FlatProjected: return body.template operator()<Shading::Flat, Albedo::Projected, false>();
+    case SimdKernel::GouraudProjected: return body.template operator()<Shading::Gouraud, Albedo::Projected, false>();
+    case SimdKernel::PhongProjected: return body.template operator()<Shading::Phong, Albedo::Projected, false>();
+    case SimdKernel::PhongProjectedBump: return body.template operator()<Shading::Phong, Albedo::Projected, true>();
     }
 }
 
@@ -564,10 +621,12 @@ constexpr Shading shadingOf(SimdKernel k) {
     switch (k) {
     case SimdKernel::FlatPlain:
     case SimdKernel::FlatTextured:
-    case SimdKernel::FlatProcedural: return Shading::Flat;
+    case SimdKernel::FlatProcedural:
+    case SimdKernel::FlatProjected: return Shading::Flat;
     case SimdKernel::GouraudPlain:
     case SimdKernel::GouraudTextured:
-    case SimdKernel::GouraudProcedural: return Shading::Gouraud;
+    case SimdKernel::GouraudProcedural:
+    case SimdKernel::GouraudProjected: return Shading::Gouraud;
     default: return Shading::Phong;
     }
 }
@@ -581,6 +640,10 @@ constexpr TexKind kindOf(SimdKernel k) {
     case SimdKernel::GouraudProcedural:
     case SimdKernel::PhongProcedural:
     case SimdKernel::PhongProceduralBump: return TexKind::Procedural;
+    case SimdKernel::FlatProjected:
+    case SimdKernel::GouraudProjected:
+    case SimdKernel::PhongProjected:
+    case SimdKernel::PhongProjectedBump: return TexKind::ProjectPerPixel;
     default: return TexKind::None;
     }
 }
@@ -607,27 +670,29 @@ struct Entry {
 template <SimdKernel K>
 constexpr Entry entry() { return {&dispatched<K>, &dispatchedPixels<K>}; }
 
-template <SimdKernel Plain, SimdKernel Image, SimdKernel Procedural>
+template <SimdKernel Plain, SimdKernel Image, SimdKernel Procedural, SimdKernel Projected>
 Entry byAlbedo(TexKind kind) {
     switch (kind) {
     case TexKind::TriangleUv: return entry<Image>();
     case TexKind::Procedural: return entry<Procedural>();
+    case TexKind::ProjectPerPixel: return entry<Projected>();
     default: return entry<Plain>();
     }
 }
 
 Entry select(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
-    // Per-vertex texture coordinates only in perspective mode; the per-pixel projections stay scalar.
-    const bool supported = kind == TexKind::None || kind == TexKind::Procedural ||
-                           (kind == TexKind::TriangleUv && mode == TexCoordMode::Perspective);
-    if (!supported) return {nullptr, nullptr};
+    // Per-vertex texture coordinates only in perspective mode (affine and subdivided stay scalar);
+    // per-pixel projections, procedural textures and plain colours have no per-vertex coordinates.
+    if (kind == TexKind::TriangleUv && mode != TexCoordMode::Perspective) return {nullptr, nullptr};
     using K = SimdKernel;
     switch (shading) {
-    case Shading::Flat: return byAlbedo<K::FlatPlain, K::FlatTextured, K::FlatProcedural>(kind);
-    case Shading::Gouraud: return byAlbedo<K::GouraudPlain, K::GouraudTextured, K::GouraudProcedural>(kind);
+    case Shading::Flat: return byAlbedo<K::FlatPlain, K::FlatTextured, K::FlatProcedural, K::FlatProjected>(kind);
+    case Shading::Gouraud:
+        return byAlbedo<K::GouraudPlain, K::GouraudTextured, K::GouraudProcedural, K::GouraudProjected>(kind);
     case Shading::Phong:
-        if (bumpPerPixel) return byAlbedo<K::PhongPlainBump, K::PhongTexturedBump, K::PhongProceduralBump>(kind);
-        return byAlbedo<K::PhongPlain, K::PhongTextured, K::PhongProcedural>(kind);
+        if (bumpPerPixel)
+            return byAlbedo<K::PhongPlainBump, K::PhongTexturedBump, K::PhongProceduralBump, K::PhongProjectedBump>(kind);
+        return byAlbedo<K::PhongPlain, K::PhongTextured, K::PhongProcedural, K::PhongProjected>(kind);
     }
     return {nullptr, nullptr};
 }

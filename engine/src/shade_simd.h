@@ -8,10 +8,10 @@ namespace texview {
 // texture coordinates interpolated perspective-correctly (any filter), or procedural; Phong also
 // with the per-pixel noise bump.
 enum class SimdKernel {
-    FlatPlain, FlatTextured, FlatProcedural,
-    GouraudPlain, GouraudTextured, GouraudProcedural,
-    PhongPlain, PhongTextured, PhongProcedural,
-    PhongPlainBump, PhongTexturedBump, PhongProceduralBump
+    FlatPlain, FlatTextured, FlatProcedural, FlatProjected,
+    GouraudPlain, GouraudTextured, GouraudProcedural, GouraudProjected,
+    PhongPlain, PhongTextured, PhongProcedural, PhongProjected,
+    PhongPlainBump, PhongTexturedBump, PhongProceduralBump, PhongProjectedBump
 };
 
 // The SIMD kernel for a draw, or nullptr where only the scalar kernel exists (affine and
