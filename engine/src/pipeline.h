@@ -61,6 +61,9 @@ struct DrawState {
 
 // A triangle that reached the rasterizer, in submission order (lower object index first).
 struct Triangle {
+    // Made without zeroing: setup builds each record in place and writes every field (value
+    // initialisation by emplace_back() was a quarter of setup's stores on sphere500).
+    Triangle() {}
     std::uint32_t v[3];              // indices into the frame's vertex arrays
     std::uint32_t state;             // index into the frame's DrawStates
     float invW[3];                   // 1/w at the vertices, for perspective correction

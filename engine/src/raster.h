@@ -25,6 +25,7 @@ inline std::int64_t orientation(glm::i64vec2 a, glm::i64vec2 b, glm::i64vec2 c) 
 }
 
 struct RasterTriangle {
+    RasterTriangle() {}  // made without zeroing: setupRasterTriangle writes every field it keeps
     std::int32_t minX, minY, maxX, maxY;  // pixel bounding box, inclusive, inside the viewport
     // Edge i, opposite vertex i: E = a*X + b*Y + c at fixed-point pixel centres, >= 0 inside,
     // already biased by -1 on edges that are not top or left.

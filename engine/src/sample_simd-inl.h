@@ -61,12 +61,24 @@ template <class D, class V, class VI>
 HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, VI level, V u, V v) {
     const hn::RebindToSigned<D> di;
     const Texture::MipTables& mt = tex.mipTables();
-    const VI w = hn::GatherIndex(di, mt.width.data(), level), h = hn::GatherIndex(di, mt.height.data(), level);
-    const VI offset = hn::GatherIndex(di, mt.offset.data(), level);
+    // The level's size and offset: broadcast where every lane is on one level (most vectors),
+    // gathered per lane otherwise.
+    VI w, h, offset;
+    V wF, hF;
+    const std::int32_t first = hn::GetLane(level);
+    if (hn::AllTrue(di, hn::Eq(level, hn::Set(di, first)))) {
+        const std::size_t l = std::size_t(first);
+        w = hn::Set(di, mt.width[l]), h = hn::Set(di, mt.height[l]), offset = hn::Set(di, mt.offset[l]);
+        wF = hn::Set(d, mt.widthF[l]), hF = hn::Set(d, mt.heightF[l]);
+    } else {
+        w = hn::GatherIndex(di, mt.width.data(), level), h = hn::GatherIndex(di, mt.height.data(), level);
+        offset = hn::GatherIndex(di, mt.offset.data(), level);
+        wF = hn::GatherIndex(d, mt.widthF.data(), level), hF = hn::GatherIndex(d, mt.heightF.data(), level);
+    }
     VI ix, iy;
     V tx, ty;
-    cell(d, u, hn::GatherIndex(d, mt.widthF.data(), level), 0.5f, ix, tx);
-    cell(d, v, hn::GatherIndex(d, mt.heightF.data(), level), 0.5f, iy, ty);
+    cell(d, u, wF, 0.5f, ix, tx);
+    cell(d, v, hF, 0.5f, iy, ty);
     const VI one = hn::Set(di, 1);
     const VI mx = hn::Sub(w, one), my = hn::Sub(h, one);
     const VI x0 = hn::And(ix, mx), x1 = hn::And(hn::Add(ix, one), mx);
