@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__SSE4_1__)
+#include <smmintrin.h>
+#endif
+
 namespace texview {
 
 bool setupRasterTriangle(const glm::i64vec2 p[3], const float z[3], int width, int height, RasterTriangle& t) {
@@ -76,6 +80,34 @@ inline void clipSpan(std::int64_t e, std::int64_t s, int& lo, int& hi) {
 // span first, so that the pixels outside a long thin triangle cost nothing.
 constexpr int kSpanWidth = 8;
 
+// Depth test and write of the covered pixels [x0, x1] of one row: z from the plane at each pixel
+// centre, z = zx * (x + 0.5) + zRow, kept where it is nearer. Four pixels at a time where SSE4.1
+// is there (the same operations, so the same depths).
+inline void coverSpan(float* depth, std::uint32_t* ids, int x0, int x1, float zx, float zRow, std::uint32_t id) {
+    int x = x0;
+#if defined(__SSE4_1__)
+    const __m128 vzx = _mm_set1_ps(zx), vzRow = _mm_set1_ps(zRow), half = _mm_set1_ps(0.5f);
+    const __m128i vid = _mm_set1_epi32(int(id));
+    for (; x + 3 <= x1; x += 4) {
+        const __m128 xf = _mm_cvtepi32_ps(_mm_add_epi32(_mm_set1_epi32(x), _mm_setr_epi32(0, 1, 2, 3)));
+        const __m128 z = _mm_add_ps(_mm_mul_ps(vzx, _mm_add_ps(xf, half)), vzRow);
+        const __m128 old = _mm_loadu_ps(depth + x);
+        const __m128 nearer = _mm_cmplt_ps(z, old);
+        _mm_storeu_ps(depth + x, _mm_blendv_ps(old, z, nearer));
+        const __m128i oldId = _mm_loadu_si128(reinterpret_cast<const __m128i*>(ids + x));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(ids + x),
+                         _mm_castps_si128(_mm_blendv_ps(_mm_castsi128_ps(oldId), _mm_castsi128_ps(vid), nearer)));
+    }
+#endif
+    for (; x <= x1; ++x) {
+        const float z = zx * (float(x) + 0.5f) + zRow;
+        if (z < depth[x]) {
+            depth[x] = z;
+            ids[x] = id;
+        }
+    }
+}
+
 }  // namespace
 
 void rasterizeTile(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
@@ -115,7 +147,10 @@ void rasterizeTile(const TileTarget& target, const RasterTriangle* triangles, co
                 clipSpan(row0, sx0, lo, hi);
                 clipSpan(row1, sx1, lo, hi);
                 clipSpan(row2, sx2, lo, hi);
-                for (int x = xs + lo; x <= xs + hi; ++x) cover(x);
+                if (target.overdraw)
+                    for (int x = xs + lo; x <= xs + hi; ++x) cover(x);
+                else if (lo <= hi)
+                    coverSpan(target.depth + rowBase, target.triangleId + rowBase, xs + lo, xs + hi, t.zx, zRow, idBase | id);
             } else {
                 std::int64_t e0 = row0, e1 = row1, e2 = row2;
                 for (int x = xs; x < xe; ++x) {
