@@ -265,8 +265,18 @@ TEST_CASE("segments auto: the smallest cached level whose projected error is und
     o.bump.frequency = 6;
     CHECK(segmentsFor(o, viewOf(s), s.render).rows > lightingRows);
     o.bump = Bump{};
-    o.scale = glm::vec3(1);
+    // Affine texture coordinates bend an image across a facet, along the axis too; a solid
+    // texture reads no per-vertex coordinates, so affine changes nothing for it.
     s.render.shading = Shading::Phong;
+    s.render.texcoords = TexCoordMode::Affine;
+    o.texture.type = TextureType::Image;
+    CHECK(segmentsFor(o, viewOf(s), s.render).rows > 1);
+    o.texture.type = TextureType::Procedural;
+    const Tessellation affineSolid = segmentsFor(o, viewOf(s), s.render);
+    s.render.texcoords = TexCoordMode::Perspective;
+    CHECK(affineSolid == segmentsFor(o, viewOf(s), s.render));
+    o.texture.type = TextureType::None;
+    o.scale = glm::vec3(1);
     o.autoSegments = false;
     o.segments = 7;
     CHECK(segmentsFor(o, viewOf(s), s.render) == Tessellation{7, 1});

@@ -253,7 +253,10 @@ Tessellation segmentsFor(const Object& o, const View& view, const RenderSettings
             along = std::max(along, 4.0f * o.bump.frequency / glm::length(linear[2]));
         }
     }
-    if (textured && render.texcoords == TexCoordMode::Affine) both(2.0f / d);
+    // Affine coordinates: only an image reads per-vertex coordinates (a solid texture reads the
+    // interpolated point, which perspective-corrects as every varying does).
+    if (render.textures && o.texture.type == TextureType::Image && render.texcoords == TexCoordMode::Affine)
+        both(2.0f / d);
     if (curved) {
         // The near plane cuts a curved shape along a curve much tighter than the shape: on a sphere
         // a circle of radius sqrt(R^2 - p^2), p the plane's distance from the centre. It is drawn
