@@ -293,8 +293,8 @@ TEST_CASE("triangleCount(shape, tessellation) is the built mesh's", "[mesh][lod]
 
 TEST_CASE("tessellateFrame: auto objects are coarsened together to the frame's triangle budget", "[mesh][lod]") {
     Scene s;
-    s.render.width = 320;
-    s.render.height = 180;
+    s.render.width = 1280;
+    s.render.height = 720;
     s.render.shading = Shading::Gouraud;
     s.camera.position = {0, -16, 0};
     s.camera.target = {0, 0, 0};
@@ -312,7 +312,9 @@ TEST_CASE("tessellateFrame: auto objects are coarsened together to the frame's t
         for (std::size_t i = 0; i < s.objects.size(); ++i) n += double(triangleCount(s.objects[i].shape, f.objects[i]));
         return n;
     };
-    const double budget = double(kAutoTrianglesPerPixel) * view.width * view.height;
+    const double budget = autoTriangleBudget(view);
+    CHECK(budget == double(kAutoTrianglesPerPixel) * view.width * view.height);
+    CHECK(autoTriangleBudget({s.camera, 160, 90}) == kMinAutoTriangles);  // a small frame keeps a floor
     // Under Gouraud the wall fits: every object gets its own segmentsFor, at the scene's tolerance.
     FrameTessellation f = tessellateFrame(s, view);
     CHECK(f.tolerancePx == s.render.lodTolerancePx);
@@ -331,6 +333,15 @@ TEST_CASE("tessellateFrame: auto objects are coarsened together to the frame's t
     double before = 0;
     for (const Object& o : s.objects) before += double(triangleCount(o.shape, segmentsFor(o, view, looser)));
     CHECK(before > budget);
+    // On a large frame the budget stops at kMaxAutoTriangles in all (the records' memory).
+    const View big{s.camera, 4096, 4096};
+    const FrameTessellation huge = tessellateFrame(s, big);
+    double onScreen = 0;
+    for (std::size_t i = 0; i < s.objects.size(); ++i)
+        if (huge.counted[i]) onScreen += double(triangleCount(s.objects[i].shape, huge.objects[i]));
+    CHECK(onScreen <= kMaxAutoTriangles);
+    CHECK(onScreen > kMaxAutoTriangles / 8);  // coarsened only as far as needed
+    CHECK(huge.tolerancePx > s.render.lodTolerancePx);
     // Fixed counts are the scene's own, whatever the budget.
     s.objects[0].autoSegments = false;
     s.objects[0].segments = 7;

@@ -307,13 +307,18 @@ std::size_t triangleCount(Shape shape, Tessellation t) {
     return 0;
 }
 
+double autoTriangleBudget(const View& view) {
+    return std::clamp(double(kAutoTrianglesPerPixel) * double(view.width) * double(view.height), kMinAutoTriangles,
+                      kMaxAutoTriangles);
+}
+
 void tessellateFrame(const Scene& scene, const View& view, FrameTessellation& out) {
     out.objects.resize(scene.objects.size());
     out.counted.resize(scene.objects.size());
     const Frustum frustum(clipFromWorld(view.camera, view.width, view.height));
     for (std::size_t i = 0; i < scene.objects.size(); ++i)
         out.counted[i] = scene.objects[i].autoSegments && placeObject(scene.objects[i], frustum, view.camera.position).visible;
-    const double budget = double(kAutoTrianglesPerPixel) * double(view.width) * double(view.height);
+    const double budget = autoTriangleBudget(view);
     RenderSettings rs = scene.render;
     for (int attempt = 0;; ++attempt) {
         double autoTriangles = 0;

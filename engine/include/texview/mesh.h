@@ -46,8 +46,13 @@ std::size_t triangleCount(Shape shape, Tessellation tessellation);
 // objects on screen may together ask for more triangles than the frame has pixels to show
 // (facets under a pixel: 500 flat-shaded spheres would ask for 15 M); past
 // kAutoTrianglesPerPixel per pixel they are all coarsened together, the tolerance doubled
-// until they fit, and `tolerancePx` says what was used.
+// until they fit, and `tolerancePx` says what was used. The budget is at least
+// kMinAutoTriangles (a whole object counts, on screen or not: a near-cut sphere of a million
+// triangles shows a small part of them on a small frame) and at most kMaxAutoTriangles (about
+// 2 GB of triangle records on a large frame).
 inline constexpr float kAutoTrianglesPerPixel = 4;
+inline constexpr double kMinAutoTriangles = double(1 << 21), kMaxAutoTriangles = double(1 << 23);
+double autoTriangleBudget(const View& view);
 struct FrameTessellation {
     std::vector<Tessellation> objects;
     std::vector<char> counted;  // the auto objects on screen, which the budget counts
