@@ -110,7 +110,7 @@ HWY_INLINE V log2Positive(D d, V x) {
 
 // Texture::sample for a vector of lanes, colours in [0,1]; requires mipTables().pow2.
 template <class D, class V>
-HWY_INLINE Rgb<D> sample(D d, const Texture& tex, Filter filter, V u, V v, V dux, V dvx, V duy, V dvy) {
+HWY_NOINLINE Rgb<D> sample(D d, const Texture& tex, Filter filter, V u, V v, V dux, V dvx, V duy, V dvy) {
     const hn::RebindToSigned<D> di;
     const V k = hn::Set(d, 255.0f);
     Rgb<D> c;

@@ -145,7 +145,7 @@ HWY_INLINE VI finalizeHash(VI h) {
 }
 
 // gradientNoise(q).gradient (procedural.cpp).
-HWY_INLINE V3 noiseGradient(D d, V3 q) {
+HWY_NOINLINE V3 noiseGradient(D d, V3 q) {
     const DI di;
     const V one = hn::Set(d, 1.0f);
     const V fx = hn::Floor(q.x), fy = hn::Floor(q.y), fz = hn::Floor(q.z);
@@ -220,7 +220,7 @@ HWY_INLINE V3 noiseGradient(D d, V3 q) {
 }
 
 // perturbNormal(n, normalFromObject * bumpGradient(p, frequency), amplitude), amplitude > 0.
-HWY_INLINE V3 bumpNormal(D d, V3 p, V3 n, const glm::mat3& normalFromObject, float frequency, float amplitude) {
+HWY_NOINLINE V3 bumpNormal(D d, V3 p, V3 n, const glm::mat3& normalFromObject, float frequency, float amplitude) {
     const V lim = hn::Set(d, bump::kMaxLattice), negLim = hn::Set(d, -bump::kMaxLattice);
     const auto bound = [&](V v) { return hn::Min(hn::Max(v, negLim), lim); };  // boundLattice (finite input)
     const V fr = hn::Set(d, frequency);
@@ -257,7 +257,7 @@ HWY_INLINE V3 bumpNormal(D d, V3 p, V3 n, const glm::mat3& normalFromObject, flo
 // noise, turbulence and fbm, every lane performing their operations in their order.
 
 // stb_perlin_noise3_internal(x, y, z, 0, 0, 0, seed) (perlinNoise in procedural.cpp).
-HWY_INLINE V perlinLanes(D d, V x, V y, V z, int seed) {
+HWY_NOINLINE V perlinLanes(D d, V x, V y, V z, int seed) {
     const DI di;
     const std::int32_t* perm = perlinPermutation();
     const std::int32_t* gradIdx = perlinGradientIndex();
@@ -318,7 +318,7 @@ HWY_INLINE V octaveSum(D d, V3 q, int octaves) {
 }
 
 // proceduralNoise(params, p) for the lanes' points p: into a[] and b[].
-HWY_INLINE void proceduralNoiseLanes(D d, const ProceduralParams& params, V3 p, float* a, float* b) {
+HWY_NOINLINE void proceduralNoiseLanes(D d, const ProceduralParams& params, V3 p, float* a, float* b) {
     const V lim = hn::Set(d, kProceduralMaxLattice), negLim = hn::Set(d, -kProceduralMaxLattice);
     const auto bound = [&](V v) { return hn::Min(hn::Max(v, negLim), lim); };  // boundLattice (finite input)
     const V fr = hn::Set(d, params.frequency);
