@@ -108,7 +108,9 @@ HWY_INLINE V log2Positive(D d, V x) {
     return hn::Add(hn::ConvertTo(d, e), hn::Mul(lnM, hn::Set(d, 1.44269504088896341f)));
 }
 
-// Texture::sample for a vector of lanes, colours in [0,1]; requires mipTables().pow2.
+// Texture::sample for a vector of lanes, colours in [0,1]; requires mipTables().pow2. Out of
+// line: one call a vector costs nothing measurable, and each kernel that samples no longer
+// carries its own copy (compile time, shade_simd.cpp).
 template <class D, class V>
 HWY_NOINLINE Rgb<D> sample(D d, const Texture& tex, Filter filter, V u, V v, V dux, V dvx, V duy, V dvy) {
     const hn::RebindToSigned<D> di;

@@ -116,6 +116,9 @@ HWY_INLINE VI packColor(D d, V3 c) {
 // ---------------------------------------------------------------------------------------------
 // The noise bump (bumpGradient and perturbNormal, procedural.cpp) with one pixel per lane: every
 // lane performs the scalar functions' operations in their order, so the normals are the same bits.
+// The noise functions here and below are out of line (HWY_NOINLINE), called once a vector:
+// inlined into each of the 32 kernel instantiations they made this file take 4 min 40 s to
+// compile under ASan, for no measurable speed.
 
 // Gradient component `axis` of the lattice gradients with indices idx (0-15), from two 16-bit
 // masks per axis: bit i set where gradient i's component is non-zero, and where it is -1.
