@@ -480,7 +480,7 @@ double renderFrame(Viewer& v, int fbWidth, int fbHeight) {
     v.stats = v.renderer.render(v.scene, view, v.fb);
     double ms = msSince(t0);
     if (v.selected >= 0 && v.selected < int(v.scene.objects.size()))
-        v.selectedSegmentsUsed = tessellateFrame(v.scene, view).objects[std::size_t(v.selected)];
+        v.selectedSegmentsUsed = v.renderer.tessellationUsed(std::size_t(v.selected));
     if (const std::string line = v.compare.compose(v.scene, view, v.fb); !line.empty()) v.info(line);
     for (const std::string& m : v.renderer.takeMessages()) v.error(m);
     return ms;

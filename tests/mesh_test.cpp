@@ -347,3 +347,29 @@ TEST_CASE("tessellateFrame: auto objects are coarsened together to the frame's t
     s.objects[0].segments = 7;
     CHECK(tessellateFrame(s, view).objects[0] == Tessellation{7, 1});
 }
+
+TEST_CASE("Renderer::tessellationUsed reports what the last frame drew", "[mesh][lod]") {
+    Scene s;
+    s.render.width = 160;
+    s.render.height = 90;
+    Object o;
+    o.shape = Shape::Cylinder;
+    o.autoSegments = true;
+    o.position = s.camera.target;
+    s.render.shading = Shading::Gouraud;  // a bump lit per vertex: rows along the axis
+    o.bump.amplitude = 0.3f;
+    o.bump.frequency = 6;
+    s.objects.push_back(o);
+    o.bump = Bump{};
+    o.autoSegments = false;
+    o.segments = 7;
+    s.objects.push_back(o);
+    Renderer renderer;
+    Framebuffer fb;
+    CHECK(renderer.tessellationUsed(0) == Tessellation{0, 0});  // no frame yet
+    renderer.render(s, fb);
+    CHECK(renderer.tessellationUsed(0) == segmentsFor(s.objects[0], viewOf(s), s.render));
+    CHECK(renderer.tessellationUsed(0).rows > 1);
+    CHECK(renderer.tessellationUsed(1) == Tessellation{7, 1});
+    CHECK(renderer.tessellationUsed(2) == Tessellation{0, 0});
+}

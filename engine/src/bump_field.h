@@ -19,7 +19,8 @@ inline constexpr float kGradients[16][3] = {{1, 1, 0},  {-1, 1, 0}, {1, -1, 0}, 
 // Two octaves; the second is shifted so the lattice zeros of the two don't coincide.
 inline constexpr glm::vec3 kOctaveShift(17.31f, 5.13f, 9.77f);
 inline constexpr float kNorm = 1.0f / 1.5f;
-// Lattice coordinates are clamped to +-kMaxLattice, where float-to-int stays defined.
+// Lattice coordinates (the bump's and the solid textures') are clamped to +-kMaxLattice, where
+// float-to-int stays defined.
 inline constexpr float kMaxLattice = float(1 << 18);
 
 }  // namespace texview::bump

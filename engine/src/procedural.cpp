@@ -351,7 +351,6 @@ constexpr float kBumpNorm = bump::kNorm;
 // NaN becomes a bound): validate() bounds the parameters, this bounds whatever reaches the lattice.
 namespace {
 constexpr float kMaxLattice = bump::kMaxLattice;
-static_assert(kMaxLattice == kProceduralMaxLattice);
 glm::vec3 boundLattice(glm::vec3 q) {
     for (int i = 0; i < 3; ++i) q[i] = std::fmin(std::fmax(q[i], -kMaxLattice), kMaxLattice);
     return q;

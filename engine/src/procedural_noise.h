@@ -25,7 +25,6 @@ struct ProceduralNoise {
 };
 
 inline constexpr glm::vec3 kMarbleCloudShift(31.7f, 7.3f, 3.1f);
-inline constexpr float kProceduralMaxLattice = float(1 << 18);
 
 inline bool proceduralReadsNoise(ProceduralFunction f) {
     return f == ProceduralFunction::Marble || f == ProceduralFunction::Wood || f == ProceduralFunction::Noise;

@@ -82,12 +82,12 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         ObjectPrep& prep = preps[i];
-        Tessellation tess = tessellation.objects[i];
+        Tessellation& tess = tessellation.objects[i];
         const int cap = maxSegments(o.shape);
         if (tess.segments > cap) {
             report("objects[" + std::to_string(i) + "].segments: " + std::to_string(tess.segments) +
                    " would need more memory than a frame may use; drawing " + std::to_string(cap));
-            tess.segments = cap;
+            tess.segments = cap;  // kept: tessellationUsed() says what was drawn
         }
         // Loaded even when the object is off screen or degenerate: a missing file is bad input (exit 2).
         const Texture* image = nullptr;
@@ -134,6 +134,10 @@ Renderer::Renderer() : impl_(std::make_unique<Impl>()) {}
 Renderer::~Renderer() = default;
 
 TextureLibrary& Renderer::textures() { return impl_->textures; }
+Tessellation Renderer::tessellationUsed(std::size_t object) const {
+    const std::vector<Tessellation>& used = impl_->tessellation.objects;
+    return object < used.size() ? used[object] : Tessellation{0, 0};
+}
 std::vector<std::string> Renderer::takeMessages() {
     std::vector<std::string> out = std::move(impl_->messages);
     impl_->messages.clear();
@@ -212,14 +216,19 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         r[3] = std::min(r[1] + kTileSize, fc.height);
     };
 
-    const auto rasterTile = [&](int tile) {
-        int r[4];
-        tileRect(tile, r);
+    // Far depth over a tile, and no triangle unless the ids are not read (ids live only within
+    // the frame).
+    const auto clearTile = [&](const int r[4], bool ids) {
         for (int y = r[1]; y < r[3]; ++y) {
             const std::size_t row = std::size_t(y) * fc.width;
             std::fill(fb.depth.begin() + row + r[0], fb.depth.begin() + row + r[2], std::numeric_limits<float>::infinity());
-            std::fill(s.triangleId.begin() + row + r[0], s.triangleId.begin() + row + r[2], kNoTriangle);
+            if (ids) std::fill(s.triangleId.begin() + row + r[0], s.triangleId.begin() + row + r[2], kNoTriangle);
         }
+    };
+    const auto rasterTile = [&](int tile) {
+        int r[4];
+        tileRect(tile, r);
+        clearTile(r, true);
         const TileTarget target{r[0], r[1], r[2], r[3], fc.width, fb.depth.data(), s.triangleId.data(),
                                 fb.overdraw.empty() ? nullptr : fb.overdraw.data()};
         for (std::size_t b = 0; b < s.batches.size(); ++b) {
@@ -268,11 +277,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
             if (empty) {
                 int r[4];
                 tileRect(tile, r);
-                for (int y = r[1]; y < r[3]; ++y) {  // ids live only within the frame: left as they are
-                    const std::size_t row = std::size_t(y) * fc.width;
-                    std::fill(fb.depth.begin() + row + r[0], fb.depth.begin() + row + r[2],
-                              std::numeric_limits<float>::infinity());
-                }
+                clearTile(r, false);
                 fillBackground({r[0], r[1], r[2], r[3], fc.width, s.triangleId.data(), fb.color.data(),
                                 fb.objectId.data(), nullptr, packColor(bg)});
             } else {

@@ -333,14 +333,16 @@ inline int runEnd(const std::uint32_t* ids, int x, int x1) {
     return end;
 }
 
+// Pixels [x0, x1) of the row starting at `row`: the background colour, and no object.
+inline void background(const ShadeTarget& target, std::size_t row, int x0, int x1) {
+    std::fill(target.color + row + x0, target.color + row + x1, target.background);
+    std::fill(target.objectId + row + x0, target.objectId + row + x1, -1);
+}
+
 }  // namespace
 
 void fillBackground(const ShadeTarget& target) {
-    for (int y = target.y0; y < target.y1; ++y) {
-        const std::size_t row = std::size_t(y) * target.stride;
-        std::fill(target.color + row + target.x0, target.color + row + target.x1, target.background);
-        std::fill(target.objectId + row + target.x0, target.objectId + row + target.x1, -1);
-    }
+    for (int y = target.y0; y < target.y1; ++y) background(target, std::size_t(y) * target.stride, target.x0, target.x1);
 }
 
 std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target) {
@@ -357,8 +359,7 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
             const std::uint32_t id = ids[x];
             const int end = runEnd(ids, x, target.x1);
             if (id == kNoTriangle) {
-                std::fill(target.color + row + x, target.color + row + end, target.background);
-                std::fill(target.objectId + row + x, target.objectId + row + end, -1);
+                background(target, row, x, end);
             } else {
                 const ShadeInputs& in = inputs[id >> batchShift];
                 const Triangle& t = in.triangles[id & localMask];

@@ -222,12 +222,16 @@ HWY_NOINLINE V3 noiseGradient(D d, V3 q) {
     return {hn::Add(sx, hn::Mul(dux, ex)), hn::Add(sy, hn::Mul(duy, ey)), hn::Add(sz, hn::Mul(duz, ez))};
 }
 
+// boundLattice(p * frequency) (procedural.cpp), for finite p.
+HWY_INLINE V3 latticePoint(D d, V3 p, float frequency) {
+    const V lim = hn::Set(d, bump::kMaxLattice), negLim = hn::Set(d, -bump::kMaxLattice), fr = hn::Set(d, frequency);
+    const auto bound = [&](V v) { return hn::Min(hn::Max(hn::Mul(v, fr), negLim), lim); };
+    return {bound(p.x), bound(p.y), bound(p.z)};
+}
+
 // perturbNormal(n, normalFromObject * bumpGradient(p, frequency), amplitude), amplitude > 0.
 HWY_NOINLINE V3 bumpNormal(D d, V3 p, V3 n, const glm::mat3& normalFromObject, float frequency, float amplitude) {
-    const V lim = hn::Set(d, bump::kMaxLattice), negLim = hn::Set(d, -bump::kMaxLattice);
-    const auto bound = [&](V v) { return hn::Min(hn::Max(v, negLim), lim); };  // boundLattice (finite input)
-    const V fr = hn::Set(d, frequency);
-    const V3 q = {bound(hn::Mul(p.x, fr)), bound(hn::Mul(p.y, fr)), bound(hn::Mul(p.z, fr))};
+    const V3 q = latticePoint(d, p, frequency);
     const V two = hn::Set(d, 2.0f);
     const V3 q2 = {hn::Add(hn::Mul(q.x, two), hn::Set(d, bump::kOctaveShift.x)),
                    hn::Add(hn::Mul(q.y, two), hn::Set(d, bump::kOctaveShift.y)),
@@ -322,10 +326,7 @@ HWY_INLINE V octaveSum(D d, V3 q, int octaves) {
 
 // proceduralNoise(params, p) for the lanes' points p: into a[] and b[].
 HWY_NOINLINE void proceduralNoiseLanes(D d, const ProceduralParams& params, V3 p, float* a, float* b) {
-    const V lim = hn::Set(d, kProceduralMaxLattice), negLim = hn::Set(d, -kProceduralMaxLattice);
-    const auto bound = [&](V v) { return hn::Min(hn::Max(v, negLim), lim); };  // boundLattice (finite input)
-    const V fr = hn::Set(d, params.frequency);
-    const V3 q = {bound(hn::Mul(p.x, fr)), bound(hn::Mul(p.y, fr)), bound(hn::Mul(p.z, fr))};
+    const V3 q = latticePoint(d, p, params.frequency);
     const int octaves = std::clamp(params.octaves, 1, 12);
     const auto scaled = [&](float k) { return V3{hn::Mul(q.x, hn::Set(d, k)), hn::Mul(q.y, hn::Set(d, k)), hn::Mul(q.z, hn::Set(d, k))}; };
     switch (params.function) {
@@ -429,6 +430,17 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
         const V b1 = hn::Mul(hn::Mul(l1, viw1), invQ);
         const V b2 = hn::Mul(hn::Mul(l2, viw2), invQ);
 
+        // The object-space point, blended once for what reads it: a projection, a solid texture
+        // (both lane by lane, from pox..poz) and the bump.
+        constexpr bool ReadsObject = A == Albedo::Projected || A == Albedo::Procedural || Bump;
+        V3 po = {hn::Zero(d), hn::Zero(d), hn::Zero(d)};
+        if constexpr (ReadsObject) po = blend3(d, v[0]->object, v[1]->object, v[2]->object, b1, b2);
+        if constexpr (A == Albedo::Projected || A == Albedo::Procedural) {
+            hn::Store(po.x, d, pox);
+            hn::Store(po.y, d, poy);
+            hn::Store(po.z, d, poz);
+        }
+
         V3 albedo = set3(d, mat.color);
         if constexpr (Textured) {
             V u, w, dux = hn::Zero(d), dvx = dux, duy = dux, dvy = dux;
@@ -445,10 +457,6 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
             } else {
                 // A per-pixel projection (shadeRun in shade.cpp): the object-space point and its
                 // screen derivatives in vectors, the projection (atan2, acos) lane by lane.
-                const V3 po = blend3(d, v[0]->object, v[1]->object, v[2]->object, b1, b2);
-                hn::Store(po.x, d, pox);
-                hn::Store(po.y, d, poy);
-                hn::Store(po.z, d, poz);
                 HWY_ALIGN float gx[3][kMaxLanes], gy[3][kMaxLanes];
                 if (trilinear) {
                     const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
@@ -503,10 +511,6 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
         }
 
         if constexpr (A == Albedo::Procedural) {
-            const V3 po = blend3(d, v[0]->object, v[1]->object, v[2]->object, b1, b2);
-            hn::Store(po.x, d, pox);
-            hn::Store(po.y, d, poy);
-            hn::Store(po.z, d, poz);
             // The noise in lanes, the rest of the function lane by lane.
             HWY_ALIGN float na[kMaxLanes] = {}, nb[kMaxLanes] = {};
             if (proceduralReadsNoise(st.procedural.function))
@@ -529,8 +533,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
             V3 n = normalize3(d, blend3(d, v[0]->normal, v[1]->normal, v[2]->normal, b1, b2));
             if constexpr (Bump) {  // shadingNormal (shade.cpp): the noise bump
                 if (st.bumpAmplitude != 0.0f)
-                    n = bumpNormal(d, blend3(d, v[0]->object, v[1]->object, v[2]->object, b1, b2), n,
-                                   st.normalFromObject, st.bumpFrequency, st.bumpAmplitude);
+                    n = bumpNormal(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude);
             }
             const V3 lp = set3(d, lc.lightPosition), eye = set3(d, lc.eye);
             const V3 l = unitOr3(d, {hn::Sub(lp.x, p.x), hn::Sub(lp.y, p.y), hn::Sub(lp.z, p.z)}, n);

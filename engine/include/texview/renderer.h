@@ -3,6 +3,7 @@
 // triangle id) -> shade each visible pixel once.
 #include <texview/camera.h>
 #include <texview/framebuffer.h>
+#include <texview/mesh.h>
 #include <texview/scene.h>
 #include <texview/texture.h>
 
@@ -44,6 +45,9 @@ public:
     // capped), each reported once and naming the object's field.
     std::vector<std::string> takeMessages();
     TextureLibrary& textures();
+    // The tessellation the last frame drew object i with ("auto" resolved, capped); {0, 0} for an
+    // index the last frame did not have.
+    Tessellation tessellationUsed(std::size_t object) const;
 
 private:
     struct Impl;
