@@ -1,6 +1,7 @@
 #include "parallel.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <utility>
 
 namespace texview {
@@ -21,17 +22,24 @@ void WorkerPool::ensureWorkers(int n) {
     }
 }
 
-// An exception in any worker (say, out of memory) stops the job and reaches the caller.
-void WorkerPool::drain() {
-    for (int i = next_.fetch_add(1); i < count_; i = next_.fetch_add(1)) {
+// Runs the items of one share until it is used up. An exception in any worker (say, out of
+// memory) stops the job and reaches the caller.
+void WorkerPool::take(int owner) {
+    Share& share = shares_[owner];
+    for (int i = share.next.fetch_add(1); i < share.end; i = share.next.fetch_add(1)) {
         try {
             thunk_(body_, i);
         } catch (...) {
             std::lock_guard<std::mutex> lock(errorMutex_);
             if (!error_) error_ = std::current_exception();
-            next_ = count_;
+            for (int k = 0; k < shareCount_; ++k) shares_[k].next = shares_[k].end;
         }
     }
+}
+
+// Its own share first, then what the others have left.
+void WorkerPool::drain(int self) {
+    for (int k = 0; k < shareCount_; ++k) take((self + k) % shareCount_);
 }
 
 void WorkerPool::workerLoop(int index) {
@@ -43,14 +51,14 @@ void WorkerPool::workerLoop(int index) {
             if (stop_) return;
             seen = generation_;
         }
-        drain();
+        drain(index + 1);
         std::lock_guard<std::mutex> lock(mutex_);
         if (--running_ == 0) done_.notify_all();
     }
 }
 
 void WorkerPool::run(int threads, int count, Thunk thunk, void* body) {
-    const int helpers = std::min(threads, count) - 1;
+    const int helpers = std::min({threads, count, kMaxShares}) - 1;
     if (helpers <= 0) {
         for (int i = 0; i < count; ++i) thunk(body, i);
         return;
@@ -61,13 +69,17 @@ void WorkerPool::run(int threads, int count, Thunk thunk, void* body) {
         thunk_ = thunk;
         body_ = body;
         count_ = count;
-        next_ = 0;
+        shareCount_ = helpers + 1;
+        for (int k = 0; k < shareCount_; ++k) {
+            shares_[k].next = int(std::int64_t(count) * k / shareCount_);
+            shares_[k].end = int(std::int64_t(count) * (k + 1) / shareCount_);
+        }
         active_ = helpers;
         running_ = helpers;
         ++generation_;
     }
     wake_.notify_all();
-    drain();
+    drain(0);
     std::unique_lock<std::mutex> lock(mutex_);
     done_.wait(lock, [&] { return running_ == 0; });
     if (error_) std::rethrow_exception(std::exchange(error_, nullptr));

@@ -3,6 +3,14 @@
 // (the caller is one of them) and returns when all are done. An exception thrown by f is
 // rethrown to the caller. f is called through a plain pointer, never copied into a
 // std::function, so a frame's parallel loops allocate nothing.
+//
+// Items are dealt out with affinity: thread p (the caller is 0, worker k is k + 1) first takes
+// the items of its own contiguous share, [p*count/threads, (p+1)*count/threads), and only then
+// takes what is left of the others' shares. A frame's loops run over the same tiles and batches
+// every frame, so a tile's pixels and a batch's buffers stay in the cache of the core that used
+// them last frame; dealt out first come first served, a tile changed core from one frame to the
+// next about every other frame, and each of its cache lines had to be fetched from the other
+// core (450 ns a round trip between this VM's two cores).
 #include <atomic>
 #include <condition_variable>
 #include <exception>
@@ -33,14 +41,22 @@ private:
     void run(int threads, int count, Thunk thunk, void* body);
     void ensureWorkers(int n);
     void workerLoop(int index);
-    void drain();
+    void drain(int self);
+
+    static constexpr int kMaxShares = 64;
+    struct alignas(64) Share {
+        std::atomic<int> next{0};
+        int end = 0;
+    };
+    void take(int self);
 
     std::vector<std::thread> workers_;
+    Share shares_[kMaxShares];
+    int shareCount_ = 0;
     std::mutex mutex_;
     std::condition_variable wake_, done_;
     Thunk thunk_ = nullptr;
     void* body_ = nullptr;
-    std::atomic<int> next_{0};
     int count_ = 0;
     int active_ = 0;          // workers asked to join the current job
     int running_ = 0;         // workers still inside the current job
