@@ -104,12 +104,13 @@ TEST_CASE("Setup bins a triangle into exactly the tiles its bounding box touches
                           b.addVertex(f.fc, at(e.x, e.y, 0, 1, {}))};
     glm::vec2 uv[3] = {};
     b.emitTriangle(f.fc, g, uv, {glm::vec3(0), glm::vec3(0)}, 0);
+    b.finishBins();
     REQUIRE(b.triangles.size() == 1);
     for (int tile = 0; tile < tiles; ++tile) {
         const int tx = tile % f.fc.tilesX, ty = tile / f.fc.tilesX;
         const bool inside = tx >= 1 && tx <= 3 && ty >= 0 && ty <= 2;
         INFO("tile " << tx << "," << ty);
-        CHECK(b.bins[std::size_t(tile)].size() == (inside ? 1u : 0u));
+        CHECK(b.bin(std::size_t(tile)).size() == (inside ? 1u : 0u));
     }
 }
 
@@ -128,6 +129,7 @@ TEST_CASE("Setup drops triangles that cover no pixel centre or have no area", "[
                           b.addVertex(f.fc, at(ndcX(10.9f), 0.5f, 0, 1, {})),
                           b.addVertex(f.fc, at(ndcX(10.7f), -0.5f, 0, 1, {}))};
     b.emitTriangle(f.fc, h, uv, {glm::vec3(0), glm::vec3(0)}, 0);
+    b.finishBins();
     CHECK(b.triangles.empty());
-    CHECK(b.bins[0].empty());
+    CHECK(b.bin(0).empty());
 }

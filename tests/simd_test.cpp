@@ -60,6 +60,7 @@ struct Fixture {
             }
             batch.emitTriangle(fc, g, uv, LightTerms{vec(0, 1), vec(0, 0.5f)}, 0);
         }
+        batch.finishBins();
     }
 };
 
@@ -83,7 +84,7 @@ int compareKernels(const ShadeInputs& in, const Batch& batch, ShadeRunFn scalar,
     std::vector<float> depth(kSize * kSize, std::numeric_limits<float>::infinity());
     std::vector<std::uint32_t> ids(kSize * kSize, kNoTriangle);
     const TileTarget target{0, 0, kSize, kSize, kSize, depth.data(), ids.data(), nullptr};
-    rasterizeTile(target, batch.rasterTriangles.data(), batch.bins[0].data(), batch.bins[0].size(), 0);
+    rasterizeTile(target, batch.rasterTriangles.data(), batch.bin(0).data(), batch.bin(0).size(), 0);
     int worst = 0;
     std::uint32_t a[kSize], b[kSize];
     std::vector<std::uint32_t> reference(kSize * kSize, 0);
@@ -244,7 +245,7 @@ TEST_CASE("shadeTile's gathered short runs leave every pixel as run-by-run shadi
     std::vector<float> depth(kSize * kSize, std::numeric_limits<float>::infinity());
     std::vector<std::uint32_t> ids(kSize * kSize, kNoTriangle);
     const TileTarget raster{0, 0, kSize, kSize, kSize, depth.data(), ids.data(), nullptr};
-    rasterizeTile(raster, batch.rasterTriangles.data(), batch.bins[0].data(), batch.bins[0].size(), 0);
+    rasterizeTile(raster, batch.rasterTriangles.data(), batch.bin(0).data(), batch.bin(0).size(), 0);
     const ShadeInputs in{batch.screen.data(), batch.varyings.data(), batch.triangles.data(), &st,
                          LightingContext{f.vec(-5, 5), f.vec(0.5f, 1.5f), f.vec(0, 0.2f), f.vec(-5, 5)},
                          Filter::Trilinear, 8};

@@ -45,7 +45,7 @@ struct Renderer::Impl {
     std::vector<DrawState> states;
     std::vector<ShadeKernel> kernels;
     std::vector<Batch> batches;
-    std::vector<std::uint32_t> triangleId;
+    PixelVector<std::uint32_t> triangleId;
     // Per-frame lists, kept between frames so that a steady frame allocates nothing.
     FrameTessellation tessellation;
     std::vector<std::size_t> visible;
@@ -205,6 +205,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
             const std::size_t i = visible[k];
             batch.drawObject(fc, scene.objects[i], s.preps[i], s.states[s.preps[i].state]);
         }
+        batch.finishBins();
     });
     for (const Batch& b : s.batches) stats.trianglesDrawn += b.triangles.size();
     stats.geometryMs = msSince(t0);
@@ -232,7 +233,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         const TileTarget target{r[0], r[1], r[2], r[3], fc.width, fb.depth.data(), s.triangleId.data(),
                                 fb.overdraw.empty() ? nullptr : fb.overdraw.data()};
         for (std::size_t b = 0; b < s.batches.size(); ++b) {
-            const auto& bin = s.batches[b].bins[std::size_t(tile)];
+            const BinView bin = s.batches[b].bin(std::size_t(tile));
             rasterizeTile(target, s.batches[b].rasterTriangles.data(), bin.data(), bin.size(),
                           triangleIdBase(b));
         }
@@ -266,7 +267,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         // or scanned (most of a sparse frame's tiles).
         const auto emptyTile = [&](int tile) {
             for (const Batch& b : s.batches)
-                if (!b.bins[std::size_t(tile)].empty()) return false;
+                if (!b.bin(std::size_t(tile)).empty()) return false;
             return true;
         };
         s.pool.parallelFor(stats.threads, tileCount, [&](int tile) {

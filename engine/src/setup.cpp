@@ -14,8 +14,19 @@ void Batch::reset(std::size_t tiles) {
     varyings.clear();
     triangles.clear();
     rasterTriangles.clear();
-    bins.resize(tiles);
-    for (auto& b : bins) b.clear();
+    binEntries.clear();
+    binIds.clear();
+    binStart.assign(tiles + 1, 0);  // every bin empty until finishBins
+}
+
+void Batch::finishBins() {
+    const std::size_t tiles = binStart.size() - 1;
+    std::fill(binStart.begin(), binStart.end(), 0u);
+    for (const std::uint64_t e : binEntries) ++binStart[std::size_t(e >> 32) + 1];
+    for (std::size_t t = 0; t < tiles; ++t) binStart[t + 1] += binStart[t];
+    binCursor.assign(binStart.begin(), binStart.end() - 1);
+    binIds.resize(binEntries.size());
+    for (const std::uint64_t e : binEntries) binIds[binCursor[std::size_t(e >> 32)]++] = std::uint32_t(e);
 }
 
 std::uint32_t Batch::addVertex(const FrameConstants& fc, const ClipVertex& v) {
@@ -85,7 +96,7 @@ void Batch::emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2
     const std::uint32_t id = std::uint32_t(triangles.size() - 1);
     for (int ty = rt.minY / kTileSize; ty <= rt.maxY / kTileSize; ++ty)
         for (int tx = rt.minX / kTileSize; tx <= rt.maxX / kTileSize; ++tx)
-            bins[std::size_t(ty) * fc.tilesX + tx].push_back(id);
+            binEntries.push_back(std::uint64_t(std::size_t(ty) * fc.tilesX + tx) << 32 | id);
 }
 
 void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st) {

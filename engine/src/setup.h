@@ -33,14 +33,32 @@ struct ObjectPrep {
     bool visible = false;
 };
 
+// One tile's triangles from one batch, in submission order.
+struct BinView {
+    const std::uint32_t* ids;
+    std::size_t count;
+    const std::uint32_t* data() const { return ids; }
+    std::size_t size() const { return count; }
+    bool empty() const { return count == 0; }
+};
+
 // The geometry of a contiguous range of objects: its own vertices, triangles and tile bins, so
-// ranges run in parallel while the rasterizer still visits triangles in object order.
-struct Batch {
+// ranges run in parallel while the rasterizer still visits triangles in object order. Batches
+// sit in one array and are filled by different threads at once: each starts on its own cache
+// line, or a push_back in one batch would evict the next batch's vector headers from the other
+// core (on cube50 the geometry stage took as long on two threads as on one).
+struct alignas(64) Batch {
     std::vector<ScreenVertex> screen;
     std::vector<Varyings> varyings;
     std::vector<Triangle> triangles;
     std::vector<RasterTriangle> rasterTriangles;
-    std::vector<std::vector<std::uint32_t>> bins;
+    // Tile bins in one array: emitTriangle appends (tile, triangle) pairs, finishBins sorts them
+    // by tile (a stable counting sort). 240 small vectors a batch, grown by whichever thread ran
+    // it, had put different batches' bins side by side in memory.
+    std::vector<std::uint64_t> binEntries;  // tile << 32 | triangle
+    std::vector<std::uint32_t> binStart;    // tiles + 1 offsets into binIds
+    std::vector<std::uint32_t> binIds;
+    std::vector<std::uint32_t> binCursor;   // scratch for finishBins
     // Scratch for one object at a time.
     std::vector<ClipVertex> objectVertices;
     std::vector<unsigned> outcodes;
@@ -48,6 +66,11 @@ struct Batch {
     std::vector<std::uint8_t> shaded;  // the vertex's varyings are complete (vertex stage pass 2)
 
     void reset(std::size_t tiles);
+    // After the last emitTriangle: sorts the bins, which bin() then reads.
+    void finishBins();
+    BinView bin(std::size_t tile) const {
+        return {binIds.data() + binStart[tile], std::size_t(binStart[tile + 1] - binStart[tile])};
+    }
     // Vertex stage, then primitive assembly and setup for every triangle of the object.
     void drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st);
 

@@ -2,19 +2,41 @@
 // What a frame produces: colour (RGBA8), depth, object ids for picking, and debug buffers.
 #include <glm/glm.hpp>
 
+#include <cstddef>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 namespace texview {
 
+// Storage aligned to a cache line. The frame is drawn in 64x64-pixel tiles by several threads at
+// once; with malloc's 16-byte alignment the first and last cache line of every tile row also
+// belonged to the neighbouring tile, and two threads on adjacent tiles fought over them.
+template <class T>
+struct CacheAligned {
+    using value_type = T;
+    static constexpr std::align_val_t kAlign{64};
+    CacheAligned() = default;
+    template <class U>
+    CacheAligned(const CacheAligned<U>&) {}
+    T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
+    void deallocate(T* p, std::size_t n) { ::operator delete(p, n * sizeof(T), kAlign); }
+    template <class U>
+    bool operator==(const CacheAligned<U>&) const { return true; }
+    template <class U>
+    bool operator!=(const CacheAligned<U>&) const { return false; }
+};
+template <class T>
+using PixelVector = std::vector<T, CacheAligned<T>>;
+
 struct Framebuffer {
     int width = 0;
     int height = 0;
-    std::vector<std::uint32_t> color;   // RGBA8: bytes R,G,B,A in memory; row 0 is the top row
-    std::vector<float> depth;           // window depth in [0,1] (NDC z mapped); +inf = nothing drawn
-    std::vector<std::int32_t> objectId; // index into Scene::objects; -1 = background
-    std::vector<std::uint16_t> overdraw;// fragments rasterised per pixel (filled for debug=overdraw)
-    std::vector<glm::vec2> uv;          // texture coordinate after scale/offset (filled for debug=uv)
+    PixelVector<std::uint32_t> color;   // RGBA8: bytes R,G,B,A in memory; row 0 is the top row
+    PixelVector<float> depth;           // window depth in [0,1] (NDC z mapped); +inf = nothing drawn
+    PixelVector<std::int32_t> objectId; // index into Scene::objects; -1 = background
+    PixelVector<std::uint16_t> overdraw;// fragments rasterised per pixel (filled for debug=overdraw)
+    PixelVector<glm::vec2> uv;          // texture coordinate after scale/offset (filled for debug=uv)
 
     void resize(int w, int h);
     std::size_t index(int x, int y) const { return std::size_t(y) * width + x; }
