@@ -25,6 +25,7 @@ catch_discover_tests(texview_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 if(TEXVIEW_TSAN)
   add_executable(texview_thread_tests test_main.cpp support.cpp threads_test.cpp golden_test.cpp)
   target_link_libraries(texview_thread_tests PRIVATE texview_engine Catch2::Catch2)
+  target_include_directories(texview_thread_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
   target_compile_definitions(texview_thread_tests PRIVATE
     TEXVIEW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     TEXVIEW_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")

@@ -5,9 +5,15 @@
 
 #include <texview/renderer.h>
 
+#include "parallel.h"
+
 #include <catch2/catch.hpp>
 
+#include <atomic>
+#include <chrono>
+#include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 using namespace texview;
@@ -71,5 +77,56 @@ TEST_CASE("frames with more tiles than threads and Phong, trilinear and debug vi
           std::vector<std::string>{"render.width=200", "render.height=120", "render.texcoords=subdivided"}}) {
         INFO(sets[2]);
         requireAllSame(renderAt("assets/scenes/default.json", threads, sets), threads);
+    }
+}
+
+TEST_CASE("the worker pool runs every item exactly once at any thread count", "[threads][pool]") {
+    WorkerPool pool;
+    for (int threads : {1, 2, 3, 8, 64, 100})
+        for (int count : {0, 1, 2, 7, 240, 1000}) {
+            std::vector<std::atomic<int>> runs(std::size_t(count) + 1);
+            pool.parallelFor(threads, count, [&](int i) { runs[std::size_t(i)].fetch_add(1); });
+            int wrong = 0;
+            for (int i = 0; i < count; ++i) wrong += runs[std::size_t(i)].load() != 1;
+            INFO(threads << " threads, " << count << " items");
+            CHECK(wrong == 0);
+            CHECK(runs[std::size_t(count)].load() == 0);
+        }
+}
+
+TEST_CASE("each thread of the pool takes its own share of the items first", "[threads][pool]") {
+    // Two threads, four slow items: the caller's share is items 0 and 1, the worker's 2 and 3.
+    // Dealt first come first served, the caller would take 0 and then 2 while the worker ran 1.
+    WorkerPool pool;
+    const std::thread::id caller = std::this_thread::get_id();
+    for (int frame = 0; frame < 2; ++frame) {
+        std::vector<std::thread::id> ranBy(4);
+        pool.parallelFor(2, 4, [&](int i) {
+            ranBy[std::size_t(i)] = std::this_thread::get_id();
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        });
+        CHECK(ranBy[0] == caller);
+        CHECK(ranBy[1] == caller);
+        CHECK(ranBy[2] != caller);
+        CHECK(ranBy[3] != caller);
+    }
+}
+
+TEST_CASE("an exception in any thread of the pool stops the job and reaches the caller", "[threads][pool]") {
+    WorkerPool pool;
+    for (int threads : {1, 2, 4}) {
+        std::atomic<int> ran{0};
+        INFO(threads << " threads");
+        CHECK_THROWS_AS(pool.parallelFor(threads, 1000,
+                                         [&](int i) {
+                                             ran.fetch_add(1);
+                                             if (i == 700) throw std::runtime_error("item 700");
+                                         }),
+                        std::runtime_error);
+        CHECK(ran.load() < 1000);  // the items after the failure are dropped (700 is in share 1 or 2)
+        // The pool is usable again.
+        std::atomic<int> after{0};
+        pool.parallelFor(threads, 10, [&](int) { after.fetch_add(1); });
+        CHECK(after.load() == 10);
     }
 }
