@@ -5,6 +5,8 @@
 #include "setup.h"
 #include "shade.h"
 #include "shade_simd.h"
+#include "clip.h"
+#include "vertex.h"
 
 #include <texview/image.h>
 #include <texview/texture.h>
@@ -278,4 +280,77 @@ TEST_CASE("shadeTile's gathered short runs leave every pixel as run-by-run shadi
     CHECK(a.color == b.color);
     CHECK(a.object == b.object);
     CHECK(std::memcmp(a.uv.data(), b.uv.data(), a.uv.size() * sizeof(glm::vec2)) == 0);
+}
+
+namespace {
+
+bool sameBits(const void* a, const void* b, std::size_t n) { return std::memcmp(a, b, n) == 0; }
+
+}  // namespace
+
+// The vertex stage in vectors (vertex_simd.cpp) against glm and the scalar VertexShading: the
+// same bits for every vertex, on every target, with vertex counts that leave partial vectors.
+TEST_CASE("The SIMD vertex stage matches the scalar one bit for bit on every dispatch target", "[simd][vertex]") {
+    const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
+    REQUIRE(!targets.empty());
+    Fixture f;
+    for (std::int64_t target : targets) {
+        hwy::SetSupportedTargetsForTest(target);
+        for (int n : {1, 5, 16, 37, 200}) {
+            Mesh mesh;
+            for (int i = 0; i < n; ++i) {
+                mesh.positions.push_back(f.vec(-2, 2));
+                mesh.normals.push_back(f.unit());
+                mesh.uvs.push_back({f.uniform(0, 1), f.uniform(0, 1)});
+            }
+            glm::mat4 world(1.0f), view(1.0f);
+            for (int c = 0; c < 4; ++c) world[c] = glm::vec4(f.vec(-2, 2), c == 3 ? 1.0f : 0.0f), view[c] = glm::vec4(f.vec(-1, 1), f.uniform(-1, 1));
+            RenderSettings rs;
+            for (Shading shading : {Shading::Flat, Shading::Gouraud, Shading::Phong})
+                for (bool back : {false, true}) {
+                    rs.shading = shading;
+                    FrameConstants fc;
+                    fc.width = fc.height = kSize;
+                    fc.clipFromWorld = view;
+                    fc.light = {f.vec(-5, 5), f.vec(0.5f, 1.5f), f.vec(0, 0.2f), f.vec(-5, 5)};
+                    fc.settings = &rs;
+                    std::vector<ClipVertex> simd;
+                    std::vector<unsigned> codes;
+                    transformPositions(fc, mesh, world, simd, codes);
+                    REQUIRE(simd.size() == std::size_t(n));
+                    std::vector<ClipVertex> scalar = simd;
+                    int wrongPosition = 0, wrongCode = 0;
+                    for (int i = 0; i < n; ++i) {
+                        const glm::vec4 p(mesh.positions[std::size_t(i)], 1);
+                        const glm::vec4 clip = (view * world) * p;
+                        const glm::vec3 w = glm::vec3(world * p);
+                        wrongPosition += !sameBits(&clip, &simd[std::size_t(i)].clip, sizeof clip) ||
+                                         !sameBits(&w, &simd[std::size_t(i)].var.world, sizeof w);
+                        wrongCode += outcode(clip) != codes[std::size_t(i)];
+                    }
+                    // Every other vertex, last first: a list with gaps, out of order.
+                    std::vector<std::uint32_t> list;
+                    for (int i = n - 1; i >= 0; i -= 2) list.push_back(std::uint32_t(i));
+                    Object object;
+                    object.material = {f.vec(0.2f, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 200)};
+                    DrawState st;
+                    st.material = object.material;
+                    st.backSide = back;
+                    st.normalFromObject = glm::mat3(f.vec(-1, 1), f.vec(-1, 1), f.vec(-1, 1));
+                    const VertexShading shade(fc, object, mesh, st);
+                    shade.shadeList(list.data(), list.size(), simd.data());
+                    int wrongVaryings = 0;
+                    for (const std::uint32_t i : list) {
+                        shade(i, scalar[i]);
+                        wrongVaryings += !sameBits(&scalar[i].var, &simd[i].var, sizeof(Varyings));
+                    }
+                    INFO("target " << hwy::TargetName(target) << ", " << n << " vertices, shading " << int(shading)
+                                   << ", back side " << back);
+                    CHECK(wrongPosition == 0);
+                    CHECK(wrongCode == 0);
+                    CHECK(wrongVaryings == 0);
+                }
+        }
+    }
+    hwy::SetSupportedTargetsForTest(0);
 }

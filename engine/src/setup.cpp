@@ -106,29 +106,43 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
     const bool bumpNoise = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise;
 
     transformPositions(fc, m, prep.worldFromObj, objectVertices, outcodes);
-    const VertexShading shadeVertex(fc, o, m, st);
     remap.assign(m.positions.size(), kNoTriangle);
-    shaded.assign(m.positions.size(), 0);
+    needed.assign(m.positions.size(), 0);
+    neededList.clear();
+    survivors.clear();
 
-    // Primitive stage: cull, per-triangle terms, clip, emit.
+    // Cull first (outcodes, then back faces), and list the vertices the survivors read: only
+    // those get the second pass of the vertex stage, all at once, in vectors.
     const float outward = prep.det < 0 ? -1.0f : 1.0f;  // a mirroring transform flips the winding
     const std::size_t nt = m.triangleCount();
     for (std::size_t k = 0; k < nt; ++k) {
+        const std::uint32_t* idx = &m.indices[3 * k];
+        if (outcodes[idx[0]] & outcodes[idx[1]] & outcodes[idx[2]]) continue;
+        if (m.closed) {
+            const glm::vec3 w0 = objectVertices[idx[0]].var.world;
+            const glm::vec3 face = glm::cross(objectVertices[idx[1]].var.world - w0,
+                                              objectVertices[idx[2]].var.world - w0) * outward;
+            if (glm::dot(face, eye - w0) <= 0) continue;
+        }
+        survivors.push_back(std::uint32_t(k));
+        for (int i = 0; i < 3; ++i)
+            if (!needed[idx[i]]) {
+                needed[idx[i]] = 1;
+                neededList.push_back(idx[i]);
+            }
+    }
+    VertexShading(fc, o, m, st).shadeList(neededList.data(), neededList.size(), objectVertices.data());
+
+    // Primitive stage: per-triangle terms, clip, emit.
+    for (const std::uint32_t k : survivors) {
         const std::uint32_t idx[3] = {m.indices[3 * k], m.indices[3 * k + 1], m.indices[3 * k + 2]};
         const unsigned c0 = outcodes[idx[0]], c1 = outcodes[idx[1]], c2 = outcodes[idx[2]];
-        if (c0 & c1 & c2) continue;
         const ClipVertex* cv[3] = {&objectVertices[idx[0]], &objectVertices[idx[1]], &objectVertices[idx[2]]};
         const glm::vec3 w0 = cv[0]->var.world;
-        const glm::vec3 face = glm::cross(cv[1]->var.world - w0, cv[2]->var.world - w0) * outward;
-        if (m.closed && glm::dot(face, eye - w0) <= 0) continue;
-        for (const std::uint32_t v : idx)  // culling is done: complete the vertices this triangle reads
-            if (!shaded[v]) {
-                shadeVertex(v, objectVertices[v]);
-                shaded[v] = 1;
-            }
 
         LightTerms flat{glm::vec3(0), glm::vec3(0)};
         if (rs.shading == Shading::Flat) {
+            const glm::vec3 face = glm::cross(cv[1]->var.world - w0, cv[2]->var.world - w0) * outward;
             const glm::vec3 centroid = (w0 + cv[1]->var.world + cv[2]->var.world) / 3.0f;
             glm::vec3 n = glm::normalize(face) * (st.backSide ? -1.0f : 1.0f);
             if (bumpNoise) {

@@ -63,7 +63,9 @@ struct alignas(64) Batch {
     std::vector<ClipVertex> objectVertices;
     std::vector<unsigned> outcodes;
     std::vector<std::uint32_t> remap;
-    std::vector<std::uint8_t> shaded;  // the vertex's varyings are complete (vertex stage pass 2)
+    std::vector<std::uint8_t> needed;       // a surviving triangle reads the vertex
+    std::vector<std::uint32_t> neededList;  // those vertices, for vertex stage pass 2
+    std::vector<std::uint32_t> survivors;   // the object's triangles left after culling
 
     void reset(std::size_t tiles);
     // After the last emitTriangle: sorts the bins, which bin() then reads.

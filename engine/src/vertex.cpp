@@ -2,6 +2,7 @@
 
 #include "clip.h"
 #include "lighting.h"
+#include "vertex_simd.h"
 
 #include <cstring>
 
@@ -27,17 +28,11 @@ glm::vec3 vertexRandom(glm::vec3 p, std::uint32_t seed) {
 
 void transformPositions(const FrameConstants& fc, const Mesh& m, const glm::mat4& worldFromObj,
                         std::vector<ClipVertex>& out, std::vector<unsigned>& outcodes) {
-    const glm::mat4 clipFromObject = fc.clipFromWorld * worldFromObj;
     const std::size_t nv = m.positions.size();
     out.resize(nv);
     outcodes.resize(nv);
-    for (std::size_t i = 0; i < nv; ++i) {
-        const glm::vec3 p = m.positions[i];
-        ClipVertex& v = out[i];
-        v.clip = clipFromObject * glm::vec4(p, 1);
-        v.var.world = glm::vec3(worldFromObj * glm::vec4(p, 1));
-        outcodes[i] = outcode(v.clip);
-    }
+    transformPositionsSimd(fc.clipFromWorld * worldFromObj, worldFromObj, m.positions.data(), nv, out.data(),
+                           outcodes.data());
 }
 
 VertexShading::VertexShading(const FrameConstants& fc, const Object& o, const Mesh& m, const DrawState& st)
@@ -63,6 +58,16 @@ void VertexShading::operator()(std::size_t i, ClipVertex& v) const {
     } else {
         v.var.diffuse = v.var.specular = glm::vec3(0);
     }
+}
+
+void VertexShading::shadeList(const std::uint32_t* list, std::size_t n, ClipVertex* out) const {
+    if (bumpNoise_ || bumpRandom_) {
+        for (std::size_t k = 0; k < n; ++k) (*this)(list[k], out[list[k]]);
+        return;
+    }
+    const VertexShadeInputs in{m_.positions.data(), m_.normals.data(), m_.uvs.data(), st_.normalFromObject,
+                               st_.backSide ? -1.0f : 1.0f, gouraud_, fc_.light, o_.material};
+    shadeVerticesSimd(in, list, n, out);
 }
 
 }  // namespace texview

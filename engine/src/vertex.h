@@ -27,6 +27,9 @@ public:
     VertexShading(const FrameConstants& fc, const Object& o, const Mesh& m, const DrawState& st);
     // Completes out[i]'s varyings; its clip and world position are already set.
     void operator()(std::size_t i, ClipVertex& v) const;
+    // The same for the vertices list[0..n) of out: in vectors (vertex_simd.h) unless the draw
+    // has a bump at the vertices.
+    void shadeList(const std::uint32_t* list, std::size_t n, ClipVertex* out) const;
 
 private:
     const FrameConstants& fc_;

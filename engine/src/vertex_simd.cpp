@@ -1,0 +1,146 @@
+// The vertex stage in vectors (vertex_simd.h). Vertices are read and written lane by lane (the
+// mesh and the clip vertices are arrays of structures); the arithmetic runs in vectors.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "vertex_simd.cpp"
+#include <hwy/foreach_target.h>  // must come before highway.h
+#include <hwy/highway.h>
+
+#include "clip.h"
+#include "lighting_simd-inl.h"
+#include "vertex_simd.h"
+
+#include <algorithm>
+
+HWY_BEFORE_NAMESPACE();
+namespace texview {
+namespace HWY_NAMESPACE {
+
+// glm's mat4 * vec4 with w = 1: (m0 x + m1 y) + (m2 z + m3 * 1), m3 * 1 being m3 exactly.
+struct Affine {
+    V m[4][4];
+    Affine(D d, const glm::mat4& a) {
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) m[c][r] = hn::Set(d, a[c][r]);
+    }
+    HWY_INLINE V row(int r, V x, V y, V z) const {
+        return hn::Add(hn::Add(hn::Mul(m[0][r], x), hn::Mul(m[1][r], y)), hn::Add(hn::Mul(m[2][r], z), m[3][r]));
+    }
+};
+
+void transformPositionsT(const glm::mat4& clipFromObject, const glm::mat4& worldFromObject, const glm::vec3* positions,
+                         std::size_t n, ClipVertex* out, unsigned* outcodes) {
+    const D d;
+    const DI di;
+    const std::size_t lanes = hn::Lanes(d);
+    const Affine clip(d, clipFromObject), world(d, worldFromObject);
+    const V guard = hn::Set(d, kGuardBand), zero = hn::Zero(d);
+    HWY_ALIGN float pad[3 * kMaxLanes] = {};
+    HWY_ALIGN float c[4][kMaxLanes], w[3][kMaxLanes];
+    HWY_ALIGN std::int32_t codes[kMaxLanes];
+    for (std::size_t i = 0; i < n; i += lanes) {
+        const std::size_t count = std::min(lanes, n - i);
+        const float* src = &positions[i].x;
+        if (count < lanes) {
+            std::copy(src, src + 3 * count, pad);
+            src = pad;
+        }
+        V px, py, pz;
+        hn::LoadInterleaved3(d, src, px, py, pz);
+        const V cx = clip.row(0, px, py, pz), cy = clip.row(1, px, py, pz);
+        const V cz = clip.row(2, px, py, pz), cw = clip.row(3, px, py, pz);
+        // outcode (clip.cpp): the signed distance to each plane, < 0 outside.
+        const V gw = hn::Mul(guard, cw);
+        const auto bit = [&](V dist, unsigned plane) {
+            return hn::IfThenElseZero(hn::RebindMask(di, hn::Lt(dist, zero)), hn::Set(di, std::int32_t(plane)));
+        };
+        const VI code = hn::Or(hn::Or(hn::Or(bit(hn::Add(cz, cw), kClipNear), bit(hn::Sub(cw, cz), kClipFar)),
+                                      hn::Or(bit(hn::Add(cx, gw), kClipLeft), bit(hn::Sub(gw, cx), kClipRight))),
+                               hn::Or(bit(hn::Add(cy, gw), kClipBottom), bit(hn::Sub(gw, cy), kClipTop)));
+        hn::Store(cx, d, c[0]);
+        hn::Store(cy, d, c[1]);
+        hn::Store(cz, d, c[2]);
+        hn::Store(cw, d, c[3]);
+        hn::Store(world.row(0, px, py, pz), d, w[0]);
+        hn::Store(world.row(1, px, py, pz), d, w[1]);
+        hn::Store(world.row(2, px, py, pz), d, w[2]);
+        hn::Store(code, di, codes);
+        for (std::size_t j = 0; j < count; ++j) {
+            ClipVertex& v = out[i + j];
+            v.clip = {c[0][j], c[1][j], c[2][j], c[3][j]};
+            v.var.world = {w[0][j], w[1][j], w[2][j]};
+            outcodes[i + j] = unsigned(codes[j]);
+        }
+    }
+}
+
+void shadeVerticesT(const VertexShadeInputs& in, const std::uint32_t* list, std::size_t n, ClipVertex* out) {
+    const D d;
+    const std::size_t lanes = hn::Lanes(d);
+    const glm::mat3& m = in.normalFromObject;
+    V nm[3][3];
+    for (int col = 0; col < 3; ++col)
+        for (int r = 0; r < 3; ++r) nm[col][r] = hn::Set(d, m[col][r]);
+    const V side = hn::Set(d, in.side);
+    HWY_ALIGN float a[9][kMaxLanes];  // object normal, then world position, in; normal, D, S out
+    for (std::size_t k = 0; k < n; k += lanes) {
+        const std::size_t count = std::min(lanes, n - k);
+        for (std::size_t j = 0; j < lanes; ++j) {
+            const std::uint32_t i = list[k + std::min(j, count - 1)];  // spare lanes repeat the last
+            const glm::vec3 nrm = in.normals[i], p = out[i].var.world;
+            a[0][j] = nrm.x, a[1][j] = nrm.y, a[2][j] = nrm.z;
+            a[3][j] = p.x, a[4][j] = p.y, a[5][j] = p.z;
+        }
+        const V nx = hn::Load(d, a[0]), ny = hn::Load(d, a[1]), nz = hn::Load(d, a[2]);
+        // glm::normalize(normalFromObject * n) * side, mat3 * vec3 being (m0 x + m1 y) + m2 z.
+        const auto row = [&](int r) HWY_ATTR {
+            return hn::Add(hn::Add(hn::Mul(nm[0][r], nx), hn::Mul(nm[1][r], ny)), hn::Mul(nm[2][r], nz));
+        };
+        V3 normal = normalize3(d, {row(0), row(1), row(2)});
+        normal = {hn::Mul(normal.x, side), hn::Mul(normal.y, side), hn::Mul(normal.z, side)};
+        V3 diffuse = {hn::Zero(d), hn::Zero(d), hn::Zero(d)}, specular = diffuse;
+        if (in.gouraud) {
+            const V3 p = {hn::Load(d, a[3]), hn::Load(d, a[4]), hn::Load(d, a[5])};
+            blinnPhong(d, in.light, in.material, p, normal, diffuse, specular);
+        }
+        hn::Store(normal.x, d, a[0]);
+        hn::Store(normal.y, d, a[1]);
+        hn::Store(normal.z, d, a[2]);
+        hn::Store(diffuse.x, d, a[3]);
+        hn::Store(diffuse.y, d, a[4]);
+        hn::Store(diffuse.z, d, a[5]);
+        hn::Store(specular.x, d, a[6]);
+        hn::Store(specular.y, d, a[7]);
+        hn::Store(specular.z, d, a[8]);
+        for (std::size_t j = 0; j < count; ++j) {
+            const std::uint32_t i = list[k + j];
+            Varyings& v = out[i].var;
+            v.normal = {a[0][j], a[1][j], a[2][j]};
+            v.object = in.positions[i];
+            v.uv = in.uvs[i];
+            v.diffuse = {a[3][j], a[4][j], a[5][j]};
+            v.specular = {a[6][j], a[7][j], a[8][j]};
+        }
+    }
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace texview
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace texview {
+
+HWY_EXPORT(transformPositionsT);
+HWY_EXPORT(shadeVerticesT);
+
+void transformPositionsSimd(const glm::mat4& clipFromObject, const glm::mat4& worldFromObject,
+                            const glm::vec3* positions, std::size_t n, ClipVertex* out, unsigned* outcodes) {
+    HWY_DYNAMIC_DISPATCH(transformPositionsT)(clipFromObject, worldFromObject, positions, n, out, outcodes);
+}
+
+void shadeVerticesSimd(const VertexShadeInputs& in, const std::uint32_t* list, std::size_t n, ClipVertex* out) {
+    HWY_DYNAMIC_DISPATCH(shadeVerticesT)(in, list, n, out);
+}
+
+}  // namespace texview
+#endif  // HWY_ONCE

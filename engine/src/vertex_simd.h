@@ -1,0 +1,32 @@
+#pragma once
+// The vertex stage's two passes (vertex.h) in vectors of 4, 8 or 16 vertices (SSE4, AVX2,
+// AVX-512), compiled once per target by Highway and chosen at run time. Every lane performs the
+// scalar functions' floating-point operations in their order, so the results are the same bits;
+// simd_test.cpp checks it on every target.
+#include "pipeline.h"
+
+#include <cstddef>
+#include <cstdint>
+
+namespace texview {
+
+// transformPositions for positions[0..n): clip and world position and the clip outcode.
+void transformPositionsSimd(const glm::mat4& clipFromObject, const glm::mat4& worldFromObject,
+                            const glm::vec3* positions, std::size_t n, ClipVertex* out, unsigned* outcodes);
+
+// What VertexShading reads for a draw without a bump at the vertices.
+struct VertexShadeInputs {
+    const glm::vec3* positions;
+    const glm::vec3* normals;
+    const glm::vec2* uvs;
+    glm::mat3 normalFromObject;
+    float side;                    // -1 for a two-sided plane seen from behind, else 1
+    bool gouraud;
+    LightingContext light;
+    Material material;
+};
+
+// VertexShading for the vertices list[0..n) of out, whose world positions are set.
+void shadeVerticesSimd(const VertexShadeInputs& in, const std::uint32_t* list, std::size_t n, ClipVertex* out);
+
+}  // namespace texview
