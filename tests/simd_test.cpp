@@ -354,3 +354,67 @@ TEST_CASE("The SIMD vertex stage matches the scalar one bit for bit on every dis
     }
     hwy::SetSupportedTargetsForTest(0);
 }
+
+// Setup in vectors (setup_simd.cpp, Batch::queueTriangle) against the scalar emitTriangle: the
+// same triangles survive, in the same order, with the same bits in every field, on every target,
+// for triangles of both windings, slivers, degenerate and off-screen ones, and queue lengths that
+// leave partial vectors.
+TEST_CASE("SIMD triangle setup matches emitTriangle bit for bit on every dispatch target", "[simd][setup]") {
+    const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
+    Fixture f;
+    for (std::int64_t target : targets) {
+        hwy::SetSupportedTargetsForTest(target);
+        for (int count : {1, 3, 63, 64, 65, 300}) {
+            RenderSettings rs;
+            FrameConstants fc;
+            fc.width = 200;
+            fc.height = 120;
+            fc.tilesX = (fc.width + kTileSize - 1) / kTileSize;
+            fc.settings = &rs;
+            const std::size_t tiles = std::size_t(fc.tilesX) * 2;
+            Batch scalar, simd;
+            scalar.reset(tiles);
+            simd.reset(tiles);
+            for (int k = 0; k < count; ++k) {
+                std::uint32_t g[3];
+                glm::vec2 uv[3];
+                for (int i = 0; i < 3; ++i) {
+                    ClipVertex v = f.vertex();
+                    if (k % 7 == 3 && i == 2) v.clip = {v.clip.x * 0.001f, v.clip.y * 0.001f, v.clip.z, v.clip.w};
+                    g[i] = scalar.addVertex(fc, v);
+                    simd.addVertex(fc, v);
+                    uv[i] = v.var.uv;
+                }
+                if (k % 11 == 5) g[2] = g[1];  // no area
+                const LightTerms flat{f.vec(0, 1), f.vec(0, 0.5f)};
+                std::uint32_t gs[3] = {g[0], g[1], g[2]};
+                glm::vec2 uvs[3] = {uv[0], uv[1], uv[2]};
+                scalar.emitTriangle(fc, gs, uvs, flat, std::uint32_t(k));
+                simd.queueTriangle(fc, g, uv, flat, std::uint32_t(k));
+            }
+            simd.flushTriangles(fc);
+            scalar.finishBins();
+            simd.finishBins();
+            INFO("target " << hwy::TargetName(target) << ", " << count << " triangles");
+            REQUIRE(simd.triangles.size() == scalar.triangles.size());
+            REQUIRE(simd.rasterTriangles.size() == scalar.rasterTriangles.size());
+            CHECK(scalar.triangles.size() > std::size_t(count) / 4);
+            int wrong = 0;
+            for (std::size_t t = 0; t < scalar.triangles.size(); ++t) {
+                const RasterTriangle &a = scalar.rasterTriangles[t], &b = simd.rasterTriangles[t];
+                wrong += a.minX != b.minX || a.minY != b.minY || a.maxX != b.maxX || a.maxY != b.maxY ||
+                         !sameBits(a.a, b.a, sizeof a.a) || !sameBits(a.b, b.b, sizeof a.b) ||
+                         !sameBits(a.c, b.c, sizeof a.c) || !sameBits(&a.zx, &b.zx, 3 * sizeof(float)) ||
+                         !sameBits(&scalar.triangles[t], &simd.triangles[t], sizeof(Triangle));
+            }
+            CHECK(wrong == 0);
+            int wrongBins = 0;
+            for (std::size_t tile = 0; tile < tiles; ++tile) {
+                const BinView a = scalar.bin(tile), b = simd.bin(tile);
+                wrongBins += a.size() != b.size() || !sameBits(a.data(), b.data(), a.size() * sizeof(std::uint32_t));
+            }
+            CHECK(wrongBins == 0);
+        }
+    }
+    hwy::SetSupportedTargetsForTest(0);
+}

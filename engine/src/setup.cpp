@@ -93,10 +93,62 @@ void Batch::emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2
     t.flatDiffuse = flat.diffuse;
     t.flatSpecular = flat.specular;
 
+    binTriangle(fc, rt);
+}
+
+void Batch::binTriangle(const FrameConstants& fc, const RasterTriangle& rt) {
     const std::uint32_t id = std::uint32_t(triangles.size() - 1);
     for (int ty = rt.minY / kTileSize; ty <= rt.maxY / kTileSize; ++ty)
         for (int tx = rt.minX / kTileSize; tx <= rt.maxX / kTileSize; ++tx)
             binEntries.push_back(std::uint64_t(std::size_t(ty) * fc.tilesX + tx) << 32 | id);
+}
+
+void Batch::queueTriangle(const FrameConstants& fc, const std::uint32_t g[3], const glm::vec2 uv[3],
+                          const LightTerms& flat, std::uint32_t state) {
+    const int j = queue_.count++;
+    for (int i = 0; i < 3; ++i) {
+        queue_.g[i][j] = g[i];
+        queue_.u[i][j] = uv[i].x;
+        queue_.v[i][j] = uv[i].y;
+    }
+    queuedFlat_[j] = flat;
+    queuedState_[j] = state;
+    if (queue_.count == kSetupQueue) flushTriangles(fc);
+}
+
+void Batch::flushTriangles(const FrameConstants& fc) {
+    if (queue_.count == 0) return;
+    const SetupResults& r = results_;
+    setupTrianglesSimd(screen.data(), queue_, fc.width, fc.height, results_);
+    for (int j = 0; j < queue_.count; ++j) {
+        if (!r.valid[j]) continue;
+        RasterTriangle& rt = rasterTriangles.emplace_back();
+        rt.minX = r.minX[j], rt.minY = r.minY[j], rt.maxX = r.maxX[j], rt.maxY = r.maxY[j];
+        for (int i = 0; i < 3; ++i) {
+            rt.a[i] = r.a[i][j];
+            rt.b[i] = r.b[i][j];
+            rt.c[i] = std::int64_t(r.c[i][j]);
+        }
+        rt.zx = r.zx[j], rt.zy = r.zy[j], rt.zc = r.zc[j];
+        Triangle& t = triangles.emplace_back();
+        const int i1 = r.swapped[j] ? 2 : 1, i2 = 3 - i1;
+        const int order[3] = {0, i1, i2};
+        for (int i = 0; i < 3; ++i) {
+            t.v[i] = queue_.g[order[i]][j];
+            t.uv[i] = {queue_.u[order[i]][j], queue_.v[order[i]][j]};
+            t.invW[i] = r.invW[i][j];
+        }
+        t.state = queuedState_[j];
+        t.x0 = r.x0[j], t.y0 = r.y0[j];
+        t.l1x = r.l1x[j], t.l1y = r.l1y[j], t.l2x = r.l2x[j], t.l2y = r.l2y[j];
+        t.qx = r.qx[j], t.qy = r.qy[j];
+        t.uvOverWdx = {r.uvdx[0][j], r.uvdx[1][j]};
+        t.uvOverWdy = {r.uvdy[0][j], r.uvdy[1][j]};
+        t.flatDiffuse = queuedFlat_[j].diffuse;
+        t.flatSpecular = queuedFlat_[j].specular;
+        binTriangle(fc, rt);
+    }
+    queue_.count = 0;
 }
 
 void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st) {
@@ -164,7 +216,7 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
                 if (remap[idx[i]] == kNoTriangle) remap[idx[i]] = addVertex(fc, *cv[i]);
                 g[i] = remap[idx[i]];
             }
-            emitTriangle(fc, g, uv, flat, prep.state);
+            queueTriangle(fc, g, uv, flat, prep.state);
             continue;
         }
         // Crosses a clip plane: clip a copy that carries this triangle's texture coordinates.
@@ -179,9 +231,10 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
         for (int i = 1; i + 1 < n; ++i) {
             std::uint32_t g[3] = {first, first + std::uint32_t(i), first + std::uint32_t(i + 1)};
             glm::vec2 puv[3] = {poly[0].var.uv, poly[i].var.uv, poly[i + 1].var.uv};
-            emitTriangle(fc, g, puv, flat, prep.state);
+            queueTriangle(fc, g, puv, flat, prep.state);
         }
     }
+    flushTriangles(fc);
 }
 
 }  // namespace texview

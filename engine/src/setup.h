@@ -7,6 +7,7 @@
 
 #include "pipeline.h"
 #include "raster.h"
+#include "setup_simd.h"
 
 #include <cstdint>
 #include <vector>
@@ -80,8 +81,23 @@ struct alignas(64) Batch {
     std::uint32_t addVertex(const FrameConstants& fc, const ClipVertex& v);
     // Snaps, orients clockwise, sets up edges, depth plane and barycentric gradients, and bins.
     // g are screen-vertex indices, uv the triangle's texture coordinates (both may be reordered).
+    // One triangle at a time: the reference for queueTriangle.
     void emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2 uv[3], const LightTerms& flat,
                       std::uint32_t state);
+    // The same setup, many triangles at a time in vectors (setup_simd.h): queued, then set up and
+    // stored in queue order by flushTriangles (called when the queue is full and after each
+    // object), so the records equal emitTriangle's, in the same order.
+    void queueTriangle(const FrameConstants& fc, const std::uint32_t g[3], const glm::vec2 uv[3], const LightTerms& flat,
+                       std::uint32_t state);
+    void flushTriangles(const FrameConstants& fc);
+
+private:
+    // Stores a set-up triangle and bins it.
+    void binTriangle(const FrameConstants& fc, const RasterTriangle& rt);
+    SetupQueue queue_;
+    LightTerms queuedFlat_[kSetupQueue];
+    std::uint32_t queuedState_[kSetupQueue];
+    SetupResults results_;
 };
 
 }  // namespace texview
