@@ -56,6 +56,22 @@ HWY_INLINE void cell(D d, V u, V size, float shift, hn::Vec<hn::RebindToSigned<D
     i = hn::ConvertTo(di, fl);
 }
 
+#if HWY_TARGET != HWY_SCALAR
+// texels[i] and texels[i + 1] for each lane's i, gathered as one 64-bit element per lane.
+template <class D, class VI>
+HWY_INLINE void pairs(D, const std::int32_t* texels, VI i, VI& first, VI& second) {
+    const hn::RebindToSigned<D> di;
+    const hn::Half<decltype(di)> dh;
+    const hn::Repartition<std::int64_t, decltype(di)> dq;  // half as many 64-bit lanes
+    const auto bytes = [&](auto half) HWY_ATTR { return hn::ShiftLeft<2>(hn::PromoteTo(dq, half)); };
+    const auto base = reinterpret_cast<const std::int64_t*>(texels);
+    const VI lo = hn::BitCast(di, hn::GatherOffset(dq, base, bytes(hn::LowerHalf(dh, i))));
+    const VI hi = hn::BitCast(di, hn::GatherOffset(dq, base, bytes(hn::UpperHalf(dh, i))));
+    first = hn::ConcatEven(di, hi, lo);
+    second = hn::ConcatOdd(di, hi, lo);
+}
+#endif
+
 // The bilinear blend, in byte units, on level `level` of each lane (power-of-two levels).
 template <class D, class V, class VI>
 HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, VI level, V u, V v) {
@@ -85,11 +101,23 @@ HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, VI level, V u, V v) {
     const VI row0 = hn::Add(offset, hn::Mul(hn::And(iy, my), w));
     const VI row1 = hn::Add(offset, hn::Mul(hn::And(hn::Add(iy, one), my), w));
     const std::int32_t* texels = reinterpret_cast<const std::int32_t*>(tex.texelData());
-    const Rgb<D> t00 = unpack(d, hn::GatherIndex(di, texels, hn::Add(row0, x0)));
-    const Rgb<D> t01 = unpack(d, hn::GatherIndex(di, texels, hn::Add(row0, x1)));
-    const Rgb<D> t10 = unpack(d, hn::GatherIndex(di, texels, hn::Add(row1, x0)));
-    const Rgb<D> t11 = unpack(d, hn::GatherIndex(di, texels, hn::Add(row1, x1)));
-    return lerp(lerp(t00, t01, tx), lerp(t10, t11, tx), ty);
+    // Texels x0 and x0 + 1 of a row in one 64-bit load (half the gathered elements); where x0 is
+    // the level's last column, x1 wraps to 0 and is gathered on its own.
+    VI t00, t01, t10, t11;
+#if HWY_TARGET == HWY_SCALAR  // one lane: no halves to pair
+    t00 = hn::GatherIndex(di, texels, hn::Add(row0, x0)), t01 = hn::GatherIndex(di, texels, hn::Add(row0, x1));
+    t10 = hn::GatherIndex(di, texels, hn::Add(row1, x0)), t11 = hn::GatherIndex(di, texels, hn::Add(row1, x1));
+#else
+    pairs(d, texels, hn::Add(row0, x0), t00, t01);
+    pairs(d, texels, hn::Add(row1, x0), t10, t11);
+    const auto wraps = hn::Eq(x0, mx);
+    if (!hn::AllFalse(di, wraps)) {
+        t01 = hn::IfThenElse(wraps, hn::GatherIndex(di, texels, hn::Add(row0, x1)), t01);
+        t11 = hn::IfThenElse(wraps, hn::GatherIndex(di, texels, hn::Add(row1, x1)), t11);
+    }
+#endif
+    const Rgb<D> c00 = unpack(d, t00), c01 = unpack(d, t01), c10 = unpack(d, t10), c11 = unpack(d, t11);
+    return lerp(lerp(c00, c01, tx), lerp(c10, c11, tx), ty);
 }
 
 // detail::log2Positive, lane by lane.

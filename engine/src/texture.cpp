@@ -128,6 +128,9 @@ Texture::Texture(const Image& base) {
         std::swap(parent, child);
         w = dstW, h = dstH;
     }
+    // One texel past the chain: the SIMD sampler reads each texel together with its right-hand
+    // neighbour in one 64-bit load, and the chain's last texel has none.
+    texels_.push_back(0);
     for (Level& l : levels_) {
         l.widthF = float(l.width);
         l.heightF = float(l.height);
