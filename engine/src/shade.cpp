@@ -242,13 +242,16 @@ struct ShortRun {
     std::uint16_t y, x, length;
 };
 
-// A triangle big enough that its short runs (its tips, or a sliver's rows) fill vectors when
-// taken together: at least two vectors' worth of pixels. The screen gradients of the barycentrics
-// are the inverse of the edge matrix, so their determinant is 1 / (twice the area). Runs of
-// smaller triangles gain nothing from the list and would only cost its sorting (sphere500).
+// A triangle big enough that its short runs (its tips, or a sliver's rows) can fill half a
+// vector when taken together: an area of at least half a vector's pixels. The screen gradients
+// of the barycentrics are the inverse of the edge matrix, so their determinant is 1 / (twice the
+// area). A smaller triangle's runs could not fill the list's minimum and are shaded where they
+// stand. (The bar was two vectors' area while the lists were sorted; grouped by a hash table
+// they cost little, and on default.json the triangles between the two bars were a tenth of the
+// shading, run by run in the scalar kernel.)
 inline bool spansRows(const Triangle& t, int lanes) {
     const float inverseDoubleArea = std::abs(t.l1x * t.l2y - t.l2x * t.l1y);
-    return inverseDoubleArea * float(4 * lanes) <= 1.0f;
+    return inverseDoubleArea * float(lanes) <= 1.0f;
 }
 
 // Shades the set-aside runs triangle by triangle, each triangle's pixels as one list.
