@@ -5,6 +5,7 @@
 #include "bench/gallery.h"
 #include "bench/cpu_bench.h"
 #include "bench/glbench.h"
+#include "bench/machine.h"
 #include "bench/study.h"
 #include "viewer.h"
 
@@ -137,6 +138,9 @@ int main(int argc, char** argv) {
     CLI::Option* glFlag = bench->add_flag("--gl", gl, "Draw with OpenGL 3.3 core (llvmpipe; --threads sets LP_NUM_THREADS)");
     bench->add_option("-o,--output", out, "With --gl: write the last frame to this PNG")->needs(glFlag);
 
+    CLI::App* probe = app.add_subcommand(
+        "probe", "Measure this machine's cores (speed of each, best thread speed-up, round trip between them) as one JSON line");
+
     CLI::App* gen = app.add_subcommand("gen-textures", "Write the generated texture library");
     gen->add_option("dir", dir, "Output folder (default assets/textures)");
 
@@ -197,6 +201,7 @@ int main(int argc, char** argv) {
         if (*render) return runRender(scene, out, width, height, sets, reference);
         if (*bench && gl) return app::runGlBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height), out);
         if (*bench) return app::runBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height));
+        if (*probe) return app::runProbe();
         if (*gen) return runGenTextures(dir);
         if (*gal) return app::runGallery(galleryOut, galleryCases, galleryWidth, galleryHeight, threads >= 0 ? threads : 2);
         if (*acc) {

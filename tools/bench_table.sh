@@ -16,7 +16,11 @@ rounds=${3:-8}
 machine() {
   echo "Machine: $(nproc) cores of $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(date -u +%Y-%m-%d)," \
        "commit $(git rev-parse --short HEAD 2>/dev/null || echo '?'), load average $(cut -d' ' -f1-3 /proc/loadavg)."
+  probe
 }
+# The cores' speeds, the best speed-up threads could give and the round trip between cores
+# (texview probe): a virtual machine's change over minutes, and thread figures depend on them.
+probe() { echo "Probe $(date -u +%H:%M:%S): $("$bin" probe)"; }
 # Medians over runs of each run's median_ms, from "KEY<TAB>json" lines on stdin.
 medians() {
   python3 -c '
@@ -28,7 +32,8 @@ for line in sys.stdin:
 for key, rs in runs.items():
     print(key, statistics.median(r["median_ms"] for r in rs),
           statistics.median(r.get("shade_ms", 0) for r in rs), statistics.median(r.get("geometry_ms", 0) for r in rs),
-          rs[-1].get("pixels_shaded", 0), rs[-1].get("triangles_in", 0))'
+          rs[-1].get("pixels_shaded", 0), rs[-1].get("triangles_in", 0))' |
+    awk '{printf "%s %.3f %.3f %.3f %s %s\n", $1, $2, $3, $4, $5, $6}'
 }
 
 if [ "$mode" = targets ]; then
@@ -62,6 +67,8 @@ if [ "$mode" = targets ]; then
     echo "| $(basename "$s" .json) | $a | $b | $(awk -v a="$a" -v b="$b" 'BEGIN {printf "%.2f", a / b}') |"
   done
   rm -f "$tmp.m"
+  echo
+  probe
   exit 0
 fi
 
@@ -84,6 +91,8 @@ if [ "$mode" = llvmpipe ]; then
     echo "| $(basename "$s" .json) | $a | $b | $(awk -v a="$a" -v b="$b" 'BEGIN {printf "%.2f", a / b}') |"
   done
   rm -f "$tmp.m"
+  echo
+  probe
   exit 0
 fi
 field() { grep -o "\"$2\": [0-9.]*" <<<"$1" | awk '{print $2}'; }

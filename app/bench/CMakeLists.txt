@@ -6,7 +6,7 @@ target_include_directories(texview_study PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(texview_study PUBLIC texview_engine)
 
 if(TEXVIEW_BUILD_APP)
-  add_library(texview_bench STATIC accuracy.cpp charts.cpp coursework.cpp cpu_bench.cpp glbench.cpp study.cpp)
+  add_library(texview_bench STATIC accuracy.cpp charts.cpp coursework.cpp cpu_bench.cpp glbench.cpp machine.cpp study.cpp)
   target_link_libraries(texview_bench PUBLIC texview_study PRIVATE texview::imgui)
   target_compile_definitions(texview_bench PRIVATE GL_GLEXT_PROTOTYPES GLFW_INCLUDE_GLEXT)
 endif()

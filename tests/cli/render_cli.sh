@@ -63,6 +63,21 @@ check "bench reports the thread count asked for" grep -q '"threads": 1,' <<<"$li
 check "bench reports the overridden size" grep -q '"width": 320, "height": 180' <<<"$line"
 check "bench output is one line" test "$(wc -l <<<"$line")" -eq 1
 
+# probe prints one JSON line: one speed per allowed core, the capacity between 1 and the core
+# count, and one round trip per core after the first
+line=$("$bin" probe)
+check "probe exits 0" test $? -eq 0
+check "probe output is one line" test "$(wc -l <<<"$line")" -eq 1
+check "probe gives valid JSON with a speed per core and a round trip per other core" python3 -c '
+import json, os, sys
+p = json.loads(sys.argv[1])
+n = len(os.sched_getaffinity(0))
+assert len(p["cpus"]) == n and len(p["core_ms"]) == n and len(p["round_trip_ns"]) == n - 1, p
+assert all(m > 0 for m in p["core_ms"]) and all(r > 0 for r in p["round_trip_ns"]), p
+assert 1 <= p["capacity"] <= n + 0.01, p' "$line"
+line=$(taskset -c 0 "$bin" probe)
+check "probe on one core has no round trip and capacity 1" grep -q '"cpus": \[0\], .*"capacity": 1.00, "round_trip_ns": \[\]' <<<"$line"
+
 # gen-textures reproduces the committed library
 "$bin" gen-textures "$out/textures" >/dev/null
 for f in "$src"/assets/textures/*.png; do
