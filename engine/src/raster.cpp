@@ -27,8 +27,8 @@ bool setupRasterTriangle(const glm::i64vec2 p[3], const float z[3], int width, i
         const glm::i64vec2 a = p[(i + 1) % 3], b = p[(i + 2) % 3];
         const std::int64_t dx = b.x - a.x, dy = b.y - a.y;
         // E(P) = dx * (P.y - a.y) - dy * (P.x - a.x)
-        t.a[i] = -dy;
-        t.b[i] = dx;
+        t.a[i] = std::int32_t(-dy);
+        t.b[i] = std::int32_t(dx);
         t.c[i] = dy * a.x - dx * a.y;
         // Top-left rule (y down, clockwise): a top edge is horizontal going +x, a left edge goes up.
         const bool topLeft = (dy == 0 && dx > 0) || dy < 0;
@@ -121,9 +121,9 @@ void rasterizeTile(const TileTarget& target, const RasterTriangle* triangles, co
         if (xs >= xe || ys >= ye) continue;
 
         const std::int64_t px = std::int64_t(xs) * one + half, py = std::int64_t(ys) * one + half;
-        std::int64_t row0 = t.a[0] * px + t.b[0] * py + t.c[0];
-        std::int64_t row1 = t.a[1] * px + t.b[1] * py + t.c[1];
-        std::int64_t row2 = t.a[2] * px + t.b[2] * py + t.c[2];
+        std::int64_t row0 = std::int64_t(t.a[0]) * px + std::int64_t(t.b[0]) * py + t.c[0];
+        std::int64_t row1 = std::int64_t(t.a[1]) * px + std::int64_t(t.b[1]) * py + t.c[1];
+        std::int64_t row2 = std::int64_t(t.a[2]) * px + std::int64_t(t.b[2]) * py + t.c[2];
         const std::int64_t sx0 = t.a[0] * one, sx1 = t.a[1] * one, sx2 = t.a[2] * one;
         const std::int64_t sy0 = t.b[0] * one, sy1 = t.b[1] * one, sy2 = t.b[2] * one;
         const bool spans = xe - xs > kSpanWidth;
