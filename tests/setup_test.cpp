@@ -75,7 +75,7 @@ TEST_CASE("Setup orders triangles clockwise, with gradients that reproduce the b
         CHECK((s1.x - s0.x) * (s2.y - s0.y) - (s1.y - s0.y) * (s2.x - s0.x) > 0);
         for (int k = 0; k < 3; ++k) {
             const std::uint32_t original = t.v[k] == g[0] ? 0 : t.v[k] == g[1] ? 1 : 2;
-            CHECK(t.uv[k] == uv[original]);
+            CHECK(b.texcoords[0].uv[k] == uv[original]);
             CHECK(t.invW[k] == b.screen[t.v[k]].invW);
         }
         // l1 and l2 are 1 at their own vertex and 0 at the others.

@@ -194,7 +194,8 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         Batch batch;
                         f.triangles(batch, 60);
                         REQUIRE(batch.triangles.size() > 20);
-                        const ShadeInputs in{batch.screen.data(), batch.varyings.data(), batch.triangles.data(), &st,
+                        const ShadeInputs in{batch.screen.data(), batch.varyings.data(), batch.triangles.data(), batch.texcoords.data(),
+                         batch.flats.data(), &st,
                                              light, filter, 8};
                         const ShadeRunFn scalar = selectScalarShadeKernel(shading, kind, TexCoordMode::Perspective);
                         const ShadeRunFn simd = selectSimdShadeKernel(shading, kind, TexCoordMode::Perspective, bump);
@@ -248,7 +249,8 @@ TEST_CASE("shadeTile's gathered short runs leave every pixel as run-by-run shadi
     std::vector<std::uint32_t> ids(kSize * kSize, kNoTriangle);
     const TileTarget raster{0, 0, kSize, kSize, kSize, depth.data(), ids.data(), nullptr};
     rasterizeTile(raster, batch.rasterTriangles.data(), batch.bin(0).data(), batch.bin(0).size(), 0);
-    const ShadeInputs in{batch.screen.data(), batch.varyings.data(), batch.triangles.data(), &st,
+    const ShadeInputs in{batch.screen.data(), batch.varyings.data(), batch.triangles.data(), batch.texcoords.data(),
+                         batch.flats.data(), &st,
                          LightingContext{f.vec(-5, 5), f.vec(0.5f, 1.5f), f.vec(0, 0.2f), f.vec(-5, 5)},
                          Filter::Trilinear, 8};
     const ShadeKernel gathered = selectShadeKernels(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Perspective, false);
@@ -397,6 +399,8 @@ TEST_CASE("SIMD triangle setup matches emitTriangle bit for bit on every dispatc
             simd.finishBins();
             INFO("target " << hwy::TargetName(target) << ", " << count << " triangles");
             REQUIRE(simd.triangles.size() == scalar.triangles.size());
+            REQUIRE(simd.texcoords.size() == simd.triangles.size());  // the queue's default: both side records
+            REQUIRE(simd.flats.size() == simd.triangles.size());
             REQUIRE(simd.rasterTriangles.size() == scalar.rasterTriangles.size());
             CHECK(scalar.triangles.size() > std::size_t(count) / 4);
             int wrong = 0;
@@ -405,7 +409,9 @@ TEST_CASE("SIMD triangle setup matches emitTriangle bit for bit on every dispatc
                 wrong += a.minX != b.minX || a.minY != b.minY || a.maxX != b.maxX || a.maxY != b.maxY ||
                          !sameBits(a.a, b.a, sizeof a.a) || !sameBits(a.b, b.b, sizeof a.b) ||
                          !sameBits(a.c, b.c, sizeof a.c) || !sameBits(&a.zx, &b.zx, 3 * sizeof(float)) ||
-                         !sameBits(&scalar.triangles[t], &simd.triangles[t], sizeof(Triangle));
+                         !sameBits(&scalar.triangles[t], &simd.triangles[t], sizeof(Triangle)) ||
+                         !sameBits(&scalar.texcoords[t], &simd.texcoords[t], sizeof(TriangleTexcoords)) ||
+                         !sameBits(&scalar.flats[t], &simd.flats[t], sizeof(TriangleFlat));
             }
             CHECK(wrong == 0);
             int wrongBins = 0;

@@ -59,7 +59,10 @@ struct DrawState {
     glm::mat3 normalFromObject{1.0f};
 };
 
-// A triangle that reached the rasterizer, in submission order (lower object index first).
+// A triangle that reached the rasterizer, in submission order (lower object index first): what
+// every shading kernel reads. Setup writes one for each triangle that covers a pixel centre, and
+// on scenes of small triangles those stores are most of setup: what only some draws read lives
+// in TriangleTexcoords and TriangleFlat, written only for those draws.
 struct Triangle {
     // Made without zeroing: setup builds each record in place and writes every field (value
     // initialisation by emplace_back() was a quarter of setup's stores on sphere500).
@@ -69,12 +72,21 @@ struct Triangle {
     float invW[3];                   // 1/w at the vertices, for perspective correction
     float x0, y0;                    // screen position of v[0]
     float l1x, l1y, l2x, l2y;        // screen-space gradients of barycentrics 1 and 2
+    float qx, qy;                    // d(1/w)/dx and /dy, set up once, read by every run
+};
+static_assert(sizeof(Triangle) == 60, "every set-up triangle writes one: keep it small");
+
+// The per-triangle texture coordinates of a draw with TexKind::TriangleUv, by triangle index.
+struct TriangleTexcoords {
+    TriangleTexcoords() {}           // not zeroed, as Triangle
     glm::vec2 uv[3];                 // texture coordinates, scale/offset applied, seams unwrapped
-    // Set up once here, read by every run of pixels: d(1/w)/dx and /dy, and the screen gradients
-    // of uv/w (for the texture-coordinate derivatives that pick the mip level).
-    float qx, qy;
-    glm::vec2 uvOverWdx, uvOverWdy;
-    glm::vec3 flatDiffuse, flatSpecular;  // flat shading terms (centroid, face normal)
+    glm::vec2 uvOverWdx, uvOverWdy;  // screen gradients of uv/w (the mip level's derivatives)
+};
+
+// The flat shading terms (centroid, face normal) of a frame shaded flat, by triangle index.
+struct TriangleFlat {
+    TriangleFlat() {}
+    glm::vec3 diffuse, specular;
 };
 
 // What every stage of one frame reads: the viewport, the view transform, the light and the settings.

@@ -242,8 +242,8 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
     std::vector<ShadeInputs>& inputs = s.inputs;
     inputs.clear();
     for (const Batch& b : s.batches)
-        inputs.push_back({b.screen.data(), b.varyings.data(), b.triangles.data(), s.states.data(), fc.light, rs.filter,
-                          std::max(1, rs.span)});
+        inputs.push_back({b.screen.data(), b.varyings.data(), b.triangles.data(), b.texcoords.data(), b.flats.data(),
+                          s.states.data(), fc.light, rs.filter, std::max(1, rs.span)});
     // Debug views draw on black; the depth view stretches the frame's own depth range.
     const glm::vec3 bg = rs.debug == DebugView::None ? rs.background : glm::vec3(0);
     std::vector<std::size_t>& shadedPerTile = s.shadedPerTile;

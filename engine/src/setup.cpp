@@ -14,6 +14,8 @@ void Batch::reset(std::size_t tiles) {
     varyings.clear();
     triangles.clear();
     rasterTriangles.clear();
+    texcoords.clear();
+    flats.clear();
     binEntries.clear();
     binIds.clear();
     binStart.assign(tiles + 1, 0);  // every bin empty until finishBins
@@ -80,18 +82,22 @@ void Batch::emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2
     for (int i = 0; i < 3; ++i) {
         t.v[i] = g[i];
         t.invW[i] = screen[g[i]].invW;
-        t.uv[i] = uv[i];
     }
     const float iw0 = t.invW[0], diw1 = t.invW[1] - iw0, diw2 = t.invW[2] - iw0;
     t.qx = t.l1x * diw1 + t.l2x * diw2;
     t.qy = t.l1y * diw1 + t.l2y * diw2;
-    const float iw1 = iw0 + diw1, iw2 = iw0 + diw2;
-    const glm::vec2 d1 = t.uv[1] * iw1 - t.uv[0] * iw0, d2 = t.uv[2] * iw2 - t.uv[0] * iw0;
-    t.uvOverWdx = d1 * t.l1x + d2 * t.l2x;
-    t.uvOverWdy = d1 * t.l1y + d2 * t.l2y;
     t.state = state;
-    t.flatDiffuse = flat.diffuse;
-    t.flatSpecular = flat.specular;
+    // The reference writes both side records; the queued path only where the draw reads them.
+    const std::size_t id = triangles.size() - 1;
+    TriangleTexcoords& tc = sideRecord(texcoords, id);
+    const float iw1 = iw0 + diw1, iw2 = iw0 + diw2;
+    for (int i = 0; i < 3; ++i) tc.uv[i] = uv[i];
+    const glm::vec2 d1 = tc.uv[1] * iw1 - tc.uv[0] * iw0, d2 = tc.uv[2] * iw2 - tc.uv[0] * iw0;
+    tc.uvOverWdx = d1 * t.l1x + d2 * t.l2x;
+    tc.uvOverWdy = d1 * t.l1y + d2 * t.l2y;
+    TriangleFlat& tf = sideRecord(flats, id);
+    tf.diffuse = flat.diffuse;
+    tf.specular = flat.specular;
 
     binTriangle(fc, rt);
 }
@@ -116,6 +122,12 @@ void Batch::queueTriangle(const FrameConstants& fc, const std::uint32_t g[3], co
     if (queue_.count == kSetupQueue) flushTriangles(fc);
 }
 
+void Batch::readsSideRecords(bool texcoords, bool flat) {
+    // The queue is flushed at the end of every object, so it holds none of another draw's.
+    queueTexcoords_ = texcoords;
+    queueFlat_ = flat;
+}
+
 void Batch::flushTriangles(const FrameConstants& fc) {
     if (queue_.count == 0) return;
     const SetupResults& r = results_;
@@ -135,17 +147,24 @@ void Batch::flushTriangles(const FrameConstants& fc) {
         const int order[3] = {0, i1, i2};
         for (int i = 0; i < 3; ++i) {
             t.v[i] = queue_.g[order[i]][j];
-            t.uv[i] = {queue_.u[order[i]][j], queue_.v[order[i]][j]};
             t.invW[i] = r.invW[i][j];
         }
         t.state = queuedState_[j];
         t.x0 = r.x0[j], t.y0 = r.y0[j];
         t.l1x = r.l1x[j], t.l1y = r.l1y[j], t.l2x = r.l2x[j], t.l2y = r.l2y[j];
         t.qx = r.qx[j], t.qy = r.qy[j];
-        t.uvOverWdx = {r.uvdx[0][j], r.uvdx[1][j]};
-        t.uvOverWdy = {r.uvdy[0][j], r.uvdy[1][j]};
-        t.flatDiffuse = queuedFlat_[j].diffuse;
-        t.flatSpecular = queuedFlat_[j].specular;
+        const std::size_t id = triangles.size() - 1;
+        if (queueTexcoords_) {
+            TriangleTexcoords& tc = sideRecord(texcoords, id);
+            for (int i = 0; i < 3; ++i) tc.uv[i] = {queue_.u[order[i]][j], queue_.v[order[i]][j]};
+            tc.uvOverWdx = {r.uvdx[0][j], r.uvdx[1][j]};
+            tc.uvOverWdy = {r.uvdy[0][j], r.uvdy[1][j]};
+        }
+        if (queueFlat_) {
+            TriangleFlat& tf = sideRecord(flats, id);
+            tf.diffuse = queuedFlat_[j].diffuse;
+            tf.specular = queuedFlat_[j].specular;
+        }
         binTriangle(fc, rt);
     }
     queue_.count = 0;
@@ -158,6 +177,7 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
     const bool bumpNoise = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise;
 
     transformPositions(fc, m, prep.worldFromObj, objectVertices, outcodes);
+    readsSideRecords(prep.kind == TexKind::TriangleUv, rs.shading == Shading::Flat);
     remap.assign(m.positions.size(), kNoTriangle);
     needed.assign(m.positions.size(), 0);
     neededList.clear();

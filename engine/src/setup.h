@@ -52,6 +52,8 @@ struct alignas(64) Batch {
     std::vector<ScreenVertex> screen;
     std::vector<Varyings> varyings;
     std::vector<Triangle> triangles;
+    std::vector<TriangleTexcoords> texcoords;  // by triangle index; only where a draw reads them
+    std::vector<TriangleFlat> flats;           // the same, for flat shading
     std::vector<RasterTriangle> rasterTriangles;
     // Tile bins in one array: emitTriangle appends (tile, triangle) pairs, finishBins sorts them
     // by tile (a stable counting sort). 240 small vectors a batch, grown by whichever thread ran
@@ -90,8 +92,18 @@ struct alignas(64) Batch {
     void queueTriangle(const FrameConstants& fc, const std::uint32_t g[3], const glm::vec2 uv[3], const LightTerms& flat,
                        std::uint32_t state);
     void flushTriangles(const FrameConstants& fc);
+    // Whether the triangles queued from now on need their TriangleTexcoords and TriangleFlat
+    // records (the draw's kernel reads them); called per object, with the queue empty.
+    void readsSideRecords(bool texcoords, bool flat);
 
 private:
+    // The side record of triangle `id`, the array grown to it (elements are not zeroed).
+    template <class T>
+    static T& sideRecord(std::vector<T>& records, std::size_t id) {
+        if (records.size() <= id) records.resize(id + 1);
+        return records[id];
+    }
+    bool queueTexcoords_ = true, queueFlat_ = true;
     // Stores a set-up triangle and bins it.
     void binTriangle(const FrameConstants& fc, const RasterTriangle& rt);
     SetupQueue queue_;

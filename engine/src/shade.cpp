@@ -92,11 +92,13 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
     glm::vec2 affineDx{0}, affineDy{0};
     PerspectiveGradient<glm::vec2> uvGrad;
     PerspectiveGradient<glm::vec3> pGrad;
-    if (trilinear && K == TexKind::TriangleUv) uvGrad = {t.uvOverWdx, t.uvOverWdy};
+    // The triangle's texture coordinates (read only by draws that have them).
+    const TriangleTexcoords* tc = K == TexKind::TriangleUv ? &in.texcoords[&t - in.triangles] : nullptr;
+    if (trilinear && K == TexKind::TriangleUv) uvGrad = {tc->uvOverWdx, tc->uvOverWdy};
     if (trilinear && K == TexKind::ProjectPerPixel) pGrad = {t, f, f.v[0]->object, f.v[1]->object, f.v[2]->object};
     if constexpr (K == TexKind::TriangleUv && M == TexCoordMode::Affine) {
-        affineDx = (t.uv[1] - t.uv[0]) * t.l1x + (t.uv[2] - t.uv[0]) * t.l2x;
-        affineDy = (t.uv[1] - t.uv[0]) * t.l1y + (t.uv[2] - t.uv[0]) * t.l2y;
+        affineDx = (tc->uv[1] - tc->uv[0]) * t.l1x + (tc->uv[2] - tc->uv[0]) * t.l2x;
+        affineDy = (tc->uv[1] - tc->uv[0]) * t.l1y + (tc->uv[2] - tc->uv[0]) * t.l2y;
     }
 
     const bool angular = isAngular(st.projection);
@@ -115,9 +117,9 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
             glm::vec2 uv{0}, dx{0}, dy{0};
             if constexpr (K == TexKind::TriangleUv) {
                 if constexpr (M == TexCoordMode::Perspective) {
-                    uv = blend3(t.uv[0], t.uv[1], t.uv[2], b.b1, b.b2);
+                    uv = blend3(tc->uv[0], tc->uv[1], tc->uv[2], b.b1, b.b2);
                 } else if constexpr (M == TexCoordMode::Affine) {
-                    uv = blend3(t.uv[0], t.uv[1], t.uv[2], b.l1, b.l2);
+                    uv = blend3(tc->uv[0], tc->uv[1], tc->uv[2], b.l1, b.l2);
                     dx = affineDx;
                     dy = affineDy;
                 } else {
@@ -127,11 +129,11 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
                         segStart = x;
                         segEnd = (x / in.span + 1) * in.span;
                         const int last = std::min(segEnd, xEnd - 1);
-                        segUv0 = blend3(t.uv[0], t.uv[1], t.uv[2], b.b1, b.b2);
+                        segUv0 = blend3(tc->uv[0], tc->uv[1], tc->uv[2], b.b1, b.b2);
                         segStep = glm::vec2(0);
                         if (last > x) {
                             const Bary e = f.at(t, float(last) + 0.5f - t.x0, py);
-                            const glm::vec2 segUv1 = blend3(t.uv[0], t.uv[1], t.uv[2], e.b1, e.b2);
+                            const glm::vec2 segUv1 = blend3(tc->uv[0], tc->uv[1], tc->uv[2], e.b1, e.b2);
                             segStep = (segUv1 - segUv0) / float(last - segStart);
                         }
                     }
@@ -168,8 +170,9 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
 
         glm::vec3 diffuse, specular;
         if constexpr (S == Shading::Flat) {
-            diffuse = t.flatDiffuse;
-            specular = t.flatSpecular;
+            const TriangleFlat& flat = in.flats[&t - in.triangles];
+            diffuse = flat.diffuse;
+            specular = flat.specular;
         } else if constexpr (S == Shading::Gouraud) {
             diffuse = blend3(f.v[0]->diffuse, f.v[1]->diffuse, f.v[2]->diffuse, b.b1, b.b2);
             specular = blend3(f.v[0]->specular, f.v[1]->specular, f.v[2]->specular, b.b1, b.b2);

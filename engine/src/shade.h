@@ -13,6 +13,8 @@ struct ShadeInputs {
     const ScreenVertex* screen;
     const Varyings* varyings;
     const Triangle* triangles;
+    const TriangleTexcoords* texcoords;  // by triangle index, for TexKind::TriangleUv draws
+    const TriangleFlat* flats;           // by triangle index, when the frame is shaded flat
     const DrawState* states;
     LightingContext light;
     Filter filter;

@@ -324,7 +324,9 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
     const float qx = t.qx, qy = t.qy;
     const float py = float(y) + 0.5f - t.y0;
     const bool trilinear = in.filter == Filter::Trilinear;
-    const glm::vec2 ax = t.uvOverWdx, ay = t.uvOverWdy;
+    constexpr bool Uv = A == Albedo::Image;  // the per-triangle texture coordinates
+    const TriangleTexcoords* tc = Uv ? &in.texcoords[&t - in.triangles] : nullptr;
+    const glm::vec2 ax = Uv ? tc->uvOverWdx : glm::vec2(0), ay = Uv ? tc->uvOverWdy : glm::vec2(0);
 
     const V vl1x = hn::Set(d, t.l1x), vl2x = hn::Set(d, t.l2x);
     const V vl1y = hn::Set(d, t.l1y * py), vl2y = hn::Set(d, t.l2y * py);  // a run's row
@@ -381,8 +383,8 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
         if constexpr (Textured) {
             V u, w, dux = hn::Zero(d), dvx = dux, duy = dux, dvy = dux;
             if constexpr (A == Albedo::Image) {
-                u = blend(d, t.uv[0].x, t.uv[1].x, t.uv[2].x, b1, b2);
-                w = blend(d, t.uv[0].y, t.uv[1].y, t.uv[2].y, b1, b2);
+                u = blend(d, tc->uv[0].x, tc->uv[1].x, tc->uv[2].x, b1, b2);
+                w = blend(d, tc->uv[0].y, tc->uv[1].y, tc->uv[2].y, b1, b2);
                 if (trilinear) {
                     const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
                     dux = hn::Mul(hn::Sub(hn::Set(d, ax.x), hn::Mul(u, vqx)), invQ);
@@ -458,8 +460,9 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
 
         V3 diffuse, specular;
         if constexpr (S == Shading::Flat) {
-            diffuse = set3(d, t.flatDiffuse);
-            specular = set3(d, t.flatSpecular);
+            const TriangleFlat& flat = in.flats[&t - in.triangles];
+            diffuse = set3(d, flat.diffuse);
+            specular = set3(d, flat.specular);
         } else if constexpr (S == Shading::Gouraud) {
             diffuse = blend3(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse, b1, b2);
             specular = blend3(d, v[0]->specular, v[1]->specular, v[2]->specular, b1, b2);
