@@ -286,6 +286,49 @@ TEST_CASE("shadeTile's gathered short runs leave every pixel as run-by-run shadi
 
 namespace {
 
+// Leaves a pattern in the stack below the caller, where the next call's locals will be.
+[[gnu::noinline]] void dirtyStack() {
+    volatile std::uint32_t junk[64 * 1024];
+    for (std::size_t i = 0; i < 64 * 1024; ++i) junk[i] = 0x3f2aaaabu;  // 0.6667f
+}
+
+}  // namespace
+
+// The uv debug view: the pixels of a draw without texture coordinates keep (0, 0) in the uv
+// buffer, gathered as short runs or not (the list kept what the stack held before).
+TEST_CASE("shadeTile leaves no stale texture coordinates for draws without them", "[simd][shade]") {
+    Fixture f;
+    DrawState st;
+    st.objectIndex = 1;
+    st.procedural.function = ProceduralFunction(1);
+    Batch batch;
+    f.triangles(batch, 40);
+    std::vector<float> depth(kSize * kSize, std::numeric_limits<float>::infinity());
+    std::vector<std::uint32_t> ids(kSize * kSize, kNoTriangle);
+    const TileTarget raster{0, 0, kSize, kSize, kSize, depth.data(), ids.data(), nullptr};
+    rasterizeTile(raster, batch.rasterTriangles.data(), batch.bin(0).data(), batch.bin(0).size(), 0);
+    const ShadeInputs in{batch.screen.data(), batch.varyings.data(), batch.triangles.data(), batch.texcoords.data(),
+                         batch.flats.data(), &st,
+                         LightingContext{f.vec(-5, 5), f.vec(0.5f, 1.5f), f.vec(0, 0.2f), f.vec(-5, 5)},
+                         Filter::Trilinear, 8};
+    for (TexKind kind : {TexKind::None, TexKind::Procedural}) {
+        const ShadeKernel kernel = selectShadeKernels(Shading::Phong, kind, TexCoordMode::Perspective, false);
+        REQUIRE(kernel.pixels != nullptr);
+        std::vector<std::uint32_t> color(kSize * kSize, 0);
+        std::vector<std::int32_t> object(kSize * kSize, 0);
+        std::vector<glm::vec2> uv(kSize * kSize, glm::vec2(0));
+        const ShadeTarget t{0, 0, kSize, kSize, kSize, ids.data(), color.data(), object.data(), uv.data(), 0xff000000u};
+        dirtyStack();
+        CHECK(shadeTile(&in, kBatchShift, &kernel, t) > 1000);
+        int stale = 0;
+        for (const glm::vec2 c : uv) stale += c != glm::vec2(0);
+        INFO("texture kind " << int(kind));
+        CHECK(stale == 0);
+    }
+}
+
+namespace {
+
 bool sameBits(const void* a, const void* b, std::size_t n) { return std::memcmp(a, b, n) == 0; }
 
 }  // namespace

@@ -313,6 +313,10 @@ void shadeShortRuns(const ShadeInputs* inputs, int batchShift, const ShadeKernel
             continue;
         }
         for (int i = n; i < n + kPad; ++i) xs[i] = xs[n - 1], ys[i] = ys[n - 1];
+        // A kernel without texture coordinates (plain, procedural) writes none: those pixels
+        // keep (0, 0), as in a run shaded where it stands, not what the stack held (the uv
+        // debug view of default.json differed from run to run on two threads).
+        if (target.uv) std::fill(uv, uv + n, glm::vec2(0));
         kernels[t.state].pixels(in, t, xs, ys, n, out, target.uv ? uv : nullptr);
         for (int k = 0; k < n; ++k) {
             const std::size_t i = std::size_t(ys[k]) * target.stride + std::size_t(xs[k]);
