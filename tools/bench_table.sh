@@ -38,11 +38,16 @@ for key, rs in runs.items():
 
 if [ "$mode" = targets ]; then
   machine
+  # One-core figures (2a, 3 and the 1-thread column) on the core the probe found fastest: an
+  # unpinned run lands on either, and this VM's two vCPUs can differ by 1.7x.
+  fast=$("$bin" probe | python3 -c 'import json, sys; p = json.load(sys.stdin); print(p["cpus"][p["core_ms"].index(min(p["core_ms"]))])')
+  echo "One-thread runs pinned to cpu $fast (taskset)."
   study=(assets/scenes/study/*.json)
   tmp=$(mktemp); trap 'rm -f "$tmp"' EXIT
   for r in $(seq "$rounds"); do
     for s in assets/scenes/default.json assets/scenes/grid50.json "${study[@]}"; do
-      for t in 1 2; do printf '%s@%s\t%s\n' "$s" "$t" "$("$bin" bench "$s" --frames "$frames" --threads "$t")"; done
+      printf '%s@1\t%s\n' "$s" "$(taskset -c "$fast" "$bin" bench "$s" --frames "$frames" --threads 1)"
+      printf '%s@2\t%s\n' "$s" "$("$bin" bench "$s" --frames "$frames" --threads 2)"
     done
   done >"$tmp"
   medians <"$tmp" >"$tmp.m"
@@ -60,7 +65,7 @@ if [ "$mode" = targets ]; then
   echo "| geometry, sphere500, 1 thread | >= 50 M triangles/s | $(awk -v g="$geom" -v t="$tris" 'BEGIN {printf "%.1f", t / g / 1000}') M/s ($geom ms for $tris in) |"
   echo "| peak RSS, sphere500-textured | <= 150 MB | $rss MB |"
   echo
-  echo "| scene | 1 thread ms | 2 threads ms | speedup (goal >= 1.8) |"
+  echo "| scene | 1 thread ms (fastest core) | 2 threads ms | speedup (goal >= 1.8) |"
   echo "|---|--:|--:|--:|"
   for s in assets/scenes/default.json assets/scenes/grid50.json "${study[@]}"; do
     a=$(get "$s@1" 2) b=$(get "$s@2" 2)
