@@ -290,6 +290,7 @@ namespace {
 [[gnu::noinline]] void dirtyStack() {
     volatile std::uint32_t junk[64 * 1024];
     for (std::size_t i = 0; i < 64 * 1024; ++i) junk[i] = 0x3f2aaaabu;  // 0.6667f
+    (void)junk[0];  // a volatile read: the stores are not dead
 }
 
 }  // namespace

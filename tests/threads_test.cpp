@@ -123,7 +123,10 @@ TEST_CASE("an exception in any thread of the pool stops the job and reaches the 
                                              if (i == 700) throw std::runtime_error("item 700");
                                          }),
                         std::runtime_error);
-        CHECK(ran.load() < 1000);  // the items after the failure are dropped (700 is in share 1 or 2)
+        // One thread stops at once. With several, how many items ran is a race (the others may
+        // take every item left while the failing one records its error: all 1000 ran under
+        // ThreadSanitizer once), so only one thread's count is checked.
+        if (threads == 1) CHECK(ran.load() == 701);
         // The pool is usable again.
         std::atomic<int> after{0};
         pool.parallelFor(threads, 10, [&](int) { after.fetch_add(1); });
