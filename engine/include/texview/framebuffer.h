@@ -20,7 +20,8 @@ struct CacheAligned {
     template <class U>
     CacheAligned(const CacheAligned<U>&) {}
     T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
-    void deallocate(T* p, std::size_t n) { ::operator delete(p, n * sizeof(T), kAlign); }
+    // The unsized form: clang 14 (the fuzz build) has no sized deallocation by default.
+    void deallocate(T* p, std::size_t) { ::operator delete(p, kAlign); }
     template <class U>
     bool operator==(const CacheAligned<U>&) const { return true; }
     template <class U>
