@@ -30,6 +30,7 @@ struct Fixture {
     float uniform(float lo, float hi) { return std::uniform_real_distribution<float>(lo, hi)(rng); }
     glm::vec3 vec(float lo, float hi) { return {uniform(lo, hi), uniform(lo, hi), uniform(lo, hi)}; }
     glm::vec3 unit() { return glm::normalize(vec(-1, 1) + glm::vec3(0, 0, 0.01f)); }
+    LightingContext light() { return {vec(-5, 5), vec(0.5f, 1.5f), vec(0, 0.2f), vec(-5, 5)}; }
 
     ClipVertex vertex() {
         ClipVertex v;
@@ -78,15 +79,27 @@ int channelDifference(std::uint32_t a, std::uint32_t b) {
     return d;
 }
 
+// The batch's triangles rasterized into the one tile: each pixel's triangle id.
+std::vector<std::uint32_t> rasterizeOneTile(const Batch& batch) {
+    std::vector<float> depth(kSize * kSize, std::numeric_limits<float>::infinity());
+    std::vector<std::uint32_t> ids(kSize * kSize, kNoTriangle);
+    const TileTarget target{0, 0, kSize, kSize, kSize, depth.data(), ids.data(), nullptr};
+    rasterizeTile(target, batch.rasterTriangles.data(), batch.bin(0).data(), batch.bin(0).size(), 0);
+    return ids;
+}
+
+// What the shade kernels read of the batch, for one draw state.
+ShadeInputs shadeInputs(const Batch& batch, const DrawState* st, const LightingContext& light, Filter filter) {
+    return {batch.screen.data(), batch.varyings.data(), batch.triangles.data(),
+            batch.texcoords.data(), batch.flats.data(), st, light, filter, 8};
+}
+
 // Shades every covered run of the tile with both kernels, then every triangle's pixels once more
 // as one list gathered from all its rows (the form shadeTile uses for short runs); returns the
 // largest channel difference and counts the pixels that differ at all.
 int compareKernels(const ShadeInputs& in, const Batch& batch, ShadeRunFn scalar, ShadeRunFn simd,
                    ShadePixelsFn simdPixels, std::size_t& pixels, std::size_t& differing) {
-    std::vector<float> depth(kSize * kSize, std::numeric_limits<float>::infinity());
-    std::vector<std::uint32_t> ids(kSize * kSize, kNoTriangle);
-    const TileTarget target{0, 0, kSize, kSize, kSize, depth.data(), ids.data(), nullptr};
-    rasterizeTile(target, batch.rasterTriangles.data(), batch.bin(0).data(), batch.bin(0).size(), 0);
+    const std::vector<std::uint32_t> ids = rasterizeOneTile(batch);
     int worst = 0;
     std::uint32_t a[kSize], b[kSize];
     std::vector<std::uint32_t> reference(kSize * kSize, 0);
@@ -190,13 +203,11 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         st.bumpAmplitude = f.uniform(0.01f, 0.3f);
                         st.bumpFrequency = f.uniform(1, 10);
                         st.normalFromObject = glm::mat3(f.vec(-1, 1), f.vec(-1, 1), f.vec(-1, 1));
-                        const LightingContext light{f.vec(-5, 5), f.vec(0.5f, 1.5f), f.vec(0, 0.2f), f.vec(-5, 5)};
+                        const LightingContext light = f.light();
                         Batch batch;
                         f.triangles(batch, 60);
                         REQUIRE(batch.triangles.size() > 20);
-                        const ShadeInputs in{batch.screen.data(), batch.varyings.data(), batch.triangles.data(), batch.texcoords.data(),
-                         batch.flats.data(), &st,
-                                             light, filter, 8};
+                        const ShadeInputs in = shadeInputs(batch, &st, light, filter);
                         const ShadeRunFn scalar = selectScalarShadeKernel(shading, kind, TexCoordMode::Perspective);
                         const ShadeRunFn simd = selectSimdShadeKernel(shading, kind, TexCoordMode::Perspective, bump);
                         const ShadePixelsFn simdPixels =
@@ -245,14 +256,8 @@ TEST_CASE("shadeTile's gathered short runs leave every pixel as run-by-run shadi
     st.texture = &texture;
     Batch batch;
     f.triangles(batch, 40);
-    std::vector<float> depth(kSize * kSize, std::numeric_limits<float>::infinity());
-    std::vector<std::uint32_t> ids(kSize * kSize, kNoTriangle);
-    const TileTarget raster{0, 0, kSize, kSize, kSize, depth.data(), ids.data(), nullptr};
-    rasterizeTile(raster, batch.rasterTriangles.data(), batch.bin(0).data(), batch.bin(0).size(), 0);
-    const ShadeInputs in{batch.screen.data(), batch.varyings.data(), batch.triangles.data(), batch.texcoords.data(),
-                         batch.flats.data(), &st,
-                         LightingContext{f.vec(-5, 5), f.vec(0.5f, 1.5f), f.vec(0, 0.2f), f.vec(-5, 5)},
-                         Filter::Trilinear, 8};
+    std::vector<std::uint32_t> ids = rasterizeOneTile(batch);
+    const ShadeInputs in = shadeInputs(batch, &st, f.light(), Filter::Trilinear);
     const ShadeKernel gathered = selectShadeKernels(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Perspective, false);
     REQUIRE(gathered.pixels != nullptr);
     const ShadeKernel runByRun{gathered.run, nullptr};
@@ -304,14 +309,8 @@ TEST_CASE("shadeTile leaves no stale texture coordinates for draws without them"
     st.procedural.function = ProceduralFunction(1);
     Batch batch;
     f.triangles(batch, 40);
-    std::vector<float> depth(kSize * kSize, std::numeric_limits<float>::infinity());
-    std::vector<std::uint32_t> ids(kSize * kSize, kNoTriangle);
-    const TileTarget raster{0, 0, kSize, kSize, kSize, depth.data(), ids.data(), nullptr};
-    rasterizeTile(raster, batch.rasterTriangles.data(), batch.bin(0).data(), batch.bin(0).size(), 0);
-    const ShadeInputs in{batch.screen.data(), batch.varyings.data(), batch.triangles.data(), batch.texcoords.data(),
-                         batch.flats.data(), &st,
-                         LightingContext{f.vec(-5, 5), f.vec(0.5f, 1.5f), f.vec(0, 0.2f), f.vec(-5, 5)},
-                         Filter::Trilinear, 8};
+    std::vector<std::uint32_t> ids = rasterizeOneTile(batch);
+    const ShadeInputs in = shadeInputs(batch, &st, f.light(), Filter::Trilinear);
     for (TexKind kind : {TexKind::None, TexKind::Procedural}) {
         const ShadeKernel kernel = selectShadeKernels(Shading::Phong, kind, TexCoordMode::Perspective, false);
         REQUIRE(kernel.pixels != nullptr);

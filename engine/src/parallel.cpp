@@ -68,7 +68,6 @@ void WorkerPool::run(int threads, int count, Thunk thunk, void* body) {
         ensureWorkers(helpers);
         thunk_ = thunk;
         body_ = body;
-        count_ = count;
         shareCount_ = helpers + 1;
         for (int k = 0; k < shareCount_; ++k) {
             shares_[k].next = int(std::int64_t(count) * k / shareCount_);

@@ -57,7 +57,6 @@ private:
     std::condition_variable wake_, done_;
     Thunk thunk_ = nullptr;
     void* body_ = nullptr;
-    int count_ = 0;
     int active_ = 0;          // workers asked to join the current job
     int running_ = 0;         // workers still inside the current job
     unsigned generation_ = 0;

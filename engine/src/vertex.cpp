@@ -1,6 +1,5 @@
 #include "vertex.h"
 
-#include "clip.h"
 #include "lighting.h"
 #include "vertex_simd.h"
 
