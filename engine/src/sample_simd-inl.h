@@ -2,11 +2,13 @@
 // gathered from the flat mip chain (Texture::mipTables), each lane on its own level. Included once
 // per Highway target from inside a HWY_NAMESPACE (Highway's -inl.h convention).
 //
-// Every step is the scalar sampler's (texture.h) in the same order: the texel cell with floor and
-// the 1e9 guard, power-of-two wrapping, the byte-unit blends, the footprint, the level from the
-// exponent and log2Positive's polynomial, the division by 255. So each lane's colour equals what
-// Texture::sample returns for it. Textures whose levels are not all powers of two wrap with a
-// modulo; callers keep the scalar sampler for those (mipTables().pow2 is false).
+// What picks the texels is the scalar sampler's (texture.h) step for step: the texel cell with
+// floor and the 1e9 guard, power-of-two wrapping, the footprint and the level from its exponent,
+// so each lane reads the texels Texture::sample reads. The blends are fused multiply-adds, the
+// trilinear weight's logarithm uses a refined reciprocal estimate and the result is scaled by
+// 1/255 instead of divided (lighting_simd-inl.h, Arith::Fused): the colour is within a few units
+// in the last place of the scalar one. Textures whose levels are not all powers of two wrap with
+// a modulo; callers keep the scalar sampler for those (mipTables().pow2 is false).
 #if defined(TEXVIEW_SAMPLE_SIMD_INL_H_) == defined(HWY_TARGET_TOGGLE)
 #ifdef TEXVIEW_SAMPLE_SIMD_INL_H_
 #undef TEXVIEW_SAMPLE_SIMD_INL_H_
@@ -38,11 +40,11 @@ HWY_INLINE Rgb<D> unpack(D d, VI t) {
             hn::ConvertTo(d, hn::And(hn::ShiftRight<16>(t), byte))};
 }
 
-// a + (b - a) * t per channel (lerpBytes).
+// a + (b - a) * t per channel (lerpBytes), fused.
 template <class D, class V>
 HWY_INLINE Rgb<D> lerp(Rgb<D> a, Rgb<D> b, V t) {
-    return {hn::Add(a.r, hn::Mul(hn::Sub(b.r, a.r), t)), hn::Add(a.g, hn::Mul(hn::Sub(b.g, a.g), t)),
-            hn::Add(a.b, hn::Mul(hn::Sub(b.b, a.b), t))};
+    return {hn::MulAdd(hn::Sub(b.r, a.r), t, a.r), hn::MulAdd(hn::Sub(b.g, a.g), t, a.g),
+            hn::MulAdd(hn::Sub(b.b, a.b), t, a.b)};
 }
 
 // texelCell: floor(u * size - shift), with coordinates beyond 1e9 (or NaN) mapped to 0.
@@ -128,12 +130,14 @@ HWY_INLINE V log2Positive(D d, V x) {
     const auto e = hn::ShiftRight<23>(hn::Sub(bits, hn::Set(di, 0x3f3504f3)));
     bits = hn::Sub(bits, hn::ShiftLeft<23>(e));
     const V m = hn::BitCast(d, bits), one = hn::Set(d, 1.0f);
-    const V s = hn::Div(hn::Sub(m, one), hn::Add(m, one)), s2 = hn::Mul(s, s);
-    V poly = hn::Add(hn::Set(d, 2.0f / 5.0f), hn::Mul(s2, hn::Set(d, 2.0f / 7.0f)));
-    poly = hn::Add(hn::Set(d, 2.0f / 3.0f), hn::Mul(s2, poly));
-    poly = hn::Add(hn::Set(d, 2.0f), hn::Mul(s2, poly));
+    const V r = hn::ApproximateReciprocal(hn::Add(m, one));  // refined once
+    const V s = hn::Mul(hn::Sub(m, one), hn::Mul(r, hn::NegMulAdd(hn::Add(m, one), r, hn::Set(d, 2.0f))));
+    const V s2 = hn::Mul(s, s);
+    V poly = hn::MulAdd(s2, hn::Set(d, 2.0f / 7.0f), hn::Set(d, 2.0f / 5.0f));
+    poly = hn::MulAdd(s2, poly, hn::Set(d, 2.0f / 3.0f));
+    poly = hn::MulAdd(s2, poly, hn::Set(d, 2.0f));
     const V lnM = hn::Mul(s, poly);
-    return hn::Add(hn::ConvertTo(d, e), hn::Mul(lnM, hn::Set(d, 1.44269504088896341f)));
+    return hn::MulAdd(lnM, hn::Set(d, 1.44269504088896341f), hn::ConvertTo(d, e));
 }
 
 // Texture::sample for a vector of lanes, colours in [0,1]; requires mipTables().pow2. Out of
@@ -142,7 +146,7 @@ HWY_INLINE V log2Positive(D d, V x) {
 template <class D, class V>
 HWY_NOINLINE Rgb<D> sample(D d, const Texture& tex, Filter filter, V u, V v, V dux, V dvx, V duy, V dvy) {
     const hn::RebindToSigned<D> di;
-    const V k = hn::Set(d, 255.0f);
+    const V k = hn::Set(d, 1.0f / 255.0f);
     Rgb<D> c;
     if (filter == Filter::Nearest) {
         const Texture::MipTables& mt = tex.mipTables();
@@ -176,7 +180,7 @@ HWY_NOINLINE Rgb<D> sample(D d, const Texture& tex, Filter filter, V u, V v, V d
         // t = 0 gives a exactly (b - a is finite), as the scalar path's early return does.
         c = lerp(a, b, hn::IfThenElseZero(band, t));
     }
-    return {hn::Div(c.r, k), hn::Div(c.g, k), hn::Div(c.b, k)};
+    return {hn::Mul(c.r, k), hn::Mul(c.g, k), hn::Mul(c.b, k)};
 }
 
 }  // namespace sample

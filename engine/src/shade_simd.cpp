@@ -2,9 +2,14 @@
 // lanes, structure of arrays, compiled once per target by Highway and picked at run time
 // (HWY_DYNAMIC_DISPATCH), so one binary uses the widest unit the CPU has.
 //
-// Every lane performs the scalar kernel's floating-point operations in the scalar kernel's
-// order (shade.cpp, lighting.h; no fused multiply-add, exact division and square root), so the
-// colours equal the scalar path's bit for bit; simd_test.cpp checks it on every target. Texels
+// What chooses a texel or a noise cell (the barycentrics, the texture coordinates and their
+// derivatives, the object-space point, the mip level) is computed with the scalar kernel's
+// floating-point operations in its order, so every lane reads the texels and cells the scalar
+// kernel reads. What only blends and lights (the normal, Blinn-Phong, the texel blends, the
+// noise's interpolation, the colour) uses fused multiply-adds and refined reciprocal estimates
+// (Arith::Fused, lighting_simd-inl.h): a colour differs from the scalar kernel's by at most one
+// step of 1/255 (a rounding that falls the other way), which simd_test.cpp checks on every
+// target; of default.json's 921 600 pixels 19 differ, none by more. Texels
 // are gathered per lane from the flat mip chain (sample_simd-inl.h); a texture with a level that
 // is not a power of two is sampled lane by lane with the scalar sampler. A per-pixel projection
 // (planar, cylindrical, spherical) computes its coordinates lane by lane with the scalar
@@ -33,19 +38,24 @@ namespace texview {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-// a + (b - a) * w1 + (c - a) * w2, per component, as blend3 in shade.cpp.
+// a + (b - a) * w1 + (c - a) * w2, per component, as blend3 in shade.cpp. What picks a texel or
+// a lattice cell (texture coordinates, the object-space point) is blended Exact, so that the
+// same texels and cells are read as by the scalar kernels; what is only coloured (normals,
+// positions, the Gouraud terms) Fused.
+template <Arith A = Arith::Exact>
 HWY_INLINE V blend(D d, float a, float b, float c, V w1, V w2) {
-    return hn::Add(hn::Add(hn::Set(d, a), hn::Mul(hn::Set(d, b - a), w1)), hn::Mul(hn::Set(d, c - a), w2));
+    return madd<A>(hn::Set(d, c - a), w2, madd<A>(hn::Set(d, b - a), w1, hn::Set(d, a)));
 }
+template <Arith A = Arith::Exact>
 HWY_INLINE V3 blend3(D d, glm::vec3 a, glm::vec3 b, glm::vec3 c, V w1, V w2) {
-    return {blend(d, a.x, b.x, c.x, w1, w2), blend(d, a.y, b.y, c.y, w1, w2), blend(d, a.z, b.z, c.z, w1, w2)};
+    return {blend<A>(d, a.x, b.x, c.x, w1, w2), blend<A>(d, a.y, b.y, c.y, w1, w2), blend<A>(d, a.z, b.z, c.z, w1, w2)};
 }
 
 // packColor: clamp to [0,1], * 255 + 0.5, truncate; RGBA8 with alpha 255.
 HWY_INLINE VI packColor(D d, V3 c) {
     const DI di;
     const V zero = hn::Zero(d), one = hn::Set(d, 1.0f), k = hn::Set(d, 255.0f), half = hn::Set(d, 0.5f);
-    const auto byte = [&](V v) { return hn::ConvertTo(di, hn::Add(hn::Mul(glmMin(glmMax(v, zero), one), k), half)); };
+    const auto byte = [&](V v) { return hn::ConvertTo(di, madd<Arith::Fused>(glmMin(glmMax(v, zero), one), k, half)); };
     return hn::Or(hn::Or(byte(c.x), hn::ShiftLeft<8>(byte(c.y))),
                   hn::Or(hn::ShiftLeft<16>(byte(c.z)), hn::Set(di, std::int32_t(0xff000000u))));
 }
@@ -179,21 +189,21 @@ HWY_NOINLINE V3 bumpNormal(D d, V3 p, V3 n, const glm::mat3& normalFromObject, f
                    hn::Mul(hn::Add(g1.z, g2.z), scale)};
     // glm's mat3 * vec3: row r is m[0][r] x + m[1][r] y + m[2][r] z.
     const glm::mat3& m = normalFromObject;
+    // From the gradient on the normal is only shaded: fused arithmetic (lighting_simd-inl.h).
     const auto row = [&](int r) {
-        return hn::Add(hn::Add(hn::Mul(hn::Set(d, m[0][r]), g0.x), hn::Mul(hn::Set(d, m[1][r]), g0.y)),
-                       hn::Mul(hn::Set(d, m[2][r]), g0.z));
+        return hn::MulAdd(hn::Set(d, m[2][r]), g0.z, hn::MulAdd(hn::Set(d, m[1][r]), g0.y, hn::Mul(hn::Set(d, m[0][r]), g0.x)));
     };
     const V3 g = {row(0), row(1), row(2)};
-    const V gn = dot3(g, n);
-    const V3 tangential = {hn::Sub(g.x, hn::Mul(gn, n.x)), hn::Sub(g.y, hn::Mul(gn, n.y)), hn::Sub(g.z, hn::Mul(gn, n.z))};
+    const V gn = dot3<Arith::Fused>(g, n);
+    const V3 tangential = {hn::NegMulAdd(gn, n.x, g.x), hn::NegMulAdd(gn, n.y, g.y), hn::NegMulAdd(gn, n.z, g.z)};
     const V amp = hn::Set(d, amplitude);
-    const V3 bent = {hn::Sub(n.x, hn::Mul(amp, tangential.x)), hn::Sub(n.y, hn::Mul(amp, tangential.y)),
-                     hn::Sub(n.z, hn::Mul(amp, tangential.z))};
-    const V len2 = dot3(bent, bent);
+    const V3 bent = {hn::NegMulAdd(amp, tangential.x, n.x), hn::NegMulAdd(amp, tangential.y, n.y),
+                     hn::NegMulAdd(amp, tangential.z, n.z)};
+    const V len2 = dot3<Arith::Fused>(bent, bent);
     const auto keep = hn::Not(hn::Gt(len2, hn::Set(d, 1.0e-20f)));
-    const V len = hn::Sqrt(len2);
-    return {hn::IfThenElse(keep, n.x, hn::Div(bent.x, len)), hn::IfThenElse(keep, n.y, hn::Div(bent.y, len)),
-            hn::IfThenElse(keep, n.z, hn::Div(bent.z, len))};
+    const V inv = reciprocalSqrt<Arith::Fused>(d, len2);
+    return {hn::IfThenElse(keep, n.x, hn::Mul(bent.x, inv)), hn::IfThenElse(keep, n.y, hn::Mul(bent.y, inv)),
+            hn::IfThenElse(keep, n.z, hn::Mul(bent.z, inv))};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -218,9 +228,10 @@ HWY_NOINLINE V perlinLanes(D d, V x, V y, V z, int seed) {
     x = hn::Sub(x, hn::ConvertTo(d, px));
     y = hn::Sub(y, hn::ConvertTo(d, py));
     z = hn::Sub(z, hn::ConvertTo(d, pz));
-    // stb__perlin_ease(a): ((a * 6 - 15) * a + 10) * a * a * a.
+    // stb__perlin_ease(a): ((a * 6 - 15) * a + 10) * a * a * a. From here on the noise is only
+    // blended (every cell is chosen), so the arithmetic is fused.
     const auto ease = [&](V a) {
-        const V e = hn::Add(hn::Mul(hn::Sub(hn::Mul(a, hn::Set(d, 6.0f)), hn::Set(d, 15.0f)), a), hn::Set(d, 10.0f));
+        const V e = hn::MulAdd(hn::MulSub(a, hn::Set(d, 6.0f), hn::Set(d, 15.0f)), a, hn::Set(d, 10.0f));
         return hn::Mul(hn::Mul(hn::Mul(e, a), a), a);
     };
     const V u = ease(x), v = ease(y), w = ease(z);
@@ -233,14 +244,14 @@ HWY_NOINLINE V perlinLanes(D d, V x, V y, V z, int seed) {
     // stb__perlin_grad: g.x * x + g.y * y + g.z * z for the corner's gradient.
     const auto grad = [&](VI r, VI zi, V gxOff, V gyOff, V gzOff) {
         const VI idx = hn::GatherIndex(di, gradIdx, hn::Add(r, zi));
-        return hn::Add(hn::Add(hn::Mul(latticeGradient(d, idx, 0), gxOff), hn::Mul(latticeGradient(d, idx, 1), gyOff)),
-                       hn::Mul(latticeGradient(d, idx, 2), gzOff));
+        return hn::MulAdd(latticeGradient(d, idx, 2), gzOff,
+                          hn::MulAdd(latticeGradient(d, idx, 1), gyOff, hn::Mul(latticeGradient(d, idx, 0), gxOff)));
     };
     const V n000 = grad(r00, z0, x, y, z), n001 = grad(r00, z1, x, y, zm);
     const V n010 = grad(r01, z0, x, ym, z), n011 = grad(r01, z1, x, ym, zm);
     const V n100 = grad(r10, z0, xm, y, z), n101 = grad(r10, z1, xm, y, zm);
     const V n110 = grad(r11, z0, xm, ym, z), n111 = grad(r11, z1, xm, ym, zm);
-    const auto lerp = [](V a, V b, V t) { return hn::Add(a, hn::Mul(hn::Sub(b, a), t)); };
+    const auto lerp = [](V a, V b, V t) { return hn::MulAdd(hn::Sub(b, a), t, a); };
     const V n00 = lerp(n000, n001, w), n01 = lerp(n010, n011, w), n10 = lerp(n100, n101, w), n11 = lerp(n110, n111, w);
     const V n0 = lerp(n00, n01, v), n1 = lerp(n10, n11, v);
     return lerp(n0, n1, u);
@@ -253,12 +264,12 @@ HWY_INLINE V octaveSum(D d, V3 q, int octaves) {
     V sum = hn::Zero(d);
     for (int i = 0; i < octaves; ++i) {
         const V f = hn::Set(d, frequency);
-        const V r = hn::Mul(perlinLanes(d, hn::Mul(q.x, f), hn::Mul(q.y, f), hn::Mul(q.z, f), i), hn::Set(d, amplitude));
-        sum = hn::Add(sum, Turbulence ? hn::Abs(r) : r);
+        const V r = perlinLanes(d, hn::Mul(q.x, f), hn::Mul(q.y, f), hn::Mul(q.z, f), i);
+        sum = hn::MulAdd(Turbulence ? hn::Abs(r) : r, hn::Set(d, amplitude), sum);  // |r a| = |r| a
         frequency *= 2.0f;
         amplitude *= 0.5f;
     }
-    return hn::Div(sum, hn::Set(d, 2.0f * (1.0f - 1.0f / float(1 << octaves))));
+    return hn::Mul(sum, hn::Set(d, 1.0f / (2.0f * (1.0f - 1.0f / float(1 << octaves)))));
 }
 
 // proceduralNoise(params, p) for the lanes' points p: into a[] and b[].
@@ -464,20 +475,20 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
             diffuse = set3(d, flat.diffuse);
             specular = set3(d, flat.specular);
         } else if constexpr (S == Shading::Gouraud) {
-            diffuse = blend3(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse, b1, b2);
-            specular = blend3(d, v[0]->specular, v[1]->specular, v[2]->specular, b1, b2);
+            diffuse = blend3<Arith::Fused>(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse, b1, b2);
+            specular = blend3<Arith::Fused>(d, v[0]->specular, v[1]->specular, v[2]->specular, b1, b2);
         } else {
             // blinnPhong (lighting.h) with P and N interpolated.
-            const V3 p = blend3(d, v[0]->world, v[1]->world, v[2]->world, b1, b2);
-            V3 n = normalize3(d, blend3(d, v[0]->normal, v[1]->normal, v[2]->normal, b1, b2));
+            const V3 p = blend3<Arith::Fused>(d, v[0]->world, v[1]->world, v[2]->world, b1, b2);
+            V3 n = normalize3<Arith::Fused>(d, blend3<Arith::Fused>(d, v[0]->normal, v[1]->normal, v[2]->normal, b1, b2));
             if constexpr (Bump) {  // shadingNormal (shade.cpp): the noise bump
                 if (st.bumpAmplitude != 0.0f)
                     n = bumpNormal(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude);
             }
-            blinnPhong(d, lc, mat, p, n, diffuse, specular);
+            blinnPhong<Arith::Fused>(d, lc, mat, p, n, diffuse, specular);
         }
-        const V3 c = {hn::Add(hn::Mul(albedo.x, diffuse.x), specular.x), hn::Add(hn::Mul(albedo.y, diffuse.y), specular.y),
-                      hn::Add(hn::Mul(albedo.z, diffuse.z), specular.z)};
+        const V3 c = {madd<Arith::Fused>(albedo.x, diffuse.x, specular.x), madd<Arith::Fused>(albedo.y, diffuse.y, specular.y),
+                      madd<Arith::Fused>(albedo.z, diffuse.z, specular.z)};
         const VI rgba = packColor(d, c);
         if (count == lanes) {
             hn::StoreU(rgba, di, reinterpret_cast<std::int32_t*>(out + k));

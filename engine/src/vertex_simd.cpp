@@ -100,7 +100,7 @@ void shadeVerticesT(const VertexShadeInputs& in, const std::uint32_t* list, std:
         V3 diffuse = {hn::Zero(d), hn::Zero(d), hn::Zero(d)}, specular = diffuse;
         if (in.gouraud) {
             const V3 p = {hn::Load(d, a[3]), hn::Load(d, a[4]), hn::Load(d, a[5])};
-            blinnPhong(d, in.light, in.material, p, normal, diffuse, specular);
+            blinnPhong<Arith::Exact>(d, in.light, in.material, p, normal, diffuse, specular);
         }
         hn::Store(normal.x, d, a[0]);
         hn::Store(normal.y, d, a[1]);
