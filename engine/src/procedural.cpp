@@ -27,11 +27,6 @@ namespace texview {
 
 namespace {
 
-constexpr float kPi = 3.14159265358979323846f;
-// Cell boundaries are nudged by this many cells so that a face lying exactly on a boundary
-// (a cube face at x = 1 with frequency 4) falls on one side consistently instead of flickering.
-constexpr float kCellBias = 1.0e-3f;
-
 inline int clampOctaves(int octaves) { return std::clamp(octaves, 1, 12); }
 
 inline glm::vec3 mixColor(const ProceduralParams& params, float s) {
@@ -186,7 +181,7 @@ glm::vec3 wood(const ProceduralParams& params, glm::vec3 p, ProceduralNoise n) {
     const float r = std::sqrt(p.x * p.x + p.y * p.y);
     const float phase = params.rings * r + params.turbulence * 0.4f * n.a;  // n.a: fbm((q.x, q.y, q.z / 4), octaves)
     const float t = phase - std::floor(phase);
-    constexpr float kFall = 0.94f;  // ring phase where late wood turns back to early wood
+    constexpr float kFall = kWoodFall;
     const float rise = t / kFall;
     const float ring = t < kFall ? 0.75f * rise * rise * rise * rise + 0.25f * smoothstep(0.8f, 1.0f, rise)
                                  : (1.0f - t) / (1.0f - kFall);
@@ -203,7 +198,7 @@ glm::vec3 noise(const ProceduralParams& params, ProceduralNoise n) {
 glm::vec3 dots(const ProceduralParams& params, glm::vec3 q) {
     const glm::vec3 d = q - glm::floor(q + 0.5f);
     const float dist = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-    const float edge = 0.01f;
+    const float edge = kDotEdge;
     return mixColor(params, 1.0f - smoothstep(params.radius - edge, params.radius + edge, dist));
 }
 
@@ -352,7 +347,11 @@ constexpr float kBumpNorm = bump::kNorm;
 namespace {
 constexpr float kMaxLattice = bump::kMaxLattice;
 glm::vec3 boundLattice(glm::vec3 q) {
-    for (int i = 0; i < 3; ++i) q[i] = std::fmin(std::fmax(q[i], -kMaxLattice), kMaxLattice);
+    // fmin(fmax(x, -L), L), NaN to -L, without the libm calls GCC makes for fmin and fmax.
+    for (int i = 0; i < 3; ++i) {
+        const float x = q[i] > -kMaxLattice ? q[i] : -kMaxLattice;
+        q[i] = x < kMaxLattice ? x : kMaxLattice;
+    }
     return q;
 }
 }  // namespace

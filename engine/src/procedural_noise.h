@@ -25,6 +25,13 @@ struct ProceduralNoise {
 };
 
 inline constexpr glm::vec3 kMarbleCloudShift(31.7f, 7.3f, 3.1f);
+// The patterns' constants, shared with the SIMD kernels' form of finishProcedural.
+inline constexpr float kPi = 3.14159265358979323846f;
+// Cell boundaries are nudged by this many cells so that a face lying exactly on a boundary
+// (a cube face at x = 1 with frequency 4) falls on one side consistently instead of flickering.
+inline constexpr float kCellBias = 1.0e-3f;
+inline constexpr float kWoodFall = 0.94f;  // ring phase where late wood turns back to early wood
+inline constexpr float kDotEdge = 0.01f;   // half the width of a dot's soft edge, in cells
 
 inline bool proceduralReadsNoise(ProceduralFunction f) {
     return f == ProceduralFunction::Marble || f == ProceduralFunction::Wood || f == ProceduralFunction::Noise;

@@ -15,12 +15,12 @@
 // (planar, cylindrical, spherical) computes its coordinates lane by lane with the scalar
 // projectTexcoord and samples and lights in vectors. The per-pixel noise bump
 // and the procedural textures' lattice noise run in vectors too, one pixel per lane
-// (bump_field.h, procedural_noise.h); only the last few operations of a procedural function
-// (its sine, its colour ramp) run lane by lane with the scalar code.
+// (bump_field.h, procedural_noise.h), and so do the patterns built on them (finishProceduralLanes).
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "shade_simd.cpp"
 #include <hwy/foreach_target.h>  // must come before highway.h
 #include <hwy/highway.h>
+#include <hwy/contrib/math/math-inl.h>
 
 #include "bump_field.h"
 #include "lighting_simd-inl.h"
@@ -300,6 +300,72 @@ HWY_NOINLINE void proceduralNoiseLanes(D d, const ProceduralParams& params, V3 p
     }
 }
 
+// finishProcedural (procedural.cpp) for the lanes' points p and noise (na, nb). Checker, stripes
+// and dots choose their cells with the scalar functions' operations; marble, wood and noise only
+// blend, fused, with Highway's sine (a few units in the last place from libm's sinf).
+HWY_NOINLINE V3 finishProceduralLanes(D d, const ProceduralParams& params, V3 p, V na, V nb) {
+    const DI di;
+    const V3 q = latticePoint(d, p, params.frequency);
+    const V zero = hn::Zero(d), one = hn::Set(d, 1.0f), half = hn::Set(d, 0.5f), bias = hn::Set(d, kCellBias);
+    const auto clamp01 = [&](V x) HWY_ATTR { return glmMin(glmMax(x, zero), one); };
+    const auto smoothstep = [&](float e0, float e1, V x) HWY_ATTR {  // procedural.cpp's
+        const V t = clamp01(hn::Mul(hn::Sub(x, hn::Set(d, e0)), hn::Set(d, 1.0f / (e1 - e0))));
+        return hn::Mul(hn::Mul(t, t), hn::NegMulAdd(hn::Set(d, 2.0f), t, hn::Set(d, 3.0f)));
+    };
+    const auto choose = [&](auto first) HWY_ATTR {  // color0 where `first`, else color1
+        return V3{hn::IfThenElse(first, hn::Set(d, params.color0.x), hn::Set(d, params.color1.x)),
+                  hn::IfThenElse(first, hn::Set(d, params.color0.y), hn::Set(d, params.color1.y)),
+                  hn::IfThenElse(first, hn::Set(d, params.color0.z), hn::Set(d, params.color1.z))};
+    };
+    V s = zero;  // the ramp position (mixColor)
+    switch (params.function) {
+    case ProceduralFunction::Checker: {
+        const auto cell = [&](V x) HWY_ATTR { return hn::ConvertTo(di, hn::Floor(hn::Add(x, bias))); };
+        const VI parity = hn::Add(hn::Add(cell(q.x), cell(q.y)), cell(q.z));
+        return choose(hn::RebindMask(d, hn::Eq(hn::And(parity, hn::Set(di, 1)), hn::Zero(di))));
+    }
+    case ProceduralFunction::Stripes: {
+        const V t = hn::Add(q.x, bias);
+        return choose(hn::Lt(hn::Sub(t, hn::Floor(t)), half));
+    }
+    case ProceduralFunction::Marble: {
+        const V phase = hn::MulAdd(hn::Set(d, params.turbulence * 1.5f), na, hn::Mul(half, q.x));
+        const V trough = hn::Sub(one, hn::Abs(hn::Sin(d, hn::Mul(hn::Set(d, kPi), phase))));
+        const V trough2 = hn::Mul(trough, trough);
+        const V vein = hn::Mul(hn::Mul(trough2, trough2), trough);  // (1 - |sin|)^5
+        const V halo = hn::Mul(trough, hn::Sqrt(trough));           // (1 - |sin|)^1.5
+        const V cloud = hn::MulAdd(half, nb, half);
+        s = hn::MulAdd(hn::Set(d, 0.85f), vein, hn::MulAdd(hn::Set(d, 0.2f), halo, hn::Mul(hn::Set(d, 0.15f), cloud)));
+        break;
+    }
+    case ProceduralFunction::Wood: {
+        const V3 pb = latticePoint(d, p, 1.0f);
+        const V r = hn::Sqrt(hn::MulAdd(pb.y, pb.y, hn::Mul(pb.x, pb.x)));
+        const V phase = hn::MulAdd(hn::Set(d, params.turbulence * 0.4f), na, hn::Mul(hn::Set(d, params.rings), r));
+        const V t = hn::Sub(phase, hn::Floor(phase));
+        const V rise = hn::Mul(t, hn::Set(d, 1.0f / kWoodFall));
+        const V rise2 = hn::Mul(rise, rise);
+        const V early = hn::MulAdd(hn::Set(d, 0.75f), hn::Mul(rise2, rise2), hn::Mul(hn::Set(d, 0.25f), smoothstep(0.8f, 1.0f, rise)));
+        const V fall = hn::Mul(hn::Sub(one, t), hn::Set(d, 1.0f / (1.0f - kWoodFall)));
+        const V ring = hn::IfThenElse(hn::Lt(t, hn::Set(d, kWoodFall)), early, fall);
+        s = hn::MulAdd(hn::Set(d, 0.06f), nb, hn::MulAdd(hn::Set(d, 0.8f), ring, hn::Set(d, 0.1f)));
+        break;
+    }
+    case ProceduralFunction::Noise: s = hn::MulAdd(hn::Set(d, 0.9f), na, half); break;
+    case ProceduralFunction::Dots: {
+        const V3 c = {hn::Sub(q.x, hn::Floor(hn::Add(q.x, half))), hn::Sub(q.y, hn::Floor(hn::Add(q.y, half))),
+                      hn::Sub(q.z, hn::Floor(hn::Add(q.z, half)))};
+        const V dist = hn::Sqrt(dot3<Arith::Fused>(c, c));
+        s = hn::Sub(one, smoothstep(params.radius - kDotEdge, params.radius + kDotEdge, dist));
+        break;
+    }
+    }
+    s = clamp01(s);
+    return {hn::MulAdd(hn::Set(d, params.color1.x - params.color0.x), s, hn::Set(d, params.color0.x)),
+            hn::MulAdd(hn::Set(d, params.color1.y - params.color0.y), s, hn::Set(d, params.color0.y)),
+            hn::MulAdd(hn::Set(d, params.color1.z - params.color0.z), s, hn::Set(d, params.color0.z))};
+}
+
 // A vector triple computed lane by lane with scalar code: f(i) for the lanes i < count, zero in
 // the lanes past the end of the pixels.
 template <class F>
@@ -384,7 +450,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
         constexpr bool ReadsObject = A == Albedo::Projected || A == Albedo::Procedural || Bump;
         V3 po = {hn::Zero(d), hn::Zero(d), hn::Zero(d)};
         if constexpr (ReadsObject) po = blend3(d, v[0]->object, v[1]->object, v[2]->object, b1, b2);
-        if constexpr (A == Albedo::Projected || A == Albedo::Procedural) {
+        if constexpr (A == Albedo::Projected) {
             hn::Store(po.x, d, pox);
             hn::Store(po.y, d, poy);
             hn::Store(po.z, d, poz);
@@ -460,13 +526,11 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
         }
 
         if constexpr (A == Albedo::Procedural) {
-            // The noise in lanes, the rest of the function lane by lane.
             HWY_ALIGN float na[kMaxLanes] = {}, nb[kMaxLanes] = {};
             if (proceduralReadsNoise(st.procedural.function))
                 proceduralNoiseLanes(d, st.procedural, po, na, nb);
-            albedo = fromLanes(d, count, [&](int i) HWY_ATTR {
-                return mat.color * finishProcedural(st.procedural, {pox[i], poy[i], poz[i]}, {na[i], nb[i]});
-            });
+            const V3 c = finishProceduralLanes(d, st.procedural, po, hn::Load(d, na), hn::Load(d, nb));
+            albedo = {hn::Mul(albedo.x, c.x), hn::Mul(albedo.y, c.y), hn::Mul(albedo.z, c.z)};
         }
 
         V3 diffuse, specular;
