@@ -1,5 +1,5 @@
 // Texture sampling for a vector of pixels: nearest, bilinear and trilinear with the texels
-// gathered from the flat mip chain (Texture::mipTables), each lane on its own level. Included once
+// read from the flat mip chain (Texture::mipTables), each lane on its own level. Included once
 // per Highway target from inside a HWY_NAMESPACE (Highway's -inl.h convention).
 //
 // What picks the texels is the scalar sampler's (texture.h) step for step: the texel cell with
@@ -19,6 +19,8 @@
 #include <hwy/highway.h>
 
 #include <texview/texture.h>
+
+#include "lookup_simd-inl.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace texview {
@@ -58,22 +60,6 @@ HWY_INLINE void cell(D d, V u, V size, float shift, hn::Vec<hn::RebindToSigned<D
     i = hn::ConvertTo(di, fl);
 }
 
-#if HWY_TARGET != HWY_SCALAR
-// texels[i] and texels[i + 1] for each lane's i, gathered as one 64-bit element per lane.
-template <class D, class VI>
-HWY_INLINE void pairs(D, const std::int32_t* texels, VI i, VI& first, VI& second) {
-    const hn::RebindToSigned<D> di;
-    const hn::Half<decltype(di)> dh;
-    const hn::Repartition<std::int64_t, decltype(di)> dq;  // half as many 64-bit lanes
-    const auto bytes = [&](auto half) HWY_ATTR { return hn::ShiftLeft<2>(hn::PromoteTo(dq, half)); };
-    const auto base = reinterpret_cast<const std::int64_t*>(texels);
-    const VI lo = hn::BitCast(di, hn::GatherOffset(dq, base, bytes(hn::LowerHalf(dh, i))));
-    const VI hi = hn::BitCast(di, hn::GatherOffset(dq, base, bytes(hn::UpperHalf(dh, i))));
-    first = hn::ConcatEven(di, hi, lo);
-    second = hn::ConcatOdd(di, hi, lo);
-}
-#endif
-
 // The bilinear blend, in byte units, on level `level` of each lane (power-of-two levels).
 template <class D, class V, class VI>
 HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, VI level, V u, V v) {
@@ -103,15 +89,16 @@ HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, VI level, V u, V v) {
     const VI row0 = hn::Add(offset, hn::Mul(hn::And(iy, my), w));
     const VI row1 = hn::Add(offset, hn::Mul(hn::And(hn::Add(iy, one), my), w));
     const std::int32_t* texels = reinterpret_cast<const std::int32_t*>(tex.texelData());
-    // Texels x0 and x0 + 1 of a row in one 64-bit load (half the gathered elements); where x0 is
-    // the level's last column, x1 wraps to 0 and is gathered on its own.
+    // Texels x0 and x0 + 1 of a row in one 64-bit load (half the loads); where x0 is the level's
+    // last column, x1 wraps to 0 and is gathered on its own. The pairs are scalar loads, not
+    // gathers (lookup_simd-inl.h).
     VI t00, t01, t10, t11;
 #if HWY_TARGET == HWY_SCALAR  // one lane: no halves to pair
     t00 = hn::GatherIndex(di, texels, hn::Add(row0, x0)), t01 = hn::GatherIndex(di, texels, hn::Add(row0, x1));
     t10 = hn::GatherIndex(di, texels, hn::Add(row1, x0)), t11 = hn::GatherIndex(di, texels, hn::Add(row1, x1));
 #else
-    pairs(d, texels, hn::Add(row0, x0), t00, t01);
-    pairs(d, texels, hn::Add(row1, x0), t10, t11);
+    lookup::pairs(di, texels, hn::Add(row0, x0), t00, t01);
+    lookup::pairs(di, texels, hn::Add(row1, x0), t10, t11);
     const auto wraps = hn::Eq(x0, mx);
     if (!hn::AllFalse(di, wraps)) {
         t01 = hn::IfThenElse(wraps, hn::GatherIndex(di, texels, hn::Add(row0, x1)), t01);
