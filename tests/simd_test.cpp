@@ -1,12 +1,15 @@
 // The SIMD shading kernels against the scalar ones, on every instruction set this machine and
 // the build have: random triangles go through setup and the rasterizer, and each covered run of
-// pixels is shaded by both kernels. The SIMD kernels repeat the scalar operations in order, so
-// the colours agree exactly; the bar the issue sets is 1/255 per channel.
+// pixels is shaded by both kernels. The SIMD kernels read the scalar kernels' texels and noise
+// cells and round differently (fused arithmetic): the colours agree within the issue's bar of
+// 1/255 per channel, on at most 1 % of the pixels not exactly. The vertex stage and setup agree
+// bit for bit.
 #include "setup.h"
 #include "shade.h"
 #include "shade_simd.h"
 #include "clip.h"
 #include "vertex.h"
+#include "procedural_noise.h"
 
 #include <texview/image.h>
 #include <texview/texture.h>
@@ -230,6 +233,19 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         }
     }
     hwy::SetSupportedTargetsForTest(0);
+}
+
+TEST_CASE("The noise tables repeat with period 256, which the SIMD noise's paired lookups read", "[simd][shade]") {
+    const std::int32_t* tables[2] = {perlinPermutation(), perlinGradientIndex()};
+    for (const std::int32_t* t : tables) {
+        int mismatches = 0, outOfRange = 0;
+        for (int i = 0; i < 256; ++i) {
+            mismatches += t[i] != t[i + 256];
+            outOfRange += t[i] < 0 || t[i] > 255;
+        }
+        CHECK(mismatches == 0);
+        CHECK(outOfRange == 0);
+    }
 }
 
 TEST_CASE("Draws without a SIMD kernel fall back to the scalar one", "[simd][shade]") {

@@ -41,7 +41,8 @@ ProceduralNoise proceduralNoise(const ProceduralParams& params, glm::vec3 p);
 glm::vec3 finishProcedural(const ProceduralParams& params, glm::vec3 p, ProceduralNoise noise);
 
 // stb_perlin's permutation and gradient-index tables (512 entries each) widened to 32 bits, for
-// gathers.
+// vector lookups. Each is its first 256 entries twice (the SIMD noise relies on it and
+// simd_test.cpp checks it).
 const std::int32_t* perlinPermutation();
 const std::int32_t* perlinGradientIndex();
 

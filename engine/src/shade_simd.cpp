@@ -24,6 +24,7 @@
 
 #include "bump_field.h"
 #include "lighting_simd-inl.h"
+#include "lookup_simd-inl.h"
 #include "procedural_noise.h"
 #include "sample_simd-inl.h"
 #include "shade_simd.h"
@@ -235,22 +236,39 @@ HWY_NOINLINE V perlinLanes(D d, V x, V y, V z, int seed) {
         return hn::Mul(hn::Mul(hn::Mul(e, a), a), a);
     };
     const V u = ease(x), v = ease(y), w = ease(z);
+    // table[i0] and table[i1], where i1 is i0 + 1 or wrapped to i0 - 255: both tables repeat
+    // with period 256 over their 512 entries, so table[i1] is table[i0 + 1], and the two are
+    // one 64-bit load (lookup_simd-inl.h; i0 + 1 is at most 511).
+    const auto neighbours = [&](const std::int32_t* table, VI i0, VI i1, VI& a, VI& b) HWY_ATTR {
+#if HWY_TARGET == HWY_SCALAR
+        a = hn::GatherIndex(di, table, i0), b = hn::GatherIndex(di, table, i1);
+#else
+        (void)i1;
+        lookup::pairs(di, table, i0, a, b);
+#endif
+    };
     const VI vseed = hn::Set(di, seed);
-    const VI r0 = hn::GatherIndex(di, perm, hn::Add(x0, vseed)), r1 = hn::GatherIndex(di, perm, hn::Add(x1, vseed));
-    const VI r00 = hn::GatherIndex(di, perm, hn::Add(r0, y0)), r01 = hn::GatherIndex(di, perm, hn::Add(r0, y1));
-    const VI r10 = hn::GatherIndex(di, perm, hn::Add(r1, y0)), r11 = hn::GatherIndex(di, perm, hn::Add(r1, y1));
+    VI r0, r1, r00, r01, r10, r11;
+    neighbours(perm, hn::Add(x0, vseed), hn::Add(x1, vseed), r0, r1);
+    neighbours(perm, hn::Add(r0, y0), hn::Add(r0, y1), r00, r01);
+    neighbours(perm, hn::Add(r1, y0), hn::Add(r1, y1), r10, r11);
     const V one = hn::Set(d, 1.0f);
     const V xm = hn::Sub(x, one), ym = hn::Sub(y, one), zm = hn::Sub(z, one);
     // stb__perlin_grad: g.x * x + g.y * y + g.z * z for the corner's gradient.
-    const auto grad = [&](VI r, VI zi, V gxOff, V gyOff, V gzOff) {
-        const VI idx = hn::GatherIndex(di, gradIdx, hn::Add(r, zi));
+    const auto grad = [&](VI idx, V gxOff, V gyOff, V gzOff) {
         return hn::MulAdd(latticeGradient(d, idx, 2), gzOff,
                           hn::MulAdd(latticeGradient(d, idx, 1), gyOff, hn::Mul(latticeGradient(d, idx, 0), gxOff)));
     };
-    const V n000 = grad(r00, z0, x, y, z), n001 = grad(r00, z1, x, y, zm);
-    const V n010 = grad(r01, z0, x, ym, z), n011 = grad(r01, z1, x, ym, zm);
-    const V n100 = grad(r10, z0, xm, y, z), n101 = grad(r10, z1, xm, y, zm);
-    const V n110 = grad(r11, z0, xm, ym, z), n111 = grad(r11, z1, xm, ym, zm);
+    // The corners' gradient indices, z0 and z1 of each (x, y) corner as neighbours.
+    VI g[8];
+    neighbours(gradIdx, hn::Add(r00, z0), hn::Add(r00, z1), g[0], g[1]);
+    neighbours(gradIdx, hn::Add(r01, z0), hn::Add(r01, z1), g[2], g[3]);
+    neighbours(gradIdx, hn::Add(r10, z0), hn::Add(r10, z1), g[4], g[5]);
+    neighbours(gradIdx, hn::Add(r11, z0), hn::Add(r11, z1), g[6], g[7]);
+    const V n000 = grad(g[0], x, y, z), n001 = grad(g[1], x, y, zm);
+    const V n010 = grad(g[2], x, ym, z), n011 = grad(g[3], x, ym, zm);
+    const V n100 = grad(g[4], xm, y, z), n101 = grad(g[5], xm, y, zm);
+    const V n110 = grad(g[6], xm, ym, z), n111 = grad(g[7], xm, ym, zm);
     const auto lerp = [](V a, V b, V t) { return hn::MulAdd(hn::Sub(b, a), t, a); };
     const V n00 = lerp(n000, n001, w), n01 = lerp(n010, n011, w), n10 = lerp(n100, n101, w), n11 = lerp(n110, n111, w);
     const V n0 = lerp(n00, n01, v), n1 = lerp(n10, n11, v);
