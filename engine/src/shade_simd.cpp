@@ -384,6 +384,41 @@ HWY_NOINLINE V3 finishProceduralLanes(D d, const ProceduralParams& params, V3 p,
             hn::MulAdd(hn::Set(d, params.color1.z - params.color0.z), s, hn::Set(d, params.color0.z))};
 }
 
+// atan2(y, x) from Highway's Atan on min/max of |x| and |y| (within a few units in the last place
+// of libm's), with atan2's signs and quadrants: (0, 0) gives 0 or pi.
+HWY_INLINE V atan2Lanes(D d, V y, V x) {
+    const V ax = hn::Abs(x), ay = hn::Abs(y);
+    const V big = hn::Max(ax, ay), small = hn::Min(ax, ay);
+    const auto none = hn::Eq(big, hn::Zero(d));
+    V r = hn::Atan(d, hn::Div(small, hn::IfThenElse(none, hn::Set(d, 1.0f), big)));
+    r = hn::IfThenElse(hn::Gt(ay, ax), hn::Sub(hn::Set(d, 1.57079632679489662f), r), r);
+    const auto negativeX = hn::RebindMask(d, hn::Lt(hn::BitCast(DI(), x), hn::Zero(DI())));  // the sign bit: -0 too
+    r = hn::IfThenElse(negativeX, hn::Sub(hn::Set(d, 3.14159265358979324f), r), r);
+    return hn::CopySign(r, y);
+}
+
+// projectTexcoord (texcoord.cpp) for the planar, cylindrical and spherical projections. Planar
+// performs the scalar operations; the angular ones use atan2Lanes and Highway's Acos, a few
+// units in the last place from libm's, so they are used only where the sampler filters.
+HWY_INLINE void projectLanes(D d, Projection projection, V3 p, V& u, V& v) {
+    const V one = hn::Set(d, 1.0f), half = hn::Set(d, 0.5f);
+    if (projection == Projection::Planar) {
+        u = hn::Mul(hn::Add(p.x, one), half);
+        v = hn::Mul(hn::Add(p.y, one), half);
+        return;
+    }
+    constexpr float kInvPi = 1.0f / kPi, kInvTwoPi = 1.0f / (2.0f * kPi);
+    u = hn::MulAdd(atan2Lanes(d, p.y, p.x), hn::Set(d, kInvTwoPi), half);
+    if (projection == Projection::Cylindrical) {
+        v = hn::Mul(hn::Add(p.z, one), half);
+        return;
+    }
+    const V r = hn::Sqrt(dot3<Arith::Fused>(p, p));
+    const auto centre = hn::Not(hn::Gt(r, hn::Zero(d)));  // no direction: the equator
+    const V cosA = hn::IfThenZeroElse(centre, glmMin(glmMax(hn::Div(p.z, r), hn::Set(d, -1.0f)), one));
+    v = hn::Mul(hn::Acos(d, cosA), hn::Set(d, kInvPi));
+}
+
 // A vector triple computed lane by lane with scalar code: f(i) for the lanes i < count, zero in
 // the lanes past the end of the pixels.
 template <class F>
@@ -464,15 +499,10 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
         const V b2 = hn::Mul(hn::Mul(l2, viw2), invQ);
 
         // The object-space point, blended once for what reads it: a projection, a solid texture
-        // (both lane by lane, from pox..poz) and the bump.
+        // and the bump.
         constexpr bool ReadsObject = A == Albedo::Projected || A == Albedo::Procedural || Bump;
         V3 po = {hn::Zero(d), hn::Zero(d), hn::Zero(d)};
         if constexpr (ReadsObject) po = blend3(d, v[0]->object, v[1]->object, v[2]->object, b1, b2);
-        if constexpr (A == Albedo::Projected) {
-            hn::Store(po.x, d, pox);
-            hn::Store(po.y, d, poy);
-            hn::Store(po.z, d, poz);
-        }
 
         V3 albedo = set3(d, mat.color);
         if constexpr (Textured) {
@@ -487,9 +517,36 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
                     duy = hn::Mul(hn::Sub(hn::Set(d, ay.x), hn::Mul(u, vqy)), invQ);
                     dvy = hn::Mul(hn::Sub(hn::Set(d, ay.y), hn::Mul(w, vqy)), invQ);
                 }
+            } else if (st.projection == Projection::Planar || in.filter != Filter::Nearest) {
+                // A per-pixel projection (shadeRun in shade.cpp) in vectors: the point, its screen
+                // derivatives, the projection, the seam's wrap. Scale and offset as the scalar code.
+                V ru, rv;
+                projectLanes(d, st.projection, po, ru, rv);
+                const V sx = hn::Set(d, st.texScale.x), sy = hn::Set(d, st.texScale.y);
+                u = hn::Add(hn::Mul(ru, sx), hn::Set(d, st.texOffset.x));
+                w = hn::Add(hn::Mul(rv, sy), hn::Set(d, st.texOffset.y));
+                if (trilinear) {
+                    const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
+                    const auto delta = [&](const float* numerator, V vq, V& du, V& dv) HWY_ATTR {
+                        const auto step = [&](int c, V pc) HWY_ATTR {
+                            return hn::Add(pc, hn::Mul(hn::Sub(hn::Set(d, numerator[c]), hn::Mul(pc, vq)), invQ));
+                        };
+                        V nu, nv;
+                        projectLanes(d, st.projection, {step(0, po.x), step(1, po.y), step(2, po.z)}, nu, nv);
+                        du = hn::Sub(nu, ru);
+                        if (angular) du = hn::Sub(du, hn::Round(du));  // wrapDelta
+                        du = hn::Mul(du, sx);
+                        dv = hn::Mul(hn::Sub(nv, rv), sy);
+                    };
+                    delta(pax, vqx, dux, dvx);
+                    delta(pay, vqy, duy, dvy);
+                }
             } else {
-                // A per-pixel projection (shadeRun in shade.cpp): the object-space point and its
-                // screen derivatives in vectors, the projection (atan2, acos) lane by lane.
+                // Nearest filtering with an angular projection: atan2 and acos lane by lane with
+                // libm's, so that every lane picks the scalar kernel's texel.
+                hn::Store(po.x, d, pox);
+                hn::Store(po.y, d, poy);
+                hn::Store(po.z, d, poz);
                 HWY_ALIGN float gx[3][kMaxLanes], gy[3][kMaxLanes];
                 if (trilinear) {
                     const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
