@@ -113,7 +113,15 @@ inline void coverSpan(float* depth, std::uint32_t* ids, int x0, int x1, float zx
 void rasterizeTile(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
                    std::size_t count, std::uint32_t idBase) {
     constexpr std::int64_t one = kSubpixelOne, half = kSubpixelOne / 2;
+    // A tile's triangles lie all over the record array: each record is requested this many
+    // triangles before it is read.
+    constexpr std::size_t kAhead = 8;
     for (std::size_t k = 0; k < count; ++k) {
+        if (k + kAhead < count) {
+            const char* next = reinterpret_cast<const char*>(triangles + list[k + kAhead]);
+            __builtin_prefetch(next);
+            __builtin_prefetch(next + sizeof(RasterTriangle) - 1);
+        }
         const std::uint32_t id = list[k];
         const RasterTriangle& t = triangles[id];
         const int xs = std::max(t.minX, target.x0), xe = std::min(t.maxX + 1, target.x1);

@@ -147,6 +147,30 @@ std::vector<std::string> Renderer::takeMessages() {
 
 FrameStats Renderer::render(const Scene& scene, Framebuffer& fb) { return render(scene, viewOf(scene), fb); }
 
+namespace {
+
+// The shade stage reads each covered triangle's record and its vertices' varyings right after
+// the tile is rasterized, and on a scene of small triangles each of those is a cache miss: the
+// records lie in submission order, a tile's triangles all over them (sphere500: the first read of
+// a record was a third of shadeTile). So they are requested while the tile rasterizes: the
+// records before, the varyings they name after (sphere500, one core: shade 14.7 -> 9.8 ms).
+void prefetchRange(const void* p, std::size_t bytes) {
+    const char* at = static_cast<const char*>(p);
+    __builtin_prefetch(at);
+    __builtin_prefetch(at + bytes - 1);
+}
+void prefetchTriangles(const Batch& batch, BinView bin) {
+    for (std::size_t k = 0; k < bin.size(); ++k) prefetchRange(&batch.triangles[bin.data()[k]], sizeof(Triangle));
+}
+void prefetchVaryings(const Batch& batch, BinView bin) {
+    for (std::size_t k = 0; k < bin.size(); ++k) {
+        const Triangle& t = batch.triangles[bin.data()[k]];
+        for (int i = 0; i < 3; ++i) prefetchRange(&batch.varyings[t.v[i]], sizeof(Varyings));
+    }
+}
+
+}  // namespace
+
 FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& fb) {
     const auto t0 = Clock::now();
     Impl& s = *impl_;
@@ -233,9 +257,11 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         const TileTarget target{r[0], r[1], r[2], r[3], fc.width, fb.depth.data(), s.triangleId.data(),
                                 fb.overdraw.empty() ? nullptr : fb.overdraw.data()};
         for (std::size_t b = 0; b < s.batches.size(); ++b) {
-            const BinView bin = s.batches[b].bin(std::size_t(tile));
-            rasterizeTile(target, s.batches[b].rasterTriangles.data(), bin.data(), bin.size(),
-                          triangleIdBase(b));
+            const Batch& batch = s.batches[b];
+            const BinView bin = batch.bin(std::size_t(tile));
+            prefetchTriangles(batch, bin);
+            rasterizeTile(target, batch.rasterTriangles.data(), bin.data(), bin.size(), triangleIdBase(b));
+            prefetchVaryings(batch, bin);
         }
     };
 
