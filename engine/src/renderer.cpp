@@ -153,16 +153,18 @@ namespace {
 // the tile is rasterized, and on a scene of small triangles each of those is a cache miss: the
 // records lie in submission order, a tile's triangles all over them (sphere500: the first read of
 // a record was a third of shadeTile). So they are requested while the tile rasterizes: the
-// records before, the varyings they name after (sphere500, one core: shade 14.7 -> 9.8 ms).
-void prefetchRange(const void* p, std::size_t bytes) {
+// records before, the varyings they name after (sphere500, one core: shade 14.2 -> 9.5 ms;
+// requesting them a chunk of 32 triangles ahead instead was 1.5 % slower). Inlined: GCC deems a
+// function that only prefetches free of effects and drops its calls.
+[[gnu::always_inline]] inline void prefetchRange(const void* p, std::size_t bytes) {
     const char* at = static_cast<const char*>(p);
     __builtin_prefetch(at);
     __builtin_prefetch(at + bytes - 1);
 }
-void prefetchTriangles(const Batch& batch, BinView bin) {
+[[gnu::always_inline]] inline void prefetchTriangles(const Batch& batch, BinView bin) {
     for (std::size_t k = 0; k < bin.size(); ++k) prefetchRange(&batch.triangles[bin.data()[k]], sizeof(Triangle));
 }
-void prefetchVaryings(const Batch& batch, BinView bin) {
+[[gnu::always_inline]] inline void prefetchVaryings(const Batch& batch, BinView bin) {
     for (std::size_t k = 0; k < bin.size(); ++k) {
         const Triangle& t = batch.triangles[bin.data()[k]];
         for (int i = 0; i < 3; ++i) prefetchRange(&batch.varyings[t.v[i]], sizeof(Varyings));
