@@ -235,6 +235,48 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
     hwy::SetSupportedTargetsForTest(0);
 }
 
+// Marble's veins are 1 - |sin|, and the halo takes its square root: a vector sine a unit in the
+// last place above 1 gave NaN colours (12 pixels of the study's bumped marble cylinder, by up to
+// 216/255). Half a million pixels at 40 frequencies, on every target (AVX2 and AVX-512 found
+// such pixels before the fix).
+TEST_CASE("SIMD marble stays within 1/255 of the scalar one where the sine peaks", "[simd][shade]") {
+    const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
+    Fixture f;
+    DrawState st;
+    st.objectIndex = 0;
+    st.material = {glm::vec3(1), 0.2f, 0.7f, 0.3f, 20};
+    st.procedural.function = ProceduralFunction::Marble;
+    st.procedural.turbulence = 0;  // phase = q.x / 2: the crests are planes x = (2k + 1) / frequency
+    st.procedural.octaves = 2;
+    st.procedural.color0 = glm::vec3(0.9f);
+    st.procedural.color1 = glm::vec3(0.1f, 0.2f, 0.3f);
+    const LightingContext light = f.light();
+    for (std::int64_t target : targets) {
+        hwy::SetSupportedTargetsForTest(target);
+        int worst = 0;
+        std::size_t pixels = 0;
+        for (int round = 0; round < 40; ++round) {
+            st.procedural.frequency = 3.0f + 2.5f * float(round);
+            Batch batch;
+            f.triangles(batch, 60);
+            const ShadeInputs in = shadeInputs(batch, &st, light, Filter::Nearest);
+            std::size_t n = 0, differing = 0;
+            worst = std::max(worst, compareKernels(in, batch, selectScalarShadeKernel(Shading::Gouraud, TexKind::Procedural,
+                                                                                       TexCoordMode::Perspective),
+                                                   selectSimdShadeKernel(Shading::Gouraud, TexKind::Procedural,
+                                                                         TexCoordMode::Perspective, false),
+                                                   selectSimdPixelsKernel(Shading::Gouraud, TexKind::Procedural,
+                                                                          TexCoordMode::Perspective, false),
+                                                   n, differing));
+            pixels += n;
+        }
+        INFO("target " << hwy::TargetName(target) << ": " << pixels << " pixels, worst " << worst);
+        CHECK(pixels > 100000);
+        CHECK(worst <= 1);
+    }
+    hwy::SetSupportedTargetsForTest(0);
+}
+
 TEST_CASE("The noise tables repeat with period 256, which the SIMD noise's paired lookups read", "[simd][shade]") {
     const std::int32_t* tables[2] = {perlinPermutation(), perlinGradientIndex()};
     for (const std::int32_t* t : tables) {

@@ -348,7 +348,9 @@ HWY_NOINLINE V3 finishProceduralLanes(D d, const ProceduralParams& params, V3 p,
     }
     case ProceduralFunction::Marble: {
         const V phase = hn::MulAdd(hn::Set(d, params.turbulence * 1.5f), na, hn::Mul(half, q.x));
-        const V trough = hn::Sub(one, hn::Abs(hn::Sin(d, hn::Mul(hn::Set(d, kPi), phase))));
+        // Highway's sine can come out a unit in the last place above 1, which would make the
+        // halo's square root NaN: the trough stops at 0, where libm's sine puts it.
+        const V trough = hn::Max(hn::Sub(one, hn::Abs(hn::Sin(d, hn::Mul(hn::Set(d, kPi), phase)))), zero);
         const V trough2 = hn::Mul(trough, trough);
         const V vein = hn::Mul(hn::Mul(trough2, trough2), trough);  // (1 - |sin|)^5
         const V halo = hn::Mul(trough, hn::Sqrt(trough));           // (1 - |sin|)^1.5
