@@ -9,8 +9,11 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <map>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -110,6 +113,32 @@ TEST_CASE("each thread of the pool takes its own share of the items first", "[th
         CHECK(ranBy[2] != caller);
         CHECK(ranBy[3] != caller);
     }
+}
+
+TEST_CASE("WorkerPool::shareOf names the share that takes each item first", "[threads][pool]") {
+    // Three threads, seven slow items: each thread's first item starts its share, and shareOf
+    // (which the renderer uses to deal tiles to the thread that wrote their triangles) must name
+    // the same shares: [0, 2) the caller's, [2, 4) and [4, 7) the workers'.
+    WorkerPool pool;
+    std::mutex m;
+    std::map<std::thread::id, int> first;
+    pool.parallelFor(3, 7, [&](int i) {
+        {
+            std::lock_guard<std::mutex> lock(m);
+            first.emplace(std::this_thread::get_id(), i);
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(60));
+    });
+    std::vector<int> starts;
+    for (const auto& [id, i] : first) starts.push_back(i);
+    std::sort(starts.begin(), starts.end());
+    CHECK(starts == std::vector<int>{0, 2, 4});
+    CHECK(first[std::this_thread::get_id()] == 0);
+    const int expected[7] = {0, 0, 1, 1, 2, 2, 2};
+    for (int i = 0; i < 7; ++i) CHECK(WorkerPool::shareOf(i, 3, 7) == expected[i]);
+    // Fewer items than threads: one share per item; one thread: everything the caller's.
+    for (int i = 0; i < 2; ++i) CHECK(WorkerPool::shareOf(i, 8, 2) == i);
+    for (int i = 0; i < 5; ++i) CHECK(WorkerPool::shareOf(i, 1, 5) == 0);
 }
 
 TEST_CASE("an exception in any thread of the pool stops the job and reaches the caller", "[threads][pool]") {

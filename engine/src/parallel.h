@@ -11,7 +11,9 @@
 // them last frame; dealt out first come first served, a tile changed core from one frame to the
 // next about every other frame, and each of its cache lines had to be fetched from the other
 // core (450 ns a round trip between this VM's two cores).
+#include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <condition_variable>
 #include <exception>
 #include <memory>
@@ -34,6 +36,17 @@ public:
         using Body = std::remove_reference_t<F>;
         run(threads, count, [](void* b, int i) { (*static_cast<Body*>(b))(i); },
             const_cast<void*>(static_cast<const void*>(std::addressof(body))));
+    }
+
+    // The share that takes item i first in parallelFor(threads, count, ...): 0 is the caller's,
+    // k the k-th worker's (shares are contiguous and as equal as they can be).
+    static int shareOf(int i, int threads, int count) {
+        const int shares = std::min({threads, count, kMaxShares});
+        if (shares <= 1) return 0;
+        int k = int(std::int64_t(i) * shares / count);  // a first guess, then the exact bounds
+        while (k > 0 && i < int(std::int64_t(count) * k / shares)) --k;
+        while (k + 1 < shares && i >= int(std::int64_t(count) * (k + 1) / shares)) ++k;
+        return k;
     }
 
 private:

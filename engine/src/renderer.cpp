@@ -52,6 +52,7 @@ struct Renderer::Impl {
     std::vector<std::size_t> batchStart;
     std::vector<ShadeInputs> inputs;
     std::vector<std::size_t> shadedPerTile;
+    std::vector<int> tileOrder, tileOwner, ownerStart;
 
     std::vector<std::string> messages;  // besides the texture library's own
     std::set<std::string> reported;      // each message once, not once per frame
@@ -68,6 +69,7 @@ struct Renderer::Impl {
     }
 
     void prepareObjects(const Scene& scene, const View& view, const FrameConstants& fc, FrameStats& stats);
+    void orderTiles(int threads, int tileCount);
 };
 
 // Serial part of the geometry stage: tessellation, object culling, textures, kernels.
@@ -173,6 +175,41 @@ namespace {
 
 }  // namespace
 
+// The order the tile stage deals its tiles in. The worker pool gives each thread a contiguous
+// share of the items first, so a tile goes to the thread whose share holds its slot. A tile reads
+// the records of every batch binned to it, and a record read on the other core costs twice: the
+// read crosses, and the next frame's first store to that line waits for the other core's copy to
+// be invalidated (on cube50-textured, with the VM's cores 500 ns apart, a batch's geometry cost
+// twice as much per object on two threads as on one). So each tile is dealt to the thread that
+// wrote most of its triangles: tiles grouped by that owner, in tile order within a group, and a
+// tile with no triangles kept with the owner of its place in the frame.
+void Renderer::Impl::orderTiles(int threads, int tileCount) {
+    std::vector<int>& order = tileOrder;
+    order.resize(std::size_t(tileCount));
+    const int shares = std::min(threads, tileCount), batchCount = int(batches.size());
+    if (shares <= 1 || std::min(threads, batchCount) <= 1) {
+        for (int t = 0; t < tileCount; ++t) order[std::size_t(t)] = t;
+        return;
+    }
+    std::vector<int>& owner = tileOwner;
+    std::vector<int>& start = ownerStart;
+    owner.resize(std::size_t(tileCount));
+    start.assign(std::size_t(shares) + 1, 0);
+    std::size_t weight[64];
+    for (int t = 0; t < tileCount; ++t) {
+        std::fill(weight, weight + shares, std::size_t(0));
+        for (int b = 0; b < batchCount; ++b)
+            weight[std::min(WorkerPool::shareOf(b, threads, batchCount), shares - 1)] += batches[std::size_t(b)].bin(std::size_t(t)).size();
+        int best = WorkerPool::shareOf(t, threads, tileCount);
+        for (int k = 0; k < shares; ++k)
+            if (weight[k] > weight[best]) best = k;
+        owner[std::size_t(t)] = best;
+        ++start[std::size_t(best) + 1];
+    }
+    for (int k = 0; k < shares; ++k) start[std::size_t(k) + 1] += start[std::size_t(k)];
+    for (int t = 0; t < tileCount; ++t) order[std::size_t(start[std::size_t(owner[std::size_t(t)])]++)] = t;
+}
+
 FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& fb) {
     const auto t0 = Clock::now();
     Impl& s = *impl_;
@@ -234,6 +271,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         batch.finishBins();
     });
     for (const Batch& b : s.batches) stats.trianglesDrawn += b.triangles.size();
+    s.orderTiles(stats.threads, tileCount);
     stats.geometryMs = msSince(t0);
 
     const auto tileRect = [&](int tile, int r[4]) {
@@ -298,7 +336,8 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
                 if (!b.bin(std::size_t(tile)).empty()) return false;
             return true;
         };
-        s.pool.parallelFor(stats.threads, tileCount, [&](int tile) {
+        s.pool.parallelFor(stats.threads, tileCount, [&](int slot) {
+            const int tile = s.tileOrder[std::size_t(slot)];
             const auto a = Clock::now();
             const bool empty = emptyTile(tile);
             if (!empty) rasterTile(tile);
