@@ -69,7 +69,7 @@ struct Renderer::Impl {
     }
 
     void prepareObjects(const Scene& scene, const View& view, const FrameConstants& fc, FrameStats& stats);
-    void orderTiles(int threads, int tileCount);
+    void orderTiles(int threads, int tileCount, std::size_t visibleObjects);
 };
 
 // Serial part of the geometry stage: tessellation, object culling, textures, kernels.
@@ -183,11 +183,17 @@ namespace {
 // twice as much per object on two threads as on one). So each tile is dealt to the thread that
 // wrote most of its triangles: tiles grouped by that owner, in tile order within a group, and a
 // tile with no triangles kept with the owner of its place in the frame.
-void Renderer::Impl::orderTiles(int threads, int tileCount) {
+void Renderer::Impl::orderTiles(int threads, int tileCount, std::size_t visibleObjects) {
     std::vector<int>& order = tileOrder;
     order.resize(std::size_t(tileCount));
     const int shares = std::min(threads, tileCount), batchCount = int(batches.size());
-    if (shares <= 1 || std::min(threads, batchCount) <= 1) {
+    // Only for frames of few objects, where the geometry stage's per-object cost is what the
+    // crossing records inflate. Measured interleaved on 2 threads with the cores 500 ns apart:
+    // the 50- and 100-object study scenes and grid50 4-15 % faster, the 200-object ones 2-4 %
+    // and the 500-object ones 1-5 % slower (there the tile stage, not the geometry, sets the
+    // frame, and dealing by writer makes its shares less even; not established further).
+    constexpr std::size_t kFewObjects = 100;
+    if (shares <= 1 || std::min(threads, batchCount) <= 1 || visibleObjects > kFewObjects) {
         for (int t = 0; t < tileCount; ++t) order[std::size_t(t)] = t;
         return;
     }
@@ -271,7 +277,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         batch.finishBins();
     });
     for (const Batch& b : s.batches) stats.trianglesDrawn += b.triangles.size();
-    s.orderTiles(stats.threads, tileCount);
+    s.orderTiles(stats.threads, tileCount, visible.size());
     stats.geometryMs = msSince(t0);
 
     const auto tileRect = [&](int tile, int r[4]) {
