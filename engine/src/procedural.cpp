@@ -181,10 +181,9 @@ glm::vec3 wood(const ProceduralParams& params, glm::vec3 p, ProceduralNoise n) {
     const float r = std::sqrt(p.x * p.x + p.y * p.y);
     const float phase = params.rings * r + params.turbulence * 0.4f * n.a;  // n.a: fbm((q.x, q.y, q.z / 4), octaves)
     const float t = phase - std::floor(phase);
-    constexpr float kFall = kWoodFall;
-    const float rise = t / kFall;
-    const float ring = t < kFall ? 0.75f * rise * rise * rise * rise + 0.25f * smoothstep(0.8f, 1.0f, rise)
-                                 : (1.0f - t) / (1.0f - kFall);
+    const float rise = t / kWoodFall;
+    const float ring = t < kWoodFall ? 0.75f * rise * rise * rise * rise + 0.25f * smoothstep(0.8f, 1.0f, rise)
+                                     : (1.0f - t) / (1.0f - kWoodFall);
     const float grain = 0.06f * n.b;  // n.b: perlinNoise(q.x * 8, q.y * 8, q.z * 0.5, 0)
     return mixColor(params, 0.1f + 0.8f * ring + grain);
 }
@@ -198,8 +197,7 @@ glm::vec3 noise(const ProceduralParams& params, ProceduralNoise n) {
 glm::vec3 dots(const ProceduralParams& params, glm::vec3 q) {
     const glm::vec3 d = q - glm::floor(q + 0.5f);
     const float dist = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-    const float edge = kDotEdge;
-    return mixColor(params, 1.0f - smoothstep(params.radius - edge, params.radius + edge, dist));
+    return mixColor(params, 1.0f - smoothstep(params.radius - kDotEdge, params.radius + kDotEdge, dist));
 }
 
 // Gradient noise with its analytic derivative (the bump field). Our own lattice hash rather

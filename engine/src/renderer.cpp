@@ -201,11 +201,12 @@ void Renderer::Impl::orderTiles(int threads, int tileCount, std::size_t visibleO
     std::vector<int>& start = ownerStart;
     owner.resize(std::size_t(tileCount));
     start.assign(std::size_t(shares) + 1, 0);
-    std::size_t weight[64];
+    int batchOwner[kMaxBatches];  // the thread that set each batch up
+    for (int b = 0; b < batchCount; ++b) batchOwner[b] = std::min(WorkerPool::shareOf(b, threads, batchCount), shares - 1);
+    std::size_t weight[kMaxThreads];
     for (int t = 0; t < tileCount; ++t) {
         std::fill(weight, weight + shares, std::size_t(0));
-        for (int b = 0; b < batchCount; ++b)
-            weight[std::min(WorkerPool::shareOf(b, threads, batchCount), shares - 1)] += batches[std::size_t(b)].bin(std::size_t(t)).size();
+        for (int b = 0; b < batchCount; ++b) weight[batchOwner[b]] += batches[std::size_t(b)].bin(std::size_t(t)).size();
         int best = WorkerPool::shareOf(t, threads, tileCount);
         for (int k = 0; k < shares; ++k)
             if (weight[k] > weight[best]) best = k;

@@ -20,6 +20,7 @@
 
 #include <texview/texture.h>
 
+#include "lighting_simd-inl.h"
 #include "lookup_simd-inl.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -117,8 +118,7 @@ HWY_INLINE V log2Positive(D d, V x) {
     const auto e = hn::ShiftRight<23>(hn::Sub(bits, hn::Set(di, 0x3f3504f3)));
     bits = hn::Sub(bits, hn::ShiftLeft<23>(e));
     const V m = hn::BitCast(d, bits), one = hn::Set(d, 1.0f);
-    const V r = hn::ApproximateReciprocal(hn::Add(m, one));  // refined once
-    const V s = hn::Mul(hn::Sub(m, one), hn::Mul(r, hn::NegMulAdd(hn::Add(m, one), r, hn::Set(d, 2.0f))));
+    const V s = hn::Mul(hn::Sub(m, one), reciprocal<Arith::Fused>(d, hn::Add(m, one)));
     const V s2 = hn::Mul(s, s);
     V poly = hn::MulAdd(s2, hn::Set(d, 2.0f / 7.0f), hn::Set(d, 2.0f / 5.0f));
     poly = hn::MulAdd(s2, poly, hn::Set(d, 2.0f / 3.0f));

@@ -10,10 +10,10 @@
 // (Arith::Fused, lighting_simd-inl.h): a colour differs from the scalar kernel's by at most one
 // step of 1/255 (a rounding that falls the other way), which simd_test.cpp checks on every
 // target; of default.json's 921 600 pixels 19 differ, none by more. Texels
-// are gathered per lane from the flat mip chain (sample_simd-inl.h); a texture with a level that
+// are read per lane from the flat mip chain (sample_simd-inl.h); a texture with a level that
 // is not a power of two is sampled lane by lane with the scalar sampler. A per-pixel projection
-// (planar, cylindrical, spherical) computes its coordinates lane by lane with the scalar
-// projectTexcoord and samples and lights in vectors. The per-pixel noise bump
+// (planar, cylindrical, spherical) computes its coordinates in vectors too (projectLanes), but
+// for nearest filtering of the angular ones, which keeps libm lane by lane. The per-pixel noise bump
 // and the procedural textures' lattice noise run in vectors too, one pixel per lane
 // (bump_field.h, procedural_noise.h), and so do the patterns built on them (finishProceduralLanes).
 #undef HWY_TARGET_INCLUDE
@@ -409,7 +409,6 @@ HWY_INLINE void projectLanes(D d, Projection projection, V3 p, V& u, V& v) {
         v = hn::Mul(hn::Add(p.y, one), half);
         return;
     }
-    constexpr float kInvPi = 1.0f / kPi, kInvTwoPi = 1.0f / (2.0f * kPi);
     u = hn::MulAdd(atan2Lanes(d, p.y, p.x), hn::Set(d, kInvTwoPi), half);
     if (projection == Projection::Cylindrical) {
         v = hn::Mul(hn::Add(p.z, one), half);

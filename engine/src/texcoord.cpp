@@ -5,12 +5,6 @@
 
 namespace texview {
 
-namespace {
-constexpr float kPi = 3.14159265358979323846f;
-constexpr float kInvTwoPi = 1.0f / (2.0f * kPi);
-constexpr float kInvPi = 1.0f / kPi;
-}  // namespace
-
 glm::vec2 projectTexcoord(Projection projection, glm::vec3 p, glm::vec2 meshUv) {
     switch (projection) {
     case Projection::Uv:

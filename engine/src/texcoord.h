@@ -21,6 +21,11 @@ void unwrapAngular(glm::vec2 uv[3], const glm::vec3 p[3]);
 // scale/offset applied. uv holds the mesh's coordinates on entry.
 void triangleTexcoords(const TextureDesc& td, const glm::vec3 p[3], glm::vec2 uv[3]);
 
+// The angular projections' scales (u = atan2 / 2 pi + 1/2, v = acos / pi), shared with the
+// SIMD kernels' form of projectTexcoord.
+inline constexpr float kInvTwoPi = 1.0f / (2.0f * 3.14159265358979323846f);
+inline constexpr float kInvPi = 1.0f / 3.14159265358979323846f;
+
 // Wraps a coordinate difference across the u = 0/1 seam of the angular projections.
 inline float wrapDelta(float d) { return d - std::round(d); }
 
