@@ -429,18 +429,17 @@ TEST_CASE("The SIMD vertex stage matches the scalar one bit for bit on every dis
                     fc.clipFromWorld = view;
                     fc.light = {f.vec(-5, 5), f.vec(0.5f, 1.5f), f.vec(0, 0.2f), f.vec(-5, 5)};
                     fc.settings = &rs;
-                    std::vector<ClipVertex> simd;
+                    std::vector<TransformedVertex> simd;
                     std::vector<unsigned> codes;
                     transformPositions(fc, mesh, world, simd, codes);
                     REQUIRE(simd.size() == std::size_t(n));
-                    std::vector<ClipVertex> scalar = simd;
                     int wrongPosition = 0, wrongCode = 0;
                     for (int i = 0; i < n; ++i) {
                         const glm::vec4 p(mesh.positions[std::size_t(i)], 1);
                         const glm::vec4 clip = (view * world) * p;
                         const glm::vec3 w = glm::vec3(world * p);
                         wrongPosition += !sameBits(&clip, &simd[std::size_t(i)].clip, sizeof clip) ||
-                                         !sameBits(&w, &simd[std::size_t(i)].var.world, sizeof w);
+                                         !sameBits(&w, &simd[std::size_t(i)].world, sizeof w);
                         wrongCode += outcode(clip) != codes[std::size_t(i)];
                     }
                     // Every other vertex, last first: a list with gaps, out of order.
@@ -453,17 +452,27 @@ TEST_CASE("The SIMD vertex stage matches the scalar one bit for bit on every dis
                     st.backSide = back;
                     st.normalFromObject = glm::mat3(f.vec(-1, 1), f.vec(-1, 1), f.vec(-1, 1));
                     const VertexShading shade(fc, object, mesh, st);
-                    shade.shadeList(list.data(), list.size(), simd.data());
-                    int wrongVaryings = 0;
-                    for (const std::uint32_t i : list) {
-                        shade(i, scalar[i]);
-                        wrongVaryings += !sameBits(&scalar[i].var, &simd[i].var, sizeof(Varyings));
+                    std::vector<Varyings> vars(list.size());
+                    std::vector<ScreenVertex> screens(list.size());
+                    shade.shadeList(list.data(), list.size(), simd.data(), vars.data(), screens.data());
+                    int wrongVaryings = 0, wrongScreen = 0;
+                    for (std::size_t k = 0; k < list.size(); ++k) {
+                        Varyings var;
+                        ScreenVertex screen;
+                        shade(list[k], simd[list[k]], var, screen);
+                        wrongVaryings += !sameBits(&var, &vars[k], sizeof(Varyings));
+                        // The vertex stage's screen position is the divide and viewport of addVertex.
+                        Batch batch;
+                        const std::uint32_t at = batch.addVertex(fc, ClipVertex{simd[list[k]].clip, var});
+                        wrongScreen += !sameBits(&screen, &screens[k], sizeof screen) ||
+                                       !sameBits(&batch.screen[at], &screens[k], sizeof screen);
                     }
                     INFO("target " << hwy::TargetName(target) << ", " << n << " vertices, shading " << int(shading)
                                    << ", back side " << back);
                     CHECK(wrongPosition == 0);
                     CHECK(wrongCode == 0);
                     CHECK(wrongVaryings == 0);
+                    CHECK(wrongScreen == 0);
                 }
         }
     }

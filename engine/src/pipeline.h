@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <memory>
+#include <utility>
 #include <vector>
 
 namespace texview {
@@ -32,6 +34,12 @@ Varyings lerp(const Varyings& a, const Varyings& b, float t);
 struct ClipVertex {
     glm::vec4 clip;      // clip-space position (OpenGL convention)
     Varyings var;
+};
+
+// A vertex after the vertex stage's first pass: all that culling and clipping read of it.
+struct TransformedVertex {
+    glm::vec4 clip;      // clip-space position (OpenGL convention)
+    glm::vec3 world;     // world-space position
 };
 
 // A vertex after the perspective divide and viewport transform.
@@ -95,6 +103,36 @@ struct FrameConstants {
     glm::mat4 clipFromWorld{1.0f};
     LightingContext light{};
     const RenderSettings* settings = nullptr;
+};
+
+// The perspective divide and viewport transform of a clip-space position inside the frustum
+// (vertex_simd.cpp performs the same operations in vectors).
+inline ScreenVertex toScreen(const FrameConstants& fc, const glm::vec4& clip) {
+    const float invW = 1.0f / clip.w;
+    const glm::vec3 ndc = glm::vec3(clip) * invW;
+    return {(ndc.x * 0.5f + 0.5f) * float(fc.width), (0.5f - ndc.y * 0.5f) * float(fc.height), ndc.z * 0.5f + 0.5f,
+            invW};
+}
+
+// An allocator whose resize() leaves new elements uninitialised (for records whose every field
+// is written right after: zeroing them first doubles the stores).
+template <class T>
+struct NoInitAllocator : std::allocator<T> {
+    template <class U>
+    struct rebind {
+        using other = NoInitAllocator<U>;
+    };
+    NoInitAllocator() = default;
+    template <class U>
+    NoInitAllocator(const NoInitAllocator<U>&) noexcept {}
+    template <class U>
+    void construct(U* p) noexcept {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... A>
+    void construct(U* p, A&&... a) {
+        ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+    }
 };
 
 }  // namespace texview

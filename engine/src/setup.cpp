@@ -32,10 +32,7 @@ void Batch::finishBins() {
 }
 
 std::uint32_t Batch::addVertex(const FrameConstants& fc, const ClipVertex& v) {
-    const float invW = 1.0f / v.clip.w;
-    const glm::vec3 ndc = glm::vec3(v.clip) * invW;
-    screen.push_back({(ndc.x * 0.5f + 0.5f) * float(fc.width), (0.5f - ndc.y * 0.5f) * float(fc.height),
-                      ndc.z * 0.5f + 0.5f, invW});
+    screen.push_back(toScreen(fc, v.clip));
     varyings.push_back(v.var);
     return std::uint32_t(screen.size() - 1);
 }
@@ -176,72 +173,75 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
     const glm::vec3 eye = fc.light.eye;
     const bool bumpNoise = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise;
 
-    transformPositions(fc, m, prep.worldFromObj, objectVertices, outcodes);
+    transformPositions(fc, m, prep.worldFromObj, transformed, outcodes);
     readsSideRecords(prep.kind == TexKind::TriangleUv, rs.shading == Shading::Flat);
     remap.assign(m.positions.size(), kNoTriangle);
-    needed.assign(m.positions.size(), 0);
     neededList.clear();
     survivors.clear();
 
-    // Cull first (outcodes, then back faces), and list the vertices the survivors read: only
-    // those get the second pass of the vertex stage, all at once, in vectors.
+    // Cull first (outcodes, then back faces), and give each vertex the survivors read a slot in
+    // the batch's vertex arrays, in the order of first use: only those get the second pass of the
+    // vertex stage, all at once, in vectors, written straight into their slots.
+    const std::uint32_t base = std::uint32_t(screen.size());
     const float outward = prep.det < 0 ? -1.0f : 1.0f;  // a mirroring transform flips the winding
     const std::size_t nt = m.triangleCount();
+    const TransformedVertex* tv = transformed.data();
     for (std::size_t k = 0; k < nt; ++k) {
         const std::uint32_t* idx = &m.indices[3 * k];
         if (outcodes[idx[0]] & outcodes[idx[1]] & outcodes[idx[2]]) continue;
         if (m.closed) {
-            const glm::vec3 w0 = objectVertices[idx[0]].var.world;
-            const glm::vec3 face = glm::cross(objectVertices[idx[1]].var.world - w0,
-                                              objectVertices[idx[2]].var.world - w0) * outward;
+            const glm::vec3 w0 = tv[idx[0]].world;
+            const glm::vec3 face = glm::cross(tv[idx[1]].world - w0, tv[idx[2]].world - w0) * outward;
             if (glm::dot(face, eye - w0) <= 0) continue;
         }
         survivors.push_back(std::uint32_t(k));
         for (int i = 0; i < 3; ++i)
-            if (!needed[idx[i]]) {
-                needed[idx[i]] = 1;
+            if (remap[idx[i]] == kNoTriangle) {
+                remap[idx[i]] = base + std::uint32_t(neededList.size());
                 neededList.push_back(idx[i]);
             }
     }
-    VertexShading(fc, o, m, st).shadeList(neededList.data(), neededList.size(), objectVertices.data());
+    screen.resize(base + neededList.size());
+    varyings.resize(base + neededList.size());
+    VertexShading(fc, o, m, st).shadeList(neededList.data(), neededList.size(), tv, varyings.data() + base,
+                                          screen.data() + base);
 
     // Primitive stage: per-triangle terms, clip, emit.
     for (const std::uint32_t k : survivors) {
         const std::uint32_t idx[3] = {m.indices[3 * k], m.indices[3 * k + 1], m.indices[3 * k + 2]};
         const unsigned c0 = outcodes[idx[0]], c1 = outcodes[idx[1]], c2 = outcodes[idx[2]];
-        const ClipVertex* cv[3] = {&objectVertices[idx[0]], &objectVertices[idx[1]], &objectVertices[idx[2]]};
-        const glm::vec3 w0 = cv[0]->var.world;
+        const glm::vec3 w[3] = {tv[idx[0]].world, tv[idx[1]].world, tv[idx[2]].world};
 
         LightTerms flat{glm::vec3(0), glm::vec3(0)};
         if (rs.shading == Shading::Flat) {
-            const glm::vec3 face = glm::cross(cv[1]->var.world - w0, cv[2]->var.world - w0) * outward;
-            const glm::vec3 centroid = (w0 + cv[1]->var.world + cv[2]->var.world) / 3.0f;
+            const glm::vec3 face = glm::cross(w[1] - w[0], w[2] - w[0]) * outward;
+            const glm::vec3 centroid = (w[0] + w[1] + w[2]) / 3.0f;
             glm::vec3 n = glm::normalize(face) * (st.backSide ? -1.0f : 1.0f);
             if (bumpNoise) {
-                const glm::vec3 po = (cv[0]->var.object + cv[1]->var.object + cv[2]->var.object) / 3.0f;
+                const glm::vec3 po = (m.positions[idx[0]] + m.positions[idx[1]] + m.positions[idx[2]]) / 3.0f;
                 n = perturbNormal(n, st.normalFromObject * bumpGradient(po, o.bump.frequency), o.bump.amplitude);
             }
             flat = blinnPhong(fc.light, o.material, centroid, n);
         }
 
-        glm::vec2 uv[3] = {cv[0]->var.uv, cv[1]->var.uv, cv[2]->var.uv};
+        glm::vec2 uv[3] = {m.uvs[idx[0]], m.uvs[idx[1]], m.uvs[idx[2]]};
         if (prep.kind == TexKind::TriangleUv) {
-            const glm::vec3 p[3] = {cv[0]->var.object, cv[1]->var.object, cv[2]->var.object};
+            const glm::vec3 p[3] = {m.positions[idx[0]], m.positions[idx[1]], m.positions[idx[2]]};
             triangleTexcoords(o.texture, p, uv);
         }
 
+        const std::uint32_t g[3] = {remap[idx[0]], remap[idx[1]], remap[idx[2]]};
         if ((c0 | c1 | c2) == 0) {
-            std::uint32_t g[3];
-            for (int i = 0; i < 3; ++i) {
-                if (remap[idx[i]] == kNoTriangle) remap[idx[i]] = addVertex(fc, *cv[i]);
-                g[i] = remap[idx[i]];
-            }
             queueTriangle(fc, g, uv, flat, prep.state);
             continue;
         }
         // Crosses a clip plane: clip a copy that carries this triangle's texture coordinates.
-        ClipVertex local[3] = {*cv[0], *cv[1], *cv[2]};
-        for (int i = 0; i < 3; ++i) local[i].var.uv = uv[i];
+        ClipVertex local[3];
+        for (int i = 0; i < 3; ++i) {
+            local[i].clip = tv[idx[i]].clip;
+            local[i].var = varyings[g[i]];
+            local[i].var.uv = uv[i];
+        }
         const ClipVertex* in[3] = {&local[0], &local[1], &local[2]};
         ClipVertex poly[kMaxClipVertices];
         const int n = clipTriangle(in, c0 | c1 | c2, poly);
@@ -249,9 +249,9 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
         const std::uint32_t first = std::uint32_t(screen.size());
         for (int i = 0; i < n; ++i) addVertex(fc, poly[i]);
         for (int i = 1; i + 1 < n; ++i) {
-            std::uint32_t g[3] = {first, first + std::uint32_t(i), first + std::uint32_t(i + 1)};
+            std::uint32_t pg[3] = {first, first + std::uint32_t(i), first + std::uint32_t(i + 1)};
             glm::vec2 puv[3] = {poly[0].var.uv, poly[i].var.uv, poly[i + 1].var.uv};
-            queueTriangle(fc, g, puv, flat, prep.state);
+            queueTriangle(fc, pg, puv, flat, prep.state);
         }
     }
     flushTriangles(fc);

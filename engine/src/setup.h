@@ -49,8 +49,10 @@ struct BinView {
 // line, or a push_back in one batch would evict the next batch's vector headers from the other
 // core (on cube50 the geometry stage took as long on two threads as on one).
 struct alignas(64) Batch {
-    std::vector<ScreenVertex> screen;
-    std::vector<Varyings> varyings;
+    // The vertices the batch's triangles read. The vertex stage resizes these by a whole
+    // object's surviving vertices and writes each slot (resize() leaves them uninitialised).
+    std::vector<ScreenVertex, NoInitAllocator<ScreenVertex>> screen;
+    std::vector<Varyings, NoInitAllocator<Varyings>> varyings;
     std::vector<Triangle> triangles;
     std::vector<TriangleTexcoords> texcoords;  // by triangle index; only where a draw reads them
     std::vector<TriangleFlat> flats;           // the same, for flat shading
@@ -63,11 +65,10 @@ struct alignas(64) Batch {
     std::vector<std::uint32_t> binIds;
     std::vector<std::uint32_t> binCursor;   // scratch for finishBins
     // Scratch for one object at a time.
-    std::vector<ClipVertex> objectVertices;
+    std::vector<TransformedVertex> transformed;
     std::vector<unsigned> outcodes;
-    std::vector<std::uint32_t> remap;
-    std::vector<std::uint8_t> needed;       // a surviving triangle reads the vertex
-    std::vector<std::uint32_t> neededList;  // those vertices, for vertex stage pass 2
+    std::vector<std::uint32_t> remap;       // mesh vertex -> its slot in screen and varyings
+    std::vector<std::uint32_t> neededList;  // the vertices surviving triangles read, by slot
     std::vector<std::uint32_t> survivors;   // the object's triangles left after culling
 
     void reset(std::size_t tiles);
@@ -79,7 +80,7 @@ struct alignas(64) Batch {
     // Vertex stage, then primitive assembly and setup for every triangle of the object.
     void drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st);
 
-    // Perspective divide and viewport; returns the new screen vertex's index.
+    // Perspective divide and viewport of a vertex made by clipping; returns its index.
     std::uint32_t addVertex(const FrameConstants& fc, const ClipVertex& v);
     // Snaps, orients clockwise, sets up edges, depth plane and barycentric gradients, and bins.
     // g are screen-vertex indices, uv the triangle's texture coordinates (both may be reordered).

@@ -26,7 +26,7 @@ glm::vec3 vertexRandom(glm::vec3 p, std::uint32_t seed) {
 }
 
 void transformPositions(const FrameConstants& fc, const Mesh& m, const glm::mat4& worldFromObj,
-                        std::vector<ClipVertex>& out, std::vector<unsigned>& outcodes) {
+                        std::vector<TransformedVertex>& out, std::vector<unsigned>& outcodes) {
     const std::size_t nv = m.positions.size();
     out.resize(nv);
     outcodes.resize(nv);
@@ -40,33 +40,37 @@ VertexShading::VertexShading(const FrameConstants& fc, const Object& o, const Me
       bumpRandom_(o.bump.amplitude > 0 && o.bump.mode == BumpMode::VertexRandom),
       gouraud_(fc.settings->shading == Shading::Gouraud) {}
 
-void VertexShading::operator()(std::size_t i, ClipVertex& v) const {
+void VertexShading::operator()(std::size_t i, const TransformedVertex& tv, Varyings& var, ScreenVertex& screen) const {
     const glm::vec3 p = m_.positions[i];
     glm::vec3 n = m_.normals[i];
     if (bumpRandom_) n = glm::normalize(n + o_.bump.amplitude * vertexRandom(p, o_.bump.seed));
-    v.var.normal = glm::normalize(st_.normalFromObject * n) * (st_.backSide ? -1.0f : 1.0f);
+    var.world = tv.world;
+    var.normal = glm::normalize(st_.normalFromObject * n) * (st_.backSide ? -1.0f : 1.0f);
     if (bumpNoise_)
-        v.var.normal = perturbNormal(v.var.normal, st_.normalFromObject * bumpGradient(p, o_.bump.frequency),
-                                     o_.bump.amplitude);
-    v.var.object = p;
-    v.var.uv = m_.uvs[i];
+        var.normal = perturbNormal(var.normal, st_.normalFromObject * bumpGradient(p, o_.bump.frequency),
+                                   o_.bump.amplitude);
+    var.object = p;
+    var.uv = m_.uvs[i];
     if (gouraud_) {
-        const LightTerms lt = blinnPhong(fc_.light, o_.material, v.var.world, v.var.normal);
-        v.var.diffuse = lt.diffuse;
-        v.var.specular = lt.specular;
+        const LightTerms lt = blinnPhong(fc_.light, o_.material, var.world, var.normal);
+        var.diffuse = lt.diffuse;
+        var.specular = lt.specular;
     } else {
-        v.var.diffuse = v.var.specular = glm::vec3(0);
+        var.diffuse = var.specular = glm::vec3(0);
     }
+    screen = toScreen(fc_, tv.clip);
 }
 
-void VertexShading::shadeList(const std::uint32_t* list, std::size_t n, ClipVertex* out) const {
+void VertexShading::shadeList(const std::uint32_t* list, std::size_t n, const TransformedVertex* tv, Varyings* var,
+                              ScreenVertex* screen) const {
     if (bumpNoise_ || bumpRandom_) {
-        for (std::size_t k = 0; k < n; ++k) (*this)(list[k], out[list[k]]);
+        for (std::size_t k = 0; k < n; ++k) (*this)(list[k], tv[list[k]], var[k], screen[k]);
         return;
     }
     const VertexShadeInputs in{m_.positions.data(), m_.normals.data(), m_.uvs.data(), st_.normalFromObject,
-                               st_.backSide ? -1.0f : 1.0f, gouraud_, fc_.light, o_.material};
-    shadeVerticesSimd(in, list, n, out);
+                               st_.backSide ? -1.0f : 1.0f, gouraud_, fc_.light, o_.material,
+                               float(fc_.width), float(fc_.height)};
+    shadeVerticesSimd(in, list, n, tv, var, screen);
 }
 
 }  // namespace texview

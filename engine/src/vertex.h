@@ -18,18 +18,21 @@ glm::vec3 vertexRandom(glm::vec3 p, std::uint32_t seed);
 // 1. transformPositions, every vertex: clip and world position and the clip outcode, all that
 //    culling reads. out and outcodes are resized to the mesh's vertex count.
 // 2. VertexShading, only the vertices of triangles that survive culling: the shading normal
-//    (with the bump), the texture coordinates and, for Gouraud, the lighting.
+//    (with the bump), the texture coordinates, for Gouraud the lighting, and the screen position,
+//    written straight into the slots of the batch's vertex arrays that the vertex is given.
 void transformPositions(const FrameConstants& fc, const Mesh& m, const glm::mat4& worldFromObj,
-                        std::vector<ClipVertex>& out, std::vector<unsigned>& outcodes);
+                        std::vector<TransformedVertex>& out, std::vector<unsigned>& outcodes);
 
 class VertexShading {
 public:
     VertexShading(const FrameConstants& fc, const Object& o, const Mesh& m, const DrawState& st);
-    // Completes out[i]'s varyings; its clip and world position are already set.
-    void operator()(std::size_t i, ClipVertex& v) const;
-    // The same for the vertices list[0..n) of out: in vectors (vertex_simd.h) unless the draw
-    // has a bump at the vertices.
-    void shadeList(const std::uint32_t* list, std::size_t n, ClipVertex* out) const;
+    // Mesh vertex i, transformed to tv: its varyings and its screen position (toScreen; not
+    // meaningful for a vertex outside the frustum, which only clipped triangles read).
+    void operator()(std::size_t i, const TransformedVertex& tv, Varyings& var, ScreenVertex& screen) const;
+    // The same for the vertices list[0..n), into var[k] and screen[k] for vertex list[k]: in
+    // vectors (vertex_simd.h) unless the draw has a bump at the vertices.
+    void shadeList(const std::uint32_t* list, std::size_t n, const TransformedVertex* tv, Varyings* var,
+                   ScreenVertex* screen) const;
 
 private:
     const FrameConstants& fc_;

@@ -1,5 +1,5 @@
 // The vertex stage in vectors (vertex_simd.h). Vertices are read and written lane by lane (the
-// mesh and the clip vertices are arrays of structures); the arithmetic runs in vectors.
+// mesh and the batch's vertex arrays are arrays of structures); the arithmetic runs in vectors.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "vertex_simd.cpp"
 #include <hwy/foreach_target.h>  // must come before highway.h
@@ -28,7 +28,7 @@ struct Affine {
 };
 
 void transformPositionsT(const glm::mat4& clipFromObject, const glm::mat4& worldFromObject, const glm::vec3* positions,
-                         std::size_t n, ClipVertex* out, unsigned* outcodes) {
+                         std::size_t n, TransformedVertex* out, unsigned* outcodes) {
     const D d;
     const DI di;
     const std::size_t lanes = hn::Lanes(d);
@@ -65,30 +65,35 @@ void transformPositionsT(const glm::mat4& clipFromObject, const glm::mat4& world
         hn::Store(world.row(2, px, py, pz), d, w[2]);
         hn::Store(code, di, codes);
         for (std::size_t j = 0; j < count; ++j) {
-            ClipVertex& v = out[i + j];
+            TransformedVertex& v = out[i + j];
             v.clip = {c[0][j], c[1][j], c[2][j], c[3][j]};
-            v.var.world = {w[0][j], w[1][j], w[2][j]};
+            v.world = {w[0][j], w[1][j], w[2][j]};
             outcodes[i + j] = unsigned(codes[j]);
         }
     }
 }
 
-void shadeVerticesT(const VertexShadeInputs& in, const std::uint32_t* list, std::size_t n, ClipVertex* out) {
+void shadeVerticesT(const VertexShadeInputs& in, const std::uint32_t* list, std::size_t n, const TransformedVertex* tv,
+                    Varyings* var, ScreenVertex* screen) {
     const D d;
     const std::size_t lanes = hn::Lanes(d);
     const glm::mat3& m = in.normalFromObject;
     V nm[3][3];
     for (int col = 0; col < 3; ++col)
         for (int r = 0; r < 3; ++r) nm[col][r] = hn::Set(d, m[col][r]);
-    const V side = hn::Set(d, in.side);
-    HWY_ALIGN float a[9][kMaxLanes];  // object normal, then world position, in; normal, D, S out
+    const V side = hn::Set(d, in.side), half = hn::Set(d, 0.5f), one = hn::Set(d, 1.0f);
+    const V width = hn::Set(d, in.width), height = hn::Set(d, in.height);
+    // In: object normal, world position, clip x y z w. Out: normal, D, S, screen x y z 1/w.
+    HWY_ALIGN float a[13][kMaxLanes];
     for (std::size_t k = 0; k < n; k += lanes) {
         const std::size_t count = std::min(lanes, n - k);
         for (std::size_t j = 0; j < lanes; ++j) {
             const std::uint32_t i = list[k + std::min(j, count - 1)];  // spare lanes repeat the last
-            const glm::vec3 nrm = in.normals[i], p = out[i].var.world;
+            const glm::vec3 nrm = in.normals[i], p = tv[i].world;
+            const glm::vec4 c = tv[i].clip;
             a[0][j] = nrm.x, a[1][j] = nrm.y, a[2][j] = nrm.z;
             a[3][j] = p.x, a[4][j] = p.y, a[5][j] = p.z;
+            a[6][j] = c.x, a[7][j] = c.y, a[8][j] = c.z, a[9][j] = c.w;
         }
         const V nx = hn::Load(d, a[0]), ny = hn::Load(d, a[1]), nz = hn::Load(d, a[2]);
         // glm::normalize(normalFromObject * n) * side, mat3 * vec3 being (m0 x + m1 y) + m2 z.
@@ -102,6 +107,14 @@ void shadeVerticesT(const VertexShadeInputs& in, const std::uint32_t* list, std:
             const V3 p = {hn::Load(d, a[3]), hn::Load(d, a[4]), hn::Load(d, a[5])};
             blinnPhong<Arith::Exact>(d, in.light, in.material, p, normal, diffuse, specular);
         }
+        // toScreen (pipeline.h): invW = 1 / w, ndc = clip * invW, then the viewport.
+        const V invW = hn::Div(one, hn::Load(d, a[9]));
+        const V ndcX = hn::Mul(hn::Load(d, a[6]), invW), ndcY = hn::Mul(hn::Load(d, a[7]), invW);
+        const V ndcZ = hn::Mul(hn::Load(d, a[8]), invW);
+        hn::Store(hn::Mul(hn::Add(hn::Mul(ndcX, half), half), width), d, a[9]);
+        hn::Store(hn::Mul(hn::Sub(half, hn::Mul(ndcY, half)), height), d, a[10]);
+        hn::Store(hn::Add(hn::Mul(ndcZ, half), half), d, a[11]);
+        hn::Store(invW, d, a[12]);
         hn::Store(normal.x, d, a[0]);
         hn::Store(normal.y, d, a[1]);
         hn::Store(normal.z, d, a[2]);
@@ -113,12 +126,14 @@ void shadeVerticesT(const VertexShadeInputs& in, const std::uint32_t* list, std:
         hn::Store(specular.z, d, a[8]);
         for (std::size_t j = 0; j < count; ++j) {
             const std::uint32_t i = list[k + j];
-            Varyings& v = out[i].var;
+            Varyings& v = var[k + j];
+            v.world = tv[i].world;
             v.normal = {a[0][j], a[1][j], a[2][j]};
             v.object = in.positions[i];
             v.uv = in.uvs[i];
             v.diffuse = {a[3][j], a[4][j], a[5][j]};
             v.specular = {a[6][j], a[7][j], a[8][j]};
+            screen[k + j] = {a[9][j], a[10][j], a[11][j], a[12][j]};
         }
     }
 }
@@ -134,12 +149,13 @@ HWY_EXPORT(transformPositionsT);
 HWY_EXPORT(shadeVerticesT);
 
 void transformPositionsSimd(const glm::mat4& clipFromObject, const glm::mat4& worldFromObject,
-                            const glm::vec3* positions, std::size_t n, ClipVertex* out, unsigned* outcodes) {
+                            const glm::vec3* positions, std::size_t n, TransformedVertex* out, unsigned* outcodes) {
     HWY_DYNAMIC_DISPATCH(transformPositionsT)(clipFromObject, worldFromObject, positions, n, out, outcodes);
 }
 
-void shadeVerticesSimd(const VertexShadeInputs& in, const std::uint32_t* list, std::size_t n, ClipVertex* out) {
-    HWY_DYNAMIC_DISPATCH(shadeVerticesT)(in, list, n, out);
+void shadeVerticesSimd(const VertexShadeInputs& in, const std::uint32_t* list, std::size_t n,
+                       const TransformedVertex* tv, Varyings* var, ScreenVertex* screen) {
+    HWY_DYNAMIC_DISPATCH(shadeVerticesT)(in, list, n, tv, var, screen);
 }
 
 }  // namespace texview

@@ -12,7 +12,7 @@ namespace texview {
 
 // transformPositions for positions[0..n): clip and world position and the clip outcode.
 void transformPositionsSimd(const glm::mat4& clipFromObject, const glm::mat4& worldFromObject,
-                            const glm::vec3* positions, std::size_t n, ClipVertex* out, unsigned* outcodes);
+                            const glm::vec3* positions, std::size_t n, TransformedVertex* out, unsigned* outcodes);
 
 // What VertexShading reads for a draw without a bump at the vertices.
 struct VertexShadeInputs {
@@ -24,9 +24,12 @@ struct VertexShadeInputs {
     bool gouraud;
     LightingContext light;
     Material material;
+    float width, height;           // the viewport, for the screen positions
 };
 
-// VertexShading for the vertices list[0..n) of out, whose world positions are set.
-void shadeVerticesSimd(const VertexShadeInputs& in, const std::uint32_t* list, std::size_t n, ClipVertex* out);
+// VertexShading for the vertices list[0..n), transformed to tv: into var[k] and screen[k] for
+// vertex list[k].
+void shadeVerticesSimd(const VertexShadeInputs& in, const std::uint32_t* list, std::size_t n,
+                       const TransformedVertex* tv, Varyings* var, ScreenVertex* screen);
 
 }  // namespace texview
