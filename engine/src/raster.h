@@ -26,14 +26,15 @@ inline std::int64_t orientation(glm::i64vec2 a, glm::i64vec2 b, glm::i64vec2 c) 
 
 struct RasterTriangle {
     RasterTriangle() {}  // made without zeroing: setupRasterTriangle writes every field it keeps
-    std::int32_t minX, minY, maxX, maxY;  // pixel bounding box, inclusive, inside the viewport
     // Edge i, opposite vertex i: E = a*X + b*Y + c at fixed-point pixel centres, >= 0 inside,
     // already biased by -1 on edges that are not top or left. a and b are vertex differences
     // (at most 25 bits inside the clip guard band at the largest viewport) and are evaluated in
     // 64 bits; stored in 32, the record is 80 bytes instead of 104 (setup writes one for every
-    // triangle, the rasterizer reads it back from memory).
-    std::int32_t a[3], b[3];
+    // triangle, the rasterizer reads it back from memory). The 64-bit c come first, and the
+    // 32-bit fields after them in one run, so that setup_simd.cpp writes the record in chunks.
     std::int64_t c[3];
+    std::int32_t minX, minY, maxX, maxY;  // pixel bounding box, inclusive, inside the viewport
+    std::int32_t a[3], b[3];
     float zx, zy, zc;                      // window depth z = zx*(x+0.5) + (zy*(y+0.5) + zc), in that order
 };
 static_assert(sizeof(RasterTriangle) == 80, "the raster record is written and read once per triangle: keep it small");

@@ -96,14 +96,20 @@ void Batch::emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2
     tf.diffuse = flat.diffuse;
     tf.specular = flat.specular;
 
-    binTriangle(fc, rt);
+    binTriangle(fc, rt, std::uint32_t(id));
 }
 
-void Batch::binTriangle(const FrameConstants& fc, const RasterTriangle& rt) {
-    const std::uint32_t id = std::uint32_t(triangles.size() - 1);
+void Batch::binTriangle(const FrameConstants& fc, const RasterTriangle& rt, std::uint32_t id) {
     for (int ty = rt.minY / kTileSize; ty <= rt.maxY / kTileSize; ++ty)
         for (int tx = rt.minX / kTileSize; tx <= rt.maxX / kTileSize; ++tx)
             binEntries.push_back(std::uint64_t(std::size_t(ty) * fc.tilesX + tx) << 32 | id);
+}
+
+void SetupQueue::padTail() {
+    for (int j = count; j % kSetupPad != 0; ++j) {
+        for (int i = 0; i < 3; ++i) g[i][j] = g[i][count - 1], u[i][j] = u[i][count - 1], v[i][j] = v[i][count - 1];
+        state[j] = state[count - 1];
+    }
 }
 
 void Batch::queueTriangle(const FrameConstants& fc, const std::uint32_t g[3], const glm::vec2 uv[3],
@@ -114,8 +120,8 @@ void Batch::queueTriangle(const FrameConstants& fc, const std::uint32_t g[3], co
         queue_.u[i][j] = uv[i].x;
         queue_.v[i][j] = uv[i].y;
     }
+    queue_.state[j] = state;
     queuedFlat_[j] = flat;
-    queuedState_[j] = state;
     if (queue_.count == kSetupQueue) flushTriangles(fc);
 }
 
@@ -127,43 +133,28 @@ void Batch::readsSideRecords(bool texcoords, bool flat) {
 
 void Batch::flushTriangles(const FrameConstants& fc) {
     if (queue_.count == 0) return;
-    const SetupResults& r = results_;
-    setupTrianglesSimd(screen.data(), queue_, fc.width, fc.height, results_);
-    for (int j = 0; j < queue_.count; ++j) {
-        if (!r.valid[j]) continue;
-        RasterTriangle& rt = rasterTriangles.emplace_back();
-        rt.minX = r.minX[j], rt.minY = r.minY[j], rt.maxX = r.maxX[j], rt.maxY = r.maxY[j];
-        for (int i = 0; i < 3; ++i) {
-            rt.a[i] = r.a[i][j];
-            rt.b[i] = r.b[i][j];
-            rt.c[i] = std::int64_t(r.c[i][j]);
+    queue_.padTail();
+    // Room for every queued triangle's records, written by setup in place, then cut to those kept.
+    const std::size_t base = triangles.size(), room = base + std::size_t(queue_.count);
+    triangles.resize(room);
+    rasterTriangles.resize(room);
+    if (queueTexcoords_) texcoords.resize(room);
+    const int kept = setupTrianglesSimd(screen.data(), queue_, fc.width, fc.height,
+                                        {rasterTriangles.data() + base, triangles.data() + base,
+                                         queueTexcoords_ ? texcoords.data() + base : nullptr, kept_});
+    const std::size_t end = base + std::size_t(kept);
+    triangles.resize(end);
+    rasterTriangles.resize(end);
+    if (queueTexcoords_) texcoords.resize(end);
+    if (queueFlat_) {
+        flats.resize(end);
+        for (int n = 0; n < kept; ++n) {
+            TriangleFlat& tf = flats[base + std::size_t(n)];
+            tf.diffuse = queuedFlat_[kept_[n]].diffuse;
+            tf.specular = queuedFlat_[kept_[n]].specular;
         }
-        rt.zx = r.zx[j], rt.zy = r.zy[j], rt.zc = r.zc[j];
-        Triangle& t = triangles.emplace_back();
-        const int i1 = r.swapped[j] ? 2 : 1, i2 = 3 - i1;
-        const int order[3] = {0, i1, i2};
-        for (int i = 0; i < 3; ++i) {
-            t.v[i] = queue_.g[order[i]][j];
-            t.invW[i] = r.invW[i][j];
-        }
-        t.state = queuedState_[j];
-        t.x0 = r.x0[j], t.y0 = r.y0[j];
-        t.l1x = r.l1x[j], t.l1y = r.l1y[j], t.l2x = r.l2x[j], t.l2y = r.l2y[j];
-        t.qx = r.qx[j], t.qy = r.qy[j];
-        const std::size_t id = triangles.size() - 1;
-        if (queueTexcoords_) {
-            TriangleTexcoords& tc = sideRecord(texcoords, id);
-            for (int i = 0; i < 3; ++i) tc.uv[i] = {queue_.u[order[i]][j], queue_.v[order[i]][j]};
-            tc.uvOverWdx = {r.uvdx[0][j], r.uvdx[1][j]};
-            tc.uvOverWdy = {r.uvdy[0][j], r.uvdy[1][j]};
-        }
-        if (queueFlat_) {
-            TriangleFlat& tf = sideRecord(flats, id);
-            tf.diffuse = queuedFlat_[j].diffuse;
-            tf.specular = queuedFlat_[j].specular;
-        }
-        binTriangle(fc, rt);
     }
+    for (std::size_t id = base; id < end; ++id) binTriangle(fc, rasterTriangles[id], std::uint32_t(id));
     queue_.count = 0;
 }
 

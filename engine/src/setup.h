@@ -105,12 +105,11 @@ private:
         return records[id];
     }
     bool queueTexcoords_ = true, queueFlat_ = true;
-    // Stores a set-up triangle and bins it.
-    void binTriangle(const FrameConstants& fc, const RasterTriangle& rt);
+    // Bins set-up triangle `id`.
+    void binTriangle(const FrameConstants& fc, const RasterTriangle& rt, std::uint32_t id);
     SetupQueue queue_;
     LightTerms queuedFlat_[kSetupQueue];
-    std::uint32_t queuedState_[kSetupQueue];
-    SetupResults results_;
+    std::uint8_t kept_[kSetupQueue];
 };
 
 }  // namespace texview

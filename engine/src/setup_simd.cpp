@@ -9,6 +9,8 @@
 #include "setup_simd.h"
 
 #include <algorithm>
+#include <cstddef>
+#include <cstring>
 
 HWY_BEFORE_NAMESPACE();
 namespace texview {
@@ -18,38 +20,47 @@ namespace hn = hwy::HWY_NAMESPACE;
 using DD = hn::ScalableTag<double>;
 using DF = hn::Rebind<float, DD>;         // as many floats as doubles
 using DI = hn::Rebind<std::int32_t, DD>;
+using DU = hn::Rebind<std::uint32_t, DD>;
+using DL = hn::Rebind<std::int64_t, DD>;
 using VD = hn::Vec<DD>;
 using VF = hn::Vec<DF>;
 using VI = hn::Vec<DI>;
+using VL = hn::Vec<DL>;
 
 constexpr int kMaxLanes = 8;  // AVX-512 doubles
+static_assert(kMaxLanes == kSetupPad, "the queue is padded for the widest target");
 
-void setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width, int height, SetupResults& r) {
+// The chunks the records are written in, each a run of fields without gaps.
+static_assert(offsetof(RasterTriangle, minX) == 24 && offsetof(RasterTriangle, a) == 40 &&
+              offsetof(RasterTriangle, b) == 52 && offsetof(RasterTriangle, zx) == 64 &&
+              offsetof(RasterTriangle, zc) == 72, "RasterTriangle: c, then the 32-bit fields in one run");
+static_assert(offsetof(Triangle, invW) == 16 && offsetof(Triangle, y0) == 32 && offsetof(Triangle, l2y) == 48 &&
+              offsetof(Triangle, qy) == 56, "Triangle: 15 fields in one run");
+static_assert(sizeof(TriangleTexcoords) == 40, "TriangleTexcoords: 10 floats");
+
+int setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width, int height, const SetupOutput& out) {
     const DD dd;
     const DF df;
     const DI di;
+    const DU du;
+    const DL dl;
     const int lanes = int(hn::Lanes(dd));
     const VF sub = hn::Set(df, float(kSubpixelOne));
     const VD subD = hn::Set(dd, double(kSubpixelOne));
     const VI zeroI = hn::Zero(di);
     const VD zeroD = hn::Zero(dd);
+    int kept = 0;
     for (int k = 0; k < q.count; k += lanes) {
-        // Spare lanes repeat the last triangle; their results are never read.
-        HWY_ALIGN float sx[3][kMaxLanes], sy[3][kMaxLanes], sz[3][kMaxLanes], sw[3][kMaxLanes];
-        HWY_ALIGN float su[3][kMaxLanes], sv[3][kMaxLanes];
-        for (int j = 0; j < lanes; ++j) {
-            const int t = std::min(k + j, q.count - 1);
-            for (int i = 0; i < 3; ++i) {
-                const ScreenVertex& s = screen[q.g[i][t]];
-                sx[i][j] = s.x, sy[i][j] = s.y, sz[i][j] = s.z, sw[i][j] = s.invW;
-                su[i][j] = q.u[i][t], sv[i][j] = q.v[i][t];
-            }
-        }
+        // The lanes' vertices: each 16-byte screen vertex copied whole, then deinterleaved.
+        HWY_ALIGN float sv4[3][4 * kMaxLanes];
+        VI g[3];
         VF x[3], y[3], z[3], w[3], u[3], v[3];
         VI px[3], py[3];
         for (int i = 0; i < 3; ++i) {
-            x[i] = hn::Load(df, sx[i]), y[i] = hn::Load(df, sy[i]), z[i] = hn::Load(df, sz[i]);
-            w[i] = hn::Load(df, sw[i]), u[i] = hn::Load(df, su[i]), v[i] = hn::Load(df, sv[i]);
+            for (int j = 0; j < lanes; ++j) std::memcpy(sv4[i] + 4 * j, &screen[q.g[i][k + j]], sizeof(ScreenVertex));
+            hn::LoadInterleaved4(df, sv4[i], x[i], y[i], z[i], w[i]);
+            g[i] = hn::BitCast(di, hn::LoadU(du, q.g[i] + k));
+            u[i] = hn::LoadU(df, q.u[i] + k), v[i] = hn::LoadU(df, q.v[i] + k);
             // toFixed: lrintf(x * 256), round to nearest even.
             px[i] = hn::NearestInt(hn::Mul(x[i], sub));
             py[i] = hn::NearestInt(hn::Mul(y[i], sub));
@@ -73,7 +84,7 @@ void setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width,
         };
         swap(swapF, x[1], x[2]), swap(swapF, y[1], y[2]), swap(swapF, z[1], z[2]), swap(swapF, w[1], w[2]);
         swap(swapF, u[1], u[2]), swap(swapF, v[1], v[2]);
-        swap(swapI, px[1], px[2]), swap(swapI, py[1], py[2]);
+        swap(swapI, px[1], px[2]), swap(swapI, py[1], py[2]), swap(swapI, g[1], g[2]);
         swap(swapD, fx[1], fx[2]), swap(swapD, fy[1], fy[2]);
         auto valid = maskI(hn::Ne(area, zeroD));
 
@@ -86,20 +97,20 @@ void setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width,
         const VI maxX = hn::Min(hn::Set(di, width - 1), hi(hn::Max(hn::Max(px[0], px[1]), px[2])));
         const VI maxY = hn::Min(hn::Set(di, height - 1), hi(hn::Max(hn::Max(py[0], py[1]), py[2])));
         valid = hn::And(valid, hn::And(hn::Not(hn::Gt(minX, maxX)), hn::Not(hn::Gt(minY, maxY))));
-        hn::StoreU(minX, di, r.minX + k), hn::StoreU(minY, di, r.minY + k);
-        hn::StoreU(maxX, di, r.maxX + k), hn::StoreU(maxY, di, r.maxY + k);
 
         // Edge i, opposite vertex i: a = -dy, b = dx, c = dy * a.x - dx * a.y, less 1 unless the
         // edge is top or left.
+        VI ea[3], eb[3];
+        VL ec[3];
         for (int i = 0; i < 3; ++i) {
             const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
             const VI dx = hn::Sub(px[i2], px[i1]), dy = hn::Sub(py[i2], py[i1]);
-            hn::StoreU(hn::Neg(dy), di, r.a[i] + k);
-            hn::StoreU(dx, di, r.b[i] + k);
+            ea[i] = hn::Neg(dy);
+            eb[i] = dx;
             const VD c = hn::Sub(hn::Mul(toD(dy), fx[i1]), hn::Mul(toD(dx), fy[i1]));
             const auto topLeft = hn::Or(hn::And(hn::Eq(dy, zeroI), hn::Gt(dx, zeroI)), hn::Lt(dy, zeroI));
             const VD bias = hn::PromoteTo(dd, hn::IfThenZeroElse(topLeft, hn::Set(di, 1)));
-            hn::StoreU(hn::Sub(c, bias), dd, r.c[i] + k);
+            ec[i] = hn::ConvertTo(dl, hn::Sub(c, bias));  // an integer, exact
         }
 
         // The depth plane through the snapped vertices, in pixel units, in double.
@@ -111,9 +122,8 @@ void setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width,
         const VD dz1 = hn::Sub(hn::PromoteTo(dd, z[1]), z0), dz2 = hn::Sub(hn::PromoteTo(dd, z[2]), z0);
         const VD zx = hn::Div(hn::Sub(hn::Mul(dz1, y2), hn::Mul(dz2, y1)), det);
         const VD zy = hn::Div(hn::Sub(hn::Mul(dz2, x1), hn::Mul(dz1, x2)), det);
-        hn::StoreU(hn::DemoteTo(df, zx), df, r.zx + k);
-        hn::StoreU(hn::DemoteTo(df, zy), df, r.zy + k);
-        hn::StoreU(hn::DemoteTo(df, hn::Sub(hn::Sub(z0, hn::Mul(zx, x0)), hn::Mul(zy, y0))), df, r.zc + k);
+        const VF zxF = hn::DemoteTo(df, zx), zyF = hn::DemoteTo(df, zy);
+        const VF zcF = hn::DemoteTo(df, hn::Sub(hn::Sub(z0, hn::Mul(zx, x0)), hn::Mul(zy, y0)));
 
         // Barycentric gradients from the unsnapped positions, in double.
         const VD sx0 = hn::PromoteTo(dd, x[0]), sy0 = hn::PromoteTo(dd, y[0]);
@@ -124,24 +134,65 @@ void setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width,
         const VD invDet = hn::Div(hn::Set(dd, 1.0), det2);
         const VF l1x = hn::DemoteTo(df, hn::Mul(d2y, invDet)), l1y = hn::DemoteTo(df, hn::Mul(hn::Neg(d2x), invDet));
         const VF l2x = hn::DemoteTo(df, hn::Mul(hn::Neg(d1y), invDet)), l2y = hn::DemoteTo(df, hn::Mul(d1x, invDet));
-        hn::StoreU(x[0], df, r.x0 + k), hn::StoreU(y[0], df, r.y0 + k);
-        hn::StoreU(l1x, df, r.l1x + k), hn::StoreU(l1y, df, r.l1y + k);
-        hn::StoreU(l2x, df, r.l2x + k), hn::StoreU(l2y, df, r.l2y + k);
-        for (int i = 0; i < 3; ++i) hn::StoreU(w[i], df, r.invW[i] + k);
         const VF iw0 = w[0], diw1 = hn::Sub(w[1], iw0), diw2 = hn::Sub(w[2], iw0);
-        hn::StoreU(hn::Add(hn::Mul(l1x, diw1), hn::Mul(l2x, diw2)), df, r.qx + k);
-        hn::StoreU(hn::Add(hn::Mul(l1y, diw1), hn::Mul(l2y, diw2)), df, r.qy + k);
+        const VF qx = hn::Add(hn::Mul(l1x, diw1), hn::Mul(l2x, diw2));
+        const VF qy = hn::Add(hn::Mul(l1y, diw1), hn::Mul(l2y, diw2));
         const VF iw1 = hn::Add(iw0, diw1), iw2 = hn::Add(iw0, diw2);
         const VF tc[2][3] = {{u[0], u[1], u[2]}, {v[0], v[1], v[2]}};
+        VF uvdx[2], uvdy[2];
         for (int c = 0; c < 2; ++c) {
             const VF e1 = hn::Sub(hn::Mul(tc[c][1], iw1), hn::Mul(tc[c][0], iw0));
             const VF e2 = hn::Sub(hn::Mul(tc[c][2], iw2), hn::Mul(tc[c][0], iw0));
-            hn::StoreU(hn::Add(hn::Mul(e1, l1x), hn::Mul(e2, l2x)), df, r.uvdx[c] + k);
-            hn::StoreU(hn::Add(hn::Mul(e1, l1y), hn::Mul(e2, l2y)), df, r.uvdy[c] + k);
+            uvdx[c] = hn::Add(hn::Mul(e1, l1x), hn::Mul(e2, l2x));
+            uvdy[c] = hn::Add(hn::Mul(e1, l1y), hn::Mul(e2, l2y));
         }
-        hn::StoreU(hn::IfThenElseZero(valid, hn::Set(di, 1)), di, r.valid + k);
-        hn::StoreU(hn::IfThenElseZero(swapI, hn::Set(di, 1)), di, r.swapped + k);
+
+        // The records, lane-major: chunk n of lane j at chunkN + j * (the chunk's lanes).
+        const auto bits = [&](VF a) HWY_ATTR { return hn::BitCast(di, a); };
+        HWY_ALIGN std::int64_t rc[3 * kMaxLanes];
+        HWY_ALIGN std::int32_t r0[4 * kMaxLanes], r1[4 * kMaxLanes], r2[4 * kMaxLanes], rz[kMaxLanes];
+        HWY_ALIGN std::int32_t t0[4 * kMaxLanes], t1[4 * kMaxLanes], t2[4 * kMaxLanes], t3[3 * kMaxLanes];
+        HWY_ALIGN std::int32_t c0[4 * kMaxLanes], c1[4 * kMaxLanes], c2[2 * kMaxLanes];
+        hn::StoreInterleaved3(ec[0], ec[1], ec[2], dl, rc);
+        hn::StoreInterleaved4(minX, minY, maxX, maxY, di, r0);
+        hn::StoreInterleaved4(ea[0], ea[1], ea[2], eb[0], di, r1);
+        hn::StoreInterleaved4(eb[1], eb[2], bits(zxF), bits(zyF), di, r2);
+        hn::StoreU(bits(zcF), di, rz);
+        hn::StoreInterleaved4(g[0], g[1], g[2], hn::BitCast(di, hn::LoadU(du, q.state + k)), di, t0);
+        hn::StoreInterleaved4(bits(w[0]), bits(w[1]), bits(w[2]), bits(x[0]), di, t1);
+        hn::StoreInterleaved4(bits(y[0]), bits(l1x), bits(l1y), bits(l2x), di, t2);
+        hn::StoreInterleaved3(bits(l2y), bits(qx), bits(qy), di, t3);
+        if (out.texcoords) {
+            hn::StoreInterleaved4(bits(u[0]), bits(v[0]), bits(u[1]), bits(v[1]), di, c0);
+            hn::StoreInterleaved4(bits(u[2]), bits(v[2]), bits(uvdx[0]), bits(uvdx[1]), di, c1);
+            hn::StoreInterleaved2(bits(uvdy[0]), bits(uvdy[1]), di, c2);
+        }
+        HWY_ALIGN std::int32_t keep[kMaxLanes];
+        hn::StoreU(hn::IfThenElseZero(valid, hn::Set(di, 1)), di, keep);
+        const int last = std::min(lanes, q.count - k);
+        for (int j = 0; j < last; ++j) {
+            if (!keep[j]) continue;
+            char* rt = reinterpret_cast<char*>(out.raster + kept);
+            std::memcpy(rt + offsetof(RasterTriangle, c), rc + 3 * j, 24);
+            std::memcpy(rt + offsetof(RasterTriangle, minX), r0 + 4 * j, 16);
+            std::memcpy(rt + offsetof(RasterTriangle, a), r1 + 4 * j, 16);
+            std::memcpy(rt + offsetof(RasterTriangle, b) + 4, r2 + 4 * j, 16);
+            std::memcpy(rt + offsetof(RasterTriangle, zc), rz + j, 4);
+            char* t = reinterpret_cast<char*>(out.triangles + kept);
+            std::memcpy(t + offsetof(Triangle, v), t0 + 4 * j, 16);
+            std::memcpy(t + offsetof(Triangle, invW), t1 + 4 * j, 16);
+            std::memcpy(t + offsetof(Triangle, y0), t2 + 4 * j, 16);
+            std::memcpy(t + offsetof(Triangle, l2y), t3 + 3 * j, 12);
+            if (out.texcoords) {
+                char* c = reinterpret_cast<char*>(out.texcoords + kept);
+                std::memcpy(c, c0 + 4 * j, 16);
+                std::memcpy(c + 16, c1 + 4 * j, 16);
+                std::memcpy(c + 32, c2 + 2 * j, 8);
+            }
+            out.queued[kept++] = std::uint8_t(k + j);
+        }
     }
+    return kept;
 }
 
 }  // namespace HWY_NAMESPACE
@@ -153,8 +204,8 @@ namespace texview {
 
 HWY_EXPORT(setupTrianglesT);
 
-void setupTrianglesSimd(const ScreenVertex* screen, const SetupQueue& q, int width, int height, SetupResults& out) {
-    HWY_DYNAMIC_DISPATCH(setupTrianglesT)(screen, q, width, height, out);
+int setupTrianglesSimd(const ScreenVertex* screen, const SetupQueue& q, int width, int height, const SetupOutput& out) {
+    return HWY_DYNAMIC_DISPATCH(setupTrianglesT)(screen, q, width, height, out);
 }
 
 }  // namespace texview

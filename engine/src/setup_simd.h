@@ -4,38 +4,42 @@
 // the scalar setup does), compiled once per target by Highway and chosen at run time. Every lane
 // performs the scalar setup's operations in its order, and the edge functions' integer products
 // are exact in double (at most 49 bits at the largest viewport), so the records are the same bits;
-// simd_test.cpp checks it on every target. The records themselves are written by Batch
-// (setup.cpp), in submission order.
+// simd_test.cpp checks it on every target. The records are written from the vectors: each group of
+// fields is interleaved into lane-major chunks (StoreInterleaved), and a kept lane's record is a
+// few 16-byte copies of its chunks (the scalar copy of every field of every record had been a
+// quarter of the geometry stage on sphere500).
 #include "pipeline.h"
+#include "raster.h"
 
 #include <cstdint>
 
 namespace texview {
 
 constexpr int kSetupQueue = 64;
+constexpr int kSetupPad = 8;  // the widest target's lanes: the queue is padded to a multiple
 
-// Triangles waiting for setup: their screen-vertex indices and texture coordinates.
+// Triangles waiting for setup: their screen-vertex indices, texture coordinates and draw state.
+// Entries from count up to the next multiple of kSetupPad repeat the last triangle (padTail), so
+// that every lane reads a real triangle; their results are never kept.
 struct SetupQueue {
     std::uint32_t g[3][kSetupQueue];
     float u[3][kSetupQueue], v[3][kSetupQueue];
+    std::uint32_t state[kSetupQueue];
     int count = 0;
+    void padTail();
 };
 
-// What setup computed for each queued triangle, structure of arrays. A triangle with `valid` 0
-// covers no pixel centre or has no area; `swapped` says its vertices 1 and 2 were exchanged to
-// make it clockwise (every other field is for the reordered triangle).
-struct SetupResults {
-    std::int32_t valid[kSetupQueue], swapped[kSetupQueue];
-    std::int32_t minX[kSetupQueue], minY[kSetupQueue], maxX[kSetupQueue], maxY[kSetupQueue];
-    std::int32_t a[3][kSetupQueue], b[3][kSetupQueue];
-    double c[3][kSetupQueue];  // integers, exact
-    float zx[kSetupQueue], zy[kSetupQueue], zc[kSetupQueue];
-    float x0[kSetupQueue], y0[kSetupQueue], l1x[kSetupQueue], l1y[kSetupQueue], l2x[kSetupQueue], l2y[kSetupQueue];
-    float invW[3][kSetupQueue], qx[kSetupQueue], qy[kSetupQueue];
-    float uvdx[2][kSetupQueue], uvdy[2][kSetupQueue];
+// Where setup writes the records of the triangles it keeps, from index 0 in queue order, with
+// room for the queue's count of each.
+struct SetupOutput {
+    RasterTriangle* raster;
+    Triangle* triangles;
+    TriangleTexcoords* texcoords;  // nullptr: not written (the draw does not read them)
+    std::uint8_t* queued;          // the queue index of each kept triangle
 };
 
-// Sets up q.count queued triangles against the viewport width x height.
-void setupTrianglesSimd(const ScreenVertex* screen, const SetupQueue& q, int width, int height, SetupResults& out);
+// Sets up q.count queued triangles (padded) against the viewport width x height and writes the
+// records of those that cover a pixel centre; returns how many.
+int setupTrianglesSimd(const ScreenVertex* screen, const SetupQueue& q, int width, int height, const SetupOutput& out);
 
 }  // namespace texview
