@@ -479,6 +479,46 @@ TEST_CASE("The SIMD vertex stage matches the scalar one bit for bit on every dis
     hwy::SetSupportedTargetsForTest(0);
 }
 
+// Culling in vectors (cullTriangles) against triangleSurvives: the same survivors in the same
+// order on every target, for closed and open meshes, both windings, vertices outside the clip
+// planes, degenerate (zero-area, NaN-free) faces and triangle counts that leave partial vectors.
+TEST_CASE("SIMD culling keeps the triangles the scalar test keeps on every dispatch target", "[simd][vertex]") {
+    Fixture f;
+    for (std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+        hwy::SetSupportedTargetsForTest(target);
+        for (int nt : {1, 7, 16, 33, 500}) {
+            const int nv = 40;
+            std::vector<TransformedVertex> tv(nv);
+            std::vector<unsigned> codes(nv);
+            for (int i = 0; i < nv; ++i) {
+                tv[std::size_t(i)].world = f.vec(-2, 2);
+                codes[std::size_t(i)] = (i % 5 == 0) ? kClipLeft : (i % 7 == 0 ? kClipLeft | kClipNear : 0u);
+            }
+            tv[3].world = tv[4].world;  // a triangle with two equal corners has no face
+            Mesh mesh;
+            for (int k = 0; k < nt; ++k)
+                for (int i = 0; i < 3; ++i)
+                    mesh.indices.push_back(k % 9 == 4 && i > 0 ? std::uint32_t(2 + i) : std::uint32_t(f.rng() % nv));
+            for (const bool closed : {true, false})
+                for (const float outward : {1.0f, -1.0f}) {
+                    mesh.closed = closed;
+                    const glm::vec3 eye = f.vec(-4, 4);
+                    std::vector<std::uint32_t> simd, scalar;
+                    cullTriangles(mesh, tv.data(), codes.data(), eye, outward, simd);
+                    for (int k = 0; k < nt; ++k)
+                        if (triangleSurvives(&mesh.indices[3 * std::size_t(k)], tv.data(), codes.data(), eye, outward,
+                                             closed))
+                            scalar.push_back(std::uint32_t(k));
+                    INFO("target " << hwy::TargetName(target) << ", " << nt << " triangles, closed " << closed
+                                   << ", outward " << outward);
+                    CHECK(simd == scalar);
+                    if (nt == 500) CHECK((scalar.size() > 0 && scalar.size() < std::size_t(nt)));  // both kinds of cull happen
+                }
+        }
+    }
+    hwy::SetSupportedTargetsForTest(0);
+}
+
 // Setup in vectors (setup_simd.cpp, Batch::queueTriangle) against the scalar emitTriangle: the
 // same triangles survive, in the same order, with the same bits in every field, on every target,
 // for triangles of both windings, slivers, degenerate and off-screen ones, and queue lengths that

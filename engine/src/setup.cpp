@@ -96,13 +96,7 @@ void Batch::emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2
     tf.diffuse = flat.diffuse;
     tf.specular = flat.specular;
 
-    binTriangle(fc, rt, std::uint32_t(id));
-}
-
-void Batch::binTriangle(const FrameConstants& fc, const RasterTriangle& rt, std::uint32_t id) {
-    for (int ty = rt.minY / kTileSize; ty <= rt.maxY / kTileSize; ++ty)
-        for (int tx = rt.minX / kTileSize; tx <= rt.maxX / kTileSize; ++tx)
-            binEntries.push_back(std::uint64_t(std::size_t(ty) * fc.tilesX + tx) << 32 | id);
+    binTriangles(fc, id, id + 1);
 }
 
 void SetupQueue::padTail() {
@@ -154,8 +148,17 @@ void Batch::flushTriangles(const FrameConstants& fc) {
             tf.specular = queuedFlat_[kept_[n]].specular;
         }
     }
-    for (std::size_t id = base; id < end; ++id) binTriangle(fc, rasterTriangles[id], std::uint32_t(id));
+    binTriangles(fc, base, end);
     queue_.count = 0;
+}
+
+void Batch::binTriangles(const FrameConstants& fc, std::size_t begin, std::size_t end) {
+    for (std::size_t id = begin; id < end; ++id) {
+        const RasterTriangle& rt = rasterTriangles[id];
+        for (int ty = rt.minY / kTileSize; ty <= rt.maxY / kTileSize; ++ty)
+            for (int tx = rt.minX / kTileSize; tx <= rt.maxX / kTileSize; ++tx)
+                binEntries.push_back(std::uint64_t(std::size_t(ty) * fc.tilesX + tx) << 32 | id);
+    }
 }
 
 void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st) {
@@ -175,17 +178,10 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
     // vertex stage, all at once, in vectors, written straight into their slots.
     const std::uint32_t base = std::uint32_t(screen.size());
     const float outward = prep.det < 0 ? -1.0f : 1.0f;  // a mirroring transform flips the winding
-    const std::size_t nt = m.triangleCount();
     const TransformedVertex* tv = transformed.data();
-    for (std::size_t k = 0; k < nt; ++k) {
+    cullTriangles(m, tv, outcodes.data(), eye, outward, survivors);
+    for (const std::uint32_t k : survivors) {
         const std::uint32_t* idx = &m.indices[3 * k];
-        if (outcodes[idx[0]] & outcodes[idx[1]] & outcodes[idx[2]]) continue;
-        if (m.closed) {
-            const glm::vec3 w0 = tv[idx[0]].world;
-            const glm::vec3 face = glm::cross(tv[idx[1]].world - w0, tv[idx[2]].world - w0) * outward;
-            if (glm::dot(face, eye - w0) <= 0) continue;
-        }
-        survivors.push_back(std::uint32_t(k));
         for (int i = 0; i < 3; ++i)
             if (remap[idx[i]] == kNoTriangle) {
                 remap[idx[i]] = base + std::uint32_t(neededList.size());
@@ -197,10 +193,23 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
     VertexShading(fc, o, m, st).shadeList(neededList.data(), neededList.size(), tv, varyings.data() + base,
                                           screen.data() + base);
 
-    // Primitive stage: per-triangle terms, clip, emit.
+    // Primitive stage: per-triangle terms, clip, emit. Most triangles of most draws need neither
+    // flat terms nor their own texture coordinates, nor clipping: those go to the queue directly.
+    const bool perTriangleTerms = rs.shading == Shading::Flat || prep.kind == TexKind::TriangleUv;
     for (const std::uint32_t k : survivors) {
         const std::uint32_t idx[3] = {m.indices[3 * k], m.indices[3 * k + 1], m.indices[3 * k + 2]};
         const unsigned c0 = outcodes[idx[0]], c1 = outcodes[idx[1]], c2 = outcodes[idx[2]];
+        if (!perTriangleTerms && (c0 | c1 | c2) == 0) {
+            const int j = queue_.count++;
+            for (int i = 0; i < 3; ++i) {
+                queue_.g[i][j] = remap[idx[i]];
+                queue_.u[i][j] = m.uvs[idx[i]].x;
+                queue_.v[i][j] = m.uvs[idx[i]].y;
+            }
+            queue_.state[j] = prep.state;  // no flat terms: this draw's triangles have no flat record
+            if (queue_.count == kSetupQueue) flushTriangles(fc);
+            continue;
+        }
         const glm::vec3 w[3] = {tv[idx[0]].world, tv[idx[1]].world, tv[idx[2]].world};
 
         LightTerms flat{glm::vec3(0), glm::vec3(0)};

@@ -105,8 +105,8 @@ private:
         return records[id];
     }
     bool queueTexcoords_ = true, queueFlat_ = true;
-    // Bins set-up triangle `id`.
-    void binTriangle(const FrameConstants& fc, const RasterTriangle& rt, std::uint32_t id);
+    // Bins the set-up triangles [begin, end).
+    void binTriangles(const FrameConstants& fc, std::size_t begin, std::size_t end);
     SetupQueue queue_;
     LightTerms queuedFlat_[kSetupQueue];
     std::uint8_t kept_[kSetupQueue];

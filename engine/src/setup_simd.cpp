@@ -46,7 +46,9 @@ int setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width, 
     const DL dl;
     const int lanes = int(hn::Lanes(dd));
     const VF sub = hn::Set(df, float(kSubpixelOne));
-    const VD subD = hn::Set(dd, double(kSubpixelOne));
+    // Dividing by a power of two is exact, so multiplying by its reciprocal gives the same bits
+    // as the scalar setup's division (and costs a multiply, not a division, per coordinate).
+    const VD invSub = hn::Set(dd, 1.0 / double(kSubpixelOne));
     const VI zeroI = hn::Zero(di);
     const VD zeroD = hn::Zero(dd);
     int kept = 0;
@@ -114,9 +116,9 @@ int setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width, 
         }
 
         // The depth plane through the snapped vertices, in pixel units, in double.
-        const VD x0 = hn::Div(fx[0], subD), y0 = hn::Div(fy[0], subD);
-        const VD x1 = hn::Sub(hn::Div(fx[1], subD), x0), y1 = hn::Sub(hn::Div(fy[1], subD), y0);
-        const VD x2 = hn::Sub(hn::Div(fx[2], subD), x0), y2 = hn::Sub(hn::Div(fy[2], subD), y0);
+        const VD x0 = hn::Mul(fx[0], invSub), y0 = hn::Mul(fy[0], invSub);
+        const VD x1 = hn::Sub(hn::Mul(fx[1], invSub), x0), y1 = hn::Sub(hn::Mul(fy[1], invSub), y0);
+        const VD x2 = hn::Sub(hn::Mul(fx[2], invSub), x0), y2 = hn::Sub(hn::Mul(fy[2], invSub), y0);
         const VD det = hn::Sub(hn::Mul(x1, y2), hn::Mul(x2, y1));
         const VD z0 = hn::PromoteTo(dd, z[0]);
         const VD dz1 = hn::Sub(hn::PromoteTo(dd, z[1]), z0), dz2 = hn::Sub(hn::PromoteTo(dd, z[2]), z0);

@@ -34,6 +34,22 @@ void transformPositions(const FrameConstants& fc, const Mesh& m, const glm::mat4
                            outcodes.data());
 }
 
+bool triangleSurvives(const std::uint32_t idx[3], const TransformedVertex* tv, const unsigned* outcodes,
+                      glm::vec3 eye, float outward, bool closed) {
+    if (outcodes[idx[0]] & outcodes[idx[1]] & outcodes[idx[2]]) return false;
+    if (!closed) return true;
+    const glm::vec3 w0 = tv[idx[0]].world;
+    const glm::vec3 face = glm::cross(tv[idx[1]].world - w0, tv[idx[2]].world - w0) * outward;
+    return !(glm::dot(face, eye - w0) <= 0);
+}
+
+void cullTriangles(const Mesh& m, const TransformedVertex* tv, const unsigned* outcodes, glm::vec3 eye, float outward,
+                   std::vector<std::uint32_t>& survivors) {
+    const std::size_t nt = m.triangleCount();
+    survivors.resize(nt + kCullSlack);
+    survivors.resize(cullTrianglesSimd(m.indices.data(), nt, tv, outcodes, eye, outward, m.closed, survivors.data()));
+}
+
 VertexShading::VertexShading(const FrameConstants& fc, const Object& o, const Mesh& m, const DrawState& st)
     : fc_(fc), o_(o), m_(m), st_(st),
       bumpNoise_(o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise && !st.bumpPerPixel),

@@ -23,6 +23,16 @@ glm::vec3 vertexRandom(glm::vec3 p, std::uint32_t seed);
 void transformPositions(const FrameConstants& fc, const Mesh& m, const glm::mat4& worldFromObj,
                         std::vector<TransformedVertex>& out, std::vector<unsigned>& outcodes);
 
+// Culling, between the two passes: a triangle survives unless one clip plane has all three of its
+// vertices outside, or its mesh is closed and it faces away from the eye (outward is -1 under a
+// mirroring transform, which flips the winding).
+bool triangleSurvives(const std::uint32_t idx[3], const TransformedVertex* tv, const unsigned* outcodes,
+                      glm::vec3 eye, float outward, bool closed);
+// The indices of m's surviving triangles, in order, into survivors: in vectors (vertex_simd.h),
+// with triangleSurvives' floating-point operations in its order.
+void cullTriangles(const Mesh& m, const TransformedVertex* tv, const unsigned* outcodes, glm::vec3 eye, float outward,
+                   std::vector<std::uint32_t>& survivors);
+
 class VertexShading {
 public:
     VertexShading(const FrameConstants& fc, const Object& o, const Mesh& m, const DrawState& st);

@@ -10,6 +10,7 @@
 #include "vertex_simd.h"
 
 #include <algorithm>
+#include <cstddef>
 
 HWY_BEFORE_NAMESPACE();
 namespace texview {
@@ -71,6 +72,62 @@ void transformPositionsT(const glm::mat4& clipFromObject, const glm::mat4& world
             outcodes[i + j] = unsigned(codes[j]);
         }
     }
+}
+
+// triangleSurvives (vertex.cpp) for a vector of triangles: outcodes and world positions gathered
+// by vertex index, glm's cross and dot in their order.
+std::size_t cullTrianglesT(const std::uint32_t* indices, std::size_t nt, const TransformedVertex* tv,
+                           const unsigned* outcodes, glm::vec3 eye, float outward, bool closed,
+                           std::uint32_t* survivors) {
+    const D d;
+    const DI di;
+    const hn::RebindToUnsigned<D> du;
+    const std::size_t lanes = hn::Lanes(d);
+    static_assert(sizeof(TransformedVertex) == 7 * sizeof(float) && offsetof(TransformedVertex, world) == 16,
+                  "world x, y, z are floats 4, 5 and 6 of each vertex");
+    const float* base = reinterpret_cast<const float*>(tv);
+    const std::int32_t* codes = reinterpret_cast<const std::int32_t*>(outcodes);
+    const V out = hn::Set(d, outward), zero = hn::Zero(d);
+    const V3 e = set3(d, eye);
+    const VI seven = hn::Set(di, 7), zeroI = hn::Zero(di);
+    HWY_ALIGN std::uint32_t pad[3 * kMaxLanes];
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < nt; k += lanes) {
+        const std::size_t count = std::min(lanes, nt - k);
+        const std::uint32_t* src = indices + 3 * k;
+        if (count < lanes) {  // spare lanes repeat the last triangle and are never kept
+            for (std::size_t j = 0; j < lanes; ++j)
+                for (int i = 0; i < 3; ++i) pad[3 * j + std::size_t(i)] = src[3 * std::min(j, count - 1) + std::size_t(i)];
+            src = pad;
+        }
+        hn::Vec<decltype(du)> u0, u1, u2;
+        hn::LoadInterleaved3(du, src, u0, u1, u2);
+        const VI i0 = hn::BitCast(di, u0), i1 = hn::BitCast(di, u1), i2 = hn::BitCast(di, u2);
+        const VI allOut = hn::And(hn::And(hn::GatherIndex(di, codes, i0), hn::GatherIndex(di, codes, i1)),
+                                  hn::GatherIndex(di, codes, i2));
+        auto keep = hn::RebindMask(d, hn::Eq(allOut, zeroI));
+        if (closed) {
+            const auto world = [&](VI i) HWY_ATTR {
+                const VI at = hn::Add(hn::Mul(i, seven), hn::Set(di, 4));
+                return V3{hn::GatherIndex(d, base, at), hn::GatherIndex(d, base, hn::Add(at, hn::Set(di, 1))),
+                          hn::GatherIndex(d, base, hn::Add(at, hn::Set(di, 2)))};
+            };
+            const V3 w0 = world(i0), w1 = world(i1), w2 = world(i2);
+            const V3 a = {hn::Sub(w1.x, w0.x), hn::Sub(w1.y, w0.y), hn::Sub(w1.z, w0.z)};
+            const V3 b = {hn::Sub(w2.x, w0.x), hn::Sub(w2.y, w0.y), hn::Sub(w2.z, w0.z)};
+            // glm::cross(a, b) * outward, then glm::dot(face, eye - w0) as (x + y) + z.
+            const V fx = hn::Mul(hn::Sub(hn::Mul(a.y, b.z), hn::Mul(b.y, a.z)), out);
+            const V fy = hn::Mul(hn::Sub(hn::Mul(a.z, b.x), hn::Mul(b.z, a.x)), out);
+            const V fz = hn::Mul(hn::Sub(hn::Mul(a.x, b.y), hn::Mul(b.x, a.y)), out);
+            const V dot = hn::Add(hn::Add(hn::Mul(fx, hn::Sub(e.x, w0.x)), hn::Mul(fy, hn::Sub(e.y, w0.y))),
+                                  hn::Mul(fz, hn::Sub(e.z, w0.z)));
+            keep = hn::AndNot(hn::Le(dot, zero), keep);  // NaN faces survive, as in the scalar test
+        }
+        keep = hn::And(keep, hn::FirstN(d, count));
+        const auto id = hn::Add(hn::Iota(du, 0), hn::Set(du, std::uint32_t(k)));
+        kept += hn::CompressStore(id, hn::RebindMask(du, keep), du, survivors + kept);
+    }
+    return kept;
 }
 
 void shadeVerticesT(const VertexShadeInputs& in, const std::uint32_t* list, std::size_t n, const TransformedVertex* tv,
@@ -147,6 +204,13 @@ namespace texview {
 
 HWY_EXPORT(transformPositionsT);
 HWY_EXPORT(shadeVerticesT);
+HWY_EXPORT(cullTrianglesT);
+
+std::size_t cullTrianglesSimd(const std::uint32_t* indices, std::size_t nt, const TransformedVertex* tv,
+                              const unsigned* outcodes, glm::vec3 eye, float outward, bool closed,
+                              std::uint32_t* survivors) {
+    return HWY_DYNAMIC_DISPATCH(cullTrianglesT)(indices, nt, tv, outcodes, eye, outward, closed, survivors);
+}
 
 void transformPositionsSimd(const glm::mat4& clipFromObject, const glm::mat4& worldFromObject,
                             const glm::vec3* positions, std::size_t n, TransformedVertex* out, unsigned* outcodes) {

@@ -14,6 +14,13 @@ namespace texview {
 void transformPositionsSimd(const glm::mat4& clipFromObject, const glm::mat4& worldFromObject,
                             const glm::vec3* positions, std::size_t n, TransformedVertex* out, unsigned* outcodes);
 
+// cullTriangles for the nt triangles indices[3k..3k+2]: writes the indices of the survivors to
+// survivors[0..), which has room for nt + kCullSlack, and returns their count.
+constexpr std::size_t kCullSlack = 16;  // a whole vector may be stored at the end
+std::size_t cullTrianglesSimd(const std::uint32_t* indices, std::size_t nt, const TransformedVertex* tv,
+                              const unsigned* outcodes, glm::vec3 eye, float outward, bool closed,
+                              std::uint32_t* survivors);
+
 // What VertexShading reads for a draw without a bump at the vertices.
 struct VertexShadeInputs {
     const glm::vec3* positions;
