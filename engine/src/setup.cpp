@@ -200,13 +200,10 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
         const std::uint32_t idx[3] = {m.indices[3 * k], m.indices[3 * k + 1], m.indices[3 * k + 2]};
         const unsigned c0 = outcodes[idx[0]], c1 = outcodes[idx[1]], c2 = outcodes[idx[2]];
         if (!perTriangleTerms && (c0 | c1 | c2) == 0) {
+            // Neither texture coordinates nor flat terms: this draw's triangles have no side records.
             const int j = queue_.count++;
-            for (int i = 0; i < 3; ++i) {
-                queue_.g[i][j] = remap[idx[i]];
-                queue_.u[i][j] = m.uvs[idx[i]].x;
-                queue_.v[i][j] = m.uvs[idx[i]].y;
-            }
-            queue_.state[j] = prep.state;  // no flat terms: this draw's triangles have no flat record
+            for (int i = 0; i < 3; ++i) queue_.g[i][j] = remap[idx[i]];
+            queue_.state[j] = prep.state;
             if (queue_.count == kSetupQueue) flushTriangles(fc);
             continue;
         }

@@ -62,7 +62,9 @@ int setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width, 
             for (int j = 0; j < lanes; ++j) std::memcpy(sv4[i] + 4 * j, &screen[q.g[i][k + j]], sizeof(ScreenVertex));
             hn::LoadInterleaved4(df, sv4[i], x[i], y[i], z[i], w[i]);
             g[i] = hn::BitCast(di, hn::LoadU(du, q.g[i] + k));
-            u[i] = hn::LoadU(df, q.u[i] + k), v[i] = hn::LoadU(df, q.v[i] + k);
+            // Texture coordinates only for a draw that reads them (the queue holds none otherwise).
+            u[i] = out.texcoords ? hn::LoadU(df, q.u[i] + k) : hn::Zero(df);
+            v[i] = out.texcoords ? hn::LoadU(df, q.v[i] + k) : hn::Zero(df);
             // toFixed: lrintf(x * 256), round to nearest even.
             px[i] = hn::NearestInt(hn::Mul(x[i], sub));
             py[i] = hn::NearestInt(hn::Mul(y[i], sub));
@@ -139,16 +141,6 @@ int setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width, 
         const VF iw0 = w[0], diw1 = hn::Sub(w[1], iw0), diw2 = hn::Sub(w[2], iw0);
         const VF qx = hn::Add(hn::Mul(l1x, diw1), hn::Mul(l2x, diw2));
         const VF qy = hn::Add(hn::Mul(l1y, diw1), hn::Mul(l2y, diw2));
-        const VF iw1 = hn::Add(iw0, diw1), iw2 = hn::Add(iw0, diw2);
-        const VF tc[2][3] = {{u[0], u[1], u[2]}, {v[0], v[1], v[2]}};
-        VF uvdx[2], uvdy[2];
-        for (int c = 0; c < 2; ++c) {
-            const VF e1 = hn::Sub(hn::Mul(tc[c][1], iw1), hn::Mul(tc[c][0], iw0));
-            const VF e2 = hn::Sub(hn::Mul(tc[c][2], iw2), hn::Mul(tc[c][0], iw0));
-            uvdx[c] = hn::Add(hn::Mul(e1, l1x), hn::Mul(e2, l2x));
-            uvdy[c] = hn::Add(hn::Mul(e1, l1y), hn::Mul(e2, l2y));
-        }
-
         // The records, lane-major: chunk n of lane j at chunkN + j * (the chunk's lanes).
         const auto bits = [&](VF a) HWY_ATTR { return hn::BitCast(di, a); };
         HWY_ALIGN std::int64_t rc[3 * kMaxLanes];
@@ -165,6 +157,15 @@ int setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width, 
         hn::StoreInterleaved4(bits(y[0]), bits(l1x), bits(l1y), bits(l2x), di, t2);
         hn::StoreInterleaved3(bits(l2y), bits(qx), bits(qy), di, t3);
         if (out.texcoords) {
+            const VF iw1 = hn::Add(iw0, diw1), iw2 = hn::Add(iw0, diw2);
+            const VF tc[2][3] = {{u[0], u[1], u[2]}, {v[0], v[1], v[2]}};
+            VF uvdx[2], uvdy[2];
+            for (int c = 0; c < 2; ++c) {
+                const VF e1 = hn::Sub(hn::Mul(tc[c][1], iw1), hn::Mul(tc[c][0], iw0));
+                const VF e2 = hn::Sub(hn::Mul(tc[c][2], iw2), hn::Mul(tc[c][0], iw0));
+                uvdx[c] = hn::Add(hn::Mul(e1, l1x), hn::Mul(e2, l2x));
+                uvdy[c] = hn::Add(hn::Mul(e1, l1y), hn::Mul(e2, l2y));
+            }
             hn::StoreInterleaved4(bits(u[0]), bits(v[0]), bits(u[1]), bits(v[1]), di, c0);
             hn::StoreInterleaved4(bits(u[2]), bits(v[2]), bits(uvdx[0]), bits(uvdx[1]), di, c1);
             hn::StoreInterleaved2(bits(uvdy[0]), bits(uvdy[1]), di, c2);

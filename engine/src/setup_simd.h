@@ -21,10 +21,11 @@ constexpr int kSetupPad = 8;  // the widest target's lanes: the queue is padded 
 // Triangles waiting for setup: their screen-vertex indices, texture coordinates and draw state.
 // Entries from count up to the next multiple of kSetupPad repeat the last triangle (padTail), so
 // that every lane reads a real triangle; their results are never kept.
+// The texture coordinates are queued only for a draw whose records take them (SetupOutput).
 struct SetupQueue {
-    std::uint32_t g[3][kSetupQueue];
-    float u[3][kSetupQueue], v[3][kSetupQueue];
-    std::uint32_t state[kSetupQueue];
+    std::uint32_t g[3][kSetupQueue] = {};
+    float u[3][kSetupQueue] = {}, v[3][kSetupQueue] = {};
+    std::uint32_t state[kSetupQueue] = {};
     int count = 0;
     void padTail();
 };
