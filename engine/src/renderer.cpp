@@ -288,19 +288,19 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         r[3] = std::min(r[1] + kTileSize, fc.height);
     };
 
-    // Far depth over a tile, and no triangle unless the ids are not read (ids live only within
-    // the frame).
-    const auto clearTile = [&](const int r[4], bool ids) {
+    // Far depth and no triangle over a tile about to be rasterized (through the cache: the
+    // rasterizer reads them next).
+    const auto clearTile = [&](const int r[4]) {
         for (int y = r[1]; y < r[3]; ++y) {
             const std::size_t row = std::size_t(y) * fc.width;
             std::fill(fb.depth.begin() + row + r[0], fb.depth.begin() + row + r[2], std::numeric_limits<float>::infinity());
-            if (ids) std::fill(s.triangleId.begin() + row + r[0], s.triangleId.begin() + row + r[2], kNoTriangle);
+            std::fill(s.triangleId.begin() + row + r[0], s.triangleId.begin() + row + r[2], kNoTriangle);
         }
     };
     const auto rasterTile = [&](int tile) {
         int r[4];
         tileRect(tile, r);
-        clearTile(r, true);
+        clearTile(r);
         const TileTarget target{r[0], r[1], r[2], r[3], fc.width, fb.depth.data(), s.triangleId.data(),
                                 fb.overdraw.empty() ? nullptr : fb.overdraw.data()};
         for (std::size_t b = 0; b < s.batches.size(); ++b) {
@@ -352,9 +352,9 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
             if (empty) {
                 int r[4];
                 tileRect(tile, r);
-                clearTile(r, false);
-                fillBackground({r[0], r[1], r[2], r[3], fc.width, s.triangleId.data(), fb.color.data(),
-                                fb.objectId.data(), nullptr, packColor(bg)});
+                clearEmptyTile({r[0], r[1], r[2], r[3], fc.width, s.triangleId.data(), fb.color.data(),
+                                fb.objectId.data(), nullptr, packColor(bg)},
+                               fb.depth.data());
             } else {
                 shadeOneTile(tile, nullptr);
             }

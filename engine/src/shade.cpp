@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -351,8 +353,34 @@ inline void background(const ShadeTarget& target, std::size_t row, int x0, int x
 
 }  // namespace
 
-void fillBackground(const ShadeTarget& target) {
-    for (int y = target.y0; y < target.y1; ++y) background(target, std::size_t(y) * target.stride, target.x0, target.x1);
+namespace {
+
+// p[x0, x1) = value, the 16-byte-aligned middle with non-temporal stores.
+void streamFill(std::uint32_t* p, int x0, int x1, std::uint32_t value) {
+    int x = x0;
+#if defined(__SSE2__)
+    for (; x < x1 && (reinterpret_cast<std::uintptr_t>(p + x) & 15) != 0; ++x) p[x] = value;
+    const __m128i v = _mm_set1_epi32(int(value));
+    for (; x + 4 <= x1; x += 4) _mm_stream_si128(reinterpret_cast<__m128i*>(p + x), v);
+#endif
+    for (; x < x1; ++x) p[x] = value;
+}
+
+}  // namespace
+
+void clearEmptyTile(const ShadeTarget& target, float* depth) {
+    std::uint32_t farBits;
+    const float far = std::numeric_limits<float>::infinity();
+    std::memcpy(&farBits, &far, sizeof far);
+    for (int y = target.y0; y < target.y1; ++y) {
+        const std::size_t row = std::size_t(y) * target.stride;
+        streamFill(reinterpret_cast<std::uint32_t*>(depth) + row, target.x0, target.x1, farBits);
+        streamFill(target.color + row, target.x0, target.x1, target.background);
+        streamFill(reinterpret_cast<std::uint32_t*>(target.objectId) + row, target.x0, target.x1, ~0u);  // -1
+    }
+#if defined(__SSE2__)
+    _mm_sfence();  // streaming stores are weakly ordered: done before the tile counts as drawn
+#endif
 }
 
 std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target) {

@@ -59,8 +59,11 @@ ShadeRunFn normalsDebugKernel();
 // aside and shaded per triangle at the end of the tile, through `pixels`, where the kernel has it.
 // Returns the number of pixels shaded.
 std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target);
-// A tile no triangle touches: background colour and no object, without reading ids.
-void fillBackground(const ShadeTarget& target);
+// A tile no triangle touches: far depth, background colour and no object, without reading ids.
+// Written with streaming stores, which skip the cache: nothing reads these pixels again this
+// frame, and a store through the cache first reads the line it writes (an empty 720p frame took
+// 0.67 ms on two threads through the cache, 0.38 ms streamed).
+void clearEmptyTile(const ShadeTarget& target, float* depth);
 
 inline std::uint32_t packColor(glm::vec3 c) {
     c = glm::clamp(c, 0.0f, 1.0f);
