@@ -357,6 +357,31 @@ TEST_CASE("shadeTile's gathered short runs leave every pixel as run-by-run shadi
     CHECK(differing * 100 <= int(shadedA));
     CHECK(a.object == b.object);
     CHECK(std::memcmp(a.uv.data(), b.uv.data(), a.uv.size() * sizeof(glm::vec2)) == 0);
+
+    // The runs kernel, given all of a triangle's runs at once, shades each as the run kernel
+    // does, bit for bit.
+    REQUIRE(gathered.runs != nullptr);
+    Out c;
+    int multiRunCalls = 0;
+    for (std::size_t tri = 0; tri < batch.triangles.size(); ++tri) {
+        std::vector<PixelRun> runs;
+        for (int y = 0; y < kSize; ++y)
+            for (int x = 0; x < kSize;) {
+                const std::uint32_t id = ids[std::size_t(y) * kSize + x];
+                int end = x + 1;
+                while (end < kSize && ids[std::size_t(y) * kSize + end] == id) ++end;
+                if (id == std::uint32_t(tri)) runs.push_back({std::uint16_t(y), std::uint16_t(x), std::uint16_t(end - x)});
+                x = end;
+            }
+        if (runs.empty()) continue;
+        multiRunCalls += runs.size() > 1;
+        gathered.runs(in, batch.triangles[tri], runs.data(), int(runs.size()), {c.color.data(), c.uv.data(), kSize, 0});
+    }
+    CHECK(multiRunCalls > 10);
+    int wrong = 0;
+    for (std::size_t i = 0; i < a.color.size(); ++i)
+        wrong += ids[i] != kNoTriangle && (a.color[i] != c.color[i] || std::memcmp(&a.uv[i], &c.uv[i], sizeof(glm::vec2)) != 0);
+    CHECK(wrong == 0);
 }
 
 namespace {

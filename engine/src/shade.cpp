@@ -234,17 +234,18 @@ ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, b
 }
 
 ShadeKernel selectShadeKernels(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
-    return {selectShadeKernel(shading, kind, mode, bumpPerPixel), selectSimdPixelsKernel(shading, kind, mode, bumpPerPixel)};
+    return {selectShadeKernel(shading, kind, mode, bumpPerPixel), selectSimdPixelsKernel(shading, kind, mode, bumpPerPixel),
+            selectSimdRunsKernel(shading, kind, mode, bumpPerPixel)};
 }
 
 ShadeRunFn normalsDebugKernel() { return &normalsRun; }
 
 namespace {
 
-// A run set aside for its triangle's list: y, first x and length, and the triangle id.
-struct ShortRun {
+// A tile's run of one triangle: y, first x and length, and the triangle id.
+struct TileRun {
     std::uint32_t id;
-    std::uint16_t y, x, length;
+    PixelRun run;
 };
 
 // A triangle big enough that its short runs (its tips, or a sliver's rows) can fill half a
@@ -259,14 +260,18 @@ inline bool spansRows(const Triangle& t, int lanes) {
     return inverseDoubleArea * float(lanes) <= 1.0f;
 }
 
-// Shades the set-aside runs triangle by triangle, each triangle's pixels as one list.
-void shadeShortRuns(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target,
-                    ShortRun* runs, int count, int minPixels) {
+// Shades a tile's runs of triangles whose kernels take lists, triangle by triangle: a triangle's
+// runs shorter than a vector, where they fill at least half a vector together, as one list of
+// pixels; the others in one call of its kernel.
+void shadeRuns(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target,
+               const TileRun* runs, int count, int shortRun) {
     constexpr int kPad = 16;  // the widest vector: lists are readable up to a multiple of it
     constexpr int kMaxPixels = kTileSize * kTileSize;
+    const int minPixels = shortRun / 2;
     alignas(64) std::int32_t xs[kMaxPixels + kPad], ys[kMaxPixels + kPad];
     alignas(64) std::uint32_t out[kMaxPixels];
     alignas(64) glm::vec2 uv[kMaxPixels];
+    alignas(64) PixelRun spans[kMaxPixels];
     // Group the runs by triangle in one pass, keeping their raster order within a triangle: an
     // open-addressed table from id to its group, and a chain through the runs of each group.
     alignas(64) std::int16_t next[kMaxPixels];
@@ -295,31 +300,35 @@ void shadeShortRuns(const ShadeInputs* inputs, int batchShift, const ShadeKernel
         }
     }
     const std::uint32_t localMask = (1u << batchShift) - 1;
+    const RunTarget whole{target.color, target.uv, target.stride, 0};
     for (int gi = 0; gi < groupCount; ++gi) {
         const std::uint32_t id = groups[gi].id;
-        int n = 0;
-        for (int r = groups[gi].head; r >= 0; r = next[r])
-            for (int i = 0; i < runs[r].length; ++i) {
-                xs[n] = runs[r].x + i;
-                ys[n] = runs[r].y;
-                ++n;
-            }
         const ShadeInputs& in = inputs[id >> batchShift];
         const Triangle& t = in.triangles[id & localMask];
-        if (n < minPixels) {  // too few to fill half a vector even together: run by run, as scalar
-            for (int r = groups[gi].head; r >= 0; r = next[r]) {
-                const std::size_t at = std::size_t(runs[r].y) * target.stride + runs[r].x;
-                kernels[t.state].run(in, t, runs[r].y, runs[r].x, runs[r].x + runs[r].length, target.color + at,
-                                     target.uv ? target.uv + at : nullptr);
+        const ShadeKernel& kernel = kernels[t.state];
+        int n = 0, spanCount = 0;
+        for (int r = groups[gi].head; r >= 0; r = next[r]) {
+            const PixelRun& run = runs[r].run;
+            if (run.length < shortRun) {
+                for (int i = 0; i < run.length; ++i) xs[n + i] = run.x + i, ys[n + i] = run.y;
+                n += run.length;
+            } else {
+                spans[spanCount++] = run;
             }
-            continue;
         }
+        if (n > 0 && n < minPixels) {  // too few to fill half a vector even together: run by run
+            for (int r = groups[gi].head; r >= 0; r = next[r])
+                if (runs[r].run.length < shortRun) spans[spanCount++] = runs[r].run;
+            n = 0;
+        }
+        if (spanCount > 0) kernel.runs(in, t, spans, spanCount, whole);
+        if (n == 0) continue;
         for (int i = n; i < n + kPad; ++i) xs[i] = xs[n - 1], ys[i] = ys[n - 1];
         // A kernel without texture coordinates (plain, procedural) writes none: those pixels
         // keep (0, 0), as in a run shaded where it stands, not what the stack held (the uv
         // debug view of default.json differed from run to run on two threads).
         if (target.uv) std::fill(uv, uv + n, glm::vec2(0));
-        kernels[t.state].pixels(in, t, xs, ys, n, out, target.uv ? uv : nullptr);
+        kernel.pixels(in, t, xs, ys, n, out, target.uv ? uv : nullptr);
         for (int k = 0; k < n; ++k) {
             const std::size_t i = std::size_t(ys[k]) * target.stride + std::size_t(xs[k]);
             target.color[i] = out[k];
@@ -386,7 +395,7 @@ void clearEmptyTile(const ShadeTarget& target, float* depth) {
 std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target) {
     static const int shortRun = simdShortRun();
     const std::uint32_t localMask = (1u << batchShift) - 1;
-    ShortRun runs[kTileSize * kTileSize];
+    TileRun runs[kTileSize * kTileSize];
     int runCount = 0;
     std::size_t shaded = 0;
     for (int y = target.y0; y < target.y1; ++y) {
@@ -402,8 +411,10 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
                 const ShadeInputs& in = inputs[id >> batchShift];
                 const Triangle& t = in.triangles[id & localMask];
                 const ShadeKernel& kernel = kernels[t.state];
-                if (kernel.pixels && end - x < shortRun && spansRows(t, shortRun))
-                    runs[runCount++] = {id, std::uint16_t(y), std::uint16_t(x), std::uint16_t(end - x)};
+                // A triangle too small to fill a list has a run or two in the tile: shaded where
+                // it stands, not grouped (sphere500-textured: 6 % slower grouped).
+                if (kernel.pixels && spansRows(t, shortRun))
+                    runs[runCount++] = {id, {std::uint16_t(y), std::uint16_t(x), std::uint16_t(end - x)}};
                 else
                     kernel.run(in, t, y, x, end, target.color + row + x, target.uv ? target.uv + row + x : nullptr);
                 std::fill(target.objectId + row + x, target.objectId + row + end, in.states[t.state].objectIndex);
@@ -412,7 +423,7 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
             x = end;
         }
     }
-    if (runCount > 0) shadeShortRuns(inputs, batchShift, kernels, target, runs, runCount, shortRun / 2);
+    if (runCount > 0) shadeRuns(inputs, batchShift, kernels, target, runs, runCount, shortRun);
     return shaded;
 }
 

@@ -40,11 +40,30 @@ using ShadeRunFn = void (*)(const ShadeInputs&, const Triangle&, int y, int xBeg
 using ShadePixelsFn = void (*)(const ShadeInputs&, const Triangle&, const std::int32_t* xs, const std::int32_t* ys,
                                int n, std::uint32_t* out, glm::vec2* uvOut);
 
-// The kernels a draw uses: `run` for a run of pixels on one row; `pixels`, where it exists, for
-// short runs of one triangle gathered from several rows so that they fill whole vectors.
+// A run of pixels on one row: y, first x and length.
+struct PixelRun {
+    std::uint16_t y, x, length;
+};
+
+// Where runs are shaded to: pixel (x, y) at color[y * stride + x - x0] (and uv likewise when not null).
+struct RunTarget {
+    std::uint32_t* color;
+    glm::vec2* uv;
+    int stride, x0;
+};
+
+// Shades the runs[0..count) of one triangle into target, with the triangle's constants set up
+// once (a call per run had cost default.json a tenth of its shading).
+using ShadeRunsFn = void (*)(const ShadeInputs&, const Triangle&, const PixelRun* runs, int count,
+                             const RunTarget& target);
+
+// The kernels a draw uses: `run` for a run of pixels on one row; where they exist (both or
+// neither), `runs` for the runs of one triangle in a tile, and `pixels` for short runs of one
+// triangle gathered from several rows so that they fill whole vectors.
 struct ShadeKernel {
     ShadeRunFn run = nullptr;
     ShadePixelsFn pixels = nullptr;
+    ShadeRunsFn runs = nullptr;
 };
 
 // The kernel a draw uses: the SIMD one where it exists (shade_simd.h), else the scalar one.

@@ -436,12 +436,13 @@ HWY_INLINE V3 fromLanes(D d, int count, F&& f) {
 // texture, or an image at coordinates projected per pixel.
 enum class Albedo { Plain, Image, Procedural, Projected };
 
-// Shades n pixels of one triangle into out[0..n) (and uvOut): a run of row y from xBegin
-// (List false), or the pixels (xs[k], ys[k]) gathered from several rows (List true; xs and ys are
-// readable up to the next multiple of the vector length).
+// Shades pixels of one triangle: runs[0..runCount) into target (List false; a run shorter than
+// half a vector goes to `scalar`), or the listCount pixels (xs[k], ys[k]) gathered from several
+// rows into target.color[0..listCount) (List true; xs and ys are readable up to the next multiple
+// of the vector length).
 template <Shading S, Albedo A, bool Bump, bool List>
-void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const std::int32_t* xs, const std::int32_t* ys,
-            int n, std::uint32_t* out, glm::vec2* uvOut) {
+void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int runCount, const std::int32_t* xs,
+            const std::int32_t* ys, int listCount, const RunTarget& target, ShadeRunFn scalar) {
     const D d;
     const DI di;
     const int lanes = int(hn::Lanes(d));
@@ -453,14 +454,12 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
     // The triangle's frame (TriangleFrame in shade.cpp); its gradients come from setup.
     const float iw0 = t.invW[0], diw1 = t.invW[1] - iw0, diw2 = t.invW[2] - iw0;
     const float qx = t.qx, qy = t.qy;
-    const float py = float(y) + 0.5f - t.y0;
     const bool trilinear = in.filter == Filter::Trilinear;
     constexpr bool Uv = A == Albedo::Image;  // the per-triangle texture coordinates
     const TriangleTexcoords* tc = Uv ? &in.texcoords[&t - in.triangles] : nullptr;
     const glm::vec2 ax = Uv ? tc->uvOverWdx : glm::vec2(0), ay = Uv ? tc->uvOverWdy : glm::vec2(0);
 
     const V vl1x = hn::Set(d, t.l1x), vl2x = hn::Set(d, t.l2x);
-    const V vl1y = hn::Set(d, t.l1y * py), vl2y = hn::Set(d, t.l2y * py);  // a run's row
     const V l1yc = hn::Set(d, t.l1y), l2yc = hn::Set(d, t.l2y), y0 = hn::Set(d, t.y0);  // a list's rows
     const V viw0 = hn::Set(d, iw0), vdiw1 = hn::Set(d, diw1), vdiw2 = hn::Set(d, diw2);
     const V viw1 = hn::Set(d, iw0 + diw1), viw2 = hn::Set(d, iw0 + diw2);
@@ -481,160 +480,179 @@ void shadeT(const ShadeInputs& in, const Triangle& t, int y, int xBegin, const s
     HWY_ALIGN float ua[kMaxLanes], va[kMaxLanes], dx0[kMaxLanes], dx1[kMaxLanes], dy0[kMaxLanes], dy1[kMaxLanes];
     HWY_ALIGN std::int32_t packed[kMaxLanes];
 
-    for (int k = 0; k < n; k += lanes) {
-        const int count = std::min(lanes, n - k);
-        V px, l1, l2;
-        if constexpr (List) {
-            // As the scalar kernel: px = float(x) + 0.5 - x0, py likewise, l = lx * px + ly * py.
-            px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::LoadU(di, xs + k)), half), x0);
-            const V pyv = hn::Sub(hn::Add(hn::ConvertTo(d, hn::LoadU(di, ys + k)), half), y0);
-            l1 = hn::Add(hn::Mul(vl1x, px), hn::Mul(l1yc, pyv));
-            l2 = hn::Add(hn::Mul(vl2x, px), hn::Mul(l2yc, pyv));
-        } else {
-            px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::Iota(di, xBegin + k)), half), x0);
-            l1 = hn::Add(hn::Mul(vl1x, px), vl1y);
-            l2 = hn::Add(hn::Mul(vl2x, px), vl2y);
+    for (int r = 0; r < (List ? 1 : runCount); ++r) {
+        int xBegin = 0, n = listCount;
+        std::uint32_t* out = target.color;
+        glm::vec2* uvOut = target.uv;
+        V vl1y = hn::Zero(d), vl2y = hn::Zero(d);  // a run's row
+        if constexpr (!List) {
+            const PixelRun& run = runs[r];
+            xBegin = run.x, n = run.length;
+            const std::size_t at = std::size_t(run.y) * std::size_t(target.stride) + std::size_t(run.x - target.x0);
+            out = target.color + at;
+            uvOut = target.uv ? target.uv + at : nullptr;
+            if (n < lanes / 2) {  // see shadeRunsSimd
+                scalar(in, t, run.y, run.x, run.x + run.length, out, uvOut);
+                continue;
+            }
+            const float py = float(run.y) + 0.5f - t.y0;
+            vl1y = hn::Set(d, t.l1y * py), vl2y = hn::Set(d, t.l2y * py);
         }
-        const V invQ = hn::Div(one, hn::Add(hn::Add(viw0, hn::Mul(l1, vdiw1)), hn::Mul(l2, vdiw2)));
-        const V b1 = hn::Mul(hn::Mul(l1, viw1), invQ);
-        const V b2 = hn::Mul(hn::Mul(l2, viw2), invQ);
-
-        // The object-space point, blended once for what reads it: a projection, a solid texture
-        // and the bump.
-        constexpr bool ReadsObject = A == Albedo::Projected || A == Albedo::Procedural || Bump;
-        V3 po = {hn::Zero(d), hn::Zero(d), hn::Zero(d)};
-        if constexpr (ReadsObject) po = blend3(d, v[0]->object, v[1]->object, v[2]->object, b1, b2);
-
-        V3 albedo = set3(d, mat.color);
-        if constexpr (Textured) {
-            V u, w, dux = hn::Zero(d), dvx = dux, duy = dux, dvy = dux;
-            if constexpr (A == Albedo::Image) {
-                u = blend(d, tc->uv[0].x, tc->uv[1].x, tc->uv[2].x, b1, b2);
-                w = blend(d, tc->uv[0].y, tc->uv[1].y, tc->uv[2].y, b1, b2);
-                if (trilinear) {
-                    const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
-                    dux = hn::Mul(hn::Sub(hn::Set(d, ax.x), hn::Mul(u, vqx)), invQ);
-                    dvx = hn::Mul(hn::Sub(hn::Set(d, ax.y), hn::Mul(w, vqx)), invQ);
-                    duy = hn::Mul(hn::Sub(hn::Set(d, ay.x), hn::Mul(u, vqy)), invQ);
-                    dvy = hn::Mul(hn::Sub(hn::Set(d, ay.y), hn::Mul(w, vqy)), invQ);
-                }
-            } else if (st.projection == Projection::Planar || in.filter != Filter::Nearest) {
-                // A per-pixel projection (shadeRun in shade.cpp) in vectors: the point, its screen
-                // derivatives, the projection, the seam's wrap. Scale and offset as the scalar code.
-                V ru, rv;
-                projectLanes(d, st.projection, po, ru, rv);
-                const V sx = hn::Set(d, st.texScale.x), sy = hn::Set(d, st.texScale.y);
-                u = hn::Add(hn::Mul(ru, sx), hn::Set(d, st.texOffset.x));
-                w = hn::Add(hn::Mul(rv, sy), hn::Set(d, st.texOffset.y));
-                if (trilinear) {
-                    const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
-                    const auto delta = [&](const float* numerator, V vq, V& du, V& dv) HWY_ATTR {
-                        const auto step = [&](int c, V pc) HWY_ATTR {
-                            return hn::Add(pc, hn::Mul(hn::Sub(hn::Set(d, numerator[c]), hn::Mul(pc, vq)), invQ));
-                        };
-                        V nu, nv;
-                        projectLanes(d, st.projection, {step(0, po.x), step(1, po.y), step(2, po.z)}, nu, nv);
-                        du = hn::Sub(nu, ru);
-                        if (angular) du = hn::Sub(du, hn::Round(du));  // wrapDelta
-                        du = hn::Mul(du, sx);
-                        dv = hn::Mul(hn::Sub(nv, rv), sy);
-                    };
-                    delta(pax, vqx, dux, dvx);
-                    delta(pay, vqy, duy, dvy);
-                }
+        for (int k = 0; k < n; k += lanes) {
+            const int count = std::min(lanes, n - k);
+            V px, l1, l2;
+            if constexpr (List) {
+                // As the scalar kernel: px = float(x) + 0.5 - x0, py likewise, l = lx * px + ly * py.
+                px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::LoadU(di, xs + k)), half), x0);
+                const V pyv = hn::Sub(hn::Add(hn::ConvertTo(d, hn::LoadU(di, ys + k)), half), y0);
+                l1 = hn::Add(hn::Mul(vl1x, px), hn::Mul(l1yc, pyv));
+                l2 = hn::Add(hn::Mul(vl2x, px), hn::Mul(l2yc, pyv));
             } else {
-                // Nearest filtering with an angular projection: atan2 and acos lane by lane with
-                // libm's, so that every lane picks the scalar kernel's texel.
-                hn::Store(po.x, d, pox);
-                hn::Store(po.y, d, poy);
-                hn::Store(po.z, d, poz);
-                HWY_ALIGN float gx[3][kMaxLanes], gy[3][kMaxLanes];
-                if (trilinear) {
-                    const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
-                    const V pc[3] = {po.x, po.y, po.z};
-                    for (int c = 0; c < 3; ++c) {
-                        hn::Store(hn::Mul(hn::Sub(hn::Set(d, pax[c]), hn::Mul(pc[c], vqx)), invQ), d, gx[c]);
-                        hn::Store(hn::Mul(hn::Sub(hn::Set(d, pay[c]), hn::Mul(pc[c], vqy)), invQ), d, gy[c]);
-                    }
-                }
-                for (int i = 0; i < lanes; ++i) {
-                    if (i >= count) {  // past the pixels: any texel will do
-                        ua[i] = va[i] = dx0[i] = dx1[i] = dy0[i] = dy1[i] = 0;
-                        continue;
-                    }
-                    const glm::vec3 p(pox[i], poy[i], poz[i]);
-                    const glm::vec2 raw = projectTexcoord(st.projection, p, glm::vec2(0));  // never Uv here
-                    const glm::vec2 uv = raw * st.texScale + st.texOffset;                // applyScaleOffset
-                    glm::vec2 ddx{0}, ddy{0};
+                px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::Iota(di, xBegin + k)), half), x0);
+                l1 = hn::Add(hn::Mul(vl1x, px), vl1y);
+                l2 = hn::Add(hn::Mul(vl2x, px), vl2y);
+            }
+            const V invQ = hn::Div(one, hn::Add(hn::Add(viw0, hn::Mul(l1, vdiw1)), hn::Mul(l2, vdiw2)));
+            const V b1 = hn::Mul(hn::Mul(l1, viw1), invQ);
+            const V b2 = hn::Mul(hn::Mul(l2, viw2), invQ);
+
+            // The object-space point, blended once for what reads it: a projection, a solid texture
+            // and the bump.
+            constexpr bool ReadsObject = A == Albedo::Projected || A == Albedo::Procedural || Bump;
+            V3 po = {hn::Zero(d), hn::Zero(d), hn::Zero(d)};
+            if constexpr (ReadsObject) po = blend3(d, v[0]->object, v[1]->object, v[2]->object, b1, b2);
+
+            V3 albedo = set3(d, mat.color);
+            if constexpr (Textured) {
+                V u, w, dux = hn::Zero(d), dvx = dux, duy = dux, dvy = dux;
+                if constexpr (A == Albedo::Image) {
+                    u = blend(d, tc->uv[0].x, tc->uv[1].x, tc->uv[2].x, b1, b2);
+                    w = blend(d, tc->uv[0].y, tc->uv[1].y, tc->uv[2].y, b1, b2);
                     if (trilinear) {
-                        auto delta = [&](glm::vec3 dp) {
-                            glm::vec2 dd = projectTexcoord(st.projection, p + dp, glm::vec2(0)) - raw;
-                            if (angular) dd.x = wrapDelta(dd.x);
-                            return dd * st.texScale;
-                        };
-                        ddx = delta({gx[0][i], gx[1][i], gx[2][i]});
-                        ddy = delta({gy[0][i], gy[1][i], gy[2][i]});
+                        const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
+                        dux = hn::Mul(hn::Sub(hn::Set(d, ax.x), hn::Mul(u, vqx)), invQ);
+                        dvx = hn::Mul(hn::Sub(hn::Set(d, ax.y), hn::Mul(w, vqx)), invQ);
+                        duy = hn::Mul(hn::Sub(hn::Set(d, ay.x), hn::Mul(u, vqy)), invQ);
+                        dvy = hn::Mul(hn::Sub(hn::Set(d, ay.y), hn::Mul(w, vqy)), invQ);
                     }
-                    ua[i] = uv.x, va[i] = uv.y, dx0[i] = ddx.x, dx1[i] = ddx.y, dy0[i] = ddy.x, dy1[i] = ddy.y;
+                } else if (st.projection == Projection::Planar || in.filter != Filter::Nearest) {
+                    // A per-pixel projection (shadeRun in shade.cpp) in vectors: the point, its screen
+                    // derivatives, the projection, the seam's wrap. Scale and offset as the scalar code.
+                    V ru, rv;
+                    projectLanes(d, st.projection, po, ru, rv);
+                    const V sx = hn::Set(d, st.texScale.x), sy = hn::Set(d, st.texScale.y);
+                    u = hn::Add(hn::Mul(ru, sx), hn::Set(d, st.texOffset.x));
+                    w = hn::Add(hn::Mul(rv, sy), hn::Set(d, st.texOffset.y));
+                    if (trilinear) {
+                        const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
+                        const auto delta = [&](const float* numerator, V vq, V& du, V& dv) HWY_ATTR {
+                            const auto step = [&](int c, V pc) HWY_ATTR {
+                                return hn::Add(pc, hn::Mul(hn::Sub(hn::Set(d, numerator[c]), hn::Mul(pc, vq)), invQ));
+                            };
+                            V nu, nv;
+                            projectLanes(d, st.projection, {step(0, po.x), step(1, po.y), step(2, po.z)}, nu, nv);
+                            du = hn::Sub(nu, ru);
+                            if (angular) du = hn::Sub(du, hn::Round(du));  // wrapDelta
+                            du = hn::Mul(du, sx);
+                            dv = hn::Mul(hn::Sub(nv, rv), sy);
+                        };
+                        delta(pax, vqx, dux, dvx);
+                        delta(pay, vqy, duy, dvy);
+                    }
+                } else {
+                    // Nearest filtering with an angular projection: atan2 and acos lane by lane with
+                    // libm's, so that every lane picks the scalar kernel's texel.
+                    hn::Store(po.x, d, pox);
+                    hn::Store(po.y, d, poy);
+                    hn::Store(po.z, d, poz);
+                    HWY_ALIGN float gx[3][kMaxLanes], gy[3][kMaxLanes];
+                    if (trilinear) {
+                        const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
+                        const V pc[3] = {po.x, po.y, po.z};
+                        for (int c = 0; c < 3; ++c) {
+                            hn::Store(hn::Mul(hn::Sub(hn::Set(d, pax[c]), hn::Mul(pc[c], vqx)), invQ), d, gx[c]);
+                            hn::Store(hn::Mul(hn::Sub(hn::Set(d, pay[c]), hn::Mul(pc[c], vqy)), invQ), d, gy[c]);
+                        }
+                    }
+                    for (int i = 0; i < lanes; ++i) {
+                        if (i >= count) {  // past the pixels: any texel will do
+                            ua[i] = va[i] = dx0[i] = dx1[i] = dy0[i] = dy1[i] = 0;
+                            continue;
+                        }
+                        const glm::vec3 p(pox[i], poy[i], poz[i]);
+                        const glm::vec2 raw = projectTexcoord(st.projection, p, glm::vec2(0));  // never Uv here
+                        const glm::vec2 uv = raw * st.texScale + st.texOffset;                // applyScaleOffset
+                        glm::vec2 ddx{0}, ddy{0};
+                        if (trilinear) {
+                            auto delta = [&](glm::vec3 dp) {
+                                glm::vec2 dd = projectTexcoord(st.projection, p + dp, glm::vec2(0)) - raw;
+                                if (angular) dd.x = wrapDelta(dd.x);
+                                return dd * st.texScale;
+                            };
+                            ddx = delta({gx[0][i], gx[1][i], gx[2][i]});
+                            ddy = delta({gy[0][i], gy[1][i], gy[2][i]});
+                        }
+                        ua[i] = uv.x, va[i] = uv.y, dx0[i] = ddx.x, dx1[i] = ddx.y, dy0[i] = ddy.x, dy1[i] = ddy.y;
+                    }
+                    u = hn::Load(d, ua), w = hn::Load(d, va);
+                    dux = hn::Load(d, dx0), dvx = hn::Load(d, dx1), duy = hn::Load(d, dy0), dvy = hn::Load(d, dy1);
                 }
-                u = hn::Load(d, ua), w = hn::Load(d, va);
-                dux = hn::Load(d, dx0), dvx = hn::Load(d, dx1), duy = hn::Load(d, dy0), dvy = hn::Load(d, dy1);
+                if (uvOut) {
+                    hn::Store(u, d, ua);
+                    hn::Store(w, d, va);
+                    for (int i = 0; i < count; ++i) uvOut[k + i] = glm::vec2(ua[i], va[i]);
+                }
+                if (gather) {
+                    const sample::Rgb<D> c = sample::sample(d, *st.texture, in.filter, u, w, dux, dvx, duy, dvy);
+                    albedo = {hn::Mul(albedo.x, c.r), hn::Mul(albedo.y, c.g), hn::Mul(albedo.z, c.b)};
+                } else {
+                    hn::Store(u, d, ua);
+                    hn::Store(w, d, va);
+                    hn::Store(dux, d, dx0);
+                    hn::Store(dvx, d, dx1);
+                    hn::Store(duy, d, dy0);
+                    hn::Store(dvy, d, dy1);
+                    albedo = fromLanes(d, count, [&](int i) HWY_ATTR {
+                        return mat.color * st.texture->sample(in.filter, {ua[i], va[i]}, {dx0[i], dx1[i]}, {dy0[i], dy1[i]});
+                    });
+                }
             }
-            if (uvOut) {
-                hn::Store(u, d, ua);
-                hn::Store(w, d, va);
-                for (int i = 0; i < count; ++i) uvOut[k + i] = glm::vec2(ua[i], va[i]);
+
+            if constexpr (A == Albedo::Procedural) {
+                HWY_ALIGN float na[kMaxLanes] = {}, nb[kMaxLanes] = {};
+                if (proceduralReadsNoise(st.procedural.function))
+                    proceduralNoiseLanes(d, st.procedural, po, na, nb);
+                const V3 c = finishProceduralLanes(d, st.procedural, po, hn::Load(d, na), hn::Load(d, nb));
+                albedo = {hn::Mul(albedo.x, c.x), hn::Mul(albedo.y, c.y), hn::Mul(albedo.z, c.z)};
             }
-            if (gather) {
-                const sample::Rgb<D> c = sample::sample(d, *st.texture, in.filter, u, w, dux, dvx, duy, dvy);
-                albedo = {hn::Mul(albedo.x, c.r), hn::Mul(albedo.y, c.g), hn::Mul(albedo.z, c.b)};
+
+            V3 diffuse, specular;
+            if constexpr (S == Shading::Flat) {
+                const TriangleFlat& flat = in.flats[&t - in.triangles];
+                diffuse = set3(d, flat.diffuse);
+                specular = set3(d, flat.specular);
+            } else if constexpr (S == Shading::Gouraud) {
+                diffuse = blend3<Arith::Fused>(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse, b1, b2);
+                specular = blend3<Arith::Fused>(d, v[0]->specular, v[1]->specular, v[2]->specular, b1, b2);
             } else {
-                hn::Store(u, d, ua);
-                hn::Store(w, d, va);
-                hn::Store(dux, d, dx0);
-                hn::Store(dvx, d, dx1);
-                hn::Store(duy, d, dy0);
-                hn::Store(dvy, d, dy1);
-                albedo = fromLanes(d, count, [&](int i) HWY_ATTR {
-                    return mat.color * st.texture->sample(in.filter, {ua[i], va[i]}, {dx0[i], dx1[i]}, {dy0[i], dy1[i]});
-                });
+                // blinnPhong (lighting.h) with P and N interpolated.
+                const V3 p = blend3<Arith::Fused>(d, v[0]->world, v[1]->world, v[2]->world, b1, b2);
+                V3 n = normalize3<Arith::Fused>(d, blend3<Arith::Fused>(d, v[0]->normal, v[1]->normal, v[2]->normal, b1, b2));
+                if constexpr (Bump) {  // shadingNormal (shade.cpp): the noise bump
+                    if (st.bumpAmplitude != 0.0f)
+                        n = bumpNormal(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude);
+                }
+                blinnPhong<Arith::Fused>(d, lc, mat, p, n, diffuse, specular);
             }
-        }
-
-        if constexpr (A == Albedo::Procedural) {
-            HWY_ALIGN float na[kMaxLanes] = {}, nb[kMaxLanes] = {};
-            if (proceduralReadsNoise(st.procedural.function))
-                proceduralNoiseLanes(d, st.procedural, po, na, nb);
-            const V3 c = finishProceduralLanes(d, st.procedural, po, hn::Load(d, na), hn::Load(d, nb));
-            albedo = {hn::Mul(albedo.x, c.x), hn::Mul(albedo.y, c.y), hn::Mul(albedo.z, c.z)};
-        }
-
-        V3 diffuse, specular;
-        if constexpr (S == Shading::Flat) {
-            const TriangleFlat& flat = in.flats[&t - in.triangles];
-            diffuse = set3(d, flat.diffuse);
-            specular = set3(d, flat.specular);
-        } else if constexpr (S == Shading::Gouraud) {
-            diffuse = blend3<Arith::Fused>(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse, b1, b2);
-            specular = blend3<Arith::Fused>(d, v[0]->specular, v[1]->specular, v[2]->specular, b1, b2);
-        } else {
-            // blinnPhong (lighting.h) with P and N interpolated.
-            const V3 p = blend3<Arith::Fused>(d, v[0]->world, v[1]->world, v[2]->world, b1, b2);
-            V3 n = normalize3<Arith::Fused>(d, blend3<Arith::Fused>(d, v[0]->normal, v[1]->normal, v[2]->normal, b1, b2));
-            if constexpr (Bump) {  // shadingNormal (shade.cpp): the noise bump
-                if (st.bumpAmplitude != 0.0f)
-                    n = bumpNormal(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude);
+            const V3 c = {madd<Arith::Fused>(albedo.x, diffuse.x, specular.x), madd<Arith::Fused>(albedo.y, diffuse.y, specular.y),
+                          madd<Arith::Fused>(albedo.z, diffuse.z, specular.z)};
+            const VI rgba = packColor(d, c);
+            if (count == lanes) {
+                hn::StoreU(rgba, di, reinterpret_cast<std::int32_t*>(out + k));
+            } else {
+                hn::Store(rgba, di, packed);
+                std::memcpy(out + k, packed, std::size_t(count) * sizeof(std::uint32_t));
             }
-            blinnPhong<Arith::Fused>(d, lc, mat, p, n, diffuse, specular);
-        }
-        const V3 c = {madd<Arith::Fused>(albedo.x, diffuse.x, specular.x), madd<Arith::Fused>(albedo.y, diffuse.y, specular.y),
-                      madd<Arith::Fused>(albedo.z, diffuse.z, specular.z)};
-        const VI rgba = packColor(d, c);
-        if (count == lanes) {
-            hn::StoreU(rgba, di, reinterpret_cast<std::int32_t*>(out + k));
-        } else {
-            hn::Store(rgba, di, packed);
-            std::memcpy(out + k, packed, std::size_t(count) * sizeof(std::uint32_t));
         }
     }
 }
@@ -668,12 +686,19 @@ HWY_INLINE void withKernel(int which, Body&& body) {
 // (sphere500-textured, whose triangles are a few pixels wide, shaded 2x slower without this on
 // AVX-512; interleaved bench runs with thresholds 0, 4, 8, 12, 16). shadeTile gathers a
 // triangle's short runs from several rows into one list first (shadePixelsSimd).
+void shadeRunsSimd(int which, ShadeRunFn scalar, const ShadeInputs& in, const Triangle& t, const PixelRun* runs,
+                   int count, const RunTarget& target) {
+    withKernel(which, [&]<Shading S, Albedo A, bool Bump>() HWY_ATTR {
+        shadeT<S, A, Bump, false>(in, t, runs, count, nullptr, nullptr, 0, target, scalar);
+    });
+}
+
 void shadeRunSimd(int which, ShadeRunFn scalar, const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd,
                   std::uint32_t* out, glm::vec2* uvOut) {
+    // Checked before the kernel sets the triangle up: most runs of a scene of tiny triangles.
     if (xEnd - xBegin < int(hn::Lanes(D())) / 2) return scalar(in, t, y, xBegin, xEnd, out, uvOut);
-    withKernel(which, [&]<Shading S, Albedo A, bool Bump>() HWY_ATTR {
-        shadeT<S, A, Bump, false>(in, t, y, xBegin, nullptr, nullptr, xEnd - xBegin, out, uvOut);
-    });
+    const PixelRun run{std::uint16_t(y), std::uint16_t(xBegin), std::uint16_t(xEnd - xBegin)};
+    shadeRunsSimd(which, scalar, in, t, &run, 1, {out, uvOut, 0, xBegin});
 }
 
 // Every list in vectors: shadeTile shades a triangle's short runs one by one instead when, all
@@ -681,7 +706,7 @@ void shadeRunSimd(int which, ShadeRunFn scalar, const ShadeInputs& in, const Tri
 void shadePixelsSimd(int which, const ShadeInputs& in, const Triangle& t, const std::int32_t* xs, const std::int32_t* ys,
                      int n, std::uint32_t* out, glm::vec2* uvOut) {
     withKernel(which, [&]<Shading S, Albedo A, bool Bump>() HWY_ATTR {
-        shadeT<S, A, Bump, true>(in, t, 0, 0, xs, ys, n, out, uvOut);
+        shadeT<S, A, Bump, true>(in, t, nullptr, 0, xs, ys, n, {out, uvOut, 0, 0}, nullptr);
     });
 }
 
@@ -696,6 +721,7 @@ namespace texview {
 
 HWY_EXPORT(shadeRunSimd);
 HWY_EXPORT(shadePixelsSimd);
+HWY_EXPORT(shadeRunsSimd);
 HWY_EXPORT(shortRunSimd);
 
 namespace {
@@ -745,12 +771,18 @@ void dispatchedPixels(const ShadeInputs& in, const Triangle& t, const std::int32
     HWY_DYNAMIC_DISPATCH(shadePixelsSimd)(int(K), in, t, xs, ys, n, out, uvOut);
 }
 
+template <SimdKernel K>
+void dispatchedRuns(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int count, const RunTarget& target) {
+    static const ShadeRunFn scalar = selectScalarShadeKernel(shadingOf(K), kindOf(K), TexCoordMode::Perspective);
+    HWY_DYNAMIC_DISPATCH(shadeRunsSimd)(int(K), scalar, in, t, runs, count, target);
+}
 struct Entry {
     ShadeRunFn run;
     ShadePixelsFn pixels;
+    ShadeRunsFn runs;
 };
 template <SimdKernel K>
-constexpr Entry entry() { return {&dispatched<K>, &dispatchedPixels<K>}; }
+constexpr Entry entry() { return {&dispatched<K>, &dispatchedPixels<K>, &dispatchedRuns<K>}; }
 
 template <SimdKernel Plain, SimdKernel Image, SimdKernel Procedural, SimdKernel Projected>
 Entry byAlbedo(TexKind kind) {
@@ -765,7 +797,7 @@ Entry byAlbedo(TexKind kind) {
 Entry select(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
     // Per-vertex texture coordinates only in perspective mode (affine and subdivided stay scalar);
     // per-pixel projections, procedural textures and plain colours have no per-vertex coordinates.
-    if (kind == TexKind::TriangleUv && mode != TexCoordMode::Perspective) return {nullptr, nullptr};
+    if (kind == TexKind::TriangleUv && mode != TexCoordMode::Perspective) return {nullptr, nullptr, nullptr};
     using K = SimdKernel;
     switch (shading) {
     case Shading::Flat: return byAlbedo<K::FlatPlain, K::FlatTextured, K::FlatProcedural, K::FlatProjected>(kind);
@@ -776,7 +808,7 @@ Entry select(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel
             return byAlbedo<K::PhongPlainBump, K::PhongTexturedBump, K::PhongProceduralBump, K::PhongProjectedBump>(kind);
         return byAlbedo<K::PhongPlain, K::PhongTextured, K::PhongProcedural, K::PhongProjected>(kind);
     }
-    return {nullptr, nullptr};
+    return {nullptr, nullptr, nullptr};
 }
 }  // namespace
 
@@ -786,6 +818,9 @@ ShadeRunFn selectSimdShadeKernel(Shading shading, TexKind kind, TexCoordMode mod
 
 ShadePixelsFn selectSimdPixelsKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
     return select(shading, kind, mode, bumpPerPixel).pixels;
+}
+ShadeRunsFn selectSimdRunsKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
+    return select(shading, kind, mode, bumpPerPixel).runs;
 }
 
 int simdShortRun() { return HWY_DYNAMIC_DISPATCH(shortRunSimd)(); }

@@ -19,6 +19,8 @@ enum class SimdKernel {
 ShadeRunFn selectSimdShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
 // The same kernel over a list of pixels gathered from several rows (nullptr where there is none).
 ShadePixelsFn selectSimdPixelsKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
+// The same kernel over all the runs of one triangle (nullptr where there is none).
+ShadeRunsFn selectSimdRunsKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
 // The vector length of the kernels the CPU runs: runs shorter than this fill no vector alone.
 int simdShortRun();
 
