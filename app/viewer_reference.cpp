@@ -101,6 +101,7 @@ std::string ReferenceView::compose(const Scene& scene, const View& view, Framebu
                         std::size_t(frame.width - cut) * sizeof(std::uint32_t));
             if (cut > 0 && cut < frame.width) frame.color[row + std::size_t(cut)] = 0xffffffffu;  // the wiper
         }
+        frame.invalidateTiles();  // written outside render(): the next frame redraws every tile
     }
     if (!reference_) return logLine;
 
@@ -125,6 +126,7 @@ std::string ReferenceView::compose(const Scene& scene, const View& view, Framebu
     }
     // Finished tiles show the difference (or the reference); the rest still show the frame.
     const Image heat = heatMap_ && finished ? errorHeatMap(frame, refFrame_) : Image();
+    frame.invalidateTiles();  // the tiles below are written outside render()
     const int tilesX = (frame.width + ReferenceCaster::kTileSize - 1) / ReferenceCaster::kTileSize;
     for (int t = 0; t < tiles; ++t) {
         if (!tileDone_[std::size_t(t)].load(std::memory_order_acquire)) continue;

@@ -43,3 +43,44 @@ TEST_CASE("shapes.json with flat and Gouraud shading matches its golden images",
     checkGolden("assets/scenes/shapes.json",
                 {"render.width=192", "render.height=108", "render.shading=gouraud"}, "shapes_gouraud_192x108");
 }
+
+// render() leaves an empty tile alone when it already holds the background (Framebuffer::
+// clearTiles): a frame drawn into a framebuffer that held other frames must equal a fresh one,
+// whatever the earlier frames covered or cleared, and whatever was written outside render()
+// once invalidateTiles() is called.
+TEST_CASE("a framebuffer reused across changing frames ends as a fresh one", "[golden]") {
+    Result<Scene> scene = loadScene(test::sourcePath("assets/scenes/study/cube50.json"), {"render.width=640", "render.height=360"});
+    REQUIRE(scene.ok());
+    Scene moved = *scene;
+    for (Object& o : moved.objects) o.position += glm::vec3(2.5f, 0.5f, 0);  // uncovers and covers tiles
+    Scene redder = moved;
+    redder.render.background = {0.6f, 0.1f, 0.1f};
+    Scene debug = moved;
+    debug.render.debug = DebugView::Depth;
+
+    Renderer r;
+    const auto fresh = [&](const Scene& s) {
+        Framebuffer fb;
+        r.render(s, fb);
+        return fb;
+    };
+    const auto same = [](const Framebuffer& a, const Framebuffer& b) {
+        return a.color == b.color && a.objectId == b.objectId &&
+               std::equal(a.depth.begin(), a.depth.end(), b.depth.begin(), b.depth.end());
+    };
+    Framebuffer reused;
+    std::size_t skipped = 0;
+    for (const Scene* s : {&*scene, &moved, &*scene, &redder, &moved, &debug, &*scene, &*scene}) {
+        r.render(*s, reused);
+        const Framebuffer expected = fresh(*s);
+        CHECK(same(reused, expected));
+        for (std::uint32_t held : reused.clearTiles) skipped += held != 0;
+    }
+    CHECK(skipped > 0);  // the reuse did skip tiles, so the check above tests something
+
+    // Pixels written outside render(): invalidateTiles() makes the next frame rewrite them.
+    std::fill(reused.color.begin(), reused.color.end(), 0x12345678u);
+    reused.invalidateTiles();
+    r.render(*scene, reused);
+    CHECK(same(reused, fresh(*scene)));
+}

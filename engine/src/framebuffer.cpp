@@ -13,6 +13,7 @@ void Framebuffer::resize(int w, int h) {
     objectId.assign(n, -1);
     overdraw.clear();
     uv.clear();
+    invalidateTiles();
 }
 
 }  // namespace texview

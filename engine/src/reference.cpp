@@ -350,6 +350,7 @@ ReferenceStats renderReference(const Scene& scene, const View& view, Framebuffer
     if (messages)
         for (std::string& m : caster.takeMessages()) messages->push_back(std::move(m));
     if (fb.width != view.width || fb.height != view.height) fb.resize(view.width, view.height);
+    fb.invalidateTiles();  // every pixel is cast anew
     fb.overdraw.clear();
     fb.uv.clear();
     ReferenceStats stats;

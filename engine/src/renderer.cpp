@@ -336,6 +336,8 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         // while they are in this core's cache, with one barrier for both stages. The stage times
         // split the wall time in proportion to the time the workers spent in each.
         std::atomic<std::int64_t> rasterNs{0}, shadeNs{0};
+        const std::uint32_t background = packColor(bg);  // never 0: its alpha is 255
+        if (fb.clearTiles.size() != std::size_t(tileCount)) fb.clearTiles.assign(std::size_t(tileCount), 0);
         // A tile no bin reaches needs only its depth cleared and the background: no ids written
         // or scanned (most of a sparse frame's tiles).
         const auto emptyTile = [&](int tile) {
@@ -349,14 +351,19 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
             const bool empty = emptyTile(tile);
             if (!empty) rasterTile(tile);
             const auto b = Clock::now();
+            std::uint32_t& held = fb.clearTiles[std::size_t(tile)];
             if (empty) {
-                int r[4];
-                tileRect(tile, r);
-                clearEmptyTile({r[0], r[1], r[2], r[3], fc.width, s.triangleId.data(), fb.color.data(),
-                                fb.objectId.data(), nullptr, packColor(bg)},
-                               fb.depth.data());
+                if (held != background) {
+                    int r[4];
+                    tileRect(tile, r);
+                    clearEmptyTile({r[0], r[1], r[2], r[3], fc.width, s.triangleId.data(), fb.color.data(),
+                                    fb.objectId.data(), nullptr, background},
+                                   fb.depth.data());
+                    held = background;
+                }
             } else {
                 shadeOneTile(tile, nullptr);
+                held = 0;
             }
             const auto c = Clock::now();
             rasterNs += std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
@@ -373,6 +380,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         const DebugViewFrame debugView = prepareDebugView(rs.debug, view.camera, fb);
         s.pool.parallelFor(stats.threads, tileCount, [&](int tile) { shadeOneTile(tile, &debugView); });
         stats.shadeMs = msSince(t2);
+        fb.invalidateTiles();  // every tile recoloured
     }
     for (std::size_t n : shadedPerTile) stats.pixelsShaded += n;
     stats.totalMs = msSince(t0);

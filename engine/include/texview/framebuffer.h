@@ -39,7 +39,14 @@ struct Framebuffer {
     PixelVector<std::uint16_t> overdraw;// fragments rasterised per pixel (filled for debug=overdraw)
     PixelVector<glm::vec2> uv;          // texture coordinate after scale/offset (filled for debug=uv)
 
+    // Per 64x64 tile (row-major), the packed background colour the tile holds entirely, with far
+    // depth and no object, or 0 when it may hold anything else. Renderer::render skips clearing
+    // an empty tile that already holds its background (a still view's empty tiles, most of a
+    // flythrough's). Code that writes pixels outside render() calls invalidateTiles().
+    std::vector<std::uint32_t> clearTiles;
+
     void resize(int w, int h);
+    void invalidateTiles() { clearTiles.clear(); }
     std::size_t index(int x, int y) const { return std::size_t(y) * width + x; }
     const std::uint8_t* bytes() const { return reinterpret_cast<const std::uint8_t*>(color.data()); }
     glm::u8vec4 pixel(int x, int y) const {
