@@ -355,9 +355,20 @@ inline int runEnd(const std::uint32_t* ids, int x, int x1) {
 }
 
 // Pixels [x0, x1) of the row starting at `row`: the background colour, and no object.
+// p[x0, x1) = value, four at a time: GCC 12 at -O2 stores a std::fill of 32-bit values one by
+// one, and the object ids of every run were a sixth of shadeTile on default.json.
+inline void fill32(std::uint32_t* p, int x0, int x1, std::uint32_t value) {
+    int x = x0;
+#if defined(__SSE2__)
+    const __m128i v = _mm_set1_epi32(int(value));
+    for (; x + 4 <= x1; x += 4) _mm_storeu_si128(reinterpret_cast<__m128i*>(p + x), v);
+#endif
+    for (; x < x1; ++x) p[x] = value;
+}
+
 inline void background(const ShadeTarget& target, std::size_t row, int x0, int x1) {
-    std::fill(target.color + row + x0, target.color + row + x1, target.background);
-    std::fill(target.objectId + row + x0, target.objectId + row + x1, -1);
+    fill32(target.color + row, x0, x1, target.background);
+    fill32(reinterpret_cast<std::uint32_t*>(target.objectId) + row, x0, x1, ~0u);  // -1
 }
 
 }  // namespace
@@ -417,7 +428,8 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
                     runs[runCount++] = {id, {std::uint16_t(y), std::uint16_t(x), std::uint16_t(end - x)}};
                 else
                     kernel.run(in, t, y, x, end, target.color + row + x, target.uv ? target.uv + row + x : nullptr);
-                std::fill(target.objectId + row + x, target.objectId + row + end, in.states[t.state].objectIndex);
+                fill32(reinterpret_cast<std::uint32_t*>(target.objectId) + row, x, end,
+                       std::uint32_t(in.states[t.state].objectIndex));
                 shaded += std::size_t(end - x);
             }
             x = end;
