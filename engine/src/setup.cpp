@@ -106,15 +106,20 @@ void SetupQueue::padTail() {
     }
 }
 
+int Batch::queueIndices(const std::uint32_t g[3], std::uint32_t state) {
+    const int j = queue_.count++;
+    for (int i = 0; i < 3; ++i) queue_.g[i][j] = g[i];
+    queue_.state[j] = state;
+    return j;
+}
+
 void Batch::queueTriangle(const FrameConstants& fc, const std::uint32_t g[3], const glm::vec2 uv[3],
                           const LightTerms& flat, std::uint32_t state) {
-    const int j = queue_.count++;
+    const int j = queueIndices(g, state);
     for (int i = 0; i < 3; ++i) {
-        queue_.g[i][j] = g[i];
         queue_.u[i][j] = uv[i].x;
         queue_.v[i][j] = uv[i].y;
     }
-    queue_.state[j] = state;
     queuedFlat_[j] = flat;
     if (queue_.count == kSetupQueue) flushTriangles(fc);
 }
@@ -199,11 +204,10 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
     for (const std::uint32_t k : survivors) {
         const std::uint32_t idx[3] = {m.indices[3 * k], m.indices[3 * k + 1], m.indices[3 * k + 2]};
         const unsigned c0 = outcodes[idx[0]], c1 = outcodes[idx[1]], c2 = outcodes[idx[2]];
+        const std::uint32_t g[3] = {remap[idx[0]], remap[idx[1]], remap[idx[2]]};
         if (!perTriangleTerms && (c0 | c1 | c2) == 0) {
             // Neither texture coordinates nor flat terms: this draw's triangles have no side records.
-            const int j = queue_.count++;
-            for (int i = 0; i < 3; ++i) queue_.g[i][j] = remap[idx[i]];
-            queue_.state[j] = prep.state;
+            queueIndices(g, prep.state);
             if (queue_.count == kSetupQueue) flushTriangles(fc);
             continue;
         }
@@ -227,7 +231,6 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
             triangleTexcoords(o.texture, p, uv);
         }
 
-        const std::uint32_t g[3] = {remap[idx[0]], remap[idx[1]], remap[idx[2]]};
         if ((c0 | c1 | c2) == 0) {
             queueTriangle(fc, g, uv, flat, prep.state);
             continue;

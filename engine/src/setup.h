@@ -98,6 +98,10 @@ struct alignas(64) Batch {
     void readsSideRecords(bool texcoords, bool flat);
 
 private:
+    // Queues the screen-vertex indices and state of a triangle whose draw takes no side records
+    // (what queueTriangle does besides); returns its place in the queue. The caller flushes a
+    // full queue.
+    int queueIndices(const std::uint32_t g[3], std::uint32_t state);
     // The side record of triangle `id`, the array grown to it (elements are not zeroed).
     template <class T>
     static T& sideRecord(std::vector<T>& records, std::size_t id) {

@@ -354,36 +354,32 @@ inline int runEnd(const std::uint32_t* ids, int x, int x1) {
     return end;
 }
 
-// Pixels [x0, x1) of the row starting at `row`: the background colour, and no object.
-// p[x0, x1) = value, four at a time: GCC 12 at -O2 stores a std::fill of 32-bit values one by
-// one, and the object ids of every run were a sixth of shadeTile on default.json.
+// How fill32 stores: through the cache, or around it (non-temporal: for pixels nothing reads
+// again this frame, where a store through the cache would first read the line it writes).
+enum class Stores { Cached, Streamed };
+
+// p[x0, x1) = value, four at a time (GCC 12 at -O2 stores a std::fill of 32-bit values one by
+// one, and the object ids of every run were a sixth of shadeTile on default.json). Streamed
+// stores cover the 16-byte-aligned middle; the caller fences them.
+template <Stores S = Stores::Cached>
 inline void fill32(std::uint32_t* p, int x0, int x1, std::uint32_t value) {
     int x = x0;
 #if defined(__SSE2__)
+    if (S == Stores::Streamed)
+        for (; x < x1 && (reinterpret_cast<std::uintptr_t>(p + x) & 15) != 0; ++x) p[x] = value;
     const __m128i v = _mm_set1_epi32(int(value));
-    for (; x + 4 <= x1; x += 4) _mm_storeu_si128(reinterpret_cast<__m128i*>(p + x), v);
+    for (; x + 4 <= x1; x += 4) {
+        if (S == Stores::Streamed) _mm_stream_si128(reinterpret_cast<__m128i*>(p + x), v);
+        else _mm_storeu_si128(reinterpret_cast<__m128i*>(p + x), v);
+    }
 #endif
     for (; x < x1; ++x) p[x] = value;
 }
 
+// Pixels [x0, x1) of the row starting at `row`: the background colour, and no object.
 inline void background(const ShadeTarget& target, std::size_t row, int x0, int x1) {
     fill32(target.color + row, x0, x1, target.background);
     fill32(reinterpret_cast<std::uint32_t*>(target.objectId) + row, x0, x1, ~0u);  // -1
-}
-
-}  // namespace
-
-namespace {
-
-// p[x0, x1) = value, the 16-byte-aligned middle with non-temporal stores.
-void streamFill(std::uint32_t* p, int x0, int x1, std::uint32_t value) {
-    int x = x0;
-#if defined(__SSE2__)
-    for (; x < x1 && (reinterpret_cast<std::uintptr_t>(p + x) & 15) != 0; ++x) p[x] = value;
-    const __m128i v = _mm_set1_epi32(int(value));
-    for (; x + 4 <= x1; x += 4) _mm_stream_si128(reinterpret_cast<__m128i*>(p + x), v);
-#endif
-    for (; x < x1; ++x) p[x] = value;
 }
 
 }  // namespace
@@ -394,9 +390,9 @@ void clearEmptyTile(const ShadeTarget& target, float* depth) {
     std::memcpy(&farBits, &far, sizeof far);
     for (int y = target.y0; y < target.y1; ++y) {
         const std::size_t row = std::size_t(y) * target.stride;
-        streamFill(reinterpret_cast<std::uint32_t*>(depth) + row, target.x0, target.x1, farBits);
-        streamFill(target.color + row, target.x0, target.x1, target.background);
-        streamFill(reinterpret_cast<std::uint32_t*>(target.objectId) + row, target.x0, target.x1, ~0u);  // -1
+        fill32<Stores::Streamed>(reinterpret_cast<std::uint32_t*>(depth) + row, target.x0, target.x1, farBits);
+        fill32<Stores::Streamed>(target.color + row, target.x0, target.x1, target.background);
+        fill32<Stores::Streamed>(reinterpret_cast<std::uint32_t*>(target.objectId) + row, target.x0, target.x1, ~0u);
     }
 #if defined(__SSE2__)
     _mm_sfence();  // streaming stores are weakly ordered: done before the tile counts as drawn
