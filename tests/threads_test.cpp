@@ -115,6 +115,22 @@ TEST_CASE("each thread of the pool takes its own share of the items first", "[th
     }
 }
 
+TEST_CASE("the worker pool takes shares of the bounds it is given", "[threads][pool]") {
+    // Two threads, five slow items, bounds {0, 1, 5}: the caller takes item 0 alone, and as it
+    // is done first, it goes on with what the worker left of items 1-4 (from the front).
+    WorkerPool pool;
+    const std::thread::id caller = std::this_thread::get_id();
+    const int bounds[] = {0, 1, 5};
+    std::vector<std::thread::id> ranBy(5);
+    pool.parallelFor(2, 5, [&](int i) {
+        ranBy[std::size_t(i)] = std::this_thread::get_id();
+        std::this_thread::sleep_for(std::chrono::milliseconds(i == 0 ? 50 : 200));
+    }, bounds);
+    CHECK(ranBy[0] == caller);
+    CHECK(ranBy[1] != caller);
+    CHECK(std::count(ranBy.begin(), ranBy.end(), caller) >= 2);  // it took a second item from the worker
+}
+
 TEST_CASE("WorkerPool::shareOf names the share that takes each item first", "[threads][pool]") {
     // Three threads, seven slow items: each thread's first item starts its share, and shareOf
     // (which the renderer uses to deal tiles to the thread that wrote their triangles) must name

@@ -1,6 +1,7 @@
 #include "parallel.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <utility>
 
@@ -42,22 +43,53 @@ void WorkerPool::drain(int self) {
     for (int k = 0; k < shareCount_; ++k) take((self + k) % shareCount_);
 }
 
-void WorkerPool::workerLoop(int index) {
-    unsigned seen = 0;
+namespace {
+
+// How long a thread spins on a condition before it sleeps on it.
+constexpr std::chrono::microseconds kSpin{200};
+
+// Spins until done() holds or kSpin has passed; returns done().
+template <class Done>
+bool spinUntil(Done done) {
+    const auto until = std::chrono::steady_clock::now() + kSpin;
     for (;;) {
-        {
-            std::unique_lock<std::mutex> lock(mutex_);
-            wake_.wait(lock, [&] { return stop_ || (generation_ != seen && index < active_); });
-            if (stop_) return;
-            seen = generation_;
+        for (int i = 0; i < 64; ++i) {
+            if (done()) return true;
+#if defined(__x86_64__) || defined(__i386__)
+            __builtin_ia32_pause();
+#endif
         }
-        drain(index + 1);
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (--running_ == 0) done_.notify_all();
+        if (std::chrono::steady_clock::now() > until) return done();
     }
 }
 
-void WorkerPool::run(int threads, int count, Thunk thunk, void* body) {
+}  // namespace
+
+void WorkerPool::workerLoop(int index) {
+    unsigned seen = 0;
+    for (;;) {
+        const auto posted = [&] { return generation_.load(std::memory_order_acquire) != seen; };
+        if (!spinUntil(posted)) {
+            std::unique_lock<std::mutex> lock(mutex_);
+            wake_.wait(lock, [&] { return stop_ || posted(); });
+        }
+        bool joins;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (stop_) return;
+            seen = generation_.load(std::memory_order_relaxed);
+            joins = index < active_;
+        }
+        if (!joins) continue;
+        drain(index + 1);
+        if (running_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+            std::lock_guard<std::mutex> lock(mutex_);  // the caller is either spinning or waiting
+            done_.notify_all();
+        }
+    }
+}
+
+void WorkerPool::run(int threads, int count, Thunk thunk, void* body, const int* bounds) {
     const int helpers = std::min({threads, count, kMaxShares}) - 1;
     if (helpers <= 0) {
         for (int i = 0; i < count; ++i) thunk(body, i);
@@ -70,17 +102,21 @@ void WorkerPool::run(int threads, int count, Thunk thunk, void* body) {
         body_ = body;
         shareCount_ = helpers + 1;
         for (int k = 0; k < shareCount_; ++k) {
-            shares_[k].next = int(std::int64_t(count) * k / shareCount_);
-            shares_[k].end = int(std::int64_t(count) * (k + 1) / shareCount_);
+            shares_[k].next = bounds ? bounds[k] : int(std::int64_t(count) * k / shareCount_);
+            shares_[k].end = bounds ? bounds[k + 1] : int(std::int64_t(count) * (k + 1) / shareCount_);
         }
         active_ = helpers;
-        running_ = helpers;
-        ++generation_;
+        running_.store(helpers, std::memory_order_relaxed);
+        generation_.fetch_add(1, std::memory_order_release);
     }
     wake_.notify_all();
     drain(0);
-    std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [&] { return running_ == 0; });
+    const auto finished = [&] { return running_.load(std::memory_order_acquire) == 0; };
+    if (!spinUntil(finished)) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        done_.wait(lock, finished);
+    }
+    std::lock_guard<std::mutex> errorLock(errorMutex_);
     if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
 }
 

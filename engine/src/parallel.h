@@ -11,6 +11,11 @@
 // them last frame; dealt out first come first served, a tile changed core from one frame to the
 // next about every other frame, and each of its cache lines had to be fetched from the other
 // core (450 ns a round trip between this VM's two cores).
+//
+// A frame runs two jobs back to back, and the next frame follows at once in a flythrough, so a
+// worker that has finished spins for a while before it sleeps, and the caller spins before it
+// waits for the workers: waking a sleeping thread took 10-20 us each way on this VM, 2-3 % of a
+// 1.2 ms frame.
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
@@ -31,11 +36,13 @@ public:
     WorkerPool(const WorkerPool&) = delete;
     WorkerPool& operator=(const WorkerPool&) = delete;
 
+    // `bounds`, when given, sets the shares instead: share k is [bounds[k], bounds[k+1]), with
+    // bounds[0] = 0 and bounds[min(threads, count)] = count.
     template <class F>
-    void parallelFor(int threads, int count, F&& body) {
+    void parallelFor(int threads, int count, F&& body, const int* bounds = nullptr) {
         using Body = std::remove_reference_t<F>;
         run(threads, count, [](void* b, int i) { (*static_cast<Body*>(b))(i); },
-            const_cast<void*>(static_cast<const void*>(std::addressof(body))));
+            const_cast<void*>(static_cast<const void*>(std::addressof(body))), bounds);
     }
 
     // The share that takes item i first in parallelFor(threads, count, ...): 0 is the caller's,
@@ -51,7 +58,7 @@ public:
 
 private:
     using Thunk = void (*)(void*, int);
-    void run(int threads, int count, Thunk thunk, void* body);
+    void run(int threads, int count, Thunk thunk, void* body, const int* bounds);
     void ensureWorkers(int n);
     void workerLoop(int index);
     void drain(int self);
@@ -70,9 +77,9 @@ private:
     std::condition_variable wake_, done_;
     Thunk thunk_ = nullptr;
     void* body_ = nullptr;
-    int active_ = 0;          // workers asked to join the current job
-    int running_ = 0;         // workers still inside the current job
-    unsigned generation_ = 0;
+    int active_ = 0;                       // workers asked to join the current job
+    std::atomic<int> running_{0};          // workers still inside the current job
+    std::atomic<unsigned> generation_{0};  // one more for each job
     bool stop_ = false;
     std::mutex errorMutex_;
     std::exception_ptr error_;
