@@ -83,6 +83,18 @@ TEST_CASE("frames with more tiles than threads and Phong, trilinear and debug vi
     }
 }
 
+TEST_CASE("batches by screen region keep submission order where equal depths meet", "[threads]") {
+    // On two or more threads each thread sets up the objects whose centres fall in its band of
+    // tiles, so a tile's triangles come from batches whose objects interleave in submission order;
+    // the first of equally near triangles must still win. The study's cubes touch: drawing a
+    // tile's batches one after the other changed pixels of cube100 at 640x360 on two threads, and
+    // batches not in object order inside changed cube500 at 320x180. Two frames at each count:
+    // the second one's bands come from the first one's times.
+    const std::vector<int> threads = {1, 2, 2, 3, 3, 1};
+    requireAllSame(renderAt("assets/scenes/study/cube100.json", threads, {"render.width=640", "render.height=360"}), threads);
+    requireAllSame(renderAt("assets/scenes/study/cube500.json", threads, {"render.width=320", "render.height=180"}), threads);
+}
+
 TEST_CASE("the worker pool runs every item exactly once at any thread count", "[threads][pool]") {
     WorkerPool pool;
     for (int threads : {1, 2, 3, 8, 64, 100})

@@ -52,7 +52,14 @@ struct Renderer::Impl {
     std::vector<std::size_t> batchStart;
     std::vector<ShadeInputs> inputs;
     std::vector<std::size_t> shadedPerTile;
-    std::vector<int> tileOrder, tileOwner, ownerStart;
+    // Batches by screen region (planRegions): each thread's band of tiles, and what the frame
+    // before measured and counted, to balance the next one.
+    std::vector<int> tileBounds;
+    std::vector<std::int64_t> tileNs;        // by tile: its raster and shade time
+    static constexpr std::uint32_t kNotDrawn = ~0u;
+    std::vector<std::uint32_t> drawnLast;    // by object: the triangles it set up, or kNotDrawn
+    std::vector<std::size_t> anchor, anchorStart, sorted;  // scratch
+    std::vector<double> tileCost;                          // scratch
 
     std::vector<std::string> messages;  // besides the texture library's own
     std::set<std::string> reported;      // each message once, not once per frame
@@ -69,7 +76,10 @@ struct Renderer::Impl {
     }
 
     void prepareObjects(const Scene& scene, const View& view, const FrameConstants& fc, FrameStats& stats);
-    void orderTiles(int threads, int tileCount, std::size_t visibleObjects);
+    void planRegions(const FrameConstants& fc, int threads, int tileCount, int batchCount);
+    void cutBatches(int batchCount);
+    double geometryCost(std::size_t object) const;
+    void countDrawn(std::size_t objects);
 };
 
 // Serial part of the geometry stage: tessellation, object culling, textures, kernels.
@@ -124,7 +134,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
             prep.kind = perPixel ? TexKind::ProjectPerPixel : TexKind::TriangleUv;
         }
         st.bumpPerPixel = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise && rs.shading == Shading::Phong;
-        prep.state = std::uint32_t(states.size());
+        prep.state = std::uint32_t(states.size());  // in object order: rasterizeInOrder relies on it
         states.push_back(st);
         kernels.push_back(rs.debug == DebugView::Normals
                               ? ShadeKernel{normalsDebugKernel(), nullptr}
@@ -173,48 +183,164 @@ namespace {
     }
 }
 
+// Rasterizes one tile's triangles from every batch, in submission order: the depth test keeps
+// the first of equally near triangles, so the order decides ties. Batches of consecutive objects
+// are drawn one after the other. Batches by screen region (planRegions) hold objects that are not
+// consecutive, so where a tile holds triangles from several, they are merged back by object:
+// again and again, the batch whose next object comes first gives that object's triangles (draw
+// states are made in object order). A tile that only one batch reaches, most of them, is one call.
+void rasterizeInOrder(const TileTarget& target, const std::vector<Batch>& batches, std::size_t tile, bool merge) {
+    struct Cursor {
+        const std::uint32_t *at, *end;  // the bin's triangles not drawn yet
+        std::size_t run;                // the object of *at
+        std::uint32_t batch;
+    };
+    Cursor cursors[kMaxBatches];
+    int n = 0;
+    for (std::size_t b = 0; b < batches.size(); ++b) {
+        const BinView bin = batches[b].bin(tile);
+        if (bin.empty()) continue;
+        if (!merge) {
+            prefetchTriangles(batches[b], bin);
+            rasterizeTile(target, batches[b].rasterTriangles.data(), bin.data(), bin.size(), triangleIdBase(b));
+            prefetchVaryings(batches[b], bin);
+            continue;
+        }
+        prefetchTriangles(batches[b], bin);
+        cursors[n++] = {bin.data(), bin.data() + bin.size(), 0, std::uint32_t(b)};
+    }
+    // The object run, from `from` on, that holds triangle `id`.
+    const auto runOf = [](const Batch& batch, std::uint32_t id, std::size_t from) {
+        const auto after = std::upper_bound(batch.runs.begin() + std::ptrdiff_t(from), batch.runs.end(), id,
+                                            [](std::uint32_t v, const Batch::ObjectRun& r) { return v < r.firstTriangle; });
+        return std::size_t(after - batch.runs.begin()) - 1;
+    };
+    if (n > 1)
+        for (int k = 0; k < n; ++k) cursors[k].run = runOf(batches[cursors[k].batch], *cursors[k].at, 0);
+    const auto stateOf = [&](const Cursor& c) { return batches[c.batch].runs[c.run].state; };
+    while (n > 0) {
+        int first = 0;
+        for (int k = 1; k < n; ++k)
+            if (stateOf(cursors[k]) < stateOf(cursors[first])) first = k;
+        Cursor& c = cursors[first];
+        const Batch& batch = batches[c.batch];
+        const std::uint32_t limit = c.run + 1 < batch.runs.size() ? batch.runs[c.run + 1].firstTriangle : ~0u;
+        const std::uint32_t* stop = n == 1 ? c.end : std::lower_bound(c.at, c.end, limit);
+        rasterizeTile(target, batch.rasterTriangles.data(), c.at, std::size_t(stop - c.at), triangleIdBase(c.batch));
+        c.at = stop;
+        if (c.at != c.end) c.run = runOf(batch, *c.at, c.run + 1);  // n > 1 here
+        else cursors[first] = cursors[--n];
+    }
+    if (merge)
+        for (std::size_t b = 0; b < batches.size(); ++b) prefetchVaryings(batches[b], batches[b].bin(tile));
+}
+
 }  // namespace
 
-// The order the tile stage deals its tiles in. The worker pool gives each thread a contiguous
-// share of the items first, so a tile goes to the thread whose share holds its slot. A tile reads
-// the records of every batch binned to it, and a record read on the other core costs twice: the
-// read crosses, and the next frame's first store to that line waits for the other core's copy to
-// be invalidated (on cube50-textured, with the VM's cores 500 ns apart, a batch's geometry cost
-// twice as much per object on two threads as on one). So each tile is dealt to the thread that
-// wrote most of its triangles: tiles grouped by that owner, in tile order within a group, and a
-// tile with no triangles kept with the owner of its place in the frame.
-void Renderer::Impl::orderTiles(int threads, int tileCount, std::size_t visibleObjects) {
-    std::vector<int>& order = tileOrder;
-    order.resize(std::size_t(tileCount));
-    const int shares = std::min(threads, tileCount), batchCount = int(batches.size());
-    // Only for frames of few objects, where the geometry stage's per-object cost is what the
-    // crossing records inflate. Measured interleaved on 2 threads with the cores 500 ns apart:
-    // the 50- and 100-object study scenes and grid50 4-15 % faster, the 200-object ones 2-4 %
-    // and the 500-object ones 1-5 % slower (there the tile stage, not the geometry, sets the
-    // frame, and dealing by writer makes its shares less even; not established further).
-    constexpr std::size_t kFewObjects = 100;
-    if (shares <= 1 || std::min(threads, batchCount) <= 1 || visibleObjects > kFewObjects) {
-        for (int t = 0; t < tileCount; ++t) order[std::size_t(t)] = t;
-        return;
+// Batches by screen region. A tile reads the records of every triangle binned to it, and a
+// record that one core wrote and the other read costs on both sides: the read crosses, and the
+// writer's next store to that line waits for the reader's copy to be invalidated. With batches
+// of consecutive objects a thread's objects lie anywhere on screen (cube100: 40 % of the records
+// a tile read came from the other core; dealing tiles to the thread that wrote most of them left
+// 15 %, and every crossing read is dear: a batch's geometry cost 1.6 times as much per object as
+// on one thread). So the objects are taken in the order of the tiles their centres project into,
+// and cut into batches of equal estimated geometry cost, and each thread's tiles are a band in
+// tile order of equal cost last frame: a thread's records are read by its own tiles, but for objects that
+// reach over a band's edge or lie between where the geometry and the tiles are cut. (The two
+// stages end in barriers, so each is balanced on its own.) A tile whose triangles come from
+// several batches puts them back in submission order (rasterizeInOrder): the same image.
+void Renderer::Impl::planRegions(const FrameConstants& fc, int threads, int tileCount, int batchCount) {
+    const int tilesY = tileCount / fc.tilesX;
+    // The tile each visible object's centre projects into (clamped into the frame; a centre
+    // behind the eye counts as the frame's centre), then the objects by that tile, in object
+    // order within one (a counting sort).
+    anchor.resize(visible.size());
+    anchorStart.assign(std::size_t(tileCount) + 1, 0);
+    for (std::size_t k = 0; k < visible.size(); ++k) {
+        const glm::vec4 c = fc.clipFromWorld * preps[visible[k]].worldFromObj[3];
+        int tx = fc.tilesX / 2, ty = tilesY / 2;
+        if (c.w > 0) {
+            const float x = (c.x / c.w * 0.5f + 0.5f) * float(fc.width), y = (0.5f - c.y / c.w * 0.5f) * float(fc.height);
+            tx = int(std::clamp(x / float(kTileSize), 0.0f, float(fc.tilesX - 1)));
+            ty = int(std::clamp(y / float(kTileSize), 0.0f, float(tilesY - 1)));
+        }
+        anchor[k] = std::size_t(ty) * std::size_t(fc.tilesX) + std::size_t(tx);
+        ++anchorStart[anchor[k] + 1];
     }
-    std::vector<int>& owner = tileOwner;
-    std::vector<int>& start = ownerStart;
-    owner.resize(std::size_t(tileCount));
-    start.assign(std::size_t(shares) + 1, 0);
-    int batchOwner[kMaxBatches];  // the thread that set each batch up
-    for (int b = 0; b < batchCount; ++b) batchOwner[b] = std::min(WorkerPool::shareOf(b, threads, batchCount), shares - 1);
-    std::size_t weight[kMaxThreads];
-    for (int t = 0; t < tileCount; ++t) {
-        std::fill(weight, weight + shares, std::size_t(0));
-        for (int b = 0; b < batchCount; ++b) weight[batchOwner[b]] += batches[std::size_t(b)].bin(std::size_t(t)).size();
-        int best = WorkerPool::shareOf(t, threads, tileCount);
-        for (int k = 0; k < shares; ++k)
-            if (weight[k] > weight[best]) best = k;
-        owner[std::size_t(t)] = best;
-        ++start[std::size_t(best) + 1];
+    for (int t = 0; t < tileCount; ++t) anchorStart[std::size_t(t) + 1] += anchorStart[std::size_t(t)];
+    sorted.resize(visible.size());
+    for (std::size_t k = 0; k < visible.size(); ++k) sorted[anchorStart[anchor[k]]++] = visible[k];
+    visible.swap(sorted);
+    cutBatches(batchCount);
+    // Each batch draws its objects in object order: rasterizeInOrder merges batches as sorted runs.
+    for (int b = 0; b < batchCount; ++b)
+        std::sort(visible.begin() + std::ptrdiff_t(batchStart[std::size_t(b)]), visible.begin() + std::ptrdiff_t(batchStart[std::size_t(b) + 1]));
+
+    // Each tile's cost: its time last frame, which also holds how fast the core that ran it is
+    // (this VM's two can differ by 1.7 times). Without one, as in the first frame, equal costs.
+    std::vector<double>& cost = tileCost;
+    cost.assign(std::size_t(tileCount), 1.0);
+    if (tileNs.size() == std::size_t(tileCount))
+        for (int t = 0; t < tileCount; ++t) cost[std::size_t(t)] = double(std::max<std::int64_t>(tileNs[std::size_t(t)], 1));
+    double total = 0;
+    for (double c : cost) total += c;
+    // Band k starts at the first tile past k/threads of the total.
+    int bounds[kMaxThreads + 1];
+    std::fill(bounds, bounds + threads + 1, tileCount);
+    bounds[0] = 0;
+    double acc = 0;
+    for (int t = 0, band = 1; t < tileCount && band < threads; ++t) {
+        while (band < threads && (acc + cost[std::size_t(t)] / 2) * threads >= total * band) bounds[band++] = t;
+        acc += cost[std::size_t(t)];
     }
-    for (int k = 0; k < shares; ++k) start[std::size_t(k) + 1] += start[std::size_t(k)];
-    for (int t = 0; t < tileCount; ++t) order[std::size_t(start[std::size_t(owner[std::size_t(t)])]++)] = t;
+    // The last frame's bands stay unless the new ones are clearly better: a tile that changes
+    // thread moves its pixels to the other core.
+    const auto dearest = [&](const int* b) {
+        double worst = 0;
+        for (int band = 0; band < threads; ++band) {
+            double c = 0;
+            for (int t = b[band]; t < b[band + 1]; ++t) c += cost[std::size_t(t)];
+            worst = std::max(worst, c);
+        }
+        return worst;
+    };
+    constexpr double kKeep = 1.04;
+    const bool same = int(tileBounds.size()) == threads + 1 && tileBounds.back() == tileCount;
+    if (!same || dearest(tileBounds.data()) > kKeep * dearest(bounds)) tileBounds.assign(bounds, bounds + threads + 1);
+}
+
+// An object's geometry cost, in ns on one core here: 1 us an object, 2 ns a submitted triangle
+// and 48 a triangle set up (fitted to sphere200 and sphere500, within 10 % on cube500,
+// cylinder500 and grid50). The triangles set up are the last frame's (an object not drawn then
+// counts 40 % of its triangles): the same view gives the same batches.
+double Renderer::Impl::geometryCost(std::size_t object) const {
+    const double in = double(preps[object].mesh->triangleCount());
+    const double drawn = object < drawnLast.size() && drawnLast[object] != kNotDrawn ? double(drawnLast[object]) : 0.4 * in;
+    return 1000 + 2 * in + 48 * drawn;
+}
+
+// batchStart: `visible` cut into batchCount ranges of about equal geometry cost.
+void Renderer::Impl::cutBatches(int batchCount) {
+    double work = 0;
+    for (std::size_t i : visible) work += geometryCost(i);
+    batchStart.assign(std::size_t(batchCount) + 1, visible.size());
+    batchStart[0] = 0;
+    double acc = 0;
+    int b = 1;
+    for (std::size_t k = 0; k < visible.size() && b < batchCount; ++k) {
+        acc += geometryCost(visible[k]);
+        if (acc * batchCount >= work * b) batchStart[std::size_t(b++)] = k + 1;
+    }
+}
+
+// drawnLast: the triangles each object set up this frame, from the batches' object runs.
+void Renderer::Impl::countDrawn(std::size_t objects) {
+    drawnLast.assign(objects, kNotDrawn);
+    for (const Batch& batch : batches)
+        for (std::size_t r = 0; r < batch.runs.size(); ++r) {
+            const std::uint32_t end = r + 1 < batch.runs.size() ? batch.runs[r + 1].firstTriangle : std::uint32_t(batch.triangles.size());
+            drawnLast[std::size_t(states[batch.runs[r].state].objectIndex)] = end - batch.runs[r].firstTriangle;
+        }
 }
 
 FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& fb) {
@@ -248,25 +374,21 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
 
     s.prepareObjects(scene, view, fc, stats);
 
-    // Contiguous object ranges of roughly equal triangle counts, one batch each.
+    // The visible objects, cut into batches of about equal geometry cost.
     std::vector<std::size_t>& visible = s.visible;
     visible.clear();
-    std::size_t work = 0;
     for (std::size_t i = 0; i < s.preps.size(); ++i)
-        if (s.preps[i].visible) visible.push_back(i), work += s.preps[i].mesh->triangleCount();
-    const int batchCount = std::clamp(std::min(int(visible.size()), 2 * stats.threads), 1, kMaxBatches);
+        if (s.preps[i].visible) visible.push_back(i);
+    // Batches by screen region (planRegions) for the frames whose tiles rasterize and shade in
+    // one pass; two a thread, or one where two would be too many ids.
+    const int perThread = 2 * stats.threads <= kMaxBatches ? 2 : 1;
+    const bool regions = stats.threads > 1 && stats.threads <= kMaxBatches && tileCount >= stats.threads &&
+                         !visible.empty() && (rs.debug == DebugView::None || rs.debug == DebugView::Normals);
+    const int batchCount =
+        regions ? stats.threads * perThread : std::clamp(std::min(int(visible.size()), 2 * stats.threads), 1, kMaxBatches);
     std::vector<std::size_t>& batchStart = s.batchStart;
-    batchStart.assign(std::size_t(batchCount) + 1, visible.size());
-    batchStart[0] = 0;
-    {
-        std::size_t acc = 0;
-        int b = 1;
-        for (std::size_t k = 0; k < visible.size() && b < batchCount; ++k) {
-            acc += s.preps[visible[k]].mesh->triangleCount();
-            if (acc * std::size_t(batchCount) >= work * std::size_t(b)) batchStart[std::size_t(b++)] = k + 1;
-        }
-        for (; b < batchCount; ++b) batchStart[std::size_t(b)] = visible.size();
-    }
+    if (regions) s.planRegions(fc, stats.threads, tileCount, batchCount);
+    else s.cutBatches(batchCount);  // consecutive objects
     s.batches.resize(std::size_t(batchCount));
     s.pool.parallelFor(stats.threads, batchCount, [&](int b) {
         Batch& batch = s.batches[std::size_t(b)];
@@ -278,7 +400,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         batch.finishBins();
     });
     for (const Batch& b : s.batches) stats.trianglesDrawn += b.triangles.size();
-    s.orderTiles(stats.threads, tileCount, visible.size());
+    s.countDrawn(scene.objects.size());
     stats.geometryMs = msSince(t0);
 
     const auto tileRect = [&](int tile, int r[4]) {
@@ -303,13 +425,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         clearTile(r);
         const TileTarget target{r[0], r[1], r[2], r[3], fc.width, fb.depth.data(), s.triangleId.data(),
                                 fb.overdraw.empty() ? nullptr : fb.overdraw.data()};
-        for (std::size_t b = 0; b < s.batches.size(); ++b) {
-            const Batch& batch = s.batches[b];
-            const BinView bin = batch.bin(std::size_t(tile));
-            prefetchTriangles(batch, bin);
-            rasterizeTile(target, batch.rasterTriangles.data(), bin.data(), bin.size(), triangleIdBase(b));
-            prefetchVaryings(batch, bin);
-        }
+        rasterizeInOrder(target, s.batches, std::size_t(tile), regions);
     };
 
     std::vector<ShadeInputs>& inputs = s.inputs;
@@ -340,15 +456,11 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         if (fb.clearTiles.size() != std::size_t(tileCount)) fb.clearTiles.assign(std::size_t(tileCount), 0);
         // A tile no bin reaches needs only its depth cleared and the background: no ids written
         // or scanned (most of a sparse frame's tiles).
-        const auto emptyTile = [&](int tile) {
-            for (const Batch& b : s.batches)
-                if (!b.bin(std::size_t(tile)).empty()) return false;
-            return true;
-        };
-        s.pool.parallelFor(stats.threads, tileCount, [&](int slot) {
-            const int tile = s.tileOrder[std::size_t(slot)];
+        if (s.tileNs.size() != std::size_t(tileCount)) s.tileNs.assign(std::size_t(tileCount), 0);
+        s.pool.parallelFor(stats.threads, tileCount, [&](int tile) {
             const auto a = Clock::now();
-            const bool empty = emptyTile(tile);
+            bool empty = true;
+            for (const Batch& batch : s.batches) empty = empty && batch.bin(std::size_t(tile)).empty();
             if (!empty) rasterTile(tile);
             const auto b = Clock::now();
             std::uint32_t& held = fb.clearTiles[std::size_t(tile)];
@@ -366,9 +478,10 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
                 held = 0;
             }
             const auto c = Clock::now();
+            s.tileNs[std::size_t(tile)] = std::chrono::duration_cast<std::chrono::nanoseconds>(c - a).count();
             rasterNs += std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
             shadeNs += std::chrono::duration_cast<std::chrono::nanoseconds>(c - b).count();
-        });
+        }, regions ? s.tileBounds.data() : nullptr);
         const double both = msSince(t1), busy = double(rasterNs.load() + shadeNs.load());
         stats.rasterMs = busy > 0 ? both * double(rasterNs.load()) / busy : 0;
         stats.shadeMs = both - stats.rasterMs;

@@ -19,6 +19,7 @@ void Batch::reset(std::size_t tiles) {
     binEntries.clear();
     binIds.clear();
     binStart.assign(tiles + 1, 0);  // every bin empty until finishBins
+    runs.clear();
 }
 
 void Batch::finishBins() {
@@ -167,6 +168,7 @@ void Batch::binTriangles(const FrameConstants& fc, std::size_t begin, std::size_
 }
 
 void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st) {
+    runs.push_back({std::uint32_t(triangles.size()), prep.state});
     const RenderSettings& rs = *fc.settings;
     const Mesh& m = *prep.mesh;
     const glm::vec3 eye = fc.light.eye;

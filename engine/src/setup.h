@@ -43,8 +43,8 @@ struct BinView {
     bool empty() const { return count == 0; }
 };
 
-// The geometry of a contiguous range of objects: its own vertices, triangles and tile bins, so
-// ranges run in parallel while the rasterizer still visits triangles in object order. Batches
+// The geometry of a set of objects: its own vertices, triangles and tile bins, so sets run in
+// parallel while the rasterizer still visits triangles in object order. Batches
 // sit in one array and are filled by different threads at once: each starts on its own cache
 // line, or a push_back in one batch would evict the next batch's vector headers from the other
 // core (on cube50 the geometry stage took as long on two threads as on one).
@@ -64,6 +64,13 @@ struct alignas(64) Batch {
     std::vector<std::uint32_t> binStart;    // tiles + 1 offsets into binIds
     std::vector<std::uint32_t> binIds;
     std::vector<std::uint32_t> binCursor;   // scratch for finishBins
+    // Where each object's triangles begin, in the order drawn: the tile stage merges batches
+    // whose objects are not consecutive back into submission order (renderer.cpp).
+    struct ObjectRun {
+        std::uint32_t firstTriangle;
+        std::uint32_t state;  // the object's DrawState; states are made in object order
+    };
+    std::vector<ObjectRun> runs;
     // Scratch for one object at a time.
     std::vector<TransformedVertex> transformed;
     std::vector<unsigned> outcodes;
