@@ -45,6 +45,9 @@ struct Renderer::Impl {
     std::vector<DrawState> states;
     std::vector<ShadeKernel> kernels;
     std::vector<Batch> batches;
+    // The batches of the frame before (see render: alternate sets on frames of many triangles).
+    std::vector<Batch> spare;
+    std::size_t lastDrawn = 0;  // triangles set up in the frame before
     PixelVector<std::uint32_t> triangleId;
     // Per-frame lists, kept between frames so that a steady frame allocates nothing.
     FrameTessellation tessellation;
@@ -389,6 +392,16 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
     std::vector<std::size_t>& batchStart = s.batchStart;
     if (regions) s.planRegions(fc, stats.threads, tileCount, batchCount);
     else s.cutBatches(batchCount);  // consecutive objects
+    // On two or more threads a frame of many triangles writes its records into the other of two
+    // sets of batches, not over the ones the frame before wrote: those were read by every core,
+    // and a store to a line another core still holds waits for its copy to be invalidated. Two
+    // frames back, the other core's cache has mostly let them go. Interleaved on two threads:
+    // sphere200 0.92x, sphere500-textured 0.95x, cube500 0.975x; cube100 and grid50 (9 400 and
+    // 22 000 triangles, their records within a core's 1 MB L2) 1.01-1.02x, so only from
+    // kTwoSets triangles on. It costs a second set's memory: sphere500-textured peaks at 128 MB
+    // instead of 76.
+    constexpr std::size_t kTwoSets = 30000;
+    if (regions && s.lastDrawn >= kTwoSets) std::swap(s.batches, s.spare);
     s.batches.resize(std::size_t(batchCount));
     s.pool.parallelFor(stats.threads, batchCount, [&](int b) {
         Batch& batch = s.batches[std::size_t(b)];
@@ -400,6 +413,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         batch.finishBins();
     });
     for (const Batch& b : s.batches) stats.trianglesDrawn += b.triangles.size();
+    s.lastDrawn = stats.trianglesDrawn;
     s.countDrawn(scene.objects.size());
     stats.geometryMs = msSince(t0);
 
