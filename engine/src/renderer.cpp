@@ -203,14 +203,13 @@ void rasterizeInOrder(const TileTarget& target, const std::vector<Batch>& batche
     for (std::size_t b = 0; b < batches.size(); ++b) {
         const BinView bin = batches[b].bin(tile);
         if (bin.empty()) continue;
-        if (!merge) {
-            prefetchTriangles(batches[b], bin);
-            rasterizeTile(target, batches[b].rasterTriangles.data(), bin.data(), bin.size(), triangleIdBase(b));
-            prefetchVaryings(batches[b], bin);
+        prefetchTriangles(batches[b], bin);
+        if (merge) {
+            cursors[n++] = {bin.data(), bin.data() + bin.size(), 0, std::uint32_t(b)};
             continue;
         }
-        prefetchTriangles(batches[b], bin);
-        cursors[n++] = {bin.data(), bin.data() + bin.size(), 0, std::uint32_t(b)};
+        rasterizeTile(target, batches[b].rasterTriangles.data(), bin.data(), bin.size(), triangleIdBase(b));
+        prefetchVaryings(batches[b], bin);
     }
     // The object run, from `from` on, that holds triangle `id`.
     const auto runOf = [](const Batch& batch, std::uint32_t id, std::size_t from) {
@@ -248,10 +247,10 @@ void rasterizeInOrder(const TileTarget& target, const std::vector<Batch>& batche
 // 15 %, and every crossing read is dear: a batch's geometry cost 1.6 times as much per object as
 // on one thread). So the objects are taken in the order of the tiles their centres project into,
 // and cut into batches of equal estimated geometry cost, and each thread's tiles are a band in
-// tile order of equal cost last frame: a thread's records are read by its own tiles, but for objects that
-// reach over a band's edge or lie between where the geometry and the tiles are cut. (The two
-// stages end in barriers, so each is balanced on its own.) A tile whose triangles come from
-// several batches puts them back in submission order (rasterizeInOrder): the same image.
+// tile order of equal cost last frame: a thread's records are read by its own tiles, but for
+// objects that reach over a band's edge or lie between where the geometry and the tiles are cut.
+// (The two stages end in barriers, so each is balanced on its own.) A tile whose triangles come
+// from several batches puts them back in submission order (rasterizeInOrder): the same image.
 void Renderer::Impl::planRegions(const FrameConstants& fc, int threads, int tileCount, int batchCount) {
     const int tilesY = tileCount / fc.tilesX;
     // The tile each visible object's centre projects into (clamped into the frame; a centre
@@ -263,9 +262,9 @@ void Renderer::Impl::planRegions(const FrameConstants& fc, int threads, int tile
         const glm::vec4 c = fc.clipFromWorld * preps[visible[k]].worldFromObj[3];
         int tx = fc.tilesX / 2, ty = tilesY / 2;
         if (c.w > 0) {
-            const float x = (c.x / c.w * 0.5f + 0.5f) * float(fc.width), y = (0.5f - c.y / c.w * 0.5f) * float(fc.height);
-            tx = int(std::clamp(x / float(kTileSize), 0.0f, float(fc.tilesX - 1)));
-            ty = int(std::clamp(y / float(kTileSize), 0.0f, float(tilesY - 1)));
+            const ScreenVertex p = toScreen(fc, c);
+            tx = int(std::clamp(p.x / float(kTileSize), 0.0f, float(fc.tilesX - 1)));
+            ty = int(std::clamp(p.y / float(kTileSize), 0.0f, float(tilesY - 1)));
         }
         anchor[k] = std::size_t(ty) * std::size_t(fc.tilesX) + std::size_t(tx);
         ++anchorStart[anchor[k] + 1];
