@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <iostream>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,52 @@ std::vector<std::string> sizeOverrides(std::vector<std::string> sets, int width,
     if (width > 0) sets.push_back("render.width=" + std::to_string(width));
     if (height > 0) sets.push_back("render.height=" + std::to_string(height));
     return sets;
+}
+
+// Each command keeps its options in one struct: `addX` declares them on the parser and `runX`
+// does the work once they are parsed, so main() only registers and dispatches.
+
+// ---- viewer (no subcommand) ----
+struct ViewerArgs {
+    app::ViewerOptions options;
+    int width = 0, height = 0;
+};
+
+void addViewerOptions(CLI::App& app, ViewerArgs& a) {
+    app.add_option("scene", a.options.scenePath, "Scene file to open (default: the built-in default scene)");
+    app.add_option("--width", a.width, "Window width")->check(CLI::Range(1, 16384));
+    app.add_option("--height", a.height, "Window height")->check(CLI::Range(1, 16384));
+    app.add_option("--frames", a.options.frames, "Exit after N frames")->check(CLI::NonNegativeNumber);
+    app.add_option("--screenshot", a.options.screenshotPath, "Write the last frame to this PNG");
+    app.add_flag("--hide-ui", a.options.hideUi, "Leave the UI out of the screenshot");
+    app.add_option("--play", a.options.playPath, "Fly this recorded camera path");
+    app.add_option("--stats", a.options.statsPath, "Write per-frame engine/present milliseconds as CSV");
+}
+
+int runViewerCommand(ViewerArgs a) {
+    if (a.width > 0) a.options.width = a.width;
+    if (a.height > 0) a.options.height = a.height;
+    return app::runViewer(a.options);
+}
+
+// ---- render ----
+struct RenderArgs {
+    std::string scene, out;
+    int width = 0, height = 0;
+    std::vector<std::string> sets;
+    bool reference = false;
+};
+
+CLI::App* addRenderCommand(CLI::App& app, RenderArgs& a) {
+    CLI::App* render = app.add_subcommand("render", "Render one frame to a PNG");
+    render->add_option("scene", a.scene, "Scene file")->required();
+    render->add_option("-o,--output", a.out, "Output PNG")->required();
+    render->add_option("--width", a.width, "Override render.width")->check(CLI::Range(1, 16384));
+    render->add_option("--height", a.height, "Override render.height")->check(CLI::Range(1, 16384));
+    render->add_option("--set", a.sets, "Override a scene field: PATH=VALUE (e.g. render.shading=phong)");
+    render->add_flag("--reference", a.reference,
+                     "Cast rays against the exact shapes instead (ground truth: exact normals and texcoords, per-pixel SPEC 3)");
+    return render;
 }
 
 // Problems the renderer worked around (a placeholder for a missing texture, a capped
@@ -66,14 +113,11 @@ int runReference(const Scene& scene, const std::string& scenePath, const std::st
     return messages.empty() ? 0 : kBadInput;
 }
 
-int runRender(const std::string& scenePath, const std::string& out, int width, int height,
-              const std::vector<std::string>& sets, bool reference) {
-    Result<Scene> scene = loadScene(scenePath, sizeOverrides(sets, width, height));
-    if (!scene) return fail(scene.error());
-    if (reference) return runReference(*scene, scenePath, out);
+// One frame of the scene to a PNG.
+int runFrame(const Scene& scene, const std::string& scenePath, const std::string& out) {
     Renderer renderer;
     Framebuffer fb;
-    const FrameStats st = renderer.render(*scene, fb);
+    const FrameStats st = renderer.render(scene, fb);
     const bool clean = printMessages(renderer, scenePath);
     const std::string err = writePng(out, toImage(fb));
     if (!err.empty()) return fail(err);
@@ -81,6 +125,54 @@ int runRender(const std::string& scenePath, const std::string& out, int width, i
     std::fprintf(out == "-" ? stderr : stdout, "wrote %s (%dx%d, %.1f ms, %zu triangles drawn)\n",
                  out == "-" ? "standard output" : out.c_str(), fb.width, fb.height, st.totalMs, st.trianglesDrawn);
     return clean ? 0 : kBadInput;
+}
+
+int runRender(const RenderArgs& a) {
+    Result<Scene> scene = loadScene(a.scene, sizeOverrides(a.sets, a.width, a.height));
+    if (!scene) return fail(scene.error());
+    if (a.reference) return runReference(*scene, a.scene, a.out);
+    return runFrame(*scene, a.scene, a.out);
+}
+
+// ---- bench ----
+struct BenchArgs {
+    std::string scene, out, pathFile;
+    int width = 0, height = 0, frames = 30, threads = -1;
+    std::vector<std::string> sets;
+    bool gl = false;
+};
+
+CLI::App* addBenchCommand(CLI::App& app, BenchArgs& a) {
+    CLI::App* bench = app.add_subcommand("bench", "Time N frames and print one JSON line");
+    bench->add_option("scene", a.scene, "Scene file")->required();
+    bench->add_option("--frames", a.frames, "Measured frames (after 3 unmeasured)")->check(CLI::Range(1, 100000));
+    bench->add_option("--threads", a.threads, "Render threads (0 = all)")->check(CLI::NonNegativeNumber);
+    bench->add_option("--path", a.pathFile, "Fly this camera path during the timed frames");
+    bench->add_option("--width", a.width, "Override render.width")->check(CLI::Range(1, 16384));
+    bench->add_option("--height", a.height, "Override render.height")->check(CLI::Range(1, 16384));
+    bench->add_option("--set", a.sets, "Override a scene field: PATH=VALUE");
+    CLI::Option* glFlag = bench->add_flag("--gl", a.gl, "Draw with OpenGL 3.3 core (llvmpipe; --threads sets LP_NUM_THREADS)");
+    bench->add_option("-o,--output", a.out, "With --gl: write the last frame to this PNG")->needs(glFlag);
+    return bench;
+}
+
+int runBenchCommand(const BenchArgs& a) {
+    const std::vector<std::string> sets = sizeOverrides(a.sets, a.width, a.height);
+    if (a.gl) return app::runGlBench(a.scene, a.frames, a.threads, a.pathFile, sets, a.out);
+    return app::runBench(a.scene, a.frames, a.threads, a.pathFile, sets);
+}
+
+// ---- probe ----
+CLI::App* addProbeCommand(CLI::App& app) {
+    return app.add_subcommand(
+        "probe", "Measure this machine's cores (speed of each, best thread speed-up, round trip between them) as one JSON line");
+}
+
+// ---- gen-textures ----
+CLI::App* addGenTexturesCommand(CLI::App& app, std::string& dir) {
+    CLI::App* gen = app.add_subcommand("gen-textures", "Write the generated texture library");
+    gen->add_option("dir", dir, "Output folder (default assets/textures)");
+    return gen;
 }
 
 int runGenTextures(const std::string& dir) {
@@ -95,96 +187,81 @@ int runGenTextures(const std::string& dir) {
     return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-    CLI::App app{"texview: a real-time CPU renderer for texture mapping"};
-    app.require_subcommand(0, 1);
-
-    app::ViewerOptions viewer;
-    int viewerWidth = 0, viewerHeight = 0;
-    app.add_option("scene", viewer.scenePath, "Scene file to open (default: the built-in default scene)");
-    app.add_option("--width", viewerWidth, "Window width")->check(CLI::Range(1, 16384));
-    app.add_option("--height", viewerHeight, "Window height")->check(CLI::Range(1, 16384));
-    app.add_option("--frames", viewer.frames, "Exit after N frames")->check(CLI::NonNegativeNumber);
-    app.add_option("--screenshot", viewer.screenshotPath, "Write the last frame to this PNG");
-    app.add_flag("--hide-ui", viewer.hideUi, "Leave the UI out of the screenshot");
-    app.add_option("--play", viewer.playPath, "Fly this recorded camera path");
-    app.add_option("--stats", viewer.statsPath, "Write per-frame engine/present milliseconds as CSV");
-
-    std::string scene, out, pathFile, dir = "assets/textures";
-    int width = 0, height = 0, frames = 30, threads = -1;
-    std::vector<std::string> sets;
-
-    CLI::App* render = app.add_subcommand("render", "Render one frame to a PNG");
-    render->add_option("scene", scene, "Scene file")->required();
-    render->add_option("-o,--output", out, "Output PNG")->required();
-    render->add_option("--width", width, "Override render.width")->check(CLI::Range(1, 16384));
-    render->add_option("--height", height, "Override render.height")->check(CLI::Range(1, 16384));
-    render->add_option("--set", sets, "Override a scene field: PATH=VALUE (e.g. render.shading=phong)");
-    bool reference = false;
-    render->add_flag("--reference", reference,
-                     "Cast rays against the exact shapes instead (ground truth: exact normals and texcoords, per-pixel SPEC 3)");
-
-    CLI::App* bench = app.add_subcommand("bench", "Time N frames and print one JSON line");
-    bench->add_option("scene", scene, "Scene file")->required();
-    bench->add_option("--frames", frames, "Measured frames (after 3 unmeasured)")->check(CLI::Range(1, 100000));
-    bench->add_option("--threads", threads, "Render threads (0 = all)")->check(CLI::NonNegativeNumber);
-    bench->add_option("--path", pathFile, "Fly this camera path during the timed frames");
-    bench->add_option("--width", width, "Override render.width")->check(CLI::Range(1, 16384));
-    bench->add_option("--height", height, "Override render.height")->check(CLI::Range(1, 16384));
-    bench->add_option("--set", sets, "Override a scene field: PATH=VALUE");
-    bool gl = false;
-    CLI::Option* glFlag = bench->add_flag("--gl", gl, "Draw with OpenGL 3.3 core (llvmpipe; --threads sets LP_NUM_THREADS)");
-    bench->add_option("-o,--output", out, "With --gl: write the last frame to this PNG")->needs(glFlag);
-
-    CLI::App* probe = app.add_subcommand(
-        "probe", "Measure this machine's cores (speed of each, best thread speed-up, round trip between them) as one JSON line");
-
-    CLI::App* gen = app.add_subcommand("gen-textures", "Write the generated texture library");
-    gen->add_option("dir", dir, "Output folder (default assets/textures)");
-
+// ---- study (the table, the full experiment with --out, and its accuracy and gallery parts) ----
+struct StudyArgs {
     std::string csvPath;
     std::vector<int> counts{50, 100, 200, 500};
-    int studyFrames = 10;
-    CLI::App* study = app.add_subcommand("study", "Run the coursework's object-count study (SPEC §7)");
-    study->add_option("--frames", studyFrames, "Measured frames per scene")->check(CLI::Range(1, 1000));
-    study->add_option("--threads", threads, "Render threads (0 = all)")->check(CLI::NonNegativeNumber);
-    study->add_option("--counts", counts, "Object counts (default 50 100 200 500)")->check(CLI::Range(1, 100000));
-    study->add_option("--csv", csvPath, "Also write the table as CSV");
-    study->add_flag("--gl", gl, "Draw with OpenGL 3.3 core (llvmpipe; --threads sets LP_NUM_THREADS)");
+    int frames = 10, threads = -1, width = 1280, height = 720;
+    bool gl = false, noGl = false, noCharts = false;
     app::CourseworkOptions coursework;
-    study->add_option("--out", coursework.outDir,
-                      "Run the full experiment (N = 50..500 step 50, engine and GL interleaved) and write CSV and charts here");
-    bool noGl = false, studyNoCharts = false;
-    study->add_flag("--no-gl", noGl, "With --out: the engine alone (no display needed)");
-    study->add_flag("--no-charts", studyNoCharts, "With --out: CSV and data only (no gnuplot)");
-    int studyWidth = 1280, studyHeight = 720;
-    study->add_option("--width", studyWidth, "With --out: frame width (default 1280)")->check(CLI::Range(1, 16384));
-    study->add_option("--height", studyHeight, "With --out: frame height (default 720)")->check(CLI::Range(1, 16384));
-
     app::AccuracyOptions accuracy;
-    CLI::App* acc = study->add_subcommand("accuracy", "Speed against accuracy: every method on the accuracy scenes, "
-                                                      "against the reference ray caster; CSV and Pareto charts");
-    acc->add_option("--out", accuracy.outDir, "Folder for accuracy.csv and the charts (default docs/study)");
-    acc->add_option("--scene", accuracy.scenes, "Only these scene files (default: assets/scenes/study/accuracy/ and the 500 spheres)");
-    acc->add_option("--frames", accuracy.frames, "Measured frames per combination")->check(CLI::Range(1, 1000));
-    acc->add_option("--threads", accuracy.threads, "Render threads (default 2; 0 = all)")->check(CLI::NonNegativeNumber);
-    acc->add_option("--width", accuracy.width, "Override render.width")->check(CLI::Range(1, 16384));
-    acc->add_option("--height", accuracy.height, "Override render.height")->check(CLI::Range(1, 16384));
-    acc->add_flag("--quick", accuracy.quick, "A reduced grid (checks the pipeline; its timings mean nothing)");
+    bool accuracyNoCharts = false;
     std::string galleryOut = "docs/study/gallery";
     int galleryWidth = 640, galleryHeight = 360;
     std::vector<std::string> galleryCases;
+    CLI::App* study = nullptr;
+    CLI::App* accuracyCmd = nullptr;
+    CLI::App* galleryCmd = nullptr;
+};
+
+CLI::App* addStudyCommand(CLI::App& app, StudyArgs& a) {
+    CLI::App* study = app.add_subcommand("study", "Run the coursework's object-count study (SPEC §7)");
+    study->add_option("--frames", a.frames, "Measured frames per scene")->check(CLI::Range(1, 1000));
+    study->add_option("--threads", a.threads, "Render threads (0 = all)")->check(CLI::NonNegativeNumber);
+    study->add_option("--counts", a.counts, "Object counts (default 50 100 200 500)")->check(CLI::Range(1, 100000));
+    study->add_option("--csv", a.csvPath, "Also write the table as CSV");
+    study->add_flag("--gl", a.gl, "Draw with OpenGL 3.3 core (llvmpipe; --threads sets LP_NUM_THREADS)");
+    study->add_option("--out", a.coursework.outDir,
+                      "Run the full experiment (N = 50..500 step 50, engine and GL interleaved) and write CSV and charts here");
+    study->add_flag("--no-gl", a.noGl, "With --out: the engine alone (no display needed)");
+    study->add_flag("--no-charts", a.noCharts, "With --out: CSV and data only (no gnuplot)");
+    study->add_option("--width", a.width, "With --out: frame width (default 1280)")->check(CLI::Range(1, 16384));
+    study->add_option("--height", a.height, "With --out: frame height (default 720)")->check(CLI::Range(1, 16384));
+
+    CLI::App* acc = study->add_subcommand("accuracy", "Speed against accuracy: every method on the accuracy scenes, "
+                                                      "against the reference ray caster; CSV and Pareto charts");
+    acc->add_option("--out", a.accuracy.outDir, "Folder for accuracy.csv and the charts (default docs/study)");
+    acc->add_option("--scene", a.accuracy.scenes, "Only these scene files (default: assets/scenes/study/accuracy/ and the 500 spheres)");
+    acc->add_option("--frames", a.accuracy.frames, "Measured frames per combination")->check(CLI::Range(1, 1000));
+    acc->add_option("--threads", a.accuracy.threads, "Render threads (default 2; 0 = all)")->check(CLI::NonNegativeNumber);
+    acc->add_option("--width", a.accuracy.width, "Override render.width")->check(CLI::Range(1, 16384));
+    acc->add_option("--height", a.accuracy.height, "Override render.height")->check(CLI::Range(1, 16384));
+    acc->add_flag("--quick", a.accuracy.quick, "A reduced grid (checks the pipeline; its timings mean nothing)");
     CLI::App* gal = study->add_subcommand("gallery", "Where methods fail: each case's image, difference against the "
                                                      "reference and number (docs/study.md)");
-    gal->add_option("--out", galleryOut, "Folder for the images and gallery.csv (default docs/study/gallery)");
-    gal->add_option("--case", galleryCases, "Only these cases");
-    gal->add_option("--width", galleryWidth, "Frame width (default 640)")->check(CLI::Range(1, 16384));
-    gal->add_option("--height", galleryHeight, "Frame height (default 360)")->check(CLI::Range(1, 16384));
-    bool noCharts = false;
-    acc->add_flag("--no-charts", noCharts, "Write the CSV and data only (no gnuplot)");
+    gal->add_option("--out", a.galleryOut, "Folder for the images and gallery.csv (default docs/study/gallery)");
+    gal->add_option("--case", a.galleryCases, "Only these cases");
+    gal->add_option("--width", a.galleryWidth, "Frame width (default 640)")->check(CLI::Range(1, 16384));
+    gal->add_option("--height", a.galleryHeight, "Frame height (default 360)")->check(CLI::Range(1, 16384));
+    acc->add_flag("--no-charts", a.accuracyNoCharts, "Write the CSV and data only (no gnuplot)");
+    a.study = study;
+    a.accuracyCmd = acc;
+    a.galleryCmd = gal;
+    return study;
+}
 
+int runStudyCommand(StudyArgs a) {
+    const int threadsOr2 = a.threads >= 0 ? a.threads : 2;
+    if (*a.galleryCmd) return app::runGallery(a.galleryOut, a.galleryCases, a.galleryWidth, a.galleryHeight, threadsOr2);
+    if (*a.accuracyCmd) {
+        a.accuracy.charts = !a.accuracyNoCharts;
+        return app::runAccuracy(a.accuracy);
+    }
+    if (!a.coursework.outDir.empty()) {
+        if (a.study->count("--counts")) a.coursework.counts = a.counts;
+        a.coursework.frames = a.frames;
+        a.coursework.threads = threadsOr2;
+        a.coursework.gl = !a.noGl;
+        a.coursework.charts = !a.noCharts;
+        a.coursework.width = a.width;
+        a.coursework.height = a.height;
+        return app::runCoursework(a.coursework);
+    }
+    return app::runStudy(a.frames, std::max(0, a.threads), a.csvPath, a.counts, a.gl);
+}
+
+// Returns an exit status when parsing ends the run (help, or a bad argument).
+std::optional<int> parseArguments(CLI::App& app, int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -195,33 +272,36 @@ int main(int argc, char** argv) {
         std::string what = e.what();
         return fail(what + " (run texview --help)");
     }
+    return std::nullopt;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"texview: a real-time CPU renderer for texture mapping"};
+    app.require_subcommand(0, 1);
+    ViewerArgs viewer;
+    addViewerOptions(app, viewer);
+    RenderArgs render;
+    CLI::App* renderCmd = addRenderCommand(app, render);
+    BenchArgs bench;
+    CLI::App* benchCmd = addBenchCommand(app, bench);
+    CLI::App* probeCmd = addProbeCommand(app);
+    std::string textureDir = "assets/textures";
+    CLI::App* genCmd = addGenTexturesCommand(app, textureDir);
+    StudyArgs study;
+    CLI::App* studyCmd = addStudyCommand(app, study);
+
+    if (const std::optional<int> status = parseArguments(app, argc, argv)) return *status;
 
     // Out of memory, or a thread that cannot start: one line and status 2, never an abort.
     try {
-        if (*render) return runRender(scene, out, width, height, sets, reference);
-        if (*bench && gl) return app::runGlBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height), out);
-        if (*bench) return app::runBench(scene, frames, threads, pathFile, sizeOverrides(sets, width, height));
-        if (*probe) return app::runProbe();
-        if (*gen) return runGenTextures(dir);
-        if (*gal) return app::runGallery(galleryOut, galleryCases, galleryWidth, galleryHeight, threads >= 0 ? threads : 2);
-        if (*acc) {
-            accuracy.charts = !noCharts;
-            return app::runAccuracy(accuracy);
-        }
-        if (*study && !coursework.outDir.empty()) {
-            if (study->count("--counts")) coursework.counts = counts;
-            coursework.frames = studyFrames;
-            coursework.threads = threads >= 0 ? threads : 2;
-            coursework.gl = !noGl;
-            coursework.charts = !studyNoCharts;
-            coursework.width = studyWidth;
-            coursework.height = studyHeight;
-            return app::runCoursework(coursework);
-        }
-        if (*study) return app::runStudy(studyFrames, std::max(0, threads), csvPath, counts, gl);
-        if (viewerWidth > 0) viewer.width = viewerWidth;
-        if (viewerHeight > 0) viewer.height = viewerHeight;
-        return app::runViewer(viewer);
+        if (*renderCmd) return runRender(render);
+        if (*benchCmd) return runBenchCommand(bench);
+        if (*probeCmd) return app::runProbe();
+        if (*genCmd) return runGenTextures(textureDir);
+        if (*studyCmd) return runStudyCommand(study);
+        return runViewerCommand(viewer);
     } catch (const std::exception& e) {
         return fail(std::string("cannot finish: ") + e.what());
     }
