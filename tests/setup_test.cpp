@@ -29,14 +29,25 @@ struct Frame {
 }  // namespace
 
 TEST_CASE("Triangle ids pack the batch above the local index", "[setup]") {
-    for (std::size_t batch : {0u, 1u, 7u, 14u})
-        for (std::uint32_t local : {0u, 1u, 12345u, kLocalMask - 1}) {
-            const std::uint32_t id = triangleIdBase(batch) | local;
-            CHECK(batchOfId(id) == batch);
-            CHECK(localOfId(id) == local);
-            CHECK(id != kNoTriangle);
-        }
-    CHECK(std::size_t(kMaxBatches) <= batchOfId(kNoTriangle));
+    // The field is as narrow as the batch count allows: 15 batches keep the 28-bit index.
+    CHECK(idShiftFor(1) == 28);
+    CHECK(idShiftFor(15) == 28);
+    CHECK(idShiftFor(16) == 27);
+    CHECK(idShiftFor(31) == 27);
+    CHECK(idShiftFor(32) == 26);
+    CHECK(idShiftFor(64) == 25);
+    CHECK(idShiftFor(kMaxBatches) == 25);
+    for (std::size_t batches : {std::size_t(1), std::size_t(15), std::size_t(16), std::size_t(64), std::size_t(kMaxBatches)}) {
+        const int shift = idShiftFor(batches);
+        for (std::size_t batch : {std::size_t(0), std::size_t(1), batches / 2, batches - 1})
+            for (std::uint32_t local : {0u, 1u, 12345u, std::uint32_t(idCapacity(shift) - 1)}) {
+                const std::uint32_t id = triangleIdBase(batch, shift) | local;
+                CHECK(batchOfId(id, shift) == batch);
+                CHECK(localOfId(id, shift) == local);
+                CHECK(id != kNoTriangle);
+            }
+        CHECK(batches <= batchOfId(kNoTriangle, shift));
+    }
 }
 
 TEST_CASE("Setup maps NDC to pixels and keeps 1/w", "[setup]") {

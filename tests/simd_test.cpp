@@ -329,7 +329,7 @@ TEST_CASE("shadeTile's gathered short runs leave every pixel as run-by-run shadi
     } a, b;
     const auto shade = [&](const ShadeKernel& kernel, Out& o) {
         const ShadeTarget t{0, 0, kSize, kSize, kSize, ids.data(), o.color.data(), o.object.data(), o.uv.data(), 0xff000000u};
-        return shadeTile(&in, kBatchShift, &kernel, t);
+        return shadeTile(&in, idShiftFor(1), &kernel, t);
     };
     const std::size_t shadedA = shade(runByRun, a), shadedB = shade(gathered, b);
     CHECK(shadedA == shadedB);
@@ -414,7 +414,7 @@ TEST_CASE("shadeTile leaves no stale texture coordinates for draws without them"
         std::vector<glm::vec2> uv(kSize * kSize, glm::vec2(0));
         const ShadeTarget t{0, 0, kSize, kSize, kSize, ids.data(), color.data(), object.data(), uv.data(), 0xff000000u};
         dirtyStack();
-        CHECK(shadeTile(&in, kBatchShift, &kernel, t) > 1000);
+        CHECK(shadeTile(&in, idShiftFor(1), &kernel, t) > 1000);
         int stale = 0;
         for (const glm::vec2 c : uv) stale += c != glm::vec2(0);
         INFO("texture kind " << int(kind));

@@ -26,7 +26,7 @@ namespace {
 // Renders `scenePath` on one renderer at each thread count in turn (so the worker pool grows and
 // shrinks, and meshes and textures are built once) and returns the frames.
 std::vector<Framebuffer> renderAt(const std::string& scenePath, const std::vector<int>& threads,
-                                  const std::vector<std::string>& sets) {
+                                  const std::vector<std::string>& sets, std::vector<FrameStats>* stats = nullptr) {
     Result<Scene> scene = loadScene(test::sourcePath(scenePath), sets);
     REQUIRE(scene.ok());
     Renderer renderer;
@@ -34,7 +34,8 @@ std::vector<Framebuffer> renderAt(const std::string& scenePath, const std::vecto
     for (int n : threads) {
         scene->render.threads = n;
         frames.emplace_back();
-        renderer.render(*scene, frames.back());
+        const FrameStats st = renderer.render(*scene, frames.back());
+        if (stats) stats->push_back(st);
     }
     return frames;
 }
@@ -188,5 +189,25 @@ TEST_CASE("an exception in any thread of the pool stops the job and reaches the 
         std::atomic<int> after{0};
         pool.parallelFor(threads, 10, [&](int) { after.fetch_add(1); });
         CHECK(after.load() == 10);
+    }
+}
+
+TEST_CASE("batches by screen region hold to 64 threads, with the pixels of one and two", "[threads]") {
+    // The triangle id's batch field widens with the batch count (setup.h): at 16 threads and more
+    // the frame still cuts its geometry by screen region (two batches a thread, one at 64) instead
+    // of falling back to consecutive objects. 704x384 has 66 tiles, enough for 64 bands. Two frames
+    // at each count: the second one's bands come from the first one's times.
+    const std::vector<int> threads = {1, 2, 16, 16, 32, 32, 64, 64, 2, 1};
+    for (const char* scene : {"assets/scenes/study/cube500.json", "assets/scenes/study/sphere500-textured.json",
+                              "assets/scenes/default.json", "assets/scenes/shapes.json"}) {
+        INFO(scene);
+        std::vector<FrameStats> stats;
+        requireAllSame(renderAt(scene, threads, {"render.width=704", "render.height=384"}, &stats), threads);
+        for (std::size_t k = 0; k < threads.size(); ++k) {
+            INFO(threads[k] << " threads");
+            CHECK(stats[k].threads == threads[k]);
+            CHECK(stats[k].batchesByRegion == (threads[k] > 1));
+            if (threads[k] > 1) CHECK(stats[k].batches == (threads[k] < 64 ? 2 * threads[k] : threads[k]));
+        }
     }
 }

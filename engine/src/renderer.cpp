@@ -4,6 +4,7 @@
 #include <texview/image.h>
 #include <texview/mesh.h>
 
+#include "clip.h"
 #include "debug_views.h"
 #include "parallel.h"
 #include "pipeline.h"
@@ -29,6 +30,11 @@ using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 constexpr int kMaxThreads = 64;
+static_assert(kMaxThreads <= kMaxBatches, "batches by screen region hold to kMaxThreads threads");
+// Up to this many batches the index keeps 27 bits or more, enough for any frame: each of the
+// kMaxSceneTriangles makes at most kMaxClipVertices - 2 triangles.
+constexpr int kBatchesForAnyFrame = 31;
+static_assert(kMaxSceneTriangles * (kMaxClipVertices - 2) <= std::size_t(1) << 27);
 }  // namespace
 
 Image toImage(const Framebuffer& fb) {
@@ -81,6 +87,11 @@ struct Renderer::Impl {
     void prepareObjects(const Scene& scene, const View& view, const FrameConstants& fc, FrameStats& stats);
     void planRegions(const FrameConstants& fc, int threads, int tileCount, int batchCount);
     void cutBatches(int batchCount);
+    bool idsFit(int idShift) const {
+        for (const Batch& b : batches)
+            if (b.triangles.size() > idCapacity(idShift)) return false;
+        return true;
+    }
     double geometryCost(std::size_t object) const;
     void countDrawn(std::size_t objects);
 };
@@ -192,7 +203,8 @@ namespace {
 // consecutive, so where a tile holds triangles from several, they are merged back by object:
 // again and again, the batch whose next object comes first gives that object's triangles (draw
 // states are made in object order). A tile that only one batch reaches, most of them, is one call.
-void rasterizeInOrder(const TileTarget& target, const std::vector<Batch>& batches, std::size_t tile, bool merge) {
+void rasterizeInOrder(const TileTarget& target, const std::vector<Batch>& batches, std::size_t tile, bool merge,
+                      int idShift) {
     struct Cursor {
         const std::uint32_t *at, *end;  // the bin's triangles not drawn yet
         std::size_t run;                // the object of *at
@@ -208,7 +220,7 @@ void rasterizeInOrder(const TileTarget& target, const std::vector<Batch>& batche
             cursors[n++] = {bin.data(), bin.data() + bin.size(), 0, std::uint32_t(b)};
             continue;
         }
-        rasterizeTile(target, batches[b].rasterTriangles.data(), bin.data(), bin.size(), triangleIdBase(b));
+        rasterizeTile(target, batches[b].rasterTriangles.data(), bin.data(), bin.size(), triangleIdBase(b, idShift));
         prefetchVaryings(batches[b], bin);
     }
     // The object run, from `from` on, that holds triangle `id`.
@@ -228,7 +240,7 @@ void rasterizeInOrder(const TileTarget& target, const std::vector<Batch>& batche
         const Batch& batch = batches[c.batch];
         const std::uint32_t limit = c.run + 1 < batch.runs.size() ? batch.runs[c.run + 1].firstTriangle : ~0u;
         const std::uint32_t* stop = n == 1 ? c.end : std::lower_bound(c.at, c.end, limit);
-        rasterizeTile(target, batch.rasterTriangles.data(), c.at, std::size_t(stop - c.at), triangleIdBase(c.batch));
+        rasterizeTile(target, batch.rasterTriangles.data(), c.at, std::size_t(stop - c.at), triangleIdBase(c.batch, idShift));
         c.at = stop;
         if (c.at != c.end) c.run = runOf(batch, *c.at, c.run + 1);  // n > 1 here
         else cursors[first] = cursors[--n];
@@ -382,11 +394,11 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
     for (std::size_t i = 0; i < s.preps.size(); ++i)
         if (s.preps[i].visible) visible.push_back(i);
     // Batches by screen region (planRegions) for the frames whose tiles rasterize and shade in
-    // one pass; two a thread, or one where two would be too many ids.
+    // one pass; two a thread, or one where two would be too many ids (64 threads).
     const int perThread = 2 * stats.threads <= kMaxBatches ? 2 : 1;
-    const bool regions = stats.threads > 1 && stats.threads <= kMaxBatches && tileCount >= stats.threads &&
-                         !visible.empty() && (rs.debug == DebugView::None || rs.debug == DebugView::Normals);
-    const int batchCount =
+    bool regions = stats.threads > 1 && tileCount >= stats.threads && !visible.empty() &&
+                   (rs.debug == DebugView::None || rs.debug == DebugView::Normals);
+    int batchCount =
         regions ? stats.threads * perThread : std::clamp(std::min(int(visible.size()), 2 * stats.threads), 1, kMaxBatches);
     std::vector<std::size_t>& batchStart = s.batchStart;
     if (regions) s.planRegions(fc, stats.threads, tileCount, batchCount);
@@ -401,16 +413,32 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
     // instead of 76.
     constexpr std::size_t kTwoSets = 30000;
     if (regions && s.lastDrawn >= kTwoSets) std::swap(s.batches, s.spare);
-    s.batches.resize(std::size_t(batchCount));
-    s.pool.parallelFor(stats.threads, batchCount, [&](int b) {
-        Batch& batch = s.batches[std::size_t(b)];
-        batch.reset(std::size_t(tileCount));
-        for (std::size_t k = batchStart[std::size_t(b)]; k < batchStart[std::size_t(b) + 1]; ++k) {
-            const std::size_t i = visible[k];
-            batch.drawObject(fc, scene.objects[i], s.preps[i], s.states[s.preps[i].state]);
-        }
-        batch.finishBins();
-    });
+    const auto drawBatches = [&] {
+        s.batches.resize(std::size_t(batchCount));
+        s.pool.parallelFor(stats.threads, batchCount, [&](int b) {
+            Batch& batch = s.batches[std::size_t(b)];
+            batch.reset(std::size_t(tileCount));
+            for (std::size_t k = batchStart[std::size_t(b)]; k < batchStart[std::size_t(b) + 1]; ++k) {
+                const std::size_t i = visible[k];
+                batch.drawObject(fc, scene.objects[i], s.preps[i], s.states[s.preps[i].state]);
+            }
+            batch.finishBins();
+        });
+    };
+    drawBatches();
+    // From 32 batches the index has 26 bits or fewer. A batch whose clipping made more triangles
+    // than that (millions of triangles crossing the frame's edges) draws again in fewer batches.
+    int idShift = idShiftFor(std::size_t(batchCount));
+    if (!s.idsFit(idShift)) {
+        regions = false;
+        batchCount = std::min(batchCount, kBatchesForAnyFrame);
+        std::sort(visible.begin(), visible.end());
+        s.cutBatches(batchCount);
+        drawBatches();
+        idShift = idShiftFor(std::size_t(batchCount));
+    }
+    stats.batches = batchCount;
+    stats.batchesByRegion = regions;
     for (const Batch& b : s.batches) stats.trianglesDrawn += b.triangles.size();
     s.lastDrawn = stats.trianglesDrawn;
     s.countDrawn(scene.objects.size());
@@ -438,7 +466,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         clearTile(r);
         const TileTarget target{r[0], r[1], r[2], r[3], fc.width, fb.depth.data(), s.triangleId.data(),
                                 fb.overdraw.empty() ? nullptr : fb.overdraw.data()};
-        rasterizeInOrder(target, s.batches, std::size_t(tile), regions);
+        rasterizeInOrder(target, s.batches, std::size_t(tile), regions, idShift);
     };
 
     std::vector<ShadeInputs>& inputs = s.inputs;
@@ -455,7 +483,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         tileRect(tile, r);
         const ShadeTarget target{r[0], r[1], r[2], r[3], fc.width, s.triangleId.data(), fb.color.data(),
                                  fb.objectId.data(), fb.uv.empty() ? nullptr : fb.uv.data(), packColor(bg)};
-        shadedPerTile[std::size_t(tile)] = shadeTile(inputs.data(), kBatchShift, s.kernels.data(), target);
+        shadedPerTile[std::size_t(tile)] = shadeTile(inputs.data(), idShift, s.kernels.data(), target);
         if (debugView) applyDebugView(*debugView, r[0], r[1], r[2], r[3], s.triangleId.data(), fb);
     };
 

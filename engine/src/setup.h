@@ -15,13 +15,21 @@
 namespace texview {
 
 // The per-pixel triangle id: a batch of the frame's geometry in the top bits, the triangle's
-// index in that batch below; kNoTriangle (all ones) is an uncovered pixel.
-constexpr int kBatchShift = 28;
-constexpr std::uint32_t kLocalMask = (1u << kBatchShift) - 1;
-constexpr int kMaxBatches = 15;  // batch 15 with local id 0x0fffffff is kNoTriangle
-inline std::uint32_t triangleIdBase(std::size_t batch) { return std::uint32_t(batch) << kBatchShift; }
-inline std::size_t batchOfId(std::uint32_t id) { return id >> kBatchShift; }
-inline std::uint32_t localOfId(std::uint32_t id) { return id & kLocalMask; }
+// index in that batch below; kNoTriangle (all ones) is an uncovered pixel. The batch field is as
+// wide as the frame's batch count needs, at least 4 bits: up to 15 batches the index keeps 28
+// bits, up to 127 (batches by screen region to 64 threads, two a thread) 25. The all-ones batch
+// is never used, so every index up to the field's size fits below kNoTriangle.
+constexpr int kMaxBatches = 127;
+inline int idShiftFor(std::size_t batches) {
+    int bits = 4;
+    while ((std::size_t(1) << bits) - 1 < batches) ++bits;
+    return 32 - bits;
+}
+// The triangles one batch may hold under that shift.
+inline std::size_t idCapacity(int shift) { return std::size_t(1) << shift; }
+inline std::uint32_t triangleIdBase(std::size_t batch, int shift) { return std::uint32_t(batch) << shift; }
+inline std::size_t batchOfId(std::uint32_t id, int shift) { return id >> shift; }
+inline std::uint32_t localOfId(std::uint32_t id, int shift) { return id & ((1u << shift) - 1); }
 
 // Per-object state fixed before the parallel geometry stage (texture lookups and the mesh cache
 // are not thread-safe; everything after this is).

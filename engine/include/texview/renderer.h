@@ -23,6 +23,10 @@ struct FrameStats {
     std::size_t trianglesDrawn = 0;  // triangles that reached the rasterizer (after culling/clipping)
     std::size_t pixelsShaded = 0;
     int threads = 1;
+    // The batches the frame's geometry ran in, and whether they were cut by screen region (each
+    // thread's objects near its own tiles) rather than as consecutive objects.
+    int batches = 0;
+    bool batchesByRegion = false;
     // Tolerance "auto" drew with: render.lod_tolerance_px, or more where the auto objects would
     // have outgrown the frame's triangle budget (tessellateFrame, texview/mesh.h).
     float lodTolerancePx = 0;
