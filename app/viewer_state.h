@@ -1,7 +1,9 @@
 #pragma once
 // Everything the viewer holds between frames: the document (scene, file, unsaved flag), the
 // engine's output, the view camera, the camera path, messages and the UI's own state.
-// viewer.cpp owns the loop, input and file actions; viewer_panels.cpp draws the ImGui panels.
+// viewer.cpp owns start-up, the loop and shut-down; viewer_input.cpp the input; viewer_edits.cpp
+// the edits and their check; viewer_files.cpp what is read and written; viewer_panels.cpp the
+// ImGui panels.
 #include "document.h"
 #include "viewer.h"
 #include "viewer_camera.h"
@@ -161,7 +163,7 @@ struct Viewer {
     double cursorX = 0, cursorY = 0;
     double hPressS = -1;           // H held since; a short tap toggles help, holding turns
 
-    // --- actions (viewer.cpp) ---
+    // --- messages (viewer.cpp) ---
     void info(const std::string& text);
     void error(const std::string& text);
     void markDirty() {
@@ -169,6 +171,7 @@ struct Viewer {
         ++edits;
     }
 
+    // --- files (viewer_files.cpp) ---
     bool requestOpen(const std::string& path);  // loads; asks first when there are unsaved changes
     void adoptScene(Scene scene, const std::string& path);
     bool save();                                // to scenePath, or asks for a path
@@ -178,18 +181,20 @@ struct Viewer {
     void requestQuit();
     void continuePending();
 
+    // --- edits (viewer_edits.cpp) ---
     void addObject(Shape shape);
     void duplicateSelected();
     void deleteSelected();
     void frameSelection();
     void resetCamera();
     glm::vec3 pivot() const;
+    void toggleRecording();
+    void togglePlayback();
 
+    // --- files (viewer_files.cpp) ---
     // Validates the image before it replaces the selected object's texture.
     bool applyImageTexture(const std::string& pathOrName);
     void takeScreenshot();
-    void toggleRecording();
-    void togglePlayback();
     bool savePath(const std::string& file);
     bool loadPath(const std::string& file);
 
@@ -205,11 +210,27 @@ struct Viewer {
     void drawStatusBar();
     void drawDialogs();
     void drawGizmos();
-    bool lightGizmoHit(double x, double y) const;
-    bool pressedThisFrame(int key) const;  // a key without modifiers, from this frame's events  // window coordinates near the light dot
+    bool lightGizmoHit(double x, double y) const;  // window coordinates near the light dot
+    bool pressedThisFrame(int key) const;  // a key without modifiers, from this frame's events
 };
 
 // The light's dot and the selection box are projected with the view camera at the window size.
 glm::vec4 projectToWindow(const Camera& camera, float windowWidth, float windowHeight, glm::vec3 world);
+
+// --- the loop's steps that live beside their job (runViewer in viewer.cpp calls them) ---
+double nowS();  // seconds since GLFW started (viewer.cpp)
+
+// viewer_input.cpp: the GLFW callbacks queue events; handleInput (step 3) consumes them.
+void installInputCallbacks(Viewer& v);
+void handleInput(Viewer& v, double dtS);
+
+// viewer_edits.cpp: an edit that breaks a rule is refused and the last valid scene comes back.
+void guardEdits(Viewer& v);
+
+// viewer_files.cpp.
+int openStartupFiles(Viewer& v);  // 0, or the exit status (2) for a bad file named on the command line
+void autosaveIfDue(Viewer& v);
+void writeStatsRow(Viewer& v);
+int writeExitScreenshot(const Viewer& v, const Image& windowShot);  // 0, or 2 when it cannot be written
 
 }  // namespace texview::app

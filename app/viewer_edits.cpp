@@ -1,0 +1,114 @@
+// The viewer's edits: objects added, duplicated and deleted, the camera framed or reset, the
+// camera path recorded and played; and the check that every edit passes before the engine sees it.
+#include "viewer_state.h"
+
+#include <texview/mesh.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace texview::app {
+
+// Step 3b: every edit is checked before the engine sees it. A value that breaks a rule (a scale
+// typed as 0, a fov of 180, more triangles than a frame holds) is refused with the field named,
+// and the last valid scene comes back, so no singular or NaN transform reaches the renderer.
+void guardEdits(Viewer& v) {
+    if (v.edits == v.editsChecked) return;
+    v.editsChecked = v.edits;
+    if (std::string invalid = validate(v.scene); !invalid.empty()) {
+        v.error("edit refused: " + invalid);
+        v.scene = v.lastValidScene;
+    } else {
+        v.lastValidScene = v.scene;
+    }
+}
+
+void Viewer::addObject(Shape shape) {
+    Object o;
+    o.shape = shape;
+    o.name = std::string(toString(shape)) + " " + std::to_string(scene.objects.size());
+    o.autoSegments = shape == Shape::Sphere || shape == Shape::Cylinder;
+    o.segments = shape == Shape::Cube ? 4 : shape == Shape::Plane ? 8 : 32;
+    // Far enough that the unit-sized shape fills about a third of the view's height.
+    const Camera& c = camera.camera();
+    float dist = std::max(1.0f / (std::tan(glm::radians(c.fovYDeg) * 0.5f) * 0.35f), 2 * c.near);
+    o.position = c.position + camera.forward() * dist;
+    scene.objects.push_back(o);
+    selected = int(scene.objects.size()) - 1;
+    markDirty();
+}
+
+void Viewer::duplicateSelected() {
+    if (selected < 0 || selected >= int(scene.objects.size())) return;
+    Object copy = scene.objects[selected];
+    copy.position += camera.right() * (objectBounds(copy).radius * 2.2f);
+    copy.name = (copy.name.empty() ? std::string(toString(copy.shape)) : copy.name) + " copy";
+    scene.objects.push_back(copy);
+    selected = int(scene.objects.size()) - 1;
+    markDirty();
+}
+
+void Viewer::deleteSelected() {
+    if (selected < 0 || selected >= int(scene.objects.size())) return;
+    scene.objects.erase(scene.objects.begin() + selected);
+    selected = -1;
+    texturePathFor = -2;
+    markDirty();
+}
+
+void Viewer::frameSelection() {
+    float aspect = fb.height > 0 ? float(fb.width) / float(fb.height) : 16.0f / 9;
+    if (selected >= 0 && selected < int(scene.objects.size()))
+        camera.frame(objectBounds(scene.objects[selected]), aspect);
+    else
+        camera.frame(sceneBounds(scene), aspect);
+    playing = false;
+}
+
+void Viewer::resetCamera() {
+    camera.setCamera(scene.camera);
+    playing = false;
+}
+
+glm::vec3 Viewer::pivot() const {
+    if (selected >= 0 && selected < int(scene.objects.size())) return scene.objects[selected].position;
+    return camera.camera().target;
+}
+
+void Viewer::toggleRecording() {
+    if (!recording) {
+        path.keyframes.clear();
+        recording = true;
+        playing = false;
+        recordStartS = nowS();
+        lastKeyS = -1;
+        info("recording the camera path (R stops)");
+        return;
+    }
+    const Camera& c = camera.camera();
+    double t = std::round((nowS() - recordStartS) * 1000) / 1000;
+    if (path.keyframes.empty() || t > path.keyframes.back().timeS)
+        path.keyframes.push_back({t, c.position, c.target, c.up, c.fovYDeg});
+    recording = false;
+    char text[160];
+    std::snprintf(text, sizeof text, "recorded %zu keyframes over %.1f s (save it in the Camera panel, P plays it)",
+                  path.keyframes.size(), pathDuration(path));
+    info(text);
+}
+
+void Viewer::togglePlayback() {
+    if (playing) {
+        playing = false;
+        info("path playback stopped");
+        return;
+    }
+    if (path.keyframes.empty()) {
+        error("no camera path to play: record one with R or load one in the Camera panel");
+        return;
+    }
+    if (recording) toggleRecording();
+    playing = true;
+    playStartS = nowS();
+}
+
+}  // namespace texview::app
