@@ -110,6 +110,26 @@ const KeyHelp kHelp[] = {
     {"Esc", "close help / stop playback / clear the selection"},
 };
 
+// The editor and the view panel fill the height between the menu bar and the status bar, one on
+// each side. False when the panel is collapsed (it is ended then).
+bool beginSidePanel(const char* name, bool right, float uiScale) {
+    ImGuiIO& io = ImGui::GetIO();
+    float top = ImGui::GetFrameHeight();
+    float width = 310 * uiScale;
+    float bottom = ImGui::GetFrameHeightWithSpacing() + 4 * uiScale;
+    ImGui::SetNextWindowPos(ImVec2(right ? io.DisplaySize.x - width : 0, top), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(width, io.DisplaySize.y - top - bottom), ImGuiCond_Always);
+    if (ImGui::Begin(name, nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize)) return true;
+    ImGui::End();
+    return false;
+}
+
+// A dialog shows the last error while it is fresh: why its Open or Save did not close it.
+void showRecentError(const std::vector<LogLine>& log) {
+    if (!log.empty() && log.back().error && glfwGetTime() - log.back().timeS < kStatusShowS)
+        ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", log.back().text.c_str());
+}
+
 }  // namespace
 
 void Viewer::drawUi() {
@@ -158,335 +178,351 @@ void Viewer::drawMenuBar() {
     ImGui::EndMainMenuBar();
 }
 
+// --- the editor (left): the scene's objects, then the selected object's sections ---
+
 void Viewer::drawEditor() {
-    ImGuiIO& io = ImGui::GetIO();
-    float top = ImGui::GetFrameHeight();
-    float width = 310 * uiScale;
-    float bottom = ImGui::GetFrameHeightWithSpacing() + 4 * uiScale;
-    ImGui::SetNextWindowPos(ImVec2(0, top), ImGuiCond_Always);
-    ImGui::SetNextWindowSize(ImVec2(width, io.DisplaySize.y - top - bottom), ImGuiCond_Always);
-    if (!ImGui::Begin("Editor", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize)) {
-        ImGui::End();
-        return;
-    }
+    if (!beginSidePanel("Editor", false, uiScale)) return;
     ImGui::PushItemWidth(-90 * uiScale);
-
-    if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) {
-        ImGui::BeginChild("objects", ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * 7), true);
-        for (int i = 0; i < int(scene.objects.size()); ++i)
-            if (ImGui::Selectable(objectLabel(scene.objects[i], i).c_str(), selected == i)) selected = i;
-        if (scene.objects.empty()) ImGui::TextDisabled("no objects: add one below");
-        ImGui::EndChild();
-        ImGui::TextUnformatted("Add in front of the camera:");
-        for (Shape s : kShapes) {
-            if (s != Shape::Cube) ImGui::SameLine();
-            if (ImGui::Button(toString(s))) addObject(s);
-        }
-        bool haveSelection = selected >= 0 && selected < int(scene.objects.size());
-        if (!haveSelection) ImGui::BeginDisabled();
-        if (ImGui::Button("Duplicate (Ctrl+D)")) duplicateSelected();
-        ImGui::SameLine();
-        if (ImGui::Button("Delete (Del)")) deleteSelected();
-        if (!haveSelection) ImGui::EndDisabled();
-        ImGui::TextDisabled("Click an object in the view to select it.");
-    }
-
-    if (selected < 0 || selected >= int(scene.objects.size())) {
+    editorSceneList();
+    if (selected >= 0 && selected < int(scene.objects.size())) {
+        Object& o = scene.objects[selected];
+        editorObject(o);
+        editorMaterial(o.material);
+        editorTexture(o.texture);
+        editorBump(o.bump);
+    } else {
         ImGui::Separator();
         ImGui::TextWrapped("Select an object to edit its transform, material, texture and bump.");
-        ImGui::PopItemWidth();
-        ImGui::End();
-        return;
-    }
-    Object& o = scene.objects[selected];
-    float dragStep = std::max(0.001f, sceneBounds(scene).radius * 0.002f);
-
-    if (ImGui::CollapsingHeader("Object", ImGuiTreeNodeFlags_DefaultOpen)) {
-        if (ImGui::InputText("name", &o.name)) markDirty();
-        if (comboEnum("shape", o.shape, kShapes)) markDirty();
-        if (ImGui::DragFloat3("position", &o.position.x, dragStep, 0, 0, "%.3f")) markDirty();
-        if (ImGui::DragFloat3("rotation", &o.rotationDeg.x, 0.5f, -360, 360, "%.1f deg")) markDirty();
-        if (ImGui::DragFloat3("scale", &o.scale.x, 0.01f, 0, 0, "%.3f")) {
-            keepNonZero(o.scale);
-            markDirty();
-        }
-        if (ImGui::Checkbox("auto tessellation", &o.autoSegments)) markDirty();
-        int minSegments = (o.shape == Shape::Sphere || o.shape == Shape::Cylinder) ? 3 : 1;
-        if (!o.autoSegments) {
-            if (ImGui::SliderInt("segments", &o.segments, minSegments, 256, "%d", ImGuiSliderFlags_Logarithmic)) {
-                o.segments = std::clamp(o.segments, minSegments, 4096);
-                markDirty();
-            }
-        }
-        if (selectedSegmentsUsed.rows > 1)
-            ImGui::TextDisabled("the engine uses %d segments x %d rows", selectedSegmentsUsed.segments,
-                                selectedSegmentsUsed.rows);
-        else
-            ImGui::TextDisabled("the engine uses %d segments", selectedSegmentsUsed.segments);
-    }
-
-    if (ImGui::CollapsingHeader("Material", ImGuiTreeNodeFlags_DefaultOpen)) {
-        Material& m = o.material;
-        if (ImGui::ColorEdit3("colour", &m.color.x)) markDirty();
-        if (ImGui::SliderFloat("ka", &m.ka, 0, 1)) markDirty();
-        if (ImGui::SliderFloat("kd", &m.kd, 0, 1)) markDirty();
-        if (ImGui::SliderFloat("ks", &m.ks, 0, 1)) markDirty();
-        if (ImGui::SliderFloat("shininess", &m.shininess, 0, 512, "%.1f", ImGuiSliderFlags_Logarithmic)) {
-            m.shininess = std::max(0.0f, m.shininess);
-            markDirty();
-        }
-    }
-
-    if (ImGui::CollapsingHeader("Texture", ImGuiTreeNodeFlags_DefaultOpen)) {
-        TextureDesc& t = o.texture;
-        TextureType before = t.type;
-        if (comboEnum("type", t.type, kTextureTypes)) {
-            markDirty();
-            if (t.type == TextureType::Image && t.image.empty()) {
-                // Start from the checker of the library so the choice shows at once.
-                t.image = TextureLibrary::resolve("checker.png", "").empty() ? "" : "checker.png";
-                if (t.image.empty()) t.type = before;
-            }
-        }
-        if (t.type == TextureType::Procedural) {
-            ProceduralParams& p = t.procedural;
-            ProceduralFunction f = p.function;
-            if (comboEnum("function", p.function, kFunctions)) markDirty();
-            if (ImGui::ColorEdit3("colour 0", &p.color0.x)) markDirty();
-            if (ImGui::ColorEdit3("colour 1", &p.color1.x)) markDirty();
-            if (ImGui::SliderFloat("frequency", &p.frequency, 0.1f, 64, "%.2f", ImGuiSliderFlags_Logarithmic)) markDirty();
-            if (f == ProceduralFunction::Marble || f == ProceduralFunction::Wood)
-                if (ImGui::SliderFloat("turbulence", &p.turbulence, 0, 8)) markDirty();
-            if (f == ProceduralFunction::Marble || f == ProceduralFunction::Wood || f == ProceduralFunction::Noise)
-                if (ImGui::SliderInt("octaves", &p.octaves, 1, 8)) markDirty();
-            if (f == ProceduralFunction::Wood)
-                if (ImGui::SliderFloat("rings", &p.rings, 1, 32)) markDirty();
-            if (f == ProceduralFunction::Dots)
-                if (ImGui::SliderFloat("dot radius", &p.radius, 0.02f, 0.5f)) markDirty();
-        }
-        if (t.type == TextureType::Image) {
-            ImGui::TextWrapped("image: %s", t.image.c_str());
-            if (texturePathFor != selected) {
-                texturePathInput = t.image;
-                texturePathFor = selected;
-            }
-            ImGui::InputTextWithHint("##texpath", "any image file (PNG, JPEG, BMP, TGA)", &texturePathInput);
-            ImGui::SameLine();
-            if (ImGui::Button("Open")) applyImageTexture(texturePathInput);
-            ImGui::TextDisabled("or drop an image file on the window");
-            if (ImGui::TreeNodeEx("Library", ImGuiTreeNodeFlags_DefaultOpen)) {
-                if (!thumbnailsLoaded) loadThumbnails();
-                float side = 48 * uiScale;
-                float avail = ImGui::GetContentRegionAvail().x;
-                int perRow = std::max(1, int(avail / (side + ImGui::GetStyle().ItemSpacing.x + 8 * uiScale)));
-                for (int i = 0; i < int(thumbnails.size()); ++i) {
-                    const Thumbnail& th = thumbnails[i];
-                    if (i % perRow) ImGui::SameLine();
-                    bool current = fs::path(t.image).filename() == th.name;
-                    ImGui::PushID(i);
-                    ImVec4 bg = current ? ImVec4(0.9f, 0.7f, 0.1f, 1) : ImVec4(0, 0, 0, 0);
-                    if (ImGui::ImageButton(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(th.texture)),
-                                           ImVec2(side, side), ImVec2(0, 0), ImVec2(1, 1), int(3 * uiScale), bg))
-                        if (applyImageTexture(th.name)) texturePathInput = th.name;
-                    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s (%dx%d)", th.name.c_str(), th.width, th.height);
-                    ImGui::PopID();
-                }
-                if (thumbnails.empty()) ImGui::TextDisabled("no PNG files in %s", TextureLibrary::libraryDir().c_str());
-                ImGui::TreePop();
-            }
-            if (comboEnum("projection", t.projection, kProjections)) markDirty();
-            if (ImGui::DragFloat2("scale##tex", &t.scale.x, 0.01f, 0, 0, "%.2f")) {
-                keepNonZero(t.scale);
-                markDirty();
-            }
-            if (ImGui::DragFloat2("offset", &t.offset.x, 0.005f, 0, 0, "%.3f")) markDirty();
-        }
-        if (t.type == TextureType::None) ImGui::TextDisabled("untextured: the material colour alone");
-    }
-
-    if (ImGui::CollapsingHeader("Bump", ImGuiTreeNodeFlags_DefaultOpen)) {
-        Bump& b = o.bump;
-        if (comboEnum("mode", b.mode, kBumpModes)) markDirty();
-        if (ImGui::SliderFloat("amplitude", &b.amplitude, 0, 1, b.amplitude == 0 ? "off" : "%.3f")) markDirty();
-        if (ImGui::SliderFloat("frequency##bump", &b.frequency, 0.25f, 64, "%.2f", ImGuiSliderFlags_Logarithmic))
-            markDirty();
-        if (b.mode == BumpMode::VertexRandom) {
-            int seed = int(b.seed);
-            if (ImGui::InputInt("seed", &seed)) {
-                b.seed = std::uint32_t(std::max(0, seed));
-                markDirty();
-            }
-        }
     }
     ImGui::PopItemWidth();
     ImGui::End();
 }
 
+void Viewer::editorSceneList() {
+    if (!ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    ImGui::BeginChild("objects", ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * 7), true);
+    for (int i = 0; i < int(scene.objects.size()); ++i)
+        if (ImGui::Selectable(objectLabel(scene.objects[i], i).c_str(), selected == i)) selected = i;
+    if (scene.objects.empty()) ImGui::TextDisabled("no objects: add one below");
+    ImGui::EndChild();
+    ImGui::TextUnformatted("Add in front of the camera:");
+    for (Shape s : kShapes) {
+        if (s != Shape::Cube) ImGui::SameLine();
+        if (ImGui::Button(toString(s))) addObject(s);
+    }
+    bool haveSelection = selected >= 0 && selected < int(scene.objects.size());
+    if (!haveSelection) ImGui::BeginDisabled();
+    if (ImGui::Button("Duplicate (Ctrl+D)")) duplicateSelected();
+    ImGui::SameLine();
+    if (ImGui::Button("Delete (Del)")) deleteSelected();
+    if (!haveSelection) ImGui::EndDisabled();
+    ImGui::TextDisabled("Click an object in the view to select it.");
+}
+
+void Viewer::editorObject(Object& o) {
+    if (!ImGui::CollapsingHeader("Object", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    float dragStep = std::max(0.001f, sceneBounds(scene).radius * 0.002f);
+    if (ImGui::InputText("name", &o.name)) markDirty();
+    if (comboEnum("shape", o.shape, kShapes)) markDirty();
+    if (ImGui::DragFloat3("position", &o.position.x, dragStep, 0, 0, "%.3f")) markDirty();
+    if (ImGui::DragFloat3("rotation", &o.rotationDeg.x, 0.5f, -360, 360, "%.1f deg")) markDirty();
+    if (ImGui::DragFloat3("scale", &o.scale.x, 0.01f, 0, 0, "%.3f")) {
+        keepNonZero(o.scale);
+        markDirty();
+    }
+    if (ImGui::Checkbox("auto tessellation", &o.autoSegments)) markDirty();
+    int minSegments = (o.shape == Shape::Sphere || o.shape == Shape::Cylinder) ? 3 : 1;
+    if (!o.autoSegments) {
+        if (ImGui::SliderInt("segments", &o.segments, minSegments, 256, "%d", ImGuiSliderFlags_Logarithmic)) {
+            o.segments = std::clamp(o.segments, minSegments, 4096);
+            markDirty();
+        }
+    }
+    if (selectedSegmentsUsed.rows > 1)
+        ImGui::TextDisabled("the engine uses %d segments x %d rows", selectedSegmentsUsed.segments,
+                            selectedSegmentsUsed.rows);
+    else
+        ImGui::TextDisabled("the engine uses %d segments", selectedSegmentsUsed.segments);
+}
+
+void Viewer::editorMaterial(Material& m) {
+    if (!ImGui::CollapsingHeader("Material", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    if (ImGui::ColorEdit3("colour", &m.color.x)) markDirty();
+    if (ImGui::SliderFloat("ka", &m.ka, 0, 1)) markDirty();
+    if (ImGui::SliderFloat("kd", &m.kd, 0, 1)) markDirty();
+    if (ImGui::SliderFloat("ks", &m.ks, 0, 1)) markDirty();
+    if (ImGui::SliderFloat("shininess", &m.shininess, 0, 512, "%.1f", ImGuiSliderFlags_Logarithmic)) {
+        m.shininess = std::max(0.0f, m.shininess);
+        markDirty();
+    }
+}
+
+void Viewer::editorTexture(TextureDesc& t) {
+    if (!ImGui::CollapsingHeader("Texture", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    TextureType before = t.type;
+    if (comboEnum("type", t.type, kTextureTypes)) {
+        markDirty();
+        if (t.type == TextureType::Image && t.image.empty()) {
+            // Start from the checker of the library so the choice shows at once.
+            t.image = TextureLibrary::resolve("checker.png", "").empty() ? "" : "checker.png";
+            if (t.image.empty()) t.type = before;
+        }
+    }
+    if (t.type == TextureType::Procedural) editorProcedural(t.procedural);
+    if (t.type == TextureType::Image) editorImageTexture(t);
+    if (t.type == TextureType::None) ImGui::TextDisabled("untextured: the material colour alone");
+}
+
+void Viewer::editorProcedural(ProceduralParams& p) {
+    ProceduralFunction f = p.function;
+    if (comboEnum("function", p.function, kFunctions)) markDirty();
+    if (ImGui::ColorEdit3("colour 0", &p.color0.x)) markDirty();
+    if (ImGui::ColorEdit3("colour 1", &p.color1.x)) markDirty();
+    if (ImGui::SliderFloat("frequency", &p.frequency, 0.1f, 64, "%.2f", ImGuiSliderFlags_Logarithmic)) markDirty();
+    if (f == ProceduralFunction::Marble || f == ProceduralFunction::Wood)
+        if (ImGui::SliderFloat("turbulence", &p.turbulence, 0, 8)) markDirty();
+    if (f == ProceduralFunction::Marble || f == ProceduralFunction::Wood || f == ProceduralFunction::Noise)
+        if (ImGui::SliderInt("octaves", &p.octaves, 1, 8)) markDirty();
+    if (f == ProceduralFunction::Wood)
+        if (ImGui::SliderFloat("rings", &p.rings, 1, 32)) markDirty();
+    if (f == ProceduralFunction::Dots)
+        if (ImGui::SliderFloat("dot radius", &p.radius, 0.02f, 0.5f)) markDirty();
+}
+
+void Viewer::editorImageTexture(TextureDesc& t) {
+    ImGui::TextWrapped("image: %s", t.image.c_str());
+    if (texturePathFor != selected) {
+        texturePathInput = t.image;
+        texturePathFor = selected;
+    }
+    ImGui::InputTextWithHint("##texpath", "any image file (PNG, JPEG, BMP, TGA)", &texturePathInput);
+    ImGui::SameLine();
+    if (ImGui::Button("Open")) applyImageTexture(texturePathInput);
+    ImGui::TextDisabled("or drop an image file on the window");
+    editorTextureLibrary(t);
+    if (comboEnum("projection", t.projection, kProjections)) markDirty();
+    if (ImGui::DragFloat2("scale##tex", &t.scale.x, 0.01f, 0, 0, "%.2f")) {
+        keepNonZero(t.scale);
+        markDirty();
+    }
+    if (ImGui::DragFloat2("offset", &t.offset.x, 0.005f, 0, 0, "%.3f")) markDirty();
+}
+
+// The library's thumbnails: a click makes one the selected object's texture.
+void Viewer::editorTextureLibrary(const TextureDesc& t) {
+    if (!ImGui::TreeNodeEx("Library", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    if (!thumbnailsLoaded) loadThumbnails();
+    float side = 48 * uiScale;
+    float avail = ImGui::GetContentRegionAvail().x;
+    int perRow = std::max(1, int(avail / (side + ImGui::GetStyle().ItemSpacing.x + 8 * uiScale)));
+    for (int i = 0; i < int(thumbnails.size()); ++i) {
+        const Thumbnail& th = thumbnails[i];
+        if (i % perRow) ImGui::SameLine();
+        bool current = fs::path(t.image).filename() == th.name;
+        ImGui::PushID(i);
+        ImVec4 bg = current ? ImVec4(0.9f, 0.7f, 0.1f, 1) : ImVec4(0, 0, 0, 0);
+        if (ImGui::ImageButton(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(th.texture)),
+                               ImVec2(side, side), ImVec2(0, 0), ImVec2(1, 1), int(3 * uiScale), bg))
+            if (applyImageTexture(th.name)) texturePathInput = th.name;
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s (%dx%d)", th.name.c_str(), th.width, th.height);
+        ImGui::PopID();
+    }
+    if (thumbnails.empty()) ImGui::TextDisabled("no PNG files in %s", TextureLibrary::libraryDir().c_str());
+    ImGui::TreePop();
+}
+
+void Viewer::editorBump(Bump& b) {
+    if (!ImGui::CollapsingHeader("Bump", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    if (comboEnum("mode", b.mode, kBumpModes)) markDirty();
+    if (ImGui::SliderFloat("amplitude", &b.amplitude, 0, 1, b.amplitude == 0 ? "off" : "%.3f")) markDirty();
+    if (ImGui::SliderFloat("frequency##bump", &b.frequency, 0.25f, 64, "%.2f", ImGuiSliderFlags_Logarithmic))
+        markDirty();
+    if (b.mode == BumpMode::VertexRandom) {
+        int seed = int(b.seed);
+        if (ImGui::InputInt("seed", &seed)) {
+            b.seed = std::uint32_t(std::max(0, seed));
+            markDirty();
+        }
+    }
+}
+
+// --- the view panel (right): camera, light, render settings, comparison, stats, messages ---
+
 void Viewer::drawViewPanel() {
-    ImGuiIO& io = ImGui::GetIO();
-    float top = ImGui::GetFrameHeight();
-    float width = 310 * uiScale;
-    float bottom = ImGui::GetFrameHeightWithSpacing() + 4 * uiScale;
-    ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - width, top), ImGuiCond_Always);
-    ImGui::SetNextWindowSize(ImVec2(width, io.DisplaySize.y - top - bottom), ImGuiCond_Always);
-    if (!ImGui::Begin("View", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize)) {
-        ImGui::End();
-        return;
-    }
+    if (!beginSidePanel("View", true, uiScale)) return;
     ImGui::PushItemWidth(-90 * uiScale);
-    float radius = sceneBounds(scene).radius;
-
-    if (ImGui::CollapsingHeader("Camera", ImGuiTreeNodeFlags_DefaultOpen)) {
-        int mode = int(cameraMode);
-        ImGui::RadioButton("fly", &mode, int(CameraMode::Fly));
-        ImGui::SameLine();
-        ImGui::RadioButton("orbit selection (O)", &mode, int(CameraMode::Orbit));
-        cameraMode = CameraMode(mode);
-        ImGui::Text("speed %.2f units/s (wheel)", camera.speed());
-        ImGui::TextDisabled("Shift x4, Alt x0.25 while held");
-        ImGui::SliderFloat("speed x", &camera.speedScale(), 1.0f / 256, 256, "%.3f", ImGuiSliderFlags_Logarithmic);
-        Camera c = camera.camera();
-        bool changed = ImGui::DragFloat3("position##cam", &c.position.x, radius * 0.002f, 0, 0, "%.2f");
-        changed |= ImGui::DragFloat3("target", &c.target.x, radius * 0.002f, 0, 0, "%.2f");
-        changed |= ImGui::SliderFloat("fov y", &c.fovYDeg, 5, 150, "%.1f deg");
-        if (changed && glm::length(c.target - c.position) > 1e-4f &&
-            glm::length(glm::cross(glm::normalize(c.target - c.position), glm::normalize(c.up))) > 1e-3f)
-            camera.setCamera(c);
-        if (ImGui::Button("Frame (F)")) frameSelection();
-        ImGui::SameLine();
-        if (ImGui::Button("Reset (Home)")) resetCamera();
-        if (ImGui::Button("Use the view as the scene's camera")) {
-            scene.camera = camera.camera();
-            markDirty();
-        }
-
-        ImGui::Separator();
-        ImGui::TextDisabled("camera path");
-        if (ImGui::Button(recording ? "Stop recording (R)" : "Record (R)")) toggleRecording();
-        ImGui::SameLine();
-        if (ImGui::Button(playing ? "Stop (P)" : "Play (P)")) togglePlayback();
-        ImGui::SameLine();
-        ImGui::Checkbox("loop", &playLoop);
-        ImGui::Text("%zu keyframes, %.1f s%s", path.keyframes.size(), pathDuration(path),
-                    recording ? "  (recording)" : "");
-        ImGui::InputText("path file", &pathFile);
-        if (ImGui::Button("Save path")) savePath(pathFile);
-        ImGui::SameLine();
-        if (ImGui::Button("Load path")) loadPath(pathFile);
-    }
-
-    if (ImGui::CollapsingHeader("Light", ImGuiTreeNodeFlags_DefaultOpen)) {
-        Light& l = scene.light;
-        if (ImGui::DragFloat3("position##light", &l.position.x, radius * 0.005f, 0, 0, "%.2f")) markDirty();
-        ImGui::Checkbox("show the light's dot (drag it)", &showLightGizmo);
-        ImGuiColorEditFlags hdr = ImGuiColorEditFlags_Float | ImGuiColorEditFlags_HDR;
-        if (ImGui::ColorEdit3("colour##light", &l.color.x, hdr)) {
-            l.color = glm::max(l.color, glm::vec3(0));
-            markDirty();
-        }
-        if (ImGui::SliderFloat("intensity", &l.intensity, 0, 4)) {
-            l.intensity = std::max(0.0f, l.intensity);
-            markDirty();
-        }
-        if (ImGui::ColorEdit3("ambient", &l.ambient.x, hdr)) {
-            l.ambient = glm::max(l.ambient, glm::vec3(0));
-            markDirty();
-        }
-    }
-
-    if (ImGui::CollapsingHeader("Render", ImGuiTreeNodeFlags_DefaultOpen)) {
-        RenderSettings& r = scene.render;
-        if (comboEnum("shading", r.shading, kShadings)) markDirty();
-        if (comboEnum("texcoords", r.texcoords, kTexCoords)) markDirty();
-        if (r.texcoords == TexCoordMode::Subdivided)
-            if (ImGui::SliderInt("span", &r.span, 1, 64, "%d px")) {
-                r.span = std::max(1, r.span);
-                markDirty();
-            }
-        if (comboEnum("filter", r.filter, kFilters)) markDirty();
-        if (ImGui::Checkbox("textures (T)", &r.textures)) markDirty();
-        if (comboEnum("debug view", r.debug, kDebugViews)) markDirty();
-        int hw = int(std::max(1u, std::thread::hardware_concurrency()));
-        if (ImGui::SliderInt("threads", &r.threads, 0, std::max(hw, 16), r.threads == 0 ? "all" : "%d")) {
-            r.threads = std::max(0, r.threads);
-            markDirty();
-        }
-        if (ImGui::ColorEdit3("background", &r.background.x)) markDirty();
-        ImGui::Separator();
-        ImGui::TextDisabled("viewer settings (not saved in the scene)");
-        char scaleText[64];
-        std::snprintf(scaleText, sizeof scaleText, "%%.2f (%dx%d)", fb.width, fb.height);
-        ImGui::SliderFloat("render scale", &renderScale, 0.25f, 1.0f, scaleText);
-        renderScale = std::clamp(renderScale, 0.25f, 1.0f);
-        ImGui::Checkbox("dynamic resolution", &dynamicResolution);
-        if (ImGui::IsItemHovered()) ImGui::SetTooltip("while the camera moves, lower the scale to hold the target fps");
-        if (dynamicResolution) {
-            ImGui::SliderFloat("target fps", &targetFps, 15.0f, 144.0f, "%.0f");
-            targetFps = std::clamp(targetFps, 15.0f, 144.0f);
-        }
-        ImGui::Checkbox("vsync", &vsync);
-        // Applied when the slider is let go: rebuilding the font while dragging would move it.
-        if (!uiScaleEditing) uiScaleEdit = uiScale;
-        ImGui::SliderFloat("UI scale", &uiScaleEdit, 0.5f, 3.0f, "%.2f");
-        uiScaleEditing = ImGui::IsItemActive();
-        if (ImGui::IsItemDeactivatedAfterEdit()) uiScale = std::clamp(uiScaleEdit, 0.5f, 3.0f);
-        if (ImGui::Button("Reload textures")) {
-            renderer.textures().clear();
-            freeThumbnails();
-            thumbnailsLoaded = false;
-        }
-    }
-
+    const float radius = sceneBounds(scene).radius;
+    viewCamera(radius);
+    viewLight(radius);
+    viewRender();
     compare.drawControls();
-
-    if (ImGui::CollapsingHeader("Stats", ImGuiTreeNodeFlags_DefaultOpen)) {
-        double engine = 0, upload = 0, present = 0, frame = 0;
-        for (const FrameTimes& t : history) {
-            engine += t.engineMs;
-            upload += t.uploadMs;
-            present += t.presentMs + t.uiMs;
-            frame += t.frameMs;
-        }
-        double n = std::max<std::size_t>(1, history.size());
-        ImGui::Text("%.1f fps   frame %.2f ms (mean of %.0f s)", frame > 0 ? 1000.0 * n / frame : 0.0, frame / n,
-                    history.empty() ? 0.0 : history.back().timeS - history.front().timeS);
-        ImGui::Text("engine          %7.2f ms", engine / n);
-        ImGui::Text("  geometry %.1f  raster %.1f  shade %.1f", stats.geometryMs, stats.rasterMs, stats.shadeMs);
-        compare.drawStats(engine / n);
-        ImGui::Text("upload          %7.2f ms", upload / n);
-        ImGui::Text("UI + present    %7.2f ms", present / n);
-        std::vector<float> engineMs, presentMs;
-        for (const FrameTimes& t : history) {
-            engineMs.push_back(float(t.engineMs));
-            presentMs.push_back(float(t.uploadMs + t.uiMs + t.presentMs));
-        }
-        ImVec2 graph(ImGui::GetContentRegionAvail().x, 48 * uiScale);  // 1.86's PlotLines takes no -1 width
-        char overlay[64];
-        std::snprintf(overlay, sizeof overlay, "engine ms, last %.0f s", 5.0);
-        ImGui::PlotLines("##engine", engineMs.data(), int(engineMs.size()), 0, overlay, 0, FLT_MAX, graph);
-        std::snprintf(overlay, sizeof overlay, "upload + UI + present ms");
-        ImGui::PlotLines("##present", presentMs.data(), int(presentMs.size()), 0, overlay, 0, FLT_MAX, graph);
-        ImGui::Text("triangles in %zu, drawn %zu", stats.trianglesIn, stats.trianglesDrawn);
-        if (stats.lodTolerancePx > scene.render.lodTolerancePx)
-            ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "auto tessellation coarsened to %.1f px: over %.0f triangles a pixel",
-                               stats.lodTolerancePx, double(kAutoTrianglesPerPixel));
-        ImGui::Text("pixels shaded %zu", stats.pixelsShaded);
-        ImGui::Text("render %dx%d, %d threads", fb.width, fb.height, stats.threads);
-    }
-
-    if (ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen)) {
-        if (ImGui::SmallButton("Clear")) log.clear();
-        ImGui::BeginChild("log", ImVec2(0, 0), true);
-        for (const LogLine& line : log) {
-            if (line.error) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.45f, 0.4f, 1));
-            ImGui::TextWrapped("%s", line.text.c_str());
-            if (line.error) ImGui::PopStyleColor();
-        }
-        if (ImGui::GetScrollY() >= ImGui::GetScrollMaxY()) ImGui::SetScrollHereY(1.0f);
-        ImGui::EndChild();
-    }
+    viewStats();
+    viewMessages();
     ImGui::PopItemWidth();
     ImGui::End();
+}
+
+void Viewer::viewCamera(float radius) {
+    if (!ImGui::CollapsingHeader("Camera", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    int mode = int(cameraMode);
+    ImGui::RadioButton("fly", &mode, int(CameraMode::Fly));
+    ImGui::SameLine();
+    ImGui::RadioButton("orbit selection (O)", &mode, int(CameraMode::Orbit));
+    cameraMode = CameraMode(mode);
+    ImGui::Text("speed %.2f units/s (wheel)", camera.speed());
+    ImGui::TextDisabled("Shift x4, Alt x0.25 while held");
+    ImGui::SliderFloat("speed x", &camera.speedScale(), 1.0f / 256, 256, "%.3f", ImGuiSliderFlags_Logarithmic);
+    Camera c = camera.camera();
+    bool changed = ImGui::DragFloat3("position##cam", &c.position.x, radius * 0.002f, 0, 0, "%.2f");
+    changed |= ImGui::DragFloat3("target", &c.target.x, radius * 0.002f, 0, 0, "%.2f");
+    changed |= ImGui::SliderFloat("fov y", &c.fovYDeg, 5, 150, "%.1f deg");
+    if (changed && glm::length(c.target - c.position) > 1e-4f &&
+        glm::length(glm::cross(glm::normalize(c.target - c.position), glm::normalize(c.up))) > 1e-3f)
+        camera.setCamera(c);
+    if (ImGui::Button("Frame (F)")) frameSelection();
+    ImGui::SameLine();
+    if (ImGui::Button("Reset (Home)")) resetCamera();
+    if (ImGui::Button("Use the view as the scene's camera")) {
+        scene.camera = camera.camera();
+        markDirty();
+    }
+
+    viewCameraPath();
+}
+
+// Recording, playback and the path's file, inside the camera section.
+void Viewer::viewCameraPath() {
+    ImGui::Separator();
+    ImGui::TextDisabled("camera path");
+    if (ImGui::Button(recording ? "Stop recording (R)" : "Record (R)")) toggleRecording();
+    ImGui::SameLine();
+    if (ImGui::Button(playing ? "Stop (P)" : "Play (P)")) togglePlayback();
+    ImGui::SameLine();
+    ImGui::Checkbox("loop", &playLoop);
+    ImGui::Text("%zu keyframes, %.1f s%s", path.keyframes.size(), pathDuration(path),
+                recording ? "  (recording)" : "");
+    ImGui::InputText("path file", &pathFile);
+    if (ImGui::Button("Save path")) savePath(pathFile);
+    ImGui::SameLine();
+    if (ImGui::Button("Load path")) loadPath(pathFile);
+}
+
+void Viewer::viewLight(float radius) {
+    if (!ImGui::CollapsingHeader("Light", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    Light& l = scene.light;
+    if (ImGui::DragFloat3("position##light", &l.position.x, radius * 0.005f, 0, 0, "%.2f")) markDirty();
+    ImGui::Checkbox("show the light's dot (drag it)", &showLightGizmo);
+    ImGuiColorEditFlags hdr = ImGuiColorEditFlags_Float | ImGuiColorEditFlags_HDR;
+    if (ImGui::ColorEdit3("colour##light", &l.color.x, hdr)) {
+        l.color = glm::max(l.color, glm::vec3(0));
+        markDirty();
+    }
+    if (ImGui::SliderFloat("intensity", &l.intensity, 0, 4)) {
+        l.intensity = std::max(0.0f, l.intensity);
+        markDirty();
+    }
+    if (ImGui::ColorEdit3("ambient", &l.ambient.x, hdr)) {
+        l.ambient = glm::max(l.ambient, glm::vec3(0));
+        markDirty();
+    }
+}
+
+void Viewer::viewRender() {
+    if (!ImGui::CollapsingHeader("Render", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    RenderSettings& r = scene.render;
+    if (comboEnum("shading", r.shading, kShadings)) markDirty();
+    if (comboEnum("texcoords", r.texcoords, kTexCoords)) markDirty();
+    if (r.texcoords == TexCoordMode::Subdivided)
+        if (ImGui::SliderInt("span", &r.span, 1, 64, "%d px")) {
+            r.span = std::max(1, r.span);
+            markDirty();
+        }
+    if (comboEnum("filter", r.filter, kFilters)) markDirty();
+    if (ImGui::Checkbox("textures (T)", &r.textures)) markDirty();
+    if (comboEnum("debug view", r.debug, kDebugViews)) markDirty();
+    int hw = int(std::max(1u, std::thread::hardware_concurrency()));
+    if (ImGui::SliderInt("threads", &r.threads, 0, std::max(hw, 16), r.threads == 0 ? "all" : "%d")) {
+        r.threads = std::max(0, r.threads);
+        markDirty();
+    }
+    if (ImGui::ColorEdit3("background", &r.background.x)) markDirty();
+    viewViewerSettings();
+}
+
+// The viewer's own settings, inside the render section: not saved in the scene.
+void Viewer::viewViewerSettings() {
+    ImGui::Separator();
+    ImGui::TextDisabled("viewer settings (not saved in the scene)");
+    char scaleText[64];
+    std::snprintf(scaleText, sizeof scaleText, "%%.2f (%dx%d)", fb.width, fb.height);
+    ImGui::SliderFloat("render scale", &renderScale, 0.25f, 1.0f, scaleText);
+    renderScale = std::clamp(renderScale, 0.25f, 1.0f);
+    ImGui::Checkbox("dynamic resolution", &dynamicResolution);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("while the camera moves, lower the scale to hold the target fps");
+    if (dynamicResolution) {
+        ImGui::SliderFloat("target fps", &targetFps, 15.0f, 144.0f, "%.0f");
+        targetFps = std::clamp(targetFps, 15.0f, 144.0f);
+    }
+    ImGui::Checkbox("vsync", &vsync);
+    // Applied when the slider is let go: rebuilding the font while dragging would move it.
+    if (!uiScaleEditing) uiScaleEdit = uiScale;
+    ImGui::SliderFloat("UI scale", &uiScaleEdit, 0.5f, 3.0f, "%.2f");
+    uiScaleEditing = ImGui::IsItemActive();
+    if (ImGui::IsItemDeactivatedAfterEdit()) uiScale = std::clamp(uiScaleEdit, 0.5f, 3.0f);
+    if (ImGui::Button("Reload textures")) {
+        renderer.textures().clear();
+        freeThumbnails();
+        thumbnailsLoaded = false;
+    }
+}
+
+void Viewer::viewStats() {
+    if (!ImGui::CollapsingHeader("Stats", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    double engine = 0, upload = 0, present = 0, frame = 0;
+    for (const FrameTimes& t : history) {
+        engine += t.engineMs;
+        upload += t.uploadMs;
+        present += t.presentMs + t.uiMs;
+        frame += t.frameMs;
+    }
+    double n = std::max<std::size_t>(1, history.size());
+    ImGui::Text("%.1f fps   frame %.2f ms (mean of %.0f s)", frame > 0 ? 1000.0 * n / frame : 0.0, frame / n,
+                history.empty() ? 0.0 : history.back().timeS - history.front().timeS);
+    ImGui::Text("engine          %7.2f ms", engine / n);
+    ImGui::Text("  geometry %.1f  raster %.1f  shade %.1f", stats.geometryMs, stats.rasterMs, stats.shadeMs);
+    compare.drawStats(engine / n);
+    ImGui::Text("upload          %7.2f ms", upload / n);
+    ImGui::Text("UI + present    %7.2f ms", present / n);
+    std::vector<float> engineMs, presentMs;
+    for (const FrameTimes& t : history) {
+        engineMs.push_back(float(t.engineMs));
+        presentMs.push_back(float(t.uploadMs + t.uiMs + t.presentMs));
+    }
+    ImVec2 graph(ImGui::GetContentRegionAvail().x, 48 * uiScale);  // 1.86's PlotLines takes no -1 width
+    char overlay[64];
+    std::snprintf(overlay, sizeof overlay, "engine ms, last %.0f s", 5.0);
+    ImGui::PlotLines("##engine", engineMs.data(), int(engineMs.size()), 0, overlay, 0, FLT_MAX, graph);
+    std::snprintf(overlay, sizeof overlay, "upload + UI + present ms");
+    ImGui::PlotLines("##present", presentMs.data(), int(presentMs.size()), 0, overlay, 0, FLT_MAX, graph);
+    ImGui::Text("triangles in %zu, drawn %zu", stats.trianglesIn, stats.trianglesDrawn);
+    if (stats.lodTolerancePx > scene.render.lodTolerancePx)
+        ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "auto tessellation coarsened to %.1f px: over %.0f triangles a pixel",
+                           stats.lodTolerancePx, double(kAutoTrianglesPerPixel));
+    ImGui::Text("pixels shaded %zu", stats.pixelsShaded);
+    ImGui::Text("render %dx%d, %d threads", fb.width, fb.height, stats.threads);
+}
+
+void Viewer::viewMessages() {
+    if (!ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    if (ImGui::SmallButton("Clear")) log.clear();
+    ImGui::BeginChild("log", ImVec2(0, 0), true);
+    for (const LogLine& line : log) {
+        if (line.error) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.45f, 0.4f, 1));
+        ImGui::TextWrapped("%s", line.text.c_str());
+        if (line.error) ImGui::PopStyleColor();
+    }
+    if (ImGui::GetScrollY() >= ImGui::GetScrollMaxY()) ImGui::SetScrollHereY(1.0f);
+    ImGui::EndChild();
 }
 
 void Viewer::drawStatusBar() {
@@ -538,8 +574,17 @@ bool Viewer::pressedThisFrame(int key) const {
     return false;
 }
 
+// --- dialogs: each opens on request and answers to its keys while it is open ---
+
 void Viewer::drawDialogs() {
-    // Open by path.
+    dialogOpenScene();
+    dialogSaveAs();
+    dialogRecovery();
+    dialogUnsavedChanges();
+}
+
+// Open a scene by path, or pick one of assets/scenes.
+void Viewer::dialogOpenScene() {
     fs::path scenesDir = fs::path(TextureLibrary::libraryDir()).parent_path() / "scenes";
     if (openDialogRequested) {
         openDialogRequested = false;
@@ -569,12 +614,13 @@ void Viewer::drawDialogs() {
         }
         ImGui::SameLine();
         if (ImGui::Button("Cancel (Esc)") || pressedThisFrame(GLFW_KEY_ESCAPE)) ImGui::CloseCurrentPopup();
-        if (!log.empty() && log.back().error && glfwGetTime() - log.back().timeS < kStatusShowS)
-            ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", log.back().text.c_str());
+        showRecentError(log);
         ImGui::EndPopup();
     }
+}
 
-    // Save as.
+// Save as: also the unsaved-changes "Save" of an untitled scene.
+void Viewer::dialogSaveAs() {
     if (saveAsDialogRequested) {
         saveAsDialogRequested = false;
         if (saveAsPathInput.empty()) saveAsPathInput = scenePath.empty() ? "scene.json" : scenePath;
@@ -597,12 +643,13 @@ void Viewer::drawDialogs() {
             if (continueAfterSaveAs) pending = Pending::None;
             continueAfterSaveAs = false;
         }
-        if (!log.empty() && log.back().error && glfwGetTime() - log.back().timeS < kStatusShowS)
-            ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", log.back().text.c_str());
+        showRecentError(log);
         ImGui::EndPopup();
     }
+}
 
-    // Unsaved changes a crash or a kill left in the recovery file, offered once at start.
+// Unsaved changes a crash or a kill left in the recovery file, offered once at start.
+void Viewer::dialogRecovery() {
     if (recoveryOffered && !ImGui::IsPopupOpen("Recover unsaved changes")) ImGui::OpenPopup("Recover unsaved changes");
     if (ImGui::BeginPopupModal("Recover unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
         ImGui::Text("%s has unsaved changes from a session that did not end normally.",
@@ -619,8 +666,10 @@ void Viewer::drawDialogs() {
         }
         ImGui::EndPopup();
     }
+}
 
-    // Unsaved changes before quitting or opening another scene.
+// Unsaved changes before quitting or opening another scene.
+void Viewer::dialogUnsavedChanges() {
     if (pending != Pending::None && !continueAfterSaveAs && !ImGui::IsPopupOpen("Unsaved changes"))
         ImGui::OpenPopup("Unsaved changes");
     if (ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
@@ -648,8 +697,7 @@ void Viewer::drawDialogs() {
             pending = Pending::None;
         }
         if (pending == Pending::None) ImGui::CloseCurrentPopup();
-        if (!log.empty() && log.back().error && glfwGetTime() - log.back().timeS < kStatusShowS)
-            ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", log.back().text.c_str());
+        showRecentError(log);
         ImGui::EndPopup();
     }
 }

@@ -210,6 +210,26 @@ struct Viewer {
     void drawStatusBar();
     void drawDialogs();
     void drawGizmos();
+    // The panels' sections, one a header, in the order drawn.
+    void editorSceneList();
+    void editorObject(Object& o);
+    void editorMaterial(Material& m);
+    void editorTexture(TextureDesc& t);
+    void editorProcedural(ProceduralParams& p);
+    void editorImageTexture(TextureDesc& t);
+    void editorTextureLibrary(const TextureDesc& t);
+    void editorBump(Bump& b);
+    void viewCamera(float sceneRadius);
+    void viewCameraPath();
+    void viewLight(float sceneRadius);
+    void viewRender();
+    void viewViewerSettings();
+    void viewStats();
+    void viewMessages();
+    void dialogOpenScene();
+    void dialogSaveAs();
+    void dialogRecovery();
+    void dialogUnsavedChanges();
     bool lightGizmoHit(double x, double y) const;  // window coordinates near the light dot
     bool pressedThisFrame(int key) const;  // a key without modifiers, from this frame's events
 };
