@@ -1,0 +1,352 @@
+// plain_gl: the check on `texview bench --gl` (issue 20). A plain OpenGL 3.3 program, written as a
+// competent GL programmer would draw a texview scene on llvmpipe and nothing more: one static VBO
+// and IBO per mesh, one program per texture mapping, per-object uniforms (matrices, material),
+// lighting in the vertex shader for Gouraud, the texture bound only when it changes, face
+// culling, and a glReadPixels of every frame. It shares no GL code with app/bench/glbench.cpp,
+// so a slow peer cannot hide in code both use; it takes the scene, the meshes and the object
+// placement from the engine, so it draws the same frame.
+//
+//   plain_gl SCENE.json [--frames N] [-o OUT.png]
+// prints {"median_ms": ..., "min_ms": ..., "frames": N} after 3 unmeasured frames. Draws image
+// textures with every projection; procedural textures and bump mapping draw untextured, flat
+// shading draws as Gouraud (the study scenes, default.json, shapes and projections need neither).
+#include <texview/camera.h>
+#include <texview/image.h>
+#include <texview/mesh.h>
+#include <texview/scene.h>
+#include <texview/texture.h>
+
+#include "stats.h"
+
+#include <GLFW/glfw3.h>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace texview;
+
+// Both stages: the uniforms and SPEC §3 Blinn-Phong.
+const char* kLight = R"(
+uniform vec3 lightPos, radiance, ambient, eye, color;
+uniform vec4 k;               // ka, kd, ks, shininess
+uniform vec4 uvTransform;     // scale, offset
+void light(vec3 p, vec3 n, out vec3 diffuse, out vec3 specular) {
+    vec3 l = normalize(lightPos - p);
+    float nl = dot(n, l);
+    diffuse = k.x * ambient + k.y * max(nl, 0.0) * radiance;
+    specular = vec3(0.0);
+    if (nl > 0.0) {
+        float nh = max(dot(n, normalize(l + normalize(eye - p))), 0.0);
+        specular = k.z * (k.w > 0.0 ? pow(nh, k.w) : 1.0) * radiance;
+    }
+}
+)";
+
+const char* kVertex = R"(
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+layout(location = 2) in vec2 uv;
+uniform mat4 mvp, model;
+uniform mat3 normalMatrix;
+uniform float normalSign;
+out vec2 vUv;
+out vec3 vObject;
+#ifdef PHONG
+out vec3 vWorld, vNormal;
+#else
+out vec3 vDiffuse, vSpecular;
+#endif
+void main() {
+    gl_Position = mvp * vec4(position, 1.0);
+    vec3 world = (model * vec4(position, 1.0)).xyz;
+    vec3 n = normalize(normalMatrix * normal) * normalSign;
+    vUv = uv * uvTransform.xy + uvTransform.zw;
+    vObject = position;
+#ifdef PHONG
+    vWorld = world;
+    vNormal = n;
+#else
+    light(world, n, vDiffuse, vSpecular);
+    vDiffuse *= color;
+#endif
+}
+)";
+
+const char* kFragment = R"(
+in vec2 vUv;
+in vec3 vObject;
+#ifdef PHONG
+in vec3 vWorld, vNormal;
+#else
+in vec3 vDiffuse, vSpecular;
+#endif
+uniform sampler2D albedo;
+out vec4 fragColor;
+void main() {
+    vec3 texel = vec3(1.0);
+#if defined(TEX_UV)
+    texel = texture(albedo, vUv).rgb;
+#elif defined(TEX_PROJECTED)
+    vec3 p = vObject;
+#if PROJECTION == 1
+    vec2 raw = vec2(p.x + 1.0, p.y + 1.0) * 0.5;
+#elif PROJECTION == 2
+    vec2 raw = vec2(atan(p.y, p.x) * 0.15915494 + 0.5, (p.z + 1.0) * 0.5);
+#else
+    float r = length(p);
+    vec2 raw = vec2(atan(p.y, p.x) * 0.15915494 + 0.5, acos(r > 0.0 ? clamp(p.z / r, -1.0, 1.0) : 0.0) * 0.31830989);
+#endif
+    vec2 dx = dFdx(raw), dy = dFdy(raw);
+#if PROJECTION != 1
+    dx.x -= round(dx.x);
+    dy.x -= round(dy.x);
+#endif
+    texel = textureGrad(albedo, raw * uvTransform.xy + uvTransform.zw, dx * uvTransform.xy, dy * uvTransform.xy).rgb;
+#endif
+#ifdef PHONG
+    vec3 diffuse, specular;
+    light(vWorld, normalize(vNormal), diffuse, specular);
+    fragColor = vec4(clamp(texel * color * diffuse + specular, 0.0, 1.0), 1.0);
+#else
+    fragColor = vec4(clamp(texel * vDiffuse + vSpecular, 0.0, 1.0), 1.0);
+#endif
+}
+)";
+
+struct Program {
+    GLuint id = 0;
+    GLint mvp, model, normalMatrix, normalSign, lightPos, radiance, ambient, eye, color, k, uvTransform;
+};
+
+GLuint compile(GLenum type, const std::string& source) {
+    GLuint s = glCreateShader(type);
+    const char* text = source.c_str();
+    glShaderSource(s, 1, &text, nullptr);
+    glCompileShader(s);
+    GLint ok = 0;
+    glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[2048] = {};
+        glGetShaderInfoLog(s, sizeof log, nullptr, log);
+        std::fprintf(stderr, "plain_gl: shader: %s\n", log);
+        std::exit(1);
+    }
+    return s;
+}
+
+// tex: 0 none, 1 uv, 2 planar, 3 cylindrical, 4 spherical
+Program makeProgram(bool phong, int tex) {
+    std::string prefix = "#version 330 core\n";
+    if (phong) prefix += "#define PHONG\n";
+    if (tex == 1) prefix += "#define TEX_UV\n";
+    if (tex >= 2) prefix += "#define TEX_PROJECTED\n#define PROJECTION " + std::to_string(tex - 1) + "\n";
+    prefix += kLight;
+    Program p;
+    p.id = glCreateProgram();
+    GLuint vs = compile(GL_VERTEX_SHADER, prefix + kVertex), fs = compile(GL_FRAGMENT_SHADER, prefix + kFragment);
+    glAttachShader(p.id, vs);
+    glAttachShader(p.id, fs);
+    glLinkProgram(p.id);
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    const auto at = [&](const char* n) { return glGetUniformLocation(p.id, n); };
+    p.mvp = at("mvp"), p.model = at("model"), p.normalMatrix = at("normalMatrix"), p.normalSign = at("normalSign");
+    p.lightPos = at("lightPos"), p.radiance = at("radiance"), p.ambient = at("ambient"), p.eye = at("eye");
+    p.color = at("color"), p.k = at("k"), p.uvTransform = at("uvTransform");
+    return p;
+}
+
+struct GpuMesh {
+    GLuint vao = 0;
+    GLsizei count = 0;
+};
+
+GpuMesh upload(const Mesh& m) {
+    std::vector<float> v;
+    for (std::size_t i = 0; i < m.positions.size(); ++i)
+        v.insert(v.end(), {m.positions[i].x, m.positions[i].y, m.positions[i].z, m.normals[i].x, m.normals[i].y,
+                           m.normals[i].z, m.uvs[i].x, m.uvs[i].y});
+    GpuMesh g;
+    GLuint vbo, ibo;
+    glGenVertexArrays(1, &g.vao);
+    glBindVertexArray(g.vao);
+    glGenBuffers(1, &vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.size() * sizeof(float)), v.data(), GL_STATIC_DRAW);
+    glGenBuffers(1, &ibo);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(m.indices.size() * 4), m.indices.data(), GL_STATIC_DRAW);
+    for (int a = 0; a < 3; ++a) glEnableVertexAttribArray(a);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 32, reinterpret_cast<void*>(0));
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 32, reinterpret_cast<void*>(12));
+    glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 32, reinterpret_cast<void*>(24));
+    glBindVertexArray(0);
+    g.count = GLsizei(m.indices.size());
+    return g;
+}
+
+GLuint uploadTexture(const std::string& name, const std::string& sceneDir, Filter filter) {
+    Image image = placeholderImage();
+    if (std::string path = TextureLibrary::resolve(name, sceneDir); !path.empty())
+        if (Result<Image> loaded = loadImage(path)) image = std::move(*loaded);
+    GLuint t;
+    glGenTextures(1, &t);
+    glBindTexture(GL_TEXTURE_2D, t);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, image.width, image.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba.data());
+    const bool mip = filter == Filter::Trilinear;
+    if (mip) glGenerateMipmap(GL_TEXTURE_2D);
+    const GLint mag = filter == Filter::Nearest ? GL_NEAREST : GL_LINEAR;
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, mip ? GL_LINEAR_MIPMAP_LINEAR : mag);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, mag);
+    if (!mip) glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+    return t;
+}
+
+struct Draw {  // one visible object, everything per frame is uniforms
+    const Object* object;
+    GpuMesh mesh;
+    int tex;
+    GLuint texture;
+    Placement place;
+    bool closed;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string scenePath, out;
+    int frames = 30;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--frames" && i + 1 < argc) frames = std::max(1, std::atoi(argv[++i]));
+        else if (a == "-o" && i + 1 < argc) out = argv[++i];
+        else scenePath = a;
+    }
+    if (scenePath.empty()) {
+        std::fprintf(stderr, "usage: plain_gl SCENE.json [--frames N] [-o OUT.png]\n");
+        return 2;
+    }
+    Result<Scene> loaded = loadScene(scenePath);
+    if (!loaded) {
+        std::fprintf(stderr, "plain_gl: %s\n", loaded.error().c_str());
+        return 2;
+    }
+    const Scene& scene = *loaded;
+    const RenderSettings& rs = scene.render;
+    if (!glfwInit()) return 1;
+    glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    GLFWwindow* window = glfwCreateWindow(16, 16, "plain_gl", nullptr, nullptr);
+    if (!window) return 1;
+    glfwMakeContextCurrent(window);
+
+    GLuint fbo, rb[2];
+    glGenFramebuffers(1, &fbo);
+    glGenRenderbuffers(2, rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb[0]);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, rs.width, rs.height);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb[1]);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, rs.width, rs.height);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb[0]);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb[1]);
+
+    // Setup, once: meshes, textures, programs, and the list of what each frame draws.
+    const bool phong = rs.shading == Shading::Phong;
+    std::map<int, Program> programs;
+    std::map<std::pair<int, Tessellation>, GpuMesh> meshes;
+    std::map<std::string, GLuint> textures;
+    const glm::mat4 clipFromWorldM = clipFromWorld(scene.camera, rs.width, rs.height);
+    const Frustum frustum(clipFromWorldM);
+    const FrameTessellation tess = tessellateFrame(scene, viewOf(scene));
+    std::vector<Draw> draws;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Object& o = scene.objects[i];
+        Draw d{&o, {}, 0, 0, placeObject(o, frustum, scene.camera.position), isClosed(o.shape)};
+        if (!d.place.visible) continue;
+        Tessellation t = tess.objects[i];
+        t.segments = std::min(t.segments, maxSegments(o.shape));
+        auto key = std::make_pair(int(o.shape), t);
+        if (!meshes.count(key)) meshes[key] = upload(buildMesh(o.shape, t.segments, t.rows));
+        d.mesh = meshes[key];
+        if (rs.textures && o.texture.type == TextureType::Image) {
+            d.tex = 1 + int(o.texture.projection);
+            if (!textures.count(o.texture.image))
+                textures[o.texture.image] = uploadTexture(o.texture.image, scene.sourceDir, rs.filter);
+            d.texture = textures[o.texture.image];
+        }
+        if (!programs.count(d.tex)) programs[d.tex] = makeProgram(phong, d.tex);
+        draws.push_back(d);
+    }
+    const glm::vec3 radiance = scene.light.color * scene.light.intensity;
+    for (auto& [tex, p] : programs) {
+        glUseProgram(p.id);
+        glUniform3fv(p.lightPos, 1, glm::value_ptr(scene.light.position));
+        glUniform3fv(p.radiance, 1, glm::value_ptr(radiance));
+        glUniform3fv(p.ambient, 1, glm::value_ptr(scene.light.ambient));
+        glUniform3fv(p.eye, 1, glm::value_ptr(scene.camera.position));
+    }
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glEnable(GL_CULL_FACE);
+    glViewport(0, 0, rs.width, rs.height);
+    glClearColor(rs.background.r, rs.background.g, rs.background.b, 1);
+    std::vector<std::uint8_t> pixels(std::size_t(rs.width) * rs.height * 4);
+
+    std::vector<double> times;
+    for (int f = -3; f < frames; ++f) {
+        const auto t0 = std::chrono::steady_clock::now();
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        const Program* current = nullptr;
+        GLuint boundTexture = 0;
+        bool culling = true, mirrored = false;
+        for (const Draw& d : draws) {
+            const Program& p = programs[d.tex];
+            if (&p != current) glUseProgram((current = &p)->id);
+            if (d.texture && d.texture != boundTexture) glBindTexture(GL_TEXTURE_2D, boundTexture = d.texture);
+            if (d.closed != culling) (culling = d.closed) ? glEnable(GL_CULL_FACE) : glDisable(GL_CULL_FACE);
+            if ((d.place.det < 0) != mirrored) glFrontFace((mirrored = d.place.det < 0) ? GL_CW : GL_CCW);
+            const glm::mat4 mvp = clipFromWorldM * d.place.worldFromObject;
+            const Material& m = d.object->material;
+            glUniformMatrix4fv(p.mvp, 1, GL_FALSE, glm::value_ptr(mvp));
+            glUniformMatrix4fv(p.model, 1, GL_FALSE, glm::value_ptr(d.place.worldFromObject));
+            glUniformMatrix3fv(p.normalMatrix, 1, GL_FALSE, glm::value_ptr(d.place.normalFromObject));
+            glUniform1f(p.normalSign, d.place.backSide ? -1.0f : 1.0f);
+            glUniform3fv(p.color, 1, glm::value_ptr(m.color));
+            glUniform4f(p.k, m.ka, m.kd, m.ks, m.shininess);
+            glUniform4f(p.uvTransform, d.object->texture.scale.x, d.object->texture.scale.y, d.object->texture.offset.x,
+                        d.object->texture.offset.y);
+            glBindVertexArray(d.mesh.vao);
+            glDrawElements(GL_TRIANGLES, d.mesh.count, GL_UNSIGNED_INT, nullptr);
+        }
+        glReadPixels(0, 0, rs.width, rs.height, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        if (f >= 0) times.push_back(ms);
+    }
+    if (!out.empty()) {
+        Image image(rs.width, rs.height);
+        const std::size_t stride = std::size_t(rs.width) * 4;
+        for (int y = 0; y < rs.height; ++y)
+            std::memcpy(image.rgba.data() + y * stride, pixels.data() + (rs.height - 1 - y) * stride, stride);
+        if (std::string err = writePng(out, image); !err.empty()) std::fprintf(stderr, "plain_gl: %s\n", err.c_str());
+    }
+    const auto [mn, mx] = std::minmax_element(times.begin(), times.end());
+    std::printf("{\"scene\": \"%s\", \"frames\": %d, \"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f}\n",
+                scenePath.c_str(), frames, texview::app::median(times), *mn, *mx);
+    glfwDestroyWindow(window);
+    glfwTerminate();
+    return 0;
+}
