@@ -36,28 +36,44 @@ uniform vec3 lightRadiance;   // colour * intensity
 uniform vec3 ambient;
 uniform vec3 eye;
 uniform vec3 materialColor;
-uniform float ka, kd, ks, shininess;
-uniform vec2 texScale, texOffset;
+uniform vec4 material;        // ka, kd, ks, shininess
+uniform vec4 texTransform;    // scale, offset
 
-#ifdef SHADING_FLAT
-#define TERMS flat
+// Each variant passes on only what its fragments read: llvmpipe sets up and interpolates every
+// varying of every triangle. The texture's coordinates: the mesh's uv (scaled, offset; linear, so
+// exact before interpolation) or the object-space point a projection maps per pixel.
+#if defined(TEX_UV)
+#define TEX_VARYING vec2 uv;
+#define COPY_TEX(to, from) to.uv = from.uv;
+#elif defined(TEX_PLANAR) || defined(TEX_CYLINDRICAL) || defined(TEX_SPHERICAL)
+#define TEX_VARYING vec3 object;
+#define COPY_TEX(to, from) to.object = from.object;
 #else
-#define TERMS smooth
+#define TEX_VARYING
+#define COPY_TEX(to, from)
 #endif
-#define VARYINGS { vec3 world; vec3 normal; vec3 object; vec2 meshUv; vec2 uv; \
-                   TERMS vec3 diffuse; TERMS vec3 specular; }
+// Phong lights per fragment; Gouraud per vertex and flat per triangle (the geometry stage) pass
+// the lit terms, the material's colour already in the diffuse one.
+#if defined(SHADING_PHONG)
+#define FRAGMENT_IN { TEX_VARYING vec3 world; vec3 normal; }
+#elif defined(SHADING_FLAT)
+#define FRAGMENT_IN { TEX_VARYING flat vec3 diffuse; flat vec3 specular; }
+#else
+#define FRAGMENT_IN { TEX_VARYING vec3 diffuse; vec3 specular; }
+#endif
+#define VERTEX_OUT { TEX_VARYING vec3 world; }   // flat: what the geometry stage reads
 
 // SPEC §3 Blinn-Phong; N unit, P and N in world space. pow(0, 0) is 1, as in C++.
 void blinnPhong(vec3 p, vec3 n, out vec3 diffuse, out vec3 specular) {
     vec3 l = normalize(lightPosition - p);
     vec3 v = normalize(eye - p);
     float nl = dot(n, l);
-    diffuse = ka * ambient + kd * max(nl, 0.0) * lightRadiance;
+    diffuse = (material.x * ambient + material.y * max(nl, 0.0) * lightRadiance) * materialColor;
     specular = vec3(0.0);
     if (nl > 0.0) {
         vec3 h = normalize(l + v);
         float nh = max(dot(n, h), 0.0);
-        specular = ks * (shininess > 0.0 ? pow(nh, shininess) : 1.0) * lightRadiance;
+        specular = material.z * (material.w > 0.0 ? pow(nh, material.w) : 1.0) * lightRadiance;
     }
 }
 )";
@@ -70,19 +86,26 @@ uniform mat4 clipFromObject;
 uniform mat4 worldFromObject;
 uniform mat3 normalFromObject;
 uniform float normalSign;     // -1: a two-sided plane seen from behind is lit with -N
-out Varyings VARYINGS vary;
+#ifdef SHADING_FLAT
+out VertexOut VERTEX_OUT vary;
+#else
+out FragmentIn FRAGMENT_IN vary;
+#endif
 void main() {
     gl_Position = clipFromObject * vec4(objectPosition, 1.0);
-    vary.world = (worldFromObject * vec4(objectPosition, 1.0)).xyz;
-    vary.normal = normalize(normalFromObject * objectNormal) * normalSign;
+    vec3 world = (worldFromObject * vec4(objectPosition, 1.0)).xyz;
+#if defined(TEX_UV)
+    vary.uv = objectUv * texTransform.xy + texTransform.zw;
+#elif defined(TEX_PLANAR) || defined(TEX_CYLINDRICAL) || defined(TEX_SPHERICAL)
     vary.object = objectPosition;
-    vary.meshUv = objectUv;
-    vary.uv = objectUv * texScale + texOffset;   // linear, so scaling before interpolation is exact
-#ifdef SHADING_GOURAUD
-    blinnPhong(vary.world, vary.normal, vary.diffuse, vary.specular);
+#endif
+#if defined(SHADING_FLAT)
+    vary.world = world;
+#elif defined(SHADING_PHONG)
+    vary.world = world;
+    vary.normal = normalize(normalFromObject * objectNormal) * normalSign;
 #else
-    vary.diffuse = vec3(0.0);
-    vary.specular = vec3(0.0);
+    blinnPhong(world, normalize(normalFromObject * objectNormal) * normalSign, vary.diffuse, vary.specular);
 #endif
 }
 )";
@@ -93,8 +116,8 @@ const char* kGeometry = R"(
 layout(triangles) in;
 layout(triangle_strip, max_vertices = 3) out;
 uniform float faceSign;
-in Varyings VARYINGS inVary[];
-out Varyings VARYINGS vary;
+in VertexOut VERTEX_OUT inVary[];
+out FragmentIn FRAGMENT_IN vary;
 void main() {
     vec3 w0 = inVary[0].world, w1 = inVary[1].world, w2 = inVary[2].world;
     vec3 n = normalize(cross(w1 - w0, w2 - w0)) * faceSign;
@@ -102,11 +125,7 @@ void main() {
     blinnPhong((w0 + w1 + w2) / 3.0, n, diffuse, specular);
     for (int i = 0; i < 3; ++i) {
         gl_Position = gl_in[i].gl_Position;
-        vary.world = inVary[i].world;
-        vary.normal = inVary[i].normal;
-        vary.object = inVary[i].object;
-        vary.meshUv = inVary[i].meshUv;
-        vary.uv = inVary[i].uv;
+        COPY_TEX(vary, inVary[i])
         vary.diffuse = diffuse;
         vary.specular = specular;
         EmitVertex();
@@ -116,7 +135,7 @@ void main() {
 )";
 
 const char* kFragment = R"(
-in Varyings VARYINGS vary;
+in FragmentIn FRAGMENT_IN vary;
 uniform sampler2D albedoMap;
 out vec4 fragColor;
 const float kInvTwoPi = 0.15915494309189535;
@@ -137,9 +156,9 @@ vec2 project(vec3 p) {
 }
 
 void main() {
-    vec3 albedo = materialColor;
+    vec3 texel = vec3(1.0);
 #if defined(TEX_UV)
-    albedo *= texture(albedoMap, vary.uv).rgb;
+    texel = texture(albedoMap, vary.uv).rgb;
 #elif defined(TEX_PLANAR) || defined(TEX_CYLINDRICAL) || defined(TEX_SPHERICAL)
     vec2 raw = project(vary.object);
     vec2 dx = dFdx(raw), dy = dFdy(raw);
@@ -147,7 +166,8 @@ void main() {
     dx.x -= round(dx.x);   // the u = 0/1 seam is not a footprint
     dy.x -= round(dy.x);
 #endif
-    albedo *= textureGrad(albedoMap, raw * texScale + texOffset, dx * texScale, dy * texScale).rgb;
+    texel = textureGrad(albedoMap, raw * texTransform.xy + texTransform.zw, dx * texTransform.xy,
+                        dy * texTransform.xy).rgb;
 #endif
     vec3 diffuse, specular;
 #ifdef SHADING_PHONG
@@ -156,7 +176,7 @@ void main() {
     diffuse = vary.diffuse;
     specular = vary.specular;
 #endif
-    fragColor = vec4(clamp(albedo * diffuse + specular, 0.0, 1.0), 1.0);
+    fragColor = vec4(clamp(texel * diffuse + specular, 0.0, 1.0), 1.0);
 }
 )";
 
@@ -183,8 +203,9 @@ const char* defineFor(TexCode t) {
 struct Program {
     GLuint id = 0;
     GLint clipFromObject = -1, worldFromObject = -1, normalFromObject = -1, normalSign = -1, faceSign = -1;
-    GLint materialColor = -1, ka = -1, kd = -1, ks = -1, shininess = -1, texScale = -1, texOffset = -1;
+    GLint materialColor = -1, material = -1, texTransform = -1;
     GLint lightPosition = -1, lightRadiance = -1, ambient = -1, eye = -1, albedoMap = -1;
+    mutable long frameLit = -1;  // the frame whose light and eye it holds
 };
 
 // Compiles one stage; "" or the compiler's log.
@@ -238,12 +259,8 @@ Result<Program> buildProgram(Shading shading, TexCode tex) {
     p.normalSign = at("normalSign");
     p.faceSign = at("faceSign");
     p.materialColor = at("materialColor");
-    p.ka = at("ka");
-    p.kd = at("kd");
-    p.ks = at("ks");
-    p.shininess = at("shininess");
-    p.texScale = at("texScale");
-    p.texOffset = at("texOffset");
+    p.material = at("material");
+    p.texTransform = at("texTransform");
     p.lightPosition = at("lightPosition");
     p.lightRadiance = at("lightRadiance");
     p.ambient = at("ambient");
@@ -292,6 +309,20 @@ struct GlBench::Impl {
     std::set<std::string> reported;
     std::vector<std::string> messages;
     std::vector<std::string> inputErrors;  // texture load failures since the last bench()
+    // What a bench's frames draw of each object, decided once before them: what a GL program
+    // sets up when it loads a scene, not in its frame. The tessellation (and with it the mesh)
+    // follows the view, so it is looked up again when it changes.
+    struct Draw {
+        TexCode tex = TexCode::None;
+        const Program* program = nullptr;
+        GLuint texture = 0;
+        Tessellation tessellation{0, 0};
+        const GpuMesh* mesh = nullptr;
+    };
+    std::vector<Draw> draws;
+    FrameTessellation tessellation;    // reused: the frame allocates nothing
+    std::vector<std::uint8_t> pixels;  // every frame is read back, as the engine's ends in memory
+    long frame = 0;
 
     ~Impl();
     void warnOnce(const std::string& m) {
@@ -302,8 +333,9 @@ struct GlBench::Impl {
     Result<const Program*> program(Shading shading, TexCode tex);
     std::string resizeTarget(int width, int height);
     TexCode textureCode(const Scene& scene, const Object& o);
+    std::string prepare(const Scene& scene);
     Result<std::size_t> drawFrame(const Scene& scene);
-    Image readBack() const;
+    Image lastFrame() const;
 };
 
 GlBench::Impl::~Impl() {
@@ -437,11 +469,28 @@ TexCode GlBench::Impl::textureCode(const Scene& scene, const Object& o) {
     }
 }
 
+// The bench's draw list: each object's texture mapping, program and texture, before any frame.
+std::string GlBench::Impl::prepare(const Scene& scene) {
+    draws.assign(scene.objects.size(), Draw{});
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Object& o = scene.objects[i];
+        Draw& d = draws[i];
+        d.tex = textureCode(scene, o);
+        Result<const Program*> pr = program(scene.render.shading, d.tex);
+        if (!pr) return pr.error();
+        d.program = *pr;
+        if (d.tex != TexCode::None) d.texture = texture(o.texture.image, scene.sourceDir);
+    }
+    return "";
+}
+
 // One frame: clear, every object as one draw call, in object order (GL_LESS keeps the first of
-// two equal depths, as SPEC §2 asks). Returns the triangles submitted.
+// two equal depths, as SPEC §2 asks), then the pixels read back. GL state changes only where it
+// differs from the object before, as a GL program orders its calls. Returns the triangles
+// submitted.
 Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     const RenderSettings& rs = scene.render;
-    if (std::string err = resizeTarget(rs.width, rs.height); !err.empty()) return Result<std::size_t>::failure(err);
+    ++frame;
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glViewport(0, 0, rs.width, rs.height);
     glClearColor(rs.background.r, rs.background.g, rs.background.b, 1.0f);
@@ -449,84 +498,81 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glCullFace(GL_BACK);
+    glEnable(GL_CULL_FACE);
+    glFrontFace(GL_CCW);
+    glActiveTexture(GL_TEXTURE0);
+    glBindSampler(0, samplers[std::clamp(int(rs.filter), 0, 2)]);
 
     const glm::mat4 clipFromWorldM = clipFromWorld(scene.camera, rs.width, rs.height);
     const Frustum frustum(clipFromWorldM);
     const glm::vec3 eye = scene.camera.position;
     const glm::vec3 radiance = scene.light.color * scene.light.intensity;
-    const int filter = std::clamp(int(rs.filter), 0, 2);
     std::size_t trianglesIn = 0;
-    GLuint current = 0;
-    const FrameTessellation tessellation = tessellateFrame(scene, viewOf(scene));
+    const Program* current = nullptr;
+    GLuint boundTexture = 0;
+    bool culling = true, clockwise = false;
+    tessellateFrame(scene, viewOf(scene), tessellation);
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
+        Draw& d = draws[i];
         Tessellation t = tessellation.objects[i];
         t.segments = std::min(t.segments, maxSegments(o.shape));  // as the engine caps it
-        const GpuMesh& m = mesh(o.shape, t);
+        if (!d.mesh || !(t == d.tessellation)) {
+            d.mesh = &mesh(o.shape, t);
+            d.tessellation = t;
+        }
+        const GpuMesh& m = *d.mesh;
         trianglesIn += m.triangles;
         const Placement place = placeObject(o, frustum, eye);
         if (!place.visible) continue;  // degenerate or off screen, as the engine skips it
-        const glm::mat4& worldFromObj = place.worldFromObject;
-        const glm::mat3& normalFromObj = place.normalFromObject;
-        const float det = place.det;
-        const float normalSign = place.backSide ? -1.0f : 1.0f;
-        const TexCode tex = textureCode(scene, o);
-        Result<const Program*> pr = program(rs.shading, tex);
-        if (!pr) return Result<std::size_t>::failure(pr.error());
-        const Program& p = **pr;
-        if (p.id != current) {
-            current = p.id;
+        const Program& p = *d.program;
+        if (&p != current) {
+            current = &p;
             glUseProgram(p.id);
-            glUniform3fv(p.lightPosition, 1, glm::value_ptr(scene.light.position));
-            glUniform3fv(p.lightRadiance, 1, glm::value_ptr(radiance));
-            glUniform3fv(p.ambient, 1, glm::value_ptr(scene.light.ambient));
-            glUniform3fv(p.eye, 1, glm::value_ptr(eye));
+            if (p.frameLit != frame) {  // a program keeps its uniforms: light and eye once a frame
+                p.frameLit = frame;
+                glUniform3fv(p.lightPosition, 1, glm::value_ptr(scene.light.position));
+                glUniform3fv(p.lightRadiance, 1, glm::value_ptr(radiance));
+                glUniform3fv(p.ambient, 1, glm::value_ptr(scene.light.ambient));
+                glUniform3fv(p.eye, 1, glm::value_ptr(eye));
+            }
         }
-        const glm::mat4 clipFromObject = clipFromWorldM * worldFromObj;
+        const float normalSign = place.backSide ? -1.0f : 1.0f;
+        const glm::mat4 clipFromObject = clipFromWorldM * place.worldFromObject;
         glUniformMatrix4fv(p.clipFromObject, 1, GL_FALSE, glm::value_ptr(clipFromObject));
-        glUniformMatrix4fv(p.worldFromObject, 1, GL_FALSE, glm::value_ptr(worldFromObj));
-        glUniformMatrix3fv(p.normalFromObject, 1, GL_FALSE, glm::value_ptr(normalFromObj));
+        glUniformMatrix4fv(p.worldFromObject, 1, GL_FALSE, glm::value_ptr(place.worldFromObject));
+        glUniformMatrix3fv(p.normalFromObject, 1, GL_FALSE, glm::value_ptr(place.normalFromObject));
         glUniform1f(p.normalSign, normalSign);
-        glUniform1f(p.faceSign, (det < 0 ? -1.0f : 1.0f) * normalSign);
+        glUniform1f(p.faceSign, (place.det < 0 ? -1.0f : 1.0f) * normalSign);
         const Material& mat = o.material;
         glUniform3fv(p.materialColor, 1, glm::value_ptr(mat.color));
-        glUniform1f(p.ka, mat.ka);
-        glUniform1f(p.kd, mat.kd);
-        glUniform1f(p.ks, mat.ks);
-        glUniform1f(p.shininess, mat.shininess);
-        if (tex != TexCode::None) {
-            glUniform2fv(p.texScale, 1, glm::value_ptr(o.texture.scale));
-            glUniform2fv(p.texOffset, 1, glm::value_ptr(o.texture.offset));
-            glActiveTexture(GL_TEXTURE0);
-            glBindTexture(GL_TEXTURE_2D, texture(o.texture.image, scene.sourceDir));
-            glBindSampler(0, samplers[filter]);
+        glUniform4f(p.material, mat.ka, mat.kd, mat.ks, mat.shininess);
+        if (d.tex != TexCode::None) {
+            glUniform4f(p.texTransform, o.texture.scale.x, o.texture.scale.y, o.texture.offset.x, o.texture.offset.y);
+            if (d.texture != boundTexture) glBindTexture(GL_TEXTURE_2D, boundTexture = d.texture);
         }
         // Closed shapes lose their back faces; a mirroring transform turns CCW-outside into CW.
-        if (m.closed) {
-            glEnable(GL_CULL_FACE);
-            glFrontFace(det < 0 ? GL_CW : GL_CCW);
-        } else {
-            glDisable(GL_CULL_FACE);
-        }
+        if (m.closed != culling) (culling = m.closed) ? glEnable(GL_CULL_FACE) : glDisable(GL_CULL_FACE);
+        if (m.closed && (place.det < 0) != clockwise) glFrontFace((clockwise = place.det < 0) ? GL_CW : GL_CCW);
         glBindVertexArray(m.vao);
         glDrawElements(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr);
     }
     glBindVertexArray(0);
+    pixels.resize(std::size_t(targetWidth) * targetHeight * 4);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, targetWidth, targetHeight, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());  // waits for the frame
     if (const GLenum e = glGetError(); e != GL_NO_ERROR)
         return Result<std::size_t>::failure("GL error 0x" + std::to_string(unsigned(e)) + " while drawing");
     return trianglesIn;
 }
 
-Image GlBench::Impl::readBack() const {
+// The last frame read back, row 0 on top: GL's first row is the bottom one, the engine's and a
+// PNG's the top one.
+Image GlBench::Impl::lastFrame() const {
     Image image(targetWidth, targetHeight);
-    std::vector<std::uint8_t> rows(image.rgba.size());
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, targetWidth, targetHeight, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
-    // GL's first row is the bottom one; the engine's and a PNG's is the top one.
     const std::size_t stride = std::size_t(targetWidth) * 4;
     for (int y = 0; y < targetHeight; ++y)
-        std::memcpy(image.rgba.data() + std::size_t(y) * stride, rows.data() + std::size_t(targetHeight - 1 - y) * stride,
+        std::memcpy(image.rgba.data() + std::size_t(y) * stride, pixels.data() + std::size_t(targetHeight - 1 - y) * stride,
                     stride);
     return image;
 }
@@ -588,6 +634,9 @@ Result<GlFrameTimes> GlBench::bench(const Scene& sceneIn, int frames, const Came
         impl_->warnOnce(std::string("gl: render.texcoords ") + toString(rs.texcoords) +
                         " is not drawn (GL interpolates perspective-correctly)");
     const Camera base = scene.camera;
+    if (std::string err = impl_->resizeTarget(rs.width, rs.height); !err.empty())
+        return Result<GlFrameTimes>::failure(err);
+    if (std::string err = impl_->prepare(scene); !err.empty()) return Result<GlFrameTimes>::failure(err);
     GlFrameTimes out;
     for (int i = -3; i < frames; ++i) {
         if (path) {
@@ -596,13 +645,12 @@ Result<GlFrameTimes> GlBench::bench(const Scene& sceneIn, int frames, const Came
         }
         const auto t0 = Clock::now();
         Result<std::size_t> drawn = impl_->drawFrame(scene);
-        glFinish();
         const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
         if (!drawn) return Result<GlFrameTimes>::failure(drawn.error());
         out.trianglesIn = *drawn;
         if (i >= 0) out.frameMs.push_back(ms);
     }
-    if (lastFrame) *lastFrame = impl_->readBack();
+    if (lastFrame) *lastFrame = impl_->lastFrame();
     out.inputErrors.swap(impl_->inputErrors);
     return out;
 }

@@ -16,7 +16,7 @@
 namespace texview::app {
 
 struct GlFrameTimes {
-    std::vector<double> frameMs;     // measured frames: clear, draw every object, glFinish
+    std::vector<double> frameMs;     // measured frames: clear, draw every object, read the pixels back
     std::size_t trianglesIn = 0;     // triangles of every object's mesh (last frame)
     // Bad input met on the way (an image that did not load and was drawn as the placeholder):
     // the timings are of a different frame than the scene asks for.
