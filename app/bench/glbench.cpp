@@ -21,6 +21,8 @@
 #include <optional>
 #include <set>
 
+#include <malloc.h>
+
 namespace texview::app {
 namespace {
 
@@ -581,6 +583,15 @@ GlBench::GlBench(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 GlBench::~GlBench() = default;
 
 std::unique_ptr<GlBench> GlBench::create(std::string& error) {
+    // llvmpipe mallocs and frees blocks of a few hundred kB every frame (its scenes, the draw
+    // module's vertices). glibc serves a block that size with mmap, or shrinks the heap after it,
+    // until a larger free has raised its threshold, so each frame faulted its pages in again: a
+    // third of the submitting thread's time, and the reason llvmpipe ran 3-4x faster inside
+    // `texview study` (the engine's buffers had raised the threshold) and on textured scenes
+    // (the texture's upload had) than on untextured ones (docs/llvmpipe.md, issue 20). Fixed
+    // thresholds keep those blocks in the heap from the first frame, in every process alike.
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
     glfwSetErrorCallback(onGlfwError);
     if (!glfwInit()) {
         error = "gl: cannot initialise GLFW (" + g_glfwError + "); is DISPLAY set? try xvfb-run -a";
