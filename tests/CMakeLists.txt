@@ -53,6 +53,12 @@ if(TEXVIEW_BUILD_APP)
     get_filename_component(name ${script} NAME_WE)
     add_test(NAME cli.${name} COMMAND bash ${script} ${TEXVIEW_CLI_BINARY} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/out/cli)
   endforeach()
+  # The GL peer's test also checks tools/plain_gl, the program its speed is checked against.
+  set(plain_gl_env "PLAIN_GL=$<TARGET_FILE:plain_gl>")
+  if(TEXVIEW_SANITIZE)
+    list(APPEND plain_gl_env "PLAIN_GL_WRAP=${PROJECT_SOURCE_DIR}/tools/sanitized_app.sh")
+  endif()
+  set_tests_properties(cli.glbench_cli PROPERTIES ENVIRONMENT "${plain_gl_env}")
 endif()
 
 # The viewer's GL-free document unit (app/document.*) is tested here, without the app.

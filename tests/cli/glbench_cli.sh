@@ -85,6 +85,24 @@ n=$(differing control_flat "$out/gl_phong.png" "$out/cpu_flat.png")
 echo "     control: Phong GL vs flat engine: $n pixels differ"
 check "control: other shading is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
 
+# tools/plain_gl, the check on the peer's speed (docs/llvmpipe.md), must draw the frame bench --gl
+# draws, or its timings check nothing: the same tolerance, on the textured study scene and on Phong.
+# PLAIN_GL is set by CTest; PLAIN_GL_WRAP keeps the GL driver loaded under the sanitizers.
+if [ -n "${PLAIN_GL:-}" ]; then
+  for case in "textured $study" "phong $shapes --set render.shading=phong"; do
+    set -- $case
+    name=$1 scene=$2; shift 2
+    ${PLAIN_GL_WRAP:-} "$PLAIN_GL" "$scene" --frames 1 -o "$out/plain_$name.png" \
+      --set render.width=$width --set render.height=$height "$@" >/dev/null
+    check "plain_gl $name exits 0" test $? -eq 0
+    n=$(differing "plain_$name" "$out/plain_$name.png" "$out/gl_$name.png")
+    echo "     plain_gl $name against bench --gl: $n pixels differ by more than $fuzz"
+    check "plain_gl $name draws the frame bench --gl draws" test "$n" -le "$limit"
+  done
+else
+  echo "     (PLAIN_GL not set: the plain program's agreement is not checked)"
+fi
+
 # A texture that does not load is bad input: exit 2 naming it, and no timings of the placeholder.
 printf '{"objects": [{"shape": "cube", "texture": {"type": "image", "image": "no_such.png"}}]}' >"$out/missing.json"
 "$bin" bench "$out/missing.json" --gl --frames 1 --width 64 --height 36 >"$out/missing.out" 2>"$out/missing.err"

@@ -6,7 +6,7 @@
 // so a slow peer cannot hide in code both use; it takes the scene, the meshes and the object
 // placement from the engine, so it draws the same frame.
 //
-//   plain_gl SCENE.json [--frames N] [-o OUT.png]
+//   plain_gl SCENE.json [--frames N] [-o OUT.png] [--set PATH=VALUE ...]
 // prints {"median_ms": ..., "min_ms": ..., "frames": N} after 3 unmeasured frames. Draws image
 // textures with every projection; procedural textures and bump mapping draw untextured, flat
 // shading draws as Gouraud (the study scenes, default.json, shapes and projections need neither).
@@ -225,18 +225,20 @@ struct Draw {  // one visible object, everything per frame is uniforms
 
 int main(int argc, char** argv) {
     std::string scenePath, out;
+    std::vector<std::string> sets;
     int frames = 30;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--frames" && i + 1 < argc) frames = std::max(1, std::atoi(argv[++i]));
         else if (a == "-o" && i + 1 < argc) out = argv[++i];
+        else if (a == "--set" && i + 1 < argc) sets.push_back(argv[++i]);
         else scenePath = a;
     }
     if (scenePath.empty()) {
-        std::fprintf(stderr, "usage: plain_gl SCENE.json [--frames N] [-o OUT.png]\n");
+        std::fprintf(stderr, "usage: plain_gl SCENE.json [--frames N] [-o OUT.png] [--set PATH=VALUE ...]\n");
         return 2;
     }
-    Result<Scene> loaded = loadScene(scenePath);
+    Result<Scene> loaded = loadScene(scenePath, sets);
     if (!loaded) {
         std::fprintf(stderr, "plain_gl: %s\n", loaded.error().c_str());
         return 2;
