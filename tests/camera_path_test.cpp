@@ -1,9 +1,11 @@
 #include <texview/camera_path.h>
+#include <texview/renderer.h>
 
 #include "support.h"
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -188,4 +190,51 @@ TEST_CASE("hostile camera paths: deep nesting and huge numbers get one line nami
     CHECK(big.rfind("p.json: ", 0) == 0);
     CHECK(big.find("1e400") != std::string::npos);
     CHECK(big.find("json.exception") == std::string::npos);
+}
+
+TEST_CASE("an up that turns through the view direction keeps every frame valid", "[camera_path][hostile]") {
+    // Issue 21, F4: from [0,-10,-10] the view is [0,1,1]; halfway from up [0,0,1] to [0,1,0] the
+    // interpolated up is [0,0.5,0.5], parallel to it, and lookAt has no frame to give.
+    Result<CameraPath> r = parseCameraPath(R"({"keyframes": [
+      {"time": 0, "position": [0,-10,-10], "target": [0,0,0], "up": [0,0,1]},
+      {"time": 1, "position": [0,-10,-10], "target": [0,0,0], "up": [0,1,0]}]})",
+                                           "p.json");
+    REQUIRE(r.ok());
+    Scene s = test::tinyScene(64, 48);
+    Object cube;
+    cube.shape = Shape::Cube;
+    s.objects.push_back(cube);
+    Renderer renderer;
+    Framebuffer fb;
+    for (int i = 0; i <= 100; ++i) {
+        const double t = i / 100.0;
+        INFO("t = " << t);
+        s.camera = cameraAt(*r, t, s.camera);
+        REQUIRE(checkCamera(s.camera, "camera").empty());
+        renderer.render(s, fb);
+        std::size_t drawn = 0;
+        for (int y = 0; y < fb.height; ++y)
+            for (int x = 0; x < fb.width; ++x) drawn += fb.pixel(x, y) != glm::u8vec4(0, 0, 0, 255);
+        CHECK(drawn > 20);
+    }
+    // Away from the turn the path is what it was: the keyframes' own up at the ends.
+    CHECK(cameraAt(*r, 0, s.camera).up == glm::vec3(0, 0, 1));
+    CHECK(cameraAt(*r, 1, s.camera).up == glm::vec3(0, 1, 0));
+}
+
+TEST_CASE("keyframes with a tiny or huge up interpolate to a finite up", "[camera_path][hostile]") {
+    // normalize() of [1e-30,0,1e-30] underflows to NaN in float (issue 21, F3 along a path).
+    Result<CameraPath> r = parseCameraPath(R"({"keyframes": [
+      {"time": 0, "position": [0,-10,2], "target": [0,0,0], "up": [1e-30,0,1e-30]},
+      {"time": 1, "position": [0,-10,2], "target": [0,0,0], "up": [0,1e20,1e20]}]})",
+                                           "p.json");
+    REQUIRE(r.ok());
+    for (double t : {0.0, 0.25, 0.5, 1.0}) {
+        INFO("t = " << t);
+        const Camera c = cameraAt(*r, t, Camera{});
+        CHECK(std::isfinite(c.up.x));
+        CHECK(std::isfinite(c.up.y));
+        CHECK(std::isfinite(c.up.z));
+        CHECK(checkCamera(c, "camera").empty());
+    }
 }

@@ -246,7 +246,8 @@ TEST_CASE("values out of range are errors with the value", "[scene]") {
     REQUIRE(errorOf(R"({"render": {"height": 16385}})") ==
             "scene.json: render.height: must be an integer in [1,16384], got 16385");
     REQUIRE(errorOf(R"({"render": {"span": 0}})") == "scene.json: render.span: must be an integer >= 1, got 0");
-    REQUIRE(errorOf(R"({"render": {"threads": -1}})") == "scene.json: render.threads: must be an integer >= 0, got -1");
+    REQUIRE(errorOf(R"({"render": {"threads": -1}})") == "scene.json: render.threads: must be an integer in [0,64], got -1");
+    REQUIRE(errorOf(R"({"render": {"threads": 65}})") == "scene.json: render.threads: must be an integer in [0,64], got 65");
     REQUIRE(errorOf(R"({"render": {"background": [0, 1.5, 0]}})") ==
             "scene.json: render.background[1]: must be in [0,1], got 1.5");
     REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "scale": [1, 0, 1]}]})") ==
@@ -846,9 +847,44 @@ TEST_CASE("round trips: every asset scene, and a scene after each kind of viewer
     }
 }
 
-TEST_CASE("integers past an int are refused, not cut", "[scene][hostile]") {
+TEST_CASE("integers past an int are refused, not cut, with the field's range", "[scene][hostile]") {
+    // Issue 21, F11: the field's real range and the number in its shortest form.
     REQUIRE(errorOf(R"({"render": {"width": 4294967297}})") ==
-            "scene.json: render.width: must be an integer in [-2147483648,2147483647], got 4294967297");
+            "scene.json: render.width: must be an integer in [1,16384], got 4294967297");
+    REQUIRE(errorOf(R"({"render": {"height": 1e10}})") == "scene.json: render.height: must be an integer in [1,16384], got 1e+10");
+    REQUIRE(errorOf(R"({"render": {"width": 99999999999999999999999}})") ==
+            "scene.json: render.width: must be an integer in [1,16384], got 1e+23");
+    REQUIRE(errorOf(R"({"render": {"span": -4294967297}})") ==
+            "scene.json: render.span: must be an integer in [1,2147483647], got -4294967297");
     REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "segments": 1e12}]})") ==
-            "scene.json: objects[0].segments: must be an integer in [-2147483648,2147483647], got 1000000000000.0");
+            "scene.json: objects[0].segments: must be in [1,1024] for a cube, got 1e+12");
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "texture": {"function": "marble", "octaves": 18446744073709551615}}]})") ==
+            "scene.json: objects[0].texture.octaves: must be an integer in [1,12], got 18446744073709551615");
+    REQUIRE(errorOf(R"({"render": {"width": 1.5}})") == "scene.json: render.width: must be an integer, got 1.5");
+}
+
+TEST_CASE("a scene that is not an object is refused as such, with or without --set", "[scene][hostile]") {
+    // Issue 21, F9 and F10: --set used to turn null into an object and blame an array on itself.
+    for (const char* text : {"null", "[]", "42"}) {
+        INFO(text);
+        const std::string kind = std::string(text) == "null" ? "null" : std::string(text) == "[]" ? "array" : "number";
+        REQUIRE(errorOf(text) == "scene.json: must be an object, got " + kind);
+        REQUIRE(errorOf(text, {"render.width=64"}) == "scene.json: must be an object, got " + kind);
+    }
+}
+
+TEST_CASE("overrides into the missing objects list, override values that are broken JSON, a NUL in an image name", "[scene][hostile]") {
+    // Issue 21, F13, F14 and F16c.
+    REQUIRE(errorOf("{}", {"objects[0].shape=cube"}) == "--set objects[0].shape=cube: objects[0]: index past the end (objects has 0)");
+    REQUIRE(errorOf("{}", {"camera.fov_y_deg=1e400"}) == "--set camera.fov_y_deg=1e400: value: 1e400 overflows a double");
+    REQUIRE(errorOf("{}", {"camera.fov_y_deg=NaN"}) ==
+            "--set camera.fov_y_deg=NaN: value: NaN is not a JSON number (JSON has no NaN or infinity)");
+    REQUIRE(errorOf("{}", {"camera.fov_y_deg=-inf"}) ==
+            "--set camera.fov_y_deg=-inf: value: -inf is not a JSON number (JSON has no NaN or infinity)");
+    REQUIRE(errorOf("{}", {"camera.fov_y_deg=+5"}) == "--set camera.fov_y_deg=+5: value: +5 is not a JSON number");
+    REQUIRE(errorOf("{}", {"camera.position=[0,-20,"}).rfind("--set camera.position=[0,-20,: value: not valid JSON (line 1, column 8: ", 0) == 0);
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "texture": {"image": "checker.png\u0000evil"}}]})") ==
+            "scene.json: objects[0].texture.image: must not contain a NUL character, got \"checker.png\\x00evil\"");
+    // Words are still strings.
+    REQUIRE(errorOf("{}", {"render.shading=phang"}) == "scene.json: render.shading: must be one of flat, gouraud, phong, got \"phang\"");
 }

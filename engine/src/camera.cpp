@@ -2,9 +2,20 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 namespace texview {
 
-glm::mat4 viewFromWorld(const Camera& c) { return glm::lookAt(c.position, c.target, c.up); }
+glm::vec3 scaledUp(glm::vec3 up) {
+    const float largest = std::max({std::fabs(up.x), std::fabs(up.y), std::fabs(up.z)});
+    if (largest == 0 || !std::isfinite(largest)) return up;
+    int exponent = 0;
+    std::frexp(largest, &exponent);
+    return {std::ldexp(up.x, -exponent), std::ldexp(up.y, -exponent), std::ldexp(up.z, -exponent)};
+}
+
+glm::mat4 viewFromWorld(const Camera& c) { return glm::lookAt(c.position, c.target, scaledUp(c.up)); }
 
 glm::mat4 clipFromView(const Camera& c, float aspect) {
     return glm::perspective(glm::radians(c.fovYDeg), aspect, c.near, c.far);

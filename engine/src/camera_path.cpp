@@ -4,6 +4,7 @@
 #include "json_read.h"
 #include "scene_tables.h"
 
+#include <texview/camera.h>
 #include <texview/fileio.h>
 #include <nlohmann/json.hpp>
 
@@ -144,10 +145,23 @@ Camera cameraAt(const CameraPath& path, double timeS, const Camera& base) {
     cam.position = lerp(a->position, b->position, s);
     cam.target = lerp(a->target, b->target, s);
     cam.fovYDeg = a->fovYDeg + (b->fovYDeg - a->fovYDeg) * s;
-    glm::vec3 up = lerp(glm::normalize(a->up), glm::normalize(b->up), s);
+    glm::vec3 up = lerp(glm::normalize(scaledUp(a->up)), glm::normalize(scaledUp(b->up)), s);
     cam.up = glm::length(up) > 1e-4f ? glm::normalize(up) : a->up;
     // Interpolated position and target can meet when the keyframes swap them; keep a valid view.
     if (glm::length(cam.target - cam.position) <= 1e-6f) cam.target = cam.position + (a->target - a->position);
+    // An up that turns through the view direction (from [0,0,1] to [0,1,0] seen along [0,1,1])
+    // is parallel to it halfway; no up is continuous there, so carry a keyframe's own (the nearer
+    // first), or else the world axis furthest from the view, and the frame stays defined.
+    if (!upFitsView(cam)) {
+        const glm::vec3 view = glm::abs(cam.target - cam.position);
+        const glm::vec3 axis = view.x <= view.y && view.x <= view.z ? glm::vec3(1, 0, 0)
+                               : view.y <= view.z                    ? glm::vec3(0, 1, 0)
+                                                                     : glm::vec3(0, 0, 1);
+        for (glm::vec3 candidate : {s < 0.5f ? a->up : b->up, s < 0.5f ? b->up : a->up, axis}) {
+            cam.up = glm::normalize(scaledUp(candidate));
+            if (upFitsView(cam)) break;
+        }
+    }
     return cam;
 }
 

@@ -72,12 +72,15 @@ public:
     }
     // A number that fits a float; the range rules are validate()'s.
     float real() const { return float(number()); }
-    // An integer that fits an int (the range rules are validate()'s), so none is cut on the way.
-    int integer32() const {
-        const long long v = integer();
-        if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
-            fail(path_, "must be an integer in [-2147483648,2147483647], got " + shown(j_));
-        return int(v);
+    // An integer that fits an int, so none is cut on the way. The range rules are validate()'s;
+    // a whole number past an int is refused here, with the field's own range [lo,hi] (or `rule`).
+    int integer32(long long lo, long long hi, const std::string& rule = "") const {
+        const double v = j_.is_number() ? j_.get<double>() : 0.0;  // exact enough to compare with an int's range
+        const bool whole = j_.is_number_integer() || (std::isfinite(v) && v == std::floor(v));
+        if (whole && (v < double(std::numeric_limits<int>::min()) || v > double(std::numeric_limits<int>::max())))
+            fail(path_, (rule.empty() ? "must be an integer in [" + std::to_string(lo) + "," + std::to_string(hi) + "]" : rule) +
+                            ", got " + shown(j_));
+        return int(integer());
     }
     bool boolean() const {
         if (!j_.is_boolean()) failType(path_, "a boolean", j_);

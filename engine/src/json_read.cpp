@@ -1,6 +1,8 @@
 #include "json_read.h"
 
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <set>
 #include <vector>
 
@@ -137,7 +139,17 @@ std::size_t invalidUtf8At(std::string_view text) {
     return std::string_view::npos;
 }
 
+std::string shortestNumber(double v) {
+    char buf[32];
+    for (int precision = 1; precision <= 17; ++precision) {
+        std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+        if (std::strtod(buf, nullptr) == v) break;
+    }
+    return buf;
+}
+
 std::string shown(const Json& j) {
+    if (j.is_number_float()) return shortestNumber(j.get<double>());
     std::string s;
     appendBounded(j, s, kShownChars);
     if (s.size() > kShownChars) s = s.substr(0, kShownChars - 3) + "...";

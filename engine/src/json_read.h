@@ -34,6 +34,8 @@ std::size_t invalidUtf8At(std::string_view text);
 
 // A value as it would appear in the file, cut to about 40 characters: never serialises more
 // than that, however large or deep the value, and never throws (invalid UTF-8 is replaced).
+// Numbers are written in their shortest form that reads back the same ("1e+10", "1e+23").
 std::string shown(const Json& j);
+std::string shortestNumber(double v);
 
 }  // namespace texview::json

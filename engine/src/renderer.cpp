@@ -29,7 +29,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
-constexpr int kMaxThreads = 64;
 static_assert(kMaxThreads <= kMaxBatches, "batches by screen region hold to kMaxThreads threads");
 // Up to this many batches the index keeps 27 bits or more, enough for any frame: each of the
 // kMaxSceneTriangles makes at most kMaxClipVertices - 2 triangles.

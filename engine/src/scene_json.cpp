@@ -1,6 +1,7 @@
 // Scene files: the validating JSON reader (types and keys here, ranges in validate()) and the
 // writer, which writes every field so a saved scene reloads to the same Scene.
 #include <texview/fileio.h>
+#include <texview/mesh.h>
 #include <texview/scene.h>
 
 #include "json_node.h"
@@ -58,15 +59,15 @@ void readRender(const Node& n, RenderSettings& r) {
     n.requireObject();
     n.checkKeys({"width", "height", "shading", "texcoords", "span", "filter", "textures", "background", "threads",
                  "debug", "lod_tolerance_px"});
-    if (n.has("width")) r.width = n.child("width").integer32();
-    if (n.has("height")) r.height = n.child("height").integer32();
+    if (n.has("width")) r.width = n.child("width").integer32(1, kMaxFrameSide);
+    if (n.has("height")) r.height = n.child("height").integer32(1, kMaxFrameSide);
     if (n.has("shading")) r.shading = n.child("shading").enumeration(kShadings);
     if (n.has("texcoords")) r.texcoords = n.child("texcoords").enumeration(kTexCoordModes);
-    if (n.has("span")) r.span = n.child("span").integer32();
+    if (n.has("span")) r.span = n.child("span").integer32(1, std::numeric_limits<int>::max());
     if (n.has("filter")) r.filter = n.child("filter").enumeration(kFilters);
     if (n.has("textures")) r.textures = n.child("textures").boolean();
     if (n.has("background")) r.background = n.child("background").vec<3>();
-    if (n.has("threads")) r.threads = n.child("threads").integer32();
+    if (n.has("threads")) r.threads = n.child("threads").integer32(0, kMaxThreads);
     if (n.has("debug")) r.debug = n.child("debug").enumeration(kDebugViews);
     if (n.has("lod_tolerance_px")) r.lodTolerancePx = n.child("lod_tolerance_px").real();
 }
@@ -118,7 +119,7 @@ void readTexture(const Node& n, TextureDesc& t) {
     if (n.has("color1")) p.color1 = n.child("color1").vec<3>();
     if (n.has("frequency")) p.frequency = n.child("frequency").real();
     if (n.has("turbulence")) p.turbulence = n.child("turbulence").real();
-    if (n.has("octaves")) p.octaves = n.child("octaves").integer32();
+    if (n.has("octaves")) p.octaves = n.child("octaves").integer32(kMinOctaves, kMaxOctaves);
     if (n.has("rings")) p.rings = n.child("rings").real();
     if (n.has("radius")) p.radius = n.child("radius").real();
 }
@@ -145,7 +146,7 @@ void readSegments(const Node& n, Object& o) {
         return;
     }
     if (!n.json().is_number()) failType(n.path(), "an integer or \"auto\"", n.json());
-    o.segments = n.integer32();
+    o.segments = n.integer32(minSegments(o.shape), maxSegments(o.shape), segmentsRule(o.shape));
     o.autoSegments = false;
 }
 
@@ -191,6 +192,8 @@ Result<Scene> parseScene(const std::string& jsonText, const std::string& label, 
         Json root;
         std::string error;
         if (!json::parse(jsonText, root, error)) return Result<Scene>::failure(name + ": " + oneLine(error));
+        // Before --set, which would make a null document an object and blame an array on itself.
+        if (!root.is_object()) failType("", "an object", root);
         for (const std::string& o : overrides) {
             std::string error = applyOverride(root, o);
             if (!error.empty()) return Result<Scene>::failure(oneLine(error));

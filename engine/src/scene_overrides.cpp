@@ -2,6 +2,12 @@
 
 #include "scene_tables.h"
 
+#include <texview/fileio.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <vector>
 
 namespace texview::detail {
@@ -42,6 +48,23 @@ bool parsePath(const std::string& text, std::vector<PathStep>& steps) {
     return !steps.empty();
 }
 
+// Why a value that is not JSON is not a bare string either, or "". A word (phong, checker.png,
+// 2k cube) is a string; text that opens like JSON or reads whole as a number (1e400, NaN, inf,
+// [0,-20,) was meant as JSON, and taking it as a string would only blame the field's type.
+std::string brokenJson(const std::string& value, const std::string& parseError) {
+    const std::string shown = oneLine(value.size() > 40 ? value.substr(0, 37) + "..." : value);
+    const std::size_t first = value.find_first_not_of(" \t");
+    if (first != std::string::npos && std::strchr("[{\"", value[first]) != nullptr)
+        return "not valid JSON (" + parseError + ")";
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(value.c_str(), &end);
+    if (value.empty() || end != value.c_str() + value.size()) return "";
+    if (std::isnan(v) || (std::isinf(v) && errno != ERANGE)) return shown + " is not a JSON number (JSON has no NaN or infinity)";
+    if (std::isinf(v)) return shown + " overflows a double";
+    return shown + " is not a JSON number";
+}
+
 }  // namespace
 
 std::string applyOverride(Json& root, const std::string& fullText) {
@@ -59,8 +82,11 @@ std::string applyOverride(Json& root, const std::string& fullText) {
     const std::string valueText = fullText.substr(eq + 1);
     const std::string depth = json::depthError(valueText, int(steps.size()));
     if (!depth.empty()) return "--set " + text + ": value: " + depth;
-    Json value = Json::parse(valueText, nullptr, false);
-    if (value.is_discarded()) value = valueText;
+    Json value;
+    if (std::string parseError; !json::parse(valueText, value, parseError)) {
+        if (std::string broken = brokenJson(valueText, parseError); !broken.empty()) return "--set " + text + ": value: " + broken;
+        value = valueText;
+    }
 
     Json* node = &root;
     std::string path;
@@ -72,7 +98,9 @@ std::string applyOverride(Json& root, const std::string& fullText) {
             path = join(path, step.key);
             node = &(*node)[step.key];
         } else {
-            if (!node->is_array()) return "--set " + text + ": " + path + " is not an array";
+            // A scene without "objects" has its default, the empty list (SPEC 5).
+            const bool emptyObjects = node->is_null() && path == "objects";
+            if (!node->is_array() && !emptyObjects) return "--set " + text + ": " + path + " is not an array";
             if (step.index >= node->size())
                 return "--set " + text + ": " + index(path, step.index) + ": index past the end (" + path +
                        " has " + std::to_string(node->size()) + ")";

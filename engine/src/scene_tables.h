@@ -59,4 +59,9 @@ using json::join;
 // Shortest decimal rendering of a float that reads back to the same float ("0.1", not 0.100000001).
 std::string floatText(float f);
 
+constexpr int kMinOctaves = 1, kMaxOctaves = 12;  // procedural turbulence
+
+// "must be in [1,1024] for a cube": the segments rule, worded once for the reader and validate().
+std::string segmentsRule(Shape shape);
+
 }  // namespace texview::detail

@@ -1,6 +1,7 @@
 // validate(const Scene&): every rule of SPEC §5 and docs/scene-format.md, on a Scene however it
 // was made (read from JSON, edited in the viewer, built in code). The reader checks types and
 // keys and then calls this, so a file and an edit get the same path-named message.
+#include <texview/fileio.h>
 #include <texview/mesh.h>
 #include <texview/scene.h>
 
@@ -89,7 +90,7 @@ void checkRender(const RenderSettings& r) {
     intIn("render.width", r.width, 1, kMaxFrameSide);
     intIn("render.height", r.height, 1, kMaxFrameSide);
     intAtLeast("render.span", r.span, 1);
-    intAtLeast("render.threads", r.threads, 0);
+    intIn("render.threads", r.threads, 0, kMaxThreads);
     above0("render.lod_tolerance_px", r.lodTolerancePx);
     color01("render.background", r.background);
 }
@@ -103,6 +104,9 @@ void checkLight(const Light& l) {
 
 void checkTexture(const std::string& path, const TextureDesc& t) {
     if (t.type == TextureType::Image && t.image.empty()) fail(join(path, "image"), "must not be empty");
+    // A file name ends at a NUL, so "checker.png\u0000evil" would load checker.png.
+    if (t.type == TextureType::Image && t.image.find('\0') != std::string::npos)
+        fail(join(path, "image"), "must not contain a NUL character, got \"" + oneLine(t.image) + "\"");
     scale(join(path, "scale"), t.scale);
     finite(join(path, "offset"), t.offset);
     for (int i = 0; i < 2; ++i)
@@ -115,7 +119,7 @@ void checkTexture(const std::string& path, const TextureDesc& t) {
     color01(join(path, "color1"), p.color1);
     parameter(join(path, "frequency"), p.frequency, false);
     parameter(join(path, "turbulence"), p.turbulence, true);
-    intIn(join(path, "octaves"), p.octaves, 1, 12);
+    intIn(join(path, "octaves"), p.octaves, kMinOctaves, kMaxOctaves);
     parameter(join(path, "rings"), p.rings, false);
     finite(join(path, "radius"), p.radius);
     if (p.radius <= 0 || p.radius >= 1) fail(join(path, "radius"), "must be in (0,1), got " + num(p.radius));
@@ -123,10 +127,8 @@ void checkTexture(const std::string& path, const TextureDesc& t) {
 
 void checkObject(const std::string& path, const Object& o) {
     if (!o.autoSegments) {
-        const int lo = minSegments(o.shape), hi = maxSegments(o.shape);
-        if (o.segments < lo || o.segments > hi)
-            fail(join(path, "segments"), "must be in [" + std::to_string(lo) + "," + std::to_string(hi) + "] for a " +
-                                             toString(o.shape) + ", got " + std::to_string(o.segments));
+        if (o.segments < minSegments(o.shape) || o.segments > maxSegments(o.shape))
+            fail(join(path, "segments"), segmentsRule(o.shape) + ", got " + std::to_string(o.segments));
     }
     coordinate(join(path, "position"), o.position);
     finite(join(path, "rotation_deg"), o.rotationDeg);
@@ -174,17 +176,29 @@ std::string checkCamera(const Camera& c, const std::string& path) {
         if (c.far / c.near > kMaxDepthRatio)
             fail(join(path, "near"), "must be at least far / " + num(kMaxDepthRatio) + " (" +
                                          num(c.far / kMaxDepthRatio) + ") for depth to resolve, got " + num(c.near));
-        // In double: the difference and its length stay exact where float would overflow.
-        const glm::dvec3 view = glm::dvec3(c.target) - glm::dvec3(c.position), up(c.up);
-        const double viewLength = glm::length(view), upLength = glm::length(up);
-        if (viewLength == 0) fail(join(path, "target"), "must differ from " + join(path, "position"));
-        if (upLength == 0 || glm::length(glm::cross(view / viewLength, up / upLength)) < 1e-6)
-            fail(join(path, "up"), "must not be zero or parallel to the view direction (target - position)");
+        if (glm::dvec3(c.target) == glm::dvec3(c.position)) fail(join(path, "target"), "must differ from " + join(path, "position"));
+        if (!upFitsView(c)) fail(join(path, "up"), "must not be zero or parallel to the view direction (target - position)");
     } catch (const Invalid& e) {
         return e.path + ": " + e.what;
     }
     return "";
 }
+
+bool upFitsView(const Camera& c) {
+    // In double: the difference and its length stay exact where float would overflow.
+    const glm::dvec3 view = glm::dvec3(c.target) - glm::dvec3(c.position), up(c.up);
+    const double viewLength = glm::length(view), upLength = glm::length(up);
+    return viewLength > 0 && upLength > 0 && glm::length(glm::cross(view / viewLength, up / upLength)) >= 1e-6;
+}
+
+namespace detail {
+
+std::string segmentsRule(Shape shape) {
+    return "must be in [" + std::to_string(minSegments(shape)) + "," + std::to_string(maxSegments(shape)) + "] for a " +
+           toString(shape);
+}
+
+}  // namespace detail
 
 std::string validate(const Scene& scene) {
     if (std::string camera = checkCamera(scene.camera, "camera"); !camera.empty()) return camera;

@@ -119,5 +119,57 @@ for round in $(seq 1 15); do
 done
 echo "     render -o: $kills of 15 runs killed while running; $landed left the new PNG, the rest the old one, none a partial"
 
+# 8. the third round (issue 21): F1-F16 of docs/reliability.md
+# F3: an up vector whose float length under- or overflows draws as its direction does.
+"$bin" render "$shapes" -o up_empty.png "${small[@]}" --set 'objects=[]' >/dev/null
+for up in '[1e-30,0,1e-30]' '[1e20,0,1e20]' '[3e38,3e38,3e38]'; do
+  for mode in raster reference; do
+    extra=(); [ $mode = reference ] && extra=(--reference)
+    rm -f up.png
+    "$bin" render "$shapes" -o up.png "${small[@]}" --set "camera.up=$up" "${extra[@]}" >/dev/null 2>&1
+    check "F3 camera.up=$up ($mode): exit 0, a frame that is not empty" bash -c 'test -s up.png && ! cmp -s up.png up_empty.png'
+  done
+done
+"$bin" render "$shapes" -o up_tiny.png "${small[@]}" --set 'camera.up=[1e-30,0,1e-30]' >/dev/null
+"$bin" render "$shapes" -o up_unit.png "${small[@]}" --set 'camera.up=[1,0,1]' >/dev/null
+check "F3 [1e-30,0,1e-30] draws exactly as [1,0,1]" cmp -s up_tiny.png up_unit.png
+
+# F9, F10: a scene that is not an object is refused as such, with or without --set.
+echo null >null.json
+echo '[]' >array.json
+echo 42 >number.json
+expect_error "F9 a null scene with --set" '^texview: null.json: must be an object, got null$' render null.json -o x.png --set render.width=64
+expect_error "F10 an array scene with --set" '^texview: array.json: must be an object, got array$' render array.json -o x.png --set render.width=64
+expect_error "F10 a number scene with --set" '^texview: number.json: must be an object, got number$' render number.json -o x.png --set render.width=64
+
+# F11: integers past int report the field's own range and the number in its shortest form.
+expect_error "F11 width 4294967297" 'render\.width: must be an integer in \[1,16384\], got 4294967297$' render "$shapes" -o x.png --set render.width=4294967297
+expect_error "F11 width 1e10" 'render\.width: must be an integer in \[1,16384\], got 1e\+10$' render "$shapes" -o x.png --set render.width=1e10
+expect_error "F11 width 99999999999999999999999" 'render\.width: must be an integer in \[1,16384\], got 1e\+23$' \
+  render "$shapes" -o x.png --set render.width=99999999999999999999999
+printf '{"render": {"span": 4294967297}}' >span.json
+expect_error "F11 span 4294967297 in a file" 'span.json: render\.span: must be an integer in \[1,2147483647\], got 4294967297$' render span.json -o x.png
+printf '{"objects": [{"shape": "cube", "segments": 1e12}]}' >seg.json
+expect_error "F11 segments 1e12" 'objects\[0\]\.segments: must be in \[1,1024\] for a cube, got 1e\+12$' render seg.json -o x.png
+
+# F13: an index into a missing array says so.
+echo '{}' >empty.json
+expect_error "F13 objects[0] of an empty scene" "^texview: --set objects\[0\]\.shape=cube: objects\[0\]: index past the end \(objects has 0\)$" \
+  render empty.json -o x.png --set 'objects[0].shape=cube'
+
+# F14: a --set value that is broken JSON is not taken as a string.
+expect_error "F14 --set 1e400" '^texview: --set camera\.fov_y_deg=1e400: value: 1e400 overflows a double$' render "$shapes" -o x.png --set camera.fov_y_deg=1e400
+expect_error "F14 --set NaN" '^texview: --set camera\.fov_y_deg=NaN: value: NaN is not a JSON number' render "$shapes" -o x.png --set camera.fov_y_deg=NaN
+expect_error "F14 --set Infinity" 'value: Infinity is not a JSON number' render "$shapes" -o x.png --set camera.fov_y_deg=Infinity
+expect_error "F14 --set [0,-20," '^texview: --set camera\.position=\[0,-20,: value: not valid JSON \(line 1, column 8: ' \
+  render "$shapes" -o x.png --set 'camera.position=[0,-20,'
+"$bin" render "$shapes" -o bare.png "${small[@]}" --set render.shading=phong --set 'objects[0].name=2k cube' >/dev/null 2>stderr.txt
+check "F14 a bare word is still a string" test $? -eq 0
+
+# F16: the rest, each refused or reported.
+expect_error "F16a render.threads 100000" 'render\.threads: must be an integer in \[0,64\], got 100000$' render "$shapes" -o x.png --set render.threads=100000
+printf '{"objects": [{"shape": "cube", "texture": {"image": "checker.png\\u0000evil"}}]}' >nul_name.json
+expect_error "F16c an image name with a NUL" 'objects\[0\]\.texture\.image: must not contain a NUL character, got "checker.png\\x00evil"$' render nul_name.json -o x.png
+
 if [ $fails -ne 0 ]; then echo "$fails hostile command-line check(s) failed"; exit 1; fi
 echo "all hostile command-line checks passed"

@@ -50,8 +50,8 @@ printf '{"render": {"width": 16, "height": 16}, "objects": [{"shape": "cube", "s
 rm -f "$out/huge.png"
 expect_error "a cube of 4096 segments is refused by the documented per-shape range" 'objects\[0\]\.segments: must be in \[1,1024\] for a cube, got 4096' render "$out/huge.json" -o "$out/huge.png"
 check "a refused scene writes no PNG" test ! -e "$out/huge.png"
-"$bin" render "$src/assets/scenes/shapes.json" -o "$out/threads.png" --width 64 --height 36 --set render.threads=100000 >/dev/null
-check "a huge render.threads is bounded, not an abort" test $? -eq 0
+expect_error "a huge render.threads is refused by SPEC's range, not an abort" 'render\.threads: must be an integer in \[0,64\], got 100000' \
+  render "$src/assets/scenes/shapes.json" -o "$out/threads.png" --width 64 --height 36 --set render.threads=100000
 
 # bench prints one JSON line with the SPEC §6 fields
 line=$("$bin" bench "$src/assets/scenes/grid50.json" --frames 2 --threads 1 --width 320 --height 180)

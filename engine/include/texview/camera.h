@@ -20,7 +20,13 @@ struct View {
 };
 inline View viewOf(const Scene& scene) { return {scene.camera, scene.render.width, scene.render.height}; }
 
+// lookAt with the camera's up scaled by scaledUp(), so any up the validator accepts works in float.
 glm::mat4 viewFromWorld(const Camera& camera);
+// `up` times the power of two that brings its largest component into [0.5,1). The validator
+// checks up in double; in float its squared length underflows at 1e-30 and overflows at 1e20,
+// and lookAt or normalize() then give NaN. A power of two is exact, so an ordinary up gives the
+// same matrix bit for bit and no render changes.
+glm::vec3 scaledUp(glm::vec3 up);
 glm::mat4 clipFromView(const Camera& camera, float aspect);
 glm::mat4 clipFromWorld(const Camera& camera, int width, int height);
 

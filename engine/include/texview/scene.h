@@ -130,6 +130,7 @@ constexpr float kMinScale = 1e-6f, kMaxScale = 1e6f;  // |scale| per axis, objec
 constexpr float kMaxDepthRatio = 1e5f;       // camera.far / camera.near
 constexpr float kMaxPatternParameter = 1e4f; // procedural frequency/turbulence/rings, bump
 constexpr int kMaxFrameSide = 16384;
+constexpr int kMaxThreads = 64;           // render.threads and --threads (0 = all, capped here)
 // Triangles one frame may hold (about 1 GB of frame memory); "auto" objects count at 32 segments.
 constexpr std::size_t kMaxSceneTriangles = std::size_t(1) << 24;
 
@@ -138,6 +139,8 @@ constexpr std::size_t kMaxSceneTriangles = std::size_t(1) << 24;
 std::string validate(const Scene& scene);
 // The camera rules alone, with `path` naming the camera ("camera", "keyframes[2]").
 std::string checkCamera(const Camera& camera, const std::string& path);
+// The rule on `up` alone: non-zero and not parallel to target - position (checked in double).
+bool upFitsView(const Camera& camera);
 // Smallest `segments` for the shape (3 for sphere and cylinder, 1 for cube and plane); the largest
 // is maxSegments() in texview/mesh.h.
 int minSegments(Shape shape);
