@@ -7,9 +7,11 @@
 #include "bench/glbench.h"
 #include "bench/machine.h"
 #include "bench/study.h"
+#include "outputs.h"
 #include "viewer.h"
 
 #include <texview/camera_path.h>
+#include <texview/fileio.h>
 #include <texview/image.h>
 #include <texview/reference.h>
 #include <texview/renderer.h>
@@ -19,9 +21,13 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <numeric>
 #include <optional>
 #include <string>
@@ -36,6 +42,25 @@ constexpr int kBadInput = 2;
 int fail(const std::string& message) {
     std::fprintf(stderr, "texview: %s\n", message.c_str());
     return kBadInput;
+}
+
+// A whole number in [lo,hi]: "must be an integer in [0,64], got -1", or "not a number: abc"
+// (CLI11's Range said "not in range" for a word and printed DBL_MAX in full).
+CLI::Validator intIn(long long lo, long long hi) {
+    const std::string range = "[" + std::to_string(lo) + "," + std::to_string(hi) + "]";
+    return CLI::Validator(
+        [lo, hi, range](std::string& text) -> std::string {
+            const std::string shown = oneLine(text.size() > 40 ? text.substr(0, 37) + "..." : text);
+            char* end = nullptr;
+            errno = 0;
+            const double v = std::strtod(text.c_str(), &end);
+            if (text.empty() || end != text.c_str() + text.size() || std::isnan(v)) return "not a number: " + shown;
+            if (v != std::floor(v) || v < double(lo) || v > double(hi) || errno == ERANGE ||
+                text.find_first_of(".eExXpP") != std::string::npos)
+                return "must be an integer in " + range + ", got " + shown;
+            return "";
+        },
+        "INT in " + range);
 }
 
 std::vector<std::string> sizeOverrides(std::vector<std::string> sets, int width, int height) {
@@ -55,16 +80,32 @@ struct ViewerArgs {
 
 void addViewerOptions(CLI::App& app, ViewerArgs& a) {
     app.add_option("scene", a.options.scenePath, "Scene file to open (default: the built-in default scene)");
-    app.add_option("--width", a.width, "Window width")->check(CLI::Range(1, 16384));
-    app.add_option("--height", a.height, "Window height")->check(CLI::Range(1, 16384));
-    app.add_option("--frames", a.options.frames, "Exit after N frames")->check(CLI::NonNegativeNumber);
+    app.add_option("--width", a.width, "Window width")->check(intIn(1, kMaxFrameSide));
+    app.add_option("--height", a.height, "Window height")->check(intIn(1, kMaxFrameSide));
+    app.add_option("--frames", a.options.frames, "Exit after N frames (N >= 1)")->check(intIn(1, std::numeric_limits<int>::max()));
     app.add_option("--screenshot", a.options.screenshotPath, "Write the last frame to this PNG");
     app.add_flag("--hide-ui", a.options.hideUi, "Leave the UI out of the screenshot");
     app.add_option("--play", a.options.playPath, "Fly this recorded camera path");
     app.add_option("--stats", a.options.statsPath, "Write per-frame engine/present milliseconds as CSV");
 }
 
+// The viewer's outputs (--screenshot, --stats) against its inputs and each other, before any
+// window opens. A scene that does not load is left for the viewer to report.
+std::string viewerOutputProblem(const app::ViewerOptions& o) {
+    std::vector<app::InputFile> inputs{{o.scenePath, "the scene file"}};
+    if (!o.scenePath.empty())
+        if (Result<Scene> scene = loadScene(o.scenePath)) inputs = app::sceneInputs(*scene, o.scenePath);
+    inputs.push_back({o.playPath, "the --play camera path"});
+    for (const std::string* out : {&o.screenshotPath, &o.statsPath})
+        if (std::string err = app::outputIsInput(*out, inputs); !err.empty()) return err;
+    if (!o.screenshotPath.empty() && !o.statsPath.empty() && app::sameFile(o.screenshotPath, o.statsPath))
+        return "--stats and --screenshot name the same file (" + oneLine(o.statsPath) + ")";
+    if (!o.screenshotPath.empty()) return app::pngOnly(o.screenshotPath, "the viewer");
+    return "";
+}
+
 int runViewerCommand(ViewerArgs a) {
+    if (std::string err = viewerOutputProblem(a.options); !err.empty()) return fail(err);
     if (a.width > 0) a.options.width = a.width;
     if (a.height > 0) a.options.height = a.height;
     return app::runViewer(a.options);
@@ -82,8 +123,8 @@ CLI::App* addRenderCommand(CLI::App& app, RenderArgs& a) {
     CLI::App* render = app.add_subcommand("render", "Render one frame to a PNG");
     render->add_option("scene", a.scene, "Scene file")->required();
     render->add_option("-o,--output", a.out, "Output PNG")->required();
-    render->add_option("--width", a.width, "Override render.width")->check(CLI::Range(1, 16384));
-    render->add_option("--height", a.height, "Override render.height")->check(CLI::Range(1, 16384));
+    render->add_option("--width", a.width, "Override render.width")->check(intIn(1, kMaxFrameSide));
+    render->add_option("--height", a.height, "Override render.height")->check(intIn(1, kMaxFrameSide));
     render->add_option("--set", a.sets, "Override a scene field: PATH=VALUE (e.g. render.shading=phong)");
     render->add_flag("--reference", a.reference,
                      "Cast rays against the exact shapes instead (ground truth: exact normals and texcoords, per-pixel SPEC 3)");
@@ -91,7 +132,7 @@ CLI::App* addRenderCommand(CLI::App& app, RenderArgs& a) {
 }
 
 // Problems the renderer worked around (a placeholder for a missing texture, a capped
-// tessellation): the frame is still produced, but the input was bad, so the exit status is 2.
+// tessellation): the input was bad, so the frame is not written (SPEC 5) and the status is 2.
 bool printMessages(Renderer& renderer, const std::string& scenePath) {
     const std::vector<std::string> messages = renderer.takeMessages();
     for (const std::string& m : messages) std::fprintf(stderr, "texview: %s: %s\n", scenePath.c_str(), m.c_str());
@@ -106,11 +147,12 @@ int runReference(const Scene& scene, const std::string& scenePath, const std::st
     std::vector<std::string> messages;
     const ReferenceStats st = renderReference(scene, fb, &messages);
     for (const std::string& m : messages) std::fprintf(stderr, "texview: %s: %s\n", scenePath.c_str(), m.c_str());
+    if (!messages.empty()) return kBadInput;  // SPEC 5: a render that fails writes nothing
     const std::string err = writePng(out, toImage(fb));
     if (!err.empty()) return fail(err);
     std::printf("wrote %s (%dx%d, %.1f ms, reference ray caster, %d threads)\n", out.c_str(), fb.width, fb.height, st.ms,
                 st.threads);
-    return messages.empty() ? 0 : kBadInput;
+    return 0;
 }
 
 // One frame of the scene to a PNG.
@@ -118,18 +160,20 @@ int runFrame(const Scene& scene, const std::string& scenePath, const std::string
     Renderer renderer;
     Framebuffer fb;
     const FrameStats st = renderer.render(scene, fb);
-    const bool clean = printMessages(renderer, scenePath);
+    if (!printMessages(renderer, scenePath)) return kBadInput;  // the old file at -o stays as it was
     const std::string err = writePng(out, toImage(fb));
     if (!err.empty()) return fail(err);
     // With -o - the PNG is the standard output, so the report goes to stderr.
     std::fprintf(out == "-" ? stderr : stdout, "wrote %s (%dx%d, %.1f ms, %zu triangles drawn)\n",
                  out == "-" ? "standard output" : out.c_str(), fb.width, fb.height, st.totalMs, st.trianglesDrawn);
-    return clean ? 0 : kBadInput;
+    return 0;
 }
 
 int runRender(const RenderArgs& a) {
     Result<Scene> scene = loadScene(a.scene, sizeOverrides(a.sets, a.width, a.height));
     if (!scene) return fail(scene.error());
+    if (std::string err = app::outputIsInput(a.out, app::sceneInputs(*scene, a.scene)); !err.empty()) return fail(err);
+    if (std::string err = app::pngOnly(a.out, "render"); !err.empty()) return fail(err);
     if (a.reference) return runReference(*scene, a.scene, a.out);
     return runFrame(*scene, a.scene, a.out);
 }
@@ -145,11 +189,11 @@ struct BenchArgs {
 CLI::App* addBenchCommand(CLI::App& app, BenchArgs& a) {
     CLI::App* bench = app.add_subcommand("bench", "Time N frames and print one JSON line");
     bench->add_option("scene", a.scene, "Scene file")->required();
-    bench->add_option("--frames", a.frames, "Measured frames (after 3 unmeasured)")->check(CLI::Range(1, 100000));
-    bench->add_option("--threads", a.threads, "Render threads (0 = all)")->check(CLI::NonNegativeNumber);
+    bench->add_option("--frames", a.frames, "Measured frames (after 3 unmeasured)")->check(intIn(1, 100000));
+    bench->add_option("--threads", a.threads, "Render threads (0 = all)")->check(intIn(0, kMaxThreads));
     bench->add_option("--path", a.pathFile, "Fly this camera path during the timed frames");
-    bench->add_option("--width", a.width, "Override render.width")->check(CLI::Range(1, 16384));
-    bench->add_option("--height", a.height, "Override render.height")->check(CLI::Range(1, 16384));
+    bench->add_option("--width", a.width, "Override render.width")->check(intIn(1, kMaxFrameSide));
+    bench->add_option("--height", a.height, "Override render.height")->check(intIn(1, kMaxFrameSide));
     bench->add_option("--set", a.sets, "Override a scene field: PATH=VALUE");
     CLI::Option* glFlag = bench->add_flag("--gl", a.gl, "Draw with OpenGL 3.3 core (llvmpipe; --threads sets LP_NUM_THREADS)");
     bench->add_option("-o,--output", a.out, "With --gl: write the last frame to this PNG")->needs(glFlag);
@@ -158,6 +202,13 @@ CLI::App* addBenchCommand(CLI::App& app, BenchArgs& a) {
 
 int runBenchCommand(const BenchArgs& a) {
     const std::vector<std::string> sets = sizeOverrides(a.sets, a.width, a.height);
+    if (!a.out.empty()) {  // bench --gl -o: the last frame, never over an input
+        std::vector<app::InputFile> inputs{{a.scene, "the scene file"}};
+        if (Result<Scene> scene = loadScene(a.scene, sets)) inputs = app::sceneInputs(*scene, a.scene);
+        inputs.push_back({a.pathFile, "the --path camera path"});
+        if (std::string err = app::outputIsInput(a.out, inputs); !err.empty()) return fail(err);
+        if (std::string err = app::pngOnly(a.out, "bench"); !err.empty()) return fail(err);
+    }
     if (a.gl) return app::runGlBench(a.scene, a.frames, a.threads, a.pathFile, sets, a.out);
     return app::runBench(a.scene, a.frames, a.threads, a.pathFile, sets);
 }
@@ -176,8 +227,10 @@ CLI::App* addGenTexturesCommand(CLI::App& app, std::string& dir) {
 }
 
 int runGenTextures(const std::string& dir) {
+    if (dir.empty()) return fail("gen-textures: the folder name is empty (give a folder, or none for assets/textures)");
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
+    if (ec) return fail("cannot create folder " + oneLine(dir) + ": " + ec.message());
     for (const NamedImage& ni : generateTextureLibrary()) {
         const std::string path = (std::filesystem::path(dir) / ni.name).string();
         const std::string err = writePng(path, ni.image);
@@ -206,33 +259,33 @@ struct StudyArgs {
 
 CLI::App* addStudyCommand(CLI::App& app, StudyArgs& a) {
     CLI::App* study = app.add_subcommand("study", "Run the coursework's object-count study (SPEC §7)");
-    study->add_option("--frames", a.frames, "Measured frames per scene")->check(CLI::Range(1, 1000));
-    study->add_option("--threads", a.threads, "Render threads (0 = all)")->check(CLI::NonNegativeNumber);
-    study->add_option("--counts", a.counts, "Object counts (default 50 100 200 500)")->check(CLI::Range(1, 100000));
+    study->add_option("--frames", a.frames, "Measured frames per scene")->check(intIn(1, 1000));
+    study->add_option("--threads", a.threads, "Render threads (0 = all)")->check(intIn(0, kMaxThreads));
+    study->add_option("--counts", a.counts, "Object counts (default 50 100 200 500)")->check(intIn(1, 100000));
     study->add_option("--csv", a.csvPath, "Also write the table as CSV");
     study->add_flag("--gl", a.gl, "Draw with OpenGL 3.3 core (llvmpipe; --threads sets LP_NUM_THREADS)");
     study->add_option("--out", a.coursework.outDir,
                       "Run the full experiment (N = 50..500 step 50, engine and GL interleaved) and write CSV and charts here");
     study->add_flag("--no-gl", a.noGl, "With --out: the engine alone (no display needed)");
     study->add_flag("--no-charts", a.noCharts, "With --out: CSV and data only (no gnuplot)");
-    study->add_option("--width", a.width, "With --out: frame width (default 1280)")->check(CLI::Range(1, 16384));
-    study->add_option("--height", a.height, "With --out: frame height (default 720)")->check(CLI::Range(1, 16384));
+    study->add_option("--width", a.width, "With --out: frame width (default 1280)")->check(intIn(1, kMaxFrameSide));
+    study->add_option("--height", a.height, "With --out: frame height (default 720)")->check(intIn(1, kMaxFrameSide));
 
     CLI::App* acc = study->add_subcommand("accuracy", "Speed against accuracy: every method on the accuracy scenes, "
                                                       "against the reference ray caster; CSV and Pareto charts");
     acc->add_option("--out", a.accuracy.outDir, "Folder for accuracy.csv and the charts (default docs/study)");
     acc->add_option("--scene", a.accuracy.scenes, "Only these scene files (default: assets/scenes/study/accuracy/ and the 500 spheres)");
-    acc->add_option("--frames", a.accuracy.frames, "Measured frames per combination")->check(CLI::Range(1, 1000));
-    acc->add_option("--threads", a.accuracy.threads, "Render threads (default 2; 0 = all)")->check(CLI::NonNegativeNumber);
-    acc->add_option("--width", a.accuracy.width, "Override render.width")->check(CLI::Range(1, 16384));
-    acc->add_option("--height", a.accuracy.height, "Override render.height")->check(CLI::Range(1, 16384));
+    acc->add_option("--frames", a.accuracy.frames, "Measured frames per combination")->check(intIn(1, 1000));
+    acc->add_option("--threads", a.accuracy.threads, "Render threads (default 2; 0 = all)")->check(intIn(0, kMaxThreads));
+    acc->add_option("--width", a.accuracy.width, "Override render.width")->check(intIn(1, kMaxFrameSide));
+    acc->add_option("--height", a.accuracy.height, "Override render.height")->check(intIn(1, kMaxFrameSide));
     acc->add_flag("--quick", a.accuracy.quick, "A reduced grid (checks the pipeline; its timings mean nothing)");
     CLI::App* gal = study->add_subcommand("gallery", "Where methods fail: each case's image, difference against the "
                                                      "reference and number (docs/study.md)");
     gal->add_option("--out", a.galleryOut, "Folder for the images and gallery.csv (default docs/study/gallery)");
     gal->add_option("--case", a.galleryCases, "Only these cases");
-    gal->add_option("--width", a.galleryWidth, "Frame width (default 640)")->check(CLI::Range(1, 16384));
-    gal->add_option("--height", a.galleryHeight, "Frame height (default 360)")->check(CLI::Range(1, 16384));
+    gal->add_option("--width", a.galleryWidth, "Frame width (default 640)")->check(intIn(1, kMaxFrameSide));
+    gal->add_option("--height", a.galleryHeight, "Frame height (default 360)")->check(intIn(1, kMaxFrameSide));
     acc->add_flag("--no-charts", a.accuracyNoCharts, "Write the CSV and data only (no gnuplot)");
     a.study = study;
     a.accuracyCmd = acc;

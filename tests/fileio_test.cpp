@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -76,6 +77,27 @@ TEST_CASE("writeFileAtomic replaces a regular file whole and keeps its mode", "[
     REQUIRE(strays(dir, {"out.bin"}).empty());
     REQUIRE(write(path, "") == "");  // an empty file is a valid file
     REQUIRE(slurp(path).empty());
+}
+
+TEST_CASE("writeFileAtomic refuses a write-protected file, as cp does, even as root", "[fileio][hostile]") {
+    // Issue 21, F5: the rename replaced a mode-0400 file silently (it needs only the folder).
+    const std::string dir = scratch("protected");
+    const std::string path = dir + "/ro.png";
+    spit(path, "precious");
+    const std::string link = dir + "/link.png";
+    fs::create_symlink("ro.png", link);
+    for (mode_t mode : {0400, 0444, 0500}) {
+        REQUIRE(::chmod(path.c_str(), mode) == 0);
+        char expected[64];
+        std::snprintf(expected, sizeof expected, ": is write-protected (mode %04o)", unsigned(mode));
+        CHECK(write(path, "new frame") == "cannot write " + path + expected);
+        CHECK(write(link, "new frame") == "cannot write " + link + expected);
+        CHECK(slurp(path) == "precious");
+    }
+    REQUIRE(::chmod(path.c_str(), 0600) == 0);
+    CHECK(write(path, "new frame") == "");
+    CHECK(slurp(path) == "new frame");
+    CHECK(strays(dir, {"ro.png", "link.png"}).empty());
 }
 
 TEST_CASE("writeFileAtomic never follows a planted link and keeps the user's own", "[fileio][hostile]") {

@@ -4,7 +4,11 @@
 #include "stats.h"
 #include "study_scene.h"
 
+#include <texview/fileio.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 
 namespace texview::app {
@@ -23,7 +27,8 @@ int runStudy(int frames, int threads, const std::string& csvPath, const std::vec
         std::printf("renderer: %s, LP_NUM_THREADS %s\n", glBench->renderer().c_str(), llvmpipeThreadsJson().c_str());
     }
     std::FILE* csv = nullptr;
-    if (!csvPath.empty() && !(csv = std::fopen(csvPath.c_str(), "w"))) return benchFail(csvPath + ": cannot write");
+    if (!csvPath.empty() && !(csv = std::fopen(csvPath.c_str(), "w")))
+        return benchFail("cannot write " + oneLine(csvPath) + ": " + std::strerror(errno));
     if (csv) std::fprintf(csv, "shape,count,textured,median_ms,geometry_ms,raster_ms,shade_ms,triangles_in,triangles_drawn,pixels_shaded,threads\n");
     std::printf("%-9s %6s %9s %10s %9s %9s %9s %12s %10s\n", "shape", "count", "textured", "median_ms", "geom_ms",
                 "raster_ms", "shade_ms", "tris_drawn", "pixels");

@@ -111,6 +111,14 @@ std::string writeFileAtomic(const std::string& path, const void* data, std::size
         }
     }
 
+    // A write-protected file is refused, as cp refuses it: the rename would replace it anyway
+    // (the folder is what a rename needs), and root passes access(), so the mode bits are read.
+    if (exists && ((st.st_mode & 0222) == 0 || ::access(target.c_str(), W_OK) != 0)) {
+        char mode[8];
+        std::snprintf(mode, sizeof mode, "%04o", unsigned(st.st_mode & 07777));
+        return "cannot write " + oneLine(path) + ": is write-protected (mode " + mode + ")";
+    }
+
     const std::filesystem::path p(target);
     const std::string dir = p.parent_path().string();
     std::string tmpl = (dir.empty() ? std::string() : dir + "/") + "." + p.filename().string() + ".XXXXXX";

@@ -120,6 +120,38 @@ done
 echo "     render -o: $kills of 15 runs killed while running; $landed left the new PNG, the rest the old one, none a partial"
 
 # 8. the third round (issue 21): F1-F16 of docs/reliability.md
+# F1: a render that fails writes nothing; the old file stays byte for byte.
+"$bin" render "$shapes" -o keep.png "${small[@]}" >/dev/null
+cp keep.png keep_ref.png
+printf '{"camera":{"position":[1.2,-7.2,3.2],"target":[0,0.4,-0.1]},"objects":[{"shape":"cube","texture":{"image":"missing.png"}}]}' >missing_tex.json
+head -c 200 "$src/assets/textures/checker.png" >trunc.png
+python3 - <<'PY'
+import struct, zlib
+def chunk(t, d): return struct.pack('>I', len(d)) + t + d + struct.pack('>I', zlib.crc32(t + d) & 0xffffffff)
+open('huge.png', 'wb').write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', struct.pack('>IIBBBBB', 100000, 100000, 8, 6, 0, 0, 0))
+                             + chunk(b'IDAT', zlib.compress(b'')) + chunk(b'IEND', b''))
+PY
+for t in trunc huge; do printf '{"objects":[{"shape":"cube","texture":{"image":"%s.png"}}]}' $t >$t.json; done
+f1_case() {  # f1_case NAME PATTERN ARGS...: refused, nothing claimed, keep.png untouched
+  local name=$1; shift
+  expect_error "F1 $name: exit 2" "$@"
+  check "F1 $name: no 'wrote' line" test ! -s stdout.txt
+  check "F1 $name: the old file stays byte for byte" cmp -s keep.png keep_ref.png
+}
+f1_case "a missing texture" 'missing_tex.json: objects\[0\]\.texture\.image: texture missing.png' render missing_tex.json -o keep.png "${small[@]}"
+f1_case "a missing texture, --reference" 'missing_tex.json: objects\[0\]\.texture\.image: texture missing.png' \
+  render missing_tex.json -o keep.png "${small[@]}" --reference
+f1_case "a truncated texture" 'trunc.json: .*trunc.png: corrupt or truncated' render trunc.json -o keep.png "${small[@]}"
+f1_case "a folder as the texture" 'tex_dir.png: is a folder' render tex_dir.json -o keep.png "${small[@]}"
+f1_case "a 100000x100000 size claim" 'huge.png: 100000x100000 is over the 16384-pixel limit' render huge.json -o keep.png "${small[@]}"
+f1_case "a 100000x100000 size claim, --reference" 'huge.png: 100000x100000' render huge.json -o keep.png "${small[@]}" --reference
+rm -f nothing.png
+expect_error "F1 a failed render to a new name" 'texture missing.png' render missing_tex.json -o nothing.png "${small[@]}"
+check "F1 and no file appears" test ! -e nothing.png
+
+# F2: the viewer's --frames 0 is refused before any window opens (0 used to mean "no limit").
+expect_error "F2 viewer --frames 0" '^texview: --frames: must be an integer in \[1,2147483647\], got 0' "$shapes" --frames 0
+
 # F3: an up vector whose float length under- or overflows draws as its direction does.
 "$bin" render "$shapes" -o up_empty.png "${small[@]}" --set 'objects=[]' >/dev/null
 for up in '[1e-30,0,1e-30]' '[1e20,0,1e20]' '[3e38,3e38,3e38]'; do
@@ -133,6 +165,61 @@ done
 "$bin" render "$shapes" -o up_tiny.png "${small[@]}" --set 'camera.up=[1e-30,0,1e-30]' >/dev/null
 "$bin" render "$shapes" -o up_unit.png "${small[@]}" --set 'camera.up=[1,0,1]' >/dev/null
 check "F3 [1e-30,0,1e-30] draws exactly as [1,0,1]" cmp -s up_tiny.png up_unit.png
+
+# F5: a write-protected target is refused, as cp refuses it (mode bits checked, so also as root).
+echo precious >ro.png
+chmod 0400 ro.png
+expect_error "F5 -o a mode-0400 file" '^texview: cannot write ro.png: is write-protected \(mode 0400\)' render "$shapes" -o ro.png "${small[@]}"
+check "F5 and it is unchanged" test "$(cat ro.png)" = precious
+# As a user that is not root, where the bits alone decide (setpriv: no account needed).
+if [ "$(id -u)" -eq 0 ] && command -v setpriv >/dev/null && setpriv --reuid=65534 --regid=65534 --clear-groups true 2>/dev/null; then
+  mkdir -m 0777 nonroot
+  echo precious >nonroot/ro.png
+  chown 65534:65534 nonroot/ro.png
+  chmod 0400 nonroot/ro.png
+  as_nobody() { setpriv --reuid=65534 --regid=65534 --clear-groups "$@"; }
+  as_nobody "$bin" render "$shapes" -o nonroot/ro.png "${small[@]}" >stdout.txt 2>stderr.txt
+  check "F5 as uid 65534: -o its own mode-0400 file exits 2" test $? -eq 2
+  check "F5 as uid 65534: the message says write-protected" grep -q 'nonroot/ro.png: is write-protected (mode 0400)' stderr.txt
+  check "F5 as uid 65534: the file is unchanged" test "$(cat nonroot/ro.png)" = precious
+  # F15: gen-textures into a folder it may not create gives the real cause.
+  mkdir -m 0755 locked
+  as_nobody "$bin" gen-textures locked/lib >stdout.txt 2>stderr.txt
+  rc=$?
+  check "F15 gen-textures under a folder it cannot write: exit 2, Permission denied, one line" \
+    bash -c "test $rc -eq 2 && test \$(wc -l <stderr.txt) -eq 1 && grep -q 'cannot create folder locked/lib: Permission denied' stderr.txt"
+else
+  echo "skip F5/F15 as a non-root user: not running as root with setpriv, so no other uid can be taken"
+fi
+
+# F6: an output that is one of the inputs is refused (compared by device and inode).
+cp "$shapes" own.json
+cp own.json own_ref.json
+expect_error "F6 -o the scene itself" '^texview: cannot write own.json: it is the scene file' render own.json -o own.json "${small[@]}"
+check "F6 and the scene is unchanged" cmp -s own.json own_ref.json
+ln -s own.json own_link.png
+expect_error "F6 -o a link to the scene" 'cannot write own_link.png: it is the scene file' render own.json -o own_link.png "${small[@]}"
+ln own.json own_hard.png
+expect_error "F6 -o a hard link to the scene" 'cannot write own_hard.png: it is the scene file' render own.json -o own_hard.png "${small[@]}"
+check "F6 and the scene is still unchanged" cmp -s own.json own_ref.json
+cp "$src/assets/textures/checker.png" own_tex.png
+cp own_tex.png own_tex_ref.png
+printf '{"render": {"width": 8, "height": 8}, "objects": [{"shape": "cube", "texture": {"image": "own_tex.png"}}]}' >own_tex.json
+expect_error "F6 -o the scene's texture" 'cannot write own_tex.png: it is objects\[0\]\.texture\.image' render own_tex.json -o own_tex.png
+expect_error "F6 -o the texture, --reference" 'it is objects\[0\]\.texture\.image' render own_tex.json -o own_tex.png --reference
+check "F6 and the texture is unchanged" cmp -s own_tex.png own_tex_ref.png
+printf '{"keyframes": [{"time": 0, "position": [0,-10,2], "target": [0,0,0]}]}' >own_path.json
+cp own_path.json own_path_ref.json
+expect_error "F6 viewer --screenshot the --play path" 'cannot write own_path.json: it is the --play camera path' \
+  "$shapes" --play own_path.json --screenshot own_path.json --frames 1
+expect_error "F6 viewer --stats the scene" 'cannot write own.json: it is the scene file' own.json --stats own.json --frames 1
+check "F6 and the path is unchanged" cmp -s own_path.json own_path_ref.json
+
+# F8: the same path for two outputs is refused.
+expect_error "F8 --stats and --screenshot the same file" '^texview: --stats and --screenshot name the same file \(same.out\)' \
+  "$shapes" --stats same.out --screenshot same.out --frames 1
+expect_error "F8 the same file by two spellings" '\-\-stats and --screenshot name the same file' \
+  "$shapes" --stats ./same.out --screenshot same.out --frames 1
 
 # F9, F10: a scene that is not an object is refused as such, with or without --set.
 echo null >null.json
@@ -152,6 +239,13 @@ expect_error "F11 span 4294967297 in a file" 'span.json: render\.span: must be a
 printf '{"objects": [{"shape": "cube", "segments": 1e12}]}' >seg.json
 expect_error "F11 segments 1e12" 'objects\[0\]\.segments: must be in \[1,1024\] for a cube, got 1e\+12$' render seg.json -o x.png
 
+# F12: command-line numbers: a short range message, "not a number" for words.
+expect_error "F12 bench --threads -1" '^texview: --threads: must be an integer in \[0,64\], got -1 \(run texview --help\)$' bench "$shapes" --threads -1
+expect_error "F12 bench --frames abc" '^texview: --frames: not a number: abc \(run texview --help\)$' bench "$shapes" --frames abc
+expect_error "F12 bench --threads abc" '^texview: --threads: not a number: abc' bench "$shapes" --threads abc
+expect_error "F12 render --width 1.5" '^texview: --width: must be an integer in \[1,16384\], got 1.5' render "$shapes" -o x.png --width 1.5
+expect_error "F12 study --threads -3" '^texview: --threads: must be an integer in \[0,64\], got -3' study --threads -3
+
 # F13: an index into a missing array says so.
 echo '{}' >empty.json
 expect_error "F13 objects[0] of an empty scene" "^texview: --set objects\[0\]\.shape=cube: objects\[0\]: index past the end \(objects has 0\)$" \
@@ -167,9 +261,18 @@ expect_error "F14 --set [0,-20," '^texview: --set camera\.position=\[0,-20,: val
 check "F14 a bare word is still a string" test $? -eq 0
 
 # F16: the rest, each refused or reported.
+expect_error "F16a bench --threads 100000" '^texview: --threads: must be an integer in \[0,64\], got 100000' bench "$shapes" --threads 100000
 expect_error "F16a render.threads 100000" 'render\.threads: must be an integer in \[0,64\], got 100000$' render "$shapes" -o x.png --set render.threads=100000
+expect_error "F16b bench --gl --threads 100000" '^texview: --threads: must be an integer in \[0,64\]' bench "$shapes" --gl --threads 100000
 printf '{"objects": [{"shape": "cube", "texture": {"image": "checker.png\\u0000evil"}}]}' >nul_name.json
 expect_error "F16c an image name with a NUL" 'objects\[0\]\.texture\.image: must not contain a NUL character, got "checker.png\\x00evil"$' render nul_name.json -o x.png
+mkdir -p gen_empty && (cd gen_empty && timeout 60 "$bin" gen-textures '' >../stdout.txt 2>../stderr.txt; echo $? >../rc.txt)
+check "F16d gen-textures '': exit 2 with one line" bash -c 'test "$(cat rc.txt)" -eq 2 && grep -q "gen-textures: the folder name is empty" stderr.txt'
+check "F16d and nothing is written into the current folder" test -z "$(ls -A gen_empty)"
+expect_error "F16e -o pic.jpg" '^texview: cannot write pic.jpg: render writes PNG only \(name it \.png\)$' render "$shapes" -o pic.jpg "${small[@]}"
+check "F16e and no pic.jpg" test ! -e pic.jpg
+expect_error "F16e --screenshot shot.jpg" 'cannot write shot.jpg: the viewer writes PNG only' "$shapes" --screenshot shot.jpg --frames 1
+expect_error "F16f study --csv nodir/x.csv" '^texview: cannot write nodir/x.csv: No such file or directory$' study --csv nodir/x.csv --frames 1 --counts 1
 
 if [ $fails -ne 0 ]; then echo "$fails hostile command-line check(s) failed"; exit 1; fi
 echo "all hostile command-line checks passed"
