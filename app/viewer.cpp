@@ -8,6 +8,7 @@
 #include "viewer_state.h"
 
 #include <texview/camera.h>
+#include <texview/fileio.h>
 #include <texview/image.h>
 #include <texview/mesh.h>
 
@@ -183,7 +184,11 @@ double renderFrame(Viewer& v, int fbWidth, int fbHeight) {
     if (v.selected >= 0 && v.selected < int(v.scene.objects.size()))
         v.selectedSegmentsUsed = v.renderer.tessellationUsed(std::size_t(v.selected));
     if (const std::string line = v.compare.compose(v.scene, view, v.fb); !line.empty()) v.info(line);
-    for (const std::string& m : v.renderer.takeMessages()) v.error(m);
+    // Named with the scene file, as `render` names it (issue 21, F7).
+    for (const std::string& m : v.renderer.takeMessages()) {
+        v.error((v.scenePath.empty() ? std::string("the built-in scene") : oneLine(v.scenePath)) + ": " + m);
+        v.inputErrorSeen = true;
+    }
     return ms;
 }
 
@@ -329,7 +334,10 @@ int runViewer(const ViewerOptions& options) {
 
     const Image windowShot = runLoop(v);
 
-    const int status = writeExitScreenshot(v, windowShot);
+    // A run of --frames is a script, so bad input fails it as it fails `render`: exit 2 and no
+    // screenshot (an old file there stays). A person at the window saw the message instead.
+    const bool failed = v.options.frames > 0 && v.inputErrorSeen;
+    const int status = failed ? 2 : writeExitScreenshot(v, windowShot);
     shutDown(v);
     return status;
 }

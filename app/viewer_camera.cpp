@@ -1,5 +1,7 @@
 #include "viewer_camera.h"
 
+#include <texview/camera.h>
+
 #include <glm/gtc/constants.hpp>
 #include <glm/gtx/rotate_vector.hpp>
 
@@ -62,14 +64,18 @@ void CameraController::reset(const Camera& camera, float sceneRadius) {
 
 float CameraController::speed() const { return baseSpeed_ * speedScale_; }
 
+// Through scaledUp: a scene's up of 1e-30 or 1e20 per axis is valid, but normalize() in float
+// underflows or overflows on it.
+glm::vec3 CameraController::unitUp() const { return glm::normalize(scaledUp(camera_.up)); }
+
 glm::vec3 CameraController::forward() const { return glm::normalize(camera_.target - camera_.position); }
 
 glm::vec3 CameraController::right() const {
-    return glm::normalize(glm::cross(forward(), glm::normalize(camera_.up)));
+    return glm::normalize(glm::cross(forward(), unitUp()));
 }
 
 void CameraController::yawPitch(float yawDeg, float pitchDeg) {
-    glm::vec3 up = glm::normalize(camera_.up);
+    glm::vec3 up = unitUp();
     glm::vec3 f = forward();
     float dist = glm::length(camera_.target - camera_.position);
     // Positive yaw turns left (counter-clockwise about up); positive pitch looks up.
@@ -82,7 +88,7 @@ void CameraController::yawPitch(float yawDeg, float pitchDeg) {
 }
 
 void CameraController::orbit(glm::vec3 pivot, float yawDeg, float pitchDeg) {
-    glm::vec3 up = glm::normalize(camera_.up);
+    glm::vec3 up = unitUp();
     glm::vec3 offset = camera_.position - pivot;
     float dist = glm::length(offset);
     if (dist < 1e-6f) return;
@@ -111,7 +117,7 @@ void CameraController::update(const CameraInput& in, CameraMode mode, glm::vec3 
     glm::vec3 move = in.move;
     if (glm::length(move) > 1) move = glm::normalize(move);
     if (move != glm::vec3(0)) {
-        glm::vec3 d = right() * move.x + forward() * move.y + glm::normalize(camera_.up) * move.z;
+        glm::vec3 d = right() * move.x + forward() * move.y + unitUp() * move.z;
         d *= speed() * factor * in.dtS;
         camera_.position += d;
         camera_.target += d;

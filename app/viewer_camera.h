@@ -47,6 +47,7 @@ public:
     float baseSpeed() const { return baseSpeed_; }
     float& speedScale() { return speedScale_; }
     glm::vec3 forward() const;
+    glm::vec3 unitUp() const;
     glm::vec3 right() const;
 
     static constexpr float kLookDegPerPx = 0.15f;

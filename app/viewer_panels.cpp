@@ -377,7 +377,7 @@ void Viewer::viewCamera(float radius) {
     changed |= ImGui::DragFloat3("target", &c.target.x, radius * 0.002f, 0, 0, "%.2f");
     changed |= ImGui::SliderFloat("fov y", &c.fovYDeg, 5, 150, "%.1f deg");
     if (changed && glm::length(c.target - c.position) > 1e-4f &&
-        glm::length(glm::cross(glm::normalize(c.target - c.position), glm::normalize(c.up))) > 1e-3f)
+        glm::length(glm::cross(glm::normalize(c.target - c.position), glm::normalize(scaledUp(c.up)))) > 1e-3f)
         camera.setCamera(c);
     if (ImGui::Button("Frame (F)")) frameSelection();
     ImGui::SameLine();

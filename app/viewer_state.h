@@ -58,6 +58,7 @@ struct Viewer {
     Scene scene;
     std::string scenePath;  // "" = untitled (the built-in scene)
     bool dirty = false;
+    bool inputErrorSeen = false;  // the renderer reported bad input (a texture that did not load)
     int selected = -1;      // index into scene.objects, -1 = none
 
     // The engine's output.

@@ -81,5 +81,25 @@ expect_error "bad camera path exits 2 naming the field" 'bad_path.json: keyframe
 expect_error "unwritable stats file exits 2" 'no_such_dir/s.csv' "$src/assets/scenes/shapes.json" \
   --stats no_such_dir/s.csv --frames 1
 
+# Issue 21, F7: a texture that fails to load is named with the scene file; under --frames the
+# run is a script and fails as `render` fails: exit 2, the message, and no screenshot.
+printf '{"camera": {"position": [1.2,-7.2,3.2], "target": [0,0.4,-0.1]}, "objects": [{"shape": "cube", "texture": {"image": "missing.png"}}]}' >missing_tex.json
+echo precious >kept.png
+timeout 120 "$bin" missing_tex.json --width 64 --height 36 --frames 2 --hide-ui --screenshot kept.png >/dev/null 2>stderr.txt
+check "F7 a missing texture under --frames exits 2" test $? -eq 2
+check "F7 the message names the scene file and the field" \
+  grep -q '^texview: missing_tex.json: objects\[0\]\.texture\.image: texture missing.png: not found' stderr.txt
+check "F7 and the screenshot is not written over the old file" test "$(cat kept.png)" = precious
+# Issue 21, F3: an up whose float length under- or overflows draws the scene, not an empty frame.
+printf '{"render": {"width": 64, "height": 36}, "objects": []}' >up_empty.json
+timeout 120 "$bin" up_empty.json --frames 2 --hide-ui --screenshot up_empty.png >/dev/null 2>&1
+for up in '[1e-30,0,1e-30]' '[3e38,3e38,3e38]'; do
+  printf '{"camera": {"up": %s}, "render": {"width": 64, "height": 36}, "objects": [{"shape": "cube", "scale": [8,8,8]}]}' "$up" >up.json
+  rm -f up.png
+  timeout 120 "$bin" up.json --frames 2 --hide-ui --screenshot up.png >/dev/null 2>&1
+  rc=$? n=$(differing up.png up_empty.png)
+  check "F3 camera.up $up in the viewer: exit 0 and a frame that is not empty ($n pixels drawn)" test $rc -eq 0 -a "$n" -gt 100 -a "$n" -lt 999999999
+done
+
 if [ $fails -ne 0 ]; then echo "$fails viewer screenshot check(s) failed"; exit 1; fi
 echo "all viewer screenshot checks passed"
