@@ -12,6 +12,8 @@ namespace texview {
 //   point leaves either the old file or the new one under `path`, never a mix; at worst a stray
 //   ".NAME.XXXXXX.tmp" beside it. Two writers to the same path each land whole; the last wins.
 //   The file keeps its permissions (a new one gets 0666 minus the umask).
+//   A write-protected file (no write bit, or access(W_OK) fails) is refused as cp refuses it,
+//   though the rename would replace it: "is write-protected (mode 0400)".
 // - A symbolic link to a regular file is kept: its target is replaced as above.
 // - "-" writes to standard output; a character device or a FIFO (/dev/null, /dev/full, a pipe) is
 //   written straight, every write and the close checked (so /dev/full fails with ENOSPC).
