@@ -114,5 +114,10 @@ check "bench --gl: no timings for a placeholder frame" test ! -s "$out/missing.o
 "$bin" bench "$shapes" -o "$out/x.png" --frames 1 >/dev/null 2>&1
 check "bench -o without --gl is refused" test $? -eq 2
 
+# Issue 21, F3: an up of 1e-30 per axis drew an empty GL frame (lookAt's float length underflowed).
+"$bin" bench "$shapes" --gl --frames 1 --width 64 --height 36 --set 'camera.up=[1e-30,0,1e-30]' -o "$out/up_tiny.png" >/dev/null 2>&1
+"$bin" bench "$shapes" --gl --frames 1 --width 64 --height 36 --set 'camera.up=[1,0,1]' -o "$out/up_unit.png" >/dev/null 2>&1
+check "bench --gl: camera.up [1e-30,0,1e-30] draws as [1,0,1] does" cmp -s "$out/up_tiny.png" "$out/up_unit.png"
+
 if [ "$fails" -ne 0 ]; then echo "$fails check(s) failed; images and diffs in $out"; exit 1; fi
 echo "all GL bench checks passed"
