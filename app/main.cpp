@@ -173,6 +173,7 @@ int runRender(const RenderArgs& a) {
     Result<Scene> scene = loadScene(a.scene, sizeOverrides(a.sets, a.width, a.height));
     if (!scene) return fail(scene.error());
     if (std::string err = app::outputIsInput(a.out, app::sceneInputs(*scene, a.scene)); !err.empty()) return fail(err);
+    // From here on one frame, so a PNG (another output kind branches off above this line).
     if (std::string err = app::pngOnly(a.out, "render"); !err.empty()) return fail(err);
     if (a.reference) return runReference(*scene, a.scene, a.out);
     return runFrame(*scene, a.scene, a.out);
