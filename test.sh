@@ -45,7 +45,7 @@ fi
 if [ "${TEXVIEW_SKIP_FUZZ:-0}" != 1 ]; then
   if command -v clang++-14 >/dev/null || command -v clang++ >/dev/null; then
     echo "== fuzz smoke runs (libFuzzer, ASan + UBSan, 30 s per target)"
-    fuzz/run.sh 30
+    tests/fuzz/run.sh 30
     stage_done "fuzz (build + 3 x 30 s)"
   else
     echo "== fuzz smoke runs skipped: no clang++ (tools/setup.sh installs it)"

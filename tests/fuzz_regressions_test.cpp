@@ -1,4 +1,4 @@
-// Inputs the fuzzers found (fuzz/regressions/, docs/fuzzing.md), replayed as ordinary tests: each
+// Inputs the fuzzers found (tests/fuzz/regressions/, docs/fuzzing.md), replayed as ordinary tests: each
 // must be refused with a message that names the file and the reason.
 #include <texview/image.h>
 
@@ -9,7 +9,7 @@
 namespace {
 
 std::string regression(const char* target, const char* name) {
-    return std::string(TEXVIEW_SOURCE_DIR) + "/fuzz/regressions/" + target + "/" + name;
+    return std::string(TEXVIEW_SOURCE_DIR) + "/tests/fuzz/regressions/" + target + "/" + name;
 }
 
 }  // namespace
@@ -25,7 +25,7 @@ TEST_CASE("a JPEG Huffman table of more than 256 codes is refused before stb_ima
 
 TEST_CASE("a valid progressive and a baseline JPEG still load past the Huffman table check", "[image][fuzz]") {
     for (const char* name : {"baseline.jpg", "progressive.jpg"}) {
-        const std::string path = std::string(TEXVIEW_SOURCE_DIR) + "/fuzz/corpus/image/" + name;
+        const std::string path = std::string(TEXVIEW_SOURCE_DIR) + "/tests/fuzz/corpus/image/" + name;
         const texview::Result<texview::Image> image = texview::loadImage(path);
         REQUIRE(image);
         REQUIRE(image->width == 16);

@@ -450,7 +450,7 @@ TEST_CASE("bad image files give an error naming the file and the reason", "[text
 
     // Formats stb_image reads but a scene may not use are named and refused before decoding:
     // a valid GIF, and a 22-byte one whose header claims an 8448x1028 canvas.
-    const std::string gif = sourcePath("fuzz/corpus/image/small.gif");
+    const std::string gif = sourcePath("tests/fuzz/corpus/image/small.gif");
     r = loadImage(gif);
     REQUIRE_FALSE(r.ok());
     CHECK(r.error() == gif + ": GIF images are not supported (use PNG, JPEG, BMP or TGA)");

@@ -92,7 +92,7 @@ bool rawDataTruncated(const std::vector<unsigned char>& b, int w, int h) {
 
 // stb_image also reads GIF, PSD, HDR, PIC and PNM. They are not formats a scene may use (SPEC §4:
 // PNG, JPEG, BMP and TGA), and its GIF reader allocates and clears the whole canvas a header
-// claims before it looks for the data (80 MB for a 22-byte file, found by fuzz/image_fuzz.cpp).
+// claims before it looks for the data (80 MB for a 22-byte file, found by tests/fuzz/image_fuzz.cpp).
 // Name them by signature and refuse them before stb_image sees them.
 const char* unsupportedFormat(const std::vector<unsigned char>& b) {
     static const struct { const char* magic; const char* name; } kUnsupported[] = {
@@ -104,7 +104,7 @@ const char* unsupportedFormat(const std::vector<unsigned char>& b) {
 }
 
 // Two flaws of stb_image 2.27 (Debian's libstb) in JPEG Huffman coding, both memory-safety bugs
-// found by fuzz/image_fuzz.cpp and both fixed upstream from 2.28:
+// found by tests/fuzz/image_fuzz.cpp and both fixed upstream from 2.28:
 // - it trusts the symbol counts of a table: tables of more than 256 symbols write past its
 //   arrays, in stbi_info as in the decoder;
 // - a scan may name a Huffman table no DHT segment has defined; stb_image then decodes with the

@@ -21,12 +21,12 @@ foreach(name ${TEXVIEW_FUZZ_TARGETS})
     # are off in this file only, each for a harmless report in Debian's stb_image 2.27 that no
     # check of ours in front of it can prevent (docs/fuzzing.md, findings 4 and 9):
     # - nonnull-attribute: memcpy of length 0 from a null buffer for an empty first IDAT chunk
-    #   (a legal PNG; fuzz/regressions/image/png_empty_idat.png);
+    #   (a legal PNG; tests/fuzz/regressions/image/png_empty_idat.png);
     # - shift (shift-exponent; GCC 12 ignores -fno-sanitize=shift-exponent, so the whole
     #   shift group): corrupt progressive AC data (an end-of-band run longer than the bits
     #   left) drives the bit reader's count below zero and it shifts a byte by 32 or more
     #   (upstream issue 1293, fixed in 2.28). The byte only feeds the pixels of the corrupt
-    #   file; no memory access depends on it (fuzz/regressions/image/jpeg_prog_ac_eob_run_past_data.jpg).
+    #   file; no memory access depends on it (tests/fuzz/regressions/image/jpeg_prog_ac_eob_run_past_data.jpg).
     set_source_files_properties(stb_image_instrumented.cpp PROPERTIES COMPILE_OPTIONS
       "-w;-fno-sanitize=nonnull-attribute;-fno-sanitize=shift")
   endif()

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Build the libFuzzer targets with clang (ASan + UBSan) and run each one in turn, one process.
-#   fuzz/run.sh [SECONDS] [TARGET...]      SECONDS per target (default 600); targets: scene,
+#   tests/fuzz/run.sh [SECONDS] [TARGET...]      SECONDS per target (default 600); targets: scene,
 #                                          camera_path, image (default all three)
-# test.sh runs `fuzz/run.sh 30`. New corpus units collect in build-fuzz/corpus/TARGET (the seeds
-# in fuzz/corpus/TARGET are read, never written); a crash leaves its input in
+# test.sh runs `tests/fuzz/run.sh 30`. New corpus units collect in build-fuzz/corpus/TARGET (the seeds
+# in tests/fuzz/corpus/TARGET are read, never written); a crash leaves its input in
 # build-fuzz/findings/TARGET/ and makes this script fail. FUZZ_ARGS adds libFuzzer flags.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 seconds=${1:-600}
 shift || true
 targets=("$@")
@@ -22,7 +22,7 @@ cmake --build build-fuzz -j"$(nproc)" >/dev/null
 (cd build-fuzz && ctest --output-on-failure -L fuzz >/dev/null) || { echo "fuzz: a seed or regression input fails"; exit 1; }
 
 for t in "${targets[@]}"; do
-  dict=(); [ "$t" = image ] || dict=(-dict=fuzz/json.dict)
+  dict=(); [ "$t" = image ] || dict=(-dict=tests/fuzz/json.dict)
   mkdir -p "build-fuzz/corpus/$t" "build-fuzz/findings/$t"
   log="build-fuzz/fuzz-$t.log"
   echo "== fuzz $t for ${seconds}s (log: $log)"
@@ -30,9 +30,9 @@ for t in "${targets[@]}"; do
   # -timeout: an input that takes longer is a hang and a finding. ${FUZZ_ARGS} is split on purpose.
   # shellcheck disable=SC2086
   UBSAN_OPTIONS=print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
-    "build-fuzz/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=25 -rss_limit_mb=2560 -print_final_stats=1 \
+    "build-fuzz/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=25 -rss_limit_mb=2560 -print_final_stats=1 \
       "${dict[@]}" -artifact_prefix="build-fuzz/findings/$t/" ${FUZZ_ARGS:-} \
-      "build-fuzz/corpus/$t" "fuzz/corpus/$t" >"$log" 2>&1 || status=$?
+      "build-fuzz/corpus/$t" "tests/fuzz/corpus/$t" >"$log" 2>&1 || status=$?
   grep -E "^#[0-9]+ +DONE|stat::number_of_executed_units|stat::peak_rss_mb" "$log" | sed 's/^/   /' || true
   if [ "$status" -ne 0 ]; then
     grep -E "ERROR|runtime error|texview fuzz:|Test unit written" "$log" | head -5
