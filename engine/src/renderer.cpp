@@ -36,6 +36,48 @@ constexpr int kBatchesForAnyFrame = 31;
 static_assert(kMaxSceneTriangles * (kMaxClipVertices - 2) <= std::size_t(1) << 27);
 }  // namespace
 
+// How a frame's geometry is cut into batches: what the tile stage needs to read them back.
+struct BatchPlan {
+    int count = 1;
+    bool byRegion = false;  // batches by screen region (planRegions): a tile merges them back in order
+    int idShift = 0;        // the triangle id's split into batch and index (idShiftFor)
+};
+
+namespace {
+
+// A tile's pixels, [x0, x1) x [y0, y1).
+struct TileRect {
+    int x0, y0, x1, y1;
+};
+TileRect tileRect(const FrameConstants& fc, int tile) {
+    const int x0 = (tile % fc.tilesX) * kTileSize, y0 = (tile / fc.tilesX) * kTileSize;
+    return {x0, y0, std::min(x0 + kTileSize, fc.width), std::min(y0 + kTileSize, fc.height)};
+}
+
+// The fused tile stage and batches by screen region serve the shaded views; the depth, overdraw
+// and uv views colour by frame-wide ranges and need the whole frame's depth first.
+bool shadesPerTile(DebugView debug) { return debug == DebugView::None || debug == DebugView::Normals; }
+
+// Debug views draw on black; the depth view stretches the frame's own depth range.
+glm::vec3 backgroundOf(const RenderSettings& rs) { return rs.debug == DebugView::None ? rs.background : glm::vec3(0); }
+
+// The fused tile stage's busy time in rasterizing and in shading, summed over the workers: the
+// stage's wall time is split between the two in that proportion.
+struct TileStageTimes {
+    std::atomic<std::int64_t> rasterNs{0}, shadeNs{0};
+    void split(double wallMs, FrameStats& stats) const {
+        const double busy = double(rasterNs.load() + shadeNs.load());
+        stats.rasterMs = busy > 0 ? wallMs * double(rasterNs.load()) / busy : 0;
+        stats.shadeMs = wallMs - stats.rasterMs;
+    }
+};
+
+std::int64_t nsBetween(Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
+}
+
+}  // namespace
+
 Image toImage(const Framebuffer& fb) {
     Image img(fb.width, fb.height);
     std::memcpy(img.rgba.data(), fb.color.data(), img.rgba.size());
@@ -93,6 +135,23 @@ struct Renderer::Impl {
     }
     double geometryCost(std::size_t object) const;
     void countDrawn(std::size_t objects);
+
+    // The frame's stages, in the order render() calls them.
+    FrameConstants beginFrame(const Scene& scene, const View& view, Framebuffer& fb);
+    BatchPlan planBatches(const FrameConstants& fc, int threads, int tileCount);
+    void drawGeometry(const Scene& scene, const FrameConstants& fc, int tileCount, BatchPlan& plan, FrameStats& stats);
+    void drawBatches(const Scene& scene, const FrameConstants& fc, int threads, int tileCount, const BatchPlan& plan);
+    void prepareShading(const FrameConstants& fc, int tileCount);
+    void rasterAndShadeTiles(const FrameConstants& fc, Framebuffer& fb, int tileCount, const BatchPlan& plan,
+                             FrameStats& stats);
+    void renderDebugView(const View& view, const FrameConstants& fc, Framebuffer& fb, int tileCount,
+                         const BatchPlan& plan, FrameStats& stats);
+    // One tile's pieces of the tile stage.
+    bool tileIsEmpty(int tile) const;
+    void rasterTile(const FrameConstants& fc, Framebuffer& fb, const BatchPlan& plan, int tile);
+    void shadeOneTile(const FrameConstants& fc, Framebuffer& fb, const BatchPlan& plan, int tile,
+                      const DebugViewFrame* debugView);
+    void clearEmptyTileOnce(const FrameConstants& fc, Framebuffer& fb, int tile, std::uint32_t background);
 };
 
 // Serial part of the geometry stage: tessellation, object culling, textures, kernels.
@@ -356,16 +415,10 @@ void Renderer::Impl::countDrawn(std::size_t objects) {
         }
 }
 
-FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& fb) {
-    const auto t0 = Clock::now();
-    Impl& s = *impl_;
+// The frame's constants at the view's size, and the framebuffer's buffers sized for it (the
+// overdraw and uv views' own buffers only while one is shown).
+FrameConstants Renderer::Impl::beginFrame(const Scene& scene, const View& view, Framebuffer& fb) {
     const RenderSettings& rs = scene.render;
-    FrameStats stats;
-    // More threads than tiles or cores only adds switching; kMaxThreads bounds a runaway setting.
-    const int hardware = std::max(1, int(std::thread::hardware_concurrency()));
-    stats.threads = std::min(rs.threads > 0 ? rs.threads : hardware, kMaxThreads);
-    if (s.meshes.size() > 64) s.meshes.clear();  // "auto" tessellation changes with the view
-
     FrameConstants fc;
     fc.width = view.width;
     fc.height = view.height;
@@ -375,33 +428,52 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
     else fb.overdraw.clear();
     if (rs.debug == DebugView::Uv) fb.uv.assign(pixels, glm::vec2(0));
     else fb.uv.clear();
-    s.triangleId.resize(pixels);
+    triangleId.resize(pixels);
 
     fc.tilesX = (fc.width + kTileSize - 1) / kTileSize;
-    const int tilesY = (fc.height + kTileSize - 1) / kTileSize;
-    const int tileCount = fc.tilesX * tilesY;
     fc.clipFromWorld = clipFromWorld(view.camera, fc.width, fc.height);
     fc.light = {scene.light.position, scene.light.color * scene.light.intensity, scene.light.ambient,
                 view.camera.position};
     fc.settings = &rs;
+    return fc;
+}
 
-    s.prepareObjects(scene, view, fc, stats);
-
-    // The visible objects, cut into batches of about equal geometry cost.
-    std::vector<std::size_t>& visible = s.visible;
+// The visible objects, cut into batches of about equal geometry cost. Batches by screen region
+// (planRegions) for the frames whose tiles rasterize and shade in one pass, two a thread, or one
+// where two would be too many ids (64 threads); otherwise batches of consecutive objects.
+BatchPlan Renderer::Impl::planBatches(const FrameConstants& fc, int threads, int tileCount) {
     visible.clear();
-    for (std::size_t i = 0; i < s.preps.size(); ++i)
-        if (s.preps[i].visible) visible.push_back(i);
-    // Batches by screen region (planRegions) for the frames whose tiles rasterize and shade in
-    // one pass; two a thread, or one where two would be too many ids (64 threads).
-    const int perThread = 2 * stats.threads <= kMaxBatches ? 2 : 1;
-    bool regions = stats.threads > 1 && tileCount >= stats.threads && !visible.empty() &&
-                   (rs.debug == DebugView::None || rs.debug == DebugView::Normals);
-    int batchCount =
-        regions ? stats.threads * perThread : std::clamp(std::min(int(visible.size()), 2 * stats.threads), 1, kMaxBatches);
-    std::vector<std::size_t>& batchStart = s.batchStart;
-    if (regions) s.planRegions(fc, stats.threads, tileCount, batchCount);
-    else s.cutBatches(batchCount);  // consecutive objects
+    for (std::size_t i = 0; i < preps.size(); ++i)
+        if (preps[i].visible) visible.push_back(i);
+    const int perThread = 2 * threads <= kMaxBatches ? 2 : 1;
+    BatchPlan plan;
+    plan.byRegion = threads > 1 && tileCount >= threads && !visible.empty() && shadesPerTile(fc.settings->debug);
+    plan.count = plan.byRegion ? threads * perThread
+                               : std::clamp(std::min(int(visible.size()), 2 * threads), 1, kMaxBatches);
+    if (plan.byRegion) planRegions(fc, threads, tileCount, plan.count);
+    else cutBatches(plan.count);  // consecutive objects
+    return plan;
+}
+
+// One job a batch: its objects' vertices, culling, clipping, setup and binning.
+void Renderer::Impl::drawBatches(const Scene& scene, const FrameConstants& fc, int threads, int tileCount,
+                                 const BatchPlan& plan) {
+    batches.resize(std::size_t(plan.count));
+    pool.parallelFor(threads, plan.count, [&](int b) {
+        Batch& batch = batches[std::size_t(b)];
+        batch.reset(std::size_t(tileCount));
+        for (std::size_t k = batchStart[std::size_t(b)]; k < batchStart[std::size_t(b) + 1]; ++k) {
+            const std::size_t i = visible[k];
+            batch.drawObject(fc, scene.objects[i], preps[i], states[preps[i].state]);
+        }
+        batch.finishBins();
+    });
+}
+
+// The geometry stage: the batches drawn, drawn again in fewer where their ids would not fit,
+// and the triangles each object set up counted for the next frame's batches.
+void Renderer::Impl::drawGeometry(const Scene& scene, const FrameConstants& fc, int tileCount, BatchPlan& plan,
+                                  FrameStats& stats) {
     // On two or more threads a frame of many triangles writes its records into the other of two
     // sets of batches, not over the ones the frame before wrote: those were read by every core,
     // and a store to a line another core still holds waits for its copy to be invalidated. Two
@@ -411,131 +483,149 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
     // kTwoSets triangles on. It costs a second set's memory: sphere500-textured peaks at 128 MB
     // instead of 76.
     constexpr std::size_t kTwoSets = 30000;
-    if (regions && s.lastDrawn >= kTwoSets) std::swap(s.batches, s.spare);
-    const auto drawBatches = [&] {
-        s.batches.resize(std::size_t(batchCount));
-        s.pool.parallelFor(stats.threads, batchCount, [&](int b) {
-            Batch& batch = s.batches[std::size_t(b)];
-            batch.reset(std::size_t(tileCount));
-            for (std::size_t k = batchStart[std::size_t(b)]; k < batchStart[std::size_t(b) + 1]; ++k) {
-                const std::size_t i = visible[k];
-                batch.drawObject(fc, scene.objects[i], s.preps[i], s.states[s.preps[i].state]);
-            }
-            batch.finishBins();
-        });
-    };
-    drawBatches();
+    if (plan.byRegion && lastDrawn >= kTwoSets) std::swap(batches, spare);
+    drawBatches(scene, fc, stats.threads, tileCount, plan);
     // From 32 batches the index has 26 bits or fewer. A batch whose clipping made more triangles
     // than that (millions of triangles crossing the frame's edges) draws again in fewer batches.
-    int idShift = idShiftFor(std::size_t(batchCount));
-    if (!s.idsFit(idShift)) {
-        regions = false;
-        batchCount = std::min(batchCount, kBatchesForAnyFrame);
+    plan.idShift = idShiftFor(std::size_t(plan.count));
+    if (!idsFit(plan.idShift)) {
+        plan.byRegion = false;
+        plan.count = std::min(plan.count, kBatchesForAnyFrame);
         std::sort(visible.begin(), visible.end());
-        s.cutBatches(batchCount);
-        drawBatches();
-        idShift = idShiftFor(std::size_t(batchCount));
+        cutBatches(plan.count);
+        drawBatches(scene, fc, stats.threads, tileCount, plan);
+        plan.idShift = idShiftFor(std::size_t(plan.count));
     }
-    stats.batches = batchCount;
-    stats.batchesByRegion = regions;
-    for (const Batch& b : s.batches) stats.trianglesDrawn += b.triangles.size();
-    s.lastDrawn = stats.trianglesDrawn;
-    s.countDrawn(scene.objects.size());
+    stats.batches = plan.count;
+    stats.batchesByRegion = plan.byRegion;
+    for (const Batch& b : batches) stats.trianglesDrawn += b.triangles.size();
+    lastDrawn = stats.trianglesDrawn;
+    countDrawn(scene.objects.size());
+}
+
+// What the shade stage reads of each batch; the pixels each tile shades are counted afresh.
+void Renderer::Impl::prepareShading(const FrameConstants& fc, int tileCount) {
+    const RenderSettings& rs = *fc.settings;
+    inputs.clear();
+    for (const Batch& b : batches)
+        inputs.push_back({b.screen.data(), b.varyings.data(), b.triangles.data(), b.texcoords.data(), b.flats.data(),
+                          states.data(), fc.light, rs.filter, std::max(1, rs.span)});
+    shadedPerTile.assign(std::size_t(tileCount), 0);
+}
+
+bool Renderer::Impl::tileIsEmpty(int tile) const {
+    bool empty = true;
+    for (const Batch& batch : batches) empty = empty && batch.bin(std::size_t(tile)).empty();
+    return empty;
+}
+
+// Far depth and no triangle over the tile (through the cache: the rasterizer reads them next),
+// then the tile's triangles from every batch, in submission order.
+void Renderer::Impl::rasterTile(const FrameConstants& fc, Framebuffer& fb, const BatchPlan& plan, int tile) {
+    const TileRect r = tileRect(fc, tile);
+    for (int y = r.y0; y < r.y1; ++y) {
+        const std::size_t row = std::size_t(y) * fc.width;
+        std::fill(fb.depth.begin() + row + r.x0, fb.depth.begin() + row + r.x1, std::numeric_limits<float>::infinity());
+        std::fill(triangleId.begin() + row + r.x0, triangleId.begin() + row + r.x1, kNoTriangle);
+    }
+    const TileTarget target{r.x0, r.y0, r.x1, r.y1, fc.width, fb.depth.data(), triangleId.data(),
+                            fb.overdraw.empty() ? nullptr : fb.overdraw.data()};
+    rasterizeInOrder(target, batches, std::size_t(tile), plan.byRegion, plan.idShift);
+}
+
+// The tile's visible pixels shaded (or, for a debug view, recoloured).
+void Renderer::Impl::shadeOneTile(const FrameConstants& fc, Framebuffer& fb, const BatchPlan& plan, int tile,
+                                  const DebugViewFrame* debugView) {
+    const TileRect r = tileRect(fc, tile);
+    const ShadeTarget target{r.x0, r.y0, r.x1, r.y1, fc.width, triangleId.data(), fb.color.data(),
+                             fb.objectId.data(), fb.uv.empty() ? nullptr : fb.uv.data(),
+                             packColor(backgroundOf(*fc.settings))};
+    shadedPerTile[std::size_t(tile)] = shadeTile(inputs.data(), plan.idShift, kernels.data(), target);
+    if (debugView) applyDebugView(*debugView, r.x0, r.y0, r.x1, r.y1, triangleId.data(), fb);
+}
+
+// A tile no bin reaches needs only its depth cleared and the background: no ids written or
+// scanned (most of a sparse frame's tiles); nothing at all while it still holds them.
+void Renderer::Impl::clearEmptyTileOnce(const FrameConstants& fc, Framebuffer& fb, int tile,
+                                        std::uint32_t background) {
+    std::uint32_t& held = fb.clearTiles[std::size_t(tile)];
+    if (held == background) return;
+    const TileRect r = tileRect(fc, tile);
+    clearEmptyTile({r.x0, r.y0, r.x1, r.y1, fc.width, triangleId.data(), fb.color.data(), fb.objectId.data(), nullptr,
+                    background},
+                   fb.depth.data());
+    held = background;
+}
+
+// A tile's shading reads only that tile's depth and ids: rasterize and shade it in one go, while
+// they are in this core's cache, with one barrier for both stages. With batches by screen region
+// each thread takes its band of tiles first. Each tile's time is kept to balance the next bands.
+void Renderer::Impl::rasterAndShadeTiles(const FrameConstants& fc, Framebuffer& fb, int tileCount,
+                                         const BatchPlan& plan, FrameStats& stats) {
+    const auto t1 = Clock::now();
+    TileStageTimes times;
+    const std::uint32_t background = packColor(backgroundOf(*fc.settings));  // never 0: its alpha is 255
+    if (fb.clearTiles.size() != std::size_t(tileCount)) fb.clearTiles.assign(std::size_t(tileCount), 0);
+    if (tileNs.size() != std::size_t(tileCount)) tileNs.assign(std::size_t(tileCount), 0);
+    pool.parallelFor(stats.threads, tileCount, [&](int tile) {
+        const auto a = Clock::now();
+        const bool empty = tileIsEmpty(tile);
+        if (!empty) rasterTile(fc, fb, plan, tile);
+        const auto b = Clock::now();
+        if (empty) {
+            clearEmptyTileOnce(fc, fb, tile, background);
+        } else {
+            shadeOneTile(fc, fb, plan, tile, nullptr);
+            fb.clearTiles[std::size_t(tile)] = 0;
+        }
+        const auto c = Clock::now();
+        tileNs[std::size_t(tile)] = nsBetween(a, c);
+        times.rasterNs += nsBetween(a, b);
+        times.shadeNs += nsBetween(b, c);
+    }, plan.byRegion ? tileBounds.data() : nullptr);
+    times.split(msSince(t1), stats);
+}
+
+// The depth, overdraw and uv views colour by frame-wide ranges: the whole frame's depth first,
+// then every tile shaded and recoloured.
+void Renderer::Impl::renderDebugView(const View& view, const FrameConstants& fc, Framebuffer& fb, int tileCount,
+                                     const BatchPlan& plan, FrameStats& stats) {
+    const auto t1 = Clock::now();
+    pool.parallelFor(stats.threads, tileCount, [&](int tile) { rasterTile(fc, fb, plan, tile); });
+    stats.rasterMs = msSince(t1);
+    const auto t2 = Clock::now();
+    const DebugViewFrame debugView = prepareDebugView(fc.settings->debug, view.camera, fb);
+    pool.parallelFor(stats.threads, tileCount, [&](int tile) { shadeOneTile(fc, fb, plan, tile, &debugView); });
+    stats.shadeMs = msSince(t2);
+    fb.invalidateTiles();  // every tile recoloured
+}
+
+FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& fb) {
+    const auto t0 = Clock::now();
+    Impl& s = *impl_;
+    FrameStats stats;
+    // More threads than tiles or cores only adds switching; kMaxThreads bounds a runaway setting.
+    const int hardware = std::max(1, int(std::thread::hardware_concurrency()));
+    stats.threads = std::min(scene.render.threads > 0 ? scene.render.threads : hardware, kMaxThreads);
+    if (s.meshes.size() > 64) s.meshes.clear();  // "auto" tessellation changes with the view
+
+    // 1. The frame's constants and buffers.
+    const FrameConstants fc = s.beginFrame(scene, view, fb);
+    const int tileCount = fc.tilesX * ((fc.height + kTileSize - 1) / kTileSize);
+
+    // 2. Geometry: the objects prepared (serial), cut into batches and drawn into them (parallel).
+    s.prepareObjects(scene, view, fc, stats);
+    BatchPlan plan = s.planBatches(fc, stats.threads, tileCount);
+    s.drawGeometry(scene, fc, tileCount, plan, stats);
     stats.geometryMs = msSince(t0);
 
-    const auto tileRect = [&](int tile, int r[4]) {
-        r[0] = (tile % fc.tilesX) * kTileSize;
-        r[1] = (tile / fc.tilesX) * kTileSize;
-        r[2] = std::min(r[0] + kTileSize, fc.width);
-        r[3] = std::min(r[1] + kTileSize, fc.height);
-    };
+    // 3. Raster and shade: each tile in one pass, or for a frame-wide debug view all of the
+    // frame's depth first.
+    s.prepareShading(fc, tileCount);
+    if (shadesPerTile(scene.render.debug)) s.rasterAndShadeTiles(fc, fb, tileCount, plan, stats);
+    else s.renderDebugView(view, fc, fb, tileCount, plan, stats);
 
-    // Far depth and no triangle over a tile about to be rasterized (through the cache: the
-    // rasterizer reads them next).
-    const auto clearTile = [&](const int r[4]) {
-        for (int y = r[1]; y < r[3]; ++y) {
-            const std::size_t row = std::size_t(y) * fc.width;
-            std::fill(fb.depth.begin() + row + r[0], fb.depth.begin() + row + r[2], std::numeric_limits<float>::infinity());
-            std::fill(s.triangleId.begin() + row + r[0], s.triangleId.begin() + row + r[2], kNoTriangle);
-        }
-    };
-    const auto rasterTile = [&](int tile) {
-        int r[4];
-        tileRect(tile, r);
-        clearTile(r);
-        const TileTarget target{r[0], r[1], r[2], r[3], fc.width, fb.depth.data(), s.triangleId.data(),
-                                fb.overdraw.empty() ? nullptr : fb.overdraw.data()};
-        rasterizeInOrder(target, s.batches, std::size_t(tile), regions, idShift);
-    };
-
-    std::vector<ShadeInputs>& inputs = s.inputs;
-    inputs.clear();
-    for (const Batch& b : s.batches)
-        inputs.push_back({b.screen.data(), b.varyings.data(), b.triangles.data(), b.texcoords.data(), b.flats.data(),
-                          s.states.data(), fc.light, rs.filter, std::max(1, rs.span)});
-    // Debug views draw on black; the depth view stretches the frame's own depth range.
-    const glm::vec3 bg = rs.debug == DebugView::None ? rs.background : glm::vec3(0);
-    std::vector<std::size_t>& shadedPerTile = s.shadedPerTile;
-    shadedPerTile.assign(std::size_t(tileCount), 0);
-    const auto shadeOneTile = [&](int tile, const DebugViewFrame* debugView) {
-        int r[4];
-        tileRect(tile, r);
-        const ShadeTarget target{r[0], r[1], r[2], r[3], fc.width, s.triangleId.data(), fb.color.data(),
-                                 fb.objectId.data(), fb.uv.empty() ? nullptr : fb.uv.data(), packColor(bg)};
-        shadedPerTile[std::size_t(tile)] = shadeTile(inputs.data(), idShift, s.kernels.data(), target);
-        if (debugView) applyDebugView(*debugView, r[0], r[1], r[2], r[3], s.triangleId.data(), fb);
-    };
-
-    const auto t1 = Clock::now();
-    if (rs.debug == DebugView::None || rs.debug == DebugView::Normals) {
-        // A tile's shading reads only that tile's depth and ids: rasterize and shade it in one go,
-        // while they are in this core's cache, with one barrier for both stages. The stage times
-        // split the wall time in proportion to the time the workers spent in each.
-        std::atomic<std::int64_t> rasterNs{0}, shadeNs{0};
-        const std::uint32_t background = packColor(bg);  // never 0: its alpha is 255
-        if (fb.clearTiles.size() != std::size_t(tileCount)) fb.clearTiles.assign(std::size_t(tileCount), 0);
-        // A tile no bin reaches needs only its depth cleared and the background: no ids written
-        // or scanned (most of a sparse frame's tiles).
-        if (s.tileNs.size() != std::size_t(tileCount)) s.tileNs.assign(std::size_t(tileCount), 0);
-        s.pool.parallelFor(stats.threads, tileCount, [&](int tile) {
-            const auto a = Clock::now();
-            bool empty = true;
-            for (const Batch& batch : s.batches) empty = empty && batch.bin(std::size_t(tile)).empty();
-            if (!empty) rasterTile(tile);
-            const auto b = Clock::now();
-            std::uint32_t& held = fb.clearTiles[std::size_t(tile)];
-            if (empty) {
-                if (held != background) {
-                    int r[4];
-                    tileRect(tile, r);
-                    clearEmptyTile({r[0], r[1], r[2], r[3], fc.width, s.triangleId.data(), fb.color.data(),
-                                    fb.objectId.data(), nullptr, background},
-                                   fb.depth.data());
-                    held = background;
-                }
-            } else {
-                shadeOneTile(tile, nullptr);
-                held = 0;
-            }
-            const auto c = Clock::now();
-            s.tileNs[std::size_t(tile)] = std::chrono::duration_cast<std::chrono::nanoseconds>(c - a).count();
-            rasterNs += std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
-            shadeNs += std::chrono::duration_cast<std::chrono::nanoseconds>(c - b).count();
-        }, regions ? s.tileBounds.data() : nullptr);
-        const double both = msSince(t1), busy = double(rasterNs.load() + shadeNs.load());
-        stats.rasterMs = busy > 0 ? both * double(rasterNs.load()) / busy : 0;
-        stats.shadeMs = both - stats.rasterMs;
-    } else {
-        // The depth and overdraw views colour by frame-wide ranges: the whole frame's depth first.
-        s.pool.parallelFor(stats.threads, tileCount, rasterTile);
-        stats.rasterMs = msSince(t1);
-        const auto t2 = Clock::now();
-        const DebugViewFrame debugView = prepareDebugView(rs.debug, view.camera, fb);
-        s.pool.parallelFor(stats.threads, tileCount, [&](int tile) { shadeOneTile(tile, &debugView); });
-        stats.shadeMs = msSince(t2);
-        fb.invalidateTiles();  // every tile recoloured
-    }
-    for (std::size_t n : shadedPerTile) stats.pixelsShaded += n;
+    for (std::size_t n : s.shadedPerTile) stats.pixelsShaded += n;
     stats.totalMs = msSince(t0);
     return stats;
 }
