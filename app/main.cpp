@@ -7,6 +7,7 @@
 #include "bench/glbench.h"
 #include "bench/machine.h"
 #include "bench/study.h"
+#include "export.h"
 #include "outputs.h"
 #include "viewer.h"
 
@@ -114,20 +115,41 @@ int runViewerCommand(ViewerArgs a) {
 // ---- render ----
 struct RenderArgs {
     std::string scene, out;
-    int width = 0, height = 0;
+    int width = 0, height = 0, threads = -1;
     std::vector<std::string> sets;
     bool reference = false;
+    // A camera path: with --fps the whole path to a video or frame sequence (export.h), with
+    // --time the one frame at that time.
+    std::string pathFile;
+    std::optional<double> fps, timeS;
+    std::optional<int> crf;
+    std::optional<std::string> split, quality;
+    bool resume = false;
 };
 
 CLI::App* addRenderCommand(CLI::App& app, RenderArgs& a) {
-    CLI::App* render = app.add_subcommand("render", "Render one frame to a PNG");
+    CLI::App* render = app.add_subcommand("render", "Render one frame to a PNG, or a camera path to a video or frames");
     render->add_option("scene", a.scene, "Scene file")->required();
-    render->add_option("-o,--output", a.out, "Output PNG")->required();
+    render->add_option("-o,--output", a.out,
+                       "Output PNG; with --path --fps a video (.mp4, .mkv: H.264) or frames (a pattern such as frames/%05d.png)")
+        ->required();
     render->add_option("--width", a.width, "Override render.width")->check(intIn(1, kMaxFrameSide));
     render->add_option("--height", a.height, "Override render.height")->check(intIn(1, kMaxFrameSide));
     render->add_option("--set", a.sets, "Override a scene field: PATH=VALUE (e.g. render.shading=phong)");
+    render->add_option("--threads", a.threads, "Render threads (0 = all; as --set render.threads)")->check(intIn(0, kMaxThreads));
     render->add_flag("--reference", a.reference,
                      "Cast rays against the exact shapes instead (ground truth: exact normals and texcoords, per-pixel SPEC 3)");
+    render->add_option("--path", a.pathFile, "Camera path (the viewer's path file): with --fps the whole path, with --time one frame");
+    render->add_option("--fps", a.fps, "With --path: frames a second; frame k shows the camera at t = k / fps");
+    render->add_option("--time", a.timeS, "With --path: the one frame at this time in seconds (frame k of an export: k / fps)");
+    render->add_option("--quality", a.quality,
+                       "Video: standard (4:2:0, crf 18, plays everywhere) or high (4:4:4, crf 10; not in browsers)")
+        ->check(CLI::IsMember({"standard", "high"}));
+    render->add_option("--crf", a.crf, "Video: x264's constant rate factor instead of the quality's, 0 (best) to 51")
+        ->check(intIn(0, 51));
+    render->add_flag("--resume", a.resume, "Frame sequence: keep the frames whose files are complete, render the rest");
+    render->add_option("--split", a.split, "Threads over each frame's tiles (tiles, the default) or over whole frames (frames)")
+        ->check(CLI::IsMember({"tiles", "frames"}));
     return render;
 }
 
@@ -169,13 +191,52 @@ int runFrame(const Scene& scene, const std::string& scenePath, const std::string
     return 0;
 }
 
+// The options that belong to a camera path, and which of its two uses was asked for.
+std::string pathOptionProblem(const RenderArgs& a) {
+    const bool exportOnly = a.fps || a.crf || a.quality || a.resume || a.split;
+    if (a.pathFile.empty()) {
+        if (exportOnly || a.timeS) return "--fps, --time, --quality, --crf, --resume and --split need --path";
+        return "";
+    }
+    if (a.reference) return "--reference renders the scene's own camera, not a --path";
+    if (a.timeS && exportOnly) return "--time renders one frame of the path; --fps and the other export options render all of it";
+    if (!a.timeS && !a.fps) return "--path needs --fps F (the whole path to a video or frames) or --time T (one frame)";
+    if (a.timeS && !(*a.timeS >= 0)) return "--time: must be >= 0 seconds";
+    return "";
+}
+
+// The whole path to a video or a frame sequence (export.h).
+int runPathExport(Scene scene, const RenderArgs& a, CameraPath path) {
+    app::ExportJob job;
+    job.scene = std::move(scene);
+    job.scenePath = a.scene;
+    job.path = std::move(path);
+    job.fps = *a.fps;
+    job.out = a.out;
+    job.crf = a.crf;
+    job.quality = a.quality.value_or("standard") == "high" ? app::VideoQuality::High : app::VideoQuality::Standard;
+    job.resume = a.resume;
+    job.split = a.split.value_or("tiles") == "frames" ? app::ExportSplit::Frames : app::ExportSplit::Tiles;
+    return app::runExportCommand(job);
+}
+
 int runRender(const RenderArgs& a) {
-    Result<Scene> scene = loadScene(a.scene, sizeOverrides(a.sets, a.width, a.height));
+    const std::string problem = pathOptionProblem(a);
+    if (!problem.empty()) return fail(problem);
+    std::vector<std::string> sets = sizeOverrides(a.sets, a.width, a.height);
+    if (a.threads >= 0) sets.push_back("render.threads=" + std::to_string(a.threads));
+    Result<Scene> scene = loadScene(a.scene, sets);
     if (!scene) return fail(scene.error());
-    if (std::string err = app::outputIsInput(a.out, app::sceneInputs(*scene, a.scene)); !err.empty()) return fail(err);
+    std::vector<app::InputFile> inputs = app::sceneInputs(*scene, a.scene);
+    if (!a.pathFile.empty()) inputs.push_back({a.pathFile, "the --path camera path"});
+    if (std::string err = app::outputIsInput(a.out, inputs); !err.empty()) return fail(err);
+    Result<CameraPath> path = a.pathFile.empty() ? Result<CameraPath>(CameraPath{}) : loadCameraPath(a.pathFile);
+    if (!path) return fail(path.error());
+    if (a.fps) return runPathExport(std::move(*scene), a, std::move(*path));
     // From here on one frame, so a PNG (another output kind branches off above this line).
     if (std::string err = app::pngOnly(a.out, "render"); !err.empty()) return fail(err);
     if (a.reference) return runReference(*scene, a.scene, a.out);
+    if (a.timeS) scene->camera = cameraAt(*path, *a.timeS, scene->camera);
     return runFrame(*scene, a.scene, a.out);
 }
 

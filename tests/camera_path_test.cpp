@@ -238,3 +238,28 @@ TEST_CASE("keyframes with a tiny or huge up interpolate to a finite up", "[camer
         CHECK(checkCamera(c, "camera").empty());
     }
 }
+
+TEST_CASE("an export's frames: k / fps for every time before the path's end", "[camera_path]") {
+    const auto pathOf = [](double duration) {
+        CameraPath p;
+        p.keyframes.resize(duration > 0 ? 2 : 1);
+        p.keyframes.back().timeS = duration;
+        return p;
+    };
+    CHECK(pathFrameCount(pathOf(2), 30) == 60);       // t = 0 .. 59/30
+    CHECK(pathFrameCount(pathOf(1.05), 10) == 11);    // 10.5 frames round up: t = 0 .. 1.0
+    CHECK(pathFrameCount(pathOf(0.1), 30) == 3);      // 0.1 x 30 = 3.0000000000000004, counted as 3
+    CHECK(pathFrameCount(pathOf(24), 29.97) == 720);  // 719.28
+    CHECK(pathFrameCount(pathOf(0), 30) == 1);        // one keyframe: one frame
+    CHECK(pathFrameCount(pathOf(1), 0.5) == 1);
+    CHECK(pathFrameTime(0, 30) == 0);
+    CHECK(pathFrameTime(59, 30) == 59.0 / 30);
+    // The last frame's time is before the end, the next one's is not.
+    for (double fps : {1.0, 10.0, 24.0, 29.97, 30.0, 60.0})
+        for (double d : {0.1, 0.5, 1.0, 1.05, 2.0, 7.3}) {
+            INFO(d << " s at " << fps << " fps");
+            const int n = pathFrameCount(pathOf(d), fps);
+            CHECK(pathFrameTime(n - 1, fps) < d + 1e-9);
+            CHECK(pathFrameTime(n, fps) >= d - 1e-9);
+        }
+}

@@ -7,7 +7,10 @@ TEXVIEW_PACKAGES=(cmake g++ pkg-config libglfw3-dev libimgui-dev libglm-dev libs
                   # gnuplot-nox: the study's PNG charts and the soak's memory chart; clang and its
                   # runtime libraries: the libFuzzer targets; llvm-14: llvm-symbolizer for readable
                   # sanitizer stacks (docs/fuzzing.md)
-                  gnuplot-nox clang libclang-rt-14-dev llvm-14)
+                  gnuplot-nox clang libclang-rt-14-dev llvm-14
+                  # ffmpeg: `render --path` writes H.264 through the program (docs/export.md), and
+                  # tests/cli/export_cli.sh decodes the videos with it and ffprobe
+                  ffmpeg)
 
 install_missing() {
   local missing=()

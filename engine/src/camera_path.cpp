@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace texview {
@@ -119,6 +120,13 @@ std::string saveCameraPath(const std::string& filePath, const CameraPath& path) 
 }
 
 double pathDuration(const CameraPath& path) { return path.keyframes.empty() ? 0.0 : path.keyframes.back().timeS; }
+
+int pathFrameCount(const CameraPath& path, double fps) {
+    const double frames = pathDuration(path) * fps;
+    const double whole = std::round(frames);
+    const double count = std::abs(frames - whole) <= 1e-9 * std::max(1.0, whole) ? whole : std::ceil(frames);
+    return int(std::clamp(count, 1.0, double(std::numeric_limits<int>::max())));
+}
 
 Camera cameraAt(const CameraPath& path, double timeS, const Camera& base) {
     Camera cam = base;

@@ -78,6 +78,12 @@ std::string oneLine(const std::string& text) {
     return out;
 }
 
+unsigned newFileMode() {
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    return 0666 & ~unsigned(mask);
+}
+
 std::string writeFileAtomic(const std::string& path, const void* data, std::size_t size) {
     if (path.empty()) return "cannot write an empty file name";
     if (path == "-") return writeStraight("standard output", STDOUT_FILENO, false, data, size);
@@ -132,11 +138,7 @@ std::string writeFileAtomic(const std::string& path, const void* data, std::size
     };
     // mkstemp makes 0600; give the file the mode the old one had, or the usual 0666 & ~umask.
     mode_t mode = st.st_mode & 07777;
-    if (!exists) {
-        const mode_t mask = ::umask(0);
-        ::umask(mask);
-        mode = 0666 & ~mask;
-    }
+    if (!exists) mode = mode_t(newFileMode());
     if (::fchmod(fd, mode) != 0) {
         const int err = errno;
         ::close(fd);

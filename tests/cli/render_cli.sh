@@ -4,17 +4,6 @@ set -u
 source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
 bin=$1 src=$2 out=$3
 mkdir -p "$out"
-expect_error() {  # expect_error NAME PATTERN ARGS...: exit 2 and one stderr line matching PATTERN
-  local name=$1 pattern=$2; shift 2
-  "$bin" "$@" >"$out/stdout.txt" 2>"$out/stderr.txt"
-  local rc=$?
-  local lines; lines=$(wc -l <"$out/stderr.txt")
-  if [ "$rc" -eq 2 ] && [ "$lines" -eq 1 ] && grep -Eq -- "$pattern" "$out/stderr.txt"; then
-    echo "ok   $name"
-  else
-    echo "FAIL $name (exit $rc, $lines stderr lines): $(cat "$out/stderr.txt")"; fails=$((fails + 1))
-  fi
-}
 png_size() { od -An -tu1 -j16 -N8 "$1" | awk '{print $3*256+$4 "x" $7*256+$8}'; }
 
 # render writes a PNG of the requested size

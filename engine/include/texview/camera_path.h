@@ -39,6 +39,15 @@ std::string saveCameraPath(const std::string& filePath, const CameraPath& path);
 // Time of the last keyframe: playback from t = 0 ends here. 0 for an empty path.
 double pathDuration(const CameraPath& path);
 
+// A path rendered as frames at `fps` frames a second (an export): frame k shows the camera at
+// t = k / fps, and the frames are those with t < the duration, so there are ceil(duration x fps)
+// of them (a 2 s path at 30 fps: 60 frames, t = 0 to 59/30) and the video lasts the path's
+// duration; the last keyframe's own instant falls after the last frame unless duration x fps is
+// not whole. A path of duration 0 (one keyframe) gives one frame. fps must be > 0.
+// (duration x fps within 1e-9 of a whole number counts as that number, so 0.1 s at 30 fps is 3.)
+int pathFrameCount(const CameraPath& path, double fps);
+inline double pathFrameTime(int frame, double fps) { return double(frame) / fps; }
+
 // The camera at time t: position, target, up and fov interpolated linearly between the two
 // keyframes around t (up renormalised), clamped to the first/last keyframe outside the path.
 // near and far come from `base`; an empty path returns `base`.

@@ -20,6 +20,10 @@ namespace texview {
 // - Anything else (a folder, a socket, a block device, a dangling or looping link) is refused.
 std::string writeFileAtomic(const std::string& path, const void* data, std::size_t size);
 
+// The mode a new file gets from open(): 0666 less the umask (mkstemp makes 0600, so a temporary
+// file that becomes the user's output is given this).
+unsigned newFileMode();
+
 // Reads a whole regular file into `out`. Returns "" or the reason ("PATH: not a regular file",
 // "PATH: cannot open: ..."). Never blocks on a FIFO or a device: those are refused before they
 // are opened for reading. Refuses files above `maxBytes`.

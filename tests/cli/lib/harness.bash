@@ -6,6 +6,20 @@ check() {  # check NAME CONDITION...: count a failure when the condition fails
   if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fails=$((fails + 1)); fi
 }
 
+# expect_error NAME PATTERN ARGS...: `$bin ARGS` exits 2 with one stderr line matching PATTERN
+# (the script's $bin and $out).
+expect_error() {
+  local name=$1 pattern=$2; shift 2
+  "$bin" "$@" >"$out/stdout.txt" 2>"$out/stderr.txt"
+  local rc=$?
+  local lines; lines=$(wc -l <"$out/stderr.txt")
+  if [ "$rc" -eq 2 ] && [ "$lines" -eq 1 ] && grep -Eq -- "$pattern" "$out/stderr.txt"; then
+    echo "ok   $name"
+  else
+    echo "FAIL $name (exit $rc, $lines stderr lines): $(cat "$out/stderr.txt")"; fails=$((fails + 1))
+  fi
+}
+
 wait_for() {  # wait_for SECONDS COMMAND...: poll until the command succeeds
   local limit=$1; shift
   local i

@@ -1,0 +1,129 @@
+#!/usr/bin/env bash
+# texview render --path: a camera path to an image sequence or an H.264 video (docs/export.md).
+# Frames against `render --time`, the frame count, resume, the video decoded back, a stop by
+# signal, and the errors (exit 2, one line).
+set -u
+source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
+bin=$1 src=$2 out=$3/export
+require_tools ffmpeg ffprobe compare python3
+rm -rf "$out" && mkdir -p "$out"
+scene=$src/assets/scenes/default.json
+frames_in() { ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 "$1"; }
+# The time of frame k as the shortest decimal that reads back as the same double as k / fps.
+time_of() { python3 -c "print(repr($1 / $2))"; }
+
+# A 1 s path that turns and zooms, and one of 1.05 s (10.5 frames at 10 fps).
+printf '{"keyframes": [{"time": 0, "position": [0,-30,12], "target": [0,0,0]},
+  {"time": 1, "position": [14,-22,9], "target": [1,0,0], "fov_y_deg": 45}]}' >"$out/path.json"
+printf '{"keyframes": [{"time": 0, "position": [0,-30,12], "target": [0,0,0]},
+  {"time": 1.05, "position": [-12,-24,14], "target": [0,1,0]}]}' >"$out/odd.json"
+size=(--width 160 --height 90)
+
+# Frame k of a sequence is byte for byte `render --time k/F`; the count is ceil(duration x fps).
+"$bin" render "$scene" --path "$out/path.json" --fps 12 -o "$out/seq/f%03d.png" "${size[@]}" >"$out/stdout.txt" 2>/dev/null
+check "a sequence export exits 0" test $? -eq 0
+check "1 s at 12 fps is 12 frames, f000 to f011" test "$(ls "$out/seq" | wc -l)" -eq 12 -a -e "$out/seq/f011.png"
+check "it says what it wrote" grep -q "wrote $out/seq/f%03d.png (12 frames, 160x90 at 12 fps" "$out/stdout.txt"
+same=0
+for k in $(seq 0 11); do
+  "$bin" render "$scene" --path "$out/path.json" --time "$(time_of "$k" 12)" -o "$out/one.png" "${size[@]}" >/dev/null
+  cmp -s "$out/one.png" "$(printf "$out/seq/f%03d.png" "$k")" && same=$((same + 1))
+done
+check "every frame k is byte-identical to render --time k/12 (12 of 12, got $same)" test "$same" -eq 12
+cmp -s "$out/seq/f000.png" "$out/seq/f011.png"
+check "the frames differ along the path" test $? -ne 0
+"$bin" render "$scene" --path "$out/odd.json" --fps 10 -o "$out/odd/%d.png" "${size[@]}" >/dev/null 2>&1
+check "1.05 s at 10 fps rounds up to 11 frames (0 to 10)" test "$(ls "$out/odd" | wc -l)" -eq 11 -a -e "$out/odd/10.png"
+printf '{"keyframes": [{"time": 0, "position": [0,-30,12], "target": [0,0,0]}]}' >"$out/still.json"
+"$bin" render "$scene" --path "$out/still.json" --fps 25 -o "$out/still/%d.png" "${size[@]}" >/dev/null 2>&1
+check "a path of one keyframe gives one frame" test "$(ls "$out/still" | wc -l)" -eq 1
+
+# Threads over frames instead of tiles: the same files.
+"$bin" render "$scene" --path "$out/path.json" --fps 12 -o "$out/byframes/f%03d.png" "${size[@]}" --split frames \
+  --threads 3 >/dev/null 2>&1
+check "--split frames writes the same frames as --split tiles" diff -r "$out/seq" "$out/byframes"
+
+# --resume keeps complete frames and redoes missing, cut-off and other-size ones.
+rm "$out/byframes/f004.png"
+head -c 200 "$out/seq/f007.png" >"$out/byframes/f007.png"
+"$bin" render "$scene" --path "$out/path.json" --time 0 -o "$out/byframes/f009.png" --width 80 --height 46 >/dev/null
+touch -d '2000-01-01' "$out/byframes/f001.png"
+"$bin" render "$scene" --path "$out/path.json" --fps 12 -o "$out/byframes/f%03d.png" "${size[@]}" --resume \
+  >"$out/stdout.txt" 2>/dev/null
+check "--resume exits 0 and keeps 9 of 12" grep -q "(12 frames, 9 kept" "$out/stdout.txt"
+check "--resume redoes the missing, cut-off and other-size frames" diff -r "$out/seq" "$out/byframes"
+check "--resume leaves a kept frame untouched" test "$(stat -c %Y "$out/byframes/f001.png")" -lt 1000000000
+
+# The video decodes to the same number of frames, and at --quality high within 40 dB of the
+# sequence (ImageMagick's PSNR over R, G and B, the worst of the 12 frames).
+worst_psnr() {  # worst_psnr VIDEO PATTERN FRAMES: decoded back to PNG, the lowest PSNR of any frame
+  rm -rf "$out/decoded" && mkdir "$out/decoded"
+  ffmpeg -v error -i "$1" -start_number 0 -pix_fmt rgb24 "$out/decoded/%d.png"
+  for ((k = 0; k < $3; k++)); do
+    compare -metric PSNR "$(printf "$2" "$k")" "$out/decoded/$k.png" null: 2>&1; echo
+  done | sort -g | head -1
+}
+for ext in mp4 mkv; do
+  "$bin" render "$scene" --path "$out/path.json" --fps 12 -o "$out/video.$ext" --quality high "${size[@]}" >/dev/null 2>&1
+  check "the .$ext export exits 0" test $? -eq 0
+  check "the .$ext holds 12 frames" test "$(frames_in "$out/video.$ext")" = 12
+  check "the .$ext is H.264 4:4:4 at 12 fps" test "$(ffprobe -v error -show_entries stream=codec_name,pix_fmt,r_frame_rate -of csv=p=0 "$out/video.$ext")" = "h264,yuv444p,12/1"
+  worst=$(worst_psnr "$out/video.$ext" "$out/seq/f%03d.png" 12)
+  check "the .$ext decodes to the frames within 40 dB (worst frame $worst dB)" python3 -c "import sys; sys.exit(not float('$worst') >= 40)"
+done
+"$bin" render "$scene" --path "$out/path.json" --fps 12 -o "$out/standard.mp4" "${size[@]}" >/dev/null 2>&1
+check "the standard quality is 4:2:0, which every player takes" test "$(ffprobe -v error -show_entries stream=pix_fmt,color_space -of csv=p=0 "$out/standard.mp4")" = "yuv420p,bt709"
+worst=$(worst_psnr "$out/standard.mp4" "$out/seq/f%03d.png" 12)
+check "the standard quality decodes within 33 dB (worst frame $worst dB)" python3 -c "import sys; sys.exit(not float('$worst') >= 33)"
+check "no partial file is left beside a finished video" test -z "$(ls "$out" | grep partial)"
+
+# Stopped by a signal: what was done stays playable, and the exit status says which signal.
+long=(--width 320 --height 180 --fps 30 --path "$src/tools/soak_path.json")
+rm -f "$out/stderr.txt"
+"$bin" render "$src/assets/scenes/study/sphere500-textured.json" "${long[@]}" -o "$out/stopped.mkv" 2>"$out/stderr.txt" &
+pid=$!
+wait_for 30 test -s "$out/stderr.txt"  # the first frame's progress line
+sleep 1
+kill -TERM "$pid"
+wait "$pid"
+check "SIGTERM stops the export with status 143" test $? -eq 143
+held=$(sed -n 's/.*holds the first \([0-9]*\) of 720 frames.*/\1/p' "$out/stderr.txt")
+check "it says how many frames the video holds ($held)" test -n "$held"
+check "the stopped video plays and holds those frames" test "$(frames_in "$out/stopped.mkv")" = "${held:-none}"
+rm -f "$out/stderr.txt"
+"$bin" render "$src/assets/scenes/study/sphere500-textured.json" "${long[@]}" -o "$out/stopped/%04d.png" 2>"$out/stderr.txt" &
+pid=$!
+wait_for 30 test -s "$out/stderr.txt"
+kill -INT "$pid"
+wait "$pid"
+check "SIGINT stops a sequence with status 130" test $? -eq 130
+check "and says --resume finishes it" grep -q "with --resume finishes" "$out/stderr.txt"
+check "the frames it kept are there ($(ls "$out/stopped" | wc -l))" test "$(ls "$out/stopped" | wc -l)" -gt 0
+check "no half-written frame is left" test -z "$(ls -a "$out/stopped" | grep -v '\.png$' | grep -v '^\.\.\?$')"
+
+# Errors: exit 2 and one line, before anything is written.
+cp "$out/video.mp4" "$out/kept.mp4" && cp "$out/video.mp4" "$out/before.mp4"
+expect_error "fps 0" 'frames a second \(--fps\) must be in \(0, 1000\], got 0' render "$scene" --path "$out/path.json" --fps 0 -o "$out/kept.mp4"
+expect_error "a pattern without %d" 'frames.png: no %d for the frame number' render "$scene" --path "$out/path.json" --fps 5 -o "$out/frames.png"
+expect_error "a pattern with another conversion" 'takes one %d' render "$scene" --path "$out/path.json" --fps 5 -o "$out/f%s%d.png"
+expect_error "a pattern that is not PNG" 'must end in .png' render "$scene" --path "$out/path.json" --fps 5 -o "$out/f%d.jpg"
+expect_error "no such path file" 'nope.json: cannot open' render "$scene" --path "$out/nope.json" --fps 5 -o "$out/kept.mp4"
+printf '{"keyframes": [{"time": 1, "position": [0,-30,12], "target": [0,0,0]}, {"time": 0.5, "position": [0,-30,12], "target": [0,0,0]}]}' >"$out/bad.json"
+expect_error "a bad path file names the field" 'bad.json: keyframes\[1\]\.time' render "$scene" --path "$out/bad.json" --fps 5 -o "$out/kept.mp4"
+TEXVIEW_FFMPEG=/nonexistent/ffmpeg expect_error "no ffmpeg" 'kept.mp4: a video needs the ffmpeg program .* not found' render "$scene" --path "$out/path.json" --fps 5 -o "$out/kept.mp4"
+touch "$out/afile"
+expect_error "an unwritable folder" 'afile/sub: cannot make the folder' render "$scene" --path "$out/path.json" --fps 5 -o "$out/afile/sub/%d.png"
+expect_error "an odd size for H.264" 'needs an even width and height, got 161x90' render "$scene" --path "$out/path.json" --fps 5 -o "$out/kept.mp4" --width 161 --height 90
+expect_error "--resume on a video" '--resume continues an image sequence' render "$scene" --path "$out/path.json" --fps 5 -o "$out/kept.mp4" --resume
+expect_error "--crf out of range" '--crf: must be an integer in \[0,51\], got 52' render "$scene" --path "$out/path.json" --fps 5 -o "$out/kept.mp4" --crf 52
+ln -sf "$out/path.json" "$out/path.mp4"
+expect_error "a video over its own camera path is refused" 'it is the --path camera path' render "$scene" --path "$out/path.json" --fps 5 -o "$out/path.mp4"
+expect_error "--path without --fps or --time" '--path needs --fps' render "$scene" --path "$out/path.json" -o "$out/kept.mp4"
+expect_error "--fps without --path" 'need --path' render "$scene" --fps 5 -o "$out/kept.mp4"
+printf '{"objects": [{"shape": "cube", "texture": {"image": "nope.png"}}]}' >"$out/missing_tex.json"
+expect_error "a missing texture stops the export" 'objects\[0\]\.texture\.image' render "$out/missing_tex.json" --path "$out/path.json" --fps 5 -o "$out/kept.mp4" "${size[@]}"
+check "a failed export leaves the previous video byte for byte" cmp -s "$out/kept.mp4" "$out/before.mp4"
+check "and no partial file" test -z "$(ls "$out" | grep partial)"
+
+echo "$fails failed"
+[ "$fails" -eq 0 ]
