@@ -221,9 +221,10 @@ void present(Viewer& v, int fbWidth, int fbHeight, Image& windowShot) {
     v.last.presentMs = msSince(t0);
 }
 
-// Step 8: the title, the graphs' history and the stats row.
+// Step 8: the title, the graphs' history, the stats row and an export that has ended.
 void endFrame(Viewer& v, std::chrono::steady_clock::time_point frameStart) {
     v.last.frameMs = msSince(frameStart);
+    pollExport(v);
     updateTitle(v);
     v.history.push_back(v.last);
     while (!v.history.empty() && v.history.front().timeS < v.last.timeS - kHistoryS) v.history.pop_front();
@@ -279,6 +280,7 @@ Image runLoop(Viewer& v) {
 
 // Shut down in reverse order.
 void shutDown(Viewer& v) {
+    stopExport(v);
     if (v.statsFile) std::fclose(v.statsFile);
     v.freeThumbnails();
     v.frameView.shutdown();

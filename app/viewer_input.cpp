@@ -116,6 +116,7 @@ void handleKeys(Viewer& v, bool keyboardFree) {
         if (ctrl) {
             switch (e.key) {
             case GLFW_KEY_O: v.openDialogRequested = true; break;
+            case GLFW_KEY_E: v.exportDialogRequested = true; break;
             case GLFW_KEY_S:
                 if (shift)
                     v.saveAsDialogRequested = true;

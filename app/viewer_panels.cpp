@@ -103,6 +103,7 @@ const KeyHelp kHelp[] = {
     {"Tab", "hide / show the UI"},
     {"Delete / Ctrl+D", "delete / duplicate the selected object"},
     {"Ctrl+O", "open a scene by path (or drop a .json on the window)"},
+    {"Ctrl+E", "export the camera path to a video or image sequence"},
     {"Ctrl+S / Ctrl+Shift+S", "save / save as (atomic; previous file kept as .bak)"},
     {"Ctrl+Q", "quit (asks first if there are unsaved changes)"},
     {"Drop an image file", "use it as the selected object's texture"},
@@ -124,13 +125,12 @@ bool beginSidePanel(const char* name, bool right, float uiScale) {
     return false;
 }
 
-// A dialog shows the last error while it is fresh: why its Open or Save did not close it.
+}  // namespace
+
 void showRecentError(const std::vector<LogLine>& log) {
     if (!log.empty() && log.back().error && glfwGetTime() - log.back().timeS < kStatusShowS)
         ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", log.back().text.c_str());
 }
-
-}  // namespace
 
 void Viewer::drawUi() {
     if (showUi) {
@@ -173,6 +173,8 @@ void Viewer::drawMenuBar() {
         ImGui::Separator();
         if (ImGui::MenuItem(recording ? "Stop recording" : "Record path", "R")) toggleRecording();
         if (ImGui::MenuItem(playing ? "Stop playback" : "Play path", "P")) togglePlayback();
+        if (ImGui::MenuItem("Export path...", "Ctrl+E", false, !path.keyframes.empty() || exportRun))
+            exportDialogRequested = true;
         ImGui::EndMenu();
     }
     ImGui::EndMainMenuBar();
@@ -405,6 +407,7 @@ void Viewer::viewCameraPath() {
     if (ImGui::Button("Save path")) savePath(pathFile);
     ImGui::SameLine();
     if (ImGui::Button("Load path")) loadPath(pathFile);
+    viewExportProgress();
 }
 
 void Viewer::viewLight(float radius) {
@@ -534,10 +537,16 @@ void Viewer::drawStatusBar() {
                              ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoBringToFrontOnFocus;
     if (ImGui::Begin("##status", nullptr, flags)) {
         double frame = history.empty() ? 0 : history.back().frameMs;
-        ImGui::Text("%s%s | %s %.2f u/s | %s%s%.0f fps | scale %.2f%s | H: help",
+        std::string exporting;
+        if (exportRun) {
+            std::lock_guard<std::mutex> lock(exportRun->m);
+            const ExportProgress& p = exportRun->progress;
+            exporting = "EXPORT " + std::to_string(p.total > 0 ? 100 * p.done / p.total : 0) + "% | ";
+        }
+        ImGui::Text("%s%s | %s %.2f u/s | %s%s%s%.0f fps | scale %.2f%s | H: help",
                     scenePath.empty() ? "untitled" : scenePath.c_str(), dirty ? " *" : "",
                     cameraMode == CameraMode::Fly ? "fly" : "orbit", camera.speed(), recording ? "REC | " : "",
-                    playing ? "PLAY | " : "", frame > 0 ? 1000 / frame : 0.0, scaleUsed,
+                    playing ? "PLAY | " : "", exporting.c_str(), frame > 0 ? 1000 / frame : 0.0, scaleUsed,
                     scaleUsed < renderScale ? " (moving)" : "");
         if (!log.empty() && glfwGetTime() - log.back().timeS < kStatusShowS) {
             ImGui::SameLine();
@@ -581,6 +590,7 @@ void Viewer::drawDialogs() {
     dialogSaveAs();
     dialogRecovery();
     dialogUnsavedChanges();
+    dialogExport();
 }
 
 // Open a scene by path, or pick one of assets/scenes.

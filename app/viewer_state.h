@@ -5,6 +5,7 @@
 // the edits and their check; viewer_files.cpp what is read and written; viewer_panels.cpp the
 // ImGui panels.
 #include "document.h"
+#include "export.h"
 #include "viewer.h"
 #include "viewer_camera.h"
 #include "viewer_gl.h"
@@ -16,9 +17,13 @@
 #include <texview/renderer.h>
 #include <texview/scene.h>
 
+#include <atomic>
 #include <cstdio>
 #include <deque>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 struct GLFWwindow;
@@ -39,6 +44,26 @@ struct FrameTimes {
     double uiMs = 0;       // building the ImGui panels
     double presentMs = 0;  // drawing the frame and the UI, swap
     double frameMs = 0;    // whole loop iteration
+};
+
+// The camera path's export (viewer_export.cpp): the Export dialog's settings, and the export
+// running on a thread of its own while the viewer goes on.
+struct ExportRun {
+    std::thread thread;            // joinable while an export runs or waits to be joined
+    std::atomic<bool> cancel{false};
+    std::atomic<bool> finished{false};
+    std::mutex m;                  // guards progress and result
+    ExportProgress progress;
+    ExportResult result;
+    std::string out;               // what it writes
+};
+
+struct ExportSettings {
+    std::string out = "camera_path.mp4";
+    float fps = 30;
+    int width = 0, height = 0;     // 0: the scene's render size, filled when the dialog opens
+    int quality = 0;               // VideoQuality
+    bool resume = false;           // image sequences: keep the frames whose files are complete
 };
 
 // What to do once the unsaved-changes question is answered.
@@ -103,6 +128,9 @@ struct Viewer {
     bool playLoop = false;
     bool fixedPlayClock = false;  // --play with --frames: 1/30 s per frame, reproducible
     std::string pathFile = "camera_path.json";
+    bool exportDialogRequested = false;
+    ExportSettings exportSettings;
+    std::unique_ptr<ExportRun> exportRun;  // null when no export has run since the last one ended
 
     // Messages: everything logged, and the last line shown in the status bar for a while.
     std::vector<LogLine> log;
@@ -231,9 +259,14 @@ struct Viewer {
     void dialogSaveAs();
     void dialogRecovery();
     void dialogUnsavedChanges();
+    void dialogExport();
+    void viewExportProgress();  // inside the camera path's section while an export runs
     bool lightGizmoHit(double x, double y) const;  // window coordinates near the light dot
     bool pressedThisFrame(int key) const;  // a key without modifiers, from this frame's events
 };
+
+// Inside a dialog: the last error while it is fresh, why its Open or Save did not close it.
+void showRecentError(const std::vector<LogLine>& log);
 
 // The light's dot and the selection box are projected with the view camera at the window size.
 glm::vec4 projectToWindow(const Camera& camera, float windowWidth, float windowHeight, glm::vec3 world);
@@ -247,6 +280,12 @@ void handleInput(Viewer& v, double dtS);
 
 // viewer_edits.cpp: an edit that breaks a rule is refused and the last valid scene comes back.
 void guardEdits(Viewer& v);
+
+// viewer_export.cpp: the export started from the dialog; pollExport joins it once it ends and
+// says how it went, stopExport (at shut-down) stops it and waits, so a video is left playable.
+bool startExport(Viewer& v);
+void pollExport(Viewer& v);
+void stopExport(Viewer& v);
 
 // viewer_files.cpp.
 int openStartupFiles(Viewer& v);  // 0, or the exit status (2) for a bad file named on the command line

@@ -21,13 +21,8 @@ require_tools xdotool python3
 rm -rf "$out"
 mkdir -p "$out"
 cd "$out" || exit 1
-rows() { [ "$(wc -l <stats.csv)" -ge "$1" ]; }
 said() { grep -q -- "$1" "$2"; }
-# Inputs wait for drawn frames, not fixed times, so slow (sanitizer) builds see each of them.
-frames() { wait_for 120 rows $(($(wc -l <stats.csv) + $1)) || echo "FAIL: no new frames for 120 s" >&2; }
 triangles() { frames 2; tail -1 stats.csv | cut -d, -f13; }
-# ImGui 1.86 samples key state once a frame, so its own keys are held across two frames.
-hold() { xdotool keydown "$1"; sleep 0.1; frames 2; xdotool keyup "$1"; frames 1; }
 close_window() {  # what a window manager sends when its close button is pressed
   python3 - "$1" <<'PY'
 import ctypes, sys

@@ -20,6 +20,13 @@ expect_error() {
   fi
 }
 
+# The window tests run the viewer with --stats stats.csv in the current folder: a row a frame.
+# Inputs wait for drawn frames, not fixed times, so slow (sanitizer) builds see each of them.
+rows() { [ "$(wc -l <stats.csv)" -ge "$1" ]; }
+frames() { wait_for 120 rows $(($(wc -l <stats.csv) + $1)) || echo "FAIL: no new frames for 120 s" >&2; }
+# ImGui 1.86 samples key state once a frame, so its own keys are held across two frames.
+hold() { xdotool keydown "$1"; sleep 0.1; frames 2; xdotool keyup "$1"; frames 1; }
+
 wait_for() {  # wait_for SECONDS COMMAND...: poll until the command succeeds
   local limit=$1; shift
   local i
