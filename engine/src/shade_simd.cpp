@@ -436,10 +436,63 @@ HWY_INLINE V3 fromLanes(D d, int count, F&& f) {
 // texture, or an image at coordinates projected per pixel.
 enum class Albedo { Plain, Image, Procedural, Projected };
 
+// A solid texture's colour at the object-space point, times `albedo`.
+HWY_INLINE V3 proceduralAlbedo(D d, const ProceduralParams& params, V3 po, V3 albedo) {
+    HWY_ALIGN float na[kMaxLanes] = {}, nb[kMaxLanes] = {};
+    if (proceduralReadsNoise(params.function)) proceduralNoiseLanes(d, params, po, na, nb);
+    const V3 c = finishProceduralLanes(d, params, po, hn::Load(d, na), hn::Load(d, nb));
+    return {hn::Mul(albedo.x, c.x), hn::Mul(albedo.y, c.y), hn::Mul(albedo.z, c.z)};
+}
+
+// The diffuse and specular terms: the triangle's (flat), blended from its vertices' (Gouraud), or
+// blinnPhong (lighting.h) with P and N interpolated and, with Bump, the noise bump (Phong).
+template <Shading S, bool Bump>
+HWY_INLINE void lightLanes(D d, const ShadeInputs& in, const Triangle& t, const DrawState& st, const Varyings* const v[3],
+                           V3 po, V b1, V b2, V3& diffuse, V3& specular) {
+    if constexpr (S == Shading::Flat) {
+        const TriangleFlat& flat = in.flats[&t - in.triangles];
+        diffuse = set3(d, flat.diffuse);
+        specular = set3(d, flat.specular);
+    } else if constexpr (S == Shading::Gouraud) {
+        diffuse = blend3<Arith::Fused>(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse, b1, b2);
+        specular = blend3<Arith::Fused>(d, v[0]->specular, v[1]->specular, v[2]->specular, b1, b2);
+    } else {
+        const V3 p = blend3<Arith::Fused>(d, v[0]->world, v[1]->world, v[2]->world, b1, b2);
+        V3 n = normalize3<Arith::Fused>(d, blend3<Arith::Fused>(d, v[0]->normal, v[1]->normal, v[2]->normal, b1, b2));
+        if constexpr (Bump) {  // shadingNormal (shade.cpp): the noise bump
+            if (st.bumpAmplitude != 0.0f)
+                n = bumpNormal(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude);
+        }
+        blinnPhong<Arith::Fused>(d, in.light, st.material, p, n, diffuse, specular);
+    }
+}
+
+// A vector of colours, packed, into out[0..count).
+HWY_INLINE void storeColors(D d, V3 c, int count, std::uint32_t* out) {
+    const DI di;
+    const VI rgba = packColor(d, c);
+    if (count == int(hn::Lanes(d))) {
+        hn::StoreU(rgba, di, reinterpret_cast<std::int32_t*>(out));
+        return;
+    }
+    HWY_ALIGN std::int32_t packed[kMaxLanes];
+    hn::Store(rgba, di, packed);
+    std::memcpy(out, packed, std::size_t(count) * sizeof(std::uint32_t));
+}
+
 // Shades pixels of one triangle: runs[0..runCount) into target (List false; a run shorter than
 // half a vector goes to `scalar`), or the listCount pixels (xs[k], ys[k]) gathered from several
 // rows into target.color[0..listCount) (List true; xs and ys are readable up to the next multiple
-// of the vector length).
+// of the vector length). Each vector of pixels: barycentrics, the object-space point, albedo,
+// light (lightLanes), colour (storeColors).
+//
+// Why the texture coordinates stay written out here (the kernel's longest part): the same code
+// moved into HWY_INLINE steps (a per-triangle TextureFrame, then image, projected and lane-by-lane
+// coordinates and the sampling, as functions) gave the same pixels but 5.0 % more instructions in
+// the Phong + image kernel, from register allocation (46.06 M -> 48.39 M; the shade stage +1.2 %
+// on default.json: callgrind, 640x360, one thread, AVX2, 2026-12-19). Moving the lighting, the
+// solid texture and the store out, as they are now, cost nothing (shadeTile 209.59 -> 209.70 M
+// on default.json, 198.93 -> 198.64 M on projections.json, the same on procedural and bump).
 template <Shading S, Albedo A, bool Bump, bool List>
 void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int runCount, const std::int32_t* xs,
             const std::int32_t* ys, int listCount, const RunTarget& target, ShadeRunFn scalar) {
@@ -448,7 +501,6 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
     const int lanes = int(hn::Lanes(d));
     const DrawState& st = in.states[t.state];
     const Material& mat = st.material;
-    const LightingContext& lc = in.light;
     const Varyings* v[3] = {&in.varyings[t.v[0]], &in.varyings[t.v[1]], &in.varyings[t.v[2]]};
 
     // The triangle's frame (TriangleFrame in shade.cpp); its gradients come from setup.
@@ -478,7 +530,6 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
 
     HWY_ALIGN float pox[kMaxLanes], poy[kMaxLanes], poz[kMaxLanes];  // object-space point, lane by lane
     HWY_ALIGN float ua[kMaxLanes], va[kMaxLanes], dx0[kMaxLanes], dx1[kMaxLanes], dy0[kMaxLanes], dy1[kMaxLanes];
-    HWY_ALIGN std::int32_t packed[kMaxLanes];
 
     for (int r = 0; r < (List ? 1 : runCount); ++r) {
         int xBegin = 0, n = listCount;
@@ -618,41 +669,13 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
                 }
             }
 
-            if constexpr (A == Albedo::Procedural) {
-                HWY_ALIGN float na[kMaxLanes] = {}, nb[kMaxLanes] = {};
-                if (proceduralReadsNoise(st.procedural.function))
-                    proceduralNoiseLanes(d, st.procedural, po, na, nb);
-                const V3 c = finishProceduralLanes(d, st.procedural, po, hn::Load(d, na), hn::Load(d, nb));
-                albedo = {hn::Mul(albedo.x, c.x), hn::Mul(albedo.y, c.y), hn::Mul(albedo.z, c.z)};
-            }
+            if constexpr (A == Albedo::Procedural) albedo = proceduralAlbedo(d, st.procedural, po, albedo);
 
             V3 diffuse, specular;
-            if constexpr (S == Shading::Flat) {
-                const TriangleFlat& flat = in.flats[&t - in.triangles];
-                diffuse = set3(d, flat.diffuse);
-                specular = set3(d, flat.specular);
-            } else if constexpr (S == Shading::Gouraud) {
-                diffuse = blend3<Arith::Fused>(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse, b1, b2);
-                specular = blend3<Arith::Fused>(d, v[0]->specular, v[1]->specular, v[2]->specular, b1, b2);
-            } else {
-                // blinnPhong (lighting.h) with P and N interpolated.
-                const V3 p = blend3<Arith::Fused>(d, v[0]->world, v[1]->world, v[2]->world, b1, b2);
-                V3 n = normalize3<Arith::Fused>(d, blend3<Arith::Fused>(d, v[0]->normal, v[1]->normal, v[2]->normal, b1, b2));
-                if constexpr (Bump) {  // shadingNormal (shade.cpp): the noise bump
-                    if (st.bumpAmplitude != 0.0f)
-                        n = bumpNormal(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude);
-                }
-                blinnPhong<Arith::Fused>(d, lc, mat, p, n, diffuse, specular);
-            }
+            lightLanes<S, Bump>(d, in, t, st, v, po, b1, b2, diffuse, specular);
             const V3 c = {madd<Arith::Fused>(albedo.x, diffuse.x, specular.x), madd<Arith::Fused>(albedo.y, diffuse.y, specular.y),
                           madd<Arith::Fused>(albedo.z, diffuse.z, specular.z)};
-            const VI rgba = packColor(d, c);
-            if (count == lanes) {
-                hn::StoreU(rgba, di, reinterpret_cast<std::int32_t*>(out + k));
-            } else {
-                hn::Store(rgba, di, packed);
-                std::memcpy(out + k, packed, std::size_t(count) * sizeof(std::uint32_t));
-            }
+            storeColors(d, c, count, out + k);
         }
     }
 }
