@@ -38,6 +38,96 @@ static_assert(offsetof(Triangle, invW) == 16 && offsetof(Triangle, y0) == 32 && 
               offsetof(Triangle, qy) == 56, "Triangle: 15 fields in one run");
 static_assert(sizeof(TriangleTexcoords) == 40, "TriangleTexcoords: 10 floats");
 
+// Barycentric gradients from the unsnapped positions, in double, and d(1/w)/dx and /dy; det is
+// twice the signed area (0: a degenerate triangle, not drawn).
+struct BarycentricGradients {
+    VF l1x, l1y, l2x, l2y, qx, qy;
+    VD det;
+};
+HWY_INLINE BarycentricGradients barycentricGradients(const VF x[3], const VF y[3], const VF w[3]) {
+    const DD dd;
+    const DF df;
+    const VD sx0 = hn::PromoteTo(dd, x[0]), sy0 = hn::PromoteTo(dd, y[0]);
+    const VD d1x = hn::Sub(hn::PromoteTo(dd, x[1]), sx0), d1y = hn::Sub(hn::PromoteTo(dd, y[1]), sy0);
+    const VD d2x = hn::Sub(hn::PromoteTo(dd, x[2]), sx0), d2y = hn::Sub(hn::PromoteTo(dd, y[2]), sy0);
+    BarycentricGradients g;
+    g.det = hn::Sub(hn::Mul(d1x, d2y), hn::Mul(d2x, d1y));
+    const VD invDet = hn::Div(hn::Set(dd, 1.0), g.det);
+    g.l1x = hn::DemoteTo(df, hn::Mul(d2y, invDet)), g.l1y = hn::DemoteTo(df, hn::Mul(hn::Neg(d2x), invDet));
+    g.l2x = hn::DemoteTo(df, hn::Mul(hn::Neg(d1y), invDet)), g.l2y = hn::DemoteTo(df, hn::Mul(d1x, invDet));
+    const VF iw0 = w[0], diw1 = hn::Sub(w[1], iw0), diw2 = hn::Sub(w[2], iw0);
+    g.qx = hn::Add(hn::Mul(g.l1x, diw1), hn::Mul(g.l2x, diw2));
+    g.qy = hn::Add(hn::Mul(g.l1y, diw1), hn::Mul(g.l2y, diw2));
+    return g;
+}
+
+// The depth plane through the snapped vertices (fixed point, in fx and fy), in pixel units, in
+// double: z = zx * x + zy * y + zc.
+struct DepthPlane {
+    VF zx, zy, zc;
+};
+HWY_INLINE DepthPlane depthPlane(const VD fx[3], const VD fy[3], const VF z[3]) {
+    const DD dd;
+    const DF df;
+    // Dividing by a power of two is exact, so multiplying by its reciprocal gives the same bits
+    // as the scalar setup's division (and costs a multiply, not a division, per coordinate).
+    const VD invSub = hn::Set(dd, 1.0 / double(kSubpixelOne));
+    const VD x0 = hn::Mul(fx[0], invSub), y0 = hn::Mul(fy[0], invSub);
+    const VD x1 = hn::Sub(hn::Mul(fx[1], invSub), x0), y1 = hn::Sub(hn::Mul(fy[1], invSub), y0);
+    const VD x2 = hn::Sub(hn::Mul(fx[2], invSub), x0), y2 = hn::Sub(hn::Mul(fy[2], invSub), y0);
+    const VD det = hn::Sub(hn::Mul(x1, y2), hn::Mul(x2, y1));
+    const VD z0 = hn::PromoteTo(dd, z[0]);
+    const VD dz1 = hn::Sub(hn::PromoteTo(dd, z[1]), z0), dz2 = hn::Sub(hn::PromoteTo(dd, z[2]), z0);
+    const VD zx = hn::Div(hn::Sub(hn::Mul(dz1, y2), hn::Mul(dz2, y1)), det);
+    const VD zy = hn::Div(hn::Sub(hn::Mul(dz2, x1), hn::Mul(dz1, x2)), det);
+    return {hn::DemoteTo(df, zx), hn::DemoteTo(df, zy), hn::DemoteTo(df, hn::Sub(hn::Sub(z0, hn::Mul(zx, x0)), hn::Mul(zy, y0)))};
+}
+
+// A vector of triangles' records, lane-major: chunk n of lane j at chunkN + j * (the chunk's
+// lanes), as StoreInterleaved writes them; keep[j] is 1 for a lane that is drawn.
+struct LaneRecords {
+    HWY_ALIGN std::int64_t rc[3 * kMaxLanes];
+    HWY_ALIGN std::int32_t r0[4 * kMaxLanes], r1[4 * kMaxLanes], r2[4 * kMaxLanes], rz[kMaxLanes];
+    HWY_ALIGN std::int32_t t0[4 * kMaxLanes], t1[4 * kMaxLanes], t2[4 * kMaxLanes], t3[3 * kMaxLanes];
+    HWY_ALIGN std::int32_t c0[4 * kMaxLanes], c1[4 * kMaxLanes], c2[2 * kMaxLanes];
+    HWY_ALIGN std::int32_t keep[kMaxLanes];
+};
+
+// The kept lanes among queue entries k..k+last-1: their records copied into out at `kept` on, a
+// few 16-byte copies each, and their queue index. Returns the new count of kept triangles.
+HWY_INLINE int copyKeptLanes(const LaneRecords& rec, int k, int last, const SetupOutput& out, int kept) {
+    for (int j = 0; j < last; ++j) {
+        if (!rec.keep[j]) continue;
+        char* rt = reinterpret_cast<char*>(out.raster + kept);
+        std::memcpy(rt + offsetof(RasterTriangle, c), rec.rc + 3 * j, 24);
+        std::memcpy(rt + offsetof(RasterTriangle, minX), rec.r0 + 4 * j, 16);
+        std::memcpy(rt + offsetof(RasterTriangle, a), rec.r1 + 4 * j, 16);
+        std::memcpy(rt + offsetof(RasterTriangle, b) + 4, rec.r2 + 4 * j, 16);
+        std::memcpy(rt + offsetof(RasterTriangle, zc), rec.rz + j, 4);
+        char* t = reinterpret_cast<char*>(out.triangles + kept);
+        std::memcpy(t + offsetof(Triangle, v), rec.t0 + 4 * j, 16);
+        std::memcpy(t + offsetof(Triangle, invW), rec.t1 + 4 * j, 16);
+        std::memcpy(t + offsetof(Triangle, y0), rec.t2 + 4 * j, 16);
+        std::memcpy(t + offsetof(Triangle, l2y), rec.t3 + 3 * j, 12);
+        if (out.texcoords) {
+            char* c = reinterpret_cast<char*>(out.texcoords + kept);
+            std::memcpy(c, rec.c0 + 4 * j, 16);
+            std::memcpy(c + 16, rec.c1 + 4 * j, 16);
+            std::memcpy(c + 32, rec.c2 + 2 * j, 8);
+        }
+        out.queued[kept++] = std::uint8_t(k + j);
+    }
+    return kept;
+}
+
+// A vector of triangles at a time: the lanes' vertices loaded, wound counter-clockwise, the pixel
+// bounds, the edge functions, the depth plane (depthPlane), the barycentric gradients
+// (barycentricGradients), the records stored lane-major and the kept lanes copied out
+// (copyKeptLanes). The first four steps stay written out here: they rewrite a dozen arrays of
+// vectors in place (the swap) or read most of them, and the edge functions moved into an
+// HWY_INLINE step cost 0.3 % more instructions (setupTrianglesT on sphere500, 640x360, one
+// thread, AVX2 under callgrind: 290.65 M -> 291.52 M), where the three steps that are out
+// cost nothing (292.55 M before them, 290.65 M after; 2026-12-19).
 int setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width, int height, const SetupOutput& out) {
     const DD dd;
     const DF df;
@@ -46,9 +136,6 @@ int setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width, 
     const DL dl;
     const int lanes = int(hn::Lanes(dd));
     const VF sub = hn::Set(df, float(kSubpixelOne));
-    // Dividing by a power of two is exact, so multiplying by its reciprocal gives the same bits
-    // as the scalar setup's division (and costs a multiply, not a division, per coordinate).
-    const VD invSub = hn::Set(dd, 1.0 / double(kSubpixelOne));
     const VI zeroI = hn::Zero(di);
     const VD zeroD = hn::Zero(dd);
     int kept = 0;
@@ -117,45 +204,25 @@ int setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width, 
             ec[i] = hn::ConvertTo(dl, hn::Sub(c, bias));  // an integer, exact
         }
 
-        // The depth plane through the snapped vertices, in pixel units, in double.
-        const VD x0 = hn::Mul(fx[0], invSub), y0 = hn::Mul(fy[0], invSub);
-        const VD x1 = hn::Sub(hn::Mul(fx[1], invSub), x0), y1 = hn::Sub(hn::Mul(fy[1], invSub), y0);
-        const VD x2 = hn::Sub(hn::Mul(fx[2], invSub), x0), y2 = hn::Sub(hn::Mul(fy[2], invSub), y0);
-        const VD det = hn::Sub(hn::Mul(x1, y2), hn::Mul(x2, y1));
-        const VD z0 = hn::PromoteTo(dd, z[0]);
-        const VD dz1 = hn::Sub(hn::PromoteTo(dd, z[1]), z0), dz2 = hn::Sub(hn::PromoteTo(dd, z[2]), z0);
-        const VD zx = hn::Div(hn::Sub(hn::Mul(dz1, y2), hn::Mul(dz2, y1)), det);
-        const VD zy = hn::Div(hn::Sub(hn::Mul(dz2, x1), hn::Mul(dz1, x2)), det);
-        const VF zxF = hn::DemoteTo(df, zx), zyF = hn::DemoteTo(df, zy);
-        const VF zcF = hn::DemoteTo(df, hn::Sub(hn::Sub(z0, hn::Mul(zx, x0)), hn::Mul(zy, y0)));
+        const DepthPlane depth = depthPlane(fx, fy, z);
+        const VF zxF = depth.zx, zyF = depth.zy, zcF = depth.zc;
 
-        // Barycentric gradients from the unsnapped positions, in double.
-        const VD sx0 = hn::PromoteTo(dd, x[0]), sy0 = hn::PromoteTo(dd, y[0]);
-        const VD d1x = hn::Sub(hn::PromoteTo(dd, x[1]), sx0), d1y = hn::Sub(hn::PromoteTo(dd, y[1]), sy0);
-        const VD d2x = hn::Sub(hn::PromoteTo(dd, x[2]), sx0), d2y = hn::Sub(hn::PromoteTo(dd, y[2]), sy0);
-        const VD det2 = hn::Sub(hn::Mul(d1x, d2y), hn::Mul(d2x, d1y));
-        valid = hn::And(valid, maskI(hn::Ne(det2, zeroD)));
-        const VD invDet = hn::Div(hn::Set(dd, 1.0), det2);
-        const VF l1x = hn::DemoteTo(df, hn::Mul(d2y, invDet)), l1y = hn::DemoteTo(df, hn::Mul(hn::Neg(d2x), invDet));
-        const VF l2x = hn::DemoteTo(df, hn::Mul(hn::Neg(d1y), invDet)), l2y = hn::DemoteTo(df, hn::Mul(d1x, invDet));
+        const BarycentricGradients grad = barycentricGradients(x, y, w);
+        valid = hn::And(valid, maskI(hn::Ne(grad.det, zeroD)));
+        const VF l1x = grad.l1x, l1y = grad.l1y, l2x = grad.l2x, l2y = grad.l2y, qx = grad.qx, qy = grad.qy;
         const VF iw0 = w[0], diw1 = hn::Sub(w[1], iw0), diw2 = hn::Sub(w[2], iw0);
-        const VF qx = hn::Add(hn::Mul(l1x, diw1), hn::Mul(l2x, diw2));
-        const VF qy = hn::Add(hn::Mul(l1y, diw1), hn::Mul(l2y, diw2));
-        // The records, lane-major: chunk n of lane j at chunkN + j * (the chunk's lanes).
+        // The records (LaneRecords).
         const auto bits = [&](VF a) HWY_ATTR { return hn::BitCast(di, a); };
-        HWY_ALIGN std::int64_t rc[3 * kMaxLanes];
-        HWY_ALIGN std::int32_t r0[4 * kMaxLanes], r1[4 * kMaxLanes], r2[4 * kMaxLanes], rz[kMaxLanes];
-        HWY_ALIGN std::int32_t t0[4 * kMaxLanes], t1[4 * kMaxLanes], t2[4 * kMaxLanes], t3[3 * kMaxLanes];
-        HWY_ALIGN std::int32_t c0[4 * kMaxLanes], c1[4 * kMaxLanes], c2[2 * kMaxLanes];
-        hn::StoreInterleaved3(ec[0], ec[1], ec[2], dl, rc);
-        hn::StoreInterleaved4(minX, minY, maxX, maxY, di, r0);
-        hn::StoreInterleaved4(ea[0], ea[1], ea[2], eb[0], di, r1);
-        hn::StoreInterleaved4(eb[1], eb[2], bits(zxF), bits(zyF), di, r2);
-        hn::StoreU(bits(zcF), di, rz);
-        hn::StoreInterleaved4(g[0], g[1], g[2], hn::BitCast(di, hn::LoadU(du, q.state + k)), di, t0);
-        hn::StoreInterleaved4(bits(w[0]), bits(w[1]), bits(w[2]), bits(x[0]), di, t1);
-        hn::StoreInterleaved4(bits(y[0]), bits(l1x), bits(l1y), bits(l2x), di, t2);
-        hn::StoreInterleaved3(bits(l2y), bits(qx), bits(qy), di, t3);
+        LaneRecords rec;
+        hn::StoreInterleaved3(ec[0], ec[1], ec[2], dl, rec.rc);
+        hn::StoreInterleaved4(minX, minY, maxX, maxY, di, rec.r0);
+        hn::StoreInterleaved4(ea[0], ea[1], ea[2], eb[0], di, rec.r1);
+        hn::StoreInterleaved4(eb[1], eb[2], bits(zxF), bits(zyF), di, rec.r2);
+        hn::StoreU(bits(zcF), di, rec.rz);
+        hn::StoreInterleaved4(g[0], g[1], g[2], hn::BitCast(di, hn::LoadU(du, q.state + k)), di, rec.t0);
+        hn::StoreInterleaved4(bits(w[0]), bits(w[1]), bits(w[2]), bits(x[0]), di, rec.t1);
+        hn::StoreInterleaved4(bits(y[0]), bits(l1x), bits(l1y), bits(l2x), di, rec.t2);
+        hn::StoreInterleaved3(bits(l2y), bits(qx), bits(qy), di, rec.t3);
         if (out.texcoords) {
             const VF iw1 = hn::Add(iw0, diw1), iw2 = hn::Add(iw0, diw2);
             const VF tc[2][3] = {{u[0], u[1], u[2]}, {v[0], v[1], v[2]}};
@@ -166,34 +233,12 @@ int setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width, 
                 uvdx[c] = hn::Add(hn::Mul(e1, l1x), hn::Mul(e2, l2x));
                 uvdy[c] = hn::Add(hn::Mul(e1, l1y), hn::Mul(e2, l2y));
             }
-            hn::StoreInterleaved4(bits(u[0]), bits(v[0]), bits(u[1]), bits(v[1]), di, c0);
-            hn::StoreInterleaved4(bits(u[2]), bits(v[2]), bits(uvdx[0]), bits(uvdx[1]), di, c1);
-            hn::StoreInterleaved2(bits(uvdy[0]), bits(uvdy[1]), di, c2);
+            hn::StoreInterleaved4(bits(u[0]), bits(v[0]), bits(u[1]), bits(v[1]), di, rec.c0);
+            hn::StoreInterleaved4(bits(u[2]), bits(v[2]), bits(uvdx[0]), bits(uvdx[1]), di, rec.c1);
+            hn::StoreInterleaved2(bits(uvdy[0]), bits(uvdy[1]), di, rec.c2);
         }
-        HWY_ALIGN std::int32_t keep[kMaxLanes];
-        hn::StoreU(hn::IfThenElseZero(valid, hn::Set(di, 1)), di, keep);
-        const int last = std::min(lanes, q.count - k);
-        for (int j = 0; j < last; ++j) {
-            if (!keep[j]) continue;
-            char* rt = reinterpret_cast<char*>(out.raster + kept);
-            std::memcpy(rt + offsetof(RasterTriangle, c), rc + 3 * j, 24);
-            std::memcpy(rt + offsetof(RasterTriangle, minX), r0 + 4 * j, 16);
-            std::memcpy(rt + offsetof(RasterTriangle, a), r1 + 4 * j, 16);
-            std::memcpy(rt + offsetof(RasterTriangle, b) + 4, r2 + 4 * j, 16);
-            std::memcpy(rt + offsetof(RasterTriangle, zc), rz + j, 4);
-            char* t = reinterpret_cast<char*>(out.triangles + kept);
-            std::memcpy(t + offsetof(Triangle, v), t0 + 4 * j, 16);
-            std::memcpy(t + offsetof(Triangle, invW), t1 + 4 * j, 16);
-            std::memcpy(t + offsetof(Triangle, y0), t2 + 4 * j, 16);
-            std::memcpy(t + offsetof(Triangle, l2y), t3 + 3 * j, 12);
-            if (out.texcoords) {
-                char* c = reinterpret_cast<char*>(out.texcoords + kept);
-                std::memcpy(c, c0 + 4 * j, 16);
-                std::memcpy(c + 16, c1 + 4 * j, 16);
-                std::memcpy(c + 32, c2 + 2 * j, 8);
-            }
-            out.queued[kept++] = std::uint8_t(k + j);
-        }
+        hn::StoreU(hn::IfThenElseZero(valid, hn::Set(di, 1)), di, rec.keep);
+        kept = copyKeptLanes(rec, k, std::min(lanes, q.count - k), out, kept);
     }
     return kept;
 }
