@@ -101,213 +101,245 @@ void keep(GalleryCase& g, const Framebuffer& bad, const Framebuffer& good, const
     g.goodDiff = errorHeatMap(good, ref);
 }
 
-// A PSNR case: one scene, two settings, both against the same reference.
-template <class Bad, class Good>
-GalleryCase psnrCase(GalleryCase g, const Scene& scene, const Framebuffer& ref, Bad setBad, Good setGood, bool interior) {
+// A case of one scene and two settings, both measured against the same reference with
+// metric(frame, reference).
+template <class Bad, class Good, class Metric>
+GalleryCase compareSettings(GalleryCase g, const Scene& scene, const Framebuffer& ref, Bad setBad, Good setGood,
+                            Metric metric) {
     Scene a = scene, b = scene;
     setBad(a);
     setGood(b);
     const Framebuffer fa = raster(a), fb = raster(b);
-    const ImageError ea = measureError(fa, ref), eb = measureError(fb, ref);
-    g.bad = interior ? ea.psnrInterior : ea.psnrAll;
-    g.good = interior ? eb.psnrInterior : eb.psnrAll;
+    g.bad = metric(fa, ref);
+    g.good = metric(fb, ref);
     keep(g, fa, fb, ref);
     return g;
+}
+
+// A PSNR case: over the interior (silhouettes excluded) or over all pixels.
+template <class Bad, class Good>
+GalleryCase psnrCase(GalleryCase g, const Scene& scene, const Framebuffer& ref, Bad setBad, Good setGood, bool interior) {
+    return compareSettings(g, scene, ref, setBad, setGood, [interior](const Framebuffer& frame, const Framebuffer& r) {
+        const ImageError e = measureError(frame, r);
+        return interior ? e.psnrInterior : e.psnrAll;
+    });
 }
 
 void everyObject(Scene& s, int segments) {
     for (Object& o : s.objects) o.autoSegments = segments == 0, o.segments = segments ? segments : o.segments;
 }
 
+constexpr const char* kPsnrInterior = "PSNR against the reference, silhouettes excluded (dB, higher is better)";
+
+// --- the cases: each sets its labels and scene on the base scene, then measures ---
+
+GalleryCase affineGrazing(GalleryCase g, Scene s) {
+    g.title = "Affine texture coordinates at a grazing angle (about 85 degrees from the normal)";
+    g.metric = kPsnrInterior;
+    g.badLabel = "affine", g.goodLabel = "perspective";
+    s.camera = {{0, -40, 1.5f}, {0, 0, 0}, {0, 0, 1}, 50, 0.1f, 200};
+    s.light.position = {0, -20, 30};
+    s.objects.push_back(texturedPlane({4, 40, 1}, "checker.png", {2, 20}));
+    return psnrCase(g, s, reference(s), [](Scene& x) { x.render.texcoords = TexCoordMode::Affine; },
+                    [](Scene& x) { x.render.texcoords = TexCoordMode::Perspective; }, true);
+}
+
+GalleryCase gouraudHighlight(GalleryCase g, Scene s) {
+    g.title = "Gouraud missing a highlight inside a large triangle (the coursework's 1.6.2 caveat)";
+    g.metric = kPsnrInterior;
+    g.badLabel = "gouraud, one quad", g.goodLabel = "gouraud, segments auto";
+    s.camera = {{0, -4, 4}, {0, 0, 0}, {0, 0, 1}, 50, 0.1f, 100};
+    s.light.position = {0, 4, 4};  // the mirror of the eye: the highlight sits at the centre
+    Object o;
+    o.shape = Shape::Plane;
+    o.scale = {3, 3, 1};
+    o.material = {{0.3f, 0.5f, 0.8f}, 1, 0.7f, 0.8f, 64};
+    s.objects.push_back(o);
+    s.render.shading = Shading::Gouraud;
+    return psnrCase(g, s, reference(s), [](Scene& x) { everyObject(x, 1); }, [](Scene& x) { everyObject(x, 0); }, true);
+}
+
+GalleryCase sphericalSeamPoles(GalleryCase g, Scene s) {
+    g.title = "Per-vertex spherical coordinates across the seam and at the pole";
+    g.metric = kPsnrInterior;
+    g.badLabel = "per vertex (subdivided, span 1, 32 segments)", g.goodLabel = "per pixel (perspective, 32 segments)";
+    // The projection's seam is at -x (atan2 = +-pi); the north pole faces up.
+    s.camera = {{-2.3f, -0.5f, 1.9f}, {0, 0, 0}, {0, 0, 1}, 40, 0.1f, 100};
+    s.light.position = {-6, -3, 8};
+    Object o;
+    o.shape = Shape::Sphere;
+    o.segments = 32;
+    o.material = {{1, 1, 1}, 1, 0.8f, 0.2f, 16};
+    o.texture.type = TextureType::Image;
+    o.texture.image = "uvgrid.png";
+    o.texture.projection = Projection::Spherical;
+    s.objects.push_back(o);
+    return psnrCase(g, s, reference(s), [](Scene& x) { x.render.texcoords = TexCoordMode::Subdivided, x.render.span = 1; },
+                    [](Scene& x) { x.render.texcoords = TexCoordMode::Perspective; }, true);
+}
+
+GalleryCase coarseSilhouette(GalleryCase g, Scene s) {
+    g.title = "Coarse tessellation on a silhouette";
+    g.metric = "PSNR against the reference over all pixels, silhouettes included (dB, higher is better)";
+    g.badLabel = "8 segments", g.goodLabel = "segments auto";
+    s.camera = {{0, -3.2f, 0.4f}, {0, 0, 0}, {0, 0, 1}, 50, 0.1f, 100};
+    s.light.position = {4, -6, 5};
+    Object o;
+    o.shape = Shape::Sphere;
+    o.material = {{0.8f, 0.3f, 0.3f}, 1, 0.8f, 0.4f, 32};
+    s.objects.push_back(o);
+    return psnrCase(g, s, reference(s), [](Scene& x) { everyObject(x, 8); }, [](Scene& x) { everyObject(x, 0); }, false);
+}
+
+GalleryCase nearCut(GalleryCase g, Scene s) {
+    g.title = "A large sphere cut by the near plane: the cut follows the facets";
+    g.metric = "pixels whose object differs from the reference's (fraction of the frame, lower is better)";
+    g.badLabel = "32 segments", g.goodLabel = "segments auto";
+    g.higherIsBetter = false;
+    s.camera = {{0, -10.99f, 0}, {0, 0, 0}, {0, 0, 1}, 60, 1.0f, 100};
+    s.light.position = {6, -16, 12};
+    Object o;
+    o.shape = Shape::Sphere;
+    o.scale = glm::vec3(10);
+    o.material = {{1, 1, 1}, 1, 0.8f, 0.3f, 24};
+    o.texture.type = TextureType::Image;
+    o.texture.image = "uvgrid.png";
+    o.texture.scale = {4, 2};
+    s.objects.push_back(o);
+    return compareSettings(g, s, reference(s), [](Scene& x) { everyObject(x, 32); }, [](Scene& x) { everyObject(x, 0); },
+                           coverageError);
+}
+
+GalleryCase zFighting(GalleryCase g, Scene s) {
+    g.title = "Z-fighting as far/near grows: a decal 0.002 above a floor, 20 units away";
+    g.metric = "fraction of the decal's pixels where the floor shows through (lower is better)";
+    g.badLabel = "near 0.0005 (far/near 200000)", g.goodLabel = "near 0.5 (far/near 200)";
+    g.higherIsBetter = false;
+    s.camera = {{0, -20, 4}, {0, 0, 0}, {0, 0, 1}, 40, 0.5f, 100};
+    s.light.position = {0, -10, 20};
+    Object floor;
+    floor.shape = Shape::Plane;
+    floor.segments = 3;
+    floor.scale = {8, 8, 1};
+    floor.material = {{0.9f, 0.9f, 0.9f}, 1, 0.7f, 0, 1};
+    Object decal = floor;
+    decal.segments = 1;
+    decal.scale = {4, 4, 1};
+    decal.position = {0, 0, 0.002f};
+    decal.material.color = {0.9f, 0.2f, 0.2f};
+    s.objects = {floor, decal};
+    return compareSettings(g, s, reference(s), [](Scene& x) { x.camera.near = 0.0005f; }, [](Scene&) {},
+                           [](const Framebuffer& frame, const Framebuffer& ref) { return wrongCoverage(frame, ref, 1); });
+}
+
+GalleryCase minification(GalleryCase g, Scene s) {
+    g.title = "Minification without mip maps: a fine checker receding";
+    g.metric = "PSNR against a 4x4-supersampled reference, silhouettes excluded (dB, higher is better)";
+    g.badLabel = "bilinear", g.goodLabel = "trilinear";
+    s.camera = {{0, -12, 3}, {0, 6, 0}, {0, 0, 1}, 50, 0.1f, 200};
+    s.light.position = {0, -10, 20};
+    Object o = texturedPlane({12, 24, 1}, "checker.png", {12, 24});
+    o.material.ks = 0;
+    s.objects.push_back(o);
+    return psnrCase(g, s, supersampledReference(s, 4), [](Scene& x) { x.render.filter = Filter::Bilinear; },
+                    [](Scene& x) { x.render.filter = Filter::Trilinear; }, true);
+}
+
+constexpr int kOffObject = 1 << 20;  // an error value for a pixel off the object: not counted
+
+// The error against the reference per channel of the object's pixels (object 0), kOffObject elsewhere.
+void errorOverObject(const Framebuffer& frame, const Framebuffer& ref, std::vector<int>& error) {
+    error.assign(3 * frame.color.size(), kOffObject);
+    for (std::size_t k = 0; k < frame.color.size(); ++k)
+        if (frame.objectId[k] == 0 && ref.objectId[k] == 0)
+            for (int c = 0; c < 3; ++c)
+                error[3 * k + std::size_t(c)] = int((frame.color[k] >> (8 * c)) & 255u) - int((ref.color[k] >> (8 * c)) & 255u);
+}
+
+// The RMS change of the error between two frames, over the pixels on the object in both (0 if none).
+double rmsChange(const std::vector<int>& prevError, const std::vector<int>& error) {
+    double sq = 0;
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < error.size(); ++k) {
+        if (error[k] == kOffObject || prevError[k] == kOffObject) continue;
+        const double d = double(error[k] - prevError[k]);
+        sq += d * d;
+        ++n;
+    }
+    return n ? std::sqrt(sq / double(n)) : 0;
+}
+
+// Shimmer: how much the error against the reference changes from one frame to the next of a
+// 12-frame dolly (the reference draws the noise bump exactly and the vertex-random surface
+// unbumped). `last` gets the dolly's last frame.
+double shimmer(const Scene& s, BumpMode mode, Framebuffer& last) {
+    Scene x = s;
+    x.objects[0].bump.mode = mode;
+    Renderer r;
+    Framebuffer cur, ref;
+    std::vector<int> prevError, error;
+    double worst = 0;
+    for (int i = 0; i < 12; ++i) {
+        const float dist = 6.0f - 3.0f * float(i) / 11.0f;
+        x.camera = {{0, -dist, 0.5f}, {0, 0, 0}, {0, 0, 1}, 40, 0.1f, 100};
+        r.render(x, cur);
+        renderReference(x, ref);
+        errorOverObject(cur, ref, error);
+        if (i > 0) worst = std::max(worst, rmsChange(prevError, error));
+        std::swap(prevError, error);
+    }
+    last = cur;
+    return worst;
+}
+
+GalleryCase bumpShimmer(GalleryCase g, Scene s) {
+    g.title = "Random-vertex bump against noise bump with the camera moving in (segments auto)";
+    g.metric = "largest frame-to-frame RMS change of the error against the reference over the object, 12-frame dolly (1/255, lower is better)";
+    g.badLabel = "vertex-random bump", g.goodLabel = "noise bump";
+    g.higherIsBetter = false;
+    s.light.position = {4, -6, 5};
+    Object o;
+    o.shape = Shape::Sphere;
+    o.autoSegments = true;
+    o.material = {{0.85f, 0.8f, 0.7f}, 1, 0.8f, 0.3f, 24};
+    o.bump = {BumpMode::VertexRandom, 0.3f, 1.5f, 7};  // noise features wider than pixels: no aliasing of its own
+    s.objects.push_back(o);
+    Framebuffer fa, fb;
+    g.bad = shimmer(s, BumpMode::VertexRandom, fa);
+    g.good = shimmer(s, BumpMode::Noise, fb);
+    Scene last = s;
+    last.objects[0].bump.mode = BumpMode::Noise;
+    last.camera = {{0, -3, 0.5f}, {0, 0, 0}, {0, 0, 1}, 40, 0.1f, 100};
+    keep(g, fa, fb, reference(last));
+    return g;
+}
+
+struct CaseEntry {
+    const char* id;
+    GalleryCase (*run)(GalleryCase g, Scene base);
+};
+const CaseEntry kCases[] = {
+    {"affine-grazing", affineGrazing}, {"gouraud-highlight", gouraudHighlight}, {"spherical-seam-poles", sphericalSeamPoles},
+    {"coarse-silhouette", coarseSilhouette}, {"near-cut", nearCut}, {"z-fighting", zFighting},
+    {"minification", minification}, {"bump-shimmer", bumpShimmer},
+};
+
 }  // namespace
 
 std::vector<std::string> galleryCaseIds() {
-    return {"affine-grazing", "gouraud-highlight", "spherical-seam-poles", "coarse-silhouette", "near-cut",
-            "z-fighting",     "minification",      "bump-shimmer"};
+    std::vector<std::string> ids;
+    for (const CaseEntry& c : kCases) ids.push_back(c.id);
+    return ids;
 }
 
 GalleryCase runGalleryCase(const std::string& id, int width, int height, int threads) {
-    GalleryCase g;
-    g.id = id;
-    Scene s = baseScene(width, height, threads);
-    const char* psnrInt = "PSNR against the reference, silhouettes excluded (dB, higher is better)";
-    if (id == "affine-grazing") {
-        g.title = "Affine texture coordinates at a grazing angle (about 85 degrees from the normal)";
-        g.metric = psnrInt;
-        g.badLabel = "affine", g.goodLabel = "perspective";
-        s.camera = {{0, -40, 1.5f}, {0, 0, 0}, {0, 0, 1}, 50, 0.1f, 200};
-        s.light.position = {0, -20, 30};
-        s.objects.push_back(texturedPlane({4, 40, 1}, "checker.png", {2, 20}));
-        return psnrCase(g, s, reference(s), [](Scene& x) { x.render.texcoords = TexCoordMode::Affine; },
-                        [](Scene& x) { x.render.texcoords = TexCoordMode::Perspective; }, true);
+    for (const CaseEntry& c : kCases) {
+        if (id != c.id) continue;
+        GalleryCase g;
+        g.id = id;
+        return c.run(g, baseScene(width, height, threads));
     }
-    if (id == "gouraud-highlight") {
-        g.title = "Gouraud missing a highlight inside a large triangle (the coursework's 1.6.2 caveat)";
-        g.metric = psnrInt;
-        g.badLabel = "gouraud, one quad", g.goodLabel = "gouraud, segments auto";
-        s.camera = {{0, -4, 4}, {0, 0, 0}, {0, 0, 1}, 50, 0.1f, 100};
-        s.light.position = {0, 4, 4};  // the mirror of the eye: the highlight sits at the centre
-        Object o;
-        o.shape = Shape::Plane;
-        o.scale = {3, 3, 1};
-        o.material = {{0.3f, 0.5f, 0.8f}, 1, 0.7f, 0.8f, 64};
-        s.objects.push_back(o);
-        s.render.shading = Shading::Gouraud;
-        return psnrCase(g, s, reference(s), [](Scene& x) { everyObject(x, 1); }, [](Scene& x) { everyObject(x, 0); }, true);
-    }
-    if (id == "spherical-seam-poles") {
-        g.title = "Per-vertex spherical coordinates across the seam and at the pole";
-        g.metric = psnrInt;
-        g.badLabel = "per vertex (subdivided, span 1, 32 segments)", g.goodLabel = "per pixel (perspective, 32 segments)";
-        // The projection's seam is at -x (atan2 = +-pi); the north pole faces up.
-        s.camera = {{-2.3f, -0.5f, 1.9f}, {0, 0, 0}, {0, 0, 1}, 40, 0.1f, 100};
-        s.light.position = {-6, -3, 8};
-        Object o;
-        o.shape = Shape::Sphere;
-        o.segments = 32;
-        o.material = {{1, 1, 1}, 1, 0.8f, 0.2f, 16};
-        o.texture.type = TextureType::Image;
-        o.texture.image = "uvgrid.png";
-        o.texture.projection = Projection::Spherical;
-        s.objects.push_back(o);
-        return psnrCase(g, s, reference(s), [](Scene& x) { x.render.texcoords = TexCoordMode::Subdivided, x.render.span = 1; },
-                        [](Scene& x) { x.render.texcoords = TexCoordMode::Perspective; }, true);
-    }
-    if (id == "coarse-silhouette") {
-        g.title = "Coarse tessellation on a silhouette";
-        g.metric = "PSNR against the reference over all pixels, silhouettes included (dB, higher is better)";
-        g.badLabel = "8 segments", g.goodLabel = "segments auto";
-        s.camera = {{0, -3.2f, 0.4f}, {0, 0, 0}, {0, 0, 1}, 50, 0.1f, 100};
-        s.light.position = {4, -6, 5};
-        Object o;
-        o.shape = Shape::Sphere;
-        o.material = {{0.8f, 0.3f, 0.3f}, 1, 0.8f, 0.4f, 32};
-        s.objects.push_back(o);
-        return psnrCase(g, s, reference(s), [](Scene& x) { everyObject(x, 8); }, [](Scene& x) { everyObject(x, 0); }, false);
-    }
-    if (id == "near-cut") {
-        g.title = "A large sphere cut by the near plane: the cut follows the facets";
-        g.metric = "pixels whose object differs from the reference's (fraction of the frame, lower is better)";
-        g.badLabel = "32 segments", g.goodLabel = "segments auto";
-        g.higherIsBetter = false;
-        s.camera = {{0, -10.99f, 0}, {0, 0, 0}, {0, 0, 1}, 60, 1.0f, 100};
-        s.light.position = {6, -16, 12};
-        Object o;
-        o.shape = Shape::Sphere;
-        o.scale = glm::vec3(10);
-        o.material = {{1, 1, 1}, 1, 0.8f, 0.3f, 24};
-        o.texture.type = TextureType::Image;
-        o.texture.image = "uvgrid.png";
-        o.texture.scale = {4, 2};
-        s.objects.push_back(o);
-        const Framebuffer ref = reference(s);
-        Scene a = s, b = s;
-        everyObject(a, 32);
-        everyObject(b, 0);
-        const Framebuffer fa = raster(a), fb = raster(b);
-        g.bad = coverageError(fa, ref);
-        g.good = coverageError(fb, ref);
-        keep(g, fa, fb, ref);
-        return g;
-    }
-    if (id == "z-fighting") {
-        g.title = "Z-fighting as far/near grows: a decal 0.002 above a floor, 20 units away";
-        g.metric = "fraction of the decal's pixels where the floor shows through (lower is better)";
-        g.badLabel = "near 0.0005 (far/near 200000)", g.goodLabel = "near 0.5 (far/near 200)";
-        g.higherIsBetter = false;
-        s.camera = {{0, -20, 4}, {0, 0, 0}, {0, 0, 1}, 40, 0.5f, 100};
-        s.light.position = {0, -10, 20};
-        Object floor;
-        floor.shape = Shape::Plane;
-        floor.segments = 3;
-        floor.scale = {8, 8, 1};
-        floor.material = {{0.9f, 0.9f, 0.9f}, 1, 0.7f, 0, 1};
-        Object decal = floor;
-        decal.segments = 1;
-        decal.scale = {4, 4, 1};
-        decal.position = {0, 0, 0.002f};
-        decal.material.color = {0.9f, 0.2f, 0.2f};
-        s.objects = {floor, decal};
-        const Framebuffer ref = reference(s);
-        Scene a = s;
-        a.camera.near = 0.0005f;
-        const Framebuffer fa = raster(a), fb = raster(s);
-        g.bad = wrongCoverage(fa, ref, 1);
-        g.good = wrongCoverage(fb, ref, 1);
-        keep(g, fa, fb, ref);
-        return g;
-    }
-    if (id == "minification") {
-        g.title = "Minification without mip maps: a fine checker receding";
-        g.metric = "PSNR against a 4x4-supersampled reference, silhouettes excluded (dB, higher is better)";
-        g.badLabel = "bilinear", g.goodLabel = "trilinear";
-        s.camera = {{0, -12, 3}, {0, 6, 0}, {0, 0, 1}, 50, 0.1f, 200};
-        s.light.position = {0, -10, 20};
-        Object o = texturedPlane({12, 24, 1}, "checker.png", {12, 24});
-        o.material.ks = 0;
-        s.objects.push_back(o);
-        return psnrCase(g, s, supersampledReference(s, 4), [](Scene& x) { x.render.filter = Filter::Bilinear; },
-                        [](Scene& x) { x.render.filter = Filter::Trilinear; }, true);
-    }
-    if (id == "bump-shimmer") {
-        g.title = "Random-vertex bump against noise bump with the camera moving in (segments auto)";
-        g.metric = "largest frame-to-frame RMS change of the error against the reference over the object, 12-frame dolly (1/255, lower is better)";
-        g.badLabel = "vertex-random bump", g.goodLabel = "noise bump";
-        g.higherIsBetter = false;
-        s.light.position = {4, -6, 5};
-        Object o;
-        o.shape = Shape::Sphere;
-        o.autoSegments = true;
-        o.material = {{0.85f, 0.8f, 0.7f}, 1, 0.8f, 0.3f, 24};
-        o.bump = {BumpMode::VertexRandom, 0.3f, 1.5f, 7};  // noise features wider than pixels: no aliasing of its own
-        s.objects.push_back(o);
-        // Shimmer: how much the error against the reference changes from one frame to the next
-        // (the reference draws the noise bump exactly and the vertex-random surface unbumped).
-        const auto shimmer = [&](BumpMode mode, Framebuffer& last) {
-            Scene x = s;
-            x.objects[0].bump.mode = mode;
-            Renderer r;
-            Framebuffer cur, ref;
-            std::vector<int> prevError, error;
-            double worst = 0;
-            for (int i = 0; i < 12; ++i) {
-                const float dist = 6.0f - 3.0f * float(i) / 11.0f;
-                x.camera = {{0, -dist, 0.5f}, {0, 0, 0}, {0, 0, 1}, 40, 0.1f, 100};
-                r.render(x, cur);
-                renderReference(x, ref);
-                error.assign(3 * cur.color.size(), 1 << 20);  // off the object: not counted
-                for (std::size_t k = 0; k < cur.color.size(); ++k)
-                    if (cur.objectId[k] == 0 && ref.objectId[k] == 0)
-                        for (int c = 0; c < 3; ++c)
-                            error[3 * k + std::size_t(c)] =
-                                int((cur.color[k] >> (8 * c)) & 255u) - int((ref.color[k] >> (8 * c)) & 255u);
-                if (i > 0) {
-                    double sq = 0;
-                    std::size_t n = 0;
-                    for (std::size_t k = 0; k < error.size(); ++k) {
-                        if (error[k] == 1 << 20 || prevError[k] == 1 << 20) continue;
-                        const double d = double(error[k] - prevError[k]);
-                        sq += d * d;
-                        ++n;
-                    }
-                    if (n) worst = std::max(worst, std::sqrt(sq / double(n)));
-                }
-                std::swap(prevError, error);
-            }
-            last = cur;
-            return worst;
-        };
-        Framebuffer fa, fb;
-        g.bad = shimmer(BumpMode::VertexRandom, fa);
-        g.good = shimmer(BumpMode::Noise, fb);
-        Scene last = s;
-        last.objects[0].bump.mode = BumpMode::Noise;
-        last.camera = {{0, -3, 0.5f}, {0, 0, 0}, {0, 0, 1}, 40, 0.1f, 100};
-        keep(g, fa, fb, reference(last));
-        return g;
-    }
-    g.id.clear();
-    return g;
+    return {};  // an unknown name: empty id
 }
 
 int runGallery(const std::string& outDir, const std::vector<std::string>& cases, int width, int height, int threads) {
