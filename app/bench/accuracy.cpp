@@ -154,10 +154,9 @@ std::string datLine(const Row& r) {
     return line;
 }
 
-}  // namespace
-
-int runAccuracy(const AccuracyOptions& opt) {
-    std::vector<NamedScene> scenes;
+// The scenes named, or every accuracy scene and the coursework's 500 textured spheres, at the
+// --width and --height asked for. Returns 0, or the exit status for a scene that cannot be used.
+int loadAccuracyScenes(const AccuracyOptions& opt, std::vector<NamedScene>& scenes) {
     std::vector<std::string> paths = opt.scenes;
     const bool everything = paths.empty();
     if (everything) {
@@ -182,6 +181,108 @@ int runAccuracy(const AccuracyOptions& opt) {
         if (opt.height > 0) ns.scene.render.height = opt.height;
         scenes.push_back(std::move(ns));
     }
+    return 0;
+}
+
+// Progress on stderr: the methods measured, those left and about how long they will take.
+struct Progress {
+    std::size_t total = 0, done = 0;
+    std::chrono::steady_clock::time_point start;
+    void step() {
+        ++done;
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::fprintf(stderr, "\rtexview: study accuracy: %zu of %zu done, %zu left, about %.0f s to go   ", done, total,
+                     total - done, elapsed / double(done) * double(total - done));
+    }
+};
+
+// Ground truth for a scene: the reference ray caster, filtering over the pixel's exact footprint.
+bool renderGroundTruth(const NamedScene& ns, Framebuffer& reference) {
+    Scene refScene = ns.scene;
+    refScene.render.filter = Filter::Trilinear;
+    std::vector<std::string> messages;
+    renderReference(refScene, reference, &messages);
+    for (const std::string& m : messages) benchFail(ns.name + ": " + m);
+    return messages.empty();
+}
+
+// Every method of the scene timed (the median of opt.frames) and measured against the reference.
+bool measureMethods(const NamedScene& ns, const AccuracyOptions& opt, const Framebuffer& reference, Renderer& renderer,
+                    Framebuffer& fb, Progress& progress, std::vector<Row>& rows) {
+    for (const Method& m : methodsFor(ns, opt.quick)) {
+        Scene s = withMethod(ns.scene, m);
+        BenchResult r = benchScene(s, opt.frames, nullptr, renderer, fb, 1);
+        if (!r.messages.empty()) {
+            for (const std::string& msg : r.messages) benchFail(ns.name + ": " + msg);
+            return false;
+        }
+        rows.push_back({ns.name, m, median(r.total), measureError(fb, reference), r.last.trianglesIn});
+        progress.step();
+    }
+    std::fprintf(stderr, "\n");
+    return true;
+}
+
+// The scene's rows into the CSV, and the chart's data: every point, the Pareto front (by time),
+// the "auto" points and the defaults' point, which `def` is set to (null when the grid has none).
+std::string writeSceneResults(std::FILE* csv, const fs::path& out, const std::string& name, const std::vector<Row>& rows,
+                              const Row*& def) {
+    std::string all, front, autos, defaults;
+    std::vector<const Row*> frontRows;
+    def = nullptr;
+    for (const Row& r : rows) {
+        const Method& m = r.method;
+        std::fprintf(csv, "%s,%s,%s,%d,%s,%s,%.4f,%.3f,%.3f,%.6f,%.6f,%zu,%d,%d\n", r.scene.c_str(), toString(m.shading),
+                     toString(m.texcoords), m.span, toString(m.filter), m.segmentName().c_str(), r.ms, r.error.psnrAll,
+                     r.error.psnrInterior, r.error.overAll, r.error.overInterior, r.trianglesIn, int(r.pareto),
+                     int(m.isDefault()));
+        all += datLine(r);
+        if (m.segments == 0) autos += datLine(r);
+        if (m.isDefault()) defaults += datLine(r), def = &r;
+        if (r.pareto) frontRows.push_back(&r);
+    }
+    std::sort(frontRows.begin(), frontRows.end(), [](const Row* a, const Row* b) { return a->ms < b->ms; });
+    for (const Row* r : frontRows) front += datLine(*r);
+    for (auto [part, text] : {std::pair<const char*, std::string*>{"all", &all}, {"front", &front}, {"auto", &autos},
+                              {"default", &defaults}})
+        if (std::string err = writeText(out / ("accuracy_" + name + "_" + part + ".dat"), *text); !err.empty()) return err;
+    return "";
+}
+
+// Does a fixed tessellation beat "auto" on both counts, with the other methods equal? More
+// accurate by over kMoreAccurateBy dB (2 % of the squared error; less is the same image to the
+// eye and to the fronts), and faster by over kFasterBy when the two are timed again interleaved
+// (the sequential medians drift with the machine). One line for each candidate.
+void checkFixedAgainstAuto(const NamedScene& ns, const std::vector<Row>& rows, int frames, Renderer& renderer,
+                           Framebuffer& fb) {
+    constexpr double kMoreAccurateBy = 0.1, kFasterBy = 0.03;
+    for (const Row& a : rows) {
+        if (a.method.segments != 0) continue;
+        for (const Row& f : rows) {
+            const Method &x = a.method, &y = f.method;
+            if (y.segments == 0 || x.shading != y.shading || x.texcoords != y.texcoords || x.span != y.span ||
+                x.filter != y.filter || !(f.error.psnrInterior > a.error.psnrInterior + kMoreAccurateBy) || !(f.ms < a.ms))
+                continue;
+            const auto [autoMs, fixedMs] =
+                interleavedMs(withMethod(ns.scene, x), withMethod(ns.scene, y), frames, 4, renderer, fb);
+            if (fixedMs < autoMs * (1 - kFasterBy))
+                std::printf("%-24s   note: %s beats auto (timed again interleaved: %.2f ms, %.2f dB against %.2f ms, "
+                            "%.2f dB)\n",
+                            ns.name.c_str(), y.label().c_str(), fixedMs, f.error.psnrInterior, autoMs, a.error.psnrInterior);
+            else
+                std::printf("%-24s   checked: %s is %.2f dB more accurate but not faster than auto timed again "
+                            "interleaved (%.2f against %.2f ms)\n",
+                            ns.name.c_str(), y.label().c_str(), f.error.psnrInterior - a.error.psnrInterior, fixedMs,
+                            autoMs);
+        }
+    }
+}
+
+}  // namespace
+
+int runAccuracy(const AccuracyOptions& opt) {
+    std::vector<NamedScene> scenes;
+    if (int status = loadAccuracyScenes(opt, scenes); status != 0) return status;
 
     std::error_code ec;
     fs::create_directories(opt.outDir, ec);
@@ -191,92 +292,28 @@ int runAccuracy(const AccuracyOptions& opt) {
     std::fprintf(csv, "scene,shading,texcoords,span,filter,segments,median_ms,psnr_all,psnr_interior,over8_all,"
                       "over8_interior,triangles_in,pareto,default\n");
 
-    std::size_t total = 0, done = 0;
-    for (const NamedScene& ns : scenes) total += methodsFor(ns, opt.quick).size();
-    const auto start = std::chrono::steady_clock::now();
+    Progress progress;
+    for (const NamedScene& ns : scenes) progress.total += methodsFor(ns, opt.quick).size();
+    progress.start = std::chrono::steady_clock::now();
     int status = 0;
     std::printf("%-24s %8s %9s %9s %9s   %s\n", "scene", "ms", "dB int", "dB all", ">8 int", "defaults: ");
     for (NamedScene& ns : scenes) {
         ns.scene.render.threads = opt.threads;
-        Scene refScene = ns.scene;
-        refScene.render.filter = Filter::Trilinear;  // ground truth: the pixel's exact footprint
         Framebuffer reference;
-        std::vector<std::string> messages;
-        renderReference(refScene, reference, &messages);
-        if (!messages.empty()) {
-            for (const std::string& m : messages) benchFail(ns.name + ": " + m);
-            std::fclose(csv);
-            return 2;
-        }
         Renderer renderer;
         Framebuffer fb;
         std::vector<Row> rows;
-        for (const Method& m : methodsFor(ns, opt.quick)) {
-            Scene s = withMethod(ns.scene, m);
-            BenchResult r = benchScene(s, opt.frames, nullptr, renderer, fb, 1);
-            if (!r.messages.empty()) {
-                for (const std::string& msg : r.messages) benchFail(ns.name + ": " + msg);
-                std::fclose(csv);
-                return 2;
-            }
-            rows.push_back({ns.name, m, median(r.total), measureError(fb, reference), r.last.trianglesIn});
-            ++done;
-            const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            std::fprintf(stderr, "\rtexview: study accuracy: %zu of %zu done, %zu left, about %.0f s to go   ", done, total,
-                         total - done, elapsed / double(done) * double(total - done));
+        if (!renderGroundTruth(ns, reference) || !measureMethods(ns, opt, reference, renderer, fb, progress, rows)) {
+            std::fclose(csv);
+            return 2;
         }
-        std::fprintf(stderr, "\n");
         markPareto(rows);
-        std::string all, front, autos, defaults;
-        std::vector<const Row*> frontRows;
         const Row* def = nullptr;
-        for (const Row& r : rows) {
-            const Method& m = r.method;
-            std::fprintf(csv, "%s,%s,%s,%d,%s,%s,%.4f,%.3f,%.3f,%.6f,%.6f,%zu,%d,%d\n", r.scene.c_str(), toString(m.shading),
-                         toString(m.texcoords), m.span, toString(m.filter), m.segmentName().c_str(), r.ms, r.error.psnrAll,
-                         r.error.psnrInterior, r.error.overAll, r.error.overInterior, r.trianglesIn, int(r.pareto),
-                         int(m.isDefault()));
-            all += datLine(r);
-            if (m.segments == 0) autos += datLine(r);
-            if (m.isDefault()) defaults += datLine(r), def = &r;
-            if (r.pareto) frontRows.push_back(&r);
-        }
-        std::sort(frontRows.begin(), frontRows.end(), [](const Row* a, const Row* b) { return a->ms < b->ms; });
-        for (const Row* r : frontRows) front += datLine(*r);
-        for (auto [part, text] : {std::pair<const char*, std::string*>{"all", &all}, {"front", &front}, {"auto", &autos},
-                                  {"default", &defaults}})
-            if (std::string err = writeText(out / ("accuracy_" + ns.name + "_" + part + ".dat"), *text); !err.empty())
-                return benchFail(err, 1);
+        if (std::string err = writeSceneResults(csv, out, ns.name, rows, def); !err.empty()) return benchFail(err, 1);
         if (def)
             std::printf("%-24s %8.2f %9.2f %9.2f %9.4f   %s\n", ns.name.c_str(), def->ms, def->error.psnrInterior,
                         def->error.psnrAll, def->error.overInterior, def->method.label().c_str());
-        // Does a fixed tessellation beat "auto" on both counts, with the other methods equal? More
-        // accurate by over kMoreAccurateBy dB (2 % of the squared error; less is the same image to
-        // the eye and to the fronts), and faster by over kFasterBy when the two are timed again
-        // interleaved (the sequential medians above drift with the machine).
-        constexpr double kMoreAccurateBy = 0.1, kFasterBy = 0.03;
-        for (const Row& a : rows) {
-            if (a.method.segments != 0) continue;
-            for (const Row& f : rows) {
-                const Method &x = a.method, &y = f.method;
-                if (y.segments == 0 || x.shading != y.shading || x.texcoords != y.texcoords || x.span != y.span ||
-                    x.filter != y.filter || !(f.error.psnrInterior > a.error.psnrInterior + kMoreAccurateBy) ||
-                    !(f.ms < a.ms))
-                    continue;
-                const auto [autoMs, fixedMs] =
-                    interleavedMs(withMethod(ns.scene, x), withMethod(ns.scene, y), opt.frames, 4, renderer, fb);
-                if (fixedMs < autoMs * (1 - kFasterBy))
-                    std::printf("%-24s   note: %s beats auto (timed again interleaved: %.2f ms, %.2f dB against %.2f ms, "
-                                "%.2f dB)\n",
-                                ns.name.c_str(), y.label().c_str(), fixedMs, f.error.psnrInterior, autoMs,
-                                a.error.psnrInterior);
-                else
-                    std::printf("%-24s   checked: %s is %.2f dB more accurate but not faster than auto timed again "
-                                "interleaved (%.2f against %.2f ms)\n",
-                                ns.name.c_str(), y.label().c_str(), f.error.psnrInterior - a.error.psnrInterior, fixedMs,
-                                autoMs);
-            }
-        }
+        checkFixedAgainstAuto(ns, rows, opt.frames, renderer, fb);
         if (opt.charts)
             if (std::string err = runGnuplot((out / ("accuracy_" + ns.name + ".gp")).string(),
                                              chartScript(opt.outDir, ns.name, ns.scene, opt.threads));
