@@ -802,7 +802,7 @@ TEST_CASE("round trips: every asset scene, and a scene after each kind of viewer
     }
     REQUIRE(scenes >= 3);
 
-    // The edits the viewer's panels and keys make (app/viewer_panels.cpp, app/viewer.cpp).
+    // The edits the viewer's panels and keys make (app/viewer_panels.cpp, app/viewer_input.cpp, app/viewer_edits.cpp).
     const Result<Scene> base = loadScene(test::sourcePath("assets/scenes/shapes.json"));
     REQUIRE(base.ok());
     using Edit = std::function<void(Scene&)>;
