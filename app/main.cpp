@@ -125,6 +125,7 @@ struct RenderArgs {
     std::optional<int> crf;
     std::optional<std::string> split, quality;
     bool resume = false;
+    int samples = 0;  // --samples N: the ground truth, N x N rays a pixel (0: one ray)
 };
 
 CLI::App* addRenderCommand(CLI::App& app, RenderArgs& a) {
@@ -137,7 +138,7 @@ CLI::App* addRenderCommand(CLI::App& app, RenderArgs& a) {
     render->add_option("--height", a.height, "Override render.height")->check(intIn(1, kMaxFrameSide));
     render->add_option("--set", a.sets, "Override a scene field: PATH=VALUE (e.g. render.shading=phong)");
     render->add_option("--threads", a.threads, "Render threads (0 = all; as --set render.threads)")->check(intIn(0, kMaxThreads));
-    render->add_flag("--reference", a.reference,
+    CLI::Option* referenceFlag = render->add_flag("--reference", a.reference,
                      "Cast rays against the exact shapes instead (ground truth: exact normals and texcoords, per-pixel SPEC 3)");
     render->add_option("--path", a.pathFile, "Camera path (the viewer's path file): with --fps the whole path, with --time one frame");
     render->add_option("--fps", a.fps, "With --path: frames a second; frame k shows the camera at t = k / fps");
@@ -150,6 +151,10 @@ CLI::App* addRenderCommand(CLI::App& app, RenderArgs& a) {
     render->add_flag("--resume", a.resume, "Frame sequence: keep the frames whose files are complete, render the rest");
     render->add_option("--split", a.split, "Threads over each frame's tiles (tiles, the default) or over whole frames (frames)")
         ->check(CLI::IsMember({"tiles", "frames"}));
+    render->add_option("--samples", a.samples,
+                       "With --reference: N x N rays a pixel over its area, finest texture level, bilinear (the ground truth)")
+        ->check(intIn(1, kMaxTruthSamples))
+        ->needs(referenceFlag);
     return render;
 }
 
@@ -161,19 +166,23 @@ bool printMessages(Renderer& renderer, const std::string& scenePath) {
     return messages.empty();
 }
 
-// --reference: the frame by the analytic ray caster (ground truth), not the rasterizer.
-int runReference(const Scene& scene, const std::string& scenePath, const std::string& out) {
+// --reference: the frame by the analytic ray caster (ground truth), not the rasterizer; with
+// --samples N, N x N rays a pixel.
+int runReference(const Scene& scene, const std::string& scenePath, const std::string& out, int samples) {
     if (scene.render.debug != DebugView::None)
         return fail(scenePath + ": render.debug: the reference draws shaded frames only, got " + toString(scene.render.debug));
-    Framebuffer fb;
+    GroundTruth truth;
     std::vector<std::string> messages;
-    const ReferenceStats st = renderReference(scene, fb, &messages);
+    const ReferenceStats st =
+        samples > 0 ? renderGroundTruth(scene, samples, truth, &messages) : renderReference(scene, truth.frame, &messages);
+    const Framebuffer& fb = truth.frame;
     for (const std::string& m : messages) std::fprintf(stderr, "texview: %s: %s\n", scenePath.c_str(), m.c_str());
     if (!messages.empty()) return kBadInput;  // SPEC 5: a render that fails writes nothing
     const std::string err = writePng(out, toImage(fb));
     if (!err.empty()) return fail(err);
-    std::printf("wrote %s (%dx%d, %.1f ms, reference ray caster, %d threads)\n", out.c_str(), fb.width, fb.height, st.ms,
-                st.threads);
+    const std::string rays = samples > 0 ? ", " + std::to_string(samples * samples) + " rays a pixel" : "";
+    std::printf("wrote %s (%dx%d, %.1f ms, reference ray caster%s, %d threads)\n", out.c_str(), fb.width, fb.height, st.ms,
+                rays.c_str(), st.threads);
     return 0;
 }
 
@@ -235,7 +244,7 @@ int runRender(const RenderArgs& a) {
     if (a.fps) return runPathExport(std::move(*scene), a, std::move(*path));
     // From here on one frame, so a PNG (another output kind branches off above this line).
     if (std::string err = app::pngOnly(a.out, "render"); !err.empty()) return fail(err);
-    if (a.reference) return runReference(*scene, a.scene, a.out);
+    if (a.reference) return runReference(*scene, a.scene, a.out, a.samples);
     if (a.timeS) scene->camera = cameraAt(*path, *a.timeS, scene->camera);
     return runFrame(*scene, a.scene, a.out);
 }
@@ -312,7 +321,7 @@ struct StudyArgs {
     app::AccuracyOptions accuracy;
     bool accuracyNoCharts = false;
     std::string galleryOut = "docs/study/gallery";
-    int galleryWidth = 640, galleryHeight = 360;
+    int galleryWidth = 640, galleryHeight = 360, galleryTruthSamples = 16;
     std::vector<std::string> galleryCases;
     CLI::App* study = nullptr;
     CLI::App* accuracyCmd = nullptr;
@@ -342,10 +351,14 @@ CLI::App* addStudyCommand(CLI::App& app, StudyArgs& a) {
     acc->add_option("--width", a.accuracy.width, "Override render.width")->check(intIn(1, kMaxFrameSide));
     acc->add_option("--height", a.accuracy.height, "Override render.height")->check(intIn(1, kMaxFrameSide));
     acc->add_flag("--quick", a.accuracy.quick, "A reduced grid (checks the pipeline; its timings mean nothing)");
+    acc->add_option("--truth-samples", a.accuracy.truthSamples, "The ground truth's N x N rays a pixel (default 16)")
+        ->check(intIn(1, kMaxTruthSamples));
     CLI::App* gal = study->add_subcommand("gallery", "Where methods fail: each case's image, difference against the "
                                                      "reference and number (docs/study.md)");
     gal->add_option("--out", a.galleryOut, "Folder for the images and gallery.csv (default docs/study/gallery)");
     gal->add_option("--case", a.galleryCases, "Only these cases");
+    gal->add_option("--truth-samples", a.galleryTruthSamples, "The ground truth's N x N rays a pixel (default 16)")
+        ->check(intIn(1, kMaxTruthSamples));
     gal->add_option("--width", a.galleryWidth, "Frame width (default 640)")->check(intIn(1, kMaxFrameSide));
     gal->add_option("--height", a.galleryHeight, "Frame height (default 360)")->check(intIn(1, kMaxFrameSide));
     acc->add_flag("--no-charts", a.accuracyNoCharts, "Write the CSV and data only (no gnuplot)");
@@ -357,7 +370,8 @@ CLI::App* addStudyCommand(CLI::App& app, StudyArgs& a) {
 
 int runStudyCommand(StudyArgs a) {
     const int threadsOr2 = a.threads >= 0 ? a.threads : 2;
-    if (*a.galleryCmd) return app::runGallery(a.galleryOut, a.galleryCases, a.galleryWidth, a.galleryHeight, threadsOr2);
+    if (*a.galleryCmd) return app::runGallery(a.galleryOut, a.galleryCases, a.galleryWidth, a.galleryHeight, threadsOr2,
+                                                 a.galleryTruthSamples);
     if (*a.accuracyCmd) {
         a.accuracy.charts = !a.accuracyNoCharts;
         return app::runAccuracy(a.accuracy);

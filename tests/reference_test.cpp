@@ -10,9 +10,13 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 using namespace texview;
 
@@ -281,4 +285,147 @@ TEST_CASE("reference: PSNR and the over-8 fraction count what they say", "[refer
     REQUIRE(e.psnrInterior == 99);
     REQUIRE(e.interiorPixels == 100 - 9);
     REQUIRE(e.overInterior == 0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The ground truth (issue 17): N x N rays a pixel over its area.
+
+namespace {
+
+// A plane facing a camera on the z axis, lit by the ambient term alone (ka 1, kd 0, ks 0, white
+// ambient): every point of it is exactly its colour, so a pixel's truth is that colour times the
+// fraction of the pixel it covers, plus the background times the rest.
+Scene flatPlaneScene(glm::vec3 color, glm::vec3 background) {
+    Scene s = test::tinyScene(64, 48);
+    s.camera.position = {0, 0, 5};
+    s.camera.target = {0, 0, 0};
+    s.camera.up = {0, 1, 0};
+    s.light.ambient = glm::vec3(1);
+    s.render.background = background;
+    Object o = plain(Shape::Plane, color);
+    o.material.kd = 0, o.material.ks = 0;
+    o.scale = {3, 3, 1};
+    s.objects.push_back(o);
+    return s;
+}
+
+// The world x on the plane z = 0 that screen column px (pixels, continuous) sees.
+double worldXAt(const Scene& s, double px) {
+    const double tanHalf = std::tan(glm::radians(double(s.camera.fovYDeg)) / 2);
+    const double aspect = double(s.render.width) / double(s.render.height);
+    return (px / s.render.width * 2 - 1) * tanHalf * aspect * double(s.camera.position.z);
+}
+
+}  // namespace
+
+TEST_CASE("ground truth: a flat-coloured plane gives exactly its colour", "[reference][truth]") {
+    const glm::vec3 c{0.3f, 0.55f, 0.8f};
+    Scene s = flatPlaneScene(c, {0, 0, 0});
+    s.objects[0].scale = {20, 20, 1};  // fills the frame
+    GroundTruth t;
+    renderGroundTruth(s, 8, t);
+    REQUIRE(t.samplesPerAxis == 8);
+    int wrong = 0, mixed = 0;
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 64; ++x) {
+            wrong += bytesAt(t.frame, x, y) != expectedBytes(c) || t.frame.objectId[t.frame.index(x, y)] != 0;
+            mixed += t.mixed[t.frame.index(x, y)];
+        }
+    REQUIRE(wrong == 0);
+    REQUIRE(mixed == 0);
+}
+
+TEST_CASE("ground truth: a pixel half covered by an edge shows half of each colour", "[reference][truth]") {
+    const glm::vec3 c{1, 1, 1}, bg{0, 0, 0};
+    Scene s = flatPlaneScene(c, bg);
+    const int k = 40;  // the plane's right edge runs down the middle of column 40
+    s.objects[0].position.x = float(worldXAt(s, k + 0.5) - 3);
+    for (int n : {4, 16}) {
+        GroundTruth t;
+        renderGroundTruth(s, n, t);
+        const int y = 24;
+        INFO("n " << n);
+        REQUIRE(bytesAt(t.frame, k - 2, y) == glm::ivec3(255));
+        REQUIRE(bytesAt(t.frame, k + 2, y) == glm::ivec3(0));
+        REQUIRE(std::abs(bytesAt(t.frame, k, y).r - 128) <= 1);  // half the strata either side of the edge
+        REQUIRE(t.mixed[t.frame.index(k, y)] == 1);
+        REQUIRE(t.mixed[t.frame.index(k - 1, y)] == 0);
+        REQUIRE(t.mixed[t.frame.index(k + 1, y)] == 0);
+        // The one-ray reference sees the plane or the background there, never a blend.
+        Framebuffer one;
+        renderReference(s, one);
+        const int r = bytesAt(one, k, y).r;
+        REQUIRE((r == 0 || r == 255));
+    }
+    // A quarter of the pixel: the edge at a quarter of column 40.
+    s.objects[0].position.x = float(worldXAt(s, k + 0.25) - 3);
+    GroundTruth t;
+    renderGroundTruth(s, 16, t);
+    REQUIRE(std::abs(bytesAt(t.frame, k, 24).r - 64) <= 1);
+    REQUIRE(t.frame.objectId[t.frame.index(k, 24)] == -1);  // most of its samples see the background
+}
+
+TEST_CASE("ground truth: image textures at the finest level, bilinear, whatever the scene's filter", "[reference][truth]") {
+    Result<Scene> scene = loadScene(test::sourcePath("assets/scenes/study/accuracy/grazing-plane.json"),
+                                    {"render.width=64", "render.height=36"});
+    REQUIRE(scene.ok());
+    GroundTruth a, b;
+    scene->render.filter = Filter::Nearest;
+    renderGroundTruth(*scene, 4, a);
+    scene->render.filter = Filter::Trilinear;
+    scene->render.threads = 1;  // and the same on any number of threads
+    renderGroundTruth(*scene, 4, b);
+    REQUIRE(a.frame.color == b.frame.color);
+    // ... while the one-ray reference changes with the filter: the truth ignores what it obeys.
+    Framebuffer near, tri;
+    scene->render.filter = Filter::Nearest;
+    renderReference(*scene, near);
+    scene->render.filter = Filter::Trilinear;
+    renderReference(*scene, tri);
+    REQUIRE(near.color != tri.color);
+}
+
+TEST_CASE("ground truth: 16 x 16 rays agree with 32 x 32 to 45 dB on every accuracy scene", "[reference][truth]") {
+    // Small frames keep this cheap (and a small frame is the harder case: more texture and more
+    // edges a pixel). TEXVIEW_FULL_SIZE=1 runs the scenes at their own size and prints the figures
+    // (docs/study.md, "Ground truth").
+    const bool full = std::getenv("TEXVIEW_FULL_SIZE") != nullptr;
+    const std::vector<std::string> sizes =
+        full ? std::vector<std::string>{} : std::vector<std::string>{"render.width=48", "render.height=27"};
+    int scenes = 0;
+    for (const auto& e : std::filesystem::directory_iterator(test::sourcePath("assets/scenes/study/accuracy"))) {
+        if (e.path().extension() != ".json") continue;
+        Result<Scene> scene = loadScene(e.path().string(), sizes);
+        REQUIRE(scene.ok());
+        scene->render.threads = 0;
+        GroundTruth t16, t32;
+        const ReferenceStats s16 = renderGroundTruth(*scene, 16, t16);
+        const ReferenceStats s32 = renderGroundTruth(*scene, 32, t32);
+        const ImageError e16 = measureError(t16.frame, t32);
+        if (full)
+            std::printf("%-24s %dx%d  16x16 against 32x32: %.2f dB all, %.2f dB interior, max %g/255 (%.1f s, %.1f s)\n",
+                        e.path().stem().string().c_str(), scene->render.width, scene->render.height, e16.psnrAll,
+                        e16.psnrInterior, e16.maxAll, s16.ms / 1000, s32.ms / 1000);
+        INFO(e.path().filename().string() << ": " << e16.psnrAll << " dB");
+        REQUIRE(e16.psnrAll >= 45);
+        ++scenes;
+    }
+    REQUIRE(scenes == 6);
+}
+
+TEST_CASE("ground truth: the interior leaves out mixed pixels and those where the candidate shows another object",
+          "[reference][truth]") {
+    GroundTruth t;
+    t.frame.resize(4, 1);
+    std::fill(t.frame.color.begin(), t.frame.color.end(), 0xff000000u);
+    std::fill(t.frame.objectId.begin(), t.frame.objectId.end(), 0);
+    t.mixed = {0, 1, 0, 0};
+    Framebuffer c = t.frame;
+    c.objectId[3] = 5;
+    for (std::uint32_t& p : c.color) p = 0xff000010u;  // 16 off in red everywhere
+    const ImageError e = measureError(c, t);
+    REQUIRE(e.interiorPixels == 2);  // pixels 0 and 2: not 1 (mixed), not 3 (another object)
+    REQUIRE(silhouetteMask(c, t) == std::vector<std::uint8_t>{0, 1, 0, 1});
+    REQUIRE(e.psnrAll == Approx(10 * std::log10(255.0 * 255.0 / (256.0 / 3))));
+    REQUIRE(e.overInterior == 1);
 }

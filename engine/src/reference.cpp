@@ -146,6 +146,25 @@ std::uint32_t toBytes(glm::vec3 c) {  // SPEC §3: round(255 * colour)
            (std::uint32_t(c.b * 255.0f + 0.5f) << 16) | 0xff000000u;
 }
 
+// Window depth as the rasterizer stores it: NDC z of view depth t, mapped to [0,1].
+float windowDepth(double t, double n, double f) {
+    return float(((f + n) / (f - n) - 2 * f * n / ((f - n) * t)) * 0.5 + 0.5);
+}
+
+// A well-mixed 32-bit hash (the murmur3 finaliser): the jitter of each sample is a pure function
+// of the pixel and the sample, so a frame is the same on any number of threads.
+std::uint32_t mix32(std::uint32_t h) {
+    h ^= h >> 16;
+    h *= 0x85ebca6bu;
+    h ^= h >> 13;
+    h *= 0xc2b2ae35u;
+    h ^= h >> 16;
+    return h;
+}
+
+// A number in [0, 1) from a hash's top 24 bits.
+double unitOf(std::uint32_t h) { return double(h >> 8) * (1.0 / 16777216.0); }
+
 struct RefObject {
     const Object* object = nullptr;
     glm::dmat4 objectFromWorld{1.0};
@@ -177,8 +196,13 @@ struct ReferenceCaster::Impl {
     }
 
     bool tileSees(const RefObject& r, int tile) const;
-    glm::vec3 shade(const RefObject& r, const Hit& h, dvec3 o, dvec3 d, int px, int py) const;
-    glm::vec3 cast(int x, int y, const std::vector<int>& candidates, int* objectIndex, float* depth) const;
+    // (sx, sy): the ray's point on screen, pixels. truth: the ground truth's sampling (finest
+    // level, bilinear) instead of the scene's filter with the pixel's footprint.
+    glm::vec3 shade(const RefObject& r, const Hit& h, dvec3 o, dvec3 d, double sx, double sy, bool truth) const;
+    glm::vec3 cast(double sx, double sy, const std::vector<int>& candidates, int* objectIndex, float* depth,
+                   bool truth) const;
+    std::size_t castTruthTile(int tile, const std::vector<int>& candidates, int n, Framebuffer& fb,
+                              std::vector<std::uint8_t>* mixed) const;
 };
 
 ReferenceCaster::ReferenceCaster(const Scene& scene, const View& view) : impl_(std::make_unique<Impl>()) {
@@ -241,12 +265,13 @@ bool ReferenceCaster::Impl::tileSees(const RefObject& r, int tile) const {
     return true;
 }
 
-glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o, dvec3 d, int px, int py) const {
+glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o, dvec3 d, double sx, double sy,
+                                       bool truth) const {
     const Object& obj = *r.object;
     const RenderSettings& rs = scene.render;
     const glm::vec3 p = glm::vec3(o + h.t * d);
     const glm::vec3 nObj = objectNormal(obj.shape, h, p);
-    const dvec3 world = eye + h.t * rayDirection(px + 0.5, py + 0.5);
+    const dvec3 world = eye + h.t * rayDirection(sx, sy);
     glm::vec3 n = glm::normalize(r.normalFromObject * nObj);
     if (obj.shape == Shape::Plane && glm::dot(glm::dvec3(n), eye - world) < 0) n = -n;  // two-sided: lit with -N
     if (obj.bump.amplitude > 0 && obj.bump.mode == BumpMode::Noise)
@@ -259,11 +284,13 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
         const auto uvAt = [&](glm::vec3 q) { return projectTexcoord(td.projection, q, shapeUv(obj.shape, h, q)); };
         const glm::vec2 uv = applyScaleOffset(td, uvAt(p));
         glm::vec2 duvdx{0}, duvdy{0};
-        if (rs.filter == Filter::Trilinear) {
+        if (truth) {
+            albedo *= r.texture->sampleBilinear(uv, 0);
+        } else if (rs.filter == Filter::Trilinear) {
             // Ray differentials (Igehy): a one-pixel step of the ray direction moves the hit point
             // along the tangent plane by dp = t (dd - (dd.n / d.n) d), all in object space.
             const glm::dmat3 objFromWorld(r.objectFromWorld);
-            const dvec3 centre = rayDirection(px + 0.5, py + 0.5);
+            const dvec3 centre = rayDirection(sx, sy);
             const dvec3 nd = dvec3(nObj);
             const bool angular = angularUv(obj.shape, h, td.projection);
             const auto footprint = [&](dvec3 worldStep) {
@@ -274,18 +301,18 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
                 if (angular) delta.x -= std::round(delta.x);
                 return delta * td.scale;
             };
-            duvdx = footprint(rayDirection(px + 1.5, py + 0.5) - centre);
-            duvdy = footprint(rayDirection(px + 0.5, py + 1.5) - centre);
+            duvdx = footprint(rayDirection(sx + 1, sy) - centre);
+            duvdy = footprint(rayDirection(sx, sy + 1) - centre);
         }
-        albedo *= r.texture->sample(rs.filter, uv, duvdx, duvdy);
+        if (!truth) albedo *= r.texture->sample(rs.filter, uv, duvdx, duvdy);
     }
     const LightTerms lt = blinnPhong(light, obj.material, glm::vec3(world), n);
     return albedo * lt.diffuse + lt.specular;
 }
 
-glm::vec3 ReferenceCaster::Impl::cast(int x, int y, const std::vector<int>& candidates, int* objectIndex,
-                                      float* depth) const {
-    const dvec3 dir = rayDirection(x + 0.5, y + 0.5);
+glm::vec3 ReferenceCaster::Impl::cast(double sx, double sy, const std::vector<int>& candidates, int* objectIndex,
+                                      float* depth, bool truth) const {
+    const dvec3 dir = rayDirection(sx, sy);
     const double near = view.camera.near, far = view.camera.far;
     Hit best;
     int bestIndex = -1;
@@ -305,20 +332,23 @@ glm::vec3 ReferenceCaster::Impl::cast(int x, int y, const std::vector<int>& cand
     }
     const RefObject& r = objects[std::size_t(bestIndex)];
     if (objectIndex) *objectIndex = int(r.object - scene.objects.data());
-    return shade(r, best, bestO, bestD, x, y);
+    return shade(r, best, bestO, bestD, sx, sy, truth);
 }
 
 glm::vec3 ReferenceCaster::castPixel(int x, int y, int* objectIndex, float* viewDepth) const {
     std::vector<int> all(impl_->objects.size());
     for (std::size_t k = 0; k < all.size(); ++k) all[k] = int(k);
-    return impl_->cast(x, y, all, objectIndex, viewDepth);
+    return impl_->cast(x + 0.5, y + 0.5, all, objectIndex, viewDepth, false);
 }
 
-std::size_t ReferenceCaster::castTile(int tile, Framebuffer& fb) const {
+std::size_t ReferenceCaster::castTile(int tile, Framebuffer& fb, int samplesPerAxis,
+                                      std::vector<std::uint8_t>* mixed) const {
     const Impl& s = *impl_;
     std::vector<int> candidates;
     for (std::size_t k = 0; k < s.objects.size(); ++k)
         if (s.tileSees(s.objects[k], tile)) candidates.push_back(int(k));
+    if (samplesPerAxis > 0)
+        return s.castTruthTile(tile, candidates, std::min(samplesPerAxis, kMaxTruthSamples), fb, mixed);
     const int x0 = (tile % s.tilesX) * kTileSize, y0 = (tile / s.tilesX) * kTileSize;
     const int x1 = std::min(x0 + kTileSize, s.view.width), y1 = std::min(y0 + kTileSize, s.view.height);
     const double n = s.view.camera.near, f = s.view.camera.far;
@@ -327,14 +357,59 @@ std::size_t ReferenceCaster::castTile(int tile, Framebuffer& fb) const {
         for (int x = x0; x < x1; ++x) {
             int object = -1;
             float t = 0;
-            const glm::vec3 c = s.cast(x, y, candidates, &object, &t);
+            const glm::vec3 c = s.cast(x + 0.5, y + 0.5, candidates, &object, &t, false);
             const std::size_t i = fb.index(x, y);
             fb.color[i] = toBytes(c);
             fb.objectId[i] = object;
-            // Window depth as the rasterizer stores it: NDC z of view depth t, mapped to [0,1].
-            fb.depth[i] = object < 0 ? std::numeric_limits<float>::infinity()
-                                     : float(((f + n) / (f - n) - 2 * f * n / ((f - n) * double(t))) * 0.5 + 0.5);
+            fb.depth[i] = object < 0 ? std::numeric_limits<float>::infinity() : windowDepth(t, n, f);
             hits += object >= 0;
+        }
+    return hits;
+}
+
+// The ground truth of one tile: sample (i, j) of pixel (x, y) sits at
+// (x + (i + jx) / n, y + (j + jy) / n), (jx, jy) a hashed jitter in [0,1)^2, one sample per cell
+// (stratified); the pixel is the plain mean of its samples' clamped colours.
+std::size_t ReferenceCaster::Impl::castTruthTile(int tile, const std::vector<int>& candidates, int n, Framebuffer& fb,
+                                                 std::vector<std::uint8_t>* mixed) const {
+    const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
+    const int x1 = std::min(x0 + kTileSize, view.width), y1 = std::min(y0 + kTileSize, view.height);
+    const double near = view.camera.near, far = view.camera.far;
+    struct Count {
+        int object, samples;
+        float depth;
+    };
+    std::vector<Count> counts;
+    std::size_t hits = 0;
+    for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) {
+            counts.clear();
+            glm::dvec3 sum{0};
+            const std::uint32_t pixelSeed = mix32(std::uint32_t(y) * 0x9e3779b9u ^ std::uint32_t(x));
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < n; ++i) {
+                    const std::uint32_t h = mix32(pixelSeed ^ std::uint32_t(j * n + i) * 0x632be5abu);
+                    const double sx = x + (i + unitOf(h)) / n, sy = y + (j + unitOf(mix32(h))) / n;
+                    int object = -1;
+                    float t = 0;
+                    sum += glm::dvec3(glm::clamp(cast(sx, sy, candidates, &object, &t, true), 0.0f, 1.0f));
+                    auto c = std::find_if(counts.begin(), counts.end(), [&](const Count& k) { return k.object == object; });
+                    if (c == counts.end()) {
+                        counts.push_back({object, 0, t});
+                        c = counts.end() - 1;
+                    }
+                    ++c->samples;
+                    c->depth = std::min(c->depth, t);
+                }
+            const Count& major = *std::max_element(counts.begin(), counts.end(), [](const Count& a, const Count& b) {
+                return a.samples != b.samples ? a.samples < b.samples : a.object > b.object;  // ties: the lower id
+            });
+            const std::size_t k = fb.index(x, y);
+            fb.color[k] = toBytes(glm::vec3(sum / double(n * n)));
+            fb.objectId[k] = major.object;
+            fb.depth[k] = major.object < 0 ? std::numeric_limits<float>::infinity() : windowDepth(major.depth, near, far);
+            if (mixed) (*mixed)[k] = counts.size() > 1;
+            hits += major.object >= 0;
         }
     return hits;
 }
@@ -343,8 +418,11 @@ ReferenceStats renderReference(const Scene& scene, Framebuffer& fb, std::vector<
     return renderReference(scene, viewOf(scene), fb, messages);
 }
 
-ReferenceStats renderReference(const Scene& scene, const View& view, Framebuffer& fb,
-                               std::vector<std::string>* messages) {
+namespace {
+
+// Every tile of the frame cast on render.threads threads (0: all hardware threads).
+ReferenceStats castFrame(const Scene& scene, const View& view, int samplesPerAxis, Framebuffer& fb,
+                         std::vector<std::uint8_t>* mixed, std::vector<std::string>* messages) {
     const auto t0 = std::chrono::steady_clock::now();
     ReferenceCaster caster(scene, view);
     if (messages)
@@ -353,15 +431,35 @@ ReferenceStats renderReference(const Scene& scene, const View& view, Framebuffer
     fb.invalidateTiles();  // every pixel is cast anew
     fb.overdraw.clear();
     fb.uv.clear();
+    if (mixed) mixed->assign(std::size_t(view.width) * std::size_t(view.height), 0);
     ReferenceStats stats;
     const int hardware = std::max(1, int(std::thread::hardware_concurrency()));
     stats.threads = std::clamp(scene.render.threads > 0 ? scene.render.threads : hardware, 1, 64);
     std::vector<std::size_t> hits(std::size_t(caster.tileCount()), 0);
     WorkerPool pool;
-    pool.parallelFor(stats.threads, caster.tileCount(), [&](int tile) { hits[std::size_t(tile)] = caster.castTile(tile, fb); });
+    pool.parallelFor(stats.threads, caster.tileCount(),
+                     [&](int tile) { hits[std::size_t(tile)] = caster.castTile(tile, fb, samplesPerAxis, mixed); });
     for (std::size_t h : hits) stats.pixelsHit += h;
     stats.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return stats;
+}
+
+}  // namespace
+
+ReferenceStats renderReference(const Scene& scene, const View& view, Framebuffer& fb,
+                               std::vector<std::string>* messages) {
+    return castFrame(scene, view, 0, fb, nullptr, messages);
+}
+
+ReferenceStats renderGroundTruth(const Scene& scene, int samplesPerAxis, GroundTruth& out,
+                                 std::vector<std::string>* messages) {
+    return renderGroundTruth(scene, viewOf(scene), samplesPerAxis, out, messages);
+}
+
+ReferenceStats renderGroundTruth(const Scene& scene, const View& view, int samplesPerAxis, GroundTruth& out,
+                                 std::vector<std::string>* messages) {
+    out.samplesPerAxis = std::clamp(samplesPerAxis, 1, kMaxTruthSamples);
+    return castFrame(scene, view, out.samplesPerAxis, out.frame, &out.mixed, messages);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -401,10 +499,11 @@ double psnrOf(double squared, std::size_t samples) {
 
 }  // namespace
 
-ImageError measureError(const Framebuffer& candidate, const Framebuffer& reference) {
+namespace {
+
+// PSNR and the over-8 fractions of candidate against reference, the interior leaving out `mask`'s pixels.
+ImageError errorOver(const Framebuffer& candidate, const Framebuffer& reference, const std::vector<std::uint8_t>& mask) {
     ImageError e;
-    if (candidate.width != reference.width || candidate.height != reference.height) return e;
-    const std::vector<std::uint8_t> mask = silhouetteMask(candidate, reference);
     double sqAll = 0, sqInterior = 0;
     std::size_t overAll = 0, overInterior = 0;
     int maxDiff = 0;
@@ -428,6 +527,27 @@ ImageError measureError(const Framebuffer& candidate, const Framebuffer& referen
     e.overInterior = e.interiorPixels ? double(overInterior) / double(e.interiorPixels) : 0;
     e.maxAll = maxDiff;
     return e;
+}
+
+}  // namespace
+
+ImageError measureError(const Framebuffer& candidate, const Framebuffer& reference) {
+    if (candidate.width != reference.width || candidate.height != reference.height) return {};
+    return errorOver(candidate, reference, silhouetteMask(candidate, reference));
+}
+
+std::vector<std::uint8_t> silhouetteMask(const Framebuffer& candidate, const GroundTruth& truth) {
+    const Framebuffer& t = truth.frame;
+    std::vector<std::uint8_t> mask(t.objectId.size(), 0);
+    const bool withCandidate = candidate.objectId.size() == mask.size();
+    for (std::size_t i = 0; i < mask.size(); ++i)
+        mask[i] = (i < truth.mixed.size() && truth.mixed[i]) || (withCandidate && candidate.objectId[i] != t.objectId[i]);
+    return mask;
+}
+
+ImageError measureError(const Framebuffer& candidate, const GroundTruth& truth) {
+    if (candidate.width != truth.frame.width || candidate.height != truth.frame.height) return {};
+    return errorOver(candidate, truth.frame, silhouetteMask(candidate, truth));
 }
 
 Image errorHeatMap(const Framebuffer& candidate, const Framebuffer& reference, bool markSilhouettes) {

@@ -21,5 +21,24 @@ printf '{"objects": [{"shape": "sphere", "texture": {"type": "image", "image": "
 "$bin" render "$out/missing.json" --reference -o "$out/missing.png" --width 32 --height 18 >/dev/null 2>"$out/stderr.txt"
 check "a missing texture still writes the frame" test -s "$out/missing.png"
 check "and exits 2 naming the field" grep -q "objects\[0\].texture.image" "$out/stderr.txt"
+# --samples N: the ground truth, N x N rays a pixel.
+"$bin" render "$src/assets/scenes/shapes.json" --reference --samples 3 -o "$out/truth.png" --width 96 --height 54 \
+  >"$out/stdout.txt"
+check "render --reference --samples 3 exits 0 and writes a PNG" test -s "$out/truth.png"
+check "and says how many rays a pixel" grep -q "9 rays a pixel" "$out/stdout.txt"
+differs() { ! cmp -s "$1" "$2"; }
+check "the truth differs from the one-ray frame (edges are blended)" differs "$out/truth.png" "$out/ref.png"
+"$bin" render "$src/assets/scenes/shapes.json" --reference -o "$out/ref2.png" --width 96 --height 54 >/dev/null
+check "without --samples the reference is unchanged (byte-identical to the first run)" cmp -s "$out/ref2.png" "$out/ref.png"
+for n in 0 -3 65 100000 abc; do
+  rm -f "$out/bad.png"
+  "$bin" render "$src/assets/scenes/shapes.json" --reference --samples "$n" -o "$out/bad.png" >/dev/null 2>"$out/stderr.txt"
+  check "--samples $n: status 2" test $? -eq 2
+  check "--samples $n: one line naming --samples" test "$(wc -l <"$out/stderr.txt")" -eq 1 -a "$(grep -c -- --samples "$out/stderr.txt")" -eq 1
+  check "--samples $n: no file written" test ! -e "$out/bad.png"
+done
+"$bin" render "$src/assets/scenes/shapes.json" --samples 4 -o "$out/bad.png" >/dev/null 2>"$out/stderr.txt"
+check "--samples without --reference: status 2, naming both" test $? -eq 2 -a "$(grep -c -- "--samples requires --reference" "$out/stderr.txt")" -eq 1
+
 echo "$fails failed"
 [ "$fails" -eq 0 ]
