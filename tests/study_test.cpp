@@ -19,12 +19,19 @@ using namespace texview;
 namespace {
 
 app::GalleryCase gallery(const std::string& id) {
-    app::GalleryCase g = app::runGalleryCase(id, 192, 108, 2);
+    app::GalleryCase g = app::runGalleryCase(id, 192, 108, 2, 4);
     if (std::getenv("TEXVIEW_PRINT_MEASUREMENTS"))
         std::printf("%-22s %s %.4f | %s %.4f\n", id.c_str(), g.badLabel.c_str(), g.bad, g.goodLabel.c_str(), g.good);
     REQUIRE(g.id == id);
     REQUIRE(g.badImage.width == 192);
     REQUIRE(g.badDiff.height == 108);
+    REQUIRE(g.truth.width == 192);
+    // Both frames against the ground truth too: real figures, the interior no worse than all pixels by much.
+    for (const ImageError* e : {&g.badSeen, &g.goodSeen}) {
+        REQUIRE(e->pixels == 192 * 108);
+        REQUIRE(e->psnrAll > 5);
+        REQUIRE(e->psnrInterior + 0.5 > e->psnrAll);
+    }
     return g;
 }
 
@@ -79,6 +86,8 @@ TEST_CASE("gallery: per-vertex spherical coordinates break at the seam and pole,
 TEST_CASE("gallery: 8 segments show on the silhouette, auto does not", "[study][gallery]") {
     const app::GalleryCase g = gallery("coarse-silhouette");
     REQUIRE(g.good > g.bad + 6);
+    // Against the ground truth too: the facets are what the user sees, not only a geometry error.
+    REQUIRE(g.goodSeen.psnrAll > g.badSeen.psnrAll + 6);
 }
 
 TEST_CASE("gallery: along a near-plane cut auto's coverage error is a fraction of 32 segments'", "[study][gallery]") {

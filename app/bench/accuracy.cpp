@@ -45,7 +45,8 @@ struct Row {
     std::string scene;
     Method method;
     double ms = 0;
-    ImageError error;
+    ImageError error;  // the geometry error: against the one-ray reference with the method's filter
+    ImageError seen;   // against the ground truth: what the user sees
     std::size_t trianglesIn = 0;
     bool pareto = false;
 };
@@ -115,16 +116,18 @@ std::pair<double, double> interleavedMs(Scene a, Scene b, int frames, int rounds
     return {median(ta), median(tb)};
 }
 
-// Points no other point beats on both time and accuracy (interior PSNR).
+// Points no other point beats on both time and accuracy as seen (interior PSNR against the
+// ground truth: against the one-ray reference a method's own filter costs it nothing, so
+// nearest would lead every front).
 void markPareto(std::vector<Row>& rows) {
     std::vector<Row*> order;
     for (Row& r : rows) order.push_back(&r);
     std::sort(order.begin(), order.end(), [](const Row* a, const Row* b) {
-        return a->ms != b->ms ? a->ms < b->ms : a->error.psnrInterior > b->error.psnrInterior;
+        return a->ms != b->ms ? a->ms < b->ms : a->seen.psnrInterior > b->seen.psnrInterior;
     });
     double best = -1;
     for (Row* r : order)
-        if (r->error.psnrInterior > best) r->pareto = true, best = r->error.psnrInterior;
+        if (r->seen.psnrInterior > best) r->pareto = true, best = r->seen.psnrInterior;
 }
 
 std::string chartScript(const std::string& dir, const std::string& name, const Scene& scene, int threads) {
@@ -135,7 +138,7 @@ std::string chartScript(const std::string& dir, const std::string& name, const S
     return "set terminal pngcairo size 1000,640 font ',10'\n"
            "set output " + gnuplotQuoted((fs::path(dir) / ("accuracy_" + name + ".png")).string()) + "\n"
            "set title " + gnuplotQuoted(title) + "\n"
-           "set xlabel 'median ms per frame (log)'\nset ylabel 'PSNR against the reference, silhouettes excluded (dB)'\n"
+           "set xlabel 'median ms per frame (log)'\nset ylabel 'PSNR against the ground truth, silhouettes excluded (dB)'\n"
            "set logscale x\nset grid\nset key bottom right\n"
            "plot " + data("all") + " using 1:2 with points pt 7 ps 0.5 lc rgb '#b0b0b0' title 'every combination', \\\n"
            "     " + data("auto") + " using 1:2 with points pt 6 ps 1.2 lc rgb '#1f5fbf' title 'segments auto', \\\n"
@@ -150,7 +153,7 @@ std::string writeText(const fs::path& path, const std::string& text) {
 
 std::string datLine(const Row& r) {
     char line[256];
-    std::snprintf(line, sizeof line, "%.4f %.3f %s\n", r.ms, r.error.psnrInterior, r.method.label().c_str());
+    std::snprintf(line, sizeof line, "%.4f %.3f %s\n", r.ms, r.seen.psnrInterior, r.method.label().c_str());
     return line;
 }
 
@@ -196,18 +199,31 @@ struct Progress {
     }
 };
 
-// Ground truth for a scene: the reference ray caster, filtering over the pixel's exact footprint.
-bool renderGroundTruth(const NamedScene& ns, Framebuffer& reference) {
-    Scene refScene = ns.scene;
-    refScene.render.filter = Filter::Trilinear;
+// What a scene's methods are measured against: the one-ray reference of each filter (the
+// geometry error leaves the filter's own error out) and the ground truth, cast once for every
+// method. The truth's time goes to stderr and into truthSeconds.
+struct References {
+    std::map<Filter, Framebuffer> oneRay;
+    GroundTruth truth;
+};
+
+bool renderReferences(const NamedScene& ns, int truthSamples, References& refs, double& truthSeconds) {
     std::vector<std::string> messages;
-    renderReference(refScene, reference, &messages);
+    for (Filter f : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear}) {
+        Scene refScene = ns.scene;
+        refScene.render.filter = f;
+        renderReference(refScene, refs.oneRay[f], &messages);
+    }
+    const ReferenceStats truthStats = renderGroundTruth(ns.scene, truthSamples, refs.truth, &messages);
+    truthSeconds += truthStats.ms / 1000;
+    std::fprintf(stderr, "texview: study accuracy: %s: ground truth (%dx%d rays a pixel) in %.1f s\n", ns.name.c_str(),
+                 truthSamples, truthSamples, truthStats.ms / 1000);
     for (const std::string& m : messages) benchFail(ns.name + ": " + m);
     return messages.empty();
 }
 
-// Every method of the scene timed (the median of opt.frames) and measured against the reference.
-bool measureMethods(const NamedScene& ns, const AccuracyOptions& opt, const Framebuffer& reference, Renderer& renderer,
+// Every method of the scene timed (the median of opt.frames) and measured against both references.
+bool measureMethods(const NamedScene& ns, const AccuracyOptions& opt, References& refs, Renderer& renderer,
                     Framebuffer& fb, Progress& progress, std::vector<Row>& rows) {
     for (const Method& m : methodsFor(ns, opt.quick)) {
         Scene s = withMethod(ns.scene, m);
@@ -216,7 +232,8 @@ bool measureMethods(const NamedScene& ns, const AccuracyOptions& opt, const Fram
             for (const std::string& msg : r.messages) benchFail(ns.name + ": " + msg);
             return false;
         }
-        rows.push_back({ns.name, m, median(r.total), measureError(fb, reference), r.last.trianglesIn});
+        rows.push_back({ns.name, m, median(r.total), measureError(fb, refs.oneRay[m.filter]), measureError(fb, refs.truth),
+                        r.last.trianglesIn});
         progress.step();
     }
     std::fprintf(stderr, "\n");
@@ -232,10 +249,11 @@ std::string writeSceneResults(std::FILE* csv, const fs::path& out, const std::st
     def = nullptr;
     for (const Row& r : rows) {
         const Method& m = r.method;
-        std::fprintf(csv, "%s,%s,%s,%d,%s,%s,%.4f,%.3f,%.3f,%.6f,%.6f,%zu,%d,%d\n", r.scene.c_str(), toString(m.shading),
-                     toString(m.texcoords), m.span, toString(m.filter), m.segmentName().c_str(), r.ms, r.error.psnrAll,
-                     r.error.psnrInterior, r.error.overAll, r.error.overInterior, r.trianglesIn, int(r.pareto),
-                     int(m.isDefault()));
+        std::fprintf(csv, "%s,%s,%s,%d,%s,%s,%.4f,%.3f,%.3f,%.6f,%.6f,%zu,%d,%d,%.3f,%.3f,%.6f,%.6f\n", r.scene.c_str(),
+                     toString(m.shading), toString(m.texcoords), m.span, toString(m.filter), m.segmentName().c_str(), r.ms,
+                     r.error.psnrAll, r.error.psnrInterior, r.error.overAll, r.error.overInterior, r.trianglesIn,
+                     int(r.pareto), int(m.isDefault()), r.seen.psnrAll, r.seen.psnrInterior, r.seen.overAll,
+                     r.seen.overInterior);
         all += datLine(r);
         if (m.segments == 0) autos += datLine(r);
         if (m.isDefault()) defaults += datLine(r), def = &r;
@@ -289,21 +307,26 @@ int runAccuracy(const AccuracyOptions& opt) {
     const fs::path out(opt.outDir);
     std::FILE* csv = std::fopen((out / "accuracy.csv").string().c_str(), "w");
     if (!csv) return benchFail((out / "accuracy.csv").string() + ": cannot write", 1);
-    std::fprintf(csv, "scene,shading,texcoords,span,filter,segments,median_ms,psnr_all,psnr_interior,over8_all,"
-                      "over8_interior,triangles_in,pareto,default\n");
+    // geometry_*: against the method's own one-ray reference; seen_*: against the ground truth.
+    std::fprintf(csv, "scene,shading,texcoords,span,filter,segments,median_ms,geometry_psnr_all,geometry_psnr_interior,"
+                      "geometry_over8_all,geometry_over8_interior,triangles_in,pareto,default,seen_psnr_all,"
+                      "seen_psnr_interior,seen_over8_all,seen_over8_interior\n");
 
     Progress progress;
     for (const NamedScene& ns : scenes) progress.total += methodsFor(ns, opt.quick).size();
     progress.start = std::chrono::steady_clock::now();
     int status = 0;
-    std::printf("%-24s %8s %9s %9s %9s   %s\n", "scene", "ms", "dB int", "dB all", ">8 int", "defaults: ");
+    std::printf("%-24s %8s %9s %9s %9s %9s   %s\n", "scene", "ms", "geom int", "geom all", "seen int", "seen all",
+                "defaults: ");
+    double truthSeconds = 0;
     for (NamedScene& ns : scenes) {
         ns.scene.render.threads = opt.threads;
-        Framebuffer reference;
+        References refs;
         Renderer renderer;
         Framebuffer fb;
         std::vector<Row> rows;
-        if (!renderGroundTruth(ns, reference) || !measureMethods(ns, opt, reference, renderer, fb, progress, rows)) {
+        if (!renderReferences(ns, opt.truthSamples, refs, truthSeconds) ||
+            !measureMethods(ns, opt, refs, renderer, fb, progress, rows)) {
             std::fclose(csv);
             return 2;
         }
@@ -311,8 +334,8 @@ int runAccuracy(const AccuracyOptions& opt) {
         const Row* def = nullptr;
         if (std::string err = writeSceneResults(csv, out, ns.name, rows, def); !err.empty()) return benchFail(err, 1);
         if (def)
-            std::printf("%-24s %8.2f %9.2f %9.2f %9.4f   %s\n", ns.name.c_str(), def->ms, def->error.psnrInterior,
-                        def->error.psnrAll, def->error.overInterior, def->method.label().c_str());
+            std::printf("%-24s %8.2f %9.2f %9.2f %9.2f %9.2f   %s\n", ns.name.c_str(), def->ms, def->error.psnrInterior,
+                        def->error.psnrAll, def->seen.psnrInterior, def->seen.psnrAll, def->method.label().c_str());
         checkFixedAgainstAuto(ns, rows, opt.frames, renderer, fb);
         if (opt.charts)
             if (std::string err = runGnuplot((out / ("accuracy_" + ns.name + ".gp")).string(),
@@ -321,6 +344,8 @@ int runAccuracy(const AccuracyOptions& opt) {
                 status = benchFail(err, 1);
     }
     std::fclose(csv);
+    std::printf("ground truth: %.1f s in all (%dx%d rays a pixel, once a scene)\n", truthSeconds, opt.truthSamples,
+                opt.truthSamples);
     std::printf("wrote %s\n", (out / "accuracy.csv").string().c_str());
     return status;
 }

@@ -2,9 +2,12 @@
 // `texview study accuracy`: speed against accuracy. Every accuracy scene (assets/scenes/study/
 // accuracy/, plus the 500 textured spheres of SPEC §7) is drawn with every method combination
 // (shading x texture coordinates x filter x tessellation, "auto" included), timed (median ms)
-// and measured against the reference ray caster (PSNR and the fraction of pixels off by more
-// than 8/255, over all pixels and with silhouettes excluded). Writes accuracy.csv, one chart of
-// error against ms per scene with its Pareto front (gnuplot), and prints a summary.
+// and measured twice (PSNR and the fraction of pixels off by more than 8/255, over all pixels
+// and with silhouettes excluded): against the one-ray reference with the method's own filter
+// (the geometry error: coverage, cuts, interpolation) and against the ground truth of N x N rays
+// a pixel (what the user sees: filtering and stair-stepped edges too), the truth cast once per
+// scene. Writes accuracy.csv, one chart per scene of the seen error against ms with its Pareto
+// front (gnuplot), and prints a summary.
 #include <string>
 #include <vector>
 
@@ -17,6 +20,7 @@ struct AccuracyOptions {
     int threads = 2;
     int width = 0, height = 0;        // 0: the scene's own size
     bool quick = false;               // a reduced grid (CI: checks the pipeline and files, not timings)
+    int truthSamples = 16;            // the ground truth's rays a pixel, per axis (16 x 16 agrees with 32 x 32 to 45 dB)
     bool charts = true;
 };
 

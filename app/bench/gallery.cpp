@@ -47,30 +47,10 @@ Framebuffer reference(const Scene& s) {
     return fb;
 }
 
-// The true area average of each pixel for minification: the reference at k x k samples per
-// pixel (bilinear), box-filtered down.
-Framebuffer supersampledReference(Scene s, int k) {
-    const int w = s.render.width, h = s.render.height;
-    s.render.width *= k;
-    s.render.height *= k;
-    s.render.filter = Filter::Bilinear;
-    const Framebuffer big = reference(s);
-    Framebuffer fb;
-    fb.resize(w, h);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            glm::vec3 sum{0};
-            for (int j = 0; j < k; ++j)
-                for (int i = 0; i < k; ++i) {
-                    const glm::u8vec4 p = big.pixel(x * k + i, y * k + j);
-                    sum += glm::vec3(p.r, p.g, p.b);
-                }
-            const glm::vec3 c = sum / float(k * k);
-            fb.color[fb.index(x, y)] = std::uint32_t(c.r + 0.5f) | std::uint32_t(c.g + 0.5f) << 8 |
-                                       std::uint32_t(c.b + 0.5f) << 16 | 0xff000000u;
-            fb.objectId[fb.index(x, y)] = big.objectId[big.index(x * k + k / 2, y * k + k / 2)];
-        }
-    return fb;
+GroundTruth groundTruth(const Scene& s, int samplesPerAxis) {
+    GroundTruth t;
+    renderGroundTruth(s, samplesPerAxis, t);
+    return t;
 }
 
 // Fraction of the reference's pixels of `object` (away from its silhouette) where the frame shows another object.
@@ -93,7 +73,15 @@ double coverageError(const Framebuffer& frame, const Framebuffer& ref) {
     return ref.objectId.empty() ? 0 : double(wrong) / double(ref.objectId.size());
 }
 
-void keep(GalleryCase& g, const Framebuffer& bad, const Framebuffer& good, const Framebuffer& ref) {
+// The case's images, and both frames against the ground truth of `scene` (cast here unless the
+// case cast it already for its own number).
+void keep(GalleryCase& g, const Scene& scene, const Framebuffer& bad, const Framebuffer& good, const Framebuffer& ref,
+          const GroundTruth* truth = nullptr) {
+    const GroundTruth cast = truth ? GroundTruth{} : groundTruth(scene, g.truthSamples);
+    const GroundTruth& t = truth ? *truth : cast;
+    g.badSeen = measureError(bad, t);
+    g.goodSeen = measureError(good, t);
+    g.truth = toImage(t.frame);
     g.badImage = toImage(bad);
     g.goodImage = toImage(good);
     g.reference = toImage(ref);
@@ -105,24 +93,28 @@ void keep(GalleryCase& g, const Framebuffer& bad, const Framebuffer& good, const
 // metric(frame, reference).
 template <class Bad, class Good, class Metric>
 GalleryCase compareSettings(GalleryCase g, const Scene& scene, const Framebuffer& ref, Bad setBad, Good setGood,
-                            Metric metric) {
+                            Metric metric, const GroundTruth* truth = nullptr) {
     Scene a = scene, b = scene;
     setBad(a);
     setGood(b);
     const Framebuffer fa = raster(a), fb = raster(b);
     g.bad = metric(fa, ref);
     g.good = metric(fb, ref);
-    keep(g, fa, fb, ref);
+    keep(g, scene, fa, fb, ref, truth);
     return g;
 }
 
 // A PSNR case: over the interior (silhouettes excluded) or over all pixels.
 template <class Bad, class Good>
-GalleryCase psnrCase(GalleryCase g, const Scene& scene, const Framebuffer& ref, Bad setBad, Good setGood, bool interior) {
-    return compareSettings(g, scene, ref, setBad, setGood, [interior](const Framebuffer& frame, const Framebuffer& r) {
-        const ImageError e = measureError(frame, r);
-        return interior ? e.psnrInterior : e.psnrAll;
-    });
+GalleryCase psnrCase(GalleryCase g, const Scene& scene, const Framebuffer& ref, Bad setBad, Good setGood, bool interior,
+                     const GroundTruth* truth = nullptr) {
+    return compareSettings(
+        g, scene, ref, setBad, setGood,
+        [interior](const Framebuffer& frame, const Framebuffer& r) {
+            const ImageError e = measureError(frame, r);
+            return interior ? e.psnrInterior : e.psnrAll;
+        },
+        truth);
 }
 
 void everyObject(Scene& s, int segments) {
@@ -234,15 +226,16 @@ GalleryCase zFighting(GalleryCase g, Scene s) {
 
 GalleryCase minification(GalleryCase g, Scene s) {
     g.title = "Minification without mip maps: a fine checker receding";
-    g.metric = "PSNR against a 4x4-supersampled reference, silhouettes excluded (dB, higher is better)";
+    g.metric = "PSNR against the ground truth, silhouettes excluded (dB, higher is better)";
     g.badLabel = "bilinear", g.goodLabel = "trilinear";
     s.camera = {{0, -12, 3}, {0, 6, 0}, {0, 0, 1}, 50, 0.1f, 200};
     s.light.position = {0, -10, 20};
     Object o = texturedPlane({12, 24, 1}, "checker.png", {12, 24});
     o.material.ks = 0;
     s.objects.push_back(o);
-    return psnrCase(g, s, supersampledReference(s, 4), [](Scene& x) { x.render.filter = Filter::Bilinear; },
-                    [](Scene& x) { x.render.filter = Filter::Trilinear; }, true);
+    const GroundTruth truth = groundTruth(s, g.truthSamples);
+    return psnrCase(g, s, truth.frame, [](Scene& x) { x.render.filter = Filter::Bilinear; },
+                    [](Scene& x) { x.render.filter = Filter::Trilinear; }, true, &truth);
 }
 
 constexpr int kOffObject = 1 << 20;  // an error value for a pixel off the object: not counted
@@ -310,7 +303,7 @@ GalleryCase bumpShimmer(GalleryCase g, Scene s) {
     Scene last = s;
     last.objects[0].bump.mode = BumpMode::Noise;
     last.camera = {{0, -3, 0.5f}, {0, 0, 0}, {0, 0, 1}, 40, 0.1f, 100};
-    keep(g, fa, fb, reference(last));
+    keep(g, last, fa, fb, reference(last));
     return g;
 }
 
@@ -332,38 +325,46 @@ std::vector<std::string> galleryCaseIds() {
     return ids;
 }
 
-GalleryCase runGalleryCase(const std::string& id, int width, int height, int threads) {
+GalleryCase runGalleryCase(const std::string& id, int width, int height, int threads, int truthSamples) {
     for (const CaseEntry& c : kCases) {
         if (id != c.id) continue;
         GalleryCase g;
         g.id = id;
+        g.truthSamples = truthSamples;
         return c.run(g, baseScene(width, height, threads));
     }
     return {};  // an unknown name: empty id
 }
 
-int runGallery(const std::string& outDir, const std::vector<std::string>& cases, int width, int height, int threads) {
+int runGallery(const std::string& outDir, const std::vector<std::string>& cases, int width, int height, int threads,
+               int truthSamples) {
     std::error_code ec;
     std::filesystem::create_directories(outDir, ec);
     const std::filesystem::path dir(outDir);
-    std::string csv = "case,bad_method,bad,good_method,good,higher_is_better,metric\n";
+    // seen_*: PSNR against the ground truth (what the user sees), all pixels and interior.
+    std::string csv = "case,bad_method,bad,good_method,good,higher_is_better,metric,seen_bad_psnr_all,"
+                      "seen_bad_psnr_interior,seen_good_psnr_all,seen_good_psnr_interior\n";
     for (const std::string& id : cases.empty() ? galleryCaseIds() : cases) {
-        const GalleryCase g = runGalleryCase(id, width, height, threads);
+        const GalleryCase g = runGalleryCase(id, width, height, threads, truthSamples);
         if (g.id.empty()) {
             std::fprintf(stderr, "texview: study gallery: --case: no case named %s\n", id.c_str());
             return 2;
         }
         for (auto [suffix, image] : {std::pair<const char*, const Image*>{"bad", &g.badImage}, {"good", &g.goodImage},
-                                     {"reference", &g.reference}, {"bad_diff", &g.badDiff}, {"good_diff", &g.goodDiff}})
+                                     {"reference", &g.reference}, {"bad_diff", &g.badDiff}, {"good_diff", &g.goodDiff},
+                                     {"truth", &g.truth}})
             if (std::string err = writePng((dir / (id + "_" + suffix + ".png")).string(), *image); !err.empty()) {
                 std::fprintf(stderr, "texview: %s\n", err.c_str());
                 return 1;
             }
         char line[512];
-        std::snprintf(line, sizeof line, "%s,%s,%.4f,%s,%.4f,%d,\"%s\"\n", id.c_str(), g.badLabel.c_str(), g.bad,
-                      g.goodLabel.c_str(), g.good, int(g.higherIsBetter), g.metric.c_str());
+        std::snprintf(line, sizeof line, "%s,%s,%.4f,%s,%.4f,%d,\"%s\",%.3f,%.3f,%.3f,%.3f\n", id.c_str(), g.badLabel.c_str(),
+                      g.bad, g.goodLabel.c_str(), g.good, int(g.higherIsBetter), g.metric.c_str(), g.badSeen.psnrAll,
+                      g.badSeen.psnrInterior, g.goodSeen.psnrAll, g.goodSeen.psnrInterior);
         csv += line;
-        std::printf("%-22s %-40s %10.4f   %-40s %10.4f\n", id.c_str(), g.badLabel.c_str(), g.bad, g.goodLabel.c_str(), g.good);
+        std::printf("%-22s %-40s %10.4f   %-40s %10.4f   seen: %.2f / %.2f dB against %.2f / %.2f dB\n", id.c_str(),
+                    g.badLabel.c_str(), g.bad, g.goodLabel.c_str(), g.good, g.badSeen.psnrAll, g.badSeen.psnrInterior,
+                    g.goodSeen.psnrAll, g.goodSeen.psnrInterior);
     }
     const std::string path = (dir / "gallery.csv").string();
     if (std::string err = writeFileAtomic(path, csv.data(), csv.size()); !err.empty()) {

@@ -13,10 +13,10 @@ rm -rf "$out"; mkdir -p "$out"
 is_png() { [ -s "$1" ] && [ "$(od -An -tx1 -N8 "$1" | tr -d ' ')" = "89504e470d0a1a0a" ]; }
 
 # --- accuracy sweep ------------------------------------------------------------------------------
-"$bin" study accuracy --quick --width 64 --height 36 --frames 1 --out "$out/acc" >"$out/acc.txt" 2>"$out/acc.err"
+"$bin" study accuracy --quick --width 64 --height 36 --frames 1 --truth-samples 4 --out "$out/acc" >"$out/acc.txt" 2>"$out/acc.err"
 check "study accuracy --quick exits 0" test $? -eq 0
 csv=$out/acc/accuracy.csv
-check "accuracy.csv has its header" grep -q '^scene,shading,texcoords,span,filter,segments,median_ms,psnr_all,psnr_interior' "$csv"
+check "accuracy.csv has its header" grep -q '^scene,shading,texcoords,span,filter,segments,median_ms,geometry_psnr_all,geometry_psnr_interior,geometry_over8_all,geometry_over8_interior,triangles_in,pareto,default,seen_psnr_all,seen_psnr_interior,seen_over8_all,seen_over8_interior$' "$csv"
 scenes=$(ls "$src"/assets/scenes/study/accuracy/*.json | wc -l)
 check "the accuracy folder holds the six scenes" test "$scenes" -eq 6
 for f in "$src"/assets/scenes/study/accuracy/*.json; do
@@ -29,6 +29,16 @@ check "the 500-sphere stand-in is swept too" grep -q '^spheres500-textured,' "$c
 check "PSNRs lie in (0, 99] and fractions in [0, 1]" awk -F, 'NR > 1 && !($8 > 0 && $8 <= 99 && $9 > 0 && $9 <= 99 &&
   $10 >= 0 && $10 <= 1 && $11 >= 0 && $11 <= 1) { bad = 1 } END { exit bad }' "$csv"
 check "interior error never exceeds the error over all pixels by much" awk -F, 'NR > 1 && $9 + 0.5 < $8 { bad = 1 } END { exit bad }' "$csv"
+check "seen PSNRs lie in (0, 99] and fractions in [0, 1]" awk -F, 'NR > 1 && !($15 > 0 && $15 <= 99 && $16 > 0 && $16 <= 99 &&
+  $17 >= 0 && $17 <= 1 && $18 >= 0 && $18 <= 1) { bad = 1 } END { exit bad }' "$csv"
+check "18 columns on every row" awk -F, 'NF != 18 { bad = 1 } END { exit bad }' "$csv"
+# The truth keeps the edges a one-ray frame stair-steps: on the silhouette-heavy grid of 50
+# spheres the seen error over all pixels is far below the geometry error's.
+check "grid50: the edges cost more against the truth than against the one-ray reference" awk -F, \
+  '$1 == "grid50" && $14 == 1 { found = 1; if (!($15 + 2 < $8)) bad = 1 } END { exit bad || !found }' "$csv"
+check "grazing plane: the filter's blur is no geometry error, but the truth sees it" awk -F, \
+  '$1 == "grazing-plane" && $14 == 1 { found = 1; if (!($16 + 3 < $9)) bad = 1 } END { exit bad || !found }' "$csv"
+check "the cost of the ground truth is printed" grep -q "ground truth (4x4 rays a pixel) in" "$out/acc.err"
 check "progress and an estimate on stderr" grep -q "left, about" "$out/acc.err"
 check "a summary of the defaults per scene" grep -q "phong/perspective/trilinear/auto" "$out/acc.txt"
 
