@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
+#include <iterator>
 
 namespace texview::app {
 namespace {
@@ -72,6 +74,8 @@ void ReferenceView::start(const Scene& scene, const View& view) {
     for (int i = 0; i < tiles; ++i) tileDone_[std::size_t(i)] = false;
     tilesDone_ = 0;
     done_ = false;
+    truthReadySamples_ = 0;
+    truthShownSamples_ = 0;
     worker_ = std::thread([this, tiles] {
         const auto t0 = std::chrono::steady_clock::now();
         for (int i = 0; i < tiles && !cancel_; ++i) {
@@ -80,7 +84,28 @@ void ReferenceView::start(const Scene& scene, const View& view) {
             tilesDone_.fetch_add(1, std::memory_order_release);
         }
         castMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        refineTruth(tiles);
     });
+}
+
+// The ground truth, level after level, on the worker thread: a level shows only when it is whole.
+void ReferenceView::refineTruth(int tiles) {
+    const auto t0 = std::chrono::steady_clock::now();
+    truthCast_.frame.resize(refFrame_.width, refFrame_.height);
+    truthCast_.mixed.assign(std::size_t(refFrame_.width) * std::size_t(refFrame_.height), 0);
+    for (int n : kTruthLevels) {
+        for (int i = 0; i < tiles; ++i) {
+            if (cancel_) return;
+            caster_->castTile(i, truthCast_.frame, n, &truthCast_.mixed);
+        }
+        truthCast_.samplesPerAxis = n;
+        truthMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        const std::lock_guard<std::mutex> lock(truthMutex_);
+        std::swap(truthCast_, truthReady_);
+        truthCast_.frame.resize(refFrame_.width, refFrame_.height);
+        truthCast_.mixed.resize(truthReady_.mixed.size());
+        truthReadySamples_.store(n, std::memory_order_release);
+    }
 }
 
 std::string ReferenceView::compose(const Scene& scene, const View& view, Framebuffer& frame) {
@@ -113,8 +138,25 @@ std::string ReferenceView::compose(const Scene& scene, const View& view, Framebu
     const int tiles = caster_->tileCount();
     const bool finished = tilesDone_.load(std::memory_order_acquire) == tiles;
     if (finished) {
-        if (worker_.joinable()) worker_.join();
         error_ = measureError(frame, refFrame_);
+        const int shownBefore = truthShownSamples_;
+        if (const int n = truthReadySamples_.load(std::memory_order_acquire); n != truthShownSamples_) {
+            const std::lock_guard<std::mutex> lock(truthMutex_);
+            std::swap(truthReady_, truthShown_);
+            truthShownSamples_ = n;
+            truthReadySamples_.store(n, std::memory_order_release);
+        }
+        const bool newLevel = truthShownSamples_ != shownBefore;
+        if (truthShownSamples_ > 0) seenError_ = measureError(frame, truthShown_);
+        if (newLevel && truthShownSamples_ == kTruthLevels[std::size(kTruthLevels) - 1]) {
+            char line[200];
+            std::snprintf(line, sizeof line,
+                          "ground truth: %d rays a pixel in %.0f ms; what the user sees: PSNR %.2f dB (%.2f dB without "
+                          "silhouettes)",
+                          truthShownSamples_ * truthShownSamples_, truthMs_.load(), seenError_.psnrAll,
+                          seenError_.psnrInterior);
+            logLine = line;
+        }
         if (!done_) {
             done_ = true;
             referenceMs_ = castMs_;
@@ -124,8 +166,11 @@ std::string ReferenceView::compose(const Scene& scene, const View& view, Framebu
             logLine = line;
         }
     }
-    // Finished tiles show the difference (or the reference); the rest still show the frame.
-    const Image heat = heatMap_ && finished ? errorHeatMap(frame, refFrame_) : Image();
+    // Finished tiles show the difference (or the reference); the rest still show the frame. Once
+    // a level of the truth is whole, the truth takes the reference's place where chosen.
+    const bool showTruth = finished && heatAgainstTruth_ && truthShownSamples_ > 0;
+    const Framebuffer& against = showTruth ? truthShown_.frame : refFrame_;
+    const Image heat = heatMap_ && finished ? errorHeatMap(frame, against) : Image();
     frame.invalidateTiles();  // the tiles below are written outside render()
     const int tilesX = (frame.width + ReferenceCaster::kTileSize - 1) / ReferenceCaster::kTileSize;
     for (int t = 0; t < tiles; ++t) {
@@ -137,7 +182,7 @@ std::string ReferenceView::compose(const Scene& scene, const View& view, Framebu
             for (int x = x0; x < x1; ++x) {
                 const std::size_t i = frame.index(x, y);
                 if (!heatMap_) {
-                    frame.color[i] = refFrame_.color[i];
+                    frame.color[i] = against.color[i];
                 } else if (finished) {
                     std::memcpy(&frame.color[i], &heat.rgba[4 * i], 4);
                 } else {  // still casting: the reference itself, so the progress is visible
@@ -154,6 +199,7 @@ void ReferenceView::drawControls() {
     if (ImGui::Checkbox("Reference view (F5)", &ref)) setReference(ref);
     ImGui::SameLine();
     ImGui::Checkbox("heat map (F7)", &heatMap_);
+    ImGui::Checkbox("against the ground truth (else the one-ray reference)", &heatAgainstTruth_);
     ImGui::Checkbox("Split view (F6)", &split_);
     if (!split_) return;
     ImGui::SliderFloat("wiper ([ ])", &wiper_, 0.0f, 1.0f, "%.2f");
@@ -175,8 +221,20 @@ void ReferenceView::drawStats(double engineMs) const {
         return;
     }
     ImGui::Text("reference       %7.0f ms   engine %.2f ms", referenceMs_, engineMs);
-    ImGui::Text("PSNR %.2f dB, %.2f dB without silhouettes", error_.psnrAll, error_.psnrInterior);
+    ImGui::Text("geometry error (against the one-ray reference): PSNR %.2f dB, %.2f dB without silhouettes",
+                error_.psnrAll, error_.psnrInterior);
     ImGui::Text("off by > 8/255: %.2f%% of pixels (%.2f%% inside)", 100 * error_.overAll, 100 * error_.overInterior);
+    const int n = truthShownSamples_;
+    if (n == 0) {
+        ImGui::TextUnformatted("what the user sees (against the ground truth): casting 1 ray a pixel");
+        return;
+    }
+    const bool last = n == kTruthLevels[std::size(kTruthLevels) - 1];
+    ImGui::Text("what the user sees (against the ground truth, %d rays a pixel%s): PSNR %.2f dB, %.2f dB without "
+                "silhouettes",
+                n * n, last ? "" : ", refining", seenError_.psnrAll, seenError_.psnrInterior);
+    ImGui::Text("off by > 8/255: %.2f%% of pixels (%.2f%% inside); truth %.0f ms so far", 100 * seenError_.overAll,
+                100 * seenError_.overInterior, truthMs_.load());
 }
 
 }  // namespace texview::app

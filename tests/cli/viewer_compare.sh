@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The viewer's reference view (F5, F7) and split view (F6, [ ]), by real key presses (xdotool):
 #   F5        the reference is cast in the background while frames keep coming; when done, the
-#             log gives its ms and PSNR and the frame becomes a heat map (mostly dark: the
-#             engine is close to the reference)
-#   F7        the finished reference itself: equal to `texview render --reference`
+#             log gives its ms and PSNR, then the ground truth is refined (1, 4, 16, 64, 256 rays a
+#             pixel) and the log gives its figures; the frame is a heat map (mostly dark: the
+#             engine is close to the truth)
+#   F7        the finished ground truth itself: equal to `texview render --reference --samples 16`
 #   F5; F6    split: left of the wiper the scene's settings (equal to `texview render`), right of
 #             it the second set (Gouraud here, equal to `render --set render.shading=gouraud`),
 #             and a white wiper column between
@@ -45,7 +46,7 @@ cat >scene.json <<'JSON'
   ]
 }
 JSON
-"$bin" render scene.json --reference -o expected_reference.png >/dev/null
+"$bin" render scene.json --reference --samples 16 -o expected_truth.png >/dev/null
 "$bin" render scene.json -o expected_left.png >/dev/null
 "$bin" render scene.json --set render.shading=gouraud -o expected_right.png >/dev/null
 
@@ -62,14 +63,18 @@ press F5
 check "F5 turns the reference view on" wait_for 30 said 'reference view on' 1
 check "the cast finishes and the log gives ms and PSNR" wait_for 120 said 'reference view: cast in .* ms, PSNR' 1
 check "frames kept coming while it cast" test "$(wc -l <stats.csv)" -ge 8
+check "the truth converges to 256 rays a pixel, and the log gives what the user sees" \
+  wait_for 400 said 'ground truth: 256 rays a pixel in .* ms; what the user sees: PSNR' 1
 frames 2
 shot heat
+# Against the converged truth (about 11; against the 1-ray level the jitter's noise brings it to
+# about 20, so the shot waits for convergence rather than catch whichever level is up).
 mean=$(convert heat.png -colorspace gray -format '%[fx:mean*255]' info:)
 check "the heat map is mostly dark (mean grey $mean < 20)" awk -v m="$mean" 'BEGIN { exit !(m < 20) }'
 press F7
-shot reference
-n=$(differing reference.png expected_reference.png)
-check "F7 shows the reference, equal to render --reference ($n pixels differ)" test "$n" -le 2
+shot truth
+n=$(differing truth.png expected_truth.png)
+check "F7 shows the ground truth, equal to render --reference --samples 16 ($n pixels differ)" test "$n" -le 2
 
 press F7
 press F5
