@@ -18,9 +18,11 @@ check "a debug view is refused with status 2" test $? -eq 2
 check "naming render.debug" grep -q "render.debug" "$out/stderr.txt"
 
 printf '{"objects": [{"shape": "sphere", "texture": {"type": "image", "image": "nope.png"}}]}' >"$out/missing.json"
+rm -f "$out/missing.png"
 "$bin" render "$out/missing.json" --reference -o "$out/missing.png" --width 32 --height 18 >/dev/null 2>"$out/stderr.txt"
-check "a missing texture still writes the frame" test -s "$out/missing.png"
-check "and exits 2 naming the field" grep -q "objects\[0\].texture.image" "$out/stderr.txt"
+check "a missing texture: status 2" test $? -eq 2
+check "naming the field" grep -q "objects\[0\].texture.image" "$out/stderr.txt"
+check "and no frame written (SPEC 5: a render that fails writes nothing)" test ! -e "$out/missing.png"
 # --samples N: the ground truth, N x N rays a pixel.
 "$bin" render "$src/assets/scenes/shapes.json" --reference --samples 3 -o "$out/truth.png" --width 96 --height 54 \
   >"$out/stdout.txt"
