@@ -146,7 +146,7 @@ int resolvedThreads(const Scene& scene) {
 
 }  // namespace
 
-int crfOf(VideoQuality q) { return q == VideoQuality::High ? 10 : 18; }
+int crfOf(VideoQuality q) { return q == VideoQuality::High ? 6 : 18; }
 
 Result<ExportKind> exportKindOf(const std::string& out) {
     if (endsWith(out, ".mp4") || endsWith(out, ".mkv")) return ExportKind::Video;

@@ -18,10 +18,10 @@ enum class ExportKind { Video, Sequence };
 enum class ExportSplit { Tiles, Frames };
 
 // Video quality: x264's constant rate factor and the chroma resolution. PSNR against the frames,
-// default.json at 1280x720 (docs/export.md): standard 39-41 dB, high 47-49 dB.
+// default.json at 1280x720 (docs/export.md): standard 33-41 dB, high 41-50 dB (near view - far).
 enum class VideoQuality {
     Standard,  // 4:2:0, crf 18: plays everywhere (browsers, phones, QuickTime)
-    High,      // 4:4:4, crf 10: colour edges kept; plays in ffmpeg, VLC, mpv, not in browsers
+    High,      // 4:4:4, crf 6: colour edges kept; plays in ffmpeg, VLC, mpv, not in browsers
 };
 int crfOf(VideoQuality q);
 

@@ -144,7 +144,7 @@ CLI::App* addRenderCommand(CLI::App& app, RenderArgs& a) {
     render->add_option("--fps", a.fps, "With --path: frames a second; frame k shows the camera at t = k / fps");
     render->add_option("--time", a.timeS, "With --path: the one frame at this time in seconds (frame k of an export: k / fps)");
     render->add_option("--quality", a.quality,
-                       "Video: standard (4:2:0, crf 18, plays everywhere) or high (4:4:4, crf 10; not in browsers)")
+                       "Video: standard (4:2:0, crf 18, plays everywhere) or high (4:4:4, crf 6; not in browsers)")
         ->check(CLI::IsMember({"standard", "high"}));
     render->add_option("--crf", a.crf, "Video: x264's constant rate factor instead of the quality's, 0 (best) to 51")
         ->check(intIn(0, 51));

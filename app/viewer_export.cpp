@@ -146,7 +146,7 @@ void Viewer::dialogExport() {
     ImGui::InputFloat("frames a second", &s.fps, 1, 10, "%.3g");
     ImGui::InputInt("width", &s.width);
     ImGui::InputInt("height", &s.height);
-    ImGui::Combo("quality", &s.quality, "standard (4:2:0, crf 18: plays everywhere)\0high (4:4:4, crf 10: VLC, mpv)\0");
+    ImGui::Combo("quality", &s.quality, "standard (4:2:0, crf 18: plays everywhere)\0high (4:4:4, crf 6: VLC, mpv)\0");
     ImGui::Checkbox("keep complete frames (image sequence)", &s.resume);
     if (s.fps > 0)
         ImGui::Text("%d frames: t = k / %.3g s up to the path's %.2f s", pathFrameCount(path, s.fps), s.fps,
