@@ -78,7 +78,15 @@ check "the standard quality decodes within 33 dB (worst frame $worst dB)" python
 check "no partial file is left beside a finished video" test -z "$(ls "$out" | grep partial)"
 
 # Stopped by a signal: what was done stays playable, and the exit status says which signal.
-long=(--width 320 --height 180 --fps 30 --path "$src/tools/soak_path.json")
+# The soak's path slowed to 120 s (3600 frames), so that a fast machine is still busy at the signal.
+python3 - "$src/tools/soak_path.json" <<'PY' >"$out/long.json"
+import json, sys
+p = json.load(open(sys.argv[1]))
+for k in p["keyframes"]:
+    k["time"] *= 5
+print(json.dumps(p))
+PY
+long=(--width 320 --height 180 --fps 30 --path "$out/long.json")
 rm -f "$out/stderr.txt"
 "$bin" render "$src/assets/scenes/study/sphere500-textured.json" "${long[@]}" -o "$out/stopped.mkv" 2>"$out/stderr.txt" &
 pid=$!
@@ -87,7 +95,7 @@ sleep 1
 kill -TERM "$pid"
 wait "$pid"
 check "SIGTERM stops the export with status 143" test $? -eq 143
-held=$(sed -n 's/.*holds the first \([0-9]*\) of 720 frames.*/\1/p' "$out/stderr.txt")
+held=$(sed -n 's/.*holds the first \([0-9]*\) of 3600 frames.*/\1/p' "$out/stderr.txt")
 check "it says how many frames the video holds ($held)" test -n "$held"
 check "the stopped video plays and holds those frames" test "$(frames_in "$out/stopped.mkv")" = "${held:-none}"
 rm -f "$out/stderr.txt"

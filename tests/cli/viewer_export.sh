@@ -58,16 +58,23 @@ kill -TERM "$viewer"
 wait "$viewer"
 check "the viewer exits 0 on SIGTERM" test $? -eq 0
 
-# A long video (the soak's 24 s path, loaded by --play): the viewer keeps drawing while it
-# exports, and C in the dialog stops it.
-cp "$src/tools/soak_path.json" long.json
+# A long video (the soak's path slowed to 120 s, 3600 frames, loaded by --play, so that even a
+# fast machine is still exporting when C comes): the viewer keeps drawing while it exports, and
+# C in the dialog stops it.
+python3 - "$src/tools/soak_path.json" <<'PY' >long.json
+import json, sys
+p = json.load(open(sys.argv[1]))
+for k in p["keyframes"]:
+    k["time"] *= 5
+print(json.dumps(p))
+PY
 timeout 900 "$bin" scene.json --width 960 --height 540 --play long.json --stats stats.csv >stdout.txt 2>stderr.txt &
 viewer=$!
 wid=$(timeout 30 xdotool search --sync --onlyvisible --name texview | head -1)
 xdotool windowfocus --sync "$wid"
 check "frames are being drawn again" wait_for 30 rows 4
 export_to 'long.mkv'
-check "the video export starts (720 frames)" wait_for 60 said 'exporting long.mkv: 720 frames' stdout.txt
+check "the video export starts (3600 frames)" wait_for 60 said 'exporting long.mkv: 3600 frames' stdout.txt
 before=$(wc -l <stats.csv)
 frames 10
 during=$(wc -l <stats.csv)
@@ -77,19 +84,19 @@ xdotool key ctrl+e
 frames 3
 hold c
 check "C in the dialog stops the export" wait_for 120 said 'export stopped: long.mkv holds the first' stdout.txt
-held=$(sed -n 's/.*long.mkv holds the first \([0-9]*\) of 720 frames.*/\1/p' stdout.txt)
+held=$(sed -n 's/.*long.mkv holds the first \([0-9]*\) of 3600 frames.*/\1/p' stdout.txt)
 check "the stopped video plays and holds the $held frames it says" test "$(frames_in long.mkv)" = "${held:-none}"
 xdotool key Escape
 frames 2
 
 # Quitting while exporting stops the export the same way.
 export_to 'quit.mp4'
-check "another export starts" wait_for 60 said 'exporting quit.mp4: 720 frames' stdout.txt
+check "another export starts" wait_for 60 said 'exporting quit.mp4: 3600 frames' stdout.txt
 frames 5
 kill -TERM "$viewer"
 wait "$viewer"
 check "the viewer exits 0 when stopped mid-export" test $? -eq 0
-held=$(sed -n 's/.*quit.mp4 holds the first \([0-9]*\) of 720 frames.*/\1/p' stdout.txt)
+held=$(sed -n 's/.*quit.mp4 holds the first \([0-9]*\) of 3600 frames.*/\1/p' stdout.txt)
 check "and says what the video holds" test -n "$held"
 check "which plays: $held frames" test "$(frames_in quit.mp4)" = "${held:-none}"
 check "no partial file is left" test -z "$(ls | grep partial)"
