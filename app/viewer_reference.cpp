@@ -96,7 +96,7 @@ void ReferenceView::refineTruth(int tiles) {
     for (int n : kTruthLevels) {
         for (int i = 0; i < tiles; ++i) {
             if (cancel_) return;
-            caster_->castTile(i, truthCast_.frame, n, &truthCast_.mixed);
+            caster_->castTile(i, truthCast_.frame, n, &truthCast_.mixed, &cancel_);
         }
         truthCast_.samplesPerAxis = n;
         truthMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -429,3 +429,18 @@ TEST_CASE("ground truth: the interior leaves out mixed pixels and those where th
     REQUIRE(e.psnrAll == Approx(10 * std::log10(255.0 * 255.0 / (256.0 / 3))));
     REQUIRE(e.overInterior == 1);
 }
+
+TEST_CASE("ground truth: a cancelled tile stops between rows and writes nothing after", "[reference][truth]") {
+    Scene s = flatPlaneScene({1, 1, 1}, {0, 0, 0});
+    s.objects[0].scale = {20, 20, 1};
+    const ReferenceCaster caster(s, viewOf(s));
+    Framebuffer fb;
+    fb.resize(64, 48);
+    std::fill(fb.color.begin(), fb.color.end(), 0xff123456u);
+    const std::atomic<bool> cancel{true};
+    REQUIRE(caster.castTile(0, fb, 4, nullptr, &cancel) == 0);
+    REQUIRE(fb.color[fb.index(0, 0)] == 0xff123456u);
+    const std::atomic<bool> go{false};
+    REQUIRE(caster.castTile(0, fb, 4, nullptr, &go) == 32 * 32);
+    REQUIRE(fb.color[fb.index(0, 0)] == 0xffffffffu);
+}

@@ -202,7 +202,7 @@ struct ReferenceCaster::Impl {
     glm::vec3 cast(double sx, double sy, const std::vector<int>& candidates, int* objectIndex, float* depth,
                    bool truth) const;
     std::size_t castTruthTile(int tile, const std::vector<int>& candidates, int n, Framebuffer& fb,
-                              std::vector<std::uint8_t>* mixed) const;
+                              std::vector<std::uint8_t>* mixed, const std::atomic<bool>* cancel) const;
 };
 
 ReferenceCaster::ReferenceCaster(const Scene& scene, const View& view) : impl_(std::make_unique<Impl>()) {
@@ -341,14 +341,14 @@ glm::vec3 ReferenceCaster::castPixel(int x, int y, int* objectIndex, float* view
     return impl_->cast(x + 0.5, y + 0.5, all, objectIndex, viewDepth, false);
 }
 
-std::size_t ReferenceCaster::castTile(int tile, Framebuffer& fb, int samplesPerAxis,
-                                      std::vector<std::uint8_t>* mixed) const {
+std::size_t ReferenceCaster::castTile(int tile, Framebuffer& fb, int samplesPerAxis, std::vector<std::uint8_t>* mixed,
+                                      const std::atomic<bool>* cancel) const {
     const Impl& s = *impl_;
     std::vector<int> candidates;
     for (std::size_t k = 0; k < s.objects.size(); ++k)
         if (s.tileSees(s.objects[k], tile)) candidates.push_back(int(k));
     if (samplesPerAxis > 0)
-        return s.castTruthTile(tile, candidates, std::min(samplesPerAxis, kMaxTruthSamples), fb, mixed);
+        return s.castTruthTile(tile, candidates, std::min(samplesPerAxis, kMaxTruthSamples), fb, mixed, cancel);
     const int x0 = (tile % s.tilesX) * kTileSize, y0 = (tile / s.tilesX) * kTileSize;
     const int x1 = std::min(x0 + kTileSize, s.view.width), y1 = std::min(y0 + kTileSize, s.view.height);
     const double n = s.view.camera.near, f = s.view.camera.far;
@@ -371,7 +371,7 @@ std::size_t ReferenceCaster::castTile(int tile, Framebuffer& fb, int samplesPerA
 // (x + (i + jx) / n, y + (j + jy) / n), (jx, jy) a hashed jitter in [0,1)^2, one sample per cell
 // (stratified); the pixel is the plain mean of its samples' clamped colours.
 std::size_t ReferenceCaster::Impl::castTruthTile(int tile, const std::vector<int>& candidates, int n, Framebuffer& fb,
-                                                 std::vector<std::uint8_t>* mixed) const {
+                                                 std::vector<std::uint8_t>* mixed, const std::atomic<bool>* cancel) const {
     const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
     const int x1 = std::min(x0 + kTileSize, view.width), y1 = std::min(y0 + kTileSize, view.height);
     const double near = view.camera.near, far = view.camera.far;
@@ -381,7 +381,7 @@ std::size_t ReferenceCaster::Impl::castTruthTile(int tile, const std::vector<int
     };
     std::vector<Count> counts;
     std::size_t hits = 0;
-    for (int y = y0; y < y1; ++y)
+    for (int y = y0; y < y1 && !(cancel && cancel->load(std::memory_order_relaxed)); ++y)
         for (int x = x0; x < x1; ++x) {
             counts.clear();
             glm::dvec3 sum{0};

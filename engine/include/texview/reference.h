@@ -23,6 +23,7 @@
 #include <texview/scene.h>
 #include <texview/texture.h>
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -69,7 +70,10 @@ public:
     // reference); N in [1, kMaxTruthSamples]: the ground truth with N x N rays a pixel, and
     // `mixed` (width() x height(), if given) marks the pixels whose samples hit more than one
     // object. Returns the number of pixels that hit a surface (the majority's, for the truth).
-    std::size_t castTile(int tile, Framebuffer& fb, int samplesPerAxis = 0, std::vector<std::uint8_t>* mixed = nullptr) const;
+    // `cancel`, when given and set, stops the truth between rows (a tile of 256 rays a pixel
+    // takes a tenth of a second; the rows left are not written).
+    std::size_t castTile(int tile, Framebuffer& fb, int samplesPerAxis = 0, std::vector<std::uint8_t>* mixed = nullptr,
+                         const std::atomic<bool>* cancel = nullptr) const;
     // The colour of one pixel centre, its object index (-1: background) and view depth.
     glm::vec3 castPixel(int x, int y, int* objectIndex = nullptr, float* viewDepth = nullptr) const;
 
