@@ -358,8 +358,9 @@ int runGallery(const std::string& outDir, const std::vector<std::string>& cases,
                 return 1;
             }
         char line[512];
-        std::snprintf(line, sizeof line, "%s,%s,%.4f,%s,%.4f,%d,\"%s\",%.3f,%.3f,%.3f,%.3f\n", id.c_str(), g.badLabel.c_str(),
-                      g.bad, g.goodLabel.c_str(), g.good, int(g.higherIsBetter), g.metric.c_str(), g.badSeen.psnrAll,
+        // Labels are quoted: "gouraud, one quad" holds a comma.
+        std::snprintf(line, sizeof line, "%s,\"%s\",%.4f,\"%s\",%.4f,%d,\"%s\",%.3f,%.3f,%.3f,%.3f\n", id.c_str(),
+                      g.badLabel.c_str(), g.bad, g.goodLabel.c_str(), g.good, int(g.higherIsBetter), g.metric.c_str(), g.badSeen.psnrAll,
                       g.badSeen.psnrInterior, g.goodSeen.psnrAll, g.goodSeen.psnrInterior);
         csv += line;
         std::printf("%-22s %-40s %10.4f   %-40s %10.4f   seen: %.2f / %.2f dB against %.2f / %.2f dB\n", id.c_str(),
