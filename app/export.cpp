@@ -31,6 +31,9 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 constexpr double kMaxFps = 1000;  // the message in checkExport says it too
+// 10 million frames: 46 hours at 60 fps. A path file's times are unbounded, and the export keeps
+// a byte a frame (--resume's list).
+constexpr int kMaxFrames = 10000000;
 
 bool endsWith(const std::string& s, const std::string& tail) {
     return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
@@ -201,6 +204,12 @@ std::string checkExport(const ExportJob& job) {
     }
     Result<ExportKind> kind = exportKindOf(job.out);
     if (!kind) return kind.error();
+    if (const int n = pathFrameCount(job.path, job.fps); n > kMaxFrames) {
+        char got[96];
+        std::snprintf(got, sizeof got, "%.6g s at %g fps is %.6g frames", pathDuration(job.path), job.fps,
+                      std::max(double(n), std::ceil(pathDuration(job.path) * job.fps)));
+        return "the camera path's " + std::string(got) + ", more than the 10000000 an export takes";
+    }
     const int w = job.scene.render.width, h = job.scene.render.height;
     if (*kind == ExportKind::Video) {
         if (job.resume) return oneLine(job.out) + ": --resume continues an image sequence; a video is written whole";

@@ -126,6 +126,8 @@ expect_error "--resume on a video" '--resume continues an image sequence' render
 expect_error "--crf out of range" '--crf: must be an integer in \[0,51\], got 52' render "$scene" --path "$out/path.json" --fps 5 -o "$out/kept.mp4" --crf 52
 ln -sf "$out/path.json" "$out/path.mp4"
 expect_error "a video over its own camera path is refused" 'it is the --path camera path' render "$scene" --path "$out/path.json" --fps 5 -o "$out/path.mp4"
+printf '{"keyframes": [{"time": 0, "position": [0,-30,12], "target": [0,0,0]}, {"time": 1e9, "position": [0,-30,12], "target": [0,0,0]}]}' >"$out/endless.json"
+expect_error "a path of 1e9 s is too many frames" '1e\+09 s at 30 fps is 3e\+10 frames, more than the 10000000' render "$scene" --path "$out/endless.json" --fps 30 -o "$out/kept.mp4"
 expect_error "--path without --fps or --time" '--path needs --fps' render "$scene" --path "$out/path.json" -o "$out/kept.mp4"
 expect_error "--fps without --path" 'need --path' render "$scene" --fps 5 -o "$out/kept.mp4"
 printf '{"objects": [{"shape": "cube", "texture": {"image": "nope.png"}}]}' >"$out/missing_tex.json"
