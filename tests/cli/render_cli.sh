@@ -30,10 +30,12 @@ expect_error "missing -o" 'output' render "$src/assets/scenes/shapes.json"
 expect_error "unknown subcommand option" 'frobnicate' bench "$src/assets/scenes/shapes.json" --frobnicate
 expect_error "unwritable output" 'x.png' render "$src/assets/scenes/shapes.json" -o /nonexistent-dir/x.png --width 8 --height 8
 
-# input the renderer works around still yields a frame, and exit 2 with the field named
+# a texture that does not load: exit 2 with the field named, and nothing written (SPEC §5 as amended
+# for issue 21 F1); the file is removed first, so a frame left by an earlier run cannot pass this
 printf '{"render": {"width": 16, "height": 16}, "objects": [{"shape": "cube", "texture": {"image": "nope.png"}}]}' >"$out/missing_tex.json"
-expect_error "missing texture: placeholder frame, exit 2" 'objects\[0\]\.texture\.image: texture nope.png' render "$out/missing_tex.json" -o "$out/missing_tex.png"
-check "missing texture: the frame is still written" test -s "$out/missing_tex.png"
+rm -f "$out/missing_tex.png"
+expect_error "missing texture: exit 2 naming the field" 'objects\[0\]\.texture\.image: texture nope.png' render "$out/missing_tex.json" -o "$out/missing_tex.png"
+check "missing texture: no frame is written" test ! -e "$out/missing_tex.png"
 expect_error "bench refuses to time a placeholder frame" 'objects\[0\]\.texture\.image' bench "$out/missing_tex.json" --frames 1
 printf '{"render": {"width": 16, "height": 16}, "objects": [{"shape": "cube", "segments": 4096}]}' >"$out/huge.json"
 rm -f "$out/huge.png"
