@@ -386,31 +386,65 @@ TEST_CASE("ground truth: image textures at the finest level, bilinear, whatever 
 }
 
 TEST_CASE("ground truth: 16 x 16 rays agree with 32 x 32 to 45 dB on every accuracy scene", "[reference][truth]") {
-    // Small frames keep this cheap (and a small frame is the harder case: more texture and more
-    // edges a pixel). TEXVIEW_FULL_SIZE=1 runs the scenes at their own size and prints the figures
-    // (docs/study.md, "Ground truth").
+    // At each scene's own size, on a grid of 16 x 9 pixels spread over the frame (cheap enough for
+    // the sanitizer build: a second or so a scene there). TEXVIEW_FULL_SIZE=1 casts every pixel
+    // and prints the figures of docs/study.md, "Ground truth" (minutes a scene).
     const bool full = std::getenv("TEXVIEW_FULL_SIZE") != nullptr;
-    const std::vector<std::string> sizes =
-        full ? std::vector<std::string>{} : std::vector<std::string>{"render.width=48", "render.height=27"};
     int scenes = 0;
     for (const auto& e : std::filesystem::directory_iterator(test::sourcePath("assets/scenes/study/accuracy"))) {
         if (e.path().extension() != ".json") continue;
-        Result<Scene> scene = loadScene(e.path().string(), sizes);
+        Result<Scene> scene = loadScene(e.path().string());
         REQUIRE(scene.ok());
         scene->render.threads = 0;
-        GroundTruth t16, t32;
-        const ReferenceStats s16 = renderGroundTruth(*scene, 16, t16);
-        const ReferenceStats s32 = renderGroundTruth(*scene, 32, t32);
-        const ImageError e16 = measureError(t16.frame, t32);
-        if (full)
+        double psnr = 0;
+        if (full) {
+            GroundTruth t16, t32;
+            const ReferenceStats s16 = renderGroundTruth(*scene, 16, t16);
+            const ReferenceStats s32 = renderGroundTruth(*scene, 32, t32);
+            const ImageError e16 = measureError(t16.frame, t32);
             std::printf("%-24s %dx%d  16x16 against 32x32: %.2f dB all, %.2f dB interior, max %g/255 (%.1f s, %.1f s)\n",
                         e.path().stem().string().c_str(), scene->render.width, scene->render.height, e16.psnrAll,
                         e16.psnrInterior, e16.maxAll, s16.ms / 1000, s32.ms / 1000);
-        INFO(e.path().filename().string() << ": " << e16.psnrAll << " dB");
-        REQUIRE(e16.psnrAll >= 45);
+            psnr = e16.psnrAll;
+        } else {
+            const ReferenceCaster caster(*scene, viewOf(*scene));
+            double sq = 0;
+            int n = 0;
+            for (int j = 0; j < 9; ++j)
+                for (int i = 0; i < 16; ++i, ++n) {
+                    const int x = (2 * i + 1) * caster.width() / 32, y = (2 * j + 1) * caster.height() / 18;
+                    const glm::ivec3 a = expectedBytes(caster.castTruthPixel(x, y, 16));
+                    const glm::ivec3 b = expectedBytes(caster.castTruthPixel(x, y, 32));
+                    const glm::ivec3 d = a - b;
+                    sq += double(d.x * d.x + d.y * d.y + d.z * d.z);
+                }
+            psnr = sq > 0 ? 10 * std::log10(255.0 * 255.0 * 3 * n / sq) : 99;
+        }
+        INFO(e.path().filename().string() << ": " << psnr << " dB");
+        REQUIRE(psnr >= 45);
         ++scenes;
     }
     REQUIRE(scenes == 6);
+}
+
+TEST_CASE("ground truth: one pixel cast alone is the pixel of the cast frame", "[reference][truth]") {
+    Result<Scene> scene = loadScene(test::sourcePath("assets/scenes/default.json"), {"render.width=48", "render.height=27"});
+    REQUIRE(scene.ok());
+    GroundTruth t;
+    renderGroundTruth(*scene, 3, t);
+    const ReferenceCaster caster(*scene, viewOf(*scene));
+    int mismatches = 0, mixed = 0;
+    for (int y = 0; y < 27; y += 2)
+        for (int x = 0; x < 48; x += 3) {
+            int id = -2;
+            bool m = false;
+            const glm::vec3 c = caster.castTruthPixel(x, y, 3, &id, &m);
+            const std::size_t k = t.frame.index(x, y);
+            mismatches += expectedBytes(c) != bytesAt(t.frame, x, y) || id != t.frame.objectId[k] || m != bool(t.mixed[k]);
+            mixed += m;
+        }
+    REQUIRE(mismatches == 0);
+    REQUIRE(mixed > 0);  // some edges were among them
 }
 
 TEST_CASE("ground truth: the interior leaves out mixed pixels and those where the candidate shows another object",

@@ -201,6 +201,18 @@ struct ReferenceCaster::Impl {
     glm::vec3 shade(const RefObject& r, const Hit& h, dvec3 o, dvec3 d, double sx, double sy, bool truth) const;
     glm::vec3 cast(double sx, double sy, const std::vector<int>& candidates, int* objectIndex, float* depth,
                    bool truth) const;
+    // The samples of a truth pixel by object (-1: background): how many, and the nearest depth.
+    struct Count {
+        int object, samples;
+        float depth;
+    };
+    struct TruthPixel {
+        glm::vec3 color;  // the mean of the samples' clamped colours
+        int object;       // the object most samples hit
+        float depth;      // that object's nearest view depth
+        bool mixed;       // the samples hit more than one object (or one and the background)
+    };
+    TruthPixel truthPixel(int x, int y, int n, const std::vector<int>& candidates, std::vector<Count>& counts) const;
     std::size_t castTruthTile(int tile, const std::vector<int>& candidates, int n, Framebuffer& fb,
                               std::vector<std::uint8_t>* mixed, const std::atomic<bool>* cancel) const;
 };
@@ -367,51 +379,63 @@ std::size_t ReferenceCaster::castTile(int tile, Framebuffer& fb, int samplesPerA
     return hits;
 }
 
-// The ground truth of one tile: sample (i, j) of pixel (x, y) sits at
+// The ground truth of one pixel: sample (i, j) of pixel (x, y) sits at
 // (x + (i + jx) / n, y + (j + jy) / n), (jx, jy) a hashed jitter in [0,1)^2, one sample per cell
 // (stratified); the pixel is the plain mean of its samples' clamped colours.
+ReferenceCaster::Impl::TruthPixel ReferenceCaster::Impl::truthPixel(int x, int y, int n, const std::vector<int>& candidates,
+                                                                    std::vector<Count>& counts) const {
+    counts.clear();
+    glm::dvec3 sum{0};
+    const std::uint32_t pixelSeed = mix32(std::uint32_t(y) * 0x9e3779b9u ^ std::uint32_t(x));
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const std::uint32_t h = mix32(pixelSeed ^ std::uint32_t(j * n + i) * 0x632be5abu);
+            const double sx = x + (i + unitOf(h)) / n, sy = y + (j + unitOf(mix32(h))) / n;
+            int object = -1;
+            float t = 0;
+            sum += glm::dvec3(glm::clamp(cast(sx, sy, candidates, &object, &t, true), 0.0f, 1.0f));
+            auto c = std::find_if(counts.begin(), counts.end(), [&](const Count& k) { return k.object == object; });
+            if (c == counts.end()) {
+                counts.push_back({object, 0, t});
+                c = counts.end() - 1;
+            }
+            ++c->samples;
+            c->depth = std::min(c->depth, t);
+        }
+    const Count& major = *std::max_element(counts.begin(), counts.end(), [](const Count& a, const Count& b) {
+        return a.samples != b.samples ? a.samples < b.samples : a.object > b.object;  // ties: the lower id
+    });
+    return {glm::vec3(sum / double(n * n)), major.object, major.depth, counts.size() > 1};
+}
+
 std::size_t ReferenceCaster::Impl::castTruthTile(int tile, const std::vector<int>& candidates, int n, Framebuffer& fb,
                                                  std::vector<std::uint8_t>* mixed, const std::atomic<bool>* cancel) const {
     const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
     const int x1 = std::min(x0 + kTileSize, view.width), y1 = std::min(y0 + kTileSize, view.height);
     const double near = view.camera.near, far = view.camera.far;
-    struct Count {
-        int object, samples;
-        float depth;
-    };
     std::vector<Count> counts;
     std::size_t hits = 0;
     for (int y = y0; y < y1 && !(cancel && cancel->load(std::memory_order_relaxed)); ++y)
         for (int x = x0; x < x1; ++x) {
-            counts.clear();
-            glm::dvec3 sum{0};
-            const std::uint32_t pixelSeed = mix32(std::uint32_t(y) * 0x9e3779b9u ^ std::uint32_t(x));
-            for (int j = 0; j < n; ++j)
-                for (int i = 0; i < n; ++i) {
-                    const std::uint32_t h = mix32(pixelSeed ^ std::uint32_t(j * n + i) * 0x632be5abu);
-                    const double sx = x + (i + unitOf(h)) / n, sy = y + (j + unitOf(mix32(h))) / n;
-                    int object = -1;
-                    float t = 0;
-                    sum += glm::dvec3(glm::clamp(cast(sx, sy, candidates, &object, &t, true), 0.0f, 1.0f));
-                    auto c = std::find_if(counts.begin(), counts.end(), [&](const Count& k) { return k.object == object; });
-                    if (c == counts.end()) {
-                        counts.push_back({object, 0, t});
-                        c = counts.end() - 1;
-                    }
-                    ++c->samples;
-                    c->depth = std::min(c->depth, t);
-                }
-            const Count& major = *std::max_element(counts.begin(), counts.end(), [](const Count& a, const Count& b) {
-                return a.samples != b.samples ? a.samples < b.samples : a.object > b.object;  // ties: the lower id
-            });
+            const TruthPixel p = truthPixel(x, y, n, candidates, counts);
             const std::size_t k = fb.index(x, y);
-            fb.color[k] = toBytes(glm::vec3(sum / double(n * n)));
-            fb.objectId[k] = major.object;
-            fb.depth[k] = major.object < 0 ? std::numeric_limits<float>::infinity() : windowDepth(major.depth, near, far);
-            if (mixed) (*mixed)[k] = counts.size() > 1;
-            hits += major.object >= 0;
+            fb.color[k] = toBytes(p.color);
+            fb.objectId[k] = p.object;
+            fb.depth[k] = p.object < 0 ? std::numeric_limits<float>::infinity() : windowDepth(p.depth, near, far);
+            if (mixed) (*mixed)[k] = p.mixed;
+            hits += p.object >= 0;
         }
     return hits;
+}
+
+glm::vec3 ReferenceCaster::castTruthPixel(int x, int y, int samplesPerAxis, int* objectIndex, bool* mixed) const {
+    std::vector<int> all(impl_->objects.size());
+    for (std::size_t k = 0; k < all.size(); ++k) all[k] = int(k);
+    std::vector<Impl::Count> counts;
+    const Impl::TruthPixel p = impl_->truthPixel(x, y, std::clamp(samplesPerAxis, 1, kMaxTruthSamples), all, counts);
+    if (objectIndex) *objectIndex = p.object;
+    if (mixed) *mixed = p.mixed;
+    return p.color;
 }
 
 ReferenceStats renderReference(const Scene& scene, Framebuffer& fb, std::vector<std::string>* messages) {

@@ -76,6 +76,9 @@ public:
                          const std::atomic<bool>* cancel = nullptr) const;
     // The colour of one pixel centre, its object index (-1: background) and view depth.
     glm::vec3 castPixel(int x, int y, int* objectIndex = nullptr, float* viewDepth = nullptr) const;
+    // The ground truth of one pixel as castTile casts it (before rounding to bytes): the mean of
+    // samplesPerAxis^2 rays, the object most of them hit, and whether they hit more than one.
+    glm::vec3 castTruthPixel(int x, int y, int samplesPerAxis, int* objectIndex = nullptr, bool* mixed = nullptr) const;
 
     // Bad input met while preparing (an image that did not load), naming the object's field.
     std::vector<std::string> takeMessages();
