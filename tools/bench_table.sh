@@ -5,7 +5,8 @@
 #   tools/bench_table.sh --targets [texview] [frames]  the performance targets (issue 7)
 #   tools/bench_table.sh --llvmpipe [texview] [frames] [rounds]
 #                                                      texview against llvmpipe, 2 threads,
-#                                                      interleaved rounds (needs xvfb-run)
+#                                                      interleaved rounds (needs xvfb-run), with
+#                                                      tools/plain_gl beside the peer (issue 20)
 # Run it on a quiet machine: every figure is a wall-clock time.
 set -euo pipefail
 mode=methods
@@ -80,20 +81,25 @@ fi
 if [ "$mode" = llvmpipe ]; then
   machine
   scenes=(assets/scenes/study/*.json assets/scenes/default.json assets/scenes/shapes.json assets/scenes/projections.json)
+  # tools/plain_gl beside the binary: the plain GL program the peer is checked against (issue 20).
+  plain=$(dirname "$bin")/../tools/plain_gl/plain_gl
   tmp=$(mktemp); trap 'rm -f "$tmp"' EXIT
   for r in $(seq "$rounds"); do
     for s in "${scenes[@]}"; do
       printf 'cpu %s\t%s\n' "$s" "$("$bin" bench "$s" --frames "$frames" --threads 2)"
       printf 'gl %s\t%s\n' "$s" "$(xvfb-run -a "$bin" bench "$s" --gl --frames "$frames" --threads 2 2>/dev/null | tail -1)"
+      [ -x "$plain" ] && printf 'plain %s\t%s\n' "$s" "$(LP_NUM_THREADS=2 xvfb-run -a "$plain" "$s" --frames "$frames" | tail -1)"
     done
-  done | sed 's/^\(cpu\|gl\) /\1@/' >"$tmp"
+  done | sed 's/^\(cpu\|gl\|plain\) /\1@/' >"$tmp"
   medians <"$tmp" >"$tmp.m"
   echo
-  echo "| scene | texview 2 threads ms | llvmpipe LP=2 ms | texview / llvmpipe (goal <= 0.5) |"
-  echo "|---|--:|--:|--:|"
+  echo "| scene | texview 2 threads ms | llvmpipe LP=2 ms | texview / llvmpipe (goal <= 0.5) | plain_gl ms | bench --gl / plain_gl (goal <= 1.1) |"
+  echo "|---|--:|--:|--:|--:|--:|"
   for s in "${scenes[@]}"; do
     a=$(awk -v k="cpu@$s" '$1 == k {print $2}' "$tmp.m") b=$(awk -v k="gl@$s" '$1 == k {print $2}' "$tmp.m")
-    echo "| $(basename "$s" .json) | $a | $b | $(awk -v a="$a" -v b="$b" 'BEGIN {printf "%.2f", a / b}') |"
+    p=$(awk -v k="plain@$s" '$1 == k {print $2}' "$tmp.m")
+    echo "| $(basename "$s" .json) | $a | $b | $(awk -v a="$a" -v b="$b" 'BEGIN {printf "%.2f", a / b}') | ${p:--} |" \
+         "$([ -n "$p" ] && awk -v b="$b" -v p="$p" 'BEGIN {printf "%.2f", b / p}' || echo -) |"
   done
   rm -f "$tmp.m"
   echo
