@@ -196,6 +196,11 @@ struct ReferenceCaster::Impl {
     }
 
     bool tileSees(const RefObject& r, int tile) const;
+    std::vector<int> allObjects() const {  // the candidates of a pixel cast without its tile
+        std::vector<int> all(objects.size());
+        for (std::size_t k = 0; k < all.size(); ++k) all[k] = int(k);
+        return all;
+    }
     // (sx, sy): the ray's point on screen, pixels. truth: the ground truth's sampling (finest
     // level, bilinear) instead of the scene's filter with the pixel's footprint.
     glm::vec3 shade(const RefObject& r, const Hit& h, dvec3 o, dvec3 d, double sx, double sy, bool truth) const;
@@ -296,9 +301,7 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
         const auto uvAt = [&](glm::vec3 q) { return projectTexcoord(td.projection, q, shapeUv(obj.shape, h, q)); };
         const glm::vec2 uv = applyScaleOffset(td, uvAt(p));
         glm::vec2 duvdx{0}, duvdy{0};
-        if (truth) {
-            albedo *= r.texture->sampleBilinear(uv, 0);
-        } else if (rs.filter == Filter::Trilinear) {
+        if (!truth && rs.filter == Filter::Trilinear) {
             // Ray differentials (Igehy): a one-pixel step of the ray direction moves the hit point
             // along the tangent plane by dp = t (dd - (dd.n / d.n) d), all in object space.
             const glm::dmat3 objFromWorld(r.objectFromWorld);
@@ -316,7 +319,7 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
             duvdx = footprint(rayDirection(sx + 1, sy) - centre);
             duvdy = footprint(rayDirection(sx, sy + 1) - centre);
         }
-        if (!truth) albedo *= r.texture->sample(rs.filter, uv, duvdx, duvdy);
+        albedo *= truth ? r.texture->sampleBilinear(uv, 0) : r.texture->sample(rs.filter, uv, duvdx, duvdy);
     }
     const LightTerms lt = blinnPhong(light, obj.material, glm::vec3(world), n);
     return albedo * lt.diffuse + lt.specular;
@@ -348,9 +351,7 @@ glm::vec3 ReferenceCaster::Impl::cast(double sx, double sy, const std::vector<in
 }
 
 glm::vec3 ReferenceCaster::castPixel(int x, int y, int* objectIndex, float* viewDepth) const {
-    std::vector<int> all(impl_->objects.size());
-    for (std::size_t k = 0; k < all.size(); ++k) all[k] = int(k);
-    return impl_->cast(x + 0.5, y + 0.5, all, objectIndex, viewDepth, false);
+    return impl_->cast(x + 0.5, y + 0.5, impl_->allObjects(), objectIndex, viewDepth, false);
 }
 
 std::size_t ReferenceCaster::castTile(int tile, Framebuffer& fb, int samplesPerAxis, std::vector<std::uint8_t>* mixed,
@@ -429,10 +430,9 @@ std::size_t ReferenceCaster::Impl::castTruthTile(int tile, const std::vector<int
 }
 
 glm::vec3 ReferenceCaster::castTruthPixel(int x, int y, int samplesPerAxis, int* objectIndex, bool* mixed) const {
-    std::vector<int> all(impl_->objects.size());
-    for (std::size_t k = 0; k < all.size(); ++k) all[k] = int(k);
     std::vector<Impl::Count> counts;
-    const Impl::TruthPixel p = impl_->truthPixel(x, y, std::clamp(samplesPerAxis, 1, kMaxTruthSamples), all, counts);
+    const Impl::TruthPixel p =
+        impl_->truthPixel(x, y, std::clamp(samplesPerAxis, 1, kMaxTruthSamples), impl_->allObjects(), counts);
     if (objectIndex) *objectIndex = p.object;
     if (mixed) *mixed = p.mixed;
     return p.color;

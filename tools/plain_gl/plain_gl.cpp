@@ -214,6 +214,7 @@ GLuint uploadTexture(const std::string& name, const std::string& sceneDir, Filte
 
 struct Draw {  // one visible object, everything per frame is uniforms
     const Object* object;
+    const Program* program;
     GpuMesh mesh;
     int tex;
     GLuint texture;
@@ -277,7 +278,7 @@ int main(int argc, char** argv) {
     std::vector<Draw> draws;
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
-        Draw d{&o, {}, 0, 0, placeObject(o, frustum, scene.camera.position), isClosed(o.shape)};
+        Draw d{&o, nullptr, {}, 0, 0, placeObject(o, frustum, scene.camera.position), isClosed(o.shape)};
         if (!d.place.visible) continue;
         Tessellation t = tess.objects[i];
         t.segments = std::min(t.segments, maxSegments(o.shape));
@@ -291,6 +292,7 @@ int main(int argc, char** argv) {
             d.texture = textures[o.texture.image];
         }
         if (!programs.count(d.tex)) programs[d.tex] = makeProgram(phong, d.tex);
+        d.program = &programs[d.tex];  // std::map: the address stays
         draws.push_back(d);
     }
     const glm::vec3 radiance = scene.light.color * scene.light.intensity;
@@ -316,7 +318,7 @@ int main(int argc, char** argv) {
         GLuint boundTexture = 0;
         bool culling = true, mirrored = false;
         for (const Draw& d : draws) {
-            const Program& p = programs[d.tex];
+            const Program& p = *d.program;
             if (&p != current) glUseProgram((current = &p)->id);
             if (d.texture && d.texture != boundTexture) glBindTexture(GL_TEXTURE_2D, boundTexture = d.texture);
             if (d.closed != culling) (culling = d.closed) ? glEnable(GL_CULL_FACE) : glDisable(GL_CULL_FACE);
