@@ -10,7 +10,9 @@ TEXVIEW_PACKAGES=(cmake g++ pkg-config libglfw3-dev libimgui-dev libglm-dev libs
                   gnuplot-nox clang libclang-rt-14-dev llvm-14
                   # ffmpeg: `render --path` writes H.264 through the program (docs/export.md), and
                   # tests/cli/export_cli.sh decodes the videos with it and ffprobe
-                  ffmpeg)
+                  ffmpeg
+                  # OBJ meshes (issue 18): reading OBJ + MTL, and the simplified levels
+                  libtinyobjloader-dev libmeshoptimizer-dev)
 
 install_missing() {
   local missing=()

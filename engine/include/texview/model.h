@@ -1,0 +1,103 @@
+#pragma once
+// A model read from an OBJ file (SPEC §5 "Added for meshes"): its triangles at full resolution,
+// the materials of its MTL file, and the simplified levels "auto" draws (docs/scene-format.md).
+//
+// Object space of a model is the file's fitted into [-1,1]^3: p = (file - centre) / halfExtent,
+// centre the bounding box's and halfExtent its largest half side. Every projection, solid
+// texture, bump and level error reads that space, so they mean the same on a mesh as on a
+// primitive; worldFromObject() of a mesh object multiplies in fileFromObject(), so the model is
+// drawn at the size and place the file gives it.
+#include <texview/mesh.h>
+#include <texview/result.h>
+
+#include <glm/glm.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace texview {
+
+// One material of the MTL file, as the scene's Material and TextureDesc read it when the object
+// gives none: color = Kd, ks = the largest component of Ks, shininess = Ns (ka and kd stay the
+// scene defaults, 1 and 0.8, so a model is lit like a primitive of the same colour).
+struct ModelMaterial {
+    std::string name;               // as in `usemtl`; "" for faces before any usemtl
+    glm::vec3 kd{0.8f, 0.8f, 0.8f};
+    glm::vec3 ks{0, 0, 0};
+    float ns = 32;
+    std::string mapKd;              // `map_Kd` as written, resolved against textureDir then assets/textures
+    std::string mapKdPath;          // that resolved, or "" (none, or not found: the placeholder draws)
+    bool missing = false;           // named by usemtl but defined by no MTL file read: draws the placeholder
+};
+
+// One material's triangles of one level, with their own vertices (split at UV seams, creases and
+// material boundaries), in vertex-cache and vertex-fetch order. Positions in object space.
+struct ModelPart {
+    Mesh mesh;
+    std::uint32_t material = 0;     // index into Model::materials
+};
+
+struct ModelLevel {
+    std::vector<ModelPart> parts;   // one per material that has triangles, in material order
+    // Largest distance, object units, between this level's surface and the file's (meshopt's
+    // error summed along the chain; 0 at level 0).
+    float errorObject = 0;
+    std::size_t triangles = 0;
+};
+
+struct Model {
+    std::string path;               // the file as resolved and read
+    std::string textureDir;         // the OBJ's folder, where map_Kd names resolve first
+    float creaseDeg = 60;           // computed normals are split where faces meet at more than this
+    std::vector<ModelMaterial> materials;  // never empty: a default one when the file names none
+    // The file at full resolution, every material in one mesh: what a ray tracer intersects.
+    // Same triangles and vertices as levels[0]'s parts, concatenated in part order.
+    Mesh full;
+    std::vector<std::uint32_t> triangleMaterial;  // per triangle of `full`
+    // levels[0] is the file as it is; each next one about half the triangles of the one before.
+    std::vector<ModelLevel> levels;
+    glm::vec3 centre{0, 0, 0};      // of the file's bounding box, file units
+    float halfExtent = 1;           // its largest half side, file units (1 for a flat point)
+    bool hasUvs = false;            // every face had texture coordinates
+    bool hasNormals = false;        // every face had vertex normals (else some were computed)
+    // Problems that still let it draw, each "FILE:LINE: what" (a missing MTL file or texture).
+    std::vector<std::string> warnings;
+
+    std::size_t triangleCount() const { return full.triangleCount(); }
+    // file = centre + halfExtent * p
+    glm::mat4 fileFromObject() const;
+};
+
+// Largest OBJ file read (a 16 M triangle file is about 600 MB; 2 GB of faces is refused unread).
+constexpr std::size_t kMaxModelFileBytes = std::size_t(1) << 30;
+
+// Reads an OBJ file and the MTL files it names. Errors read "FILE:LINE: what is wrong", or
+// "FILE: what" for the whole file: an index out of range, a NaN or infinite coordinate, a face of
+// fewer than 3 vertices, binary data, an empty file, a FIFO or anything not a regular file, more
+// triangles than a frame may hold (kMaxSceneTriangles, counted before anything is built).
+Result<Model> loadModel(const std::string& path, float creaseDeg = 60);
+// The same from text already in memory (`label` names it in messages; MTL files and textures
+// resolve against `dir`). The fuzz target reads this way.
+Result<Model> parseModel(const std::string& text, const std::string& label, const std::string& dir,
+                         float creaseDeg = 60);
+
+// loadModel through a process-wide cache keyed by the path, the crease angle and the file's
+// modification time and size: while any scene holds a model, loading the same unchanged file
+// again returns that same model. Thread-safe.
+Result<std::shared_ptr<const Model>> loadModelCached(const std::string& path, float creaseDeg = 60);
+
+// The project's model folder: $TEXVIEW_ASSETS/models if set, else the source tree's assets/models.
+std::string modelLibraryDir();
+// `name` (a scene's "file") resolved as a texture image is: against sceneDir, then
+// modelLibraryDir(); "" if neither has anything by that name.
+std::string resolveModelPath(const std::string& name, const std::string& sceneDir);
+
+// The level "auto" draws: the coarsest whose error, times `worldScale` (world units per object
+// unit: the largest axis of worldFromObject, fit included) and seen from `distance` (world
+// units), projects under tolerancePx at focalPx pixels per unit of depth.
+std::size_t modelLevelFor(const Model& model, float worldScale, float distance, float focalPx, float tolerancePx);
+
+}  // namespace texview
