@@ -1,5 +1,6 @@
 // texview: the viewer (default), `render` (one frame to PNG), `bench` (timed frames, one JSON line),
-// `study` (the coursework's §4 experiment) and `gen-textures` (the texture library generator).
+// `study` (the coursework's §4 experiment), `gen-textures` and `gen-models` (the texture and model
+// library generators).
 #include "bench/accuracy.h"
 #include "bench/coursework.h"
 #include "bench/gallery.h"
@@ -14,6 +15,7 @@
 #include <texview/camera_path.h>
 #include <texview/fileio.h>
 #include <texview/image.h>
+#include <texview/modelgen.h>
 #include <texview/reference.h>
 #include <texview/renderer.h>
 #include <texview/scene.h>
@@ -311,6 +313,37 @@ int runGenTextures(const std::string& dir) {
     return 0;
 }
 
+// ---- gen-models ----
+struct GenModelsArgs {
+    std::string dir = "assets/models";
+    double displacedTriangles = 0;
+};
+
+CLI::App* addGenModelsCommand(CLI::App& app, GenModelsArgs& a) {
+    CLI::App* gen = app.add_subcommand("gen-models", "Write the generated model library (OBJ + MTL)");
+    gen->add_option("dir", a.dir, "Output folder (default assets/models)");
+    gen->add_option("--displaced-sphere", a.displacedTriangles,
+                    "Also write displaced_sphere.obj of about this many triangles (1000000: ~70 MB, not committed)")
+        ->check(intIn(12, 20000000));
+    return gen;
+}
+
+int runGenModels(const GenModelsArgs& a) {
+    if (a.dir.empty()) return fail("gen-models: the folder name is empty (give a folder, or none for assets/models)");
+    std::error_code ec;
+    std::filesystem::create_directories(a.dir, ec);
+    if (ec) return fail("cannot create folder " + oneLine(a.dir) + ": " + ec.message());
+    std::vector<NamedFile> files = generateModelLibrary();
+    if (a.displacedTriangles > 0) files.push_back(generateDisplacedSphere(a.displacedTriangles));
+    for (const NamedFile& f : files) {
+        const std::string path = (std::filesystem::path(a.dir) / f.name).string();
+        const std::string err = writeFileAtomic(path, f.text.data(), f.text.size());
+        if (!err.empty()) return fail(err);
+        std::printf("wrote %s (%zu bytes)\n", path.c_str(), f.text.size());
+    }
+    return 0;
+}
+
 // ---- study (the table, the full experiment with --out, and its accuracy and gallery parts) ----
 struct StudyArgs {
     std::string csvPath;
@@ -418,6 +451,8 @@ int main(int argc, char** argv) {
     CLI::App* probeCmd = addProbeCommand(app);
     std::string textureDir = "assets/textures";
     CLI::App* genCmd = addGenTexturesCommand(app, textureDir);
+    GenModelsArgs models;
+    CLI::App* genModelsCmd = addGenModelsCommand(app, models);
     StudyArgs study;
     CLI::App* studyCmd = addStudyCommand(app, study);
 
@@ -429,6 +464,7 @@ int main(int argc, char** argv) {
         if (*benchCmd) return runBenchCommand(bench);
         if (*probeCmd) return app::runProbe();
         if (*genCmd) return runGenTextures(textureDir);
+        if (*genModelsCmd) return runGenModels(models);
         if (*studyCmd) return runStudyCommand(study);
         return runViewerCommand(viewer);
     } catch (const std::exception& e) {

@@ -34,3 +34,4 @@ else()
 endif()
 
 add_subdirectory(texgen)
+add_subdirectory(modelgen)

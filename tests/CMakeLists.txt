@@ -4,7 +4,7 @@ add_executable(texview_tests test_main.cpp support.cpp ${TEXVIEW_TEST_SOURCES})
 if(NOT TARGET texview_study)  # the app (and with it app/bench) is not built
   add_subdirectory(${PROJECT_SOURCE_DIR}/app/bench ${CMAKE_CURRENT_BINARY_DIR}/bench)
 endif()
-target_link_libraries(texview_tests PRIVATE texview_engine texview_study texview_texgen Catch2::Catch2 texview::stb texview::hwy)
+target_link_libraries(texview_tests PRIVATE texview_engine texview_study texview_texgen texview_modelgen Catch2::Catch2 texview::stb texview::hwy)
 # Under the sanitizers the test files themselves compile unoptimised (the engine they call stays
 # at -O1): the sanitizer build took 8.6 of a clean-clone test.sh's 13 minutes, its 25 test files
 # full of Catch2 assertions are a large part of it, and the tests' own code is not where the

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# texview render / bench / gen-textures from the command line: outputs, exit codes and messages.
+# texview render / bench / gen-textures / gen-models from the command line: outputs, exit codes and messages.
 set -u
 source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
 bin=$1 src=$2 out=$3
@@ -74,6 +74,22 @@ check "probe on one core has no round trip and capacity 1" grep -q '"cpus": \[0\
 for f in "$src"/assets/textures/*.png; do
   check "gen-textures reproduces $(basename "$f")" cmp -s "$f" "$out/textures/$(basename "$f")"
 done
+
+# gen-models reproduces the committed model library, and writes the displaced sphere on request
+rm -rf "$out/models"
+"$bin" gen-models "$out/models" >/dev/null
+for f in "$src"/assets/models/*; do
+  check "gen-models reproduces $(basename "$f")" cmp -s "$f" "$out/models/$(basename "$f")"
+done
+check "gen-models alone writes no displaced sphere" test ! -e "$out/models/displaced_sphere.obj"
+"$bin" gen-models "$out/models" --displaced-sphere 1200 >/dev/null
+check "gen-models --displaced-sphere 1200 writes 1200 triangles" \
+  test "$(grep -c '^f [0-9]*//[0-9]* [0-9]*//[0-9]* [0-9]*//[0-9]*$' "$out/models/displaced_sphere.obj")" -eq 1200
+check "the displaced sphere has one normal a vertex" \
+  test "$(grep -c '^v ' "$out/models/displaced_sphere.obj")" -eq "$(grep -c '^vn ' "$out/models/displaced_sphere.obj")"
+expect_error "gen-models --displaced-sphere 5 is refused" '^texview: --displaced-sphere: must be an integer in \[12,20000000\], got 5' \
+  gen-models "$out/models" --displaced-sphere 5
+expect_error "gen-models '' is refused" 'gen-models: the folder name is empty' gen-models ''
 
 echo "$fails failed"
 [ "$fails" -eq 0 ]
