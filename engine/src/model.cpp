@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -69,7 +70,12 @@ bool plainNumber(Line t, double& value) {
         if (!exp) return false;
     }
     if (p != t.end) return false;
-    value = std::strtod(std::string(t.begin, t.end).c_str(), nullptr);
+    // from_chars needs no copy of the token (a string and strtod per number were a quarter of
+    // loading a 1 M-triangle file); out of range it leaves the value alone, so strtod says
+    // whether that is an overflow (inf) or an underflow (0).
+    const char* b = t.begin + (*t.begin == '+');
+    if (std::from_chars(b, t.end, value).ec == std::errc::result_out_of_range)
+        value = std::strtod(std::string(t.begin, t.end).c_str(), nullptr);
     return true;
 }
 
@@ -80,9 +86,12 @@ bool plainIndex(const char* b, const char* e, long& value, bool& present) {
     const char* p = b;
     if (*p == '-' || *p == '+') ++p;
     if (p == e || e - p > 10) return false;
-    for (const char* q = p; q < e; ++q)
+    long magnitude = 0;
+    for (const char* q = p; q < e; ++q) {
         if (*q < '0' || *q > '9') return false;
-    value = std::strtol(std::string(b, e).c_str(), nullptr, 10);
+        magnitude = magnitude * 10 + (*q - '0');
+    }
+    value = *b == '-' ? -magnitude : magnitude;
     return value != 0 && value >= -2147483647L && value <= 2147483647L;
 }
 
@@ -110,11 +119,12 @@ std::string checkText(const std::string& text, const std::string& label, Scan& s
         if (!eol) eol = end;
         const Line line{p, eol};
         p = eol + 1;
-        const std::string at = label + ":" + std::to_string(lineNo) + ": ";
+        // "FILE:LINE: ", made only for a message (once a line, it was a tenth of the check).
+        const auto atLine = [&] { return label + ":" + std::to_string(lineNo) + ": "; };
         for (const char* c = line.begin; c < line.end; ++c) {
             const unsigned char u = static_cast<unsigned char>(*c);
             if (u < 0x20 && !isSpace(*c))
-                return at + "binary data (byte " + std::to_string(unsigned(u)) + "), not an OBJ text file";
+                return atLine() + "binary data (byte " + std::to_string(unsigned(u)) + "), not an OBJ text file";
         }
         const char* q = line.begin;
         const Line key = nextToken(q, line.end);
@@ -127,11 +137,11 @@ std::string checkText(const std::string& text, const std::string& label, Scan& s
             int count = 0;
             for (Line t = nextToken(q, line.end); t.begin != t.end; t = nextToken(q, line.end), ++count) {
                 double value = 0;
-                if (!plainNumber(t, value)) return at + what + " coordinate '" + show(t) + "' is not a number";
-                if (!std::isfinite(float(value))) return at + what + " coordinate " + show(t) + " is not finite";
+                if (!plainNumber(t, value)) return atLine() + what + " coordinate '" + show(t) + "' is not a number";
+                if (!std::isfinite(float(value))) return atLine() + what + " coordinate " + show(t) + " is not finite";
             }
             if (count < need)
-                return at + what + " has " + std::to_string(count) + " coordinates, needs " + std::to_string(need);
+                return atLine() + what + " has " + std::to_string(count) + " coordinates, needs " + std::to_string(need);
             (is("v") ? scan.positions : is("vt") ? scan.texcoords : scan.normals) += 1;
         } else if (is("f")) {
             int corners = 0;
@@ -141,7 +151,7 @@ std::string checkText(const std::string& text, const std::string& label, Scan& s
                 int n = 1;
                 for (const char* c = t.begin; c < t.end; ++c)
                     if (*c == '/') {
-                        if (n == 3) return at + "face corner '" + show(t) + "' has more than 3 indices";
+                        if (n == 3) return atLine() + "face corner '" + show(t) + "' has more than 3 indices";
                         parts[n++] = c + 1;
                     }
                 int mask = 0;
@@ -151,26 +161,26 @@ std::string checkText(const std::string& text, const std::string& label, Scan& s
                     long value = 0;
                     bool present = false;
                     if (!plainIndex(b, e, value, present) || (k == 0 && !present))
-                        return at + "face corner '" + show(t) + "' is not a valid index";
+                        return atLine() + "face corner '" + show(t) + "' is not a valid index";
                     if (!present) continue;
                     mask |= 1 << k;
                     const std::size_t count = k == 0 ? scan.positions : k == 1 ? scan.texcoords : scan.normals;
                     if (value < 0) {
                         if (std::size_t(-value) > count)
-                            return at + kinds[k] + " index " + std::to_string(value) + " out of range (" +
+                            return atLine() + kinds[k] + " index " + std::to_string(value) + " out of range (" +
                                    std::to_string(count) + " before this line)";
                     } else if (value > scan.maxIndex[k]) {
                         scan.maxIndex[k] = value;
                         scan.maxLine[k] = lineNo;
                     }
                 }
-                if (pattern >= 0 && mask != pattern) return at + "face corners mix index forms ('" + show(t) + "')";
+                if (pattern >= 0 && mask != pattern) return atLine() + "face corners mix index forms ('" + show(t) + "')";
                 pattern = mask;
             }
-            if (corners < 3) return at + "face has " + std::to_string(corners) + " vertices, needs at least 3";
+            if (corners < 3) return atLine() + "face has " + std::to_string(corners) + " vertices, needs at least 3";
             scan.triangles += std::size_t(corners - 2);
             if (scan.triangles > kMaxSceneTriangles)
-                return at + "more than " + std::to_string(kMaxSceneTriangles) + " triangles, the most a frame may hold";
+                return atLine() + "more than " + std::to_string(kMaxSceneTriangles) + " triangles, the most a frame may hold";
             scan.faceLines.push_back(lineNo);
         } else if (is("usemtl")) {
             scan.usemtlLines.push_back(lineNo);
