@@ -4,6 +4,9 @@
 #include <texview/camera.h>
 #include <texview/mesh.h>
 #include <texview/renderer.h>
+#include <texview/reference.h>
+
+#include "raster.h"
 
 #include <catch2/catch.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -58,28 +61,49 @@ struct CoverageReport {
     std::size_t twice = 0, missed = 0, extra = 0, covered = 0, ambiguous = 0;
 };
 
-CoverageReport checkCoverage(Scene s) {
+// Each sample of each pixel (the pixel centre at msaa 1) against the analytic triangles, through
+// the overdraw view, which counts per sample. Triangles are listed in 8 x 8-pixel cells by their
+// bounding box widened by 0.6 pixel: a sample outside every box of its pixel's cell is outside
+// every triangle.
+CoverageReport checkCoverage(Scene s, int samples = 1) {
     s.render.debug = DebugView::Overdraw;
+    s.render.msaa = samples;
     Renderer r;
     Framebuffer fb;
     r.render(s, fb);
+    REQUIRE(fb.samples == samples);
+    REQUIRE(fb.overdraw.size() == fb.color.size() * std::size_t(samples));
     const auto tris = frontTriangles(s, s.objects[0]);
+    constexpr int kCell = 8;
+    const int cellsX = (fb.width + kCell - 1) / kCell, cellsY = (fb.height + kCell - 1) / kCell;
+    std::vector<std::vector<std::size_t>> cells(std::size_t(cellsX * cellsY));
+    for (std::size_t k = 0; k < tris.size(); ++k) {
+        const Projected& t = tris[k];
+        const double x0 = std::min({t.p[0].x, t.p[1].x, t.p[2].x}) - 0.6, x1 = std::max({t.p[0].x, t.p[1].x, t.p[2].x}) + 0.6;
+        const double y0 = std::min({t.p[0].y, t.p[1].y, t.p[2].y}) - 0.6, y1 = std::max({t.p[0].y, t.p[1].y, t.p[2].y}) + 0.6;
+        for (int cy = std::max(0, int(y0) / kCell); cy <= std::min(cellsY - 1, int(std::max(0.0, y1)) / kCell); ++cy)
+            for (int cx = std::max(0, int(x0) / kCell); cx <= std::min(cellsX - 1, int(std::max(0.0, x1)) / kCell); ++cx)
+                if (x1 >= 0 && y1 >= 0) cells[std::size_t(cy * cellsX + cx)].push_back(k);
+    }
+    const SamplePattern& sp = samplePattern(samples);
     CoverageReport rep;
     for (int y = 0; y < fb.height; ++y)
-        for (int x = 0; x < fb.width; ++x) {
-            const glm::dvec2 q{x + 0.5, y + 0.5};
-            double best = -1e30;
-            for (const auto& t : tris) best = std::max(best, insideDistance(t, q));
-            const int count = fb.overdraw[fb.index(x, y)];
-            rep.covered += count > 0;
-            if (count > 1) ++rep.twice;
-            if (std::abs(best) < 0.01) {  // within the 1/256-pixel vertex snap of a silhouette edge: either answer is right
-                ++rep.ambiguous;
-                continue;
+        for (int x = 0; x < fb.width; ++x)
+            for (int k = 0; k < samples; ++k) {
+                const glm::dvec2 q{x + 0.5 + sp.x[k] / 16.0, y + 0.5 + sp.y[k] / 16.0};
+                double best = -1e30;
+                for (std::size_t t : cells[std::size_t((y / kCell) * cellsX + x / kCell)])
+                    best = std::max(best, insideDistance(tris[t], q));
+                const int count = fb.overdraw[fb.index(x, y) * std::size_t(samples) + std::size_t(k)];
+                rep.covered += count > 0;
+                if (count > 1) ++rep.twice;
+                if (std::abs(best) < 0.01) {  // within the 1/256-pixel vertex snap of a silhouette edge: either answer is right
+                    ++rep.ambiguous;
+                    continue;
+                }
+                if (best > 0 && count == 0) ++rep.missed;
+                if (best < 0 && count > 0) ++rep.extra;
             }
-            if (best > 0 && count == 0) ++rep.missed;
-            if (best < 0 && count > 0) ++rep.extra;
-        }
     return rep;
 }
 
@@ -102,11 +126,13 @@ Scene facingPlaneScene(glm::vec3 camPos, glm::vec3 rot, float segments) {
 TEST_CASE("a subdivided plane facing the camera covers each pixel of its silhouette exactly once", "[raster]") {
     const glm::vec3 poses[] = {{0, 0, 3}, {0.37f, -0.21f, 2.71f}, {-0.5f, 0.25f, 1.93f}};
     const glm::vec3 rotations[] = {{0, 0, 0}, {3.7f, -11.3f, 17.9f}, {0, 0, 45}};
+    for (int samples : {1, 4, 8})
     for (const auto& pos : poses)
         for (const auto& rot : rotations) {
-            const CoverageReport rep = checkCoverage(facingPlaneScene(pos, rot, 7));
-            INFO("camera " << pos.x << "," << pos.y << "," << pos.z << " rotation " << rot.x << "," << rot.y << "," << rot.z);
-            CHECK(rep.covered > 500);
+            const CoverageReport rep = checkCoverage(facingPlaneScene(pos, rot, 7), samples);
+            INFO("camera " << pos.x << "," << pos.y << "," << pos.z << " rotation " << rot.x << "," << rot.y << "," << rot.z
+                           << ", " << samples << " samples a pixel");
+            CHECK(rep.covered > std::size_t(500 * samples));
             CHECK(rep.twice == 0);
             CHECK(rep.missed == 0);
             CHECK(rep.extra == 0);
@@ -116,6 +142,7 @@ TEST_CASE("a subdivided plane facing the camera covers each pixel of its silhoue
 TEST_CASE("a 64-segment sphere covers its silhouette exactly once from several poses", "[raster]") {
     const glm::vec3 poses[] = {{0, -4, 0}, {1.37f, -3.11f, 0.73f}, {-2.5f, 1.25f, 2.05f}};
     const glm::vec3 rotations[] = {{0, 0, 0}, {13.1f, 27.7f, 5.3f}};
+    for (int samples : {1, 4, 8})
     for (const auto& pos : poses)
         for (const auto& rot : rotations) {
             Scene s = test::tinyScene(128, 96);
@@ -127,43 +154,157 @@ TEST_CASE("a 64-segment sphere covers its silhouette exactly once from several p
             o.position = {0.05f, 0.02f, -0.03f};
             o.rotationDeg = rot;
             s.objects.push_back(o);
-            const CoverageReport rep = checkCoverage(s);
-            INFO("camera " << pos.x << "," << pos.y << "," << pos.z);
-            CHECK(rep.covered > 1000);
+            const CoverageReport rep = checkCoverage(s, samples);
+            INFO("camera " << pos.x << "," << pos.y << "," << pos.z << ", " << samples << " samples a pixel");
+            CHECK(rep.covered > std::size_t(1000 * samples));
             CHECK(rep.twice == 0);
             CHECK(rep.missed == 0);
             CHECK(rep.extra == 0);
         }
 }
 
-TEST_CASE("edges through exact pixel centres go to exactly one triangle (top-left rule)", "[raster]") {
-    // The screen spans [-1,1] in 64 pixels (1/32 each); a 9x9 plane of half-size 31.5/32 puts every
-    // grid vertex and grid line on pixel centres 0, 7, ..., 63. Left/top edges own their centres,
-    // right/bottom ones do not: exactly 63 x 63 pixels, none twice.
+namespace {
+
+// 64 x 64 pixels over [-1,1]^2 at z = 0: one pixel is 1/32 of a unit (the camera's fov makes the
+// visible half-height 1 at distance 2).
+Scene pixelGridScene() {
     Scene s = test::tinyScene(64, 64);
     s.camera.position = {0, 0, 2};
     s.camera.target = {0, 0, 0};
     s.camera.up = {0, 1, 0};
     s.camera.fovYDeg = float(2 * glm::degrees(std::atan(0.5)));
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("edges through exact pixel centres and samples go to exactly one triangle (top-left rule)", "[raster][msaa]") {
+    // The screen spans [-1,1] in 64 pixels (1/32 each); a 9x9 plane of half-size 31.5/32 puts every
+    // grid vertex and grid line on pixel centres 0, 7, ..., 63. Left/top edges own their centres,
+    // right/bottom ones do not: exactly 63 x 63 pixels, none twice. Multisampled, the plane moves by
+    // sample 0's offset, so its grid lines run through sample 0 of those pixels: 63 x 63 of each
+    // sample, none twice.
+    for (int samples : {1, 4, 8}) {
+        Scene s = pixelGridScene();
+        const SamplePattern& sp = samplePattern(samples);
+        Object o;
+        o.shape = Shape::Plane;
+        o.segments = 9;
+        o.scale = {31.5f / 32, 31.5f / 32, 1};
+        o.position = {float(sp.x[0]) / (16 * 32), -float(sp.y[0]) / (16 * 32), 0};  // y up in the world
+        s.objects.push_back(o);
+        s.render.debug = DebugView::Overdraw;
+        s.render.msaa = samples;
+        Renderer r;
+        Framebuffer fb;
+        r.render(s, fb);
+        INFO(samples << " samples a pixel");
+        for (int k = 0; k < samples; ++k) {
+            std::size_t twice = 0, once = 0;
+            for (std::size_t i = 0; i < fb.color.size(); ++i) {
+                const std::uint16_t c = fb.overdraw[i * std::size_t(samples) + std::size_t(k)];
+                twice += c > 1;
+                once += c == 1;
+            }
+            INFO("sample " << k);
+            CHECK(twice == 0);
+            CHECK(once == 63u * 63u);
+        }
+        const auto at = [&](int x, int y) { return fb.overdraw[fb.index(x, y) * std::size_t(samples)]; };
+        CHECK(at(0, 0) == 1);
+        CHECK(at(63, 10) == 0);
+        CHECK(at(10, 63) == 0);
+    }
+}
+
+namespace {
+
+// A plane of the colour 1 (ambient only, no texture) over pixel columns x < edgeX, every row.
+Scene halfPlaneScene(double edgeX, int samples) {
+    Scene s = pixelGridScene();
+    s.light.ambient = {1, 1, 1};
     Object o;
     o.shape = Shape::Plane;
-    o.segments = 9;
-    o.scale = {31.5f / 32, 31.5f / 32, 1};
+    o.segments = 1;
+    o.material = {glm::vec3(1), 1, 0, 0, 1};
+    const double right = edgeX / 32 - 1, left = -2;
+    o.position = {float((left + right) / 2), 0, 0};
+    o.scale = {float((right - left) / 2), 2, 1};
     s.objects.push_back(o);
-    s.render.debug = DebugView::Overdraw;
-    Renderer r;
-    Framebuffer fb;
-    r.render(s, fb);
-    std::size_t twice = 0, once = 0;
-    for (std::uint16_t c : fb.overdraw) {
-        twice += c > 1;
-        once += c == 1;
+    s.render.msaa = samples;
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("a multisampled edge pixel resolves to the share of its samples the surface covers", "[raster][msaa]") {
+    // The edge at x = 10.5 splits pixel 10 through its centre: half of the 4 and of the 8 samples lie
+    // left of it (x offsets -2, -6 of 4 and -1, -3, -5, -7 of 8 sixteenths), so white over black
+    // resolves to 128. At 10.75, 3 of 4 and 6 of 8: 191. One sample a pixel leaves 0 or 255.
+    for (const auto& [edge, expected] : {std::pair<double, int>{10.5, 128}, {10.75, 191}})
+        for (int samples : {1, 4, 8}) {
+            Renderer r;
+            Framebuffer fb;
+            r.render(halfPlaneScene(edge, samples), fb);
+            INFO("edge at " << edge << ", " << samples << " samples a pixel");
+            for (int y : {0, 17, 63}) {
+                CHECK(int(fb.pixel(9, y).r) == 255);
+                CHECK(int(fb.pixel(11, y).r) == 0);
+                const glm::u8vec4 p = fb.pixel(10, y);
+                if (samples == 1) {
+                    CHECK((p.r == 0 || p.r == 255));
+                } else {
+                    CHECK(int(p.r) == expected);
+                    CHECK(int(p.g) == expected);
+                    CHECK(int(p.b) == expected);
+                }
+                CHECK(int(p.a) == 255);
+            }
+        }
+}
+
+TEST_CASE("multisampled debug views and picking read each pixel's sample 0", "[raster][msaa]") {
+    // The edge at 10.5 leaves sample 0 of pixel 10 inside at 4 samples (offset -2/16) and outside at
+    // 8 (+1/16): the views show that sample whole, never a blend.
+    for (int samples : {4, 8}) {
+        const bool inside = samples == 4;
+        for (DebugView view : {DebugView::None, DebugView::Depth, DebugView::Overdraw, DebugView::Normals}) {
+            Scene s = halfPlaneScene(10.5, samples);
+            s.render.debug = view;
+            Renderer r;
+            Framebuffer fb;
+            r.render(s, fb);
+            INFO(samples << " samples, view " << toString(view));
+            CHECK(fb.objectId[fb.index(10, 20)] == (inside ? 0 : -1));
+            CHECK(fb.objectId[fb.index(9, 20)] == 0);
+            if (view == DebugView::None) continue;
+            CHECK(fb.pixel(10, 20) == fb.pixel(inside ? 9 : 11, 20));
+        }
     }
-    CHECK(twice == 0);
-    CHECK(once == 63u * 63u);
-    CHECK(fb.overdraw[fb.index(0, 0)] == 1);
-    CHECK(fb.overdraw[fb.index(63, 10)] == 0);
-    CHECK(fb.overdraw[fb.index(10, 63)] == 0);
+}
+
+TEST_CASE("multisampling brings a silhouette closer to the area-sampled ground truth", "[raster][msaa]") {
+    Scene s = test::tinyScene(96, 72);
+    s.camera.position = {0.4f, -4, 0.9f};
+    Object o;
+    o.shape = Shape::Sphere;
+    o.segments = 48;
+    o.material.color = {0.9f, 0.8f, 0.3f};
+    s.objects.push_back(o);
+    s.render.background = {0.1f, 0.2f, 0.6f};
+    GroundTruth truth;
+    renderGroundTruth(s, 8, truth);
+    double psnr[9] = {};
+    for (int samples : {1, 4, 8}) {
+        s.render.msaa = samples;
+        Renderer r;
+        Framebuffer fb;
+        r.render(s, fb);
+        psnr[samples] = measureError(fb, truth).psnrAll;
+    }
+    INFO("PSNR all pixels: 1 sample " << psnr[1] << " dB, 4 samples " << psnr[4] << ", 8 samples " << psnr[8]);
+    CHECK(psnr[4] > psnr[1] + 5);
+    CHECK(psnr[8] > psnr[4]);
 }
 
 TEST_CASE("overlapping objects give the same image in either draw order", "[raster]") {
@@ -406,21 +547,30 @@ TEST_CASE("more distinct tessellations in one frame than the mesh cache keeps", 
     CHECK(first.pixelsShaded > 150);
 }
 
-TEST_CASE("identical surfaces at the same depth: the lower object index wins", "[raster][depth]") {
-    Scene s = test::tinyScene(64, 48);
-    Object a;
-    a.shape = Shape::Sphere;
-    a.segments = 20;
-    a.rotationDeg = {10, 20, 30};
-    a.material.color = {1, 0, 0};
-    Object b = a;
-    b.material.color = {0, 0, 1};
-    s.objects = {a, b};
-    Renderer r;
-    Framebuffer fb;
-    r.render(s, fb);
-    std::size_t first = 0, second = 0;
-    for (std::int32_t id : fb.objectId) first += id == 0, second += id == 1;
-    CHECK(first > 150);
-    CHECK(second == 0);
+TEST_CASE("identical surfaces at the same depth: the lower object index wins", "[raster][depth][msaa]") {
+    // At every sample count: the second copy changes no sample, so the frame is the first's alone.
+    for (int samples : {1, 4, 8}) {
+        Scene s = test::tinyScene(64, 48);
+        s.render.msaa = samples;
+        Object a;
+        a.shape = Shape::Sphere;
+        a.segments = 20;
+        a.rotationDeg = {10, 20, 30};
+        a.material.color = {1, 0, 0};
+        Object b = a;
+        b.material.color = {0, 0, 1};
+        s.objects = {a};
+        Renderer r;
+        Framebuffer alone, fb;
+        r.render(s, alone);
+        s.objects = {a, b};
+        r.render(s, fb);
+        std::size_t first = 0, second = 0, differ = 0;
+        for (std::int32_t id : fb.objectId) first += id == 0, second += id == 1;
+        for (std::size_t i = 0; i < fb.color.size(); ++i) differ += fb.color[i] != alone.color[i];
+        INFO(samples << " samples a pixel");
+        CHECK(first > 150);
+        CHECK(second == 0);
+        CHECK(differ == 0);
+    }
 }

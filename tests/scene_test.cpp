@@ -75,7 +75,8 @@ bool sameScene(const Scene& a, const Scene& b) {
         return false;
     if (!(r.width == s.width && r.height == s.height && r.shading == s.shading && r.texcoords == s.texcoords &&
           r.span == s.span && r.filter == s.filter && r.textures == s.textures && r.background == s.background &&
-          r.threads == s.threads && r.debug == s.debug && r.lodTolerancePx == s.lodTolerancePx))
+          r.threads == s.threads && r.debug == s.debug && r.lodTolerancePx == s.lodTolerancePx &&
+          r.msaa == s.msaa))
         return false;
     if (a.objects.size() != b.objects.size()) return false;
     for (std::size_t i = 0; i < a.objects.size(); ++i)
@@ -116,6 +117,7 @@ TEST_CASE("an empty document is a valid scene with every default", "[scene]") {
     requireVec(s.render.background, 0, 0, 0);
     REQUIRE(s.render.threads == 0);
     REQUIRE(s.render.debug == DebugView::None);
+    REQUIRE(s.render.msaa == 1);
     REQUIRE(s.objects.empty());
     REQUIRE(s.sourceDir == "dir");
 }
@@ -248,6 +250,11 @@ TEST_CASE("values out of range are errors with the value", "[scene]") {
     REQUIRE(errorOf(R"({"render": {"span": 0}})") == "scene.json: render.span: must be an integer >= 1, got 0");
     REQUIRE(errorOf(R"({"render": {"threads": -1}})") == "scene.json: render.threads: must be an integer in [0,64], got -1");
     REQUIRE(errorOf(R"({"render": {"threads": 65}})") == "scene.json: render.threads: must be an integer in [0,64], got 65");
+    REQUIRE(errorOf(R"({"render": {"msaa": 2}})") == "scene.json: render.msaa: must be 1, 4 or 8, got 2");
+    REQUIRE(errorOf(R"({"render": {"msaa": 0}})") == "scene.json: render.msaa: must be 1, 4 or 8, got 0");
+    REQUIRE(errorOf(R"({"render": {"msaa": 4.5}})") == "scene.json: render.msaa: must be an integer, got 4.5");
+    REQUIRE(errorOf(R"({"render": {"msaa": 1e12}})") == "scene.json: render.msaa: must be 1, 4 or 8, got 1e+12");
+    REQUIRE(parse(R"({"render": {"msaa": 8}})")->render.msaa == 8);
     REQUIRE(errorOf(R"({"render": {"background": [0, 1.5, 0]}})") ==
             "scene.json: render.background[1]: must be in [0,1], got 1.5");
     REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "scale": [1, 0, 1]}]})") ==
@@ -349,6 +356,7 @@ TEST_CASE("saving writes every field and reloads to an equal scene", "[scene]") 
     s.render.background = {0.1f, 0.2f, 0.3f};
     s.render.threads = 3;
     s.render.debug = DebugView::Overdraw;
+    s.render.msaa = 4;
     Object a;
     a.name = "ball";
     a.shape = Shape::Sphere;

@@ -547,15 +547,20 @@ TEST_CASE("SIMD culling keeps the triangles the scalar test keeps on every dispa
 // Setup in vectors (setup_simd.cpp, Batch::queueTriangle) against the scalar emitTriangle: the
 // same triangles survive, in the same order, with the same bits in every field, on every target,
 // for triangles of both windings, slivers, degenerate and off-screen ones, and queue lengths that
-// leave partial vectors.
+// leave partial vectors; and with the bounding boxes widened for 8 samples a pixel.
 TEST_CASE("SIMD triangle setup matches emitTriangle bit for bit on every dispatch target", "[simd][setup]") {
     const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
     Fixture f;
     for (std::int64_t target : targets) {
         hwy::SetSupportedTargetsForTest(target);
-        for (int count : {1, 3, 63, 64, 65, 300}) {
+        for (int count : {1, 3, 63, 64, 65, 300, -300}) {
             RenderSettings rs;
             FrameConstants fc;
+            if (count < 0) {
+                count = -count;
+                fc.samples = 8;
+                fc.sampleMargin = samplePattern(8).margin;
+            }
             fc.width = 200;
             fc.height = 120;
             fc.tilesX = (fc.width + kTileSize - 1) / kTileSize;
@@ -584,7 +589,7 @@ TEST_CASE("SIMD triangle setup matches emitTriangle bit for bit on every dispatc
             simd.flushTriangles(fc);
             scalar.finishBins();
             simd.finishBins();
-            INFO("target " << hwy::TargetName(target) << ", " << count << " triangles");
+            INFO("target " << hwy::TargetName(target) << ", " << count << " triangles, " << fc.samples << " samples");
             REQUIRE(simd.triangles.size() == scalar.triangles.size());
             REQUIRE(simd.texcoords.size() == simd.triangles.size());  // the queue's default: both side records
             REQUIRE(simd.flats.size() == simd.triangles.size());

@@ -84,6 +84,21 @@ TEST_CASE("frames with more tiles than threads and Phong, trilinear and debug vi
     }
 }
 
+TEST_CASE("multisampled frames agree across thread counts, edges resolved and debug views alike", "[threads][msaa]") {
+    // Each thread draws its tiles' samples in a sample tile of its own (renderer.cpp takeSlot):
+    // a slot shared or left dirty between tiles would show here, and as a race under TSan.
+    const std::vector<int> threads = {1, 2, 3, 1};
+    for (const std::vector<std::string>& sets :
+         {std::vector<std::string>{"render.width=200", "render.height=130", "render.msaa=4"},
+          std::vector<std::string>{"render.width=200", "render.height=130", "render.msaa=8", "render.shading=phong"},
+          std::vector<std::string>{"render.width=160", "render.height=90", "render.msaa=4", "render.debug=overdraw"}}) {
+        INFO(sets[2]);
+        requireAllSame(renderAt("assets/scenes/default.json", threads, sets), threads);
+    }
+    requireAllSame(renderAt("assets/scenes/study/cube100.json", threads, {"render.width=320", "render.height=180", "render.msaa=4"}),
+                   threads);
+}
+
 TEST_CASE("batches by screen region keep submission order where equal depths meet", "[threads]") {
     // On two or more threads each thread sets up the objects whose centres fall in its band of
     // tiles, so a tile's triangles come from batches whose objects interleave in submission order;

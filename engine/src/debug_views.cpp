@@ -42,7 +42,7 @@ void applyDebugView(const DebugViewFrame& dv, int x0, int y0, int x1, int y1, co
                 // Linear view depth: white at the nearest visible point, dark grey at the farthest.
                 if (covered) fb.color[i] = packColor(glm::vec3(1 - 0.8f * (viewDepth(dv, fb.depth[i]) - dv.nearView) / dv.viewRange));
                 break;
-            case DebugView::Overdraw: fb.color[i] = packColor(glm::vec3(std::min(1.0f, fb.overdraw[i] * 32 / 255.0f))); break;
+            case DebugView::Overdraw: fb.color[i] = packColor(glm::vec3(std::min(1.0f, fb.overdraw[i * std::size_t(fb.samples)] * 32 / 255.0f))); break;
             case DebugView::Uv:
                 if (covered) {
                     const glm::vec2 f = fb.uv[i] - glm::floor(fb.uv[i]);

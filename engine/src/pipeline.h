@@ -100,6 +100,8 @@ struct TriangleFlat {
 // What every stage of one frame reads: the viewport, the view transform, the light and the settings.
 struct FrameConstants {
     int width = 0, height = 0, tilesX = 0;
+    int samples = 1;                 // render.msaa
+    std::int32_t sampleMargin = 0;   // SamplePattern::margin: how far past a pixel centre a sample lies
     glm::mat4 clipFromWorld{1.0f};
     LightingContext light{};
     const RenderSettings* settings = nullptr;

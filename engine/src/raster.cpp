@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #if defined(__SSE4_1__)
 #include <smmintrin.h>
@@ -9,14 +10,25 @@
 
 namespace texview {
 
-bool setupRasterTriangle(const glm::i64vec2 p[3], const float z[3], int width, int height, RasterTriangle& t) {
+const SamplePattern& samplePattern(int samples) {
+    // D3D11 / Vulkan standard sample positions (D3D11_STANDARD_MULTISAMPLE_PATTERN), in 1/16 pixel
+    // from the centre.
+    static const SamplePattern one{1, {0}, {0}, 0};
+    static const SamplePattern four{4, {-2, 6, -6, 2}, {-6, -2, 2, 6}, 6 * kSampleUnit};
+    static const SamplePattern eight{8, {1, -1, 5, -3, -5, -7, 3, 7}, {-3, 3, 1, -5, 5, -1, 7, -7}, 7 * kSampleUnit};
+    return samples >= 8 ? eight : samples >= 4 ? four : one;
+}
+
+bool setupRasterTriangle(const glm::i64vec2 p[3], const float z[3], int width, int height, RasterTriangle& t,
+                         std::int32_t margin) {
     const std::int64_t area = orientation(p[0], p[1], p[2]);
     if (area <= 0) return false;
 
-    // Pixel centres (x + 0.5) inside the fixed-point bounding box.
+    // Pixels whose centre (x + 0.5), or a sample within `margin` of it, lies inside the fixed-point
+    // bounding box.
     const std::int64_t half = kSubpixelOne / 2;
-    const auto lo = [&](std::int64_t v) { return std::int32_t((v - half + kSubpixelOne - 1) >> kSubpixelBits); };
-    const auto hi = [&](std::int64_t v) { return std::int32_t((v - half) >> kSubpixelBits); };
+    const auto lo = [&](std::int64_t v) { return std::int32_t((v - half - margin + kSubpixelOne - 1) >> kSubpixelBits); };
+    const auto hi = [&](std::int64_t v) { return std::int32_t((v - half + margin) >> kSubpixelBits); };
     t.minX = std::max(0, lo(std::min({p[0].x, p[1].x, p[2].x})));
     t.minY = std::max(0, lo(std::min({p[0].y, p[1].y, p[2].y})));
     t.maxX = std::min(width - 1, hi(std::max({p[0].x, p[1].x, p[2].x})));
@@ -76,6 +88,27 @@ inline void clipSpan(std::int64_t e, std::int64_t s, int& lo, int& hi) {
     }
 }
 
+// Calls f(t, id, xs, xe, ys, ye) for each listed triangle that reaches the tile, with its pixel
+// bounds clipped to the tile ([xs, xe) x [ys, ye)). A tile's triangles lie all over the record
+// array: each record is requested this many triangles before it is read.
+template <class F>
+[[gnu::always_inline]] inline void forEachTriangle(const TileTarget& target, const RasterTriangle* triangles,
+                                                   const std::uint32_t* list, std::size_t count, F&& f) {
+    constexpr std::size_t kAhead = 8;
+    for (std::size_t k = 0; k < count; ++k) {
+        if (k + kAhead < count) {
+            const char* next = reinterpret_cast<const char*>(triangles + list[k + kAhead]);
+            __builtin_prefetch(next);
+            __builtin_prefetch(next + sizeof(RasterTriangle) - 1);
+        }
+        const std::uint32_t id = list[k];
+        const RasterTriangle& t = triangles[id];
+        const int xs = std::max(t.minX, target.x0), xe = std::min(t.maxX + 1, target.x1);
+        const int ys = std::max(t.minY, target.y0), ye = std::min(t.maxY + 1, target.y1);
+        if (xs < xe && ys < ye) f(t, id, xs, xe, ys, ye);
+    }
+}
+
 // Bounding boxes at most this wide test each pixel's edges; wider ones find each row's covered
 // span first, so that the pixels outside a long thin triangle cost nothing.
 constexpr int kSpanWidth = 8;
@@ -108,25 +141,187 @@ inline void coverSpan(float* depth, std::uint32_t* ids, int x0, int x1, float zx
     }
 }
 
+
+// ---- Multisampling ------------------------------------------------------------------------------
+//
+// Edge i at sample s of a pixel is E_i(centre) + d_i[s], with d_i[s] = a_i * ox_s + b_i * oy_s in
+// the same fixed point and the same top-left bias: the samples are tested by the rule the pixel
+// centres are, so an edge shared by two triangles gives each sample to exactly one of them. A
+// pixel is wholly inside where E_i + min_s d_i[s] >= 0 for every edge, and may hold a sample
+// where E_i + max_s d_i[s] >= 0 for every edge; on a row each is a span (clipSpan on the shifted
+// edge function), so only the pixels between the two spans test their samples one by one.
+
+// Sample mask of a pixel from its three edge values at the centre.
+template <int S>
+inline unsigned sampleMask(std::int64_t e0, std::int64_t e1, std::int64_t e2, const std::int64_t (&d)[3][kMaxSamples]) {
+    unsigned mask = 0;
+    for (int s = 0; s < S; ++s)
+        mask |= unsigned(((e0 + d[0][s]) | (e1 + d[1][s]) | (e2 + d[2][s])) >= 0) << s;
+    return mask;
+}
+
+// Depth test and write of the samples in `mask` of one pixel: z from the plane at each sample,
+// z = zx * (x + 0.5 + ox) + (zy * (y + 0.5 + oy) + zc), kept where nearer (four samples a vector
+// where SSE4.1 is there: the same operations, so the same depths).
+template <int S>
+inline void coverSamples(float* depth, std::uint32_t* ids, float xf, const float* sampleX, const float* zRow, float zx,
+                         unsigned mask, std::uint32_t id) {
+#if defined(__SSE4_1__)
+    const __m128 vx = _mm_set1_ps(xf), vzx = _mm_set1_ps(zx);
+    const __m128i vid = _mm_set1_epi32(int(id));
+    const __m128i bits = _mm_setr_epi32(1, 2, 4, 8);
+    for (int g = 0; g < S; g += 4) {
+        const __m128i m = _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(int(mask >> g)), bits), bits);
+        const __m128 z = _mm_add_ps(_mm_mul_ps(vzx, _mm_add_ps(vx, _mm_loadu_ps(sampleX + g))), _mm_loadu_ps(zRow + g));
+        const __m128 old = _mm_loadu_ps(depth + g);
+        const __m128 nearer = _mm_and_ps(_mm_cmplt_ps(z, old), _mm_castsi128_ps(m));
+        _mm_storeu_ps(depth + g, _mm_blendv_ps(old, z, nearer));
+        const __m128i oldId = _mm_loadu_si128(reinterpret_cast<const __m128i*>(ids + g));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(ids + g),
+                         _mm_castps_si128(_mm_blendv_ps(_mm_castsi128_ps(oldId), _mm_castsi128_ps(vid), nearer)));
+    }
+#else
+    for (int s = 0; s < S; ++s) {
+        if (!((mask >> s) & 1)) continue;
+        const float z = zx * (xf + sampleX[s]) + zRow[s];
+        if (z < depth[s]) {
+            depth[s] = z;
+            ids[s] = id;
+        }
+    }
+#endif
+}
+
+template <int S>
+void rasterizeTileSamples(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
+                          std::size_t count, std::uint32_t idBase) {
+    constexpr std::int64_t one = kSubpixelOne, half = kSubpixelOne / 2;
+    constexpr unsigned kAll = (1u << S) - 1;
+    const SamplePattern& sp = samplePattern(S);
+    // Sample positions relative to the pixel's corner, x + 0.5 + ox: exact in float.
+    float sampleX[S], sampleY[S];
+    for (int s = 0; s < S; ++s) {
+        sampleX[s] = 0.5f + float(sp.x[s]) / 16.0f;
+        sampleY[s] = 0.5f + float(sp.y[s]) / 16.0f;
+    }
+    forEachTriangle(target, triangles, list, count, [&](const RasterTriangle& t, std::uint32_t id, int xs, int xe, int ys, int ye) {
+        std::int64_t d[3][kMaxSamples], dMin[3], dMax[3];
+        for (int i = 0; i < 3; ++i) {
+            dMin[i] = dMax[i] = d[i][0] = std::int64_t(t.a[i]) * (sp.x[0] * kSampleUnit) + std::int64_t(t.b[i]) * (sp.y[0] * kSampleUnit);
+            for (int s = 1; s < S; ++s) {
+                d[i][s] = std::int64_t(t.a[i]) * (sp.x[s] * kSampleUnit) + std::int64_t(t.b[i]) * (sp.y[s] * kSampleUnit);
+                dMin[i] = std::min(dMin[i], d[i][s]);
+                dMax[i] = std::max(dMax[i], d[i][s]);
+            }
+        }
+        const std::int64_t px = std::int64_t(xs) * one + half, py = std::int64_t(ys) * one + half;
+        std::int64_t row[3];
+        for (int i = 0; i < 3; ++i) row[i] = std::int64_t(t.a[i]) * px + std::int64_t(t.b[i]) * py + t.c[i];
+        const std::int64_t sx[3] = {t.a[0] * one, t.a[1] * one, t.a[2] * one};
+        const std::int64_t sy[3] = {t.b[0] * one, t.b[1] * one, t.b[2] * one};
+        const bool spans = xe - xs > kSpanWidth;
+        const std::uint32_t fullId = idBase | id;
+
+        for (int y = ys; y < ye; ++y) {
+            float zRow[S];
+            for (int s = 0; s < S; ++s) zRow[s] = t.zy * (float(y) + sampleY[s]) + t.zc;
+            const std::size_t local = std::size_t(y - target.y0) * kTileSize;
+            const std::size_t rowBase = std::size_t(y) * target.stride;
+            const auto cover = [&](int x, unsigned mask) {
+                const std::size_t at = (local + std::size_t(x - target.x0)) * S;
+                coverSamples<S>(target.tile.depth + at, target.tile.triangleId + at, float(x), sampleX, zRow, t.zx, mask, fullId);
+                if (target.overdraw)
+                    for (int s = 0; s < S; ++s) target.overdraw[(rowBase + std::size_t(x)) * S + s] += (mask >> s) & 1;
+            };
+            const auto partial = [&](int x) {
+                const std::int64_t k = x - xs;
+                const unsigned mask = sampleMask<S>(row[0] + sx[0] * k, row[1] + sx[1] * k, row[2] + sx[2] * k, d);
+                if (mask) cover(x, mask);
+            };
+            if (spans) {
+                int lo = 0, hi = xe - xs - 1;
+                for (int i = 0; i < 3; ++i) clipSpan(row[i] + dMax[i], sx[i], lo, hi);
+                int inLo = lo, inHi = hi;
+                for (int i = 0; i < 3 && inLo <= inHi; ++i) clipSpan(row[i] + dMin[i], sx[i], inLo, inHi);
+                if (inLo > inHi) inLo = hi + 1, inHi = hi;  // no pixel wholly inside
+                for (int x = xs + lo; x < xs + inLo; ++x) partial(x);
+                for (int x = xs + inLo; x <= xs + inHi; ++x) cover(x, kAll);
+                for (int x = xs + inHi + 1; x <= xs + hi; ++x) partial(x);
+            } else {
+                std::int64_t e0 = row[0], e1 = row[1], e2 = row[2];
+                for (int x = xs; x < xe; ++x) {
+                    if (((e0 + dMin[0]) | (e1 + dMin[1]) | (e2 + dMin[2])) >= 0) {
+                        cover(x, kAll);
+                    } else if (((e0 + dMax[0]) | (e1 + dMax[1]) | (e2 + dMax[2])) >= 0) {
+                        const unsigned mask = sampleMask<S>(e0, e1, e2, d);
+                        if (mask) cover(x, mask);
+                    }
+                    e0 += sx[0];
+                    e1 += sx[1];
+                    e2 += sx[2];
+                }
+            }
+            for (int i = 0; i < 3; ++i) row[i] += sy[i];
+        }
+    });
+}
+
+// Whether the S ids from p are all equal.
+template <int S>
+inline bool allSame(const std::uint32_t* p) {
+#if defined(__SSE2__)
+    const __m128i first = _mm_set1_epi32(int(p[0]));
+    __m128i eq = _mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)), first);
+    if (S == 8) eq = _mm_and_si128(eq, _mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 4)), first));
+    return _mm_movemask_epi8(eq) == 0xffff;
+#else
+    for (int s = 1; s < S; ++s)
+        if (p[s] != p[0]) return false;
+    return true;
+#endif
+}
+
+inline void clearSamples(const SampleTile& tile, std::size_t at, int samples) {
+    std::fill(tile.depth + at, tile.depth + at + samples, std::numeric_limits<float>::infinity());
+    std::fill(tile.triangleId + at, tile.triangleId + at + samples, kNoTriangle);
+}
+
+template <int S>
+int resolveTileSamplesT(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
+    int n = 0;
+    for (int y = target.y0; y < target.y1; ++y) {
+        const std::size_t rowBase = std::size_t(y) * target.stride;
+        for (int x = target.x0; x < target.x1; ++x) {
+            const std::size_t local = std::size_t(y - target.y0) * kTileSize + std::size_t(x - target.x0);
+            const std::size_t at = local * S;
+            const std::uint32_t* ids = target.tile.triangleId + at;
+            target.triangleId[rowBase + x] = ids[0];
+            target.depth[rowBase + x] = target.tile.depth[at];
+            const bool edge = !allSame<S>(ids);
+            if (edge) edges[n++] = std::uint16_t(local);
+            if (!edge || !keepEdges) clearSamples(target.tile, at, S);
+        }
+    }
+    return n;
+}
+
 }  // namespace
+
+int resolveTileSamples(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
+    return target.samples == 8 ? resolveTileSamplesT<8>(target, edges, keepEdges)
+                               : resolveTileSamplesT<4>(target, edges, keepEdges);
+}
+
+void clearEdgeSamples(const TileTarget& target, const std::uint16_t* edges, int count) {
+    for (int k = 0; k < count; ++k) clearSamples(target.tile, std::size_t(edges[k]) * target.samples, target.samples);
+}
 
 void rasterizeTile(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
                    std::size_t count, std::uint32_t idBase) {
+    if (target.samples == 4) return rasterizeTileSamples<4>(target, triangles, list, count, idBase);
+    if (target.samples == 8) return rasterizeTileSamples<8>(target, triangles, list, count, idBase);
     constexpr std::int64_t one = kSubpixelOne, half = kSubpixelOne / 2;
-    // A tile's triangles lie all over the record array: each record is requested this many
-    // triangles before it is read.
-    constexpr std::size_t kAhead = 8;
-    for (std::size_t k = 0; k < count; ++k) {
-        if (k + kAhead < count) {
-            const char* next = reinterpret_cast<const char*>(triangles + list[k + kAhead]);
-            __builtin_prefetch(next);
-            __builtin_prefetch(next + sizeof(RasterTriangle) - 1);
-        }
-        const std::uint32_t id = list[k];
-        const RasterTriangle& t = triangles[id];
-        const int xs = std::max(t.minX, target.x0), xe = std::min(t.maxX + 1, target.x1);
-        const int ys = std::max(t.minY, target.y0), ye = std::min(t.maxY + 1, target.y1);
-        if (xs >= xe || ys >= ye) continue;
+    forEachTriangle(target, triangles, list, count, [&](const RasterTriangle& t, std::uint32_t id, int xs, int xe, int ys, int ye) {
 
         const std::int64_t px = std::int64_t(xs) * one + half, py = std::int64_t(ys) * one + half;
         std::int64_t row0 = std::int64_t(t.a[0]) * px + std::int64_t(t.b[0]) * py + t.c[0];
@@ -172,7 +367,7 @@ void rasterizeTile(const TileTarget& target, const RasterTriangle* triangles, co
             row1 += sy1;
             row2 += sy2;
         }
-    }
+    });
 }
 
 }  // namespace texview

@@ -110,6 +110,19 @@ struct Renderer::Impl {
     std::vector<std::uint32_t> drawnLast;    // by object: the triangles it set up, or kNotDrawn
     std::vector<std::size_t> anchor, anchorStart, sorted;  // scratch
     std::vector<double> tileCost;                          // scratch
+    // Multisampling: one tile's sample buffers a thread (SampleTile), kept while the sample count
+    // and thread count stay; a tile takes a free one for as long as it is drawn.
+    struct SampleSlot {
+        PixelVector<float> depth;
+        PixelVector<std::uint32_t> triangleId;
+        std::vector<std::uint16_t> edges;  // resolveTileSamples' list
+    };
+    std::vector<SampleSlot> sampleSlots;
+    int slotSamples = 0;
+    std::atomic<std::uint64_t> slotsBusy{0};
+    void prepareSampleSlots(int samples, int threads);
+    SampleSlot* takeSlot();
+    void giveSlot(SampleSlot* slot);
 
     std::vector<std::string> messages;  // besides the texture library's own
     std::set<std::string> reported;      // each message once, not once per frame
@@ -148,9 +161,14 @@ struct Renderer::Impl {
                          const BatchPlan& plan, FrameStats& stats);
     // One tile's pieces of the tile stage.
     bool tileIsEmpty(int tile) const;
-    void rasterTile(const FrameConstants& fc, Framebuffer& fb, const BatchPlan& plan, int tile);
+    // Returns the tile's edge pixels (multisampled; slot holds them while keepEdges), else 0.
+    int rasterTile(const FrameConstants& fc, Framebuffer& fb, const BatchPlan& plan, int tile, SampleSlot* slot,
+                   bool keepEdges);
+    TileTarget tileTarget(const FrameConstants& fc, Framebuffer& fb, int tile, SampleSlot* slot);
     void shadeOneTile(const FrameConstants& fc, Framebuffer& fb, const BatchPlan& plan, int tile,
                       const DebugViewFrame* debugView);
+    std::size_t shadeEdges(const FrameConstants& fc, Framebuffer& fb, const BatchPlan& plan, int tile,
+                           SampleSlot& slot, int edges);
     void clearEmptyTileOnce(const FrameConstants& fc, Framebuffer& fb, int tile, std::uint32_t background);
 };
 
@@ -424,7 +442,10 @@ FrameConstants Renderer::Impl::beginFrame(const Scene& scene, const View& view, 
     fc.height = view.height;
     if (fb.width != fc.width || fb.height != fc.height) fb.resize(fc.width, fc.height);
     const std::size_t pixels = std::size_t(fc.width) * fc.height;
-    if (rs.debug == DebugView::Overdraw) fb.overdraw.assign(pixels, 0);
+    fc.samples = rs.msaa >= 8 ? 8 : rs.msaa >= 4 ? 4 : 1;
+    fc.sampleMargin = samplePattern(fc.samples).margin;
+    fb.samples = fc.samples;
+    if (rs.debug == DebugView::Overdraw) fb.overdraw.assign(pixels * std::size_t(fc.samples), 0);
     else fb.overdraw.clear();
     if (rs.debug == DebugView::Uv) fb.uv.assign(pixels, glm::vec2(0));
     else fb.uv.clear();
@@ -519,18 +540,76 @@ bool Renderer::Impl::tileIsEmpty(int tile) const {
     return empty;
 }
 
-// Far depth and no triangle over the tile (through the cache: the rasterizer reads them next),
-// then the tile's triangles from every batch, in submission order.
-void Renderer::Impl::rasterTile(const FrameConstants& fc, Framebuffer& fb, const BatchPlan& plan, int tile) {
-    const TileRect r = tileRect(fc, tile);
-    for (int y = r.y0; y < r.y1; ++y) {
-        const std::size_t row = std::size_t(y) * fc.width;
-        std::fill(fb.depth.begin() + row + r.x0, fb.depth.begin() + row + r.x1, std::numeric_limits<float>::infinity());
-        std::fill(triangleId.begin() + row + r.x0, triangleId.begin() + row + r.x1, kNoTriangle);
+// Each thread's tile of sample buffers, cleared (between tiles they stay clear: SampleTile).
+void Renderer::Impl::prepareSampleSlots(int samples, int threads) {
+    if (samples == 1 || (slotSamples == samples && int(sampleSlots.size()) >= threads)) return;
+    const std::size_t n = std::size_t(kTileSize) * kTileSize * std::size_t(samples);
+    sampleSlots.resize(std::size_t(threads));
+    for (SampleSlot& slot : sampleSlots) {
+        slot.depth.assign(n, std::numeric_limits<float>::infinity());
+        slot.triangleId.assign(n, kNoTriangle);
+        slot.edges.resize(std::size_t(kTileSize) * kTileSize);
     }
-    const TileTarget target{r.x0, r.y0, r.x1, r.y1, fc.width, fb.depth.data(), triangleId.data(),
-                            fb.overdraw.empty() ? nullptr : fb.overdraw.data()};
+    slotSamples = samples;
+}
+
+// At most one tile a thread is drawn at a time, and there are as many slots as threads.
+Renderer::Impl::SampleSlot* Renderer::Impl::takeSlot() {
+    std::uint64_t busy = slotsBusy.load(std::memory_order_relaxed);
+    for (;;) {
+        const int k = __builtin_ctzll(~busy);
+        if (slotsBusy.compare_exchange_weak(busy, busy | (std::uint64_t(1) << k), std::memory_order_acquire))
+            return &sampleSlots[std::size_t(k)];
+    }
+}
+void Renderer::Impl::giveSlot(SampleSlot* slot) {
+    if (!slot) return;
+    const auto k = std::size_t(slot - sampleSlots.data());
+    slotsBusy.fetch_and(~(std::uint64_t(1) << k), std::memory_order_release);
+}
+
+TileTarget Renderer::Impl::tileTarget(const FrameConstants& fc, Framebuffer& fb, int tile, SampleSlot* slot) {
+    const TileRect r = tileRect(fc, tile);
+    TileTarget target{r.x0, r.y0, r.x1, r.y1, fc.width, fb.depth.data(), triangleId.data(),
+                      fb.overdraw.empty() ? nullptr : fb.overdraw.data()};
+    if (slot) {
+        target.samples = fc.samples;
+        target.tile = {slot->depth.data(), slot->triangleId.data()};
+    }
+    return target;
+}
+
+// Far depth and no triangle over the tile (through the cache: the rasterizer reads them next),
+// then the tile's triangles from every batch, in submission order. Multisampled, they go to the
+// slot's samples, and each pixel's sample 0 to the frame's depth and ids after.
+int Renderer::Impl::rasterTile(const FrameConstants& fc, Framebuffer& fb, const BatchPlan& plan, int tile,
+                               SampleSlot* slot, bool keepEdges) {
+    const TileTarget target = tileTarget(fc, fb, tile, slot);
+    if (slot) {
+        rasterizeInOrder(target, batches, std::size_t(tile), plan.byRegion, plan.idShift);
+        const int edges = resolveTileSamples(target, slot->edges.data(), keepEdges);
+        return keepEdges ? edges : 0;
+    }
+    for (int y = target.y0; y < target.y1; ++y) {
+        const std::size_t row = std::size_t(y) * fc.width;
+        std::fill(fb.depth.begin() + row + target.x0, fb.depth.begin() + row + target.x1, std::numeric_limits<float>::infinity());
+        std::fill(triangleId.begin() + row + target.x0, triangleId.begin() + row + target.x1, kNoTriangle);
+    }
     rasterizeInOrder(target, batches, std::size_t(tile), plan.byRegion, plan.idShift);
+    return 0;
+}
+
+// A multisampled tile's edge pixels: resolved from their samples (shadeEdgePixels), which are
+// then cleared for the slot's next tile.
+std::size_t Renderer::Impl::shadeEdges(const FrameConstants& fc, Framebuffer& fb, const BatchPlan& plan, int tile,
+                                       SampleSlot& slot, int edges) {
+    const TileTarget raster = tileTarget(fc, fb, tile, &slot);
+    const ShadeTarget target{raster.x0, raster.y0, raster.x1, raster.y1, fc.width, triangleId.data(), fb.color.data(),
+                             fb.objectId.data(), nullptr, packColor(backgroundOf(*fc.settings))};
+    const std::size_t shaded = shadeEdgePixels(inputs.data(), plan.idShift, kernels.data(), target, raster.tile,
+                                               fc.samples, slot.edges.data(), edges);
+    clearEdgeSamples(raster, slot.edges.data(), edges);
+    return shaded;
 }
 
 // The tile's visible pixels shaded (or, for a debug view, recoloured).
@@ -567,17 +646,22 @@ void Renderer::Impl::rasterAndShadeTiles(const FrameConstants& fc, Framebuffer& 
     const std::uint32_t background = packColor(backgroundOf(*fc.settings));  // never 0: its alpha is 255
     if (fb.clearTiles.size() != std::size_t(tileCount)) fb.clearTiles.assign(std::size_t(tileCount), 0);
     if (tileNs.size() != std::size_t(tileCount)) tileNs.assign(std::size_t(tileCount), 0);
+    // The normals view reads each pixel's sample 0, as the other debug views do: no edges resolved.
+    const bool resolve = fc.settings->debug == DebugView::None;
     pool.parallelFor(stats.threads, tileCount, [&](int tile) {
         const auto a = Clock::now();
         const bool empty = tileIsEmpty(tile);
-        if (!empty) rasterTile(fc, fb, plan, tile);
+        SampleSlot* slot = !empty && fc.samples > 1 ? takeSlot() : nullptr;
+        const int edges = empty ? 0 : rasterTile(fc, fb, plan, tile, slot, resolve);
         const auto b = Clock::now();
         if (empty) {
             clearEmptyTileOnce(fc, fb, tile, background);
         } else {
             shadeOneTile(fc, fb, plan, tile, nullptr);
+            if (edges > 0) shadedPerTile[std::size_t(tile)] += shadeEdges(fc, fb, plan, tile, *slot, edges);
             fb.clearTiles[std::size_t(tile)] = 0;
         }
+        giveSlot(slot);
         const auto c = Clock::now();
         tileNs[std::size_t(tile)] = nsBetween(a, c);
         times.rasterNs += nsBetween(a, b);
@@ -591,7 +675,11 @@ void Renderer::Impl::rasterAndShadeTiles(const FrameConstants& fc, Framebuffer& 
 void Renderer::Impl::renderDebugView(const View& view, const FrameConstants& fc, Framebuffer& fb, int tileCount,
                                      const BatchPlan& plan, FrameStats& stats) {
     const auto t1 = Clock::now();
-    pool.parallelFor(stats.threads, tileCount, [&](int tile) { rasterTile(fc, fb, plan, tile); });
+    pool.parallelFor(stats.threads, tileCount, [&](int tile) {
+        SampleSlot* slot = fc.samples > 1 ? takeSlot() : nullptr;
+        rasterTile(fc, fb, plan, tile, slot, false);
+        giveSlot(slot);
+    });
     stats.rasterMs = msSince(t1);
     const auto t2 = Clock::now();
     const DebugViewFrame debugView = prepareDebugView(fc.settings->debug, view.camera, fb);
@@ -611,6 +699,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
 
     // 1. The frame's constants and buffers.
     const FrameConstants fc = s.beginFrame(scene, view, fb);
+    s.prepareSampleSlots(fc.samples, stats.threads);
     const int tileCount = fc.tilesX * ((fc.height + kTileSize - 1) / kTileSize);
 
     // 2. Geometry: the objects prepared (serial), cut into batches and drawn into them (parallel).

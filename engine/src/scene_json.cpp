@@ -58,7 +58,7 @@ void readLight(const Node& n, Light& l) {
 void readRender(const Node& n, RenderSettings& r) {
     n.requireObject();
     n.checkKeys({"width", "height", "shading", "texcoords", "span", "filter", "textures", "background", "threads",
-                 "debug", "lod_tolerance_px"});
+                 "debug", "lod_tolerance_px", "msaa"});
     if (n.has("width")) r.width = n.child("width").integer32(1, kMaxFrameSide);
     if (n.has("height")) r.height = n.child("height").integer32(1, kMaxFrameSide);
     if (n.has("shading")) r.shading = n.child("shading").enumeration(kShadings);
@@ -70,6 +70,7 @@ void readRender(const Node& n, RenderSettings& r) {
     if (n.has("threads")) r.threads = n.child("threads").integer32(0, kMaxThreads);
     if (n.has("debug")) r.debug = n.child("debug").enumeration(kDebugViews);
     if (n.has("lod_tolerance_px")) r.lodTolerancePx = n.child("lod_tolerance_px").real();
+    if (n.has("msaa")) r.msaa = n.child("msaa").integer32(1, 8, "must be 1, 4 or 8");
 }
 
 void readMaterial(const Node& n, Material& m) {
@@ -368,7 +369,8 @@ std::string sceneToJson(const Scene& scene) {
                    {"background", vec(r.background)},
                    {"threads", r.threads},
                    {"debug", toString(r.debug)},
-                   {"lod_tolerance_px", number(r.lodTolerancePx)}};
+                   {"lod_tolerance_px", number(r.lodTolerancePx)},
+                   {"msaa", r.msaa}};
     j["objects"] = Json::array();
     for (const Object& o : scene.objects) j["objects"].push_back(objectJson(o));
     std::string out;

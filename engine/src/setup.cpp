@@ -53,7 +53,7 @@ void Batch::emitTriangle(const FrameConstants& fc, std::uint32_t g[3], glm::vec2
     // store-bound on scenes of small triangles), and dropped again if it covers nothing.
     const float z[3] = {screen[g[0]].z, screen[g[1]].z, screen[g[2]].z};
     RasterTriangle& rt = rasterTriangles.emplace_back();
-    if (!setupRasterTriangle(p, z, fc.width, fc.height, rt)) {
+    if (!setupRasterTriangle(p, z, fc.width, fc.height, rt, fc.sampleMargin)) {
         rasterTriangles.pop_back();
         return;
     }
@@ -139,7 +139,7 @@ void Batch::flushTriangles(const FrameConstants& fc) {
     triangles.resize(room);
     rasterTriangles.resize(room);
     if (queueTexcoords_) texcoords.resize(room);
-    const int kept = setupTrianglesSimd(screen.data(), queue_, fc.width, fc.height,
+    const int kept = setupTrianglesSimd(screen.data(), queue_, fc.width, fc.height, fc.sampleMargin,
                                         {rasterTriangles.data() + base, triangles.data() + base,
                                          queueTexcoords_ ? texcoords.data() + base : nullptr, kept_});
     const std::size_t end = base + std::size_t(kept);

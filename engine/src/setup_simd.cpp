@@ -128,7 +128,8 @@ HWY_INLINE int copyKeptLanes(const LaneRecords& rec, int k, int last, const Setu
 // HWY_INLINE step cost 0.3 % more instructions (setupTrianglesT on sphere500, 640x360, one
 // thread, AVX2 under callgrind: 290.65 M -> 291.52 M), where the three steps that are out
 // cost nothing (292.55 M before them, 290.65 M after; 2026-12-19).
-int setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width, int height, const SetupOutput& out) {
+int setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width, int height, std::int32_t margin,
+                    const SetupOutput& out) {
     const DD dd;
     const DF df;
     const DI di;
@@ -179,10 +180,12 @@ int setupTrianglesT(const ScreenVertex* screen, const SetupQueue& q, int width, 
         swap(swapD, fx[1], fx[2]), swap(swapD, fy[1], fy[2]);
         auto valid = maskI(hn::Ne(area, zeroD));
 
-        // setupRasterTriangle: the pixel centres inside the bounding box, clamped to the viewport.
-        const VI half = hn::Set(di, kSubpixelOne / 2), roundUp = hn::Set(di, kSubpixelOne - 1);
-        const auto lo = [&](VI a) HWY_ATTR { return hn::ShiftRight<kSubpixelBits>(hn::Add(hn::Sub(a, half), roundUp)); };
-        const auto hi = [&](VI a) HWY_ATTR { return hn::ShiftRight<kSubpixelBits>(hn::Sub(a, half)); };
+        // setupRasterTriangle: the pixel centres (or samples within `margin` of them) inside the
+        // bounding box, clamped to the viewport.
+        const VI loHalf = hn::Set(di, kSubpixelOne / 2 + margin), hiHalf = hn::Set(di, kSubpixelOne / 2 - margin);
+        const VI roundUp = hn::Set(di, kSubpixelOne - 1);
+        const auto lo = [&](VI a) HWY_ATTR { return hn::ShiftRight<kSubpixelBits>(hn::Add(hn::Sub(a, loHalf), roundUp)); };
+        const auto hi = [&](VI a) HWY_ATTR { return hn::ShiftRight<kSubpixelBits>(hn::Sub(a, hiHalf)); };
         const VI minX = hn::Max(zeroI, lo(hn::Min(hn::Min(px[0], px[1]), px[2])));
         const VI minY = hn::Max(zeroI, lo(hn::Min(hn::Min(py[0], py[1]), py[2])));
         const VI maxX = hn::Min(hn::Set(di, width - 1), hi(hn::Max(hn::Max(px[0], px[1]), px[2])));
@@ -252,8 +255,9 @@ namespace texview {
 
 HWY_EXPORT(setupTrianglesT);
 
-int setupTrianglesSimd(const ScreenVertex* screen, const SetupQueue& q, int width, int height, const SetupOutput& out) {
-    return HWY_DYNAMIC_DISPATCH(setupTrianglesT)(screen, q, width, height, out);
+int setupTrianglesSimd(const ScreenVertex* screen, const SetupQueue& q, int width, int height, std::int32_t margin,
+                       const SetupOutput& out) {
+    return HWY_DYNAMIC_DISPATCH(setupTrianglesT)(screen, q, width, height, margin, out);
 }
 
 }  // namespace texview

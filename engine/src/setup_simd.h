@@ -40,7 +40,9 @@ struct SetupOutput {
 };
 
 // Sets up q.count queued triangles (padded) against the viewport width x height and writes the
-// records of those that cover a pixel centre; returns how many.
-int setupTrianglesSimd(const ScreenVertex* screen, const SetupQueue& q, int width, int height, const SetupOutput& out);
+// records of those that may cover a pixel centre, or a sample within `margin` of one
+// (SamplePattern::margin); returns how many.
+int setupTrianglesSimd(const ScreenVertex* screen, const SetupQueue& q, int width, int height, std::int32_t margin,
+                       const SetupOutput& out);
 
 }  // namespace texview

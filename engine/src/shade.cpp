@@ -399,6 +399,53 @@ void clearEmptyTile(const ShadeTarget& target, float* depth) {
 #endif
 }
 
+std::size_t shadeEdgePixels(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels,
+                            const ShadeTarget& target, const SampleTile& tile, int samples, const std::uint16_t* edges,
+                            int count) {
+    const SamplePattern& sp = samplePattern(samples);
+    const std::uint32_t localMask = (1u << batchShift) - 1;
+    std::size_t shaded = 0;
+    for (int k = 0; k < count; ++k) {
+        const int local = edges[k];
+        const int x = target.x0 + local % kTileSize, y = target.y0 + local / kTileSize;
+        const std::uint32_t* ids = tile.triangleId + std::size_t(local) * samples;
+        unsigned done = 0;  // samples already counted
+        std::uint32_t sum[3] = {0, 0, 0};
+        for (int s = 0; s < samples; ++s) {
+            if ((done >> s) & 1) continue;
+            const std::uint32_t id = ids[s];
+            unsigned mask = 0;
+            int ox = 0, oy = 0;
+            for (int r = s; r < samples; ++r)
+                if (ids[r] == id) mask |= 1u << r, ox += sp.x[r], oy += sp.y[r];
+            done |= mask;
+            const int n = __builtin_popcount(mask);
+            std::uint32_t c = target.background;
+            if (id != kNoTriangle) {
+                // The triangle's record moved by minus the centroid, so that the kernel's pixel
+                // centre x + 0.5 - x0 lands on it; its side records come along at index 0.
+                const ShadeInputs& in = inputs[id >> batchShift];
+                const std::uint32_t index = id & localMask;
+                Triangle moved = in.triangles[index];
+                moved.x0 -= float(ox) / float(16 * n);
+                moved.y0 -= float(oy) / float(16 * n);
+                ShadeInputs here = in;
+                here.triangles = &moved;
+                if (in.texcoords) here.texcoords = in.texcoords + index;
+                if (in.flats) here.flats = in.flats + index;
+                kernels[moved.state].run(here, moved, y, x, x + 1, &c, nullptr);
+                ++shaded;
+            }
+            for (int ch = 0; ch < 3; ++ch) sum[ch] += std::uint32_t(n) * ((c >> (8 * ch)) & 0xff);
+        }
+        const std::uint32_t half = std::uint32_t(samples) / 2;
+        target.color[std::size_t(y) * target.stride + std::size_t(x)] =
+            ((sum[0] + half) / samples) | (((sum[1] + half) / samples) << 8) | (((sum[2] + half) / samples) << 16) |
+            0xff000000u;
+    }
+    return shaded;
+}
+
 std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target) {
     static const int shortRun = simdShortRun();
     const std::uint32_t localMask = (1u << batchShift) - 1;

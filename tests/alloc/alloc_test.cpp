@@ -80,6 +80,11 @@ int main() {
         {"assets/scenes/shapes.json", {"render.width=160", "render.height=120", "render.debug=overdraw"}},
         {"assets/scenes/shapes.json", {"render.width=160", "render.height=120", "render.debug=uv"}},
         {"assets/scenes/grid50.json", {"render.width=320", "render.height=180", "render.threads=2"}},
+        // Multisampled: the sample tiles are made once, in the first frames.
+        {"assets/scenes/default.json", {"render.width=320", "render.height=180", "render.threads=2", "render.msaa=4"}},
+        {"assets/scenes/shapes.json", {"render.width=160", "render.height=120", "render.threads=2", "render.msaa=8",
+                                       "render.shading=flat"}},
+        {"assets/scenes/shapes.json", {"render.width=160", "render.height=120", "render.debug=overdraw", "render.msaa=4"}},
         {"assets/scenes/study/sphere500-textured.json", {"render.width=320", "render.height=180", "render.threads=2"}},
     };
     // The counter itself: one allocation while counting is seen.

@@ -36,7 +36,9 @@ struct Framebuffer {
     PixelVector<std::uint32_t> color;   // RGBA8: bytes R,G,B,A in memory; row 0 is the top row
     PixelVector<float> depth;           // window depth in [0,1] (NDC z mapped); +inf = nothing drawn
     PixelVector<std::int32_t> objectId; // index into Scene::objects; -1 = background
-    PixelVector<std::uint16_t> overdraw;// fragments rasterised per pixel (filled for debug=overdraw)
+    PixelVector<std::uint16_t> overdraw;// fragments rasterised per pixel (filled for debug=overdraw);
+                                        // multisampled, per sample: sample s of pixel i at i * samples + s
+    int samples = 1;                    // render.msaa of the last frame drawn into it
     PixelVector<glm::vec2> uv;          // texture coordinate after scale/offset (filled for debug=uv)
 
     // Per 64x64 tile (row-major), the packed background colour the tile holds entirely, with far

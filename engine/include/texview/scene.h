@@ -50,6 +50,7 @@ struct RenderSettings {
     int threads = 0;                    // 0: all hardware threads
     DebugView debug = DebugView::None;
     float lodTolerancePx = 0.5f;        // "auto" tessellation: largest projected error, pixels
+    int msaa = 1;                       // samples a pixel: 1, 4 (rotated grid) or 8 (D3D/Vulkan pattern)
 };
 
 struct Material {
