@@ -74,9 +74,9 @@ bool sameScene(const Scene& a, const Scene& b) {
     if (!(l.position == k.position && l.color == k.color && l.intensity == k.intensity && l.ambient == k.ambient))
         return false;
     if (!(r.width == s.width && r.height == s.height && r.shading == s.shading && r.texcoords == s.texcoords &&
-          r.span == s.span && r.filter == s.filter && r.textures == s.textures && r.background == s.background &&
-          r.threads == s.threads && r.debug == s.debug && r.lodTolerancePx == s.lodTolerancePx &&
-          r.msaa == s.msaa))
+          r.span == s.span && r.filter == s.filter && r.maxAnisotropy == s.maxAnisotropy && r.textures == s.textures &&
+          r.background == s.background && r.threads == s.threads && r.debug == s.debug &&
+          r.lodTolerancePx == s.lodTolerancePx && r.msaa == s.msaa))
         return false;
     if (a.objects.size() != b.objects.size()) return false;
     for (std::size_t i = 0; i < a.objects.size(); ++i)
@@ -112,6 +112,7 @@ TEST_CASE("an empty document is a valid scene with every default", "[scene]") {
     REQUIRE(s.render.texcoords == TexCoordMode::Perspective);
     REQUIRE(s.render.span == 16);
     REQUIRE(s.render.filter == Filter::Trilinear);
+    REQUIRE(s.render.maxAnisotropy == 16);
     REQUIRE(s.render.lodTolerancePx == 0.5f);
     REQUIRE(s.render.textures);
     requireVec(s.render.background, 0, 0, 0);
@@ -255,6 +256,14 @@ TEST_CASE("values out of range are errors with the value", "[scene]") {
     REQUIRE(errorOf(R"({"render": {"msaa": 4.5}})") == "scene.json: render.msaa: must be an integer, got 4.5");
     REQUIRE(errorOf(R"({"render": {"msaa": 1e12}})") == "scene.json: render.msaa: must be 1, 4 or 8, got 1e+12");
     REQUIRE(parse(R"({"render": {"msaa": 8}})")->render.msaa == 8);
+    REQUIRE(errorOf(R"({"render": {"max_anisotropy": 0}})") ==
+            "scene.json: render.max_anisotropy: must be an integer in [1,64], got 0");
+    REQUIRE(errorOf(R"({"render": {"max_anisotropy": 65}})") ==
+            "scene.json: render.max_anisotropy: must be an integer in [1,64], got 65");
+    REQUIRE(errorOf(R"({"render": {"max_anisotropy": 2.5}})") ==
+            "scene.json: render.max_anisotropy: must be an integer, got 2.5");
+    REQUIRE(errorOf(R"({"render": {"filter": "aniso"}})").rfind("scene.json: render.filter: ", 0) == 0);
+    REQUIRE(parse(R"({"render": {"filter": "anisotropic", "max_anisotropy": 64}})")->render.maxAnisotropy == 64);
     REQUIRE(errorOf(R"({"render": {"background": [0, 1.5, 0]}})") ==
             "scene.json: render.background[1]: must be in [0,1], got 1.5");
     REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "scale": [1, 0, 1]}]})") ==
@@ -305,6 +314,14 @@ TEST_CASE("overrides (the --set of SPEC 6) apply before validation", "[scene]") 
         REQUIRE(r->objects[0].autoSegments);
         REQUIRE_FALSE(r->render.textures);
     }
+    SECTION("the anisotropic filter and its probe count") {
+        const Result<Scene> r = parse(base, {"render.filter=anisotropic", "render.max_anisotropy=4"});
+        REQUIRE(r.ok());
+        REQUIRE(r->render.filter == Filter::Anisotropic);
+        REQUIRE(r->render.maxAnisotropy == 4);
+        REQUIRE(errorOf(base, {"render.max_anisotropy=0"}) ==
+                "scene.json: render.max_anisotropy: must be an integer in [1,64], got 0");
+    }
     SECTION("later overrides win and whole objects can be replaced") {
         const Result<Scene> r =
             parse("{}", {"render.width=100", "render.width=200", R"(objects=[{"shape":"plane"}])"});
@@ -351,7 +368,8 @@ TEST_CASE("saving writes every field and reloads to an equal scene", "[scene]") 
     s.render.shading = Shading::Phong;
     s.render.texcoords = TexCoordMode::Subdivided;
     s.render.span = 8;
-    s.render.filter = Filter::Trilinear;
+    s.render.filter = Filter::Anisotropic;
+    s.render.maxAnisotropy = 7;
     s.render.textures = false;
     s.render.background = {0.1f, 0.2f, 0.3f};
     s.render.threads = 3;
@@ -493,6 +511,7 @@ TEST_CASE("enum spellings", "[scene]") {
     REQUIRE(std::string(toString(Shading::Flat)) == "flat");
     REQUIRE(std::string(toString(TexCoordMode::Subdivided)) == "subdivided");
     REQUIRE(std::string(toString(Filter::Trilinear)) == "trilinear");
+    REQUIRE(std::string(toString(Filter::Anisotropic)) == "anisotropic");
     REQUIRE(std::string(toString(DebugView::Overdraw)) == "overdraw");
     REQUIRE(std::string(toString(Projection::Cylindrical)) == "cylindrical");
     REQUIRE(std::string(toString(TextureType::Procedural)) == "procedural");
@@ -819,6 +838,7 @@ TEST_CASE("round trips: every asset scene, and a scene after each kind of viewer
         {"shading", [](Scene& s) { s.render.shading = Shading::Phong; }},
         {"texcoords and span", [](Scene& s) { s.render.texcoords = TexCoordMode::Subdivided; s.render.span = 7; }},
         {"filter", [](Scene& s) { s.render.filter = Filter::Trilinear; }},
+        {"anisotropic filter", [](Scene& s) { s.render.filter = Filter::Anisotropic; s.render.maxAnisotropy = 5; }},
         {"debug view", [](Scene& s) { s.render.debug = DebugView::Overdraw; }},
         {"background", [](Scene& s) { s.render.background = {0.1f, 0.2f, 0.3f}; }},
         {"light", [](Scene& s) { s.light.position = {1.25f, -3, 7.5f}; s.light.color = {1, 0.9f, 0.8f}; s.light.intensity = 1.7f; s.light.ambient = {0.05f, 0.05f, 0.1f}; }},

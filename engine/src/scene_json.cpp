@@ -57,14 +57,15 @@ void readLight(const Node& n, Light& l) {
 
 void readRender(const Node& n, RenderSettings& r) {
     n.requireObject();
-    n.checkKeys({"width", "height", "shading", "texcoords", "span", "filter", "textures", "background", "threads",
-                 "debug", "lod_tolerance_px", "msaa"});
+    n.checkKeys({"width", "height", "shading", "texcoords", "span", "filter", "max_anisotropy", "textures", "background",
+                 "threads", "debug", "lod_tolerance_px", "msaa"});
     if (n.has("width")) r.width = n.child("width").integer32(1, kMaxFrameSide);
     if (n.has("height")) r.height = n.child("height").integer32(1, kMaxFrameSide);
     if (n.has("shading")) r.shading = n.child("shading").enumeration(kShadings);
     if (n.has("texcoords")) r.texcoords = n.child("texcoords").enumeration(kTexCoordModes);
     if (n.has("span")) r.span = n.child("span").integer32(1, std::numeric_limits<int>::max());
     if (n.has("filter")) r.filter = n.child("filter").enumeration(kFilters);
+    if (n.has("max_anisotropy")) r.maxAnisotropy = n.child("max_anisotropy").integer32(1, kMaxAnisotropy);
     if (n.has("textures")) r.textures = n.child("textures").boolean();
     if (n.has("background")) r.background = n.child("background").vec<3>();
     if (n.has("threads")) r.threads = n.child("threads").integer32(0, kMaxThreads);
@@ -365,6 +366,7 @@ std::string sceneToJson(const Scene& scene) {
                    {"texcoords", toString(r.texcoords)},
                    {"span", r.span},
                    {"filter", toString(r.filter)},
+                   {"max_anisotropy", r.maxAnisotropy},
                    {"textures", r.textures},
                    {"background", vec(r.background)},
                    {"threads", r.threads},

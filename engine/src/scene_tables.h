@@ -25,7 +25,8 @@ constexpr Spelling<TexCoordMode> kTexCoordModes[] = {{TexCoordMode::Affine, "aff
                                                      {TexCoordMode::Subdivided, "subdivided"},
                                                      {TexCoordMode::Perspective, "perspective"}};
 constexpr Spelling<Filter> kFilters[] = {
-    {Filter::Nearest, "nearest"}, {Filter::Bilinear, "bilinear"}, {Filter::Trilinear, "trilinear"}};
+    {Filter::Nearest, "nearest"}, {Filter::Bilinear, "bilinear"}, {Filter::Trilinear, "trilinear"},
+    {Filter::Anisotropic, "anisotropic"}};
 constexpr Spelling<DebugView> kDebugViews[] = {{DebugView::None, "none"},
                                                {DebugView::Depth, "depth"},
                                                {DebugView::Normals, "normals"},

@@ -91,6 +91,7 @@ void checkRender(const RenderSettings& r) {
     intIn("render.height", r.height, 1, kMaxFrameSide);
     intAtLeast("render.span", r.span, 1);
     intIn("render.threads", r.threads, 0, kMaxThreads);
+    intIn("render.max_anisotropy", r.maxAnisotropy, 1, kMaxAnisotropy);
     above0("render.lod_tolerance_px", r.lodTolerancePx);
     if (r.msaa != 1 && r.msaa != 4 && r.msaa != 8) fail("render.msaa", "must be 1, 4 or 8, got " + std::to_string(r.msaa));
     color01("render.background", r.background);

@@ -263,6 +263,7 @@ check "F14 a bare word is still a string" test $? -eq 0
 # F16: the rest, each refused or reported.
 expect_error "F16a bench --threads 100000" '^texview: --threads: must be an integer in \[0,64\], got 100000' bench "$shapes" --threads 100000
 expect_error "F16a render.threads 100000" 'render\.threads: must be an integer in \[0,64\], got 100000$' render "$shapes" -o x.png --set render.threads=100000
+expect_error "F16c render.max_anisotropy 0" 'render\.max_anisotropy: must be an integer in \[1,64\], got 0$' render "$shapes" -o x.png --set render.max_anisotropy=0
 expect_error "F16b bench --gl --threads 100000" '^texview: --threads: must be an integer in \[0,64\]' bench "$shapes" --gl --threads 100000
 printf '{"objects": [{"shape": "cube", "texture": {"image": "checker.png\\u0000evil"}}]}' >nul_name.json
 expect_error "F16c an image name with a NUL" 'objects\[0\]\.texture\.image: must not contain a NUL character, got "checker.png\\x00evil"$' render nul_name.json -o x.png

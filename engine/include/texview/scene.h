@@ -15,7 +15,7 @@ namespace texview {
 enum class Shape { Cube, Sphere, Cylinder, Plane };
 enum class Shading { Flat, Gouraud, Phong };
 enum class TexCoordMode { Affine, Subdivided, Perspective };
-enum class Filter { Nearest, Bilinear, Trilinear };
+enum class Filter { Nearest, Bilinear, Trilinear, Anisotropic };
 enum class DebugView { None, Depth, Normals, Uv, Overdraw };
 enum class Projection { Uv, Planar, Cylindrical, Spherical };
 enum class TextureType { None, Image, Procedural };
@@ -45,6 +45,7 @@ struct RenderSettings {
     TexCoordMode texcoords = TexCoordMode::Perspective;
     int span = 16;                      // pixels between exact texcoords in Subdivided mode
     Filter filter = Filter::Trilinear;  // docs/study.md: exact footprint; bilinear aliases when minified
+    int maxAnisotropy = 16;             // Filter::Anisotropic: most trilinear probes a pixel, [1,64]
     bool textures = true;               // false draws every object untextured (texel = 1)
     glm::vec3 background{0, 0, 0};
     int threads = 0;                    // 0: all hardware threads
@@ -132,6 +133,7 @@ constexpr float kMaxDepthRatio = 1e5f;       // camera.far / camera.near
 constexpr float kMaxPatternParameter = 1e4f; // procedural frequency/turbulence/rings, bump
 constexpr int kMaxFrameSide = 16384;
 constexpr int kMaxThreads = 64;           // render.threads and --threads (0 = all, capped here)
+constexpr int kMaxAnisotropy = 64;        // render.max_anisotropy: trilinear probes a pixel at most
 // Triangles one frame may hold (about 1 GB of frame memory); "auto" objects count at 32 segments.
 constexpr std::size_t kMaxSceneTriangles = std::size_t(1) << 24;
 
