@@ -478,3 +478,42 @@ TEST_CASE("ground truth: a cancelled tile stops between rows and writes nothing 
     REQUIRE(caster.castTile(0, fb, 4, nullptr, &go) == 32 * 32);
     REQUIRE(fb.color[fb.index(0, 0)] == 0xffffffffu);
 }
+
+TEST_CASE("anisotropic: on a grazing plane it comes closer to the ground truth than trilinear", "[reference][truth][anisotropic]") {
+    // The study's grazing plane at 320 x 180: trilinear sizes its one lookup by the footprint's
+    // long axis and blurs the checker from the middle distance on; the probes keep it. Both the
+    // raster and the one-ray reference (the same filter with the exact footprint) gain.
+    Result<Scene> scene = loadScene(test::sourcePath("assets/scenes/study/accuracy/grazing-plane.json"),
+                                    {"render.width=320", "render.height=180"});
+    REQUIRE(scene.ok());
+    GroundTruth truth;
+    renderGroundTruth(*scene, 8, truth);
+    Renderer renderer;
+    Framebuffer tri, aniso, one, refTri, refAniso;
+    scene->render.filter = Filter::Trilinear;
+    renderer.render(*scene, tri);
+    renderReference(*scene, refTri);
+    scene->render.filter = Filter::Anisotropic;
+    scene->render.maxAnisotropy = 16;
+    renderer.render(*scene, aniso);
+    renderReference(*scene, refAniso);
+    const ImageError eTri = measureError(tri, truth), eAniso = measureError(aniso, truth);
+    const ImageError rTri = measureError(refTri, truth), rAniso = measureError(refAniso, truth);
+    INFO("against the truth, all pixels: raster trilinear " << eTri.psnrAll << " dB, anisotropic " << eAniso.psnrAll
+                                                             << "; one-ray trilinear " << rTri.psnrAll << ", anisotropic "
+                                                             << rAniso.psnrAll);
+    CHECK(eAniso.psnrAll > eTri.psnrAll + 4);
+    CHECK(rAniso.psnrAll > rTri.psnrAll + 4);
+    // The geometry error stays what it was: the raster against the one-ray reference of its filter.
+    const double gTri = measureError(tri, refTri).psnrInterior, gAniso = measureError(aniso, refAniso).psnrInterior;
+    INFO("geometry error, interior: trilinear " << gTri << " dB, anisotropic " << gAniso);
+    CHECK(gAniso > 40);
+    CHECK(gAniso > gTri - 3);
+    // One probe is trilinear, pixel for pixel, in the raster and in the reference.
+    scene->render.maxAnisotropy = 1;
+    renderer.render(*scene, one);
+    CHECK(one.color == tri.color);
+    renderReference(*scene, one);
+    CHECK(one.color == refTri.color);
+    CHECK(aniso.color != tri.color);
+}

@@ -94,7 +94,7 @@ std::vector<std::uint32_t> rasterizeOneTile(const Batch& batch) {
 // What the shade kernels read of the batch, for one draw state.
 ShadeInputs shadeInputs(const Batch& batch, const DrawState* st, const LightingContext& light, Filter filter) {
     return {batch.screen.data(), batch.varyings.data(), batch.triangles.data(),
-            batch.texcoords.data(), batch.flats.data(), st, light, filter, 8};
+            batch.texcoords.data(), batch.flats.data(), st, light, filter, 16, 8};
 }
 
 // Shades every covered run of the tile with both kernels, then every triangle's pixels once more
@@ -172,7 +172,7 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
         hwy::SetSupportedTargetsForTest(target);
         for (Shading shading : {Shading::Flat, Shading::Gouraud, Shading::Phong})
             for (TexKind kind : {TexKind::None, TexKind::TriangleUv, TexKind::Procedural, TexKind::ProjectPerPixel})
-                for (Filter filter : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear})
+                for (Filter filter : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear, Filter::Anisotropic})
                     for (const Texture* texture : {&pow2, &odd})
                         for (bool bump : {false, true})
                         for (int function = 0; function < 6; ++function) {
@@ -231,6 +231,48 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         // (at most 0.13 % of any draw here), never a different texel's colour.
                         CHECK(differing * 100 <= pixels);
                         }
+    }
+    hwy::SetSupportedTargetsForTest(0);
+}
+
+// The anisotropic sampler repeats the scalar one's operations in order (Arith::Exact), so its
+// colours are the scalar ones bit for bit, whatever the lanes' probe counts and levels.
+TEST_CASE("The SIMD anisotropic sampler matches the scalar one bit for bit on every dispatch target", "[simd][anisotropic]") {
+    std::mt19937 rng(77);
+    const auto uniform = [&](float lo, float hi) { return std::uniform_real_distribution<float>(lo, hi)(rng); };
+    const Texture square(randomImage(rng, 256, 256)), wide(randomImage(rng, 64, 16));
+    constexpr int kPoints = 4096;  // a multiple of every vector length
+    std::vector<float> u(kPoints), v(kPoints), dux(kPoints), dvx(kPoints), duy(kPoints), dvy(kPoints);
+    for (int i = 0; i < kPoints; ++i) {
+        u[i] = uniform(-2, 3), v[i] = uniform(-2, 3);
+        // Lengths from a tenth of a texel to past the chain, any direction and skew.
+        const float a = uniform(0, 6.2831853f), skew = uniform(0, 6.2831853f);
+        const float la = std::exp2(uniform(-10, 1)), lb = std::exp2(uniform(-10, 1));
+        dux[i] = std::cos(a) * la, dvx[i] = std::sin(a) * la;
+        duy[i] = std::cos(a + skew) * lb, dvy[i] = std::sin(a + skew) * lb;
+        if (i % 97 == 0) duy[i] = dux[i], dvy[i] = dvx[i];           // a line
+        if (i % 89 == 0) duy[i] = -dvx[i], dvy[i] = dux[i];          // round
+        if (i % 499 == 0) dux[i] = i % 2 ? NAN : INFINITY;           // not finite
+    }
+    const SampleLanes in{u.data(), v.data(), dux.data(), dvx.data(), duy.data(), dvy.data(), kPoints};
+    std::vector<glm::vec3> out(kPoints);
+    for (std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+        hwy::SetSupportedTargetsForTest(target);
+        for (const Texture* tex : {&square, &wide})
+            for (int most : {1, 2, 5, 16, 64}) {
+                sampleLanes(*tex, Filter::Anisotropic, most, in, out.data());
+                int differing = 0, probed = 0;
+                for (int i = 0; i < kPoints; ++i) {
+                    const glm::vec2 dx(dux[i], dvx[i]), dy(duy[i], dvy[i]);
+                    const glm::vec3 want = tex->sampleAnisotropic({u[i], v[i]}, dx, dy, most);
+                    differing += std::memcmp(&want, &out[std::size_t(i)], sizeof want) != 0;
+                    probed += tex->anisotropicProbes(dx, dy, most).count > 1;
+                }
+                INFO("target " << hwy::TargetName(target) << ", " << tex->width() << "x" << tex->height()
+                               << ", max_anisotropy " << most << ": " << differing << " of " << kPoints << " differ");
+                CHECK(differing == 0);
+                if (most > 1) CHECK(probed > kPoints / 4);
+            }
     }
     hwy::SetSupportedTargetsForTest(0);
 }

@@ -250,8 +250,8 @@ TEST_CASE("trilinear equals bilinear when magnified and blends levels when minif
         const glm::vec2 p(uv(rng), uv(rng));
         REQUIRE(tex.sampleTrilinear(p, {0.3f / 64, 0}, {0, 0.5f / 64}) == tex.sampleBilinear(p, 0));
         REQUIRE(tex.sampleTrilinear(p, {1.0f / 64, 0}, {0, 1.0f / 64}) == tex.sampleBilinear(p, 0));
-        REQUIRE(tex.sample(Filter::Bilinear, p, {9, 9}, {9, 9}) == tex.sampleBilinear(p, 0));
-        REQUIRE(tex.sample(Filter::Nearest, p, {9, 9}, {9, 9}) == tex.sampleNearest(p));
+        REQUIRE(tex.sample(Filter::Bilinear, p, {9, 9}, {9, 9}, 16) == tex.sampleBilinear(p, 0));
+        REQUIRE(tex.sample(Filter::Nearest, p, {9, 9}, {9, 9}, 16) == tex.sampleNearest(p));
     }
     // lod 2.25: a quarter of the way from level 2 to level 3.
     const glm::vec2 p(0.37f, 0.61f);
@@ -315,6 +315,109 @@ TEST_CASE("a minified checker converges to its mean under trilinear and aliases 
     CHECK(worstTri <= kHalfByte + 1e-6);
     CHECK(variance(tri) < 1e-9);
     CHECK(variance(nearest) > 0.05);  // half the samples white, half blue: variance ~0.072
+}
+
+// Random footprints: lengths from a tenth of a texel to the whole image, any direction, any
+// skew (a grazing plane's derivatives are far from perpendicular off the image's centre).
+struct Footprint {
+    glm::vec2 dx, dy;
+};
+Footprint randomFootprint(std::mt19937& rng, float texels) {
+    std::uniform_real_distribution<float> angle(0.0f, 6.2831853f), scale(-3.3f, 9.0f);
+    const float a = angle(rng), skew = angle(rng);
+    const float la = std::exp2(scale(rng)), lb = std::exp2(scale(rng));
+    return {glm::vec2(std::cos(a), std::sin(a)) * la / texels, glm::vec2(std::cos(a + skew), std::sin(a + skew)) * lb / texels};
+}
+
+TEST_CASE("anisotropic with one probe, or a round footprint, is trilinear bit for bit", "[texture][filter][anisotropic]") {
+    const Texture tex(randomImage(64, 64, 8));
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> uv(-2.0f, 3.0f);
+    int probed = 0;
+    for (int i = 0; i < 4000; ++i) {
+        const glm::vec2 p(uv(rng), uv(rng));
+        const Footprint f = randomFootprint(rng, 64);
+        REQUIRE(tex.anisotropicProbes(f.dx, f.dy, 1).count == 1);
+        REQUIRE(tex.sampleAnisotropic(p, f.dx, f.dy, 1) == tex.sampleTrilinear(p, f.dx, f.dy));
+        REQUIRE(tex.sample(Filter::Anisotropic, p, f.dx, f.dy, 1) == tex.sampleTrilinear(p, f.dx, f.dy));
+        probed += tex.anisotropicProbes(f.dx, f.dy, 16).count > 1;
+        // A round footprint: perpendicular derivatives of one length, axis-aligned.
+        const float len = glm::length(f.dx);
+        for (const Footprint& round : {Footprint{{len, 0}, {0, len}}, Footprint{{0, -len}, {len, 0}}}) {
+            REQUIRE(tex.anisotropicProbes(round.dx, round.dy, 16).count == 1);
+            REQUIRE(tex.sampleAnisotropic(p, round.dx, round.dy, 16) == tex.sampleTrilinear(p, round.dx, round.dy));
+        }
+        // Rotated, rounding may make it two probes a hair apart: within a rounding of trilinear.
+        const glm::vec2 e = f.dx / len;
+        const glm::vec2 rx = e * len, ry = glm::vec2(-e.y, e.x) * len;
+        CHECK(maxDiff(tex.sampleAnisotropic(p, rx, ry, 16), tex.sampleTrilinear(p, rx, ry)) < 1e-4f);
+    }
+    REQUIRE(probed > 1000);  // the footprints above did ask for probes
+}
+
+TEST_CASE("anisotropic probes: ceil(major/minor), clamped at max_anisotropy, spanning the major axis",
+          "[texture][filter][anisotropic]") {
+    const Texture tex(randomImage(256, 256, 10));
+    const float t = 1.0f / 256;
+    // 24 x 4 texels, along u: 6 probes of 4 texels, centres 4 texels apart.
+    Texture::AnisotropicProbes pr = tex.anisotropicProbes({24 * t, 0}, {0, 4 * t}, 16);
+    REQUIRE(pr.count == 6);
+    CHECK(pr.footprint2 == Approx(16));
+    CHECK(pr.step.x / t == Approx(4));
+    CHECK(std::fabs(pr.step.y) < 1e-6f);
+    // 25 x 4 rounds up to 7 probes, of 4 texels still, closer together: (25 - 4) / 6.
+    pr = tex.anisotropicProbes({0, 4 * t}, {25 * t, 0}, 16);
+    REQUIRE(pr.count == 7);
+    CHECK(pr.footprint2 == Approx(16));
+    CHECK(std::fabs(pr.step.x) / t == Approx(21.0f / 6));
+    // 100 x 1 along the diagonal: 100 probes asked for, max_anisotropy taken, each wider.
+    const glm::vec2 diag = glm::vec2(1, 1) / std::sqrt(2.0f);
+    for (int most : {2, 4, 16, 64}) {
+        pr = tex.anisotropicProbes(diag * 100.0f * t, glm::vec2(-diag.y, diag.x) * t, most);
+        INFO("max_anisotropy " << most);
+        REQUIRE(pr.count == most);
+        CHECK(pr.footprint2 == Approx((100.0f / most) * (100.0f / most)));
+        CHECK(glm::length(pr.step) / t == Approx(100.0f / most));
+        CHECK(std::fabs(glm::dot(glm::normalize(pr.step), diag)) == Approx(1));
+    }
+    // Skewed: derivatives (10, 0) and (10, 1) span a sliver along (20, 1), singular values 14.2 and 0.70.
+    pr = tex.anisotropicProbes({10 * t, 0}, {10 * t, 1 * t}, 64);
+    REQUIRE(pr.count == 15);  // the minor axis counts as a texel: ceil(14.15 / 1)
+    // Along the direction e that maximises |a.e|^2 + |b.e|^2, which is major^2 = 100.5 + sqrt(10000.25).
+    const glm::vec2 e = glm::normalize(pr.step);
+    CHECK(std::pow(10 * e.x, 2) + std::pow(10 * e.x + e.y, 2) == Approx(100.5 + std::sqrt(10000.25)).epsilon(1e-5));
+    // Magnified (the whole footprint within a texel), degenerate and non-finite: one lookup.
+    REQUIRE(tex.anisotropicProbes({0.9f * t, 0}, {0, 0.1f * t}, 16).count == 1);
+    REQUIRE(tex.anisotropicProbes({0, 0}, {0, 0}, 16).count == 1);
+    REQUIRE(tex.anisotropicProbes({NAN, 0}, {0, 1}, 16).count == 1);
+    REQUIRE(tex.anisotropicProbes({INFINITY, 0}, {0, 1}, 16).count == 1);
+    REQUIRE(tex.anisotropicProbes({30 * t, 0}, {30 * t, 0}, 16).count == 16);  // a line: minor 0, counted as 1 texel
+}
+
+TEST_CASE("anisotropic keeps the detail across a long footprint that trilinear blurs away", "[texture][filter][anisotropic]") {
+    // Rows alternate in bands of 8 texels; the footprint runs 32 texels along them and 1 across.
+    // Its box average is the band's colour: trilinear at level 5 gives the mean, the probes
+    // (16 of 2 texels, at level 1) keep the bands.
+    Image image(256, 256);
+    for (int y = 0; y < 256; ++y)
+        for (int x = 0; x < 256; ++x) {
+            std::uint8_t* t = image.texel(x, y);
+            t[0] = t[1] = t[2] = (y / 8) % 2 ? 255 : 0, t[3] = 255;
+        }
+    const Texture tex(image);
+    const glm::vec2 dx(32.0f / 256, 0), dy(0, 1.0f / 256);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> uv(0.0f, 1.0f);
+    double errAniso = 0, errTri = 0;
+    for (int i = 0; i < 500; ++i) {
+        const float u = uv(rng), band = float(int(uv(rng) * 32));
+        const float v = (band * 8 + 4) / 256;  // the middle of a band
+        const float want = int(band) % 2 ? 1.0f : 0.0f;
+        errAniso = std::max(errAniso, double(std::fabs(tex.sampleAnisotropic({u, v}, dx, dy, 16).r - want)));
+        errTri = std::max(errTri, double(std::fabs(tex.sampleTrilinear({u, v}, dx, dy).r - want)));
+    }
+    CHECK(errAniso < 0.05);  // level 1 of 8-texel bands: exact in the middle of a band
+    CHECK(errTri > 0.4);     // level 5 blends 32 rows: the mean
 }
 
 // ---------------------------------------------------------------------------------------------

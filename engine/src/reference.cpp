@@ -301,7 +301,7 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
         const auto uvAt = [&](glm::vec3 q) { return projectTexcoord(td.projection, q, shapeUv(obj.shape, h, q)); };
         const glm::vec2 uv = applyScaleOffset(td, uvAt(p));
         glm::vec2 duvdx{0}, duvdy{0};
-        if (!truth && rs.filter == Filter::Trilinear) {
+        if (!truth && readsFootprint(rs.filter)) {
             // Ray differentials (Igehy): a one-pixel step of the ray direction moves the hit point
             // along the tangent plane by dp = t (dd - (dd.n / d.n) d), all in object space.
             const glm::dmat3 objFromWorld(r.objectFromWorld);
@@ -319,7 +319,7 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
             duvdx = footprint(rayDirection(sx + 1, sy) - centre);
             duvdy = footprint(rayDirection(sx, sy + 1) - centre);
         }
-        albedo *= truth ? r.texture->sampleBilinear(uv, 0) : r.texture->sample(rs.filter, uv, duvdx, duvdy);
+        albedo *= truth ? r.texture->sampleBilinear(uv, 0) : r.texture->sample(rs.filter, uv, duvdx, duvdy, rs.maxAnisotropy);
     }
     const LightTerms lt = blinnPhong(light, obj.material, glm::vec3(world), n);
     return albedo * lt.diffuse + lt.specular;

@@ -58,6 +58,13 @@ TileRect tileRect(const FrameConstants& fc, int tile) {
 // and uv views colour by frame-wide ranges and need the whole frame's depth first.
 bool shadesPerTile(DebugView debug) { return debug == DebugView::None || debug == DebugView::Normals; }
 
+// Anisotropic filtering with one probe is trilinear by definition; the kernels take trilinear's
+// own path for it, so that the two settings give the same pixels (the SIMD trilinear sampler
+// blends with fused arithmetic, the anisotropic one with the scalar sampler's).
+Filter shadingFilter(const RenderSettings& rs) {
+    return rs.filter == Filter::Anisotropic && rs.maxAnisotropy <= 1 ? Filter::Trilinear : rs.filter;
+}
+
 // Debug views draw on black; the depth view stretches the frame's own depth range.
 glm::vec3 backgroundOf(const RenderSettings& rs) { return rs.debug == DebugView::None ? rs.background : glm::vec3(0); }
 
@@ -530,7 +537,7 @@ void Renderer::Impl::prepareShading(const FrameConstants& fc, int tileCount) {
     inputs.clear();
     for (const Batch& b : batches)
         inputs.push_back({b.screen.data(), b.varyings.data(), b.triangles.data(), b.texcoords.data(), b.flats.data(),
-                          states.data(), fc.light, rs.filter, std::max(1, rs.span)});
+                          states.data(), fc.light, shadingFilter(rs), rs.maxAnisotropy, std::max(1, rs.span)});
     shadedPerTile.assign(std::size_t(tileCount), 0);
 }
 

@@ -43,11 +43,10 @@ HWY_INLINE Rgb<D> unpack(D d, VI t) {
             hn::ConvertTo(d, hn::And(hn::ShiftRight<16>(t), byte))};
 }
 
-// a + (b - a) * t per channel (lerpBytes), fused.
-template <class D, class V>
+// a + (b - a) * t per channel (lerpBytes), fused or as the scalar sampler rounds it.
+template <Arith A = Arith::Fused, class D, class V>
 HWY_INLINE Rgb<D> lerp(Rgb<D> a, Rgb<D> b, V t) {
-    return {hn::MulAdd(hn::Sub(b.r, a.r), t, a.r), hn::MulAdd(hn::Sub(b.g, a.g), t, a.g),
-            hn::MulAdd(hn::Sub(b.b, a.b), t, a.b)};
+    return {madd<A>(hn::Sub(b.r, a.r), t, a.r), madd<A>(hn::Sub(b.g, a.g), t, a.g), madd<A>(hn::Sub(b.b, a.b), t, a.b)};
 }
 
 // texelCell: floor(u * size - shift), with coordinates beyond 1e9 (or NaN) mapped to 0.
@@ -62,7 +61,7 @@ HWY_INLINE void cell(D d, V u, V size, float shift, hn::Vec<hn::RebindToSigned<D
 }
 
 // The bilinear blend, in byte units, on level `level` of each lane (power-of-two levels).
-template <class D, class V, class VI>
+template <Arith A = Arith::Fused, class D, class V, class VI>
 HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, VI level, V u, V v) {
     const hn::RebindToSigned<D> di;
     const Texture::MipTables& mt = tex.mipTables();
@@ -107,31 +106,118 @@ HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, VI level, V u, V v) {
     }
 #endif
     const Rgb<D> c00 = unpack(d, t00), c01 = unpack(d, t01), c10 = unpack(d, t10), c11 = unpack(d, t11);
-    return lerp(lerp(c00, c01, tx), lerp(c10, c11, tx), ty);
+    return lerp<A>(lerp<A>(c00, c01, tx), lerp<A>(c10, c11, tx), ty);
 }
 
 // detail::log2Positive, lane by lane.
-template <class D, class V>
+template <Arith A = Arith::Fused, class D, class V>
 HWY_INLINE V log2Positive(D d, V x) {
     const hn::RebindToSigned<D> di;
     auto bits = hn::BitCast(di, x);
     const auto e = hn::ShiftRight<23>(hn::Sub(bits, hn::Set(di, 0x3f3504f3)));
     bits = hn::Sub(bits, hn::ShiftLeft<23>(e));
     const V m = hn::BitCast(d, bits), one = hn::Set(d, 1.0f);
-    const V s = hn::Mul(hn::Sub(m, one), reciprocal<Arith::Fused>(d, hn::Add(m, one)));
+    const V s = A == Arith::Exact ? hn::Div(hn::Sub(m, one), hn::Add(m, one))
+                                  : hn::Mul(hn::Sub(m, one), reciprocal<A>(d, hn::Add(m, one)));
     const V s2 = hn::Mul(s, s);
-    V poly = hn::MulAdd(s2, hn::Set(d, 2.0f / 7.0f), hn::Set(d, 2.0f / 5.0f));
-    poly = hn::MulAdd(s2, poly, hn::Set(d, 2.0f / 3.0f));
-    poly = hn::MulAdd(s2, poly, hn::Set(d, 2.0f));
+    V poly = madd<A>(s2, hn::Set(d, 2.0f / 7.0f), hn::Set(d, 2.0f / 5.0f));
+    poly = madd<A>(s2, poly, hn::Set(d, 2.0f / 3.0f));
+    poly = madd<A>(s2, poly, hn::Set(d, 2.0f));
     const V lnM = hn::Mul(s, poly);
-    return hn::MulAdd(lnM, hn::Set(d, 1.44269504088896341f), hn::ConvertTo(d, e));
+    return madd<A>(lnM, hn::Set(d, 1.44269504088896341f), hn::ConvertTo(d, e));
+}
+
+// Texture::trilinearBytes for a vector of squared footprints f2: magnified (or NaN) -> level 0,
+// beyond the chain -> the last, otherwise floor(lod) from the exponent and the blend weight from
+// the logarithm.
+template <Arith A, class D, class V>
+HWY_INLINE Rgb<D> trilinearBytes(D d, const Texture& tex, V f2, V u, V v) {
+    const hn::RebindToSigned<D> di;
+    const auto magnified = hn::Not(hn::Gt(f2, hn::Set(d, 1.0f)));
+    const auto beyond = hn::AndNot(magnified, hn::Not(hn::Lt(f2, hn::Set(d, tex.lastLevelFootprint2()))));
+    const auto band = hn::Not(hn::Or(magnified, beyond));
+    const auto l0 = hn::ShiftRight<1>(hn::Sub(hn::ShiftRight<23>(hn::BitCast(di, f2)), hn::Set(di, 127)));
+    const V t = hn::Sub(hn::Mul(hn::Set(d, 0.5f), log2Positive<A>(d, f2)), hn::ConvertTo(d, l0));
+    const auto last = hn::Set(di, tex.levels() - 1);
+    const auto bandI = hn::RebindMask(di, band);
+    const auto lo = hn::IfThenElse(bandI, l0, hn::IfThenElseZero(hn::RebindMask(di, beyond), last));
+    const auto hi = hn::IfThenElse(bandI, hn::Add(l0, hn::Set(di, 1)), lo);
+    const Rgb<D> a = bilinearBytes<A>(d, tex, lo, u, v);
+    const Rgb<D> b = bilinearBytes<A>(d, tex, hi, u, v);
+    // t = 0 gives a exactly (b - a is finite), as the scalar path's early return does.
+    return lerp<A>(a, b, hn::IfThenElseZero(band, t));
+}
+
+// Texture::footprint2: the squared length of the longer derivative, level-0 texels.
+template <class D, class V>
+HWY_INLINE V footprint2(D d, const Texture& tex, V dux, V dvx, V duy, V dvy) {
+    const V w0 = hn::Set(d, tex.mipTables().widthF[0]), h0 = hn::Set(d, tex.mipTables().heightF[0]);
+    const V ax = hn::Mul(dux, w0), ay = hn::Mul(dvx, h0), bx = hn::Mul(duy, w0), by = hn::Mul(dvy, h0);
+    const V fa = hn::Add(hn::Mul(ax, ax), hn::Mul(ay, ay)), fb = hn::Add(hn::Mul(bx, bx), hn::Mul(by, by));
+    return hn::IfThenElse(hn::Lt(fa, fb), fb, fa);  // std::max
+}
+
+// Texture::sampleAnisotropic, lane by lane, with the scalar sampler's operations in its order
+// (Arith::Exact): the colours are the scalar ones bit for bit (simd_test.cpp). Each lane takes
+// its own number of probes; the loop runs to the most any lane takes, the others adding nothing.
+// A lane of one probe is sampleTrilinear: its own footprint, no step.
+template <class D, class V>
+HWY_INLINE Rgb<D> anisotropicBytes(D d, const Texture& tex, int maxAnisotropy, V u, V v, V dux, V dvx, V duy, V dvy) {
+    const hn::RebindToSigned<D> di;
+    const V w = hn::Set(d, tex.mipTables().widthF[0]), h = hn::Set(d, tex.mipTables().heightF[0]);
+    const V ax = hn::Mul(dux, w), ay = hn::Mul(dvx, h), bx = hn::Mul(duy, w), by = hn::Mul(dvy, h);
+    const V p = hn::Add(hn::Mul(ax, ax), hn::Mul(bx, bx)), q = hn::Add(hn::Mul(ax, ay), hn::Mul(bx, by));
+    const V r = hn::Add(hn::Mul(ay, ay), hn::Mul(by, by));
+    const V halfC = hn::Set(d, 0.5f), one = hn::Set(d, 1.0f), zero = hn::Zero(d);
+    const V half = hn::Mul(halfC, hn::Sub(p, r));
+    const V root = hn::Sqrt(hn::Add(hn::Mul(half, half), hn::Mul(q, q)));
+    const V major2 = hn::Add(hn::Mul(halfC, hn::Add(p, r)), root);
+    const auto finite = hn::And(hn::Gt(major2, one), hn::Lt(major2, hn::Set(d, 1.0e30f)));
+    const V major = hn::Sqrt(major2);
+    const V area = hn::Abs(hn::Sub(hn::Mul(ax, by), hn::Mul(ay, bx)));
+    const auto thin = hn::Lt(area, major);
+    const V minor = hn::IfThenElse(thin, one, hn::Div(area, major));
+    const V ratio = hn::IfThenElse(thin, major, hn::Div(major2, area));
+    const V maxF = hn::Set(d, float(maxAnisotropy));
+    // n: ceil(ratio) below maxAnisotropy, else maxAnisotropy; 1 where the scalar sampler returns early.
+    const V ratioC = hn::IfThenElse(hn::Lt(ratio, maxF), ratio, maxF);
+    const auto probes = hn::And(finite, hn::Gt(ratio, one));
+    const V nF0 = hn::IfThenElse(probes, ratioC, one);
+    auto n = hn::ConvertTo(di, nF0);
+    n = hn::IfThenElse(hn::RebindMask(di, hn::Lt(hn::ConvertTo(d, n), nF0)), hn::Add(n, hn::Set(di, 1)), n);
+    const auto many = hn::RebindMask(d, hn::Gt(n, hn::Set(di, 1)));
+    const V nF = hn::ConvertTo(d, n);
+    const V width0 = hn::Div(major, nF);
+    const V width = hn::IfThenElse(hn::Lt(minor, width0), width0, minor);  // std::max(minor, major / n)
+    const V spacing = hn::Div(hn::Sub(major, width), hn::Sub(nF, one));
+    const auto upper = hn::Ge(half, zero);
+    const V ex = hn::IfThenElse(upper, hn::Add(half, root), q), ey = hn::IfThenElse(upper, q, hn::Sub(root, half));
+    const V len2 = hn::Add(hn::Mul(ex, ex), hn::Mul(ey, ey));
+    const auto axis = hn::Gt(len2, zero);
+    const V k = hn::Div(spacing, hn::Sqrt(len2));
+    const V sx = hn::IfThenElse(axis, hn::Mul(ex, k), spacing), sy = hn::IfThenElseZero(axis, hn::Mul(ey, k));
+    const V stepU = hn::IfThenElseZero(many, hn::Div(sx, w)), stepV = hn::IfThenElseZero(many, hn::Div(sy, h));
+    const V f2 = hn::IfThenElse(many, hn::Mul(width, width), footprint2(d, tex, dux, dvx, duy, dvy));
+
+    const int most = int(hn::GetLane(hn::MaxOfLanes(di, n)));
+    const auto nMinus1 = hn::Sub(n, hn::Set(di, 1));
+    Rgb<D> sum = {zero, zero, zero};
+    for (int i = 0; i < most; ++i) {
+        const V s = hn::Mul(halfC, hn::ConvertTo(d, hn::Sub(hn::Set(di, 2 * i), nMinus1)));
+        const Rgb<D> c = trilinearBytes<Arith::Exact>(d, tex, f2, hn::Add(u, hn::Mul(stepU, s)), hn::Add(v, hn::Mul(stepV, s)));
+        const auto active = hn::RebindMask(d, hn::Lt(hn::Set(di, i), n));
+        sum = {hn::Add(sum.r, hn::IfThenElseZero(active, c.r)), hn::Add(sum.g, hn::IfThenElseZero(active, c.g)),
+               hn::Add(sum.b, hn::IfThenElseZero(active, c.b))};
+    }
+    return {hn::Div(sum.r, nF), hn::Div(sum.g, nF), hn::Div(sum.b, nF)};
 }
 
 // Texture::sample for a vector of lanes, colours in [0,1]; requires mipTables().pow2. Out of
 // line: one call a vector costs nothing measurable, and each kernel that samples no longer
 // carries its own copy (compile time, shade_simd.cpp).
 template <class D, class V>
-HWY_NOINLINE Rgb<D> sample(D d, const Texture& tex, Filter filter, V u, V v, V dux, V dvx, V duy, V dvy) {
+HWY_NOINLINE Rgb<D> sample(D d, const Texture& tex, Filter filter, int maxAnisotropy, V u, V v, V dux, V dvx, V duy,
+                           V dvy) {
     const hn::RebindToSigned<D> di;
     const V k = hn::Set(d, 1.0f / 255.0f);
     Rgb<D> c;
@@ -146,26 +232,13 @@ HWY_NOINLINE Rgb<D> sample(D d, const Texture& tex, Filter filter, V u, V v, V d
         c = unpack(d, hn::GatherIndex(di, texels, hn::Add(hn::Mul(y, hn::Set(di, mt.width[0])), x)));
     } else if (filter == Filter::Bilinear) {
         c = bilinearBytes(d, tex, hn::Zero(di), u, v);
+    } else if (filter == Filter::Anisotropic) {
+        // Divided by 255 as the scalar sampler's unitFromBytes does.
+        c = anisotropicBytes(d, tex, maxAnisotropy, u, v, dux, dvx, duy, dvy);
+        const V k255 = hn::Set(d, 255.0f);
+        return {hn::Div(c.r, k255), hn::Div(c.g, k255), hn::Div(c.b, k255)};
     } else {
-        // footprint2, then the level: magnified (or NaN) -> 0, beyond the chain -> the last,
-        // otherwise floor(lod) from the exponent and the blend weight from the logarithm.
-        const V w0 = hn::Set(d, tex.mipTables().widthF[0]), h0 = hn::Set(d, tex.mipTables().heightF[0]);
-        const V ax = hn::Mul(dux, w0), ay = hn::Mul(dvx, h0), bx = hn::Mul(duy, w0), by = hn::Mul(dvy, h0);
-        const V fa = hn::Add(hn::Mul(ax, ax), hn::Mul(ay, ay)), fb = hn::Add(hn::Mul(bx, bx), hn::Mul(by, by));
-        const V f2 = hn::IfThenElse(hn::Lt(fa, fb), fb, fa);  // std::max
-        const auto magnified = hn::Not(hn::Gt(f2, hn::Set(d, 1.0f)));
-        const auto beyond = hn::AndNot(magnified, hn::Not(hn::Lt(f2, hn::Set(d, tex.lastLevelFootprint2()))));
-        const auto band = hn::Not(hn::Or(magnified, beyond));
-        const auto l0 = hn::ShiftRight<1>(hn::Sub(hn::ShiftRight<23>(hn::BitCast(di, f2)), hn::Set(di, 127)));
-        const V t = hn::Sub(hn::Mul(hn::Set(d, 0.5f), log2Positive(d, f2)), hn::ConvertTo(d, l0));
-        const auto last = hn::Set(di, tex.levels() - 1);
-        const auto bandI = hn::RebindMask(di, band);
-        const auto lo = hn::IfThenElse(bandI, l0, hn::IfThenElseZero(hn::RebindMask(di, beyond), last));
-        const auto hi = hn::IfThenElse(bandI, hn::Add(l0, hn::Set(di, 1)), lo);
-        const Rgb<D> a = bilinearBytes(d, tex, lo, u, v);
-        const Rgb<D> b = bilinearBytes(d, tex, hi, u, v);
-        // t = 0 gives a exactly (b - a is finite), as the scalar path's early return does.
-        c = lerp(a, b, hn::IfThenElseZero(band, t));
+        c = trilinearBytes<Arith::Fused>(d, tex, footprint2(d, tex, dux, dvx, duy, dvy), u, v);
     }
     return {hn::Mul(c.r, k), hn::Mul(c.g, k), hn::Mul(c.b, k)};
 }

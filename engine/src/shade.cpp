@@ -88,16 +88,16 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
     const Material& mat = st.material;
     const TriangleFrame f(in, t);
     const float py = float(y) + 0.5f - t.y0;
-    const bool trilinear = in.filter == Filter::Trilinear;
+    const bool footprint = readsFootprint(in.filter);
 
-    // Per-run constants for texture-coordinate derivatives (trilinear LOD).
+    // Per-run constants for texture-coordinate derivatives (the footprint of trilinear and anisotropic).
     glm::vec2 affineDx{0}, affineDy{0};
     PerspectiveGradient<glm::vec2> uvGrad;
     PerspectiveGradient<glm::vec3> pGrad;
     // The triangle's texture coordinates (read only by draws that have them).
     const TriangleTexcoords* tc = K == TexKind::TriangleUv ? &in.texcoords[&t - in.triangles] : nullptr;
-    if (trilinear && K == TexKind::TriangleUv) uvGrad = {tc->uvOverWdx, tc->uvOverWdy};
-    if (trilinear && K == TexKind::ProjectPerPixel) pGrad = {t, f, f.v[0]->object, f.v[1]->object, f.v[2]->object};
+    if (footprint && K == TexKind::TriangleUv) uvGrad = {tc->uvOverWdx, tc->uvOverWdy};
+    if (footprint && K == TexKind::ProjectPerPixel) pGrad = {t, f, f.v[0]->object, f.v[1]->object, f.v[2]->object};
     if constexpr (K == TexKind::TriangleUv && M == TexCoordMode::Affine) {
         affineDx = (tc->uv[1] - tc->uv[0]) * t.l1x + (tc->uv[2] - tc->uv[0]) * t.l2x;
         affineDy = (tc->uv[1] - tc->uv[0]) * t.l1y + (tc->uv[2] - tc->uv[0]) * t.l2y;
@@ -141,7 +141,7 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
                     }
                     uv = segUv0 + segStep * float(x - segStart);
                 }
-                if (trilinear && M != TexCoordMode::Affine) {
+                if (footprint && M != TexCoordMode::Affine) {
                     dx = uvGrad.dx(f, uv, b.invQ);
                     dy = uvGrad.dy(f, uv, b.invQ);
                 }
@@ -153,7 +153,7 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
                 } else {
                     const glm::vec2 raw = projectTexcoord(st.projection, p, glm::vec2(0));  // never Uv here
                     uv = raw * st.texScale + st.texOffset;  // applyScaleOffset
-                    if (trilinear) {
+                    if (footprint) {
                         auto delta = [&](glm::vec3 dp) {
                             glm::vec2 d = projectTexcoord(st.projection, p + dp, glm::vec2(0)) - raw;
                             if (angular) d.x = wrapDelta(d.x);  // seam of the angular projections
@@ -165,7 +165,7 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
                 }
             }
             if constexpr (K != TexKind::Procedural) {
-                albedo *= st.texture->sample(in.filter, uv, dx, dy);
+                albedo *= st.texture->sample(in.filter, uv, dx, dy, in.maxAnisotropy);
                 if (uvOut) uvOut[x - xBegin] = uv;
             }
         }

@@ -18,6 +18,7 @@ struct ShadeInputs {
     const DrawState* states;
     LightingContext light;
     Filter filter;
+    int maxAnisotropy;               // Filter::Anisotropic: most probes a pixel
     int span;                        // Subdivided texcoords: exact every `span` pixels
 };
 

@@ -506,7 +506,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
     // The triangle's frame (TriangleFrame in shade.cpp); its gradients come from setup.
     const float iw0 = t.invW[0], diw1 = t.invW[1] - iw0, diw2 = t.invW[2] - iw0;
     const float qx = t.qx, qy = t.qy;
-    const bool trilinear = in.filter == Filter::Trilinear;
+    const bool footprint = readsFootprint(in.filter);
     constexpr bool Uv = A == Albedo::Image;  // the per-triangle texture coordinates
     const TriangleTexcoords* tc = Uv ? &in.texcoords[&t - in.triangles] : nullptr;
     const glm::vec2 ax = Uv ? tc->uvOverWdx : glm::vec2(0), ay = Uv ? tc->uvOverWdy : glm::vec2(0);
@@ -521,7 +521,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
     // A projection's d(p)/dx and d(p)/dy numerators (PerspectiveGradient in shade.cpp), per triangle.
     const bool angular = isAngular(st.projection);
     float pax[3] = {0, 0, 0}, pay[3] = {0, 0, 0};
-    if (A == Albedo::Projected && trilinear) {
+    if (A == Albedo::Projected && footprint) {
         const float iw1 = iw0 + diw1, iw2 = iw0 + diw2;
         const glm::vec3 d1 = v[1]->object * iw1 - v[0]->object * iw0, d2 = v[2]->object * iw2 - v[0]->object * iw0;
         const glm::vec3 gax = d1 * t.l1x + d2 * t.l2x, gay = d1 * t.l1y + d2 * t.l2y;
@@ -579,7 +579,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
                 if constexpr (A == Albedo::Image) {
                     u = blend(d, tc->uv[0].x, tc->uv[1].x, tc->uv[2].x, b1, b2);
                     w = blend(d, tc->uv[0].y, tc->uv[1].y, tc->uv[2].y, b1, b2);
-                    if (trilinear) {
+                    if (footprint) {
                         const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
                         dux = hn::Mul(hn::Sub(hn::Set(d, ax.x), hn::Mul(u, vqx)), invQ);
                         dvx = hn::Mul(hn::Sub(hn::Set(d, ax.y), hn::Mul(w, vqx)), invQ);
@@ -594,7 +594,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
                     const V sx = hn::Set(d, st.texScale.x), sy = hn::Set(d, st.texScale.y);
                     u = hn::Add(hn::Mul(ru, sx), hn::Set(d, st.texOffset.x));
                     w = hn::Add(hn::Mul(rv, sy), hn::Set(d, st.texOffset.y));
-                    if (trilinear) {
+                    if (footprint) {
                         const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
                         const auto delta = [&](const float* numerator, V vq, V& du, V& dv) HWY_ATTR {
                             const auto step = [&](int c, V pc) HWY_ATTR {
@@ -617,7 +617,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
                     hn::Store(po.y, d, poy);
                     hn::Store(po.z, d, poz);
                     HWY_ALIGN float gx[3][kMaxLanes], gy[3][kMaxLanes];
-                    if (trilinear) {
+                    if (footprint) {
                         const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
                         const V pc[3] = {po.x, po.y, po.z};
                         for (int c = 0; c < 3; ++c) {
@@ -634,7 +634,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
                         const glm::vec2 raw = projectTexcoord(st.projection, p, glm::vec2(0));  // never Uv here
                         const glm::vec2 uv = raw * st.texScale + st.texOffset;                // applyScaleOffset
                         glm::vec2 ddx{0}, ddy{0};
-                        if (trilinear) {
+                        if (footprint) {
                             auto delta = [&](glm::vec3 dp) {
                                 glm::vec2 dd = projectTexcoord(st.projection, p + dp, glm::vec2(0)) - raw;
                                 if (angular) dd.x = wrapDelta(dd.x);
@@ -654,7 +654,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
                     for (int i = 0; i < count; ++i) uvOut[k + i] = glm::vec2(ua[i], va[i]);
                 }
                 if (gather) {
-                    const sample::Rgb<D> c = sample::sample(d, *st.texture, in.filter, u, w, dux, dvx, duy, dvy);
+                    const sample::Rgb<D> c = sample::sample(d, *st.texture, in.filter, in.maxAnisotropy, u, w, dux, dvx, duy, dvy);
                     albedo = {hn::Mul(albedo.x, c.r), hn::Mul(albedo.y, c.g), hn::Mul(albedo.z, c.b)};
                 } else {
                     hn::Store(u, d, ua);
@@ -664,7 +664,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
                     hn::Store(duy, d, dy0);
                     hn::Store(dvy, d, dy1);
                     albedo = fromLanes(d, count, [&](int i) HWY_ATTR {
-                        return mat.color * st.texture->sample(in.filter, {ua[i], va[i]}, {dx0[i], dx1[i]}, {dy0[i], dy1[i]});
+                        return mat.color * st.texture->sample(in.filter, {ua[i], va[i]}, {dx0[i], dx1[i]}, {dy0[i], dy1[i]}, in.maxAnisotropy);
                     });
                 }
             }
@@ -735,6 +735,21 @@ void shadePixelsSimd(int which, const ShadeInputs& in, const Triangle& t, const 
 
 int shortRunSimd() { return int(hn::Lanes(D())); }
 
+void sampleLanesSimd(const Texture& tex, Filter filter, int maxAnisotropy, const SampleLanes& in, glm::vec3* out) {
+    const D d;
+    const int lanes = int(hn::Lanes(d));
+    HWY_ALIGN float r[kMaxLanes], g[kMaxLanes], b[kMaxLanes];
+    for (int k = 0; k + lanes <= in.count; k += lanes) {
+        const sample::Rgb<D> c = sample::sample(d, tex, filter, maxAnisotropy, hn::LoadU(d, in.u + k), hn::LoadU(d, in.v + k),
+                                                hn::LoadU(d, in.dux + k), hn::LoadU(d, in.dvx + k),
+                                                hn::LoadU(d, in.duy + k), hn::LoadU(d, in.dvy + k));
+        hn::Store(c.r, d, r);
+        hn::Store(c.g, d, g);
+        hn::Store(c.b, d, b);
+        for (int i = 0; i < lanes; ++i) out[k + i] = {r[i], g[i], b[i]};
+    }
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace texview
 HWY_AFTER_NAMESPACE();
@@ -746,6 +761,7 @@ HWY_EXPORT(shadeRunSimd);
 HWY_EXPORT(shadePixelsSimd);
 HWY_EXPORT(shadeRunsSimd);
 HWY_EXPORT(shortRunSimd);
+HWY_EXPORT(sampleLanesSimd);
 
 namespace {
 constexpr Shading shadingOf(SimdKernel k) {
@@ -847,6 +863,10 @@ ShadeRunsFn selectSimdRunsKernel(Shading shading, TexKind kind, TexCoordMode mod
 }
 
 int simdShortRun() { return HWY_DYNAMIC_DISPATCH(shortRunSimd)(); }
+
+void sampleLanes(const Texture& tex, Filter filter, int maxAnisotropy, const SampleLanes& in, glm::vec3* out) {
+    HWY_DYNAMIC_DISPATCH(sampleLanesSimd)(tex, filter, maxAnisotropy, in, out);
+}
 
 }  // namespace texview
 #endif  // HWY_ONCE

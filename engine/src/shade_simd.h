@@ -24,4 +24,12 @@ ShadeRunsFn selectSimdRunsKernel(Shading shading, TexKind kind, TexCoordMode mod
 // The vector length of the kernels the CPU runs: runs shorter than this fill no vector alone.
 int simdShortRun();
 
+// The vector sampler the kernels use (sample_simd-inl.h) on `count` points, for simd_test.cpp:
+// count a multiple of 16; the texture's levels powers of two.
+struct SampleLanes {
+    const float *u, *v, *dux, *dvx, *duy, *dvy;
+    int count;
+};
+void sampleLanes(const Texture& tex, Filter filter, int maxAnisotropy, const SampleLanes& in, glm::vec3* out);
+
 }  // namespace texview

@@ -38,8 +38,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // fuzzer spends its time in the decoder.
     if (im.rgba.size() <= (std::size_t(4) << 20)) {
         const texview::Texture texture(im);
-        for (texview::Filter f : {texview::Filter::Nearest, texview::Filter::Bilinear, texview::Filter::Trilinear})
-            (void)texture.sample(f, {0.3f, 0.7f}, {0.01f, 0}, {0, 0.5f});
+        for (texview::Filter f : {texview::Filter::Nearest, texview::Filter::Bilinear, texview::Filter::Trilinear,
+                                  texview::Filter::Anisotropic})
+            (void)texture.sample(f, {0.3f, 0.7f}, {0.01f, 0}, {0, 0.5f}, 16);
     }
     return 0;
 }

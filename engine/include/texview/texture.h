@@ -26,6 +26,8 @@ namespace texview {
 glm::vec2 projectTexcoord(Projection projection, glm::vec3 p, glm::vec2 meshUv);
 // Projections whose u is an angle, with a seam at u = 0/1.
 inline bool isAngular(Projection p) { return p == Projection::Cylindrical || p == Projection::Spherical; }
+// Filters that read the pixel's footprint (the screen derivatives of u and v).
+inline bool readsFootprint(Filter f) { return f == Filter::Trilinear || f == Filter::Anisotropic; }
 // u' = u * scale + offset
 inline glm::vec2 applyScaleOffset(const TextureDesc& t, glm::vec2 uv) { return uv * t.scale + t.offset; }
 
@@ -67,7 +69,18 @@ public:
     // Level of detail (0 = base) the footprint asks for, unclamped.
     float lod(glm::vec2 duvdx, glm::vec2 duvdy) const;
 
-    glm::vec3 sample(Filter filter, glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy) const;
+    // Anisotropic filtering: trilinear probes spaced along the footprint's major axis, at most
+    // maxAnisotropy of them, averaged (docs/texture-mapping.md). One probe is sampleTrilinear.
+    struct AnisotropicProbes {
+        int count = 1;         // 1: the trilinear lookup with the footprint as it is
+        glm::vec2 step{0};     // (u, v) from one probe to the next, along the major axis
+        float footprint2 = 0;  // squared width, level-0 texels, that picks each probe's level
+    };
+    AnisotropicProbes anisotropicProbes(glm::vec2 duvdx, glm::vec2 duvdy, int maxAnisotropy) const;
+    glm::vec3 sampleAnisotropic(glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy, int maxAnisotropy) const;
+
+    // maxAnisotropy is read by Filter::Anisotropic only.
+    glm::vec3 sample(Filter filter, glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy, int maxAnisotropy) const;
 
     // The mip chain as flat per-level tables, for the engine's vector samplers
     // (engine/src/sample_simd-inl.h), which gather texels of different levels in one vector.
@@ -89,6 +102,8 @@ private:
     };
     const Level& level(int l) const { return levels_[std::size_t(std::clamp(l, 0, levels() - 1))]; }
     detail::ByteRgb bilinearBytes(const Level& l, glm::vec2 uv) const;
+    // The trilinear blend for a squared footprint f2 (level-0 texels), in byte units.
+    detail::ByteRgb trilinearBytes(glm::vec2 uv, float f2) const;
     // Squared length of the longer footprint axis in level-0 texels.
     float footprint2(glm::vec2 duvdx, glm::vec2 duvdy) const;
 
@@ -166,6 +181,9 @@ TEXVIEW_ALWAYS_INLINE ByteRgb unpackBytes(std::uint32_t t) {
 TEXVIEW_ALWAYS_INLINE ByteRgb lerpBytes(ByteRgb a, ByteRgb b, float t) {
     return _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), _mm_set1_ps(t)));
 }
+TEXVIEW_ALWAYS_INLINE ByteRgb zeroBytes() { return _mm_setzero_ps(); }
+TEXVIEW_ALWAYS_INLINE ByteRgb addBytes(ByteRgb a, ByteRgb b) { return _mm_add_ps(a, b); }
+TEXVIEW_ALWAYS_INLINE ByteRgb divideBytes(ByteRgb a, float n) { return _mm_div_ps(a, _mm_set1_ps(n)); }
 TEXVIEW_ALWAYS_INLINE glm::vec3 unitFromBytes(ByteRgb v) {
     alignas(16) float out[4];
     _mm_store_ps(out, _mm_div_ps(v, _mm_set1_ps(255.0f)));
@@ -176,6 +194,9 @@ inline ByteRgb unpackBytes(std::uint32_t t) {
     return glm::vec3(float(t & 255u), float((t >> 8) & 255u), float((t >> 16) & 255u));
 }
 inline ByteRgb lerpBytes(ByteRgb a, ByteRgb b, float t) { return a + (b - a) * t; }
+inline ByteRgb zeroBytes() { return ByteRgb(0.0f); }
+inline ByteRgb addBytes(ByteRgb a, ByteRgb b) { return a + b; }
+inline ByteRgb divideBytes(ByteRgb a, float n) { return a / n; }
 inline glm::vec3 unitFromBytes(ByteRgb v) { return v / 255.0f; }
 #endif
 
@@ -231,11 +252,10 @@ inline float Texture::lod(glm::vec2 duvdx, glm::vec2 duvdy) const {
     return 0.5f * detail::log2Positive(std::max(f2, 1.0e-30f));
 }
 
-TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleTrilinear(glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy) const {
+TEXVIEW_ALWAYS_INLINE detail::ByteRgb Texture::trilinearBytes(glm::vec2 uv, float f2) const {
     // Decided on the squared footprint, so only the blended band pays for the logarithm.
-    const float f2 = footprint2(duvdx, duvdy);
-    if (!(f2 > 1.0f)) return detail::unitFromBytes(bilinearBytes(levels_[0], uv));  // magnified (also NaN)
-    if (!(f2 < lastLevelFootprint2_)) return detail::unitFromBytes(bilinearBytes(levels_.back(), uv));
+    if (!(f2 > 1.0f)) return bilinearBytes(levels_[0], uv);  // magnified (also NaN)
+    if (!(f2 < lastLevelFootprint2_)) return bilinearBytes(levels_.back(), uv);
     // floor(lod) is half the exponent of f2 (1 < f2 < 4^(levels-1), so l0 <= levels-2): the texel
     // addresses don't wait for the logarithm, which only the blend weight needs.
     std::uint32_t bits;
@@ -243,15 +263,81 @@ TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleTrilinear(glm::vec2 uv, glm::vec2
     const int l0 = (int(bits >> 23) - 127) >> 1;
     const float t = 0.5f * detail::log2Positive(f2) - float(l0);  // in [0, 1]
     const detail::ByteRgb a = bilinearBytes(levels_[std::size_t(l0)], uv);
-    if (t == 0.0f) return detail::unitFromBytes(a);
-    return detail::unitFromBytes(detail::lerpBytes(a, bilinearBytes(levels_[std::size_t(l0) + 1], uv), t));
+    if (t == 0.0f) return a;
+    return detail::lerpBytes(a, bilinearBytes(levels_[std::size_t(l0) + 1], uv), t);
 }
 
-TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sample(Filter filter, glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy) const {
+TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleTrilinear(glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy) const {
+    return detail::unitFromBytes(trilinearBytes(uv, footprint2(duvdx, duvdy)));
+}
+
+inline Texture::AnisotropicProbes Texture::anisotropicProbes(glm::vec2 duvdx, glm::vec2 duvdy, int maxAnisotropy) const {
+    // The pixel's footprint is the parallelogram J [-1/2,1/2]^2 with J = [a b], a and b the
+    // derivatives in level-0 texels. Its axes are J's singular values, the square roots of the
+    // eigenvalues of J J^T = [p q; q r]: major^2 = (p+r)/2 + sqrt(((p-r)/2)^2 + q^2), and
+    // minor = |det J| / major (no cancellation). A uniform line of length major has the
+    // parallelogram's spread along that axis, so probes of width w = max(minor, major/N), their
+    // centres spaced (major - w)/(N - 1) apart, cover it end to end: N = ceil(major/minor)
+    // probes, at most maxAnisotropy, each at the level w picks. As major/minor falls to 1 the
+    // probes close onto the centre, so the filter turns into trilinear without a jump. A probe
+    // is at least a texel wide (minor >= 1): the bilinear reconstruction is smooth below that,
+    // and a magnified footprint (major <= 1) is one trilinear (that is, bilinear) lookup.
+    // The SIMD sampler (sample_simd-inl.h) repeats these operations in this order.
+    const float w = levels_[0].widthF, h = levels_[0].heightF;
+    const float ax = duvdx.x * w, ay = duvdx.y * h, bx = duvdy.x * w, by = duvdy.y * h;
+    const float p = ax * ax + bx * bx, q = ax * ay + bx * by, r = ay * ay + by * by;
+    const float half = 0.5f * (p - r);
+    const float root = std::sqrt(half * half + q * q);
+    const float major2 = 0.5f * (p + r) + root;
+    AnisotropicProbes out;
+    if (!(major2 > 1.0f && major2 < 1.0e30f)) return out;  // magnified, not finite or NaN
+    const float major = std::sqrt(major2), area = std::fabs(ax * by - ay * bx);
+    // major / minor as major^2 / |det J|: exactly 1 for a round footprint.
+    const bool thin = area < major;  // minor < 1 texel, counted as 1
+    const float minor = thin ? 1.0f : area / major;
+    const float ratio = thin ? major : major2 / area;
+    if (!(ratio > 1.0f)) return out;
+    int n = maxAnisotropy;
+    if (ratio < float(maxAnisotropy)) {
+        n = int(ratio);
+        n += float(n) < ratio;  // ceil
+    }
+    if (n <= 1) return out;
+    const float width = std::max(minor, major / float(n));
+    const float spacing = (major - width) / float(n - 1);
+    // The major axis: the eigenvector of [p q; q r] for major^2, in its better-conditioned form.
+    const float ex = half >= 0.0f ? half + root : q, ey = half >= 0.0f ? q : root - half;
+    const float len2 = ex * ex + ey * ey;
+    float sx = spacing, sy = 0.0f;  // len2 = 0: a round footprint, spacing 0 up to rounding
+    if (len2 > 0.0f) {
+        const float k = spacing / std::sqrt(len2);
+        sx = ex * k, sy = ey * k;
+    }
+    out.count = n;
+    out.step = {sx / w, sy / h};
+    out.footprint2 = width * width;
+    return out;
+}
+
+TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleAnisotropic(glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy,
+                                                           int maxAnisotropy) const {
+    const AnisotropicProbes pr = anisotropicProbes(duvdx, duvdy, maxAnisotropy);
+    if (pr.count == 1) return sampleTrilinear(uv, duvdx, duvdy);
+    detail::ByteRgb sum = detail::zeroBytes();
+    for (int i = 0; i < pr.count; ++i) {
+        const float s = 0.5f * float(2 * i - (pr.count - 1));  // probe i's offset in steps from the centre
+        sum = detail::addBytes(sum, trilinearBytes({uv.x + pr.step.x * s, uv.y + pr.step.y * s}, pr.footprint2));
+    }
+    return detail::unitFromBytes(detail::divideBytes(sum, float(pr.count)));
+}
+
+TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sample(Filter filter, glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy,
+                                                int maxAnisotropy) const {
     switch (filter) {
     case Filter::Nearest: return sampleNearest(uv);
     case Filter::Bilinear: return detail::unitFromBytes(bilinearBytes(levels_[0], uv));
     case Filter::Trilinear: return sampleTrilinear(uv, duvdx, duvdy);
+    case Filter::Anisotropic: return sampleAnisotropic(uv, duvdx, duvdy, maxAnisotropy);
     }
     return detail::unitFromBytes(bilinearBytes(levels_[0], uv));
 }
