@@ -45,7 +45,7 @@ bool comboEnum(const char* label, E& value, const std::array<E, N>& values) {
 constexpr std::array kShapes{Shape::Cube, Shape::Sphere, Shape::Cylinder, Shape::Plane};
 constexpr std::array kShadings{Shading::Flat, Shading::Gouraud, Shading::Phong};
 constexpr std::array kTexCoords{TexCoordMode::Affine, TexCoordMode::Subdivided, TexCoordMode::Perspective};
-constexpr std::array kFilters{Filter::Nearest, Filter::Bilinear, Filter::Trilinear};
+constexpr std::array kFilters{Filter::Nearest, Filter::Bilinear, Filter::Trilinear, Filter::Anisotropic};
 constexpr std::array kDebugViews{DebugView::None, DebugView::Depth, DebugView::Normals, DebugView::Uv,
                                  DebugView::Overdraw};
 constexpr std::array kProjections{Projection::Uv, Projection::Planar, Projection::Cylindrical, Projection::Spherical};
@@ -441,6 +441,11 @@ void Viewer::viewRender() {
             markDirty();
         }
     if (comboEnum("filter", r.filter, kFilters)) markDirty();
+    if (r.filter == Filter::Anisotropic)
+        if (ImGui::SliderInt("max anisotropy", &r.maxAnisotropy, 1, kMaxAnisotropy, "%d probes", ImGuiSliderFlags_Logarithmic)) {
+            r.maxAnisotropy = std::clamp(r.maxAnisotropy, 1, kMaxAnisotropy);  // typed values are not clamped
+            markDirty();
+        }
     if (ImGui::Checkbox("textures (T)", &r.textures)) markDirty();
     if (comboEnum("debug view", r.debug, kDebugViews)) markDirty();
     int hw = int(std::max(1u, std::thread::hardware_concurrency()));

@@ -116,6 +116,7 @@ std::string ReferenceView::compose(const Scene& scene, const View& view, Framebu
         b.render.texcoords = right_.texcoords;
         b.render.span = right_.span;
         b.render.filter = right_.filter;
+        b.render.maxAnisotropy = right_.maxAnisotropy;
         b.render.textures = right_.textures;
         rightRenderer_.render(b, view, rightFrame_);
         rightRenderer_.takeMessages();
@@ -207,7 +208,11 @@ void ReferenceView::drawControls() {
     combo("shading##split", right_.shading, {Shading::Flat, Shading::Gouraud, Shading::Phong});
     combo("texcoords##split", right_.texcoords, {TexCoordMode::Affine, TexCoordMode::Subdivided, TexCoordMode::Perspective});
     if (right_.texcoords == TexCoordMode::Subdivided) ImGui::SliderInt("span##split", &right_.span, 1, 64);
-    combo("filter##split", right_.filter, {Filter::Nearest, Filter::Bilinear, Filter::Trilinear});
+    combo("filter##split", right_.filter, {Filter::Nearest, Filter::Bilinear, Filter::Trilinear, Filter::Anisotropic});
+    if (right_.filter == Filter::Anisotropic) {
+        ImGui::SliderInt("max anisotropy##split", &right_.maxAnisotropy, 1, kMaxAnisotropy, "%d probes", ImGuiSliderFlags_Logarithmic);
+        right_.maxAnisotropy = std::clamp(right_.maxAnisotropy, 1, kMaxAnisotropy);
+    }
     ImGui::Checkbox("textures##split", &right_.textures);
 }
 

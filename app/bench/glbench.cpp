@@ -304,7 +304,9 @@ struct GlBench::Impl {
     GLFWwindow* window = nullptr;
     GLuint fbo = 0, colorBuffer = 0, depthBuffer = 0;
     int targetWidth = 0, targetHeight = 0;
-    GLuint samplers[3] = {0, 0, 0};  // indexed by Filter
+    GLuint samplers[4] = {0, 0, 0, 0};  // indexed by Filter
+    float maxAnisotropy = 1;            // the driver's GL_MAX_TEXTURE_MAX_ANISOTROPY (1: no extension)
+    float anisotropySet = 0;            // what samplers[Anisotropic] holds now
     std::map<std::pair<int, Tessellation>, GpuMesh> meshes;
     std::map<std::string, GLuint> textures;  // key: resolved path, or "\0" + name for a placeholder
     std::map<int, Program> programs;
@@ -329,6 +331,16 @@ struct GlBench::Impl {
     ~Impl();
     void warnOnce(const std::string& m) {
         if (reported.insert(m).second) messages.push_back(m);
+    }
+    // The anisotropic sampler's probe count, the scene's as far as the driver goes (llvmpipe: 16).
+    void setAnisotropy(int wanted) {
+        const float a = std::min(float(wanted), maxAnisotropy);
+        if (float(wanted) > maxAnisotropy)
+            warnOnce("gl: render.max_anisotropy " + std::to_string(wanted) + " is above this driver's " +
+                     std::to_string(int(maxAnisotropy)) + "; it filters with " + std::to_string(int(maxAnisotropy)));
+        if (a == anisotropySet) return;
+        if (maxAnisotropy > 1) glSamplerParameterf(samplers[int(Filter::Anisotropic)], GL_TEXTURE_MAX_ANISOTROPY, a);
+        anisotropySet = a;
     }
     const GpuMesh& mesh(Shape shape, Tessellation tessellation);
     GLuint texture(const std::string& name, const std::string& sceneDir);
@@ -503,7 +515,8 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     glEnable(GL_CULL_FACE);
     glFrontFace(GL_CCW);
     glActiveTexture(GL_TEXTURE0);
-    glBindSampler(0, samplers[std::clamp(int(rs.filter), 0, 2)]);
+    if (rs.filter == Filter::Anisotropic) setAnisotropy(rs.maxAnisotropy);
+    glBindSampler(0, samplers[std::clamp(int(rs.filter), 0, 3)]);
 
     const glm::mat4 clipFromWorldM = clipFromWorld(scene.camera, rs.width, rs.height);
     const Frustum frustum(clipFromWorldM);
@@ -613,16 +626,21 @@ std::unique_ptr<GlBench> GlBench::create(std::string& error) {
 
     auto impl = std::make_unique<Impl>();
     impl->window = window;
-    glGenSamplers(3, impl->samplers);
-    const GLint minFilter[3] = {GL_NEAREST, GL_LINEAR, GL_LINEAR_MIPMAP_LINEAR};  // Filter order
-    const GLint magFilter[3] = {GL_NEAREST, GL_LINEAR, GL_LINEAR};
-    for (int i = 0; i < 3; ++i) {
+    glGenSamplers(4, impl->samplers);
+    // Anisotropic: trilinear mip filtering with GL_TEXTURE_MAX_ANISOTROPY set to the scene's
+    // render.max_anisotropy (GL 4.6 core, and EXT/ARB_texture_filter_anisotropic on this 3.3 context).
+    const GLint minFilter[4] = {GL_NEAREST, GL_LINEAR, GL_LINEAR_MIPMAP_LINEAR, GL_LINEAR_MIPMAP_LINEAR};  // Filter order
+    const GLint magFilter[4] = {GL_NEAREST, GL_LINEAR, GL_LINEAR, GL_LINEAR};
+    if (glfwExtensionSupported("GL_EXT_texture_filter_anisotropic") || glfwExtensionSupported("GL_ARB_texture_filter_anisotropic"))
+        glGetFloatv(GL_MAX_TEXTURE_MAX_ANISOTROPY, &impl->maxAnisotropy);
+    for (int i = 0; i < 4; ++i) {
         glSamplerParameteri(impl->samplers[i], GL_TEXTURE_MIN_FILTER, minFilter[i]);
         glSamplerParameteri(impl->samplers[i], GL_TEXTURE_MAG_FILTER, magFilter[i]);
         glSamplerParameteri(impl->samplers[i], GL_TEXTURE_WRAP_S, GL_REPEAT);
         glSamplerParameteri(impl->samplers[i], GL_TEXTURE_WRAP_T, GL_REPEAT);
     }
-    static_assert(int(Filter::Nearest) == 0 && int(Filter::Bilinear) == 1 && int(Filter::Trilinear) == 2);
+    static_assert(int(Filter::Nearest) == 0 && int(Filter::Bilinear) == 1 && int(Filter::Trilinear) == 2 &&
+                  int(Filter::Anisotropic) == 3);
     return std::unique_ptr<GlBench>(new GlBench(std::move(impl)));
 }
 

@@ -85,11 +85,32 @@ n=$(differing control_flat "$out/gl_phong.png" "$out/cpu_flat.png")
 echo "     control: Phong GL vs flat engine: $n pixels differ"
 check "control: other shading is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
 
+# Anisotropic filtering (issue 17 section 2): GL samples with GL_TEXTURE_MAX_ANISOTROPY at the
+# scene's max_anisotropy, so the grazing plane changes in GL as in the engine, and the engine's
+# probes come nearer llvmpipe's anisotropic frame than its trilinear one (RMSE: the two
+# anisotropic filters differ in detail, so pixel counts over the fuzz say little here).
+grazing=$src/assets/scenes/grazing.json
+render_both grazing_tri "$grazing" --set render.filter=trilinear
+agree grazing_tri
+render_both grazing_aniso "$grazing" --set render.filter=anisotropic
+n=$(differing control_aniso "$out/gl_grazing_tri.png" "$out/gl_grazing_aniso.png")
+echo "     GL trilinear vs GL anisotropic on the grazing plane: $n pixels differ"
+check "bench --gl: anisotropic changes GL's grazing plane" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
+rmse() { compare -metric RMSE "$1" "$2" null: 2>&1 | sed -n 's/.*(\([0-9.e-]*\)).*/\1/p'; }
+near=$(rmse "$out/cpu_grazing_aniso.png" "$out/gl_grazing_aniso.png")
+far=$(rmse "$out/cpu_grazing_aniso.png" "$out/gl_grazing_tri.png")
+echo "     engine anisotropic: RMSE $near against GL anisotropic, $far against GL trilinear"
+check "bench --gl: the engine's anisotropic is nearer GL's anisotropic than its trilinear" \
+  awk -v a="$near" -v b="$far" 'BEGIN { exit !(a != "" && b != "" && a + 0 < 0.85 * b) }'
+"$bin" bench "$grazing" --gl --frames 1 --width 64 --height 36 --set render.filter=anisotropic \
+  --set render.max_anisotropy=64 >/dev/null 2>"$out/aniso64.err"
+check "bench --gl: a max_anisotropy above the driver's is said" grep -q "render.max_anisotropy 64 is above this driver's" "$out/aniso64.err"
+
 # tools/plain_gl, the check on the peer's speed (docs/llvmpipe.md), must draw the frame bench --gl
 # draws, or its timings check nothing: the same tolerance, on the textured study scene and on Phong.
 # PLAIN_GL is set by CTest; PLAIN_GL_WRAP keeps the GL driver loaded under the sanitizers.
 if [ -n "${PLAIN_GL:-}" ]; then
-  for case in "textured $study" "phong $shapes --set render.shading=phong"; do
+  for case in "textured $study" "phong $shapes --set render.shading=phong" "grazing_aniso $grazing --set render.filter=anisotropic"; do
     set -- $case
     name=$1 scene=$2; shift 2
     ${PLAIN_GL_WRAP:-} "$PLAIN_GL" "$scene" --frames 1 -o "$out/plain_$name.png" \

@@ -194,7 +194,7 @@ GpuMesh upload(const Mesh& m) {
     return g;
 }
 
-GLuint uploadTexture(const std::string& name, const std::string& sceneDir, Filter filter) {
+GLuint uploadTexture(const std::string& name, const std::string& sceneDir, Filter filter, int maxAnisotropy) {
     Image image = placeholderImage();
     if (std::string path = TextureLibrary::resolve(name, sceneDir); !path.empty())
         if (Result<Image> loaded = loadImage(path)) image = std::move(*loaded);
@@ -203,12 +203,18 @@ GLuint uploadTexture(const std::string& name, const std::string& sceneDir, Filte
     glBindTexture(GL_TEXTURE_2D, t);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, image.width, image.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba.data());
-    const bool mip = filter == Filter::Trilinear;
+    const bool mip = filter == Filter::Trilinear || filter == Filter::Anisotropic;
     if (mip) glGenerateMipmap(GL_TEXTURE_2D);
     const GLint mag = filter == Filter::Nearest ? GL_NEAREST : GL_LINEAR;
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, mip ? GL_LINEAR_MIPMAP_LINEAR : mag);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, mag);
     if (!mip) glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+    // Anisotropic: trilinear with GL_TEXTURE_MAX_ANISOTROPY, clamped by the driver (llvmpipe: 16).
+    if (filter == Filter::Anisotropic) {
+        GLfloat most = 1;
+        glGetFloatv(GL_MAX_TEXTURE_MAX_ANISOTROPY, &most);
+        glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_ANISOTROPY, std::min(float(maxAnisotropy), float(most)));
+    }
     return t;
 }
 
@@ -288,7 +294,7 @@ int main(int argc, char** argv) {
         if (rs.textures && o.texture.type == TextureType::Image) {
             d.tex = 1 + int(o.texture.projection);
             if (!textures.count(o.texture.image))
-                textures[o.texture.image] = uploadTexture(o.texture.image, scene.sourceDir, rs.filter);
+                textures[o.texture.image] = uploadTexture(o.texture.image, scene.sourceDir, rs.filter, rs.maxAnisotropy);
             d.texture = textures[o.texture.image];
         }
         if (!programs.count(d.tex)) programs[d.tex] = makeProgram(phong, d.tex);
