@@ -158,29 +158,28 @@ bool sameCamera(const Camera& a, const Camera& b) {
            a.near == b.near && a.far == b.far;
 }
 
-// Dynamic resolution: the engine's time goes with the pixel count, scale^2, so the scale that
-// fits the budget is the last one times sqrt(budget / time). Three quarters of the frame go to the
-// engine, the rest to upload, UI and swap. Steps of 1/20 keep the buffers from resizing every frame.
-float frameScale(Viewer& v) {
+// While the camera moves, fewer pixels and coarser "auto" levels hold the target frame rate
+// (app/motion_quality.h); the frame after it stops is drawn as the scene says.
+MotionChoice frameQuality(Viewer& v) {
     const bool moving = !sameCamera(v.camera.camera(), v.lastCamera);
     v.lastCamera = v.camera.camera();
-    if (!v.dynamicResolution || !moving) return v.renderScale;
-    const double budgetMs = 750.0 / std::max(1.0f, v.targetFps);
-    if (v.last.engineMs > 0) {
-        const float ideal = v.scaleUsed * float(std::sqrt(budgetMs / v.last.engineMs));
-        v.dynamicScale = std::clamp(v.dynamicScale + 0.5f * (ideal - v.dynamicScale), 0.25f, 1.0f);
-    }
-    const float stepped = std::max(0.25f, std::floor(v.dynamicScale * 20) / 20);
-    return std::min(v.renderScale, stepped);
+    return v.motion.next(v.dynamicResolution, moving, v.renderScale, v.targetFps,
+                         {v.last.engineMs, v.stats.geometryMs, v.scaleUsed});
 }
 
 double renderFrame(Viewer& v, int fbWidth, int fbHeight) {
-    v.scaleUsed = frameScale(v);
+    const MotionChoice quality = frameQuality(v);
+    v.scaleUsed = quality.scale;
+    v.lodFactorUsed = quality.lodFactor;
     const View view{v.camera.camera(), std::max(1, int(std::lround(fbWidth * v.scaleUsed))),
                     std::max(1, int(std::lround(fbHeight * v.scaleUsed)))};
+    // The coarser levels for this frame only: the scene (what Save writes) keeps its tolerance.
+    const float tolerance = v.scene.render.lodTolerancePx;
+    v.scene.render.lodTolerancePx = tolerance * quality.lodFactor;
     auto t0 = std::chrono::steady_clock::now();
     v.stats = v.renderer.render(v.scene, view, v.fb);
     double ms = msSince(t0);
+    v.scene.render.lodTolerancePx = tolerance;
     if (v.selected >= 0 && v.selected < int(v.scene.objects.size()))
         v.selectedSegmentsUsed = v.renderer.tessellationUsed(std::size_t(v.selected));
     if (const std::string line = v.compare.compose(v.scene, view, v.fb); !line.empty()) v.info(line);

@@ -150,7 +150,7 @@ void writeStatsHeader(std::FILE* f) {
     std::fprintf(f,
                  "frame,time_s,frame_ms,engine_ms,geometry_ms,raster_ms,shade_ms,upload_ms,ui_ms,present_ms,"
                  "render_width,render_height,triangles_in,triangles_drawn,pixels_shaded,threads,textures,"
-                 "cam_x,cam_y,cam_z,target_x,target_y,target_z\n");
+                 "cam_x,cam_y,cam_z,target_x,target_y,target_z,lod_tolerance_px\n");
 }
 
 bool openStatsFile(Viewer& v) {
@@ -201,11 +201,11 @@ void writeStatsRow(Viewer& v) {
     const FrameStats& s = v.stats;
     const Camera& c = v.camera.camera();
     std::fprintf(v.statsFile,
-                 "%ld,%.4f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%d,%zu,%zu,%zu,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+                 "%ld,%.4f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%d,%zu,%zu,%zu,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
                  v.frameIndex, t.timeS, t.frameMs, t.engineMs, s.geometryMs, s.rasterMs, s.shadeMs, t.uploadMs,
                  t.uiMs, t.presentMs, v.fb.width, v.fb.height, s.trianglesIn, s.trianglesDrawn, s.pixelsShaded,
                  s.threads, v.scene.render.textures ? 1 : 0, c.position.x, c.position.y, c.position.z, c.target.x,
-                 c.target.y, c.target.z);
+                 c.target.y, c.target.z, s.lodTolerancePx);
     std::fflush(v.statsFile);
 }
 

@@ -466,7 +466,9 @@ void Viewer::viewViewerSettings() {
     ImGui::SliderFloat("render scale", &renderScale, 0.25f, 1.0f, scaleText);
     renderScale = std::clamp(renderScale, 0.25f, 1.0f);
     ImGui::Checkbox("dynamic resolution", &dynamicResolution);
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("while the camera moves, lower the scale to hold the target fps");
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("while the camera moves, lower the scale (and, for a frame bound by geometry, coarsen the\n"
+                          "\"auto\" levels up to 4x the LOD tolerance) to hold the target fps");
     if (dynamicResolution) {
         ImGui::SliderFloat("target fps", &targetFps, 15.0f, 144.0f, "%.0f");
         targetFps = std::clamp(targetFps, 15.0f, 144.0f);
@@ -548,11 +550,13 @@ void Viewer::drawStatusBar() {
             const ExportProgress& p = exportRun->progress;
             exporting = "EXPORT " + std::to_string(p.total > 0 ? 100 * p.done / p.total : 0) + "% | ";
         }
-        ImGui::Text("%s%s | %s %.2f u/s | %s%s%s%.0f fps | scale %.2f%s | H: help",
+        char lod[32] = "";
+        if (lodFactorUsed > 1) std::snprintf(lod, sizeof lod, " | lod x%.0f (moving)", lodFactorUsed);
+        ImGui::Text("%s%s | %s %.2f u/s | %s%s%s%.0f fps | scale %.2f%s%s | H: help",
                     scenePath.empty() ? "untitled" : scenePath.c_str(), dirty ? " *" : "",
                     cameraMode == CameraMode::Fly ? "fly" : "orbit", camera.speed(), recording ? "REC | " : "",
                     playing ? "PLAY | " : "", exporting.c_str(), frame > 0 ? 1000 / frame : 0.0, scaleUsed,
-                    scaleUsed < renderScale ? " (moving)" : "");
+                    scaleUsed < renderScale ? " (moving)" : "", lod);
         if (!log.empty() && glfwGetTime() - log.back().timeS < kStatusShowS) {
             ImGui::SameLine();
             ImGui::TextColored(log.back().error ? ImVec4(1, 0.45f, 0.4f, 1) : ImVec4(0.6f, 0.9f, 0.6f, 1), "| %s",

@@ -6,6 +6,7 @@
 // ImGui panels.
 #include "document.h"
 #include "export.h"
+#include "motion_quality.h"
 #include "viewer.h"
 #include "viewer_camera.h"
 #include "viewer_gl.h"
@@ -99,12 +100,14 @@ struct Viewer {
     CameraController camera;
     CameraMode cameraMode = CameraMode::Fly;
     float renderScale = 1;
-    // Dynamic resolution: while the camera moves, lower the scale to hold targetFps; the frame
-    // after it stops renders at renderScale again.
+    // Dynamic resolution: while the camera moves, lower the scale and, where the frame is bound
+    // by geometry, coarsen the "auto" levels to hold targetFps; the frame after it stops renders
+    // at renderScale and the scene's tolerance again.
     bool dynamicResolution = true;
     float targetFps = 60;
-    float dynamicScale = 1;       // the scale the controller would use for a moving camera
+    MotionQuality motion;
     float scaleUsed = 1;          // the scale of the last frame (shown in the status bar)
+    float lodFactorUsed = 1;      // the factor on render.lod_tolerance_px of the last frame
     Camera lastCamera;            // the camera of the last frame, to tell whether it moves
     bool vsync = true;
     bool vsyncApplied = true;

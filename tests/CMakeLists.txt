@@ -61,8 +61,8 @@ if(TEXVIEW_BUILD_APP)
   set_tests_properties(cli.glbench_cli PROPERTIES ENVIRONMENT "${plain_gl_env}")
 endif()
 
-# The viewer's GL-free document unit (app/document.*) is tested here, without the app.
-target_sources(texview_tests PRIVATE ${PROJECT_SOURCE_DIR}/app/document.cpp)
+# The viewer's GL-free units (app/document.*, app/motion_quality.*) are tested here, without the app.
+target_sources(texview_tests PRIVATE ${PROJECT_SOURCE_DIR}/app/document.cpp ${PROJECT_SOURCE_DIR}/app/motion_quality.cpp)
 target_include_directories(texview_tests PRIVATE ${PROJECT_SOURCE_DIR}/app)
 
 # Sanitizer build: the LeakSanitizer suppressions for the GL driver still let our own leaks fail.

@@ -97,6 +97,9 @@ check "F12 saves a screenshot and says where" wait_for 60 said 'screenshot saved
 start=$(snap)
 hold w 0.6
 moved=$(snap)
+# Moving may coarsen the "auto" levels (app/motion_quality.h); once still, the scene's tolerance.
+check "stats name the LOD tolerance drawn with" grep -q ',target_z,lod_tolerance_px$' stats.csv
+check "after the move the frame is drawn at the scene's tolerance (0.5)" test "$(echo "$moved" | cut -d, -f24)" = "0.5"
 press t
 press F12
 check "second F12 screenshot" wait_for 60 said 'screenshot saved to' 2
