@@ -2,6 +2,7 @@
 #include "stats.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <numeric>
 #include <optional>
@@ -44,7 +45,10 @@ int runBench(const std::string& scenePath, int frames, int threads, const std::s
              const std::vector<std::string>& sets) {
     std::vector<std::string> all = sets;
     if (threads >= 0) all.push_back("render.threads=" + std::to_string(threads));
+    // The scene's loading is timed too: a mesh's file is read and its levels made here.
+    const auto loadStart = std::chrono::steady_clock::now();
     Result<Scene> scene = loadScene(scenePath, all);
+    const double loadMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - loadStart).count();
     if (!scene) return benchFail(scene.error());
     std::optional<CameraPath> path;
     if (!pathFile.empty()) {
@@ -62,10 +66,10 @@ int runBench(const std::string& scenePath, int frames, int threads, const std::s
     std::printf("{\"scene\": \"%s\", \"frames\": %d, \"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f, "
                 "\"mean_ms\": %.3f, \"geometry_ms\": %.3f, \"raster_ms\": %.3f, \"shade_ms\": %.3f, "
                 "\"triangles_in\": %zu, \"triangles_drawn\": %zu, \"pixels_shaded\": %zu, \"threads\": %d, "
-                "\"width\": %d, \"height\": %d}\n",
+                "\"width\": %d, \"height\": %d, \"load_ms\": %.1f}\n",
                 scenePath.c_str(), frames, median(r.total), *mn, *mx, mean, median(r.geometry), median(r.raster),
                 median(r.shade), r.last.trianglesIn, r.last.trianglesDrawn, r.last.pixelsShaded, r.last.threads,
-                scene->render.width, scene->render.height);
+                scene->render.width, scene->render.height, loadMs);
     return 0;
 }
 

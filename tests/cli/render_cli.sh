@@ -47,7 +47,7 @@ expect_error "a huge render.threads is refused by SPEC's range, not an abort" 'r
 # bench prints one JSON line with the SPEC §6 fields
 line=$("$bin" bench "$src/assets/scenes/grid50.json" --frames 2 --threads 1 --width 320 --height 180)
 check "bench exits 0" test $? -eq 0
-for key in median_ms min_ms max_ms triangles_in triangles_drawn pixels_shaded threads width height; do
+for key in median_ms min_ms max_ms triangles_in triangles_drawn pixels_shaded threads width height load_ms; do
   check "bench reports $key" grep -q "\"$key\": " <<<"$line"
 done
 check "bench reports the thread count asked for" grep -q '"threads": 1,' <<<"$line"
