@@ -446,6 +446,17 @@ void Viewer::viewRender() {
             r.maxAnisotropy = std::clamp(r.maxAnisotropy, 1, kMaxAnisotropy);  // typed values are not clamped
             markDirty();
         }
+    // Multisampled edges: 1, 4 or 8 samples a pixel (docs/scene-format.md#multisampling).
+    {
+        const int counts[] = {1, 4, 8};
+        int choice = r.msaa >= 8 ? 2 : r.msaa >= 4 ? 1 : 0;
+        if (ImGui::Combo("MSAA", &choice, "1 sample\0" "4 samples\0" "8 samples\0")) {
+            r.msaa = counts[std::clamp(choice, 0, 2)];
+            markDirty();
+        }
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("samples a pixel for coverage and depth; the debug views and picking read sample 0");
+    }
     if (ImGui::Checkbox("textures (T)", &r.textures)) markDirty();
     if (comboEnum("debug view", r.debug, kDebugViews)) markDirty();
     int hw = int(std::max(1u, std::thread::hardware_concurrency()));

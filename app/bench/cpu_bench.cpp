@@ -66,10 +66,10 @@ int runBench(const std::string& scenePath, int frames, int threads, const std::s
     std::printf("{\"scene\": \"%s\", \"frames\": %d, \"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f, "
                 "\"mean_ms\": %.3f, \"geometry_ms\": %.3f, \"raster_ms\": %.3f, \"shade_ms\": %.3f, "
                 "\"triangles_in\": %zu, \"triangles_drawn\": %zu, \"pixels_shaded\": %zu, \"threads\": %d, "
-                "\"width\": %d, \"height\": %d, \"load_ms\": %.1f}\n",
+                "\"width\": %d, \"height\": %d, \"msaa\": %d, \"load_ms\": %.1f}\n",
                 scenePath.c_str(), frames, median(r.total), *mn, *mx, mean, median(r.geometry), median(r.raster),
                 median(r.shade), r.last.trianglesIn, r.last.trianglesDrawn, r.last.pixelsShaded, r.last.threads,
-                scene->render.width, scene->render.height, loadMs);
+                scene->render.width, scene->render.height, scene->render.msaa, loadMs);
     return 0;
 }
 

@@ -303,7 +303,10 @@ void onGlfwError(int, const char* description) { g_glfwError = description ? des
 struct GlBench::Impl {
     GLFWwindow* window = nullptr;
     GLuint fbo = 0, colorBuffer = 0, depthBuffer = 0;
-    int targetWidth = 0, targetHeight = 0;
+    // render.msaa > 1: fbo's buffers are multisampled and resolved (glBlitFramebuffer) into this
+    // single-sample colour buffer, which glReadPixels reads: what the engine's resolve does.
+    GLuint resolveFbo = 0, resolveBuffer = 0;
+    int targetWidth = 0, targetHeight = 0, targetSamples = 1;
     GLuint samplers[4] = {0, 0, 0, 0};  // indexed by Filter
     float maxAnisotropy = 1;            // the driver's GL_MAX_TEXTURE_MAX_ANISOTROPY (1: no extension)
     float anisotropySet = 0;            // what samplers[Anisotropic] holds now
@@ -345,7 +348,7 @@ struct GlBench::Impl {
     const GpuMesh& mesh(Shape shape, Tessellation tessellation);
     GLuint texture(const std::string& name, const std::string& sceneDir);
     Result<const Program*> program(Shading shading, TexCode tex);
-    std::string resizeTarget(int width, int height);
+    std::string resizeTarget(int width, int height, int samples);
     TexCode textureCode(const Scene& scene, const Object& o);
     std::string prepare(const Scene& scene);
     Result<std::size_t> drawFrame(const Scene& scene);
@@ -365,6 +368,8 @@ GlBench::Impl::~Impl() {
     glDeleteFramebuffers(1, &fbo);
     glDeleteRenderbuffers(1, &colorBuffer);
     glDeleteRenderbuffers(1, &depthBuffer);
+    glDeleteFramebuffers(1, &resolveFbo);
+    glDeleteRenderbuffers(1, &resolveBuffer);
     glfwDestroyWindow(window);
     glfwTerminate();
 }
@@ -441,28 +446,52 @@ Result<const Program*> GlBench::Impl::program(Shading shading, TexCode tex) {
     return &programs.emplace(key, *p).first->second;
 }
 
-std::string GlBench::Impl::resizeTarget(int width, int height) {
-    if (width == targetWidth && height == targetHeight) return "";
+std::string GlBench::Impl::resizeTarget(int width, int height, int samples) {
+    if (width == targetWidth && height == targetHeight && samples == targetSamples) return "";
+    if (samples > 1) {
+        GLint most = 0;
+        glGetIntegerv(GL_MAX_SAMPLES, &most);
+        if (samples > most)
+            return "render.msaa: " + std::to_string(samples) + " samples a pixel is more than this GL offers (" +
+                   std::to_string(most) + ")";
+    }
     if (!fbo) {
         glGenFramebuffers(1, &fbo);
         glGenRenderbuffers(1, &colorBuffer);
         glGenRenderbuffers(1, &depthBuffer);
     }
-    glBindRenderbuffer(GL_RENDERBUFFER, colorBuffer);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
-    glBindRenderbuffer(GL_RENDERBUFFER, depthBuffer);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
+    const auto storage = [&](GLuint buffer, GLenum format, int n) {
+        glBindRenderbuffer(GL_RENDERBUFFER, buffer);
+        if (n > 1) glRenderbufferStorageMultisample(GL_RENDERBUFFER, n, format, width, height);
+        else glRenderbufferStorage(GL_RENDERBUFFER, format, width, height);
+    };
+    const auto complete = [&](const char* what) -> std::string {
+        const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+        if (status == GL_FRAMEBUFFER_COMPLETE) return "";
+        char hex[16];
+        std::snprintf(hex, sizeof hex, "0x%04x", unsigned(status));
+        return std::string("GL ") + what + " " + std::to_string(width) + "x" + std::to_string(height) + " is incomplete (" +
+               hex + ")";
+    };
+    storage(colorBuffer, GL_RGBA8, samples);
+    storage(depthBuffer, GL_DEPTH_COMPONENT24, samples);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colorBuffer);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depthBuffer);
-    const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-    if (status != GL_FRAMEBUFFER_COMPLETE) {
-        char hex[16];
-        std::snprintf(hex, sizeof hex, "0x%04x", unsigned(status));
-        return "GL framebuffer " + std::to_string(width) + "x" + std::to_string(height) + " is incomplete (" + hex + ")";
+    if (std::string err = complete(samples > 1 ? "multisampled framebuffer" : "framebuffer"); !err.empty()) return err;
+    if (samples > 1) {
+        if (!resolveFbo) {
+            glGenFramebuffers(1, &resolveFbo);
+            glGenRenderbuffers(1, &resolveBuffer);
+        }
+        storage(resolveBuffer, GL_RGBA8, 1);
+        glBindFramebuffer(GL_FRAMEBUFFER, resolveFbo);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolveBuffer);
+        if (std::string err = complete("resolve framebuffer"); !err.empty()) return err;
     }
     targetWidth = width;
     targetHeight = height;
+    targetSamples = samples;
     return "";
 }
 
@@ -513,7 +542,13 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     glDepthFunc(GL_LESS);
     glCullFace(GL_BACK);
     glEnable(GL_CULL_FACE);
-    glFrontFace(GL_CCW);
+    // Multisampled, the frame is drawn upside down (GL's row 0 is then the image's top row): GL
+    // places the standard sample pattern in its y-up window space, the engine in the image's
+    // y-down one, as D3D and Vulkan do, and drawn the right way up llvmpipe's samples are the
+    // engine's mirrored (shapes.json, 320x180, 4 samples: 332 pixels over the CLI test's fuzz
+    // against 0 flipped). The flip mirrors the winding, so the front face turns with it.
+    const bool yDown = targetSamples > 1;
+    glFrontFace(yDown ? GL_CW : GL_CCW);
     glActiveTexture(GL_TEXTURE0);
     if (rs.filter == Filter::Anisotropic) setAnisotropy(rs.maxAnisotropy);
     glBindSampler(0, samplers[std::clamp(int(rs.filter), 0, 3)]);
@@ -525,7 +560,10 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     std::size_t trianglesIn = 0;
     const Program* current = nullptr;
     GLuint boundTexture = 0;
-    bool culling = true, clockwise = false;
+    bool culling = true, clockwise = yDown;
+    const glm::mat4 flip = yDown ? glm::mat4(glm::vec4(1, 0, 0, 0), glm::vec4(0, -1, 0, 0), glm::vec4(0, 0, 1, 0),
+                                             glm::vec4(0, 0, 0, 1))
+                                 : glm::mat4(1.0f);
     tessellateFrame(scene, viewOf(scene), tessellation);
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
@@ -553,7 +591,7 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
             }
         }
         const float normalSign = place.backSide ? -1.0f : 1.0f;
-        const glm::mat4 clipFromObject = clipFromWorldM * place.worldFromObject;
+        const glm::mat4 clipFromObject = flip * clipFromWorldM * place.worldFromObject;
         glUniformMatrix4fv(p.clipFromObject, 1, GL_FALSE, glm::value_ptr(clipFromObject));
         glUniformMatrix4fv(p.worldFromObject, 1, GL_FALSE, glm::value_ptr(place.worldFromObject));
         glUniformMatrix3fv(p.normalFromObject, 1, GL_FALSE, glm::value_ptr(place.normalFromObject));
@@ -568,11 +606,18 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         }
         // Closed shapes lose their back faces; a mirroring transform turns CCW-outside into CW.
         if (m.closed != culling) (culling = m.closed) ? glEnable(GL_CULL_FACE) : glDisable(GL_CULL_FACE);
-        if (m.closed && (place.det < 0) != clockwise) glFrontFace((clockwise = place.det < 0) ? GL_CW : GL_CCW);
+        const bool cw = (place.det < 0) != yDown;
+        if (m.closed && cw != clockwise) glFrontFace((clockwise = cw) ? GL_CW : GL_CCW);
         glBindVertexArray(m.vao);
         glDrawElements(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr);
     }
     glBindVertexArray(0);
+    if (targetSamples > 1) {  // the samples averaged into the single-sample buffer, which is read
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolveFbo);
+        glBlitFramebuffer(0, 0, targetWidth, targetHeight, 0, 0, targetWidth, targetHeight, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, resolveFbo);
+    }
     pixels.resize(std::size_t(targetWidth) * targetHeight * 4);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glReadPixels(0, 0, targetWidth, targetHeight, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());  // waits for the frame
@@ -582,13 +627,14 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
 }
 
 // The last frame read back, row 0 on top: GL's first row is the bottom one, the engine's and a
-// PNG's the top one.
+// PNG's the top one (except multisampled, drawn upside down: see drawFrame).
 Image GlBench::Impl::lastFrame() const {
     Image image(targetWidth, targetHeight);
     const std::size_t stride = std::size_t(targetWidth) * 4;
-    for (int y = 0; y < targetHeight; ++y)
-        std::memcpy(image.rgba.data() + std::size_t(y) * stride, pixels.data() + std::size_t(targetHeight - 1 - y) * stride,
-                    stride);
+    for (int y = 0; y < targetHeight; ++y) {
+        const int row = targetSamples > 1 ? y : targetHeight - 1 - y;
+        std::memcpy(image.rgba.data() + std::size_t(y) * stride, pixels.data() + std::size_t(row) * stride, stride);
+    }
     return image;
 }
 
@@ -663,7 +709,7 @@ Result<GlFrameTimes> GlBench::bench(const Scene& sceneIn, int frames, const Came
         impl_->warnOnce(std::string("gl: render.texcoords ") + toString(rs.texcoords) +
                         " is not drawn (GL interpolates perspective-correctly)");
     const Camera base = scene.camera;
-    if (std::string err = impl_->resizeTarget(rs.width, rs.height); !err.empty())
+    if (std::string err = impl_->resizeTarget(rs.width, rs.height, rs.msaa); !err.empty())
         return Result<GlFrameTimes>::failure(err);
     if (std::string err = impl_->prepare(scene); !err.empty()) return Result<GlFrameTimes>::failure(err);
     GlFrameTimes out;
@@ -736,9 +782,9 @@ int runGlBench(const std::string& scenePath, int frames, int threads, const std:
     const double mean = std::accumulate(t.begin(), t.end(), 0.0) / double(t.size());
     std::printf("{\"scene\": \"%s\", \"frames\": %d, \"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f, "
                 "\"mean_ms\": %.3f, \"triangles_in\": %zu, \"threads\": %s, \"width\": %d, \"height\": %d, "
-                "\"renderer\": \"%s\"}\n",
+                "\"msaa\": %d, \"renderer\": \"%s\"}\n",
                 jsonEscape(scenePath).c_str(), frames, median(t), *mn, *mx, mean, r->trianglesIn,
-                llvmpipeThreadsJson().c_str(), scene->render.width, scene->render.height,
+                llvmpipeThreadsJson().c_str(), scene->render.width, scene->render.height, scene->render.msaa,
                 jsonEscape(gl->renderer()).c_str());
     return 0;
 }

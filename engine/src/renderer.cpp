@@ -123,6 +123,8 @@ struct Renderer::Impl {
         PixelVector<float> depth;
         PixelVector<std::uint32_t> triangleId;
         std::vector<std::uint16_t> edges;  // resolveTileSamples' list
+        std::vector<std::uint64_t> jobs;   // shadeEdgePixels' EdgeScratch
+        std::vector<std::uint32_t> sums;
     };
     std::vector<SampleSlot> sampleSlots;
     int slotSamples = 0;
@@ -556,6 +558,8 @@ void Renderer::Impl::prepareSampleSlots(int samples, int threads) {
         slot.depth.assign(n, std::numeric_limits<float>::infinity());
         slot.triangleId.assign(n, kNoTriangle);
         slot.edges.resize(std::size_t(kTileSize) * kTileSize);
+        slot.jobs.resize(std::size_t(kTileSize) * kTileSize * std::size_t(samples - 1));
+        slot.sums.resize(std::size_t(kTileSize) * kTileSize * 3);
     }
     slotSamples = samples;
 }
@@ -614,7 +618,8 @@ std::size_t Renderer::Impl::shadeEdges(const FrameConstants& fc, Framebuffer& fb
     const ShadeTarget target{raster.x0, raster.y0, raster.x1, raster.y1, fc.width, triangleId.data(), fb.color.data(),
                              fb.objectId.data(), nullptr, packColor(backgroundOf(*fc.settings))};
     const std::size_t shaded = shadeEdgePixels(inputs.data(), plan.idShift, kernels.data(), target, raster.tile,
-                                               fc.samples, slot.edges.data(), edges);
+                                               fc.samples, slot.edges.data(), edges,
+                                               {slot.jobs.data(), slot.sums.data()});
     clearEdgeSamples(raster, slot.edges.data(), edges);
     return shaded;
 }

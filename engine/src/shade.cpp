@@ -401,49 +401,73 @@ void clearEmptyTile(const ShadeTarget& target, float* depth) {
 
 std::size_t shadeEdgePixels(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels,
                             const ShadeTarget& target, const SampleTile& tile, int samples, const std::uint16_t* edges,
-                            int count) {
-    const SamplePattern& sp = samplePattern(samples);
+                            int count, const EdgeScratch& scratch) {
+    constexpr int kPad = 16;  // the widest vector: lists are readable up to a multiple of it
+    constexpr int kMaxPixels = kTileSize * kTileSize;
     const std::uint32_t localMask = (1u << batchShift) - 1;
-    std::size_t shaded = 0;
-    for (int k = 0; k < count; ++k) {
-        const int local = edges[k];
-        const int x = target.x0 + local % kTileSize, y = target.y0 + local / kTileSize;
+    const auto addColor = [](std::uint32_t* sum, std::uint32_t c, std::uint32_t n) {
+        for (int ch = 0; ch < 3; ++ch) sum[ch] += n * ((c >> (8 * ch)) & 0xff);
+    };
+    // Each edge pixel's samples by id: sample 0's triangle (or the background) was shaded at the
+    // centre by shadeTile, and the pixel holds its colour; every other triangle is a job, the
+    // key (id, edge pixel, samples it holds) sorted so that a triangle's pixels are shaded together.
+    int jobs = 0;
+    for (int e = 0; e < count; ++e) {
+        const int local = edges[e];
+        const std::size_t at = std::size_t(target.y0 + local / kTileSize) * target.stride + std::size_t(target.x0 + local % kTileSize);
         const std::uint32_t* ids = tile.triangleId + std::size_t(local) * samples;
-        unsigned done = 0;  // samples already counted
-        std::uint32_t sum[3] = {0, 0, 0};
+        std::uint32_t* sum = scratch.sums + 3 * e;
+        sum[0] = sum[1] = sum[2] = 0;
+        unsigned done = 0;
         for (int s = 0; s < samples; ++s) {
             if ((done >> s) & 1) continue;
             const std::uint32_t id = ids[s];
             unsigned mask = 0;
-            int ox = 0, oy = 0;
-            for (int r = s; r < samples; ++r)
-                if (ids[r] == id) mask |= 1u << r, ox += sp.x[r], oy += sp.y[r];
+            for (int r = s; r < samples; ++r) mask |= unsigned(ids[r] == id) << r;
             done |= mask;
-            const int n = __builtin_popcount(mask);
-            std::uint32_t c = target.background;
-            if (id != kNoTriangle) {
-                // The triangle's record moved by minus the centroid, so that the kernel's pixel
-                // centre x + 0.5 - x0 lands on it; its side records come along at index 0.
-                const ShadeInputs& in = inputs[id >> batchShift];
-                const std::uint32_t index = id & localMask;
-                Triangle moved = in.triangles[index];
-                moved.x0 -= float(ox) / float(16 * n);
-                moved.y0 -= float(oy) / float(16 * n);
-                ShadeInputs here = in;
-                here.triangles = &moved;
-                if (in.texcoords) here.texcoords = in.texcoords + index;
-                if (in.flats) here.flats = in.flats + index;
-                kernels[moved.state].run(here, moved, y, x, x + 1, &c, nullptr);
-                ++shaded;
-            }
-            for (int ch = 0; ch < 3; ++ch) sum[ch] += std::uint32_t(n) * ((c >> (8 * ch)) & 0xff);
+            const std::uint32_t n = std::uint32_t(__builtin_popcount(mask));
+            if (s == 0) addColor(sum, target.color[at], n);
+            else if (id == kNoTriangle) addColor(sum, target.background, n);
+            else scratch.jobs[jobs++] = std::uint64_t(id) << 32 | std::uint64_t(e) << 4 | n;
         }
-        const std::uint32_t half = std::uint32_t(samples) / 2;
-        target.color[std::size_t(y) * target.stride + std::size_t(x)] =
-            ((sum[0] + half) / samples) | (((sum[1] + half) / samples) << 8) | (((sum[2] + half) / samples) << 16) |
-            0xff000000u;
     }
-    return shaded;
+    std::sort(scratch.jobs, scratch.jobs + jobs);
+    alignas(64) std::int32_t xs[kMaxPixels + kPad], ys[kMaxPixels + kPad];
+    alignas(64) std::uint32_t out[kMaxPixels];
+    for (int first = 0; first < jobs;) {
+        const std::uint32_t id = std::uint32_t(scratch.jobs[first] >> 32);
+        int last = first;
+        while (last < jobs && std::uint32_t(scratch.jobs[last] >> 32) == id) ++last;
+        const int n = last - first;
+        for (int k = 0; k < n; ++k) {
+            const int local = edges[(scratch.jobs[first + k] >> 4) & 0xfff];
+            xs[k] = target.x0 + local % kTileSize;
+            ys[k] = target.y0 + local / kTileSize;
+        }
+        const ShadeInputs& in = inputs[id >> batchShift];
+        const Triangle& t = in.triangles[id & localMask];
+        const ShadeKernel& kernel = kernels[t.state];
+        if (kernel.pixels) {
+            for (int k = n; k < n + kPad; ++k) xs[k] = xs[n - 1], ys[k] = ys[n - 1];
+            kernel.pixels(in, t, xs, ys, n, out, nullptr);
+        } else {
+            for (int k = 0; k < n; ++k) kernel.run(in, t, ys[k], xs[k], xs[k] + 1, out + k, nullptr);
+        }
+        for (int k = 0; k < n; ++k) {
+            const std::uint64_t job = scratch.jobs[first + k];
+            addColor(scratch.sums + 3 * ((job >> 4) & 0xfff), out[k], std::uint32_t(job & 15));
+        }
+        first = last;
+    }
+    // The resolve: each pixel the rounded mean of its samples.
+    const std::uint32_t half = std::uint32_t(samples) / 2, div = std::uint32_t(samples);
+    for (int e = 0; e < count; ++e) {
+        const int local = edges[e];
+        const std::uint32_t* sum = scratch.sums + 3 * e;
+        target.color[std::size_t(target.y0 + local / kTileSize) * target.stride + std::size_t(target.x0 + local % kTileSize)] =
+            ((sum[0] + half) / div) | (((sum[1] + half) / div) << 8) | (((sum[2] + half) / div) << 16) | 0xff000000u;
+    }
+    return std::size_t(jobs);
 }
 
 std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target) {

@@ -79,15 +79,23 @@ ShadeRunFn normalsDebugKernel();
 // aside and shaded per triangle at the end of the tile, through `pixels`, where the kernel has it.
 // Returns the number of pixels shaded.
 std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target);
-// The edge pixels of a multisampled tile (resolveTileSamples lists them): each triangle among a
-// pixel's samples shaded once, at the centroid of the samples it holds (inside the triangle, so
-// nothing is extrapolated past its edges; the texture derivatives are the same formulas), and
-// the pixel the average of its samples, an uncovered sample counting the background. Runs after
-// shadeTile, which shaded the pixel's sample-0 triangle at the centre (its object id and, for the
-// uv view, its coordinates stay). Returns the shadings done.
+// Room for shadeEdgePixels' work: jobs for kTileSize^2 * (samples - 1), sums for 3 * kTileSize^2.
+struct EdgeScratch {
+    std::uint64_t* jobs;
+    std::uint32_t* sums;
+};
+// The edge pixels of a multisampled tile (resolveTileSamples lists them), after shadeTile shaded
+// each pixel's sample-0 triangle (or background) at its centre: every other triangle among a
+// pixel's samples shaded once, at the pixel centre too, and the pixel the average of its samples,
+// an uncovered sample counting the background. At the centre, as GL shades without `centroid`:
+// the sample-0 colour is the one shadeTile left, each triangle's pixels go through its vector
+// kernel together, and a mesh's inner edges (most pixels of a dense mesh are on one) blend two
+// shadings of one point, not of two (minified textures alias, and llvmpipe blends like this). The
+// cost: a triangle that misses the centre is extrapolated there, by under a pixel. Returns the
+// shadings done.
 std::size_t shadeEdgePixels(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels,
                             const ShadeTarget& target, const SampleTile& tile, int samples, const std::uint16_t* edges,
-                            int count);
+                            int count, const EdgeScratch& scratch);
 // A tile no triangle touches: far depth, background colour and no object, without reading ids.
 // Written with streaming stores, which skip the cache: nothing reads these pixels again this
 // frame, and a store through the cache first reads the line it writes (an empty 720p frame took

@@ -60,6 +60,23 @@ render_both textured "$study"
 agree textured
 render_both cube_textured "$src/assets/scenes/study/cube50-textured.json"
 agree cube_textured
+# Multisampled (render.msaa 4): GL's multisampled framebuffer, resolved by glBlitFramebuffer,
+# against the engine's resolve: both shade at the pixel centre, so they agree as at msaa 1
+# (measured 0 pixels over the fuzz on both scenes).
+render_both msaa4 "$shapes" --set render.shading=phong --set render.msaa=4
+agree msaa4
+render_both msaa4_textured "$study" --set render.msaa=4
+agree msaa4_textured
+check "bench --gl reports the sample count" grep -q '"msaa": 4' "$out/gl_msaa4.json"
+# llvmpipe offers at most 4 samples: 8 is refused by name rather than timed at another count.
+"$bin" bench "$shapes" --gl --frames 1 --width 64 --height 36 --set render.msaa=8 -o "$out/gl_msaa8.png" \
+  >"$out/gl_msaa8.json" 2>"$out/gl_msaa8.err"
+if [ $? -ne 0 ]; then
+  check "bench --gl: a sample count the GL lacks is named" grep -q 'render.msaa: 8 samples' "$out/gl_msaa8.err"
+  check "bench --gl: no timings at another sample count" test ! -s "$out/gl_msaa8.json"
+else
+  check "bench --gl at 8 samples reports them" grep -q '"msaa": 8' "$out/gl_msaa8.json"
+fi
 
 # The JSON line has the bench's shape plus the GL renderer.
 line=$(cat "$out/gl_gouraud.json")
@@ -84,6 +101,10 @@ check "control: a missing texture is seen" test "$n" -gt "$((4 * limit))" -a "$n
 n=$(differing control_flat "$out/gl_phong.png" "$out/cpu_flat.png")
 echo "     control: Phong GL vs flat engine: $n pixels differ"
 check "control: other shading is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
+"$bin" render "$shapes" -o "$out/cpu_single.png" --width $width --height $height --set render.shading=phong >/dev/null
+n=$(differing control_msaa "$out/gl_msaa4.png" "$out/cpu_single.png")
+echo "     control: 4-sample GL vs 1-sample engine: $n pixels differ"
+check "control: one sample a pixel against four is seen" test "$n" -gt "$((2 * limit))" -a "$n" -lt 999999999
 
 # Anisotropic filtering (issue 17 section 2): GL samples with GL_TEXTURE_MAX_ANISOTROPY at the
 # scene's max_anisotropy, so the grazing plane changes in GL as in the engine, and the engine's
@@ -110,7 +131,8 @@ check "bench --gl: a max_anisotropy above the driver's is said" grep -q "render.
 # draws, or its timings check nothing: the same tolerance, on the textured study scene and on Phong.
 # PLAIN_GL is set by CTest; PLAIN_GL_WRAP keeps the GL driver loaded under the sanitizers.
 if [ -n "${PLAIN_GL:-}" ]; then
-  for case in "textured $study" "phong $shapes --set render.shading=phong" "grazing_aniso $grazing --set render.filter=anisotropic"; do
+  for case in "textured $study" "phong $shapes --set render.shading=phong" "grazing_aniso $grazing --set render.filter=anisotropic" \
+              "msaa4 $shapes --set render.shading=phong --set render.msaa=4"; do
     set -- $case
     name=$1 scene=$2; shift 2
     ${PLAIN_GL_WRAP:-} "$PLAIN_GL" "$scene" --frames 1 -o "$out/plain_$name.png" \

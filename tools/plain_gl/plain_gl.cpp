@@ -262,13 +262,31 @@ int main(int argc, char** argv) {
     if (!window) return 1;
     glfwMakeContextCurrent(window);
 
-    GLuint fbo, rb[2];
+    // render.msaa > 1: multisampled colour and depth (rb[0], rb[1]), resolved each frame into a
+    // single-sample colour buffer (rb[2] of resolveFbo) that glReadPixels reads.
+    const int samples = rs.msaa;
+    GLint mostSamples = 0;
+    glGetIntegerv(GL_MAX_SAMPLES, &mostSamples);
+    if (samples > 1 && samples > mostSamples) {
+        std::fprintf(stderr, "plain_gl: render.msaa %d is more than this GL offers (%d)\n", samples, int(mostSamples));
+        return 2;
+    }
+    GLuint fbo, resolveFbo = 0, rb[3];
     glGenFramebuffers(1, &fbo);
-    glGenRenderbuffers(2, rb);
-    glBindRenderbuffer(GL_RENDERBUFFER, rb[0]);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, rs.width, rs.height);
-    glBindRenderbuffer(GL_RENDERBUFFER, rb[1]);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, rs.width, rs.height);
+    glGenRenderbuffers(3, rb);
+    const auto storage = [&](GLuint buffer, GLenum format, int n) {
+        glBindRenderbuffer(GL_RENDERBUFFER, buffer);
+        if (n > 1) glRenderbufferStorageMultisample(GL_RENDERBUFFER, n, format, rs.width, rs.height);
+        else glRenderbufferStorage(GL_RENDERBUFFER, format, rs.width, rs.height);
+    };
+    storage(rb[0], GL_RGBA8, samples);
+    storage(rb[1], GL_DEPTH_COMPONENT24, samples);
+    if (samples > 1) {
+        storage(rb[2], GL_RGBA8, 1);
+        glGenFramebuffers(1, &resolveFbo);
+        glBindFramebuffer(GL_FRAMEBUFFER, resolveFbo);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb[2]);
+    }
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb[0]);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb[1]);
@@ -312,6 +330,13 @@ int main(int argc, char** argv) {
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glEnable(GL_CULL_FACE);
+    // Multisampled, drawn upside down so that GL's sample pattern (placed in its y-up window)
+    // lands where the engine's is in the y-down image (app/bench/glbench.cpp says more).
+    const bool yDown = samples > 1;
+    const glm::mat4 flip = yDown ? glm::mat4(glm::vec4(1, 0, 0, 0), glm::vec4(0, -1, 0, 0), glm::vec4(0, 0, 1, 0),
+                                             glm::vec4(0, 0, 0, 1))
+                                 : glm::mat4(1.0f);
+    if (yDown) glFrontFace(GL_CW);
     glViewport(0, 0, rs.width, rs.height);
     glClearColor(rs.background.r, rs.background.g, rs.background.b, 1);
     std::vector<std::uint8_t> pixels(std::size_t(rs.width) * rs.height * 4);
@@ -319,17 +344,18 @@ int main(int argc, char** argv) {
     std::vector<double> times;
     for (int f = -3; f < frames; ++f) {
         const auto t0 = std::chrono::steady_clock::now();
+        if (samples > 1) glBindFramebuffer(GL_FRAMEBUFFER, fbo);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         const Program* current = nullptr;
         GLuint boundTexture = 0;
-        bool culling = true, mirrored = false;
+        bool culling = true, mirrored = false;  // mirrored: the winding turned from the start's
         for (const Draw& d : draws) {
             const Program& p = *d.program;
             if (&p != current) glUseProgram((current = &p)->id);
             if (d.texture && d.texture != boundTexture) glBindTexture(GL_TEXTURE_2D, boundTexture = d.texture);
             if (d.closed != culling) (culling = d.closed) ? glEnable(GL_CULL_FACE) : glDisable(GL_CULL_FACE);
-            if ((d.place.det < 0) != mirrored) glFrontFace((mirrored = d.place.det < 0) ? GL_CW : GL_CCW);
-            const glm::mat4 mvp = clipFromWorldM * d.place.worldFromObject;
+            if ((d.place.det < 0) != mirrored) glFrontFace(((mirrored = d.place.det < 0) != yDown) ? GL_CW : GL_CCW);
+            const glm::mat4 mvp = flip * clipFromWorldM * d.place.worldFromObject;
             const Material& m = d.object->material;
             glUniformMatrix4fv(p.mvp, 1, GL_FALSE, glm::value_ptr(mvp));
             glUniformMatrix4fv(p.model, 1, GL_FALSE, glm::value_ptr(d.place.worldFromObject));
@@ -342,6 +368,12 @@ int main(int argc, char** argv) {
             glBindVertexArray(d.mesh.vao);
             glDrawElements(GL_TRIANGLES, d.mesh.count, GL_UNSIGNED_INT, nullptr);
         }
+        if (samples > 1) {
+            glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+            glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolveFbo);
+            glBlitFramebuffer(0, 0, rs.width, rs.height, 0, 0, rs.width, rs.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+            glBindFramebuffer(GL_READ_FRAMEBUFFER, resolveFbo);
+        }
         glReadPixels(0, 0, rs.width, rs.height, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         if (f >= 0) times.push_back(ms);
@@ -350,7 +382,7 @@ int main(int argc, char** argv) {
         Image image(rs.width, rs.height);
         const std::size_t stride = std::size_t(rs.width) * 4;
         for (int y = 0; y < rs.height; ++y)
-            std::memcpy(image.rgba.data() + y * stride, pixels.data() + (rs.height - 1 - y) * stride, stride);
+            std::memcpy(image.rgba.data() + y * stride, pixels.data() + (yDown ? y : rs.height - 1 - y) * stride, stride);
         if (std::string err = writePng(out, image); !err.empty()) std::fprintf(stderr, "plain_gl: %s\n", err.c_str());
     }
     const auto [mn, mx] = std::minmax_element(times.begin(), times.end());
