@@ -90,6 +90,12 @@ TEST_CASE("gallery: 8 segments show on the silhouette, auto does not", "[study][
     REQUIRE(g.goodSeen.psnrAll > g.badSeen.psnrAll + 6);
 }
 
+TEST_CASE("gallery: 4 samples a pixel take the stairs off the edges, nearer the truth over all pixels", "[study][gallery][msaa]") {
+    const app::GalleryCase g = gallery("staircase-edges");
+    CHECK(g.good > g.bad + 4);
+    CHECK(g.goodSeen.psnrAll == Approx(g.good));
+}
+
 TEST_CASE("gallery: along a near-plane cut auto's coverage error is a fraction of 32 segments'", "[study][gallery]") {
     const app::GalleryCase g = gallery("near-cut");
     REQUIRE(g.good < g.bad / 3);
@@ -113,5 +119,5 @@ TEST_CASE("gallery: the random-vertex bump shimmers as auto changes level, the n
 
 TEST_CASE("gallery: an unknown case is refused", "[study][gallery]") {
     REQUIRE(app::runGalleryCase("nope", 8, 8).id.empty());
-    REQUIRE(app::galleryCaseIds().size() == 8);
+    REQUIRE(app::galleryCaseIds().size() == 9);
 }

@@ -26,18 +26,20 @@ struct Method {
     int span = 16;
     Filter filter = Filter::Bilinear;
     int segments = 0;  // 0: "auto"
+    int msaa = 1;      // render.msaa: 4 and 8 only on the default shading, texcoords and filter
 
     std::string texcoordName() const {
         return texcoords == TexCoordMode::Subdivided ? "subdivided" + std::to_string(span) : toString(texcoords);
     }
     std::string segmentName() const { return segments ? std::to_string(segments) : "auto"; }
     std::string label() const {
-        return std::string(toString(shading)) + "/" + texcoordName() + "/" + toString(filter) + "/" + segmentName();
+        return std::string(toString(shading)) + "/" + texcoordName() + "/" + toString(filter) + "/" + segmentName() +
+               (msaa > 1 ? "/msaa" + std::to_string(msaa) : "");
     }
     // SPEC §5's render defaults with every object on "auto": what a scene gets out of the box.
     bool isDefault() const {
         const RenderSettings d;
-        return shading == d.shading && texcoords == d.texcoords && filter == d.filter && segments == 0;
+        return shading == d.shading && texcoords == d.texcoords && filter == d.filter && segments == 0 && msaa == d.msaa;
     }
 };
 
@@ -89,6 +91,13 @@ std::vector<Method> methodsFor(const NamedScene& ns, bool quick) {
         for (auto [c, span] : coords)
             for (Filter f : filters)
                 for (int n : segments) out.push_back({s, c, span, f, n});
+    // Multisampling changes the edges, which the tessellation also moves: 4 and 8 samples on the
+    // default shading, texture coordinates and filter, at "auto" and 64 segments (at most 4 rows
+    // a scene, 1 in the quick grid).
+    const RenderSettings d;
+    for (int samples : quick ? std::vector<int>{4} : std::vector<int>{4, 8})
+        for (int n : quick ? std::vector<int>{0} : std::vector<int>{0, 64})
+            out.push_back({d.shading, d.texcoords, d.span, d.filter, n, samples});
     return out;
 }
 
@@ -97,6 +106,7 @@ Scene withMethod(Scene scene, const Method& m) {
     scene.render.texcoords = m.texcoords;
     scene.render.span = m.span;
     scene.render.filter = m.filter;
+    scene.render.msaa = m.msaa;
     for (Object& o : scene.objects) {
         o.autoSegments = m.segments == 0;
         if (m.segments) o.segments = m.segments;
@@ -249,11 +259,11 @@ std::string writeSceneResults(std::FILE* csv, const fs::path& out, const std::st
     def = nullptr;
     for (const Row& r : rows) {
         const Method& m = r.method;
-        std::fprintf(csv, "%s,%s,%s,%d,%s,%s,%.4f,%.3f,%.3f,%.6f,%.6f,%zu,%d,%d,%.3f,%.3f,%.6f,%.6f\n", r.scene.c_str(),
+        std::fprintf(csv, "%s,%s,%s,%d,%s,%s,%.4f,%.3f,%.3f,%.6f,%.6f,%zu,%d,%d,%.3f,%.3f,%.6f,%.6f,%d\n", r.scene.c_str(),
                      toString(m.shading), toString(m.texcoords), m.span, toString(m.filter), m.segmentName().c_str(), r.ms,
                      r.error.psnrAll, r.error.psnrInterior, r.error.overAll, r.error.overInterior, r.trianglesIn,
                      int(r.pareto), int(m.isDefault()), r.seen.psnrAll, r.seen.psnrInterior, r.seen.overAll,
-                     r.seen.overInterior);
+                     r.seen.overInterior, m.msaa);
         all += datLine(r);
         if (m.segments == 0) autos += datLine(r);
         if (m.isDefault()) defaults += datLine(r), def = &r;
@@ -279,7 +289,7 @@ void checkFixedAgainstAuto(const NamedScene& ns, const std::vector<Row>& rows, i
         for (const Row& f : rows) {
             const Method &x = a.method, &y = f.method;
             if (y.segments == 0 || x.shading != y.shading || x.texcoords != y.texcoords || x.span != y.span ||
-                x.filter != y.filter || !(f.error.psnrInterior > a.error.psnrInterior + kMoreAccurateBy) || !(f.ms < a.ms))
+                x.filter != y.filter || x.msaa != y.msaa || !(f.error.psnrInterior > a.error.psnrInterior + kMoreAccurateBy) || !(f.ms < a.ms))
                 continue;
             const auto [autoMs, fixedMs] =
                 interleavedMs(withMethod(ns.scene, x), withMethod(ns.scene, y), frames, 4, renderer, fb);
@@ -310,7 +320,7 @@ int runAccuracy(const AccuracyOptions& opt) {
     // geometry_*: against the method's own one-ray reference; seen_*: against the ground truth.
     std::fprintf(csv, "scene,shading,texcoords,span,filter,segments,median_ms,geometry_psnr_all,geometry_psnr_interior,"
                       "geometry_over8_all,geometry_over8_interior,triangles_in,pareto,default,seen_psnr_all,"
-                      "seen_psnr_interior,seen_over8_all,seen_over8_interior\n");
+                      "seen_psnr_interior,seen_over8_all,seen_over8_interior,msaa\n");
 
     Progress progress;
     for (const NamedScene& ns : scenes) progress.total += methodsFor(ns, opt.quick).size();

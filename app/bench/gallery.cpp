@@ -183,6 +183,38 @@ GalleryCase coarseSilhouette(GalleryCase g, Scene s) {
     return psnrCase(g, s, reference(s), [](Scene& x) { everyObject(x, 8); }, [](Scene& x) { everyObject(x, 0); }, false);
 }
 
+GalleryCase staircaseEdges(GalleryCase g, Scene s) {
+    g.title = "Stair-stepped edges: a cube, a thin cylinder and a sphere against the sky";
+    g.metric = "PSNR against the ground truth over all pixels, silhouettes included (dB, higher is better)";
+    g.badLabel = "1 sample a pixel", g.goodLabel = "msaa 4 (rotated grid)";
+    s.camera = {{0, -6, 1.2f}, {0, 0, 0.2f}, {0, 0, 1}, 45, 0.1f, 100};
+    s.light.position = {5, -8, 9};
+    s.render.background = {0.85f, 0.9f, 1.0f};
+    Object cube;
+    cube.shape = Shape::Cube;
+    cube.segments = 1;
+    cube.position = {-1.3f, 0, 0};
+    cube.rotationDeg = {0, 0, 27};
+    cube.scale = glm::vec3(0.6f);
+    cube.material = {{0.2f, 0.25f, 0.6f}, 1, 0.8f, 0.2f, 16};
+    Object pole;
+    pole.shape = Shape::Cylinder;
+    pole.position = {0.1f, 0.6f, 0.4f};
+    pole.rotationDeg = {0, 12, 0};
+    pole.scale = {0.04f, 0.04f, 1.4f};
+    pole.material = {{0.1f, 0.1f, 0.1f}, 1, 0.6f, 0.1f, 8};
+    Object ball;
+    ball.shape = Shape::Sphere;
+    ball.autoSegments = true;
+    ball.position = {1.2f, 0, 0.1f};
+    ball.scale = glm::vec3(0.7f);
+    ball.material = {{0.8f, 0.3f, 0.2f}, 1, 0.8f, 0.4f, 32};
+    s.objects = {cube, pole, ball};
+    const GroundTruth truth = groundTruth(s, g.truthSamples);
+    return psnrCase(g, s, truth.frame, [](Scene& x) { x.render.msaa = 1; }, [](Scene& x) { x.render.msaa = 4; }, false,
+                    &truth);
+}
+
 GalleryCase nearCut(GalleryCase g, Scene s) {
     g.title = "A large sphere cut by the near plane: the cut follows the facets";
     g.metric = "pixels whose object differs from the reference's (fraction of the frame, lower is better)";
@@ -313,7 +345,7 @@ struct CaseEntry {
 };
 const CaseEntry kCases[] = {
     {"affine-grazing", affineGrazing}, {"gouraud-highlight", gouraudHighlight}, {"spherical-seam-poles", sphericalSeamPoles},
-    {"coarse-silhouette", coarseSilhouette}, {"near-cut", nearCut}, {"z-fighting", zFighting},
+    {"coarse-silhouette", coarseSilhouette}, {"staircase-edges", staircaseEdges}, {"near-cut", nearCut}, {"z-fighting", zFighting},
     {"minification", minification}, {"bump-shimmer", bumpShimmer},
 };
 

@@ -16,7 +16,7 @@ is_png() { [ -s "$1" ] && [ "$(od -An -tx1 -N8 "$1" | tr -d ' ')" = "89504e470d0
 "$bin" study accuracy --quick --width 64 --height 36 --frames 1 --truth-samples 4 --out "$out/acc" >"$out/acc.txt" 2>"$out/acc.err"
 check "study accuracy --quick exits 0" test $? -eq 0
 csv=$out/acc/accuracy.csv
-check "accuracy.csv has its header" grep -q '^scene,shading,texcoords,span,filter,segments,median_ms,geometry_psnr_all,geometry_psnr_interior,geometry_over8_all,geometry_over8_interior,triangles_in,pareto,default,seen_psnr_all,seen_psnr_interior,seen_over8_all,seen_over8_interior$' "$csv"
+check "accuracy.csv has its header" grep -q '^scene,shading,texcoords,span,filter,segments,median_ms,geometry_psnr_all,geometry_psnr_interior,geometry_over8_all,geometry_over8_interior,triangles_in,pareto,default,seen_psnr_all,seen_psnr_interior,seen_over8_all,seen_over8_interior,msaa$' "$csv"
 scenes=$(ls "$src"/assets/scenes/study/accuracy/*.json | wc -l)
 check "the accuracy folder holds the six scenes" test "$scenes" -eq 6
 for f in "$src"/assets/scenes/study/accuracy/*.json; do
@@ -31,7 +31,14 @@ check "PSNRs lie in (0, 99] and fractions in [0, 1]" awk -F, 'NR > 1 && !($8 > 0
 check "interior error never exceeds the error over all pixels by much" awk -F, 'NR > 1 && $9 + 0.5 < $8 { bad = 1 } END { exit bad }' "$csv"
 check "seen PSNRs lie in (0, 99] and fractions in [0, 1]" awk -F, 'NR > 1 && !($15 > 0 && $15 <= 99 && $16 > 0 && $16 <= 99 &&
   $17 >= 0 && $17 <= 1 && $18 >= 0 && $18 <= 1) { bad = 1 } END { exit bad }' "$csv"
-check "18 columns on every row" awk -F, 'NF != 18 { bad = 1 } END { exit bad }' "$csv"
+check "19 columns on every row" awk -F, 'NF != 19 { bad = 1 } END { exit bad }' "$csv"
+# The msaa axis: a 4-sample row on every scene, with the default shading, texcoords and filter.
+check "a 4-sample row for every scene" test "$(awk -F, 'NR > 1 && $19 == 4' "$csv" | wc -l)" -eq "$((scenes + 1))"
+check "msaa 1 on every other row" test "$(awk -F, 'NR > 1 && $19 != 1 && $19 != 4' "$csv" | wc -l)" -eq 0
+# The silhouette-heavy grid of 50 spheres: 4 samples a pixel come nearer the truth over all pixels.
+check "grid50: 4 samples beat 1 against the truth over all pixels" awk -F, \
+  '$1 == "grid50" && $6 == "auto" && $14 == 1 { one = $15 } $1 == "grid50" && $19 == 4 { four = $15 }
+   END { exit !(one > 0 && four > one + 0.5) }' "$csv"
 # The truth keeps the edges a one-ray frame stair-steps: on the silhouette-heavy grid of 50
 # spheres the seen error over all pixels is far below the geometry error's.
 check "grid50: the edges cost more against the truth than against the one-ray reference" awk -F, \
