@@ -1,6 +1,7 @@
 #include "outputs.h"
 
 #include <texview/fileio.h>
+#include <texview/model.h>
 #include <texview/texture.h>
 
 #include <algorithm>
@@ -18,6 +19,10 @@ std::vector<InputFile> sceneInputs(const Scene& scene, const std::string& sceneP
         if (t.type != TextureType::Image) continue;
         const std::string resolved = TextureLibrary::resolve(t.image, scene.sourceDir);
         if (!resolved.empty()) inputs.push_back({resolved, "objects[" + std::to_string(i) + "].texture.image"});
+    }
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {  // a mesh's OBJ file
+        const Object& o = scene.objects[i];
+        if (o.shape == Shape::Mesh && o.model) inputs.push_back({o.model->path, "objects[" + std::to_string(i) + "].file"});
     }
     return inputs;
 }

@@ -20,6 +20,7 @@ float shapeRadius(Shape shape) {
     case Shape::Sphere: return 1.0f;
     case Shape::Cylinder: return std::sqrt(2.0f);
     case Shape::Plane: return std::sqrt(2.0f);
+    case Shape::Mesh: return std::sqrt(3.0f);  // fitted into [-1,1]^3
     }
     return 1.0f;
 }
@@ -32,6 +33,12 @@ float angleDeg(glm::vec3 a, glm::vec3 b) { return glm::degrees(std::acos(std::cl
 }  // namespace
 
 Sphere objectBounds(const Object& object) {
+    if (object.shape == Shape::Mesh) {  // about the fitted box's centre, the file's size
+        const glm::mat4 world = worldFromObject(object);
+        const glm::mat3 l(world);
+        const float s = std::max({glm::length(l[0]), glm::length(l[1]), glm::length(l[2])});
+        return {glm::vec3(world[3]), s * shapeRadius(object.shape)};
+    }
     glm::vec3 s = glm::abs(object.scale);
     return {object.position, std::max({s.x, s.y, s.z}) * shapeRadius(object.shape)};
 }

@@ -2,6 +2,8 @@
 #include "support.h"
 
 #include <texview/model.h>
+#include <texview/reference.h>
+#include <texview/renderer.h>
 #include <texview/texture.h>
 
 #include <catch2/catch.hpp>
@@ -10,6 +12,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -22,10 +25,7 @@ using namespace texview;
 namespace {
 
 std::string writeText(const std::string& name, const std::string& text) {
-    const std::string path = test::outPath("models/" + name);
-    std::filesystem::create_directories(std::filesystem::path(path).parent_path());
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
+    return test::writeTextFile("models/" + name, text);
 }
 
 // A cube of side 4 with corners at 0 and 4, six quads, no normals or texture coordinates.
@@ -38,26 +38,6 @@ std::string loadError(const std::string& name, const std::string& text) {
     Result<Model> m = loadModel(writeText(name, text));
     REQUIRE_FALSE(m);
     return m.error();
-}
-
-// A UV sphere as an OBJ, `n` steps around and n/2 from pole to pole, with texture coordinates.
-std::string sphereObj(int n) {
-    std::ostringstream s;
-    const int rows = n / 2;
-    for (int j = 0; j <= rows; ++j)
-        for (int i = 0; i <= n; ++i) {
-            // The seam's column and the poles are written as the same numbers as their twins.
-            const double a = M_PI * j / rows, b = 2 * M_PI * (i % n) / n;
-            const double r = j == 0 || j == rows ? 0.0 : std::sin(a);
-            s << "v " << r * std::cos(b) << ' ' << r * std::sin(b) << ' ' << (j == 0 ? 1.0 : j == rows ? -1.0 : std::cos(a)) << '\n';
-            s << "vt " << double(i) / n << ' ' << 1.0 - double(j) / rows << '\n';
-        }
-    for (int j = 0; j < rows; ++j)
-        for (int i = 0; i < n; ++i) {
-            const int a = j * (n + 1) + i + 1, b = a + 1, c = a + n + 2, d = a + n + 1;
-            s << "f " << a << '/' << a << ' ' << d << '/' << d << ' ' << c << '/' << c << ' ' << b << '/' << b << '\n';
-        }
-    return s.str();
 }
 
 }  // namespace
@@ -118,7 +98,7 @@ TEST_CASE("model: the file's normals and texture coordinates, V flipped to the i
 }
 
 TEST_CASE("model: a UV seam is a vertex split of equal positions, and the mesh stays closed across it", "[model]") {
-    Result<Model> m = loadModel(writeText("sphere.obj", sphereObj(16)));
+    Result<Model> m = loadModel(writeText("sphere.obj", test::sphereObj(16)));
     REQUIRE(m);
     // Every edge, by position, is used by exactly two triangles (poles' degenerate faces aside):
     // the seam at u = 0/1 has split vertices but no crack.
@@ -227,7 +207,7 @@ TEST_CASE("model: bad files are refused with the file, the line and what is wron
 }
 
 TEST_CASE("model: levels halve the triangles with a growing error, and the view picks by its pixels", "[model]") {
-    Result<Model> m = loadModel(writeText("sphere64.obj", sphereObj(64)));
+    Result<Model> m = loadModel(writeText("sphere64.obj", test::sphereObj(64)));
     REQUIRE(m);
     REQUIRE(m->levels.size() >= 3);
     CHECK(m->levels[0].errorObject == 0);
@@ -269,4 +249,209 @@ TEST_CASE("model: the cache returns the model it holds until the file changes", 
     REQUIRE(c);
     CHECK(c->get() != a->get());
     CHECK((*c)->triangleCount() == 13);
+}
+
+// ---- Meshes in scenes and frames ----------------------------------------------------------------
+
+namespace {
+
+// The two-material sphere of test::sphereObj with its MTL: red for x > 0, blue for x < 0.
+std::string twoMaterialSphere() {
+    writeText("two.mtl", "newmtl red\nKd 1 0 0\nKs 0 0 0\nnewmtl blue\nKd 0 0 1\nKs 0 0 0\n");
+    return writeText("twosphere.obj", test::sphereObj(32, true));
+}
+
+Object meshObject(const std::string& path) {
+    Result<std::shared_ptr<const Model>> m = loadModelCached(path);
+    REQUIRE(m);
+    Object o;
+    o.shape = Shape::Mesh;
+    o.file = path;
+    o.model = *m;
+    o.autoSegments = true;
+    o.fileMaterial = o.fileTexture = true;
+    return o;
+}
+
+std::array<int, 3> rgb(const Framebuffer& fb, int x, int y) {
+    const std::uint32_t c = fb.color[fb.index(x, y)];
+    return {int(c & 255), int(c >> 8 & 255), int(c >> 16 & 255)};
+}
+
+}  // namespace
+
+TEST_CASE("mesh: each group draws with its own MTL material", "[model][render]") {
+    Scene s = test::tinyScene(64, 48);
+    s.light.intensity = 0;         // colour = Kd * ka * ambient: the material alone
+    s.light.ambient = glm::vec3(1);
+    s.objects.push_back(meshObject(twoMaterialSphere()));
+    Renderer r;
+    Framebuffer fb;
+    r.render(s, fb);
+    CHECK(r.takeMessages().empty());
+    // Seen from -y with z up, x < 0 is the left half of the frame.
+    CHECK(rgb(fb, 28, 24) == std::array<int, 3>{0, 0, 255});
+    CHECK(rgb(fb, 36, 24) == std::array<int, 3>{255, 0, 0});
+    CHECK(rgb(fb, 2, 2) == std::array<int, 3>{0, 0, 0});  // background
+    CHECK(fb.objectId[fb.index(28, 24)] == 0);
+    CHECK(fb.objectId[fb.index(36, 24)] == 0);  // two parts, one object
+    // The scene's own material overrides the MTL's, on every part.
+    s.objects[0].fileMaterial = false;
+    s.objects[0].material.color = {0, 1, 0};
+    r.render(s, fb);
+    CHECK(rgb(fb, 28, 24) == std::array<int, 3>{0, 255, 0});
+    CHECK(rgb(fb, 36, 24) == std::array<int, 3>{0, 255, 0});
+}
+
+TEST_CASE("mesh: auto draws coarser levels as it goes away, full always the file", "[model][render]") {
+    Scene s = test::tinyScene(160, 120);
+    s.objects.push_back(meshObject(writeText("sphere96.obj", test::sphereObj(96))));
+    const Model& model = *s.objects[0].model;
+    REQUIRE(model.levels.size() >= 4);
+    Renderer r;
+    Framebuffer fb;
+    std::size_t previous = 0, previousIn = model.triangleCount() + 1;
+    for (float distance : {1.5f, 4.0f, 16.0f, 64.0f, 150.0f}) {
+        s.camera.position = {0, -distance, 0};
+        const FrameStats st = r.render(s, fb);
+        const std::size_t level = std::size_t(r.tessellationUsed(0).segments);
+        INFO("distance " << distance << " level " << level);
+        CHECK(level >= previous);
+        CHECK(st.trianglesIn == model.levels[level].triangles);
+        CHECK(st.trianglesIn <= previousIn);
+        CHECK(level == meshLevelFor(s.objects[0], viewOf(s), s.render.lodTolerancePx));
+        previous = level, previousIn = st.trianglesIn;
+    }
+    CHECK(previous >= 2);  // far away: a coarse level
+    s.objects[0].autoSegments = false;  // "full"
+    const FrameStats full = r.render(s, fb);
+    CHECK(r.tessellationUsed(0).segments == 0);
+    CHECK(full.trianglesIn == model.triangleCount());
+    // The frame's triangle budget coarsens meshes as it does primitives: a huge tolerance is the same
+    // as a budget that forces doubling, both giving the coarsest level here.
+    s.objects[0].autoSegments = true;
+    s.camera.position = {0, -1.5f, 0};
+    s.render.lodTolerancePx = 1e6f;
+    r.render(s, fb);
+    CHECK(std::size_t(r.tessellationUsed(0).segments) == model.levels.size() - 1);
+}
+
+TEST_CASE("mesh: scene files name the model, and its errors reach the scene's message", "[model][scene]") {
+    const std::string dir = test::outPath("models");
+    writeText("cube.obj", kCube);
+    const auto parse = [&](const std::string& json) { return parseScene(json, "scene.json", dir); };
+    Result<Scene> ok = parse(R"({"objects": [{"shape": "mesh", "file": "cube.obj", "crease_deg": 30}]})");
+    REQUIRE(ok);
+    const Object& o = ok->objects[0];
+    CHECK(o.shape == Shape::Mesh);
+    CHECK(o.autoSegments);
+    CHECK(o.fileMaterial);
+    CHECK(o.fileTexture);
+    CHECK(o.creaseDeg == 30);
+    REQUIRE(o.model);
+    CHECK(o.model->triangleCount() == 12);
+    // The fit is part of the object's transform: the file's corner (4,4,4) lands at 4,4,4.
+    CHECK(glm::vec3(worldFromObject(o) * glm::vec4(1, 1, 1, 1)) == glm::vec3(4, 4, 4));
+    // Written back: the file and "auto", no material or texture (the MTL's still apply on reload).
+    const std::string text = sceneToJson(*ok);
+    CHECK(text.find(R"("file": "cube.obj")") != std::string::npos);
+    CHECK(text.find(R"("segments": "auto")") != std::string::npos);
+    CHECK(text.find(R"("material")") == std::string::npos);
+    Result<Scene> again = parse(text);
+    REQUIRE(again);
+    CHECK(sceneToJson(*again) == text);
+    CHECK(again->objects[0].model == o.model);  // the cache: the same model
+
+    CHECK(parse(R"({"objects": [{"shape": "mesh"}]})").error() ==
+          "scene.json: objects[0].file: required for a mesh (an .obj file)");
+    CHECK(parse(R"({"objects": [{"shape": "mesh", "file": "cube.obj", "segments": 32}]})").error() ==
+          "scene.json: objects[0].segments: must be \"auto\" or \"full\" for a mesh, got 32");
+    CHECK(parse(R"({"objects": [{"shape": "cube", "file": "cube.obj"}]})").error() ==
+          "scene.json: objects[0].file: only for a mesh, not a cube");
+    CHECK(parse(R"({"objects": [{"shape": "mesh", "file": "cube.obj", "crease_deg": 200}]})").error() ==
+          "scene.json: objects[0].crease_deg: must be in [0,180], got 200");
+    CHECK(parse(R"({"objects": [{"shape": "mesh", "file": "gone.obj"}]})").error() ==
+          "scene.json: objects[0].file: gone.obj not found in " + dir + "/ or " + modelLibraryDir());
+    writeText("bad.obj", "v 0 0 0\nv 1 0 0\nf 1 2 3\n");
+    CHECK(parse(R"({"objects": [{"shape": "cube"}, {"shape": "mesh", "file": "bad.obj"}]})").error() ==
+          "scene.json: objects[1].file: " + dir + "/bad.obj:3: vertex index 3 out of range (the file has 2)");
+    // --set reaches the new fields.
+    Result<Scene> set = parseScene(R"({"objects": [{"shape": "mesh", "file": "cube.obj"}]})", "scene.json", dir,
+                                   {"objects[0].segments=full"});
+    REQUIRE(set);
+    CHECK_FALSE(set->objects[0].autoSegments);
+    // A missing MTL file is a warning, not an error.
+    writeText("nomtl.obj", std::string("mtllib none.mtl\nusemtl x\n") + kCube);
+    Result<Scene> warned = parse(R"({"objects": [{"shape": "mesh", "file": "nomtl.obj"}]})");
+    REQUIRE(warned);
+    REQUIRE(warned->warnings.size() == 2);
+    CHECK(warned->warnings[0] == "objects[0].file: " + dir + "/nomtl.obj:1: material library none.mtl not found in " + dir + "/");
+}
+
+TEST_CASE("mesh: saving elsewhere keeps the model's path relative to the new scene file", "[model][scene]") {
+    const std::string dir = test::outPath("models");
+    writeText("cube.obj", kCube);
+    Result<Scene> s = parseScene(R"({"objects": [{"shape": "mesh", "file": "cube.obj"}]})", "scene.json", dir);
+    REQUIRE(s);
+    const std::string sub = test::outPath("models/saved/deeper");
+    std::filesystem::create_directories(sub);
+    REQUIRE(saveScene(sub + "/scene.json", *s) == "");
+    Result<Scene> reloaded = loadScene(sub + "/scene.json");
+    REQUIRE(reloaded);
+    CHECK(reloaded->objects[0].file == "../../cube.obj");
+    CHECK(reloaded->objects[0].model == s->objects[0].model);
+    CHECK(withModelsRelativeTo(*s, dir).objects[0].file == "cube.obj");
+}
+
+TEST_CASE("box projection: on a cube it is the cube's own coordinates", "[model][texcoord]") {
+    // SPEC §4's cube faces: axis k, x' = (k+1) mod 3, y' = (k+2) mod 3.
+    CHECK(boxTexcoord({1, 0.5f, -0.5f}, {1, 0, 0}) == glm::vec2(0.75f, 0.25f));
+    CHECK(boxTexcoord({0.5f, -1, 0}, {0, -1, 0}) == glm::vec2(0.5f, 0.75f));
+    CHECK(boxTexcoord({-0.5f, 0, 1}, {0.1f, 0.2f, 0.9f}) == glm::vec2(0.25f, 0.5f));
+    Scene s = test::tinyScene(64, 48);
+    s.camera.position = {2.5f, -3.5f, 2.8f};
+    s.render.filter = Filter::Bilinear;
+    Object cube;
+    cube.shape = Shape::Cube;
+    cube.segments = 2;
+    cube.rotationDeg = {10, 20, 30};
+    cube.texture.type = TextureType::Image;
+    cube.texture.image = "checker.png";
+    s.objects.push_back(cube);
+    Renderer r;
+    Framebuffer uvFrame, boxFrame;
+    r.render(s, uvFrame);
+    s.objects[0].texture.projection = Projection::Box;
+    r.render(s, boxFrame);
+    CHECK(r.takeMessages().empty());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < uvFrame.color.size(); ++i) differ += uvFrame.color[i] != boxFrame.color[i];
+    CHECK(differ == 0);
+}
+
+TEST_CASE("mesh: the reference caster hits the loaded triangles as the rasterizer covers them", "[model][reference]") {
+    Scene s = test::tinyScene(48, 36);
+    s.camera.position = {0.7f, -3.2f, 1.1f};
+    s.objects.push_back(meshObject(twoMaterialSphere()));
+    s.objects[0].autoSegments = false;
+    Renderer r;
+    Framebuffer fb;
+    r.render(s, fb);
+    ReferenceCaster caster(s, viewOf(s));
+    std::size_t hits = 0, disagree = 0, far = 0;
+    for (int y = 0; y < 36; ++y)
+        for (int x = 0; x < 48; ++x) {
+            int object = -2;
+            const glm::vec3 c = caster.castPixel(x, y, &object, nullptr);
+            const bool raster = fb.objectId[fb.index(x, y)] >= 0;
+            hits += object == 0;
+            disagree += (object == 0) != raster;
+            if (object == 0 && raster) {
+                const std::array<int, 3> px = rgb(fb, x, y);
+                for (int k = 0; k < 3; ++k) far += std::abs(px[std::size_t(k)] - int(std::lround(255 * glm::clamp(c[k], 0.0f, 1.0f)))) > 24;
+            }
+        }
+    CHECK(hits > 200);
+    CHECK(disagree <= 8);  // silhouette pixels whose centre lies within rounding of an edge
+    CHECK(far <= hits / 20);
 }

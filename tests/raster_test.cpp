@@ -3,6 +3,7 @@
 
 #include <texview/camera.h>
 #include <texview/mesh.h>
+#include <texview/model.h>
 #include <texview/renderer.h>
 #include <texview/reference.h>
 
@@ -24,7 +25,7 @@ struct Projected {
 // The mesh's front-facing triangles projected to pixels, in double precision, by the same SPEC
 // matrices but none of the renderer's code.
 std::vector<Projected> frontTriangles(const Scene& s, const Object& o) {
-    const Mesh m = buildMesh(o.shape, o.segments);
+    const Mesh m = o.shape == Shape::Mesh ? o.model->full : buildMesh(o.shape, o.segments);
     const glm::dmat4 clip = glm::dmat4(clipFromWorld(s.camera, s.render.width, s.render.height)) *
                             glm::dmat4(worldFromObject(o));
     std::vector<Projected> out;
@@ -107,6 +108,14 @@ CoverageReport checkCoverage(Scene s, int samples = 1) {
     return rep;
 }
 
+// Every pixel of the silhouette covered once: none twice, none missed, none outside.
+void checkWatertight(const CoverageReport& rep, std::size_t minCovered) {
+    CHECK(rep.covered > minCovered);
+    CHECK(rep.twice == 0);
+    CHECK(rep.missed == 0);
+    CHECK(rep.extra == 0);
+}
+
 Scene facingPlaneScene(glm::vec3 camPos, glm::vec3 rot, float segments) {
     Scene s = test::tinyScene(97, 61);
     s.camera.position = camPos;
@@ -132,10 +141,7 @@ TEST_CASE("a subdivided plane facing the camera covers each pixel of its silhoue
             const CoverageReport rep = checkCoverage(facingPlaneScene(pos, rot, 7), samples);
             INFO("camera " << pos.x << "," << pos.y << "," << pos.z << " rotation " << rot.x << "," << rot.y << "," << rot.z
                            << ", " << samples << " samples a pixel");
-            CHECK(rep.covered > std::size_t(500 * samples));
-            CHECK(rep.twice == 0);
-            CHECK(rep.missed == 0);
-            CHECK(rep.extra == 0);
+            checkWatertight(rep, std::size_t(500 * samples));
         }
 }
 
@@ -156,11 +162,32 @@ TEST_CASE("a 64-segment sphere covers its silhouette exactly once from several p
             s.objects.push_back(o);
             const CoverageReport rep = checkCoverage(s, samples);
             INFO("camera " << pos.x << "," << pos.y << "," << pos.z << ", " << samples << " samples a pixel");
-            CHECK(rep.covered > std::size_t(1000 * samples));
-            CHECK(rep.twice == 0);
-            CHECK(rep.missed == 0);
-            CHECK(rep.extra == 0);
+            checkWatertight(rep, std::size_t(1000 * samples));
         }
+}
+
+TEST_CASE("a loaded mesh covers its silhouette exactly once across UV seams and material boundaries", "[raster][model]") {
+    // The OBJ sphere's u = 0/1 seam and its two materials' boundary are vertex splits: each part
+    // draws with its own vertices, which must meet the other's exactly.
+    Result<Model> loaded = loadModel(test::writeTextFile("raster/seams.obj", test::sphereObj(40, true)));
+    REQUIRE(loaded);
+    REQUIRE(loaded->levels[0].parts.size() == 2);
+    const auto model = std::make_shared<const Model>(std::move(*loaded));
+    const glm::vec3 poses[] = {{0, -4, 0}, {-3.1f, 0.4f, 0.9f}, {1.7f, 2.9f, -1.3f}};
+    for (const auto& pos : poses) {
+        Scene s = test::tinyScene(128, 96);
+        s.camera.position = pos;
+        s.camera.target = {0.021f, -0.013f, 0.007f};
+        Object o;
+        o.shape = Shape::Mesh;
+        o.model = model;
+        o.autoSegments = false;  // "full": the file's triangles, which frontTriangles projects
+        o.rotationDeg = {7.3f, 11.9f, 23.1f};
+        s.objects.push_back(o);
+        const CoverageReport rep = checkCoverage(s);
+        INFO("camera " << pos.x << "," << pos.y << "," << pos.z);
+        checkWatertight(rep, 1000);
+    }
 }
 
 namespace {

@@ -211,7 +211,7 @@ TEST_CASE("wrong types name the field and the type", "[scene]") {
     REQUIRE(errorOf(R"({"render": {"shading": "phong2"}})") ==
             "scene.json: render.shading: must be one of flat, gouraud, phong, got \"phong2\"");
     REQUIRE(errorOf(R"({"objects": [{"shape": "cone"}]})") ==
-            "scene.json: objects[0].shape: must be one of cube, sphere, cylinder, plane, got \"cone\"");
+            "scene.json: objects[0].shape: must be one of cube, sphere, cylinder, plane, mesh, got \"cone\"");
     REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "segments": "many"}]})") ==
             "scene.json: objects[0].segments: must be an integer or \"auto\", got \"many\"");
 }
@@ -626,7 +626,7 @@ TEST_CASE("no message serialises an unbounded value", "[scene][hostile]") {
     for (int i = 0; i < 1000000; ++i) wide += i ? ",1" : "1";
     wide += "]";
     const std::string a = errorOf(R"({"objects": [{"shape": )" + wide + "}]}");
-    REQUIRE(a == "scene.json: objects[0].shape: must be one of cube, sphere, cylinder, plane, got [1,1,1,1,1,1,"
+    REQUIRE(a == "scene.json: objects[0].shape: must be one of cube, sphere, cylinder, plane, mesh, got [1,1,1,1,1,1,"
                  "1,1,1,1,1,1,1,1,1,1,1,1,...");
     const std::string b = errorOf(R"({"render": {"filter": ")" + std::string(1 << 20, 'x') + "\"}}");
     REQUIRE(b.size() < 140);

@@ -1,8 +1,11 @@
 #include "support.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace texview::test {
 
@@ -11,6 +14,40 @@ std::string sourcePath(const std::string& relative) { return std::string(TEXVIEW
 std::string outPath(const std::string& name) {
     std::filesystem::create_directories(TEXVIEW_TEST_OUT);
     return std::string(TEXVIEW_TEST_OUT) + "/" + name;
+}
+
+std::string writeTextFile(const std::string& name, const std::string& text) {
+    const std::string path = outPath(name);
+    std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+}
+
+std::string sphereObj(int n, bool twoMaterials) {
+    std::ostringstream s;
+    s.precision(9);
+    const int rows = n / 2;
+    if (twoMaterials) s << "mtllib two.mtl\n";
+    for (int j = 0; j <= rows; ++j)
+        for (int i = 0; i <= n; ++i) {
+            // The seam's column and the poles are written as the same numbers as their twins.
+            const double a = M_PI * j / rows, b = 2 * M_PI * (i % n) / n;
+            const double r = j == 0 || j == rows ? 0.0 : std::sin(a);
+            s << "v " << r * std::cos(b) << ' ' << r * std::sin(b) << ' ' << (j == 0 ? 1.0 : j == rows ? -1.0 : std::cos(a))
+              << '\n';
+            s << "vt " << double(i) / n << ' ' << 1.0 - double(j) / rows << '\n';
+        }
+    for (int half = 0; half < (twoMaterials ? 2 : 1); ++half) {
+        if (twoMaterials) s << "g half" << half << "\nusemtl " << (half ? "blue" : "red") << '\n';
+        for (int j = 0; j < rows; ++j)
+            for (int i = 0; i < n; ++i) {
+                // Quarter turns 1 and 2 (of 4) hold x < 0.
+                if (twoMaterials && (i >= n / 4 && i < 3 * n / 4) != (half == 1)) continue;
+                const int a = j * (n + 1) + i + 1, b = a + 1, c = a + n + 2, d = a + n + 1;
+                s << "f " << a << '/' << a << ' ' << d << '/' << d << ' ' << c << '/' << c << ' ' << b << '/' << b << '\n';
+            }
+    }
+    return s.str();
 }
 
 Scene tinyScene(int width, int height) {

@@ -11,6 +11,13 @@ namespace texview::test {
 std::string sourcePath(const std::string& relative);  // path inside the source tree
 std::string outPath(const std::string& name);         // path under the build's test output folder
 
+// A UV sphere of radius 1 as OBJ text, `n` steps around and n/2 from pole to pole, with texture
+// coordinates (a seam at u = 0/1, split vertices); with `twoMaterials` its two halves are groups using
+// materials of two.mtl (not written): "red" where x > 0, "blue" where x < 0.
+std::string sphereObj(int n, bool twoMaterials = false);
+// Writes `text` to outPath(name), making its folder; returns the path.
+std::string writeTextFile(const std::string& name, const std::string& text);
+
 // A minimal scene: camera at (0,-5,0) looking at the origin, small frame, no objects.
 Scene tinyScene(int width = 64, int height = 48);
 

@@ -1,5 +1,7 @@
 #include <texview/mesh.h>
 
+#include <texview/model.h>
+
 #include <glm/gtc/constants.hpp>
 #include <glm/gtc/matrix_inverse.hpp>
 
@@ -134,6 +136,7 @@ float boundingRadius(Shape shape) {
     switch (shape) {
     case Shape::Cube: return std::sqrt(3.0f);
     case Shape::Sphere: return 1.0f;
+    case Shape::Mesh: return std::sqrt(3.0f);  // fitted into [-1,1]^3
     default: return std::sqrt(2.0f);  // cylinder (rim), plane (corner)
     }
 }
@@ -159,6 +162,7 @@ Mesh buildMesh(Shape shape, int segments, int rows) {
     case Shape::Cylinder: return cylinder(std::max(3, segments), std::max(1, rows));
     case Shape::Cube: return cube(std::max(1, segments));
     case Shape::Plane: return plane(std::max(1, segments));
+    case Shape::Mesh: break;  // a model's levels are loaded, not built (texview/model.h)
     }
     return {};
 }
@@ -191,7 +195,10 @@ float nearestDistance(const Object& o, const glm::mat4& worldFromObj, glm::vec3 
         p.z = std::clamp(q.z, -1.0f, 1.0f);
         break;
     }
-    case Shape::Cube: p = glm::clamp(q, glm::vec3(-1), glm::vec3(1)); break;
+    case Shape::Cube:
+    case Shape::Mesh:  // the box it is fitted into: never farther than the mesh, so never coarser
+        p = glm::clamp(q, glm::vec3(-1), glm::vec3(1));
+        break;
     case Shape::Plane: p = {std::clamp(q.x, -1.0f, 1.0f), std::clamp(q.y, -1.0f, 1.0f), 0}; break;
     }
     return glm::length(glm::vec3(worldFromObj * glm::vec4(p, 1)) - eye);
@@ -217,6 +224,7 @@ constexpr int kFlatLevels[] = {1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128
 // A cylinder is straight along its axis: its rows answer only the terms that do not come from
 // its curvature.
 Tessellation segmentsFor(const Object& o, const View& view, const RenderSettings& render) {
+    if (o.shape == Shape::Mesh) return {int(meshLevelFor(o, view, render.lodTolerancePx)), 1};
     if (!o.autoSegments) return {o.segments, 1};
     const bool curved = o.shape == Shape::Sphere || o.shape == Shape::Cylinder;
     const glm::mat4 worldFromObj = worldFromObject(o);
@@ -296,6 +304,27 @@ Tessellation segmentsFor(const Object& o, const View& view, const RenderSettings
     return t;
 }
 
+// A mesh's level (SPEC §5, docs/scene-format.md): "full" is level 0, the file; "auto" the
+// coarsest whose error (meshoptimizer's bound on the distance between the level's surface and
+// the file's, object units) projects under the tolerance from the nearest point of the box the
+// model is fitted into, as the primitives' sagitta does. Only the surface's error is weighed:
+// a level keeps the file's normals and texture coordinates at the vertices it keeps.
+std::size_t meshLevelFor(const Object& o, const View& view, float tolerancePx) {
+    if (!o.autoSegments || !o.model) return 0;
+    const glm::mat4 worldFromObj = worldFromObject(o);
+    const glm::mat3 linear(worldFromObj);
+    const float scale = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+    const float focalPx = 0.5f * float(view.height) / std::tan(glm::radians(view.camera.fovYDeg) * 0.5f);
+    const float d = std::max(std::max(view.camera.near, 1e-6f), nearestDistance(o, worldFromObj, view.camera.position));
+    return modelLevelFor(*o.model, scale, d, focalPx, tolerancePx);
+}
+
+std::size_t triangleCount(const Object& o, Tessellation t) {
+    if (o.shape != Shape::Mesh) return triangleCount(o.shape, t);
+    if (!o.model || o.model->levels.empty()) return 0;
+    return o.model->levels[std::min(std::size_t(std::max(0, t.segments)), o.model->levels.size() - 1)].triangles;
+}
+
 std::size_t triangleCount(Shape shape, Tessellation t) {
     const std::size_t n = std::size_t(std::max(t.segments, shape == Shape::Sphere || shape == Shape::Cylinder ? 3 : 1));
     switch (shape) {
@@ -303,6 +332,7 @@ std::size_t triangleCount(Shape shape, Tessellation t) {
     case Shape::Cylinder: return 2 * n * std::size_t(std::max(1, t.rows)) + 2 * n;
     case Shape::Cube: return 12 * n * n;
     case Shape::Plane: return 2 * n * n;
+    case Shape::Mesh: break;  // triangleCount(object, tessellation)
     }
     return 0;
 }
@@ -327,7 +357,7 @@ void tessellateFrame(const Scene& scene, const View& view, FrameTessellation& ou
             Tessellation& t = out.objects[i];
             t = segmentsFor(o, view, rs);  // the renderer caps it at maxSegments, and says so
             if (out.counted[i])
-                autoTriangles += double(triangleCount(o.shape, {std::min(t.segments, maxSegments(o.shape)), t.rows}));
+                autoTriangles += double(triangleCount(o, {std::min(t.segments, maxSegments(o.shape)), t.rows}));
         }
         // Each doubling about halves a curved level and quarters the triangles: a few suffice.
         if (autoTriangles <= budget || attempt == 16) break;

@@ -24,6 +24,25 @@
 
 namespace texview {
 
+Object meshPartObject(const Object& o, const Model& model, const ModelPart& part) {
+    Object p = o;
+    const ModelMaterial& mm = model.materials[part.material];
+    if (o.fileMaterial) {
+        p.material.color = mm.kd;
+        p.material.ks = std::max({mm.ks.x, mm.ks.y, mm.ks.z});
+        p.material.shininess = mm.ns;
+    }
+    if (o.fileTexture) {
+        p.texture = TextureDesc{};
+        if (!mm.mapKd.empty() || mm.missing) {
+            p.texture.type = TextureType::Image;
+            p.texture.image = mm.mapKdPath;
+        }
+    }
+    if (!model.hasUvs && p.texture.projection == Projection::Uv) p.texture.projection = Projection::Box;
+    return p;
+}
+
 glm::mat4 Model::fileFromObject() const {
     return glm::scale(glm::translate(glm::mat4(1.0f), centre), glm::vec3(halfExtent));
 }
@@ -598,7 +617,10 @@ Result<std::shared_ptr<const Model>> loadModelCached(const std::string& path, fl
     struct stat st {};
     const bool known = ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
     const std::int64_t mtimeNs = known ? std::int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec : 0;
-    const Key key{path, creaseDeg};
+    // By the file itself: "a/../m.obj" and "m.obj" are one model.
+    std::error_code ec;
+    const std::filesystem::path canonical = std::filesystem::weakly_canonical(path, ec);
+    const Key key{ec ? path : canonical.string(), creaseDeg};
     {
         std::lock_guard<std::mutex> lock(mutex);
         if (auto it = cache.find(key); known && it != cache.end() && it->second.mtimeNs == mtimeNs &&

@@ -2,7 +2,9 @@
 
 #include <texview/image.h>
 #include <texview/mesh.h>
+#include <texview/model.h>
 
+#include "mesh_intersect.h"
 #include "parallel.h"
 #include "pipeline.h"
 
@@ -13,7 +15,9 @@
 #include <chrono>
 #include <cstring>
 #include <cmath>
+#include <deque>
 #include <limits>
+#include <memory>
 #include <thread>
 
 namespace texview {
@@ -30,6 +34,8 @@ struct Hit {
     int part = 0;            // 0: curved side or plane; 1: cap or cube face
     int axis = 2;
     double sign = 1;
+    std::uint32_t triangle = 0;  // a mesh's: the triangle and the barycentrics of its 2nd and 3rd vertices
+    double b1 = 0, b2 = 0;
 };
 
 // The slab |o[k] + t d[k]| <= 1 as an interval of t; false when the ray misses it.
@@ -94,6 +100,7 @@ bool intersect(Shape shape, dvec3 o, dvec3 d, Hit& h) {
         const dvec3 p = o + h.t * d;
         return std::fabs(p.x) <= 1 && std::fabs(p.y) <= 1;
     }
+    case Shape::Mesh: break;  // intersectMesh, with the object's MeshBvh
     }
     return false;
 }
@@ -129,6 +136,7 @@ glm::vec2 shapeUv(Shape shape, const Hit& h, glm::vec3 p) {
         return {(p[ax] + 1) / 2, (p[ay] + 1) / 2};
     }
     case Shape::Plane: return {(p.x + 1) / 2, (p.y + 1) / 2};
+    case Shape::Mesh: break;  // MeshSurface::uvAt
     }
     return {0, 0};
 }
@@ -165,8 +173,35 @@ std::uint32_t mix32(std::uint32_t h) {
 // A number in [0, 1) from a hash's top 24 bits.
 double unitOf(std::uint32_t h) { return double(h >> 8) * (1.0 / 16777216.0); }
 
+// A mesh part's surface at the hit: the file's normals and texture coordinates interpolated, the
+// geometric normal for the box projection.
+struct MeshSurface {
+    const Mesh* mesh = nullptr;
+    std::uint32_t triangle = 0;
+    glm::vec3 at(const std::vector<glm::vec3>& a, glm::dvec2 b) const {
+        const std::uint32_t* i = &mesh->indices[3 * triangle];
+        return glm::vec3(glm::dvec3(a[i[0]]) * (1 - b.x - b.y) + glm::dvec3(a[i[1]]) * b.x + glm::dvec3(a[i[2]]) * b.y);
+    }
+    glm::vec3 normal(glm::dvec2 b) const {
+        const glm::vec3 n = at(mesh->normals, b);
+        return glm::length(n) > 0 ? glm::normalize(n) : geometric();
+    }
+    glm::vec3 geometric() const {
+        const std::uint32_t* i = &mesh->indices[3 * triangle];
+        return glm::cross(mesh->positions[i[1]] - mesh->positions[i[0]], mesh->positions[i[2]] - mesh->positions[i[0]]);
+    }
+    glm::vec2 uvAt(glm::vec3 q) const {
+        const glm::dvec2 b = barycentricAt(*mesh, triangle, glm::dvec3(q));
+        const std::uint32_t* i = &mesh->indices[3 * triangle];
+        return glm::vec2(glm::dvec2(mesh->uvs[i[0]]) * (1 - b.x - b.y) + glm::dvec2(mesh->uvs[i[1]]) * b.x +
+                         glm::dvec2(mesh->uvs[i[2]]) * b.y);
+    }
+};
+
 struct RefObject {
-    const Object* object = nullptr;
+    const Object* object = nullptr;  // a mesh part's own Object (meshPartObject)
+    int index = 0;                   // in the scene
+    const MeshBvh* bvh = nullptr;    // a mesh part's triangles at full resolution
     glm::dmat4 objectFromWorld{1.0};
     glm::mat3 normalFromObject{1.0f};
     const Texture* texture = nullptr;
@@ -182,6 +217,8 @@ struct ReferenceCaster::Impl {
     View view;
     TextureLibrary textures;
     std::vector<RefObject> objects;
+    std::deque<Object> partObjects;               // stable: RefObject points at them
+    std::vector<std::unique_ptr<MeshBvh>> bvhs;
     std::vector<std::string> messages;
     LightingContext light{};
     dvec3 eye{0};
@@ -235,10 +272,29 @@ ReferenceCaster::ReferenceCaster(const Scene& scene, const View& view) : impl_(s
     s.tilesX = (view.width + kTileSize - 1) / kTileSize;
     s.tilesY = (view.height + kTileSize - 1) / kTileSize;
     const RenderSettings& rs = s.scene.render;
+    // Each mesh object as its parts at full resolution, each a RefObject of its own.
+    std::vector<std::pair<const Object*, std::size_t>> draws;
+    std::vector<const Mesh*> meshes;
     for (std::size_t i = 0; i < s.scene.objects.size(); ++i) {
         const Object& o = s.scene.objects[i];
+        if (o.shape != Shape::Mesh) {
+            draws.emplace_back(&o, i);
+            meshes.push_back(nullptr);
+            continue;
+        }
+        if (!o.model) continue;
+        for (const ModelPart& part : o.model->levels[0].parts) {
+            s.partObjects.push_back(meshPartObject(o, *o.model, part));
+            draws.emplace_back(&s.partObjects.back(), i);
+            meshes.push_back(&part.mesh);
+        }
+    }
+    for (std::size_t k = 0; k < draws.size(); ++k) {
+        const Object& o = *draws[k].first;
+        const std::size_t i = draws[k].second;
         RefObject r;
         r.object = &o;
+        r.index = int(i);
         const glm::mat4 worldFromObj = worldFromObject(o);
         const glm::mat3 linear(worldFromObj);
         if (glm::determinant(linear) == 0) continue;  // flat to nothing: the rasterizer draws nothing either
@@ -247,7 +303,13 @@ ReferenceCaster::ReferenceCaster(const Scene& scene, const View& view) : impl_(s
         r.centre = glm::vec3(worldFromObj[3]);
         r.radius = boundingRadius(o.shape) *
                    std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])}) * 1.001f;
-        if (rs.textures && o.texture.type == TextureType::Image) {
+        if (meshes[k]) {
+            s.bvhs.push_back(std::make_unique<MeshBvh>(*meshes[k]));
+            r.bvh = s.bvhs.back().get();
+        }
+        if (rs.textures && o.texture.type == TextureType::Image && meshes[k] && o.fileTexture) {
+            r.texture = o.texture.image.empty() ? &s.textures.placeholder() : &s.textures.get(o.texture.image, "");
+        } else if (rs.textures && o.texture.type == TextureType::Image) {
             r.texture = &s.textures.get(o.texture.image, s.scene.sourceDir);
             for (std::string& m : s.textures.takeMessages())
                 s.messages.push_back("objects[" + std::to_string(i) + "].texture.image: " + m);
@@ -287,7 +349,8 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
     const Object& obj = *r.object;
     const RenderSettings& rs = scene.render;
     const glm::vec3 p = glm::vec3(o + h.t * d);
-    const glm::vec3 nObj = objectNormal(obj.shape, h, p);
+    const MeshSurface surface{r.bvh ? &r.bvh->mesh() : nullptr, h.triangle};
+    const glm::vec3 nObj = r.bvh ? surface.normal({h.b1, h.b2}) : objectNormal(obj.shape, h, p);
     const dvec3 world = eye + h.t * rayDirection(sx, sy);
     glm::vec3 n = glm::normalize(r.normalFromObject * nObj);
     if (obj.shape == Shape::Plane && glm::dot(glm::dvec3(n), eye - world) < 0) n = -n;  // two-sided: lit with -N
@@ -298,7 +361,12 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
     if (r.procedural) albedo *= evalProcedural(obj.texture.procedural, p);
     if (r.texture) {
         const TextureDesc& td = obj.texture;
-        const auto uvAt = [&](glm::vec3 q) { return projectTexcoord(td.projection, q, shapeUv(obj.shape, h, q)); };
+        const auto uvAt = [&](glm::vec3 q) {
+            if (td.projection == Projection::Box) return boxTexcoord(q, r.bvh ? surface.geometric() : nObj);
+            if (!r.bvh) return projectTexcoord(td.projection, q, shapeUv(obj.shape, h, q));
+            if (td.projection == Projection::Uv) return surface.uvAt(q);
+            return projectTexcoord(td.projection, q, glm::vec2(0));
+        };
         const glm::vec2 uv = applyScaleOffset(td, uvAt(p));
         glm::vec2 duvdx{0}, duvdy{0};
         if (!truth && readsFootprint(rs.filter)) {
@@ -306,7 +374,7 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
             // along the tangent plane by dp = t (dd - (dd.n / d.n) d), all in object space.
             const glm::dmat3 objFromWorld(r.objectFromWorld);
             const dvec3 centre = rayDirection(sx, sy);
-            const dvec3 nd = dvec3(nObj);
+            const dvec3 nd = r.bvh ? dvec3(surface.geometric()) : dvec3(nObj);  // the tangent plane
             const bool angular = angularUv(obj.shape, h, td.projection);
             const auto footprint = [&](dvec3 worldStep) {
                 const dvec3 dd = objFromWorld * worldStep;
@@ -336,7 +404,13 @@ glm::vec3 ReferenceCaster::Impl::cast(double sx, double sy, const std::vector<in
         const RefObject& r = objects[std::size_t(k)];
         const dvec3 o = dvec3(r.objectFromWorld * glm::dvec4(eye, 1)), d = glm::dmat3(r.objectFromWorld) * dir;
         Hit h;
-        if (!intersect(r.object->shape, o, d, h)) continue;
+        if (r.bvh) {
+            MeshHit mh;
+            if (!intersectMesh(*r.bvh, o, d, mh)) continue;
+            h.t = mh.t, h.triangle = mh.triangle, h.b1 = mh.b1, h.b2 = mh.b2;
+        } else if (!intersect(r.object->shape, o, d, h)) {
+            continue;
+        }
         if (h.t < near || h.t > far || !(h.t < best.t)) continue;  // cut, or behind a nearer (or earlier) one
         best = h, bestIndex = k, bestO = o, bestD = d;
     }
@@ -346,7 +420,7 @@ glm::vec3 ReferenceCaster::Impl::cast(double sx, double sy, const std::vector<in
         return scene.render.background;
     }
     const RefObject& r = objects[std::size_t(bestIndex)];
-    if (objectIndex) *objectIndex = int(r.object - scene.objects.data());
+    if (objectIndex) *objectIndex = r.index;
     return shade(r, best, bestO, bestD, sx, sy, truth);
 }
 

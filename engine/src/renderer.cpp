@@ -3,6 +3,7 @@
 #include <texview/camera.h>
 #include <texview/image.h>
 #include <texview/mesh.h>
+#include <texview/model.h>
 
 #include "clip.h"
 #include "debug_views.h"
@@ -95,7 +96,14 @@ struct Renderer::Impl {
     TextureLibrary textures;
     std::map<std::pair<int, Tessellation>, Mesh> meshes;
     WorkerPool pool;
+    // The frame's draws: one an object, or one a material part of a mesh's level (a mesh object
+    // with several MTL materials draws as that many objects). preps, drawObjects and drawOrigin
+    // are by draw; a part's Object is the mesh object with its part's material and texture.
     std::vector<ObjectPrep> preps;
+    std::vector<const Object*> drawObjects;
+    std::vector<std::uint32_t> drawOrigin;   // the scene object each draw comes from
+    std::vector<Object> partObjects;         // storage for the parts' Objects (reserved: stable)
+    std::vector<std::uint32_t> stateDraw;    // the draw each DrawState belongs to
     std::vector<DrawState> states;
     std::vector<ShadeKernel> kernels;
     std::vector<Batch> batches;
@@ -147,6 +155,8 @@ struct Renderer::Impl {
         return it->second;
     }
 
+    const Mesh emptyMesh{};  // a mesh object whose model is not loaded draws nothing
+    void listDraws(const Scene& scene);
     void prepareObjects(const Scene& scene, const View& view, const FrameConstants& fc, FrameStats& stats);
     void planRegions(const FrameConstants& fc, int threads, int tileCount, int batchCount);
     void cutBatches(int batchCount);
@@ -161,8 +171,8 @@ struct Renderer::Impl {
     // The frame's stages, in the order render() calls them.
     FrameConstants beginFrame(const Scene& scene, const View& view, Framebuffer& fb);
     BatchPlan planBatches(const FrameConstants& fc, int threads, int tileCount);
-    void drawGeometry(const Scene& scene, const FrameConstants& fc, int tileCount, BatchPlan& plan, FrameStats& stats);
-    void drawBatches(const Scene& scene, const FrameConstants& fc, int threads, int tileCount, const BatchPlan& plan);
+    void drawGeometry(const FrameConstants& fc, int tileCount, BatchPlan& plan, FrameStats& stats);
+    void drawBatches(const FrameConstants& fc, int threads, int tileCount, const BatchPlan& plan);
     void prepareShading(const FrameConstants& fc, int tileCount);
     void rasterAndShadeTiles(const FrameConstants& fc, Framebuffer& fb, int tileCount, const BatchPlan& plan,
                              FrameStats& stats);
@@ -181,32 +191,82 @@ struct Renderer::Impl {
     void clearEmptyTileOnce(const FrameConstants& fc, Framebuffer& fb, int tile, std::uint32_t background);
 };
 
+// The frame's draws: each object, each mesh object as its level's parts.
+void Renderer::Impl::listDraws(const Scene& scene) {
+    std::size_t parts = 0, count = 0;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Object& o = scene.objects[i];
+        const std::size_t n = o.shape == Shape::Mesh && o.model
+                                  ? o.model->levels[std::size_t(tessellation.objects[i].segments)].parts.size()
+                                  : 0;
+        parts += n;
+        count += o.shape == Shape::Mesh && o.model ? n : 1;
+    }
+    drawObjects.clear();
+    drawOrigin.clear();
+    partObjects.clear();
+    partObjects.reserve(parts);
+    preps.assign(count, ObjectPrep{});
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Object& o = scene.objects[i];
+        if (o.shape != Shape::Mesh || !o.model) {
+            drawObjects.push_back(&o);
+            drawOrigin.push_back(std::uint32_t(i));
+            preps[drawObjects.size() - 1].mesh = o.shape == Shape::Mesh ? &emptyMesh : nullptr;
+            continue;
+        }
+        for (const ModelPart& part : o.model->levels[std::size_t(tessellation.objects[i].segments)].parts) {
+            partObjects.push_back(meshPartObject(o, *o.model, part));
+            drawObjects.push_back(&partObjects.back());
+            drawOrigin.push_back(std::uint32_t(i));
+            preps[drawObjects.size() - 1].mesh = &part.mesh;
+        }
+    }
+}
+
 // Serial part of the geometry stage: tessellation, object culling, textures, kernels.
 void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const FrameConstants& fc, FrameStats& stats) {
     const RenderSettings& rs = scene.render;
-    preps.assign(scene.objects.size(), ObjectPrep{});
     states.clear();
     kernels.clear();
+    stateDraw.clear();
     const Frustum frustum(fc.clipFromWorld);
     tessellateFrame(scene, view, tessellation);
     stats.lodTolerancePx = tessellation.tolerancePx;
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
-        ObjectPrep& prep = preps[i];
         Tessellation& tess = tessellation.objects[i];
+        if (o.shape == Shape::Mesh) {
+            const std::size_t levels = o.model ? o.model->levels.size() : 1;
+            tess.segments = std::clamp(tess.segments, 0, int(levels) - 1);
+            continue;
+        }
         const int cap = maxSegments(o.shape);
         if (tess.segments > cap) {
             report("objects[" + std::to_string(i) + "].segments: " + std::to_string(tess.segments) +
                    " would need more memory than a frame may use; drawing " + std::to_string(cap));
             tess.segments = cap;  // kept: tessellationUsed() says what was drawn
         }
+    }
+    listDraws(scene);
+    for (std::size_t d = 0; d < drawObjects.size(); ++d) {
+        const Object& o = *drawObjects[d];
+        const std::size_t i = drawOrigin[d];
+        ObjectPrep& prep = preps[d];
+        const Tessellation& tess = tessellation.objects[i];
+        const bool part = o.shape == Shape::Mesh;
         // Loaded even when the object is off screen or degenerate: a missing file is bad input (exit 2).
         const Texture* image = nullptr;
         if (rs.textures && o.texture.type == TextureType::Image) {
-            image = &textures.get(o.texture.image, scene.sourceDir);
+            if (part && o.fileTexture) {
+                // The model's map_Kd, resolved at load (a missing one was a warning then).
+                image = o.texture.image.empty() ? &textures.placeholder() : &textures.get(o.texture.image, "");
+            } else {
+                image = &textures.get(o.texture.image, scene.sourceDir);
+            }
             for (std::string& m : textures.takeMessages()) report("objects[" + std::to_string(i) + "].texture.image: " + m);
         }
-        prep.mesh = &mesh(o.shape, tess);
+        if (!part) prep.mesh = &mesh(o.shape, tess);
         stats.trianglesIn += prep.mesh->triangleCount();
         const Placement place = placeObject(o, frustum, fc.light.eye);
         prep.worldFromObj = place.worldFromObject;
@@ -216,6 +276,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
 
         DrawState st;
         st.objectIndex = std::int32_t(i);
+        stateDraw.push_back(std::uint32_t(d));
         st.material = o.material;
         st.projection = o.texture.projection;
         st.texScale = o.texture.scale;
@@ -229,7 +290,9 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         if (rs.textures && td.type == TextureType::Procedural) prep.kind = TexKind::Procedural;
         if (rs.textures && td.type == TextureType::Image) {
             st.texture = image;
-            const bool perPixel = td.projection != Projection::Uv && rs.texcoords == TexCoordMode::Perspective;
+            // Box is affine per triangle (triangleTexcoords): its vertices' coordinates are exact.
+            const bool perPixel = td.projection != Projection::Uv && td.projection != Projection::Box &&
+                                  rs.texcoords == TexCoordMode::Perspective;
             prep.kind = perPixel ? TexKind::ProjectPerPixel : TexKind::TriangleUv;
         }
         st.bumpPerPixel = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise && rs.shading == Shading::Phong;
@@ -438,7 +501,7 @@ void Renderer::Impl::countDrawn(std::size_t objects) {
     for (const Batch& batch : batches)
         for (std::size_t r = 0; r < batch.runs.size(); ++r) {
             const std::uint32_t end = r + 1 < batch.runs.size() ? batch.runs[r + 1].firstTriangle : std::uint32_t(batch.triangles.size());
-            drawnLast[std::size_t(states[batch.runs[r].state].objectIndex)] = end - batch.runs[r].firstTriangle;
+            drawnLast[stateDraw[batch.runs[r].state]] = end - batch.runs[r].firstTriangle;
         }
 }
 
@@ -486,7 +549,7 @@ BatchPlan Renderer::Impl::planBatches(const FrameConstants& fc, int threads, int
 }
 
 // One job a batch: its objects' vertices, culling, clipping, setup and binning.
-void Renderer::Impl::drawBatches(const Scene& scene, const FrameConstants& fc, int threads, int tileCount,
+void Renderer::Impl::drawBatches(const FrameConstants& fc, int threads, int tileCount,
                                  const BatchPlan& plan) {
     batches.resize(std::size_t(plan.count));
     pool.parallelFor(threads, plan.count, [&](int b) {
@@ -494,7 +557,7 @@ void Renderer::Impl::drawBatches(const Scene& scene, const FrameConstants& fc, i
         batch.reset(std::size_t(tileCount));
         for (std::size_t k = batchStart[std::size_t(b)]; k < batchStart[std::size_t(b) + 1]; ++k) {
             const std::size_t i = visible[k];
-            batch.drawObject(fc, scene.objects[i], preps[i], states[preps[i].state]);
+            batch.drawObject(fc, *drawObjects[i], preps[i], states[preps[i].state]);
         }
         batch.finishBins();
     });
@@ -502,7 +565,7 @@ void Renderer::Impl::drawBatches(const Scene& scene, const FrameConstants& fc, i
 
 // The geometry stage: the batches drawn, drawn again in fewer where their ids would not fit,
 // and the triangles each object set up counted for the next frame's batches.
-void Renderer::Impl::drawGeometry(const Scene& scene, const FrameConstants& fc, int tileCount, BatchPlan& plan,
+void Renderer::Impl::drawGeometry(const FrameConstants& fc, int tileCount, BatchPlan& plan,
                                   FrameStats& stats) {
     // On two or more threads a frame of many triangles writes its records into the other of two
     // sets of batches, not over the ones the frame before wrote: those were read by every core,
@@ -514,7 +577,7 @@ void Renderer::Impl::drawGeometry(const Scene& scene, const FrameConstants& fc, 
     // instead of 76.
     constexpr std::size_t kTwoSets = 30000;
     if (plan.byRegion && lastDrawn >= kTwoSets) std::swap(batches, spare);
-    drawBatches(scene, fc, stats.threads, tileCount, plan);
+    drawBatches(fc, stats.threads, tileCount, plan);
     // From 32 batches the index has 26 bits or fewer. A batch whose clipping made more triangles
     // than that (millions of triangles crossing the frame's edges) draws again in fewer batches.
     plan.idShift = idShiftFor(std::size_t(plan.count));
@@ -523,14 +586,14 @@ void Renderer::Impl::drawGeometry(const Scene& scene, const FrameConstants& fc, 
         plan.count = std::min(plan.count, kBatchesForAnyFrame);
         std::sort(visible.begin(), visible.end());
         cutBatches(plan.count);
-        drawBatches(scene, fc, stats.threads, tileCount, plan);
+        drawBatches(fc, stats.threads, tileCount, plan);
         plan.idShift = idShiftFor(std::size_t(plan.count));
     }
     stats.batches = plan.count;
     stats.batchesByRegion = plan.byRegion;
     for (const Batch& b : batches) stats.trianglesDrawn += b.triangles.size();
     lastDrawn = stats.trianglesDrawn;
-    countDrawn(scene.objects.size());
+    countDrawn(preps.size());
 }
 
 // What the shade stage reads of each batch; the pixels each tile shades are counted afresh.
@@ -717,7 +780,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
     // 2. Geometry: the objects prepared (serial), cut into batches and drawn into them (parallel).
     s.prepareObjects(scene, view, fc, stats);
     BatchPlan plan = s.planBatches(fc, stats.threads, tileCount);
-    s.drawGeometry(scene, fc, tileCount, plan, stats);
+    s.drawGeometry(fc, tileCount, plan, stats);
     stats.geometryMs = msSince(t0);
 
     // 3. Raster and shade: each tile in one pass, or for a frame-wide debug view all of the

@@ -3,6 +3,8 @@
 // scene must meet in scene_validate.cpp.
 #include <texview/scene.h>
 
+#include <texview/model.h>
+
 #include "scene_tables.h"
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -20,7 +22,10 @@ glm::mat4 worldFromObject(const Object& object) {
     m = glm::rotate(m, r.z, glm::vec3(0, 0, 1));
     m = glm::rotate(m, r.y, glm::vec3(0, 1, 0));
     m = glm::rotate(m, r.x, glm::vec3(1, 0, 0));
-    return glm::scale(m, object.scale);
+    m = glm::scale(m, object.scale);
+    // A mesh's object space is its file fitted into [-1,1]^3 (texview/model.h): drawn where the file puts it.
+    if (object.shape == Shape::Mesh && object.model) m = m * object.model->fileFromObject();
+    return m;
 }
 
 const char* toString(Shape v) { return spell(kShapes, v); }

@@ -2,6 +2,7 @@
 // writer, which writes every field so a saved scene reloads to the same Scene.
 #include <texview/fileio.h>
 #include <texview/mesh.h>
+#include <texview/model.h>
 #include <texview/scene.h>
 
 #include "json_node.h"
@@ -141,6 +142,13 @@ void readBump(const Node& n, Bump& b) {
 }
 
 void readSegments(const Node& n, Object& o) {
+    if (o.shape == Shape::Mesh) {
+        // A mesh has no segment count: its simplified levels, or the file as it is.
+        const std::string s = n.json().is_string() ? n.json().get<std::string>() : "";
+        if (s != "auto" && s != "full") fail(n.path(), "must be \"auto\" or \"full\" for a mesh, got " + shown(n.json()));
+        o.autoSegments = s == "auto";
+        return;
+    }
     if (n.json().is_string()) {
         if (n.json().get<std::string>() != "auto")
             fail(n.path(), "must be an integer or \"auto\", got " + shown(n.json()));
@@ -154,9 +162,21 @@ void readSegments(const Node& n, Object& o) {
 
 void readObject(const Node& n, Object& o) {
     n.requireObject();
-    n.checkKeys({"name", "shape", "segments", "position", "rotation_deg", "scale", "material", "texture", "bump"});
-    if (!n.has("shape")) fail(join(n.path(), "shape"), "required (one of cube, sphere, cylinder, plane)");
+    n.checkKeys({"name", "shape", "segments", "position", "rotation_deg", "scale", "material", "texture", "bump",
+                 "file", "crease_deg"});
+    if (!n.has("shape")) fail(join(n.path(), "shape"), "required (one of cube, sphere, cylinder, plane, mesh)");
     o.shape = n.child("shape").enumeration(kShapes);
+    if (o.shape == Shape::Mesh) {
+        if (!n.has("file")) fail(join(n.path(), "file"), "required for a mesh (an .obj file)");
+        o.file = n.child("file").string();
+        if (n.has("crease_deg")) o.creaseDeg = n.child("crease_deg").real();
+        o.autoSegments = true;  // the default for a mesh
+        o.fileMaterial = !n.has("material");
+        o.fileTexture = !n.has("texture");
+    } else {
+        for (const char* key : {"file", "crease_deg"})
+            if (n.has(key)) fail(join(n.path(), key), std::string("only for a mesh, not a ") + toString(o.shape));
+    }
     if (n.has("name")) o.name = n.child("name").string();
     if (n.has("segments")) readSegments(n.child("segments"), o);
     if (n.has("position")) o.position = n.child("position").vec<3>();
@@ -187,6 +207,27 @@ void readScene(const Json& root, Scene& s) {
 
 }  // namespace
 
+std::string loadModels(Scene& scene) {
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        Object& o = scene.objects[i];
+        if (o.shape != Shape::Mesh || o.file.empty()) continue;
+        const std::string at = index("objects", i) + ".file: ";
+        if (!std::isfinite(o.creaseDeg) || o.creaseDeg < 0 || o.creaseDeg > 180) continue;  // validate() says so
+        const std::string path = resolveModelPath(o.file, scene.sourceDir);
+        if (path.empty())
+            return at + o.file + " not found in " + (scene.sourceDir.empty() ? std::string(".") : scene.sourceDir) +
+                   "/ or " + modelLibraryDir();
+        Result<std::shared_ptr<const Model>> model = loadModelCached(path, o.creaseDeg);
+        if (!model) return at + model.error();
+        o.model = *model;
+        for (const std::string& w : o.model->warnings) scene.warnings.push_back(at + w);
+        if (!o.model->hasUvs && o.texture.type == TextureType::Image && o.texture.projection == Projection::Uv)
+            scene.warnings.push_back(index("objects", i) + ".texture.projection: " + o.file +
+                                     " has no texture coordinates; drawn with the box projection");
+    }
+    return "";
+}
+
 Result<Scene> parseScene(const std::string& jsonText, const std::string& label, const std::string& sceneDir,
                          const std::vector<std::string>& overrides) {
     const std::string name = oneLine(label);  // a newline in a file name cannot split the message
@@ -203,6 +244,7 @@ Result<Scene> parseScene(const std::string& jsonText, const std::string& label, 
         Scene scene;
         scene.sourceDir = sceneDir;
         readScene(root, scene);
+        if (std::string e = loadModels(scene); !e.empty()) return Result<Scene>::failure(name + ": " + oneLine(e));
         if (std::string invalid = validate(scene); !invalid.empty()) return Result<Scene>::failure(name + ": " + oneLine(invalid));
         return scene;
     } catch (const ReadError& e) {
@@ -325,12 +367,18 @@ Json objectJson(const Object& o) {
     Json j;
     if (!o.name.empty()) j["name"] = o.name;
     j["shape"] = toString(o.shape);
-    j["segments"] = o.autoSegments ? Json("auto") : Json(o.segments);
+    if (o.shape == Shape::Mesh) {
+        j["file"] = o.file;
+        j["crease_deg"] = number(o.creaseDeg);
+        j["segments"] = o.autoSegments ? "auto" : "full";
+    } else {
+        j["segments"] = o.autoSegments ? Json("auto") : Json(o.segments);
+    }
     j["position"] = vec(o.position);
     j["rotation_deg"] = vec(o.rotationDeg);
     j["scale"] = vec(o.scale);
     const Material& m = o.material;
-    j["material"] = {{"color", vec(m.color)},
+    if (!(o.shape == Shape::Mesh && o.fileMaterial)) j["material"] = {{"color", vec(m.color)},
                      {"ka", number(m.ka)},
                      {"kd", number(m.kd)},
                      {"ks", number(m.ks)},
@@ -339,7 +387,8 @@ Json objectJson(const Object& o) {
     const TextureDesc& t = o.texture;
     const bool plain = t.type == TextureType::None && t.projection == Projection::Uv &&
                        t.scale == glm::vec2(1, 1) && t.offset == glm::vec2(0, 0);
-    if (!plain) j["texture"] = textureJson(t);
+    // A mesh without its own texture shows its MTL file's; one with any (even "none") says so.
+    if (o.shape == Shape::Mesh ? !o.fileTexture : !plain) j["texture"] = textureJson(t);
     j["bump"] = {{"amplitude", number(o.bump.amplitude)},
                  {"frequency", number(o.bump.frequency)},
                  {"mode", toString(o.bump.mode)},
@@ -348,6 +397,23 @@ Json objectJson(const Object& o) {
 }
 
 }  // namespace
+
+Scene withModelsRelativeTo(const Scene& scene, const std::string& dir) {
+    namespace fs = std::filesystem;
+    Scene out = scene;
+    const fs::path library = fs::absolute(modelLibraryDir()).lexically_normal();
+    const fs::path base = fs::absolute(dir.empty() ? fs::path(".") : fs::path(dir)).lexically_normal();
+    for (Object& o : out.objects) {
+        if (o.shape != Shape::Mesh || !o.model || o.model->path.empty()) continue;
+        const fs::path file = fs::absolute(o.model->path).lexically_normal();
+        // Found in the model library by its name: the name still finds it from anywhere.
+        const fs::path inLibrary = file.lexically_relative(library);
+        if (!inLibrary.empty() && *inLibrary.begin() != ".." && fs::path(o.file) == inLibrary) continue;
+        const fs::path relative = file.lexically_relative(base);
+        o.file = relative.empty() ? file.string() : relative.string();
+    }
+    return out;
+}
 
 std::string sceneToJson(const Scene& scene) {
     Json j;
@@ -383,7 +449,7 @@ std::string sceneToJson(const Scene& scene) {
 
 std::string saveScene(const std::string& path, const Scene& scene) {
     try {
-        const std::string text = sceneToJson(scene);
+        const std::string text = sceneToJson(withModelsRelativeTo(scene, std::filesystem::path(path).parent_path().string()));
         // The previous version survives as PATH.bak; PATH itself is only ever replaced whole.
         // The backup is written the same crash-safe way, so it too is always whole.
         std::string previous;

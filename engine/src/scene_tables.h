@@ -18,7 +18,8 @@ struct Spelling {
 };
 
 constexpr Spelling<Shape> kShapes[] = {
-    {Shape::Cube, "cube"}, {Shape::Sphere, "sphere"}, {Shape::Cylinder, "cylinder"}, {Shape::Plane, "plane"}};
+    {Shape::Cube, "cube"}, {Shape::Sphere, "sphere"}, {Shape::Cylinder, "cylinder"}, {Shape::Plane, "plane"},
+    {Shape::Mesh, "mesh"}};
 constexpr Spelling<Shading> kShadings[] = {
     {Shading::Flat, "flat"}, {Shading::Gouraud, "gouraud"}, {Shading::Phong, "phong"}};
 constexpr Spelling<TexCoordMode> kTexCoordModes[] = {{TexCoordMode::Affine, "affine"},
@@ -35,7 +36,8 @@ constexpr Spelling<DebugView> kDebugViews[] = {{DebugView::None, "none"},
 constexpr Spelling<Projection> kProjections[] = {{Projection::Uv, "uv"},
                                                  {Projection::Planar, "planar"},
                                                  {Projection::Cylindrical, "cylindrical"},
-                                                 {Projection::Spherical, "spherical"}};
+                                                 {Projection::Spherical, "spherical"},
+                                                 {Projection::Box, "box"}};
 constexpr Spelling<TextureType> kTextureTypes[] = {
     {TextureType::None, "none"}, {TextureType::Image, "image"}, {TextureType::Procedural, "procedural"}};
 constexpr Spelling<ProceduralFunction> kFunctions[] = {{ProceduralFunction::Checker, "checker"},

@@ -3,6 +3,7 @@
 // keys and then calls this, so a file and an edit get the same path-named message.
 #include <texview/fileio.h>
 #include <texview/mesh.h>
+#include <texview/model.h>
 #include <texview/scene.h>
 
 #include "scene_tables.h"
@@ -128,7 +129,15 @@ void checkTexture(const std::string& path, const TextureDesc& t) {
 }
 
 void checkObject(const std::string& path, const Object& o) {
-    if (!o.autoSegments) {
+    if (o.shape == Shape::Mesh) {
+        if (o.file.empty()) fail(join(path, "file"), "required for a mesh (an .obj file)");
+        if (o.file.find('\0') != std::string::npos)
+            fail(join(path, "file"), "must not contain a NUL character, got \"" + oneLine(o.file) + "\"");
+        finite(join(path, "crease_deg"), o.creaseDeg);
+        if (o.creaseDeg < 0 || o.creaseDeg > 180)
+            fail(join(path, "crease_deg"), "must be in [0,180], got " + num(o.creaseDeg));
+        if (!o.model) fail(join(path, "file"), "not loaded (" + oneLine(o.file) + ")");
+    } else if (!o.autoSegments) {
         if (o.segments < minSegments(o.shape) || o.segments > maxSegments(o.shape))
             fail(join(path, "segments"), segmentsRule(o.shape) + ", got " + std::to_string(o.segments));
     }
@@ -152,12 +161,14 @@ void checkObject(const std::string& path, const Object& o) {
 int minSegments(Shape shape) { return shape == Shape::Sphere || shape == Shape::Cylinder ? 3 : 1; }
 
 std::size_t triangleCount(const Object& o) {
+    if (o.shape == Shape::Mesh) return o.model ? o.model->triangleCount() : 0;  // "auto" counts the file's
     const std::size_t n = std::size_t(o.autoSegments ? 32 : std::max(o.segments, minSegments(o.shape)));
     switch (o.shape) {
     case Shape::Sphere: return 2 * n * std::max<std::size_t>(2, n / 2);
     case Shape::Cylinder: return 4 * n;
     case Shape::Cube: return 12 * n * n;
     case Shape::Plane: return 2 * n * n;
+    case Shape::Mesh: break;
     }
     return 0;
 }

@@ -5,8 +5,16 @@
 
 namespace texview {
 
+glm::vec2 boxTexcoord(glm::vec3 p, glm::vec3 n) {
+    const glm::vec3 a = glm::abs(n);
+    const int k = a.x >= a.y && a.x >= a.z ? 0 : a.y >= a.z ? 1 : 2;
+    return {(p[(k + 1) % 3] + 1.0f) * 0.5f, (p[(k + 2) % 3] + 1.0f) * 0.5f};
+}
+
 glm::vec2 projectTexcoord(Projection projection, glm::vec3 p, glm::vec2 meshUv) {
     switch (projection) {
+    case Projection::Box:
+        return boxTexcoord(p, p);
     case Projection::Uv:
         return meshUv;
     case Projection::Planar:
@@ -43,7 +51,13 @@ void unwrapAngular(glm::vec2 uv[3], const glm::vec3 p[3]) {
 }
 
 void triangleTexcoords(const TextureDesc& td, const glm::vec3 p[3], glm::vec2 uv[3]) {
-    if (td.projection != Projection::Uv) {
+    if (td.projection == Projection::Box) {
+        // One plane for the whole triangle, chosen by its face normal: each fragment's geometric
+        // normal. The map is affine in p, so perspective-correct interpolation of these
+        // coordinates is the per-pixel projection, and the seams lie on triangle edges.
+        const glm::vec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
+        for (int i = 0; i < 3; ++i) uv[i] = boxTexcoord(p[i], n);
+    } else if (td.projection != Projection::Uv) {
         for (int i = 0; i < 3; ++i) uv[i] = projectTexcoord(td.projection, p[i], uv[i]);
         if (isAngular(td.projection)) unwrapAngular(uv, p);
     }

@@ -208,6 +208,11 @@ const Texture& TextureLibrary::get(const std::string& name, const std::string& s
     return *result;
 }
 
+const Texture& TextureLibrary::placeholder() {
+    if (!placeholder_) placeholder_ = std::make_unique<Texture>(placeholderImage());
+    return *placeholder_;
+}
+
 std::vector<std::string> TextureLibrary::takeMessages() {
     std::vector<std::string> out;
     out.swap(messages_);

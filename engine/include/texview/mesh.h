@@ -41,6 +41,12 @@ Tessellation segmentsFor(const Object& object, const View& view, const RenderSet
 
 // Triangles a tessellation of `shape` has, without building it.
 std::size_t triangleCount(Shape shape, Tessellation tessellation);
+// The same for an object: for a mesh, the triangles of level tessellation.segments.
+std::size_t triangleCount(const Object& object, Tessellation tessellation);
+
+// The level of a mesh object's model drawn in this view: 0 ("full", or no model) up to its
+// coarsest (texview/model.h). segmentsFor gives it as Tessellation{level, 1}.
+std::size_t meshLevelFor(const Object& object, const View& view, float tolerancePx);
 
 // Every object's tessellation for one frame: segmentsFor each. The "auto"
 // objects on screen may together ask for more triangles than the frame has pixels to show

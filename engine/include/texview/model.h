@@ -71,6 +71,14 @@ struct Model {
     glm::mat4 fileFromObject() const;
 };
 
+// The Object one part of a mesh object draws as: the object with the part's MTL material where
+// the scene gives it none (color = Kd, ks = max Ks, shininess = Ns) and the part's map_Kd where
+// the scene gives no texture (texture.image the resolved path; "" for a missing one, which
+// draws the placeholder: it was warned about at load). A model without texture coordinates
+// draws the `uv` projection as `box`. The renderer and the reference both draw parts this way.
+struct Object;
+Object meshPartObject(const Object& object, const Model& model, const ModelPart& part);
+
 // Largest OBJ file read (a 16 M triangle file is about 600 MB; 2 GB of faces is refused unread).
 constexpr std::size_t kMaxModelFileBytes = std::size_t(1) << 30;
 

@@ -7,17 +7,18 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace texview {
 
-enum class Shape { Cube, Sphere, Cylinder, Plane };
+enum class Shape { Cube, Sphere, Cylinder, Plane, Mesh };
 enum class Shading { Flat, Gouraud, Phong };
 enum class TexCoordMode { Affine, Subdivided, Perspective };
 enum class Filter { Nearest, Bilinear, Trilinear, Anisotropic };
 enum class DebugView { None, Depth, Normals, Uv, Overdraw };
-enum class Projection { Uv, Planar, Cylindrical, Spherical };
+enum class Projection { Uv, Planar, Cylindrical, Spherical, Box };
 enum class TextureType { None, Image, Procedural };
 enum class ProceduralFunction { Checker, Stripes, Marble, Wood, Noise, Dots };
 enum class BumpMode { Noise, VertexRandom };
@@ -90,17 +91,28 @@ struct Bump {
     std::uint32_t seed = 1;  // vertex-random only
 };
 
+struct Model;  // texview/model.h
+
 struct Object {
     std::string name;        // optional label for the viewer
     Shape shape = Shape::Cube;
     int segments = 32;
-    bool autoSegments = false;  // "segments": "auto"
+    bool autoSegments = false;  // "segments": "auto"; on a mesh false is "full" (the file as it is)
     glm::vec3 position{0, 0, 0};
     glm::vec3 rotationDeg{0, 0, 0};
     glm::vec3 scale{1, 1, 1};
     Material material;
     TextureDesc texture;
     Bump bump;
+    // Shape::Mesh only (SPEC §5): the OBJ file as written in the scene, the angle past which
+    // computed normals split, and the model loaded from it (shared: the loader's cache).
+    // Without "material" or "texture" in the scene the MTL file's apply (fileMaterial,
+    // fileTexture); editing either in the viewer clears the flag and keeps the model.
+    std::string file;
+    float creaseDeg = 60;
+    bool fileMaterial = false;
+    bool fileTexture = false;
+    std::shared_ptr<const Model> model;
 };
 
 struct Scene {
@@ -109,6 +121,9 @@ struct Scene {
     RenderSettings render;
     std::vector<Object> objects;
     std::string sourceDir;   // folder image paths resolve against ("" = current directory)
+    // What loading found that still draws (a mesh's missing MTL file or texture), each
+    // "objects[i].file: FILE:LINE: what"; `render` prints them and carries on.
+    std::vector<std::string> warnings;
 };
 
 // world = T(position) * Rz * Ry * Rx * S(scale)  (SPEC §1)
@@ -160,7 +175,16 @@ Result<Scene> loadScene(const std::string& path, const std::vector<std::string>&
 Result<Scene> parseScene(const std::string& jsonText, const std::string& label, const std::string& sceneDir,
                          const std::vector<std::string>& overrides = {});
 
-// Saving writes every field, so a saved scene reloads to the same Scene.
+// Every mesh object's model read (resolveModelPath, loadModelCached in texview/model.h) and its
+// warnings added to scene.warnings. Returns "" or "objects[i].file: FILE:LINE: what is wrong".
+// parseScene calls it; the viewer calls it after it adds a mesh or changes a file.
+std::string loadModels(Scene& scene);
+// The scene with each mesh's `file` rewritten relative to `dir` (where it will be saved), so it
+// still finds its model from there; names found in the model library stay as they are.
+Scene withModelsRelativeTo(const Scene& scene, const std::string& dir);
+
+// Saving writes every field, so a saved scene reloads to the same Scene. saveScene writes
+// withModelsRelativeTo(scene, PATH's folder).
 std::string sceneToJson(const Scene& scene);
 // Crash-safe (writeFileAtomic, texview/fileio.h): keeps the previous file as PATH.bak, written the
 // same way, then replaces PATH whole. Returns "" or the reason.

@@ -23,7 +23,12 @@ namespace texview {
 
 // Texture coordinates before scale/offset. `meshUv` is the shape's own parametrisation, used by
 // Projection::Uv; the projections use the object-space point p.
+// Box takes the dominant axis of p itself there (a cube's face); boxTexcoord takes a normal's.
 glm::vec2 projectTexcoord(Projection projection, glm::vec3 p, glm::vec2 meshUv);
+// The box projection (Blender's Box): the plane across the dominant axis k of the object-space
+// normal n (ties to the lower axis), with the cube's own coordinates of SPEC §4 on it:
+// x' = axis (k+1) mod 3, y' = axis (k+2) mod 3, u = (x'+1)/2, v = (y'+1)/2.
+glm::vec2 boxTexcoord(glm::vec3 p, glm::vec3 n);
 // Projections whose u is an angle, with a seam at u = 0/1.
 inline bool isAngular(Projection p) { return p == Projection::Cylindrical || p == Projection::Spherical; }
 // Filters that read the pixel's footprint (the screen derivatives of u and v).
@@ -353,6 +358,8 @@ public:
 
     // Never fails: a texture or the placeholder.
     const Texture& get(const std::string& name, const std::string& sceneDir);
+    // The magenta placeholder itself, with no message (a mesh's missing map_Kd, warned at load).
+    const Texture& placeholder();
     // Errors since the last call, each once ("texture bricks.png: no such file in ... or ...").
     std::vector<std::string> takeMessages();
     void clear();

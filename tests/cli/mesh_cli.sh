@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# Meshes from the command line (issue 18): an OBJ with its MTL renders, a bad file exits 2 with
+# the file, the line and what is wrong, a missing MTL or texture is a warning.
+set -u
+source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
+bin=$1 src=$2 out=$3/mesh
+mkdir -p "$out"
+
+# A quad of two materials: red on the left (x < 0), the library's checker on the right.
+cat >"$out/quad.mtl" <<'MTL'
+newmtl red
+Kd 1 0 0
+Ks 0 0 0
+newmtl tex
+Kd 1 1 1
+Ks 0 0 0
+map_Kd checker.png
+MTL
+cat >"$out/quad.obj" <<'OBJ'
+mtllib quad.mtl
+v -1 -1 0
+v 0 -1 0
+v 1 -1 0
+v -1 1 0
+v 0 1 0
+v 1 1 0
+vt 0 0
+vt 0.5 0
+vt 1 0
+vt 0 1
+vt 0.5 1
+vt 1 1
+g left
+usemtl red
+f 1/1 2/2 5/5 4/4
+g right
+usemtl tex
+f 2/2 3/3 6/6 5/5
+OBJ
+pix() { convert "$1" -format "%[fx:int(255*p{$2,$3}.r+0.5)],%[fx:int(255*p{$2,$3}.g+0.5)],%[fx:int(255*p{$2,$3}.b+0.5)]" info:; }
+scene() {  # scene FILE OBJ [EXTRA OBJECT FIELDS]
+  printf '{"camera": {"position": [0, 0, 3], "up": [0, 1, 0]}, "light": {"intensity": 0, "ambient": [1, 1, 1]},
+"render": {"width": 40, "height": 30}, "objects": [{"shape": "mesh", "file": "%s"%s}]}' "$2" "${3:-}" >"$out/$1"
+}
+scene quad.json quad.obj
+rm -f "$out/quad.png"
+"$bin" render "$out/quad.json" -o "$out/quad.png" >/dev/null 2>"$out/stderr.txt"
+check "a mesh scene renders" test -s "$out/quad.png"
+check "and says nothing on stderr" test ! -s "$out/stderr.txt"
+left=$(pix "$out/quad.png" 12 15)
+check "the left group draws with its MTL Kd (got $left)" test "$left" = "255,0,0"
+right=$(pix "$out/quad.png" 28 15)
+# the checker's white and (64,128,192) blended by the minified view: blue above red
+check "the right group draws its map_Kd, the checker (got $right)" test "${right##*,}" -gt "$((${right%%,*} + 40))"
+"$bin" render "$out/quad.json" -o "$out/quad_set.png" --set 'objects[0].material={"color":[0,1,0]}' >/dev/null
+left=$(pix "$out/quad_set.png" 12 15)
+check "--set material overrides the MTL's (got $left)" test "$left" = "0,255,0"
+"$bin" render "$out/quad.json" -o "$out/quad_ref.png" --reference >/dev/null
+check "the reference draws the mesh" test "$(pix "$out/quad_ref.png" 12 15)" = "255,0,0"
+"$bin" bench "$out/quad.json" --frames 1 --set 'objects[0].segments="full"' >"$out/bench.json"
+check "bench counts the mesh's triangles" grep -q '"triangles_in": 4,' "$out/bench.json"
+
+# Bad files: exit 2, one line naming the scene, the object, the OBJ file and its line.
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n' >"$out/range.obj"; scene range.json range.obj
+expect_error "index out of range" 'range.json: objects\[0\]\.file: .*range.obj:4: vertex index 4 out of range \(the file has 3\)$' render "$out/range.json" -o "$out/x.png"
+printf 'v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n' >"$out/nan.obj"; scene nan.json nan.obj
+expect_error "NaN coordinate" 'nan.obj:2: vertex coordinate .nan. is not a number$' render "$out/nan.json" -o "$out/x.png"
+printf 'v 0 0 0\nv 1 0 0\nf 1 2\n' >"$out/short.obj"; scene short.json short.obj
+expect_error "face of two vertices" 'short.obj:3: face has 2 vertices, needs at least 3$' render "$out/short.json" -o "$out/x.png"
+: >"$out/empty.obj"; scene empty.json empty.obj
+expect_error "empty file" 'empty.obj: empty file$' render "$out/empty.json" -o "$out/x.png"
+head -c 300 "$bin" >"$out/binary.obj"; scene binary.json binary.obj
+expect_error "binary file" 'binary.obj:1: binary data' render "$out/binary.json" -o "$out/x.png"
+rm -f "$out/fifo.obj"; mkfifo "$out/fifo.obj"; scene fifo.json fifo.obj
+expect_error "a FIFO is refused, not read" 'fifo.obj: .*FIFO' render "$out/fifo.json" -o "$out/x.png"
+truncate -s 1100M "$out/huge.obj"; scene huge.json huge.obj
+expect_error "a file of over 1 GB is refused unread" 'huge.obj' render "$out/huge.json" -o "$out/x.png"
+rm -f "$out/huge.obj"
+scene gone.json gone.obj
+expect_error "a missing model" 'objects\[0\]\.file: gone.obj not found in' render "$out/gone.json" -o "$out/x.png"
+
+# A missing MTL file or texture: a warning, and the frame is written.
+sed 's/quad.mtl/nothere.mtl/' "$out/quad.obj" >"$out/nomtl.obj"; scene nomtl.json nomtl.obj
+rm -f "$out/nomtl.png"
+"$bin" render "$out/nomtl.json" -o "$out/nomtl.png" >/dev/null 2>"$out/stderr.txt"
+rc=$?
+check "missing MTL: exit 0" test "$rc" -eq 0
+check "missing MTL: the frame is written" test -s "$out/nomtl.png"
+check "missing MTL: a warning naming the line" grep -q 'warning: .*nomtl.json: objects\[0\]\.file: .*nomtl.obj:1: material library nothere.mtl not found' "$out/stderr.txt"
+left=$(pix "$out/nomtl.png" 12 15)
+check "missing MTL: its materials draw the magenta placeholder (got $left)" test "${left#*,}" = "0,${left%%,*}" -a "${left%%,*}" -gt 100
+sed 's/checker.png/nothere.png/' "$out/quad.mtl" >"$out/notex.mtl"; sed 's/quad.mtl/notex.mtl/' "$out/quad.obj" >"$out/notex.obj"
+scene notex.json notex.obj
+"$bin" render "$out/notex.json" -o "$out/notex.png" >/dev/null 2>"$out/stderr.txt"
+check "missing texture: exit 0 and a warning" grep -q 'material tex: texture nothere.png not found' "$out/stderr.txt"
+
+exit $fails
