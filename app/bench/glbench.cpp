@@ -3,6 +3,7 @@
 
 #include <texview/camera.h>
 #include <texview/mesh.h>
+#include <texview/model.h>
 #include <texview/renderer.h>
 #include <texview/texture.h>
 
@@ -47,7 +48,7 @@ uniform vec4 texTransform;    // scale, offset
 #if defined(TEX_UV)
 #define TEX_VARYING vec2 uv;
 #define COPY_TEX(to, from) to.uv = from.uv;
-#elif defined(TEX_PLANAR) || defined(TEX_CYLINDRICAL) || defined(TEX_SPHERICAL)
+#elif defined(TEX_PLANAR) || defined(TEX_CYLINDRICAL) || defined(TEX_SPHERICAL) || defined(TEX_BOX)
 #define TEX_VARYING vec3 object;
 #define COPY_TEX(to, from) to.object = from.object;
 #else
@@ -98,7 +99,7 @@ void main() {
     vec3 world = (worldFromObject * vec4(objectPosition, 1.0)).xyz;
 #if defined(TEX_UV)
     vary.uv = objectUv * texTransform.xy + texTransform.zw;
-#elif defined(TEX_PLANAR) || defined(TEX_CYLINDRICAL) || defined(TEX_SPHERICAL)
+#elif defined(TEX_PLANAR) || defined(TEX_CYLINDRICAL) || defined(TEX_SPHERICAL) || defined(TEX_BOX)
     vary.object = objectPosition;
 #endif
 #if defined(SHADING_FLAT)
@@ -161,6 +162,13 @@ void main() {
     vec3 texel = vec3(1.0);
 #if defined(TEX_UV)
     texel = texture(albedoMap, vary.uv).rgb;
+#elif defined(TEX_BOX)
+    // The engine's box projection (boxTexcoord): the plane across the dominant axis of the
+    // triangle's normal, which the screen derivatives of the object-space point span.
+    vec3 n = abs(cross(dFdx(vary.object), dFdy(vary.object)));
+    vec3 p = vary.object;
+    vec2 raw = n.x >= n.y && n.x >= n.z ? p.yz : n.y >= n.z ? p.zx : p.xy;
+    texel = texture(albedoMap, (raw + 1.0) * 0.5 * texTransform.xy + texTransform.zw).rgb;
 #elif defined(TEX_PLANAR) || defined(TEX_CYLINDRICAL) || defined(TEX_SPHERICAL)
     vec2 raw = project(vary.object);
     vec2 dx = dFdx(raw), dy = dFdy(raw);
@@ -182,7 +190,7 @@ void main() {
 }
 )";
 
-enum class TexCode { None, Uv, Planar, Cylindrical, Spherical };
+enum class TexCode { None, Uv, Planar, Cylindrical, Spherical, Box };
 
 const char* defineFor(Shading s) {
     switch (s) {
@@ -198,6 +206,7 @@ const char* defineFor(TexCode t) {
     case TexCode::Planar: return "#define TEX_PLANAR\n";
     case TexCode::Cylindrical: return "#define TEX_CYLINDRICAL\n";
     case TexCode::Spherical: return "#define TEX_SPHERICAL\n";
+    case TexCode::Box: return "#define TEX_BOX\n";
     default: return "#define TEX_NONE\n";
     }
 }
@@ -325,7 +334,17 @@ struct GlBench::Impl {
         GLuint texture = 0;
         Tessellation tessellation{0, 0};
         const GpuMesh* mesh = nullptr;
+        // A mesh object: one draw a part of its level, each as its material's Object
+        // (meshPartObject, as the engine draws it), by material index.
+        struct Part {
+            Object object;
+            TexCode tex = TexCode::None;
+            const Program* program = nullptr;
+            GLuint texture = 0;
+        };
+        std::vector<Part> parts;
     };
+    std::map<const Mesh*, GpuMesh> partMeshes;  // a loaded model's levels, uploaded as drawn
     std::vector<Draw> draws;
     FrameTessellation tessellation;    // reused: the frame allocates nothing
     std::vector<std::uint8_t> pixels;  // every frame is read back, as the engine's ends in memory
@@ -346,6 +365,8 @@ struct GlBench::Impl {
         anisotropySet = a;
     }
     const GpuMesh& mesh(Shape shape, Tessellation tessellation);
+    const GpuMesh& partMesh(const Mesh& m);
+    GpuMesh upload(const Mesh& m);
     GLuint texture(const std::string& name, const std::string& sceneDir);
     Result<const Program*> program(Shading shading, TexCode tex);
     std::string resizeTarget(int width, int height, int samples);
@@ -358,6 +379,11 @@ struct GlBench::Impl {
 GlBench::Impl::~Impl() {
     if (!window) return;
     for (auto& [key, m] : meshes) {
+        glDeleteVertexArrays(1, &m.vao);
+        glDeleteBuffers(1, &m.vbo);
+        glDeleteBuffers(1, &m.ibo);
+    }
+    for (auto& [key, m] : partMeshes) {
         glDeleteVertexArrays(1, &m.vao);
         glDeleteBuffers(1, &m.vbo);
         glDeleteBuffers(1, &m.ibo);
@@ -377,7 +403,15 @@ GlBench::Impl::~Impl() {
 const GpuMesh& GlBench::Impl::mesh(Shape shape, Tessellation tessellation) {
     const auto key = std::make_pair(int(shape), tessellation);
     if (auto it = meshes.find(key); it != meshes.end()) return it->second;
-    const Mesh m = buildMesh(shape, tessellation.segments, tessellation.rows);
+    return meshes.emplace(key, upload(buildMesh(shape, tessellation.segments, tessellation.rows))).first->second;
+}
+
+const GpuMesh& GlBench::Impl::partMesh(const Mesh& m) {
+    if (auto it = partMeshes.find(&m); it != partMeshes.end()) return it->second;
+    return partMeshes.emplace(&m, upload(m)).first->second;
+}
+
+GpuMesh GlBench::Impl::upload(const Mesh& m) {
     // Interleaved position, normal, uv: 8 floats a vertex.
     std::vector<float> vertices;
     vertices.reserve(m.positions.size() * 8);
@@ -407,7 +441,7 @@ const GpuMesh& GlBench::Impl::mesh(Shape shape, Tessellation tessellation) {
     glEnableVertexAttribArray(2);
     glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(6 * sizeof(float)));
     glBindVertexArray(0);
-    return meshes.emplace(key, g).first->second;
+    return g;
 }
 
 // Resolved like the engine's TextureLibrary; a missing or broken image becomes the placeholder.
@@ -416,7 +450,9 @@ GLuint GlBench::Impl::texture(const std::string& name, const std::string& sceneD
     const std::string key = resolved.empty() ? std::string(1, '\0') + sceneDir + '\0' + name : resolved;
     if (auto it = textures.find(key); it != textures.end()) return it->second;
     Image image;
-    if (resolved.empty()) {
+    if (name.empty()) {  // a mesh's missing map_Kd: the placeholder, warned about at load
+        image = placeholderImage();
+    } else if (resolved.empty()) {
         inputErrors.push_back("texture " + name + ": not found in " + (sceneDir.empty() ? std::string(".") : sceneDir) +
                               "/ or " + TextureLibrary::libraryDir());
         image = placeholderImage();
@@ -508,6 +544,7 @@ TexCode GlBench::Impl::textureCode(const Scene& scene, const Object& o) {
     case Projection::Planar: return TexCode::Planar;
     case Projection::Cylindrical: return TexCode::Cylindrical;
     case Projection::Spherical: return TexCode::Spherical;
+    case Projection::Box: return TexCode::Box;
     default: return TexCode::Uv;
     }
 }
@@ -522,6 +559,25 @@ std::string GlBench::Impl::prepare(const Scene& scene) {
         Result<const Program*> pr = program(scene.render.shading, d.tex);
         if (!pr) return pr.error();
         d.program = *pr;
+        if (o.shape == Shape::Mesh && o.model) {
+            for (std::size_t m = 0; m < o.model->materials.size(); ++m) {
+                ModelPart any;
+                any.material = std::uint32_t(m);
+                Draw::Part part;
+                part.object = meshPartObject(o, *o.model, any);
+                part.tex = textureCode(scene, part.object);
+                Result<const Program*> pp = program(scene.render.shading, part.tex);
+                if (!pp) return pp.error();
+                part.program = *pp;
+                // The MTL's map_Kd was resolved at load ("" missing: the placeholder, warned then).
+                if (part.tex != TexCode::None)
+                    part.texture = o.fileTexture ? texture(part.object.texture.image, "")
+                                                 : texture(o.texture.image, scene.sourceDir);
+                d.parts.push_back(std::move(part));
+            }
+            d.tex = TexCode::None;
+            continue;
+        }
         if (d.tex != TexCode::None) d.texture = texture(o.texture.image, scene.sourceDir);
     }
     return "";
@@ -564,21 +620,9 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     const glm::mat4 flip = yDown ? glm::mat4(glm::vec4(1, 0, 0, 0), glm::vec4(0, -1, 0, 0), glm::vec4(0, 0, 1, 0),
                                              glm::vec4(0, 0, 0, 1))
                                  : glm::mat4(1.0f);
-    tessellateFrame(scene, viewOf(scene), tessellation);
-    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-        const Object& o = scene.objects[i];
-        Draw& d = draws[i];
-        Tessellation t = tessellation.objects[i];
-        t.segments = std::min(t.segments, maxSegments(o.shape));  // as the engine caps it
-        if (!d.mesh || !(t == d.tessellation)) {
-            d.mesh = &mesh(o.shape, t);
-            d.tessellation = t;
-        }
-        const GpuMesh& m = *d.mesh;
-        trianglesIn += m.triangles;
-        const Placement place = placeObject(o, frustum, eye);
-        if (!place.visible) continue;  // degenerate or off screen, as the engine skips it
-        const Program& p = *d.program;
+    // One draw call: an object, or one part of a mesh object's level.
+    const auto draw = [&](const Object& o, const Program& p, TexCode tex, GLuint tx, const GpuMesh& m,
+                          const Placement& place) {
         if (&p != current) {
             current = &p;
             glUseProgram(p.id);
@@ -600,9 +644,9 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         const Material& mat = o.material;
         glUniform3fv(p.materialColor, 1, glm::value_ptr(mat.color));
         glUniform4f(p.material, mat.ka, mat.kd, mat.ks, mat.shininess);
-        if (d.tex != TexCode::None) {
+        if (tex != TexCode::None) {
             glUniform4f(p.texTransform, o.texture.scale.x, o.texture.scale.y, o.texture.offset.x, o.texture.offset.y);
-            if (d.texture != boundTexture) glBindTexture(GL_TEXTURE_2D, boundTexture = d.texture);
+            if (tx != boundTexture) glBindTexture(GL_TEXTURE_2D, boundTexture = tx);
         }
         // Closed shapes lose their back faces; a mirroring transform turns CCW-outside into CW.
         if (m.closed != culling) (culling = m.closed) ? glEnable(GL_CULL_FACE) : glDisable(GL_CULL_FACE);
@@ -610,6 +654,34 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         if (m.closed && cw != clockwise) glFrontFace((clockwise = cw) ? GL_CW : GL_CCW);
         glBindVertexArray(m.vao);
         glDrawElements(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr);
+    };
+    tessellateFrame(scene, viewOf(scene), tessellation);
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Object& o = scene.objects[i];
+        Draw& d = draws[i];
+        Tessellation t = tessellation.objects[i];
+        if (o.shape == Shape::Mesh) {  // the level the engine draws, one call a material part
+            if (!o.model) continue;
+            const ModelLevel& level = o.model->levels[std::min(std::size_t(std::max(0, t.segments)), o.model->levels.size() - 1)];
+            trianglesIn += level.triangles;
+            const Placement place = placeObject(o, frustum, eye);
+            if (!place.visible) continue;
+            for (const ModelPart& part : level.parts) {
+                const Draw::Part& pd = d.parts[part.material];
+                draw(pd.object, *pd.program, pd.tex, pd.texture, partMesh(part.mesh), place);
+            }
+            continue;
+        }
+        t.segments = std::min(t.segments, maxSegments(o.shape));  // as the engine caps it
+        if (!d.mesh || !(t == d.tessellation)) {
+            d.mesh = &mesh(o.shape, t);
+            d.tessellation = t;
+        }
+        const GpuMesh& m = *d.mesh;
+        trianglesIn += m.triangles;
+        const Placement place = placeObject(o, frustum, eye);
+        if (!place.visible) continue;  // degenerate or off screen, as the engine skips it
+        draw(o, *d.program, d.tex, d.texture, m, place);
     }
     glBindVertexArray(0);
     if (targetSamples > 1) {  // the samples averaged into the single-sample buffer, which is read

@@ -4,6 +4,10 @@
 set -u
 source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
 bin=$1 src=$2 out=$3/mesh
+if [ -z "${DISPLAY:-}" ]; then  # bench --gl below
+  exec xvfb-run -a -s "-screen 0 640x480x24" bash "$0" "$@"
+fi
+require_tools convert compare
 mkdir -p "$out"
 
 # A quad of two materials: red on the left (x < 0), the library's checker on the right.
@@ -59,6 +63,16 @@ check "--set material overrides the MTL's (got $left)" test "$left" = "0,255,0"
 check "the reference draws the mesh" test "$(pix "$out/quad_ref.png" 12 15)" = "255,0,0"
 "$bin" bench "$out/quad.json" --frames 1 --set 'objects[0].segments="full"' >"$out/bench.json"
 check "bench counts the mesh's triangles" grep -q '"triangles_in": 4,' "$out/bench.json"
+
+# The GL peer draws the same mesh (glbench_cli.sh's tolerance: 0.5 % of the pixels over 2 %), and
+# textures off, which must exceed it, shows the comparison can fail.
+"$bin" render "$out/quad.json" -o "$out/quad_cpu.png" --set render.filter=bilinear >/dev/null
+"$bin" bench "$out/quad.json" --gl --frames 1 -o "$out/quad_gl.png" --set render.filter=bilinear >/dev/null
+over=$(compare -metric AE -fuzz 2% "$out/quad_cpu.png" "$out/quad_gl.png" null: 2>&1)
+check "bench --gl draws the mesh's parts as the engine does ($over pixels over)" test "${over%% *}" -le 6
+"$bin" bench "$out/quad.json" --gl --frames 1 -o "$out/quad_gl_plain.png" --set render.textures=false >/dev/null
+over=$(compare -metric AE -fuzz 2% "$out/quad_cpu.png" "$out/quad_gl_plain.png" null: 2>&1)
+check "and an untextured GL frame differs from it ($over pixels over)" test "${over%% *}" -gt 6
 
 # Bad files: exit 2, one line naming the scene, the object, the OBJ file and its line.
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n' >"$out/range.obj"; scene range.json range.obj
