@@ -458,6 +458,7 @@ void Viewer::viewRender() {
             ImGui::SetTooltip("samples a pixel for coverage and depth; the debug views and picking read sample 0");
     }
     if (ImGui::Checkbox("textures (T)", &r.textures)) markDirty();
+    if (ImGui::Checkbox("filter solid textures", &r.proceduralFilter)) markDirty();
     if (comboEnum("debug view", r.debug, kDebugViews)) markDirty();
     int hw = int(std::max(1u, std::thread::hardware_concurrency()));
     if (ImGui::SliderInt("threads", &r.threads, 0, std::max(hw, 16), r.threads == 0 ? "all" : "%d")) {

@@ -517,3 +517,67 @@ TEST_CASE("anisotropic: on a grazing plane it comes closer to the ground truth t
     CHECK(one.color == refTri.color);
     CHECK(aniso.color != tri.color);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Solid textures and the bump filtered over the pixel's footprint (issue 17 §4)
+
+namespace {
+
+// A plane receding to the horizon, 40 cells of the solid texture to each 30 world units, or the
+// noise bump at frequency 400: from the middle distance on a pixel spans more than a cell.
+Scene recedingPlane(ProceduralFunction function, bool bump) {
+    Scene s = test::tinyScene(160, 90);
+    s.camera.position = {0, -12, 2.2f};
+    s.camera.target = {0, 10, 0};
+    s.camera.fovYDeg = 50;
+    s.light.position = {5, -10, 20};
+    s.light.ambient = glm::vec3(0.2f);
+    s.render.shading = Shading::Phong;
+    s.render.background = {0.4f, 0.5f, 0.6f};
+    Object o = plain(Shape::Plane, glm::vec3(1));
+    o.segments = 8;
+    o.scale = {30, 30, 1};
+    o.material.ks = bump ? 0.5f : 0.0f;
+    if (bump) {
+        o.bump.mode = BumpMode::Noise;
+        o.bump.amplitude = 0.002f;
+        o.bump.frequency = 400;
+    } else {
+        o.texture.type = TextureType::Procedural;
+        o.texture.procedural.function = function;
+        o.texture.procedural.frequency = 40;
+    }
+    s.objects.push_back(o);
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("filtered solid textures: a receding plane is much nearer the ground truth, and the one-ray reference "
+          "filters the same way",
+          "[reference][truth][filter]") {
+    struct Case {
+        ProceduralFunction function;
+        bool bump;
+        double gainDb;  // at least, filtered over unfiltered, against the truth (measured: 19.2, 7.1, 4.4, 4.2)
+    };
+    for (const Case& c : {Case{ProceduralFunction::Checker, false, 12}, Case{ProceduralFunction::Wood, false, 4},
+                          Case{ProceduralFunction::Marble, false, 2}, Case{ProceduralFunction::Noise, true, 2}}) {
+        Scene s = recedingPlane(c.function, c.bump);
+        INFO((c.bump ? std::string("bump") : toString(c.function)));
+        GroundTruth truth;
+        renderGroundTruth(s, 8, truth);
+        Renderer renderer;
+        Framebuffer filtered, unfiltered, reference;
+        renderer.render(s, filtered);
+        renderReference(s, reference);
+        s.render.proceduralFilter = false;
+        renderer.render(s, unfiltered);
+        const double on = measureError(filtered, truth).psnrAll, off = measureError(unfiltered, truth).psnrAll;
+        const double agree = measureError(filtered, reference).psnrAll;
+        INFO("against the truth: filtered " << on << " dB, unfiltered " << off << " dB; raster against the filtered "
+                                            "one-ray reference " << agree << " dB");
+        CHECK(on > off + c.gainDb);
+        CHECK(agree > 50);
+    }
+}

@@ -76,7 +76,7 @@ bool sameScene(const Scene& a, const Scene& b) {
     if (!(r.width == s.width && r.height == s.height && r.shading == s.shading && r.texcoords == s.texcoords &&
           r.span == s.span && r.filter == s.filter && r.maxAnisotropy == s.maxAnisotropy && r.textures == s.textures &&
           r.background == s.background && r.threads == s.threads && r.debug == s.debug &&
-          r.lodTolerancePx == s.lodTolerancePx && r.msaa == s.msaa))
+          r.lodTolerancePx == s.lodTolerancePx && r.msaa == s.msaa && r.proceduralFilter == s.proceduralFilter))
         return false;
     if (a.objects.size() != b.objects.size()) return false;
     for (std::size_t i = 0; i < a.objects.size(); ++i)
@@ -193,6 +193,17 @@ TEST_CASE("malformed JSON reports line and column", "[scene]") {
 
     REQUIRE(errorOf("").rfind("scene.json: line 1, column 1: ", 0) == 0);
     REQUIRE(errorOf("{\"a\": tru}").rfind("scene.json: line 1, column ", 0) == 0);
+}
+
+TEST_CASE("render.procedural_filter is read, defaults to on, is type-checked and saved", "[scene][filter]") {
+    REQUIRE(parse("{}")->render.proceduralFilter);
+    const Result<Scene> off = parse(R"({"render": {"procedural_filter": false}})");
+    REQUIRE(off.ok());
+    REQUIRE_FALSE(off->render.proceduralFilter);
+    REQUIRE_FALSE(parseScene(sceneToJson(*off), "t.json", "")->render.proceduralFilter);
+    REQUIRE_FALSE(parse("{}", {"render.procedural_filter=false"})->render.proceduralFilter);
+    REQUIRE(errorOf(R"({"render": {"procedural_filter": "yes"}})") ==
+            "scene.json: render.procedural_filter: must be a boolean, got string");
 }
 
 TEST_CASE("wrong types name the field and the type", "[scene]") {

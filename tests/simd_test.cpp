@@ -175,10 +175,13 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                 for (Filter filter : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear, Filter::Anisotropic})
                     for (const Texture* texture : {&pow2, &odd})
                         for (bool bump : {false, true})
+                        for (bool filtered : {false, true})
                         for (int function = 0; function < 6; ++function) {
                         const bool sampled = kind == TexKind::TriangleUv || kind == TexKind::ProjectPerPixel;
                         if (!sampled && (filter != Filter::Nearest || texture != &pow2)) continue;
                         if (bump && shading != Shading::Phong) continue;  // the per-pixel bump is Phong's
+                        // Filtered over the footprint: the solid textures and the bump.
+                        if (filtered && kind != TexKind::Procedural && !bump) continue;
                         // `function`: the procedural function, or for projections 1-3 the projection.
                         if (function > 0 && kind != TexKind::Procedural && !(kind == TexKind::ProjectPerPixel && function <= 3))
                             continue;
@@ -192,7 +195,9 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         st.texture = texture;
                         // Procedural: every function, the noise-based ones with any octave count.
                         st.procedural.function = ProceduralFunction(function);
-                        st.procedural.frequency = f.uniform(1, 8);
+                        // Filtered, at frequencies where a pixel spans about a cell (the octaves fade,
+                        // the boxes and the phase filters are wide).
+                        st.procedural.frequency = f.uniform(1, 8) * (filtered ? 8.0f : 1.0f);
                         st.procedural.octaves = 1 + int(f.uniform(0, 11.99f));
                         st.procedural.turbulence = f.uniform(0, 3);
                         st.procedural.color0 = f.vec(0, 1);
@@ -203,8 +208,9 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                             st.texOffset = {f.uniform(-1, 1), f.uniform(-1, 1)};
                         }
                         st.bumpPerPixel = bump;
+                        st.proceduralFilter = filtered;
                         st.bumpAmplitude = f.uniform(0.01f, 0.3f);
-                        st.bumpFrequency = f.uniform(1, 10);
+                        st.bumpFrequency = f.uniform(1, 10) * (filtered ? 8.0f : 1.0f);
                         st.normalFromObject = glm::mat3(f.vec(-1, 1), f.vec(-1, 1), f.vec(-1, 1));
                         const LightingContext light = f.light();
                         Batch batch;
@@ -220,7 +226,7 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         std::size_t pixels = 0, differing = 0;
                         const int worst = compareKernels(in, batch, scalar, simd, simdPixels, pixels, differing);
                         INFO("target " << hwy::TargetName(target) << ", shading " << int(shading) << ", texture kind "
-                                       << int(kind) << ", filter " << int(filter) << ", bump " << bump
+                                       << int(kind) << ", filter " << int(filter) << ", bump " << bump << ", filtered " << filtered
                                        << ", procedural function or projection " << function << ": "
                                        << differing << " of "
                                        << pixels << " pixels differ, by up to " << worst);

@@ -850,6 +850,139 @@ TEST_CASE("perturbNormal tilts by the tangential gradient and stays unit length"
 }
 
 // ---------------------------------------------------------------------------------------------
+// Solid textures and the bump filtered over the pixel's footprint (issue 17 §4)
+
+namespace {
+
+// The mean of the unfiltered texture over the footprint's parallelogram p + s dx + t dy,
+// s and t in [-1/2, 1/2], on an n x n grid of cell centres.
+glm::vec3 bruteBox(const ProceduralParams& params, glm::vec3 p, const ObjectFootprint& fp, int n) {
+    glm::dvec3 sum(0);
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const float s = (float(i) + 0.5f) / float(n) - 0.5f, t = (float(j) + 0.5f) / float(n) - 0.5f;
+            sum += glm::dvec3(evalProcedural(params, p + s * fp.dx + t * fp.dy));
+        }
+    return glm::vec3(sum / double(n * n));
+}
+
+}  // namespace
+
+TEST_CASE("a zero footprint gives the unfiltered solid textures and bump, bit for bit", "[texture][procedural][filter]") {
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<float> coord(-3.0f, 3.0f);
+    for (ProceduralFunction f : kFunctions) {
+        INFO(toString(f));
+        ProceduralParams params = paramsFor(f);
+        int differ = 0;
+        for (int i = 0; i < 2000; ++i) {
+            params.octaves = 1 + i % 12;
+            const glm::vec3 p(coord(rng), coord(rng), coord(rng));
+            differ += evalProcedural(params, p, ObjectFootprint{}) != evalProcedural(params, p);
+        }
+        CHECK(differ == 0);
+    }
+    int differ = 0;
+    for (int i = 0; i < 2000; ++i) {
+        const glm::vec3 p(coord(rng), coord(rng), coord(rng));
+        differ += bumpGradient(p, 8.0f, ObjectFootprint{}) != bumpGradient(p, 8.0f);
+    }
+    CHECK(differ == 0);
+}
+
+TEST_CASE("checker, stripes and dots over a footprint are the mean of the pattern over it", "[texture][procedural][filter]") {
+    std::mt19937 rng(22);
+    std::uniform_real_distribution<float> coord(-2.0f, 2.0f), cells(0.05f, 3.0f), angle(0.0f, 6.2831853f);
+    for (ProceduralFunction f : {ProceduralFunction::Checker, ProceduralFunction::Stripes, ProceduralFunction::Dots}) {
+        INFO(toString(f));
+        const ProceduralParams params = paramsFor(f);  // frequency 4
+        const float range = glm::length(params.color1 - params.color0);
+        float worstAligned = 0, worstTurned = 0, worstUnfiltered = 0;
+        for (int i = 0; i < 300; ++i) {
+            const glm::vec3 p(coord(rng), coord(rng), coord(rng));
+            // Aligned with the lattice (a plane z = const seen head on or receding straight away):
+            // the box filters are exact for checker and stripes.
+            const ObjectFootprint aligned{{cells(rng) / 4, 0, 0}, {0, cells(rng) / 4, 0}};
+            const glm::vec3 truth = bruteBox(params, p, aligned, 96);
+            worstAligned = std::max(worstAligned, glm::length(evalProcedural(params, p, aligned) - truth) / range);
+            worstUnfiltered = std::max(worstUnfiltered, glm::length(evalProcedural(params, p) - truth) / range);
+            // Turned in the plane and sheared (a receding plane seen off to the side).
+            const float a = angle(rng), w = cells(rng) / 4, l = w * (1 + 6 * float(i % 2));
+            const ObjectFootprint turned{{w * std::cos(a), w * std::sin(a), 0},
+                                   {-l * std::sin(a + 0.3f), l * std::cos(a + 0.3f), 0}};
+            const glm::vec3 turnedTruth = bruteBox(params, p, turned, 96);
+            worstTurned = std::max(worstTurned, glm::length(evalProcedural(params, p, turned) - turnedTruth) / range);
+        }
+        INFO("worst aligned " << worstAligned << ", turned " << worstTurned << ", unfiltered " << worstUnfiltered);
+        // Checker and stripes: exact but for the 96 x 96 grid's own error. Dots: a widened edge
+        // and a fade to the mean, no closed form. A sheared footprint: the taps and the box of
+        // the same variance, close but not exact (measured 0.11-0.13 at worst, 0.18 for dots).
+        CHECK(worstAligned < (f == ProceduralFunction::Dots ? 0.25f : 0.03f));
+        CHECK(worstTurned < 0.2f);
+        CHECK(worstUnfiltered > 0.45f);  // the measure can fail: a point sample is far off
+    }
+}
+
+TEST_CASE("at a large footprint each solid texture tends to one colour and the bump to none", "[texture][procedural][filter]") {
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<float> coord(-3.0f, 3.0f);
+    const ObjectFootprint wide{{40.0f / 4, 0, 0}, {0, 25.0f / 4, 0}};  // 40 x 25 cells at frequency 4
+    for (ProceduralFunction f : kFunctions) {
+        INFO(toString(f));
+        const ProceduralParams params = paramsFor(f);
+        const float range = glm::length(params.color1 - params.color0);
+        glm::vec3 lo(1e9f), hi(-1e9f), loPoint(1e9f), hiPoint(-1e9f);
+        for (int i = 0; i < 400; ++i) {
+            const glm::vec3 p(coord(rng), coord(rng), 0.53f);  // on a plane z = const, as the footprint
+            const glm::vec3 c = evalProcedural(params, p, wide), point = evalProcedural(params, p);
+            lo = glm::min(lo, c), hi = glm::max(hi, c);
+            loPoint = glm::min(loPoint, point), hiPoint = glm::max(hiPoint, point);
+        }
+        INFO("filtered spread " << glm::length(hi - lo) / range << ", unfiltered " << glm::length(hiPoint - loPoint) / range);
+        CHECK(glm::length(hi - lo) < 0.06f * range);
+        CHECK(glm::length(hiPoint - loPoint) > 0.3f * range);
+    }
+    // The means: checker and stripes half of each colour, noise the middle of its ramp, dots on
+    // a face at a lattice plane pi r^2 of the dot colour.
+    for (ProceduralFunction f : {ProceduralFunction::Checker, ProceduralFunction::Stripes, ProceduralFunction::Noise}) {
+        const ProceduralParams params = paramsFor(f);
+        CHECK(glm::length(evalProcedural(params, {0.37f, -1.2f, 0.61f}, wide) - 0.5f * (params.color0 + params.color1)) < 0.02f);
+    }
+    const ProceduralParams dots = paramsFor(ProceduralFunction::Dots);
+    const float cover = 3.14159265f * dots.radius * dots.radius;
+    CHECK(glm::length(evalProcedural(dots, {0.37f, -1.2f, 0.5f}, wide) - glm::mix(dots.color0, dots.color1, cover)) < 0.01f);
+    int flat = 0;
+    for (int i = 0; i < 400; ++i) {
+        const glm::vec3 p(coord(rng), coord(rng), coord(rng));
+        flat += bumpGradient(p, 8.0f, {{1.0f, 0, 0}, {0, 0.5f, 0}}) == glm::vec3(0);  // 8 cells a pixel
+    }
+    CHECK(flat == 400);
+}
+
+TEST_CASE("noise octaves fade as the footprint grows: the filtered noise varies less, never more", "[texture][procedural][filter]") {
+    std::mt19937 rng(24);
+    std::uniform_real_distribution<float> coord(-3.0f, 3.0f);
+    ProceduralParams params = paramsFor(ProceduralFunction::Noise);
+    params.octaves = 8;
+    double previous = 1e9;
+    for (float cells : {0.0f, 0.05f, 0.2f, 0.5f, 1.0f, 2.0f}) {
+        double sum = 0, sum2 = 0;
+        const int n = 3000;
+        rng.seed(24);  // the same points at every footprint
+        for (int i = 0; i < n; ++i) {
+            const glm::vec3 p(coord(rng), coord(rng), coord(rng));
+            const float v = evalProcedural(params, p, {{cells / 4, 0, 0}, {0, cells / 4, 0}}).x;
+            sum += v, sum2 += double(v) * v;
+        }
+        const double variance = sum2 / n - (sum / n) * (sum / n);
+        INFO("cells " << cells << ": variance " << variance);
+        CHECK(variance <= previous);
+        previous = variance;
+    }
+    CHECK(previous < 0.01);  // at 2 cells a pixel even the first octave is gone but for a trace
+}
+
+// ---------------------------------------------------------------------------------------------
 // Generated texture library
 
 namespace {

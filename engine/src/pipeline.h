@@ -63,6 +63,7 @@ struct DrawState {
     float bumpAmplitude = 0, bumpFrequency = 0;
     const Texture* texture = nullptr;// image texture (nullptr for procedural)
     bool bumpPerPixel = false;       // noise bump evaluated per pixel (Phong)
+    bool proceduralFilter = false;   // the solid texture and the per-pixel bump filtered over the pixel's footprint
     bool backSide = false;           // two-sided plane seen from behind: lit with -N
     glm::mat3 normalFromObject{1.0f};
 };

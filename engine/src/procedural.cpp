@@ -121,27 +121,46 @@ inline float perlinNoise(float x, float y, float z, unsigned char seed) {
 // Sum of the octave weights 1 + 1/2 + ... doubled: 2 (1 - 2^-octaves), octaves in [1, 12] (exact).
 inline float octaveNorm(int octaves) { return 2.0f * (1.0f - 1.0f / float(1 << octaves)); }
 
-// Sum of |noise| over octaves (Perlin's turbulence), normalised to about [0,1].
-float turbulence(glm::vec3 q, int octaves) {
+// How much of a noise octave is kept where one pixel spans `cells` of its lattice (frequency
+// clamping, issue 17 §4): all of it below kOctaveFadeStart cells a pixel, none from
+// kOctaveFadeEnd on, a smoothstep between. `cells` is the footprint's longer side, and a pixel's
+// box keeps some of an octave's energy past a cell (sinc(pi f w) at the noise's peak frequency),
+// most of all across a grazing footprint's short side: against the ground truth the fade over
+// [0.75, 2] cells scored best of those tried (docs/textures.md; [0.5, 1]: noise 35.0 dB,
+// marble 31.6, wood 38.8; [0.75, 2]: 37.8, 31.7, 39.6). 1 exactly at 0 cells, so that a zero
+// footprint is the unfiltered sum, bit for bit.
+inline float octaveWeight(float cells) { return 1.0f - smoothstep(kOctaveFadeStart, kOctaveFadeEnd, cells); }
+
+// Sum of |noise| over octaves (Perlin's turbulence), normalised to about [0,1]. `width`: the
+// pixel's footprint in cells of the first octave; a faded octave gives way to its mean,
+// E|noise| = kMeanAbsNoise.
+float turbulence(glm::vec3 q, int octaves, float width) {
     const float norm = octaveNorm(octaves);
     // stb_perlin_turbulence_noise3(q, 2, 0.5, octaves), step for step.
     float frequency = 1.0f, amplitude = 1.0f, sum = 0.0f;
     for (int i = 0; i < octaves; ++i) {
-        const float r = perlinNoise(q.x * frequency, q.y * frequency, q.z * frequency, (unsigned char)i) * amplitude;
-        sum += std::fabs(r);
+        const float w = octaveWeight(width * frequency);
+        if (w > 0.0f) {
+            const float r = perlinNoise(q.x * frequency, q.y * frequency, q.z * frequency, (unsigned char)i) * amplitude;
+            sum += std::fabs(r) * w;
+        }
+        if (w < 1.0f) sum += kMeanAbsNoise * (amplitude * (1.0f - w));
         frequency *= 2.0f;
         amplitude *= 0.5f;
     }
     return sum / norm;
 }
 
-// Fractal sum of noise over octaves, normalised to about [-1,1] (typically within +-0.6).
-float fbm(glm::vec3 q, int octaves) {
+// Fractal sum of noise over octaves, normalised to about [-1,1] (typically within +-0.6); faded
+// octaves give way to their mean, 0.
+float fbm(glm::vec3 q, int octaves, float width) {
     const float norm = octaveNorm(octaves);
     // stb_perlin_fbm_noise3(q, 2, 0.5, octaves), step for step.
     float frequency = 1.0f, amplitude = 1.0f, sum = 0.0f;
     for (int i = 0; i < octaves; ++i) {
-        sum += perlinNoise(q.x * frequency, q.y * frequency, q.z * frequency, (unsigned char)i) * amplitude;
+        const float w = octaveWeight(width * frequency);
+        if (w > 0.0f)
+            sum += perlinNoise(q.x * frequency, q.y * frequency, q.z * frequency, (unsigned char)i) * (amplitude * w);
         frequency *= 2.0f;
         amplitude *= 0.5f;
     }
@@ -162,28 +181,42 @@ glm::vec3 stripes(const ProceduralParams& params, glm::vec3 q) {
     return (t - std::floor(t)) < 0.5f ? params.color0 : params.color1;
 }
 
-// Veins where sin(pi (x + turbulence T(q))) crosses zero: dark lines with a soft halo on a
-// cloudy base. The noise runs at half the vein rate so veins wander rather than scribble.
-glm::vec3 marble(const ProceduralParams& params, glm::vec3 q, ProceduralNoise n) {
-    const float phase = 0.5f * q.x + params.turbulence * 1.5f * n.a;  // n.a: turbulence(q * 0.5, octaves)
+// Marble's veins and halo as a function of the phase, period 1: (1 - |sin|)^5 and ^1.5.
+inline float veinProfile(float phase) {
     const float trough = 1.0f - std::fabs(std::sin(kPi * phase));
     const float trough2 = trough * trough;
     const float vein = trough2 * trough2 * trough;      // (1 - |sin|)^5
     const float halo = trough * std::sqrt(trough);     // (1 - |sin|)^1.5
+    return 0.85f * vein + 0.2f * halo;
+}
+
+// Veins where sin(pi (x + turbulence T(q))) crosses zero: dark lines with a soft halo on a
+// cloudy base. The noise runs at half the vein rate so veins wander rather than scribble.
+inline float marblePhase(const ProceduralParams& params, glm::vec3 q, ProceduralNoise n) {
+    return 0.5f * q.x + params.turbulence * 1.5f * n.a;  // n.a: turbulence(q * 0.5, octaves)
+}
+glm::vec3 marble(const ProceduralParams& params, glm::vec3 q, ProceduralNoise n) {
     const float cloud = 0.5f + 0.5f * n.b;  // n.b: fbm(q * 0.75 + kMarbleCloudShift, min(octaves, 3))
-    return mixColor(params, 0.85f * vein + 0.2f * halo + 0.15f * cloud);
+    return mixColor(params, veinProfile(marblePhase(params, q, n)) + 0.15f * cloud);
+}
+
+// Wood's ring as a function of the phase's fraction t: darkens slowly, then a steep but
+// continuous fall back to early wood.
+inline float ringProfile(float t) {
+    const float rise = t / kWoodFall;
+    return t < kWoodFall ? 0.75f * rise * rise * rise * rise + 0.25f * smoothstep(0.8f, 1.0f, rise)
+                         : (1.0f - t) / (1.0f - kWoodFall);
 }
 
 // Rings around the object's z axis, `rings` per unit radius, wobbled by noise that varies
-// slowly along z (long straight grain); each ring darkens slowly and ends in a steep but
-// continuous fall back to early wood.
-glm::vec3 wood(const ProceduralParams& params, glm::vec3 p, ProceduralNoise n) {
+// slowly along z (long straight grain).
+inline float woodPhase(const ProceduralParams& params, glm::vec3 p, ProceduralNoise n) {
     const float r = std::sqrt(p.x * p.x + p.y * p.y);
-    const float phase = params.rings * r + params.turbulence * 0.4f * n.a;  // n.a: fbm((q.x, q.y, q.z / 4), octaves)
-    const float t = phase - std::floor(phase);
-    const float rise = t / kWoodFall;
-    const float ring = t < kWoodFall ? 0.75f * rise * rise * rise * rise + 0.25f * smoothstep(0.8f, 1.0f, rise)
-                                     : (1.0f - t) / (1.0f - kWoodFall);
+    return params.rings * r + params.turbulence * 0.4f * n.a;  // n.a: fbm((q.x, q.y, q.z / 4), octaves)
+}
+glm::vec3 wood(const ProceduralParams& params, glm::vec3 p, ProceduralNoise n) {
+    const float phase = woodPhase(params, p, n);
+    const float ring = ringProfile(phase - std::floor(phase));
     const float grain = 0.06f * n.b;  // n.b: perlinNoise(q.x * 8, q.y * 8, q.z * 0.5, 0)
     return mixColor(params, 0.1f + 0.8f * ring + grain);
 }
@@ -194,11 +227,13 @@ glm::vec3 noise(const ProceduralParams& params, ProceduralNoise n) {
 
 // A sphere of `radius` (in cells) centred on every lattice point of q. Centres on the lattice,
 // not in the cells, so faces on cell planes (cube faces) cut the dots through their middles.
-glm::vec3 dots(const ProceduralParams& params, glm::vec3 q) {
+// `edge`: half the width of the dot's soft edge, in cells.
+inline float dotCoverage(const ProceduralParams& params, glm::vec3 q, float edge) {
     const glm::vec3 d = q - glm::floor(q + 0.5f);
     const float dist = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-    return mixColor(params, 1.0f - smoothstep(params.radius - kDotEdge, params.radius + kDotEdge, dist));
+    return 1.0f - smoothstep(params.radius - edge, params.radius + edge, dist);
 }
+glm::vec3 dots(const ProceduralParams& params, glm::vec3 q) { return mixColor(params, dotCoverage(params, q, kDotEdge)); }
 
 // Gradient noise with its analytic derivative (the bump field). Our own lattice hash rather
 // than stb_perlin, because the shading normal needs the exact gradient, cheaply, per pixel.
@@ -354,18 +389,31 @@ glm::vec3 boundLattice(glm::vec3 q) {
 }
 }  // namespace
 
-ProceduralNoise proceduralNoise(const ProceduralParams& params, glm::vec3 p) {
+float footprintCells(const ProceduralParams& params, const ObjectFootprint& footprint) {
+    const glm::vec3 a = footprint.dx, b = footprint.dy;
+    const float la = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z), lb = std::sqrt(b.x * b.x + b.y * b.y + b.z * b.z);
+    return params.frequency * (la > lb ? la : lb);
+}
+
+ProceduralNoise proceduralNoise(const ProceduralParams& params, glm::vec3 p, float cells) {
     const glm::vec3 q = boundLattice(p * params.frequency);
     const int octaves = clampOctaves(params.octaves);
     switch (params.function) {
     case ProceduralFunction::Marble:
-        return {turbulence(q * 0.5f, octaves), fbm(q * 0.75f + kMarbleCloudShift, std::min(octaves, 3))};
-    case ProceduralFunction::Wood:
-        return {fbm(glm::vec3(q.x, q.y, q.z * 0.25f), octaves), perlinNoise(q.x * 8.0f, q.y * 8.0f, q.z * 0.5f, 0)};
-    case ProceduralFunction::Noise: return {fbm(q, octaves), 0};
+        return {turbulence(q * 0.5f, octaves, cells * 0.5f),
+                fbm(q * 0.75f + kMarbleCloudShift, std::min(octaves, 3), cells * 0.75f)};
+    case ProceduralFunction::Wood: {
+        // The grain's lattice is 8 times finer across the rings (one octave, mean 0).
+        const float grain = octaveWeight(cells * 8.0f);
+        return {fbm(glm::vec3(q.x, q.y, q.z * 0.25f), octaves, cells),
+                grain > 0.0f ? perlinNoise(q.x * 8.0f, q.y * 8.0f, q.z * 0.5f, 0) * grain : 0.0f};
+    }
+    case ProceduralFunction::Noise: return {fbm(q, octaves, cells), 0};
     default: return {};
     }
 }
+
+ProceduralNoise proceduralNoise(const ProceduralParams& params, glm::vec3 p) { return proceduralNoise(params, p, 0.0f); }
 
 glm::vec3 finishProcedural(const ProceduralParams& params, glm::vec3 p, ProceduralNoise n) {
     const glm::vec3 q = boundLattice(p * params.frequency);
@@ -381,8 +429,212 @@ glm::vec3 finishProcedural(const ProceduralParams& params, glm::vec3 p, Procedur
     return params.color0;
 }
 
+// ---------------------------------------------------------------------------------------------
+// The patterns box-filtered over the pixel's footprint (issue 17 §4)
+//
+// The footprint is the parallelogram with sides dq/dx and dq/dy (q = frequency p). Along one
+// axis (or one phase) its points spread like the sum of two uniform variables of widths a and b;
+// the box of the same variance is sqrt(a^2 + b^2) wide, and that is the box used: exact for a
+// footprint aligned with the axes, and it neither over- nor under-blurs a rotated one on average.
+namespace {
+
+// Half the width of the box along each axis of q.
+glm::vec3 boxHalfWidths(glm::vec3 dqx, glm::vec3 dqy) {
+    return 0.5f * glm::sqrt(dqx * dqx + dqy * dqy);
+}
+
+// Below this half-width (cells) a box is a point: the unfiltered pattern, exactly.
+constexpr float kPointBox = 1.0e-4f;
+
+// The running integral of the square wave [floor(t) is odd] from 0 to x, and its mean over
+// [x - h, x + h]; in double, so that a narrow box far from the origin keeps its digits.
+inline double oddIntegral(double x) {
+    const double pairs = std::floor(x * 0.5);
+    return pairs + std::max(x - 2.0 * pairs - 1.0, 0.0);
+}
+inline float boxOdd(float x, float h) {
+    if (!(h > kPointBox)) return float(int(std::floor(x)) & 1);
+    return float((oddIntegral(double(x) + h) - oddIntegral(double(x) - h)) / (2.0 * double(h)));
+}
+
+// The 3-D checker is the XOR of three square waves; over a box that is a product of intervals the
+// axes are independent, and the chance that an odd number of them is odd is
+// (1 - prod(1 - 2 s_i)) / 2, s_i each axis's mean.
+glm::vec3 checkerBox(const ProceduralParams& params, glm::vec3 q, glm::vec3 h) {
+    if (!(h.x > kPointBox || h.y > kPointBox || h.z > kPointBox)) return checker(params, q);
+    float product = 1.0f;
+    for (int i = 0; i < 3; ++i) product *= 1.0f - 2.0f * boxOdd(q[i] + kCellBias, h[i]);
+    return mixColor(params, 0.5f - 0.5f * product);
+}
+
+// Stripes: the mean of [fract(t) >= 1/2] over the box along x, from its running integral
+// floor(t) / 2 + max(fract(t) - 1/2, 0).
+inline double stripeIntegral(double x) {
+    const double whole = std::floor(x);
+    return 0.5 * whole + std::max(x - whole - 0.5, 0.0);
+}
+glm::vec3 stripesBox(const ProceduralParams& params, glm::vec3 q, float h) {
+    if (!(h > kPointBox)) return stripes(params, q);
+    const double t = double(q.x) + kCellBias;
+    return mixColor(params, float((stripeIntegral(t + h) - stripeIntegral(t - h)) / (2.0 * double(h))));
+}
+
+// Dots: no closed form for a disc's share of a parallelogram, so two steps. The soft edge widens
+// to the footprint (a box over a step is a ramp as wide as the box; the smoothstep stands in for
+// it), and from half a cell to a cell a pixel the colour fades to the dots' mean coverage: on a
+// face at constant q_k (a cube face, a plane) the disc its sphere cuts, pi (r^2 - d^2) a cell with
+// d the distance to the nearest lattice plane; on any other surface, which crosses the lattice at
+// every offset, the spheres' share of space, 4/3 pi r^3. Capped at 1 (radius above 1/2 overlaps).
+glm::vec3 dotsBox(const ProceduralParams& params, glm::vec3 q, glm::vec3 dqx, glm::vec3 dqy) {
+    const float edgeWidth = std::sqrt(0.5f * (glm::dot(dqx, dqx) + glm::dot(dqy, dqy)));
+    const float cells = std::sqrt(std::max(glm::dot(dqx, dqx), glm::dot(dqy, dqy)));
+    const float s = dotCoverage(params, q, std::max(kDotEdge, 0.5f * edgeWidth));
+    const float fade = smoothstep(0.5f, 1.0f, cells);
+    if (!(fade > 0.0f)) return mixColor(params, s);
+    const float r = params.radius;
+    float mean = 4.0f / 3.0f * kPi * r * r * r;
+    const glm::vec3 n = glm::cross(dqx, dqy), a = glm::abs(n);
+    const int k = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
+    if (a[k] > 0.9999f * glm::length(n)) {  // within 0.8 degrees of an axis
+        const float d = q[k] - std::floor(q[k] + 0.5f);
+        mean = kPi * std::max(r * r - d * d, 0.0f);
+    }
+    return mixColor(params, s + (std::min(mean, 1.0f) - s) * fade);
+}
+
+// A footprint much longer than wide (a surface seen at a grazing angle) is sheared against the
+// lattice: along each axis its points spread wide, but they are not independent, and the product
+// of the axes' boxes blurs a checker (or dots) that the pixel still shows. So it is cut along its
+// long side into up to kMaxTaps pieces about as long as it is wide, each filtered on its own
+// (GPUs' anisotropic probes): a grazing checker plane (docs/textures.md) scored 30.2 dB against
+// the ground truth as one box, 46.3 with the taps; dots 27.3 and 43.2.
+constexpr int kMaxTaps = 8;
+template <class F>
+glm::vec3 alongLongSide(glm::vec3 q, glm::vec3 dqx, glm::vec3 dqy, F filtered) {
+    const float lx = glm::dot(dqx, dqx), ly = glm::dot(dqy, dqy);
+    const glm::vec3 major = lx >= ly ? dqx : dqy, minor = lx >= ly ? dqy : dqx;
+    const float ratio = std::sqrt(std::max(lx, ly) / std::max(std::min(lx, ly), 1e-30f));
+    const int taps = std::min(kMaxTaps, int(std::ceil(std::min(ratio, float(kMaxTaps)) - 0.01f)));
+    if (taps <= 1) return filtered(q, dqx, dqy);
+    const glm::vec3 step = major / float(taps);
+    glm::vec3 sum(0.0f);
+    for (int k = 0; k < taps; ++k) sum += filtered(q + step * (float(k) + 0.5f - 0.5f * float(taps)), step, minor);
+    return sum / float(taps);
+}
+
+// A periodic profile g (period 1) box-filtered over [x - h, x + h] through its running integral,
+// tabulated at kSteps points a period (Simpson's rule within each step) and read linearly.
+class ProfileIntegral {
+public:
+    static constexpr int kSteps = 4096;
+    template <class G>
+    explicit ProfileIntegral(G g) {
+        table_[0] = 0;
+        constexpr int kSub = 8;  // Simpson intervals per step
+        for (int k = 0; k < kSteps; ++k) {
+            const double a = double(k) / kSteps, step = 1.0 / (double(kSteps) * kSub);
+            double sum = 0;
+            for (int j = 0; j < kSub; ++j) {
+                const double x0 = a + j * step;
+                sum += (g(float(x0)) + 4.0 * g(float(x0 + 0.5 * step)) + g(float(x0 + step))) * step / 6.0;
+            }
+            table_[k + 1] = table_[k] + sum;
+        }
+    }
+    double at(double x) const {
+        const double whole = std::floor(x), t = (x - whole) * kSteps;
+        const int i = std::min(int(t), kSteps - 1);
+        return whole * table_[kSteps] + table_[i] + (table_[i + 1] - table_[i]) * (t - i);
+    }
+    // Below half a table step the box is the profile's own value.
+    template <class G>
+    float box(G g, float x, float h) const {
+        if (!(h > 0.5f / kSteps)) return g(x);
+        return float((at(double(x) + h) - at(double(x) - h)) / (2.0 * double(h)));
+    }
+    double mean() const { return table_[kSteps]; }
+
+private:
+    double table_[kSteps + 1];
+};
+
+float woodRingOfPhase(float phase) { return ringProfile(phase - std::floor(phase)); }
+
+const ProfileIntegral& veinIntegral() {
+    static const ProfileIntegral t(veinProfile);
+    return t;
+}
+const ProfileIntegral& ringIntegral() {
+    static const ProfileIntegral t(woodRingOfPhase);
+    return t;
+}
+
+// The RMS slope of a noise sum in one direction, per cell of its first octave, where `cells` a
+// pixel fade its octaves: each octave's slope is kNoiseSlope (amplitude 2^-i times frequency 2^i),
+// the octaves are independent, and a direction takes a third of the gradient's square.
+float noiseSlope(int octaves, float cells) {
+    float frequency = 1.0f, sum2 = 0.0f;
+    for (int i = 0; i < octaves; ++i) {
+        const float w = octaveWeight(cells * frequency);
+        sum2 += w * w;
+        frequency *= 2.0f;
+    }
+    return kNoiseSlope * std::sqrt(sum2 / 3.0f) / octaveNorm(octaves);
+}
+
+// Half the width of the phase's box: the phase moves by `linX` and `linY` a pixel step from
+// its linear part, and by about `noise` times the step's length in q from the noise.
+float phaseHalfWidth(float linX, float linY, float noise, glm::vec3 dqx, glm::vec3 dqy) {
+    const float n2 = noise * noise;
+    return 0.5f * std::sqrt(linX * linX + linY * linY + n2 * (glm::dot(dqx, dqx) + glm::dot(dqy, dqy)));
+}
+
+}  // namespace
+
+glm::vec3 finishProcedural(const ProceduralParams& params, glm::vec3 p, const ObjectFootprint& footprint, ProceduralNoise n) {
+    const glm::vec3 q = boundLattice(p * params.frequency);
+    const glm::vec3 dqx = footprint.dx * params.frequency, dqy = footprint.dy * params.frequency;
+    const int octaves = clampOctaves(params.octaves);
+    const float cells = footprintCells(params, footprint);
+    switch (params.function) {
+    case ProceduralFunction::Checker:
+        return alongLongSide(q, dqx, dqy, [&](glm::vec3 c, glm::vec3 a, glm::vec3 b) {
+            return checkerBox(params, c, boxHalfWidths(a, b));
+        });
+    case ProceduralFunction::Stripes: return stripesBox(params, q, boxHalfWidths(dqx, dqy).x);
+    case ProceduralFunction::Dots:
+        return alongLongSide(q, dqx, dqy, [&](glm::vec3 c, glm::vec3 a, glm::vec3 b) { return dotsBox(params, c, a, b); });
+    case ProceduralFunction::Noise: return noise(params, n);
+    case ProceduralFunction::Marble: {
+        // phase = q.x / 2 + 1.5 turbulence T(q / 2)
+        const float slope = 1.5f * params.turbulence * 0.5f * noiseSlope(octaves, cells * 0.5f);
+        const float h = phaseHalfWidth(0.5f * dqx.x, 0.5f * dqy.x, slope, dqx, dqy);
+        const float cloud = 0.5f + 0.5f * n.b;
+        return mixColor(params, veinIntegral().box(veinProfile, marblePhase(params, q, n), h) + 0.15f * cloud);
+    }
+    case ProceduralFunction::Wood: {
+        // phase = rings r + 0.4 turbulence F(q.x, q.y, q.z / 4), r in object units
+        const glm::vec3 pb = boundLattice(p);
+        const float r = std::sqrt(pb.x * pb.x + pb.y * pb.y);
+        const auto radial = [&](glm::vec3 dp) {
+            return r > 0.0f ? (pb.x * dp.x + pb.y * dp.y) / r : std::sqrt(dp.x * dp.x + dp.y * dp.y);
+        };
+        const float slope = 0.4f * params.turbulence * noiseSlope(octaves, cells);
+        const float h = phaseHalfWidth(params.rings * radial(footprint.dx), params.rings * radial(footprint.dy), slope,
+                                       dqx, dqy);
+        const float ring = ringIntegral().box(woodRingOfPhase, woodPhase(params, pb, n), h);
+        return mixColor(params, 0.1f + 0.8f * ring + 0.06f * n.b);
+    }
+    }
+    return params.color0;
+}
+
 glm::vec3 evalProcedural(const ProceduralParams& params, glm::vec3 p) {
     return finishProcedural(params, p, proceduralNoise(params, p));
+}
+
+glm::vec3 evalProcedural(const ProceduralParams& params, glm::vec3 p, const ObjectFootprint& footprint) {
+    return finishProcedural(params, p, footprint, proceduralNoise(params, p, footprintCells(params, footprint)));
 }
 
 namespace {
@@ -413,6 +665,19 @@ glm::vec3 bumpGradient(glm::vec3 p, float frequency) {
     const glm::vec3 q = boundLattice(p * frequency);
     const glm::vec3 g = gradientNoise(q).gradient + gradientNoise(q * 2.0f + kOctaveShift).gradient;
     // d/dp of N(f p) = f N'(f p); the second octave's inner factor 2 cancels its weight 0.5.
+    return g * (frequency * kBumpNorm);
+}
+
+glm::vec3 bumpGradient(glm::vec3 p, float frequency, const ObjectFootprint& footprint) {
+    const glm::vec3 q = boundLattice(p * frequency);
+    ProceduralParams lattice;
+    lattice.frequency = frequency;
+    const float cells = footprintCells(lattice, footprint);
+    // Frequency clamping as the solid textures' octaves; a faded octave's mean slope is 0.
+    const float w0 = octaveWeight(cells), w1 = octaveWeight(2.0f * cells);
+    glm::vec3 g(0.0f);
+    if (w0 > 0.0f) g = gradientNoise(q).gradient * w0;
+    if (w1 > 0.0f) g = g + gradientNoise(q * 2.0f + kOctaveShift).gradient * w1;
     return g * (frequency * kBumpNorm);
 }
 

@@ -13,6 +13,7 @@
 // step, with lacunarity 2, gain 0.5 and the octave as the seed, normalised by
 // 2 (1 - 2^-octaves).
 #include <texview/scene.h>
+#include <texview/texture.h>
 
 #include <glm/glm.hpp>
 
@@ -39,6 +40,23 @@ inline bool proceduralReadsNoise(ProceduralFunction f) {
 
 ProceduralNoise proceduralNoise(const ProceduralParams& params, glm::vec3 p);
 glm::vec3 finishProcedural(const ProceduralParams& params, glm::vec3 p, ProceduralNoise noise);
+
+// The filtered form (issue 17 §4): evalProcedural(params, p, footprint) is
+// finishProcedural(params, p, footprint, proceduralNoise(params, p, footprintCells(params, footprint))).
+// `cells`: the footprint's longer side in cells of q; the octave of frequency 2^i (times the
+// function's own scale of q) keeps 1 - smoothstep(kOctaveFadeStart, kOctaveFadeEnd, 2^i cells) of itself and gives way to
+// its mean for the rest: 0 for fbm, kMeanAbsNoise for turbulence's |noise|. cells 0 is
+// proceduralNoise(params, p), bit for bit.
+float footprintCells(const ProceduralParams& params, const ObjectFootprint& footprint);
+ProceduralNoise proceduralNoise(const ProceduralParams& params, glm::vec3 p, float cells);
+glm::vec3 finishProcedural(const ProceduralParams& params, glm::vec3 p, const ObjectFootprint& footprint, ProceduralNoise noise);
+
+// E|noise| and the RMS of |grad noise| (per cell) of stb_perlin's noise: 2 000 000 points at
+// random in [-100, 100]^3, the seeds 0-11 (central differences of 10^-3 cells for the slope).
+// An octave fades out (1 - smoothstep) between these footprints, in cells of its lattice a pixel.
+inline constexpr float kOctaveFadeStart = 0.75f, kOctaveFadeEnd = 2.0f;
+inline constexpr float kMeanAbsNoise = 0.2226f;
+inline constexpr float kNoiseSlope = 1.2297f;
 
 // stb_perlin's permutation and gradient-index tables (512 entries each) widened to 32 bits, for
 // vector lookups. Each is its first 256 entries twice (the SIMD noise relies on it and

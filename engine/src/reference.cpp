@@ -354,11 +354,33 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
     const dvec3 world = eye + h.t * rayDirection(sx, sy);
     glm::vec3 n = glm::normalize(r.normalFromObject * nObj);
     if (obj.shape == Shape::Plane && glm::dot(glm::dvec3(n), eye - world) < 0) n = -n;  // two-sided: lit with -N
-    if (obj.bump.amplitude > 0 && obj.bump.mode == BumpMode::Noise)
-        n = perturbNormal(n, r.normalFromObject * bumpGradient(p, obj.bump.frequency), obj.bump.amplitude);
+
+    // Ray differentials (Igehy): a one-pixel step of the ray direction moves the hit point along
+    // the tangent plane by dp = t (dd - (dd.n / d.n) d), all in object space: the pixel's exact
+    // footprint, for the mip level and for the filtered solid textures and bump.
+    const glm::dmat3 objFromWorld(r.objectFromWorld);
+    const dvec3 centre = rayDirection(sx, sy);
+    const dvec3 nd = r.bvh ? dvec3(surface.geometric()) : dvec3(nObj);  // the tangent plane
+    const auto objectStep = [&](dvec3 worldStep) {
+        const dvec3 dd = objFromWorld * worldStep;
+        const double dn = glm::dot(d, nd);
+        return dn != 0 ? h.t * (dd - (glm::dot(dd, nd) / dn) * d) : dvec3(0);
+    };
+    const bool filterProcedural = !truth && rs.proceduralFilter;
+    ObjectFootprint footprint;
+    if (filterProcedural)
+        footprint = {glm::vec3(objectStep(rayDirection(sx + 1, sy) - centre)),
+                     glm::vec3(objectStep(rayDirection(sx, sy + 1) - centre))};
+    if (obj.bump.amplitude > 0 && obj.bump.mode == BumpMode::Noise) {
+        const glm::vec3 g = filterProcedural ? bumpGradient(p, obj.bump.frequency, footprint)
+                                             : bumpGradient(p, obj.bump.frequency);
+        n = perturbNormal(n, r.normalFromObject * g, obj.bump.amplitude);
+    }
 
     glm::vec3 albedo = obj.material.color;
-    if (r.procedural) albedo *= evalProcedural(obj.texture.procedural, p);
+    if (r.procedural)
+        albedo *= filterProcedural ? evalProcedural(obj.texture.procedural, p, footprint)
+                                   : evalProcedural(obj.texture.procedural, p);
     if (r.texture) {
         const TextureDesc& td = obj.texture;
         const auto uvAt = [&](glm::vec3 q) {
@@ -370,22 +392,15 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
         const glm::vec2 uv = applyScaleOffset(td, uvAt(p));
         glm::vec2 duvdx{0}, duvdy{0};
         if (!truth && readsFootprint(rs.filter)) {
-            // Ray differentials (Igehy): a one-pixel step of the ray direction moves the hit point
-            // along the tangent plane by dp = t (dd - (dd.n / d.n) d), all in object space.
-            const glm::dmat3 objFromWorld(r.objectFromWorld);
-            const dvec3 centre = rayDirection(sx, sy);
-            const dvec3 nd = r.bvh ? dvec3(surface.geometric()) : dvec3(nObj);  // the tangent plane
             const bool angular = angularUv(obj.shape, h, td.projection);
-            const auto footprint = [&](dvec3 worldStep) {
-                const dvec3 dd = objFromWorld * worldStep;
-                const double dn = glm::dot(d, nd);
-                const dvec3 dp = dn != 0 ? h.t * (dd - (glm::dot(dd, nd) / dn) * d) : dvec3(0);
+            const auto uvStep = [&](dvec3 worldStep) {
+                const dvec3 dp = objectStep(worldStep);
                 glm::vec2 delta = uvAt(p + glm::vec3(dp) * 0.5f) - uvAt(p - glm::vec3(dp) * 0.5f);
                 if (angular) delta.x -= std::round(delta.x);
                 return delta * td.scale;
             };
-            duvdx = footprint(rayDirection(sx + 1, sy) - centre);
-            duvdy = footprint(rayDirection(sx, sy + 1) - centre);
+            duvdx = uvStep(rayDirection(sx + 1, sy) - centre);
+            duvdy = uvStep(rayDirection(sx, sy + 1) - centre);
         }
         albedo *= truth ? r.texture->sampleBilinear(uv, 0) : r.texture->sample(rs.filter, uv, duvdx, duvdy, rs.maxAnisotropy);
     }

@@ -296,6 +296,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
             prep.kind = perPixel ? TexKind::ProjectPerPixel : TexKind::TriangleUv;
         }
         st.bumpPerPixel = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise && rs.shading == Shading::Phong;
+        st.proceduralFilter = rs.proceduralFilter;
         prep.state = std::uint32_t(states.size());  // in object order: rasterizeInOrder relies on it
         states.push_back(st);
         kernels.push_back(rs.debug == DebugView::Normals

@@ -59,7 +59,7 @@ void readLight(const Node& n, Light& l) {
 void readRender(const Node& n, RenderSettings& r) {
     n.requireObject();
     n.checkKeys({"width", "height", "shading", "texcoords", "span", "filter", "max_anisotropy", "textures", "background",
-                 "threads", "debug", "lod_tolerance_px", "msaa"});
+                 "threads", "debug", "lod_tolerance_px", "msaa", "procedural_filter"});
     if (n.has("width")) r.width = n.child("width").integer32(1, kMaxFrameSide);
     if (n.has("height")) r.height = n.child("height").integer32(1, kMaxFrameSide);
     if (n.has("shading")) r.shading = n.child("shading").enumeration(kShadings);
@@ -68,6 +68,7 @@ void readRender(const Node& n, RenderSettings& r) {
     if (n.has("filter")) r.filter = n.child("filter").enumeration(kFilters);
     if (n.has("max_anisotropy")) r.maxAnisotropy = n.child("max_anisotropy").integer32(1, kMaxAnisotropy);
     if (n.has("textures")) r.textures = n.child("textures").boolean();
+    if (n.has("procedural_filter")) r.proceduralFilter = n.child("procedural_filter").boolean();
     if (n.has("background")) r.background = n.child("background").vec<3>();
     if (n.has("threads")) r.threads = n.child("threads").integer32(0, kMaxThreads);
     if (n.has("debug")) r.debug = n.child("debug").enumeration(kDebugViews);
@@ -438,7 +439,8 @@ std::string sceneToJson(const Scene& scene) {
                    {"threads", r.threads},
                    {"debug", toString(r.debug)},
                    {"lod_tolerance_px", number(r.lodTolerancePx)},
-                   {"msaa", r.msaa}};
+                   {"msaa", r.msaa},
+                   {"procedural_filter", r.proceduralFilter}};
     j["objects"] = Json::array();
     for (const Object& o : scene.objects) j["objects"].push_back(objectJson(o));
     std::string out;

@@ -73,12 +73,27 @@ struct PerspectiveGradient {
     T dy(const TriangleFrame& f, const T& a, float invQ) const { return (ay - a * f.qy) * invQ; }
 };
 
-// The interpolated normal, renormalised, with the per-pixel bump applied (Phong's N).
-inline glm::vec3 shadingNormal(const DrawState& st, const TriangleFrame& f, const Bary& b) {
+// Whether a draw reads the pixel's footprint in object space: a solid texture or the per-pixel
+// bump, filtered (DrawState::proceduralFilter).
+inline bool filtersSolid(const DrawState& st, TexKind kind) {
+    return st.proceduralFilter && (kind == TexKind::Procedural || st.bumpPerPixel);
+}
+
+// The object-space point's footprint: its screen derivatives.
+inline ObjectFootprint footprintAt(const PerspectiveGradient<glm::vec3>& g, const TriangleFrame& f, glm::vec3 p, float invQ) {
+    return {g.dx(f, p, invQ), g.dy(f, p, invQ)};
+}
+
+// The interpolated normal, renormalised, with the per-pixel bump applied (Phong's N); pGrad, the
+// object point's gradient, where the bump is filtered.
+inline glm::vec3 shadingNormal(const DrawState& st, const TriangleFrame& f, const Bary& b,
+                               const PerspectiveGradient<glm::vec3>* pGrad) {
     const glm::vec3 n = glm::normalize(blend3(f.v[0]->normal, f.v[1]->normal, f.v[2]->normal, b.b1, b.b2));
     if (!st.bumpPerPixel) return n;
     const glm::vec3 po = blend3(f.v[0]->object, f.v[1]->object, f.v[2]->object, b.b1, b.b2);
-    return perturbNormal(n, st.normalFromObject * bumpGradient(po, st.bumpFrequency), st.bumpAmplitude);
+    const glm::vec3 g = pGrad ? bumpGradient(po, st.bumpFrequency, footprintAt(*pGrad, f, po, b.invQ))
+                              : bumpGradient(po, st.bumpFrequency);
+    return perturbNormal(n, st.normalFromObject * g, st.bumpAmplitude);
 }
 
 template <Shading S, TexKind K, TexCoordMode M>
@@ -97,7 +112,9 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
     // The triangle's texture coordinates (read only by draws that have them).
     const TriangleTexcoords* tc = K == TexKind::TriangleUv ? &in.texcoords[&t - in.triangles] : nullptr;
     if (footprint && K == TexKind::TriangleUv) uvGrad = {tc->uvOverWdx, tc->uvOverWdy};
-    if (footprint && K == TexKind::ProjectPerPixel) pGrad = {t, f, f.v[0]->object, f.v[1]->object, f.v[2]->object};
+    const bool solidFootprint = filtersSolid(st, K);
+    if ((footprint && K == TexKind::ProjectPerPixel) || solidFootprint)
+        pGrad = {t, f, f.v[0]->object, f.v[1]->object, f.v[2]->object};
     if constexpr (K == TexKind::TriangleUv && M == TexCoordMode::Affine) {
         affineDx = (tc->uv[1] - tc->uv[0]) * t.l1x + (tc->uv[2] - tc->uv[0]) * t.l2x;
         affineDy = (tc->uv[1] - tc->uv[0]) * t.l1y + (tc->uv[2] - tc->uv[0]) * t.l2y;
@@ -149,7 +166,8 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
             if constexpr (K == TexKind::ProjectPerPixel || K == TexKind::Procedural) {
                 const glm::vec3 p = blend3(f.v[0]->object, f.v[1]->object, f.v[2]->object, b.b1, b.b2);
                 if constexpr (K == TexKind::Procedural) {
-                    albedo *= evalProcedural(st.procedural, p);
+                    albedo *= solidFootprint ? evalProcedural(st.procedural, p, footprintAt(pGrad, f, p, b.invQ))
+                                        : evalProcedural(st.procedural, p);
                 } else {
                     const glm::vec2 raw = projectTexcoord(st.projection, p, glm::vec2(0));  // never Uv here
                     uv = raw * st.texScale + st.texOffset;  // applyScaleOffset
@@ -180,7 +198,7 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
             specular = blend3(f.v[0]->specular, f.v[1]->specular, f.v[2]->specular, b.b1, b.b2);
         } else {
             const glm::vec3 p = blend3(f.v[0]->world, f.v[1]->world, f.v[2]->world, b.b1, b.b2);
-            const LightTerms lt = blinnPhong(in.light, mat, p, shadingNormal(st, f, b));
+            const LightTerms lt = blinnPhong(in.light, mat, p, shadingNormal(st, f, b, solidFootprint ? &pGrad : nullptr));
             diffuse = lt.diffuse;
             specular = lt.specular;
         }
@@ -193,9 +211,12 @@ void normalsRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int
     const DrawState& st = in.states[t.state];
     const TriangleFrame f(in, t);
     const float py = float(y) + 0.5f - t.y0;
+    const bool solidFootprint = filtersSolid(st, TexKind::None);
+    PerspectiveGradient<glm::vec3> pGrad;
+    if (solidFootprint) pGrad = {t, f, f.v[0]->object, f.v[1]->object, f.v[2]->object};
     for (int x = xBegin; x < xEnd; ++x) {
         const Bary b = f.at(t, float(x) + 0.5f - t.x0, py);
-        out[x - xBegin] = packColor(shadingNormal(st, f, b) * 0.5f + 0.5f);
+        out[x - xBegin] = packColor(shadingNormal(st, f, b, solidFootprint ? &pGrad : nullptr) * 0.5f + 0.5f);
     }
 }
 

@@ -16,6 +16,8 @@
 // for nearest filtering of the angular ones, which keeps libm lane by lane. The per-pixel noise bump
 // and the procedural textures' lattice noise run in vectors too, one pixel per lane
 // (bump_field.h, procedural_noise.h), and so do the patterns built on them (finishProceduralLanes).
+// Filtered over the pixel's footprint (render.procedural_filter), the noise's octaves are
+// weighted in vectors too, and the patterns' box filters run lane by lane with the scalar code.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "shade_simd.cpp"
 #include <hwy/foreach_target.h>  // must come before highway.h
@@ -177,14 +179,43 @@ HWY_INLINE V3 latticePoint(D d, V3 p, float frequency) {
     return {bound(p.x), bound(p.y), bound(p.z)};
 }
 
-// perturbNormal(n, normalFromObject * bumpGradient(p, frequency), amplitude), amplitude > 0.
-HWY_NOINLINE V3 bumpNormal(D d, V3 p, V3 n, const glm::mat3& normalFromObject, float frequency, float amplitude) {
+// octaveWeight (procedural.cpp), 1 - smoothstep(kOctaveFadeStart, kOctaveFadeEnd, cells), with its operations.
+HWY_INLINE V octaveWeightLanes(D d, V cells) {
+    const V one = hn::Set(d, 1.0f);
+    const V t = hn::Min(hn::Max(hn::Div(hn::Sub(cells, hn::Set(d, kOctaveFadeStart)),
+                                        hn::Set(d, kOctaveFadeEnd - kOctaveFadeStart)),
+                                hn::Zero(d)),
+                        one);
+    return hn::Sub(one, hn::Mul(hn::Mul(t, t), hn::Sub(hn::Set(d, 3.0f), hn::Mul(hn::Set(d, 2.0f), t))));
+}
+
+// perturbNormal(n, normalFromObject * bumpGradient(p, frequency), amplitude), amplitude > 0;
+// Filtered: bumpGradient(p, frequency, footprint), `cells` its footprintCells.
+template <bool Filtered>
+HWY_NOINLINE V3 bumpNormal(D d, V3 p, V3 n, const glm::mat3& normalFromObject, float frequency, float amplitude,
+                           V cells) {
     const V3 q = latticePoint(d, p, frequency);
     const V two = hn::Set(d, 2.0f);
     const V3 q2 = {hn::Add(hn::Mul(q.x, two), hn::Set(d, bump::kOctaveShift.x)),
                    hn::Add(hn::Mul(q.y, two), hn::Set(d, bump::kOctaveShift.y)),
                    hn::Add(hn::Mul(q.z, two), hn::Set(d, bump::kOctaveShift.z))};
-    const V3 g1 = noiseGradient(d, q), g2 = noiseGradient(d, q2);
+    V3 g1, g2;
+    if constexpr (Filtered) {  // each octave weighted; one that every lane fades out is not computed
+        const V zero = hn::Zero(d);
+        const V w0 = octaveWeightLanes(d, cells), w1 = octaveWeightLanes(d, hn::Mul(cells, two));
+        g1 = g2 = {zero, zero, zero};
+        if (!hn::AllFalse(d, hn::Gt(w0, zero))) {
+            const V3 g = noiseGradient(d, q);
+            g1 = {hn::Mul(g.x, w0), hn::Mul(g.y, w0), hn::Mul(g.z, w0)};
+        }
+        if (!hn::AllFalse(d, hn::Gt(w1, zero))) {
+            const V3 g = noiseGradient(d, q2);
+            g2 = {hn::Mul(g.x, w1), hn::Mul(g.y, w1), hn::Mul(g.z, w1)};
+        }
+    } else {
+        (void)cells;
+        g1 = noiseGradient(d, q), g2 = noiseGradient(d, q2);
+    }
     const V scale = hn::Set(d, frequency * bump::kNorm);
     const V3 g0 = {hn::Mul(hn::Add(g1.x, g2.x), scale), hn::Mul(hn::Add(g1.y, g2.y), scale),
                    hn::Mul(hn::Add(g1.z, g2.z), scale)};
@@ -275,43 +306,67 @@ HWY_NOINLINE V perlinLanes(D d, V x, V y, V z, int seed) {
     return lerp(n0, n1, u);
 }
 
-// fbm (Turbulence false) or turbulence (true) of procedural.cpp, normalised as there.
-template <bool Turbulence>
-HWY_INLINE V octaveSum(D d, V3 q, int octaves) {
+// fbm (Turbulence false) or turbulence (true) of procedural.cpp, normalised as there. Filtered:
+// the octaves weighted by the footprint of `cells` (octaveWeight), a faded one giving way to its
+// mean; an octave every lane fades out is not computed.
+template <bool Turbulence, bool Filtered>
+HWY_INLINE V octaveSum(D d, V3 q, int octaves, V cells) {
     float frequency = 1.0f, amplitude = 1.0f;
     V sum = hn::Zero(d);
     for (int i = 0; i < octaves; ++i) {
         const V f = hn::Set(d, frequency);
-        const V r = perlinLanes(d, hn::Mul(q.x, f), hn::Mul(q.y, f), hn::Mul(q.z, f), i);
-        sum = hn::MulAdd(Turbulence ? hn::Abs(r) : r, hn::Set(d, amplitude), sum);  // |r a| = |r| a
+        if constexpr (Filtered) {
+            const V w = octaveWeightLanes(d, hn::Mul(cells, f));
+            const bool live = !hn::AllFalse(d, hn::Gt(w, hn::Zero(d)));
+            if (!live && !Turbulence) break;  // the later octaves are finer still
+            if (live) {
+                const V r = perlinLanes(d, hn::Mul(q.x, f), hn::Mul(q.y, f), hn::Mul(q.z, f), i);
+                sum = hn::MulAdd(Turbulence ? hn::Abs(r) : r, hn::Mul(hn::Set(d, amplitude), w), sum);
+            }
+            if (Turbulence)
+                sum = hn::MulAdd(hn::Set(d, kMeanAbsNoise), hn::Mul(hn::Set(d, amplitude), hn::Sub(hn::Set(d, 1.0f), w)), sum);
+        } else {
+            (void)cells;
+            const V r = perlinLanes(d, hn::Mul(q.x, f), hn::Mul(q.y, f), hn::Mul(q.z, f), i);
+            sum = hn::MulAdd(Turbulence ? hn::Abs(r) : r, hn::Set(d, amplitude), sum);  // |r a| = |r| a
+        }
         frequency *= 2.0f;
         amplitude *= 0.5f;
     }
     return hn::Mul(sum, hn::Set(d, 1.0f / (2.0f * (1.0f - 1.0f / float(1 << octaves)))));
 }
 
-// proceduralNoise(params, p) for the lanes' points p: into a[] and b[].
-HWY_NOINLINE void proceduralNoiseLanes(D d, const ProceduralParams& params, V3 p, float* a, float* b) {
+// proceduralNoise(params, p) for the lanes' points p: into a[] and b[]; Filtered:
+// proceduralNoise(params, p, cells).
+template <bool Filtered>
+HWY_NOINLINE void proceduralNoiseLanes(D d, const ProceduralParams& params, V3 p, V cells, float* a, float* b) {
     const V3 q = latticePoint(d, p, params.frequency);
     const int octaves = std::clamp(params.octaves, 1, 12);
     const auto scaled = [&](float k) { return V3{hn::Mul(q.x, hn::Set(d, k)), hn::Mul(q.y, hn::Set(d, k)), hn::Mul(q.z, hn::Set(d, k))}; };
+    const auto times = [&](float k) HWY_ATTR { return hn::Mul(cells, hn::Set(d, k)); };
     switch (params.function) {
     case ProceduralFunction::Marble: {
-        hn::Store(octaveSum<true>(d, scaled(0.5f), octaves), d, a);
+        hn::Store(octaveSum<true, Filtered>(d, scaled(0.5f), octaves, times(0.5f)), d, a);
         const V3 c = scaled(0.75f);
         const V3 shifted = {hn::Add(c.x, hn::Set(d, kMarbleCloudShift.x)), hn::Add(c.y, hn::Set(d, kMarbleCloudShift.y)),
                             hn::Add(c.z, hn::Set(d, kMarbleCloudShift.z))};
-        hn::Store(octaveSum<false>(d, shifted, std::min(octaves, 3)), d, b);
+        hn::Store(octaveSum<false, Filtered>(d, shifted, std::min(octaves, 3), times(0.75f)), d, b);
         break;
     }
-    case ProceduralFunction::Wood:
-        hn::Store(octaveSum<false>(d, {q.x, q.y, hn::Mul(q.z, hn::Set(d, 0.25f))}, octaves), d, a);
-        hn::Store(perlinLanes(d, hn::Mul(q.x, hn::Set(d, 8.0f)), hn::Mul(q.y, hn::Set(d, 8.0f)),
-                              hn::Mul(q.z, hn::Set(d, 0.5f)), 0),
-                  d, b);
+    case ProceduralFunction::Wood: {
+        hn::Store(octaveSum<false, Filtered>(d, {q.x, q.y, hn::Mul(q.z, hn::Set(d, 0.25f))}, octaves, cells), d, a);
+        const V grain = Filtered ? octaveWeightLanes(d, times(8.0f)) : hn::Set(d, 1.0f);
+        if (Filtered && hn::AllFalse(d, hn::Gt(grain, hn::Zero(d)))) {
+            hn::Store(hn::Zero(d), d, b);
+            break;
+        }
+        const V n = perlinLanes(d, hn::Mul(q.x, hn::Set(d, 8.0f)), hn::Mul(q.y, hn::Set(d, 8.0f)),
+                                hn::Mul(q.z, hn::Set(d, 0.5f)), 0);
+        hn::Store(Filtered ? hn::Mul(n, grain) : n, d, b);
         break;
+    }
     case ProceduralFunction::Noise:
-        hn::Store(octaveSum<false>(d, q, octaves), d, a);
+        hn::Store(octaveSum<false, Filtered>(d, q, octaves, cells), d, a);
         hn::Store(hn::Zero(d), d, b);
         break;
     default: break;
@@ -439,8 +494,37 @@ enum class Albedo { Plain, Image, Procedural, Projected };
 // A solid texture's colour at the object-space point, times `albedo`.
 HWY_INLINE V3 proceduralAlbedo(D d, const ProceduralParams& params, V3 po, V3 albedo) {
     HWY_ALIGN float na[kMaxLanes] = {}, nb[kMaxLanes] = {};
-    if (proceduralReadsNoise(params.function)) proceduralNoiseLanes(d, params, po, na, nb);
+    if (proceduralReadsNoise(params.function)) proceduralNoiseLanes<false>(d, params, po, hn::Zero(d), na, nb);
     const V3 c = finishProceduralLanes(d, params, po, hn::Load(d, na), hn::Load(d, nb));
+    return {hn::Mul(albedo.x, c.x), hn::Mul(albedo.y, c.y), hn::Mul(albedo.z, c.z)};
+}
+
+// The object-space point and its footprint lane by lane, for the scalar code that filters.
+struct FootprintLanes {
+    HWY_ALIGN float p[3][kMaxLanes], dx[3][kMaxLanes], dy[3][kMaxLanes];
+    glm::vec3 point(int i) const { return {p[0][i], p[1][i], p[2][i]}; }
+    ObjectFootprint footprint(int i) const { return {{dx[0][i], dx[1][i], dx[2][i]}, {dy[0][i], dy[1][i], dy[2][i]}}; }
+};
+
+// footprintCells(params, footprint) of each lane (procedural.cpp's operations, lane by lane).
+HWY_INLINE V footprintCellsLanes(D d, const FootprintLanes& fl, float frequency) {
+    ProceduralParams lattice;
+    lattice.frequency = frequency;
+    HWY_ALIGN float cells[kMaxLanes];
+    for (int i = 0; i < int(hn::Lanes(d)); ++i) cells[i] = footprintCells(lattice, fl.footprint(i));
+    return hn::Load(d, cells);
+}
+
+// The solid texture filtered over the footprint (evalProcedural(params, p, footprint)), times
+// `albedo`: the lattice noise in vectors, the patterns' box filters lane by lane with the scalar code.
+HWY_INLINE V3 proceduralAlbedoFiltered(D d, const ProceduralParams& params, const FootprintLanes& fl, V3 po, int count,
+                                       V3 albedo) {
+    HWY_ALIGN float na[kMaxLanes] = {}, nb[kMaxLanes] = {};
+    if (proceduralReadsNoise(params.function))
+        proceduralNoiseLanes<true>(d, params, po, footprintCellsLanes(d, fl, params.frequency), na, nb);
+    const V3 c = fromLanes(d, count, [&](int i) HWY_ATTR {
+        return finishProcedural(params, fl.point(i), fl.footprint(i), ProceduralNoise{na[i], nb[i]});
+    });
     return {hn::Mul(albedo.x, c.x), hn::Mul(albedo.y, c.y), hn::Mul(albedo.z, c.z)};
 }
 
@@ -448,7 +532,7 @@ HWY_INLINE V3 proceduralAlbedo(D d, const ProceduralParams& params, V3 po, V3 al
 // blinnPhong (lighting.h) with P and N interpolated and, with Bump, the noise bump (Phong).
 template <Shading S, bool Bump>
 HWY_INLINE void lightLanes(D d, const ShadeInputs& in, const Triangle& t, const DrawState& st, const Varyings* const v[3],
-                           V3 po, V b1, V b2, V3& diffuse, V3& specular) {
+                           V3 po, const FootprintLanes* fl, V b1, V b2, V3& diffuse, V3& specular) {
     if constexpr (S == Shading::Flat) {
         const TriangleFlat& flat = in.flats[&t - in.triangles];
         diffuse = set3(d, flat.diffuse);
@@ -460,8 +544,13 @@ HWY_INLINE void lightLanes(D d, const ShadeInputs& in, const Triangle& t, const 
         const V3 p = blend3<Arith::Fused>(d, v[0]->world, v[1]->world, v[2]->world, b1, b2);
         V3 n = normalize3<Arith::Fused>(d, blend3<Arith::Fused>(d, v[0]->normal, v[1]->normal, v[2]->normal, b1, b2));
         if constexpr (Bump) {  // shadingNormal (shade.cpp): the noise bump
-            if (st.bumpAmplitude != 0.0f)
-                n = bumpNormal(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude);
+            if (st.bumpAmplitude != 0.0f) {
+                if (fl)
+                    n = bumpNormal<true>(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude,
+                                         footprintCellsLanes(d, *fl, st.bumpFrequency));
+                else
+                    n = bumpNormal<false>(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude, hn::Zero(d));
+            }
         }
         blinnPhong<Arith::Fused>(d, in.light, st.material, p, n, diffuse, specular);
     }
@@ -521,7 +610,10 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
     // A projection's d(p)/dx and d(p)/dy numerators (PerspectiveGradient in shade.cpp), per triangle.
     const bool angular = isAngular(st.projection);
     float pax[3] = {0, 0, 0}, pay[3] = {0, 0, 0};
-    if (A == Albedo::Projected && footprint) {
+    // The solid texture and the bump filtered over the footprint read the same derivatives.
+    const bool solidFootprint = st.proceduralFilter && (A == Albedo::Procedural || Bump);
+    FootprintLanes fl;
+    if ((A == Albedo::Projected && footprint) || solidFootprint) {
         const float iw1 = iw0 + diw1, iw2 = iw0 + diw2;
         const glm::vec3 d1 = v[1]->object * iw1 - v[0]->object * iw0, d2 = v[2]->object * iw2 - v[0]->object * iw0;
         const glm::vec3 gax = d1 * t.l1x + d2 * t.l2x, gay = d1 * t.l1y + d2 * t.l2y;
@@ -669,10 +761,21 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
                 }
             }
 
-            if constexpr (A == Albedo::Procedural) albedo = proceduralAlbedo(d, st.procedural, po, albedo);
+            if (solidFootprint) {  // the object point's screen derivatives (PerspectiveGradient in shade.cpp)
+                const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
+                const V pc[3] = {po.x, po.y, po.z};
+                for (int c = 0; c < 3; ++c) {
+                    hn::Store(pc[c], d, fl.p[c]);
+                    hn::Store(hn::Mul(hn::Sub(hn::Set(d, pax[c]), hn::Mul(pc[c], vqx)), invQ), d, fl.dx[c]);
+                    hn::Store(hn::Mul(hn::Sub(hn::Set(d, pay[c]), hn::Mul(pc[c], vqy)), invQ), d, fl.dy[c]);
+                }
+            }
+            if constexpr (A == Albedo::Procedural)
+                albedo = solidFootprint ? proceduralAlbedoFiltered(d, st.procedural, fl, po, count, albedo)
+                                   : proceduralAlbedo(d, st.procedural, po, albedo);
 
             V3 diffuse, specular;
-            lightLanes<S, Bump>(d, in, t, st, v, po, b1, b2, diffuse, specular);
+            lightLanes<S, Bump>(d, in, t, st, v, po, solidFootprint ? &fl : nullptr, b1, b2, diffuse, specular);
             const V3 c = {madd<Arith::Fused>(albedo.x, diffuse.x, specular.x), madd<Arith::Fused>(albedo.y, diffuse.y, specular.y),
                           madd<Arith::Fused>(albedo.z, diffuse.z, specular.z)};
             storeColors(d, c, count, out + k);

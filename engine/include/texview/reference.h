@@ -5,7 +5,8 @@
 // culled as it culls (a closed shape shows only its outward side; the plane is two-sided).
 // Every pixel is lit by SPEC §3 with the exact normal (whatever render.shading says), takes the
 // exact SPEC §4 texture coordinates of its hit point, and filters with the pixel's exact
-// footprint (analytic ray differentials for trilinear). It shares with the rasterizer only the
+// footprint (analytic ray differentials: for trilinear, and for the solid textures and the noise
+// bump where render.procedural_filter is on). It shares with the rasterizer only the
 // scene, the texture sampling and the lighting formula.
 //
 // Not modelled: the vertex-random bump (a property of a mesh's vertices, not of the surface; the

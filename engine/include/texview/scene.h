@@ -48,6 +48,7 @@ struct RenderSettings {
     Filter filter = Filter::Trilinear;  // docs/study.md: exact footprint; bilinear aliases when minified
     int maxAnisotropy = 16;             // Filter::Anisotropic: most trilinear probes a pixel, [1,64]
     bool textures = true;               // false draws every object untextured (texel = 1)
+    bool proceduralFilter = true;       // solid textures and the noise bump filtered over the pixel (issue 17 §4)
     glm::vec3 background{0, 0, 0};
     int threads = 0;                    // 0: all hardware threads
     DebugView debug = DebugView::None;

@@ -375,10 +375,25 @@ private:
 // Solid texture colour at object-space point p (the seed's §2.6).
 glm::vec3 evalProcedural(const ProceduralParams& params, glm::vec3 p);
 
+// A pixel's footprint on a surface in object space: the screen-space derivatives of the
+// object-space point, dp/dx and dp/dy (a step of one pixel right and one down).
+struct ObjectFootprint {
+    glm::vec3 dx{0}, dy{0};
+};
+// The solid texture filtered over the footprint (issue 17 §4, docs/textures.md): the noise
+// octaves above the footprint's frequency fade to their mean, checker and stripes are
+// box-filtered in closed form, marble's veins and wood's rings are box-filtered along their
+// phase, dots widen their edge and fade to their mean coverage. A zero footprint gives
+// evalProcedural(params, p), bit for bit.
+glm::vec3 evalProcedural(const ProceduralParams& params, glm::vec3 p, const ObjectFootprint& footprint);
+
 // The bump field: smooth 3-D noise in object space, value roughly in [-1,1].
 float bumpNoise(glm::vec3 p);
 // Gradient of bumpNoise(p * frequency) with respect to p.
 glm::vec3 bumpGradient(glm::vec3 p, float frequency);
+// The same with the octaves above the footprint's frequency faded out (to a slope of 0); a zero
+// footprint gives bumpGradient(p, frequency), bit for bit.
+glm::vec3 bumpGradient(glm::vec3 p, float frequency, const ObjectFootprint& footprint);
 // The shading normal perturbed by the bump field (N unit, result unit).
 glm::vec3 perturbNormal(glm::vec3 n, glm::vec3 gradient, float amplitude);
 
