@@ -70,6 +70,12 @@ TEST_CASE("gallery: perspective error is under a tenth of affine's at a grazing 
     REQUIRE(g.good > g.bad + 10);  // MSE ratio over 10
 }
 
+TEST_CASE("gallery: on the grazing plane anisotropic comes nearer the ground truth than trilinear", "[study][gallery]") {
+    const app::GalleryCase g = gallery("anisotropic-grazing");
+    CHECK(g.good > g.bad + 3);
+    CHECK(g.goodSeen.psnrAll > g.badSeen.psnrAll + 3);
+}
+
 TEST_CASE("gallery: one Gouraud quad misses the highlight; auto subdivides until it is there", "[study][gallery]") {
     const app::GalleryCase g = gallery("gouraud-highlight");
     REQUIRE(g.bad < 30);
@@ -119,5 +125,5 @@ TEST_CASE("gallery: the random-vertex bump shimmers as auto changes level, the n
 
 TEST_CASE("gallery: an unknown case is refused", "[study][gallery]") {
     REQUIRE(app::runGalleryCase("nope", 8, 8).id.empty());
-    REQUIRE(app::galleryCaseIds().size() == 9);
+    REQUIRE(app::galleryCaseIds().size() == 10);
 }

@@ -91,6 +91,14 @@ std::vector<Method> methodsFor(const NamedScene& ns, bool quick) {
         for (auto [c, span] : coords)
             for (Filter f : filters)
                 for (int n : segments) out.push_back({s, c, span, f, n});
+    // Anisotropic (max_anisotropy 16) at two tessellations only, 32 segments and auto (quick:
+    // auto): its probes cost in the pixels, not the triangles, and at every tessellation it
+    // would add a third to the study's run time.
+    if (textured(ns.scene))
+        for (Shading s : shadings)
+            for (auto [c, span] : coords)
+                for (int n : quick ? std::vector<int>{0} : std::vector<int>{32, 0})
+                    out.push_back({s, c, span, Filter::Anisotropic, n});
     // Multisampling changes the edges, which the tessellation also moves: 4 and 8 samples on the
     // default shading, texture coordinates and filter, at "auto" and 64 segments (at most 4 rows
     // a scene, 1 in the quick grid).
@@ -219,7 +227,7 @@ struct References {
 
 bool renderReferences(const NamedScene& ns, int truthSamples, References& refs, double& truthSeconds) {
     std::vector<std::string> messages;
-    for (Filter f : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear}) {
+    for (Filter f : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear, Filter::Anisotropic}) {
         Scene refScene = ns.scene;
         refScene.render.filter = f;
         renderReference(refScene, refs.oneRay[f], &messages);

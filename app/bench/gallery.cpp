@@ -125,15 +125,32 @@ constexpr const char* kPsnrInterior = "PSNR against the reference, silhouettes e
 
 // --- the cases: each sets its labels and scene on the base scene, then measures ---
 
+// The grazing plane of the two grazing cases: a checker floor seen about 85 degrees from its normal.
+void grazingPlane(Scene& s) {
+    s.camera = {{0, -40, 1.5f}, {0, 0, 0}, {0, 0, 1}, 50, 0.1f, 200};
+    s.light.position = {0, -20, 30};
+    s.objects.push_back(texturedPlane({4, 40, 1}, "checker.png", {2, 20}));
+}
+
 GalleryCase affineGrazing(GalleryCase g, Scene s) {
     g.title = "Affine texture coordinates at a grazing angle (about 85 degrees from the normal)";
     g.metric = kPsnrInterior;
     g.badLabel = "affine", g.goodLabel = "perspective";
-    s.camera = {{0, -40, 1.5f}, {0, 0, 0}, {0, 0, 1}, 50, 0.1f, 200};
-    s.light.position = {0, -20, 30};
-    s.objects.push_back(texturedPlane({4, 40, 1}, "checker.png", {2, 20}));
+    grazingPlane(s);
     return psnrCase(g, s, reference(s), [](Scene& x) { x.render.texcoords = TexCoordMode::Affine; },
                     [](Scene& x) { x.render.texcoords = TexCoordMode::Perspective; }, true);
+}
+
+// Trilinear sizes its one lookup by the footprint's long axis, so the far checker blurs to grey;
+// the anisotropic probes (max_anisotropy 16) keep it as the area-averaged truth does.
+GalleryCase anisotropicGrazing(GalleryCase g, Scene s) {
+    g.title = "Trilinear blurring a checker at a grazing angle, and the anisotropic filter";
+    g.metric = "PSNR against the ground truth, silhouettes excluded (dB, higher is better)";
+    g.badLabel = "trilinear", g.goodLabel = "anisotropic";
+    grazingPlane(s);
+    const GroundTruth truth = groundTruth(s, g.truthSamples);
+    return psnrCase(g, s, truth.frame, [](Scene& x) { x.render.filter = Filter::Trilinear; },
+                    [](Scene& x) { x.render.filter = Filter::Anisotropic, x.render.maxAnisotropy = 16; }, true, &truth);
 }
 
 GalleryCase gouraudHighlight(GalleryCase g, Scene s) {
@@ -344,8 +361,9 @@ struct CaseEntry {
     GalleryCase (*run)(GalleryCase g, Scene base);
 };
 const CaseEntry kCases[] = {
-    {"affine-grazing", affineGrazing}, {"gouraud-highlight", gouraudHighlight}, {"spherical-seam-poles", sphericalSeamPoles},
-    {"coarse-silhouette", coarseSilhouette}, {"staircase-edges", staircaseEdges}, {"near-cut", nearCut}, {"z-fighting", zFighting},
+    {"affine-grazing", affineGrazing}, {"anisotropic-grazing", anisotropicGrazing}, {"gouraud-highlight", gouraudHighlight},
+    {"spherical-seam-poles", sphericalSeamPoles}, {"coarse-silhouette", coarseSilhouette}, {"staircase-edges", staircaseEdges},
+    {"near-cut", nearCut}, {"z-fighting", zFighting},
     {"minification", minification}, {"bump-shimmer", bumpShimmer},
 };
 

@@ -45,6 +45,14 @@ check "grid50: the edges cost more against the truth than against the one-ray re
   '$1 == "grid50" && $14 == 1 { found = 1; if (!($15 + 2 < $8)) bad = 1 } END { exit bad || !found }' "$csv"
 check "grazing plane: the filter's blur is no geometry error, but the truth sees it" awk -F, \
   '$1 == "grazing-plane" && $14 == 1 { found = 1; if (!($16 + 3 < $9)) bad = 1 } END { exit bad || !found }' "$csv"
+# The anisotropic filter is swept on textured scenes, and on the grazing plane the truth sees it
+# beat the default trilinear (same shading and coordinates, auto segments).
+check "grazing plane: anisotropic rows, nearer the truth than trilinear" awk -F, '
+  $1 == "grazing-plane" && $6 == "auto" { seen[$2 "/" $3 "/" $5] = $15 }
+  END { n = 0; for (k in seen) if (k ~ /anisotropic$/) { t = k; sub(/anisotropic$/, "trilinear", t);
+          if (!(t in seen) || !(seen[k] > seen[t] + 1)) bad = 1; ++n }
+        exit bad || n == 0 }' "$csv"
+check "untextured grid50 has no anisotropic rows" test "$(awk -F, '$1 == "grid50" && $5 == "anisotropic"' "$csv" | wc -l)" -eq 0
 check "the cost of the ground truth is printed" grep -q "ground truth (4x4 rays a pixel) in" "$out/acc.err"
 check "progress and an estimate on stderr" grep -q "left, about" "$out/acc.err"
 check "a summary of the defaults per scene" grep -q "phong/perspective/trilinear/auto" "$out/acc.txt"
