@@ -347,10 +347,11 @@ TEST_CASE("anisotropic with one probe, or a round footprint, is trilinear bit fo
             REQUIRE(tex.anisotropicProbes(round.dx, round.dy, 16).count == 1);
             REQUIRE(tex.sampleAnisotropic(p, round.dx, round.dy, 16) == tex.sampleTrilinear(p, round.dx, round.dy));
         }
-        // Rotated, rounding may make it two probes a hair apart: within a rounding of trilinear.
+        // Rotated, the float rounding of a round footprint stays within 1/1024 of round: trilinear.
         const glm::vec2 e = f.dx / len;
         const glm::vec2 rx = e * len, ry = glm::vec2(-e.y, e.x) * len;
-        CHECK(maxDiff(tex.sampleAnisotropic(p, rx, ry, 16), tex.sampleTrilinear(p, rx, ry)) < 1e-4f);
+        REQUIRE(tex.anisotropicProbes(rx, ry, 16).count == 1);
+        REQUIRE(tex.sampleAnisotropic(p, rx, ry, 16) == tex.sampleTrilinear(p, rx, ry));
     }
     REQUIRE(probed > 1000);  // the footprints above did ask for probes
 }
@@ -359,17 +360,20 @@ TEST_CASE("anisotropic probes: ceil(major/minor), clamped at max_anisotropy, spa
           "[texture][filter][anisotropic]") {
     const Texture tex(randomImage(256, 256, 10));
     const float t = 1.0f / 256;
-    // 24 x 4 texels, along u: 6 probes of 4 texels, centres 4 texels apart.
+    // 24 x 4 texels, along u: 6 probes of 4 texels, centres 4 texels apart, tiling the 24.
     Texture::AnisotropicProbes pr = tex.anisotropicProbes({24 * t, 0}, {0, 4 * t}, 16);
     REQUIRE(pr.count == 6);
     CHECK(pr.footprint2 == Approx(16));
     CHECK(pr.step.x / t == Approx(4));
     CHECK(std::fabs(pr.step.y) < 1e-6f);
-    // 25 x 4 rounds up to 7 probes, of 4 texels still, closer together: (25 - 4) / 6.
+    // 25 x 4 rounds up to 7 probes, each 25/7 texels wide and apart.
     pr = tex.anisotropicProbes({0, 4 * t}, {25 * t, 0}, 16);
     REQUIRE(pr.count == 7);
-    CHECK(pr.footprint2 == Approx(16));
-    CHECK(std::fabs(pr.step.x) / t == Approx(21.0f / 6));
+    CHECK(pr.footprint2 == Approx((25.0f / 7) * (25.0f / 7)));
+    CHECK(std::fabs(pr.step.x) / t == Approx(25.0f / 7));
+    // Just past round: two probes of half the length (GL's rule); within 1/1024 of round: one.
+    REQUIRE(tex.anisotropicProbes({10.1f * t, 0}, {0, 10 * t}, 16).count == 2);
+    REQUIRE(tex.anisotropicProbes({10.001f * t, 0}, {0, 10 * t}, 16).count == 1);
     // 100 x 1 along the diagonal: 100 probes asked for, max_anisotropy taken, each wider.
     const glm::vec2 diag = glm::vec2(1, 1) / std::sqrt(2.0f);
     for (int most : {2, 4, 16, 64}) {

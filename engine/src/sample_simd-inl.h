@@ -127,11 +127,16 @@ HWY_INLINE V log2Positive(D d, V x) {
     return madd<A>(lnM, hn::Set(d, 1.44269504088896341f), hn::ConvertTo(d, e));
 }
 
-// Texture::trilinearBytes for a vector of squared footprints f2: magnified (or NaN) -> level 0,
+// Texture::mipBlend for a vector of squared footprints f2: magnified (or NaN) -> level 0,
 // beyond the chain -> the last, otherwise floor(lod) from the exponent and the blend weight from
-// the logarithm.
+// the logarithm (0 outside the band).
+template <class D>
+struct MipBlend {
+    hn::Vec<hn::RebindToSigned<D>> lo, hi;
+    hn::Vec<D> t;
+};
 template <Arith A, class D, class V>
-HWY_INLINE Rgb<D> trilinearBytes(D d, const Texture& tex, V f2, V u, V v) {
+HWY_INLINE MipBlend<D> mipBlend(D d, const Texture& tex, V f2) {
     const hn::RebindToSigned<D> di;
     const auto magnified = hn::Not(hn::Gt(f2, hn::Set(d, 1.0f)));
     const auto beyond = hn::AndNot(magnified, hn::Not(hn::Lt(f2, hn::Set(d, tex.lastLevelFootprint2()))));
@@ -142,10 +147,16 @@ HWY_INLINE Rgb<D> trilinearBytes(D d, const Texture& tex, V f2, V u, V v) {
     const auto bandI = hn::RebindMask(di, band);
     const auto lo = hn::IfThenElse(bandI, l0, hn::IfThenElseZero(hn::RebindMask(di, beyond), last));
     const auto hi = hn::IfThenElse(bandI, hn::Add(l0, hn::Set(di, 1)), lo);
-    const Rgb<D> a = bilinearBytes<A>(d, tex, lo, u, v);
-    const Rgb<D> b = bilinearBytes<A>(d, tex, hi, u, v);
-    // t = 0 gives a exactly (b - a is finite), as the scalar path's early return does.
-    return lerp<A>(a, b, hn::IfThenElseZero(band, t));
+    return {lo, hi, hn::IfThenElseZero(band, t)};
+}
+
+// Texture::blendBytes: t = 0 gives the first level exactly (b - a is finite), as the scalar
+// path's early return does.
+template <Arith A, class D, class V>
+HWY_INLINE Rgb<D> blendBytes(D d, const Texture& tex, const MipBlend<D>& m, V u, V v) {
+    const Rgb<D> a = bilinearBytes<A>(d, tex, m.lo, u, v);
+    const Rgb<D> b = bilinearBytes<A>(d, tex, m.hi, u, v);
+    return lerp<A>(a, b, m.t);
 }
 
 // Texture::footprint2: the squared length of the longer derivative, level-0 texels.
@@ -176,35 +187,33 @@ HWY_INLINE Rgb<D> anisotropicBytes(D d, const Texture& tex, int maxAnisotropy, V
     const V major = hn::Sqrt(major2);
     const V area = hn::Abs(hn::Sub(hn::Mul(ax, by), hn::Mul(ay, bx)));
     const auto thin = hn::Lt(area, major);
-    const V minor = hn::IfThenElse(thin, one, hn::Div(area, major));
     const V ratio = hn::IfThenElse(thin, major, hn::Div(major2, area));
     const V maxF = hn::Set(d, float(maxAnisotropy));
     // n: ceil(ratio) below maxAnisotropy, else maxAnisotropy; 1 where the scalar sampler returns early.
     const V ratioC = hn::IfThenElse(hn::Lt(ratio, maxF), ratio, maxF);
-    const auto probes = hn::And(finite, hn::Gt(ratio, one));
+    const auto probes = hn::And(finite, hn::Gt(ratio, hn::Set(d, 1.0f + 1.0f / 1024.0f)));
     const V nF0 = hn::IfThenElse(probes, ratioC, one);
     auto n = hn::ConvertTo(di, nF0);
     n = hn::IfThenElse(hn::RebindMask(di, hn::Lt(hn::ConvertTo(d, n), nF0)), hn::Add(n, hn::Set(di, 1)), n);
     const auto many = hn::RebindMask(d, hn::Gt(n, hn::Set(di, 1)));
     const V nF = hn::ConvertTo(d, n);
-    const V width0 = hn::Div(major, nF);
-    const V width = hn::IfThenElse(hn::Lt(minor, width0), width0, minor);  // std::max(minor, major / n)
-    const V spacing = hn::Div(hn::Sub(major, width), hn::Sub(nF, one));
+    const V width = hn::Div(major, nF);  // also the spacing
     const auto upper = hn::Ge(half, zero);
     const V ex = hn::IfThenElse(upper, hn::Add(half, root), q), ey = hn::IfThenElse(upper, q, hn::Sub(root, half));
     const V len2 = hn::Add(hn::Mul(ex, ex), hn::Mul(ey, ey));
     const auto axis = hn::Gt(len2, zero);
-    const V k = hn::Div(spacing, hn::Sqrt(len2));
-    const V sx = hn::IfThenElse(axis, hn::Mul(ex, k), spacing), sy = hn::IfThenElseZero(axis, hn::Mul(ey, k));
+    const V k = hn::Div(width, hn::Sqrt(len2));
+    const V sx = hn::IfThenElse(axis, hn::Mul(ex, k), width), sy = hn::IfThenElseZero(axis, hn::Mul(ey, k));
     const V stepU = hn::IfThenElseZero(many, hn::Div(sx, w)), stepV = hn::IfThenElseZero(many, hn::Div(sy, h));
     const V f2 = hn::IfThenElse(many, hn::Mul(width, width), footprint2(d, tex, dux, dvx, duy, dvy));
 
     const int most = int(hn::GetLane(hn::MaxOfLanes(di, n)));
     const auto nMinus1 = hn::Sub(n, hn::Set(di, 1));
+    const MipBlend<D> m = mipBlend<Arith::Exact>(d, tex, f2);  // one width a lane: its probes share their levels
     Rgb<D> sum = {zero, zero, zero};
     for (int i = 0; i < most; ++i) {
         const V s = hn::Mul(halfC, hn::ConvertTo(d, hn::Sub(hn::Set(di, 2 * i), nMinus1)));
-        const Rgb<D> c = trilinearBytes<Arith::Exact>(d, tex, f2, hn::Add(u, hn::Mul(stepU, s)), hn::Add(v, hn::Mul(stepV, s)));
+        const Rgb<D> c = blendBytes<Arith::Exact>(d, tex, m, hn::Add(u, hn::Mul(stepU, s)), hn::Add(v, hn::Mul(stepV, s)));
         const auto active = hn::RebindMask(d, hn::Lt(hn::Set(di, i), n));
         sum = {hn::Add(sum.r, hn::IfThenElseZero(active, c.r)), hn::Add(sum.g, hn::IfThenElseZero(active, c.g)),
                hn::Add(sum.b, hn::IfThenElseZero(active, c.b))};
@@ -238,7 +247,7 @@ HWY_NOINLINE Rgb<D> sample(D d, const Texture& tex, Filter filter, int maxAnisot
         const V k255 = hn::Set(d, 255.0f);
         return {hn::Div(c.r, k255), hn::Div(c.g, k255), hn::Div(c.b, k255)};
     } else {
-        c = trilinearBytes<Arith::Fused>(d, tex, footprint2(d, tex, dux, dvx, duy, dvy), u, v);
+        c = blendBytes<Arith::Fused>(d, tex, mipBlend<Arith::Fused>(d, tex, footprint2(d, tex, dux, dvx, duy, dvy)), u, v);
     }
     return {hn::Mul(c.r, k), hn::Mul(c.g, k), hn::Mul(c.b, k)};
 }

@@ -107,8 +107,16 @@ private:
     };
     const Level& level(int l) const { return levels_[std::size_t(std::clamp(l, 0, levels() - 1))]; }
     detail::ByteRgb bilinearBytes(const Level& l, glm::vec2 uv) const;
-    // The trilinear blend for a squared footprint f2 (level-0 texels), in byte units.
-    detail::ByteRgb trilinearBytes(glm::vec2 uv, float f2) const;
+    // The two levels a trilinear lookup blends for a squared footprint f2 (level-0 texels), and
+    // the weight of the second (0: the first alone).
+    struct MipBlend {
+        int lo, hi;
+        float t;
+    };
+    MipBlend mipBlend(float f2) const;
+    detail::ByteRgb blendBytes(const MipBlend& m, glm::vec2 uv) const;
+    // The trilinear blend for a squared footprint f2, in byte units.
+    detail::ByteRgb trilinearBytes(glm::vec2 uv, float f2) const { return blendBytes(mipBlend(f2), uv); }
     // Squared length of the longer footprint axis in level-0 texels.
     float footprint2(glm::vec2 duvdx, glm::vec2 duvdy) const;
 
@@ -257,19 +265,22 @@ inline float Texture::lod(glm::vec2 duvdx, glm::vec2 duvdy) const {
     return 0.5f * detail::log2Positive(std::max(f2, 1.0e-30f));
 }
 
-TEXVIEW_ALWAYS_INLINE detail::ByteRgb Texture::trilinearBytes(glm::vec2 uv, float f2) const {
+TEXVIEW_ALWAYS_INLINE Texture::MipBlend Texture::mipBlend(float f2) const {
     // Decided on the squared footprint, so only the blended band pays for the logarithm.
-    if (!(f2 > 1.0f)) return bilinearBytes(levels_[0], uv);  // magnified (also NaN)
-    if (!(f2 < lastLevelFootprint2_)) return bilinearBytes(levels_.back(), uv);
+    if (!(f2 > 1.0f)) return {0, 0, 0.0f};  // magnified (also NaN)
+    if (!(f2 < lastLevelFootprint2_)) return {levels() - 1, levels() - 1, 0.0f};
     // floor(lod) is half the exponent of f2 (1 < f2 < 4^(levels-1), so l0 <= levels-2): the texel
     // addresses don't wait for the logarithm, which only the blend weight needs.
     std::uint32_t bits;
     std::memcpy(&bits, &f2, sizeof bits);
     const int l0 = (int(bits >> 23) - 127) >> 1;
-    const float t = 0.5f * detail::log2Positive(f2) - float(l0);  // in [0, 1]
-    const detail::ByteRgb a = bilinearBytes(levels_[std::size_t(l0)], uv);
-    if (t == 0.0f) return a;
-    return detail::lerpBytes(a, bilinearBytes(levels_[std::size_t(l0) + 1], uv), t);
+    return {l0, l0 + 1, 0.5f * detail::log2Positive(f2) - float(l0)};  // t in [0, 1]
+}
+
+TEXVIEW_ALWAYS_INLINE detail::ByteRgb Texture::blendBytes(const MipBlend& m, glm::vec2 uv) const {
+    const detail::ByteRgb a = bilinearBytes(levels_[std::size_t(m.lo)], uv);
+    if (m.t == 0.0f) return a;
+    return detail::lerpBytes(a, bilinearBytes(levels_[std::size_t(m.hi)], uv), m.t);
 }
 
 TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleTrilinear(glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy) const {
@@ -281,13 +292,17 @@ inline Texture::AnisotropicProbes Texture::anisotropicProbes(glm::vec2 duvdx, gl
     // derivatives in level-0 texels. Its axes are J's singular values, the square roots of the
     // eigenvalues of J J^T = [p q; q r]: major^2 = (p+r)/2 + sqrt(((p-r)/2)^2 + q^2), and
     // minor = |det J| / major (no cancellation). A uniform line of length major has the
-    // parallelogram's spread along that axis, so probes of width w = max(minor, major/N), their
-    // centres spaced (major - w)/(N - 1) apart, cover it end to end: N = ceil(major/minor)
-    // probes, at most maxAnisotropy, each at the level w picks. As major/minor falls to 1 the
-    // probes close onto the centre, so the filter turns into trilinear without a jump. A probe
-    // is at least a texel wide (minor >= 1): the bilinear reconstruction is smooth below that,
-    // and a magnified footprint (major <= 1) is one trilinear (that is, bilinear) lookup.
-    // The SIMD sampler (sample_simd-inl.h) repeats these operations in this order.
+    // parallelogram's spread along that axis, so N = ceil(major/minor) probes (at most
+    // maxAnisotropy), each major/N wide and centred major/N apart, tile it end to end, each at
+    // the level major/N picks, as GPUs do (EXT_texture_filter_anisotropic). Measured against the
+    // 16 x 16 truth, that beat probes of width max(minor, major/N) spread over the same length
+    // (grazing plane 50.2 against 48.7 dB, close sphere 45.8 both: docs/texture-mapping.md): a
+    // mip level's box and bilinear tent blur more than the pixel's box, and the narrower probes
+    // make up some of it. A probe is at least a texel wide (minor >= 1): the bilinear
+    // reconstruction is smooth below that, and a magnified footprint (major <= 1) is one
+    // trilinear (that is, bilinear) lookup. A footprint within 1/1024 of round (a round one
+    // after float rounding) is trilinear too. The SIMD sampler (sample_simd-inl.h) repeats these
+    // operations in this order.
     const float w = levels_[0].widthF, h = levels_[0].heightF;
     const float ax = duvdx.x * w, ay = duvdx.y * h, bx = duvdy.x * w, by = duvdy.y * h;
     const float p = ax * ax + bx * bx, q = ax * ay + bx * by, r = ay * ay + by * by;
@@ -299,23 +314,21 @@ inline Texture::AnisotropicProbes Texture::anisotropicProbes(glm::vec2 duvdx, gl
     const float major = std::sqrt(major2), area = std::fabs(ax * by - ay * bx);
     // major / minor as major^2 / |det J|: exactly 1 for a round footprint.
     const bool thin = area < major;  // minor < 1 texel, counted as 1
-    const float minor = thin ? 1.0f : area / major;
     const float ratio = thin ? major : major2 / area;
-    if (!(ratio > 1.0f)) return out;
+    if (!(ratio > 1.0f + 1.0f / 1024.0f)) return out;
     int n = maxAnisotropy;
     if (ratio < float(maxAnisotropy)) {
         n = int(ratio);
         n += float(n) < ratio;  // ceil
     }
     if (n <= 1) return out;
-    const float width = std::max(minor, major / float(n));
-    const float spacing = (major - width) / float(n - 1);
+    const float width = major / float(n);  // also the spacing
     // The major axis: the eigenvector of [p q; q r] for major^2, in its better-conditioned form.
     const float ex = half >= 0.0f ? half + root : q, ey = half >= 0.0f ? q : root - half;
     const float len2 = ex * ex + ey * ey;
-    float sx = spacing, sy = 0.0f;  // len2 = 0: a round footprint, spacing 0 up to rounding
+    float sx = width, sy = 0.0f;  // len2 = 0: only for a footprint round up to rounding
     if (len2 > 0.0f) {
-        const float k = spacing / std::sqrt(len2);
+        const float k = width / std::sqrt(len2);
         sx = ex * k, sy = ey * k;
     }
     out.count = n;
@@ -328,10 +341,11 @@ TEXVIEW_ALWAYS_INLINE glm::vec3 Texture::sampleAnisotropic(glm::vec2 uv, glm::ve
                                                            int maxAnisotropy) const {
     const AnisotropicProbes pr = anisotropicProbes(duvdx, duvdy, maxAnisotropy);
     if (pr.count == 1) return sampleTrilinear(uv, duvdx, duvdy);
+    const MipBlend m = mipBlend(pr.footprint2);  // one width: the probes share their levels
     detail::ByteRgb sum = detail::zeroBytes();
     for (int i = 0; i < pr.count; ++i) {
         const float s = 0.5f * float(2 * i - (pr.count - 1));  // probe i's offset in steps from the centre
-        sum = detail::addBytes(sum, trilinearBytes({uv.x + pr.step.x * s, uv.y + pr.step.y * s}, pr.footprint2));
+        sum = detail::addBytes(sum, blendBytes(m, {uv.x + pr.step.x * s, uv.y + pr.step.y * s}));
     }
     return detail::unitFromBytes(detail::divideBytes(sum, float(pr.count)));
 }
