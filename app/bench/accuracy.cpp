@@ -93,8 +93,10 @@ std::vector<Method> methodsFor(const NamedScene& ns, bool quick) {
                 for (int n : segments) out.push_back({s, c, span, f, n});
     // Anisotropic (max_anisotropy 16) at two tessellations only, 32 segments and auto (quick:
     // auto): its probes cost in the pixels, not the triangles, and at every tessellation it
-    // would add a third to the study's run time.
-    if (textured(ns.scene))
+    // would add a third to the study's run time. Only image textures are filtered.
+    const bool images = std::any_of(ns.scene.objects.begin(), ns.scene.objects.end(),
+                                    [](const Object& o) { return o.texture.type == TextureType::Image; });
+    if (images)
         for (Shading s : shadings)
             for (auto [c, span] : coords)
                 for (int n : quick ? std::vector<int>{0} : std::vector<int>{32, 0})
