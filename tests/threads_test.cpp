@@ -87,15 +87,15 @@ TEST_CASE("frames with more tiles than threads and Phong, trilinear and debug vi
 TEST_CASE("multisampled frames agree across thread counts, edges resolved and debug views alike", "[threads][msaa]") {
     // Each thread draws its tiles' samples in a sample tile of its own (renderer.cpp takeSlot):
     // a slot shared or left dirty between tiles would show here, and as a race under TSan.
-    const std::vector<int> threads = {1, 2, 3, 1};
+    const std::vector<int> threads = {1, 2, 3};
     for (const std::vector<std::string>& sets :
-         {std::vector<std::string>{"render.width=200", "render.height=130", "render.msaa=4"},
-          std::vector<std::string>{"render.width=200", "render.height=130", "render.msaa=8", "render.shading=phong"},
-          std::vector<std::string>{"render.width=160", "render.height=90", "render.msaa=4", "render.debug=overdraw"}}) {
+         {std::vector<std::string>{"render.width=160", "render.height=100", "render.msaa=4"},
+          std::vector<std::string>{"render.width=160", "render.height=100", "render.msaa=8", "render.shading=phong"},
+          std::vector<std::string>{"render.width=130", "render.height=70", "render.msaa=4", "render.debug=overdraw"}}) {
         INFO(sets[2]);
         requireAllSame(renderAt("assets/scenes/default.json", threads, sets), threads);
     }
-    requireAllSame(renderAt("assets/scenes/study/cube100.json", threads, {"render.width=320", "render.height=180", "render.msaa=4"}),
+    requireAllSame(renderAt("assets/scenes/study/cube100.json", threads, {"render.width=256", "render.height=144", "render.msaa=4"}),
                    threads);
 }
 

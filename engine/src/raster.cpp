@@ -282,24 +282,39 @@ inline bool allSame(const std::uint32_t* p) {
 }
 
 inline void clearSamples(const SampleTile& tile, std::size_t at, int samples) {
+#if defined(__SSE2__)
+    const __m128 far = _mm_set1_ps(std::numeric_limits<float>::infinity());
+    const __m128i none = _mm_set1_epi32(-1);  // kNoTriangle
+    for (int s = 0; s < samples; s += 4) {
+        _mm_storeu_ps(tile.depth + at + s, far);
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(tile.triangleId + at + s), none);
+    }
+#else
     std::fill(tile.depth + at, tile.depth + at + samples, std::numeric_limits<float>::infinity());
     std::fill(tile.triangleId + at, tile.triangleId + at + samples, kNoTriangle);
+#endif
 }
 
+// The tile's pixels from their samples: a row at a time, each pixel's ids compared and its
+// samples cleared with a few vector stores (what this stage costs a pixel one triangle covers).
 template <int S>
 int resolveTileSamplesT(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
     int n = 0;
     for (int y = target.y0; y < target.y1; ++y) {
         const std::size_t rowBase = std::size_t(y) * target.stride;
-        for (int x = target.x0; x < target.x1; ++x) {
-            const std::size_t local = std::size_t(y - target.y0) * kTileSize + std::size_t(x - target.x0);
-            const std::size_t at = local * S;
-            const std::uint32_t* ids = target.tile.triangleId + at;
-            target.triangleId[rowBase + x] = ids[0];
-            target.depth[rowBase + x] = target.tile.depth[at];
-            const bool edge = !allSame<S>(ids);
-            if (edge) edges[n++] = std::uint16_t(local);
-            if (!edge || !keepEdges) clearSamples(target.tile, at, S);
+        const std::size_t localRow = std::size_t(y - target.y0) * kTileSize;
+        std::uint32_t* ids = target.tile.triangleId + localRow * S;
+        float* depth = target.tile.depth + localRow * S;
+        std::uint32_t* pixelIds = target.triangleId + rowBase;
+        float* pixelDepth = target.depth + rowBase;
+        for (int x = target.x0, k = 0; x < target.x1; ++x, ++k) {
+            std::uint32_t* p = ids + std::size_t(k) * S;
+            float* d = depth + std::size_t(k) * S;
+            pixelIds[x] = p[0];
+            pixelDepth[x] = d[0];
+            const bool edge = !allSame<S>(p);
+            if (edge) edges[n++] = std::uint16_t(localRow + std::size_t(k));
+            if (!edge || !keepEdges) clearSamples(target.tile, std::size_t(p - target.tile.triangleId), S);
         }
     }
     return n;
