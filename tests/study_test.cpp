@@ -123,7 +123,13 @@ TEST_CASE("gallery: the random-vertex bump shimmers as auto changes level, the n
     REQUIRE(g.bad > 2 * g.good);
 }
 
+TEST_CASE("gallery: solid textures filtered over the footprint come nearer the ground truth at a distance", "[study][gallery]") {
+    const app::GalleryCase g = gallery("solid-texture-distance");
+    INFO("point-sampled " << g.bad << " dB, filtered " << g.good << " dB");
+    REQUIRE(g.good > g.bad + 3);
+}
+
 TEST_CASE("gallery: an unknown case is refused", "[study][gallery]") {
     REQUIRE(app::runGalleryCase("nope", 8, 8).id.empty());
-    REQUIRE(app::galleryCaseIds().size() == 10);
+    REQUIRE(app::galleryCaseIds().size() == 11);
 }

@@ -287,6 +287,30 @@ GalleryCase minification(GalleryCase g, Scene s) {
                     [](Scene& x) { x.render.filter = Filter::Trilinear; }, true, &truth);
 }
 
+GalleryCase solidTextureDistance(GalleryCase g, Scene s) {
+    g.title = "Solid textures at a distance: a checker and a marble floor receding to the horizon";
+    g.metric = "PSNR against the ground truth over all pixels (dB, higher is better)";
+    g.badLabel = "point-sampled (procedural_filter false)", g.goodLabel = "filtered over the footprint";
+    s.camera = {{0, -12, 2.2f}, {0, 10, 0}, {0, 0, 1}, 50, 0.1f, 200};
+    s.light.position = {5, -10, 20};
+    s.light.ambient = glm::vec3(0.2f);
+    for (ProceduralFunction f : {ProceduralFunction::Checker, ProceduralFunction::Marble}) {
+        Object o;
+        o.shape = Shape::Plane;
+        o.segments = 8;
+        o.scale = {30, 30, 1};  // 40 cells to 60 units: a cell is 1.5 units, a pixel's width from the middle distance on
+        o.position = {f == ProceduralFunction::Checker ? -30.0f : 30.0f, 0, 0};
+        o.material = {{1, 1, 1}, 1, 0.8f, 0.0f, 8};
+        o.texture.type = TextureType::Procedural;
+        o.texture.procedural.function = f;
+        o.texture.procedural.frequency = 40;
+        s.objects.push_back(o);
+    }
+    const GroundTruth truth = groundTruth(s, g.truthSamples);
+    return psnrCase(g, s, truth.frame, [](Scene& x) { x.render.proceduralFilter = false; },
+                    [](Scene& x) { x.render.proceduralFilter = true; }, false, &truth);
+}
+
 constexpr int kOffObject = 1 << 20;  // an error value for a pixel off the object: not counted
 
 // The error against the reference per channel of the object's pixels (object 0), kOffObject elsewhere.
@@ -364,7 +388,7 @@ const CaseEntry kCases[] = {
     {"affine-grazing", affineGrazing}, {"anisotropic-grazing", anisotropicGrazing}, {"gouraud-highlight", gouraudHighlight},
     {"spherical-seam-poles", sphericalSeamPoles}, {"coarse-silhouette", coarseSilhouette}, {"staircase-edges", staircaseEdges},
     {"near-cut", nearCut}, {"z-fighting", zFighting},
-    {"minification", minification}, {"bump-shimmer", bumpShimmer},
+    {"minification", minification}, {"bump-shimmer", bumpShimmer}, {"solid-texture-distance", solidTextureDistance},
 };
 
 }  // namespace

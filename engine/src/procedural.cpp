@@ -453,7 +453,9 @@ inline double oddIntegral(double x) {
     return pairs + std::max(x - 2.0 * pairs - 1.0, 0.0);
 }
 inline float boxOdd(float x, float h) {
-    if (!(h > kPointBox)) return float(int(std::floor(x)) & 1);
+    const float cell = std::floor(x);
+    // A box inside one cell (most pixels near the camera) is that cell's value.
+    if (!(h > kPointBox) || (std::floor(x - h) == cell && std::floor(x + h) == cell)) return float(int(cell) & 1);
     return float((oddIntegral(double(x) + h) - oddIntegral(double(x) - h)) / (2.0 * double(h)));
 }
 
@@ -514,7 +516,7 @@ glm::vec3 alongLongSide(glm::vec3 q, glm::vec3 dqx, glm::vec3 dqy, F filtered) {
     const float lx = glm::dot(dqx, dqx), ly = glm::dot(dqy, dqy);
     const glm::vec3 major = lx >= ly ? dqx : dqy, minor = lx >= ly ? dqy : dqx;
     const float ratio = std::sqrt(std::max(lx, ly) / std::max(std::min(lx, ly), 1e-30f));
-    const int taps = std::min(kMaxTaps, int(std::ceil(std::min(ratio, float(kMaxTaps)) - 0.01f)));
+    const int taps = int(std::ceil(std::min(ratio, float(kMaxTaps)) - 0.01f));
     if (taps <= 1) return filtered(q, dqx, dqy);
     const glm::vec3 step = major / float(taps);
     glm::vec3 sum(0.0f);
@@ -595,18 +597,24 @@ glm::vec3 finishProcedural(const ProceduralParams& params, glm::vec3 p, const Ob
     const glm::vec3 q = boundLattice(p * params.frequency);
     const glm::vec3 dqx = footprint.dx * params.frequency, dqy = footprint.dy * params.frequency;
     const int octaves = clampOctaves(params.octaves);
-    const float cells = footprintCells(params, footprint);
     switch (params.function) {
-    case ProceduralFunction::Checker:
+    case ProceduralFunction::Checker: {
+        // A footprint whose bounding box lies in one cell (most pixels near the camera) is that
+        // cell's colour: the taps only where it crosses an edge (the 1280 x 720 checker plane of
+        // docs/textures.md: 211 ms a frame with taps everywhere).
+        const glm::vec3 extent = 0.5f * (glm::abs(dqx) + glm::abs(dqy)), biased = q + kCellBias;
+        if (glm::floor(biased - extent) == glm::floor(biased + extent)) return checker(params, q);
         return alongLongSide(q, dqx, dqy, [&](glm::vec3 c, glm::vec3 a, glm::vec3 b) {
             return checkerBox(params, c, boxHalfWidths(a, b));
         });
+    }
     case ProceduralFunction::Stripes: return stripesBox(params, q, boxHalfWidths(dqx, dqy).x);
     case ProceduralFunction::Dots:
         return alongLongSide(q, dqx, dqy, [&](glm::vec3 c, glm::vec3 a, glm::vec3 b) { return dotsBox(params, c, a, b); });
     case ProceduralFunction::Noise: return noise(params, n);
     case ProceduralFunction::Marble: {
         // phase = q.x / 2 + 1.5 turbulence T(q / 2)
+        const float cells = footprintCells(params, footprint);
         const float slope = 1.5f * params.turbulence * 0.5f * noiseSlope(octaves, cells * 0.5f);
         const float h = phaseHalfWidth(0.5f * dqx.x, 0.5f * dqy.x, slope, dqx, dqy);
         const float cloud = 0.5f + 0.5f * n.b;
@@ -619,7 +627,7 @@ glm::vec3 finishProcedural(const ProceduralParams& params, glm::vec3 p, const Ob
         const auto radial = [&](glm::vec3 dp) {
             return r > 0.0f ? (pb.x * dp.x + pb.y * dp.y) / r : std::sqrt(dp.x * dp.x + dp.y * dp.y);
         };
-        const float slope = 0.4f * params.turbulence * noiseSlope(octaves, cells);
+        const float slope = 0.4f * params.turbulence * noiseSlope(octaves, footprintCells(params, footprint));
         const float h = phaseHalfWidth(params.rings * radial(footprint.dx), params.rings * radial(footprint.dy), slope,
                                        dqx, dqy);
         const float ring = ringIntegral().box(woodRingOfPhase, woodPhase(params, pb, n), h);
