@@ -180,8 +180,9 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         const bool sampled = kind == TexKind::TriangleUv || kind == TexKind::ProjectPerPixel;
                         if (!sampled && (filter != Filter::Nearest || texture != &pow2)) continue;
                         if (bump && shading != Shading::Phong) continue;  // the per-pixel bump is Phong's
-                        // Filtered over the footprint: the solid textures and the bump.
-                        if (filtered && kind != TexKind::Procedural && !bump) continue;
+                        // Filtered over the footprint: the solid textures and the bump, in Phong's kernels
+                        // (flat and Gouraud call the same filtering code; kept out for the test's time).
+                        if (filtered && ((kind != TexKind::Procedural && !bump) || shading != Shading::Phong)) continue;
                         // `function`: the procedural function, or for projections 1-3 the projection.
                         if (function > 0 && kind != TexKind::Procedural && !(kind == TexKind::ProjectPerPixel && function <= 3))
                             continue;

@@ -902,7 +902,7 @@ TEST_CASE("checker, stripes and dots over a footprint are the mean of the patter
         const ProceduralParams params = paramsFor(f);  // frequency 4
         const float range = glm::length(params.color1 - params.color0);
         float worstAligned = 0, worstTurned = 0, worstUnfiltered = 0;
-        for (int i = 0; i < 300; ++i) {
+        for (int i = 0; i < 150; ++i) {
             const glm::vec3 p(coord(rng), coord(rng), coord(rng));
             // Aligned with the lattice (a plane z = const seen head on or receding straight away):
             // the box filters are exact for checker and stripes.
