@@ -68,7 +68,7 @@ std::string Document::saveAs(const std::string& file) {
     if (file.empty()) return "save: no file name given";
     if (std::string invalid = validate(scene); !invalid.empty()) return "save: " + invalid;
     const std::string newDir = fs::absolute(fs::path(file)).parent_path().string();
-    Scene toSave = withImagePathsFor(scene, newDir);
+    Scene toSave = withModelsRelativeTo(withImagePathsFor(scene, newDir), newDir);
     if (std::string err = saveScene(file, toSave); !err.empty()) return err;
     discardRecovery();  // the old name's (or the untitled) recovery file is now stale
     toSave.sourceDir = newDir;
@@ -96,7 +96,8 @@ std::string Document::autosave(double nowS, bool& wrote, double intervalS) {
     std::error_code ec;
     if (path.empty()) fs::create_directories(dir, ec);
     // Image paths relative to where the recovery file lies, so they resolve when it is read.
-    const std::string text = sceneToJson(withImagePathsFor(scene, dir.empty() ? "." : dir.string()));
+    const std::string at = dir.empty() ? "." : dir.string();
+    const std::string text = sceneToJson(withModelsRelativeTo(withImagePathsFor(scene, at), at));
     if (std::string err = writeFileAtomic(file, text.data(), text.size()); !err.empty()) return "autosave: " + err;
     wrote = true;
     return "";

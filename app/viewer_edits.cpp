@@ -3,9 +3,11 @@
 #include "viewer_state.h"
 
 #include <texview/mesh.h>
+#include <texview/model.h>
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 namespace texview::app {
 
@@ -36,6 +38,53 @@ void Viewer::addObject(Shape shape) {
     scene.objects.push_back(o);
     selected = int(scene.objects.size()) - 1;
     markDirty();
+}
+
+bool Viewer::addMesh(const std::string& given) {
+    namespace fs = std::filesystem;
+    // Stored relative to the scene's folder where that finds the file (Save rewrites it for the
+    // folder it saves to), else as typed: a library name, or an absolute path.
+    std::error_code ec;
+    std::string stored = given;
+    if (fs::is_regular_file(given, ec)) {
+        const fs::path abs = fs::absolute(given).lexically_normal();
+        const fs::path base = fs::absolute(scene.sourceDir.empty() ? fs::current_path() : fs::path(scene.sourceDir));
+        const fs::path rel = abs.lexically_relative(base.lexically_normal());
+        stored = rel.empty() ? abs.string() : rel.string();
+    }
+    const std::string path = resolveModelPath(stored, scene.sourceDir);
+    if (path.empty()) {
+        error("mesh " + given + ": no such file (looked in " +
+              (scene.sourceDir.empty() ? std::string("the current folder") : scene.sourceDir) + " and " +
+              modelLibraryDir() + "); the scene is unchanged");
+        return false;
+    }
+    Object o;
+    o.shape = Shape::Mesh;
+    o.file = stored;
+    o.autoSegments = true;
+    o.fileMaterial = o.fileTexture = true;
+    Result<std::shared_ptr<const Model>> model = loadModelCached(path, o.creaseDeg);
+    if (!model) {
+        error(model.error() + " (the scene is unchanged)");
+        return false;
+    }
+    o.model = *model;
+    for (const std::string& w : o.model->warnings) error("warning: " + w);
+    o.name = fs::path(given).stem().string() + " " + std::to_string(scene.objects.size());
+    // Sized as the primitives are added (the fitted [-1,1]^3 at unit scale), its box's centre
+    // where they stand: world = position + (centre + halfExtent p) * scale.
+    const float s = 1.0f / o.model->halfExtent;
+    o.scale = glm::vec3(s);
+    const Camera& c = camera.camera();
+    const float dist = std::max(1.0f / (std::tan(glm::radians(c.fovYDeg) * 0.5f) * 0.35f), 2 * c.near);
+    o.position = c.position + camera.forward() * dist - o.model->centre * s;
+    scene.objects.push_back(o);
+    selected = int(scene.objects.size()) - 1;
+    markDirty();
+    info("mesh " + stored + ": " + std::to_string(o.model->triangleCount()) + " triangles, " +
+         std::to_string(o.model->materials.size()) + " material(s), " + std::to_string(o.model->levels.size()) + " levels");
+    return true;
 }
 
 void Viewer::duplicateSelected() {

@@ -345,6 +345,8 @@ bool Viewer::applyImageTexture(const std::string& given) {
         return false;
     }
     TextureDesc& t = scene.objects[selected].texture;
+    if (scene.objects[selected].fileTexture) t = TextureDesc{};  // a mesh's: now the scene's own
+    scene.objects[selected].fileTexture = false;
     t.type = TextureType::Image;
     t.image = stored;
     markDirty();

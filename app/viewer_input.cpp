@@ -62,6 +62,8 @@ void handleDrops(Viewer& v) {
         std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
         if (ext == ".json")
             v.requestOpen(p);
+        else if (ext == ".obj")
+            v.addMesh(p);
         else
             v.applyImageTexture(p);
     }

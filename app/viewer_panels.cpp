@@ -4,6 +4,7 @@
 #include "viewer_state.h"
 
 #include <texview/camera.h>
+#include <texview/model.h>
 #include <texview/texture.h>
 
 #include <GLFW/glfw3.h>
@@ -48,7 +49,8 @@ constexpr std::array kTexCoords{TexCoordMode::Affine, TexCoordMode::Subdivided, 
 constexpr std::array kFilters{Filter::Nearest, Filter::Bilinear, Filter::Trilinear, Filter::Anisotropic};
 constexpr std::array kDebugViews{DebugView::None, DebugView::Depth, DebugView::Normals, DebugView::Uv,
                                  DebugView::Overdraw};
-constexpr std::array kProjections{Projection::Uv, Projection::Planar, Projection::Cylindrical, Projection::Spherical};
+constexpr std::array kProjections{Projection::Uv, Projection::Planar, Projection::Cylindrical, Projection::Spherical,
+                                   Projection::Box};
 constexpr std::array kTextureTypes{TextureType::None, TextureType::Procedural, TextureType::Image};
 constexpr std::array kFunctions{ProceduralFunction::Checker, ProceduralFunction::Stripes, ProceduralFunction::Marble,
                                 ProceduralFunction::Wood,    ProceduralFunction::Noise,   ProceduralFunction::Dots};
@@ -102,7 +104,8 @@ const KeyHelp kHelp[] = {
     {"F7 / [ ]", "heat map or reference image / move the wiper"},
     {"Tab", "hide / show the UI"},
     {"Delete / Ctrl+D", "delete / duplicate the selected object"},
-    {"Ctrl+O", "open a scene by path (or drop a .json on the window)"},
+    {"Ctrl+O", "open a scene by path (or drop a .json on the window); an .obj is added as a mesh"},
+    {"Drop an .obj file", "add it as a mesh in front of the camera, with its MTL materials"},
     {"Ctrl+E", "export the camera path to a video or image sequence"},
     {"Ctrl+S / Ctrl+Shift+S", "save / save as (atomic; previous file kept as .bak)"},
     {"Ctrl+Q", "quit (asks first if there are unsaved changes)"},
@@ -189,8 +192,26 @@ void Viewer::drawEditor() {
     if (selected >= 0 && selected < int(scene.objects.size())) {
         Object& o = scene.objects[selected];
         editorObject(o);
-        editorMaterial(o.material);
-        editorTexture(o.texture);
+        if (o.shape == Shape::Mesh && o.model && !o.model->levels[0].parts.empty()) {
+            editorMesh(o);
+            // Shown as the first part draws them; an edit makes the material or texture the
+            // scene's own, for every part (the MTL's no longer apply). The model is not read again.
+            const Object drawn = meshPartObject(o, *o.model, o.model->levels[0].parts[0]);
+            Material material = drawn.material;
+            TextureDesc texture = drawn.texture;
+            if (texture.type == TextureType::Image && texture.image.empty()) texture.type = TextureType::None;
+            const long before = edits;
+            editorMaterial(material);
+            if (edits != before) o.material = material, o.fileMaterial = false;
+            const long between = edits;
+            const std::string imageBefore = o.texture.image;
+            editorTexture(texture);
+            // An image picked by path or thumbnail is written straight to the object (applyImageTexture).
+            if (edits != between && o.texture.image == imageBefore) o.texture = texture, o.fileTexture = false;
+        } else {
+            editorMaterial(o.material);
+            editorTexture(o.texture);
+        }
         editorBump(o.bump);
     } else {
         ImGui::Separator();
@@ -212,6 +233,8 @@ void Viewer::editorSceneList() {
         if (s != Shape::Cube) ImGui::SameLine();
         if (ImGui::Button(toString(s))) addObject(s);
     }
+    ImGui::SameLine();
+    if (ImGui::Button("mesh...")) openDialogRequested = true;  // an .obj by path, or drop one
     bool haveSelection = selected >= 0 && selected < int(scene.objects.size());
     if (!haveSelection) ImGui::BeginDisabled();
     if (ImGui::Button("Duplicate (Ctrl+D)")) duplicateSelected();
@@ -225,12 +248,17 @@ void Viewer::editorObject(Object& o) {
     if (!ImGui::CollapsingHeader("Object", ImGuiTreeNodeFlags_DefaultOpen)) return;
     float dragStep = std::max(0.001f, sceneBounds(scene).radius * 0.002f);
     if (ImGui::InputText("name", &o.name)) markDirty();
-    if (comboEnum("shape", o.shape, kShapes)) markDirty();
+    if (o.shape == Shape::Mesh) ImGui::TextDisabled("shape: mesh (its file below)");
+    else if (comboEnum("shape", o.shape, kShapes)) markDirty();
     if (ImGui::DragFloat3("position", &o.position.x, dragStep, 0, 0, "%.3f")) markDirty();
     if (ImGui::DragFloat3("rotation", &o.rotationDeg.x, 0.5f, -360, 360, "%.1f deg")) markDirty();
     if (ImGui::DragFloat3("scale", &o.scale.x, 0.01f, 0, 0, "%.3f")) {
         keepNonZero(o.scale);
         markDirty();
+    }
+    if (o.shape == Shape::Mesh) {
+        if (ImGui::Checkbox("auto level (off: the file as it is)", &o.autoSegments)) markDirty();
+        return;
     }
     if (ImGui::Checkbox("auto tessellation", &o.autoSegments)) markDirty();
     int minSegments = (o.shape == Shape::Sphere || o.shape == Shape::Cylinder) ? 3 : 1;
@@ -245,6 +273,39 @@ void Viewer::editorObject(Object& o) {
                             selectedSegmentsUsed.rows);
     else
         ImGui::TextDisabled("the engine uses %d segments", selectedSegmentsUsed.segments);
+}
+
+// What a loaded mesh is and how it is drawn: the file, its triangles, the level this frame drew,
+// and the MTL materials (which apply while the scene gives no material or texture of its own).
+void Viewer::editorMesh(Object& o) {
+    ImGui::TextWrapped("file: %s", o.file.c_str());
+    if (!o.model) {
+        ImGui::TextDisabled("not loaded");
+        return;
+    }
+    const Model& m = *o.model;
+    const std::size_t level = std::min(std::size_t(std::max(0, selectedSegmentsUsed.segments)), m.levels.size() - 1);
+    ImGui::TextDisabled("%zu triangles in the file; drawn: level %zu of %zu, %zu triangles (error %.3g units)",
+                        m.triangleCount(), level, m.levels.size() - 1, m.levels[level].triangles,
+                        double(m.levels[level].errorObject * m.halfExtent));
+    ImGui::TextDisabled("%s, %s", m.hasUvs ? "texture coordinates" : "no texture coordinates (uv draws as box)",
+                        m.hasNormals ? "the file's normals" : "normals computed");
+    for (const ModelMaterial& mm : m.materials) {
+        if (mm.name.empty() && m.materials.size() == 1) break;
+        ImGui::TextDisabled("MTL %s: Kd %.2f %.2f %.2f, Ns %.0f%s%s%s", mm.name.empty() ? "(none)" : mm.name.c_str(),
+                            double(mm.kd.r), double(mm.kd.g), double(mm.kd.b), double(mm.ns),
+                            mm.mapKd.empty() ? "" : ", map_Kd ", mm.mapKd.c_str(), mm.missing ? " (missing)" : "");
+    }
+    if (!o.fileMaterial || !o.fileTexture) {
+        if (ImGui::Button("Use the MTL's material and texture")) {
+            o.fileMaterial = o.fileTexture = true;
+            o.material = Material{};
+            o.texture = TextureDesc{};
+            markDirty();
+        }
+    } else {
+        ImGui::TextDisabled("material and texture: the MTL's (edit either to override it)");
+    }
 }
 
 void Viewer::editorMaterial(Material& m) {
@@ -624,13 +685,15 @@ void Viewer::dialogOpenScene() {
         std::error_code ec;
         for (const auto& e : fs::directory_iterator(scenesDir, ec))
             if (e.path().extension() == ".json") sceneFiles.push_back(e.path().string());
+        for (const auto& e : fs::directory_iterator(modelLibraryDir(), ec))  // meshes to add
+            if (e.path().extension() == ".obj") sceneFiles.push_back(e.path().string());
         std::sort(sceneFiles.begin(), sceneFiles.end());
         ImGui::OpenPopup("Open scene");
     }
     if (ImGui::BeginPopupModal("Open scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
         if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
         bool go = ImGui::InputText("path", &openPathInput, ImGuiInputTextFlags_EnterReturnsTrue);
-        ImGui::TextDisabled("scenes in %s:", scenesDir.c_str());
+        ImGui::TextDisabled("scenes in %s (an .obj is added to the scene):", scenesDir.c_str());
         ImGui::BeginChild("scenes", ImVec2(420 * uiScale, 140 * uiScale), true);
         for (const std::string& f : sceneFiles) {
             std::string name = fs::path(f).filename().string();
@@ -641,7 +704,9 @@ void Viewer::dialogOpenScene() {
         }
         ImGui::EndChild();
         if (ImGui::Button("Open") || go) {
-            if (requestOpen(openPathInput)) ImGui::CloseCurrentPopup();
+            std::string ext = fs::path(openPathInput).extension().string();
+            std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+            if (ext == ".obj" ? addMesh(openPathInput) : requestOpen(openPathInput)) ImGui::CloseCurrentPopup();
         }
         ImGui::SameLine();
         if (ImGui::Button("Cancel (Esc)") || pressedThisFrame(GLFW_KEY_ESCAPE)) ImGui::CloseCurrentPopup();

@@ -226,6 +226,9 @@ struct Viewer {
     // --- files (viewer_files.cpp) ---
     // Validates the image before it replaces the selected object's texture.
     bool applyImageTexture(const std::string& pathOrName);
+    // An OBJ file (as typed or dropped, or a name in the model library) added as a mesh object in
+    // front of the camera, its MTL materials and textures applying; false (and said) if it does not load.
+    bool addMesh(const std::string& pathOrName);
     void takeScreenshot();
     bool savePath(const std::string& file);
     bool loadPath(const std::string& file);
@@ -245,6 +248,7 @@ struct Viewer {
     // The panels' sections, one a header, in the order drawn.
     void editorSceneList();
     void editorObject(Object& o);
+    void editorMesh(Object& o);
     void editorMaterial(Material& m);
     void editorTexture(TextureDesc& t);
     void editorProcedural(ProceduralParams& p);

@@ -27,7 +27,7 @@ namespace texview {
 Object meshPartObject(const Object& o, const Model& model, const ModelPart& part) {
     Object p = o;
     const ModelMaterial& mm = model.materials[part.material];
-    if (o.fileMaterial) {
+    if (o.fileMaterial && mm.defined) {
         p.material.color = mm.kd;
         p.material.ks = std::max({mm.ks.x, mm.ks.y, mm.ks.z});
         p.material.shininess = mm.ns;
@@ -256,6 +256,7 @@ struct Reader {
         m.name = name;
         if (mtlId >= 0 && std::size_t(mtlId) < mtl.size()) {
             const tinyobj::material_t& t = mtl[std::size_t(mtlId)];
+            m.defined = true;
             m.kd = glm::clamp(glm::vec3(t.diffuse[0], t.diffuse[1], t.diffuse[2]), 0.0f, 1.0f);
             m.ks = glm::clamp(glm::vec3(t.specular[0], t.specular[1], t.specular[2]), 0.0f, 1.0f);
             m.ns = std::isfinite(t.shininess) ? std::clamp(float(t.shininess), 0.0f, 1e4f) : 32.0f;

@@ -31,6 +31,7 @@ struct ModelMaterial {
     std::string mapKd;              // `map_Kd` as written, resolved against textureDir then assets/textures
     std::string mapKdPath;          // that resolved, or "" (none, or not found: the placeholder draws)
     bool missing = false;           // named by usemtl but defined by no MTL file read: draws the placeholder
+    bool defined = false;           // read from an MTL file (else the object's own material draws)
 };
 
 // One material's triangles of one level, with their own vertices (split at UV seams, creases and
@@ -72,7 +73,8 @@ struct Model {
 };
 
 // The Object one part of a mesh object draws as: the object with the part's MTL material where
-// the scene gives it none (color = Kd, ks = max Ks, shininess = Ns) and the part's map_Kd where
+// the scene gives it none and an MTL file defines one (color = Kd, ks = max Ks, shininess = Ns;
+// faces of no MTL material keep the object's, the scene default), and the part's map_Kd where
 // the scene gives no texture (texture.image the resolved path; "" for a missing one, which
 // draws the placeholder: it was warned about at load). A model without texture coordinates
 // draws the `uv` projection as `box`. The renderer and the reference both draw parts this way.
