@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Build the libFuzzer targets with clang (ASan + UBSan) and run each one in turn, one process.
 #   tests/fuzz/run.sh [SECONDS] [TARGET...]      SECONDS per target (default 600); targets: scene,
-#                                          camera_path, image (default all three)
+#                                          camera_path, image, obj (default all four)
 # test.sh runs `tests/fuzz/run.sh 30`. New corpus units collect in build-fuzz/corpus/TARGET (the seeds
 # in tests/fuzz/corpus/TARGET are read, never written); a crash leaves its input in
 # build-fuzz/findings/TARGET/ and makes this script fail. FUZZ_ARGS adds libFuzzer flags.
@@ -10,7 +10,7 @@ cd "$(dirname "$0")/../.."
 seconds=${1:-600}
 shift || true
 targets=("$@")
-((${#targets[@]})) || targets=(scene camera_path image)
+((${#targets[@]})) || targets=(scene camera_path image obj)
 clang=${CLANGXX:-$(command -v clang++-14 || command -v clang++)}
 
 if [ ! -f build-fuzz/CMakeCache.txt ]; then
@@ -22,7 +22,11 @@ cmake --build build-fuzz -j"$(nproc)" >/dev/null
 (cd build-fuzz && ctest --output-on-failure -L fuzz >/dev/null) || { echo "fuzz: a seed or regression input fails"; exit 1; }
 
 for t in "${targets[@]}"; do
-  dict=(); [ "$t" = image ] || dict=(-dict=tests/fuzz/json.dict)
+  case $t in
+    image) dict=() ;;
+    obj) dict=(-dict=tests/fuzz/obj.dict) ;;
+    *) dict=(-dict=tests/fuzz/json.dict) ;;
+  esac
   mkdir -p "build-fuzz/corpus/$t" "build-fuzz/findings/$t"
   log="build-fuzz/fuzz-$t.log"
   echo "== fuzz $t for ${seconds}s (log: $log)"
