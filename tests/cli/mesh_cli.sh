@@ -102,7 +102,9 @@ check "missing MTL: exit 0" test "$rc" -eq 0
 check "missing MTL: the frame is written" test -s "$out/nomtl.png"
 check "missing MTL: a warning naming the line" grep -q 'warning: .*nomtl.json: objects\[0\]\.file: .*nomtl.obj:1: material library nothere.mtl not found' "$out/stderr.txt"
 left=$(pix "$out/nomtl.png" 12 15)
-check "missing MTL: its materials draw the magenta placeholder (got $left)" test "${left#*,}" = "0,${left%%,*}" -a "${left%%,*}" -gt 100
+# the placeholder's magenta texel times the default colour (0.8, 0.3, 0.3): no green, red and blue
+g=${left#*,}; g=${g%%,*}
+check "missing MTL: its materials draw the magenta placeholder (got $left)" test "$g" = 0 -a "${left%%,*}" -gt 100 -a "${left##*,}" -gt 40
 sed 's/checker.png/nothere.png/' "$out/quad.mtl" >"$out/notex.mtl"; sed 's/quad.mtl/notex.mtl/' "$out/quad.obj" >"$out/notex.obj"
 scene notex.json notex.obj
 "$bin" render "$out/notex.json" -o "$out/notex.png" >/dev/null 2>"$out/stderr.txt"
