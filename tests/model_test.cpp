@@ -181,18 +181,16 @@ TEST_CASE("model: bad files are refused with the file, the line and what is wron
     CHECK(loadError("points.obj", "v 0 0 0\np 1\n") == dir + "points.obj: no faces (a mesh needs at least one triangle)");
     // More triangles than a frame holds: refused while counting, before anything is allocated.
     {
-        std::string many = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3";
-        for (int i = 0; i < 8; ++i) many += " 3";  // 9 triangles a face
-        many += '\n';
-        std::string text;
-        const std::size_t faces = kMaxSceneTriangles / 9 + 1;
-        text.reserve(faces * many.size());
-        text = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
-        const std::string face = many.substr(many.find('f'));
-        for (std::size_t i = 0; i < faces; ++i) text += face;
+        // One polygon of kMaxSceneTriangles + 3 corners (a triangle too many), made by doubling so
+        // that the sanitizer build does not spend its time here.
+        std::string corners = " 3";
+        const std::size_t length = 2 * (kMaxSceneTriangles + 1);
+        while (corners.size() < length) corners += corners;
+        corners.resize(length);
+        const std::string text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2" + corners + "\n";
         Result<Model> r = parseModel(text, "huge.obj", "");
         REQUIRE_FALSE(r);
-        CHECK(r.error() == "huge.obj:" + std::to_string(3 + faces) + ": more than 16777216 triangles, the most a frame may hold");
+        CHECK(r.error() == "huge.obj:4: more than 16777216 triangles, the most a frame may hold");
     }
     // Not a regular file: a FIFO is refused without being opened (it would block), a folder too.
     const std::string fifo = dir + "fifo.obj";
