@@ -12,7 +12,9 @@ TEXVIEW_PACKAGES=(cmake g++ pkg-config libglfw3-dev libimgui-dev libglm-dev libs
                   # tests/cli/export_cli.sh decodes the videos with it and ffprobe
                   ffmpeg
                   # OBJ meshes (issue 18): reading OBJ + MTL, and the simplified levels
-                  libtinyobjloader-dev libmeshoptimizer-dev)
+                  libtinyobjloader-dev libmeshoptimizer-dev
+                  # the reference's rays against meshes (issue 18 section 4)
+                  libembree-dev)
 
 install_missing() {
   local missing=()

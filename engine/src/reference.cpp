@@ -173,28 +173,19 @@ std::uint32_t mix32(std::uint32_t h) {
 // A number in [0, 1) from a hash's top 24 bits.
 double unitOf(std::uint32_t h) { return double(h >> 8) * (1.0 / 16777216.0); }
 
-// A mesh part's surface at the hit: the file's normals and texture coordinates interpolated, the
-// geometric normal for the box projection.
+// A mesh part's surface at the hit: the file's normals and texture coordinates interpolated
+// (meshPointAt), the geometric normal for the box projection.
 struct MeshSurface {
     const Mesh* mesh = nullptr;
     std::uint32_t triangle = 0;
-    glm::vec3 at(const std::vector<glm::vec3>& a, glm::dvec2 b) const {
-        const std::uint32_t* i = &mesh->indices[3 * triangle];
-        return glm::vec3(glm::dvec3(a[i[0]]) * (1 - b.x - b.y) + glm::dvec3(a[i[1]]) * b.x + glm::dvec3(a[i[2]]) * b.y);
-    }
-    glm::vec3 normal(glm::dvec2 b) const {
-        const glm::vec3 n = at(mesh->normals, b);
-        return glm::length(n) > 0 ? glm::normalize(n) : geometric();
-    }
+    glm::vec3 normal(glm::dvec2 b) const { return meshPointAt(*mesh, triangle, b.x, b.y).normal; }
     glm::vec3 geometric() const {
         const std::uint32_t* i = &mesh->indices[3 * triangle];
         return glm::cross(mesh->positions[i[1]] - mesh->positions[i[0]], mesh->positions[i[2]] - mesh->positions[i[0]]);
     }
     glm::vec2 uvAt(glm::vec3 q) const {
         const glm::dvec2 b = barycentricAt(*mesh, triangle, glm::dvec3(q));
-        const std::uint32_t* i = &mesh->indices[3 * triangle];
-        return glm::vec2(glm::dvec2(mesh->uvs[i[0]]) * (1 - b.x - b.y) + glm::dvec2(mesh->uvs[i[1]]) * b.x +
-                         glm::dvec2(mesh->uvs[i[2]]) * b.y);
+        return meshPointAt(*mesh, triangle, b.x, b.y).uv;
     }
 };
 
