@@ -3,6 +3,7 @@
 #include "support.h"
 
 #include <texview/fileio.h>
+#include <texview/model.h>
 #include <texview/modelgen.h>
 
 #include <catch2/catch.hpp>
@@ -233,4 +234,34 @@ TEST_CASE("the model generator is deterministic and assets/models holds its outp
     }
     CHECK(generateDisplacedSphere(192).text == generateDisplacedSphere(192).text);
     CHECK(generateDisplacedSphere(192).name == "displaced_sphere.obj");
+}
+
+TEST_CASE("the committed models load as they are meant to: no UVs, UVs and map_Kd, two materials", "[modelgen]") {
+    Result<Model> teapot = loadModel(sourcePath("assets/models/teapot.obj"));
+    REQUIRE(teapot.ok());
+    CHECK(teapot->triangleCount() == 9120);
+    CHECK_FALSE(teapot->hasUvs);
+    CHECK_FALSE(teapot->hasNormals);
+    CHECK(teapot->warnings.empty());
+
+    Result<Model> knot = loadModel(sourcePath("assets/models/knot.obj"));
+    REQUIRE(knot.ok());
+    CHECK(knot->triangleCount() == 2 * 192 * 16);
+    CHECK(knot->hasUvs);
+    CHECK(knot->hasNormals);
+    CHECK(knot->warnings.empty());
+    REQUIRE(knot->materials.size() == 1);
+    CHECK(knot->materials[0].name == "knot");
+    CHECK(knot->materials[0].mapKd == "bricks.png");
+    CHECK(knot->materials[0].mapKdPath != "");  // found in the texture library
+
+    Result<Model> house = loadModel(sourcePath("assets/models/house.obj"));
+    REQUIRE(house.ok());
+    CHECK(house->warnings.empty());
+    REQUIRE(house->materials.size() == 2);
+    CHECK(house->materials[0].name == "walls");
+    CHECK(house->materials[1].name == "roof");
+    CHECK(house->materials[1].kd.x == Approx(0.62f));
+    CHECK(house->levels[0].parts.size() == 2);
+    CHECK(house->triangleCount() == twoMaterialHouse().triangleCount());
 }

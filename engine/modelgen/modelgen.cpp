@@ -384,7 +384,9 @@ std::vector<NamedFile> generateModelLibrary() {
                                            "Newell's teapot from its 32 Bezier patches, " + cells + " x " + cells +
                                                " quads each: positions only (no texture coordinates, no normals).\n" + kBy,
                                            "")});
-    files.push_back({"knot.obj", objText(torusKnot(2, 3, 192, 16),
+    GenMesh knot = torusKnot(2, 3, 192, 16);
+    knot.groups = {{"knot", "knot", 0, knot.faceCount()}};  // usemtl: the MTL's material applies
+    files.push_back({"knot.obj", objText(knot,
                                          std::string("A (2,3) torus knot tube with texture coordinates and normals.\n") + kBy,
                                          "knot.mtl")});
     files.push_back({"knot.mtl", mtlText(std::string("The torus knot's material. ") + kBy,
