@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <random>
 
 using namespace texview;
@@ -892,6 +893,22 @@ TEST_CASE("a zero footprint gives the unfiltered solid textures and bump, bit fo
         differ += bumpGradient(p, 8.0f, ObjectFootprint{}) != bumpGradient(p, 8.0f);
     }
     CHECK(differ == 0);
+}
+
+TEST_CASE("a footprint that overflowed or is huge gives a colour between the two, never NaN", "[texture][procedural][filter]") {
+    const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+    for (ProceduralFunction f : kFunctions) {
+        INFO(toString(f));
+        const ProceduralParams params = paramsFor(f);
+        const glm::vec3 lo = glm::min(params.color0, params.color1) - 1e-5f, hi = glm::max(params.color0, params.color1) + 1e-5f;
+        for (const ObjectFootprint& fp : {ObjectFootprint{{inf, 0, 0}, {0, 1, 0}}, ObjectFootprint{{nan, 0, 0}, {0, 0, nan}},
+                                          ObjectFootprint{{3e9f, 1e9f, 0}, {0, 1e-3f, 0}}, ObjectFootprint{{1e30f, 0, 0}, {0, 1e30f, 0}}}) {
+            const glm::vec3 c = evalProcedural(params, {0.3f, -0.7f, 0.1f}, fp);
+            CHECK(glm::all(glm::greaterThanEqual(c, lo)));
+            CHECK(glm::all(glm::lessThanEqual(c, hi)));
+        }
+        CHECK(std::isfinite(glm::length(bumpGradient({0.3f, -0.7f, 0.1f}, 8.0f, {{inf, 0, 0}, {0, nan, 0}}))));
+    }
 }
 
 TEST_CASE("checker, stripes and dots over a footprint are the mean of the pattern over it", "[texture][procedural][filter]") {

@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #if defined(__SSE4_1__)
 #include <smmintrin.h>
@@ -445,6 +446,8 @@ glm::vec3 boxHalfWidths(glm::vec3 dqx, glm::vec3 dqy) {
 
 // Below this half-width (cells) a box is a point: the unfiltered pattern, exactly.
 constexpr float kPointBox = 1.0e-4f;
+constexpr float kInfinity = std::numeric_limits<float>::infinity();
+constexpr float kMaxCells = 1.0e6f;
 
 // The running integral of the square wave [floor(t) is odd] from 0 to x, and its mean over
 // [x - h, x + h]; in double, so that a narrow box far from the origin keeps its digits.
@@ -454,8 +457,10 @@ inline double oddIntegral(double x) {
 }
 inline float boxOdd(float x, float h) {
     const float cell = std::floor(x);
-    // A box inside one cell (most pixels near the camera) is that cell's value.
-    if (!(h > kPointBox) || (std::floor(x - h) == cell && std::floor(x + h) == cell)) return float(int(cell) & 1);
+    // A box inside one cell (most pixels near the camera) is that cell's value: its parity, in
+    // double (a tap far along a long footprint may lie past int's range).
+    if (!(h > kPointBox) || (std::floor(x - h) == cell && std::floor(x + h) == cell))
+        return float(double(cell) - 2.0 * std::floor(double(cell) * 0.5));
     return float((oddIntegral(double(x) + h) - oddIntegral(double(x) - h)) / (2.0 * double(h)));
 }
 
@@ -595,7 +600,13 @@ float phaseHalfWidth(float linX, float linY, float noise, glm::vec3 dqx, glm::ve
 
 glm::vec3 finishProcedural(const ProceduralParams& params, glm::vec3 p, const ObjectFootprint& footprint, ProceduralNoise n) {
     const glm::vec3 q = boundLattice(p * params.frequency);
-    const glm::vec3 dqx = footprint.dx * params.frequency, dqy = footprint.dy * params.frequency;
+    // A footprint that overflowed (a triangle seen exactly edge-on) has no box: the point value.
+    // One of more than a million cells is every pattern's mean already; bounded there, its
+    // squares stay finite.
+    const glm::vec3 size = glm::abs(footprint.dx) + glm::abs(footprint.dy);
+    if (!(size.x < kInfinity && size.y < kInfinity && size.z < kInfinity)) return finishProcedural(params, p, n);
+    const glm::vec3 dqx = glm::clamp(footprint.dx * params.frequency, -kMaxCells, kMaxCells);
+    const glm::vec3 dqy = glm::clamp(footprint.dy * params.frequency, -kMaxCells, kMaxCells);
     const int octaves = clampOctaves(params.octaves);
     switch (params.function) {
     case ProceduralFunction::Checker: {
@@ -628,7 +639,7 @@ glm::vec3 finishProcedural(const ProceduralParams& params, glm::vec3 p, const Ob
             return r > 0.0f ? (pb.x * dp.x + pb.y * dp.y) / r : std::sqrt(dp.x * dp.x + dp.y * dp.y);
         };
         const float slope = 0.4f * params.turbulence * noiseSlope(octaves, footprintCells(params, footprint));
-        const float h = phaseHalfWidth(params.rings * radial(footprint.dx), params.rings * radial(footprint.dy), slope,
+        const float h = phaseHalfWidth(params.rings * radial(dqx / params.frequency), params.rings * radial(dqy / params.frequency), slope,
                                        dqx, dqy);
         const float ring = ringIntegral().box(woodRingOfPhase, woodPhase(params, pb, n), h);
         return mixColor(params, 0.1f + 0.8f * ring + 0.06f * n.b);
