@@ -424,7 +424,7 @@ TEST_CASE("ground truth: 16 x 16 rays agree with 32 x 32 to 45 dB on every accur
         REQUIRE(psnr >= 45);
         ++scenes;
     }
-    REQUIRE(scenes == 6);
+    REQUIRE(scenes == 7);  // the six primitive scenes and mesh-teapots
 }
 
 TEST_CASE("ground truth: one pixel cast alone is the pixel of the cast frame", "[reference][truth]") {

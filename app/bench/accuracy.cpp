@@ -20,18 +20,23 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// A mesh has two tessellations: its file ("full") and its simplified levels ("auto").
+constexpr int kFullMesh = -1;
+
 struct Method {
     Shading shading = Shading::Gouraud;
     TexCoordMode texcoords = TexCoordMode::Perspective;
     int span = 16;
     Filter filter = Filter::Bilinear;
-    int segments = 0;  // 0: "auto"
+    int segments = 0;  // 0: "auto"; kFullMesh: a mesh's file as it is ("full")
     int msaa = 1;      // render.msaa: 4 and 8 only on the default shading, texcoords and filter
 
     std::string texcoordName() const {
         return texcoords == TexCoordMode::Subdivided ? "subdivided" + std::to_string(span) : toString(texcoords);
     }
-    std::string segmentName() const { return segments ? std::to_string(segments) : "auto"; }
+    std::string segmentName() const {
+        return segments == kFullMesh ? "full" : segments ? std::to_string(segments) : "auto";
+    }
     std::string label() const {
         return std::string(toString(shading)) + "/" + texcoordName() + "/" + toString(filter) + "/" + segmentName() +
                (msaa > 1 ? "/msaa" + std::to_string(msaa) : "");
@@ -86,6 +91,11 @@ std::vector<Method> methodsFor(const NamedScene& ns, bool quick) {
         filters = {Filter::Bilinear, Filter::Trilinear};
         shadings = {Shading::Gouraud, Shading::Phong};
     }
+    // A mesh scene's fixed tessellations are all the file itself: "full" once, against "auto".
+    const bool meshes = std::any_of(ns.scene.objects.begin(), ns.scene.objects.end(),
+                                    [](const Object& o) { return o.shape == Shape::Mesh; });
+    if (meshes) segments = {kFullMesh, 0};
+    const auto fixed = [&](int n) { return meshes && n != 0 ? kFullMesh : n; };
     std::vector<Method> out;
     for (Shading s : shadings)
         for (auto [c, span] : coords)
@@ -100,14 +110,14 @@ std::vector<Method> methodsFor(const NamedScene& ns, bool quick) {
         for (Shading s : shadings)
             for (auto [c, span] : coords)
                 for (int n : quick ? std::vector<int>{0} : std::vector<int>{32, 0})
-                    out.push_back({s, c, span, Filter::Anisotropic, n});
+                    out.push_back({s, c, span, Filter::Anisotropic, fixed(n)});
     // Multisampling changes the edges, which the tessellation also moves: 4 and 8 samples on the
     // default shading, texture coordinates and filter, at "auto" and 64 segments (at most 4 rows
     // a scene, 1 in the quick grid).
     const RenderSettings d;
     for (int samples : quick ? std::vector<int>{4} : std::vector<int>{4, 8})
         for (int n : quick ? std::vector<int>{0} : std::vector<int>{0, 64})
-            out.push_back({d.shading, d.texcoords, d.span, d.filter, n, samples});
+            out.push_back({d.shading, d.texcoords, d.span, d.filter, fixed(n), samples});
     return out;
 }
 
@@ -119,7 +129,7 @@ Scene withMethod(Scene scene, const Method& m) {
     scene.render.msaa = m.msaa;
     for (Object& o : scene.objects) {
         o.autoSegments = m.segments == 0;
-        if (m.segments) o.segments = m.segments;
+        if (m.segments > 0) o.segments = m.segments;
     }
     return scene;
 }

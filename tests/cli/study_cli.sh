@@ -18,7 +18,12 @@ check "study accuracy --quick exits 0" test $? -eq 0
 csv=$out/acc/accuracy.csv
 check "accuracy.csv has its header" grep -q '^scene,shading,texcoords,span,filter,segments,median_ms,geometry_psnr_all,geometry_psnr_interior,geometry_over8_all,geometry_over8_interior,triangles_in,pareto,default,seen_psnr_all,seen_psnr_interior,seen_over8_all,seen_over8_interior,msaa$' "$csv"
 scenes=$(ls "$src"/assets/scenes/study/accuracy/*.json | wc -l)
-check "the accuracy folder holds the six scenes" test "$scenes" -eq 6
+check "the accuracy folder holds the seven scenes" test "$scenes" -eq 7
+# The mesh scene: its file ("full") against its simplified levels ("auto"), no segment counts.
+check "mesh-teapots: rows at full and at auto only" test \
+  "$(awk -F, '$1 == "mesh-teapots" { print $6 }' "$csv" | sort -u | tr '\n' ' ')" = "auto full "
+check "mesh-teapots: auto draws fewer triangles than full" awk -F, '$1 == "mesh-teapots" && $6 == "full" { f = $12 }
+  $1 == "mesh-teapots" && $6 == "auto" { a = $12 } END { exit !(a > 0 && a < f) }' "$csv"
 for f in "$src"/assets/scenes/study/accuracy/*.json; do
   name=$(basename "$f" .json)
   check "$name: a chart" is_png "$out/acc/accuracy_$name.png"
