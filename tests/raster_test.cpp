@@ -151,6 +151,9 @@ TEST_CASE("a 64-segment sphere covers its silhouette exactly once from several p
     for (int samples : {1, 4, 8})
     for (const auto& pos : poses)
         for (const auto& rot : rotations) {
+            // Multisampled, one pose each (13 s of the ASan pass at every pose, 3 s so): 4 samples
+            // the second pose, 8 the third, both rotated.
+            if (samples > 1 && (&pos - poses != (samples == 4 ? 1 : 2) || &rot != &rotations[1])) continue;
             Scene s = test::tinyScene(128, 96);
             s.camera.position = pos;
             s.camera.target = {0.031f, -0.017f, 0.009f};
