@@ -60,25 +60,36 @@ HWY_INLINE void cell(D d, V u, V size, float shift, hn::Vec<hn::RebindToSigned<D
     i = hn::ConvertTo(di, fl);
 }
 
-// The bilinear blend, in byte units, on level `level` of each lane (power-of-two levels).
-template <Arith A = Arith::Fused, class D, class V, class VI>
-HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, VI level, V u, V v) {
+// Each lane's level size and offset: broadcast where every lane is on one level (most
+// vectors), gathered per lane otherwise. The anisotropic probes of a lane share their levels, so
+// they look these up once.
+template <class D>
+struct LevelSize {
+    hn::Vec<hn::RebindToSigned<D>> w, h, offset;
+    hn::Vec<D> wF, hF;
+};
+template <class D, class VI>
+HWY_INLINE LevelSize<D> levelSize(D d, const Texture& tex, VI level) {
     const hn::RebindToSigned<D> di;
     const Texture::MipTables& mt = tex.mipTables();
-    // The level's size and offset: broadcast where every lane is on one level (most vectors),
-    // gathered per lane otherwise.
-    VI w, h, offset;
-    V wF, hF;
     const std::int32_t first = hn::GetLane(level);
     if (hn::AllTrue(di, hn::Eq(level, hn::Set(di, first)))) {
         const std::size_t l = std::size_t(first);
-        w = hn::Set(di, mt.width[l]), h = hn::Set(di, mt.height[l]), offset = hn::Set(di, mt.offset[l]);
-        wF = hn::Set(d, mt.widthF[l]), hF = hn::Set(d, mt.heightF[l]);
-    } else {
-        w = hn::GatherIndex(di, mt.width.data(), level), h = hn::GatherIndex(di, mt.height.data(), level);
-        offset = hn::GatherIndex(di, mt.offset.data(), level);
-        wF = hn::GatherIndex(d, mt.widthF.data(), level), hF = hn::GatherIndex(d, mt.heightF.data(), level);
+        return {hn::Set(di, mt.width[l]), hn::Set(di, mt.height[l]), hn::Set(di, mt.offset[l]), hn::Set(d, mt.widthF[l]),
+                hn::Set(d, mt.heightF[l])};
     }
+    return {hn::GatherIndex(di, mt.width.data(), level), hn::GatherIndex(di, mt.height.data(), level),
+            hn::GatherIndex(di, mt.offset.data(), level), hn::GatherIndex(d, mt.widthF.data(), level),
+            hn::GatherIndex(d, mt.heightF.data(), level)};
+}
+
+// The bilinear blend, in byte units, on each lane's level (power-of-two levels).
+template <Arith A = Arith::Fused, class D, class V>
+HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, const LevelSize<D>& ls, V u, V v) {
+    using VI = hn::Vec<hn::RebindToSigned<D>>;
+    const hn::RebindToSigned<D> di;
+    const VI w = ls.w, h = ls.h, offset = ls.offset;
+    const V wF = ls.wF, hF = ls.hF;
     VI ix, iy;
     V tx, ty;
     cell(d, u, wF, 0.5f, ix, tx);
@@ -107,6 +118,10 @@ HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, VI level, V u, V v) {
 #endif
     const Rgb<D> c00 = unpack(d, t00), c01 = unpack(d, t01), c10 = unpack(d, t10), c11 = unpack(d, t11);
     return lerp<A>(lerp<A>(c00, c01, tx), lerp<A>(c10, c11, tx), ty);
+}
+template <Arith A = Arith::Fused, class D, class V, class VI>
+HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, VI level, V u, V v) {
+    return bilinearBytes<A>(d, tex, levelSize(d, tex, level), u, v);
 }
 
 // detail::log2Positive, lane by lane.
@@ -151,12 +166,22 @@ HWY_INLINE MipBlend<D> mipBlend(D d, const Texture& tex, V f2) {
 }
 
 // Texture::blendBytes: t = 0 gives the first level exactly (b - a is finite), as the scalar
-// path's early return does.
+// path's early return does; where every lane has t = 0 (magnified, beyond the chain, or on a
+// level exactly) the second level is not read at all, the same bytes for half the lookups.
 template <Arith A, class D, class V>
 HWY_INLINE Rgb<D> blendBytes(D d, const Texture& tex, const MipBlend<D>& m, V u, V v) {
     const Rgb<D> a = bilinearBytes<A>(d, tex, m.lo, u, v);
+    if (hn::AllTrue(d, hn::Eq(m.t, hn::Zero(d)))) return a;
     const Rgb<D> b = bilinearBytes<A>(d, tex, m.hi, u, v);
     return lerp<A>(a, b, m.t);
+}
+// The same with both levels' sizes looked up already; single: every lane has t = 0.
+template <Arith A, class D, class V>
+HWY_INLINE Rgb<D> blendBytes(D d, const Texture& tex, const LevelSize<D>& lo, const LevelSize<D>& hi, bool single,
+                             V t, V u, V v) {
+    const Rgb<D> a = bilinearBytes<A>(d, tex, lo, u, v);
+    if (single) return a;
+    return lerp<A>(a, bilinearBytes<A>(d, tex, hi, u, v), t);
 }
 
 // Texture::footprint2: the squared length of the longer derivative, level-0 texels.
@@ -209,11 +234,15 @@ HWY_INLINE Rgb<D> anisotropicBytes(D d, const Texture& tex, int maxAnisotropy, V
 
     const int most = int(hn::GetLane(hn::MaxOfLanes(di, n)));
     const auto nMinus1 = hn::Sub(n, hn::Set(di, 1));
-    const MipBlend<D> m = mipBlend<Arith::Exact>(d, tex, f2);  // one width a lane: its probes share their levels
+    // One width a lane: its probes share their levels, their sizes and the blend weight.
+    const MipBlend<D> m = mipBlend<Arith::Exact>(d, tex, f2);
+    const bool single = hn::AllTrue(d, hn::Eq(m.t, zero));
+    const LevelSize<D> lo = levelSize(d, tex, m.lo), hi = single ? lo : levelSize(d, tex, m.hi);
     Rgb<D> sum = {zero, zero, zero};
     for (int i = 0; i < most; ++i) {
         const V s = hn::Mul(halfC, hn::ConvertTo(d, hn::Sub(hn::Set(di, 2 * i), nMinus1)));
-        const Rgb<D> c = blendBytes<Arith::Exact>(d, tex, m, hn::Add(u, hn::Mul(stepU, s)), hn::Add(v, hn::Mul(stepV, s)));
+        const Rgb<D> c = blendBytes<Arith::Exact>(d, tex, lo, hi, single, m.t, hn::Add(u, hn::Mul(stepU, s)),
+                                                  hn::Add(v, hn::Mul(stepV, s)));
         const auto active = hn::RebindMask(d, hn::Lt(hn::Set(di, i), n));
         sum = {hn::Add(sum.r, hn::IfThenElseZero(active, c.r)), hn::Add(sum.g, hn::IfThenElseZero(active, c.g)),
                hn::Add(sum.b, hn::IfThenElseZero(active, c.b))};
