@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <map>
 #include <numeric>
 #include <optional>
@@ -390,7 +391,7 @@ GlBench::Impl::~Impl() {
     }
     for (auto& [key, t] : textures) glDeleteTextures(1, &t);
     for (auto& [key, p] : programs) glDeleteProgram(p.id);
-    glDeleteSamplers(3, samplers);
+    glDeleteSamplers(GLsizei(std::size(samplers)), samplers);
     glDeleteFramebuffers(1, &fbo);
     glDeleteRenderbuffers(1, &colorBuffer);
     glDeleteRenderbuffers(1, &depthBuffer);
