@@ -29,7 +29,8 @@ struct Method {
     int span = 16;
     Filter filter = Filter::Bilinear;
     int segments = 0;  // 0: "auto"; kFullMesh: a mesh's file as it is ("full")
-    int msaa = 1;      // render.msaa: 4 and 8 only on the default shading, texcoords and filter
+    int msaa = 1;      // render.msaa
+    int maxAnisotropy = RenderSettings().maxAnisotropy;  // read only by Filter::Anisotropic
 
     std::string texcoordName() const {
         return texcoords == TexCoordMode::Subdivided ? "subdivided" + std::to_string(span) : toString(texcoords);
@@ -37,14 +38,18 @@ struct Method {
     std::string segmentName() const {
         return segments == kFullMesh ? "full" : segments ? std::to_string(segments) : "auto";
     }
+    std::string filterName() const {
+        return filter == Filter::Anisotropic ? "anisotropic" + std::to_string(maxAnisotropy) : toString(filter);
+    }
     std::string label() const {
-        return std::string(toString(shading)) + "/" + texcoordName() + "/" + toString(filter) + "/" + segmentName() +
-               (msaa > 1 ? "/msaa" + std::to_string(msaa) : "");
+        return std::string(toString(shading)) + "/" + texcoordName() + "/" + filterName() + "/" + segmentName() +
+               "/msaa" + std::to_string(msaa);
     }
     // SPEC §5's render defaults with every object on "auto": what a scene gets out of the box.
     bool isDefault() const {
         const RenderSettings d;
-        return shading == d.shading && texcoords == d.texcoords && filter == d.filter && segments == 0 && msaa == d.msaa;
+        return shading == d.shading && texcoords == d.texcoords && filter == d.filter && segments == 0 &&
+               msaa == d.msaa && (filter != Filter::Anisotropic || maxAnisotropy == d.maxAnisotropy);
     }
 };
 
@@ -69,7 +74,12 @@ bool textured(const Scene& s) {
                        [](const Object& o) { return o.texture.type != TextureType::None; });
 }
 
+// The grid of methods a scene is swept with. Every axis is named here, whatever the defaults
+// are, so that the front can move the defaults: shading x texture coordinates x {nearest,
+// bilinear, trilinear} x segments at one sample a pixel; the anisotropic filter; its
+// max_anisotropy; and 4 and 8 samples a pixel.
 std::vector<Method> methodsFor(const NamedScene& ns, bool quick) {
+    const RenderSettings d;
     std::vector<Shading> shadings{Shading::Flat, Shading::Gouraud, Shading::Phong};
     std::vector<std::pair<TexCoordMode, int>> coords{{TexCoordMode::Affine, 16},     {TexCoordMode::Subdivided, 4},
                                                      {TexCoordMode::Subdivided, 8},  {TexCoordMode::Subdivided, 16},
@@ -79,13 +89,13 @@ std::vector<Method> methodsFor(const NamedScene& ns, bool quick) {
     if (quick) {
         shadings = {Shading::Gouraud, Shading::Phong};
         coords = {{TexCoordMode::Affine, 16}, {TexCoordMode::Perspective, 16}};
-        filters = {RenderSettings().filter};
+        filters = {Filter::Trilinear};
         segments = {8, 0};
     }
-    if (!textured(ns.scene)) {  // texture coordinates and filters change nothing here
-        coords = {{TexCoordMode::Perspective, 16}};
-        filters = {RenderSettings().filter};
-    }
+    const bool images = std::any_of(ns.scene.objects.begin(), ns.scene.objects.end(),
+                                    [](const Object& o) { return o.texture.type == TextureType::Image; });
+    if (!textured(ns.scene)) coords = {{TexCoordMode::Perspective, 16}};  // coordinates change nothing here
+    if (!images) filters = {d.filter};  // nor filters, where no image is read
     if (ns.reducedGrid) {  // many objects: what matters is the tessellation and the shading
         coords = {{TexCoordMode::Perspective, 16}};
         filters = {Filter::Bilinear, Filter::Trilinear};
@@ -104,20 +114,25 @@ std::vector<Method> methodsFor(const NamedScene& ns, bool quick) {
     // Anisotropic (max_anisotropy 16) at two tessellations only, 32 segments and auto (quick:
     // auto): its probes cost in the pixels, not the triangles, and at every tessellation it
     // would add a third to the study's run time. Only image textures are filtered.
-    const bool images = std::any_of(ns.scene.objects.begin(), ns.scene.objects.end(),
-                                    [](const Object& o) { return o.texture.type == TextureType::Image; });
     if (images)
         for (Shading s : shadings)
             for (auto [c, span] : coords)
                 for (int n : quick ? std::vector<int>{0} : std::vector<int>{32, 0})
-                    out.push_back({s, c, span, Filter::Anisotropic, fixed(n)});
+                    out.push_back({s, c, span, Filter::Anisotropic, fixed(n), 1, 16});
+    // The anisotropy axis: fewer probes a pixel, on the default shading and coordinates.
+    if (images && !quick)
+        for (int a : {2, 4, 8})
+            for (int samples : {1, 4}) out.push_back({d.shading, d.texcoords, d.span, Filter::Anisotropic, 0, samples, a});
     // Multisampling changes the edges, which the tessellation also moves: 4 and 8 samples on the
-    // default shading, texture coordinates and filter, at "auto" and 64 segments (at most 4 rows
-    // a scene, 1 in the quick grid).
-    const RenderSettings d;
-    for (int samples : quick ? std::vector<int>{4} : std::vector<int>{4, 8})
-        for (int n : quick ? std::vector<int>{0} : std::vector<int>{0, 64})
-            out.push_back({d.shading, d.texcoords, d.span, d.filter, fixed(n), samples});
+    // default shading and texture coordinates, with trilinear and anisotropic filtering (one
+    // filter where no image is read), at "auto" and 64 segments.
+    std::vector<Filter> msaaFilters{Filter::Trilinear};
+    if (images) msaaFilters.push_back(Filter::Anisotropic);
+    if (!images) msaaFilters = {d.filter};
+    for (Filter f : msaaFilters)
+        for (int samples : quick ? std::vector<int>{4} : std::vector<int>{4, 8})
+            for (int n : quick ? std::vector<int>{0} : std::vector<int>{0, 64})
+                out.push_back({d.shading, d.texcoords, d.span, f, fixed(n), samples, 16});
     return out;
 }
 
@@ -127,6 +142,7 @@ Scene withMethod(Scene scene, const Method& m) {
     scene.render.span = m.span;
     scene.render.filter = m.filter;
     scene.render.msaa = m.msaa;
+    scene.render.maxAnisotropy = m.maxAnisotropy;
     for (Object& o : scene.objects) {
         o.autoSegments = m.segments == 0;
         if (m.segments > 0) o.segments = m.segments;
@@ -146,18 +162,18 @@ std::pair<double, double> interleavedMs(Scene a, Scene b, int frames, int rounds
     return {median(ta), median(tb)};
 }
 
-// Points no other point beats on both time and accuracy as seen (interior PSNR against the
-// ground truth: against the one-ray reference a method's own filter costs it nothing, so
-// nearest would lead every front).
+// Points no other point beats on both time and accuracy as seen: PSNR over all pixels against
+// the ground truth (against the one-ray reference a method's own filter costs it nothing, so
+// nearest would lead every front; the interior leaves out the edges multisampling improves).
 void markPareto(std::vector<Row>& rows) {
     std::vector<Row*> order;
     for (Row& r : rows) order.push_back(&r);
     std::sort(order.begin(), order.end(), [](const Row* a, const Row* b) {
-        return a->ms != b->ms ? a->ms < b->ms : a->seen.psnrInterior > b->seen.psnrInterior;
+        return a->ms != b->ms ? a->ms < b->ms : a->seen.psnrAll > b->seen.psnrAll;
     });
     double best = -1;
     for (Row* r : order)
-        if (r->seen.psnrInterior > best) r->pareto = true, best = r->seen.psnrInterior;
+        if (r->seen.psnrAll > best) r->pareto = true, best = r->seen.psnrAll;
 }
 
 std::string chartScript(const std::string& dir, const std::string& name, const Scene& scene, int threads) {
@@ -168,7 +184,7 @@ std::string chartScript(const std::string& dir, const std::string& name, const S
     return "set terminal pngcairo size 1000,640 font ',10'\n"
            "set output " + gnuplotQuoted((fs::path(dir) / ("accuracy_" + name + ".png")).string()) + "\n"
            "set title " + gnuplotQuoted(title) + "\n"
-           "set xlabel 'median ms per frame (log)'\nset ylabel 'PSNR against the ground truth, silhouettes excluded (dB)'\n"
+           "set xlabel 'median ms per frame (log)'\nset ylabel 'PSNR against the ground truth, all pixels (dB)'\n"
            "set logscale x\nset grid\nset key bottom right\n"
            "plot " + data("all") + " using 1:2 with points pt 7 ps 0.5 lc rgb '#b0b0b0' title 'every combination', \\\n"
            "     " + data("auto") + " using 1:2 with points pt 6 ps 1.2 lc rgb '#1f5fbf' title 'segments auto', \\\n"
@@ -183,7 +199,7 @@ std::string writeText(const fs::path& path, const std::string& text) {
 
 std::string datLine(const Row& r) {
     char line[256];
-    std::snprintf(line, sizeof line, "%.4f %.3f %s\n", r.ms, r.seen.psnrInterior, r.method.label().c_str());
+    std::snprintf(line, sizeof line, "%.4f %.3f %s\n", r.ms, r.seen.psnrAll, r.method.label().c_str());
     return line;
 }
 
@@ -230,20 +246,28 @@ struct Progress {
 };
 
 // What a scene's methods are measured against: the one-ray reference of each filter (the
-// geometry error leaves the filter's own error out) and the ground truth, cast once for every
-// method. The truth's time goes to stderr and into truthSeconds.
+// geometry error leaves the filter's own error out; cast when a method first asks for it) and
+// the ground truth, cast once for every method. The truth's time goes to stderr and into
+// truthSeconds.
 struct References {
-    std::map<Filter, Framebuffer> oneRay;
+    std::map<std::pair<Filter, int>, Framebuffer> oneRay;  // by filter and, if anisotropic, its max
     GroundTruth truth;
+
+    const Framebuffer& oneRayFor(const Scene& scene, const Method& m, std::vector<std::string>& messages) {
+        const std::pair<Filter, int> key{m.filter, m.filter == Filter::Anisotropic ? m.maxAnisotropy : 0};
+        auto [it, inserted] = oneRay.try_emplace(key);
+        if (inserted) {
+            Scene refScene = scene;
+            refScene.render.filter = m.filter;
+            refScene.render.maxAnisotropy = m.maxAnisotropy;
+            renderReference(refScene, it->second, &messages);
+        }
+        return it->second;
+    }
 };
 
 bool renderReferences(const NamedScene& ns, int truthSamples, References& refs, double& truthSeconds) {
     std::vector<std::string> messages;
-    for (Filter f : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear, Filter::Anisotropic}) {
-        Scene refScene = ns.scene;
-        refScene.render.filter = f;
-        renderReference(refScene, refs.oneRay[f], &messages);
-    }
     const ReferenceStats truthStats = renderGroundTruth(ns.scene, truthSamples, refs.truth, &messages);
     truthSeconds += truthStats.ms / 1000;
     std::fprintf(stderr, "texview: study accuracy: %s: ground truth (%dx%d rays a pixel) in %.1f s\n", ns.name.c_str(),
@@ -262,7 +286,11 @@ bool measureMethods(const NamedScene& ns, const AccuracyOptions& opt, References
             for (const std::string& msg : r.messages) benchFail(ns.name + ": " + msg);
             return false;
         }
-        rows.push_back({ns.name, m, median(r.total), measureError(fb, refs.oneRay[m.filter]), measureError(fb, refs.truth),
+        std::vector<std::string> messages;
+        const Framebuffer& oneRay = refs.oneRayFor(ns.scene, m, messages);
+        for (const std::string& msg : messages) benchFail(ns.name + ": " + msg);
+        if (!messages.empty()) return false;
+        rows.push_back({ns.name, m, median(r.total), measureError(fb, oneRay), measureError(fb, refs.truth),
                         r.last.trianglesIn});
         progress.step();
     }
@@ -279,11 +307,11 @@ std::string writeSceneResults(std::FILE* csv, const fs::path& out, const std::st
     def = nullptr;
     for (const Row& r : rows) {
         const Method& m = r.method;
-        std::fprintf(csv, "%s,%s,%s,%d,%s,%s,%.4f,%.3f,%.3f,%.6f,%.6f,%zu,%d,%d,%.3f,%.3f,%.6f,%.6f,%d\n", r.scene.c_str(),
+        std::fprintf(csv, "%s,%s,%s,%d,%s,%s,%.4f,%.3f,%.3f,%.6f,%.6f,%zu,%d,%d,%.3f,%.3f,%.6f,%.6f,%d,%d\n", r.scene.c_str(),
                      toString(m.shading), toString(m.texcoords), m.span, toString(m.filter), m.segmentName().c_str(), r.ms,
                      r.error.psnrAll, r.error.psnrInterior, r.error.overAll, r.error.overInterior, r.trianglesIn,
                      int(r.pareto), int(m.isDefault()), r.seen.psnrAll, r.seen.psnrInterior, r.seen.overAll,
-                     r.seen.overInterior, m.msaa);
+                     r.seen.overInterior, m.msaa, m.maxAnisotropy);
         all += datLine(r);
         if (m.segments == 0) autos += datLine(r);
         if (m.isDefault()) defaults += datLine(r), def = &r;
@@ -340,7 +368,7 @@ int runAccuracy(const AccuracyOptions& opt) {
     // geometry_*: against the method's own one-ray reference; seen_*: against the ground truth.
     std::fprintf(csv, "scene,shading,texcoords,span,filter,segments,median_ms,geometry_psnr_all,geometry_psnr_interior,"
                       "geometry_over8_all,geometry_over8_interior,triangles_in,pareto,default,seen_psnr_all,"
-                      "seen_psnr_interior,seen_over8_all,seen_over8_interior,msaa\n");
+                      "seen_psnr_interior,seen_over8_all,seen_over8_interior,msaa,max_anisotropy\n");
 
     Progress progress;
     for (const NamedScene& ns : scenes) progress.total += methodsFor(ns, opt.quick).size();

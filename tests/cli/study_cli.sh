@@ -16,7 +16,7 @@ is_png() { [ -s "$1" ] && [ "$(od -An -tx1 -N8 "$1" | tr -d ' ')" = "89504e470d0
 "$bin" study accuracy --quick --width 64 --height 36 --frames 1 --truth-samples 4 --out "$out/acc" >"$out/acc.txt" 2>"$out/acc.err"
 check "study accuracy --quick exits 0" test $? -eq 0
 csv=$out/acc/accuracy.csv
-check "accuracy.csv has its header" grep -q '^scene,shading,texcoords,span,filter,segments,median_ms,geometry_psnr_all,geometry_psnr_interior,geometry_over8_all,geometry_over8_interior,triangles_in,pareto,default,seen_psnr_all,seen_psnr_interior,seen_over8_all,seen_over8_interior,msaa$' "$csv"
+check "accuracy.csv has its header" grep -q '^scene,shading,texcoords,span,filter,segments,median_ms,geometry_psnr_all,geometry_psnr_interior,geometry_over8_all,geometry_over8_interior,triangles_in,pareto,default,seen_psnr_all,seen_psnr_interior,seen_over8_all,seen_over8_interior,msaa,max_anisotropy$' "$csv"
 scenes=$(ls "$src"/assets/scenes/study/accuracy/*.json | wc -l)
 check "the accuracy folder holds the seven scenes" test "$scenes" -eq 7
 # The mesh scene: its file ("full") against its simplified levels ("auto"), no segment counts.
@@ -36,31 +36,33 @@ check "PSNRs lie in (0, 99] and fractions in [0, 1]" awk -F, 'NR > 1 && !($8 > 0
 check "interior error never exceeds the error over all pixels by much" awk -F, 'NR > 1 && $9 + 0.5 < $8 { bad = 1 } END { exit bad }' "$csv"
 check "seen PSNRs lie in (0, 99] and fractions in [0, 1]" awk -F, 'NR > 1 && !($15 > 0 && $15 <= 99 && $16 > 0 && $16 <= 99 &&
   $17 >= 0 && $17 <= 1 && $18 >= 0 && $18 <= 1) { bad = 1 } END { exit bad }' "$csv"
-check "19 columns on every row" awk -F, 'NF != 19 { bad = 1 } END { exit bad }' "$csv"
-# The msaa axis: a 4-sample row on every scene, with the default shading, texcoords and filter.
-check "a 4-sample row for every scene" test "$(awk -F, 'NR > 1 && $19 == 4' "$csv" | wc -l)" -eq "$((scenes + 1))"
+check "20 columns on every row" awk -F, 'NF != 20 { bad = 1 } END { exit bad }' "$csv"
+# The msaa axis: 4-sample rows on every scene, with the default shading and texcoords (trilinear
+# and anisotropic where an image is read; the untextured grid50 one filter).
+check "a 4-sample row for every scene" test "$(awk -F, 'NR > 1 && $19 == 4 { print $1 }' "$csv" | sort -u | wc -l)" -eq "$((scenes + 1))"
 check "msaa 1 on every other row" test "$(awk -F, 'NR > 1 && $19 != 1 && $19 != 4' "$csv" | wc -l)" -eq 0
+check "grid50: one 4-sample row" test "$(awk -F, '$1 == "grid50" && $19 == 4' "$csv" | wc -l)" -eq 1
 # The silhouette-heavy grid of 50 spheres: 4 samples a pixel come nearer the truth over all pixels.
 check "grid50: 4 samples beat 1 against the truth over all pixels" awk -F, \
-  '$1 == "grid50" && $6 == "auto" && $14 == 1 { one = $15 } $1 == "grid50" && $19 == 4 { four = $15 }
+  '$1 == "grid50" && $2 == "phong" && $6 == "auto" && $19 == 1 { one = $15 } $1 == "grid50" && $19 == 4 { four = $15 }
    END { exit !(one > 0 && four > one + 0.5) }' "$csv"
 # The truth keeps the edges a one-ray frame stair-steps: on the silhouette-heavy grid of 50
 # spheres the seen error over all pixels is far below the geometry error's.
 check "grid50: the edges cost more against the truth than against the one-ray reference" awk -F, \
-  '$1 == "grid50" && $14 == 1 { found = 1; if (!($15 + 2 < $8)) bad = 1 } END { exit bad || !found }' "$csv"
+  '$1 == "grid50" && $2 == "phong" && $6 == "auto" && $19 == 1 { found = 1; if (!($15 + 2 < $8)) bad = 1 } END { exit bad || !found }' "$csv"
 check "grazing plane: the filter's blur is no geometry error, but the truth sees it" awk -F, \
-  '$1 == "grazing-plane" && $14 == 1 { found = 1; if (!($16 + 3 < $9)) bad = 1 } END { exit bad || !found }' "$csv"
+  '$1 == "grazing-plane" && $2 == "phong" && $3 == "perspective" && $5 == "trilinear" && $6 == "auto" && $19 == 1 { found = 1; if (!($16 + 3 < $9)) bad = 1 } END { exit bad || !found }' "$csv"
 # The anisotropic filter is swept on textured scenes, and on the grazing plane the truth sees it
 # beat the default trilinear (same shading and coordinates, auto segments).
 check "grazing plane: anisotropic rows, nearer the truth than trilinear" awk -F, '
-  $1 == "grazing-plane" && $6 == "auto" { seen[$2 "/" $3 "/" $5] = $15 }
+  $1 == "grazing-plane" && $6 == "auto" && $19 == 1 { seen[$2 "/" $3 "/" $5] = $15 }
   END { n = 0; for (k in seen) if (k ~ /anisotropic$/) { t = k; sub(/anisotropic$/, "trilinear", t);
           if (!(t in seen) || !(seen[k] > seen[t] + 1)) bad = 1; ++n }
         exit bad || n == 0 }' "$csv"
-check "untextured grid50 has no anisotropic rows" test "$(awk -F, '$1 == "grid50" && $5 == "anisotropic"' "$csv" | wc -l)" -eq 0
+check "grid50, reading no image, sweeps one filter" test "$(awk -F, '$1 == "grid50" { print $5 }' "$csv" | sort -u | wc -l)" -eq 1
 check "the cost of the ground truth is printed" grep -q "ground truth (4x4 rays a pixel) in" "$out/acc.err"
 check "progress and an estimate on stderr" grep -q "left, about" "$out/acc.err"
-check "a summary of the defaults per scene" grep -q "phong/perspective/trilinear/auto" "$out/acc.txt"
+check "a summary of the defaults per scene" grep -q "phong/perspective/trilinear/auto/msaa1" "$out/acc.txt"
 
 "$bin" study accuracy --quick --scene "$out/nope.json" --out "$out/acc2" >/dev/null 2>"$out/err.txt"
 check "a missing scene is refused with status 2" test $? -eq 2
