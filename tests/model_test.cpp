@@ -430,6 +430,7 @@ TEST_CASE("box projection: on a cube it is the cube's own coordinates", "[model]
 TEST_CASE("mesh: the reference caster hits the loaded triangles as the rasterizer covers them", "[model][reference]") {
     Scene s = test::tinyScene(48, 36);
     s.camera.position = {0.7f, -3.2f, 1.1f};
+    s.render.msaa = 1;  // coverage of the pixel centre, as the caster's one ray
     s.objects.push_back(meshObject(twoMaterialSphere()));
     s.objects[0].autoSegments = false;
     Renderer r;

@@ -246,7 +246,7 @@ TEST_CASE("reference: tile culling changes no pixel of an exhaustive cast", "[re
 
 TEST_CASE("reference: a finely tessellated Phong raster agrees with it away from silhouettes", "[reference]") {
     Result<Scene> scene = loadScene(test::sourcePath("assets/scenes/shapes.json"),
-                                    {"render.width=320", "render.height=180", "render.shading=phong"});
+                                    {"render.width=320", "render.height=180", "render.shading=phong", "render.msaa=1"});
     REQUIRE(scene.ok());
     for (Object& o : scene->objects) o.segments = o.shape == Shape::Cube || o.shape == Shape::Plane ? 4 : 256, o.autoSegments = false;
     Framebuffer ref, ras;
@@ -533,6 +533,7 @@ Scene recedingPlane(ProceduralFunction function, bool bump) {
     s.light.position = {5, -10, 20};
     s.light.ambient = glm::vec3(0.2f);
     s.render.shading = Shading::Phong;
+    s.render.msaa = 1;  // against the one-ray reference, whose horizon is one ray a pixel
     s.render.background = {0.4f, 0.5f, 0.6f};
     Object o = plain(Shape::Plane, glm::vec3(1));
     o.segments = 8;

@@ -111,7 +111,7 @@ TEST_CASE("an empty document is a valid scene with every default", "[scene]") {
     REQUIRE(s.render.shading == Shading::Phong);
     REQUIRE(s.render.texcoords == TexCoordMode::Perspective);
     REQUIRE(s.render.span == 16);
-    REQUIRE(s.render.filter == Filter::Trilinear);
+    REQUIRE(s.render.filter == Filter::Anisotropic);
     REQUIRE(s.render.maxAnisotropy == 16);
     REQUIRE(s.render.lodTolerancePx == 0.5f);
     REQUIRE(s.render.textures);

@@ -90,6 +90,7 @@ Scene litSphereScene(Shading shading) {
     s.light.color = {1.0f, 0.9f, 0.8f};
     s.light.ambient = {0.1f, 0.12f, 0.15f};
     s.render.shading = shading;
+    s.render.msaa = 1;  // each pixel against the formula at its centre: an edge pixel's resolve is a blend
     Object o;
     o.shape = Shape::Sphere;
     o.segments = 32;
@@ -241,6 +242,6 @@ TEST_CASE("debug views: normals encode the normal, depth is brighter nearer, ove
     s.objects[1].position = s.objects[0].position + glm::vec3(0, 2.5f, 0);  // behind the first, same line of sight
     r.render(s, fb);
     const glm::vec4 co = projectToScreen(s.camera, 64, 64, s.objects[0].position);
-    CHECK(fb.overdraw[fb.index(int(co.x), int(co.y))] == 2);
+    CHECK(fb.overdraw[fb.index(int(co.x), int(co.y)) * std::size_t(fb.samples)] == 2);  // sample 0 of the pixel
     CHECK(int(fb.pixel(int(co.x), int(co.y)).r) == 64);
 }

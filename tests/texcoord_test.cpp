@@ -567,6 +567,7 @@ struct AngularError {
 AngularError measureAngular(Shape shape, Projection projection) {
     Scene s = seamScene(shape, projection, "world.png");
     s.render.debug = DebugView::Uv;
+    s.render.msaa = 1;  // the uv view's pixel against its centre's projection (msaa reads sample 0's triangle)
     Renderer renderer;
     const Framebuffer fb = renderFrame(s, renderer);
     const Texture& t = renderer.textures().get("world.png", "");

@@ -101,7 +101,7 @@ check "control: a missing texture is seen" test "$n" -gt "$((4 * limit))" -a "$n
 n=$(differing control_flat "$out/gl_phong.png" "$out/cpu_flat.png")
 echo "     control: Phong GL vs flat engine: $n pixels differ"
 check "control: other shading is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
-"$bin" render "$shapes" -o "$out/cpu_single.png" --width $width --height $height --set render.shading=phong >/dev/null
+"$bin" render "$shapes" -o "$out/cpu_single.png" --width $width --height $height --set render.shading=phong --set render.msaa=1 >/dev/null
 n=$(differing control_msaa "$out/gl_msaa4.png" "$out/cpu_single.png")
 echo "     control: 4-sample GL vs 1-sample engine: $n pixels differ"
 check "control: one sample a pixel against four is seen" test "$n" -gt "$((2 * limit))" -a "$n" -lt 999999999

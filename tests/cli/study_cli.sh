@@ -62,7 +62,7 @@ check "grazing plane: anisotropic rows, nearer the truth than trilinear" awk -F,
 check "grid50, reading no image, sweeps one filter" test "$(awk -F, '$1 == "grid50" { print $5 }' "$csv" | sort -u | wc -l)" -eq 1
 check "the cost of the ground truth is printed" grep -q "ground truth (4x4 rays a pixel) in" "$out/acc.err"
 check "progress and an estimate on stderr" grep -q "left, about" "$out/acc.err"
-check "a summary of the defaults per scene" grep -q "phong/perspective/trilinear/auto/msaa1" "$out/acc.txt"
+check "a summary of the defaults per scene" grep -q "phong/perspective/anisotropic16/auto/msaa1" "$out/acc.txt"
 
 "$bin" study accuracy --quick --scene "$out/nope.json" --out "$out/acc2" >/dev/null 2>"$out/err.txt"
 check "a missing scene is refused with status 2" test $? -eq 2

@@ -45,7 +45,7 @@ struct RenderSettings {
     Shading shading = Shading::Phong;   // docs/study.md: the only default that reaches 40 dB on every accuracy scene
     TexCoordMode texcoords = TexCoordMode::Perspective;
     int span = 16;                      // pixels between exact texcoords in Subdivided mode
-    Filter filter = Filter::Trilinear;  // docs/study.md: exact footprint; bilinear aliases when minified
+    Filter filter = Filter::Anisotropic;  // docs/study.md §5: +9 dB on default.json, +14 on a grazing plane
     int maxAnisotropy = 16;             // Filter::Anisotropic: most trilinear probes a pixel, [1,64]
     bool textures = true;               // false draws every object untextured (texel = 1)
     bool proceduralFilter = true;       // solid textures and the noise bump filtered over the pixel (issue 17 §4)
@@ -53,7 +53,7 @@ struct RenderSettings {
     int threads = 0;                    // 0: all hardware threads
     DebugView debug = DebugView::None;
     float lodTolerancePx = 0.5f;        // "auto" tessellation: largest projected error, pixels
-    int msaa = 1;                       // samples a pixel: 1, 4 (rotated grid) or 8 (D3D/Vulkan pattern)
+    int msaa = 1;                       // 1, 4 (rotated grid) or 8 (D3D/Vulkan); docs/study.md §5: 4 is 1.5x the time
 };
 
 struct Material {
