@@ -25,7 +25,13 @@
 namespace texview {
 
 Object meshPartObject(const Object& o, const Model& model, const ModelPart& part) {
-    Object p = o;
+    Object p;
+    meshPartObject(o, model, part, p);
+    return p;
+}
+
+void meshPartObject(const Object& o, const Model& model, const ModelPart& part, Object& p) {
+    p = o;  // copy-assigned: p's strings keep their storage, so a steady frame allocates nothing
     const ModelMaterial& mm = model.materials[part.material];
     if (o.fileMaterial && mm.defined) {
         p.material.color = mm.kd;
@@ -33,14 +39,16 @@ Object meshPartObject(const Object& o, const Model& model, const ModelPart& part
         p.material.shininess = mm.ns;
     }
     if (o.fileTexture) {
+        std::string image = std::move(p.texture.image);  // its storage, taken past the reset
         p.texture = TextureDesc{};
+        p.texture.image = std::move(image);
+        p.texture.image.clear();
         if (!mm.mapKd.empty() || mm.missing) {
             p.texture.type = TextureType::Image;
             p.texture.image = mm.mapKdPath;
         }
     }
     if (!model.hasUvs && p.texture.projection == Projection::Uv) p.texture.projection = Projection::Box;
-    return p;
 }
 
 glm::mat4 Model::fileFromObject() const {

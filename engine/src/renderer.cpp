@@ -102,7 +102,7 @@ struct Renderer::Impl {
     std::vector<ObjectPrep> preps;
     std::vector<const Object*> drawObjects;
     std::vector<std::uint32_t> drawOrigin;   // the scene object each draw comes from
-    std::vector<Object> partObjects;         // storage for the parts' Objects (reserved: stable)
+    std::vector<Object> partObjects;         // storage for the parts' Objects (sized before: stable)
     std::vector<std::uint32_t> stateDraw;    // the draw each DrawState belongs to
     std::vector<DrawState> states;
     std::vector<ShadeKernel> kernels;
@@ -204,8 +204,9 @@ void Renderer::Impl::listDraws(const Scene& scene) {
     }
     drawObjects.clear();
     drawOrigin.clear();
-    partObjects.clear();
-    partObjects.reserve(parts);
+    // Grown, never shrunk or cleared: assigning into kept Objects keeps their strings' storage.
+    if (partObjects.size() < parts) partObjects.resize(parts);
+    std::size_t nextPart = 0;
     preps.assign(count, ObjectPrep{});
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
@@ -216,8 +217,9 @@ void Renderer::Impl::listDraws(const Scene& scene) {
             continue;
         }
         for (const ModelPart& part : o.model->levels[std::size_t(tessellation.objects[i].segments)].parts) {
-            partObjects.push_back(meshPartObject(o, *o.model, part));
-            drawObjects.push_back(&partObjects.back());
+            Object& p = partObjects[nextPart++];
+            meshPartObject(o, *o.model, part, p);
+            drawObjects.push_back(&p);
             drawOrigin.push_back(std::uint32_t(i));
             preps[drawObjects.size() - 1].mesh = &part.mesh;
         }

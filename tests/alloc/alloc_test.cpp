@@ -86,6 +86,10 @@ int main() {
                                        "render.shading=flat"}},
         {"assets/scenes/shapes.json", {"render.width=160", "render.height=120", "render.debug=overdraw", "render.msaa=4"}},
         {"assets/scenes/study/sphere500-textured.json", {"render.width=320", "render.height=180", "render.threads=2"}},
+        // Meshes: one draw per material part, each part's Object assigned into kept storage.
+        {"assets/scenes/teapot.json", {"render.width=320", "render.height=180", "render.threads=2"}},
+        {"assets/scenes/knot.json", {"render.width=320", "render.height=180", "render.threads=2"}},
+        {"assets/scenes/materials.json", {"render.width=320", "render.height=180", "render.threads=2"}},
     };
     // The counter itself: one allocation while counting is seen.
     counting = true;

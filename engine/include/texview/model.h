@@ -80,6 +80,8 @@ struct Model {
 // draws the `uv` projection as `box`. The renderer and the reference both draw parts this way.
 struct Object;
 Object meshPartObject(const Object& object, const Model& model, const ModelPart& part);
+// The same into `out`, reusing its storage (the renderer's steady frame allocates nothing).
+void meshPartObject(const Object& object, const Model& model, const ModelPart& part, Object& out);
 
 // Largest OBJ file read (a 16 M triangle file is about 600 MB; 2 GB of faces is refused unread).
 constexpr std::size_t kMaxModelFileBytes = std::size_t(1) << 30;
