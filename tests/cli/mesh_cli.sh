@@ -83,7 +83,8 @@ printf 'v 0 0 0\nv 1 0 0\nf 1 2\n' >"$out/short.obj"; scene short.json short.obj
 expect_error "face of two vertices" 'short.obj:3: face has 2 vertices, needs at least 3$' render "$out/short.json" -o "$out/x.png"
 : >"$out/empty.obj"; scene empty.json empty.obj
 expect_error "empty file" 'empty.obj: empty file$' render "$out/empty.json" -o "$out/x.png"
-head -c 300 "$bin" >"$out/binary.obj"; scene binary.json binary.obj
+# An ELF header's first bytes (not the binary under test: in the sanitizer pass that is a script).
+printf '\177ELF\002\001\001\000\000\000\000\000\000\000\000\000\003\000\076\000' >"$out/binary.obj"; scene binary.json binary.obj
 expect_error "binary file" 'binary.obj:1: binary data' render "$out/binary.json" -o "$out/x.png"
 rm -f "$out/fifo.obj"; mkfifo "$out/fifo.obj"; scene fifo.json fifo.obj
 expect_error "a FIFO is refused, not read" 'fifo.obj: .*FIFO' render "$out/fifo.json" -o "$out/x.png"
