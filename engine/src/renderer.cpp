@@ -224,6 +224,8 @@ void Renderer::Impl::listDraws(const Scene& scene) {
             preps[drawObjects.size() - 1].mesh = &part.mesh;
         }
     }
+    // Slots this frame leaves unused let go of their models (the loader's cache holds them weakly).
+    for (std::size_t k = nextPart; k < partObjects.size(); ++k) partObjects[k].model.reset();
 }
 
 // Serial part of the geometry stage: tessellation, object culling, textures, kernels.
