@@ -6,6 +6,8 @@
 
 #if defined(__SSE4_1__)
 #include <smmintrin.h>
+#elif defined(__SSE2__)
+#include <emmintrin.h>  // allSame and clearSamples need only SSE2 (every x86-64 build type)
 #endif
 
 namespace texview {
