@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Install what is missing, build, and run every test: unit, golden, command-line and window tests
-# on the Release build; then all of them again on one AddressSanitizer + UBSan build of the
+# on the Release build; a Debug build that is compiled, not run; then all of them again on one AddressSanitizer + UBSan build of the
 # engine, the tests and the app; the multi-threaded renderer tests under ThreadSanitizer; and,
 # when clang is present, each libFuzzer target for 30 s (docs/fuzzing.md).
 # TEXVIEW_SKIP_SANITIZE=1 skips the sanitizer passes, TEXVIEW_SKIP_FUZZ=1 the fuzz smoke runs
@@ -22,6 +22,12 @@ stage_done "build (Release)"
 echo "== tests (Release)"
 (cd build && with_display ctest --output-on-failure -j2)
 stage_done "tests (Release)"
+
+# Every build type compiles (issue 28 §10): Debug has none of Release's -march flags, so code that
+# needs an instruction set's header without including it fails there alone. Compiled and linked
+# (engine, app, tests, tools), not run: about 2 min on two cores (231 s of CPU, 2026-12-25).
+build build-debug -DCMAKE_BUILD_TYPE=Debug
+stage_done "build (Debug: compile only)"
 
 if [ "${TEXVIEW_SKIP_SANITIZE:-0}" != 1 ]; then
   build build-asan -DTEXVIEW_SANITIZE=ON
