@@ -12,11 +12,21 @@ MotionChoice MotionQuality::next(bool enabled, bool moving, float renderScale, f
     }
     const double budgetMs = 750.0 / std::max(1.0f, targetFps);
     if (last.engineMs > 0) {
-        // Pixels: the engine's time goes with the pixel count, scale², so the scale that fits the
-        // budget is the last one times sqrt(budget / time), approached halfway each frame.
-        const float ideal = last.scale * float(std::sqrt(budgetMs / last.engineMs));
+        // Pixels: the engine's time is a part that does not shrink with the scale (geometry) and
+        // one that goes with the pixel count, scale². The scale that fits the budget is where the
+        // second part fills what the first leaves (none left: the floor, and the levels below).
+        const double fixedMs = std::min(last.geometryMs, 0.9 * last.engineMs);
+        const double pixelMs = last.engineMs - fixedMs;
+        const double room = budgetMs - fixedMs;
+        const float fits = room > 0 ? last.scale * float(std::sqrt(room / pixelMs)) : 0.0f;
         const bool scaleSpent = dynamicScale_ <= kMinMotionScale;
-        dynamicScale_ = std::clamp(dynamicScale_ + 0.5f * (ideal - dynamicScale_), kMinMotionScale, 1.0f);
+        // Down only as far as the budget needs, in one step (no crawl through blocky frames); up
+        // quickly, at most a step a frame; within 10 % of the budget the scale stays.
+        if (last.engineMs > 1.1 * budgetMs)
+            dynamicScale_ = std::min(dynamicScale_, fits);
+        else if (last.engineMs < 0.9 * budgetMs)
+            dynamicScale_ = std::min(fits, dynamicScale_ + kMotionScaleStepUp);
+        dynamicScale_ = std::clamp(dynamicScale_, kMinMotionScale, 1.0f);
         // Triangles: a frame that is mostly geometry (2 000 objects, a million-triangle mesh), or
         // one still over budget at the lowest scale, gets no faster with fewer pixels. Doubling
         // the tolerance about halves an "auto" object's triangles (its segments go with
@@ -28,7 +38,7 @@ MotionChoice MotionQuality::next(bool enabled, bool moving, float renderScale, f
             lodFactor_ = std::max(1.0f, lodFactor_ / 2);
     }
     // Steps of 1/20 keep the buffers from resizing every frame.
-    const float stepped = std::max(kMinMotionScale, std::floor(dynamicScale_ * 20) / 20);
+    const float stepped = std::max(kMinMotionScale, std::floor(dynamicScale_ * 20 + 1e-4f) / 20);
     return {std::min(renderScale, stepped), lodFactor_};
 }
 

@@ -5,8 +5,13 @@
 // ImGui, so tests/motion_quality_test.cpp drives it with made-up frame times.
 namespace texview::app {
 
-// Lowest render scale, and the largest factor on render.lod_tolerance_px, while moving.
-constexpr float kMinMotionScale = 0.25f;
+// Lowest render scale, and the largest factor on render.lod_tolerance_px, while moving. Half the
+// resolution (a quarter of the pixels) at worst: 0.25 was visibly blocky, and a frame still over
+// budget there is bound by geometry, which the coarser levels help instead.
+constexpr float kMinMotionScale = 0.5f;
+// Each frame under budget may raise the scale by this much, so a move that gets lighter (the
+// camera turns away from the heavy part) is sharp again within two frames.
+constexpr float kMotionScaleStepUp = 0.25f;
 constexpr float kMaxMotionLodFactor = 4;
 
 // What the last frame measured.

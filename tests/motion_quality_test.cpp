@@ -72,3 +72,33 @@ TEST_CASE("a frame still over budget at the lowest scale coarsens the levels too
     CHECK(c.scale == texview::app::kMinMotionScale);
     CHECK(c.lodFactor == texview::app::kMaxMotionLodFactor);
 }
+
+TEST_CASE("a moderate overload lowers the scale only as far as the budget needs, in one frame", "[viewer][motion]") {
+    MotionQuality q;
+    // 20 ms at scale 1, 2 of them geometry: 2 + 18 s^2 fits 12.5 ms at s = sqrt(10.5 / 18) = 0.764.
+    MotionChoice c = q.next(true, true, 1, kFps, {20, 2, 1});
+    CHECK(c.scale == Approx(0.75f));
+    for (int i = 0; i < 5; ++i) c = q.next(true, true, 1, kFps, {2 + 18 * c.scale * c.scale, 2, c.scale});
+    CHECK(c.scale == Approx(0.75f));  // held: within 10 % of the budget
+    CHECK(c.lodFactor == 1);
+}
+
+TEST_CASE("however heavy the frame, the scale stays at half or above", "[viewer][motion]") {
+    MotionQuality q;
+    MotionChoice c{1, 1};
+    for (int i = 0; i < 6; ++i) {
+        c = q.next(true, true, 1, kFps, {400 * c.scale * c.scale, 1, c.scale});
+        CHECK(c.scale >= 0.5f);
+    }
+    CHECK(c.scale == texview::app::kMinMotionScale);
+}
+
+TEST_CASE("a lighter frame brings the scale back within two frames", "[viewer][motion]") {
+    MotionQuality q;
+    MotionChoice c = q.next(true, true, 1, kFps, {100, 1, 1});
+    REQUIRE(c.scale == Approx(0.5f));
+    c = q.next(true, true, 1, kFps, {3, 1, c.scale});  // the heavy part left the view
+    CHECK(c.scale == Approx(0.75f));
+    c = q.next(true, true, 1, kFps, {4, 1, c.scale});
+    CHECK(c.scale == 1);
+}
