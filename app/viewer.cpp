@@ -111,6 +111,23 @@ bool startImGui(Viewer& v) {
 
 // --- the loop's steps ---
 
+// Panels that would leave less than this part of the window's width free fold to their tabs when
+// the window opens or the UI scale changes (1280 px at UI scale 1.5: 27 % free).
+constexpr float kMinFreeWidth = 0.3f;
+
+void foldPanelsIfCrowded(Viewer& v) {
+    int w = 0, h = 0;
+    glfwGetWindowSize(v.window, &w, &h);
+    if (w <= 0 || v.editorFolded || v.viewFolded || !v.showUi) return;
+    const float covered = std::min(1.0f, 2 * kSidePanelWidth * v.uiScale / float(w));
+    if (1 - covered >= kMinFreeWidth) return;
+    v.editorFolded = v.viewFolded = true;
+    char text[160];
+    std::snprintf(text, sizeof text, "the panels would cover %.0f %% of the window: folded (N, or their tabs, unfolds them)",
+                  100 * covered);
+    v.info(text);
+}
+
 void applyDisplaySettings(Viewer& v) {
     if (v.vsync != v.vsyncApplied) {
         glfwSwapInterval(v.vsync ? 1 : 0);
@@ -131,6 +148,7 @@ void applyDisplaySettings(Viewer& v) {
         ImGui::GetStyle() = gBaseStyle;
         ImGui::GetStyle().ScaleAllSizes(v.uiScale);
         v.uiScaleApplied = v.uiScale;
+        foldPanelsIfCrowded(v);
     }
 }
 

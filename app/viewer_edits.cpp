@@ -5,11 +5,41 @@
 #include <texview/mesh.h>
 #include <texview/model.h>
 
+#include <imgui.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 namespace texview::app {
+
+namespace {
+
+std::string positionText(glm::vec3 p) {
+    char text[96];
+    std::snprintf(text, sizeof text, "(%.3g, %.3g, %.3g)", double(p.x), double(p.y), double(p.z));
+    return text;
+}
+
+// The world-space box around an object's [-1,1]^3 (a mesh's fitted box; a plane is flat).
+AddedBox worldBox(const Object& o) {
+    const glm::mat4 world = worldFromObject(o);
+    const float z = o.shape == Shape::Plane ? 0.0f : 1.0f;
+    AddedBox b{glm::vec3(1e30f), glm::vec3(-1e30f)};
+    for (int i = 0; i < 8; ++i) {
+        const glm::vec3 p = glm::vec3(world * glm::vec4((i & 1) ? 1 : -1, (i & 2) ? 1 : -1, (i & 4) ? z : -z, 1));
+        b.lo = glm::min(b.lo, p);
+        b.hi = glm::max(b.hi, p);
+    }
+    return b;
+}
+
+bool overlap(const AddedBox& a, const AddedBox& b) {
+    return glm::all(glm::lessThan(a.lo, b.hi)) && glm::all(glm::lessThan(b.lo, a.hi));
+}
+
+}  // namespace
 
 // Step 3b: every edit is checked before the engine sees it. A value that breaks a rule (a scale
 // typed as 0, a fov of 180, more triangles than a frame holds) is refused with the field named,
@@ -34,10 +64,11 @@ void Viewer::addObject(Shape shape) {
     // Far enough that the unit-sized shape fills about a third of the view's height.
     const Camera& c = camera.camera();
     float dist = std::max(1.0f / (std::tan(glm::radians(c.fovYDeg) * 0.5f) * 0.35f), 2 * c.near);
-    o.position = c.position + camera.forward() * dist;
+    o.position = placeAdded(o, c.position + camera.forward() * dist);
     scene.objects.push_back(o);
     selected = int(scene.objects.size()) - 1;
     markDirty();
+    info("added " + o.name + " at " + positionText(o.position));
 }
 
 bool Viewer::addMesh(const std::string& given) {
@@ -78,19 +109,20 @@ bool Viewer::addMesh(const std::string& given) {
     o.scale = glm::vec3(s);
     const Camera& c = camera.camera();
     const float dist = std::max(1.0f / (std::tan(glm::radians(c.fovYDeg) * 0.5f) * 0.35f), 2 * c.near);
-    o.position = c.position + camera.forward() * dist - o.model->centre * s;
+    o.position = placeAdded(o, c.position + camera.forward() * dist - o.model->centre * s);
     scene.objects.push_back(o);
     selected = int(scene.objects.size()) - 1;
     markDirty();
     info("mesh " + stored + ": " + std::to_string(o.model->triangleCount()) + " triangles, " +
-         std::to_string(o.model->materials.size()) + " material(s), " + std::to_string(o.model->levels.size()) + " levels");
+         std::to_string(o.model->materials.size()) + " material(s), " + std::to_string(o.model->levels.size()) +
+         " levels, added at " + positionText(o.position));
     return true;
 }
 
 void Viewer::duplicateSelected() {
     if (selected < 0 || selected >= int(scene.objects.size())) return;
     Object copy = scene.objects[selected];
-    copy.position += camera.right() * (objectBounds(copy).radius * 2.2f);
+    copy.position = placeAdded(copy, copy.position + camera.right() * (objectBounds(copy).radius * 2.2f));
     copy.name = (copy.name.empty() ? std::string(toString(copy.shape)) : copy.name) + " copy";
     scene.objects.push_back(copy);
     selected = int(scene.objects.size()) - 1;
@@ -105,8 +137,66 @@ void Viewer::deleteSelected() {
     markDirty();
 }
 
+
+// In front of the camera, or the nearest spot beside it in the view plane (right, left, above,
+// below...) where o's box meets none of the objects added since the scene was opened, so each one
+// added is seen apart from the last rather than inside it; spots whose centre stays in the part of
+// the window the panels leave free come first. The scene's own objects may stand there: the spot
+// is where the user looks. Records where it went.
+glm::vec3 Viewer::placeAdded(const Object& o, glm::vec3 wanted) {
+    Object probe = o;
+    probe.position = wanted;
+    const AddedBox box = worldBox(probe);
+    const glm::vec3 half = (box.hi - box.lo) * 0.5f, centre = (box.lo + box.hi) * 0.5f;
+    const glm::vec3 right = camera.right(), up = glm::cross(right, camera.forward());
+    // The box's half width across the view and half height up it: one step apart, they touch.
+    const float stepX = 2.1f * glm::dot(glm::abs(right), half), stepY = 2.1f * glm::dot(glm::abs(up), half);
+    struct Spot {
+        glm::vec3 shift;
+        float distance;
+        bool inView;
+    };
+    std::vector<Spot> spots;
+    const ImGuiIO& io = ImGui::GetIO();
+    const ImVec4 free = freeRect();
+    for (int j = -3; j <= 3; ++j)
+        for (int i = -5; i <= 5; ++i) {
+            const glm::vec3 shift = right * (float(i) * stepX) + up * (float(j) * stepY);
+            const glm::vec4 p = projectToWindow(camera.camera(), io.DisplaySize.x, io.DisplaySize.y, centre + shift);
+            const bool inView = p.w > 0 && p.x >= free.x && p.x <= free.z && p.y >= free.y && p.y <= free.w;
+            spots.push_back({shift, std::hypot(float(i), 1.5f * float(j)), inView});  // beside before above
+        }
+    std::stable_sort(spots.begin(), spots.end(), [](const Spot& a, const Spot& b) {
+        return a.inView != b.inView ? a.inView : a.distance < b.distance;
+    });
+    glm::vec3 chosen(0);
+    for (const Spot& s : spots) {
+        const AddedBox moved{box.lo + s.shift, box.hi + s.shift};
+        if (std::none_of(placed.begin(), placed.end(), [&](const AddedBox& b) { return overlap(b, moved); })) {
+            chosen = s.shift;
+            break;
+        }
+    }
+    placed.push_back({box.lo + chosen, box.hi + chosen});
+    return wanted + chosen;
+}
+
+void Viewer::togglePanelFold() {
+    const bool fold = !(editorFolded && viewFolded);
+    editorFolded = viewFolded = fold;
+}
+
+float Viewer::freeWidthFraction() const {
+    const float w = ImGui::GetIO().DisplaySize.x;
+    if (w <= 0) return 1;
+    const ImVec4 free = freeRect();
+    return std::clamp((w - 2 * std::max(free.x, w - free.z)) / w, 0.25f, 1.0f);
+}
+
+// F frames into the part of the window the panels leave free (they stand one on each side, so
+// that part is about the centre): the bounding sphere fits its width as well as the height.
 void Viewer::frameSelection() {
-    float aspect = fb.height > 0 ? float(fb.width) / float(fb.height) : 16.0f / 9;
+    float aspect = (fb.height > 0 ? float(fb.width) / float(fb.height) : 16.0f / 9) * freeWidthFraction();
     if (selected >= 0 && selected < int(scene.objects.size()))
         camera.frame(objectBounds(scene.objects[selected]), aspect);
     else
@@ -139,6 +229,7 @@ void Viewer::toggleRecording() {
     if (path.keyframes.empty() || t > path.keyframes.back().timeS)
         path.keyframes.push_back({t, c.position, c.target, c.up, c.fovYDeg});
     recording = false;
+    pathUnsaved = !path.keyframes.empty();
     char text[160];
     std::snprintf(text, sizeof text, "recorded %zu keyframes over %.1f s (save it in the Camera panel, P plays it)",
                   path.keyframes.size(), pathDuration(path));

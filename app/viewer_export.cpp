@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 namespace texview::app {
 namespace {
@@ -55,6 +56,14 @@ bool startExport(Viewer& v) {
         return false;
     }
     const ExportSettings& s = v.exportSettings;
+    // A video's name that is a folder would render every frame and then fail to rename into it
+    // (issue 29 W3): refused before anything is rendered or written.
+    if (std::error_code ec; exportKindOf(s.out).ok() && *exportKindOf(s.out) == ExportKind::Video &&
+                            std::filesystem::is_directory(s.out, ec)) {
+        v.error("export: " + oneLine(s.out) + " is a folder; name the video file (such as " +
+                oneLine((std::filesystem::path(s.out) / "camera_path.mp4").string()) + ")");
+        return false;
+    }
     ExportJob job;
     job.scene = v.scene;
     if (s.width < 1 || s.width > kMaxFrameSide || s.height < 1 || s.height > kMaxFrameSide) {
@@ -129,13 +138,27 @@ void Viewer::dialogExport() {
             s.height = scene.render.height;
         }
         ImGui::OpenPopup("Export camera path");
+        if (path.keyframes.empty() && !exportRun)
+            info("export: there is no camera path to export yet: press R to record one (R again stops), or load one "
+                 "(View panel, Camera, Load path)");
     }
+    limitDialogWidth();
     if (!ImGui::BeginPopupModal("Export camera path", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
     // While one runs, the dialog shows it: the same bar and Cancel as the camera path's section.
     if (exportRun) {
         viewExportProgress();
         ImGui::TextDisabled("C cancels the export; it goes on while this dialog is closed");
         if (exportRun && !exportRun->cancel && pressedThisFrame(GLFW_KEY_C)) exportRun->cancel = true;
+        if (ImGui::Button("Close (Esc)") || pressedThisFrame(GLFW_KEY_ESCAPE)) ImGui::CloseCurrentPopup();
+        ImGui::EndPopup();
+        return;
+    }
+    // Nothing to export yet: say how to get a path rather than offer a one-frame export.
+    if (path.keyframes.empty()) {
+        ImGui::TextUnformatted("There is no camera path to export.");
+        ImGui::TextUnformatted("Press R to start recording, fly the camera, and R again to stop;");
+        ImGui::TextUnformatted("or load one in the View panel's Camera section (Load path).");
+        ImGui::TextUnformatted("Then Ctrl+E exports it.");
         if (ImGui::Button("Close (Esc)") || pressedThisFrame(GLFW_KEY_ESCAPE)) ImGui::CloseCurrentPopup();
         ImGui::EndPopup();
         return;

@@ -244,6 +244,7 @@ void Viewer::adoptScene(Scene loaded, const std::string& file) {
     dirty = false;
     ++edits;  // validated again, and becomes the last valid scene
     selected = -1;
+    placed.clear();
     texturePathFor = -2;
     recording = playing = false;
     camera.reset(scene.camera, sceneBounds(scene).radius);
@@ -371,6 +372,7 @@ bool Viewer::savePath(const std::string& file) {
         return false;
     }
     info("camera path saved to " + file);
+    pathUnsaved = false;
     return true;
 }
 
@@ -382,6 +384,7 @@ bool Viewer::loadPath(const std::string& file) {
     }
     path = std::move(*loaded);
     recording = false;
+    pathUnsaved = false;
     char text[160];
     std::snprintf(text, sizeof text, "camera path %s: %zu keyframes, %.1f s", file.c_str(), path.keyframes.size(),
                   pathDuration(path));

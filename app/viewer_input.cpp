@@ -105,8 +105,13 @@ void handleKeys(Viewer& v, bool keyboardFree) {
     std::vector<Viewer::KeyEvent> events;
     events.swap(v.keyEvents);
     v.framePresses.clear();
-    for (const Viewer::KeyEvent& e : events)
+    for (const Viewer::KeyEvent& e : events) {
         if (e.press) v.framePresses.push_back(e);
+        // A key that a prompt or a text field took is not the camera's until it is let go.
+        std::vector<int>& taken = v.keysTakenByUi;
+        taken.erase(std::remove(taken.begin(), taken.end(), e.key), taken.end());
+        if (e.press && !keyboardFree) taken.push_back(e.key);
+    }
     for (const Viewer::KeyEvent& e : events) {
         if (e.key == GLFW_KEY_H && !e.press) {
             if (v.hPressS >= 0 && nowS() - v.hPressS < kTapS) v.showHelp = !v.showHelp;
@@ -160,6 +165,7 @@ void handleKeys(Viewer& v, bool keyboardFree) {
         case GLFW_KEY_LEFT_BRACKET: v.compare.moveWiper(-0.05f); break;
         case GLFW_KEY_RIGHT_BRACKET: v.compare.moveWiper(0.05f); break;
         case GLFW_KEY_TAB: v.showUi = !v.showUi; break;
+        case GLFW_KEY_N: v.togglePanelFold(); break;
         case GLFW_KEY_DELETE: v.deleteSelected(); break;
         case GLFW_KEY_ESCAPE:
             if (v.showHelp)
@@ -232,7 +238,11 @@ void heldKeys(Viewer& v, bool keyboardFree, CameraInput& in) {
     bool ctrl = glfwGetKey(v.window, GLFW_KEY_LEFT_CONTROL) == GLFW_PRESS ||
                 glfwGetKey(v.window, GLFW_KEY_RIGHT_CONTROL) == GLFW_PRESS;
     if (!keyboardFree || ctrl) return;
-    auto down = [&](int key) { return glfwGetKey(v.window, key) == GLFW_PRESS ? 1.0f : 0.0f; };
+    const std::vector<int>& taken = v.keysTakenByUi;
+    auto down = [&](int key) {
+        if (std::find(taken.begin(), taken.end(), key) != taken.end()) return 0.0f;  // a prompt's answer
+        return glfwGetKey(v.window, key) == GLFW_PRESS ? 1.0f : 0.0f;
+    };
     in.move.x = down(GLFW_KEY_D) - down(GLFW_KEY_A);
     in.move.y = down(GLFW_KEY_W) - down(GLFW_KEY_S);
     in.move.z = down(GLFW_KEY_E) - down(GLFW_KEY_Q);

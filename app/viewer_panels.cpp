@@ -15,6 +15,7 @@
 #include <array>
 #include <cfloat>
 #include <cmath>
+#include <cstdarg>
 #include <filesystem>
 #include <thread>
 
@@ -24,7 +25,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+constexpr const char* kOpenDialogTitle = "Open a scene or add a model";
 constexpr double kStatusShowS = 10.0;  // how long the last message stays in the status bar
+constexpr float kDialogTextWidthEm = 34;  // dialogs wrap their messages at this many font sizes
 
 template <class E, std::size_t N>
 bool comboEnum(const char* label, E& value, const std::array<E, N>& values) {
@@ -103,6 +106,7 @@ const KeyHelp kHelp[] = {
     {"F6", "split view: the scene's settings left of the wiper, a second set right (Compare panel)"},
     {"F7 / [ ]", "heat map or reference image / move the wiper"},
     {"Tab", "hide / show the UI"},
+    {"N", "fold / unfold both panels (or their fold buttons), so the view is free"},
     {"Delete / Ctrl+D", "delete / duplicate the selected object"},
     {"Ctrl+O", "open a scene by path (or drop a .json on the window); an .obj is added as a mesh"},
     {"Drop an .obj file", "add it as a mesh in front of the camera, with its MTL materials"},
@@ -115,32 +119,76 @@ const KeyHelp kHelp[] = {
 };
 
 // The editor and the view panel fill the height between the menu bar and the status bar, one on
-// each side. False when the panel is collapsed (it is ended then).
-bool beginSidePanel(const char* name, bool right, float uiScale) {
+// each side. False when the panel is collapsed (it is ended then). A button at its top folds it
+// to a tab at the window's edge (N folds and unfolds both).
+bool beginSidePanel(const char* name, bool right, float uiScale, bool& folded) {
     ImGuiIO& io = ImGui::GetIO();
     float top = ImGui::GetFrameHeight();
-    float width = 310 * uiScale;
+    float width = kSidePanelWidth * uiScale;
     float bottom = ImGui::GetFrameHeightWithSpacing() + 4 * uiScale;
     ImGui::SetNextWindowPos(ImVec2(right ? io.DisplaySize.x - width : 0, top), ImGuiCond_Always);
     ImGui::SetNextWindowSize(ImVec2(width, io.DisplaySize.y - top - bottom), ImGuiCond_Always);
-    if (ImGui::Begin(name, nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize)) return true;
+    if (!ImGui::Begin(name, nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse)) {
+        ImGui::End();
+        return false;
+    }
+    if (ImGui::SmallButton(right ? ">> fold (N)" : "<< fold (N)")) folded = true;
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("fold the panel to a tab at the window's edge, so the view is free");
+    return true;
+}
+
+// A folded panel: a small tab at its edge, under the menu bar, that unfolds it.
+void foldedTab(const char* name, bool right, float uiScale, bool& folded) {
+    ImGuiIO& io = ImGui::GetIO();
+    ImGui::SetNextWindowPos(ImVec2(right ? io.DisplaySize.x : 0, ImGui::GetFrameHeight() + 4 * uiScale),
+                            ImGuiCond_Always, ImVec2(right ? 1.0f : 0.0f, 0));
+    const ImGuiWindowFlags flags = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove |
+                                   ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings;
+    const std::string id = std::string("##folded ") + name;
+    if (ImGui::Begin(id.c_str(), nullptr, flags)) {
+        const std::string label = right ? std::string("<< ") + name : std::string(name) + " >>";
+        if (ImGui::SmallButton(label.c_str())) folded = false;
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("unfold the %s panel (N: both)", name);
+    }
     ImGui::End();
-    return false;
+}
+
+// Disabled (grey) text that wraps at the panel's edge instead of running past it.
+void textDisabledWrapped(const char* fmt, ...) IM_FMTARGS(1);
+void textDisabledWrapped(const char* fmt, ...) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyle().Colors[ImGuiCol_TextDisabled]);
+    va_list args;
+    va_start(args, fmt);
+    ImGui::TextWrappedV(fmt, args);
+    va_end(args);
+    ImGui::PopStyleColor();
 }
 
 }  // namespace
 
+// Wrapped at the dialog's width (a long path in an error would otherwise widen an auto-sized
+// dialog past the window).
 void showRecentError(const std::vector<LogLine>& log) {
-    if (!log.empty() && log.back().error && glfwGetTime() - log.back().timeS < kStatusShowS)
-        ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", log.back().text.c_str());
+    if (log.empty() || !log.back().error || glfwGetTime() - log.back().timeS >= kStatusShowS) return;
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.45f, 0.4f, 1));
+    ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + kDialogTextWidthEm * ImGui::GetFontSize());
+    ImGui::TextUnformatted(log.back().text.c_str());
+    ImGui::PopTextWrapPos();
+    ImGui::PopStyleColor();
+}
+
+// Dialogs size to their content, but never past the window.
+void limitDialogWidth() {
+    const ImVec2 d = ImGui::GetIO().DisplaySize;
+    ImGui::SetNextWindowSizeConstraints(ImVec2(0, 0), ImVec2(std::max(100.0f, d.x * 0.95f), std::max(100.0f, d.y * 0.95f)));
 }
 
 void Viewer::drawUi() {
     if (showUi) {
         drawMenuBar();
         drawGizmos();
-        if (showEditor) drawEditor();
-        if (showViewPanel) drawViewPanel();
+        if (showEditor) editorFolded ? foldedTab("Editor", false, uiScale, editorFolded) : drawEditor();
+        if (showViewPanel) viewFolded ? foldedTab("View", true, uiScale, viewFolded) : drawViewPanel();
         drawStatusBar();
     }
     if (showHelp) drawHelp();
@@ -163,6 +211,7 @@ void Viewer::drawMenuBar() {
     if (ImGui::BeginMenu("View")) {
         ImGui::MenuItem("Editor panel", nullptr, &showEditor);
         ImGui::MenuItem("View panel", nullptr, &showViewPanel);
+        if (ImGui::MenuItem(editorFolded && viewFolded ? "Unfold the panels" : "Fold the panels", "N")) togglePanelFold();
         ImGui::MenuItem("Light gizmo", nullptr, &showLightGizmo);
         if (ImGui::MenuItem("Hide UI", "Tab")) showUi = false;
         ImGui::MenuItem("Help", "H", &showHelp);
@@ -186,7 +235,7 @@ void Viewer::drawMenuBar() {
 // --- the editor (left): the scene's objects, then the selected object's sections ---
 
 void Viewer::drawEditor() {
-    if (!beginSidePanel("Editor", false, uiScale)) return;
+    if (!beginSidePanel("Editor", false, uiScale, editorFolded)) return;
     ImGui::PushItemWidth(-90 * uiScale);
     editorSceneList();
     if (selected >= 0 && selected < int(scene.objects.size())) {
@@ -285,14 +334,14 @@ void Viewer::editorMesh(Object& o) {
     }
     const Model& m = *o.model;
     const std::size_t level = std::min(std::size_t(std::max(0, selectedSegmentsUsed.segments)), m.levels.size() - 1);
-    ImGui::TextDisabled("%zu triangles in the file; drawn: level %zu of %zu, %zu triangles (error %.3g units)",
+    textDisabledWrapped("%zu triangles in the file; drawn: level %zu of %zu, %zu triangles (error %.3g units)",
                         m.triangleCount(), level, m.levels.size() - 1, m.levels[level].triangles,
                         double(m.levels[level].errorObject * m.halfExtent));
-    ImGui::TextDisabled("%s, %s", m.hasUvs ? "texture coordinates" : "no texture coordinates (uv draws as box)",
+    textDisabledWrapped("%s, %s", m.hasUvs ? "texture coordinates" : "no texture coordinates (uv draws as box)",
                         m.hasNormals ? "the file's normals" : "normals computed");
     for (const ModelMaterial& mm : m.materials) {
         if (mm.name.empty() && m.materials.size() == 1) break;
-        ImGui::TextDisabled("MTL %s: Kd %.2f %.2f %.2f, Ns %.0f%s%s%s", mm.name.empty() ? "(none)" : mm.name.c_str(),
+        textDisabledWrapped("MTL %s: Kd %.2f %.2f %.2f, Ns %.0f%s%s%s", mm.name.empty() ? "(none)" : mm.name.c_str(),
                             double(mm.kd.r), double(mm.kd.g), double(mm.kd.b), double(mm.ns),
                             mm.mapKd.empty() ? "" : ", map_Kd ", mm.mapKd.c_str(), mm.missing ? " (missing)" : "");
     }
@@ -304,7 +353,7 @@ void Viewer::editorMesh(Object& o) {
             markDirty();
         }
     } else {
-        ImGui::TextDisabled("material and texture: the MTL's (edit either to override it)");
+        textDisabledWrapped("material and texture: the MTL's (edit either to override it)");
     }
 }
 
@@ -390,7 +439,7 @@ void Viewer::editorTextureLibrary(const TextureDesc& t) {
         if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s (%dx%d)", th.name.c_str(), th.width, th.height);
         ImGui::PopID();
     }
-    if (thumbnails.empty()) ImGui::TextDisabled("no PNG files in %s", TextureLibrary::libraryDir().c_str());
+    if (thumbnails.empty()) textDisabledWrapped("no PNG files in %s", TextureLibrary::libraryDir().c_str());
     ImGui::TreePop();
 }
 
@@ -411,8 +460,14 @@ void Viewer::editorBump(Bump& b) {
 
 // --- the view panel (right): camera, light, render settings, comparison, stats, messages ---
 
+// The sections scroll above the messages, which keep a height of their own at the panel's foot
+// (drag the bar between them), so a warning such as "texture not found" is seen where it is logged.
 void Viewer::drawViewPanel() {
-    if (!beginSidePanel("View", true, uiScale)) return;
+    if (!beginSidePanel("View", true, uiScale, viewFolded)) return;
+    const float avail = ImGui::GetContentRegionAvail().y;
+    const float line = ImGui::GetTextLineHeightWithSpacing();
+    messagesHeight = std::clamp(messagesHeight, 3 * line, std::max(3 * line, avail - 6 * line));
+    ImGui::BeginChild("sections", ImVec2(0, std::max(line, avail - messagesHeight)));
     ImGui::PushItemWidth(-90 * uiScale);
     const float radius = sceneBounds(scene).radius;
     viewCamera(radius);
@@ -420,8 +475,9 @@ void Viewer::drawViewPanel() {
     viewRender();
     compare.drawControls();
     viewStats();
-    viewMessages();
     ImGui::PopItemWidth();
+    ImGui::EndChild();
+    viewMessages();
     ImGui::End();
 }
 
@@ -467,7 +523,10 @@ void Viewer::viewCameraPath() {
     ImGui::InputText("path file", &pathFile);
     if (ImGui::Button("Save path")) savePath(pathFile);
     ImGui::SameLine();
-    if (ImGui::Button("Load path")) loadPath(pathFile);
+    if (ImGui::Button("Load path")) {
+        if (pathUnsaved) replacePathAsked = true;  // asked first (dialogReplacePath)
+        else loadPath(pathFile);
+    }
     viewExportProgress();
 }
 
@@ -587,16 +646,33 @@ void Viewer::viewStats() {
     ImGui::PlotLines("##engine", engineMs.data(), int(engineMs.size()), 0, overlay, 0, FLT_MAX, graph);
     std::snprintf(overlay, sizeof overlay, "upload + UI + present ms");
     ImGui::PlotLines("##present", presentMs.data(), int(presentMs.size()), 0, overlay, 0, FLT_MAX, graph);
-    ImGui::Text("triangles in %zu, drawn %zu", stats.trianglesIn, stats.trianglesDrawn);
-    if (stats.lodTolerancePx > scene.render.lodTolerancePx)
-        ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "auto tessellation coarsened to %.1f px: over %.0f triangles a pixel",
-                           stats.lodTolerancePx, double(kAutoTrianglesPerPixel));
+    ImGui::TextWrapped("triangles in %zu, drawn %zu", stats.trianglesIn, stats.trianglesDrawn);
+    if (stats.lodTolerancePx > scene.render.lodTolerancePx) {
+        ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.8f, 0.3f, 1));
+        ImGui::TextWrapped("auto tessellation coarsened to %.1f px: over %.0f triangles a pixel",
+                           double(stats.lodTolerancePx), double(kAutoTrianglesPerPixel));
+        ImGui::PopStyleColor();
+    }
     ImGui::Text("pixels shaded %zu", stats.pixelsShaded);
     ImGui::Text("render %dx%d, %d threads", fb.width, fb.height, stats.threads);
 }
 
 void Viewer::viewMessages() {
-    if (!ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    // The bar between the sections and the messages: drag it to give the log more or less room.
+    ImGui::InvisibleButton("##messages bar", ImVec2(-1, 6 * uiScale));
+    if (ImGui::IsItemHovered() || ImGui::IsItemActive()) ImGui::SetMouseCursor(ImGuiMouseCursor_ResizeNS);
+    if (ImGui::IsItemActive()) messagesHeight -= ImGui::GetIO().MouseDelta.y;
+    const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+    ImGui::GetWindowDrawList()->AddLine(ImVec2(a.x, (a.y + b.y) / 2), ImVec2(b.x, (a.y + b.y) / 2),
+                                        ImGui::GetColorU32(ImGuiCol_Separator), 2 * uiScale);
+    int errors = 0;
+    for (const LogLine& l : log) errors += l.error;
+    ImGui::AlignTextToFramePadding();
+    if (errors)
+        ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "Messages (%zu, %d errors or warnings)", log.size(), errors);
+    else
+        ImGui::Text("Messages (%zu)", log.size());
+    ImGui::SameLine();
     if (ImGui::SmallButton("Clear")) log.clear();
     ImGui::BeginChild("log", ImVec2(0, 0), true);
     for (const LogLine& line : log) {
@@ -673,9 +749,33 @@ void Viewer::drawDialogs() {
     dialogRecovery();
     dialogUnsavedChanges();
     dialogExport();
+    dialogReplacePath();
 }
 
-// Open a scene by path, or pick one of assets/scenes.
+// Load path over a recording that was never saved: ask before it is lost.
+void Viewer::dialogReplacePath() {
+    if (replacePathAsked) {
+        replacePathAsked = false;
+        ImGui::OpenPopup("Replace the recorded path?");
+    }
+    limitDialogWidth();
+    if (!ImGui::BeginPopupModal("Replace the recorded path?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+    ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + kDialogTextWidthEm * ImGui::GetFontSize());
+    ImGui::TextWrapped("The camera path recorded in this session (%zu keyframes, %.1f s) is not saved. Loading %s "
+                       "replaces it.", path.keyframes.size(), pathDuration(path), pathFile.c_str());
+    textDisabledWrapped("To keep it, cancel, type a new name in \"path file\" and press Save path.");
+    ImGui::PopTextWrapPos();
+    if (ImGui::Button("Replace it (D)") || pressedThisFrame(GLFW_KEY_D)) {
+        ImGui::CloseCurrentPopup();
+        loadPath(pathFile);
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel (Esc)") || pressedThisFrame(GLFW_KEY_ESCAPE)) ImGui::CloseCurrentPopup();
+    showRecentError(log);
+    ImGui::EndPopup();
+}
+
+// Open a scene by path, or pick one of assets/scenes; or add a model (an .obj) to the scene.
 void Viewer::dialogOpenScene() {
     fs::path scenesDir = fs::path(TextureLibrary::libraryDir()).parent_path() / "scenes";
     if (openDialogRequested) {
@@ -688,12 +788,16 @@ void Viewer::dialogOpenScene() {
         for (const auto& e : fs::directory_iterator(modelLibraryDir(), ec))  // meshes to add
             if (e.path().extension() == ".obj") sceneFiles.push_back(e.path().string());
         std::sort(sceneFiles.begin(), sceneFiles.end());
-        ImGui::OpenPopup("Open scene");
+        ImGui::OpenPopup(kOpenDialogTitle);
     }
-    if (ImGui::BeginPopupModal("Open scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    limitDialogWidth();
+    if (ImGui::BeginPopupModal(kOpenDialogTitle, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
         if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
         bool go = ImGui::InputText("path", &openPathInput, ImGuiInputTextFlags_EnterReturnsTrue);
-        ImGui::TextDisabled("scenes in %s (an .obj is added to the scene):", scenesDir.c_str());
+        ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + kDialogTextWidthEm * ImGui::GetFontSize());
+        textDisabledWrapped("A scene (.json) opens in place of this one; a model (.obj) is added to it. "
+                            "Scenes from %s, models from %s:", scenesDir.c_str(), modelLibraryDir().c_str());
+        ImGui::PopTextWrapPos();
         ImGui::BeginChild("scenes", ImVec2(420 * uiScale, 140 * uiScale), true);
         for (const std::string& f : sceneFiles) {
             std::string name = fs::path(f).filename().string();
@@ -722,6 +826,7 @@ void Viewer::dialogSaveAs() {
         if (saveAsPathInput.empty()) saveAsPathInput = scenePath.empty() ? "scene.json" : scenePath;
         ImGui::OpenPopup("Save scene as");
     }
+    limitDialogWidth();
     if (ImGui::BeginPopupModal("Save scene as", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
         if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
         bool go = ImGui::InputText("path", &saveAsPathInput, ImGuiInputTextFlags_EnterReturnsTrue);
@@ -768,6 +873,7 @@ void Viewer::dialogRecovery() {
 void Viewer::dialogUnsavedChanges() {
     if (pending != Pending::None && !continueAfterSaveAs && !ImGui::IsPopupOpen("Unsaved changes"))
         ImGui::OpenPopup("Unsaved changes");
+    limitDialogWidth();
     if (ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
         ImGui::Text("%s has unsaved changes.", scenePath.empty() ? "The scene" : scenePath.c_str());
         ImGui::Text(pending == Pending::Quit ? "Save them before quitting?" : "Save them before opening %s?",
@@ -796,6 +902,54 @@ void Viewer::dialogUnsavedChanges() {
         showRecentError(log);
         ImGui::EndPopup();
     }
+}
+
+ImVec4 Viewer::freeRect() const {
+    ImGuiIO& io = ImGui::GetIO();
+    const float panel = kSidePanelWidth * uiScale;
+    const float left = showUi && showEditor && !editorFolded ? panel : 0;
+    const float right = showUi && showViewPanel && !viewFolded ? panel : 0;
+    const float top = showUi ? ImGui::GetFrameHeight() : 0;
+    const float bottom = showUi ? ImGui::GetFrameHeightWithSpacing() + 4 * uiScale : 0;
+    return {left, top, std::max(left + 1, io.DisplaySize.x - right), std::max(top + 1, io.DisplaySize.y - bottom)};
+}
+
+// The light is off the free part of the window: a dot at its edge, where the line from that
+// part's centre towards the light leaves it, and an arrow pointing on.
+void Viewer::lightEdgeMarker(const ImVec4& free) const {
+    const Camera& cam = camera.camera();
+    const glm::vec3 inView = glm::vec3(viewFromWorld(cam) * glm::vec4(scene.light.position, 1));
+    const ImVec2 centre((free.x + free.z) / 2, (free.y + free.w) / 2);
+    glm::vec2 dir;
+    if (inView.z < -cam.near) {  // in front: towards its projection
+        const glm::vec4 p = projectToWindow(cam, ImGui::GetIO().DisplaySize.x, ImGui::GetIO().DisplaySize.y,
+                                            scene.light.position);
+        dir = glm::vec2(p.x - centre.x, p.y - centre.y);
+    } else {  // beside or behind: the side it is on
+        dir = glm::vec2(inView.x, -inView.y);
+    }
+    if (glm::length(dir) < 1e-6f) dir = glm::vec2(0, 1);
+    dir = glm::normalize(dir);
+    const float margin = 22 * uiScale;
+    const float hx = std::max(1.0f, (free.z - free.x) / 2 - margin), hy = std::max(1.0f, (free.w - free.y) / 2 - margin);
+    const float t = std::min(std::abs(dir.x) > 1e-6f ? hx / std::abs(dir.x) : FLT_MAX,
+                             std::abs(dir.y) > 1e-6f ? hy / std::abs(dir.y) : FLT_MAX);
+    const ImVec2 at(centre.x + dir.x * t, centre.y + dir.y * t);
+    ImDrawList* draw = ImGui::GetBackgroundDrawList();
+    const glm::vec3 c = glm::clamp(scene.light.color, glm::vec3(0), glm::vec3(1));
+    const float r = 7 * uiScale;
+    const ImVec2 tip(at.x + dir.x * (r + 12 * uiScale), at.y + dir.y * (r + 12 * uiScale));
+    const ImVec2 side(-dir.y * r, dir.x * r);
+    const ImVec2 base(at.x + dir.x * (r + 2 * uiScale), at.y + dir.y * (r + 2 * uiScale));
+    draw->AddTriangleFilled(tip, ImVec2(base.x + side.x, base.y + side.y), ImVec2(base.x - side.x, base.y - side.y),
+                            IM_COL32(255, 230, 120, 255));
+    draw->AddCircleFilled(at, r + 2 * uiScale, IM_COL32(0, 0, 0, 200));
+    draw->AddCircleFilled(at, r, IM_COL32(int(c.r * 255), int(c.g * 255), int(c.b * 255), 255));
+    const char* label = "light (off view)";
+    const ImVec2 size = ImGui::CalcTextSize(label);
+    const float lx = std::clamp(at.x - size.x / 2, free.x + 2, std::max(free.x + 2, free.z - size.x - 2));
+    const float ly = dir.y > 0.5f ? at.y - r - size.y - 4 * uiScale : at.y + r + 4 * uiScale;
+    draw->AddText(ImVec2(lx, ly), IM_COL32(255, 230, 120, 255), label);
 }
 
 bool Viewer::lightGizmoHit(double x, double y) const {
@@ -835,10 +989,15 @@ void Viewer::drawGizmos() {
         }
     }
 
-    // The light: a dot in its own colour at its projected position.
+    // The light: a dot in its own colour at its projected position; when that is off the free part
+    // of the window (outside it, under a panel or behind the camera), a marker at that part's edge
+    // points at it.
     if (showLightGizmo) {
         glm::vec4 p = projectToWindow(cam, w, h, scene.light.position);
-        if (p.w > 0) {
+        const ImVec4 free = freeRect();
+        if (!(p.w > 0 && p.x >= free.x && p.x <= free.z && p.y >= free.y && p.y <= free.w)) {
+            lightEdgeMarker(free);
+        } else {
             glm::vec3 c = glm::clamp(scene.light.color, glm::vec3(0), glm::vec3(1));
             float r = 7 * uiScale;
             ImVec2 at(p.x, p.y);

@@ -226,19 +226,19 @@ void ReferenceView::drawStats(double engineMs) const {
         return;
     }
     ImGui::Text("reference       %7.0f ms   engine %.2f ms", referenceMs_, engineMs);
-    ImGui::Text("geometry error (against the one-ray reference): PSNR %.2f dB, %.2f dB without silhouettes",
+    ImGui::TextWrapped("geometry error (against the one-ray reference): PSNR %.2f dB, %.2f dB without silhouettes",
                 error_.psnrAll, error_.psnrInterior);
-    ImGui::Text("off by > 8/255: %.2f%% of pixels (%.2f%% inside)", 100 * error_.overAll, 100 * error_.overInterior);
+    ImGui::TextWrapped("off by > 8/255: %.2f%% of pixels (%.2f%% inside)", 100 * error_.overAll, 100 * error_.overInterior);
     const int n = truthShownSamples_;
     if (n == 0) {
-        ImGui::TextUnformatted("what the user sees (against the ground truth): casting 1 ray a pixel");
+        ImGui::TextWrapped("what the user sees (against the ground truth): casting 1 ray a pixel");
         return;
     }
     const bool last = n == kTruthLevels[std::size(kTruthLevels) - 1];
-    ImGui::Text("what the user sees (against the ground truth, %d rays a pixel%s): PSNR %.2f dB, %.2f dB without "
+    ImGui::TextWrapped("what the user sees (against the ground truth, %d rays a pixel%s): PSNR %.2f dB, %.2f dB without "
                 "silhouettes",
                 n * n, last ? "" : ", refining", seenError_.psnrAll, seenError_.psnrInterior);
-    ImGui::Text("off by > 8/255: %.2f%% of pixels (%.2f%% inside); truth %.0f ms so far", 100 * seenError_.overAll,
+    ImGui::TextWrapped("off by > 8/255: %.2f%% of pixels (%.2f%% inside); truth %.0f ms so far", 100 * seenError_.overAll,
                 100 * seenError_.overInterior, truthMs_.load());
 }
 

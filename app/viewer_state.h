@@ -28,8 +28,11 @@
 #include <vector>
 
 struct GLFWwindow;
+struct ImVec4;
 
 namespace texview::app {
+
+constexpr float kSidePanelWidth = 310;  // the editor's and the view panel's width at UI scale 1
 
 struct LogLine {
     std::string text;
@@ -67,6 +70,11 @@ struct ExportSettings {
     bool resume = false;           // image sequences: keep the frames whose files are complete
 };
 
+// Where an object added in the viewer went (world-space box), so the next one lands beside it.
+struct AddedBox {
+    glm::vec3 lo, hi;
+};
+
 // What to do once the unsaved-changes question is answered.
 enum class Pending { None, Quit, Open };
 
@@ -86,6 +94,7 @@ struct Viewer {
     bool dirty = false;
     bool inputErrorSeen = false;  // the renderer reported bad input (a texture that did not load)
     int selected = -1;      // index into scene.objects, -1 = none
+    std::vector<AddedBox> placed;  // boxes of the objects added since the scene was opened (placeAdded)
 
     // The engine's output.
     Renderer renderer;
@@ -120,6 +129,9 @@ struct Viewer {
     bool showEditor = true;
     bool showViewPanel = true;
     bool showLightGizmo = true;
+    bool editorFolded = false;         // folded to a tab at the window's edge (N, or its button)
+    bool viewFolded = false;
+    float messagesHeight = 130;        // the Messages log at the view panel's foot, pixels (drag its bar)
 
     // Camera path: recording, playback, file.
     CameraPath path;
@@ -131,6 +143,8 @@ struct Viewer {
     bool playLoop = false;
     bool fixedPlayClock = false;  // --play with --frames: 1/30 s per frame, reproducible
     std::string pathFile = "camera_path.json";
+    bool pathUnsaved = false;          // recorded in this session and not saved since
+    bool replacePathAsked = false;     // Load path was pressed over an unsaved recording: ask first
     bool exportDialogRequested = false;
     ExportSettings exportSettings;
     std::unique_ptr<ExportRun> exportRun;  // null when no export has run since the last one ended
@@ -180,6 +194,9 @@ struct Viewer {
     };
     std::vector<KeyEvent> keyEvents;
     std::vector<KeyEvent> framePresses;  // this frame's presses, for dialogs that answer to keys
+    // Keys pressed while a prompt or a text field had the keyboard: the prompt consumed them, so
+    // the camera ignores them until they are released (D answers "Discard" and does not strafe).
+    std::vector<int> keysTakenByUi;
     struct ButtonEvent {
         int button = 0;
         bool press = true;
@@ -218,6 +235,9 @@ struct Viewer {
     void duplicateSelected();
     void deleteSelected();
     void frameSelection();
+    void togglePanelFold();            // N: fold both panels, or unfold them when both are folded
+    float freeWidthFraction() const;   // of the window's width, the part about its centre no panel covers
+    glm::vec3 placeAdded(const Object& o, glm::vec3 wanted);  // where an added o meets no other added one
     void resetCamera();
     glm::vec3 pivot() const;
     void toggleRecording();
@@ -267,13 +287,18 @@ struct Viewer {
     void dialogRecovery();
     void dialogUnsavedChanges();
     void dialogExport();
+    void dialogReplacePath();
     void viewExportProgress();  // inside the camera path's section while an export runs
     bool lightGizmoHit(double x, double y) const;  // window coordinates near the light dot
+    ImVec4 freeRect() const;                       // the window's part no panel or bar covers (x0, y0, x1, y1)
+    void lightEdgeMarker(const ImVec4& free) const;  // the light is off that part: a marker at its edge
     bool pressedThisFrame(int key) const;  // a key without modifiers, from this frame's events
 };
 
 // Inside a dialog: the last error while it is fresh, why its Open or Save did not close it.
 void showRecentError(const std::vector<LogLine>& log);
+// Before BeginPopupModal: an auto-sized dialog never grows past the window.
+void limitDialogWidth();
 
 // The light's dot and the selection box are projected with the view camera at the window size.
 glm::vec4 projectToWindow(const Camera& camera, float windowWidth, float windowHeight, glm::vec3 world);

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # The viewer's camera-path export (docs/export.md, docs/viewer.md), driven by real key events:
+#   Ctrl+E, a folder's name   refused before rendering, nothing written (issue 29 W3)
 #   Ctrl+E, a pattern, Return   the frames written in the background are byte for byte those of
 #                               `texview render --path --fps` (the command line's export)
 #   Ctrl+E, a video, Return     frames keep being drawn while it exports (the viewer stays usable)
@@ -48,6 +49,15 @@ if [ -z "$wid" ]; then kill "$viewer" 2>/dev/null; cat stderr.txt; exit 1; fi
 xdotool windowfocus --sync "$wid"
 xdotool mousemove --window "$wid" 480 270
 check "frames are being drawn" wait_for 30 rows 4
+
+# A video named as a folder is refused before anything is rendered (issue 29 W3), nothing left.
+mkdir folder.mp4
+export_to 'folder.mp4'
+check "a video named as a folder is refused, naming it" wait_for 60 said 'export: folder.mp4 is a folder' stderr.txt
+check "before anything is rendered" test -z "$(grep 'exporting folder.mp4' stdout.txt)"
+check "and nothing is left in it" test -z "$(ls -A folder.mp4)"
+xdotool key Escape
+frames 2
 
 export_to 'viewer/%03d.png'
 check "the export starts and says how many frames" wait_for 60 said 'exporting viewer/%03d.png: 30 frames' stdout.txt

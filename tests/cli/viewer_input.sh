@@ -206,7 +206,9 @@ check "looking did not move the camera" within look_moved 0 1e-6
 check "holding K (coursework key) turned right" within k_deg -90 -5
 check "Home reset the camera to the scene's" within home_error 0 1e-5
 check "F framed the selected sphere" within framed_target_error 0 1e-4
-check "F put it at the framing distance (1/sin 25 deg x 1.05 = 2.485)" within framed_distance 2.475 2.495
+# F frames into the part of the window the panels leave free: 960 - 2 x 310 = 340 px of the 960,
+# so the sphere fits a half-width of atan(tan 25 deg x 340 / 540) = 16.4 deg, not the height's 25.
+check "F put it at the framing distance for the free part (1/sin 16.4 deg x 1.05 = 3.727)" within framed_distance 3.717 3.737
 check "orbit drag swung the camera around the sphere" within orbit_deg -30 -5
 check "orbit kept the distance" within orbit_distance_change 0 1e-3
 check "orbit kept looking at the sphere" within orbit_target_error 0 1e-4

@@ -40,3 +40,18 @@ require_tools() {  # require_tools TOOL...: fail clearly when test.sh's packages
     command -v "$tool" >/dev/null || { echo "FAIL: $tool is missing (./test.sh installs imagemagick, python3, xdotool)"; exit 1; }
   done
 }
+
+# start_viewer ARGS...: the viewer (the script's $bin) with --stats stats.csv, stdout.txt and
+# stderr.txt in the current folder; sets $viewer and $wid, focuses the window with the cursor at
+# its centre and waits for frames. Exits the script when no window appears.
+start_viewer() {
+  timeout 600 "$bin" "$@" --stats stats.csv >stdout.txt 2>stderr.txt &
+  viewer=$!
+  wid=$(timeout 30 xdotool search --sync --onlyvisible --name texview | head -1)
+  check "the viewer window appears" test -n "$wid"
+  if [ -z "$wid" ]; then kill "$viewer" 2>/dev/null; cat stderr.txt; exit 1; fi
+  xdotool windowfocus --sync "$wid"
+  eval "$(xdotool getwindowgeometry --shell "$wid")"
+  xdotool mousemove --window "$wid" $((WIDTH / 2)) $((HEIGHT / 2))
+  check "frames are being drawn" wait_for 30 rows 4
+}
