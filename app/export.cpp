@@ -1,5 +1,6 @@
 #include "export.h"
 
+#include "outputs.h"
 #include "video_pipe.h"
 
 #include <texview/fileio.h>
@@ -7,6 +8,9 @@
 #include <texview/renderer.h>
 
 #include <algorithm>
+#include <charconv>
+#include <climits>
+#include <cstdint>
 #include <cctype>
 #include <cerrno>
 #include <chrono>
@@ -30,13 +34,36 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-constexpr double kMaxFps = 1000;  // the message in checkExport says it too
+constexpr double kMaxFps = 1000;  // the message in checkExport says both
+// A frame every 1000 s. ffmpeg's MP4 muxer fails below about 1e-5 fps ("av_interleaved_write_frame():
+// Invalid argument", after every frame was rendered); one bound for videos and sequences alike.
+constexpr double kMinFps = 0.001;
 // 10 million frames: 46 hours at 60 fps. A path file's times are unbounded, and the export keeps
 // a byte a frame (--resume's list).
 constexpr int kMaxFrames = 10000000;
 
+// Case-blind: x.MP4 is a video, F%d.PNG a sequence.
 bool endsWith(const std::string& s, const std::string& tail) {
-    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+    if (s.size() < tail.size()) return false;
+    for (std::size_t i = 0; i < tail.size(); ++i)
+        if (std::tolower(static_cast<unsigned char>(s[s.size() - tail.size() + i])) != tail[i]) return false;
+    return true;
+}
+
+// The shortest decimal that reads back as `v` (1000.0001, not 1000).
+std::string shortest(double v) {
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
+}
+
+// 64-bit FNV-1a, as 16 hex digits.
+std::string hashText(const std::string& text) {
+    std::uint64_t h = 1469598103934665603ULL;
+    for (unsigned char c : text) h = (h ^ c) * 1099511628211ULL;
+    char buf[20];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
 }
 
 // The one integer conversion of a sequence pattern: where it starts, its length, its width and
@@ -111,35 +138,138 @@ bool canRun(const std::string& program) {
     return false;
 }
 
+// Where a video named `out` goes: `out` itself, or the file a symbolic link there points at (the
+// link is kept, as writeFileAtomic keeps it for a PNG). Refused as a PNG would be: a folder, a
+// FIFO or a device, a dangling or looping link, a write-protected file.
+Result<std::string> videoTarget(const std::string& out) {
+    const std::string problem = regularFileProblem(out);
+    if (problem == "no such file") return out;
+    if (!problem.empty()) return Result<std::string>::failure("cannot write " + oneLine(out) + ": " + problem);
+    struct stat st {};
+    if (::stat(out.c_str(), &st) != 0) return Result<std::string>::failure("cannot write " + oneLine(out) + ": " + std::strerror(errno));
+    std::string target = out;
+    struct stat lst {};
+    if (::lstat(out.c_str(), &lst) == 0 && S_ISLNK(lst.st_mode)) {
+        std::error_code ec;
+        target = fs::canonical(out, ec).string();
+        if (ec) return Result<std::string>::failure("cannot write " + oneLine(out) + ": " + ec.message());
+    }
+    if ((st.st_mode & 0222) == 0 || ::access(target.c_str(), W_OK) != 0) {
+        char mode[8];
+        std::snprintf(mode, sizeof mode, "%04o", unsigned(st.st_mode & 07777));
+        return Result<std::string>::failure("cannot write " + oneLine(out) + ": is write-protected (mode " + mode + ")");
+    }
+    return target;
+}
+
 // Beside the video, under a name of its own: "fly.partial-Ab12Cd.mp4" (renamed to fly.mp4 at the
-// end; a killed export leaves it there, and it plays).
-Result<std::string> makeVideoTemp(const std::string& out) {
-    const fs::path p(out);
+// end; a killed export leaves it there, and it plays). It takes the mode of the file it replaces.
+Result<std::string> makeVideoTemp(const std::string& target, const std::string& out) {
+    const fs::path p(target);
     const std::string ext = p.extension().string();
     std::string name = (p.parent_path() / (p.stem().string() + ".partial-XXXXXX" + ext)).string();
     const int fd = mkstemps(name.data(), int(ext.size()));
     if (fd < 0) return Result<std::string>::failure(oneLine(out) + ": cannot write beside it: " + std::strerror(errno));
-    fchmod(fd, mode_t(newFileMode()));
+    struct stat st {};
+    fchmod(fd, ::stat(target.c_str(), &st) == 0 ? st.st_mode & 07777 : mode_t(newFileMode()));
     ::close(fd);
     return name;
 }
 
 // The finished (or stopped) video to its name: its bytes to disk first, then the rename, then
-// the folder, so a crash leaves the old file or the new one.
-std::string publish(const std::string& temp, const std::string& out) {
+// the folder, so a crash leaves the old file or the new one. An empty file (an ffmpeg that
+// exited 0 and wrote nothing) is refused, the old video kept. With `backup`, a file already at
+// `target` is kept as TARGET.bak first (a hard link, so `target` is never missing).
+std::string publish(const std::string& temp, const std::string& target, const std::string& out, std::string* backup) {
+    struct stat st {};
+    if (::stat(temp.c_str(), &st) != 0 || st.st_size == 0)
+        return oneLine(out) + ": ffmpeg exited without writing the video (0 bytes); nothing was replaced";
     const int fd = ::open(temp.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd >= 0) {
         fsync(fd);
         ::close(fd);
     }
-    if (std::rename(temp.c_str(), out.c_str()) != 0)
+    if (backup && regularFileProblem(target).empty()) {
+        const std::string bak = target + ".bak";
+        unlink(bak.c_str());
+        if (::link(target.c_str(), bak.c_str()) != 0 && std::rename(target.c_str(), bak.c_str()) != 0)
+            return oneLine(out) + ": cannot keep the previous video as " + oneLine(bak) + ": " + std::strerror(errno);
+        *backup = target == out ? out + ".bak" : bak;
+    }
+    if (std::rename(temp.c_str(), target.c_str()) != 0)
         return oneLine(out) + ": cannot rename " + oneLine(temp) + " to it: " + std::strerror(errno);
-    const int dir = ::open(folderOf(out).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    const int dir = ::open(folderOf(target).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (dir >= 0) {
         fsync(dir);
         ::close(dir);
     }
     return "";
+}
+
+// The sequence's file names already on disk that frames 0..total-1 would write: each must be a
+// regular file (a FIFO would block the export, a folder fail it after rendering), writable,
+// and none of the inputs (the scene, its textures and meshes, the path file named like a frame
+// would be replaced by it). Listed from the folder, so a link or another spelling is caught.
+std::string frameFilesProblem(const ExportJob& job, int total) {
+    const fs::path pattern(job.out);
+    const std::string folder = folderOf(job.out), patternName = pattern.filename().string();
+    std::error_code ec;
+    if (!fs::is_directory(folder, ec)) return "";
+    std::vector<InputFile> inputs = sceneInputs(job.scene, job.scenePath);
+    for (const auto& [file, role] : job.inputs) inputs.push_back({file, role});
+    for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        const std::optional<int> k = frameOfName(patternName, name);
+        if (!k || *k >= total) continue;
+        const std::string file = (fs::path(folder) / name).string();
+        const std::string shown = "cannot write " + oneLine(sequenceFileName(job.out, *k)) + " (frame " +
+                                  std::to_string(*k) + " of " + oneLine(job.out) + "): ";
+        if (std::string problem = regularFileProblem(file); !problem.empty()) return shown + problem;
+        for (const InputFile& in : inputs)
+            if (!in.path.empty() && sameFile(file, in.path)) return shown + "it is " + in.role;
+        struct stat st {};
+        if (::stat(file.c_str(), &st) == 0 && ((st.st_mode & 0222) == 0 || ::access(file.c_str(), W_OK) != 0)) {
+            char mode[8];
+            std::snprintf(mode, sizeof mode, "%04o", unsigned(st.st_mode & 07777));
+            return shown + "is write-protected (mode " + mode + ")";
+        }
+    }
+    return "";
+}
+
+// --resume keeps frames only of the same export: the record beside them must be this job's
+// (scene and path, size, fps). No record and no frames: nothing to keep, nothing refused.
+std::string resumeProblem(const ExportJob& job, int total) {
+    const std::string recordFile = sequenceRecordName(job.out);
+    std::string old;
+    const std::string readErr = regularFileProblem(recordFile).empty() ? readFileBytes(recordFile, old, 4096) : "absent";
+    const std::string redo = "; without --resume every frame is written again";
+    if (!readErr.empty()) {
+        for (int k = 0; k < total; ++k)
+            if (::access(sequenceFileName(job.out, k).c_str(), F_OK) == 0)
+                return "--resume: " + oneLine(job.out) + " has frames but no record of the export that wrote them (" +
+                       oneLine(recordFile) + ")" + redo;
+        return "";
+    }
+    const std::string now = sequenceRecord(job);
+    if (old == now) return "";
+    const auto field = [](const std::string& text, const std::string& key) {
+        const std::size_t at = text.find("\"" + key + "\": ");
+        if (at == std::string::npos) return std::string("?");
+        const std::size_t from = at + key.size() + 4, to = text.find_first_of(",}\n", from);
+        std::string v = text.substr(from, to == std::string::npos ? std::string::npos : to - from);
+        v.erase(std::remove(v.begin(), v.end(), '"'), v.end());
+        return oneLine(v);
+    };
+    std::string what;
+    if (field(old, "width") != field(now, "width") || field(old, "height") != field(now, "height"))
+        what = "at " + field(old, "width") + "x" + field(old, "height") + ", this export is " + field(now, "width") + "x" +
+               field(now, "height");
+    else if (field(old, "fps") != field(now, "fps"))
+        what = "at " + field(old, "fps") + " fps, this export is " + field(now, "fps") + " fps";
+    else
+        what = "of another scene or camera path (" + field(old, "scene") + ", this export is " + field(now, "scene") + ")";
+    return "--resume: " + oneLine(job.out) + " holds frames " + what + redo;
 }
 
 int resolvedThreads(const Scene& scene) {
@@ -179,7 +309,26 @@ std::string sequenceFileName(const std::string& pattern, int frame) {
     return out;
 }
 
+std::optional<int> frameOfName(const std::string& patternName, const std::string& name) {
+    const Result<Conversion> c = findConversion(patternName);
+    if (!c) return std::nullopt;
+    // The text around the conversion as written (%% as %): the name must start and end with it.
+    std::string head = sequenceFileName(patternName.substr(0, c->at) + "%d", 0);
+    head.pop_back();  // the 0
+    const std::string tail = sequenceFileName("%d" + patternName.substr(c->at + c->length), 0).substr(1);
+    if (name.size() <= head.size() + tail.size() || name.compare(0, head.size(), head) != 0 ||
+        name.compare(name.size() - tail.size(), tail.size(), tail) != 0)
+        return std::nullopt;
+    std::string number = name.substr(head.size(), name.size() - head.size() - tail.size());
+    number.erase(0, std::min(number.find_first_not_of(' '), number.size()));
+    if (number.empty() || number.size() > 10 || number.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+    const long long k = std::atoll(number.c_str());
+    if (k > INT_MAX || sequenceFileName(patternName, int(k)) != name) return std::nullopt;
+    return int(k);
+}
+
 bool isCompletePng(const std::string& file, int width, int height) {
+    if (!regularFileProblem(file).empty()) return false;  // a FIFO would block the open
     std::ifstream in(file, std::ios::binary | std::ios::ate);
     if (!in) return false;
     const std::streamoff size = in.tellg();
@@ -196,14 +345,32 @@ bool isCompletePng(const std::string& file, int width, int height) {
     return be32(head + 16) == width && be32(head + 20) == height;
 }
 
-std::string checkExport(const ExportJob& job) {
-    if (!(job.fps > 0 && job.fps <= kMaxFps)) {
-        char got[32];
-        std::snprintf(got, sizeof got, "%g", job.fps);
-        return "frames a second (--fps) must be in (0, 1000], got " + std::string(got);
+std::string sequenceRecordName(const std::string& pattern) {
+    const fs::path p(pattern);
+    return (fs::path(folderOf(pattern)) / ("." + p.filename().string() + ".export")).string();
+}
+
+std::string sequenceRecord(const ExportJob& job) {
+    Scene scene = job.scene;
+    scene.render.threads = 0;  // the same pixels on any number of threads
+    std::string text;
+    try {
+        text = sceneToJson(scene) + cameraPathToJson(job.path);
+    } catch (const std::exception&) {
+        text = "unhashable";
     }
+    return "{\"texview_export\": 1, \"scene\": \"" + hashText(text) + "\", \"width\": " +
+           std::to_string(job.scene.render.width) + ", \"height\": " + std::to_string(job.scene.render.height) +
+           ", \"fps\": " + shortest(job.fps) + "}\n";
+}
+
+std::string checkExport(const ExportJob& job) {
+    if (!(job.fps >= kMinFps && job.fps <= kMaxFps))
+        return "frames a second (--fps) must be in [0.001, 1000], got " + shortest(job.fps);
     Result<ExportKind> kind = exportKindOf(job.out);
     if (!kind) return kind.error();
+    if (*kind == ExportKind::Sequence && (job.crf || job.qualityGiven))
+        return oneLine(job.out) + ": --crf and --quality set a video's quality; a PNG sequence is lossless";
     if (const int n = pathFrameCount(job.path, job.fps); n > kMaxFrames) {
         char got[96];
         std::snprintf(got, sizeof got, "%.6g s at %g fps is %.6g frames", pathDuration(job.path), job.fps,
@@ -221,8 +388,19 @@ std::string checkExport(const ExportJob& job) {
         if (!canRun(ffmpegProgram()))
             return oneLine(job.out) + ": a video needs the ffmpeg program (Debian package ffmpeg), and " +
                    oneLine(ffmpegProgram()) + " was not found";
+        Result<std::string> target = videoTarget(job.out);
+        if (!target) return target.error();
+        return checkFolder(folderOf(*target));
     }
-    return checkFolder(folderOf(job.out));
+    const int total = pathFrameCount(job.path, job.fps);
+    if (std::string err = frameFilesProblem(job, total); !err.empty()) return err;
+    if (job.resume)
+        if (std::string err = resumeProblem(job, total); !err.empty()) return err;
+    if (std::string err = checkFolder(folderOf(job.out)); !err.empty()) return err;
+    const std::string record = sequenceRecordName(job.out);
+    if (std::string problem = regularFileProblem(record); !problem.empty() && problem != "no such file")
+        return "cannot write " + oneLine(record) + " (the export's record): " + problem;
+    return "";
 }
 
 ExportResult runExport(const ExportJob& job, const std::atomic<bool>& cancel,
@@ -237,9 +415,15 @@ ExportResult runExport(const ExportJob& job, const std::atomic<bool>& cancel,
 
     // Output: a pipe into ffmpeg writing a temporary file beside the video, or one PNG a frame.
     VideoPipe pipe;
-    std::string temp;
+    std::string temp, target;
     if (video) {
-        Result<std::string> t = makeVideoTemp(job.out);
+        Result<std::string> where = videoTarget(job.out);
+        if (!where) {
+            r.error = where.error();
+            return r;
+        }
+        target = *where;
+        Result<std::string> t = makeVideoTemp(target, job.out);
         if (!t) {
             r.error = t.error();
             return r;
@@ -252,19 +436,27 @@ ExportResult runExport(const ExportJob& job, const std::atomic<bool>& cancel,
         vs.crf = job.crf.value_or(crfOf(job.quality));
         vs.fullChroma = job.quality == VideoQuality::High;
         vs.container = endsWith(job.out, ".mkv") ? VideoContainer::Mkv : VideoContainer::Mp4;
-        r.error = pipe.open(temp, vs);
+        r.error = pipe.open(temp, job.out, vs, &cancel);
         if (!r.error.empty()) {
             unlink(temp.c_str());
             return r;
         }
     }
     std::vector<char> skip(std::size_t(r.total), 0);
-    if (!video && job.resume)
-        for (int k = 0; k < r.total; ++k)
-            if (isCompletePng(sequenceFileName(job.out, k), width, height)) {
-                skip[std::size_t(k)] = 1;
-                ++r.skipped;
-            }
+    if (!video && job.resume)  // checkExport found the record to be this export's
+        for (int k = 0; k < r.total; ++k) {
+            const std::string file = sequenceFileName(job.out, k);
+            if (!isCompletePng(file, width, height)) continue;
+            const Result<Image> decoded = loadImage(file);  // a whole file can still hold bad data
+            if (!decoded || decoded->width != width || decoded->height != height) continue;
+            skip[std::size_t(k)] = 1;
+            ++r.skipped;
+        }
+    if (!video) {  // the record first: a stopped export's frames are then this export's
+        const std::string record = sequenceRecord(job);
+        r.error = writeFileAtomic(sequenceRecordName(job.out), record.data(), record.size());
+        if (!r.error.empty()) return r;
+    }
 
     // The frames are claimed in order. A video takes them in order too: a frame rendered early
     // waits for its turn. A sequence's files are written by whichever thread rendered them.
@@ -274,6 +466,7 @@ ExportResult runExport(const ExportJob& job, const std::atomic<bool>& cancel,
     std::mutex m;
     std::condition_variable turn;
     int nextToWrite = 0, done = r.skipped, rendered = 0;
+    bool halted = false;  // the video's pipe took no more after a stop: the frames waiting are dropped
     std::string error;
     const auto report = [&] {  // under m
         ExportProgress p;
@@ -309,10 +502,15 @@ ExportResult runExport(const ExportJob& job, const std::atomic<bool>& cancel,
             std::string why = messages.empty() ? "" : job.scenePath + ": " + messages.front();
             if (video) {
                 std::unique_lock<std::mutex> lock(m);
-                turn.wait(lock, [&] { return nextToWrite == k || !error.empty(); });
-                if (!error.empty()) return;
+                turn.wait(lock, [&] { return nextToWrite == k || !error.empty() || halted; });
+                if (!error.empty() || halted) return;
                 if (why.empty()) why = pipe.write(fb.bytes());
                 if (!why.empty()) return fail(why);
+                if (pipe.stopped()) {
+                    halted = true;
+                    turn.notify_all();
+                    return;
+                }
                 ++nextToWrite;
                 ++done;
                 ++rendered;
@@ -353,8 +551,8 @@ ExportResult runExport(const ExportJob& job, const std::atomic<bool>& cancel,
     if (video) {
         const std::string closed = pipe.close();
         if (r.error.empty()) r.error = closed;
-        if (r.error.empty() && done > 0) r.error = publish(temp, job.out);
-        else unlink(temp.c_str());
+        if (r.error.empty() && done > 0) r.error = publish(temp, target, job.out, r.stopped ? &r.backup : nullptr);
+        if (!r.error.empty() || done == 0) unlink(temp.c_str());
     }
     r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return r;

@@ -9,6 +9,8 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace texview::app {
 
@@ -33,8 +35,12 @@ struct ExportJob {
     std::string out;        // NAME.mp4, NAME.mkv or a pattern such as frames/%05d.png
     VideoQuality quality = VideoQuality::Standard;
     std::optional<int> crf;  // 0-51 (lower is better) instead of the quality's own
+    bool qualityGiven = false;  // --quality on the command line: refused for a PNG sequence, as --crf
     bool resume = false;    // image sequences: keep the frames whose files are complete
     ExportSplit split = ExportSplit::Tiles;
+    // Inputs besides the scene's own (sceneInputs, outputs.h) as {file, what it is}: the --path
+    // file. No frame may be one of them.
+    std::vector<std::pair<std::string, std::string>> inputs;
 };
 
 struct ExportProgress {
@@ -51,19 +57,28 @@ struct ExportResult {
     int total = 0;
     int skipped = 0;
     bool stopped = false;  // by the cancel flag, before the last frame
+    std::string backup;    // a stopped video that replaced a file: where the old one is kept (OUT.bak)
     double seconds = 0;
 };
 
 // The kind of output `out` names, or the reason it names none: a video ends in .mp4 or .mkv, an
-// image sequence holds one printf integer conversion (%d, %05d) and ends in .png.
+// image sequence holds one printf integer conversion (%d, %05d) and ends in .png (any case).
 Result<ExportKind> exportKindOf(const std::string& out);
 // Frame k's file name from a sequence pattern (its one %d, %%s as %).
 std::string sequenceFileName(const std::string& pattern, int frame);
-// The file is a whole PNG of width x height (signature, size and its end chunk): --resume keeps it.
+// The frame number whose file name (no folder) `name` is under the pattern's file name, if any.
+std::optional<int> frameOfName(const std::string& patternName, const std::string& name);
+// The file is a regular file and a whole PNG of width x height (signature, size and its end
+// chunk): --resume keeps it once it also decodes.
 bool isCompletePng(const std::string& file, int width, int height);
+// The record beside a sequence that --resume checks its frames against: FOLDER/.NAME.export.
+std::string sequenceRecordName(const std::string& pattern);
+// What the record holds for this export: a hash of the scene and the camera path, the size, the fps.
+std::string sequenceRecord(const ExportJob& job);
 
 // What can be refused before the first frame: fps, the output's name and size, ffmpeg, the
-// folder. "" or the line.
+// folder, an output file that is a folder, a FIFO, write-protected or one of the inputs, and
+// --resume over frames of another export. "" or the line.
 std::string checkExport(const ExportJob& job);
 
 // Renders the frames in order and writes them. `progress` is called after every frame, on one

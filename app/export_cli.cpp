@@ -2,6 +2,8 @@
 // what was done usable (export.h).
 #include "export.h"
 
+#include <texview/fileio.h>
+
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -55,6 +57,7 @@ int runExportCommand(const ExportJob& job) {
     sigaction(SIGTERM, &sa, &oldTerm);
 
     const bool terminal = isatty(STDERR_FILENO) == 1;
+    const std::string name = oneLine(job.out);  // a newline in the name never splits a message
     using Clock = std::chrono::steady_clock;
     const auto t0 = Clock::now();
     double lastS = -1e9;
@@ -65,7 +68,7 @@ int runExportCommand(const ExportJob& job) {
         if (s - lastS < (terminal ? kTerminalIntervalS : kLogIntervalS) && !(last && terminal)) return;
         lastS = s;
         char line[256];
-        std::snprintf(line, sizeof line, "%s: %d of %d frames%s, %.1f frames/s, %s left", job.out.c_str(), p.done,
+        std::snprintf(line, sizeof line, "%s: %d of %d frames%s, %.1f frames/s, %s left", name.c_str(), p.done,
                       p.total, p.skipped ? (" (" + std::to_string(p.skipped) + " kept)").c_str() : "", p.framesPerS,
                       clock(p.secondsLeft).c_str());
         if (terminal) std::fprintf(stderr, "\r\033[Ktexview: %s", line);
@@ -84,15 +87,16 @@ int runExportCommand(const ExportJob& job) {
     const int sig = gStopSignal.load();
     const double rate = r.seconds > 0 ? (r.frames - r.skipped) / r.seconds : 0;
     if (r.stopped) {
-        if (job.out.find('%') == std::string::npos)
-            std::fprintf(stderr, "texview: stopped: %s holds the first %d of %d frames (%.2f s of video)\n", job.out.c_str(),
-                         r.frames, r.total, r.frames / job.fps);
+        const std::string kept = r.backup.empty() ? "" : "; the previous video is kept as " + oneLine(r.backup);
+        if (*exportKindOf(job.out) == ExportKind::Video)
+            std::fprintf(stderr, "texview: stopped: %s holds the first %d of %d frames (%.2f s of video)%s\n", name.c_str(),
+                         r.frames, r.total, r.frames / job.fps, kept.c_str());
         else
             std::fprintf(stderr, "texview: stopped after %d of %d frames; the same command with --resume finishes %s\n",
-                         r.frames, r.total, job.out.c_str());
+                         r.frames, r.total, name.c_str());
         return 128 + (sig ? sig : SIGINT);
     }
-    std::printf("wrote %s (%d frames%s, %dx%d at %g fps, %.1f s in %.1f s: %.1f frames/s)\n", job.out.c_str(), r.frames,
+    std::printf("wrote %s (%d frames%s, %dx%d at %g fps, %.1f s in %.1f s: %.1f frames/s)\n", name.c_str(), r.frames,
                 r.skipped ? (", " + std::to_string(r.skipped) + " kept").c_str() : "", job.scene.render.width,
                 job.scene.render.height, job.fps, r.total / job.fps, r.seconds, rate);
     return 0;

@@ -66,6 +66,20 @@ CLI::Validator intIn(long long lo, long long hi) {
         "INT in " + range);
 }
 
+// Any number (its range is the command's to check): "not a number: abc", and for '' too, which
+// CLI11 would take as the option left out.
+CLI::Validator aNumber() {
+    return CLI::Validator(
+        [](std::string& text) -> std::string {
+            char* end = nullptr;
+            std::strtod(text.c_str(), &end);
+            if (text.empty() || end != text.c_str() + text.size())
+                return "not a number: " + (text.empty() ? std::string("''") : oneLine(text.substr(0, 40)));
+            return "";
+        },
+        "NUMBER");
+}
+
 std::vector<std::string> sizeOverrides(std::vector<std::string> sets, int width, int height) {
     if (width > 0) sets.push_back("render.width=" + std::to_string(width));
     if (height > 0) sets.push_back("render.height=" + std::to_string(height));
@@ -143,7 +157,8 @@ CLI::App* addRenderCommand(CLI::App& app, RenderArgs& a) {
     CLI::Option* referenceFlag = render->add_flag("--reference", a.reference,
                      "Cast rays against the exact shapes instead (ground truth: exact normals and texcoords, per-pixel SPEC 3)");
     render->add_option("--path", a.pathFile, "Camera path (the viewer's path file): with --fps the whole path, with --time one frame");
-    render->add_option("--fps", a.fps, "With --path: frames a second; frame k shows the camera at t = k / fps");
+    render->add_option("--fps", a.fps, "With --path: frames a second; frame k shows the camera at t = k / fps")
+        ->check(aNumber());
     render->add_option("--time", a.timeS, "With --path: the one frame at this time in seconds (frame k of an export: k / fps)");
     render->add_option("--quality", a.quality,
                        "Video: standard (4:2:0, crf 18, plays everywhere) or high (4:4:4, crf 6; not in browsers)")
@@ -226,7 +241,9 @@ int runPathExport(Scene scene, const RenderArgs& a, CameraPath path) {
     job.out = a.out;
     job.crf = a.crf;
     job.quality = a.quality.value_or("standard") == "high" ? app::VideoQuality::High : app::VideoQuality::Standard;
+    job.qualityGiven = a.quality.has_value();
     job.resume = a.resume;
+    if (!a.pathFile.empty()) job.inputs.push_back({a.pathFile, "the --path camera path"});
     job.split = a.split.value_or("tiles") == "frames" ? app::ExportSplit::Frames : app::ExportSplit::Tiles;
     return app::runExportCommand(job);
 }

@@ -4,6 +4,7 @@
 // a Ctrl+C at the terminal reaches texview alone, which then closes the pipe: ffmpeg encodes
 // every frame it was sent and finishes the file. If texview dies instead, ffmpeg reads the end of
 // the pipe all the same and finishes the file it was writing.
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -33,21 +34,33 @@ public:
     VideoPipe(const VideoPipe&) = delete;
     VideoPipe& operator=(const VideoPipe&) = delete;
 
-    // Starts ffmpeg writing `file` (replaced). Returns "" or the reason, naming `file` or the
-    // program ("... needs the ffmpeg program ...: not found").
-    std::string open(const std::string& file, const VideoSettings& settings);
+    // Starts ffmpeg writing `file` (replaced). `name` is what messages call the video (the user's
+    // -o, where `file` is the temporary file beside it). Returns "" or the reason, naming `name`
+    // or the program ("... needs the ffmpeg program ...: not found"). Once `cancel` is set, a
+    // write that ffmpeg does not take returns at once (stopped() says so), and close() ends an
+    // ffmpeg that makes no progress for kStallS.
+    std::string open(const std::string& file, const std::string& name, const VideoSettings& settings,
+                     const std::atomic<bool>* cancel = nullptr);
     // One frame of width x height x 4 bytes. "" or the reason (ffmpeg stopped: its own message).
+    // "" with stopped() true when the cancel flag ended the write before ffmpeg took the frame.
     std::string write(const std::uint8_t* rgba);
     // Ends the input and waits for ffmpeg to finish the file. "" or the reason.
     std::string close();
     bool isOpen() const { return pid_ > 0; }
+    bool stopped() const { return stopped_; }
+
+    // After a stop, an ffmpeg that uses no CPU and writes nothing for this long is ended.
+    static constexpr double kStallS = 3;
 
 private:
     std::string failure(const std::string& what);
-    std::string file_, logPath_;
+    std::string ffmpegSaid();
+    std::string file_, name_;
+    const std::atomic<bool>* cancel_ = nullptr;
     std::size_t frameBytes_ = 0;
-    int fd_ = -1;
+    int fd_ = -1, logFd_ = -1;
     pid_t pid_ = -1;
+    bool stopped_ = false;
 };
 
 }  // namespace texview::app

@@ -412,8 +412,27 @@ GalleryCase runGalleryCase(const std::string& id, int width, int height, int thr
 
 int runGallery(const std::string& outDir, const std::vector<std::string>& cases, int width, int height, int threads,
                int truthSamples) {
+    // Every name and the folder checked before anything is rendered or made.
+    const std::vector<std::string> ids = galleryCaseIds();
+    for (const std::string& id : cases)
+        if (std::find(ids.begin(), ids.end(), id) == ids.end()) {
+            std::string known;
+            for (const std::string& k : ids) known += (known.empty() ? "" : ", ") + k;
+            std::fprintf(stderr, "texview: study gallery: --case: no case named %s (the cases: %s)\n", oneLine(id).c_str(),
+                         known.c_str());
+            return 2;
+        }
     std::error_code ec;
+    if (std::filesystem::exists(outDir, ec) && !std::filesystem::is_directory(outDir, ec)) {
+        std::fprintf(stderr, "texview: study gallery: --out %s: is not a folder\n", oneLine(outDir).c_str());
+        return 2;
+    }
     std::filesystem::create_directories(outDir, ec);
+    if (ec) {
+        std::fprintf(stderr, "texview: study gallery: --out %s: cannot make the folder: %s\n", oneLine(outDir).c_str(),
+                     ec.message().c_str());
+        return 2;
+    }
     const std::filesystem::path dir(outDir);
     // seen_*: PSNR against the ground truth (what the user sees), all pixels and interior.
     std::string csv = "case,bad_method,bad,good_method,good,higher_is_better,metric,seen_bad_psnr_all,"
@@ -429,7 +448,7 @@ int runGallery(const std::string& outDir, const std::vector<std::string>& cases,
                                      {"truth", &g.truth}})
             if (std::string err = writePng((dir / (id + "_" + suffix + ".png")).string(), *image); !err.empty()) {
                 std::fprintf(stderr, "texview: %s\n", err.c_str());
-                return 1;
+                return 2;
             }
         char line[512];
         // Labels are quoted: "gouraud, one quad" holds a comma.
@@ -444,7 +463,7 @@ int runGallery(const std::string& outDir, const std::vector<std::string>& cases,
     const std::string path = (dir / "gallery.csv").string();
     if (std::string err = writeFileAtomic(path, csv.data(), csv.size()); !err.empty()) {
         std::fprintf(stderr, "texview: %s\n", err.c_str());
-        return 1;
+        return 2;
     }
     std::printf("wrote %s\n", path.c_str());
     return 0;

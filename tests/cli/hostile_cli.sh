@@ -10,7 +10,7 @@ mkdir -p "$out"
 cd "$out" || exit 1
 expect_error() {  # expect_error NAME PATTERN ARGS...: exit 2 and one short stderr line matching PATTERN
   local name=$1 pattern=$2; shift 2
-  timeout 60 "$bin" "$@" >stdout.txt 2>stderr.txt
+  timeout "${EXPECT_TIMEOUT:-60}" "$bin" "$@" >stdout.txt 2>stderr.txt
   local rc=$? lines chars
   lines=$(wc -l <stderr.txt) chars=$(wc -c <stderr.txt)
   if [ "$rc" -eq 2 ] && [ "$lines" -eq 1 ] && [ "$chars" -lt 400 ] && grep -Eq -- "$pattern" stderr.txt; then
@@ -274,6 +274,60 @@ expect_error "F16e -o pic.jpg" '^texview: cannot write pic.jpg: render writes PN
 check "F16e and no pic.jpg" test ! -e pic.jpg
 expect_error "F16e --screenshot shot.jpg" 'cannot write shot.jpg: the viewer writes PNG only' "$shapes" --screenshot shot.jpg --frames 1
 expect_error "F16f study --csv nodir/x.csv" '^texview: cannot write nodir/x.csv: No such file or directory$' study --csv nodir/x.csv --frames 1 --counts 1
+
+# --- round 4 (issue 29): export -----------------------------------------------------------------
+printf '{"keyframes": [{"time": 0, "position": [0,-10,4], "target": [0,0,0]}, {"time": 1, "position": [6,-8,4], "target": [0,0,0]}]}' >r4_path.json
+r4=(--path r4_path.json --fps 4 "${small[@]}")
+# H4: a FIFO at a frame's name blocked the write (or --resume's read) until a signal.
+mkdir -p r4_fifo && mkfifo r4_fifo/2.png
+EXPECT_TIMEOUT=20 expect_error "H4 a FIFO at a frame's name" '^texview: cannot write r4_fifo/2.png \(frame 2 of r4_fifo/%d.png\): is a FIFO$' \
+  render "$shapes" "${r4[@]}" -o 'r4_fifo/%d.png'
+EXPECT_TIMEOUT=20 expect_error "H4 a FIFO at a frame's name, --resume" 'r4_fifo/2.png \(frame 2 of r4_fifo/%d.png\): is a FIFO$' \
+  render "$shapes" "${r4[@]}" -o 'r4_fifo/%d.png' --resume
+check "H4 and nothing was written" test -p r4_fifo/2.png -a ! -e r4_fifo/0.png
+# D1: a frame's name that is one of the inputs (the texture, the path file, the scene).
+mkdir -p r4_tex r4_pathfile r4_scene
+cp "$src/assets/textures/checker.png" r4_tex/0.png
+printf '{"objects": [{"shape": "cube", "texture": {"image": "0.png"}}]}' >r4_tex/scene.json
+expect_error "D1 -o %d.png over the scene's texture 0.png" '^texview: cannot write r4_tex/0.png \(frame 0 of r4_tex/%d.png\): it is objects\[0\]\.texture\.image$' \
+  render r4_tex/scene.json "${r4[@]}" -o 'r4_tex/%d.png'
+check "D1 and the texture is unchanged" cmp -s r4_tex/0.png "$src/assets/textures/checker.png"
+cp r4_path.json r4_pathfile/1.png
+expect_error "D1 a path file named like a frame" 'cannot write r4_pathfile/1.png \(frame 1 of r4_pathfile/%d.png\): it is the --path camera path$' \
+  render "$shapes" --path r4_pathfile/1.png --fps 4 "${small[@]}" -o 'r4_pathfile/%d.png'
+check "D1 and the path file is unchanged" cmp -s r4_pathfile/1.png r4_path.json
+cp "$shapes" r4_scene/3.png
+ln -s 3.png r4_scene/1.png
+expect_error "D1 a scene named like a frame, reached through a link" 'cannot write r4_scene/[13].png \(frame [13] of r4_scene/%d.png\): it is the scene file$' \
+  render r4_scene/3.png "${r4[@]}" -o 'r4_scene/%d.png'
+check "D1 and the scene is unchanged" cmp -s r4_scene/3.png "$shapes"
+# D3: a video onto a write-protected file is refused; onto a link, the link's target replaced.
+"$bin" render "$shapes" "${r4[@]}" -o r4_video.mp4 >/dev/null 2>&1
+cp r4_video.mp4 r4_ro.mp4 && chmod 400 r4_ro.mp4
+expect_error "D3 a video onto a mode-0400 file" '^texview: cannot write r4_ro.mp4: is write-protected \(mode 0400\)$' render "$shapes" "${r4[@]}" -o r4_ro.mp4
+check "D3 and the 0400 file is unchanged, mode and bytes" bash -c 'test "$(stat -c %a r4_ro.mp4)" = 400 && cmp -s r4_ro.mp4 r4_video.mp4'
+echo old >r4_target.mp4 && ln -s r4_target.mp4 r4_link.mp4
+"$bin" render "$shapes" "${r4[@]}" -o r4_link.mp4 >/dev/null 2>&1
+check "D3 a video onto a symlink: exit 0" test $? -eq 0
+check "D3 the link is kept and its target replaced" bash -c 'test -L r4_link.mp4 && test "$(readlink r4_link.mp4)" = r4_target.mp4 && test "$(head -c 8 r4_target.mp4 | tail -c 4)" = ftyp'
+check "D3 and no partial file is left" test -z "$(ls -A | grep partial)"
+# W3: -o naming a folder: refused before rendering, nothing left in it or beside it.
+mkdir -p r4_out/x.mp4
+expect_error "W3 -o out/x.mp4 where that is a folder" '^texview: cannot write r4_out/x.mp4: is a folder$' render "$shapes" "${r4[@]}" -o r4_out/x.mp4
+check "W3 and nothing is left" bash -c 'test "$(ls -A r4_out)" = x.mp4 && test -z "$(ls -A r4_out/x.mp4)"'
+# U5: --fps as given, and an empty --fps.
+expect_error "U5 --fps 1000.0001 is shown as given" 'must be in \[0.001, 1000\], got 1000.0001$' render "$shapes" --path r4_path.json --fps 1000.0001 -o r4_u5.mp4
+expect_error "U5 --fps ''" "^texview: --fps: not a number: '' \(run texview --help\)$" render "$shapes" --path r4_path.json --fps '' -o r4_u5.mp4
+# U6: a video name with a newline is escaped in every line; extensions are case-blind.
+"$bin" render "$shapes" "${r4[@]}" -o $'r4_new\nline.mp4' >stdout.txt 2>stderr.txt
+check "U6 a video name with a newline: one line on stdout, escaped" bash -c 'test "$(wc -l <stdout.txt)" -eq 1 && grep -q "^wrote r4_new\\\\nline.mp4 (4 frames" stdout.txt'
+check "U6 and on stderr" bash -c '! grep -qx "line.mp4.*" stderr.txt && grep -q "r4_new\\\\nline.mp4: " stderr.txt'
+"$bin" render "$shapes" "${r4[@]}" -o r4_upper.MP4 >/dev/null 2>&1
+check "U6 -o x.MP4 is an MP4" bash -c 'test "$(head -c 8 r4_upper.MP4 | tail -c 4)" = ftyp'
+"$bin" render "$shapes" "${r4[@]}" -o r4_upper.MKV >/dev/null 2>&1
+check "U6 -o x.MKV is Matroska" test "$(od -An -tx1 -N4 r4_upper.MKV | tr -d ' ')" = 1a45dfa3
+"$bin" render "$shapes" "${r4[@]}" -o 'r4_upper/F%d.PNG' >/dev/null 2>&1
+check "U6 -o F%d.PNG is a sequence" test -s r4_upper/F3.PNG
 
 if [ $fails -ne 0 ]; then echo "$fails hostile command-line check(s) failed"; exit 1; fi
 echo "all hostile command-line checks passed"

@@ -83,5 +83,17 @@ check "progress with points left and an estimate" grep -q "of 12 points done, 0 
 "$bin" study --out "$out/cw2" --no-gl --no-charts --counts 1 --frames 1 --width 32 --height 18 >/dev/null 2>&1
 check "study --out --no-gl: the engine alone" test "$(tail -n +2 "$out/cw2/coursework.csv" | wc -l)" -eq 6
 
+# --- the gallery (issue 29, U4): names and the folder checked before anything is made ----------
+"$bin" study gallery --case near-cut --case nosuch --out "$out/gal" --width 32 --height 18 --truth-samples 1 >/dev/null 2>"$out/err.txt"
+check "gallery --case nosuch: exit 2" test $? -eq 2
+check "naming the case and listing the cases" grep -q "no case named nosuch (the cases: affine-grazing, .*near-cut" "$out/err.txt"
+check "one line" test "$(wc -l <"$out/err.txt")" -eq 1
+check "and no folder made, no case written first" test ! -e "$out/gal"
+echo x >"$out/afile"
+"$bin" study gallery --case near-cut --out "$out/afile" --width 32 --height 18 --truth-samples 1 >/dev/null 2>"$out/err.txt"
+check "gallery --out a file: exit 2 before rendering" test $? -eq 2
+check "saying it is not a folder" grep -q "^texview: study gallery: --out $out/afile: is not a folder$" "$out/err.txt"
+check "and the file is unchanged" test "$(cat "$out/afile")" = x
+
 echo "$fails failed"
 [ "$fails" -eq 0 ]
