@@ -353,6 +353,10 @@ std::string sequenceRecordName(const std::string& pattern) {
 std::string sequenceRecord(const ExportJob& job) {
     Scene scene = job.scene;
     scene.render.threads = 0;  // the same pixels on any number of threads
+    Camera camera;             // the path gives the pose; only near and far are the scene's
+    camera.near = job.scene.camera.near;
+    camera.far = job.scene.camera.far;
+    scene.camera = camera;
     std::string text;
     try {
         text = sceneToJson(scene) + cameraPathToJson(job.path);

@@ -175,15 +175,21 @@ std::string VideoPipe::open(const std::string& file, const std::string& name, co
 
 std::string VideoPipe::write(const std::uint8_t* rgba) {
     if (!isOpen()) return name_ + ": the video is not open";
+    using Clock = std::chrono::steady_clock;
+    auto lastTaken = Clock::now();
     std::size_t done = 0;
     while (done < frameBytes_) {
         const ssize_t n = ::write(fd_, rgba + done, frameBytes_ - done);
         if (n > 0) {
             done += std::size_t(n);
+            lastTaken = Clock::now();
             continue;
         }
         if (n < 0 && errno != EINTR && errno != EAGAIN) return failure("stopped taking frames");
-        if (cancel_ && cancel_->load()) {  // ffmpeg takes no more: the frames it has are the video
+        // Stopped: the frame is finished while ffmpeg keeps taking bytes; one it has taken none of
+        // for a second is dropped (ffmpeg drops a cut-off last frame), and the frames before it
+        // are the video.
+        if (cancel_ && cancel_->load() && std::chrono::duration<double>(Clock::now() - lastTaken).count() > 1.0) {
             stopped_ = true;
             return "";
         }

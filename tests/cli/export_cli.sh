@@ -219,8 +219,8 @@ check "W4 --fps 0.001, the bound itself, writes a video" test $? -eq 0 -a "$(fra
 # reads it and never exits, one that exits 0 having written nothing, one that fails naming the
 # file it was given.
 mkdir -p "$out/fake"
-printf '#!/bin/sh\nexec sleep 600\n' >"$out/fake/deaf"
-printf '#!/bin/sh\ncat >/dev/null\nexec sleep 600\n' >"$out/fake/stuck"
+printf '#!/bin/sh\necho $$ >"$0.pid"\nexec sleep 600\n' >"$out/fake/deaf"
+printf '#!/bin/sh\necho $$ >"$0.pid"\ncat >/dev/null\nexec sleep 600\n' >"$out/fake/stuck"
 printf '#!/bin/sh\ncat >/dev/null\nexit 0\n' >"$out/fake/empty"
 printf '#!/bin/sh\ncat >/dev/null\nfor a; do last=$a; done\necho "$last: Permission denied" >&2\nexit 1\n' >"$out/fake/fails"
 chmod +x "$out"/fake/*
@@ -239,6 +239,7 @@ for fake in deaf stuck; do
   kill -KILL "$pid" 2>/dev/null
   wait "$pid"
   check "H5 ($fake) exit 2" test $? -eq 2
+  kill -KILL "$(cat "$out/fake/$fake.pid")" 2>/dev/null  # where texview did not end it
   check "H5 ($fake) says ffmpeg was ended" grep -q "h5/$fake.mp4: ffmpeg made no progress for 3 s after the stop and was ended" "$out/stderr.txt"
   check "H5 ($fake) the previous video kept, no partial file" bash -c "cmp -s '$out/h5/$fake.mp4' '$out/before.mp4' && test \$(ls -A '$out/h5' | grep -c partial) -eq 0"
 done
