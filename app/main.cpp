@@ -238,7 +238,7 @@ int runRender(const RenderArgs& a) {
     if (a.threads >= 0) sets.push_back("render.threads=" + std::to_string(a.threads));
     Result<Scene> scene = loadScene(a.scene, sets);
     if (!scene) return fail(scene.error());
-    // A mesh's missing MTL file or texture: said, and drawn with the placeholder (issue 18).
+    // A mesh's missing MTL file or texture: said, and drawn light grey or with the placeholder (issue 18, 28).
     for (const std::string& w : scene->warnings) std::fprintf(stderr, "texview: warning: %s: %s\n", a.scene.c_str(), w.c_str());
     std::vector<app::InputFile> inputs = app::sceneInputs(*scene, a.scene);
     if (!a.pathFile.empty()) inputs.push_back({a.pathFile, "the --path camera path"});

@@ -294,7 +294,7 @@ void Viewer::editorMesh(Object& o) {
         if (mm.name.empty() && m.materials.size() == 1) break;
         ImGui::TextDisabled("MTL %s: Kd %.2f %.2f %.2f, Ns %.0f%s%s%s", mm.name.empty() ? "(none)" : mm.name.c_str(),
                             double(mm.kd.r), double(mm.kd.g), double(mm.kd.b), double(mm.ns),
-                            mm.mapKd.empty() ? "" : ", map_Kd ", mm.mapKd.c_str(), mm.missing ? " (missing)" : "");
+                            mm.mapKd.empty() ? "" : ", map_Kd ", mm.mapKd.c_str(), mm.missing ? " (in no MTL file: light grey)" : "");
     }
     if (!o.fileMaterial || !o.fileTexture) {
         if (ImGui::Button("Use the MTL's material and texture")) {

@@ -121,7 +121,7 @@ TEST_CASE("model: a UV seam is a vertex split of equal positions, and the mesh s
     CHECK(f.positions.size() > distinct.size());  // the seam's split
 }
 
-TEST_CASE("model: groups keep their MTL materials, missing ones warn and draw the placeholder", "[model]") {
+TEST_CASE("model: groups keep their MTL materials, missing ones warn and draw light grey", "[model]") {
     writeText("two.mtl",
               "newmtl red\nKd 1 0 0\nKs 0.25 0.5 0.125\nNs 64\n"
               "newmtl tex\nKd 0 1 0\nmap_Kd checker.png\n"
@@ -153,7 +153,209 @@ TEST_CASE("model: groups keep their MTL materials, missing ones warn and draw th
     CHECK(m->warnings[0] == obj + ":2: material library gone.mtl not found in " +
                                 std::filesystem::path(obj).parent_path().string() + "/");
     CHECK(m->warnings[1].find("material lost: texture no-such-image.png not found in ") != std::string::npos);
-    CHECK(m->warnings[2] == obj + ":16: material undefined is defined in no MTL file read; drawing the placeholder");
+    // Issue 28 §4: light grey, not the placeholder (meshPartObject's test below draws it).
+    CHECK(m->warnings[2] == obj + ":16: material undefined is defined in no MTL file read; drawing it light grey");
+}
+
+// ---- MTL files as other tools write them (issue 28 §3, §4; issue 29 H1, H2, W1, W2, W6, W7, U6) ----
+
+namespace {
+
+// A one-triangle OBJ with texture coordinates that names `mtllib` and uses `material`.
+std::string triangleObj(const std::string& mtllib, const std::string& material) {
+    return "mtllib " + mtllib + "\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl " + material +
+           "\nf 1/1 2/2 3/3\n";
+}
+
+const ModelMaterial& onlyMaterial(const Model& m) {
+    REQUIRE(m.materials.size() == 1);
+    return m.materials[0];
+}
+
+bool hasWarning(const Model& m, const std::string& part) {
+    for (const std::string& w : m.warnings)
+        if (w.find(part) != std::string::npos) return true;
+    return false;
+}
+
+}  // namespace
+
+TEST_CASE("model: texture names as Windows tools write them are found, and the file used is named", "[model][mtl]") {
+    namespace fs = std::filesystem;
+    const std::string dir = test::outPath("models/win/");
+    fs::remove_all(dir);
+    fs::create_directories(dir + "sub");
+    fs::create_directories(dir + "textures");
+    writeText("win/sub/SpiderTex.jpg", "not decoded here");
+    writeText("win/test.png", "x");
+    writeText("win/wood.png", "x");
+    writeText("win/textures/bark.png", "x");
+    const auto load = [&](const std::string& name, const std::string& map) {
+        writeText("win/" + name + ".mtl", "newmtl m\nKd 1 1 1\nmap_Kd " + map + "\n");
+        Result<Model> m = loadModel(writeText("win/" + name + ".obj", triangleObj(name + ".mtl", "m")));
+        REQUIRE(m);
+        return *m;
+    };
+    // spider.obj's `.\SpiderTex.jpg`, here one folder down: backslashes are separators, no warning.
+    Model spider = load("spider", ".\\sub\\SpiderTex.jpg");
+    CHECK(onlyMaterial(spider).mapKdPath == dir + "./sub/SpiderTex.jpg");
+    CHECK(spider.warnings.empty());
+    // 3DS files' upper case for test.png: found ignoring letter case, and said.
+    Model upper = load("upper", "TEST.PNG");
+    CHECK(onlyMaterial(upper).mapKdPath == dir + "test.png");
+    REQUIRE(upper.warnings.size() == 1);
+    CHECK(upper.warnings[0] == dir + "upper.mtl:3: material m: texture TEST.PNG not found as written; using " + dir + "test.png");
+    // An absolute path from another machine: its base name beside the model.
+    Model drive = load("drive", "e:\\dev\\proj\\maps\\wood.png");
+    CHECK(onlyMaterial(drive).mapKdPath == dir + "wood.png");
+    CHECK(hasWarning(drive, "texture e:\\dev\\proj\\maps\\wood.png not found as written; using " + dir + "wood.png"));
+    // In a textures folder beside the model, from a Unix path of another machine.
+    Model bark = load("bark", "/home/artist/project/Bark.PNG");
+    CHECK(onlyMaterial(bark).mapKdPath == dir + "textures/bark.png");
+    // Nowhere: the placeholder, one warning naming the MTL file and its line.
+    Model gone = load("gone", "C:\\Users\\x\\Missing.png");
+    CHECK(onlyMaterial(gone).mapKdPath.empty());
+    REQUIRE(gone.warnings.size() == 1);
+    CHECK(gone.warnings[0].find(dir + "gone.mtl:3: material m: texture C:\\Users\\x\\Missing.png not found in ") == 0);
+    CHECK(gone.warnings[0].find("drawing the placeholder") != std::string::npos);
+}
+
+TEST_CASE("model: MTL files by absolute or Windows paths, with byte-order marks and spaced names", "[model][mtl]") {
+    namespace fs = std::filesystem;
+    const std::string dir = test::outPath("models/names/");
+    fs::remove_all(dir);
+    fs::create_directories(dir + "mats");
+    const std::string mtl = writeText("names/mats/q.mtl", "\xEF\xBB\xBFnewmtl mat  \nKd 0 1 0\n");
+    // W1: an absolute mtllib; W2: a BOM before the OBJ's first line and the MTL's; W7: trailing spaces.
+    Result<Model> abs = loadModel(writeText("names/abs.obj", "\xEF\xBB\xBF" + triangleObj(mtl, "mat  ")));
+    REQUIRE(abs);
+    CHECK(onlyMaterial(*abs).defined);
+    CHECK(onlyMaterial(*abs).name == "mat");
+    CHECK(onlyMaterial(*abs).kd == glm::vec3(0, 1, 0));
+    CHECK(abs->warnings.empty());
+    CHECK(abs->mtlFiles == std::vector<std::string>{mtl});
+    // `mtllib mats\q.mtl`, and `usemtl  mat` with leading spaces too.
+    Result<Model> win = loadModel(writeText("names/win.obj", triangleObj("mats\\q.mtl", " mat")));
+    REQUIRE(win);
+    CHECK(onlyMaterial(*win).defined);
+    CHECK(win->warnings.empty());
+    // A name with a space in it, written unescaped as Blender writes it.
+    writeText("names/my mats.mtl", "newmtl blue\nKd 0 0 1\n");
+    Result<Model> spaced = loadModel(writeText("names/spaced.obj", triangleObj("my mats.mtl", "blue")));
+    REQUIRE(spaced);
+    CHECK(onlyMaterial(*spaced).kd == glm::vec3(0, 0, 1));
+    // A usemtl before its mtllib line still finds it: MTL files are read first.
+    Result<Model> late = loadModel(writeText("names/late.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl mat\nf 1 2 3\nmtllib mats/q.mtl\n"));
+    REQUIRE(late);
+    CHECK(onlyMaterial(*late).defined);
+}
+
+TEST_CASE("model: illum and a highlight without Ns read as Blender's importer reads them", "[model][mtl]") {
+    const auto material = [](const std::string& name, const std::string& body) {
+        writeText(name + ".mtl", "newmtl m\n" + body);
+        Result<Model> m = loadModel(writeText(name + ".obj", triangleObj(name + ".mtl", "m")));
+        REQUIRE(m);
+        return onlyMaterial(*m);
+    };
+    // A 3ds Max export: Ks 0.9 and Ns 0 is Blender's roughness 1, no highlight (was 89 % white).
+    ModelMaterial max = material("max", "Ns 0\nKa 0 0 0\nKd 0.6 0.4 0.2\nKs 0.9 0.9 0.9\nillum 2\n");
+    CHECK(max.ks == glm::vec3(0));
+    CHECK(max.kd == glm::vec3(0.6f, 0.4f, 0.2f));
+    // A PLY or STL converted to OBJ: Ks 1 1 1 and no Ns, no illum: roughness 1, no highlight.
+    CHECK(material("ply", "Kd 0.8 0.8 0.8\nKs 1 1 1\n").ks == glm::vec3(0));
+    // No Ns under illum 2: roughness 0, the sharpest highlight (Ns 1000).
+    ModelMaterial sharp = material("sharp", "Kd 0.8 0.8 0.8\nKs 1 1 1\nillum 2\n");
+    CHECK(sharp.ks == glm::vec3(1));
+    CHECK(sharp.ns == 1000);
+    // illum 0 and 1 have no highlight, whatever Ks and Ns say; illum 2 and none keep them.
+    CHECK(material("illum0", "Kd 1 0 0\nKs 0.5 0.5 0.5\nNs 50\nillum 0\n").ks == glm::vec3(0));
+    CHECK(material("illum1", "Kd 1 0 0\nKs 0.5 0.5 0.5\nNs 50\nillum 1\n").ks == glm::vec3(0));
+    ModelMaterial two = material("illum2", "Kd 1 0 0\nKs 0.5 0.5 0.5\nNs 50\nillum 2\n");
+    CHECK(two.ks == glm::vec3(0.5f));
+    CHECK(two.ns == 50);
+    CHECK(material("noillum", "Kd 1 0 0\nKs 0.5 0.5 0.5\nNs 50\n").ks == glm::vec3(0.5f));
+}
+
+TEST_CASE("model: map_Kd's -s and -o are the texture's scale and offset, other options a warning", "[model][mtl]") {
+    writeText("opts.mtl", "newmtl m\nKd 1 1 1\nmap_Kd -s 2 2 1 -o 0.5 0 0 checker.png\n"
+                          "newmtl c\nKd 1 1 1\nmap_Kd -clamp on -bm 0.5 checker.png\n");
+    Result<Model> m = loadModel(writeText("opts.obj", "mtllib opts.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                                                      "usemtl m\nf 1/1 2/2 3/3\nusemtl c\nf 3/3 2/2 1/1\n"));
+    REQUIRE(m);
+    REQUIRE(m->materials.size() == 2);
+    const ModelMaterial& s = m->materials[0];
+    CHECK(s.mapKd == "checker.png");
+    CHECK(s.mapKdPath == TextureLibrary::libraryDir() + "/checker.png");
+    CHECK(s.mapScale == glm::vec2(2, 2));
+    // MTL's (u, v) -> (2u + 0.5, 2v) with v up the image is texview's (2u + 0.5, 2v' - 1), v' = 1 - v.
+    CHECK(s.mapOffset == glm::vec2(0.5f, -1.0f));
+    Object o;
+    o.shape = Shape::Mesh;
+    o.fileMaterial = o.fileTexture = true;
+    const Object part = meshPartObject(o, *m, ModelPart{Mesh{}, 0});
+    CHECK(part.texture.scale == glm::vec2(2, 2));
+    CHECK(part.texture.offset == glm::vec2(0.5f, -1.0f));
+    CHECK(m->materials[1].mapKd == "checker.png");
+    REQUIRE(m->warnings.size() == 1);
+    CHECK(m->warnings[0] == m->mtlFiles[0] + ":6: map_Kd options not applied: -clamp on, -bm 0.5");
+}
+
+TEST_CASE("model: undefined materials draw light grey with one warning, however many", "[model][mtl]") {
+    std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    for (int i = 0; i < 5000; ++i) obj += "usemtl m" + std::to_string(i) + "\nf 1 2 3\n";
+    Result<Model> m = loadModel(writeText("undefined.obj", obj));
+    REQUIRE(m);
+    REQUIRE(m->warnings.size() == 1);
+    CHECK(m->warnings[0] == m->path + ":4: 5000 materials are defined in no MTL file read (m0, m1, m2 and 4997 more); "
+                                      "drawing them light grey");
+    // Drawn as the neutral grey where the scene gives no material, never the placeholder.
+    Object o;
+    o.shape = Shape::Mesh;
+    o.fileMaterial = o.fileTexture = true;
+    const Object part = meshPartObject(o, *m, m->levels[0].parts[0]);
+    CHECK(part.material.color == glm::vec3(kModelDefaultGrey));
+    CHECK(part.material.ks == kModelDefaultKs);
+    CHECK(part.texture.type == TextureType::None);
+    // A plain OBJ (no mtllib, no usemtl) draws the same grey, with nothing to warn about.
+    Result<Model> plain = loadModel(writeText("plain.obj", kCube));
+    REQUIRE(plain);
+    CHECK(plain->warnings.empty());
+    CHECK(meshPartObject(o, *plain, plain->levels[0].parts[0]).material.color == glm::vec3(kModelDefaultGrey));
+    // 40 missing textures: 20 warnings, the last counting the rest.
+    std::string mtl, many = "mtllib many.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    for (int i = 0; i < 40; ++i) {
+        mtl += "newmtl t" + std::to_string(i) + "\nmap_Kd gone" + std::to_string(i) + ".png\n";
+        many += "usemtl t" + std::to_string(i) + "\nf 1 2 3\n";
+    }
+    writeText("many.mtl", mtl);
+    Result<Model> capped = loadModel(writeText("many.obj", many));
+    REQUIRE(capped);
+    REQUIRE(capped->warnings.size() == kMaxModelWarnings);
+    CHECK(capped->warnings.back() == capped->path + ": 21 more warnings like these");
+}
+
+TEST_CASE("model: an MTL file that is a FIFO, a device or too large is refused, never read", "[model][mtl]") {
+    namespace fs = std::filesystem;
+    const std::string dir = test::outPath("models/hostile/");
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const auto error = [&](const std::string& mtl) {
+        Result<Model> m = loadModel(writeText("hostile/" + mtl + ".obj", triangleObj(mtl, "m")));
+        REQUIRE_FALSE(m);
+        return m.error();
+    };
+    REQUIRE(::mkfifo((dir + "fifo.mtl").c_str(), 0600) == 0);  // before issue 29, open() blocked here forever
+    CHECK(error("fifo.mtl") == dir + "fifo.mtl.obj:1: material library fifo.mtl: " + dir + "fifo.mtl: is a FIFO");
+    fs::create_symlink("/dev/zero", dir + "zero.mtl");
+    CHECK(error("zero.mtl").find("material library zero.mtl: " + dir + "zero.mtl: ") != std::string::npos);
+    fs::create_symlink("/dev/urandom", dir + "random.mtl");
+    CHECK(error("random.mtl").find(":1: material library random.mtl: ") != std::string::npos);
+    {
+        std::ofstream big(dir + "big.mtl");
+    }
+    fs::resize_file(dir + "big.mtl", kMaxMtlFileBytes + 1);  // sparse: nothing written
+    CHECK(error("big.mtl").find("big.mtl: too large (") != std::string::npos);
+    fs::remove(dir + "big.mtl");
 }
 
 TEST_CASE("model: bad files are refused with the file, the line and what is wrong", "[model]") {
@@ -299,6 +501,45 @@ TEST_CASE("mesh: each group draws with its own MTL material", "[model][render]")
     r.render(s, fb);
     CHECK(rgb(fb, 28, 24) == std::array<int, 3>{0, 255, 0});
     CHECK(rgb(fb, 36, 24) == std::array<int, 3>{0, 255, 0});
+}
+
+TEST_CASE("mesh: MTL defaults draw as written: no wash-out, grey for the undefined, named bad images", "[model][render][mtl]") {
+    Scene s = test::tinyScene(64, 48);
+    s.camera.position = {0, -3, 0};
+    s.light.position = {0, -5, 0};  // behind the camera: the highlight at the centre
+    const auto render = [&](const std::string& name, const std::string& mtl, Renderer& r) {
+        writeText(name + ".mtl", mtl);
+        std::string obj = test::sphereObj(32);
+        obj = "mtllib " + name + ".mtl\nusemtl m\n" + obj;
+        Scene one = s;
+        one.objects.push_back(meshObject(writeText(name + ".obj", obj)));
+        Framebuffer fb;
+        r.render(one, fb);
+        return fb;
+    };
+    Renderer r;
+    // A 3ds Max export (Ks 0.9, Ns 0) draws as the same material without Ks: its centre was 89 % white.
+    const Framebuffer matte = render("matte", "newmtl m\nKd 0.6 0.3 0.1\nKs 0 0 0\nNs 10\n", r);
+    const Framebuffer max = render("max3ds", "newmtl m\nNs 0\nKd 0.6 0.3 0.1\nKs 0.9 0.9 0.9\nillum 2\n", r);
+    CHECK(r.takeMessages().empty());
+    CHECK(rgb(max, 32, 24) == rgb(matte, 32, 24));
+    CHECK(rgb(max, 32, 24)[2] < 100);
+    CHECK(max.color == matte.color);
+    // An undefined material: light grey, not the magenta placeholder (no green) nor the scene's red.
+    const Framebuffer grey = render("greydefault", "newmtl other\nKd 1 0 0\n", r);
+    const std::array<int, 3> g = rgb(grey, 32, 24);
+    CHECK(g[0] == g[1]);
+    CHECK(g[1] == g[2]);
+    CHECK(g[1] > 150);
+    // A map_Kd that is not an image: the message names the OBJ, the MTL file and its line.
+    writeText("bad.png", "not a png");
+    render("badimage", "newmtl m\nKd 1 1 1\nmap_Kd bad.png\n", r);
+    const std::vector<std::string> messages = r.takeMessages();
+    REQUIRE(messages.size() == 1);
+    INFO(messages[0]);
+    const std::string dir = test::outPath("models/");
+    CHECK(messages[0].find("objects[0].file: " + dir + "badimage.obj: " + dir + "badimage.mtl:3: map_Kd bad.png: texture " + dir + "bad.png: ") == 0);
+    CHECK(messages[0].find("texture.image") == std::string::npos);
 }
 
 TEST_CASE("mesh: auto draws coarser levels as it goes away, full always the file", "[model][render]") {

@@ -1,5 +1,7 @@
 #include <texview/model.h>
 
+#include "mtl.h"
+
 #include <texview/fileio.h>
 #include <texview/scene.h>
 #include <texview/texture.h>
@@ -37,18 +39,31 @@ void meshPartObject(const Object& o, const Model& model, const ModelPart& part, 
         p.material.color = mm.kd;
         p.material.ks = std::max({mm.ks.x, mm.ks.y, mm.ks.z});
         p.material.shininess = mm.ns;
+    } else if (o.fileMaterial) {
+        p.material.color = glm::vec3(kModelDefaultGrey);
+        p.material.ks = kModelDefaultKs;
+        p.material.shininess = kModelDefaultShininess;
     }
     if (o.fileTexture) {
         std::string image = std::move(p.texture.image);  // its storage, taken past the reset
         p.texture = TextureDesc{};
         p.texture.image = std::move(image);
         p.texture.image.clear();
-        if (!mm.mapKd.empty() || mm.missing) {
+        if (!mm.mapKd.empty()) {
             p.texture.type = TextureType::Image;
             p.texture.image = mm.mapKdPath;
+            p.texture.scale = mm.mapScale;
+            p.texture.offset = mm.mapOffset;
         }
     }
     if (!model.hasUvs && p.texture.projection == Projection::Uv) p.texture.projection = Projection::Box;
+}
+
+std::string modelTextureSource(const Model& model, const std::string& resolvedImage) {
+    for (const ModelMaterial& m : model.materials)
+        if (!m.mapKd.empty() && m.mapKdPath == resolvedImage)
+            return model.path + ": " + m.mapKdWhere + ": map_Kd " + oneLine(m.mapKd);
+    return model.path;
 }
 
 glm::mat4 Model::fileFromObject() const {
@@ -212,9 +227,8 @@ std::string checkText(const std::string& text, const std::string& label, Scan& s
         } else if (is("usemtl")) {
             scan.usemtlLines.push_back(lineNo);
         } else if (is("mtllib")) {
-            // As tinyobjloader splits it: names separated by spaces.
-            for (Line t = nextToken(q, line.end); t.begin != t.end; t = nextToken(q, line.end))
-                scan.mtllibs.emplace_back(std::string(t.begin, t.end), lineNo);
+            // The rest of the line: mtl::readLibrary splits it into names.
+            scan.mtllibs.emplace_back(std::string(q, line.end), lineNo);
         }
         // o, g, s, l, p and the rest: groups and smoothing groups draw as one mesh; lines, points and
         // free-form geometry are not drawn.
@@ -252,36 +266,58 @@ struct Reader {
     std::vector<std::uint32_t> triMaterial;  // into `materials`
     std::vector<ModelMaterial> materials;
     std::map<std::string, std::uint32_t> byName;
-    std::vector<tinyobj::material_t> mtl;    // what the MTL files defined so far
+    mtl::Library lib;                        // what the MTL files define
     std::uint32_t current = kNone;           // material of the faces that follow
     std::size_t faces = 0, usemtls = 0;
     std::string error;
     std::vector<std::string> warnings;
+    std::vector<std::pair<std::string, std::uint32_t>> undefined;  // usemtl names no MTL file defines, first line
 
-    std::uint32_t materialNamed(const std::string& name, int mtlId) {
+    std::uint32_t materialNamed(const std::string& name) {
         if (auto it = byName.find(name); it != byName.end()) return it->second;
         ModelMaterial m;
         m.name = name;
-        if (mtlId >= 0 && std::size_t(mtlId) < mtl.size()) {
-            const tinyobj::material_t& t = mtl[std::size_t(mtlId)];
+        if (auto it = name.empty() ? lib.byName.end() : lib.byName.find(name); it != lib.byName.end()) {
+            const mtl::Material& t = lib.materials[it->second];
             m.defined = true;
-            m.kd = glm::clamp(glm::vec3(t.diffuse[0], t.diffuse[1], t.diffuse[2]), 0.0f, 1.0f);
-            m.ks = glm::clamp(glm::vec3(t.specular[0], t.specular[1], t.specular[2]), 0.0f, 1.0f);
-            m.ns = std::isfinite(t.shininess) ? std::clamp(float(t.shininess), 0.0f, 1e4f) : 32.0f;
-            m.mapKd = t.diffuse_texname;
+            m.kd = glm::clamp(t.kd, 0.0f, 1.0f);
+            m.ks = glm::clamp(t.ks, 0.0f, 1.0f);
+            m.ns = std::clamp(t.ns, 0.0f, 1e4f);
+            // illum 0 (colour) and 1 (colour and ambient) have no highlight. Ns 0, and no Ns outside
+            // illum 2, are Blender's roughness 1: no highlight; no Ns under illum 2 is its roughness
+            // 0, as Ns 1000 reads there (docs/models.md "Materials").
+            if (t.illum == 0 || t.illum == 1 || (t.hasNs && t.ns <= 0) || (!t.hasNs && t.illum != 2)) m.ks = glm::vec3(0);
+            if (!t.hasNs && t.illum == 2) m.ns = 1000;
+            m.mapKd = t.mapKd;
+            m.mapScale = t.mapScale;
+            // MTL's v runs up the image, texview's down (SPEC §4): v' = 1 - (v * s + o) on v' = 1 - v.
+            m.mapOffset = glm::vec2(t.mapOffset.x, 1.0f - t.mapScale.y - t.mapOffset.y);
+            m.mapKdWhere = t.file + ":" + std::to_string(t.mapKdLine);
             if (!m.mapKd.empty()) {
-                m.mapKdPath = TextureLibrary::resolve(m.mapKd, dir);
+                const std::string mtlDir = std::filesystem::path(t.file).parent_path().string();
+                std::vector<std::string> dirs{dir};
+                if (mtlDir != dir) dirs.push_back(mtlDir);
+                const std::string library = TextureLibrary::libraryDir();
+                // Where tools put textures beside the model, then the project's texture library.
+                for (const char* sub : {"textures", "Textures", "tex", "maps", "images"}) {
+                    std::error_code ec;
+                    const std::filesystem::path p = std::filesystem::path(dir.empty() ? "." : dir) / sub;
+                    if (std::filesystem::is_directory(p, ec)) dirs.push_back(dir.empty() ? std::string(sub) : p.string());
+                }
+                dirs.push_back(library);
+                bool asWritten = false;
+                m.mapKdPath = mtl::findFile(m.mapKd, dirs, asWritten);
+                const std::string at = m.mapKdWhere + ": material " + oneLine(name) + ": texture " + oneLine(m.mapKd);
                 if (m.mapKdPath.empty())
-                    warnings.push_back(label + ": material " + oneLine(name) + ": texture " + oneLine(m.mapKd) +
-                                       " not found in " + (dir.empty() ? "." : dir) + "/ or " +
-                                       TextureLibrary::libraryDir() + "; drawing the placeholder");
+                    warnings.push_back(at + " not found in " + (dir.empty() ? "." : dir) + "/ or " + library +
+                                       " (nor by its name, in any letter case); drawing the placeholder");
+                else if (!asWritten)
+                    warnings.push_back(at + " not found as written; using " + oneLine(m.mapKdPath));
             }
         } else if (!name.empty()) {
             m.missing = true;
             const std::size_t k = usemtls - 1;
-            const std::uint32_t line = k < scan->usemtlLines.size() ? scan->usemtlLines[k] : 0;
-            warnings.push_back(label + ":" + std::to_string(line) + ": material " + oneLine(name) +
-                               " is defined in no MTL file read; drawing the placeholder");
+            undefined.emplace_back(name, k < scan->usemtlLines.size() ? scan->usemtlLines[k] : 0);
         }
         const std::uint32_t index = std::uint32_t(materials.size());
         materials.push_back(std::move(m));
@@ -289,11 +325,27 @@ struct Reader {
         return index;
     }
 
+    // One warning for every usemtl name no MTL file defines (5 000 of them are still one line).
+    void warnUndefined() {
+        if (undefined.empty()) return;
+        const std::string first = label + ":" + std::to_string(undefined[0].second) + ": material ";
+        if (undefined.size() == 1) {
+            warnings.push_back(first + oneLine(undefined[0].first) + " is defined in no MTL file read; drawing it light grey");
+            return;
+        }
+        std::string names;
+        const std::size_t shown = std::min<std::size_t>(undefined.size(), 3);
+        for (std::size_t i = 0; i < shown; ++i) names += (i ? ", " : "") + oneLine(undefined[i].first);
+        if (undefined.size() > shown) names += " and " + std::to_string(undefined.size() - shown) + " more";
+        warnings.push_back(label + ":" + std::to_string(undefined[0].second) + ": " + std::to_string(undefined.size()) +
+                           " materials are defined in no MTL file read (" + names + "); drawing them light grey");
+    }
+
     void face(const tinyobj::index_t* idx, int n) {
         if (!error.empty()) return;
         const std::uint32_t line = faces < scan->faceLines.size() ? scan->faceLines[faces] : 0;
         ++faces;
-        if (current == kNone) current = materialNamed("", -1);
+        if (current == kNone) current = materialNamed("");
         // OBJ indices are 1-based, negative ones count back from the last vertex read.
         const auto resolve = [&](int i, std::size_t count, std::uint32_t& out) {
             if (i == 0) return out = kNone, true;
@@ -546,24 +598,25 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
 }  // namespace
 
 Result<Model> parseModel(const std::string& text, const std::string& label, const std::string& dir, float creaseDeg) {
+    // A UTF-8 byte-order mark (Notepad writes one) is not part of the first line.
+    if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) return parseModel(text.substr(3), label, dir, creaseDeg);
     Scan scan;
     if (std::string e = checkText(text, label, scan); !e.empty()) return Result<Model>::failure(e);
 
-    // Missing MTL files are warnings (tinyobjloader's own message names no line).
+    // MTL files, all read before the faces (so a usemtl above its mtllib line finds its material):
+    // a missing one is a warning, a FIFO, a device or an oversized one an error.
+    mtl::Library lib;
     std::vector<std::string> mtlWarnings;
-    for (const auto& [name, line] : scan.mtllibs) {
-        const std::filesystem::path p = dir.empty() ? std::filesystem::path(name) : std::filesystem::path(dir) / name;
-        std::error_code ec;
-        if (!std::filesystem::is_regular_file(p, ec))
-            mtlWarnings.push_back(label + ":" + std::to_string(line) + ": material library " + oneLine(name) +
-                                  " not found in " + (dir.empty() ? "." : dir) + "/");
-    }
+    for (const auto& [name, line] : scan.mtllibs)
+        if (std::string e = mtl::readLibrary(name, line, label, dir, lib, mtlWarnings); !e.empty())
+            return Result<Model>::failure(e);
 
     Reader r;
     r.scan = &scan;
     r.label = label;
     r.dir = dir;
     r.warnings = std::move(mtlWarnings);
+    r.lib = std::move(lib);
     r.positions.reserve(scan.positions);
     r.texcoords.reserve(scan.texcoords);
     r.normals.reserve(scan.normals);
@@ -581,19 +634,15 @@ Result<Model> parseModel(const std::string& text, const std::string& label, cons
         static_cast<Reader*>(u)->texcoords.emplace_back(x, y);
     };
     cb.index_cb = [](void* u, tinyobj::index_t* idx, int n) { static_cast<Reader*>(u)->face(idx, n); };
-    cb.usemtl_cb = [](void* u, const char* name, int id) {
+    cb.usemtl_cb = [](void* u, const char* name, int) {
         Reader& r = *static_cast<Reader*>(u);
         ++r.usemtls;
-        r.current = r.materialNamed(name ? name : "", id);
-    };
-    cb.mtllib_cb = [](void* u, const tinyobj::material_t* m, int n) {
-        static_cast<Reader*>(u)->mtl.assign(m, m + std::max(0, n));
+        r.current = r.materialNamed(mtl::trimmed(name ? name : ""));  // `usemtl mat  ` is `newmtl mat  `'s
     };
     MemoryBuffer buffer(text.data(), text.size());
     std::istream in(&buffer);
-    tinyobj::MaterialFileReader mtlReader(dir.empty() ? std::string("./") : dir + "/");
     std::string warn, err;
-    tinyobj::LoadObjWithCallback(in, cb, &r, &mtlReader, &warn, &err);
+    tinyobj::LoadObjWithCallback(in, cb, &r, nullptr, &warn, &err);  // mtllib lines: read above
     if (!r.error.empty()) return Result<Model>::failure(r.error);
     if (r.positions.size() != scan.positions || r.triMaterial.size() != scan.triangles)
         return Result<Model>::failure(label + ": the file reads differently from how it was checked (" +
@@ -602,7 +651,16 @@ Result<Model> parseModel(const std::string& text, const std::string& label, cons
     for (const glm::vec3& p : r.positions)
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
             return Result<Model>::failure(label + ": a vertex coordinate reads as not finite");
-    return buildModel(r, scan, creaseDeg);
+    r.warnUndefined();
+    Result<Model> model = buildModel(r, scan, creaseDeg);
+    if (!model) return model;
+    model->mtlFiles = r.lib.files;
+    if (std::vector<std::string>& w = model->warnings; w.size() > kMaxModelWarnings) {
+        const std::size_t more = w.size() - (kMaxModelWarnings - 1);
+        w.resize(kMaxModelWarnings - 1);
+        w.push_back(label + ": " + std::to_string(more) + " more warnings like these");
+    }
+    return model;
 }
 
 Result<Model> loadModel(const std::string& path, float creaseDeg) {

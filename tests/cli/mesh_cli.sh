@@ -103,9 +103,9 @@ check "missing MTL: exit 0" test "$rc" -eq 0
 check "missing MTL: the frame is written" test -s "$out/nomtl.png"
 check "missing MTL: a warning naming the line" grep -q 'warning: .*nomtl.json: objects\[0\]\.file: .*nomtl.obj:1: material library nothere.mtl not found' "$out/stderr.txt"
 left=$(pix "$out/nomtl.png" 12 15)
-# the placeholder's magenta texel times the default colour (0.8, 0.3, 0.3): no green, red and blue
-g=${left#*,}; g=${g%%,*}
-check "missing MTL: its materials draw the magenta placeholder (got $left)" test "$g" = 0 -a "${left%%,*}" -gt 100 -a "${left##*,}" -gt 40
+# Issue 28 §4: the neutral light grey (0.8 under the scene's full ambient), not the magenta placeholder
+check "missing MTL: its materials draw light grey (got $left)" test "$left" = "204,204,204"
+check "missing MTL: one warning for its two undefined materials" grep -q 'nomtl.obj:15: 2 materials are defined in no MTL file read (red, tex); drawing them light grey' "$out/stderr.txt"
 sed 's/checker.png/nothere.png/' "$out/quad.mtl" >"$out/notex.mtl"; sed 's/quad.mtl/notex.mtl/' "$out/quad.obj" >"$out/notex.obj"
 scene notex.json notex.obj
 "$bin" render "$out/notex.json" -o "$out/notex.png" >/dev/null 2>"$out/stderr.txt"

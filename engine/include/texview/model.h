@@ -22,17 +22,29 @@ namespace texview {
 
 // One material of the MTL file, as the scene's Material and TextureDesc read it when the object
 // gives none: color = Kd, ks = the largest component of Ks, shininess = Ns (ka and kd stay the
-// scene defaults, 1 and 0.8, so a model is lit like a primitive of the same colour).
+// scene defaults, 1 and 0.8, so a model is lit like a primitive of the same colour). `illum` 0
+// and 1 and a highlight that Ns 0 or no Ns makes shapeless are read as docs/models.md says
+// ("Materials"); a material no MTL file defines is the light grey below.
 struct ModelMaterial {
-    std::string name;               // as in `usemtl`; "" for faces before any usemtl
+    std::string name;               // as in `usemtl`, outer spaces trimmed; "" for faces before any usemtl
     glm::vec3 kd{0.8f, 0.8f, 0.8f};
     glm::vec3 ks{0, 0, 0};
     float ns = 32;
-    std::string mapKd;              // `map_Kd` as written, resolved against textureDir then assets/textures
-    std::string mapKdPath;          // that resolved, or "" (none, or not found: the placeholder draws)
-    bool missing = false;           // named by usemtl but defined by no MTL file read: draws the placeholder
-    bool defined = false;           // read from an MTL file (else the object's own material draws)
+    std::string mapKd;              // `map_Kd`'s file name as written (options removed)
+    std::string mapKdPath;          // that found (docs/models.md "Textures"), or "" (none, or not found: the placeholder draws)
+    glm::vec2 mapScale{1, 1};       // map_Kd's -s and -o as texture.scale and texture.offset read them
+    glm::vec2 mapOffset{0, 0};      // (SPEC §4: v down the image, so -o's v is turned around)
+    std::string mapKdWhere;         // "MTL:LINE" of the map_Kd, for messages about the image
+    bool missing = false;           // named by usemtl but defined by no MTL file read: draws light grey
+    bool defined = false;           // read from an MTL file (else the default below draws)
 };
+
+// What a model's faces draw with where no MTL file defines their material (no mtllib, a missing
+// MTL file, an undefined usemtl name, faces before any usemtl) and the scene gives none: a
+// neutral light grey with a soft highlight, as Blender's default material.
+constexpr float kModelDefaultGrey = 0.8f;
+constexpr float kModelDefaultKs = 0.2f;
+constexpr float kModelDefaultShininess = 16;
 
 // One material's triangles of one level, with their own vertices (split at UV seams, creases and
 // material boundaries), in vertex-cache and vertex-fetch order. Positions in object space.
@@ -52,6 +64,7 @@ struct ModelLevel {
 struct Model {
     std::string path;               // the file as resolved and read
     std::string textureDir;         // the OBJ's folder, where map_Kd names resolve first
+    std::vector<std::string> mtlFiles;  // the MTL files read, as found
     float creaseDeg = 60;           // computed normals are split where faces meet at more than this
     std::vector<ModelMaterial> materials;  // never empty: a default one when the file names none
     // The file at full resolution, every material in one mesh: what a ray tracer intersects.
@@ -64,7 +77,8 @@ struct Model {
     float halfExtent = 1;           // its largest half side, file units (1 for a flat point)
     bool hasUvs = false;            // every face had texture coordinates
     bool hasNormals = false;        // every face had vertex normals (else some were computed)
-    // Problems that still let it draw, each "FILE:LINE: what" (a missing MTL file or texture).
+    // Problems that still let it draw, each "FILE:LINE: what" (a missing MTL file or texture),
+    // at most kMaxModelWarnings and then one line that counts the rest.
     std::vector<std::string> warnings;
 
     std::size_t triangleCount() const { return full.triangleCount(); }
@@ -76,19 +90,31 @@ struct Model {
 // the scene gives it none and an MTL file defines one (color = Kd, ks = max Ks, shininess = Ns;
 // faces of no MTL material keep the object's, the scene default), and the part's map_Kd where
 // the scene gives no texture (texture.image the resolved path; "" for a missing one, which
-// draws the placeholder: it was warned about at load). A model without texture coordinates
+// draws the placeholder: it was warned about at load; scale and offset from map_Kd's -s and -o).
+// Faces of no MTL material draw the light grey above where the scene gives no material. A model without texture coordinates
 // draws the `uv` projection as `box`. The renderer and the reference both draw parts this way.
 struct Object;
 Object meshPartObject(const Object& object, const Model& model, const ModelPart& part);
 // The same into `out`, reusing its storage (the renderer's steady frame allocates nothing).
 void meshPartObject(const Object& object, const Model& model, const ModelPart& part, Object& out);
 
+// Largest MTL file read (a file of 100 000 materials is about 10 MB).
+constexpr std::size_t kMaxMtlFileBytes = std::size_t(64) << 20;
+
+// Warnings kept per model: the rest are counted in one last line.
+constexpr std::size_t kMaxModelWarnings = 20;
+
 // Largest OBJ file read (a 16 M triangle file is about 600 MB; 2 GB of faces is refused unread).
 constexpr std::size_t kMaxModelFileBytes = std::size_t(1) << 30;
 
+// "OBJ: MTL:LINE: map_Kd NAME" for the material whose texture is `resolvedImage`, or "OBJ" if
+// none: what a message about that image names instead of the scene's texture field.
+std::string modelTextureSource(const Model& model, const std::string& resolvedImage);
+
 // Reads an OBJ file and the MTL files it names. Errors read "FILE:LINE: what is wrong", or
 // "FILE: what" for the whole file: an index out of range, a NaN or infinite coordinate, a face of
-// fewer than 3 vertices, binary data, an empty file, a FIFO or anything not a regular file, more
+// fewer than 3 vertices, binary data, an empty file, a FIFO or anything not a regular file (the
+// OBJ or an MTL file it names; an MTL file over kMaxMtlFileBytes too), more
 // triangles than a frame may hold (kMaxSceneTriangles, counted before anything is built).
 Result<Model> loadModel(const std::string& path, float creaseDeg = 60);
 // The same from text already in memory (`label` names it in messages; MTL files and textures
