@@ -22,7 +22,14 @@ std::vector<InputFile> sceneInputs(const Scene& scene, const std::string& sceneP
     }
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {  // a mesh's OBJ file
         const Object& o = scene.objects[i];
-        if (o.shape == Shape::Mesh && o.model) inputs.push_back({o.model->path, "objects[" + std::to_string(i) + "].file"});
+        if (o.shape != Shape::Mesh || !o.model) continue;
+        const std::string field = "objects[" + std::to_string(i) + "].file";
+        inputs.push_back({o.model->path, field});
+        // Its MTL files and their textures (issue 29 D2): inputs as much as the OBJ.
+        for (const std::string& mtl : o.model->mtlFiles) inputs.push_back({mtl, field + "'s material library"});
+        for (const ModelMaterial& m : o.model->materials)
+            if (!m.mapKdPath.empty())
+                inputs.push_back({m.mapKdPath, field + "'s texture (map_Kd of material " + oneLine(m.name) + ")"});
     }
     return inputs;
 }

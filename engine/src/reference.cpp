@@ -300,6 +300,9 @@ ReferenceCaster::ReferenceCaster(const Scene& scene, const View& view) : impl_(s
         }
         if (rs.textures && o.texture.type == TextureType::Image && meshes[k] && o.fileTexture) {
             r.texture = o.texture.image.empty() ? &s.textures.placeholder() : &s.textures.get(o.texture.image, "");
+            for (std::string& m : s.textures.takeMessages())
+                s.messages.push_back("objects[" + std::to_string(i) + "].file: " +
+                                     (o.model ? modelTextureSource(*o.model, o.texture.image) : std::string()) + ": " + m);
         } else if (rs.textures && o.texture.type == TextureType::Image) {
             r.texture = &s.textures.get(o.texture.image, s.scene.sourceDir);
             for (std::string& m : s.textures.takeMessages())

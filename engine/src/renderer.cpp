@@ -268,7 +268,11 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
             } else {
                 image = &textures.get(o.texture.image, scene.sourceDir);
             }
-            for (std::string& m : textures.takeMessages()) report("objects[" + std::to_string(i) + "].texture.image: " + m);
+            // A model's map_Kd is named by its OBJ, MTL file and line, not by a field the scene lacks.
+            const std::string field = part && o.fileTexture && o.model
+                                          ? ".file: " + modelTextureSource(*o.model, o.texture.image)
+                                          : std::string(".texture.image");
+            for (std::string& m : textures.takeMessages()) report("objects[" + std::to_string(i) + "]" + field + ": " + m);
         }
         if (!part) prep.mesh = &mesh(o.shape, tess);
         stats.trianglesIn += prep.mesh->triangleCount();

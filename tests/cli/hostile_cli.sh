@@ -275,5 +275,42 @@ check "F16e and no pic.jpg" test ! -e pic.jpg
 expect_error "F16e --screenshot shot.jpg" 'cannot write shot.jpg: the viewer writes PNG only' "$shapes" --screenshot shot.jpg --frames 1
 expect_error "F16f study --csv nodir/x.csv" '^texview: cannot write nodir/x.csv: No such file or directory$' study --csv nodir/x.csv --frames 1 --counts 1
 
+# Round 4 (issue 29): a model's MTL files and textures are inputs as the scene's own are.
+mkdir -p mtl4
+mesh_scene() {  # mesh_scene SCENE OBJ: a scene of the one mesh
+  printf '{"render": {"width": 32, "height": 18}, "objects": [{"shape": "mesh", "file": "%s"}]}' "$2" >"mtl4/$1"
+}
+tri_obj() {  # tri_obj OBJ MTLLIB: a textured triangle using material m
+  printf 'mtllib %s\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl m\nf 1/1 2/2 3/3\n' "$2" >"mtl4/$1"
+}
+rm -f mtl4/fifo.mtl; mkfifo mtl4/fifo.mtl; tri_obj fifo.obj fifo.mtl; mesh_scene fifo.json fifo.obj
+expect_error "H1 mtllib naming a FIFO" 'fifo.json: objects\[0\]\.file: .*fifo.obj:1: material library fifo.mtl: .*fifo.mtl: is a FIFO$' render mtl4/fifo.json -o x.png
+expect_error "H1 and bench" 'fifo.obj:1: material library fifo.mtl: .*is a FIFO$' bench mtl4/fifo.json --frames 1
+ln -sf /dev/zero mtl4/zero.mtl; tri_obj zero.obj zero.mtl; mesh_scene zero.json zero.obj
+expect_error "H2 mtllib a link to /dev/zero" 'zero.obj:1: material library zero.mtl: .*zero.mtl: is a character device$' render mtl4/zero.json -o x.png
+ln -sf /dev/urandom mtl4/random.mtl; tri_obj random.obj random.mtl; mesh_scene random.json random.obj
+expect_error "H2 mtllib a link to /dev/urandom" 'random.obj:1: material library random.mtl: .*is a character device$' render mtl4/random.json -o x.png
+truncate -s 1G mtl4/big.mtl; tri_obj big.obj big.mtl; mesh_scene big.json big.obj
+expect_error "H2 a 1 GiB MTL is refused unread" 'big.obj:1: material library big.mtl: .*big.mtl: too large \(1073741824 bytes, at most 67108864\)$' render mtl4/big.json -o x.png
+rm -f mtl4/big.mtl
+cp "$src/assets/textures/bricks.png" mtl4/bricks.png
+printf 'newmtl m\nKd 1 1 1\nmap_Kd bricks.png\n' >mtl4/bricks.mtl; tri_obj bricks.obj bricks.mtl; mesh_scene bricks.json bricks.obj
+sum=$(cksum <mtl4/bricks.png)
+expect_error "D2 -o the MTL's map_Kd" "cannot write mtl4/bricks.png: it is objects\[0\]\.file's texture \(map_Kd of material m\)$" render mtl4/bricks.json -o mtl4/bricks.png
+check "D2 and the texture is unchanged" test "$(cksum <mtl4/bricks.png)" = "$sum"
+expect_error "D2 -o the MTL file" "cannot write mtl4/bricks.mtl: it is objects\[0\]\.file's material library$" render mtl4/bricks.json -o mtl4/bricks.mtl
+check "D2 and the MTL is unchanged" grep -q '^map_Kd bricks.png$' mtl4/bricks.mtl
+printf 'not a png' >mtl4/bad.png
+printf 'newmtl m\nKd 1 1 1\nmap_Kd bad.png\n' >mtl4/bad.mtl; tri_obj bad.obj bad.mtl; mesh_scene bad.json bad.obj
+expect_error "U1 a bad map_Kd names the OBJ, the MTL and its line" 'bad.json: objects\[0\]\.file: .*mtl4/bad.obj: .*mtl4/bad.mtl:3: map_Kd bad.png: texture .*bad.png: ' render mtl4/bad.json -o x.png
+check "U1 not the scene's texture field, which it lacks" bash -c '! grep -q "texture.image" stderr.txt'
+python3 -c "
+print('v 0 0 0\nv 1 0 0\nv 0 1 0')
+for i in range(5000): print('usemtl m%d\nf 1 2 3' % i)" >mtl4/undefined.obj
+mesh_scene undefined.json undefined.obj
+timeout 60 "$bin" render mtl4/undefined.json -o undefined.png >/dev/null 2>stderr.txt
+check "U6 5 000 undefined materials: exit 0" test $? -eq 0
+check "U6 and one warning line that counts them" bash -c '[ "$(wc -l <stderr.txt)" -eq 1 ] && grep -q "5000 materials are defined in no MTL file read (m0, m1, m2 and 4997 more); drawing them light grey" stderr.txt'
+
 if [ $fails -ne 0 ]; then echo "$fails hostile command-line check(s) failed"; exit 1; fi
 echo "all hostile command-line checks passed"
