@@ -334,7 +334,7 @@ TEST_CASE("model: undefined materials draw light grey with one warning, however 
     CHECK(capped->warnings.back() == capped->path + ": 21 more warnings like these");
 }
 
-TEST_CASE("model: an MTL file that is a FIFO, a device or too large is refused, never read", "[model][mtl]") {
+TEST_CASE("model: an MTL file that is a FIFO, a device or too large is refused, never read", "[model][mtl][hostile]") {
     namespace fs = std::filesystem;
     const std::string dir = test::outPath("models/hostile/");
     fs::remove_all(dir);
