@@ -69,11 +69,12 @@ wait "$viewer" 2>/dev/null
 check "the saved scene renders" test -s saved.png
 # Both stand 4.95 units ahead, fitted to the primitives' size: about 6.3 pixels a unit here. The
 # tetrahedron covers x + z < 0 of the quad's square; its upper right (0.6, 0.6) is the quad's red,
-# and the tetrahedron, without an MTL file, has the scene's default material.
+# and the tetrahedron, without an MTL file, the neutral light grey (issue 28 §4; it had the
+# primitives' default red, 204,77).
 quad=$(convert saved.png -format '%[fx:int(255*p{36,14}.r+0.5)],%[fx:int(255*p{36,14}.g+0.5)]' info:)
 check "the quad with its MTL's red (got $quad)" test "$quad" = "255,0"
 tet=$(convert saved.png -format '%[fx:int(255*p{28,22}.r+0.5)],%[fx:int(255*p{28,22}.g+0.5)]' info:)
-check "the tetrahedron with the default material (got $tet)" test "$tet" = "204,77"
+check "the tetrahedron light grey, as a model with no MTL draws (got $tet)" test "$tet" = "204,204"
 
 if [ $fails -ne 0 ]; then
   echo "$fails viewer mesh check(s) failed; viewer stdout and stderr:"; cat stdout.txt stderr.txt; exit 1
