@@ -285,7 +285,7 @@ struct Reader {
             m.ns = std::clamp(t.ns, 0.0f, 1e4f);
             // illum 0 (colour) and 1 (colour and ambient) have no highlight. Ns 0, and no Ns outside
             // illum 2, are Blender's roughness 1: no highlight; no Ns under illum 2 is its roughness
-            // 0, as Ns 1000 reads there (docs/models.md "Materials").
+            // 0, as Ns 1000 reads there (docs/models.md, "MTL files as other tools write them").
             if (t.illum == 0 || t.illum == 1 || (t.hasNs && t.ns <= 0) || (!t.hasNs && t.illum != 2)) m.ks = glm::vec3(0);
             if (!t.hasNs && t.illum == 2) m.ns = 1000;
             m.mapKd = t.mapKd;

@@ -1,5 +1,5 @@
 #pragma once
-// MTL files as other tools write them (docs/models.md "Materials"): read for model.cpp, which
+// MTL files as other tools write them (docs/models.md, of that name): read for model.cpp, which
 // turns each material into a ModelMaterial. Windows separators, names from another machine,
 // letter case, byte-order marks and outer spaces are all taken as the tool meant them; FIFOs,
 // devices and oversized files are refused as OBJ files are.

@@ -24,14 +24,14 @@ namespace texview {
 // gives none: color = Kd, ks = the largest component of Ks, shininess = Ns (ka and kd stay the
 // scene defaults, 1 and 0.8, so a model is lit like a primitive of the same colour). `illum` 0
 // and 1 and a highlight that Ns 0 or no Ns makes shapeless are read as docs/models.md says
-// ("Materials"); a material no MTL file defines is the light grey below.
+// ("MTL files as other tools write them"); a material no MTL file defines is the light grey below.
 struct ModelMaterial {
     std::string name;               // as in `usemtl`, outer spaces trimmed; "" for faces before any usemtl
     glm::vec3 kd{0.8f, 0.8f, 0.8f};
     glm::vec3 ks{0, 0, 0};
     float ns = 32;
     std::string mapKd;              // `map_Kd`'s file name as written (options removed)
-    std::string mapKdPath;          // that found (docs/models.md "Textures"), or "" (none, or not found: the placeholder draws)
+    std::string mapKdPath;          // that found as docs/models.md says, or "" (none, or not found: the placeholder draws)
     glm::vec2 mapScale{1, 1};       // map_Kd's -s and -o as texture.scale and texture.offset read them
     glm::vec2 mapOffset{0, 0};      // (SPEC §4: v down the image, so -o's v is turned around)
     std::string mapKdWhere;         // "MTL:LINE" of the map_Kd, for messages about the image
