@@ -306,11 +306,12 @@ expect_error "U1 a bad map_Kd names the OBJ, the MTL and its line" 'bad.json: ob
 check "U1 not the scene's texture field, which it lacks" bash -c '! grep -q "texture.image" stderr.txt'
 python3 -c "
 print('v 0 0 0\nv 1 0 0\nv 0 1 0')
-for i in range(5000): print('usemtl m%d\nf 1 2 3' % i)" >mtl4/undefined.obj
+for i in range(1000): print('usemtl m%d\nf 1 2 3' % i)" >mtl4/undefined.obj
 mesh_scene undefined.json undefined.obj
 timeout 60 "$bin" render mtl4/undefined.json -o undefined.png >/dev/null 2>stderr.txt
-check "U6 5 000 undefined materials: exit 0" test $? -eq 0
-check "U6 and one warning line that counts them" bash -c '[ "$(wc -l <stderr.txt)" -eq 1 ] && grep -q "5000 materials are defined in no MTL file read (m0, m1, m2 and 4997 more); drawing them light grey" stderr.txt'
+# 1 000 here: a frame of 5 000 parts took 31 s under ASan on a busy machine; model_test loads 5 000.
+check "U6 1 000 undefined materials: exit 0" test $? -eq 0
+check "U6 and one warning line that counts them" bash -c '[ "$(wc -l <stderr.txt)" -eq 1 ] && grep -q "1000 materials are defined in no MTL file read (m0, m1, m2 and 997 more); drawing them light grey" stderr.txt'
 
 if [ $fails -ne 0 ]; then echo "$fails hostile command-line check(s) failed"; exit 1; fi
 echo "all hostile command-line checks passed"
