@@ -294,10 +294,11 @@ struct Reader {
         const std::uint32_t line = faces < scan->faceLines.size() ? scan->faceLines[faces] : 0;
         ++faces;
         if (current == kNone) current = materialNamed("", -1);
-        // OBJ indices are 1-based, negative ones count back from the last vertex read.
-        const auto resolve = [&](int i, std::size_t count, std::uint32_t& out) {
+        // OBJ indices are 1-based, negative ones count back from the last vertex read before this
+        // face (`read`); a positive one may name a vertex written after it (of `count` in all).
+        const auto resolve = [&](int i, std::size_t read, std::size_t count, std::uint32_t& out) {
             if (i == 0) return out = kNone, true;
-            const long long r = i > 0 ? (long long)i - 1 : (long long)count + i;
+            const long long r = i > 0 ? (long long)i - 1 : (long long)read + i;
             if (r < 0 || r >= (long long)count) return false;
             out = std::uint32_t(r);
             return true;
@@ -311,14 +312,17 @@ struct Reader {
         }
         for (int k = 0; k < n; ++k) {
             // Checked before: this catches only a disagreement between the check and tinyobjloader.
-            if (!resolve(idx[k].vertex_index, scan->positions, cs[k].v) || cs[k].v == kNone ||
-                !resolve(idx[k].texcoord_index, scan->texcoords, cs[k].t) ||
-                !resolve(idx[k].normal_index, scan->normals, cs[k].n)) {
+            if (!resolve(idx[k].vertex_index, positions.size(), scan->positions, cs[k].v) || cs[k].v == kNone ||
+                !resolve(idx[k].texcoord_index, texcoords.size(), scan->texcoords, cs[k].t) ||
+                !resolve(idx[k].normal_index, normals.size(), scan->normals, cs[k].n)) {
                 error = label + ":" + std::to_string(line) + ": index out of range";
                 return;
             }
         }
-        // A fan from the first corner: exact for the convex polygons OBJ files hold.
+        // A fan from the first corner: exact for convex polygons. A face of more corners may name
+        // vertices written after it, so concave ones are cut again once every vertex is read
+        // (cutConcavePolygons), into the same n - 2 triangles.
+        if (n > 3) polygons.push_back({triMaterial.size(), std::uint32_t(n), line});
         for (int k = 1; k + 1 < n; ++k) {
             corners.push_back(cs[0]);
             corners.push_back(cs[k]);
@@ -326,7 +330,157 @@ struct Reader {
             triMaterial.push_back(current);
         }
     }
+
+    struct Polygon {
+        std::size_t firstTriangle;
+        std::uint32_t corners, line;
+    };
+    std::vector<Polygon> polygons;  // faces of more than 3 corners, as fans
+    void cutConcavePolygons();
 };
+
+// ---- Cutting polygons: the fan stays for convex ones (the triangles OBJ files always got), ear
+// clipping on the polygon projected to its plane for the rest. ----
+
+// Concave faces of more corners than this stay fans, with a warning: ear clipping is quadratic in
+// the corners (4096 corners cut in about 0.1 s); convex faces of any size are checked in linear
+// time and stay fans.
+constexpr std::uint32_t kMaxConcaveCorners = 4096;
+// Convex faces of more corners than this are cut as a zigzag strip rather than a fan.
+constexpr std::uint32_t kMaxFanCorners = 256;
+
+double cross2(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) { return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x); }
+
+// The polygon's corners in 2D, counter-clockwise in its best-fit plane (Newell's normal), or false
+// for a polygon of no area.
+bool projectPolygon(const std::vector<glm::vec3>& positions, const Corner* cs, std::uint32_t n,
+                    std::vector<glm::dvec2>& out) {
+    glm::dvec3 normal(0), centre(0);
+    for (std::uint32_t i = 0; i < n; ++i) centre += glm::dvec3(positions[cs[i].v]);
+    centre /= double(n);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const glm::dvec3 a = glm::dvec3(positions[cs[i].v]) - centre, b = glm::dvec3(positions[cs[(i + 1) % n].v]) - centre;
+        normal += glm::cross(a, b);
+    }
+    const double len = glm::length(normal);
+    if (!(len > 0) || !std::isfinite(len)) return false;
+    normal /= len;
+    const glm::dvec3 helper = std::fabs(normal.x) < 0.6 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+    const glm::dvec3 u = glm::normalize(glm::cross(helper, normal)), v = glm::cross(normal, u);
+    out.resize(n);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const glm::dvec3 d = glm::dvec3(positions[cs[i].v]) - centre;
+        out[i] = {glm::dot(d, u), glm::dot(d, v)};
+    }
+    return true;
+}
+
+// Convex (collinear corners allowed) and winding once: the fan from corner 0 covers it exactly.
+// A corner counts as reflex when it dents the outline by more than a millionth of the polygon's
+// size: less is the rounding of the file's coordinates (a circle of 20 000 corners written to 7
+// digits has dents of 1e-8 of its radius either way).
+bool convexPolygon(const std::vector<glm::dvec2>& p) {
+    const std::size_t n = p.size();
+    glm::dvec2 lo = p[0], hi = p[0];
+    for (const glm::dvec2& q : p) lo = glm::min(lo, q), hi = glm::max(hi, q);
+    const double tolerance = 1e-6 * std::max(hi.x - lo.x, hi.y - lo.y);
+    double turning = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const glm::dvec2 a = p[(i + n - 1) % n], b = p[i], c = p[(i + 1) % n];
+        const glm::dvec2 e0 = b - a, e1 = c - b;
+        const double l0 = glm::length(e0), l1 = glm::length(e1);
+        const double turn = e0.x * e1.y - e0.y * e1.x;
+        if (turn < -tolerance * (l0 + l1)) return false;  // turn / (l0 + l1): about the dent's depth
+        if (l0 > 0 && l1 > 0) turning += std::atan2(turn, glm::dot(e0, e1));
+    }
+    return turning < 3 * 3.14159265358979;  // once around is 2 pi, twice (a pentagram) 4 pi
+}
+
+// Ear clipping: writes n - 2 triangles of corner numbers into `tris`, in the polygon's winding.
+void clipEars(const std::vector<glm::dvec2>& p, std::vector<std::uint32_t>& tris) {
+    const std::uint32_t n = std::uint32_t(p.size());
+    std::vector<std::uint32_t> prev(n), next(n);
+    for (std::uint32_t i = 0; i < n; ++i) prev[i] = (i + n - 1) % n, next[i] = (i + 1) % n;
+    tris.clear();
+    // A corner that coincides with one of the ear's (a ring's bridge visits its two ends twice)
+    // does not block it; any other corner on or inside it does.
+    const auto blocks = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t q) {
+        if (p[q] == p[a] || p[q] == p[b] || p[q] == p[c]) return false;
+        return cross2(p[a], p[b], p[q]) >= 0 && cross2(p[b], p[c], p[q]) >= 0 && cross2(p[c], p[a], p[q]) >= 0;
+    };
+    const auto isEar = [&](std::uint32_t b) {
+        const std::uint32_t a = prev[b], c = next[b];
+        if (!(cross2(p[a], p[b], p[c]) > 0)) return false;
+        for (std::uint32_t q = next[c]; q != a; q = next[q]) {
+            // Only a reflex (or straight) corner can lie inside an ear of a simple polygon.
+            if (cross2(p[prev[q]], p[q], p[next[q]]) > 0) continue;
+            if (blocks(a, b, c, q)) return false;
+        }
+        return true;
+    };
+    std::uint32_t left = n, at = 0, tried = 0;
+    int pass = 0;  // 0: ears; 1: any convex corner (the polygon crosses itself); 2: any corner
+    while (left > 3) {
+        const std::uint32_t a = prev[at], c = next[at];
+        const bool cut = pass == 0 ? isEar(at) : pass == 1 ? cross2(p[a], p[at], p[c]) > 0 : true;
+        if (cut) {
+            tris.insert(tris.end(), {a, at, c});
+            next[a] = c;
+            prev[c] = a;
+            --left;
+            at = c;
+            tried = 0;
+            pass = 0;
+        } else {
+            at = next[at];
+            if (++tried >= left) tried = 0, ++pass;
+        }
+    }
+    tris.insert(tris.end(), {prev[at], at, next[at]});
+}
+
+void Reader::cutConcavePolygons() {
+    std::vector<Corner> ring;
+    std::vector<glm::dvec2> flat;
+    std::vector<std::uint32_t> tris;
+    std::size_t capped = 0;
+    for (const Polygon& poly : polygons) {
+        Corner* fan = &corners[3 * poly.firstTriangle];
+        ring.resize(poly.corners);
+        ring[0] = fan[0];
+        for (std::uint32_t k = 1; k < poly.corners; ++k) ring[k] = k == 1 ? fan[1] : fan[3 * (k - 2) + 2];
+        // A fan of many corners is slivers around one vertex in that many triangles, which the
+        // vertex-cache optimiser handles in quadratic time (100 000 corners: 26 s): a zigzag
+        // strip instead, each vertex in at most 4 triangles.
+        const auto zigzag = [&] {
+            std::uint32_t i = 0, j = poly.corners - 1, t = 0;
+            for (bool left = true; i + 1 < j; left = !left, ++t) {
+                const std::uint32_t tri[3] = {i, left ? i + 1 : j - 1, j};
+                for (int k = 0; k < 3; ++k) fan[3 * t + std::uint32_t(k)] = ring[tri[k]];
+                if (left) ++i; else --j;
+            }
+        };
+        const bool flatOk = projectPolygon(positions, ring.data(), poly.corners, flat);
+        if (!flatOk || convexPolygon(flat)) {
+            if (poly.corners > kMaxFanCorners) zigzag();
+            continue;
+        }
+        if (poly.corners > kMaxConcaveCorners) {
+            if (capped++ < 10)
+                warnings.push_back(label + ":" + std::to_string(poly.line) + ": concave face of " +
+                                   std::to_string(poly.corners) + " corners cut as a strip across it, not along its "
+                                   "outline (concave faces of up to " + std::to_string(kMaxConcaveCorners) +
+                                   " corners are)");
+            zigzag();
+            continue;
+        }
+        clipEars(flat, tris);
+        for (std::size_t k = 0; k < tris.size(); ++k) fan[k] = ring[tris[k]];
+    }
+    if (capped > 10)
+        warnings.push_back(label + ": " + std::to_string(capped - 10) + " more concave faces over " +
+                           std::to_string(kMaxConcaveCorners) + " corners cut as strips");
+}
 
 // ---- Building the mesh: normals, vertex splits, parts, levels. ----
 
@@ -468,6 +622,8 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
     std::vector<Vertex> verts;
     std::vector<std::uint32_t> vertMaterial, head(pos.size(), kNone), next;
     std::vector<std::uint32_t> cornerVertex(3 * triangles);
+    std::vector<std::uint32_t> memoFace(pos.size(), kNone);
+    std::vector<glm::vec3> memoNormal(pos.size());
     bool allUv = true, allNormals = true;
     for (std::size_t f = 0; f < triangles; ++f) {
         const Corner* c = &r.corners[3 * f];
@@ -482,14 +638,24 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
             glm::vec3 n(0);
             if (fileNormals) n = r.normals[c[k].n];
             if (!fileNormals || !(glm::length(n) > 0)) {
-                n = glm::vec3(0);
-                for (std::uint32_t a = start[c[k].v]; a < start[c[k].v + 1]; ++a) {
-                    const std::uint32_t g = around[a] / 3, gk = around[a] % 3;
-                    if (g != f && glm::dot(faceNormal[g], faceNormal[f]) < cosCrease) continue;
-                    const Corner* gc = &r.corners[3 * std::size_t(g)];
-                    n += faceNormal[g] * cornerAngle(pos[gc[gk].v], pos[gc[(gk + 1) % 3].v], pos[gc[(gk + 2) % 3].v]);
+                // The sum depends only on the position and this face's normal: faces of one normal
+                // in a row at a position (a polygon's fan, all at its first corner) reuse it, so a
+                // polygon of N corners is not N^2.
+                const std::uint32_t pv = c[k].v;
+                if (memoFace[pv] != kNone && faceNormal[memoFace[pv]] == faceNormal[f]) {
+                    n = memoNormal[pv];
+                } else {
+                    n = glm::vec3(0);
+                    for (std::uint32_t a = start[pv]; a < start[pv + 1]; ++a) {
+                        const std::uint32_t g = around[a] / 3, gk = around[a] % 3;
+                        if (g != f && glm::dot(faceNormal[g], faceNormal[f]) < cosCrease) continue;
+                        const Corner* gc = &r.corners[3 * std::size_t(g)];
+                        n += faceNormal[g] * cornerAngle(pos[gc[gk].v], pos[gc[(gk + 1) % 3].v], pos[gc[(gk + 2) % 3].v]);
+                    }
+                    if (!(glm::length(n) > 0)) n = faceNormal[f];
+                    memoFace[pv] = std::uint32_t(f);
+                    memoNormal[pv] = n;
                 }
-                if (!(glm::length(n) > 0)) n = faceNormal[f];
             }
             const float len = glm::length(n);
             v.n = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0, 0, 1);
@@ -602,6 +768,7 @@ Result<Model> parseModel(const std::string& text, const std::string& label, cons
     for (const glm::vec3& p : r.positions)
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
             return Result<Model>::failure(label + ": a vertex coordinate reads as not finite");
+    r.cutConcavePolygons();
     return buildModel(r, scan, creaseDeg);
 }
 

@@ -1,0 +1,230 @@
+// OBJ geometry as other tools write it (issues 28, 29, 30): relative indices, concave and huge
+// polygons, separators and line endings, coordinates near the float range.
+#include "support.h"
+
+#include <texview/model.h>
+#include <texview/renderer.h>
+
+#include <catch2/catch.hpp>
+
+#include <glm/glm.hpp>
+
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace texview;
+
+namespace {
+
+Model load(const std::string& text, const std::string& label = "g.obj") {
+    Result<Model> m = parseModel(text, label, "");
+    INFO(text.substr(0, 200));
+    REQUIRE(m);
+    return std::move(*m);
+}
+
+std::string loadError(const std::string& text, const std::string& label = "g.obj") {
+    Result<Model> m = parseModel(text, label, "");
+    REQUIRE_FALSE(m);
+    return m.error();
+}
+
+// The triangles in file units, corner by corner, in the order of `full`'s triangles sorted, so two
+// loads of the same geometry compare equal whatever order the optimiser chose.
+std::vector<std::array<glm::vec3, 3>> fileTriangles(const Model& m) {
+    const glm::mat4 f = m.fileFromObject();
+    std::vector<std::array<glm::vec3, 3>> out;
+    for (std::size_t t = 0; t < m.full.triangleCount(); ++t) {
+        std::array<glm::vec3, 3> tri;
+        for (int k = 0; k < 3; ++k) tri[std::size_t(k)] = glm::vec3(f * glm::vec4(m.full.positions[m.full.indices[3 * t + std::size_t(k)]], 1));
+        // Rotated so that the smallest corner leads: the winding is kept.
+        std::size_t lead = 0;
+        const auto less = [](glm::vec3 a, glm::vec3 b) { return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z); };
+        for (std::size_t k = 1; k < 3; ++k)
+            if (less(tri[k], tri[lead])) lead = k;
+        out.push_back({tri[lead], tri[(lead + 1) % 3], tri[(lead + 2) % 3]});
+    }
+    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+        for (int k = 0; k < 3; ++k) {
+            const glm::vec3 p = a[std::size_t(k)], q = b[std::size_t(k)];
+            if (p != q) return std::tie(p.x, p.y, p.z) < std::tie(q.x, q.y, q.z);
+        }
+        return false;
+    });
+    return out;
+}
+
+// An OBJ face of the given 2D outline (z = 0), counter-clockwise.
+std::string polygonObj(const std::vector<glm::vec2>& outline) {
+    std::ostringstream s;
+    for (glm::vec2 p : outline) s << "v " << p.x << " " << p.y << " 0\n";
+    s << "f";
+    for (std::size_t i = 0; i < outline.size(); ++i) s << " " << i + 1;
+    s << "\n";
+    return s.str();
+}
+
+double signedArea(const std::vector<glm::vec2>& p) {
+    double a = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const glm::dvec2 u(p[i]), v(p[(i + 1) % p.size()]);
+        a += u.x * v.y - u.y * v.x;
+    }
+    return a / 2;
+}
+
+// Even-odd point in polygon: a ring's bridge is crossed twice, so the hole stays out.
+bool inside(const std::vector<glm::vec2>& poly, glm::dvec2 q) {
+    bool in = false;
+    for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+        const glm::dvec2 a(poly[i]), b(poly[j]);
+        if ((a.y > q.y) != (b.y > q.y) && q.x < (b.x - a.x) * (q.y - a.y) / (b.y - a.y) + a.x) in = !in;
+    }
+    return in;
+}
+
+// The cut covers the polygon exactly: every triangle faces +z (the outline's winding) and lies
+// inside it, and their areas sum to the polygon's.
+void checkCut(const std::vector<glm::vec2>& outline, std::size_t expectTriangles) {
+    const Model m = load(polygonObj(outline));
+    const auto tris = fileTriangles(m);
+    CHECK(tris.size() == expectTriangles);
+    double area = 0;
+    for (const auto& t : tris) {
+        const glm::dvec3 a(t[0]), b(t[1]), c(t[2]);
+        const double z = glm::cross(b - a, c - a).z / 2;
+        INFO("triangle " << a.x << "," << a.y << " " << b.x << "," << b.y << " " << c.x << "," << c.y);
+        CHECK(z >= 0);
+        area += z;
+        if (z > 1e-9) CHECK(inside(outline, glm::dvec2((a + b + c) / 3.0)));
+    }
+    CHECK(area == Approx(signedArea(outline)).epsilon(1e-5));
+}
+
+}  // namespace
+
+TEST_CASE("obj: relative indices count back from the vertices read before the face", "[model]") {
+    // Issue 30: vertices after a face, and faces of each index kind, written both ways.
+    const std::string relative =
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\n"
+        "f -3/-3/-1 -2/-2/-1 -1/-1/-1\n"
+        "v 5 5 5\nv 6 5 5\nv 5 6 5\nvt 0.5 0.5\n"
+        "f -3/-1/-1 -2/-2/-1 -1/-3/-1\n"
+        "f -6/-4/-1 -2/-2/-1 -1/-1/-1\n"
+        "v 9 0 1\n"
+        "f -1/1/1 1/-1/1 2/2/1\n";
+    const std::string absolute =
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\n"
+        "f 1/1/1 2/2/1 3/3/1\n"
+        "v 5 5 5\nv 6 5 5\nv 5 6 5\nvt 0.5 0.5\n"
+        "f 4/4/1 5/3/1 6/2/1\n"
+        "f 1/1/1 5/3/1 6/4/1\n"
+        "v 9 0 1\n"
+        "f 7/1/1 1/4/1 2/2/1\n";
+    const Model r = load(relative), a = load(absolute);
+    REQUIRE(r.triangleCount() == 4);
+    CHECK(fileTriangles(r) == fileTriangles(a));
+    // Texture coordinates too: the same set of (position, uv) corners.
+    std::map<std::tuple<float, float, float>, std::vector<std::pair<float, float>>> ur, ua;
+    for (std::size_t i = 0; i < r.full.positions.size(); ++i) {
+        const glm::vec3 p = r.full.positions[i];
+        ur[{p.x, p.y, p.z}].push_back({r.full.uvs[i].x, r.full.uvs[i].y});
+    }
+    for (std::size_t i = 0; i < a.full.positions.size(); ++i) {
+        const glm::vec3 p = a.full.positions[i];
+        ua[{p.x, p.y, p.z}].push_back({a.full.uvs[i].x, a.full.uvs[i].y});
+    }
+    for (auto* m : {&ur, &ua})
+        for (auto& [k, v] : *m) std::sort(v.begin(), v.end());
+    CHECK(ur == ua);
+    // The issue's own file: the face is the first three vertices, not the last three.
+    const Model issue = load("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\nv 5 5 5\n");
+    const auto t = fileTriangles(issue);
+    REQUIRE(t.size() == 1);
+    CHECK(t[0] == std::array<glm::vec3, 3>{glm::vec3(0, 0, 0), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0)});
+}
+
+TEST_CASE("obj: concave polygons are cut along their outline", "[model]") {
+    // An L: a fan from its first corner would cover the notch.
+    checkCut({{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}}, 4);
+    // The same L starting at its reflex corner, and turned.
+    checkCut({{1, 1}, {1, 2}, {0, 2}, {0, 0}, {2, 0}, {2, 1}}, 4);
+    // Collinear corners along the edges, a reflex one among them.
+    checkCut({{0, 0}, {1, 0}, {2, 0}, {3, 0}, {3, 1}, {3, 2}, {2, 2}, {2, 1}, {1, 1}, {0, 1}}, 8);
+    // A ring: outer square counter-clockwise, a bridge in, the hole clockwise, the bridge out.
+    checkCut({{0, 0}, {4, 0}, {4, 4}, {0, 4}, {0, 0}, {1, 1}, {1, 3}, {3, 3}, {3, 1}, {1, 1}}, 8);
+    // A comb of 40 teeth, and a star: many reflex corners.
+    std::vector<glm::vec2> comb;
+    for (int i = 0; i < 40; ++i) comb.insert(comb.end(), {{float(2 * i), 1}, {float(2 * i + 1), 5}, {float(2 * i + 2), 1}});
+    comb.push_back({80, 0});
+    comb.push_back({0, 0});
+    std::reverse(comb.begin(), comb.end());  // counter-clockwise
+    checkCut(comb, comb.size() - 2);
+    std::vector<glm::vec2> star;
+    for (int i = 0; i < 64; ++i) {
+        const float a = float(i) * 6.2831853f / 64, r = i % 2 ? 1.0f : 0.4f;
+        star.push_back({r * std::cos(a), r * std::sin(a)});
+    }
+    checkCut(star, 62);
+    // Convex ones stay the fan from the first corner: the triangles files always got.
+    const Model hexagon = load("v 0 0 0\nv 2 0 0\nv 3 1 0\nv 2 2 0\nv 0 2 0\nv -1 1 0\nf 1 2 3 4 5 6\n");
+    const auto hex = fileTriangles(hexagon);
+    REQUIRE(hex.size() == 4);
+    int atFirst = 0;
+    for (const auto& t : hex) atFirst += t[0] == glm::vec3(0, 0, 0) || t[1] == glm::vec3(0, 0, 0) || t[2] == glm::vec3(0, 0, 0);
+    CHECK(atFirst == 4);  // every triangle has the first corner
+}
+
+TEST_CASE("obj: a ring drawn through its bridge shows the background in its hole", "[model][render]") {
+    Scene s = test::tinyScene(64, 64);
+    s.camera.position = {0, 0, 5};
+    s.camera.up = {0, 1, 0};
+    s.light.position = {0, 0, 5};
+    Object o;
+    o.shape = Shape::Mesh;
+    o.model = std::make_shared<const Model>(
+        load(polygonObj({{-2, -2}, {2, -2}, {2, 2}, {-2, 2}, {-2, -2}, {-1, -1}, {-1, 1}, {1, 1}, {1, -1}, {-1, -1}})));
+    s.objects.push_back(o);
+    Renderer r;
+    Framebuffer fb;
+    r.render(s, fb);
+    CHECK(fb.objectId[fb.index(32, 32)] == -1);  // the hole
+    CHECK(fb.objectId[fb.index(32, 12)] == 0);   // the ring
+    CHECK(fb.objectId[fb.index(12, 32)] == 0);
+}
+
+TEST_CASE("obj: one polygon of many corners is cut in linear time", "[model]") {
+    // Issue 29 H3: a fan of N corners put one vertex in N triangles, which the vertex-cache
+    // optimiser takes N^2 for (100 000 corners: 26 s). Past 256 corners a convex polygon is a
+    // zigzag strip, no vertex in more than 4 triangles, covering it exactly.
+    std::vector<glm::vec2> circle;
+    for (int i = 0; i < 2000; ++i) {
+        const float a = float(i) * 6.2831853f / 2000;
+        circle.push_back({std::cos(a), std::sin(a)});
+    }
+    checkCut(circle, 1998);
+    const Model m = load(polygonObj(circle));
+    std::map<std::tuple<float, float, float>, int> valence;
+    for (std::uint32_t i : m.full.indices) {
+        const glm::vec3 p = m.full.positions[i];
+        ++valence[{p.x, p.y, p.z}];
+    }
+    int most = 0;
+    for (const auto& [p, n] : valence) most = std::max(most, n);
+    CHECK(most <= 4);
+    // A concave one past the cap of 4096 corners is a strip too (bounded time), with a warning
+    // that names its line.
+    std::vector<glm::vec2> star;
+    for (int i = 0; i < 5000; ++i) {
+        const float a = float(i) * 6.2831853f / 5000, r = i % 2 ? 1.0f : 0.6f;
+        star.push_back({r * std::cos(a), r * std::sin(a)});
+    }
+    const Model big = load(polygonObj(star), "star.obj");
+    CHECK(big.triangleCount() == 4998);
+    REQUIRE(big.warnings.size() == 1);
+    CHECK(big.warnings[0] == "star.obj:5001: concave face of 5000 corners cut as a strip across it, not along its "
+                             "outline (concave faces of up to 4096 corners are)");
+}
