@@ -228,3 +228,65 @@ TEST_CASE("obj: one polygon of many corners is cut in linear time", "[model]") {
     CHECK(big.warnings[0] == "star.obj:5001: concave face of 5000 corners cut as a strip across it, not along its "
                              "outline (concave faces of up to 4096 corners are)");
 }
+
+TEST_CASE("obj: separators and line endings as other tools write them read as the plain file", "[model]") {
+    // Issue 29 U2: each read as the plain file, or refused for the real cause.
+    const std::string verts = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n", plain = verts + "f 1 2 4 3\n";
+    const auto plainTris = fileTriangles(load(plain));
+    REQUIRE(plainTris.size() == 2);
+    CHECK(fileTriangles(load("v 0 0 0\nv\f1 0 0\nv 0\v1 0\nv 1\f1\v0\nf 1\f2 4\v3\n")) == plainTris);
+    CHECK(fileTriangles(load("v 0 0 0\rv 1 0 0\rv 0 1 0\rv 1 1 0\rf 1 2 4 3\r")) == plainTris);
+    CHECK(fileTriangles(load("v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nv 1 1 0\r\nf 1 2 4 3")) == plainTris);
+    CHECK(fileTriangles(load(verts + "f 1/ 2/ 4/ 3/\n")) == plainTris);
+    CHECK(fileTriangles(load("vn 0 0 1\n" + verts + "f 1// 2// 4// 3//\n")) == plainTris);
+    // "1/2/" is the corner with its texture coordinate.
+    const Model uv = load("vt 0 0\nvt 1 0\nvt 0 1\n" + verts + "f 1/1/ 2/2/ 3/3/\n");
+    CHECK(uv.hasUvs);
+    // Line numbers count CR-only lines as lines.
+    CHECK(loadError("v 0 0 0\rv 1 0 0\rv x 1 0\rf 1 2 3\r") == "g.obj:3: vertex coordinate 'x' is not a number");
+    CHECK(loadError("v 0 0 0\r\nv 1 0 0\r\n\r\nf 1 2 9\r\n") == "g.obj:4: vertex index 9 out of range (the file has 2)");
+}
+
+TEST_CASE("obj: vertices beyond the scene's coordinate range are refused by line", "[model]") {
+    // Issue 29 W5: at +-3e38 the fit overflowed and the frame came out empty, exit 0.
+    CHECK(loadError("v -3e38 0 0\nv 3e38 0 0\nv 0 3e38 0\nf 1 2 3\n") ==
+          "g.obj:1: vertex coordinate -3e38 is beyond +-1e9, the largest a scene may hold");
+    CHECK(loadError("v 0 0 0\nv 1 0 0\nv 0 0 1.5e9\nf 1 2 3\n") ==
+          "g.obj:3: vertex coordinate 1.5e9 is beyond +-1e9, the largest a scene may hold");
+    // Up to the limit it loads, fitted into [-1,1] like any other model.
+    const Model m = load("v -1e9 0 0\nv 1e9 0 0\nv 0 1e9 0\nf 1 2 3\n");
+    CHECK(m.halfExtent == 1e9f);
+    // Texture coordinates and normals are not positions: large ones are not refused.
+    CHECK(load("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 1e20 0\nf 1/1 2/1 3/1\n").triangleCount() == 1);
+}
+
+TEST_CASE("obj: vertex colours are read per vertex and carried through the levels", "[model]") {
+    const Model m = load("v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nv 1 1 0\nf 1 2 3\nf 2 4 3\n");
+    REQUIRE(m.full.colors.size() == m.full.positions.size());
+    const glm::mat4 f = m.fileFromObject();
+    std::map<std::pair<float, float>, glm::vec3> byPosition;
+    for (std::size_t i = 0; i < m.full.positions.size(); ++i) {
+        const glm::vec3 p = glm::vec3(f * glm::vec4(m.full.positions[i], 1));
+        byPosition[{p.x, p.y}] = m.full.colors[i];
+    }
+    CHECK(byPosition[{0.0f, 0.0f}] == glm::vec3(1, 0, 0));
+    CHECK(byPosition[{1.0f, 0.0f}] == glm::vec3(0, 1, 0));
+    CHECK(byPosition[{0.0f, 1.0f}] == glm::vec3(0, 0, 1));
+    CHECK(byPosition[{1.0f, 1.0f}] == glm::vec3(1, 1, 1));  // none written: white
+    for (const ModelLevel& level : m.levels)
+        for (const ModelPart& part : level.parts) CHECK(part.mesh.colors.size() == part.mesh.positions.size());
+    // Without colours the field stays empty, on every level.
+    const Model plain = load("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    CHECK(plain.full.colors.empty());
+    // A coloured sphere keeps them on its coarser levels.
+    std::string sphere = test::sphereObj(48);
+    std::string coloured;
+    std::istringstream in(sphere);
+    for (std::string line; std::getline(in, line);) coloured += line + (line.rfind("v ", 0) == 0 ? " 0.25 0.5 1\n" : "\n");
+    const Model cs = load(coloured);
+    REQUIRE(cs.levels.size() >= 2);
+    for (const ModelPart& part : cs.levels.back().parts) {
+        REQUIRE(part.mesh.colors.size() == part.mesh.positions.size());
+        for (glm::vec3 c : part.mesh.colors) CHECK(c == glm::vec3(0.25f, 0.5f, 1));
+    }
+}

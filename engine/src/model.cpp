@@ -132,7 +132,48 @@ struct Scan {
     // since a face may name a vertex written after it.
     long maxIndex[3] = {0, 0, 0};
     std::uint32_t maxLine[3] = {0, 0, 0};
+    // Vertex colours, `v x y z r g b`: empty, or one per vertex (white where a vertex has none).
+    std::vector<glm::vec3> colors;
 };
+
+// The file as tinyobjloader must read it, or "" when it already reads as written. tinyobjloader
+// splits fields only at spaces and tabs, so a form feed or vertical tab becomes a space; and it
+// reads a face corner that ends in '/' ("f 1/ 2/ 3/") by taking the next corner's number as its
+// texture coordinate, so those trailing slashes become spaces ("1/" is the vertex alone, as
+// Blender reads it). Neither changes a line's length or the line count.
+std::string tinyobjText(const std::string& text) {
+    const auto trailingSlash = [&](std::size_t i) {
+        const char n = i + 1 < text.size() ? text[i + 1] : '\n';
+        return text[i] == '/' && (n == ' ' || n == '\t' || n == '\r' || n == '\n' || n == '\f' || n == '\v');
+    };
+    bool change = text.find_first_of("\f\v") != std::string::npos;
+    for (std::size_t i = text.find('/'); !change && i != std::string::npos; i = text.find('/', i + 1))
+        change = trailingSlash(i);
+    if (!change) return "";
+    std::string out = text;
+    for (char& c : out)
+        if (c == '\f' || c == '\v') c = ' ';
+    bool face = false, lineStart = true;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        const char c = out[i];
+        if (c == '\n' || c == '\r') {
+            lineStart = true, face = false;
+            continue;
+        }
+        if (lineStart && c != ' ' && c != '\t') {
+            face = c == 'f' && i + 1 < out.size() && (out[i + 1] == ' ' || out[i + 1] == '\t');
+            lineStart = false;
+        }
+        if (!face || c != '/') continue;
+        std::size_t j = i;
+        while (j + 1 < out.size() && out[j + 1] == '/') ++j;  // "1//" ends in two
+        const char n = j + 1 < out.size() ? out[j + 1] : '\n';
+        if (n == ' ' || n == '\t' || n == '\r' || n == '\n')
+            for (std::size_t k = i; k <= j; ++k) out[k] = ' ';
+        i = j;
+    }
+    return out;
+}
 
 std::string checkText(const std::string& text, const std::string& label, Scan& scan) {
     if (text.empty()) return label + ": empty file";
@@ -144,8 +185,13 @@ std::string checkText(const std::string& text, const std::string& label, Scan& s
         ++lineNo;
         const char* eol = static_cast<const char*>(std::memchr(p, '\n', std::size_t(end - p)));
         if (!eol) eol = end;
+        // A CR ends a line too, as tinyobjloader reads it: CR LF is one line end, a lone CR
+        // (classic Mac files) another.
+        const char* next = eol + 1;
+        if (const char* cr = static_cast<const char*>(std::memchr(p, '\r', std::size_t(eol - p))); cr && cr + 1 != eol)
+            eol = cr, next = cr + 1;
         const Line line{p, eol};
-        p = eol + 1;
+        p = next;
         // "FILE:LINE: ", made only for a message (once a line, it was a tenth of the check).
         const auto atLine = [&] { return label + ":" + std::to_string(lineNo) + ": "; };
         for (const char* c = line.begin; c < line.end; ++c) {
@@ -162,13 +208,26 @@ std::string checkText(const std::string& text, const std::string& label, Scan& s
             const int need = is("vt") ? 1 : 3;
             const char* what = is("v") ? "vertex" : is("vt") ? "texture coordinate" : "normal";
             int count = 0;
+            double values[6] = {0, 0, 0, 0, 0, 0};
             for (Line t = nextToken(q, line.end); t.begin != t.end; t = nextToken(q, line.end), ++count) {
                 double value = 0;
                 if (!plainNumber(t, value)) return atLine() + what + " coordinate '" + show(t) + "' is not a number";
                 if (!std::isfinite(float(value))) return atLine() + what + " coordinate " + show(t) + " is not finite";
+                // Past the scene's own coordinate limit the fit and the transforms overflow (a
+                // vertex at 3e38 drew an empty frame): refused here, where the line is known.
+                if (need == 3 && count < 3 && is("v") && std::fabs(value) > double(kMaxCoordinate))
+                    return atLine() + "vertex coordinate " + show(t) + " is beyond +-1e9, the largest a scene may hold";
+                if (count < 6) values[count] = value;
             }
             if (count < need)
                 return atLine() + what + " has " + std::to_string(count) + " coordinates, needs " + std::to_string(need);
+            if (is("v") && (count == 6 || !scan.colors.empty())) {
+                // x y z r g b, as MeshLab, ZBrush and Blender write them; a vertex of 3 or 4
+                // numbers among coloured ones is white.
+                scan.colors.resize(scan.positions, glm::vec3(1));
+                scan.colors.push_back(count == 6 ? glm::clamp(glm::vec3(values[3], values[4], values[5]), 0.0f, 1.0f)
+                                                 : glm::vec3(1));
+            }
             (is("v") ? scan.positions : is("vt") ? scan.texcoords : scan.normals) += 1;
         } else if (is("f")) {
             int corners = 0;
@@ -487,8 +546,9 @@ void Reader::cutConcavePolygons() {
 struct Vertex {
     glm::vec3 p, n;
     glm::vec2 uv;
+    glm::vec3 color;  // white where the file has no vertex colours
 };
-static_assert(sizeof(Vertex) == 32, "meshoptimizer reads vertices as 32-byte records");
+static_assert(sizeof(Vertex) == 44, "meshoptimizer reads vertices as records of sizeof(Vertex)");
 
 float cornerAngle(glm::vec3 a, glm::vec3 b, glm::vec3 c) {
     const glm::vec3 u = b - a, v = c - a;
@@ -497,15 +557,17 @@ float cornerAngle(glm::vec3 a, glm::vec3 b, glm::vec3 c) {
     return std::acos(std::clamp(glm::dot(u, v) / (lu * lv), -1.0f, 1.0f));
 }
 
-Mesh toMesh(const std::vector<Vertex>& vs, std::vector<std::uint32_t> indices) {
+Mesh toMesh(const std::vector<Vertex>& vs, std::vector<std::uint32_t> indices, bool colors) {
     Mesh m;
     m.positions.resize(vs.size());
     m.normals.resize(vs.size());
     m.uvs.resize(vs.size());
+    if (colors) m.colors.resize(vs.size());
     for (std::size_t i = 0; i < vs.size(); ++i) {
         m.positions[i] = vs[i].p;
         m.normals[i] = vs[i].n;
         m.uvs[i] = vs[i].uv;
+        if (colors) m.colors[i] = vs[i].color;
     }
     m.indices = std::move(indices);
     m.closed = true;  // one-sided, as the closed primitives: back faces culled (docs/scene-format.md)
@@ -514,19 +576,20 @@ Mesh toMesh(const std::vector<Vertex>& vs, std::vector<std::uint32_t> indices) {
 
 // Vertex-cache order for the triangles, then the vertices in the order they are first used
 // (dropping those no triangle uses).
-Mesh optimisedMesh(std::vector<Vertex> vs, std::vector<std::uint32_t> indices) {
-    if (indices.empty()) return toMesh({}, {});
+Mesh optimisedMesh(std::vector<Vertex> vs, std::vector<std::uint32_t> indices, bool colors) {
+    if (indices.empty()) return toMesh({}, {}, colors);
     meshopt_optimizeVertexCache(indices.data(), indices.data(), indices.size(), vs.size());
     std::vector<Vertex> out(vs.size());
     const std::size_t used =
         meshopt_optimizeVertexFetch(out.data(), indices.data(), indices.size(), vs.data(), vs.size(), sizeof(Vertex));
     out.resize(used);
-    return toMesh(out, std::move(indices));
+    return toMesh(out, std::move(indices), colors);
 }
 
 std::vector<Vertex> verticesOf(const Mesh& m) {
     std::vector<Vertex> vs(m.positions.size());
-    for (std::size_t i = 0; i < vs.size(); ++i) vs[i] = {m.positions[i], m.normals[i], m.uvs[i]};
+    for (std::size_t i = 0; i < vs.size(); ++i)
+        vs[i] = {m.positions[i], m.normals[i], m.uvs[i], m.colors.empty() ? glm::vec3(1) : m.colors[i]};
     return vs;
 }
 
@@ -546,7 +609,7 @@ ModelPart simplifiedPart(const ModelPart& part, float& errorObject) {
     errorObject = relative * meshopt_simplifyScale(&m.positions[0].x, m.positions.size(), sizeof(glm::vec3));
     ModelPart coarse;
     coarse.material = part.material;
-    coarse.mesh = optimisedMesh(verticesOf(m), std::move(out));
+    coarse.mesh = optimisedMesh(verticesOf(m), std::move(out), !m.colors.empty());
     return coarse;
 }
 
@@ -632,6 +695,7 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
         for (int k = 0; k < 3; ++k) {
             Vertex v;
             v.p = pos[c[k].v];
+            v.color = scan.colors.empty() ? glm::vec3(1) : scan.colors[c[k].v];
             allUv = allUv && c[k].t != kNone;
             // OBJ's v runs up the image; texview's row 0 is the file's first (SPEC §4).
             v.uv = c[k].t != kNone ? glm::vec2(r.texcoords[c[k].t].x, 1.0f - r.texcoords[c[k].t].y) : glm::vec2(0);
@@ -689,11 +753,10 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
         if (idx.empty()) continue;
         ModelPart part;
         part.material = m;
-        part.mesh = optimisedMesh(verts, std::move(idx));
+        part.mesh = optimisedMesh(verts, std::move(idx), !scan.colors.empty());
         full.triangles += part.mesh.triangleCount();
         full.parts.push_back(std::move(part));
     }
-    (void)scan;
     model.full.closed = true;
     for (const ModelPart& part : full.parts) {
         const std::uint32_t base = std::uint32_t(model.full.positions.size());
@@ -701,6 +764,7 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
         model.full.positions.insert(model.full.positions.end(), m.positions.begin(), m.positions.end());
         model.full.normals.insert(model.full.normals.end(), m.normals.begin(), m.normals.end());
         model.full.uvs.insert(model.full.uvs.end(), m.uvs.begin(), m.uvs.end());
+        model.full.colors.insert(model.full.colors.end(), m.colors.begin(), m.colors.end());
         for (const std::uint32_t i : m.indices) model.full.indices.push_back(base + i);
         model.triangleMaterial.insert(model.triangleMaterial.end(), m.triangleCount(), part.material);
     }
@@ -711,9 +775,12 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
 
 }  // namespace
 
-Result<Model> parseModel(const std::string& text, const std::string& label, const std::string& dir, float creaseDeg) {
+Result<Model> parseModel(const std::string& textAsWritten, const std::string& label, const std::string& dir, float creaseDeg) {
     Scan scan;
+    const std::string rewritten = tinyobjText(textAsWritten);
+    const std::string& text = rewritten.empty() ? textAsWritten : rewritten;
     if (std::string e = checkText(text, label, scan); !e.empty()) return Result<Model>::failure(e);
+    if (!scan.colors.empty()) scan.colors.resize(scan.positions, glm::vec3(1));
 
     // Missing MTL files are warnings (tinyobjloader's own message names no line).
     std::vector<std::string> mtlWarnings;

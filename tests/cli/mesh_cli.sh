@@ -111,4 +111,18 @@ scene notex.json notex.obj
 "$bin" render "$out/notex.json" -o "$out/notex.png" >/dev/null 2>"$out/stderr.txt"
 check "missing texture: exit 0 and a warning" grep -q 'material tex: texture nothere.png not found' "$out/stderr.txt"
 
+# Geometry as other tools write it (issues 29 U2, W5; 28 §5): read as the plain file, or refused by line.
+printf 'v -3e38 0 0\nv 3e38 0 0\nv 0 3e38 0\nf 1 2 3\n' >"$out/far.obj"; scene far.json far.obj
+expect_error "vertices at +-3e38 are refused by line, not drawn as an empty frame" \
+  'far.json: objects\[0\]\.file: .*far.obj:1: vertex coordinate -3e38 is beyond \+-1e9, the largest a scene may hold$' \
+  render "$out/far.json" -o "$out/x.png"
+for form in 'v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r' 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/ 2/ 3/' \
+            'v 0 0 0\nv\v1 0 0\nv 0\f1 0\nf 1\f2\v3'; do
+  printf "$form\n" >"$out/form.obj"; scene form.json form.obj
+  "$bin" render "$out/form.json" -o "$out/form.png" >/dev/null 2>"$out/stderr.txt"
+  rc=$?
+  check "separators and line ends: '$form' draws its triangle (exit $rc: $(head -c 200 "$out/stderr.txt"))" \
+    test "$rc" -eq 0 -a "$(pix "$out/form.png" 21 13)" = "204,77,77"
+done
+
 exit $fails
