@@ -63,6 +63,7 @@ bool Viewer::addMesh(const std::string& given) {
     o.shape = Shape::Mesh;
     o.file = stored;
     o.autoSegments = true;
+    o.up = 'y';  // as a scene file's mesh without "up" (docs/scene-format.md); the panel flips it
     o.fileMaterial = o.fileTexture = true;
     Result<std::shared_ptr<const Model>> model = loadModelCached(path, o.creaseDeg);
     if (!model) {

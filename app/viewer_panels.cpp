@@ -290,6 +290,18 @@ void Viewer::editorMesh(Object& o) {
                         double(m.levels[level].errorObject * m.halfExtent));
     ImGui::TextDisabled("%s, %s", m.hasUvs ? "texture coordinates" : "no texture coordinates (uv draws as box)",
                         m.hasNormals ? "the file's normals" : "normals computed");
+    // The file's up axis (OBJ declares none): y-up files, as Blender writes them, stand on the floor.
+    int up = o.up == 'y' ? 0 : 1;
+    if (ImGui::Combo("up axis", &up, "y (Blender, Maya)\0z (as the scene)\0")) {
+        o.up = up == 0 ? 'y' : 'z';
+        markDirty();
+    }
+    int sides = o.sides;
+    if (ImGui::Combo("sides", &sides, "auto\0one (back faces culled)\0two\0")) {
+        o.sides = sides;
+        markDirty();
+    }
+    if (o.sides == 0) ImGui::TextDisabled("auto: %s", m.open ? "open, so both sides are drawn" : "closed, one side");
     for (const ModelMaterial& mm : m.materials) {
         if (mm.name.empty() && m.materials.size() == 1) break;
         ImGui::TextDisabled("MTL %s: Kd %.2f %.2f %.2f, Ns %.0f%s%s%s", mm.name.empty() ? "(none)" : mm.name.c_str(),

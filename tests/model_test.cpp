@@ -338,7 +338,7 @@ TEST_CASE("mesh: scene files name the model, and its errors reach the scene's me
     const std::string dir = test::outPath("models");
     writeText("cube.obj", kCube);
     const auto parse = [&](const std::string& json) { return parseScene(json, "scene.json", dir); };
-    Result<Scene> ok = parse(R"({"objects": [{"shape": "mesh", "file": "cube.obj", "crease_deg": 30}]})");
+    Result<Scene> ok = parse(R"({"objects": [{"shape": "mesh", "file": "cube.obj", "crease_deg": 30, "up": "z"}]})");
     REQUIRE(ok);
     const Object& o = ok->objects[0];
     CHECK(o.shape == Shape::Mesh);

@@ -3,6 +3,7 @@
 #include "support.h"
 
 #include <texview/model.h>
+#include <texview/reference.h>
 #include <texview/renderer.h>
 
 #include <catch2/catch.hpp>
@@ -289,4 +290,128 @@ TEST_CASE("obj: vertex colours are read per vertex and carried through the level
         REQUIRE(part.mesh.colors.size() == part.mesh.positions.size());
         for (glm::vec3 c : part.mesh.colors) CHECK(c == glm::vec3(0.25f, 0.5f, 1));
     }
+}
+
+namespace {
+
+// A hemisphere of 32 x 8 quads, open at its rim (z = 0), its dome towards +z, with or without
+// its own normals; `inward` winds it clockwise seen from outside.
+std::string hemisphereObj(bool normals, bool inward) {
+    std::ostringstream s;
+    const int n = 32, rows = 8;
+    for (int j = 0; j <= rows; ++j)
+        for (int i = 0; i < n; ++i) {
+            const float th = float(j) / rows * 1.5707963f, ph = float(i) / n * 6.2831853f;
+            const glm::vec3 p(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+            s << "v " << p.x << " " << p.y << " " << p.z << "\n";
+            if (normals) s << "vn " << p.x << " " << p.y << " " << p.z << "\n";
+        }
+    const auto at = [&](int j, int i) { return j * n + (i % n) + 1; };
+    for (int j = 0; j < rows; ++j)
+        for (int i = 0; i < n; ++i) {
+            int q[4] = {at(j, i), at(j + 1, i), at(j + 1, i + 1), at(j, i + 1)};  // counter-clockwise from outside
+            if (inward) std::swap(q[1], q[3]);
+            s << "f";
+            for (int k : q) s << " " << k << (normals ? "//" + std::to_string(k) : "");
+            s << "\n";
+        }
+    return s.str();
+}
+
+Object objectOf(const Model& m, int sides) {
+    Object o;
+    o.shape = Shape::Mesh;
+    o.model = std::make_shared<const Model>(m);
+    o.sides = sides;
+    o.autoSegments = false;
+    return o;
+}
+
+}  // namespace
+
+TEST_CASE("obj: an open mesh draws both sides, lit with the flipped normal inside", "[model][render][reference]") {
+    // Issue 28 §6: a bowl seen from above, its inside facing the camera and the light.
+    const Model bowl = load(hemisphereObj(true, false));
+    CHECK(bowl.open);
+    CHECK(bowl.warnings.empty());
+    CHECK_FALSE(load(test::sphereObj(16)).open);  // a closed sphere keeps back-face culling
+    Scene s = test::tinyScene(48, 48);
+    s.camera.position = {0, 0, -4};  // below the dome's open side: its inside faces the camera
+    s.camera.up = {0, 1, 0};
+    s.light.position = {0, 0, -6};
+    s.render.msaa = 1;
+    Renderer r;
+    Framebuffer fb;
+    for (int sides : {0, 2, 1}) {
+        INFO("sides " << sides);
+        s.objects = {objectOf(bowl, sides)};
+        const FrameStats st = r.render(s, fb);
+        CHECK(st.trianglesIn == bowl.triangleCount());  // a two-sided part counts once
+        const std::uint32_t c = fb.color[fb.index(24, 24)];
+        if (sides == 1) {
+            CHECK(fb.objectId[fb.index(24, 24)] == -1);  // culled: the background, as before
+            continue;
+        }
+        REQUIRE(fb.objectId[fb.index(24, 24)] == 0);
+        // Lit from the camera's side with -N: bright, not the ambient-only black of +N.
+        CHECK(int(c & 255) > 150);
+        // The reference casts through the same faces and lights them the same way.
+        ReferenceCaster caster(s, viewOf(s));
+        int object = -2;
+        const glm::vec3 ref = caster.castPixel(24, 24, &object, nullptr);
+        CHECK(object == 0);
+        CHECK(std::abs(int(c & 255) - int(std::lround(255 * glm::clamp(ref.x, 0.0f, 1.0f)))) <= 3);
+    }
+    // From outside, the dome draws its front faces only: the same pixels as a one-sided draw.
+    s.camera.position = {0, 0, 4};
+    s.light.position = {0, 0, 6};
+    Framebuffer one, two;
+    s.objects = {objectOf(bowl, 1)};
+    r.render(s, one);
+    s.objects = {objectOf(bowl, 0)};
+    r.render(s, two);
+    CHECK(one.color == two.color);
+}
+
+TEST_CASE("obj: a file wound against its normals is turned around, with a warning", "[model]") {
+    const Model inward = load(hemisphereObj(true, true), "bowl.obj");
+    REQUIRE(inward.warnings.size() == 1);
+    CHECK(inward.warnings[0] == "bowl.obj: 480 of 480 triangles wind against their normals; all faces turned around to match them");
+    const Model outward = load(hemisphereObj(true, false));
+    CHECK(fileTriangles(inward) == fileTriangles(outward));
+    // Without normals there is nothing to go by: the winding is the file's.
+    const Model bare = load(hemisphereObj(false, true));
+    CHECK(bare.warnings.empty());
+    CHECK(fileTriangles(bare) != fileTriangles(load(hemisphereObj(false, false))));
+}
+
+TEST_CASE("obj: a mesh's up axis, y by default in a scene file, turns the file into the scene's z-up", "[model][scene]") {
+    const std::string path = test::writeTextFile("models/upright.obj", "v 0 0 0\nv 1 0 0\nv 0 2 0\nf 1 2 3\n");
+    const auto parse = [&](const std::string& fields) {
+        return parseScene(R"({"objects": [{"shape": "mesh", "file": ")" + path + "\"" + fields + "}]}", "s.json", "");
+    };
+    Result<Scene> byDefault = parse("");
+    REQUIRE(byDefault);
+    CHECK(byDefault->objects[0].up == 'y');
+    CHECK(byDefault->objects[0].sides == 0);
+    // The file's +y (its top, at y = 2) is the scene's +z.
+    const glm::vec3 top = glm::vec3(worldFromObject(byDefault->objects[0]) *
+                                    glm::vec4(glm::inverse(byDefault->objects[0].model->fileFromObject()) * glm::vec4(0, 2, 0, 1)));
+    CHECK(glm::length(top - glm::vec3(0, 0, 2)) < 1e-5f);
+    Result<Scene> z = parse(R"(, "up": "z", "sides": 2)");
+    REQUIRE(z);
+    CHECK(z->objects[0].up == 'z');
+    CHECK(z->objects[0].sides == 2);
+    const glm::vec3 same = glm::vec3(worldFromObject(z->objects[0]) *
+                                     glm::vec4(glm::inverse(z->objects[0].model->fileFromObject()) * glm::vec4(0, 2, 0, 1)));
+    CHECK(glm::length(same - glm::vec3(0, 2, 0)) < 1e-5f);
+    // Saved and read again: the same fields.
+    Result<Scene> again = parseScene(sceneToJson(*z), "s.json", "");
+    REQUIRE(again);
+    CHECK(again->objects[0].up == 'z');
+    CHECK(again->objects[0].sides == 2);
+    CHECK(parse(R"(, "up": "x")").error() == "s.json: objects[0].up: must be \"y\" or \"z\", got \"x\"");
+    CHECK(parse(R"(, "sides": 3)").error() == "s.json: objects[0].sides: must be \"auto\", 1 or 2, got 3");
+    CHECK(parseScene(R"({"objects": [{"shape": "cube", "up": "y"}]})", "s.json", "").error() ==
+          "s.json: objects[0].up: only for a mesh, not a cube");
 }

@@ -47,7 +47,7 @@ struct MeshBvh::Impl {
     }
 };
 
-MeshBvh::MeshBvh(const Mesh& mesh) : mesh_(&mesh), impl_(std::make_unique<Impl>()) {
+MeshBvh::MeshBvh(const Mesh& mesh, bool cull) : mesh_(&mesh), impl_(std::make_unique<Impl>()) {
     RTCDevice device = embreeDevice();
     impl_->scene = rtcNewScene(device);
     // Robust: rays through shared edges and vertices never slip through (the truth of a closed
@@ -69,7 +69,7 @@ MeshBvh::MeshBvh(const Mesh& mesh) : mesh_(&mesh), impl_(std::make_unique<Impl>(
         std::memcpy(v, mesh.positions.data(), mesh.positions.size() * sizeof(glm::vec3));
         std::memcpy(idx, mesh.indices.data(), 3 * triangles * sizeof(std::uint32_t));
         rtcSetGeometryUserData(geom, const_cast<Mesh*>(&mesh));
-        rtcSetGeometryIntersectFilterFunction(geom, cullBackFaces);
+        if (cull) rtcSetGeometryIntersectFilterFunction(geom, cullBackFaces);
         rtcCommitGeometry(geom);
         rtcAttachGeometry(impl_->scene, geom);
         rtcReleaseGeometry(geom);

@@ -22,7 +22,8 @@ class MeshBvh {
 public:
     // Builds Embree's scene over `mesh`'s triangles (copied: Embree wants its own padded buffers);
     // `mesh` must outlive the MeshBvh.
-    explicit MeshBvh(const Mesh& mesh);
+    // With cullBackFaces false (a two-sided mesh, drawsTwoSided) a ray meets triangles from both sides.
+    explicit MeshBvh(const Mesh& mesh, bool cullBackFaces = true);
     ~MeshBvh();
     MeshBvh(const MeshBvh&) = delete;
     MeshBvh& operator=(const MeshBvh&) = delete;

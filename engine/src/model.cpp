@@ -5,6 +5,7 @@
 #include <texview/texture.h>
 
 #include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtx/hash.hpp>
 #include <meshoptimizer.h>
 #include <tiny_obj_loader.h>
 
@@ -21,6 +22,7 @@
 #include <mutex>
 #include <streambuf>
 #include <tuple>
+#include <unordered_map>
 
 namespace texview {
 
@@ -50,6 +52,8 @@ void meshPartObject(const Object& o, const Model& model, const ModelPart& part, 
     }
     if (!model.hasUvs && p.texture.projection == Projection::Uv) p.texture.projection = Projection::Box;
 }
+
+bool drawsTwoSided(const Object& o) { return o.sides == 2 || (o.sides == 0 && o.model && o.model->open); }
 
 glm::mat4 Model::fileFromObject() const {
     return glm::scale(glm::translate(glm::mat4(1.0f), centre), glm::vec3(halfExtent));
@@ -396,7 +400,53 @@ struct Reader {
     };
     std::vector<Polygon> polygons;  // faces of more than 3 corners, as fans
     void cutConcavePolygons();
+    bool open() const;
+    void windWithNormals();
 };
+
+// Some edge between positions (equal by value: files of unshared corners count as joined) has
+// one triangle.
+bool Reader::open() const {
+    std::unordered_map<glm::vec3, std::uint32_t> ids;
+    std::vector<std::uint32_t> id(positions.size());
+    for (std::size_t i = 0; i < positions.size(); ++i)
+        id[i] = ids.emplace(positions[i] + glm::vec3(0.0f), std::uint32_t(ids.size())).first->second;  // -0 as 0
+    std::vector<std::uint64_t> edges;
+    edges.reserve(corners.size());
+    for (std::size_t t = 0; 3 * t < corners.size(); ++t)
+        for (int k = 0; k < 3; ++k) {
+            std::uint64_t a = id[corners[3 * t + std::size_t(k)].v], b = id[corners[3 * t + std::size_t(k + 1) % 3].v];
+            if (a == b) continue;
+            if (a > b) std::swap(a, b);
+            edges.push_back(a << 32 | b);
+        }
+    std::sort(edges.begin(), edges.end());
+    for (std::size_t i = 0; i < edges.size();) {
+        std::size_t j = i;
+        while (j < edges.size() && edges[j] == edges[i]) ++j;
+        if (j - i == 1) return true;
+        i = j;
+    }
+    return false;
+}
+
+// A file whose faces wind against the normals it gives for them (exporters that flip one and not
+// the other; STL converted with its facets reversed) would be drawn inside out: when most faces
+// that carry normals disagree, every face is turned around, with a warning.
+void Reader::windWithNormals() {
+    std::size_t against = 0, along = 0;
+    for (std::size_t t = 0; 3 * t < corners.size(); ++t) {
+        const Corner* c = &corners[3 * t];
+        if (c[0].n == kNone || c[1].n == kNone || c[2].n == kNone) continue;
+        const glm::vec3 face = glm::cross(positions[c[1].v] - positions[c[0].v], positions[c[2].v] - positions[c[0].v]);
+        const float s = glm::dot(face, normals[c[0].n] + normals[c[1].n] + normals[c[2].n]);
+        against += s < 0, along += s > 0;
+    }
+    if (against <= along) return;
+    for (std::size_t t = 0; 3 * t < corners.size(); ++t) std::swap(corners[3 * t + 1], corners[3 * t + 2]);
+    warnings.push_back(label + ": " + std::to_string(against) + " of " + std::to_string(against + along) +
+                       " triangles wind against their normals; all faces turned around to match them");
+}
 
 // ---- Cutting polygons: the fan stays for convex ones (the triangles OBJ files always got), ear
 // clipping on the polygon projected to its plane for the rest. ----
@@ -836,7 +886,11 @@ Result<Model> parseModel(const std::string& textAsWritten, const std::string& la
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
             return Result<Model>::failure(label + ": a vertex coordinate reads as not finite");
     r.cutConcavePolygons();
-    return buildModel(r, scan, creaseDeg);
+    r.windWithNormals();
+    const bool open = r.open();
+    Result<Model> model = buildModel(r, scan, creaseDeg);
+    if (model) model->open = open;
+    return model;
 }
 
 Result<Model> loadModel(const std::string& path, float creaseDeg) {

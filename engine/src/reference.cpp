@@ -295,7 +295,7 @@ ReferenceCaster::ReferenceCaster(const Scene& scene, const View& view) : impl_(s
         r.radius = boundingRadius(o.shape) *
                    std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])}) * 1.001f;
         if (meshes[k]) {
-            s.bvhs.push_back(std::make_unique<MeshBvh>(*meshes[k]));
+            s.bvhs.push_back(std::make_unique<MeshBvh>(*meshes[k], !drawsTwoSided(o)));
             r.bvh = s.bvhs.back().get();
         }
         if (rs.textures && o.texture.type == TextureType::Image && meshes[k] && o.fileTexture) {
@@ -345,6 +345,8 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
     const dvec3 world = eye + h.t * rayDirection(sx, sy);
     glm::vec3 n = glm::normalize(r.normalFromObject * nObj);
     if (obj.shape == Shape::Plane && glm::dot(glm::dvec3(n), eye - world) < 0) n = -n;  // two-sided: lit with -N
+    // A two-sided mesh's back face (by its winding, as the rasterizer's back-face draw): lit with -N.
+    if (r.bvh && drawsTwoSided(obj) && glm::dot(dvec3(surface.geometric()), d) > 0) n = -n;
 
     // Ray differentials (Igehy): a one-pixel step of the ray direction moves the hit point along
     // the tangent plane by dp = t (dd - (dd.n / d.n) d), all in object space: the pixel's exact

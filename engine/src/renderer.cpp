@@ -102,6 +102,7 @@ struct Renderer::Impl {
     std::vector<ObjectPrep> preps;
     std::vector<const Object*> drawObjects;
     std::vector<std::uint32_t> drawOrigin;   // the scene object each draw comes from
+    std::vector<char> drawBack;              // a two-sided mesh part's second draw: its back faces
     std::vector<Object> partObjects;         // storage for the parts' Objects (sized before: stable)
     std::vector<std::uint32_t> stateDraw;    // the draw each DrawState belongs to
     std::vector<DrawState> states;
@@ -200,10 +201,11 @@ void Renderer::Impl::listDraws(const Scene& scene) {
                                   ? o.model->levels[std::size_t(tessellation.objects[i].segments)].parts.size()
                                   : 0;
         parts += n;
-        count += o.shape == Shape::Mesh && o.model ? n : 1;
+        count += o.shape == Shape::Mesh && o.model ? n * (drawsTwoSided(o) ? 2 : 1) : 1;
     }
     drawObjects.clear();
     drawOrigin.clear();
+    drawBack.clear();
     // Grown, never shrunk or cleared: assigning into kept Objects keeps their strings' storage.
     if (partObjects.size() < parts) partObjects.resize(parts);
     std::size_t nextPart = 0;
@@ -213,15 +215,20 @@ void Renderer::Impl::listDraws(const Scene& scene) {
         if (o.shape != Shape::Mesh || !o.model) {
             drawObjects.push_back(&o);
             drawOrigin.push_back(std::uint32_t(i));
+            drawBack.push_back(0);
             preps[drawObjects.size() - 1].mesh = o.shape == Shape::Mesh ? &emptyMesh : nullptr;
             continue;
         }
+        const bool twoSided = drawsTwoSided(o);
         for (const ModelPart& part : o.model->levels[std::size_t(tessellation.objects[i].segments)].parts) {
             Object& p = partObjects[nextPart++];
             meshPartObject(o, *o.model, part, p);
-            drawObjects.push_back(&p);
-            drawOrigin.push_back(std::uint32_t(i));
-            preps[drawObjects.size() - 1].mesh = &part.mesh;
+            for (int back = 0; back <= int(twoSided); ++back) {
+                drawObjects.push_back(&p);
+                drawOrigin.push_back(std::uint32_t(i));
+                drawBack.push_back(char(back));
+                preps[drawObjects.size() - 1].mesh = &part.mesh;
+            }
         }
     }
     // Slots this frame leaves unused let go of their models (the loader's cache holds them weakly).
@@ -271,7 +278,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
             for (std::string& m : textures.takeMessages()) report("objects[" + std::to_string(i) + "].texture.image: " + m);
         }
         if (!part) prep.mesh = &mesh(o.shape, tess);
-        stats.trianglesIn += prep.mesh->triangleCount();
+        if (!drawBack[d]) stats.trianglesIn += prep.mesh->triangleCount();  // a two-sided part counts once
         const Placement place = placeObject(o, frustum, fc.light.eye);
         prep.worldFromObj = place.worldFromObject;
         prep.det = place.det;
@@ -290,6 +297,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         st.bumpFrequency = o.bump.frequency;
         st.normalFromObject = place.normalFromObject;
         st.backSide = place.backSide;
+        if (drawBack[d]) prep.backFaces = st.backSide = true;
         const TextureDesc& td = o.texture;
         if (rs.textures && td.type == TextureType::Procedural) prep.kind = TexKind::Procedural;
         if (rs.textures && td.type == TextureType::Image) {

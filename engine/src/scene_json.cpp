@@ -164,18 +164,31 @@ void readSegments(const Node& n, Object& o) {
 void readObject(const Node& n, Object& o) {
     n.requireObject();
     n.checkKeys({"name", "shape", "segments", "position", "rotation_deg", "scale", "material", "texture", "bump",
-                 "file", "crease_deg"});
+                 "file", "crease_deg", "sides", "up"});
     if (!n.has("shape")) fail(join(n.path(), "shape"), "required (one of cube, sphere, cylinder, plane, mesh)");
     o.shape = n.child("shape").enumeration(kShapes);
     if (o.shape == Shape::Mesh) {
         if (!n.has("file")) fail(join(n.path(), "file"), "required for a mesh (an .obj file)");
         o.file = n.child("file").string();
         if (n.has("crease_deg")) o.creaseDeg = n.child("crease_deg").real();
+        if (n.has("sides")) {
+            const Node s = n.child("sides");
+            if (s.json().is_string() && s.json().get<std::string>() == "auto") o.sides = 0;
+            else if (s.json().is_number_integer() && (s.json().get<long long>() == 1 || s.json().get<long long>() == 2))
+                o.sides = int(s.json().get<long long>());
+            else fail(s.path(), "must be \"auto\", 1 or 2, got " + shown(s.json()));
+        }
+        o.up = 'y';  // what Blender, Maya and most OBJ exporters write (docs/scene-format.md)
+        if (n.has("up")) {
+            const std::string up = n.child("up").string();
+            if (up != "y" && up != "z") fail(n.child("up").path(), "must be \"y\" or \"z\", got \"" + oneLine(up) + "\"");
+            o.up = up[0];
+        }
         o.autoSegments = true;  // the default for a mesh
         o.fileMaterial = !n.has("material");
         o.fileTexture = !n.has("texture");
     } else {
-        for (const char* key : {"file", "crease_deg"})
+        for (const char* key : {"file", "crease_deg", "sides", "up"})
             if (n.has(key)) fail(join(n.path(), key), std::string("only for a mesh, not a ") + toString(o.shape));
     }
     if (n.has("name")) o.name = n.child("name").string();
@@ -371,6 +384,8 @@ Json objectJson(const Object& o) {
     if (o.shape == Shape::Mesh) {
         j["file"] = o.file;
         j["crease_deg"] = number(o.creaseDeg);
+        j["sides"] = o.sides == 0 ? Json("auto") : Json(o.sides);
+        j["up"] = std::string(1, o.up);
         j["segments"] = o.autoSegments ? "auto" : "full";
     } else {
         j["segments"] = o.autoSegments ? Json("auto") : Json(o.segments);

@@ -136,6 +136,8 @@ void checkObject(const std::string& path, const Object& o) {
         finite(join(path, "crease_deg"), o.creaseDeg);
         if (o.creaseDeg < 0 || o.creaseDeg > 180)
             fail(join(path, "crease_deg"), "must be in [0,180], got " + num(o.creaseDeg));
+        if (o.sides < 0 || o.sides > 2) fail(join(path, "sides"), "must be \"auto\", 1 or 2, got " + std::to_string(o.sides));
+        if (o.up != 'y' && o.up != 'z') fail(join(path, "up"), "must be \"y\" or \"z\"");
         if (!o.model) fail(join(path, "file"), "not loaded (" + oneLine(o.file) + ")");
     } else if (!o.autoSegments) {
         if (o.segments < minSegments(o.shape) || o.segments > maxSegments(o.shape))

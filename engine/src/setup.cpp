@@ -184,7 +184,8 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
     // the batch's vertex arrays, in the order of first use: only those get the second pass of the
     // vertex stage, all at once, in vectors, written straight into their slots.
     const std::uint32_t base = std::uint32_t(screen.size());
-    const float outward = prep.det < 0 ? -1.0f : 1.0f;  // a mirroring transform flips the winding
+    // A mirroring transform flips the winding; a back-face draw keeps the faces turned away.
+    const float outward = (prep.det < 0) != prep.backFaces ? -1.0f : 1.0f;
     const TransformedVertex* tv = transformed.data();
     cullTriangles(m, tv, outcodes.data(), eye, outward, survivors);
     for (const std::uint32_t k : survivors) {
@@ -219,7 +220,8 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
         if (rs.shading == Shading::Flat) {
             const glm::vec3 face = glm::cross(w[1] - w[0], w[2] - w[0]) * outward;
             const glm::vec3 centroid = (w[0] + w[1] + w[2]) / 3.0f;
-            glm::vec3 n = glm::normalize(face) * (st.backSide ? -1.0f : 1.0f);
+            // `face` already faces the eye on a back-face draw (outward); backSide is for the vertices.
+            glm::vec3 n = glm::normalize(face) * (st.backSide != prep.backFaces ? -1.0f : 1.0f);
             if (bumpNoise) {
                 const glm::vec3 po = (m.positions[idx[0]] + m.positions[idx[1]] + m.positions[idx[2]]) / 3.0f;
                 n = perturbNormal(n, st.normalFromObject * bumpGradient(po, o.bump.frequency), o.bump.amplitude);

@@ -40,6 +40,9 @@ struct ObjectPrep {
     TexKind kind = TexKind::None;
     std::uint32_t state = 0;
     bool visible = false;
+    // A two-sided mesh's second draw (drawsTwoSided): culled as if mirrored, so that only its back
+    // faces stay, and lit with -N (its DrawState's backSide).
+    bool backFaces = false;
 };
 
 // One tile's triangles from one batch, in submission order.

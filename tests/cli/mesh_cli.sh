@@ -44,7 +44,7 @@ OBJ
 pix() { convert "$1" -format "%[fx:int(255*p{$2,$3}.r+0.5)],%[fx:int(255*p{$2,$3}.g+0.5)],%[fx:int(255*p{$2,$3}.b+0.5)]" info:; }
 scene() {  # scene FILE OBJ [EXTRA OBJECT FIELDS]
   printf '{"camera": {"position": [0, 0, 3], "up": [0, 1, 0]}, "light": {"intensity": 0, "ambient": [1, 1, 1]},
-"render": {"width": 40, "height": 30}, "objects": [{"shape": "mesh", "file": "%s"%s}]}' "$2" "${3:-}" >"$out/$1"
+"render": {"width": 40, "height": 30}, "objects": [{"shape": "mesh", "file": "%s", "up": "z"%s}]}' "$2" "${3:-}" >"$out/$1"
 }
 scene quad.json quad.obj
 rm -f "$out/quad.png"

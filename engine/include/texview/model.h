@@ -64,6 +64,9 @@ struct Model {
     float halfExtent = 1;           // its largest half side, file units (1 for a flat point)
     bool hasUvs = false;            // every face had texture coordinates
     bool hasNormals = false;        // every face had vertex normals (else some were computed)
+    // Some edge (between positions equal in value) has one triangle: a hole, a single sheet. Such
+    // a model is drawn two-sided under "sides": "auto" (drawsTwoSided).
+    bool open = false;
     // Problems that still let it draw, each "FILE:LINE: what" (a missing MTL file or texture).
     std::vector<std::string> warnings;
 
@@ -82,6 +85,10 @@ struct Object;
 Object meshPartObject(const Object& object, const Model& model, const ModelPart& part);
 // The same into `out`, reusing its storage (the renderer's steady frame allocates nothing).
 void meshPartObject(const Object& object, const Model& model, const ModelPart& part, Object& out);
+
+// Whether the rasterizer and the reference draw this mesh object's back faces (lit with the
+// flipped normal): "sides" 2, or "auto" on an open model. Else back faces are culled.
+bool drawsTwoSided(const Object& object);
 
 // Largest OBJ file read (a 16 M triangle file is about 600 MB; 2 GB of faces is refused unread).
 constexpr std::size_t kMaxModelFileBytes = std::size_t(1) << 30;

@@ -111,6 +111,13 @@ struct Object {
     // fileTexture); editing either in the viewer clears the flag and keeps the model.
     std::string file;
     float creaseDeg = 60;
+    // "sides": 0 ("auto": two-sided when the model is open, texview/model.h drawsTwoSided), 1 (back
+    // faces culled) or 2 (back faces drawn, lit with the flipped normal).
+    int sides = 0;
+    // "up": the file's up axis, 'y' or 'z' (OBJ declares none). A 'y' file is turned +90 degrees
+    // about x into the scene's z-up (SPEC §1), as Blender imports it. Objects built in code keep
+    // the file as it is ('z'); a scene file or the viewer's "add model" without "up" reads 'y'.
+    char up = 'z';
     bool fileMaterial = false;
     bool fileTexture = false;
     std::shared_ptr<const Model> model;
