@@ -415,3 +415,43 @@ TEST_CASE("obj: a mesh's up axis, y by default in a scene file, turns the file i
     CHECK(parseScene(R"({"objects": [{"shape": "cube", "up": "y"}]})", "s.json", "").error() ==
           "s.json: objects[0].up: only for a mesh, not a cube");
 }
+
+TEST_CASE("obj: vertex colours multiply the material colour in every shading, as in the reference", "[model][render][reference]") {
+    // A quad facing the camera: red corners on the left, blue on the right, lit by ambient only.
+    const Model quad = load("v -1 -1 0 1 0 0\nv 1 -1 0 0 0 1\nv 1 1 0 0 0 1\nv -1 1 0 1 0 0\nf 1 2 3 4\n");
+    Scene s = test::tinyScene(40, 40);
+    s.camera.position = {0, 0, 3};
+    s.camera.up = {0, 1, 0};
+    s.light.intensity = 0;
+    s.light.ambient = glm::vec3(1);
+    s.render.msaa = 1;
+    Object o = objectOf(quad, 1);
+    o.material.color = {1, 1, 1};
+    o.material.ka = 1;
+    s.objects = {o};
+    Renderer r;
+    Framebuffer fb;
+    for (Shading shading : {Shading::Phong, Shading::Gouraud, Shading::Flat}) {
+        INFO("shading " << toString(shading));
+        s.render.shading = shading;
+        r.render(s, fb);
+        const std::uint32_t left = fb.color[fb.index(12, 20)], right = fb.color[fb.index(28, 20)];
+        REQUIRE(fb.objectId[fb.index(12, 20)] == 0);
+        if (shading == Shading::Flat) {  // a colour a face: the mean of its corners'
+            CHECK((left & 255) > 0);
+            CHECK((left >> 16 & 255) > 0);
+            continue;
+        }
+        CHECK(int(left & 255) > 200);         // red on the left
+        CHECK(int(left >> 16 & 255) < 60);
+        CHECK(int(right & 255) < 60);         // blue on the right
+        CHECK(int(right >> 16 & 255) > 200);
+        CHECK(int(left >> 8 & 255) == 0);     // no green anywhere
+        ReferenceCaster caster(s, viewOf(s));
+        int object = -2;
+        const glm::vec3 ref = caster.castPixel(12, 20, &object, nullptr);
+        CHECK(object == 0);
+        CHECK(std::abs(int(left & 255) - int(std::lround(255 * ref.x))) <= 3);
+        CHECK(std::abs(int(left >> 16 & 255) - int(std::lround(255 * ref.z))) <= 3);
+    }
+}

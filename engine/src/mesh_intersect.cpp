@@ -133,6 +133,8 @@ MeshPoint meshPointAt(const Mesh& mesh, std::uint32_t triangle, double b1, doubl
         const glm::dvec3 n = b0 * glm::dvec3(mesh.normals[i0]) + b1 * glm::dvec3(mesh.normals[i1]) + b2 * glm::dvec3(mesh.normals[i2]);
         if (glm::dot(n, n) > 0) s.normal = glm::vec3(glm::normalize(n));
     }
+    if (!mesh.colors.empty())
+        s.color = glm::vec3(b0 * glm::dvec3(mesh.colors[i0]) + b1 * glm::dvec3(mesh.colors[i1]) + b2 * glm::dvec3(mesh.colors[i2]));
     if (!mesh.uvs.empty())
         s.uv = glm::vec2(b0 * glm::dvec2(mesh.uvs[i0]) + b1 * glm::dvec2(mesh.uvs[i1]) + b2 * glm::dvec2(mesh.uvs[i2]));
     return s;

@@ -55,6 +55,7 @@ struct MeshPoint {
     glm::vec3 normal{0, 0, 1};
     glm::vec2 uv{0};
     glm::vec3 faceNormal{0, 0, 1};
+    glm::vec3 color{1, 1, 1};  // Mesh::colors interpolated, white without them
 };
 MeshPoint meshPointAt(const Mesh& mesh, std::uint32_t triangle, double b1, double b2);
 

@@ -65,6 +65,9 @@ struct DrawState {
     bool bumpPerPixel = false;       // noise bump evaluated per pixel (Phong)
     bool proceduralFilter = false;   // the solid texture and the per-pixel bump filtered over the pixel's footprint
     bool backSide = false;           // two-sided plane seen from behind: lit with -N
+    // The mesh has vertex colours (Mesh::colors): under Phong the vertices' `diffuse` carries the
+    // colour, which multiplies the pixel's D; under Gouraud and flat D is multiplied already.
+    bool vertexColors = false;
     glm::mat3 normalFromObject{1.0f};
 };
 

@@ -371,6 +371,7 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
     }
 
     glm::vec3 albedo = obj.material.color;
+    if (r.bvh && !r.bvh->mesh().colors.empty()) albedo *= meshPointAt(r.bvh->mesh(), h.triangle, h.b1, h.b2).color;
     if (r.procedural)
         albedo *= filterProcedural ? evalProcedural(obj.texture.procedural, p, footprint)
                                    : evalProcedural(obj.texture.procedural, p);

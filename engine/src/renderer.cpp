@@ -298,6 +298,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         st.normalFromObject = place.normalFromObject;
         st.backSide = place.backSide;
         if (drawBack[d]) prep.backFaces = st.backSide = true;
+        st.vertexColors = !prep.mesh->colors.empty();
         const TextureDesc& td = o.texture;
         if (rs.textures && td.type == TextureType::Procedural) prep.kind = TexKind::Procedural;
         if (rs.textures && td.type == TextureType::Image) {

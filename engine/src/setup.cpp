@@ -227,6 +227,7 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
                 n = perturbNormal(n, st.normalFromObject * bumpGradient(po, o.bump.frequency), o.bump.amplitude);
             }
             flat = blinnPhong(fc.light, o.material, centroid, n);
+            if (!m.colors.empty()) flat.diffuse *= (m.colors[idx[0]] + m.colors[idx[1]] + m.colors[idx[2]]) / 3.0f;
         }
 
         glm::vec2 uv[3] = {m.uvs[idx[0]], m.uvs[idx[1]], m.uvs[idx[2]]};

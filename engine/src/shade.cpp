@@ -201,6 +201,7 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
             const LightTerms lt = blinnPhong(in.light, mat, p, shadingNormal(st, f, b, solidFootprint ? &pGrad : nullptr));
             diffuse = lt.diffuse;
             specular = lt.specular;
+            if (st.vertexColors) diffuse *= blend3(f.v[0]->diffuse, f.v[1]->diffuse, f.v[2]->diffuse, b.b1, b.b2);
         }
         out[x - xBegin] = packColor(albedo * diffuse + specular);
     }

@@ -553,6 +553,10 @@ HWY_INLINE void lightLanes(D d, const ShadeInputs& in, const Triangle& t, const 
             }
         }
         blinnPhong<Arith::Fused>(d, in.light, st.material, p, n, diffuse, specular);
+        if (st.vertexColors) {
+            const V3 c = blend3<Arith::Fused>(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse, b1, b2);
+            diffuse = {hn::Mul(diffuse.x, c.x), hn::Mul(diffuse.y, c.y), hn::Mul(diffuse.z, c.z)};
+        }
     }
 }
 

@@ -74,12 +74,15 @@ void VertexShading::operator()(std::size_t i, const TransformedVertex& tv, Varyi
     } else {
         var.diffuse = var.specular = glm::vec3(0);
     }
+    // Vertex colours multiply D: here under Gouraud; under Phong `diffuse` carries the colour to
+    // the pixel (DrawState::vertexColors).
+    if (!m_.colors.empty()) var.diffuse = gouraud_ ? var.diffuse * m_.colors[i] : m_.colors[i];
     screen = toScreen(fc_, tv.clip);
 }
 
 void VertexShading::shadeList(const std::uint32_t* list, std::size_t n, const TransformedVertex* tv, Varyings* var,
                               ScreenVertex* screen) const {
-    if (bumpNoise_ || bumpRandom_) {
+    if (bumpNoise_ || bumpRandom_ || !m_.colors.empty()) {  // the vector path has no bump or colours
         for (std::size_t k = 0; k < n; ++k) (*this)(list[k], tv[list[k]], var[k], screen[k]);
         return;
     }
