@@ -455,3 +455,58 @@ TEST_CASE("obj: vertex colours multiply the material colour in every shading, as
         CHECK(std::abs(int(left >> 16 & 255) - int(std::lround(255 * ref.z))) <= 3);
     }
 }
+
+namespace {
+
+// A cube of side 2 whose faces are n x n quads: hard edges, flat faces.
+std::string finelyCutCube(int n) {
+    std::ostringstream s;
+    int base = 1;
+    const glm::vec3 axes[6][3] = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{0, 1, 0}, {1, 0, 0}, {0, 0, -1}},
+                                  {{0, 1, 0}, {0, 0, 1}, {1, 0, 0}}, {{0, 0, 1}, {0, 1, 0}, {-1, 0, 0}},
+                                  {{0, 0, 1}, {1, 0, 0}, {0, 1, 0}}, {{1, 0, 0}, {0, 0, 1}, {0, -1, 0}}};
+    for (const auto& a : axes) {
+        for (int j = 0; j <= n; ++j)
+            for (int i = 0; i <= n; ++i) {
+                const glm::vec3 p = a[2] + a[0] * (2.0f * float(i) / float(n) - 1) + a[1] * (2.0f * float(j) / float(n) - 1);
+                s << "v " << p.x << " " << p.y << " " << p.z << "\n";
+            }
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                const int q = base + j * (n + 1) + i;
+                s << "f " << q << " " << q + 1 << " " << q + n + 2 << " " << q + n + 1 << "\n";
+            }
+        base += (n + 1) * (n + 1);
+    }
+    return s.str();
+}
+
+// The largest angle, degrees, between a triangle's own normal and its vertices' normals, over a
+// level: 0 where every face stays flat, large where a triangle spans a crease (a streak).
+double worstNormalAngle(const ModelLevel& level) {
+    double worst = 0;
+    for (const ModelPart& part : level.parts) {
+        const Mesh& m = part.mesh;
+        for (std::size_t t = 0; t < m.triangleCount(); ++t) {
+            const std::uint32_t* i = &m.indices[3 * t];
+            const glm::vec3 f = glm::cross(m.positions[i[1]] - m.positions[i[0]], m.positions[i[2]] - m.positions[i[0]]);
+            if (!(glm::length(f) > 1e-12f)) continue;
+            for (int k = 0; k < 3; ++k)
+                worst = std::max(worst, double(glm::degrees(std::acos(std::clamp(glm::dot(glm::normalize(f), m.normals[i[k]]), -1.0f, 1.0f)))));
+        }
+    }
+    return worst;
+}
+
+}  // namespace
+
+TEST_CASE("obj: the simplified levels of a hard-edged model keep its faces flat", "[model]") {
+    // Issue 28 §8: meshoptimizer 0.18 collapsed along the crease splits, and level 2 of this cube
+    // had triangles turned 180 degrees from their vertices' normals (streaks on flat faces).
+    const Model cube = load(finelyCutCube(24));
+    REQUIRE(cube.levels.size() >= 2);
+    for (std::size_t l = 0; l < cube.levels.size(); ++l) {
+        INFO("level " << l << ": " << cube.levels[l].triangles << " triangles");
+        CHECK(worstNormalAngle(cube.levels[l]) < 1.0);
+    }
+}

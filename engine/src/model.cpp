@@ -643,20 +643,85 @@ std::vector<Vertex> verticesOf(const Mesh& m) {
     return vs;
 }
 
+// Triangles in groups joined by shared vertices: the regions between a part's creases and UV
+// seams (both vertex splits). Returns the group of each triangle and the count.
+std::size_t vertexConnectedGroups(const Mesh& m, std::vector<std::uint32_t>& group) {
+    std::vector<std::uint32_t> parent(m.positions.size());
+    for (std::uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
+    const auto find = [&](std::uint32_t x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    for (std::size_t t = 0; t < m.triangleCount(); ++t)
+        for (int k = 1; k < 3; ++k) parent[find(m.indices[3 * t + std::size_t(k)])] = find(m.indices[3 * t]);
+    std::vector<std::uint32_t> id(parent.size(), kNone);
+    std::size_t groups = 0;
+    group.resize(m.triangleCount());
+    for (std::size_t t = 0; t < m.triangleCount(); ++t) {
+        std::uint32_t& g = id[find(m.indices[3 * t])];
+        if (g == kNone) g = std::uint32_t(groups++);
+        group[t] = g;
+    }
+    return groups;
+}
+
 // The next coarser level of one part: half its triangles, its border (where it meets another
 // material, or an open edge) locked so that parts still meet without cracks. meshoptimizer 0.18
-// has no attribute-aware simplification; its error is the surface's, relative to the part's
-// extent. UV seams are vertex splits of equal positions, which it keeps together.
+// has no attribute-aware simplification and collapses along the vertex splits of a crease, which
+// folded flat faces across it (a finely cut cube's second level had triangles turned 180
+// degrees: streaks). So a part split by creases or UV seams is simplified region by region, each
+// with its border locked: creases stay where they are and faces stay flat. Its error is the
+// surface's, relative to the region's extent.
 ModelPart simplifiedPart(const ModelPart& part, float& errorObject) {
     const Mesh& m = part.mesh;
-    const std::size_t target = std::max<std::size_t>(3, (m.indices.size() / 6) * 3);
-    std::vector<std::uint32_t> out(m.indices.size());
-    float relative = 0;
-    const std::size_t count =
-        meshopt_simplify(out.data(), m.indices.data(), m.indices.size(), &m.positions[0].x, m.positions.size(),
-                         sizeof(glm::vec3), target, 1.0f, meshopt_SimplifyLockBorder, &relative);
-    out.resize(count);
-    errorObject = relative * meshopt_simplifyScale(&m.positions[0].x, m.positions.size(), sizeof(glm::vec3));
+    std::vector<std::uint32_t> group;
+    const std::size_t groups = vertexConnectedGroups(m, group);
+    std::vector<std::uint32_t> out;
+    errorObject = 0;
+    const auto simplify = [&](const std::vector<std::uint32_t>& indices, const std::vector<glm::vec3>& positions,
+                              const std::vector<std::uint32_t>* toPart) {
+        const std::size_t target = std::max<std::size_t>(3, (indices.size() / 6) * 3);
+        std::vector<std::uint32_t> result(indices.size());
+        float relative = 0;
+        result.resize(meshopt_simplify(result.data(), indices.data(), indices.size(), &positions[0].x, positions.size(),
+                                       sizeof(glm::vec3), target, 1.0f, meshopt_SimplifyLockBorder, &relative));
+        errorObject = std::max(errorObject, relative * meshopt_simplifyScale(&positions[0].x, positions.size(), sizeof(glm::vec3)));
+        for (const std::uint32_t i : result) out.push_back(toPart ? (*toPart)[i] : i);
+    };
+    if (groups <= 1) {
+        simplify(m.indices, m.positions, nullptr);
+    } else {
+        // Triangles by group, each group's vertices numbered from 0.
+        std::vector<std::size_t> start(groups + 1, 0);
+        for (const std::uint32_t g : group) ++start[g + 1];
+        for (std::size_t g = 0; g < groups; ++g) start[g + 1] += start[g];
+        std::vector<std::uint32_t> order(group.size());
+        {
+            std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+            for (std::size_t t = 0; t < group.size(); ++t) order[fill[group[t]]++] = std::uint32_t(t);
+        }
+        std::vector<std::uint32_t> local(m.positions.size(), kNone), toPart, indices;
+        std::vector<glm::vec3> positions;
+        for (std::size_t g = 0; g < groups; ++g) {
+            indices.clear(), positions.clear(), toPart.clear();
+            for (std::size_t k = start[g]; k < start[g + 1]; ++k)
+                for (int c = 0; c < 3; ++c) {
+                    const std::uint32_t v = m.indices[3 * std::size_t(order[k]) + std::size_t(c)];
+                    if (local[v] == kNone) {
+                        local[v] = std::uint32_t(positions.size());
+                        positions.push_back(m.positions[v]);
+                        toPart.push_back(v);
+                    }
+                    indices.push_back(local[v]);
+                }
+            if (start[g + 1] - start[g] <= 2) {
+                for (const std::uint32_t i : indices) out.push_back(toPart[i]);  // all border: nothing to take
+            } else {
+                simplify(indices, positions, &toPart);
+            }
+            for (const std::uint32_t v : toPart) local[v] = kNone;
+        }
+    }
     ModelPart coarse;
     coarse.material = part.material;
     coarse.mesh = optimisedMesh(verticesOf(m), std::move(out), !m.colors.empty());
