@@ -394,17 +394,16 @@ TEST_CASE("obj: a mesh's up axis, y by default in a scene file, turns the file i
     REQUIRE(byDefault);
     CHECK(byDefault->objects[0].up == 'y');
     CHECK(byDefault->objects[0].sides == 0);
-    // The file's +y (its top, at y = 2) is the scene's +z.
-    const glm::vec3 top = glm::vec3(worldFromObject(byDefault->objects[0]) *
-                                    glm::vec4(glm::inverse(byDefault->objects[0].model->fileFromObject()) * glm::vec4(0, 2, 0, 1)));
-    CHECK(glm::length(top - glm::vec3(0, 0, 2)) < 1e-5f);
+    // Where the file's top corner, (0, 2, 0), lands in the scene.
+    const auto top = [](const Object& o) {
+        return glm::vec3(worldFromObject(o) * glm::inverse(o.model->fileFromObject()) * glm::vec4(0, 2, 0, 1));
+    };
+    CHECK(glm::length(top(byDefault->objects[0]) - glm::vec3(0, 0, 2)) < 1e-5f);  // the file's +y is the scene's +z
     Result<Scene> z = parse(R"(, "up": "z", "sides": 2)");
     REQUIRE(z);
     CHECK(z->objects[0].up == 'z');
     CHECK(z->objects[0].sides == 2);
-    const glm::vec3 same = glm::vec3(worldFromObject(z->objects[0]) *
-                                     glm::vec4(glm::inverse(z->objects[0].model->fileFromObject()) * glm::vec4(0, 2, 0, 1)));
-    CHECK(glm::length(same - glm::vec3(0, 2, 0)) < 1e-5f);
+    CHECK(glm::length(top(z->objects[0]) - glm::vec3(0, 2, 0)) < 1e-5f);
     // Saved and read again: the same fields.
     Result<Scene> again = parseScene(sceneToJson(*z), "s.json", "");
     REQUIRE(again);
