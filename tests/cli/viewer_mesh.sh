@@ -20,7 +20,8 @@ triangles() { frames 2; tail -1 stats.csv | cut -d, -f13; }
 drop_files() { python3 "$src/tests/cli/lib/xdnd_drop.py" "$@"; }
 
 printf 'newmtl red\nKd 1 0 0\nKs 0 0 0\n' >models/quad.mtl
-printf 'mtllib quad.mtl\nv -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nusemtl red\nf 1 2 3 4\n' >models/quad.obj  # facing -y
+# y-up, as the viewer takes an added OBJ (docs/scene-format.md "up"): facing the file's +z, the scene's -y
+printf 'mtllib quad.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nusemtl red\nf 1 2 3 4\n' >models/quad.obj
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n' >models/tet.obj
 printf 'v 0 0 0\nv 1 0 0\nf 1 2 7\n' >models/broken.obj
 cat >s.json <<'JSON'
