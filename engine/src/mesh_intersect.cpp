@@ -47,7 +47,7 @@ struct MeshBvh::Impl {
     }
 };
 
-MeshBvh::MeshBvh(const Mesh& mesh) : mesh_(&mesh), impl_(std::make_unique<Impl>()) {
+MeshBvh::MeshBvh(const Mesh& mesh, bool cull) : mesh_(&mesh), impl_(std::make_unique<Impl>()) {
     RTCDevice device = embreeDevice();
     impl_->scene = rtcNewScene(device);
     // Robust: rays through shared edges and vertices never slip through (the truth of a closed
@@ -69,7 +69,7 @@ MeshBvh::MeshBvh(const Mesh& mesh) : mesh_(&mesh), impl_(std::make_unique<Impl>(
         std::memcpy(v, mesh.positions.data(), mesh.positions.size() * sizeof(glm::vec3));
         std::memcpy(idx, mesh.indices.data(), 3 * triangles * sizeof(std::uint32_t));
         rtcSetGeometryUserData(geom, const_cast<Mesh*>(&mesh));
-        rtcSetGeometryIntersectFilterFunction(geom, cullBackFaces);
+        if (cull) rtcSetGeometryIntersectFilterFunction(geom, cullBackFaces);
         rtcCommitGeometry(geom);
         rtcAttachGeometry(impl_->scene, geom);
         rtcReleaseGeometry(geom);
@@ -133,6 +133,8 @@ MeshPoint meshPointAt(const Mesh& mesh, std::uint32_t triangle, double b1, doubl
         const glm::dvec3 n = b0 * glm::dvec3(mesh.normals[i0]) + b1 * glm::dvec3(mesh.normals[i1]) + b2 * glm::dvec3(mesh.normals[i2]);
         if (glm::dot(n, n) > 0) s.normal = glm::vec3(glm::normalize(n));
     }
+    if (!mesh.colors.empty())
+        s.color = glm::vec3(b0 * glm::dvec3(mesh.colors[i0]) + b1 * glm::dvec3(mesh.colors[i1]) + b2 * glm::dvec3(mesh.colors[i2]));
     if (!mesh.uvs.empty())
         s.uv = glm::vec2(b0 * glm::dvec2(mesh.uvs[i0]) + b1 * glm::dvec2(mesh.uvs[i1]) + b2 * glm::dvec2(mesh.uvs[i2]));
     return s;

@@ -22,7 +22,8 @@ class MeshBvh {
 public:
     // Builds Embree's scene over `mesh`'s triangles (copied: Embree wants its own padded buffers);
     // `mesh` must outlive the MeshBvh.
-    explicit MeshBvh(const Mesh& mesh);
+    // With cullBackFaces false (a two-sided mesh, drawsTwoSided) a ray meets triangles from both sides.
+    explicit MeshBvh(const Mesh& mesh, bool cullBackFaces = true);
     ~MeshBvh();
     MeshBvh(const MeshBvh&) = delete;
     MeshBvh& operator=(const MeshBvh&) = delete;
@@ -54,6 +55,7 @@ struct MeshPoint {
     glm::vec3 normal{0, 0, 1};
     glm::vec2 uv{0};
     glm::vec3 faceNormal{0, 0, 1};
+    glm::vec3 color{1, 1, 1};  // Mesh::colors interpolated, white without them
 };
 MeshPoint meshPointAt(const Mesh& mesh, std::uint32_t triangle, double b1, double b2);
 

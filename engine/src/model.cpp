@@ -7,6 +7,7 @@
 #include <texview/texture.h>
 
 #include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtx/hash.hpp>
 #include <meshoptimizer.h>
 #include <tiny_obj_loader.h>
 
@@ -23,6 +24,7 @@
 #include <mutex>
 #include <streambuf>
 #include <tuple>
+#include <unordered_map>
 
 namespace texview {
 
@@ -65,6 +67,8 @@ std::string modelTextureSource(const Model& model, const std::string& resolvedIm
             return model.path + ": " + m.mapKdWhere + ": map_Kd " + oneLine(m.mapKd);
     return model.path;
 }
+
+bool drawsTwoSided(const Object& o) { return o.sides == 2 || (o.sides == 0 && o.model && o.model->open); }
 
 glm::mat4 Model::fileFromObject() const {
     return glm::scale(glm::translate(glm::mat4(1.0f), centre), glm::vec3(halfExtent));
@@ -147,7 +151,48 @@ struct Scan {
     // since a face may name a vertex written after it.
     long maxIndex[3] = {0, 0, 0};
     std::uint32_t maxLine[3] = {0, 0, 0};
+    // Vertex colours, `v x y z r g b`: empty, or one per vertex (white where a vertex has none).
+    std::vector<glm::vec3> colors;
 };
+
+// The file as tinyobjloader must read it, or "" when it already reads as written. tinyobjloader
+// splits fields only at spaces and tabs, so a form feed or vertical tab becomes a space; and it
+// reads a face corner that ends in '/' ("f 1/ 2/ 3/") by taking the next corner's number as its
+// texture coordinate, so those trailing slashes become spaces ("1/" is the vertex alone, as
+// Blender reads it). Neither changes a line's length or the line count.
+std::string tinyobjText(const std::string& text) {
+    const auto trailingSlash = [&](std::size_t i) {
+        const char n = i + 1 < text.size() ? text[i + 1] : '\n';
+        return text[i] == '/' && (n == ' ' || n == '\t' || n == '\r' || n == '\n' || n == '\f' || n == '\v');
+    };
+    bool change = text.find_first_of("\f\v") != std::string::npos;
+    for (std::size_t i = text.find('/'); !change && i != std::string::npos; i = text.find('/', i + 1))
+        change = trailingSlash(i);
+    if (!change) return "";
+    std::string out = text;
+    for (char& c : out)
+        if (c == '\f' || c == '\v') c = ' ';
+    bool face = false, lineStart = true;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        const char c = out[i];
+        if (c == '\n' || c == '\r') {
+            lineStart = true, face = false;
+            continue;
+        }
+        if (lineStart && c != ' ' && c != '\t') {
+            face = c == 'f' && i + 1 < out.size() && (out[i + 1] == ' ' || out[i + 1] == '\t');
+            lineStart = false;
+        }
+        if (!face || c != '/') continue;
+        std::size_t j = i;
+        while (j + 1 < out.size() && out[j + 1] == '/') ++j;  // "1//" ends in two
+        const char n = j + 1 < out.size() ? out[j + 1] : '\n';
+        if (n == ' ' || n == '\t' || n == '\r' || n == '\n')
+            for (std::size_t k = i; k <= j; ++k) out[k] = ' ';
+        i = j;
+    }
+    return out;
+}
 
 std::string checkText(const std::string& text, const std::string& label, Scan& scan) {
     if (text.empty()) return label + ": empty file";
@@ -159,8 +204,13 @@ std::string checkText(const std::string& text, const std::string& label, Scan& s
         ++lineNo;
         const char* eol = static_cast<const char*>(std::memchr(p, '\n', std::size_t(end - p)));
         if (!eol) eol = end;
+        // A CR ends a line too, as tinyobjloader reads it: CR LF is one line end, a lone CR
+        // (classic Mac files) another.
+        const char* next = eol + 1;
+        if (const char* cr = static_cast<const char*>(std::memchr(p, '\r', std::size_t(eol - p))); cr && cr + 1 != eol)
+            eol = cr, next = cr + 1;
         const Line line{p, eol};
-        p = eol + 1;
+        p = next;
         // "FILE:LINE: ", made only for a message (once a line, it was a tenth of the check).
         const auto atLine = [&] { return label + ":" + std::to_string(lineNo) + ": "; };
         for (const char* c = line.begin; c < line.end; ++c) {
@@ -177,13 +227,26 @@ std::string checkText(const std::string& text, const std::string& label, Scan& s
             const int need = is("vt") ? 1 : 3;
             const char* what = is("v") ? "vertex" : is("vt") ? "texture coordinate" : "normal";
             int count = 0;
+            double values[6] = {0, 0, 0, 0, 0, 0};
             for (Line t = nextToken(q, line.end); t.begin != t.end; t = nextToken(q, line.end), ++count) {
                 double value = 0;
                 if (!plainNumber(t, value)) return atLine() + what + " coordinate '" + show(t) + "' is not a number";
                 if (!std::isfinite(float(value))) return atLine() + what + " coordinate " + show(t) + " is not finite";
+                // Past the scene's own coordinate limit the fit and the transforms overflow (a
+                // vertex at 3e38 drew an empty frame): refused here, where the line is known.
+                if (need == 3 && count < 3 && is("v") && std::fabs(value) > double(kMaxCoordinate))
+                    return atLine() + "vertex coordinate " + show(t) + " is beyond +-1e9, the largest a scene may hold";
+                if (count < 6) values[count] = value;
             }
             if (count < need)
                 return atLine() + what + " has " + std::to_string(count) + " coordinates, needs " + std::to_string(need);
+            if (is("v") && (count == 6 || !scan.colors.empty())) {
+                // x y z r g b, as MeshLab, ZBrush and Blender write them; a vertex of 3 or 4
+                // numbers among coloured ones is white.
+                scan.colors.resize(scan.positions, glm::vec3(1));
+                scan.colors.push_back(count == 6 ? glm::clamp(glm::vec3(values[3], values[4], values[5]), 0.0f, 1.0f)
+                                                 : glm::vec3(1));
+            }
             (is("v") ? scan.positions : is("vt") ? scan.texcoords : scan.normals) += 1;
         } else if (is("f")) {
             int corners = 0;
@@ -346,10 +409,11 @@ struct Reader {
         const std::uint32_t line = faces < scan->faceLines.size() ? scan->faceLines[faces] : 0;
         ++faces;
         if (current == kNone) current = materialNamed("");
-        // OBJ indices are 1-based, negative ones count back from the last vertex read.
-        const auto resolve = [&](int i, std::size_t count, std::uint32_t& out) {
+        // OBJ indices are 1-based, negative ones count back from the last vertex read before this
+        // face (`read`); a positive one may name a vertex written after it (of `count` in all).
+        const auto resolve = [&](int i, std::size_t read, std::size_t count, std::uint32_t& out) {
             if (i == 0) return out = kNone, true;
-            const long long r = i > 0 ? (long long)i - 1 : (long long)count + i;
+            const long long r = i > 0 ? (long long)i - 1 : (long long)read + i;
             if (r < 0 || r >= (long long)count) return false;
             out = std::uint32_t(r);
             return true;
@@ -363,14 +427,17 @@ struct Reader {
         }
         for (int k = 0; k < n; ++k) {
             // Checked before: this catches only a disagreement between the check and tinyobjloader.
-            if (!resolve(idx[k].vertex_index, scan->positions, cs[k].v) || cs[k].v == kNone ||
-                !resolve(idx[k].texcoord_index, scan->texcoords, cs[k].t) ||
-                !resolve(idx[k].normal_index, scan->normals, cs[k].n)) {
+            if (!resolve(idx[k].vertex_index, positions.size(), scan->positions, cs[k].v) || cs[k].v == kNone ||
+                !resolve(idx[k].texcoord_index, texcoords.size(), scan->texcoords, cs[k].t) ||
+                !resolve(idx[k].normal_index, normals.size(), scan->normals, cs[k].n)) {
                 error = label + ":" + std::to_string(line) + ": index out of range";
                 return;
             }
         }
-        // A fan from the first corner: exact for the convex polygons OBJ files hold.
+        // A fan from the first corner: exact for convex polygons. A face of more corners may name
+        // vertices written after it, so concave ones are cut again once every vertex is read
+        // (cutConcavePolygons), into the same n - 2 triangles.
+        if (n > 3) polygons.push_back({triMaterial.size(), std::uint32_t(n), line});
         for (int k = 1; k + 1 < n; ++k) {
             corners.push_back(cs[0]);
             corners.push_back(cs[k]);
@@ -378,15 +445,212 @@ struct Reader {
             triMaterial.push_back(current);
         }
     }
+
+    struct Polygon {
+        std::size_t firstTriangle;
+        std::uint32_t corners, line;
+    };
+    std::vector<Polygon> polygons;  // faces of more than 3 corners, as fans
+    void cutConcavePolygons();
+    bool open() const;
+    void windWithNormals();
 };
+
+// Some edge between positions (equal by value: files of unshared corners count as joined) has
+// one triangle.
+bool Reader::open() const {
+    std::unordered_map<glm::vec3, std::uint32_t> ids;
+    std::vector<std::uint32_t> id(positions.size());
+    for (std::size_t i = 0; i < positions.size(); ++i)
+        id[i] = ids.emplace(positions[i] + glm::vec3(0.0f), std::uint32_t(ids.size())).first->second;  // -0 as 0
+    std::vector<std::uint64_t> edges;
+    edges.reserve(corners.size());
+    for (std::size_t t = 0; 3 * t < corners.size(); ++t)
+        for (int k = 0; k < 3; ++k) {
+            std::uint64_t a = id[corners[3 * t + std::size_t(k)].v], b = id[corners[3 * t + std::size_t(k + 1) % 3].v];
+            if (a == b) continue;
+            if (a > b) std::swap(a, b);
+            edges.push_back(a << 32 | b);
+        }
+    std::sort(edges.begin(), edges.end());
+    for (std::size_t i = 0; i < edges.size();) {
+        std::size_t j = i;
+        while (j < edges.size() && edges[j] == edges[i]) ++j;
+        if (j - i == 1) return true;
+        i = j;
+    }
+    return false;
+}
+
+// A file whose faces wind against the normals it gives for them (exporters that flip one and not
+// the other; STL converted with its facets reversed) would be drawn inside out: when most faces
+// that carry normals disagree, every face is turned around, with a warning.
+void Reader::windWithNormals() {
+    std::size_t against = 0, along = 0;
+    for (std::size_t t = 0; 3 * t < corners.size(); ++t) {
+        const Corner* c = &corners[3 * t];
+        if (c[0].n == kNone || c[1].n == kNone || c[2].n == kNone) continue;
+        const glm::vec3 face = glm::cross(positions[c[1].v] - positions[c[0].v], positions[c[2].v] - positions[c[0].v]);
+        const float s = glm::dot(face, normals[c[0].n] + normals[c[1].n] + normals[c[2].n]);
+        against += s < 0, along += s > 0;
+    }
+    if (against <= along) return;
+    for (std::size_t t = 0; 3 * t < corners.size(); ++t) std::swap(corners[3 * t + 1], corners[3 * t + 2]);
+    warnings.push_back(label + ": " + std::to_string(against) + " of " + std::to_string(against + along) +
+                       " triangles wind against their normals; all faces turned around to match them");
+}
+
+// ---- Cutting polygons: the fan stays for convex ones (the triangles OBJ files always got), ear
+// clipping on the polygon projected to its plane for the rest. ----
+
+// Concave faces of more corners than this stay fans, with a warning: ear clipping is quadratic in
+// the corners (4096 corners cut in about 0.1 s); convex faces of any size are checked in linear
+// time and stay fans.
+constexpr std::uint32_t kMaxConcaveCorners = 4096;
+// Convex faces of more corners than this are cut as a zigzag strip rather than a fan.
+constexpr std::uint32_t kMaxFanCorners = 256;
+
+double cross2(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) { return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x); }
+
+// The polygon's corners in 2D, counter-clockwise in its best-fit plane (Newell's normal), or false
+// for a polygon of no area.
+bool projectPolygon(const std::vector<glm::vec3>& positions, const Corner* cs, std::uint32_t n,
+                    std::vector<glm::dvec2>& out) {
+    glm::dvec3 normal(0), centre(0);
+    for (std::uint32_t i = 0; i < n; ++i) centre += glm::dvec3(positions[cs[i].v]);
+    centre /= double(n);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const glm::dvec3 a = glm::dvec3(positions[cs[i].v]) - centre, b = glm::dvec3(positions[cs[(i + 1) % n].v]) - centre;
+        normal += glm::cross(a, b);
+    }
+    const double len = glm::length(normal);
+    if (!(len > 0) || !std::isfinite(len)) return false;
+    normal /= len;
+    const glm::dvec3 helper = std::fabs(normal.x) < 0.6 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+    const glm::dvec3 u = glm::normalize(glm::cross(helper, normal)), v = glm::cross(normal, u);
+    out.resize(n);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const glm::dvec3 d = glm::dvec3(positions[cs[i].v]) - centre;
+        out[i] = {glm::dot(d, u), glm::dot(d, v)};
+    }
+    return true;
+}
+
+// Convex (collinear corners allowed) and winding once: the fan from corner 0 covers it exactly.
+// A corner counts as reflex when it dents the outline by more than a millionth of the polygon's
+// size: less is the rounding of the file's coordinates (a circle of 20 000 corners written to 7
+// digits has dents of 1e-8 of its radius either way).
+bool convexPolygon(const std::vector<glm::dvec2>& p) {
+    const std::size_t n = p.size();
+    glm::dvec2 lo = p[0], hi = p[0];
+    for (const glm::dvec2& q : p) lo = glm::min(lo, q), hi = glm::max(hi, q);
+    const double tolerance = 1e-6 * std::max(hi.x - lo.x, hi.y - lo.y);
+    double turning = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const glm::dvec2 a = p[(i + n - 1) % n], b = p[i], c = p[(i + 1) % n];
+        const glm::dvec2 e0 = b - a, e1 = c - b;
+        const double l0 = glm::length(e0), l1 = glm::length(e1);
+        const double turn = e0.x * e1.y - e0.y * e1.x;
+        if (turn < -tolerance * (l0 + l1)) return false;  // turn / (l0 + l1): about the dent's depth
+        if (l0 > 0 && l1 > 0) turning += std::atan2(turn, glm::dot(e0, e1));
+    }
+    return turning < 3 * 3.14159265358979;  // once around is 2 pi, twice (a pentagram) 4 pi
+}
+
+// Ear clipping: writes n - 2 triangles of corner numbers into `tris`, in the polygon's winding.
+void clipEars(const std::vector<glm::dvec2>& p, std::vector<std::uint32_t>& tris) {
+    const std::uint32_t n = std::uint32_t(p.size());
+    std::vector<std::uint32_t> prev(n), next(n);
+    for (std::uint32_t i = 0; i < n; ++i) prev[i] = (i + n - 1) % n, next[i] = (i + 1) % n;
+    tris.clear();
+    // A corner that coincides with one of the ear's (a ring's bridge visits its two ends twice)
+    // does not block it; any other corner on or inside it does.
+    const auto blocks = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t q) {
+        if (p[q] == p[a] || p[q] == p[b] || p[q] == p[c]) return false;
+        return cross2(p[a], p[b], p[q]) >= 0 && cross2(p[b], p[c], p[q]) >= 0 && cross2(p[c], p[a], p[q]) >= 0;
+    };
+    const auto isEar = [&](std::uint32_t b) {
+        const std::uint32_t a = prev[b], c = next[b];
+        if (!(cross2(p[a], p[b], p[c]) > 0)) return false;
+        for (std::uint32_t q = next[c]; q != a; q = next[q]) {
+            // Only a reflex (or straight) corner can lie inside an ear of a simple polygon.
+            if (cross2(p[prev[q]], p[q], p[next[q]]) > 0) continue;
+            if (blocks(a, b, c, q)) return false;
+        }
+        return true;
+    };
+    std::uint32_t left = n, at = 0, tried = 0;
+    int pass = 0;  // 0: ears; 1: any convex corner (the polygon crosses itself); 2: any corner
+    while (left > 3) {
+        const std::uint32_t a = prev[at], c = next[at];
+        const bool cut = pass == 0 ? isEar(at) : pass == 1 ? cross2(p[a], p[at], p[c]) > 0 : true;
+        if (cut) {
+            tris.insert(tris.end(), {a, at, c});
+            next[a] = c;
+            prev[c] = a;
+            --left;
+            at = c;
+            tried = 0;
+            pass = 0;
+        } else {
+            at = next[at];
+            if (++tried >= left) tried = 0, ++pass;
+        }
+    }
+    tris.insert(tris.end(), {prev[at], at, next[at]});
+}
+
+void Reader::cutConcavePolygons() {
+    std::vector<Corner> ring;
+    std::vector<glm::dvec2> flat;
+    std::vector<std::uint32_t> tris;
+    std::size_t capped = 0;
+    for (const Polygon& poly : polygons) {
+        Corner* fan = &corners[3 * poly.firstTriangle];
+        ring.resize(poly.corners);
+        ring[0] = fan[0];
+        for (std::uint32_t k = 1; k < poly.corners; ++k) ring[k] = k == 1 ? fan[1] : fan[3 * (k - 2) + 2];
+        // A fan of many corners is slivers around one vertex in that many triangles, which the
+        // vertex-cache optimiser handles in quadratic time (100 000 corners: 26 s): a zigzag
+        // strip instead, each vertex in at most 4 triangles.
+        const auto zigzag = [&] {
+            std::uint32_t i = 0, j = poly.corners - 1, t = 0;
+            for (bool left = true; i + 1 < j; left = !left, ++t) {
+                const std::uint32_t tri[3] = {i, left ? i + 1 : j - 1, j};
+                for (int k = 0; k < 3; ++k) fan[3 * t + std::uint32_t(k)] = ring[tri[k]];
+                if (left) ++i; else --j;
+            }
+        };
+        const bool flatOk = projectPolygon(positions, ring.data(), poly.corners, flat);
+        if (!flatOk || convexPolygon(flat)) {
+            if (poly.corners > kMaxFanCorners) zigzag();
+            continue;
+        }
+        if (poly.corners > kMaxConcaveCorners) {
+            if (capped++ < 10)
+                warnings.push_back(label + ":" + std::to_string(poly.line) + ": concave face of " +
+                                   std::to_string(poly.corners) + " corners cut as a strip across it, not along its "
+                                   "outline (concave faces of up to " + std::to_string(kMaxConcaveCorners) +
+                                   " corners are)");
+            zigzag();
+            continue;
+        }
+        clipEars(flat, tris);
+        for (std::size_t k = 0; k < tris.size(); ++k) fan[k] = ring[tris[k]];
+    }
+    if (capped > 10)
+        warnings.push_back(label + ": " + std::to_string(capped - 10) + " more concave faces over " +
+                           std::to_string(kMaxConcaveCorners) + " corners cut as strips");
+}
 
 // ---- Building the mesh: normals, vertex splits, parts, levels. ----
 
 struct Vertex {
     glm::vec3 p, n;
     glm::vec2 uv;
+    glm::vec3 color;  // white where the file has no vertex colours
 };
-static_assert(sizeof(Vertex) == 32, "meshoptimizer reads vertices as 32-byte records");
+static_assert(sizeof(Vertex) == 44, "meshoptimizer reads vertices as records of sizeof(Vertex)");
 
 float cornerAngle(glm::vec3 a, glm::vec3 b, glm::vec3 c) {
     const glm::vec3 u = b - a, v = c - a;
@@ -395,15 +659,17 @@ float cornerAngle(glm::vec3 a, glm::vec3 b, glm::vec3 c) {
     return std::acos(std::clamp(glm::dot(u, v) / (lu * lv), -1.0f, 1.0f));
 }
 
-Mesh toMesh(const std::vector<Vertex>& vs, std::vector<std::uint32_t> indices) {
+Mesh toMesh(const std::vector<Vertex>& vs, std::vector<std::uint32_t> indices, bool colors) {
     Mesh m;
     m.positions.resize(vs.size());
     m.normals.resize(vs.size());
     m.uvs.resize(vs.size());
+    if (colors) m.colors.resize(vs.size());
     for (std::size_t i = 0; i < vs.size(); ++i) {
         m.positions[i] = vs[i].p;
         m.normals[i] = vs[i].n;
         m.uvs[i] = vs[i].uv;
+        if (colors) m.colors[i] = vs[i].color;
     }
     m.indices = std::move(indices);
     m.closed = true;  // one-sided, as the closed primitives: back faces culled (docs/scene-format.md)
@@ -412,39 +678,105 @@ Mesh toMesh(const std::vector<Vertex>& vs, std::vector<std::uint32_t> indices) {
 
 // Vertex-cache order for the triangles, then the vertices in the order they are first used
 // (dropping those no triangle uses).
-Mesh optimisedMesh(std::vector<Vertex> vs, std::vector<std::uint32_t> indices) {
-    if (indices.empty()) return toMesh({}, {});
+Mesh optimisedMesh(std::vector<Vertex> vs, std::vector<std::uint32_t> indices, bool colors) {
+    if (indices.empty()) return toMesh({}, {}, colors);
     meshopt_optimizeVertexCache(indices.data(), indices.data(), indices.size(), vs.size());
     std::vector<Vertex> out(vs.size());
     const std::size_t used =
         meshopt_optimizeVertexFetch(out.data(), indices.data(), indices.size(), vs.data(), vs.size(), sizeof(Vertex));
     out.resize(used);
-    return toMesh(out, std::move(indices));
+    return toMesh(out, std::move(indices), colors);
 }
 
 std::vector<Vertex> verticesOf(const Mesh& m) {
     std::vector<Vertex> vs(m.positions.size());
-    for (std::size_t i = 0; i < vs.size(); ++i) vs[i] = {m.positions[i], m.normals[i], m.uvs[i]};
+    for (std::size_t i = 0; i < vs.size(); ++i)
+        vs[i] = {m.positions[i], m.normals[i], m.uvs[i], m.colors.empty() ? glm::vec3(1) : m.colors[i]};
     return vs;
+}
+
+// Triangles in groups joined by shared vertices: the regions between a part's creases and UV
+// seams (both vertex splits). Returns the group of each triangle and the count.
+std::size_t vertexConnectedGroups(const Mesh& m, std::vector<std::uint32_t>& group) {
+    std::vector<std::uint32_t> parent(m.positions.size());
+    for (std::uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
+    const auto find = [&](std::uint32_t x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    for (std::size_t t = 0; t < m.triangleCount(); ++t)
+        for (int k = 1; k < 3; ++k) parent[find(m.indices[3 * t + std::size_t(k)])] = find(m.indices[3 * t]);
+    std::vector<std::uint32_t> id(parent.size(), kNone);
+    std::size_t groups = 0;
+    group.resize(m.triangleCount());
+    for (std::size_t t = 0; t < m.triangleCount(); ++t) {
+        std::uint32_t& g = id[find(m.indices[3 * t])];
+        if (g == kNone) g = std::uint32_t(groups++);
+        group[t] = g;
+    }
+    return groups;
 }
 
 // The next coarser level of one part: half its triangles, its border (where it meets another
 // material, or an open edge) locked so that parts still meet without cracks. meshoptimizer 0.18
-// has no attribute-aware simplification; its error is the surface's, relative to the part's
-// extent. UV seams are vertex splits of equal positions, which it keeps together.
+// has no attribute-aware simplification and collapses along the vertex splits of a crease, which
+// folded flat faces across it (a finely cut cube's second level had triangles turned 180
+// degrees: streaks). So a part split by creases or UV seams is simplified region by region, each
+// with its border locked: creases stay where they are and faces stay flat. Its error is the
+// surface's, relative to the region's extent.
 ModelPart simplifiedPart(const ModelPart& part, float& errorObject) {
     const Mesh& m = part.mesh;
-    const std::size_t target = std::max<std::size_t>(3, (m.indices.size() / 6) * 3);
-    std::vector<std::uint32_t> out(m.indices.size());
-    float relative = 0;
-    const std::size_t count =
-        meshopt_simplify(out.data(), m.indices.data(), m.indices.size(), &m.positions[0].x, m.positions.size(),
-                         sizeof(glm::vec3), target, 1.0f, meshopt_SimplifyLockBorder, &relative);
-    out.resize(count);
-    errorObject = relative * meshopt_simplifyScale(&m.positions[0].x, m.positions.size(), sizeof(glm::vec3));
+    std::vector<std::uint32_t> group;
+    const std::size_t groups = vertexConnectedGroups(m, group);
+    std::vector<std::uint32_t> out;
+    errorObject = 0;
+    const auto simplify = [&](const std::vector<std::uint32_t>& indices, const std::vector<glm::vec3>& positions,
+                              const std::vector<std::uint32_t>* toPart) {
+        const std::size_t target = std::max<std::size_t>(3, (indices.size() / 6) * 3);
+        std::vector<std::uint32_t> result(indices.size());
+        float relative = 0;
+        result.resize(meshopt_simplify(result.data(), indices.data(), indices.size(), &positions[0].x, positions.size(),
+                                       sizeof(glm::vec3), target, 1.0f, meshopt_SimplifyLockBorder, &relative));
+        errorObject = std::max(errorObject, relative * meshopt_simplifyScale(&positions[0].x, positions.size(), sizeof(glm::vec3)));
+        for (const std::uint32_t i : result) out.push_back(toPart ? (*toPart)[i] : i);
+    };
+    if (groups <= 1) {
+        simplify(m.indices, m.positions, nullptr);
+    } else {
+        // Triangles by group, each group's vertices numbered from 0.
+        std::vector<std::size_t> start(groups + 1, 0);
+        for (const std::uint32_t g : group) ++start[g + 1];
+        for (std::size_t g = 0; g < groups; ++g) start[g + 1] += start[g];
+        std::vector<std::uint32_t> order(group.size());
+        {
+            std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+            for (std::size_t t = 0; t < group.size(); ++t) order[fill[group[t]]++] = std::uint32_t(t);
+        }
+        std::vector<std::uint32_t> local(m.positions.size(), kNone), toPart, indices;
+        std::vector<glm::vec3> positions;
+        for (std::size_t g = 0; g < groups; ++g) {
+            indices.clear(), positions.clear(), toPart.clear();
+            for (std::size_t k = start[g]; k < start[g + 1]; ++k)
+                for (int c = 0; c < 3; ++c) {
+                    const std::uint32_t v = m.indices[3 * std::size_t(order[k]) + std::size_t(c)];
+                    if (local[v] == kNone) {
+                        local[v] = std::uint32_t(positions.size());
+                        positions.push_back(m.positions[v]);
+                        toPart.push_back(v);
+                    }
+                    indices.push_back(local[v]);
+                }
+            if (start[g + 1] - start[g] <= 2) {
+                for (const std::uint32_t i : indices) out.push_back(toPart[i]);  // all border: nothing to take
+            } else {
+                simplify(indices, positions, &toPart);
+            }
+            for (const std::uint32_t v : toPart) local[v] = kNone;
+        }
+    }
     ModelPart coarse;
     coarse.material = part.material;
-    coarse.mesh = optimisedMesh(verticesOf(m), std::move(out));
+    coarse.mesh = optimisedMesh(verticesOf(m), std::move(out), !m.colors.empty());
     return coarse;
 }
 
@@ -520,6 +852,8 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
     std::vector<Vertex> verts;
     std::vector<std::uint32_t> vertMaterial, head(pos.size(), kNone), next;
     std::vector<std::uint32_t> cornerVertex(3 * triangles);
+    std::vector<std::uint32_t> memoFace(pos.size(), kNone);
+    std::vector<glm::vec3> memoNormal(pos.size());
     bool allUv = true, allNormals = true;
     for (std::size_t f = 0; f < triangles; ++f) {
         const Corner* c = &r.corners[3 * f];
@@ -528,20 +862,31 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
         for (int k = 0; k < 3; ++k) {
             Vertex v;
             v.p = pos[c[k].v];
+            v.color = scan.colors.empty() ? glm::vec3(1) : scan.colors[c[k].v];
             allUv = allUv && c[k].t != kNone;
             // OBJ's v runs up the image; texview's row 0 is the file's first (SPEC §4).
             v.uv = c[k].t != kNone ? glm::vec2(r.texcoords[c[k].t].x, 1.0f - r.texcoords[c[k].t].y) : glm::vec2(0);
             glm::vec3 n(0);
             if (fileNormals) n = r.normals[c[k].n];
             if (!fileNormals || !(glm::length(n) > 0)) {
-                n = glm::vec3(0);
-                for (std::uint32_t a = start[c[k].v]; a < start[c[k].v + 1]; ++a) {
-                    const std::uint32_t g = around[a] / 3, gk = around[a] % 3;
-                    if (g != f && glm::dot(faceNormal[g], faceNormal[f]) < cosCrease) continue;
-                    const Corner* gc = &r.corners[3 * std::size_t(g)];
-                    n += faceNormal[g] * cornerAngle(pos[gc[gk].v], pos[gc[(gk + 1) % 3].v], pos[gc[(gk + 2) % 3].v]);
+                // The sum depends only on the position and this face's normal: faces of one normal
+                // in a row at a position (a polygon's fan, all at its first corner) reuse it, so a
+                // polygon of N corners is not N^2.
+                const std::uint32_t pv = c[k].v;
+                if (memoFace[pv] != kNone && faceNormal[memoFace[pv]] == faceNormal[f]) {
+                    n = memoNormal[pv];
+                } else {
+                    n = glm::vec3(0);
+                    for (std::uint32_t a = start[pv]; a < start[pv + 1]; ++a) {
+                        const std::uint32_t g = around[a] / 3, gk = around[a] % 3;
+                        if (g != f && glm::dot(faceNormal[g], faceNormal[f]) < cosCrease) continue;
+                        const Corner* gc = &r.corners[3 * std::size_t(g)];
+                        n += faceNormal[g] * cornerAngle(pos[gc[gk].v], pos[gc[(gk + 1) % 3].v], pos[gc[(gk + 2) % 3].v]);
+                    }
+                    if (!(glm::length(n) > 0)) n = faceNormal[f];
+                    memoFace[pv] = std::uint32_t(f);
+                    memoNormal[pv] = n;
                 }
-                if (!(glm::length(n) > 0)) n = faceNormal[f];
             }
             const float len = glm::length(n);
             v.n = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0, 0, 1);
@@ -575,11 +920,10 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
         if (idx.empty()) continue;
         ModelPart part;
         part.material = m;
-        part.mesh = optimisedMesh(verts, std::move(idx));
+        part.mesh = optimisedMesh(verts, std::move(idx), !scan.colors.empty());
         full.triangles += part.mesh.triangleCount();
         full.parts.push_back(std::move(part));
     }
-    (void)scan;
     model.full.closed = true;
     for (const ModelPart& part : full.parts) {
         const std::uint32_t base = std::uint32_t(model.full.positions.size());
@@ -587,6 +931,7 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
         model.full.positions.insert(model.full.positions.end(), m.positions.begin(), m.positions.end());
         model.full.normals.insert(model.full.normals.end(), m.normals.begin(), m.normals.end());
         model.full.uvs.insert(model.full.uvs.end(), m.uvs.begin(), m.uvs.end());
+        model.full.colors.insert(model.full.colors.end(), m.colors.begin(), m.colors.end());
         for (const std::uint32_t i : m.indices) model.full.indices.push_back(base + i);
         model.triangleMaterial.insert(model.triangleMaterial.end(), m.triangleCount(), part.material);
     }
@@ -597,11 +942,15 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
 
 }  // namespace
 
-Result<Model> parseModel(const std::string& text, const std::string& label, const std::string& dir, float creaseDeg) {
+Result<Model> parseModel(const std::string& textAsWritten, const std::string& label, const std::string& dir, float creaseDeg) {
     // A UTF-8 byte-order mark (Notepad writes one) is not part of the first line.
-    if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) return parseModel(text.substr(3), label, dir, creaseDeg);
+    if (textAsWritten.compare(0, 3, "\xEF\xBB\xBF") == 0)
+        return parseModel(textAsWritten.substr(3), label, dir, creaseDeg);
     Scan scan;
+    const std::string rewritten = tinyobjText(textAsWritten);
+    const std::string& text = rewritten.empty() ? textAsWritten : rewritten;
     if (std::string e = checkText(text, label, scan); !e.empty()) return Result<Model>::failure(e);
+    if (!scan.colors.empty()) scan.colors.resize(scan.positions, glm::vec3(1));
 
     // MTL files, all read before the faces (so a usemtl above its mtllib line finds its material):
     // a missing one is a warning, a FIFO, a device or an oversized one an error.
@@ -652,8 +1001,12 @@ Result<Model> parseModel(const std::string& text, const std::string& label, cons
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
             return Result<Model>::failure(label + ": a vertex coordinate reads as not finite");
     r.warnUndefined();
+    r.cutConcavePolygons();
+    r.windWithNormals();
+    const bool open = r.open();
     Result<Model> model = buildModel(r, scan, creaseDeg);
     if (!model) return model;
+    model->open = open;
     model->mtlFiles = r.lib.files;
     if (std::vector<std::string>& w = model->warnings; w.size() > kMaxModelWarnings) {
         const std::size_t more = w.size() - (kMaxModelWarnings - 1);

@@ -77,6 +77,9 @@ struct Model {
     float halfExtent = 1;           // its largest half side, file units (1 for a flat point)
     bool hasUvs = false;            // every face had texture coordinates
     bool hasNormals = false;        // every face had vertex normals (else some were computed)
+    // Some edge (between positions equal in value) has one triangle: a hole, a single sheet. Such
+    // a model is drawn two-sided under "sides": "auto" (drawsTwoSided).
+    bool open = false;
     // Problems that still let it draw, each "FILE:LINE: what" (a missing MTL file or texture),
     // at most kMaxModelWarnings and then one line that counts the rest.
     std::vector<std::string> warnings;
@@ -103,6 +106,10 @@ constexpr std::size_t kMaxMtlFileBytes = std::size_t(64) << 20;
 
 // Warnings kept per model: the rest are counted in one last line.
 constexpr std::size_t kMaxModelWarnings = 20;
+
+// Whether the rasterizer and the reference draw this mesh object's back faces (lit with the
+// flipped normal): "sides" 2, or "auto" on an open model. Else back faces are culled.
+bool drawsTwoSided(const Object& object);
 
 // Largest OBJ file read (a 16 M triangle file is about 600 MB; 2 GB of faces is refused unread).
 constexpr std::size_t kMaxModelFileBytes = std::size_t(1) << 30;
