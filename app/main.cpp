@@ -15,6 +15,7 @@
 #include <texview/camera_path.h>
 #include <texview/fileio.h>
 #include <texview/image.h>
+#include <texview/model_import.h>
 #include <texview/modelgen.h>
 #include <texview/reference.h>
 #include <texview/renderer.h>
@@ -82,7 +83,7 @@ struct ViewerArgs {
 };
 
 void addViewerOptions(CLI::App& app, ViewerArgs& a) {
-    app.add_option("scene", a.options.scenePath, "Scene file to open (default: the built-in default scene)");
+    app.add_option("scene", a.options.scenePath, "Scene file or model (.obj, .ply, .stl, .off, .gltf, .glb, .dae, .3ds, .fbx) to open (default: the built-in default scene)");
     app.add_option("--width", a.width, "Window width")->check(intIn(1, kMaxFrameSide));
     app.add_option("--height", a.height, "Window height")->check(intIn(1, kMaxFrameSide));
     app.add_option("--frames", a.options.frames, "Exit after N frames (N >= 1)")->check(intIn(1, std::numeric_limits<int>::max()));
@@ -97,7 +98,7 @@ void addViewerOptions(CLI::App& app, ViewerArgs& a) {
 std::string viewerOutputProblem(const app::ViewerOptions& o) {
     std::vector<app::InputFile> inputs{{o.scenePath, "the scene file"}};
     if (!o.scenePath.empty())
-        if (Result<Scene> scene = loadScene(o.scenePath)) inputs = app::sceneInputs(*scene, o.scenePath);
+        if (Result<Scene> scene = openSceneOrModel(o.scenePath)) inputs = app::sceneInputs(*scene, o.scenePath);
     inputs.push_back({o.playPath, "the --play camera path"});
     for (const std::string* out : {&o.screenshotPath, &o.statsPath})
         if (std::string err = app::outputIsInput(*out, inputs); !err.empty()) return err;
@@ -132,7 +133,7 @@ struct RenderArgs {
 
 CLI::App* addRenderCommand(CLI::App& app, RenderArgs& a) {
     CLI::App* render = app.add_subcommand("render", "Render one frame to a PNG, or a camera path to a video or frames");
-    render->add_option("scene", a.scene, "Scene file")->required();
+    render->add_option("scene", a.scene, "Scene file, or a model to frame (.obj, .ply, .stl, .gltf, ...)")->required();
     render->add_option("-o,--output", a.out,
                        "Output PNG; with --path --fps a video (.mp4, .mkv: H.264) or frames (a pattern such as frames/%05d.png)")
         ->required();
@@ -236,7 +237,7 @@ int runRender(const RenderArgs& a) {
     if (!problem.empty()) return fail(problem);
     std::vector<std::string> sets = sizeOverrides(a.sets, a.width, a.height);
     if (a.threads >= 0) sets.push_back("render.threads=" + std::to_string(a.threads));
-    Result<Scene> scene = loadScene(a.scene, sets);
+    Result<Scene> scene = openSceneOrModel(a.scene, sets);  // a scene file, or a model framed (issue 28)
     if (!scene) return fail(scene.error());
     // A mesh's missing MTL file or texture: said, and drawn with the placeholder (issue 18).
     for (const std::string& w : scene->warnings) std::fprintf(stderr, "texview: warning: %s: %s\n", a.scene.c_str(), w.c_str());
@@ -263,7 +264,7 @@ struct BenchArgs {
 
 CLI::App* addBenchCommand(CLI::App& app, BenchArgs& a) {
     CLI::App* bench = app.add_subcommand("bench", "Time N frames and print one JSON line");
-    bench->add_option("scene", a.scene, "Scene file")->required();
+    bench->add_option("scene", a.scene, "Scene file, or a model to frame (.obj, .ply, .stl, .gltf, ...)")->required();
     bench->add_option("--frames", a.frames, "Measured frames (after 3 unmeasured)")->check(intIn(1, 100000));
     bench->add_option("--threads", a.threads, "Render threads (0 = all)")->check(intIn(0, kMaxThreads));
     bench->add_option("--path", a.pathFile, "Fly this camera path during the timed frames");
@@ -279,7 +280,7 @@ int runBenchCommand(const BenchArgs& a) {
     const std::vector<std::string> sets = sizeOverrides(a.sets, a.width, a.height);
     if (!a.out.empty()) {  // bench --gl -o: the last frame, never over an input
         std::vector<app::InputFile> inputs{{a.scene, "the scene file"}};
-        if (Result<Scene> scene = loadScene(a.scene, sets)) inputs = app::sceneInputs(*scene, a.scene);
+        if (Result<Scene> scene = openSceneOrModel(a.scene, sets)) inputs = app::sceneInputs(*scene, a.scene);
         inputs.push_back({a.pathFile, "the --path camera path"});
         if (std::string err = app::outputIsInput(a.out, inputs); !err.empty()) return fail(err);
         if (std::string err = app::pngOnly(a.out, "bench"); !err.empty()) return fail(err);

@@ -5,6 +5,7 @@
 #include "viewer_state.h"
 
 #include <texview/image.h>
+#include <texview/model_import.h>
 #include <texview/mesh.h>
 #include <texview/texture.h>
 
@@ -118,10 +119,13 @@ bool usable(const Result<T>& loaded) {
 // else the built-in scene.
 bool openStartScene(Viewer& v) {
     if (!v.options.scenePath.empty()) {
-        Result<Scene> loaded = loadScene(v.options.scenePath);
+        // A model opens in a scene made around it (issue 28), unsaved: saving asks for a name
+        // rather than writing JSON over the model.
+        const bool model = isModelPath(v.options.scenePath);
+        Result<Scene> loaded = openSceneOrModel(v.options.scenePath);
         if (!usable(loaded)) return false;
         v.scene = std::move(*loaded);
-        v.scenePath = v.options.scenePath;
+        v.scenePath = model ? std::string() : v.options.scenePath;
         return true;
     }
     std::string defaultScene = (fs::path(assetsDir()) / "scenes" / "default.json").string();

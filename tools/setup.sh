@@ -14,7 +14,9 @@ TEXVIEW_PACKAGES=(cmake g++ pkg-config libglfw3-dev libimgui-dev libglm-dev libs
                   # OBJ meshes (issue 18): reading OBJ + MTL, and the simplified levels
                   libtinyobjloader-dev libmeshoptimizer-dev
                   # the reference's rays against meshes (issue 18 section 4)
-                  libembree-dev)
+                  libembree-dev
+                  # models in PLY, STL, OFF, glTF, Collada, 3DS and FBX (issue 28; docs/models.md)
+                  libassimp-dev)
 
 install_missing() {
   local missing=()

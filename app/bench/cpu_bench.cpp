@@ -1,6 +1,8 @@
 #include "cpu_bench.h"
 #include "stats.h"
 
+#include <texview/model_import.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -47,7 +49,7 @@ int runBench(const std::string& scenePath, int frames, int threads, const std::s
     if (threads >= 0) all.push_back("render.threads=" + std::to_string(threads));
     // The scene's loading is timed too: a mesh's file is read and its levels made here.
     const auto loadStart = std::chrono::steady_clock::now();
-    Result<Scene> scene = loadScene(scenePath, all);
+    Result<Scene> scene = openSceneOrModel(scenePath, all);
     const double loadMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - loadStart).count();
     if (!scene) return benchFail(scene.error());
     std::optional<CameraPath> path;

@@ -2,6 +2,7 @@
 #include "stats.h"
 
 #include <texview/camera.h>
+#include <texview/model_import.h>
 #include <texview/mesh.h>
 #include <texview/model.h>
 #include <texview/renderer.h>
@@ -825,7 +826,7 @@ int runGlBench(const std::string& scenePath, int frames, int threads, const std:
         std::fprintf(stderr, "texview: %s\n", message.c_str());
         return status;
     };
-    Result<Scene> scene = loadScene(scenePath, sets);
+    Result<Scene> scene = openSceneOrModel(scenePath, sets);
     if (!scene) return fail(scene.error(), 2);
     std::optional<CameraPath> path;
     if (!pathFile.empty()) {

@@ -207,10 +207,16 @@ Result<Image> loadImage(const std::string& path) {
                                           std::to_string(kMaxFileBytes >> 20) + " MiB limit for an image");
         return Result<Image>::failure(err);
     }
+    return decodeImage(file, path);
+}
+
+Result<Image> decodeImage(const std::string& file, const std::string& label) {
+    const std::string name = oneLine(label);
     if (file.empty()) return Result<Image>::failure(name + ": empty file");
+    if (file.size() > kMaxFileBytes)
+        return Result<Image>::failure(name + ": file is over the " + std::to_string(kMaxFileBytes >> 20) +
+                                      " MiB limit for an image");
     std::vector<unsigned char> bytes(file.begin(), file.end());
-    file.clear();
-    file.shrink_to_fit();
     const int len = int(bytes.size());
 
     if (const char* format = unsupportedFormat(bytes))

@@ -1,5 +1,7 @@
 #include <texview/model.h>
 
+#include "model_source.h"
+
 #include <texview/fileio.h>
 #include <texview/scene.h>
 #include <texview/texture.h>
@@ -545,6 +547,23 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
 
 }  // namespace
 
+Result<Model> detail::buildModelFromSource(detail::ModelSource&& s, float creaseDeg) {
+    Scan scan;
+    Reader r;
+    r.scan = &scan;
+    r.label = std::move(s.label);
+    r.dir = std::move(s.dir);
+    r.positions = std::move(s.positions);
+    r.normals = std::move(s.normals);
+    r.texcoords = std::move(s.texcoords);
+    r.corners.reserve(s.corners.size());
+    for (const detail::SourceCorner& c : s.corners) r.corners.push_back({c.v, c.t, c.n});
+    r.triMaterial = std::move(s.triMaterial);
+    r.materials = std::move(s.materials);
+    r.warnings = std::move(s.warnings);
+    return buildModel(r, scan, creaseDeg);
+}
+
 Result<Model> parseModel(const std::string& text, const std::string& label, const std::string& dir, float creaseDeg) {
     Scan scan;
     if (std::string e = checkText(text, label, scan); !e.empty()) return Result<Model>::failure(e);
@@ -606,6 +625,7 @@ Result<Model> parseModel(const std::string& text, const std::string& label, cons
 }
 
 Result<Model> loadModel(const std::string& path, float creaseDeg) {
+    if (detail::isAssimpPath(path)) return detail::loadModelAssimp(path, creaseDeg);  // PLY, STL, glTF, ...
     std::string text;
     if (std::string e = readFileBytes(path, text, kMaxModelFileBytes); !e.empty()) return Result<Model>::failure(e);
     const std::string dir = std::filesystem::path(path).parent_path().string();

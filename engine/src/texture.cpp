@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
 #include <system_error>
 
 namespace texview {
@@ -161,9 +162,29 @@ std::string TextureLibrary::libraryDir() {
     return std::string(TEXVIEW_ASSET_DIR) + "/textures";
 }
 
+namespace {
+std::mutex embeddedMutex;
+std::map<std::string, std::shared_ptr<const Image>>& embeddedImages() {
+    static std::map<std::string, std::shared_ptr<const Image>> images;
+    return images;
+}
+}  // namespace
+
+void TextureLibrary::registerEmbedded(const std::string& name, std::shared_ptr<const Image> image) {
+    std::lock_guard<std::mutex> lock(embeddedMutex);
+    embeddedImages()[name] = std::move(image);
+}
+
+std::shared_ptr<const Image> TextureLibrary::embedded(const std::string& name) {
+    std::lock_guard<std::mutex> lock(embeddedMutex);
+    const auto it = embeddedImages().find(name);
+    return it == embeddedImages().end() ? nullptr : it->second;
+}
+
 std::string TextureLibrary::resolve(const std::string& name, const std::string& sceneDir) {
     namespace fs = std::filesystem;
     if (name.empty()) return "";
+    if (embedded(name)) return name;
     // Anything that is there (a folder, a link loop, a FIFO too) resolves, so that loadImage says
     // what it is instead of "not found"; only a name with nothing behind it falls through.
     auto isFile = [](const fs::path& p) {
@@ -198,6 +219,8 @@ const Texture& TextureLibrary::get(const std::string& name, const std::string& s
                                 : "not found in " + (sceneDir.empty() ? std::string(".") : sceneDir) + "/ or " +
                                       libraryDir();
         messages_.push_back("texture " + oneLine(name) + ": " + oneLine(where));
+    } else if (std::shared_ptr<const Image> inModel = embedded(resolved)) {
+        texture = std::make_unique<Texture>(*inModel);
     } else if (Result<Image> image = loadImage(resolved); image) {
         texture = std::make_unique<Texture>(*image);
     } else {

@@ -25,6 +25,9 @@ constexpr std::size_t kMaxImageBytes = std::size_t(256) << 20;
 // PNG, JPEG, BMP, TGA through stb_image. The header is checked (stbi_info) before decoding;
 // errors name the file and the reason ("bricks.png: truncated or corrupt PNG data").
 Result<Image> loadImage(const std::string& path);
+// The same checks and decoding for a file already in memory (a model's embedded texture);
+// `label` names it in messages.
+Result<Image> decodeImage(const std::string& bytes, const std::string& label);
 // The clearly marked stand-in for an image that failed to load: magenta and black checks.
 Image placeholderImage(int size = 64, int cell = 8);
 // PNG through stb_image_write, written atomically. Returns "" or the reason.

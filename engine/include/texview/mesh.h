@@ -15,6 +15,7 @@ struct Mesh {
     std::vector<glm::vec3> positions;
     std::vector<glm::vec3> normals;
     std::vector<glm::vec2> uvs;        // the shape's own parametrisation (SPEC §4)
+    std::vector<glm::vec3> colors;     // empty, or one linear RGB per vertex that multiplies the material colour
     std::vector<std::uint32_t> indices;
     bool closed = true;                // closed meshes are back-face culled
     std::size_t triangleCount() const { return indices.size() / 3; }

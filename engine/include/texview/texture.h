@@ -369,6 +369,11 @@ public:
     static std::string libraryDir();
     // `name` resolved against sceneDir, then libraryDir(); "" if neither exists.
     static std::string resolve(const std::string& name, const std::string& sceneDir);
+    // Images that live inside a model file (a glTF's, FBX's or 3DS's embedded textures), held
+    // process-wide under names of the form "MODEL [embedded texture N]": resolve() and get() find
+    // them before any file. Registering a name again replaces its image. Thread-safe.
+    static void registerEmbedded(const std::string& name, std::shared_ptr<const Image> image);
+    static std::shared_ptr<const Image> embedded(const std::string& name);
 
     // Never fails: a texture or the placeholder.
     const Texture& get(const std::string& name, const std::string& sceneDir);
