@@ -46,7 +46,7 @@ if [ "${TEXVIEW_SKIP_FUZZ:-0}" != 1 ]; then
   if command -v clang++-14 >/dev/null || command -v clang++ >/dev/null; then
     echo "== fuzz smoke runs (libFuzzer, ASan + UBSan, 30 s per target)"
     tests/fuzz/run.sh 30
-    stage_done "fuzz (build + 4 x 30 s)"
+    stage_done "fuzz (build + 5 x 30 s)"
   else
     echo "== fuzz smoke runs skipped: no clang++ (tools/setup.sh installs it)"
   fi

@@ -2,7 +2,7 @@
 # source, the engine's included, carries ASan + UBSan + coverage instrumentation. In the ordinary
 # builds the same targets link replay_main.cpp instead, so CTest replays the seed corpora and the
 # committed regression inputs everywhere (under ASan + UBSan in the sanitizer build).
-set(TEXVIEW_FUZZ_TARGETS scene camera_path image obj)
+set(TEXVIEW_FUZZ_TARGETS scene camera_path image obj assimp)
 
 foreach(name ${TEXVIEW_FUZZ_TARGETS})
   if(TEXVIEW_FUZZ)

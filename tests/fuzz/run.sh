@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Build the libFuzzer targets with clang (ASan + UBSan) and run each one in turn, one process.
 #   tests/fuzz/run.sh [SECONDS] [TARGET...]      SECONDS per target (default 600); targets: scene,
-#                                          camera_path, image, obj (default all four)
+#                                          camera_path, image, obj, assimp (default all five)
 # test.sh runs `tests/fuzz/run.sh 30`. New corpus units collect in build-fuzz/corpus/TARGET (the seeds
 # in tests/fuzz/corpus/TARGET are read, never written); a crash leaves its input in
 # build-fuzz/findings/TARGET/ and makes this script fail. FUZZ_ARGS adds libFuzzer flags.
@@ -10,7 +10,7 @@ cd "$(dirname "$0")/../.."
 seconds=${1:-600}
 shift || true
 targets=("$@")
-((${#targets[@]})) || targets=(scene camera_path image obj)
+((${#targets[@]})) || targets=(scene camera_path image obj assimp)
 clang=${CLANGXX:-$(command -v clang++-14 || command -v clang++)}
 
 if [ ! -f build-fuzz/CMakeCache.txt ]; then
@@ -22,19 +22,24 @@ cmake --build build-fuzz -j"$(nproc)" >/dev/null
 (cd build-fuzz && ctest --output-on-failure -L fuzz >/dev/null) || { echo "fuzz: a seed or regression input fails"; exit 1; }
 
 for t in "${targets[@]}"; do
+  # -timeout: an input that takes longer is a hang and a finding; -rss_limit_mb and -malloc_limit_mb
+  # bound its memory. assimp gets tighter bounds: its record of hangs and huge allocations on bad
+  # files is long, and a seed-sized model needs neither seconds nor hundreds of MB.
+  limits=(-timeout=25 -rss_limit_mb=2560)
   case $t in
     image) dict=() ;;
     obj) dict=(-dict=tests/fuzz/obj.dict) ;;
+    assimp) dict=(-dict=tests/fuzz/assimp.dict); limits=(-timeout=10 -rss_limit_mb=1024 -malloc_limit_mb=512) ;;
     *) dict=(-dict=tests/fuzz/json.dict) ;;
   esac
   mkdir -p "build-fuzz/corpus/$t" "build-fuzz/findings/$t"
   log="build-fuzz/fuzz-$t.log"
   echo "== fuzz $t for ${seconds}s (log: $log)"
   status=0
-  # -timeout: an input that takes longer is a hang and a finding. ${FUZZ_ARGS} is split on purpose.
+  # ${FUZZ_ARGS} is split on purpose.
   # shellcheck disable=SC2086
   UBSAN_OPTIONS=print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
-    "build-fuzz/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=25 -rss_limit_mb=2560 -print_final_stats=1 \
+    "build-fuzz/tests/fuzz/fuzz_$t" -max_total_time="$seconds" "${limits[@]}" -print_final_stats=1 \
       "${dict[@]}" -artifact_prefix="build-fuzz/findings/$t/" ${FUZZ_ARGS:-} \
       "build-fuzz/corpus/$t" "tests/fuzz/corpus/$t" >"$log" 2>&1 || status=$?
   grep -E "^#[0-9]+ +DONE|stat::number_of_executed_units|stat::peak_rss_mb" "$log" | sed 's/^/   /' || true
