@@ -11,6 +11,7 @@
 #include <texview/model_import.h>
 #include <texview/texture.h>
 
+#include <assimp/BaseImporter.h>
 #include <assimp/DefaultIOSystem.h>
 #include <assimp/Importer.hpp>
 #include <assimp/importerdesc.h>
@@ -27,6 +28,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <mutex>
 #include <set>
 #include <stdexcept>
 #include <unordered_map>
@@ -530,7 +532,9 @@ void keepOnlyOurImporters(Assimp::Importer& importer) {
         }
         if (!keep) drop.push_back(importer.GetImporter(i));
     }
-    for (Assimp::BaseImporter* b : drop) importer.UnregisterLoader(b);
+    // Unregistering hands the importer back to us (assimp does not delete it).
+    for (Assimp::BaseImporter* b : drop)
+        if (importer.UnregisterLoader(b) == aiReturn_SUCCESS) delete b;
 }
 
 // Read with validation alone (indices in range, counts consistent), then the rest once each
@@ -555,6 +559,9 @@ void fixPrimitiveTypes(const aiScene& scene) {
 
 // One import: `read` reads and validates; the later steps run on what it read. assimp's errors,
 // its exceptions and its internal checks (above) all end as nullptr and a reason.
+// Debian's assimp is built ASSIMP_BUILD_SINGLETHREADED ("not thread-safe"): one import at a time.
+std::mutex assimpMutex;
+
 template <class Read>
 const aiScene* importWith(Assimp::Importer& importer, const Format& f, Read read, std::string& why) {
     try {
@@ -816,6 +823,7 @@ Result<Model> fromScene(const aiScene* scene, std::string why, const Format& f, 
 Result<Model> parseChecked(const std::string& bytes, const Format& f, const std::string& label, float creaseDeg) {
     if (bytes.size() > kMaxModelFileBytes) return Result<Model>::failure(label + ": file too large");
     if (std::string e = checkFormat(f, bytes, label); !e.empty()) return Result<Model>::failure(e);
+    std::lock_guard<std::mutex> lock(assimpMutex);
     Assimp::Importer importer;
     configure(importer);
     auto* io = new GuardedIO(true);  // the importer owns it; ReadFileFromMemory reads the rest through it
@@ -838,6 +846,7 @@ Result<Model> detail::loadModelAssimp(const std::string& path, float creaseDeg) 
     if (std::string e = readFileBytes(path, bytes, kMaxModelFileBytes); !e.empty()) return Result<Model>::failure(e);
     if (std::string e = checkFormat(*f, bytes, label); !e.empty()) return Result<Model>::failure(e);
     bytes = std::string();
+    std::lock_guard<std::mutex> lock(assimpMutex);
     Assimp::Importer importer;
     configure(importer);
     auto* io = new GuardedIO;  // the importer owns it

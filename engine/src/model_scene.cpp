@@ -86,11 +86,15 @@ Result<Scene> openSceneOrModel(const std::string& path, const std::vector<std::s
     if (isModelPath(path)) return sceneAroundModel(path, overrides);
     Result<Scene> scene = loadScene(path, overrides);
     if (scene || !regularFileProblem(path).empty()) return scene;
-    // A file that does not even start as JSON is most likely neither: say what it could have been.
+    // A file that is JSON, or starts as a JSON document would, is a scene file with a fault: the
+    // scene reader's message stands. Anything else is most likely neither: say what it could be.
     std::string text;
     if (!readFileBytes(path, text, std::size_t(1) << 30).empty()) return scene;
     const std::size_t first = text.find_first_not_of(" \t\r\n");
     if (first != std::string::npos && (text[first] == '{' || text[first] == '[')) return scene;
+    json::Json any;
+    std::string syntax;
+    if (json::parse(text, any, syntax)) return scene;
     std::string exts;
     for (const std::string& e : modelExtensions()) exts += (exts.empty() ? "" : " ") + e;
     return Result<Scene>::failure(oneLine(path) + ": neither a scene file (not JSON: " +
