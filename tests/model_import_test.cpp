@@ -264,6 +264,10 @@ TEST_CASE("model import: broken and hostile files get one line naming the file",
               .find("nodes[0].children") != std::string::npos);
     CHECK(loadError("v1.gltf", edited("\"version\": \"2.0\"", "\"version\": \"1.0\"")).find("glTF 2.0 only") != std::string::npos);
     CHECK(loadError("offset_wrap.gltf", edited("\"byteOffset\": 36", "\"byteOffset\": 18446744073709551600")).find("bufferViews[1].byteOffset") != std::string::npos);
+    // Collada: a data array without its count (assimp 5.2 dereferenced null; found by fuzz_assimp).
+    std::string dae = bytesOf(model("triangle_zup.dae"));
+    dae.replace(dae.find(" count=\"9\""), 10, " compocount=\"9\"");
+    CHECK(loadError("nocount.dae", dae).find("Collada float_array without a count") != std::string::npos);
     std::string glb = bytesOf(model("triangle.glb"));
     CHECK(loadError("short.glb", glb.substr(0, glb.size() - 4)).find("GLB header says") != std::string::npos);
     // A FIFO is refused before anything opens it (opening would block).

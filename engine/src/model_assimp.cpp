@@ -451,6 +451,27 @@ std::string checkGlb(const std::string& b, const std::string& label) {
     return checkGltfJson(std::string_view(b).substr(20, std::size_t(jsonLength)), label, binBytes);
 }
 
+// Collada: every data array's start tag carries its count, a number the file can hold. assimp 5.2
+// dereferences a null pointer for an array without one (found by fuzz_assimp:
+// tests/fuzz/regressions/assimp/dae_array_without_count.dae).
+std::string checkCollada(const std::string& b, const std::string& label) {
+    if (b.substr(0, 4096).find("<COLLADA") == std::string::npos) return label + ": not a Collada file (no <COLLADA> element at its start)";
+    for (const char* tag : {"<float_array", "<int_array", "<Name_array", "<IDREF_array", "<bool_array", "<SIDREF_array", "<token_array"}) {
+        for (std::size_t at = b.find(tag); at != std::string::npos; at = b.find(tag, at + 1)) {
+            const std::size_t close = b.find('>', at);
+            const std::string start = b.substr(at, close == std::string::npos ? std::string::npos : close - at);
+            const std::size_t c = start.find(" count=\"");
+            char* end = nullptr;
+            const unsigned long long n = c == std::string::npos ? 0 : std::strtoull(start.c_str() + c + 8, &end, 10);
+            if (c == std::string::npos || !end || *end != '"')
+                return label + ": Collada " + (tag + 1) + " without a count (byte " + std::to_string(at) + ")";
+            if (n > b.size() / 2 + 1 || n > 4 * kMaxVertices)
+                return label + ": Collada " + (tag + 1) + " counts " + std::to_string(n) + " values, more than the file holds";
+        }
+    }
+    return "";
+}
+
 std::string checkFormat(const Format& f, const std::string& b, const std::string& label) {
     if (b.empty()) return label + ": empty file";
     const std::string ext = f.ext;
@@ -463,10 +484,7 @@ std::string checkFormat(const Format& f, const std::string& b, const std::string
         if (first == std::string::npos || b[first] != '{') return label + ": not a glTF file (no JSON object; it starts with " + head(b) + ")";
         return checkGltfJson(b, label, -1);
     }
-    if (ext == ".dae") {
-        if (b.substr(0, 4096).find("<COLLADA") == std::string::npos) return label + ": not a Collada file (no <COLLADA> element at its start)";
-        return "";
-    }
+    if (ext == ".dae") return checkCollada(b, label);
     if (ext == ".3ds") {
         if (b.size() < 6 || static_cast<unsigned char>(b[0]) != 0x4d || static_cast<unsigned char>(b[1]) != 0x4d)
             return label + ": not a 3DS file (it starts with " + head(b) + ")";

@@ -38,7 +38,8 @@ for t in "${targets[@]}"; do
   status=0
   # ${FUZZ_ARGS} is split on purpose.
   # shellcheck disable=SC2086
-  UBSAN_OPTIONS=print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
+  # tools/lsan.supp: third-party modules' own leaks only (the GL driver, assimp's FBX parser).
+  UBSAN_OPTIONS=print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp:print_suppressions=0" \
     "build-fuzz/tests/fuzz/fuzz_$t" -max_total_time="$seconds" "${limits[@]}" -print_final_stats=1 \
       "${dict[@]}" -artifact_prefix="build-fuzz/findings/$t/" ${FUZZ_ARGS:-} \
       "build-fuzz/corpus/$t" "tests/fuzz/corpus/$t" >"$log" 2>&1 || status=$?
