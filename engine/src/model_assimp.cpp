@@ -115,9 +115,14 @@ std::string tooMany(const std::string& label, const char* what, unsigned long lo
 // 69196, 50589; VN#42386607).
 std::string checkPly(const std::string& b, const std::string& label) {
     if (!startsWith(b, "ply\n") && !startsWith(b, "ply\r\n")) return label + ": not a PLY file (it starts with " + head(b) + ")";
-    const std::size_t end = b.find("end_header");
+    // end_header on a line of its own (inside a comment it ends nothing, and assimp then read the
+    // body as header for over 10 s: tests/fuzz/regressions/assimp/ply_end_header_in_comment.ply).
+    std::size_t end = b.find("\nend_header");
+    while (end != std::string::npos && end + 11 < b.size() && b[end + 11] != '\n' && b[end + 11] != '\r')
+        end = b.find("\nend_header", end + 1);
     if (end == std::string::npos || end > (std::size_t(1) << 16))
-        return label + ": PLY header has no end_header in its first 64 KiB";
+        return label + ": PLY header has no end_header line in its first 64 KiB";
+    ++end;
     const std::size_t bodyStart = b.find('\n', end);
     const std::size_t body = bodyStart == std::string::npos ? 0 : b.size() - bodyStart - 1;
     bool binary = false;
@@ -173,6 +178,12 @@ std::string checkPly(const std::string& b, const std::string& label) {
             return label + ": PLY element " + oneLine(e.name) + " counts " + std::to_string(e.count) +
                    " records, more than the file's " + std::to_string(body) + " bytes of data hold";
     }
+    const auto counted = [&](const char* name) {
+        for (const Element& e : elements)
+            if (e.name == name && e.count > 0) return true;
+        return false;
+    };
+    if (!counted("vertex") || !counted("face")) return label + ": no faces (a PLY mesh needs vertex and face elements)";
     return "";
 }
 
@@ -465,6 +476,7 @@ std::string checkCollada(const std::string& b, const std::string& label) {
             const unsigned long long n = c == std::string::npos ? 0 : std::strtoull(start.c_str() + c + 8, &end, 10);
             if (c == std::string::npos || !end || *end != '"')
                 return label + ": Collada " + (tag + 1) + " without a count (byte " + std::to_string(at) + ")";
+            if (n == 0) return label + ": Collada " + (tag + 1) + " of count 0 (byte " + std::to_string(at) + ")";  // null data in assimp too
             if (n > b.size() / 2 + 1 || n > 4 * kMaxVertices)
                 return label + ": Collada " + (tag + 1) + " counts " + std::to_string(n) + " values, more than the file holds";
         }
