@@ -147,6 +147,8 @@ std::string checkPly(const std::string& b, const std::string& label) {
         } else if (w == "element") {
             Element e;
             e.name = a;
+            for (const Element& seen : elements)
+                if (seen.name == e.name) return label + ": PLY element " + oneLine(e.name) + " declared twice";
             char* stop = nullptr;
             e.count = std::strtoull(c, &stop, 10);
             if (n < 3 || stop == c || *stop) return label + ": PLY element '" + oneLine(line) + "' has no count";
@@ -167,6 +169,10 @@ std::string checkPly(const std::string& b, const std::string& label) {
                 if (!kSizes.count(a)) return label + ": PLY property '" + oneLine(line) + "' has an unknown type";
                 e.recordBytes += std::size_t(kSizes.at(a));
             }
+        } else if (w != "comment" && w != "obj_info" && w != "ply") {
+            // Only what the PLY header may hold: assimp 5.2 freed memory it had not allocated for a
+            // header of mangled lines and a repeated element (tests/fuzz/regressions/assimp/ply_mangled_header_bad_free.ply).
+            return label + ": PLY header line '" + oneLine(line.substr(0, 40)) + "' is not format, comment, element or property";
         }
     }
     for (const Element& e : elements) {
