@@ -487,6 +487,27 @@ std::string checkCollada(const std::string& b, const std::string& label) {
                 return label + ": Collada " + (tag + 1) + " counts " + std::to_string(n) + " values, more than the file holds";
         }
     }
+    // Index lists hold whole numbers a frame's vertices can reach: assimp 5.2 read a stray byte in
+    // a <p> as a huge index and allocated 800 MB for it (tests/fuzz/regressions/assimp/dae_p_stray_byte_800mb.dae).
+    for (const char* tag : {"<p>", "<vcount>", "<h>"}) {
+        const std::string closing = std::string("</") + (tag + 1);
+        for (std::size_t at = b.find(tag); at != std::string::npos; at = b.find(tag, at + 1)) {
+            const std::size_t from = at + std::strlen(tag), to = b.find(closing, from);
+            if (to == std::string::npos) return label + ": Collada " + tag + " not closed (byte " + std::to_string(at) + ")";
+            unsigned long long value = 0;
+            for (std::size_t i = from; i < to; ++i) {
+                const unsigned char ch = static_cast<unsigned char>(b[i]);
+                if (std::isdigit(ch)) {
+                    value = value * 10 + (ch - '0');
+                    if (value > kMaxVertices) return label + ": Collada " + tag + " index past " + std::to_string(kMaxVertices) + " (byte " + std::to_string(i) + ")";
+                } else if (std::isspace(ch)) {
+                    value = 0;
+                } else {
+                    return label + ": Collada " + tag + " holds '" + oneLine(std::string(1, char(ch))) + "', not an index (byte " + std::to_string(i) + ")";
+                }
+            }
+        }
+    }
     return "";
 }
 
