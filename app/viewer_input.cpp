@@ -4,6 +4,7 @@
 #include "viewer_state.h"
 
 #include <texview/camera.h>
+#include <texview/model_import.h>
 
 #include <GLFW/glfw3.h>
 #include <imgui.h>
@@ -62,7 +63,7 @@ void handleDrops(Viewer& v) {
         std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
         if (ext == ".json")
             v.requestOpen(p);
-        else if (ext == ".obj")
+        else if (isModelPath(p))
             v.addMesh(p);
         else
             v.applyImageTexture(p);

@@ -5,6 +5,7 @@
 
 #include <texview/camera.h>
 #include <texview/model.h>
+#include <texview/model_import.h>
 #include <texview/texture.h>
 
 #include <GLFW/glfw3.h>
@@ -109,7 +110,7 @@ const KeyHelp kHelp[] = {
     {"N", "fold / unfold both panels (or their fold buttons), so the view is free"},
     {"Delete / Ctrl+D", "delete / duplicate the selected object"},
     {"Ctrl+O", "open a scene by path (or drop a .json on the window); an .obj is added as a mesh"},
-    {"Drop an .obj file", "add it as a mesh in front of the camera, with its MTL materials"},
+    {"Drop a model file", "add it (.obj, .glb, .stl, ...) as a mesh in front of the camera, with its MTL materials"},
     {"Ctrl+E", "export the camera path to a video or image sequence"},
     {"Ctrl+S / Ctrl+Shift+S", "save / save as (atomic; previous file kept as .bak)"},
     {"Ctrl+Q", "quit (asks first if there are unsaved changes)"},
@@ -798,7 +799,7 @@ void Viewer::dialogOpenScene() {
         for (const auto& e : fs::directory_iterator(scenesDir, ec))
             if (e.path().extension() == ".json") sceneFiles.push_back(e.path().string());
         for (const auto& e : fs::directory_iterator(modelLibraryDir(), ec))  // meshes to add
-            if (e.path().extension() == ".obj") sceneFiles.push_back(e.path().string());
+            if (isModelPath(e.path().string())) sceneFiles.push_back(e.path().string());
         std::sort(sceneFiles.begin(), sceneFiles.end());
         ImGui::OpenPopup(kOpenDialogTitle);
     }
@@ -807,7 +808,7 @@ void Viewer::dialogOpenScene() {
         if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
         bool go = ImGui::InputText("path", &openPathInput, ImGuiInputTextFlags_EnterReturnsTrue);
         ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + kDialogTextWidthEm * ImGui::GetFontSize());
-        textDisabledWrapped("A scene (.json) opens in place of this one; a model (.obj) is added to it. "
+        textDisabledWrapped("A scene (.json) opens in place of this one; a model (.obj, .ply, .stl, .off, .gltf, .glb, .dae, .3ds, .fbx) is added to it. "
                             "Scenes from %s, models from %s:", scenesDir.c_str(), modelLibraryDir().c_str());
         ImGui::PopTextWrapPos();
         ImGui::BeginChild("scenes", ImVec2(420 * uiScale, 140 * uiScale), true);
@@ -822,7 +823,7 @@ void Viewer::dialogOpenScene() {
         if (ImGui::Button("Open") || go) {
             std::string ext = fs::path(openPathInput).extension().string();
             std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-            if (ext == ".obj" ? addMesh(openPathInput) : requestOpen(openPathInput)) ImGui::CloseCurrentPopup();
+            if (isModelPath(openPathInput) ? addMesh(openPathInput) : requestOpen(openPathInput)) ImGui::CloseCurrentPopup();
         }
         ImGui::SameLine();
         if (ImGui::Button("Cancel (Esc)") || pressedThisFrame(GLFW_KEY_ESCAPE)) ImGui::CloseCurrentPopup();

@@ -1,5 +1,6 @@
 #include <texview/model.h>
 
+#include "model_source.h"
 #include "mtl.h"
 
 #include <texview/fileio.h>
@@ -14,6 +15,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -942,6 +944,28 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
 
 }  // namespace
 
+Result<Model> detail::buildModelFromSource(detail::ModelSource&& s, float creaseDeg) {
+    Scan scan;
+    Reader r;
+    r.scan = &scan;
+    r.label = std::move(s.label);
+    r.dir = std::move(s.dir);
+    r.positions = std::move(s.positions);
+    r.normals = std::move(s.normals);
+    r.texcoords = std::move(s.texcoords);
+    r.corners.reserve(s.corners.size());
+    for (const detail::SourceCorner& c : s.corners) r.corners.push_back({c.v, c.t, c.n});
+    r.triMaterial = std::move(s.triMaterial);
+    r.materials = std::move(s.materials);
+    r.warnings = std::move(s.warnings);
+    // As for OBJ: a file wound against its own normals is turned around, an open one drawn two-sided.
+    r.windWithNormals();
+    const bool open = r.open();
+    Result<Model> model = buildModel(r, scan, creaseDeg);
+    if (model) model->open = open;
+    return model;
+}
+
 Result<Model> parseModel(const std::string& textAsWritten, const std::string& label, const std::string& dir, float creaseDeg) {
     // A UTF-8 byte-order mark (Notepad writes one) is not part of the first line.
     if (textAsWritten.compare(0, 3, "\xEF\xBB\xBF") == 0)
@@ -1017,6 +1041,7 @@ Result<Model> parseModel(const std::string& textAsWritten, const std::string& la
 }
 
 Result<Model> loadModel(const std::string& path, float creaseDeg) {
+    if (detail::isAssimpPath(path)) return detail::loadModelAssimp(path, creaseDeg);  // PLY, STL, glTF, ...
     std::string text;
     if (std::string e = readFileBytes(path, text, kMaxModelFileBytes); !e.empty()) return Result<Model>::failure(e);
     const std::string dir = std::filesystem::path(path).parent_path().string();
@@ -1060,6 +1085,12 @@ std::string modelLibraryDir() {
     const char* assets = std::getenv("TEXVIEW_ASSETS");
     if (assets && *assets) return std::string(assets) + "/models";
     return std::string(TEXVIEW_ASSET_DIR) + "/models";
+}
+
+char defaultUpAxis(const std::string& file) {
+    std::string ext = std::filesystem::path(file).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext == ".obj" ? 'y' : 'z';
 }
 
 std::string resolveModelPath(const std::string& name, const std::string& sceneDir) {

@@ -178,7 +178,7 @@ void readObject(const Node& n, Object& o) {
                 o.sides = int(s.json().get<long long>());
             else fail(s.path(), "must be \"auto\", 1 or 2, got " + shown(s.json()));
         }
-        o.up = 'y';  // what Blender, Maya and most OBJ exporters write (docs/scene-format.md)
+        o.up = defaultUpAxis(o.file);  // y for OBJ, as Blender and most exporters write it (docs/scene-format.md)
         if (n.has("up")) {
             const std::string up = n.child("up").string();
             if (up != "y" && up != "z") fail(n.child("up").path(), "must be \"y\" or \"z\", got \"" + oneLine(up) + "\"");

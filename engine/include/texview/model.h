@@ -139,6 +139,11 @@ std::string modelLibraryDir();
 // `name` (a scene's "file") resolved as a texture image is: against sceneDir, then
 // modelLibraryDir(); "" if neither has anything by that name.
 std::string resolveModelPath(const std::string& name, const std::string& sceneDir);
+// The up axis a mesh file is read with when its object gives no "up": 'y' for OBJ, which Blender
+// and most exporters write y-up; 'z' for the formats whose loader turns their declared axis into
+// the scene's (glTF, Collada, FBX, 3DS) and for PLY, STL and OFF (Blender's PLY and STL
+// exporters and CAD tools write z-up).
+char defaultUpAxis(const std::string& file);
 
 // The level "auto" draws: the coarsest whose error, times `worldScale` (world units per object
 // unit: the largest axis of worldFromObject, fit included) and seen from `distance` (world
