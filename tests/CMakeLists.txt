@@ -19,6 +19,11 @@ target_compile_definitions(texview_tests PRIVATE
   TEXVIEW_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
 include(Catch)
 catch_discover_tests(texview_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# catch_discover_tests makes one ctest entry a test case, named by the case; a ';' in a name splits
+# it into two entries that match no case (test_main.cpp makes those fail rather than pass empty).
+# This entry names the culprits before anyone has to read two mysterious failures.
+add_test(NAME meta.test_names_have_no_semicolon
+         COMMAND sh -c "! \"$1\" --list-test-names-only | grep -n ';'" sh $<TARGET_FILE:texview_tests>)
 
 # The ThreadSanitizer pass of test.sh runs only the multi-threaded renderer tests: a program of
 # their own, so that build compiles the engine and these files rather than every test and the study.

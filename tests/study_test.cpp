@@ -76,7 +76,7 @@ TEST_CASE("gallery: on the grazing plane anisotropic comes nearer the ground tru
     CHECK(g.goodSeen.psnrAll > g.badSeen.psnrAll + 3);
 }
 
-TEST_CASE("gallery: one Gouraud quad misses the highlight; auto subdivides until it is there", "[study][gallery]") {
+TEST_CASE("gallery: one Gouraud quad misses the highlight, and auto subdivides until it is there", "[study][gallery]") {
     const app::GalleryCase g = gallery("gouraud-highlight");
     REQUIRE(g.bad < 30);
     REQUIRE(g.good > 40);

@@ -310,7 +310,7 @@ std::string smoothUTexture() {
 // ---------------------------------------------------------------------------------------------
 // Perspective correctness and the three texcoord modes
 
-TEST_CASE("perspective texcoords match ray-plane intersection on a grazing plane; affine is far off",
+TEST_CASE("perspective texcoords match ray-plane intersection on a grazing plane, and affine is far off",
           "[texcoord][perspective]") {
     const UvRun persp = renderUv(grazingPlane(TexCoordMode::Perspective));
     const UvRun affine = renderUv(grazingPlane(TexCoordMode::Affine));
