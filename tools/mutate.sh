@@ -50,15 +50,17 @@ while (($#)); do
   shift
 done
 
+# In file order, or in the order of the patterns given (so a run cut short has done the first).
 mutants=()
-for m in tools/mutants/*.mutant; do
-  if ((${#patterns[@]})); then
-    keep=0
-    for p in "${patterns[@]}"; do [[ $m == *"$p"* ]] && keep=1; done
-    ((keep)) || continue
-  fi
-  mutants+=("$m")
-done
+if ((${#patterns[@]})); then
+  for p in "${patterns[@]}"; do
+    for m in tools/mutants/*"$p"*.mutant; do
+      [ -f "$m" ] && [[ " ${mutants[*]} " != *" $m "* ]] && mutants+=("$m")
+    done
+  done
+else
+  mutants=(tools/mutants/*.mutant)
+fi
 ((${#mutants[@]})) || { echo "mutate.sh: no mutants match" >&2; exit 2; }
 
 # apply.py MUTANT SRC-ROOT [--dry]: exit 0 applied, 3 stale (find text not there exactly once),
@@ -125,20 +127,59 @@ cmake -S "$src" -B "$build" -DCMAKE_BUILD_TYPE=Release $launcher >"$logs/configu
   { echo "mutate.sh: configure failed, see $logs/configure.log" >&2; exit 1; }
 
 build_tree() { cmake --build "$build" -j"$jobs" >"$1" 2>&1; }
-# Runs the suite; prints the names of the entries that failed (or timed out), one a line.
-run_suite() {
+
+# The suite in two parts, each printing the names of the ctest entries that failed, one a line:
+# - the unit tests: texview_tests run once, in one process, with Catch2's XML report (its test
+#   cases are the ctest entries of the same names; one process is 4-8 times quicker than 230).
+#   If it crashes or hangs, the unit entries run one by one under ctest instead.
+# - the rest: the command-line scripts, the allocation and fuzz replays, under ctest.
+# A mutant that the unit tests catch skips the second part (it cannot turn caught into survived;
+# the table then lists the unit tests that caught it) unless --before asks whether the older
+# suite caught it, and the older unit tests did not.
+unit_tests() {
+  local log=$1 xml=$1.xml rc=0
+  (cd "$src" && timeout 900 "$build/tests/texview_tests" -r xml -o "$xml" >"$log" 2>&1) || rc=$?
+  # Catch2's exit status counts failures; only a report that parses whole says the run finished.
+  if python3 - "$xml" <<'PY'
+import sys, xml.etree.ElementTree as ET
+try:
+    root = ET.parse(sys.argv[1]).getroot()
+except Exception:
+    sys.exit(1)
+for tc in root.iter('TestCase'):
+    r = tc.find('OverallResult')
+    if r is None or r.get('success') != 'true':
+        print(tc.get('name').strip())
+PY
+  then return 0; fi
+  echo "(the unit tests crashed or hung, rc $rc: running them one by one)" >>"$log"
+  rm -f "$build/Testing/Temporary/LastTestsFailed.log"
+  (cd "$build" && ctest -j"$jobs" --timeout 300 -E "$exclude|^(cli|fuzz|alloc|meta)\." >>"$log" 2>&1) || true
+  [ -f "$build/Testing/Temporary/LastTestsFailed.log" ] && sed 's/^[0-9]*://' "$build/Testing/Temporary/LastTestsFailed.log"
+  return 0
+}
+other_tests() {
   local log=$1
   rm -f "$build/Testing/Temporary/LastTestsFailed.log"
-  (cd "$build" && ctest -j"$jobs" --timeout 300 -E "$exclude" >"$log" 2>&1) || true
-  [ -f "$build/Testing/Temporary/LastTestsFailed.log" ] &&
-    sed 's/^[0-9]*://' "$build/Testing/Temporary/LastTestsFailed.log" | sort -u
+  (cd "$build" && ctest -j"$jobs" --timeout 300 -R '^(cli|fuzz|alloc|meta)\.' -E "$exclude" >"$log" 2>&1) || true
+  [ -f "$build/Testing/Temporary/LastTestsFailed.log" ] && sed 's/^[0-9]*://' "$build/Testing/Temporary/LastTestsFailed.log"
+  return 0
+}
+run_suite() {  # run_suite LOG-PREFIX [full]
+  local unit; unit=$(unit_tests "$1.unit.log" | sort -u)
+  local need_rest=1
+  if [ -n "$unit" ] && [ "${2:-}" != full ]; then
+    need_rest=0
+    if [ -n "$before" ] && ! grep -qxF -f "$before" <<<"$unit"; then need_rest=1; fi
+  fi
+  { [ -n "$unit" ] && echo "$unit"; ((need_rest)) && other_tests "$1.other.log"; } | sed '/^$/d' | sort -u
   return 0
 }
 
 start=$SECONDS
 echo "== baseline: building the unmutated tree"
 build_tree "$logs/baseline.build.log" || { echo "mutate.sh: the unmutated tree does not build, see $logs/baseline.build.log" >&2; exit 1; }
-baseline=$(run_suite "$logs/baseline.test.log")
+baseline=$(run_suite "$logs/baseline" full)
 entries=$(cd "$build" && ctest -N -E "$exclude" | sed -n 's/^ *Total Tests: //p')
 if [ -n "$baseline" ]; then
   echo "mutate.sh: these fail before any mutant and cannot count as a catch:"
@@ -169,7 +210,7 @@ for m in "${mutants[@]}"; do
     echo "| $name | $stage | \`$where\` | $bug | does not build |" >>"$results"
     ((++broken)); continue
   fi
-  failed=$(run_suite "$logs/$name.test.log")
+  failed=$(run_suite "$logs/$name")
   git -C "$src" checkout -q -- "$file"
   if [ -n "$baseline" ] && [ -n "$failed" ]; then failed=$(comm -23 <(echo "$failed") <(echo "$baseline")); fi
   n=0; [ -n "$failed" ] && n=$(grep -c . <<<"$failed")
