@@ -111,13 +111,12 @@ rm -f "$logs"/*
 rev=$(git rev-parse HEAD)
 [ -z "$(git status --porcelain --untracked-files=no)" ] || echo "mutate.sh: note: uncommitted changes are not in the run (it uses $rev)"
 if [ ! -d "$src/.git" ]; then git clone -q --shared "$root" "$src"; fi
-git -C "$src" fetch -q "$root" "$rev"
-git -C "$src" checkout -q --force --detach "$rev"
+git -C "$src" checkout -q --force --detach "$rev"  # a --shared clone sees every object of this repository
 git -C "$src" clean -q -fdx -e build
 if [ -n "$tests_from" ]; then
-  git -C "$src" fetch -q "$root" "$tests_from"
-  git -C "$src" checkout -q FETCH_HEAD -- tests
-  echo "mutate.sh: tests/ from $(git -C "$src" rev-parse --short FETCH_HEAD), engine and app from ${rev:0:7}"
+  tests_rev=$(git rev-parse --verify "$tests_from^{commit}")
+  git -C "$src" checkout -q "$tests_rev" -- tests
+  echo "mutate.sh: tests/ from ${tests_rev:0:7}, engine and app from ${rev:0:7}"
 fi
 
 launcher="-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache"
