@@ -363,6 +363,53 @@ TEST_CASE("subdivided texcoords get better as the span shrinks and equal perspec
     CHECK(one.error.maxTexels == Approx(persp.error.maxTexels).margin(1e-4));
 }
 
+TEST_CASE("subdivided texcoords are exact at every multiple of span and at each run's ends, as SPEC 4 says",
+          "[texcoord][subdivided]") {
+    // SPEC 4: exact at the ends of every `span` pixels of a row, linear inside. The ends are the
+    // screen columns that are multiples of span, and a run's first and last pixels (a row's
+    // leftmost and rightmost covered pixels are such ends). The rolled camera starts each row's
+    // run at a different column, so exact points counted from the run's start would miss them.
+    const UvRun persp = renderUv(grazingPlane(TexCoordMode::Perspective));
+    for (int span : {8, 5}) {
+        const UvRun sub = renderUv(grazingPlane(TexCoordMode::Subdivided, span));
+        const Framebuffer& fb = sub.fb;
+        std::size_t named = 0, between = 0, betweenOff = 0, rowEnds = 0;
+        float worstNamed = 0;
+        for (int y = 0; y < fb.height; ++y) {
+            int first = -1, last = -1;
+            for (int x = 0; x < fb.width; ++x)
+                if (fb.objectId[fb.index(x, y)] == 0) {
+                    if (first < 0) first = x;
+                    last = x;
+                }
+            if (first < 0) continue;
+            rowEnds += last > first;
+            for (int x = first; x <= last; ++x) {
+                const std::size_t i = fb.index(x, y);
+                REQUIRE(fb.objectId[i] == 0);  // one run of the plane a row: it is convex
+                // Relative to the coordinate's size: the run's end is reached by steps from its
+                // segment's start, so it carries the rounding of those steps.
+                const float d = glm::length(fb.uv[i] - persp.fb.uv[i]) / std::max(1.0f, glm::length(persp.fb.uv[i]));
+                if (x % span == 0 || x == first || x == last) {
+                    worstNamed = std::max(worstNamed, d);
+                    ++named;
+                } else {
+                    ++between;
+                    betweenOff += d > 1e-5f;
+                }
+            }
+        }
+        INFO("span " << span << ": " << named << " exact pixels (worst " << worstNamed << "), " << betweenOff << " of "
+                     << between << " others off");
+        CHECK(rowEnds > 50);
+        CHECK(named > 1000);
+        CHECK(worstNamed <= 2e-6f);
+        // Inside a span the coordinate is interpolated, so most of those pixels differ: the
+        // check above is not passed by a mode that is exact everywhere.
+        CHECK(betweenOff > between / 2);
+    }
+}
+
 TEST_CASE("affine, subdivided and perspective texcoords are three different code paths", "[texcoord]") {
     Scene s = grazingPlane(TexCoordMode::Affine);
     makeUnlit(s);
