@@ -19,7 +19,9 @@
 #include <thread>
 
 #include <csignal>
+#include <functional>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -61,7 +63,93 @@ std::vector<std::string> strays(const std::string& dir, std::initializer_list<st
     return out;
 }
 
+// The fsync and fdatasync calls of this process, while a test listens: the file or folder each
+// was for, and what the test's probe saw at that moment. A SIGKILL cannot tell a write that
+// skips them (the page cache keeps the data), so the test program stands in for libc's two
+// functions (fsync below) and forwards them to the kernel.
+struct SyncCall {
+    std::string path;  // what the descriptor names (/proc/self/fd)
+    bool folder = false;
+    std::string probe;
+};
+struct SyncLog {
+    std::mutex m;
+    bool listening = false;
+    std::function<std::string()> probe;
+    std::vector<SyncCall> calls;
+};
+SyncLog& syncLog() {
+    static SyncLog log;
+    return log;
+}
+
+void noteSync(int fd) {
+    SyncLog& log = syncLog();
+    std::lock_guard<std::mutex> lock(log.m);
+    if (!log.listening) return;
+    char link[64], target[4096];
+    std::snprintf(link, sizeof link, "/proc/self/fd/%d", fd);
+    const ssize_t n = ::readlink(link, target, sizeof target - 1);
+    struct stat st {};
+    SyncCall c;
+    c.path = n > 0 ? std::string(target, std::size_t(n)) : "?";
+    c.folder = ::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode);
+    if (log.probe) c.probe = log.probe();
+    log.calls.push_back(c);
+}
+
 }  // namespace
+
+extern "C" int fsync(int fd) {
+    noteSync(fd);
+    return int(::syscall(SYS_fsync, fd));
+}
+extern "C" int fdatasync(int fd) {
+    noteSync(fd);
+    return int(::syscall(SYS_fdatasync, fd));
+}
+
+TEST_CASE("writeFileAtomic syncs the temporary file before the rename and the folder after it", "[fileio]") {
+    // docs/reliability.md: the data reaches the disk before the new name points at it, and the
+    // new name reaches the disk before the save reports success.
+    const std::string dir = fs::canonical(scratch("sync")).string();
+    const std::string path = dir + "/scene.json";
+    for (const bool replacing : {false, true}) {
+        INFO((replacing ? "replacing a file" : "a new file"));
+        if (replacing) spit(path, "old");
+        SyncLog& log = syncLog();
+        {
+            std::lock_guard<std::mutex> lock(log.m);
+            log.calls.clear();
+            log.probe = [&] { return fs::exists(path) ? slurp(path) : std::string("(none)"); };
+            log.listening = true;
+        }
+        const std::string err = write(path, "new contents");
+        {
+            std::lock_guard<std::mutex> lock(log.m);
+            log.listening = false;
+            log.probe = nullptr;
+        }
+        REQUIRE(err == "");
+        REQUIRE(slurp(path) == "new contents");
+        const std::vector<SyncCall> calls = log.calls;
+        std::string seen;
+        for (const SyncCall& c : calls) seen += (c.folder ? "\n  folder " : "\n  file ") + c.path + ": " + c.probe;
+        INFO("sync calls:" << seen);
+        // The file: the temporary one beside the target (".scene.json.XXXXXX"), while the
+        // target still holds the old contents (or is not there).
+        const auto file = std::find_if(calls.begin(), calls.end(), [&](const SyncCall& c) {
+            return !c.folder && c.path.rfind(dir + "/.scene.json.", 0) == 0;
+        });
+        REQUIRE(file != calls.end());
+        CHECK(file->probe == (replacing ? "old" : "(none)"));
+        // The folder: after the rename, so the target holds the new contents by then.
+        const auto folder = std::find_if(file, calls.end(), [&](const SyncCall& c) { return c.folder && c.path == dir; });
+        REQUIRE(folder != calls.end());
+        CHECK(folder->probe == "new contents");
+        CHECK(strays(dir, {"scene.json"}).empty());
+    }
+}
 
 TEST_CASE("writeFileAtomic replaces a regular file whole and keeps its mode", "[fileio]") {
     const std::string dir = scratch("regular");
