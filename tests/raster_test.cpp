@@ -13,6 +13,9 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <cmath>
+#include <fstream>
+#include <regex>
+#include <sstream>
 
 using namespace texview;
 
@@ -575,6 +578,137 @@ TEST_CASE("more distinct tessellations in one frame than the mesh cache keeps", 
     CHECK(first.trianglesIn == second.trianglesIn);
     CHECK(first.pixelsShaded == second.pixelsShaded);
     CHECK(first.pixelsShaded > 150);
+}
+
+namespace {
+
+// The sample offsets docs/scene-format.md lists for `samples` ("- 4: the rotated grid (-2,-6), ..."),
+// in 1/16 pixel, y down: what a user reads, kept apart from the engine's table.
+std::vector<glm::ivec2> documentedSamples(int samples) {
+    std::ifstream in(test::sourcePath("docs/scene-format.md"));
+    std::string line;
+    const std::string head = "- " + std::to_string(samples) + ":";
+    std::vector<glm::ivec2> out;
+    while (std::getline(in, line)) {
+        if (line.rfind(head, 0) != 0) continue;
+        const std::regex pair(R"(\((-?\d+),\s*(-?\d+)\))");
+        for (auto it = std::sregex_iterator(line.begin(), line.end(), pair); it != std::sregex_iterator(); ++it)
+            out.push_back({std::stoi((*it)[1]), std::stoi((*it)[2])});
+        break;
+    }
+    return out;
+}
+
+// A plane of the colour 1 (ambient only) over the pixels left of x = edge (vertical) or above
+// y = edge (horizontal), in pixels, y down; the background is not black, so a sample the resolve
+// leaves out changes the pixel whichever side it is on.
+Scene edgeScene(bool vertical, double edge, int samples) {
+    Scene s = pixelGridScene();
+    s.light.ambient = {1, 1, 1};
+    s.render.background = {0.2f, 0.4f, 0.6f};
+    s.render.msaa = samples;
+    Object o;
+    o.shape = Shape::Plane;
+    o.segments = 1;
+    o.material = {glm::vec3(1), 1, 0, 0, 1};
+    if (vertical) {
+        const double right = edge / 32 - 1, left = -2;  // pixel x -> world x / 32 - 1
+        o.position = {float((left + right) / 2), 0, 0};
+        o.scale = {float((right - left) / 2), 2, 1};
+    } else {
+        const double bottom = 1 - edge / 32, top = 2;  // pixel y -> world 1 - y / 32
+        o.position = {0, float((bottom + top) / 2), 0};
+        o.scale = {2, float((top - bottom) / 2), 1};
+    }
+    s.objects.push_back(o);
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("the samples sit at the positions docs/scene-format.md lists, and the resolve weighs each of them",
+          "[raster][msaa]") {
+    // An edge through pixel 10 at 10.5 + (c + 0.5) / 16 covers exactly the samples whose offset
+    // along the axis is <= c (never one on the edge: offsets are whole sixteenths). Sweeping c
+    // over -8..7 reads each sample's offset off the overdraw counts, one axis at a time; the
+    // colour of the same pixel must be the rounded mean of its samples, white and background.
+    for (int samples : {4, 8}) {
+        const std::vector<glm::ivec2> doc = documentedSamples(samples);
+        REQUIRE(doc.size() == std::size_t(samples));
+        for (bool vertical : {true, false}) {
+            std::vector<int> found(std::size_t(samples), 99);
+            int resolvesChecked = 0;
+            for (int c = -8; c <= 7; ++c) {
+                const double edge = 10.5 + (c + 0.5) / 16;
+                Scene s = edgeScene(vertical, edge, samples);
+                Renderer r;
+                Framebuffer fb, counts;
+                r.render(s, fb);
+                s.render.debug = DebugView::Overdraw;
+                r.render(s, counts);
+                INFO(samples << " samples, " << (vertical ? "vertical" : "horizontal") << " edge at " << edge);
+                for (int other : {17, 40}) {  // the pixel 10 of two rows (or columns)
+                    const int x = vertical ? 10 : other, y = vertical ? other : 10;
+                    int covered = 0;
+                    for (int k = 0; k < samples; ++k) {
+                        const bool in = counts.overdraw[counts.index(x, y) * std::size_t(samples) + std::size_t(k)] > 0;
+                        const int offset = vertical ? doc[std::size_t(k)].x : doc[std::size_t(k)].y;
+                        INFO("sample " << k << ", documented offset " << offset);
+                        CHECK(in == (offset <= c));
+                        if (in) found[std::size_t(k)] = std::min(found[std::size_t(k)], c);
+                        covered += in;
+                    }
+                    const glm::u8vec4 white = fb.pixel(vertical ? 5 : x, vertical ? y : 5);
+                    const glm::u8vec4 back = fb.pixel(vertical ? 40 : x, vertical ? y : 40);
+                    const glm::u8vec4 p = fb.pixel(x, y);
+                    for (int ch = 0; ch < 3; ++ch) {
+                        const int expected = (covered * white[ch] + (samples - covered) * back[ch] + samples / 2) / samples;
+                        CHECK(int(p[ch]) == expected);
+                    }
+                    resolvesChecked += covered > 0 && covered < samples;
+                }
+            }
+            for (int k = 0; k < samples; ++k) {
+                INFO(samples << " samples, sample " << k);
+                CHECK(found[std::size_t(k)] == (vertical ? doc[std::size_t(k)].x : doc[std::size_t(k)].y));
+            }
+            CHECK(resolvesChecked >= 2 * (samples - 1));
+        }
+    }
+}
+
+TEST_CASE("identical wide surfaces at the same depth: the lower object index wins in the 4-wide paths",
+          "[raster][depth][msaa]") {
+    // Two copies of a tilted plane that fills the frame: its two triangles are far wider than
+    // kSpanWidth, so the rows go through the 4-wide depth test of coverSpan at 1 sample and of
+    // coverSamples at 4 and 8. Equal depths must keep the first object's samples everywhere.
+    for (int samples : {1, 4, 8}) {
+        Scene s = test::tinyScene(64, 48);
+        s.render.msaa = samples;
+        s.camera.position = {0, -3, 1.5f};
+        s.camera.target = {0, 0, 0};
+        Object a;
+        a.shape = Shape::Plane;
+        a.segments = 1;
+        a.scale = {6, 6, 1};
+        a.rotationDeg = {0, 0, 25};
+        a.material.color = {1, 0, 0};
+        Object b = a;
+        b.material.color = {0, 0, 1};
+        s.objects = {a};
+        Renderer r;
+        Framebuffer alone, fb;
+        r.render(s, alone);
+        s.objects = {a, b};
+        r.render(s, fb);
+        std::size_t first = 0, second = 0, differ = 0;
+        for (std::int32_t id : fb.objectId) first += id == 0, second += id == 1;
+        for (std::size_t i = 0; i < fb.color.size(); ++i) differ += fb.color[i] != alone.color[i];
+        INFO(samples << " samples a pixel");
+        CHECK(first > 64 * 48 / 2);
+        CHECK(second == 0);
+        CHECK(differ == 0);
+    }
 }
 
 TEST_CASE("identical surfaces at the same depth: the lower object index wins", "[raster][depth][msaa]") {
