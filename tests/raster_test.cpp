@@ -624,6 +624,26 @@ Scene edgeScene(bool vertical, double edge, int samples) {
     return s;
 }
 
+// Draws `a` alone and then with a blue copy of itself drawn after it: the copy's object index
+// holds no pixel and changes no colour when equal depths keep the first surface.
+struct TieResult {
+    std::size_t first = 0, second = 0, differ = 0;
+};
+TieResult drawWithCopy(Scene s, const Object& a) {
+    Object b = a;
+    b.material.color = {0, 0, 1};
+    s.objects = {a};
+    Renderer r;
+    Framebuffer alone, fb;
+    r.render(s, alone);
+    s.objects = {a, b};
+    r.render(s, fb);
+    TieResult t;
+    for (std::int32_t id : fb.objectId) t.first += id == 0, t.second += id == 1;
+    for (std::size_t i = 0; i < fb.color.size(); ++i) t.differ += fb.color[i] != alone.color[i];
+    return t;
+}
+
 }  // namespace
 
 TEST_CASE("the samples sit at the positions docs/scene-format.md lists, and the resolve weighs each of them",
@@ -693,21 +713,11 @@ TEST_CASE("identical wide surfaces at the same depth: the lower object index win
         a.scale = {6, 6, 1};
         a.rotationDeg = {0, 0, 25};
         a.material.color = {1, 0, 0};
-        Object b = a;
-        b.material.color = {0, 0, 1};
-        s.objects = {a};
-        Renderer r;
-        Framebuffer alone, fb;
-        r.render(s, alone);
-        s.objects = {a, b};
-        r.render(s, fb);
-        std::size_t first = 0, second = 0, differ = 0;
-        for (std::int32_t id : fb.objectId) first += id == 0, second += id == 1;
-        for (std::size_t i = 0; i < fb.color.size(); ++i) differ += fb.color[i] != alone.color[i];
+        const TieResult t = drawWithCopy(s, a);
         INFO(samples << " samples a pixel");
-        CHECK(first > 64 * 48 / 2);
-        CHECK(second == 0);
-        CHECK(differ == 0);
+        CHECK(t.first > 64 * 48 / 2);
+        CHECK(t.second == 0);
+        CHECK(t.differ == 0);
     }
 }
 
@@ -721,20 +731,10 @@ TEST_CASE("identical surfaces at the same depth: the lower object index wins", "
         a.segments = 20;
         a.rotationDeg = {10, 20, 30};
         a.material.color = {1, 0, 0};
-        Object b = a;
-        b.material.color = {0, 0, 1};
-        s.objects = {a};
-        Renderer r;
-        Framebuffer alone, fb;
-        r.render(s, alone);
-        s.objects = {a, b};
-        r.render(s, fb);
-        std::size_t first = 0, second = 0, differ = 0;
-        for (std::int32_t id : fb.objectId) first += id == 0, second += id == 1;
-        for (std::size_t i = 0; i < fb.color.size(); ++i) differ += fb.color[i] != alone.color[i];
+        const TieResult t = drawWithCopy(s, a);
         INFO(samples << " samples a pixel");
-        CHECK(first > 150);
-        CHECK(second == 0);
-        CHECK(differ == 0);
+        CHECK(t.first > 150);
+        CHECK(t.second == 0);
+        CHECK(t.differ == 0);
     }
 }
