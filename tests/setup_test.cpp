@@ -125,6 +125,63 @@ TEST_CASE("Setup bins a triangle into exactly the tiles its bounding box touches
     }
 }
 
+TEST_CASE("The scalar setup's edges follow the top-left rule at pixel centres on them", "[setup]") {
+    // The square of pixel centres (2.5..8.5)^2 split along its diagonal x + y = 11 (y down), all six
+    // vertices on pixel centres, so a row of centres lies on every edge. Top-left rule: a centre on
+    // a top edge (horizontal, going +x clockwise) or a left edge (going up) is inside, one on a
+    // right or bottom edge is not. Upper-left triangle: its top and left edges own their centres,
+    // the diagonal (its right edge) does not. Lower-right: the diagonal is its left edge and owns
+    // them, its right and bottom edges do not. This is setupRasterTriangle itself, the setup that
+    // clipped triangles take, not its agreement with the vector setup.
+    const auto fixedPoint = [](double x, double y) {
+        return glm::i64vec2(std::llround(x * kSubpixelOne), std::llround(y * kSubpixelOne));
+    };
+    const auto covers = [](const RasterTriangle& t, int x, int y) {
+        const std::int64_t px = std::int64_t(x) * kSubpixelOne + kSubpixelOne / 2;
+        const std::int64_t py = std::int64_t(y) * kSubpixelOne + kSubpixelOne / 2;
+        bool in = true;
+        for (int i = 0; i < 3; ++i) in = in && std::int64_t(t.a[i]) * px + std::int64_t(t.b[i]) * py + t.c[i] >= 0;
+        return in && x >= t.minX && x <= t.maxX && y >= t.minY && y <= t.maxY;
+    };
+    struct Case {
+        const char* name;
+        glm::dvec2 v[3];
+        bool (*expected)(double cx, double cy);
+        int centres;  // together 36: the 6 x 6 of the square less its right column and bottom row
+    };
+    const Case cases[] = {
+        {"upper left", {{2.5, 2.5}, {8.5, 2.5}, {2.5, 8.5}},
+         [](double cx, double cy) { return cx >= 2.5 && cy >= 2.5 && cx + cy < 11; }, 21},
+        {"lower right", {{8.5, 2.5}, {8.5, 8.5}, {2.5, 8.5}},
+         [](double cx, double cy) { return cx < 8.5 && cy < 8.5 && cx + cy >= 11; }, 15},
+    };
+    const float z[3] = {0.5f, 0.5f, 0.5f};
+    for (const Case& c : cases) {
+        // Both vertex orders: setup takes the clockwise one (orientation > 0) and refuses the other.
+        for (int flip = 0; flip < 2; ++flip) {
+            glm::i64vec2 p[3] = {fixedPoint(c.v[0].x, c.v[0].y), fixedPoint(c.v[1].x, c.v[1].y),
+                                 fixedPoint(c.v[2].x, c.v[2].y)};
+            if (flip) std::swap(p[1], p[2]);
+            RasterTriangle t;
+            const bool kept = setupRasterTriangle(p, z, 16, 16, t);
+            INFO(c.name << (flip ? ", flipped" : ""));
+            REQUIRE(kept == (orientation(p[0], p[1], p[2]) > 0));
+            if (!kept) continue;
+            int covered = 0, onEdges = 0;
+            for (int y = 0; y < 16; ++y)
+                for (int x = 0; x < 16; ++x) {
+                    const double cx = x + 0.5, cy = y + 0.5;
+                    INFO("pixel (" << x << ", " << y << ")");
+                    CHECK(covers(t, x, y) == c.expected(cx, cy));
+                    covered += covers(t, x, y);
+                    onEdges += c.expected(cx, cy) && (cx == 2.5 || cy == 2.5 || cx + cy == 11);
+                }
+            CHECK(covered == c.centres);
+            CHECK(onEdges >= 5);  // centres on the edges that own them: what the rule decides
+        }
+    }
+}
+
 TEST_CASE("Setup drops triangles that cover no pixel centre or have no area", "[setup]") {
     Frame f(64, 64);
     Batch b;
