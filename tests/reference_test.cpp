@@ -365,6 +365,84 @@ TEST_CASE("ground truth: a pixel half covered by an edge shows half of each colo
     REQUIRE(t.frame.objectId[t.frame.index(k, 24)] == -1);  // most of its samples see the background
 }
 
+namespace {
+
+// The share of pixel (x, y)'s square on the side n.(p - p0) < 0 of a line, in pixels: the square
+// clipped by the half-plane (Sutherland-Hodgman on its four corners) and its area by the
+// shoelace formula. Exact, and nothing like the truth's rays, which is the point.
+double coveredShare(int x, int y, glm::dvec2 p0, glm::dvec2 n) {
+    const glm::dvec2 square[4] = {{x, y}, {x + 1, y}, {x + 1, y + 1}, {x, y + 1}};
+    std::vector<glm::dvec2> poly;
+    for (int i = 0; i < 4; ++i) {
+        const glm::dvec2 a = square[i], b = square[(i + 1) % 4];
+        const double da = glm::dot(n, a - p0), db = glm::dot(n, b - p0);
+        if (da < 0) poly.push_back(a);
+        if ((da < 0) != (db < 0)) poly.push_back(a + (b - a) * (da / (da - db)));
+    }
+    double area = 0;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+        const glm::dvec2 a = poly[i], b = poly[(i + 1) % poly.size()];
+        area += a.x * b.y - b.x * a.y;
+    }
+    return std::abs(area) / 2;
+}
+
+}  // namespace
+
+TEST_CASE("ground truth: each pixel's share of a straight edge matches the exact area, at any angle",
+          "[reference][truth]") {
+    // A white plane over black whose one edge crosses the frame at an angle; its truth pixel is
+    // the share of the pixel's square the plane covers. The 16 x 16 stratified rays must agree
+    // with the exact share: within 0.05 in every pixel (4 standard deviations of the strata's
+    // jitter) and within 0.012 on average. Rays on a diagonal (one index for both axes) are far
+    // off at 45 degrees; at 0 degrees, an edge 3.25 sixteenths into its column shows rays left
+    // on the strata's centres (1/64 too little, in every pixel of the column).
+    const Scene base = flatPlaneScene({1, 1, 1}, {0, 0, 0});
+    const double tanHalf = std::tan(glm::radians(double(base.camera.fovYDeg)) / 2);
+    const double k = base.render.height / (2 * tanHalf * double(base.camera.position.z));  // pixels a world unit
+    for (double angle : {0.0, 45.0, -45.0, 30.0, 100.0}) {
+        // The edge through the screen point p0, the plane on the side its normal points away from.
+        const glm::dvec2 p0{40 + 3.25 / 16, 24.5};
+        const double a = glm::radians(angle);
+        const glm::dvec2 u{std::cos(a), std::sin(a)};  // the plane's outward normal at the edge, in the world (y up)
+        Scene s = base;
+        Object& o = s.objects[0];
+        o.scale = {20, 20, 1};
+        o.rotationDeg = {0, 0, float(angle)};
+        const glm::dvec2 edgeWorld{(p0.x - base.render.width / 2.0) / k, (base.render.height / 2.0 - p0.y) / k};
+        const glm::dvec2 centre = edgeWorld - 20.0 * u;
+        o.position = {float(centre.x), float(centre.y), 0};
+        const glm::dvec2 n{u.x, -u.y};  // the same normal on the screen (y down)
+        ReferenceCaster caster(s, viewOf(s));
+        double sumAbs = 0, sumSigned = 0, worst = 0;
+        int edgePixels = 0, checked = 0;
+        for (int y = 2; y < base.render.height - 2; ++y)
+            for (int x = 2; x < base.render.width - 2; ++x) {
+                const double share = coveredShare(x, y, p0, n);
+                const bool edgePixel = share > 0 && share < 1;
+                if (!edgePixel && checked % 7 != 0) {  // a sample of the whole pixels, for speed
+                    ++checked;
+                    continue;
+                }
+                ++checked;
+                const double truth = caster.castTruthPixel(x, y, 16).r;
+                const double err = truth - share;
+                INFO("angle " << angle << ", pixel (" << x << ", " << y << "): truth " << truth << ", exact share " << share);
+                CHECK(std::abs(err) <= 0.05);
+                if (!edgePixel) continue;
+                ++edgePixels;
+                sumAbs += std::abs(err);
+                sumSigned += err;
+                worst = std::max(worst, std::abs(err));
+            }
+        INFO("angle " << angle << ": " << edgePixels << " edge pixels, mean |error| " << sumAbs / edgePixels
+                      << ", mean error " << sumSigned / edgePixels << ", worst " << worst);
+        CHECK(edgePixels >= 40);
+        CHECK(sumAbs / edgePixels <= 0.012);
+        CHECK(std::abs(sumSigned / edgePixels) <= 0.005);
+    }
+}
+
 TEST_CASE("ground truth: image textures at the finest level, bilinear, whatever the scene's filter", "[reference][truth]") {
     Result<Scene> scene = loadScene(test::sourcePath("assets/scenes/study/accuracy/grazing-plane.json"),
                                     {"render.width=64", "render.height=36"});
