@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # Mutation run (docs/testing.md): apply each mutant of tools/mutants/ alone to a scratch clone of
-# the committed tree, build it incrementally (ccache), run the Release ctest suite, and print which
-# tests caught it; a mutant that no test fails survived. Not part of ./test.sh: a whole run takes
-# tens of minutes on two cores.
+# the committed tree, build it incrementally (ccache), run the tests, and print which tests caught
+# it; a mutant that no test fails survived. First the unit tests of the mutant's stage; if none of
+# them fails, the whole Release ctest suite (less the window tests and the GL peer). Not part of
+# ./test.sh: a run takes about an hour on two busy cores.
 #
 #   tools/mutate.sh [options] [NAME-PATTERN...]
 #     --check            only check that every mutant applies to the committed tree (no build)
 #     --tests-from REV   run the tests of REV (tests/ checked out from it) against today's engine
 #     --before FILE      also say, for each mutant, whether the tests named in FILE (one ctest name
-#                        a line, e.g. `ctest -N` of an older suite) caught it
+#                        a line: an older suite's entries) were among those that failed. Where the
+#                        first pass decided, that is among the stage's tests only.
 #     --exclude REGEX    ctest entries left out (default: the window tests and the GL peer, see below)
 #     --jobs N           build and ctest parallelism (default 2)
 #     --dir DIR          scratch folder (default build-mutate/; reused, so later runs build less)
@@ -20,6 +22,7 @@
 #   bug:     the plausible bug it stands for, in words
 #   find:    one line's text (leading and trailing blanks ignored) that occurs exactly once in file
 #   replace: what that text becomes
+#   tests:   (optional) the Catch2 test spec of the first pass; by default the stage's tags
 # Find/replace pairs of a single line, not diffs, so a mutant survives edits elsewhere in the file.
 # A mutant whose find text no longer occurs exactly once is reported STALE and not counted: fix
 # its find line (or retire it) rather than trusting a result it cannot give.
@@ -43,7 +46,7 @@ while (($#)); do
     --exclude) exclude=$2; shift ;;
     --jobs) jobs=$2; shift ;;
     --dir) dir=$(realpath -m "$2"); shift ;;
-    -h|--help) sed -n '2,27p' "$0"; exit 0 ;;
+    -h|--help) sed -n "2,30p" "$0"; exit 0 ;;
     -*) echo "mutate.sh: unknown option $1" >&2; exit 2 ;;
     *) patterns+=("$1") ;;
   esac
@@ -125,7 +128,7 @@ command -v ccache >/dev/null || launcher=""
 cmake -S "$src" -B "$build" -DCMAKE_BUILD_TYPE=Release $launcher >"$logs/configure.log" 2>&1 ||
   { echo "mutate.sh: configure failed, see $logs/configure.log" >&2; exit 1; }
 
-build_tree() { cmake --build "$build" -j"$jobs" >"$1" 2>&1; }
+build_tree() { cmake --build "$build" -j"$jobs" ${2:+--target "$2"} >"$1" 2>&1; }
 
 # The suite in two parts, each printing the names of the ctest entries that failed, one a line:
 # - the unit tests: texview_tests run once, in one process, with Catch2's XML report (its test
@@ -133,11 +136,11 @@ build_tree() { cmake --build "$build" -j"$jobs" >"$1" 2>&1; }
 #   If it crashes or hangs, the unit entries run one by one under ctest instead.
 # - the rest: the command-line scripts, the allocation and fuzz replays, under ctest.
 # A mutant that the unit tests catch skips the second part (it cannot turn caught into survived;
-# the table then lists the unit tests that caught it) unless --before asks whether the older
-# suite caught it, and the older unit tests did not.
-unit_tests() {
-  local log=$1 xml=$1.xml rc=0
-  (cd "$src" && timeout 900 "$build/tests/texview_tests" -r xml -o "$xml" >"$log" 2>&1) || rc=$?
+# the table then lists the unit tests that caught it).
+unit_tests() {  # unit_tests LOG [CATCH-SPEC]
+  local log=$1 xml=$1.xml rc=0 spec=()
+  [ -n "${2:-}" ] && spec=("$2")
+  (cd "$src" && timeout 900 "$build/tests/texview_tests" "${spec[@]}" -r xml -o "$xml" >"$log" 2>&1) || rc=$?
   # Catch2's exit status counts failures; only a report that parses whole says the run finished.
   if python3 - "$xml" <<'PY'
 import sys, xml.etree.ElementTree as ET
@@ -151,6 +154,7 @@ for tc in root.iter('TestCase'):
         print(tc.get('name').strip())
 PY
   then return 0; fi
+  ((${#spec[@]})) && return 0  # a first pass that crashed decides nothing: the full pass follows
   echo "(the unit tests crashed or hung, rc $rc: running them one by one)" >>"$log"
   rm -f "$build/Testing/Temporary/LastTestsFailed.log"
   (cd "$build" && ctest -j"$jobs" --timeout 300 -E "$exclude|^(cli|fuzz|alloc|meta)\." >>"$log" 2>&1) || true
@@ -164,13 +168,41 @@ other_tests() {
   [ -f "$build/Testing/Temporary/LastTestsFailed.log" ] && sed 's/^[0-9]*://' "$build/Testing/Temporary/LastTestsFailed.log"
   return 0
 }
-run_suite() {  # run_suite LOG-PREFIX [full]
+# First pass: the unit tests of the mutant's stage (its tests: line, or stage_tests below), in
+# seconds rather than minutes. A mutant they catch is recorded as caught by those of them that
+# failed (a lower bound on its catchers); otherwise the whole suite runs, so a survivor is one
+# that no test of the suite fails. Writes which pass decided to LOG-PREFIX.pass.
+stage_tests() {
+  case $1 in
+    vertex) echo '[vertex],[clip],[raster],[golden],[simd],[bump]' ;;
+    clip) echo '[clip],[raster],[golden]' ;;
+    setup) echo '[setup],[raster],[msaa],[golden],[simd]' ;;
+    raster) echo '[raster],[depth],[msaa],[golden]' ;;
+    msaa) echo '[msaa],[raster]' ;;
+    shade) echo '[shade],[texcoord],[simd],[golden]' ;;
+    texture) echo '[texture],[filter],[mip],[anisotropic],[simd]' ;;
+    procedural) echo '[procedural],[simd]' ;;
+    reference) echo '[reference],[truth]' ;;
+    loader) echo '[scene],[model],[image],[hostile],[fuzz]' ;;
+    export) echo '[camera_path],[fileio]' ;;
+    "file write") echo '[fileio]' ;;
+  esac
+}
+run_suite() {  # run_suite LOG-PREFIX [full | CATCH-SPEC]
+  local mode=${2:-}
+  echo full >"$1.pass"
+  if [ -n "$mode" ] && [ "$mode" != full ]; then
+    local quick; quick=$(unit_tests "$1.quick.log" "$mode" | sort -u)
+    if [ -n "$quick" ]; then
+      echo first >"$1.pass"
+      echo "$quick"
+      return 0
+    fi
+    build_tree "$1.build-rest.log" || true  # the command-line scripts need the app and the rest
+  fi
   local unit; unit=$(unit_tests "$1.unit.log" | sort -u)
   local need_rest=1
-  if [ -n "$unit" ] && [ "${2:-}" != full ]; then
-    need_rest=0
-    if [ -n "$before" ] && ! grep -qxF -f "$before" <<<"$unit"; then need_rest=1; fi
-  fi
+  [ -n "$unit" ] && [ "$mode" != full ] && need_rest=0
   { [ -n "$unit" ] && echo "$unit"; ((need_rest)) && other_tests "$1.other.log"; } | sed '/^$/d' | sort -u
   return 0
 }
@@ -203,13 +235,15 @@ for m in "${mutants[@]}"; do
     ((++stale)); continue
   fi
   where="$file:${line:-?}"
-  if ! build_tree "$logs/$name.build.log"; then
+  spec=$(field "$m" tests); [ -n "$spec" ] || spec=$(stage_tests "$stage")
+  if ! build_tree "$logs/$name.build.log" ${spec:+texview_tests}; then
     git -C "$src" checkout -q -- "$file"
     printf '%-34s DOES NOT BUILD (%s): fix the mutant\n' "$name" "$logs/$name.build.log"
     echo "| $name | $stage | \`$where\` | $bug | does not build |" >>"$results"
     ((++broken)); continue
   fi
-  failed=$(run_suite "$logs/$name")
+  failed=$(run_suite "$logs/$name" "${spec:-full}")
+  pass=$(cat "$logs/$name.pass")
   git -C "$src" checkout -q -- "$file"
   if [ -n "$baseline" ] && [ -n "$failed" ]; then failed=$(comm -23 <(echo "$failed") <(echo "$baseline")); fi
   n=0; [ -n "$failed" ] && n=$(grep -c . <<<"$failed")
@@ -220,10 +254,11 @@ for m in "${mutants[@]}"; do
   fi
   if ((n)); then
     ((++caught))
-    printf '%-34s caught by %d%s  [%ds]\n' "$name" "$n" "$before_note" $((SECONDS - t0))
+    among=""; [ "$pass" = first ] && among=" of the stage's tests $spec"
+    printf '%-34s caught by %d%s%s  [%ds]\n' "$name" "$n" "$among" "$before_note" $((SECONDS - t0))
     sed 's/^/    /' <<<"$failed"
     list=$(sed 's/|/\\|/g' <<<"$failed" | awk 'NR<=6 {printf "%s%s", (NR>1?"; ":""), $0} END {if (NR>6) printf "; and %d more", NR-6}')
-    echo "| $name | $stage | \`$where\` | $bug | $n: $list$before_note |" >>"$results"
+    echo "| $name | $stage | \`$where\` | $bug | $n${among:+ of $spec}: $list$before_note |" >>"$results"
   else
     ((++survived)); survivors+=("$name")
     printf '%-34s SURVIVED%s  [%ds]\n' "$name" "$before_note" $((SECONDS - t0))
