@@ -294,6 +294,17 @@ TEST_CASE("values out of range are errors with the value", "[scene]") {
             "scene.json: camera.target: must differ from camera.position");
 }
 
+TEST_CASE("open range ends are refused and closed ones accepted", "[scene][validate]") {
+    // The ends of a range are where an off-by-one in a comparison hides: fov_y_deg is (0,180),
+    // the material factors [0,1], the dots' radius (0,1).
+    REQUIRE(errorOf(R"({"camera": {"fov_y_deg": 0}})") == "scene.json: camera.fov_y_deg: must be in (0,180), got 0");
+    REQUIRE(parse(R"({"camera": {"fov_y_deg": 0.5}})").ok());
+    REQUIRE(parse(R"({"camera": {"fov_y_deg": 179.5}})").ok());
+    REQUIRE(parse(R"({"objects": [{"shape": "cube", "material": {"ka": 0, "kd": 1, "ks": 1}}]})").ok());
+    REQUIRE(errorOf(R"({"objects": [{"shape": "cube", "material": {"ks": 1.0001}}]})") ==
+            "scene.json: objects[0].material.ks: must be in [0,1], got 1.0001");
+}
+
 TEST_CASE("required fields", "[scene]") {
     REQUIRE(errorOf(R"({"objects": [{"shape": "cube"}, {"position": [0, 0, 1]}]})").rfind(
                 "scene.json: objects[1].shape: required", 0) == 0);

@@ -250,7 +250,9 @@ for m in "${mutants[@]}"; do
   before_note=""
   if [ -n "$before" ]; then
     nb=0; [ -n "$failed" ] && nb=$(grep -cxF -f "$before" <<<"$failed" || true)
-    if ((nb)); then ((++caught_before)); before_note=" (older suite: $nb)"; else before_note=" (older suite: survived)"; fi
+    if ((nb)); then ((++caught_before)); before_note=" (older suite: $nb)"
+    elif [ "$pass" = first ]; then before_note=" (older suite: none of these)"
+    else before_note=" (older suite: survived)"; fi
   fi
   if ((n)); then
     ((++caught))
