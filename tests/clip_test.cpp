@@ -1,0 +1,66 @@
+// Clipping in homogeneous clip space (engine/src/clip.h), called directly: what two triangles
+// that share a clipped edge compute for it.
+#include "clip.h"
+
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <random>
+#include <vector>
+
+using namespace texview;
+
+namespace {
+
+bool sameBits(const glm::vec4& a, const glm::vec4& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// The polygon's vertices that the clip made (none of the triangle's own), as clip coordinates.
+std::vector<glm::vec4> madeByClip(const ClipVertex* poly, int n, const ClipVertex* const in[3]) {
+    std::vector<glm::vec4> out;
+    for (int i = 0; i < n; ++i) {
+        bool original = false;
+        for (int k = 0; k < 3; ++k) original = original || sameBits(poly[i].clip, in[k]->clip);
+        if (!original) out.push_back(poly[i].clip);
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("two triangles sharing an edge that a plane cuts get the same new vertex, bit for bit", "[clip]") {
+    // The triangles (P, Q, R) and (Q, P, S) walk their shared edge in opposite directions. If each
+    // blended from its own first vertex, P + (Q - P) t and Q + (P - Q)(1 - t) would differ in the
+    // last bits and the two could snap the cut to different points: a crack or a pixel drawn twice
+    // along the cut. Blending from the inside vertex outwards makes them one computation.
+    std::mt19937 rng(30);
+    // Inside the guard band and the far plane (z <= w), so the near plane is the only cut.
+    std::uniform_real_distribution<float> xy(-2, 2), front(-0.9f, 0.9f), behind(-8, -1.5f);
+    int pairs = 0;
+    for (int k = 0; k < 200; ++k) {
+        const float w = 1;
+        ClipVertex p, q, r, s;
+        p.clip = {xy(rng), xy(rng), front(rng), w};    // in front of the near plane (z > -w)
+        q.clip = {xy(rng), xy(rng), behind(rng), w};   // behind it
+        r.clip = {xy(rng), xy(rng), front(rng), w};
+        s.clip = {xy(rng), xy(rng), front(rng), w};
+        const ClipVertex* first[3] = {&p, &q, &r};
+        const ClipVertex* second[3] = {&q, &p, &s};
+        const unsigned planes = outcode(p.clip) | outcode(q.clip) | outcode(r.clip) | outcode(s.clip);
+        REQUIRE(planes == kClipNear);
+        ClipVertex a[kMaxClipVertices], b[kMaxClipVertices];
+        const int na = clipTriangle(first, planes, a), nb = clipTriangle(second, planes, b);
+        REQUIRE(na >= 3);
+        REQUIRE(nb >= 3);
+        // Each polygon has two new vertices, one of them the cut of the shared edge: the same.
+        const std::vector<glm::vec4> ma = madeByClip(a, na, first), mb = madeByClip(b, nb, second);
+        REQUIRE(ma.size() == 2);
+        REQUIRE(mb.size() == 2);
+        bool shared = false;
+        for (const glm::vec4& u : ma)
+            for (const glm::vec4& v : mb) shared = shared || sameBits(u, v);
+        INFO("pair " << k);
+        CHECK(shared);
+        ++pairs;
+    }
+    CHECK(pairs == 200);
+}
