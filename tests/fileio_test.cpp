@@ -167,6 +167,25 @@ TEST_CASE("writeFileAtomic replaces a regular file whole and keeps its mode", "[
     REQUIRE(slurp(path).empty());
 }
 
+TEST_CASE("writeFileAtomic gives a new file the mode 0666 less the umask, as open(2) would", "[fileio]") {
+    // The temporary file starts at mkstemp's 0600; a new file must not keep it, or a saved scene
+    // or frame would be unreadable to the rest of the team.
+    const std::string dir = scratch("new_mode");
+    const mode_t saved = ::umask(0);
+    for (const mode_t mask : {mode_t(022), mode_t(002), mode_t(077)}) {
+        ::umask(mask);
+        const std::string path = dir + "/new" + std::to_string(unsigned(mask)) + ".png";
+        const std::string err = write(path, "frame");
+        struct stat st {};
+        const bool there = ::stat(path.c_str(), &st) == 0;
+        INFO("umask " << std::oct << unsigned(mask));
+        CHECK(err == "");
+        CHECK(there);
+        CHECK((st.st_mode & 07777) == (0666 & ~mask));
+    }
+    ::umask(saved);
+}
+
 TEST_CASE("writeFileAtomic refuses a write-protected file, as cp does, even as root", "[fileio][hostile]") {
     // Issue 21, F5: the rename replaced a mode-0400 file silently (it needs only the folder).
     const std::string dir = scratch("protected");
