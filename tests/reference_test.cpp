@@ -443,6 +443,29 @@ TEST_CASE("ground truth: each pixel's share of a straight edge matches the exact
     }
 }
 
+TEST_CASE("ground truth: a pixel whose samples split evenly between two objects goes to the lower index",
+          "[reference][truth]") {
+    // Two planes meet down the middle of column 40: each holds 8 of the 16 strata columns, 128
+    // rays each. The pixel's object is the majority's, and a tie goes to the lower object index
+    // whichever side that object is on.
+    const int k = 40, y = 24;
+    for (const bool lowerOnTheLeft : {true, false}) {
+        Scene s = flatPlaneScene({1, 1, 1}, {0, 0, 0});
+        Object left = s.objects[0], right = s.objects[0];
+        left.position.x = float(worldXAt(s, k + 0.5) - 3);
+        right.position.x = float(worldXAt(s, k + 0.5) + 3);
+        right.material.color = {0, 0, 1};
+        s.objects = lowerOnTheLeft ? std::vector<Object>{left, right} : std::vector<Object>{right, left};
+        GroundTruth t;
+        renderGroundTruth(s, 16, t);
+        INFO((lowerOnTheLeft ? "object 0 on the left" : "object 0 on the right"));
+        REQUIRE(bytesAt(t.frame, k, y) == glm::ivec3(128, 128, 255));  // half white, half blue: a true tie
+        CHECK(t.frame.objectId[t.frame.index(k, y)] == 0);
+        CHECK(t.frame.objectId[t.frame.index(k - 1, y)] == (lowerOnTheLeft ? 0 : 1));
+        CHECK(t.frame.objectId[t.frame.index(k + 1, y)] == (lowerOnTheLeft ? 1 : 0));
+    }
+}
+
 TEST_CASE("ground truth: image textures at the finest level, bilinear, whatever the scene's filter", "[reference][truth]") {
     Result<Scene> scene = loadScene(test::sourcePath("assets/scenes/study/accuracy/grazing-plane.json"),
                                     {"render.width=64", "render.height=36"});
