@@ -575,6 +575,18 @@ TEST_CASE("bad image files give an error naming the file and the reason", "[text
     CHECK(r.error() == ppm + ": PPM images are not supported (use PNG, JPEG, BMP or TGA)");
 }
 
+TEST_CASE("the side limit holds for each side on its own", "[texture][image]") {
+    // A tall or a wide claim decodes to few bytes, so only the side check can refuse it.
+    for (const auto& [w, h] : {std::pair<int, int>{10, 100000}, {100000, 10}, {16385, 1}, {1, 16385}}) {
+        const std::vector<unsigned char> header = pngHeaderOnly(w, h);
+        const std::string path = outPath("texture_side_" + std::to_string(w) + "x" + std::to_string(h) + ".png");
+        writeBytes(path, header.data(), header.size());
+        const Result<Image> r = loadImage(path);
+        REQUIRE_FALSE(r.ok());
+        CHECK(r.error() == path + ": " + std::to_string(w) + "x" + std::to_string(h) + " is over the 16384-pixel limit");
+    }
+}
+
 TEST_CASE("JPEG BMP and TGA load and their truncated files are errors", "[texture][image]") {
     const Image image = randomImage(61, 43, 13);
     struct Format {
