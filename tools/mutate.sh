@@ -13,6 +13,9 @@
 #                        first pass decided, that is among the stage's tests only.
 #     --exclude REGEX    ctest entries left out (default: the window tests and the GL peer, see below)
 #     --jobs N           build and ctest parallelism (default 2)
+#     --skip-baseline-tests  build the unmutated tree but do not run its tests first (saves the
+#                        suite's minutes when the same tests just passed; a test failing anyway
+#                        then counts as a catch)
 #     --dir DIR          scratch folder (default build-mutate/; reused, so later runs build less)
 #   NAME-PATTERN: run only the mutants whose file name contains one of them.
 #
@@ -33,7 +36,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 
-check_only=0 tests_from="" before="" jobs=2 dir="$root/build-mutate" patterns=()
+check_only=0 skip_baseline=0 tests_from="" before="" jobs=2 dir="$root/build-mutate" patterns=()
 # The window tests drive the viewer under xvfb for minutes and the GL peer times llvmpipe; both
 # exercise the app's windowing far more than the engine stages these mutants change, which the
 # unit, golden and command-line tests reach directly.
@@ -41,6 +44,7 @@ exclude='^cli\.(viewer_|glbench)'
 while (($#)); do
   case $1 in
     --check) check_only=1 ;;
+    --skip-baseline-tests) skip_baseline=1 ;;
     --tests-from) tests_from=$2; shift ;;
     --before) before=$(realpath "$2"); shift ;;
     --exclude) exclude=$2; shift ;;
@@ -210,7 +214,8 @@ run_suite() {  # run_suite LOG-PREFIX [full | CATCH-SPEC]
 start=$SECONDS
 echo "== baseline: building the unmutated tree"
 build_tree "$logs/baseline.build.log" || { echo "mutate.sh: the unmutated tree does not build, see $logs/baseline.build.log" >&2; exit 1; }
-baseline=$(run_suite "$logs/baseline" full)
+baseline=""
+((skip_baseline)) || baseline=$(run_suite "$logs/baseline" full)
 entries=$(cd "$build" && ctest -N -E "$exclude" | sed -n 's/^ *Total Tests: //p')
 if [ -n "$baseline" ]; then
   echo "mutate.sh: these fail before any mutant and cannot count as a catch:"
