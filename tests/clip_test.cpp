@@ -64,3 +64,68 @@ TEST_CASE("two triangles sharing an edge that a plane cuts get the same new vert
     }
     CHECK(pairs == 200);
 }
+
+namespace {
+
+// Sutherland-Hodgman in double, written from the definition with nothing shared with clip.cpp
+// but the planes: x, y within kGuardBand w, z within w.
+std::vector<glm::dvec4> referenceClip(const glm::dvec4 (&tri)[3], unsigned planes) {
+    const auto distance = [](int plane, const glm::dvec4& c) {
+        const double g = kGuardBand;
+        switch (plane) {
+        case 0: return c.z + c.w;
+        case 1: return c.w - c.z;
+        case 2: return c.x + g * c.w;
+        case 3: return g * c.w - c.x;
+        case 4: return c.y + g * c.w;
+        default: return g * c.w - c.y;
+        }
+    };
+    std::vector<glm::dvec4> poly(tri, tri + 3);
+    for (int plane = 0; plane < 6; ++plane) {
+        if (!(planes & (1u << plane))) continue;
+        std::vector<glm::dvec4> next;
+        for (std::size_t i = 0; i < poly.size(); ++i) {
+            const glm::dvec4 a = poly[i], b = poly[(i + 1) % poly.size()];
+            const double da = distance(plane, a), db = distance(plane, b);
+            if (da >= 0) next.push_back(a);
+            if ((da >= 0) != (db >= 0)) next.push_back(a + (b - a) * (da / (da - db)));
+        }
+        poly = next;
+    }
+    return poly.size() < 3 ? std::vector<glm::dvec4>{} : poly;
+}
+
+}  // namespace
+
+TEST_CASE("a triangle cut by several planes keeps every corner of its clipped polygon", "[clip]") {
+    // Random triangles reaching past the near plane and the guard band on several sides at once,
+    // against an independent clipper in double: the same polygon, corner for corner, up to the
+    // nine corners six planes can make.
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> xy(-12, 12), z(-3, 3), w(0.3f, 2);
+    int multi = 0, five = 0;
+    for (int k = 0; k < 2000; ++k) {
+        ClipVertex v[3];
+        glm::dvec4 ref[3];
+        for (int i = 0; i < 3; ++i) {
+            v[i].clip = {xy(rng), xy(rng), z(rng), w(rng)};
+            ref[i] = glm::dvec4(v[i].clip);
+        }
+        const unsigned planes = outcode(v[0].clip) | outcode(v[1].clip) | outcode(v[2].clip);
+        const ClipVertex* in[3] = {&v[0], &v[1], &v[2]};
+        ClipVertex out[kMaxClipVertices];
+        const int n = clipTriangle(in, planes, out);
+        const std::vector<glm::dvec4> expected = referenceClip(ref, planes);
+        INFO("triangle " << k << ", planes " << planes);
+        REQUIRE(n == int(expected.size()));
+        for (int i = 0; i < n; ++i) {
+            const glm::dvec4 d = glm::dvec4(out[i].clip) - expected[std::size_t(i)];
+            CHECK(glm::length(d) <= 1e-4 * std::max(1.0, glm::length(expected[std::size_t(i)])));
+        }
+        multi += __builtin_popcount(planes) >= 2 && n > 0;
+        five += n >= 5;
+    }
+    CHECK(multi > 200);
+    CHECK(five > 50);
+}
