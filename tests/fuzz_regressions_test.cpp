@@ -2,8 +2,12 @@
 // must be refused with a message that names the file and the reason.
 #include <texview/image.h>
 
+#include "support.h"
+
 #include <catch2/catch.hpp>
 
+#include <fstream>
+#include <iterator>
 #include <string>
 
 namespace {
@@ -62,4 +66,33 @@ TEST_CASE("corrupt progressive AC data that outruns stb_image's bit reader still
     CHECK(image->width == 16);
     CHECK(image->height == 8);
     CHECK(image->rgba.size() == 16u * 8u * 4u);
+}
+
+TEST_CASE("the Huffman table check's limit is exactly 256 codes", "[image][fuzz]") {
+    // The regression files hold tables of hundreds of codes, so a limit off by one passed them.
+    // A valid JPEG with one more DHT segment in front of its own: a table of `codes` codes (the
+    // count of each code length, then the symbols).
+    const std::string base = std::string(TEXVIEW_SOURCE_DIR) + "/tests/fuzz/corpus/image/baseline.jpg";
+    std::ifstream in(base, std::ios::binary);
+    const std::string jpeg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    REQUIRE(jpeg.size() > 4);
+    for (const int codes : {256, 257}) {
+        std::string dht = "\xff\xc4";
+        const int length = 2 + 1 + 16 + codes;
+        dht += char(length >> 8);
+        dht += char(length & 255);
+        dht += char(0x00);  // class 0 (DC), table 0
+        std::string counts(16, '\0');
+        counts[15] = char(255);       // 255 codes of 16 bits
+        counts[14] = char(codes - 255);  // and the rest of 15
+        dht += counts;
+        for (int k = 0; k < codes; ++k) dht += char(k & 255);
+        const std::string path = texview::test::outPath("huffman_" + std::to_string(codes) + ".jpg");
+        std::ofstream(path, std::ios::binary) << jpeg.substr(0, 2) + dht + jpeg.substr(2);
+        const texview::Result<texview::Image> image = texview::loadImage(path);
+        INFO(codes << " codes: " << (image ? std::string("loads") : image.error()));
+        const bool refusedByTheCheck =
+            !image && image.error() == path + ": corrupt or truncated image (JPEG Huffman table of more than 256 codes)";
+        CHECK(refusedByTheCheck == (codes > 256));
+    }
 }
