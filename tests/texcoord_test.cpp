@@ -900,6 +900,28 @@ TEST_CASE("vertex-random bump is the same every frame and in every renderer, and
     CHECK(identical(renderFrame(s, r1), renderFrame(s, r2)));
 }
 
+TEST_CASE("vertex-random bump tilts the normals by its amplitude", "[texcoord][bump]") {
+    // The mean colour change against the unbumped sphere grows with the amplitude: a weaker bump
+    // changes the shading less (nothing checked that the amplitude reaches the normals).
+    const Framebuffer plain = renderFrame(bumpScene(Shading::Gouraud, 0));
+    const auto meanChange = [&](float amplitude) {
+        const Framebuffer f = renderFrame(bumpScene(Shading::Gouraud, amplitude, BumpMode::VertexRandom));
+        double sum = 0;
+        std::size_t n = 0;
+        for (int y = 0; y < f.height; ++y)
+            for (int x = 0; x < f.width; ++x) {
+                if (!interior(f, x, y, 0)) continue;
+                sum += glm::length(rgb(f, x, y) - rgb(plain, x, y));
+                ++n;
+            }
+        return n ? sum / double(n) : 0.0;
+    };
+    const double weak = meanChange(0.05f), strong = meanChange(0.4f);
+    CAPTURE(weak, strong);
+    CHECK(weak > 0.2);
+    CHECK(strong > 3 * weak);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Bad image files in a scene
 
