@@ -276,10 +276,13 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
                 image = &textures.get(o.texture.image, scene.sourceDir);
             }
             // A model's map_Kd is named by its OBJ, MTL file and line, not by a field the scene lacks.
-            const std::string field = part && o.fileTexture && o.model
-                                          ? ".file: " + modelTextureSource(*o.model, o.texture.image)
-                                          : std::string(".texture.image");
-            for (std::string& m : textures.takeMessages()) report("objects[" + std::to_string(i) + "]" + field + ": " + m);
+            // (Built only when there is a message: a steady frame allocates nothing.)
+            for (std::string& m : textures.takeMessages()) {
+                const std::string field = part && o.fileTexture && o.model
+                                              ? ".file: " + modelTextureSource(*o.model, o.texture.image)
+                                              : std::string(".texture.image");
+                report("objects[" + std::to_string(i) + "]" + field + ": " + m);
+            }
         }
         if (!part) prep.mesh = &mesh(o.shape, tess);
         if (!drawBack[d]) stats.trianglesIn += prep.mesh->triangleCount();  // a two-sided part counts once

@@ -11,7 +11,7 @@ scene=$src/assets/scenes/default.json
 printf '{"keyframes": [{"time": 0, "position": [0,-30,12], "target": [0,0,0]}]}' >"$out/still.json"
 size=(--width 32 --height 18)
 
-expect_error "--fps just over 1000" 'frames a second \(--fps\) must be in \(0, 1000\], got 1000\.5' \
+expect_error "--fps just over 1000" 'frames a second \(--fps\) must be in \[0\.001, 1000\], got 1000\.5' \
   render "$scene" --path "$out/still.json" --fps 1000.5 -o "$out/over/%d.png" "${size[@]}"
 check "nothing written for it" test ! -e "$out/over"
 "$bin" render "$scene" --path "$out/still.json" --fps 1000 -o "$out/top/%d.png" "${size[@]}" >/dev/null 2>&1

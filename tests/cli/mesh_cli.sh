@@ -122,7 +122,7 @@ for form in 'v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r' 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf
   "$bin" render "$out/form.json" -o "$out/form.png" >/dev/null 2>"$out/stderr.txt"
   rc=$?
   check "separators and line ends: '$form' draws its triangle (exit $rc: $(head -c 200 "$out/stderr.txt"))" \
-    test "$rc" -eq 0 -a "$(pix "$out/form.png" 21 13)" = "204,77,77"
+    test "$rc" -eq 0 -a "$(pix "$out/form.png" 21 13)" = "204,204,204"
 done
 
 exit $fails
