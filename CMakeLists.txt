@@ -50,6 +50,7 @@ add_subdirectory(engine)
 if(TEXVIEW_BUILD_APP)
   add_subdirectory(app)
   add_subdirectory(tools/plain_gl)
+  add_subdirectory(tools/roofline)  # docs/performance.md, "Roofline"
 endif()
 if(TEXVIEW_BUILD_TESTS)
   enable_testing()
