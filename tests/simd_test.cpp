@@ -8,6 +8,8 @@
 #include "shade.h"
 #include "shade_simd.h"
 #include "clip.h"
+#include "raster.h"
+#include "raster_simd.h"
 #include "vertex.h"
 #include "procedural_noise.h"
 
@@ -664,4 +666,145 @@ TEST_CASE("SIMD triangle setup matches emitTriangle bit for bit on every dispatc
         }
     }
     hwy::SetSupportedTargetsForTest(0);
+}
+
+// Triangles over a W x H frame from sub-pixel slivers to ones whose edge values leave 32 bits
+// inside a tile (the vector kernels hand those to the scalar path), vertices on a coarse grid of
+// pixel centres (edges along rows and columns and through centres: ties of the top-left rule),
+// and one in seven drawn twice (every depth a tie: the earlier must stay). `margin` widens the
+// boxes for multisampling.
+std::vector<RasterTriangle> rasterTestTriangles(int W, int H, std::int32_t margin) {
+    std::mt19937 rng(77);
+    std::vector<RasterTriangle> tris;
+    const auto coord = [&](float lo, float hi, bool snap) {
+        const float v = std::uniform_real_distribution<float>(lo, hi)(rng);
+        return snap ? std::floor(v / 4.0f) * 4.0f + 0.5f : v;  // a coarse grid: edges along rows and columns
+    };
+    for (int k = 0; tris.size() < 1500; ++k) {
+        const float size = k % 5 == 0 ? 4000.0f : k % 5 == 1 ? 300.0f : k % 5 == 2 ? 40.0f : k % 5 == 3 ? 6.0f : 1.5f;
+        const float cx = coord(-20, W + 20, false), cy = coord(-20, H + 20, false);
+        const bool snap = k % 3 == 0;
+        glm::i64vec2 p[3];
+        float z[3];
+        for (int i = 0; i < 3; ++i) {
+            p[i] = toFixed(coord(cx - size, cx + size, snap), coord(cy - size, cy + size, snap));
+            z[i] = coord(0.1f, 1.0f, false);
+        }
+        if (orientation(p[0], p[1], p[2]) < 0) std::swap(p[1], p[2]), std::swap(z[1], z[2]);
+        RasterTriangle t;
+        if (!setupRasterTriangle(p, z, W, H, t, margin)) continue;
+        tris.push_back(t);
+        if (k % 7 == 0) tris.push_back(t);  // the same triangle again: every depth a tie
+    }
+    return tris;
+}
+
+TEST_CASE("the vector rasterizer covers and depth-tests exactly as the scalar one on every target", "[simd][raster]") {
+    // A 192 x 128 frame of 64-pixel tiles; triangles from sub-pixel slivers to ones whose edge
+    // values leave 32 bits inside a tile (the vector kernel hands those to the scalar path),
+    // vertices on pixel centres and sample positions (ties of the top-left rule), and every
+    // triangle drawn twice at the same depth in part (ties of the depth test keep the earlier).
+    constexpr int W = 192, H = 128;
+    const std::vector<RasterTriangle> tris = rasterTestTriangles(W, H, 0);
+    std::vector<std::uint32_t> list(tris.size());
+    for (std::size_t i = 0; i < list.size(); ++i) list[i] = std::uint32_t(i);
+
+    const auto render = [&](bool simd, const std::vector<std::uint32_t>& list, std::vector<float>& depth,
+                            std::vector<std::uint32_t>& ids) {
+        depth.assign(std::size_t(W) * H, std::numeric_limits<float>::infinity());
+        ids.assign(std::size_t(W) * H, kNoTriangle);
+        for (int y0 = 0; y0 < H; y0 += kTileSize)
+            for (int x0 = 0; x0 < W; x0 += kTileSize) {
+                TileTarget target{x0, y0, std::min(W, x0 + kTileSize), std::min(H, y0 + kTileSize), W, depth.data(),
+                                  ids.data(), nullptr};
+                REQUIRE(rasterSimdFits(target));
+                if (simd) {
+                    rasterizeTileSimd(target, tris.data(), list.data(), list.size(), 0x40000000u);
+                    continue;
+                }
+                for (std::uint32_t id : list) {
+                    const RasterTriangle& t = tris[id];
+                    const int xs = std::max(t.minX, x0), xe = std::min(t.maxX + 1, target.x1);
+                    const int ys = std::max(t.minY, y0), ye = std::min(t.maxY + 1, target.y1);
+                    if (xs < xe && ys < ye) rasterizeTriangle1(target, t, 0x40000000u | id, xs, xe, ys, ye);
+                }
+            }
+    };
+    std::vector<float> refDepth, depth;
+    std::vector<std::uint32_t> refIds, ids;
+    render(false, list, refDepth, refIds);
+    std::size_t covered = 0;
+    for (std::uint32_t id : refIds) covered += id != kNoTriangle;
+    REQUIRE(covered > std::size_t(W) * H * 9 / 10);  // the test reaches most of the frame
+    for (std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+        hwy::SetSupportedTargetsForTest(target);
+        render(true, list, depth, ids);
+        INFO("target " << hwy::TargetName(target));
+        CHECK(std::memcmp(depth.data(), refDepth.data(), depth.size() * sizeof(float)) == 0);
+        CHECK(ids == refIds);
+    }
+    // Each of the first 300 alone, so that no later triangle hides a pixel the kernels disagree on.
+    std::size_t mismatched = 0;
+    for (std::uint32_t id = 0; id < 300; ++id) {
+        hwy::SetSupportedTargetsForTest(0);
+        render(false, {id}, refDepth, refIds);
+        for (std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+            hwy::SetSupportedTargetsForTest(target);
+            render(true, {id}, depth, ids);
+            mismatched += ids != refIds || std::memcmp(depth.data(), refDepth.data(), depth.size() * sizeof(float)) != 0;
+        }
+    }
+    CHECK(mismatched == 0);
+    hwy::SetSupportedTargetsForTest(0);
+}
+
+TEST_CASE("the multisampled vector rasterizer fills the sample buffers exactly as the scalar one", "[simd][raster][msaa]") {
+    constexpr int W = 192, H = 128;
+    for (int samples : {4, 8}) {
+        const std::vector<RasterTriangle> tris = rasterTestTriangles(W, H, samplePattern(samples).margin);
+        std::vector<std::uint32_t> list(tris.size());
+        for (std::size_t i = 0; i < list.size(); ++i) list[i] = std::uint32_t(i);
+        const std::size_t tileSamples = std::size_t(kTileSize) * kTileSize * samples;
+        // Every tile's sample buffers, one after the other (W / 64 x H / 64 of them).
+        const auto render = [&](bool simd, std::vector<float>& depth, std::vector<std::uint32_t>& ids) {
+            depth.assign(tileSamples * 6, std::numeric_limits<float>::infinity());
+            ids.assign(tileSamples * 6, kNoTriangle);
+            std::vector<float> frameDepth(std::size_t(W) * H);
+            std::vector<std::uint32_t> frameIds(std::size_t(W) * H);
+            int tile = 0;
+            for (int y0 = 0; y0 < H; y0 += kTileSize)
+                for (int x0 = 0; x0 < W; x0 += kTileSize, ++tile) {
+                    TileTarget target{x0, y0, x0 + kTileSize, y0 + kTileSize, W, frameDepth.data(), frameIds.data(), nullptr,
+                                      samples, {depth.data() + tileSamples * tile, ids.data() + tileSamples * tile}};
+                    if (simd) {
+                        if (!rasterizeTileSamplesSimd(target, tris.data(), list.data(), list.size(), 0x40000000u)) return false;
+                        continue;
+                    }
+                    for (std::uint32_t id : list) {
+                        const RasterTriangle& t = tris[id];
+                        const int xs = std::max(t.minX, x0), xe = std::min(t.maxX + 1, target.x1);
+                        const int ys = std::max(t.minY, y0), ye = std::min(t.maxY + 1, target.y1);
+                        if (xs < xe && ys < ye) rasterizeTriangleSamples(target, t, 0x40000000u | id, xs, xe, ys, ye);
+                    }
+                }
+            return true;
+        };
+        std::vector<float> refDepth, depth;
+        std::vector<std::uint32_t> refIds, ids;
+        render(false, refDepth, refIds);
+        std::size_t covered = 0;
+        for (std::uint32_t id : refIds) covered += id != kNoTriangle;
+        REQUIRE(covered > tileSamples * 6 * 9 / 10);
+        int ran = 0;
+        for (std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+            hwy::SetSupportedTargetsForTest(target);
+            INFO("target " << hwy::TargetName(target) << ", " << samples << " samples");
+            if (!render(true, depth, ids)) continue;  // fewer lanes than samples: the scalar path draws
+            ++ran;
+            CHECK(std::memcmp(depth.data(), refDepth.data(), depth.size() * sizeof(float)) == 0);
+            CHECK(ids == refIds);
+        }
+        hwy::SetSupportedTargetsForTest(0);
+        CHECK(ran >= 1);
+    }
 }

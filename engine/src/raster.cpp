@@ -1,4 +1,5 @@
 #include "raster.h"
+#include "raster_simd.h"
 
 #include <algorithm>
 #include <cmath>
@@ -89,29 +90,18 @@ inline void clipSpan(std::int64_t e, std::int64_t s, int& lo, int& hi) {
 }
 
 // Calls f(t, id, xs, xe, ys, ye) for each listed triangle that reaches the tile, with its pixel
-// bounds clipped to the tile ([xs, xe) x [ys, ye)). A tile's triangles lie all over the record
-// array: each record is requested this many triangles before it is read.
+// bounds clipped to the tile ([xs, xe) x [ys, ye)).
 template <class F>
 [[gnu::always_inline]] inline void forEachTriangle(const TileTarget& target, const RasterTriangle* triangles,
                                                    const std::uint32_t* list, std::size_t count, F&& f) {
-    constexpr std::size_t kAhead = 8;
     for (std::size_t k = 0; k < count; ++k) {
-        if (k + kAhead < count) {
-            const char* next = reinterpret_cast<const char*>(triangles + list[k + kAhead]);
-            __builtin_prefetch(next);
-            __builtin_prefetch(next + sizeof(RasterTriangle) - 1);
-        }
+        prefetchAhead(triangles, list, k, count);
         const std::uint32_t id = list[k];
-        const RasterTriangle& t = triangles[id];
-        const int xs = std::max(t.minX, target.x0), xe = std::min(t.maxX + 1, target.x1);
-        const int ys = std::max(t.minY, target.y0), ye = std::min(t.maxY + 1, target.y1);
-        if (xs < xe && ys < ye) f(t, id, xs, xe, ys, ye);
+        int xs, xe, ys, ye;
+        if (boxInTile(target, triangles[id], xs, xe, ys, ye)) f(triangles[id], id, xs, xe, ys, ye);
     }
 }
 
-// Bounding boxes at most this wide test each pixel's edges; wider ones find each row's covered
-// span first, so that the pixels outside a long thin triangle cost nothing.
-constexpr int kSpanWidth = 8;
 
 // Depth test and write of the covered pixels [x0, x1] of one row: z from the plane at each pixel
 // centre, z = zx * (x + 0.5) + zRow, kept where it is nearer. Four pixels at a time where SSE4.1
@@ -193,8 +183,8 @@ inline void coverSamples(float* depth, std::uint32_t* ids, float xf, const float
 }
 
 template <int S>
-void rasterizeTileSamples(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
-                          std::size_t count, std::uint32_t idBase) {
+void rasterizeTriangleSamplesT(const TileTarget& target, const RasterTriangle& t, std::uint32_t fullId, int xs, int xe,
+                               int ys, int ye) {
     constexpr std::int64_t one = kSubpixelOne, half = kSubpixelOne / 2;
     constexpr unsigned kAll = (1u << S) - 1;
     const SamplePattern& sp = samplePattern(S);
@@ -204,66 +194,63 @@ void rasterizeTileSamples(const TileTarget& target, const RasterTriangle* triang
         sampleX[s] = 0.5f + float(sp.x[s]) / 16.0f;
         sampleY[s] = 0.5f + float(sp.y[s]) / 16.0f;
     }
-    forEachTriangle(target, triangles, list, count, [&](const RasterTriangle& t, std::uint32_t id, int xs, int xe, int ys, int ye) {
-        std::int64_t d[3][kMaxSamples], dMin[3], dMax[3];
-        for (int i = 0; i < 3; ++i) {
-            dMin[i] = dMax[i] = d[i][0] = std::int64_t(t.a[i]) * (sp.x[0] * kSampleUnit) + std::int64_t(t.b[i]) * (sp.y[0] * kSampleUnit);
-            for (int s = 1; s < S; ++s) {
-                d[i][s] = std::int64_t(t.a[i]) * (sp.x[s] * kSampleUnit) + std::int64_t(t.b[i]) * (sp.y[s] * kSampleUnit);
-                dMin[i] = std::min(dMin[i], d[i][s]);
-                dMax[i] = std::max(dMax[i], d[i][s]);
-            }
+    std::int64_t d[3][kMaxSamples], dMin[3], dMax[3];
+    for (int i = 0; i < 3; ++i) {
+        dMin[i] = dMax[i] = d[i][0] = std::int64_t(t.a[i]) * (sp.x[0] * kSampleUnit) + std::int64_t(t.b[i]) * (sp.y[0] * kSampleUnit);
+        for (int s = 1; s < S; ++s) {
+            d[i][s] = std::int64_t(t.a[i]) * (sp.x[s] * kSampleUnit) + std::int64_t(t.b[i]) * (sp.y[s] * kSampleUnit);
+            dMin[i] = std::min(dMin[i], d[i][s]);
+            dMax[i] = std::max(dMax[i], d[i][s]);
         }
-        const std::int64_t px = std::int64_t(xs) * one + half, py = std::int64_t(ys) * one + half;
-        std::int64_t row[3];
-        for (int i = 0; i < 3; ++i) row[i] = std::int64_t(t.a[i]) * px + std::int64_t(t.b[i]) * py + t.c[i];
-        const std::int64_t sx[3] = {t.a[0] * one, t.a[1] * one, t.a[2] * one};
-        const std::int64_t sy[3] = {t.b[0] * one, t.b[1] * one, t.b[2] * one};
-        const bool spans = xe - xs > kSpanWidth;
-        const std::uint32_t fullId = idBase | id;
+    }
+    const std::int64_t px = std::int64_t(xs) * one + half, py = std::int64_t(ys) * one + half;
+    std::int64_t row[3];
+    for (int i = 0; i < 3; ++i) row[i] = std::int64_t(t.a[i]) * px + std::int64_t(t.b[i]) * py + t.c[i];
+    const std::int64_t sx[3] = {t.a[0] * one, t.a[1] * one, t.a[2] * one};
+    const std::int64_t sy[3] = {t.b[0] * one, t.b[1] * one, t.b[2] * one};
+    const bool spans = xe - xs > kSpanWidth;
 
-        for (int y = ys; y < ye; ++y) {
-            float zRow[S];
-            for (int s = 0; s < S; ++s) zRow[s] = t.zy * (float(y) + sampleY[s]) + t.zc;
-            const std::size_t local = std::size_t(y - target.y0) * kTileSize;
-            const std::size_t rowBase = std::size_t(y) * target.stride;
-            const auto cover = [&](int x, unsigned mask) {
-                const std::size_t at = (local + std::size_t(x - target.x0)) * S;
-                coverSamples<S>(target.tile.depth + at, target.tile.triangleId + at, float(x), sampleX, zRow, t.zx, mask, fullId);
-                if (target.overdraw)
-                    for (int s = 0; s < S; ++s) target.overdraw[(rowBase + std::size_t(x)) * S + s] += (mask >> s) & 1;
-            };
-            const auto partial = [&](int x) {
-                const std::int64_t k = x - xs;
-                const unsigned mask = sampleMask<S>(row[0] + sx[0] * k, row[1] + sx[1] * k, row[2] + sx[2] * k, d);
-                if (mask) cover(x, mask);
-            };
-            if (spans) {
-                int lo = 0, hi = xe - xs - 1;
-                for (int i = 0; i < 3; ++i) clipSpan(row[i] + dMax[i], sx[i], lo, hi);
-                int inLo = lo, inHi = hi;
-                for (int i = 0; i < 3 && inLo <= inHi; ++i) clipSpan(row[i] + dMin[i], sx[i], inLo, inHi);
-                if (inLo > inHi) inLo = hi + 1, inHi = hi;  // no pixel wholly inside
-                for (int x = xs + lo; x < xs + inLo; ++x) partial(x);
-                for (int x = xs + inLo; x <= xs + inHi; ++x) cover(x, kAll);
-                for (int x = xs + inHi + 1; x <= xs + hi; ++x) partial(x);
-            } else {
-                std::int64_t e0 = row[0], e1 = row[1], e2 = row[2];
-                for (int x = xs; x < xe; ++x) {
-                    if (((e0 + dMin[0]) | (e1 + dMin[1]) | (e2 + dMin[2])) >= 0) {
-                        cover(x, kAll);
-                    } else if (((e0 + dMax[0]) | (e1 + dMax[1]) | (e2 + dMax[2])) >= 0) {
-                        const unsigned mask = sampleMask<S>(e0, e1, e2, d);
-                        if (mask) cover(x, mask);
-                    }
-                    e0 += sx[0];
-                    e1 += sx[1];
-                    e2 += sx[2];
+    for (int y = ys; y < ye; ++y) {
+        float zRow[S];
+        for (int s = 0; s < S; ++s) zRow[s] = t.zy * (float(y) + sampleY[s]) + t.zc;
+        const std::size_t local = std::size_t(y - target.y0) * kTileSize;
+        const std::size_t rowBase = std::size_t(y) * target.stride;
+        const auto cover = [&](int x, unsigned mask) {
+            const std::size_t at = (local + std::size_t(x - target.x0)) * S;
+            coverSamples<S>(target.tile.depth + at, target.tile.triangleId + at, float(x), sampleX, zRow, t.zx, mask, fullId);
+            if (target.overdraw)
+                for (int s = 0; s < S; ++s) target.overdraw[(rowBase + std::size_t(x)) * S + s] += (mask >> s) & 1;
+        };
+        const auto partial = [&](int x) {
+            const std::int64_t k = x - xs;
+            const unsigned mask = sampleMask<S>(row[0] + sx[0] * k, row[1] + sx[1] * k, row[2] + sx[2] * k, d);
+            if (mask) cover(x, mask);
+        };
+        if (spans) {
+            int lo = 0, hi = xe - xs - 1;
+            for (int i = 0; i < 3; ++i) clipSpan(row[i] + dMax[i], sx[i], lo, hi);
+            int inLo = lo, inHi = hi;
+            for (int i = 0; i < 3 && inLo <= inHi; ++i) clipSpan(row[i] + dMin[i], sx[i], inLo, inHi);
+            if (inLo > inHi) inLo = hi + 1, inHi = hi;  // no pixel wholly inside
+            for (int x = xs + lo; x < xs + inLo; ++x) partial(x);
+            for (int x = xs + inLo; x <= xs + inHi; ++x) cover(x, kAll);
+            for (int x = xs + inHi + 1; x <= xs + hi; ++x) partial(x);
+        } else {
+            std::int64_t e0 = row[0], e1 = row[1], e2 = row[2];
+            for (int x = xs; x < xe; ++x) {
+                if (((e0 + dMin[0]) | (e1 + dMin[1]) | (e2 + dMin[2])) >= 0) {
+                    cover(x, kAll);
+                } else if (((e0 + dMax[0]) | (e1 + dMax[1]) | (e2 + dMax[2])) >= 0) {
+                    const unsigned mask = sampleMask<S>(e0, e1, e2, d);
+                    if (mask) cover(x, mask);
                 }
+                e0 += sx[0];
+                e1 += sx[1];
+                e2 += sx[2];
             }
-            for (int i = 0; i < 3; ++i) row[i] += sy[i];
         }
-    });
+        for (int i = 0; i < 3; ++i) row[i] += sy[i];
+    }
 }
 
 // Whether the S ids from p are all equal.
@@ -331,57 +318,60 @@ void clearEdgeSamples(const TileTarget& target, const std::uint16_t* edges, int 
     for (int k = 0; k < count; ++k) clearSamples(target.tile, std::size_t(edges[k]) * target.samples, target.samples);
 }
 
-void rasterizeTile(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
-                   std::size_t count, std::uint32_t idBase) {
-    if (target.samples == 4) return rasterizeTileSamples<4>(target, triangles, list, count, idBase);
-    if (target.samples == 8) return rasterizeTileSamples<8>(target, triangles, list, count, idBase);
+void rasterizeTriangle1(const TileTarget& target, const RasterTriangle& t, std::uint32_t fullId, int xs, int xe,
+                        int ys, int ye) {
+    if (xe - xs <= kSpanWidth) return rasterizeSmall1(target, t, fullId, xs, xe, ys, ye);
     constexpr std::int64_t one = kSubpixelOne, half = kSubpixelOne / 2;
-    forEachTriangle(target, triangles, list, count, [&](const RasterTriangle& t, std::uint32_t id, int xs, int xe, int ys, int ye) {
-
-        const std::int64_t px = std::int64_t(xs) * one + half, py = std::int64_t(ys) * one + half;
-        std::int64_t row0 = std::int64_t(t.a[0]) * px + std::int64_t(t.b[0]) * py + t.c[0];
-        std::int64_t row1 = std::int64_t(t.a[1]) * px + std::int64_t(t.b[1]) * py + t.c[1];
-        std::int64_t row2 = std::int64_t(t.a[2]) * px + std::int64_t(t.b[2]) * py + t.c[2];
-        const std::int64_t sx0 = t.a[0] * one, sx1 = t.a[1] * one, sx2 = t.a[2] * one;
-        const std::int64_t sy0 = t.b[0] * one, sy1 = t.b[1] * one, sy2 = t.b[2] * one;
-        const bool spans = xe - xs > kSpanWidth;
-
-        for (int y = ys; y < ye; ++y) {
-            // Depth straight from the plane at each pixel centre (no running sum), so a pixel's
-            // depth does not depend on where its tile or run starts.
-            const float zRow = t.zy * (float(y) + 0.5f) + t.zc;
-            const std::size_t rowBase = std::size_t(y) * target.stride;
-            const auto cover = [&](int x) {
+    const std::int64_t px = std::int64_t(xs) * one + half, py = std::int64_t(ys) * one + half;
+    std::int64_t row0 = std::int64_t(t.a[0]) * px + std::int64_t(t.b[0]) * py + t.c[0];
+    std::int64_t row1 = std::int64_t(t.a[1]) * px + std::int64_t(t.b[1]) * py + t.c[1];
+    std::int64_t row2 = std::int64_t(t.a[2]) * px + std::int64_t(t.b[2]) * py + t.c[2];
+    const std::int64_t sx0 = t.a[0] * one, sx1 = t.a[1] * one, sx2 = t.a[2] * one;
+    const std::int64_t sy0 = t.b[0] * one, sy1 = t.b[1] * one, sy2 = t.b[2] * one;
+    for (int y = ys; y < ye; ++y) {
+        const float zRow = t.zy * (float(y) + 0.5f) + t.zc;
+        const std::size_t rowBase = std::size_t(y) * target.stride;
+        int lo = 0, hi = xe - xs - 1;
+        clipSpan(row0, sx0, lo, hi);
+        clipSpan(row1, sx1, lo, hi);
+        clipSpan(row2, sx2, lo, hi);
+        if (target.overdraw) {
+            for (int x = xs + lo; x <= xs + hi; ++x) {
                 const std::size_t i = rowBase + std::size_t(x);
-                if (target.overdraw) ++target.overdraw[i];
+                ++target.overdraw[i];
                 const float z = t.zx * (float(x) + 0.5f) + zRow;
                 if (z < target.depth[i]) {
                     target.depth[i] = z;
-                    target.triangleId[i] = idBase | id;
-                }
-            };
-            if (spans) {
-                int lo = 0, hi = xe - xs - 1;
-                clipSpan(row0, sx0, lo, hi);
-                clipSpan(row1, sx1, lo, hi);
-                clipSpan(row2, sx2, lo, hi);
-                if (target.overdraw)
-                    for (int x = xs + lo; x <= xs + hi; ++x) cover(x);
-                else if (lo <= hi)
-                    coverSpan(target.depth + rowBase, target.triangleId + rowBase, xs + lo, xs + hi, t.zx, zRow, idBase | id);
-            } else {
-                std::int64_t e0 = row0, e1 = row1, e2 = row2;
-                for (int x = xs; x < xe; ++x) {
-                    if ((e0 | e1 | e2) >= 0) cover(x);
-                    e0 += sx0;
-                    e1 += sx1;
-                    e2 += sx2;
+                    target.triangleId[i] = fullId;
                 }
             }
-            row0 += sy0;
-            row1 += sy1;
-            row2 += sy2;
+        } else if (lo <= hi) {
+            coverSpan(target.depth + rowBase, target.triangleId + rowBase, xs + lo, xs + hi, t.zx, zRow, fullId);
         }
+        row0 += sy0;
+        row1 += sy1;
+        row2 += sy2;
+    }
+}
+
+void rasterizeTriangleSamples(const TileTarget& target, const RasterTriangle& t, std::uint32_t fullId, int xs, int xe,
+                              int ys, int ye) {
+    if (target.samples == 8) rasterizeTriangleSamplesT<8>(target, t, fullId, xs, xe, ys, ye);
+    else rasterizeTriangleSamplesT<4>(target, t, fullId, xs, xe, ys, ye);
+}
+
+void rasterizeTile(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
+                   std::size_t count, std::uint32_t idBase) {
+    if (target.samples > 1) {
+        if (rasterizeTileSamplesSimd(target, triangles, list, count, idBase)) return;
+        forEachTriangle(target, triangles, list, count, [&](const RasterTriangle& t, std::uint32_t id, int xs, int xe, int ys, int ye) {
+            rasterizeTriangleSamples(target, t, idBase | id, xs, xe, ys, ye);
+        });
+        return;
+    }
+    if (rasterSimdFits(target)) return rasterizeTileSimd(target, triangles, list, count, idBase);
+    forEachTriangle(target, triangles, list, count, [&](const RasterTriangle& t, std::uint32_t id, int xs, int xe, int ys, int ye) {
+        rasterizeTriangle1(target, t, idBase | id, xs, xe, ys, ye);
     });
 }
 
