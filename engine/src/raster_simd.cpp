@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 
 HWY_BEFORE_NAMESPACE();
@@ -136,9 +137,10 @@ void rasterizeTileT(const TileTarget& target, const RasterTriangle* triangles, c
 // Multisampled: lane j holds sample j % S of pixel j / S, so a vector is L / S consecutive pixels
 // of the tile's sample buffers (which are kTileSize pixels wide whatever the tile, so the vectors,
 // aligned from the tile's left edge, stay in this thread's buffers). Edge i at a lane is
-// E_i(pixel centre) + d_i[s]; the lane offsets are formed in 64 bits and wrapped to 32, and
-// wrapping sums of 32-bit values are exact wherever the true value fits, which the box's corner
-// check (widened by the samples' extremes) makes sure of.
+// E_i(first pixel's centre) + a_i * X_j + b_i * Y_j, (X_j, Y_j) the lane's sample from that
+// centre; the offsets are 32-bit wrapping products and sums, which are exact wherever the true
+// value fits, and the box's corner check, widened by (|a_i| + |b_i|) * margin (no sample lies
+// farther), makes sure of that.
 template <int S>
 bool rasterizeTileSamplesT(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
                            std::size_t count, std::uint32_t idBase) {
@@ -151,14 +153,18 @@ bool rasterizeTileSamplesT(const TileTarget& target, const RasterTriangle* trian
     const int P = lanes / S;  // pixels a vector
     const SamplePattern& sp = samplePattern(S);
     HWY_ALIGN float laneSampleX[kMaxLanes], laneSampleY[kMaxLanes];
-    HWY_ALIGN std::int32_t lanePixel[kMaxLanes];
+    HWY_ALIGN std::int32_t lanePixel[kMaxLanes], laneX[kMaxLanes], laneY[kMaxLanes];
     for (int j = 0; j < lanes; ++j) {
+        // The lane's sample from the first pixel's centre, in fixed point.
+        laneX[j] = (j / S) * kSubpixelOne + sp.x[j % S] * kSampleUnit;
+        laneY[j] = sp.y[j % S] * kSampleUnit;
         laneSampleX[j] = 0.5f + float(sp.x[j % S]) / 16.0f;
         laneSampleY[j] = 0.5f + float(sp.y[j % S]) / 16.0f;
         lanePixel[j] = j / S;
     }
     const auto vSampleX = hn::Load(df, laneSampleX), vSampleY = hn::Load(df, laneSampleY);
     const auto vPixel = hn::Load(di, lanePixel);
+    const auto vLaneX = hn::Load(di, laneX), vLaneY = hn::Load(di, laneY);
     for (std::size_t k = 0; k < count; ++k) {
         prefetchAhead(triangles, list, k, count);
         const std::uint32_t id = list[k];
@@ -171,16 +177,11 @@ bool rasterizeTileSamplesT(const TileTarget& target, const RasterTriangle* trian
         }
         const int xa = target.x0 + (xs - target.x0) / P * P;
         const int xb = target.x0 + (xe - target.x0 + P - 1) / P * P;
+        // The samples reach at most sp.margin from the centre on either axis.
         std::int64_t dMin[3], dMax[3];
-        HWY_ALIGN std::int32_t offset[3][kMaxLanes];
         for (int i = 0; i < 3; ++i) {
-            for (int j = 0; j < lanes; ++j) {
-                const std::int64_t d = std::int64_t(t.a[i]) * (sp.x[j % S] * kSampleUnit) +
-                                       std::int64_t(t.b[i]) * (sp.y[j % S] * kSampleUnit);
-                if (j == 0 || d < dMin[i]) dMin[i] = d;
-                if (j == 0 || d > dMax[i]) dMax[i] = d;
-                offset[i][j] = wrap32(std::int64_t(t.a[i]) * kSubpixelOne * (j / S) + d);
-            }
+            dMax[i] = (std::abs(std::int64_t(t.a[i])) + std::abs(std::int64_t(t.b[i]))) * sp.margin;
+            dMin[i] = -dMax[i];
         }
         EdgeBox e = edgeBox(t, xa, xb, ys, ye, dMin, dMax);
         if (e.empty) continue;
@@ -188,7 +189,11 @@ bool rasterizeTileSamplesT(const TileTarget& target, const RasterTriangle* trian
             rasterizeTriangleSamples(target, t, idBase | id, xs, xe, ys, ye);
             continue;
         }
-        const decltype(vPixel) off[3] = {hn::Load(di, offset[0]), hn::Load(di, offset[1]), hn::Load(di, offset[2])};
+        // Lane offsets a_i * X + b_i * Y from the first pixel's centre, wrapped to 32 bits.
+        const decltype(vPixel) off[3] = {
+            hn::Add(hn::Mul(hn::Set(di, t.a[0]), vLaneX), hn::Mul(hn::Set(di, t.b[0]), vLaneY)),
+            hn::Add(hn::Mul(hn::Set(di, t.a[1]), vLaneX), hn::Mul(hn::Set(di, t.b[1]), vLaneY)),
+            hn::Add(hn::Mul(hn::Set(di, t.a[2]), vLaneX), hn::Mul(hn::Set(di, t.b[2]), vLaneY))};
         const auto vzx = hn::Set(df, t.zx), vzy = hn::Set(df, t.zy), vzc = hn::Set(df, t.zc);
         const auto vid = hn::Set(du, idBase | id);
         const auto vxs1 = hn::Set(di, xs - 1), vxe = hn::Set(di, xe);
