@@ -7,10 +7,15 @@
 #                                                      texview against llvmpipe, 2 threads,
 #                                                      interleaved rounds (needs xvfb-run), with
 #                                                      tools/plain_gl beside the peer (issue 20)
+#   tools/bench_table.sh --msaa [texview] [frames] [rounds]
+#                                                      msaa 1, 4 and 8 on default.json and the 500
+#                                                      textured spheres, 2 threads, interleaved
+#                                                      rounds, and each count's cost over msaa 1
+#                                                      (issue 25 §2: 4 <= 1.25x, 8 <= 1.5x)
 # Run it on a quiet machine: every figure is a wall-clock time.
 set -euo pipefail
 mode=methods
-case "${1:-}" in --targets) mode=targets; shift ;; --llvmpipe) mode=llvmpipe; shift ;; esac
+case "${1:-}" in --targets) mode=targets; shift ;; --llvmpipe) mode=llvmpipe; shift ;; --msaa) mode=msaa; shift ;; esac
 bin=${1:-build/app/texview}
 frames=${2:-20}
 rounds=${3:-8}
@@ -71,6 +76,33 @@ if [ "$mode" = targets ]; then
   for s in assets/scenes/default.json assets/scenes/grid50.json "${study[@]}"; do
     a=$(get "$s@1" 2) b=$(get "$s@2" 2)
     echo "| $(basename "$s" .json) | $a | $b | $(awk -v a="$a" -v b="$b" 'BEGIN {printf "%.2f", a / b}') |"
+  done
+  rm -f "$tmp.m"
+  echo
+  probe
+  exit 0
+fi
+
+if [ "$mode" = msaa ]; then
+  machine
+  scenes=(assets/scenes/default.json assets/scenes/study/sphere500-textured.json)
+  tmp=$(mktemp); trap 'rm -f "$tmp"' EXIT
+  for r in $(seq "$rounds"); do
+    for s in "${scenes[@]}"; do
+      for m in 1 4 8; do
+        printf '%s@%s\t%s\n' "$s" "$m" "$("$bin" bench "$s" --frames "$frames" --threads 2 --set render.msaa=$m)"
+      done
+    done
+  done >"$tmp"
+  medians <"$tmp" >"$tmp.m"
+  echo
+  echo "| scene | msaa 1 ms | msaa 4 ms | msaa 8 ms | 4 / 1 (goal <= 1.25) | 8 / 1 (goal <= 1.5) |"
+  echo "|---|--:|--:|--:|--:|--:|"
+  for s in "${scenes[@]}"; do
+    a=$(awk -v k="$s@1" '$1 == k {print $2}' "$tmp.m") b=$(awk -v k="$s@4" '$1 == k {print $2}' "$tmp.m")
+    c=$(awk -v k="$s@8" '$1 == k {print $2}' "$tmp.m")
+    echo "| $(basename "$s" .json) | $a | $b | $c | $(awk -v a="$a" -v b="$b" 'BEGIN {printf "%.2f", b / a}') |" \
+         "$(awk -v a="$a" -v c="$c" 'BEGIN {printf "%.2f", c / a}') |"
   done
   rm -f "$tmp.m"
   echo
