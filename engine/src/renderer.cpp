@@ -131,8 +131,8 @@ struct Renderer::Impl {
         PixelVector<float> depth;
         PixelVector<std::uint32_t> triangleId;
         std::vector<std::uint16_t> edges;  // resolveTileSamples' list
-        std::vector<std::uint64_t> jobs;   // shadeEdgePixels' EdgeScratch
-        std::vector<std::uint32_t> sums;
+        std::vector<std::uint64_t> jobs, grouped, slots, sums;  // shadeEdgePixels' EdgeScratch
+        std::vector<std::uint32_t> group, starts;
     };
     std::vector<SampleSlot> sampleSlots;
     int slotSamples = 0;
@@ -626,8 +626,13 @@ void Renderer::Impl::prepareSampleSlots(int samples, int threads) {
         slot.depth.assign(n, std::numeric_limits<float>::infinity());
         slot.triangleId.assign(n, kNoTriangle);
         slot.edges.resize(std::size_t(kTileSize) * kTileSize);
-        slot.jobs.resize(std::size_t(kTileSize) * kTileSize * std::size_t(samples - 1));
-        slot.sums.resize(std::size_t(kTileSize) * kTileSize * 3);
+        const std::size_t jobs = std::size_t(kTileSize) * kTileSize * std::size_t(samples - 1);
+        slot.jobs.resize(jobs);
+        slot.grouped.resize(jobs);
+        slot.group.resize(jobs);
+        slot.starts.resize(jobs + 1);
+        slot.slots.assign(edgeSlotCount(samples), 0);  // zero between tiles too
+        slot.sums.resize(std::size_t(kTileSize) * kTileSize);
     }
     slotSamples = samples;
 }
@@ -687,7 +692,8 @@ std::size_t Renderer::Impl::shadeEdges(const FrameConstants& fc, Framebuffer& fb
                              fb.objectId.data(), nullptr, packColor(backgroundOf(*fc.settings))};
     const std::size_t shaded = shadeEdgePixels(inputs.data(), plan.idShift, kernels.data(), target, raster.tile,
                                                fc.samples, slot.edges.data(), edges,
-                                               {slot.jobs.data(), slot.sums.data()});
+                                               {slot.jobs.data(), slot.grouped.data(), slot.group.data(), slot.starts.data(),
+                                                slot.slots.data(), slot.sums.data()});
     clearEdgeSamples(raster, slot.edges.data(), edges);
     return shaded;
 }

@@ -420,48 +420,119 @@ void clearEmptyTile(const ShadeTarget& target, float* depth) {
 #endif
 }
 
+namespace {
+
+// A colour's three channels in 16-bit fields of a 64-bit sum: a pixel's samples add up with one
+// multiply each (eight samples of 255 are 2 040, far from a field's limit).
+inline std::uint64_t spreadColor(std::uint32_t c) {
+    return std::uint64_t(c & 0xff) | (std::uint64_t(c & 0xff00) << 8) | (std::uint64_t(c & 0xff0000) << 16);
+}
+
+// The edge pixels' samples by id (see shadeEdgePixels): each pixel's sum started with its
+// sample-0 colour and any uncovered samples' background, and a job (id, edge pixel, samples)
+// for every other triangle, in edge order. A pass over the distinct ids of a pixel (two, mostly),
+// each found with one compare of its samples, not a compare of every pair. Returns the jobs.
+template <int S>
+int gatherEdgeJobs(const ShadeTarget& target, const SampleTile& tile, const std::uint16_t* edges, int count,
+                   std::uint64_t* jobs, std::uint64_t* sums) {
+    const std::uint64_t background = spreadColor(target.background);
+    int n = 0;
+    for (int e = 0; e < count; ++e) {
+        const int local = edges[e];
+        const std::size_t at = std::size_t(target.y0 + local / kTileSize) * target.stride + std::size_t(target.x0 + local % kTileSize);
+        const std::uint32_t* ids = tile.triangleId + std::size_t(local) * S;
+#if defined(__SSE2__)
+        __m128i four[S / 4];
+        for (int q = 0; q < S / 4; ++q) four[q] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(ids + 4 * q));
+#endif
+        unsigned remaining = (1u << S) - 1;
+        std::uint64_t sum = 0;
+        for (bool first = true; remaining != 0; first = false) {
+            const std::uint32_t id = ids[__builtin_ctz(remaining)];
+            // The samples not yet grouped that hold id: every earlier one with id was grouped with it.
+            unsigned mask = 0;
+#if defined(__SSE2__)
+            const __m128i want = _mm_set1_epi32(int(id));
+            for (int q = 0; q < S / 4; ++q)
+                mask |= unsigned(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(four[q], want)))) << (4 * q);
+#else
+            for (int r = 0; r < S; ++r) mask |= unsigned(ids[r] == id) << r;
+#endif
+            mask &= remaining;
+            remaining &= ~mask;
+            const std::uint32_t k = std::uint32_t(__builtin_popcount(mask));
+            if (first) sum += k * spreadColor(target.color[at]);
+            else if (id == kNoTriangle) sum += k * background;
+            else jobs[n++] = std::uint64_t(id) << 32 | std::uint64_t(e) << 4 | k;
+        }
+        sums[e] = sum;
+    }
+    return n;
+}
+
+// The jobs grouped by triangle into `grouped`, each triangle's in edge order (as a sort by key
+// put them; the triangles in the order they first appear): an open-addressed table from id to
+// group (a slot holds id << 32 | group + 1, 0 when empty, and all are empty between calls: the
+// slots used are cleared after, not the whole table before, which had cost 8 M Ir a frame), the
+// groups counted, then placed. Returns the group count; starts[g] is where group g begins,
+// starts[groups] the end.
+int groupEdgeJobs(const std::uint64_t* jobs, int count, const EdgeScratch& scratch) {
+    int bits = 1;
+    while ((1 << bits) < 2 * count) ++bits;
+    const std::uint32_t slotMask = (1u << bits) - 1;
+    std::uint64_t* slotOf = scratch.grouped;  // each group's slot, until the jobs are placed there
+    std::uint32_t groups = 0;
+    for (int j = 0; j < count; ++j) {
+        const std::uint32_t id = std::uint32_t(jobs[j] >> 32);
+        std::uint32_t slot = (id * 0x9e3779b1u) >> (32 - bits);
+        while (scratch.slots[slot] != 0 && std::uint32_t(scratch.slots[slot] >> 32) != id) slot = (slot + 1) & slotMask;
+        if (scratch.slots[slot] == 0) {
+            scratch.slots[slot] = std::uint64_t(id) << 32 | (groups + 1);
+            slotOf[groups] = slot;
+            scratch.starts[groups++] = 0;
+        }
+        const std::uint32_t g = std::uint32_t(scratch.slots[slot]) - 1;
+        scratch.group[j] = g;
+        ++scratch.starts[g];
+    }
+    for (std::uint32_t g = 0; g < groups; ++g) scratch.slots[slotOf[g]] = 0;
+    std::uint32_t at = 0;
+    for (std::uint32_t g = 0; g < groups; ++g) {
+        const std::uint32_t size = scratch.starts[g];
+        scratch.starts[g] = at;
+        at += size;
+    }
+    for (int j = 0; j < count; ++j) scratch.grouped[scratch.starts[scratch.group[j]]++] = jobs[j];
+    // Each start has moved to its group's end: shift them back by one group.
+    for (std::uint32_t g = groups; g > 0; --g) scratch.starts[g] = scratch.starts[g - 1];
+    scratch.starts[0] = 0;
+    return int(groups);
+}
+
+}  // namespace
+
 std::size_t shadeEdgePixels(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels,
                             const ShadeTarget& target, const SampleTile& tile, int samples, const std::uint16_t* edges,
                             int count, const EdgeScratch& scratch) {
     constexpr int kPad = 16;  // the widest vector: lists are readable up to a multiple of it
     constexpr int kMaxPixels = kTileSize * kTileSize;
     const std::uint32_t localMask = (1u << batchShift) - 1;
-    const auto addColor = [](std::uint32_t* sum, std::uint32_t c, std::uint32_t n) {
-        for (int ch = 0; ch < 3; ++ch) sum[ch] += n * ((c >> (8 * ch)) & 0xff);
-    };
     // Each edge pixel's samples by id: sample 0's triangle (or the background) was shaded at the
-    // centre by shadeTile, and the pixel holds its colour; every other triangle is a job, the
-    // key (id, edge pixel, samples it holds) sorted so that a triangle's pixels are shaded together.
-    int jobs = 0;
-    for (int e = 0; e < count; ++e) {
-        const int local = edges[e];
-        const std::size_t at = std::size_t(target.y0 + local / kTileSize) * target.stride + std::size_t(target.x0 + local % kTileSize);
-        const std::uint32_t* ids = tile.triangleId + std::size_t(local) * samples;
-        std::uint32_t* sum = scratch.sums + 3 * e;
-        sum[0] = sum[1] = sum[2] = 0;
-        unsigned done = 0;
-        for (int s = 0; s < samples; ++s) {
-            if ((done >> s) & 1) continue;
-            const std::uint32_t id = ids[s];
-            unsigned mask = 0;
-            for (int r = s; r < samples; ++r) mask |= unsigned(ids[r] == id) << r;
-            done |= mask;
-            const std::uint32_t n = std::uint32_t(__builtin_popcount(mask));
-            if (s == 0) addColor(sum, target.color[at], n);
-            else if (id == kNoTriangle) addColor(sum, target.background, n);
-            else scratch.jobs[jobs++] = std::uint64_t(id) << 32 | std::uint64_t(e) << 4 | n;
-        }
-    }
-    std::sort(scratch.jobs, scratch.jobs + jobs);
+    // centre by shadeTile, and the pixel holds its colour; every other triangle is a job, grouped
+    // so that a triangle's pixels are shaded together. (Sorting the keys had cost a tenth of the
+    // edges' shading on sphere500-textured; the group order changes no pixel, as each pixel's
+    // sum is of integers and each triangle's list is the same.)
+    const int jobs = samples == 8 ? gatherEdgeJobs<8>(target, tile, edges, count, scratch.jobs, scratch.sums)
+                                  : gatherEdgeJobs<4>(target, tile, edges, count, scratch.jobs, scratch.sums);
+    const int groups = groupEdgeJobs(scratch.jobs, jobs, scratch);
     alignas(64) std::int32_t xs[kMaxPixels + kPad], ys[kMaxPixels + kPad];
     alignas(64) std::uint32_t out[kMaxPixels];
-    for (int first = 0; first < jobs;) {
-        const std::uint32_t id = std::uint32_t(scratch.jobs[first] >> 32);
-        int last = first;
-        while (last < jobs && std::uint32_t(scratch.jobs[last] >> 32) == id) ++last;
-        const int n = last - first;
+    for (int g = 0; g < groups; ++g) {
+        const std::uint64_t* job = scratch.grouped + scratch.starts[g];
+        const int n = int(scratch.starts[g + 1] - scratch.starts[g]);
+        const std::uint32_t id = std::uint32_t(job[0] >> 32);
         for (int k = 0; k < n; ++k) {
-            const int local = edges[(scratch.jobs[first + k] >> 4) & 0xfff];
+            const int local = edges[(job[k] >> 4) & 0xfff];
             xs[k] = target.x0 + local % kTileSize;
             ys[k] = target.y0 + local / kTileSize;
         }
@@ -474,19 +545,17 @@ std::size_t shadeEdgePixels(const ShadeInputs* inputs, int batchShift, const Sha
         } else {
             for (int k = 0; k < n; ++k) kernel.run(in, t, ys[k], xs[k], xs[k] + 1, out + k, nullptr);
         }
-        for (int k = 0; k < n; ++k) {
-            const std::uint64_t job = scratch.jobs[first + k];
-            addColor(scratch.sums + 3 * ((job >> 4) & 0xfff), out[k], std::uint32_t(job & 15));
-        }
-        first = last;
+        for (int k = 0; k < n; ++k) scratch.sums[(job[k] >> 4) & 0xfff] += (job[k] & 15) * spreadColor(out[k]);
     }
-    // The resolve: each pixel the rounded mean of its samples.
-    const std::uint32_t half = std::uint32_t(samples) / 2, div = std::uint32_t(samples);
+    // The resolve: each pixel the rounded mean of its samples (a count of 4 or 8: a shift).
+    const std::uint64_t half = std::uint64_t(samples) / 2;
+    const int shift = __builtin_ctz(unsigned(samples));
     for (int e = 0; e < count; ++e) {
         const int local = edges[e];
-        const std::uint32_t* sum = scratch.sums + 3 * e;
+        const std::uint64_t sum = scratch.sums[e];
+        const auto channel = [&](int f) { return std::uint32_t((((sum >> (16 * f)) & 0xffff) + half) >> shift); };
         target.color[std::size_t(target.y0 + local / kTileSize) * target.stride + std::size_t(target.x0 + local % kTileSize)] =
-            ((sum[0] + half) / div) | (((sum[1] + half) / div) << 8) | (((sum[2] + half) / div) << 16) | 0xff000000u;
+            channel(0) | (channel(1) << 8) | (channel(2) << 16) | 0xff000000u;
     }
     return std::size_t(jobs);
 }

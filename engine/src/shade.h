@@ -79,11 +79,22 @@ ShadeRunFn normalsDebugKernel();
 // aside and shaded per triangle at the end of the tile, through `pixels`, where the kernel has it.
 // Returns the number of pixels shaded.
 std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target);
-// Room for shadeEdgePixels' work: jobs for kTileSize^2 * (samples - 1), sums for 3 * kTileSize^2.
+// Room for shadeEdgePixels' work, for J = kTileSize^2 * (samples - 1) jobs: jobs, grouped and
+// group each J entries, starts J + 1, slots edgeSlotCount(samples), sums kTileSize^2.
 struct EdgeScratch {
     std::uint64_t* jobs;
-    std::uint32_t* sums;
+    std::uint64_t* grouped;
+    std::uint32_t* group;
+    std::uint32_t* starts;
+    std::uint64_t* slots;
+    std::uint64_t* sums;
 };
+// The hash table's size: a power of two of at least 2 J; its slots zero (as they are left).
+inline std::size_t edgeSlotCount(int samples) {
+    std::size_t n = 1;
+    while (n < 2 * std::size_t(kTileSize) * kTileSize * std::size_t(samples - 1)) n *= 2;
+    return n;
+}
 // The edge pixels of a multisampled tile (resolveTileSamples lists them), after shadeTile shaded
 // each pixel's sample-0 triangle (or background) at its centre: every other triangle among a
 // pixel's samples shaded once, at the pixel centre too, and the pixel the average of its samples,
