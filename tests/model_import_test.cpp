@@ -75,8 +75,9 @@ std::string loadError(const std::string& name, const std::string& bytes) {
     return m.error();
 }
 
-// A binary STL of a UV sphere of radius 1 with n steps around: 2 n (n/2 - 1) facets.
-std::string sphereStl(int n) {
+// A binary STL of a UV sphere of radius 1 with n steps around: 2 n (n/2 - 1) facets. insideOut:
+// every facet's corners run clockwise seen from outside, against its stored (outward) normal.
+std::string sphereStl(int n, bool insideOut = false) {
     std::vector<glm::vec3> tris;
     const int rows = n / 2;
     auto at = [&](int i, int j) {
@@ -95,6 +96,7 @@ std::string sphereStl(int n) {
     for (std::size_t t = 0; t < tris.size(); t += 3) {
         const glm::vec3 n3 = glm::normalize(glm::cross(tris[t + 1] - tris[t], tris[t + 2] - tris[t]));
         out.append(reinterpret_cast<const char*>(&n3), 12);
+        if (insideOut) std::swap(tris[t + 1], tris[t + 2]);
         for (int k = 0; k < 3; ++k) out.append(reinterpret_cast<const char*>(&tris[t + std::size_t(k)]), 12);
         out.append(2, '\0');
     }
@@ -338,4 +340,32 @@ TEST_CASE("model import: neither a scene nor a model says so", "[model_import]")
     REQUIRE_FALSE(j);
     CHECK(j.error().find("neither") == std::string::npos);
     CHECK(j.error().find("camera") != std::string::npos);
+}
+
+TEST_CASE("model import: an STL whose facets run against their stored normals is turned around", "[model_import]") {
+    // Each facet of the file's sphere faces outward, wound as written; `turned` counts the facets
+    // of the loaded model that face inward (their corners against the outward direction).
+    const auto inward = [](const Model& m) {
+        std::size_t n = 0;
+        const Mesh& f = m.full;
+        for (std::size_t t = 0; t < f.indices.size(); t += 3) {
+            const glm::vec3 a = f.positions[f.indices[t]], b = f.positions[f.indices[t + 1]], c = f.positions[f.indices[t + 2]];
+            n += glm::dot(glm::cross(b - a, c - a), a + b + c) < 0;
+        }
+        return n;
+    };
+    const auto warned = [](const Model& m) {
+        for (const std::string& w : m.warnings)
+            if (w.find("run against their stored normals") != std::string::npos) return true;
+        return false;
+    };
+    Result<Model> right = loadModel(writeBytes("sphere_out.stl", sphereStl(16)));
+    REQUIRE(right);
+    CHECK(inward(*right) == 0);
+    CHECK_FALSE(warned(*right));
+    Result<Model> wrong = loadModel(writeBytes("sphere_in.stl", sphereStl(16, true)));
+    REQUIRE(wrong);
+    CHECK(wrong->triangleCount() == right->triangleCount());
+    CHECK(inward(*wrong) == 0);  // drawn outward, lit, not a black silhouette
+    CHECK(warned(*wrong));
 }

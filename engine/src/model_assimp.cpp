@@ -619,15 +619,47 @@ void fixPrimitiveTypes(const aiScene& scene) {
 // Debian's assimp is built ASSIMP_BUILD_SINGLETHREADED ("not thread-safe"): one import at a time.
 std::mutex assimpMutex;
 
+// STL facets whose corners run against their stored normals: a file that does so for most of
+// its facets was written inside out (issue 28 §6), and its facets are turned around, as the OBJ
+// reader turns a file wound against its `vn`. Returns how many facets were turned.
+std::size_t windWithFacetNormals(const aiScene& scene) {
+    std::size_t against = 0, with = 0;
+    for (unsigned i = 0; i < scene.mNumMeshes; ++i) {
+        const aiMesh* m = scene.mMeshes[i];
+        if (!m || !m->mNormals) continue;
+        for (unsigned k = 0; k < m->mNumFaces; ++k) {
+            const aiFace& face = m->mFaces[k];
+            if (face.mNumIndices != 3) continue;
+            const aiVector3D a = m->mVertices[face.mIndices[0]], b = m->mVertices[face.mIndices[1]],
+                             c = m->mVertices[face.mIndices[2]];
+            const float d = ((b - a) ^ (c - a)) * m->mNormals[face.mIndices[0]];
+            if (d < 0) ++against;
+            else if (d > 0) ++with;
+        }
+    }
+    if (against <= with) return 0;
+    for (unsigned i = 0; i < scene.mNumMeshes; ++i) {
+        aiMesh* m = scene.mMeshes[i];
+        if (!m) continue;
+        for (unsigned k = 0; k < m->mNumFaces; ++k)
+            if (m->mFaces[k].mNumIndices == 3) std::swap(m->mFaces[k].mIndices[1], m->mFaces[k].mIndices[2]);
+    }
+    return against;
+}
+
 template <class Read>
-const aiScene* importWith(Assimp::Importer& importer, const Format& f, Read read, std::string& why) {
+const aiScene* importWith(Assimp::Importer& importer, const Format& f, Read read, std::string& why, std::string& note) {
     try {
         const aiScene* scene = read();
         if (!scene) return why = importer.GetErrorString(), nullptr;
         fixPrimitiveTypes(*scene);
         // STL's normals are its facets': dropped, so that facets sharing a corner share a vertex
-        // (simplification needs them joined) and the normals are made at the crease angle.
+        // (simplification needs them joined) and the normals are made at the crease angle; first
+        // they say which way the file winds.
         const bool facetNormals = std::strcmp(f.ext, ".stl") == 0;
+        if (facetNormals)
+            if (const std::size_t turned = windWithFacetNormals(*scene))
+                note = std::to_string(turned) + " facets run against their stored normals: the file was turned around";
         scene = importer.ApplyPostProcessing(kLaterSteps | (facetNormals ? unsigned(aiProcess_DropNormals) : 0u));
         if (!scene) why = importer.GetErrorString();
         return scene;
@@ -854,7 +886,7 @@ void attachColours(Model& model, const detail::ModelSource& src, const Colours& 
 }
 
 Result<Model> fromScene(const aiScene* scene, std::string why, const Format& f, const std::string& label,
-                        const std::string& dir, const std::string& refused, float creaseDeg) {
+                        const std::string& dir, const std::string& refused, const std::string& note, float creaseDeg) {
     if (!scene) {
         if (!refused.empty()) return Result<Model>::failure(label + ": " + oneLine(refused));
         if (why.empty()) why = "assimp read nothing";
@@ -863,6 +895,7 @@ Result<Model> fromScene(const aiScene* scene, std::string why, const Format& f, 
     detail::ModelSource src;
     src.label = label;
     src.dir = dir;
+    if (!note.empty()) src.warnings.push_back(label + ": " + note);
     Colours colours;
     if (std::string e = toSource(*scene, f, src, colours); !e.empty()) return Result<Model>::failure(e);
     // The building step moves the source's arrays; the colours need the positions and corners.
@@ -885,10 +918,11 @@ Result<Model> parseChecked(const std::string& bytes, const Format& f, const std:
     configure(importer);
     auto* io = new GuardedIO(true);  // the importer owns it; ReadFileFromMemory reads the rest through it
     importer.SetIOHandler(io);
-    std::string why;
+    std::string why, note;
     const aiScene* scene = importWith(
-        importer, f, [&] { return importer.ReadFileFromMemory(bytes.data(), bytes.size(), kReadSteps, f.importer); }, why);
-    return fromScene(scene, why, f, label, "", io->refused, creaseDeg);
+        importer, f, [&] { return importer.ReadFileFromMemory(bytes.data(), bytes.size(), kReadSteps, f.importer); }, why,
+        note);
+    return fromScene(scene, why, f, label, "", io->refused, note, creaseDeg);
 }
 
 }  // namespace
@@ -908,10 +942,11 @@ Result<Model> detail::loadModelAssimp(const std::string& path, float creaseDeg) 
     configure(importer);
     auto* io = new GuardedIO;  // the importer owns it
     importer.SetIOHandler(io);
-    std::string why;
-    const aiScene* scene = importWith(importer, *f, [&] { return importer.ReadFile(path, kReadSteps); }, why);
+    std::string why, note;
+    const aiScene* scene = importWith(importer, *f, [&] { return importer.ReadFile(path, kReadSteps); }, why, note);
     const std::string refused = io->refused;
-    Result<Model> model = fromScene(scene, why, *f, label, std::filesystem::path(path).parent_path().string(), refused, creaseDeg);
+    Result<Model> model =
+        fromScene(scene, why, *f, label, std::filesystem::path(path).parent_path().string(), refused, note, creaseDeg);
     if (model) model->path = path;
     return model;
 }
