@@ -805,6 +805,10 @@ TEST_CASE("the multisampled vector rasterizer fills the sample buffers exactly a
             CHECK(ids == refIds);
         }
         hwy::SetSupportedTargetsForTest(0);
-        CHECK(ran >= 1);
+        // The vector kernel must have drawn on some target where one with 8 or more lanes exists
+        // (the sanitizer builds compile only the 4-lane ones, where the scalar path may draw).
+        bool wide = false;
+        for (std::int64_t target : hwy::SupportedAndGeneratedTargets()) wide |= (target & (HWY_AVX2 | HWY_AVX3)) != 0;
+        if (wide) CHECK(ran >= 1);
     }
 }
