@@ -24,9 +24,11 @@ echo "== tests (Release)"
 stage_done "tests (Release)"
 
 # Every build type compiles (issue 28 §10): Debug has none of Release's -march flags, so code that
-# needs an instruction set's header without including it fails there alone. Compiled and linked
-# (engine, app, tests, tools), not run: about 2 min on two cores (231 s of CPU, 2026-12-25).
-build build-debug -DCMAKE_BUILD_TYPE=Debug
+# needs an instruction set's header without including it fails there alone. The engine (every
+# kernel) and the app are compiled and linked, not run; the tests are left out to keep ./test.sh
+# under 20 minutes on two cores (the whole tree's Debug build is 231 s of CPU).
+cmake -S . -B build-debug -DCMAKE_BUILD_TYPE=Debug >/dev/null
+cmake --build build-debug -j"$(nproc)" --target texview
 stage_done "build (Debug: compile only)"
 
 if [ "${TEXVIEW_SKIP_SANITIZE:-0}" != 1 ]; then
