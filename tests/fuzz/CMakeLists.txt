@@ -36,6 +36,9 @@ foreach(name ${TEXVIEW_FUZZ_TARGETS})
                                      ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name}/*)
   if(inputs)
     add_test(NAME fuzz.replay.${name} COMMAND ${exe} ${inputs})
-    set_tests_properties(fuzz.replay.${name} PROPERTIES LABELS fuzz)
+    # tools/lsan.supp: third-party modules' own leaks only (assimp's FBX parser leaks on broken
+    # files); however CTest is started (test.sh's sanitizer pass sets it too, run.sh does not).
+    set_tests_properties(fuzz.replay.${name} PROPERTIES LABELS fuzz
+      ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tools/lsan.supp:print_suppressions=0")
   endif()
 endforeach()
