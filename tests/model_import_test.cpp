@@ -369,3 +369,19 @@ TEST_CASE("model import: an STL whose facets run against their stored normals is
     CHECK(inward(*wrong) == 0);  // drawn outward, lit, not a black silhouette
     CHECK(warned(*wrong));
 }
+
+TEST_CASE("model import: a model opened directly stands on its ground with the up axis --set gives it", "[model_import]") {
+    // File y in [0, 1], z in [5, 9]: read y-up (an OBJ's default) its lowest scene z is 0; read
+    // z-up through --set, 5. The ground sits a hair under the model's lowest point either way.
+    const std::string path = writeBytes("zup.obj", "v 0 0 5\nv 1 0 5\nv 0 1 5\nv 0 0 9\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n");
+    Result<Scene> asY = sceneAroundModel(path);
+    REQUIRE(asY);
+    REQUIRE(asY->objects.size() == 2);
+    CHECK(asY->objects[1].up == 'y');
+    CHECK(asY->objects[0].position.z == Approx(0).margin(0.05));
+    Result<Scene> asZ = sceneAroundModel(path, {"objects[1].up=\"z\""});
+    REQUIRE(asZ);
+    CHECK(asZ->objects[1].up == 'z');
+    CHECK(asZ->objects[0].position.z == Approx(5).margin(0.05));
+    CHECK(asZ->camera.target.z == Approx(7).margin(0.05));  // framed on the bounds' centre
+}

@@ -41,10 +41,22 @@ Result<Scene> sceneAroundModel(const std::string& path, const std::vector<std::s
     if (!model) return Result<Scene>::failure(model.error());
     const Model& m = **model;
 
-    // Bounds in file units (the fit's inverse on the object-space vertices).
-    // Bounds in the scene's frame: file units, after the up turn the object reads without "up"
-    // (a y-up file's (x, y, z) is the scene's (x, -z, y)).
-    const bool yUp = defaultUpAxis(path) == 'y';
+    std::error_code ec;
+    const fs::path absolute = fs::absolute(path, ec);
+    const std::string file = ec ? path : absolute.string();
+    // The up axis the model is drawn with: its format's default, or what --set gives objects[1]
+    // ("up": "z" for a z-up OBJ), learnt from the same overrides on a bare scene of the two objects.
+    char up = defaultUpAxis(path);
+    if (!overrides.empty()) {
+        json::Json bare;
+        bare["objects"] = json::Json::array({json::Json{{"shape", "plane"}}, json::Json{{"shape", "mesh"}, {"file", file}}});
+        if (Result<Scene> probe = parseScene(bare.dump(), path, fs::path(path).parent_path().string(), overrides);
+            probe && probe->objects.size() > 1)
+            up = probe->objects[1].up;
+    }
+    // Bounds in the scene's frame: file units, after the up turn (a y-up file's (x, y, z) is the
+    // scene's (x, -z, y)).
+    const bool yUp = up == 'y';
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
     for (const glm::vec3& p : m.full.positions) {
         glm::vec3 f = m.centre + m.halfExtent * p;
@@ -77,11 +89,9 @@ Result<Scene> sceneAroundModel(const std::string& path, const std::vector<std::s
                          {"position", vec3({centre.x, centre.y, lo.z - 0.002f * radius})},
                          {"scale", vec3({groundHalf, groundHalf, 1})},
                          {"material", {{"color", vec3({0.6f, 0.6f, 0.6f})}, {"ka", 1}, {"kd", 0.8f}, {"ks", 0}, {"shininess", 8}}}};
-    std::error_code ec;
-    const fs::path absolute = fs::absolute(path, ec);
     json::Json object = {{"name", fs::path(path).filename().string()},
                          {"shape", "mesh"},
-                         {"file", ec ? path : absolute.string()}};
+                         {"file", file}};
     doc["objects"] = json::Json::array({ground, object});
     return parseScene(doc.dump(), path, fs::path(path).parent_path().string(), overrides);
 }
