@@ -286,6 +286,58 @@ TEST_CASE("The SIMD anisotropic sampler matches the scalar one bit for bit on ev
     hwy::SetSupportedTargetsForTest(0);
 }
 
+// The checker's and the stripes' box filters run in vectors with the scalar code's operations
+// (double where it is double), so every lane's colour is the scalar one bit for bit: footprints
+// from a hundredth of a cell to thousands, any direction, grazing ones that take up to 8 taps,
+// boxes inside one cell and across many, far from the origin, and footprints that are not finite.
+TEST_CASE("The SIMD checker and stripes box filters match the scalar ones bit for bit on every dispatch target",
+          "[simd][filter]") {
+    std::mt19937 rng(2512);
+    const auto uniform = [&](float lo, float hi) { return std::uniform_real_distribution<float>(lo, hi)(rng); };
+    const auto direction = [&] {
+        const glm::vec3 v(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+        return glm::length(v) > 1e-3f ? glm::normalize(v) : glm::vec3(1, 0, 0);
+    };
+    constexpr int kPoints = 8192;  // a multiple of every vector length
+    std::vector<glm::vec3> p(kPoints);
+    std::vector<ObjectFootprint> fp(kPoints);
+    for (int i = 0; i < kPoints; ++i) {
+        p[i] = glm::vec3(uniform(-3, 3), uniform(-3, 3), uniform(-3, 3)) * (i % 7 == 0 ? 2000.0f : 1.0f);
+        if (i % 5 == 0) p[i].z = 0.25f;  // a plane at a constant lattice coordinate
+        glm::vec3 a = direction() * std::exp2(uniform(-9, 4)), b = direction() * std::exp2(uniform(-9, 4));
+        if (i % 3 == 0) b = glm::normalize(glm::cross(a, direction())) * glm::length(a) * std::exp2(uniform(-6, -2));  // grazing
+        if (i % 11 == 0) b = a;                          // a line
+        if (i % 13 == 0) a = b = glm::vec3(0);           // no footprint
+        if (i % 211 == 0) a.x = i % 2 ? NAN : INFINITY;  // not finite
+        if (i % 223 == 0) b.y = 1e30f;                   // past the cells' clamp
+        fp[i] = {a, b};
+    }
+    std::vector<glm::vec3> out(kPoints);
+    for (std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+        hwy::SetSupportedTargetsForTest(target);
+        for (ProceduralFunction function : {ProceduralFunction::Checker, ProceduralFunction::Stripes})
+            for (float frequency : {1.0f, 8.0f, 40.0f}) {
+                ProceduralParams params;
+                params.function = function;
+                params.frequency = frequency;
+                params.color0 = {0.9f, 0.8f, 0.1f};
+                params.color1 = {0.05f, 0.3f, 0.7f};
+                filteredProceduralLanes(params, p.data(), fp.data(), kPoints, out.data());
+                int differing = 0, blended = 0;
+                for (int i = 0; i < kPoints; ++i) {
+                    const glm::vec3 want = evalProcedural(params, p[i], fp[i]);
+                    differing += std::memcmp(&want, &out[std::size_t(i)], sizeof want) != 0;
+                    blended += want != params.color0 && want != params.color1;
+                }
+                INFO("target " << hwy::TargetName(target) << ", " << toString(function) << ", frequency " << frequency
+                               << ": " << differing << " of " << kPoints << " differ, " << blended << " blended");
+                CHECK(differing == 0);
+                CHECK(blended > kPoints / 4);  // the boxes were filtered, not only point values
+            }
+    }
+    hwy::SetSupportedTargetsForTest(0);
+}
+
 // Marble's veins are 1 - |sin|, and the halo takes its square root: a vector sine a unit in the
 // last place above 1 gave NaN colours (12 pixels of the study's bumped marble cylinder, by up to
 // 216/255). Half a million pixels at 40 frequencies, on every target (AVX2 and AVX-512 found

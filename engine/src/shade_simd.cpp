@@ -17,7 +17,9 @@
 // and the procedural textures' lattice noise run in vectors too, one pixel per lane
 // (bump_field.h, procedural_noise.h), and so do the patterns built on them (finishProceduralLanes).
 // Filtered over the pixel's footprint (render.procedural_filter), the noise's octaves are
-// weighted in vectors too, and the patterns' box filters run lane by lane with the scalar code.
+// weighted in vectors too, and so are the checker's and the stripes' box filters (bit for bit,
+// double where the scalar code is); dots, marble's veins and wood's rings filter lane by lane
+// with the scalar code.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "shade_simd.cpp"
 #include <hwy/foreach_target.h>  // must come before highway.h
@@ -35,6 +37,7 @@
 #include <texview/texture.h>
 
 #include <cstring>
+#include <limits>
 
 HWY_BEFORE_NAMESPACE();
 namespace texview {
@@ -515,6 +518,159 @@ HWY_INLINE V footprintCellsLanes(D d, const FootprintLanes& fl, float frequency)
     return hn::Load(d, cells);
 }
 
+// ---------------------------------------------------------------------------------------------
+// The checker's and the stripes' box filters (finishProcedural with a footprint, procedural.cpp)
+// with one pixel per lane: every lane performs the scalar functions' operations in their order,
+// single precision where they are single and double where they are double (the running integrals),
+// so the colours are the scalar ones bit for bit (simd_test.cpp). Out of line: called once a
+// vector, from every procedural kernel.
+#if HWY_TARGET == HWY_SCALAR
+using DD = hn::Rebind<double, D>;
+using VD = hn::Vec<DD>;
+template <class F>
+HWY_INLINE V inDouble(D d, V x, V h, F&& f) {
+    const DD dd;
+    return hn::DemoteTo(d, f(hn::PromoteTo(dd, x), hn::PromoteTo(dd, h)));
+}
+#else
+using DH = hn::Half<D>;
+using DD = hn::Rebind<double, DH>;
+using VD = hn::Vec<DD>;
+
+// f(x, h) in double on the low and the high half of the lanes, back to single.
+template <class F>
+HWY_INLINE V inDouble(D d, V x, V h, F&& f) {
+    const DH dh;
+    const DD dd;
+    const VD lo = f(hn::PromoteTo(dd, hn::LowerHalf(dh, x)), hn::PromoteTo(dd, hn::LowerHalf(dh, h)));
+    const VD hi = f(hn::PromoteTo(dd, hn::UpperHalf(dh, x)), hn::PromoteTo(dd, hn::UpperHalf(dh, h)));
+    return hn::Combine(d, hn::DemoteTo(dh, hi), hn::DemoteTo(dh, lo));
+}
+#endif
+// std::max(a, 0) and std::clamp(s, 0, 1), with their comparisons.
+HWY_INLINE VD maxZero(VD a) { return hn::IfThenElse(hn::Lt(a, hn::Zero(DD())), hn::Zero(DD()), a); }
+HWY_INLINE V clamp01Std(D d, V s) {
+    const V one = hn::Set(d, 1.0f);
+    return hn::IfThenElse(hn::Lt(s, hn::Zero(d)), hn::Zero(d), hn::IfThenElse(hn::Lt(one, s), one, s));
+}
+// mixColor(params, s) (procedural.cpp).
+HWY_INLINE V3 mixColorLanes(D d, const ProceduralParams& params, V s) {
+    s = clamp01Std(d, s);
+    const glm::vec3 c0 = params.color0, delta = params.color1 - params.color0;
+    return {hn::Add(hn::Set(d, c0.x), hn::Mul(hn::Set(d, delta.x), s)),
+            hn::Add(hn::Set(d, c0.y), hn::Mul(hn::Set(d, delta.y), s)),
+            hn::Add(hn::Set(d, c0.z), hn::Mul(hn::Set(d, delta.z), s))};
+}
+HWY_INLINE V3 select3(D /*d*/, hn::Mask<D> m, V3 a, V3 b) {
+    return {hn::IfThenElse(m, a.x, b.x), hn::IfThenElse(m, a.y, b.y), hn::IfThenElse(m, a.z, b.z)};
+}
+// checker(params, q): color0 where the cells' parity is even.
+HWY_INLINE V3 checkerPoint(D d, const ProceduralParams& params, V3 q) {
+    const DI di;
+    const V bias = hn::Set(d, kCellBias);
+    const auto cell = [&](V x) HWY_ATTR { return hn::ConvertTo(di, hn::Floor(hn::Add(x, bias))); };
+    const VI parity = hn::Add(hn::Add(cell(q.x), cell(q.y)), cell(q.z));
+    return select3(d, hn::RebindMask(d, hn::Eq(hn::And(parity, hn::Set(di, 1)), hn::Zero(di))), set3(d, params.color0),
+                   set3(d, params.color1));
+}
+// boxOdd(x, h): the mean of [floor(t) is odd] over [x - h, x + h]; the cell's parity where the box
+// lies in one cell (exact in single precision: |x| < 2^21 here), else the running integral's
+// difference in double.
+HWY_INLINE V boxOddLanes(D d, V x, V h) {
+    const V cell = hn::Floor(x);
+    const V parity = hn::Sub(cell, hn::Mul(hn::Set(d, 2.0f), hn::Floor(hn::Mul(cell, hn::Set(d, 0.5f)))));
+    const auto inCell = hn::Or(hn::Not(hn::Gt(h, hn::Set(d, 1.0e-4f))),  // kPointBox
+                               hn::And(hn::Eq(hn::Floor(hn::Sub(x, h)), cell), hn::Eq(hn::Floor(hn::Add(x, h)), cell)));
+    if (hn::AllTrue(d, inCell)) return parity;
+    const V mean = inDouble(d, x, h, [](VD xd, VD hd) HWY_ATTR {
+        const DD dd;
+        const auto odd = [&](VD t) HWY_ATTR {  // oddIntegral
+            const VD pairs = hn::Floor(hn::Mul(t, hn::Set(dd, 0.5)));
+            return hn::Add(pairs, maxZero(hn::Sub(hn::Sub(t, hn::Mul(hn::Set(dd, 2.0), pairs)), hn::Set(dd, 1.0))));
+        };
+        return hn::Div(hn::Sub(odd(hn::Add(xd, hd)), odd(hn::Sub(xd, hd))), hn::Mul(hn::Set(dd, 2.0), hd));
+    });
+    return hn::IfThenElse(inCell, parity, mean);
+}
+// checkerBox(params, c, boxHalfWidths(a, b)).
+HWY_INLINE V3 checkerBoxLanes(D d, const ProceduralParams& params, V3 c, V3 a, V3 b) {
+    const V halfF = hn::Set(d, 0.5f), pointBox = hn::Set(d, 1.0e-4f), bias = hn::Set(d, kCellBias);
+    const auto halfWidth = [&](V x, V y) HWY_ATTR { return hn::Mul(halfF, hn::Sqrt(hn::Add(hn::Mul(x, x), hn::Mul(y, y)))); };
+    const V hx = halfWidth(a.x, b.x), hy = halfWidth(a.y, b.y), hz = halfWidth(a.z, b.z);
+    const auto point = hn::Not(hn::Or(hn::Or(hn::Gt(hx, pointBox), hn::Gt(hy, pointBox)), hn::Gt(hz, pointBox)));
+    const V3 pointColor = checkerPoint(d, params, c);
+    if (hn::AllTrue(d, point)) return pointColor;
+    const V one = hn::Set(d, 1.0f), two = hn::Set(d, 2.0f);
+    V product = hn::Sub(one, hn::Mul(two, boxOddLanes(d, hn::Add(c.x, bias), hx)));
+    product = hn::Mul(product, hn::Sub(one, hn::Mul(two, boxOddLanes(d, hn::Add(c.y, bias), hy))));
+    product = hn::Mul(product, hn::Sub(one, hn::Mul(two, boxOddLanes(d, hn::Add(c.z, bias), hz))));
+    return select3(d, point, pointColor, mixColorLanes(d, params, hn::Sub(halfF, hn::Mul(halfF, product))));
+}
+
+// finishProcedural(params, p, footprint, n) for checker and stripes.
+HWY_NOINLINE V3 filteredPatternLanes(D d, const ProceduralParams& params, V3 p, V3 fdx, V3 fdy) {
+    const V3 q = latticePoint(d, p, params.frequency);
+    const V inf = hn::Set(d, std::numeric_limits<float>::infinity());
+    const auto finite = hn::And(hn::And(hn::Lt(hn::Add(hn::Abs(fdx.x), hn::Abs(fdy.x)), inf),
+                                        hn::Lt(hn::Add(hn::Abs(fdx.y), hn::Abs(fdy.y)), inf)),
+                                hn::Lt(hn::Add(hn::Abs(fdx.z), hn::Abs(fdy.z)), inf));
+    const V fr = hn::Set(d, params.frequency), lim = hn::Set(d, 1.0e6f), negLim = hn::Set(d, -1.0e6f);  // kMaxCells
+    // A footprint that is not finite has no box (the point value): zero here, its lanes chosen below.
+    const auto cells = [&](V x) HWY_ATTR { return hn::IfThenElseZero(finite, hn::Min(hn::Max(hn::Mul(x, fr), negLim), lim)); };
+    const V3 dqx = {cells(fdx.x), cells(fdx.y), cells(fdx.z)}, dqy = {cells(fdy.x), cells(fdy.y), cells(fdy.z)};
+    const V half = hn::Set(d, 0.5f), bias = hn::Set(d, kCellBias), pointBox = hn::Set(d, 1.0e-4f);
+    if (params.function == ProceduralFunction::Stripes) {
+        const V h = hn::Mul(half, hn::Sqrt(hn::Add(hn::Mul(dqx.x, dqx.x), hn::Mul(dqy.x, dqy.x))));
+        const V t = hn::Add(q.x, bias);
+        const V3 pointColor = select3(d, hn::Lt(hn::Sub(t, hn::Floor(t)), half), set3(d, params.color0), set3(d, params.color1));
+        const auto point = hn::Not(hn::Gt(h, pointBox));  // a non-finite footprint's h is 0 here
+        if (hn::AllTrue(d, point)) return pointColor;
+        const V mean = inDouble(d, q.x, h, [](VD xd, VD hd) HWY_ATTR {
+            const DD dd;
+            const auto integral = [&](VD x) HWY_ATTR {  // stripeIntegral
+                const VD whole = hn::Floor(x);
+                return hn::Add(hn::Mul(hn::Set(dd, 0.5), whole), maxZero(hn::Sub(hn::Sub(x, whole), hn::Set(dd, 0.5))));
+            };
+            const VD td = hn::Add(xd, hn::Set(dd, double(kCellBias)));
+            return hn::Div(hn::Sub(integral(hn::Add(td, hd)), integral(hn::Sub(td, hd))), hn::Mul(hn::Set(dd, 2.0), hd));
+        });
+        return select3(d, point, pointColor, mixColorLanes(d, params, mean));
+    }
+    // Checker: a footprint whose bounding box lies in one cell is that cell's colour.
+    const V3 pointColor = checkerPoint(d, params, q);
+    const auto oneCell = [&](V qc, V ax, V bx) HWY_ATTR {
+        const V extent = hn::Mul(half, hn::Add(hn::Abs(ax), hn::Abs(bx))), biased = hn::Add(qc, bias);
+        return hn::Eq(hn::Floor(hn::Sub(biased, extent)), hn::Floor(hn::Add(biased, extent)));
+    };
+    const auto point = hn::Or(hn::Not(finite), hn::And(hn::And(oneCell(q.x, dqx.x, dqy.x), oneCell(q.y, dqx.y, dqy.y)),
+                                                      oneCell(q.z, dqx.z, dqy.z)));
+    if (hn::AllTrue(d, point)) return pointColor;
+    // alongLongSide: up to kMaxTaps boxes along the long side; one tap is the whole footprint
+    // (the same operations: an offset of 0, a sum of one, a division by 1).
+    const auto dot = [&](V3 a) HWY_ATTR { return hn::Add(hn::Add(hn::Mul(a.x, a.x), hn::Mul(a.y, a.y)), hn::Mul(a.z, a.z)); };
+    const V lx = dot(dqx), ly = dot(dqy);
+    const auto xLonger = hn::Ge(lx, ly);
+    const V3 major = select3(d, xLonger, dqx, dqy), minor = select3(d, xLonger, dqy, dqx);
+    const V ratio = hn::Sqrt(hn::Div(hn::Max(lx, ly), hn::Max(hn::Min(lx, ly), hn::Set(d, 1e-30f))));
+    const V taps = hn::IfThenZeroElse(point, hn::Max(hn::Ceil(hn::Sub(hn::Min(ratio, hn::Set(d, 8.0f)), hn::Set(d, 0.01f))),
+                                                     hn::Set(d, 1.0f)));
+    const V3 step = {hn::Div(major.x, taps), hn::Div(major.y, taps), hn::Div(major.z, taps)};
+    const int most = int(hn::GetLane(hn::MaxOfLanes(d, taps)));
+    V3 sum = {hn::Zero(d), hn::Zero(d), hn::Zero(d)};
+    for (int k = 0; k < most; ++k) {
+        const V kf = hn::Set(d, float(k));
+        const V offset = hn::Sub(hn::Add(kf, half), hn::Mul(half, taps));
+        const V3 c = {hn::Add(q.x, hn::Mul(step.x, offset)), hn::Add(q.y, hn::Mul(step.y, offset)),
+                      hn::Add(q.z, hn::Mul(step.z, offset))};
+        const V3 f = checkerBoxLanes(d, params, c, step, minor);
+        const auto on = hn::Lt(kf, taps);
+        sum = {hn::IfThenElse(on, hn::Add(sum.x, f.x), sum.x), hn::IfThenElse(on, hn::Add(sum.y, f.y), sum.y),
+               hn::IfThenElse(on, hn::Add(sum.z, f.z), sum.z)};
+    }
+    const V3 mean = {hn::Div(sum.x, taps), hn::Div(sum.y, taps), hn::Div(sum.z, taps)};
+    return select3(d, point, pointColor, mean);
+}
+
 // The solid texture filtered over the footprint (evalProcedural(params, p, footprint)), times
 // `albedo`: the lattice noise in vectors, the patterns' box filters lane by lane with the scalar code.
 HWY_INLINE V3 proceduralAlbedoFiltered(D d, const ProceduralParams& params, const FootprintLanes& fl, V3 po, int count,
@@ -522,6 +678,11 @@ HWY_INLINE V3 proceduralAlbedoFiltered(D d, const ProceduralParams& params, cons
     HWY_ALIGN float na[kMaxLanes] = {}, nb[kMaxLanes] = {};
     if (proceduralReadsNoise(params.function))
         proceduralNoiseLanes<true>(d, params, po, footprintCellsLanes(d, fl, params.frequency), na, nb);
+    if (params.function == ProceduralFunction::Checker || params.function == ProceduralFunction::Stripes) {
+        const auto load3 = [&](const float (*a)[kMaxLanes]) HWY_ATTR { return V3{hn::Load(d, a[0]), hn::Load(d, a[1]), hn::Load(d, a[2])}; };
+        const V3 c = filteredPatternLanes(d, params, load3(fl.p), load3(fl.dx), load3(fl.dy));
+        return {hn::Mul(albedo.x, c.x), hn::Mul(albedo.y, c.y), hn::Mul(albedo.z, c.z)};
+    }
     const V3 c = fromLanes(d, count, [&](int i) HWY_ATTR {
         return finishProcedural(params, fl.point(i), fl.footprint(i), ProceduralNoise{na[i], nb[i]});
     });
@@ -857,6 +1018,28 @@ void sampleLanesSimd(const Texture& tex, Filter filter, int maxAnisotropy, const
     }
 }
 
+void filteredProceduralLanesSimd(const ProceduralParams& params, const glm::vec3* p, const ObjectFootprint* footprint,
+                                 int count, glm::vec3* out) {
+    const D d;
+    const int lanes = int(hn::Lanes(d));
+    FootprintLanes fl;
+    HWY_ALIGN float r[kMaxLanes], g[kMaxLanes], b[kMaxLanes];
+    for (int k = 0; k + lanes <= count; k += lanes) {
+        for (int i = 0; i < lanes; ++i)
+            for (int c = 0; c < 3; ++c) {
+                fl.p[c][i] = p[k + i][c];
+                fl.dx[c][i] = footprint[k + i].dx[c];
+                fl.dy[c][i] = footprint[k + i].dy[c];
+            }
+        const V3 po = {hn::Load(d, fl.p[0]), hn::Load(d, fl.p[1]), hn::Load(d, fl.p[2])};
+        const V3 c = proceduralAlbedoFiltered(d, params, fl, po, lanes, set3(d, glm::vec3(1)));
+        hn::Store(c.x, d, r);
+        hn::Store(c.y, d, g);
+        hn::Store(c.z, d, b);
+        for (int i = 0; i < lanes; ++i) out[k + i] = {r[i], g[i], b[i]};
+    }
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace texview
 HWY_AFTER_NAMESPACE();
@@ -869,6 +1052,7 @@ HWY_EXPORT(shadePixelsSimd);
 HWY_EXPORT(shadeRunsSimd);
 HWY_EXPORT(shortRunSimd);
 HWY_EXPORT(sampleLanesSimd);
+HWY_EXPORT(filteredProceduralLanesSimd);
 
 namespace {
 constexpr Shading shadingOf(SimdKernel k) {
@@ -973,6 +1157,11 @@ int simdShortRun() { return HWY_DYNAMIC_DISPATCH(shortRunSimd)(); }
 
 void sampleLanes(const Texture& tex, Filter filter, int maxAnisotropy, const SampleLanes& in, glm::vec3* out) {
     HWY_DYNAMIC_DISPATCH(sampleLanesSimd)(tex, filter, maxAnisotropy, in, out);
+}
+
+void filteredProceduralLanes(const ProceduralParams& params, const glm::vec3* p, const ObjectFootprint* footprint,
+                             int count, glm::vec3* out) {
+    HWY_DYNAMIC_DISPATCH(filteredProceduralLanesSimd)(params, p, footprint, count, out);
 }
 
 }  // namespace texview
