@@ -4,7 +4,8 @@
 #   tools/ir_frame.sh [texview] SCENE [bench options: --set PATH=VALUE ...]
 # Runs bench under callgrind twice (1 and 3 measured frames, each after 3 warm-up frames) and
 # prints the difference over 2 frames, then the inclusive Ir of the stage functions in the
-# 3-frame run divided by its 6 frames. Valgrind has no AVX-512, so Highway's dispatch picks the
+# 3-frame run divided by its 6 frames, and those per unit of work (shade per shaded pixel, raster
+# per sample, geometry per triangle set up). Valgrind has no AVX-512, so Highway's dispatch picks the
 # AVX2 kernels here (the native run picks AVX-512): the figures compare engines, not targets.
 set -euo pipefail
 bin=build/app/texview
@@ -33,7 +34,7 @@ frame=$(( (t3 - t1) / 2 ))
 echo "scene $scene $* : Ir/frame $frame"
 # Stages: geometry = drawGeometry (vertices, clipping, setup, binning), raster = rasterTile
 # (coverage, depth and the msaa resolve), shade = shadeOneTile + shadeEdges; the kernels below.
-callgrind_annotate --inclusive=yes "$tmp/cg.3" 2>/dev/null | FRAME=$frame python3 -c '
+callgrind_annotate --inclusive=yes "$tmp/cg.3" 2>/dev/null | FRAME=$frame JSON="$tmp/json.3" python3 -c '
 import os
 import re, sys
 want = ["Renderer::Impl::drawGeometry", "Renderer::Impl::rasterTile", "Renderer::Impl::shadeOneTile",
@@ -49,4 +50,12 @@ shade = got.get("Renderer::Impl::shadeOneTile", 0) + got.get("Renderer::Impl::sh
 print("  stages: raster %.0f  shade %.0f  geometry and the rest %.0f" % (raster, shade, int(os.environ["FRAME"]) - raster - shade))
 for k in want:
     if k in got: print("  %-34s %14.0f" % (k, got[k]))
+# Per unit of work (the roofline of docs/performance.md, in instructions): the bench line gives
+# the frame's pixels (times msaa: samples) and triangles.
+import json
+b = json.load(open(os.environ["JSON"]))
+px, msaa = max(b["pixels_shaded"], 1), b.get("msaa", 1)
+geometry = int(os.environ["FRAME"]) - raster - shade
+print("  per unit: shade %.1f Ir/pixel, raster %.1f Ir/sample, geometry %.1f Ir/triangle set up (%d drawn, %d in), %d pixels"
+      % (shade / px, raster / (px * msaa), geometry / max(b["triangles_drawn"], 1), b["triangles_drawn"], b["triangles_in"], px))
 '

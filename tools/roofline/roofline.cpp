@@ -3,11 +3,12 @@
 // cost per unit of that work on the study scenes. One thread throughout (the bounds and the
 // stages both scale with cores), medians of repeated runs.
 //   build/tools/roofline/roofline [frames] [scene ...]
-// With no scenes: default.json, the 500 textured cubes and spheres, and default.json and the
-// spheres at msaa 4 and 8.
+// With no scenes: default.json, the 500 textured cubes and spheres, the receding checker plane
+// (checker-plane.json: the filtered solid texture), and default.json and the spheres at msaa 4 and 8.
 #include "roofline_kernels.h"
 
 #include <texview/framebuffer.h>
+#include <texview/mesh.h>
 #include <texview/renderer.h>
 #include <texview/scene.h>
 
@@ -15,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -98,9 +100,26 @@ Bounds measureBounds() {
 struct StageCost {
     std::string label;
     double totalMs, geometryMs, rasterMs, shadeMs;
-    std::size_t trianglesIn, trianglesDrawn, pixels;
+    std::size_t trianglesIn, trianglesDrawn, pixels, vertices;
     int msaa;
 };
+
+// The vertices the frame transforms and lights: each primitive object's mesh at the tessellation
+// the frame drew it with (models are left out: their vertex count is the file's, not a shape's).
+std::size_t frameVertices(const texview::Scene& scene, const texview::Renderer& renderer) {
+    std::map<std::pair<int, texview::Tessellation>, std::size_t> counts;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const texview::Object& o = scene.objects[i];
+        if (o.shape == texview::Shape::Mesh) continue;
+        const texview::Tessellation t = renderer.tessellationUsed(i);
+        const auto key = std::make_pair(int(o.shape), t);
+        auto it = counts.find(key);
+        if (it == counts.end()) it = counts.emplace(key, texview::buildMesh(o.shape, t.segments, t.rows).positions.size()).first;
+        n += it->second;
+    }
+    return n;
+}
 
 bool measureScene(const std::string& path, const std::vector<std::string>& overrides, int frames, StageCost& out) {
     std::vector<std::string> all = overrides;
@@ -128,6 +147,7 @@ bool measureScene(const std::string& path, const std::vector<std::string>& overr
     out.trianglesIn = stats.back().trianglesIn;
     out.trianglesDrawn = stats.back().trianglesDrawn;
     out.pixels = stats.back().pixelsShaded;
+    out.vertices = frameVertices(*scene, renderer);
     out.msaa = scene->render.msaa;
     return true;
 }
@@ -144,7 +164,8 @@ int main(int argc, char** argv) {
     if (scenes.empty()) {
         const std::string d = "assets/scenes/default.json", c = "assets/scenes/study/cube500-textured.json",
                           s = "assets/scenes/study/sphere500-textured.json";
-        scenes = {{d, {}}, {c, {}}, {s, {}}, {d, {"render.msaa=4"}}, {d, {"render.msaa=8"}},
+        const std::string g = "assets/scenes/checker-plane.json";
+        scenes = {{d, {}}, {c, {}}, {s, {}}, {g, {}}, {d, {"render.msaa=4"}}, {d, {"render.msaa=8"}},
                   {s, {"render.msaa=4"}}, {s, {"render.msaa=8"}}};
     }
 
@@ -159,19 +180,22 @@ int main(int argc, char** argv) {
     std::printf("| vertex math | 4x4 position + 3x3 normal, streamed (28 FMA/mul) | %.3f ns/vertex |\n", b.vertexNs);
     std::printf("| FMA peak | 8 independent vector FMA chains | %.1f GFLOP/s |\n\n", b.peakGflops);
 
-    std::printf("Stages (one thread, median of %d frames after 3):\n\n", frames);
-    std::printf("| scene | msaa | frame ms | geometry ns/triangle in | raster ns/pixel | raster ns/sample | shade ns/pixel "
-                "| raster / clear bound | shade / bilinear bound |\n|---|--:|--:|--:|--:|--:|--:|--:|--:|\n");
+    std::printf("Stages (one thread, median of %d frames after 3; a sample is a shaded pixel times msaa):\n\n", frames);
+    std::printf("| scene | msaa | frame ms | geometry ns/vertex | geometry ns/triangle set up | raster ns/sample "
+                "| shade ns/pixel | geometry / vertex bound | raster / clear bound | shade / bilinear bound "
+                "|\n|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n");
     for (const auto& [path, overrides] : scenes) {
         StageCost c;
         if (!measureScene(path, overrides, frames, c)) return 2;
         const double px = double(std::max<std::size_t>(c.pixels, 1));
-        const double rasterPx = c.rasterMs * 1e6 / px, shadePx = c.shadeMs * 1e6 / px;
+        const double samplesNs = c.rasterMs * 1e6 / (px * c.msaa), shadePx = c.shadeMs * 1e6 / px;
+        const double perVertex = c.geometryMs * 1e6 / double(std::max<std::size_t>(c.vertices, 1));
+        const double perTriangle = c.geometryMs * 1e6 / double(std::max<std::size_t>(c.trianglesDrawn, 1));
         std::string name = path.substr(path.find_last_of('/') + 1);
-        std::printf("| %s | %d | %.2f | %.1f (%zu in, %zu drawn) | %.2f | %.2f | %.2f | %.1fx | %.1fx |\n", name.c_str(),
-                    c.msaa, c.totalMs, c.geometryMs * 1e6 / double(std::max<std::size_t>(c.trianglesIn, 1)),
-                    c.trianglesIn, c.trianglesDrawn, rasterPx, rasterPx / c.msaa, shadePx, rasterPx / b.clearNsPx,
-                    shadePx / b.bilinearNs);
+        std::printf("| %s | %d | %.2f | %.1f (%zu vertices) | %.1f (%zu in, %zu drawn) | %.2f (%zu pixels) | %.2f | %.0fx | %.0fx "
+                    "| %.1fx |\n",
+                    name.c_str(), c.msaa, c.totalMs, perVertex, c.vertices, perTriangle, c.trianglesIn, c.trianglesDrawn,
+                    samplesNs, c.pixels, shadePx, perVertex / b.vertexNs, samplesNs / b.clearNsPx, shadePx / b.bilinearNs);
     }
     return 0;
 }
