@@ -51,7 +51,7 @@ print("  stages: raster %.0f  shade %.0f  geometry and the rest %.0f" % (raster,
 for k in want:
     if k in got: print("  %-34s %14.0f" % (k, got[k]))
 # Per unit of work (the roofline of docs/performance.md, in instructions): the bench line gives
-# the frame's pixels (times msaa: samples) and triangles.
+# the pixels of the frame (times msaa: samples) and its triangles.
 import json
 b = json.load(open(os.environ["JSON"]))
 px, msaa = max(b["pixels_shaded"], 1), b.get("msaa", 1)

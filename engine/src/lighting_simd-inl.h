@@ -90,8 +90,16 @@ HWY_INLINE V3 unitOr3(D d, V3 v, V3 fallback) {
             hn::IfThenElse(zero, fallback.z, hn::Mul(v.z, inv))};
 }
 // glm::max(x, y) = x < y ? y : x, and glm::min(x, y) = y < x ? y : x (NaN behaves as there).
+// x86's maxps(a, b) is a > b ? a : b and minps(a, b) a < b ? a : b, NaN and signed zeros
+// included: with the operands swapped, the same function in one instruction, not a compare and
+// a blend (packColor's clamp alone was five instructions a channel).
+#if HWY_ARCH_X86 && HWY_TARGET != HWY_SCALAR
+HWY_INLINE V glmMax(V x, V y) { return hn::Max(y, x); }
+HWY_INLINE V glmMin(V x, V y) { return hn::Min(y, x); }
+#else
 HWY_INLINE V glmMax(V x, V y) { return hn::IfThenElse(hn::Lt(x, y), y, x); }
 HWY_INLINE V glmMin(V x, V y) { return hn::IfThenElse(hn::Lt(y, x), y, x); }
+#endif
 
 // powUnit (lighting.h) lane by lane: the same polynomials, the same steps.
 template <Arith A>

@@ -48,14 +48,31 @@ namespace hn = hwy::HWY_NAMESPACE;
 // a lattice cell (texture coordinates, the object-space point) is blended Exact, so that the
 // same texels and cells are read as by the scalar kernels; what is only coloured (normals,
 // positions, the Gouraud terms) Fused.
+//
+// A kernel sets a blend's operands up once per triangle (Lerp: a, b - a and c - a as vectors) and
+// applies it per vector (at): the same operations as blend, none of them per vector. Set up in
+// the vector loop, they had been recomputed and broadcast again for every vector, since the
+// sampler's call between them clobbers every vector register (a fifth of the Gouraud + image
+// kernel's instructions).
+struct Lerp {
+    V a, ab, ac;
+};
+HWY_INLINE Lerp lerpOf(D d, float a, float b, float c) { return {hn::Set(d, a), hn::Set(d, b - a), hn::Set(d, c - a)}; }
 template <Arith A = Arith::Exact>
-HWY_INLINE V blend(D d, float a, float b, float c, V w1, V w2) {
-    return madd<A>(hn::Set(d, c - a), w2, madd<A>(hn::Set(d, b - a), w1, hn::Set(d, a)));
+HWY_INLINE V at(const Lerp& l, V w1, V w2) {
+    return madd<A>(l.ac, w2, madd<A>(l.ab, w1, l.a));
+}
+struct Lerp3 {
+    Lerp x, y, z;
+};
+HWY_INLINE Lerp3 lerpOf3(D d, glm::vec3 a, glm::vec3 b, glm::vec3 c) {
+    return {lerpOf(d, a.x, b.x, c.x), lerpOf(d, a.y, b.y, c.y), lerpOf(d, a.z, b.z, c.z)};
 }
 template <Arith A = Arith::Exact>
-HWY_INLINE V3 blend3(D d, glm::vec3 a, glm::vec3 b, glm::vec3 c, V w1, V w2) {
-    return {blend<A>(d, a.x, b.x, c.x, w1, w2), blend<A>(d, a.y, b.y, c.y, w1, w2), blend<A>(d, a.z, b.z, c.z, w1, w2)};
+HWY_INLINE V3 at3(const Lerp3& l, V w1, V w2) {
+    return {at<A>(l.x, w1, w2), at<A>(l.y, w1, w2), at<A>(l.z, w1, w2)};
 }
+
 
 // packColor: clamp to [0,1], * 255 + 0.5, truncate; RGBA8 with alpha 255.
 HWY_INLINE VI packColor(D d, V3 c) {
@@ -689,21 +706,41 @@ HWY_INLINE V3 proceduralAlbedoFiltered(D d, const ProceduralParams& params, cons
     return {hn::Mul(albedo.x, c.x), hn::Mul(albedo.y, c.y), hn::Mul(albedo.z, c.z)};
 }
 
+// What a triangle's lighting blends from its vertices, set up once per triangle: Gouraud's
+// diffuse and specular terms; Phong's position and normal (and the vertex colours, in diffuse).
+template <Shading S>
+struct VertexLerps {
+    Lerp3 diffuse, specular, world, normal;
+};
+template <Shading S>
+HWY_INLINE VertexLerps<S> vertexLerps(D d, const DrawState& st, const Varyings* const v[3]) {
+    VertexLerps<S> l;
+    if constexpr (S == Shading::Gouraud) {
+        l.diffuse = lerpOf3(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse);
+        l.specular = lerpOf3(d, v[0]->specular, v[1]->specular, v[2]->specular);
+    } else if constexpr (S == Shading::Phong) {
+        l.world = lerpOf3(d, v[0]->world, v[1]->world, v[2]->world);
+        l.normal = lerpOf3(d, v[0]->normal, v[1]->normal, v[2]->normal);
+        if (st.vertexColors) l.diffuse = lerpOf3(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse);
+    }
+    return l;
+}
+
 // The diffuse and specular terms: the triangle's (flat), blended from its vertices' (Gouraud), or
 // blinnPhong (lighting.h) with P and N interpolated and, with Bump, the noise bump (Phong).
 template <Shading S, bool Bump>
-HWY_INLINE void lightLanes(D d, const ShadeInputs& in, const Triangle& t, const DrawState& st, const Varyings* const v[3],
+HWY_INLINE void lightLanes(D d, const ShadeInputs& in, const Triangle& t, const DrawState& st, const VertexLerps<S>& vl,
                            V3 po, const FootprintLanes* fl, V b1, V b2, V3& diffuse, V3& specular) {
     if constexpr (S == Shading::Flat) {
         const TriangleFlat& flat = in.flats[&t - in.triangles];
         diffuse = set3(d, flat.diffuse);
         specular = set3(d, flat.specular);
     } else if constexpr (S == Shading::Gouraud) {
-        diffuse = blend3<Arith::Fused>(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse, b1, b2);
-        specular = blend3<Arith::Fused>(d, v[0]->specular, v[1]->specular, v[2]->specular, b1, b2);
+        diffuse = at3<Arith::Fused>(vl.diffuse, b1, b2);
+        specular = at3<Arith::Fused>(vl.specular, b1, b2);
     } else {
-        const V3 p = blend3<Arith::Fused>(d, v[0]->world, v[1]->world, v[2]->world, b1, b2);
-        V3 n = normalize3<Arith::Fused>(d, blend3<Arith::Fused>(d, v[0]->normal, v[1]->normal, v[2]->normal, b1, b2));
+        const V3 p = at3<Arith::Fused>(vl.world, b1, b2);
+        V3 n = normalize3<Arith::Fused>(d, at3<Arith::Fused>(vl.normal, b1, b2));
         if constexpr (Bump) {  // shadingNormal (shade.cpp): the noise bump
             if (st.bumpAmplitude != 0.0f) {
                 if (fl)
@@ -715,7 +752,7 @@ HWY_INLINE void lightLanes(D d, const ShadeInputs& in, const Triangle& t, const 
         }
         blinnPhong<Arith::Fused>(d, in.light, st.material, p, n, diffuse, specular);
         if (st.vertexColors) {
-            const V3 c = blend3<Arith::Fused>(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse, b1, b2);
+            const V3 c = at3<Arith::Fused>(vl.diffuse, b1, b2);
             diffuse = {hn::Mul(diffuse.x, c.x), hn::Mul(diffuse.y, c.y), hn::Mul(diffuse.z, c.z)};
         }
     }
@@ -785,6 +822,13 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
         for (int c = 0; c < 3; ++c) pax[c] = gax[c], pay[c] = gay[c];
     }
 
+    // The blends' operands, once per triangle.
+    constexpr bool ReadsObject = A == Albedo::Projected || A == Albedo::Procedural || Bump;
+    const Lerp3 objectLerp = ReadsObject ? lerpOf3(d, v[0]->object, v[1]->object, v[2]->object) : Lerp3{};
+    const Lerp uLerp = Uv ? lerpOf(d, tc->uv[0].x, tc->uv[1].x, tc->uv[2].x) : Lerp{};
+    const Lerp vLerp = Uv ? lerpOf(d, tc->uv[0].y, tc->uv[1].y, tc->uv[2].y) : Lerp{};
+    const VertexLerps<S> vertex = vertexLerps<S>(d, st, v);
+
     HWY_ALIGN float pox[kMaxLanes], poy[kMaxLanes], poz[kMaxLanes];  // object-space point, lane by lane
     HWY_ALIGN float ua[kMaxLanes], va[kMaxLanes], dx0[kMaxLanes], dx1[kMaxLanes], dy0[kMaxLanes], dy1[kMaxLanes];
 
@@ -826,16 +870,15 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
 
             // The object-space point, blended once for what reads it: a projection, a solid texture
             // and the bump.
-            constexpr bool ReadsObject = A == Albedo::Projected || A == Albedo::Procedural || Bump;
             V3 po = {hn::Zero(d), hn::Zero(d), hn::Zero(d)};
-            if constexpr (ReadsObject) po = blend3(d, v[0]->object, v[1]->object, v[2]->object, b1, b2);
+            if constexpr (ReadsObject) po = at3(objectLerp, b1, b2);
 
             V3 albedo = set3(d, mat.color);
             if constexpr (Textured) {
                 V u, w, dux = hn::Zero(d), dvx = dux, duy = dux, dvy = dux;
                 if constexpr (A == Albedo::Image) {
-                    u = blend(d, tc->uv[0].x, tc->uv[1].x, tc->uv[2].x, b1, b2);
-                    w = blend(d, tc->uv[0].y, tc->uv[1].y, tc->uv[2].y, b1, b2);
+                    u = at(uLerp, b1, b2);
+                    w = at(vLerp, b1, b2);
                     if (footprint) {
                         const V vqx = hn::Set(d, qx), vqy = hn::Set(d, qy);
                         dux = hn::Mul(hn::Sub(hn::Set(d, ax.x), hn::Mul(u, vqx)), invQ);
@@ -940,7 +983,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
                                    : proceduralAlbedo(d, st.procedural, po, albedo);
 
             V3 diffuse, specular;
-            lightLanes<S, Bump>(d, in, t, st, v, po, solidFootprint ? &fl : nullptr, b1, b2, diffuse, specular);
+            lightLanes<S, Bump>(d, in, t, st, vertex, po, solidFootprint ? &fl : nullptr, b1, b2, diffuse, specular);
             const V3 c = {madd<Arith::Fused>(albedo.x, diffuse.x, specular.x), madd<Arith::Fused>(albedo.y, diffuse.y, specular.y),
                           madd<Arith::Fused>(albedo.z, diffuse.z, specular.z)};
             storeColors(d, c, count, out + k);
