@@ -286,11 +286,11 @@ TEST_CASE("The SIMD anisotropic sampler matches the scalar one bit for bit on ev
     hwy::SetSupportedTargetsForTest(0);
 }
 
-// The checker's and the stripes' box filters run in vectors with the scalar code's operations
+// The checker's, the stripes' and the dots' box filters run in vectors with the scalar code's operations
 // (double where it is double), so every lane's colour is the scalar one bit for bit: footprints
 // from a hundredth of a cell to thousands, any direction, grazing ones that take up to 8 taps,
 // boxes inside one cell and across many, far from the origin, and footprints that are not finite.
-TEST_CASE("The SIMD checker and stripes box filters match the scalar ones bit for bit on every dispatch target",
+TEST_CASE("The SIMD checker, stripes and dots box filters match the scalar ones bit for bit on every dispatch target",
           "[simd][filter]") {
     std::mt19937 rng(2512);
     const auto uniform = [&](float lo, float hi) { return std::uniform_real_distribution<float>(lo, hi)(rng); };
@@ -315,7 +315,7 @@ TEST_CASE("The SIMD checker and stripes box filters match the scalar ones bit fo
     std::vector<glm::vec3> out(kPoints);
     for (std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
         hwy::SetSupportedTargetsForTest(target);
-        for (ProceduralFunction function : {ProceduralFunction::Checker, ProceduralFunction::Stripes})
+        for (ProceduralFunction function : {ProceduralFunction::Checker, ProceduralFunction::Stripes, ProceduralFunction::Dots})
             for (float frequency : {1.0f, 8.0f, 40.0f}) {
                 ProceduralParams params;
                 params.function = function;

@@ -17,8 +17,8 @@
 // and the procedural textures' lattice noise run in vectors too, one pixel per lane
 // (bump_field.h, procedural_noise.h), and so do the patterns built on them (finishProceduralLanes).
 // Filtered over the pixel's footprint (render.procedural_filter), the noise's octaves are
-// weighted in vectors too, and so are the checker's and the stripes' box filters (bit for bit,
-// double where the scalar code is); dots, marble's veins and wood's rings filter lane by lane
+// weighted in vectors too, and so are the checker's, the stripes' and the dots' box filters (bit
+// for bit, double where the scalar code is); marble's veins and wood's rings filter lane by lane
 // with the scalar code.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "shade_simd.cpp"
@@ -536,7 +536,7 @@ HWY_INLINE V footprintCellsLanes(D d, const FootprintLanes& fl, float frequency)
 }
 
 // ---------------------------------------------------------------------------------------------
-// The checker's and the stripes' box filters (finishProcedural with a footprint, procedural.cpp)
+// The checker's, the stripes' and the dots' box filters (finishProcedural with a footprint, procedural.cpp)
 // with one pixel per lane: every lane performs the scalar functions' operations in their order,
 // single precision where they are single and double where they are double (the running integrals),
 // so the colours are the scalar ones bit for bit (simd_test.cpp). Out of line: called once a
@@ -624,7 +624,77 @@ HWY_INLINE V3 checkerBoxLanes(D d, const ProceduralParams& params, V3 c, V3 a, V
     return select3(d, point, pointColor, mixColorLanes(d, params, hn::Sub(halfF, hn::Mul(halfF, product))));
 }
 
-// finishProcedural(params, p, footprint, n) for checker and stripes.
+// alongLongSide (procedural.cpp): up to kMaxTaps boxes along the footprint's long side, f(centre,
+// side, other side) each; one tap is the whole footprint (the same operations: an offset of 0, a
+// sum of one, a division by 1). Lanes in `skip` take no tap (their result is not used).
+template <class F>
+HWY_INLINE V3 alongLongSideLanes(D d, V3 q, V3 dqx, V3 dqy, hn::Mask<D> skip, F&& f) {
+    const V half = hn::Set(d, 0.5f);
+    const auto dot = [&](V3 a) HWY_ATTR { return hn::Add(hn::Add(hn::Mul(a.x, a.x), hn::Mul(a.y, a.y)), hn::Mul(a.z, a.z)); };
+    const V lx = dot(dqx), ly = dot(dqy);
+    const auto xLonger = hn::Ge(lx, ly);
+    const V3 major = select3(d, xLonger, dqx, dqy), minor = select3(d, xLonger, dqy, dqx);
+    const V ratio = hn::Sqrt(hn::Div(hn::Max(lx, ly), hn::Max(hn::Min(lx, ly), hn::Set(d, 1e-30f))));
+    const V taps = hn::IfThenZeroElse(skip, hn::Max(hn::Ceil(hn::Sub(hn::Min(ratio, hn::Set(d, 8.0f)), hn::Set(d, 0.01f))),
+                                                    hn::Set(d, 1.0f)));
+    const V3 step = {hn::Div(major.x, taps), hn::Div(major.y, taps), hn::Div(major.z, taps)};
+    const int most = int(hn::GetLane(hn::MaxOfLanes(d, taps)));
+    V3 sum = {hn::Zero(d), hn::Zero(d), hn::Zero(d)};
+    for (int k = 0; k < most; ++k) {
+        const V kf = hn::Set(d, float(k));
+        const V offset = hn::Sub(hn::Add(kf, half), hn::Mul(half, taps));
+        const V3 c = {hn::Add(q.x, hn::Mul(step.x, offset)), hn::Add(q.y, hn::Mul(step.y, offset)),
+                      hn::Add(q.z, hn::Mul(step.z, offset))};
+        const V3 t = f(c, step, minor);
+        const auto on = hn::Lt(kf, taps);
+        sum = {hn::IfThenElse(on, hn::Add(sum.x, t.x), sum.x), hn::IfThenElse(on, hn::Add(sum.y, t.y), sum.y),
+               hn::IfThenElse(on, hn::Add(sum.z, t.z), sum.z)};
+    }
+    return {hn::Div(sum.x, taps), hn::Div(sum.y, taps), hn::Div(sum.z, taps)};
+}
+
+// smoothstep (procedural.cpp): clamp((x - e0) / (e1 - e0), 0, 1), then t t (3 - 2 t).
+HWY_INLINE V smoothstepExact(D d, V e0, V e1, V x) {
+    const V t = clamp01Std(d, hn::Div(hn::Sub(x, e0), hn::Sub(e1, e0)));
+    return hn::Mul(hn::Mul(t, t), hn::Sub(hn::Set(d, 3.0f), hn::Mul(hn::Set(d, 2.0f), t)));
+}
+// dotCoverage(params, c, edge): 1 - smoothstep(r - edge, r + edge, distance to the nearest lattice point).
+HWY_INLINE V dotCoverageLanes(D d, const ProceduralParams& params, V3 c, V edge) {
+    const V half = hn::Set(d, 0.5f), r = hn::Set(d, params.radius);
+    const V3 e = {hn::Sub(c.x, hn::Floor(hn::Add(c.x, half))), hn::Sub(c.y, hn::Floor(hn::Add(c.y, half))),
+                  hn::Sub(c.z, hn::Floor(hn::Add(c.z, half)))};
+    const V dist = hn::Sqrt(hn::Add(hn::Add(hn::Mul(e.x, e.x), hn::Mul(e.y, e.y)), hn::Mul(e.z, e.z)));
+    return hn::Sub(hn::Set(d, 1.0f), smoothstepExact(d, hn::Sub(r, edge), hn::Add(r, edge), dist));
+}
+// dotsBox(params, c, a, b): the soft edge widened to the footprint, faded to the mean coverage.
+HWY_INLINE V3 dotsBoxLanes(D d, const ProceduralParams& params, V3 c, V3 a, V3 b) {
+    const V half = hn::Set(d, 0.5f), zero = hn::Zero(d), one = hn::Set(d, 1.0f);
+    const auto dot = [&](V3 x) HWY_ATTR { return hn::Add(hn::Add(hn::Mul(x.x, x.x), hn::Mul(x.y, x.y)), hn::Mul(x.z, x.z)); };
+    const V aa = dot(a), bb = dot(b);
+    const V edgeWidth = hn::Sqrt(hn::Mul(half, hn::Add(aa, bb)));
+    const V cells = hn::Sqrt(glmMax(aa, bb));  // std::max(aa, bb)
+    const V s = dotCoverageLanes(d, params, c, glmMax(hn::Set(d, kDotEdge), hn::Mul(half, edgeWidth)));
+    const V fade = smoothstepExact(d, half, one, cells);
+    const auto faded = hn::Gt(fade, zero);
+    if (hn::AllFalse(d, faded)) return mixColorLanes(d, params, s);
+    const float r = params.radius;
+    // On a face at a constant lattice coordinate (the footprint's normal within 0.8 degrees of an
+    // axis), the disc its sphere cuts; elsewhere the spheres' share of space.
+    const V3 n = {hn::Sub(hn::Mul(a.y, b.z), hn::Mul(b.y, a.z)), hn::Sub(hn::Mul(a.z, b.x), hn::Mul(b.z, a.x)),
+                  hn::Sub(hn::Mul(a.x, b.y), hn::Mul(b.x, a.y))};  // glm::cross(a, b)
+    const V3 an = {hn::Abs(n.x), hn::Abs(n.y), hn::Abs(n.z)};
+    const auto kx = hn::And(hn::Ge(an.x, an.y), hn::Ge(an.x, an.z)), ky = hn::Ge(an.y, an.z);
+    const V ak = hn::IfThenElse(kx, an.x, hn::IfThenElse(ky, an.y, an.z));
+    const V qk = hn::IfThenElse(kx, c.x, hn::IfThenElse(ky, c.y, c.z));
+    const auto onAxis = hn::Gt(ak, hn::Mul(hn::Set(d, 0.9999f), hn::Sqrt(dot(n))));
+    const V dk = hn::Sub(qk, hn::Floor(hn::Add(qk, half)));
+    const V disc = hn::Mul(hn::Set(d, kPi), glmMax(hn::Sub(hn::Set(d, r * r), hn::Mul(dk, dk)), zero));
+    const V mean = hn::IfThenElse(onAxis, disc, hn::Set(d, 4.0f / 3.0f * kPi * r * r * r));
+    const V blended = hn::Add(s, hn::Mul(hn::Sub(glmMin(mean, one), s), fade));
+    return mixColorLanes(d, params, hn::IfThenElse(faded, blended, s));
+}
+
+// finishProcedural(params, p, footprint, n) for checker, stripes and dots.
 HWY_NOINLINE V3 filteredPatternLanes(D d, const ProceduralParams& params, V3 p, V3 fdx, V3 fdy) {
     const V3 q = latticePoint(d, p, params.frequency);
     const V inf = hn::Set(d, std::numeric_limits<float>::infinity());
@@ -636,6 +706,13 @@ HWY_NOINLINE V3 filteredPatternLanes(D d, const ProceduralParams& params, V3 p, 
     const auto cells = [&](V x) HWY_ATTR { return hn::IfThenElseZero(finite, hn::Min(hn::Max(hn::Mul(x, fr), negLim), lim)); };
     const V3 dqx = {cells(fdx.x), cells(fdx.y), cells(fdx.z)}, dqy = {cells(fdy.x), cells(fdy.y), cells(fdy.z)};
     const V half = hn::Set(d, 0.5f), bias = hn::Set(d, kCellBias), pointBox = hn::Set(d, 1.0e-4f);
+    if (params.function == ProceduralFunction::Dots) {  // no shortcut: taps wherever the footprint is finite
+        const V3 pointColor = mixColorLanes(d, params, dotCoverageLanes(d, params, q, hn::Set(d, kDotEdge)));
+        const auto point = hn::Not(finite);
+        if (hn::AllTrue(d, point)) return pointColor;
+        return select3(d, point, pointColor,
+                       alongLongSideLanes(d, q, dqx, dqy, point, [&](V3 c, V3 a, V3 b) HWY_ATTR { return dotsBoxLanes(d, params, c, a, b); }));
+    }
     if (params.function == ProceduralFunction::Stripes) {
         const V h = hn::Mul(half, hn::Sqrt(hn::Add(hn::Mul(dqx.x, dqx.x), hn::Mul(dqy.x, dqy.x))));
         const V t = hn::Add(q.x, bias);
@@ -662,30 +739,8 @@ HWY_NOINLINE V3 filteredPatternLanes(D d, const ProceduralParams& params, V3 p, 
     const auto point = hn::Or(hn::Not(finite), hn::And(hn::And(oneCell(q.x, dqx.x, dqy.x), oneCell(q.y, dqx.y, dqy.y)),
                                                       oneCell(q.z, dqx.z, dqy.z)));
     if (hn::AllTrue(d, point)) return pointColor;
-    // alongLongSide: up to kMaxTaps boxes along the long side; one tap is the whole footprint
-    // (the same operations: an offset of 0, a sum of one, a division by 1).
-    const auto dot = [&](V3 a) HWY_ATTR { return hn::Add(hn::Add(hn::Mul(a.x, a.x), hn::Mul(a.y, a.y)), hn::Mul(a.z, a.z)); };
-    const V lx = dot(dqx), ly = dot(dqy);
-    const auto xLonger = hn::Ge(lx, ly);
-    const V3 major = select3(d, xLonger, dqx, dqy), minor = select3(d, xLonger, dqy, dqx);
-    const V ratio = hn::Sqrt(hn::Div(hn::Max(lx, ly), hn::Max(hn::Min(lx, ly), hn::Set(d, 1e-30f))));
-    const V taps = hn::IfThenZeroElse(point, hn::Max(hn::Ceil(hn::Sub(hn::Min(ratio, hn::Set(d, 8.0f)), hn::Set(d, 0.01f))),
-                                                     hn::Set(d, 1.0f)));
-    const V3 step = {hn::Div(major.x, taps), hn::Div(major.y, taps), hn::Div(major.z, taps)};
-    const int most = int(hn::GetLane(hn::MaxOfLanes(d, taps)));
-    V3 sum = {hn::Zero(d), hn::Zero(d), hn::Zero(d)};
-    for (int k = 0; k < most; ++k) {
-        const V kf = hn::Set(d, float(k));
-        const V offset = hn::Sub(hn::Add(kf, half), hn::Mul(half, taps));
-        const V3 c = {hn::Add(q.x, hn::Mul(step.x, offset)), hn::Add(q.y, hn::Mul(step.y, offset)),
-                      hn::Add(q.z, hn::Mul(step.z, offset))};
-        const V3 f = checkerBoxLanes(d, params, c, step, minor);
-        const auto on = hn::Lt(kf, taps);
-        sum = {hn::IfThenElse(on, hn::Add(sum.x, f.x), sum.x), hn::IfThenElse(on, hn::Add(sum.y, f.y), sum.y),
-               hn::IfThenElse(on, hn::Add(sum.z, f.z), sum.z)};
-    }
-    const V3 mean = {hn::Div(sum.x, taps), hn::Div(sum.y, taps), hn::Div(sum.z, taps)};
-    return select3(d, point, pointColor, mean);
+    return select3(d, point, pointColor,
+                   alongLongSideLanes(d, q, dqx, dqy, point, [&](V3 c, V3 a, V3 b) HWY_ATTR { return checkerBoxLanes(d, params, c, a, b); }));
 }
 
 // The solid texture filtered over the footprint (evalProcedural(params, p, footprint)), times
@@ -695,7 +750,8 @@ HWY_INLINE V3 proceduralAlbedoFiltered(D d, const ProceduralParams& params, cons
     HWY_ALIGN float na[kMaxLanes] = {}, nb[kMaxLanes] = {};
     if (proceduralReadsNoise(params.function))
         proceduralNoiseLanes<true>(d, params, po, footprintCellsLanes(d, fl, params.frequency), na, nb);
-    if (params.function == ProceduralFunction::Checker || params.function == ProceduralFunction::Stripes) {
+    if (params.function == ProceduralFunction::Checker || params.function == ProceduralFunction::Stripes ||
+        params.function == ProceduralFunction::Dots) {
         const auto load3 = [&](const float (*a)[kMaxLanes]) HWY_ATTR { return V3{hn::Load(d, a[0]), hn::Load(d, a[1]), hn::Load(d, a[2])}; };
         const V3 c = filteredPatternLanes(d, params, load3(fl.p), load3(fl.dx), load3(fl.dy));
         return {hn::Mul(albedo.x, c.x), hn::Mul(albedo.y, c.y), hn::Mul(albedo.z, c.z)};

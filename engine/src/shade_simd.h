@@ -32,7 +32,7 @@ struct SampleLanes {
 };
 void sampleLanes(const Texture& tex, Filter filter, int maxAnisotropy, const SampleLanes& in, glm::vec3* out);
 // The kernels' filtered solid texture (evalProcedural(params, p[i], footprint[i])) on
-// `count` points, for simd_test.cpp: count a multiple of 16; checker and stripes in vectors, the
+// `count` points, for simd_test.cpp: count a multiple of 16; checker, stripes and dots in vectors, the
 // other functions lane by lane with the scalar code, as the kernels do.
 void filteredProceduralLanes(const ProceduralParams& params, const glm::vec3* p, const ObjectFootprint* footprint,
                              int count, glm::vec3* out);
