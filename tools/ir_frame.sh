@@ -55,7 +55,9 @@ for k in want:
 import json
 b = json.load(open(os.environ["JSON"]))
 px, msaa = max(b["pixels_shaded"], 1), b.get("msaa", 1)
+# Geometry from the differenced frame (the inclusive drawGeometry above also holds the warm-up
+# frames with their one-off mesh builds): the frame less raster and shade.
 geometry = int(os.environ["FRAME"]) - raster - shade
-print("  per unit: shade %.1f Ir/pixel, raster %.1f Ir/sample, geometry %.1f Ir/triangle set up (%d drawn, %d in), %d pixels"
+print("  per unit: shade %.1f Ir/pixel, raster %.1f Ir/sample, geometry and the rest %.1f Ir/triangle set up (%d drawn, %d in), %d pixels"
       % (shade / px, raster / (px * msaa), geometry / max(b["triangles_drawn"], 1), b["triangles_drawn"], b["triangles_in"], px))
 '
