@@ -250,6 +250,17 @@ HWY_INLINE Rgb<D> anisotropicBytes(D d, const Texture& tex, int maxAnisotropy, V
     return {hn::Div(sum.r, nF), hn::Div(sum.g, nF), hn::Div(sum.b, nF)};
 }
 
+// Bilinear filtering on the base level, colours in [0,1]: sample's bilinear case, inlined into
+// the kernels that sample (the study's scenes filter bilinearly, SPEC §7), where the call had
+// cost the kernel a spill and reload of its live vectors around every vector of pixels.
+template <class D, class V>
+HWY_INLINE Rgb<D> bilinear(D d, const Texture& tex, V u, V v) {
+    const hn::RebindToSigned<D> di;
+    const V k = hn::Set(d, 1.0f / 255.0f);
+    const Rgb<D> c = bilinearBytes(d, tex, hn::Zero(di), u, v);
+    return {hn::Mul(c.r, k), hn::Mul(c.g, k), hn::Mul(c.b, k)};
+}
+
 // Texture::sample for a vector of lanes, colours in [0,1]; requires mipTables().pow2. Out of
 // line: one call a vector costs nothing measurable, and each kernel that samples no longer
 // carries its own copy (compile time, shade_simd.cpp).
@@ -269,7 +280,7 @@ HWY_NOINLINE Rgb<D> sample(D d, const Texture& tex, Filter filter, int maxAnisot
         const std::int32_t* texels = reinterpret_cast<const std::int32_t*>(tex.texelData());
         c = unpack(d, hn::GatherIndex(di, texels, hn::Add(hn::Mul(y, hn::Set(di, mt.width[0])), x)));
     } else if (filter == Filter::Bilinear) {
-        c = bilinearBytes(d, tex, hn::Zero(di), u, v);
+        return bilinear(d, tex, u, v);
     } else if (filter == Filter::Anisotropic) {
         // Divided by 255 as the scalar sampler's unitFromBytes does.
         c = anisotropicBytes(d, tex, maxAnisotropy, u, v, dux, dvx, duy, dvy);

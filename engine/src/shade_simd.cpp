@@ -1010,7 +1010,9 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
                     for (int i = 0; i < count; ++i) uvOut[k + i] = glm::vec2(ua[i], va[i]);
                 }
                 if (gather) {
-                    const sample::Rgb<D> c = sample::sample(d, *st.texture, in.filter, in.maxAnisotropy, u, w, dux, dvx, duy, dvy);
+                    const sample::Rgb<D> c = in.filter == Filter::Bilinear
+                                                 ? sample::bilinear(d, *st.texture, u, w)
+                                                 : sample::sample(d, *st.texture, in.filter, in.maxAnisotropy, u, w, dux, dvx, duy, dvy);
                     albedo = {hn::Mul(albedo.x, c.r), hn::Mul(albedo.y, c.g), hn::Mul(albedo.z, c.b)};
                 } else {
                     hn::Store(u, d, ua);
