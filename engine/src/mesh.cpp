@@ -367,3 +367,105 @@ void tessellateFrame(const Scene& scene, const View& view, FrameTessellation& ou
 }
 
 }  // namespace texview
+
+namespace texview {
+namespace {
+
+// One cluster's bounds from its triangles [first, first + count): in double, each rounded outward
+// so that the float values still bound what they claim to.
+MeshCluster clusterBounds(const Mesh& m, std::uint32_t first, std::uint32_t count) {
+    MeshCluster c;
+    c.firstTriangle = first;
+    c.triangleCount = count;
+    std::uint32_t vlo = ~0u, vhi = 0;
+    glm::dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+    glm::dvec3 sum(0);
+    bool cone = true;
+    double minHeight = std::numeric_limits<double>::max();
+    const std::uint32_t* idx = m.indices.data() + 3 * std::size_t(first);
+    for (std::uint32_t t = 0; t < count; ++t, idx += 3) {
+        glm::dvec3 p[3];
+        for (int k = 0; k < 3; ++k) {
+            vlo = std::min(vlo, idx[k]);
+            vhi = std::max(vhi, idx[k]);
+            p[k] = glm::dvec3(m.positions[idx[k]]);
+            lo = glm::min(lo, p[k]);
+            hi = glm::max(hi, p[k]);
+        }
+        const glm::dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
+        const double len = glm::length(n);
+        const double longest = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
+        // A triangle of no area has no normal to bound: its cluster is never culled as back-facing.
+        if (!(len > 0) || !(longest > 0)) {
+            cone = false;
+            minHeight = 0;
+            continue;
+        }
+        minHeight = std::min(minHeight, len / longest);
+        sum += n / len;
+    }
+    c.firstVertex = vlo;
+    c.vertexEnd = vhi + 1;
+    const glm::dvec3 centre = (lo + hi) * 0.5;
+    double r2 = 0;
+    idx = m.indices.data() + 3 * std::size_t(first);
+    for (std::uint32_t k = 0; k < 3 * count; ++k) {
+        const glm::dvec3 d = glm::dvec3(m.positions[idx[k]]) - centre;
+        r2 = std::max(r2, glm::dot(d, d));
+    }
+    c.centre = glm::vec3(centre);
+    // The float centre moved by its rounding: the radius grows by that and a little more.
+    const double moved = glm::length(glm::dvec3(c.centre) - centre);
+    c.radius = float((std::sqrt(r2) + moved) * (1 + 1e-6) + 1e-12);
+    c.minHeight = float(minHeight * (1 - 1e-6));
+    const double sumLen = glm::length(sum);
+    if (!cone || !(sumLen > 0)) return c;
+    const glm::dvec3 axis = sum / sumLen;
+    double minCos = 1;
+    idx = m.indices.data() + 3 * std::size_t(first);
+    for (std::uint32_t t = 0; t < count; ++t, idx += 3) {
+        const glm::dvec3 p0(m.positions[idx[0]]), p1(m.positions[idx[1]]), p2(m.positions[idx[2]]);
+        minCos = std::min(minCos, glm::dot(axis, glm::normalize(glm::cross(p1 - p0, p2 - p0))));
+    }
+    c.axis = glm::vec3(axis);
+    // The float axis is off the double one by its rounding (about 1e-7): the cone widens by 1e-6.
+    const double cosA = minCos - 1e-6;
+    if (cosA <= 0.05) return c;  // normals spread past a hemisphere's worth: no cone worth testing
+    c.coneCos = float(cosA * (1 - 1e-7));
+    c.coneSin = float(std::sqrt(1 - cosA * cosA) * (1 + 1e-7) + 1e-7);
+    return c;
+}
+
+}  // namespace
+
+void buildClusters(Mesh& m, bool always) {
+    m.clusters.clear();
+    const std::size_t nt = m.triangleCount();
+    if (nt == 0 || (!always && nt < kMinClusteredTriangles)) return;
+    // Consecutive triangles until the next would bring the cluster past kClusterVertices distinct
+    // vertices or kClusterTriangles triangles (meshoptimizer's scan builder cuts the same way;
+    // its clusters keep local vertex lists that this renderer does not need).
+    std::vector<std::uint32_t> seen(m.positions.size(), ~0u);
+    std::uint32_t first = 0, vertices = 0;
+    const auto close = [&](std::uint32_t end) {
+        m.clusters.push_back(clusterBounds(m, first, end - first));
+        first = end;
+        vertices = 0;
+    };
+    for (std::uint32_t t = 0; t < nt; ++t) {
+        const std::uint32_t* idx = m.indices.data() + 3 * std::size_t(t);
+        const std::uint32_t id = std::uint32_t(m.clusters.size());
+        std::uint32_t fresh = 0;
+        for (int k = 0; k < 3; ++k) fresh += seen[idx[k]] != id && (k == 0 || idx[k] != idx[0]) && (k < 2 || idx[2] != idx[1]);
+        if (t > first && (vertices + fresh > kClusterVertices || t - first >= kClusterTriangles)) close(t);
+        const std::uint32_t now = std::uint32_t(m.clusters.size());
+        for (int k = 0; k < 3; ++k)
+            if (seen[idx[k]] != now) {
+                seen[idx[k]] = now;
+                ++vertices;
+            }
+    }
+    close(std::uint32_t(nt));
+}
+
+}  // namespace texview

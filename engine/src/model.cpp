@@ -679,7 +679,7 @@ Mesh toMesh(const std::vector<Vertex>& vs, std::vector<std::uint32_t> indices, b
 }
 
 // Vertex-cache order for the triangles, then the vertices in the order they are first used
-// (dropping those no triangle uses).
+// (dropping those no triangle uses), then the clusters a draw culls by.
 Mesh optimisedMesh(std::vector<Vertex> vs, std::vector<std::uint32_t> indices, bool colors) {
     if (indices.empty()) return toMesh({}, {}, colors);
     meshopt_optimizeVertexCache(indices.data(), indices.data(), indices.size(), vs.size());
@@ -687,7 +687,9 @@ Mesh optimisedMesh(std::vector<Vertex> vs, std::vector<std::uint32_t> indices, b
     const std::size_t used =
         meshopt_optimizeVertexFetch(out.data(), indices.data(), indices.size(), vs.data(), vs.size(), sizeof(Vertex));
     out.resize(used);
-    return toMesh(out, std::move(indices), colors);
+    Mesh m = toMesh(out, std::move(indices), colors);
+    buildClusters(m);  // in the order just made: the clusters keep the triangles' order
+    return m;
 }
 
 std::vector<Vertex> verticesOf(const Mesh& m) {

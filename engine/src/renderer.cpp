@@ -114,7 +114,16 @@ struct Renderer::Impl {
     PixelVector<std::uint32_t> triangleId;
     // Per-frame lists, kept between frames so that a steady frame allocates nothing.
     FrameTessellation tessellation;
-    std::vector<std::size_t> visible;
+    // The frame's work of geometry: each visible draw, a draw of a mesh with many clusters cut
+    // into pieces of kPieceTriangles, so that the threads share it.
+    struct DrawPiece {
+        std::uint32_t draw;
+        std::uint32_t id;                         // in draw order: the rasterizer's merge key
+        std::uint32_t clusterBegin, clusterEnd;   // 0, 0 for a draw without clusters
+        friend bool operator<(const DrawPiece& a, const DrawPiece& b) { return a.id < b.id; }
+    };
+    static constexpr std::size_t kPieceTriangles = 32768;
+    std::vector<DrawPiece> visible;
     std::vector<std::size_t> batchStart;
     std::vector<ShadeInputs> inputs;
     std::vector<std::size_t> shadedPerTile;
@@ -123,8 +132,9 @@ struct Renderer::Impl {
     std::vector<int> tileBounds;
     std::vector<std::int64_t> tileNs;        // by tile: its raster and shade time
     static constexpr std::uint32_t kNotDrawn = ~0u;
-    std::vector<std::uint32_t> drawnLast;    // by object: the triangles it set up, or kNotDrawn
-    std::vector<std::size_t> anchor, anchorStart, sorted;  // scratch
+    std::vector<std::uint32_t> drawnLast;    // by piece: the triangles it set up, or kNotDrawn
+    std::vector<std::size_t> anchor, anchorStart;  // scratch
+    std::vector<DrawPiece> sorted;                  // scratch
     std::vector<double> tileCost;                          // scratch
     // Multisampling: one tile's sample buffers a thread (SampleTile), kept while the sample count
     // and thread count stay; a tile takes a free one for as long as it is drawn.
@@ -166,8 +176,10 @@ struct Renderer::Impl {
             if (b.triangles.size() > idCapacity(idShift)) return false;
         return true;
     }
-    double geometryCost(std::size_t object) const;
-    void countDrawn(std::size_t objects);
+    double geometryCost(const DrawPiece& piece) const;
+    glm::vec3 pieceCentre(const DrawPiece& piece) const;
+    void countDrawn(std::size_t pieces);
+    std::size_t pieceCount = 0;
 
     // The frame's stages, in the order render() calls them.
     FrameConstants beginFrame(const Scene& scene, const View& view, Framebuffer& fb);
@@ -400,7 +412,8 @@ void rasterizeInOrder(const TileTarget& target, const std::vector<Batch>& batche
     };
     if (n > 1)
         for (int k = 0; k < n; ++k) cursors[k].run = runOf(batches[cursors[k].batch], *cursors[k].at, 0);
-    const auto stateOf = [&](const Cursor& c) { return batches[c.batch].runs[c.run].state; };
+    // Pieces are numbered in draw order (and draw states are made in it): the merge key.
+    const auto stateOf = [&](const Cursor& c) { return batches[c.batch].runs[c.run].piece; };
     while (n > 0) {
         int first = 0;
         for (int k = 1; k < n; ++k)
@@ -440,7 +453,7 @@ void Renderer::Impl::planRegions(const FrameConstants& fc, int threads, int tile
     anchor.resize(visible.size());
     anchorStart.assign(std::size_t(tileCount) + 1, 0);
     for (std::size_t k = 0; k < visible.size(); ++k) {
-        const glm::vec4 c = fc.clipFromWorld * preps[visible[k]].worldFromObj[3];
+        const glm::vec4 c = fc.clipFromWorld * (preps[visible[k].draw].worldFromObj * glm::vec4(pieceCentre(visible[k]), 1));
         int tx = fc.tilesX / 2, ty = tilesY / 2;
         if (c.w > 0) {
             const ScreenVertex p = toScreen(fc, c);
@@ -495,17 +508,32 @@ void Renderer::Impl::planRegions(const FrameConstants& fc, int threads, int tile
 // An object's geometry cost, in ns on one core here: 1 us an object, 2 ns a submitted triangle
 // and 48 a triangle set up (fitted to sphere200 and sphere500, within 10 % on cube500,
 // cylinder500 and grid50). The triangles set up are the last frame's (an object not drawn then
-// counts 40 % of its triangles): the same view gives the same batches.
-double Renderer::Impl::geometryCost(std::size_t object) const {
-    const double in = double(preps[object].mesh->triangleCount());
-    const double drawn = object < drawnLast.size() && drawnLast[object] != kNotDrawn ? double(drawnLast[object]) : 0.4 * in;
+// counts 40 % of its triangles): the same view gives the same batches. A piece of a draw counts
+// its own clusters' triangles.
+double Renderer::Impl::geometryCost(const DrawPiece& piece) const {
+    const Mesh& m = *preps[piece.draw].mesh;
+    double in = double(m.triangleCount());
+    if (piece.clusterEnd > piece.clusterBegin) {
+        const MeshCluster& last = m.clusters[piece.clusterEnd - 1];
+        in = double(last.firstTriangle + last.triangleCount - m.clusters[piece.clusterBegin].firstTriangle);
+    }
+    const double drawn = piece.id < drawnLast.size() && drawnLast[piece.id] != kNotDrawn ? double(drawnLast[piece.id]) : 0.4 * in;
     return 1000 + 2 * in + 48 * drawn;
+}
+
+// Where a piece lies, object space: its clusters' mean centre (the object's origin for a whole draw).
+glm::vec3 Renderer::Impl::pieceCentre(const DrawPiece& piece) const {
+    if (piece.clusterEnd <= piece.clusterBegin) return glm::vec3(0);
+    const Mesh& m = *preps[piece.draw].mesh;
+    glm::vec3 sum(0);
+    for (std::uint32_t c = piece.clusterBegin; c < piece.clusterEnd; ++c) sum += m.clusters[c].centre;
+    return sum / float(piece.clusterEnd - piece.clusterBegin);
 }
 
 // batchStart: `visible` cut into batchCount ranges of about equal geometry cost.
 void Renderer::Impl::cutBatches(int batchCount) {
     double work = 0;
-    for (std::size_t i : visible) work += geometryCost(i);
+    for (const DrawPiece& p : visible) work += geometryCost(p);
     batchStart.assign(std::size_t(batchCount) + 1, visible.size());
     batchStart[0] = 0;
     double acc = 0;
@@ -516,13 +544,13 @@ void Renderer::Impl::cutBatches(int batchCount) {
     }
 }
 
-// drawnLast: the triangles each object set up this frame, from the batches' object runs.
-void Renderer::Impl::countDrawn(std::size_t objects) {
-    drawnLast.assign(objects, kNotDrawn);
+// drawnLast: the triangles each piece set up this frame, from the batches' object runs.
+void Renderer::Impl::countDrawn(std::size_t pieces) {
+    drawnLast.assign(pieces, kNotDrawn);
     for (const Batch& batch : batches)
         for (std::size_t r = 0; r < batch.runs.size(); ++r) {
             const std::uint32_t end = r + 1 < batch.runs.size() ? batch.runs[r + 1].firstTriangle : std::uint32_t(batch.triangles.size());
-            drawnLast[stateDraw[batch.runs[r].state]] = end - batch.runs[r].firstTriangle;
+            drawnLast[batch.runs[r].piece] = end - batch.runs[r].firstTriangle;
         }
 }
 
@@ -557,8 +585,20 @@ FrameConstants Renderer::Impl::beginFrame(const Scene& scene, const View& view, 
 // where two would be too many ids (64 threads); otherwise batches of consecutive objects.
 BatchPlan Renderer::Impl::planBatches(const FrameConstants& fc, int threads, int tileCount) {
     visible.clear();
-    for (std::size_t i = 0; i < preps.size(); ++i)
-        if (preps[i].visible) visible.push_back(i);
+    std::uint32_t id = 0;
+    for (std::size_t i = 0; i < preps.size(); ++i) {
+        if (!preps[i].visible) continue;
+        const Mesh& m = *preps[i].mesh;
+        const std::size_t clusters = m.clusters.size();
+        if (clusters == 0) {
+            visible.push_back({std::uint32_t(i), id++, 0, 0});
+            continue;
+        }
+        const std::size_t pieces = std::clamp<std::size_t>((m.triangleCount() + kPieceTriangles - 1) / kPieceTriangles, 1, clusters);
+        for (std::size_t p = 0; p < pieces; ++p)
+            visible.push_back({std::uint32_t(i), id++, std::uint32_t(clusters * p / pieces), std::uint32_t(clusters * (p + 1) / pieces)});
+    }
+    pieceCount = id;
     const int perThread = 2 * threads <= kMaxBatches ? 2 : 1;
     BatchPlan plan;
     plan.byRegion = threads > 1 && tileCount >= threads && !visible.empty() && shadesPerTile(fc.settings->debug);
@@ -577,8 +617,9 @@ void Renderer::Impl::drawBatches(const FrameConstants& fc, int threads, int tile
         Batch& batch = batches[std::size_t(b)];
         batch.reset(std::size_t(tileCount));
         for (std::size_t k = batchStart[std::size_t(b)]; k < batchStart[std::size_t(b) + 1]; ++k) {
-            const std::size_t i = visible[k];
-            batch.drawObject(fc, *drawObjects[i], preps[i], states[preps[i].state]);
+            const DrawPiece& p = visible[k];
+            const std::size_t i = p.draw;
+            batch.drawObject(fc, *drawObjects[i], preps[i], states[preps[i].state], p.clusterBegin, p.clusterEnd, p.id);
         }
         batch.finishBins();
     });
@@ -614,7 +655,7 @@ void Renderer::Impl::drawGeometry(const FrameConstants& fc, int tileCount, Batch
     stats.batchesByRegion = plan.byRegion;
     for (const Batch& b : batches) stats.trianglesDrawn += b.triangles.size();
     lastDrawn = stats.trianglesDrawn;
-    countDrawn(preps.size());
+    countDrawn(pieceCount);
 }
 
 // What the shade stage reads of each batch; the pixels each tile shades are counted afresh.

@@ -4,6 +4,7 @@
 #include "lighting.h"
 #include "texcoord.h"
 #include "vertex.h"
+#include "vertex_simd.h"
 
 #include <algorithm>
 
@@ -167,54 +168,102 @@ void Batch::binTriangles(const FrameConstants& fc, std::size_t begin, std::size_
     }
 }
 
-void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st) {
-    runs.push_back({std::uint32_t(triangles.size()), prep.state});
+void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st,
+                       std::uint32_t clusterBegin, std::uint32_t clusterEnd, std::uint32_t piece) {
+    runs.push_back({std::uint32_t(triangles.size()), prep.state, piece});
     const RenderSettings& rs = *fc.settings;
     const Mesh& m = *prep.mesh;
     const glm::vec3 eye = fc.light.eye;
     const bool bumpNoise = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise;
-
-    transformPositions(fc, m, prep.worldFromObj, transformed, outcodes);
+    // A mirroring transform flips the winding; a back-face draw keeps the faces turned away.
+    const float outward = (prep.det < 0) != prep.backFaces ? -1.0f : 1.0f;
     readsSideRecords(prep.kind == TexKind::TriangleUv, rs.shading == Shading::Flat);
-    remap.assign(m.positions.size(), kNoTriangle);
     neededList.clear();
     survivors.clear();
+
+    // The vertex arrays (transformed, outcodes, remap) hold the vertices [vlo, vhi) of the mesh.
+    std::uint32_t vlo = 0, vhi = std::uint32_t(m.positions.size());
+    if (m.clusters.empty()) {
+        transformPositions(fc, m, prep.worldFromObj, transformed, outcodes);
+        remap.assign(m.positions.size(), kNoTriangle);
+        cullTriangles(m, transformed.data(), outcodes.data(), eye, outward, survivors);
+    } else {
+        // Clusters first: those outside the view or turned away cost no vertex work at all.
+        const ClusterCuller culler(fc.clipFromWorld, prep.worldFromObj, eye, outward, m.closed, fc.width, fc.height);
+        clusterList.clear();
+        vlo = ~0u, vhi = 0;
+        for (std::uint32_t c = clusterBegin; c < clusterEnd; ++c)
+            if (culler.visible(m.clusters[c])) {
+                clusterList.push_back(c);
+                vlo = std::min(vlo, m.clusters[c].firstVertex);
+                vhi = std::max(vhi, m.clusters[c].vertexEnd);
+            }
+        if (clusterList.empty()) return;
+        transformed.resize(vhi - vlo);
+        outcodes.resize(vhi - vlo);
+        remap.resize(vhi - vlo);
+        // The clusters' vertex ranges, merged as they come (in the vertex-fetch order of the mesh
+        // they mostly follow on): [lo, hi) is transformed; a range reaching below lo transforms
+        // again what may be done already (the same values), one past hi starts a new run.
+        const glm::mat4 clipFromObject = fc.clipFromWorld * prep.worldFromObj;
+        std::uint32_t lo = 0, hi = 0;
+        const auto transform = [&](std::uint32_t a, std::uint32_t b) {
+            transformPositions(clipFromObject, prep.worldFromObj, m, a, b, transformed.data() + (a - vlo),
+                               outcodes.data() + (a - vlo));
+            std::fill(remap.begin() + (a - vlo), remap.begin() + (b - vlo), kNoTriangle);
+        };
+        for (const std::uint32_t c : clusterList) {
+            const MeshCluster& cl = m.clusters[c];
+            if (cl.firstVertex >= hi) {
+                transform(cl.firstVertex, cl.vertexEnd);
+                lo = cl.firstVertex, hi = cl.vertexEnd;
+                continue;
+            }
+            if (cl.firstVertex < lo) transform(cl.firstVertex, lo), lo = cl.firstVertex;
+            if (cl.vertexEnd > hi) transform(hi, cl.vertexEnd), hi = cl.vertexEnd;
+        }
+        for (const std::uint32_t c : clusterList) {
+            const MeshCluster& cl = m.clusters[c];
+            const std::size_t at = survivors.size();
+            survivors.resize(at + cl.triangleCount + kCullSlack);
+            survivors.resize(at + cullTrianglesSimd(m.indices.data() + 3 * std::size_t(cl.firstTriangle), cl.triangleCount,
+                                                    transformed.data(), outcodes.data(), vlo, eye, outward, m.closed,
+                                                    cl.firstTriangle, survivors.data() + at));
+        }
+    }
 
     // Cull first (outcodes, then back faces), and give each vertex the survivors read a slot in
     // the batch's vertex arrays, in the order of first use: only those get the second pass of the
     // vertex stage, all at once, in vectors, written straight into their slots.
     const std::uint32_t base = std::uint32_t(screen.size());
-    // A mirroring transform flips the winding; a back-face draw keeps the faces turned away.
-    const float outward = (prep.det < 0) != prep.backFaces ? -1.0f : 1.0f;
     const TransformedVertex* tv = transformed.data();
-    cullTriangles(m, tv, outcodes.data(), eye, outward, survivors);
     for (const std::uint32_t k : survivors) {
         const std::uint32_t* idx = &m.indices[3 * k];
         for (int i = 0; i < 3; ++i)
-            if (remap[idx[i]] == kNoTriangle) {
-                remap[idx[i]] = base + std::uint32_t(neededList.size());
+            if (remap[idx[i] - vlo] == kNoTriangle) {
+                remap[idx[i] - vlo] = base + std::uint32_t(neededList.size());
                 neededList.push_back(idx[i]);
             }
     }
     screen.resize(base + neededList.size());
     varyings.resize(base + neededList.size());
     VertexShading(fc, o, m, st).shadeList(neededList.data(), neededList.size(), tv, varyings.data() + base,
-                                          screen.data() + base);
+                                          screen.data() + base, vlo);
 
     // Primitive stage: per-triangle terms, clip, emit. Most triangles of most draws need neither
     // flat terms nor their own texture coordinates, nor clipping: those go to the queue directly.
     const bool perTriangleTerms = rs.shading == Shading::Flat || prep.kind == TexKind::TriangleUv;
     for (const std::uint32_t k : survivors) {
         const std::uint32_t idx[3] = {m.indices[3 * k], m.indices[3 * k + 1], m.indices[3 * k + 2]};
-        const unsigned c0 = outcodes[idx[0]], c1 = outcodes[idx[1]], c2 = outcodes[idx[2]];
-        const std::uint32_t g[3] = {remap[idx[0]], remap[idx[1]], remap[idx[2]]};
+        const unsigned c0 = outcodes[idx[0] - vlo], c1 = outcodes[idx[1] - vlo], c2 = outcodes[idx[2] - vlo];
+        const std::uint32_t g[3] = {remap[idx[0] - vlo], remap[idx[1] - vlo], remap[idx[2] - vlo]};
         if (!perTriangleTerms && (c0 | c1 | c2) == 0) {
             // Neither texture coordinates nor flat terms: this draw's triangles have no side records.
             queueIndices(g, prep.state);
             if (queue_.count == kSetupQueue) flushTriangles(fc);
             continue;
         }
-        const glm::vec3 w[3] = {tv[idx[0]].world, tv[idx[1]].world, tv[idx[2]].world};
+        const glm::vec3 w[3] = {tv[idx[0] - vlo].world, tv[idx[1] - vlo].world, tv[idx[2] - vlo].world};
 
         LightTerms flat{glm::vec3(0), glm::vec3(0)};
         if (rs.shading == Shading::Flat) {
@@ -243,7 +292,7 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
         // Crosses a clip plane: clip a copy that carries this triangle's texture coordinates.
         ClipVertex local[3];
         for (int i = 0; i < 3; ++i) {
-            local[i].clip = tv[idx[i]].clip;
+            local[i].clip = tv[idx[i] - vlo].clip;
             local[i].var = varyings[g[i]];
             local[i].var.uv = uv[i];
         }

@@ -80,6 +80,7 @@ struct alignas(64) Batch {
     struct ObjectRun {
         std::uint32_t firstTriangle;
         std::uint32_t state;  // the object's DrawState; states are made in object order
+        std::uint32_t piece;  // which piece of the draw (a range of its clusters), in draw order
     };
     std::vector<ObjectRun> runs;
     // Scratch for one object at a time.
@@ -88,6 +89,7 @@ struct alignas(64) Batch {
     std::vector<std::uint32_t> remap;       // mesh vertex -> its slot in screen and varyings
     std::vector<std::uint32_t> neededList;  // the vertices surviving triangles read, by slot
     std::vector<std::uint32_t> survivors;   // the object's triangles left after culling
+    std::vector<std::uint32_t> clusterList; // its clusters left after cluster culling
 
     void reset(std::size_t tiles);
     // After the last emitTriangle: sorts the bins, which bin() then reads.
@@ -95,8 +97,10 @@ struct alignas(64) Batch {
     BinView bin(std::size_t tile) const {
         return {binIds.data() + binStart[tile], std::size_t(binStart[tile + 1] - binStart[tile])};
     }
-    // Vertex stage, then primitive assembly and setup for every triangle of the object.
-    void drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st);
+    // Vertex stage, then primitive assembly and setup for every triangle of the object; of a mesh
+    // with clusters, the clusters [clusterBegin, clusterEnd), its piece number `piece`.
+    void drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st,
+                    std::uint32_t clusterBegin = 0, std::uint32_t clusterEnd = 0, std::uint32_t piece = 0);
 
     // Perspective divide and viewport of a vertex made by clipping; returns its index.
     std::uint32_t addVertex(const FrameConstants& fc, const ClipVertex& v);

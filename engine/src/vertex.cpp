@@ -3,6 +3,10 @@
 #include "lighting.h"
 #include "vertex_simd.h"
 
+#include <glm/gtc/matrix_inverse.hpp>
+
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace texview {
@@ -47,7 +51,73 @@ void cullTriangles(const Mesh& m, const TransformedVertex* tv, const unsigned* o
                    std::vector<std::uint32_t>& survivors) {
     const std::size_t nt = m.triangleCount();
     survivors.resize(nt + kCullSlack);
-    survivors.resize(cullTrianglesSimd(m.indices.data(), nt, tv, outcodes, eye, outward, m.closed, survivors.data()));
+    survivors.resize(cullTrianglesSimd(m.indices.data(), nt, tv, outcodes, 0, eye, outward, m.closed, 0, survivors.data()));
+}
+
+void transformPositions(const glm::mat4& clipFromObject, const glm::mat4& worldFromObj, const Mesh& m,
+                        std::uint32_t begin, std::uint32_t end, TransformedVertex* out, unsigned* outcodes) {
+    transformPositionsSimd(clipFromObject, worldFromObj, m.positions.data() + begin, end - begin, out, outcodes);
+}
+
+ClusterCuller::ClusterCuller(const glm::mat4& clipFromWorld, const glm::mat4& worldFromObject, glm::vec3 eyeWorld,
+                             float outward, bool cullBackFaces, int width, int height) {
+    const glm::dmat4 world(worldFromObject);
+    const glm::dmat4 m = glm::dmat4(clipFromWorld) * world;
+    const auto row = [&](int r) { return glm::dvec4(m[0][r], m[1][r], m[2][r], m[3][r]); };
+    const double wx = 1 + 2 * kClusterMarginPx / std::max(1, width), wy = 1 + 2 * kClusterMarginPx / std::max(1, height);
+    const glm::dvec4 planes[6] = {row(3) * wx + row(0), row(3) * wx - row(0), row(3) * wy + row(1),
+                                  row(3) * wy - row(1), row(3) + row(2),      row(3) - row(2)};
+    for (int i = 0; i < 6; ++i)
+        for (int k = 0; k < 4; ++k) plane_[i][k] = planes[i][k];
+    eye_ = glm::dvec3(glm::inverse(world) * glm::dvec4(glm::dvec3(eyeWorld), 1.0));
+    const glm::dmat3 lin(world);
+    const double det = glm::determinant(lin);
+    // Faces are culled where outward * det * dot(n, eye - p) <= 0 in object space (the plane's
+    // side is kept by the affine map; a mirror turns the normal with det's sign).
+    side_ = (outward < 0) != (det < 0) ? -1.0 : 1.0;
+    backFaces_ = cullBackFaces && det != 0 && std::isfinite(det);
+    // Bounds of how far the map stretches: the largest singular value is at most the Frobenius
+    // norm F, and the smallest at least |det| / F^2.
+    double f2 = 0;
+    for (int c = 0; c < 3; ++c) f2 += glm::dot(lin[c], lin[c]);
+    scaleMax_ = std::sqrt(f2);
+    scaleMin_ = f2 > 0 ? std::abs(det) / f2 : 0;
+    worldOffset_ = glm::length(glm::dvec3(world[3]));
+    eyeWorld_ = glm::length(glm::dvec3(eyeWorld));
+}
+
+bool ClusterCuller::visible(const MeshCluster& c) const {
+    const glm::dvec3 centre(c.centre);
+    const double r = c.radius;
+    for (const auto& p : plane_) {
+        const double g = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+        const double at = p[0] * centre.x + p[1] * centre.y + p[2] * centre.z + p[3];
+        // The vertices' clip coordinates are floats: a margin of 1e-5 of their size.
+        const double margin = 1e-5 * (g * (glm::length(centre) + r) + std::abs(p[3]));
+        if (at < -r * g - margin) return false;
+    }
+    if (!backFaces_ || !(c.coneCos > 0) || !(scaleMin_ > 0)) return true;
+    // Every vertex p within r of the centre, every normal n within the cone of the axis a (turned
+    // by side_): with w = centre - eye, dot(n, p - eye) >= cos * (a.w) - sin * |w across a| - r.
+    const glm::dvec3 w = centre - eye_;
+    const glm::dvec3 a = glm::dvec3(c.axis) * side_;
+    const double wa = glm::dot(a, w), len = glm::length(w);
+    if (!(wa > 0) || !(len > r)) return true;
+    const double wp = std::sqrt(std::max(0.0, len * len - wa * wa));
+    const double lower = double(c.coneCos) * wa - double(c.coneSin) * wp - r;
+    // The world-space test rounds its positions to floats: edges and the eye vector are off by
+    // about eps = 2^-23 of the largest coordinate, which turns the computed face normal by up to
+    // 2 eps / h (h the triangle's smallest altitude in world units, at least scaleMin times the
+    // object's) and the eye vector by eps / distance. Through the map to object space that angle
+    // grows by at most scaleMax / scaleMin. A cluster is culled only when its every face is turned
+    // away by 8 times that.
+    const double coords = std::max(worldOffset_ + scaleMax_ * (glm::length(centre) + r), eyeWorld_);
+    const double eps = 4 * std::ldexp(1.0, -23) * coords;
+    const double h = scaleMin_ * double(c.minHeight), d = scaleMin_ * (len - r);
+    if (!(h > 0) || !(d > 0)) return true;
+    const double turn = (2 * eps / h + eps / d) * (scaleMax_ / scaleMin_);
+    const double margin = 8 * turn + 1e-6;
+    return !(lower > margin * (len + r));
 }
 
 VertexShading::VertexShading(const FrameConstants& fc, const Object& o, const Mesh& m, const DrawState& st)
@@ -81,15 +151,15 @@ void VertexShading::operator()(std::size_t i, const TransformedVertex& tv, Varyi
 }
 
 void VertexShading::shadeList(const std::uint32_t* list, std::size_t n, const TransformedVertex* tv, Varyings* var,
-                              ScreenVertex* screen) const {
+                              ScreenVertex* screen, std::uint32_t vertexBase) const {
     if (bumpNoise_ || bumpRandom_ || !m_.colors.empty()) {  // the vector path has no bump or colours
-        for (std::size_t k = 0; k < n; ++k) (*this)(list[k], tv[list[k]], var[k], screen[k]);
+        for (std::size_t k = 0; k < n; ++k) (*this)(list[k], tv[list[k] - vertexBase], var[k], screen[k]);
         return;
     }
     const VertexShadeInputs in{m_.positions.data(), m_.normals.data(), m_.uvs.data(), st_.normalFromObject,
                                st_.backSide ? -1.0f : 1.0f, gouraud_, fc_.light, o_.material,
                                float(fc_.width), float(fc_.height)};
-    shadeVerticesSimd(in, list, n, tv, var, screen);
+    shadeVerticesSimd(in, list, n, tv, vertexBase, var, screen);
 }
 
 }  // namespace texview

@@ -77,8 +77,8 @@ void transformPositionsT(const glm::mat4& clipFromObject, const glm::mat4& world
 // triangleSurvives (vertex.cpp) for a vector of triangles: outcodes and world positions gathered
 // by vertex index, glm's cross and dot in their order.
 std::size_t cullTrianglesT(const std::uint32_t* indices, std::size_t nt, const TransformedVertex* tv,
-                           const unsigned* outcodes, glm::vec3 eye, float outward, bool closed,
-                           std::uint32_t* survivors) {
+                           const unsigned* outcodes, std::uint32_t vertexBase, glm::vec3 eye, float outward,
+                           bool closed, std::uint32_t firstId, std::uint32_t* survivors) {
     const D d;
     const DI di;
     const hn::RebindToUnsigned<D> du;
@@ -102,7 +102,9 @@ std::size_t cullTrianglesT(const std::uint32_t* indices, std::size_t nt, const T
         }
         hn::Vec<decltype(du)> u0, u1, u2;
         hn::LoadInterleaved3(du, src, u0, u1, u2);
-        const VI i0 = hn::BitCast(di, u0), i1 = hn::BitCast(di, u1), i2 = hn::BitCast(di, u2);
+        const auto first = hn::Set(du, vertexBase);  // tv and outcodes hold the vertices from vertexBase on
+        const VI i0 = hn::BitCast(di, hn::Sub(u0, first)), i1 = hn::BitCast(di, hn::Sub(u1, first));
+        const VI i2 = hn::BitCast(di, hn::Sub(u2, first));
         const VI allOut = hn::And(hn::And(hn::GatherIndex(di, codes, i0), hn::GatherIndex(di, codes, i1)),
                                   hn::GatherIndex(di, codes, i2));
         auto keep = hn::RebindMask(d, hn::Eq(allOut, zeroI));
@@ -124,14 +126,14 @@ std::size_t cullTrianglesT(const std::uint32_t* indices, std::size_t nt, const T
             keep = hn::AndNot(hn::Le(dot, zero), keep);  // NaN faces survive, as in the scalar test
         }
         keep = hn::And(keep, hn::FirstN(d, count));
-        const auto id = hn::Add(hn::Iota(du, 0), hn::Set(du, std::uint32_t(k)));
+        const auto id = hn::Add(hn::Iota(du, 0), hn::Set(du, firstId + std::uint32_t(k)));
         kept += hn::CompressStore(id, hn::RebindMask(du, keep), du, survivors + kept);
     }
     return kept;
 }
 
 void shadeVerticesT(const VertexShadeInputs& in, const std::uint32_t* list, std::size_t n, const TransformedVertex* tv,
-                    Varyings* var, ScreenVertex* screen) {
+                    std::uint32_t vertexBase, Varyings* var, ScreenVertex* screen) {
     const D d;
     const std::size_t lanes = hn::Lanes(d);
     const glm::mat3& m = in.normalFromObject;
@@ -146,8 +148,8 @@ void shadeVerticesT(const VertexShadeInputs& in, const std::uint32_t* list, std:
         const std::size_t count = std::min(lanes, n - k);
         for (std::size_t j = 0; j < lanes; ++j) {
             const std::uint32_t i = list[k + std::min(j, count - 1)];  // spare lanes repeat the last
-            const glm::vec3 nrm = in.normals[i], p = tv[i].world;
-            const glm::vec4 c = tv[i].clip;
+            const glm::vec3 nrm = in.normals[i], p = tv[i - vertexBase].world;
+            const glm::vec4 c = tv[i - vertexBase].clip;
             a[0][j] = nrm.x, a[1][j] = nrm.y, a[2][j] = nrm.z;
             a[3][j] = p.x, a[4][j] = p.y, a[5][j] = p.z;
             a[6][j] = c.x, a[7][j] = c.y, a[8][j] = c.z, a[9][j] = c.w;
@@ -184,7 +186,7 @@ void shadeVerticesT(const VertexShadeInputs& in, const std::uint32_t* list, std:
         for (std::size_t j = 0; j < count; ++j) {
             const std::uint32_t i = list[k + j];
             Varyings& v = var[k + j];
-            v.world = tv[i].world;
+            v.world = tv[i - vertexBase].world;
             v.normal = {a[0][j], a[1][j], a[2][j]};
             v.object = in.positions[i];
             v.uv = in.uvs[i];
@@ -207,9 +209,10 @@ HWY_EXPORT(shadeVerticesT);
 HWY_EXPORT(cullTrianglesT);
 
 std::size_t cullTrianglesSimd(const std::uint32_t* indices, std::size_t nt, const TransformedVertex* tv,
-                              const unsigned* outcodes, glm::vec3 eye, float outward, bool closed,
-                              std::uint32_t* survivors) {
-    return HWY_DYNAMIC_DISPATCH(cullTrianglesT)(indices, nt, tv, outcodes, eye, outward, closed, survivors);
+                              const unsigned* outcodes, std::uint32_t vertexBase, glm::vec3 eye, float outward,
+                              bool closed, std::uint32_t firstId, std::uint32_t* survivors) {
+    return HWY_DYNAMIC_DISPATCH(cullTrianglesT)(indices, nt, tv, outcodes, vertexBase, eye, outward, closed, firstId,
+                                                survivors);
 }
 
 void transformPositionsSimd(const glm::mat4& clipFromObject, const glm::mat4& worldFromObject,
@@ -218,8 +221,8 @@ void transformPositionsSimd(const glm::mat4& clipFromObject, const glm::mat4& wo
 }
 
 void shadeVerticesSimd(const VertexShadeInputs& in, const std::uint32_t* list, std::size_t n,
-                       const TransformedVertex* tv, Varyings* var, ScreenVertex* screen) {
-    HWY_DYNAMIC_DISPATCH(shadeVerticesT)(in, list, n, tv, var, screen);
+                       const TransformedVertex* tv, std::uint32_t vertexBase, Varyings* var, ScreenVertex* screen) {
+    HWY_DYNAMIC_DISPATCH(shadeVerticesT)(in, list, n, tv, vertexBase, var, screen);
 }
 
 }  // namespace texview

@@ -11,6 +11,20 @@
 
 namespace texview {
 
+// A run of consecutive triangles of a mesh (64 vertices or 128 triangles at most, cut in the
+// index buffer's own order, so drawing the clusters in order draws the triangles in order), with
+// what lets a draw skip it before any vertex work (vertex.h, cullClusters): a bounding sphere for
+// the view volume, a cone around its face normals for back faces, and the vertex range it reads.
+struct MeshCluster {
+    std::uint32_t firstTriangle = 0, triangleCount = 0;
+    std::uint32_t firstVertex = 0, vertexEnd = 0;  // the vertices its triangles read are in [first, end)
+    glm::vec3 centre{0};                 // object space: every vertex within `radius` of it
+    float radius = 0;
+    glm::vec3 axis{0, 0, 1};             // every face normal within the cone's half angle of it
+    float coneCos = -1, coneSin = 0;     // cos and sin of that angle; coneCos <= 0: no cone (never back-face culled whole)
+    float minHeight = 0;                 // smallest altitude of its triangles: how exact a face normal is
+};
+
 struct Mesh {
     std::vector<glm::vec3> positions;
     std::vector<glm::vec3> normals;
@@ -18,8 +32,18 @@ struct Mesh {
     std::vector<glm::vec3> colors;  // empty, or one linear RGB per vertex that multiplies the material colour
     std::vector<std::uint32_t> indices;
     bool closed = true;                // closed meshes are back-face culled
+    // Empty, or the triangles cut into clusters (buildClusters): a model's parts have them, so that
+    // a draw culls a million triangles a hundred at a time and several threads share one mesh.
+    std::vector<MeshCluster> clusters;
     std::size_t triangleCount() const { return indices.size() / 3; }
 };
+
+// Meshes of fewer triangles draw without clusters (their per-triangle culling is cheap enough).
+inline constexpr std::size_t kMinClusteredTriangles = 4096;
+inline constexpr std::uint32_t kClusterVertices = 64, kClusterTriangles = 128;
+// Cuts m's triangles into clusters in index order (m.clusters; cleared for a mesh under
+// kMinClusteredTriangles unless `always`). Bounds and cones are computed in double and rounded outward.
+void buildClusters(Mesh& m, bool always = false);
 
 // How finely a shape is cut: `segments` around a sphere or cylinder (and across each face of a
 // cube or plane), and `rows` along the cylinder's axis. A fixed count has one row, the SPEC §2
