@@ -939,6 +939,16 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
         for (const std::uint32_t i : m.indices) model.full.indices.push_back(base + i);
         model.triangleMaterial.insert(model.triangleMaterial.end(), m.triangleCount(), part.material);
     }
+    // What the levels do not read goes before they are made (the load's peak was here: the
+    // file's corners, the vertex splits and the normals' tables beside level 0 and its copy).
+    for (auto* v : {&pos, &faceNormal, &memoNormal}) std::vector<glm::vec3>().swap(*v);
+    for (auto* v : {&start, &around, &vertMaterial, &head, &next, &cornerVertex, &memoFace, &r.triMaterial})
+        std::vector<std::uint32_t>().swap(*v);
+    std::vector<Vertex>().swap(verts);
+    std::vector<Corner>().swap(r.corners);
+    std::vector<glm::vec3>().swap(r.positions);
+    std::vector<glm::vec3>().swap(r.normals);
+    std::vector<glm::vec2>().swap(r.texcoords);
     model.levels.push_back(std::move(full));
     buildLevels(model);
     return model;
@@ -968,12 +978,20 @@ Result<Model> detail::buildModelFromSource(detail::ModelSource&& s, float crease
     return model;
 }
 
-Result<Model> parseModel(const std::string& textAsWritten, const std::string& label, const std::string& dir, float creaseDeg) {
+namespace {
+
+// parseModel, letting go of the file's text (`owned`, when given: the text itself) once it is
+// read, before the mesh is built: a 1 M-triangle file is 73 MB of the load's peak otherwise.
+Result<Model> parseModelText(const std::string& textAsWritten, std::string* owned, const std::string& label,
+                             const std::string& dir, float creaseDeg) {
     // A UTF-8 byte-order mark (Notepad writes one) is not part of the first line.
-    if (textAsWritten.compare(0, 3, "\xEF\xBB\xBF") == 0)
-        return parseModel(textAsWritten.substr(3), label, dir, creaseDeg);
+    if (textAsWritten.compare(0, 3, "\xEF\xBB\xBF") == 0) {
+        std::string rest = textAsWritten.substr(3);
+        if (owned) std::string().swap(*owned);
+        return parseModelText(rest, &rest, label, dir, creaseDeg);
+    }
     Scan scan;
-    const std::string rewritten = tinyobjText(textAsWritten);
+    std::string rewritten = tinyobjText(textAsWritten);
     const std::string& text = rewritten.empty() ? textAsWritten : rewritten;
     if (std::string e = checkText(text, label, scan); !e.empty()) return Result<Model>::failure(e);
     if (!scan.colors.empty()) scan.colors.resize(scan.positions, glm::vec3(1));
@@ -1018,6 +1036,9 @@ Result<Model> parseModel(const std::string& textAsWritten, const std::string& la
     std::istream in(&buffer);
     std::string warn, err;
     tinyobj::LoadObjWithCallback(in, cb, &r, nullptr, &warn, &err);  // mtllib lines: read above
+    std::string().swap(rewritten);
+    if (owned) std::string().swap(*owned);
+    scan.faceLines = {};  // lines for messages about faces: all given by now
     if (!r.error.empty()) return Result<Model>::failure(r.error);
     if (r.positions.size() != scan.positions || r.triMaterial.size() != scan.triangles)
         return Result<Model>::failure(label + ": the file reads differently from how it was checked (" +
@@ -1042,12 +1063,18 @@ Result<Model> parseModel(const std::string& textAsWritten, const std::string& la
     return model;
 }
 
+}  // namespace
+
+Result<Model> parseModel(const std::string& text, const std::string& label, const std::string& dir, float creaseDeg) {
+    return parseModelText(text, nullptr, label, dir, creaseDeg);
+}
+
 Result<Model> loadModel(const std::string& path, float creaseDeg) {
     if (detail::isAssimpPath(path)) return detail::loadModelAssimp(path, creaseDeg);  // PLY, STL, glTF, ...
     std::string text;
     if (std::string e = readFileBytes(path, text, kMaxModelFileBytes); !e.empty()) return Result<Model>::failure(e);
     const std::string dir = std::filesystem::path(path).parent_path().string();
-    Result<Model> model = parseModel(text, path, dir, creaseDeg);
+    Result<Model> model = parseModelText(text, &text, path, dir, creaseDeg);
     if (model) model->path = path;
     return model;
 }
