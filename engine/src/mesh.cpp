@@ -466,6 +466,11 @@ void buildClusters(Mesh& m, bool always) {
             }
     }
     close(std::uint32_t(nt));
+    std::uint32_t used = 0;  // one past the largest vertex the clusters before read
+    for (MeshCluster& c : m.clusters) {
+        c.ownBegin = std::min(std::max(used, c.firstVertex), c.vertexEnd);
+        used = std::max(used, c.vertexEnd);
+    }
 }
 
 }  // namespace texview

@@ -465,21 +465,31 @@ bool Reader::open() const {
     std::vector<std::uint32_t> id(positions.size());
     for (std::size_t i = 0; i < positions.size(); ++i)
         id[i] = ids.emplace(positions[i] + glm::vec3(0.0f), std::uint32_t(ids.size())).first->second;  // -0 as 0
-    std::vector<std::uint64_t> edges;
-    edges.reserve(corners.size());
-    for (std::size_t t = 0; 3 * t < corners.size(); ++t)
-        for (int k = 0; k < 3; ++k) {
-            std::uint64_t a = id[corners[3 * t + std::size_t(k)].v], b = id[corners[3 * t + std::size_t(k + 1) % 3].v];
-            if (a == b) continue;
-            if (a > b) std::swap(a, b);
-            edges.push_back(a << 32 | b);
+    // The edges (a < b) bucketed by a in two linear passes, then each bucket's few b sorted: a
+    // sort of all 3 M edges of a 1 M-triangle file was a sixth of its loading.
+    const auto forEachEdge = [&](auto&& f) {
+        for (std::size_t t = 0; 3 * t < corners.size(); ++t)
+            for (int k = 0; k < 3; ++k) {
+                std::uint32_t a = id[corners[3 * t + std::size_t(k)].v], b = id[corners[3 * t + std::size_t(k + 1) % 3].v];
+                if (a == b) continue;
+                if (a > b) std::swap(a, b);
+                f(a, b);
+            }
+    };
+    std::vector<std::uint32_t> start(ids.size() + 1, 0);
+    forEachEdge([&](std::uint32_t a, std::uint32_t) { ++start[a + 1]; });
+    for (std::size_t i = 0; i < ids.size(); ++i) start[i + 1] += start[i];
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1), other(start.back());
+    forEachEdge([&](std::uint32_t a, std::uint32_t b) { other[fill[a]++] = b; });
+    for (std::size_t a = 0; a < ids.size(); ++a) {
+        const auto begin = other.begin() + std::ptrdiff_t(start[a]), end = other.begin() + std::ptrdiff_t(start[a + 1]);
+        std::sort(begin, end);
+        for (auto i = begin; i != end;) {
+            auto j = i;
+            while (j != end && *j == *i) ++j;
+            if (j - i == 1) return true;
+            i = j;
         }
-    std::sort(edges.begin(), edges.end());
-    for (std::size_t i = 0; i < edges.size();) {
-        std::size_t j = i;
-        while (j < edges.size() && edges[j] == edges[i]) ++j;
-        if (j - i == 1) return true;
-        i = j;
     }
     return false;
 }

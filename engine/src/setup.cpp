@@ -202,11 +202,12 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
         transformed.resize(vhi - vlo);
         outcodes.resize(vhi - vlo);
         remap.resize(vhi - vlo);
-        // The clusters' vertex ranges, merged as they come (in the vertex-fetch order of the mesh
-        // they mostly follow on): [lo, hi) is transformed; a range reaching below lo transforms
-        // again what may be done already (the same values), one past hi starts a new run.
+        // Each surviving cluster's own vertices (a range: those no earlier cluster reads) in
+        // vectors, then those it shares that no surviving cluster before it transformed, one by
+        // one (a cluster's border with a culled one, a seam). remap marks what is done.
         const glm::mat4 clipFromObject = fc.clipFromWorld * prep.worldFromObj;
-        std::uint32_t lo = 0, hi = 0;
+        constexpr std::uint32_t kUntransformed = kNoTriangle - 1;
+        std::fill(remap.begin(), remap.end(), kUntransformed);
         const auto transform = [&](std::uint32_t a, std::uint32_t b) {
             transformPositions(clipFromObject, prep.worldFromObj, m, a, b, transformed.data() + (a - vlo),
                                outcodes.data() + (a - vlo));
@@ -214,13 +215,10 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
         };
         for (const std::uint32_t c : clusterList) {
             const MeshCluster& cl = m.clusters[c];
-            if (cl.firstVertex >= hi) {
-                transform(cl.firstVertex, cl.vertexEnd);
-                lo = cl.firstVertex, hi = cl.vertexEnd;
-                continue;
-            }
-            if (cl.firstVertex < lo) transform(cl.firstVertex, lo), lo = cl.firstVertex;
-            if (cl.vertexEnd > hi) transform(hi, cl.vertexEnd), hi = cl.vertexEnd;
+            if (cl.ownBegin < cl.vertexEnd) transform(cl.ownBegin, cl.vertexEnd);
+            const std::uint32_t* idx = m.indices.data() + 3 * std::size_t(cl.firstTriangle);
+            for (std::uint32_t k = 0; k < 3 * cl.triangleCount; ++k)
+                if (idx[k] < cl.ownBegin && remap[idx[k] - vlo] == kUntransformed) transform(idx[k], idx[k] + 1);
         }
         for (const std::uint32_t c : clusterList) {
             const MeshCluster& cl = m.clusters[c];

@@ -18,6 +18,9 @@ namespace texview {
 struct MeshCluster {
     std::uint32_t firstTriangle = 0, triangleCount = 0;
     std::uint32_t firstVertex = 0, vertexEnd = 0;  // the vertices its triangles read are in [first, end)
+    // Those it uses first of all clusters, in the mesh's vertex-fetch order a range: [ownBegin,
+    // vertexEnd). The others it shares with earlier clusters (a seam may reach far back).
+    std::uint32_t ownBegin = 0;
     glm::vec3 centre{0};                 // object space: every vertex within `radius` of it
     float radius = 0;
     glm::vec3 axis{0, 0, 1};             // every face normal within the cone's half angle of it
