@@ -15,6 +15,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <array>
 #include <memory>
 #include <random>
 #include <set>
@@ -163,7 +164,7 @@ TEST_CASE("frames drawn with clusters are the frames drawn triangle by triangle"
         s.objects[0].rotationDeg = glm::vec3(u(rng), u(rng), u(rng)) * 180.0f;
         s.objects[0].scale = {sc(rng) * (view % 3 == 1 ? -1.0f : 1.0f), sc(rng), sc(rng)};  // mirrored too
         s.objects[0].sides = view % 3 == 2 ? 2 : 0;  // both sides: a back-face draw too
-        s.render.threads = 1 + view % 3;
+        s.render.threads = std::array<int, 5>{1, 2, 3, 8, 64}[std::size_t(view % 5)];
         s.render.msaa = view % 4 == 3 ? 4 : 1;
         s.objects[0].model = model;
         const FrameStats sa = withClusters.render(s, a);
