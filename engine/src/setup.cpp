@@ -213,21 +213,42 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
                                outcodes.data() + (a - vlo));
             std::fill(remap.begin() + (a - vlo), remap.begin() + (b - vlo), kNoTriangle);
         };
+        // Consecutive surviving clusters own consecutive vertex ranges and hold consecutive
+        // triangles: each run of them is one call of the transform and one of the culling.
+        std::uint32_t runBegin = 0, runEnd = 0;
         for (const std::uint32_t c : clusterList) {
             const MeshCluster& cl = m.clusters[c];
-            if (cl.ownBegin < cl.vertexEnd) transform(cl.ownBegin, cl.vertexEnd);
+            if (cl.ownBegin >= cl.vertexEnd) continue;
+            if (cl.ownBegin != runEnd) {
+                if (runEnd > runBegin) transform(runBegin, runEnd);
+                runBegin = cl.ownBegin;
+            }
+            runEnd = cl.vertexEnd;
+        }
+        if (runEnd > runBegin) transform(runBegin, runEnd);
+        for (const std::uint32_t c : clusterList) {
+            const MeshCluster& cl = m.clusters[c];
             const std::uint32_t* idx = m.indices.data() + 3 * std::size_t(cl.firstTriangle);
             for (std::uint32_t k = 0; k < 3 * cl.triangleCount; ++k)
                 if (idx[k] < cl.ownBegin && remap[idx[k] - vlo] == kUntransformed) transform(idx[k], idx[k] + 1);
         }
+        const auto cull = [&](std::uint32_t first, std::uint32_t end) {
+            const std::size_t at = survivors.size();
+            survivors.resize(at + (end - first) + kCullSlack);
+            survivors.resize(at + cullTrianglesSimd(m.indices.data() + 3 * std::size_t(first), end - first,
+                                                    transformed.data(), outcodes.data(), vlo, eye, outward, m.closed,
+                                                    first, survivors.data() + at));
+        };
+        runBegin = runEnd = 0;
         for (const std::uint32_t c : clusterList) {
             const MeshCluster& cl = m.clusters[c];
-            const std::size_t at = survivors.size();
-            survivors.resize(at + cl.triangleCount + kCullSlack);
-            survivors.resize(at + cullTrianglesSimd(m.indices.data() + 3 * std::size_t(cl.firstTriangle), cl.triangleCount,
-                                                    transformed.data(), outcodes.data(), vlo, eye, outward, m.closed,
-                                                    cl.firstTriangle, survivors.data() + at));
+            if (cl.firstTriangle != runEnd) {
+                if (runEnd > runBegin) cull(runBegin, runEnd);
+                runBegin = cl.firstTriangle;
+            }
+            runEnd = cl.firstTriangle + cl.triangleCount;
         }
+        if (runEnd > runBegin) cull(runBegin, runEnd);
     }
 
     // Cull first (outcodes, then back faces), and give each vertex the survivors read a slot in
