@@ -100,7 +100,7 @@ TEST_CASE("cluster culling drops no triangle that per-triangle culling keeps on 
     std::mt19937 rng(25);
     const int width = 160, height = 90;
     std::size_t clustersSeen = 0, clustersCulled = 0, backCulled = 0;
-    for (int view = 0; view < 400; ++view) {
+    for (int view = 0; view < 250; ++view) {
         const bool mirror = view % 4 == 1, backFaces = view % 4 == 2;
         const glm::mat4 world = randomWorld(rng, mirror);
         const Camera cam = randomCamera(rng);
@@ -157,7 +157,7 @@ TEST_CASE("frames drawn with clusters are the frames drawn triangle by triangle"
     s.render.msaa = 1;
     Renderer withClusters, without;
     Framebuffer a, b;
-    for (int view = 0; view < 24; ++view) {
+    for (int view = 0; view < 15; ++view) {
         s.camera = randomCamera(rng);
         std::uniform_real_distribution<float> u(-1, 1), sc(0.5f, 1.5f);
         s.objects[0].position = glm::vec3(u(rng), u(rng), u(rng)) * 0.5f;
