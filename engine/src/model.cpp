@@ -465,21 +465,31 @@ bool Reader::open() const {
     std::vector<std::uint32_t> id(positions.size());
     for (std::size_t i = 0; i < positions.size(); ++i)
         id[i] = ids.emplace(positions[i] + glm::vec3(0.0f), std::uint32_t(ids.size())).first->second;  // -0 as 0
-    std::vector<std::uint64_t> edges;
-    edges.reserve(corners.size());
-    for (std::size_t t = 0; 3 * t < corners.size(); ++t)
-        for (int k = 0; k < 3; ++k) {
-            std::uint64_t a = id[corners[3 * t + std::size_t(k)].v], b = id[corners[3 * t + std::size_t(k + 1) % 3].v];
-            if (a == b) continue;
-            if (a > b) std::swap(a, b);
-            edges.push_back(a << 32 | b);
+    // The edges (a < b) bucketed by a in two linear passes, then each bucket's few b sorted: a
+    // sort of all 3 M edges of a 1 M-triangle file was a sixth of its loading.
+    const auto forEachEdge = [&](auto&& f) {
+        for (std::size_t t = 0; 3 * t < corners.size(); ++t)
+            for (int k = 0; k < 3; ++k) {
+                std::uint32_t a = id[corners[3 * t + std::size_t(k)].v], b = id[corners[3 * t + std::size_t(k + 1) % 3].v];
+                if (a == b) continue;
+                if (a > b) std::swap(a, b);
+                f(a, b);
+            }
+    };
+    std::vector<std::uint32_t> start(ids.size() + 1, 0);
+    forEachEdge([&](std::uint32_t a, std::uint32_t) { ++start[a + 1]; });
+    for (std::size_t i = 0; i < ids.size(); ++i) start[i + 1] += start[i];
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1), other(start.back());
+    forEachEdge([&](std::uint32_t a, std::uint32_t b) { other[fill[a]++] = b; });
+    for (std::size_t a = 0; a < ids.size(); ++a) {
+        const auto begin = other.begin() + std::ptrdiff_t(start[a]), end = other.begin() + std::ptrdiff_t(start[a + 1]);
+        std::sort(begin, end);
+        for (auto i = begin; i != end;) {
+            auto j = i;
+            while (j != end && *j == *i) ++j;
+            if (j - i == 1) return true;
+            i = j;
         }
-    std::sort(edges.begin(), edges.end());
-    for (std::size_t i = 0; i < edges.size();) {
-        std::size_t j = i;
-        while (j < edges.size() && edges[j] == edges[i]) ++j;
-        if (j - i == 1) return true;
-        i = j;
     }
     return false;
 }
@@ -679,7 +689,7 @@ Mesh toMesh(const std::vector<Vertex>& vs, std::vector<std::uint32_t> indices, b
 }
 
 // Vertex-cache order for the triangles, then the vertices in the order they are first used
-// (dropping those no triangle uses).
+// (dropping those no triangle uses), then the clusters a draw culls by.
 Mesh optimisedMesh(std::vector<Vertex> vs, std::vector<std::uint32_t> indices, bool colors) {
     if (indices.empty()) return toMesh({}, {}, colors);
     meshopt_optimizeVertexCache(indices.data(), indices.data(), indices.size(), vs.size());
@@ -687,7 +697,9 @@ Mesh optimisedMesh(std::vector<Vertex> vs, std::vector<std::uint32_t> indices, b
     const std::size_t used =
         meshopt_optimizeVertexFetch(out.data(), indices.data(), indices.size(), vs.data(), vs.size(), sizeof(Vertex));
     out.resize(used);
-    return toMesh(out, std::move(indices), colors);
+    Mesh m = toMesh(out, std::move(indices), colors);
+    buildClusters(m);  // in the order just made: the clusters keep the triangles' order
+    return m;
 }
 
 std::vector<Vertex> verticesOf(const Mesh& m) {
@@ -937,6 +949,16 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
         for (const std::uint32_t i : m.indices) model.full.indices.push_back(base + i);
         model.triangleMaterial.insert(model.triangleMaterial.end(), m.triangleCount(), part.material);
     }
+    // What the levels do not read goes before they are made (the load's peak was here: the
+    // file's corners, the vertex splits and the normals' tables beside level 0 and its copy).
+    for (auto* v : {&pos, &faceNormal, &memoNormal}) std::vector<glm::vec3>().swap(*v);
+    for (auto* v : {&start, &around, &vertMaterial, &head, &next, &cornerVertex, &memoFace, &r.triMaterial})
+        std::vector<std::uint32_t>().swap(*v);
+    std::vector<Vertex>().swap(verts);
+    std::vector<Corner>().swap(r.corners);
+    std::vector<glm::vec3>().swap(r.positions);
+    std::vector<glm::vec3>().swap(r.normals);
+    std::vector<glm::vec2>().swap(r.texcoords);
     model.levels.push_back(std::move(full));
     buildLevels(model);
     return model;
@@ -966,12 +988,20 @@ Result<Model> detail::buildModelFromSource(detail::ModelSource&& s, float crease
     return model;
 }
 
-Result<Model> parseModel(const std::string& textAsWritten, const std::string& label, const std::string& dir, float creaseDeg) {
+namespace {
+
+// parseModel, letting go of the file's text (`owned`, when given: the text itself) once it is
+// read, before the mesh is built: a 1 M-triangle file is 73 MB of the load's peak otherwise.
+Result<Model> parseModelText(const std::string& textAsWritten, std::string* owned, const std::string& label,
+                             const std::string& dir, float creaseDeg) {
     // A UTF-8 byte-order mark (Notepad writes one) is not part of the first line.
-    if (textAsWritten.compare(0, 3, "\xEF\xBB\xBF") == 0)
-        return parseModel(textAsWritten.substr(3), label, dir, creaseDeg);
+    if (textAsWritten.compare(0, 3, "\xEF\xBB\xBF") == 0) {
+        std::string rest = textAsWritten.substr(3);
+        if (owned) std::string().swap(*owned);
+        return parseModelText(rest, &rest, label, dir, creaseDeg);
+    }
     Scan scan;
-    const std::string rewritten = tinyobjText(textAsWritten);
+    std::string rewritten = tinyobjText(textAsWritten);
     const std::string& text = rewritten.empty() ? textAsWritten : rewritten;
     if (std::string e = checkText(text, label, scan); !e.empty()) return Result<Model>::failure(e);
     if (!scan.colors.empty()) scan.colors.resize(scan.positions, glm::vec3(1));
@@ -1016,6 +1046,9 @@ Result<Model> parseModel(const std::string& textAsWritten, const std::string& la
     std::istream in(&buffer);
     std::string warn, err;
     tinyobj::LoadObjWithCallback(in, cb, &r, nullptr, &warn, &err);  // mtllib lines: read above
+    std::string().swap(rewritten);
+    if (owned) std::string().swap(*owned);
+    scan.faceLines = {};  // lines for messages about faces: all given by now
     if (!r.error.empty()) return Result<Model>::failure(r.error);
     if (r.positions.size() != scan.positions || r.triMaterial.size() != scan.triangles)
         return Result<Model>::failure(label + ": the file reads differently from how it was checked (" +
@@ -1040,12 +1073,18 @@ Result<Model> parseModel(const std::string& textAsWritten, const std::string& la
     return model;
 }
 
+}  // namespace
+
+Result<Model> parseModel(const std::string& text, const std::string& label, const std::string& dir, float creaseDeg) {
+    return parseModelText(text, nullptr, label, dir, creaseDeg);
+}
+
 Result<Model> loadModel(const std::string& path, float creaseDeg) {
     if (detail::isAssimpPath(path)) return detail::loadModelAssimp(path, creaseDeg);  // PLY, STL, glTF, ...
     std::string text;
     if (std::string e = readFileBytes(path, text, kMaxModelFileBytes); !e.empty()) return Result<Model>::failure(e);
     const std::string dir = std::filesystem::path(path).parent_path().string();
-    Result<Model> model = parseModel(text, path, dir, creaseDeg);
+    Result<Model> model = parseModelText(text, &text, path, dir, creaseDeg);
     if (model) model->path = path;
     return model;
 }
