@@ -96,7 +96,7 @@ bool Viewer::addMesh(const std::string& given) {
     o.autoSegments = true;
     o.up = defaultUpAxis(stored);  // as a scene file's mesh without "up" (docs/scene-format.md); the panel flips it
     o.fileMaterial = o.fileTexture = true;
-    Result<std::shared_ptr<const Model>> model = loadModelCached(path, o.creaseDeg);
+    Result<std::shared_ptr<const Model>> model = loadModelCached(path, o.creaseDeg, o.up);
     if (!model) {
         error(model.error() + " (the scene is unchanged)");
         return false;

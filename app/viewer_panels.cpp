@@ -341,10 +341,22 @@ void Viewer::editorMesh(Object& o) {
     textDisabledWrapped("%s, %s", m.hasUvs ? "texture coordinates" : "no texture coordinates (uv draws as box)",
                         m.hasNormals ? "the file's normals" : "normals computed");
     // The file's up axis (OBJ declares none): y-up files, as Blender writes them, stand on the floor.
+    // The model is read turned (texview/model.h), so a new axis reads it again.
     int up = o.up == 'y' ? 0 : 1;
     if (ImGui::Combo("up axis", &up, "y (Blender, Maya)\0z (as the scene)\0")) {
-        o.up = up == 0 ? 'y' : 'z';
-        markDirty();
+        const char axis = up == 0 ? 'y' : 'z';
+        const std::string path = resolveModelPath(o.file, scene.sourceDir);
+        Result<std::shared_ptr<const Model>> again = path.empty()
+            ? Result<std::shared_ptr<const Model>>::failure(o.file + ": no longer found")
+            : loadModelCached(path, o.creaseDeg, axis);
+        if (again) {
+            o.up = axis;
+            o.model = *again;
+            markDirty();
+        } else {
+            error(again.error() + " (the up axis is unchanged)");
+        }
+        return;  // `m` was the model read with the old axis
     }
     int sides = o.sides;
     if (ImGui::Combo("sides", &sides, "auto\0one (back faces culled)\0two\0")) {

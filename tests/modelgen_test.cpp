@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <set>
 #include <string>
@@ -200,7 +201,7 @@ TEST_CASE("the house: five groups of two materials, closed boxes and a prism wit
     CHECK(m.normals.empty());
 }
 
-TEST_CASE("objText writes v, vt, vn, groups and 1-based faces with short numbers", "[modelgen]") {
+TEST_CASE("objText writes v, vt, vn y-up, groups and 1-based faces with short numbers", "[modelgen]") {
     GenMesh m;
     m.positions = {{0, 0, 0}, {1, 0, 0}, {0.5f, -0.0000001f, 2.25f}};
     m.uvs = {{0, 0}, {1, 0}, {0.5f, 1}};
@@ -210,15 +211,18 @@ TEST_CASE("objText writes v, vt, vn, groups and 1-based faces with short numbers
     m.groups = {{"tri", "red", 0, 1}};
     CHECK(objText(m, "one\ntwo", "x.mtl") ==
           "# one\n# two\nmtllib x.mtl\n"
-          "v 0 0 0\nv 1 0 0\nv 0.5 0 2.25\n"
+          "v 0 0 0\nv 1 0 0\nv 0.5 2.25 0\n"
           "vt 0 0\nvt 1 0\nvt 0.5 1\n"
-          "vn 0 0 1\nvn 0 0 1\nvn 0 0 1\n"
+          "vn 0 1 0\nvn 0 1 0\nvn 0 1 0\n"
           "g tri\nusemtl red\nf 1/1/1 2/2/2 3/3/3\n");
     m.uvs.clear();
     m.groups.clear();
-    CHECK(objText(m, "", "") == "v 0 0 0\nv 1 0 0\nv 0.5 0 2.25\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\nf 1//1 2//2 3//3\n");
+    CHECK(objText(m, "", "") == "v 0 0 0\nv 1 0 0\nv 0.5 2.25 0\nvn 0 1 0\nvn 0 1 0\nvn 0 1 0\nf 1//1 2//2 3//3\n");
     m.normals.clear();
-    CHECK(objText(m, "", "") == "v 0 0 0\nv 1 0 0\nv 0.5 0 2.25\nf 1 2 3\n");
+    CHECK(objText(m, "", "") == "v 0 0 0\nv 1 0 0\nv 0.5 2.25 0\nf 1 2 3\n");
+    // y = 3 is z = -3: the file's depth runs against the scene's y, as in Blender's export.
+    m.positions = {{0, 3, 0}, {1, 0, 0}, {0, 0, 1}};
+    CHECK(objText(m, "", "") == "v 0 0 -3\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
 }
 
 TEST_CASE("the model generator is deterministic and assets/models holds its output", "[modelgen]") {
@@ -264,4 +268,80 @@ TEST_CASE("the committed models load as they are meant to: no UVs, UVs and map_K
     CHECK(house->materials[1].kd.x == Approx(0.62f));
     CHECK(house->levels[0].parts.size() == 2);
     CHECK(house->triangleCount() == twoMaterialHouse().triangleCount());
+}
+
+namespace {
+
+// The y-up library file written back z-up by hand, line by line: `v x y z` (y-up) is `v x -z y`.
+std::string zUpText(const std::string& yUp) {
+    const auto negated = [](const std::string& t) { return t == "0" ? t : t[0] == '-' ? t.substr(1) : "-" + t; };
+    std::string out, line;
+    std::size_t start = 0, lines = 0;
+    while (start < yUp.size()) {
+        std::size_t end = yUp.find('\n', start);
+        if (end == std::string::npos) end = yUp.size();
+        line = yUp.substr(start, end - start);
+        start = end + 1;
+        if (line.rfind("v ", 0) == 0 || line.rfind("vn ", 0) == 0) {
+            const std::size_t a = line.find(' '), b = line.find(' ', a + 1), c = line.find(' ', b + 1);
+            line = line.substr(0, b) + " " + negated(line.substr(c + 1)) + " " + line.substr(b + 1, c - b - 1);
+            ++lines;
+        }
+        out += line + "\n";
+    }
+    CHECK(lines > 0);
+    return out;
+}
+
+bool sameBits(const Mesh& a, const Mesh& b) {
+    const auto same = [](const auto& x, const auto& y) {
+        return x.size() == y.size() && (x.empty() || std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0);
+    };
+    return same(a.positions, b.positions) && same(a.normals, b.normals) && same(a.uvs, b.uvs) &&
+           same(a.colors, b.colors) && same(a.indices, b.indices) && a.closed == b.closed;
+}
+
+}  // namespace
+
+// The library is written y-up as Blender exports it, and the scenes read it with the OBJ default
+// "up": "y". Read so, each model must be bit for bit the model its z-up twin gives read as "z"
+// (the scenes said "up": "z" before): the same object space, so every picture stays the same.
+TEST_CASE("the y-up library files read as \"y\" are their z-up twins read as \"z\", bit for bit", "[modelgen]") {
+    for (const char* name : {"teapot.obj", "knot.obj", "house.obj"}) {
+        INFO(name);
+        const std::string dir = sourcePath("assets/models");
+        std::string text;
+        REQUIRE(readFileBytes(dir + "/" + name, text) == "");
+        Result<Model> asY = parseModel(text, name, dir, 60, 'y');
+        Result<Model> asZ = parseModel(zUpText(text), name, dir, 60, 'z');
+        REQUIRE(asY.ok());
+        REQUIRE(asZ.ok());
+        CHECK(asY->up == 'y');
+        CHECK(asZ->up == 'z');
+        CHECK(std::memcmp(&asY->centre, &asZ->centre, sizeof asY->centre) == 0);
+        CHECK(asY->halfExtent == asZ->halfExtent);
+        CHECK(asY->open == asZ->open);
+        CHECK(sameBits(asY->full, asZ->full));
+        REQUIRE(asY->levels.size() == asZ->levels.size());
+        for (std::size_t l = 0; l < asY->levels.size(); ++l) {
+            REQUIRE(asY->levels[l].parts.size() == asZ->levels[l].parts.size());
+            CHECK(asY->levels[l].errorObject == asZ->levels[l].errorObject);
+            for (std::size_t p = 0; p < asY->levels[l].parts.size(); ++p)
+                CHECK(sameBits(asY->levels[l].parts[p].mesh, asZ->levels[l].parts[p].mesh));
+        }
+        // Upright read as "y": the bottom on z = lowest, the scene's up the file's +y.
+        const Result<Model> raw = parseModel(text, name, dir, 60, 'z');
+        REQUIRE(raw.ok());
+        CHECK(asY->centre == glm::vec3(raw->centre.x, 0.0f - raw->centre.z, raw->centre.y));
+    }
+    // The teapot stands on z = 0 with its lid at z = 3.15 (Newell's data), read the default way.
+    Result<Model> teapot = loadModel(sourcePath("assets/models/teapot.obj"), 60, 'y');
+    REQUIRE(teapot.ok());
+    float lo = 1e9f, hi = -1e9f;
+    for (const glm::vec3& q : teapot->full.positions) {
+        lo = std::min(lo, teapot->centre.z + teapot->halfExtent * q.z);
+        hi = std::max(hi, teapot->centre.z + teapot->halfExtent * q.z);
+    }
+    CHECK(lo == Approx(0).margin(1e-5));
+    CHECK(hi == Approx(3.15f));
 }

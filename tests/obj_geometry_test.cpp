@@ -394,9 +394,15 @@ TEST_CASE("obj: a mesh's up axis, y by default in a scene file, turns the file i
     REQUIRE(byDefault);
     CHECK(byDefault->objects[0].up == 'y');
     CHECK(byDefault->objects[0].sides == 0);
-    // Where the file's top corner, (0, 2, 0), lands in the scene.
+    // Where the file's top corner, (0, 2, 0), lands in the scene: the drawn vertex farthest from
+    // the file's origin (the turn is made as the file is read, so the model holds it turned).
     const auto top = [](const Object& o) {
-        return glm::vec3(worldFromObject(o) * glm::inverse(o.model->fileFromObject()) * glm::vec4(0, 2, 0, 1));
+        glm::vec3 far(0);
+        for (const glm::vec3& p : o.model->full.positions) {
+            const glm::vec3 w(worldFromObject(o) * glm::vec4(p, 1));
+            if (glm::length(w) > glm::length(far)) far = w;
+        }
+        return far;
     };
     CHECK(glm::length(top(byDefault->objects[0]) - glm::vec3(0, 0, 2)) < 1e-5f);  // the file's +y is the scene's +z
     Result<Scene> z = parse(R"(, "up": "z", "sides": 2)");
@@ -404,6 +410,18 @@ TEST_CASE("obj: a mesh's up axis, y by default in a scene file, turns the file i
     CHECK(z->objects[0].up == 'z');
     CHECK(z->objects[0].sides == 2);
     CHECK(glm::length(top(z->objects[0]) - glm::vec3(0, 2, 0)) < 1e-5f);
+    // One model per axis, each read turned as its object says: object space is the scene's z-up
+    // (the projections and solid textures read it), so the y-up file's top is object +z.
+    REQUIRE(byDefault->objects[0].model != z->objects[0].model);
+    CHECK(byDefault->objects[0].model->up == 'y');
+    CHECK(z->objects[0].model->up == 'z');
+    const auto highest = [](const Model& m, int axis) {
+        float h = -1e9f;
+        for (const glm::vec3& p : m.full.positions) h = std::max(h, p[axis]);
+        return h;
+    };
+    CHECK(highest(*byDefault->objects[0].model, 2) == 1.0f);  // fitted: the top at object z = 1
+    CHECK(highest(*z->objects[0].model, 1) == 1.0f);
     // Saved and read again: the same fields.
     Result<Scene> again = parseScene(sceneToJson(*z), "s.json", "");
     REQUIRE(again);

@@ -321,9 +321,10 @@ std::string objText(const GenMesh& m, const std::string& header, const std::stri
         start = end + 1;
     }
     if (!mtllib.empty()) out += "mtllib " + mtllib + "\n";
-    for (const glm::vec3& v : m.positions) appendLine(out, "v", {v.x, v.y, v.z});
+    // y-up, as Blender exports (texview/modelgen.h): z-up (x, y, z) is y-up (x, z, -y).
+    for (const glm::vec3& v : m.positions) appendLine(out, "v", {v.x, v.z, -double(v.y)});
     for (const glm::vec2& t : m.uvs) appendLine(out, "vt", {t.x, t.y});
-    for (const glm::vec3& n : m.normals) appendLine(out, "vn", {n.x, n.y, n.z});
+    for (const glm::vec3& n : m.normals) appendLine(out, "vn", {n.x, n.z, -double(n.y)});
 
     const bool hasUv = !m.uvs.empty(), hasNormal = !m.normals.empty();
     std::vector<GenMesh::Group> groups = m.groups;

@@ -944,6 +944,12 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
 
 }  // namespace
 
+void detail::turnIntoZUp(std::vector<glm::vec3>& v) {
+    // 0 - z rather than -z: a file's 0 stays +0 (as the z-up file's own 0 reads), so a y-up file
+    // written from a z-up one by negating a coordinate reads back to the very same bits.
+    for (glm::vec3& p : v) p = glm::vec3(p.x, 0.0f - p.z, p.y);
+}
+
 Result<Model> detail::buildModelFromSource(detail::ModelSource&& s, float creaseDeg) {
     Scan scan;
     Reader r;
@@ -966,10 +972,11 @@ Result<Model> detail::buildModelFromSource(detail::ModelSource&& s, float crease
     return model;
 }
 
-Result<Model> parseModel(const std::string& textAsWritten, const std::string& label, const std::string& dir, float creaseDeg) {
+Result<Model> parseModel(const std::string& textAsWritten, const std::string& label, const std::string& dir, float creaseDeg,
+                         char up) {
     // A UTF-8 byte-order mark (Notepad writes one) is not part of the first line.
     if (textAsWritten.compare(0, 3, "\xEF\xBB\xBF") == 0)
-        return parseModel(textAsWritten.substr(3), label, dir, creaseDeg);
+        return parseModel(textAsWritten.substr(3), label, dir, creaseDeg, up);
     Scan scan;
     const std::string rewritten = tinyobjText(textAsWritten);
     const std::string& text = rewritten.empty() ? textAsWritten : rewritten;
@@ -1024,6 +1031,10 @@ Result<Model> parseModel(const std::string& textAsWritten, const std::string& la
     for (const glm::vec3& p : r.positions)
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
             return Result<Model>::failure(label + ": a vertex coordinate reads as not finite");
+    if (up == 'y') {  // into the scene's z-up before anything reads the positions (texview/model.h)
+        detail::turnIntoZUp(r.positions);
+        detail::turnIntoZUp(r.normals);
+    }
     r.warnUndefined();
     r.cutConcavePolygons();
     r.windWithNormals();
@@ -1031,6 +1042,7 @@ Result<Model> parseModel(const std::string& textAsWritten, const std::string& la
     Result<Model> model = buildModel(r, scan, creaseDeg);
     if (!model) return model;
     model->open = open;
+    model->up = up == 'y' ? 'y' : 'z';
     model->mtlFiles = r.lib.files;
     if (std::vector<std::string>& w = model->warnings; w.size() > kMaxModelWarnings) {
         const std::size_t more = w.size() - (kMaxModelWarnings - 1);
@@ -1040,18 +1052,18 @@ Result<Model> parseModel(const std::string& textAsWritten, const std::string& la
     return model;
 }
 
-Result<Model> loadModel(const std::string& path, float creaseDeg) {
-    if (detail::isAssimpPath(path)) return detail::loadModelAssimp(path, creaseDeg);  // PLY, STL, glTF, ...
+Result<Model> loadModel(const std::string& path, float creaseDeg, char up) {
+    if (detail::isAssimpPath(path)) return detail::loadModelAssimp(path, creaseDeg, up);  // PLY, STL, glTF, ...
     std::string text;
     if (std::string e = readFileBytes(path, text, kMaxModelFileBytes); !e.empty()) return Result<Model>::failure(e);
     const std::string dir = std::filesystem::path(path).parent_path().string();
-    Result<Model> model = parseModel(text, path, dir, creaseDeg);
+    Result<Model> model = parseModel(text, path, dir, creaseDeg, up);
     if (model) model->path = path;
     return model;
 }
 
-Result<std::shared_ptr<const Model>> loadModelCached(const std::string& path, float creaseDeg) {
-    using Key = std::tuple<std::string, float>;
+Result<std::shared_ptr<const Model>> loadModelCached(const std::string& path, float creaseDeg, char up) {
+    using Key = std::tuple<std::string, float, char>;
     struct Entry {
         std::int64_t mtimeNs = 0;
         std::int64_t size = 0;
@@ -1065,14 +1077,14 @@ Result<std::shared_ptr<const Model>> loadModelCached(const std::string& path, fl
     // By the file itself: "a/../m.obj" and "m.obj" are one model.
     std::error_code ec;
     const std::filesystem::path canonical = std::filesystem::weakly_canonical(path, ec);
-    const Key key{ec ? path : canonical.string(), creaseDeg};
+    const Key key{ec ? path : canonical.string(), creaseDeg, up};
     {
         std::lock_guard<std::mutex> lock(mutex);
         if (auto it = cache.find(key); known && it != cache.end() && it->second.mtimeNs == mtimeNs &&
                                        it->second.size == std::int64_t(st.st_size))
             if (std::shared_ptr<const Model> alive = it->second.model.lock()) return alive;
     }
-    Result<Model> loaded = loadModel(path, creaseDeg);
+    Result<Model> loaded = loadModel(path, creaseDeg, up);
     if (!loaded) return Result<std::shared_ptr<const Model>>::failure(loaded.error());
     std::shared_ptr<const Model> model = std::make_shared<const Model>(std::move(*loaded));
     std::lock_guard<std::mutex> lock(mutex);

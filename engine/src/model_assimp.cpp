@@ -886,7 +886,8 @@ void attachColours(Model& model, const detail::ModelSource& src, const Colours& 
 }
 
 Result<Model> fromScene(const aiScene* scene, std::string why, const Format& f, const std::string& label,
-                        const std::string& dir, const std::string& refused, const std::string& note, float creaseDeg) {
+                        const std::string& dir, const std::string& refused, const std::string& note, float creaseDeg,
+                        char up = 'z') {
     if (!scene) {
         if (!refused.empty()) return Result<Model>::failure(label + ": " + oneLine(refused));
         if (why.empty()) why = "assimp read nothing";
@@ -898,6 +899,10 @@ Result<Model> fromScene(const aiScene* scene, std::string why, const Format& f, 
     if (!note.empty()) src.warnings.push_back(label + ": " + note);
     Colours colours;
     if (std::string e = toSource(*scene, f, src, colours); !e.empty()) return Result<Model>::failure(e);
+    if (up == 'y') {  // the object's "up" on top of the format's own turn (texview/model.h)
+        detail::turnIntoZUp(src.positions);
+        detail::turnIntoZUp(src.normals);
+    }
     // The building step moves the source's arrays; the colours need the positions and corners.
     detail::ModelSource kept;
     if (!colours.perPosition.empty()) {
@@ -906,6 +911,7 @@ Result<Model> fromScene(const aiScene* scene, std::string why, const Format& f, 
         kept.corners = src.corners;
     }
     Result<Model> model = detail::buildModelFromSource(std::move(src), creaseDeg);
+    if (model) model->up = up == 'y' ? 'y' : 'z';
     if (model) attachColours(*model, kept, colours);
     return model;
 }
@@ -929,7 +935,7 @@ Result<Model> parseChecked(const std::string& bytes, const Format& f, const std:
 
 bool detail::isAssimpPath(const std::string& path) { return formatOf(lowerExtension(path)) != nullptr; }
 
-Result<Model> detail::loadModelAssimp(const std::string& path, float creaseDeg) {
+Result<Model> detail::loadModelAssimp(const std::string& path, float creaseDeg, char up) {
     const Format* f = formatOf(lowerExtension(path));
     if (!f) return Result<Model>::failure(oneLine(path) + ": not a model format texview reads");
     const std::string label = oneLine(path);
@@ -946,7 +952,7 @@ Result<Model> detail::loadModelAssimp(const std::string& path, float creaseDeg) 
     const aiScene* scene = importWith(importer, *f, [&] { return importer.ReadFile(path, kReadSteps); }, why, note);
     const std::string refused = io->refused;
     Result<Model> model =
-        fromScene(scene, why, *f, label, std::filesystem::path(path).parent_path().string(), refused, note, creaseDeg);
+        fromScene(scene, why, *f, label, std::filesystem::path(path).parent_path().string(), refused, note, creaseDeg, up);
     if (model) model->path = path;
     return model;
 }

@@ -34,33 +34,30 @@ glm::vec3 lightDirection() {
 
 Result<Scene> sceneAroundModel(const std::string& path, const std::vector<std::string>& overrides) {
     namespace fs = std::filesystem;
-    const std::string label = oneLine(path);
-    // Read first, so a broken model's message is its own ("m.ply: ..."), and held while the scene
-    // reads it again (the cache returns this one).
-    Result<std::shared_ptr<const Model>> model = loadModelCached(path);
-    if (!model) return Result<Scene>::failure(model.error());
-    const Model& m = **model;
-
     std::error_code ec;
     const fs::path absolute = fs::absolute(path, ec);
     const std::string file = ec ? path : absolute.string();
     // The up axis the model is drawn with: its format's default, or what --set gives objects[1]
     // ("up": "z" for a z-up OBJ), learnt from the same overrides on a bare scene of the two objects.
     char up = defaultUpAxis(path);
+    Result<Scene> probe = Result<Scene>::failure("");
     if (!overrides.empty()) {
         json::Json bare;
         bare["objects"] = json::Json::array({json::Json{{"shape", "plane"}}, json::Json{{"shape", "mesh"}, {"file", file}}});
-        if (Result<Scene> probe = parseScene(bare.dump(), path, fs::path(path).parent_path().string(), overrides);
-            probe && probe->objects.size() > 1)
-            up = probe->objects[1].up;
+        probe = parseScene(bare.dump(), path, fs::path(path).parent_path().string(), overrides);
+        if (probe && probe->objects.size() > 1) up = probe->objects[1].up;
     }
-    // Bounds in the scene's frame: file units, after the up turn (a y-up file's (x, y, z) is the
-    // scene's (x, -z, y)).
-    const bool yUp = up == 'y';
+    // Read here, so a broken model's message is its own ("m.ply: ..."), and held while the scene
+    // reads it again (the cache returns this one), read with that axis: its positions are the
+    // scene's frame already (texview/model.h).
+    Result<std::shared_ptr<const Model>> model = loadModelCached(path, Object().creaseDeg, up);
+    if (!model) return Result<Scene>::failure(model.error());
+    const Model& m = **model;
+
+    // Bounds in the scene's frame, file units.
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
     for (const glm::vec3& p : m.full.positions) {
-        glm::vec3 f = m.centre + m.halfExtent * p;
-        if (yUp) f = glm::vec3(f.x, -f.z, f.y);
+        const glm::vec3 f = m.centre + m.halfExtent * p;
         lo = glm::min(lo, f);
         hi = glm::max(hi, f);
     }

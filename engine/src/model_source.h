@@ -31,11 +31,15 @@ struct ModelSource {
     std::vector<std::string> warnings;
 };
 
+// A y-up file's positions or normals into the scene's z-up: (x, y, z) -> (x, -z, y), exactly
+// (+90 degrees about x, as Blender imports them; texview/model.h).
+void turnIntoZUp(std::vector<glm::vec3>& v);
+
 // model.cpp's building step on a source that another reader filled (checked: finite, in range).
 Result<Model> buildModelFromSource(ModelSource&& source, float creaseDeg);
 
 // model_assimp.cpp: the formats read through assimp (texview/model_import.h lists them).
 bool isAssimpPath(const std::string& path);
-Result<Model> loadModelAssimp(const std::string& path, float creaseDeg);
+Result<Model> loadModelAssimp(const std::string& path, float creaseDeg, char up = 'z');
 
 }  // namespace texview::detail

@@ -23,11 +23,9 @@ glm::mat4 worldFromObject(const Object& object) {
     m = glm::rotate(m, r.y, glm::vec3(0, 1, 0));
     m = glm::rotate(m, r.x, glm::vec3(1, 0, 0));
     m = glm::scale(m, object.scale);
-    // A mesh's object space is its file fitted into [-1,1]^3 (texview/model.h): drawn where the file puts it.
-    if (object.shape == Shape::Mesh && object.model) {
-        if (object.up == 'y') m = glm::rotate(m, glm::radians(90.0f), glm::vec3(1, 0, 0));  // file +y to +z
-        m = m * object.model->fileFromObject();
-    }
+    // A mesh's object space is its file, turned z-up as its "up" says when it was read, fitted into
+    // [-1,1]^3 (texview/model.h): drawn where the file puts it. The turn is in the model itself.
+    if (object.shape == Shape::Mesh && object.model) m = m * object.model->fileFromObject();
     return m;
 }
 

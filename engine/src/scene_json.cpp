@@ -231,7 +231,7 @@ std::string loadModels(Scene& scene) {
         if (path.empty())
             return at + o.file + " not found in " + (scene.sourceDir.empty() ? std::string(".") : scene.sourceDir) +
                    "/ or " + modelLibraryDir();
-        Result<std::shared_ptr<const Model>> model = loadModelCached(path, o.creaseDeg);
+        Result<std::shared_ptr<const Model>> model = loadModelCached(path, o.creaseDeg, o.up);
         if (!model) return at + model.error();
         o.model = *model;
         for (const std::string& w : o.model->warnings) scene.warnings.push_back(at + w);

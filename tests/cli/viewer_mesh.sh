@@ -68,13 +68,16 @@ kill "$viewer" 2>/dev/null
 wait "$viewer" 2>/dev/null
 "$bin" render sub/saved.json -o saved.png --width 64 --height 36 >/dev/null
 check "the saved scene renders" test -s saved.png
-# Both stand 4.95 units ahead, fitted to the primitives' size: about 6.3 pixels a unit here. The
-# tetrahedron covers x + z < 0 of the quad's square; its upper right (0.6, 0.6) is the quad's red,
-# and the tetrahedron, without an MTL file, the neutral light grey (issue 28 §4; it had the
-# primitives' default red, 204,77).
+# Both boxes are centred 4.95 units ahead, fitted to the primitives' size: about 6.3 pixels a unit
+# here. The tetrahedron's would overlap the quad's, so it is moved aside to the left, at the same
+# depth (its y-up file is read turned, so its box centre is where the viewer aims it); the quad's
+# upper right (0.6, 0.6) is its MTL's red, and the tetrahedron, without an MTL file, the neutral
+# light grey (issue 28 §4; it had the primitives' default red, 204,77).
 quad=$(convert saved.png -format '%[fx:int(255*p{36,14}.r+0.5)],%[fx:int(255*p{36,14}.g+0.5)]' info:)
 check "the quad with its MTL's red (got $quad)" test "$quad" = "255,0"
-tet=$(convert saved.png -format '%[fx:int(255*p{28,22}.r+0.5)],%[fx:int(255*p{28,22}.g+0.5)]' info:)
+check "the tetrahedron beside the quad, at its depth (added at x -3.1, y as the quad's)" \
+  grep -q 'tet.obj: 4 triangles, 1 material(s), 1 levels, added at (-3.1, -0.0513, -1)' stdout.txt
+tet=$(convert saved.png -format '%[fx:int(255*p{16,19}.r+0.5)],%[fx:int(255*p{16,19}.g+0.5)]' info:)
 check "the tetrahedron light grey, as a model with no MTL draws (got $tet)" test "$tet" = "204,204"
 
 if [ $fails -ne 0 ]; then

@@ -3,7 +3,10 @@
 // the materials of its MTL file, and the simplified levels "auto" draws (docs/scene-format.md).
 //
 // Object space of a model is the file's fitted into [-1,1]^3: p = (file - centre) / halfExtent,
-// centre the bounding box's and halfExtent its largest half side. Every projection, solid
+// centre the bounding box's and halfExtent its largest half side, "file" meaning the file's
+// coordinates turned into the scene's z-up (SPEC §1) first: a y-up file (`up` 'y', every OBJ by
+// default, as Blender writes them) is read as (x, -z, y), as Blender imports it, so object space
+// is z-up whatever the file's convention, as it is for a primitive. Every projection, solid
 // texture, bump and level error reads that space, so they mean the same on a mesh as on a
 // primitive; worldFromObject() of a mesh object multiplies in fileFromObject(), so the model is
 // drawn at the size and place the file gives it.
@@ -66,6 +69,7 @@ struct Model {
     std::string textureDir;         // the OBJ's folder, where map_Kd names resolve first
     std::vector<std::string> mtlFiles;  // the MTL files read, as found
     float creaseDeg = 60;           // computed normals are split where faces meet at more than this
+    char up = 'z';                  // the up axis the file was read with ('y': turned into z-up)
     std::vector<ModelMaterial> materials;  // never empty: a default one when the file names none
     // The file at full resolution, every material in one mesh: what a ray tracer intersects.
     // Same triangles and vertices as levels[0]'s parts, concatenated in part order.
@@ -73,7 +77,7 @@ struct Model {
     std::vector<std::uint32_t> triangleMaterial;  // per triangle of `full`
     // levels[0] is the file as it is; each next one about half the triangles of the one before.
     std::vector<ModelLevel> levels;
-    glm::vec3 centre{0, 0, 0};      // of the file's bounding box, file units
+    glm::vec3 centre{0, 0, 0};      // of the file's bounding box, file units turned z-up
     float halfExtent = 1;           // its largest half side, file units (1 for a flat point)
     bool hasUvs = false;            // every face had texture coordinates
     bool hasNormals = false;        // every face had vertex normals (else some were computed)
@@ -85,7 +89,7 @@ struct Model {
     std::vector<std::string> warnings;
 
     std::size_t triangleCount() const { return full.triangleCount(); }
-    // file = centre + halfExtent * p
+    // file (turned z-up) = centre + halfExtent * p
     glm::mat4 fileFromObject() const;
 };
 
@@ -123,16 +127,18 @@ std::string modelTextureSource(const Model& model, const std::string& resolvedIm
 // fewer than 3 vertices, binary data, an empty file, a FIFO or anything not a regular file (the
 // OBJ or an MTL file it names; an MTL file over kMaxMtlFileBytes too), more
 // triangles than a frame may hold (kMaxSceneTriangles, counted before anything is built).
-Result<Model> loadModel(const std::string& path, float creaseDeg = 60);
+// `up` is the file's up axis (an Object's "up"): 'y' turns its positions and normals +90 degrees
+// about x, exactly ((x, y, z) -> (x, -z, y)), before anything is built from them; 'z' keeps them.
+Result<Model> loadModel(const std::string& path, float creaseDeg = 60, char up = 'z');
 // The same from text already in memory (`label` names it in messages; MTL files and textures
 // resolve against `dir`). The fuzz target reads this way.
 Result<Model> parseModel(const std::string& text, const std::string& label, const std::string& dir,
-                         float creaseDeg = 60);
+                         float creaseDeg = 60, char up = 'z');
 
-// loadModel through a process-wide cache keyed by the path, the crease angle and the file's
-// modification time and size: while any scene holds a model, loading the same unchanged file
-// again returns that same model. Thread-safe.
-Result<std::shared_ptr<const Model>> loadModelCached(const std::string& path, float creaseDeg = 60);
+// loadModel through a process-wide cache keyed by the path, the crease angle, the up axis and
+// the file's modification time and size: while any scene holds a model, loading the same
+// unchanged file again returns that same model. Thread-safe.
+Result<std::shared_ptr<const Model>> loadModelCached(const std::string& path, float creaseDeg = 60, char up = 'z');
 
 // The project's model folder: $TEXVIEW_ASSETS/models if set, else the source tree's assets/models.
 std::string modelLibraryDir();

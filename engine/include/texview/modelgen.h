@@ -53,7 +53,10 @@ int displacedSphereCells(double triangles);
 GenMesh twoMaterialHouse();
 
 // The mesh as OBJ text: `header` as comment lines, `mtllib` when given, then v, vt, vn and the
-// groups' g, usemtl and f lines. Numbers are written with at most 5 decimals.
+// groups' g, usemtl and f lines. Numbers are written with at most 5 decimals. The meshes are built
+// z-up (SPEC §1) and written y-up, as Blender exports an OBJ (its default "Y up, -Z forward"): a
+// position or normal (x, y, z) is the line `v x z -y`, so an OBJ reader's default (y-up, texview's
+// "up": "y" included) stands the model upright and reads back the very same numbers.
 std::string objText(const GenMesh& mesh, const std::string& header, const std::string& mtllib);
 
 struct NamedFile {

@@ -115,8 +115,10 @@ struct Object {
     // faces culled) or 2 (back faces drawn, lit with the flipped normal).
     int sides = 0;
     // "up": the file's up axis, 'y' or 'z' (OBJ declares none). A 'y' file is turned +90 degrees
-    // about x into the scene's z-up (SPEC §1), as Blender imports it. Objects built in code keep
-    // the file as it is ('z'); a scene file or the viewer's "add model" without "up" reads 'y'.
+    // about x into the scene's z-up (SPEC §1), as Blender imports it: the model is read turned
+    // (loadModelCached's `up`; loadModels passes this), so its object space is z-up. Objects built
+    // in code keep the file as it is ('z'); a scene file or the viewer's "add model" without "up"
+    // reads 'y'. Changing it means reading the model again with the new axis.
     char up = 'z';
     bool fileMaterial = false;
     bool fileTexture = false;
