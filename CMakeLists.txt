@@ -50,7 +50,11 @@ add_subdirectory(engine)
 if(TEXVIEW_BUILD_APP)
   add_subdirectory(app)
   add_subdirectory(tools/plain_gl)
-  add_subdirectory(tools/roofline)  # docs/performance.md, "Roofline"
+  # docs/performance.md, "Roofline": a timing tool no test runs, so the sanitizer build, which
+  # exists to run the tests, does not compile it (the Release build still does).
+  if(NOT TEXVIEW_SANITIZE)
+    add_subdirectory(tools/roofline)
+  endif()
 endif()
 if(TEXVIEW_BUILD_TESTS)
   enable_testing()

@@ -26,8 +26,10 @@ stage_done "tests (Release)"
 # Every build type compiles (issue 28 §10): Debug has none of Release's -march flags, so code that
 # needs an instruction set's header without including it fails there alone. The engine (every
 # kernel) and the app are compiled and linked, not run; the tests are left out to keep ./test.sh
-# under 20 minutes on two cores (the whole tree's Debug build is 231 s of CPU).
-cmake -S . -B build-debug -DCMAKE_BUILD_TYPE=Debug >/dev/null
+# under 20 minutes on two cores (the whole tree's Debug build is 231 s of CPU). Without -g
+# (CMAKE_CXX_FLAGS_DEBUG empty: -O0 and no debug information): what a debugger reads cannot make
+# a file fail to compile or link, and writing it was about a seventh of each file's compile time.
+cmake -S . -B build-debug -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG= >/dev/null
 cmake --build build-debug -j"$(nproc)" --target texview
 stage_done "build (Debug: compile only)"
 
@@ -52,9 +54,9 @@ fi
 
 if [ "${TEXVIEW_SKIP_FUZZ:-0}" != 1 ]; then
   if command -v clang++-14 >/dev/null || command -v clang++ >/dev/null; then
-    echo "== fuzz smoke runs (libFuzzer, ASan + UBSan, 30 s per target)"
+    echo "== fuzz smoke runs (libFuzzer, ASan + UBSan, 30 s per target, one a core at a time)"
     tests/fuzz/run.sh 30
-    stage_done "fuzz (build + 5 x 30 s)"
+    stage_done "fuzz (build + 5 x 30 s, two at once on two cores)"
   else
     echo "== fuzz smoke runs skipped: no clang++ (tools/setup.sh installs it)"
   fi

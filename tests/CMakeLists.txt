@@ -57,6 +57,13 @@ if(TEXVIEW_BUILD_APP)
   foreach(script ${TEXVIEW_CLI_TESTS})
     get_filename_component(name ${script} NAME_WE)
     add_test(NAME cli.${name} COMMAND bash ${script} ${TEXVIEW_CLI_BINARY} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/out/cli)
+    # Under `ctest -j2` the scripts (tens of seconds each, a minute or more under the sanitizers)
+    # start first and the hundreds of short unit entries fill the other core around them. Without
+    # a COST a fresh clone (no Testing/Temporary/CTestCostData.txt yet, as in every clean
+    # ./test.sh) runs the entries in the order ctest lists them, the 280 unit entries first and the
+    # scripts last, among themselves, where the longest can leave a core idle at the end. Later
+    # runs order by the times ctest recorded.
+    set_tests_properties(cli.${name} PROPERTIES COST 100)
   endforeach()
   # The GL peer's test also checks tools/plain_gl, the program its speed is checked against.
   set(plain_gl_env "PLAIN_GL=$<TARGET_FILE:plain_gl>")
