@@ -766,7 +766,8 @@ TEST_CASE("the multisampled vector rasterizer fills the sample buffers exactly a
         for (std::size_t i = 0; i < list.size(); ++i) list[i] = std::uint32_t(i);
         const std::size_t tileSamples = std::size_t(kTileSize) * kTileSize * samples;
         // Every tile's sample buffers, one after the other (W / 64 x H / 64 of them).
-        const auto render = [&](bool simd, std::vector<float>& depth, std::vector<std::uint32_t>& ids) {
+        const auto render = [&](bool simd, const std::vector<std::uint32_t>& list, std::vector<float>& depth,
+                                std::vector<std::uint32_t>& ids) {
             depth.assign(tileSamples * 6, std::numeric_limits<float>::infinity());
             ids.assign(tileSamples * 6, kNoTriangle);
             std::vector<float> frameDepth(std::size_t(W) * H);
@@ -791,7 +792,7 @@ TEST_CASE("the multisampled vector rasterizer fills the sample buffers exactly a
         };
         std::vector<float> refDepth, depth;
         std::vector<std::uint32_t> refIds, ids;
-        render(false, refDepth, refIds);
+        render(false, list, refDepth, refIds);
         std::size_t covered = 0;
         for (std::uint32_t id : refIds) covered += id != kNoTriangle;
         REQUIRE(covered > tileSamples * 6 * 9 / 10);
@@ -799,11 +800,29 @@ TEST_CASE("the multisampled vector rasterizer fills the sample buffers exactly a
         for (std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
             hwy::SetSupportedTargetsForTest(target);
             INFO("target " << hwy::TargetName(target) << ", " << samples << " samples");
-            if (!render(true, depth, ids)) continue;  // fewer lanes than samples: the scalar path draws
+            if (!render(true, list, depth, ids)) continue;  // fewer lanes than samples: the scalar path draws
             ++ran;
             CHECK(std::memcmp(depth.data(), refDepth.data(), depth.size() * sizeof(float)) == 0);
-            CHECK(ids == refIds);
+            CHECK(std::memcmp(ids.data(), refIds.data(), ids.size() * sizeof(std::uint32_t)) == 0);
         }
+        // The small boxes (the one-pixel-a-vector path) alone, 120 of them, so that no later
+        // triangle hides a sample the kernels disagree on.
+        std::size_t alone = 0, mismatched = 0;
+        for (std::uint32_t id = 0; id < tris.size() && alone < 120; ++id) {
+            const RasterTriangle& t = tris[id];
+            if ((t.maxX - t.minX + 1) * (t.maxY - t.minY + 1) > 12) continue;
+            ++alone;
+            hwy::SetSupportedTargetsForTest(0);
+            render(false, {id}, refDepth, refIds);
+            for (std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+                hwy::SetSupportedTargetsForTest(target);
+                if (!render(true, {id}, depth, ids)) continue;
+                mismatched += std::memcmp(ids.data(), refIds.data(), ids.size() * sizeof(std::uint32_t)) != 0 ||
+                              std::memcmp(depth.data(), refDepth.data(), depth.size() * sizeof(float)) != 0;
+            }
+        }
+        CHECK(alone == 120);
+        CHECK(mismatched == 0);
         hwy::SetSupportedTargetsForTest(0);
         // The vector kernel must have drawn on some target where one with 8 or more lanes exists
         // (the sanitizer builds compile only the 4-lane ones, where the scalar path may draw).

@@ -96,12 +96,7 @@ inline void clipSpan(std::int64_t e, std::int64_t s, int& lo, int& hi) {
 template <class F>
 [[gnu::always_inline]] inline void forEachTriangle(const TileTarget& target, const RasterTriangle* triangles,
                                                    const std::uint32_t* list, std::size_t count, F&& f) {
-    for (std::size_t k = 0; k < count; ++k) {
-        prefetchAhead(triangles, list, k, count);
-        const std::uint32_t id = list[k];
-        int xs, xe, ys, ye;
-        if (boxInTile(target, triangles[id], xs, xe, ys, ye)) f(triangles[id], id, xs, xe, ys, ye);
-    }
+    for (TileBoxes b{target, triangles, list, count}; b.next();) f(*b.t, b.id, b.xs, b.xe, b.ys, b.ye);
 }
 
 
@@ -187,7 +182,6 @@ inline void coverSamples(float* depth, std::uint32_t* ids, float xf, const float
 template <int S>
 void rasterizeTriangleSamplesT(const TileTarget& target, const RasterTriangle& t, std::uint32_t fullId, int xs, int xe,
                                int ys, int ye) {
-    constexpr std::int64_t one = kSubpixelOne, half = kSubpixelOne / 2;
     constexpr unsigned kAll = (1u << S) - 1;
     const SamplePattern& sp = samplePattern(S);
     // Sample positions relative to the pixel's corner, x + 0.5 + ox: exact in float.
@@ -205,11 +199,10 @@ void rasterizeTriangleSamplesT(const TileTarget& target, const RasterTriangle& t
             dMax[i] = std::max(dMax[i], d[i][s]);
         }
     }
-    const std::int64_t px = std::int64_t(xs) * one + half, py = std::int64_t(ys) * one + half;
-    std::int64_t row[3];
-    for (int i = 0; i < 3; ++i) row[i] = std::int64_t(t.a[i]) * px + std::int64_t(t.b[i]) * py + t.c[i];
-    const std::int64_t sx[3] = {t.a[0] * one, t.a[1] * one, t.a[2] * one};
-    const std::int64_t sy[3] = {t.b[0] * one, t.b[1] * one, t.b[2] * one};
+    EdgeSteps e = edgeSteps(t, xs, ys);
+    std::int64_t* row = e.row;
+    const std::int64_t* sx = e.sx;
+    const std::int64_t* sy = e.sy;
     const bool spans = xe - xs > kSpanWidth;
 
     for (int y = ys; y < ye; ++y) {
@@ -312,6 +305,8 @@ int resolveTileSamplesT(const TileTarget& target, std::uint16_t* edges, bool kee
 }  // namespace
 
 int resolveTileSamples(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
+    const int n = resolveTileSamplesSimd(target, edges, keepEdges);
+    if (n >= 0) return n;
     return target.samples == 8 ? resolveTileSamplesT<8>(target, edges, keepEdges)
                                : resolveTileSamplesT<4>(target, edges, keepEdges);
 }
@@ -323,20 +318,12 @@ void clearEdgeSamples(const TileTarget& target, const std::uint16_t* edges, int 
 void rasterizeTriangle1(const TileTarget& target, const RasterTriangle& t, std::uint32_t fullId, int xs, int xe,
                         int ys, int ye) {
     if (xe - xs <= kSpanWidth) return rasterizeSmall1(target, t, fullId, xs, xe, ys, ye);
-    constexpr std::int64_t one = kSubpixelOne, half = kSubpixelOne / 2;
-    const std::int64_t px = std::int64_t(xs) * one + half, py = std::int64_t(ys) * one + half;
-    std::int64_t row0 = std::int64_t(t.a[0]) * px + std::int64_t(t.b[0]) * py + t.c[0];
-    std::int64_t row1 = std::int64_t(t.a[1]) * px + std::int64_t(t.b[1]) * py + t.c[1];
-    std::int64_t row2 = std::int64_t(t.a[2]) * px + std::int64_t(t.b[2]) * py + t.c[2];
-    const std::int64_t sx0 = t.a[0] * one, sx1 = t.a[1] * one, sx2 = t.a[2] * one;
-    const std::int64_t sy0 = t.b[0] * one, sy1 = t.b[1] * one, sy2 = t.b[2] * one;
+    EdgeSteps e = edgeSteps(t, xs, ys);
     for (int y = ys; y < ye; ++y) {
         const float zRow = t.zy * (float(y) + 0.5f) + t.zc;
         const std::size_t rowBase = std::size_t(y) * target.stride;
         int lo = 0, hi = xe - xs - 1;
-        clipSpan(row0, sx0, lo, hi);
-        clipSpan(row1, sx1, lo, hi);
-        clipSpan(row2, sx2, lo, hi);
+        for (int i = 0; i < 3; ++i) clipSpan(e.row[i], e.sx[i], lo, hi);
         if (target.overdraw) {
             for (int x = xs + lo; x <= xs + hi; ++x) {
                 const std::size_t i = rowBase + std::size_t(x);
@@ -350,9 +337,7 @@ void rasterizeTriangle1(const TileTarget& target, const RasterTriangle& t, std::
         } else if (lo <= hi) {
             coverSpan(target.depth + rowBase, target.triangleId + rowBase, xs + lo, xs + hi, t.zx, zRow, fullId);
         }
-        row0 += sy0;
-        row1 += sy1;
-        row2 += sy2;
+        for (int i = 0; i < 3; ++i) e.row[i] += e.sy[i];
     }
 }
 

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 
 HWY_BEFORE_NAMESPACE();
@@ -26,25 +27,21 @@ namespace hn = hwy::HWY_NAMESPACE;
 using DI = hn::ScalableTag<std::int32_t>;
 using DF = hn::Rebind<float, DI>;
 using DU = hn::Rebind<std::uint32_t, DI>;
+using VI = hn::Vec<DI>;
 
 // The edge functions over a triangle's box widened to whole vectors, [xa, xb) x [ys, ye): their
-// values at (xa, ys) and their steps a pixel. `fits` where every value in the box, each widened
-// by [dMin, dMax] (the sample offsets), lies in 32 bits; `empty` where one edge has the whole box
-// outside.
-struct EdgeBox {
-    std::int64_t row[3], sx[3], sy[3];
+// values at (xa, ys) and their steps a pixel (EdgeSteps). `fits` where every value in the box,
+// each widened by [dMin, dMax] (the sample offsets), lies in 32 bits; `empty` where one edge has
+// the whole box outside.
+struct EdgeBox : EdgeSteps {
     bool fits = true, empty = false;
 };
 HWY_INLINE EdgeBox edgeBox(const RasterTriangle& t, int xa, int xb, int ys, int ye, const std::int64_t dMin[3],
                            const std::int64_t dMax[3]) {
-    constexpr std::int64_t one = kSubpixelOne, half = kSubpixelOne / 2;
     constexpr std::int64_t lo32 = std::numeric_limits<std::int32_t>::min(), hi32 = std::numeric_limits<std::int32_t>::max();
-    const std::int64_t px = std::int64_t(xa) * one + half, py = std::int64_t(ys) * one + half;
     EdgeBox e;
+    static_cast<EdgeSteps&>(e) = edgeSteps(t, xa, ys);
     for (int i = 0; i < 3; ++i) {
-        e.row[i] = std::int64_t(t.a[i]) * px + std::int64_t(t.b[i]) * py + t.c[i];
-        e.sx[i] = std::int64_t(t.a[i]) * one;
-        e.sy[i] = std::int64_t(t.b[i]) * one;
         const std::int64_t ex = e.sx[i] * (xb - 1 - xa), ey = e.sy[i] * (ye - 1 - ys);
         const std::int64_t lo = e.row[i] + std::min<std::int64_t>(0, ex) + std::min<std::int64_t>(0, ey) + dMin[i];
         const std::int64_t hi = e.row[i] + std::max<std::int64_t>(0, ex) + std::max<std::int64_t>(0, ey) + dMax[i];
@@ -54,36 +51,59 @@ HWY_INLINE EdgeBox edgeBox(const RasterTriangle& t, int xa, int xb, int ys, int 
     return e;
 }
 
-// Multisampled boxes of at most this many pixels go to the scalar kernel, whose set-up is
-// shorter: the small-triangle path (sphere500's triangles cover 3 pixels on average).
-#ifndef TEXVIEW_SCALAR_AREA_SAMPLES
-#define TEXVIEW_SCALAR_AREA_SAMPLES 12
+// Multisampled boxes of at most this many pixels take one pixel a vector (rasterizeSmallSamples),
+// whose set-up is the shortest: the small-triangle path (sphere500's triangles cover 3 pixels on
+// average).
+#ifndef TEXVIEW_SMALL_AREA_SAMPLES
+#define TEXVIEW_SMALL_AREA_SAMPLES 12
 #endif
-constexpr int kScalarAreaSamples = TEXVIEW_SCALAR_AREA_SAMPLES;
+constexpr int kSmallAreaSamples = TEXVIEW_SMALL_AREA_SAMPLES;
 
 // 64-bit to 32 by wrapping (the value is known to fit, or is one of the wrapped lane offsets).
 HWY_INLINE std::int32_t wrap32(std::int64_t v) { return std::int32_t(std::uint32_t(std::uint64_t(v))); }
 
-// One vector of pixels (or samples) of a row: lane edge values E_i = E_i(row, dx) + off_i, covered
-// where all three are >= 0 and the lane's pixel xi lies in [xs1 + 1, xe); z = zx * (xi + xOffset)
+// A box's three edge functions as 32-bit vectors at a row's first vector, E_i(row start) + off_i,
+// and their steps a vector to the right (`across`) and a row down. Wrapping sums: exact wherever
+// the true value fits, which the box's corner check (EdgeBox::fits) makes sure of.
+template <class V>
+struct EdgeLanes {
+    V row[3], across[3], down[3];
+};
+template <class DI_, class V>
+HWY_INLINE EdgeLanes<V> edgeLanes(DI_ di, const EdgeSteps& e, const V (&off)[3], int pixelsAcross) {
+    EdgeLanes<V> l;
+    for (int i = 0; i < 3; ++i) {
+        l.row[i] = hn::Add(hn::Set(di, wrap32(e.row[i])), off[i]);
+        l.across[i] = hn::Set(di, wrap32(e.sx[i] * pixelsAcross));
+        l.down[i] = hn::Set(di, wrap32(e.sy[i]));
+    }
+    return l;
+}
+
+// The lanes where all three edge values are >= 0.
+template <class V>
+HWY_INLINE auto edgesInside(const V (&e)[3]) {
+    return hn::Gt(hn::Or(hn::Or(e[0], e[1]), e[2]), hn::Set(hn::DFromV<V>(), -1));
+}
+
+// One vector of pixels (or samples) of a row, the lanes `inside` covered: z = zx * (x + xOffset)
 // + zRow, a product then a sum, written with the id where it is nearer than what is there.
-template <class VI, class VF, class VU>
-HWY_INLINE void depthTestVector(const EdgeBox& e, std::int64_t dx, const VI (&off)[3], VI xi, VI xs1, VI xe, VF xOffset,
-                                VF zRow, VF zx, VU id, float* depth, std::uint32_t* ids) {
-    const hn::DFromV<VI> di;
+template <class M, class VF, class VU>
+HWY_INLINE void depthTestVector(M inside, VF x, VF xOffset, VF zRow, VF zx, VU id, float* depth, std::uint32_t* ids) {
     const hn::DFromV<VF> df;
     const hn::DFromV<VU> du;
-    const VI e0 = hn::Add(hn::Set(di, wrap32(e.row[0] + e.sx[0] * dx)), off[0]);
-    const VI e1 = hn::Add(hn::Set(di, wrap32(e.row[1] + e.sx[1] * dx)), off[1]);
-    const VI e2 = hn::Add(hn::Set(di, wrap32(e.row[2] + e.sx[2] * dx)), off[2]);
-    const auto inside = hn::And(hn::Gt(hn::Or(hn::Or(e0, e1), e2), hn::Set(di, -1)), hn::And(hn::Gt(xi, xs1), hn::Lt(xi, xe)));
-    if (hn::AllFalse(di, inside)) return;
-    const VF z = hn::Add(hn::Mul(zx, hn::Add(hn::ConvertTo(df, xi), xOffset)), zRow);
+    if (hn::AllFalse(df, hn::RebindMask(df, inside))) return;
+    const VF z = hn::Add(hn::Mul(zx, hn::Add(x, xOffset)), zRow);
     const VF old = hn::LoadU(df, depth);
     const auto nearer = hn::And(hn::RebindMask(df, inside), hn::Lt(z, old));
     hn::StoreU(hn::IfThenElse(nearer, z, old), df, depth);
     const VU oldId = hn::LoadU(du, ids);
     hn::StoreU(hn::IfThenElse(hn::RebindMask(du, nearer), id, oldId), du, ids);
+}
+
+template <class V>
+HWY_INLINE void stepEdges(V (&e)[3], const V (&by)[3]) {
+    for (int i = 0; i < 3; ++i) e[i] = hn::Add(e[i], by[i]);
 }
 
 void rasterizeTileT(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
@@ -95,40 +115,41 @@ void rasterizeTileT(const TileTarget& target, const RasterTriangle* triangles, c
     const auto iota = hn::Iota(di, 0);
     const auto halfPixel = hn::Set(df, 0.5f);
     const std::int64_t zero[3] = {0, 0, 0};
-    for (std::size_t k = 0; k < count; ++k) {
-        prefetchAhead(triangles, list, k, count);
-        const std::uint32_t id = list[k];
-        const RasterTriangle& t = triangles[id];
-        int xs, xe, ys, ye;
-        if (!boxInTile(target, t, xs, xe, ys, ye)) continue;
-        if (xe - xs <= kSpanWidth) {  // narrow: cheaper one by one than set up in vectors
-            rasterizeSmall1(target, t, idBase | id, xs, xe, ys, ye);
+    for (TileBoxes b{target, triangles, list, count}; b.next();) {
+        const RasterTriangle& t = *b.t;
+        const std::uint32_t fullId = idBase | b.id;
+        if (b.xe - b.xs <= kSpanWidth) {  // narrow: cheaper one by one than set up in vectors
+            rasterizeSmall1(target, t, fullId, b.xs, b.xe, b.ys, b.ye);
             continue;
         }
-        const int xa = target.x0 + (xs - target.x0) / lanes * lanes;
-        const int xb = target.x0 + (xe - target.x0 + lanes - 1) / lanes * lanes;  // <= target.x1
-        EdgeBox e = edgeBox(t, xa, xb, ys, ye, zero, zero);
+        const int xa = target.x0 + (b.xs - target.x0) / lanes * lanes;
+        const int xb = target.x0 + (b.xe - target.x0 + lanes - 1) / lanes * lanes;  // <= target.x1
+        const EdgeBox e = edgeBox(t, xa, xb, b.ys, b.ye, zero, zero);
         if (e.empty) continue;
-        const std::uint32_t fullId = idBase | id;
         if (!e.fits) {
-            rasterizeTriangle1(target, t, fullId, xs, xe, ys, ye);
+            rasterizeTriangle1(target, t, fullId, b.xs, b.xe, b.ys, b.ye);
             continue;
         }
-        const decltype(iota) step[3] = {hn::Mul(iota, hn::Set(di, wrap32(e.sx[0]))), hn::Mul(iota, hn::Set(di, wrap32(e.sx[1]))),
+        const VI step[3] = {hn::Mul(iota, hn::Set(di, wrap32(e.sx[0]))), hn::Mul(iota, hn::Set(di, wrap32(e.sx[1]))),
                                         hn::Mul(iota, hn::Set(di, wrap32(e.sx[2])))};
+        EdgeLanes<VI> l = edgeLanes(di, e, step, lanes);
         const auto vzx = hn::Set(df, t.zx);
         const auto vid = hn::Set(du, fullId);
-        const auto vxs1 = hn::Set(di, xs - 1), vxe = hn::Set(di, xe);
-        for (int y = ys; y < ye; ++y) {
+        const auto vxs1 = hn::Set(di, b.xs - 1), vxe = hn::Set(di, b.xe);
+        for (int y = b.ys; y < b.ye; ++y) {
             const float zRow = t.zy * (float(y) + 0.5f) + t.zc;
             const auto vzRow = hn::Set(df, zRow);
             const std::size_t rowBase = std::size_t(y) * std::size_t(target.stride);
             float* depth = target.depth + rowBase;
             std::uint32_t* ids = target.triangleId + rowBase;
-            for (int x = xa; x < xb; x += lanes)
-                depthTestVector(e, x - xa, step, hn::Add(hn::Set(di, x), iota), vxs1, vxe, halfPixel, vzRow, vzx, vid,
-                                depth + x, ids + x);
-            for (int i = 0; i < 3; ++i) e.row[i] += e.sy[i];
+            VI edge[3] = {l.row[0], l.row[1], l.row[2]};
+            for (int x = xa; x < xb; x += lanes) {
+                const auto xi = hn::Add(hn::Set(di, x), iota);
+                const auto inside = hn::And(edgesInside(edge), hn::And(hn::Gt(xi, vxs1), hn::Lt(xi, vxe)));
+                depthTestVector(inside, hn::ConvertTo(df, xi), halfPixel, vzRow, vzx, vid, depth + x, ids + x);
+                stepEdges(edge, l.across);
+            }
+            stepEdges(l.row, l.down);
         }
     }
 }
@@ -141,6 +162,46 @@ void rasterizeTileT(const TileTarget& target, const RasterTriangle* triangles, c
 // centre; the offsets are 32-bit wrapping products and sums, which are exact wherever the true
 // value fits, and the box's corner check, widened by (|a_i| + |b_i|) * margin (no sample lies
 // farther), makes sure of that.
+struct SampleLanes {
+    static constexpr int kMaxLanes = HWY_MAX_BYTES / 4;
+    HWY_ALIGN float sampleX[kMaxLanes], sampleY[kMaxLanes];  // the lane's sample from the pixel's corner
+    HWY_ALIGN std::int32_t pixel[kMaxLanes], x[kMaxLanes], y[kMaxLanes];  // its pixel; its offset, fixed point
+};
+
+// The lane offsets a_i * X + b_i * Y of edge i from the first pixel's centre, wrapped to 32 bits.
+template <class DI_, class V>
+HWY_INLINE void laneOffsets(DI_ di, const RasterTriangle& t, V laneX, V laneY, V (&off)[3]) {
+    for (int i = 0; i < 3; ++i) off[i] = hn::Add(hn::Mul(hn::Set(di, t.a[i]), laneX), hn::Mul(hn::Set(di, t.b[i]), laneY));
+}
+
+// A small multisampled box, a pixel a vector: its S samples in S lanes (128 bits at 4 samples,
+// 256 at 8), so the set-up is a few broadcasts and the walk three vector adds a pixel. The same
+// tests and depths as the wide kernel below.
+template <int S>
+HWY_INLINE void rasterizeSmallSamples(const TileTarget& target, const RasterTriangle& t, std::uint32_t fullId,
+                                      const EdgeSteps& e, const SampleLanes& c, int xs, int xe, int ys, int ye) {
+    const hn::FixedTag<std::int32_t, S> di;
+    const hn::Rebind<float, decltype(di)> df;
+    const hn::Rebind<std::uint32_t, decltype(di)> du;
+    hn::Vec<decltype(di)> off[3];
+    laneOffsets(di, t, hn::Load(di, c.x), hn::Load(di, c.y), off);
+    EdgeLanes<hn::Vec<decltype(di)>> l = edgeLanes(di, e, off, 1);
+    const auto sampleX = hn::Load(df, c.sampleX), sampleY = hn::Load(df, c.sampleY);
+    const auto vzx = hn::Set(df, t.zx), vzy = hn::Set(df, t.zy), vzc = hn::Set(df, t.zc);
+    const auto vid = hn::Set(du, fullId);
+    for (int y = ys; y < ye; ++y) {
+        const auto zRow = hn::Add(hn::Mul(vzy, hn::Add(hn::Set(df, float(y)), sampleY)), vzc);
+        std::size_t at = (std::size_t(y - target.y0) * kTileSize + std::size_t(xs - target.x0)) * S;
+        hn::Vec<decltype(di)> edge[3] = {l.row[0], l.row[1], l.row[2]};
+        for (int x = xs; x < xe; ++x, at += S) {
+            depthTestVector(edgesInside(edge), hn::Set(df, float(x)), sampleX, zRow, vzx, vid, target.tile.depth + at,
+                            target.tile.triangleId + at);
+            stepEdges(edge, l.across);
+        }
+        stepEdges(l.row, l.down);
+    }
+}
+
 template <int S>
 bool rasterizeTileSamplesT(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
                            std::size_t count, std::uint32_t idBase) {
@@ -149,66 +210,127 @@ bool rasterizeTileSamplesT(const TileTarget& target, const RasterTriangle* trian
     const DU du;
     const int lanes = int(hn::Lanes(di));
     if (lanes < S || target.overdraw) return false;
-    constexpr int kMaxLanes = HWY_MAX_BYTES / 4;
     const int P = lanes / S;  // pixels a vector
     const SamplePattern& sp = samplePattern(S);
-    HWY_ALIGN float laneSampleX[kMaxLanes], laneSampleY[kMaxLanes];
-    HWY_ALIGN std::int32_t lanePixel[kMaxLanes], laneX[kMaxLanes], laneY[kMaxLanes];
+    SampleLanes c;
     for (int j = 0; j < lanes; ++j) {
         // The lane's sample from the first pixel's centre, in fixed point.
-        laneX[j] = (j / S) * kSubpixelOne + sp.x[j % S] * kSampleUnit;
-        laneY[j] = sp.y[j % S] * kSampleUnit;
-        laneSampleX[j] = 0.5f + float(sp.x[j % S]) / 16.0f;
-        laneSampleY[j] = 0.5f + float(sp.y[j % S]) / 16.0f;
-        lanePixel[j] = j / S;
+        c.x[j] = (j / S) * kSubpixelOne + sp.x[j % S] * kSampleUnit;
+        c.y[j] = sp.y[j % S] * kSampleUnit;
+        c.sampleX[j] = 0.5f + float(sp.x[j % S]) / 16.0f;
+        c.sampleY[j] = 0.5f + float(sp.y[j % S]) / 16.0f;
+        c.pixel[j] = j / S;
     }
-    const auto vSampleX = hn::Load(df, laneSampleX), vSampleY = hn::Load(df, laneSampleY);
-    const auto vPixel = hn::Load(di, lanePixel);
-    const auto vLaneX = hn::Load(di, laneX), vLaneY = hn::Load(di, laneY);
-    for (std::size_t k = 0; k < count; ++k) {
-        prefetchAhead(triangles, list, k, count);
-        const std::uint32_t id = list[k];
-        const RasterTriangle& t = triangles[id];
-        int xs, xe, ys, ye;
-        if (!boxInTile(target, t, xs, xe, ys, ye)) continue;
-        if ((xe - xs) * (ye - ys) <= kScalarAreaSamples) {
-            rasterizeTriangleSamples(target, t, idBase | id, xs, xe, ys, ye);
-            continue;
-        }
-        const int xa = target.x0 + (xs - target.x0) / P * P;
-        const int xb = target.x0 + (xe - target.x0 + P - 1) / P * P;
+    const auto vSampleX = hn::Load(df, c.sampleX), vSampleY = hn::Load(df, c.sampleY);
+    const auto vPixel = hn::Load(di, c.pixel);
+    const auto vLaneX = hn::Load(di, c.x), vLaneY = hn::Load(di, c.y);
+    for (TileBoxes b{target, triangles, list, count}; b.next();) {
+        const RasterTriangle& t = *b.t;
+        const std::uint32_t fullId = idBase | b.id;
+        const bool small = (b.xe - b.xs) * (b.ye - b.ys) <= kSmallAreaSamples;
+        const int xa = small ? b.xs : target.x0 + (b.xs - target.x0) / P * P;
+        const int xb = small ? b.xe : target.x0 + (b.xe - target.x0 + P - 1) / P * P;
         // The samples reach at most sp.margin from the centre on either axis.
         std::int64_t dMin[3], dMax[3];
         for (int i = 0; i < 3; ++i) {
             dMax[i] = (std::abs(std::int64_t(t.a[i])) + std::abs(std::int64_t(t.b[i]))) * sp.margin;
             dMin[i] = -dMax[i];
         }
-        EdgeBox e = edgeBox(t, xa, xb, ys, ye, dMin, dMax);
+        const EdgeBox e = edgeBox(t, xa, xb, b.ys, b.ye, dMin, dMax);
         if (e.empty) continue;
         if (!e.fits) {
-            rasterizeTriangleSamples(target, t, idBase | id, xs, xe, ys, ye);
+            rasterizeTriangleSamples(target, t, fullId, b.xs, b.xe, b.ys, b.ye);
             continue;
         }
-        // Lane offsets a_i * X + b_i * Y from the first pixel's centre, wrapped to 32 bits.
-        const decltype(vPixel) off[3] = {
-            hn::Add(hn::Mul(hn::Set(di, t.a[0]), vLaneX), hn::Mul(hn::Set(di, t.b[0]), vLaneY)),
-            hn::Add(hn::Mul(hn::Set(di, t.a[1]), vLaneX), hn::Mul(hn::Set(di, t.b[1]), vLaneY)),
-            hn::Add(hn::Mul(hn::Set(di, t.a[2]), vLaneX), hn::Mul(hn::Set(di, t.b[2]), vLaneY))};
+        if (small) {
+            if constexpr (S * 4 <= HWY_MAX_BYTES) rasterizeSmallSamples<S>(target, t, fullId, e, c, b.xs, b.xe, b.ys, b.ye);
+            continue;
+        }
+        VI off[3];
+        laneOffsets(di, t, vLaneX, vLaneY, off);
+        EdgeLanes<VI> l = edgeLanes(di, e, off, P);
         const auto vzx = hn::Set(df, t.zx), vzy = hn::Set(df, t.zy), vzc = hn::Set(df, t.zc);
-        const auto vid = hn::Set(du, idBase | id);
-        const auto vxs1 = hn::Set(di, xs - 1), vxe = hn::Set(di, xe);
-        for (int y = ys; y < ye; ++y) {
+        const auto vid = hn::Set(du, fullId);
+        const auto vxs1 = hn::Set(di, b.xs - 1), vxe = hn::Set(di, b.xe);
+        for (int y = b.ys; y < b.ye; ++y) {
             const auto zRow = hn::Add(hn::Mul(vzy, hn::Add(hn::Set(df, float(y)), vSampleY)), vzc);
             const std::size_t local = std::size_t(y - target.y0) * kTileSize;
+            VI edge[3] = {l.row[0], l.row[1], l.row[2]};
             for (int x = xa; x < xb; x += P) {
                 const std::size_t at = (local + std::size_t(x - target.x0)) * S;
-                depthTestVector(e, x - xa, off, hn::Add(hn::Set(di, x), vPixel), vxs1, vxe, vSampleX, zRow, vzx, vid,
-                                target.tile.depth + at, target.tile.triangleId + at);
+                const auto xi = hn::Add(hn::Set(di, x), vPixel);
+                const auto inside = hn::And(edgesInside(edge), hn::And(hn::Gt(xi, vxs1), hn::Lt(xi, vxe)));
+                depthTestVector(inside, hn::ConvertTo(df, xi), vSampleX, zRow, vzx, vid, target.tile.depth + at,
+                                target.tile.triangleId + at);
+                stepEdges(edge, l.across);
             }
-            for (int i = 0; i < 3; ++i) e.row[i] += e.sy[i];
+            stepEdges(l.row, l.down);
         }
     }
     return true;
+}
+
+// The resolve (resolveTileSamples in raster.cpp) L / S pixels a vector: each lane's id against its
+// pixel's sample 0 (a table lookup), a pixel an edge where one differs; the samples of the rest
+// (all of them, without keepEdges) cleared with one store of far depth and one of kNoTriangle.
+// Sample 0's id and depth are copied to the frame a pixel at a time. Returns the edge count.
+template <int S>
+int resolveTileSamplesT(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
+    const DU du;
+    const DF df;
+    const int lanes = int(hn::Lanes(du));
+    if (lanes < S) return -1;
+    const int P = lanes / S;
+    constexpr int kMaxLanes = HWY_MAX_BYTES / 4;
+    HWY_ALIGN std::int32_t first[kMaxLanes];
+    for (int j = 0; j < lanes; ++j) first[j] = j / S * S;
+    const auto firstOf = hn::SetTableIndices(du, first);
+    const auto far = hn::Set(df, std::numeric_limits<float>::infinity());
+    const auto none = hn::Set(du, kNoTriangle);
+    constexpr unsigned kAll = (1u << S) - 1;
+    const int width = target.x1 - target.x0;
+    int n = 0;
+    for (int y = target.y0; y < target.y1; ++y) {
+        const std::size_t localRow = std::size_t(y - target.y0) * kTileSize;
+        std::uint32_t* ids = target.tile.triangleId + localRow * S;
+        float* depth = target.tile.depth + localRow * S;
+        std::uint32_t* pixelIds = target.triangleId + std::size_t(y) * target.stride + target.x0;
+        float* pixelDepth = target.depth + std::size_t(y) * target.stride + target.x0;
+        // Vectors past the tile's width (a partial tile) read and clear pixels no triangle reached.
+        for (int k = 0; k < width; k += P, ids += lanes, depth += lanes) {
+            for (int i = 0; i < P && k + i < width; ++i) {
+                pixelIds[k + i] = ids[i * S];
+                pixelDepth[k + i] = depth[i * S];
+            }
+            const auto v = hn::LoadU(du, ids);
+            const auto same = hn::Eq(v, hn::TableLookupLanes(v, firstOf));
+            const bool whole = hn::AllTrue(du, same);
+            if (whole || !keepEdges) {
+                hn::StoreU(none, du, ids);
+                hn::StoreU(far, df, depth);
+            }
+            if (whole) continue;
+            std::uint8_t bytes[8] = {};
+            hn::StoreMaskBits(du, same, bytes);
+            std::uint64_t bits;
+            std::memcpy(&bits, bytes, sizeof bits);
+            for (int i = 0; i < P; ++i) {
+                if (((bits >> (i * S)) & kAll) != kAll) {
+                    edges[n++] = std::uint16_t(localRow + std::size_t(k + i));
+                } else if (keepEdges) {
+                    for (int s = 0; s < S; ++s) ids[i * S + s] = kNoTriangle, depth[i * S + s] = std::numeric_limits<float>::infinity();
+                }
+            }
+        }
+    }
+    return n;
+}
+
+int resolveTileSamplesT4(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
+    return resolveTileSamplesT<4>(target, edges, keepEdges);
+}
+int resolveTileSamplesT8(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
+    return resolveTileSamplesT<8>(target, edges, keepEdges);
 }
 
 bool rasterizeTileSamplesT4(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
@@ -230,6 +352,14 @@ namespace texview {
 HWY_EXPORT(rasterizeTileT);
 HWY_EXPORT(rasterizeTileSamplesT4);
 HWY_EXPORT(rasterizeTileSamplesT8);
+HWY_EXPORT(resolveTileSamplesT4);
+HWY_EXPORT(resolveTileSamplesT8);
+
+int resolveTileSamplesSimd(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
+    if (target.samples == 4) return HWY_DYNAMIC_DISPATCH(resolveTileSamplesT4)(target, edges, keepEdges);
+    if (target.samples == 8) return HWY_DYNAMIC_DISPATCH(resolveTileSamplesT8)(target, edges, keepEdges);
+    return -1;
+}
 
 bool rasterizeTileSamplesSimd(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
                               std::size_t count, std::uint32_t idBase) {

@@ -30,6 +30,29 @@ inline void prefetchAhead(const RasterTriangle* triangles, const std::uint32_t* 
     }
 }
 
+// The listed triangles that reach the tile, in list order, each with its pixel box clipped to the
+// tile: for (TileBoxes b{target, triangles, list, count}; b.next();) draws *b.t, b.id, in
+// [b.xs, b.xe) x [b.ys, b.ye). The loop head of every kernel.
+struct TileBoxes {
+    const TileTarget& target;
+    const RasterTriangle* triangles;
+    const std::uint32_t* list;
+    std::size_t count;
+    std::size_t k = 0;
+    const RasterTriangle* t = nullptr;
+    std::uint32_t id = 0;
+    int xs = 0, xe = 0, ys = 0, ye = 0;
+    bool next() {
+        while (k < count) {
+            prefetchAhead(triangles, list, k, count);
+            id = list[k++];
+            t = triangles + id;
+            if (boxInTile(target, *t, xs, xe, ys, ye)) return true;
+        }
+        return false;
+    }
+};
+
 // Whether rasterizeTileSimd can draw this target: one sample, no overdraw count, and a tile
 // whose width is a multiple of every target's lanes (the vectors stay inside the tile's columns,
 // which only this thread writes).
@@ -45,6 +68,9 @@ void rasterizeTileSimd(const TileTarget& target, const RasterTriangle* triangles
 // samples (SSE4 at 8) or overdraw is counted: rasterizeTile then runs the scalar path.
 bool rasterizeTileSamplesSimd(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
                               std::size_t count, std::uint32_t idBase);
+// resolveTileSamples in vectors, the same edges in the same order; -1, doing nothing, where the
+// target's vectors hold fewer lanes than samples.
+int resolveTileSamplesSimd(const TileTarget& target, std::uint16_t* edges, bool keepEdges);
 // The scalar multisampled path for one triangle, box clipped to the tile.
 void rasterizeTriangleSamples(const TileTarget& target, const RasterTriangle& t, std::uint32_t fullId, int xs, int xe,
                               int ys, int ye);
@@ -54,22 +80,33 @@ void rasterizeTriangleSamples(const TileTarget& target, const RasterTriangle& t,
 // kernel) or test a vector of pixels at a time.
 constexpr int kSpanWidth = 8;
 
+// Edge i's value at the centre of pixel (xs, ys) and its steps a pixel right (sx) and a row down
+// (sy), in 64 bits: where every kernel's walk over a box starts.
+struct EdgeSteps {
+    std::int64_t row[3], sx[3], sy[3];
+};
+inline EdgeSteps edgeSteps(const RasterTriangle& t, int xs, int ys) {
+    constexpr std::int64_t one = kSubpixelOne, half = kSubpixelOne / 2;
+    const std::int64_t px = std::int64_t(xs) * one + half, py = std::int64_t(ys) * one + half;
+    EdgeSteps e;
+    for (int i = 0; i < 3; ++i) {
+        e.row[i] = std::int64_t(t.a[i]) * px + std::int64_t(t.b[i]) * py + t.c[i];
+        e.sx[i] = std::int64_t(t.a[i]) * one;
+        e.sy[i] = std::int64_t(t.b[i]) * one;
+    }
+    return e;
+}
+
 // One triangle's box [xs, xe) x [ys, ye), pixel by pixel in 64-bit edge functions. Depth straight
 // from the plane at each pixel centre (no running sum), so a pixel's depth does not depend on
 // where its tile or run starts.
 inline void rasterizeSmall1(const TileTarget& target, const RasterTriangle& t, std::uint32_t fullId, int xs, int xe,
                             int ys, int ye) {
-    constexpr std::int64_t one = kSubpixelOne, half = kSubpixelOne / 2;
-    const std::int64_t px = std::int64_t(xs) * one + half, py = std::int64_t(ys) * one + half;
-    std::int64_t row0 = std::int64_t(t.a[0]) * px + std::int64_t(t.b[0]) * py + t.c[0];
-    std::int64_t row1 = std::int64_t(t.a[1]) * px + std::int64_t(t.b[1]) * py + t.c[1];
-    std::int64_t row2 = std::int64_t(t.a[2]) * px + std::int64_t(t.b[2]) * py + t.c[2];
-    const std::int64_t sx0 = t.a[0] * one, sx1 = t.a[1] * one, sx2 = t.a[2] * one;
-    const std::int64_t sy0 = t.b[0] * one, sy1 = t.b[1] * one, sy2 = t.b[2] * one;
+    EdgeSteps e = edgeSteps(t, xs, ys);
     for (int y = ys; y < ye; ++y) {
         const float zRow = t.zy * (float(y) + 0.5f) + t.zc;
         const std::size_t rowBase = std::size_t(y) * std::size_t(target.stride);
-        std::int64_t e0 = row0, e1 = row1, e2 = row2;
+        std::int64_t e0 = e.row[0], e1 = e.row[1], e2 = e.row[2];
         for (int x = xs; x < xe; ++x) {
             if ((e0 | e1 | e2) >= 0) {
                 const std::size_t i = rowBase + std::size_t(x);
@@ -80,13 +117,11 @@ inline void rasterizeSmall1(const TileTarget& target, const RasterTriangle& t, s
                     target.triangleId[i] = fullId;
                 }
             }
-            e0 += sx0;
-            e1 += sx1;
-            e2 += sx2;
+            e0 += e.sx[0];
+            e1 += e.sx[1];
+            e2 += e.sx[2];
         }
-        row0 += sy0;
-        row1 += sy1;
-        row2 += sy2;
+        for (int i = 0; i < 3; ++i) e.row[i] += e.sy[i];
     }
 }
 
