@@ -160,6 +160,74 @@ int compareKernels(const ShadeInputs& in, const Batch& batch, ShadeRunFn scalar,
 
 }  // namespace
 
+TEST_CASE("the msaa edge kernel shades a triangle a lane to the bits the list kernel gives each", "[simd][shade][msaa]") {
+    // shadeEdgePixels hands a tile's edge jobs of one draw state to the lanes kernel, each lane its
+    // own triangle, where it had shaded each triangle's jobs as one list: the colours must not move.
+    Fixture f;
+    const Texture pow2(randomImage(f.rng, 64, 32));
+    const Texture odd(randomImage(f.rng, 37, 23));
+    for (std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+        hwy::SetSupportedTargetsForTest(target);
+        for (Shading shading : {Shading::Flat, Shading::Gouraud, Shading::Phong})
+            for (TexKind kind : {TexKind::None, TexKind::TriangleUv})
+                for (Filter filter : {Filter::Nearest, Filter::Bilinear, Filter::Anisotropic})
+                    for (const Texture* texture : {&pow2, &odd})
+                        for (bool vertexColors : {false, true}) {
+                            if (kind == TexKind::None && (filter != Filter::Nearest || texture != &pow2)) continue;
+                            if (vertexColors && shading != Shading::Phong) continue;
+                            DrawState st;
+                            st.material = {f.vec(0.2f, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 200)};
+                            st.objectIndex = 0;
+                            st.texture = texture;
+                            st.vertexColors = vertexColors;
+                            Batch batch;
+                            f.triangles(batch, 60);
+                            const ShadeInputs in = shadeInputs(batch, &st, f.light(), filter);
+                            const ShadeKernel kernel = selectShadeKernels(shading, kind, TexCoordMode::Perspective, false);
+                            REQUIRE(kernel.lanes != nullptr);
+                            // Jobs: every covered pixel with its triangle, and with its right-hand
+                            // neighbour's where that differs (an edge: shaded past the triangle), shuffled.
+                            const std::vector<std::uint32_t> ids = rasterizeOneTile(batch);
+                            std::vector<std::pair<std::uint32_t, int>> jobs;
+                            for (int i = 0; i < kSize * kSize; ++i) {
+                                if (ids[std::size_t(i)] == kNoTriangle) continue;
+                                jobs.push_back({ids[std::size_t(i)], i});
+                                const std::uint32_t right = i % kSize + 1 < kSize ? ids[std::size_t(i) + 1] : kNoTriangle;
+                                if (right != kNoTriangle && right != ids[std::size_t(i)]) jobs.push_back({right, i});
+                            }
+                            std::shuffle(jobs.begin(), jobs.end(), f.rng);
+                            const int n = int(jobs.size());
+                            REQUIRE(n > 1000);
+                            std::vector<const ShadeInputs*> ins(static_cast<std::size_t>(n), &in);
+                            std::vector<const Triangle*> tris(static_cast<std::size_t>(n));
+                            std::vector<std::int32_t> xs(std::size_t(n + 16)), ys(std::size_t(n + 16));
+                            std::vector<std::uint32_t> lanes(static_cast<std::size_t>(n)), reference(static_cast<std::size_t>(n));
+                            for (int k = 0; k < n; ++k) {
+                                tris[std::size_t(k)] = &batch.triangles[jobs[std::size_t(k)].first];
+                                xs[std::size_t(k)] = jobs[std::size_t(k)].second % kSize;
+                                ys[std::size_t(k)] = jobs[std::size_t(k)].second / kSize;
+                                std::int32_t px[16], py[16];
+                                std::fill(px, px + 16, xs[std::size_t(k)]);
+                                std::fill(py, py + 16, ys[std::size_t(k)]);
+                                kernel.pixels(in, *tris[std::size_t(k)], px, py, 1, &reference[std::size_t(k)], nullptr);
+                            }
+                            std::fill(xs.begin() + n, xs.end(), xs[std::size_t(n - 1)]);
+                            std::fill(ys.begin() + n, ys.end(), ys[std::size_t(n - 1)]);
+                            kernel.lanes(ins.data(), tris.data(), xs.data(), ys.data(), n, lanes.data());
+                            std::size_t differing = 0;
+                            for (int k = 0; k < n; ++k) differing += lanes[std::size_t(k)] != reference[std::size_t(k)];
+                            INFO("target " << hwy::TargetName(target) << ", shading " << int(shading) << ", texture kind "
+                                           << int(kind) << ", filter " << int(filter) << ", vertex colours " << vertexColors);
+                            CHECK(differing == 0);
+                        }
+    }
+    hwy::SetSupportedTargetsForTest(0);
+    // The bump, procedural and projected kernels have none: their edges stay a triangle a list.
+    CHECK(selectShadeKernels(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Perspective, true).lanes == nullptr);
+    CHECK(selectShadeKernels(Shading::Gouraud, TexKind::Procedural, TexCoordMode::Perspective, false).lanes == nullptr);
+    CHECK(selectShadeKernels(Shading::Phong, TexKind::ProjectPerPixel, TexCoordMode::Perspective, false).lanes == nullptr);
+}
+
 TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target", "[simd][shade]") {
     const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
     REQUIRE(!targets.empty());

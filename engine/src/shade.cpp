@@ -257,7 +257,7 @@ ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, b
 
 ShadeKernel selectShadeKernels(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
     return {selectShadeKernel(shading, kind, mode, bumpPerPixel), selectSimdPixelsKernel(shading, kind, mode, bumpPerPixel),
-            selectSimdRunsKernel(shading, kind, mode, bumpPerPixel)};
+            selectSimdRunsKernel(shading, kind, mode, bumpPerPixel), selectSimdLanesKernel(shading, kind, mode, bumpPerPixel)};
 }
 
 ShadeRunFn normalsDebugKernel() { return &normalsRun; }
@@ -520,33 +520,86 @@ std::size_t shadeEdgePixels(const ShadeInputs* inputs, int batchShift, const Sha
     const std::uint32_t localMask = (1u << batchShift) - 1;
     // Each edge pixel's samples by id: sample 0's triangle (or the background) was shaded at the
     // centre by shadeTile, and the pixel holds its colour; every other triangle is a job, grouped
-    // so that a triangle's pixels are shaded together. (Sorting the keys had cost a tenth of the
-    // edges' shading on sphere500-textured; the group order changes no pixel, as each pixel's
-    // sum is of integers and each triangle's list is the same.)
+    // so that a triangle's pixels are shaded together, and then the triangles of a draw state
+    // whose kernel takes a triangle a lane (sphere500's lists were 3.2 pixels long, and a vector
+    // kernel's set-up and empty lanes were most of their cost). (Sorting the keys had cost a tenth
+    // of the edges' shading on sphere500-textured; the group order changes no pixel, as each
+    // pixel's sum is of integers and each lane's colour is the one its triangle's list gives.)
     const int jobs = samples == 8 ? gatherEdgeJobs<8>(target, tile, edges, count, scratch.jobs, scratch.sums)
                                   : gatherEdgeJobs<4>(target, tile, edges, count, scratch.jobs, scratch.sums);
     const int groups = groupEdgeJobs(scratch.jobs, jobs, scratch);
     alignas(64) std::int32_t xs[kMaxPixels + kPad], ys[kMaxPixels + kPad];
     alignas(64) std::uint32_t out[kMaxPixels];
+    const auto place = [&](std::uint64_t job, int k) {
+        const int local = edges[(job >> 4) & 0xfff];
+        xs[k] = target.x0 + local % kTileSize;
+        ys[k] = target.y0 + local / kTileSize;
+    };
+    const auto add = [&](std::uint64_t job, std::uint32_t colour) {
+        scratch.sums[(job >> 4) & 0xfff] += (job & 15) * spreadColor(colour);
+    };
+    // The triangles whose kernel shades a triangle a lane, chained by draw state (a tile holds a
+    // few): stateHead[s] the first group of the tile's s-th state, next[g] the group after g.
+    constexpr int kMaxStates = 32;
+    std::uint32_t states[kMaxStates];
+    int stateHead[kMaxStates], stateTail[kMaxStates], stateCount = 0;
+    std::uint32_t* next = scratch.group;  // free once the jobs are grouped
     for (int g = 0; g < groups; ++g) {
         const std::uint64_t* job = scratch.grouped + scratch.starts[g];
         const int n = int(scratch.starts[g + 1] - scratch.starts[g]);
         const std::uint32_t id = std::uint32_t(job[0] >> 32);
-        for (int k = 0; k < n; ++k) {
-            const int local = edges[(job[k] >> 4) & 0xfff];
-            xs[k] = target.x0 + local % kTileSize;
-            ys[k] = target.y0 + local / kTileSize;
-        }
         const ShadeInputs& in = inputs[id >> batchShift];
         const Triangle& t = in.triangles[id & localMask];
         const ShadeKernel& kernel = kernels[t.state];
+        if (kernel.lanes) {
+            int s = 0;
+            while (s < stateCount && states[s] != t.state) ++s;
+            if (s < kMaxStates) {
+                if (s == stateCount) states[stateCount++] = t.state, stateHead[s] = g;
+                else next[stateTail[s]] = std::uint32_t(g);
+                stateTail[s] = g;
+                next[g] = ~0u;
+                continue;
+            }
+        }
+        for (int k = 0; k < n; ++k) place(job[k], k);
         if (kernel.pixels) {
             for (int k = n; k < n + kPad; ++k) xs[k] = xs[n - 1], ys[k] = ys[n - 1];
             kernel.pixels(in, t, xs, ys, n, out, nullptr);
         } else {
             for (int k = 0; k < n; ++k) kernel.run(in, t, ys[k], xs[k], xs[k] + 1, out + k, nullptr);
         }
-        for (int k = 0; k < n; ++k) scratch.sums[(job[k] >> 4) & 0xfff] += (job[k] & 15) * spreadColor(out[k]);
+        for (int k = 0; k < n; ++k) add(job[k], out[k]);
+    }
+    // Each state's jobs, a triangle a lane, in chunks of kLaneChunk.
+    constexpr int kLaneChunk = 1024;
+    const ShadeInputs* laneInputs[kLaneChunk];
+    const Triangle* laneTriangles[kLaneChunk];
+    std::uint64_t laneJobs[kLaneChunk];
+    for (int s = 0; s < stateCount; ++s) {
+        const ShadeLanesFn lanes = kernels[states[s]].lanes;
+        int n = 0;
+        const auto flush = [&] {
+            for (int k = n; k < n + kPad; ++k) xs[k] = xs[n - 1], ys[k] = ys[n - 1];
+            lanes(laneInputs, laneTriangles, xs, ys, n, out);
+            for (int k = 0; k < n; ++k) add(laneJobs[k], out[k]);
+            n = 0;
+        };
+        for (std::uint32_t g = std::uint32_t(stateHead[s]); g != ~0u; g = next[g]) {
+            const std::uint64_t* job = scratch.grouped + scratch.starts[g];
+            const int count = int(scratch.starts[g + 1] - scratch.starts[g]);
+            const std::uint32_t id = std::uint32_t(job[0] >> 32);
+            const ShadeInputs& in = inputs[id >> batchShift];
+            const Triangle& t = in.triangles[id & localMask];
+            for (int k = 0; k < count; ++k) {
+                if (n == kLaneChunk) flush();
+                laneInputs[n] = &in;
+                laneTriangles[n] = &t;
+                laneJobs[n] = job[k];
+                place(job[k], n++);
+            }
+        }
+        if (n > 0) flush();
     }
     // The resolve: each pixel the rounded mean of its samples (a count of 4 or 8: a shift).
     const std::uint64_t half = std::uint64_t(samples) / 2;

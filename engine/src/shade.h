@@ -58,6 +58,12 @@ struct RunTarget {
 using ShadeRunsFn = void (*)(const ShadeInputs&, const Triangle&, const PixelRun* runs, int count,
                              const RunTarget& target);
 
+// Shades n pixels of one draw state, each its own triangle: (xs[k], ys[k]) of *tris[k], of the
+// batch *ins[k], into out[k]; with the colour `pixels` gives that triangle's pixel. xs and ys
+// readable up to n rounded up to a multiple of 16 (padded as for ShadePixelsFn).
+using ShadeLanesFn = void (*)(const ShadeInputs* const* ins, const Triangle* const* tris, const std::int32_t* xs,
+                              const std::int32_t* ys, int n, std::uint32_t* out);
+
 // The kernels a draw uses: `run` for a run of pixels on one row; where they exist (both or
 // neither), `runs` for the runs of one triangle in a tile, and `pixels` for short runs of one
 // triangle gathered from several rows so that they fill whole vectors.
@@ -65,6 +71,7 @@ struct ShadeKernel {
     ShadeRunFn run = nullptr;
     ShadePixelsFn pixels = nullptr;
     ShadeRunsFn runs = nullptr;
+    ShadeLanesFn lanes = nullptr;  // msaa edge jobs a triangle a lane, where it exists
 };
 
 // The kernel a draw uses: the SIMD one where it exists (shade_simd.h), else the scalar one.
@@ -99,8 +106,8 @@ inline std::size_t edgeSlotCount(int samples) {
 // each pixel's sample-0 triangle (or background) at its centre: every other triangle among a
 // pixel's samples shaded once, at the pixel centre too, and the pixel the average of its samples,
 // an uncovered sample counting the background. At the centre, as GL shades without `centroid`:
-// the sample-0 colour is the one shadeTile left, each triangle's pixels go through its vector
-// kernel together, and a mesh's inner edges (most pixels of a dense mesh are on one) blend two
+// the sample-0 colour is the one shadeTile left, a triangle's pixels go through the vector
+// kernel (a draw state's together, a triangle a lane, where its kernel has `lanes`), and a mesh's inner edges (most pixels of a dense mesh are on one) blend two
 // shadings of one point, not of two (minified textures alias, and llvmpipe blends like this). The
 // cost: a triangle that misses the centre is extrapolated there, by under a pixel. Returns the
 // shadings done.

@@ -573,6 +573,28 @@ HWY_INLINE void storeColors(D d, V3 c, int count, std::uint32_t* out) {
     std::memcpy(out, packed, std::size_t(count) * sizeof(std::uint32_t));
 }
 
+// The image's colour at (u, w), with the derivatives, times albedo: the gathering sampler where
+// the chain is all powers of two, else the scalar sampler lane by lane (then times the material
+// colour, as the scalar kernel multiplies).
+HWY_INLINE V3 sampleAlbedo(D d, const ShadeInputs& in, const DrawState& st, bool gather, int count, V u, V w, V dux,
+                           V dvx, V duy, V dvy, V3 albedo) {
+    if (gather) {
+        const sample::Rgb<D> c = sample::sample(d, *st.texture, in.filter, in.maxAnisotropy, u, w, dux, dvx, duy, dvy);
+        return {hn::Mul(albedo.x, c.r), hn::Mul(albedo.y, c.g), hn::Mul(albedo.z, c.b)};
+    }
+    HWY_ALIGN float ua[kMaxLanes], va[kMaxLanes], dx0[kMaxLanes], dx1[kMaxLanes], dy0[kMaxLanes], dy1[kMaxLanes];
+    hn::Store(u, d, ua);
+    hn::Store(w, d, va);
+    hn::Store(dux, d, dx0);
+    hn::Store(dvx, d, dx1);
+    hn::Store(duy, d, dy0);
+    hn::Store(dvy, d, dy1);
+    return fromLanes(d, count, [&](int i) HWY_ATTR {
+        return st.material.color *
+               st.texture->sample(in.filter, {ua[i], va[i]}, {dx0[i], dx1[i]}, {dy0[i], dy1[i]}, in.maxAnisotropy);
+    });
+}
+
 // Shades pixels of one triangle: runs[0..runCount) into target (List false; a run shorter than
 // half a vector goes to `scalar`), or the listCount pixels (xs[k], ys[k]) gathered from several
 // rows into target.color[0..listCount) (List true; xs and ys are readable up to the next multiple
@@ -749,20 +771,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
                     hn::Store(w, d, va);
                     for (int i = 0; i < count; ++i) uvOut[k + i] = glm::vec2(ua[i], va[i]);
                 }
-                if (gather) {
-                    const sample::Rgb<D> c = sample::sample(d, *st.texture, in.filter, in.maxAnisotropy, u, w, dux, dvx, duy, dvy);
-                    albedo = {hn::Mul(albedo.x, c.r), hn::Mul(albedo.y, c.g), hn::Mul(albedo.z, c.b)};
-                } else {
-                    hn::Store(u, d, ua);
-                    hn::Store(w, d, va);
-                    hn::Store(dux, d, dx0);
-                    hn::Store(dvx, d, dx1);
-                    hn::Store(duy, d, dy0);
-                    hn::Store(dvy, d, dy1);
-                    albedo = fromLanes(d, count, [&](int i) HWY_ATTR {
-                        return mat.color * st.texture->sample(in.filter, {ua[i], va[i]}, {dx0[i], dx1[i]}, {dy0[i], dy1[i]}, in.maxAnisotropy);
-                    });
-                }
+                albedo = sampleAlbedo(d, in, st, gather, count, u, w, dux, dvx, duy, dvy, albedo);
             }
 
             if (solidFootprint) {  // the object point's screen derivatives (PerspectiveGradient in shade.cpp)
@@ -784,6 +793,129 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
                           madd<Arith::Fused>(albedo.z, diffuse.z, specular.z)};
             storeColors(d, c, count, out + k);
         }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The msaa edge jobs of one draw state with a triangle a lane (shadeEdgePixels in shade.cpp):
+// lane i shades triangle *tris[i] of batch *ins[i] at the centre of pixel (xs[i], ys[i]). Each
+// lane's constants are gathered from its own triangle, as shadeT forms them (a blend's a, b - a
+// and c - a; iw0 + (iw1 - iw0)), and then every lane performs shadeT's List operations in their
+// order, so each colour is the bits shadeT gives it: a tile's few states fill whole vectors where
+// its triangles' lists of three pixels did not.
+namespace edge {
+enum Field {
+    L1x, L1y, L2x, L2y, X0, Y0, Iw0, Diw1, Diw2, Iw1, Iw2, Qx, Qy,
+    U, Vv = U + 3, Ax = Vv + 3, Ay = Ax + 2,  // Image: the blends of u and v; uv/w's gradients
+    Light = Ay + 2,                           // Gouraud: diffuse, specular; Phong: world, normal, diffuse; Flat: the two terms
+    kFields = Light + 27
+};
+using Lanes = float[kFields][kMaxLanes];
+inline void putBlend(Lanes& f, int field, int i, float a, float b, float c) {
+    f[field][i] = a, f[field + 1][i] = b - a, f[field + 2][i] = c - a;
+}
+inline void putBlend3(Lanes& f, int field, int i, glm::vec3 a, glm::vec3 b, glm::vec3 c) {
+    for (int k = 0; k < 3; ++k) putBlend(f, field + 3 * k, i, a[k], b[k], c[k]);
+}
+}  // namespace edge
+
+template <Arith A = Arith::Exact>
+HWY_INLINE V blendLanes(D d, const edge::Lanes& f, int field, V w1, V w2) {
+    return madd<A>(hn::Load(d, f[field + 2]), w2, madd<A>(hn::Load(d, f[field + 1]), w1, hn::Load(d, f[field])));
+}
+template <Arith A = Arith::Exact>
+HWY_INLINE V3 blend3Lanes(D d, const edge::Lanes& f, int field, V w1, V w2) {
+    return {blendLanes<A>(d, f, field, w1, w2), blendLanes<A>(d, f, field + 3, w1, w2), blendLanes<A>(d, f, field + 6, w1, w2)};
+}
+
+template <Shading S, Albedo A>
+void shadeLanesT(const ShadeInputs* const* ins, const Triangle* const* tris, const std::int32_t* xs,
+                 const std::int32_t* ys, int n, std::uint32_t* out) {
+    using namespace edge;
+    const D d;
+    const DI di;
+    const int lanes = int(hn::Lanes(d));
+    const ShadeInputs& in = *ins[0];  // what lanes share: the state, the light, the filter
+    const DrawState& st = in.states[tris[0]->state];
+    const Material& mat = st.material;
+    const bool footprint = readsFootprint(in.filter);
+    constexpr bool Uv = A == Albedo::Image;
+    const bool gather = Uv && st.texture->mipTables().pow2;
+    const V half = hn::Set(d, 0.5f), one = hn::Set(d, 1.0f);
+    HWY_ALIGN Lanes f;
+    for (int k = 0; k < n; k += lanes) {
+        const int count = std::min(lanes, n - k);
+        for (int i = 0; i < lanes; ++i) {
+            const int j = k + std::min(i, count - 1);  // past the end: the last job again
+            const Triangle& t = *tris[j];
+            const ShadeInputs& tin = *ins[j];
+            const Varyings* v[3] = {&tin.varyings[t.v[0]], &tin.varyings[t.v[1]], &tin.varyings[t.v[2]]};
+            const float iw0 = t.invW[0], diw1 = t.invW[1] - iw0, diw2 = t.invW[2] - iw0;
+            f[L1x][i] = t.l1x, f[L1y][i] = t.l1y, f[L2x][i] = t.l2x, f[L2y][i] = t.l2y, f[X0][i] = t.x0, f[Y0][i] = t.y0;
+            f[Iw0][i] = iw0, f[Diw1][i] = diw1, f[Diw2][i] = diw2, f[Iw1][i] = iw0 + diw1, f[Iw2][i] = iw0 + diw2;
+            f[Qx][i] = t.qx, f[Qy][i] = t.qy;
+            if constexpr (Uv) {
+                const TriangleTexcoords& tc = tin.texcoords[&t - tin.triangles];
+                putBlend(f, U, i, tc.uv[0].x, tc.uv[1].x, tc.uv[2].x);
+                putBlend(f, Vv, i, tc.uv[0].y, tc.uv[1].y, tc.uv[2].y);
+                f[Ax][i] = tc.uvOverWdx.x, f[Ax + 1][i] = tc.uvOverWdx.y, f[Ay][i] = tc.uvOverWdy.x, f[Ay + 1][i] = tc.uvOverWdy.y;
+            }
+            if constexpr (S == Shading::Flat) {
+                const TriangleFlat& flat = tin.flats[&t - tin.triangles];
+                for (int c = 0; c < 3; ++c) f[Light + c][i] = flat.diffuse[c], f[Light + 3 + c][i] = flat.specular[c];
+            } else if constexpr (S == Shading::Gouraud) {
+                putBlend3(f, Light, i, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse);
+                putBlend3(f, Light + 9, i, v[0]->specular, v[1]->specular, v[2]->specular);
+            } else {
+                putBlend3(f, Light, i, v[0]->world, v[1]->world, v[2]->world);
+                putBlend3(f, Light + 9, i, v[0]->normal, v[1]->normal, v[2]->normal);
+                if (st.vertexColors) putBlend3(f, Light + 18, i, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse);
+            }
+        }
+        const auto get = [&](int field) HWY_ATTR { return hn::Load(d, f[field]); };
+        // Barycentrics as shadeT's List form.
+        const V px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::LoadU(di, xs + k)), half), get(X0));
+        const V pyv = hn::Sub(hn::Add(hn::ConvertTo(d, hn::LoadU(di, ys + k)), half), get(Y0));
+        const V l1 = hn::Add(hn::Mul(get(L1x), px), hn::Mul(get(L1y), pyv));
+        const V l2 = hn::Add(hn::Mul(get(L2x), px), hn::Mul(get(L2y), pyv));
+        const V invQ = hn::Div(one, hn::Add(hn::Add(get(Iw0), hn::Mul(l1, get(Diw1))), hn::Mul(l2, get(Diw2))));
+        const V b1 = hn::Mul(hn::Mul(l1, get(Iw1)), invQ);
+        const V b2 = hn::Mul(hn::Mul(l2, get(Iw2)), invQ);
+
+        V3 albedo = set3(d, mat.color);
+        if constexpr (Uv) {
+            const V u = blendLanes(d, f, U, b1, b2), w = blendLanes(d, f, Vv, b1, b2);
+            V dux = hn::Zero(d), dvx = dux, duy = dux, dvy = dux;
+            if (footprint) {
+                const V vqx = get(Qx), vqy = get(Qy);
+                dux = hn::Mul(hn::Sub(get(Ax), hn::Mul(u, vqx)), invQ);
+                dvx = hn::Mul(hn::Sub(get(Ax + 1), hn::Mul(w, vqx)), invQ);
+                duy = hn::Mul(hn::Sub(get(Ay), hn::Mul(u, vqy)), invQ);
+                dvy = hn::Mul(hn::Sub(get(Ay + 1), hn::Mul(w, vqy)), invQ);
+            }
+            albedo = sampleAlbedo(d, in, st, gather, count, u, w, dux, dvx, duy, dvy, albedo);
+        }
+
+        // lightLanes, the terms from the lanes.
+        V3 diffuse, specular;
+        if constexpr (S == Shading::Flat) {
+            diffuse = {get(Light), get(Light + 1), get(Light + 2)};
+            specular = {get(Light + 3), get(Light + 4), get(Light + 5)};
+        } else if constexpr (S == Shading::Gouraud) {
+            diffuse = blend3Lanes<Arith::Fused>(d, f, Light, b1, b2);
+            specular = blend3Lanes<Arith::Fused>(d, f, Light + 9, b1, b2);
+        } else {
+            const V3 p = blend3Lanes<Arith::Fused>(d, f, Light, b1, b2);
+            const V3 nrm = normalize3<Arith::Fused>(d, blend3Lanes<Arith::Fused>(d, f, Light + 9, b1, b2));
+            blinnPhong<Arith::Fused>(d, in.light, mat, p, nrm, diffuse, specular);
+            if (st.vertexColors) {
+                const V3 c = blend3Lanes<Arith::Fused>(d, f, Light + 18, b1, b2);
+                diffuse = {hn::Mul(diffuse.x, c.x), hn::Mul(diffuse.y, c.y), hn::Mul(diffuse.z, c.z)};
+            }
+        }
+        const V3 c = {madd<Arith::Fused>(albedo.x, diffuse.x, specular.x), madd<Arith::Fused>(albedo.y, diffuse.y, specular.y),
+                      madd<Arith::Fused>(albedo.z, diffuse.z, specular.z)};
+        storeColors(d, c, count, out + k);
     }
 }
 
@@ -840,6 +972,15 @@ void shadePixelsSimd(int which, const ShadeInputs& in, const Triangle& t, const 
     });
 }
 
+// The edge jobs a triangle a lane: the kernels without a bump, of plain colour or an image at
+// per-vertex coordinates (hasLanesKernel).
+void shadeLanesSimd(int which, const ShadeInputs* const* ins, const Triangle* const* tris, const std::int32_t* xs,
+                    const std::int32_t* ys, int n, std::uint32_t* out) {
+    withKernel(which, [&]<Shading S, Albedo A, bool Bump>() HWY_ATTR {
+        if constexpr (!Bump && (A == Albedo::Plain || A == Albedo::Image)) shadeLanesT<S, A>(ins, tris, xs, ys, n, out);
+    });
+}
+
 int shortRunSimd() { return int(hn::Lanes(D())); }
 
 void sampleLanesSimd(const Texture& tex, Filter filter, int maxAnisotropy, const SampleLanes& in, glm::vec3* out) {
@@ -867,6 +1008,7 @@ namespace texview {
 HWY_EXPORT(shadeRunSimd);
 HWY_EXPORT(shadePixelsSimd);
 HWY_EXPORT(shadeRunsSimd);
+HWY_EXPORT(shadeLanesSimd);
 HWY_EXPORT(shortRunSimd);
 HWY_EXPORT(sampleLanesSimd);
 
@@ -922,13 +1064,25 @@ void dispatchedRuns(const ShadeInputs& in, const Triangle& t, const PixelRun* ru
     static const ShadeRunFn scalar = selectScalarShadeKernel(shadingOf(K), kindOf(K), TexCoordMode::Perspective);
     HWY_DYNAMIC_DISPATCH(shadeRunsSimd)(int(K), scalar, in, t, runs, count, target);
 }
+template <SimdKernel K>
+void dispatchedLanes(const ShadeInputs* const* ins, const Triangle* const* tris, const std::int32_t* xs,
+                     const std::int32_t* ys, int n, std::uint32_t* out) {
+    HWY_DYNAMIC_DISPATCH(shadeLanesSimd)(int(K), ins, tris, xs, ys, n, out);
+}
+constexpr bool hasLanesKernel(SimdKernel k) {
+    return k == SimdKernel::FlatPlain || k == SimdKernel::FlatTextured || k == SimdKernel::GouraudPlain ||
+           k == SimdKernel::GouraudTextured || k == SimdKernel::PhongPlain || k == SimdKernel::PhongTextured;
+}
 struct Entry {
     ShadeRunFn run;
     ShadePixelsFn pixels;
     ShadeRunsFn runs;
+    ShadeLanesFn lanes;
 };
 template <SimdKernel K>
-constexpr Entry entry() { return {&dispatched<K>, &dispatchedPixels<K>, &dispatchedRuns<K>}; }
+constexpr Entry entry() {
+    return {&dispatched<K>, &dispatchedPixels<K>, &dispatchedRuns<K>, hasLanesKernel(K) ? &dispatchedLanes<K> : nullptr};
+}
 
 template <SimdKernel Plain, SimdKernel Image, SimdKernel Procedural, SimdKernel Projected>
 Entry byAlbedo(TexKind kind) {
@@ -943,7 +1097,7 @@ Entry byAlbedo(TexKind kind) {
 Entry select(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
     // Per-vertex texture coordinates only in perspective mode (affine and subdivided stay scalar);
     // per-pixel projections, procedural textures and plain colours have no per-vertex coordinates.
-    if (kind == TexKind::TriangleUv && mode != TexCoordMode::Perspective) return {nullptr, nullptr, nullptr};
+    if (kind == TexKind::TriangleUv && mode != TexCoordMode::Perspective) return {nullptr, nullptr, nullptr, nullptr};
     using K = SimdKernel;
     switch (shading) {
     case Shading::Flat: return byAlbedo<K::FlatPlain, K::FlatTextured, K::FlatProcedural, K::FlatProjected>(kind);
@@ -954,7 +1108,7 @@ Entry select(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel
             return byAlbedo<K::PhongPlainBump, K::PhongTexturedBump, K::PhongProceduralBump, K::PhongProjectedBump>(kind);
         return byAlbedo<K::PhongPlain, K::PhongTextured, K::PhongProcedural, K::PhongProjected>(kind);
     }
-    return {nullptr, nullptr, nullptr};
+    return {nullptr, nullptr, nullptr, nullptr};
 }
 }  // namespace
 
@@ -967,6 +1121,9 @@ ShadePixelsFn selectSimdPixelsKernel(Shading shading, TexKind kind, TexCoordMode
 }
 ShadeRunsFn selectSimdRunsKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
     return select(shading, kind, mode, bumpPerPixel).runs;
+}
+ShadeLanesFn selectSimdLanesKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
+    return select(shading, kind, mode, bumpPerPixel).lanes;
 }
 
 int simdShortRun() { return HWY_DYNAMIC_DISPATCH(shortRunSimd)(); }

@@ -21,6 +21,9 @@ ShadeRunFn selectSimdShadeKernel(Shading shading, TexKind kind, TexCoordMode mod
 ShadePixelsFn selectSimdPixelsKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
 // The same kernel over all the runs of one triangle (nullptr where there is none).
 ShadeRunsFn selectSimdRunsKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
+// The same kernel over msaa edge jobs of one draw state, a triangle a lane (nullptr where there is
+// none: the bump, procedural and projected kernels).
+ShadeLanesFn selectSimdLanesKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
 // The vector length of the kernels the CPU runs: runs shorter than this fill no vector alone.
 int simdShortRun();
 
