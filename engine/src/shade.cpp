@@ -539,7 +539,12 @@ std::size_t shadeEdgePixels(const ShadeInputs* inputs, int batchShift, const Sha
         scratch.sums[(job >> 4) & 0xfff] += (job & 15) * spreadColor(colour);
     };
     // The triangles whose kernel shades a triangle a lane, chained by draw state (a tile holds a
-    // few): stateHead[s] the first group of the tile's s-th state, next[g] the group after g.
+    // few): stateHead[s] the first group of the tile's s-th state, next[g] the group after g. Only
+    // those with fewer jobs than a vector has lanes: a longer list fills its vectors alone, and a
+    // lane's gathered constants cost more than its triangle's set-up shared by the list
+    // (default.json at msaa 4, whose edge lists are mostly long: shadeEdges 44.5 M Ir a frame a
+    // triangle a list, 46.0 M with every triangle in lanes; callgrind, AVX2).
+    static const int laneLimit = simdShortRun();
     constexpr int kMaxStates = 32;
     std::uint32_t states[kMaxStates];
     int stateHead[kMaxStates], stateTail[kMaxStates], stateCount = 0;
@@ -551,7 +556,7 @@ std::size_t shadeEdgePixels(const ShadeInputs* inputs, int batchShift, const Sha
         const ShadeInputs& in = inputs[id >> batchShift];
         const Triangle& t = in.triangles[id & localMask];
         const ShadeKernel& kernel = kernels[t.state];
-        if (kernel.lanes) {
+        if (kernel.lanes && n < laneLimit) {
             int s = 0;
             while (s < stateCount && states[s] != t.state) ++s;
             if (s < kMaxStates) {
