@@ -318,7 +318,12 @@ int resolveTileSamplesT(const TileTarget& target, std::uint16_t* edges, bool kee
                 if (((bits >> (i * S)) & kAll) != kAll) {
                     edges[n++] = std::uint16_t(localRow + std::size_t(k + i));
                 } else if (keepEdges) {
-                    for (int s = 0; s < S; ++s) ids[i * S + s] = kNoTriangle, depth[i * S + s] = std::numeric_limits<float>::infinity();
+                    if constexpr (S * 4 <= HWY_MAX_BYTES) {  // the pixel's S samples, one store each
+                        const hn::FixedTag<std::uint32_t, S> ds;
+                        const hn::Rebind<float, decltype(ds)> dfs;
+                        hn::StoreU(hn::Set(ds, kNoTriangle), ds, ids + i * S);
+                        hn::StoreU(hn::Set(dfs, std::numeric_limits<float>::infinity()), dfs, depth + i * S);
+                    }
                 }
             }
         }
