@@ -102,11 +102,13 @@ inline EdgeSteps edgeSteps(const RasterTriangle& t, int xs, int ys) {
 // where its tile or run starts.
 inline void rasterizeSmall1(const TileTarget& target, const RasterTriangle& t, std::uint32_t fullId, int xs, int xe,
                             int ys, int ye) {
-    EdgeSteps e = edgeSteps(t, xs, ys);
+    const EdgeSteps e = edgeSteps(t, xs, ys);
+    std::int64_t row0 = e.row[0], row1 = e.row[1], row2 = e.row[2];  // scalars: the hot loop of tiny triangles
+    const std::int64_t sx0 = e.sx[0], sx1 = e.sx[1], sx2 = e.sx[2], sy0 = e.sy[0], sy1 = e.sy[1], sy2 = e.sy[2];
     for (int y = ys; y < ye; ++y) {
         const float zRow = t.zy * (float(y) + 0.5f) + t.zc;
         const std::size_t rowBase = std::size_t(y) * std::size_t(target.stride);
-        std::int64_t e0 = e.row[0], e1 = e.row[1], e2 = e.row[2];
+        std::int64_t e0 = row0, e1 = row1, e2 = row2;
         for (int x = xs; x < xe; ++x) {
             if ((e0 | e1 | e2) >= 0) {
                 const std::size_t i = rowBase + std::size_t(x);
@@ -117,11 +119,13 @@ inline void rasterizeSmall1(const TileTarget& target, const RasterTriangle& t, s
                     target.triangleId[i] = fullId;
                 }
             }
-            e0 += e.sx[0];
-            e1 += e.sx[1];
-            e2 += e.sx[2];
+            e0 += sx0;
+            e1 += sx1;
+            e2 += sx2;
         }
-        for (int i = 0; i < 3; ++i) e.row[i] += e.sy[i];
+        row0 += sy0;
+        row1 += sy1;
+        row2 += sy2;
     }
 }
 
