@@ -5,7 +5,7 @@ target_include_directories(texview_engine PUBLIC include PRIVATE src)
 target_link_libraries(texview_engine
   PUBLIC glm::glm texview_options
   PRIVATE nlohmann_json::nlohmann_json texview::stb texview::hwy texview::tinyobjloader texview::meshoptimizer
-          texview::embree texview::assimp
+          texview::embree texview::assimp ZLIB::ZLIB
           Threads::Threads)
 target_compile_definitions(texview_engine PRIVATE
   TEXVIEW_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets"

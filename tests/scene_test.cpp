@@ -61,7 +61,10 @@ bool sameObject(const Object& a, const Object& b) {
            a.scale == b.scale && m.color == n.color && m.ka == n.ka && m.kd == n.kd && m.ks == n.ks &&
            m.shininess == n.shininess && sameTexture(a.texture, b.texture) && a.bump.mode == b.bump.mode &&
            a.bump.amplitude == b.bump.amplitude && a.bump.frequency == b.bump.frequency &&
-           a.bump.seed == b.bump.seed;
+           a.bump.seed == b.bump.seed && a.normalMap.image == b.normalMap.image &&
+           a.normalMap.strength == b.normalMap.strength && a.normalMap.yDown == b.normalMap.yDown &&
+           a.heightMap.image == b.heightMap.image && a.heightMap.scale == b.heightMap.scale &&
+           a.heightMap.mode == b.heightMap.mode;
 }
 
 bool sameScene(const Scene& a, const Scene& b) {

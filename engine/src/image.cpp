@@ -5,7 +5,10 @@
 
 #include <stb_image.h>
 #include <stb_image_write.h>
+#include <zlib.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -194,52 +197,65 @@ std::string stbReason() {
     return out;
 }
 
-}  // namespace
-
-Result<Image> loadImage(const std::string& path) {
+// The file's bytes, or the message naming it.
+Result<std::string> readImageFile(const std::string& path) {
     const std::string name = oneLine(path);  // a newline in a file name cannot split the message
     // A folder, FIFO, device or link loop is refused by name before anything is opened.
-    if (regularFileProblem(path) == "no such file") return Result<Image>::failure(name + ": no such file");
+    if (regularFileProblem(path) == "no such file") return Result<std::string>::failure(name + ": no such file");
     std::string file;
     if (std::string err = readFileBytes(path, file, std::size_t(kMaxFileBytes)); !err.empty()) {
         if (err.find("too large") != std::string::npos)
-            return Result<Image>::failure(name + ": file is over the " +
-                                          std::to_string(kMaxFileBytes >> 20) + " MiB limit for an image");
-        return Result<Image>::failure(err);
+            return Result<std::string>::failure(name + ": file is over the " +
+                                                std::to_string(kMaxFileBytes >> 20) + " MiB limit for an image");
+        return Result<std::string>::failure(err);
     }
-    return decodeImage(file, path);
+    return file;
 }
 
-Result<Image> decodeImage(const std::string& file, const std::string& label) {
-    const std::string name = oneLine(label);
-    if (file.empty()) return Result<Image>::failure(name + ": empty file");
-    if (file.size() > kMaxFileBytes)
-        return Result<Image>::failure(name + ": file is over the " + std::to_string(kMaxFileBytes >> 20) +
-                                      " MiB limit for an image");
-    std::vector<unsigned char> bytes(file.begin(), file.end());
-    const int len = int(bytes.size());
-
+// Every check before decoding: format, the Huffman flaws, the header's size, truncated raw data.
+// Returns "" and the header's size and channels, or the message.
+std::string checkEncoded(const std::vector<unsigned char>& bytes, const std::string& name, int& w, int& h,
+                         int& channels) {
+    if (bytes.empty()) return name + ": empty file";
+    if (bytes.size() > kMaxFileBytes)
+        return name + ": file is over the " + std::to_string(kMaxFileBytes >> 20) + " MiB limit for an image";
     if (const char* format = unsupportedFormat(bytes))
-        return Result<Image>::failure(name + ": " + format + " images are not supported (use PNG, JPEG, BMP or TGA)");
-    if (const char* problem = jpegHuffmanProblem(bytes))
-        return Result<Image>::failure(name + ": corrupt or truncated image (" + problem + ")");
+        return name + ": " + format + " images are not supported (use PNG, JPEG, BMP or TGA)";
+    if (const char* problem = jpegHuffmanProblem(bytes)) return name + ": corrupt or truncated image (" + problem + ")";
     // Header first: refuse what is too big before allocating for it.
-    int w = 0, h = 0, channels = 0;
-    if (!stbi_info_from_memory(bytes.data(), len, &w, &h, &channels)) {
+    if (!stbi_info_from_memory(bytes.data(), int(bytes.size()), &w, &h, &channels)) {
         const std::string reason = stbReason();
         long long pw = 0, ph = 0;
         if (peekPngSize(bytes, pw, ph)) {
             std::string sizeError = checkSize(name, pw, ph);
-            if (!sizeError.empty()) return Result<Image>::failure(sizeError);
+            if (!sizeError.empty()) return sizeError;
         }
-        return Result<Image>::failure(name + ": corrupt or truncated image (" + reason + ")");
+        return name + ": corrupt or truncated image (" + reason + ")";
     }
-    if (std::string sizeError = checkSize(name, w, h); !sizeError.empty()) return Result<Image>::failure(sizeError);
-    if (rawDataTruncated(bytes, w, h))
-        return Result<Image>::failure(name + ": corrupt or truncated image (pixel data ends early)");
+    if (std::string sizeError = checkSize(name, w, h); !sizeError.empty()) return sizeError;
+    if (rawDataTruncated(bytes, w, h)) return name + ": corrupt or truncated image (pixel data ends early)";
+    return "";
+}
 
-    int dw = 0, dh = 0;
-    stbi_uc* pixels = stbi_load_from_memory(bytes.data(), len, &dw, &dh, &channels, 4);
+}  // namespace
+
+Result<Image> loadImage(const std::string& path) {
+    Result<std::string> file = readImageFile(path);
+    if (!file) return Result<Image>::failure(file.error());
+    return decodeImage(*file, path);
+}
+
+Result<Image> decodeImage(const std::string& file, const std::string& label) {
+    const std::string name = oneLine(label);
+    if (file.size() > kMaxFileBytes)
+        return Result<Image>::failure(name + ": file is over the " + std::to_string(kMaxFileBytes >> 20) +
+                                      " MiB limit for an image");
+    std::vector<unsigned char> bytes(file.begin(), file.end());
+    int w = 0, h = 0, channels = 0;
+    if (std::string err = checkEncoded(bytes, name, w, h, channels); !err.empty()) return Result<Image>::failure(err);
+
+    int dw = 0, dh = 0, decodedChannels = 0;
+    stbi_uc* pixels = stbi_load_from_memory(bytes.data(), int(bytes.size()), &dw, &dh, &decodedChannels, 4);
     if (!pixels) return Result<Image>::failure(name + ": corrupt or truncated image (" + stbReason() + ")");
     if (dw != w || dh != h) {
         stbi_image_free(pixels);
@@ -247,9 +263,56 @@ Result<Image> decodeImage(const std::string& file, const std::string& label) {
                                       ", data " + sizeText(dw, dh) + ")");
     }
     Image image(w, h);
+    image.channels = channels;
     std::memcpy(image.rgba.data(), pixels, image.rgba.size());
     stbi_image_free(pixels);
     return image;
+}
+
+Result<HeightImage> loadHeightImage(const std::string& path) {
+    Result<std::string> file = readImageFile(path);
+    if (!file) return Result<HeightImage>::failure(file.error());
+    return decodeHeightImage(*file, path);
+}
+
+Result<HeightImage> decodeHeightImage(const std::string& file, const std::string& label) {
+    const std::string name = oneLine(label);
+    if (file.size() > kMaxFileBytes)
+        return Result<HeightImage>::failure(name + ": file is over the " + std::to_string(kMaxFileBytes >> 20) +
+                                            " MiB limit for an image");
+    std::vector<unsigned char> bytes(file.begin(), file.end());
+    int w = 0, h = 0, channels = 0;
+    if (std::string err = checkEncoded(bytes, name, w, h, channels); !err.empty())
+        return Result<HeightImage>::failure(err);
+    const int len = int(bytes.size());
+    HeightImage out;
+    out.width = w;
+    out.height = h;
+    out.g.resize(std::size_t(w) * std::size_t(h));
+    int dw = 0, dh = 0, decodedChannels = 0;
+    // The first channel alone: grey as it is, red of a colour image (stb_image's 1-channel
+    // conversion would mix a luminance instead).
+    const int keep = channels >= 3 ? 4 : (channels == 2 ? 2 : 1);
+    const bool sixteen = stbi_is_16_bit_from_memory(bytes.data(), len) != 0;
+    void* pixels = sixteen ? static_cast<void*>(stbi_load_16_from_memory(bytes.data(), len, &dw, &dh, &decodedChannels, keep))
+                           : static_cast<void*>(stbi_load_from_memory(bytes.data(), len, &dw, &dh, &decodedChannels, keep));
+    if (!pixels) return Result<HeightImage>::failure(name + ": corrupt or truncated image (" + stbReason() + ")");
+    if (dw != w || dh != h) {
+        stbi_image_free(pixels);
+        return Result<HeightImage>::failure(name + ": corrupt or truncated image (header says " + sizeText(w, h) +
+                                            ", data " + sizeText(dw, dh) + ")");
+    }
+    out.bits = sixteen ? 16 : 8;
+    const std::size_t n = out.g.size();
+    if (sixteen) {
+        const auto* p = static_cast<const std::uint16_t*>(pixels);
+        for (std::size_t i = 0; i < n; ++i) out.g[i] = float(p[i * std::size_t(keep)]) / 65535.0f;
+    } else {
+        const auto* p = static_cast<const std::uint8_t*>(pixels);
+        for (std::size_t i = 0; i < n; ++i) out.g[i] = float(p[i * std::size_t(keep)]) / 255.0f;
+    }
+    stbi_image_free(pixels);
+    return out;
 }
 
 Image placeholderImage(int size, int cell) {
@@ -288,6 +351,55 @@ std::string writePng(const std::string& path, const Image& image) {
         return path + ": image has " + std::to_string(image.rgba.size()) + " bytes for " +
                sizeText(image.width, image.height) + " pixels";
     return writePng(path, image.width, image.height, image.rgba.data());
+}
+
+std::string writeHeightPng16(const std::string& path, const HeightImage& image) {
+    const int w = image.width, h = image.height;
+    if (w < 1 || h < 1 || w > kMaxImageSide || h > kMaxImageSide)
+        return path + ": cannot write a " + sizeText(w, h) + " image";
+    if (image.g.size() != std::size_t(w) * std::size_t(h)) return path + ": height image has the wrong size";
+    // stb_image_write has no 16-bit PNG: grey, 16 bits, each row filtered with Sub (a smooth
+    // field compresses to its slopes), deflated by zlib.
+    const std::size_t rowBytes = 1 + std::size_t(w) * 2;
+    std::vector<unsigned char> raw(rowBytes * std::size_t(h));
+    for (int y = 0; y < h; ++y) {
+        unsigned char* row = &raw[std::size_t(y) * rowBytes];
+        row[0] = 1;  // Sub
+        for (int x = 0; x < w; ++x) {
+            const float g = std::clamp(image.at(x, y), 0.0f, 1.0f);
+            const unsigned v = unsigned(std::lround(g * 65535.0f));
+            row[1 + 2 * std::size_t(x)] = (unsigned char)(v >> 8);
+            row[2 + 2 * std::size_t(x)] = (unsigned char)(v & 255u);
+        }
+        // PNG's Sub is per byte: each byte minus the byte bpp (2) before it, mod 256. Backwards, so
+        // the originals are still there to subtract.
+        for (std::size_t i = rowBytes - 1; i >= 3; --i) row[i] = (unsigned char)(row[i] - row[i - 2]);
+    }
+    uLongf packedSize = compressBound(uLong(raw.size()));
+    std::vector<unsigned char> packed(packedSize);
+    if (compress2(packed.data(), &packedSize, raw.data(), uLong(raw.size()), 9) != Z_OK)
+        return path + ": PNG compression failed";
+    packed.resize(packedSize);
+
+    std::vector<unsigned char> png = {137, 80, 78, 71, 13, 10, 26, 10};
+    auto be32 = [&](std::uint32_t v) {
+        for (int k = 3; k >= 0; --k) png.push_back((unsigned char)(v >> (8 * k)));
+    };
+    auto chunk = [&](const char* type, const unsigned char* data, std::size_t size) {
+        be32(std::uint32_t(size));
+        const std::size_t start = png.size();
+        png.insert(png.end(), type, type + 4);
+        png.insert(png.end(), data, data + size);
+        be32(std::uint32_t(crc32(0, png.data() + start, uInt(size + 4))));
+    };
+    unsigned char ihdr[13];
+    for (int k = 0; k < 4; ++k) ihdr[k] = (unsigned char)(std::uint32_t(w) >> (24 - 8 * k));
+    for (int k = 0; k < 4; ++k) ihdr[4 + k] = (unsigned char)(std::uint32_t(h) >> (24 - 8 * k));
+    ihdr[8] = 16, ihdr[9] = 0, ihdr[10] = 0, ihdr[11] = 0, ihdr[12] = 0;  // 16-bit grey
+    chunk("IHDR", ihdr, sizeof ihdr);
+    chunk("IDAT", packed.data(), packed.size());
+    chunk("IEND", nullptr, 0);
+    return writeFileAtomic(path, png.data(), png.size());
 }
 
 }  // namespace texview

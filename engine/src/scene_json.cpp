@@ -142,6 +142,31 @@ void readBump(const Node& n, Bump& b) {
     }
 }
 
+// SPEC §8
+void readNormalMap(const Node& n, NormalMapDesc& m) {
+    n.requireObject();
+    n.checkKeys({"image", "strength", "y"});
+    if (!n.has("image")) fail(join(n.path(), "image"), "required (a normal map image)");
+    m.image = n.child("image").string();
+    if (m.image.empty()) fail(n.child("image").path(), "must not be empty (leave out \"normal_map\" for none)");
+    if (n.has("strength")) m.strength = n.child("strength").real();
+    if (n.has("y")) {
+        const std::string y = n.child("y").string();
+        if (y != "up" && y != "down") fail(n.child("y").path(), "must be \"up\" or \"down\", got \"" + oneLine(y) + "\"");
+        m.yDown = y == "down";
+    }
+}
+
+void readHeightMap(const Node& n, HeightMapDesc& h) {
+    n.requireObject();
+    n.checkKeys({"image", "scale", "mode"});
+    if (!n.has("image")) fail(join(n.path(), "image"), "required (a height map image)");
+    h.image = n.child("image").string();
+    if (h.image.empty()) fail(n.child("image").path(), "must not be empty (leave out \"height_map\" for none)");
+    if (n.has("scale")) h.scale = n.child("scale").real();
+    if (n.has("mode")) h.mode = n.child("mode").enumeration(kHeightModes);
+}
+
 void readSegments(const Node& n, Object& o) {
     if (o.shape == Shape::Mesh) {
         // A mesh has no segment count: its simplified levels, or the file as it is.
@@ -164,7 +189,7 @@ void readSegments(const Node& n, Object& o) {
 void readObject(const Node& n, Object& o) {
     n.requireObject();
     n.checkKeys({"name", "shape", "segments", "position", "rotation_deg", "scale", "material", "texture", "bump",
-                 "file", "crease_deg", "sides", "up"});
+                 "normal_map", "height_map", "file", "crease_deg", "sides", "up"});
     if (!n.has("shape")) fail(join(n.path(), "shape"), "required (one of cube, sphere, cylinder, plane, mesh)");
     o.shape = n.child("shape").enumeration(kShapes);
     if (o.shape == Shape::Mesh) {
@@ -199,6 +224,8 @@ void readObject(const Node& n, Object& o) {
     if (n.has("material")) readMaterial(n.child("material"), o.material);
     if (n.has("texture")) readTexture(n.child("texture"), o.texture);
     if (n.has("bump")) readBump(n.child("bump"), o.bump);
+    if (n.has("normal_map")) readNormalMap(n.child("normal_map"), o.normalMap);
+    if (n.has("height_map")) readHeightMap(n.child("height_map"), o.heightMap);
 }
 
 void readScene(const Json& root, Scene& s) {
@@ -234,6 +261,13 @@ std::string loadModels(Scene& scene) {
         Result<std::shared_ptr<const Model>> model = loadModelCached(path, o.creaseDeg);
         if (!model) return at + model.error();
         o.model = *model;
+        // SPEC §8's maps read the file's texture coordinates: without them there is nothing to read through.
+        for (const char* field : {"normal_map", "height_map"}) {
+            const bool set = field[0] == 'n' ? !o.normalMap.image.empty() : !o.heightMap.image.empty();
+            if (set && !o.model->hasUvs)
+                return index("objects", i) + "." + field + ": " + oneLine(o.file) +
+                       " has no texture coordinates to read the map through (the box projection is for colour only)";
+        }
         for (const std::string& w : o.model->warnings) scene.warnings.push_back(at + w);
         if (!o.model->hasUvs && o.texture.type == TextureType::Image && o.texture.projection == Projection::Uv)
             scene.warnings.push_back(index("objects", i) + ".texture.projection: " + o.file +
@@ -409,6 +443,15 @@ Json objectJson(const Object& o) {
                  {"frequency", number(o.bump.frequency)},
                  {"mode", toString(o.bump.mode)},
                  {"seed", o.bump.seed}};
+    // SPEC §8: only when set, so scenes without maps save as they always did.
+    if (!o.normalMap.image.empty())
+        j["normal_map"] = {{"image", o.normalMap.image},
+                           {"strength", number(o.normalMap.strength)},
+                           {"y", o.normalMap.yDown ? "down" : "up"}};
+    if (!o.heightMap.image.empty())
+        j["height_map"] = {{"image", o.heightMap.image},
+                           {"scale", number(o.heightMap.scale)},
+                           {"mode", toString(o.heightMap.mode)}};
     return j;
 }
 

@@ -47,6 +47,8 @@ constexpr Spelling<ProceduralFunction> kFunctions[] = {{ProceduralFunction::Chec
                                                        {ProceduralFunction::Noise, "noise"},
                                                        {ProceduralFunction::Dots, "dots"}};
 constexpr Spelling<BumpMode> kBumpModes[] = {{BumpMode::Noise, "noise"}, {BumpMode::VertexRandom, "vertex-random"}};
+constexpr Spelling<HeightMode> kHeightModes[] = {
+    {HeightMode::Bump, "bump"}, {HeightMode::Parallax, "parallax"}, {HeightMode::Displace, "displace"}};
 
 template <class E, std::size_t N>
 const char* spell(const Spelling<E> (&table)[N], E value) {

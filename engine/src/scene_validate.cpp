@@ -128,6 +128,33 @@ void checkTexture(const std::string& path, const TextureDesc& t) {
     if (p.radius <= 0 || p.radius >= 1) fail(join(path, "radius"), "must be in (0,1), got " + num(p.radius));
 }
 
+// An image path as texture.image is checked: present and without a NUL.
+void imagePath(const std::string& path, const std::string& image) {
+    if (image.find('\0') != std::string::npos)
+        fail(path, "must not contain a NUL character, got \"" + oneLine(image) + "\"");
+}
+
+// SPEC §8. The images themselves are checked when they load (the renderer, `render`).
+void checkSurfaceDetail(const std::string& path, const Object& o) {
+    if (!o.normalMap.image.empty()) {
+        const std::string n = join(path, "normal_map");
+        imagePath(join(n, "image"), o.normalMap.image);
+        atLeast0(join(n, "strength"), o.normalMap.strength);
+        if (o.normalMap.strength > kMaxPatternParameter)
+            fail(join(n, "strength"), "must be at most " + num(kMaxPatternParameter) + ", got " + num(o.normalMap.strength));
+    }
+    if (!o.heightMap.image.empty()) {
+        const std::string h = join(path, "height_map");
+        imagePath(join(h, "image"), o.heightMap.image);
+        atLeast0(join(h, "scale"), o.heightMap.scale);
+        if (o.heightMap.scale > kMaxScale)
+            fail(join(h, "scale"), "must be at most " + num(kMaxScale) + ", got " + num(o.heightMap.scale));
+        if (o.heightMap.mode != HeightMode::Bump && o.heightMap.mode != HeightMode::Parallax &&
+            o.heightMap.mode != HeightMode::Displace)
+            fail(join(h, "mode"), "must be one of bump, parallax, displace");
+    }
+}
+
 void checkObject(const std::string& path, const Object& o) {
     if (o.shape == Shape::Mesh) {
         if (o.file.empty()) fail(join(path, "file"), "required for a mesh (an .obj file)");
@@ -156,6 +183,7 @@ void checkObject(const std::string& path, const Object& o) {
     const std::string b = join(path, "bump");
     parameter(join(b, "amplitude"), o.bump.amplitude, true);
     parameter(join(b, "frequency"), o.bump.frequency, false);
+    checkSurfaceDetail(path, o);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@ struct Image {
     int width = 0;
     int height = 0;
     std::vector<std::uint8_t> rgba;  // width * height * 4 bytes
+    int channels = 4;                // the file's own: 1 grey, 2 grey + alpha, 3 RGB, 4 RGBA
 
     Image() = default;
     Image(int w, int h) : width(w), height(h), rgba(std::size_t(w) * h * 4, 0) {}
@@ -28,6 +29,21 @@ Result<Image> loadImage(const std::string& path);
 // The same checks and decoding for a file already in memory (a model's embedded texture);
 // `label` names it in messages.
 Result<Image> decodeImage(const std::string& bytes, const std::string& label);
+// A height field (SPEC §8): the first channel of an image as g in [0,1], row 0 first. A 16-bit PNG
+// is read at full precision (g = value / 65535), anything else at 8 bits (value / 255).
+struct HeightImage {
+    int width = 0;
+    int height = 0;
+    int bits = 8;                    // 8 or 16: the precision the file held
+    std::vector<float> g;            // width * height values
+    float at(int x, int y) const { return g[std::size_t(y) * std::size_t(width) + std::size_t(x)]; }
+};
+// The same checks as loadImage (format, size, truncation), then the first channel only.
+Result<HeightImage> loadHeightImage(const std::string& path);
+Result<HeightImage> decodeHeightImage(const std::string& bytes, const std::string& label);
+// A 16-bit grey PNG of g (clamped to [0,1], rounded to value / 65535), written atomically.
+std::string writeHeightPng16(const std::string& path, const HeightImage& image);
+
 // The clearly marked stand-in for an image that failed to load: magenta and black checks.
 Image placeholderImage(int size = 64, int cell = 8);
 // PNG through stb_image_write, written atomically. Returns "" or the reason.

@@ -22,6 +22,7 @@ enum class Projection { Uv, Planar, Cylindrical, Spherical, Box };
 enum class TextureType { None, Image, Procedural };
 enum class ProceduralFunction { Checker, Stripes, Marble, Wood, Noise, Dots };
 enum class BumpMode { Noise, VertexRandom };
+enum class HeightMode { Bump, Parallax, Displace };  // SPEC §8 height_map.mode
 
 struct Camera {
     glm::vec3 position{0, -30, 12};
@@ -92,6 +93,21 @@ struct Bump {
     std::uint32_t seed = 1;  // vertex-random only
 };
 
+// SPEC §8: a tangent-space normal map read through the object's uv (after the texture's scale
+// and offset). image "" = no normal map. docs/scene-format.md gives the exact maths.
+struct NormalMapDesc {
+    std::string image;       // as written in the scene file
+    float strength = 1;      // >= 0, finite; multiplies n.x and n.y; 0 is no map
+    bool yDown = false;      // JSON "y": "up" (default, OpenGL/Blender/glTF) | "down" (Direct3D)
+};
+// SPEC §8: a height field g(u,v) in [0,1] (first channel), P' = P + scale * g * N_object.
+// image "" = no height map.
+struct HeightMapDesc {
+    std::string image;       // as written in the scene file
+    float scale = 0.05f;     // >= 0, finite: object-space units per unit of g
+    HeightMode mode = HeightMode::Parallax;
+};
+
 struct Model;  // texview/model.h
 
 struct Object {
@@ -105,6 +121,8 @@ struct Object {
     Material material;
     TextureDesc texture;
     Bump bump;
+    NormalMapDesc normalMap;    // JSON "normal_map": {"image", "strength", "y"}
+    HeightMapDesc heightMap;    // JSON "height_map": {"image", "scale", "mode"}
     // Shape::Mesh only (SPEC §5): the OBJ file as written in the scene, the angle past which
     // computed normals split, and the model loaded from it (shared: the loader's cache).
     // Without "material" or "texture" in the scene the MTL file's apply (fileMaterial,
@@ -146,6 +164,7 @@ const char* toString(Projection);
 const char* toString(TextureType);
 const char* toString(ProceduralFunction);
 const char* toString(BumpMode);
+const char* toString(HeightMode);
 
 // ---- Validation: the rules every scene meets, whoever built it (docs/scene-format.md). ----------
 
