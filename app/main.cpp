@@ -330,6 +330,18 @@ int runGenTextures(const std::string& dir) {
         if (!err.empty()) return fail(err);
         std::printf("wrote %s (%dx%d)\n", path.c_str(), ni.image.width, ni.image.height);
     }
+    // The bricks' and tiles' normal and 16-bit height maps (SPEC §8), from their exact gradients.
+    const DetailMaps maps = generateDetailMaps();
+    for (const NamedImage& ni : maps.normals) {
+        const std::string path = (std::filesystem::path(dir) / ni.name).string();
+        if (const std::string err = writePng(path, ni.image); !err.empty()) return fail(err);
+        std::printf("wrote %s (%dx%d)\n", path.c_str(), ni.image.width, ni.image.height);
+    }
+    for (const NamedHeight& nh : maps.heights) {
+        const std::string path = (std::filesystem::path(dir) / nh.name).string();
+        if (const std::string err = writeHeightPng16(path, nh.height); !err.empty()) return fail(err);
+        std::printf("wrote %s (%dx%d, 16-bit)\n", path.c_str(), nh.height.width, nh.height.height);
+    }
     return 0;
 }
 

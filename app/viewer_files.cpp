@@ -253,6 +253,7 @@ void Viewer::adoptScene(Scene loaded, const std::string& file) {
     recording = playing = false;
     camera.reset(scene.camera, sceneBounds(scene).radius);
     renderer.textures().clear();
+    renderer.clearDetailMaps();
     if (!file.empty()) info("opened " + file);
 }
 
@@ -290,6 +291,7 @@ void Viewer::restoreRecovered() {
     recoveryOffered = false;
     camera.reset(scene.camera, sceneBounds(scene).radius);
     renderer.textures().clear();
+    renderer.clearDetailMaps();
     info("restored the unsaved changes from " + Document::recoveryPathFor(scenePath));
 }
 

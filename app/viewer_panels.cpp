@@ -17,6 +17,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdarg>
+#include <cstring>
 #include <filesystem>
 #include <thread>
 
@@ -59,6 +60,14 @@ constexpr std::array kTextureTypes{TextureType::None, TextureType::Procedural, T
 constexpr std::array kFunctions{ProceduralFunction::Checker, ProceduralFunction::Stripes, ProceduralFunction::Marble,
                                 ProceduralFunction::Wood,    ProceduralFunction::Noise,   ProceduralFunction::Dots};
 constexpr std::array kBumpModes{BumpMode::Noise, BumpMode::VertexRandom};
+constexpr std::array kHeightModes{HeightMode::Bump, HeightMode::Parallax, HeightMode::Displace};
+
+// The library's surface-detail maps (SPEC §8) are named *_normal.png and *_height.png.
+bool endsWith(const std::string& s, const char* suffix) {
+    const std::size_t n = std::strlen(suffix);
+    return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
+}
+bool isDetailMap(const std::string& name) { return endsWith(name, "_normal.png") || endsWith(name, "_height.png"); }
 
 // Scale components must stay non-zero (SPEC §5): a drag through 0 stops at +-0.001.
 void keepNonZero(glm::vec3& s) {
@@ -263,6 +272,7 @@ void Viewer::drawEditor() {
             editorTexture(o.texture);
         }
         editorBump(o.bump);
+        editorSurfaceDetail(o);
     } else {
         ImGui::Separator();
         ImGui::TextWrapped("Select an object to edit its transform, material, texture and bump.");
@@ -440,9 +450,11 @@ void Viewer::editorTextureLibrary(const TextureDesc& t) {
     float side = 48 * uiScale;
     float avail = ImGui::GetContentRegionAvail().x;
     int perRow = std::max(1, int(avail / (side + ImGui::GetStyle().ItemSpacing.x + 8 * uiScale)));
+    int placed = 0;
     for (int i = 0; i < int(thumbnails.size()); ++i) {
         const Thumbnail& th = thumbnails[i];
-        if (i % perRow) ImGui::SameLine();
+        if (isDetailMap(th.name)) continue;  // the surface-detail panel lists those
+        if (placed++ % perRow) ImGui::SameLine();
         bool current = fs::path(t.image).filename() == th.name;
         ImGui::PushID(i);
         ImVec4 bg = current ? ImVec4(0.9f, 0.7f, 0.1f, 1) : ImVec4(0, 0, 0, 0);
@@ -469,6 +481,93 @@ void Viewer::editorBump(Bump& b) {
             markDirty();
         }
     }
+}
+
+// SPEC §8: the object's normal map and height map. A mesh shows its MTL file's maps while the
+// scene gives none; choosing one here makes it the scene's.
+void Viewer::editorSurfaceDetail(Object& o) {
+    if (!ImGui::CollapsingHeader("Surface detail", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    Object drawn = o;
+    if (o.shape == Shape::Mesh && o.model && !o.model->levels[0].parts.empty())
+        drawn = meshPartObject(o, *o.model, o.model->levels[0].parts[0]);
+    if (detailPathFor != selected) {
+        normalPathInput = o.normalMap.image;
+        heightPathInput = o.heightMap.image;
+        detailPathFor = selected;
+    }
+    ImGui::PushID("normal_map");
+    if (editorDetailImage("normal map", o.normalMap.image, drawn.normalMap.image, "_normal.png", normalPathInput)) {
+        if (o.normalMap.image.empty()) o.normalMap = NormalMapDesc{};
+        markDirty();
+    }
+    if (!o.normalMap.image.empty()) {
+        if (ImGui::SliderFloat("strength", &o.normalMap.strength, 0, 4, o.normalMap.strength == 0 ? "off" : "%.2f"))
+            markDirty();
+        int y = o.normalMap.yDown ? 1 : 0;
+        if (ImGui::Combo("y", &y, "up (OpenGL, Blender, glTF)\0down (Direct3D)\0")) {
+            o.normalMap.yDown = y == 1;
+            markDirty();
+        }
+    }
+    ImGui::PopID();
+    ImGui::PushID("height_map");
+    if (editorDetailImage("height map", o.heightMap.image, drawn.heightMap.image, "_height.png", heightPathInput)) {
+        if (o.heightMap.image.empty()) o.heightMap = HeightMapDesc{};
+        markDirty();
+    }
+    if (!o.heightMap.image.empty()) {
+        if (comboEnum("mode", o.heightMap.mode, kHeightModes)) markDirty();
+        if (ImGui::SliderFloat("scale", &o.heightMap.scale, 0, 0.5f, o.heightMap.scale == 0 ? "off" : "%.4f",
+                               ImGuiSliderFlags_Logarithmic))
+            markDirty();
+    }
+    ImGui::PopID();
+    if ((!o.normalMap.image.empty() || !o.heightMap.image.empty()) && o.shape == Shape::Mesh && o.model && !o.model->hasUvs)
+        ImGui::TextColored(ImVec4(1, 0.5f, 0.3f, 1), "%s has no texture coordinates: the maps cannot be read",
+                           fs::path(o.file).filename().string().c_str());
+}
+
+bool Viewer::editorDetailImage(const char* label, std::string& image, const std::string& drawnImage, const char* suffix,
+                               std::string& pathInput) {
+    bool changed = false;
+    const std::string shown = !image.empty() ? fs::path(image).filename().string()
+                              : !drawnImage.empty() ? fs::path(drawnImage).filename().string() + " (MTL file)"
+                                                     : std::string("none");
+    // The map itself, where the library has it.
+    if (!thumbnailsLoaded) loadThumbnails();
+    const std::string name = fs::path(image.empty() ? drawnImage : image).filename().string();
+    for (const Thumbnail& th : thumbnails)
+        if (!name.empty() && th.name == name) {
+            const float side = 40 * uiScale;
+            ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(th.texture)), ImVec2(side, side));
+            ImGui::SameLine();
+        }
+    if (ImGui::BeginCombo(label, shown.c_str())) {
+        if (ImGui::Selectable("none", image.empty())) changed = !image.empty(), image.clear(), pathInput.clear();
+        for (const Thumbnail& th : thumbnails)
+            if (endsWith(th.name, suffix) && ImGui::Selectable(th.name.c_str(), image == th.name)) {
+                changed = image != th.name;
+                image = pathInput = th.name;
+            }
+        ImGui::EndCombo();
+    }
+    ImGui::InputTextWithHint("##path", "a file (PNG, JPEG, BMP, TGA)", &pathInput);
+    ImGui::SameLine();
+    if (ImGui::Button("Open")) {
+        std::error_code ec;
+        if (pathInput.empty()) {
+            changed = !image.empty();
+            image.clear();
+        } else if (fs::is_regular_file(pathInput, ec) || !TextureLibrary::resolve(pathInput, scene.sourceDir).empty()) {
+            changed = image != pathInput;
+            image = fs::is_regular_file(pathInput, ec) ? fs::absolute(pathInput).string() : pathInput;
+        } else {
+            error(std::string(label) + " " + pathInput + ": no such file (looked in " +
+                  (scene.sourceDir.empty() ? std::string("the current folder") : scene.sourceDir) + " and " +
+                  TextureLibrary::libraryDir() + ")");
+        }
+    }
+    return changed;
 }
 
 // --- the view panel (right): camera, light, render settings, comparison, stats, messages ---
@@ -626,6 +725,7 @@ void Viewer::viewViewerSettings() {
     if (ImGui::IsItemDeactivatedAfterEdit()) uiScale = std::clamp(uiScaleEdit, 0.5f, 3.0f);
     if (ImGui::Button("Reload textures")) {
         renderer.textures().clear();
+        renderer.clearDetailMaps();
         freeThumbnails();
         thumbnailsLoaded = false;
     }

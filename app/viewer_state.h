@@ -168,6 +168,8 @@ struct Viewer {
     std::string saveAsPathInput;
     std::string texturePathInput;
     int texturePathFor = -2;           // the object texturePathInput was filled from
+    std::string normalPathInput, heightPathInput;  // the surface-detail panel's file fields
+    int detailPathFor = -2;            // the object they were filled from
     Pending pending = Pending::None;
     Scene pendingScene;                // loaded, waiting for the unsaved-changes answer
     std::string pendingScenePath;
@@ -275,6 +277,11 @@ struct Viewer {
     void editorImageTexture(TextureDesc& t);
     void editorTextureLibrary(const TextureDesc& t);
     void editorBump(Bump& b);
+    void editorSurfaceDetail(Object& o);
+    // One map's file: the library's maps by name (those ending in `suffix`), a path, or none.
+    // Returns whether `image` changed.
+    bool editorDetailImage(const char* label, std::string& image, const std::string& drawnImage, const char* suffix,
+                           std::string& pathInput);
     void viewCamera(float sceneRadius);
     void viewCameraPath();
     void viewLight(float sceneRadius);

@@ -1,4 +1,5 @@
 #include <texview/mesh.h>
+#include <texview/tangents.h>
 
 #include <texview/model.h>
 
@@ -157,14 +158,16 @@ Placement placeObject(const Object& object, const Frustum& frustum, glm::vec3 ey
 }
 
 Mesh buildMesh(Shape shape, int segments, int rows) {
+    Mesh m;
     switch (shape) {
-    case Shape::Sphere: return sphere(std::max(3, segments));
-    case Shape::Cylinder: return cylinder(std::max(3, segments), std::max(1, rows));
-    case Shape::Cube: return cube(std::max(1, segments));
-    case Shape::Plane: return plane(std::max(1, segments));
-    case Shape::Mesh: break;  // a model's levels are loaded, not built (texview/model.h)
+    case Shape::Sphere: m = sphere(std::max(3, segments)); break;
+    case Shape::Cylinder: m = cylinder(std::max(3, segments), std::max(1, rows)); break;
+    case Shape::Cube: m = cube(std::max(1, segments)); break;
+    case Shape::Plane: m = plane(std::max(1, segments)); break;
+    case Shape::Mesh: return m;  // a model's levels are loaded, not built (texview/model.h)
     }
-    return {};
+    addAnalyticTangents(shape, m);  // SPEC §8's frame, dP/du of the shape's own uv
+    return m;
 }
 
 // Tessellation beyond which one object's mesh would outgrow a frame's memory (about 16M

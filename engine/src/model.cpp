@@ -1,4 +1,5 @@
 #include <texview/model.h>
+#include <texview/tangents.h>
 
 #include "model_source.h"
 #include "mtl.h"
@@ -29,6 +30,42 @@
 #include <unordered_map>
 
 namespace texview {
+
+namespace {
+
+// A map_Bump names a normal map in the files Blender writes ("map_Bump -bm 1 brick_normal.png"),
+// a height map in the MTL spec: its name decides (docs/models.md).
+bool namesNormalMap(const std::string& file) {
+    std::string base = std::filesystem::path(file).stem().string();
+    std::transform(base.begin(), base.end(), base.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    for (const char* word : {"normal", "nrm", "norm"})
+        if (base.find(word) != std::string::npos) return true;
+    return base.size() > 2 && (base.compare(base.size() - 2, 2, "_n") == 0 || base.compare(base.size() - 2, 2, "-n") == 0);
+}
+
+// The MTL material's norm, map_Bump/bump and disp as the ModelMaterial's maps; `find` resolves a
+// file as map_Kd's are (a warning, and "", when it is not there).
+template <class Find>
+void addMtlDetail(const mtl::Material& t, ModelMaterial& m, Find find) {
+    const bool bumpIsNormal = !t.bump.empty() && namesNormalMap(t.bump);
+    if (!t.norm.empty()) {
+        m.normalMapPath = find(t.norm, t.normLine, "normal map");
+        m.normalStrength = t.normBm;
+    } else if (bumpIsNormal) {
+        m.normalMapPath = find(t.bump, t.bumpLine, "normal map");
+        m.normalStrength = t.bumpBm;
+    }
+    if (!t.bump.empty() && !(bumpIsNormal && t.norm.empty())) {
+        m.heightMapPath = find(t.bump, t.bumpLine, "bump map");
+        m.heightScale = 0.05f * t.bumpBm;
+        m.heightMode = HeightMode::Bump;
+    } else if (!t.disp.empty()) {
+        m.heightMapPath = find(t.disp, t.dispLine, "displacement map");
+        m.heightMode = HeightMode::Displace;
+    }
+}
+
+}  // namespace
 
 Object meshPartObject(const Object& o, const Model& model, const ModelPart& part) {
     Object p;
@@ -61,6 +98,17 @@ void meshPartObject(const Object& o, const Model& model, const ModelPart& part, 
         }
     }
     if (!model.hasUvs && p.texture.projection == Projection::Uv) p.texture.projection = Projection::Box;
+    // The MTL file's maps where the scene gives none (SPEC §8 through MTL, docs/models.md).
+    if (o.normalMap.image.empty() && !mm.normalMapPath.empty() && model.hasUvs) {
+        p.normalMap.image = mm.normalMapPath;
+        p.normalMap.strength = mm.normalStrength;
+        p.normalMap.yDown = false;
+    }
+    if (o.heightMap.image.empty() && !mm.heightMapPath.empty() && model.hasUvs) {
+        p.heightMap.image = mm.heightMapPath;
+        p.heightMap.scale = mm.heightScale;
+        p.heightMap.mode = mm.heightMode;
+    }
 }
 
 std::string modelTextureSource(const Model& model, const std::string& resolvedImage) {
@@ -358,27 +406,34 @@ struct Reader {
             // MTL's v runs up the image, texview's down (SPEC §4): v' = 1 - (v * s + o) on v' = 1 - v.
             m.mapOffset = glm::vec2(t.mapOffset.x, 1.0f - t.mapScale.y - t.mapOffset.y);
             m.mapKdWhere = t.file + ":" + std::to_string(t.mapKdLine);
-            if (!m.mapKd.empty()) {
-                const std::string mtlDir = std::filesystem::path(t.file).parent_path().string();
-                std::vector<std::string> dirs{dir};
-                if (mtlDir != dir) dirs.push_back(mtlDir);
-                const std::string library = TextureLibrary::libraryDir();
-                // Where tools put textures beside the model, then the project's texture library.
-                for (const char* sub : {"textures", "Textures", "tex", "maps", "images"}) {
-                    std::error_code ec;
-                    const std::filesystem::path p = std::filesystem::path(dir.empty() ? "." : dir) / sub;
-                    if (std::filesystem::is_directory(p, ec)) dirs.push_back(dir.empty() ? std::string(sub) : p.string());
-                }
-                dirs.push_back(library);
-                bool asWritten = false;
-                m.mapKdPath = mtl::findFile(m.mapKd, dirs, asWritten);
-                const std::string at = m.mapKdWhere + ": material " + oneLine(name) + ": texture " + oneLine(m.mapKd);
-                if (m.mapKdPath.empty())
-                    warnings.push_back(at + " not found in " + (dir.empty() ? "." : dir) + "/ or " + library +
-                                       " (nor by its name, in any letter case); drawing the placeholder");
-                else if (!asWritten)
-                    warnings.push_back(at + " not found as written; using " + oneLine(m.mapKdPath));
+            const std::string mtlDir = std::filesystem::path(t.file).parent_path().string();
+            std::vector<std::string> dirs{dir};
+            if (mtlDir != dir) dirs.push_back(mtlDir);
+            const std::string library = TextureLibrary::libraryDir();
+            // Where tools put textures beside the model, then the project's texture library.
+            for (const char* sub : {"textures", "Textures", "tex", "maps", "images"}) {
+                std::error_code ec;
+                const std::filesystem::path p = std::filesystem::path(dir.empty() ? "." : dir) / sub;
+                if (std::filesystem::is_directory(p, ec)) dirs.push_back(dir.empty() ? std::string(sub) : p.string());
             }
+            dirs.push_back(library);
+            // A map's file found, or "" with a warning naming the MTL line.
+            auto find = [&](const std::string& written, const std::string& where, const char* what) {
+                bool asWritten = false;
+                const std::string path = mtl::findFile(written, dirs, asWritten);
+                const std::string at = where + ": material " + oneLine(name) + ": " + what + " " + oneLine(written);
+                if (path.empty())
+                    warnings.push_back(at + " not found in " + (dir.empty() ? "." : dir) + "/ or " + library +
+                                       " (nor by its name, in any letter case); " +
+                                       (std::string(what) == "texture" ? "drawing the placeholder" : "drawn without it"));
+                else if (!asWritten)
+                    warnings.push_back(at + " not found as written; using " + oneLine(path));
+                return path;
+            };
+            if (!m.mapKd.empty()) m.mapKdPath = find(m.mapKd, m.mapKdWhere, "texture");
+            addMtlDetail(t, m, [&](const std::string& written, std::uint32_t line, const char* what) {
+                return find(written, t.file + ":" + std::to_string(line), what);
+            });
         } else if (!name.empty()) {
             m.missing = true;
             const std::size_t k = usemtls - 1;
@@ -675,6 +730,7 @@ Mesh toMesh(const std::vector<Vertex>& vs, std::vector<std::uint32_t> indices, b
     }
     m.indices = std::move(indices);
     m.closed = true;  // one-sided, as the closed primitives: back faces culled (docs/scene-format.md)
+    computeMikkTangents(m);  // SPEC §8's frame; may split a vertex where two tangent spaces meet
     return m;
 }
 
@@ -934,6 +990,7 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
         model.full.normals.insert(model.full.normals.end(), m.normals.begin(), m.normals.end());
         model.full.uvs.insert(model.full.uvs.end(), m.uvs.begin(), m.uvs.end());
         model.full.colors.insert(model.full.colors.end(), m.colors.begin(), m.colors.end());
+        model.full.tangents.insert(model.full.tangents.end(), m.tangents.begin(), m.tangents.end());
         for (const std::uint32_t i : m.indices) model.full.indices.push_back(base + i);
         model.triangleMaterial.insert(model.triangleMaterial.end(), m.triangleCount(), part.material);
     }

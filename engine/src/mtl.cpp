@@ -118,6 +118,58 @@ std::string findFile(const std::string& written, const std::vector<std::string>&
     return "";
 }
 
+namespace {
+
+// A map line's options (MTL spec, "texture map options") and then its file name, spaces and all.
+struct MapLine {
+    std::string file;
+    glm::vec2 scale{1, 1}, offset{0, 0};
+    float bm = 1;             // -bm, where the map takes it
+    std::string notApplied;   // the other options, as written
+};
+
+MapLine readMapLine(const std::string& line, std::size_t& p, bool takesBm) {
+    MapLine out;
+    float v[3] = {0, 0, 0};
+    for (;;) {
+        std::size_t probe = p;
+        const std::string opt = token(line, probe);
+        if (opt.size() < 2 || opt[0] != '-' || std::isdigit(static_cast<unsigned char>(opt[1]))) break;
+        p = probe;
+        if (opt == "-s" || opt == "-o") {
+            const int n = numbers(line, p, v);
+            if (n == 1) v[1] = opt == "-s" ? v[0] : 0;  // "-o u" leaves v at 0; "-s s" scales both
+            if (n > 0) (opt == "-s" ? out.scale : out.offset) = glm::vec2(v[0], v[1]);
+            continue;
+        }
+        if (opt == "-bm" && takesBm) {
+            std::size_t q = p;
+            if (number(token(line, q), v[0]) && std::isfinite(v[0]) && v[0] >= 0) {
+                out.bm = std::min(v[0], 1e4f);
+                p = q;
+                continue;
+            }
+        }
+        const char* one[] = {"-bm", "-boost", "-texres", "-imfchan", "-type", "-blendu", "-blendv", "-clamp",
+                             "-cc", "-colorspace"};
+        std::string args;
+        if (opt == "-t") {
+            numbers(line, p, v);
+            args = " ...";
+        } else if (opt == "-mm") {
+            args = " " + token(line, p);
+            args += " " + token(line, p);
+        } else if (std::find_if(std::begin(one), std::end(one), [&](const char* o) { return opt == o; }) != std::end(one)) {
+            args = " " + token(line, p);
+        }
+        out.notApplied += (out.notApplied.empty() ? "" : ", ") + opt + args;
+    }
+    out.file = trimmed(line.substr(std::min(p, line.size())));
+    return out;
+}
+
+}  // namespace
+
 void parseLibrary(const std::string& text, const std::string& label, Library& lib, std::vector<std::string>& warnings) {
     std::size_t at = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;  // a UTF-8 byte-order mark
     std::uint32_t lineNo = 0;
@@ -160,42 +212,28 @@ void parseLibrary(const std::string& text, const std::string& label, Library& li
         } else if (key == "illum") {
             if (number(token(line, p), v[0]) && v[0] >= 0 && v[0] <= 10 && v[0] == std::floor(v[0])) cur.illum = int(v[0]);
         } else if (key == "map_Kd") {
-            // Options first (MTL spec, "texture map options"), then the file name, spaces and all.
-            std::string notApplied;
-            glm::vec2 scale{1, 1}, offset{0, 0};
-            for (;;) {
-                std::size_t probe = p;
-                const std::string opt = token(line, probe);
-                if (opt.size() < 2 || opt[0] != '-' || std::isdigit(static_cast<unsigned char>(opt[1]))) break;
-                p = probe;
-                if (opt == "-s" || opt == "-o") {
-                    const int n = numbers(line, p, v);
-                    if (n == 1) v[1] = opt == "-s" ? v[0] : 0;  // "-o u" leaves v at 0; "-s s" scales both
-                    if (n > 0) (opt == "-s" ? scale : offset) = glm::vec2(v[0], v[1]);
-                    continue;
-                }
-                const char* one[] = {"-bm", "-boost", "-texres", "-imfchan", "-type", "-blendu", "-blendv", "-clamp",
-                                     "-cc", "-colorspace"};
-                std::string args;
-                if (opt == "-t") {
-                    numbers(line, p, v);
-                    args = " ...";
-                } else if (opt == "-mm") {
-                    args = " " + token(line, p);
-                    args += " " + token(line, p);
-                } else if (std::find_if(std::begin(one), std::end(one), [&](const char* o) { return opt == o; }) !=
-                           std::end(one)) {
-                    args = " " + token(line, p);
-                }
-                notApplied += (notApplied.empty() ? "" : ", ") + opt + args;
-            }
-            cur.mapKd = trimmed(line.substr(std::min(p, line.size())));
+            const MapLine map = readMapLine(line, p, false);
+            cur.mapKd = map.file;
             cur.mapKdLine = lineNo;
-            cur.mapScale = scale;
-            cur.mapOffset = offset;
+            cur.mapScale = map.scale;
+            cur.mapOffset = map.offset;
             if (!cur.hasKd) cur.kd = glm::vec3(0.6f);  // tinyobjloader's, kept: a map_Kd without Kd
+            if (!map.notApplied.empty() && &cur != &ignored)
+                warnings.push_back(where() + "map_Kd options not applied: " + oneLine(map.notApplied));
+        } else if (key == "norm" || key == "map_Bump" || key == "map_bump" || key == "bump" || key == "disp") {
+            // The maps of SPEC §8. Their -s and -o are the colour map's (one texture.scale and
+            // offset reads them all), so they are not applied on their own.
+            const MapLine map = readMapLine(line, p, key != "disp");
+            const bool isNorm = key == "norm", isDisp = key == "disp";
+            (isNorm ? cur.norm : isDisp ? cur.disp : cur.bump) = map.file;
+            (isNorm ? cur.normLine : isDisp ? cur.dispLine : cur.bumpLine) = lineNo;
+            if (isNorm) cur.normBm = map.bm;
+            else if (!isDisp) cur.bumpBm = map.bm;
+            std::string notApplied = map.notApplied;
+            if (map.scale != glm::vec2(1, 1) || map.offset != glm::vec2(0, 0))
+                notApplied = std::string("-s/-o (the maps share map_Kd's)") + (notApplied.empty() ? "" : ", ") + notApplied;
             if (!notApplied.empty() && &cur != &ignored)
-                warnings.push_back(where() + "map_Kd options not applied: " + oneLine(notApplied));
+                warnings.push_back(where() + key + " options not applied: " + oneLine(notApplied));
         }
         // Ka, Ke, d, Tr, Ni, the other maps: not drawn (SPEC §3 has one colour, one highlight).
     }

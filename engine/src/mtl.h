@@ -30,6 +30,12 @@ struct Material {
     std::uint32_t mapKdLine = 0;
     glm::vec2 mapScale{1, 1};      // -s u v, as the MTL file means it (v up the image)
     glm::vec2 mapOffset{0, 0};     // -o u v
+    // Surface detail (SPEC §8, docs/models.md): `norm` (a tangent-space normal map), `map_Bump` or
+    // `bump` (a height map, or a normal map as Blender writes it) with its -bm multiplier, and
+    // `disp` (a height map for displacement). File names as written, options removed.
+    std::string norm, bump, disp;
+    std::uint32_t normLine = 0, bumpLine = 0, dispLine = 0;
+    float normBm = 1, bumpBm = 1;
 };
 
 struct Library {

@@ -52,6 +52,8 @@ struct ScreenVertex {
 // How a draw's texture coordinates are produced per pixel.
 enum class TexKind { None, TriangleUv, ProjectPerPixel, Procedural };
 
+struct DetailState;  // surface_detail.h
+
 // Per-draw uniforms the shade stage reads, prepared once per frame from the object (the shade
 // stage never reads Scene objects).
 struct DrawState {
@@ -69,6 +71,9 @@ struct DrawState {
     // colour, which multiplies the pixel's D; under Gouraud and flat D is multiplied already.
     bool vertexColors = false;
     glm::mat3 normalFromObject{1.0f};
+    // Surface detail (SPEC §8): set, the draw is shaded by detailShadeKernel, its vertices carry
+    // their tangents in Varyings::specular (surface_detail.h), and it is lit per pixel.
+    const DetailState* detail = nullptr;
 };
 
 // A triangle that reached the rasterizer, in submission order (lower object index first): what

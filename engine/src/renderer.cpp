@@ -12,6 +12,7 @@
 #include "raster.h"
 #include "setup.h"
 #include "shade.h"
+#include "surface_detail.h"
 
 #include <glm/gtc/constants.hpp>
 
@@ -94,6 +95,8 @@ Image toImage(const Framebuffer& fb) {
 
 struct Renderer::Impl {
     TextureLibrary textures;
+    DetailLibrary detailMaps;             // normal and height maps (SPEC §8)
+    std::vector<DetailState> details;     // by draw with surface detail; reserved, so DrawStates may point in
     std::map<std::pair<int, Tessellation>, Mesh> meshes;
     WorkerPool pool;
     // The frame's draws: one an object, or one a material part of a mesh's level (a mesh object
@@ -235,12 +238,26 @@ void Renderer::Impl::listDraws(const Scene& scene) {
     for (std::size_t k = nextPart; k < partObjects.size(); ++k) partObjects[k].model.reset();
 }
 
+namespace {
+
+// Where a draw's normal map (or height map) resolves: the scene's folder, or none for a mesh
+// part's map from its MTL file, found at load already.
+const std::string& detailDir(const Scene& scene, std::size_t object, bool part, bool normal) {
+    static const std::string none;
+    const Object& o = scene.objects[object];
+    const bool fromFile = part && (normal ? o.normalMap.image.empty() : o.heightMap.image.empty());
+    return fromFile ? none : scene.sourceDir;
+}
+
+}  // namespace
+
 // Serial part of the geometry stage: tessellation, object culling, textures, kernels.
 void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const FrameConstants& fc, FrameStats& stats) {
     const RenderSettings& rs = scene.render;
     states.clear();
     kernels.clear();
     stateDraw.clear();
+    details.clear();
     const Frustum frustum(fc.clipFromWorld);
     tessellateFrame(scene, view, tessellation);
     stats.lodTolerancePx = tessellation.tolerancePx;
@@ -260,6 +277,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         }
     }
     listDraws(scene);
+    details.reserve(drawObjects.size());
     for (std::size_t d = 0; d < drawObjects.size(); ++d) {
         const Object& o = *drawObjects[d];
         const std::size_t i = drawOrigin[d];
@@ -317,11 +335,22 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         }
         st.bumpPerPixel = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise && rs.shading == Shading::Phong;
         st.proceduralFilter = rs.proceduralFilter;
+        // Surface detail: its own kernel, lit per pixel whatever the shading (SPEC §8).
+        const bool detailed = (!o.normalMap.image.empty() || !o.heightMap.image.empty()) &&
+                              prepareDetail(o, i, detailDir(scene, i, part, true), detailDir(scene, i, part, false),
+                                            st.backSide, glm::mat3(place.worldFromObject), detailMaps,
+                                            details.emplace_back()) &&
+                              rs.debug == DebugView::None;
+        for (std::string& m : detailMaps.takeMessages()) report(std::move(m));
+        if (detailed) {
+            st.detail = &details.back();
+            st.bumpPerPixel = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise;
+        }
         prep.state = std::uint32_t(states.size());  // in object order: rasterizeInOrder relies on it
         states.push_back(st);
-        kernels.push_back(rs.debug == DebugView::Normals
-                              ? ShadeKernel{normalsDebugKernel(), nullptr}
-                              : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
+        kernels.push_back(rs.debug == DebugView::Normals ? ShadeKernel{normalsDebugKernel(), nullptr}
+                          : detailed                     ? detailShadeKernel(prep.kind)
+                                                         : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
     }
 }
 
@@ -329,6 +358,7 @@ Renderer::Renderer() : impl_(std::make_unique<Impl>()) {}
 Renderer::~Renderer() = default;
 
 TextureLibrary& Renderer::textures() { return impl_->textures; }
+void Renderer::clearDetailMaps() { impl_->detailMaps.clear(); }
 Tessellation Renderer::tessellationUsed(std::size_t object) const {
     const std::vector<Tessellation>& used = impl_->tessellation.objects;
     return object < used.size() ? used[object] : Tessellation{0, 0};

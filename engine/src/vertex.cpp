@@ -1,6 +1,7 @@
 #include "vertex.h"
 
 #include "lighting.h"
+#include "surface_detail.h"
 #include "vertex_simd.h"
 
 #include <cstring>
@@ -67,7 +68,15 @@ void VertexShading::operator()(std::size_t i, const TransformedVertex& tv, Varyi
                                    o_.bump.amplitude);
     var.object = p;
     var.uv = m_.uvs[i];
-    if (gouraud_) {
+    if (st_.detail) {
+        // Lit per pixel: the vertex carries its tangent where Gouraud's S would be.
+        const DetailState& d = *st_.detail;
+        const glm::vec4 t = m_.tangents.empty() ? glm::vec4(1, 0, 0, 1) : m_.tangents[i];
+        const glm::vec3 tw = d.worldFromObject * glm::vec3(t) * d.tangentSign;
+        const float len = glm::length(tw);
+        var.diffuse = glm::vec3(0);
+        var.specular = encodeTangent(len > 0 ? tw / len : glm::vec3(1, 0, 0), t.w * d.sigmaSign);
+    } else if (gouraud_) {
         const LightTerms lt = blinnPhong(fc_.light, o_.material, var.world, var.normal);
         var.diffuse = lt.diffuse;
         var.specular = lt.specular;
@@ -76,13 +85,13 @@ void VertexShading::operator()(std::size_t i, const TransformedVertex& tv, Varyi
     }
     // Vertex colours multiply D: here under Gouraud; under Phong `diffuse` carries the colour to
     // the pixel (DrawState::vertexColors).
-    if (!m_.colors.empty()) var.diffuse = gouraud_ ? var.diffuse * m_.colors[i] : m_.colors[i];
+    if (!m_.colors.empty()) var.diffuse = gouraud_ && !st_.detail ? var.diffuse * m_.colors[i] : m_.colors[i];
     screen = toScreen(fc_, tv.clip);
 }
 
 void VertexShading::shadeList(const std::uint32_t* list, std::size_t n, const TransformedVertex* tv, Varyings* var,
                               ScreenVertex* screen) const {
-    if (bumpNoise_ || bumpRandom_ || !m_.colors.empty()) {  // the vector path has no bump or colours
+    if (bumpNoise_ || bumpRandom_ || !m_.colors.empty() || st_.detail) {  // the vector path has no bump, colours or tangents
         for (std::size_t k = 0; k < n; ++k) (*this)(list[k], tv[list[k]], var[k], screen[k]);
         return;
     }

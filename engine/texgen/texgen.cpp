@@ -394,4 +394,91 @@ std::vector<NamedImage> generateTextureLibrary() {
     return library;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Surface detail: the bricks' and tiles' relief as height fields g(x, y) in [0, 1] with their
+// gradients in closed form (pixels of the 512 image), baked to heights and normals.
+
+namespace {
+
+struct Relief {
+    float g;
+    glm::vec2 grad;  // dg/dx, dg/dy per pixel
+};
+
+// smooth01(0, w, t) and its derivative.
+void smoothWithSlope(float w, float t, float& value, float& slope) {
+    if (t <= 0 || t >= w) {
+        value = t <= 0 ? 0.0f : 1.0f;
+        slope = 0;
+        return;
+    }
+    const float s = t / w;
+    value = s * s * (3 - 2 * s);
+    slope = 6 * s * (1 - s) / w;
+}
+
+// A raised cell of size (w, h) with a joint of half-width `joint` and a bevel `bevel` wide, at
+// the point (lx, ly) inside it; `top` is the cell's own height.
+Relief cellRelief(float lx, float ly, float w, float h, float joint, float bevel, float top) {
+    const float d[4] = {lx, w - lx, ly, h - ly};
+    const glm::vec2 dd[4] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    int k = 0;
+    for (int i = 1; i < 4; ++i)
+        if (d[i] < d[k]) k = i;
+    float value, slope;
+    smoothWithSlope(bevel, d[k] - joint, value, slope);
+    return {top * value, dd[k] * (top * slope)};
+}
+
+Relief bricksRelief(int x, int y) {
+    const int size = 512, courses = 8, perCourse = 4;
+    const float courseH = float(size) / courses, brickW = float(size) / perCourse;
+    const int course = int((y + 0.5f) / courseH);
+    const float shift = (course % 2) ? brickW * 0.5f : 0.0f;
+    const float bx = std::fmod(x + 0.5f + shift, float(size));
+    const int brick = int(bx / brickW);
+    const float lx = bx - brick * brickW, ly = (y + 0.5f) - course * courseH;
+    const float top = 0.75f + 0.25f * hash01(std::uint32_t(brick), std::uint32_t(course), 1);  // the colour's shade
+    return cellRelief(lx, ly, brickW, courseH, 3.5f, 6.0f, top);
+}
+
+Relief tilesRelief(int x, int y) {
+    const int size = 512, count = 4, tile = size / count;
+    const float lx = (x % tile) + 0.5f, ly = (y % tile) + 0.5f;
+    return cellRelief(lx, ly, float(tile), float(tile), 3.0f, 5.0f, 1.0f);
+}
+
+template <class Field>
+void bake(const char* stem, Field field, DetailMaps& out) {
+    constexpr int size = 512;
+    HeightImage h;
+    h.width = h.height = size;
+    h.bits = 16;
+    h.g.resize(std::size_t(size) * size);
+    Image n(size, size);
+    // Normal of (u, v) -> (u, v, s g) over a surface `kDetailBakeSize` across: per unit of u the
+    // surface runs kDetailBakeSize and rises s dg/du = s size dg/dx.
+    const float k = kDetailBakeScale / kDetailBakeSize * float(size);
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            const Relief r = field(x, y);
+            h.g[std::size_t(y) * size + std::size_t(x)] = r.g;
+            const glm::vec3 nrm = glm::normalize(glm::vec3(-k * r.grad.x, -k * r.grad.y, 1));
+            std::uint8_t* t = n.texel(x, y);
+            for (int c = 0; c < 3; ++c) t[c] = std::uint8_t(std::lround((nrm[c] * 0.5f + 0.5f) * 255));
+            t[3] = 255;
+        }
+    out.normals.push_back({std::string(stem) + "_normal.png", std::move(n)});
+    out.heights.push_back({std::string(stem) + "_height.png", std::move(h)});
+}
+
+}  // namespace
+
+DetailMaps generateDetailMaps() {
+    DetailMaps maps;
+    bake("bricks", bricksRelief, maps);
+    bake("tiles", tilesRelief, maps);
+    return maps;
+}
+
 }  // namespace texview

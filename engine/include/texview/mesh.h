@@ -16,6 +16,9 @@ struct Mesh {
     std::vector<glm::vec3> normals;
     std::vector<glm::vec2> uvs;        // the shape's own parametrisation (SPEC §4)
     std::vector<glm::vec3> colors;  // empty, or one linear RGB per vertex that multiplies the material colour
+    // Empty, or per vertex the unit object-space tangent dP/du (xyz) and the sign sigma (w) of
+    // B = sigma * cross(N, T): texview/tangents.h, SPEC §8.
+    std::vector<glm::vec4> tangents;
     std::vector<std::uint32_t> indices;
     bool closed = true;                // closed meshes are back-face culled
     std::size_t triangleCount() const { return indices.size() / 3; }

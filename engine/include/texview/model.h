@@ -35,6 +35,13 @@ struct ModelMaterial {
     glm::vec2 mapScale{1, 1};       // map_Kd's -s and -o as texture.scale and texture.offset read them
     glm::vec2 mapOffset{0, 0};      // (SPEC §4: v down the image, so -o's v is turned around)
     std::string mapKdWhere;         // "MTL:LINE" of the map_Kd, for messages about the image
+    // Surface detail from the MTL file (SPEC §8, docs/models.md): found as map_Kd is, "" if none
+    // (or not found: a warning). A scene's own normal_map or height_map replaces them.
+    std::string normalMapPath;      // `norm`, or a `map_Bump` whose name says normal map
+    float normalStrength = 1;       // its -bm
+    std::string heightMapPath;      // `map_Bump`/`bump` (mode bump), else `disp` (mode displace)
+    float heightScale = 0.05f;      // 0.05 * -bm for map_Bump; the default for disp
+    HeightMode heightMode = HeightMode::Bump;
     bool missing = false;           // named by usemtl but defined by no MTL file read: draws light grey
     bool defined = false;           // read from an MTL file (else the default below draws)
 };

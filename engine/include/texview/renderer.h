@@ -49,6 +49,9 @@ public:
     // capped), each reported once and naming the object's field.
     std::vector<std::string> takeMessages();
     TextureLibrary& textures();
+    // Forgets the loaded normal and height maps (SPEC §8), so that they are read again: the
+    // viewer's reload, with textures().clear().
+    void clearDetailMaps();
     // The tessellation the last frame drew object i with ("auto" resolved, capped); {0, 0} for an
     // index the last frame did not have.
     Tessellation tessellationUsed(std::size_t object) const;
