@@ -270,7 +270,7 @@ glm::vec2 parallaxUv(const HeightTexture& height, const DetailTriangle& tri, con
     const int level = int(lod);
     const glm::vec2 texels = delta * glm::vec2(float(height.width(level)), float(height.height(level)));
     const float span = std::sqrt(glm::dot(texels, texels));
-    const int n = std::clamp(int(std::ceil(std::min(span, 64.0f))), 2, 64);
+    const int n = std::clamp(span < 64.0f ? int(std::ceil(span)) : 64, 2, 64);  // NaN takes 64, never UB
     float prevD = 1.0f - height.sample(lod, uv + delta);  // i = 0: the volume's top
     glm::vec2 prevUv = uv + delta;
     if (prevD <= 0) return prevUv;
