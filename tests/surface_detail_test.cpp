@@ -276,6 +276,20 @@ TEST_CASE("a normal map tilts the lit side, and its strength 0 is no map byte fo
     CHECK(std::fabs(centre(renderScene(flat)) - centre(a)) <= 1.5);
 }
 
+TEST_CASE("the normals debug view shows the mapped normal", "[detail][pixels]") {
+    writeSolid("tilt_x_normal.png", 191, 128, 238);
+    Scene s = facingPlane({6, -4, 0});
+    s.render.debug = DebugView::Normals;
+    const Image plain = renderScene(s);
+    s.objects[0].normalMap.image = "tilt_x_normal.png";
+    const Image mapped = renderScene(s);
+    const glm::vec3 n = glm::vec3(191, 128, 238) / 255.0f * 2.0f - 1.0f;
+    const glm::vec3 world = glm::normalize(n.x * glm::vec3(1, 0, 0) + n.y * glm::vec3(0, 0, 1) + n.z * glm::vec3(0, -1, 0));
+    const std::uint8_t* c = mapped.texel(32, 24);
+    for (int k = 0; k < 3; ++k) CHECK(std::abs(int(c[k]) - int(std::lround(255 * (world[k] * 0.5f + 0.5f)))) <= 1);
+    CHECK(int(plain.texel(32, 24)[0]) == 128);  // unmapped: N = -y, red 0.5
+}
+
 TEST_CASE("a normal map's y: up is +v, down flips it", "[detail][pixels]") {
     writeSolid("tilt_y_normal.png", 128, 191, 238);  // toward +Y
     const Scene lightAbove = facingPlane({0, -4, 6});

@@ -340,7 +340,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
                               prepareDetail(o, i, detailDir(scene, i, part, true), detailDir(scene, i, part, false),
                                             st.backSide, glm::mat3(place.worldFromObject), detailMaps,
                                             details.emplace_back()) &&
-                              rs.debug == DebugView::None;
+                              (rs.debug == DebugView::None || rs.debug == DebugView::Normals);
         for (std::string& m : detailMaps.takeMessages()) report(std::move(m));
         if (detailed) {
             st.detail = &details.back();
@@ -348,7 +348,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         }
         prep.state = std::uint32_t(states.size());  // in object order: rasterizeInOrder relies on it
         states.push_back(st);
-        kernels.push_back(rs.debug == DebugView::Normals ? ShadeKernel{normalsDebugKernel(), nullptr}
+        kernels.push_back(rs.debug == DebugView::Normals ? (detailed ? detailNormalsKernel() : ShadeKernel{normalsDebugKernel(), nullptr})
                           : detailed                     ? detailShadeKernel(prep.kind)
                                                          : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
     }

@@ -311,7 +311,8 @@ inline glm::vec3 mappedNormal(const DetailState& d, const ShadeInputs& in, const
     return mm > 0 ? m * glm::inversesqrt(mm) : f.n;
 }
 
-template <TexKind K>
+// Normals: render.debug "normals", the mapped normal as colour (n * 0.5 + 0.5), as normalsRun.
+template <TexKind K, bool Normals = false>
 void detailRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
                glm::vec2* uvOut) {
     const DrawState& st = in.states[t.state];
@@ -362,6 +363,10 @@ void detailRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
             }
             n = d.normalMap ? mappedNormal(d, in, f, at, dx, dy) : f.n;
         }
+        if constexpr (Normals) {
+            out[x - xBegin] = packColor(n * 0.5f + 0.5f);
+            continue;
+        }
 
         glm::vec3 albedo = mat.color;
         if constexpr (K == TexKind::TriangleUv) {
@@ -395,6 +400,8 @@ void detailRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
 }
 
 }  // namespace
+
+ShadeKernel detailNormalsKernel() { return {&detailRun<TexKind::None, true>, nullptr, nullptr}; }
 
 ShadeKernel detailShadeKernel(TexKind kind) {
     switch (kind) {

@@ -89,6 +89,8 @@ bool prepareDetail(const Object& object, std::size_t objectIndex, const std::str
 // The per-pixel kernel of a draw with surface detail, for its colour texture's kind. Texture
 // coordinates are perspective-correct whatever render.texcoords.
 ShadeKernel detailShadeKernel(TexKind kind);
+// render.debug "normals" for such a draw: the mapped normal, as the normals view shows N.
+ShadeKernel detailNormalsKernel();
 
 // The tangent a detail draw's vertex carries in Varyings::specular (which it does not use for
 // Gouraud's S: the draw is lit per pixel): the world tangent, unit, times 1 for sigma = +1 and 3
