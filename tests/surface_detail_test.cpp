@@ -397,6 +397,12 @@ TEST_CASE("MTL norm, map_Bump/bump with -bm and disp become the mesh's maps", "[
     CHECK(warnedMissing);
     CHECK(warnedScale);
 
+    // Read with texture coordinates: every part has its MikkTSpace tangents.
+    for (const ModelPart& p : m->levels[0].parts) CHECK(p.mesh.tangents.size() == p.mesh.positions.size());
+    Result<Model> bare = loadModel(test::writeTextFile("detail_models/bare.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
+    REQUIRE(bare);
+    CHECK(bare->levels[0].parts[0].mesh.tangents.empty());  // none to read maps through: none computed
+
     // The part draws with them; a scene's own normal_map replaces the MTL's.
     Object o;
     o.shape = Shape::Mesh;

@@ -730,7 +730,6 @@ Mesh toMesh(const std::vector<Vertex>& vs, std::vector<std::uint32_t> indices, b
     }
     m.indices = std::move(indices);
     m.closed = true;  // one-sided, as the closed primitives: back faces culled (docs/scene-format.md)
-    computeMikkTangents(m);  // SPEC §8's frame; may split a vertex where two tangent spaces meet
     return m;
 }
 
@@ -979,6 +978,10 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
         ModelPart part;
         part.material = m;
         part.mesh = optimisedMesh(verts, std::move(idx), !scan.colors.empty());
+        // SPEC §8's frame, for the maps that read the file's texture coordinates (a model without
+        // them takes no map: no tangents, and no time spent on them). May split a vertex where
+        // two tangent spaces meet, before `full` copies the parts.
+        if (model.hasUvs) computeMikkTangents(part.mesh);
         full.triangles += part.mesh.triangleCount();
         full.parts.push_back(std::move(part));
     }
@@ -996,6 +999,9 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
     }
     model.levels.push_back(std::move(full));
     buildLevels(model);
+    if (model.hasUvs)
+        for (std::size_t l = 1; l < model.levels.size(); ++l)
+            for (ModelPart& part : model.levels[l].parts) computeMikkTangents(part.mesh);
     return model;
 }
 
