@@ -7,6 +7,7 @@
 #include "setup.h"
 #include "shade.h"
 #include "shade_simd.h"
+#include "surface_detail.h"
 #include "clip.h"
 #include "raster.h"
 #include "raster_simd.h"
@@ -240,6 +241,68 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         // (at most 0.13 % of any draw here), never a different texel's colour.
                         CHECK(differing * 100 <= pixels);
                         }
+    }
+    hwy::SetSupportedTargetsForTest(0);
+}
+
+// The vector detail kernel through compareKernels' one-run form.
+ShadeRunsFn detailRuns = nullptr;
+void detailRunsAsRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
+                     glm::vec2* uvOut) {
+    const PixelRun run{std::uint16_t(y), std::uint16_t(xBegin), std::uint16_t(xEnd - xBegin)};
+    detailRuns(in, t, &run, 1, {out, uvOut, 0, xBegin});
+}
+
+TEST_CASE("The SIMD normal-map kernel matches the scalar detail kernel on every dispatch target", "[simd][detail]") {
+    const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
+    REQUIRE(!targets.empty());
+    Fixture f;
+    const Texture colour(randomImage(f.rng, 64, 32));
+    Image tilted(32, 64);  // a normal map of random normals facing out, as maps do (b > 0.5)
+    for (std::size_t i = 0; i < tilted.rgba.size(); i += 4) {
+        tilted.rgba[i] = std::uint8_t(f.rng() & 255u);
+        tilted.rgba[i + 1] = std::uint8_t(f.rng() & 255u);
+        tilted.rgba[i + 2] = std::uint8_t(128 + (f.rng() & 127u));
+    }
+    const Texture normalMap(tilted);
+    REQUIRE(normalMap.mipTables().pow2);
+    for (std::int64_t target : targets) {
+        hwy::SetSupportedTargetsForTest(target);
+        for (TexKind kind : {TexKind::None, TexKind::TriangleUv})
+            for (Filter filter : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear, Filter::Anisotropic})
+                for (bool mirrored : {false, true}) {
+                    DetailState ds;
+                    ds.normalMap = &normalMap;
+                    ds.strength = f.uniform(0.2f, 2.0f);
+                    ds.yDown = mirrored;
+                    DrawState st;
+                    st.material = {f.vec(0.2f, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 200)};
+                    st.texture = &colour;
+                    st.texScale = {f.uniform(0.5f, 3), f.uniform(0.5f, 3)};
+                    st.texOffset = {f.uniform(-1, 1), f.uniform(-1, 1)};
+                    st.detail = &ds;
+                    st.vertexColors = mirrored;
+                    const LightingContext light = f.light();
+                    Batch batch;
+                    f.triangles(batch, 60);
+                    // The tangents the vertices carry (encodeTangent): sigma -1 when mirrored.
+                    for (Varyings& v : batch.varyings) v.specular = encodeTangent(f.unit(), mirrored ? -1.0f : 1.0f);
+                    const ShadeInputs in = shadeInputs(batch, &st, light, filter);
+                    const ShadeKernel simd = selectSimdDetailKernel(kind);
+                    REQUIRE(simd.runs != nullptr);
+                    REQUIRE(simd.pixels != nullptr);
+                    REQUIRE(detailVectorDraw(st, kind == TexKind::TriangleUv));
+                    detailRuns = simd.runs;
+                    std::size_t pixels = 0, differing = 0;
+                    const int worst = compareKernels(in, batch, detailShadeKernel(kind).run, &detailRunsAsRun, simd.pixels,
+                                                     pixels, differing);
+                    INFO("target " << hwy::TargetName(target) << ", texture kind " << int(kind) << ", filter " << int(filter)
+                                   << ", mirrored " << mirrored << ": " << differing << " of " << pixels
+                                   << " pixels differ, by up to " << worst);
+                    CHECK(pixels > 500);
+                    CHECK(worst <= 1);
+                    CHECK(differing * 100 <= pixels);
+                }
     }
     hwy::SetSupportedTargetsForTest(0);
 }

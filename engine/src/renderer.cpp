@@ -12,6 +12,7 @@
 #include "raster.h"
 #include "setup.h"
 #include "shade.h"
+#include "shade_simd.h"
 #include "surface_detail.h"
 
 #include <glm/gtc/constants.hpp>
@@ -349,7 +350,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         prep.state = std::uint32_t(states.size());  // in object order: rasterizeInOrder relies on it
         states.push_back(st);
         kernels.push_back(rs.debug == DebugView::Normals ? (detailed ? detailNormalsKernel() : ShadeKernel{normalsDebugKernel(), nullptr})
-                          : detailed                     ? detailShadeKernel(prep.kind)
+                          : detailed                     ? selectSimdDetailKernel(prep.kind)
                                                          : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
     }
 }

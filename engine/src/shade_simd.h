@@ -24,6 +24,12 @@ ShadeRunsFn selectSimdRunsKernel(Shading shading, TexKind kind, TexCoordMode mod
 // The vector length of the kernels the CPU runs: runs shorter than this fill no vector alone.
 int simdShortRun();
 
+// The kernels of a draw with surface detail (surface_detail.h): detailShadeKernel(kind), with
+// vector `runs` and `pixels` for an untextured draw or one with per-vertex texture coordinates.
+// Those shade a normal map without a height map or noise bump in vectors and hand every other
+// draw (and a triangle with no uv area) to the scalar kernel.
+ShadeKernel selectSimdDetailKernel(TexKind kind);
+
 // The vector sampler the kernels use (sample_simd-inl.h) on `count` points, for simd_test.cpp:
 // count a multiple of 16; the texture's levels powers of two.
 struct SampleLanes {

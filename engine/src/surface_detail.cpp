@@ -401,6 +401,16 @@ void detailRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
 
 }  // namespace
 
+bool detailVectorDraw(const DrawState& st, bool textured) {
+    const DetailState& d = *st.detail;
+    return d.normalMap && !d.height && !(st.bumpAmplitude > 0 && st.bumpPerPixel) && d.normalMap->mipTables().pow2 &&
+           (!textured || st.texture->mipTables().pow2);
+}
+
+bool detailTriangleMapped(const ShadeInputs& in, const Triangle& t, const DrawState& st) {
+    return DetailTriangle(in, t, st, *st.detail).mapped;
+}
+
 ShadeKernel detailNormalsKernel() { return {&detailRun<TexKind::None, true>, nullptr, nullptr}; }
 
 ShadeKernel detailShadeKernel(TexKind kind) {

@@ -89,6 +89,13 @@ bool prepareDetail(const Object& object, std::size_t objectIndex, const std::str
 // The per-pixel kernel of a draw with surface detail, for its colour texture's kind. Texture
 // coordinates are perspective-correct whatever render.texcoords.
 ShadeKernel detailShadeKernel(TexKind kind);
+// Whether the vector detail kernel (shade_simd.h, selectSimdDetailKernel) shades the draw: a
+// normal map, no height map, no per-pixel noise bump, and the maps' (and, textured, the colour
+// texture's) levels powers of two, as the vector sampler reads them.
+bool detailVectorDraw(const DrawState& st, bool textured);
+// Whether a triangle of a detail draw has a uv area to read the maps through (else its normal is
+// the interpolated one, which the scalar kernel draws).
+bool detailTriangleMapped(const ShadeInputs& in, const Triangle& t, const DrawState& st);
 // render.debug "normals" for such a draw: the mapped normal, as the normals view shows N.
 ShadeKernel detailNormalsKernel();
 
