@@ -119,7 +119,7 @@ TEST_CASE("the blocks are saved only when an image is set, and round-trip", "[de
     CHECK(sceneToJson(*again) == saved);
 }
 
-TEST_CASE("--set reaches the surface-detail fields", "[detail][scene]") {
+TEST_CASE("overrides (--set) reach the surface-detail fields", "[detail][scene]") {
     const Result<Scene> r = parse(withObject(R"("normal_map": {"image": "n.png"})"),
                                   {"objects[0].normal_map.strength=0.5", "objects[0].normal_map.y=down",
                                    R"(objects[0].height_map={"image": "h.png", "mode": "bump"})"});

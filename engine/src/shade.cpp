@@ -57,22 +57,6 @@ inline T blend3(const T& a, const T& b, const T& c, float w1, float w2) {
     return a + (b - a) * w1 + (c - a) * w2;
 }
 
-// d(attribute)/dx and /dy of a perspective-correct attribute a = A/q, with A and q linear.
-template <class T>
-struct PerspectiveGradient {
-    T ax{0}, ay{0};
-    PerspectiveGradient() = default;
-    PerspectiveGradient(const T& x, const T& y) : ax(x), ay(y) {}
-    PerspectiveGradient(const Triangle& t, const TriangleFrame& f, const T& a0, const T& a1, const T& a2) {
-        const float iw1 = f.iw0 + f.diw1, iw2 = f.iw0 + f.diw2;
-        const T d1 = a1 * iw1 - a0 * f.iw0, d2 = a2 * iw2 - a0 * f.iw0;
-        ax = d1 * t.l1x + d2 * t.l2x;
-        ay = d1 * t.l1y + d2 * t.l2y;
-    }
-    T dx(const TriangleFrame& f, const T& a, float invQ) const { return (ax - a * f.qx) * invQ; }
-    T dy(const TriangleFrame& f, const T& a, float invQ) const { return (ay - a * f.qy) * invQ; }
-};
-
 // Whether a draw reads the pixel's footprint in object space: a solid texture or the per-pixel
 // bump, filtered (DrawState::proceduralFilter).
 inline bool filtersSolid(const DrawState& st, TexKind kind) {
@@ -114,7 +98,7 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
     if (footprint && K == TexKind::TriangleUv) uvGrad = {tc->uvOverWdx, tc->uvOverWdy};
     const bool solidFootprint = filtersSolid(st, K);
     if ((footprint && K == TexKind::ProjectPerPixel) || solidFootprint)
-        pGrad = {t, f, f.v[0]->object, f.v[1]->object, f.v[2]->object};
+        pGrad = {t, f.iw0, f.iw0 + f.diw1, f.iw0 + f.diw2, f.v[0]->object, f.v[1]->object, f.v[2]->object};
     if constexpr (K == TexKind::TriangleUv && M == TexCoordMode::Affine) {
         affineDx = (tc->uv[1] - tc->uv[0]) * t.l1x + (tc->uv[2] - tc->uv[0]) * t.l2x;
         affineDy = (tc->uv[1] - tc->uv[0]) * t.l1y + (tc->uv[2] - tc->uv[0]) * t.l2y;
@@ -214,7 +198,7 @@ void normalsRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int
     const float py = float(y) + 0.5f - t.y0;
     const bool solidFootprint = filtersSolid(st, TexKind::None);
     PerspectiveGradient<glm::vec3> pGrad;
-    if (solidFootprint) pGrad = {t, f, f.v[0]->object, f.v[1]->object, f.v[2]->object};
+    if (solidFootprint) pGrad = {t, f.iw0, f.iw0 + f.diw1, f.iw0 + f.diw2, f.v[0]->object, f.v[1]->object, f.v[2]->object};
     for (int x = xBegin; x < xEnd; ++x) {
         const Bary b = f.at(t, float(x) + 0.5f - t.x0, py);
         out[x - xBegin] = packColor(shadingNormal(st, f, b, solidFootprint ? &pGrad : nullptr) * 0.5f + 0.5f);

@@ -67,6 +67,27 @@ struct ShadeKernel {
     ShadeRunsFn runs = nullptr;
 };
 
+// d(a)/dx and d(a)/dy of a perspective-correct attribute a = A / q at a pixel (A and q linear in
+// screen space): the triangle's constants from its vertices' values a0..a2 and 1/w (iw0..iw2, as
+// the caller's kernel computes them), then (A_x - a q_x) / q per pixel, f being anything with the
+// triangle's qx and qy (Triangle, or shade.cpp's TriangleFrame). The scalar kernels and the
+// detail kernel share it.
+template <class T>
+struct PerspectiveGradient {
+    T ax{0}, ay{0};
+    PerspectiveGradient() = default;
+    PerspectiveGradient(const T& x, const T& y) : ax(x), ay(y) {}
+    PerspectiveGradient(const Triangle& t, float iw0, float iw1, float iw2, const T& a0, const T& a1, const T& a2) {
+        const T d1 = a1 * iw1 - a0 * iw0, d2 = a2 * iw2 - a0 * iw0;
+        ax = d1 * t.l1x + d2 * t.l2x;
+        ay = d1 * t.l1y + d2 * t.l2y;
+    }
+    template <class F>
+    T dx(const F& f, const T& a, float invQ) const { return (ax - a * f.qx) * invQ; }
+    template <class F>
+    T dy(const F& f, const T& a, float invQ) const { return (ay - a * f.qy) * invQ; }
+};
+
 // The kernel a draw uses: the SIMD one where it exists (shade_simd.h), else the scalar one.
 ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
 ShadeKernel selectShadeKernels(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);

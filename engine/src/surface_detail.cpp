@@ -194,20 +194,8 @@ inline T blend3(const T& a, const T& b, const T& c, float w1, float w2) {
     return a + (b - a) * w1 + (c - a) * w2;
 }
 
-// d(a)/dx and d(a)/dy of a perspective-correct attribute a = A / q at a pixel (A and q linear
-// in screen space): the triangle's constants, then (A_x - a q_x) / q per pixel.
 template <class T>
-struct Gradient {
-    T ax{0}, ay{0};
-    Gradient() = default;
-    Gradient(const Triangle& t, const T& a0, const T& a1, const T& a2) {
-        const T d1 = a1 * t.invW[1] - a0 * t.invW[0], d2 = a2 * t.invW[2] - a0 * t.invW[0];
-        ax = d1 * t.l1x + d2 * t.l2x;
-        ay = d1 * t.l1y + d2 * t.l2y;
-    }
-    T dx(const Triangle& t, const T& a, float w) const { return (ax - a * t.qx) * w; }
-    T dy(const Triangle& t, const T& a, float w) const { return (ay - a * t.qy) * w; }
-};
+using Gradient = PerspectiveGradient<T>;  // shade.h
 
 // What the triangle's pixels share: its vertices, the maps' coordinates and their world scales.
 struct DetailTriangle {
@@ -223,7 +211,7 @@ struct DetailTriangle {
             v[i] = &in.varyings[t.v[i]];
             uv[i] = v[i]->uv * st.texScale + st.texOffset;
         }
-        uvGrad = Gradient<glm::vec2>(t, uv[0], uv[1], uv[2]);
+        uvGrad = Gradient<glm::vec2>(t, t.invW[0], t.invW[1], t.invW[2], uv[0], uv[1], uv[2]);
         const glm::vec2 t1 = uv[1] - uv[0], t2 = uv[2] - uv[0];
         const float area = t1.x * t2.y - t2.x * t1.y;
         mapped = std::fabs(area) >= 1e-12f;
@@ -325,7 +313,7 @@ void detailRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
     Gradient<glm::vec3> pGrad;
     const bool solidFootprint = st.proceduralFilter && (K == TexKind::Procedural || st.bumpPerPixel);
     if (K == TexKind::ProjectPerPixel || solidFootprint)
-        pGrad = Gradient<glm::vec3>(t, tri.v[0]->object, tri.v[1]->object, tri.v[2]->object);
+        pGrad = Gradient<glm::vec3>(t, t.invW[0], t.invW[1], t.invW[2], tri.v[0]->object, tri.v[1]->object, tri.v[2]->object);
     const bool angular = isAngular(st.projection);
     const float iw0 = t.invW[0], diw1 = t.invW[1] - iw0, diw2 = t.invW[2] - iw0;
     const float py = float(y) + 0.5f - t.y0;
