@@ -246,8 +246,8 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
 }
 
 // The vector detail kernel through compareKernels' one-run form.
-ShadeRunsFn detailRuns = nullptr;
-void detailRunsAsRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
+static ShadeRunsFn detailRuns = nullptr;
+static void detailRunsAsRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
                      glm::vec2* uvOut) {
     const PixelRun run{std::uint16_t(y), std::uint16_t(xBegin), std::uint16_t(xEnd - xBegin)};
     detailRuns(in, t, &run, 1, {out, uvOut, 0, xBegin});

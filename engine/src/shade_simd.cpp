@@ -19,7 +19,9 @@
 // Filtered over the pixel's footprint (render.procedural_filter), the noise's octaves are
 // weighted in vectors too, and so are the checker's, the stripes' and the dots' box filters (bit
 // for bit, double where the scalar code is); marble's veins and wood's rings filter lane by lane
-// with the scalar code.
+// with the scalar code. A normal map without a height map (surface_detail.h) has a vector kernel
+// here too (detailT): the map through the same image sampler, the tangent frame and the lighting
+// in lanes, within the same 1/255 of its scalar kernel.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "shade_simd.cpp"
 #include <hwy/foreach_target.h>  // must come before highway.h
@@ -1175,9 +1177,13 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
             const std::size_t at = std::size_t(run.y) * std::size_t(target.stride) + std::size_t(run.x - target.x0);
             out = target.color + at;
             uvOut = target.uv ? target.uv + at : nullptr;
-            // Every run in vectors, however short: the scalar detail kernel costs more per pixel
-            // than a vector of lanes does (short runs had been a third of default.json's detail
-            // shading through it).
+            // A run shorter than half a vector goes to the scalar kernel, as in shadeT: in vectors,
+            // with the one-run entry too, default.json's six normal maps took 126.5 M Ir a frame
+            // against 123.1 M so.
+            if (n < lanes / 2) {
+                scalar(in, t, run.y, run.x, run.x + run.length, out, uvOut);
+                continue;
+            }
             const float py = float(run.y) + 0.5f - t.y0;
             vl1y = hn::Set(d, t.l1y * py), vl2y = hn::Set(d, t.l2y * py);
         }
@@ -1438,12 +1444,6 @@ void detailRunsDispatched(const ShadeInputs& in, const Triangle& t, const PixelR
     HWY_DYNAMIC_DISPATCH(detailRunsSimd)(Textured, scalar, in, t, runs, count, target);
 }
 template <bool Textured>
-void detailRunDispatched(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int xEnd, std::uint32_t* out,
-                         glm::vec2* uvOut) {
-    const PixelRun run{std::uint16_t(y), std::uint16_t(xBegin), std::uint16_t(xEnd - xBegin)};
-    detailRunsDispatched<Textured>(in, t, &run, 1, {out, uvOut, 0, xBegin});
-}
-template <bool Textured>
 void detailPixelsDispatched(const ShadeInputs& in, const Triangle& t, const std::int32_t* xs, const std::int32_t* ys, int n,
                             std::uint32_t* out, glm::vec2* uvOut) {
     static const ShadeRunFn scalar = detailShadeKernel(Textured ? TexKind::TriangleUv : TexKind::None).run;
@@ -1453,10 +1453,8 @@ void detailPixelsDispatched(const ShadeInputs& in, const Triangle& t, const std:
 
 ShadeKernel selectSimdDetailKernel(TexKind kind) {
     ShadeKernel k = detailShadeKernel(kind);
-    if (kind == TexKind::None)
-        k = {&detailRunDispatched<false>, &detailPixelsDispatched<false>, &detailRunsDispatched<false>};
-    else if (kind == TexKind::TriangleUv)
-        k = {&detailRunDispatched<true>, &detailPixelsDispatched<true>, &detailRunsDispatched<true>};
+    if (kind == TexKind::None) k.pixels = &detailPixelsDispatched<false>, k.runs = &detailRunsDispatched<false>;
+    else if (kind == TexKind::TriangleUv) k.pixels = &detailPixelsDispatched<true>, k.runs = &detailRunsDispatched<true>;
     return k;
 }
 

@@ -24,9 +24,8 @@ ShadeRunsFn selectSimdRunsKernel(Shading shading, TexKind kind, TexCoordMode mod
 // The vector length of the kernels the CPU runs: runs shorter than this fill no vector alone.
 int simdShortRun();
 
-// The kernels of a draw with surface detail (surface_detail.h): detailShadeKernel(kind), or for
-// an untextured draw or one with per-vertex texture coordinates vector `run`, `runs` and `pixels`
-// (runs of any length in vectors).
+// The kernels of a draw with surface detail (surface_detail.h): detailShadeKernel(kind), with
+// vector `runs` and `pixels` for an untextured draw or one with per-vertex texture coordinates.
 // Those shade a normal map without a height map or noise bump in vectors and hand every other
 // draw (and a triangle with no uv area) to the scalar kernel.
 ShadeKernel selectSimdDetailKernel(TexKind kind);

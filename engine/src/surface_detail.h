@@ -1,6 +1,7 @@
 #pragma once
 // Surface detail from images (SPEC §8, issue 26): normal maps, and height maps in `bump` and
-// `parallax` mode, shaded per pixel by a kernel of their own. The maths is written out in
+// `parallax` mode, shaded per pixel by a kernel of their own (a normal map alone also in vectors:
+// shade_simd.h, selectSimdDetailKernel). The maths is written out in
 // docs/scene-format.md ("normal_map and height_map"), which the GL peer follows too.
 #include <texview/image.h>
 #include <texview/scene.h>
