@@ -1,0 +1,893 @@
+#include "displace.h"
+
+#include <glm/gtc/constants.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <unordered_map>
+
+namespace texview {
+
+// ---- HeightField ---------------------------------------------------------------------------
+
+namespace {
+int wrapInt(int i, int n) {
+    const int r = i % n;
+    return r < 0 ? r + n : r;
+}
+int floorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+}  // namespace
+
+HeightField::HeightField(int width, int height, std::vector<float> g)
+    : width_(std::max(1, width)), height_(std::max(1, height)), g_(std::move(g)) {
+    g_.resize(std::size_t(width_) * std::size_t(height_), 0.0f);
+    Level base;
+    base.w = width_, base.h = height_;
+    const std::size_t n = g_.size();
+    base.lo.resize(n), base.hi.resize(n), base.slope.resize(n), base.gx.resize(2 * n), base.gy.resize(2 * n);
+    for (int y = 0; y < height_; ++y)
+        for (int x = 0; x < width_; ++x) {
+            const float g00 = texel(x, y), g10 = texel(x + 1, y), g01 = texel(x, y + 1), g11 = texel(x + 1, y + 1);
+            const std::size_t i = std::size_t(y) * std::size_t(width_) + std::size_t(x);
+            base.lo[i] = std::min({g00, g10, g01, g11});
+            base.hi[i] = std::max({g00, g10, g01, g11});
+            const float dx = std::max(std::fabs(g10 - g00), std::fabs(g11 - g01));
+            const float dy = std::max(std::fabs(g01 - g00), std::fabs(g11 - g10));
+            base.slope[i] = std::sqrt(dx * dx + dy * dy);
+            // Within the cell dg/dx runs from g10 - g00 to g11 - g01, dg/dy likewise.
+            base.gx[2 * i] = std::min(g10 - g00, g11 - g01), base.gx[2 * i + 1] = std::max(g10 - g00, g11 - g01);
+            base.gy[2 * i] = std::min(g01 - g00, g11 - g10), base.gy[2 * i + 1] = std::max(g01 - g00, g11 - g10);
+            maxSlope_ = std::max(maxSlope_, base.slope[i]);
+        }
+    levels_.push_back(std::move(base));
+    while (levels_.back().w > 1 || levels_.back().h > 1) {
+        const Level& c = levels_.back();
+        Level p;
+        p.w = (c.w + 1) / 2, p.h = (c.h + 1) / 2;
+        const std::size_t m = std::size_t(p.w) * std::size_t(p.h);
+        p.lo.assign(m, std::numeric_limits<float>::infinity());
+        p.hi.assign(m, -std::numeric_limits<float>::infinity());
+        p.slope.assign(m, 0.0f);
+        p.gx.resize(2 * m), p.gy.resize(2 * m);
+        for (std::size_t j = 0; j < m; ++j) {
+            p.gx[2 * j] = p.gy[2 * j] = std::numeric_limits<float>::infinity();
+            p.gx[2 * j + 1] = p.gy[2 * j + 1] = -std::numeric_limits<float>::infinity();
+        }
+        for (int y = 0; y < c.h; ++y)
+            for (int x = 0; x < c.w; ++x) {
+                const std::size_t i = std::size_t(y) * std::size_t(c.w) + std::size_t(x);
+                const std::size_t j = std::size_t(y / 2) * std::size_t(p.w) + std::size_t(x / 2);
+                p.lo[j] = std::min(p.lo[j], c.lo[i]);
+                p.hi[j] = std::max(p.hi[j], c.hi[i]);
+                p.slope[j] = std::max(p.slope[j], c.slope[i]);
+                p.gx[2 * j] = std::min(p.gx[2 * j], c.gx[2 * i]), p.gx[2 * j + 1] = std::max(p.gx[2 * j + 1], c.gx[2 * i + 1]);
+                p.gy[2 * j] = std::min(p.gy[2 * j], c.gy[2 * i]), p.gy[2 * j + 1] = std::max(p.gy[2 * j + 1], c.gy[2 * i + 1]);
+            }
+        levels_.push_back(std::move(p));
+    }
+}
+
+float HeightField::texel(int x, int y) const {
+    return g_[std::size_t(wrapInt(y, height_)) * std::size_t(width_) + std::size_t(wrapInt(x, width_))];
+}
+
+HeightField::Sample HeightField::sample(glm::vec2 tc) const {
+    const float x = tc.x * float(width_) - 0.5f, y = tc.y * float(height_) - 0.5f;
+    if (!(std::fabs(x) < 1e9f && std::fabs(y) < 1e9f)) return {0, {0, 0}};
+    const float fx0 = std::floor(x), fy0 = std::floor(y);
+    const int ix = int(fx0), iy = int(fy0);
+    const float fx = x - fx0, fy = y - fy0;
+    const float g00 = texel(ix, iy), g10 = texel(ix + 1, iy), g01 = texel(ix, iy + 1), g11 = texel(ix + 1, iy + 1);
+    const float top = g00 + (g10 - g00) * fx, bottom = g01 + (g11 - g01) * fx;
+    const float dgdx = (1 - fy) * (g10 - g00) + fy * (g11 - g01);
+    const float dgdy = bottom - top;
+    return {top + (bottom - top) * fy, {dgdx * float(width_), dgdy * float(height_)}};
+}
+
+HeightField::Bounds HeightField::bounds(glm::vec2 lo, glm::vec2 hi) const {
+    const float x0 = lo.x * float(width_) - 0.5f, x1 = hi.x * float(width_) - 0.5f;
+    const float y0 = lo.y * float(height_) - 0.5f, y1 = hi.y * float(height_) - 0.5f;
+    const Level& top = levels_.back();
+    const Bounds all{top.lo[0], top.hi[0], top.slope[0], std::hypot(top.gx[1] - top.gx[0], top.gy[1] - top.gy[0])};
+    if (!(std::fabs(x0) < 1e8f && std::fabs(x1) < 1e8f && std::fabs(y0) < 1e8f && std::fabs(y1) < 1e8f)) return all;
+    const int cx0 = int(std::floor(x0)), cx1 = int(std::floor(x1)), cy0 = int(std::floor(y0)), cy1 = int(std::floor(y1));
+    const int span = std::max(cx1 - cx0, cy1 - cy0) + 1;
+    int k = 0;
+    while ((span >> k) > 2 && k + 1 < int(levels_.size())) ++k;
+    const Level& l = levels_[std::size_t(k)];
+    // The blocks of level k that hold cells c0..c1 (unwrapped) of an axis of n cells.
+    int bx[8], by[8];
+    const auto blocks = [&](int c0, int c1, int n, int nb, int* out) {
+        int count = 0;
+        if (c1 - c0 + 1 >= n) {
+            for (int b = 0; b < nb && count < 8; ++b) out[count++] = b;
+            return count;
+        }
+        for (int c = c0; c <= c1 && count < 8;) {
+            const int w = wrapInt(c, n), b = w >> k;
+            out[count++] = b;
+            c += std::min((b + 1) << k, n) - w;
+        }
+        return count;
+    };
+    if (span >= 2 * std::max(width_, height_)) return all;
+    const int nx = blocks(cx0, cx1, width_, l.w, bx), ny = blocks(cy0, cy1, height_, l.h, by);
+    Bounds b{std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(), 0, 0};
+    float gx0 = std::numeric_limits<float>::infinity(), gx1 = -gx0, gy0 = gx0, gy1 = -gx0;
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+            const std::size_t at = std::size_t(by[j]) * std::size_t(l.w) + std::size_t(bx[i]);
+            b.lo = std::min(b.lo, l.lo[at]);
+            b.hi = std::max(b.hi, l.hi[at]);
+            b.slope = std::max(b.slope, l.slope[at]);
+            gx0 = std::min(gx0, l.gx[2 * at]), gx1 = std::max(gx1, l.gx[2 * at + 1]);
+            gy0 = std::min(gy0, l.gy[2 * at]), gy1 = std::max(gy1, l.gy[2 * at + 1]);
+        }
+    b.turn = std::hypot(gx1 - gx0, gy1 - gy0);
+    (void)floorDiv;
+    return b;
+}
+
+// ---- The displaced surface -----------------------------------------------------------------
+
+namespace {
+
+// Segment counts a patch or an edge is cut into, about 1.4x apart.
+constexpr int kCounts[] = {1, 2, 3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 91, 128, 181, 256};
+constexpr int kLevels = int(sizeof(kCounts) / sizeof(kCounts[0]));
+
+enum class Eval : std::uint8_t { Flat, Sphere, CylinderSide };
+
+struct Base {
+    glm::vec3 p, n, pu, pv, nu, nv;
+    glm::vec2 uv;
+};
+
+struct Point {  // a point of the displaced surface
+    glm::vec3 q, n, nb, pb;
+    float g;
+    glm::vec2 uv;
+};
+
+struct Patch {
+    std::uint32_t part = 0, tri = 0;
+    std::uint32_t corner[3] = {0, 0, 0}, cornerSide[3] = {0, 0, 0};
+    std::uint32_t edge[3] = {0, 0, 0};
+    bool reversed[3] = {false, false, false};  // its edge k runs from the edge's hi end to its lo end
+    std::uint32_t edgeSide[3] = {0, 0, 0};
+    glm::vec3 p[3], n[3];
+    glm::vec2 uv[3];
+    Eval eval = Eval::Flat;
+    glm::vec3 pu{0}, pv{0}, nu{0}, nv{0};
+    glm::mat2 baryFromUv{1.0f};
+    bool uvOk = false;
+    glm::vec3 centre{0};
+    float radius = 0;
+    glm::vec3 axis{0, 0, 1};
+    float cone = 0;  // half-angle of the displaced normals' cone, radians (>= pi/2: never culled)
+    float err[kLevels];
+};
+
+struct Side {
+    std::uint32_t patch;
+    std::uint8_t k;
+};
+
+struct EdgeRec {
+    std::uint32_t lo, hi;
+    std::vector<Side> sides;
+    glm::vec3 centre{0};
+    float radius = 0;
+    float err[kLevels];
+    // The welded points of the count last cut: positions (1 .. L-1), and the normal of each side.
+    int cutCount = 0;
+    std::vector<glm::vec3> positions, normals;  // normals[(j - 1) * sides + s]
+};
+
+struct CornerRec {
+    std::vector<Side> sides;
+    glm::vec3 position{0};
+    std::vector<glm::vec3> normals;  // by side
+};
+
+// N floats compared and hashed (FNV-1a) by their bits.
+template <int N>
+struct FloatKey {
+    float v[N];
+    bool operator==(const FloatKey& o) const { return std::memcmp(v, o.v, sizeof(v)) == 0; }
+};
+struct FloatKeyHash {
+    template <int N>
+    std::size_t operator()(const FloatKey<N>& k) const {
+        std::uint64_t h = 1469598103934665603ull;
+        const unsigned char* b = reinterpret_cast<const unsigned char*>(k.v);
+        for (std::size_t i = 0; i < sizeof(k.v); ++i) h = (h ^ b[i]) * 1099511628211ull;
+        return std::size_t(h);
+    }
+};
+using PosKey = FloatKey<8>;  // position, normal, uv: one vertex of the cut
+using Vec3Key = FloatKey<3>;
+Vec3Key keyOf(glm::vec3 p) {
+    Vec3Key k;
+    // -0 and +0 weld together.
+    k.v[0] = p.x == 0 ? 0.0f : p.x, k.v[1] = p.y == 0 ? 0.0f : p.y, k.v[2] = p.z == 0 ? 0.0f : p.z;
+    return k;
+}
+
+float angleBetween(glm::vec3 a, glm::vec3 b) {
+    const float la = glm::length(a), lb = glm::length(b);
+    if (la == 0 || lb == 0) return glm::pi<float>();
+    return std::acos(std::clamp(glm::dot(a, b) / (la * lb), -1.0f, 1.0f));
+}
+
+bool sameView(const DisplaceView& a, const DisplaceView& b) {
+    return a.camera.position == b.camera.position && a.camera.target == b.camera.target && a.camera.up == b.camera.up &&
+           a.camera.fovYDeg == b.camera.fovYDeg && a.camera.near == b.camera.near && a.camera.far == b.camera.far &&
+           a.width == b.width && a.height == b.height && a.worldFromObject == b.worldFromObject &&
+           a.tolerancePx == b.tolerancePx;
+}
+
+}  // namespace
+
+struct DisplacedSurface::Impl {
+    DisplaceSource src;
+    DisplaceOptions opt;
+    std::vector<Patch> patches;
+    std::vector<EdgeRec> edges;
+    std::vector<CornerRec> corners;
+    std::vector<Mesh> meshes;
+    std::vector<std::vector<std::uint32_t>> patchOf;
+    DisplaceStats stats;
+    bool built = false;
+    DisplaceView lastView;
+    std::vector<std::int8_t> patchLevel, edgeLevel;  // -1: not cut
+
+    const HeightField& field() const { return *src.field; }
+    glm::vec2 tcOf(glm::vec2 uv) const { return uv * src.texScale + src.texOffset; }
+
+    void build();
+    Base baseAt(const Patch& pt, glm::vec3 b, glm::vec2 uv) const;
+    Base baseFromUv(const Patch& pt, glm::vec3 b, glm::vec2 uv) const;
+    Point pointFrom(const Base& base) const;
+    Point pointAt(const Patch& pt, glm::vec3 b, glm::vec2 uv) const;
+    Point pointAt(const Patch& pt, glm::vec3 b) const {
+        return pointAt(pt, b, b.x * pt.uv[0] + b.y * pt.uv[1] + b.z * pt.uv[2]);
+    }
+    // Barycentrics of the point at canonical parameter t (lo -> hi) on edge side s.
+    glm::vec3 edgeBary(const Patch& pt, int k, float t) const {
+        glm::vec3 b(0);
+        const float a = pt.reversed[k] ? t : 1 - t;  // weight of corner k
+        b[k] = a;
+        b[(k + 1) % 3] = 1 - a;
+        return b;
+    }
+    glm::vec2 edgeUv(const Patch& pt, int k, float t) const {
+        const int kl = pt.reversed[k] ? (k + 1) % 3 : k, kh = pt.reversed[k] ? k : (k + 1) % 3;
+        return pt.uv[kl] * (1 - t) + pt.uv[kh] * t;
+    }
+    float patchError(Patch& pt, int level);
+    float edgeError(EdgeRec& e, int level);
+    void cutEdge(EdgeRec& e, int count);
+    // The welded position and per-side normals of points seen from several sides.
+    void weldPoints(const std::vector<Point>& pts, glm::vec3& position, std::vector<glm::vec3>& normals) const;
+    bool chooseLevels(const DisplaceView& view, float tolerance, std::vector<std::int8_t>& pl,
+                      std::vector<std::int8_t>& el, std::size_t& triangles);
+    void cut();
+};
+
+// ---- Topology ------------------------------------------------------------------------------
+
+void DisplacedSurface::Impl::build() {
+    // Corners weld within a hair of each other (1e-6 of the base's size: the sphere's seam
+    // vertices differ by sin(2 pi) in float), found through a grid of cells that size.
+    float extent = 0;
+    for (const Mesh* m : src.parts)
+        for (glm::vec3 p : m->positions) extent = std::max({extent, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+    const float eps = std::max(extent, 1e-30f) * 1e-6f;
+    std::unordered_map<Vec3Key, std::vector<std::uint32_t>, FloatKeyHash> grid;
+    std::vector<glm::vec3> cornerAt;
+    const auto cellOf = [&](glm::vec3 p) { return glm::floor(p / eps); };
+    const auto weldCorner = [&](glm::vec3 p) {
+        const glm::vec3 c = cellOf(p);
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const auto it = grid.find(keyOf(c + glm::vec3(dx, dy, dz)));
+                    if (it == grid.end()) continue;
+                    for (std::uint32_t id : it->second)
+                        if (glm::length(cornerAt[id] - p) <= eps) return id;
+                }
+        const std::uint32_t id = std::uint32_t(corners.size());
+        corners.emplace_back();
+        cornerAt.push_back(p);
+        grid[keyOf(c)].push_back(id);
+        return id;
+    };
+    std::unordered_map<std::uint64_t, std::uint32_t> edgeIds;
+    const float s = src.scale;
+    const HeightField& f = field();
+    const glm::vec2 texels(float(f.width()) * std::fabs(src.texScale.x), float(f.height()) * std::fabs(src.texScale.y));
+    for (std::size_t part = 0; part < src.parts.size(); ++part) {
+        const Mesh& m = *src.parts[part];
+        for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+            Patch pt;
+            pt.part = std::uint32_t(part), pt.tri = std::uint32_t(t / 3);
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t v = m.indices[t + std::size_t(k)];
+                pt.p[k] = m.positions[v];
+                pt.n[k] = v < m.normals.size() ? m.normals[v] : glm::vec3(0, 0, 1);
+                pt.uv[k] = v < m.uvs.size() ? m.uvs[v] : glm::vec2(0);
+            }
+            if (glm::length(glm::cross(pt.p[1] - pt.p[0], pt.p[2] - pt.p[0])) == 0) continue;  // no area: nothing to cut
+            if (src.shape == Shape::Sphere) pt.eval = Eval::Sphere;
+            else if (src.shape == Shape::Cylinder && std::fabs(pt.n[0].z) < 0.5f) pt.eval = Eval::CylinderSide;
+            // Flat: derivatives along uv from the triangle's own map.
+            const glm::vec2 du1 = pt.uv[1] - pt.uv[0], du2 = pt.uv[2] - pt.uv[0];
+            const float det = du1.x * du2.y - du2.x * du1.y;
+            pt.uvOk = std::fabs(det) > 1e-12f;
+            if (pt.uvOk) {
+                const glm::mat2 uvFromBary(du1, du2);
+                pt.baryFromUv = glm::inverse(uvFromBary);
+                // d/du = b1' (p1 - p0) + b2' (p2 - p0), (b1', b2') the first column of baryFromUv.
+                const glm::vec2 bu = glm::vec2(pt.baryFromUv[0][0], pt.baryFromUv[0][1]);
+                const glm::vec2 bv = glm::vec2(pt.baryFromUv[1][0], pt.baryFromUv[1][1]);
+                pt.pu = bu.x * (pt.p[1] - pt.p[0]) + bu.y * (pt.p[2] - pt.p[0]);
+                pt.pv = bv.x * (pt.p[1] - pt.p[0]) + bv.y * (pt.p[2] - pt.p[0]);
+                pt.nu = bu.x * (pt.n[1] - pt.n[0]) + bu.y * (pt.n[2] - pt.n[0]);
+                pt.nv = bv.x * (pt.n[1] - pt.n[0]) + bv.y * (pt.n[2] - pt.n[0]);
+            }
+            const std::uint32_t id = std::uint32_t(patches.size());
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t c = weldCorner(pt.p[k]);
+                pt.corner[k] = c;
+                pt.cornerSide[k] = std::uint32_t(corners[c].sides.size());
+                corners[c].sides.push_back({id, std::uint8_t(k)});
+            }
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t a = pt.corner[k], b = pt.corner[(k + 1) % 3];
+                const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+                const std::uint64_t key = (std::uint64_t(lo) << 32) | hi;
+                const auto [it, fresh] = edgeIds.emplace(key, std::uint32_t(edges.size()));
+                if (fresh) {
+                    edges.emplace_back();
+                    edges.back().lo = lo, edges.back().hi = hi;
+                }
+                pt.edge[k] = it->second;
+                pt.reversed[k] = a != lo;
+                pt.edgeSide[k] = std::uint32_t(edges[it->second].sides.size());
+                edges[it->second].sides.push_back({id, std::uint8_t(k)});
+            }
+            std::fill(pt.err, pt.err + kLevels, -1.0f);
+            patches.push_back(pt);
+        }
+    }
+    // Static bounds of each patch: a bounding sphere of the displaced patch and its normals' cone.
+    const glm::vec3 probes[7] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.5f, 0.5f, 0}, {0, 0.5f, 0.5f}, {0.5f, 0, 0.5f},
+                                 {1 / 3.0f, 1 / 3.0f, 1 / 3.0f}};
+    for (Patch& pt : patches) {
+        glm::vec2 lo = tcOf(pt.uv[0]), hi = lo;
+        for (int k = 1; k < 3; ++k) lo = glm::min(lo, tcOf(pt.uv[k])), hi = glm::max(hi, tcOf(pt.uv[k]));
+        const HeightField::Bounds hb = f.bounds(lo, hi);
+        Base b[7];
+        for (int i = 0; i < 7; ++i) b[i] = baseAt(pt, probes[i], probes[i].x * pt.uv[0] + probes[i].y * pt.uv[1] + probes[i].z * pt.uv[2]);
+        glm::vec3 axis(0);
+        for (const Base& x : b) axis += x.n;
+        axis = glm::length(axis) > 0 ? glm::normalize(axis) : glm::vec3(0, 0, 1);
+        float spread = 0, r = 0, stretch = 0, bend = 0;
+        for (const Base& x : b) {
+            spread = std::max(spread, angleBetween(axis, x.n));
+            r = std::max(r, glm::length(x.p - b[6].p));
+        }
+        for (int k = 0; k < 3; ++k) {
+            const int j = (k + 1) % 3;
+            const float len = glm::length(b[j].p - b[k].p);
+            const glm::vec2 dt = (tcOf(pt.uv[j]) - tcOf(pt.uv[k])) * glm::vec2(float(f.width()), float(f.height()));
+            if (len > 0) {
+                stretch = std::max(stretch, glm::length(dt) / len);
+                bend = std::max(bend, glm::length(b[j].n - b[k].n) / len);
+            }
+        }
+        pt.centre = b[6].p + axis * (s * 0.5f * (hb.lo + hb.hi));
+        pt.radius = 1.2f * r + s * std::max(std::fabs(hb.lo), std::fabs(hb.hi)) + 1e-6f;
+        // Tilt of the displaced normal: the height's slope along the surface (texels per unit
+        // along the patch's edges, a half more for a skewed map) and the base normal's turning
+        // times the height.
+        const float tilt = std::atan(s * (1.5f * hb.slope * stretch + std::fabs(hb.hi) * bend));
+        pt.cone = spread + tilt + 0.05f;
+        pt.axis = axis;
+        (void)texels;
+    }
+    for (EdgeRec& e : edges) {
+        std::fill(e.err, e.err + kLevels, -1.0f);
+        const Patch& pt = patches[e.sides[0].patch];
+        const int k = e.sides[0].k;
+        const Point a = pointAt(pt, edgeBary(pt, k, 0), edgeUv(pt, k, 0));
+        const Point b = pointAt(pt, edgeBary(pt, k, 1), edgeUv(pt, k, 1));
+        const HeightField::Bounds hb = f.bounds(glm::min(tcOf(a.uv), tcOf(b.uv)), glm::max(tcOf(a.uv), tcOf(b.uv)));
+        e.centre = 0.5f * (a.pb + b.pb);
+        e.radius = 0.6f * glm::length(b.pb - a.pb) + s * std::max(std::fabs(hb.lo), std::fabs(hb.hi)) + 1e-6f;
+    }
+    // Corners: every side's point, welded.
+    std::vector<Point> pts;
+    for (CornerRec& c : corners) {
+        pts.clear();
+        for (const Side& sd : c.sides) {
+            const Patch& pt = patches[sd.patch];
+            glm::vec3 b(0);
+            b[sd.k] = 1;
+            pts.push_back(pointAt(pt, b, pt.uv[sd.k]));
+        }
+        weldPoints(pts, c.position, c.normals);
+    }
+    meshes.assign(src.parts.size(), Mesh{});
+    patchOf.assign(src.parts.size(), {});
+    for (std::size_t p = 0; p < src.parts.size(); ++p) meshes[p].closed = src.parts[p]->closed;
+    stats.patches = patches.size();
+}
+
+// The sphere's or the cylinder side's point at barycentrics b: the chord's point pushed out onto
+// the shape (so that a point of an edge depends on that edge's ends alone, as its other side
+// sees it: the uv triangles at a pole, or across the seam, would each bend the edge their own
+// way), its u the angle's, unwrapped next to the interpolated u (which a pole keeps).
+Base DisplacedSurface::Impl::baseAt(const Patch& pt, glm::vec3 b, glm::vec2 uv) const {
+    if (pt.eval == Eval::Flat) return baseFromUv(pt, b, uv);
+    const glm::vec3 c = b.x * pt.p[0] + b.y * pt.p[1] + b.z * pt.p[2];
+    const glm::vec2 lerpUv = b.x * pt.uv[0] + b.y * pt.uv[1] + b.z * pt.uv[2];
+    const float radial = std::sqrt(c.x * c.x + c.y * c.y);
+    float u = lerpUv.x;
+    if (radial > 1e-7f) {
+        u = std::atan2(c.y, c.x) / glm::two_pi<float>();
+        u += std::round(lerpUv.x - u);
+    }
+    if (pt.eval == Eval::Sphere) {
+        const float len = glm::length(c);
+        const float v = len > 0 ? std::acos(std::clamp(c.z / len, -1.0f, 1.0f)) / glm::pi<float>() : lerpUv.y;
+        return baseFromUv(pt, b, {u, v});
+    }
+    return baseFromUv(pt, b, {u, (c.z + 1) / 2});
+}
+
+Base DisplacedSurface::Impl::baseFromUv(const Patch& pt, glm::vec3 b, glm::vec2 uv) const {
+    Base r;
+    r.uv = uv;
+    switch (pt.eval) {
+    case Eval::Sphere: {
+        const float phi = glm::two_pi<float>() * uv.x, theta = glm::pi<float>() * uv.y;
+        const float st = std::sin(theta), ct = std::cos(theta), sp = std::sin(phi), cp = std::cos(phi);
+        r.p = {st * cp, st * sp, ct};
+        r.n = r.p;
+        r.pu = glm::two_pi<float>() * glm::vec3(-st * sp, st * cp, 0);
+        r.pv = glm::pi<float>() * glm::vec3(ct * cp, ct * sp, -st);
+        r.nu = r.pu, r.nv = r.pv;
+        return r;
+    }
+    case Eval::CylinderSide: {
+        const float phi = glm::two_pi<float>() * uv.x;
+        const float sp = std::sin(phi), cp = std::cos(phi);
+        r.p = {cp, sp, 2 * uv.y - 1};
+        r.n = {cp, sp, 0};
+        r.pu = glm::two_pi<float>() * glm::vec3(-sp, cp, 0);
+        r.pv = {0, 0, 2};
+        r.nu = r.pu, r.nv = glm::vec3(0);
+        return r;
+    }
+    case Eval::Flat: break;
+    }
+    r.p = b.x * pt.p[0] + b.y * pt.p[1] + b.z * pt.p[2];
+    const glm::vec3 n = b.x * pt.n[0] + b.y * pt.n[1] + b.z * pt.n[2];
+    r.n = glm::length(n) > 0 ? glm::normalize(n) : glm::vec3(0, 0, 1);
+    r.pu = pt.pu, r.pv = pt.pv, r.nu = pt.nu, r.nv = pt.nv;
+    return r;
+}
+
+Point DisplacedSurface::Impl::pointAt(const Patch& pt, glm::vec3 b, glm::vec2 uv) const {
+    Point r = pointFrom(baseAt(pt, b, uv));
+    if (pt.eval == Eval::Flat && !pt.uvOk) r.n = r.nb;  // no parametrisation: the base normal
+    return r;
+}
+
+Point DisplacedSurface::Impl::pointFrom(const Base& base) const {
+    const glm::vec2 uv = base.uv;
+    const float s = src.scale;
+    const HeightField::Sample h = field().sample(tcOf(uv));
+    Point r;
+    r.pb = base.p, r.nb = base.n, r.g = h.g, r.uv = uv;
+    r.q = base.p + s * h.g * base.n;
+    // The displaced surface's normal: cross(dP'/du, dP'/dv), P' = P + s g N, oriented as N.
+    const glm::vec2 grad = h.grad * src.texScale;
+    const glm::vec3 du = base.pu + s * (grad.x * base.n + h.g * base.nu);
+    const glm::vec3 dv = base.pv + s * (grad.y * base.n + h.g * base.nv);
+    const glm::vec3 c0 = glm::cross(base.pu, base.pv);
+    const float l0 = glm::length(c0);
+    const glm::vec3 c = glm::cross(du, dv);
+    const float l = glm::length(c);
+    if (!(l0 > 1e-6f * glm::length(base.pu) * glm::length(base.pv)) || !(l > 0)) {
+        r.n = base.n;  // no parametrisation here (a pole, degenerate uv): the base normal
+    } else {
+        r.n = (glm::dot(c0, base.n) < 0 ? -c : c) / l;
+    }
+    return r;
+}
+
+void DisplacedSurface::Impl::weldPoints(const std::vector<Point>& pts, glm::vec3& position,
+                                        std::vector<glm::vec3>& normals) const {
+    glm::vec3 p(0), m(0);
+    float g = 0;
+    for (const Point& x : pts) p += x.pb, m += x.nb, g += x.g;
+    const float inv = 1.0f / float(pts.size());
+    p *= inv, m *= inv, g *= inv;
+    // Mitred: moved s g along each side's normal where the sides' normals differ (a hard edge).
+    const float mm = glm::dot(m, m);
+    position = p + (mm > 1e-6f ? src.scale * g * m / std::max(mm, 0.25f) : glm::vec3(0));
+    // Each side's normal: the mean over the sides whose base normals agree with its group's first.
+    normals.assign(pts.size(), glm::vec3(0));
+    std::vector<int> group(pts.size(), -1);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        if (group[i] >= 0) continue;
+        glm::vec3 sum(0);
+        for (std::size_t j = i; j < pts.size(); ++j)
+            if (group[j] < 0 && glm::dot(pts[i].nb, pts[j].nb) > 0.9995f) group[j] = int(i), sum += pts[j].n;
+        const glm::vec3 n = glm::length(sum) > 0 ? glm::normalize(sum) : pts[i].n;
+        for (std::size_t j = i; j < pts.size(); ++j)
+            if (group[j] == int(i)) normals[j] = n;
+    }
+}
+
+// ---- Errors --------------------------------------------------------------------------------
+
+// The largest object-space error of the patch cut `level`: over its sub-triangles, the centroid's
+// distance from the chord's, plus what the height field can do within the sub-triangle.
+float DisplacedSurface::Impl::patchError(Patch& pt, int level) {
+    if (pt.err[level] >= 0) return pt.err[level];
+    const int n = kCounts[level];
+    const float s = src.scale;
+    const HeightField& f = field();
+    const glm::vec2 tex(float(f.width()), float(f.height()));
+    const auto at = [n](int a, int b) { return std::size_t(b * (n + 1) - b * (b - 1) / 2 + a); };
+    const std::size_t count = std::size_t((n + 1) * (n + 2) / 2);
+    std::vector<glm::vec3> q(count);
+    std::vector<glm::vec2> tc(count);
+    const auto bary = [n](float a, float b) { return glm::vec3((float(n) - a - b) / float(n), a / float(n), b / float(n)); };
+    for (int b = 0; b <= n; ++b)
+        for (int a = 0; a + b <= n; ++a) {
+            const Point x = pointAt(pt, bary(float(a), float(b)));
+            q[at(a, b)] = x.q;
+            tc[at(a, b)] = tcOf(x.uv);
+        }
+    // The chord's error at each grid edge's midpoint (the edges along u, along v and across, of
+    // the upward sub-triangle at (a, b)); the centroid's alone misses a surface bent along one
+    // edge by up to 2.25 times.
+    std::vector<float> devH(count, 0), devV(count, 0), devD(count, 0);
+    const auto mid = [&](float a, float b, std::size_t i, std::size_t j) {
+        return glm::length(pointAt(pt, bary(a, b)).q - 0.5f * (q[i] + q[j]));
+    };
+    for (int b = 0; b < n; ++b)
+        for (int a = 0; a + b < n; ++a) {
+            devH[at(a, b)] = mid(float(a) + 0.5f, float(b), at(a, b), at(a + 1, b));
+            devV[at(a, b)] = mid(float(a), float(b) + 0.5f, at(a, b), at(a, b + 1));
+            devD[at(a, b)] = mid(float(a) + 0.5f, float(b) + 0.5f, at(a + 1, b), at(a, b + 1));
+        }
+    float worst = 0;
+    const auto sub = [&](int a0, int b0, int a1, int b1, int a2, int b2, float edges) {
+        const Point c = pointAt(pt, bary(float(a0 + a1 + a2) / 3.0f, float(b0 + b1 + b2) / 3.0f));
+        const glm::vec3 mean = (q[at(a0, b0)] + q[at(a1, b1)] + q[at(a2, b2)]) / 3.0f;
+        const glm::vec2 t0 = tc[at(a0, b0)], t1 = tc[at(a1, b1)], t2 = tc[at(a2, b2)];
+        const HeightField::Bounds hb = f.bounds(glm::min(t0, glm::min(t1, t2)), glm::max(t0, glm::max(t1, t2)));
+        const float h = std::max({glm::length((t1 - t0) * tex), glm::length((t2 - t1) * tex), glm::length((t0 - t2) * tex)});
+        const float var = std::min(hb.hi - hb.lo, hb.turn * h * 0.5f);
+        worst = std::max(worst, std::max(glm::length(c.q - mean), edges) + s * var);
+    };
+    for (int b = 0; b < n; ++b)
+        for (int a = 0; a + b < n; ++a) {
+            sub(a, b, a + 1, b, a, b + 1, std::max({devH[at(a, b)], devV[at(a, b)], devD[at(a, b)]}));
+            if (a + b + 2 <= n)
+                sub(a + 1, b, a + 1, b + 1, a, b + 1, std::max({devV[at(a + 1, b)], devH[at(a, b + 1)], devD[at(a, b)]}));
+        }
+    pt.err[level] = worst;
+    return worst;
+}
+
+float DisplacedSurface::Impl::edgeError(EdgeRec& e, int level) {
+    if (e.err[level] >= 0) return e.err[level];
+    const int n = kCounts[level];
+    const float s = src.scale;
+    const HeightField& f = field();
+    const glm::vec2 tex(float(f.width()), float(f.height()));
+    const Patch& pt = patches[e.sides[0].patch];
+    const int k = e.sides[0].k;
+    float worst = 0;
+    Point a = pointAt(pt, edgeBary(pt, k, 0), edgeUv(pt, k, 0));
+    for (int j = 0; j < n; ++j) {
+        const float t1 = float(j + 1) / float(n), tm = (float(j) + 0.5f) / float(n);
+        const Point b = pointAt(pt, edgeBary(pt, k, t1), edgeUv(pt, k, t1));
+        const Point m = pointAt(pt, edgeBary(pt, k, tm), edgeUv(pt, k, tm));
+        const glm::vec2 ta = tcOf(a.uv), tb = tcOf(b.uv);
+        const HeightField::Bounds hb = f.bounds(glm::min(ta, tb), glm::max(ta, tb));
+        const float var = std::min(hb.hi - hb.lo, hb.turn * glm::length((tb - ta) * tex) * 0.25f);
+        worst = std::max(worst, glm::length(m.q - 0.5f * (a.q + b.q)) + s * var);
+        a = b;
+    }
+    e.err[level] = worst;
+    return worst;
+}
+
+// ---- Levels for a view ---------------------------------------------------------------------
+
+bool DisplacedSurface::Impl::chooseLevels(const DisplaceView& view, float tolerance, std::vector<std::int8_t>& pl,
+                                          std::vector<std::int8_t>& el, std::size_t& triangles) {
+    const glm::mat4 clip = clipFromWorld(view.camera, view.width, view.height);
+    const Frustum frustum(clip);
+    const glm::mat4 viewM = viewFromWorld(view.camera);
+    const glm::mat3 linear(view.worldFromObject);
+    const float sigma = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+    const float tanY = std::tan(glm::radians(view.camera.fovYDeg) * 0.5f);
+    const float tanX = tanY * float(view.width) / float(std::max(1, view.height));
+    const float focal = 0.5f * float(view.height) / tanY;
+    const float near = std::max(view.camera.near, 1e-6f);
+    const glm::vec3 eyeObj = glm::vec3(glm::inverse(view.worldFromObject) * glm::vec4(view.camera.position, 1));
+    const bool flip = glm::determinant(linear) < 0;
+    // Pixels per object unit of error at a bounding sphere's nearest point.
+    const auto pixelsPerUnit = [&](glm::vec3 centreObj, float radiusObj) {
+        const glm::vec3 v = glm::vec3(viewM * view.worldFromObject * glm::vec4(centreObj, 1));
+        const float depth = -v.z;
+        const float z = std::max(near, depth - radiusObj * sigma);
+        const float tx = std::min(std::fabs(v.x) / std::max(depth, near), tanX);
+        const float ty = std::min(std::fabs(v.y) / std::max(depth, near), tanY);
+        return sigma * focal * std::sqrt(1 + tx * tx + ty * ty) / z;
+    };
+    pl.assign(patches.size(), -1);
+    el.assign(edges.size(), -1);
+    triangles = 0;
+    for (std::size_t i = 0; i < patches.size(); ++i) {
+        Patch& pt = patches[i];
+        if (opt.cull) {
+            const glm::vec3 cw = glm::vec3(view.worldFromObject * glm::vec4(pt.centre, 1));
+            if (frustum.outside(cw, pt.radius * sigma)) continue;
+            if (src.cullBackFaces && pt.cone < glm::half_pi<float>()) {
+                const glm::vec3 e = eyeObj - pt.centre;
+                const float d = glm::length(e);
+                if (d > pt.radius) {
+                    const float beta = angleBetween(flip ? -pt.axis : pt.axis, e) - pt.cone;
+                    if (beta > 0 && d * std::cos(beta) + pt.radius < 0) continue;
+                }
+            }
+        }
+        const float ppu = pixelsPerUnit(pt.centre, pt.radius);
+        int level = 0;
+        while (level + 1 < kLevels && patchError(pt, level) * ppu > tolerance) ++level;
+        pl[i] = std::int8_t(level);
+    }
+    for (std::size_t i = 0; i < patches.size(); ++i) {
+        if (pl[i] < 0) continue;
+        const Patch& pt = patches[i];
+        int inner = pl[i];
+        for (int k = 0; k < 3; ++k) {
+            EdgeRec& e = edges[pt.edge[k]];
+            std::int8_t& l = el[pt.edge[k]];
+            if (l < 0) {
+                const float ppu = pixelsPerUnit(e.centre, e.radius);
+                int level = 0;
+                while (level + 1 < kLevels && edgeError(e, level) * ppu > tolerance) ++level;
+                l = std::int8_t(level);
+            }
+            inner = std::max(inner, int(l));
+        }
+        pl[i] = std::int8_t(inner);  // the grid is at least as fine as its edges
+        const std::size_t n = std::size_t(kCounts[inner]);
+        triangles += n * n;
+    }
+    return true;
+}
+
+// ---- Cutting -------------------------------------------------------------------------------
+
+void DisplacedSurface::Impl::cutEdge(EdgeRec& e, int count) {
+    if (e.cutCount == count) return;
+    e.cutCount = count;
+    const std::size_t sides = e.sides.size();
+    e.positions.assign(std::size_t(std::max(0, count - 1)), glm::vec3(0));
+    e.normals.assign(e.positions.size() * sides, glm::vec3(0));
+    std::vector<Point> pts(sides);
+    std::vector<glm::vec3> normals;
+    for (int j = 1; j < count; ++j) {
+        const float t = float(j) / float(count);
+        for (std::size_t s = 0; s < sides; ++s) {
+            const Patch& pt = patches[e.sides[s].patch];
+            const int k = e.sides[s].k;
+            pts[s] = pointAt(pt, edgeBary(pt, k, t), edgeUv(pt, k, t));
+        }
+        weldPoints(pts, e.positions[std::size_t(j - 1)], normals);
+        std::copy(normals.begin(), normals.end(), e.normals.begin() + std::ptrdiff_t(std::size_t(j - 1) * sides));
+    }
+}
+
+void DisplacedSurface::Impl::cut() {
+    for (Mesh& m : meshes) {
+        const bool closed = m.closed;
+        m = Mesh{};
+        m.closed = closed;
+    }
+    for (auto& p : patchOf) p.clear();
+    std::vector<std::unordered_map<PosKey, std::uint32_t, FloatKeyHash>> shared(meshes.size());
+    std::vector<std::uint32_t> inner, outer;
+    stats.triangles = 0;
+    stats.patchesVisible = 0;
+    for (std::size_t pi = 0; pi < patches.size(); ++pi) {
+        if (patchLevel[pi] < 0) continue;
+        ++stats.patchesVisible;
+        const Patch& pt = patches[pi];
+        Mesh& m = meshes[pt.part];
+        const Mesh& baseMesh = *src.parts[pt.part];
+        const bool colors = !baseMesh.colors.empty();
+        glm::vec3 cornerColor[3] = {glm::vec3(1), glm::vec3(1), glm::vec3(1)};
+        if (colors)
+            for (int k = 0; k < 3; ++k) cornerColor[k] = baseMesh.colors[baseMesh.indices[3 * std::size_t(pt.tri) + std::size_t(k)]];
+        const auto add = [&](glm::vec3 q, glm::vec3 n, glm::vec2 uv, glm::vec3 b, bool boundary) {
+            if (boundary) {
+                PosKey key{{q.x, q.y, q.z, n.x, n.y, n.z, uv.x, uv.y}};
+                const auto [it, fresh] = shared[pt.part].emplace(key, std::uint32_t(m.positions.size()));
+                if (!fresh) return it->second;
+            }
+            m.positions.push_back(q);
+            m.normals.push_back(n);
+            m.uvs.push_back(uv);
+            if (colors) m.colors.push_back(b.x * cornerColor[0] + b.y * cornerColor[1] + b.z * cornerColor[2]);
+            return std::uint32_t(m.positions.size() - 1);
+        };
+        const auto tri = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+            m.indices.insert(m.indices.end(), {a, b, c});
+            patchOf[pt.part].push_back(std::uint32_t(pi));
+            ++stats.triangles;
+        };
+        const int n = kCounts[patchLevel[pi]];
+        // Corners.
+        std::uint32_t cornerIdx[3];
+        for (int k = 0; k < 3; ++k) {
+            glm::vec3 b(0);
+            b[k] = 1;
+            if (opt.weld) {
+                const CornerRec& c = corners[pt.corner[k]];
+                const glm::vec2 uv = pt.eval == Eval::Flat ? pt.uv[k] : baseAt(pt, b, pt.uv[k]).uv;
+                cornerIdx[k] = add(c.position, c.normals[pt.cornerSide[k]], uv, b, true);
+            } else {
+                const Point x = pointAt(pt, b, pt.uv[k]);
+                cornerIdx[k] = add(x.q, x.n, x.uv, b, true);
+            }
+        }
+        if (n == 1) {
+            tri(cornerIdx[0], cornerIdx[1], cornerIdx[2]);
+            continue;
+        }
+        // Interior points: (a, b) = counts of corners 1 and 2, all three at least 1.
+        const auto at = [n](int a, int b) { return std::size_t(b * (n + 1) + a); };
+        inner.assign(std::size_t((n + 1) * (n + 1)), 0);
+        std::uint32_t centroid = 0;
+        if (n == 2) {
+            const glm::vec3 w(1 / 3.0f);
+            const Point x = pointAt(pt, w);
+            centroid = add(x.q, x.n, x.uv, w, false);
+        } else {
+            for (int b = 1; b < n; ++b)
+                for (int a = 1; a + b < n; ++a) {
+                    const glm::vec3 w(float(n - a - b) / float(n), float(a) / float(n), float(b) / float(n));
+                    const Point x = pointAt(pt, w);
+                    inner[at(a, b)] = add(x.q, x.n, x.uv, w, false);
+                }
+        }
+        // The ring: each side's outer points zipped to the inner triangle's side.
+        for (int k = 0; k < 3; ++k) {
+            EdgeRec& e = edges[pt.edge[k]];
+            const int L = opt.stitch ? kCounts[edgeLevel[pt.edge[k]]] : n;
+            if (opt.weld) cutEdge(e, L);
+            outer.clear();
+            outer.push_back(cornerIdx[k]);
+            for (int i = 1; i < L; ++i) {
+                const int j = pt.reversed[k] ? L - i : i;  // canonical index
+                const float t = float(j) / float(L);
+                const glm::vec3 w = edgeBary(pt, k, t);
+                const glm::vec2 uv = pt.eval == Eval::Flat ? edgeUv(pt, k, t) : baseAt(pt, w, edgeUv(pt, k, t)).uv;
+                if (opt.weld) {
+                    const std::size_t sides = e.sides.size();
+                    outer.push_back(add(e.positions[std::size_t(j - 1)],
+                                        e.normals[std::size_t(j - 1) * sides + pt.edgeSide[k]], uv, w, true));
+                } else {
+                    const Point x = pointAt(pt, w, uv);
+                    outer.push_back(add(x.q, x.n, x.uv, w, true));
+                }
+            }
+            outer.push_back(cornerIdx[(k + 1) % 3]);
+            // The inner side k, from inner corner k to inner corner k + 1.
+            const int m = n >= 3 ? n - 3 : 0;
+            const auto innerPoint = [&](int t) -> std::uint32_t {
+                if (n == 2) return centroid;
+                switch (k) {
+                case 0: return inner[at(1 + t, 1)];
+                case 1: return inner[at(n - 2 - t, 1 + t)];
+                default: return inner[at(1, n - 2 - t)];
+                }
+            };
+            int i = 0, j = 0;
+            while (i < L || j < m) {
+                const float po = (float(i) + 0.5f) / float(L);
+                const float pin = (float(j) + 1.5f) / float(n - 1);
+                if (j == m || (i < L && po <= pin)) {
+                    tri(outer[std::size_t(i)], outer[std::size_t(i + 1)], innerPoint(j));
+                    ++i;
+                } else {
+                    tri(outer[std::size_t(i)], innerPoint(j + 1), innerPoint(j));
+                    ++j;
+                }
+            }
+        }
+        // The inner triangle's grid.
+        for (int b = 1; b < n; ++b)
+            for (int a = 1; a + b < n; ++a) {
+                if (a + b + 1 <= n - 1) tri(inner[at(a, b)], inner[at(a + 1, b)], inner[at(a, b + 1)]);
+                if (a + b + 2 <= n - 1) tri(inner[at(a + 1, b)], inner[at(a + 1, b + 1)], inner[at(a, b + 1)]);
+            }
+    }
+}
+
+// ---- The class -----------------------------------------------------------------------------
+
+DisplacedSurface::DisplacedSurface(DisplaceSource source, DisplaceOptions options) : impl_(std::make_unique<Impl>()) {
+    impl_->src = std::move(source);
+    impl_->opt = options;
+    if (!impl_->src.field) impl_->src.field = std::make_shared<HeightField>(1, 1, std::vector<float>{0.0f});
+    impl_->build();
+}
+DisplacedSurface::~DisplacedSurface() = default;
+
+const DisplaceStats& DisplacedSurface::update(const DisplaceView& view) {
+    Impl& s = *impl_;
+    s.stats.rebuilt = false;
+    s.stats.levelsChanged = false;
+    if (s.built && sameView(view, s.lastView)) return s.stats;
+    float tolerance = std::max(view.tolerancePx, 1e-4f);
+    std::vector<std::int8_t> pl, el;
+    std::size_t triangles = 0;
+    for (int attempt = 0; attempt < 24; ++attempt) {
+        s.chooseLevels(view, tolerance, pl, el, triangles);
+        if (triangles <= std::size_t(std::max(1, s.opt.maxTriangles))) break;
+        tolerance *= 2;
+    }
+    s.lastView = view;
+    s.stats.tolerancePx = tolerance;
+    if (s.built && pl == s.patchLevel && el == s.edgeLevel) return s.stats;
+    s.stats.levelsChanged = s.built;
+    s.patchLevel.swap(pl);
+    s.edgeLevel.swap(el);
+    s.cut();
+    s.built = true;
+    s.stats.rebuilt = true;
+    return s.stats;
+}
+
+const DisplaceStats& DisplacedSurface::stats() const { return impl_->stats; }
+const std::vector<Mesh>& DisplacedSurface::meshes() const { return impl_->meshes; }
+const std::vector<std::uint32_t>& DisplacedSurface::patchOf(std::size_t part) const { return impl_->patchOf[part]; }
+std::size_t DisplacedSurface::patchCount() const { return impl_->patches.size(); }
+
+DisplacedPoint DisplacedSurface::evaluateAt(std::uint32_t patch, float b1, float b2) const {
+    const Impl& s = *impl_;
+    const Patch& pt = s.patches[patch];
+    const Point x = s.pointAt(pt, glm::vec3(1 - b1 - b2, b1, b2));
+    return {x.q, x.nb, x.n, x.uv};
+}
+
+DisplacedPoint DisplacedSurface::evaluate(std::uint32_t patch, glm::vec2 uv) const {
+    const Impl& s = *impl_;
+    const Patch& pt = s.patches[patch];
+    glm::vec3 b(1 / 3.0f);
+    if (pt.uvOk) {
+        const glm::vec2 w = pt.baryFromUv * (uv - pt.uv[0]);
+        b = glm::vec3(1 - w.x - w.y, w.x, w.y);
+    }
+    Point x = s.pointFrom(s.baseFromUv(pt, b, uv));
+    if (pt.eval == Eval::Flat && !pt.uvOk) x.n = x.nb;
+    return {x.q, x.nb, x.n, x.uv};
+}
+
+}  // namespace texview

@@ -1,0 +1,136 @@
+#pragma once
+// True displacement (SPEC §8, height_map.mode "displace"; docs/displacement.md): the surface
+// P' = P + scale * g(u, v) * N, N the object-space normal before the object's transform, cut
+// into triangles as finely as render.lod_tolerance_px asks for in this view, and only where
+// the view sees it. The rasterizer draws the result as a mesh; the reference (reference.cpp)
+// intersects a much finer one and shades it with the surface's exact normal (evaluate()).
+//
+// How it is cut. The object's base mesh (a primitive's SPEC §2 mesh, a model's parts) is a
+// set of patches, one per base triangle. Each patch edge gets a segment count from the edge
+// alone, each patch an inner count from its own interior; the patch is a regular triangular
+// grid at the inner count whose outer ring is zipped to the edges' own points (as Direct3D's
+// tessellator does), so two patches that share an edge share its points exactly: no
+// T-junctions. Edges and corners are welded by position, across UV seams, hard edges and a
+// model's material parts, and a welded point is displaced once, from the mean of its sides'
+// points, heights and normals (a mitred normal at a hard edge), so both sides of a seam move
+// the same. Counts come from a bound on each element's object-space error (the chord's
+// deviation from the curve, plus what the height field can do inside it: its range, or its
+// largest slope times the element's size), projected at the element's nearest depth.
+#include <texview/camera.h>
+#include <texview/mesh.h>
+
+#include <glm/glm.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace texview {
+
+// A height map's first channel, g in [0,1], sampled bilinearly with texel centres at
+// (i + 0.5) / W and coordinates wrapped, as texview/texture.h samples images. Row 0 is v in [0, 1/H).
+class HeightField {
+public:
+    HeightField(int width, int height, std::vector<float> g);
+    int width() const { return width_; }
+    int height() const { return height_; }
+    float texel(int x, int y) const;  // wrapped
+    // g and its derivatives along texture coordinates (per unit of u and of v).
+    struct Sample {
+        float g;
+        glm::vec2 grad;
+    };
+    Sample sample(glm::vec2 tc) const;
+    // What the bilinear surface does over the texture-coordinate box [lo, hi]: the least and
+    // largest g, the largest slope (g per texel) and how far the gradient turns (the length of
+    // the box its components span, g per texel): a chord h texels long over the box is off the
+    // surface by at most turn * h / 4 (along a segment; h / 2 across a triangle).
+    struct Bounds {
+        float lo = 0, hi = 0, slope = 0, turn = 0;
+    };
+    Bounds bounds(glm::vec2 lo, glm::vec2 hi) const;
+    float maxSlope() const { return maxSlope_; }
+
+private:
+    int width_, height_;
+    std::vector<float> g_;
+    // Level k: blocks of 2^k x 2^k texels (wrapped texels [bx 2^k, (bx+1) 2^k)), each the range of
+    // the bilinear cells whose lower-left texel lies in it.
+    struct Level {
+        int w, h;
+        std::vector<float> lo, hi, slope;
+        std::vector<float> gx, gy;  // per block: least and largest dg/dx, dg/dy (pairs)
+    };
+    std::vector<Level> levels_;
+    float maxSlope_ = 0;
+};
+
+// What is displaced: the base meshes (one per material part; a primitive has one), the shape
+// they come from (the sphere and the cylinder's side are evaluated exactly from their uv), the
+// height field and how it is read.
+struct DisplaceSource {
+    Shape shape = Shape::Mesh;
+    std::vector<const Mesh*> parts;
+    std::shared_ptr<const HeightField> field;
+    float scale = 0.05f;
+    glm::vec2 texScale{1, 1}, texOffset{0, 0};
+    bool cullBackFaces = true;  // closed and one-sided: patches facing away are skipped
+};
+
+// Switches for the gallery's failure cases and the tests; the defaults are the method.
+struct DisplaceOptions {
+    bool weld = true;    // false: each patch displaces its own edges (seams and hard edges crack)
+    bool stitch = true;  // false: each patch cuts its edges at its own inner count (T-junctions crack)
+    bool cull = true;    // false: patches off screen or facing away are cut too
+    int maxTriangles = 1 << 23;  // past this, the tolerance is doubled until the surface fits
+};
+
+struct DisplaceView {
+    Camera camera;
+    int width = 0, height = 0;
+    glm::mat4 worldFromObject{1.0f};
+    float tolerancePx = 0.5f;
+};
+
+struct DisplaceStats {
+    std::size_t patches = 0, patchesVisible = 0, triangles = 0;
+    bool rebuilt = false;        // the meshes were cut again this update
+    bool levelsChanged = false;  // some count changed (what a moving camera pops on)
+    float tolerancePx = 0;       // used (above the asked one when maxTriangles cut in)
+};
+
+// The surface at a point of a patch: position, the base's normal, the displaced surface's unit
+// normal, shape uv.
+struct DisplacedPoint {
+    glm::vec3 position, baseNormal, normal;
+    glm::vec2 uv;
+};
+
+class DisplacedSurface {
+public:
+    explicit DisplacedSurface(DisplaceSource source, DisplaceOptions options = {});
+    ~DisplacedSurface();
+    DisplacedSurface(const DisplacedSurface&) = delete;
+    DisplacedSurface& operator=(const DisplacedSurface&) = delete;
+
+    // Cuts the surface for this view. A view that asks for the same counts as the last keeps
+    // the meshes as they are (stats().rebuilt false); the same view again costs nothing.
+    const DisplaceStats& update(const DisplaceView& view);
+    const DisplaceStats& stats() const;
+    // By part: the displaced triangles, with the displaced surface's normals, the base's uv and
+    // colours, and for each triangle the patch (base triangle, counted over all parts) it cuts.
+    const std::vector<Mesh>& meshes() const;
+    const std::vector<std::uint32_t>& patchOf(std::size_t part) const;
+    // The exact surface of a patch at shape coordinates uv (inside or near the patch).
+    DisplacedPoint evaluate(std::uint32_t patch, glm::vec2 uv) const;
+    // The exact surface at barycentrics (b1, b2) of a patch's corners 2 and 3.
+    DisplacedPoint evaluateAt(std::uint32_t patch, float b1, float b2) const;
+    std::size_t patchCount() const;
+
+    struct Impl;
+
+private:
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace texview

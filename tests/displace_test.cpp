@@ -1,0 +1,197 @@
+// True displacement (engine/src/displace.h, docs/displacement.md): the cut surface is closed
+// where its base is (every edge, welded by position, has exactly two triangles, across UV seams,
+// poles and the cube's hard edges), its error projected on screen stays under the tolerance
+// (against the exact surface, the limit of ever finer cuts), a still view costs nothing, and
+// patches the view cannot see are not cut.
+#include <texview/camera.h>
+#include <texview/mesh.h>
+
+#include "displace.h"
+
+#include <catch2/catch.hpp>
+
+#include <glm/gtc/constants.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <tuple>
+
+using namespace texview;
+
+namespace {
+
+// Bumps that tile (seamless across u = 0/1) and flatten towards v = 0 and 1, so that a sphere's
+// exact surface has no tear at its poles: g in [0, 1].
+std::shared_ptr<HeightField> bumps(int w = 64, int h = 32) {
+    std::vector<float> g(std::size_t(w) * std::size_t(h));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float band = std::sin(glm::pi<float>() * (float(y) + 0.5f) / float(h));
+            g[std::size_t(y * w + x)] = 0.5f + 0.5f * std::sin(glm::two_pi<float>() * 3 * float(x) / float(w)) *
+                                                   std::sin(glm::two_pi<float>() * 2 * float(y) / float(h)) * band * band;
+        }
+    return std::make_shared<HeightField>(w, h, std::move(g));
+}
+
+// A ramp in u: its two ends differ by almost 1 across the seam, so only the weld keeps it shut.
+std::shared_ptr<HeightField> ramp(int w = 32, int h = 8) {
+    std::vector<float> g(std::size_t(w) * std::size_t(h));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) g[std::size_t(y * w + x)] = float(x) / float(w - 1);
+    return std::make_shared<HeightField>(w, h, std::move(g));
+}
+
+DisplaceSource sphereOf(const Mesh& base, std::shared_ptr<HeightField> field, float scale) {
+    DisplaceSource src;
+    src.shape = Shape::Sphere;
+    src.parts = {&base};
+    src.field = std::move(field);
+    src.scale = scale;
+    return src;
+}
+
+DisplaceView viewAt(glm::vec3 eye, float tolerance = 0.5f, int w = 320, int h = 240) {
+    DisplaceView v;
+    v.camera.position = eye;
+    v.camera.target = {0, 0, 0};
+    v.camera.up = {0, 0, 1};
+    v.camera.near = 0.05f;
+    v.width = w, v.height = h;
+    v.tolerancePx = tolerance;
+    return v;
+}
+
+struct Key3 {
+    float v[3];
+    bool operator<(const Key3& o) const { return std::memcmp(v, o.v, sizeof(v)) < 0; }
+};
+Key3 key(glm::vec3 p) { return {{p.x, p.y, p.z}}; }
+
+// Edges (between positions equal in value) that do not have exactly one triangle on each side
+// running the other way: 0 for a closed, crack-free surface.
+std::size_t openEdges(const std::vector<Mesh>& meshes) {
+    std::map<std::pair<Key3, Key3>, int> count;  // +1 for a -> b, -1 for b -> a
+    for (const Mesh& m : meshes)
+        for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3)
+            for (int k = 0; k < 3; ++k) {
+                const Key3 a = key(m.positions[m.indices[t + std::size_t(k)]]);
+                const Key3 b = key(m.positions[m.indices[t + std::size_t((k + 1) % 3)]]);
+                if (!(a < b) && !(b < a)) continue;  // degenerate: no edge
+                if (a < b) ++count[{a, b}];
+                else --count[{b, a}];
+            }
+    std::size_t open = 0;
+    for (const auto& [e, c] : count) open += c != 0;
+    return open;
+}
+
+// Largest distance on screen, pixels, between the cut surface and the exact one at the
+// centroid and edge midpoints of every cut triangle (the exact point at the same uv).
+float screenError(const DisplacedSurface& s, const DisplaceView& v) {
+    float worst = 0;
+    const auto px = [&](glm::vec3 p) {
+        const glm::vec4 q = projectToScreen(v.camera, v.width, v.height, glm::vec3(v.worldFromObject * glm::vec4(p, 1)));
+        return glm::vec2(q) ;
+    };
+    for (std::size_t part = 0; part < s.meshes().size(); ++part) {
+        const Mesh& m = s.meshes()[part];
+        for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+            const std::uint32_t* i = &m.indices[t];
+            const glm::vec3 bs[4] = {{1 / 3.0f, 1 / 3.0f, 1 / 3.0f}, {0.5f, 0.5f, 0}, {0, 0.5f, 0.5f}, {0.5f, 0, 0.5f}};
+            for (glm::vec3 b : bs) {
+                const glm::vec3 p = b.x * m.positions[i[0]] + b.y * m.positions[i[1]] + b.z * m.positions[i[2]];
+                const glm::vec2 uv = b.x * m.uvs[i[0]] + b.y * m.uvs[i[1]] + b.z * m.uvs[i[2]];
+                // At a pole the sphere's uv is singular (the pole vertex's u is any): across a
+                // triangle that touches one the same uv is no longer the same point.
+                const auto pole = [&](int k) { return std::fabs(m.uvs[i[k]].y - 0.5f) > 0.4999f; };
+                if (pole(0) || pole(1) || pole(2)) continue;
+                const DisplacedPoint exact = s.evaluate(s.patchOf(part)[t / 3], uv);
+                const glm::vec4 c = projectToScreen(v.camera, v.width, v.height, exact.position);
+                if (c.w <= 0) continue;
+                worst = std::max(worst, glm::length(px(p) - px(exact.position)));
+            }
+        }
+    }
+    return worst;
+}
+
+}  // namespace
+
+TEST_CASE("a displaced sphere, cube and cylinder are cut closed: every welded edge has two sides", "[displace]") {
+    for (Shape shape : {Shape::Sphere, Shape::Cube, Shape::Cylinder}) {
+        const Mesh base = buildMesh(shape, 16);
+        for (auto field : {bumps(), ramp()}) {
+            DisplaceSource src;
+            src.shape = shape;
+            src.parts = {&base};
+            src.field = field;
+            src.scale = 0.2f;
+            DisplaceOptions opt;
+            opt.cull = false;  // the whole surface: closed only if every patch is cut
+            DisplacedSurface s(src, opt);
+            s.update(viewAt({0, -4, 1.5f}));
+            INFO(toString(shape));
+            REQUIRE(s.stats().triangles > base.triangleCount());  // it was cut, finer where nearer
+            CHECK(openEdges(s.meshes()) == 0);
+        }
+    }
+}
+
+TEST_CASE("without the weld the sphere's seam and poles crack, and without stitching its patches do", "[displace]") {
+    const Mesh base = buildMesh(Shape::Sphere, 16);
+    DisplaceSource src = sphereOf(base, ramp(), 0.2f);
+    DisplaceOptions noWeld;
+    noWeld.cull = false;
+    noWeld.weld = false;
+    DisplacedSurface a(src, noWeld);
+    a.update(viewAt({0, -4, 1.5f}));
+    CHECK(openEdges(a.meshes()) > 0);
+    DisplaceOptions noStitch;
+    noStitch.cull = false;
+    noStitch.stitch = false;
+    src.field = bumps();
+    DisplacedSurface b(src, noStitch);
+    b.update(viewAt({0, -2.5f, 0.5f}));
+    CHECK(openEdges(b.meshes()) > 0);
+}
+
+TEST_CASE("the cut's error on screen stays under the tolerance, and a finer tolerance cuts finer", "[displace]") {
+    const Mesh base = buildMesh(Shape::Sphere, 16);
+    const DisplaceSource src = sphereOf(base, bumps(), 0.15f);
+    std::size_t last = 0;
+    for (float tol : {2.0f, 0.5f, 0.25f}) {
+        DisplacedSurface s(src);
+        const DisplaceView v = viewAt({0, -3.5f, 1}, tol);
+        s.update(v);
+        INFO("tolerance " << tol << ", " << s.stats().triangles << " triangles");
+        CHECK(s.stats().tolerancePx == tol);
+        CHECK(screenError(s, v) <= tol);
+        CHECK(s.stats().triangles > last);
+        last = s.stats().triangles;
+    }
+}
+
+TEST_CASE("a still view costs nothing; a small move keeps the cut; patches off screen or facing away are not cut", "[displace]") {
+    const Mesh base = buildMesh(Shape::Sphere, 16);
+    const DisplaceSource src = sphereOf(base, bumps(), 0.1f);
+    DisplacedSurface s(src);
+    DisplaceView v = viewAt({0, -4, 0});
+    CHECK(s.update(v).rebuilt);
+    const std::size_t visible = s.stats().patchesVisible;
+    INFO(visible << " of " << base.triangleCount() << " patches cut");
+    CHECK(visible <= base.triangleCount() * 8 / 10);  // the far side is skipped
+    CHECK(visible > base.triangleCount() / 3);
+    CHECK_FALSE(s.update(v).rebuilt);
+    v.camera.position.y -= 1e-4f;
+    CHECK_FALSE(s.update(v).rebuilt);  // the same counts
+    // Close and looking past the sphere's edge: most of it is off screen.
+    DisplacedSurface near(src);
+    DisplaceView side = viewAt({0, -1.5f, 0});
+    side.camera.target = {2, -1.5f, 0};
+    near.update(side);
+    INFO(near.stats().patchesVisible << " cut looking past it");
+    CHECK(near.stats().patchesVisible < visible / 2);
+    CHECK(near.stats().patchesVisible > 0);
+}
