@@ -1,5 +1,9 @@
 #include "displace.h"
 
+#include <texview/image.h>
+#include <texview/model.h>
+#include <texview/texture.h>
+
 #include <glm/gtc/constants.hpp>
 
 #include <algorithm>
@@ -637,6 +641,12 @@ bool DisplacedSurface::Impl::chooseLevels(const DisplaceView& view, float tolera
         const float ty = std::min(std::fabs(v.y) / std::max(depth, near), tanY);
         return sigma * focal * std::sqrt(1 + tx * tx + ty * ty) / z;
     };
+    // No finer than pieces of max(2 tolerance, 1) pixels: where the surface is torn (a sphere's
+    // pole where g varies with u, a hard edge's mitre) its error never falls, and pieces under a
+    // pixel would only multiply triangles there. radiusPx: the element's bounding radius on screen.
+    const auto capCount = [&](float radiusPx) {
+        return int(std::min(1e6f, std::ceil(2 * radiusPx / std::max(2 * tolerance, 1.0f))));
+    };
     pl.assign(patches.size(), -1);
     el.assign(edges.size(), -1);
     triangles = 0;
@@ -656,7 +666,8 @@ bool DisplacedSurface::Impl::chooseLevels(const DisplaceView& view, float tolera
         }
         const float ppu = pixelsPerUnit(pt.centre, pt.radius);
         int level = 0;
-        while (level + 1 < kLevels && patchError(pt, level) * ppu > tolerance) ++level;
+        while (level + 1 < kLevels && kCounts[level] < capCount(pt.radius * ppu) && patchError(pt, level) * ppu > tolerance)
+            ++level;
         pl[i] = std::int8_t(level);
     }
     for (std::size_t i = 0; i < patches.size(); ++i) {
@@ -669,7 +680,8 @@ bool DisplacedSurface::Impl::chooseLevels(const DisplaceView& view, float tolera
             if (l < 0) {
                 const float ppu = pixelsPerUnit(e.centre, e.radius);
                 int level = 0;
-                while (level + 1 < kLevels && edgeError(e, level) * ppu > tolerance) ++level;
+                while (level + 1 < kLevels && kCounts[level] < capCount(e.radius * ppu) && edgeError(e, level) * ppu > tolerance)
+                    ++level;
                 l = std::int8_t(level);
             }
             inner = std::max(inner, int(l));
@@ -888,6 +900,93 @@ DisplacedPoint DisplacedSurface::evaluate(std::uint32_t patch, glm::vec2 uv) con
     Point x = s.pointFrom(s.baseFromUv(pt, b, uv));
     if (pt.eval == Eval::Flat && !pt.uvOk) x.n = x.nb;
     return {x.q, x.nb, x.n, x.uv};
+}
+
+// ---- Objects of a scene --------------------------------------------------------------------
+
+std::shared_ptr<const HeightField> HeightFieldLibrary::get(const std::string& image, const std::string& sceneDir,
+                                                           std::string* error) {
+    const std::string path = TextureLibrary::resolve(image, sceneDir);
+    if (path.empty()) {
+        if (error) *error = image + ": no such file";
+        return nullptr;
+    }
+    const auto it = fields_.find(path);
+    if (it != fields_.end()) return it->second;
+    Result<HeightImage> img = loadHeightImage(path);
+    if (!img) {
+        if (error) *error = img.error();
+        return nullptr;
+    }
+    auto field = std::make_shared<const HeightField>(img->width, img->height, std::move(img->g));
+    fields_.emplace(path, field);
+    return field;
+}
+
+Mesh displacementBase(Shape shape) {
+    switch (shape) {
+    case Shape::Sphere: return buildMesh(shape, 32);
+    case Shape::Cylinder: return buildMesh(shape, 32, 4);
+    case Shape::Cube: return buildMesh(shape, 4);
+    case Shape::Plane: return buildMesh(shape, 8);
+    case Shape::Mesh: break;
+    }
+    return {};
+}
+
+DisplacedSurface* DisplaceCache::update(const Scene& scene, std::size_t i, const View& view, float tolerancePx,
+                                        int maxTriangles, std::string* message) {
+    const Object& o = scene.objects[i];
+    if (!hasHeightSurface(o) || (o.shape == Shape::Mesh && !o.model)) return nullptr;
+    Entry& e = entries_[i];
+    const bool cull = o.shape == Shape::Mesh ? !drawsTwoSided(o) : isClosed(o.shape);
+    const bool same = e.surface && e.image == o.heightMap.image && e.scale == o.heightMap.scale &&
+                      e.texScale == o.texture.scale && e.texOffset == o.texture.offset && e.shape == o.shape &&
+                      e.model == o.model.get() && e.cull == cull && e.maxTriangles == maxTriangles &&
+                      e.options.weld == options.weld && e.options.stitch == options.stitch && e.options.cull == options.cull;
+    if (!same) {
+        std::string why;
+        std::shared_ptr<const HeightField> field = fields_.get(o.heightMap.image, scene.sourceDir, &why);
+        if (!field) {
+            if (message) *message = "objects[" + std::to_string(i) + "].height_map.image: " + why;
+            entries_.erase(i);
+            return nullptr;
+        }
+        e.image = o.heightMap.image, e.scale = o.heightMap.scale;
+        e.texScale = o.texture.scale, e.texOffset = o.texture.offset;
+        e.shape = o.shape, e.model = o.model.get(), e.cull = cull, e.maxTriangles = maxTriangles;
+        e.options = options;
+        DisplaceSource src;
+        src.shape = o.shape;
+        if (o.shape == Shape::Mesh) {
+            for (const ModelPart& part : o.model->levels[0].parts) src.parts.push_back(&part.mesh);
+        } else {
+            e.base = displacementBase(o.shape);
+            src.parts = {&e.base};
+        }
+        src.field = std::move(field);
+        src.scale = o.heightMap.scale;
+        src.texScale = o.texture.scale, src.texOffset = o.texture.offset;
+        src.cullBackFaces = cull;
+        DisplaceOptions opt = options;
+        opt.maxTriangles = maxTriangles;
+        e.surface = std::make_unique<DisplacedSurface>(std::move(src), opt);
+    }
+    e.used = true;
+    DisplaceView dv;
+    dv.camera = view.camera;
+    dv.width = view.width, dv.height = view.height;
+    dv.worldFromObject = worldFromObject(o);
+    dv.tolerancePx = tolerancePx;
+    e.surface->update(dv);
+    return e.surface.get();
+}
+
+void DisplaceCache::trim(std::size_t count) {
+    for (auto it = entries_.begin(); it != entries_.end();) {
+        if (it->first >= count || !it->second.used) it = entries_.erase(it);
+        else it->second.used = false, ++it;
+    }
 }
 
 }  // namespace texview

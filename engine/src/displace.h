@@ -22,7 +22,9 @@
 #include <glm/glm.hpp>
 
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace texview {
@@ -132,5 +134,56 @@ public:
 private:
     std::unique_ptr<Impl> impl_;
 };
+
+// ---- Objects of a scene --------------------------------------------------------------------
+
+// A height map that describes a surface: an image and a scale above 0. The rasterizer moves the
+// geometry only under mode "displace"; the reference intersects that surface whatever the mode.
+inline bool hasHeightSurface(const Object& o) { return !o.heightMap.image.empty() && o.heightMap.scale > 0; }
+inline bool drawsDisplaced(const Object& o) { return hasHeightSurface(o) && o.heightMap.mode == HeightMode::Displace; }
+
+// Height maps read once per resolved file (an image's first channel; a 16-bit PNG at full precision).
+class HeightFieldLibrary {
+public:
+    // nullptr and `error` set ("FILE: why") when the image cannot be read.
+    std::shared_ptr<const HeightField> get(const std::string& image, const std::string& sceneDir, std::string* error);
+
+private:
+    std::map<std::string, std::shared_ptr<const HeightField>> fields_;
+};
+
+// Each displaced object's surface, kept between frames (the renderer's and the reference's).
+class DisplaceCache {
+public:
+    DisplaceOptions options;
+    // Object i of the scene cut for this view, or nullptr where it is not displaced (or its map
+    // failed: `message` then says so, naming the field). tolerancePx and maxTriangles as
+    // DisplaceView and DisplaceOptions.
+    DisplacedSurface* update(const Scene& scene, std::size_t object, const View& view, float tolerancePx,
+                             int maxTriangles, std::string* message);
+    // Forgets the objects from `count` on, and those not updated since the last trim.
+    void trim(std::size_t count);
+
+private:
+    struct Entry {
+        std::string image;
+        float scale = 0;
+        glm::vec2 texScale{1}, texOffset{0};
+        Shape shape = Shape::Cube;
+        const void* model = nullptr;
+        bool cull = true;
+        int maxTriangles = 0;
+        DisplaceOptions options;
+        Mesh base;  // a primitive's
+        std::unique_ptr<DisplacedSurface> surface;
+        bool used = false;
+    };
+    std::map<std::size_t, Entry> entries_;
+    HeightFieldLibrary fields_;
+};
+
+// The base mesh a displaced primitive is cut from: its patches (a fixed mesh, whatever its
+// `segments`: the tolerance decides how finely it is cut).
+Mesh displacementBase(Shape shape);
 
 }  // namespace texview

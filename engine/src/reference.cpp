@@ -4,6 +4,7 @@
 #include <texview/mesh.h>
 #include <texview/model.h>
 
+#include "displace.h"
 #include "mesh_intersect.h"
 #include "parallel.h"
 #include "pipeline.h"
@@ -26,6 +27,12 @@ namespace {
 using glm::dvec3;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A height map's surface is intersected as its cut at this tolerance, well under a truth sample's
+// spacing (16 a pixel per axis: 1/16 px), and at most this many triangles (past it the cut's own
+// guard doubles the tolerance).
+constexpr float kTruthTolerancePx = 0.05f;
+constexpr int kTruthTriangles = 6 << 20;
 
 // Which part of a shape a ray entered: the sphere, the cylinder's side or a cap (face = 1 top,
 // -1 bottom), a cube face (axis k and sign), the plane.
@@ -193,6 +200,10 @@ struct RefObject {
     const Object* object = nullptr;  // a mesh part's own Object (meshPartObject)
     int index = 0;                   // in the scene
     const MeshBvh* bvh = nullptr;    // a mesh part's triangles at full resolution
+    // A height map's surface P' (SPEC §8, whatever its mode): bvh holds its cut, part `part` of
+    // it, finer than any pixel, and the exact surface's normal shades it.
+    const DisplacedSurface* displaced = nullptr;
+    std::uint32_t part = 0;
     glm::dmat4 objectFromWorld{1.0};
     glm::mat3 normalFromObject{1.0f};
     const Texture* texture = nullptr;
@@ -210,6 +221,7 @@ struct ReferenceCaster::Impl {
     std::vector<RefObject> objects;
     std::deque<Object> partObjects;               // stable: RefObject points at them
     std::vector<std::unique_ptr<MeshBvh>> bvhs;
+    DisplaceCache displace;
     std::vector<std::string> messages;
     LightingContext light{};
     dvec3 eye{0};
@@ -264,20 +276,33 @@ ReferenceCaster::ReferenceCaster(const Scene& scene, const View& view) : impl_(s
     s.tilesY = (view.height + kTileSize - 1) / kTileSize;
     const RenderSettings& rs = s.scene.render;
     // Each mesh object as its parts at full resolution, each a RefObject of its own.
+    // A height map's surface, whatever its mode, as its cut at kTruthTolerancePx.
     std::vector<std::pair<const Object*, std::size_t>> draws;
     std::vector<const Mesh*> meshes;
+    std::vector<const DisplacedSurface*> surfaces;
+    std::vector<std::uint32_t> parts;
     for (std::size_t i = 0; i < s.scene.objects.size(); ++i) {
         const Object& o = s.scene.objects[i];
+        std::string why;
+        const DisplacedSurface* ds =
+            hasHeightSurface(o) ? s.displace.update(s.scene, i, view, kTruthTolerancePx, kTruthTriangles, &why) : nullptr;
+        if (!why.empty()) s.messages.push_back(why);
         if (o.shape != Shape::Mesh) {
             draws.emplace_back(&o, i);
-            meshes.push_back(nullptr);
+            meshes.push_back(ds ? &ds->meshes()[0] : nullptr);
+            surfaces.push_back(ds);
+            parts.push_back(0);
             continue;
         }
         if (!o.model) continue;
-        for (const ModelPart& part : o.model->levels[0].parts) {
+        const std::vector<ModelPart>& levelParts = o.model->levels[0].parts;
+        for (const ModelPart& part : levelParts) {
+            const std::uint32_t k = std::uint32_t(&part - levelParts.data());
             s.partObjects.push_back(meshPartObject(o, *o.model, part));
             draws.emplace_back(&s.partObjects.back(), i);
-            meshes.push_back(&part.mesh);
+            meshes.push_back(ds ? &ds->meshes()[k] : &part.mesh);
+            surfaces.push_back(ds);
+            parts.push_back(k);
         }
     }
     for (std::size_t k = 0; k < draws.size(); ++k) {
@@ -292,10 +317,13 @@ ReferenceCaster::ReferenceCaster(const Scene& scene, const View& view) : impl_(s
         r.objectFromWorld = glm::inverse(glm::dmat4(worldFromObj));
         r.normalFromObject = glm::inverseTranspose(linear);
         r.centre = glm::vec3(worldFromObj[3]);
-        r.radius = boundingRadius(o.shape) *
+        r.displaced = surfaces[k];
+        r.part = parts[k];
+        // g <= 1: the surface stays within scale of the shape's (g >= 0: outside it).
+        r.radius = (boundingRadius(o.shape) + (r.displaced ? o.heightMap.scale : 0.0f)) *
                    std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])}) * 1.001f;
         if (meshes[k]) {
-            s.bvhs.push_back(std::make_unique<MeshBvh>(*meshes[k], !drawsTwoSided(o)));
+            s.bvhs.push_back(std::make_unique<MeshBvh>(*meshes[k], meshes[k]->closed && !drawsTwoSided(o)));
             r.bvh = s.bvhs.back().get();
         }
         if (rs.textures && o.texture.type == TextureType::Image && meshes[k] && o.fileTexture) {
@@ -344,10 +372,18 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
     const RenderSettings& rs = scene.render;
     const glm::vec3 p = glm::vec3(o + h.t * d);
     const MeshSurface surface{r.bvh ? &r.bvh->mesh() : nullptr, h.triangle};
-    const glm::vec3 nObj = r.bvh ? surface.normal({h.b1, h.b2}) : objectNormal(obj.shape, h, p);
+    glm::vec3 nObj = r.bvh ? surface.normal({h.b1, h.b2}) : objectNormal(obj.shape, h, p);
+    glm::vec3 baseObj = nObj;
+    if (r.displaced) {
+        // The exact surface's normal where its cut was hit (at the hit's shape uv).
+        const DisplacedPoint dp = r.displaced->evaluate(r.displaced->patchOf(r.part)[h.triangle],
+                                                        meshPointAt(r.bvh->mesh(), h.triangle, h.b1, h.b2).uv);
+        nObj = dp.normal, baseObj = dp.baseNormal;
+    }
     const dvec3 world = eye + h.t * rayDirection(sx, sy);
     glm::vec3 n = glm::normalize(r.normalFromObject * nObj);
-    if (obj.shape == Shape::Plane && glm::dot(glm::dvec3(n), eye - world) < 0) n = -n;  // two-sided: lit with -N
+    // Two-sided: lit with -N (a displaced plane by the side its base shows, as the rasterizer).
+    if (obj.shape == Shape::Plane && glm::dot(glm::dvec3(r.normalFromObject * baseObj), eye - world) < 0) n = -n;
     // A two-sided mesh's back face (by its winding, as the rasterizer's back-face draw): lit with -N.
     if (r.bvh && drawsTwoSided(obj) && glm::dot(dvec3(surface.geometric()), d) > 0) n = -n;
 

@@ -7,6 +7,7 @@
 
 #include "clip.h"
 #include "debug_views.h"
+#include "displace.h"
 #include "parallel.h"
 #include "pipeline.h"
 #include "raster.h"
@@ -102,6 +103,11 @@ struct Renderer::Impl {
     std::vector<ObjectPrep> preps;
     std::vector<const Object*> drawObjects;
     std::vector<std::uint32_t> drawOrigin;   // the scene object each draw comes from
+    std::vector<std::uint32_t> drawPart;     // and which of its model level's parts (0: a primitive)
+    // Height maps under mode "displace" (displace.h): each object's cut, kept while the view asks
+    // for the same; by scene object, nullptr where not displaced.
+    DisplaceCache displace;
+    std::vector<const DisplacedSurface*> displacedOf;
     std::vector<char> drawBack;              // a two-sided mesh part's second draw: its back faces
     std::vector<Object> partObjects;         // storage for the parts' Objects (sized before: stable)
     std::vector<std::uint32_t> stateDraw;    // the draw each DrawState belongs to
@@ -205,6 +211,7 @@ void Renderer::Impl::listDraws(const Scene& scene) {
     }
     drawObjects.clear();
     drawOrigin.clear();
+    drawPart.clear();
     drawBack.clear();
     // Grown, never shrunk or cleared: assigning into kept Objects keeps their strings' storage.
     if (partObjects.size() < parts) partObjects.resize(parts);
@@ -215,17 +222,20 @@ void Renderer::Impl::listDraws(const Scene& scene) {
         if (o.shape != Shape::Mesh || !o.model) {
             drawObjects.push_back(&o);
             drawOrigin.push_back(std::uint32_t(i));
+            drawPart.push_back(0);
             drawBack.push_back(0);
             preps[drawObjects.size() - 1].mesh = o.shape == Shape::Mesh ? &emptyMesh : nullptr;
             continue;
         }
         const bool twoSided = drawsTwoSided(o);
-        for (const ModelPart& part : o.model->levels[std::size_t(tessellation.objects[i].segments)].parts) {
+        const std::vector<ModelPart>& levelParts = o.model->levels[std::size_t(tessellation.objects[i].segments)].parts;
+        for (const ModelPart& part : levelParts) {
             Object& p = partObjects[nextPart++];
             meshPartObject(o, *o.model, part, p);
             for (int back = 0; back <= int(twoSided); ++back) {
                 drawObjects.push_back(&p);
                 drawOrigin.push_back(std::uint32_t(i));
+                drawPart.push_back(std::uint32_t(&part - levelParts.data()));
                 drawBack.push_back(char(back));
                 preps[drawObjects.size() - 1].mesh = &part.mesh;
             }
@@ -249,7 +259,8 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         Tessellation& tess = tessellation.objects[i];
         if (o.shape == Shape::Mesh) {
             const std::size_t levels = o.model ? o.model->levels.size() : 1;
-            tess.segments = std::clamp(tess.segments, 0, int(levels) - 1);
+            // A displaced model is cut from its file's triangles (level 0), finer where the view asks.
+            tess.segments = drawsDisplaced(o) ? 0 : std::clamp(tess.segments, 0, int(levels) - 1);
             continue;
         }
         const int cap = maxSegments(o.shape);
@@ -259,6 +270,14 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
             tess.segments = cap;  // kept: tessellationUsed() says what was drawn
         }
     }
+    displacedOf.assign(scene.objects.size(), nullptr);
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        if (!drawsDisplaced(scene.objects[i])) continue;
+        std::string m;
+        displacedOf[i] = displace.update(scene, i, view, rs.lodTolerancePx, int(autoTriangleBudget(view)), &m);
+        if (!m.empty()) report(m);
+    }
+    displace.trim(scene.objects.size());
     listDraws(scene);
     for (std::size_t d = 0; d < drawObjects.size(); ++d) {
         const Object& o = *drawObjects[d];
@@ -285,6 +304,7 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
             }
         }
         if (!part) prep.mesh = &mesh(o.shape, tess);
+        if (const DisplacedSurface* ds = displacedOf[i]) prep.mesh = &ds->meshes()[drawPart[d]];
         if (!drawBack[d]) stats.trianglesIn += prep.mesh->triangleCount();  // a two-sided part counts once
         const Placement place = placeObject(o, frustum, fc.light.eye);
         prep.worldFromObj = place.worldFromObject;
