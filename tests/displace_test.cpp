@@ -4,9 +4,13 @@
 // (against the exact surface, the limit of ever finer cuts), a still view costs nothing, and
 // patches the view cannot see are not cut.
 #include <texview/camera.h>
+#include <texview/image.h>
 #include <texview/mesh.h>
+#include <texview/reference.h>
+#include <texview/renderer.h>
 
 #include "displace.h"
+#include "support.h"
 
 #include <catch2/catch.hpp>
 
@@ -14,6 +18,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <tuple>
@@ -194,4 +199,96 @@ TEST_CASE("a still view costs nothing; a small move keeps the cut; patches off s
     INFO(near.stats().patchesVisible << " cut looking past it");
     CHECK(near.stats().patchesVisible < visible / 2);
     CHECK(near.stats().patchesVisible > 0);
+}
+
+// ---- Through the renderer and the reference ------------------------------------------------
+
+namespace {
+
+// A height map written as a 16-bit PNG under the test outputs: g(x, y) = f(x / (w - 1)).
+std::string heightPng(const std::string& name, int w, int h, float (*f)(float)) {
+    HeightImage img;
+    img.width = w, img.height = h, img.bits = 16;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) img.g.push_back(f(float(x) / float(w - 1)));
+    const std::string path = test::outPath("displace/" + name + ".png");
+    std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+    REQUIRE(writeHeightPng16(path, img).empty());
+    return path;
+}
+
+Scene displacedSphere(const std::string& image, float scale, HeightMode mode = HeightMode::Displace) {
+    Scene s = test::tinyScene(64, 48);
+    s.render.background = {1, 0, 0};
+    Object o;
+    o.shape = Shape::Sphere;
+    o.heightMap = {image, scale, mode};
+    s.objects.push_back(o);
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("a displaced cube shows no background through its hard edges: it covers what the grown cube covers", "[displace]") {
+    // g = 1 everywhere: mitred at its edges, the displaced cube is the cube grown by the scale.
+    // Unwelded, each face would move out alone and the edges open by 0.25.
+    Scene s = displacedSphere(heightPng("one", 8, 8, [](float) { return 1.0f; }), 0.25f);
+    s.objects[0].shape = Shape::Cube;
+    s.objects[0].rotationDeg = {30, 20, 40};  // three faces and their edges in view
+    s.camera.position = {0, -6, 0};
+    Scene grown = s;
+    grown.objects[0].heightMap = {};
+    grown.objects[0].scale = glm::vec3(1.25f);
+    Renderer r;
+    Framebuffer fb, ref;
+    r.render(s, fb);
+    CHECK(r.takeMessages().empty());
+    r.render(grown, ref);
+    std::size_t inside = 0, background = 0;
+    for (std::size_t i = 0; i < ref.objectId.size(); ++i) {
+        if (ref.objectId[i] != 0) continue;
+        ++inside;
+        background += fb.objectId[i] != 0;
+    }
+    CHECK(inside > 400);
+    CHECK(background == 0);
+}
+
+TEST_CASE("the reference meets a displaced sphere at the height the map gives", "[displace]") {
+    // 65 x 49: the middle pixel's ray runs along the view axis and meets the sphere at u = 0.75,
+    // v = 0.5, where the bilinear ramp gives g = (0.75 W - 0.5) / (W - 1).
+    const int w = 32;
+    for (HeightMode mode : {HeightMode::Displace, HeightMode::Bump, HeightMode::Parallax}) {
+        Scene s = displacedSphere(heightPng("ramp-ref", w, 8, [](float x) { return x; }), 0.3f, mode);
+        s.render.width = 65, s.render.height = 49;
+        const ReferenceCaster caster(s, viewOf(s));
+        int object = -1;
+        float depth = 0;
+        caster.castPixel(32, 24, &object, &depth);
+        const float g = (0.75f * float(w) - 0.5f) / float(w - 1);
+        INFO(toString(mode));
+        CHECK(object == 0);
+        CHECK(depth == Approx(5.0f - (1.0f + 0.3f * g)).margin(2e-3));
+    }
+}
+
+TEST_CASE("a height map not in mode displace leaves the rasterizer's geometry as it was", "[displace]") {
+    const std::string image = heightPng("ramp-geometry", 32, 8, [](float x) { return x; });
+    Scene plain = displacedSphere("", 0.3f);
+    plain.objects[0].segments = 24;
+    Renderer r;
+    Framebuffer a, b;
+    const FrameStats without = r.render(plain, a);
+    for (HeightMode mode : {HeightMode::Bump, HeightMode::Parallax}) {
+        Scene s = plain;
+        s.objects[0].heightMap = {image, 0.3f, mode};
+        const FrameStats with = r.render(s, b);
+        INFO(toString(mode));
+        CHECK(with.trianglesIn == without.trianglesIn);
+        CHECK(b.depth == a.depth);
+    }
+    Scene s = plain;
+    s.objects[0].heightMap = {image, 0.3f, HeightMode::Displace};
+    r.render(s, b);
+    CHECK(b.depth != a.depth);  // displaced, the surface moved
 }

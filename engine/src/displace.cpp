@@ -517,26 +517,36 @@ Point DisplacedSurface::Impl::pointFrom(const Base& base) const {
 
 void DisplacedSurface::Impl::weldPoints(const std::vector<Point>& pts, glm::vec3& position,
                                         std::vector<glm::vec3>& normals) const {
-    glm::vec3 p(0), m(0);
-    float g = 0;
-    for (const Point& x : pts) p += x.pb, m += x.nb, g += x.g;
-    const float inv = 1.0f / float(pts.size());
-    p *= inv, m *= inv, g *= inv;
-    // Mitred: moved s g along each side's normal where the sides' normals differ (a hard edge).
-    const float mm = glm::dot(m, m);
-    position = p + (mm > 1e-6f ? src.scale * g * m / std::max(mm, 0.25f) : glm::vec3(0));
-    // Each side's normal: the mean over the sides whose base normals agree with its group's first.
-    normals.assign(pts.size(), glm::vec3(0));
+    // Sides whose base normals agree form a group (a smooth surface, both sides of a UV seam);
+    // a hard edge has two, a cube's corner three.
     std::vector<int> group(pts.size(), -1);
     for (std::size_t i = 0; i < pts.size(); ++i) {
         if (group[i] >= 0) continue;
-        glm::vec3 sum(0);
         for (std::size_t j = i; j < pts.size(); ++j)
-            if (group[j] < 0 && glm::dot(pts[i].nb, pts[j].nb) > 0.9995f) group[j] = int(i), sum += pts[j].n;
+            if (group[j] < 0 && glm::dot(pts[i].nb, pts[j].nb) > 0.9995f) group[j] = int(i);
+    }
+    glm::vec3 p(0), m(0);
+    float g = 0;
+    int groups = 0;
+    normals.assign(pts.size(), glm::vec3(0));
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        p += pts[i].pb, g += pts[i].g;
+        if (group[i] != int(i)) continue;
+        // The group's mean base normal, and each side's normal: the mean of its group's.
+        glm::vec3 nb(0), sum(0);
+        for (std::size_t j = i; j < pts.size(); ++j)
+            if (group[j] == int(i)) nb += pts[j].nb, sum += pts[j].n;
+        m += glm::length(nb) > 0 ? glm::normalize(nb) : nb;
+        ++groups;
         const glm::vec3 n = glm::length(sum) > 0 ? glm::normalize(sum) : pts[i].n;
         for (std::size_t j = i; j < pts.size(); ++j)
             if (group[j] == int(i)) normals[j] = n;
     }
+    const float inv = 1.0f / float(pts.size());
+    p *= inv, g *= inv, m /= float(groups);
+    // Mitred: moved s g along each group's normal (exactly, for up to three orthogonal faces).
+    const float mm = glm::dot(m, m);
+    position = p + (mm > 1e-6f ? src.scale * g * m / std::max(mm, 0.25f) : glm::vec3(0));
 }
 
 // ---- Errors --------------------------------------------------------------------------------
