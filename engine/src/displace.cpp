@@ -590,7 +590,10 @@ float DisplacedSurface::Impl::patchError(Patch& pt, int level) {
         const glm::vec2 t0 = tc[at(a0, b0)], t1 = tc[at(a1, b1)], t2 = tc[at(a2, b2)];
         const HeightField::Bounds hb = f.bounds(glm::min(t0, glm::min(t1, t2)), glm::max(t0, glm::max(t1, t2)));
         const float h = std::max({glm::length((t1 - t0) * tex), glm::length((t2 - t1) * tex), glm::length((t0 - t2) * tex)});
-        const float var = std::min(hb.hi - hb.lo, hb.turn * h * 0.5f);
+        // Between the sampled points (corners, edge midpoints: the four half-size triangles'
+        // corners) the surface is off their interpolation by at most turn * (h / 2) / 2 (taken
+        // half as much again: the error test found the ring and the projection 8 % over it).
+        const float var = std::min(hb.hi - hb.lo, hb.turn * h * 0.375f);
         worst = std::max(worst, std::max(glm::length(c.q - mean), edges) + s * var);
     };
     for (int b = 0; b < n; ++b)
@@ -619,7 +622,8 @@ float DisplacedSurface::Impl::edgeError(EdgeRec& e, int level) {
         const Point m = pointAt(pt, edgeBary(pt, k, tm), edgeUv(pt, k, tm));
         const glm::vec2 ta = tcOf(a.uv), tb = tcOf(b.uv);
         const HeightField::Bounds hb = f.bounds(glm::min(ta, tb), glm::max(ta, tb));
-        const float var = std::min(hb.hi - hb.lo, hb.turn * glm::length((tb - ta) * tex) * 0.25f);
+        // Sampled at its midpoint: each half is off by at most turn * (h / 2) / 4 more.
+        const float var = std::min(hb.hi - hb.lo, hb.turn * glm::length((tb - ta) * tex) * 0.125f);
         worst = std::max(worst, glm::length(m.q - 0.5f * (a.q + b.q)) + s * var);
         a = b;
     }
@@ -690,7 +694,10 @@ bool DisplacedSurface::Impl::chooseLevels(const DisplaceView& view, float tolera
             if (l < 0) {
                 const float ppu = pixelsPerUnit(e.centre, e.radius);
                 int level = 0;
-                while (level + 1 < kLevels && kCounts[level] < capCount(e.radius * ppu) && edgeError(e, level) * ppu > tolerance)
+                // Stricter than the patches: the ring's triangles join an edge's points to the
+                // patch's inner points, so chords as long as the edge's segments run just inside it.
+                while (level + 1 < kLevels && kCounts[level] < capCount(e.radius * ppu) &&
+                       edgeError(e, level) * ppu > 0.5f * tolerance)
                     ++level;
                 l = std::int8_t(level);
             }
