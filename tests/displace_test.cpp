@@ -136,7 +136,7 @@ TEST_CASE("a displaced sphere, cube and cylinder are cut closed: every welded ed
             DisplaceOptions opt;
             opt.cull = false;  // the whole surface: closed only if every patch is cut
             DisplacedSurface s(src, opt);
-            s.update(viewAt({0, -4, 1.5f}));
+            s.update(viewAt({0, -4, 1.5f}, 2.0f));
             INFO(toString(shape));
             REQUIRE(s.stats().triangles > base.triangleCount());  // it was cut, finer where nearer
             CHECK(openEdges(s.meshes()) == 0);
