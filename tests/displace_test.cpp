@@ -17,6 +17,7 @@
 #include <glm/gtc/constants.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -291,4 +292,52 @@ TEST_CASE("a height map not in mode displace leaves the rasterizer's geometry as
     s.objects[0].heightMap = {image, 0.3f, HeightMode::Displace};
     r.render(s, b);
     CHECK(b.depth != a.depth);  // displaced, the surface moved
+}
+
+// Not run by the suite ("[.]"): how much a moving camera's re-cut pops (docs/displacement.md).
+// The camera dollies in by 0.2 % of its distance a frame. Each frame's change from the one
+// before is counted (pixels whose largest channel moved by more than 8) at the default tolerance
+// and with a cut 10 times finer, whose changes are nearly all the motion's own: the excess is
+// the popping.
+TEST_CASE("measure: popping while the camera dollies in", "[.][displace-measure]") {
+    HeightImage img;
+    img.width = 256, img.height = 128, img.bits = 16;
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const float band = std::sin(glm::pi<float>() * (float(y) + 0.5f) / float(img.height));
+            img.g.push_back(0.5f + 0.5f * std::sin(glm::two_pi<float>() * 8 * float(x) / 256.0f) *
+                                       std::sin(glm::two_pi<float>() * 4 * float(y) / 128.0f) * band * band);
+        }
+    const std::string path = test::outPath("displace/bumps16.png");
+    std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+    REQUIRE(writeHeightPng16(path, img).empty());
+    for (float tol : {0.5f, 0.05f}) {
+        Scene s = displacedSphere(path, 0.12f);
+        s.render.width = 320, s.render.height = 240;
+        s.render.background = {0.2f, 0.25f, 0.3f};
+        s.render.lodTolerancePx = tol;
+        Renderer r;
+        Framebuffer prev, fb;
+        double over = 0, sumMax = 0;
+        int worst = 0;
+        const int frames = 60;
+        for (int k = 0; k < frames; ++k) {
+            s.camera.position = glm::vec3(0, -3.0f, 0.8f) * std::pow(0.998f, float(k));
+            r.render(s, fb);
+            if (k > 0) {
+                int maxd = 0;
+                for (std::size_t i = 0; i < fb.color.size(); ++i) {
+                    int m = 0;
+                    for (int c = 0; c < 3; ++c)
+                        m = std::max(m, std::abs(int((fb.color[i] >> (8 * c)) & 255u) - int((prev.color[i] >> (8 * c)) & 255u)));
+                    over += m > 8;
+                    maxd = std::max(maxd, m);
+                }
+                sumMax += maxd, worst = std::max(worst, maxd);
+            }
+            std::swap(prev, fb);
+        }
+        std::printf("tolerance %.2f: pixels changed by more than 8 a frame %.1f, largest change mean %.1f worst %d\n", tol,
+                    over / (frames - 1), sumMax / (frames - 1), worst);
+    }
 }
