@@ -129,7 +129,14 @@ TEST_CASE("gallery: solid textures filtered over the footprint come nearer the g
     REQUIRE(g.good > g.bad + 3);
 }
 
+TEST_CASE("gallery: a displaced cube's edges open without the weld and stay shut with it", "[study][gallery]") {
+    const app::GalleryCase g = gallery("displace-cracks");
+    INFO("background through the cube: unwelded " << g.bad << ", welded " << g.good);
+    REQUIRE(g.bad > 0.02);
+    REQUIRE(g.good < 0.002);
+}
+
 TEST_CASE("gallery: an unknown case is refused", "[study][gallery]") {
     REQUIRE(app::runGalleryCase("nope", 8, 8).id.empty());
-    REQUIRE(app::galleryCaseIds().size() == 11);
+    REQUIRE(app::galleryCaseIds().size() == 12);
 }

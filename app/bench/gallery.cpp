@@ -1,6 +1,7 @@
 #include "gallery.h"
 
 #include <texview/fileio.h>
+#include <texview/image.h>
 #include <texview/reference.h>
 #include <texview/renderer.h>
 
@@ -380,6 +381,41 @@ GalleryCase bumpShimmer(GalleryCase g, Scene s) {
     return g;
 }
 
+// Displacement's cracks: a displaced cube of constant height, each face moved out along its own
+// normal. Unwelded, the faces part at every edge and the background shows through; welded (and
+// mitred) the edges stay shut. The height map is written beside the figures' temporary files.
+GalleryCase displaceCracks(GalleryCase g, Scene s) {
+    g.title = "Displacement without its weld: a displaced cube's hard edges open";
+    g.metric = "fraction of the cube's reference pixels where the background shows (lower is better)";
+    g.badLabel = "each patch displaced alone", g.goodLabel = "welded and mitred";
+    g.higherIsBetter = false;
+    HeightImage one;
+    one.width = one.height = 4;
+    one.g.assign(16, 1.0f);
+    const std::string image = (std::filesystem::temp_directory_path() / "texview-gallery-height-one.png").string();
+    writeHeightPng16(image, one);
+    s.camera = {{0, -6, 0}, {0, 0, 0}, {0, 0, 1}, 40, 0.1f, 100};
+    Object o;
+    o.shape = Shape::Cube;
+    o.rotationDeg = {30, 20, 40};
+    o.material = {{0.85f, 0.8f, 0.7f}, 1, 0.8f, 0.3f, 24};
+    o.heightMap = {image, 0.25f, HeightMode::Displace};
+    s.objects.push_back(o);
+    const Framebuffer ref = reference(s);
+    const auto draw = [&](bool weld) {
+        Renderer r;
+        r.setDisplaceSwitches(weld, true);
+        Framebuffer fb;
+        r.render(s, fb);
+        return fb;
+    };
+    const Framebuffer bad = draw(false), good = draw(true);
+    g.bad = wrongCoverage(bad, ref, 0);
+    g.good = wrongCoverage(good, ref, 0);
+    keep(g, s, bad, good, ref);
+    return g;
+}
+
 struct CaseEntry {
     const char* id;
     GalleryCase (*run)(GalleryCase g, Scene base);
@@ -389,6 +425,7 @@ const CaseEntry kCases[] = {
     {"spherical-seam-poles", sphericalSeamPoles}, {"coarse-silhouette", coarseSilhouette}, {"staircase-edges", staircaseEdges},
     {"near-cut", nearCut}, {"z-fighting", zFighting},
     {"minification", minification}, {"bump-shimmer", bumpShimmer}, {"solid-texture-distance", solidTextureDistance},
+    {"displace-cracks", displaceCracks},
 };
 
 }  // namespace

@@ -349,6 +349,10 @@ Renderer::Renderer() : impl_(std::make_unique<Impl>()) {}
 Renderer::~Renderer() = default;
 
 TextureLibrary& Renderer::textures() { return impl_->textures; }
+void Renderer::setDisplaceSwitches(bool weld, bool stitch) {
+    impl_->displace.options.weld = weld;
+    impl_->displace.options.stitch = stitch;
+}
 Tessellation Renderer::tessellationUsed(std::size_t object) const {
     const std::vector<Tessellation>& used = impl_->tessellation.objects;
     return object < used.size() ? used[object] : Tessellation{0, 0};

@@ -49,6 +49,10 @@ public:
     // capped), each reported once and naming the object's field.
     std::vector<std::string> takeMessages();
     TextureLibrary& textures();
+    // Displacement's failure cases, for the gallery and tests (docs/displacement.md): weld false
+    // lets each patch move its own edges (seams and hard edges open), stitch false lets each cut
+    // its edges at its own count (T-junctions). Both true, the method, by default.
+    void setDisplaceSwitches(bool weld, bool stitch);
     // The tessellation the last frame drew object i with ("auto" resolved, capped); {0, 0} for an
     // index the last frame did not have.
     Tessellation tessellationUsed(std::size_t object) const;
