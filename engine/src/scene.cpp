@@ -40,6 +40,7 @@ const char* toString(Projection v) { return spell(kProjections, v); }
 const char* toString(TextureType v) { return spell(kTextureTypes, v); }
 const char* toString(ProceduralFunction v) { return spell(kFunctions, v); }
 const char* toString(BumpMode v) { return spell(kBumpModes, v); }
+const char* toString(ShadowFilter v) { return spell(kShadowFilters, v); }
 
 namespace detail {
 

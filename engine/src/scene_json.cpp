@@ -49,17 +49,32 @@ void readCamera(const Node& n, Camera& c) {
 
 void readLight(const Node& n, Light& l) {
     n.requireObject();
-    n.checkKeys({"position", "color", "intensity", "ambient"});
+    n.checkKeys({"position", "color", "intensity", "ambient", "shadows", "radius"});
     if (n.has("position")) l.position = n.child("position").vec<3>();
     if (n.has("color")) l.color = n.child("color").vec<3>();
     if (n.has("intensity")) l.intensity = n.child("intensity").real();
     if (n.has("ambient")) l.ambient = n.child("ambient").vec<3>();
+    if (n.has("shadows")) l.shadows = n.child("shadows").boolean();
+    if (n.has("radius")) l.radius = n.child("radius").real();
+}
+
+// render.shadow (SPEC §9; the ranges are validate()'s, the resolution's also here so that a
+// number past an int names its field).
+void readShadow(const Node& n, ShadowSettings& s) {
+    n.requireObject();
+    n.checkKeys({"resolution", "bias", "slope_bias", "normal_offset", "filter", "kernel"});
+    if (n.has("resolution")) s.resolution = n.child("resolution").integer32(kMinShadowResolution, kMaxShadowResolution);
+    if (n.has("bias")) s.bias = n.child("bias").real();
+    if (n.has("slope_bias")) s.slopeBias = n.child("slope_bias").real();
+    if (n.has("normal_offset")) s.normalOffset = n.child("normal_offset").real();
+    if (n.has("filter")) s.filter = n.child("filter").enumeration(kShadowFilters);
+    if (n.has("kernel")) s.kernel = n.child("kernel").integer32(1, kMaxShadowKernel, "must be an odd integer in [1,15]");
 }
 
 void readRender(const Node& n, RenderSettings& r) {
     n.requireObject();
     n.checkKeys({"width", "height", "shading", "texcoords", "span", "filter", "max_anisotropy", "textures", "background",
-                 "threads", "debug", "lod_tolerance_px", "msaa", "procedural_filter"});
+                 "threads", "debug", "lod_tolerance_px", "msaa", "procedural_filter", "shadow"});
     if (n.has("width")) r.width = n.child("width").integer32(1, kMaxFrameSide);
     if (n.has("height")) r.height = n.child("height").integer32(1, kMaxFrameSide);
     if (n.has("shading")) r.shading = n.child("shading").enumeration(kShadings);
@@ -74,6 +89,7 @@ void readRender(const Node& n, RenderSettings& r) {
     if (n.has("debug")) r.debug = n.child("debug").enumeration(kDebugViews);
     if (n.has("lod_tolerance_px")) r.lodTolerancePx = n.child("lod_tolerance_px").real();
     if (n.has("msaa")) r.msaa = n.child("msaa").integer32(1, 8, "must be 1, 4 or 8");
+    if (n.has("shadow")) readShadow(n.child("shadow"), r.shadow);
 }
 
 void readMaterial(const Node& n, Material& m) {
@@ -441,6 +457,10 @@ std::string sceneToJson(const Scene& scene) {
                   {"color", vec(l.color)},
                   {"intensity", number(l.intensity)},
                   {"ambient", vec(l.ambient)}};
+    // SPEC §9's fields only where they differ from the defaults: a scene without shadows saves
+    // byte for byte as it did before they existed.
+    if (l.shadows) j["light"]["shadows"] = true;
+    if (l.radius != 0) j["light"]["radius"] = number(l.radius);
     const RenderSettings& r = scene.render;
     j["render"] = {{"width", r.width},
                    {"height", r.height},
@@ -456,6 +476,12 @@ std::string sceneToJson(const Scene& scene) {
                    {"lod_tolerance_px", number(r.lodTolerancePx)},
                    {"msaa", r.msaa},
                    {"procedural_filter", r.proceduralFilter}};
+    const ShadowSettings& sh = r.shadow, plainShadow;
+    if (sh.resolution != plainShadow.resolution || sh.bias != plainShadow.bias || sh.slopeBias != plainShadow.slopeBias ||
+        sh.normalOffset != plainShadow.normalOffset || sh.filter != plainShadow.filter || sh.kernel != plainShadow.kernel)
+        j["render"]["shadow"] = {{"resolution", sh.resolution},   {"bias", number(sh.bias)},
+                                 {"slope_bias", number(sh.slopeBias)}, {"normal_offset", number(sh.normalOffset)},
+                                 {"filter", toString(sh.filter)}, {"kernel", sh.kernel}};
     j["objects"] = Json::array();
     for (const Object& o : scene.objects) j["objects"].push_back(objectJson(o));
     std::string out;

@@ -47,6 +47,7 @@ constexpr Spelling<ProceduralFunction> kFunctions[] = {{ProceduralFunction::Chec
                                                        {ProceduralFunction::Noise, "noise"},
                                                        {ProceduralFunction::Dots, "dots"}};
 constexpr Spelling<BumpMode> kBumpModes[] = {{BumpMode::Noise, "noise"}, {BumpMode::VertexRandom, "vertex-random"}};
+constexpr Spelling<ShadowFilter> kShadowFilters[] = {{ShadowFilter::Pcf, "pcf"}, {ShadowFilter::Poisson, "poisson"}};
 
 template <class E, std::size_t N>
 const char* spell(const Spelling<E> (&table)[N], E value) {

@@ -96,6 +96,21 @@ void checkRender(const RenderSettings& r) {
     above0("render.lod_tolerance_px", r.lodTolerancePx);
     if (r.msaa != 1 && r.msaa != 4 && r.msaa != 8) fail("render.msaa", "must be 1, 4 or 8, got " + std::to_string(r.msaa));
     color01("render.background", r.background);
+    const ShadowSettings& s = r.shadow;
+    if (s.resolution < kMinShadowResolution || s.resolution > kMaxShadowResolution)
+        fail("render.shadow.resolution", "must be an integer in [" + std::to_string(kMinShadowResolution) + "," +
+                                             std::to_string(kMaxShadowResolution) + "] texels a cube face side (" +
+                                             std::to_string(kMaxShadowResolution) + " already holds " +
+                                             std::to_string(6ll * kMaxShadowResolution * kMaxShadowResolution * 4 >> 20) +
+                                             " MiB), got " + std::to_string(s.resolution));
+    for (const auto& [path, v] : {std::pair{"render.shadow.bias", s.bias}, std::pair{"render.shadow.slope_bias", s.slopeBias},
+                                  std::pair{"render.shadow.normal_offset", s.normalOffset}}) {
+        atLeast0(path, v);
+        if (v > kMaxShadowBias) fail(path, "must be at most " + num(kMaxShadowBias) + " texels, got " + num(v));
+    }
+    if (s.kernel < 1 || s.kernel > kMaxShadowKernel || s.kernel % 2 == 0)
+        fail("render.shadow.kernel", "must be an odd integer in [1," + std::to_string(kMaxShadowKernel) + "], got " +
+                                         std::to_string(s.kernel));
 }
 
 void checkLight(const Light& l) {
@@ -103,6 +118,8 @@ void checkLight(const Light& l) {
     nonNegative3("light.color", l.color);
     atLeast0("light.intensity", l.intensity);
     nonNegative3("light.ambient", l.ambient);
+    atLeast0("light.radius", l.radius);
+    if (l.radius > kMaxCoordinate) fail("light.radius", "must be at most " + num(kMaxCoordinate) + ", got " + num(l.radius));
 }
 
 void checkTexture(const std::string& path, const TextureDesc& t) {

@@ -22,6 +22,7 @@ enum class Projection { Uv, Planar, Cylindrical, Spherical, Box };
 enum class TextureType { None, Image, Procedural };
 enum class ProceduralFunction { Checker, Stripes, Marble, Wood, Noise, Dots };
 enum class BumpMode { Noise, VertexRandom };
+enum class ShadowFilter { Pcf, Poisson };  // "pcf" | "poisson" (SPEC §9, docs/scene-format.md)
 
 struct Camera {
     glm::vec3 position{0, -30, 12};
@@ -37,6 +38,19 @@ struct Light {
     glm::vec3 color{1, 1, 1};
     float intensity = 1;
     glm::vec3 ambient{0.1f, 0.1f, 0.1f};
+    bool shadows = false;         // JSON "shadows" (SPEC §9)
+    float radius = 0;             // JSON "radius", >= 0, finite: 0 a point, else a sphere (soft shadows)
+};
+
+// The cube shadow map's settings (JSON render.shadow; docs/scene-format.md "Shadows" gives the
+// method and what each means).
+struct ShadowSettings {
+    int resolution = 1024;        // texels per cube face side, [16, kMaxShadowResolution]
+    float bias = 1.0f;            // constant bias, in texels of the receiver's footprint
+    float slopeBias = 1.0f;       // JSON "slope_bias", times tan(angle(N, L)), in texels
+    float normalOffset = 1.0f;    // JSON "normal_offset", in texels along the surface normal
+    ShadowFilter filter = ShadowFilter::Pcf;
+    int kernel = 3;               // PCF kernel width in texels, odd, [1, 15]
 };
 
 struct RenderSettings {
@@ -54,6 +68,7 @@ struct RenderSettings {
     DebugView debug = DebugView::None;
     float lodTolerancePx = 0.5f;        // "auto" tessellation: largest projected error, pixels
     int msaa = 1;                       // 1, 4 (rotated grid) or 8 (D3D/Vulkan); docs/study.md §5: 4 is 1.5x the time
+    ShadowSettings shadow;              // read only where light.shadows
 };
 
 struct Material {
@@ -146,6 +161,7 @@ const char* toString(Projection);
 const char* toString(TextureType);
 const char* toString(ProceduralFunction);
 const char* toString(BumpMode);
+const char* toString(ShadowFilter);
 
 // ---- Validation: the rules every scene meets, whoever built it (docs/scene-format.md). ----------
 
@@ -156,6 +172,10 @@ constexpr float kMaxDepthRatio = 1e5f;       // camera.far / camera.near
 constexpr float kMaxPatternParameter = 1e4f; // procedural frequency/turbulence/rings, bump
 constexpr int kMaxFrameSide = 16384;
 constexpr int kMaxThreads = 64;           // render.threads and --threads (0 = all, capped here)
+// render.shadow.resolution: a cube of 4096² faces holds 6 × 4096² floats (384 MiB); more is refused.
+constexpr int kMinShadowResolution = 16, kMaxShadowResolution = 4096;
+constexpr int kMaxShadowKernel = 15;      // render.shadow.kernel: odd, [1,15]
+constexpr float kMaxShadowBias = 1000;    // bias, slope_bias, normal_offset: texels, [0,1000]
 constexpr int kMaxAnisotropy = 64;        // render.max_anisotropy: trilinear probes a pixel at most
 // Triangles one frame may hold (about 1 GB of frame memory); "auto" objects count at 32 segments.
 constexpr std::size_t kMaxSceneTriangles = std::size_t(1) << 24;
