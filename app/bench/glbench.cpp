@@ -23,8 +23,13 @@
 #include <numeric>
 #include <optional>
 #include <set>
+#include <tuple>
 
 #include <malloc.h>
+
+// SPEC §8's normal_map fields arrive with the detail engineer's first commit; until then no
+// object has one and the normal-map path stays compiled out of the C++ side.
+#define GLPEER_NORMAL_MAPS 0
 
 namespace texview::app {
 namespace {
@@ -57,23 +62,49 @@ uniform vec4 texTransform;    // scale, offset
 #define TEX_VARYING
 #define COPY_TEX(to, from)
 #endif
-// Phong lights per fragment; Gouraud per vertex and flat per triangle (the geometry stage) pass
-// the lit terms, the material's colour already in the diffuse one.
-#if defined(SHADING_PHONG)
-#define FRAGMENT_IN { TEX_VARYING vec3 world; vec3 normal; }
-#elif defined(SHADING_FLAT)
-#define FRAGMENT_IN { TEX_VARYING flat vec3 diffuse; flat vec3 specular; }
+// A normal or height map (SPEC §8) reads the shape's uv after the texture's scale and offset (the
+// albedo's own uv when it is uv-mapped) and the tangent frame; it lights per pixel whatever the
+// shading, so PER_PIXEL stands for Phong then.
+#if defined(NORMAL_MAP) || defined(PARALLAX)
+#define PER_PIXEL
+#if defined(TEX_UV)
+#define DETAIL_VARYING vec4 tangent;
+#define DETAIL_UV vary.uv
 #else
-#define FRAGMENT_IN { TEX_VARYING vec3 diffuse; vec3 specular; }
+#define DETAIL_VARYING vec2 detailUv; vec4 tangent;
+#define DETAIL_UV vary.detailUv
+#endif
+#elif defined(SHADING_PHONG)
+#define PER_PIXEL
+#define DETAIL_VARYING
+#endif
+// A shadow lookup (SPEC §9) needs the surface point and the interpolated normal at the pixel.
+#if defined(SHADOWS) && !defined(PER_PIXEL)
+#define SHADOW_VARYING vec3 world; vec3 normal;
+#define SHADOW_VARYING_FLAT vec3 world; flat vec3 normal;
+#else
+#define SHADOW_VARYING
+#define SHADOW_VARYING_FLAT
+#endif
+// Phong lights per fragment; Gouraud per vertex and flat per triangle (the geometry stage) pass
+// the lit terms, the material's colour already in the diffuse one (without the ambient term when
+// a shadow is to scale the light's terms per pixel).
+#if defined(PER_PIXEL)
+#define FRAGMENT_IN { TEX_VARYING DETAIL_VARYING vec3 world; vec3 normal; }
+#elif defined(SHADING_FLAT)
+#define FRAGMENT_IN { TEX_VARYING SHADOW_VARYING_FLAT flat vec3 diffuse; flat vec3 specular; }
+#else
+#define FRAGMENT_IN { TEX_VARYING SHADOW_VARYING vec3 diffuse; vec3 specular; }
 #endif
 #define VERTEX_OUT { TEX_VARYING vec3 world; }   // flat: what the geometry stage reads
 
-// SPEC §3 Blinn-Phong; N unit, P and N in world space. pow(0, 0) is 1, as in C++.
-void blinnPhong(vec3 p, vec3 n, out vec3 diffuse, out vec3 specular) {
+// SPEC §3 Blinn-Phong's light terms (not the ambient one); N unit, P and N in world space.
+// pow(0, 0) is 1, as in C++.
+void lightTerms(vec3 p, vec3 n, out vec3 diffuse, out vec3 specular) {
     vec3 l = normalize(lightPosition - p);
     vec3 v = normalize(eye - p);
     float nl = dot(n, l);
-    diffuse = (material.x * ambient + material.y * max(nl, 0.0) * lightRadiance) * materialColor;
+    diffuse = material.y * max(nl, 0.0) * lightRadiance;
     specular = vec3(0.0);
     if (nl > 0.0) {
         vec3 h = normalize(l + v);
@@ -81,17 +112,28 @@ void blinnPhong(vec3 p, vec3 n, out vec3 diffuse, out vec3 specular) {
         specular = material.z * (material.w > 0.0 ? pow(nh, material.w) : 1.0) * lightRadiance;
     }
 }
+// SPEC §3 whole: the diffuse term with the ambient one and the material's colour.
+void blinnPhong(vec3 p, vec3 n, out vec3 diffuse, out vec3 specular) {
+    lightTerms(p, n, diffuse, specular);
+    diffuse = (material.x * ambient + diffuse) * materialColor;
+}
 )";
 
 const char* kVertex = R"(
 layout(location = 0) in vec3 objectPosition;
 layout(location = 1) in vec3 objectNormal;
 layout(location = 2) in vec2 objectUv;
+layout(location = 3) in vec4 objectTangent;   // xyz along dP/du, w the sign of B (SPEC §8)
 uniform mat4 clipFromObject;
 uniform mat4 worldFromObject;
 uniform mat3 normalFromObject;
 uniform float normalSign;     // -1: a two-sided plane seen from behind is lit with -N
 #ifdef SHADING_FLAT
+#ifndef PER_PIXEL
+#define VERTEX_TO_GEOMETRY
+#endif
+#endif
+#ifdef VERTEX_TO_GEOMETRY
 out VertexOut VERTEX_OUT vary;
 #else
 out FragmentIn FRAGMENT_IN vary;
@@ -104,13 +146,27 @@ void main() {
 #elif defined(TEX_PLANAR) || defined(TEX_CYLINDRICAL) || defined(TEX_SPHERICAL) || defined(TEX_BOX)
     vary.object = objectPosition;
 #endif
-#if defined(SHADING_FLAT)
+#if defined(VERTEX_TO_GEOMETRY)
     vary.world = world;
-#elif defined(SHADING_PHONG)
+#elif defined(PER_PIXEL)
     vary.world = world;
     vary.normal = normalize(normalFromObject * objectNormal) * normalSign;
+#if defined(NORMAL_MAP) || defined(PARALLAX)
+#if !defined(TEX_UV)
+    vary.detailUv = objectUv * texTransform.xy + texTransform.zw;
+#endif
+    vary.tangent = vec4(mat3(worldFromObject) * objectTangent.xyz, objectTangent.w);
+#endif
 #else
-    blinnPhong(world, normalize(normalFromObject * objectNormal) * normalSign, vary.diffuse, vary.specular);
+    vec3 n = normalize(normalFromObject * objectNormal) * normalSign;
+#if defined(SHADOWS)
+    lightTerms(world, n, vary.diffuse, vary.specular);
+    vary.diffuse *= materialColor;
+    vary.world = world;
+    vary.normal = n;
+#else
+    blinnPhong(world, n, vary.diffuse, vary.specular);
+#endif
 #endif
 }
 )";
@@ -127,21 +183,134 @@ void main() {
     vec3 w0 = inVary[0].world, w1 = inVary[1].world, w2 = inVary[2].world;
     vec3 n = normalize(cross(w1 - w0, w2 - w0)) * faceSign;
     vec3 diffuse, specular;
+#if defined(SHADOWS)
+    lightTerms((w0 + w1 + w2) / 3.0, n, diffuse, specular);
+    diffuse *= materialColor;
+#else
     blinnPhong((w0 + w1 + w2) / 3.0, n, diffuse, specular);
+#endif
     for (int i = 0; i < 3; ++i) {
         gl_Position = gl_in[i].gl_Position;
         COPY_TEX(vary, inVary[i])
         vary.diffuse = diffuse;
         vary.specular = specular;
+#if defined(SHADOWS)
+        vary.world = inVary[i].world;
+        vary.normal = n;
+#endif
         EmitVertex();
     }
     EndPrimitive();
 }
 )";
 
+// SPEC §9 through the cube shadow map of CONTRACT §2 and docs/scene-format.md "Shadows": a cube
+// map of major-axis distances from the light (GL's own face selection and (s, t), nearest
+// texel), the normal offset and the constant and slope-scaled biases in texels of the receiver's
+// footprint, and the filter: KERNEL x KERNEL percentage-closer taps, or 16 rotated Poisson taps
+// (SHADOW_POISSON), or for a light of radius > 0 the PCSS blocker search and penumbra-sized
+// kernel (SHADOW_PCSS). A tap steps across the lookup face's (s, t), reaching the neighbour face
+// past its edge, and compares with the lookup point's distance along its own face's axis.
+const char* kShadow = R"(
+#if defined(SHADOWS)
+uniform samplerCube shadowMap;
+uniform vec4 shadowParams;    // resolution R, bias, slope bias, normal offset (texels)
+uniform float lightRadius;
+// The lookup point's face: its axis, the world axes of its s and t (GL's cube-map table), its
+// index; ties go to the lower axis.
+void faceOf(vec3 d, out vec3 axis, out vec3 es, out vec3 et, out int face) {
+    vec3 a = abs(d);
+    if (a.x >= a.y && a.x >= a.z) {
+        float g = d.x > 0.0 ? 1.0 : -1.0;
+        axis = vec3(g, 0.0, 0.0); es = vec3(0.0, 0.0, -g); et = vec3(0.0, -1.0, 0.0); face = d.x > 0.0 ? 0 : 1;
+    } else if (a.y >= a.z) {
+        float g = d.y > 0.0 ? 1.0 : -1.0;
+        axis = vec3(0.0, g, 0.0); es = vec3(1.0, 0.0, 0.0); et = vec3(0.0, 0.0, g); face = d.y > 0.0 ? 2 : 3;
+    } else {
+        float g = d.z > 0.0 ? 1.0 : -1.0;
+        axis = vec3(0.0, 0.0, g); es = vec3(g, 0.0, 0.0); et = vec3(0.0, -1.0, 0.0); face = d.z > 0.0 ? 4 : 5;
+    }
+}
+float majorAxis(vec3 d) { vec3 a = abs(d); return max(a.x, max(a.y, a.z)); }
+// The distance of d along the axis of the face that direction `dir` lands on.
+float alongFaceOf(vec3 d, vec3 dir) {
+    vec3 a = abs(dir);
+    return a.x >= a.y && a.x >= a.z ? d.x * sign(dir.x) : a.y >= a.z ? d.y * sign(dir.y) : d.z * sign(dir.z);
+}
+vec3 tapD, tapS, tapT;   // the lookup point from the light, and one texel along s and t
+float tapBias;           // bias + slope bias * tan(theta), texels
+// 1 where the tap at texel offset o is lit, 0 where it is shadowed; `stored` what it read.
+float tapLit(vec2 o, out float stored) {
+    vec3 dir = tapD + o.x * tapS + o.y * tapT;
+    stored = texture(shadowMap, dir).r;
+    float z = alongFaceOf(tapD, dir);
+    return stored < z - (2.0 * z / shadowParams.x) * tapBias ? 0.0 : 1.0;
+}
+#if defined(SHADOW_POISSON)
+const vec2 kPoisson[16] = vec2[16](
+    vec2(-0.4837, -0.6527), vec2(0.7041, 0.6416), vec2(-0.6455, 0.6842), vec2(0.6423, -0.7228),
+    vec2(0.0476, 0.0224), vec2(-0.8964, -0.0302), vec2(0.8581, -0.0762), vec2(0.0371, 0.8788),
+    vec2(0.0995, -0.6562), vec2(-0.4281, 0.2299), vec2(0.2535, 0.4319), vec2(0.4132, -0.2463),
+    vec2(-0.2674, -0.3154), vec2(-0.1668, -0.9463), vec2(-0.1398, 0.5079), vec2(0.6360, 0.2455));
+#define TAPS 16
+#define OFFSET(n, width) (rotation * kPoisson[n] * (width))
+#elif defined(SHADOW_PCSS)
+#define TAPS 49
+#define OFFSET(n, width) (vec2(float((n) % 7 - 3), float((n) / 7 - 3)) * ((width) / 3.0))
+#else
+#define TAPS (KERNEL * KERNEL)
+#define OFFSET(n, width) vec2(float((n) % KERNEL - (KERNEL - 1) / 2), float((n) / KERNEL - (KERNEL - 1) / 2))
+#endif
+// The share of the light P sees, N its interpolated unit normal (before any normal map).
+float shadowVisibility(vec3 p, vec3 n) {
+    float res = shadowParams.x;
+    vec3 l = normalize(lightPosition - p);
+    tapD = p + n * (shadowParams.w * 2.0 * majorAxis(p - lightPosition) / res) - lightPosition;
+    vec3 axis, es, et;
+    int face;
+    faceOf(tapD, axis, es, et, face);
+    float ma = dot(tapD, axis);
+    tapS = es * (2.0 * ma / res);
+    tapT = et * (2.0 * ma / res);
+    float c = max(dot(n, l), 1e-4);
+    tapBias = shadowParams.y + shadowParams.z * min(sqrt(max(1.0 - c * c, 0.0)) / c, 10.0);
+#if defined(SHADOW_POISSON)
+    // The rotation is fixed on the surface: a hash of the lookup point's own texel and face.
+    uint i = uint(clamp(floor((dot(tapD, es) / ma + 1.0) * 0.5 * res), 0.0, res - 1.0));
+    uint j = uint(clamp(floor((dot(tapD, et) / ma + 1.0) * 0.5 * res), 0.0, res - 1.0));
+    uint h = (i * 73856093u) ^ (j * 19349663u) ^ (uint(face) * 83492791u);
+    float angle = 6.283185307179586 * float(h % 1024u) / 1024.0;
+    mat2 rotation = mat2(cos(angle), sin(angle), -sin(angle), cos(angle));
+#endif
+    float stored, lit = 0.0;
+#if defined(SHADOW_PCSS)
+    float search = clamp(1.5 * res * lightRadius / ma, 1.0, res / 8.0);
+    float blockers = 0.0, blockerDepth = 0.0;
+    for (int t = 0; t < TAPS; ++t)
+        if (tapLit(OFFSET(t, search), stored) == 0.0) {
+            blockers += 1.0;
+            blockerDepth += stored;
+        }
+    if (blockers == 0.0) return 1.0;
+    float zb = blockerDepth / blockers;
+    float width = clamp(0.5 * res * lightRadius * (ma - zb) / (zb * ma), 0.5, search);
+#else
+    float width = float(KERNEL) * 0.5;
+#endif
+    for (int t = 0; t < TAPS; ++t) lit += tapLit(OFFSET(t, width), stored);
+    return lit * (1.0 / float(TAPS));
+}
+#endif
+)";
+
 const char* kFragment = R"(
 in FragmentIn FRAGMENT_IN vary;
 uniform sampler2D albedoMap;
+#if defined(NORMAL_MAP)
+uniform sampler2D normalMap;
+uniform vec2 normalMapParams;   // strength, y sign (+1 up, -1 down)
+#endif
+uniform float tangentSign;      // a mirroring transform or a plane's back turns B
 out vec4 fragColor;
 const float kInvTwoPi = 0.15915494309189535;
 const float kInvPi = 0.3183098861837907;
@@ -182,8 +351,31 @@ void main() {
                         dy * texTransform.xy).rgb;
 #endif
     vec3 diffuse, specular;
-#ifdef SHADING_PHONG
-    blinnPhong(vary.world, normalize(vary.normal), diffuse, specular);
+#if defined(PER_PIXEL)
+    vec3 normal = normalize(vary.normal);
+    vec3 shadingNormal = normal;
+#if defined(NORMAL_MAP)
+    // SPEC §8: n = 2 rgb - 1 in (T, B, N), y flipped for "down", xy scaled by strength, renormalised.
+    vec3 t = vary.tangent.xyz - normal * dot(normal, vary.tangent.xyz);
+    t = dot(t, t) > 0.0 ? normalize(t) : t;
+    vec3 b = (vary.tangent.w * tangentSign) * cross(normal, t);
+    vec3 m = texture(normalMap, DETAIL_UV).rgb * 2.0 - 1.0;
+    m.xy *= vec2(normalMapParams.x, normalMapParams.x * normalMapParams.y);
+    m = normalize(m);
+    shadingNormal = normalize(m.x * t + m.y * b + m.z * normal);
+#endif
+#if defined(SHADOWS)
+    lightTerms(vary.world, shadingNormal, diffuse, specular);
+    float vis = shadowVisibility(vary.world, normal);
+    diffuse = (material.x * ambient + vis * diffuse) * materialColor;
+    specular *= vis;
+#else
+    blinnPhong(vary.world, shadingNormal, diffuse, specular);
+#endif
+#elif defined(SHADOWS)
+    float vis = shadowVisibility(vary.world, normalize(vary.normal));
+    diffuse = material.x * ambient * materialColor + vis * vary.diffuse;
+    specular = vis * vary.specular;
 #else
     diffuse = vary.diffuse;
     specular = vary.specular;
@@ -192,7 +384,30 @@ void main() {
 }
 )";
 
+// The shadow pass: one face of the cube map at a time, every object both sides, each fragment's
+// major-axis distance from the light (linear in the object's point, so exact when interpolated
+// perspective-correctly) written to the R32F face beside the depth test.
+const char* kShadowVertex = R"(
+layout(location = 0) in vec3 objectPosition;
+uniform mat4 clipFromObject;
+uniform mat4 worldFromObject;
+uniform vec4 faceAxis;   // the face's axis, signed; w: -dot(axis, light)
+out float faceDepth;
+void main() {
+    gl_Position = clipFromObject * vec4(objectPosition, 1.0);
+    faceDepth = dot(faceAxis.xyz, (worldFromObject * vec4(objectPosition, 1.0)).xyz) + faceAxis.w;
+}
+)";
+const char* kShadowFragment = R"(
+in float faceDepth;
+out float depth;
+void main() { depth = faceDepth; }
+)";
+
 enum class TexCode { None, Uv, Planar, Cylindrical, Spherical, Box };
+
+// Texture units: the albedo on 0 (with the scene's sampler), the shadow cube map, the normal map.
+constexpr int kShadowUnit = 1, kNormalMapUnit = 2;
 
 const char* defineFor(Shading s) {
     switch (s) {
@@ -213,11 +428,28 @@ const char* defineFor(TexCode t) {
     }
 }
 
+// What one program draws: the scene's shading, the object's texture mapping, and the surface
+// detail and shadow filter that select further code.
+struct Variant {
+    Shading shading = Shading::Gouraud;
+    TexCode tex = TexCode::None;
+    bool normalMap = false;
+    int shadowKernel = 0;  // 0: no shadows; else the filter's width in texels (render.shadow.kernel)
+    bool poisson = false;  // render.shadow.filter "poisson"
+    bool pcss = false;     // light.radius > 0
+    bool perPixel() const { return shading == Shading::Phong || normalMap; }
+    friend bool operator<(const Variant& a, const Variant& b) {
+        return std::tie(a.shading, a.tex, a.normalMap, a.shadowKernel, a.poisson, a.pcss) <
+               std::tie(b.shading, b.tex, b.normalMap, b.shadowKernel, b.poisson, b.pcss);
+    }
+};
+
 struct Program {
     GLuint id = 0;
     GLint clipFromObject = -1, worldFromObject = -1, normalFromObject = -1, normalSign = -1, faceSign = -1;
     GLint materialColor = -1, material = -1, texTransform = -1;
     GLint lightPosition = -1, lightRadiance = -1, ambient = -1, eye = -1, albedoMap = -1;
+    GLint shadowParams = -1, lightRadius = -1, normalMapParams = -1, tangentSign = -1;
     mutable long frameLit = -1;  // the frame whose light and eye it holds
 };
 
@@ -237,34 +469,50 @@ std::string compileStage(GLenum type, const std::string& source, GLuint& shader)
     return log;
 }
 
-Result<Program> buildProgram(Shading shading, TexCode tex) {
-    const std::string prefix = std::string("#version 330 core\n") + defineFor(shading) + defineFor(tex) + kCommon;
-    std::vector<std::pair<GLenum, const char*>> stages{{GL_VERTEX_SHADER, kVertex}, {GL_FRAGMENT_SHADER, kFragment}};
-    if (shading == Shading::Flat) stages.push_back({GL_GEOMETRY_SHADER, kGeometry});
-    Program p;
-    p.id = glCreateProgram();
+// Links the stages given as (type, source); 0 and `error` set when one fails.
+GLuint linkProgram(const std::vector<std::pair<GLenum, std::string>>& stages, const std::string& what, std::string& error) {
+    GLuint id = glCreateProgram();
     std::vector<GLuint> shaders;
-    for (const auto& [type, body] : stages) {
+    for (const auto& [type, source] : stages) {
         GLuint shader = 0;
-        const std::string log = compileStage(type, prefix + body, shader);
+        const std::string log = compileStage(type, source, shader);
         if (!log.empty()) {
             for (GLuint s : shaders) glDeleteShader(s);
-            glDeleteProgram(p.id);
-            return Result<Program>::failure(std::string("GL shader (") + toString(shading) + ") does not compile: " + log);
+            glDeleteProgram(id);
+            error = "GL shader (" + what + ") does not compile: " + log;
+            return 0;
         }
-        glAttachShader(p.id, shader);
+        glAttachShader(id, shader);
         shaders.push_back(shader);
     }
-    glLinkProgram(p.id);
+    glLinkProgram(id);
     for (GLuint s : shaders) glDeleteShader(s);
     GLint ok = 0;
-    glGetProgramiv(p.id, GL_LINK_STATUS, &ok);
+    glGetProgramiv(id, GL_LINK_STATUS, &ok);
     if (!ok) {
         char log[2048] = {};
-        glGetProgramInfoLog(p.id, sizeof log, nullptr, log);
-        glDeleteProgram(p.id);
-        return Result<Program>::failure(std::string("GL program (") + toString(shading) + ") does not link: " + log);
+        glGetProgramInfoLog(id, sizeof log, nullptr, log);
+        glDeleteProgram(id);
+        error = "GL program (" + what + ") does not link: " + log;
+        return 0;
     }
+    return id;
+}
+
+Result<Program> buildProgram(const Variant& v) {
+    std::string prefix = std::string("#version 330 core\n") + defineFor(v.shading) + defineFor(v.tex);
+    if (v.normalMap) prefix += "#define NORMAL_MAP\n";
+    if (v.shadowKernel > 0) prefix += "#define SHADOWS\n#define KERNEL " + std::to_string(v.shadowKernel) + "\n";
+    if (v.poisson) prefix += "#define SHADOW_POISSON\n";
+    if (v.pcss) prefix += "#define SHADOW_PCSS\n";
+    prefix += kCommon;
+    std::vector<std::pair<GLenum, std::string>> stages{{GL_VERTEX_SHADER, prefix + kVertex},
+                                                       {GL_FRAGMENT_SHADER, prefix + kShadow + kFragment}};
+    if (v.shading == Shading::Flat && !v.perPixel()) stages.push_back({GL_GEOMETRY_SHADER, prefix + kGeometry});
+    Program p;
+    std::string error;
+    p.id = linkProgram(stages, toString(v.shading), error);
+    if (!p.id) return Result<Program>::failure(error);
     const auto at = [&](const char* name) { return glGetUniformLocation(p.id, name); };
     p.clipFromObject = at("clipFromObject");
     p.worldFromObject = at("worldFromObject");
@@ -279,9 +527,35 @@ Result<Program> buildProgram(Shading shading, TexCode tex) {
     p.ambient = at("ambient");
     p.eye = at("eye");
     p.albedoMap = at("albedoMap");
+    p.shadowParams = at("shadowParams");
+    p.lightRadius = at("lightRadius");
+    p.normalMapParams = at("normalMapParams");
+    p.tangentSign = at("tangentSign");
     glUseProgram(p.id);
     glUniform1i(p.albedoMap, 0);
+    glUniform1i(at("shadowMap"), kShadowUnit);
+    glUniform1i(at("normalMap"), kNormalMapUnit);
     glUseProgram(0);
+    return p;
+}
+
+// The shadow pass's program: the object's point in the face's clip space, and its distance along
+// the face's axis.
+struct ShadowProgram {
+    GLuint id = 0;
+    GLint clipFromObject = -1, worldFromObject = -1, faceAxis = -1;
+};
+
+Result<ShadowProgram> buildShadowProgram() {
+    const std::string prefix = "#version 330 core\n";
+    std::string error;
+    ShadowProgram p;
+    p.id = linkProgram({{GL_VERTEX_SHADER, prefix + kShadowVertex}, {GL_FRAGMENT_SHADER, prefix + kShadowFragment}},
+                       "shadow map", error);
+    if (!p.id) return Result<ShadowProgram>::failure(error);
+    p.clipFromObject = glGetUniformLocation(p.id, "clipFromObject");
+    p.worldFromObject = glGetUniformLocation(p.id, "worldFromObject");
+    p.faceAxis = glGetUniformLocation(p.id, "faceAxis");
     return p;
 }
 
@@ -304,6 +578,22 @@ std::string jsonEscape(const std::string& s) {
     return out;
 }
 
+// What the shadow map draws of an object (docs/scene-format.md "Shadows"): its own segments, 32
+// for "auto" (a mesh: its full level, 0), whatever the view.
+Tessellation casterTessellation(const Object& o) {
+    if (o.shape == Shape::Mesh) return {0, 1};
+    return {std::min(o.autoSegments ? 32 : o.segments, maxSegments(o.shape)), 1};
+}
+
+// "" when `wanted` is within the GL's `limit`; else the message naming the scene's field.
+std::string overLimit(GLenum limit, int wanted, const char* field, const char* unit) {
+    GLint most = 0;
+    glGetIntegerv(limit, &most);
+    if (wanted <= most) return "";
+    return std::string(field) + ": " + std::to_string(wanted) + " " + unit + " is more than this GL offers (" +
+           std::to_string(most) + ")";
+}
+
 std::string g_glfwError;
 void onGlfwError(int, const char* description) { g_glfwError = description ? description : "unknown error"; }
 
@@ -323,7 +613,16 @@ struct GlBench::Impl {
     float anisotropySet = 0;            // what samplers[Anisotropic] holds now
     std::map<std::pair<int, Tessellation>, GpuMesh> meshes;
     std::map<std::string, GLuint> textures;  // key: resolved path, or "\0" + name for a placeholder
-    std::map<int, Program> programs;
+    std::map<Variant, Program> programs;
+    // The shadow cube map (CONTRACT §2): six R32F faces of major-axis distances, with a depth
+    // buffer for the pass, drawn again only when what it was drawn from changes (shadowKey: the
+    // light, the resolution and every caster's shape, placement and tessellation), as the
+    // engine keeps its map while only the camera moves.
+    GLuint shadowCube = 0, shadowDepth = 0, shadowFbo = 0;
+    int shadowResolution = 0;
+    std::optional<ShadowProgram> shadowProgram;
+    std::string shadowKey;
+    long shadowRenders = 0;  // times the map was drawn (a bench of a still scene: once)
     std::set<std::string> reported;
     std::vector<std::string> messages;
     std::vector<std::string> inputErrors;  // texture load failures since the last bench()
@@ -333,7 +632,7 @@ struct GlBench::Impl {
     struct Draw {
         TexCode tex = TexCode::None;
         const Program* program = nullptr;
-        GLuint texture = 0;
+        GLuint texture = 0, normalMap = 0;
         Tessellation tessellation{0, 0};
         const GpuMesh* mesh = nullptr;
         // A mesh object: one draw a part of its level, each as its material's Object
@@ -342,7 +641,7 @@ struct GlBench::Impl {
             Object object;
             TexCode tex = TexCode::None;
             const Program* program = nullptr;
-            GLuint texture = 0;
+            GLuint texture = 0, normalMap = 0;
         };
         std::vector<Part> parts;
     };
@@ -370,7 +669,9 @@ struct GlBench::Impl {
     const GpuMesh& partMesh(const Mesh& m);
     GpuMesh upload(const Mesh& m);
     GLuint texture(const std::string& name, const std::string& sceneDir);
-    Result<const Program*> program(Shading shading, TexCode tex);
+    Result<const Program*> program(const Variant& v);
+    Variant variant(const Scene& scene, const Object& o, TexCode tex) const;
+    std::string shadowMap(const Scene& scene);
     std::string resizeTarget(int width, int height, int samples);
     TexCode textureCode(const Scene& scene, const Object& o);
     std::string prepare(const Scene& scene);
@@ -392,6 +693,10 @@ GlBench::Impl::~Impl() {
     }
     for (auto& [key, t] : textures) glDeleteTextures(1, &t);
     for (auto& [key, p] : programs) glDeleteProgram(p.id);
+    if (shadowProgram) glDeleteProgram(shadowProgram->id);
+    glDeleteTextures(1, &shadowCube);
+    glDeleteRenderbuffers(1, &shadowDepth);
+    glDeleteFramebuffers(1, &shadowFbo);
     glDeleteSamplers(GLsizei(std::size(samplers)), samplers);
     glDeleteFramebuffers(1, &fbo);
     glDeleteRenderbuffers(1, &colorBuffer);
@@ -476,23 +781,135 @@ GLuint GlBench::Impl::texture(const std::string& name, const std::string& sceneD
     return id;
 }
 
-Result<const Program*> GlBench::Impl::program(Shading shading, TexCode tex) {
-    const int key = int(shading) * 8 + int(tex);
-    if (auto it = programs.find(key); it != programs.end()) return &it->second;
-    Result<Program> p = buildProgram(shading, tex);
+Result<const Program*> GlBench::Impl::program(const Variant& v) {
+    if (auto it = programs.find(v); it != programs.end()) return &it->second;
+    Result<Program> p = buildProgram(v);
     if (!p) return Result<const Program*>::failure(p.error());
-    return &programs.emplace(key, *p).first->second;
+    return &programs.emplace(v, *p).first->second;
+}
+
+Variant GlBench::Impl::variant(const Scene& scene, [[maybe_unused]] const Object& o, TexCode tex) const {
+    Variant v;
+    v.shading = scene.render.shading;
+    v.tex = tex;
+#if GLPEER_NORMAL_MAPS
+    v.normalMap = !o.normalMap.image.empty() && o.normalMap.strength > 0;
+#endif
+    if (scene.light.shadows) {
+        v.shadowKernel = std::max(1, scene.render.shadow.kernel | 1);
+        v.poisson = scene.render.shadow.filter == ShadowFilter::Poisson;
+        v.pcss = scene.light.radius > 0;
+    }
+    return v;
+}
+
+// The shadow cube map of CONTRACT §2 for this frame, drawn only when the light, its resolution
+// or a caster changed since it was last drawn. Each face: a 90-degree square frustum from the
+// light, oriented as GL's cube-map table (so a lookup by direction finds the texel the engine's
+// (s, t) rule does), near 1e-3 far, far the farthest side of any object's bounding sphere; every
+// object that meets the face's frustum drawn with both sides, with the engine's view-independent
+// tessellation (its own segments, 32 for "auto", a mesh's full level), so the camera never
+// changes the map.
+std::string GlBench::Impl::shadowMap(const Scene& scene) {
+    const glm::vec3 light = scene.light.position;
+    const int res = scene.render.shadow.resolution;
+    std::string key;
+    const auto put = [&](const auto& value) { key.append(reinterpret_cast<const char*>(&value), sizeof value); };
+    put(light);
+    put(res);
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Object& o = scene.objects[i];
+        put(o.shape), put(o.position), put(o.rotationDeg), put(o.scale), put(o.up), put(casterTessellation(o)), put(o.model.get());
+    }
+    if (key == shadowKey && res == shadowResolution) return "";
+    if (!shadowProgram) {
+        Result<ShadowProgram> p = buildShadowProgram();
+        if (!p) return p.error();
+        shadowProgram = *p;
+    }
+    if (res != shadowResolution) {
+        if (std::string err = overLimit(GL_MAX_CUBE_MAP_TEXTURE_SIZE, res, "render.shadow.resolution", "texels a face");
+            !err.empty())
+            return err;
+        if (!shadowFbo) {
+            glGenTextures(1, &shadowCube);
+            glGenRenderbuffers(1, &shadowDepth);
+            glGenFramebuffers(1, &shadowFbo);
+        }
+        glBindTexture(GL_TEXTURE_CUBE_MAP, shadowCube);
+        for (int f = 0; f < 6; ++f)
+            glTexImage2D(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, 0, GL_R32F, res, res, 0, GL_RED, GL_FLOAT, nullptr);
+        glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAX_LEVEL, 0);
+        for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+            glTexParameteri(GL_TEXTURE_CUBE_MAP, wrap, GL_CLAMP_TO_EDGE);
+        glBindTexture(GL_TEXTURE_CUBE_MAP, 0);
+        glBindRenderbuffer(GL_RENDERBUFFER, shadowDepth);
+        glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, res, res);
+        glBindFramebuffer(GL_FRAMEBUFFER, shadowFbo);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, shadowDepth);
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_CUBE_MAP_POSITIVE_X, shadowCube, 0);
+        if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+            return "GL shadow map framebuffer " + std::to_string(res) + "x" + std::to_string(res) + " is incomplete";
+        shadowResolution = res;
+    }
+    shadowKey = std::move(key);
+    ++shadowRenders;
+    float far = 0;
+    for (const Object& o : scene.objects) {
+        const glm::mat4 world = worldFromObject(o);
+        const glm::mat3 linear(world);
+        const float bound = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+        far = std::max(far, glm::length(glm::vec3(world[3]) - light) + boundingRadius(o.shape) * bound);
+    }
+    if (!(far > 0)) far = 1;
+    const glm::mat4 projection = glm::perspective(glm::half_pi<float>(), 1.0f, 1e-3f * far, far);
+    // GL's cube-map faces in order: the axis each looks along and the up that orients its (s, t).
+    static const glm::vec3 axis[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    static const glm::vec3 up[6] = {{0, -1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {0, -1, 0}, {0, -1, 0}};
+    const ShadowProgram& sp = *shadowProgram;
+    glBindFramebuffer(GL_FRAMEBUFFER, shadowFbo);
+    glViewport(0, 0, res, res);
+    glDisable(GL_CULL_FACE);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glUseProgram(sp.id);
+    const GLfloat empty[4] = {3.0e38f, 0, 0, 0};  // no caster: farther than any receiver
+    for (int f = 0; f < 6; ++f) {
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GLenum(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f), shadowCube, 0);
+        glClearBufferfv(GL_COLOR, 0, empty);
+        glClear(GL_DEPTH_BUFFER_BIT);
+        const glm::mat4 faceClip = projection * glm::lookAt(light, light + axis[f], up[f]);
+        const Frustum frustum(faceClip);
+        glUniform4f(sp.faceAxis, axis[f].x, axis[f].y, axis[f].z, -glm::dot(axis[f], light));
+        const auto cast = [&](const GpuMesh& m, const Placement& place) {
+            const glm::mat4 clip = faceClip * place.worldFromObject;
+            glUniformMatrix4fv(sp.clipFromObject, 1, GL_FALSE, glm::value_ptr(clip));
+            glUniformMatrix4fv(sp.worldFromObject, 1, GL_FALSE, glm::value_ptr(place.worldFromObject));
+            glBindVertexArray(m.vao);
+            glDrawElements(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr);
+        };
+        for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+            const Object& o = scene.objects[i];
+            const Placement place = placeObject(o, frustum, light);
+            if (!place.visible) continue;
+            if (o.shape == Shape::Mesh) {
+                if (o.model)
+                    for (const ModelPart& part : o.model->levels.front().parts) cast(partMesh(part.mesh), place);
+                continue;
+            }
+            cast(mesh(o.shape, casterTessellation(o)), place);
+        }
+    }
+    glBindVertexArray(0);
+    return "";
 }
 
 std::string GlBench::Impl::resizeTarget(int width, int height, int samples) {
     if (width == targetWidth && height == targetHeight && samples == targetSamples) return "";
-    if (samples > 1) {
-        GLint most = 0;
-        glGetIntegerv(GL_MAX_SAMPLES, &most);
-        if (samples > most)
-            return "render.msaa: " + std::to_string(samples) + " samples a pixel is more than this GL offers (" +
-                   std::to_string(most) + ")";
-    }
+    if (samples > 1)
+        if (std::string err = overLimit(GL_MAX_SAMPLES, samples, "render.msaa", "samples a pixel"); !err.empty()) return err;
     if (!fbo) {
         glGenFramebuffers(1, &fbo);
         glGenRenderbuffers(1, &colorBuffer);
@@ -558,7 +975,7 @@ std::string GlBench::Impl::prepare(const Scene& scene) {
         const Object& o = scene.objects[i];
         Draw& d = draws[i];
         d.tex = textureCode(scene, o);
-        Result<const Program*> pr = program(scene.render.shading, d.tex);
+        Result<const Program*> pr = program(variant(scene, o, d.tex));
         if (!pr) return pr.error();
         d.program = *pr;
         if (o.shape == Shape::Mesh && o.model) {
@@ -568,9 +985,13 @@ std::string GlBench::Impl::prepare(const Scene& scene) {
                 Draw::Part part;
                 part.object = meshPartObject(o, *o.model, any);
                 part.tex = textureCode(scene, part.object);
-                Result<const Program*> pp = program(scene.render.shading, part.tex);
+                const Variant pv = variant(scene, part.object, part.tex);
+                Result<const Program*> pp = program(pv);
                 if (!pp) return pp.error();
                 part.program = *pp;
+#if GLPEER_NORMAL_MAPS
+                if (pv.normalMap) part.normalMap = texture(part.object.normalMap.image, o.fileTexture ? "" : scene.sourceDir);
+#endif
                 // The MTL's map_Kd was resolved at load ("" missing: the placeholder, warned then).
                 if (part.tex != TexCode::None)
                     part.texture = o.fileTexture ? texture(part.object.texture.image, "")
@@ -581,6 +1002,9 @@ std::string GlBench::Impl::prepare(const Scene& scene) {
             continue;
         }
         if (d.tex != TexCode::None) d.texture = texture(o.texture.image, scene.sourceDir);
+#if GLPEER_NORMAL_MAPS
+        if (d.program && variant(scene, o, d.tex).normalMap) d.normalMap = texture(o.normalMap.image, scene.sourceDir);
+#endif
     }
     return "";
 }
@@ -592,6 +1016,9 @@ std::string GlBench::Impl::prepare(const Scene& scene) {
 Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     const RenderSettings& rs = scene.render;
     ++frame;
+    tessellateFrame(scene, viewOf(scene), tessellation);
+    if (scene.light.shadows)
+        if (std::string err = shadowMap(scene); !err.empty()) return Result<std::size_t>::failure(err);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glViewport(0, 0, rs.width, rs.height);
     glClearColor(rs.background.r, rs.background.g, rs.background.b, 1.0f);
@@ -610,6 +1037,13 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     glActiveTexture(GL_TEXTURE0);
     if (rs.filter == Filter::Anisotropic) setAnisotropy(rs.maxAnisotropy);
     glBindSampler(0, samplers[std::clamp(int(rs.filter), 0, 3)]);
+    glBindSampler(kNormalMapUnit, samplers[std::clamp(int(rs.filter), 0, 3)]);  // sampled like the albedo (CONTRACT §3)
+    if (scene.light.shadows) {
+        glActiveTexture(GL_TEXTURE0 + kShadowUnit);
+        glBindTexture(GL_TEXTURE_CUBE_MAP, shadowCube);
+        glActiveTexture(GL_TEXTURE0);
+    }
+    const ShadowSettings& shadow = rs.shadow;
 
     const glm::mat4 clipFromWorldM = clipFromWorld(scene.camera, rs.width, rs.height);
     const Frustum frustum(clipFromWorldM);
@@ -617,13 +1051,13 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     const glm::vec3 radiance = scene.light.color * scene.light.intensity;
     std::size_t trianglesIn = 0;
     const Program* current = nullptr;
-    GLuint boundTexture = 0;
+    GLuint boundTexture = 0, boundNormalMap = 0;
     bool culling = true, clockwise = yDown;
     const glm::mat4 flip = yDown ? glm::mat4(glm::vec4(1, 0, 0, 0), glm::vec4(0, -1, 0, 0), glm::vec4(0, 0, 1, 0),
                                              glm::vec4(0, 0, 0, 1))
                                  : glm::mat4(1.0f);
     // One draw call: an object, or one part of a mesh object's level.
-    const auto draw = [&](const Object& o, const Program& p, TexCode tex, GLuint tx, const GpuMesh& m,
+    const auto draw = [&](const Object& o, const Program& p, TexCode tex, GLuint tx, GLuint normalTx, const GpuMesh& m,
                           const Placement& place) {
         if (&p != current) {
             current = &p;
@@ -634,6 +1068,10 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
                 glUniform3fv(p.lightRadiance, 1, glm::value_ptr(radiance));
                 glUniform3fv(p.ambient, 1, glm::value_ptr(scene.light.ambient));
                 glUniform3fv(p.eye, 1, glm::value_ptr(eye));
+                if (p.shadowParams >= 0) {
+                    glUniform4f(p.shadowParams, float(shadowResolution), shadow.bias, shadow.slopeBias, shadow.normalOffset);
+                    glUniform1f(p.lightRadius, scene.light.radius);
+                }
             }
         }
         const float normalSign = place.backSide ? -1.0f : 1.0f;
@@ -646,9 +1084,19 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         const Material& mat = o.material;
         glUniform3fv(p.materialColor, 1, glm::value_ptr(mat.color));
         glUniform4f(p.material, mat.ka, mat.kd, mat.ks, mat.shininess);
-        if (tex != TexCode::None) {
+        if (tex != TexCode::None || normalTx)
             glUniform4f(p.texTransform, o.texture.scale.x, o.texture.scale.y, o.texture.offset.x, o.texture.offset.y);
-            if (tx != boundTexture) glBindTexture(GL_TEXTURE_2D, boundTexture = tx);
+        if (tex != TexCode::None && tx != boundTexture) glBindTexture(GL_TEXTURE_2D, boundTexture = tx);
+        if (normalTx) {
+#if GLPEER_NORMAL_MAPS
+            glUniform2f(p.normalMapParams, o.normalMap.strength, o.normalMap.yDown ? -1.0f : 1.0f);
+#endif
+            glUniform1f(p.tangentSign, (place.det < 0) != place.backSide ? -1.0f : 1.0f);
+            if (normalTx != boundNormalMap) {
+                glActiveTexture(GL_TEXTURE0 + kNormalMapUnit);
+                glBindTexture(GL_TEXTURE_2D, boundNormalMap = normalTx);
+                glActiveTexture(GL_TEXTURE0);
+            }
         }
         // Closed shapes lose their back faces; a mirroring transform turns CCW-outside into CW.
         if (m.closed != culling) (culling = m.closed) ? glEnable(GL_CULL_FACE) : glDisable(GL_CULL_FACE);
@@ -657,7 +1105,6 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         glBindVertexArray(m.vao);
         glDrawElements(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr);
     };
-    tessellateFrame(scene, viewOf(scene), tessellation);
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         Draw& d = draws[i];
@@ -670,7 +1117,7 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
             if (!place.visible) continue;
             for (const ModelPart& part : level.parts) {
                 const Draw::Part& pd = d.parts[part.material];
-                draw(pd.object, *pd.program, pd.tex, pd.texture, partMesh(part.mesh), place);
+                draw(pd.object, *pd.program, pd.tex, pd.texture, pd.normalMap, partMesh(part.mesh), place);
             }
             continue;
         }
@@ -683,7 +1130,7 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         trianglesIn += m.triangles;
         const Placement place = placeObject(o, frustum, eye);
         if (!place.visible) continue;  // degenerate or off screen, as the engine skips it
-        draw(o, *d.program, d.tex, d.texture, m, place);
+        draw(o, *d.program, d.tex, d.texture, d.normalMap, m, place);
     }
     glBindVertexArray(0);
     if (targetSamples > 1) {  // the samples averaged into the single-sample buffer, which is read

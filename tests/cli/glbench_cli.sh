@@ -127,12 +127,20 @@ check "bench --gl: the engine's anisotropic is nearer GL's anisotropic than its 
   --set render.max_anisotropy=64 >/dev/null 2>"$out/aniso64.err"
 check "bench --gl: a max_anisotropy above the driver's is said" grep -q "render.max_anisotropy 64 is above this driver's" "$out/aniso64.err"
 
+# Shadows (issue 27, CONTRACT §2): GL renders the cube shadow map itself (six 90-degree faces of
+# major-axis distances) and looks it up with the engine's biases and filter. Here plain_gl's
+# independent code must draw the same shadowed frame (below); the engine's own frame joins the
+# check when its shadows are merged.
+shadowed=(--set light.shadows=true --set render.shadow.resolution=512)
+render_both shadow_pcf "$shapes" --set render.shading=gouraud "${shadowed[@]}" --set render.shadow.kernel=5
+
 # tools/plain_gl, the check on the peer's speed (docs/llvmpipe.md), must draw the frame bench --gl
 # draws, or its timings check nothing: the same tolerance, on the textured study scene and on Phong.
 # PLAIN_GL is set by CTest; PLAIN_GL_WRAP keeps the GL driver loaded under the sanitizers.
 if [ -n "${PLAIN_GL:-}" ]; then
   for case in "textured $study" "phong $shapes --set render.shading=phong" "grazing_aniso $grazing --set render.filter=anisotropic" \
-              "msaa4 $shapes --set render.shading=phong --set render.msaa=4"; do
+              "msaa4 $shapes --set render.shading=phong --set render.msaa=4" \
+              "shadow_pcf $shapes --set render.shading=gouraud ${shadowed[*]} --set render.shadow.kernel=5"; do
     set -- $case
     name=$1 scene=$2; shift 2
     ${PLAIN_GL_WRAP:-} "$PLAIN_GL" "$scene" --frames 1 -o "$out/plain_$name.png" \

@@ -30,19 +30,30 @@
 #include <string>
 #include <vector>
 
+// SPEC §8's normal_map fields arrive with the detail engineer's first commit (see glbench.cpp).
+#define GLPEER_NORMAL_MAPS 0
+
 namespace {
 
 using namespace texview;
 
-// Both stages: the uniforms and SPEC §3 Blinn-Phong.
+// Both stages: the uniforms and SPEC §3 Blinn-Phong (with SHADOWS the diffuse term leaves out
+// the ambient one, which the shadow does not scale).
 const char* kLight = R"(
 uniform vec3 lightPos, radiance, ambient, eye, color;
 uniform vec4 k;               // ka, kd, ks, shininess
 uniform vec4 uvTransform;     // scale, offset
+#if defined(NORMAL_MAP)
+#define PHONG
+#endif
 void light(vec3 p, vec3 n, out vec3 diffuse, out vec3 specular) {
     vec3 l = normalize(lightPos - p);
     float nl = dot(n, l);
+#ifdef SHADOWS
+    diffuse = k.y * max(nl, 0.0) * radiance;
+#else
     diffuse = k.x * ambient + k.y * max(nl, 0.0) * radiance;
+#endif
     specular = vec3(0.0);
     if (nl > 0.0) {
         float nh = max(dot(n, normalize(l + normalize(eye - p))), 0.0);
@@ -55,14 +66,19 @@ const char* kVertex = R"(
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
 layout(location = 2) in vec2 uv;
+layout(location = 3) in vec4 tangent;
 uniform mat4 mvp, model;
 uniform mat3 normalMatrix;
 uniform float normalSign;
 out vec2 vUv;
 out vec3 vObject;
-#ifdef PHONG
+#if defined(PHONG) || defined(SHADOWS)
 out vec3 vWorld, vNormal;
-#else
+#endif
+#ifdef NORMAL_MAP
+out vec4 vTangent;
+#endif
+#ifndef PHONG
 out vec3 vDiffuse, vSpecular;
 #endif
 void main() {
@@ -71,22 +87,127 @@ void main() {
     vec3 n = normalize(normalMatrix * normal) * normalSign;
     vUv = uv * uvTransform.xy + uvTransform.zw;
     vObject = position;
-#ifdef PHONG
+#if defined(PHONG) || defined(SHADOWS)
     vWorld = world;
     vNormal = n;
-#else
+#endif
+#ifdef NORMAL_MAP
+    vTangent = vec4(mat3(model) * tangent.xyz, tangent.w);
+#endif
+#ifndef PHONG
     light(world, n, vDiffuse, vSpecular);
     vDiffuse *= color;
 #endif
 }
 )";
 
+// SPEC §9 by the cube map of CONTRACT §2 and docs/scene-format.md "Shadows": the lookup point
+// moved along N by the normal offset; taps stepped along the lookup face's s and t axes (GL's
+// cube-map table, so taps past an edge read the neighbouring face), each compared with the
+// point's distance along its own face's axis less the bias; KERNEL x KERNEL of them, 16 rotated
+// Poisson ones (POISSON), or PCSS's blocker search and penumbra-wide kernel (PCSS).
+const char* kShadowLookup = R"(
+#ifdef SHADOWS
+uniform samplerCube shadowCube;   // depth: major-axis distance / far
+uniform vec4 shadowSet;           // resolution, bias, slope bias, normal offset (texels)
+uniform float shadowFar, lightRadius;
+vec3 q, stepS, stepT;
+float biasTexels;
+bool lit(vec2 o, out float depth) {
+    vec3 dir = q + o.x * stepS + o.y * stepT, a = abs(dir);
+    float z = a.x >= a.y && a.x >= a.z ? q.x * sign(dir.x) : (a.y >= a.z ? q.y * sign(dir.y) : q.z * sign(dir.z));
+    depth = texture(shadowCube, dir).r * shadowFar;
+    return depth >= z - (2.0 * z / shadowSet.x) * biasTexels;
+}
+vec2 tapOffset(int n, float size, float angle) {
+#if defined(POISSON)
+    const vec2 disc[16] = vec2[16](vec2(-0.4837, -0.6527), vec2(0.7041, 0.6416), vec2(-0.6455, 0.6842),
+        vec2(0.6423, -0.7228), vec2(0.0476, 0.0224), vec2(-0.8964, -0.0302), vec2(0.8581, -0.0762),
+        vec2(0.0371, 0.8788), vec2(0.0995, -0.6562), vec2(-0.4281, 0.2299), vec2(0.2535, 0.4319),
+        vec2(0.4132, -0.2463), vec2(-0.2674, -0.3154), vec2(-0.1668, -0.9463), vec2(-0.1398, 0.5079),
+        vec2(0.6360, 0.2455));
+    vec2 v = disc[n];
+    return vec2(cos(angle) * v.x - sin(angle) * v.y, sin(angle) * v.x + cos(angle) * v.y) * size;
+#elif defined(PCSS)
+    return vec2(n % 7 - 3, n / 7 - 3) * (size / 3.0);
+#else
+    return vec2(n % KERNEL - KERNEL / 2, n / KERNEL - KERNEL / 2);
+#endif
+}
+#if defined(POISSON)
+const int kTaps = 16;
+#elif defined(PCSS)
+const int kTaps = 49;
+#else
+const int kTaps = KERNEL * KERNEL;
+#endif
+float visibility(vec3 p, vec3 n) {
+    float res = shadowSet.x;
+    vec3 a = abs(p - lightPos);
+    q = p + n * (shadowSet.w * 2.0 * max(a.x, max(a.y, a.z)) / res) - lightPos;
+    a = abs(q);
+    bool xMajor = a.x >= a.y && a.x >= a.z, yMajor = !xMajor && a.y >= a.z;
+    float ma = xMajor ? a.x : yMajor ? a.y : a.z;
+    int face = xMajor ? (q.x > 0.0 ? 0 : 1) : yMajor ? (q.y > 0.0 ? 2 : 3) : (q.z > 0.0 ? 4 : 5);
+    vec3 s = xMajor ? vec3(0.0, 0.0, -sign(q.x)) : yMajor ? vec3(1.0, 0.0, 0.0) : vec3(sign(q.z), 0.0, 0.0);
+    vec3 t = yMajor ? vec3(0.0, 0.0, sign(q.y)) : vec3(0.0, -1.0, 0.0);
+    stepS = s * (2.0 * ma / res);
+    stepT = t * (2.0 * ma / res);
+    float c = max(dot(n, normalize(lightPos - p)), 1e-4);
+    biasTexels = shadowSet.y + shadowSet.z * min(sqrt(max(1.0 - c * c, 0.0)) / c, 10.0);
+    float angle = 0.0;
+#if defined(POISSON)
+    uint ti = uint(clamp(floor((dot(q, s) / ma + 1.0) * 0.5 * res), 0.0, res - 1.0));
+    uint tj = uint(clamp(floor((dot(q, t) / ma + 1.0) * 0.5 * res), 0.0, res - 1.0));
+    angle = 6.283185307179586 * float(((ti * 73856093u) ^ (tj * 19349663u) ^ (uint(face) * 83492791u)) % 1024u) / 1024.0;
+#endif
+    float depth, size = float(KERNEL) * 0.5;
+#if defined(PCSS)
+    float search = clamp(1.5 * res * lightRadius / ma, 1.0, res / 8.0), found = 0.0, sum = 0.0;
+    for (int k = 0; k < kTaps; ++k)
+        if (!lit(tapOffset(k, search, angle), depth)) { found += 1.0; sum += depth; }
+    if (found == 0.0) return 1.0;
+    float zb = sum / found;
+    size = clamp(res * 0.5 * lightRadius * (ma - zb) / (zb * ma), 0.5, search);
+#endif
+    float count = 0.0;
+    for (int k = 0; k < kTaps; ++k)
+        if (lit(tapOffset(k, size, angle), depth)) count += 1.0;
+    return count / float(kTaps);
+}
+#endif
+)";
+
+// The shadow pass: six 90-degree faces, depth written as major-axis distance / far.
+const char* kDepthVertex = R"(
+layout(location = 0) in vec3 position;
+uniform mat4 mvp, model;
+out vec3 vFromLight;
+uniform vec3 lightPos;
+void main() {
+    gl_Position = mvp * vec4(position, 1.0);
+    vFromLight = (model * vec4(position, 1.0)).xyz - lightPos;
+}
+)";
+const char* kDepthFragment = R"(
+in vec3 vFromLight;
+uniform vec3 axis;
+uniform float far;
+void main() { gl_FragDepth = dot(vFromLight, axis) / far; }
+)";
+
 const char* kFragment = R"(
 in vec2 vUv;
 in vec3 vObject;
-#ifdef PHONG
+#if defined(PHONG) || defined(SHADOWS)
 in vec3 vWorld, vNormal;
-#else
+#endif
+#ifdef NORMAL_MAP
+in vec4 vTangent;
+uniform sampler2D normalMap;
+uniform vec3 normalSet;   // strength, y sign, B sign (a mirror or a plane's back)
+#endif
+#ifndef PHONG
 in vec3 vDiffuse, vSpecular;
 #endif
 uniform sampler2D albedo;
@@ -113,9 +234,23 @@ void main() {
     texel = textureGrad(albedo, raw * uvTransform.xy + uvTransform.zw, dx * uvTransform.xy, dy * uvTransform.xy).rgb;
 #endif
 #ifdef PHONG
-    vec3 diffuse, specular;
-    light(vWorld, normalize(vNormal), diffuse, specular);
+    vec3 diffuse, specular, nrm = normalize(vNormal), lit = nrm;
+#ifdef NORMAL_MAP
+    vec3 tu = normalize(vTangent.xyz - nrm * dot(nrm, vTangent.xyz));
+    vec3 m = texture(normalMap, vUv).rgb * 2.0 - 1.0;
+    m = normalize(vec3(m.x * normalSet.x, m.y * normalSet.x * normalSet.y, m.z));
+    lit = normalize(m.x * tu + m.y * (vTangent.w * normalSet.z) * cross(nrm, tu) + m.z * nrm);
+#endif
+    light(vWorld, lit, diffuse, specular);
+#ifdef SHADOWS
+    float v = visibility(vWorld, nrm);
+    diffuse = k.x * ambient + v * diffuse;
+    specular *= v;
+#endif
     fragColor = vec4(clamp(texel * color * diffuse + specular, 0.0, 1.0), 1.0);
+#elif defined(SHADOWS)
+    float v = visibility(vWorld, normalize(vNormal));
+    fragColor = vec4(clamp(texel * (k.x * ambient * color + v * vDiffuse) + v * vSpecular, 0.0, 1.0), 1.0);
 #else
     fragColor = vec4(clamp(texel * vDiffuse + vSpecular, 0.0, 1.0), 1.0);
 #endif
@@ -125,6 +260,7 @@ void main() {
 struct Program {
     GLuint id = 0;
     GLint mvp, model, normalMatrix, normalSign, lightPos, radiance, ambient, eye, color, k, uvTransform;
+    GLint shadowSet, shadowFar, lightRadius, normalSet;
 };
 
 GLuint compile(GLenum type, const std::string& source) {
@@ -143,25 +279,38 @@ GLuint compile(GLenum type, const std::string& source) {
     return s;
 }
 
-// tex: 0 none, 1 uv, 2 planar, 3 cylindrical, 4 spherical
-Program makeProgram(bool phong, int tex) {
+GLuint link(const std::string& vertex, const std::string& fragment) {
+    GLuint id = glCreateProgram();
+    GLuint vs = compile(GL_VERTEX_SHADER, vertex), fs = compile(GL_FRAGMENT_SHADER, fragment);
+    glAttachShader(id, vs);
+    glAttachShader(id, fs);
+    glLinkProgram(id);
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    return id;
+}
+
+// tex: 0 none, 1 uv, 2 planar, 3 cylindrical, 4 spherical; kernel: 0 no shadows, else PCF's width
+Program makeProgram(bool phong, int tex, int kernel, ShadowFilter filter, bool pcss, bool normalMap) {
     std::string prefix = "#version 330 core\n";
     if (phong) prefix += "#define PHONG\n";
     if (tex == 1) prefix += "#define TEX_UV\n";
     if (tex >= 2) prefix += "#define TEX_PROJECTED\n#define PROJECTION " + std::to_string(tex - 1) + "\n";
+    if (kernel) prefix += "#define SHADOWS\n#define KERNEL " + std::to_string(kernel) + "\n";
+    if (kernel && filter == ShadowFilter::Poisson) prefix += "#define POISSON\n";
+    if (kernel && pcss) prefix += "#define PCSS\n";
+    if (normalMap) prefix += "#define NORMAL_MAP\n";
     prefix += kLight;
     Program p;
-    p.id = glCreateProgram();
-    GLuint vs = compile(GL_VERTEX_SHADER, prefix + kVertex), fs = compile(GL_FRAGMENT_SHADER, prefix + kFragment);
-    glAttachShader(p.id, vs);
-    glAttachShader(p.id, fs);
-    glLinkProgram(p.id);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
+    p.id = link(prefix + kVertex, prefix + kShadowLookup + kFragment);
     const auto at = [&](const char* n) { return glGetUniformLocation(p.id, n); };
     p.mvp = at("mvp"), p.model = at("model"), p.normalMatrix = at("normalMatrix"), p.normalSign = at("normalSign");
     p.lightPos = at("lightPos"), p.radiance = at("radiance"), p.ambient = at("ambient"), p.eye = at("eye");
     p.color = at("color"), p.k = at("k"), p.uvTransform = at("uvTransform");
+    p.shadowSet = at("shadowSet"), p.shadowFar = at("shadowFar"), p.lightRadius = at("lightRadius"), p.normalSet = at("normalSet");
+    glUseProgram(p.id);
+    glUniform1i(at("shadowCube"), 1);
+    glUniform1i(at("normalMap"), 2);
     return p;
 }
 
@@ -226,6 +375,7 @@ struct Draw {  // one visible object, everything per frame is uniforms
     GLuint texture;
     Placement place;
     bool closed;
+    GLuint normalMap;
 };
 
 }  // namespace
@@ -300,23 +450,44 @@ int main(int argc, char** argv) {
     const Frustum frustum(clipFromWorldM);
     const FrameTessellation tess = tessellateFrame(scene, viewOf(scene));
     std::vector<Draw> draws;
+    std::vector<std::pair<GpuMesh, glm::mat4>> casters;  // every object, on screen or not
+    const int kernel = scene.light.shadows ? std::max(1, rs.shadow.kernel | 1) : 0;
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
-        Draw d{&o, nullptr, {}, 0, 0, placeObject(o, frustum, scene.camera.position), isClosed(o.shape)};
-        if (!d.place.visible) continue;
+        Draw d{&o, nullptr, {}, 0, 0, placeObject(o, frustum, scene.camera.position), isClosed(o.shape), 0};
         Tessellation t = tess.objects[i];
         t.segments = std::min(t.segments, maxSegments(o.shape));
         auto key = std::make_pair(int(o.shape), t);
         if (!meshes.count(key)) meshes[key] = upload(buildMesh(o.shape, t.segments, t.rows));
         d.mesh = meshes[key];
+        if (kernel) {  // the shadow map's tessellation: the object's own segments, 32 for "auto"
+            const Tessellation ct{std::min(o.autoSegments ? 32 : o.segments, maxSegments(o.shape)), 1};
+            const auto ckey = std::make_pair(int(o.shape), ct);
+            if (!meshes.count(ckey)) meshes[ckey] = upload(buildMesh(o.shape, ct.segments, ct.rows));
+            casters.push_back({meshes[ckey], worldFromObject(o)});
+        }
+        if (!d.place.visible) continue;
+#if GLPEER_NORMAL_MAPS
+        const bool normalMap = !o.normalMap.image.empty() && o.normalMap.strength > 0;
+#else
+        const bool normalMap = false;
+#endif
+#if GLPEER_NORMAL_MAPS
+        if (normalMap) {
+            if (!textures.count(o.normalMap.image))
+                textures[o.normalMap.image] = uploadTexture(o.normalMap.image, scene.sourceDir, rs.filter, rs.maxAnisotropy);
+            d.normalMap = textures[o.normalMap.image];
+        }
+#endif
         if (rs.textures && o.texture.type == TextureType::Image) {
             d.tex = 1 + int(o.texture.projection);
             if (!textures.count(o.texture.image))
                 textures[o.texture.image] = uploadTexture(o.texture.image, scene.sourceDir, rs.filter, rs.maxAnisotropy);
             d.texture = textures[o.texture.image];
         }
-        if (!programs.count(d.tex)) programs[d.tex] = makeProgram(phong, d.tex);
-        d.program = &programs[d.tex];  // std::map: the address stays
+        const int variant = d.tex + (normalMap ? 8 : 0);
+        if (!programs.count(variant)) programs[variant] = makeProgram(phong, d.tex, kernel, rs.shadow.filter, scene.light.radius > 0, normalMap);
+        d.program = &programs[variant];  // std::map: the address stays
         draws.push_back(d);
     }
     const glm::vec3 radiance = scene.light.color * scene.light.intensity;
@@ -326,6 +497,64 @@ int main(int argc, char** argv) {
         glUniform3fv(p.radiance, 1, glm::value_ptr(radiance));
         glUniform3fv(p.ambient, 1, glm::value_ptr(scene.light.ambient));
         glUniform3fv(p.eye, 1, glm::value_ptr(scene.camera.position));
+    }
+    if (kernel) {  // the shadow cube map, once: nothing in these frames moves the light or a caster
+        const int res = rs.shadow.resolution;
+        const glm::vec3 lp = scene.light.position;
+        float far = 0;
+        for (const Object& o : scene.objects) {
+            const glm::mat4 w = worldFromObject(o);
+            const float grow = std::max({glm::length(glm::vec3(w[0])), glm::length(glm::vec3(w[1])), glm::length(glm::vec3(w[2]))});
+            far = std::max(far, glm::distance(glm::vec3(w[3]), lp) + grow * boundingRadius(o.shape));
+        }
+        if (far <= 0) far = 1;
+        GLuint cube, shadowFbo;
+        glGenTextures(1, &cube);
+        glActiveTexture(GL_TEXTURE1);
+        glBindTexture(GL_TEXTURE_CUBE_MAP, cube);
+        for (int f = 0; f < 6; ++f)
+            glTexImage2D(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, 0, GL_DEPTH_COMPONENT32F, res, res, 0, GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+        glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        glActiveTexture(GL_TEXTURE0);
+        glGenFramebuffers(1, &shadowFbo);
+        glBindFramebuffer(GL_FRAMEBUFFER, shadowFbo);
+        glDrawBuffer(GL_NONE);
+        glReadBuffer(GL_NONE);
+        const GLuint depthProgram = link(std::string("#version 330 core\n") + kDepthVertex, std::string("#version 330 core\n") + kDepthFragment);
+        glUseProgram(depthProgram);
+        glUniform3fv(glGetUniformLocation(depthProgram, "lightPos"), 1, glm::value_ptr(lp));
+        glUniform1f(glGetUniformLocation(depthProgram, "far"), far);
+        const glm::mat4 lens = glm::perspective(glm::radians(90.0f), 1.0f, far * 1e-3f, far);
+        // Face f looks along +-axis f/2; the up vectors give GL's cube-map (s, t) orientation.
+        const glm::vec3 ups[6] = {{0, -1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {0, -1, 0}, {0, -1, 0}};
+        glViewport(0, 0, res, res);
+        glDisable(GL_CULL_FACE);
+        glEnable(GL_DEPTH_TEST);
+        for (int f = 0; f < 6; ++f) {
+            glm::vec3 dir(0.0f);
+            dir[f / 2] = f % 2 ? -1.0f : 1.0f;
+            glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, cube, 0);
+            glClear(GL_DEPTH_BUFFER_BIT);
+            glUniform3fv(glGetUniformLocation(depthProgram, "axis"), 1, glm::value_ptr(dir));
+            const glm::mat4 vp = lens * glm::lookAt(lp, lp + dir, ups[f]);
+            for (const auto& [m, model] : casters) {
+                const glm::mat4 mvp = vp * model;
+                glUniformMatrix4fv(glGetUniformLocation(depthProgram, "mvp"), 1, GL_FALSE, glm::value_ptr(mvp));
+                glUniformMatrix4fv(glGetUniformLocation(depthProgram, "model"), 1, GL_FALSE, glm::value_ptr(model));
+                glBindVertexArray(m.vao);
+                glDrawElements(GL_TRIANGLES, m.count, GL_UNSIGNED_INT, nullptr);
+            }
+        }
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+        for (auto& [variant, p] : programs) {
+            glUseProgram(p.id);
+            glUniform4f(p.shadowSet, float(res), rs.shadow.bias, rs.shadow.slopeBias, rs.shadow.normalOffset);
+            glUniform1f(p.shadowFar, far);
+            glUniform1f(p.lightRadius, scene.light.radius);
+        }
     }
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
@@ -365,6 +594,15 @@ int main(int argc, char** argv) {
             glUniform4f(p.k, m.ka, m.kd, m.ks, m.shininess);
             glUniform4f(p.uvTransform, d.object->texture.scale.x, d.object->texture.scale.y, d.object->texture.offset.x,
                         d.object->texture.offset.y);
+#if GLPEER_NORMAL_MAPS
+            if (d.normalMap) {
+                glActiveTexture(GL_TEXTURE2);
+                glBindTexture(GL_TEXTURE_2D, d.normalMap);
+                glActiveTexture(GL_TEXTURE0);
+                const NormalMapDesc& nm = d.object->normalMap;
+                glUniform3f(p.normalSet, nm.strength, nm.yDown ? -1.0f : 1.0f, (d.place.det < 0) != d.place.backSide ? -1.0f : 1.0f);
+            }
+#endif
             glBindVertexArray(d.mesh.vao);
             glDrawElements(GL_TRIANGLES, d.mesh.count, GL_UNSIGNED_INT, nullptr);
         }
