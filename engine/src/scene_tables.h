@@ -48,6 +48,8 @@ constexpr Spelling<ProceduralFunction> kFunctions[] = {{ProceduralFunction::Chec
                                                        {ProceduralFunction::Dots, "dots"}};
 constexpr Spelling<BumpMode> kBumpModes[] = {{BumpMode::Noise, "noise"}, {BumpMode::VertexRandom, "vertex-random"}};
 constexpr Spelling<ShadowFilter> kShadowFilters[] = {{ShadowFilter::Pcf, "pcf"}, {ShadowFilter::Poisson, "poisson"}};
+constexpr Spelling<HeightMode> kHeightModes[] = {
+    {HeightMode::Bump, "bump"}, {HeightMode::Parallax, "parallax"}, {HeightMode::Displace, "displace"}};
 
 template <class E, std::size_t N>
 const char* spell(const Spelling<E> (&table)[N], E value) {
