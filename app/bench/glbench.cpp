@@ -27,9 +27,6 @@
 
 #include <malloc.h>
 
-// SPEC §8's normal_map fields arrive with the detail engineer's first commit; until then no
-// object has one and the normal-map path stays compiled out of the C++ side.
-#define GLPEER_NORMAL_MAPS 0
 
 namespace texview::app {
 namespace {
@@ -65,7 +62,10 @@ uniform vec4 texTransform;    // scale, offset
 // A normal or height map (SPEC §8) reads the shape's uv after the texture's scale and offset (the
 // albedo's own uv when it is uv-mapped) and the tangent frame; it lights per pixel whatever the
 // shading, so PER_PIXEL stands for Phong then.
-#if defined(NORMAL_MAP) || defined(PARALLAX)
+#if defined(HEIGHT_BUMP) || defined(PARALLAX)
+#define HEIGHT_MAP
+#endif
+#if defined(NORMAL_MAP) || defined(HEIGHT_MAP)
 #define PER_PIXEL
 #if defined(TEX_UV)
 #define DETAIL_VARYING vec4 tangent;
@@ -151,7 +151,7 @@ void main() {
 #elif defined(PER_PIXEL)
     vary.world = world;
     vary.normal = normalize(normalFromObject * objectNormal) * normalSign;
-#if defined(NORMAL_MAP) || defined(PARALLAX)
+#if defined(NORMAL_MAP) || defined(HEIGHT_MAP)
 #if !defined(TEX_UV)
     vary.detailUv = objectUv * texTransform.xy + texTransform.zw;
 #endif
@@ -306,11 +306,34 @@ float shadowVisibility(vec3 p, vec3 n) {
 const char* kFragment = R"(
 in FragmentIn FRAGMENT_IN vary;
 uniform sampler2D albedoMap;
+#if defined(HEIGHT_MAP)
+// SPEC §8's height field g (HEIGHT_BUMP: its gradient shades; PARALLAX: the view ray is marched
+// through it first) as docs/scene-format.md gives the maths: a float mip chain, bilinear within
+// a level, the level from the colour texture's trilinear rule, repeating.
+uniform sampler2D heightMap;
+uniform vec4 heightParams;      // W, H, mip levels, scale
+uniform mat4 worldFromObject;
+// The normal of P + h g N to first order, the gradient taken one texel of each of the two levels
+// the footprint blends; a and b the world lengths of dP/du and dP/dv.
+vec3 bumpNormal(vec2 uv, float lod, vec3 n, vec3 t, vec3 b, float h, float a, float bl) {
+    float l0 = floor(lod), l1 = min(l0 + 1.0, heightParams.z - 1.0), f = lod - l0;
+    vec2 grad = vec2(0.0);
+    for (int k = 0; k < 2; ++k) {
+        float l = k == 0 ? l0 : l1;
+        vec2 size = max(vec2(1.0), floor(heightParams.xy / exp2(l)));
+        vec2 du = vec2(1.0 / size.x, 0.0), dv = vec2(0.0, 1.0 / size.y);
+        vec2 g = vec2(textureLod(heightMap, uv + du, l).r - textureLod(heightMap, uv - du, l).r,
+                      textureLod(heightMap, uv + dv, l).r - textureLod(heightMap, uv - dv, l).r) * size * 0.5;
+        grad += g * (k == 0 ? 1.0 - f : f);
+    }
+    return normalize(n - (h * grad.x / a) * t - (h * grad.y / bl) * b);
+}
+#endif
 #if defined(NORMAL_MAP)
 uniform sampler2D normalMap;
 uniform vec2 normalMapParams;   // strength, y sign (+1 up, -1 down)
 #endif
-uniform float tangentSign;      // a mirroring transform or a plane's back turns B
+uniform vec2 tangentFlip;       // x: t's sign (a texture scale mirroring u), y: B's (mirrored u or v, a face seen from behind)
 out vec4 fragColor;
 const float kInvTwoPi = 0.15915494309189535;
 const float kInvPi = 0.3183098861837907;
@@ -331,7 +354,9 @@ vec2 project(vec3 p) {
 
 void main() {
     vec3 texel = vec3(1.0);
-#if defined(TEX_UV)
+#if defined(TEX_UV) && defined(PARALLAX)
+    // read below, at the marched coordinates
+#elif defined(TEX_UV)
     texel = texture(albedoMap, vary.uv).rgb;
 #elif defined(TEX_BOX)
     // The engine's box projection (boxTexcoord): the plane across the dominant axis of the
@@ -354,15 +379,68 @@ void main() {
 #if defined(PER_PIXEL)
     vec3 normal = normalize(vary.normal);
     vec3 shadingNormal = normal;
+#if defined(NORMAL_MAP) || defined(HEIGHT_MAP)
+    // The tangent frame: T = t Gram-Schmidt against N, B = sign * cross(N, T).
+    vec3 tv = vary.tangent.xyz * tangentFlip.x;
+    vec3 t = tv - normal * dot(normal, tv);
+    t = dot(t, t) > 0.0 ? normalize(t) : t;
+    float sigma = vary.tangent.w * tangentFlip.y;
+    vec3 b = sigma * cross(normal, t);
+    vec2 mapUv = DETAIL_UV;
+    vec2 dux = dFdx(mapUv), duy = dFdy(mapUv);
+#endif
+#if defined(HEIGHT_MAP)
+    // The triangle's world scales: dP/du and dP/dv of its plane (P and uv are affine in each
+    // other across it, so the screen differences give them exactly), and h the world height of
+    // g = 1 (scale times the transformed object-space face normal's length).
+    vec3 dpx = dFdx(vary.world), dpy = dFdy(vary.world);
+    float det = dux.x * duy.y - duy.x * dux.y;
+    mat3 linear = mat3(worldFromObject);
+    float a = length(dpx * duy.y - dpy * dux.y) / abs(det), bl = length(dpy * dux.x - dpx * duy.x) / abs(det);
+    vec3 faceWorld = cross(dpx, dpy);
+    float h = heightParams.w * length(linear * normalize(transpose(linear) * faceWorld));
+    float lod = clamp(log2(max(length(dux * heightParams.xy), length(duy * heightParams.xy))), 0.0, heightParams.z - 1.0);
+    if (det != 0.0 && a > 0.0 && bl > 0.0 && dot(faceWorld, faceWorld) > 0.0) {
+#if defined(PARALLAX)
+        // Parallax occlusion mapping: from the volume's top (g = 1, h above) down to P, one step
+        // a texel of the footprint's finer level (2 to 64), then the secant between the last two.
+        vec3 v = normalize(eye - vary.world);
+        vec3 vt = vec3(dot(v, t), dot(v, b), max(dot(v, normal), 0.05));
+        vec2 shift = vec2(vt.x / vt.z * h / a, vt.y / vt.z * h / bl);
+        vec2 levelSize = max(vec2(1.0), floor(heightParams.xy / exp2(floor(lod))));
+        int steps = int(clamp(ceil(length(shift * levelSize)), 2.0, 64.0));
+        vec2 prevUv = mapUv + shift;
+        float prevD = 1.0 - textureLod(heightMap, prevUv, lod).r;
+        vec2 hit = prevUv;
+        if (prevD > 0.0) {
+            for (int i = 1; i <= steps; ++i) {
+                float si = 1.0 - float(i) / float(steps);
+                vec2 uvi = mapUv + si * shift;
+                float di = si - textureLod(heightMap, uvi, lod).r;
+                if (di <= 0.0 || i == steps) {
+                    hit = prevUv + (prevD / (prevD - di)) * (uvi - prevUv);
+                    break;
+                }
+                prevUv = uvi;
+                prevD = di;
+            }
+        }
+        mapUv = hit;
+#endif
+        shadingNormal = bumpNormal(mapUv, lod, normal, t, b, h, a, bl);
+        t = normalize(t - shadingNormal * dot(shadingNormal, t));   // the frame re-orthogonalised
+        b = sigma * cross(shadingNormal, t);
+    }
+#if defined(PARALLAX) && defined(TEX_UV)
+    texel = textureGrad(albedoMap, mapUv, dux, duy).rgb;
+#endif
+#endif
 #if defined(NORMAL_MAP)
     // SPEC §8: n = 2 rgb - 1 in (T, B, N), y flipped for "down", xy scaled by strength, renormalised.
-    vec3 t = vary.tangent.xyz - normal * dot(normal, vary.tangent.xyz);
-    t = dot(t, t) > 0.0 ? normalize(t) : t;
-    vec3 b = (vary.tangent.w * tangentSign) * cross(normal, t);
-    vec3 m = texture(normalMap, DETAIL_UV).rgb * 2.0 - 1.0;
+    vec3 m = textureGrad(normalMap, mapUv, dux, duy).rgb * 2.0 - 1.0;
     m.xy *= vec2(normalMapParams.x, normalMapParams.x * normalMapParams.y);
-    m = normalize(m);
-    shadingNormal = normalize(m.x * t + m.y * b + m.z * normal);
+    m = dot(m, m) > 0.0 ? normalize(m) : vec3(0.0, 0.0, 1.0);
+    shadingNormal = normalize(m.x * t + m.y * b + m.z * shadingNormal);
 #endif
 #if defined(SHADOWS)
     lightTerms(vary.world, shadingNormal, diffuse, specular);
@@ -407,7 +485,7 @@ void main() { depth = faceDepth; }
 enum class TexCode { None, Uv, Planar, Cylindrical, Spherical, Box };
 
 // Texture units: the albedo on 0 (with the scene's sampler), the shadow cube map, the normal map.
-constexpr int kShadowUnit = 1, kNormalMapUnit = 2;
+constexpr int kShadowUnit = 1, kNormalMapUnit = 2, kHeightMapUnit = 3;
 
 const char* defineFor(Shading s) {
     switch (s) {
@@ -434,13 +512,14 @@ struct Variant {
     Shading shading = Shading::Gouraud;
     TexCode tex = TexCode::None;
     bool normalMap = false;
+    int height = 0;        // 0: no height map; 1: bump; 2: parallax (displace is not drawn)
     int shadowKernel = 0;  // 0: no shadows; else the filter's width in texels (render.shadow.kernel)
     bool poisson = false;  // render.shadow.filter "poisson"
     bool pcss = false;     // light.radius > 0
-    bool perPixel() const { return shading == Shading::Phong || normalMap; }
+    bool perPixel() const { return shading == Shading::Phong || normalMap || height; }
     friend bool operator<(const Variant& a, const Variant& b) {
-        return std::tie(a.shading, a.tex, a.normalMap, a.shadowKernel, a.poisson, a.pcss) <
-               std::tie(b.shading, b.tex, b.normalMap, b.shadowKernel, b.poisson, b.pcss);
+        return std::tie(a.shading, a.tex, a.normalMap, a.height, a.shadowKernel, a.poisson, a.pcss) <
+               std::tie(b.shading, b.tex, b.normalMap, b.height, b.shadowKernel, b.poisson, b.pcss);
     }
 };
 
@@ -449,7 +528,7 @@ struct Program {
     GLint clipFromObject = -1, worldFromObject = -1, normalFromObject = -1, normalSign = -1, faceSign = -1;
     GLint materialColor = -1, material = -1, texTransform = -1;
     GLint lightPosition = -1, lightRadiance = -1, ambient = -1, eye = -1, albedoMap = -1;
-    GLint shadowParams = -1, lightRadius = -1, normalMapParams = -1, tangentSign = -1;
+    GLint shadowParams = -1, lightRadius = -1, normalMapParams = -1, tangentFlip = -1, heightParams = -1;
     mutable long frameLit = -1;  // the frame whose light and eye it holds
 };
 
@@ -502,6 +581,7 @@ GLuint linkProgram(const std::vector<std::pair<GLenum, std::string>>& stages, co
 Result<Program> buildProgram(const Variant& v) {
     std::string prefix = std::string("#version 330 core\n") + defineFor(v.shading) + defineFor(v.tex);
     if (v.normalMap) prefix += "#define NORMAL_MAP\n";
+    if (v.height) prefix += v.height == 1 ? "#define HEIGHT_BUMP\n" : "#define PARALLAX\n";
     if (v.shadowKernel > 0) prefix += "#define SHADOWS\n#define KERNEL " + std::to_string(v.shadowKernel) + "\n";
     if (v.poisson) prefix += "#define SHADOW_POISSON\n";
     if (v.pcss) prefix += "#define SHADOW_PCSS\n";
@@ -530,11 +610,13 @@ Result<Program> buildProgram(const Variant& v) {
     p.shadowParams = at("shadowParams");
     p.lightRadius = at("lightRadius");
     p.normalMapParams = at("normalMapParams");
-    p.tangentSign = at("tangentSign");
+    p.tangentFlip = at("tangentFlip");
+    p.heightParams = at("heightParams");
     glUseProgram(p.id);
     glUniform1i(p.albedoMap, 0);
     glUniform1i(at("shadowMap"), kShadowUnit);
     glUniform1i(at("normalMap"), kNormalMapUnit);
+    glUniform1i(at("heightMap"), kHeightMapUnit);
     glUseProgram(0);
     return p;
 }
@@ -561,8 +643,14 @@ Result<ShadowProgram> buildShadowProgram() {
 
 // ---- scene-side helpers, the same as the engine's object stage ----------------------------
 
+// A height map (SPEC §8) as GL holds it: g in a GL_R32F texture with its mip chain.
+struct HeightTexture {
+    GLuint id = 0;
+    int width = 0, height = 0, levels = 1;
+};
+
 struct GpuMesh {
-    GLuint vao = 0, vbo = 0, ibo = 0;
+    GLuint vao = 0, vbo = 0, ibo = 0, tangentVbo = 0;
     GLsizei indexCount = 0;
     std::size_t triangles = 0;
     bool closed = true;
@@ -574,6 +662,41 @@ std::string jsonEscape(const std::string& s) {
         if (c == '"' || c == '\\') out += '\\';
         if (static_cast<unsigned char>(c) < 0x20) continue;
         out += c;
+    }
+    return out;
+}
+
+// Each vertex's tangent (xyz, object space, along dP/du) and the sign of B (w), SPEC §8: the
+// mesh's own (MikkTSpace, the engine's) where it carries them; for the primitives the analytic
+// dP/du of SPEC §4's uv as docs/scene-format.md gives it (sphere and cylinder side
+// (-sin b, cos b, 0) with sign -1 and +1, caps and plane +x with the cap's normal's sign, the cube
+// face of axis k: e_(k+1 mod 3) with the face's sign). Empty: no frame (a model without tangents).
+template <class M>
+std::vector<glm::vec4> vertexTangents(const M& m, std::optional<Shape> shape) {
+    if constexpr (requires { m.tangents; }) {
+        if (!m.tangents.empty()) return std::vector<glm::vec4>(m.tangents.begin(), m.tangents.end());
+    }
+    if (!shape || *shape == Shape::Mesh) return {};
+    std::vector<glm::vec4> out(m.positions.size());
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        const glm::vec3 n = m.normals[i];
+        const float b = glm::two_pi<float>() * m.uvs[i].x;
+        const glm::vec4 around(-std::sin(b), std::cos(b), 0, 1);
+        switch (*shape) {
+        case Shape::Sphere: out[i] = glm::vec4(glm::vec3(around), -1); break;
+        case Shape::Cylinder:
+            out[i] = std::abs(n.z) > 0.5f ? glm::vec4(1, 0, 0, n.z > 0 ? 1 : -1) : around;
+            break;
+        case Shape::Cube: {
+            const glm::vec3 a = glm::abs(n);
+            const int k = a.x >= a.y && a.x >= a.z ? 0 : a.y >= a.z ? 1 : 2;
+            glm::vec4 t(0, 0, 0, n[k] > 0 ? 1 : -1);
+            t[(k + 1) % 3] = 1;
+            out[i] = t;
+            break;
+        }
+        default: out[i] = glm::vec4(1, 0, 0, 1); break;  // plane
+        }
     }
     return out;
 }
@@ -613,6 +736,7 @@ struct GlBench::Impl {
     float anisotropySet = 0;            // what samplers[Anisotropic] holds now
     std::map<std::pair<int, Tessellation>, GpuMesh> meshes;
     std::map<std::string, GLuint> textures;  // key: resolved path, or "\0" + name for a placeholder
+    std::map<std::string, HeightTexture> heightMaps;  // key: resolved path
     std::map<Variant, Program> programs;
     // The shadow cube map (CONTRACT §2): six R32F faces of major-axis distances, with a depth
     // buffer for the pass, drawn again only when what it was drawn from changes (shadowKey: the
@@ -633,6 +757,7 @@ struct GlBench::Impl {
         TexCode tex = TexCode::None;
         const Program* program = nullptr;
         GLuint texture = 0, normalMap = 0;
+        const HeightTexture* heightMap = nullptr;
         Tessellation tessellation{0, 0};
         const GpuMesh* mesh = nullptr;
         // A mesh object: one draw a part of its level, each as its material's Object
@@ -642,6 +767,7 @@ struct GlBench::Impl {
             TexCode tex = TexCode::None;
             const Program* program = nullptr;
             GLuint texture = 0, normalMap = 0;
+            const HeightTexture* heightMap = nullptr;
         };
         std::vector<Part> parts;
     };
@@ -667,8 +793,9 @@ struct GlBench::Impl {
     }
     const GpuMesh& mesh(Shape shape, Tessellation tessellation);
     const GpuMesh& partMesh(const Mesh& m);
-    GpuMesh upload(const Mesh& m);
+    GpuMesh upload(const Mesh& m, std::optional<Shape> shape);
     GLuint texture(const std::string& name, const std::string& sceneDir);
+    const HeightTexture* heightTexture(const std::string& name, const std::string& sceneDir);
     Result<const Program*> program(const Variant& v);
     Variant variant(const Scene& scene, const Object& o, TexCode tex) const;
     std::string shadowMap(const Scene& scene);
@@ -681,17 +808,16 @@ struct GlBench::Impl {
 
 GlBench::Impl::~Impl() {
     if (!window) return;
-    for (auto& [key, m] : meshes) {
+    const auto release = [](GpuMesh& m) {
         glDeleteVertexArrays(1, &m.vao);
         glDeleteBuffers(1, &m.vbo);
         glDeleteBuffers(1, &m.ibo);
-    }
-    for (auto& [key, m] : partMeshes) {
-        glDeleteVertexArrays(1, &m.vao);
-        glDeleteBuffers(1, &m.vbo);
-        glDeleteBuffers(1, &m.ibo);
-    }
+        glDeleteBuffers(1, &m.tangentVbo);
+    };
+    for (auto& [key, m] : meshes) release(m);
+    for (auto& [key, m] : partMeshes) release(m);
     for (auto& [key, t] : textures) glDeleteTextures(1, &t);
+    for (auto& [key, t] : heightMaps) glDeleteTextures(1, &t.id);
     for (auto& [key, p] : programs) glDeleteProgram(p.id);
     if (shadowProgram) glDeleteProgram(shadowProgram->id);
     glDeleteTextures(1, &shadowCube);
@@ -710,15 +836,15 @@ GlBench::Impl::~Impl() {
 const GpuMesh& GlBench::Impl::mesh(Shape shape, Tessellation tessellation) {
     const auto key = std::make_pair(int(shape), tessellation);
     if (auto it = meshes.find(key); it != meshes.end()) return it->second;
-    return meshes.emplace(key, upload(buildMesh(shape, tessellation.segments, tessellation.rows))).first->second;
+    return meshes.emplace(key, upload(buildMesh(shape, tessellation.segments, tessellation.rows), shape)).first->second;
 }
 
 const GpuMesh& GlBench::Impl::partMesh(const Mesh& m) {
     if (auto it = partMeshes.find(&m); it != partMeshes.end()) return it->second;
-    return partMeshes.emplace(&m, upload(m)).first->second;
+    return partMeshes.emplace(&m, upload(m, std::nullopt)).first->second;
 }
 
-GpuMesh GlBench::Impl::upload(const Mesh& m) {
+GpuMesh GlBench::Impl::upload(const Mesh& m, std::optional<Shape> shape) {
     // Interleaved position, normal, uv: 8 floats a vertex.
     std::vector<float> vertices;
     vertices.reserve(m.positions.size() * 8);
@@ -747,6 +873,16 @@ GpuMesh GlBench::Impl::upload(const Mesh& m) {
     glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(3 * sizeof(float)));
     glEnableVertexAttribArray(2);
     glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(6 * sizeof(float)));
+    // The tangent frame for normal and height maps, in a buffer of its own: the variants without
+    // a map do not read it, and their vertices stay as they were.
+    const std::vector<glm::vec4> tangents = vertexTangents(m, shape);
+    if (!tangents.empty()) {
+        glGenBuffers(1, &g.tangentVbo);
+        glBindBuffer(GL_ARRAY_BUFFER, g.tangentVbo);
+        glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(tangents.size() * sizeof(glm::vec4)), tangents.data(), GL_STATIC_DRAW);
+        glEnableVertexAttribArray(3);
+        glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, sizeof(glm::vec4), nullptr);
+    }
     glBindVertexArray(0);
     return g;
 }
@@ -781,6 +917,39 @@ GLuint GlBench::Impl::texture(const std::string& name, const std::string& sceneD
     return id;
 }
 
+// The height field as the engine reads it (loadHeightImage: 16 bits at full precision), in float
+// with glGenerateMipmap's box-filtered chain; repeating, bilinear within a level, levels blended.
+// nullptr (and an input error) when it does not load.
+const HeightTexture* GlBench::Impl::heightTexture(const std::string& name, const std::string& sceneDir) {
+    const std::string resolved = TextureLibrary::resolve(name, sceneDir);
+    if (auto it = heightMaps.find(resolved); !resolved.empty() && it != heightMaps.end()) return &it->second;
+    if (resolved.empty()) {
+        inputErrors.push_back("height map " + name + ": not found in " + (sceneDir.empty() ? std::string(".") : sceneDir) +
+                              "/ or " + TextureLibrary::libraryDir());
+        return nullptr;
+    }
+    Result<HeightImage> loaded = loadHeightImage(resolved);
+    if (!loaded) {
+        inputErrors.push_back("height map " + name + ": " + loaded.error());
+        return nullptr;
+    }
+    HeightTexture t;
+    t.width = loaded->width;
+    t.height = loaded->height;
+    for (int side = std::max(t.width, t.height); side > 1; side /= 2) ++t.levels;
+    glGenTextures(1, &t.id);
+    glBindTexture(GL_TEXTURE_2D, t.id);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, t.width, t.height, 0, GL_RED, GL_FLOAT, loaded->g.data());
+    glGenerateMipmap(GL_TEXTURE_2D);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    return &heightMaps.emplace(resolved, t).first->second;
+}
+
 Result<const Program*> GlBench::Impl::program(const Variant& v) {
     if (auto it = programs.find(v); it != programs.end()) return &it->second;
     Result<Program> p = buildProgram(v);
@@ -792,9 +961,9 @@ Variant GlBench::Impl::variant(const Scene& scene, [[maybe_unused]] const Object
     Variant v;
     v.shading = scene.render.shading;
     v.tex = tex;
-#if GLPEER_NORMAL_MAPS
     v.normalMap = !o.normalMap.image.empty() && o.normalMap.strength > 0;
-#endif
+    if (!o.heightMap.image.empty() && o.heightMap.scale > 0 && o.heightMap.mode != HeightMode::Displace)
+        v.height = o.heightMap.mode == HeightMode::Bump ? 1 : 2;
     if (scene.light.shadows) {
         v.shadowKernel = std::max(1, scene.render.shadow.kernel | 1);
         v.poisson = scene.render.shadow.filter == ShadowFilter::Poisson;
@@ -989,9 +1158,8 @@ std::string GlBench::Impl::prepare(const Scene& scene) {
                 Result<const Program*> pp = program(pv);
                 if (!pp) return pp.error();
                 part.program = *pp;
-#if GLPEER_NORMAL_MAPS
                 if (pv.normalMap) part.normalMap = texture(part.object.normalMap.image, o.fileTexture ? "" : scene.sourceDir);
-#endif
+                if (pv.height) part.heightMap = heightTexture(part.object.heightMap.image, o.fileTexture ? "" : scene.sourceDir);
                 // The MTL's map_Kd was resolved at load ("" missing: the placeholder, warned then).
                 if (part.tex != TexCode::None)
                     part.texture = o.fileTexture ? texture(part.object.texture.image, "")
@@ -1002,9 +1170,11 @@ std::string GlBench::Impl::prepare(const Scene& scene) {
             continue;
         }
         if (d.tex != TexCode::None) d.texture = texture(o.texture.image, scene.sourceDir);
-#if GLPEER_NORMAL_MAPS
-        if (d.program && variant(scene, o, d.tex).normalMap) d.normalMap = texture(o.normalMap.image, scene.sourceDir);
-#endif
+        const Variant v = variant(scene, o, d.tex);
+        if (v.normalMap) d.normalMap = texture(o.normalMap.image, scene.sourceDir);
+        if (v.height) d.heightMap = heightTexture(o.heightMap.image, scene.sourceDir);
+        if (o.heightMap.mode == HeightMode::Displace && !o.heightMap.image.empty() && o.heightMap.scale > 0)
+            warnOnce("gl: height_map mode displace is not drawn (those objects keep their geometry)");
     }
     return "";
 }
@@ -1051,14 +1221,14 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     const glm::vec3 radiance = scene.light.color * scene.light.intensity;
     std::size_t trianglesIn = 0;
     const Program* current = nullptr;
-    GLuint boundTexture = 0, boundNormalMap = 0;
+    GLuint boundTexture = 0, boundNormalMap = 0, boundHeightMap = 0;
     bool culling = true, clockwise = yDown;
     const glm::mat4 flip = yDown ? glm::mat4(glm::vec4(1, 0, 0, 0), glm::vec4(0, -1, 0, 0), glm::vec4(0, 0, 1, 0),
                                              glm::vec4(0, 0, 0, 1))
                                  : glm::mat4(1.0f);
     // One draw call: an object, or one part of a mesh object's level.
-    const auto draw = [&](const Object& o, const Program& p, TexCode tex, GLuint tx, GLuint normalTx, const GpuMesh& m,
-                          const Placement& place) {
+    const auto draw = [&](const Object& o, const Program& p, TexCode tex, GLuint tx, GLuint normalTx,
+                          const HeightTexture* height, const GpuMesh& m, const Placement& place) {
         if (&p != current) {
             current = &p;
             glUseProgram(p.id);
@@ -1084,15 +1254,22 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         const Material& mat = o.material;
         glUniform3fv(p.materialColor, 1, glm::value_ptr(mat.color));
         glUniform4f(p.material, mat.ka, mat.kd, mat.ks, mat.shininess);
-        if (tex != TexCode::None || normalTx)
+        if (tex != TexCode::None || normalTx || height)
             glUniform4f(p.texTransform, o.texture.scale.x, o.texture.scale.y, o.texture.offset.x, o.texture.offset.y);
+        if (height) {
+            glUniform4f(p.heightParams, float(height->width), float(height->height), float(height->levels), o.heightMap.scale);
+            if (height->id != boundHeightMap) {
+                glActiveTexture(GL_TEXTURE0 + kHeightMapUnit);
+                glBindTexture(GL_TEXTURE_2D, boundHeightMap = height->id);
+                glActiveTexture(GL_TEXTURE0);
+            }
+        }
         if (tex != TexCode::None && tx != boundTexture) glBindTexture(GL_TEXTURE_2D, boundTexture = tx);
-        if (normalTx) {
-#if GLPEER_NORMAL_MAPS
+        if (normalTx || height) {
             glUniform2f(p.normalMapParams, o.normalMap.strength, o.normalMap.yDown ? -1.0f : 1.0f);
-#endif
-            glUniform1f(p.tangentSign, (place.det < 0) != place.backSide ? -1.0f : 1.0f);
-            if (normalTx != boundNormalMap) {
+            const float flipU = o.texture.scale.x < 0 ? -1.0f : 1.0f, flipV = o.texture.scale.y < 0 ? -1.0f : 1.0f;
+            glUniform2f(p.tangentFlip, flipU, flipU * flipV * (place.backSide ? -1.0f : 1.0f));
+            if (normalTx && normalTx != boundNormalMap) {
                 glActiveTexture(GL_TEXTURE0 + kNormalMapUnit);
                 glBindTexture(GL_TEXTURE_2D, boundNormalMap = normalTx);
                 glActiveTexture(GL_TEXTURE0);
@@ -1117,7 +1294,7 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
             if (!place.visible) continue;
             for (const ModelPart& part : level.parts) {
                 const Draw::Part& pd = d.parts[part.material];
-                draw(pd.object, *pd.program, pd.tex, pd.texture, pd.normalMap, partMesh(part.mesh), place);
+                draw(pd.object, *pd.program, pd.tex, pd.texture, pd.normalMap, pd.heightMap, partMesh(part.mesh), place);
             }
             continue;
         }
@@ -1130,7 +1307,7 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         trianglesIn += m.triangles;
         const Placement place = placeObject(o, frustum, eye);
         if (!place.visible) continue;  // degenerate or off screen, as the engine skips it
-        draw(o, *d.program, d.tex, d.texture, d.normalMap, m, place);
+        draw(o, *d.program, d.tex, d.texture, d.normalMap, d.heightMap, m, place);
     }
     glBindVertexArray(0);
     if (targetSamples > 1) {  // the samples averaged into the single-sample buffer, which is read

@@ -134,13 +134,46 @@ check "bench --gl: a max_anisotropy above the driver's is said" grep -q "render.
 shadowed=(--set light.shadows=true --set render.shadow.resolution=512)
 render_both shadow_pcf "$shapes" --set render.shading=gouraud "${shadowed[@]}" --set render.shadow.kernel=5
 
+# Normal maps (issue 26, CONTRACT §3): GL decodes the map as the engine does (2 rgb - 1 in the
+# tangent frame the engine's meshes carry, y flipped for "down", xy times the strength) and
+# lights it per pixel whatever the shading. The map: ridges across u and v (ImageMagick, made
+# here); the scene: a uv-textured cube, a sphere (tangents from the analytic dP/du, poles
+# included), and the floor with an untextured, planar-mapped albedo (the map still reads the
+# shape's uv). Here plain_gl must draw the peer's frame (below); the engine's own frame joins the
+# check when its normal maps are merged.
+convert -size 64x64 xc: -channel R -fx '0.5+0.35*sin(2*pi*i/16)' -channel G -fx '0.5+0.35*cos(2*pi*j/16)' \
+  -channel B -fx '0.5+0.5*sqrt(1-0.49*(sin(2*pi*i/16)^2+cos(2*pi*j/16)^2))' +channel -depth 8 -type TrueColor \
+  "$out/ridges_normal.png"
+cat >"$out/normal_map.json" <<'JSON'
+{
+  "camera": {"position": [0.6, -6.5, 3.4], "target": [0, 0, -0.2], "fov_y_deg": 40},
+  "light": {"position": [-4, -6, 8], "intensity": 1.1, "ambient": [0.12, 0.12, 0.14]},
+  "render": {"shading": "gouraud", "background": [0.5, 0.6, 0.7]},
+  "objects": [
+    {"shape": "plane", "segments": 4, "position": [0, 0, -1], "scale": [5, 5, 1],
+     "material": {"color": [0.8, 0.78, 0.74], "ks": 0.3, "shininess": 24},
+     "texture": {"type": "image", "image": "checker.png", "projection": "planar", "scale": [2, 2]},
+     "normal_map": {"image": "ridges_normal.png", "strength": 1.5}},
+    {"shape": "cube", "segments": 2, "position": [-1.6, 0.3, 0], "rotation_deg": [0, 0, 30], "scale": [0.8, 0.8, 0.8],
+     "material": {"color": [1, 1, 1], "ks": 0.4, "shininess": 32},
+     "texture": {"type": "image", "image": "uvgrid.png"}, "normal_map": {"image": "ridges_normal.png"}},
+    {"shape": "sphere", "segments": 48, "position": [1.4, 0.4, 0], "rotation_deg": [0, 0, -40],
+     "material": {"color": [0.3, 0.6, 0.85], "ks": 0.6, "shininess": 64},
+     "texture": {"type": "none", "scale": [4, 2]}, "normal_map": {"image": "ridges_normal.png", "y": "down"}}
+  ]
+}
+JSON
+normal_map=$out/normal_map.json
+render_both normal_map "$normal_map"
+
 # tools/plain_gl, the check on the peer's speed (docs/llvmpipe.md), must draw the frame bench --gl
 # draws, or its timings check nothing: the same tolerance, on the textured study scene and on Phong.
 # PLAIN_GL is set by CTest; PLAIN_GL_WRAP keeps the GL driver loaded under the sanitizers.
 if [ -n "${PLAIN_GL:-}" ]; then
   for case in "textured $study" "phong $shapes --set render.shading=phong" "grazing_aniso $grazing --set render.filter=anisotropic" \
               "msaa4 $shapes --set render.shading=phong --set render.msaa=4" \
-              "shadow_pcf $shapes --set render.shading=gouraud ${shadowed[*]} --set render.shadow.kernel=5"; do
+              "shadow_pcf $shapes --set render.shading=gouraud ${shadowed[*]} --set render.shadow.kernel=5" \
+              "normal_map $normal_map"; do
     set -- $case
     name=$1 scene=$2; shift 2
     ${PLAIN_GL_WRAP:-} "$PLAIN_GL" "$scene" --frames 1 -o "$out/plain_$name.png" \

@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -30,8 +31,6 @@
 #include <string>
 #include <vector>
 
-// SPEC §8's normal_map fields arrive with the detail engineer's first commit (see glbench.cpp).
-#define GLPEER_NORMAL_MAPS 0
 
 namespace {
 
@@ -205,7 +204,7 @@ in vec3 vWorld, vNormal;
 #ifdef NORMAL_MAP
 in vec4 vTangent;
 uniform sampler2D normalMap;
-uniform vec3 normalSet;   // strength, y sign, B sign (a mirror or a plane's back)
+uniform vec4 normalSet;   // strength, y sign, t's sign (u mirrored by the texture scale), B's sign (u or v mirrored, a back)
 #endif
 #ifndef PHONG
 in vec3 vDiffuse, vSpecular;
@@ -236,10 +235,11 @@ void main() {
 #ifdef PHONG
     vec3 diffuse, specular, nrm = normalize(vNormal), lit = nrm;
 #ifdef NORMAL_MAP
-    vec3 tu = normalize(vTangent.xyz - nrm * dot(nrm, vTangent.xyz));
+    vec3 tu = normalize(vTangent.xyz * normalSet.z - nrm * dot(nrm, vTangent.xyz * normalSet.z));
     vec3 m = texture(normalMap, vUv).rgb * 2.0 - 1.0;
-    m = normalize(vec3(m.x * normalSet.x, m.y * normalSet.x * normalSet.y, m.z));
-    lit = normalize(m.x * tu + m.y * (vTangent.w * normalSet.z) * cross(nrm, tu) + m.z * nrm);
+    m = vec3(m.x * normalSet.x, m.y * normalSet.x * normalSet.y, m.z);
+    m = dot(m, m) > 0.0 ? normalize(m) : vec3(0.0, 0.0, 1.0);
+    lit = normalize(m.x * tu + m.y * (vTangent.w * normalSet.w) * cross(nrm, tu) + m.z * nrm);
 #endif
     light(vWorld, lit, diffuse, specular);
 #ifdef SHADOWS
@@ -319,7 +319,23 @@ struct GpuMesh {
     GLsizei count = 0;
 };
 
-GpuMesh upload(const Mesh& m) {
+// SPEC §8's tangent (object space, along dP/du of SPEC §4's uv) and B's sign for a primitive's
+// vertex, as docs/scene-format.md lists them.
+glm::vec4 tangentOf(Shape shape, glm::vec3 n, glm::vec2 uv) {
+    const float b = 6.2831853f * uv.x;
+    if (shape == Shape::Sphere) return {-std::sin(b), std::cos(b), 0, -1};
+    if (shape == Shape::Cylinder) return std::abs(n.z) > 0.5f ? glm::vec4(1, 0, 0, n.z > 0 ? 1 : -1) : glm::vec4(-std::sin(b), std::cos(b), 0, 1);
+    if (shape == Shape::Cube) {
+        const glm::vec3 a = glm::abs(n);
+        const int k = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
+        glm::vec4 t(0, 0, 0, n[k] > 0 ? 1 : -1);
+        t[(k + 1) % 3] = 1;
+        return t;
+    }
+    return {1, 0, 0, 1};
+}
+
+GpuMesh upload(const Mesh& m, Shape shape) {
     std::vector<float> v;
     for (std::size_t i = 0; i < m.positions.size(); ++i)
         v.insert(v.end(), {m.positions[i].x, m.positions[i].y, m.positions[i].z, m.normals[i].x, m.normals[i].y,
@@ -338,6 +354,14 @@ GpuMesh upload(const Mesh& m) {
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 32, reinterpret_cast<void*>(0));
     glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 32, reinterpret_cast<void*>(12));
     glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 32, reinterpret_cast<void*>(24));
+    std::vector<glm::vec4> tangents;
+    for (std::size_t i = 0; i < m.positions.size(); ++i) tangents.push_back(tangentOf(shape, m.normals[i], m.uvs[i]));
+    GLuint tbo;
+    glGenBuffers(1, &tbo);
+    glBindBuffer(GL_ARRAY_BUFFER, tbo);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(tangents.size() * sizeof(glm::vec4)), tangents.data(), GL_STATIC_DRAW);
+    glEnableVertexAttribArray(3);
+    glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, 16, nullptr);
     glBindVertexArray(0);
     g.count = GLsizei(m.indices.size());
     return g;
@@ -458,27 +482,21 @@ int main(int argc, char** argv) {
         Tessellation t = tess.objects[i];
         t.segments = std::min(t.segments, maxSegments(o.shape));
         auto key = std::make_pair(int(o.shape), t);
-        if (!meshes.count(key)) meshes[key] = upload(buildMesh(o.shape, t.segments, t.rows));
+        if (!meshes.count(key)) meshes[key] = upload(buildMesh(o.shape, t.segments, t.rows), o.shape);
         d.mesh = meshes[key];
         if (kernel) {  // the shadow map's tessellation: the object's own segments, 32 for "auto"
             const Tessellation ct{std::min(o.autoSegments ? 32 : o.segments, maxSegments(o.shape)), 1};
             const auto ckey = std::make_pair(int(o.shape), ct);
-            if (!meshes.count(ckey)) meshes[ckey] = upload(buildMesh(o.shape, ct.segments, ct.rows));
+            if (!meshes.count(ckey)) meshes[ckey] = upload(buildMesh(o.shape, ct.segments, ct.rows), o.shape);
             casters.push_back({meshes[ckey], worldFromObject(o)});
         }
         if (!d.place.visible) continue;
-#if GLPEER_NORMAL_MAPS
         const bool normalMap = !o.normalMap.image.empty() && o.normalMap.strength > 0;
-#else
-        const bool normalMap = false;
-#endif
-#if GLPEER_NORMAL_MAPS
         if (normalMap) {
             if (!textures.count(o.normalMap.image))
                 textures[o.normalMap.image] = uploadTexture(o.normalMap.image, scene.sourceDir, rs.filter, rs.maxAnisotropy);
             d.normalMap = textures[o.normalMap.image];
         }
-#endif
         if (rs.textures && o.texture.type == TextureType::Image) {
             d.tex = 1 + int(o.texture.projection);
             if (!textures.count(o.texture.image))
@@ -594,15 +612,15 @@ int main(int argc, char** argv) {
             glUniform4f(p.k, m.ka, m.kd, m.ks, m.shininess);
             glUniform4f(p.uvTransform, d.object->texture.scale.x, d.object->texture.scale.y, d.object->texture.offset.x,
                         d.object->texture.offset.y);
-#if GLPEER_NORMAL_MAPS
             if (d.normalMap) {
                 glActiveTexture(GL_TEXTURE2);
                 glBindTexture(GL_TEXTURE_2D, d.normalMap);
                 glActiveTexture(GL_TEXTURE0);
                 const NormalMapDesc& nm = d.object->normalMap;
-                glUniform3f(p.normalSet, nm.strength, nm.yDown ? -1.0f : 1.0f, (d.place.det < 0) != d.place.backSide ? -1.0f : 1.0f);
+                const glm::vec2 sc = d.object->texture.scale;
+                glUniform4f(p.normalSet, nm.strength, nm.yDown ? -1.0f : 1.0f, sc.x < 0 ? -1.0f : 1.0f,
+                            ((sc.x < 0) != (sc.y < 0)) != d.place.backSide ? -1.0f : 1.0f);
             }
-#endif
             glBindVertexArray(d.mesh.vao);
             glDrawElements(GL_TRIANGLES, d.mesh.count, GL_UNSIGNED_INT, nullptr);
         }
