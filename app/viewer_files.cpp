@@ -31,6 +31,7 @@ Scene builtinScene() {
     s.camera.target = {0, 0, -0.2f};
     s.camera.fovYDeg = 50;
     s.light.position = {4, -6, 8};
+    s.light.shadows = true;  // SPEC §9: the viewer's new scenes cast shadows
     s.render.shading = Shading::Phong;
     s.render.background = {0.55f, 0.62f, 0.72f};
     Object floor;

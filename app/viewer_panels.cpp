@@ -193,6 +193,7 @@ void Viewer::drawUi() {
         drawStatusBar();
     }
     if (showHelp) drawHelp();
+    if (showShadowFaces) drawShadowFaces();
     drawDialogs();
     modalOpen = ImGui::IsPopupOpen("", ImGuiPopupFlags_AnyPopupId | ImGuiPopupFlags_AnyPopupLevel);
 }
@@ -561,6 +562,7 @@ void Viewer::viewLight(float radius) {
         l.ambient = glm::max(l.ambient, glm::vec3(0));
         markDirty();
     }
+    viewShadows(radius);
 }
 
 void Viewer::viewRender() {

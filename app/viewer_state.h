@@ -129,6 +129,9 @@ struct Viewer {
     bool showEditor = true;
     bool showViewPanel = true;
     bool showLightGizmo = true;
+    bool showShadowFaces = false;         // the shadow map's faces window (viewer_shadows.cpp)
+    unsigned shadowFacesTexture = 0;      // GL texture of those faces, and the map it shows
+    int shadowFacesRenders = -1;
     bool editorFolded = false;         // folded to a tab at the window's edge (N, or its button)
     bool viewFolded = false;
     float messagesHeight = 130;        // the Messages log at the view panel's foot, pixels (drag its bar)
@@ -278,6 +281,8 @@ struct Viewer {
     void viewCamera(float sceneRadius);
     void viewCameraPath();
     void viewLight(float sceneRadius);
+    void viewShadows(float sceneRadius);  // viewer_shadows.cpp: inside the light's section
+    void drawShadowFaces();               // the shadow map's six faces, a window of their own
     void viewRender();
     void viewViewerSettings();
     void viewStats();

@@ -938,3 +938,71 @@ TEST_CASE("overrides into the missing objects list, override values that are bro
     // Words are still strings.
     REQUIRE(errorOf("{}", {"render.shading=phang"}) == "scene.json: render.shading: must be one of flat, gouraud, phong, got \"phang\"");
 }
+
+TEST_CASE("SPEC 9's shadow fields are read, checked by path, saved only when set, and --set reaches them",
+          "[scene][shadow]") {
+    const Scene plain = *parse("{}");
+    REQUIRE_FALSE(plain.light.shadows);
+    REQUIRE(plain.light.radius == 0);
+    REQUIRE(plain.render.shadow.resolution == 1024);
+    REQUIRE(plain.render.shadow.filter == ShadowFilter::Pcf);
+    REQUIRE(plain.render.shadow.kernel == 3);
+    // A scene without them saves as it did before they existed.
+    const std::string text = sceneToJson(plain);
+    REQUIRE(text.find("shadow") == std::string::npos);
+    REQUIRE(text.find("radius") == std::string::npos);
+
+    const Result<Scene> s = parse(R"({"light": {"shadows": true, "radius": 0.5},
+        "render": {"shadow": {"resolution": 512, "bias": 2, "slope_bias": 0.5, "normal_offset": 1.5,
+                              "filter": "poisson", "kernel": 5}}})");
+    REQUIRE(s.ok());
+    REQUIRE(s->light.shadows);
+    REQUIRE(s->light.radius == 0.5f);
+    const ShadowSettings& sh = s->render.shadow;
+    REQUIRE(sh.resolution == 512);
+    REQUIRE(sh.bias == 2);
+    REQUIRE(sh.slopeBias == 0.5f);
+    REQUIRE(sh.normalOffset == 1.5f);
+    REQUIRE(sh.filter == ShadowFilter::Poisson);
+    REQUIRE(sh.kernel == 5);
+    const std::string saved = sceneToJson(*s);
+    const Result<Scene> back = parseScene(saved, "saved.json", "");
+    REQUIRE(back.ok());
+    REQUIRE(back->light.shadows);
+    REQUIRE(back->light.radius == 0.5f);
+    REQUIRE(back->render.shadow.filter == ShadowFilter::Poisson);
+    REQUIRE(back->render.shadow.kernel == 5);
+    REQUIRE(back->render.shadow.normalOffset == 1.5f);
+    REQUIRE(sceneToJson(*back) == saved);
+
+    REQUIRE(errorOf(R"({"light": {"shadows": 1}})") == "scene.json: light.shadows: must be a boolean, got number");
+    REQUIRE(errorOf(R"({"light": {"radius": -1}})") == "scene.json: light.radius: must be >= 0, got -1");
+    REQUIRE(errorOf(R"({"render": {"shadow": {"resolution": 8192}}})") ==
+            "scene.json: render.shadow.resolution: must be an integer in [16,4096] texels a cube face side (4096 "
+            "already holds 384 MiB), got 8192");
+    REQUIRE(errorOf(R"({"render": {"shadow": {"resolution": 8}}})").find("render.shadow.resolution: must be") !=
+            std::string::npos);
+    REQUIRE(errorOf(R"({"render": {"shadow": {"kernel": 4}}})") ==
+            "scene.json: render.shadow.kernel: must be an odd integer in [1,15], got 4");
+    REQUIRE(errorOf(R"({"render": {"shadow": {"kernel": 17}}})") ==
+            "scene.json: render.shadow.kernel: must be an odd integer in [1,15], got 17");
+    REQUIRE(errorOf(R"({"render": {"shadow": {"bias": -0.5}}})") == "scene.json: render.shadow.bias: must be >= 0, got -0.5");
+    REQUIRE(errorOf(R"({"render": {"shadow": {"slope_bias": 2000}}})") ==
+            "scene.json: render.shadow.slope_bias: must be at most 1000 texels, got 2000");
+    REQUIRE(errorOf(R"({"render": {"shadow": {"filter": "vsm"}}})") ==
+            "scene.json: render.shadow.filter: must be one of pcf, poisson, got \"vsm\"");
+    REQUIRE(errorOf(R"({"render": {"shadow": {"blur": 1}}})") == "scene.json: render.shadow.blur: unknown key");
+    REQUIRE(errorOf(R"({"render": {"shadow": 3}})") == "scene.json: render.shadow: must be an object, got number");
+
+    const Result<Scene> set = parseScene("{}", "scene.json", "",
+                                         {"light.shadows=true", "light.radius=2", "render.shadow.kernel=7",
+                                          "render.shadow.filter=poisson"});
+    REQUIRE(set.ok());
+    REQUIRE(set->light.shadows);
+    REQUIRE(set->light.radius == 2);
+    REQUIRE(set->render.shadow.kernel == 7);
+    REQUIRE(set->render.shadow.filter == ShadowFilter::Poisson);
+    const Result<Scene> bad = parseScene("{}", "scene.json", "", {"render.shadow.resolution=5000"});
+    REQUIRE_FALSE(bad.ok());
+    REQUIRE(bad.error().find("render.shadow.resolution") != std::string::npos);
+}

@@ -32,6 +32,7 @@ BenchResult benchScene(Scene& scene, int frames, const CameraPath* path, Rendere
             scene.camera = cameraAt(*path, t, base);
         }
         const FrameStats st = renderer.render(scene, fb);
+        if (st.shadowMapRendered) r.shadowMapMs = st.shadowMs;
         if (i < 0) continue;
         r.total.push_back(st.totalMs);
         r.geometry.push_back(st.geometryMs);
@@ -68,10 +69,13 @@ int runBench(const std::string& scenePath, int frames, int threads, const std::s
     std::printf("{\"scene\": \"%s\", \"frames\": %d, \"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f, "
                 "\"mean_ms\": %.3f, \"geometry_ms\": %.3f, \"raster_ms\": %.3f, \"shade_ms\": %.3f, "
                 "\"triangles_in\": %zu, \"triangles_drawn\": %zu, \"pixels_shaded\": %zu, \"threads\": %d, "
-                "\"width\": %d, \"height\": %d, \"msaa\": %d, \"load_ms\": %.1f}\n",
+                "\"width\": %d, \"height\": %d, \"msaa\": %d, \"load_ms\": %.1f",
                 scenePath.c_str(), frames, median(r.total), *mn, *mx, mean, median(r.geometry), median(r.raster),
                 median(r.shade), r.last.trianglesIn, r.last.trianglesDrawn, r.last.pixelsShaded, r.last.threads,
                 scene->render.width, scene->render.height, scene->render.msaa, loadMs);
+    // SPEC §9: the cube map's draw, once (the timed frames reuse it while nothing moves).
+    if (scene->light.shadows) std::printf(", \"shadow_map_ms\": %.3f", r.shadowMapMs);
+    std::printf("}\n");
     return 0;
 }
 

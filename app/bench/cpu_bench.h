@@ -13,6 +13,7 @@ struct BenchResult {
     std::vector<double> total, geometry, raster, shade;
     FrameStats last;
     std::vector<std::string> messages;
+    double shadowMapMs = 0;  // light.shadows: the last time the cube map was drawn (the first frame)
 };
 
 // Three unmeasured frames, then `frames` timed ones. Along a camera path, frame i sits at

@@ -80,7 +80,8 @@ Result<Scene> sceneAroundModel(const std::string& path, const std::vector<std::s
     doc["light"] = {{"position", vec3(centre + lightDirection() * (1.5f * distance))},
                     {"color", vec3({1, 1, 1})},
                     {"intensity", 1},
-                    {"ambient", vec3({0.2f, 0.2f, 0.2f})}};
+                    {"ambient", vec3({0.2f, 0.2f, 0.2f})},
+                    {"shadows", true}};  // SPEC §9: a new scene casts shadows
     doc["render"] = {{"background", vec3({0.32f, 0.34f, 0.37f})}};
     json::Json ground = {{"name", "ground"},
                          {"shape", "plane"},

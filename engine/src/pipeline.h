@@ -101,6 +101,8 @@ struct TriangleFlat {
     glm::vec3 diffuse, specular;
 };
 
+struct ShadowLookup;  // shadow.h
+
 // What every stage of one frame reads: the viewport, the view transform, the light and the settings.
 struct FrameConstants {
     int width = 0, height = 0, tilesX = 0;
@@ -109,6 +111,7 @@ struct FrameConstants {
     glm::mat4 clipFromWorld{1.0f};
     LightingContext light{};
     const RenderSettings* settings = nullptr;
+    const ShadowLookup* shadow = nullptr;  // light.shadows: the cube map's lookup (shadow.h), else none
 };
 
 // The perspective divide and viewport transform of a clip-space position inside the frustum

@@ -232,6 +232,10 @@ struct ReferenceCaster::Impl {
     // (sx, sy): the ray's point on screen, pixels. truth: the ground truth's sampling (finest
     // level, bilinear) instead of the scene's filter with the pixel's footprint.
     glm::vec3 shade(const RefObject& r, const Hit& h, dvec3 o, dvec3 d, double sx, double sy, bool truth) const;
+    // SPEC §9: whether the segment from `from` to `to` meets a surface, and the light's visible
+    // share from p (a ray to the point light, or the disc of light.radius sampled).
+    bool occluded(dvec3 from, dvec3 to) const;
+    double lightVisibility(dvec3 p, double sx, double sy, bool truth) const;
     glm::vec3 cast(double sx, double sy, const std::vector<int>& candidates, int* objectIndex, float* depth,
                    bool truth) const;
     // The samples of a truth pixel by object (-1: background): how many, and the nearest depth.
@@ -401,8 +405,67 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
         }
         albedo *= truth ? r.texture->sampleBilinear(uv, 0) : r.texture->sample(rs.filter, uv, duvdx, duvdy, rs.maxAnisotropy);
     }
-    const LightTerms lt = blinnPhong(light, obj.material, glm::vec3(world), n);
+    LightTerms lt = blinnPhong(light, obj.material, glm::vec3(world), n);
+    if (scene.light.shadows && glm::dot(n, glm::vec3(dvec3(light.lightPosition) - world)) > 0) {
+        const float vis = float(lightVisibility(world, sx, sy, truth));
+        const glm::vec3 ambient = obj.material.ka * light.ambient;
+        lt.diffuse = ambient + vis * (lt.diffuse - ambient);
+        lt.specular *= vis;
+    }
     return albedo * lt.diffuse + lt.specular;
+}
+
+bool ReferenceCaster::Impl::occluded(dvec3 from, dvec3 to) const {
+    // Started 1e-4 of the way, so the surface the ray leaves does not stop it.
+    const dvec3 o = from + (to - from) * 1e-4, d = (to - from) * (1 - 1e-4);
+    const double dd = glm::dot(d, d);
+    for (const RefObject& r : objects) {
+        // The segment's nearest point to the bounding sphere's centre.
+        const dvec3 c = dvec3(r.centre) - o;
+        const double t = dd > 0 ? std::clamp(glm::dot(c, d) / dd, 0.0, 1.0) : 0.0;
+        const dvec3 miss = c - t * d;
+        if (glm::dot(miss, miss) > double(r.radius) * double(r.radius)) continue;
+        const dvec3 oo = dvec3(r.objectFromWorld * glm::dvec4(o, 1)), od = glm::dmat3(r.objectFromWorld) * d;
+        if (r.bvh) {
+            MeshHit mh;
+            if (intersectMesh(*r.bvh, oo, od, mh) && mh.t > 0 && mh.t < 1) return true;
+            continue;
+        }
+        Hit h;
+        if (intersect(r.object->shape, oo, od, h) && h.t > 0 && h.t < 1) return true;
+    }
+    return false;
+}
+
+double ReferenceCaster::Impl::lightVisibility(dvec3 p, double sx, double sy, bool truth) const {
+    const dvec3 c(light.lightPosition);
+    const double radius = scene.light.radius;
+    if (radius <= 0) return occluded(p, c) ? 0.0 : 1.0;
+    // The disc facing p: M x M strata of the unit square, each jittered by a hash of the sample's
+    // screen position and the cell, through Shirley's concentric map.
+    const dvec3 w = glm::normalize(p - c);
+    const dvec3 a = std::fabs(w.x) < 0.9 ? dvec3(1, 0, 0) : dvec3(0, 1, 0);
+    const dvec3 u = glm::normalize(glm::cross(a, w)), v = glm::cross(w, u);
+    const int m = truth ? 4 : 8;
+    float fx = float(sx), fy = float(sy);
+    std::uint32_t bx, by;
+    std::memcpy(&bx, &fx, 4);
+    std::memcpy(&by, &fy, 4);
+    const std::uint32_t seed = mix32(bx * 0x9e3779b9u ^ mix32(by));
+    int lit = 0;
+    for (int j = 0; j < m; ++j)
+        for (int i = 0; i < m; ++i) {
+            const std::uint32_t h = mix32(seed ^ std::uint32_t(j * m + i) * 0x85ebca6bu);
+            const double su = 2 * (i + unitOf(h)) / m - 1, sv = 2 * (j + unitOf(mix32(h))) / m - 1;
+            double rr = 0, phi = 0;
+            if (su != 0 || sv != 0) {
+                if (std::fabs(su) > std::fabs(sv)) rr = su, phi = glm::quarter_pi<double>() * (sv / su);
+                else rr = sv, phi = glm::half_pi<double>() - glm::quarter_pi<double>() * (su / sv);
+            }
+            const dvec3 q = c + radius * rr * (std::cos(phi) * u + std::sin(phi) * v);
+            lit += !occluded(p, q);
+        }
+    return double(lit) / double(m * m);
 }
 
 glm::vec3 ReferenceCaster::Impl::cast(double sx, double sy, const std::vector<int>& candidates, int* objectIndex,

@@ -12,6 +12,7 @@
 #include "raster.h"
 #include "setup.h"
 #include "shade.h"
+#include "shadow.h"
 
 #include <glm/gtc/constants.hpp>
 
@@ -94,6 +95,8 @@ Image toImage(const Framebuffer& fb) {
 
 struct Renderer::Impl {
     TextureLibrary textures;
+    ShadowCache shadowCache;    // light.shadows: the cube map, rendered again only when it changes
+    ShadowLookup shadowLookup;
     std::map<std::pair<int, Tessellation>, Mesh> meshes;
     WorkerPool pool;
     // The frame's draws: one an object, or one a material part of a mesh's level (a mesh object
@@ -319,9 +322,10 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         st.proceduralFilter = rs.proceduralFilter;
         prep.state = std::uint32_t(states.size());  // in object order: rasterizeInOrder relies on it
         states.push_back(st);
-        kernels.push_back(rs.debug == DebugView::Normals
-                              ? ShadeKernel{normalsDebugKernel(), nullptr}
-                              : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
+        kernels.push_back(rs.debug == DebugView::Normals ? ShadeKernel{normalsDebugKernel(), nullptr}
+                          // Shadows: the scalar kernels, which apply vis (shade.cpp applyShadow).
+                          : fc.shadow ? ShadeKernel{selectScalarShadeKernel(rs.shading, prep.kind, rs.texcoords)}
+                                      : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
     }
 }
 
@@ -329,6 +333,8 @@ Renderer::Renderer() : impl_(std::make_unique<Impl>()) {}
 Renderer::~Renderer() = default;
 
 TextureLibrary& Renderer::textures() { return impl_->textures; }
+Image Renderer::shadowMapImage(int maxSide) const { return shadowFacesImage(impl_->shadowCache.cube(), maxSide); }
+int Renderer::shadowMapRenders() const { return impl_->shadowCache.renders(); }
 Tessellation Renderer::tessellationUsed(std::size_t object) const {
     const std::vector<Tessellation>& used = impl_->tessellation.objects;
     return object < used.size() ? used[object] : Tessellation{0, 0};
@@ -623,7 +629,7 @@ void Renderer::Impl::prepareShading(const FrameConstants& fc, int tileCount) {
     inputs.clear();
     for (const Batch& b : batches)
         inputs.push_back({b.screen.data(), b.varyings.data(), b.triangles.data(), b.texcoords.data(), b.flats.data(),
-                          states.data(), fc.light, shadingFilter(rs), rs.maxAnisotropy, std::max(1, rs.span)});
+                          states.data(), fc.light, shadingFilter(rs), rs.maxAnisotropy, std::max(1, rs.span), fc.shadow});
     shadedPerTile.assign(std::size_t(tileCount), 0);
 }
 
@@ -800,8 +806,16 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
     if (s.meshes.size() > 64) s.meshes.clear();  // "auto" tessellation changes with the view
 
     // 1. The frame's constants and buffers.
-    const FrameConstants fc = s.beginFrame(scene, view, fb);
+    FrameConstants fc = s.beginFrame(scene, view, fb);
     s.prepareSampleSlots(fc.samples, stats.threads);
+    // SPEC §9: the cube shadow map, drawn again only when the light or a caster changed.
+    if (scene.light.shadows && scene.render.debug == DebugView::None) {
+        const auto ts = Clock::now();
+        stats.shadowMapRendered = s.shadowCache.update(scene, s.pool, stats.threads);
+        stats.shadowMs = msSince(ts);
+        s.shadowLookup = {&s.shadowCache.cube(), scene.render.shadow, scene.light.radius};
+        fc.shadow = &s.shadowLookup;
+    }
     const int tileCount = fc.tilesX * ((fc.height + kTileSize - 1) / kTileSize);
 
     // 2. Geometry: the objects prepared (serial), cut into batches and drawn into them (parallel).

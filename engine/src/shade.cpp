@@ -2,6 +2,7 @@
 
 #include "lighting.h"
 #include "shade_simd.h"
+#include "shadow.h"
 #include "texcoord.h"
 
 #include <texview/texture.h>
@@ -94,6 +95,18 @@ inline glm::vec3 shadingNormal(const DrawState& st, const TriangleFrame& f, cons
     const glm::vec3 g = pGrad ? bumpGradient(po, st.bumpFrequency, footprintAt(*pGrad, f, po, b.invQ))
                               : bumpGradient(po, st.bumpFrequency);
     return perturbNormal(n, st.normalFromObject * g, st.bumpAmplitude);
+}
+
+// SPEC §9: the light's visible share at the pixel scales D's light term and S, never ka * ambient
+// (the same at every vertex of a draw, so taken out of an interpolated D exactly).
+inline void applyShadow(const ShadeInputs& in, const DrawState& st, const TriangleFrame& f, const Bary& b,
+                        glm::vec3& diffuse, glm::vec3& specular) {
+    const glm::vec3 p = blend3(f.v[0]->world, f.v[1]->world, f.v[2]->world, b.b1, b.b2);
+    const glm::vec3 n = glm::normalize(blend3(f.v[0]->normal, f.v[1]->normal, f.v[2]->normal, b.b1, b.b2));
+    const float vis = in.shadow->visibility(p, n);
+    const glm::vec3 ambient = st.material.ka * in.light.ambient;
+    diffuse = ambient + vis * (diffuse - ambient);
+    specular *= vis;
 }
 
 template <Shading S, TexKind K, TexCoordMode M>
@@ -193,14 +206,17 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
             const TriangleFlat& flat = in.flats[&t - in.triangles];
             diffuse = flat.diffuse;
             specular = flat.specular;
+            if (in.shadow) applyShadow(in, st, f, b, diffuse, specular);
         } else if constexpr (S == Shading::Gouraud) {
             diffuse = blend3(f.v[0]->diffuse, f.v[1]->diffuse, f.v[2]->diffuse, b.b1, b.b2);
             specular = blend3(f.v[0]->specular, f.v[1]->specular, f.v[2]->specular, b.b1, b.b2);
+            if (in.shadow) applyShadow(in, st, f, b, diffuse, specular);
         } else {
             const glm::vec3 p = blend3(f.v[0]->world, f.v[1]->world, f.v[2]->world, b.b1, b.b2);
             const LightTerms lt = blinnPhong(in.light, mat, p, shadingNormal(st, f, b, solidFootprint ? &pGrad : nullptr));
             diffuse = lt.diffuse;
             specular = lt.specular;
+            if (in.shadow) applyShadow(in, st, f, b, diffuse, specular);
             if (st.vertexColors) diffuse *= blend3(f.v[0]->diffuse, f.v[1]->diffuse, f.v[2]->diffuse, b.b1, b.b2);
         }
         out[x - xBegin] = packColor(albedo * diffuse + specular);

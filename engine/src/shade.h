@@ -20,6 +20,7 @@ struct ShadeInputs {
     Filter filter;
     int maxAnisotropy;               // Filter::Anisotropic: most probes a pixel
     int span;                        // Subdivided texcoords: exact every `span` pixels
+    const ShadowLookup* shadow = nullptr;  // light.shadows: vis per pixel (shadow.h); the scalar kernels read it
 };
 
 struct ShadeTarget {

@@ -3,6 +3,7 @@
 // triangle id) -> shade each visible pixel once.
 #include <texview/camera.h>
 #include <texview/framebuffer.h>
+#include <texview/image.h>
 #include <texview/mesh.h>
 #include <texview/scene.h>
 #include <texview/texture.h>
@@ -30,6 +31,10 @@ struct FrameStats {
     // Tolerance "auto" drew with: render.lod_tolerance_px, or more where the auto objects would
     // have outgrown the frame's triangle budget (tessellateFrame, texview/mesh.h).
     float lodTolerancePx = 0;
+    // light.shadows (SPEC §9): the cube shadow map's part of geometryMs, and whether this frame
+    // drew it (false: the cached map of an earlier frame held).
+    double shadowMs = 0;
+    bool shadowMapRendered = false;
 };
 
 class Renderer {
@@ -52,14 +57,18 @@ public:
     // The tessellation the last frame drew object i with ("auto" resolved, capped); {0, 0} for an
     // index the last frame did not have.
     Tessellation tessellationUsed(std::size_t object) const;
+    // light.shadows: the cube shadow map the last frame used (its faces as an image, 4R x 3R in
+    // a cross, for the viewer's debug view; empty without shadows), and how many maps it drew.
+    Image shadowMapImage(int maxSide = 1024) const;
+    int shadowMapRenders() const;
 
 private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
 
-// Colour buffer as an Image (for PNG output).
 struct Image;
+// Colour buffer as an Image (for PNG output).
 Image toImage(const Framebuffer& fb);
 
 }  // namespace texview

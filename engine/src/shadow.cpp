@@ -1,0 +1,323 @@
+// The cube shadow map (SPEC §9; docs/scene-format.md "Shadows" is the method's text).
+#include "shadow.h"
+
+#include <texview/image.h>
+#include <texview/mesh.h>
+#include <texview/model.h>
+
+#include "parallel.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace texview {
+
+const glm::vec3 kCubeAxis[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+const glm::vec3 kCubeS[6] = {{0, 0, -1}, {0, 0, 1}, {1, 0, 0}, {1, 0, 0}, {1, 0, 0}, {-1, 0, 0}};
+const glm::vec3 kCubeT[6] = {{0, -1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {0, -1, 0}, {0, -1, 0}};
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// The 16 taps of the Poisson filter in the unit disc (docs/scene-format.md lists them too).
+constexpr float kPoisson[16][2] = {
+    {-0.4837f, -0.6527f}, {0.7041f, 0.6416f},  {-0.6455f, 0.6842f}, {0.6423f, -0.7228f},
+    {0.0476f, 0.0224f},   {-0.8964f, -0.0302f}, {0.8581f, -0.0762f}, {0.0371f, 0.8788f},
+    {0.0995f, -0.6562f},  {-0.4281f, 0.2299f},  {0.2535f, 0.4319f},  {0.4132f, -0.2463f},
+    {-0.2674f, -0.3154f}, {-0.1668f, -0.9463f}, {-0.1398f, 0.5079f}, {0.6360f, 0.2455f}};
+
+int texelIndex(float sc, float ma, int r) {
+    const float s = (sc / ma + 1) * 0.5f;
+    return std::clamp(int(std::floor(s * float(r))), 0, r - 1);
+}
+
+// One tap: the direction rebuilt from the lookup face's (sc, tc) moved by (du, dv) texels, looked
+// up nearest-texel on whatever face it lands on; shadowed when the caster there is nearer than
+// the receiver's lookup point Ps along that face's axis, less the bias.
+struct TapContext {
+    const ShadowCube* cube;
+    CubeCoord at;       // the lookup point's face and coordinates
+    glm::vec3 ps;       // the lookup point relative to the light
+    float step;         // 2 |ma| / R: one texel in sc, tc
+    float biasTexels;   // bias + slopeBias * min(tan, 10)
+    // The stored depth of the tap and the reference it is compared with.
+    void tap(float du, float dv, float& stored, float& reference) const {
+        const glm::vec3 d = at.ma * kCubeAxis[at.face] + (at.sc + du * step) * kCubeS[at.face] +
+                            (at.tc + dv * step) * kCubeT[at.face];
+        const CubeCoord c = cubeCoord(d);
+        const int r = cube->resolution;
+        stored = cube->texel(c.face, texelIndex(c.sc, c.ma, r), texelIndex(c.tc, c.ma, r));
+        const float z = c.face == at.face ? at.ma : glm::dot(ps, kCubeAxis[c.face]);
+        reference = z - 2 * z / float(r) * biasTexels;
+    }
+    bool lit(float du, float dv) const {
+        float stored, reference;
+        tap(du, dv, stored, reference);
+        return !(stored < reference);
+    }
+};
+
+// The per-pixel rotation of the Poisson taps: a hash of the lookup texel, so that it stays put
+// on the surface while the camera moves.
+float poissonAngle(const CubeCoord& c, int r) {
+    const std::uint32_t i = std::uint32_t(texelIndex(c.sc, c.ma, r)), j = std::uint32_t(texelIndex(c.tc, c.ma, r));
+    const std::uint32_t h = (i * 73856093u) ^ (j * 19349663u) ^ (std::uint32_t(c.face) * 83492791u);
+    return float(h & 1023u) * (6.28318531f / 1024.0f);
+}
+
+}  // namespace
+
+CubeCoord cubeCoord(glm::vec3 d) {
+    const float ax = std::fabs(d.x), ay = std::fabs(d.y), az = std::fabs(d.z);
+    int f;
+    if (ax >= ay && ax >= az) f = d.x >= 0 ? 0 : 1;
+    else if (ay >= az) f = d.y >= 0 ? 2 : 3;
+    else f = d.z >= 0 ? 4 : 5;
+    return {f, glm::dot(d, kCubeS[f]), glm::dot(d, kCubeT[f]), glm::dot(d, kCubeAxis[f])};
+}
+
+float ShadowCube::lookup(glm::vec3 d) const {
+    const CubeCoord c = cubeCoord(d);
+    if (!(c.ma > 0)) return kInf;
+    return texel(c.face, texelIndex(c.sc, c.ma, resolution), texelIndex(c.tc, c.ma, resolution));
+}
+
+float ShadowLookup::visibility(glm::vec3 p, glm::vec3 n) const {
+    if (!cube || cube->resolution == 0) return 1;
+    const glm::vec3 d = p - cube->light;
+    const float zp = std::max({std::fabs(d.x), std::fabs(d.y), std::fabs(d.z)});
+    if (!(zp > 0)) return 1;
+    const float r = float(cube->resolution);
+    const glm::vec3 l = -d / glm::length(d);
+    const float cosT = std::max(glm::dot(n, l), 1e-4f);
+    const float tanT = std::min(std::sqrt(std::max(0.0f, 1 - cosT * cosT)) / cosT, 10.0f);
+    TapContext tc;
+    tc.cube = cube;
+    tc.ps = d + n * (settings.normalOffset * 2 * zp / r);
+    tc.at = cubeCoord(tc.ps);
+    if (!(tc.at.ma > 0)) return 1;
+    tc.step = 2 * tc.at.ma / r;
+    tc.biasTexels = settings.bias + settings.slopeBias * tanT;
+    const bool poisson = settings.filter == ShadowFilter::Poisson;
+    const float angle = poisson ? poissonAngle(tc.at, cube->resolution) : 0;
+    const float ca = std::cos(angle), sa = std::sin(angle);
+    // Rotated Poisson taps scaled to `radius` texels: the lit share.
+    const auto poissonLit = [&](float radius) {
+        int lit = 0;
+        for (const auto& q : kPoisson) lit += tc.lit((ca * q[0] - sa * q[1]) * radius, (sa * q[0] + ca * q[1]) * radius);
+        return float(lit) / 16.0f;
+    };
+
+    if (radius <= 0) {
+        if (poisson) return poissonLit(0.5f * float(settings.kernel));
+        const int h = (settings.kernel - 1) / 2;
+        int lit = 0;
+        for (int dv = -h; dv <= h; ++dv)
+            for (int du = -h; du <= h; ++du) lit += tc.lit(float(du), float(dv));
+        return float(lit) / float(settings.kernel * settings.kernel);
+    }
+
+    // PCSS. 1. Blocker search over hs texels: blockers as near as a quarter of the receiver's
+    // distance are found.
+    const float zr = tc.at.ma;
+    const float hs = std::clamp(1.5f * r * radius / zr, 1.0f, r / 8);
+    float sum = 0;
+    int blockers = 0;
+    const auto searchTap = [&](float du, float dv) {
+        float stored, reference;
+        tc.tap(du, dv, stored, reference);
+        if (stored < reference) sum += stored, ++blockers;
+    };
+    if (poisson) {
+        for (const auto& q : kPoisson) searchTap((ca * q[0] - sa * q[1]) * hs, (sa * q[0] + ca * q[1]) * hs);
+    } else {
+        for (int j = -3; j <= 3; ++j)
+            for (int i = -3; i <= 3; ++i) searchTap(float(i) * hs / 3, float(j) * hs / 3);
+    }
+    if (blockers == 0) return 1;
+    const float zb = sum / float(blockers);
+    // 2. The penumbra's half-width on the map, in texels: similar triangles from the disc of
+    // radius r through the blockers' mean depth zb to the receiver at zr.
+    const float hp = std::clamp(0.5f * r * radius * (zr - zb) / (zb * zr), 0.5f, hs);
+    // 3. The filter over it.
+    if (poisson) return poissonLit(hp);
+    int lit = 0;
+    for (int j = -3; j <= 3; ++j)
+        for (int i = -3; i <= 3; ++i) lit += tc.lit(float(i) * hp / 3, float(j) * hp / 3);
+    return float(lit) / 49.0f;
+}
+
+int shadowCasterSegments(const Object& o) { return o.autoSegments ? 32 : std::max(o.segments, minSegments(o.shape)); }
+
+void ShadowCache::clear() {
+    key_.clear();
+    models_.clear();
+    cube_ = ShadowCube{};
+}
+
+bool ShadowCache::update(const Scene& scene, WorkerPool& pool, int threads) {
+    // The key: everything the map's texels depend on.
+    std::vector<double> key;
+    std::vector<const void*> models;
+    key.reserve(8 + 12 * scene.objects.size());
+    const Light& l = scene.light;
+    key.insert(key.end(), {double(l.position.x), double(l.position.y), double(l.position.z),
+                           double(scene.render.shadow.resolution)});
+    for (const Object& o : scene.objects) {
+        key.insert(key.end(), {double(o.shape), double(shadowCasterSegments(o)), double(o.up), double(o.position.x),
+                               double(o.position.y), double(o.position.z), double(o.rotationDeg.x), double(o.rotationDeg.y),
+                               double(o.rotationDeg.z), double(o.scale.x), double(o.scale.y), double(o.scale.z)});
+        models.push_back(o.shape == Shape::Mesh ? static_cast<const void*>(o.model.get()) : nullptr);
+    }
+    if (key == key_ && models == models_ && cube_.resolution > 0) return false;
+    const auto t0 = std::chrono::steady_clock::now();
+    key_ = std::move(key);
+    models_ = std::move(models);
+
+    // Every caster's triangles in world space, and the far plane: the farthest bounding sphere's far side.
+    world_.clear();
+    float far = 0;
+    std::vector<Mesh> built;
+    const auto add = [&](const Mesh& m, const glm::mat4& w) {
+        for (std::uint32_t idx : m.indices) world_.push_back(glm::vec3(w * glm::vec4(m.positions[idx], 1)));
+    };
+    for (const Object& o : scene.objects) {
+        const glm::mat4 w = worldFromObject(o);
+        const glm::mat3 linear(w);
+        if (glm::determinant(linear) == 0) continue;
+        const float scale = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+        far = std::max(far, glm::length(glm::vec3(w[3]) - l.position) + boundingRadius(o.shape) * scale);
+        if (o.shape == Shape::Mesh) {
+            if (!o.model) continue;
+            for (const ModelPart& part : o.model->levels[0].parts) add(part.mesh, w);
+        } else {
+            add(buildMesh(o.shape, shadowCasterSegments(o)), w);
+        }
+    }
+    triangles_ = world_.size() / 3;
+    const int res = scene.render.shadow.resolution;
+    cube_.resolution = res;
+    cube_.light = l.position;
+    cube_.far = std::max(far, 1e-6f);
+    cube_.near = 1e-3f * cube_.far;
+    cube_.depth.assign(std::size_t(6) * std::size_t(res) * std::size_t(res), kInf);
+
+    // 1. Per face (in parallel): the triangles clipped to ma >= near and put in texel coordinates.
+    const float near = cube_.near, fr = float(res);
+    pool.parallelFor(threads, 6, [&](int f) {
+        std::vector<FaceTriangle>& out = faceTriangles_[f];
+        out.clear();
+        const glm::vec3 A = kCubeAxis[f], S = kCubeS[f], T = kCubeT[f];
+        for (std::size_t k = 0; k + 2 < world_.size(); k += 3) {
+            glm::vec3 v[3];
+            bool anyFront = false, allFront = true;
+            for (int c = 0; c < 3; ++c) {
+                const glm::vec3 d = world_[k + std::size_t(c)] - l.position;
+                v[c] = {glm::dot(d, S), glm::dot(d, T), glm::dot(d, A)};
+                anyFront = anyFront || v[c].z >= near;
+                allFront = allFront && v[c].z >= near;
+            }
+            if (!anyFront) continue;
+            // Outside the face's frustum side planes entirely: |sc| > ma for all three the same way.
+            bool outside = false;
+            for (int axis = 0; axis < 2 && !outside; ++axis)
+                for (float sign : {-1.0f, 1.0f}) {
+                    bool all = true;
+                    for (int c = 0; c < 3; ++c) all = all && sign * v[c][axis] > v[c].z;
+                    if (all) outside = true;
+                }
+            if (outside) continue;
+            // Clip the polygon against ma >= near (Sutherland-Hodgman on one plane), then fan it.
+            glm::vec3 poly[4];
+            int n = 0;
+            if (allFront) {
+                poly[0] = v[0], poly[1] = v[1], poly[2] = v[2], n = 3;
+            } else {
+                for (int c = 0; c < 3; ++c) {
+                    const glm::vec3 a = v[c], b = v[(c + 1) % 3];
+                    const bool ina = a.z >= near, inb = b.z >= near;
+                    if (ina) poly[n++] = a;
+                    if (ina != inb) poly[n++] = a + (b - a) * ((near - a.z) / (b.z - a.z));
+                }
+            }
+            const auto project = [&](const glm::vec3& q, FaceTriangle& t, int c) {
+                t.iw[c] = 1.0f / q.z;
+                t.x[c] = (q.x * t.iw[c] + 1) * 0.5f * fr;
+                t.y[c] = (q.y * t.iw[c] + 1) * 0.5f * fr;
+            };
+            for (int c = 1; c + 1 < n; ++c) {
+                FaceTriangle t;
+                project(poly[0], t, 0);
+                project(poly[c], t, 1);
+                project(poly[c + 1], t, 2);
+                out.push_back(t);
+            }
+        }
+    });
+
+    // 2. Bands of rows of each face (in parallel): every triangle's texels, both sides, the
+    // nearest kept. A texel centre on an edge counts for both triangles (the nearer wins).
+    const int bands = res >= 256 ? 8 : 1;
+    pool.parallelFor(threads, 6 * bands, [&](int job) {
+        const int f = job / bands, band = job % bands;
+        const int y0 = res * band / bands, y1 = res * (band + 1) / bands;
+        float* depth = cube_.depth.data() + std::size_t(f) * std::size_t(res) * std::size_t(res);
+        for (const FaceTriangle& t : faceTriangles_[f]) {
+            const float minY = std::min({t.y[0], t.y[1], t.y[2]}), maxY = std::max({t.y[0], t.y[1], t.y[2]});
+            const int ty0 = std::max(y0, int(std::ceil(minY - 0.5f))), ty1 = std::min(y1 - 1, int(std::floor(maxY - 0.5f)));
+            if (ty0 > ty1) continue;
+            const float minX = std::min({t.x[0], t.x[1], t.x[2]}), maxX = std::max({t.x[0], t.x[1], t.x[2]});
+            const int tx0 = std::max(0, int(std::ceil(minX - 0.5f))), tx1 = std::min(res - 1, int(std::floor(maxX - 0.5f)));
+            if (tx0 > tx1) continue;
+            // Edge functions in double: a triangle near the light projects far past the face.
+            const double ax = t.x[0], ay = t.y[0], bx = t.x[1], by = t.y[1], cx = t.x[2], cy = t.y[2];
+            const double area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
+            if (area == 0 || !std::isfinite(area)) continue;
+            const double inv = 1.0 / area;
+            for (int y = ty0; y <= ty1; ++y) {
+                const double py = y + 0.5;
+                float* row = depth + std::size_t(y) * std::size_t(res);
+                for (int x = tx0; x <= tx1; ++x) {
+                    const double px = x + 0.5;
+                    const double w1 = ((cx - bx) * (py - by) - (cy - by) * (px - bx)) * inv;  // weight of a
+                    const double w2 = ((ax - cx) * (py - cy) - (ay - cy) * (px - cx)) * inv;  // of b
+                    const double w3 = 1 - w1 - w2;                                            // of c
+                    if (w1 < 0 || w2 < 0 || w3 < 0) continue;
+                    const float z = float(1.0 / (w1 * t.iw[0] + w2 * t.iw[1] + w3 * t.iw[2]));
+                    if (z < row[x]) row[x] = z;
+                }
+            }
+        }
+    });
+    ++renders_;
+    lastMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return true;
+}
+
+Image shadowFacesImage(const ShadowCube& cube, int maxSide) {
+    const int r = std::max(1, std::min(cube.resolution, std::max(1, maxSide / 4)));
+    Image img(4 * r, 3 * r);
+    for (std::size_t k = 0; k < img.rgba.size(); k += 4) img.rgba[k + 3] = 255;
+    if (cube.resolution == 0) return img;
+    // Cross layout: column, row of each face.
+    const int at[6][2] = {{2, 1}, {0, 1}, {1, 0}, {1, 2}, {1, 1}, {3, 1}};
+    for (int f = 0; f < 6; ++f)
+        for (int y = 0; y < r; ++y)
+            for (int x = 0; x < r; ++x) {
+                const int i = x * cube.resolution / r, j = y * cube.resolution / r;
+                const float z = cube.texel(f, i, j);
+                std::uint8_t* p = img.texel(at[f][0] * r + x, at[f][1] * r + y);
+                if (!std::isfinite(z)) {
+                    p[0] = 64, p[1] = 0, p[2] = 0;
+                    continue;
+                }
+                const float g = 1 - std::clamp((z - cube.near) / (cube.far - cube.near), 0.0f, 1.0f);
+                p[0] = p[1] = p[2] = std::uint8_t(g * 255 + 0.5f);
+            }
+    return img;
+}
+
+}  // namespace texview
