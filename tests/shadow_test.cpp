@@ -124,21 +124,25 @@ TEST_CASE("with no bias the floor shadows itself (acne); the default bias does n
     const Framebuffer plain = renderOf(s);
     s.light.shadows = true;
     const Framebuffer biased = renderOf(s);
+    s.render.shadow.normalOffset = 0;  // the depth bias alone holds too
+    const Framebuffer depthBiased = renderOf(s);
     s.render.shadow.bias = 0;
     s.render.shadow.slopeBias = 0;
     s.render.shadow.normalOffset = 0;
     const Framebuffer acne = renderOf(s);
-    std::size_t floorPixels = 0, acnePixels = 0, biasedPixels = 0;
+    std::size_t floorPixels = 0, acnePixels = 0, biasedPixels = 0, depthBiasedPixels = 0;
     for (std::size_t i = 0; i < plain.color.size(); ++i) {
         if (plain.objectId[i] != 0) continue;
         ++floorPixels;
         acnePixels += acne.color[i] != plain.color[i];
         biasedPixels += biased.color[i] != plain.color[i];
+        depthBiasedPixels += depthBiased.color[i] != plain.color[i];
     }
     INFO(acnePixels << " of " << floorPixels << " floor pixels with acne; " << biasedPixels << " with the default bias");
     REQUIRE(floorPixels > 2000);
     REQUIRE(acnePixels > floorPixels / 10);
     REQUIRE(biasedPixels == 0);
+    REQUIRE(depthBiasedPixels == 0);
 }
 
 TEST_CASE("a larger light widens the penumbra (PCSS), as it does in the truth", "[shadow][pcss]") {
