@@ -45,10 +45,17 @@ struct TapContext {
     float biasTexels;   // bias + slopeBias * min(tan, 10)
     // The stored depth of the tap and the reference it is compared with.
     void tap(float du, float dv, float& stored, float& reference) const {
-        const glm::vec3 d = at.ma * kCubeAxis[at.face] + (at.sc + du * step) * kCubeS[at.face] +
-                            (at.tc + dv * step) * kCubeT[at.face];
-        const CubeCoord c = cubeCoord(d);
         const int r = cube->resolution;
+        const float sc = at.sc + du * step, tc = at.tc + dv * step;
+        // Inside the lookup face (most taps): the face and coordinates the rebuilt direction would
+        // give, without rebuilding it (its components are exactly ma, sc and tc).
+        if (std::fabs(sc) < at.ma && std::fabs(tc) < at.ma) {
+            stored = cube->texel(at.face, texelIndex(sc, at.ma, r), texelIndex(tc, at.ma, r));
+            reference = at.ma - 2 * at.ma / float(r) * biasTexels;
+            return;
+        }
+        const glm::vec3 d = at.ma * kCubeAxis[at.face] + sc * kCubeS[at.face] + tc * kCubeT[at.face];
+        const CubeCoord c = cubeCoord(d);
         stored = cube->texel(c.face, texelIndex(c.sc, c.ma, r), texelIndex(c.tc, c.ma, r));
         const float z = c.face == at.face ? at.ma : glm::dot(ps, kCubeAxis[c.face]);
         reference = z - 2 * z / float(r) * biasTexels;
@@ -277,16 +284,18 @@ bool ShadowCache::update(const Scene& scene, WorkerPool& pool, int threads) {
             const double area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
             if (area == 0 || !std::isfinite(area)) continue;
             const double inv = 1.0 / area;
+            // The weights of a and b, and 1/ma, step by constants along a row.
+            const double d1x = -(cy - by) * inv, d2x = -(ay - cy) * inv;
+            const double qx = d1x * (t.iw[0] - t.iw[2]) + d2x * (t.iw[1] - t.iw[2]);
             for (int y = ty0; y <= ty1; ++y) {
-                const double py = y + 0.5;
+                const double py = y + 0.5, px = tx0 + 0.5;
                 float* row = depth + std::size_t(y) * std::size_t(res);
-                for (int x = tx0; x <= tx1; ++x) {
-                    const double px = x + 0.5;
-                    const double w1 = ((cx - bx) * (py - by) - (cy - by) * (px - bx)) * inv;  // weight of a
-                    const double w2 = ((ax - cx) * (py - cy) - (ay - cy) * (px - cx)) * inv;  // of b
-                    const double w3 = 1 - w1 - w2;                                            // of c
-                    if (w1 < 0 || w2 < 0 || w3 < 0) continue;
-                    const float z = float(1.0 / (w1 * t.iw[0] + w2 * t.iw[1] + w3 * t.iw[2]));
+                double w1 = ((cx - bx) * (py - by) - (cy - by) * (px - bx)) * inv;  // weight of a
+                double w2 = ((ax - cx) * (py - cy) - (ay - cy) * (px - cx)) * inv;  // of b
+                double q = w1 * t.iw[0] + w2 * t.iw[1] + (1 - w1 - w2) * t.iw[2];
+                for (int x = tx0; x <= tx1; ++x, w1 += d1x, w2 += d2x, q += qx) {
+                    if (w1 < 0 || w2 < 0 || 1 - w1 - w2 < 0) continue;
+                    const float z = float(1.0 / q);
                     if (z < row[x]) row[x] = z;
                 }
             }
