@@ -81,7 +81,7 @@ uniform vec4 texTransform;    // scale, offset
 // A shadow lookup (SPEC §9) needs the surface point and the interpolated normal at the pixel.
 #if defined(SHADOWS) && !defined(PER_PIXEL)
 #define SHADOW_VARYING vec3 world; vec3 normal;
-#define SHADOW_VARYING_FLAT vec3 world; flat vec3 normal;
+#define SHADOW_VARYING_FLAT vec3 world; vec3 normal;
 #else
 #define SHADOW_VARYING
 #define SHADOW_VARYING_FLAT
@@ -96,7 +96,13 @@ uniform vec4 texTransform;    // scale, offset
 #else
 #define FRAGMENT_IN { TEX_VARYING SHADOW_VARYING vec3 diffuse; vec3 specular; }
 #endif
-#define VERTEX_OUT { TEX_VARYING vec3 world; }   // flat: what the geometry stage reads
+// Flat: what the geometry stage reads (with shadows the vertex normal too: the engine looks the
+// map up with the interpolated vertex normal under every shading).
+#if defined(SHADOWS)
+#define VERTEX_OUT { TEX_VARYING vec3 world; vec3 normal; }
+#else
+#define VERTEX_OUT { TEX_VARYING vec3 world; }
+#endif
 
 // SPEC §3 Blinn-Phong's light terms (not the ambient one); N unit, P and N in world space.
 // pow(0, 0) is 1, as in C++.
@@ -148,6 +154,9 @@ void main() {
 #endif
 #if defined(VERTEX_TO_GEOMETRY)
     vary.world = world;
+#if defined(SHADOWS)
+    vary.normal = normalize(normalFromObject * objectNormal) * normalSign;
+#endif
 #elif defined(PER_PIXEL)
     vary.world = world;
     vary.normal = normalize(normalFromObject * objectNormal) * normalSign;
@@ -196,7 +205,7 @@ void main() {
         vary.specular = specular;
 #if defined(SHADOWS)
         vary.world = inVary[i].world;
-        vary.normal = n;
+        vary.normal = inVary[i].normal;
 #endif
         EmitVertex();
     }
@@ -666,41 +675,6 @@ std::string jsonEscape(const std::string& s) {
     return out;
 }
 
-// Each vertex's tangent (xyz, object space, along dP/du) and the sign of B (w), SPEC §8: the
-// mesh's own (MikkTSpace, the engine's) where it carries them; for the primitives the analytic
-// dP/du of SPEC §4's uv as docs/scene-format.md gives it (sphere and cylinder side
-// (-sin b, cos b, 0) with sign -1 and +1, caps and plane +x with the cap's normal's sign, the cube
-// face of axis k: e_(k+1 mod 3) with the face's sign). Empty: no frame (a model without tangents).
-template <class M>
-std::vector<glm::vec4> vertexTangents(const M& m, std::optional<Shape> shape) {
-    if constexpr (requires { m.tangents; }) {
-        if (!m.tangents.empty()) return std::vector<glm::vec4>(m.tangents.begin(), m.tangents.end());
-    }
-    if (!shape || *shape == Shape::Mesh) return {};
-    std::vector<glm::vec4> out(m.positions.size());
-    for (std::size_t i = 0; i < out.size(); ++i) {
-        const glm::vec3 n = m.normals[i];
-        const float b = glm::two_pi<float>() * m.uvs[i].x;
-        const glm::vec4 around(-std::sin(b), std::cos(b), 0, 1);
-        switch (*shape) {
-        case Shape::Sphere: out[i] = glm::vec4(glm::vec3(around), -1); break;
-        case Shape::Cylinder:
-            out[i] = std::abs(n.z) > 0.5f ? glm::vec4(1, 0, 0, n.z > 0 ? 1 : -1) : around;
-            break;
-        case Shape::Cube: {
-            const glm::vec3 a = glm::abs(n);
-            const int k = a.x >= a.y && a.x >= a.z ? 0 : a.y >= a.z ? 1 : 2;
-            glm::vec4 t(0, 0, 0, n[k] > 0 ? 1 : -1);
-            t[(k + 1) % 3] = 1;
-            out[i] = t;
-            break;
-        }
-        default: out[i] = glm::vec4(1, 0, 0, 1); break;  // plane
-        }
-    }
-    return out;
-}
-
 // What the shadow map draws of an object (docs/scene-format.md "Shadows"): its own segments, 32
 // for "auto" (a mesh: its full level, 0), whatever the view.
 Tessellation casterTessellation(const Object& o) {
@@ -793,7 +767,7 @@ struct GlBench::Impl {
     }
     const GpuMesh& mesh(Shape shape, Tessellation tessellation);
     const GpuMesh& partMesh(const Mesh& m);
-    GpuMesh upload(const Mesh& m, std::optional<Shape> shape);
+    GpuMesh upload(const Mesh& m);
     GLuint texture(const std::string& name, const std::string& sceneDir);
     const HeightTexture* heightTexture(const std::string& name, const std::string& sceneDir);
     Result<const Program*> program(const Variant& v);
@@ -836,15 +810,15 @@ GlBench::Impl::~Impl() {
 const GpuMesh& GlBench::Impl::mesh(Shape shape, Tessellation tessellation) {
     const auto key = std::make_pair(int(shape), tessellation);
     if (auto it = meshes.find(key); it != meshes.end()) return it->second;
-    return meshes.emplace(key, upload(buildMesh(shape, tessellation.segments, tessellation.rows), shape)).first->second;
+    return meshes.emplace(key, upload(buildMesh(shape, tessellation.segments, tessellation.rows))).first->second;
 }
 
 const GpuMesh& GlBench::Impl::partMesh(const Mesh& m) {
     if (auto it = partMeshes.find(&m); it != partMeshes.end()) return it->second;
-    return partMeshes.emplace(&m, upload(m, std::nullopt)).first->second;
+    return partMeshes.emplace(&m, upload(m)).first->second;
 }
 
-GpuMesh GlBench::Impl::upload(const Mesh& m, std::optional<Shape> shape) {
+GpuMesh GlBench::Impl::upload(const Mesh& m) {
     // Interleaved position, normal, uv: 8 floats a vertex.
     std::vector<float> vertices;
     vertices.reserve(m.positions.size() * 8);
@@ -875,7 +849,8 @@ GpuMesh GlBench::Impl::upload(const Mesh& m, std::optional<Shape> shape) {
     glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(6 * sizeof(float)));
     // The tangent frame for normal and height maps, in a buffer of its own: the variants without
     // a map do not read it, and their vertices stay as they were.
-    const std::vector<glm::vec4> tangents = vertexTangents(m, shape);
+    // The mesh's own (texview/tangents.h): the primitives' analytic dP/du, MikkTSpace for models.
+    const std::vector<glm::vec4>& tangents = m.tangents;
     if (!tangents.empty()) {
         glGenBuffers(1, &g.tangentVbo);
         glBindBuffer(GL_ARRAY_BUFFER, g.tangentVbo);

@@ -128,19 +128,28 @@ check "bench --gl: the engine's anisotropic is nearer GL's anisotropic than its 
 check "bench --gl: a max_anisotropy above the driver's is said" grep -q "render.max_anisotropy 64 is above this driver's" "$out/aniso64.err"
 
 # Shadows (issue 27, CONTRACT §2): GL renders the cube shadow map itself (six 90-degree faces of
-# major-axis distances) and looks it up with the engine's biases and filter. Here plain_gl's
-# independent code must draw the same shadowed frame (below); the engine's own frame joins the
-# check when its shadows are merged.
+# major-axis distances) and looks it up with the engine's biases and filter, so its shadowed frame
+# agrees with the engine's within the same tolerance: hard, PCF under Gouraud (the light's terms
+# interpolated apart from the ambient one), and PCSS with Poisson taps. Control: the engine's frame
+# without shadows is far from GL's with them, so a missing or misplaced shadow is seen.
 shadowed=(--set light.shadows=true --set render.shadow.resolution=512)
+render_both shadow_hard "$shapes" --set render.shading=phong "${shadowed[@]}" --set render.shadow.kernel=1
+agree shadow_hard
 render_both shadow_pcf "$shapes" --set render.shading=gouraud "${shadowed[@]}" --set render.shadow.kernel=5
+agree shadow_pcf
+render_both shadow_soft "$shapes" --set render.shading=phong "${shadowed[@]}" --set light.radius=0.5 \
+  --set 'render.shadow.filter="poisson"'
+agree shadow_soft
+n=$(differing control_shadow "$out/gl_shadow_hard.png" "$out/cpu_phong.png")
+echo "     control: shadowed GL vs the engine without shadows: $n pixels differ"
+check "control: a missing shadow is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
 
 # Normal maps (issue 26, CONTRACT §3): GL decodes the map as the engine does (2 rgb - 1 in the
 # tangent frame the engine's meshes carry, y flipped for "down", xy times the strength) and
 # lights it per pixel whatever the shading. The map: ridges across u and v (ImageMagick, made
 # here); the scene: a uv-textured cube, a sphere (tangents from the analytic dP/du, poles
 # included), and the floor with an untextured, planar-mapped albedo (the map still reads the
-# shape's uv). Here plain_gl must draw the peer's frame (below); the engine's own frame joins the
-# check when its normal maps are merged.
+# shape's uv). Controls: the engine without the maps, and with their y flipped, are far from GL's.
 convert -size 64x64 xc: -channel R -fx '0.5+0.35*sin(2*pi*i/16)' -channel G -fx '0.5+0.35*cos(2*pi*j/16)' \
   -channel B -fx '0.5+0.5*sqrt(1-0.49*(sin(2*pi*i/16)^2+cos(2*pi*j/16)^2))' +channel -depth 8 -type TrueColor \
   "$out/ridges_normal.png"
@@ -148,7 +157,7 @@ cat >"$out/normal_map.json" <<'JSON'
 {
   "camera": {"position": [0.6, -6.5, 3.4], "target": [0, 0, -0.2], "fov_y_deg": 40},
   "light": {"position": [-4, -6, 8], "intensity": 1.1, "ambient": [0.12, 0.12, 0.14]},
-  "render": {"shading": "gouraud", "background": [0.5, 0.6, 0.7]},
+  "render": {"shading": "gouraud", "filter": "bilinear", "background": [0.5, 0.6, 0.7]},
   "objects": [
     {"shape": "plane", "segments": 4, "position": [0, 0, -1], "scale": [5, 5, 1],
      "material": {"color": [0.8, 0.78, 0.74], "ks": 0.3, "shininess": 24},
@@ -165,6 +174,27 @@ cat >"$out/normal_map.json" <<'JSON'
 JSON
 normal_map=$out/normal_map.json
 render_both normal_map "$normal_map"
+agree normal_map
+for control in "strength=0 --set objects[0].normal_map.strength=0 --set objects[1].normal_map.strength=0 --set objects[2].normal_map.strength=0" \
+               "y --set objects[0].normal_map.y=\"down\" --set objects[1].normal_map.y=\"down\" --set objects[2].normal_map.y=\"up\""; do
+  set -- $control
+  name=$1; shift
+  "$bin" render "$normal_map" -o "$out/cpu_nm_$name.png" --width $width --height $height "$@" >/dev/null
+  n=$(differing "control_nm_$name" "$out/gl_normal_map.png" "$out/cpu_nm_$name.png")
+  echo "     control: normal-mapped GL vs the engine with the maps' $name changed: $n pixels differ"
+  check "control: a normal map's $name is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
+done
+# Parallax occlusion mapping: the library's baked tiles height map on the floor and
+# the cube; control: the same maps in bump mode (no march) are far from GL's parallax frame.
+pom=()
+for o in 0 1; do pom+=(--set "objects[$o].height_map={\"image\":\"tiles_height.png\",\"scale\":0.08}"); done
+render_both parallax "$normal_map" --set render.shading=phong "${pom[@]}"
+agree parallax
+"$bin" render "$normal_map" -o "$out/cpu_bump.png" --width $width --height $height --set render.shading=phong "${pom[@]}" \
+  --set 'objects[0].height_map.mode="bump"' --set 'objects[1].height_map.mode="bump"' >/dev/null
+n=$(differing control_pom "$out/gl_parallax.png" "$out/cpu_bump.png")
+echo "     control: parallax GL vs bump engine: $n pixels differ"
+check "control: the parallax march is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
 
 # tools/plain_gl, the check on the peer's speed (docs/llvmpipe.md), must draw the frame bench --gl
 # draws, or its timings check nothing: the same tolerance, on the textured study scene and on Phong.
@@ -173,7 +203,7 @@ if [ -n "${PLAIN_GL:-}" ]; then
   for case in "textured $study" "phong $shapes --set render.shading=phong" "grazing_aniso $grazing --set render.filter=anisotropic" \
               "msaa4 $shapes --set render.shading=phong --set render.msaa=4" \
               "shadow_pcf $shapes --set render.shading=gouraud ${shadowed[*]} --set render.shadow.kernel=5" \
-              "normal_map $normal_map"; do
+              "normal_map $normal_map" "parallax $normal_map --set render.shading=phong ${pom[*]}"; do
     set -- $case
     name=$1 scene=$2; shift 2
     ${PLAIN_GL_WRAP:-} "$PLAIN_GL" "$scene" --frames 1 -o "$out/plain_$name.png" \

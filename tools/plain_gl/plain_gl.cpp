@@ -42,8 +42,9 @@ const char* kLight = R"(
 uniform vec3 lightPos, radiance, ambient, eye, color;
 uniform vec4 k;               // ka, kd, ks, shininess
 uniform vec4 uvTransform;     // scale, offset
-#if defined(NORMAL_MAP)
+#if defined(NORMAL_MAP) || defined(HEIGHT)
 #define PHONG
+#define FRAME
 #endif
 void light(vec3 p, vec3 n, out vec3 diffuse, out vec3 specular) {
     vec3 l = normalize(lightPos - p);
@@ -74,7 +75,7 @@ out vec3 vObject;
 #if defined(PHONG) || defined(SHADOWS)
 out vec3 vWorld, vNormal;
 #endif
-#ifdef NORMAL_MAP
+#ifdef FRAME
 out vec4 vTangent;
 #endif
 #ifndef PHONG
@@ -90,7 +91,7 @@ void main() {
     vWorld = world;
     vNormal = n;
 #endif
-#ifdef NORMAL_MAP
+#ifdef FRAME
     vTangent = vec4(mat3(model) * tangent.xyz, tangent.w);
 #endif
 #ifndef PHONG
@@ -201,10 +202,15 @@ in vec3 vObject;
 #if defined(PHONG) || defined(SHADOWS)
 in vec3 vWorld, vNormal;
 #endif
-#ifdef NORMAL_MAP
+#ifdef FRAME
 in vec4 vTangent;
 uniform sampler2D normalMap;
 uniform vec4 normalSet;   // strength, y sign, t's sign (u mirrored by the texture scale), B's sign (u or v mirrored, a back)
+#endif
+#ifdef HEIGHT
+uniform sampler2D heightMap;   // g, float, its mip chain
+uniform vec4 heightSet;        // W, H, levels, scale
+uniform mat4 model;
 #endif
 #ifndef PHONG
 in vec3 vDiffuse, vSpecular;
@@ -234,12 +240,66 @@ void main() {
 #endif
 #ifdef PHONG
     vec3 diffuse, specular, nrm = normalize(vNormal), lit = nrm;
-#ifdef NORMAL_MAP
+#ifdef FRAME
     vec3 tu = normalize(vTangent.xyz * normalSet.z - nrm * dot(nrm, vTangent.xyz * normalSet.z));
-    vec3 m = texture(normalMap, vUv).rgb * 2.0 - 1.0;
+    float sg = vTangent.w * normalSet.w;
+    vec3 bv = sg * cross(nrm, tu);
+    vec2 uv = vUv, gx = dFdx(vUv), gy = dFdy(vUv);
+#endif
+#ifdef HEIGHT
+    // SPEC §8 (docs/scene-format.md): the triangle's |dP/du|, |dP/dv| and world height of g = 1,
+    // the footprint's level; HEIGHT 2 marches the view ray first (POM, secant refinement).
+    vec3 px = dFdx(vWorld), py = dFdy(vWorld), fn = cross(px, py);
+    float jac = gx.x * gy.y - gy.x * gx.y;
+    float lenU = length(px * gy.y - py * gx.y) / abs(jac), lenV = length(py * gx.x - px * gy.x) / abs(jac);
+    mat3 m3 = mat3(model);
+    float hh = heightSet.w * length(m3 * normalize(transpose(m3) * fn));
+    float lod = clamp(log2(max(length(gx * heightSet.xy), length(gy * heightSet.xy))), 0.0, heightSet.z - 1.0);
+    if (jac != 0.0 && lenU > 0.0 && lenV > 0.0 && dot(fn, fn) > 0.0) {
+#if HEIGHT == 2
+        vec3 vv = normalize(eye - vWorld);
+        float vz = max(dot(vv, nrm), 0.05);
+        vec2 delta = vec2(dot(vv, tu) / vz * hh / lenU, dot(vv, bv) / vz * hh / lenV);
+        vec2 wl = max(vec2(1.0), floor(heightSet.xy / exp2(floor(lod))));
+        int n = int(clamp(ceil(length(delta * wl)), 2.0, 64.0));
+        vec2 lastUv = uv + delta, found = lastUv;
+        float lastD = 1.0 - textureLod(heightMap, lastUv, lod).r;
+        for (int i = 1; i <= n && lastD > 0.0; ++i) {
+            float si = 1.0 - float(i) / float(n);
+            vec2 ui = uv + si * delta;
+            float di = si - textureLod(heightMap, ui, lod).r;
+            if (di <= 0.0) {
+                found = lastUv + lastD / (lastD - di) * (ui - lastUv);
+                break;
+            }
+            lastUv = ui;
+            lastD = di;
+        }
+        uv = found;
+#if defined(TEX_UV)
+        texel = textureGrad(albedo, uv, gx, gy).rgb;
+#endif
+#endif
+        float l0 = floor(lod), l1 = min(l0 + 1.0, heightSet.z - 1.0), fr = lod - l0;
+        vec2 grad = vec2(0.0);
+        for (int k = 0; k < 2; ++k) {
+            float l = k == 0 ? l0 : l1;
+            vec2 sz = max(vec2(1.0), floor(heightSet.xy / exp2(l)));
+            vec2 du = vec2(1.0 / sz.x, 0.0), dv = vec2(0.0, 1.0 / sz.y);
+            grad += vec2((textureLod(heightMap, uv + du, l).r - textureLod(heightMap, uv - du, l).r) * sz.x,
+                         (textureLod(heightMap, uv + dv, l).r - textureLod(heightMap, uv - dv, l).r) * sz.y) *
+                    (0.5 * (k == 0 ? 1.0 - fr : fr));
+        }
+        lit = normalize(nrm - hh * grad.x / lenU * tu - hh * grad.y / lenV * bv);
+        tu = normalize(tu - lit * dot(lit, tu));
+        bv = sg * cross(lit, tu);
+    }
+#endif
+#ifdef NORMAL_MAP
+    vec3 m = textureGrad(normalMap, uv, gx, gy).rgb * 2.0 - 1.0;
     m = vec3(m.x * normalSet.x, m.y * normalSet.x * normalSet.y, m.z);
     m = dot(m, m) > 0.0 ? normalize(m) : vec3(0.0, 0.0, 1.0);
-    lit = normalize(m.x * tu + m.y * (vTangent.w * normalSet.w) * cross(nrm, tu) + m.z * nrm);
+    lit = normalize(m.x * tu + m.y * bv + m.z * lit);
 #endif
     light(vWorld, lit, diffuse, specular);
 #ifdef SHADOWS
@@ -260,7 +320,7 @@ void main() {
 struct Program {
     GLuint id = 0;
     GLint mvp, model, normalMatrix, normalSign, lightPos, radiance, ambient, eye, color, k, uvTransform;
-    GLint shadowSet, shadowFar, lightRadius, normalSet;
+    GLint shadowSet, shadowFar, lightRadius, normalSet, heightSet;
 };
 
 GLuint compile(GLenum type, const std::string& source) {
@@ -291,7 +351,7 @@ GLuint link(const std::string& vertex, const std::string& fragment) {
 }
 
 // tex: 0 none, 1 uv, 2 planar, 3 cylindrical, 4 spherical; kernel: 0 no shadows, else PCF's width
-Program makeProgram(bool phong, int tex, int kernel, ShadowFilter filter, bool pcss, bool normalMap) {
+Program makeProgram(bool phong, int tex, int kernel, ShadowFilter filter, bool pcss, bool normalMap, int height) {
     std::string prefix = "#version 330 core\n";
     if (phong) prefix += "#define PHONG\n";
     if (tex == 1) prefix += "#define TEX_UV\n";
@@ -300,6 +360,7 @@ Program makeProgram(bool phong, int tex, int kernel, ShadowFilter filter, bool p
     if (kernel && filter == ShadowFilter::Poisson) prefix += "#define POISSON\n";
     if (kernel && pcss) prefix += "#define PCSS\n";
     if (normalMap) prefix += "#define NORMAL_MAP\n";
+    if (height) prefix += "#define HEIGHT " + std::to_string(height) + "\n";
     prefix += kLight;
     Program p;
     p.id = link(prefix + kVertex, prefix + kShadowLookup + kFragment);
@@ -307,10 +368,11 @@ Program makeProgram(bool phong, int tex, int kernel, ShadowFilter filter, bool p
     p.mvp = at("mvp"), p.model = at("model"), p.normalMatrix = at("normalMatrix"), p.normalSign = at("normalSign");
     p.lightPos = at("lightPos"), p.radiance = at("radiance"), p.ambient = at("ambient"), p.eye = at("eye");
     p.color = at("color"), p.k = at("k"), p.uvTransform = at("uvTransform");
-    p.shadowSet = at("shadowSet"), p.shadowFar = at("shadowFar"), p.lightRadius = at("lightRadius"), p.normalSet = at("normalSet");
+    p.shadowSet = at("shadowSet"), p.shadowFar = at("shadowFar"), p.lightRadius = at("lightRadius"), p.normalSet = at("normalSet"), p.heightSet = at("heightSet");
     glUseProgram(p.id);
     glUniform1i(at("shadowCube"), 1);
     glUniform1i(at("normalMap"), 2);
+    glUniform1i(at("heightMap"), 3);
     return p;
 }
 
@@ -319,23 +381,7 @@ struct GpuMesh {
     GLsizei count = 0;
 };
 
-// SPEC §8's tangent (object space, along dP/du of SPEC §4's uv) and B's sign for a primitive's
-// vertex, as docs/scene-format.md lists them.
-glm::vec4 tangentOf(Shape shape, glm::vec3 n, glm::vec2 uv) {
-    const float b = 6.2831853f * uv.x;
-    if (shape == Shape::Sphere) return {-std::sin(b), std::cos(b), 0, -1};
-    if (shape == Shape::Cylinder) return std::abs(n.z) > 0.5f ? glm::vec4(1, 0, 0, n.z > 0 ? 1 : -1) : glm::vec4(-std::sin(b), std::cos(b), 0, 1);
-    if (shape == Shape::Cube) {
-        const glm::vec3 a = glm::abs(n);
-        const int k = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
-        glm::vec4 t(0, 0, 0, n[k] > 0 ? 1 : -1);
-        t[(k + 1) % 3] = 1;
-        return t;
-    }
-    return {1, 0, 0, 1};
-}
-
-GpuMesh upload(const Mesh& m, Shape shape) {
+GpuMesh upload(const Mesh& m) {
     std::vector<float> v;
     for (std::size_t i = 0; i < m.positions.size(); ++i)
         v.insert(v.end(), {m.positions[i].x, m.positions[i].y, m.positions[i].z, m.normals[i].x, m.normals[i].y,
@@ -354,8 +400,7 @@ GpuMesh upload(const Mesh& m, Shape shape) {
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 32, reinterpret_cast<void*>(0));
     glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 32, reinterpret_cast<void*>(12));
     glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 32, reinterpret_cast<void*>(24));
-    std::vector<glm::vec4> tangents;
-    for (std::size_t i = 0; i < m.positions.size(); ++i) tangents.push_back(tangentOf(shape, m.normals[i], m.uvs[i]));
+    const std::vector<glm::vec4>& tangents = m.tangents;  // the engine's (SPEC §8): xyz along dP/du, w B's sign
     GLuint tbo;
     glGenBuffers(1, &tbo);
     glBindBuffer(GL_ARRAY_BUFFER, tbo);
@@ -400,6 +445,8 @@ struct Draw {  // one visible object, everything per frame is uniforms
     Placement place;
     bool closed;
     GLuint normalMap;
+    GLuint heightMap = 0;
+    glm::vec3 heightSize{0.0f};  // W, H, mip levels
 };
 
 }  // namespace
@@ -482,16 +529,33 @@ int main(int argc, char** argv) {
         Tessellation t = tess.objects[i];
         t.segments = std::min(t.segments, maxSegments(o.shape));
         auto key = std::make_pair(int(o.shape), t);
-        if (!meshes.count(key)) meshes[key] = upload(buildMesh(o.shape, t.segments, t.rows), o.shape);
+        if (!meshes.count(key)) meshes[key] = upload(buildMesh(o.shape, t.segments, t.rows));
         d.mesh = meshes[key];
         if (kernel) {  // the shadow map's tessellation: the object's own segments, 32 for "auto"
             const Tessellation ct{std::min(o.autoSegments ? 32 : o.segments, maxSegments(o.shape)), 1};
             const auto ckey = std::make_pair(int(o.shape), ct);
-            if (!meshes.count(ckey)) meshes[ckey] = upload(buildMesh(o.shape, ct.segments, ct.rows), o.shape);
+            if (!meshes.count(ckey)) meshes[ckey] = upload(buildMesh(o.shape, ct.segments, ct.rows));
             casters.push_back({meshes[ckey], worldFromObject(o)});
         }
         if (!d.place.visible) continue;
         const bool normalMap = !o.normalMap.image.empty() && o.normalMap.strength > 0;
+        const HeightMapDesc& hm = o.heightMap;
+        const int height = hm.image.empty() || !(hm.scale > 0) || hm.mode == HeightMode::Displace ? 0 : hm.mode == HeightMode::Bump ? 1 : 2;
+        if (height) {  // g as float with its box-filtered mip chain, repeating
+            const std::string path = TextureLibrary::resolve(hm.image, scene.sourceDir);
+            Result<HeightImage> g = loadHeightImage(path);
+            if (!g) {
+                std::fprintf(stderr, "plain_gl: %s: %s\n", hm.image.c_str(), g.error().c_str());
+                return 2;
+            }
+            glGenTextures(1, &d.heightMap);
+            glBindTexture(GL_TEXTURE_2D, d.heightMap);
+            glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, g->width, g->height, 0, GL_RED, GL_FLOAT, g->g.data());
+            glGenerateMipmap(GL_TEXTURE_2D);
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+            d.heightSize = glm::vec3(g->width, g->height, 1);
+            for (int side = std::max(g->width, g->height); side > 1; side /= 2) d.heightSize.z += 1;
+        }
         if (normalMap) {
             if (!textures.count(o.normalMap.image))
                 textures[o.normalMap.image] = uploadTexture(o.normalMap.image, scene.sourceDir, rs.filter, rs.maxAnisotropy);
@@ -503,8 +567,8 @@ int main(int argc, char** argv) {
                 textures[o.texture.image] = uploadTexture(o.texture.image, scene.sourceDir, rs.filter, rs.maxAnisotropy);
             d.texture = textures[o.texture.image];
         }
-        const int variant = d.tex + (normalMap ? 8 : 0);
-        if (!programs.count(variant)) programs[variant] = makeProgram(phong, d.tex, kernel, rs.shadow.filter, scene.light.radius > 0, normalMap);
+        const int variant = d.tex + (normalMap ? 8 : 0) + 16 * height;
+        if (!programs.count(variant)) programs[variant] = makeProgram(phong, d.tex, kernel, rs.shadow.filter, scene.light.radius > 0, normalMap, height);
         d.program = &programs[variant];  // std::map: the address stays
         draws.push_back(d);
     }
@@ -612,7 +676,13 @@ int main(int argc, char** argv) {
             glUniform4f(p.k, m.ka, m.kd, m.ks, m.shininess);
             glUniform4f(p.uvTransform, d.object->texture.scale.x, d.object->texture.scale.y, d.object->texture.offset.x,
                         d.object->texture.offset.y);
-            if (d.normalMap) {
+            if (d.heightMap) {
+                glActiveTexture(GL_TEXTURE3);
+                glBindTexture(GL_TEXTURE_2D, d.heightMap);
+                glActiveTexture(GL_TEXTURE0);
+                glUniform4f(p.heightSet, d.heightSize.x, d.heightSize.y, d.heightSize.z, d.object->heightMap.scale);
+            }
+            if (d.normalMap || d.heightMap) {
                 glActiveTexture(GL_TEXTURE2);
                 glBindTexture(GL_TEXTURE_2D, d.normalMap);
                 glActiveTexture(GL_TEXTURE0);
