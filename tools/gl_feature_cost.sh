@@ -6,21 +6,23 @@
 # prints the median over the rounds of each run's median frame (wall clock) and the CPU time a
 # frame of the whole process (user + system, all llvmpipe threads: a run of FRAMES frames minus a
 # run of 1, over FRAMES - 1), which a busy machine disturbs less than the wall clock. Ratios are
-# to the base.
+# to the base. GL_COST_SETS (optional): --set overrides every case starts from, e.g.
+# GL_COST_SETS='--set light.shadows=false' for default.json without its shadows.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build} frames=${2:-20} rounds=${3:-3} scene=${4:?scene}
 shift 4
 bin=$build/app/texview
 cases=("none=" "$@")
-echo "Machine: $(nproc) cores, $(date -u '+%Y-%m-%d %H:%M'), commit $(git rev-parse --short HEAD 2>/dev/null || echo '?')," \
+echo "Machine: $(nproc) cores, $(date -u '+%Y-%m-%d %H:%M'), commit $(git rev-parse --short HEAD 2>/dev/null || echo '?'), sets ${GL_COST_SETS:-none}," \
      "load average $(cut -d' ' -f1-3 /proc/loadavg)"
 tmp=$(mktemp); trap 'rm -f "$tmp"' EXIT
 cpu() {  # cpu FRAMES SETS...: the run's median_ms and its CPU seconds
   local n=$1; shift
   local t0 t1 line me=$BASHPID  # this subshell, which waits for the run: its children's times
   t0=$(awk '{print $14 + $15 + $16 + $17}' /proc/$me/stat)
-  line=$(xvfb-run -a "$bin" bench "$scene" --gl --threads 2 --frames "$n" "$@" 2>/dev/null)
+  # shellcheck disable=SC2086
+  line=$(xvfb-run -a "$bin" bench "$scene" --gl --threads 2 --frames "$n" ${GL_COST_SETS:-} "$@" 2>/dev/null)
   t1=$(awk '{print $14 + $15 + $16 + $17}' /proc/$me/stat)
   echo "$(grep -o '"median_ms": [0-9.]*' <<<"$line" | awk '{print $2}') $(((t1 - t0)))"
 }
