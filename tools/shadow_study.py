@@ -183,6 +183,11 @@ def gallery(bin_, out, args, writer):
             q = psnr(img, truth)
             writer.writerow([name, label, " ".join(f"{k}={v}" for k, v in s) or "defaults", f"{q:.2f}", what])
             print(f"gallery {name} {label}: {q:.2f} dB", flush=True)
+        # One image a case: the failure, the defaults (or the fix), the truth.
+        parts = [os.path.join(out, f"gallery_{name}_{v}.png") for v in ("bad", "good")] + [truth]
+        run(["montage"] + parts + ["-tile", "3x1", "-geometry", "+2+2", os.path.join(out, f"gallery_{name}.png")])
+        for part in parts[:2]:
+            os.remove(part)
 
 
 def main():
