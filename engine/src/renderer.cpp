@@ -815,6 +815,8 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         stats.shadowMs = msSince(ts);
         s.shadowLookup = {&s.shadowCache.cube(), scene.render.shadow, scene.light.radius};
         fc.shadow = &s.shadowLookup;
+    } else if (!scene.light.shadows) {
+        s.shadowCache.clear();  // its memory (24 MiB at the default resolution) goes with the shadows
     }
     const int tileCount = fc.tilesX * ((fc.height + kTileSize - 1) / kTileSize);
 
