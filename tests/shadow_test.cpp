@@ -114,9 +114,11 @@ TEST_CASE("a shadow keeps the ambient term under every shading model", "[shadow]
 }
 
 TEST_CASE("with no bias the floor shadows itself (acne); the default bias does not", "[shadow][bias]") {
-    // A grazing light over a floor alone: nothing casts but the floor itself.
+    // A grazing light over a floor: nothing casts on it but the floor itself and a pebble whose
+    // shadow falls past the floor's edge (a floor alone could take no shadow, and is lit whole).
     Scene s = ballScene();
-    s.objects.resize(1);
+    s.objects[1].position = {-5.5f, 4.5f, 0.3f};
+    s.objects[1].scale = glm::vec3(0.2f);
     s.light.position = {-6, 0, 2.5f};
     s.render.shadow.kernel = 1;
     s.render.shadow.resolution = 256;
@@ -209,6 +211,36 @@ TEST_CASE("the map is drawn again only when the light or a caster changes", "[sh
     const Image faces = r.shadowMapImage(1024);
     REQUIRE(faces.width == 4 * 256);
     REQUIRE(faces.height == 3 * 256);
+}
+
+TEST_CASE("objects no shadow can reach are lit whole, through the same kernels as without shadows", "[shadow]") {
+    // The ball over the floor: the floor may take its shadow, the ball (convex, nothing between it
+    // and the light) cannot, and draws exactly as without shadows.
+    Scene s = ballScene(64, 48);
+    Scene plain = s;
+    plain.light.shadows = false;
+    const Framebuffer a = renderOf(s), b = renderOf(plain);
+    std::size_t ball = 0, floorChanged = 0;
+    for (std::size_t i = 0; i < a.color.size(); ++i) {
+        if (a.objectId[i] == 1) {
+            REQUIRE(a.color[i] == b.color[i]);
+            ++ball;
+        }
+        floorChanged += a.objectId[i] == 0 && a.color[i] != b.color[i];
+    }
+    REQUIRE(ball > 40);
+    REQUIRE(floorChanged > 20);  // its shadow
+    // A box put between the light and the ball shadows the ball: it is shaded with vis again.
+    Object box;
+    box.shape = Shape::Cube;
+    box.position = {0.3f, -0.3f, 5};
+    box.scale = {0.6f, 0.6f, 0.1f};
+    s.objects.push_back(box);
+    plain.objects.push_back(box);
+    const Framebuffer c = renderOf(s), d = renderOf(plain);
+    std::size_t ballChanged = 0;
+    for (std::size_t i = 0; i < c.color.size(); ++i) ballChanged += c.objectId[i] == 1 && c.color[i] != d.color[i];
+    REQUIRE(ballChanged > 10);
 }
 
 TEST_CASE("without light.shadows the frame is the same whatever the shadow settings", "[shadow]") {

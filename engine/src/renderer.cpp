@@ -323,9 +323,11 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         prep.state = std::uint32_t(states.size());  // in object order: rasterizeInOrder relies on it
         states.push_back(st);
         kernels.push_back(rs.debug == DebugView::Normals ? ShadeKernel{normalsDebugKernel(), nullptr}
-                          // Shadows: the scalar kernels, which apply vis (shade.cpp applyShadow).
-                          : fc.shadow ? ShadeKernel{selectScalarShadeKernel(rs.shading, prep.kind, rs.texcoords)}
-                                      : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
+                          // Shadows: the scalar kernels, which apply vis (shade.cpp applyShadow), for the
+                          // draws a shadow may fall on; the others are lit whole (vis = 1).
+                          : fc.shadow && shadowCache.mayBeShadowed(i, fc.shadow->radius)
+                              ? ShadeKernel{selectScalarShadeKernel(rs.shading, prep.kind, rs.texcoords)}
+                              : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
     }
 }
 

@@ -7,6 +7,8 @@
 
 #include "parallel.h"
 
+#include <glm/gtc/matrix_inverse.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -159,7 +161,42 @@ float ShadowLookup::visibility(glm::vec3 p, glm::vec3 n) const {
 
 int shadowCasterSegments(const Object& o) { return o.autoSegments ? 32 : std::max(o.segments, minSegments(o.shape)); }
 
+bool ShadowCache::mayBeShadowed(std::size_t object, float radius) {
+    if (radius != receiversRadius_ || receivers_.size() != bounds_.size()) {
+        receiversRadius_ = radius;
+        receivers_.assign(bounds_.size(), 0);
+        const glm::vec3 l = cube_.light;
+        for (std::size_t i = 0; i < bounds_.size(); ++i) {
+            const Bound& d = bounds_[i];
+            bool may = !d.convex;
+            const glm::vec3 seg = d.centre - l;
+            const float segLength2 = glm::dot(seg, seg);
+            for (std::size_t j = 0; j < bounds_.size() && !may; ++j) {
+                const Bound& o = bounds_[j];
+                if (j == i || o.radius < 0) continue;
+                if (o.plane) {
+                    // A plane blocks only what lies across it from the light (the light's ball included).
+                    const float sl = glm::dot(o.normal, l - o.centre), sd = glm::dot(o.normal, d.centre - o.centre);
+                    may = !(sl * sd > 0 && std::fabs(sd) > d.radius && std::fabs(sl) > radius);
+                    continue;
+                }
+                // Every segment from the light's ball to d's sphere lies within max(radius, d.radius)
+                // of the segment between their centres.
+                const float t = segLength2 > 0 ? std::clamp(glm::dot(o.centre - l, seg) / segLength2, 0.0f, 1.0f) : 0.0f;
+                const glm::vec3 miss = o.centre - (l + t * seg);
+                const float reach = o.radius + std::max(radius, d.radius);
+                may = glm::dot(miss, miss) < reach * reach;
+            }
+            receivers_[i] = may;
+        }
+    }
+    return object >= receivers_.size() || receivers_[object];
+}
+
 void ShadowCache::clear() {
+    receivers_.clear();
+    bounds_.clear();
+    receiversRadius_ = -1;
     key_.clear();
     models_.clear();
     cube_ = ShadowCube{};
@@ -186,6 +223,8 @@ bool ShadowCache::update(const Scene& scene, WorkerPool& pool, int threads) {
 
     // Every caster's triangles in world space, and the far plane: the farthest bounding sphere's far side.
     world_.clear();
+    bounds_.clear();
+    receivers_.clear();
     float far = 0;
     std::vector<Mesh> built;
     const auto add = [&](const Mesh& m, const glm::mat4& w) {
@@ -194,8 +233,14 @@ bool ShadowCache::update(const Scene& scene, WorkerPool& pool, int threads) {
     for (const Object& o : scene.objects) {
         const glm::mat4 w = worldFromObject(o);
         const glm::mat3 linear(w);
-        if (glm::determinant(linear) == 0) continue;
+        if (glm::determinant(linear) == 0) {
+            bounds_.push_back({glm::vec3(0), -1, false, glm::vec3(0), true});  // draws nothing, blocks nothing
+            continue;
+        }
         const float scale = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+        // Slightly grown: the caster's tessellation and the bias must not matter at the edge.
+        bounds_.push_back({glm::vec3(w[3]), boundingRadius(o.shape) * scale * 1.01f + 1e-4f, o.shape == Shape::Plane,
+                           glm::normalize(glm::inverseTranspose(linear) * glm::vec3(0, 0, 1)), o.shape != Shape::Mesh});
         far = std::max(far, glm::length(glm::vec3(w[3]) - l.position) + boundingRadius(o.shape) * scale);
         if (o.shape == Shape::Mesh) {
             if (!o.model) continue;

@@ -63,9 +63,23 @@ public:
     int renders() const { return renders_; }  // maps rendered so far
     double lastMs() const { return lastMs_; } // the last render's time
     std::size_t triangles() const { return triangles_; }
+    // Whether object i may receive a shadow from a light of `radius`: false where no other
+    // object's bounding volume reaches between the light and it and it is a convex primitive
+    // (which cannot shadow its own lit side), so that its vis is 1 everywhere. Kept with the map.
+    bool mayBeShadowed(std::size_t object, float radius);
     void clear();
 
 private:
+    std::vector<char> receivers_;    // by object: mayBeShadowed, for receiversRadius_
+    float receiversRadius_ = -1;
+    struct Bound {
+        glm::vec3 centre;
+        float radius;
+        bool plane;
+        glm::vec3 normal;  // a plane's
+        bool convex;
+    };
+    std::vector<Bound> bounds_;
     std::vector<double> key_;
     std::vector<const void*> models_;
     ShadowCube cube_;
