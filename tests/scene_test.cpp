@@ -982,6 +982,8 @@ TEST_CASE("SPEC 9's shadow fields are read, checked by path, saved only when set
             "already holds 384 MiB), got 8192");
     REQUIRE(errorOf(R"({"render": {"shadow": {"resolution": 8}}})").find("render.shadow.resolution: must be") !=
             std::string::npos);
+    REQUIRE(parse(R"({"render": {"shadow": {"resolution": 4096, "kernel": 15}}})").ok());  // the ends are taken
+    REQUIRE(parse(R"({"render": {"shadow": {"resolution": 16, "kernel": 1}}})").ok());
     REQUIRE(errorOf(R"({"render": {"shadow": {"kernel": 4}}})") ==
             "scene.json: render.shadow.kernel: must be an odd integer in [1,15], got 4");
     REQUIRE(errorOf(R"({"render": {"shadow": {"kernel": 17}}})") ==

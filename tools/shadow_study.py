@@ -204,7 +204,7 @@ def main():
     p.add_argument("--no-gallery", action="store_true")
     args = p.parse_args()
     os.makedirs(args.out, exist_ok=True)
-    scenes = {"default": (os.path.join(ROOT, "assets/scenes/default.json"), []),
+    scenes = {"default": (os.path.join(ROOT, "assets/scenes/default.json"), [("light.shadows", "true")]),
               "shapes": (os.path.join(ROOT, "assets/scenes/shapes.json"), [("light.shadows", "true")])}
     with open(os.path.join(args.out, "shadows.csv"), "w", newline="") as f:
         w = csv.writer(f)

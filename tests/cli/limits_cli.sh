@@ -17,16 +17,15 @@ check "nothing written for it" test ! -e "$out/over"
 "$bin" render "$scene" --path "$out/still.json" --fps 1000 -o "$out/top/%d.png" "${size[@]}" >/dev/null 2>&1
 check "--fps 1000 is taken: one frame of the one-keyframe path" test "$(ls "$out/top" 2>/dev/null | wc -l)" -eq 1
 
-# SPEC §9's shadow map: one past the 4096 cap is refused with the memory named, 4096 itself is taken
-# (the map is bounded: six 4096-square float faces, 384 MiB).
+# SPEC §9's shadow map: one past the 4096 cap is refused with the memory named (the map is
+# bounded: six 4096-square float faces, 384 MiB).
 expect_error "a shadow map past 4096 texels a side" \
   'default\.json: render\.shadow\.resolution: must be an integer in \[16,4096\] texels a cube face side \(4096 already holds 384 MiB\), got 4097' \
   render "$scene" -o "$out/shadow_over.png" "${size[@]}" --set render.shadow.resolution=4097
 check "nothing written for it" test ! -e "$out/shadow_over.png"
 expect_error "an even shadow kernel" 'render\.shadow\.kernel: must be an odd integer in \[1,15\], got 4' \
   render "$scene" -o "$out/shadow_even.png" "${size[@]}" --set render.shadow.kernel=4
-"$bin" render "$scene" -o "$out/shadow_top.png" "${size[@]}" --set render.shadow.resolution=4096 >/dev/null 2>&1
-check "a 4096 shadow map is taken" test -s "$out/shadow_top.png"
+# (4096 itself is taken: tests/scene_test.cpp; drawing it here would cost 8 s of page faults.)
 
 echo "$fails failed"
 [ "$fails" -eq 0 ]
