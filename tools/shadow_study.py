@@ -183,6 +183,11 @@ def gallery(bin_, out, args, writer):
             q = psnr(img, truth)
             writer.writerow([name, label, " ".join(f"{k}={v}" for k, v in s) or "defaults", f"{q:.2f}", what])
             print(f"gallery {name} {label}: {q:.2f} dB", flush=True)
+        # One image a case: the failure, the defaults (or the fix), the truth.
+        parts = [os.path.join(out, f"gallery_{name}_{v}.png") for v in ("bad", "good")] + [truth]
+        run(["montage"] + parts + ["-tile", "3x1", "-geometry", "+2+2", os.path.join(out, f"gallery_{name}.png")])
+        for part in parts[:2]:
+            os.remove(part)
 
 
 def main():
@@ -199,7 +204,7 @@ def main():
     p.add_argument("--no-gallery", action="store_true")
     args = p.parse_args()
     os.makedirs(args.out, exist_ok=True)
-    scenes = {"default": (os.path.join(ROOT, "assets/scenes/default.json"), []),
+    scenes = {"default": (os.path.join(ROOT, "assets/scenes/default.json"), [("light.shadows", "true")]),
               "shapes": (os.path.join(ROOT, "assets/scenes/shapes.json"), [("light.shadows", "true")])}
     with open(os.path.join(args.out, "shadows.csv"), "w", newline="") as f:
         w = csv.writer(f)

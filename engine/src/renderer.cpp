@@ -353,9 +353,11 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         states.push_back(st);
         kernels.push_back(rs.debug == DebugView::Normals ? ShadeKernel{normalsDebugKernel(), nullptr}
                           : detailed ? detailShadeKernel(prep.kind)
-                          // Shadows: the scalar kernels, which apply vis (shade.cpp applyShadow).
-                          : fc.shadow ? ShadeKernel{selectScalarShadeKernel(rs.shading, prep.kind, rs.texcoords)}
-                                      : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
+                          // Shadows: the scalar kernels, which apply vis (shade.cpp applyShadow), for the
+                          // draws a shadow may fall on; the others are lit whole (vis = 1).
+                          : fc.shadow && shadowCache.mayBeShadowed(i, fc.shadow->radius)
+                              ? ShadeKernel{selectScalarShadeKernel(rs.shading, prep.kind, rs.texcoords)}
+                              : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
     }
 }
 
@@ -846,6 +848,8 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
         stats.shadowMs = msSince(ts);
         s.shadowLookup = {&s.shadowCache.cube(), scene.render.shadow, scene.light.radius};
         fc.shadow = &s.shadowLookup;
+    } else if (!scene.light.shadows) {
+        s.shadowCache.clear();  // its memory (24 MiB at the default resolution) goes with the shadows
     }
     const int tileCount = fc.tilesX * ((fc.height + kTileSize - 1) / kTileSize);
 
