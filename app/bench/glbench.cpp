@@ -10,6 +10,7 @@
 
 #include <GLFW/glfw3.h>
 
+#include <glm/gtc/matrix_inverse.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
@@ -675,6 +676,54 @@ std::string jsonEscape(const std::string& s) {
     return out;
 }
 
+// The objects no shadow can reach, lit whole (vis = 1, no lookups), by the engine's own rule
+// (ShadowCache::mayBeShadowed): a convex primitive (not a mesh) whose bounding sphere no other
+// object's sphere comes near on the way to the light (the light's radius included), and no plane
+// lies across the way. A GL program can make the same test before its frames.
+std::vector<char> litWholeObjects(const Scene& scene) {
+    struct Bound {
+        glm::vec3 centre{0.0f}, normal{0.0f};
+        float radius = -1;
+        bool plane = false, convex = true;
+    };
+    std::vector<Bound> bounds;
+    for (const Object& o : scene.objects) {
+        const glm::mat4 w = worldFromObject(o);
+        const glm::mat3 linear(w);
+        Bound b;
+        if (glm::determinant(linear) != 0) {
+            const float scale = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+            b = {glm::vec3(w[3]), glm::normalize(glm::inverseTranspose(linear) * glm::vec3(0, 0, 1)),
+                 boundingRadius(o.shape) * scale * 1.01f + 1e-4f, o.shape == Shape::Plane, o.shape != Shape::Mesh};
+        }
+        bounds.push_back(b);
+    }
+    const glm::vec3 l = scene.light.position;
+    const float radius = scene.light.radius;
+    std::vector<char> whole(bounds.size(), 0);
+    for (std::size_t i = 0; i < bounds.size(); ++i) {
+        const Bound& d = bounds[i];
+        bool may = !d.convex;
+        const glm::vec3 seg = d.centre - l;
+        const float segLength2 = glm::dot(seg, seg);
+        for (std::size_t j = 0; j < bounds.size() && !may; ++j) {
+            const Bound& o = bounds[j];
+            if (j == i || o.radius < 0) continue;
+            if (o.plane) {
+                const float sl = glm::dot(o.normal, l - o.centre), sd = glm::dot(o.normal, d.centre - o.centre);
+                may = !(sl * sd > 0 && std::fabs(sd) > d.radius && std::fabs(sl) > radius);
+                continue;
+            }
+            const float t = segLength2 > 0 ? std::clamp(glm::dot(o.centre - l, seg) / segLength2, 0.0f, 1.0f) : 0.0f;
+            const glm::vec3 miss = o.centre - (l + t * seg);
+            const float reach = o.radius + std::max(radius, d.radius);
+            may = glm::dot(miss, miss) < reach * reach;
+        }
+        whole[i] = !may;
+    }
+    return whole;
+}
+
 // What the shadow map draws of an object (docs/scene-format.md "Shadows"): its own segments, 32
 // for "auto" (a mesh: its full level, 0), whatever the view.
 Tessellation casterTessellation(const Object& o) {
@@ -730,6 +779,7 @@ struct GlBench::Impl {
     struct Draw {
         TexCode tex = TexCode::None;
         const Program* program = nullptr;
+        const Program* litWhole = nullptr;  // with shadows: the variant without them, for an object no shadow reaches
         GLuint texture = 0, normalMap = 0;
         const HeightTexture* heightMap = nullptr;
         Tessellation tessellation{0, 0};
@@ -747,6 +797,7 @@ struct GlBench::Impl {
     };
     std::map<const Mesh*, GpuMesh> partMeshes;  // a loaded model's levels, uploaded as drawn
     std::vector<Draw> draws;
+    std::vector<char> litWhole;        // by object: no shadow reaches it (with the scene's shadows)
     FrameTessellation tessellation;    // reused: the frame allocates nothing
     std::vector<std::uint8_t> pixels;  // every frame is read back, as the engine's ends in memory
     long frame = 0;
@@ -1115,13 +1166,21 @@ TexCode GlBench::Impl::textureCode(const Scene& scene, const Object& o) {
 // The bench's draw list: each object's texture mapping, program and texture, before any frame.
 std::string GlBench::Impl::prepare(const Scene& scene) {
     draws.assign(scene.objects.size(), Draw{});
+    litWhole = scene.light.shadows ? litWholeObjects(scene) : std::vector<char>(scene.objects.size(), 0);
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         Draw& d = draws[i];
         d.tex = textureCode(scene, o);
-        Result<const Program*> pr = program(variant(scene, o, d.tex));
+        Variant dv = variant(scene, o, d.tex);
+        Result<const Program*> pr = program(dv);
         if (!pr) return pr.error();
-        d.program = *pr;
+        d.program = d.litWhole = *pr;
+        if (dv.shadowKernel) {
+            dv.shadowKernel = 0, dv.poisson = dv.pcss = false;
+            Result<const Program*> unshadowed = program(dv);
+            if (!unshadowed) return unshadowed.error();
+            d.litWhole = *unshadowed;
+        }
         if (o.shape == Shape::Mesh && o.model) {
             for (std::size_t m = 0; m < o.model->materials.size(); ++m) {
                 ModelPart any;
@@ -1282,7 +1341,7 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         trianglesIn += m.triangles;
         const Placement place = placeObject(o, frustum, eye);
         if (!place.visible) continue;  // degenerate or off screen, as the engine skips it
-        draw(o, *d.program, d.tex, d.texture, d.normalMap, d.heightMap, m, place);
+        draw(o, litWhole[i] ? *d.litWhole : *d.program, d.tex, d.texture, d.normalMap, d.heightMap, m, place);
     }
     glBindVertexArray(0);
     if (targetSamples > 1) {  // the samples averaged into the single-sample buffer, which is read

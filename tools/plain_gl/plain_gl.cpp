@@ -19,6 +19,7 @@
 #include "stats.h"
 
 #include <GLFW/glfw3.h>
+#include <glm/gtc/matrix_inverse.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
@@ -567,8 +568,35 @@ int main(int argc, char** argv) {
                 textures[o.texture.image] = uploadTexture(o.texture.image, scene.sourceDir, rs.filter, rs.maxAnisotropy);
             d.texture = textures[o.texture.image];
         }
-        const int variant = d.tex + (normalMap ? 8 : 0) + 16 * height;
-        if (!programs.count(variant)) programs[variant] = makeProgram(phong, d.tex, kernel, rs.shadow.filter, scene.light.radius > 0, normalMap, height);
+        // An object no shadow can reach is drawn without the lookup, as the engine lights it whole:
+        // a primitive, no other bounding sphere near its way to the light, no plane across it.
+        bool reachable = o.shape == Shape::Mesh;
+        const glm::vec3 lp = scene.light.position;
+        const auto sphere = [](const Object& x) {
+            const glm::mat4 w = worldFromObject(x);
+            const float grow = std::max({glm::length(glm::vec3(w[0])), glm::length(glm::vec3(w[1])), glm::length(glm::vec3(w[2]))});
+            return std::make_pair(glm::vec3(w[3]), boundingRadius(x.shape) * grow * 1.01f + 1e-4f);
+        };
+        const auto [c, r] = sphere(o);
+        for (std::size_t j = 0; kernel && j < scene.objects.size() && !reachable; ++j) {
+            const Object& other = scene.objects[j];
+            if (j == i || glm::determinant(glm::mat3(worldFromObject(other))) == 0) continue;
+            const auto [oc, orad] = sphere(other);
+            if (other.shape == Shape::Plane) {
+                const glm::vec3 pn = glm::normalize(glm::inverseTranspose(glm::mat3(worldFromObject(other))) * glm::vec3(0, 0, 1));
+                const float sl = glm::dot(pn, lp - oc), sd = glm::dot(pn, c - oc);
+                reachable = !(sl * sd > 0 && std::fabs(sd) > r && std::fabs(sl) > scene.light.radius);
+                continue;
+            }
+            const glm::vec3 seg = c - lp;
+            const float t = glm::dot(seg, seg) > 0 ? std::clamp(glm::dot(oc - lp, seg) / glm::dot(seg, seg), 0.0f, 1.0f) : 0.0f;
+            const glm::vec3 miss = oc - (lp + t * seg);
+            reachable = glm::dot(miss, miss) < std::pow(orad + std::max(scene.light.radius, r), 2.0f);
+        }
+        const int shadowKernel = reachable ? kernel : 0;
+        const int variant = d.tex + (normalMap ? 8 : 0) + 16 * height + (shadowKernel ? 64 : 0);
+        if (!programs.count(variant))
+            programs[variant] = makeProgram(phong, d.tex, shadowKernel, rs.shadow.filter, scene.light.radius > 0, normalMap, height);
         d.program = &programs[variant];  // std::map: the address stays
         draws.push_back(d);
     }
