@@ -10,6 +10,7 @@
 
 #include <GLFW/glfw3.h>
 
+#include <glm/gtc/matrix_inverse.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
@@ -23,8 +24,10 @@
 #include <numeric>
 #include <optional>
 #include <set>
+#include <tuple>
 
 #include <malloc.h>
+
 
 namespace texview::app {
 namespace {
@@ -57,23 +60,58 @@ uniform vec4 texTransform;    // scale, offset
 #define TEX_VARYING
 #define COPY_TEX(to, from)
 #endif
-// Phong lights per fragment; Gouraud per vertex and flat per triangle (the geometry stage) pass
-// the lit terms, the material's colour already in the diffuse one.
-#if defined(SHADING_PHONG)
-#define FRAGMENT_IN { TEX_VARYING vec3 world; vec3 normal; }
-#elif defined(SHADING_FLAT)
-#define FRAGMENT_IN { TEX_VARYING flat vec3 diffuse; flat vec3 specular; }
-#else
-#define FRAGMENT_IN { TEX_VARYING vec3 diffuse; vec3 specular; }
+// A normal or height map (SPEC §8) reads the shape's uv after the texture's scale and offset (the
+// albedo's own uv when it is uv-mapped) and the tangent frame; it lights per pixel whatever the
+// shading, so PER_PIXEL stands for Phong then.
+#if defined(HEIGHT_BUMP) || defined(PARALLAX)
+#define HEIGHT_MAP
 #endif
-#define VERTEX_OUT { TEX_VARYING vec3 world; }   // flat: what the geometry stage reads
+#if defined(NORMAL_MAP) || defined(HEIGHT_MAP)
+#define PER_PIXEL
+#if defined(TEX_UV)
+#define DETAIL_VARYING vec4 tangent;
+#define DETAIL_UV vary.uv
+#else
+#define DETAIL_VARYING vec2 detailUv; vec4 tangent;
+#define DETAIL_UV vary.detailUv
+#endif
+#elif defined(SHADING_PHONG)
+#define PER_PIXEL
+#define DETAIL_VARYING
+#endif
+// A shadow lookup (SPEC §9) needs the surface point and the interpolated normal at the pixel.
+#if defined(SHADOWS) && !defined(PER_PIXEL)
+#define SHADOW_VARYING vec3 world; vec3 normal;
+#define SHADOW_VARYING_FLAT vec3 world; vec3 normal;
+#else
+#define SHADOW_VARYING
+#define SHADOW_VARYING_FLAT
+#endif
+// Phong lights per fragment; Gouraud per vertex and flat per triangle (the geometry stage) pass
+// the lit terms, the material's colour already in the diffuse one (without the ambient term when
+// a shadow is to scale the light's terms per pixel).
+#if defined(PER_PIXEL)
+#define FRAGMENT_IN { TEX_VARYING DETAIL_VARYING vec3 world; vec3 normal; }
+#elif defined(SHADING_FLAT)
+#define FRAGMENT_IN { TEX_VARYING SHADOW_VARYING_FLAT flat vec3 diffuse; flat vec3 specular; }
+#else
+#define FRAGMENT_IN { TEX_VARYING SHADOW_VARYING vec3 diffuse; vec3 specular; }
+#endif
+// Flat: what the geometry stage reads (with shadows the vertex normal too: the engine looks the
+// map up with the interpolated vertex normal under every shading).
+#if defined(SHADOWS)
+#define VERTEX_OUT { TEX_VARYING vec3 world; vec3 normal; }
+#else
+#define VERTEX_OUT { TEX_VARYING vec3 world; }
+#endif
 
-// SPEC §3 Blinn-Phong; N unit, P and N in world space. pow(0, 0) is 1, as in C++.
-void blinnPhong(vec3 p, vec3 n, out vec3 diffuse, out vec3 specular) {
+// SPEC §3 Blinn-Phong's light terms (not the ambient one); N unit, P and N in world space.
+// pow(0, 0) is 1, as in C++.
+void lightTerms(vec3 p, vec3 n, out vec3 diffuse, out vec3 specular) {
     vec3 l = normalize(lightPosition - p);
     vec3 v = normalize(eye - p);
     float nl = dot(n, l);
-    diffuse = (material.x * ambient + material.y * max(nl, 0.0) * lightRadiance) * materialColor;
+    diffuse = material.y * max(nl, 0.0) * lightRadiance;
     specular = vec3(0.0);
     if (nl > 0.0) {
         vec3 h = normalize(l + v);
@@ -81,17 +119,28 @@ void blinnPhong(vec3 p, vec3 n, out vec3 diffuse, out vec3 specular) {
         specular = material.z * (material.w > 0.0 ? pow(nh, material.w) : 1.0) * lightRadiance;
     }
 }
+// SPEC §3 whole: the diffuse term with the ambient one and the material's colour.
+void blinnPhong(vec3 p, vec3 n, out vec3 diffuse, out vec3 specular) {
+    lightTerms(p, n, diffuse, specular);
+    diffuse = (material.x * ambient + diffuse) * materialColor;
+}
 )";
 
 const char* kVertex = R"(
 layout(location = 0) in vec3 objectPosition;
 layout(location = 1) in vec3 objectNormal;
 layout(location = 2) in vec2 objectUv;
+layout(location = 3) in vec4 objectTangent;   // xyz along dP/du, w the sign of B (SPEC §8)
 uniform mat4 clipFromObject;
 uniform mat4 worldFromObject;
 uniform mat3 normalFromObject;
 uniform float normalSign;     // -1: a two-sided plane seen from behind is lit with -N
 #ifdef SHADING_FLAT
+#ifndef PER_PIXEL
+#define VERTEX_TO_GEOMETRY
+#endif
+#endif
+#ifdef VERTEX_TO_GEOMETRY
 out VertexOut VERTEX_OUT vary;
 #else
 out FragmentIn FRAGMENT_IN vary;
@@ -104,13 +153,30 @@ void main() {
 #elif defined(TEX_PLANAR) || defined(TEX_CYLINDRICAL) || defined(TEX_SPHERICAL) || defined(TEX_BOX)
     vary.object = objectPosition;
 #endif
-#if defined(SHADING_FLAT)
+#if defined(VERTEX_TO_GEOMETRY)
     vary.world = world;
-#elif defined(SHADING_PHONG)
+#if defined(SHADOWS)
+    vary.normal = normalize(normalFromObject * objectNormal) * normalSign;
+#endif
+#elif defined(PER_PIXEL)
     vary.world = world;
     vary.normal = normalize(normalFromObject * objectNormal) * normalSign;
+#if defined(NORMAL_MAP) || defined(HEIGHT_MAP)
+#if !defined(TEX_UV)
+    vary.detailUv = objectUv * texTransform.xy + texTransform.zw;
+#endif
+    vary.tangent = vec4(mat3(worldFromObject) * objectTangent.xyz, objectTangent.w);
+#endif
 #else
-    blinnPhong(world, normalize(normalFromObject * objectNormal) * normalSign, vary.diffuse, vary.specular);
+    vec3 n = normalize(normalFromObject * objectNormal) * normalSign;
+#if defined(SHADOWS)
+    lightTerms(world, n, vary.diffuse, vary.specular);
+    vary.diffuse *= materialColor;
+    vary.world = world;
+    vary.normal = n;
+#else
+    blinnPhong(world, n, vary.diffuse, vary.specular);
+#endif
 #endif
 }
 )";
@@ -127,21 +193,157 @@ void main() {
     vec3 w0 = inVary[0].world, w1 = inVary[1].world, w2 = inVary[2].world;
     vec3 n = normalize(cross(w1 - w0, w2 - w0)) * faceSign;
     vec3 diffuse, specular;
+#if defined(SHADOWS)
+    lightTerms((w0 + w1 + w2) / 3.0, n, diffuse, specular);
+    diffuse *= materialColor;
+#else
     blinnPhong((w0 + w1 + w2) / 3.0, n, diffuse, specular);
+#endif
     for (int i = 0; i < 3; ++i) {
         gl_Position = gl_in[i].gl_Position;
         COPY_TEX(vary, inVary[i])
         vary.diffuse = diffuse;
         vary.specular = specular;
+#if defined(SHADOWS)
+        vary.world = inVary[i].world;
+        vary.normal = inVary[i].normal;
+#endif
         EmitVertex();
     }
     EndPrimitive();
 }
 )";
 
+// SPEC §9 through the cube shadow map of CONTRACT §2 and docs/scene-format.md "Shadows": a cube
+// map of major-axis distances from the light (GL's own face selection and (s, t), nearest
+// texel), the normal offset and the constant and slope-scaled biases in texels of the receiver's
+// footprint, and the filter: KERNEL x KERNEL percentage-closer taps, or 16 rotated Poisson taps
+// (SHADOW_POISSON), or for a light of radius > 0 the PCSS blocker search and penumbra-sized
+// kernel (SHADOW_PCSS). A tap steps across the lookup face's (s, t), reaching the neighbour face
+// past its edge, and compares with the lookup point's distance along its own face's axis.
+const char* kShadow = R"(
+#if defined(SHADOWS)
+uniform samplerCube shadowMap;
+uniform vec4 shadowParams;    // resolution R, bias, slope bias, normal offset (texels)
+uniform float lightRadius;
+// The lookup point's face: its axis, the world axes of its s and t (GL's cube-map table), its
+// index; ties go to the lower axis.
+void faceOf(vec3 d, out vec3 axis, out vec3 es, out vec3 et, out int face) {
+    vec3 a = abs(d);
+    if (a.x >= a.y && a.x >= a.z) {
+        float g = d.x > 0.0 ? 1.0 : -1.0;
+        axis = vec3(g, 0.0, 0.0); es = vec3(0.0, 0.0, -g); et = vec3(0.0, -1.0, 0.0); face = d.x > 0.0 ? 0 : 1;
+    } else if (a.y >= a.z) {
+        float g = d.y > 0.0 ? 1.0 : -1.0;
+        axis = vec3(0.0, g, 0.0); es = vec3(1.0, 0.0, 0.0); et = vec3(0.0, 0.0, g); face = d.y > 0.0 ? 2 : 3;
+    } else {
+        float g = d.z > 0.0 ? 1.0 : -1.0;
+        axis = vec3(0.0, 0.0, g); es = vec3(g, 0.0, 0.0); et = vec3(0.0, -1.0, 0.0); face = d.z > 0.0 ? 4 : 5;
+    }
+}
+float majorAxis(vec3 d) { vec3 a = abs(d); return max(a.x, max(a.y, a.z)); }
+// The distance of d along the axis of the face that direction `dir` lands on.
+float alongFaceOf(vec3 d, vec3 dir) {
+    vec3 a = abs(dir);
+    return a.x >= a.y && a.x >= a.z ? d.x * sign(dir.x) : a.y >= a.z ? d.y * sign(dir.y) : d.z * sign(dir.z);
+}
+vec3 tapD, tapS, tapT;   // the lookup point from the light, and one texel along s and t
+float tapBias;           // bias + slope bias * tan(theta), texels
+// 1 where the tap at texel offset o is lit, 0 where it is shadowed; `stored` what it read.
+float tapLit(vec2 o, out float stored) {
+    vec3 dir = tapD + o.x * tapS + o.y * tapT;
+    stored = texture(shadowMap, dir).r;
+    float z = alongFaceOf(tapD, dir);
+    return stored < z - (2.0 * z / shadowParams.x) * tapBias ? 0.0 : 1.0;
+}
+#if defined(SHADOW_POISSON)
+const vec2 kPoisson[16] = vec2[16](
+    vec2(-0.4837, -0.6527), vec2(0.7041, 0.6416), vec2(-0.6455, 0.6842), vec2(0.6423, -0.7228),
+    vec2(0.0476, 0.0224), vec2(-0.8964, -0.0302), vec2(0.8581, -0.0762), vec2(0.0371, 0.8788),
+    vec2(0.0995, -0.6562), vec2(-0.4281, 0.2299), vec2(0.2535, 0.4319), vec2(0.4132, -0.2463),
+    vec2(-0.2674, -0.3154), vec2(-0.1668, -0.9463), vec2(-0.1398, 0.5079), vec2(0.6360, 0.2455));
+#define TAPS 16
+#define OFFSET(n, width) (rotation * kPoisson[n] * (width))
+#elif defined(SHADOW_PCSS)
+#define TAPS 49
+#define OFFSET(n, width) (vec2(float((n) % 7 - 3), float((n) / 7 - 3)) * ((width) / 3.0))
+#else
+#define TAPS (KERNEL * KERNEL)
+#define OFFSET(n, width) vec2(float((n) % KERNEL - (KERNEL - 1) / 2), float((n) / KERNEL - (KERNEL - 1) / 2))
+#endif
+// The share of the light P sees, N its interpolated unit normal (before any normal map).
+float shadowVisibility(vec3 p, vec3 n) {
+    float res = shadowParams.x;
+    vec3 l = normalize(lightPosition - p);
+    tapD = p + n * (shadowParams.w * 2.0 * majorAxis(p - lightPosition) / res) - lightPosition;
+    vec3 axis, es, et;
+    int face;
+    faceOf(tapD, axis, es, et, face);
+    float ma = dot(tapD, axis);
+    tapS = es * (2.0 * ma / res);
+    tapT = et * (2.0 * ma / res);
+    float c = max(dot(n, l), 1e-4);
+    tapBias = shadowParams.y + shadowParams.z * min(sqrt(max(1.0 - c * c, 0.0)) / c, 10.0);
+#if defined(SHADOW_POISSON)
+    // The rotation is fixed on the surface: a hash of the lookup point's own texel and face.
+    uint i = uint(clamp(floor((dot(tapD, es) / ma + 1.0) * 0.5 * res), 0.0, res - 1.0));
+    uint j = uint(clamp(floor((dot(tapD, et) / ma + 1.0) * 0.5 * res), 0.0, res - 1.0));
+    uint h = (i * 73856093u) ^ (j * 19349663u) ^ (uint(face) * 83492791u);
+    float angle = 6.283185307179586 * float(h % 1024u) / 1024.0;
+    mat2 rotation = mat2(cos(angle), sin(angle), -sin(angle), cos(angle));
+#endif
+    float stored, lit = 0.0;
+#if defined(SHADOW_PCSS)
+    float search = clamp(1.5 * res * lightRadius / ma, 1.0, res / 8.0);
+    float blockers = 0.0, blockerDepth = 0.0;
+    for (int t = 0; t < TAPS; ++t)
+        if (tapLit(OFFSET(t, search), stored) == 0.0) {
+            blockers += 1.0;
+            blockerDepth += stored;
+        }
+    if (blockers == 0.0) return 1.0;
+    float zb = blockerDepth / blockers;
+    float width = clamp(0.5 * res * lightRadius * (ma - zb) / (zb * ma), 0.5, search);
+#else
+    float width = float(KERNEL) * 0.5;
+#endif
+    for (int t = 0; t < TAPS; ++t) lit += tapLit(OFFSET(t, width), stored);
+    return lit * (1.0 / float(TAPS));
+}
+#endif
+)";
+
 const char* kFragment = R"(
 in FragmentIn FRAGMENT_IN vary;
 uniform sampler2D albedoMap;
+#if defined(HEIGHT_MAP)
+// SPEC §8's height field g (HEIGHT_BUMP: its gradient shades; PARALLAX: the view ray is marched
+// through it first) as docs/scene-format.md gives the maths: a float mip chain, bilinear within
+// a level, the level from the colour texture's trilinear rule, repeating.
+uniform sampler2D heightMap;
+uniform vec4 heightParams;      // W, H, mip levels, scale
+uniform mat4 worldFromObject;
+// The normal of P + h g N to first order, the gradient taken one texel of each of the two levels
+// the footprint blends; a and b the world lengths of dP/du and dP/dv.
+vec3 bumpNormal(vec2 uv, float lod, vec3 n, vec3 t, vec3 b, float h, float a, float bl) {
+    float l0 = floor(lod), l1 = min(l0 + 1.0, heightParams.z - 1.0), f = lod - l0;
+    vec2 grad = vec2(0.0);
+    for (int k = 0; k < 2; ++k) {
+        float l = k == 0 ? l0 : l1;
+        vec2 size = max(vec2(1.0), floor(heightParams.xy / exp2(l)));
+        vec2 du = vec2(1.0 / size.x, 0.0), dv = vec2(0.0, 1.0 / size.y);
+        vec2 g = vec2(textureLod(heightMap, uv + du, l).r - textureLod(heightMap, uv - du, l).r,
+                      textureLod(heightMap, uv + dv, l).r - textureLod(heightMap, uv - dv, l).r) * size * 0.5;
+        grad += g * (k == 0 ? 1.0 - f : f);
+    }
+    return normalize(n - (h * grad.x / a) * t - (h * grad.y / bl) * b);
+}
+#endif
+#if defined(NORMAL_MAP)
+uniform sampler2D normalMap;
+uniform vec2 normalMapParams;   // strength, y sign (+1 up, -1 down)
+#endif
+uniform vec2 tangentFlip;       // x: t's sign (a texture scale mirroring u), y: B's (mirrored u or v, a face seen from behind)
 out vec4 fragColor;
 const float kInvTwoPi = 0.15915494309189535;
 const float kInvPi = 0.3183098861837907;
@@ -162,7 +364,9 @@ vec2 project(vec3 p) {
 
 void main() {
     vec3 texel = vec3(1.0);
-#if defined(TEX_UV)
+#if defined(TEX_UV) && defined(PARALLAX)
+    // read below, at the marched coordinates
+#elif defined(TEX_UV)
     texel = texture(albedoMap, vary.uv).rgb;
 #elif defined(TEX_BOX)
     // The engine's box projection (boxTexcoord): the plane across the dominant axis of the
@@ -182,8 +386,84 @@ void main() {
                         dy * texTransform.xy).rgb;
 #endif
     vec3 diffuse, specular;
-#ifdef SHADING_PHONG
-    blinnPhong(vary.world, normalize(vary.normal), diffuse, specular);
+#if defined(PER_PIXEL)
+    vec3 normal = normalize(vary.normal);
+    vec3 shadingNormal = normal;
+#if defined(NORMAL_MAP) || defined(HEIGHT_MAP)
+    // The tangent frame: T = t Gram-Schmidt against N, B = sign * cross(N, T).
+    vec3 tv = vary.tangent.xyz * tangentFlip.x;
+    vec3 t = tv - normal * dot(normal, tv);
+    t = dot(t, t) > 0.0 ? normalize(t) : t;
+    float sigma = vary.tangent.w * tangentFlip.y;
+    vec3 b = sigma * cross(normal, t);
+    vec2 mapUv = DETAIL_UV;
+    vec2 dux = dFdx(mapUv), duy = dFdy(mapUv);
+#endif
+#if defined(HEIGHT_MAP)
+    // The triangle's world scales: dP/du and dP/dv of its plane (P and uv are affine in each
+    // other across it, so the screen differences give them exactly), and h the world height of
+    // g = 1 (scale times the transformed object-space face normal's length).
+    vec3 dpx = dFdx(vary.world), dpy = dFdy(vary.world);
+    float det = dux.x * duy.y - duy.x * dux.y;
+    mat3 linear = mat3(worldFromObject);
+    float a = length(dpx * duy.y - dpy * dux.y) / abs(det), bl = length(dpy * dux.x - dpx * duy.x) / abs(det);
+    vec3 faceWorld = cross(dpx, dpy);
+    float h = heightParams.w * length(linear * normalize(transpose(linear) * faceWorld));
+    float lod = clamp(log2(max(length(dux * heightParams.xy), length(duy * heightParams.xy))), 0.0, heightParams.z - 1.0);
+    if (det != 0.0 && a > 0.0 && bl > 0.0 && dot(faceWorld, faceWorld) > 0.0) {
+#if defined(PARALLAX)
+        // Parallax occlusion mapping: from the volume's top (g = 1, h above) down to P, one step
+        // a texel of the footprint's finer level (2 to 64), then the secant between the last two.
+        vec3 v = normalize(eye - vary.world);
+        vec3 vt = vec3(dot(v, t), dot(v, b), max(dot(v, normal), 0.05));
+        vec2 shift = vec2(vt.x / vt.z * h / a, vt.y / vt.z * h / bl);
+        vec2 levelSize = max(vec2(1.0), floor(heightParams.xy / exp2(floor(lod))));
+        int steps = int(clamp(ceil(length(shift * levelSize)), 2.0, 64.0));
+        vec2 prevUv = mapUv + shift;
+        float prevD = 1.0 - textureLod(heightMap, prevUv, lod).r;
+        vec2 hit = prevUv;
+        if (prevD > 0.0) {
+            for (int i = 1; i <= steps; ++i) {
+                float si = 1.0 - float(i) / float(steps);
+                vec2 uvi = mapUv + si * shift;
+                float di = si - textureLod(heightMap, uvi, lod).r;
+                if (di <= 0.0 || i == steps) {
+                    hit = prevUv + (prevD / (prevD - di)) * (uvi - prevUv);
+                    break;
+                }
+                prevUv = uvi;
+                prevD = di;
+            }
+        }
+        mapUv = hit;
+#endif
+        shadingNormal = bumpNormal(mapUv, lod, normal, t, b, h, a, bl);
+        t = normalize(t - shadingNormal * dot(shadingNormal, t));   // the frame re-orthogonalised
+        b = sigma * cross(shadingNormal, t);
+    }
+#if defined(PARALLAX) && defined(TEX_UV)
+    texel = textureGrad(albedoMap, mapUv, dux, duy).rgb;
+#endif
+#endif
+#if defined(NORMAL_MAP)
+    // SPEC §8: n = 2 rgb - 1 in (T, B, N), y flipped for "down", xy scaled by strength, renormalised.
+    vec3 m = textureGrad(normalMap, mapUv, dux, duy).rgb * 2.0 - 1.0;
+    m.xy *= vec2(normalMapParams.x, normalMapParams.x * normalMapParams.y);
+    m = dot(m, m) > 0.0 ? normalize(m) : vec3(0.0, 0.0, 1.0);
+    shadingNormal = normalize(m.x * t + m.y * b + m.z * shadingNormal);
+#endif
+#if defined(SHADOWS)
+    lightTerms(vary.world, shadingNormal, diffuse, specular);
+    float vis = shadowVisibility(vary.world, normal);
+    diffuse = (material.x * ambient + vis * diffuse) * materialColor;
+    specular *= vis;
+#else
+    blinnPhong(vary.world, shadingNormal, diffuse, specular);
+#endif
+#elif defined(SHADOWS)
+    float vis = shadowVisibility(vary.world, normalize(vary.normal));
+    diffuse = material.x * ambient * materialColor + vis * vary.diffuse;
+    specular = vis * vary.specular;
 #else
     diffuse = vary.diffuse;
     specular = vary.specular;
@@ -192,7 +472,30 @@ void main() {
 }
 )";
 
+// The shadow pass: one face of the cube map at a time, every object both sides, each fragment's
+// major-axis distance from the light (linear in the object's point, so exact when interpolated
+// perspective-correctly) written to the R32F face beside the depth test.
+const char* kShadowVertex = R"(
+layout(location = 0) in vec3 objectPosition;
+uniform mat4 clipFromObject;
+uniform mat4 worldFromObject;
+uniform vec4 faceAxis;   // the face's axis, signed; w: -dot(axis, light)
+out float faceDepth;
+void main() {
+    gl_Position = clipFromObject * vec4(objectPosition, 1.0);
+    faceDepth = dot(faceAxis.xyz, (worldFromObject * vec4(objectPosition, 1.0)).xyz) + faceAxis.w;
+}
+)";
+const char* kShadowFragment = R"(
+in float faceDepth;
+out float depth;
+void main() { depth = faceDepth; }
+)";
+
 enum class TexCode { None, Uv, Planar, Cylindrical, Spherical, Box };
+
+// Texture units: the albedo on 0 (with the scene's sampler), the shadow cube map, the normal map.
+constexpr int kShadowUnit = 1, kNormalMapUnit = 2, kHeightMapUnit = 3;
 
 const char* defineFor(Shading s) {
     switch (s) {
@@ -213,11 +516,29 @@ const char* defineFor(TexCode t) {
     }
 }
 
+// What one program draws: the scene's shading, the object's texture mapping, and the surface
+// detail and shadow filter that select further code.
+struct Variant {
+    Shading shading = Shading::Gouraud;
+    TexCode tex = TexCode::None;
+    bool normalMap = false;
+    int height = 0;        // 0: no height map; 1: bump; 2: parallax (displace is not drawn)
+    int shadowKernel = 0;  // 0: no shadows; else the filter's width in texels (render.shadow.kernel)
+    bool poisson = false;  // render.shadow.filter "poisson"
+    bool pcss = false;     // light.radius > 0
+    bool perPixel() const { return shading == Shading::Phong || normalMap || height; }
+    friend bool operator<(const Variant& a, const Variant& b) {
+        return std::tie(a.shading, a.tex, a.normalMap, a.height, a.shadowKernel, a.poisson, a.pcss) <
+               std::tie(b.shading, b.tex, b.normalMap, b.height, b.shadowKernel, b.poisson, b.pcss);
+    }
+};
+
 struct Program {
     GLuint id = 0;
     GLint clipFromObject = -1, worldFromObject = -1, normalFromObject = -1, normalSign = -1, faceSign = -1;
     GLint materialColor = -1, material = -1, texTransform = -1;
     GLint lightPosition = -1, lightRadiance = -1, ambient = -1, eye = -1, albedoMap = -1;
+    GLint shadowParams = -1, lightRadius = -1, normalMapParams = -1, tangentFlip = -1, heightParams = -1;
     mutable long frameLit = -1;  // the frame whose light and eye it holds
 };
 
@@ -237,34 +558,51 @@ std::string compileStage(GLenum type, const std::string& source, GLuint& shader)
     return log;
 }
 
-Result<Program> buildProgram(Shading shading, TexCode tex) {
-    const std::string prefix = std::string("#version 330 core\n") + defineFor(shading) + defineFor(tex) + kCommon;
-    std::vector<std::pair<GLenum, const char*>> stages{{GL_VERTEX_SHADER, kVertex}, {GL_FRAGMENT_SHADER, kFragment}};
-    if (shading == Shading::Flat) stages.push_back({GL_GEOMETRY_SHADER, kGeometry});
-    Program p;
-    p.id = glCreateProgram();
+// Links the stages given as (type, source); 0 and `error` set when one fails.
+GLuint linkProgram(const std::vector<std::pair<GLenum, std::string>>& stages, const std::string& what, std::string& error) {
+    GLuint id = glCreateProgram();
     std::vector<GLuint> shaders;
-    for (const auto& [type, body] : stages) {
+    for (const auto& [type, source] : stages) {
         GLuint shader = 0;
-        const std::string log = compileStage(type, prefix + body, shader);
+        const std::string log = compileStage(type, source, shader);
         if (!log.empty()) {
             for (GLuint s : shaders) glDeleteShader(s);
-            glDeleteProgram(p.id);
-            return Result<Program>::failure(std::string("GL shader (") + toString(shading) + ") does not compile: " + log);
+            glDeleteProgram(id);
+            error = "GL shader (" + what + ") does not compile: " + log;
+            return 0;
         }
-        glAttachShader(p.id, shader);
+        glAttachShader(id, shader);
         shaders.push_back(shader);
     }
-    glLinkProgram(p.id);
+    glLinkProgram(id);
     for (GLuint s : shaders) glDeleteShader(s);
     GLint ok = 0;
-    glGetProgramiv(p.id, GL_LINK_STATUS, &ok);
+    glGetProgramiv(id, GL_LINK_STATUS, &ok);
     if (!ok) {
         char log[2048] = {};
-        glGetProgramInfoLog(p.id, sizeof log, nullptr, log);
-        glDeleteProgram(p.id);
-        return Result<Program>::failure(std::string("GL program (") + toString(shading) + ") does not link: " + log);
+        glGetProgramInfoLog(id, sizeof log, nullptr, log);
+        glDeleteProgram(id);
+        error = "GL program (" + what + ") does not link: " + log;
+        return 0;
     }
+    return id;
+}
+
+Result<Program> buildProgram(const Variant& v) {
+    std::string prefix = std::string("#version 330 core\n") + defineFor(v.shading) + defineFor(v.tex);
+    if (v.normalMap) prefix += "#define NORMAL_MAP\n";
+    if (v.height) prefix += v.height == 1 ? "#define HEIGHT_BUMP\n" : "#define PARALLAX\n";
+    if (v.shadowKernel > 0) prefix += "#define SHADOWS\n#define KERNEL " + std::to_string(v.shadowKernel) + "\n";
+    if (v.poisson) prefix += "#define SHADOW_POISSON\n";
+    if (v.pcss) prefix += "#define SHADOW_PCSS\n";
+    prefix += kCommon;
+    std::vector<std::pair<GLenum, std::string>> stages{{GL_VERTEX_SHADER, prefix + kVertex},
+                                                       {GL_FRAGMENT_SHADER, prefix + kShadow + kFragment}};
+    if (v.shading == Shading::Flat && !v.perPixel()) stages.push_back({GL_GEOMETRY_SHADER, prefix + kGeometry});
+    Program p;
+    std::string error;
+    p.id = linkProgram(stages, toString(v.shading), error);
+    if (!p.id) return Result<Program>::failure(error);
     const auto at = [&](const char* name) { return glGetUniformLocation(p.id, name); };
     p.clipFromObject = at("clipFromObject");
     p.worldFromObject = at("worldFromObject");
@@ -279,16 +617,50 @@ Result<Program> buildProgram(Shading shading, TexCode tex) {
     p.ambient = at("ambient");
     p.eye = at("eye");
     p.albedoMap = at("albedoMap");
+    p.shadowParams = at("shadowParams");
+    p.lightRadius = at("lightRadius");
+    p.normalMapParams = at("normalMapParams");
+    p.tangentFlip = at("tangentFlip");
+    p.heightParams = at("heightParams");
     glUseProgram(p.id);
     glUniform1i(p.albedoMap, 0);
+    glUniform1i(at("shadowMap"), kShadowUnit);
+    glUniform1i(at("normalMap"), kNormalMapUnit);
+    glUniform1i(at("heightMap"), kHeightMapUnit);
     glUseProgram(0);
+    return p;
+}
+
+// The shadow pass's program: the object's point in the face's clip space, and its distance along
+// the face's axis.
+struct ShadowProgram {
+    GLuint id = 0;
+    GLint clipFromObject = -1, worldFromObject = -1, faceAxis = -1;
+};
+
+Result<ShadowProgram> buildShadowProgram() {
+    const std::string prefix = "#version 330 core\n";
+    std::string error;
+    ShadowProgram p;
+    p.id = linkProgram({{GL_VERTEX_SHADER, prefix + kShadowVertex}, {GL_FRAGMENT_SHADER, prefix + kShadowFragment}},
+                       "shadow map", error);
+    if (!p.id) return Result<ShadowProgram>::failure(error);
+    p.clipFromObject = glGetUniformLocation(p.id, "clipFromObject");
+    p.worldFromObject = glGetUniformLocation(p.id, "worldFromObject");
+    p.faceAxis = glGetUniformLocation(p.id, "faceAxis");
     return p;
 }
 
 // ---- scene-side helpers, the same as the engine's object stage ----------------------------
 
+// A height map (SPEC §8) as GL holds it: g in a GL_R32F texture with its mip chain.
+struct HeightTexture {
+    GLuint id = 0;
+    int width = 0, height = 0, levels = 1;
+};
+
 struct GpuMesh {
-    GLuint vao = 0, vbo = 0, ibo = 0;
+    GLuint vao = 0, vbo = 0, ibo = 0, tangentVbo = 0;
     GLsizei indexCount = 0;
     std::size_t triangles = 0;
     bool closed = true;
@@ -302,6 +674,70 @@ std::string jsonEscape(const std::string& s) {
         out += c;
     }
     return out;
+}
+
+// The objects no shadow can reach, lit whole (vis = 1, no lookups), by the engine's own rule
+// (ShadowCache::mayBeShadowed): a convex primitive (not a mesh) whose bounding sphere no other
+// object's sphere comes near on the way to the light (the light's radius included), and no plane
+// lies across the way. A GL program can make the same test before its frames.
+std::vector<char> litWholeObjects(const Scene& scene) {
+    struct Bound {
+        glm::vec3 centre{0.0f}, normal{0.0f};
+        float radius = -1;
+        bool plane = false, convex = true;
+    };
+    std::vector<Bound> bounds;
+    for (const Object& o : scene.objects) {
+        const glm::mat4 w = worldFromObject(o);
+        const glm::mat3 linear(w);
+        Bound b;
+        if (glm::determinant(linear) != 0) {
+            const float scale = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+            b = {glm::vec3(w[3]), glm::normalize(glm::inverseTranspose(linear) * glm::vec3(0, 0, 1)),
+                 boundingRadius(o.shape) * scale * 1.01f + 1e-4f, o.shape == Shape::Plane, o.shape != Shape::Mesh};
+        }
+        bounds.push_back(b);
+    }
+    const glm::vec3 l = scene.light.position;
+    const float radius = scene.light.radius;
+    std::vector<char> whole(bounds.size(), 0);
+    for (std::size_t i = 0; i < bounds.size(); ++i) {
+        const Bound& d = bounds[i];
+        bool may = !d.convex;
+        const glm::vec3 seg = d.centre - l;
+        const float segLength2 = glm::dot(seg, seg);
+        for (std::size_t j = 0; j < bounds.size() && !may; ++j) {
+            const Bound& o = bounds[j];
+            if (j == i || o.radius < 0) continue;
+            if (o.plane) {
+                const float sl = glm::dot(o.normal, l - o.centre), sd = glm::dot(o.normal, d.centre - o.centre);
+                may = !(sl * sd > 0 && std::fabs(sd) > d.radius && std::fabs(sl) > radius);
+                continue;
+            }
+            const float t = segLength2 > 0 ? std::clamp(glm::dot(o.centre - l, seg) / segLength2, 0.0f, 1.0f) : 0.0f;
+            const glm::vec3 miss = o.centre - (l + t * seg);
+            const float reach = o.radius + std::max(radius, d.radius);
+            may = glm::dot(miss, miss) < reach * reach;
+        }
+        whole[i] = !may;
+    }
+    return whole;
+}
+
+// What the shadow map draws of an object (docs/scene-format.md "Shadows"): its own segments, 32
+// for "auto" (a mesh: its full level, 0), whatever the view.
+Tessellation casterTessellation(const Object& o) {
+    if (o.shape == Shape::Mesh) return {0, 1};
+    return {std::min(o.autoSegments ? 32 : o.segments, maxSegments(o.shape)), 1};
+}
+
+// "" when `wanted` is within the GL's `limit`; else the message naming the scene's field.
+std::string overLimit(GLenum limit, int wanted, const char* field, const char* unit) {
+    GLint most = 0;
+    glGetIntegerv(limit, &most);
+    if (wanted <= most) return "";
+    return std::string(field) + ": " + std::to_string(wanted) + " " + unit + " is more than this GL offers (" +
+           std::to_string(most) + ")";
 }
 
 std::string g_glfwError;
@@ -323,7 +759,17 @@ struct GlBench::Impl {
     float anisotropySet = 0;            // what samplers[Anisotropic] holds now
     std::map<std::pair<int, Tessellation>, GpuMesh> meshes;
     std::map<std::string, GLuint> textures;  // key: resolved path, or "\0" + name for a placeholder
-    std::map<int, Program> programs;
+    std::map<std::string, HeightTexture> heightMaps;  // key: resolved path
+    std::map<Variant, Program> programs;
+    // The shadow cube map (CONTRACT §2): six R32F faces of major-axis distances, with a depth
+    // buffer for the pass, drawn again only when what it was drawn from changes (shadowKey: the
+    // light, the resolution and every caster's shape, placement and tessellation), as the
+    // engine keeps its map while only the camera moves.
+    GLuint shadowCube = 0, shadowDepth = 0, shadowFbo = 0;
+    int shadowResolution = 0;
+    std::optional<ShadowProgram> shadowProgram;
+    std::string shadowKey;
+    long shadowRenders = 0;  // times the map was drawn (a bench of a still scene: once)
     std::set<std::string> reported;
     std::vector<std::string> messages;
     std::vector<std::string> inputErrors;  // texture load failures since the last bench()
@@ -333,7 +779,9 @@ struct GlBench::Impl {
     struct Draw {
         TexCode tex = TexCode::None;
         const Program* program = nullptr;
-        GLuint texture = 0;
+        const Program* litWhole = nullptr;  // with shadows: the variant without them, for an object no shadow reaches
+        GLuint texture = 0, normalMap = 0;
+        const HeightTexture* heightMap = nullptr;
         Tessellation tessellation{0, 0};
         const GpuMesh* mesh = nullptr;
         // A mesh object: one draw a part of its level, each as its material's Object
@@ -342,12 +790,14 @@ struct GlBench::Impl {
             Object object;
             TexCode tex = TexCode::None;
             const Program* program = nullptr;
-            GLuint texture = 0;
+            GLuint texture = 0, normalMap = 0;
+            const HeightTexture* heightMap = nullptr;
         };
         std::vector<Part> parts;
     };
     std::map<const Mesh*, GpuMesh> partMeshes;  // a loaded model's levels, uploaded as drawn
     std::vector<Draw> draws;
+    std::vector<char> litWhole;        // by object: no shadow reaches it (with the scene's shadows)
     FrameTessellation tessellation;    // reused: the frame allocates nothing
     std::vector<std::uint8_t> pixels;  // every frame is read back, as the engine's ends in memory
     long frame = 0;
@@ -370,7 +820,10 @@ struct GlBench::Impl {
     const GpuMesh& partMesh(const Mesh& m);
     GpuMesh upload(const Mesh& m);
     GLuint texture(const std::string& name, const std::string& sceneDir);
-    Result<const Program*> program(Shading shading, TexCode tex);
+    const HeightTexture* heightTexture(const std::string& name, const std::string& sceneDir);
+    Result<const Program*> program(const Variant& v);
+    Variant variant(const Scene& scene, const Object& o, TexCode tex) const;
+    std::string shadowMap(const Scene& scene);
     std::string resizeTarget(int width, int height, int samples);
     TexCode textureCode(const Scene& scene, const Object& o);
     std::string prepare(const Scene& scene);
@@ -380,18 +833,21 @@ struct GlBench::Impl {
 
 GlBench::Impl::~Impl() {
     if (!window) return;
-    for (auto& [key, m] : meshes) {
+    const auto release = [](GpuMesh& m) {
         glDeleteVertexArrays(1, &m.vao);
         glDeleteBuffers(1, &m.vbo);
         glDeleteBuffers(1, &m.ibo);
-    }
-    for (auto& [key, m] : partMeshes) {
-        glDeleteVertexArrays(1, &m.vao);
-        glDeleteBuffers(1, &m.vbo);
-        glDeleteBuffers(1, &m.ibo);
-    }
+        glDeleteBuffers(1, &m.tangentVbo);
+    };
+    for (auto& [key, m] : meshes) release(m);
+    for (auto& [key, m] : partMeshes) release(m);
     for (auto& [key, t] : textures) glDeleteTextures(1, &t);
+    for (auto& [key, t] : heightMaps) glDeleteTextures(1, &t.id);
     for (auto& [key, p] : programs) glDeleteProgram(p.id);
+    if (shadowProgram) glDeleteProgram(shadowProgram->id);
+    glDeleteTextures(1, &shadowCube);
+    glDeleteRenderbuffers(1, &shadowDepth);
+    glDeleteFramebuffers(1, &shadowFbo);
     glDeleteSamplers(GLsizei(std::size(samplers)), samplers);
     glDeleteFramebuffers(1, &fbo);
     glDeleteRenderbuffers(1, &colorBuffer);
@@ -442,6 +898,17 @@ GpuMesh GlBench::Impl::upload(const Mesh& m) {
     glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(3 * sizeof(float)));
     glEnableVertexAttribArray(2);
     glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(6 * sizeof(float)));
+    // The tangent frame for normal and height maps, in a buffer of its own: the variants without
+    // a map do not read it, and their vertices stay as they were.
+    // The mesh's own (texview/tangents.h): the primitives' analytic dP/du, MikkTSpace for models.
+    const std::vector<glm::vec4>& tangents = m.tangents;
+    if (!tangents.empty()) {
+        glGenBuffers(1, &g.tangentVbo);
+        glBindBuffer(GL_ARRAY_BUFFER, g.tangentVbo);
+        glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(tangents.size() * sizeof(glm::vec4)), tangents.data(), GL_STATIC_DRAW);
+        glEnableVertexAttribArray(3);
+        glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, sizeof(glm::vec4), nullptr);
+    }
     glBindVertexArray(0);
     return g;
 }
@@ -476,23 +943,168 @@ GLuint GlBench::Impl::texture(const std::string& name, const std::string& sceneD
     return id;
 }
 
-Result<const Program*> GlBench::Impl::program(Shading shading, TexCode tex) {
-    const int key = int(shading) * 8 + int(tex);
-    if (auto it = programs.find(key); it != programs.end()) return &it->second;
-    Result<Program> p = buildProgram(shading, tex);
+// The height field as the engine reads it (loadHeightImage: 16 bits at full precision), in float
+// with glGenerateMipmap's box-filtered chain; repeating, bilinear within a level, levels blended.
+// nullptr (and an input error) when it does not load.
+const HeightTexture* GlBench::Impl::heightTexture(const std::string& name, const std::string& sceneDir) {
+    const std::string resolved = TextureLibrary::resolve(name, sceneDir);
+    if (auto it = heightMaps.find(resolved); !resolved.empty() && it != heightMaps.end()) return &it->second;
+    if (resolved.empty()) {
+        inputErrors.push_back("height map " + name + ": not found in " + (sceneDir.empty() ? std::string(".") : sceneDir) +
+                              "/ or " + TextureLibrary::libraryDir());
+        return nullptr;
+    }
+    Result<HeightImage> loaded = loadHeightImage(resolved);
+    if (!loaded) {
+        inputErrors.push_back("height map " + name + ": " + loaded.error());
+        return nullptr;
+    }
+    HeightTexture t;
+    t.width = loaded->width;
+    t.height = loaded->height;
+    for (int side = std::max(t.width, t.height); side > 1; side /= 2) ++t.levels;
+    glGenTextures(1, &t.id);
+    glBindTexture(GL_TEXTURE_2D, t.id);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, t.width, t.height, 0, GL_RED, GL_FLOAT, loaded->g.data());
+    glGenerateMipmap(GL_TEXTURE_2D);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    return &heightMaps.emplace(resolved, t).first->second;
+}
+
+Result<const Program*> GlBench::Impl::program(const Variant& v) {
+    if (auto it = programs.find(v); it != programs.end()) return &it->second;
+    Result<Program> p = buildProgram(v);
     if (!p) return Result<const Program*>::failure(p.error());
-    return &programs.emplace(key, *p).first->second;
+    return &programs.emplace(v, *p).first->second;
+}
+
+Variant GlBench::Impl::variant(const Scene& scene, [[maybe_unused]] const Object& o, TexCode tex) const {
+    Variant v;
+    v.shading = scene.render.shading;
+    v.tex = tex;
+    v.normalMap = !o.normalMap.image.empty() && o.normalMap.strength > 0;
+    if (!o.heightMap.image.empty() && o.heightMap.scale > 0 && o.heightMap.mode != HeightMode::Displace)
+        v.height = o.heightMap.mode == HeightMode::Bump ? 1 : 2;
+    if (scene.light.shadows) {
+        v.shadowKernel = std::max(1, scene.render.shadow.kernel | 1);
+        v.poisson = scene.render.shadow.filter == ShadowFilter::Poisson;
+        v.pcss = scene.light.radius > 0;
+    }
+    return v;
+}
+
+// The shadow cube map of CONTRACT §2 for this frame, drawn only when the light, its resolution
+// or a caster changed since it was last drawn. Each face: a 90-degree square frustum from the
+// light, oriented as GL's cube-map table (so a lookup by direction finds the texel the engine's
+// (s, t) rule does), near 1e-3 far, far the farthest side of any object's bounding sphere; every
+// object that meets the face's frustum drawn with both sides, with the engine's view-independent
+// tessellation (its own segments, 32 for "auto", a mesh's full level), so the camera never
+// changes the map.
+std::string GlBench::Impl::shadowMap(const Scene& scene) {
+    const glm::vec3 light = scene.light.position;
+    const int res = scene.render.shadow.resolution;
+    std::string key;
+    const auto put = [&](const auto& value) { key.append(reinterpret_cast<const char*>(&value), sizeof value); };
+    put(light);
+    put(res);
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Object& o = scene.objects[i];
+        put(o.shape), put(o.position), put(o.rotationDeg), put(o.scale), put(o.up), put(casterTessellation(o)), put(o.model.get());
+    }
+    if (key == shadowKey && res == shadowResolution) return "";
+    if (!shadowProgram) {
+        Result<ShadowProgram> p = buildShadowProgram();
+        if (!p) return p.error();
+        shadowProgram = *p;
+    }
+    if (res != shadowResolution) {
+        if (std::string err = overLimit(GL_MAX_CUBE_MAP_TEXTURE_SIZE, res, "render.shadow.resolution", "texels a face");
+            !err.empty())
+            return err;
+        if (!shadowFbo) {
+            glGenTextures(1, &shadowCube);
+            glGenRenderbuffers(1, &shadowDepth);
+            glGenFramebuffers(1, &shadowFbo);
+        }
+        glBindTexture(GL_TEXTURE_CUBE_MAP, shadowCube);
+        for (int f = 0; f < 6; ++f)
+            glTexImage2D(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, 0, GL_R32F, res, res, 0, GL_RED, GL_FLOAT, nullptr);
+        glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAX_LEVEL, 0);
+        for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+            glTexParameteri(GL_TEXTURE_CUBE_MAP, wrap, GL_CLAMP_TO_EDGE);
+        glBindTexture(GL_TEXTURE_CUBE_MAP, 0);
+        glBindRenderbuffer(GL_RENDERBUFFER, shadowDepth);
+        glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, res, res);
+        glBindFramebuffer(GL_FRAMEBUFFER, shadowFbo);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, shadowDepth);
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_CUBE_MAP_POSITIVE_X, shadowCube, 0);
+        if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+            return "GL shadow map framebuffer " + std::to_string(res) + "x" + std::to_string(res) + " is incomplete";
+        shadowResolution = res;
+    }
+    shadowKey = std::move(key);
+    ++shadowRenders;
+    float far = 0;
+    for (const Object& o : scene.objects) {
+        const glm::mat4 world = worldFromObject(o);
+        const glm::mat3 linear(world);
+        const float bound = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+        far = std::max(far, glm::length(glm::vec3(world[3]) - light) + boundingRadius(o.shape) * bound);
+    }
+    if (!(far > 0)) far = 1;
+    const glm::mat4 projection = glm::perspective(glm::half_pi<float>(), 1.0f, 1e-3f * far, far);
+    // GL's cube-map faces in order: the axis each looks along and the up that orients its (s, t).
+    static const glm::vec3 axis[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    static const glm::vec3 up[6] = {{0, -1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {0, -1, 0}, {0, -1, 0}};
+    const ShadowProgram& sp = *shadowProgram;
+    glBindFramebuffer(GL_FRAMEBUFFER, shadowFbo);
+    glViewport(0, 0, res, res);
+    glDisable(GL_CULL_FACE);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glUseProgram(sp.id);
+    const GLfloat empty[4] = {3.0e38f, 0, 0, 0};  // no caster: farther than any receiver
+    for (int f = 0; f < 6; ++f) {
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GLenum(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f), shadowCube, 0);
+        glClearBufferfv(GL_COLOR, 0, empty);
+        glClear(GL_DEPTH_BUFFER_BIT);
+        const glm::mat4 faceClip = projection * glm::lookAt(light, light + axis[f], up[f]);
+        const Frustum frustum(faceClip);
+        glUniform4f(sp.faceAxis, axis[f].x, axis[f].y, axis[f].z, -glm::dot(axis[f], light));
+        const auto cast = [&](const GpuMesh& m, const Placement& place) {
+            const glm::mat4 clip = faceClip * place.worldFromObject;
+            glUniformMatrix4fv(sp.clipFromObject, 1, GL_FALSE, glm::value_ptr(clip));
+            glUniformMatrix4fv(sp.worldFromObject, 1, GL_FALSE, glm::value_ptr(place.worldFromObject));
+            glBindVertexArray(m.vao);
+            glDrawElements(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr);
+        };
+        for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+            const Object& o = scene.objects[i];
+            const Placement place = placeObject(o, frustum, light);
+            if (!place.visible) continue;
+            if (o.shape == Shape::Mesh) {
+                if (o.model)
+                    for (const ModelPart& part : o.model->levels.front().parts) cast(partMesh(part.mesh), place);
+                continue;
+            }
+            cast(mesh(o.shape, casterTessellation(o)), place);
+        }
+    }
+    glBindVertexArray(0);
+    return "";
 }
 
 std::string GlBench::Impl::resizeTarget(int width, int height, int samples) {
     if (width == targetWidth && height == targetHeight && samples == targetSamples) return "";
-    if (samples > 1) {
-        GLint most = 0;
-        glGetIntegerv(GL_MAX_SAMPLES, &most);
-        if (samples > most)
-            return "render.msaa: " + std::to_string(samples) + " samples a pixel is more than this GL offers (" +
-                   std::to_string(most) + ")";
-    }
+    if (samples > 1)
+        if (std::string err = overLimit(GL_MAX_SAMPLES, samples, "render.msaa", "samples a pixel"); !err.empty()) return err;
     if (!fbo) {
         glGenFramebuffers(1, &fbo);
         glGenRenderbuffers(1, &colorBuffer);
@@ -554,13 +1166,21 @@ TexCode GlBench::Impl::textureCode(const Scene& scene, const Object& o) {
 // The bench's draw list: each object's texture mapping, program and texture, before any frame.
 std::string GlBench::Impl::prepare(const Scene& scene) {
     draws.assign(scene.objects.size(), Draw{});
+    litWhole = scene.light.shadows ? litWholeObjects(scene) : std::vector<char>(scene.objects.size(), 0);
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         Draw& d = draws[i];
         d.tex = textureCode(scene, o);
-        Result<const Program*> pr = program(scene.render.shading, d.tex);
+        Variant dv = variant(scene, o, d.tex);
+        Result<const Program*> pr = program(dv);
         if (!pr) return pr.error();
-        d.program = *pr;
+        d.program = d.litWhole = *pr;
+        if (dv.shadowKernel) {
+            dv.shadowKernel = 0, dv.poisson = dv.pcss = false;
+            Result<const Program*> unshadowed = program(dv);
+            if (!unshadowed) return unshadowed.error();
+            d.litWhole = *unshadowed;
+        }
         if (o.shape == Shape::Mesh && o.model) {
             for (std::size_t m = 0; m < o.model->materials.size(); ++m) {
                 ModelPart any;
@@ -568,9 +1188,12 @@ std::string GlBench::Impl::prepare(const Scene& scene) {
                 Draw::Part part;
                 part.object = meshPartObject(o, *o.model, any);
                 part.tex = textureCode(scene, part.object);
-                Result<const Program*> pp = program(scene.render.shading, part.tex);
+                const Variant pv = variant(scene, part.object, part.tex);
+                Result<const Program*> pp = program(pv);
                 if (!pp) return pp.error();
                 part.program = *pp;
+                if (pv.normalMap) part.normalMap = texture(part.object.normalMap.image, o.fileTexture ? "" : scene.sourceDir);
+                if (pv.height) part.heightMap = heightTexture(part.object.heightMap.image, o.fileTexture ? "" : scene.sourceDir);
                 // The MTL's map_Kd was resolved at load ("" missing: the placeholder, warned then).
                 if (part.tex != TexCode::None)
                     part.texture = o.fileTexture ? texture(part.object.texture.image, "")
@@ -581,6 +1204,11 @@ std::string GlBench::Impl::prepare(const Scene& scene) {
             continue;
         }
         if (d.tex != TexCode::None) d.texture = texture(o.texture.image, scene.sourceDir);
+        const Variant v = variant(scene, o, d.tex);
+        if (v.normalMap) d.normalMap = texture(o.normalMap.image, scene.sourceDir);
+        if (v.height) d.heightMap = heightTexture(o.heightMap.image, scene.sourceDir);
+        if (o.heightMap.mode == HeightMode::Displace && !o.heightMap.image.empty() && o.heightMap.scale > 0)
+            warnOnce("gl: height_map mode displace is not drawn (those objects keep their geometry)");
     }
     return "";
 }
@@ -592,6 +1220,9 @@ std::string GlBench::Impl::prepare(const Scene& scene) {
 Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     const RenderSettings& rs = scene.render;
     ++frame;
+    tessellateFrame(scene, viewOf(scene), tessellation);
+    if (scene.light.shadows)
+        if (std::string err = shadowMap(scene); !err.empty()) return Result<std::size_t>::failure(err);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glViewport(0, 0, rs.width, rs.height);
     glClearColor(rs.background.r, rs.background.g, rs.background.b, 1.0f);
@@ -610,6 +1241,13 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     glActiveTexture(GL_TEXTURE0);
     if (rs.filter == Filter::Anisotropic) setAnisotropy(rs.maxAnisotropy);
     glBindSampler(0, samplers[std::clamp(int(rs.filter), 0, 3)]);
+    glBindSampler(kNormalMapUnit, samplers[std::clamp(int(rs.filter), 0, 3)]);  // sampled like the albedo (CONTRACT §3)
+    if (scene.light.shadows) {
+        glActiveTexture(GL_TEXTURE0 + kShadowUnit);
+        glBindTexture(GL_TEXTURE_CUBE_MAP, shadowCube);
+        glActiveTexture(GL_TEXTURE0);
+    }
+    const ShadowSettings& shadow = rs.shadow;
 
     const glm::mat4 clipFromWorldM = clipFromWorld(scene.camera, rs.width, rs.height);
     const Frustum frustum(clipFromWorldM);
@@ -617,14 +1255,14 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     const glm::vec3 radiance = scene.light.color * scene.light.intensity;
     std::size_t trianglesIn = 0;
     const Program* current = nullptr;
-    GLuint boundTexture = 0;
+    GLuint boundTexture = 0, boundNormalMap = 0, boundHeightMap = 0;
     bool culling = true, clockwise = yDown;
     const glm::mat4 flip = yDown ? glm::mat4(glm::vec4(1, 0, 0, 0), glm::vec4(0, -1, 0, 0), glm::vec4(0, 0, 1, 0),
                                              glm::vec4(0, 0, 0, 1))
                                  : glm::mat4(1.0f);
     // One draw call: an object, or one part of a mesh object's level.
-    const auto draw = [&](const Object& o, const Program& p, TexCode tex, GLuint tx, const GpuMesh& m,
-                          const Placement& place) {
+    const auto draw = [&](const Object& o, const Program& p, TexCode tex, GLuint tx, GLuint normalTx,
+                          const HeightTexture* height, const GpuMesh& m, const Placement& place) {
         if (&p != current) {
             current = &p;
             glUseProgram(p.id);
@@ -634,6 +1272,10 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
                 glUniform3fv(p.lightRadiance, 1, glm::value_ptr(radiance));
                 glUniform3fv(p.ambient, 1, glm::value_ptr(scene.light.ambient));
                 glUniform3fv(p.eye, 1, glm::value_ptr(eye));
+                if (p.shadowParams >= 0) {
+                    glUniform4f(p.shadowParams, float(shadowResolution), shadow.bias, shadow.slopeBias, shadow.normalOffset);
+                    glUniform1f(p.lightRadius, scene.light.radius);
+                }
             }
         }
         const float normalSign = place.backSide ? -1.0f : 1.0f;
@@ -646,9 +1288,26 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         const Material& mat = o.material;
         glUniform3fv(p.materialColor, 1, glm::value_ptr(mat.color));
         glUniform4f(p.material, mat.ka, mat.kd, mat.ks, mat.shininess);
-        if (tex != TexCode::None) {
+        if (tex != TexCode::None || normalTx || height)
             glUniform4f(p.texTransform, o.texture.scale.x, o.texture.scale.y, o.texture.offset.x, o.texture.offset.y);
-            if (tx != boundTexture) glBindTexture(GL_TEXTURE_2D, boundTexture = tx);
+        if (height) {
+            glUniform4f(p.heightParams, float(height->width), float(height->height), float(height->levels), o.heightMap.scale);
+            if (height->id != boundHeightMap) {
+                glActiveTexture(GL_TEXTURE0 + kHeightMapUnit);
+                glBindTexture(GL_TEXTURE_2D, boundHeightMap = height->id);
+                glActiveTexture(GL_TEXTURE0);
+            }
+        }
+        if (tex != TexCode::None && tx != boundTexture) glBindTexture(GL_TEXTURE_2D, boundTexture = tx);
+        if (normalTx || height) {
+            glUniform2f(p.normalMapParams, o.normalMap.strength, o.normalMap.yDown ? -1.0f : 1.0f);
+            const float flipU = o.texture.scale.x < 0 ? -1.0f : 1.0f, flipV = o.texture.scale.y < 0 ? -1.0f : 1.0f;
+            glUniform2f(p.tangentFlip, flipU, flipU * flipV * (place.backSide ? -1.0f : 1.0f));
+            if (normalTx && normalTx != boundNormalMap) {
+                glActiveTexture(GL_TEXTURE0 + kNormalMapUnit);
+                glBindTexture(GL_TEXTURE_2D, boundNormalMap = normalTx);
+                glActiveTexture(GL_TEXTURE0);
+            }
         }
         // Closed shapes lose their back faces; a mirroring transform turns CCW-outside into CW.
         if (m.closed != culling) (culling = m.closed) ? glEnable(GL_CULL_FACE) : glDisable(GL_CULL_FACE);
@@ -657,7 +1316,6 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         glBindVertexArray(m.vao);
         glDrawElements(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr);
     };
-    tessellateFrame(scene, viewOf(scene), tessellation);
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         Draw& d = draws[i];
@@ -670,7 +1328,7 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
             if (!place.visible) continue;
             for (const ModelPart& part : level.parts) {
                 const Draw::Part& pd = d.parts[part.material];
-                draw(pd.object, *pd.program, pd.tex, pd.texture, partMesh(part.mesh), place);
+                draw(pd.object, *pd.program, pd.tex, pd.texture, pd.normalMap, pd.heightMap, partMesh(part.mesh), place);
             }
             continue;
         }
@@ -683,7 +1341,7 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         trianglesIn += m.triangles;
         const Placement place = placeObject(o, frustum, eye);
         if (!place.visible) continue;  // degenerate or off screen, as the engine skips it
-        draw(o, *d.program, d.tex, d.texture, m, place);
+        draw(o, litWhole[i] ? *d.litWhole : *d.program, d.tex, d.texture, d.normalMap, d.heightMap, m, place);
     }
     glBindVertexArray(0);
     if (targetSamples > 1) {  // the samples averaged into the single-sample buffer, which is read

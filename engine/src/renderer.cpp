@@ -14,6 +14,7 @@
 #include "setup.h"
 #include "shade.h"
 #include "shade_simd.h"
+#include "shadow.h"
 #include "surface_detail.h"
 
 #include <glm/gtc/constants.hpp>
@@ -97,6 +98,8 @@ Image toImage(const Framebuffer& fb) {
 
 struct Renderer::Impl {
     TextureLibrary textures;
+    ShadowCache shadowCache;    // light.shadows: the cube map, rendered again only when it changes
+    ShadowLookup shadowLookup;
     DetailLibrary detailMaps;             // normal and height maps (SPEC §8)
     std::vector<DetailState> details;     // by draw with surface detail; reserved, so DrawStates may point in
     std::map<std::pair<int, Tessellation>, Mesh> meshes;
@@ -382,8 +385,12 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         prep.state = std::uint32_t(states.size());  // in object order: rasterizeInOrder relies on it
         states.push_back(st);
         kernels.push_back(rs.debug == DebugView::Normals ? (detailed ? detailNormalsKernel() : ShadeKernel{normalsDebugKernel(), nullptr})
-                          : detailed                     ? selectSimdDetailKernel(prep.kind)
-                                                         : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
+                          : detailed ? selectSimdDetailKernel(prep.kind)
+                          // Shadows: the scalar kernels, which apply vis (shade.cpp applyShadow), for the
+                          // draws a shadow may fall on; the others are lit whole (vis = 1).
+                          : fc.shadow && shadowCache.mayBeShadowed(i, fc.shadow->radius)
+                              ? ShadeKernel{selectScalarShadeKernel(rs.shading, prep.kind, rs.texcoords)}
+                              : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
     }
 }
 
@@ -391,6 +398,8 @@ Renderer::Renderer() : impl_(std::make_unique<Impl>()) {}
 Renderer::~Renderer() = default;
 
 TextureLibrary& Renderer::textures() { return impl_->textures; }
+Image Renderer::shadowMapImage(int maxSide) const { return shadowFacesImage(impl_->shadowCache.cube(), maxSide); }
+int Renderer::shadowMapRenders() const { return impl_->shadowCache.renders(); }
 void Renderer::clearDetailMaps() { impl_->detailMaps.clear(); }
 
 void Renderer::setDisplaceSwitches(bool weld, bool stitch) {
@@ -720,7 +729,7 @@ void Renderer::Impl::prepareShading(const FrameConstants& fc, int tileCount) {
     inputs.clear();
     for (const Batch& b : batches)
         inputs.push_back({b.screen.data(), b.varyings.data(), b.triangles.data(), b.texcoords.data(), b.flats.data(),
-                          states.data(), fc.light, shadingFilter(rs), rs.maxAnisotropy, std::max(1, rs.span)});
+                          states.data(), fc.light, shadingFilter(rs), rs.maxAnisotropy, std::max(1, rs.span), fc.shadow});
     shadedPerTile.assign(std::size_t(tileCount), 0);
 }
 
@@ -897,8 +906,18 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
     if (s.meshes.size() > 64) s.meshes.clear();  // "auto" tessellation changes with the view
 
     // 1. The frame's constants and buffers.
-    const FrameConstants fc = s.beginFrame(scene, view, fb);
+    FrameConstants fc = s.beginFrame(scene, view, fb);
     s.prepareSampleSlots(fc.samples, stats.threads);
+    // SPEC §9: the cube shadow map, drawn again only when the light or a caster changed.
+    if (scene.light.shadows && scene.render.debug == DebugView::None) {
+        const auto ts = Clock::now();
+        stats.shadowMapRendered = s.shadowCache.update(scene, s.pool, stats.threads);
+        stats.shadowMs = msSince(ts);
+        s.shadowLookup = {&s.shadowCache.cube(), scene.render.shadow, scene.light.radius};
+        fc.shadow = &s.shadowLookup;
+    } else if (!scene.light.shadows) {
+        s.shadowCache.clear();  // its memory (24 MiB at the default resolution) goes with the shadows
+    }
     const int tileCount = fc.tilesX * ((fc.height + kTileSize - 1) / kTileSize);
 
     // 2. Geometry: the objects prepared (serial), cut into batches and drawn into them (parallel).

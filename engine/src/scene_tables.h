@@ -47,6 +47,7 @@ constexpr Spelling<ProceduralFunction> kFunctions[] = {{ProceduralFunction::Chec
                                                        {ProceduralFunction::Noise, "noise"},
                                                        {ProceduralFunction::Dots, "dots"}};
 constexpr Spelling<BumpMode> kBumpModes[] = {{BumpMode::Noise, "noise"}, {BumpMode::VertexRandom, "vertex-random"}};
+constexpr Spelling<ShadowFilter> kShadowFilters[] = {{ShadowFilter::Pcf, "pcf"}, {ShadowFilter::Poisson, "poisson"}};
 constexpr Spelling<HeightMode> kHeightModes[] = {
     {HeightMode::Bump, "bump"}, {HeightMode::Parallax, "parallax"}, {HeightMode::Displace, "displace"}};
 
