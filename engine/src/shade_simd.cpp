@@ -1244,6 +1244,7 @@ void shadeLanesSimd(int which, const ShadeInputs* const* ins, const Triangle* co
     withKernel(which, [&]<Shading S, Albedo A, bool Bump>() HWY_ATTR {
         if constexpr (!Bump && (A == Albedo::Plain || A == Albedo::Image)) shadeLanesT<S, A>(ins, tris, xs, ys, n, out);
     });
+}
 
 // ---------------------------------------------------------------------------------------------
 // Surface detail (surface_detail.cpp's detailRun) in vectors, for a draw with a normal map and
