@@ -179,7 +179,7 @@ TEST_CASE("the cut's error on screen stays under the tolerance, and a finer tole
     }
 }
 
-TEST_CASE("a still view costs nothing; a small move keeps the cut; patches off screen or facing away are not cut", "[displace]") {
+TEST_CASE("a still view costs nothing, a small move keeps the cut, patches off screen or facing away are not cut", "[displace]") {
     const Mesh base = buildMesh(Shape::Sphere, 16);
     const DisplaceSource src = sphereOf(base, bumps(), 0.1f);
     DisplacedSurface s(src);

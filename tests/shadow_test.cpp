@@ -113,7 +113,7 @@ TEST_CASE("a shadow keeps the ambient term under every shading model", "[shadow]
     }
 }
 
-TEST_CASE("with no bias the floor shadows itself (acne); the default bias does not", "[shadow][bias]") {
+TEST_CASE("with no bias the floor shadows itself (acne), the default bias does not", "[shadow][bias]") {
     // A grazing light over a floor: nothing casts on it but the floor itself and a pebble whose
     // shadow falls past the floor's edge (a floor alone could take no shadow, and is lit whole).
     Scene s = ballScene();
