@@ -7,6 +7,7 @@
 #include "setup.h"
 #include "shade.h"
 #include "shade_simd.h"
+#include "shadow.h"
 #include "clip.h"
 #include "raster.h"
 #include "raster_simd.h"
@@ -158,6 +159,32 @@ int compareKernels(const ShadeInputs& in, const Batch& batch, ShadeRunFn scalar,
     return worst;
 }
 
+// A cube map of noise for the shadow tests: a caster at a random depth in [0.2, maxDepth] in
+// most texels, none in an `empty` share, so that one texel off changes a lookup's vis.
+ShadowCube noiseCube(Fixture& f, int resolution, glm::vec3 light, float empty, float maxDepth) {
+    ShadowCube cube;
+    cube.resolution = resolution;
+    cube.light = light;
+    cube.depth.resize(std::size_t(6 * resolution * resolution));
+    for (float& z : cube.depth) z = f.uniform(0, 1) < empty ? std::numeric_limits<float>::infinity() : f.uniform(0.2f, maxDepth);
+    return cube;
+}
+
+// A shadow method: the filter, its kernel and the light's radius (> 0: PCSS).
+struct ShadowMethod {
+    ShadowFilter filter;
+    int kernel;
+    float radius;
+    ShadowLookup lookup(const ShadowCube& cube) const {
+        ShadowLookup l;
+        l.cube = &cube;
+        l.settings.filter = filter;
+        l.settings.kernel = kernel;
+        l.radius = radius;
+        return l;
+    }
+};
+
 }  // namespace
 
 TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target", "[simd][shade]") {
@@ -240,6 +267,114 @@ TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target",
                         // (at most 0.13 % of any draw here), never a different texel's colour.
                         CHECK(differing * 100 <= pixels);
                         }
+    }
+    hwy::SetSupportedTargetsForTest(0);
+}
+
+// The shadow lookup in vectors (shade_simd.cpp visibilityOf) against ShadowLookup::visibility,
+// bit for bit: points all around the light (most lookups inside one face, in vectors; those
+// within a kernel of a face edge or corner, lane by lane), normals any way, and every method
+// (hard, PCF 3 and 7, Poisson, PCSS). The map is noise, so that one texel off changes vis.
+TEST_CASE("The SIMD shadow lookup matches the scalar one bit for bit on every dispatch target", "[simd][shadow]") {
+    const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
+    Fixture f;
+    const ShadowCube cube = noiseCube(f, 64, {0.3f, -0.2f, 0.7f}, 0.2f, 3);
+    constexpr int kPoints = 4096;
+    std::vector<glm::vec3> p(kPoints), n(kPoints);
+    for (int i = 0; i < kPoints; ++i) {
+        glm::vec3 dir = f.vec(-1, 1);
+        if (i % 4 == 0) dir.y = std::copysign(std::fabs(dir.x) * f.uniform(0.97f, 1.03f), dir.y);  // near an edge
+        p[std::size_t(i)] = cube.light + dir * f.uniform(0.5f, 3);
+        n[std::size_t(i)] = f.vec(-1, 1) * f.uniform(0.5f, 2);  // not unit: the kernels normalise it
+    }
+    p[0] = cube.light;  // at the light: lit
+    for (std::int64_t target : targets) {
+        hwy::SetSupportedTargetsForTest(target);
+        for (const ShadowMethod m : {ShadowMethod{ShadowFilter::Pcf, 1, 0}, ShadowMethod{ShadowFilter::Pcf, 3, 0},
+                                     ShadowMethod{ShadowFilter::Pcf, 7, 0}, ShadowMethod{ShadowFilter::Poisson, 3, 0},
+                                     ShadowMethod{ShadowFilter::Pcf, 3, 0.2f}}) {
+            ShadowLookup lookup = m.lookup(cube);
+            lookup.settings.bias = f.uniform(0, 2);
+            lookup.settings.slopeBias = f.uniform(0, 2);
+            lookup.settings.normalOffset = f.uniform(0, 2);
+            std::vector<float> vis(kPoints, -1);
+            shadowVisibilityLanes(lookup, p.data(), n.data(), kPoints, vis.data());
+            int differ = 0, partial = 0;
+            for (int i = 0; i < kPoints; ++i) {
+                const float want = lookup.visibility(p[std::size_t(i)], glm::normalize(n[std::size_t(i)]));
+                differ += std::memcmp(&want, &vis[std::size_t(i)], sizeof want) != 0;
+                partial += want > 0 && want < 1;
+            }
+            INFO("target " << hwy::TargetName(target) << ", filter " << int(m.filter) << " kernel " << m.kernel << " radius "
+                           << m.radius << ": " << differ << " of " << kPoints << " differ");
+            CHECK(differ == 0);
+            if (m.kernel > 1) CHECK(partial > kPoints / 4);  // the noise map: most lookups partly lit
+        }
+    }
+    hwy::SetSupportedTargetsForTest(0);
+}
+
+// Shadowed draws (SPEC §9) take the SIMD kernels too: each lane looks the cube map up at the
+// scalar kernel's point and normal (blended Exact), so its vis is the scalar one bit for bit, and
+// the colour differs only in the lighting's rounding. The map here is noise (a caster at a random
+// depth in most texels, none in the rest), so that neighbouring pixels' vis differ and a lane
+// that looked up the wrong point, or left vis off a term, shows. Hard PCF, Poisson and PCSS.
+TEST_CASE("SIMD kernels with a shadow lookup match the scalar ones on every dispatch target", "[simd][shade][shadow]") {
+    const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
+    REQUIRE(!targets.empty());
+    Fixture f;
+    const Texture pow2(randomImage(f.rng, 64, 32));
+    const ShadowCube cube = noiseCube(f, 32, f.vec(-1, 1), 0.3f, 4);
+    for (std::int64_t target : targets) {
+        hwy::SetSupportedTargetsForTest(target);
+        for (const ShadowMethod m : {ShadowMethod{ShadowFilter::Pcf, 3, 0}, ShadowMethod{ShadowFilter::Pcf, 1, 0},
+                                     ShadowMethod{ShadowFilter::Poisson, 3, 0}, ShadowMethod{ShadowFilter::Pcf, 3, 0.3f}})
+            for (Shading shading : {Shading::Flat, Shading::Gouraud, Shading::Phong})
+                for (TexKind kind : {TexKind::None, TexKind::TriangleUv}) {
+                    const ShadowLookup lookup = m.lookup(cube);
+                    DrawState st;
+                    st.material = {f.vec(0.2f, 1), f.uniform(0.1f, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 200)};
+                    st.objectIndex = 0;
+                    st.texture = &pow2;
+                    st.shadowed = true;
+                    Batch batch;
+                    f.triangles(batch, 60);
+                    ShadeInputs in = shadeInputs(batch, &st, f.light(), Filter::Bilinear);
+                    in.shadow = &lookup;
+                    std::size_t pixels = 0, differing = 0;
+                    const int worst = compareKernels(in, batch, selectScalarShadeKernel(shading, kind, TexCoordMode::Perspective),
+                                                     selectSimdShadeKernel(shading, kind, TexCoordMode::Perspective, false),
+                                                     selectSimdPixelsKernel(shading, kind, TexCoordMode::Perspective, false),
+                                                     pixels, differing);
+                    // The map must matter: against the same draw lit whole, some of the pixels darkened.
+                    std::size_t darkened = 0;
+                    {
+                        const std::vector<std::uint32_t> ids = rasterizeOneTile(batch);
+                        const ShadeRunFn scalar = selectScalarShadeKernel(shading, kind, TexCoordMode::Perspective);
+                        DrawState whole = st;
+                        whole.shadowed = false;
+                        ShadeInputs lit = in;
+                        lit.states = &whole;
+                        for (int y = 0; y < kSize; ++y)
+                            for (int x = 0; x < kSize; ++x) {
+                                const std::uint32_t id = ids[std::size_t(y) * kSize + x];
+                                if (id == kNoTriangle) continue;
+                                std::uint32_t a, b;
+                                scalar(in, batch.triangles[id], y, x, x + 1, &a, nullptr);
+                                scalar(lit, batch.triangles[id], y, x, x + 1, &b, nullptr);
+                                darkened += a != b;
+                            }
+                    }
+                    INFO("target " << hwy::TargetName(target) << ", shading " << int(shading) << ", kind " << int(kind)
+                                   << ", filter " << int(m.filter) << " kernel " << m.kernel << " radius " << m.radius << ": "
+                                   << differing << " of " << pixels << " pixels differ, by up to " << worst);
+                    CHECK(pixels > 500);
+                    CHECK(worst <= 1);
+                    CHECK(differing * 100 <= pixels);
+                    // pixels counts each pixel three times (a run, two lists): over 3 % of the draw darkened
+                    // (many pixels face away from the light, where vis changes nothing).
+                    CHECK(darkened * 100 >= pixels);
+                }
     }
     hwy::SetSupportedTargetsForTest(0);
 }

@@ -68,6 +68,7 @@ struct DrawState {
     // The mesh has vertex colours (Mesh::colors): under Phong the vertices' `diffuse` carries the
     // colour, which multiplies the pixel's D; under Gouraud and flat D is multiplied already.
     bool vertexColors = false;
+    bool shadowed = false;           // light.shadows and a shadow may reach the draw: its kernels apply vis
     glm::mat3 normalFromObject{1.0f};
 };
 

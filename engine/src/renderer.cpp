@@ -320,14 +320,14 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
         }
         st.bumpPerPixel = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise && rs.shading == Shading::Phong;
         st.proceduralFilter = rs.proceduralFilter;
+        st.shadowed = fc.shadow && rs.debug != DebugView::Normals && shadowCache.mayBeShadowed(i, fc.shadow->radius);
         prep.state = std::uint32_t(states.size());  // in object order: rasterizeInOrder relies on it
         states.push_back(st);
+        // Shadows: every kernel, scalar and SIMD, applies vis where the state has a lookup (shade.cpp
+        // applyShadow, shade_simd.cpp applyShadowLanes); the draws no shadow can reach are lit
+        // whole (vis = 1) and carry none.
         kernels.push_back(rs.debug == DebugView::Normals ? ShadeKernel{normalsDebugKernel(), nullptr}
-                          // Shadows: the scalar kernels, which apply vis (shade.cpp applyShadow), for the
-                          // draws a shadow may fall on; the others are lit whole (vis = 1).
-                          : fc.shadow && shadowCache.mayBeShadowed(i, fc.shadow->radius)
-                              ? ShadeKernel{selectScalarShadeKernel(rs.shading, prep.kind, rs.texcoords)}
-                              : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
+                                                         : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
     }
 }
 

@@ -206,17 +206,17 @@ void shadeRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int x
             const TriangleFlat& flat = in.flats[&t - in.triangles];
             diffuse = flat.diffuse;
             specular = flat.specular;
-            if (in.shadow) applyShadow(in, st, f, b, diffuse, specular);
+            if (in.shadow && st.shadowed) applyShadow(in, st, f, b, diffuse, specular);
         } else if constexpr (S == Shading::Gouraud) {
             diffuse = blend3(f.v[0]->diffuse, f.v[1]->diffuse, f.v[2]->diffuse, b.b1, b.b2);
             specular = blend3(f.v[0]->specular, f.v[1]->specular, f.v[2]->specular, b.b1, b.b2);
-            if (in.shadow) applyShadow(in, st, f, b, diffuse, specular);
+            if (in.shadow && st.shadowed) applyShadow(in, st, f, b, diffuse, specular);
         } else {
             const glm::vec3 p = blend3(f.v[0]->world, f.v[1]->world, f.v[2]->world, b.b1, b.b2);
             const LightTerms lt = blinnPhong(in.light, mat, p, shadingNormal(st, f, b, solidFootprint ? &pGrad : nullptr));
             diffuse = lt.diffuse;
             specular = lt.specular;
-            if (in.shadow) applyShadow(in, st, f, b, diffuse, specular);
+            if (in.shadow && st.shadowed) applyShadow(in, st, f, b, diffuse, specular);
             if (st.vertexColors) diffuse *= blend3(f.v[0]->diffuse, f.v[1]->diffuse, f.v[2]->diffuse, b.b1, b.b2);
         }
         out[x - xBegin] = packColor(albedo * diffuse + specular);

@@ -20,7 +20,7 @@ struct ShadeInputs {
     Filter filter;
     int maxAnisotropy;               // Filter::Anisotropic: most probes a pixel
     int span;                        // Subdivided texcoords: exact every `span` pixels
-    const ShadowLookup* shadow = nullptr;  // light.shadows: vis per pixel (shadow.h); the scalar kernels read it
+    const ShadowLookup* shadow = nullptr;  // light.shadows: vis per pixel (shadow.h), for draws whose state is shadowed
 };
 
 struct ShadeTarget {

@@ -19,7 +19,9 @@
 // Filtered over the pixel's footprint (render.procedural_filter), the noise's octaves are
 // weighted in vectors too, and so are the checker's, the stripes' and the dots' box filters (bit
 // for bit, double where the scalar code is); marble's veins and wood's rings filter lane by lane
-// with the scalar code.
+// with the scalar code. Shadowed draws (light.shadows, DrawState::shadowed) look the cube map up
+// per lane (visibilityOf): hard and PCF lookups inside one face in vectors, bit for bit the scalar
+// lookup's vis, the rest lane by lane with the scalar code.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "shade_simd.cpp"
 #include <hwy/foreach_target.h>  // must come before highway.h
@@ -32,6 +34,7 @@
 #include "procedural_noise.h"
 #include "sample_simd-inl.h"
 #include "shade_simd.h"
+#include "shadow.h"
 #include "texcoord.h"
 
 #include <texview/texture.h>
@@ -782,18 +785,145 @@ HWY_INLINE VertexLerps<S> vertexLerps(D d, const DrawState& st, const Varyings* 
     return l;
 }
 
+// What the shadow lookup reads of a triangle (light.shadows): the world point and the
+// interpolated normal, blended Exact as shade.cpp's applyShadow blends them, so that the lookup
+// sees the scalar kernel's point and normal and reads its texels.
+struct ShadowLerps {
+    const ShadowLookup* lookup = nullptr;  // none: vis = 1, nothing looked up
+    Lerp3 world, normal;
+    glm::vec3 ambient{0};  // ka * ambient, which vis never scales
+};
+HWY_INLINE ShadowLerps shadowLerps(D d, const ShadeInputs& in, const DrawState& st, const Varyings* const v[3]) {
+    ShadowLerps s;
+    if (!in.shadow || !st.shadowed) return s;
+    s.lookup = in.shadow;
+    s.world = lerpOf3(d, v[0]->world, v[1]->world, v[2]->world);
+    s.normal = lerpOf3(d, v[0]->normal, v[1]->normal, v[2]->normal);
+    s.ambient = st.material.ka * in.light.ambient;
+    return s;
+}
+
+// The light's visible share at world points p with interpolated normals nb (ShadowLookup::
+// visibility at p and glm::normalize(nb), shadow.h), lanes past `count` 1. Bit for bit the
+// scalar lookup's: a hard or PCF lookup whose taps all fall inside the lookup point's face (most
+// pixels: a 3-texel kernel crosses an edge within a texel of it) runs in vectors with the scalar
+// code's operations in its order (the normal, the bias, the normal offset, the face, each tap's
+// texel, gathered, and its compare); the other lanes (taps across a face edge, a point at the
+// light) and every Poisson and PCSS lookup run lane by lane with the scalar code.
+HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
+    const DI di;
+    const int lanes = int(hn::Lanes(d));
+    HWY_ALIGN float vis[kMaxLanes], vector[kMaxLanes];
+    for (int i = 0; i < lanes; ++i) vector[i] = 0, vis[i] = 1;
+    const ShadowCube* cube = s.cube;
+    if (cube && cube->resolution > 0 && s.radius <= 0 && s.settings.filter == ShadowFilter::Pcf) {
+        const V one = hn::Set(d, 1.0f), zero = hn::Zero(d), half = hn::Set(d, 0.5f);
+        const int res = cube->resolution;
+        const V r = hn::Set(d, float(res));
+        const auto dot = [](V3 a, V3 b) HWY_ATTR { return hn::Add(hn::Add(hn::Mul(a.x, b.x), hn::Mul(a.y, b.y)), hn::Mul(a.z, b.z)); };
+        const V inv = hn::Div(one, hn::Sqrt(dot(nb, nb)));  // glm::normalize
+        const V3 n = {hn::Mul(nb.x, inv), hn::Mul(nb.y, inv), hn::Mul(nb.z, inv)};
+        const V3 dl = {hn::Sub(p.x, hn::Set(d, cube->light.x)), hn::Sub(p.y, hn::Set(d, cube->light.y)),
+                       hn::Sub(p.z, hn::Set(d, cube->light.z))};
+        const V zp = hn::Max(hn::Max(hn::Abs(dl.x), hn::Abs(dl.y)), hn::Abs(dl.z));
+        const V len = hn::Sqrt(dot(dl, dl));
+        const V3 l = {hn::Div(hn::Neg(dl.x), len), hn::Div(hn::Neg(dl.y), len), hn::Div(hn::Neg(dl.z), len)};
+        const V cosT = hn::Max(dot(n, l), hn::Set(d, 1e-4f));
+        const V tanT = hn::Min(hn::Div(hn::Sqrt(hn::Max(zero, hn::Sub(one, hn::Mul(cosT, cosT)))), cosT), hn::Set(d, 10.0f));
+        const V offset = hn::Div(hn::Mul(hn::Set(d, s.settings.normalOffset * 2), zp), r);
+        const V3 ps = {hn::Add(dl.x, hn::Mul(n.x, offset)), hn::Add(dl.y, hn::Mul(n.y, offset)), hn::Add(dl.z, hn::Mul(n.z, offset))};
+        // cubeCoord: the largest |component|, ties to the lower axis; sc, tc and ma as kCubeS,
+        // kCubeT and kCubeAxis pick them (a component, or its negation).
+        const V ax = hn::Abs(ps.x), ay = hn::Abs(ps.y), az = hn::Abs(ps.z);
+        const auto isX = hn::And(hn::Ge(ax, ay), hn::Ge(ax, az));
+        const auto isY = hn::AndNot(isX, hn::Ge(ay, az));
+        const auto posX = hn::Ge(ps.x, zero), posY = hn::Ge(ps.y, zero), posZ = hn::Ge(ps.z, zero);
+        const V nx = hn::Neg(ps.x), ny = hn::Neg(ps.y), nz = hn::Neg(ps.z);
+        const V ma = hn::IfThenElse(isX, hn::IfThenElse(posX, ps.x, nx),
+                                    hn::IfThenElse(isY, hn::IfThenElse(posY, ps.y, ny), hn::IfThenElse(posZ, ps.z, nz)));
+        const V sc = hn::IfThenElse(isX, hn::IfThenElse(posX, nz, ps.z),
+                                    hn::IfThenElse(isY, ps.x, hn::IfThenElse(posZ, ps.x, nx)));
+        const V tc = hn::IfThenElse(isY, hn::IfThenElse(posY, ps.z, nz), ny);
+        const VI face = hn::IfThenElse(hn::RebindMask(di, isX), hn::IfThenElse(hn::RebindMask(di, posX), hn::Zero(di), hn::Set(di, 1)),
+                                       hn::IfThenElse(hn::RebindMask(di, isY),
+                                                      hn::IfThenElse(hn::RebindMask(di, posY), hn::Set(di, 2), hn::Set(di, 3)),
+                                                      hn::IfThenElse(hn::RebindMask(di, posZ), hn::Set(di, 4), hn::Set(di, 5))));
+        const V step = hn::Div(hn::Mul(hn::Set(d, 2.0f), ma), r);
+        const V biasTexels = hn::Add(hn::Set(d, s.settings.bias), hn::Mul(hn::Set(d, s.settings.slopeBias), tanT));
+        const V reference = hn::Sub(ma, hn::Mul(step, biasTexels));
+        const int h = (s.settings.kernel - 1) / 2;
+        // Inside the face at the kernel's two ends (a tap's coordinate grows with its offset, as
+        // rounding is monotonic), so at every tap; and a lookup the scalar code makes at all.
+        const V lo = hn::Set(d, float(-h)), hi = hn::Set(d, float(h));
+        const auto inside = [&](V c) HWY_ATTR {
+            return hn::And(hn::Lt(hn::Abs(hn::Add(c, hn::Mul(lo, step))), ma), hn::Lt(hn::Abs(hn::Add(c, hn::Mul(hi, step))), ma));
+        };
+        const auto ok = hn::And(hn::And(hn::Gt(zp, zero), hn::Gt(ma, zero)), hn::And(inside(sc), inside(tc)));
+        if (!hn::AllFalse(d, ok)) {
+            const VI last = hn::Set(di, res - 1), resI = hn::Set(di, res);
+            const auto texel = [&](V c) HWY_ATTR {  // texelIndex
+                const V st = hn::Mul(hn::Add(hn::Div(c, ma), one), half);
+                return hn::Min(hn::Max(hn::ConvertTo(di, hn::Floor(hn::Mul(st, r))), hn::Zero(di)), last);
+            };
+            const VI faceRow = hn::Mul(face, resI);
+            V lit = zero;
+            for (int dv = -h; dv <= h; ++dv) {
+                const VI j = texel(hn::Add(tc, hn::Mul(hn::Set(d, float(dv)), step)));
+                const VI row = hn::Mul(hn::Add(faceRow, j), resI);
+                for (int du = -h; du <= h; ++du) {
+                    const VI i = texel(hn::Add(sc, hn::Mul(hn::Set(d, float(du)), step)));
+                    const V stored = hn::GatherIndex(d, cube->depth.data(), hn::Add(row, i));
+                    lit = hn::Add(lit, hn::IfThenZeroElse(hn::Lt(stored, reference), one));
+                }
+            }
+            hn::Store(hn::Div(lit, hn::Set(d, float(s.settings.kernel * s.settings.kernel))), d, vis);
+            hn::Store(hn::IfThenElseZero(ok, one), d, vector);
+        }
+    }
+    bool scalar = false;
+    for (int i = 0; i < count; ++i) scalar = scalar || vector[i] == 0;
+    if (scalar) {
+        HWY_ALIGN float a[6][kMaxLanes];
+        hn::Store(p.x, d, a[0]), hn::Store(p.y, d, a[1]), hn::Store(p.z, d, a[2]);
+        hn::Store(nb.x, d, a[3]), hn::Store(nb.y, d, a[4]), hn::Store(nb.z, d, a[5]);
+        for (int i = 0; i < count; ++i)
+            if (vector[i] == 0)
+                vis[i] = s.visibility({a[0][i], a[1][i], a[2][i]}, glm::normalize(glm::vec3(a[3][i], a[4][i], a[5][i])));
+    }
+    for (int i = count; i < lanes; ++i) vis[i] = 1;
+    return hn::Load(d, vis);
+}
+
+// visibilityOf a vector of the triangle's pixels. Out of line: called once a vector, only by
+// shadowed draws.
+HWY_NOINLINE V visibilityLanes(D d, const ShadowLerps& sl, V b1, V b2, int count) {
+    return visibilityOf(d, *sl.lookup, at3(sl.world, b1, b2), at3(sl.normal, b1, b2), count);
+}
+
+// SPEC §9 (applyShadow in shade.cpp): vis scales D's light term and S, never ka * ambient.
+HWY_INLINE void applyShadowLanes(D d, const ShadowLerps& sl, V vis, V3& diffuse, V3& specular) {
+    const V3 a = set3(d, sl.ambient);
+    diffuse = {hn::Add(a.x, hn::Mul(vis, hn::Sub(diffuse.x, a.x))), hn::Add(a.y, hn::Mul(vis, hn::Sub(diffuse.y, a.y))),
+               hn::Add(a.z, hn::Mul(vis, hn::Sub(diffuse.z, a.z)))};
+    specular = {hn::Mul(specular.x, vis), hn::Mul(specular.y, vis), hn::Mul(specular.z, vis)};
+}
+
 // The diffuse and specular terms: the triangle's (flat), blended from its vertices' (Gouraud), or
-// blinnPhong (lighting.h) with P and N interpolated and, with Bump, the noise bump (Phong).
+// blinnPhong (lighting.h) with P and N interpolated and, with Bump, the noise bump (Phong); with
+// a shadow lookup, scaled by vis (before the vertex colours, as the scalar kernel does).
 template <Shading S, bool Bump>
 HWY_INLINE void lightLanes(D d, const ShadeInputs& in, const Triangle& t, const DrawState& st, const VertexLerps<S>& vl,
-                           V3 po, const FootprintLanes* fl, V b1, V b2, V3& diffuse, V3& specular) {
+                           const ShadowLerps& sl, V3 po, const FootprintLanes* fl, V b1, V b2, int count, V3& diffuse,
+                           V3& specular) {
     if constexpr (S == Shading::Flat) {
         const TriangleFlat& flat = in.flats[&t - in.triangles];
         diffuse = set3(d, flat.diffuse);
         specular = set3(d, flat.specular);
+        if (sl.lookup) applyShadowLanes(d, sl, visibilityLanes(d, sl, b1, b2, count), diffuse, specular);
     } else if constexpr (S == Shading::Gouraud) {
         diffuse = at3<Arith::Fused>(vl.diffuse, b1, b2);
         specular = at3<Arith::Fused>(vl.specular, b1, b2);
+        if (sl.lookup) applyShadowLanes(d, sl, visibilityLanes(d, sl, b1, b2, count), diffuse, specular);
     } else {
         const V3 p = at3<Arith::Fused>(vl.world, b1, b2);
         V3 n = normalize3<Arith::Fused>(d, at3<Arith::Fused>(vl.normal, b1, b2));
@@ -807,6 +937,7 @@ HWY_INLINE void lightLanes(D d, const ShadeInputs& in, const Triangle& t, const 
             }
         }
         blinnPhong<Arith::Fused>(d, in.light, st.material, p, n, diffuse, specular);
+        if (sl.lookup) applyShadowLanes(d, sl, visibilityLanes(d, sl, b1, b2, count), diffuse, specular);
         if (st.vertexColors) {
             const V3 c = at3<Arith::Fused>(vl.diffuse, b1, b2);
             diffuse = {hn::Mul(diffuse.x, c.x), hn::Mul(diffuse.y, c.y), hn::Mul(diffuse.z, c.z)};
@@ -884,6 +1015,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
     const Lerp uLerp = Uv ? lerpOf(d, tc->uv[0].x, tc->uv[1].x, tc->uv[2].x) : Lerp{};
     const Lerp vLerp = Uv ? lerpOf(d, tc->uv[0].y, tc->uv[1].y, tc->uv[2].y) : Lerp{};
     const VertexLerps<S> vertex = vertexLerps<S>(d, st, v);
+    const ShadowLerps shadow = shadowLerps(d, in, st, v);
 
     HWY_ALIGN float pox[kMaxLanes], poy[kMaxLanes], poz[kMaxLanes];  // object-space point, lane by lane
     HWY_ALIGN float ua[kMaxLanes], va[kMaxLanes], dx0[kMaxLanes], dx1[kMaxLanes], dy0[kMaxLanes], dy1[kMaxLanes];
@@ -1041,7 +1173,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
                                    : proceduralAlbedo(d, st.procedural, po, albedo);
 
             V3 diffuse, specular;
-            lightLanes<S, Bump>(d, in, t, st, vertex, po, solidFootprint ? &fl : nullptr, b1, b2, diffuse, specular);
+            lightLanes<S, Bump>(d, in, t, st, vertex, shadow, po, solidFootprint ? &fl : nullptr, b1, b2, count, diffuse, specular);
             const V3 c = {madd<Arith::Fused>(albedo.x, diffuse.x, specular.x), madd<Arith::Fused>(albedo.y, diffuse.y, specular.y),
                           madd<Arith::Fused>(albedo.z, diffuse.z, specular.z)};
             storeColors(d, c, count, out + k);
@@ -1104,6 +1236,24 @@ void shadePixelsSimd(int which, const ShadeInputs& in, const Triangle& t, const 
 
 int shortRunSimd() { return int(hn::Lanes(D())); }
 
+void shadowVisibilityLanesSimd(const ShadowLookup& lookup, const glm::vec3* p, const glm::vec3* n, int count, float* out) {
+    const D d;
+    const int lanes = int(hn::Lanes(d));
+    HWY_ALIGN float a[6][kMaxLanes], vis[kMaxLanes];
+    for (int k = 0; k < count; k += lanes) {
+        const int m = std::min(lanes, count - k);
+        for (int i = 0; i < lanes; ++i)
+            for (int c = 0; c < 3; ++c) {
+                a[c][i] = p[k + std::min(i, m - 1)][c];
+                a[3 + c][i] = n[k + std::min(i, m - 1)][c];
+            }
+        const V3 vp = {hn::Load(d, a[0]), hn::Load(d, a[1]), hn::Load(d, a[2])};
+        const V3 vn = {hn::Load(d, a[3]), hn::Load(d, a[4]), hn::Load(d, a[5])};
+        hn::Store(visibilityOf(d, lookup, vp, vn, m), d, vis);
+        for (int i = 0; i < m; ++i) out[k + i] = vis[i];
+    }
+}
+
 void sampleLanesSimd(const Texture& tex, Filter filter, int maxAnisotropy, const SampleLanes& in, glm::vec3* out) {
     const D d;
     const int lanes = int(hn::Lanes(d));
@@ -1152,6 +1302,7 @@ HWY_EXPORT(shadeRunSimd);
 HWY_EXPORT(shadePixelsSimd);
 HWY_EXPORT(shadeRunsSimd);
 HWY_EXPORT(shortRunSimd);
+HWY_EXPORT(shadowVisibilityLanesSimd);
 HWY_EXPORT(sampleLanesSimd);
 HWY_EXPORT(filteredProceduralLanesSimd);
 
@@ -1255,6 +1406,10 @@ ShadeRunsFn selectSimdRunsKernel(Shading shading, TexKind kind, TexCoordMode mod
 }
 
 int simdShortRun() { return HWY_DYNAMIC_DISPATCH(shortRunSimd)(); }
+
+void shadowVisibilityLanes(const ShadowLookup& lookup, const glm::vec3* p, const glm::vec3* n, int count, float* out) {
+    HWY_DYNAMIC_DISPATCH(shadowVisibilityLanesSimd)(lookup, p, n, count, out);
+}
 
 void sampleLanes(const Texture& tex, Filter filter, int maxAnisotropy, const SampleLanes& in, glm::vec3* out) {
     HWY_DYNAMIC_DISPATCH(sampleLanesSimd)(tex, filter, maxAnisotropy, in, out);

@@ -31,6 +31,11 @@ struct SampleLanes {
     int count;
 };
 void sampleLanes(const Texture& tex, Filter filter, int maxAnisotropy, const SampleLanes& in, glm::vec3* out);
+// The kernels' shadow lookup (light.shadows) on `count` points p with interpolated normals n
+// (normalised inside, as the scalar kernel does), for simd_test.cpp: out[i] must equal
+// lookup.visibility(p[i], glm::normalize(n[i])) bit for bit.
+struct ShadowLookup;
+void shadowVisibilityLanes(const ShadowLookup& lookup, const glm::vec3* p, const glm::vec3* n, int count, float* out);
 // The kernels' filtered solid texture (evalProcedural(params, p[i], footprint[i])) on
 // `count` points, for simd_test.cpp: count a multiple of 16; checker, stripes and dots in vectors, the
 // other functions lane by lane with the scalar code, as the kernels do.
