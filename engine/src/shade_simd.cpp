@@ -20,7 +20,7 @@
 // weighted in vectors too, and so are the checker's, the stripes' and the dots' box filters (bit
 // for bit, double where the scalar code is); marble's veins and wood's rings filter lane by lane
 // with the scalar code. Shadowed draws (light.shadows, DrawState::shadowed) look the cube map up
-// per lane (visibilityOf): hard and PCF lookups inside one face in vectors, bit for bit the scalar
+// per lane (visibilityOf): hard, PCF and PCSS lookups inside one face in vectors, bit for bit the scalar
 // lookup's vis, the rest lane by lane with the scalar code.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "shade_simd.cpp"
@@ -806,17 +806,18 @@ HWY_INLINE ShadowLerps shadowLerps(D d, const ShadeInputs& in, const DrawState& 
 // The light's visible share at world points p with interpolated normals nb (ShadowLookup::
 // visibility at p and glm::normalize(nb), shadow.h), lanes past `count` 1. Bit for bit the
 // scalar lookup's: a hard or PCF lookup whose taps all fall inside the lookup point's face (most
-// pixels: a 3-texel kernel crosses an edge within a texel of it) runs in vectors with the scalar
+// pixels: a 3-texel kernel crosses an edge within a texel of it), and a PCSS one whose blocker
+// search stays inside it, runs in vectors with the scalar
 // code's operations in its order (the normal, the bias, the normal offset, the face, each tap's
 // texel, gathered, and its compare); the other lanes (taps across a face edge, a point at the
-// light) and every Poisson and PCSS lookup run lane by lane with the scalar code.
+// light) and every Poisson lookup run lane by lane with the scalar code.
 HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
     const DI di;
     const int lanes = int(hn::Lanes(d));
     HWY_ALIGN float vis[kMaxLanes], vector[kMaxLanes];
     for (int i = 0; i < lanes; ++i) vector[i] = 0, vis[i] = 1;
     const ShadowCube* cube = s.cube;
-    if (cube && cube->resolution > 0 && s.radius <= 0 && s.settings.filter == ShadowFilter::Pcf) {
+    if (cube && cube->resolution > 0 && s.settings.filter == ShadowFilter::Pcf) {
         const V one = hn::Set(d, 1.0f), zero = hn::Zero(d), half = hn::Set(d, 0.5f);
         const int res = cube->resolution;
         const V r = hn::Set(d, float(res));
@@ -851,12 +852,19 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
         const V step = hn::Div(hn::Mul(hn::Set(d, 2.0f), ma), r);
         const V biasTexels = hn::Add(hn::Set(d, s.settings.bias), hn::Mul(hn::Set(d, s.settings.slopeBias), tanT));
         const V reference = hn::Sub(ma, hn::Mul(step, biasTexels));
+        // The taps' largest offset, in texels: the kernel's half-width, or PCSS's search radius hs
+        // (its filter's hp is at most hs), as the scalar code computes them.
         const int h = (s.settings.kernel - 1) / 2;
-        // Inside the face at the kernel's two ends (a tap's coordinate grows with its offset, as
+        const bool pcss = s.radius > 0;
+        const V three = hn::Set(d, 3.0f);
+        const auto clampV = [](V v, V lo, V hi) HWY_ATTR { return hn::IfThenElse(hn::Lt(v, lo), lo, hn::IfThenElse(hn::Lt(hi, v), hi, v)); };
+        const V hs = pcss ? clampV(hn::Div(hn::Set(d, 1.5f * float(res) * s.radius), ma), one, hn::Set(d, float(res) / 8)) : zero;
+        const V reach = pcss ? hn::Div(hn::Mul(three, hs), three) : hn::Set(d, float(h));
+        // Inside the face at the taps' two ends (a tap's coordinate grows with its offset, as
         // rounding is monotonic), so at every tap; and a lookup the scalar code makes at all.
-        const V lo = hn::Set(d, float(-h)), hi = hn::Set(d, float(h));
         const auto inside = [&](V c) HWY_ATTR {
-            return hn::And(hn::Lt(hn::Abs(hn::Add(c, hn::Mul(lo, step))), ma), hn::Lt(hn::Abs(hn::Add(c, hn::Mul(hi, step))), ma));
+            return hn::And(hn::Lt(hn::Abs(hn::Add(c, hn::Mul(hn::Neg(reach), step))), ma),
+                           hn::Lt(hn::Abs(hn::Add(c, hn::Mul(reach, step))), ma));
         };
         const auto ok = hn::And(hn::And(hn::Gt(zp, zero), hn::Gt(ma, zero)), hn::And(inside(sc), inside(tc)));
         if (!hn::AllFalse(d, ok)) {
@@ -866,17 +874,41 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
                 return hn::Min(hn::Max(hn::ConvertTo(di, hn::Floor(hn::Mul(st, r))), hn::Zero(di)), last);
             };
             const VI faceRow = hn::Mul(face, resI);
-            V lit = zero;
-            for (int dv = -h; dv <= h; ++dv) {
-                const VI j = texel(hn::Add(tc, hn::Mul(hn::Set(d, float(dv)), step)));
-                const VI row = hn::Mul(hn::Add(faceRow, j), resI);
-                for (int du = -h; du <= h; ++du) {
-                    const VI i = texel(hn::Add(sc, hn::Mul(hn::Set(d, float(du)), step)));
-                    const V stored = hn::GatherIndex(d, cube->depth.data(), hn::Add(row, i));
-                    lit = hn::Add(lit, hn::IfThenZeroElse(hn::Lt(stored, reference), one));
-                }
+            // The stored depth of the tap (du, dv) texels from the lookup point.
+            const auto stored = [&](V du, V dv) HWY_ATTR {
+                const VI j = texel(hn::Add(tc, hn::Mul(dv, step)));
+                const VI i = texel(hn::Add(sc, hn::Mul(du, step)));
+                return hn::GatherIndex(d, cube->depth.data(), hn::Add(hn::Mul(hn::Add(faceRow, j), resI), i));
+            };
+            V result;
+            if (!pcss) {
+                V lit = zero;
+                for (int dv = -h; dv <= h; ++dv)
+                    for (int du = -h; du <= h; ++du)
+                        lit = hn::Add(lit, hn::IfThenZeroElse(hn::Lt(stored(hn::Set(d, float(du)), hn::Set(d, float(dv))), reference), one));
+                result = hn::Div(lit, hn::Set(d, float(s.settings.kernel * s.settings.kernel)));
+            } else {
+                // PCSS: the blocker search over hs, the penumbra hp from the blockers' mean depth,
+                // the 7 x 7 filter over hp (ShadowLookup::visibility's steps and operations).
+                const auto offset = [&](int i, V w) HWY_ATTR { return hn::Div(hn::Mul(hn::Set(d, float(i)), w), three); };
+                V sum = zero, blockers = zero;
+                for (int j = -3; j <= 3; ++j)
+                    for (int i = -3; i <= 3; ++i) {
+                        const V z = stored(offset(i, hs), offset(j, hs));
+                        const auto blocker = hn::Lt(z, reference);
+                        sum = hn::Add(sum, hn::IfThenElseZero(blocker, z));
+                        blockers = hn::Add(blockers, hn::IfThenElseZero(blocker, one));
+                    }
+                const V zb = hn::Div(sum, blockers);
+                const V hp = clampV(hn::Div(hn::Mul(hn::Set(d, 0.5f * float(res) * s.radius), hn::Sub(ma, zb)), hn::Mul(zb, ma)),
+                                    half, hs);
+                V lit = zero;
+                for (int j = -3; j <= 3; ++j)
+                    for (int i = -3; i <= 3; ++i)
+                        lit = hn::Add(lit, hn::IfThenZeroElse(hn::Lt(stored(offset(i, hp), offset(j, hp)), reference), one));
+                result = hn::IfThenElse(hn::Eq(blockers, zero), one, hn::Div(lit, hn::Set(d, 49.0f)));
             }
-            hn::Store(hn::Div(lit, hn::Set(d, float(s.settings.kernel * s.settings.kernel))), d, vis);
+            hn::Store(result, d, vis);
             hn::Store(hn::IfThenElseZero(ok, one), d, vector);
         }
     }
