@@ -203,9 +203,12 @@ void ShadowCache::clear() {
 }
 
 bool ShadowCache::update(const Scene& scene, WorkerPool& pool, int threads) {
-    // The key: everything the map's texels depend on.
-    std::vector<double> key;
-    std::vector<const void*> models;
+    // The key: everything the map's texels depend on, built in scratch kept between frames (a
+    // steady frame allocates nothing: alloc.steady_frame on the scenes that cast shadows).
+    std::vector<double>& key = keyScratch_;
+    std::vector<const void*>& models = modelsScratch_;
+    key.clear();
+    models.clear();
     key.reserve(8 + 12 * scene.objects.size());
     const Light& l = scene.light;
     key.insert(key.end(), {double(l.position.x), double(l.position.y), double(l.position.z),
@@ -218,8 +221,8 @@ bool ShadowCache::update(const Scene& scene, WorkerPool& pool, int threads) {
     }
     if (key == key_ && models == models_ && cube_.resolution > 0) return false;
     const auto t0 = std::chrono::steady_clock::now();
-    key_ = std::move(key);
-    models_ = std::move(models);
+    key_.swap(key);
+    models_.swap(models);
 
     // Every caster's triangles in world space, and the far plane: the farthest bounding sphere's far side.
     world_.clear();

@@ -82,6 +82,8 @@ private:
     std::vector<Bound> bounds_;
     std::vector<double> key_;
     std::vector<const void*> models_;
+    std::vector<double> keyScratch_;          // update()'s key of this frame
+    std::vector<const void*> modelsScratch_;
     ShadowCube cube_;
     int renders_ = 0;
     double lastMs_ = 0;
