@@ -70,6 +70,7 @@ struct DrawState {
     // The mesh has vertex colours (Mesh::colors): under Phong the vertices' `diffuse` carries the
     // colour, which multiplies the pixel's D; under Gouraud and flat D is multiplied already.
     bool vertexColors = false;
+    bool shadowed = false;           // light.shadows and a shadow may reach the draw: its kernels apply vis
     glm::mat3 normalFromObject{1.0f};
     // Surface detail (SPEC §8): set, the draw is shaded by detailShadeKernel, its vertices carry
     // their tangents in Varyings::specular (surface_detail.h), and it is lit per pixel.

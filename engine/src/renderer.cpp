@@ -382,15 +382,18 @@ void Renderer::Impl::prepareObjects(const Scene& scene, const View& view, const 
             st.detail = &details.back();
             st.bumpPerPixel = o.bump.amplitude > 0 && o.bump.mode == BumpMode::Noise;
         }
+        st.shadowed = fc.shadow && rs.debug != DebugView::Normals && shadowCache.mayBeShadowed(i, fc.shadow->radius);
         prep.state = std::uint32_t(states.size());  // in object order: rasterizeInOrder relies on it
         states.push_back(st);
-        kernels.push_back(rs.debug == DebugView::Normals ? (detailed ? detailNormalsKernel() : ShadeKernel{normalsDebugKernel(), nullptr})
-                          : detailed ? selectSimdDetailKernel(prep.kind)
-                          // Shadows: the scalar kernels, which apply vis (shade.cpp applyShadow), for the
-                          // draws a shadow may fall on; the others are lit whole (vis = 1).
-                          : fc.shadow && shadowCache.mayBeShadowed(i, fc.shadow->radius)
-                              ? ShadeKernel{selectScalarShadeKernel(rs.shading, prep.kind, rs.texcoords)}
-                              : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel));
+        // Shadows: every kernel, scalar and SIMD, applies vis where the state has a lookup (shade.cpp
+        // applyShadow, shade_simd.cpp applyShadowLanes); the draws no shadow can reach are lit
+        // whole (vis = 1) and carry none. The msaa edge kernel a triangle a lane (ShadeKernel::lanes)
+        // carries no vis, so shadowed draws shade their edge jobs by the list kernels.
+        ShadeKernel kernel = rs.debug == DebugView::Normals ? (detailed ? detailNormalsKernel() : ShadeKernel{normalsDebugKernel(), nullptr})
+                             : detailed                     ? selectSimdDetailKernel(prep.kind)
+                                                            : selectShadeKernels(rs.shading, prep.kind, rs.texcoords, st.bumpPerPixel);
+        if (st.shadowed) kernel.lanes = nullptr;
+        kernels.push_back(kernel);
     }
 }
 

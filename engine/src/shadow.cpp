@@ -203,11 +203,13 @@ void ShadowCache::clear() {
 }
 
 bool ShadowCache::update(const Scene& scene, WorkerPool& pool, int threads) {
-    // The key: everything the map's texels depend on.
+    // The key: everything the map's texels depend on, built in scratch kept between frames (a
+    // steady frame allocates nothing: alloc.steady_frame on the scenes that cast shadows).
     std::vector<double>& key = keyScratch_;
     std::vector<const void*>& models = modelsScratch_;
     key.clear();
     models.clear();
+    key.reserve(8 + 12 * scene.objects.size());
     const Light& l = scene.light;
     key.insert(key.end(), {double(l.position.x), double(l.position.y), double(l.position.z),
                            double(scene.render.shadow.resolution)});
