@@ -276,6 +276,27 @@ TEST_CASE("a normal map tilts the lit side, and its strength 0 is no map byte fo
     CHECK(std::fabs(centre(renderScene(flat)) - centre(a)) <= 1.5);
 }
 
+// SPEC §9 holds for mapped draws too: a ball between the light and a normal-mapped plane shadows
+// it as it shadows the plain plane (the detail kernel applies vis at the interpolated normal).
+TEST_CASE("a normal-mapped surface takes shadows as the plain one does", "[detail][shadow][pixels]") {
+    writeSolid("flat_normal.png", 128, 128, 255);
+    Scene plain = facingPlane({3, -6, 0});
+    plain.light.shadows = true;
+    Object ball;
+    ball.shape = Shape::Sphere;
+    ball.position = {1.5f, -3, 0};  // on the segment from the light to the plane's centre
+    ball.scale = glm::vec3(0.4f);
+    plain.objects.push_back(ball);
+    Scene mapped = plain;
+    mapped.objects[0].normalMap.image = "flat_normal.png";
+    Scene unshadowed = plain;
+    unshadowed.light.shadows = false;
+    const double p = centre(renderScene(plain)), m = centre(renderScene(mapped)), lit = centre(renderScene(unshadowed));
+    INFO("centre: plain " << p << ", mapped " << m << ", without shadows " << lit);
+    CHECK(p < lit - 20);                // the ball's shadow is there
+    CHECK(std::fabs(m - p) <= 1.5);     // and on the mapped plane too
+}
+
 TEST_CASE("the normals debug view shows the mapped normal", "[detail][pixels]") {
     writeSolid("tilt_x_normal.png", 191, 128, 238);
     Scene s = facingPlane({6, -4, 0});

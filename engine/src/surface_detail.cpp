@@ -2,6 +2,7 @@
 // kernel of normal maps, bump and parallax occlusion mapping. Every formula here is written out
 // in docs/scene-format.md ("normal_map and height_map"); keep the two together.
 #include "surface_detail.h"
+#include "shadow.h"
 
 #include "lighting.h"
 #include "texcoord.h"
@@ -382,6 +383,13 @@ void detailRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
         }
 
         LightTerms lt = blinnPhong(in.light, mat, world, n);
+        if (in.shadow && st.shadowed) {  // SPEC §9, as shade.cpp's applyShadow: at the interpolated normal, before the maps
+            const glm::vec3 ng = glm::normalize(blend3(tri.v[0]->normal, tri.v[1]->normal, tri.v[2]->normal, b1, b2));
+            const float vis = in.shadow->visibility(world, ng);
+            const glm::vec3 ambient = mat.ka * in.light.ambient;
+            lt.diffuse = ambient + vis * (lt.diffuse - ambient);
+            lt.specular *= vis;
+        }
         if (st.vertexColors) lt.diffuse *= blend3(tri.v[0]->diffuse, tri.v[1]->diffuse, tri.v[2]->diffuse, b1, b2);
         out[x - xBegin] = packColor(albedo * lt.diffuse + lt.specular);
     }
@@ -391,7 +399,8 @@ void detailRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
 
 bool detailVectorDraw(const DrawState& st, bool textured) {
     const DetailState& d = *st.detail;
-    return d.normalMap && !d.height && !(st.bumpAmplitude > 0 && st.bumpPerPixel) && d.normalMap->mipTables().pow2 &&
+    // A shadowed draw keeps the scalar kernel, which applies vis (the vector one has no lookup).
+    return !st.shadowed && d.normalMap && !d.height && !(st.bumpAmplitude > 0 && st.bumpPerPixel) && d.normalMap->mipTables().pow2 &&
            (!textured || st.texture->mipTables().pow2);
 }
 
