@@ -6,6 +6,7 @@
 #include <texview/mesh.h>
 #include <texview/model.h>
 #include <texview/renderer.h>
+#include <texview/shadow_reach.h>
 #include <texview/texture.h>
 
 #include <GLFW/glfw3.h>
@@ -676,53 +677,6 @@ std::string jsonEscape(const std::string& s) {
     return out;
 }
 
-// The objects no shadow can reach, lit whole (vis = 1, no lookups), by the engine's own rule
-// (ShadowCache::mayBeShadowed): a convex primitive (not a mesh) whose bounding sphere no other
-// object's sphere comes near on the way to the light (the light's radius included), and no plane
-// lies across the way. A GL program can make the same test before its frames.
-std::vector<char> litWholeObjects(const Scene& scene) {
-    struct Bound {
-        glm::vec3 centre{0.0f}, normal{0.0f};
-        float radius = -1;
-        bool plane = false, convex = true;
-    };
-    std::vector<Bound> bounds;
-    for (const Object& o : scene.objects) {
-        const glm::mat4 w = worldFromObject(o);
-        const glm::mat3 linear(w);
-        Bound b;
-        if (glm::determinant(linear) != 0) {
-            const float scale = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
-            b = {glm::vec3(w[3]), glm::normalize(glm::inverseTranspose(linear) * glm::vec3(0, 0, 1)),
-                 boundingRadius(o.shape) * scale * 1.01f + 1e-4f, o.shape == Shape::Plane, o.shape != Shape::Mesh};
-        }
-        bounds.push_back(b);
-    }
-    const glm::vec3 l = scene.light.position;
-    const float radius = scene.light.radius;
-    std::vector<char> whole(bounds.size(), 0);
-    for (std::size_t i = 0; i < bounds.size(); ++i) {
-        const Bound& d = bounds[i];
-        bool may = !d.convex;
-        const glm::vec3 seg = d.centre - l;
-        const float segLength2 = glm::dot(seg, seg);
-        for (std::size_t j = 0; j < bounds.size() && !may; ++j) {
-            const Bound& o = bounds[j];
-            if (j == i || o.radius < 0) continue;
-            if (o.plane) {
-                const float sl = glm::dot(o.normal, l - o.centre), sd = glm::dot(o.normal, d.centre - o.centre);
-                may = !(sl * sd > 0 && std::fabs(sd) > d.radius && std::fabs(sl) > radius);
-                continue;
-            }
-            const float t = segLength2 > 0 ? std::clamp(glm::dot(o.centre - l, seg) / segLength2, 0.0f, 1.0f) : 0.0f;
-            const glm::vec3 miss = o.centre - (l + t * seg);
-            const float reach = o.radius + std::max(radius, d.radius);
-            may = glm::dot(miss, miss) < reach * reach;
-        }
-        whole[i] = !may;
-    }
-    return whole;
-}
 
 // What the shadow map draws of an object (docs/scene-format.md "Shadows"): its own segments, 32
 // for "auto" (a mesh: its full level, 0), whatever the view.
@@ -1166,7 +1120,8 @@ TexCode GlBench::Impl::textureCode(const Scene& scene, const Object& o) {
 // The bench's draw list: each object's texture mapping, program and texture, before any frame.
 std::string GlBench::Impl::prepare(const Scene& scene) {
     draws.assign(scene.objects.size(), Draw{});
-    litWhole = scene.light.shadows ? litWholeObjects(scene) : std::vector<char>(scene.objects.size(), 0);
+    litWhole = scene.light.shadows ? litWholeObjects(scene)  // the engine's own rule (texview/shadow_reach.h)
+                                   : std::vector<char>(scene.objects.size(), 0);
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         Draw& d = draws[i];

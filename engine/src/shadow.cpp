@@ -161,34 +161,53 @@ float ShadowLookup::visibility(glm::vec3 p, glm::vec3 n) const {
 
 int shadowCasterSegments(const Object& o) { return o.autoSegments ? 32 : std::max(o.segments, minSegments(o.shape)); }
 
+ShadowBound shadowBoundOf(const Object& o) {
+    const glm::mat4 w = worldFromObject(o);
+    const glm::mat3 linear(w);
+    if (glm::determinant(linear) == 0) return {};
+    const float scale = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+    return {glm::vec3(w[3]), boundingRadius(o.shape) * scale * 1.01f + 1e-4f, o.shape == Shape::Plane,
+            glm::normalize(glm::inverseTranspose(linear) * glm::vec3(0, 0, 1)), o.shape != Shape::Mesh};
+}
+
+bool mayBeShadowed(const std::vector<ShadowBound>& bounds, std::size_t i, glm::vec3 l, float radius) {
+    const ShadowBound& d = bounds[i];
+    if (!d.convex) return true;
+    const glm::vec3 seg = d.centre - l;
+    const float segLength2 = glm::dot(seg, seg);
+    for (std::size_t j = 0; j < bounds.size(); ++j) {
+        const ShadowBound& o = bounds[j];
+        if (j == i || o.radius < 0) continue;
+        if (o.plane) {
+            // A plane blocks only what lies across it from the light (the light's ball included).
+            const float sl = glm::dot(o.normal, l - o.centre), sd = glm::dot(o.normal, d.centre - o.centre);
+            if (!(sl * sd > 0 && std::fabs(sd) > d.radius && std::fabs(sl) > radius)) return true;
+            continue;
+        }
+        // Every segment from the light's ball to d's sphere lies within max(radius, d.radius)
+        // of the segment between their centres.
+        const float t = segLength2 > 0 ? std::clamp(glm::dot(o.centre - l, seg) / segLength2, 0.0f, 1.0f) : 0.0f;
+        const glm::vec3 miss = o.centre - (l + t * seg);
+        const float reach = o.radius + std::max(radius, d.radius);
+        if (glm::dot(miss, miss) < reach * reach) return true;
+    }
+    return false;
+}
+
+std::vector<char> litWholeObjects(const Scene& scene) {
+    std::vector<ShadowBound> bounds;
+    for (const Object& o : scene.objects) bounds.push_back(shadowBoundOf(o));
+    std::vector<char> whole(bounds.size(), 0);
+    for (std::size_t i = 0; i < bounds.size(); ++i)
+        whole[i] = !mayBeShadowed(bounds, i, scene.light.position, scene.light.radius);
+    return whole;
+}
+
 bool ShadowCache::mayBeShadowed(std::size_t object, float radius) {
     if (radius != receiversRadius_ || receivers_.size() != bounds_.size()) {
         receiversRadius_ = radius;
         receivers_.assign(bounds_.size(), 0);
-        const glm::vec3 l = cube_.light;
-        for (std::size_t i = 0; i < bounds_.size(); ++i) {
-            const Bound& d = bounds_[i];
-            bool may = !d.convex;
-            const glm::vec3 seg = d.centre - l;
-            const float segLength2 = glm::dot(seg, seg);
-            for (std::size_t j = 0; j < bounds_.size() && !may; ++j) {
-                const Bound& o = bounds_[j];
-                if (j == i || o.radius < 0) continue;
-                if (o.plane) {
-                    // A plane blocks only what lies across it from the light (the light's ball included).
-                    const float sl = glm::dot(o.normal, l - o.centre), sd = glm::dot(o.normal, d.centre - o.centre);
-                    may = !(sl * sd > 0 && std::fabs(sd) > d.radius && std::fabs(sl) > radius);
-                    continue;
-                }
-                // Every segment from the light's ball to d's sphere lies within max(radius, d.radius)
-                // of the segment between their centres.
-                const float t = segLength2 > 0 ? std::clamp(glm::dot(o.centre - l, seg) / segLength2, 0.0f, 1.0f) : 0.0f;
-                const glm::vec3 miss = o.centre - (l + t * seg);
-                const float reach = o.radius + std::max(radius, d.radius);
-                may = glm::dot(miss, miss) < reach * reach;
-            }
-            receivers_[i] = may;
-        }
+        for (std::size_t i = 0; i < bounds_.size(); ++i) receivers_[i] = texview::mayBeShadowed(bounds_, i, cube_.light, radius);
     }
     return object >= receivers_.size() || receivers_[object];
 }
@@ -236,14 +255,9 @@ bool ShadowCache::update(const Scene& scene, WorkerPool& pool, int threads) {
     for (const Object& o : scene.objects) {
         const glm::mat4 w = worldFromObject(o);
         const glm::mat3 linear(w);
-        if (glm::determinant(linear) == 0) {
-            bounds_.push_back({glm::vec3(0), -1, false, glm::vec3(0), true});  // draws nothing, blocks nothing
-            continue;
-        }
+        bounds_.push_back(shadowBoundOf(o));
+        if (bounds_.back().radius < 0) continue;  // draws nothing, blocks nothing
         const float scale = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
-        // Slightly grown: the caster's tessellation and the bias must not matter at the edge.
-        bounds_.push_back({glm::vec3(w[3]), boundingRadius(o.shape) * scale * 1.01f + 1e-4f, o.shape == Shape::Plane,
-                           glm::normalize(glm::inverseTranspose(linear) * glm::vec3(0, 0, 1)), o.shape != Shape::Mesh});
         far = std::max(far, glm::length(glm::vec3(w[3]) - l.position) + boundingRadius(o.shape) * scale);
         if (o.shape == Shape::Mesh) {
             if (!o.model) continue;

@@ -5,6 +5,7 @@
 // rotated Poisson taps, and PCSS for a light of radius > 0. docs/scene-format.md "Shadows" gives
 // every formula; the GL peer (bench --gl, tools/plain_gl) follows that text.
 #include <texview/scene.h>
+#include <texview/shadow_reach.h>
 
 #include <glm/glm.hpp>
 
@@ -72,14 +73,7 @@ public:
 private:
     std::vector<char> receivers_;    // by object: mayBeShadowed, for receiversRadius_
     float receiversRadius_ = -1;
-    struct Bound {
-        glm::vec3 centre;
-        float radius;
-        bool plane;
-        glm::vec3 normal;  // a plane's
-        bool convex;
-    };
-    std::vector<Bound> bounds_;
+    std::vector<ShadowBound> bounds_;  // by object: shadowBoundOf
     std::vector<double> key_;
     std::vector<const void*> models_;
     std::vector<double> keyScratch_;          // update()'s key of this frame
