@@ -22,16 +22,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Result<Scene> parse(const std::string& text, const std::vector<std::string>& overrides = {}) {
-    return parseScene(text, "scene.json", "dir", overrides);
-}
-
-// The error of a text that must fail to load.
-std::string errorOf(const std::string& text, const std::vector<std::string>& overrides = {}) {
-    const Result<Scene> r = parse(text, overrides);
-    REQUIRE_FALSE(r.ok());
-    return r.error();
-}
+using test::errorOf;
+using test::parse;
 
 void writeText(const std::string& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary);

@@ -1,5 +1,7 @@
 #include "support.h"
 
+#include <catch2/catch.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -48,6 +50,16 @@ std::string sphereObj(int n, bool twoMaterials) {
             }
     }
     return s.str();
+}
+
+Result<Scene> parse(const std::string& text, const std::vector<std::string>& overrides) {
+    return parseScene(text, "scene.json", "dir", overrides);
+}
+
+std::string errorOf(const std::string& text, const std::vector<std::string>& overrides) {
+    const Result<Scene> r = parse(text, overrides);
+    REQUIRE_FALSE(r.ok());
+    return r.error();
 }
 
 Scene tinyScene(int width, int height) {

@@ -5,6 +5,7 @@
 #include <texview/scene.h>
 
 #include <string>
+#include <vector>
 
 namespace texview::test {
 
@@ -17,6 +18,11 @@ std::string outPath(const std::string& name);         // path under the build's 
 std::string sphereObj(int n, bool twoMaterials = false);
 // Writes `text` to outPath(name), making its folder; returns the path.
 std::string writeTextFile(const std::string& name, const std::string& text);
+
+// A scene file's text parsed as "scene.json" in folder "dir", with --set overrides; and the error
+// of a text that must fail to load (a failed REQUIRE where it loads).
+Result<Scene> parse(const std::string& text, const std::vector<std::string>& overrides = {});
+std::string errorOf(const std::string& text, const std::vector<std::string>& overrides = {});
 
 // A minimal scene: camera at (0,-5,0) looking at the origin, small frame, no objects.
 Scene tinyScene(int width = 64, int height = 48);

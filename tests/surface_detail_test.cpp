@@ -21,15 +21,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Result<Scene> parse(const std::string& text, const std::vector<std::string>& overrides = {}) {
-    return parseScene(text, "scene.json", "dir", overrides);
-}
-
-std::string errorOf(const std::string& text, const std::vector<std::string>& overrides = {}) {
-    const Result<Scene> r = parse(text, overrides);
-    REQUIRE_FALSE(r.ok());
-    return r.error();
-}
+using test::errorOf;
+using test::parse;
 
 std::string withObject(const std::string& fields) {
     return R"({"objects": [{"shape": "plane")" + (fields.empty() ? std::string() : ", " + fields) + "}]}";
