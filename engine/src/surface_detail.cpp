@@ -326,7 +326,8 @@ void detailRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
         const float b1 = l1 * (iw0 + diw1) * w, b2 = l2 * (iw0 + diw2) * w;
 
         const glm::vec3 world = blend3(tri.v[0]->world, tri.v[1]->world, tri.v[2]->world, b1, b2);
-        glm::vec3 n = glm::normalize(blend3(tri.v[0]->normal, tri.v[1]->normal, tri.v[2]->normal, b1, b2));
+        const glm::vec3 ng = glm::normalize(blend3(tri.v[0]->normal, tri.v[1]->normal, tri.v[2]->normal, b1, b2));
+        glm::vec3 n = ng;  // ng stays the interpolated normal, for the shadow lookup
         if (st.bumpAmplitude > 0 && st.bumpPerPixel) {
             const glm::vec3 po = blend3(tri.v[0]->object, tri.v[1]->object, tri.v[2]->object, b1, b2);
             const glm::vec3 g = solidFootprint
@@ -384,7 +385,6 @@ void detailRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
 
         LightTerms lt = blinnPhong(in.light, mat, world, n);
         if (in.shadow && st.shadowed) {  // SPEC §9, as shade.cpp's applyShadow: at the interpolated normal, before the maps
-            const glm::vec3 ng = glm::normalize(blend3(tri.v[0]->normal, tri.v[1]->normal, tri.v[2]->normal, b1, b2));
             const float vis = in.shadow->visibility(world, ng);
             const glm::vec3 ambient = mat.ka * in.light.ambient;
             lt.diffuse = ambient + vis * (lt.diffuse - ambient);
