@@ -683,3 +683,113 @@ TEST_CASE("filtered solid textures: a receding plane is much nearer the ground t
         CHECK(agree > 50);
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Surface detail in the truth (issue 26 item 3; docs/displacement.md, "The truth")
+
+namespace {
+
+Scene tiledPlane() {
+    Scene s = test::tinyScene(48, 27);
+    s.camera.position = {0.3f, -2.4f, 1.6f};
+    s.camera.near = 0.1f;
+    s.camera.far = 50;
+    s.light.position = {2, -3, 4};
+    Object o = plain(Shape::Plane, {1, 1, 1});
+    o.texture.type = TextureType::Image;
+    o.texture.image = "tiles.png";
+    s.objects.push_back(o);
+    return s;
+}
+
+std::size_t differing(const Framebuffer& a, const Framebuffer& b) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < a.color.size(); ++i) n += a.color[i] != b.color[i];
+    return n;
+}
+
+}  // namespace
+
+TEST_CASE("ground truth: a library normal map stands for its height field's displaced surface, in every mode",
+          "[reference][truth][detail]") {
+    // tiles_normal.png is baked from tiles_height.png at kDetailBakeScale over the 2-unit plane:
+    // on the plane at texture scale 1 its truth is that field displaced by 0.05.
+    Scene mapped = tiledPlane();
+    mapped.objects[0].normalMap.image = "tiles_normal.png";
+    GroundTruth fromMap, flat;
+    renderGroundTruth(mapped, 2, fromMap);
+    Scene bare = tiledPlane();
+    renderGroundTruth(bare, 2, flat);
+    CHECK(differing(fromMap.frame, flat.frame) > 100);  // the relief shows
+    for (HeightMode mode : {HeightMode::Displace, HeightMode::Bump, HeightMode::Parallax}) {
+        Scene s = tiledPlane();
+        s.objects[0].heightMap = {"tiles_height.png", 0.05f, mode};
+        GroundTruth t;
+        renderGroundTruth(s, 2, t);
+        INFO(toString(mode));
+        CHECK(differing(t.frame, fromMap.frame) == 0);
+        CHECK(t.frame.objectId == fromMap.frame.objectId);
+        // With its own height map, the paired normal map is the same relief: applied once.
+        s.objects[0].normalMap.image = "tiles_normal.png";
+        GroundTruth both;
+        renderGroundTruth(s, 2, both);
+        CHECK(differing(both.frame, fromMap.frame) == 0);
+    }
+    // Strength 2 is the relief twice as high: another surface.
+    mapped.objects[0].normalMap.strength = 2;
+    GroundTruth doubled;
+    renderGroundTruth(mapped, 2, doubled);
+    Scene twice = tiledPlane();
+    twice.objects[0].heightMap = {"tiles_height.png", 0.1f, HeightMode::Displace};
+    GroundTruth t2;
+    renderGroundTruth(twice, 2, t2);
+    CHECK(differing(doubled.frame, fromMap.frame) > 100);
+    CHECK(differing(doubled.frame, t2.frame) == 0);
+}
+
+TEST_CASE("reference: a normal map of unknown height field is shaded on SPEC 8's frame, as the rasterizer does",
+          "[reference][detail]") {
+    // A constant map tilting the normal along +T and -B (n = (0.6, -0.4, 0.69)): outside the library, so
+    // no height field is known, and the one-ray reference shades with the map through the scene's filter.
+    Image map(8, 8);
+    for (int i = 0; i < 64; ++i) {
+        map.rgba[4 * std::size_t(i)] = 204, map.rgba[4 * std::size_t(i) + 1] = 76;
+        map.rgba[4 * std::size_t(i) + 2] = 216, map.rgba[4 * std::size_t(i) + 3] = 255;
+    }
+    const std::string path = test::outPath("reference-detail/tilt_normal.png");
+    std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+    REQUIRE(writePng(path, map) == "");
+    struct Case {
+        const char* name;
+        Shape shape;
+        glm::vec3 eye;
+        glm::vec2 texScale;
+    };
+    for (const Case& c : {Case{"plane", Shape::Plane, {0.4f, -2.2f, 2.0f}, {1, 1}},
+                          Case{"plane, u mirrored", Shape::Plane, {0.4f, -2.2f, 2.0f}, {-1, 1}},
+                          Case{"plane from behind", Shape::Plane, {0.4f, -2.2f, -2.0f}, {1, 1}},
+                          Case{"sphere", Shape::Sphere, {1.5f, -3.2f, 1.2f}, {1, 1}},
+                          Case{"cube", Shape::Cube, {2.1f, -3.0f, 1.7f}, {1, 1}},
+                          Case{"cylinder", Shape::Cylinder, {2.0f, -3.2f, 2.2f}, {1, 1}}}) {
+        Scene s = test::tinyScene(64, 48);
+        s.camera.position = c.eye;
+        s.camera.near = 0.1f;
+        s.camera.far = 50;
+        s.light.position = c.eye * 1.5f + glm::vec3(-2, -1, 0);  // on the side seen
+        Object o = plain(c.shape, {0.9f, 0.8f, 0.7f});
+        o.segments = 256;
+        o.texture.scale = c.texScale;
+        s.objects.push_back(o);
+        Framebuffer without;
+        renderReference(s, without);
+        s.objects[0].normalMap.image = path;
+        Framebuffer ref, raster;
+        renderReference(s, ref);
+        Renderer r;
+        r.render(s, raster);
+        INFO(c.name);
+        const ImageError e = measureError(raster, ref);
+        CHECK(e.psnrInterior > 45);                        // the same frame, the same map
+        CHECK(measureError(without, ref).psnrInterior < 35);  // and the map does show
+    }
+}

@@ -3,11 +3,13 @@
 #include <texview/image.h>
 #include <texview/mesh.h>
 #include <texview/model.h>
+#include <texview/texgen.h>
 
 #include "displace.h"
 #include "mesh_intersect.h"
 #include "parallel.h"
 #include "pipeline.h"
+#include "surface_detail.h"
 
 #include <glm/gtc/constants.hpp>
 #include <glm/gtc/matrix_inverse.hpp>
@@ -17,6 +19,7 @@
 #include <cstring>
 #include <cmath>
 #include <deque>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <thread>
@@ -180,6 +183,88 @@ std::uint32_t mix32(std::uint32_t h) {
 // A number in [0, 1) from a hash's top 24 bits.
 double unitOf(std::uint32_t h) { return double(h >> 8) * (1.0 / 16777216.0); }
 
+// The library's normal maps are baked by gen-textures from known height fields
+// (docs/textures.md): X_normal.png beside X_height.png in the library folder. The height field's
+// resolved path for such a map, or "" (another folder, another name, no height map beside it).
+std::string bakedHeightOf(const std::string& normalMap, const std::string& sceneDir) {
+    namespace fs = std::filesystem;
+    static const std::string suffix = "_normal.png";
+    if (normalMap.size() <= suffix.size() || normalMap.compare(normalMap.size() - suffix.size(), suffix.size(), suffix) != 0)
+        return "";
+    const std::string resolved = TextureLibrary::resolve(normalMap, sceneDir);
+    if (resolved.empty()) return "";
+    std::error_code ec;
+    const fs::path dir = fs::weakly_canonical(fs::path(resolved), ec).parent_path();
+    const fs::path library = fs::weakly_canonical(fs::path(TextureLibrary::libraryDir()), ec);
+    if (ec || dir != library) return "";
+    const std::string stem = fs::path(resolved).filename().string();
+    const fs::path height = dir / (stem.substr(0, stem.size() - suffix.size()) + "_height.png");
+    return fs::is_regular_file(height, ec) ? height.string() : "";
+}
+
+// The height scale whose displaced surface has the normals that a baked normal map at this
+// strength gives (docs/displacement.md, "The truth"). The bake tilts by k = kDetailBakeScale /
+// kDetailBakeSize per unit of the map's u and v; P + s g N tilts by s |M n| / a, a = |dP/du| in
+// world units. Over the whole object a is taken as L = sqrt(world area / map-coordinate area)
+// and |M n| as its area-weighted mean: exact on the plane, the cube, a cylinder's side or caps
+// under a uniform texture scale, the mean elsewhere (the sphere's a runs from 0 to 2 pi).
+float bakedHeightScale(const Object& o, float strength) {
+    std::vector<const Mesh*> parts;
+    Mesh own;
+    if (o.shape == Shape::Mesh) {
+        if (o.model)
+            for (const ModelPart& part : o.model->levels[0].parts) parts.push_back(&part.mesh);
+    } else {
+        own = buildMesh(o.shape, 64, o.shape == Shape::Cylinder ? 2 : 1);
+        parts.push_back(&own);
+    }
+    const glm::dmat3 m(glm::mat3(worldFromObject(o)));
+    const glm::dvec2 ts(o.texture.scale);
+    double area = 0, uvArea = 0, height = 0;
+    for (const Mesh* mesh : parts) {
+        if (mesh->uvs.size() != mesh->positions.size()) continue;
+        for (std::size_t t = 0; t + 2 < mesh->indices.size(); t += 3) {
+            const std::uint32_t i0 = mesh->indices[t], i1 = mesh->indices[t + 1], i2 = mesh->indices[t + 2];
+            const glm::dvec3 e1 = glm::dvec3(mesh->positions[i1] - mesh->positions[i0]);
+            const glm::dvec3 e2 = glm::dvec3(mesh->positions[i2] - mesh->positions[i0]);
+            const glm::dvec2 d1 = glm::dvec2(mesh->uvs[i1] - mesh->uvs[i0]) * ts, d2 = glm::dvec2(mesh->uvs[i2] - mesh->uvs[i0]) * ts;
+            const glm::dvec3 face = glm::cross(e1, e2);
+            const double a = glm::length(glm::cross(m * e1, m * e2)) / 2, u = std::fabs(d1.x * d2.y - d1.y * d2.x) / 2;
+            if (!(a > 0) || !(u > 0) || u > 0.25 * std::fabs(ts.x * ts.y)) continue;  // degenerate, or across a seam
+            area += a, uvArea += u;
+            height += a * glm::length(m * glm::normalize(face));
+        }
+    }
+    if (!(area > 0) || !(uvArea > 0) || !(height > 0)) return 0;
+    const double l = std::sqrt(area / uvArea), h = height / area;
+    return float(double(strength) * (double(kDetailBakeScale) / double(kDetailBakeSize)) * l / h);
+}
+
+// SPEC §8's analytic tangent dP/du of a primitive (docs/scene-format.md, "Tangent frame") and
+// its sign, from the base surface's object-space normal there (the displaced surface's base
+// normal: the tangent is the base's).
+glm::vec4 primitiveTangent(Shape shape, glm::vec3 baseNormal) {
+    switch (shape) {
+    case Shape::Sphere:
+    case Shape::Cylinder: {
+        if (shape == Shape::Cylinder && std::fabs(baseNormal.z) > 0.5f) return {1, 0, 0, baseNormal.z > 0 ? 1 : -1};
+        const float b = std::atan2(baseNormal.y, baseNormal.x);
+        return {-std::sin(b), std::cos(b), 0, shape == Shape::Sphere ? -1 : 1};
+    }
+    case Shape::Cube: {
+        int k = 0;
+        for (int i = 1; i < 3; ++i)
+            if (std::fabs(baseNormal[i]) > std::fabs(baseNormal[k])) k = i;
+        glm::vec4 t{0, 0, 0, baseNormal[k] > 0 ? 1 : -1};
+        t[(k + 1) % 3] = 1;
+        return t;
+    }
+    case Shape::Plane: return {1, 0, 0, 1};
+    case Shape::Mesh: break;
+    }
+    return {1, 0, 0, 1};
+}
+
 // A mesh part's surface at the hit: the file's normals and texture coordinates interpolated
 // (meshPointAt), the geometric normal for the box projection.
 struct MeshSurface {
@@ -206,7 +291,12 @@ struct RefObject {
     std::uint32_t part = 0;
     glm::dmat4 objectFromWorld{1.0};
     glm::mat3 normalFromObject{1.0f};
+    glm::mat3 worldFromObject{1.0f};  // the linear part, for tangents
     const Texture* texture = nullptr;
+    // A normal map the truth shades with (one whose height field is not known: see bakedHeightOf).
+    const Texture* normalMap = nullptr;
+    float strength = 1;
+    bool yDown = false;
     bool procedural = false;
     glm::vec3 centre{0};
     float radius = 0;
@@ -218,6 +308,7 @@ struct ReferenceCaster::Impl {
     Scene scene;
     View view;
     TextureLibrary textures;
+    DetailLibrary detail;
     std::vector<RefObject> objects;
     std::deque<Object> partObjects;               // stable: RefObject points at them
     std::vector<std::unique_ptr<MeshBvh>> bvhs;
@@ -279,6 +370,24 @@ ReferenceCaster::ReferenceCaster(const Scene& scene, const View& view) : impl_(s
     s.tilesX = (view.width + kTileSize - 1) / kTileSize;
     s.tilesY = (view.height + kTileSize - 1) / kTileSize;
     const RenderSettings& rs = s.scene.render;
+    // A normal map baked from a known height field stands for that field's displaced surface
+    // (docs/displacement.md, "The truth"): the object is cast as that surface, and the map, which
+    // only approximates it, is not applied on top. A height map of the object's own wins, and a
+    // normal map paired with it is the same relief, applied once.
+    for (Object& o : s.scene.objects) {
+        if (o.normalMap.image.empty() || !(o.normalMap.strength > 0)) continue;
+        const std::string baked = bakedHeightOf(o.normalMap.image, s.scene.sourceDir);
+        if (baked.empty()) continue;
+        if (!hasHeightSurface(o)) {
+            const float scale = bakedHeightScale(o, o.normalMap.strength);
+            if (!(scale > 0)) continue;
+            o.heightMap = {baked, scale, HeightMode::Displace};
+            o.normalMap = {};
+        } else if (std::error_code ec; std::filesystem::weakly_canonical(TextureLibrary::resolve(o.heightMap.image, s.scene.sourceDir), ec) ==
+                   std::filesystem::path(baked)) {
+            o.normalMap = {};
+        }
+    }
     // Each mesh object as its parts at full resolution, each a RefObject of its own.
     // A height map's surface, whatever its mode, as its cut at kTruthTolerancePx.
     std::vector<std::pair<const Object*, std::size_t>> draws;
@@ -320,6 +429,7 @@ ReferenceCaster::ReferenceCaster(const Scene& scene, const View& view) : impl_(s
         if (glm::determinant(linear) == 0) continue;  // flat to nothing: the rasterizer draws nothing either
         r.objectFromWorld = glm::inverse(glm::dmat4(worldFromObj));
         r.normalFromObject = glm::inverseTranspose(linear);
+        r.worldFromObject = linear;
         r.centre = glm::vec3(worldFromObj[3]);
         r.displaced = surfaces[k];
         r.part = parts[k];
@@ -341,6 +451,14 @@ ReferenceCaster::ReferenceCaster(const Scene& scene, const View& view) : impl_(s
                 s.messages.push_back("objects[" + std::to_string(i) + "].texture.image: " + m);
         }
         r.procedural = rs.textures && o.texture.type == TextureType::Procedural;
+        if (!o.normalMap.image.empty() && o.normalMap.strength > 0) {
+            // Resolved as the rasterizer's (detailDir): a mesh part's map from its MTL was found at load.
+            const bool fromFile = o.shape == Shape::Mesh && s.scene.objects[i].normalMap.image.empty();
+            r.normalMap = s.detail.normalMap(o.normalMap.image, fromFile ? std::string() : s.scene.sourceDir, i);
+            r.strength = o.normalMap.strength;
+            r.yDown = o.normalMap.yDown;
+            for (std::string& m : s.detail.takeMessages()) s.messages.push_back(std::move(m));
+        }
         s.objects.push_back(r);
     }
 }
@@ -378,18 +496,22 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
     const MeshSurface surface{r.bvh ? &r.bvh->mesh() : nullptr, h.triangle};
     glm::vec3 nObj = r.bvh ? surface.normal({h.b1, h.b2}) : objectNormal(obj.shape, h, p);
     glm::vec3 baseObj = nObj;
+    glm::vec2 mapUv{0};  // the shape's own uv (SPEC §8: the maps read it whatever the projection)
     if (r.displaced) {
         // The exact surface's normal where its cut was hit (at the hit's shape uv).
         const DisplacedPoint dp = r.displaced->evaluate(r.displaced->patchOf(r.part)[h.triangle],
                                                         meshPointAt(r.bvh->mesh(), h.triangle, h.b1, h.b2).uv);
-        nObj = dp.normal, baseObj = dp.baseNormal;
+        nObj = dp.normal, baseObj = dp.baseNormal, mapUv = dp.uv;
+    } else if (r.normalMap) {
+        mapUv = r.bvh ? meshPointAt(r.bvh->mesh(), h.triangle, h.b1, h.b2).uv : shapeUv(obj.shape, h, p);
     }
     const dvec3 world = eye + h.t * rayDirection(sx, sy);
     glm::vec3 n = glm::normalize(r.normalFromObject * nObj);
+    bool back = false;
     // Two-sided: lit with -N (a displaced plane by the side its base shows, as the rasterizer).
-    if (obj.shape == Shape::Plane && glm::dot(glm::dvec3(r.normalFromObject * baseObj), eye - world) < 0) n = -n;
+    if (obj.shape == Shape::Plane && glm::dot(glm::dvec3(r.normalFromObject * baseObj), eye - world) < 0) n = -n, back = true;
     // A two-sided mesh's back face (by its winding, as the rasterizer's back-face draw): lit with -N.
-    if (r.bvh && drawsTwoSided(obj) && glm::dot(dvec3(surface.geometric()), d) > 0) n = -n;
+    if (r.bvh && drawsTwoSided(obj) && glm::dot(dvec3(surface.geometric()), d) > 0) n = -n, back = true;
 
     // Ray differentials (Igehy): a one-pixel step of the ray direction moves the hit point along
     // the tangent plane by dp = t (dd - (dd.n / d.n) d), all in object space: the pixel's exact
@@ -402,6 +524,54 @@ glm::vec3 ReferenceCaster::Impl::shade(const RefObject& r, const Hit& h, dvec3 o
         const double dn = glm::dot(d, nd);
         return dn != 0 ? h.t * (dd - (glm::dot(dd, nd) / dn) * d) : dvec3(0);
     };
+    if (r.normalMap) {
+        // SPEC §8's normal map on the frame of the surface hit (docs/scene-format.md, "Tangent
+        // frame"), exactly filtered: the ground truth reads the finest level bilinearly at each
+        // sample (and averages the shaded samples), the one-ray reference filters with the
+        // scene's filter over the pixel's exact footprint.
+        glm::vec4 t{0};
+        if (obj.shape != Shape::Mesh) {
+            t = primitiveTangent(obj.shape, baseObj);
+        } else if (!r.displaced && r.bvh->mesh().tangents.size() == r.bvh->mesh().positions.size()) {
+            const std::uint32_t* i = &r.bvh->mesh().indices[3 * h.triangle];
+            const std::vector<glm::vec4>& tv = r.bvh->mesh().tangents;
+            t = tv[i[0]] * float(1 - h.b1 - h.b2) + tv[i[1]] * float(h.b1) + tv[i[2]] * float(h.b2);
+        }  // a displaced mesh's cut carries no tangents: no map (docs/displacement.md)
+        if (t != glm::vec4(0)) {
+            const TextureDesc& td = obj.texture;
+            const glm::vec2 uv = applyScaleOffset(td, mapUv);
+            glm::vec3 c;
+            if (truth) {
+                c = r.normalMap->sampleBilinear(uv, 0);
+            } else {
+                const bool angular = angularUv(obj.shape, h, Projection::Uv);
+                const auto uvStep = [&](dvec3 worldStep) {
+                    const dvec3 dp = objectStep(worldStep);
+                    const glm::vec3 a = p + glm::vec3(dp) * 0.5f, b = p - glm::vec3(dp) * 0.5f;
+                    glm::vec2 delta = r.bvh ? surface.uvAt(a) - surface.uvAt(b) : shapeUv(obj.shape, h, a) - shapeUv(obj.shape, h, b);
+                    if (angular) delta.x -= std::round(delta.x);
+                    return delta * td.scale;
+                };
+                c = r.normalMap->sample(rs.filter, uv, uvStep(rayDirection(sx + 1, sy) - centre),
+                                        uvStep(rayDirection(sx, sy + 1) - centre), rs.maxAnisotropy);
+            }
+            glm::vec3 m = c * 2.0f - 1.0f;
+            if (r.yDown) m.y = -m.y;
+            m.x *= r.strength, m.y *= r.strength;
+            m = glm::dot(m, m) > 0 ? glm::normalize(m) : glm::vec3(0, 0, 1);
+            // World tangent (a mirrored u negates it and the sign, a mirrored v the sign, and so
+            // does the back of a face), projected onto the shading normal's plane.
+            const float mirror = ((td.scale.x < 0) != (td.scale.y < 0) ? -1.0f : 1.0f) * (back ? -1.0f : 1.0f);
+            glm::vec3 tw = r.worldFromObject * glm::vec3(t) * (td.scale.x < 0 ? -1.0f : 1.0f);
+            tw -= n * glm::dot(n, tw);
+            if (glm::dot(tw, tw) > 0) {
+                tw = glm::normalize(tw);
+                const glm::vec3 bw = (t.w < 0 ? -1.0f : 1.0f) * mirror * glm::cross(n, tw);
+                const glm::vec3 mapped = m.x * tw + m.y * bw + m.z * n;
+                if (glm::dot(mapped, mapped) > 0) n = glm::normalize(mapped);
+            }
+        }
+    }
     const bool filterProcedural = !truth && rs.proceduralFilter;
     ObjectFootprint footprint;
     if (filterProcedural)
