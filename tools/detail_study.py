@@ -36,6 +36,10 @@ import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 STRENGTH = 2.0
+# The gallery's crops of the 480 x 270 frames (w, h, x, y).
+CROPS = {"normal-flat-silhouette": (130, 90, 270, 50), "normal-no-occlusion": (160, 60, 160, 90),
+         "parallax-grazing": (120, 50, 300, 95), "parallax-swimming": (160, 120, 160, 70),
+         "parallax-edge": (160, 90, 100, 25), "displace-popping": (160, 160, 160, 55)}
 TOLERANCES = [32.0, 8.0, 2.0, 0.5]  # at 4 px and under, the cuts of these scenes' views reach
 # the largest count (256 segments a patch edge) where they are near: finer asks for nothing more
 
@@ -224,64 +228,64 @@ def gallery(st):
               for n in ("grazing-tiles", "silhouette-cube", "displaced-sphere")}
 
     def frame(name, how, tag, extra=()):
+        kept = os.path.join(a.out, f"{name}_{tag}.png")  # the sweep's image of the same method
+        if not extra and os.path.isfile(kept):
+            return kept
         path = st.write(variant(scenes[name], how), f"g_{name}_{tag}")
         img = os.path.join(st.tmp, f"g_{name}_{tag}.png")
         st.render(path, img, extra)
-        return path, img
+        return img
 
-    def truth_of(name, tag, extra=()):
+    def truth_of(name, extra=(), tag="0"):
+        kept = os.path.join(a.out, f"{name}_truth.png")
+        if not extra and os.path.isfile(kept):
+            return kept
         path = st.write(scenes[name], f"g_{name}_truth_{tag}")
         img = os.path.join(st.tmp, f"g_{name}_truth_{tag}.png")
         st.truth(path, img, extra)
         return img
 
-    # 1. Normal maps: a flat silhouette and no occlusion. The sphere's outline and the grazing
-    # floor, normal map against displacement (0.5 px) against the truth.
-    for name, crop, case, what in (("displaced-sphere", (110, 80, 300, 60), "normal-flat-silhouette", "the sphere's outline"),
-                                   ("grazing-tiles", (160, 60, 160, 90), "normal-no-occlusion", "the far floor")):
-        t = truth_of(name, "0")
-        _, nm = frame(name, "normal", "normal")
-        _, dp = frame(name, ("displace", 0.5), "disp")
-        parts, fig = [], {}
-        for img, cap in ((nm, "normal map"), (dp, "displace 0.5 px"), (t, "truth")):
-            z = img + ".zoom.png"
-            zoom(img, crop, z, 3)
-            whole, part = psnr(img, t), psnr(img, t, crop)
-            fig[cap] = (whole, part)
-            parts.append((z, cap if cap == "truth" else f"{cap}: {whole:.1f} dB frame, {part:.1f} dB here"))
+    def compare_case(case, what, name, crop, factor, shown):
+        """Crops of the methods `shown` ([(label, how)]) and of the truth, enlarged, each with
+        its PSNR over the frame and over the crop."""
+        t = truth_of(name)
+        parts, nums = [], []
+        for label, how in shown + [("truth", None)]:
+            img = t if label == "truth" else frame(name, how, label)
+            z = os.path.join(st.tmp, f"{case}_{label}.zoom.png")
+            zoom(img, crop, z, factor)
+            if label == "truth":
+                parts.append((z, "truth"))
+                continue
+            whole, here = psnr(img, t), psnr(img, t, crop)
+            parts.append((z, f"{label}: {whole:.1f} dB frame, {here:.1f} dB here"))
+            nums.append(f"{label} {whole:.1f} / {here:.1f} dB")
         out = os.path.join(g, case + ".png")
         strip(parts, out)
-        cases.append({"case": case, "image": os.path.relpath(out, a.out), "what": what,
-                      "numbers": "; ".join(f"{k} {v[0]:.1f} / {v[1]:.1f} dB" for k, v in fig.items() if k != "truth")})
+        cases.append({"case": case, "image": os.path.relpath(out, a.out), "what": what, "numbers": "; ".join(nums)})
 
-    # 2. Parallax at a grazing angle: stair steps where the step cap (64) binds, against
-    # displacement and the truth.
-    t = truth_of("grazing-tiles", "0")
-    _, px = frame("grazing-tiles", "parallax", "px")
-    _, dp = frame("grazing-tiles", ("displace", 0.5), "disp")
-    crop = (120, 50, 300, 95)
-    parts, nums = [], []
-    for img, cap in ((px, "parallax"), (dp, "displace 0.5 px"), (t, "truth")):
-        z = img + ".zoomstairs.png"
-        zoom(img, crop, z, 3)
-        if cap != "truth":
-            nums.append(f"{cap} {psnr(img, t):.1f} / {psnr(img, t, crop):.1f} dB")
-        parts.append((z, cap if cap == "truth" else f"{cap}: {psnr(img, t):.1f} dB frame, {psnr(img, t, crop):.1f} dB here"))
-    out = os.path.join(g, "parallax-stairs.png")
-    strip(parts, out)
-    cases.append({"case": "parallax-stairs", "image": os.path.relpath(out, a.out), "what": "the far floor, grazing",
-                  "numbers": "; ".join(nums)})
+    # 1. Normal maps: a flat silhouette and no occlusion, against displacement (0.5 px) and the truth.
+    both = [("normal", "normal"), ("displace-0.5", ("displace", 0.5))]
+    compare_case("normal-flat-silhouette", "the sphere's outline", "displaced-sphere", CROPS["normal-flat-silhouette"], 3, both)
+    compare_case("normal-no-occlusion", "the grazing floor: grout behind tiles", "grazing-tiles", CROPS["normal-no-occlusion"], 3, both)
+    # 2. Parallax at a grazing angle, against displacement and the truth. (No stair steps show at
+    # the rule's step counts with its secant refinement; the step count is not a setting.)
+    compare_case("parallax-grazing", "the far floor, grazing", "grazing-tiles", CROPS["parallax-grazing"], 3,
+                 [("parallax", "parallax"), ("displace-0.5", ("displace", 0.5))])
+    # 3. Parallax at the texture's edge: the cube's edges, where the marched field runs off the face.
+    compare_case("parallax-edge", "the cube's edges", "silhouette-cube", CROPS["parallax-edge"], 3,
+                 [("parallax", "parallax"), ("displace-0.5", ("displace", 0.5))])
 
-    # 3. Parallax swimming: two frames of a camera moving sideways, each against its own truth.
+    # 4. Parallax swimming: two frames of a camera moving sideways, each against its own truth.
     cam = scenes["grazing-tiles"]["camera"]
     parts, nums = [], []
     for k, dx in enumerate((0.0, 0.25)):
         pos = [cam["position"][0] + dx, cam["position"][1], cam["position"][2]]
         extra = ["--set", f"camera.position={json.dumps(pos)}", "--set",
                  f"camera.target={json.dumps([cam['target'][0] + dx, cam['target'][1], cam['target'][2]])}"]
-        t = truth_of("grazing-tiles", f"swim{k}", extra)
-        _, px = frame("grazing-tiles", "parallax", f"swim{k}", extra)
-        crop = (160, 70, 160, 120)
+        t = truth_of("grazing-tiles", extra, f"swim{k}")
+        px = frame("grazing-tiles", "parallax", f"swim{k}", extra)
+        crop = CROPS["parallax-swimming"]
         for img, cap in ((px, f"parallax, frame {k + 1}"), (t, f"truth, frame {k + 1}")):
             z = img + ".zoomswim.png"
             zoom(img, crop, z, 2)
@@ -292,64 +296,66 @@ def gallery(st):
     cases.append({"case": "parallax-swimming", "image": os.path.relpath(out, a.out),
                   "what": "camera 0.25 sideways between the frames", "numbers": "; ".join(nums)})
 
-    # 4. Parallax at the texture's edge: the cube's edges, where the marched field runs off the face.
-    t = truth_of("silhouette-cube", "0")
-    _, px = frame("silhouette-cube", "parallax", "px")
-    crop = (90, 70, 200, 25)
-    parts, nums = [], []
-    for img, cap in ((px, "parallax"), (t, "truth")):
-        z = img + ".zoomedge.png"
-        zoom(img, crop, z, 3)
-        if cap != "truth":
-            nums.append(f"{cap} {psnr(img, t):.1f} / {psnr(img, t, crop):.1f} dB")
-        parts.append((z, cap if cap == "truth" else f"{cap}: {psnr(img, t):.1f} dB frame, {psnr(img, t, crop):.1f} dB here"))
-    out = os.path.join(g, "parallax-edge.png")
-    strip(parts, out)
-    cases.append({"case": "parallax-edge", "image": os.path.relpath(out, a.out), "what": "the cube's top edge",
-                  "numbers": "; ".join(nums)})
-
-    # 5. Displacement popping: the camera dollies in until the cut's triangle count changes, at a
-    # coarse tolerance (4 px) and at the default (0.5 px); the two frames across the change, and
-    # how many pixels changed by more than 8/255 between them (the motion's own change included).
+    # 5. Displacement popping: the camera dollies in (0.1 % a frame) until the cut's triangle
+    # count changes, at a coarse tolerance (8 px) and at the default (0.5 px): the two frames
+    # across the change, the pixels that changed by more than 8/255 between them, and the same
+    # count between the truth's two frames (4 x 4 rays a pixel), which is the motion's own change:
+    # what the cut adds over it is the pop.
     sph = scenes["displaced-sphere"]
     c0 = sph["camera"]["position"]
+    fuzz = f"{8 / 255 * 100:.3f}%"
+
+    def changed(x, y):
+        r = subprocess.run(["compare", "-metric", "AE", "-fuzz", fuzz, x, y, "null:"], capture_output=True, text=True)
+        return int(float((r.stderr.split() or ["0"])[0]))
+
+    def heat(x, y, out):
+        subprocess.run(["compare", x, y, "-compose", "src", "-highlight-color", "red", "-lowlight-color", "black",
+                        "-fuzz", fuzz, out], capture_output=True)
+
     parts, nums = [], []
-    for tol in (4.0, 0.5):
+    for tol in (8.0, 0.5):
         path = st.write(variant(sph, ("displace", tol)), f"g_pop_{tol:g}")
-        prev = None
-        found = None
-        for k in range(0, 60):
-            f = 1 - 0.002 * k
+        prev, found = None, None
+        for k in range(0, 25):
+            f = 1 - 0.001 * k
             pos = [c0[0] * f, c0[1] * f, c0[2] * f]
             img = os.path.join(st.tmp, f"g_pop_{tol:g}_{k}.png")
             r = run([a.bin, "render", path, "-o", img, "--threads", "2", "--set", f"camera.position={json.dumps(pos)}"])
-            tris = int(r.stdout.split(" triangles drawn")[0].split()[-1].replace(",", "")) if "triangles drawn" in r.stdout else -1
+            tris = int(r.stdout.split(" triangles drawn")[0].split()[-1]) if "triangles drawn" in r.stdout else -1
             if prev and tris != prev[1]:
                 found = (prev, (img, tris, pos))
                 break
             prev = (img, tris, pos)
         if not found:
-            nums.append(f"{tol:g} px: no level change in 60 steps")
+            nums.append(f"{tol:g} px: no level change in 25 frames")
             continue
         (ia, ta, pa), (ib, tb, pb) = found
-        changed = run(["compare", "-metric", "AE", "-fuzz", f"{8 / 255 * 100:.3f}%", ia, ib, "null:"])
-        diff = os.path.join(st.tmp, f"g_pop_{tol:g}_diff.png")
-        subprocess.run(["compare", ia, ib, "-compose", "src", "-highlight-color", "red", "-lowlight-color", "black",
-                        "-fuzz", f"{8 / 255 * 100:.3f}%", diff], capture_output=True)
-        crop = (160, 160, 160, 55)
-        za, zb, zd = ia + ".z.png", ib + ".z.png", diff + ".z.png"
-        zoom(ia, crop, za, 2), zoom(ib, crop, zb, 2), zoom(diff, crop, zd, 2)
-        px_changed = int(float((subprocess.run(["compare", "-metric", "AE", "-fuzz", f"{8 / 255 * 100:.3f}%", ia, ib, "null:"],
-                                               capture_output=True, text=True).stderr.split() or ["0"])[0]))
-        parts += [(za, f"{tol:g} px: {ta} triangles"), (zb, f"next frame: {tb} triangles"),
-                  (zd, f"{px_changed} pixels changed > 8/255")]
-        nums.append(f"{tol:g} px: {ta} -> {tb} triangles, {px_changed} pixels changed > 8/255")
-        del changed
+        truths = []
+        for k, pos in enumerate((pa, pb)):
+            t = os.path.join(st.tmp, f"g_pop_{tol:g}_truth{k}.png")
+            st.render(st.write(sph, f"g_pop_truth_{tol:g}_{k}"), t,
+                      ["--reference", "--samples", "4", "--set", f"camera.position={json.dumps(pos)}"])
+            truths.append(t)
+        d, dt = os.path.join(st.tmp, f"g_pop_{tol:g}_diff.png"), os.path.join(st.tmp, f"g_pop_{tol:g}_tdiff.png")
+        heat(ia, ib, d)
+        heat(truths[0], truths[1], dt)
+        n, nt = changed(ia, ib), changed(truths[0], truths[1])
+        crop = CROPS["displace-popping"]
+        zs = []
+        for img in (ia, ib, d, dt):
+            zs.append(img + f".z{len(zs)}.png")
+            zoom(img, crop, zs[-1], 2)
+        pa_db, pb_db = psnr(ia, truths[0]), psnr(ib, truths[1])
+        parts += [(zs[0], f"{tol:g} px: {ta} triangles, {pa_db:.1f} dB"), (zs[1], f"next frame: {tb} triangles, {pb_db:.1f} dB"),
+                  (zs[2], f"changed > 8/255: {n} pixels"), (zs[3], f"the truth's own change: {nt}")]
+        nums.append(f"{tol:g} px: {ta} -> {tb} triangles, {pa_db:.1f} -> {pb_db:.1f} dB, {n} pixels changed > 8/255 "
+                    f"against the truth's {nt}")
     out = os.path.join(g, "displace-popping.png")
     if parts:
         strip(parts, out)
     cases.append({"case": "displace-popping", "image": os.path.relpath(out, a.out),
-                  "what": "the camera dollying in 0.2 % a frame until the cut changes", "numbers": "; ".join(nums)})
+                  "what": "the camera dollying in 0.1 % a frame until the cut changes", "numbers": "; ".join(nums)})
 
     with open(os.path.join(g, "gallery.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=["case", "image", "what", "numbers"], lineterminator="\n")
