@@ -7,7 +7,7 @@ truth of each map"). Then the gallery of the methods' failure cases.
 
     python3 tools/detail_study.py [--bin build/app/texview] [--out docs/study/detail]
                                   [--samples 8] [--frames 5] [--quick] [--scenes NAME ...] [--size W H]
-                                  [--no-gallery] [--gallery-only]
+                                  [--no-gallery] [--gallery-only] [--normal-shading-only]
 
 Accuracy is PSNR over all pixels (ImageMagick's `compare -metric PSNR`) of `texview render`
 against the truth: it does not depend on the machine's load. Time is `texview bench`'s median_ms
@@ -145,6 +145,42 @@ def sweep(st, names):
             if label not in ("none", "normal", "parallax", "displace-0.5"):
                 os.remove(img)  # the images the gallery and the docs show are kept
     return rows
+
+
+def normal_shading(st, names):
+    """The normal map against the truth of its own shading: the same map copied out of the
+    library, so that no height field is known for it and the truth shades the flat object with
+    the map, exactly filtered (docs/scene-format.md, "The truth of each map"). What is left is the
+    rasterizer's sampling error; the sweep's figure against the displaced surface adds what the
+    map does not model."""
+    a = st.a
+    rows = []
+    for name in names:
+        scene = json.load(open(os.path.join(ROOT, "assets/scenes/study/detail", name + ".json")))
+        s = variant(scene, "normal")
+        for o in s["objects"]:
+            if "normal_map" in o:
+                src = os.path.join(ROOT, "assets/textures", o["normal_map"]["image"])
+                copy = os.path.join(st.tmp, "unpaired_" + os.path.basename(src))
+                shutil.copyfile(src, copy)
+                o["normal_map"]["image"] = copy
+        path = st.write(s, f"{name}_normal_unpaired")
+        img = os.path.join(a.out, f"{name}_normal.png")
+        if not os.path.isfile(img):
+            st.render(st.write(variant(scene, "normal"), f"{name}_normal"), img)
+        truth = os.path.join(st.tmp, f"{name}_normal_shading_truth.png")
+        print(f"{name}: the normal map's shading truth at {a.samples}x{a.samples}", file=sys.stderr, flush=True)
+        st.truth(path, truth)
+        ref = os.path.join(st.tmp, f"{name}_normal_ref1.png")
+        st.render(path, ref, ["--reference"])
+        rows.append({"scene": name, "psnr_shading_truth": round(psnr(img, truth), 2),
+                     "psnr_one_ray_reference": round(psnr(img, ref), 2),
+                     "psnr_surface_truth": round(psnr(img, os.path.join(a.out, f"{name}_truth.png")), 2)})
+        print(f"  {rows[-1]}", file=sys.stderr, flush=True)
+    with open(os.path.join(a.out, "normal_shading.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()), lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
 
 
 def pareto(rows):
@@ -377,16 +413,22 @@ def main():
     p.add_argument("--reuse-truth", action="store_true", help="keep a scene's truth image from a run with the same samples")
     p.add_argument("--no-gallery", action="store_true")
     p.add_argument("--gallery-only", action="store_true")
+    p.add_argument("--normal-shading-only", action="store_true", help="only the normal map against its own shading's truth")
     a = p.parse_args()
     for n in a.scenes:
         if not os.path.isfile(os.path.join(ROOT, "assets/scenes/study/detail", n + ".json")):
             p.error(f"--scenes {n}: no assets/scenes/study/detail/{n}.json")
     st = Study(a)
     try:
+        if a.normal_shading_only:
+            normal_shading(st, a.scenes)
+            return
         if not a.gallery_only:
             rows = sweep(st, a.scenes)
             write_table(st, rows)
             charts(st, rows)
+            if not a.quick:
+                normal_shading(st, a.scenes)
         if not a.no_gallery:
             gallery(st)
     finally:

@@ -220,6 +220,7 @@ float bakedHeightScale(const Object& o, float strength) {
     }
     const glm::dmat3 m(glm::mat3(worldFromObject(o)));
     const glm::dvec2 ts(o.texture.scale);
+    const bool angular = o.shape == Shape::Sphere || o.shape == Shape::Cylinder;  // u wraps at 0/1
     double area = 0, uvArea = 0, height = 0;
     for (const Mesh* mesh : parts) {
         if (mesh->uvs.size() != mesh->positions.size()) continue;
@@ -227,10 +228,12 @@ float bakedHeightScale(const Object& o, float strength) {
             const std::uint32_t i0 = mesh->indices[t], i1 = mesh->indices[t + 1], i2 = mesh->indices[t + 2];
             const glm::dvec3 e1 = glm::dvec3(mesh->positions[i1] - mesh->positions[i0]);
             const glm::dvec3 e2 = glm::dvec3(mesh->positions[i2] - mesh->positions[i0]);
-            const glm::dvec2 d1 = glm::dvec2(mesh->uvs[i1] - mesh->uvs[i0]) * ts, d2 = glm::dvec2(mesh->uvs[i2] - mesh->uvs[i0]) * ts;
+            glm::dvec2 d1 = glm::dvec2(mesh->uvs[i1] - mesh->uvs[i0]), d2 = glm::dvec2(mesh->uvs[i2] - mesh->uvs[i0]);
+            if (angular) d1.x -= std::round(d1.x), d2.x -= std::round(d2.x);  // a triangle across the seam
+            d1 *= ts, d2 *= ts;
             const glm::dvec3 face = glm::cross(e1, e2);
             const double a = glm::length(glm::cross(m * e1, m * e2)) / 2, u = std::fabs(d1.x * d2.y - d1.y * d2.x) / 2;
-            if (!(a > 0) || !(u > 0) || u > 0.25 * std::fabs(ts.x * ts.y)) continue;  // degenerate, or across a seam
+            if (!(a > 0) || !(u > 0)) continue;  // degenerate
             area += a, uvArea += u;
             height += a * glm::length(m * glm::normalize(face));
         }
