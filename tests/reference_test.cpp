@@ -5,6 +5,7 @@
 #include "support.h"
 
 #include <texview/image.h>
+#include <texview/model.h>
 #include <texview/reference.h>
 #include <texview/renderer.h>
 
@@ -792,4 +793,24 @@ TEST_CASE("reference: a normal map of unknown height field is shaded on SPEC 8's
         CHECK(e.psnrInterior > 45);                        // the same frame, the same map
         CHECK(measureError(without, ref).psnrInterior < 35);  // and the map does show
     }
+    // A model: its MikkTSpace tangents, interpolated at the hit as the rasterizer interpolates them.
+    const std::string obj = test::writeTextFile("reference-detail/sphere.obj", test::sphereObj(96));
+    Result<std::shared_ptr<const Model>> model = loadModelCached(obj);
+    REQUIRE(model);
+    Scene s = test::tinyScene(64, 48);
+    s.camera.position = {1.5f, -3.2f, 1.2f};
+    s.light.position = s.camera.position * 1.5f + glm::vec3(-2, -1, 0);
+    Object o = plain(Shape::Mesh, {0.9f, 0.8f, 0.7f});
+    o.file = obj;
+    o.model = *model;
+    o.fileMaterial = false;
+    s.objects.push_back(o);
+    Framebuffer without, ref, raster;
+    renderReference(s, without);
+    s.objects[0].normalMap.image = path;
+    renderReference(s, ref);
+    Renderer r;
+    r.render(s, raster);
+    CHECK(measureError(raster, ref).psnrInterior > 45);
+    CHECK(measureError(without, ref).psnrInterior < 35);
 }
