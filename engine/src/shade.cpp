@@ -264,10 +264,13 @@ ShadeRunFn normalsDebugKernel() { return &normalsRun; }
 
 namespace {
 
-// A tile's run of one triangle: y, first x and length, and the triangle id.
-struct TileRun {
-    std::uint32_t id;
-    PixelRun run;
+// The runs of one triangle in a tile, gathered by shadeTile: its record, batch and kernel, and a
+// chain through the tile's runs (head, then next[] until -1), in raster order.
+struct RunGroup {
+    const ShadeInputs* in;
+    const Triangle* t;
+    const ShadeKernel* kernel;
+    std::int16_t head, tail;
 };
 
 // A triangle big enough that its short runs (its tips, or a sliver's rows) can fill half a
@@ -282,57 +285,60 @@ inline bool spansRows(const Triangle& t, int lanes) {
     return inverseDoubleArea * float(lanes) <= 1.0f;
 }
 
+constexpr int kPad = 16;  // the widest vector: lists are readable up to a multiple of it
+
+// The lists' pixels a run at a time, four lanes a store, not a pixel at a time (building the
+// lists had been a tenth of shadeTile on cube500-textured).
+#if defined(__SSE2__)
+inline void storeu4(void* p, __m128i v) { _mm_storeu_si128(static_cast<__m128i*>(p), v); }
+#endif
+
+// Appends run's pixels to the list (xs, ys) at n. Writes up to three entries past the run (the
+// lists have kPad entries of room past their pixels, and the next run or the padding overwrites them).
+inline void appendRun(std::int32_t* xs, std::int32_t* ys, int n, const PixelRun& run) {
+#if defined(__SSE2__)
+    __m128i x = _mm_add_epi32(_mm_set1_epi32(run.x), _mm_setr_epi32(0, 1, 2, 3));
+    const __m128i y = _mm_set1_epi32(run.y), four = _mm_set1_epi32(4);
+    for (int i = 0; i < run.length; i += 4, x = _mm_add_epi32(x, four)) {
+        storeu4(xs + n + i, x);
+        storeu4(ys + n + i, y);
+    }
+#else
+    for (int i = 0; i < run.length; ++i) xs[n + i] = run.x + i, ys[n + i] = run.y;
+#endif
+}
+
+// xs[n, n + 16) and ys likewise: the list's last pixel again (ShadePixelsFn's padding).
+inline void padList(std::int32_t* xs, std::int32_t* ys, int n) {
+#if defined(__SSE2__)
+    const __m128i x = _mm_set1_epi32(xs[n - 1]), y = _mm_set1_epi32(ys[n - 1]);
+    for (int i = 0; i < 16; i += 4) storeu4(xs + n + i, x), storeu4(ys + n + i, y);
+#else
+    for (int i = n; i < n + 16; ++i) xs[i] = xs[n - 1], ys[i] = ys[n - 1];
+#endif
+}
+
 // Shades a tile's runs of triangles whose kernels take lists, triangle by triangle: a triangle's
 // runs shorter than a vector, where they fill at least half a vector together, as one list of
 // pixels; the others in one call of its kernel.
-void shadeRuns(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target,
-               const TileRun* runs, int count, int shortRun) {
-    constexpr int kPad = 16;  // the widest vector: lists are readable up to a multiple of it
+void shadeRuns(const ShadeTarget& target, const PixelRun* runs, const std::int16_t* next, const RunGroup* groups,
+               int groupCount, int shortRun) {
     constexpr int kMaxPixels = kTileSize * kTileSize;
     const int minPixels = shortRun / 2;
     alignas(64) std::int32_t xs[kMaxPixels + kPad], ys[kMaxPixels + kPad];
     alignas(64) std::uint32_t out[kMaxPixels];
     alignas(64) glm::vec2 uv[kMaxPixels];
     alignas(64) PixelRun spans[kMaxPixels];
-    // Group the runs by triangle in one pass, keeping their raster order within a triangle: an
-    // open-addressed table from id to its group, and a chain through the runs of each group.
-    alignas(64) std::int16_t next[kMaxPixels];
-    struct Group {
-        std::uint32_t id;
-        std::int16_t head, tail;
-    };
-    alignas(64) Group groups[kMaxPixels];
-    alignas(64) std::int16_t slots[2 * kMaxPixels];
-    int slotMask = 1;
-    while (slotMask + 1 < 2 * count) slotMask = 2 * slotMask + 1;
-    std::fill(slots, slots + slotMask + 1, std::int16_t(-1));
-    int groupCount = 0;
-    for (int r = 0; r < count; ++r) {
-        const std::uint32_t id = runs[r].id;
-        int slot = int((id * 0x9e3779b1u) >> 7) & slotMask;
-        while (slots[slot] >= 0 && groups[slots[slot]].id != id) slot = (slot + 1) & slotMask;
-        next[r] = -1;
-        if (slots[slot] < 0) {
-            slots[slot] = std::int16_t(groupCount);
-            groups[groupCount++] = {id, std::int16_t(r), std::int16_t(r)};
-        } else {
-            Group& g = groups[slots[slot]];
-            next[g.tail] = std::int16_t(r);
-            g.tail = std::int16_t(r);
-        }
-    }
-    const std::uint32_t localMask = (1u << batchShift) - 1;
     const RunTarget whole{target.color, target.uv, target.stride, 0};
     for (int gi = 0; gi < groupCount; ++gi) {
-        const std::uint32_t id = groups[gi].id;
-        const ShadeInputs& in = inputs[id >> batchShift];
-        const Triangle& t = in.triangles[id & localMask];
-        const ShadeKernel& kernel = kernels[t.state];
+        const ShadeInputs& in = *groups[gi].in;
+        const Triangle& t = *groups[gi].t;
+        const ShadeKernel& kernel = *groups[gi].kernel;
         int n = 0, spanCount = 0;
         for (int r = groups[gi].head; r >= 0; r = next[r]) {
-            const PixelRun& run = runs[r].run;
+            const PixelRun& run = runs[r];
             if (run.length < shortRun) {
-                for (int i = 0; i < run.length; ++i) xs[n + i] = run.x + i, ys[n + i] = run.y;
+                appendRun(xs, ys, n, run);
                 n += run.length;
             } else {
                 spans[spanCount++] = run;
@@ -340,22 +346,20 @@ void shadeRuns(const ShadeInputs* inputs, int batchShift, const ShadeKernel* ker
         }
         if (n > 0 && n < minPixels) {  // too few to fill half a vector even together: run by run
             for (int r = groups[gi].head; r >= 0; r = next[r])
-                if (runs[r].run.length < shortRun) spans[spanCount++] = runs[r].run;
+                if (runs[r].length < shortRun) spans[spanCount++] = runs[r];
             n = 0;
         }
         if (spanCount > 0) kernel.runs(in, t, spans, spanCount, whole);
         if (n == 0) continue;
-        for (int i = n; i < n + kPad; ++i) xs[i] = xs[n - 1], ys[i] = ys[n - 1];
+        padList(xs, ys, n);
         // A kernel without texture coordinates (plain, procedural) writes none: those pixels
         // keep (0, 0), as in a run shaded where it stands, not what the stack held (the uv
         // debug view of default.json differed from run to run on two threads).
         if (target.uv) std::fill(uv, uv + n, glm::vec2(0));
         kernel.pixels(in, t, xs, ys, n, out, target.uv ? uv : nullptr);
-        for (int k = 0; k < n; ++k) {
-            const std::size_t i = std::size_t(ys[k]) * target.stride + std::size_t(xs[k]);
-            target.color[i] = out[k];
-            if (target.uv) target.uv[i] = uv[k];
-        }
+        for (int k = 0; k < n; ++k) target.color[std::size_t(ys[k]) * target.stride + std::size_t(xs[k])] = out[k];
+        if (target.uv)
+            for (int k = 0; k < n; ++k) target.uv[std::size_t(ys[k]) * target.stride + std::size_t(xs[k])] = uv[k];
     }
 }
 
@@ -621,9 +625,32 @@ std::size_t shadeEdgePixels(const ShadeInputs* inputs, int batchShift, const Sha
 
 std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target) {
     static const int shortRun = simdShortRun();
+    constexpr int kMaxPixels = kTileSize * kTileSize;
     const std::uint32_t localMask = (1u << batchShift) - 1;
-    TileRun runs[kTileSize * kTileSize];
-    int runCount = 0;
+    // What a run needs of its triangle, for the triangles met last: a direct-mapped cache by id, so
+    // that a triangle's runs on the rows after its first one skip the lookups of its record, kernel
+    // and object and the table of groups (those had been a third of shadeTile on cube500-textured).
+    // group is the triangle's RunGroup, or -1 where its runs are shaded where they stand.
+    struct Seen {
+        std::uint32_t id, object;
+        int group;
+        const ShadeInputs* in;
+        const Triangle* t;
+        const ShadeKernel* kernel;
+    };
+    constexpr int kSeen = 64;
+    Seen seen[kSeen];
+    for (Seen& c : seen) c.id = kNoTriangle;
+    // The groups of the runs of triangles whose kernels take lists, in the order first met; an
+    // open-addressed table from id to group for a triangle that the cache let go.
+    alignas(64) PixelRun runs[kMaxPixels];
+    alignas(64) std::int16_t next[kMaxPixels];
+    alignas(64) RunGroup groups[kMaxPixels];
+    alignas(64) std::uint32_t groupIds[kMaxPixels];
+    constexpr int kSlots = 2 * kMaxPixels;
+    alignas(64) std::int16_t slots[kSlots];
+    std::memset(slots, 0xff, sizeof slots);  // -1: empty
+    int runCount = 0, groupCount = 0;
     std::size_t shaded = 0;
     for (int y = target.y0; y < target.y1; ++y) {
         const std::size_t row = std::size_t(y) * target.stride;
@@ -634,24 +661,44 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
             const int end = runEnd(ids, x, target.x1);
             if (id == kNoTriangle) {
                 background(target, row, x, end);
-            } else {
+                x = end;
+                continue;
+            }
+            Seen& c = seen[id & (kSeen - 1)];
+            if (c.id != id) {
                 const ShadeInputs& in = inputs[id >> batchShift];
                 const Triangle& t = in.triangles[id & localMask];
                 const ShadeKernel& kernel = kernels[t.state];
+                c = {id, std::uint32_t(in.states[t.state].objectIndex), -1, &in, &t, &kernel};
                 // A triangle too small to fill a list has a run or two in the tile: shaded where
                 // it stands, not grouped (sphere500-textured: 6 % slower grouped).
-                if (kernel.pixels && spansRows(t, shortRun))
-                    runs[runCount++] = {id, {std::uint16_t(y), std::uint16_t(x), std::uint16_t(end - x)}};
-                else
-                    kernel.run(in, t, y, x, end, target.color + row + x, target.uv ? target.uv + row + x : nullptr);
-                fill32(reinterpret_cast<std::uint32_t*>(target.objectId) + row, x, end,
-                       std::uint32_t(in.states[t.state].objectIndex));
-                shaded += std::size_t(end - x);
+                if (kernel.pixels && spansRows(t, shortRun)) {
+                    int slot = int((id * 0x9e3779b1u) >> 7) & (kSlots - 1);
+                    while (slots[slot] >= 0 && groupIds[slots[slot]] != id) slot = (slot + 1) & (kSlots - 1);
+                    if (slots[slot] < 0) {
+                        slots[slot] = std::int16_t(groupCount);
+                        groupIds[groupCount] = id;
+                        groups[groupCount++] = {&in, &t, &kernel, -1, -1};
+                    }
+                    c.group = slots[slot];
+                }
             }
+            if (c.group >= 0) {
+                RunGroup& g = groups[c.group];
+                runs[runCount] = {std::uint16_t(y), std::uint16_t(x), std::uint16_t(end - x)};
+                next[runCount] = -1;
+                if (g.head < 0) g.head = std::int16_t(runCount);
+                else next[g.tail] = std::int16_t(runCount);
+                g.tail = std::int16_t(runCount++);
+            } else {
+                c.kernel->run(*c.in, *c.t, y, x, end, target.color + row + x, target.uv ? target.uv + row + x : nullptr);
+            }
+            fill32(reinterpret_cast<std::uint32_t*>(target.objectId) + row, x, end, c.object);
+            shaded += std::size_t(end - x);
             x = end;
         }
     }
-    if (runCount > 0) shadeRuns(inputs, batchShift, kernels, target, runs, runCount, shortRun);
+    if (groupCount > 0) shadeRuns(target, runs, next, groups, groupCount, shortRun);
     return shaded;
 }
 
