@@ -52,8 +52,10 @@ struct Fixture {
         return v;
     }
 
-    // count random triangles, with random flat terms, through setup into one tile's batch.
-    void triangles(Batch& batch, int count) {
+    // count random triangles, with random flat terms, through setup into one tile's batch; with
+    // `size` > 0 each one's corners lie within `size` of a random point (in normalised device
+    // units: 0.1 is about three pixels of the tile).
+    void triangles(Batch& batch, int count, float size = 0) {
         RenderSettings rs;
         FrameConstants fc;
         fc.width = fc.height = kSize;
@@ -63,8 +65,14 @@ struct Fixture {
         for (int k = 0; k < count; ++k) {
             std::uint32_t g[3];
             glm::vec2 uv[3];
+            glm::vec2 centre{0};
+            if (size > 0) centre = {uniform(-1.0f, 1.0f), uniform(-1.0f, 1.0f)};
             for (int i = 0; i < 3; ++i) {
-                const ClipVertex v = vertex();
+                ClipVertex v = vertex();
+                if (size > 0) {
+                    v.clip.x = (centre.x + uniform(-size, size)) * v.clip.w;
+                    v.clip.y = (centre.y + uniform(-size, size)) * v.clip.w;
+                }
                 g[i] = batch.addVertex(fc, v);
                 uv[i] = v.var.uv;
             }
@@ -186,6 +194,40 @@ struct ShadowMethod {
     }
 };
 
+// Jobs for the kernels that take a triangle a lane: every covered pixel of the batch's tile with
+// its triangle, and with its right-hand neighbour's where that differs (an edge: shaded past the
+// triangle), shuffled; xs and ys padded with the last job for the vectors' reads.
+struct LaneJobs {
+    std::vector<const ShadeInputs*> ins;
+    std::vector<const Triangle*> tris;
+    std::vector<std::int32_t> xs, ys;
+    int n = 0;
+};
+LaneJobs laneJobs(std::mt19937& rng, const Batch& batch, const ShadeInputs& in) {
+    const std::vector<std::uint32_t> ids = rasterizeOneTile(batch);
+    std::vector<std::pair<std::uint32_t, int>> jobs;
+    for (int i = 0; i < kSize * kSize; ++i) {
+        if (ids[std::size_t(i)] == kNoTriangle) continue;
+        jobs.push_back({ids[std::size_t(i)], i});
+        const std::uint32_t right = i % kSize + 1 < kSize ? ids[std::size_t(i) + 1] : kNoTriangle;
+        if (right != kNoTriangle && right != ids[std::size_t(i)]) jobs.push_back({right, i});
+    }
+    std::shuffle(jobs.begin(), jobs.end(), rng);
+    LaneJobs j;
+    j.n = int(jobs.size());
+    j.ins.assign(jobs.size(), &in);
+    for (const auto& [id, at] : jobs) {
+        j.tris.push_back(&batch.triangles[id]);
+        j.xs.push_back(at % kSize);
+        j.ys.push_back(at / kSize);
+    }
+    if (j.n > 0) {
+        j.xs.resize(jobs.size() + 16, j.xs.back());
+        j.ys.resize(jobs.size() + 16, j.ys.back());
+    }
+    return j;
+}
+
 }  // namespace
 
 TEST_CASE("the msaa edge kernel shades a triangle a lane to the bits the list kernel gives each", "[simd][shade][msaa]") {
@@ -213,35 +255,17 @@ TEST_CASE("the msaa edge kernel shades a triangle a lane to the bits the list ke
                             const ShadeInputs in = shadeInputs(batch, &st, f.light(), filter);
                             const ShadeKernel kernel = selectShadeKernels(shading, kind, TexCoordMode::Perspective, false);
                             REQUIRE(kernel.lanes != nullptr);
-                            // Jobs: every covered pixel with its triangle, and with its right-hand
-                            // neighbour's where that differs (an edge: shaded past the triangle), shuffled.
-                            const std::vector<std::uint32_t> ids = rasterizeOneTile(batch);
-                            std::vector<std::pair<std::uint32_t, int>> jobs;
-                            for (int i = 0; i < kSize * kSize; ++i) {
-                                if (ids[std::size_t(i)] == kNoTriangle) continue;
-                                jobs.push_back({ids[std::size_t(i)], i});
-                                const std::uint32_t right = i % kSize + 1 < kSize ? ids[std::size_t(i) + 1] : kNoTriangle;
-                                if (right != kNoTriangle && right != ids[std::size_t(i)]) jobs.push_back({right, i});
-                            }
-                            std::shuffle(jobs.begin(), jobs.end(), f.rng);
-                            const int n = int(jobs.size());
+                            const LaneJobs j = laneJobs(f.rng, batch, in);
+                            const int n = j.n;
                             REQUIRE(n > 1000);
-                            std::vector<const ShadeInputs*> ins(static_cast<std::size_t>(n), &in);
-                            std::vector<const Triangle*> tris(static_cast<std::size_t>(n));
-                            std::vector<std::int32_t> xs(std::size_t(n + 16)), ys(std::size_t(n + 16));
                             std::vector<std::uint32_t> lanes(static_cast<std::size_t>(n)), reference(static_cast<std::size_t>(n));
                             for (int k = 0; k < n; ++k) {
-                                tris[std::size_t(k)] = &batch.triangles[jobs[std::size_t(k)].first];
-                                xs[std::size_t(k)] = jobs[std::size_t(k)].second % kSize;
-                                ys[std::size_t(k)] = jobs[std::size_t(k)].second / kSize;
                                 std::int32_t px[16], py[16];
-                                std::fill(px, px + 16, xs[std::size_t(k)]);
-                                std::fill(py, py + 16, ys[std::size_t(k)]);
-                                kernel.pixels(in, *tris[std::size_t(k)], px, py, 1, &reference[std::size_t(k)], nullptr);
+                                std::fill(px, px + 16, j.xs[std::size_t(k)]);
+                                std::fill(py, py + 16, j.ys[std::size_t(k)]);
+                                kernel.pixels(in, *j.tris[std::size_t(k)], px, py, 1, &reference[std::size_t(k)], nullptr);
                             }
-                            std::fill(xs.begin() + n, xs.end(), xs[std::size_t(n - 1)]);
-                            std::fill(ys.begin() + n, ys.end(), ys[std::size_t(n - 1)]);
-                            kernel.lanes(ins.data(), tris.data(), xs.data(), ys.data(), n, lanes.data());
+                            kernel.lanes(j.ins.data(), j.tris.data(), j.xs.data(), j.ys.data(), n, lanes.data());
                             std::size_t differing = 0;
                             for (int k = 0; k < n; ++k) differing += lanes[std::size_t(k)] != reference[std::size_t(k)];
                             INFO("target " << hwy::TargetName(target) << ", shading " << int(shading) << ", texture kind "
@@ -254,6 +278,100 @@ TEST_CASE("the msaa edge kernel shades a triangle a lane to the bits the list ke
     CHECK(selectShadeKernels(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Perspective, true).lanes == nullptr);
     CHECK(selectShadeKernels(Shading::Gouraud, TexKind::Procedural, TexCoordMode::Perspective, false).lanes == nullptr);
     CHECK(selectShadeKernels(Shading::Phong, TexKind::ProjectPerPixel, TexCoordMode::Perspective, false).lanes == nullptr);
+}
+
+TEST_CASE("the small-triangle kernel shades a triangle a lane to the scalar kernel's bits", "[simd][shade]") {
+    // shadeTile pools the pixels of small triangles' short runs, which the run kernel gives the
+    // scalar kernel one at a time, and hands them to the exact lanes kernel: the colours must be
+    // the scalar kernel's, bit for bit, at every pixel and past the triangle (a pixel it does not
+    // cover, as a neighbour's pixel is).
+    Fixture f;
+    const Texture pow2(randomImage(f.rng, 64, 32));
+    const Texture odd(randomImage(f.rng, 37, 23));
+    for (std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+        hwy::SetSupportedTargetsForTest(target);
+        for (Shading shading : {Shading::Flat, Shading::Gouraud})
+            for (TexKind kind : {TexKind::None, TexKind::TriangleUv})
+                for (Filter filter : {Filter::Nearest, Filter::Bilinear})
+                    for (const Texture* texture : {&pow2, &odd}) {
+                        if (kind == TexKind::None && (filter != Filter::Nearest || texture != &pow2)) continue;
+                        DrawState st;
+                        st.material = {f.vec(0.2f, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 200)};
+                        st.texture = texture;
+                        Batch batch;
+                        f.triangles(batch, 60);
+                        const ShadeInputs in = shadeInputs(batch, &st, f.light(), filter);
+                        const ShadeKernel kernel = selectShadeKernels(shading, kind, TexCoordMode::Perspective, false);
+                        const ShadeRunFn scalar = selectScalarShadeKernel(shading, kind, TexCoordMode::Perspective);
+                        REQUIRE(kernel.exact != nullptr);
+                        REQUIRE(exactLanesApply(in, st, false));
+                        const LaneJobs j = laneJobs(f.rng, batch, in);
+                        const int n = j.n;
+                        REQUIRE(n > 1000);
+                        std::vector<std::uint32_t> lanes(static_cast<std::size_t>(n)), reference(static_cast<std::size_t>(n));
+                        for (int k = 0; k < n; ++k)
+                            scalar(in, *j.tris[std::size_t(k)], j.ys[std::size_t(k)], j.xs[std::size_t(k)], j.xs[std::size_t(k)] + 1,
+                                   &reference[std::size_t(k)], nullptr);
+                        kernel.exact(j.ins.data(), j.tris.data(), j.xs.data(), j.ys.data(), n, lanes.data());
+                        std::size_t differing = 0;
+                        for (int k = 0; k < n; ++k) differing += lanes[std::size_t(k)] != reference[std::size_t(k)];
+                        INFO("target " << hwy::TargetName(target) << ", shading " << int(shading) << ", texture kind "
+                                       << int(kind) << ", filter " << int(filter) << ", texture " << (texture == &pow2 ? "64x32" : "37x23"));
+                        CHECK(differing == 0);
+                    }
+    }
+    hwy::SetSupportedTargetsForTest(0);
+
+    // shadeTile with the pooled pixels leaves every pixel and object id as without them, on a tile
+    // of small triangles (most of their runs shorter than half a vector).
+    {
+        DrawState st;
+        st.objectIndex = 2;
+        st.texture = &pow2;
+        Batch batch;
+        f.triangles(batch, 400, 0.1f);
+        const std::vector<std::uint32_t> ids = rasterizeOneTile(batch);
+        const ShadeInputs in = shadeInputs(batch, &st, f.light(), Filter::Bilinear);
+        const ShadeKernel pooled = selectShadeKernels(Shading::Gouraud, TexKind::TriangleUv, TexCoordMode::Perspective, false);
+        ShadeKernel alone = pooled;
+        alone.exact = nullptr;
+        std::vector<std::uint32_t> colorA(kSize * kSize, 0), colorB(kSize * kSize, 0);
+        std::vector<std::int32_t> objectA(kSize * kSize, 0), objectB(kSize * kSize, 0);
+        const ShadeTarget a{0, 0, kSize, kSize, kSize, ids.data(), colorA.data(), objectA.data(), nullptr, 0xff000000u};
+        const ShadeTarget b{0, 0, kSize, kSize, kSize, ids.data(), colorB.data(), objectB.data(), nullptr, 0xff000000u};
+        const std::size_t shaded = shadeTile(&in, idShiftFor(1), &alone, a);
+        CHECK(shadeTile(&in, idShiftFor(1), &pooled, b) == shaded);
+        CHECK(shaded > 1000);
+        int shortRuns = 0;
+        for (int y = 0; y < kSize; ++y)
+            for (int x = 0; x < kSize;) {
+                int end = x + 1;
+                while (end < kSize && ids[std::size_t(y) * kSize + end] == ids[std::size_t(y) * kSize + x]) ++end;
+                shortRuns += ids[std::size_t(y) * kSize + x] != kNoTriangle && end - x < simdShortRun() / 2;
+                x = end;
+            }
+        CHECK(shortRuns > 100);
+        CHECK(colorA == colorB);
+        CHECK(objectA == objectB);
+    }
+
+    // Where the scalar kernel's bits are out of reach, there is no exact kernel, or it does not apply.
+    CHECK(selectShadeKernels(Shading::Phong, TexKind::TriangleUv, TexCoordMode::Perspective, false).exact == nullptr);
+    CHECK(selectShadeKernels(Shading::Gouraud, TexKind::Procedural, TexCoordMode::Perspective, false).exact == nullptr);
+    CHECK(selectShadeKernels(Shading::Gouraud, TexKind::ProjectPerPixel, TexCoordMode::Perspective, false).exact == nullptr);
+    {
+        DrawState st;
+        Batch batch;
+        const ShadeInputs trilinear = shadeInputs(batch, &st, f.light(), Filter::Trilinear);
+        CHECK_FALSE(exactLanesApply(trilinear, st, false));
+        const ShadeInputs bilinear = shadeInputs(batch, &st, f.light(), Filter::Bilinear);
+        CHECK_FALSE(exactLanesApply(bilinear, st, true));  // the uv debug view
+        ShadowLookup lookup;
+        ShadeInputs shadowed = bilinear;
+        shadowed.shadow = &lookup;
+        st.shadowed = true;
+        CHECK_FALSE(exactLanesApply(shadowed, st, false));
+    }
 }
 
 TEST_CASE("SIMD shading kernels match the scalar ones on every dispatch target", "[simd][shade]") {

@@ -261,6 +261,20 @@ HWY_INLINE Rgb<D> bilinear(D d, const Texture& tex, V u, V v) {
     return {hn::Mul(c.r, k), hn::Mul(c.g, k), hn::Mul(c.b, k)};
 }
 
+// The nearest texel of the base level, in byte units (Texture::sampleNearest's).
+template <class D, class V>
+HWY_INLINE Rgb<D> nearestBytes(D d, const Texture& tex, V u, V v) {
+    const hn::RebindToSigned<D> di;
+    const Texture::MipTables& mt = tex.mipTables();
+    hn::Vec<decltype(di)> ix, iy;
+    V tx, ty;
+    cell(d, u, hn::Set(d, mt.widthF[0]), 0.0f, ix, tx);
+    cell(d, v, hn::Set(d, mt.heightF[0]), 0.0f, iy, ty);
+    const auto x = hn::And(ix, hn::Set(di, mt.width[0] - 1)), y = hn::And(iy, hn::Set(di, mt.height[0] - 1));
+    const std::int32_t* texels = reinterpret_cast<const std::int32_t*>(tex.texelData());
+    return unpack(d, hn::GatherIndex(di, texels, hn::Add(hn::Mul(y, hn::Set(di, mt.width[0])), x)));
+}
+
 // Texture::sample for a vector of lanes, colours in [0,1]; requires mipTables().pow2. Out of
 // line: one call a vector costs nothing measurable, and each kernel that samples no longer
 // carries its own copy (compile time, shade_simd.cpp).
@@ -271,14 +285,7 @@ HWY_NOINLINE Rgb<D> sample(D d, const Texture& tex, Filter filter, int maxAnisot
     const V k = hn::Set(d, 1.0f / 255.0f);
     Rgb<D> c;
     if (filter == Filter::Nearest) {
-        const Texture::MipTables& mt = tex.mipTables();
-        hn::Vec<decltype(di)> ix, iy;
-        V tx, ty;
-        cell(d, u, hn::Set(d, mt.widthF[0]), 0.0f, ix, tx);
-        cell(d, v, hn::Set(d, mt.heightF[0]), 0.0f, iy, ty);
-        const auto x = hn::And(ix, hn::Set(di, mt.width[0] - 1)), y = hn::And(iy, hn::Set(di, mt.height[0] - 1));
-        const std::int32_t* texels = reinterpret_cast<const std::int32_t*>(tex.texelData());
-        c = unpack(d, hn::GatherIndex(di, texels, hn::Add(hn::Mul(y, hn::Set(di, mt.width[0])), x)));
+        c = nearestBytes(d, tex, u, v);
     } else if (filter == Filter::Bilinear) {
         return bilinear(d, tex, u, v);
     } else if (filter == Filter::Anisotropic) {

@@ -257,7 +257,8 @@ ShadeRunFn selectShadeKernel(Shading shading, TexKind kind, TexCoordMode mode, b
 
 ShadeKernel selectShadeKernels(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
     return {selectShadeKernel(shading, kind, mode, bumpPerPixel), selectSimdPixelsKernel(shading, kind, mode, bumpPerPixel),
-            selectSimdRunsKernel(shading, kind, mode, bumpPerPixel), selectSimdLanesKernel(shading, kind, mode, bumpPerPixel)};
+            selectSimdRunsKernel(shading, kind, mode, bumpPerPixel), selectSimdLanesKernel(shading, kind, mode, bumpPerPixel),
+            selectSimdExactLanesKernel(shading, kind, mode, bumpPerPixel)};
 }
 
 ShadeRunFn normalsDebugKernel() { return &normalsRun; }
@@ -623,6 +624,35 @@ std::size_t shadeEdgePixels(const ShadeInputs* inputs, int batchShift, const Sha
     return std::size_t(jobs);
 }
 
+namespace {
+
+// shadeTile's pooled pixels of small triangles of one draw state, shaded a chunk at a time by the
+// state's exact kernel, each colour then stored to the tile: a chunk shaded as it fills, and the
+// last one by finish.
+struct ExactChunk {
+    static constexpr int kSize = 64;  // a multiple of every vector's lanes
+    std::uint32_t state;
+    int n;
+    const ShadeInputs* ins[kSize];
+    const Triangle* tris[kSize];
+    alignas(64) std::int32_t xs[kSize + kPad], ys[kSize + kPad];
+
+    void add(const ShadeInputs* in, const Triangle* t, int x, int y, const ShadeKernel* kernels, const ShadeTarget& target) {
+        ins[n] = in, tris[n] = t, xs[n] = x, ys[n] = y;
+        if (++n == kSize) finish(kernels, target);
+    }
+    void finish(const ShadeKernel* kernels, const ShadeTarget& target) {
+        if (n == 0) return;
+        alignas(64) std::uint32_t out[kSize];
+        padList(xs, ys, n);
+        kernels[state].exact(ins, tris, xs, ys, n, out);
+        for (int k = 0; k < n; ++k) target.color[std::size_t(ys[k]) * target.stride + std::size_t(xs[k])] = out[k];
+        n = 0;
+    }
+};
+
+}  // namespace
+
 std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKernel* kernels, const ShadeTarget& target) {
     static const int shortRun = simdShortRun();
     constexpr int kMaxPixels = kTileSize * kTileSize;
@@ -631,9 +661,11 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
     // that a triangle's runs on the rows after its first one skip the lookups of its record, kernel
     // and object and the table of groups (those had been a third of shadeTile on cube500-textured).
     // group is the triangle's RunGroup, or -1 where its runs are shaded where they stand.
+    // exact is the triangle's draw's slot among exactStates where its short runs go to the exact
+    // lanes kernel, else -1.
     struct Seen {
         std::uint32_t id, object;
-        int group;
+        int group, exact;
         const ShadeInputs* in;
         const Triangle* t;
         const ShadeKernel* kernel;
@@ -651,6 +683,14 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
     alignas(64) std::int16_t slots[kSlots];
     std::memset(slots, 0xff, sizeof slots);  // -1: empty
     int runCount = 0, groupCount = 0;
+    // The pixels of small triangles' runs shorter than half a vector, which the run kernel gives
+    // the scalar kernel one at a time: pooled by draw state (a tile has a few) and shaded a
+    // triangle a lane by the exact kernel, the scalar kernel's bits (sphere500-textured: 3-pixel
+    // triangles, whose scalar shading had been the largest part of the shade stage).
+    const int exactBelow = shortRun / 2;
+    constexpr int kMaxExactStates = 32;
+    ExactChunk exact[kMaxExactStates];
+    int exactStates = 0;
     std::size_t shaded = 0;
     for (int y = target.y0; y < target.y1; ++y) {
         const std::size_t row = std::size_t(y) * target.stride;
@@ -669,7 +709,8 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
                 const ShadeInputs& in = inputs[id >> batchShift];
                 const Triangle& t = in.triangles[id & localMask];
                 const ShadeKernel& kernel = kernels[t.state];
-                c = {id, std::uint32_t(in.states[t.state].objectIndex), -1, &in, &t, &kernel};
+                const DrawState& st = in.states[t.state];
+                c = {id, std::uint32_t(st.objectIndex), -1, -1, &in, &t, &kernel};
                 // A triangle too small to fill a list has a run or two in the tile: shaded where
                 // it stands, not grouped (sphere500-textured: 6 % slower grouped).
                 if (kernel.pixels && spansRows(t, shortRun)) {
@@ -681,6 +722,11 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
                         groups[groupCount++] = {&in, &t, &kernel, -1, -1};
                     }
                     c.group = slots[slot];
+                } else if (kernel.exact && exactLanesApply(in, st, target.uv != nullptr)) {
+                    int e = 0;
+                    while (e < exactStates && exact[e].state != t.state) ++e;
+                    if (e == exactStates && e < kMaxExactStates) exact[e].state = t.state, exact[e].n = 0, ++exactStates;
+                    if (e < exactStates) c.exact = e;
                 }
             }
             if (c.group >= 0) {
@@ -690,6 +736,8 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
                 if (g.head < 0) g.head = std::int16_t(runCount);
                 else next[g.tail] = std::int16_t(runCount);
                 g.tail = std::int16_t(runCount++);
+            } else if (c.exact >= 0 && end - x < exactBelow) {
+                for (int i = x; i < end; ++i) exact[c.exact].add(c.in, c.t, i, y, kernels, target);
             } else {
                 c.kernel->run(*c.in, *c.t, y, x, end, target.color + row + x, target.uv ? target.uv + row + x : nullptr);
             }
@@ -699,6 +747,7 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
         }
     }
     if (groupCount > 0) shadeRuns(target, runs, next, groups, groupCount, shortRun);
+    for (int e = 0; e < exactStates; ++e) exact[e].finish(kernels, target);
     return shaded;
 }
 

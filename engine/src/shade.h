@@ -73,7 +73,16 @@ struct ShadeKernel {
     ShadePixelsFn pixels = nullptr;
     ShadeRunsFn runs = nullptr;
     ShadeLanesFn lanes = nullptr;  // msaa edge jobs a triangle a lane, where it exists
+    // Small triangles' pixels a triangle a lane with the scalar `run`'s bits, where it exists and
+    // exactLanesApply says so (shadeTile).
+    ShadeLanesFn exact = nullptr;
 };
+
+// Whether a draw's `exact` kernel gives the scalar kernel's bits in this frame: filters that read
+// no footprint (nearest, bilinear), no shadow lookup, and no texture coordinates asked for.
+inline bool exactLanesApply(const ShadeInputs& in, const DrawState& st, bool uvOut) {
+    return (in.filter == Filter::Nearest || in.filter == Filter::Bilinear) && !(in.shadow && st.shadowed) && !uvOut;
+}
 
 // d(a)/dx and d(a)/dy of a perspective-correct attribute a = A / q at a pixel (A and q linear in
 // screen space): the triangle's constants from its vertices' values a0..a2 and 1/w (iw0..iw2, as

@@ -82,10 +82,11 @@ HWY_INLINE V3 at3(const Lerp3& l, V w1, V w2) {
 
 
 // packColor: clamp to [0,1], * 255 + 0.5, truncate; RGBA8 with alpha 255.
+template <Arith A = Arith::Fused>
 HWY_INLINE VI packColor(D d, V3 c) {
     const DI di;
     const V zero = hn::Zero(d), one = hn::Set(d, 1.0f), k = hn::Set(d, 255.0f), half = hn::Set(d, 0.5f);
-    const auto byte = [&](V v) { return hn::ConvertTo(di, madd<Arith::Fused>(glmMin(glmMax(v, zero), one), k, half)); };
+    const auto byte = [&](V v) { return hn::ConvertTo(di, madd<A>(glmMin(glmMax(v, zero), one), k, half)); };
     return hn::Or(hn::Or(byte(c.x), hn::ShiftLeft<8>(byte(c.y))),
                   hn::Or(hn::ShiftLeft<16>(byte(c.z)), hn::Set(di, std::int32_t(0xff000000u))));
 }
@@ -982,9 +983,10 @@ HWY_INLINE void lightLanes(D d, const ShadeInputs& in, const Triangle& t, const 
 }
 
 // A vector of colours, packed, into out[0..count).
+template <Arith A = Arith::Fused>
 HWY_INLINE void storeColors(D d, V3 c, int count, std::uint32_t* out) {
     const DI di;
-    const VI rgba = packColor(d, c);
+    const VI rgba = packColor<A>(d, c);
     if (count == int(hn::Lanes(d))) {
         hn::StoreU(rgba, di, reinterpret_cast<std::int32_t*>(out));
         return;
@@ -1016,6 +1018,19 @@ HWY_INLINE V3 sampleAlbedo(D d, const ShadeInputs& in, const DrawState& st, bool
         return st.material.color *
                st.texture->sample(in.filter, {ua[i], va[i]}, {dx0[i], dx1[i]}, {dy0[i], dy1[i]}, in.maxAnisotropy);
     });
+}
+
+// sampleAlbedo as the scalar kernel computes it (Texture::sample, nearest or bilinear, no
+// footprint), bit for bit: the texels it reads, blended Exact and divided by 255, times albedo.
+HWY_INLINE V3 sampleAlbedoExact(D d, const ShadeInputs& in, const DrawState& st, bool gather, int count, V u, V w, V3 albedo) {
+    if (gather) {
+        const hn::RebindToSigned<D> di;
+        const sample::Rgb<D> c = in.filter == Filter::Nearest ? sample::nearestBytes(d, *st.texture, u, w)
+                                                              : sample::bilinearBytes<Arith::Exact>(d, *st.texture, hn::Zero(di), u, w);
+        const V k255 = hn::Set(d, 255.0f);
+        return {hn::Mul(albedo.x, hn::Div(c.r, k255)), hn::Mul(albedo.y, hn::Div(c.g, k255)), hn::Mul(albedo.z, hn::Div(c.b, k255))};
+    }
+    return sampleAlbedo(d, in, st, false, count, u, w, hn::Zero(d), hn::Zero(d), hn::Zero(d), hn::Zero(d), albedo);
 }
 
 // Shades pixels of one triangle: runs[0..runCount) into target (List false; a run shorter than
@@ -1258,9 +1273,17 @@ HWY_INLINE V3 blend3Lanes(D d, const edge::Lanes& f, int field, V w1, V w2) {
     return {blendLanes<A>(d, f, field, w1, w2), blendLanes<A>(d, f, field + 3, w1, w2), blendLanes<A>(d, f, field + 6, w1, w2)};
 }
 
-template <Shading S, Albedo A>
+//
+// Exact: the scalar kernel's bits instead (shadeRun in shade.cpp, which shades a small triangle's
+// runs of under half a vector): every operation Exact, the sampler's too (nearest or bilinear),
+// for flat and Gouraud draws without shadows; shadeTile pools those pixels by draw state, as
+// shadeEdgePixels pools the edge jobs, where one pixel at a time had been the largest cost of
+// sphere500-textured's shading.
+template <Shading S, Albedo A, bool Exact = false>
 void shadeLanesT(const ShadeInputs* const* ins, const Triangle* const* tris, const std::int32_t* xs,
                  const std::int32_t* ys, int n, std::uint32_t* out) {
+    static_assert(!Exact || S != Shading::Phong, "the exact form is for flat and Gouraud draws");
+    constexpr Arith LA = Exact ? Arith::Exact : Arith::Fused;  // the lighting's and the colour's
     using namespace edge;
     const D d;
     const DI di;
@@ -1315,15 +1338,19 @@ void shadeLanesT(const ShadeInputs* const* ins, const Triangle* const* tris, con
         V3 albedo = set3(d, mat.color);
         if constexpr (Uv) {
             const V u = blendLanes(d, f, U, b1, b2), w = blendLanes(d, f, Vv, b1, b2);
-            V dux = hn::Zero(d), dvx = dux, duy = dux, dvy = dux;
-            if (footprint) {
-                const V vqx = get(Qx), vqy = get(Qy);
-                dux = hn::Mul(hn::Sub(get(Ax), hn::Mul(u, vqx)), invQ);
-                dvx = hn::Mul(hn::Sub(get(Ax + 1), hn::Mul(w, vqx)), invQ);
-                duy = hn::Mul(hn::Sub(get(Ay), hn::Mul(u, vqy)), invQ);
-                dvy = hn::Mul(hn::Sub(get(Ay + 1), hn::Mul(w, vqy)), invQ);
+            if constexpr (Exact) {
+                albedo = sampleAlbedoExact(d, in, st, gather, count, u, w, albedo);
+            } else {
+                V dux = hn::Zero(d), dvx = dux, duy = dux, dvy = dux;
+                if (footprint) {
+                    const V vqx = get(Qx), vqy = get(Qy);
+                    dux = hn::Mul(hn::Sub(get(Ax), hn::Mul(u, vqx)), invQ);
+                    dvx = hn::Mul(hn::Sub(get(Ax + 1), hn::Mul(w, vqx)), invQ);
+                    duy = hn::Mul(hn::Sub(get(Ay), hn::Mul(u, vqy)), invQ);
+                    dvy = hn::Mul(hn::Sub(get(Ay + 1), hn::Mul(w, vqy)), invQ);
+                }
+                albedo = sampleAlbedo(d, in, st, gather, count, u, w, dux, dvx, duy, dvy, albedo);
             }
-            albedo = sampleAlbedo(d, in, st, gather, count, u, w, dux, dvx, duy, dvy, albedo);
         }
 
         // lightLanes, the terms from the lanes.
@@ -1332,8 +1359,8 @@ void shadeLanesT(const ShadeInputs* const* ins, const Triangle* const* tris, con
             diffuse = {get(Light), get(Light + 1), get(Light + 2)};
             specular = {get(Light + 3), get(Light + 4), get(Light + 5)};
         } else if constexpr (S == Shading::Gouraud) {
-            diffuse = blend3Lanes<Arith::Fused>(d, f, Light, b1, b2);
-            specular = blend3Lanes<Arith::Fused>(d, f, Light + 9, b1, b2);
+            diffuse = blend3Lanes<LA>(d, f, Light, b1, b2);
+            specular = blend3Lanes<LA>(d, f, Light + 9, b1, b2);
         } else {
             const V3 p = blend3Lanes<Arith::Fused>(d, f, Light, b1, b2);
             const V3 nrm = normalize3<Arith::Fused>(d, blend3Lanes<Arith::Fused>(d, f, Light + 9, b1, b2));
@@ -1343,9 +1370,9 @@ void shadeLanesT(const ShadeInputs* const* ins, const Triangle* const* tris, con
                 diffuse = {hn::Mul(diffuse.x, c.x), hn::Mul(diffuse.y, c.y), hn::Mul(diffuse.z, c.z)};
             }
         }
-        const V3 c = {madd<Arith::Fused>(albedo.x, diffuse.x, specular.x), madd<Arith::Fused>(albedo.y, diffuse.y, specular.y),
-                      madd<Arith::Fused>(albedo.z, diffuse.z, specular.z)};
-        storeColors(d, c, count, out + k);
+        const V3 c = {madd<LA>(albedo.x, diffuse.x, specular.x), madd<LA>(albedo.y, diffuse.y, specular.y),
+                      madd<LA>(albedo.z, diffuse.z, specular.z)};
+        storeColors<LA>(d, c, count, out + k);
     }
 }
 
@@ -1408,6 +1435,16 @@ void shadeLanesSimd(int which, const ShadeInputs* const* ins, const Triangle* co
                     const std::int32_t* ys, int n, std::uint32_t* out) {
     withKernel(which, [&]<Shading S, Albedo A, bool Bump>() HWY_ATTR {
         if constexpr (!Bump && (A == Albedo::Plain || A == Albedo::Image)) shadeLanesT<S, A>(ins, tris, xs, ys, n, out);
+    });
+}
+
+// shadeTile's small triangles a triangle a lane, to the scalar kernel's bits: the flat and Gouraud
+// kernels of plain colour or an image at per-vertex coordinates (hasExactLanesKernel).
+void shadeExactLanesSimd(int which, const ShadeInputs* const* ins, const Triangle* const* tris, const std::int32_t* xs,
+                         const std::int32_t* ys, int n, std::uint32_t* out) {
+    withKernel(which, [&]<Shading S, Albedo A, bool Bump>() HWY_ATTR {
+        if constexpr (!Bump && S != Shading::Phong && (A == Albedo::Plain || A == Albedo::Image))
+            shadeLanesT<S, A, true>(ins, tris, xs, ys, n, out);
     });
 }
 
@@ -1659,6 +1696,7 @@ HWY_EXPORT(shadeRunSimd);
 HWY_EXPORT(shadePixelsSimd);
 HWY_EXPORT(shadeRunsSimd);
 HWY_EXPORT(shadeLanesSimd);
+HWY_EXPORT(shadeExactLanesSimd);
 HWY_EXPORT(shortRunSimd);
 HWY_EXPORT(shadowVisibilityLanesSimd);
 HWY_EXPORT(sampleLanesSimd);
@@ -1723,6 +1761,15 @@ void dispatchedLanes(const ShadeInputs* const* ins, const Triangle* const* tris,
                      const std::int32_t* ys, int n, std::uint32_t* out) {
     HWY_DYNAMIC_DISPATCH(shadeLanesSimd)(int(K), ins, tris, xs, ys, n, out);
 }
+template <SimdKernel K>
+void dispatchedExactLanes(const ShadeInputs* const* ins, const Triangle* const* tris, const std::int32_t* xs,
+                          const std::int32_t* ys, int n, std::uint32_t* out) {
+    HWY_DYNAMIC_DISPATCH(shadeExactLanesSimd)(int(K), ins, tris, xs, ys, n, out);
+}
+constexpr bool hasExactLanesKernel(SimdKernel k) {
+    return k == SimdKernel::FlatPlain || k == SimdKernel::FlatTextured || k == SimdKernel::GouraudPlain ||
+           k == SimdKernel::GouraudTextured;
+}
 constexpr bool hasLanesKernel(SimdKernel k) {
     return k == SimdKernel::FlatPlain || k == SimdKernel::FlatTextured || k == SimdKernel::GouraudPlain ||
            k == SimdKernel::GouraudTextured || k == SimdKernel::PhongPlain || k == SimdKernel::PhongTextured;
@@ -1732,10 +1779,12 @@ struct Entry {
     ShadePixelsFn pixels;
     ShadeRunsFn runs;
     ShadeLanesFn lanes;
+    ShadeLanesFn exact;
 };
 template <SimdKernel K>
 constexpr Entry entry() {
-    return {&dispatched<K>, &dispatchedPixels<K>, &dispatchedRuns<K>, hasLanesKernel(K) ? &dispatchedLanes<K> : nullptr};
+    return {&dispatched<K>, &dispatchedPixels<K>, &dispatchedRuns<K>, hasLanesKernel(K) ? &dispatchedLanes<K> : nullptr,
+            hasExactLanesKernel(K) ? &dispatchedExactLanes<K> : nullptr};
 }
 
 template <SimdKernel Plain, SimdKernel Image, SimdKernel Procedural, SimdKernel Projected>
@@ -1751,7 +1800,7 @@ Entry byAlbedo(TexKind kind) {
 Entry select(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
     // Per-vertex texture coordinates only in perspective mode (affine and subdivided stay scalar);
     // per-pixel projections, procedural textures and plain colours have no per-vertex coordinates.
-    if (kind == TexKind::TriangleUv && mode != TexCoordMode::Perspective) return {nullptr, nullptr, nullptr, nullptr};
+    if (kind == TexKind::TriangleUv && mode != TexCoordMode::Perspective) return {nullptr, nullptr, nullptr, nullptr, nullptr};
     using K = SimdKernel;
     switch (shading) {
     case Shading::Flat: return byAlbedo<K::FlatPlain, K::FlatTextured, K::FlatProcedural, K::FlatProjected>(kind);
@@ -1762,7 +1811,7 @@ Entry select(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel
             return byAlbedo<K::PhongPlainBump, K::PhongTexturedBump, K::PhongProceduralBump, K::PhongProjectedBump>(kind);
         return byAlbedo<K::PhongPlain, K::PhongTextured, K::PhongProcedural, K::PhongProjected>(kind);
     }
-    return {nullptr, nullptr, nullptr, nullptr};
+    return {nullptr, nullptr, nullptr, nullptr, nullptr};
 }
 }  // namespace
 
@@ -1778,6 +1827,9 @@ ShadeRunsFn selectSimdRunsKernel(Shading shading, TexKind kind, TexCoordMode mod
 }
 ShadeLanesFn selectSimdLanesKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
     return select(shading, kind, mode, bumpPerPixel).lanes;
+}
+ShadeLanesFn selectSimdExactLanesKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel) {
+    return select(shading, kind, mode, bumpPerPixel).exact;
 }
 
 namespace {

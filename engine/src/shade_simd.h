@@ -24,6 +24,11 @@ ShadeRunsFn selectSimdRunsKernel(Shading shading, TexKind kind, TexCoordMode mod
 // The same kernel over msaa edge jobs of one draw state, a triangle a lane (nullptr where there is
 // none: the bump, procedural and projected kernels).
 ShadeLanesFn selectSimdLanesKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
+// The same kernels a triangle a lane with the scalar kernel's operations, bit for bit, for the
+// pixels of small triangles that would go to the scalar kernel one at a time (nullptr where there
+// is none: Phong, the bump, procedural and projected kernels). They match the scalar kernel where
+// exactLanesApply holds.
+ShadeLanesFn selectSimdExactLanesKernel(Shading shading, TexKind kind, TexCoordMode mode, bool bumpPerPixel);
 // The vector length of the kernels the CPU runs: runs shorter than this fill no vector alone.
 int simdShortRun();
 
