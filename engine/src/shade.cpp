@@ -679,9 +679,16 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
     alignas(64) std::int16_t next[kMaxPixels];
     alignas(64) RunGroup groups[kMaxPixels];
     alignas(64) std::uint32_t groupIds[kMaxPixels];
+    // The table is the thread's, empty (-1) between tiles: the slots a tile fills are emptied after
+    // it (emptying all 8 192 per tile had cost sphere500-textured 2.7 M Ir a frame).
     constexpr int kSlots = 2 * kMaxPixels;
-    alignas(64) std::int16_t slots[kSlots];
-    std::memset(slots, 0xff, sizeof slots);  // -1: empty
+    struct SlotTable {
+        std::int16_t slot[kSlots];
+        SlotTable() { std::fill(slot, slot + kSlots, std::int16_t(-1)); }
+    };
+    static thread_local SlotTable table;
+    std::int16_t* const slots = table.slot;
+    alignas(64) std::int16_t groupSlot[kMaxPixels];
     int runCount = 0, groupCount = 0;
     // The pixels of small triangles' runs shorter than half a vector, which the run kernel gives
     // the scalar kernel one at a time: pooled by draw state (a tile has a few) and shaded a
@@ -691,6 +698,10 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
     constexpr int kMaxExactStates = 32;
     ExactChunk exact[kMaxExactStates];
     int exactStates = 0;
+    // Each state's chunk, found by a table on the state's low bits before a search of the chunks
+    // (a tile of sphere500 holds several spheres, each its own draw state).
+    std::int8_t chunkOf[64];
+    std::memset(chunkOf, 0xff, sizeof chunkOf);
     std::size_t shaded = 0;
     for (int y = target.y0; y < target.y1; ++y) {
         const std::size_t row = std::size_t(y) * target.stride;
@@ -718,15 +729,17 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
                     while (slots[slot] >= 0 && groupIds[slots[slot]] != id) slot = (slot + 1) & (kSlots - 1);
                     if (slots[slot] < 0) {
                         slots[slot] = std::int16_t(groupCount);
+                        groupSlot[groupCount] = std::int16_t(slot);
                         groupIds[groupCount] = id;
                         groups[groupCount++] = {&in, &t, &kernel, -1, -1};
                     }
                     c.group = slots[slot];
                 } else if (kernel.exact && exactLanesApply(in, st, target.uv != nullptr)) {
-                    int e = 0;
+                    std::int8_t& hint = chunkOf[t.state & 63];
+                    int e = hint >= 0 && exact[hint].state == t.state ? hint : 0;
                     while (e < exactStates && exact[e].state != t.state) ++e;
                     if (e == exactStates && e < kMaxExactStates) exact[e].state = t.state, exact[e].n = 0, ++exactStates;
-                    if (e < exactStates) c.exact = e;
+                    if (e < exactStates) c.exact = e, hint = std::int8_t(e);
                 }
             }
             if (c.group >= 0) {
@@ -746,6 +759,7 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
             x = end;
         }
     }
+    for (int g = 0; g < groupCount; ++g) slots[groupSlot[g]] = -1;
     if (groupCount > 0) shadeRuns(target, runs, next, groups, groupCount, shortRun);
     for (int e = 0; e < exactStates; ++e) exact[e].finish(kernels, target);
     return shaded;
