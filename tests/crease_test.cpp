@@ -20,10 +20,11 @@ TEST_CASE("crease_deg over 90 still smooths faces that meet at less than it", "[
         Result<Model> m = parseModel(tetra, "tetra.obj", "", crease);
         REQUIRE(m.ok());
         INFO("crease_deg " << crease);
-        CHECK(m->full.positions.size() == vertices);
+        const Mesh full = m->fullMesh();
+        CHECK(full.positions.size() == vertices);
         if (vertices != 4) continue;
-        for (std::size_t i = 0; i < m->full.positions.size(); ++i) {
-            const glm::vec3 p = glm::normalize(m->full.positions[i]), n = m->full.normals[i];
+        for (std::size_t i = 0; i < full.positions.size(); ++i) {
+            const glm::vec3 p = glm::normalize(full.positions[i]), n = full.normals[i];
             CHECK(glm::dot(p, n) == Approx(1).margin(1e-5));
         }
     }

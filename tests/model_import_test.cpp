@@ -38,7 +38,8 @@ struct Bounds {
 };
 Bounds boundsOf(const Model& m) {
     Bounds b;
-    for (const glm::vec3& p : m.full.positions) {
+    const Mesh full = m.fullMesh();
+    for (const glm::vec3& p : full.positions) {
         b.lo = glm::min(b.lo, fileSpace(m, p));
         b.hi = glm::max(b.hi, fileSpace(m, p));
     }
@@ -47,10 +48,11 @@ Bounds boundsOf(const Model& m) {
 
 bool near(glm::vec3 a, glm::vec3 b, float eps = 1e-5f) { return glm::length(a - b) <= eps; }
 
-// The index of the vertex of `full` at file position p (there may be several: the first).
+// The index of the vertex of fullMesh() at file position p (there may be several: the first).
 std::size_t vertexAt(const Model& m, glm::vec3 p) {
-    for (std::size_t i = 0; i < m.full.positions.size(); ++i)
-        if (near(fileSpace(m, m.full.positions[i]), p)) return i;
+    const Mesh full = m.fullMesh();
+    for (std::size_t i = 0; i < full.positions.size(); ++i)
+        if (near(fileSpace(m, full.positions[i]), p)) return i;
     FAIL("no vertex at (" << p.x << ", " << p.y << ", " << p.z << ")");
     return 0;
 }
@@ -119,13 +121,14 @@ TEST_CASE("model import: PLY brings positions, normals, uv and colours", "[model
     CHECK(m->hasUvs);
     CHECK(m->hasNormals);
     const std::size_t v = vertexAt(*m, {2, 0, 0});
-    CHECK(near(m->full.normals[v], {1, 0, 0}));
+    const Mesh full = m->fullMesh();
+    CHECK(near(full.normals[v], {1, 0, 0}));
     // PLY's t runs up the image, like OBJ's v: texview's row-0-first v is 1 - t.
-    CHECK(m->full.uvs[v].x == Approx(0.25f));
-    CHECK(m->full.uvs[v].y == Approx(0.25f));
-    REQUIRE(m->full.colors.size() == m->full.positions.size());
-    CHECK(near(m->full.colors[v], {1, 0, 0}));
-    CHECK(near(m->full.colors[vertexAt(*m, {0, 0, 2})], {0, 0, 1}));
+    CHECK(full.uvs[v].x == Approx(0.25f));
+    CHECK(full.uvs[v].y == Approx(0.25f));
+    REQUIRE(full.colors.size() == full.positions.size());
+    CHECK(near(full.colors[v], {1, 0, 0}));
+    CHECK(near(full.colors[vertexAt(*m, {0, 0, 2})], {0, 0, 1}));
     // Every level carries them: the simplified ones reuse the file's vertices.
     for (const ModelLevel& level : m->levels)
         for (const ModelPart& part : level.parts) CHECK(part.mesh.colors.size() == part.mesh.positions.size());
@@ -140,14 +143,15 @@ TEST_CASE("model import: STL binary and ASCII, OFF", "[model_import]") {
     CHECK(box->triangleCount() == 12);
     CHECK(near(boundsOf(*box).lo, {0, 0, 0}));
     CHECK(near(boundsOf(*box).hi, {2, 4, 6}));
-    CHECK(box->full.colors.empty());  // none in the file
+    const Mesh boxFull = box->fullMesh();
+    CHECK(boxFull.colors.empty());  // none in the file
     CHECK(near(box->materials[0].kd, {0.8f, 0.8f, 0.8f}));  // no colour given: a neutral light grey
     // STL repeats each corner per facet; shared corners are joined, so the flat faces keep
     // their facet normals: a corner at (2,4,6) has one vertex per face, each of unit +x, +y, +z.
     int axes = 0;
-    for (std::size_t i = 0; i < box->full.positions.size(); ++i)
-        if (near(fileSpace(*box, box->full.positions[i]), {2, 4, 6})) {
-            const glm::vec3 n = box->full.normals[i];
+    for (std::size_t i = 0; i < boxFull.positions.size(); ++i)
+        if (near(fileSpace(*box, boxFull.positions[i]), {2, 4, 6})) {
+            const glm::vec3 n = boxFull.normals[i];
             axes += near(n, {1, 0, 0}) + near(n, {0, 1, 0}) + near(n, {0, 0, 1});
         }
     CHECK(axes == 3);
@@ -169,15 +173,16 @@ TEST_CASE("model import: glTF and GLB, y-up turned z-up, with their embedded tex
         CHECK(m->triangleCount() == 1);
         // The file's (0,1,0), its top, is the scene's (0,0,1); its +z normal faces -y.
         const std::size_t top = vertexAt(*m, {0, 0, 1});
+        const Mesh full = m->fullMesh();
         CHECK(near(boundsOf(*m).lo, {0, 0, 0}));
         CHECK(near(boundsOf(*m).hi, {1, 0, 1}));
-        CHECK(near(m->full.normals[top], {0, -1, 0}));
+        CHECK(near(full.normals[top], {0, -1, 0}));
         // glTF's uv is texview's: v = 0 is the image's first row in both.
-        CHECK(near(glm::vec3(m->full.uvs[top], 0), {0, 1, 0}));
-        CHECK(near(glm::vec3(m->full.uvs[vertexAt(*m, {1, 0, 0})], 0), {1, 0, 0}));
-        REQUIRE(m->full.colors.size() == m->full.positions.size());
-        CHECK(near(m->full.colors[top], {0, 0, 1}));
-        CHECK(near(m->full.colors[vertexAt(*m, {0, 0, 0})], {1, 0, 0}));
+        CHECK(near(glm::vec3(full.uvs[top], 0), {0, 1, 0}));
+        CHECK(near(glm::vec3(full.uvs[vertexAt(*m, {1, 0, 0})], 0), {1, 0, 0}));
+        REQUIRE(full.colors.size() == full.positions.size());
+        CHECK(near(full.colors[top], {0, 0, 1}));
+        CHECK(near(full.colors[vertexAt(*m, {0, 0, 0})], {1, 0, 0}));
         REQUIRE(m->materials.size() == 1);
         const ModelMaterial& mat = m->materials[0];
         CHECK(near(mat.kd, {1, 0.5f, 0.25f}));
@@ -347,7 +352,7 @@ TEST_CASE("model import: an STL whose facets run against their stored normals is
     // of the loaded model that face inward (their corners against the outward direction).
     const auto inward = [](const Model& m) {
         std::size_t n = 0;
-        const Mesh& f = m.full;
+        const Mesh f = m.fullMesh();
         for (std::size_t t = 0; t < f.indices.size(); t += 3) {
             const glm::vec3 a = f.positions[f.indices[t]], b = f.positions[f.indices[t + 1]], c = f.positions[f.indices[t + 2]];
             n += glm::dot(glm::cross(b - a, c - a), a + b + c) < 0;

@@ -53,9 +53,10 @@ TEST_CASE("model: a cube of quads is triangulated, fitted into [-1,1]^3 and spli
     REQUIRE(m->materials.size() == 1);
     CHECK(m->warnings.empty());
     // 90 degree edges are past the 60 degree crease: each face has its own four corners.
-    CHECK(m->full.positions.size() == 24);
-    for (std::size_t i = 0; i < m->full.positions.size(); ++i) {
-        const glm::vec3 p = m->full.positions[i], n = m->full.normals[i];
+    const Mesh full = m->fullMesh();
+    CHECK(full.positions.size() == 24);
+    for (std::size_t i = 0; i < full.positions.size(); ++i) {
+        const glm::vec3 p = full.positions[i], n = full.normals[i];
         CHECK(glm::all(glm::lessThanEqual(glm::abs(p), glm::vec3(1))));
         CHECK(std::fabs(std::fabs(p.x) + std::fabs(p.y) + std::fabs(p.z) - 3) < 1e-6f);
         // The normal is the face's axis: one component is +-1, on the side the point lies.
@@ -64,16 +65,17 @@ TEST_CASE("model: a cube of quads is triangulated, fitted into [-1,1]^3 and spli
     }
     // Counter-clockwise from outside: the face normal points away from the centre.
     for (std::size_t t = 0; t < m->triangleCount(); ++t) {
-        const std::uint32_t* i = &m->full.indices[3 * t];
-        const glm::vec3 a = m->full.positions[i[0]], b = m->full.positions[i[1]], c = m->full.positions[i[2]];
+        const std::uint32_t* i = &full.indices[3 * t];
+        const glm::vec3 a = full.positions[i[0]], b = full.positions[i[1]], c = full.positions[i[2]];
         CHECK(glm::dot(glm::cross(b - a, c - a), a + b + c) > 0);
     }
     // Past 90 degrees the corners are shared and the normals point out along the diagonals.
     Result<Model> smooth = loadModel(writeText("cube.obj", kCube), 100);
     REQUIRE(smooth);
-    CHECK(smooth->full.positions.size() == 8);
+    const Mesh smoothFull = smooth->fullMesh();
+    CHECK(smoothFull.positions.size() == 8);
     for (std::size_t i = 0; i < 8; ++i)
-        CHECK(glm::dot(smooth->full.normals[i], glm::normalize(smooth->full.positions[i])) == Approx(1));
+        CHECK(glm::dot(smoothFull.normals[i], glm::normalize(smoothFull.positions[i])) == Approx(1));
     // The fit is what worldFromObject multiplies in: object space back to the file's.
     const glm::vec4 corner = m->fileFromObject() * glm::vec4(1, 1, 1, 1);
     CHECK(glm::vec3(corner) == glm::vec3(4, 4, 4));
@@ -90,9 +92,10 @@ TEST_CASE("model: the file's normals and texture coordinates, V flipped to the i
     CHECK(m->hasNormals);
     CHECK(m->triangleCount() == 2);
     std::set<std::pair<float, float>> uvs;
-    for (std::size_t i = 0; i < m->full.uvs.size(); ++i) {
-        uvs.insert({m->full.uvs[i].x, m->full.uvs[i].y});
-        CHECK(m->full.normals[i] == glm::vec3(0, 0, 1));  // renormalised
+    const Mesh full = m->fullMesh();
+    for (std::size_t i = 0; i < full.uvs.size(); ++i) {
+        uvs.insert({full.uvs[i].x, full.uvs[i].y});
+        CHECK(full.normals[i] == glm::vec3(0, 0, 1));  // renormalised
     }
     CHECK(uvs == std::set<std::pair<float, float>>{{0, 1}, {1, 1}, {1, 0}, {0.25f, 0.25f}});
 }
@@ -104,7 +107,7 @@ TEST_CASE("model: a UV seam is a vertex split of equal positions, and the mesh s
     // the seam at u = 0/1 has split vertices but no crack.
     std::map<std::pair<std::tuple<float, float, float>, std::tuple<float, float, float>>, int> edges;
     const auto key = [](glm::vec3 p) { return std::make_tuple(p.x, p.y, p.z); };
-    const Mesh& f = m->full;
+    const Mesh f = m->fullMesh();
     for (std::size_t t = 0; t < f.triangleCount(); ++t) {
         const glm::vec3 p0 = f.positions[f.indices[3 * t]], p1 = f.positions[f.indices[3 * t + 1]],
                         p2 = f.positions[f.indices[3 * t + 2]];
@@ -146,7 +149,8 @@ TEST_CASE("model: groups keep their MTL materials, missing ones warn and draw li
     CHECK(m->materials[2].mapKdPath.empty());
     CHECK(m->materials[3].missing);
     // Per triangle: red, tex, lost, undefined, red again (parts in material order).
-    std::multiset<std::uint32_t> perTriangle(m->triangleMaterial.begin(), m->triangleMaterial.end());
+    const std::vector<std::uint32_t> materialOf = m->triangleMaterials();
+    std::multiset<std::uint32_t> perTriangle(materialOf.begin(), materialOf.end());
     CHECK(perTriangle == std::multiset<std::uint32_t>{0, 0, 1, 2, 3});
     REQUIRE(m->levels[0].parts.size() == 4);
     REQUIRE(m->warnings.size() == 3);

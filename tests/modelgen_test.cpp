@@ -321,7 +321,7 @@ TEST_CASE("the y-up library files read as \"y\" are their z-up twins read as \"z
         CHECK(std::memcmp(&asY->centre, &asZ->centre, sizeof asY->centre) == 0);
         CHECK(asY->halfExtent == asZ->halfExtent);
         CHECK(asY->open == asZ->open);
-        CHECK(sameBits(asY->full, asZ->full));
+        CHECK(sameBits(asY->fullMesh(), asZ->fullMesh()));
         REQUIRE(asY->levels.size() == asZ->levels.size());
         for (std::size_t l = 0; l < asY->levels.size(); ++l) {
             REQUIRE(asY->levels[l].parts.size() == asZ->levels[l].parts.size());
@@ -338,7 +338,8 @@ TEST_CASE("the y-up library files read as \"y\" are their z-up twins read as \"z
     Result<Model> teapot = loadModel(sourcePath("assets/models/teapot.obj"), 60, 'y');
     REQUIRE(teapot.ok());
     float lo = 1e9f, hi = -1e9f;
-    for (const glm::vec3& q : teapot->full.positions) {
+    const Mesh teapotFull = teapot->fullMesh();
+    for (const glm::vec3& q : teapotFull.positions) {
         lo = std::min(lo, teapot->centre.z + teapot->halfExtent * q.z);
         hi = std::max(hi, teapot->centre.z + teapot->halfExtent * q.z);
     }

@@ -38,9 +38,10 @@ std::string loadError(const std::string& text, const std::string& label = "g.obj
 std::vector<std::array<glm::vec3, 3>> fileTriangles(const Model& m) {
     const glm::mat4 f = m.fileFromObject();
     std::vector<std::array<glm::vec3, 3>> out;
-    for (std::size_t t = 0; t < m.full.triangleCount(); ++t) {
+    const Mesh full = m.fullMesh();
+    for (std::size_t t = 0; t < full.triangleCount(); ++t) {
         std::array<glm::vec3, 3> tri;
-        for (int k = 0; k < 3; ++k) tri[std::size_t(k)] = glm::vec3(f * glm::vec4(m.full.positions[m.full.indices[3 * t + std::size_t(k)]], 1));
+        for (int k = 0; k < 3; ++k) tri[std::size_t(k)] = glm::vec3(f * glm::vec4(full.positions[full.indices[3 * t + std::size_t(k)]], 1));
         // Rotated so that the smallest corner leads: the winding is kept.
         std::size_t lead = 0;
         const auto less = [](glm::vec3 a, glm::vec3 b) { return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z); };
@@ -130,13 +131,14 @@ TEST_CASE("obj: relative indices count back from the vertices read before the fa
     CHECK(fileTriangles(r) == fileTriangles(a));
     // Texture coordinates too: the same set of (position, uv) corners.
     std::map<std::tuple<float, float, float>, std::vector<std::pair<float, float>>> ur, ua;
-    for (std::size_t i = 0; i < r.full.positions.size(); ++i) {
-        const glm::vec3 p = r.full.positions[i];
-        ur[{p.x, p.y, p.z}].push_back({r.full.uvs[i].x, r.full.uvs[i].y});
+    const Mesh rf = r.fullMesh(), af = a.fullMesh();
+    for (std::size_t i = 0; i < rf.positions.size(); ++i) {
+        const glm::vec3 p = rf.positions[i];
+        ur[{p.x, p.y, p.z}].push_back({rf.uvs[i].x, rf.uvs[i].y});
     }
-    for (std::size_t i = 0; i < a.full.positions.size(); ++i) {
-        const glm::vec3 p = a.full.positions[i];
-        ua[{p.x, p.y, p.z}].push_back({a.full.uvs[i].x, a.full.uvs[i].y});
+    for (std::size_t i = 0; i < af.positions.size(); ++i) {
+        const glm::vec3 p = af.positions[i];
+        ua[{p.x, p.y, p.z}].push_back({af.uvs[i].x, af.uvs[i].y});
     }
     for (auto* m : {&ur, &ua})
         for (auto& [k, v] : *m) std::sort(v.begin(), v.end());
@@ -209,8 +211,9 @@ TEST_CASE("obj: one polygon of many corners is cut in linear time", "[model]") {
     checkCut(circle, 1998);
     const Model m = load(polygonObj(circle));
     std::map<std::tuple<float, float, float>, int> valence;
-    for (std::uint32_t i : m.full.indices) {
-        const glm::vec3 p = m.full.positions[i];
+    const Mesh full = m.fullMesh();
+    for (std::uint32_t i : full.indices) {
+        const glm::vec3 p = full.positions[i];
         ++valence[{p.x, p.y, p.z}];
     }
     int most = 0;
@@ -263,12 +266,13 @@ TEST_CASE("obj: vertices beyond the scene's coordinate range are refused by line
 
 TEST_CASE("obj: vertex colours are read per vertex and carried through the levels", "[model]") {
     const Model m = load("v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nv 1 1 0\nf 1 2 3\nf 2 4 3\n");
-    REQUIRE(m.full.colors.size() == m.full.positions.size());
+    const Mesh full = m.fullMesh();
+    REQUIRE(full.colors.size() == full.positions.size());
     const glm::mat4 f = m.fileFromObject();
     std::map<std::pair<float, float>, glm::vec3> byPosition;
-    for (std::size_t i = 0; i < m.full.positions.size(); ++i) {
-        const glm::vec3 p = glm::vec3(f * glm::vec4(m.full.positions[i], 1));
-        byPosition[{p.x, p.y}] = m.full.colors[i];
+    for (std::size_t i = 0; i < full.positions.size(); ++i) {
+        const glm::vec3 p = glm::vec3(f * glm::vec4(full.positions[i], 1));
+        byPosition[{p.x, p.y}] = full.colors[i];
     }
     CHECK(byPosition[{0.0f, 0.0f}] == glm::vec3(1, 0, 0));
     CHECK(byPosition[{1.0f, 0.0f}] == glm::vec3(0, 1, 0));
@@ -278,7 +282,7 @@ TEST_CASE("obj: vertex colours are read per vertex and carried through the level
         for (const ModelPart& part : level.parts) CHECK(part.mesh.colors.size() == part.mesh.positions.size());
     // Without colours the field stays empty, on every level.
     const Model plain = load("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-    CHECK(plain.full.colors.empty());
+    CHECK(plain.fullMesh().colors.empty());
     // A coloured sphere keeps them on its coarser levels.
     std::string sphere = test::sphereObj(48);
     std::string coloured;
@@ -398,7 +402,8 @@ TEST_CASE("obj: a mesh's up axis, y by default in a scene file, turns the file i
     // the file's origin (the turn is made as the file is read, so the model holds it turned).
     const auto top = [](const Object& o) {
         glm::vec3 far(0);
-        for (const glm::vec3& p : o.model->full.positions) {
+        const Mesh full = o.model->fullMesh();
+        for (const glm::vec3& p : full.positions) {
             const glm::vec3 w(worldFromObject(o) * glm::vec4(p, 1));
             if (glm::length(w) > glm::length(far)) far = w;
         }
@@ -417,7 +422,8 @@ TEST_CASE("obj: a mesh's up axis, y by default in a scene file, turns the file i
     CHECK(z->objects[0].model->up == 'z');
     const auto highest = [](const Model& m, int axis) {
         float h = -1e9f;
-        for (const glm::vec3& p : m.full.positions) h = std::max(h, p[axis]);
+        const Mesh full = m.fullMesh();
+        for (const glm::vec3& p : full.positions) h = std::max(h, p[axis]);
         return h;
     };
     CHECK(highest(*byDefault->objects[0].model, 2) == 1.0f);  // fitted: the top at object z = 1

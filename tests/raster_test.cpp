@@ -28,7 +28,7 @@ struct Projected {
 // The mesh's front-facing triangles projected to pixels, in double precision, by the same SPEC
 // matrices but none of the renderer's code.
 std::vector<Projected> frontTriangles(const Scene& s, const Object& o) {
-    const Mesh m = o.shape == Shape::Mesh ? o.model->full : buildMesh(o.shape, o.segments);
+    const Mesh m = o.shape == Shape::Mesh ? o.model->fullMesh() : buildMesh(o.shape, o.segments);
     const glm::dmat4 clip = glm::dmat4(clipFromWorld(s.camera, s.render.width, s.render.height)) *
                             glm::dmat4(worldFromObject(o));
     std::vector<Projected> out;

@@ -124,6 +124,30 @@ glm::mat4 Model::fileFromObject() const {
     return glm::scale(glm::translate(glm::mat4(1.0f), centre), glm::vec3(halfExtent));
 }
 
+Mesh Model::fullMesh() const {
+    Mesh full;
+    full.closed = true;
+    if (levels.empty()) return full;
+    for (const ModelPart& part : levels[0].parts) {
+        const std::uint32_t base = std::uint32_t(full.positions.size());
+        const Mesh& m = part.mesh;
+        full.positions.insert(full.positions.end(), m.positions.begin(), m.positions.end());
+        full.normals.insert(full.normals.end(), m.normals.begin(), m.normals.end());
+        full.uvs.insert(full.uvs.end(), m.uvs.begin(), m.uvs.end());
+        full.colors.insert(full.colors.end(), m.colors.begin(), m.colors.end());
+        full.tangents.insert(full.tangents.end(), m.tangents.begin(), m.tangents.end());
+        for (const std::uint32_t i : m.indices) full.indices.push_back(base + i);
+    }
+    return full;
+}
+
+std::vector<std::uint32_t> Model::triangleMaterials() const {
+    std::vector<std::uint32_t> out;
+    if (!levels.empty())
+        for (const ModelPart& part : levels[0].parts) out.insert(out.end(), part.mesh.triangleCount(), part.material);
+    return out;
+}
+
 namespace {
 
 // ---- Checking the text: tinyobjloader reads leniently (a bad number is 0, an index is not
@@ -754,6 +778,10 @@ Mesh optimisedMesh(std::vector<Vertex> vs, std::vector<std::uint32_t> indices, b
     out.resize(used);
     Mesh m = toMesh(out, std::move(indices), colors);
     buildClusters(m);  // in the order just made: the clusters keep the triangles' order
+    // The index lists were grown by push_back or cut from a longer one (simplification): their
+    // spare capacity was a quarter of the 1 M-triangle model's memory.
+    m.indices.shrink_to_fit();
+    m.clusters.shrink_to_fit();
     return m;
 }
 
@@ -981,8 +1009,12 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
 
     // Level 0: one part per material, in material order.
     ModelLevel full;
+    std::vector<std::size_t> materialTriangles(model.materials.size(), 0);
+    for (const std::uint32_t m : r.triMaterial)
+        if (m < materialTriangles.size()) ++materialTriangles[m];
     for (std::uint32_t m = 0; m < model.materials.size(); ++m) {
         std::vector<std::uint32_t> idx;
+        idx.reserve(3 * materialTriangles[m]);
         for (std::size_t f = 0; f < triangles; ++f)
             if (r.triMaterial[f] == m)
                 for (int k = 0; k < 3; ++k) idx.push_back(cornerVertex[3 * f + std::size_t(k)]);
@@ -992,25 +1024,13 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
         part.mesh = optimisedMesh(verts, std::move(idx), !scan.colors.empty());
         // SPEC §8's frame, for the maps that read the file's texture coordinates (a model without
         // them takes no map: no tangents, and no time spent on them). May split a vertex where
-        // two tangent spaces meet, before `full` copies the parts.
+        // two tangent spaces meet.
         if (model.hasUvs) computeMikkTangents(part.mesh);
         full.triangles += part.mesh.triangleCount();
         full.parts.push_back(std::move(part));
     }
-    model.full.closed = true;
-    for (const ModelPart& part : full.parts) {
-        const std::uint32_t base = std::uint32_t(model.full.positions.size());
-        const Mesh& m = part.mesh;
-        model.full.positions.insert(model.full.positions.end(), m.positions.begin(), m.positions.end());
-        model.full.normals.insert(model.full.normals.end(), m.normals.begin(), m.normals.end());
-        model.full.uvs.insert(model.full.uvs.end(), m.uvs.begin(), m.uvs.end());
-        model.full.colors.insert(model.full.colors.end(), m.colors.begin(), m.colors.end());
-        model.full.tangents.insert(model.full.tangents.end(), m.tangents.begin(), m.tangents.end());
-        for (const std::uint32_t i : m.indices) model.full.indices.push_back(base + i);
-        model.triangleMaterial.insert(model.triangleMaterial.end(), m.triangleCount(), part.material);
-    }
     // What the levels do not read goes before they are made (the load's peak was here: the
-    // file's corners, the vertex splits and the normals' tables beside level 0 and its copy).
+    // file's corners, the vertex splits and the normals' tables beside level 0).
     for (auto* v : {&pos, &faceNormal, &memoNormal}) std::vector<glm::vec3>().swap(*v);
     for (auto* v : {&start, &around, &vertMaterial, &head, &next, &cornerVertex, &memoFace, &r.triMaterial})
         std::vector<std::uint32_t>().swap(*v);

@@ -880,7 +880,6 @@ void attachColours(Model& model, const detail::ModelSource& src, const Colours& 
         for (std::size_t i = 0; i < m.positions.size(); ++i)
             if (const auto it = byVertex.find(Key{m.positions[i], m.uvs[i]}); it != byVertex.end()) m.colors[i] = it->second;
     };
-    paint(model.full);
     for (ModelLevel& level : model.levels)
         for (ModelPart& part : level.parts) paint(part.mesh);
 }

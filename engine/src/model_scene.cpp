@@ -56,11 +56,12 @@ Result<Scene> sceneAroundModel(const std::string& path, const std::vector<std::s
 
     // Bounds in the scene's frame, file units.
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-    for (const glm::vec3& p : m.full.positions) {
-        const glm::vec3 f = m.centre + m.halfExtent * p;
-        lo = glm::min(lo, f);
-        hi = glm::max(hi, f);
-    }
+    for (const ModelPart& part : m.levels[0].parts)
+        for (const glm::vec3& p : part.mesh.positions) {
+            const glm::vec3 f = m.centre + m.halfExtent * p;
+            lo = glm::min(lo, f);
+            hi = glm::max(hi, f);
+        }
     const glm::vec3 centre = (lo + hi) * 0.5f;
     float radius = 0.5f * glm::length(hi - lo);
     if (!(radius > 0) || !std::isfinite(radius)) radius = 1;

@@ -703,10 +703,18 @@ void Renderer::Impl::drawGeometry(const FrameConstants& fc, int tileCount, Batch
     // frames back, the other core's cache has mostly let them go. Interleaved on two threads:
     // sphere200 0.92x, sphere500-textured 0.95x, cube500 0.975x; cube100 and grid50 (9 400 and
     // 22 000 triangles, their records within a core's 1 MB L2) 1.01-1.02x, so only from
-    // kTwoSets triangles on. It costs a second set's memory: sphere500-textured peaks at 128 MB
-    // instead of 76.
-    constexpr std::size_t kTwoSets = 30000;
-    if (plan.byRegion && lastDrawn >= kTwoSets) std::swap(batches, spare);
+    // kTwoSets triangles on. It costs a second set's memory: sphere500-textured (166 509
+    // triangles set up) peaks at 128 MB instead of 76. Past kOneSetFrom triangles the records
+    // are tens of megabytes a set, 30 or more times a core's L2, so the other core holds little
+    // of the last frame's, and the second set was what took the 1 M-triangle mesh (256 891 set
+    // up, 60 MB of records and vertices a set) past 300 MB: those frames keep one set, and the
+    // spare one is let go.
+    constexpr std::size_t kTwoSets = 30000, kOneSetFrom = 200000;
+    if (lastDrawn >= kOneSetFrom) {
+        if (!spare.empty()) std::vector<Batch>().swap(spare);
+    } else if (plan.byRegion && lastDrawn >= kTwoSets) {
+        std::swap(batches, spare);
+    }
     drawBatches(fc, stats.threads, tileCount, plan);
     // From 32 batches the index has 26 bits or fewer. A batch whose clipping made more triangles
     // than that (millions of triangles crossing the frame's edges) draws again in fewer batches.

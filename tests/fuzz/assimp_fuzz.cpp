@@ -56,10 +56,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const texview::Model& m = *model;
     if (m.triangleCount() == 0 || m.triangleCount() > texview::kMaxSceneTriangles) fail("an accepted model of no or too many triangles", ext);
-    if (m.triangleMaterial.size() != m.triangleCount()) fail("not one material a triangle", ext);
-    for (const std::uint32_t k : m.triangleMaterial)
+    const std::vector<std::uint32_t> materialOf = m.triangleMaterials();
+    if (materialOf.size() != m.triangleCount()) fail("not one material a triangle", ext);
+    for (const std::uint32_t k : materialOf)
         if (k >= m.materials.size()) fail("a triangle's material past the list", ext);
-    checkMesh(m.full, ext);
+    checkMesh(m.fullMesh(), ext);
     for (const texview::ModelLevel& level : m.levels)
         for (const texview::ModelPart& part : level.parts) checkMesh(part.mesh, ext);
     for (const std::string& w : m.warnings) texview::fuzz::checkMessage(w, label);

@@ -42,11 +42,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const texview::Model& m = *model;
     if (m.triangleCount() == 0 || m.triangleCount() > texview::kMaxSceneTriangles) fail("an accepted model of no or too many triangles", text);
     if (m.materials.empty()) fail("a model without a material", text);
-    if (m.triangleMaterial.size() != m.triangleCount()) fail("not one material a triangle", text);
-    for (const std::uint32_t k : m.triangleMaterial)
+    const std::vector<std::uint32_t> materialOf = m.triangleMaterials();
+    if (materialOf.size() != m.triangleCount()) fail("not one material a triangle", text);
+    for (const std::uint32_t k : materialOf)
         if (k >= m.materials.size()) fail("a triangle's material past the list", text);
     if (!(m.halfExtent > 0) || !std::isfinite(m.halfExtent)) fail("a fit of no size", text);
-    checkMesh(m.full, text);
+    checkMesh(m.fullMesh(), text);
     if (m.levels.empty() || m.levels[0].triangles != m.triangleCount()) fail("level 0 is not the file", text);
     for (std::size_t l = 0; l < m.levels.size(); ++l) {
         const texview::ModelLevel& level = m.levels[l];

@@ -78,10 +78,6 @@ struct Model {
     float creaseDeg = 60;           // computed normals are split where faces meet at more than this
     char up = 'z';                  // the up axis the file was read with ('y': turned into z-up)
     std::vector<ModelMaterial> materials;  // never empty: a default one when the file names none
-    // The file at full resolution, every material in one mesh: what a ray tracer intersects.
-    // Same triangles and vertices as levels[0]'s parts, concatenated in part order.
-    Mesh full;
-    std::vector<std::uint32_t> triangleMaterial;  // per triangle of `full`
     // levels[0] is the file as it is; each next one about half the triangles of the one before.
     std::vector<ModelLevel> levels;
     glm::vec3 centre{0, 0, 0};      // of the file's bounding box, file units turned z-up
@@ -95,7 +91,16 @@ struct Model {
     // at most kMaxModelWarnings and then one line that counts the rest.
     std::vector<std::string> warnings;
 
-    std::size_t triangleCount() const { return full.triangleCount(); }
+    // The file's triangles: level 0's, every part.
+    std::size_t triangleCount() const { return levels.empty() ? 0 : levels[0].triangles; }
+    // The file at full resolution, every material in one mesh: levels[0]'s parts concatenated
+    // in part order (their vertices and triangles in that order, closed). Built on each call, a
+    // copy for tests and tools: a model holds level 0 once, and the renderer, the reference, the
+    // shadow map and the displacement read its parts (a stored copy was 32 MB of the 1 M-triangle
+    // model, docs/performance.md).
+    Mesh fullMesh() const;
+    // The material of each triangle of fullMesh(), an index into materials.
+    std::vector<std::uint32_t> triangleMaterials() const;
     // file (turned z-up) = centre + halfExtent * p
     glm::mat4 fileFromObject() const;
 };
