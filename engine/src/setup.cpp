@@ -168,6 +168,37 @@ void Batch::binTriangles(const FrameConstants& fc, std::size_t begin, std::size_
     }
 }
 
+// Whether the triangles of a draw's surviving clusters (clusterList) are about a pixel or less,
+// which makes the small-triangle test of the cull worth its cost: each cluster's bounding
+// sphere projected at its centre's depth, as a disc of which half faces the eye, shared by its
+// triangles. A cluster near or behind the eye counts as large. The spheres hold strips of the
+// vertex-cache order, so the disc is 7 to 12 times the pixels the triangles cover: on the
+// displaced sphere filling the view it gives 8.2-8.7 pixels a triangle at 1 M triangles (0.7
+// covered; half of those facing the eye cover no pixel centre) and 42-57 at 100 k (7 covered;
+// the test found too few to pay: +4 % geometry Ir).
+bool Batch::trianglesUnderAPixel(const FrameConstants& fc, const glm::mat4& clipFromObject, const glm::mat4& worldFromObj,
+                                 const Mesh& m) const {
+    constexpr double kSmallTriangleArea = 16;  // pixels of the estimate a triangle
+    const glm::mat3 lin(worldFromObj);
+    const double stretch = std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])});
+    // Pixels per unit at depth w = 1: the projection's y scale (the length of clipFromWorld's y
+    // row, the view being a rotation) times half the height.
+    const glm::mat4& cw = fc.clipFromWorld;
+    const double focal = glm::length(glm::vec3(cw[0][1], cw[1][1], cw[2][1])) * 0.5 * fc.height;
+    double area = 0, triangles = 0;
+    for (const std::uint32_t c : clusterList) {
+        const MeshCluster& cl = m.clusters[c];
+        const double w = double(clipFromObject[0][3]) * cl.centre.x + double(clipFromObject[1][3]) * cl.centre.y +
+                         double(clipFromObject[2][3]) * cl.centre.z + double(clipFromObject[3][3]);
+        const double r = double(cl.radius) * stretch;
+        if (!(w > 2 * r)) return false;
+        const double px = r * focal / w;
+        area += 0.5 * 3.14159265358979 * px * px;
+        triangles += cl.triangleCount;
+    }
+    return area < kSmallTriangleArea * triangles;
+}
+
 void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st,
                        std::uint32_t clusterBegin, std::uint32_t clusterEnd, std::uint32_t piece) {
     runs.push_back({std::uint32_t(triangles.size()), prep.state, piece});
@@ -206,11 +237,15 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
         // vectors, then those it shares that no surviving cluster before it transformed, one by
         // one (a cluster's border with a culled one, a seam). remap marks what is done.
         const glm::mat4 clipFromObject = fc.clipFromWorld * prep.worldFromObj;
+        const bool smallTriangles = trianglesUnderAPixel(fc, clipFromObject, prep.worldFromObj, m);
+        if (smallTriangles) fixedXY.resize(2 * std::size_t(vhi - vlo));
         constexpr std::uint32_t kUntransformed = kNoTriangle - 1;
         std::fill(remap.begin(), remap.end(), kUntransformed);
         const auto transform = [&](std::uint32_t a, std::uint32_t b) {
             transformPositions(clipFromObject, prep.worldFromObj, m, a, b, transformed.data() + (a - vlo),
-                               outcodes.data() + (a - vlo));
+                               outcodes.data() + (a - vlo),
+                               {smallTriangles ? fixedXY.data() + 2 * std::size_t(a - vlo) : nullptr, float(fc.width),
+                                float(fc.height)});
             std::fill(remap.begin() + (a - vlo), remap.begin() + (b - vlo), kNoTriangle);
         };
         // Consecutive surviving clusters own consecutive vertex ranges and hold consecutive
@@ -232,12 +267,17 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
             for (std::uint32_t k = 0; k < 3 * cl.triangleCount; ++k)
                 if (idx[k] < cl.ownBegin && remap[idx[k] - vlo] == kUntransformed) transform(idx[k], idx[k] + 1);
         }
+        // Triangles inside the frustum that cover no pixel centre (a million-triangle mesh filling
+        // the view: half of those facing the eye) go with the culled ones, before their vertices
+        // are shaded and set up: setup would refuse them (setupRasterTriangle's bounding box).
+        // Only where the clusters say the triangles are that small (trianglesUnderAPixel).
+        const SmallTriangles small{smallTriangles ? fixedXY.data() : nullptr, fc.width, fc.height, fc.sampleMargin};
         const auto cull = [&](std::uint32_t first, std::uint32_t end) {
             const std::size_t at = survivors.size();
             survivors.resize(at + (end - first) + kCullSlack);
             survivors.resize(at + cullTrianglesSimd(m.indices.data() + 3 * std::size_t(first), end - first,
                                                     transformed.data(), outcodes.data(), vlo, eye, outward, m.closed,
-                                                    first, survivors.data() + at));
+                                                    first, survivors.data() + at, small));
         };
         runBegin = runEnd = 0;
         for (const std::uint32_t c : clusterList) {

@@ -86,6 +86,7 @@ struct alignas(64) Batch {
     // Scratch for one object at a time.
     std::vector<TransformedVertex> transformed;
     std::vector<unsigned> outcodes;
+    std::vector<std::int32_t> fixedXY;      // the vertices' snapped screen positions (SnapTarget)
     std::vector<std::uint32_t> remap;       // mesh vertex -> its slot in screen and varyings
     std::vector<std::uint32_t> neededList;  // the vertices surviving triangles read, by slot
     std::vector<std::uint32_t> survivors;   // the object's triangles left after culling
@@ -131,6 +132,8 @@ private:
         return records[id];
     }
     bool queueTexcoords_ = true, queueFlat_ = true;
+    bool trianglesUnderAPixel(const FrameConstants& fc, const glm::mat4& clipFromObject, const glm::mat4& worldFromObj,
+                              const Mesh& m) const;
     // Bins the set-up triangles [begin, end).
     void binTriangles(const FrameConstants& fc, std::size_t begin, std::size_t end);
     SetupQueue queue_;

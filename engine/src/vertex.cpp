@@ -56,8 +56,9 @@ void cullTriangles(const Mesh& m, const TransformedVertex* tv, const unsigned* o
 }
 
 void transformPositions(const glm::mat4& clipFromObject, const glm::mat4& worldFromObj, const Mesh& m,
-                        std::uint32_t begin, std::uint32_t end, TransformedVertex* out, unsigned* outcodes) {
-    transformPositionsSimd(clipFromObject, worldFromObj, m.positions.data() + begin, end - begin, out, outcodes);
+                        std::uint32_t begin, std::uint32_t end, TransformedVertex* out, unsigned* outcodes,
+                        const SnapTarget& snap) {
+    transformPositionsSimd(clipFromObject, worldFromObj, m.positions.data() + begin, end - begin, out, outcodes, snap);
 }
 
 ClusterCuller::ClusterCuller(const glm::mat4& clipFromWorld, const glm::mat4& worldFromObject, glm::vec3 eyeWorld,

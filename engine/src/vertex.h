@@ -4,6 +4,7 @@
 #include <texview/mesh.h>
 
 #include "pipeline.h"
+#include "vertex_simd.h"
 
 #include <vector>
 
@@ -22,9 +23,11 @@ glm::vec3 vertexRandom(glm::vec3 p, std::uint32_t seed);
 //    written straight into the slots of the batch's vertex arrays that the vertex is given.
 void transformPositions(const FrameConstants& fc, const Mesh& m, const glm::mat4& worldFromObj,
                         std::vector<TransformedVertex>& out, std::vector<unsigned>& outcodes);
-// The same for the vertices [begin, end) into out[0..) and outcodes[0..).
+// The same for the vertices [begin, end) into out[0..) and outcodes[0..), and where snap.fixed
+// is given their snapped screen positions into it (vertex_simd.h, SnapTarget).
 void transformPositions(const glm::mat4& clipFromObject, const glm::mat4& worldFromObj, const Mesh& m,
-                        std::uint32_t begin, std::uint32_t end, TransformedVertex* out, unsigned* outcodes);
+                        std::uint32_t begin, std::uint32_t end, TransformedVertex* out, unsigned* outcodes,
+                        const SnapTarget& snap = {});
 
 // Culling, between the two passes: a triangle survives unless one clip plane has all three of its
 // vertices outside, or its mesh is closed and it faces away from the eye (outward is -1 under a

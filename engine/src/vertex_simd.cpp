@@ -7,6 +7,7 @@
 
 #include "clip.h"
 #include "lighting_simd-inl.h"
+#include "raster.h"
 #include "vertex_simd.h"
 
 #include <algorithm>
@@ -29,12 +30,15 @@ struct Affine {
 };
 
 void transformPositionsT(const glm::mat4& clipFromObject, const glm::mat4& worldFromObject, const glm::vec3* positions,
-                         std::size_t n, TransformedVertex* out, unsigned* outcodes) {
+                         std::size_t n, TransformedVertex* out, unsigned* outcodes, const SnapTarget& snap) {
     const D d;
     const DI di;
     const std::size_t lanes = hn::Lanes(d);
     const Affine clip(d, clipFromObject), world(d, worldFromObject);
     const V guard = hn::Set(d, kGuardBand), zero = hn::Zero(d);
+    const V half = hn::Set(d, 0.5f), one = hn::Set(d, 1.0f), sub = hn::Set(d, float(kSubpixelOne));
+    const V width = hn::Set(d, snap.width), height = hn::Set(d, snap.height);
+    HWY_ALIGN std::int32_t fx[kMaxLanes], fy[kMaxLanes];
     HWY_ALIGN float pad[3 * kMaxLanes] = {};
     HWY_ALIGN float c[4][kMaxLanes], w[3][kMaxLanes];
     HWY_ALIGN std::int32_t codes[kMaxLanes];
@@ -65,6 +69,18 @@ void transformPositionsT(const glm::mat4& clipFromObject, const glm::mat4& world
         hn::Store(world.row(1, px, py, pz), d, w[1]);
         hn::Store(world.row(2, px, py, pz), d, w[2]);
         hn::Store(code, di, codes);
+        if (snap.fixed) {
+            // toScreen as shadeVerticesT computes it, then toFixed as setupTrianglesT does.
+            const V invW = hn::Div(one, cw);
+            const V x = hn::Mul(hn::Add(hn::Mul(hn::Mul(cx, invW), half), half), width);
+            const V y = hn::Mul(hn::Sub(half, hn::Mul(hn::Mul(cy, invW), half)), height);
+            hn::Store(hn::NearestInt(hn::Mul(x, sub)), di, fx);
+            hn::Store(hn::NearestInt(hn::Mul(y, sub)), di, fy);
+            for (std::size_t j = 0; j < count; ++j) {
+                snap.fixed[2 * (i + j)] = fx[j];
+                snap.fixed[2 * (i + j) + 1] = fy[j];
+            }
+        }
         for (std::size_t j = 0; j < count; ++j) {
             TransformedVertex& v = out[i + j];
             v.clip = {c[0][j], c[1][j], c[2][j], c[3][j]};
@@ -78,7 +94,7 @@ void transformPositionsT(const glm::mat4& clipFromObject, const glm::mat4& world
 // by vertex index, glm's cross and dot in their order.
 std::size_t cullTrianglesT(const std::uint32_t* indices, std::size_t nt, const TransformedVertex* tv,
                            const unsigned* outcodes, std::uint32_t vertexBase, glm::vec3 eye, float outward,
-                           bool closed, std::uint32_t firstId, std::uint32_t* survivors) {
+                           bool closed, std::uint32_t firstId, std::uint32_t* survivors, const SmallTriangles& small) {
     const D d;
     const DI di;
     const hn::RebindToUnsigned<D> du;
@@ -105,9 +121,33 @@ std::size_t cullTrianglesT(const std::uint32_t* indices, std::size_t nt, const T
         const auto first = hn::Set(du, vertexBase);  // tv and outcodes hold the vertices from vertexBase on
         const VI i0 = hn::BitCast(di, hn::Sub(u0, first)), i1 = hn::BitCast(di, hn::Sub(u1, first));
         const VI i2 = hn::BitCast(di, hn::Sub(u2, first));
-        const VI allOut = hn::And(hn::And(hn::GatherIndex(di, codes, i0), hn::GatherIndex(di, codes, i1)),
-                                  hn::GatherIndex(di, codes, i2));
+        const VI code0 = hn::GatherIndex(di, codes, i0), code1 = hn::GatherIndex(di, codes, i1);
+        const VI code2 = hn::GatherIndex(di, codes, i2);
+        const VI allOut = hn::And(hn::And(code0, code1), code2);
         auto keep = hn::RebindMask(d, hn::Eq(allOut, zeroI));
+        if (small.fixed) {
+            // setupRasterTriangle's first test, on the snapped vertices of a triangle inside the
+            // frustum: no pixel centre (or sample within the margin) in its bounding box, no
+            // record. Dropped here, it costs no vertex shading and no setup.
+            const auto inside = hn::Eq(hn::Or(hn::Or(code0, code1), code2), zeroI);
+            const VI two = hn::Set(di, 2), oneI = hn::Set(di, 1);
+            const VI x0 = hn::GatherIndex(di, small.fixed, hn::Mul(i0, two));
+            const VI x1 = hn::GatherIndex(di, small.fixed, hn::Mul(i1, two));
+            const VI x2 = hn::GatherIndex(di, small.fixed, hn::Mul(i2, two));
+            const VI y0 = hn::GatherIndex(di, small.fixed, hn::Add(hn::Mul(i0, two), oneI));
+            const VI y1 = hn::GatherIndex(di, small.fixed, hn::Add(hn::Mul(i1, two), oneI));
+            const VI y2 = hn::GatherIndex(di, small.fixed, hn::Add(hn::Mul(i2, two), oneI));
+            const VI loHalf = hn::Set(di, kSubpixelOne / 2 + small.margin), hiHalf = hn::Set(di, kSubpixelOne / 2 - small.margin);
+            const VI roundUp = hn::Set(di, kSubpixelOne - 1);
+            const auto lo = [&](VI a) HWY_ATTR { return hn::ShiftRight<kSubpixelBits>(hn::Add(hn::Sub(a, loHalf), roundUp)); };
+            const auto hi = [&](VI a) HWY_ATTR { return hn::ShiftRight<kSubpixelBits>(hn::Sub(a, hiHalf)); };
+            const VI minX = hn::Max(zeroI, lo(hn::Min(hn::Min(x0, x1), x2)));
+            const VI minY = hn::Max(zeroI, lo(hn::Min(hn::Min(y0, y1), y2)));
+            const VI maxX = hn::Min(hn::Set(di, small.width - 1), hi(hn::Max(hn::Max(x0, x1), x2)));
+            const VI maxY = hn::Min(hn::Set(di, small.height - 1), hi(hn::Max(hn::Max(y0, y1), y2)));
+            const auto empty = hn::And(inside, hn::Or(hn::Gt(minX, maxX), hn::Gt(minY, maxY)));
+            keep = hn::AndNot(hn::RebindMask(d, empty), keep);
+        }
         if (closed) {
             const auto world = [&](VI i) HWY_ATTR {
                 const VI at = hn::Add(hn::Mul(i, seven), hn::Set(di, 4));
@@ -210,14 +250,15 @@ HWY_EXPORT(cullTrianglesT);
 
 std::size_t cullTrianglesSimd(const std::uint32_t* indices, std::size_t nt, const TransformedVertex* tv,
                               const unsigned* outcodes, std::uint32_t vertexBase, glm::vec3 eye, float outward,
-                              bool closed, std::uint32_t firstId, std::uint32_t* survivors) {
+                              bool closed, std::uint32_t firstId, std::uint32_t* survivors, const SmallTriangles& small) {
     return HWY_DYNAMIC_DISPATCH(cullTrianglesT)(indices, nt, tv, outcodes, vertexBase, eye, outward, closed, firstId,
-                                                survivors);
+                                                survivors, small);
 }
 
 void transformPositionsSimd(const glm::mat4& clipFromObject, const glm::mat4& worldFromObject,
-                            const glm::vec3* positions, std::size_t n, TransformedVertex* out, unsigned* outcodes) {
-    HWY_DYNAMIC_DISPATCH(transformPositionsT)(clipFromObject, worldFromObject, positions, n, out, outcodes);
+                            const glm::vec3* positions, std::size_t n, TransformedVertex* out, unsigned* outcodes,
+                            const SnapTarget& snap) {
+    HWY_DYNAMIC_DISPATCH(transformPositionsT)(clipFromObject, worldFromObject, positions, n, out, outcodes, snap);
 }
 
 void shadeVerticesSimd(const VertexShadeInputs& in, const std::uint32_t* list, std::size_t n,

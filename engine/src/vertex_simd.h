@@ -10,9 +10,29 @@
 
 namespace texview {
 
+// Where transformPositionsSimd also writes each vertex's screen position as setup snaps it
+// (toScreen, then x * kSubpixelOne rounded to nearest even, as setupTrianglesT): x and y of
+// vertex k at fixed[2k], fixed[2k + 1]; meaningful for a vertex inside the frustum (outcode 0).
+// fixed nullptr: not written.
+struct SnapTarget {
+    std::int32_t* fixed = nullptr;
+    float width = 0, height = 0;   // the viewport
+};
+
 // transformPositions for positions[0..n): clip and world position and the clip outcode.
 void transformPositionsSimd(const glm::mat4& clipFromObject, const glm::mat4& worldFromObject,
-                            const glm::vec3* positions, std::size_t n, TransformedVertex* out, unsigned* outcodes);
+                            const glm::vec3* positions, std::size_t n, TransformedVertex* out, unsigned* outcodes,
+                            const SnapTarget& snap = {});
+
+// The small-triangle test of cullTrianglesSimd: a triangle wholly inside the frustum whose
+// snapped bounding box holds no pixel centre (nor a sample within `margin` of one), which
+// setupRasterTriangle would refuse, is dropped with the culled ones. fixed as SnapTarget writes
+// it, for the same vertices as tv (vertex i at fixed[2 (i - vertexBase)]); nullptr: no test.
+struct SmallTriangles {
+    const std::int32_t* fixed = nullptr;
+    int width = 0, height = 0;
+    std::int32_t margin = 0;       // FrameConstants::sampleMargin
+};
 
 // cullTriangles for the nt triangles indices[3k..3k+2]: writes firstId + k for the survivors to
 // survivors[0..), which has room for nt + kCullSlack, and returns their count. tv and outcodes
@@ -20,7 +40,8 @@ void transformPositionsSimd(const glm::mat4& clipFromObject, const glm::mat4& wo
 constexpr std::size_t kCullSlack = 16;  // a whole vector may be stored at the end
 std::size_t cullTrianglesSimd(const std::uint32_t* indices, std::size_t nt, const TransformedVertex* tv,
                               const unsigned* outcodes, std::uint32_t vertexBase, glm::vec3 eye, float outward,
-                              bool closed, std::uint32_t firstId, std::uint32_t* survivors);
+                              bool closed, std::uint32_t firstId, std::uint32_t* survivors,
+                              const SmallTriangles& small = {});
 
 // What VertexShading reads for a draw without a bump at the vertices.
 struct VertexShadeInputs {
