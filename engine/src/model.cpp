@@ -239,9 +239,14 @@ std::string tinyobjText(const std::string& text) {
         const char n = i + 1 < text.size() ? text[i + 1] : '\n';
         return text[i] == '/' && (n == ' ' || n == '\t' || n == '\r' || n == '\n' || n == '\f' || n == '\v');
     };
-    bool change = text.find_first_of("\f\v") != std::string::npos;
-    for (std::size_t i = text.find('/'); !change && i != std::string::npos; i = text.find('/', i + 1))
-        change = trailingSlash(i);
+    // One pass over the text: find_first_of("\f\v") called memchr once a character, and the
+    // slashes' finds once a slash (six a face line of "f 1//1 2//2 3//3"): 3.5 % of the
+    // 1 M-triangle model's load in perf.
+    bool change = false;
+    for (std::size_t i = 0; !change && i < text.size(); ++i) {
+        const char c = text[i];
+        change = c == '\f' || c == '\v' || (c == '/' && trailingSlash(i));
+    }
     if (!change) return "";
     std::string out = text;
     for (char& c : out)
