@@ -173,9 +173,9 @@ void Batch::binTriangles(const FrameConstants& fc, std::size_t begin, std::size_
 // sphere projected at its centre's depth, as a disc of which half faces the eye, shared by its
 // triangles. A cluster near or behind the eye counts as large. The spheres hold strips of the
 // vertex-cache order, so the disc is 7 to 12 times the pixels the triangles cover: on the
-// displaced sphere filling the view it gives 8.2-8.7 pixels a triangle at 1 M triangles (0.7
-// covered; half of those facing the eye cover no pixel centre) and 42-57 at 100 k (7 covered;
-// the test found too few to pay: +4 % geometry Ir).
+// displaced sphere filling the view it gives 8.2-8.7 pixels a triangle at 1 M triangles (about
+// 0.7 covered) and 42-57 at 100 k (7 covered, where the test found too few to pay: +4 %
+// geometry Ir).
 bool Batch::trianglesUnderAPixel(const FrameConstants& fc, const glm::mat4& clipFromObject, const glm::mat4& worldFromObj,
                                  const Mesh& m) const {
     constexpr double kSmallTriangleArea = 16;  // pixels of the estimate a triangle
@@ -267,9 +267,10 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
             for (std::uint32_t k = 0; k < 3 * cl.triangleCount; ++k)
                 if (idx[k] < cl.ownBegin && remap[idx[k] - vlo] == kUntransformed) transform(idx[k], idx[k] + 1);
         }
-        // Triangles inside the frustum that cover no pixel centre (a million-triangle mesh filling
-        // the view: half of those facing the eye) go with the culled ones, before their vertices
-        // are shaded and set up: setup would refuse them (setupRasterTriangle's bounding box).
+        // Triangles inside the frustum whose snapped bounding box holds no pixel centre go with
+        // the culled ones, before their vertices are shaded and set up: setup would refuse them
+        // (setupRasterTriangle's bounding box). A triangle of half a pixel often has a centre in
+        // its box though not in itself, which setup keeps: docs/performance.md.
         // Only where the clusters say the triangles are that small (trianglesUnderAPixel).
         const SmallTriangles small{smallTriangles ? fixedXY.data() : nullptr, fc.width, fc.height, fc.sampleMargin};
         const auto cull = [&](std::uint32_t first, std::uint32_t end) {
