@@ -157,6 +157,7 @@ TEST_CASE("frames drawn with clusters are the frames drawn triangle by triangle"
     s.render.msaa = 1;
     Renderer withClusters, without;
     Framebuffer a, b;
+    std::size_t fewer = 0;  // triangles set up without clusters that cover no pixel centre
     for (int view = 0; view < 15; ++view) {
         s.camera = randomCamera(rng);
         std::uniform_real_distribution<float> u(-1, 1), sc(0.5f, 1.5f);
@@ -171,7 +172,15 @@ TEST_CASE("frames drawn with clusters are the frames drawn triangle by triangle"
         s.objects[0].model = plain;
         const FrameStats sb = without.render(s, b);
         INFO("view " << view);
-        CHECK(sa.trianglesDrawn == sb.trianglesDrawn);
+        // With one sample a pixel the clustered cull also drops small triangles whose box holds
+        // one pixel centre they do not cover (vertex_simd.h, SmallTriangles): fewer set up, the
+        // same pixels. Multisampled, the same triangles.
+        if (s.render.msaa == 1) {
+            CHECK(sa.trianglesDrawn <= sb.trianglesDrawn);
+            fewer += sb.trianglesDrawn - std::min(sa.trianglesDrawn, sb.trianglesDrawn);
+        } else {
+            CHECK(sa.trianglesDrawn == sb.trianglesDrawn);
+        }
         std::size_t colour = 0, depth = 0;
         for (std::size_t i = 0; i < a.color.size(); ++i) {
             colour += a.color[i] != b.color[i];
@@ -180,4 +189,5 @@ TEST_CASE("frames drawn with clusters are the frames drawn triangle by triangle"
         CHECK(colour == 0);
         CHECK(depth == 0);
     }
+    CHECK(fewer > 0);  // the small triangles' test ran
 }

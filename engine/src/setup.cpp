@@ -269,10 +269,12 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
         }
         // Triangles inside the frustum whose snapped bounding box holds no pixel centre go with
         // the culled ones, before their vertices are shaded and set up: setup would refuse them
-        // (setupRasterTriangle's bounding box). A triangle of half a pixel often has a centre in
-        // its box though not in itself, which setup keeps: docs/performance.md.
+        // (setupRasterTriangle's bounding box). With one sample a pixel, so do those under two
+        // pixels across whose box holds one centre that they do not cover: setup would make a
+        // record that draws nothing (fewer triangles set up, the same pixels).
         // Only where the clusters say the triangles are that small (trianglesUnderAPixel).
-        const SmallTriangles small{smallTriangles ? fixedXY.data() : nullptr, fc.width, fc.height, fc.sampleMargin};
+        const SmallTriangles small{smallTriangles ? fixedXY.data() : nullptr, fc.width, fc.height, fc.sampleMargin,
+                                   fc.samples == 1 && fc.sampleMargin == 0};
         const auto cull = [&](std::uint32_t first, std::uint32_t end) {
             const std::size_t at = survivors.size();
             survivors.resize(at + (end - first) + kCullSlack);

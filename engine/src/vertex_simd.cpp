@@ -141,11 +141,40 @@ std::size_t cullTrianglesT(const std::uint32_t* indices, std::size_t nt, const T
             const VI roundUp = hn::Set(di, kSubpixelOne - 1);
             const auto lo = [&](VI a) HWY_ATTR { return hn::ShiftRight<kSubpixelBits>(hn::Add(hn::Sub(a, loHalf), roundUp)); };
             const auto hi = [&](VI a) HWY_ATTR { return hn::ShiftRight<kSubpixelBits>(hn::Sub(a, hiHalf)); };
-            const VI minX = hn::Max(zeroI, lo(hn::Min(hn::Min(x0, x1), x2)));
-            const VI minY = hn::Max(zeroI, lo(hn::Min(hn::Min(y0, y1), y2)));
-            const VI maxX = hn::Min(hn::Set(di, small.width - 1), hi(hn::Max(hn::Max(x0, x1), x2)));
-            const VI maxY = hn::Min(hn::Set(di, small.height - 1), hi(hn::Max(hn::Max(y0, y1), y2)));
-            const auto empty = hn::And(inside, hn::Or(hn::Gt(minX, maxX), hn::Gt(minY, maxY)));
+            const VI xLo = hn::Min(hn::Min(x0, x1), x2), xHi = hn::Max(hn::Max(x0, x1), x2);
+            const VI yLo = hn::Min(hn::Min(y0, y1), y2), yHi = hn::Max(hn::Max(y0, y1), y2);
+            const VI minX = hn::Max(zeroI, lo(xLo)), minY = hn::Max(zeroI, lo(yLo));
+            const VI maxX = hn::Min(hn::Set(di, small.width - 1), hi(xHi));
+            const VI maxY = hn::Min(hn::Set(di, small.height - 1), hi(yHi));
+            auto empty = hn::And(inside, hn::Or(hn::Gt(minX, maxX), hn::Gt(minY, maxY)));
+            if (small.centres) {
+                // One pixel centre in the box of a triangle under two pixels across (so under 512
+                // fixed-point units, which keeps every product below 2^20: exact in 32 bits): the
+                // rasterizer's edge functions at that centre, wound as setup winds it, with the
+                // top-left rule. Outside any of them (or no area), the triangle covers nothing.
+                const VI two = hn::Set(di, 2 * kSubpixelOne);
+                const auto one = hn::And(hn::And(hn::Eq(minX, maxX), hn::Eq(minY, maxY)),
+                                         hn::And(hn::Lt(hn::Sub(xHi, xLo), two), hn::Lt(hn::Sub(yHi, yLo), two)));
+                const VI centre = hn::Set(di, kSubpixelOne / 2);
+                const VI px = hn::Sub(hn::Add(hn::ShiftLeft<kSubpixelBits>(minX), centre), x0);
+                const VI py = hn::Sub(hn::Add(hn::ShiftLeft<kSubpixelBits>(minY), centre), y0);
+                VI ax = hn::Sub(x1, x0), ay = hn::Sub(y1, y0), bx = hn::Sub(x2, x0), by = hn::Sub(y2, y0);
+                const VI area = hn::Sub(hn::Mul(ax, by), hn::Mul(ay, bx));
+                const auto flip = hn::Lt(area, zeroI);
+                const VI tx = hn::IfThenElse(flip, bx, ax), ty = hn::IfThenElse(flip, by, ay);
+                bx = hn::IfThenElse(flip, ax, bx), by = hn::IfThenElse(flip, ay, by);
+                ax = tx, ay = ty;
+                // Edge from (fx, fy) to (gx, gy): dx (P.y - f.y) - dy (P.x - f.x), less 1 unless top or left.
+                const auto edge = [&](VI fx, VI fy, VI gx, VI gy) HWY_ATTR {
+                    const VI dx = hn::Sub(gx, fx), dy = hn::Sub(gy, fy);
+                    const auto topLeft = hn::Or(hn::And(hn::Eq(dy, zeroI), hn::Gt(dx, zeroI)), hn::Lt(dy, zeroI));
+                    const VI e = hn::Sub(hn::Mul(dx, hn::Sub(py, fy)), hn::Mul(dy, hn::Sub(px, fx)));
+                    return hn::Sub(e, hn::IfThenZeroElse(topLeft, oneI));
+                };
+                const VI e0 = edge(ax, ay, bx, by), e1 = edge(bx, by, zeroI, zeroI), e2 = edge(zeroI, zeroI, ax, ay);
+                const auto covered = hn::And(hn::Ne(area, zeroI), hn::Eq(hn::ShiftRight<31>(hn::Or(hn::Or(e0, e1), e2)), zeroI));
+                empty = hn::Or(empty, hn::And(inside, hn::AndNot(covered, one)));
+            }
             keep = hn::AndNot(hn::RebindMask(d, empty), keep);
         }
         if (closed) {

@@ -28,10 +28,14 @@ void transformPositionsSimd(const glm::mat4& clipFromObject, const glm::mat4& wo
 // snapped bounding box holds no pixel centre (nor a sample within `margin` of one), which
 // setupRasterTriangle would refuse, is dropped with the culled ones. fixed as SnapTarget writes
 // it, for the same vertices as tv (vertex i at fixed[2 (i - vertexBase)]); nullptr: no test.
+// centres (one sample a pixel, margin 0): also a triangle under two pixels across whose box holds
+// one pixel centre that the triangle does not cover (the rasterizer's edge functions and top-left
+// rule at that centre), which setup would set up for nothing.
 struct SmallTriangles {
     const std::int32_t* fixed = nullptr;
     int width = 0, height = 0;
     std::int32_t margin = 0;       // FrameConstants::sampleMargin
+    bool centres = false;
 };
 
 // cullTriangles for the nt triangles indices[3k..3k+2]: writes firstId + k for the survivors to
