@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
-# The million-triangle mesh benchmark of issue 18 section 7 (docs/performance.md, "Meshes"):
-# generates the displaced sphere (gen-models --displaced-sphere 1000000: 1 002 252 triangles,
-# 73.5 MB, never committed) and prints, at 1280x720 on 2 threads:
-#   - the frame at "full" with the sphere filling the view's height (target <= 33 ms), its
-#     loading with the simplified levels (bench's load_ms, target <= 3 s) and the peak memory of
-#     that bench run (/usr/bin/time -v, target <= 400 MB);
+# The million-triangle mesh benchmark of issue 18 section 7 and issue 25 target 3
+# (docs/performance.md): generates the displaced sphere (gen-models --displaced-sphere 1000000:
+# 1 002 252 triangles, 73.5 MB, never committed) and prints, at 1280x720 on 2 threads:
+#   - the frame at "full" with the sphere filling the view's height (issue 25: <= 25 ms), its
+#     loading with the simplified levels (bench's load_ms) and the peak memory of that bench run
+#     (/usr/bin/time -v, issue 25: <= 300 MB);
+#   - `render` at "auto" from the same place, start to PNG (issue 25: <= 2.5 s), and its peak memory;
 #   - the frame at "auto" from farther and farther away: the level drawn and its time;
 #   - the same "full" frame through OpenGL on llvmpipe (bench --gl, LP_NUM_THREADS=2) and the
-#     engine's time over llvmpipe's (target <= 0.5), A B A B interleaved.
+#     engine's time over llvmpipe's (issue 25: <= 0.33), A B A B interleaved.
 # Usage: tools/mesh_bench.sh [BUILD_DIR (build)] [WORK_DIR (/tmp/texview_mesh_bench)] [FRAMES (30)]
 # Run it on a quiet machine: the figures are only as steady as the cores are free.
 set -euo pipefail
@@ -56,6 +57,14 @@ echo "median_ms $(field "$line" median_ms), min_ms $(field "$line" min_ms), geom
 echo "triangles_in $(field "$line" triangles_in), triangles_drawn $(field "$line" triangles_drawn), pixels_shaded $(field "$line" pixels_shaded)"
 echo "load_ms $(field "$line" load_ms) (reading the OBJ and making the levels)"
 echo "peak memory $((rss / 1024)) MB (maximum resident set size of the bench process)"
+echo
+
+echo "## render at auto: load, levels, one frame, PNG (1280x720, 2 threads)"
+for run in 1 2 3; do
+  /usr/bin/time -f "%e s, %M KB" "$bin" render "$(scene auto 2.1)" -o "$work/auto.png" --set render.threads=2 \
+    >/dev/null 2>"$work/auto.time"
+  echo "run $run: $(tail -1 "$work/auto.time") (wall clock, peak resident set)"
+done
 echo
 
 echo "## auto, from farther away (1280x720, 2 threads, $frames frames)"
