@@ -7,6 +7,7 @@
 
 #include "clip.h"
 #include "lighting_simd-inl.h"
+#include "raster.h"
 #include "vertex_simd.h"
 
 #include <algorithm>
@@ -29,12 +30,15 @@ struct Affine {
 };
 
 void transformPositionsT(const glm::mat4& clipFromObject, const glm::mat4& worldFromObject, const glm::vec3* positions,
-                         std::size_t n, TransformedVertex* out, unsigned* outcodes) {
+                         std::size_t n, TransformedVertex* out, unsigned* outcodes, const SnapTarget& snap) {
     const D d;
     const DI di;
     const std::size_t lanes = hn::Lanes(d);
     const Affine clip(d, clipFromObject), world(d, worldFromObject);
     const V guard = hn::Set(d, kGuardBand), zero = hn::Zero(d);
+    const V half = hn::Set(d, 0.5f), one = hn::Set(d, 1.0f), sub = hn::Set(d, float(kSubpixelOne));
+    const V width = hn::Set(d, snap.width), height = hn::Set(d, snap.height);
+    HWY_ALIGN std::int32_t fx[kMaxLanes], fy[kMaxLanes];
     HWY_ALIGN float pad[3 * kMaxLanes] = {};
     HWY_ALIGN float c[4][kMaxLanes], w[3][kMaxLanes];
     HWY_ALIGN std::int32_t codes[kMaxLanes];
@@ -65,6 +69,18 @@ void transformPositionsT(const glm::mat4& clipFromObject, const glm::mat4& world
         hn::Store(world.row(1, px, py, pz), d, w[1]);
         hn::Store(world.row(2, px, py, pz), d, w[2]);
         hn::Store(code, di, codes);
+        if (snap.fixed) {
+            // toScreen as shadeVerticesT computes it, then toFixed as setupTrianglesT does.
+            const V invW = hn::Div(one, cw);
+            const V x = hn::Mul(hn::Add(hn::Mul(hn::Mul(cx, invW), half), half), width);
+            const V y = hn::Mul(hn::Sub(half, hn::Mul(hn::Mul(cy, invW), half)), height);
+            hn::Store(hn::NearestInt(hn::Mul(x, sub)), di, fx);
+            hn::Store(hn::NearestInt(hn::Mul(y, sub)), di, fy);
+            for (std::size_t j = 0; j < count; ++j) {
+                snap.fixed[2 * (i + j)] = fx[j];
+                snap.fixed[2 * (i + j) + 1] = fy[j];
+            }
+        }
         for (std::size_t j = 0; j < count; ++j) {
             TransformedVertex& v = out[i + j];
             v.clip = {c[0][j], c[1][j], c[2][j], c[3][j]};
@@ -78,7 +94,7 @@ void transformPositionsT(const glm::mat4& clipFromObject, const glm::mat4& world
 // by vertex index, glm's cross and dot in their order.
 std::size_t cullTrianglesT(const std::uint32_t* indices, std::size_t nt, const TransformedVertex* tv,
                            const unsigned* outcodes, std::uint32_t vertexBase, glm::vec3 eye, float outward,
-                           bool closed, std::uint32_t firstId, std::uint32_t* survivors) {
+                           bool closed, std::uint32_t firstId, std::uint32_t* survivors, const SmallTriangles& small) {
     const D d;
     const DI di;
     const hn::RebindToUnsigned<D> du;
@@ -105,9 +121,62 @@ std::size_t cullTrianglesT(const std::uint32_t* indices, std::size_t nt, const T
         const auto first = hn::Set(du, vertexBase);  // tv and outcodes hold the vertices from vertexBase on
         const VI i0 = hn::BitCast(di, hn::Sub(u0, first)), i1 = hn::BitCast(di, hn::Sub(u1, first));
         const VI i2 = hn::BitCast(di, hn::Sub(u2, first));
-        const VI allOut = hn::And(hn::And(hn::GatherIndex(di, codes, i0), hn::GatherIndex(di, codes, i1)),
-                                  hn::GatherIndex(di, codes, i2));
+        const VI code0 = hn::GatherIndex(di, codes, i0), code1 = hn::GatherIndex(di, codes, i1);
+        const VI code2 = hn::GatherIndex(di, codes, i2);
+        const VI allOut = hn::And(hn::And(code0, code1), code2);
         auto keep = hn::RebindMask(d, hn::Eq(allOut, zeroI));
+        if (small.fixed) {
+            // setupRasterTriangle's first test, on the snapped vertices of a triangle inside the
+            // frustum: no pixel centre (or sample within the margin) in its bounding box, no
+            // record. Dropped here, it costs no vertex shading and no setup.
+            const auto inside = hn::Eq(hn::Or(hn::Or(code0, code1), code2), zeroI);
+            const VI two = hn::Set(di, 2), oneI = hn::Set(di, 1);
+            const VI x0 = hn::GatherIndex(di, small.fixed, hn::Mul(i0, two));
+            const VI x1 = hn::GatherIndex(di, small.fixed, hn::Mul(i1, two));
+            const VI x2 = hn::GatherIndex(di, small.fixed, hn::Mul(i2, two));
+            const VI y0 = hn::GatherIndex(di, small.fixed, hn::Add(hn::Mul(i0, two), oneI));
+            const VI y1 = hn::GatherIndex(di, small.fixed, hn::Add(hn::Mul(i1, two), oneI));
+            const VI y2 = hn::GatherIndex(di, small.fixed, hn::Add(hn::Mul(i2, two), oneI));
+            const VI loHalf = hn::Set(di, kSubpixelOne / 2 + small.margin), hiHalf = hn::Set(di, kSubpixelOne / 2 - small.margin);
+            const VI roundUp = hn::Set(di, kSubpixelOne - 1);
+            const auto lo = [&](VI a) HWY_ATTR { return hn::ShiftRight<kSubpixelBits>(hn::Add(hn::Sub(a, loHalf), roundUp)); };
+            const auto hi = [&](VI a) HWY_ATTR { return hn::ShiftRight<kSubpixelBits>(hn::Sub(a, hiHalf)); };
+            const VI xLo = hn::Min(hn::Min(x0, x1), x2), xHi = hn::Max(hn::Max(x0, x1), x2);
+            const VI yLo = hn::Min(hn::Min(y0, y1), y2), yHi = hn::Max(hn::Max(y0, y1), y2);
+            const VI minX = hn::Max(zeroI, lo(xLo)), minY = hn::Max(zeroI, lo(yLo));
+            const VI maxX = hn::Min(hn::Set(di, small.width - 1), hi(xHi));
+            const VI maxY = hn::Min(hn::Set(di, small.height - 1), hi(yHi));
+            auto empty = hn::And(inside, hn::Or(hn::Gt(minX, maxX), hn::Gt(minY, maxY)));
+            if (small.centres) {
+                // One pixel centre in the box of a triangle under two pixels across (so under 512
+                // fixed-point units, which keeps every product below 2^20: exact in 32 bits): the
+                // rasterizer's edge functions at that centre, wound as setup winds it, with the
+                // top-left rule. Outside any of them (or no area), the triangle covers nothing.
+                const VI two = hn::Set(di, 2 * kSubpixelOne);
+                const auto one = hn::And(hn::And(hn::Eq(minX, maxX), hn::Eq(minY, maxY)),
+                                         hn::And(hn::Lt(hn::Sub(xHi, xLo), two), hn::Lt(hn::Sub(yHi, yLo), two)));
+                const VI centre = hn::Set(di, kSubpixelOne / 2);
+                const VI px = hn::Sub(hn::Add(hn::ShiftLeft<kSubpixelBits>(minX), centre), x0);
+                const VI py = hn::Sub(hn::Add(hn::ShiftLeft<kSubpixelBits>(minY), centre), y0);
+                VI ax = hn::Sub(x1, x0), ay = hn::Sub(y1, y0), bx = hn::Sub(x2, x0), by = hn::Sub(y2, y0);
+                const VI area = hn::Sub(hn::Mul(ax, by), hn::Mul(ay, bx));
+                const auto flip = hn::Lt(area, zeroI);
+                const VI tx = hn::IfThenElse(flip, bx, ax), ty = hn::IfThenElse(flip, by, ay);
+                bx = hn::IfThenElse(flip, ax, bx), by = hn::IfThenElse(flip, ay, by);
+                ax = tx, ay = ty;
+                // Edge from (fx, fy) to (gx, gy): dx (P.y - f.y) - dy (P.x - f.x), less 1 unless top or left.
+                const auto edge = [&](VI fx, VI fy, VI gx, VI gy) HWY_ATTR {
+                    const VI dx = hn::Sub(gx, fx), dy = hn::Sub(gy, fy);
+                    const auto topLeft = hn::Or(hn::And(hn::Eq(dy, zeroI), hn::Gt(dx, zeroI)), hn::Lt(dy, zeroI));
+                    const VI e = hn::Sub(hn::Mul(dx, hn::Sub(py, fy)), hn::Mul(dy, hn::Sub(px, fx)));
+                    return hn::Sub(e, hn::IfThenZeroElse(topLeft, oneI));
+                };
+                const VI e0 = edge(ax, ay, bx, by), e1 = edge(bx, by, zeroI, zeroI), e2 = edge(zeroI, zeroI, ax, ay);
+                const auto covered = hn::And(hn::Ne(area, zeroI), hn::Eq(hn::ShiftRight<31>(hn::Or(hn::Or(e0, e1), e2)), zeroI));
+                empty = hn::Or(empty, hn::And(inside, hn::AndNot(covered, one)));
+            }
+            keep = hn::AndNot(hn::RebindMask(d, empty), keep);
+        }
         if (closed) {
             const auto world = [&](VI i) HWY_ATTR {
                 const VI at = hn::Add(hn::Mul(i, seven), hn::Set(di, 4));
@@ -210,14 +279,15 @@ HWY_EXPORT(cullTrianglesT);
 
 std::size_t cullTrianglesSimd(const std::uint32_t* indices, std::size_t nt, const TransformedVertex* tv,
                               const unsigned* outcodes, std::uint32_t vertexBase, glm::vec3 eye, float outward,
-                              bool closed, std::uint32_t firstId, std::uint32_t* survivors) {
+                              bool closed, std::uint32_t firstId, std::uint32_t* survivors, const SmallTriangles& small) {
     return HWY_DYNAMIC_DISPATCH(cullTrianglesT)(indices, nt, tv, outcodes, vertexBase, eye, outward, closed, firstId,
-                                                survivors);
+                                                survivors, small);
 }
 
 void transformPositionsSimd(const glm::mat4& clipFromObject, const glm::mat4& worldFromObject,
-                            const glm::vec3* positions, std::size_t n, TransformedVertex* out, unsigned* outcodes) {
-    HWY_DYNAMIC_DISPATCH(transformPositionsT)(clipFromObject, worldFromObject, positions, n, out, outcodes);
+                            const glm::vec3* positions, std::size_t n, TransformedVertex* out, unsigned* outcodes,
+                            const SnapTarget& snap) {
+    HWY_DYNAMIC_DISPATCH(transformPositionsT)(clipFromObject, worldFromObject, positions, n, out, outcodes, snap);
 }
 
 void shadeVerticesSimd(const VertexShadeInputs& in, const std::uint32_t* list, std::size_t n,
