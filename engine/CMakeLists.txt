@@ -29,9 +29,9 @@ target_compile_definitions(texview_engine PUBLIC GLM_ENABLE_EXPERIMENTAL
 if(TEXVIEW_FUZZ)
   # The fuzz targets read files and never shade; clang's fuzzer + ASan instrumentation of the
   # Highway kernels took over 15 minutes for this one file, so it is built plain and unoptimised.
-  set_source_files_properties(src/shade_simd.cpp src/vertex_simd.cpp src/setup_simd.cpp src/raster_simd.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-sanitize=all;-O0")
+  set_source_files_properties(src/shade_simd.cpp src/shade_detail_simd.cpp src/vertex_simd.cpp src/setup_simd.cpp src/raster_simd.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-sanitize=all;-O0")
 else()
-  set_source_files_properties(src/shade_simd.cpp src/vertex_simd.cpp src/setup_simd.cpp src/raster_simd.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  set_source_files_properties(src/shade_simd.cpp src/shade_detail_simd.cpp src/vertex_simd.cpp src/setup_simd.cpp src/raster_simd.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 endif()
 
 add_subdirectory(texgen)

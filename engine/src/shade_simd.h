@@ -27,7 +27,7 @@ ShadeLanesFn selectSimdLanesKernel(Shading shading, TexKind kind, TexCoordMode m
 // The vector length of the kernels the CPU runs: runs shorter than this fill no vector alone.
 int simdShortRun();
 
-// The kernels of a draw with surface detail (surface_detail.h): detailShadeKernel(kind), with
+// The kernels of a draw with surface detail (surface_detail.h; shade_detail_simd.cpp): detailShadeKernel(kind), with
 // vector `runs` and `pixels` for an untextured draw or one with per-vertex texture coordinates.
 // Those shade a normal map without a height map or noise bump in vectors and hand every other
 // draw (and a triangle with no uv area) to the scalar kernel.

@@ -1,0 +1,80 @@
+// What the SIMD shade kernels of shade_simd.cpp and the vector detail kernel of
+// shade_detail_simd.cpp share: the per-triangle blends (Lerp, at) and the colour packing. Included
+// once per Highway target from inside each file's foreach_target pass (Highway's -inl.h
+// convention), after lighting_simd-inl.h.
+#if defined(TEXVIEW_SHADE_SIMD_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef TEXVIEW_SHADE_SIMD_INL_H_
+#undef TEXVIEW_SHADE_SIMD_INL_H_
+#else
+#define TEXVIEW_SHADE_SIMD_INL_H_
+#endif
+
+#include <hwy/highway.h>
+
+#include "lighting_simd-inl.h"
+
+#include <cstdint>
+#include <cstring>
+
+HWY_BEFORE_NAMESPACE();
+namespace texview {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+
+// a + (b - a) * w1 + (c - a) * w2, per component, as blend3 in shade.cpp. What picks a texel or
+// a lattice cell (texture coordinates, the object-space point) is blended Exact, so that the
+// same texels and cells are read as by the scalar kernels; what is only coloured (normals,
+// positions, the Gouraud terms) Fused.
+//
+// A kernel sets a blend's operands up once per triangle (Lerp: a, b - a and c - a as vectors) and
+// applies it per vector (at): the same operations as blend, none of them per vector. Set up in
+// the vector loop, they had been recomputed and broadcast again for every vector, since the
+// sampler's call between them clobbers every vector register (a fifth of the Gouraud + image
+// kernel's instructions).
+struct Lerp {
+    V a, ab, ac;
+};
+HWY_INLINE Lerp lerpOf(D d, float a, float b, float c) { return {hn::Set(d, a), hn::Set(d, b - a), hn::Set(d, c - a)}; }
+template <Arith A = Arith::Exact>
+HWY_INLINE V at(const Lerp& l, V w1, V w2) {
+    return madd<A>(l.ac, w2, madd<A>(l.ab, w1, l.a));
+}
+struct Lerp3 {
+    Lerp x, y, z;
+};
+HWY_INLINE Lerp3 lerpOf3(D d, glm::vec3 a, glm::vec3 b, glm::vec3 c) {
+    return {lerpOf(d, a.x, b.x, c.x), lerpOf(d, a.y, b.y, c.y), lerpOf(d, a.z, b.z, c.z)};
+}
+template <Arith A = Arith::Exact>
+HWY_INLINE V3 at3(const Lerp3& l, V w1, V w2) {
+    return {at<A>(l.x, w1, w2), at<A>(l.y, w1, w2), at<A>(l.z, w1, w2)};
+}
+
+// packColor: clamp to [0,1], * 255 + 0.5, truncate; RGBA8 with alpha 255.
+HWY_INLINE VI packColor(D d, V3 c) {
+    const DI di;
+    const V zero = hn::Zero(d), one = hn::Set(d, 1.0f), k = hn::Set(d, 255.0f), half = hn::Set(d, 0.5f);
+    const auto byte = [&](V v) { return hn::ConvertTo(di, madd<Arith::Fused>(glmMin(glmMax(v, zero), one), k, half)); };
+    return hn::Or(hn::Or(byte(c.x), hn::ShiftLeft<8>(byte(c.y))),
+                  hn::Or(hn::ShiftLeft<16>(byte(c.z)), hn::Set(di, std::int32_t(0xff000000u))));
+}
+
+// A vector of colours, packed, into out[0..count).
+HWY_INLINE void storeColors(D d, V3 c, int count, std::uint32_t* out) {
+    const DI di;
+    const VI rgba = packColor(d, c);
+    if (count == int(hn::Lanes(d))) {
+        hn::StoreU(rgba, di, reinterpret_cast<std::int32_t*>(out));
+        return;
+    }
+    HWY_ALIGN std::int32_t packed[kMaxLanes];
+    hn::Store(rgba, di, packed);
+    std::memcpy(out, packed, std::size_t(count) * sizeof(std::uint32_t));
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace texview
+HWY_AFTER_NAMESPACE();
+
+#endif  // TEXVIEW_SHADE_SIMD_INL_H_
