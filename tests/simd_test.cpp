@@ -23,6 +23,7 @@
 #include <hwy/targets.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <random>
 
@@ -348,7 +349,10 @@ static void detailRunsAsRun(const ShadeInputs& in, const Triangle& t, int y, int
     detailRuns(in, t, &run, 1, {out, uvOut, 0, xBegin});
 }
 
-TEST_CASE("The SIMD normal-map kernel matches the scalar detail kernel on every dispatch target", "[simd][detail]") {
+// Normal maps, bump and parallax, with and without the shadow lookup. The height field is
+// smooth waves plus noise, so that rays march many steps and a step off shows; its scale makes
+// the march take from 2 to 64 steps across the triangles' view angles.
+TEST_CASE("The SIMD detail kernel matches the scalar one on every dispatch target", "[simd][detail]") {
     const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
     REQUIRE(!targets.empty());
     Fixture f;
@@ -361,43 +365,63 @@ TEST_CASE("The SIMD normal-map kernel matches the scalar detail kernel on every 
     }
     const Texture normalMap(tilted);
     REQUIRE(normalMap.mipTables().pow2);
+    HeightImage field;
+    field.width = 64, field.height = 32;
+    for (int y = 0; y < field.height; ++y)
+        for (int x = 0; x < field.width; ++x)
+            field.g.push_back(0.45f + 0.3f * std::sin(0.4f * float(x)) * std::cos(0.7f * float(y)) + f.uniform(0, 0.2f));
+    const HeightTexture height(field);
+    REQUIRE(height.tables().pow2);
+    const ShadowCube cube = noiseCube(f, 32, f.vec(-1, 1), 0.3f, 4);
+    const ShadowLookup lookup = ShadowMethod{ShadowFilter::Pcf, 3, 0}.lookup(cube);
     for (std::int64_t target : targets) {
         hwy::SetSupportedTargetsForTest(target);
-        for (TexKind kind : {TexKind::None, TexKind::TriangleUv})
-            for (Filter filter : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear, Filter::Anisotropic})
-                for (bool mirrored : {false, true}) {
-                    DetailState ds;
-                    ds.normalMap = &normalMap;
-                    ds.strength = f.uniform(0.2f, 2.0f);
-                    ds.yDown = mirrored;
-                    DrawState st;
-                    st.material = {f.vec(0.2f, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 200)};
-                    st.texture = &colour;
-                    st.texScale = {f.uniform(0.5f, 3), f.uniform(0.5f, 3)};
-                    st.texOffset = {f.uniform(-1, 1), f.uniform(-1, 1)};
-                    st.detail = &ds;
-                    st.vertexColors = mirrored;
-                    const LightingContext light = f.light();
-                    Batch batch;
-                    f.triangles(batch, 60);
-                    // The tangents the vertices carry (encodeTangent): sigma -1 when mirrored.
-                    for (Varyings& v : batch.varyings) v.specular = encodeTangent(f.unit(), mirrored ? -1.0f : 1.0f);
-                    const ShadeInputs in = shadeInputs(batch, &st, light, filter);
-                    const ShadeKernel simd = selectSimdDetailKernel(kind);
-                    REQUIRE(simd.runs != nullptr);
-                    REQUIRE(simd.pixels != nullptr);
-                    REQUIRE(detailVectorDraw(st, kind == TexKind::TriangleUv));
-                    detailRuns = simd.runs;
-                    std::size_t pixels = 0, differing = 0;
-                    const int worst = compareKernels(in, batch, detailShadeKernel(kind).run, &detailRunsAsRun, simd.pixels,
-                                                     pixels, differing);
-                    INFO("target " << hwy::TargetName(target) << ", texture kind " << int(kind) << ", filter " << int(filter)
-                                   << ", mirrored " << mirrored << ": " << differing << " of " << pixels
-                                   << " pixels differ, by up to " << worst);
-                    CHECK(pixels > 500);
-                    CHECK(worst <= 1);
-                    CHECK(differing * 100 <= pixels);
-                }
+        for (int mode : {0, 1, 2})  // no height map, bump, parallax
+            for (bool normals : {true, false})
+                for (TexKind kind : {TexKind::None, TexKind::TriangleUv})
+                    for (Filter filter : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear, Filter::Anisotropic})
+                        for (bool mirrored : {false, true}) {
+                            if (mode == 0 && !normals) continue;  // no detail
+                            const bool shadowed = mirrored == (filter == Filter::Trilinear || filter == Filter::Bilinear);
+                            DetailState ds;
+                            ds.normalMap = normals ? &normalMap : nullptr;
+                            ds.strength = f.uniform(0.2f, 2.0f);
+                            ds.yDown = mirrored;
+                            ds.height = mode > 0 ? &height : nullptr;
+                            ds.heightScale = f.uniform(0.02f, 0.4f);
+                            ds.parallax = mode == 2;
+                            DrawState st;
+                            st.material = {f.vec(0.2f, 1), f.uniform(0.1f, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 200)};
+                            st.texture = &colour;
+                            st.texScale = {f.uniform(0.5f, 3), f.uniform(0.5f, 3)};
+                            st.texOffset = {f.uniform(-1, 1), f.uniform(-1, 1)};
+                            st.detail = &ds;
+                            st.vertexColors = mirrored;
+                            st.objectIndex = 0;
+                            st.shadowed = shadowed;
+                            const LightingContext light = f.light();
+                            Batch batch;
+                            f.triangles(batch, 60);
+                            // The tangents the vertices carry (encodeTangent): sigma -1 when mirrored.
+                            for (Varyings& v : batch.varyings) v.specular = encodeTangent(f.unit(), mirrored ? -1.0f : 1.0f);
+                            ShadeInputs in = shadeInputs(batch, &st, light, filter);
+                            if (shadowed) in.shadow = &lookup;
+                            const ShadeKernel simd = selectSimdDetailKernel(kind);
+                            REQUIRE(simd.runs != nullptr);
+                            REQUIRE(simd.pixels != nullptr);
+                            REQUIRE(detailVectorDraw(st, kind == TexKind::TriangleUv));
+                            detailRuns = simd.runs;
+                            std::size_t pixels = 0, differing = 0;
+                            const int worst = compareKernels(in, batch, detailShadeKernel(kind).run, &detailRunsAsRun, simd.pixels,
+                                                             pixels, differing);
+                            INFO("target " << hwy::TargetName(target) << ", height mode " << mode << ", normal map " << normals
+                                           << ", texture kind " << int(kind) << ", filter " << int(filter) << ", mirrored "
+                                           << mirrored << ", shadowed " << shadowed << ": " << differing << " of " << pixels
+                                           << " pixels differ, by up to " << worst);
+                            CHECK(pixels > 500);
+                            CHECK(worst <= 1);
+                            CHECK(differing * 100 <= pixels);
+                        }
     }
     hwy::SetSupportedTargetsForTest(0);
 }

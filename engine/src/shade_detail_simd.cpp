@@ -18,6 +18,8 @@
 #include <texview/texture.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 HWY_BEFORE_NAMESPACE();
 namespace texview {
@@ -25,19 +27,212 @@ namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 // ---------------------------------------------------------------------------------------------
-// Surface detail (surface_detail.cpp's detailRun) in vectors, for a draw with a normal map and
-// no height map or noise bump, untextured or with per-vertex texture coordinates: the maps'
-// coordinates and their footprint with the scalar kernel's operations (Exact), the normal map
-// through the image sampler (sample_simd-inl.h, render.filter), the tangent frame, the decode
-// and Blinn-Phong Fused, as the other kernels. Everything else (bump, parallax, a projection or
-// a solid texture, a texture whose levels are not powers of two, a triangle with no uv area)
-// goes to the scalar kernel, pixel for pixel the same.
+// Surface detail (surface_detail.cpp's detailRun) in vectors, for a draw without the per-pixel
+// noise bump, untextured or with per-vertex texture coordinates: a normal map, a height map in
+// `bump` or `parallax` mode, or both, and the shadow lookup (light.shadows). Everything else (the
+// noise bump, a projection or a solid texture, maps whose levels are not powers of two, a
+// triangle with no uv area) goes to the scalar kernel, pixel for pixel the same.
+//
+// Arithmetic. Without a height map the maps' coordinates and their footprint are the scalar
+// kernel's operations (Exact), the frame, the decode and Blinn-Phong Fused, as the other kernels.
+// With one, everything up to the coordinates the parallax ray stops at and the height field's
+// normal is Exact too (the frame, the view vector, the level, each step's g, the refinement, the
+// gradient): the march takes the scalar kernel's steps and stops at its uv bit for bit, so a lane
+// never lands a step away from the scalar pixel; only the lighting after it is Fused.
 HWY_INLINE V3 cross3(V3 a, V3 b) {
     return {hn::Sub(hn::Mul(a.y, b.z), hn::Mul(a.z, b.y)), hn::Sub(hn::Mul(a.z, b.x), hn::Mul(a.x, b.z)),
             hn::Sub(hn::Mul(a.x, b.y), hn::Mul(a.y, b.x))};
 }
+template <Arith A>
+HWY_INLINE V3 sub3(V3 a, V3 b) {
+    return {hn::Sub(a.x, b.x), hn::Sub(a.y, b.y), hn::Sub(a.z, b.z)};
+}
+// a - b * k per component (glm's a - b * k).
+template <Arith A>
+HWY_INLINE V3 subScaled3(V3 a, V3 b, V k) {
+    if constexpr (A == Arith::Exact) return {hn::Sub(a.x, hn::Mul(b.x, k)), hn::Sub(a.y, hn::Mul(b.y, k)), hn::Sub(a.z, hn::Mul(b.z, k))};
+    else return {hn::NegMulAdd(b.x, k, a.x), hn::NegMulAdd(b.y, k, a.y), hn::NegMulAdd(b.z, k, a.z)};
+}
+HWY_INLINE V3 scale3(V3 a, V k) { return {hn::Mul(a.x, k), hn::Mul(a.y, k), hn::Mul(a.z, k)}; }
+HWY_INLINE V3 select3(hn::Mask<D> m, V3 a, V3 b) {
+    return {hn::IfThenElse(m, a.x, b.x), hn::IfThenElse(m, a.y, b.y), hn::IfThenElse(m, a.z, b.z)};
+}
 
-template <bool Textured, bool List>
+// The tangent frame (frameAt): N, T re-orthogonalised against it (or any unit vector across N
+// where they are parallel), B = sigma N x T.
+struct FrameLanes {
+    V3 t, b, n;
+    V sigma;
+};
+template <Arith A>
+HWY_INLINE FrameLanes frameLanes(D d, V3 nv, V3 e) {
+    const V one = hn::Set(d, 1.0f), zero = hn::Zero(d);
+    const V sigma = hn::IfThenElse(hn::Gt(dot3<A>(e, e), hn::Set(d, 2.25f)), hn::Set(d, -1.0f), one);
+    V3 tv = subScaled3<A>(e, nv, dot3<A>(nv, e));
+    const auto useX = hn::Lt(hn::Abs(nv.x), hn::Set(d, 0.9f));
+    const V3 across = {hn::IfThenElse(useX, zero, hn::Neg(nv.z)), hn::IfThenElse(useX, nv.z, zero),
+                       hn::IfThenElse(useX, hn::Neg(nv.y), nv.x)};  // N x (1,0,0) or N x (0,1,0)
+    tv = unitOr3<A>(d, tv, normalize3<A>(d, across));
+    return {tv, scale3(cross3(nv, tv), sigma), nv, sigma};
+}
+
+// The height field's levels as a vector of lanes reads them (HeightTexture::Tables): each lane's
+// level, broadcast where all lanes share it.
+struct HeightLevel {
+    VI w, h, offset;
+    V wF, hF;
+};
+HWY_INLINE HeightLevel heightLevel(D d, const HeightTexture::Tables& ht, VI level) {
+    const DI di;
+    const std::int32_t first = hn::GetLane(level);
+    if (hn::AllTrue(di, hn::Eq(level, hn::Set(di, first)))) {
+        const std::size_t l = std::size_t(first);
+        return {hn::Set(di, ht.width[l]), hn::Set(di, ht.height[l]), hn::Set(di, ht.offset[l]), hn::Set(d, ht.widthF[l]),
+                hn::Set(d, ht.heightF[l])};
+    }
+    return {hn::GatherIndex(di, ht.width.data(), level), hn::GatherIndex(di, ht.height.data(), level),
+            hn::GatherIndex(di, ht.offset.data(), level), hn::GatherIndex(d, ht.widthF.data(), level),
+            hn::GatherIndex(d, ht.heightF.data(), level)};
+}
+// HeightTexture::sampleLevel: bilinear, texel centres at (i + 0.5) / W, repeat addressing (powers
+// of two), the scalar operations in their order.
+HWY_INLINE V heightAt(D d, const float* g, const HeightLevel& l, V u, V v) {
+    const DI di;
+    const V limit = hn::Set(d, 1.0e9f), half = hn::Set(d, 0.5f);
+    const auto cellOf = [&](V c, V size, VI& i, V& t) HWY_ATTR {
+        const V f0 = hn::Sub(hn::Mul(c, size), half);
+        const V f = hn::IfThenElseZero(hn::Lt(hn::Abs(f0), limit), f0);
+        const V fl = hn::Floor(f);
+        t = hn::Sub(f, fl);
+        i = hn::ConvertTo(di, fl);
+    };
+    VI ix, iy;
+    V tx, ty;
+    cellOf(u, l.wF, ix, tx);
+    cellOf(v, l.hF, iy, ty);
+    const VI one = hn::Set(di, 1), mx = hn::Sub(l.w, one), my = hn::Sub(l.h, one);
+    const VI x0 = hn::And(ix, mx), x1 = hn::And(hn::Add(ix, one), mx);
+    const VI r0 = hn::Add(l.offset, hn::Mul(hn::And(iy, my), l.w));
+    const VI r1 = hn::Add(l.offset, hn::Mul(hn::And(hn::Add(iy, one), my), l.w));
+    const V a = hn::GatherIndex(d, g, hn::Add(r0, x0)), b = hn::GatherIndex(d, g, hn::Add(r0, x1));
+    const V c = hn::GatherIndex(d, g, hn::Add(r1, x0)), e = hn::GatherIndex(d, g, hn::Add(r1, x1));
+    const V top = hn::Add(a, hn::Mul(hn::Sub(b, a), tx));
+    const V bottom = hn::Add(c, hn::Mul(hn::Sub(e, c), tx));
+    return hn::Add(top, hn::Mul(hn::Sub(bottom, top), ty));
+}
+// A vector's footprint level (HeightTexture::lod) and the two levels it blends.
+struct HeightLod {
+    HeightLevel lo, hi;
+    V t;           // fract(lod): the blend of hi into lo
+    bool single;   // every lane has t = 0: lo alone
+    V stepsW, stepsH;  // level floor(lod)'s size, for parallax's step count
+};
+HWY_INLINE HeightLod heightLod(D d, const HeightTexture::Tables& ht, V dux, V dvx, V duy, V dvy) {
+    const DI di;
+    const int lanes = int(hn::Lanes(d));
+    const V w0 = hn::Set(d, ht.widthF[0]), h0 = hn::Set(d, ht.heightF[0]);
+    const V ax = hn::Mul(dux, w0), ay = hn::Mul(dvx, h0), bx = hn::Mul(duy, w0), by = hn::Mul(dvy, h0);
+    const V fa = hn::Add(hn::Mul(ax, ax), hn::Mul(ay, ay)), fb = hn::Add(hn::Mul(bx, bx), hn::Mul(by, by));
+    const V f2 = hn::IfThenElse(hn::Lt(fa, fb), fb, fa);  // std::max
+    HWY_ALIGN float f[kMaxLanes], t[kMaxLanes];
+    HWY_ALIGN std::int32_t lo[kMaxLanes], hi[kMaxLanes];
+    hn::Store(f2, d, f);
+    const int last = int(ht.width.size()) - 1;
+    bool single = true;
+    for (int i = 0; i < lanes; ++i) {
+        // HeightTexture::lod and sample's split, with the same libm log2.
+        const float lod = f[i] > 1.0f ? std::min(0.5f * std::log2(f[i]), float(last)) : 0.0f;
+        lo[i] = int(lod);
+        t[i] = lod - float(lo[i]);
+        hi[i] = std::min(lo[i] + 1, last);
+        single = single && !(t[i] > 0);
+    }
+    HeightLod l;
+    l.lo = heightLevel(d, ht, hn::Load(di, lo));
+    l.hi = single ? l.lo : heightLevel(d, ht, hn::Load(di, hi));
+    l.t = hn::Load(d, t);
+    l.single = single;
+    l.stepsW = l.lo.wF, l.stepsH = l.lo.hF;
+    return l;
+}
+// HeightTexture::sample: g at the lanes' fractional levels.
+HWY_INLINE V heightSample(D d, const float* g, const HeightLod& l, V u, V v) {
+    const V g0 = heightAt(d, g, l.lo, u, v);
+    if (l.single) return g0;
+    const V g1 = heightAt(d, g, l.hi, u, v);
+    return hn::IfThenElse(hn::Gt(l.t, hn::Zero(d)), hn::Add(g0, hn::Mul(hn::Sub(g1, g0), l.t)), g0);
+}
+// HeightTexture::gradientLevel: central differences one texel of the level apart.
+HWY_INLINE void heightGradientAt(D d, const float* g, const HeightLevel& l, V u, V v, V& gu, V& gv) {
+    const V one = hn::Set(d, 1.0f), two = hn::Set(d, 2.0f);
+    const V du = hn::Div(one, l.wF), dv = hn::Div(one, l.hF);
+    gu = hn::Div(hn::Sub(heightAt(d, g, l, hn::Add(u, du), v), heightAt(d, g, l, hn::Sub(u, du), v)), hn::Mul(two, du));
+    gv = hn::Div(hn::Sub(heightAt(d, g, l, u, hn::Add(v, dv)), heightAt(d, g, l, u, hn::Sub(v, dv))), hn::Mul(two, dv));
+}
+// HeightTexture::gradient: blended like heightSample.
+HWY_NOINLINE void heightGradient(D d, const float* g, const HeightLod& l, V u, V v, V& gu, V& gv) {
+    heightGradientAt(d, g, l.lo, u, v, gu, gv);
+    if (l.single) return;
+    V hu, hv;
+    heightGradientAt(d, g, l.hi, u, v, hu, hv);
+    const auto blend = hn::Gt(l.t, hn::Zero(d));
+    gu = hn::IfThenElse(blend, hn::Add(gu, hn::Mul(hn::Sub(hu, gu), l.t)), gu);
+    gv = hn::IfThenElse(blend, hn::Add(gv, hn::Mul(hn::Sub(hv, gv), l.t)), gv);
+}
+
+// parallaxUv (surface_detail.cpp) in lanes: the step count n from |delta| in texels of level
+// floor(lod), clamped to [2, 64] (lanes at or past `count` take 2), then the march from the
+// volume's top, each lane until its first step at or under the field, refined between its last
+// two steps. The loop runs to the most steps a live lane takes; a lane that has stopped, or has
+// no more steps, keeps its result.
+HWY_NOINLINE void parallaxLanes(D d, const float* g, const HeightLod& hl, V du, V dv, int count, V& u, V& v) {
+    const V one = hn::Set(d, 1.0f), zero = hn::Zero(d), sixtyFour = hn::Set(d, 64.0f);
+    const V tx = hn::Mul(du, hl.stepsW), ty = hn::Mul(dv, hl.stepsH);
+    const V span = hn::Sqrt(hn::Add(hn::Mul(tx, tx), hn::Mul(ty, ty)));
+    V nF = hn::IfThenElse(hn::Lt(span, sixtyFour), hn::Ceil(span), sixtyFour);  // NaN takes 64
+    nF = hn::Min(hn::Max(nF, hn::Set(d, 2.0f)), sixtyFour);
+    nF = hn::IfThenElse(hn::FirstN(d, std::size_t(count)), nF, hn::Set(d, 2.0f));
+    const int most = int(hn::GetLane(hn::MaxOfLanes(d, nF)));
+
+    V prevU = hn::Add(u, du), prevV = hn::Add(v, dv);  // i = 0: the volume's top
+    V prevD = hn::Sub(one, heightSample(d, g, hl, prevU, prevV));
+    auto done = hn::Le(prevD, zero);
+    V resU = hn::IfThenElse(done, prevU, u), resV = hn::IfThenElse(done, prevV, v);
+    for (int i = 1; i <= most && !hn::AllTrue(d, done); ++i) {
+        const V fi = hn::Set(d, float(i));
+        const auto live = hn::AndNot(done, hn::Le(fi, nF));
+        if (hn::AllFalse(d, live)) break;
+        const V s = hn::Sub(one, hn::Div(fi, nF));
+        const V atU = hn::Add(u, hn::Mul(du, s)), atV = hn::Add(v, hn::Mul(dv, s));
+        const V dd = hn::Sub(s, heightSample(d, g, hl, atU, atV));
+        const auto hit = hn::And(live, hn::Le(dd, zero));
+        const V w = hn::Div(prevD, hn::Sub(prevD, dd));
+        resU = hn::IfThenElse(hit, hn::Add(prevU, hn::Mul(hn::Sub(atU, prevU), w)), resU);
+        resV = hn::IfThenElse(hit, hn::Add(prevV, hn::Mul(hn::Sub(atV, prevV), w)), resV);
+        done = hn::Or(done, hit);
+        prevD = hn::IfThenElse(live, dd, prevD);
+        prevU = hn::IfThenElse(live, atU, prevU);
+        prevV = hn::IfThenElse(live, atV, prevV);
+    }
+    u = resU;
+    v = resV;
+}
+
+// mappedNormal: the normal map's texel decoded, on the frame f.
+HWY_INLINE V3 mappedNormalLanes(D d, const DetailState& ds, const sample::Rgb<D>& texel, const FrameLanes& f) {
+    const V one = hn::Set(d, 1.0f), zero = hn::Zero(d), two = hn::Set(d, 2.0f);
+    const V strength = hn::Set(d, ds.strength), yScale = hn::Set(d, ds.yDown ? -ds.strength : ds.strength);
+    const V3 tn = unitOr3<Arith::Fused>(
+        d, {hn::Mul(hn::MulSub(texel.r, two, one), strength), hn::Mul(hn::MulSub(texel.g, two, one), yScale),
+            hn::MulSub(texel.b, two, one)},
+        {zero, zero, one});
+    const V3 m = {madd<Arith::Fused>(tn.z, f.n.x, madd<Arith::Fused>(tn.y, f.b.x, hn::Mul(tn.x, f.t.x))),
+                  madd<Arith::Fused>(tn.z, f.n.y, madd<Arith::Fused>(tn.y, f.b.y, hn::Mul(tn.x, f.t.y))),
+                  madd<Arith::Fused>(tn.z, f.n.z, madd<Arith::Fused>(tn.y, f.b.z, hn::Mul(tn.x, f.t.z)))};
+    return unitOr3<Arith::Fused>(d, m, f.n);
+}
+
+template <bool Textured, bool List, bool Height>
 void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int runCount, const std::int32_t* xs,
              const std::int32_t* ys, int listCount, const RunTarget& target, ShadeRunFn scalar) {
     const D d;
@@ -46,7 +241,8 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
     const DrawState& st = in.states[t.state];
     const DetailState& ds = *st.detail;
     const Material& mat = st.material;
-    if (!detailVectorDraw(st, Textured) || !detailTriangleMapped(in, t, st)) {
+    const DetailScales scales = detailScales(in, t, st);
+    if (!detailVectorDraw(st, Textured) || !scales.mapped) {
         if constexpr (List) {
             for (int k = 0; k < listCount; ++k)
                 scalar(in, t, ys[k], xs[k], xs[k] + 1, target.color + k, target.uv ? target.uv + k : nullptr);
@@ -61,7 +257,10 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
     }
     const Varyings* v[3] = {&in.varyings[t.v[0]], &in.varyings[t.v[1]], &in.varyings[t.v[2]]};
     const float iw0 = t.invW[0], diw1 = t.invW[1] - iw0, diw2 = t.invW[2] - iw0;
-    const bool footprint = readsFootprint(in.filter);
+    const bool footprint = Height || readsFootprint(in.filter);  // the height field's level reads it always
+    const bool shadowed = in.shadow && st.shadowed;
+    const glm::vec3 ambient = mat.ka * in.light.ambient;
+    const bool uvShift = Textured && Height && ds.parallax && st.projection == Projection::Uv;
 
     // The maps' coordinates and the numerators of their screen derivatives (Gradient in
     // surface_detail.cpp), once per triangle.
@@ -78,13 +277,14 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
     const Lerp3 normalLerp = lerpOf3(d, v[0]->normal, v[1]->normal, v[2]->normal);
     const Lerp3 tangentLerp = lerpOf3(d, v[0]->specular, v[1]->specular, v[2]->specular);  // encodeTangent
     const Lerp3 colorLerp = st.vertexColors ? lerpOf3(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse) : Lerp3{};
+    const HeightTexture::Tables* ht = Height ? &ds.height->tables() : nullptr;
+    const V vh = hn::Set(d, scales.h), va_ = hn::Set(d, scales.a), vb_ = hn::Set(d, scales.b);
 
     const V vl1x = hn::Set(d, t.l1x), vl2x = hn::Set(d, t.l2x);
     const V l1yc = hn::Set(d, t.l1y), l2yc = hn::Set(d, t.l2y), y0 = hn::Set(d, t.y0);
     const V viw0 = hn::Set(d, iw0), vdiw1 = hn::Set(d, diw1), vdiw2 = hn::Set(d, diw2);
     const V viw1 = hn::Set(d, iw0 + diw1), viw2 = hn::Set(d, iw0 + diw2);
     const V half = hn::Set(d, 0.5f), x0 = hn::Set(d, t.x0), one = hn::Set(d, 1.0f), zero = hn::Zero(d);
-    const V two = hn::Set(d, 2.0f), strength = hn::Set(d, ds.strength), yScale = hn::Set(d, ds.yDown ? -ds.strength : ds.strength);
     HWY_ALIGN float ua[kMaxLanes], va[kMaxLanes];
 
     for (int r = 0; r < (List ? 1 : runCount); ++r) {
@@ -126,23 +326,13 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
             const V b2 = hn::Mul(hn::Mul(l2, viw2), invQ);
             const V vqx = hn::Set(d, t.qx), vqy = hn::Set(d, t.qy);
 
-            // The frame (frameAt): N, T re-orthogonalised against it (or any unit vector across N
-            // where they are parallel), B = sigma N x T.
-            const V3 world = at3<Arith::Fused>(worldLerp, b1, b2);
-            const V3 nv = normalize3<Arith::Fused>(d, at3<Arith::Fused>(normalLerp, b1, b2));
-            const V3 e = at3<Arith::Fused>(tangentLerp, b1, b2);
-            const V sigma = hn::IfThenElse(hn::Gt(dot3<Arith::Fused>(e, e), hn::Set(d, 2.25f)), hn::Set(d, -1.0f), one);
-            const V ne = dot3<Arith::Fused>(nv, e);
-            V3 tv = {hn::NegMulAdd(nv.x, ne, e.x), hn::NegMulAdd(nv.y, ne, e.y), hn::NegMulAdd(nv.z, ne, e.z)};
-            const auto useX = hn::Lt(hn::Abs(nv.x), hn::Set(d, 0.9f));
-            const V3 across = {hn::IfThenElse(useX, zero, hn::Neg(nv.z)), hn::IfThenElse(useX, nv.z, zero),
-                               hn::IfThenElse(useX, hn::Neg(nv.y), nv.x)};  // N x (1,0,0) or N x (0,1,0)
-            tv = unitOr3<Arith::Fused>(d, tv, normalize3<Arith::Fused>(d, across));
-            const V3 c = cross3(nv, tv);
-            const V3 bv = {hn::Mul(sigma, c.x), hn::Mul(sigma, c.y), hn::Mul(sigma, c.z)};
+            // With a height map the frame is the scalar one bit for bit (it steers the march).
+            constexpr Arith FA = Height ? Arith::Exact : Arith::Fused;
+            const V3 world = at3<FA>(worldLerp, b1, b2);
+            FrameLanes f = frameLanes<FA>(d, normalize3<FA>(d, at3<FA>(normalLerp, b1, b2)), at3<FA>(tangentLerp, b1, b2));
 
-            // The normal map at the maps' coordinates over their footprint (mappedNormal).
-            const V mu = at(muLerp, b1, b2), mv = at(mvLerp, b1, b2);
+            // The maps' coordinates and their footprint.
+            V mu = at(muLerp, b1, b2), mv = at(mvLerp, b1, b2);
             V mdux = zero, mdvx = zero, mduy = zero, mdvy = zero;
             if (footprint) {
                 mdux = hn::Mul(hn::Sub(hn::Set(d, max_.x), hn::Mul(mu, vqx)), invQ);
@@ -150,37 +340,64 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
                 mduy = hn::Mul(hn::Sub(hn::Set(d, may.x), hn::Mul(mu, vqy)), invQ);
                 mdvy = hn::Mul(hn::Sub(hn::Set(d, may.y), hn::Mul(mv, vqy)), invQ);
             }
-            const sample::Rgb<D> texel = sample::sample(d, *ds.normalMap, in.filter, in.maxAnisotropy, mu, mv, mdux, mdvx, mduy, mdvy);
-            const V3 tn = unitOr3<Arith::Fused>(
-                d, {hn::Mul(hn::MulSub(texel.r, two, one), strength), hn::Mul(hn::MulSub(texel.g, two, one), yScale),
-                    hn::MulSub(texel.b, two, one)},
-                {zero, zero, one});
-            const V3 m = {madd<Arith::Fused>(tn.z, nv.x, madd<Arith::Fused>(tn.y, bv.x, hn::Mul(tn.x, tv.x))),
-                          madd<Arith::Fused>(tn.z, nv.y, madd<Arith::Fused>(tn.y, bv.y, hn::Mul(tn.x, tv.y))),
-                          madd<Arith::Fused>(tn.z, nv.z, madd<Arith::Fused>(tn.y, bv.z, hn::Mul(tn.x, tv.z)))};
-            const V3 nm = unitOr3<Arith::Fused>(d, m, nv);
+            V shiftU = zero, shiftV = zero;
+            if constexpr (Height) {
+                const HeightLod hl = heightLod(d, *ht, mdux, mdvx, mduy, mdvy);
+                if (ds.parallax) {
+                    const V3 eye = set3(d, in.light.eye);
+                    const V3 toEye = unitOr3<Arith::Exact>(d, sub3<Arith::Exact>(eye, world), f.n);
+                    const V vx = dot3<Arith::Exact>(toEye, f.t), vy = dot3<Arith::Exact>(toEye, f.b);
+                    const V vz0 = dot3<Arith::Exact>(toEye, f.n), floorZ = hn::Set(d, 0.05f);
+                    const V vz = hn::IfThenElse(hn::Lt(vz0, floorZ), floorZ, vz0);  // std::max(vz0, 0.05)
+                    const V du = hn::Div(hn::Mul(hn::Div(vx, vz), vh), va_), dv = hn::Div(hn::Mul(hn::Div(vy, vz), vh), vb_);
+                    const V u0 = mu, v0 = mv;
+                    parallaxLanes(d, ht->g.data(), hl, du, dv, count, mu, mv);
+                    shiftU = hn::Sub(mu, u0), shiftV = hn::Sub(mv, v0);
+                }
+                // heightNormal at the march's uv, then the frame about it (reframe).
+                V gu, gv;
+                heightGradient(d, ht->g.data(), hl, mu, mv, gu, gv);
+                const V ku = hn::Div(hn::Mul(vh, gu), va_), kv = hn::Div(hn::Mul(vh, gv), vb_);
+                const V3 hnb = subScaled3<Arith::Exact>(subScaled3<Arith::Exact>(f.n, f.t, ku), f.b, kv);
+                const V nn = dot3<Arith::Exact>(hnb, hnb);
+                const auto good = hn::And(hn::Gt(nn, zero), hn::Lt(nn, hn::Set(d, std::numeric_limits<float>::infinity())));
+                const V3 hnv = select3(good, scale3(hnb, hn::Div(one, hn::Sqrt(nn))), f.n);
+                V3 tv = subScaled3<Arith::Exact>(f.t, hnv, dot3<Arith::Exact>(hnv, f.t));
+                tv = unitOr3<Arith::Exact>(d, tv, f.t);
+                f = {tv, scale3(cross3(hnv, tv), f.sigma), hnv, f.sigma};
+            }
+            V3 nm = f.n;
+            if (ds.normalMap) {
+                const sample::Rgb<D> texel = sample::sample(d, *ds.normalMap, in.filter, in.maxAnisotropy, mu, mv, mdux, mdvx, mduy, mdvy);
+                nm = mappedNormalLanes(d, ds, texel, f);
+            }
 
             V3 albedo = set3(d, mat.color);
             if constexpr (Textured) {
                 const V u = at(uLerp, b1, b2), w = at(vLerp, b1, b2);
                 V dux = zero, dvx = zero, duy = zero, dvy = zero;
-                if (footprint) {
+                if (readsFootprint(in.filter)) {
                     dux = hn::Mul(hn::Sub(hn::Set(d, ax.x), hn::Mul(u, vqx)), invQ);
                     dvx = hn::Mul(hn::Sub(hn::Set(d, ax.y), hn::Mul(w, vqx)), invQ);
                     duy = hn::Mul(hn::Sub(hn::Set(d, ay.x), hn::Mul(u, vqy)), invQ);
                     dvy = hn::Mul(hn::Sub(hn::Set(d, ay.y), hn::Mul(w, vqy)), invQ);
                 }
+                const V su = uvShift ? hn::Add(u, shiftU) : u, sw = uvShift ? hn::Add(w, shiftV) : w;
                 if (uvOut) {
-                    hn::Store(u, d, ua);
-                    hn::Store(w, d, va);
+                    hn::Store(su, d, ua);
+                    hn::Store(sw, d, va);
                     for (int i = 0; i < count; ++i) uvOut[k + i] = glm::vec2(ua[i], va[i]);
                 }
-                const sample::Rgb<D> col = sample::sample(d, *st.texture, in.filter, in.maxAnisotropy, u, w, dux, dvx, duy, dvy);
+                const sample::Rgb<D> col = sample::sample(d, *st.texture, in.filter, in.maxAnisotropy, su, sw, dux, dvx, duy, dvy);
                 albedo = {hn::Mul(albedo.x, col.r), hn::Mul(albedo.y, col.g), hn::Mul(albedo.z, col.b)};
             }
 
             V3 diffuse, specular;
             blinnPhong<Arith::Fused>(d, in.light, mat, world, nm, diffuse, specular);
+            if (shadowed) {  // SPEC §9 at the interpolated normal, before the maps, as the scalar kernel
+                const V3 pe = Height ? world : at3<Arith::Exact>(worldLerp, b1, b2);
+                shadowTermsLanes(d, *in.shadow, ambient, pe, at3<Arith::Exact>(normalLerp, b1, b2), count, diffuse, specular);
+            }
             if (st.vertexColors) {
                 const V3 vc = at3<Arith::Fused>(colorLerp, b1, b2);
                 diffuse = {hn::Mul(diffuse.x, vc.x), hn::Mul(diffuse.y, vc.y), hn::Mul(diffuse.z, vc.z)};
@@ -192,16 +409,24 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
     }
 }
 
+template <bool Textured, bool List>
+HWY_INLINE void detailByHeight(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int runCount,
+                               const std::int32_t* xs, const std::int32_t* ys, int listCount, const RunTarget& target,
+                               ShadeRunFn scalar) {
+    if (in.states[t.state].detail->height) detailT<Textured, List, true>(in, t, runs, runCount, xs, ys, listCount, target, scalar);
+    else detailT<Textured, List, false>(in, t, runs, runCount, xs, ys, listCount, target, scalar);
+}
+
 void detailRunsSimd(int textured, ShadeRunFn scalar, const ShadeInputs& in, const Triangle& t, const PixelRun* runs,
                     int count, const RunTarget& target) {
-    if (textured) detailT<true, false>(in, t, runs, count, nullptr, nullptr, 0, target, scalar);
-    else detailT<false, false>(in, t, runs, count, nullptr, nullptr, 0, target, scalar);
+    if (textured) detailByHeight<true, false>(in, t, runs, count, nullptr, nullptr, 0, target, scalar);
+    else detailByHeight<false, false>(in, t, runs, count, nullptr, nullptr, 0, target, scalar);
 }
 
 void detailPixelsSimd(int textured, ShadeRunFn scalar, const ShadeInputs& in, const Triangle& t, const std::int32_t* xs,
                       const std::int32_t* ys, int n, std::uint32_t* out, glm::vec2* uvOut) {
-    if (textured) detailT<true, true>(in, t, nullptr, 0, xs, ys, n, {out, uvOut, 0, 0}, scalar);
-    else detailT<false, true>(in, t, nullptr, 0, xs, ys, n, {out, uvOut, 0, 0}, scalar);
+    if (textured) detailByHeight<true, true>(in, t, nullptr, 0, xs, ys, n, {out, uvOut, 0, 0}, scalar);
+    else detailByHeight<false, true>(in, t, nullptr, 0, xs, ys, n, {out, uvOut, 0, 0}, scalar);
 }
 
 }  // namespace HWY_NAMESPACE

@@ -1,5 +1,6 @@
 // What the SIMD shade kernels of shade_simd.cpp and the vector detail kernel of
-// shade_detail_simd.cpp share: the per-triangle blends (Lerp, at) and the colour packing. Included
+// shade_detail_simd.cpp share: the per-triangle blends (Lerp, at), the colour packing and the
+// shadow lookup's entry for the detail kernel. Included
 // once per Highway target from inside each file's foreach_target pass (Highway's -inl.h
 // convention), after lighting_simd-inl.h.
 #if defined(TEXVIEW_SHADE_SIMD_INL_H_) == defined(HWY_TARGET_TOGGLE)
@@ -15,6 +16,10 @@
 
 #include <cstdint>
 #include <cstring>
+
+namespace texview {
+struct ShadowLookup;
+}
 
 HWY_BEFORE_NAMESPACE();
 namespace texview {
@@ -72,6 +77,13 @@ HWY_INLINE void storeColors(D d, V3 c, int count, std::uint32_t* out) {
     hn::Store(rgba, di, packed);
     std::memcpy(out, packed, std::size_t(count) * sizeof(std::uint32_t));
 }
+
+// SPEC §9 for a vector of pixels that blend their own point and normal (the vector detail kernel):
+// vis at world points p with interpolated normals nb (visibilityOf, shade_simd.cpp), applied to
+// the terms as applyShadowLanes does (ambient = ka * ambient, which vis never scales). Defined in
+// shade_simd.cpp, out of line, once a vector of a shadowed draw.
+void shadowTermsLanes(D d, const ShadowLookup& lookup, const glm::vec3& ambient, V3 p, V3 nb, int count, V3& diffuse,
+                      V3& specular);
 
 }  // namespace HWY_NAMESPACE
 }  // namespace texview

@@ -905,6 +905,14 @@ HWY_INLINE void applyShadowLanes(D d, const ShadowLerps& sl, V vis, V3& diffuse,
     specular = {hn::Mul(specular.x, vis), hn::Mul(specular.y, vis), hn::Mul(specular.z, vis)};
 }
 
+HWY_NOINLINE void shadowTermsLanes(D d, const ShadowLookup& lookup, const glm::vec3& ambient, V3 p, V3 nb, int count,
+                                   V3& diffuse, V3& specular) {
+    ShadowLerps sl;
+    sl.lookup = &lookup;
+    sl.ambient = ambient;
+    applyShadowLanes(d, sl, visibilityOf(d, lookup, p, nb, count), diffuse, specular);
+}
+
 // The diffuse and specular terms: the triangle's (flat), blended from its vertices' (Gouraud), or
 // blinnPhong (lighting.h) with P and N interpolated and, with Bump, the noise bump (Phong); with
 // a shadow lookup, scaled by vis (before the vertex colours, as the scalar kernel does).

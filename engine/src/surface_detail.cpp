@@ -18,27 +18,37 @@ namespace texview {
 // The height field
 
 HeightTexture::HeightTexture(const HeightImage& image) {
-    Level base;
-    base.width = std::max(1, image.width);
-    base.height = std::max(1, image.height);
-    base.g = image.g;
-    base.g.resize(std::size_t(base.width) * std::size_t(base.height), 0.0f);
-    levels_.push_back(std::move(base));
-    while (levels_.back().width > 1 || levels_.back().height > 1) {
-        const Level& prev = levels_.back();
-        Level next;
-        next.width = std::max(1, prev.width >> 1);
-        next.height = std::max(1, prev.height >> 1);
-        next.g.resize(std::size_t(next.width) * std::size_t(next.height));
-        for (int y = 0; y < next.height; ++y)
-            for (int x = 0; x < next.width; ++x) {
+    // The sizes first, then every level into one array (tables_), each the 2x2 box of the one below.
+    int w = std::max(1, image.width), h = std::max(1, image.height);
+    std::size_t total = 0;
+    for (;;) {
+        tables_.width.push_back(w);
+        tables_.height.push_back(h);
+        tables_.widthF.push_back(float(w));
+        tables_.heightF.push_back(float(h));
+        tables_.offset.push_back(std::int32_t(total));
+        tables_.pow2 = tables_.pow2 && (w & (w - 1)) == 0 && (h & (h - 1)) == 0;
+        total += std::size_t(w) * std::size_t(h);
+        if (w == 1 && h == 1) break;
+        w = std::max(1, w >> 1);
+        h = std::max(1, h >> 1);
+    }
+    tables_.g.assign(total, 0.0f);
+    const std::size_t base = std::min(image.g.size(), std::size_t(tables_.width[0]) * std::size_t(tables_.height[0]));
+    std::copy(image.g.begin(), image.g.begin() + std::ptrdiff_t(base), tables_.g.begin());
+    for (std::size_t l = 0; l < tables_.width.size(); ++l) {
+        levels_.push_back({tables_.width[l], tables_.height[l], tables_.g.data() + tables_.offset[l]});
+        if (l == 0) continue;
+        const Level& prev = levels_[l - 1];
+        float* next = tables_.g.data() + tables_.offset[l];
+        for (int y = 0; y < tables_.height[l]; ++y)
+            for (int x = 0; x < tables_.width[l]; ++x) {
                 const int x0 = std::min(2 * x, prev.width - 1), x1 = std::min(2 * x + 1, prev.width - 1);
                 const int y0 = std::min(2 * y, prev.height - 1), y1 = std::min(2 * y + 1, prev.height - 1);
                 auto at = [&](int i, int j) { return prev.g[std::size_t(j) * std::size_t(prev.width) + std::size_t(i)]; };
-                next.g[std::size_t(y) * std::size_t(next.width) + std::size_t(x)] =
+                next[std::size_t(y) * std::size_t(tables_.width[l]) + std::size_t(x)] =
                     0.25f * (at(x0, y0) + at(x1, y0) + at(x0, y1) + at(x1, y1));
             }
-        levels_.push_back(std::move(next));
     }
 }
 
@@ -59,8 +69,8 @@ float HeightTexture::sampleLevel(int level, glm::vec2 uv) const {
     const float tx = fx - flx, ty = fy - fly;
     const int x0 = detail::wrapIndex(ix, l.width), x1 = detail::wrapIndex(ix + 1, l.width);
     const int y0 = detail::wrapIndex(iy, l.height), y1 = detail::wrapIndex(iy + 1, l.height);
-    const float* r0 = &l.g[std::size_t(y0) * std::size_t(l.width)];
-    const float* r1 = &l.g[std::size_t(y1) * std::size_t(l.width)];
+    const float* r0 = l.g + std::size_t(y0) * std::size_t(l.width);
+    const float* r1 = l.g + std::size_t(y1) * std::size_t(l.width);
     const float top = r0[x0] + (r0[x1] - r0[x0]) * tx;
     const float bottom = r1[x0] + (r1[x1] - r1[x0]) * tx;
     return top + (bottom - top) * ty;
@@ -399,13 +409,13 @@ void detailRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
 
 bool detailVectorDraw(const DrawState& st, bool textured) {
     const DetailState& d = *st.detail;
-    // A shadowed draw keeps the scalar kernel, which applies vis (the vector one has no lookup).
-    return !st.shadowed && d.normalMap && !d.height && !(st.bumpAmplitude > 0 && st.bumpPerPixel) && d.normalMap->mipTables().pow2 &&
-           (!textured || st.texture->mipTables().pow2);
+    return !(st.bumpAmplitude > 0 && st.bumpPerPixel) && (!d.normalMap || d.normalMap->mipTables().pow2) &&
+           (!d.height || d.height->tables().pow2) && (!textured || st.texture->mipTables().pow2);
 }
 
-bool detailTriangleMapped(const ShadeInputs& in, const Triangle& t, const DrawState& st) {
-    return DetailTriangle(in, t, st, *st.detail).mapped;
+DetailScales detailScales(const ShadeInputs& in, const Triangle& t, const DrawState& st) {
+    const DetailTriangle tri(in, t, st, *st.detail);
+    return {tri.a, tri.b, tri.h, tri.mapped};
 }
 
 ShadeKernel detailNormalsKernel() { return {&detailRun<TexKind::None, true>, nullptr, nullptr}; }

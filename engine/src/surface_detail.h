@@ -11,6 +11,7 @@
 
 #include <glm/glm.hpp>
 
+#include <cstdint>
 #include <map>
 #include <set>
 #include <memory>
@@ -25,6 +26,8 @@ namespace texview {
 class HeightTexture {
 public:
     explicit HeightTexture(const HeightImage& image);
+    HeightTexture(const HeightTexture&) = delete;  // its levels point into tables_
+    HeightTexture& operator=(const HeightTexture&) = delete;
     int levels() const { return int(levels_.size()); }
     int width(int level = 0) const { return levels_[std::size_t(level)].width; }
     int height(int level = 0) const { return levels_[std::size_t(level)].height; }
@@ -36,13 +39,25 @@ public:
     // (dg/du, dg/dv) by central differences one texel of the level apart, blended like sample().
     glm::vec2 gradient(float lod, glm::vec2 uv) const;
 
+    // The chain as the vector kernel (shade_detail_simd.cpp) reads it: every level's texels in
+    // one array, row by row, level l from offset[l]; pow2 when every level's sides are powers of
+    // two (the vector kernel wraps with a mask, so it takes only those).
+    struct Tables {
+        std::vector<float> g;
+        std::vector<std::int32_t> width, height, offset;
+        std::vector<float> widthF, heightF;
+        bool pow2 = true;
+    };
+    const Tables& tables() const { return tables_; }
+
 private:
     struct Level {
         int width = 0, height = 0;
-        std::vector<float> g;
+        const float* g = nullptr;  // into tables_.g
     };
     glm::vec2 gradientLevel(int level, glm::vec2 uv) const;
     std::vector<Level> levels_;
+    Tables tables_;
 };
 
 // Normal maps and height fields by resolved path, loaded once. A failure is reported once
@@ -90,13 +105,18 @@ bool prepareDetail(const Object& object, std::size_t objectIndex, const std::str
 // The per-pixel kernel of a draw with surface detail, for its colour texture's kind. Texture
 // coordinates are perspective-correct whatever render.texcoords.
 ShadeKernel detailShadeKernel(TexKind kind);
-// Whether the vector detail kernel (shade_simd.h, selectSimdDetailKernel) shades the draw: a
-// normal map, no height map, no per-pixel noise bump, and the maps' (and, textured, the colour
-// texture's) levels powers of two, as the vector sampler reads them.
+// Whether the vector detail kernel (shade_detail_simd.cpp, selectSimdDetailKernel) shades the
+// draw: no per-pixel noise bump, and the maps' (and, textured, the colour texture's) levels
+// powers of two, as the vector samplers read them.
 bool detailVectorDraw(const DrawState& st, bool textured);
-// Whether a triangle of a detail draw has a uv area to read the maps through (else its normal is
-// the interpolated one, which the scalar kernel draws).
-bool detailTriangleMapped(const ShadeInputs& in, const Triangle& t, const DrawState& st);
+// A triangle's world scales (docs/scene-format.md, "World scales"): |dP/du|, |dP/dv| and the
+// world height of g = 1; mapped false where it has no uv area to read the maps through (its
+// normal is then the interpolated one, which the scalar kernel draws).
+struct DetailScales {
+    float a = 1, b = 1, h = 0;
+    bool mapped = false;
+};
+DetailScales detailScales(const ShadeInputs& in, const Triangle& t, const DrawState& st);
 // render.debug "normals" for such a draw: the mapped normal, as the normals view shows N.
 ShadeKernel detailNormalsKernel();
 
