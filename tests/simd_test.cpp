@@ -349,7 +349,7 @@ static void detailRunsAsRun(const ShadeInputs& in, const Triangle& t, int y, int
     detailRuns(in, t, &run, 1, {out, uvOut, 0, xBegin});
 }
 
-// Normal maps, bump and parallax, with and without the shadow lookup. The height field is
+// Normal maps, bump and parallax, with and without the shadow lookup and the noise bump. The height field is
 // smooth waves plus noise, so that rays march many steps and a step off shows; its scale makes
 // the march take from 2 to 64 steps across the triangles' view angles.
 TEST_CASE("The SIMD detail kernel matches the scalar one on every dispatch target", "[simd][detail]") {
@@ -399,6 +399,12 @@ TEST_CASE("The SIMD detail kernel matches the scalar one on every dispatch targe
                             st.vertexColors = mirrored;
                             st.objectIndex = 0;
                             st.shadowed = shadowed;
+                            // The noise bump under the maps (the drum of default.json), filtered or not.
+                            st.bumpPerPixel = filter == Filter::Nearest || filter == Filter::Anisotropic;
+                            st.proceduralFilter = mirrored;
+                            st.bumpAmplitude = f.uniform(0.01f, 0.3f);
+                            st.bumpFrequency = f.uniform(1, 10) * (mirrored ? 8.0f : 1.0f);
+                            st.normalFromObject = glm::mat3(f.vec(-1, 1), f.vec(-1, 1), f.vec(-1, 1));
                             const LightingContext light = f.light();
                             Batch batch;
                             f.triangles(batch, 60);
@@ -416,7 +422,7 @@ TEST_CASE("The SIMD detail kernel matches the scalar one on every dispatch targe
                                                              pixels, differing);
                             INFO("target " << hwy::TargetName(target) << ", height mode " << mode << ", normal map " << normals
                                            << ", texture kind " << int(kind) << ", filter " << int(filter) << ", mirrored "
-                                           << mirrored << ", shadowed " << shadowed << ": " << differing << " of " << pixels
+                                           << mirrored << ", shadowed " << shadowed << ", noise bump " << st.bumpPerPixel << ": " << differing << " of " << pixels
                                            << " pixels differ, by up to " << worst);
                             CHECK(pixels > 500);
                             CHECK(worst <= 1);

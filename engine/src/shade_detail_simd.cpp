@@ -27,10 +27,10 @@ namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 // ---------------------------------------------------------------------------------------------
-// Surface detail (surface_detail.cpp's detailRun) in vectors, for a draw without the per-pixel
-// noise bump, untextured or with per-vertex texture coordinates: a normal map, a height map in
-// `bump` or `parallax` mode, or both, and the shadow lookup (light.shadows). Everything else (the
-// noise bump, a projection or a solid texture, maps whose levels are not powers of two, a
+// Surface detail (surface_detail.cpp's detailRun) in vectors, for a draw untextured or with
+// per-vertex texture coordinates: a normal map, a height map in `bump` or `parallax` mode, or
+// both, over the per-pixel noise bump where the object has one, and the shadow lookup
+// (light.shadows). Everything else (a projection or a solid texture, maps whose levels are not powers of two, a
 // triangle with no uv area) goes to the scalar kernel, pixel for pixel the same.
 //
 // Arithmetic. Without a height map the maps' coordinates and their footprint are the scalar
@@ -242,7 +242,11 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
     const DetailState& ds = *st.detail;
     const Material& mat = st.material;
     const DetailScales scales = detailScales(in, t, st);
-    if (!detailVectorDraw(st, Textured) || !scales.mapped) {
+    // On the one-lane HWY_SCALAR target the noise bump's normal is not the scalar one bit for bit,
+    // and the march it steers then stops a step off (simd_test: up to 35/255): that target, never
+    // chosen on x86-64-v2, hands parallax over the noise bump to the scalar kernel.
+    const bool scalarOnly = HWY_TARGET == HWY_SCALAR && Height && ds.parallax && st.bumpAmplitude > 0 && st.bumpPerPixel;
+    if (!detailVectorDraw(st, Textured) || !scales.mapped || scalarOnly) {
         if constexpr (List) {
             for (int k = 0; k < listCount; ++k)
                 scalar(in, t, ys[k], xs[k], xs[k] + 1, target.color + k, target.uv ? target.uv + k : nullptr);
@@ -276,6 +280,15 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
     const Lerp3 worldLerp = lerpOf3(d, v[0]->world, v[1]->world, v[2]->world);
     const Lerp3 normalLerp = lerpOf3(d, v[0]->normal, v[1]->normal, v[2]->normal);
     const Lerp3 tangentLerp = lerpOf3(d, v[0]->specular, v[1]->specular, v[2]->specular);  // encodeTangent
+    // The noise bump (shadingNormal): the object-space point and, filtered, its footprint's numerators.
+    const bool noiseBump = st.bumpAmplitude > 0 && st.bumpPerPixel;
+    const Lerp3 objectLerp = noiseBump ? lerpOf3(d, v[0]->object, v[1]->object, v[2]->object) : Lerp3{};
+    glm::vec3 pax{0}, pay{0};
+    if (noiseBump && st.proceduralFilter) {
+        const glm::vec3 d1 = v[1]->object * t.invW[1] - v[0]->object * t.invW[0], d2 = v[2]->object * t.invW[2] - v[0]->object * t.invW[0];
+        pax = d1 * t.l1x + d2 * t.l2x;
+        pay = d1 * t.l1y + d2 * t.l2y;
+    }
     const Lerp3 colorLerp = st.vertexColors ? lerpOf3(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse) : Lerp3{};
     const HeightTexture::Tables* ht = Height ? &ds.height->tables() : nullptr;
     const V vh = hn::Set(d, scales.h), va_ = hn::Set(d, scales.a), vb_ = hn::Set(d, scales.b);
@@ -329,7 +342,20 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
             // With a height map the frame is the scalar one bit for bit (it steers the march).
             constexpr Arith FA = Height ? Arith::Exact : Arith::Fused;
             const V3 world = at3<FA>(worldLerp, b1, b2);
-            FrameLanes f = frameLanes<FA>(d, normalize3<FA>(d, at3<FA>(normalLerp, b1, b2)), at3<FA>(tangentLerp, b1, b2));
+            V3 ng = normalize3<FA>(d, at3<FA>(normalLerp, b1, b2));
+            if (noiseBump) {
+                const V3 po = at3(objectLerp, b1, b2);
+                V3 pdx = {zero, zero, zero}, pdy = pdx;
+                if (st.proceduralFilter) {
+                    const V3 vax = set3(d, pax), vay = set3(d, pay);
+                    pdx = {hn::Mul(hn::Sub(vax.x, hn::Mul(po.x, vqx)), invQ), hn::Mul(hn::Sub(vax.y, hn::Mul(po.y, vqx)), invQ),
+                           hn::Mul(hn::Sub(vax.z, hn::Mul(po.z, vqx)), invQ)};
+                    pdy = {hn::Mul(hn::Sub(vay.x, hn::Mul(po.x, vqy)), invQ), hn::Mul(hn::Sub(vay.y, hn::Mul(po.y, vqy)), invQ),
+                           hn::Mul(hn::Sub(vay.z, hn::Mul(po.z, vqy)), invQ)};
+                }
+                ng = noiseBumpLanes(d, st, po, ng, pdx, pdy);
+            }
+            FrameLanes f = frameLanes<FA>(d, ng, at3<FA>(tangentLerp, b1, b2));
 
             // The maps' coordinates and their footprint.
             V mu = at(muLerp, b1, b2), mv = at(mvLerp, b1, b2);

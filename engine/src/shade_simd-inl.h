@@ -1,6 +1,6 @@
 // What the SIMD shade kernels of shade_simd.cpp and the vector detail kernel of
 // shade_detail_simd.cpp share: the per-triangle blends (Lerp, at), the colour packing and the
-// shadow lookup's entry for the detail kernel. Included
+// entries of the shadow lookup and the noise bump for the detail kernel. Included
 // once per Highway target from inside each file's foreach_target pass (Highway's -inl.h
 // convention), after lighting_simd-inl.h.
 #if defined(TEXVIEW_SHADE_SIMD_INL_H_) == defined(HWY_TARGET_TOGGLE)
@@ -18,6 +18,7 @@
 #include <cstring>
 
 namespace texview {
+struct DrawState;
 struct ShadowLookup;
 }
 
@@ -84,6 +85,12 @@ HWY_INLINE void storeColors(D d, V3 c, int count, std::uint32_t* out) {
 // shade_simd.cpp, out of line, once a vector of a shadowed draw.
 void shadowTermsLanes(D d, const ShadowLookup& lookup, const glm::vec3& ambient, V3 p, V3 nb, int count, V3& diffuse,
                       V3& specular);
+
+// The per-pixel noise bump (SPEC §2.8; shadingNormal in shade.cpp) at object points po of a
+// draw with st.bumpAmplitude > 0, on the unit normals n: bumpGradient and perturbNormal's
+// operations in order (bumpNormal, shade_simd.cpp), filtered over the point's screen derivatives
+// pdx, pdy where st.proceduralFilter. Out of line, for the vector detail kernel.
+V3 noiseBumpLanes(D d, const DrawState& st, V3 po, V3 n, V3 pdx, V3 pdy);
 
 }  // namespace HWY_NAMESPACE
 }  // namespace texview

@@ -913,6 +913,17 @@ HWY_NOINLINE void shadowTermsLanes(D d, const ShadowLookup& lookup, const glm::v
     applyShadowLanes(d, sl, visibilityOf(d, lookup, p, nb, count), diffuse, specular);
 }
 
+HWY_NOINLINE V3 noiseBumpLanes(D d, const DrawState& st, V3 po, V3 n, V3 pdx, V3 pdy) {
+    if (!st.proceduralFilter)
+        return bumpNormal<false>(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude, hn::Zero(d));
+    FootprintLanes fl;
+    const V3* from[3] = {&po, &pdx, &pdy};
+    float (*to[3])[kMaxLanes] = {fl.p, fl.dx, fl.dy};
+    for (int k = 0; k < 3; ++k) hn::Store(from[k]->x, d, to[k][0]), hn::Store(from[k]->y, d, to[k][1]), hn::Store(from[k]->z, d, to[k][2]);
+    return bumpNormal<true>(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude,
+                            footprintCellsLanes(d, fl, st.bumpFrequency));
+}
+
 // The diffuse and specular terms: the triangle's (flat), blended from its vertices' (Gouraud), or
 // blinnPhong (lighting.h) with P and N interpolated and, with Bump, the noise bump (Phong); with
 // a shadow lookup, scaled by vis (before the vertex colours, as the scalar kernel does).

@@ -27,10 +27,11 @@ ShadeLanesFn selectSimdLanesKernel(Shading shading, TexKind kind, TexCoordMode m
 // The vector length of the kernels the CPU runs: runs shorter than this fill no vector alone.
 int simdShortRun();
 
-// The kernels of a draw with surface detail (surface_detail.h; shade_detail_simd.cpp): detailShadeKernel(kind), with
-// vector `runs` and `pixels` for an untextured draw or one with per-vertex texture coordinates.
-// Those shade a normal map without a height map or noise bump in vectors and hand every other
-// draw (and a triangle with no uv area) to the scalar kernel.
+// The kernels of a draw with surface detail (surface_detail.h; shade_detail_simd.cpp):
+// detailShadeKernel(kind), with vector `runs` and `pixels` for an untextured draw or one with
+// per-vertex texture coordinates. Those shade normal maps, bump and parallax (with the noise bump
+// and the shadow lookup) in vectors and hand every other draw (maps whose levels are not powers
+// of two, a triangle with no uv area) to the scalar kernel.
 ShadeKernel selectSimdDetailKernel(TexKind kind);
 
 // The vector sampler the kernels use (sample_simd-inl.h) on `count` points, for simd_test.cpp:

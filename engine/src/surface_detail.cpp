@@ -409,7 +409,7 @@ void detailRun(const ShadeInputs& in, const Triangle& t, int y, int xBegin, int 
 
 bool detailVectorDraw(const DrawState& st, bool textured) {
     const DetailState& d = *st.detail;
-    return !(st.bumpAmplitude > 0 && st.bumpPerPixel) && (!d.normalMap || d.normalMap->mipTables().pow2) &&
+    return (!d.normalMap || d.normalMap->mipTables().pow2) &&
            (!d.height || d.height->tables().pow2) && (!textured || st.texture->mipTables().pow2);
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 // Surface detail from images (SPEC §8, issue 26): normal maps, and height maps in `bump` and
-// `parallax` mode, shaded per pixel by a kernel of their own (a normal map alone also in vectors:
-// shade_simd.h, selectSimdDetailKernel). The maths is written out in
+// `parallax` mode, shaded per pixel by a kernel of their own (in vectors too: shade_detail_simd.cpp,
+// selectSimdDetailKernel in shade_simd.h). The maths is written out in
 // docs/scene-format.md ("normal_map and height_map"), which the GL peer follows too.
 #include <texview/image.h>
 #include <texview/scene.h>
@@ -106,8 +106,8 @@ bool prepareDetail(const Object& object, std::size_t objectIndex, const std::str
 // coordinates are perspective-correct whatever render.texcoords.
 ShadeKernel detailShadeKernel(TexKind kind);
 // Whether the vector detail kernel (shade_detail_simd.cpp, selectSimdDetailKernel) shades the
-// draw: no per-pixel noise bump, and the maps' (and, textured, the colour texture's) levels
-// powers of two, as the vector samplers read them.
+// draw: the maps' (and, textured, the colour texture's) levels powers of two, as the vector
+// samplers read them.
 bool detailVectorDraw(const DrawState& st, bool textured);
 // A triangle's world scales (docs/scene-format.md, "World scales"): |dP/du|, |dP/dv| and the
 // world height of g = 1; mapped false where it has no uv area to read the maps through (its
