@@ -365,6 +365,7 @@ TEST_CASE("The SIMD detail kernel matches the scalar one on every dispatch targe
     }
     const Texture normalMap(tilted);
     REQUIRE(normalMap.mipTables().pow2);
+    const Texture colourLikeMap(randomImage(f.rng, 32, 64));  // the normal map's sizes: one lookup reads both
     HeightImage field;
     field.width = 64, field.height = 32;
     for (int y = 0; y < field.height; ++y)
@@ -380,8 +381,10 @@ TEST_CASE("The SIMD detail kernel matches the scalar one on every dispatch targe
             for (bool normals : {true, false})
                 for (TexKind kind : {TexKind::None, TexKind::TriangleUv})
                     for (Filter filter : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear, Filter::Anisotropic})
-                        for (bool mirrored : {false, true}) {
+                        for (bool mirrored : {false, true})
+                        for (bool same : {false, true}) {
                             if (mode == 0 && !normals) continue;  // no detail
+                            if (same && kind != TexKind::TriangleUv) continue;
                             const bool shadowed = mirrored == (filter == Filter::Trilinear || filter == Filter::Bilinear);
                             DetailState ds;
                             ds.normalMap = normals ? &normalMap : nullptr;
@@ -392,9 +395,10 @@ TEST_CASE("The SIMD detail kernel matches the scalar one on every dispatch targe
                             ds.parallax = mode == 2;
                             DrawState st;
                             st.material = {f.vec(0.2f, 1), f.uniform(0.1f, 1), f.uniform(0, 1), f.uniform(0, 1), f.uniform(0, 200)};
-                            st.texture = &colour;
-                            st.texScale = {f.uniform(0.5f, 3), f.uniform(0.5f, 3)};
-                            st.texOffset = {f.uniform(-1, 1), f.uniform(-1, 1)};
+                            st.texture = same ? &colourLikeMap : &colour;
+                            // same: the colour texture at the maps' coordinates (scale 1, offset 0)
+                            st.texScale = same ? glm::vec2(1) : glm::vec2(f.uniform(0.5f, 3), f.uniform(0.5f, 3));
+                            st.texOffset = same ? glm::vec2(0) : glm::vec2(f.uniform(-1, 1), f.uniform(-1, 1));
                             st.detail = &ds;
                             st.vertexColors = mirrored;
                             st.objectIndex = 0;
@@ -422,7 +426,7 @@ TEST_CASE("The SIMD detail kernel matches the scalar one on every dispatch targe
                                                              pixels, differing);
                             INFO("target " << hwy::TargetName(target) << ", height mode " << mode << ", normal map " << normals
                                            << ", texture kind " << int(kind) << ", filter " << int(filter) << ", mirrored "
-                                           << mirrored << ", shadowed " << shadowed << ", noise bump " << st.bumpPerPixel << ": " << differing << " of " << pixels
+                                           << mirrored << ", shadowed " << shadowed << ", noise bump " << st.bumpPerPixel << ", one lookup " << same << ": " << differing << " of " << pixels
                                            << " pixels differ, by up to " << worst);
                             CHECK(pixels > 500);
                             CHECK(worst <= 1);

@@ -83,9 +83,11 @@ HWY_INLINE LevelSize<D> levelSize(D d, const Texture& tex, VI level) {
             hn::GatherIndex(d, mt.heightF.data(), level)};
 }
 
-// The bilinear blend, in byte units, on each lane's level (power-of-two levels).
-template <Arith A = Arith::Fused, class D, class V>
-HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, const LevelSize<D>& ls, V u, V v) {
+// The bilinear blend, in byte units, on each lane's level (power-of-two levels), of N textures
+// of the same level sizes at once (texels[k]: each one's texelData): the addresses once, the
+// texels and blends per texture.
+template <int N, Arith A = Arith::Fused, class D, class V>
+HWY_INLINE void bilinearBytesN(D d, const std::int32_t* const* texels, const LevelSize<D>& ls, V u, V v, Rgb<D>* out) {
     using VI = hn::Vec<hn::RebindToSigned<D>>;
     const hn::RebindToSigned<D> di;
     const VI w = ls.w, h = ls.h, offset = ls.offset;
@@ -99,25 +101,36 @@ HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, const LevelSize<D>& ls,
     const VI x0 = hn::And(ix, mx), x1 = hn::And(hn::Add(ix, one), mx);
     const VI row0 = hn::Add(offset, hn::Mul(hn::And(iy, my), w));
     const VI row1 = hn::Add(offset, hn::Mul(hn::And(hn::Add(iy, one), my), w));
-    const std::int32_t* texels = reinterpret_cast<const std::int32_t*>(tex.texelData());
-    // Texels x0 and x0 + 1 of a row in one 64-bit load (half the loads); where x0 is the level's
-    // last column, x1 wraps to 0 and is gathered on its own. The pairs are scalar loads, not
-    // gathers (lookup_simd-inl.h).
-    VI t00, t01, t10, t11;
-#if HWY_TARGET == HWY_SCALAR  // one lane: no halves to pair
-    t00 = hn::GatherIndex(di, texels, hn::Add(row0, x0)), t01 = hn::GatherIndex(di, texels, hn::Add(row0, x1));
-    t10 = hn::GatherIndex(di, texels, hn::Add(row1, x0)), t11 = hn::GatherIndex(di, texels, hn::Add(row1, x1));
-#else
-    lookup::pairs(di, texels, hn::Add(row0, x0), t00, t01);
-    lookup::pairs(di, texels, hn::Add(row1, x0), t10, t11);
+#if HWY_TARGET != HWY_SCALAR
     const auto wraps = hn::Eq(x0, mx);
-    if (!hn::AllFalse(di, wraps)) {
-        t01 = hn::IfThenElse(wraps, hn::GatherIndex(di, texels, hn::Add(row0, x1)), t01);
-        t11 = hn::IfThenElse(wraps, hn::GatherIndex(di, texels, hn::Add(row1, x1)), t11);
-    }
+    const bool anyWraps = !hn::AllFalse(di, wraps);
 #endif
-    const Rgb<D> c00 = unpack(d, t00), c01 = unpack(d, t01), c10 = unpack(d, t10), c11 = unpack(d, t11);
-    return lerp<A>(lerp<A>(c00, c01, tx), lerp<A>(c10, c11, tx), ty);
+    for (int k = 0; k < N; ++k) {
+        // Texels x0 and x0 + 1 of a row in one 64-bit load (half the loads); where x0 is the level's
+        // last column, x1 wraps to 0 and is gathered on its own. The pairs are scalar loads, not
+        // gathers (lookup_simd-inl.h).
+        VI t00, t01, t10, t11;
+#if HWY_TARGET == HWY_SCALAR  // one lane: no halves to pair
+        t00 = hn::GatherIndex(di, texels[k], hn::Add(row0, x0)), t01 = hn::GatherIndex(di, texels[k], hn::Add(row0, x1));
+        t10 = hn::GatherIndex(di, texels[k], hn::Add(row1, x0)), t11 = hn::GatherIndex(di, texels[k], hn::Add(row1, x1));
+#else
+        lookup::pairs(di, texels[k], hn::Add(row0, x0), t00, t01);
+        lookup::pairs(di, texels[k], hn::Add(row1, x0), t10, t11);
+        if (anyWraps) {
+            t01 = hn::IfThenElse(wraps, hn::GatherIndex(di, texels[k], hn::Add(row0, x1)), t01);
+            t11 = hn::IfThenElse(wraps, hn::GatherIndex(di, texels[k], hn::Add(row1, x1)), t11);
+        }
+#endif
+        const Rgb<D> c00 = unpack(d, t00), c01 = unpack(d, t01), c10 = unpack(d, t10), c11 = unpack(d, t11);
+        out[k] = lerp<A>(lerp<A>(c00, c01, tx), lerp<A>(c10, c11, tx), ty);
+    }
+}
+template <Arith A = Arith::Fused, class D, class V>
+HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, const LevelSize<D>& ls, V u, V v) {
+    const std::int32_t* texels = reinterpret_cast<const std::int32_t*>(tex.texelData());
+    Rgb<D> c;
+    bilinearBytesN<1, A>(d, &texels, ls, u, v, &c);
+    return c;
 }
 template <Arith A = Arith::Fused, class D, class V, class VI>
 HWY_INLINE Rgb<D> bilinearBytes(D d, const Texture& tex, VI level, V u, V v) {
@@ -175,13 +188,16 @@ HWY_INLINE Rgb<D> blendBytes(D d, const Texture& tex, const MipBlend<D>& m, V u,
     const Rgb<D> b = bilinearBytes<A>(d, tex, m.hi, u, v);
     return lerp<A>(a, b, m.t);
 }
-// The same with both levels' sizes looked up already; single: every lane has t = 0.
-template <Arith A, class D, class V>
-HWY_INLINE Rgb<D> blendBytes(D d, const Texture& tex, const LevelSize<D>& lo, const LevelSize<D>& hi, bool single,
-                             V t, V u, V v) {
-    const Rgb<D> a = bilinearBytes<A>(d, tex, lo, u, v);
-    if (single) return a;
-    return lerp<A>(a, bilinearBytes<A>(d, tex, hi, u, v), t);
+// The same with both levels' sizes looked up already; single: every lane has t = 0. N textures
+// of the same level sizes (bilinearBytesN).
+template <int N, Arith A, class D, class V>
+HWY_INLINE void blendBytesN(D d, const std::int32_t* const* texels, const LevelSize<D>& lo, const LevelSize<D>& hi,
+                            bool single, V t, V u, V v, Rgb<D>* out) {
+    bilinearBytesN<N, A>(d, texels, lo, u, v, out);
+    if (single) return;
+    Rgb<D> b[N];
+    bilinearBytesN<N, A>(d, texels, hi, u, v, b);
+    for (int k = 0; k < N; ++k) out[k] = lerp<A>(out[k], b[k], t);
 }
 
 // Texture::footprint2: the squared length of the longer derivative, level-0 texels.
@@ -197,8 +213,11 @@ HWY_INLINE V footprint2(D d, const Texture& tex, V dux, V dvx, V duy, V dvy) {
 // (Arith::Exact): the colours are the scalar ones bit for bit (simd_test.cpp). Each lane takes
 // its own number of probes; the loop runs to the most any lane takes, the others adding nothing.
 // A lane of one probe is sampleTrilinear: its own footprint, no step.
-template <class D, class V>
-HWY_INLINE Rgb<D> anisotropicBytes(D d, const Texture& tex, int maxAnisotropy, V u, V v, V dux, V dvx, V duy, V dvy) {
+// N textures of tex's level sizes at once (texels[k]: each one's texelData): the probes, their
+// levels and weights once, the texels and blends per texture.
+template <int N, class D, class V>
+HWY_INLINE void anisotropicBytesN(D d, const Texture& tex, const std::int32_t* const* texels, int maxAnisotropy, V u, V v,
+                                  V dux, V dvx, V duy, V dvy, Rgb<D>* out) {
     const hn::RebindToSigned<D> di;
     const V w = hn::Set(d, tex.mipTables().widthF[0]), h = hn::Set(d, tex.mipTables().heightF[0]);
     const V ax = hn::Mul(dux, w), ay = hn::Mul(dvx, h), bx = hn::Mul(duy, w), by = hn::Mul(dvy, h);
@@ -238,16 +257,26 @@ HWY_INLINE Rgb<D> anisotropicBytes(D d, const Texture& tex, int maxAnisotropy, V
     const MipBlend<D> m = mipBlend<Arith::Exact>(d, tex, f2);
     const bool single = hn::AllTrue(d, hn::Eq(m.t, zero));
     const LevelSize<D> lo = levelSize(d, tex, m.lo), hi = single ? lo : levelSize(d, tex, m.hi);
-    Rgb<D> sum = {zero, zero, zero};
+    Rgb<D> sum[N];
+    for (int k = 0; k < N; ++k) sum[k] = {zero, zero, zero};
     for (int i = 0; i < most; ++i) {
         const V s = hn::Mul(halfC, hn::ConvertTo(d, hn::Sub(hn::Set(di, 2 * i), nMinus1)));
-        const Rgb<D> c = blendBytes<Arith::Exact>(d, tex, lo, hi, single, m.t, hn::Add(u, hn::Mul(stepU, s)),
-                                                  hn::Add(v, hn::Mul(stepV, s)));
+        Rgb<D> c[N];
+        blendBytesN<N, Arith::Exact>(d, texels, lo, hi, single, m.t, hn::Add(u, hn::Mul(stepU, s)), hn::Add(v, hn::Mul(stepV, s)),
+                                     c);
         const auto active = hn::RebindMask(d, hn::Lt(hn::Set(di, i), n));
-        sum = {hn::Add(sum.r, hn::IfThenElseZero(active, c.r)), hn::Add(sum.g, hn::IfThenElseZero(active, c.g)),
-               hn::Add(sum.b, hn::IfThenElseZero(active, c.b))};
+        for (int k = 0; k < N; ++k)
+            sum[k] = {hn::Add(sum[k].r, hn::IfThenElseZero(active, c[k].r)), hn::Add(sum[k].g, hn::IfThenElseZero(active, c[k].g)),
+                      hn::Add(sum[k].b, hn::IfThenElseZero(active, c[k].b))};
     }
-    return {hn::Div(sum.r, nF), hn::Div(sum.g, nF), hn::Div(sum.b, nF)};
+    for (int k = 0; k < N; ++k) out[k] = {hn::Div(sum[k].r, nF), hn::Div(sum[k].g, nF), hn::Div(sum[k].b, nF)};
+}
+template <class D, class V>
+HWY_INLINE Rgb<D> anisotropicBytes(D d, const Texture& tex, int maxAnisotropy, V u, V v, V dux, V dvx, V duy, V dvy) {
+    const std::int32_t* texels = reinterpret_cast<const std::int32_t*>(tex.texelData());
+    Rgb<D> c;
+    anisotropicBytesN<1>(d, tex, &texels, maxAnisotropy, u, v, dux, dvx, duy, dvy, &c);
+    return c;
 }
 
 // Bilinear filtering on the base level, colours in [0,1]: sample's bilinear case, inlined into
@@ -261,6 +290,19 @@ HWY_INLINE Rgb<D> bilinear(D d, const Texture& tex, V u, V v) {
     return {hn::Mul(c.r, k), hn::Mul(c.g, k), hn::Mul(c.b, k)};
 }
 
+// Nearest filtering's texel on the base level (power-of-two sides).
+template <class D, class V>
+HWY_INLINE hn::Vec<hn::RebindToSigned<D>> nearestIndex(D d, const Texture& tex, V u, V v) {
+    const hn::RebindToSigned<D> di;
+    const Texture::MipTables& mt = tex.mipTables();
+    hn::Vec<decltype(di)> ix, iy;
+    V tx, ty;
+    cell(d, u, hn::Set(d, mt.widthF[0]), 0.0f, ix, tx);
+    cell(d, v, hn::Set(d, mt.heightF[0]), 0.0f, iy, ty);
+    const auto x = hn::And(ix, hn::Set(di, mt.width[0] - 1)), y = hn::And(iy, hn::Set(di, mt.height[0] - 1));
+    return hn::Add(hn::Mul(y, hn::Set(di, mt.width[0])), x);
+}
+
 // Texture::sample for a vector of lanes, colours in [0,1]; requires mipTables().pow2. Out of
 // line: one call a vector costs nothing measurable, and each kernel that samples no longer
 // carries its own copy (compile time, shade_simd.cpp).
@@ -271,14 +313,8 @@ HWY_NOINLINE Rgb<D> sample(D d, const Texture& tex, Filter filter, int maxAnisot
     const V k = hn::Set(d, 1.0f / 255.0f);
     Rgb<D> c;
     if (filter == Filter::Nearest) {
-        const Texture::MipTables& mt = tex.mipTables();
-        hn::Vec<decltype(di)> ix, iy;
-        V tx, ty;
-        cell(d, u, hn::Set(d, mt.widthF[0]), 0.0f, ix, tx);
-        cell(d, v, hn::Set(d, mt.heightF[0]), 0.0f, iy, ty);
-        const auto x = hn::And(ix, hn::Set(di, mt.width[0] - 1)), y = hn::And(iy, hn::Set(di, mt.height[0] - 1));
         const std::int32_t* texels = reinterpret_cast<const std::int32_t*>(tex.texelData());
-        c = unpack(d, hn::GatherIndex(di, texels, hn::Add(hn::Mul(y, hn::Set(di, mt.width[0])), x)));
+        c = unpack(d, hn::GatherIndex(di, texels, nearestIndex(d, tex, u, v)));
     } else if (filter == Filter::Bilinear) {
         return bilinear(d, tex, u, v);
     } else if (filter == Filter::Anisotropic) {
@@ -290,6 +326,43 @@ HWY_NOINLINE Rgb<D> sample(D d, const Texture& tex, Filter filter, int maxAnisot
         c = blendBytes<Arith::Fused>(d, tex, mipBlend<Arith::Fused>(d, tex, footprint2(d, tex, dux, dvx, duy, dvy)), u, v);
     }
     return {hn::Mul(c.r, k), hn::Mul(c.g, k), hn::Mul(c.b, k)};
+}
+
+// Whether two textures have the same levels (sizes and layout), so that sample2 reads both.
+inline bool sameLevels(const Texture& a, const Texture& b) {
+    return a.mipTables().width == b.mipTables().width && a.mipTables().height == b.mipTables().height;
+}
+
+// sample() of two textures with the same levels (sameLevels) at the same points: the footprint,
+// the levels, the probes and the texel addresses once, the texels and blends twice; each colour
+// is the one sample() gives bit for bit.
+template <class D, class V>
+HWY_NOINLINE void sample2(D d, const Texture& a, const Texture& b, Filter filter, int maxAnisotropy, V u, V v, V dux, V dvx,
+                          V duy, V dvy, Rgb<D>& outA, Rgb<D>& outB) {
+    const hn::RebindToSigned<D> di;
+    const std::int32_t* texels[2] = {reinterpret_cast<const std::int32_t*>(a.texelData()),
+                                     reinterpret_cast<const std::int32_t*>(b.texelData())};
+    Rgb<D> c[2];
+    if (filter == Filter::Nearest) {
+        const auto at = nearestIndex(d, a, u, v);
+        for (int k = 0; k < 2; ++k) c[k] = unpack(d, hn::GatherIndex(di, texels[k], at));
+    } else if (filter == Filter::Bilinear) {
+        bilinearBytesN<2>(d, texels, levelSize(d, a, hn::Zero(di)), u, v, c);
+    } else if (filter == Filter::Anisotropic) {
+        anisotropicBytesN<2>(d, a, texels, maxAnisotropy, u, v, dux, dvx, duy, dvy, c);
+        const V k255 = hn::Set(d, 255.0f);
+        outA = {hn::Div(c[0].r, k255), hn::Div(c[0].g, k255), hn::Div(c[0].b, k255)};
+        outB = {hn::Div(c[1].r, k255), hn::Div(c[1].g, k255), hn::Div(c[1].b, k255)};
+        return;
+    } else {
+        const MipBlend<D> m = mipBlend<Arith::Fused>(d, a, footprint2(d, a, dux, dvx, duy, dvy));
+        const bool single = hn::AllTrue(d, hn::Eq(m.t, hn::Zero(d)));
+        const LevelSize<D> lo = levelSize(d, a, m.lo), hi = single ? lo : levelSize(d, a, m.hi);
+        blendBytesN<2, Arith::Fused>(d, texels, lo, hi, single, m.t, u, v, c);
+    }
+    const V k = hn::Set(d, 1.0f / 255.0f);
+    outA = {hn::Mul(c[0].r, k), hn::Mul(c[0].g, k), hn::Mul(c[0].b, k)};
+    outB = {hn::Mul(c[1].r, k), hn::Mul(c[1].g, k), hn::Mul(c[1].b, k)};
 }
 
 }  // namespace sample

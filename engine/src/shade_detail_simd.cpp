@@ -242,11 +242,7 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
     const DetailState& ds = *st.detail;
     const Material& mat = st.material;
     const DetailScales scales = detailScales(in, t, st);
-    // On the one-lane HWY_SCALAR target the noise bump's normal is not the scalar one bit for bit,
-    // and the march it steers then stops a step off (simd_test: up to 35/255): that target, never
-    // chosen on x86-64-v2, hands parallax over the noise bump to the scalar kernel.
-    const bool scalarOnly = HWY_TARGET == HWY_SCALAR && Height && ds.parallax && st.bumpAmplitude > 0 && st.bumpPerPixel;
-    if (!detailVectorDraw(st, Textured) || !scales.mapped || scalarOnly) {
+    if (!detailVectorDraw(st, Textured) || !scales.mapped) {
         if constexpr (List) {
             for (int k = 0; k < listCount; ++k)
                 scalar(in, t, ys[k], xs[k], xs[k] + 1, target.color + k, target.uv ? target.uv + k : nullptr);
@@ -265,6 +261,7 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
     const bool shadowed = in.shadow && st.shadowed;
     const glm::vec3 ambient = mat.ka * in.light.ambient;
     const bool uvShift = Textured && Height && ds.parallax && st.projection == Projection::Uv;
+    const bool shareable = Textured && ds.normalMap && !(Height && ds.parallax) && sample::sameLevels(*st.texture, *ds.normalMap);
 
     // The maps' coordinates and the numerators of their screen derivatives (Gradient in
     // surface_detail.cpp), once per triangle.
@@ -353,7 +350,7 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
                     pdy = {hn::Mul(hn::Sub(vay.x, hn::Mul(po.x, vqy)), invQ), hn::Mul(hn::Sub(vay.y, hn::Mul(po.y, vqy)), invQ),
                            hn::Mul(hn::Sub(vay.z, hn::Mul(po.z, vqy)), invQ)};
                 }
-                ng = noiseBumpLanes(d, st, po, ng, pdx, pdy);
+                ng = noiseBumpLanes(d, st, po, ng, pdx, pdy, Height);  // Exact where it steers the march
             }
             FrameLanes f = frameLanes<FA>(d, ng, at3<FA>(tangentLerp, b1, b2));
 
@@ -393,12 +390,8 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
                 f = {tv, scale3(cross3(hnv, tv), f.sigma), hnv, f.sigma};
             }
             V3 nm = f.n;
-            if (ds.normalMap) {
-                const sample::Rgb<D> texel = sample::sample(d, *ds.normalMap, in.filter, in.maxAnisotropy, mu, mv, mdux, mdvx, mduy, mdvy);
-                nm = mappedNormalLanes(d, ds, texel, f);
-            }
-
             V3 albedo = set3(d, mat.color);
+            bool shared = false;  // both textures read through one set of probes and addresses
             if constexpr (Textured) {
                 const V u = at(uLerp, b1, b2), w = at(vLerp, b1, b2);
                 V dux = zero, dvx = zero, duy = zero, dvy = zero;
@@ -414,8 +407,25 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
                     hn::Store(sw, d, va);
                     for (int i = 0; i < count; ++i) uvOut[k + i] = glm::vec2(ua[i], va[i]);
                 }
-                const sample::Rgb<D> col = sample::sample(d, *st.texture, in.filter, in.maxAnisotropy, su, sw, dux, dvx, duy, dvy);
+                // The colour texture at the maps' own coordinates and footprint (texture.projection
+                // uv, the same scale and offset: the floor, the cube, the drum) and of the normal
+                // map's sizes: its lookup is the normal map's but for the texels.
+                const auto same = [&](V a, V b) HWY_ATTR { return hn::AllTrue(d, hn::Eq(a, b)); };
+                shared = shareable && same(su, mu) && same(sw, mv) &&
+                         (!readsFootprint(in.filter) || (same(dux, mdux) && same(dvx, mdvx) && same(duy, mduy) && same(dvy, mdvy)));
+                sample::Rgb<D> col;
+                if (shared) {
+                    sample::Rgb<D> texel;
+                    sample::sample2(d, *st.texture, *ds.normalMap, in.filter, in.maxAnisotropy, su, sw, dux, dvx, duy, dvy, col, texel);
+                    nm = mappedNormalLanes(d, ds, texel, f);
+                } else {
+                    col = sample::sample(d, *st.texture, in.filter, in.maxAnisotropy, su, sw, dux, dvx, duy, dvy);
+                }
                 albedo = {hn::Mul(albedo.x, col.r), hn::Mul(albedo.y, col.g), hn::Mul(albedo.z, col.b)};
+            }
+            if (ds.normalMap && !shared) {
+                const sample::Rgb<D> texel = sample::sample(d, *ds.normalMap, in.filter, in.maxAnisotropy, mu, mv, mdux, mdvx, mduy, mdvy);
+                nm = mappedNormalLanes(d, ds, texel, f);
             }
 
             V3 diffuse, specular;

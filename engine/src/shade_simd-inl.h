@@ -89,8 +89,9 @@ void shadowTermsLanes(D d, const ShadowLookup& lookup, const glm::vec3& ambient,
 // The per-pixel noise bump (SPEC §2.8; shadingNormal in shade.cpp) at object points po of a
 // draw with st.bumpAmplitude > 0, on the unit normals n: bumpGradient and perturbNormal's
 // operations in order (bumpNormal, shade_simd.cpp), filtered over the point's screen derivatives
-// pdx, pdy where st.proceduralFilter. Out of line, for the vector detail kernel.
-V3 noiseBumpLanes(D d, const DrawState& st, V3 po, V3 n, V3 pdx, V3 pdy);
+// pdx, pdy where st.proceduralFilter; exact: the normal bit for bit (bumpNormal's Arith::Exact),
+// else fused. Out of line, for the vector detail kernel.
+V3 noiseBumpLanes(D d, const DrawState& st, V3 po, V3 n, V3 pdx, V3 pdy, bool exact);
 
 }  // namespace HWY_NAMESPACE
 }  // namespace texview

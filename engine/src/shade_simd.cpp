@@ -178,8 +178,10 @@ HWY_INLINE V octaveWeightLanes(D d, V cells) {
 }
 
 // perturbNormal(n, normalFromObject * bumpGradient(p, frequency), amplitude), amplitude > 0;
-// Filtered: bumpGradient(p, frequency, footprint), `cells` its footprintCells.
-template <bool Filtered>
+// Filtered: bumpGradient(p, frequency, footprint), `cells` its footprintCells. From the
+// gradient on, Fused (the shade kernels), or Exact: perturbNormal's operations in order, the
+// normal bit for bit (the detail kernel, where it steers the parallax march).
+template <bool Filtered, Arith A = Arith::Fused>
 HWY_NOINLINE V3 bumpNormal(D d, V3 p, V3 n, const glm::mat3& normalFromObject, float frequency, float amplitude,
                            V cells) {
     const V3 q = latticePoint(d, p, frequency);
@@ -209,6 +211,23 @@ HWY_NOINLINE V3 bumpNormal(D d, V3 p, V3 n, const glm::mat3& normalFromObject, f
                    hn::Mul(hn::Add(g1.z, g2.z), scale)};
     // glm's mat3 * vec3: row r is m[0][r] x + m[1][r] y + m[2][r] z.
     const glm::mat3& m = normalFromObject;
+    if constexpr (A == Arith::Exact) {
+        const auto row = [&](int r) {
+            return hn::Add(hn::Add(hn::Mul(hn::Set(d, m[0][r]), g0.x), hn::Mul(hn::Set(d, m[1][r]), g0.y)),
+                           hn::Mul(hn::Set(d, m[2][r]), g0.z));
+        };
+        const V3 g = {row(0), row(1), row(2)};
+        const V gn = dot3<Arith::Exact>(g, n);
+        const V amp = hn::Set(d, amplitude);
+        const V3 bent = {hn::Sub(n.x, hn::Mul(amp, hn::Sub(g.x, hn::Mul(gn, n.x)))),
+                         hn::Sub(n.y, hn::Mul(amp, hn::Sub(g.y, hn::Mul(gn, n.y)))),
+                         hn::Sub(n.z, hn::Mul(amp, hn::Sub(g.z, hn::Mul(gn, n.z))))};
+        const V len2 = dot3<Arith::Exact>(bent, bent);
+        const auto keep = hn::Not(hn::Gt(len2, hn::Set(d, 1.0e-20f)));
+        const V len = hn::Sqrt(len2);
+        return {hn::IfThenElse(keep, n.x, hn::Div(bent.x, len)), hn::IfThenElse(keep, n.y, hn::Div(bent.y, len)),
+                hn::IfThenElse(keep, n.z, hn::Div(bent.z, len))};
+    }
     // From the gradient on the normal is only shaded: fused arithmetic (lighting_simd-inl.h).
     const auto row = [&](int r) {
         return hn::MulAdd(hn::Set(d, m[2][r]), g0.z, hn::MulAdd(hn::Set(d, m[1][r]), g0.y, hn::Mul(hn::Set(d, m[0][r]), g0.x)));
@@ -913,15 +932,19 @@ HWY_NOINLINE void shadowTermsLanes(D d, const ShadowLookup& lookup, const glm::v
     applyShadowLanes(d, sl, visibilityOf(d, lookup, p, nb, count), diffuse, specular);
 }
 
-HWY_NOINLINE V3 noiseBumpLanes(D d, const DrawState& st, V3 po, V3 n, V3 pdx, V3 pdy) {
+template <Arith A>
+HWY_INLINE V3 noiseBumpOf(D d, const DrawState& st, V3 po, V3 n, V3 pdx, V3 pdy) {
     if (!st.proceduralFilter)
-        return bumpNormal<false>(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude, hn::Zero(d));
+        return bumpNormal<false, A>(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude, hn::Zero(d));
     FootprintLanes fl;
     const V3* from[3] = {&po, &pdx, &pdy};
     float (*to[3])[kMaxLanes] = {fl.p, fl.dx, fl.dy};
     for (int k = 0; k < 3; ++k) hn::Store(from[k]->x, d, to[k][0]), hn::Store(from[k]->y, d, to[k][1]), hn::Store(from[k]->z, d, to[k][2]);
-    return bumpNormal<true>(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude,
-                            footprintCellsLanes(d, fl, st.bumpFrequency));
+    return bumpNormal<true, A>(d, po, n, st.normalFromObject, st.bumpFrequency, st.bumpAmplitude,
+                               footprintCellsLanes(d, fl, st.bumpFrequency));
+}
+HWY_NOINLINE V3 noiseBumpLanes(D d, const DrawState& st, V3 po, V3 n, V3 pdx, V3 pdy, bool exact) {
+    return exact ? noiseBumpOf<Arith::Exact>(d, st, po, n, pdx, pdy) : noiseBumpOf<Arith::Fused>(d, st, po, n, pdx, pdy);
 }
 
 // The diffuse and specular terms: the triangle's (flat), blended from its vertices' (Gouraud), or
