@@ -319,11 +319,61 @@ inline void padList(std::int32_t* xs, std::int32_t* ys, int n) {
 #endif
 }
 
+// shadeTile's pooled pixels of small triangles of one draw state, shaded a chunk at a time by the
+// state's exact kernel, each colour then stored to the tile: a chunk shaded as it fills, and the
+// last one by finish.
+struct ExactChunk {
+    static constexpr int kSize = 64;  // a multiple of every vector's lanes
+    std::uint32_t state;
+    int n;
+    const ShadeInputs* ins[kSize];
+    const Triangle* tris[kSize];
+    alignas(64) std::int32_t xs[kSize + kPad], ys[kSize + kPad];
+
+    void add(const ShadeInputs* in, const Triangle* t, int x, int y, const ShadeKernel* kernels, const ShadeTarget& target) {
+        ins[n] = in, tris[n] = t, xs[n] = x, ys[n] = y;
+        if (++n == kSize) finish(kernels, target);
+    }
+    void finish(const ShadeKernel* kernels, const ShadeTarget& target) {
+        if (n == 0) return;
+        alignas(64) std::uint32_t out[kSize];
+        padList(xs, ys, n);
+        kernels[state].exact(ins, tris, xs, ys, n, out);
+        for (int k = 0; k < n; ++k) target.color[std::size_t(ys[k]) * target.stride + std::size_t(xs[k])] = out[k];
+        n = 0;
+    }
+};
+
+// A tile's pooled pixels, a chunk per draw state (a tile has a few; past kMaxStates a state keeps
+// the scalar kernel). slotFor finds or opens a state's chunk through a table on the state's low
+// bits, then a search (a tile of sphere500 holds several spheres, each its own draw state).
+struct ExactPool {
+    static constexpr int kMaxStates = 32;
+    ExactChunk chunks[kMaxStates];
+    int count = 0;
+    std::int8_t hint[64];
+    ExactPool() { std::memset(hint, 0xff, sizeof hint); }
+    int slotFor(std::uint32_t state) {
+        std::int8_t& h = hint[state & 63];
+        int e = h >= 0 && chunks[h].state == state ? h : 0;
+        while (e < count && chunks[e].state != state) ++e;
+        if (e == count) {
+            if (count == kMaxStates) return -1;
+            chunks[count].state = state, chunks[count++].n = 0;
+        }
+        h = std::int8_t(e);
+        return e;
+    }
+    void finish(const ShadeKernel* kernels, const ShadeTarget& target) {
+        for (int e = 0; e < count; ++e) chunks[e].finish(kernels, target);
+    }
+};
+
 // Shades a tile's runs of triangles whose kernels take lists, triangle by triangle: a triangle's
 // runs shorter than a vector, where they fill at least half a vector together, as one list of
 // pixels; the others in one call of its kernel.
-void shadeRuns(const ShadeTarget& target, const PixelRun* runs, const std::int16_t* next, const RunGroup* groups,
-               int groupCount, int shortRun) {
+void shadeRuns(const ShadeTarget& target, const ShadeKernel* kernels, const PixelRun* runs, const std::int16_t* next,
+               const RunGroup* groups, int groupCount, int shortRun, ExactPool& pool) {
     constexpr int kMaxPixels = kTileSize * kTileSize;
     const int minPixels = shortRun / 2;
     alignas(64) std::int32_t xs[kMaxPixels + kPad], ys[kMaxPixels + kPad];
@@ -345,9 +395,17 @@ void shadeRuns(const ShadeTarget& target, const PixelRun* runs, const std::int16
                 spans[spanCount++] = run;
             }
         }
-        if (n > 0 && n < minPixels) {  // too few to fill half a vector even together: run by run
-            for (int r = groups[gi].head; r >= 0; r = next[r])
-                if (runs[r].length < shortRun) spans[spanCount++] = runs[r];
+        if (n > 0 && n < minPixels) {
+            // Too few to fill half a vector even together: run by run, each shorter than half a
+            // vector, so by the scalar kernel; or pooled with the tile's other such pixels.
+            const int e = kernel.exact && exactLanesApply(in, in.states[t.state], target.uv != nullptr) ? pool.slotFor(t.state) : -1;
+            for (int r = groups[gi].head; r >= 0; r = next[r]) {
+                const PixelRun& run = runs[r];
+                if (run.length >= shortRun) continue;
+                if (e < 0) spans[spanCount++] = run;
+                else
+                    for (int i = 0; i < run.length; ++i) pool.chunks[e].add(&in, &t, run.x + i, run.y, kernels, target);
+            }
             n = 0;
         }
         if (spanCount > 0) kernel.runs(in, t, spans, spanCount, whole);
@@ -626,30 +684,6 @@ std::size_t shadeEdgePixels(const ShadeInputs* inputs, int batchShift, const Sha
 
 namespace {
 
-// shadeTile's pooled pixels of small triangles of one draw state, shaded a chunk at a time by the
-// state's exact kernel, each colour then stored to the tile: a chunk shaded as it fills, and the
-// last one by finish.
-struct ExactChunk {
-    static constexpr int kSize = 64;  // a multiple of every vector's lanes
-    std::uint32_t state;
-    int n;
-    const ShadeInputs* ins[kSize];
-    const Triangle* tris[kSize];
-    alignas(64) std::int32_t xs[kSize + kPad], ys[kSize + kPad];
-
-    void add(const ShadeInputs* in, const Triangle* t, int x, int y, const ShadeKernel* kernels, const ShadeTarget& target) {
-        ins[n] = in, tris[n] = t, xs[n] = x, ys[n] = y;
-        if (++n == kSize) finish(kernels, target);
-    }
-    void finish(const ShadeKernel* kernels, const ShadeTarget& target) {
-        if (n == 0) return;
-        alignas(64) std::uint32_t out[kSize];
-        padList(xs, ys, n);
-        kernels[state].exact(ins, tris, xs, ys, n, out);
-        for (int k = 0; k < n; ++k) target.color[std::size_t(ys[k]) * target.stride + std::size_t(xs[k])] = out[k];
-        n = 0;
-    }
-};
 
 }  // namespace
 
@@ -695,13 +729,7 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
     // triangle a lane by the exact kernel, the scalar kernel's bits (sphere500-textured: 3-pixel
     // triangles, whose scalar shading had been the largest part of the shade stage).
     const int exactBelow = shortRun / 2;
-    constexpr int kMaxExactStates = 32;
-    ExactChunk exact[kMaxExactStates];
-    int exactStates = 0;
-    // Each state's chunk, found by a table on the state's low bits before a search of the chunks
-    // (a tile of sphere500 holds several spheres, each its own draw state).
-    std::int8_t chunkOf[64];
-    std::memset(chunkOf, 0xff, sizeof chunkOf);
+    ExactPool pool;
     std::size_t shaded = 0;
     for (int y = target.y0; y < target.y1; ++y) {
         const std::size_t row = std::size_t(y) * target.stride;
@@ -735,11 +763,7 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
                     }
                     c.group = slots[slot];
                 } else if (kernel.exact && exactLanesApply(in, st, target.uv != nullptr)) {
-                    std::int8_t& hint = chunkOf[t.state & 63];
-                    int e = hint >= 0 && exact[hint].state == t.state ? hint : 0;
-                    while (e < exactStates && exact[e].state != t.state) ++e;
-                    if (e == exactStates && e < kMaxExactStates) exact[e].state = t.state, exact[e].n = 0, ++exactStates;
-                    if (e < exactStates) c.exact = e, hint = std::int8_t(e);
+                    c.exact = pool.slotFor(t.state);
                 }
             }
             if (c.group >= 0) {
@@ -750,7 +774,7 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
                 else next[g.tail] = std::int16_t(runCount);
                 g.tail = std::int16_t(runCount++);
             } else if (c.exact >= 0 && end - x < exactBelow) {
-                for (int i = x; i < end; ++i) exact[c.exact].add(c.in, c.t, i, y, kernels, target);
+                for (int i = x; i < end; ++i) pool.chunks[c.exact].add(c.in, c.t, i, y, kernels, target);
             } else {
                 c.kernel->run(*c.in, *c.t, y, x, end, target.color + row + x, target.uv ? target.uv + row + x : nullptr);
             }
@@ -760,8 +784,8 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
         }
     }
     for (int g = 0; g < groupCount; ++g) slots[groupSlot[g]] = -1;
-    if (groupCount > 0) shadeRuns(target, runs, next, groups, groupCount, shortRun);
-    for (int e = 0; e < exactStates; ++e) exact[e].finish(kernels, target);
+    if (groupCount > 0) shadeRuns(target, kernels, runs, next, groups, groupCount, shortRun, pool);
+    pool.finish(kernels, target);
     return shaded;
 }
 
