@@ -160,6 +160,8 @@ int compareKernels(const ShadeInputs& in, const Batch& batch, ShadeRunFn scalar,
     return worst;
 }
 
+void buildPyramid(ShadowCube& cube);
+
 // A cube map of noise for the shadow tests: a caster at a random depth in [0.2, maxDepth] in
 // most texels, none in an `empty` share, so that one texel off changes a lookup's vis.
 ShadowCube noiseCube(Fixture& f, int resolution, glm::vec3 light, float empty, float maxDepth) {
@@ -168,6 +170,33 @@ ShadowCube noiseCube(Fixture& f, int resolution, glm::vec3 light, float empty, f
     cube.light = light;
     cube.depth.resize(std::size_t(6 * resolution * resolution));
     for (float& z : cube.depth) z = f.uniform(0, 1) < empty ? std::numeric_limits<float>::infinity() : f.uniform(0.2f, maxDepth);
+    buildPyramid(cube);
+    return cube;
+}
+
+// PCSS's min/max pyramid of the map, as the shadow cache builds it.
+void buildPyramid(ShadowCube& cube) {
+    const std::size_t face = std::size_t(cube.resolution) * std::size_t(cube.resolution);
+    layoutShadowPyramid(cube.pyramid, cube.resolution);
+    for (int f = 0; f < 6; ++f) buildShadowPyramidFace(cube.pyramid, f, cube.depth.data() + std::size_t(f) * face);
+}
+
+// A cube map of blocks: squares of `block` texels each empty or one caster at a random depth,
+// so that PCSS's pyramid finds regions with no blocker, only blockers, and edges between.
+ShadowCube blockCube(Fixture& f, int resolution, int block, glm::vec3 light) {
+    ShadowCube cube;
+    cube.resolution = resolution;
+    cube.light = light;
+    cube.depth.resize(std::size_t(6 * resolution * resolution));
+    const int blocks = (resolution + block - 1) / block;
+    std::vector<float> depthOf(std::size_t(6 * blocks * blocks));
+    for (float& z : depthOf) z = f.uniform(0, 1) < 0.5f ? std::numeric_limits<float>::infinity() : f.uniform(0.3f, 2);
+    for (int face = 0; face < 6; ++face)
+        for (int j = 0; j < resolution; ++j)
+            for (int i = 0; i < resolution; ++i)
+                cube.depth[std::size_t((face * resolution + j) * resolution + i)] =
+                    depthOf[std::size_t((face * blocks + j / block) * blocks + i / block)];
+    buildPyramid(cube);
     return cube;
 }
 
@@ -405,41 +434,58 @@ TEST_CASE("The SIMD normal-map kernel matches the scalar detail kernel on every 
 // The shadow lookup in vectors (shade_simd.cpp visibilityOf) against ShadowLookup::visibility,
 // bit for bit: points all around the light (most lookups inside one face, in vectors; those
 // within a kernel of a face edge or corner, lane by lane), normals any way, and every method
-// (hard, PCF 3 and 7, Poisson, PCSS). The map is noise, so that one texel off changes vis.
+// (hard, PCF 3 and 7, Poisson, PCSS with either). The map is noise, so that one texel off
+// changes vis; and for PCSS a map of blocks too, where its pyramid ends many lookups lit or in
+// umbra and shrinks the others' search.
 TEST_CASE("The SIMD shadow lookup matches the scalar one bit for bit on every dispatch target", "[simd][shadow]") {
     const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
     Fixture f;
-    const ShadowCube cube = noiseCube(f, 64, {0.3f, -0.2f, 0.7f}, 0.2f, 3);
+    const ShadowCube noise = noiseCube(f, 64, {0.3f, -0.2f, 0.7f}, 0.2f, 3);
+    const ShadowCube blocks = blockCube(f, 64, 16, {0.3f, -0.2f, 0.7f});
     constexpr int kPoints = 4096;
     std::vector<glm::vec3> p(kPoints), n(kPoints);
     for (int i = 0; i < kPoints; ++i) {
         glm::vec3 dir = f.vec(-1, 1);
         if (i % 4 == 0) dir.y = std::copysign(std::fabs(dir.x) * f.uniform(0.97f, 1.03f), dir.y);  // near an edge
-        p[std::size_t(i)] = cube.light + dir * f.uniform(0.5f, 3);
+        p[std::size_t(i)] = noise.light + dir * f.uniform(0.5f, 3);
         n[std::size_t(i)] = f.vec(-1, 1) * f.uniform(0.5f, 2);  // not unit: the kernels normalise it
     }
-    p[0] = cube.light;  // at the light: lit
+    p[0] = noise.light;  // at the light: lit
     for (std::int64_t target : targets) {
         hwy::SetSupportedTargetsForTest(target);
         for (const ShadowMethod m : {ShadowMethod{ShadowFilter::Pcf, 1, 0}, ShadowMethod{ShadowFilter::Pcf, 3, 0},
                                      ShadowMethod{ShadowFilter::Pcf, 7, 0}, ShadowMethod{ShadowFilter::Poisson, 3, 0},
-                                     ShadowMethod{ShadowFilter::Pcf, 3, 0.2f}}) {
+                                     ShadowMethod{ShadowFilter::Pcf, 3, 0.2f}, ShadowMethod{ShadowFilter::Poisson, 3, 0.2f},
+                                     ShadowMethod{ShadowFilter::Pcf, 3, -0.1f}, ShadowMethod{ShadowFilter::Pcf, 3, -0.3f}}) {
+            // A negative radius here: PCSS of that radius on the map of blocks.
+            const bool onBlocks = m.radius < 0;
+            const ShadowCube& cube = onBlocks ? blocks : noise;
             ShadowLookup lookup = m.lookup(cube);
+            lookup.radius = std::fabs(m.radius);
             lookup.settings.bias = f.uniform(0, 2);
             lookup.settings.slopeBias = f.uniform(0, 2);
             lookup.settings.normalOffset = f.uniform(0, 2);
             std::vector<float> vis(kPoints, -1);
             shadowVisibilityLanes(lookup, p.data(), n.data(), kPoints, vis.data());
-            int differ = 0, partial = 0;
+            int differ = 0, partial = 0, lit = 0, dark = 0;
             for (int i = 0; i < kPoints; ++i) {
                 const float want = lookup.visibility(p[std::size_t(i)], glm::normalize(n[std::size_t(i)]));
                 differ += std::memcmp(&want, &vis[std::size_t(i)], sizeof want) != 0;
                 partial += want > 0 && want < 1;
+                lit += want == 1;
+                dark += want == 0;
             }
             INFO("target " << hwy::TargetName(target) << ", filter " << int(m.filter) << " kernel " << m.kernel << " radius "
-                           << m.radius << ": " << differ << " of " << kPoints << " differ");
+                           << m.radius << ": " << differ << " of " << kPoints << " differ; " << lit << " lit, " << dark
+                           << " dark, " << partial << " partly");
             CHECK(differ == 0);
-            if (m.kernel > 1) CHECK(partial > kPoints / 4);  // the noise map: most lookups partly lit
+            if (onBlocks) {  // the blocks: lit, umbra and penumbra lookups, each many
+                CHECK(lit > kPoints / 40);
+                CHECK(dark > kPoints / 40);
+                CHECK(partial > kPoints / 40);
+            } else if (m.kernel > 1) {
+                CHECK(partial > kPoints / 4);  // the noise map: most lookups partly lit
+            }
         }
     }
     hwy::SetSupportedTargetsForTest(0);

@@ -6,6 +6,7 @@
 #include <texview/mesh.h>
 #include <texview/model.h>
 #include <texview/renderer.h>
+#include <texview/shadow_pyramid.h>
 #include <texview/shadow_reach.h>
 #include <texview/texture.h>
 
@@ -264,13 +265,35 @@ const vec2 kPoisson[16] = vec2[16](
     vec2(0.0995, -0.6562), vec2(-0.4281, 0.2299), vec2(0.2535, 0.4319), vec2(0.4132, -0.2463),
     vec2(-0.2674, -0.3154), vec2(-0.1668, -0.9463), vec2(-0.1398, 0.5079), vec2(0.6360, 0.2455));
 #define TAPS 16
-#define OFFSET(n, width) (rotation * kPoisson[n] * (width))
+#define TAP(n) (rotation * kPoisson[n])
+#define SEARCH_STEP(width) (width)
+#define FILTER_STEP(width) (width)
 #elif defined(SHADOW_PCSS)
-#define TAPS 49
-#define OFFSET(n, width) (vec2(float((n) % 7 - 3), float((n) / 7 - 3)) * ((width) / 3.0))
+// PCSS's taps: the 7 x 7 grid's points within the disc i^2 + j^2 <= 10; the search steps them by
+// its half-width / 3, the filter by hp sqrt(pi / 37).
+const vec2 kPcssTaps[37] = vec2[37](
+    vec2(-1, -3), vec2(0, -3), vec2(1, -3), vec2(-2, -2), vec2(-1, -2), vec2(0, -2), vec2(1, -2),
+    vec2(2, -2), vec2(-3, -1), vec2(-2, -1), vec2(-1, -1), vec2(0, -1), vec2(1, -1), vec2(2, -1),
+    vec2(3, -1), vec2(-3, 0), vec2(-2, 0), vec2(-1, 0), vec2(0, 0), vec2(1, 0), vec2(2, 0), vec2(3, 0),
+    vec2(-3, 1), vec2(-2, 1), vec2(-1, 1), vec2(0, 1), vec2(1, 1), vec2(2, 1), vec2(3, 1), vec2(-2, 2),
+    vec2(-1, 2), vec2(0, 2), vec2(1, 2), vec2(2, 2), vec2(-1, 3), vec2(0, 3), vec2(1, 3));
+#define TAPS 37
+#define TAP(n) kPcssTaps[n]
+#define SEARCH_STEP(width) ((width) / 3.0)
+#define FILTER_STEP(width) ((width) * 0.2913896)
 #else
 #define TAPS (KERNEL * KERNEL)
-#define OFFSET(n, width) vec2(float((n) % KERNEL - (KERNEL - 1) / 2), float((n) / KERNEL - (KERNEL - 1) / 2))
+#define TAP(n) vec2(float((n) % KERNEL - (KERNEL - 1) / 2), float((n) / KERNEL - (KERNEL - 1) / 2))
+#define FILTER_STEP(width) 1.0
+#endif
+#if defined(SHADOW_PCSS)
+// The map's min/max pyramid (texview/shadow_pyramid.h), its flat layout in a buffer texture:
+// level l, face f, texel (i, j) at pyramidOffset[l] + (f side + j) side + i, (least, greatest).
+uniform samplerBuffer shadowPyramid;
+uniform int pyramidOffset[16];
+uniform int pyramidSide[16];
+uniform int pyramidLevels;
+int texelOf(float c, float ma) { return int(clamp(floor((c / ma + 1.0) * 0.5 * shadowParams.x), 0.0, shadowParams.x - 1.0)); }
 #endif
 // The share of the light P sees, N its interpolated unit normal (before any normal map).
 float shadowVisibility(vec3 p, vec3 n) {
@@ -295,20 +318,46 @@ float shadowVisibility(vec3 p, vec3 n) {
 #endif
     float stored, lit = 0.0;
 #if defined(SHADOW_PCSS)
+    // PCSS (docs/scene-format.md "PCSS"): reach(z) = k (ma - z) / z texels.
+    float k = 0.5 * res * lightRadius / ma;
     float search = clamp(1.5 * res * lightRadius / ma, 1.0, res / 8.0);
+    float sc = dot(tapD, es), tc = dot(tapD, et), step = 2.0 * ma / res;
+    float reference = ma - step * tapBias;
+    float e = search * step;
+    if (pyramidLevels > 0 && abs(sc - e) < ma && abs(sc + e) < ma && abs(tc - e) < ma && abs(tc + e) < ma) {
+        // The pyramid over what the search reaches: lit, umbra, or the search shrunk, twice.
+        for (int pass = 0; pass < 2; ++pass) {
+            e = search * step;
+            int i0 = texelOf(sc - e, ma), i1 = texelOf(sc + e, ma), j0 = texelOf(tc - e, ma), j1 = texelOf(tc + e, ma);
+            int span = max(i1 - i0, j1 - j0), l = 1;
+            while (l < pyramidLevels && (1 << l) <= span) ++l;
+            int side = pyramidSide[l], base = pyramidOffset[l] + face * side * side;
+            vec2 a = texelFetch(shadowPyramid, base + (j0 >> l) * side + (i0 >> l)).rg;
+            vec2 b = texelFetch(shadowPyramid, base + (j0 >> l) * side + (i1 >> l)).rg;
+            vec2 c = texelFetch(shadowPyramid, base + (j1 >> l) * side + (i0 >> l)).rg;
+            vec2 d = texelFetch(shadowPyramid, base + (j1 >> l) * side + (i1 >> l)).rg;
+            float lo = min(min(a.x, b.x), min(c.x, d.x)), hi = max(max(a.y, b.y), max(c.y, d.y));
+            if (lo >= reference) return 1.0;
+            if (hi < reference) return 0.0;
+            search = min(search, max(1.0, k * (ma - lo) / lo));
+        }
+    }
+    // The search: a blocker counts within its own reach of the lookup point.
     float blockers = 0.0, blockerDepth = 0.0;
-    for (int t = 0; t < TAPS; ++t)
-        if (tapLit(OFFSET(t, search), stored) == 0.0) {
+    for (int t = 0; t < TAPS; ++t) {
+        vec2 o = TAP(t) * SEARCH_STEP(search);
+        if (tapLit(o, stored) == 0.0 && stored * (length(TAP(t)) * SEARCH_STEP(search) + k) <= k * ma) {
             blockers += 1.0;
             blockerDepth += stored;
         }
+    }
     if (blockers == 0.0) return 1.0;
     float zb = blockerDepth / blockers;
-    float width = clamp(0.5 * res * lightRadius * (ma - zb) / (zb * ma), 0.5, search);
+    float width = clamp(k * (ma - zb) / zb, 0.5, search);
 #else
     float width = float(KERNEL) * 0.5;
 #endif
-    for (int t = 0; t < TAPS; ++t) lit += tapLit(OFFSET(t, width), stored);
+    for (int t = 0; t < TAPS; ++t) lit += tapLit(TAP(t) * FILTER_STEP(width), stored);
     return lit * (1.0 / float(TAPS));
 }
 #endif
@@ -496,7 +545,7 @@ void main() { depth = faceDepth; }
 enum class TexCode { None, Uv, Planar, Cylindrical, Spherical, Box };
 
 // Texture units: the albedo on 0 (with the scene's sampler), the shadow cube map, the normal map.
-constexpr int kShadowUnit = 1, kNormalMapUnit = 2, kHeightMapUnit = 3;
+constexpr int kShadowUnit = 1, kNormalMapUnit = 2, kHeightMapUnit = 3, kShadowPyramidUnit = 4;
 
 const char* defineFor(Shading s) {
     switch (s) {
@@ -540,6 +589,7 @@ struct Program {
     GLint materialColor = -1, material = -1, texTransform = -1;
     GLint lightPosition = -1, lightRadiance = -1, ambient = -1, eye = -1, albedoMap = -1;
     GLint shadowParams = -1, lightRadius = -1, normalMapParams = -1, tangentFlip = -1, heightParams = -1;
+    GLint pyramidOffset = -1, pyramidSide = -1, pyramidLevels = -1;  // PCSS's min/max pyramid
     mutable long frameLit = -1;  // the frame whose light and eye it holds
 };
 
@@ -620,12 +670,16 @@ Result<Program> buildProgram(const Variant& v) {
     p.albedoMap = at("albedoMap");
     p.shadowParams = at("shadowParams");
     p.lightRadius = at("lightRadius");
+    p.pyramidOffset = at("pyramidOffset");
+    p.pyramidSide = at("pyramidSide");
+    p.pyramidLevels = at("pyramidLevels");
     p.normalMapParams = at("normalMapParams");
     p.tangentFlip = at("tangentFlip");
     p.heightParams = at("heightParams");
     glUseProgram(p.id);
     glUniform1i(p.albedoMap, 0);
     glUniform1i(at("shadowMap"), kShadowUnit);
+    glUniform1i(at("shadowPyramid"), kShadowPyramidUnit);
     glUniform1i(at("normalMap"), kNormalMapUnit);
     glUniform1i(at("heightMap"), kHeightMapUnit);
     glUseProgram(0);
@@ -724,6 +778,13 @@ struct GlBench::Impl {
     std::optional<ShadowProgram> shadowProgram;
     std::string shadowKey;
     long shadowRenders = 0;  // times the map was drawn (a bench of a still scene: once)
+    // PCSS's min/max pyramid of the map (texview/shadow_pyramid.h), built on the CPU with the
+    // engine's functions from the faces read back, once a map, and read by texelFetch from a
+    // buffer texture in the engine's layout.
+    ShadowPyramid shadowPyramid;
+    bool shadowPyramidCurrent = false;
+    GLuint shadowPyramidBuffer = 0, shadowPyramidTexture = 0;
+    std::string buildShadowPyramid();
     std::set<std::string> reported;
     std::vector<std::string> messages;
     std::vector<std::string> inputErrors;  // texture load failures since the last bench()
@@ -800,6 +861,8 @@ GlBench::Impl::~Impl() {
     for (auto& [key, p] : programs) glDeleteProgram(p.id);
     if (shadowProgram) glDeleteProgram(shadowProgram->id);
     glDeleteTextures(1, &shadowCube);
+    glDeleteTextures(1, &shadowPyramidTexture);
+    glDeleteBuffers(1, &shadowPyramidBuffer);
     glDeleteRenderbuffers(1, &shadowDepth);
     glDeleteFramebuffers(1, &shadowFbo);
     glDeleteSamplers(GLsizei(std::size(samplers)), samplers);
@@ -970,7 +1033,7 @@ std::string GlBench::Impl::shadowMap(const Scene& scene) {
         const Object& o = scene.objects[i];
         put(o.shape), put(o.position), put(o.rotationDeg), put(o.scale), put(o.up), put(casterTessellation(o)), put(o.model.get());
     }
-    if (key == shadowKey && res == shadowResolution) return "";
+    if (key == shadowKey && res == shadowResolution) return scene.light.radius > 0 && !shadowPyramidCurrent ? buildShadowPyramid() : "";
     if (!shadowProgram) {
         Result<ShadowProgram> p = buildShadowProgram();
         if (!p) return p.error();
@@ -1052,6 +1115,37 @@ std::string GlBench::Impl::shadowMap(const Scene& scene) {
         }
     }
     glBindVertexArray(0);
+    shadowPyramidCurrent = false;
+    return scene.light.radius > 0 ? buildShadowPyramid() : "";
+}
+
+std::string GlBench::Impl::buildShadowPyramid() {
+    const int res = shadowResolution;
+    layoutShadowPyramid(shadowPyramid, res);
+    std::vector<float> face(std::size_t(res) * std::size_t(res));
+    glBindTexture(GL_TEXTURE_CUBE_MAP, shadowCube);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    for (int f = 0; f < 6; ++f) {
+        glGetTexImage(GLenum(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f), 0, GL_RED, GL_FLOAT, face.data());
+        buildShadowPyramidFace(shadowPyramid, f, face.data());
+    }
+    glBindTexture(GL_TEXTURE_CUBE_MAP, 0);
+    if (!shadowPyramidBuffer) {
+        glGenBuffers(1, &shadowPyramidBuffer);
+        glGenTextures(1, &shadowPyramidTexture);
+    }
+    GLint most = 0;
+    glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &most);
+    if (shadowPyramid.minMax.size() / 2 > std::size_t(most))
+        return "GL shadow pyramid of " + std::to_string(shadowPyramid.minMax.size() / 2) + " texels is over GL_MAX_TEXTURE_BUFFER_SIZE " +
+               std::to_string(most) + " (render.shadow.resolution " + std::to_string(res) + ")";
+    glBindBuffer(GL_TEXTURE_BUFFER, shadowPyramidBuffer);
+    glBufferData(GL_TEXTURE_BUFFER, GLsizeiptr(shadowPyramid.minMax.size() * sizeof(float)), shadowPyramid.minMax.data(), GL_STATIC_DRAW);
+    glBindBuffer(GL_TEXTURE_BUFFER, 0);
+    glBindTexture(GL_TEXTURE_BUFFER, shadowPyramidTexture);
+    glTexBuffer(GL_TEXTURE_BUFFER, GL_RG32F, shadowPyramidBuffer);
+    glBindTexture(GL_TEXTURE_BUFFER, 0);
+    shadowPyramidCurrent = true;
     return "";
 }
 
@@ -1200,6 +1294,8 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
     if (scene.light.shadows) {
         glActiveTexture(GL_TEXTURE0 + kShadowUnit);
         glBindTexture(GL_TEXTURE_CUBE_MAP, shadowCube);
+        glActiveTexture(GL_TEXTURE0 + kShadowPyramidUnit);
+        glBindTexture(GL_TEXTURE_BUFFER, scene.light.radius > 0 ? shadowPyramidTexture : 0);
         glActiveTexture(GL_TEXTURE0);
     }
     const ShadowSettings& shadow = rs.shadow;
@@ -1230,6 +1326,11 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
                 if (p.shadowParams >= 0) {
                     glUniform4f(p.shadowParams, float(shadowResolution), shadow.bias, shadow.slopeBias, shadow.normalOffset);
                     glUniform1f(p.lightRadius, scene.light.radius);
+                    if (p.pyramidLevels >= 0) {
+                        glUniform1iv(p.pyramidOffset, 16, shadowPyramid.offset);
+                        glUniform1iv(p.pyramidSide, 16, shadowPyramid.side);
+                        glUniform1i(p.pyramidLevels, shadowPyramidCurrent ? shadowPyramid.levels : 0);
+                    }
                 }
             }
         }

@@ -816,6 +816,7 @@ HWY_INLINE ShadowLerps shadowLerps(D d, const ShadeInputs& in, const DrawState& 
 // texel, gathered, and its compare); the other lanes (taps across a face edge, a point at the
 // light) and every Poisson lookup run lane by lane with the scalar code.
 HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
+    constexpr float kInfinity = std::numeric_limits<float>::infinity();
     const DI di;
     const int lanes = int(hn::Lanes(d));
     HWY_ALIGN float vis[kMaxLanes], vector[kMaxLanes];
@@ -870,7 +871,11 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
             return hn::And(hn::Lt(hn::Abs(hn::Add(c, hn::Mul(hn::Neg(reach), step))), ma),
                            hn::Lt(hn::Abs(hn::Add(c, hn::Mul(reach, step))), ma));
         };
-        const auto ok = hn::And(hn::And(hn::Gt(zp, zero), hn::Gt(ma, zero)), hn::And(inside(sc), inside(tc)));
+        // PCSS reads the map's pyramid; without one (none built) its lookups run lane by lane.
+        const ShadowPyramid& pyr = cube->pyramid;
+        const bool pyramid = !pcss || pyr.levels > 0;
+        const auto ok = hn::And(hn::And(hn::Gt(zp, zero), hn::Gt(ma, pyramid ? zero : hn::Set(d, kInfinity))),
+                                hn::And(inside(sc), inside(tc)));
         if (!hn::AllFalse(d, ok)) {
             const VI last = hn::Set(di, res - 1), resI = hn::Set(di, res);
             const auto texel = [&](V c) HWY_ATTR {  // texelIndex
@@ -892,25 +897,66 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
                         lit = hn::Add(lit, hn::IfThenZeroElse(hn::Lt(stored(hn::Set(d, float(du)), hn::Set(d, float(dv))), reference), one));
                 result = hn::Div(lit, hn::Set(d, float(s.settings.kernel * s.settings.kernel)));
             } else {
-                // PCSS: the blocker search over hs, the penumbra hp from the blockers' mean depth,
-                // the 7 x 7 filter over hp (ShadowLookup::visibility's steps and operations).
-                const auto offset = [&](int i, V w) HWY_ATTR { return hn::Div(hn::Mul(hn::Set(d, float(i)), w), three); };
-                V sum = zero, blockers = zero;
-                for (int j = -3; j <= 3; ++j)
-                    for (int i = -3; i <= 3; ++i) {
-                        const V z = stored(offset(i, hs), offset(j, hs));
-                        const auto blocker = hn::Lt(z, reference);
+                // PCSS (ShadowLookup::visibility's steps and operations): reach(z) = k (zr - z) / z.
+                const V k = hn::Div(hn::Set(d, 0.5f * float(res) * s.radius), ma);
+                // 1. The pyramid's passes: per lane the level at which the texels the search can
+                // reach fall in 2 x 2 of its texels, their least and greatest depth; lanes with no
+                // blocker there are lit, with nothing else umbra; the others' search shrinks.
+                const VI levels = hn::Set(di, pyr.levels), oneI = hn::Set(di, 1);
+                V hsv = hs;
+                auto litExit = hn::Not(ok), umbraExit = hn::Lt(one, zero);  // lanes not ok: settled here
+                for (int pass = 0; pass < kPcssPasses; ++pass) {
+                    const V e = hn::Div(hn::Mul(three, hsv), three);
+                    const VI i0 = texel(hn::Add(sc, hn::Mul(hn::Neg(e), step))), i1 = texel(hn::Add(sc, hn::Mul(e, step)));
+                    const VI j0 = texel(hn::Add(tc, hn::Mul(hn::Neg(e), step))), j1 = texel(hn::Add(tc, hn::Mul(e, step)));
+                    // The least l >= 1 with span < 2^l: span's bit length, from its float's exponent.
+                    const VI span = hn::Max(hn::Sub(i1, i0), hn::Sub(j1, j0));
+                    const VI bits = hn::Sub(hn::ShiftRight<23>(hn::BitCast(di, hn::ConvertTo(d, span))), hn::Set(di, 126));
+                    const VI l = hn::Min(hn::Max(bits, oneI), levels);
+                    const VI offsetL = hn::GatherIndex(di, pyr.offset, l), sideL = hn::GatherIndex(di, pyr.side, l);
+                    const VI faceBase = hn::Mul(face, sideL);
+                    V lo = hn::Set(d, kInfinity), hi = hn::Set(d, -kInfinity);
+                    const VI js[2] = {hn::Shr(j0, l), hn::Shr(j1, l)}, is[2] = {hn::Shr(i0, l), hn::Shr(i1, l)};
+                    for (const VI& jj : js)
+                        for (const VI& ii : is) {
+                            const VI at = hn::Add(hn::Add(offsetL, hn::Mul(hn::Add(faceBase, jj), sideL)), ii);
+                            const VI at2 = hn::Add(at, at);
+                            lo = hn::Min(lo, hn::GatherIndex(d, pyr.minMax.data(), at2));
+                            hi = hn::Max(hi, hn::GatherIndex(d, pyr.minMax.data() + 1, at2));
+                        }
+                    const auto open = hn::Not(hn::Or(litExit, umbraExit));
+                    const auto noBlocker = hn::And(open, hn::Not(hn::Lt(lo, reference)));
+                    litExit = hn::Or(litExit, noBlocker);
+                    umbraExit = hn::Or(umbraExit, hn::AndNot(noBlocker, hn::And(open, hn::Lt(hi, reference))));
+                    const V shrunk = hn::Min(hsv, hn::Max(one, hn::Div(hn::Mul(k, hn::Sub(ma, lo)), lo)));
+                    hsv = hn::IfThenElse(hn::Not(hn::Or(litExit, umbraExit)), shrunk, hsv);
+                    if (hn::AllTrue(d, hn::Or(litExit, umbraExit))) break;
+                }
+                result = hn::IfThenElse(umbraExit, zero, one);
+                const auto search = hn::Not(hn::Or(litExit, umbraExit));
+                if (!hn::AllFalse(d, search)) {
+                    // 2. The search: blockers within their own reach; their mean depth.
+                    const V kzr = hn::Mul(k, ma);
+                    V sum = zero, blockers = zero;
+                    for (const PcssTap& t : kPcssTaps) {
+                        const V z = stored(hn::Div(hn::Mul(hn::Set(d, t.i), hsv), three), hn::Div(hn::Mul(hn::Set(d, t.j), hsv), three));
+                        const V distance = hn::Div(hn::Mul(hn::Set(d, t.length), hsv), three);
+                        const auto blocker = hn::And(hn::Lt(z, reference), hn::Le(hn::Mul(z, hn::Add(distance, k)), kzr));
                         sum = hn::Add(sum, hn::IfThenElseZero(blocker, z));
                         blockers = hn::Add(blockers, hn::IfThenElseZero(blocker, one));
                     }
-                const V zb = hn::Div(sum, blockers);
-                const V hp = clampV(hn::Div(hn::Mul(hn::Set(d, 0.5f * float(res) * s.radius), hn::Sub(ma, zb)), hn::Mul(zb, ma)),
-                                    half, hs);
-                V lit = zero;
-                for (int j = -3; j <= 3; ++j)
-                    for (int i = -3; i <= 3; ++i)
-                        lit = hn::Add(lit, hn::IfThenZeroElse(hn::Lt(stored(offset(i, hp), offset(j, hp)), reference), one));
-                result = hn::IfThenElse(hn::Eq(blockers, zero), one, hn::Div(lit, hn::Set(d, 49.0f)));
+                    const V zb = hn::Div(sum, blockers);
+                    // 3. The penumbra hp; 4. the filter over the disc of radius hp.
+                    const V hp = clampV(hn::Div(hn::Mul(k, hn::Sub(ma, zb)), zb), half, hsv);
+                    const V spacing = hn::Mul(hp, hn::Set(d, kPcssSpacing));
+                    V lit = zero;
+                    for (const PcssTap& t : kPcssTaps)
+                        lit = hn::Add(lit, hn::IfThenZeroElse(hn::Lt(stored(hn::Mul(hn::Set(d, t.i), spacing), hn::Mul(hn::Set(d, t.j), spacing)),
+                                                                     reference),
+                                                              one));
+                    const V filtered = hn::IfThenElse(hn::Eq(blockers, zero), one, hn::Div(lit, hn::Set(d, float(kPcssTapCount))));
+                    result = hn::IfThenElse(search, filtered, result);
+                }
             }
             hn::Store(result, d, vis);
             hn::Store(hn::IfThenElseZero(ok, one), d, vector);

@@ -31,6 +31,11 @@ constexpr float kPoisson[16][2] = {
     {0.0995f, -0.6562f},  {-0.4281f, 0.2299f},  {0.2535f, 0.4319f},  {0.4132f, -0.2463f},
     {-0.2674f, -0.3154f}, {-0.1668f, -0.9463f}, {-0.1398f, 0.5079f}, {0.6360f, 0.2455f}};
 
+// |q| of each Poisson tap: a blocker's distance from the lookup point is |q| times the radius.
+constexpr float kPoissonLength[16] = {
+    0.81239f, 0.95258f, 0.94064f, 0.96695f, 0.05261f, 0.89691f, 0.86148f, 0.87958f,
+    0.66370f, 0.48593f, 0.50080f, 0.48104f, 0.41350f, 0.96089f, 0.52679f, 0.68174f};
+
 int texelIndex(float sc, float ma, int r) {
     const float s = (sc / ma + 1) * 0.5f;
     return std::clamp(int(std::floor(s * float(r))), 0, r - 1);
@@ -129,34 +134,115 @@ float ShadowLookup::visibility(glm::vec3 p, glm::vec3 n) const {
         return float(lit) / float(settings.kernel * settings.kernel);
     }
 
-    // PCSS. 1. Blocker search over hs texels: blockers as near as a quarter of the receiver's
-    // distance are found.
+    // PCSS (docs/scene-format.md "PCSS"). A blocker at depth z can hide part of the disc from
+    // the receiver only within reach(z) = k (zr - z) / z texels of the lookup point (the cone
+    // from the receiver to the disc, cut at z). The search starts over hs: blockers as near the
+    // light as a quarter of the receiver's distance.
     const float zr = tc.at.ma;
-    const float hs = std::clamp(1.5f * r * radius / zr, 1.0f, r / 8);
+    const float k = 0.5f * r * radius / zr;
+    float hs = std::clamp(1.5f * r * radius / zr, 1.0f, r / 8);
+    // 1. Where the search stays inside the lookup face, the map's min/max pyramid over the texels
+    // it can reach: no blocker there, lit; nothing but blockers, umbra; else the search shrinks
+    // to the reach of the nearest blocker there, twice.
+    const ShadowPyramid& pyr = cube->pyramid;
+    const float reachTexels = 3 * hs / 3;  // the search's outermost tap, as the taps compute it
+    if (pyr.levels > 0 && std::fabs(tc.at.sc + -reachTexels * tc.step) < zr && std::fabs(tc.at.sc + reachTexels * tc.step) < zr &&
+        std::fabs(tc.at.tc + -reachTexels * tc.step) < zr && std::fabs(tc.at.tc + reachTexels * tc.step) < zr) {
+        const float reference = zr - 2 * zr / r * tc.biasTexels;
+        const int res = cube->resolution;
+        for (int pass = 0; pass < kPcssPasses; ++pass) {
+            const float e = 3 * hs / 3;
+            const int i0 = texelIndex(tc.at.sc + -e * tc.step, zr, res), i1 = texelIndex(tc.at.sc + e * tc.step, zr, res);
+            const int j0 = texelIndex(tc.at.tc + -e * tc.step, zr, res), j1 = texelIndex(tc.at.tc + e * tc.step, zr, res);
+            const int l = shadowPyramidLevel(pyr, i0, i1, j0, j1);
+            float lo = kInf, hi = -kInf;
+            for (int j : {j0 >> l, j1 >> l})
+                for (int i : {i0 >> l, i1 >> l}) {
+                    const std::size_t at = pyr.at(l, tc.at.face, i, j);
+                    lo = std::min(lo, pyr.minMax[at]);
+                    hi = std::max(hi, pyr.minMax[at + 1]);
+                }
+            if (!(lo < reference)) return 1;
+            if (hi < reference) return 0;
+            hs = std::min(hs, std::max(1.0f, k * (zr - lo) / lo));
+        }
+    }
+    // 2. The blocker search: taps over hs; a blocker counts where it lies within its own reach of
+    // the lookup point (so the far side of a ball, or a box's foot beyond its top edge, does not
+    // set the depth of a penumbra it cannot cast). None: lit.
     float sum = 0;
     int blockers = 0;
-    const auto searchTap = [&](float du, float dv) {
+    const float kzr = k * zr;
+    const auto searchTap = [&](float du, float dv, float distance) {
         float stored, reference;
         tc.tap(du, dv, stored, reference);
-        if (stored < reference) sum += stored, ++blockers;
+        if (stored < reference && stored * (distance + k) <= kzr) sum += stored, ++blockers;
     };
     if (poisson) {
-        for (const auto& q : kPoisson) searchTap((ca * q[0] - sa * q[1]) * hs, (sa * q[0] + ca * q[1]) * hs);
+        for (int t = 0; t < 16; ++t) {
+            const float* q = kPoisson[t];
+            searchTap((ca * q[0] - sa * q[1]) * hs, (sa * q[0] + ca * q[1]) * hs, kPoissonLength[t] * hs);
+        }
     } else {
-        for (int j = -3; j <= 3; ++j)
-            for (int i = -3; i <= 3; ++i) searchTap(float(i) * hs / 3, float(j) * hs / 3);
+        for (const PcssTap& t : kPcssTaps) searchTap(t.i * hs / 3, t.j * hs / 3, t.length * hs / 3);
     }
     if (blockers == 0) return 1;
     const float zb = sum / float(blockers);
-    // 2. The penumbra's half-width on the map, in texels: similar triangles from the disc of
-    // radius r through the blockers' mean depth zb to the receiver at zr.
-    const float hp = std::clamp(0.5f * r * radius * (zr - zb) / (zb * zr), 0.5f, hs);
-    // 3. The filter over it.
+    // 3. The penumbra's half-width on the map, in texels: the reach of the blockers' mean depth.
+    const float hp = std::clamp(k * (zr - zb) / zb, 0.5f, hs);
+    // 4. The filter over the disc of radius hp: the lit share.
     if (poisson) return poissonLit(hp);
+    const float spacing = hp * kPcssSpacing;
     int lit = 0;
-    for (int j = -3; j <= 3; ++j)
-        for (int i = -3; i <= 3; ++i) lit += tc.lit(float(i) * hp / 3, float(j) * hp / 3);
-    return float(lit) / 49.0f;
+    for (const PcssTap& t : kPcssTaps) lit += tc.lit(t.i * spacing, t.j * spacing);
+    return float(lit) / float(kPcssTapCount);
+}
+
+void layoutShadowPyramid(ShadowPyramid& p, int resolution) {
+    p.resolution = resolution;
+    p.side[0] = resolution;
+    p.levels = 0;
+    std::size_t pairs = 0;
+    for (int side = resolution; side > 1;) {
+        side = (side + 1) / 2;
+        ++p.levels;
+        p.side[p.levels] = side;
+        p.offset[p.levels] = int(pairs);
+        pairs += std::size_t(6) * std::size_t(side) * std::size_t(side);
+    }
+    p.minMax.resize(2 * pairs);
+}
+
+void buildShadowPyramidFace(ShadowPyramid& p, int face, const float* depth) {
+    for (int l = 1; l <= p.levels; ++l) {
+        const int side = p.side[l], below = p.side[l - 1];
+        for (int j = 0; j < side; ++j)
+            for (int i = 0; i < side; ++i) {
+                float lo = kInf, hi = -kInf;
+                for (int y = 2 * j; y <= std::min(2 * j + 1, below - 1); ++y)
+                    for (int x = 2 * i; x <= std::min(2 * i + 1, below - 1); ++x) {
+                        float a, b;
+                        if (l == 1) {
+                            a = b = depth[std::size_t(y) * std::size_t(below) + std::size_t(x)];
+                        } else {
+                            const std::size_t at = p.at(l - 1, face, x, y);
+                            a = p.minMax[at], b = p.minMax[at + 1];
+                        }
+                        lo = std::min(lo, a);
+                        hi = std::max(hi, b);
+                    }
+                const std::size_t at = p.at(l, face, i, j);
+                p.minMax[at] = lo;
+                p.minMax[at + 1] = hi;
+            }
+    }
+}
+
+int shadowPyramidLevel(const ShadowPyramid& p, int i0, int i1, int j0, int j1) {
+    const int span = std::max(i1 - i0, j1 - j0);
+    int l = 1;
+    while (l < p.levels && (1 << l) <= span) ++l;
+    return l;
 }
 
 int shadowCasterSegments(const Object& o) { return o.autoSegments ? 32 : std::max(o.segments, minSegments(o.shape)); }
@@ -219,6 +305,16 @@ void ShadowCache::clear() {
     key_.clear();
     models_.clear();
     cube_ = ShadowCube{};
+    pyramidCurrent_ = false;
+}
+
+void ShadowCache::buildPyramid(WorkerPool& pool, int threads) {
+    const int res = cube_.resolution;
+    layoutShadowPyramid(cube_.pyramid, res);
+    pool.parallelFor(threads, 6, [&](int f) {
+        buildShadowPyramidFace(cube_.pyramid, f, cube_.depth.data() + std::size_t(f) * std::size_t(res) * std::size_t(res));
+    });
+    pyramidCurrent_ = true;
 }
 
 bool ShadowCache::update(const Scene& scene, WorkerPool& pool, int threads) {
@@ -238,7 +334,10 @@ bool ShadowCache::update(const Scene& scene, WorkerPool& pool, int threads) {
                                double(o.rotationDeg.z), double(o.scale.x), double(o.scale.y), double(o.scale.z)});
         models.push_back(o.shape == Shape::Mesh ? static_cast<const void*>(o.model.get()) : nullptr);
     }
-    if (key == key_ && models == models_ && cube_.resolution > 0) return false;
+    if (key == key_ && models == models_ && cube_.resolution > 0) {
+        if (l.radius > 0 && !pyramidCurrent_) buildPyramid(pool, threads);
+        return false;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     key_.swap(key);
     models_.swap(models);
@@ -363,6 +462,9 @@ bool ShadowCache::update(const Scene& scene, WorkerPool& pool, int threads) {
             }
         }
     });
+    pyramidCurrent_ = false;
+    cube_.pyramid.levels = 0;  // the last map's pyramid is of no use
+    if (l.radius > 0) buildPyramid(pool, threads);
     ++renders_;
     lastMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return true;

@@ -5,6 +5,7 @@
 // rotated Poisson taps, and PCSS for a light of radius > 0. docs/scene-format.md "Shadows" gives
 // every formula; the GL peer (bench --gl, tools/plain_gl) follows that text.
 #include <texview/scene.h>
+#include <texview/shadow_pyramid.h>
 #include <texview/shadow_reach.h>
 
 #include <glm/glm.hpp>
@@ -22,6 +23,27 @@ class WorkerPool;
 // sc = dot(d, kCubeS[f]), tc = dot(d, kCubeT[f]), s = (sc/ma + 1)/2, t = (tc/ma + 1)/2.
 extern const glm::vec3 kCubeAxis[6], kCubeS[6], kCubeT[6];
 
+// PCSS's taps (PCF): the points (i, j) of the 7 x 7 grid within the disc i^2 + j^2 <= 10, in rows
+// (j, then i, ascending), with their distance from the centre. The search steps them by hs / 3
+// (reaching hs along the axes); the filter by hp sqrt(pi / 37), so that the 37 taps sample the
+// disc of radius hp at its area.
+struct PcssTap {
+    float i, j, length;
+};
+inline constexpr int kPcssTapCount = 37;
+inline constexpr PcssTap kPcssTaps[kPcssTapCount] = {
+    {-1, -3, 3.1622777f}, {0, -3, 3.0000000f}, {1, -3, 3.1622777f}, {-2, -2, 2.8284271f}, {-1, -2, 2.2360680f},
+    {0, -2, 2.0000000f}, {1, -2, 2.2360680f}, {2, -2, 2.8284271f}, {-3, -1, 3.1622777f}, {-2, -1, 2.2360680f},
+    {-1, -1, 1.4142136f}, {0, -1, 1.0000000f}, {1, -1, 1.4142136f}, {2, -1, 2.2360680f}, {3, -1, 3.1622777f},
+    {-3, 0, 3.0000000f}, {-2, 0, 2.0000000f}, {-1, 0, 1.0000000f}, {0, 0, 0.0000000f}, {1, 0, 1.0000000f},
+    {2, 0, 2.0000000f}, {3, 0, 3.0000000f}, {-3, 1, 3.1622777f}, {-2, 1, 2.2360680f}, {-1, 1, 1.4142136f},
+    {0, 1, 1.0000000f}, {1, 1, 1.4142136f}, {2, 1, 2.2360680f}, {3, 1, 3.1622777f}, {-2, 2, 2.8284271f},
+    {-1, 2, 2.2360680f}, {0, 2, 2.0000000f}, {1, 2, 2.2360680f}, {2, 2, 2.8284271f}, {-1, 3, 3.1622777f},
+    {0, 3, 3.0000000f}, {1, 3, 3.1622777f}};
+inline constexpr float kPcssSpacing = 0.2913896f;  // sqrt(pi / 37)
+// The min/max pyramid's passes before the search (each may end the lookup or shrink the search).
+inline constexpr int kPcssPasses = 2;
+
 struct CubeCoord {
     int face;
     float sc, tc, ma;  // ma > 0: the major-axis distance
@@ -36,6 +58,9 @@ struct ShadowCube {
     glm::vec3 light{0};
     float near = 0, far = 0;
     std::vector<float> depth;
+    // The min/max pyramid of the faces (shadow_pyramid.h), built with the map when the light has
+    // a radius (PCSS reads it); levels 0: none (hard shadows never read it).
+    ShadowPyramid pyramid;
     float texel(int face, int i, int j) const {
         return depth[(std::size_t(face) * std::size_t(resolution) + std::size_t(j)) * std::size_t(resolution) + std::size_t(i)];
     }
@@ -71,6 +96,7 @@ public:
     void clear();
 
 private:
+    void buildPyramid(WorkerPool& pool, int threads);  // cube_.pyramid from cube_.depth
     std::vector<char> receivers_;    // by object: mayBeShadowed, for receiversRadius_
     float receiversRadius_ = -1;
     std::vector<ShadowBound> bounds_;  // by object: shadowBoundOf
@@ -80,6 +106,7 @@ private:
     std::vector<const void*> modelsScratch_;
     ShadowCube cube_;
     int renders_ = 0;
+    bool pyramidCurrent_ = false;  // cube_.pyramid is of the map as it is now
     double lastMs_ = 0;
     std::size_t triangles_ = 0;
     std::vector<glm::vec3> world_;  // scratch: every caster triangle's three corners, world space

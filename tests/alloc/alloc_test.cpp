@@ -90,6 +90,9 @@ int main() {
         {"assets/scenes/teapot.json", {"render.width=320", "render.height=180", "render.threads=2"}},
         {"assets/scenes/knot.json", {"render.width=320", "render.height=180", "render.threads=2"}},
         {"assets/scenes/materials.json", {"render.width=320", "render.height=180", "render.threads=2"}},
+        // Soft shadows: PCSS's pyramid is built with the map, in the first frame.
+        {"assets/scenes/default.json", {"render.width=320", "render.height=180", "render.threads=2", "light.shadows=true",
+                                        "light.radius=0.5", "render.shadow.resolution=256"}},
     };
     // The counter itself: one allocation while counting is seen.
     counting = true;

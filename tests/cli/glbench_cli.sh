@@ -140,6 +140,13 @@ agree shadow_pcf
 render_both shadow_soft "$shapes" --set render.shading=phong "${shadowed[@]}" --set light.radius=0.5 \
   --set 'render.shadow.filter="poisson"'
 agree shadow_soft
+# PCSS with PCF's disc of taps, a light large enough that the min/max pyramid's exits and shrunk
+# search decide most pixels; control: the hard shadow is far from it.
+render_both shadow_soft_pcf "$shapes" --set render.shading=phong "${shadowed[@]}" --set light.radius=1.5
+agree shadow_soft_pcf
+n=$(differing control_soft "$out/gl_shadow_soft_pcf.png" "$out/cpu_shadow_hard.png")
+echo "     control: GL's soft shadow vs the engine's hard one: $n pixels differ"
+check "control: the penumbra is seen" test "$n" -gt "$limit" -a "$n" -lt 999999999
 n=$(differing control_shadow "$out/gl_shadow_hard.png" "$out/cpu_phong.png")
 echo "     control: shadowed GL vs the engine without shadows: $n pixels differ"
 check "control: a missing shadow is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
@@ -203,6 +210,7 @@ if [ -n "${PLAIN_GL:-}" ]; then
   for case in "textured $study" "phong $shapes --set render.shading=phong" "grazing_aniso $grazing --set render.filter=anisotropic" \
               "msaa4 $shapes --set render.shading=phong --set render.msaa=4" \
               "shadow_pcf $shapes --set render.shading=gouraud ${shadowed[*]} --set render.shadow.kernel=5" \
+              "shadow_soft_pcf $shapes --set render.shading=phong ${shadowed[*]} --set light.radius=1.5" \
               "normal_map $normal_map" "parallax $normal_map --set render.shading=phong ${pom[*]}"; do
     set -- $case
     name=$1 scene=$2; shift 2

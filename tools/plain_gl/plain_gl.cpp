@@ -14,6 +14,7 @@
 #include <texview/image.h>
 #include <texview/mesh.h>
 #include <texview/scene.h>
+#include <texview/shadow_pyramid.h>
 #include <texview/texture.h>
 
 #include "stats.h"
@@ -120,6 +121,24 @@ bool lit(vec2 o, out float depth) {
     depth = texture(shadowCube, dir).r * shadowFar;
     return depth >= z - (2.0 * z / shadowSet.x) * biasTexels;
 }
+#if defined(PCSS) && !defined(POISSON)
+// PCSS's taps: the 7 x 7 grid's points within the disc i^2 + j^2 <= 10 (a search steps them by
+// its half-width / 3, the filter by hp sqrt(pi / 37)).
+const vec2 kDisc[37] = vec2[37](
+    vec2(-1, -3), vec2(0, -3), vec2(1, -3), vec2(-2, -2), vec2(-1, -2), vec2(0, -2), vec2(1, -2),
+    vec2(2, -2), vec2(-3, -1), vec2(-2, -1), vec2(-1, -1), vec2(0, -1), vec2(1, -1), vec2(2, -1),
+    vec2(3, -1), vec2(-3, 0), vec2(-2, 0), vec2(-1, 0), vec2(0, 0), vec2(1, 0), vec2(2, 0), vec2(3, 0),
+    vec2(-3, 1), vec2(-2, 1), vec2(-1, 1), vec2(0, 1), vec2(1, 1), vec2(2, 1), vec2(3, 1), vec2(-2, 2),
+    vec2(-1, 2), vec2(0, 2), vec2(1, 2), vec2(2, 2), vec2(-1, 3), vec2(0, 3), vec2(1, 3));
+#endif
+#if defined(PCSS)
+// The map's min/max pyramid (texview/shadow_pyramid.h) in a buffer texture, the engine's layout:
+// level l, face f, texel (i, j) at pyramidOffset[l] + (f side + j) side + i; depths / far.
+uniform samplerBuffer pyramid;
+uniform int pyramidOffset[16];
+uniform int pyramidSide[16];
+uniform int pyramidLevels;
+#endif
 vec2 tapOffset(int n, float size, float angle) {
 #if defined(POISSON)
     const vec2 disc[16] = vec2[16](vec2(-0.4837, -0.6527), vec2(0.7041, 0.6416), vec2(-0.6455, 0.6842),
@@ -130,7 +149,7 @@ vec2 tapOffset(int n, float size, float angle) {
     vec2 v = disc[n];
     return vec2(cos(angle) * v.x - sin(angle) * v.y, sin(angle) * v.x + cos(angle) * v.y) * size;
 #elif defined(PCSS)
-    return vec2(n % 7 - 3, n / 7 - 3) * (size / 3.0);
+    return kDisc[n] * size;
 #else
     return vec2(n % KERNEL - KERNEL / 2, n / KERNEL - KERNEL / 2);
 #endif
@@ -138,7 +157,7 @@ vec2 tapOffset(int n, float size, float angle) {
 #if defined(POISSON)
 const int kTaps = 16;
 #elif defined(PCSS)
-const int kTaps = 49;
+const int kTaps = 37;
 #else
 const int kTaps = KERNEL * KERNEL;
 #endif
@@ -164,12 +183,41 @@ float visibility(vec3 p, vec3 n) {
 #endif
     float depth, size = float(KERNEL) * 0.5;
 #if defined(PCSS)
+    // PCSS (docs/scene-format.md): a blocker at depth z reaches reach(z) = r0 (ma - z) / z texels.
+#if defined(POISSON)
+    const float searchStep = 1.0, filterStep = 1.0;
+#else
+    const float searchStep = 1.0 / 3.0, filterStep = 0.2913896;
+#endif
+    float r0 = 0.5 * res * lightRadius / ma;
     float search = clamp(1.5 * res * lightRadius / ma, 1.0, res / 8.0), found = 0.0, sum = 0.0;
-    for (int k = 0; k < kTaps; ++k)
-        if (!lit(tapOffset(k, search, angle), depth)) { found += 1.0; sum += depth; }
+    float sc = dot(q, s), tc = dot(q, t), texel = 2.0 * ma / res, cut = ma - texel * biasTexels;
+    float e = search * texel;
+    if (pyramidLevels > 0 && abs(sc - e) < ma && abs(sc + e) < ma && abs(tc - e) < ma && abs(tc + e) < ma) {
+        for (int pass = 0; pass < 2; ++pass) {
+            e = search * texel;
+            ivec4 ij = ivec4(clamp(floor((vec4(sc - e, sc + e, tc - e, tc + e) / ma + 1.0) * 0.5 * res), 0.0, res - 1.0));
+            int span = max(ij.y - ij.x, ij.w - ij.z), l = 1;
+            while (l < pyramidLevels && (1 << l) <= span) ++l;
+            int side = pyramidSide[l], base = pyramidOffset[l] + face * side * side;
+            float lo = 1e30, hi = -1e30;
+            for (int c = 0; c < 4; ++c) {
+                vec2 m = texelFetch(pyramid, base + ((c < 2 ? ij.z : ij.w) >> l) * side + ((c % 2 == 0 ? ij.x : ij.y) >> l)).rg * shadowFar;
+                lo = min(lo, m.x);
+                hi = max(hi, m.y);
+            }
+            if (lo >= cut) return 1.0;
+            if (hi < cut) return 0.0;
+            search = min(search, max(1.0, r0 * (ma - lo) / lo));
+        }
+    }
+    for (int k = 0; k < kTaps; ++k) {
+        vec2 o = tapOffset(k, search * searchStep, angle);
+        if (!lit(o, depth) && depth * (length(o) + r0) <= r0 * ma) { found += 1.0; sum += depth; }
+    }
     if (found == 0.0) return 1.0;
     float zb = sum / found;
-    size = clamp(res * 0.5 * lightRadius * (ma - zb) / (zb * ma), 0.5, search);
+    size = clamp(r0 * (ma - zb) / zb, 0.5, search) * filterStep;
 #endif
     float count = 0.0;
     for (int k = 0; k < kTaps; ++k)
@@ -322,6 +370,7 @@ struct Program {
     GLuint id = 0;
     GLint mvp, model, normalMatrix, normalSign, lightPos, radiance, ambient, eye, color, k, uvTransform;
     GLint shadowSet, shadowFar, lightRadius, normalSet, heightSet;
+    GLint pyramidOffset, pyramidSide, pyramidLevels;
 };
 
 GLuint compile(GLenum type, const std::string& source) {
@@ -370,10 +419,12 @@ Program makeProgram(bool phong, int tex, int kernel, ShadowFilter filter, bool p
     p.lightPos = at("lightPos"), p.radiance = at("radiance"), p.ambient = at("ambient"), p.eye = at("eye");
     p.color = at("color"), p.k = at("k"), p.uvTransform = at("uvTransform");
     p.shadowSet = at("shadowSet"), p.shadowFar = at("shadowFar"), p.lightRadius = at("lightRadius"), p.normalSet = at("normalSet"), p.heightSet = at("heightSet");
+    p.pyramidOffset = at("pyramidOffset"), p.pyramidSide = at("pyramidSide"), p.pyramidLevels = at("pyramidLevels");
     glUseProgram(p.id);
     glUniform1i(at("shadowCube"), 1);
     glUniform1i(at("normalMap"), 2);
     glUniform1i(at("heightMap"), 3);
+    glUniform1i(at("pyramid"), 4);
     return p;
 }
 
@@ -659,11 +710,36 @@ int main(int argc, char** argv) {
             }
         }
         glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+        // PCSS's min/max pyramid: the faces read back, built by the engine's functions, once.
+        ShadowPyramid pyramid;
+        if (scene.light.radius > 0) {
+            layoutShadowPyramid(pyramid, res);
+            std::vector<float> face(std::size_t(res) * std::size_t(res));
+            glActiveTexture(GL_TEXTURE1);
+            for (int f = 0; f < 6; ++f) {
+                glGetTexImage(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, 0, GL_DEPTH_COMPONENT, GL_FLOAT, face.data());
+                buildShadowPyramidFace(pyramid, f, face.data());
+            }
+            GLuint buffer, texture;
+            glGenBuffers(1, &buffer);
+            glBindBuffer(GL_TEXTURE_BUFFER, buffer);
+            glBufferData(GL_TEXTURE_BUFFER, GLsizeiptr(pyramid.minMax.size() * sizeof(float)), pyramid.minMax.data(), GL_STATIC_DRAW);
+            glGenTextures(1, &texture);
+            glActiveTexture(GL_TEXTURE4);
+            glBindTexture(GL_TEXTURE_BUFFER, texture);
+            glTexBuffer(GL_TEXTURE_BUFFER, GL_RG32F, buffer);
+            glActiveTexture(GL_TEXTURE0);
+        }
         for (auto& [variant, p] : programs) {
             glUseProgram(p.id);
             glUniform4f(p.shadowSet, float(res), rs.shadow.bias, rs.shadow.slopeBias, rs.shadow.normalOffset);
             glUniform1f(p.shadowFar, far);
             glUniform1f(p.lightRadius, scene.light.radius);
+            if (p.pyramidLevels >= 0) {
+                glUniform1iv(p.pyramidOffset, 16, pyramid.offset);
+                glUniform1iv(p.pyramidSide, 16, pyramid.side);
+                glUniform1i(p.pyramidLevels, pyramid.levels);
+            }
         }
     }
     glEnable(GL_DEPTH_TEST);
