@@ -162,19 +162,23 @@ TEST_CASE("a larger light widens the penumbra (PCSS), as it does in the truth", 
     for (float radius : {0.0f, 0.5f, 1.5f}) {
         Scene s = ballScene();
         s.light.radius = radius;
-        const std::size_t width = penumbra(renderOf(s));
+        const Framebuffer mapped = renderOf(s);
+        const std::size_t width = penumbra(mapped);
         Framebuffer truth;
         renderReference(s, truth);
         const std::size_t truthWidth = penumbra(truth);
-        INFO("radius " << radius << ": " << width << " penumbra pixels, the truth " << truthWidth);
-        // Wider with each larger light, and within a factor of three of the truth's penumbra (PCSS
-        // takes the mean depth of the blockers it found, the ball's top as much as its rim, so
-        // its penumbra comes out wider than the truth's).
+        const double psnr = measureError(mapped, truth).psnrInterior;
+        INFO("radius " << radius << ": " << width << " penumbra pixels, the truth " << truthWidth << "; PSNR " << psnr << " dB");
+        // Wider with each larger light, and within a factor of 1.6 of the truth's penumbra (26
+        // against 17 at radius 0.5, 79 against 58 at 1.5: the blockers' mean depth still mixes
+        // the rim with the ball's nearer parts within their reach; before the search counted only
+        // blockers that can reach the pixel, 36 and 97).
         if (radius > 0) {
             REQUIRE(width > last);
             REQUIRE(truthWidth > lastTruth);
             REQUIRE(double(width) > 0.75 * double(truthWidth));
-            REQUIRE(double(width) < 3.0 * double(truthWidth));
+            REQUIRE(double(width) < 1.6 * double(truthWidth));
+            REQUIRE(psnr > 35);
         }
         last = width;
         lastTruth = truthWidth;

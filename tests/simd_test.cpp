@@ -179,6 +179,7 @@ void buildPyramid(ShadowCube& cube) {
     const std::size_t face = std::size_t(cube.resolution) * std::size_t(cube.resolution);
     layoutShadowPyramid(cube.pyramid, cube.resolution);
     for (int f = 0; f < 6; ++f) buildShadowPyramidFace(cube.pyramid, f, cube.depth.data() + std::size_t(f) * face);
+    finishShadowPyramid(cube.pyramid);
 }
 
 // A cube map of blocks: squares of `block` texels each empty or one caster at a random depth,

@@ -293,6 +293,7 @@ uniform samplerBuffer shadowPyramid;
 uniform int pyramidOffset[16];
 uniform int pyramidSide[16];
 uniform int pyramidLevels;
+uniform float pyramidLeast;   // the map's nearest caster
 int texelOf(float c, float ma) { return int(clamp(floor((c / ma + 1.0) * 0.5 * shadowParams.x), 0.0, shadowParams.x - 1.0)); }
 #endif
 // The share of the light P sees, N its interpolated unit normal (before any normal map).
@@ -320,7 +321,9 @@ float shadowVisibility(vec3 p, vec3 n) {
 #if defined(SHADOW_PCSS)
     // PCSS (docs/scene-format.md "PCSS"): reach(z) = k (ma - z) / z texels.
     float k = 0.5 * res * lightRadius / ma;
-    float search = clamp(1.5 * res * lightRadius / ma, 1.0, res / 8.0);
+    float search = 1.5 * res * lightRadius / ma;
+    if (pyramidLevels > 0 && pyramidLeast > 0.0) search = min(search, k * (ma - pyramidLeast) / pyramidLeast);
+    search = clamp(search, 1.0, res / 8.0);
     float sc = dot(tapD, es), tc = dot(tapD, et), step = 2.0 * ma / res;
     float reference = ma - step * tapBias;
     float e = search * step;
@@ -589,7 +592,7 @@ struct Program {
     GLint materialColor = -1, material = -1, texTransform = -1;
     GLint lightPosition = -1, lightRadiance = -1, ambient = -1, eye = -1, albedoMap = -1;
     GLint shadowParams = -1, lightRadius = -1, normalMapParams = -1, tangentFlip = -1, heightParams = -1;
-    GLint pyramidOffset = -1, pyramidSide = -1, pyramidLevels = -1;  // PCSS's min/max pyramid
+    GLint pyramidOffset = -1, pyramidSide = -1, pyramidLevels = -1, pyramidLeast = -1;  // PCSS's min/max pyramid
     mutable long frameLit = -1;  // the frame whose light and eye it holds
 };
 
@@ -673,6 +676,7 @@ Result<Program> buildProgram(const Variant& v) {
     p.pyramidOffset = at("pyramidOffset");
     p.pyramidSide = at("pyramidSide");
     p.pyramidLevels = at("pyramidLevels");
+    p.pyramidLeast = at("pyramidLeast");
     p.normalMapParams = at("normalMapParams");
     p.tangentFlip = at("tangentFlip");
     p.heightParams = at("heightParams");
@@ -1129,6 +1133,7 @@ std::string GlBench::Impl::buildShadowPyramid() {
         glGetTexImage(GLenum(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f), 0, GL_RED, GL_FLOAT, face.data());
         buildShadowPyramidFace(shadowPyramid, f, face.data());
     }
+    finishShadowPyramid(shadowPyramid);
     glBindTexture(GL_TEXTURE_CUBE_MAP, 0);
     if (!shadowPyramidBuffer) {
         glGenBuffers(1, &shadowPyramidBuffer);
@@ -1330,6 +1335,7 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
                         glUniform1iv(p.pyramidOffset, 16, shadowPyramid.offset);
                         glUniform1iv(p.pyramidSide, 16, shadowPyramid.side);
                         glUniform1i(p.pyramidLevels, shadowPyramidCurrent ? shadowPyramid.levels : 0);
+                        glUniform1f(p.pyramidLeast, std::isfinite(shadowPyramid.least) ? shadowPyramid.least : 0.0f);
                     }
                 }
             }

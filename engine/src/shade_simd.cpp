@@ -863,7 +863,13 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
         const bool pcss = s.radius > 0;
         const V three = hn::Set(d, 3.0f);
         const auto clampV = [](V v, V lo, V hi) HWY_ATTR { return hn::IfThenElse(hn::Lt(v, lo), lo, hn::IfThenElse(hn::Lt(hi, v), hi, v)); };
-        const V hs = pcss ? clampV(hn::Div(hn::Set(d, 1.5f * float(res) * s.radius), ma), one, hn::Set(d, float(res) / 8)) : zero;
+        const float zn = cube->pyramid.levels > 0 && std::isfinite(cube->pyramid.least) ? cube->pyramid.least : 0.0f;
+        const V hs0 = hn::Div(hn::Set(d, 1.5f * float(res) * s.radius), ma);
+        const V k = hn::Div(hn::Set(d, 0.5f * float(res) * s.radius), ma);
+        const V hs = !pcss ? zero
+                     : zn > 0 ? clampV(hn::Min(hs0, hn::Div(hn::Mul(k, hn::Sub(ma, hn::Set(d, zn))), hn::Set(d, zn))), one,
+                                       hn::Set(d, float(res) / 8))
+                              : clampV(hs0, one, hn::Set(d, float(res) / 8));
         const V reach = pcss ? hn::Div(hn::Mul(three, hs), three) : hn::Set(d, float(h));
         // Inside the face at the taps' two ends (a tap's coordinate grows with its offset, as
         // rounding is monotonic), so at every tap; and a lookup the scalar code makes at all.
@@ -898,7 +904,6 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
                 result = hn::Div(lit, hn::Set(d, float(s.settings.kernel * s.settings.kernel)));
             } else {
                 // PCSS (ShadowLookup::visibility's steps and operations): reach(z) = k (zr - z) / z.
-                const V k = hn::Div(hn::Set(d, 0.5f * float(res) * s.radius), ma);
                 // 1. The pyramid's passes: per lane the level at which the texels the search can
                 // reach fall in 2 x 2 of its texels, their least and greatest depth; lanes with no
                 // blocker there are lit, with nothing else umbra; the others' search shrinks.

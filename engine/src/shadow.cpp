@@ -140,11 +140,13 @@ float ShadowLookup::visibility(glm::vec3 p, glm::vec3 n) const {
     // light as a quarter of the receiver's distance.
     const float zr = tc.at.ma;
     const float k = 0.5f * r * radius / zr;
-    float hs = std::clamp(1.5f * r * radius / zr, 1.0f, r / 8);
+    // With the pyramid, no further than the nearest caster of the whole map reaches.
+    const ShadowPyramid& pyr = cube->pyramid;
+    const float zn = pyr.levels > 0 && std::isfinite(pyr.least) ? pyr.least : 0.0f;
+    float hs = std::clamp(zn > 0 ? std::min(1.5f * r * radius / zr, k * (zr - zn) / zn) : 1.5f * r * radius / zr, 1.0f, r / 8);
     // 1. Where the search stays inside the lookup face, the map's min/max pyramid over the texels
     // it can reach: no blocker there, lit; nothing but blockers, umbra; else the search shrinks
     // to the reach of the nearest blocker there, twice.
-    const ShadowPyramid& pyr = cube->pyramid;
     const float reachTexels = 3 * hs / 3;  // the search's outermost tap, as the taps compute it
     if (pyr.levels > 0 && std::fabs(tc.at.sc + -reachTexels * tc.step) < zr && std::fabs(tc.at.sc + reachTexels * tc.step) < zr &&
         std::fabs(tc.at.tc + -reachTexels * tc.step) < zr && std::fabs(tc.at.tc + reachTexels * tc.step) < zr) {
@@ -238,6 +240,11 @@ void buildShadowPyramidFace(ShadowPyramid& p, int face, const float* depth) {
     }
 }
 
+void finishShadowPyramid(ShadowPyramid& p) {
+    p.least = kInf;
+    for (int f = 0; f < 6 && p.levels > 0; ++f) p.least = std::min(p.least, p.minMax[p.at(p.levels, f, 0, 0)]);
+}
+
 int shadowPyramidLevel(const ShadowPyramid& p, int i0, int i1, int j0, int j1) {
     const int span = std::max(i1 - i0, j1 - j0);
     int l = 1;
@@ -314,6 +321,7 @@ void ShadowCache::buildPyramid(WorkerPool& pool, int threads) {
     pool.parallelFor(threads, 6, [&](int f) {
         buildShadowPyramidFace(cube_.pyramid, f, cube_.depth.data() + std::size_t(f) * std::size_t(res) * std::size_t(res));
     });
+    finishShadowPyramid(cube_.pyramid);
     pyramidCurrent_ = true;
 }
 

@@ -138,6 +138,7 @@ uniform samplerBuffer pyramid;
 uniform int pyramidOffset[16];
 uniform int pyramidSide[16];
 uniform int pyramidLevels;
+uniform float pyramidLeast;   // the map's nearest caster, / far
 #endif
 vec2 tapOffset(int n, float size, float angle) {
 #if defined(POISSON)
@@ -190,7 +191,9 @@ float visibility(vec3 p, vec3 n) {
     const float searchStep = 1.0 / 3.0, filterStep = 0.2913896;
 #endif
     float r0 = 0.5 * res * lightRadius / ma;
-    float search = clamp(1.5 * res * lightRadius / ma, 1.0, res / 8.0), found = 0.0, sum = 0.0;
+    float search = 1.5 * res * lightRadius / ma, found = 0.0, sum = 0.0, zn = pyramidLeast * shadowFar;
+    if (pyramidLevels > 0 && zn > 0.0) search = min(search, r0 * (ma - zn) / zn);
+    search = clamp(search, 1.0, res / 8.0);
     float sc = dot(q, s), tc = dot(q, t), texel = 2.0 * ma / res, cut = ma - texel * biasTexels;
     float e = search * texel;
     if (pyramidLevels > 0 && abs(sc - e) < ma && abs(sc + e) < ma && abs(tc - e) < ma && abs(tc + e) < ma) {
@@ -370,7 +373,7 @@ struct Program {
     GLuint id = 0;
     GLint mvp, model, normalMatrix, normalSign, lightPos, radiance, ambient, eye, color, k, uvTransform;
     GLint shadowSet, shadowFar, lightRadius, normalSet, heightSet;
-    GLint pyramidOffset, pyramidSide, pyramidLevels;
+    GLint pyramidOffset, pyramidSide, pyramidLevels, pyramidLeast;
 };
 
 GLuint compile(GLenum type, const std::string& source) {
@@ -419,7 +422,7 @@ Program makeProgram(bool phong, int tex, int kernel, ShadowFilter filter, bool p
     p.lightPos = at("lightPos"), p.radiance = at("radiance"), p.ambient = at("ambient"), p.eye = at("eye");
     p.color = at("color"), p.k = at("k"), p.uvTransform = at("uvTransform");
     p.shadowSet = at("shadowSet"), p.shadowFar = at("shadowFar"), p.lightRadius = at("lightRadius"), p.normalSet = at("normalSet"), p.heightSet = at("heightSet");
-    p.pyramidOffset = at("pyramidOffset"), p.pyramidSide = at("pyramidSide"), p.pyramidLevels = at("pyramidLevels");
+    p.pyramidOffset = at("pyramidOffset"), p.pyramidSide = at("pyramidSide"), p.pyramidLevels = at("pyramidLevels"), p.pyramidLeast = at("pyramidLeast");
     glUseProgram(p.id);
     glUniform1i(at("shadowCube"), 1);
     glUniform1i(at("normalMap"), 2);
@@ -720,6 +723,7 @@ int main(int argc, char** argv) {
                 glGetTexImage(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, 0, GL_DEPTH_COMPONENT, GL_FLOAT, face.data());
                 buildShadowPyramidFace(pyramid, f, face.data());
             }
+            finishShadowPyramid(pyramid);
             GLuint buffer, texture;
             glGenBuffers(1, &buffer);
             glBindBuffer(GL_TEXTURE_BUFFER, buffer);
@@ -739,6 +743,7 @@ int main(int argc, char** argv) {
                 glUniform1iv(p.pyramidOffset, 16, pyramid.offset);
                 glUniform1iv(p.pyramidSide, 16, pyramid.side);
                 glUniform1i(p.pyramidLevels, pyramid.levels);
+                glUniform1f(p.pyramidLeast, std::isfinite(pyramid.least) ? pyramid.least : 0.0f);
             }
         }
     }

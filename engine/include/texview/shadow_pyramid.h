@@ -18,6 +18,9 @@ struct ShadowPyramid {
     int levels = 0;
     int side[16] = {};    // by level; side[0] = R
     int offset[16] = {};  // by level: where face 0's texel (0, 0) is, in texel pairs
+    // The least depth of the whole map (its six top texels' least), which bounds how far any
+    // blocker can reach.
+    float least = 0;
     // Level l, face f, texel (i, j): minMax[2 (offset[l] + (f side[l] + j) side[l] + i)] the least,
     // + 1 the greatest.
     std::vector<float> minMax;
@@ -31,6 +34,8 @@ struct ShadowPyramid {
 void layoutShadowPyramid(ShadowPyramid& p, int resolution);
 // Fills face `face` of every level from the depth texels of that face, depth[j * R + i].
 void buildShadowPyramidFace(ShadowPyramid& p, int face, const float* depth);
+// Sets p.least once every face is built.
+void finishShadowPyramid(ShadowPyramid& p);
 
 // The smallest level l >= 1 at which the texels [i0, i1] x [j0, j1] of level 0 fall in at most 2 x 2
 // of its texels: the least l with max(i1 - i0, j1 - j0) < 2^l (at most p.levels).
