@@ -344,6 +344,24 @@ float shadowVisibility(vec3 p, vec3 n) {
             if (hi < reference) return 0.0;
             search = min(search, max(1.0, k * (ma - lo) / lo));
         }
+        // The cells one level finer (at most 3 x 3): lit where none can hold a blocker within
+        // its reach (the nearest point of the cell, less half a texel).
+        e = search * step;
+        int i0 = texelOf(sc - e, ma), i1 = texelOf(sc + e, ma), j0 = texelOf(tc - e, ma), j1 = texelOf(tc + e, ma);
+        int span = max(i1 - i0, j1 - j0), l = 1;
+        while (l < pyramidLevels && (1 << l) <= span) ++l;
+        l = max(1, l - 1);
+        int side = pyramidSide[l], base = pyramidOffset[l] + face * side * side;
+        vec2 uv = (vec2(sc, tc) / ma + 1.0) * 0.5 * res;
+        float size = float(1 << l);
+        bool reaches = false;
+        for (int y = j0 >> l; y <= j1 >> l; ++y)
+            for (int x = i0 >> l; x <= i1 >> l; ++x) {
+                float zc = texelFetch(shadowPyramid, base + y * side + x).r;
+                vec2 gap = max(vec2(0.0), max(vec2(x, y) * size - uv, uv - vec2(x + 1, y + 1) * size));
+                if (zc < reference && zc * (max(0.0, length(gap) - 0.5) + k) <= k * ma) reaches = true;
+            }
+        if (!reaches) return 1.0;
     }
     // The search: a blocker counts within its own reach of the lookup point.
     float blockers = 0.0, blockerDepth = 0.0;

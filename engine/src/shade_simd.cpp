@@ -937,6 +937,45 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
                     hsv = hn::IfThenElse(hn::Not(hn::Or(litExit, umbraExit)), shrunk, hsv);
                     if (hn::AllTrue(d, hn::Or(litExit, umbraExit))) break;
                 }
+                if (!hn::AllTrue(d, hn::Or(litExit, umbraExit))) {
+                    // The cells one level finer, at most 3 x 3: lit where none can hold a blocker
+                    // within its reach.
+                    const V e = hn::Div(hn::Mul(three, hsv), three);
+                    const VI i0 = texel(hn::Add(sc, hn::Mul(hn::Neg(e), step))), i1 = texel(hn::Add(sc, hn::Mul(e, step)));
+                    const VI j0 = texel(hn::Add(tc, hn::Mul(hn::Neg(e), step))), j1 = texel(hn::Add(tc, hn::Mul(e, step)));
+                    const VI span = hn::Max(hn::Sub(i1, i0), hn::Sub(j1, j0));
+                    const VI bits = hn::Sub(hn::ShiftRight<23>(hn::BitCast(di, hn::ConvertTo(d, span))), hn::Set(di, 126));
+                    const VI l = hn::Max(hn::Sub(hn::Min(hn::Max(bits, oneI), levels), oneI), oneI);
+                    const VI offsetL = hn::GatherIndex(di, pyr.offset, l), sideL = hn::GatherIndex(di, pyr.side, l);
+                    const VI faceBase = hn::Mul(face, sideL);
+                    const V u = hn::Mul(hn::Mul(hn::Add(hn::Div(sc, ma), one), half), r);
+                    const V v = hn::Mul(hn::Mul(hn::Add(hn::Div(tc, ma), one), half), r);
+                    const V size = hn::ConvertTo(d, hn::Shl(oneI, l));
+                    const V kzr = hn::Mul(k, ma);
+                    const VI ci0 = hn::Shr(i0, l), ci1 = hn::Shr(i1, l), cj0 = hn::Shr(j0, l), cj1 = hn::Shr(j1, l);
+                    auto reaches = hn::Lt(one, zero);
+                    for (int cj = 0; cj < 3; ++cj) {
+                        const VI y = hn::Add(cj0, hn::Set(di, cj));
+                        const auto rowIn = hn::RebindMask(d, hn::Not(hn::Lt(cj1, y)));
+                        const VI yc = hn::Min(y, cj1);
+                        const V fy = hn::ConvertTo(d, yc);
+                        const V dy = hn::Max(hn::Max(zero, hn::Sub(hn::Mul(fy, size), v)),
+                                             hn::Sub(v, hn::Mul(hn::ConvertTo(d, hn::Add(yc, oneI)), size)));
+                        for (int ci = 0; ci < 3; ++ci) {
+                            const VI x = hn::Add(ci0, hn::Set(di, ci));
+                            const auto in = hn::And(rowIn, hn::RebindMask(d, hn::Not(hn::Lt(ci1, x))));
+                            const VI xc = hn::Min(x, ci1);
+                            const VI at = hn::Add(hn::Add(offsetL, hn::Mul(hn::Add(faceBase, yc), sideL)), xc);
+                            const V zc = hn::GatherIndex(d, pyr.minMax.data(), hn::Add(at, at));
+                            const V fx = hn::ConvertTo(d, xc);
+                            const V dx = hn::Max(hn::Max(zero, hn::Sub(hn::Mul(fx, size), u)),
+                                                 hn::Sub(u, hn::Mul(hn::ConvertTo(d, hn::Add(xc, oneI)), size)));
+                            const V dc = hn::Max(zero, hn::Sub(hn::Sqrt(hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy))), half));
+                            reaches = hn::Or(reaches, hn::And(in, hn::And(hn::Lt(zc, reference), hn::Le(hn::Mul(zc, hn::Add(dc, k)), kzr))));
+                        }
+                    }
+                    litExit = hn::Or(litExit, hn::AndNot(hn::Or(litExit, umbraExit), hn::Not(reaches)));
+                }
                 result = hn::IfThenElse(umbraExit, zero, one);
                 const auto search = hn::Not(hn::Or(litExit, umbraExit));
                 if (!hn::AllFalse(d, search)) {

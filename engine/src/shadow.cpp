@@ -168,6 +168,26 @@ float ShadowLookup::visibility(glm::vec3 p, glm::vec3 n) const {
             if (hi < reference) return 0;
             hs = std::min(hs, std::max(1.0f, k * (zr - lo) / lo));
         }
+        // The cells one level finer (at most 3 x 3): a cell can hold a blocker the search would
+        // count only if its least depth is a blocker's and its nearest point (less half a texel,
+        // for the taps' rounding) lies within that depth's reach. None: lit, as the search
+        // would find.
+        const float e = 3 * hs / 3;
+        const int i0 = texelIndex(tc.at.sc + -e * tc.step, zr, res), i1 = texelIndex(tc.at.sc + e * tc.step, zr, res);
+        const int j0 = texelIndex(tc.at.tc + -e * tc.step, zr, res), j1 = texelIndex(tc.at.tc + e * tc.step, zr, res);
+        const int l = std::max(1, shadowPyramidLevel(pyr, i0, i1, j0, j1) - 1);
+        const float u = (tc.at.sc / zr + 1) * 0.5f * r, v = (tc.at.tc / zr + 1) * 0.5f * r;
+        const float size = float(1 << l), kzr = k * zr;
+        bool reaches = false;
+        for (int cj = j0 >> l; cj <= j1 >> l; ++cj)
+            for (int ci = i0 >> l; ci <= i1 >> l; ++ci) {
+                const float zc = pyr.minMax[pyr.at(l, tc.at.face, ci, cj)];
+                const float dx = std::max(std::max(0.0f, float(ci) * size - u), u - float(ci + 1) * size);
+                const float dy = std::max(std::max(0.0f, float(cj) * size - v), v - float(cj + 1) * size);
+                const float dc = std::max(0.0f, std::sqrt(dx * dx + dy * dy) - 0.5f);
+                reaches = reaches || (zc < reference && zc * (dc + k) <= kzr);
+            }
+        if (!reaches) return 1;
     }
     // 2. The blocker search: taps over hs; a blocker counts where it lies within its own reach of
     // the lookup point (so the far side of a ball, or a box's foot beyond its top edge, does not

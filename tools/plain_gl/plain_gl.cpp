@@ -213,6 +213,24 @@ float visibility(vec3 p, vec3 n) {
             if (hi < cut) return 0.0;
             search = min(search, max(1.0, r0 * (ma - lo) / lo));
         }
+        // The cells one level finer (at most 3 x 3): lit where none can hold a blocker within
+        // its reach (the cell's nearest point, less half a texel).
+        e = search * texel;
+        ivec4 ij = ivec4(clamp(floor((vec4(sc - e, sc + e, tc - e, tc + e) / ma + 1.0) * 0.5 * res), 0.0, res - 1.0));
+        int span = max(ij.y - ij.x, ij.w - ij.z), l = 1;
+        while (l < pyramidLevels && (1 << l) <= span) ++l;
+        l = max(1, l - 1);
+        int side = pyramidSide[l], base = pyramidOffset[l] + face * side * side;
+        vec2 at = (vec2(sc, tc) / ma + 1.0) * 0.5 * res;
+        float cell = float(1 << l);
+        bool reaches = false;
+        for (int y = ij.z >> l; y <= ij.w >> l; ++y)
+            for (int x = ij.x >> l; x <= ij.y >> l; ++x) {
+                float zc = texelFetch(pyramid, base + y * side + x).r * shadowFar;
+                vec2 gap = max(vec2(0.0), max(vec2(x, y) * cell - at, at - vec2(x + 1, y + 1) * cell));
+                if (zc < cut && zc * (max(0.0, length(gap) - 0.5) + r0) <= r0 * ma) reaches = true;
+            }
+        if (!reaches) return 1.0;
     }
     for (int k = 0; k < kTaps; ++k) {
         vec2 o = tapOffset(k, search * searchStep, angle);
