@@ -95,7 +95,7 @@ std::size_t openEdges(const std::vector<Mesh>& meshes) {
 
 // Largest distance on screen, pixels, between the cut surface and the exact one at the
 // centroid and edge midpoints of every cut triangle (the exact point at the same uv).
-float screenError(const DisplacedSurface& s, const DisplaceView& v) {
+float screenError(const DisplacedSurface& s, const DisplaceView& v, std::string* where = nullptr) {
     float worst = 0;
     const auto px = [&](glm::vec3 p) {
         const glm::vec4 q = projectToScreen(v.camera, v.width, v.height, glm::vec3(v.worldFromObject * glm::vec4(p, 1)));
@@ -116,7 +116,17 @@ float screenError(const DisplacedSurface& s, const DisplaceView& v) {
                 const DisplacedPoint exact = s.evaluate(s.patchOf(part)[t / 3], uv);
                 const glm::vec4 c = projectToScreen(v.camera, v.width, v.height, exact.position);
                 if (c.w <= 0) continue;
-                worst = std::max(worst, glm::length(px(p) - px(exact.position)));
+                const float e = glm::length(px(p) - px(exact.position));
+                if (e > worst && where) {
+                    char buf[200];
+                    const auto& po = s.patchOf(part);
+                    std::size_t first = t / 3, count = 0;
+                    while (first > 0 && po[first - 1] == po[t / 3]) --first;
+                    for (std::size_t j = first; j < po.size() && po[j] == po[t / 3]; ++j) ++count;
+                    std::snprintf(buf, sizeof buf, "patch %u tri %zu of %zu uv %.4f %.4f b %.2f %.2f %.2f", s.patchOf(part)[t / 3], t / 3 - first, count, uv.x, uv.y, b.x, b.y, b.z);
+                    *where = buf;
+                }
+                worst = std::max(worst, e);
             }
         }
     }
@@ -339,5 +349,32 @@ TEST_CASE("measure: popping while the camera dollies in", "[.][displace-measure]
         }
         std::printf("tolerance %.2f: pixels changed by more than 8 a frame %.1f, largest change mean %.1f worst %d\n", tol,
                     over / (frames - 1), sumMax / (frames - 1), worst);
+    }
+}
+
+// Not run by the suite ("[.]"): the bench scene of docs/displacement.md (a sphere filling a third
+// of 1280 x 720, 8-bit 8 x 4 bumps, scale 0.12): triangles cut and the largest error on screen
+// they make, at a range of tolerances, so that the bound's excess over what the surface needs shows.
+TEST_CASE("measure: triangles against the error they make, the bench sphere", "[.][displace-measure]") {
+    const int w = 256, h = 128;
+    std::vector<float> g;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float band = std::sin(glm::pi<float>() * (float(y) + 0.5f) / float(h));
+            const float v = 0.5f + 0.5f * std::sin(glm::two_pi<float>() * 8 * float(x) / float(w)) *
+                                       std::sin(glm::two_pi<float>() * 4 * float(y) / float(h)) * band * band;
+            g.push_back(std::round(255 * std::clamp(v, 0.0f, 1.0f)) / 255);
+        }
+    const Mesh base = displacementBase(Shape::Sphere);
+    const DisplaceSource src = sphereOf(base, std::make_shared<HeightField>(w, h, g), 0.12f);
+    for (float tol : {0.5f, 1.0f, 2.0f, 4.0f, 8.0f}) {
+        DisplacedSurface s(src);
+        DisplaceView v = viewAt({0, -2.25f, 0.3f}, tol, 1280, 720);
+        v.camera.near = 0.1f;
+        s.update(v);
+        std::string where;
+        const float e = screenError(s, v, &where);
+        std::printf("tolerance %.2f: %zu triangles, %zu patches, error on screen %.3f px at %s\n", tol, s.stats().triangles,
+                    s.stats().patchesVisible, e, where.c_str());
     }
 }

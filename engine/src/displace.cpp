@@ -31,6 +31,7 @@ HeightField::HeightField(int width, int height, std::vector<float> g)
     base.w = width_, base.h = height_;
     const std::size_t n = g_.size();
     base.lo.resize(n), base.hi.resize(n), base.slope.resize(n), base.gx.resize(2 * n), base.gy.resize(2 * n);
+    base.kinkX.resize(n), base.kinkY.resize(n), base.twist.resize(n);
     for (int y = 0; y < height_; ++y)
         for (int x = 0; x < width_; ++x) {
             const float g00 = texel(x, y), g10 = texel(x + 1, y), g01 = texel(x, y + 1), g11 = texel(x + 1, y + 1);
@@ -44,6 +45,12 @@ HeightField::HeightField(int width, int height, std::vector<float> g)
             base.gx[2 * i] = std::min(g10 - g00, g11 - g01), base.gx[2 * i + 1] = std::max(g10 - g00, g11 - g01);
             base.gy[2 * i] = std::min(g01 - g00, g11 - g10), base.gy[2 * i + 1] = std::max(g01 - g00, g11 - g10);
             maxSlope_ = std::max(maxSlope_, base.slope[i]);
+            // The kinks on the cell's own left and lower texel lines, at both their ends.
+            const auto d2x = [&](int xx, int yy) { return std::fabs(texel(xx + 1, yy) - 2 * texel(xx, yy) + texel(xx - 1, yy)); };
+            const auto d2y = [&](int xx, int yy) { return std::fabs(texel(xx, yy + 1) - 2 * texel(xx, yy) + texel(xx, yy - 1)); };
+            base.kinkX[i] = std::max(d2x(x, y), d2x(x, y + 1));
+            base.kinkY[i] = std::max(d2y(x, y), d2y(x + 1, y));
+            base.twist[i] = std::fabs(g00 - g10 - g01 + g11);
         }
     levels_.push_back(std::move(base));
     while (levels_.back().w > 1 || levels_.back().h > 1) {
@@ -53,7 +60,7 @@ HeightField::HeightField(int width, int height, std::vector<float> g)
         const std::size_t m = std::size_t(p.w) * std::size_t(p.h);
         p.lo.assign(m, std::numeric_limits<float>::infinity());
         p.hi.assign(m, -std::numeric_limits<float>::infinity());
-        p.slope.assign(m, 0.0f);
+        p.slope.assign(m, 0.0f), p.kinkX.assign(m, 0.0f), p.kinkY.assign(m, 0.0f), p.twist.assign(m, 0.0f);
         p.gx.resize(2 * m), p.gy.resize(2 * m);
         for (std::size_t j = 0; j < m; ++j) {
             p.gx[2 * j] = p.gy[2 * j] = std::numeric_limits<float>::infinity();
@@ -66,6 +73,8 @@ HeightField::HeightField(int width, int height, std::vector<float> g)
                 p.lo[j] = std::min(p.lo[j], c.lo[i]);
                 p.hi[j] = std::max(p.hi[j], c.hi[i]);
                 p.slope[j] = std::max(p.slope[j], c.slope[i]);
+                p.kinkX[j] = std::max(p.kinkX[j], c.kinkX[i]), p.kinkY[j] = std::max(p.kinkY[j], c.kinkY[i]);
+                p.twist[j] = std::max(p.twist[j], c.twist[i]);
                 p.gx[2 * j] = std::min(p.gx[2 * j], c.gx[2 * i]), p.gx[2 * j + 1] = std::max(p.gx[2 * j + 1], c.gx[2 * i + 1]);
                 p.gy[2 * j] = std::min(p.gy[2 * j], c.gy[2 * i]), p.gy[2 * j + 1] = std::max(p.gy[2 * j + 1], c.gy[2 * i + 1]);
             }
@@ -94,7 +103,8 @@ HeightField::Bounds HeightField::bounds(glm::vec2 lo, glm::vec2 hi) const {
     const float x0 = lo.x * float(width_) - 0.5f, x1 = hi.x * float(width_) - 0.5f;
     const float y0 = lo.y * float(height_) - 0.5f, y1 = hi.y * float(height_) - 0.5f;
     const Level& top = levels_.back();
-    const Bounds all{top.lo[0], top.hi[0], top.slope[0], std::hypot(top.gx[1] - top.gx[0], top.gy[1] - top.gy[0])};
+    const Bounds all{top.lo[0], top.hi[0], top.slope[0], std::hypot(top.gx[1] - top.gx[0], top.gy[1] - top.gy[0]),
+                     top.kinkX[0], top.kinkY[0], top.twist[0]};
     if (!(std::fabs(x0) < 1e8f && std::fabs(x1) < 1e8f && std::fabs(y0) < 1e8f && std::fabs(y1) < 1e8f)) return all;
     const int cx0 = int(std::floor(x0)), cx1 = int(std::floor(x1)), cy0 = int(std::floor(y0)), cy1 = int(std::floor(y1));
     const int span = std::max(cx1 - cx0, cy1 - cy0) + 1;
@@ -118,7 +128,7 @@ HeightField::Bounds HeightField::bounds(glm::vec2 lo, glm::vec2 hi) const {
     };
     if (span >= 2 * std::max(width_, height_)) return all;
     const int nx = blocks(cx0, cx1, width_, l.w, bx), ny = blocks(cy0, cy1, height_, l.h, by);
-    Bounds b{std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(), 0, 0};
+    Bounds b{std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(), 0, 0, 0, 0, 0};
     float gx0 = std::numeric_limits<float>::infinity(), gx1 = -gx0, gy0 = gx0, gy1 = -gx0;
     for (int j = 0; j < ny; ++j)
         for (int i = 0; i < nx; ++i) {
@@ -126,6 +136,8 @@ HeightField::Bounds HeightField::bounds(glm::vec2 lo, glm::vec2 hi) const {
             b.lo = std::min(b.lo, l.lo[at]);
             b.hi = std::max(b.hi, l.hi[at]);
             b.slope = std::max(b.slope, l.slope[at]);
+            b.kinkX = std::max(b.kinkX, l.kinkX[at]), b.kinkY = std::max(b.kinkY, l.kinkY[at]);
+            b.twist = std::max(b.twist, l.twist[at]);
             gx0 = std::min(gx0, l.gx[2 * at]), gx1 = std::max(gx1, l.gx[2 * at + 1]);
             gy0 = std::min(gy0, l.gy[2 * at]), gy1 = std::max(gy1, l.gy[2 * at + 1]);
         }
@@ -141,6 +153,15 @@ namespace {
 // Segment counts a patch or an edge is cut into, about 1.4x apart.
 constexpr int kCounts[] = {1, 2, 3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 91, 128, 181, 256};
 constexpr int kLevels = int(sizeof(kCounts) / sizeof(kCounts[0]));
+// The error of a cut is sampled on a finer lattice of about two points a texel (at most kMaxFine a
+// patch side): between those points the bilinear surface departs from its interpolation only by
+// what the height field's gradient turns within half a texel.
+constexpr float kFinePerTexel = 2;
+constexpr int kMaxFine = 64;
+// Hysteresis: a count is kept while the view allows it, and made coarser only to one whose error is
+// under kKeep times the tolerance.
+constexpr float kKeep = 0.7f;
+constexpr float kRing = 1.6f;
 
 enum class Eval : std::uint8_t { Flat, Sphere, CylinderSide };
 
@@ -171,6 +192,11 @@ struct Patch {
     float radius = 0;
     glm::vec3 axis{0, 0, 1};
     float cone = 0;  // half-angle of the displaced normals' cone, radians (>= pi/2: never culled)
+    // For the error bound: points a side of the lattice the error is sampled on (about two a
+    // texel), and what bends the surface between those points besides the height field's own
+    // curvature: the base normal's turning per unit length, the height's slope per unit length.
+    int fine = 1;
+    float size = 0, bend = 0, slopePerUnit = 0;  // size: its longest side, object units
     float err[kLevels];
 };
 
@@ -184,6 +210,8 @@ struct EdgeRec {
     std::vector<Side> sides;
     glm::vec3 centre{0};
     float radius = 0;
+    int fine = 1;  // points along it the error is sampled at (about two a texel)
+    float length = 0;
     float err[kLevels];
     // The welded points of the count last cut: positions (1 .. L-1), and the normal of each side.
     int cutCount = 0;
@@ -247,6 +275,9 @@ struct DisplacedSurface::Impl {
     bool built = false;
     DisplaceView lastView;
     std::vector<std::int8_t> patchLevel, edgeLevel;  // -1: not cut
+    std::vector<std::int8_t> patchOwn;               // the patches' own counts, before their edges'
+    std::vector<glm::vec3> scratchQ;
+    std::vector<glm::vec2> scratchTc, scratchUv;
 
     const HeightField& field() const { return *src.field; }
     glm::vec2 tcOf(glm::vec2 uv) const { return uv * src.texScale + src.texOffset; }
@@ -277,7 +308,7 @@ struct DisplacedSurface::Impl {
     // The welded position and per-side normals of points seen from several sides.
     void weldPoints(const std::vector<Point>& pts, glm::vec3& position, std::vector<glm::vec3>& normals) const;
     bool chooseLevels(const DisplaceView& view, float tolerance, std::vector<std::int8_t>& pl,
-                      std::vector<std::int8_t>& el, std::size_t& triangles);
+                      std::vector<std::int8_t>& el, std::vector<std::int8_t>& own, std::size_t& triangles);
     void cut();
 };
 
@@ -400,6 +431,13 @@ void DisplacedSurface::Impl::build() {
         // times the height.
         const float tilt = std::atan(s * (1.5f * hb.slope * stretch + std::fabs(hb.hi) * bend));
         pt.cone = spread + tilt + 0.05f;
+        float texelsLong = 0;
+        for (int k = 0; k < 3; ++k)
+            texelsLong = std::max(texelsLong, glm::length((tcOf(pt.uv[(k + 1) % 3]) - tcOf(pt.uv[k])) * glm::vec2(float(f.width()), float(f.height()))));
+        pt.fine = std::clamp(int(std::ceil(kFinePerTexel * texelsLong)), 1, kMaxFine);
+        pt.bend = bend;
+        pt.size = std::max({glm::length(b[1].p - b[0].p), glm::length(b[2].p - b[1].p), glm::length(b[0].p - b[2].p)});
+        pt.slopePerUnit = hb.slope * stretch;
         pt.axis = axis;
         (void)texels;
     }
@@ -412,6 +450,9 @@ void DisplacedSurface::Impl::build() {
         const HeightField::Bounds hb = f.bounds(glm::min(tcOf(a.uv), tcOf(b.uv)), glm::max(tcOf(a.uv), tcOf(b.uv)));
         e.centre = 0.5f * (a.pb + b.pb);
         e.radius = 0.6f * glm::length(b.pb - a.pb) + s * std::max(std::fabs(hb.lo), std::fabs(hb.hi)) + 1e-6f;
+        const float texelsLong = glm::length((tcOf(b.uv) - tcOf(a.uv)) * glm::vec2(float(f.width()), float(f.height())));
+        e.length = glm::length(b.pb - a.pb);
+        e.fine = std::clamp(int(std::ceil(kFinePerTexel * texelsLong)), 1, 4 * kMaxFine);
     }
     // Corners: every side's point, welded.
     std::vector<Point> pts;
@@ -551,90 +592,128 @@ void DisplacedSurface::Impl::weldPoints(const std::vector<Point>& pts, glm::vec3
 
 // ---- Errors --------------------------------------------------------------------------------
 
-// The largest object-space error of the patch cut `level`: over its sub-triangles, the centroid's
-// distance from the chord's, plus what the height field can do within the sub-triangle.
+// The largest object-space error of the patch cut `level` (count n), sampled. The cut's chord is
+// compared with the exact surface at every point of a lattice of N = n k points a side (k so
+// that N reaches the patch's `fine` count, about two points a texel): since N is a multiple of n,
+// each of the lattice's triangles lies in one of the cut's, so the two piecewise-linear surfaces
+// (the cut, and the lattice's interpolation of the exact surface) differ most at lattice points.
+// The exact surface departs from the lattice's interpolation by at most what the height field
+// can do inside one lattice triangle (its gradient's turn times half its size, or its range) and
+// the base's own bending over that size; both are added.
 float DisplacedSurface::Impl::patchError(Patch& pt, int level) {
     if (pt.err[level] >= 0) return pt.err[level];
     const int n = kCounts[level];
+    const int k = std::max(1, (pt.fine + n - 1) / n), N = n * k;
     const float s = src.scale;
     const HeightField& f = field();
     const glm::vec2 tex(float(f.width()), float(f.height()));
-    const auto at = [n](int a, int b) { return std::size_t(b * (n + 1) - b * (b - 1) / 2 + a); };
-    const std::size_t count = std::size_t((n + 1) * (n + 2) / 2);
-    std::vector<glm::vec3> q(count);
-    std::vector<glm::vec2> tc(count);
-    const auto bary = [n](float a, float b) { return glm::vec3((float(n) - a - b) / float(n), a / float(n), b / float(n)); };
+    const auto at = [](int m, int a, int b) { return std::size_t(b * (m + 1) - b * (b - 1) / 2 + a); };
+    const auto bary = [](int m, int a, int b) {
+        return glm::vec3(float(m - a - b) / float(m), float(a) / float(m), float(b) / float(m));
+    };
+    std::vector<glm::vec3>& q = scratchQ;
+    std::vector<glm::vec2>& quv = scratchUv;
+    q.resize(std::size_t((n + 1) * (n + 2) / 2));
+    quv.resize(q.size());
     for (int b = 0; b <= n; ++b)
         for (int a = 0; a + b <= n; ++a) {
-            const Point x = pointAt(pt, bary(float(a), float(b)));
-            q[at(a, b)] = x.q;
-            tc[at(a, b)] = tcOf(x.uv);
+            const Point x = pointAt(pt, bary(n, a, b));
+            q[at(n, a, b)] = x.q;
+            quv[at(n, a, b)] = x.uv;
         }
-    // The chord's error at each grid edge's midpoint (the edges along u, along v and across, of
-    // the upward sub-triangle at (a, b)); the centroid's alone misses a surface bent along one
-    // edge by up to 2.25 times.
-    std::vector<float> devH(count, 0), devV(count, 0), devD(count, 0);
-    const auto mid = [&](float a, float b, std::size_t i, std::size_t j) {
-        return glm::length(pointAt(pt, bary(a, b)).q - 0.5f * (q[i] + q[j]));
-    };
-    for (int b = 0; b < n; ++b)
-        for (int a = 0; a + b < n; ++a) {
-            devH[at(a, b)] = mid(float(a) + 0.5f, float(b), at(a, b), at(a + 1, b));
-            devV[at(a, b)] = mid(float(a), float(b) + 0.5f, at(a, b), at(a, b + 1));
-            devD[at(a, b)] = mid(float(a) + 0.5f, float(b) + 0.5f, at(a + 1, b), at(a, b + 1));
-        }
+    std::vector<glm::vec2>& tc = scratchTc;
+    tc.resize(std::size_t((N + 1) * (N + 2) / 2));
     float worst = 0;
-    const auto sub = [&](int a0, int b0, int a1, int b1, int a2, int b2, float edges) {
-        const Point c = pointAt(pt, bary(float(a0 + a1 + a2) / 3.0f, float(b0 + b1 + b2) / 3.0f));
-        const glm::vec3 mean = (q[at(a0, b0)] + q[at(a1, b1)] + q[at(a2, b2)]) / 3.0f;
-        const glm::vec2 t0 = tc[at(a0, b0)], t1 = tc[at(a1, b1)], t2 = tc[at(a2, b2)];
+    const float invK = 1.0f / float(k);
+    for (int B = 0; B <= N; ++B)
+        for (int A = 0; A + B <= N; ++A) {
+            const int a0 = A / k, b0 = B / k, fa = A % k, fb = B % k;
+            if (fa == 0 && fb == 0) {  // a point of the cut
+                tc[at(N, A, B)] = tcOf(quv[at(n, a0, b0)]);
+                continue;
+            }
+            // The cut's point here and its texture coordinates, interpolated in the cut's triangle.
+            std::size_t i0, i1, i2;
+            float w1, w2;
+            if (fa + fb <= k) i0 = at(n, a0, b0), i1 = at(n, a0 + 1, b0), i2 = at(n, a0, b0 + 1), w1 = float(fa) * invK, w2 = float(fb) * invK;
+            else i0 = at(n, a0 + 1, b0 + 1), i1 = at(n, a0, b0 + 1), i2 = at(n, a0 + 1, b0), w1 = float(k - fa) * invK, w2 = float(k - fb) * invK;
+            const glm::vec3 chord = q[i0] + w1 * (q[i1] - q[i0]) + w2 * (q[i2] - q[i0]);
+            const glm::vec2 uv = quv[i0] + w1 * (quv[i1] - quv[i0]) + w2 * (quv[i2] - quv[i0]);
+            // The exact surface at those coordinates (what a texel of the map lands on), so that
+            // a texture coordinate's drift across the cut's triangle counts as the shift it is.
+            const glm::vec3 exact = pointFrom(baseFromUv(pt, bary(N, A, B), uv)).q;
+            tc[at(N, A, B)] = tcOf(uv);
+            worst = std::max(worst, glm::length(exact - chord));
+        }
+    // Inside the lattice's triangles.
+    const float size = pt.size / float(N);  // a lattice triangle's longest side, object units
+    const float bending = 0.25f * pt.bend * size * size * (1 + s * (1 + size * pt.slopePerUnit * 4));
+    float inside = 0;
+    const auto lattice = [&](glm::vec2 t0, glm::vec2 t1, glm::vec2 t2) {
         const HeightField::Bounds hb = f.bounds(glm::min(t0, glm::min(t1, t2)), glm::max(t0, glm::max(t1, t2)));
         const float h = std::max({glm::length((t1 - t0) * tex), glm::length((t2 - t1) * tex), glm::length((t0 - t2) * tex)});
-        // Between the sampled points (corners, edge midpoints: the four half-size triangles'
-        // corners) the surface is off their interpolation by at most turn * (h / 2) / 2 (taken
-        // half as much again: the error test found the ring and the projection 8 % over it).
-        const float var = std::min(hb.hi - hb.lo, hb.turn * h * 0.375f);
-        worst = std::max(worst, std::max(glm::length(c.q - mean), edges) + s * var);
+        inside = std::max(inside, s * std::min({hb.hi - hb.lo, hb.turn * h * 0.5f, (hb.kinkX + hb.kinkY) * h * 0.25f + hb.twist * h * h * 0.25f}));
     };
-    for (int b = 0; b < n; ++b)
-        for (int a = 0; a + b < n; ++a) {
-            sub(a, b, a + 1, b, a, b + 1, std::max({devH[at(a, b)], devV[at(a, b)], devD[at(a, b)]}));
-            if (a + b + 2 <= n)
-                sub(a + 1, b, a + 1, b + 1, a, b + 1, std::max({devV[at(a + 1, b)], devH[at(a, b + 1)], devD[at(a, b)]}));
+    for (int b = 0; b < N; ++b)
+        for (int a = 0; a + b < N; ++a) {
+            lattice(tc[at(N, a, b)], tc[at(N, a + 1, b)], tc[at(N, a, b + 1)]);
+            if (a + b + 2 <= N) lattice(tc[at(N, a + 1, b)], tc[at(N, a + 1, b + 1)], tc[at(N, a, b + 1)]);
         }
-    pt.err[level] = worst;
-    return worst;
+    // The deviation counted 1.4 times: the ring's triangles (zipped to the edges' points) reach
+    // from a corner or an edge point to the inner row, longer than the grid's (measured on the
+    // bench sphere: up to 15 % over the grid's error without it).
+    pt.err[level] = kRing * worst + inside + bending;
+    return pt.err[level];
 }
 
+// The same along an edge: its chord at count n against the exact curve at M = n k points (about
+// two a texel), plus what the curve can do between those.
 float DisplacedSurface::Impl::edgeError(EdgeRec& e, int level) {
     if (e.err[level] >= 0) return e.err[level];
     const int n = kCounts[level];
+    const int k = std::max(1, (e.fine + n - 1) / n), M = n * k;
     const float s = src.scale;
     const HeightField& f = field();
     const glm::vec2 tex(float(f.width()), float(f.height()));
     const Patch& pt = patches[e.sides[0].patch];
-    const int k = e.sides[0].k;
-    float worst = 0;
-    Point a = pointAt(pt, edgeBary(pt, k, 0), edgeUv(pt, k, 0));
-    for (int j = 0; j < n; ++j) {
-        const float t1 = float(j + 1) / float(n), tm = (float(j) + 0.5f) / float(n);
-        const Point b = pointAt(pt, edgeBary(pt, k, t1), edgeUv(pt, k, t1));
-        const Point m = pointAt(pt, edgeBary(pt, k, tm), edgeUv(pt, k, tm));
-        const glm::vec2 ta = tcOf(a.uv), tb = tcOf(b.uv);
-        const HeightField::Bounds hb = f.bounds(glm::min(ta, tb), glm::max(ta, tb));
-        // Sampled at its midpoint: each half is off by at most turn * (h / 2) / 4 more.
-        const float var = std::min(hb.hi - hb.lo, hb.turn * glm::length((tb - ta) * tex) * 0.125f);
-        worst = std::max(worst, glm::length(m.q - 0.5f * (a.q + b.q)) + s * var);
-        a = b;
+    const int side = e.sides[0].k;
+    float worst = 0, inside = 0;
+    const auto pointOf = [&](int j) {
+        const float t = float(j) / float(M);
+        return pointAt(pt, edgeBary(pt, side, t), edgeUv(pt, side, t));
+    };
+    Point c0 = pointOf(0), prev = c0;
+    for (int seg = 0; seg < n; ++seg) {
+        const Point c1 = pointOf((seg + 1) * k);
+        for (int j = 1; j <= k; ++j) {
+            const Point x = j == k ? c1 : pointOf(seg * k + j);
+            if (j < k) {
+                const float w = float(j) / float(k);
+                const glm::vec2 uv = c0.uv + (c1.uv - c0.uv) * w;
+                const glm::vec3 exact = pointFrom(baseFromUv(pt, edgeBary(pt, side, float(seg * k + j) / float(M)), uv)).q;
+                worst = std::max(worst, glm::length(exact - (c0.q + (c1.q - c0.q) * w)));
+            }
+            const glm::vec2 ta = tcOf(prev.uv), tb = tcOf(x.uv);
+            const HeightField::Bounds hb = f.bounds(glm::min(ta, tb), glm::max(ta, tb));
+            const float h = glm::length((tb - ta) * tex);
+            inside = std::max(inside, s * std::min({hb.hi - hb.lo, hb.turn * h * 0.25f, (hb.kinkX + hb.kinkY) * h * 0.25f + hb.twist * h * h * 0.125f}));
+            prev = x;
+        }
+        c0 = c1;
     }
-    e.err[level] = worst;
-    return worst;
+    const float size = e.length / float(M);
+    const float bending = 0.25f * pt.bend * size * size * (1 + s * (1 + size * pt.slopePerUnit * 4));
+    // Twice the chord's deviation (the ring's triangles join these chords to the patch's inner
+    // points: see chooseLevels), once what lies between the samples.
+    e.err[level] = 2.5f * worst + inside + bending;
+    return e.err[level];
 }
 
 // ---- Levels for a view ---------------------------------------------------------------------
 
 bool DisplacedSurface::Impl::chooseLevels(const DisplaceView& view, float tolerance, std::vector<std::int8_t>& pl,
-                                          std::vector<std::int8_t>& el, std::size_t& triangles) {
+                                          std::vector<std::int8_t>& el, std::vector<std::int8_t>& own,
+                                          std::size_t& triangles) {
     const glm::mat4 clip = clipFromWorld(view.camera, view.width, view.height);
     const Frustum frustum(clip);
     const glm::mat4 viewM = viewFromWorld(view.camera);
@@ -661,6 +740,20 @@ bool DisplacedSurface::Impl::chooseLevels(const DisplaceView& view, float tolera
     const auto capCount = [&](float radiusPx) {
         return int(std::min(1e6f, std::ceil(2 * radiusPx / std::max(2 * tolerance, 1.0f))));
     };
+    // The coarsest count whose error on screen is under the tolerance, but not coarser than the
+    // last cut's count unless a coarser one is under kKeep times the tolerance: counts change
+    // only when the view has moved the error well across a step (a fly-through does not cut
+    // again at every frame, nor flicker between two counts), and the bound always holds.
+    const auto pick = [&](auto errorPx, int cap, float tol, int last) {
+        int level = 0;
+        while (level + 1 < kLevels && kCounts[level] < cap && errorPx(level) > tol) ++level;
+        if (last > level) {
+            int keep = level;
+            while (keep < last && kCounts[keep] < cap && errorPx(keep) > kKeep * tol) ++keep;
+            level = keep;
+        }
+        return level;
+    };
     pl.assign(patches.size(), -1);
     el.assign(edges.size(), -1);
     triangles = 0;
@@ -679,11 +772,11 @@ bool DisplacedSurface::Impl::chooseLevels(const DisplaceView& view, float tolera
             }
         }
         const float ppu = pixelsPerUnit(pt.centre, pt.radius);
-        int level = 0;
-        while (level + 1 < kLevels && kCounts[level] < capCount(pt.radius * ppu) && patchError(pt, level) * ppu > tolerance)
-            ++level;
-        pl[i] = std::int8_t(level);
+        const int cap = capCount(pt.radius * ppu);
+        pl[i] = std::int8_t(pick([&](int l) { return patchError(pt, l) * ppu; }, cap, tolerance,
+                                 i < patchOwn.size() ? patchOwn[i] : -1));
     }
+    own.assign(pl.begin(), pl.end());
     for (std::size_t i = 0; i < patches.size(); ++i) {
         if (pl[i] < 0) continue;
         const Patch& pt = patches[i];
@@ -693,13 +786,11 @@ bool DisplacedSurface::Impl::chooseLevels(const DisplaceView& view, float tolera
             std::int8_t& l = el[pt.edge[k]];
             if (l < 0) {
                 const float ppu = pixelsPerUnit(e.centre, e.radius);
-                int level = 0;
-                // Stricter than the patches: the ring's triangles join an edge's points to the
-                // patch's inner points, so chords as long as the edge's segments run just inside it.
-                while (level + 1 < kLevels && kCounts[level] < capCount(e.radius * ppu) &&
-                       edgeError(e, level) * ppu > 0.5f * tolerance)
-                    ++level;
-                l = std::int8_t(level);
+                // Stricter than the patches (edgeError counts its chords' deviation twice): the
+                // ring's triangles join an edge's points to the patch's inner points, so chords as
+                // long as the edge's segments run just inside it.
+                l = std::int8_t(pick([&](int lv) { return edgeError(e, lv) * ppu; }, capCount(e.radius * ppu),
+                                     tolerance, pt.edge[k] < edgeLevel.size() ? edgeLevel[pt.edge[k]] : -1));
             }
             inner = std::max(inner, int(l));
         }
@@ -857,6 +948,9 @@ void DisplacedSurface::Impl::cut() {
                 if (a + b + 2 <= n - 1) tri(inner[at(a + 1, b)], inner[at(a + 1, b + 1)], inner[at(a, b + 1)]);
             }
     }
+    // Clusters (as a model's parts have): the draw culls the cut a cluster at a time (the bumps
+    // facing away, the parts of a patch off screen) and shares it among threads in pieces.
+    for (Mesh& m : meshes) buildClusters(m);
 }
 
 // ---- The class -----------------------------------------------------------------------------
@@ -875,15 +969,16 @@ const DisplaceStats& DisplacedSurface::update(const DisplaceView& view) {
     s.stats.levelsChanged = false;
     if (s.built && sameView(view, s.lastView)) return s.stats;
     float tolerance = std::max(view.tolerancePx, 1e-4f);
-    std::vector<std::int8_t> pl, el;
+    std::vector<std::int8_t> pl, el, own;
     std::size_t triangles = 0;
     for (int attempt = 0; attempt < 24; ++attempt) {
-        s.chooseLevels(view, tolerance, pl, el, triangles);
+        s.chooseLevels(view, tolerance, pl, el, own, triangles);
         if (triangles <= std::size_t(std::max(1, s.opt.maxTriangles))) break;
         tolerance *= 2;
     }
     s.lastView = view;
     s.stats.tolerancePx = tolerance;
+    s.patchOwn.swap(own);
     if (s.built && pl == s.patchLevel && el == s.edgeLevel) return s.stats;
     s.stats.levelsChanged = s.built;
     s.patchLevel.swap(pl);

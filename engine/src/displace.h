@@ -47,8 +47,14 @@ public:
     // largest g, the largest slope (g per texel) and how far the gradient turns (the length of
     // the box its components span, g per texel): a chord h texels long over the box is off the
     // surface by at most turn * h / 4 (along a segment; h / 2 across a triangle).
+    // And, for a chord shorter than a texel: the largest kinks of the bilinear surface across the
+    // texel lines in the box (the jumps of dg/dx across a vertical line, of dg/dy across a
+    // horizontal one: second differences of the texels) and the largest twist of a cell
+    // (g00 - g10 - g01 + g11), all per texel: a lattice triangle h texels across is off the
+    // surface by at most (kinkX + kinkY) * h / 4 + twist * h^2 / 4.
     struct Bounds {
         float lo = 0, hi = 0, slope = 0, turn = 0;
+        float kinkX = 0, kinkY = 0, twist = 0;
     };
     Bounds bounds(glm::vec2 lo, glm::vec2 hi) const;
     float maxSlope() const { return maxSlope_; }
@@ -60,7 +66,7 @@ private:
     // the bilinear cells whose lower-left texel lies in it.
     struct Level {
         int w, h;
-        std::vector<float> lo, hi, slope;
+        std::vector<float> lo, hi, slope, kinkX, kinkY, twist;
         std::vector<float> gx, gy;  // per block: least and largest dg/dx, dg/dy (pairs)
     };
     std::vector<Level> levels_;
