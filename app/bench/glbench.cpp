@@ -2,6 +2,7 @@
 #include "stats.h"
 
 #include <texview/camera.h>
+#include <texview/displaced.h>
 #include <texview/model_import.h>
 #include <texview/mesh.h>
 #include <texview/model.h>
@@ -750,6 +751,11 @@ struct GlBench::Impl {
         std::vector<Part> parts;
     };
     std::map<const Mesh*, GpuMesh> partMeshes;  // a loaded model's levels, uploaded as drawn
+    // Height maps in mode "displace": the engine's own cut for the view (texview/displaced.h), the
+    // very triangles the rasterizer draws, uploaded again only when the cut changes (a still
+    // camera: once), as a GL program would stream a CPU tessellation. By object, one a part.
+    DisplacedMeshes displaced;
+    std::map<std::size_t, std::vector<GpuMesh>> displacedGpu;
     std::vector<Draw> draws;
     std::vector<char> litWhole;        // by object: no shadow reaches it (with the scene's shadows)
     FrameTessellation tessellation;    // reused: the frame allocates nothing
@@ -772,6 +778,8 @@ struct GlBench::Impl {
     }
     const GpuMesh& mesh(Shape shape, Tessellation tessellation);
     const GpuMesh& partMesh(const Mesh& m);
+    // Object i's displaced cut for this view, uploaded; nullptr where it is not displaced.
+    const std::vector<GpuMesh>* displacedMeshes(const Scene& scene, std::size_t object, const View& view);
     GpuMesh upload(const Mesh& m);
     GLuint texture(const std::string& name, const std::string& sceneDir);
     const HeightTexture* heightTexture(const std::string& name, const std::string& sceneDir);
@@ -795,6 +803,8 @@ GlBench::Impl::~Impl() {
     };
     for (auto& [key, m] : meshes) release(m);
     for (auto& [key, m] : partMeshes) release(m);
+    for (auto& [key, ms] : displacedGpu)
+        for (GpuMesh& m : ms) release(m);
     for (auto& [key, t] : textures) glDeleteTextures(1, &t);
     for (auto& [key, t] : heightMaps) glDeleteTextures(1, &t.id);
     for (auto& [key, p] : programs) glDeleteProgram(p.id);
@@ -816,6 +826,30 @@ const GpuMesh& GlBench::Impl::mesh(Shape shape, Tessellation tessellation) {
     const auto key = std::make_pair(int(shape), tessellation);
     if (auto it = meshes.find(key); it != meshes.end()) return it->second;
     return meshes.emplace(key, upload(buildMesh(shape, tessellation.segments, tessellation.rows))).first->second;
+}
+
+const std::vector<GpuMesh>* GlBench::Impl::displacedMeshes(const Scene& scene, std::size_t object, const View& view) {
+    bool rebuilt = false;
+    std::string message;
+    const std::vector<Mesh>* cut = displaced.update(scene, object, view, &rebuilt, &message);
+    if (!message.empty()) warnOnce("gl: " + message);
+    std::vector<GpuMesh>& gpu = displacedGpu[object];
+    if (!cut || rebuilt) {
+        for (GpuMesh& m : gpu) {
+            glDeleteVertexArrays(1, &m.vao);
+            glDeleteBuffers(1, &m.vbo);
+            glDeleteBuffers(1, &m.ibo);
+            glDeleteBuffers(1, &m.tangentVbo);
+        }
+        gpu.clear();
+    }
+    if (!cut) {
+        displacedGpu.erase(object);
+        return nullptr;
+    }
+    if (gpu.empty())
+        for (const Mesh& m : *cut) gpu.push_back(upload(m));
+    return gpu.empty() ? nullptr : &gpu;
 }
 
 const GpuMesh& GlBench::Impl::partMesh(const Mesh& m) {
@@ -1162,8 +1196,6 @@ std::string GlBench::Impl::prepare(const Scene& scene) {
         const Variant v = variant(scene, o, d.tex);
         if (v.normalMap) d.normalMap = texture(o.normalMap.image, scene.sourceDir);
         if (v.height) d.heightMap = heightTexture(o.heightMap.image, scene.sourceDir);
-        if (o.heightMap.mode == HeightMode::Displace && !o.heightMap.image.empty() && o.heightMap.scale > 0)
-            warnOnce("gl: height_map mode displace is not drawn (those objects keep their geometry)");
     }
     return "";
 }
@@ -1271,10 +1303,26 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         glBindVertexArray(m.vao);
         glDrawElements(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr);
     };
+    const View view = viewOf(scene);
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         Draw& d = draws[i];
         Tessellation t = tessellation.objects[i];
+        if (const std::vector<GpuMesh>* cut = displacedMeshes(scene, i, view)) {  // the engine's cut, part by part
+            for (const GpuMesh& m : *cut) trianglesIn += m.triangles;
+            const Placement place = placeObject(o, frustum, eye);
+            if (!place.visible) continue;
+            if (o.shape != Shape::Mesh) {
+                draw(o, litWhole[i] ? *d.litWhole : *d.program, d.tex, d.texture, d.normalMap, d.heightMap, cut->front(), place);
+                continue;
+            }
+            const std::vector<ModelPart>& parts = o.model->levels[0].parts;
+            for (std::size_t k = 0; k < parts.size() && k < cut->size(); ++k) {
+                const Draw::Part& pd = d.parts[parts[k].material];
+                draw(pd.object, *pd.program, pd.tex, pd.texture, pd.normalMap, pd.heightMap, (*cut)[k], place);
+            }
+            continue;
+        }
         if (o.shape == Shape::Mesh) {  // the level the engine draws, one call a material part
             if (!o.model) continue;
             const ModelLevel& level = o.model->levels[std::min(std::size_t(std::max(0, t.segments)), o.model->levels.size() - 1)];
@@ -1299,6 +1347,7 @@ Result<std::size_t> GlBench::Impl::drawFrame(const Scene& scene) {
         draw(o, litWhole[i] ? *d.litWhole : *d.program, d.tex, d.texture, d.normalMap, d.heightMap, m, place);
     }
     glBindVertexArray(0);
+    displaced.trim(scene.objects.size());
     if (targetSamples > 1) {  // the samples averaged into the single-sample buffer, which is read
         glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
         glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolveFbo);

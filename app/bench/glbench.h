@@ -2,9 +2,10 @@
 // The peer benchmark: the engine's scenes drawn by OpenGL 3.3 core (Mesa llvmpipe on a machine
 // without a GPU), with the engine's meshes, matrices, culling and SPEC §3 lighting, timed like
 // `texview bench`. Image textures with every projection and filter, SPEC §8's normal maps, bump and
-// parallax height maps, and SPEC §9's shadows (a cube map GL renders itself, with the engine's
-// bias and filters) are drawn; procedural textures, the seed's bump, displacement, debug views
-// and non-perspective texcoords are not (a warning says so). docs/llvmpipe.md has the details.
+// parallax height maps, displacement (the engine's own cut for the view, texview/displaced.h), and
+// SPEC §9's shadows (a cube map GL renders itself, with the engine's bias and filters) are drawn;
+// procedural textures, the seed's bump, debug views and non-perspective texcoords are not (a
+// warning says so). docs/llvmpipe.md has the details.
 #include <texview/camera_path.h>
 #include <texview/image.h>
 #include <texview/result.h>

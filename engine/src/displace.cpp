@@ -1101,4 +1101,26 @@ void DisplaceCache::trim(std::size_t count) {
     }
 }
 
+// ---- The public face (texview/displaced.h) --------------------------------------------------
+
+struct DisplacedMeshes::Impl {
+    DisplaceCache cache;
+};
+DisplacedMeshes::DisplacedMeshes() : impl_(std::make_unique<Impl>()) {}
+DisplacedMeshes::~DisplacedMeshes() = default;
+
+const std::vector<Mesh>* DisplacedMeshes::update(const Scene& scene, std::size_t object, const View& view, bool* rebuilt,
+                                                 std::string* message) {
+    if (rebuilt) *rebuilt = false;
+    if (object >= scene.objects.size() || !drawsDisplaced(scene.objects[object])) return nullptr;
+    // As the renderer calls it (renderer.cpp, prepareObjects).
+    DisplacedSurface* s = impl_->cache.update(scene, object, view, scene.render.lodTolerancePx,
+                                              int(autoTriangleBudget(view)), message);
+    if (!s) return nullptr;
+    if (rebuilt) *rebuilt = s->stats().rebuilt;
+    return &s->meshes();
+}
+
+void DisplacedMeshes::trim(std::size_t count) { impl_->cache.trim(count); }
+
 }  // namespace texview

@@ -17,6 +17,7 @@
 // deviation from the curve, plus what the height field can do inside it: its range, or its
 // largest slope times the element's size), projected at the element's nearest depth.
 #include <texview/camera.h>
+#include <texview/displaced.h>
 #include <texview/mesh.h>
 
 #include <glm/glm.hpp>
@@ -143,10 +144,7 @@ private:
 
 // ---- Objects of a scene --------------------------------------------------------------------
 
-// A height map that describes a surface: an image and a scale above 0. The rasterizer moves the
-// geometry only under mode "displace"; the reference intersects that surface whatever the mode.
-inline bool hasHeightSurface(const Object& o) { return !o.heightMap.image.empty() && o.heightMap.scale > 0; }
-inline bool drawsDisplaced(const Object& o) { return hasHeightSurface(o) && o.heightMap.mode == HeightMode::Displace; }
+// hasHeightSurface, drawsDisplaced: texview/displaced.h.
 
 // Height maps read once per resolved file (an image's first channel; a 16-bit PNG at full precision).
 class HeightFieldLibrary {

@@ -196,6 +196,32 @@ n=$(differing control_pom "$out/gl_parallax.png" "$out/cpu_bump.png")
 echo "     control: parallax GL vs bump engine: $n pixels differ"
 check "control: the parallax march is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
 
+# Displacement: GL draws the engine's own cut for the view (texview/displaced.h), so the two draw
+# the same triangles; the library's tiles height map on a sphere and a cube (hard edges, welded)
+# over a plain floor. Control: the engine without the displacement is far from GL's frame.
+cat >"$out/displace.json" <<'JSON'
+{
+  "camera": {"position": [0.6, -6.5, 3.4], "target": [0, 0, -0.2], "fov_y_deg": 40},
+  "light": {"position": [-4, -6, 8], "intensity": 1.1, "ambient": [0.12, 0.12, 0.14]},
+  "render": {"shading": "phong", "filter": "bilinear", "background": [0.5, 0.6, 0.7]},
+  "objects": [
+    {"shape": "plane", "segments": 4, "position": [0, 0, -1], "scale": [5, 5, 1], "material": {"color": [0.8, 0.78, 0.74]}},
+    {"shape": "cube", "segments": 2, "position": [-1.6, 0.3, 0], "rotation_deg": [0, 0, 30], "scale": [0.8, 0.8, 0.8],
+     "material": {"color": [1, 1, 1], "ks": 0.4, "shininess": 32}, "texture": {"type": "image", "image": "uvgrid.png"},
+     "height_map": {"image": "tiles_height.png", "scale": 0.15, "mode": "displace"}},
+    {"shape": "sphere", "segments": 48, "position": [1.4, 0.4, 0], "material": {"color": [0.3, 0.6, 0.85], "ks": 0.6, "shininess": 64},
+     "texture": {"type": "none", "scale": [2, 1]}, "height_map": {"image": "tiles_height.png", "scale": 0.15, "mode": "displace"}}
+  ]
+}
+JSON
+render_both displace "$out/displace.json"
+agree displace
+"$bin" render "$out/displace.json" -o "$out/cpu_undisplaced.png" --width $width --height $height \
+  --set 'objects[1].height_map.scale=0' --set 'objects[2].height_map.scale=0' >/dev/null
+n=$(differing control_displace "$out/gl_displace.png" "$out/cpu_undisplaced.png")
+echo "     control: displaced GL vs the engine without displacement: $n pixels differ"
+check "control: the displacement is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
+
 # tools/plain_gl, the check on the peer's speed (docs/llvmpipe.md), must draw the frame bench --gl
 # draws, or its timings check nothing: the same tolerance, on the textured study scene and on Phong.
 # PLAIN_GL is set by CTest; PLAIN_GL_WRAP keeps the GL driver loaded under the sanitizers.
