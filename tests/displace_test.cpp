@@ -16,6 +16,7 @@
 
 #include <glm/gtc/constants.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -368,13 +369,58 @@ TEST_CASE("measure: triangles against the error they make, the bench sphere", "[
     const Mesh base = displacementBase(Shape::Sphere);
     const DisplaceSource src = sphereOf(base, std::make_shared<HeightField>(w, h, g), 0.12f);
     for (float tol : {0.5f, 1.0f, 2.0f, 4.0f, 8.0f}) {
+        const auto t0 = std::chrono::steady_clock::now();
         DisplacedSurface s(src);
         DisplaceView v = viewAt({0, -2.25f, 0.3f}, tol, 1280, 720);
         v.camera.near = 0.1f;
         s.update(v);
+        const auto t1 = std::chrono::steady_clock::now();
         std::string where;
         const float e = screenError(s, v, &where);
         std::printf("tolerance %.2f: %zu triangles, %zu patches, error on screen %.3f px at %s\n", tol, s.stats().triangles,
                     s.stats().patchesVisible, e, where.c_str());
+        DisplaceView moved = v;
+        moved.camera.position *= 0.9f;  // counts change: cut again, the errors memoised
+        s.update(moved);
+        s.update(v);
+        const auto t2 = std::chrono::steady_clock::now();
+        std::printf("  first cut %.1f ms (busy), two cuts again %.1f ms\n", std::chrono::duration<double, std::milli>(t1 - t0).count(),
+                    std::chrono::duration<double, std::milli>(t2 - t1).count());
+        std::printf("  back at the first view: %zu triangles (hysteresis keeps the finer counts)\n", s.stats().triangles);
     }
+}
+
+TEST_CASE("a displaced sphere's clustered cut renders the same pixels and depth at 1, 2, 5 and 64 threads", "[displace][threads]") {
+    Result<Scene> scene = loadScene(test::sourcePath("assets/scenes/bench/displaced-sphere.json"),
+                                    {"render.width=320", "render.height=180"});
+    REQUIRE(scene.ok());
+    Renderer r;
+    std::vector<Framebuffer> frames;
+    for (int n : {1, 2, 5, 64}) {
+        scene->render.threads = n;
+        frames.emplace_back();
+        const FrameStats st = r.render(*scene, frames.back());
+        REQUIRE(st.trianglesIn >= kMinClusteredTriangles);  // cut into clusters, drawn in pieces
+    }
+    for (std::size_t k = 1; k < frames.size(); ++k) {
+        INFO("frame " << k);
+        CHECK(frames[k].color == frames[0].color);
+        CHECK(frames[k].depth == frames[0].depth);
+    }
+}
+
+TEST_CASE("a camera swaying back and forth does not cut again at every frame: the counts have hysteresis", "[displace]") {
+    const Mesh base = buildMesh(Shape::Sphere, 16);
+    const DisplaceSource src = sphereOf(base, bumps(), 0.1f);
+    DisplacedSurface s(src);
+    int cuts = 0;
+    const int frames = 24;
+    for (int k = 0; k < frames; ++k) {
+        // Between two distances 3 % apart, so that some counts sit at a step between them.
+        const DisplaceView v = viewAt(glm::vec3(0, -4, 0.5f) * (k % 2 ? 1.03f : 1.0f));
+        cuts += s.update(v).rebuilt;
+        CHECK(screenError(s, v) <= v.tolerancePx);  // kept counts still meet the tolerance
+    }
+    INFO(cuts << " cuts in " << frames << " frames");
+    CHECK(cuts <= 2);
 }
