@@ -52,6 +52,18 @@ HeightField::HeightField(int width, int height, std::vector<float> g)
             base.kinkY[i] = std::max(d2y(x, y), d2y(x + 1, y));
             base.twist[i] = std::fabs(g00 - g10 - g01 + g11);
         }
+    near_.resize(n);
+    for (int y = 0; y < height_; ++y)
+        for (int x = 0; x < width_; ++x) {
+            Kinks k{0, 0, 0};
+            for (int dy = 0; dy < 2; ++dy)
+                for (int dx = 0; dx < 2; ++dx) {
+                    const std::size_t j = std::size_t(wrapInt(y + dy, height_)) * std::size_t(width_) + std::size_t(wrapInt(x + dx, width_));
+                    k.kinkX = std::max(k.kinkX, base.kinkX[j]), k.kinkY = std::max(k.kinkY, base.kinkY[j]);
+                    k.twist = std::max(k.twist, base.twist[j]);
+                }
+            near_[std::size_t(y) * std::size_t(width_) + std::size_t(x)] = k;
+        }
     levels_.push_back(std::move(base));
     while (levels_.back().w > 1 || levels_.back().h > 1) {
         const Level& c = levels_.back();
@@ -650,8 +662,16 @@ float DisplacedSurface::Impl::patchError(Patch& pt, int level) {
     const float bending = 0.25f * pt.bend * size * size * (1 + s * (1 + size * pt.slopePerUnit * 4));
     float inside = 0;
     const auto lattice = [&](glm::vec2 t0, glm::vec2 t1, glm::vec2 t2) {
-        const HeightField::Bounds hb = f.bounds(glm::min(t0, glm::min(t1, t2)), glm::max(t0, glm::max(t1, t2)));
+        const glm::vec2 lo = glm::min(t0, glm::min(t1, t2)), hi = glm::max(t0, glm::max(t1, t2));
         const float h = std::max({glm::length((t1 - t0) * tex), glm::length((t2 - t1) * tex), glm::length((t0 - t2) * tex)});
+        const glm::vec2 span = (hi - lo) * tex;
+        if (span.x < 1 && span.y < 1 && std::fabs(lo.x) < 1e6f && std::fabs(lo.y) < 1e6f) {
+            // Under a texel: its box lies in the 2 x 2 cells from its lower corner's (the common case).
+            const HeightField::Kinks& k = f.kinksNear(int(std::floor(lo.x * tex.x - 0.5f)), int(std::floor(lo.y * tex.y - 0.5f)));
+            inside = std::max(inside, s * ((k.kinkX + k.kinkY) * h * 0.25f + k.twist * h * h * 0.25f));
+            return;
+        }
+        const HeightField::Bounds hb = f.bounds(lo, hi);
         inside = std::max(inside, s * std::min({hb.hi - hb.lo, hb.turn * h * 0.5f, (hb.kinkX + hb.kinkY) * h * 0.25f + hb.twist * h * h * 0.25f}));
     };
     for (int b = 0; b < N; ++b)

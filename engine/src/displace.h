@@ -59,6 +59,14 @@ public:
     };
     Bounds bounds(glm::vec2 lo, glm::vec2 hi) const;
     float maxSlope() const { return maxSlope_; }
+    // kinkX, kinkY and twist over the 2 x 2 cells from cell (cx, cy) (wrapped): what bounds()
+    // gives for a box under a texel wide whose lower corner lies in that cell, in one read.
+    struct Kinks {
+        float kinkX, kinkY, twist;
+    };
+    const Kinks& kinksNear(int cx, int cy) const {
+        return near_[std::size_t(wrapCell(cy, height_)) * std::size_t(width_) + std::size_t(wrapCell(cx, width_))];
+    }
 
 private:
     int width_, height_;
@@ -71,7 +79,12 @@ private:
         std::vector<float> gx, gy;  // per block: least and largest dg/dx, dg/dy (pairs)
     };
     std::vector<Level> levels_;
+    std::vector<Kinks> near_;
     float maxSlope_ = 0;
+    static int wrapCell(int i, int n) {
+        const int r = i % n;
+        return r < 0 ? r + n : r;
+    }
 };
 
 // What is displaced: the base meshes (one per material part; a primitive has one), the shape
