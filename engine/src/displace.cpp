@@ -1057,10 +1057,13 @@ std::shared_ptr<const HeightField> HeightFieldLibrary::get(const std::string& im
 
 Mesh displacementBase(Shape shape) {
     switch (shape) {
-    case Shape::Sphere: return buildMesh(shape, 32);
-    case Shape::Cylinder: return buildMesh(shape, 32, 4);
-    case Shape::Cube: return buildMesh(shape, 4);
-    case Shape::Plane: return buildMesh(shape, 8);
+    // A patch takes its worst sub-triangle's count, so smaller patches adapt better: on the bench
+    // sphere (docs/displacement.md) 64 around instead of 32 cut 62 k triangles instead of 118 k at
+    // 0.5 px (128: 55 k, but 9.7 k at any tolerance, one a patch).
+    case Shape::Sphere: return buildMesh(shape, 64);
+    case Shape::Cylinder: return buildMesh(shape, 64, 8);
+    case Shape::Cube: return buildMesh(shape, 8);
+    case Shape::Plane: return buildMesh(shape, 16);
     case Shape::Mesh: break;
     }
     return {};
