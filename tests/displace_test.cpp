@@ -424,3 +424,34 @@ TEST_CASE("a camera swaying back and forth does not cut again at every frame: th
     INFO(cuts << " cuts in " << frames << " frames");
     CHECK(cuts <= 2);
 }
+
+TEST_CASE("a normal map on a displaced surface is lit in the displaced surface's tangent frame", "[displace][detail]") {
+    // Height 0 everywhere: the displaced sphere is the sphere, so with the library's tiles normal
+    // map it must look as the plain normal-mapped sphere does (its analytic dP/du frame). Without
+    // tangents on the cut, the kernel's fallback frame turns the map's detail.
+    Scene s = displacedSphere(heightPng("zero", 8, 8, [](float) { return 0.0f; }), 0.3f);
+    s.render.width = 160, s.render.height = 120;
+    s.render.shading = Shading::Phong;
+    s.camera.position = {1.2f, -2.6f, 1.4f};
+    s.objects[0].normalMap = {"tiles_normal.png", 1.0f, false};
+    s.objects[0].texture.scale = {2, 1};
+    Scene plain = s;
+    plain.objects[0].heightMap = {};
+    plain.objects[0].segments = 96;
+    Renderer r;
+    Framebuffer a, b;
+    r.render(s, a);
+    CHECK(r.takeMessages().empty());
+    r.render(plain, b);
+    std::size_t both = 0, differ = 0;
+    for (std::size_t i = 0; i < a.color.size(); ++i) {
+        if (a.objectId[i] != 0 || b.objectId[i] != 0) continue;
+        ++both;
+        int m = 0;
+        for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(int((a.color[i] >> (8 * c)) & 255u) - int((b.color[i] >> (8 * c)) & 255u)));
+        differ += m > 12;
+    }
+    INFO(differ << " of " << both << " pixels differ by more than 12");
+    CHECK(both > 3000);
+    CHECK(differ * 50 < both);  // under 2 %
+}

@@ -184,6 +184,7 @@ struct Base {
 
 struct Point {  // a point of the displaced surface
     glm::vec3 q, n, nb, pb;
+    glm::vec4 t{1, 0, 0, 1};  // the displaced surface's tangent dP'/du (unit, in its tangent plane) and sigma
     float g;
     glm::vec2 uv;
 };
@@ -228,12 +229,14 @@ struct EdgeRec {
     // The welded points of the count last cut: positions (1 .. L-1), and the normal of each side.
     int cutCount = 0;
     std::vector<glm::vec3> positions, normals;  // normals[(j - 1) * sides + s]
+    std::vector<glm::vec4> tangents;            // likewise
 };
 
 struct CornerRec {
     std::vector<Side> sides;
     glm::vec3 position{0};
     std::vector<glm::vec3> normals;  // by side
+    std::vector<glm::vec4> tangents;  // by side
 };
 
 // N floats compared and hashed (FNV-1a) by their bits.
@@ -258,6 +261,20 @@ Vec3Key keyOf(glm::vec3 p) {
     // -0 and +0 weld together.
     k.v[0] = p.x == 0 ? 0.0f : p.x, k.v[1] = p.y == 0 ? 0.0f : p.y, k.v[2] = p.z == 0 ? 0.0f : p.z;
     return k;
+}
+
+// The tangent frame of a normal map on the displaced surface (SPEC §8, CONTRACT §3 with P' for
+// P): T the part of dP'/du in the plane of n, unit; sigma the side dP'/dv lies on.
+glm::vec4 tangentOf(glm::vec3 n, glm::vec3 du, glm::vec3 dv) {
+    glm::vec3 t = du - n * glm::dot(n, du);
+    const float l = glm::length(t);
+    if (!(l > 1e-12f)) {  // no derivative along u here (a pole): any direction in the plane
+        t = std::fabs(n.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+        t = glm::normalize(t - n * glm::dot(n, t));
+    } else {
+        t /= l;
+    }
+    return glm::vec4(t, glm::dot(glm::cross(n, t), dv) < 0 ? -1.0f : 1.0f);
 }
 
 float angleBetween(glm::vec3 a, glm::vec3 b) {
@@ -318,7 +335,8 @@ struct DisplacedSurface::Impl {
     float edgeError(EdgeRec& e, int level);
     void cutEdge(EdgeRec& e, int count);
     // The welded position and per-side normals of points seen from several sides.
-    void weldPoints(const std::vector<Point>& pts, glm::vec3& position, std::vector<glm::vec3>& normals) const;
+    void weldPoints(const std::vector<Point>& pts, glm::vec3& position, std::vector<glm::vec3>& normals,
+                    std::vector<glm::vec4>& tangents) const;
     bool chooseLevels(const DisplaceView& view, float tolerance, std::vector<std::int8_t>& pl,
                       std::vector<std::int8_t>& el, std::vector<std::int8_t>& own, std::size_t& triangles);
     void cut();
@@ -476,7 +494,7 @@ void DisplacedSurface::Impl::build() {
             b[sd.k] = 1;
             pts.push_back(pointAt(pt, b, pt.uv[sd.k]));
         }
-        weldPoints(pts, c.position, c.normals);
+        weldPoints(pts, c.position, c.normals, c.tangents);
     }
     meshes.assign(src.parts.size(), Mesh{});
     patchOf.assign(src.parts.size(), {});
@@ -565,11 +583,12 @@ Point DisplacedSurface::Impl::pointFrom(const Base& base) const {
     } else {
         r.n = (glm::dot(c0, base.n) < 0 ? -c : c) / l;
     }
+    r.t = tangentOf(r.n, du, dv);
     return r;
 }
 
 void DisplacedSurface::Impl::weldPoints(const std::vector<Point>& pts, glm::vec3& position,
-                                        std::vector<glm::vec3>& normals) const {
+                                        std::vector<glm::vec3>& normals, std::vector<glm::vec4>& tangents) const {
     // Sides whose base normals agree form a group (a smooth surface, both sides of a UV seam);
     // a hard edge has two, a cube's corner three.
     std::vector<int> group(pts.size(), -1);
@@ -582,6 +601,7 @@ void DisplacedSurface::Impl::weldPoints(const std::vector<Point>& pts, glm::vec3
     float g = 0;
     int groups = 0;
     normals.assign(pts.size(), glm::vec3(0));
+    tangents.resize(pts.size());
     for (std::size_t i = 0; i < pts.size(); ++i) {
         p += pts[i].pb, g += pts[i].g;
         if (group[i] != int(i)) continue;
@@ -593,7 +613,13 @@ void DisplacedSurface::Impl::weldPoints(const std::vector<Point>& pts, glm::vec3
         ++groups;
         const glm::vec3 n = glm::length(sum) > 0 ? glm::normalize(sum) : pts[i].n;
         for (std::size_t j = i; j < pts.size(); ++j)
-            if (group[j] == int(i)) normals[j] = n;
+            if (group[j] == int(i)) {
+                normals[j] = n;
+                // Each side keeps its own tangent (a UV seam may mirror it), in the welded normal's plane.
+                const glm::vec3 t(pts[j].t);
+                const glm::vec3 tp = t - n * glm::dot(n, t);
+                tangents[j] = glm::vec4(glm::length(tp) > 0 ? glm::normalize(tp) : t, pts[j].t.w);
+            }
     }
     const float inv = 1.0f / float(pts.size());
     p *= inv, g *= inv, m /= float(groups);
@@ -829,6 +855,8 @@ void DisplacedSurface::Impl::cutEdge(EdgeRec& e, int count) {
     const std::size_t sides = e.sides.size();
     e.positions.assign(std::size_t(std::max(0, count - 1)), glm::vec3(0));
     e.normals.assign(e.positions.size() * sides, glm::vec3(0));
+    e.tangents.assign(e.positions.size() * sides, glm::vec4(0));
+    std::vector<glm::vec4> tangents;
     std::vector<Point> pts(sides);
     std::vector<glm::vec3> normals;
     for (int j = 1; j < count; ++j) {
@@ -838,8 +866,9 @@ void DisplacedSurface::Impl::cutEdge(EdgeRec& e, int count) {
             const int k = e.sides[s].k;
             pts[s] = pointAt(pt, edgeBary(pt, k, t), edgeUv(pt, k, t));
         }
-        weldPoints(pts, e.positions[std::size_t(j - 1)], normals);
+        weldPoints(pts, e.positions[std::size_t(j - 1)], normals, tangents);
         std::copy(normals.begin(), normals.end(), e.normals.begin() + std::ptrdiff_t(std::size_t(j - 1) * sides));
+        std::copy(tangents.begin(), tangents.end(), e.tangents.begin() + std::ptrdiff_t(std::size_t(j - 1) * sides));
     }
 }
 
@@ -864,7 +893,7 @@ void DisplacedSurface::Impl::cut() {
         glm::vec3 cornerColor[3] = {glm::vec3(1), glm::vec3(1), glm::vec3(1)};
         if (colors)
             for (int k = 0; k < 3; ++k) cornerColor[k] = baseMesh.colors[baseMesh.indices[3 * std::size_t(pt.tri) + std::size_t(k)]];
-        const auto add = [&](glm::vec3 q, glm::vec3 n, glm::vec2 uv, glm::vec3 b, bool boundary) {
+        const auto add = [&](glm::vec3 q, glm::vec3 n, glm::vec4 t, glm::vec2 uv, glm::vec3 b, bool boundary) {
             if (boundary) {
                 PosKey key{{q.x, q.y, q.z, n.x, n.y, n.z, uv.x, uv.y}};
                 const auto [it, fresh] = shared[pt.part].emplace(key, std::uint32_t(m.positions.size()));
@@ -872,6 +901,7 @@ void DisplacedSurface::Impl::cut() {
             }
             m.positions.push_back(q);
             m.normals.push_back(n);
+            m.tangents.push_back(t);
             m.uvs.push_back(uv);
             if (colors) m.colors.push_back(b.x * cornerColor[0] + b.y * cornerColor[1] + b.z * cornerColor[2]);
             return std::uint32_t(m.positions.size() - 1);
@@ -890,10 +920,10 @@ void DisplacedSurface::Impl::cut() {
             if (opt.weld) {
                 const CornerRec& c = corners[pt.corner[k]];
                 const glm::vec2 uv = pt.eval == Eval::Flat ? pt.uv[k] : baseAt(pt, b, pt.uv[k]).uv;
-                cornerIdx[k] = add(c.position, c.normals[pt.cornerSide[k]], uv, b, true);
+                cornerIdx[k] = add(c.position, c.normals[pt.cornerSide[k]], c.tangents[pt.cornerSide[k]], uv, b, true);
             } else {
                 const Point x = pointAt(pt, b, pt.uv[k]);
-                cornerIdx[k] = add(x.q, x.n, x.uv, b, true);
+                cornerIdx[k] = add(x.q, x.n, x.t, x.uv, b, true);
             }
         }
         if (n == 1) {
@@ -907,13 +937,13 @@ void DisplacedSurface::Impl::cut() {
         if (n == 2) {
             const glm::vec3 w(1 / 3.0f);
             const Point x = pointAt(pt, w);
-            centroid = add(x.q, x.n, x.uv, w, false);
+            centroid = add(x.q, x.n, x.t, x.uv, w, false);
         } else {
             for (int b = 1; b < n; ++b)
                 for (int a = 1; a + b < n; ++a) {
                     const glm::vec3 w(float(n - a - b) / float(n), float(a) / float(n), float(b) / float(n));
                     const Point x = pointAt(pt, w);
-                    inner[at(a, b)] = add(x.q, x.n, x.uv, w, false);
+                    inner[at(a, b)] = add(x.q, x.n, x.t, x.uv, w, false);
                 }
         }
         // The ring: each side's outer points zipped to the inner triangle's side.
@@ -930,11 +960,11 @@ void DisplacedSurface::Impl::cut() {
                 const glm::vec2 uv = pt.eval == Eval::Flat ? edgeUv(pt, k, t) : baseAt(pt, w, edgeUv(pt, k, t)).uv;
                 if (opt.weld) {
                     const std::size_t sides = e.sides.size();
-                    outer.push_back(add(e.positions[std::size_t(j - 1)],
-                                        e.normals[std::size_t(j - 1) * sides + pt.edgeSide[k]], uv, w, true));
+                    outer.push_back(add(e.positions[std::size_t(j - 1)], e.normals[std::size_t(j - 1) * sides + pt.edgeSide[k]],
+                                        e.tangents[std::size_t(j - 1) * sides + pt.edgeSide[k]], uv, w, true));
                 } else {
                     const Point x = pointAt(pt, w, uv);
-                    outer.push_back(add(x.q, x.n, x.uv, w, true));
+                    outer.push_back(add(x.q, x.n, x.t, x.uv, w, true));
                 }
             }
             outer.push_back(cornerIdx[(k + 1) % 3]);
