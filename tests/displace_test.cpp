@@ -229,6 +229,16 @@ std::string heightPng(const std::string& name, int w, int h, float (*f)(float)) 
     return path;
 }
 
+// Two scenes through one renderer; the first must draw without a message.
+std::pair<Framebuffer, Framebuffer> renderBoth(const Scene& first, const Scene& second) {
+    Renderer r;
+    std::pair<Framebuffer, Framebuffer> out;
+    r.render(first, out.first);
+    CHECK(r.takeMessages().empty());
+    r.render(second, out.second);
+    return out;
+}
+
 Scene displacedSphere(const std::string& image, float scale, HeightMode mode = HeightMode::Displace) {
     Scene s = test::tinyScene(64, 48);
     s.render.background = {1, 0, 0};
@@ -251,11 +261,7 @@ TEST_CASE("a displaced cube shows no background through its hard edges: it cover
     Scene grown = s;
     grown.objects[0].heightMap = {};
     grown.objects[0].scale = glm::vec3(1.25f);
-    Renderer r;
-    Framebuffer fb, ref;
-    r.render(s, fb);
-    CHECK(r.takeMessages().empty());
-    r.render(grown, ref);
+    const auto [fb, ref] = renderBoth(s, grown);
     std::size_t inside = 0, background = 0;
     for (std::size_t i = 0; i < ref.objectId.size(); ++i) {
         if (ref.objectId[i] != 0) continue;
@@ -438,11 +444,7 @@ TEST_CASE("a normal map on a displaced surface is lit in the displaced surface's
     Scene plain = s;
     plain.objects[0].heightMap = {};
     plain.objects[0].segments = 96;
-    Renderer r;
-    Framebuffer a, b;
-    r.render(s, a);
-    CHECK(r.takeMessages().empty());
-    r.render(plain, b);
+    const auto [a, b] = renderBoth(s, plain);
     std::size_t both = 0, differ = 0;
     for (std::size_t i = 0; i < a.color.size(); ++i) {
         if (a.objectId[i] != 0 || b.objectId[i] != 0) continue;
