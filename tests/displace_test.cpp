@@ -16,6 +16,7 @@
 
 #include <glm/gtc/constants.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -95,7 +96,7 @@ std::size_t openEdges(const std::vector<Mesh>& meshes) {
 
 // Largest distance on screen, pixels, between the cut surface and the exact one at the
 // centroid and edge midpoints of every cut triangle (the exact point at the same uv).
-float screenError(const DisplacedSurface& s, const DisplaceView& v) {
+float screenError(const DisplacedSurface& s, const DisplaceView& v, std::string* where = nullptr) {
     float worst = 0;
     const auto px = [&](glm::vec3 p) {
         const glm::vec4 q = projectToScreen(v.camera, v.width, v.height, glm::vec3(v.worldFromObject * glm::vec4(p, 1)));
@@ -116,7 +117,17 @@ float screenError(const DisplacedSurface& s, const DisplaceView& v) {
                 const DisplacedPoint exact = s.evaluate(s.patchOf(part)[t / 3], uv);
                 const glm::vec4 c = projectToScreen(v.camera, v.width, v.height, exact.position);
                 if (c.w <= 0) continue;
-                worst = std::max(worst, glm::length(px(p) - px(exact.position)));
+                const float e = glm::length(px(p) - px(exact.position));
+                if (e > worst && where) {
+                    char buf[200];
+                    const auto& po = s.patchOf(part);
+                    std::size_t first = t / 3, count = 0;
+                    while (first > 0 && po[first - 1] == po[t / 3]) --first;
+                    for (std::size_t j = first; j < po.size() && po[j] == po[t / 3]; ++j) ++count;
+                    std::snprintf(buf, sizeof buf, "patch %u tri %zu of %zu uv %.4f %.4f b %.2f %.2f %.2f", s.patchOf(part)[t / 3], t / 3 - first, count, uv.x, uv.y, b.x, b.y, b.z);
+                    *where = buf;
+                }
+                worst = std::max(worst, e);
             }
         }
     }
@@ -218,6 +229,16 @@ std::string heightPng(const std::string& name, int w, int h, float (*f)(float)) 
     return path;
 }
 
+// Two scenes through one renderer; the first must draw without a message.
+std::pair<Framebuffer, Framebuffer> renderBoth(const Scene& first, const Scene& second) {
+    Renderer r;
+    std::pair<Framebuffer, Framebuffer> out;
+    r.render(first, out.first);
+    CHECK(r.takeMessages().empty());
+    r.render(second, out.second);
+    return out;
+}
+
 Scene displacedSphere(const std::string& image, float scale, HeightMode mode = HeightMode::Displace) {
     Scene s = test::tinyScene(64, 48);
     s.render.background = {1, 0, 0};
@@ -240,11 +261,7 @@ TEST_CASE("a displaced cube shows no background through its hard edges: it cover
     Scene grown = s;
     grown.objects[0].heightMap = {};
     grown.objects[0].scale = glm::vec3(1.25f);
-    Renderer r;
-    Framebuffer fb, ref;
-    r.render(s, fb);
-    CHECK(r.takeMessages().empty());
-    r.render(grown, ref);
+    const auto [fb, ref] = renderBoth(s, grown);
     std::size_t inside = 0, background = 0;
     for (std::size_t i = 0; i < ref.objectId.size(); ++i) {
         if (ref.objectId[i] != 0) continue;
@@ -340,4 +357,103 @@ TEST_CASE("measure: popping while the camera dollies in", "[.][displace-measure]
         std::printf("tolerance %.2f: pixels changed by more than 8 a frame %.1f, largest change mean %.1f worst %d\n", tol,
                     over / (frames - 1), sumMax / (frames - 1), worst);
     }
+}
+
+// Not run by the suite ("[.]"): the bench scene of docs/displacement.md (a sphere filling a third
+// of 1280 x 720, 8-bit 8 x 4 bumps, scale 0.12): triangles cut and the largest error on screen
+// they make, at a range of tolerances, so that the bound's excess over what the surface needs shows.
+TEST_CASE("measure: triangles against the error they make, the bench sphere", "[.][displace-measure]") {
+    const int w = 256, h = 128;
+    std::vector<float> g;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float band = std::sin(glm::pi<float>() * (float(y) + 0.5f) / float(h));
+            const float v = 0.5f + 0.5f * std::sin(glm::two_pi<float>() * 8 * float(x) / float(w)) *
+                                       std::sin(glm::two_pi<float>() * 4 * float(y) / float(h)) * band * band;
+            g.push_back(std::round(255 * std::clamp(v, 0.0f, 1.0f)) / 255);
+        }
+    const Mesh base = displacementBase(Shape::Sphere);
+    const DisplaceSource src = sphereOf(base, std::make_shared<HeightField>(w, h, g), 0.12f);
+    for (float tol : {0.5f, 1.0f, 2.0f, 4.0f, 8.0f}) {
+        const auto t0 = std::chrono::steady_clock::now();
+        DisplacedSurface s(src);
+        DisplaceView v = viewAt({0, -2.25f, 0.3f}, tol, 1280, 720);
+        v.camera.near = 0.1f;
+        s.update(v);
+        const auto t1 = std::chrono::steady_clock::now();
+        std::string where;
+        const float e = screenError(s, v, &where);
+        std::printf("tolerance %.2f: %zu triangles, %zu patches, error on screen %.3f px at %s\n", tol, s.stats().triangles,
+                    s.stats().patchesVisible, e, where.c_str());
+        DisplaceView moved = v;
+        moved.camera.position *= 0.9f;  // counts change: cut again, the errors memoised
+        s.update(moved);
+        s.update(v);
+        const auto t2 = std::chrono::steady_clock::now();
+        std::printf("  first cut %.1f ms (busy), two cuts again %.1f ms\n", std::chrono::duration<double, std::milli>(t1 - t0).count(),
+                    std::chrono::duration<double, std::milli>(t2 - t1).count());
+        std::printf("  back at the first view: %zu triangles (hysteresis keeps the finer counts)\n", s.stats().triangles);
+    }
+}
+
+TEST_CASE("a displaced sphere's clustered cut renders the same pixels and depth at 1, 2, 5 and 64 threads", "[displace][threads]") {
+    Result<Scene> scene = loadScene(test::sourcePath("assets/scenes/bench/displaced-sphere.json"),
+                                    {"render.width=320", "render.height=180"});
+    REQUIRE(scene.ok());
+    Renderer r;
+    std::vector<Framebuffer> frames;
+    for (int n : {1, 2, 5, 64}) {
+        scene->render.threads = n;
+        frames.emplace_back();
+        const FrameStats st = r.render(*scene, frames.back());
+        REQUIRE(st.trianglesIn >= kMinClusteredTriangles);  // cut into clusters, drawn in pieces
+    }
+    for (std::size_t k = 1; k < frames.size(); ++k) {
+        INFO("frame " << k);
+        CHECK(frames[k].color == frames[0].color);
+        CHECK(frames[k].depth == frames[0].depth);
+    }
+}
+
+TEST_CASE("a camera swaying back and forth does not cut again at every frame: the counts have hysteresis", "[displace]") {
+    const Mesh base = buildMesh(Shape::Sphere, 16);
+    const DisplaceSource src = sphereOf(base, bumps(), 0.1f);
+    DisplacedSurface s(src);
+    int cuts = 0;
+    const int frames = 24;
+    for (int k = 0; k < frames; ++k) {
+        // Between two distances 3 % apart, so that some counts sit at a step between them.
+        const DisplaceView v = viewAt(glm::vec3(0, -4, 0.5f) * (k % 2 ? 1.03f : 1.0f));
+        cuts += s.update(v).rebuilt;
+        CHECK(screenError(s, v) <= v.tolerancePx);  // kept counts still meet the tolerance
+    }
+    INFO(cuts << " cuts in " << frames << " frames");
+    CHECK(cuts <= 2);
+}
+
+TEST_CASE("a normal map on a displaced surface is lit in the displaced surface's tangent frame", "[displace][detail]") {
+    // Height 0 everywhere: the displaced sphere is the sphere, so with the library's tiles normal
+    // map it must look as the plain normal-mapped sphere does (its analytic dP/du frame). Without
+    // tangents on the cut, the kernel's fallback frame turns the map's detail.
+    Scene s = displacedSphere(heightPng("zero", 8, 8, [](float) { return 0.0f; }), 0.3f);
+    s.render.width = 160, s.render.height = 120;
+    s.render.shading = Shading::Phong;
+    s.camera.position = {1.2f, -2.6f, 1.4f};
+    s.objects[0].normalMap = {"tiles_normal.png", 1.0f, false};
+    s.objects[0].texture.scale = {2, 1};
+    Scene plain = s;
+    plain.objects[0].heightMap = {};
+    plain.objects[0].segments = 96;
+    const auto [a, b] = renderBoth(s, plain);
+    std::size_t both = 0, differ = 0;
+    for (std::size_t i = 0; i < a.color.size(); ++i) {
+        if (a.objectId[i] != 0 || b.objectId[i] != 0) continue;
+        ++both;
+        int m = 0;
+        for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(int((a.color[i] >> (8 * c)) & 255u) - int((b.color[i] >> (8 * c)) & 255u)));
+        differ += m > 12;
+    }
+    INFO(differ << " of " << both << " pixels differ by more than 12");
+    CHECK(both > 3000);
+    CHECK(differ * 50 < both);  // under 2 %
 }

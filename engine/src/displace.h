@@ -17,6 +17,7 @@
 // deviation from the curve, plus what the height field can do inside it: its range, or its
 // largest slope times the element's size), projected at the element's nearest depth.
 #include <texview/camera.h>
+#include <texview/displaced.h>
 #include <texview/mesh.h>
 
 #include <glm/glm.hpp>
@@ -47,11 +48,25 @@ public:
     // largest g, the largest slope (g per texel) and how far the gradient turns (the length of
     // the box its components span, g per texel): a chord h texels long over the box is off the
     // surface by at most turn * h / 4 (along a segment; h / 2 across a triangle).
+    // And, for a chord shorter than a texel: the largest kinks of the bilinear surface across the
+    // texel lines in the box (the jumps of dg/dx across a vertical line, of dg/dy across a
+    // horizontal one: second differences of the texels) and the largest twist of a cell
+    // (g00 - g10 - g01 + g11), all per texel: a lattice triangle h texels across is off the
+    // surface by at most (kinkX + kinkY) * h / 4 + twist * h^2 / 4.
     struct Bounds {
         float lo = 0, hi = 0, slope = 0, turn = 0;
+        float kinkX = 0, kinkY = 0, twist = 0;
     };
     Bounds bounds(glm::vec2 lo, glm::vec2 hi) const;
     float maxSlope() const { return maxSlope_; }
+    // kinkX, kinkY and twist over the 2 x 2 cells from cell (cx, cy) (wrapped): what bounds()
+    // gives for a box under a texel wide whose lower corner lies in that cell, in one read.
+    struct Kinks {
+        float kinkX, kinkY, twist;
+    };
+    const Kinks& kinksNear(int cx, int cy) const {
+        return near_[std::size_t(wrapCell(cy, height_)) * std::size_t(width_) + std::size_t(wrapCell(cx, width_))];
+    }
 
 private:
     int width_, height_;
@@ -60,11 +75,16 @@ private:
     // the bilinear cells whose lower-left texel lies in it.
     struct Level {
         int w, h;
-        std::vector<float> lo, hi, slope;
+        std::vector<float> lo, hi, slope, kinkX, kinkY, twist;
         std::vector<float> gx, gy;  // per block: least and largest dg/dx, dg/dy (pairs)
     };
     std::vector<Level> levels_;
+    std::vector<Kinks> near_;
     float maxSlope_ = 0;
+    static int wrapCell(int i, int n) {
+        const int r = i % n;
+        return r < 0 ? r + n : r;
+    }
 };
 
 // What is displaced: the base meshes (one per material part; a primitive has one), the shape
@@ -137,10 +157,7 @@ private:
 
 // ---- Objects of a scene --------------------------------------------------------------------
 
-// A height map that describes a surface: an image and a scale above 0. The rasterizer moves the
-// geometry only under mode "displace"; the reference intersects that surface whatever the mode.
-inline bool hasHeightSurface(const Object& o) { return !o.heightMap.image.empty() && o.heightMap.scale > 0; }
-inline bool drawsDisplaced(const Object& o) { return hasHeightSurface(o) && o.heightMap.mode == HeightMode::Displace; }
+// hasHeightSurface, drawsDisplaced: texview/displaced.h.
 
 // Height maps read once per resolved file (an image's first channel; a 16-bit PNG at full precision).
 class HeightFieldLibrary {
