@@ -27,17 +27,26 @@ void Viewer::viewShadows(float sceneRadius) {
     if (!ImGui::TreeNodeEx("shadow map")) return;
     ShadowSettings& s = scene.render.shadow;
     {
+        // "auto" first: the resolution fitted to the view (texview/shadow_fit.h), then the fixed ones.
         const int sizes[] = {256, 512, 1024, 2048, 4096};
-        int choice = 0;
-        while (choice < 4 && sizes[choice] < s.resolution) ++choice;
-        char label[32];
-        std::snprintf(label, sizeof label, "%d", s.resolution);
+        char label[48];
+        if (s.autoResolution)
+            std::snprintf(label, sizeof label, "auto (now %d)", renderer.shadowMapResolution());
+        else
+            std::snprintf(label, sizeof label, "%d", s.resolution);
         if (ImGui::BeginCombo("resolution", label)) {
+            if (ImGui::Selectable("auto: fitted to the view (256 to 2048)", s.autoResolution)) {
+                s.autoResolution = true;
+                markDirty();
+            }
+            if (ImGui::IsItemHovered())
+                ImGui::SetTooltip("a texel about a pixel at the shadowed surfaces nearest the camera; drawn again only when that changes 2x");
             for (int k = 0; k < 5; ++k) {
                 char item[48];
                 std::snprintf(item, sizeof item, "%d (%d MiB)", sizes[k], int(6ll * sizes[k] * sizes[k] * 4 >> 20));
-                if (ImGui::Selectable(item, sizes[k] == s.resolution)) {
+                if (ImGui::Selectable(item, !s.autoResolution && sizes[k] == s.resolution)) {
                     s.resolution = sizes[k];
+                    s.autoResolution = false;
                     markDirty();
                 }
             }
@@ -76,7 +85,7 @@ void Viewer::viewShadows(float sceneRadius) {
     }
     ImGui::SameLine();
     ImGui::Checkbox("show the map's faces", &showShadowFaces);
-    ImGui::Text("map drawn %d times", renderer.shadowMapRenders());
+    ImGui::Text("map drawn %d times, %d texels a side", renderer.shadowMapRenders(), renderer.shadowMapResolution());
     ImGui::TreePop();
 }
 

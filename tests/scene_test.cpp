@@ -860,6 +860,10 @@ TEST_CASE("round trips: every asset scene, and a scene after each kind of viewer
         {"background", [](Scene& s) { s.render.background = {0.1f, 0.2f, 0.3f}; }},
         {"light", [](Scene& s) { s.light.position = {1.25f, -3, 7.5f}; s.light.color = {1, 0.9f, 0.8f}; s.light.intensity = 1.7f; s.light.ambient = {0.05f, 0.05f, 0.1f}; }},
         {"camera", [](Scene& s) { s.camera.position = {3, -7, 2}; s.camera.fovYDeg = 45.5f; s.camera.near = 0.05f; s.camera.far = 500; }},
+        {"shadows panel (auto resolution, radius, kernel)", [](Scene& s) {
+             s.light.shadows = true; s.light.radius = 0.25f; s.render.shadow.autoResolution = true; s.render.shadow.kernel = 5; }},
+        {"shadows panel (a fixed resolution again)", [](Scene& s) {
+             s.render.shadow.autoResolution = false; s.render.shadow.resolution = 2048; }},
         {"add each shape", [](Scene& s) {
              for (Shape shape : {Shape::Cube, Shape::Sphere, Shape::Cylinder, Shape::Plane}) {
                  Object o;

@@ -41,6 +41,7 @@ BenchResult benchScene(Scene& scene, int frames, const CameraPath* path, Rendere
         r.last = st;
     }
     r.messages = renderer.takeMessages();
+    r.shadowResolution = renderer.shadowMapResolution();
     return r;
 }
 
@@ -74,7 +75,8 @@ int runBench(const std::string& scenePath, int frames, int threads, const std::s
                 median(r.shade), r.last.trianglesIn, r.last.trianglesDrawn, r.last.pixelsShaded, r.last.threads,
                 scene->render.width, scene->render.height, scene->render.msaa, loadMs);
     // SPEC §9: the cube map's draw, once (the timed frames reuse it while nothing moves).
-    if (scene->light.shadows) std::printf(", \"shadow_map_ms\": %.3f", r.shadowMapMs);
+    if (scene->light.shadows)
+        std::printf(", \"shadow_map_ms\": %.3f, \"shadow_resolution\": %d", r.shadowMapMs, r.shadowResolution);
     std::printf("}\n");
     return 0;
 }

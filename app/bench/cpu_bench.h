@@ -14,6 +14,7 @@ struct BenchResult {
     FrameStats last;
     std::vector<std::string> messages;
     double shadowMapMs = 0;  // light.shadows: the last time the cube map was drawn (the first frame)
+    int shadowResolution = 0;  // and its resolution at the end (render.shadow.resolution or what "auto" chose)
 };
 
 // Three unmeasured frames, then `frames` timed ones. Along a camera path, frame i sits at

@@ -6,6 +6,7 @@
 #include <texview/mesh.h>
 #include <texview/model.h>
 #include <texview/renderer.h>
+#include <texview/shadow_fit.h>
 #include <texview/shadow_reach.h>
 #include <texview/texture.h>
 
@@ -1390,6 +1391,9 @@ std::vector<std::string> GlBench::takeMessages() {
 
 Result<GlFrameTimes> GlBench::bench(const Scene& sceneIn, int frames, const CameraPath* path, Image* lastFrame) {
     Scene scene = sceneIn;
+    // render.shadow.resolution "auto": the resolution the engine's first frame of this view draws
+    // (texview/shadow_fit.h), kept for the whole run (a camera path does not refit it here).
+    scene.render.shadow.resolution = shadowResolutionFor(scene, viewOf(scene));
     const RenderSettings& rs = scene.render;
     if (rs.debug != DebugView::None) impl_->warnOnce("gl: debug views are not drawn (the shaded image is)");
     if (rs.texcoords != TexCoordMode::Perspective)

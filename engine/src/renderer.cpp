@@ -403,6 +403,7 @@ Renderer::~Renderer() = default;
 TextureLibrary& Renderer::textures() { return impl_->textures; }
 Image Renderer::shadowMapImage(int maxSide) const { return shadowFacesImage(impl_->shadowCache.cube(), maxSide); }
 int Renderer::shadowMapRenders() const { return impl_->shadowCache.renders(); }
+int Renderer::shadowMapResolution() const { return impl_->shadowCache.cube().resolution; }
 void Renderer::clearDetailMaps() { impl_->detailMaps.clear(); }
 
 void Renderer::setDisplaceSwitches(bool weld, bool stitch) {
@@ -914,7 +915,7 @@ FrameStats Renderer::render(const Scene& scene, const View& view, Framebuffer& f
     // SPEC §9: the cube shadow map, drawn again only when the light or a caster changed.
     if (scene.light.shadows && scene.render.debug == DebugView::None) {
         const auto ts = Clock::now();
-        stats.shadowMapRendered = s.shadowCache.update(scene, s.pool, stats.threads);
+        stats.shadowMapRendered = s.shadowCache.update(scene, view, s.pool, stats.threads);
         stats.shadowMs = msSince(ts);
         s.shadowLookup = {&s.shadowCache.cube(), scene.render.shadow, scene.light.radius};
         fc.shadow = &s.shadowLookup;

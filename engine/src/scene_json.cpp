@@ -63,7 +63,14 @@ void readLight(const Node& n, Light& l) {
 void readShadow(const Node& n, ShadowSettings& s) {
     n.requireObject();
     n.checkKeys({"resolution", "bias", "slope_bias", "normal_offset", "filter", "kernel"});
-    if (n.has("resolution")) s.resolution = n.child("resolution").integer32(kMinShadowResolution, kMaxShadowResolution);
+    if (n.has("resolution")) {
+        const Node r = n.child("resolution");
+        s.autoResolution = r.json().is_string();
+        if (s.autoResolution && r.json().get<std::string>() != "auto")
+            fail(r.path(), "must be \"auto\" or an integer in [" + std::to_string(kMinShadowResolution) + "," +
+                               std::to_string(kMaxShadowResolution) + "], got " + shown(r.json()));
+        if (!s.autoResolution) s.resolution = r.integer32(kMinShadowResolution, kMaxShadowResolution);
+    }
     if (n.has("bias")) s.bias = n.child("bias").real();
     if (n.has("slope_bias")) s.slopeBias = n.child("slope_bias").real();
     if (n.has("normal_offset")) s.normalOffset = n.child("normal_offset").real();
@@ -520,9 +527,9 @@ std::string sceneToJson(const Scene& scene) {
                    {"msaa", r.msaa},
                    {"procedural_filter", r.proceduralFilter}};
     const ShadowSettings& sh = r.shadow, plainShadow;
-    if (sh.resolution != plainShadow.resolution || sh.bias != plainShadow.bias || sh.slopeBias != plainShadow.slopeBias ||
+    if (sh.resolution != plainShadow.resolution || sh.autoResolution || sh.bias != plainShadow.bias || sh.slopeBias != plainShadow.slopeBias ||
         sh.normalOffset != plainShadow.normalOffset || sh.filter != plainShadow.filter || sh.kernel != plainShadow.kernel)
-        j["render"]["shadow"] = {{"resolution", sh.resolution},   {"bias", number(sh.bias)},
+        j["render"]["shadow"] = {{"resolution", sh.autoResolution ? Json("auto") : Json(sh.resolution)}, {"bias", number(sh.bias)},
                                  {"slope_bias", number(sh.slopeBias)}, {"normal_offset", number(sh.normalOffset)},
                                  {"filter", toString(sh.filter)}, {"kernel", sh.kernel}};
     j["objects"] = Json::array();

@@ -4,6 +4,7 @@
 #include <texview/image.h>
 #include <texview/mesh.h>
 #include <texview/model.h>
+#include <texview/shadow_fit.h>
 
 #include "parallel.h"
 
@@ -221,42 +222,53 @@ void ShadowCache::clear() {
     cube_ = ShadowCube{};
 }
 
-bool ShadowCache::update(const Scene& scene, WorkerPool& pool, int threads) {
-    // The key: everything the map's texels depend on, built in scratch kept between frames (a
-    // steady frame allocates nothing: alloc.steady_frame on the scenes that cast shadows).
+bool ShadowCache::update(const Scene& scene, const View& view, WorkerPool& pool, int threads) {
+    // The key: everything the map's texels depend on but the resolution, built in scratch kept
+    // between frames (a steady frame allocates nothing: alloc.steady_frame on the scenes that
+    // cast shadows).
     std::vector<double>& key = keyScratch_;
     std::vector<const void*>& models = modelsScratch_;
     key.clear();
     models.clear();
     key.reserve(8 + 12 * scene.objects.size());
     const Light& l = scene.light;
-    key.insert(key.end(), {double(l.position.x), double(l.position.y), double(l.position.z),
-                           double(scene.render.shadow.resolution)});
+    key.insert(key.end(), {double(l.position.x), double(l.position.y), double(l.position.z)});
     for (const Object& o : scene.objects) {
         key.insert(key.end(), {double(o.shape), double(shadowCasterSegments(o)), double(o.up), double(o.position.x),
                                double(o.position.y), double(o.position.z), double(o.rotationDeg.x), double(o.rotationDeg.y),
                                double(o.rotationDeg.z), double(o.scale.x), double(o.scale.y), double(o.scale.z)});
         models.push_back(o.shape == Shape::Mesh ? static_cast<const void*>(o.model.get()) : nullptr);
     }
-    if (key == key_ && models == models_ && cube_.resolution > 0) return false;
+    const bool castersChanged = !(key == key_ && models == models_) || bounds_.size() != scene.objects.size();
+    if (castersChanged) {
+        key_.swap(key);
+        models_.swap(models);
+        bounds_.clear();
+        for (const Object& o : scene.objects) bounds_.push_back(shadowBoundOf(o));
+        receivers_.clear();
+        cube_.light = l.position;
+    }
+    // The resolution: as given, or "auto" fitted to this view (texview/shadow_fit.h), kept while
+    // the fit stays within 2x of the map drawn last.
+    int res = scene.render.shadow.resolution;
+    if (scene.render.shadow.autoResolution) {
+        mayBeShadowed(0, l.radius);  // receivers_ for this radius
+        res = autoShadowResolution(autoShadowTarget(scene, view, bounds_, &receivers_), cube_.resolution);
+    }
+    if (!castersChanged && res == cube_.resolution && cube_.resolution > 0) return false;
     const auto t0 = std::chrono::steady_clock::now();
-    key_.swap(key);
-    models_.swap(models);
 
     // Every caster's triangles in world space, and the far plane: the farthest bounding sphere's far side.
     world_.clear();
-    bounds_.clear();
-    receivers_.clear();
     float far = 0;
-    std::vector<Mesh> built;
     const auto add = [&](const Mesh& m, const glm::mat4& w) {
         for (std::uint32_t idx : m.indices) world_.push_back(glm::vec3(w * glm::vec4(m.positions[idx], 1)));
     };
-    for (const Object& o : scene.objects) {
+    for (std::size_t k = 0; k < scene.objects.size(); ++k) {
+        const Object& o = scene.objects[k];
         const glm::mat4 w = worldFromObject(o);
         const glm::mat3 linear(w);
-        bounds_.push_back(shadowBoundOf(o));
-        if (bounds_.back().radius < 0) continue;  // draws nothing, blocks nothing
+        if (bounds_[k].radius < 0) continue;  // draws nothing, blocks nothing
         const float scale = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
         far = std::max(far, glm::length(glm::vec3(w[3]) - l.position) + boundingRadius(o.shape) * scale);
         if (o.shape == Shape::Mesh) {
@@ -267,9 +279,7 @@ bool ShadowCache::update(const Scene& scene, WorkerPool& pool, int threads) {
         }
     }
     triangles_ = world_.size() / 3;
-    const int res = scene.render.shadow.resolution;
     cube_.resolution = res;
-    cube_.light = l.position;
     cube_.far = std::max(far, 1e-6f);
     cube_.near = 1e-3f * cube_.far;
     cube_.depth.assign(std::size_t(6) * std::size_t(res) * std::size_t(res), kInf);

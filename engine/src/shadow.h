@@ -4,6 +4,7 @@
 // changes, and looked up per pixel with a constant, slope-scaled and normal-offset bias, PCF or
 // rotated Poisson taps, and PCSS for a light of radius > 0. docs/scene-format.md "Shadows" gives
 // every formula; the GL peer (bench --gl, tools/plain_gl) follows that text.
+#include <texview/camera.h>
 #include <texview/scene.h>
 #include <texview/shadow_reach.h>
 
@@ -54,12 +55,13 @@ struct ShadowLookup {
 };
 
 // The cube map of a scene, rendered again only when what it depends on changes: the light's
-// position, the resolution, and every object's shape, tessellation, transform and model.
+// position, the resolution (for "auto", fitted to the view with hysteresis: texview/shadow_fit.h),
+// and every object's shape, tessellation, transform and model.
 class ShadowCache {
 public:
-    // Makes the map current for `scene` on `threads` threads of `pool`. Returns true when it
-    // rendered (false: the cached map still holds).
-    bool update(const Scene& scene, WorkerPool& pool, int threads);
+    // Makes the map current for `scene` seen through `view` (which only "auto" reads) on
+    // `threads` threads of `pool`. Returns true when it rendered (false: the cached map still holds).
+    bool update(const Scene& scene, const View& view, WorkerPool& pool, int threads);
     const ShadowCube& cube() const { return cube_; }
     int renders() const { return renders_; }  // maps rendered so far
     double lastMs() const { return lastMs_; } // the last render's time

@@ -14,6 +14,7 @@
 #include <texview/image.h>
 #include <texview/mesh.h>
 #include <texview/scene.h>
+#include <texview/shadow_fit.h>
 #include <texview/texture.h>
 
 #include "stats.h"
@@ -472,7 +473,9 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "plain_gl: %s\n", loaded.error().c_str());
         return 2;
     }
-    const Scene& scene = *loaded;
+    Scene scene = *loaded;
+    // "auto": the resolution the engine draws this view's map with (texview/shadow_fit.h).
+    scene.render.shadow.resolution = shadowResolutionFor(scene, viewOf(scene));
     const RenderSettings& rs = scene.render;
     if (!glfwInit()) return 1;
     glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);

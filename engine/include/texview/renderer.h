@@ -69,6 +69,8 @@ public:
     // a cross, for the viewer's debug view; empty without shadows), and how many maps it drew.
     Image shadowMapImage(int maxSide = 1024) const;
     int shadowMapRenders() const;
+    // The resolution of that map (render.shadow.resolution, or what "auto" chose); 0 without one.
+    int shadowMapResolution() const;
 
 private:
     struct Impl;

@@ -47,6 +47,10 @@ struct Light {
 // method and what each means).
 struct ShadowSettings {
     int resolution = 1024;        // texels per cube face side, [16, kMaxShadowResolution]
+    // JSON "resolution": "auto" (an extension of SPEC §9, docs/scene-format.md): the resolution
+    // is fitted to the receivers' footprint on screen (texview/shadow_fit.h) and `resolution`
+    // is kept for when it is turned off again.
+    bool autoResolution = false;
     float bias = 1.0f;            // constant bias, in texels of the receiver's footprint
     float slopeBias = 1.0f;       // JSON "slope_bias", times tan(angle(N, L)), in texels
     float normalOffset = 1.0f;    // JSON "normal_offset", in texels along the surface normal
