@@ -120,4 +120,52 @@ void Document::discardRecovery() const {
     fs::remove(recoveryPath(), ec);
 }
 
+// The viewer's start scene where assets/scenes/default.json is missing: a floor, a ball and a box,
+// under a light that casts shadows (SPEC §9: the viewer's new scenes cast shadows).
+Scene builtinScene() {
+    Scene s;
+    s.camera.position = {0, -5.5f, 2.6f};
+    s.camera.target = {0, 0, -0.2f};
+    s.camera.fovYDeg = 50;
+    s.light.position = {4, -6, 8};
+    s.light.shadows = true;  // SPEC §9: the viewer's new scenes cast shadows
+    s.render.shading = Shading::Phong;
+    s.render.background = {0.55f, 0.62f, 0.72f};
+    Object floor;
+    floor.name = "floor";
+    floor.shape = Shape::Plane;
+    floor.segments = 8;
+    floor.position = {0, 0, -1};
+    floor.scale = {6, 6, 1};
+    floor.material.color = {0.9f, 0.9f, 0.9f};
+    floor.texture.type = TextureType::Procedural;
+    floor.texture.procedural.function = ProceduralFunction::Checker;
+    floor.texture.procedural.frequency = 3;
+    floor.texture.procedural.color0 = {0.9f, 0.9f, 0.88f};
+    floor.texture.procedural.color1 = {0.35f, 0.4f, 0.5f};
+    s.objects.push_back(floor);
+    Object ball;
+    ball.name = "marble ball";
+    ball.shape = Shape::Sphere;
+    ball.position = {-1.6f, 0, 0};
+    ball.material.color = {1, 1, 1};
+    ball.texture.type = TextureType::Procedural;
+    ball.texture.procedural.function = ProceduralFunction::Marble;
+    s.objects.push_back(ball);
+    Object box;
+    box.name = "wood box";
+    box.shape = Shape::Cube;
+    box.segments = 4;
+    box.position = {1.6f, 0, -0.2f};
+    box.rotationDeg = {0, 0, 30};
+    box.scale = {0.8f, 0.8f, 0.8f};
+    box.material.color = {1, 1, 1};
+    box.texture.type = TextureType::Procedural;
+    box.texture.procedural.function = ProceduralFunction::Wood;
+    box.texture.procedural.color0 = {0.75f, 0.5f, 0.25f};
+    box.texture.procedural.color1 = {0.45f, 0.25f, 0.1f};
+    s.objects.push_back(box);
+    return s;
+}
+
 }  // namespace texview::app

@@ -9,6 +9,10 @@
 
 namespace texview::app {
 
+// The scene the viewer starts with where assets/scenes/default.json is missing (or unreadable):
+// a floor, a ball and a box, casting shadows.
+Scene builtinScene();
+
 // Unsaved edits reach the recovery file at most this long after they are made.
 constexpr double kAutosaveIntervalS = 30;
 

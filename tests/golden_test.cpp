@@ -33,15 +33,26 @@ void checkGolden(const std::string& scenePath, const std::vector<std::string>& s
 
 }  // namespace
 
+// These three pin the raster and shading pipeline, so they draw shapes.json without the shadows
+// it casts since issue 27 (the shadows are measured against the traced truth in shadow_test.cpp;
+// the fourth golden below has them): their images are the ones from before.
 TEST_CASE("shapes.json matches its golden image", "[golden]") {
-    checkGolden("assets/scenes/shapes.json", {"render.width=192", "render.height=108", "render.threads=1"}, "shapes_192x108");
+    checkGolden("assets/scenes/shapes.json", {"render.width=192", "render.height=108", "render.threads=1", "light.shadows=false"},
+                "shapes_192x108");
 }
 
 TEST_CASE("shapes.json with flat and Gouraud shading matches its golden images", "[golden]") {
     checkGolden("assets/scenes/shapes.json",
-                {"render.width=192", "render.height=108", "render.shading=flat"}, "shapes_flat_192x108");
+                {"render.width=192", "render.height=108", "render.shading=flat", "light.shadows=false"}, "shapes_flat_192x108");
     checkGolden("assets/scenes/shapes.json",
-                {"render.width=192", "render.height=108", "render.shading=gouraud"}, "shapes_gouraud_192x108");
+                {"render.width=192", "render.height=108", "render.shading=gouraud", "light.shadows=false"},
+                "shapes_gouraud_192x108");
+}
+
+// The scene as it is, with its shadows (the cube map at the scene's settings).
+TEST_CASE("shapes.json with its shadows matches its golden image", "[golden][shadow]") {
+    checkGolden("assets/scenes/shapes.json", {"render.width=192", "render.height=108", "render.threads=1"},
+                "shapes_shadows_192x108");
 }
 
 // render() leaves an empty tile alone when it already holds the background (Framebuffer::

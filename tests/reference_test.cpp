@@ -245,8 +245,10 @@ TEST_CASE("reference: tile culling changes no pixel of an exhaustive cast", "[re
 }
 
 TEST_CASE("reference: a finely tessellated Phong raster agrees with it away from silhouettes", "[reference]") {
-    Result<Scene> scene = loadScene(test::sourcePath("assets/scenes/shapes.json"),
-                                    {"render.width=320", "render.height=180", "render.shading=phong", "render.msaa=1"});
+    // Without the scene's shadows: this measures the tessellation and Phong against the exact
+    // surfaces; the shadow map's own error is shadow_test.cpp's.
+    Result<Scene> scene = loadScene(test::sourcePath("assets/scenes/shapes.json"), {"render.width=320", "render.height=180",
+                                    "render.shading=phong", "render.msaa=1", "light.shadows=false"});
     REQUIRE(scene.ok());
     for (Object& o : scene->objects) o.segments = o.shape == Shape::Cube || o.shape == Shape::Plane ? 4 : 256, o.autoSegments = false;
     Framebuffer ref, ras;

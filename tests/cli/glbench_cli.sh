@@ -50,11 +50,14 @@ agree() {  # agree NAME: GL and engine images within the tolerance
 }
 
 shapes=$src/assets/scenes/shapes.json
+# shapes.json casts shadows (issue 27); the comparisons of shading, multisampling and the frame's
+# set-up draw it without them, as before: the shadows have their own cases below.
+noshadow=(--set light.shadows=false)
 study=$src/assets/scenes/study/sphere50-textured.json
 
-render_both gouraud "$shapes" --set render.shading=gouraud
+render_both gouraud "$shapes" "${noshadow[@]}" --set render.shading=gouraud
 agree gouraud
-render_both phong "$shapes" --set render.shading=phong
+render_both phong "$shapes" "${noshadow[@]}" --set render.shading=phong
 agree phong
 render_both textured "$study"
 agree textured
@@ -63,13 +66,13 @@ agree cube_textured
 # Multisampled (render.msaa 4): GL's multisampled framebuffer, resolved by glBlitFramebuffer,
 # against the engine's resolve: both shade at the pixel centre, so they agree as at msaa 1
 # (measured 0 pixels over the fuzz on both scenes).
-render_both msaa4 "$shapes" --set render.shading=phong --set render.msaa=4
+render_both msaa4 "$shapes" "${noshadow[@]}" --set render.shading=phong --set render.msaa=4
 agree msaa4
 render_both msaa4_textured "$study" --set render.msaa=4
 agree msaa4_textured
 check "bench --gl reports the sample count" grep -q '"msaa": 4' "$out/gl_msaa4.json"
 # llvmpipe offers at most 4 samples: 8 is refused by name rather than timed at another count.
-"$bin" bench "$shapes" --gl --frames 1 --width 64 --height 36 --set render.msaa=8 -o "$out/gl_msaa8.png" \
+"$bin" bench "$shapes" --gl --frames 1 --width 64 --height 36 "${noshadow[@]}" --set render.msaa=8 -o "$out/gl_msaa8.png" \
   >"$out/gl_msaa8.json" 2>"$out/gl_msaa8.err"
 if [ $? -ne 0 ]; then
   check "bench --gl: a sample count the GL lacks is named" grep -q 'render.msaa: 8 samples' "$out/gl_msaa8.err"
@@ -86,9 +89,9 @@ done
 check "bench --gl reports the size" grep -q '"width": 320, "height": 180' <<<"$line"
 check "bench --gl output is one line" test "$(wc -l <"$out/gl_gouraud.json")" -eq 1
 check "bench --gl is quiet on supported scenes" test ! -s "$out/gl_gouraud.err"
-LP_NUM_THREADS=1 "$bin" bench "$shapes" --gl --frames 1 --width 64 --height 36 >"$out/lp.json"
+LP_NUM_THREADS=1 "$bin" bench "$shapes" --gl --frames 1 --width 64 --height 36 "${noshadow[@]}" >"$out/lp.json"
 check "bench --gl reports LP_NUM_THREADS" grep -q '"threads": 1,' "$out/lp.json"
-"$bin" bench "$shapes" --gl --frames 1 --threads 2 --width 64 --height 36 >"$out/lp2.json"
+"$bin" bench "$shapes" --gl --frames 1 --threads 2 --width 64 --height 36 "${noshadow[@]}" >"$out/lp2.json"
 check "bench --gl --threads sets LP_NUM_THREADS" grep -q '"threads": 2,' "$out/lp2.json"
 
 # Controls: differences the test must see. Textures off and flat shading both exceed the limit.
@@ -97,11 +100,11 @@ check "bench --gl --threads sets LP_NUM_THREADS" grep -q '"threads": 2,' "$out/l
 n=$(differing control_textures "$out/gl_textured.png" "$out/cpu_untextured.png")
 echo "     control: textured GL vs untextured engine: $n pixels differ"
 check "control: a missing texture is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
-"$bin" render "$shapes" -o "$out/cpu_flat.png" --width $width --height $height --set render.shading=flat >/dev/null
+"$bin" render "$shapes" -o "$out/cpu_flat.png" --width $width --height $height "${noshadow[@]}" --set render.shading=flat >/dev/null
 n=$(differing control_flat "$out/gl_phong.png" "$out/cpu_flat.png")
 echo "     control: Phong GL vs flat engine: $n pixels differ"
 check "control: other shading is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
-"$bin" render "$shapes" -o "$out/cpu_single.png" --width $width --height $height --set render.shading=phong --set render.msaa=1 >/dev/null
+"$bin" render "$shapes" -o "$out/cpu_single.png" --width $width --height $height "${noshadow[@]}" --set render.shading=phong --set render.msaa=1 >/dev/null
 n=$(differing control_msaa "$out/gl_msaa4.png" "$out/cpu_single.png")
 echo "     control: 4-sample GL vs 1-sample engine: $n pixels differ"
 check "control: one sample a pixel against four is seen" test "$n" -gt "$((2 * limit))" -a "$n" -lt 999999999
@@ -200,8 +203,8 @@ check "control: the parallax march is seen" test "$n" -gt "$((4 * limit))" -a "$
 # draws, or its timings check nothing: the same tolerance, on the textured study scene and on Phong.
 # PLAIN_GL is set by CTest; PLAIN_GL_WRAP keeps the GL driver loaded under the sanitizers.
 if [ -n "${PLAIN_GL:-}" ]; then
-  for case in "textured $study" "phong $shapes --set render.shading=phong" "grazing_aniso $grazing --set render.filter=anisotropic" \
-              "msaa4 $shapes --set render.shading=phong --set render.msaa=4" \
+  for case in "textured $study" "phong $shapes ${noshadow[*]} --set render.shading=phong" "grazing_aniso $grazing --set render.filter=anisotropic" \
+              "msaa4 $shapes ${noshadow[*]} --set render.shading=phong --set render.msaa=4" \
               "shadow_pcf $shapes --set render.shading=gouraud ${shadowed[*]} --set render.shadow.kernel=5" \
               "normal_map $normal_map" "parallax $normal_map --set render.shading=phong ${pom[*]}"; do
     set -- $case
@@ -225,12 +228,12 @@ check "bench --gl: the error names the texture" grep -q 'no_such.png' "$out/miss
 check "bench --gl: no timings for a placeholder frame" test ! -s "$out/missing.out"
 
 # -o belongs to --gl; without it the option is an error (exit 2).
-"$bin" bench "$shapes" -o "$out/x.png" --frames 1 >/dev/null 2>&1
+"$bin" bench "$shapes" -o "$out/x.png" --frames 1 "${noshadow[@]}" >/dev/null 2>&1
 check "bench -o without --gl is refused" test $? -eq 2
 
 # Issue 21, F3: an up of 1e-30 per axis drew an empty GL frame (lookAt's float length underflowed).
-"$bin" bench "$shapes" --gl --frames 1 --width 64 --height 36 --set 'camera.up=[1e-30,0,1e-30]' -o "$out/up_tiny.png" >/dev/null 2>&1
-"$bin" bench "$shapes" --gl --frames 1 --width 64 --height 36 --set 'camera.up=[1,0,1]' -o "$out/up_unit.png" >/dev/null 2>&1
+"$bin" bench "$shapes" --gl --frames 1 --width 64 --height 36 "${noshadow[@]}" --set 'camera.up=[1e-30,0,1e-30]' -o "$out/up_tiny.png" >/dev/null 2>&1
+"$bin" bench "$shapes" --gl --frames 1 --width 64 --height 36 "${noshadow[@]}" --set 'camera.up=[1,0,1]' -o "$out/up_unit.png" >/dev/null 2>&1
 check "bench --gl: camera.up [1e-30,0,1e-30] draws as [1,0,1] does" cmp -s "$out/up_tiny.png" "$out/up_unit.png"
 
 if [ "$fails" -ne 0 ]; then echo "$fails check(s) failed; images and diffs in $out"; exit 1; fi
