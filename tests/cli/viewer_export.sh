@@ -11,7 +11,7 @@ set -u
 source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
 bin=$(realpath "$1") src=$(realpath "$2") out=$(realpath -m "$3")/viewer_export
 if [ -z "${TEXVIEW_PRIVATE_X:-}" ]; then
-  TEXVIEW_PRIVATE_X=1 exec xvfb-run -a -s "-screen 0 1280x1024x24" bash "$0" "$@"
+  TEXVIEW_PRIVATE_X=1 exec xvfb-run -a -s "-screen 0 1280x1024x24 -r" bash "$0" "$@"
 fi
 require_tools xdotool ffprobe python3
 rm -rf "$out"

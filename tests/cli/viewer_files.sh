@@ -15,7 +15,7 @@ set -u
 source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
 bin=$(realpath "$1") src=$(realpath "$2") out=$(realpath -m "$3")/viewer_files
 if [ -z "${TEXVIEW_PRIVATE_X:-}" ]; then
-  TEXVIEW_PRIVATE_X=1 exec xvfb-run -a -s "-screen 0 1280x1024x24" bash "$0" "$@"
+  TEXVIEW_PRIVATE_X=1 exec xvfb-run -a -s "-screen 0 1280x1024x24 -r" bash "$0" "$@"
 fi
 require_tools xdotool python3
 rm -rf "$out"
@@ -135,14 +135,17 @@ check "Ctrl+Shift+S saves as another file" wait_for 60 said "saved c.json" stdou
 check "the saved-as scene has textures off" grep -Eq '"textures": *false' c.json
 xdotool key t  # textures on again: unsaved once more
 
+# Each step waits for two drawn frames (a whole frame has read it), not a fixed time: after a
+# 0.6 s sleep a loaded machine could take S as a camera key before the question was up, and
+# the viewer never exited.
 check "the close message can be sent" close_window "$wid"
-sleep 0.6
+frames 2
 check "closing with unsaved changes asks instead of quitting" kill -0 "$viewer"
 xdotool key Escape
-sleep 0.6
+frames 2
 check "Esc answers the question and the viewer runs on" kill -0 "$viewer"
 close_window "$wid"
-sleep 0.6
+frames 2
 xdotool key s
 wait "$viewer"
 rc=$?

@@ -19,7 +19,7 @@ set -u
 source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
 bin=$(realpath "$1") src=$(realpath "$2") out=$(realpath -m "$3")/viewer_input
 if [ -z "${TEXVIEW_PRIVATE_X:-}" ]; then
-  TEXVIEW_PRIVATE_X=1 exec xvfb-run -a -s "-screen 0 1280x1024x24" bash "$0" "$@"
+  TEXVIEW_PRIVATE_X=1 exec xvfb-run -a -s "-screen 0 1280x1024x24 -r" bash "$0" "$@"
 fi
 require_tools xdotool compare python3
 rm -rf "$out"
@@ -155,7 +155,7 @@ set_wm_state "$wid" 1
 check "restored, it draws again" wait_for 60 rows $((n2 + 3))
 
 xdotool key ctrl+q
-sleep 0.5
+frames 2  # a whole frame has read Ctrl+Q (a fixed sleep could let D reach the camera first)
 check "Ctrl+Q with unsaved changes waits for an answer" kill -0 "$viewer"
 xdotool key d
 wait "$viewer"
@@ -170,6 +170,7 @@ def cam(row):
     f = row.split(",")
     return [float(x) for x in f[17:20]], [float(x) for x in f[20:23]]
 start, moved, looked, turned, homed, framed, orbited, zoomed, recorded, replayed = [cam(a) for a in sys.argv[1:]]
+looked_row, turned_row = sys.argv[3].split(","), sys.argv[4].split(",")
 sub = lambda a, b: [x - y for x, y in zip(a, b)]
 dot = lambda a, b: sum(x * y for x, y in zip(a, b))
 norm = lambda a: math.sqrt(dot(a, a))
@@ -194,6 +195,15 @@ out = {
     "replay_error": norm(sub(replayed[0], recorded[0])) + norm(sub(replayed[1], recorded[1])),
     "record_moved": norm(sub(recorded[0], zoomed[0])),
 }
+# K turns at 90 degrees a second of frame time (each frame's step capped at 0.25 s), for as long as
+# the hold lasted, which a loaded machine stretches: sum the turn frame by frame between the two
+# rows (no wrap past 180) and bound it by the time that passed, not by a fixed angle.
+rows = [r.split(",") for r in open("stats.csv").read().split("\n")[1:] if r]
+f0, f1 = int(looked_row[0]), int(turned_row[0])
+seq = [r for r in rows if f0 <= int(r[0]) <= f1]
+view_of = lambda r: sub([float(x) for x in r[20:23]], [float(x) for x in r[17:20]])
+out["k_deg"] = sum(yaw(view_of(a), view_of(b)) for a, b in zip(seq, seq[1:]))
+out["k_most_deg"] = 90 * (float(turned_row[1]) - float(looked_row[1])) + 1
 for k, v in out.items(): print(f"{k} {v:.6f}")
 PY
 cat camera_checks.txt | sed 's/^/     /'
@@ -203,7 +213,7 @@ check "holding W flew forward" within flew_along 0.05 100
 check "the flight stayed on the view direction" within flew_sideways 0 1e-3
 check "right-drag turned the view right" within look_deg -20 -1
 check "looking did not move the camera" within look_moved 0 1e-6
-check "holding K (coursework key) turned right" within k_deg -90 -5
+check "holding K (coursework key) turned right, at most 90 degrees a second" within k_deg "-$(val k_most_deg)" -5
 check "Home reset the camera to the scene's" within home_error 0 1e-5
 check "F framed the selected sphere" within framed_target_error 0 1e-4
 # F frames into the part of the window the panels leave free: 960 - 2 x 310 = 340 px of the 960,

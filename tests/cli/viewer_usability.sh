@@ -12,7 +12,7 @@ set -u
 source "$(dirname "${BASH_SOURCE[0]}")/lib/harness.bash"
 bin=$(realpath "$1") src=$(realpath "$2") out=$(realpath -m "$3")/viewer_usability
 if [ -z "${TEXVIEW_PRIVATE_X:-}" ]; then
-  TEXVIEW_PRIVATE_X=1 exec xvfb-run -a -s "-screen 0 1280x1024x24" bash "$0" "$@"
+  TEXVIEW_PRIVATE_X=1 exec xvfb-run -a -s "-screen 0 1280x1024x24 -r" bash "$0" "$@"
 fi
 require_tools xdotool import convert python3
 rm -rf "$out"

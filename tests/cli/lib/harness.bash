@@ -24,8 +24,21 @@ expect_error() {
 # Inputs wait for drawn frames, not fixed times, so slow (sanitizer) builds see each of them.
 rows() { [ "$(wc -l <stats.csv)" -ge "$1" ]; }
 frames() { wait_for 120 rows $(($(wc -l <stats.csv) + $1)) || echo "FAIL: no new frames for 120 s" >&2; }
-# ImGui 1.86 samples key state once a frame, so its own keys are held across two frames.
-hold() { xdotool keydown "$1"; sleep 0.1; frames 2; xdotool keyup "$1"; frames 1; }
+# ImGui 1.86 samples key state once a frame, so its own keys are held across two frames. A
+# frame's stats row is written before it polls the events its successor reads, so 2 new rows
+# mean a whole frame has seen the keys down. A combination is released last key first: released
+# ctrl first, the X server's autorepeat could type a bare "a" between the two releases while a
+# slow frame held ctrl+a (the select-all then took "a" as the field's text: "ab.json",
+# "aquit.mp4" on a loaded machine, viewer_files and viewer_export failing). The window tests'
+# own X servers also run without autorepeat (Xvfb -r), so a key held across slow frames is one
+# press.
+release() {
+  local IFS=+ i
+  local -a keys=($1)
+  for ((i = ${#keys[@]} - 1; i >= 0; i--)); do xdotool keyup "${keys[i]}"; done
+}
+hold() { xdotool keydown "$1"; sleep 0.1; frames 2; release "$1"; frames 1; }
+
 
 wait_for() {  # wait_for SECONDS COMMAND...: poll until the command succeeds
   local limit=$1; shift
