@@ -24,9 +24,12 @@ using namespace texview;
 namespace {
 
 // Renders `scenePath` on one renderer at each thread count in turn (so the worker pool grows and
-// shrinks, and meshes and textures are built once) and returns the frames.
+// shrinks, and meshes and textures are built once) and returns the frames. The example scenes
+// cast shadows: their maps at 256 texels (still 8 bands a face on the threads), 16x fewer texels
+// to draw than the default 1024 (this test took a quarter more CPU with them).
 std::vector<Framebuffer> renderAt(const std::string& scenePath, const std::vector<int>& threads,
-                                  const std::vector<std::string>& sets, std::vector<FrameStats>* stats = nullptr) {
+                                  std::vector<std::string> sets, std::vector<FrameStats>* stats = nullptr) {
+    sets.push_back("render.shadow.resolution=256");
     Result<Scene> scene = loadScene(test::sourcePath(scenePath), sets);
     REQUIRE(scene.ok());
     Renderer renderer;

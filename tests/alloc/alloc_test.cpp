@@ -71,19 +71,25 @@ int main() {
         const char* scene;
         std::vector<std::string> sets;
     };
+    // default.json and shapes.json cast shadows: their maps at 256 (the first frame draws the map,
+    // the steady frames look it up at any size; a 1024 map only made this test slower).
     const Case cases[] = {
-        {"assets/scenes/default.json", {"render.width=320", "render.height=180", "render.threads=1"}},
-        {"assets/scenes/default.json", {"render.width=320", "render.height=180", "render.threads=2"}},
+        {"assets/scenes/default.json", {"render.width=320", "render.height=180", "render.threads=1", "render.shadow.resolution=256"}},
+        {"assets/scenes/default.json", {"render.width=320", "render.height=180", "render.threads=2", "render.shadow.resolution=256"}},
+        // "auto": the fit runs every frame and allocates nothing (kernel 1: a 512 map at this size).
+        {"assets/scenes/default.json", {"render.width=160", "render.height=90", "render.threads=2",
+                                        "render.shadow.resolution=\"auto\"", "render.shadow.kernel=1"}},
         {"assets/scenes/shapes.json", {"render.width=160", "render.height=120", "render.threads=2",
-                                       "render.shading=gouraud", "render.texcoords=subdivided"}},
+                                       "render.shading=gouraud", "render.texcoords=subdivided", "render.shadow.resolution=256"}},
         {"assets/scenes/shapes.json", {"render.width=160", "render.height=120", "render.debug=depth"}},
         {"assets/scenes/shapes.json", {"render.width=160", "render.height=120", "render.debug=overdraw"}},
         {"assets/scenes/shapes.json", {"render.width=160", "render.height=120", "render.debug=uv"}},
         {"assets/scenes/grid50.json", {"render.width=320", "render.height=180", "render.threads=2"}},
         // Multisampled: the sample tiles are made once, in the first frames.
-        {"assets/scenes/default.json", {"render.width=320", "render.height=180", "render.threads=2", "render.msaa=4"}},
+        {"assets/scenes/default.json", {"render.width=320", "render.height=180", "render.threads=2", "render.msaa=4",
+                                        "render.shadow.resolution=256"}},
         {"assets/scenes/shapes.json", {"render.width=160", "render.height=120", "render.threads=2", "render.msaa=8",
-                                       "render.shading=flat"}},
+                                       "render.shading=flat", "render.shadow.resolution=256"}},
         {"assets/scenes/shapes.json", {"render.width=160", "render.height=120", "render.debug=overdraw", "render.msaa=4"}},
         {"assets/scenes/study/sphere500-textured.json", {"render.width=320", "render.height=180", "render.threads=2"}},
         // Meshes: one draw per material part, each part's Object assigned into kept storage.

@@ -20,7 +20,10 @@ expect_error() {  # expect_error NAME PATTERN ARGS...: exit 2 and one short stde
   fi
 }
 deep() { python3 -c "print('['*$1 + ']'*$1)"; }
-small=(--width 32 --height 18)
+# shapes.json casts shadows; its map at 256 keeps these renders (1280x720 ones among them) about
+# as cheap as before: nothing here is about the shadows.
+map=(--set render.shadow.resolution=256)
+small=(--width 32 --height 18 "${map[@]}")
 shapes=$src/assets/scenes/shapes.json
 
 # 1. deep nesting: the error message used to recurse through it and overflow the stack
@@ -48,11 +51,11 @@ mkdir folder.png
 expect_error "-o a folder is refused" 'cannot write folder.png: is a folder' render "$shapes" -o folder.png "${small[@]}"
 expect_error "-o into a missing folder" 'no/such/x.png: No such file or directory' render "$shapes" -o no/such/x.png "${small[@]}"
 # Two renders to one path at once: both succeed and the file is one of them, whole.
-"$bin" render "$shapes" -o ref_small.png --width 64 --height 36 >/dev/null
-"$bin" render "$shapes" -o ref_large.png --width 1280 --height 720 >/dev/null
+"$bin" render "$shapes" -o ref_small.png --width 64 --height 36 "${map[@]}" >/dev/null
+"$bin" render "$shapes" -o ref_large.png --width 1280 --height 720 "${map[@]}" >/dev/null
 for round in 1 2 3; do
-  "$bin" render "$shapes" -o race.png --width 64 --height 36 >/dev/null 2>race_a.txt & a=$!
-  "$bin" render "$shapes" -o race.png --width 1280 --height 720 >/dev/null 2>race_b.txt & b=$!
+  "$bin" render "$shapes" -o race.png --width 64 --height 36 "${map[@]}" >/dev/null 2>race_a.txt & a=$!
+  "$bin" render "$shapes" -o race.png --width 1280 --height 720 "${map[@]}" >/dev/null 2>race_b.txt & b=$!
   wait $a; rc_a=$?; wait $b; rc_b=$?
   check "concurrent renders $round: both exit 0" test $rc_a -eq 0 -a $rc_b -eq 0
   check "concurrent renders $round: the file is one of them, whole" bash -c 'cmp -s race.png ref_small.png || cmp -s race.png ref_large.png'
