@@ -1417,6 +1417,7 @@ Result<GlFrameTimes> GlBench::bench(const Scene& sceneIn, int frames, const Came
         if (i >= 0) out.frameMs.push_back(ms);
     }
     if (lastFrame) *lastFrame = impl_->lastFrame();
+    if (scene.light.shadows) out.shadowResolution = impl_->shadowResolution;
     out.inputErrors.swap(impl_->inputErrors);
     return out;
 }
@@ -1473,10 +1474,11 @@ int runGlBench(const std::string& scenePath, int frames, int threads, const std:
     const double mean = std::accumulate(t.begin(), t.end(), 0.0) / double(t.size());
     std::printf("{\"scene\": \"%s\", \"frames\": %d, \"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f, "
                 "\"mean_ms\": %.3f, \"triangles_in\": %zu, \"threads\": %s, \"width\": %d, \"height\": %d, "
-                "\"msaa\": %d, \"renderer\": \"%s\"}\n",
+                "\"msaa\": %d, \"renderer\": \"%s\"%s}\n",
                 jsonEscape(scenePath).c_str(), frames, median(t), *mn, *mx, mean, r->trianglesIn,
                 llvmpipeThreadsJson().c_str(), scene->render.width, scene->render.height, scene->render.msaa,
-                jsonEscape(gl->renderer()).c_str());
+                jsonEscape(gl->renderer()).c_str(),
+                r->shadowResolution > 0 ? (", \"shadow_resolution\": " + std::to_string(r->shadowResolution)).c_str() : "");
     return 0;
 }
 

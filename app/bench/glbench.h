@@ -23,6 +23,7 @@ struct GlFrameTimes {
     // Bad input met on the way (an image that did not load and was drawn as the placeholder):
     // the timings are of a different frame than the scene asks for.
     std::vector<std::string> inputErrors;
+    int shadowResolution = 0;        // light.shadows: the texels a side of the cube map GL drew (0: none)
 };
 
 // A hidden GLFW window with a 3.3 core context and an offscreen framebuffer. Meshes, textures and

@@ -143,6 +143,14 @@ agree shadow_pcf
 render_both shadow_soft "$shapes" --set render.shading=phong "${shadowed[@]}" --set light.radius=0.5 \
   --set 'render.shadow.filter="poisson"'
 agree shadow_soft
+# "resolution": "auto" (docs/scene-format.md): GL draws its map at the resolution the engine fits
+# to the view (512 from this farther camera, not the 1024 a fixed map has), and the frames agree.
+far_auto=(--set render.shading=phong --set light.shadows=true --set 'render.shadow.resolution="auto"'
+          --set render.shadow.kernel=1 --set 'camera.position=[4,-22,9]')
+render_both shadow_auto "$shapes" "${far_auto[@]}"
+agree shadow_auto
+"$bin" bench "$shapes" --frames 1 --width $width --height $height "${far_auto[@]}" >"$out/cpu_shadow_auto.json"
+check "auto: bench --gl drew the map at the engine's resolution, 512" test "$(grep -ho '"shadow_resolution": 512' "$out/gl_shadow_auto.json" "$out/cpu_shadow_auto.json" | wc -l)" -eq 2
 n=$(differing control_shadow "$out/gl_shadow_hard.png" "$out/cpu_phong.png")
 echo "     control: shadowed GL vs the engine without shadows: $n pixels differ"
 check "control: a missing shadow is seen" test "$n" -gt "$((4 * limit))" -a "$n" -lt 999999999
