@@ -8,6 +8,7 @@
 #include <texview/model.h>
 #include <texview/renderer.h>
 #include <texview/shadow_pyramid.h>
+#include <texview/shadow_fit.h>
 #include <texview/shadow_reach.h>
 #include <texview/texture.h>
 
@@ -1564,6 +1565,9 @@ std::vector<std::string> GlBench::takeMessages() {
 
 Result<GlFrameTimes> GlBench::bench(const Scene& sceneIn, int frames, const CameraPath* path, Image* lastFrame) {
     Scene scene = sceneIn;
+    // render.shadow.resolution "auto": the resolution the engine's first frame of this view draws
+    // (texview/shadow_fit.h), kept for the whole run (a camera path does not refit it here).
+    scene.render.shadow.resolution = shadowResolutionFor(scene, viewOf(scene));
     const RenderSettings& rs = scene.render;
     if (rs.debug != DebugView::None) impl_->warnOnce("gl: debug views are not drawn (the shaded image is)");
     if (rs.texcoords != TexCoordMode::Perspective)
@@ -1587,6 +1591,7 @@ Result<GlFrameTimes> GlBench::bench(const Scene& sceneIn, int frames, const Came
         if (i >= 0) out.frameMs.push_back(ms);
     }
     if (lastFrame) *lastFrame = impl_->lastFrame();
+    if (scene.light.shadows) out.shadowResolution = impl_->shadowResolution;
     out.inputErrors.swap(impl_->inputErrors);
     return out;
 }
@@ -1643,10 +1648,11 @@ int runGlBench(const std::string& scenePath, int frames, int threads, const std:
     const double mean = std::accumulate(t.begin(), t.end(), 0.0) / double(t.size());
     std::printf("{\"scene\": \"%s\", \"frames\": %d, \"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f, "
                 "\"mean_ms\": %.3f, \"triangles_in\": %zu, \"threads\": %s, \"width\": %d, \"height\": %d, "
-                "\"msaa\": %d, \"renderer\": \"%s\"}\n",
+                "\"msaa\": %d, \"renderer\": \"%s\"%s}\n",
                 jsonEscape(scenePath).c_str(), frames, median(t), *mn, *mx, mean, r->trianglesIn,
                 llvmpipeThreadsJson().c_str(), scene->render.width, scene->render.height, scene->render.msaa,
-                jsonEscape(gl->renderer()).c_str());
+                jsonEscape(gl->renderer()).c_str(),
+                r->shadowResolution > 0 ? (", \"shadow_resolution\": " + std::to_string(r->shadowResolution)).c_str() : "");
     return 0;
 }
 
