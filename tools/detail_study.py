@@ -199,8 +199,15 @@ def charts(st, rows):
         front = pareto(rs)
         dat = lambda part: os.path.join(a.out, f"pareto_{name}_{part}.dat")
         with open(dat("all"), "w") as f:
-            for r in rs:
-                f.write(f'{r["frame_ms"]:.3f} {r["psnr"]:.2f} "{r["method"]}"\n')
+            # Methods that draw the same frame (the floor's and the wall's 2 and 0.5 px cuts) land
+            # on one spot: one label names them all, the other points go unlabelled.
+            same = lambda r, o: r["psnr"] == o["psnr"] and r["triangles"] == o["triangles"]
+            for k, r in enumerate(rs):
+                if any(same(r, o) for o in rs[:k]):
+                    label = ""
+                else:
+                    label = ", ".join(o["method"] for o in rs if same(r, o))
+                f.write(f'{r["frame_ms"]:.3f} {r["psnr"]:.2f} "{label}"\n')
         with open(dat("front"), "w") as f:
             for r in sorted((r for r in rs if r["method"] in front), key=lambda r: r["frame_ms"]):
                 f.write(f'{r["frame_ms"]:.3f} {r["psnr"]:.2f} "{r["method"]}"\n')
