@@ -16,12 +16,19 @@ TEXVIEW_PACKAGES=(cmake g++ pkg-config libglfw3-dev libimgui-dev libglm-dev libs
                   # the reference's rays against meshes (issue 18 section 4)
                   libembree-dev
                   # models in PLY, STL, OFF, glTF, Collada, 3DS and FBX (issue 28; docs/models.md)
-                  libassimp-dev)
+                  libassimp-dev
+                  # zlib: the deflate of the 16-bit height PNGs (third_party/packages.cmake finds it; until now
+                  # it came only as a dependency of other -dev packages)
+                  zlib1g-dev)
 
 install_missing() {
-  local missing=()
+  local missing=() installed p
+  # One dpkg-query for the whole list (a query and a grep a package took 1.7 s on the busy machine,
+  # 0.35 s this way); a package dpkg has never heard of is simply not in its answer.
+  installed=" $(dpkg-query -W -f='${Package}:${Status}\n' "${TEXVIEW_PACKAGES[@]}" 2>/dev/null |
+                sed -n 's/:install ok installed$//p' | tr '\n' ' ' || true) "
   for p in "${TEXVIEW_PACKAGES[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+    [[ $installed == *" $p "* ]] || missing+=("$p")
   done
   if ((${#missing[@]})); then
     echo "texview: installing missing packages: ${missing[*]}"
