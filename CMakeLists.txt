@@ -29,7 +29,10 @@ if(TEXVIEW_TSAN)
   if(TEXVIEW_SANITIZE OR TEXVIEW_FUZZ)
     message(FATAL_ERROR "TEXVIEW_TSAN cannot be combined with TEXVIEW_SANITIZE or TEXVIEW_FUZZ")
   endif()
-  target_compile_options(texview_options INTERFACE -O1 -fsanitize=thread -fno-omit-frame-pointer -g)
+  # -g1: the line tables and function descriptions a report's stack needs (file:line, inlined
+  # frames included), without the variables' debug information full -g writes: a quarter of each
+  # file's compile time (shade.cpp 5.39 -> 4.05 CPU s, renderer.cpp 7.67 -> 5.94).
+  target_compile_options(texview_options INTERFACE -O1 -fsanitize=thread -fno-omit-frame-pointer -g1)
   target_link_options(texview_options INTERFACE -fsanitize=thread)
 endif()
 if(TEXVIEW_FUZZ)
