@@ -1,6 +1,13 @@
 # The engine: scene in, pixels out. No window, GL or ImGui here.
 file(GLOB TEXVIEW_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(texview_engine STATIC ${TEXVIEW_ENGINE_SOURCES})
+# The SIMD kernels first, shade_simd.cpp (the longest compile in every build) at their head: a
+# build compiles a target's files in this order, so the long ones start first and the short ones
+# fill the other core beside them. Listed alphabetically, shade_simd.cpp started among the last and
+# compiled alone while the other core waited for the engine (ASan build, docs/testing.md).
+file(GLOB TEXVIEW_ENGINE_KERNELS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*_simd.cpp)
+list(REMOVE_ITEM TEXVIEW_ENGINE_SOURCES ${TEXVIEW_ENGINE_KERNELS})
+list(REMOVE_ITEM TEXVIEW_ENGINE_KERNELS ${CMAKE_CURRENT_SOURCE_DIR}/src/shade_simd.cpp)
+add_library(texview_engine STATIC src/shade_simd.cpp ${TEXVIEW_ENGINE_KERNELS} ${TEXVIEW_ENGINE_SOURCES})
 target_include_directories(texview_engine PUBLIC include PRIVATE src)
 target_link_libraries(texview_engine
   PUBLIC glm::glm texview_options
