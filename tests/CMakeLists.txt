@@ -12,6 +12,23 @@ target_link_libraries(texview_tests PRIVATE texview_engine texview_study texview
 if(TEXVIEW_SANITIZE)
   set_source_files_properties(test_main.cpp support.cpp ${TEXVIEW_TEST_SOURCES} PROPERTIES COMPILE_OPTIONS -O0)
 endif()
+# Catch2's single header, the standard headers and the engine headers most test files include,
+# parsed once for the program instead of once a file (about 2 CPU s a file under the sanitizers).
+# The header is built with the test files' own flags (-O0 under the sanitizers: GCC refuses a
+# precompiled header built at another -O, and says so with -Winvalid-pch, an error here).
+# test_main.cpp defines CATCH_CONFIG_RUNNER before its include, and the app's two GL-free units
+# are not test code: they are compiled as they are.
+set(TEXVIEW_TEST_PCH <catch2/catch.hpp> <algorithm> <cmath> <cstdlib> <cstring> <filesystem>
+    <fstream> <map> <random> <sstream> <string> <vector> <glm/glm.hpp> <glm/gtc/matrix_transform.hpp>
+    <texview/renderer.h> <texview/image.h> <texview/mesh.h> <texview/texture.h> "support.h")
+target_precompile_headers(texview_tests PRIVATE ${TEXVIEW_TEST_PCH})
+target_compile_options(texview_tests PRIVATE -Werror=invalid-pch)
+set_source_files_properties(test_main.cpp ${PROJECT_SOURCE_DIR}/app/document.cpp ${PROJECT_SOURCE_DIR}/app/motion_quality.cpp
+  PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+if(TEXVIEW_SANITIZE)
+  set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/texview_tests.dir/cmake_pch.hxx.cxx
+    PROPERTIES COMPILE_OPTIONS -O0)
+endif()
 # The private stage headers (setup, shade, the SIMD kernels) have unit tests of their own.
 target_include_directories(texview_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_compile_definitions(texview_tests PRIVATE
