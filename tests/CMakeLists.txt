@@ -5,6 +5,10 @@ if(NOT TARGET texview_study)  # the app (and with it app/bench) is not built
   add_subdirectory(${PROJECT_SOURCE_DIR}/app/bench ${CMAKE_CURRENT_BINARY_DIR}/bench)
 endif()
 target_link_libraries(texview_tests PRIVATE texview_engine texview_study texview_texgen texview_modelgen Catch2::Catch2 texview::stb texview::hwy)
+# test_main.cpp is Catch2's whole implementation (CATCH_CONFIG_RUNNER) and the longest test file to
+# compile: 25.6 CPU s at Release's -O2, 16.6 at -O1, 14.5 at -O0. -O1 keeps the assertion handling
+# every test calls optimised; the sanitizer build's -O0 below replaces it there.
+set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS -O1)
 # Under the sanitizers the test files themselves compile unoptimised (the engine they call stays
 # at -O1): the sanitizer build took 8.6 of a clean-clone test.sh's 13 minutes, its 25 test files
 # full of Catch2 assertions are a large part of it, and the tests' own code is not where the
