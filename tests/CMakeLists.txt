@@ -17,21 +17,25 @@ if(TEXVIEW_SANITIZE)
   set_source_files_properties(test_main.cpp support.cpp ${TEXVIEW_TEST_SOURCES} PROPERTIES COMPILE_OPTIONS -O0)
 endif()
 # Catch2's single header, the standard headers and the engine headers most test files include,
-# parsed once for the program instead of once a file (about 2 CPU s a file under the sanitizers).
-# The header is built with the test files' own flags (-O0 under the sanitizers: GCC refuses a
-# precompiled header built at another -O, and says so with -Winvalid-pch, an error here).
+# parsed once for the program instead of once a file (about 1.4 CPU s a file in Release, 2 under the
+# sanitizers). The header is built with the test files' own flags (-O0 under the sanitizers: GCC
+# drops a precompiled header built at another -O, and -Werror=invalid-pch makes that an error).
 # test_main.cpp defines CATCH_CONFIG_RUNNER before its include, and the app's two GL-free units
-# are not test code: they are compiled as they are.
-set(TEXVIEW_TEST_PCH <catch2/catch.hpp> <algorithm> <cmath> <cstdlib> <cstring> <filesystem>
-    <fstream> <map> <random> <sstream> <string> <vector> <glm/glm.hpp> <glm/gtc/matrix_transform.hpp>
-    <texview/renderer.h> <texview/image.h> <texview/mesh.h> <texview/texture.h> "support.h")
-target_precompile_headers(texview_tests PRIVATE ${TEXVIEW_TEST_PCH})
-target_compile_options(texview_tests PRIVATE -Werror=invalid-pch)
-set_source_files_properties(test_main.cpp ${PROJECT_SOURCE_DIR}/app/document.cpp ${PROJECT_SOURCE_DIR}/app/motion_quality.cpp
-  PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
-if(TEXVIEW_SANITIZE)
-  set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/texview_tests.dir/cmake_pch.hxx.cxx
-    PROPERTIES COMPILE_OPTIONS -O0)
+# are not test code: they are compiled as they are. Not through ccache (the developers' build/):
+# ccache does not cache a file compiled with a precompiled header unless told to be sloppy about
+# it, so there the files keep their plain includes and their cache hits; test.sh's builds use none.
+if(NOT CMAKE_CXX_COMPILER_LAUNCHER MATCHES "ccache")
+  target_precompile_headers(texview_tests PRIVATE <catch2/catch.hpp> <algorithm> <cmath> <cstdlib>
+    <cstring> <filesystem> <fstream> <map> <random> <sstream> <string> <vector> <glm/glm.hpp>
+    <glm/gtc/matrix_transform.hpp> <texview/renderer.h> <texview/image.h> <texview/mesh.h>
+    <texview/texture.h> "support.h")
+  target_compile_options(texview_tests PRIVATE -Werror=invalid-pch)
+  set_source_files_properties(test_main.cpp ${PROJECT_SOURCE_DIR}/app/document.cpp
+    ${PROJECT_SOURCE_DIR}/app/motion_quality.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+  if(TEXVIEW_SANITIZE)
+    set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/texview_tests.dir/cmake_pch.hxx.cxx
+      PROPERTIES COMPILE_OPTIONS -O0)
+  endif()
 endif()
 # The private stage headers (setup, shade, the SIMD kernels) have unit tests of their own.
 target_include_directories(texview_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
