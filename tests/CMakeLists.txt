@@ -44,6 +44,9 @@ target_compile_definitions(texview_tests PRIVATE
   TEXVIEW_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
 include(Catch)
 catch_discover_tests(texview_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# The unit entries that take seconds get a COST too: they exist only once ctest reads the
+# discovered list, so the file that sets it is read after that list (see there).
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/test_costs.cmake)
 # catch_discover_tests makes one ctest entry a test case, named by the case; a ';' in a name splits
 # it into two entries that match no case (test_main.cpp makes those fail rather than pass empty).
 # This entry names the culprits before anyone has to read two mysterious failures.
@@ -79,16 +82,27 @@ if(TEXVIEW_BUILD_APP)
          FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
   endif()
   file(GLOB TEXVIEW_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+  # Each script's seconds in the ASan + UBSan stage of a quiet clean-clone run (2026-12-25 09:30,
+  # ctest -j2; the Release stage has the same order, about half the times). A script not listed
+  # gets 30, ahead of the unit entries (tests/test_costs.cmake).
+  set(TEXVIEW_CLI_COSTS export_cli 70 hostile_cli 68 viewer_compare 53 glbench_cli 38 viewer_input 28
+    viewer_export 26 viewer_screenshot 17 study_cli 17 viewer_recovery 17 viewer_files 14 render_cli 13
+    model_cli 12 viewer_usability 11 mesh_cli 10 viewer_mesh 8 reference_cli 5 detail_cli 3 limits_cli 2)
   foreach(script ${TEXVIEW_CLI_TESTS})
     get_filename_component(name ${script} NAME_WE)
     add_test(NAME cli.${name} COMMAND bash ${script} ${TEXVIEW_CLI_BINARY} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/out/cli)
-    # Under `ctest -j2` the scripts (tens of seconds each, a minute or more under the sanitizers)
-    # start first and the hundreds of short unit entries fill the other core around them. Without
-    # a COST a fresh clone (no Testing/Temporary/CTestCostData.txt yet, as in every clean
-    # ./test.sh) runs the entries in the order ctest lists them, the 280 unit entries first and the
-    # scripts last, among themselves, where the longest can leave a core idle at the end. Later
-    # runs order by the times ctest recorded.
-    set_tests_properties(cli.${name} PROPERTIES COST 100)
+    # Under `ctest -j2` the longest entries start first, longest first, and the hundreds of short
+    # unit entries fill the other core around them. Without a COST a fresh clone (no
+    # Testing/Temporary/CTestCostData.txt yet, as in every clean ./test.sh) runs the entries in the
+    # order ctest lists them, the 300 unit entries first and the scripts last, where the longest
+    # can leave a core idle at the end. Later runs order by the times ctest recorded.
+    list(FIND TEXVIEW_CLI_COSTS ${name} at)
+    set(cost 30)
+    if(at GREATER -1)
+      math(EXPR at "${at} + 1")
+      list(GET TEXVIEW_CLI_COSTS ${at} cost)
+    endif()
+    set_tests_properties(cli.${name} PROPERTIES COST ${cost})
   endforeach()
   # The GL peer's test also checks tools/plain_gl, the program its speed is checked against.
   set(plain_gl_env "PLAIN_GL=$<TARGET_FILE:plain_gl>")
