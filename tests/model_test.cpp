@@ -301,13 +301,24 @@ TEST_CASE("model: map_Kd's -s and -o are the texture's scale and offset, other o
 }
 
 TEST_CASE("model: undefined materials draw light grey with one warning, however many", "[model][mtl]") {
+    // Issue 29 U6's 5 000. The load's time grows with the square of the count (each material's
+    // part is gathered from all the faces): 0.3 CPU s in Release, 26 s under ASan + UBSan, so the
+    // sanitizer build loads 500, still far more than the warnings' cap (kMaxModelWarnings) and
+    // than the three names the warning lists: the one-warning assertion holds at either count.
+#if defined(__SANITIZE_ADDRESS__)
+    constexpr int kUndefined = 500;
+#else
+    constexpr int kUndefined = 5000;
+#endif
+    static_assert(std::size_t(kUndefined) > kMaxModelWarnings + 3);
     std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
-    for (int i = 0; i < 5000; ++i) obj += "usemtl m" + std::to_string(i) + "\nf 1 2 3\n";
+    for (int i = 0; i < kUndefined; ++i) obj += "usemtl m" + std::to_string(i) + "\nf 1 2 3\n";
     Result<Model> m = loadModel(writeText("undefined.obj", obj));
     REQUIRE(m);
     REQUIRE(m->warnings.size() == 1);
-    CHECK(m->warnings[0] == m->path + ":4: 5000 materials are defined in no MTL file read (m0, m1, m2 and 4997 more); "
-                                      "drawing them light grey");
+    CHECK(m->warnings[0] == m->path + ":4: " + std::to_string(kUndefined) +
+                                " materials are defined in no MTL file read (m0, m1, m2 and " +
+                                std::to_string(kUndefined - 3) + " more); drawing them light grey");
     // Drawn as the neutral grey where the scene gives no material, never the placeholder.
     Object o;
     o.shape = Shape::Mesh;
