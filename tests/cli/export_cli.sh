@@ -9,8 +9,12 @@ require_tools ffmpeg ffprobe compare python3
 rm -rf "$out" && mkdir -p "$out"
 scene=$src/assets/scenes/default.json
 frames_in() { ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 "$1"; }
-# The time of frame k as the shortest decimal that reads back as the same double as k / fps.
-time_of() { python3 -c "print(repr($1 / $2))"; }
+# The times of frames 0 to N-1 as the shortest decimals that read back as the same doubles as
+# k / fps: one python3 for all of them (a start of it is a third of a CPU second on the shared
+# machine, more than a frame of this size costs texview).
+times_of() { python3 -c "print(*(repr(k / $2) for k in range($1)))"; }
+# at_least VALUE MIN: a PSNR (a number, or inf for identical images) is at least MIN
+at_least() { awk -v v="$1" -v m="$2" 'BEGIN { exit !(v == "inf" || (v ~ /^[0-9]+(\.[0-9]*)?$/ && v + 0 >= m)) }'; }
 
 # A 1 s path that turns and zooms, and one of 1.05 s (10.5 frames at 10 fps).
 printf '{"keyframes": [{"time": 0, "position": [0,-30,12], "target": [0,0,0]},
@@ -24,10 +28,11 @@ size=(--width 160 --height 90)
 check "a sequence export exits 0" test $? -eq 0
 check "1 s at 12 fps is 12 frames, f000 to f011" test "$(ls "$out/seq" | wc -l)" -eq 12 -a -e "$out/seq/f011.png"
 check "it says what it wrote" grep -q "wrote $out/seq/f%03d.png (12 frames, 160x90 at 12 fps" "$out/stdout.txt"
-same=0
-for k in $(seq 0 11); do
-  "$bin" render "$scene" --path "$out/path.json" --time "$(time_of "$k" 12)" -o "$out/one.png" "${size[@]}" >/dev/null
+same=0 k=0
+for t in $(times_of 12 12); do
+  "$bin" render "$scene" --path "$out/path.json" --time "$t" -o "$out/one.png" "${size[@]}" >/dev/null
   cmp -s "$out/one.png" "$(printf "$out/seq/f%03d.png" "$k")" && same=$((same + 1))
+  k=$((k + 1))
 done
 check "every frame k is byte-identical to render --time k/12 (12 of 12, got $same)" test "$same" -eq 12
 cmp -s "$out/seq/f000.png" "$out/seq/f011.png"
@@ -92,12 +97,12 @@ for ext in mp4 mkv; do
   check "the .$ext holds 12 frames" test "$(frames_in "$out/video.$ext")" = 12
   check "the .$ext is H.264 4:4:4 at 12 fps" test "$(ffprobe -v error -show_entries stream=codec_name,pix_fmt,r_frame_rate -of csv=p=0 "$out/video.$ext")" = "h264,yuv444p,12/1"
   worst=$(worst_psnr "$out/video.$ext" "$out/seq/f%03d.png" 12)
-  check "the .$ext decodes to the frames within 40 dB (worst frame $worst dB)" python3 -c "import sys; sys.exit(not float('$worst') >= 40)"
+  check "the .$ext decodes to the frames within 40 dB (worst frame $worst dB)" at_least "$worst" 40
 done
 "$bin" render "$scene" --path "$out/path.json" --fps 12 -o "$out/standard.mp4" "${size[@]}" >/dev/null 2>&1
 check "the standard quality is 4:2:0, which every player takes" test "$(ffprobe -v error -show_entries stream=pix_fmt,color_space -of csv=p=0 "$out/standard.mp4")" = "yuv420p,bt709"
 worst=$(worst_psnr "$out/standard.mp4" "$out/seq/f%03d.png" 12)
-check "the standard quality decodes within 33 dB (worst frame $worst dB)" python3 -c "import sys; sys.exit(not float('$worst') >= 33)"
+check "the standard quality decodes within 33 dB (worst frame $worst dB)" at_least "$worst" 33
 check "no partial file is left beside a finished video" test -z "$(ls "$out" | grep partial)"
 
 # Colour, not only PSNR (issue 30): flat red, green and blue faces (ambient light only) decoded
