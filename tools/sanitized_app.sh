@@ -9,8 +9,22 @@
 # them. Preloaded, the driver is never unloaded: the blocks stay reachable and nothing is
 # reported, while a leak of ours still is (tools/lsan.supp, ctest lsan.own_leak_still_fails).
 #   tools/sanitized_app.sh BINARY [ARGS...]
+#
+# Only where the command can open a GL display: the driver (Mesa with its LLVM) costs about 0.1 CPU s
+# of start-up a process under the sanitizers, and the command-line tests start the app some 300
+# times for subcommands that never load it (render, bench without --gl, gen-*, study, probe).
+# Anything else (the viewer, bench --gl, tools/plain_gl) still gets it. Should one of those
+# subcommands come to open a display, its run reports the driver's 112 bytes and fails: never
+# silently.
 driver=${TEXVIEW_GL_DRIVER:-/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so}
-if [ -f "$driver" ]; then
+gl=1
+case "${2-}" in
+  render|gen-textures|gen-models|study|probe) gl=0 ;;
+  bench)
+    gl=0
+    for arg in "$@"; do [ "$arg" = --gl ] && gl=1; done ;;
+esac
+if [ "$gl" = 1 ] && [ -f "$driver" ]; then
   # The preload comes before the sanitizer runtime in the link order; that is fine here.
   LD_PRELOAD="$driver${LD_PRELOAD:+:$LD_PRELOAD}"
   ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}verify_asan_link_order=0"
