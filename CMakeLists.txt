@@ -23,7 +23,12 @@ if(TEXVIEW_SANITIZE)
   # -O1 after Release's -O2: the instrumented build compiles in far less time, still fast enough.
   target_compile_options(texview_options INTERFACE -O1 -fsanitize=address,undefined -fno-omit-frame-pointer
     -Wno-maybe-uninitialized)
-  target_link_options(texview_options INTERFACE -fsanitize=address,undefined)
+  # -no-pie: a position-independent executable carries a relative relocation for every pointer in
+  # its data, and the sanitizers' metadata (global descriptors, type descriptors) make that 1.8
+  # million of them in the app (44 MB of .rela.dyn, 720 without PIE), which the loader applies,
+  # writing those pages, at every start: 0.12 of the 0.27 CPU s a refused render took, and the
+  # ASan test stage starts the app and the test program about 600 times.
+  target_link_options(texview_options INTERFACE -fsanitize=address,undefined -no-pie)
 endif()
 if(TEXVIEW_TSAN)
   if(TEXVIEW_SANITIZE OR TEXVIEW_FUZZ)
