@@ -12,14 +12,14 @@
 #
 # Only where the command can open a GL display: the driver (Mesa with its LLVM) costs about 0.1 CPU s
 # of start-up a process under the sanitizers, and the command-line tests start the app some 300
-# times for subcommands that never load it (render, bench without --gl, gen-*, study, probe).
-# Anything else (the viewer, bench --gl, tools/plain_gl) still gets it. Should one of those
-# subcommands come to open a display, its run reports the driver's 112 bytes and fails: never
-# silently.
+# times for subcommands that never load it (render, bench without --gl, gen-*, probe). Anything
+# else (the viewer, bench --gl, study, whose methods include the GL renderer, tools/plain_gl)
+# still gets it. Should one of those subcommands come to open a display, its run reports the
+# driver's 112 bytes and fails, never silently (as cli.study_cli did when study was on the list).
 driver=${TEXVIEW_GL_DRIVER:-/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so}
 gl=1
 case "${2-}" in
-  render|gen-textures|gen-models|study|probe) gl=0 ;;
+  render|gen-textures|gen-models|probe) gl=0 ;;
   bench)
     gl=0
     for arg in "$@"; do [ "$arg" = --gl ] && gl=1; done ;;
