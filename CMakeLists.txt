@@ -23,13 +23,21 @@ if(TEXVIEW_SANITIZE)
   # -O1 after Release's -O2: the instrumented build compiles in far less time, still fast enough.
   target_compile_options(texview_options INTERFACE -O1 -fsanitize=address,undefined -fno-omit-frame-pointer
     -Wno-maybe-uninitialized)
-  target_link_options(texview_options INTERFACE -fsanitize=address,undefined)
+  # -no-pie: a position-independent executable carries a relative relocation for every pointer in
+  # its data, and the sanitizers' metadata (global descriptors, type descriptors) make that 1.8
+  # million of them in the app (44 MB of .rela.dyn, 720 without PIE), which the loader applies,
+  # writing those pages, at every start: 0.12 of the 0.27 CPU s a refused render took, and the
+  # ASan test stage starts the app and the test program about 600 times.
+  target_link_options(texview_options INTERFACE -fsanitize=address,undefined -no-pie)
 endif()
 if(TEXVIEW_TSAN)
   if(TEXVIEW_SANITIZE OR TEXVIEW_FUZZ)
     message(FATAL_ERROR "TEXVIEW_TSAN cannot be combined with TEXVIEW_SANITIZE or TEXVIEW_FUZZ")
   endif()
-  target_compile_options(texview_options INTERFACE -O1 -fsanitize=thread -fno-omit-frame-pointer -g)
+  # -g1: the line tables and function descriptions a report's stack needs (file:line, inlined
+  # frames included), without the variables' debug information full -g writes: a quarter of each
+  # file's compile time (shade.cpp 5.39 -> 4.05 CPU s, renderer.cpp 7.67 -> 5.94).
+  target_compile_options(texview_options INTERFACE -O1 -fsanitize=thread -fno-omit-frame-pointer -g1)
   target_link_options(texview_options INTERFACE -fsanitize=thread)
 endif()
 if(TEXVIEW_FUZZ)
