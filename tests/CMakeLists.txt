@@ -83,9 +83,9 @@ if(TEXVIEW_BUILD_APP)
   endif()
   file(GLOB TEXVIEW_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
   # Each script's seconds in the ASan + UBSan stage of a quiet clean-clone run (2026-12-25 09:30,
-  # ctest -j2; the Release stage has the same order, about half the times). A script not listed
-  # gets 30, ahead of the unit entries (tests/test_costs.cmake).
-  set(TEXVIEW_CLI_COSTS export_cli 70 hostile_cli 68 viewer_compare 53 glbench_cli 38 viewer_input 28
+  # ctest -j2; glbench_cli raised to 90 for the shadow and displacement cases merged since; the Release stage has the same order, about half the times). A script not listed
+  # gets 30 (detail_study, new today), ahead of the unit entries (tests/test_costs.cmake).
+  set(TEXVIEW_CLI_COSTS glbench_cli 90 export_cli 70 hostile_cli 68 viewer_compare 53 viewer_input 28
     viewer_export 26 viewer_screenshot 17 study_cli 17 viewer_recovery 17 viewer_files 14 render_cli 13
     model_cli 12 viewer_usability 11 mesh_cli 10 viewer_mesh 8 reference_cli 5 detail_cli 3 limits_cli 2)
   foreach(script ${TEXVIEW_CLI_TESTS})
