@@ -787,6 +787,26 @@ HWY_INLINE ShadowLerps shadowLerps(D d, const ShadeInputs& in, const DrawState& 
     return s;
 }
 
+// The pyramid's least and greatest depth of cells `at` (minMax[2 at] and minMax[2 at + 1]). On
+// AVX2 and up, each cell's pair is one 64-bit gather element: half the gathered elements of two
+// float gathers (the soft-shadow passes are bound by gathers), the same floats.
+HWY_INLINE void pyramidMinMax(D d, const float* minMax, VI at, V& least, V& greatest) {
+#if HWY_TARGET <= HWY_AVX2
+    const hn::Half<DI> dih;
+    const hn::Rebind<int64_t, decltype(dih)> di64;
+    const hn::Rebind<double, decltype(dih)> dd;
+    const double* pairs = reinterpret_cast<const double*>(minMax);  // minMax is 8-byte aligned, pairs at even indices
+    const V a = hn::BitCast(d, hn::GatherIndex(dd, pairs, hn::PromoteTo(di64, hn::LowerHalf(dih, at))));
+    const V b = hn::BitCast(d, hn::GatherIndex(dd, pairs, hn::PromoteTo(di64, hn::UpperHalf(dih, at))));
+    least = hn::ConcatEven(d, b, a);
+    greatest = hn::ConcatOdd(d, b, a);
+#else
+    const VI at2 = hn::Add(at, at);
+    least = hn::GatherIndex(d, minMax, at2);
+    greatest = hn::GatherIndex(d, minMax + 1, at2);
+#endif
+}
+
 // The light's visible share at world points p with interpolated normals nb (ShadowLookup::
 // visibility at p and glm::normalize(nb), shadow.h), lanes past `count` 1. Bit for bit the
 // scalar lookup's: a hard or PCF lookup whose taps all fall inside the lookup point's face (most
@@ -905,9 +925,10 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
                     for (const VI& jj : js)
                         for (const VI& ii : is) {
                             const VI at = hn::Add(hn::Add(offsetL, hn::Mul(hn::Add(faceBase, jj), sideL)), ii);
-                            const VI at2 = hn::Add(at, at);
-                            lo = hn::Min(lo, hn::GatherIndex(d, pyr.minMax.data(), at2));
-                            hi = hn::Max(hi, hn::GatherIndex(d, pyr.minMax.data() + 1, at2));
+                            V least, greatest;
+                            pyramidMinMax(d, pyr.minMax.data(), at, least, greatest);
+                            lo = hn::Min(lo, least);
+                            hi = hn::Max(hi, greatest);
                         }
                     const auto open = hn::Not(hn::Or(litExit, umbraExit));
                     const auto noBlocker = hn::And(open, hn::Not(hn::Lt(lo, reference)));
