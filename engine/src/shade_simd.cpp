@@ -980,27 +980,93 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
                 result = hn::IfThenElse(umbraExit, zero, one);
                 const auto search = hn::Not(hn::Or(litExit, umbraExit));
                 if (!hn::AllFalse(d, search)) {
-                    // 2. The search: blockers within their own reach; their mean depth.
-                    const V kzr = hn::Mul(k, ma);
-                    V sum = zero, blockers = zero;
-                    for (const PcssTap& t : kPcssTaps) {
-                        const V z = stored(hn::Div(hn::Mul(hn::Set(d, t.i), hsv), three), hn::Div(hn::Mul(hn::Set(d, t.j), hsv), three));
-                        const V distance = hn::Div(hn::Mul(hn::Set(d, t.length), hsv), three);
-                        const auto blocker = hn::And(hn::Lt(z, reference), hn::Le(hn::Mul(z, hn::Add(distance, k)), kzr));
-                        sum = hn::Add(sum, hn::IfThenElseZero(blocker, z));
-                        blockers = hn::Add(blockers, hn::IfThenElseZero(blocker, one));
+                    // 2. The search: blockers within their own reach; their mean depth. 3. The
+                    // penumbra hp; 4. the filter over the disc of radius hp. Generic in the vector
+                    // width: dx's lanes are the lookups' (the same operations at any width).
+                    const auto searchFilter = [&](auto dx, auto scx, auto tcx, auto stepx, auto max, auto facex, auto refx,
+                                                  auto hsvx, auto kx) HWY_ATTR {
+                        using VX = decltype(scx);
+                        const hn::RebindToSigned<decltype(dx)> dix;
+                        const VX onex = hn::Set(dx, 1.0f), zerox = hn::Zero(dx), halfx = hn::Set(dx, 0.5f),
+                                 threex = hn::Set(dx, 3.0f), rx = hn::Set(dx, float(res));
+                        const auto lastx = hn::Set(dix, res - 1), resIx = hn::Set(dix, res);
+                        const auto faceRowx = hn::Mul(facex, resIx);
+                        const auto texelx = [&](VX c) HWY_ATTR {  // texelIndex
+                            const VX st = hn::Mul(hn::Add(hn::Div(c, max), onex), halfx);
+                            return hn::Min(hn::Max(hn::ConvertTo(dix, hn::Floor(hn::Mul(st, rx))), hn::Zero(dix)), lastx);
+                        };
+                        const auto storedx = [&](VX du, VX dv) HWY_ATTR {
+                            const auto j = texelx(hn::Add(tcx, hn::Mul(dv, stepx)));
+                            const auto i = texelx(hn::Add(scx, hn::Mul(du, stepx)));
+                            return hn::GatherIndex(dx, cube->depth.data(), hn::Add(hn::Mul(hn::Add(faceRowx, j), resIx), i));
+                        };
+                        const VX kzr = hn::Mul(kx, max);
+                        VX sum = zerox, blockers = zerox;
+                        for (const PcssTap& t : kPcssTaps) {
+                            const VX z = storedx(hn::Div(hn::Mul(hn::Set(dx, t.i), hsvx), threex),
+                                                 hn::Div(hn::Mul(hn::Set(dx, t.j), hsvx), threex));
+                            const VX distance = hn::Div(hn::Mul(hn::Set(dx, t.length), hsvx), threex);
+                            const auto blocker = hn::And(hn::Lt(z, refx), hn::Le(hn::Mul(z, hn::Add(distance, kx)), kzr));
+                            sum = hn::Add(sum, hn::IfThenElseZero(blocker, z));
+                            blockers = hn::Add(blockers, hn::IfThenElseZero(blocker, onex));
+                        }
+                        const VX zb = hn::Div(sum, blockers);
+                        const VX hp0 = hn::Div(hn::Mul(kx, hn::Sub(max, zb)), zb);  // clamped to [1/2, hsv]
+                        const VX hp = hn::IfThenElse(hn::Lt(hp0, halfx), halfx, hn::IfThenElse(hn::Lt(hsvx, hp0), hsvx, hp0));
+                        const VX spacing = hn::Mul(hp, hn::Set(dx, kPcssSpacing));
+                        VX lit = zerox;
+                        for (const PcssTap& t : kPcssTaps)
+                            lit = hn::Add(lit, hn::IfThenZeroElse(hn::Lt(storedx(hn::Mul(hn::Set(dx, t.i), spacing),
+                                                                                 hn::Mul(hn::Set(dx, t.j), spacing)),
+                                                                         refx),
+                                                                  onex));
+                        return hn::IfThenElse(hn::Eq(blockers, zerox), onex, hn::Div(lit, hn::Set(dx, float(kPcssTapCount))));
+                    };
+#if HWY_TARGET <= HWY_AVX2
+                    // Few lanes searching (a penumbra's edge crossing the vector): those lanes
+                    // compressed into half a vector, so the other lanes' 74 gathered taps are not paid.
+                    const size_t searching = hn::CountTrue(d, search);
+                    const auto compressed = [&](auto dx, auto narrow) HWY_ATTR {
+                        const auto searchI = hn::RebindMask(di, search);
+                        const auto filtered = searchFilter(dx, narrow(hn::Compress(sc, search)), narrow(hn::Compress(tc, search)),
+                                                           narrow(hn::Compress(step, search)), narrow(hn::Compress(ma, search)),
+                                                           narrow(hn::Compress(face, searchI)), narrow(hn::Compress(reference, search)),
+                                                           narrow(hn::Compress(hsv, search)), narrow(hn::Compress(k, search)));
+                        HWY_ALIGN float lanesOut[kMaxLanes];
+                        HWY_ALIGN int32_t which[kMaxLanes];
+                        hn::Store(filtered, dx, lanesOut);
+                        hn::Store(hn::Compress(hn::Iota(di, 0), searchI), di, which);
+                        hn::Store(result, d, vis);
+                        for (size_t i = 0; i < searching; ++i) vis[which[i]] = lanesOut[i];
+                        return hn::Load(d, vis);
+                    };
+                    const hn::Half<D> dh;
+                    const hn::Half<DI> dih;
+                    const auto toHalf = [&](auto v) HWY_ATTR {
+                        if constexpr (hwy::IsFloat<hn::TFromV<decltype(v)>>()) return hn::LowerHalf(dh, v);
+                        else return hn::LowerHalf(dih, v);
+                    };
+                    bool done = false;
+                    if constexpr (hn::MaxLanes(D()) >= 16)
+                        if (searching <= size_t(lanes) / 4) {
+                        done = true;
+                        const hn::Half<decltype(dh)> dq;
+                        const hn::Half<decltype(dih)> diq;
+                        result = compressed(dq, [&](auto v) HWY_ATTR {
+                            if constexpr (hwy::IsFloat<hn::TFromV<decltype(v)>>()) return hn::LowerHalf(dq, toHalf(v));
+                            else return hn::LowerHalf(diq, toHalf(v));
+                        });
                     }
-                    const V zb = hn::Div(sum, blockers);
-                    // 3. The penumbra hp; 4. the filter over the disc of radius hp.
-                    const V hp = clampV(hn::Div(hn::Mul(k, hn::Sub(ma, zb)), zb), half, hsv);
-                    const V spacing = hn::Mul(hp, hn::Set(d, kPcssSpacing));
-                    V lit = zero;
-                    for (const PcssTap& t : kPcssTaps)
-                        lit = hn::Add(lit, hn::IfThenZeroElse(hn::Lt(stored(hn::Mul(hn::Set(d, t.i), spacing), hn::Mul(hn::Set(d, t.j), spacing)),
-                                                                     reference),
-                                                              one));
-                    const V filtered = hn::IfThenElse(hn::Eq(blockers, zero), one, hn::Div(lit, hn::Set(d, float(kPcssTapCount))));
-                    result = hn::IfThenElse(search, filtered, result);
+                    if (!done && searching <= size_t(lanes) / 2) {
+                        done = true;
+                        result = compressed(dh, toHalf);
+                    }
+                    if (!done)
+#endif
+                    {
+                        const V filtered = searchFilter(d, sc, tc, step, ma, face, reference, hsv, k);
+                        result = hn::IfThenElse(search, filtered, result);
+                    }
                 }
             }
             hn::Store(result, d, vis);
