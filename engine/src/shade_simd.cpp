@@ -787,6 +787,20 @@ HWY_INLINE ShadowLerps shadowLerps(D d, const ShadeInputs& in, const DrawState& 
     return s;
 }
 
+// kCubeAxis, kCubeS and kCubeT (x, y, z rows each) by face, padded to a vector for
+// TableLookupLanes.
+struct CubeTables {
+    HWY_ALIGN float v[9][kMaxLanes];
+};
+inline CubeTables makeCubeTables() {
+    CubeTables t{};
+    const glm::vec3* tables[3] = {kCubeAxis, kCubeS, kCubeT};
+    for (int which = 0; which < 3; ++which)
+        for (int f = 0; f < 6; ++f)
+            for (int c = 0; c < 3; ++c) t.v[3 * which + c][f] = tables[which][f][c];
+    return t;
+}
+
 // The pyramid's least and greatest depth of cells `at` (minMax[2 at] and minMax[2 at + 1]). On
 // AVX2 and up, each cell's pair is one 64-bit gather element: half the gathered elements of two
 // float gathers (the soft-shadow passes are bound by gathers), the same floats.
@@ -882,7 +896,14 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
         const bool pyramid = !pcss || pyr.levels > 0;
         const auto ok = hn::And(hn::And(hn::Gt(zp, zero), hn::Gt(ma, pyramid ? zero : hn::Set(d, kInfinity))),
                                 hn::And(inside(sc), inside(tc)));
-        if (!hn::AllFalse(d, ok)) {
+        // PCSS lookups the pyramid cannot serve (the search crosses the face edge, or no pyramid):
+        // the search and filter at hs, their taps across the edge as TapContext::tap takes them.
+#if HWY_TARGET <= HWY_AVX2
+        const auto edge = pcss ? hn::AndNot(ok, hn::And(hn::Gt(zp, zero), hn::Gt(ma, zero))) : hn::Lt(one, zero);
+#else
+        const auto edge = hn::Lt(one, zero);
+#endif
+        if (!hn::AllFalse(d, hn::Or(ok, edge))) {
             const VI last = hn::Set(di, res - 1), resI = hn::Set(di, res);
             const auto texel = [&](V c) HWY_ATTR {  // texelIndex
                 const V st = hn::Mul(hn::Add(hn::Div(c, ma), one), half);
@@ -977,14 +998,39 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
                     }
                     litExit = hn::Or(litExit, hn::AndNot(hn::Or(litExit, umbraExit), hn::Not(reaches)));
                 }
-                result = hn::IfThenElse(umbraExit, zero, one);
-                const auto search = hn::Not(hn::Or(litExit, umbraExit));
-                if (!hn::AllFalse(d, search)) {
-                    // 2. The search: blockers within their own reach; their mean depth. 3. The
-                    // penumbra hp; 4. the filter over the disc of radius hp. Generic in the vector
-                    // width: dx's lanes are the lookups' (the same operations at any width).
-                    const auto searchFilter = [&](auto dx, auto scx, auto tcx, auto stepx, auto max, auto facex, auto refx,
-                                                  auto hsvx, auto kx) HWY_ATTR {
+                // The edge taps' cube maths: cubeCoord's face and coordinates (as the lookup
+                // point's above), kCubeAxis, kCubeS and kCubeT per lane's face.
+                struct Coord {
+                    VI face;
+                    V sc, tc, ma;
+                };
+                const auto coordOf = [&](V3 q) HWY_ATTR {
+                    const V qx = hn::Abs(q.x), qy = hn::Abs(q.y), qz = hn::Abs(q.z);
+                    const auto inX = hn::And(hn::Ge(qx, qy), hn::Ge(qx, qz));
+                    const auto inY = hn::AndNot(inX, hn::Ge(qy, qz));
+                    const auto pX = hn::Ge(q.x, zero), pY = hn::Ge(q.y, zero), pZ = hn::Ge(q.z, zero);
+                    const V mx = hn::Neg(q.x), my = hn::Neg(q.y), mz = hn::Neg(q.z);
+                    Coord c;
+                    c.ma = hn::IfThenElse(inX, hn::IfThenElse(pX, q.x, mx), hn::IfThenElse(inY, hn::IfThenElse(pY, q.y, my), hn::IfThenElse(pZ, q.z, mz)));
+                    c.sc = hn::IfThenElse(inX, hn::IfThenElse(pX, mz, q.z), hn::IfThenElse(inY, q.x, hn::IfThenElse(pZ, q.x, mx)));
+                    c.tc = hn::IfThenElse(inY, hn::IfThenElse(pY, q.z, mz), my);
+                    c.face = hn::IfThenElse(hn::RebindMask(di, inX), hn::IfThenElse(hn::RebindMask(di, pX), hn::Zero(di), hn::Set(di, 1)),
+                                            hn::IfThenElse(hn::RebindMask(di, inY),
+                                                           hn::IfThenElse(hn::RebindMask(di, pY), hn::Set(di, 2), hn::Set(di, 3)),
+                                                           hn::IfThenElse(hn::RebindMask(di, pZ), hn::Set(di, 4), hn::Set(di, 5))));
+                    return c;
+                };
+                [[maybe_unused]] constexpr int kAxisTable = 0, kSTable = 1, kTTable = 2;
+                static const CubeTables cubeTables = makeCubeTables();
+                const auto tableOf = [&](int which, VI f) HWY_ATTR {
+                    const auto at = hn::IndicesFromVec(d, f);
+                    return V3{hn::TableLookupLanes(hn::Load(d, cubeTables.v[3 * which]), at),
+                              hn::TableLookupLanes(hn::Load(d, cubeTables.v[3 * which + 1]), at),
+                              hn::TableLookupLanes(hn::Load(d, cubeTables.v[3 * which + 2]), at)};
+                };
+                V3 faceA, faceS, faceT;  // the lookup face's, set where edge lanes search
+                const auto searchFilter = [&](auto dx, auto scx, auto tcx, auto stepx, auto max, auto facex, auto refx,
+                                                  auto hsvx, auto kx, auto edgeTaps) HWY_ATTR {
                         using VX = decltype(scx);
                         const hn::RebindToSigned<decltype(dx)> dix;
                         const VX onex = hn::Set(dx, 1.0f), zerox = hn::Zero(dx), halfx = hn::Set(dx, 0.5f),
@@ -995,18 +1041,39 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
                             const VX st = hn::Mul(hn::Add(hn::Div(c, max), onex), halfx);
                             return hn::Min(hn::Max(hn::ConvertTo(dix, hn::Floor(hn::Mul(st, rx))), hn::Zero(dix)), lastx);
                         };
-                        const auto storedx = [&](VX du, VX dv) HWY_ATTR {
-                            const auto j = texelx(hn::Add(tcx, hn::Mul(dv, stepx)));
-                            const auto i = texelx(hn::Add(scx, hn::Mul(du, stepx)));
-                            return hn::GatherIndex(dx, cube->depth.data(), hn::Add(hn::Mul(hn::Add(faceRowx, j), resIx), i));
+                        // The tap's stored depth and the reference it is compared with.
+                        const auto tapx = [&](VX du, VX dv, VX& z, VX& ref) HWY_ATTR {
+                            const VX sct = hn::Add(scx, hn::Mul(du, stepx)), tct = hn::Add(tcx, hn::Mul(dv, stepx));
+                            z = hn::GatherIndex(dx, cube->depth.data(), hn::Add(hn::Mul(hn::Add(faceRowx, texelx(tct)), resIx), texelx(sct)));
+                            ref = refx;
+                            if constexpr (decltype(edgeTaps)::value) {
+                                const auto inFace = hn::And(hn::Lt(hn::Abs(sct), max), hn::Lt(hn::Abs(tct), max));
+                                if (hn::AllTrue(dx, inFace)) return;
+                                // The direction ma A + sc S + tc T of the lookup face, its cubeCoord.
+                                const V3 q = {hn::Add(hn::Add(hn::Mul(max, faceA.x), hn::Mul(sct, faceS.x)), hn::Mul(tct, faceT.x)),
+                                              hn::Add(hn::Add(hn::Mul(max, faceA.y), hn::Mul(sct, faceS.y)), hn::Mul(tct, faceT.y)),
+                                              hn::Add(hn::Add(hn::Mul(max, faceA.z), hn::Mul(sct, faceS.z)), hn::Mul(tct, faceT.z))};
+                                const Coord c = coordOf(q);
+                                const auto texel2 = [&](VX v) HWY_ATTR {
+                                    const VX st = hn::Mul(hn::Add(hn::Div(v, c.ma), onex), halfx);
+                                    return hn::Min(hn::Max(hn::ConvertTo(dix, hn::Floor(hn::Mul(st, rx))), hn::Zero(dix)), lastx);
+                                };
+                                const VX z2 = hn::GatherIndex(dx, cube->depth.data(),
+                                                              hn::Add(hn::Mul(hn::Add(hn::Mul(c.face, resIx), texel2(c.tc)), resIx), texel2(c.sc)));
+                                const V3 a2 = tableOf(kAxisTable, c.face);
+                                const VX zf = hn::IfThenElse(hn::RebindMask(dx, hn::Eq(c.face, facex)), max, dot(ps, a2));
+                                const VX ref2 = hn::Sub(zf, hn::Mul(hn::Div(hn::Mul(hn::Set(dx, 2.0f), zf), rx), biasTexels));
+                                z = hn::IfThenElse(inFace, z, z2);
+                                ref = hn::IfThenElse(inFace, ref, ref2);
+                            }
                         };
                         const VX kzr = hn::Mul(kx, max);
                         VX sum = zerox, blockers = zerox;
                         for (const PcssTap& t : kPcssTaps) {
-                            const VX z = storedx(hn::Div(hn::Mul(hn::Set(dx, t.i), hsvx), threex),
-                                                 hn::Div(hn::Mul(hn::Set(dx, t.j), hsvx), threex));
+                            VX z, ref;
+                            tapx(hn::Div(hn::Mul(hn::Set(dx, t.i), hsvx), threex), hn::Div(hn::Mul(hn::Set(dx, t.j), hsvx), threex), z, ref);
                             const VX distance = hn::Div(hn::Mul(hn::Set(dx, t.length), hsvx), threex);
-                            const auto blocker = hn::And(hn::Lt(z, refx), hn::Le(hn::Mul(z, hn::Add(distance, kx)), kzr));
+                            const auto blocker = hn::And(hn::Lt(z, ref), hn::Le(hn::Mul(z, hn::Add(distance, kx)), kzr));
                             sum = hn::Add(sum, hn::IfThenElseZero(blocker, z));
                             blockers = hn::Add(blockers, hn::IfThenElseZero(blocker, onex));
                         }
@@ -1015,13 +1082,19 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
                         const VX hp = hn::IfThenElse(hn::Lt(hp0, halfx), halfx, hn::IfThenElse(hn::Lt(hsvx, hp0), hsvx, hp0));
                         const VX spacing = hn::Mul(hp, hn::Set(dx, kPcssSpacing));
                         VX lit = zerox;
-                        for (const PcssTap& t : kPcssTaps)
-                            lit = hn::Add(lit, hn::IfThenZeroElse(hn::Lt(storedx(hn::Mul(hn::Set(dx, t.i), spacing),
-                                                                                 hn::Mul(hn::Set(dx, t.j), spacing)),
-                                                                         refx),
-                                                                  onex));
+                        for (const PcssTap& t : kPcssTaps) {
+                            VX z, ref;
+                            tapx(hn::Mul(hn::Set(dx, t.i), spacing), hn::Mul(hn::Set(dx, t.j), spacing), z, ref);
+                            lit = hn::Add(lit, hn::IfThenZeroElse(hn::Lt(z, ref), onex));
+                        }
                         return hn::IfThenElse(hn::Eq(blockers, zerox), onex, hn::Div(lit, hn::Set(dx, float(kPcssTapCount))));
                     };
+                result = hn::IfThenElse(umbraExit, zero, one);
+                const auto search = hn::Not(hn::Or(litExit, umbraExit));
+                if (!hn::AllFalse(d, search)) {
+                    // 2. The search: blockers within their own reach; their mean depth. 3. The
+                    // penumbra hp; 4. the filter over the disc of radius hp. Generic in the vector
+                    // width: dx's lanes are the lookups' (the same operations at any width).
 #if HWY_TARGET <= HWY_AVX2
                     // Few lanes searching (a penumbra's edge crossing the vector): those lanes
                     // compressed into half a vector, so the other lanes' 74 gathered taps are not paid.
@@ -1031,7 +1104,7 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
                         const auto filtered = searchFilter(dx, narrow(hn::Compress(sc, search)), narrow(hn::Compress(tc, search)),
                                                            narrow(hn::Compress(step, search)), narrow(hn::Compress(ma, search)),
                                                            narrow(hn::Compress(face, searchI)), narrow(hn::Compress(reference, search)),
-                                                           narrow(hn::Compress(hsv, search)), narrow(hn::Compress(k, search)));
+                                                           narrow(hn::Compress(hsv, search)), narrow(hn::Compress(k, search)), std::false_type());
                         HWY_ALIGN float lanesOut[kMaxLanes];
                         HWY_ALIGN int32_t which[kMaxLanes];
                         hn::Store(filtered, dx, lanesOut);
@@ -1064,13 +1137,19 @@ HWY_INLINE V visibilityOf(D d, const ShadowLookup& s, V3 p, V3 nb, int count) {
                     if (!done)
 #endif
                     {
-                        const V filtered = searchFilter(d, sc, tc, step, ma, face, reference, hsv, k);
+                        const V filtered = searchFilter(d, sc, tc, step, ma, face, reference, hsv, k, std::false_type());
                         result = hn::IfThenElse(search, filtered, result);
                     }
                 }
+#if HWY_TARGET <= HWY_AVX2
+                if (!hn::AllFalse(d, edge)) {
+                    faceA = tableOf(kAxisTable, face), faceS = tableOf(kSTable, face), faceT = tableOf(kTTable, face);
+                    result = hn::IfThenElse(edge, searchFilter(d, sc, tc, step, ma, face, reference, hs, k, std::true_type()), result);
+                }
+#endif
             }
             hn::Store(result, d, vis);
-            hn::Store(hn::IfThenElseZero(ok, one), d, vector);
+            hn::Store(hn::IfThenElseZero(hn::Or(ok, edge), one), d, vector);
         }
     }
     bool scalar = false;
