@@ -90,6 +90,13 @@ if(TEXVIEW_BUILD_APP)
     model_cli 12 viewer_usability 11 mesh_cli 10 viewer_mesh 8 reference_cli 5 detail_cli 3 limits_cli 2)
   foreach(script ${TEXVIEW_CLI_TESTS})
     get_filename_component(name ${script} NAME_WE)
+    # The surface-detail study's smoke test (a Python driver, gnuplot and ImageMagick around
+    # `texview render` and `render --reference`) runs in the Release stage only: under the
+    # sanitizers it took 81 s, and the engine paths it drives are the reference and displacement
+    # unit tests' ([reference], [displace], [detail]), which the ASan stage runs.
+    if(TEXVIEW_SANITIZE AND name STREQUAL "detail_study")
+      continue()
+    endif()
     add_test(NAME cli.${name} COMMAND bash ${script} ${TEXVIEW_CLI_BINARY} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/out/cli)
     # Under `ctest -j2` the longest entries start first, longest first, and the hundreds of short
     # unit entries fill the other core around them. Without a COST a fresh clone (no
