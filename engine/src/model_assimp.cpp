@@ -511,6 +511,37 @@ std::string checkCollada(const std::string& b, const std::string& label) {
     return "";
 }
 
+// An ASCII FBX's Connections: an "OO" link (child, parent) from an object to itself, or a chain of
+// first parents that comes back to where it began, makes assimp's importer recurse without end (a
+// stack overflow: the fuzzer's C: "OO",200,200, tests/fuzz/regressions/assimp).
+std::string checkFbxConnections(const std::string& b, const std::string& label) {
+    std::map<long long, long long> parent;
+    for (std::size_t at = b.find("\"OO\""); at != std::string::npos; at = b.find("\"OO\"", at + 4)) {
+        const char* p = b.c_str() + at + 4;
+        long long ids[2];
+        bool ok = true;
+        for (long long& id : ids) {
+            while (*p == ' ' || *p == '\t') ++p;
+            if (*p != ',') { ok = false; break; }
+            ++p;
+            while (*p == ' ' || *p == '\t') ++p;
+            char* end = nullptr;
+            id = std::strtoll(p, &end, 10);
+            if (end == p) { ok = false; break; }
+            p = end;
+        }
+        if (!ok) continue;
+        if (ids[0] == ids[1]) return label + ": Connections: object " + std::to_string(ids[0]) + " is its own parent";
+        parent.emplace(ids[0], ids[1]);
+    }
+    for (const auto& link : parent) {
+        std::size_t steps = 0;
+        for (auto it = parent.find(link.first); it != parent.end(); it = parent.find(it->second))
+            if (++steps > parent.size()) return label + ": Connections: object " + std::to_string(link.first) + " is its own ancestor";
+    }
+    return "";
+}
+
 std::string checkFormat(const Format& f, const std::string& b, const std::string& label) {
     if (b.empty()) return label + ": empty file";
     const std::string ext = f.ext;
@@ -533,7 +564,7 @@ std::string checkFormat(const Format& f, const std::string& b, const std::string
     }
     if (ext == ".fbx") {
         if (startsWith(b, "Kaydara FBX Binary")) return "";
-        if (b.substr(0, 4096).find("FBXHeaderExtension") != std::string::npos) return "";
+        if (b.substr(0, 4096).find("FBXHeaderExtension") != std::string::npos) return checkFbxConnections(b, label);
         return label + ": not an FBX file (no 'Kaydara FBX Binary' or FBXHeaderExtension at its start)";
     }
     return "";
