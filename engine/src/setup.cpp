@@ -160,43 +160,100 @@ void Batch::flushTriangles(const FrameConstants& fc) {
 }
 
 void Batch::binTriangles(const FrameConstants& fc, std::size_t begin, std::size_t end) {
+    // Most triangles of a many-object frame lie inside one 64-pixel tile: one
+    // entry each, stored through a pointer into room made for the whole range at once (no
+    // push_back's capacity test an entry); a triangle over several tiles makes more room.
+    static_assert(kTileSize == 64, "tiles of 64 pixels: a pixel's tile is x >> 6");
+    constexpr int kTileShift = 6;
+    std::size_t n = binEntries.size();
+    binEntries.resize(n + (end - begin));
+    std::uint64_t* out = binEntries.data();
+    const std::uint64_t tilesX = std::uint64_t(fc.tilesX);
     for (std::size_t id = begin; id < end; ++id) {
         const RasterTriangle& rt = rasterTriangles[id];
-        for (int ty = rt.minY / kTileSize; ty <= rt.maxY / kTileSize; ++ty)
-            for (int tx = rt.minX / kTileSize; tx <= rt.maxX / kTileSize; ++tx)
-                binEntries.push_back(std::uint64_t(std::size_t(ty) * fc.tilesX + tx) << 32 | id);
+        // The bounds are inside the viewport (setupRasterTriangle), so never negative.
+        const int tx0 = rt.minX >> kTileShift, tx1 = rt.maxX >> kTileShift;
+        const int ty0 = rt.minY >> kTileShift, ty1 = rt.maxY >> kTileShift;
+        if ((tx0 ^ tx1) == 0 && (ty0 ^ ty1) == 0) {
+            out[n++] = (std::uint64_t(ty0) * tilesX + std::uint64_t(tx0)) << 32 | id;
+            continue;
+        }
+        const std::size_t tiles = std::size_t(tx1 - tx0 + 1) * std::size_t(ty1 - ty0 + 1);
+        binEntries.resize(binEntries.size() + tiles - 1);
+        out = binEntries.data();
+        for (int ty = ty0; ty <= ty1; ++ty)
+            for (int tx = tx0; tx <= tx1; ++tx)
+                out[n++] = (std::uint64_t(ty) * tilesX + std::uint64_t(tx)) << 32 | id;
     }
+    binEntries.resize(n);
 }
 
+namespace {
+
+// Triangles of a draw under about a pixel each (trianglesUnderAPixel): the draw's pieces (its
+// surviving clusters, or the whole mesh of a draw without clusters), each a bounding sphere
+// projected at its centre's depth as a disc of which half faces the eye, shared by its
+// triangles. A piece near or behind the eye counts as large.
+class SmallTriangleEstimate {
+public:
+    SmallTriangleEstimate(const FrameConstants& fc, const glm::mat4& clipFromObject, const glm::mat4& worldFromObj)
+        : clip_(clipFromObject) {
+        const glm::mat3 lin(worldFromObj);
+        stretch_ = std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])});
+        // Pixels per unit at depth w = 1: the projection's y scale (the length of clipFromWorld's y
+        // row, the view being a rotation) times half the height.
+        const glm::mat4& cw = fc.clipFromWorld;
+        focal_ = glm::length(glm::vec3(cw[0][1], cw[1][1], cw[2][1])) * 0.5 * fc.height;
+    }
+    // Adds a piece of `count` triangles within `radius` (object space) of `centre`; false when
+    // it is near or behind the eye (the estimate is then "large").
+    bool add(glm::vec3 centre, float radius, double count) {
+        const double w = double(clip_[0][3]) * centre.x + double(clip_[1][3]) * centre.y +
+                         double(clip_[2][3]) * centre.z + double(clip_[3][3]);
+        const double r = double(radius) * stretch_;
+        if (!(w > 2 * r)) return false;
+        const double px = r * focal_ / w;
+        area_ += 0.5 * 3.14159265358979 * px * px;
+        triangles_ += count;
+        return true;
+    }
+    bool small() const {
+        constexpr double kSmallTriangleArea = 16;  // pixels of the estimate a triangle
+        return area_ < kSmallTriangleArea * triangles_;
+    }
+
+private:
+    const glm::mat4& clip_;
+    double stretch_ = 0, focal_ = 0, area_ = 0, triangles_ = 0;
+};
+
+}  // namespace
+
 // Whether the triangles of a draw's surviving clusters (clusterList) are about a pixel or less,
-// which makes the small-triangle test of the cull worth its cost: each cluster's bounding
-// sphere projected at its centre's depth, as a disc of which half faces the eye, shared by its
-// triangles. A cluster near or behind the eye counts as large. The spheres hold strips of the
-// vertex-cache order, so the disc is 7 to 12 times the pixels the triangles cover: on the
-// displaced sphere filling the view it gives 8.2-8.7 pixels a triangle at 1 M triangles (about
-// 0.7 covered) and 42-57 at 100 k (7 covered, where the test found too few to pay: +4 %
-// geometry Ir).
+// which makes the small-triangle test of the cull worth its cost (SmallTriangleEstimate). The
+// spheres hold strips of the vertex-cache order, so the disc is 7 to 12 times the pixels the
+// triangles cover: on the displaced sphere filling the view it gives 8.2-8.7 pixels a triangle
+// at 1 M triangles (about 0.7 covered) and 42-57 at 100 k (7 covered, where the test found too
+// few to pay: +4 % geometry Ir).
 bool Batch::trianglesUnderAPixel(const FrameConstants& fc, const glm::mat4& clipFromObject, const glm::mat4& worldFromObj,
                                  const Mesh& m) const {
-    constexpr double kSmallTriangleArea = 16;  // pixels of the estimate a triangle
-    const glm::mat3 lin(worldFromObj);
-    const double stretch = std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])});
-    // Pixels per unit at depth w = 1: the projection's y scale (the length of clipFromWorld's y
-    // row, the view being a rotation) times half the height.
-    const glm::mat4& cw = fc.clipFromWorld;
-    const double focal = glm::length(glm::vec3(cw[0][1], cw[1][1], cw[2][1])) * 0.5 * fc.height;
-    double area = 0, triangles = 0;
+    SmallTriangleEstimate estimate(fc, clipFromObject, worldFromObj);
     for (const std::uint32_t c : clusterList) {
         const MeshCluster& cl = m.clusters[c];
-        const double w = double(clipFromObject[0][3]) * cl.centre.x + double(clipFromObject[1][3]) * cl.centre.y +
-                         double(clipFromObject[2][3]) * cl.centre.z + double(clipFromObject[3][3]);
-        const double r = double(cl.radius) * stretch;
-        if (!(w > 2 * r)) return false;
-        const double px = r * focal / w;
-        area += 0.5 * 3.14159265358979 * px * px;
-        triangles += cl.triangleCount;
+        if (!estimate.add(cl.centre, cl.radius, cl.triangleCount)) return false;
     }
-    return area < kSmallTriangleArea * triangles;
+    return estimate.small();
+}
+
+// The same for a shape's own mesh, drawn without clusters: its bounding sphere about the
+// object's origin (boundingRadius). Of a sphere of 32 segments in the study's N = 500 layout
+// (about 970 pixels an object, 960 triangles) the estimate is about 0.5 pixels a triangle; of
+// a cube there (12 triangles) about 170.
+bool Batch::shapeTrianglesUnderAPixel(const FrameConstants& fc, const glm::mat4& clipFromObject, const glm::mat4& worldFromObj,
+                                      Shape shape, const Mesh& m) const {
+    if (shape == Shape::Mesh) return false;  // a model's part: no bound here
+    SmallTriangleEstimate estimate(fc, clipFromObject, worldFromObj);
+    return estimate.add(glm::vec3(0), boundingRadius(shape), double(m.triangleCount())) && estimate.small();
 }
 
 void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st,
@@ -215,9 +272,27 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
     // The vertex arrays (transformed, outcodes, remap) hold the vertices [vlo, vhi) of the mesh.
     std::uint32_t vlo = 0, vhi = std::uint32_t(m.positions.size());
     if (m.clusters.empty()) {
-        transformPositions(fc, m, prep.worldFromObj, transformed, outcodes);
-        remap.assign(m.positions.size(), kNoTriangle);
-        cullTriangles(m, transformed.data(), outcodes.data(), eye, outward, survivors);
+        // A shape of many small triangles (the study's spheres and cylinders) takes the cull's
+        // small-triangle test, as the clusters below do: its vertices snapped as they are
+        // transformed, and the triangles setup would refuse or set up for nothing dropped before
+        // vertex shading and setup (a third of sphere500-textured's front faces).
+        const glm::mat4 clipFromObject = fc.clipFromWorld * prep.worldFromObj;
+        const std::size_t nv = m.positions.size();
+        const bool smallTriangles =
+            o.shape != Shape::Mesh && prep.mesh == &m && shapeTrianglesUnderAPixel(fc, clipFromObject, prep.worldFromObj, o.shape, m);
+        if (smallTriangles) {
+            transformed.resize(nv);
+            outcodes.resize(nv);
+            fixedXY.resize(2 * nv);
+            transformPositions(clipFromObject, prep.worldFromObj, m, 0, std::uint32_t(nv), transformed.data(),
+                               outcodes.data(), {fixedXY.data(), float(fc.width), float(fc.height)});
+        } else {
+            transformPositions(fc, m, prep.worldFromObj, transformed, outcodes);
+        }
+        remap.assign(nv, kNoTriangle);
+        const SmallTriangles small{smallTriangles ? fixedXY.data() : nullptr, fc.width, fc.height, fc.sampleMargin,
+                                   fc.samples == 1 && fc.sampleMargin == 0};
+        cullTriangles(m, transformed.data(), outcodes.data(), eye, outward, survivors, small);
     } else {
         // Clusters first: those outside the view or turned away cost no vertex work at all.
         const ClusterCuller culler(fc.clipFromWorld, prep.worldFromObj, eye, outward, m.closed, fc.width, fc.height);
@@ -312,6 +387,16 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
     VertexShading(fc, o, m, st).shadeList(neededList.data(), neededList.size(), tv, varyings.data() + base,
                                           screen.data() + base, vlo);
 
+    // A draw whose triangles take the mesh's own texture coordinates (projection "uv": what
+    // triangleTexcoords gives is each vertex's uv scaled and offset) and no flat terms: each
+    // surviving vertex's coordinates made once, by slot, not three times a triangle.
+    const bool uvBySlot = prep.kind == TexKind::TriangleUv && o.texture.projection == Projection::Uv &&
+                          rs.shading != Shading::Flat;
+    if (uvBySlot) {
+        slotUvs.resize(neededList.size());
+        for (std::size_t k = 0; k < neededList.size(); ++k) slotUvs[k] = applyScaleOffset(o.texture, m.uvs[neededList[k]]);
+    }
+
     // Primitive stage: per-triangle terms, clip, emit. Most triangles of most draws need neither
     // flat terms nor their own texture coordinates, nor clipping: those go to the queue directly.
     const bool perTriangleTerms = rs.shading == Shading::Flat || prep.kind == TexKind::TriangleUv;
@@ -319,9 +404,15 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
         const std::uint32_t idx[3] = {m.indices[3 * k], m.indices[3 * k + 1], m.indices[3 * k + 2]};
         const unsigned c0 = outcodes[idx[0] - vlo], c1 = outcodes[idx[1] - vlo], c2 = outcodes[idx[2] - vlo];
         const std::uint32_t g[3] = {remap[idx[0] - vlo], remap[idx[1] - vlo], remap[idx[2] - vlo]};
-        if (!perTriangleTerms && (c0 | c1 | c2) == 0) {
-            // Neither texture coordinates nor flat terms: this draw's triangles have no side records.
-            queueIndices(g, prep.state);
+        if ((c0 | c1 | c2) == 0 && (!perTriangleTerms || uvBySlot)) {
+            // No flat terms, and no texture coordinates or the vertices' own: queued directly.
+            const int j = queueIndices(g, prep.state);
+            if (uvBySlot)
+                for (int i = 0; i < 3; ++i) {
+                    const glm::vec2 uv = slotUvs[g[i] - base];
+                    queue_.u[i][j] = uv.x;
+                    queue_.v[i][j] = uv.y;
+                }
             if (queue_.count == kSetupQueue) flushTriangles(fc);
             continue;
         }

@@ -71,7 +71,7 @@ struct alignas(64) Batch {
     // Tile bins in one array: emitTriangle appends (tile, triangle) pairs, finishBins sorts them
     // by tile (a stable counting sort). 240 small vectors a batch, grown by whichever thread ran
     // it, had put different batches' bins side by side in memory.
-    std::vector<std::uint64_t> binEntries;  // tile << 32 | triangle
+    std::vector<std::uint64_t, NoInitAllocator<std::uint64_t>> binEntries;  // tile << 32 | triangle
     std::vector<std::uint32_t> binStart;    // tiles + 1 offsets into binIds
     std::vector<std::uint32_t> binIds;
     std::vector<std::uint32_t> binCursor;   // scratch for finishBins
@@ -91,6 +91,7 @@ struct alignas(64) Batch {
     std::vector<std::uint32_t> neededList;  // the vertices surviving triangles read, by slot
     std::vector<std::uint32_t> survivors;   // the object's triangles left after culling
     std::vector<std::uint32_t> clusterList; // its clusters left after cluster culling
+    std::vector<glm::vec2> slotUvs;         // texture coordinates by slot of neededList (drawObject)
 
     void reset(std::size_t tiles);
     // After the last emitTriangle: sorts the bins, which bin() then reads.
@@ -134,6 +135,8 @@ private:
     bool queueTexcoords_ = true, queueFlat_ = true;
     bool trianglesUnderAPixel(const FrameConstants& fc, const glm::mat4& clipFromObject, const glm::mat4& worldFromObj,
                               const Mesh& m) const;
+    bool shapeTrianglesUnderAPixel(const FrameConstants& fc, const glm::mat4& clipFromObject, const glm::mat4& worldFromObj,
+                                   Shape shape, const Mesh& m) const;
     // Bins the set-up triangles [begin, end).
     void binTriangles(const FrameConstants& fc, std::size_t begin, std::size_t end);
     SetupQueue queue_;
