@@ -191,3 +191,61 @@ TEST_CASE("frames drawn with clusters are the frames drawn triangle by triangle"
     }
     CHECK(fewer > 0);  // the small triangles' test ran
 }
+
+// Shapes drawn without clusters take the cull's small-triangle test too where their bounding
+// sphere says the triangles are about a pixel (setup.cpp, shapeTrianglesUnderAPixel): a field of
+// small 32-segment spheres, and the same mesh drawn as a model's part (never tested so: a part
+// has no bound there), give the same pixels and depth, the shapes with fewer triangles set up.
+TEST_CASE("small shapes drop the triangles that cover no pixel centre before setup, the pixels unchanged",
+          "[cluster][render]") {
+    Model sphereModel;
+    sphereModel.materials.resize(1);
+    sphereModel.levels.resize(1);
+    sphereModel.levels[0].parts.push_back({buildMesh(Shape::Sphere, 32), 0});
+    sphereModel.levels[0].triangles = sphereModel.levels[0].parts[0].mesh.triangleCount();
+    const std::shared_ptr<const Model> model = std::make_shared<const Model>(std::move(sphereModel));
+    Scene s = test::tinyScene(320, 180);
+    s.camera.position = {0, -12, 5};
+    s.camera.target = {0, 0, 0};
+    s.camera.up = {0, 0, 1};
+    for (int i = 0; i < 24; ++i) {
+        Object o;
+        o.shape = Shape::Sphere;
+        o.segments = 32;
+        o.autoSegments = false;
+        o.position = {float(i % 6) * 1.3f - 3.25f, float(i / 6) * 1.3f - 2.0f, 0};
+        o.scale = glm::vec3(0.35f + 0.05f * float(i % 3));
+        o.material.color = {0.2f + 0.03f * float(i), 0.6f, 0.9f};
+        s.objects.push_back(o);
+    }
+    Scene asParts = s;
+    for (Object& o : asParts.objects) {
+        o.shape = Shape::Mesh;
+        o.model = model;
+    }
+    std::size_t fewer = 0;
+    for (int msaa : {1, 4}) {
+        for (int threads : {1, 2}) {
+            s.render.msaa = asParts.render.msaa = msaa;
+            s.render.threads = asParts.render.threads = threads;
+            Renderer shapes, parts;
+            Framebuffer a, b;
+            const FrameStats sa = shapes.render(s, a);
+            const FrameStats sb = parts.render(asParts, b);
+            INFO("msaa " << msaa << ", threads " << threads);
+            REQUIRE(sb.trianglesDrawn > 0);
+            CHECK(sa.trianglesDrawn <= sb.trianglesDrawn);
+            fewer += sb.trianglesDrawn - std::min(sa.trianglesDrawn, sb.trianglesDrawn);
+            std::size_t colour = 0, depth = 0, covered = 0;
+            for (std::size_t i = 0; i < a.color.size(); ++i) {
+                colour += a.color[i] != b.color[i];
+                depth += !(a.depth[i] == b.depth[i]);
+                covered += std::isfinite(a.depth[i]);
+            }
+            CHECK(covered > 1000);
+            CHECK(colour == 0);
+            CHECK(depth == 0);
+        }
+    }
+    CHECK(fewer > 0);  // the test ran on the shapes
+}

@@ -2,7 +2,15 @@
 // the triangle-id format.
 #include "setup.h"
 
+#include "texcoord.h"
+
+#include <texview/camera.h>
+#include <texview/texture.h>
+
 #include <catch2/catch.hpp>
+
+#include <glm/gtc/matrix_inverse.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 
 using namespace texview;
 
@@ -200,4 +208,50 @@ TEST_CASE("Setup drops triangles that cover no pixel centre or have no area", "[
     b.finishBins();
     CHECK(b.triangles.empty());
     CHECK(b.bin(0).empty());
+}
+
+// A textured draw with projection "uv" and no flat terms queues each surviving vertex's
+// coordinates, scaled and offset once (Batch::drawObject), not triangleTexcoords' three a
+// triangle: every record holds what triangleTexcoords gives its vertices, bit for bit.
+TEST_CASE("Setup gives a uv-projected draw's triangles triangleTexcoords' coordinates", "[setup]") {
+    Frame f(320, 180);
+    Camera cam;
+    cam.position = {0.3f, -4, 1.2f};
+    cam.target = {0, 0, 0};
+    cam.up = {0, 0, 1};
+    f.fc.clipFromWorld = clipFromWorld(cam, f.fc.width, f.fc.height);
+    f.fc.light.eye = cam.position;
+    f.rs.shading = Shading::Gouraud;
+    const Mesh m = buildMesh(Shape::Sphere, 32);
+    Object o;
+    o.shape = Shape::Sphere;
+    o.texture.type = TextureType::Image;
+    o.texture.projection = Projection::Uv;
+    o.texture.scale = {3, 0.7f};
+    o.texture.offset = {0.25f, -0.1f};
+    ObjectPrep prep;
+    prep.mesh = &m;
+    prep.worldFromObj = glm::rotate(glm::mat4(1), 0.4f, glm::vec3(0.2f, 0.3f, 1));
+    prep.det = 1;
+    prep.kind = TexKind::TriangleUv;
+    prep.visible = true;
+    DrawState st;
+    st.normalFromObject = glm::inverseTranspose(glm::mat3(prep.worldFromObj));
+    Batch b;
+    b.reset(std::size_t(f.fc.tilesX * ((f.fc.height + kTileSize - 1) / kTileSize)));
+    b.drawObject(f.fc, o, prep, st);
+    b.finishBins();
+    REQUIRE(b.triangles.size() > 300);
+    REQUIRE(b.texcoords.size() == b.triangles.size());
+    std::size_t wrong = 0;
+    for (std::size_t id = 0; id < b.triangles.size(); ++id) {
+        const Triangle& t = b.triangles[id];
+        // The sphere lies inside the view: no vertex made by clipping, each the mesh's own.
+        glm::vec3 p[3];
+        glm::vec2 uv[3];
+        for (int i = 0; i < 3; ++i) p[i] = b.varyings[t.v[i]].object, uv[i] = b.varyings[t.v[i]].uv;
+        triangleTexcoords(o.texture, p, uv);
+        for (int i = 0; i < 3; ++i) wrong += !(b.texcoords[id].uv[i] == uv[i]);
+    }
+    CHECK(wrong == 0);
 }
