@@ -188,72 +188,35 @@ void Batch::binTriangles(const FrameConstants& fc, std::size_t begin, std::size_
     binEntries.resize(n);
 }
 
-namespace {
-
-// Triangles of a draw under about a pixel each (trianglesUnderAPixel): the draw's pieces (its
-// surviving clusters, or the whole mesh of a draw without clusters), each a bounding sphere
-// projected at its centre's depth as a disc of which half faces the eye, shared by its
-// triangles. A piece near or behind the eye counts as large.
-class SmallTriangleEstimate {
-public:
-    SmallTriangleEstimate(const FrameConstants& fc, const glm::mat4& clipFromObject, const glm::mat4& worldFromObj)
-        : clip_(clipFromObject) {
-        const glm::mat3 lin(worldFromObj);
-        stretch_ = std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])});
-        // Pixels per unit at depth w = 1: the projection's y scale (the length of clipFromWorld's y
-        // row, the view being a rotation) times half the height.
-        const glm::mat4& cw = fc.clipFromWorld;
-        focal_ = glm::length(glm::vec3(cw[0][1], cw[1][1], cw[2][1])) * 0.5 * fc.height;
-    }
-    // Adds a piece of `count` triangles within `radius` (object space) of `centre`; false when
-    // it is near or behind the eye (the estimate is then "large").
-    bool add(glm::vec3 centre, float radius, double count) {
-        const double w = double(clip_[0][3]) * centre.x + double(clip_[1][3]) * centre.y +
-                         double(clip_[2][3]) * centre.z + double(clip_[3][3]);
-        const double r = double(radius) * stretch_;
-        if (!(w > 2 * r)) return false;
-        const double px = r * focal_ / w;
-        area_ += 0.5 * 3.14159265358979 * px * px;
-        triangles_ += count;
-        return true;
-    }
-    bool small() const {
-        constexpr double kSmallTriangleArea = 16;  // pixels of the estimate a triangle
-        return area_ < kSmallTriangleArea * triangles_;
-    }
-
-private:
-    const glm::mat4& clip_;
-    double stretch_ = 0, focal_ = 0, area_ = 0, triangles_ = 0;
-};
-
-}  // namespace
-
 // Whether the triangles of a draw's surviving clusters (clusterList) are about a pixel or less,
-// which makes the small-triangle test of the cull worth its cost (SmallTriangleEstimate). The
-// spheres hold strips of the vertex-cache order, so the disc is 7 to 12 times the pixels the
-// triangles cover: on the displaced sphere filling the view it gives 8.2-8.7 pixels a triangle
-// at 1 M triangles (about 0.7 covered) and 42-57 at 100 k (7 covered, where the test found too
-// few to pay: +4 % geometry Ir).
+// which makes the small-triangle test of the cull worth its cost: each cluster's bounding
+// sphere projected at its centre's depth, as a disc of which half faces the eye, shared by its
+// triangles. A cluster near or behind the eye counts as large. The spheres hold strips of the
+// vertex-cache order, so the disc is 7 to 12 times the pixels the triangles cover: on the
+// displaced sphere filling the view it gives 8.2-8.7 pixels a triangle at 1 M triangles (about
+// 0.7 covered) and 42-57 at 100 k (7 covered, where the test found too few to pay: +4 %
+// geometry Ir).
 bool Batch::trianglesUnderAPixel(const FrameConstants& fc, const glm::mat4& clipFromObject, const glm::mat4& worldFromObj,
                                  const Mesh& m) const {
-    SmallTriangleEstimate estimate(fc, clipFromObject, worldFromObj);
+    constexpr double kSmallTriangleArea = 16;  // pixels of the estimate a triangle
+    const glm::mat3 lin(worldFromObj);
+    const double stretch = std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])});
+    // Pixels per unit at depth w = 1: the projection's y scale (the length of clipFromWorld's y
+    // row, the view being a rotation) times half the height.
+    const glm::mat4& cw = fc.clipFromWorld;
+    const double focal = glm::length(glm::vec3(cw[0][1], cw[1][1], cw[2][1])) * 0.5 * fc.height;
+    double area = 0, triangles = 0;
     for (const std::uint32_t c : clusterList) {
         const MeshCluster& cl = m.clusters[c];
-        if (!estimate.add(cl.centre, cl.radius, cl.triangleCount)) return false;
+        const double w = double(clipFromObject[0][3]) * cl.centre.x + double(clipFromObject[1][3]) * cl.centre.y +
+                         double(clipFromObject[2][3]) * cl.centre.z + double(clipFromObject[3][3]);
+        const double r = double(cl.radius) * stretch;
+        if (!(w > 2 * r)) return false;
+        const double px = r * focal / w;
+        area += 0.5 * 3.14159265358979 * px * px;
+        triangles += cl.triangleCount;
     }
-    return estimate.small();
-}
-
-// The same for a shape's own mesh, drawn without clusters: its bounding sphere about the
-// object's origin (boundingRadius). Of a sphere of 32 segments in the study's N = 500 layout
-// (about 970 pixels an object, 960 triangles) the estimate is about 0.5 pixels a triangle; of
-// a cube there (12 triangles) about 170.
-bool Batch::shapeTrianglesUnderAPixel(const FrameConstants& fc, const glm::mat4& clipFromObject, const glm::mat4& worldFromObj,
-                                      Shape shape, const Mesh& m) const {
-    if (shape == Shape::Mesh) return false;  // a model's part: no bound here
-    SmallTriangleEstimate estimate(fc, clipFromObject, worldFromObj);
-    return estimate.add(glm::vec3(0), boundingRadius(shape), double(m.triangleCount())) && estimate.small();
+    return area < kSmallTriangleArea * triangles;
 }
 
 void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPrep& prep, const DrawState& st,
@@ -272,27 +235,9 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
     // The vertex arrays (transformed, outcodes, remap) hold the vertices [vlo, vhi) of the mesh.
     std::uint32_t vlo = 0, vhi = std::uint32_t(m.positions.size());
     if (m.clusters.empty()) {
-        // A shape of many small triangles (the study's spheres and cylinders) takes the cull's
-        // small-triangle test, as the clusters below do: its vertices snapped as they are
-        // transformed, and the triangles setup would refuse or set up for nothing dropped before
-        // vertex shading and setup (a third of sphere500-textured's front faces).
-        const glm::mat4 clipFromObject = fc.clipFromWorld * prep.worldFromObj;
-        const std::size_t nv = m.positions.size();
-        const bool smallTriangles =
-            o.shape != Shape::Mesh && prep.mesh == &m && shapeTrianglesUnderAPixel(fc, clipFromObject, prep.worldFromObj, o.shape, m);
-        if (smallTriangles) {
-            transformed.resize(nv);
-            outcodes.resize(nv);
-            fixedXY.resize(2 * nv);
-            transformPositions(clipFromObject, prep.worldFromObj, m, 0, std::uint32_t(nv), transformed.data(),
-                               outcodes.data(), {fixedXY.data(), float(fc.width), float(fc.height)});
-        } else {
-            transformPositions(fc, m, prep.worldFromObj, transformed, outcodes);
-        }
-        remap.assign(nv, kNoTriangle);
-        const SmallTriangles small{smallTriangles ? fixedXY.data() : nullptr, fc.width, fc.height, fc.sampleMargin,
-                                   fc.samples == 1 && fc.sampleMargin == 0};
-        cullTriangles(m, transformed.data(), outcodes.data(), eye, outward, survivors, small);
+        transformPositions(fc, m, prep.worldFromObj, transformed, outcodes);
+        remap.assign(m.positions.size(), kNoTriangle);
+        cullTriangles(m, transformed.data(), outcodes.data(), eye, outward, survivors);
     } else {
         // Clusters first: those outside the view or turned away cost no vertex work at all.
         const ClusterCuller culler(fc.clipFromWorld, prep.worldFromObj, eye, outward, m.closed, fc.width, fc.height);

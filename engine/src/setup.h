@@ -135,8 +135,6 @@ private:
     bool queueTexcoords_ = true, queueFlat_ = true;
     bool trianglesUnderAPixel(const FrameConstants& fc, const glm::mat4& clipFromObject, const glm::mat4& worldFromObj,
                               const Mesh& m) const;
-    bool shapeTrianglesUnderAPixel(const FrameConstants& fc, const glm::mat4& clipFromObject, const glm::mat4& worldFromObj,
-                                   Shape shape, const Mesh& m) const;
     // Bins the set-up triangles [begin, end).
     void binTriangles(const FrameConstants& fc, std::size_t begin, std::size_t end);
     SetupQueue queue_;

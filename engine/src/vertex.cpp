@@ -49,10 +49,10 @@ bool triangleSurvives(const std::uint32_t idx[3], const TransformedVertex* tv, c
 }
 
 void cullTriangles(const Mesh& m, const TransformedVertex* tv, const unsigned* outcodes, glm::vec3 eye, float outward,
-                   std::vector<std::uint32_t>& survivors, const SmallTriangles& small) {
+                   std::vector<std::uint32_t>& survivors) {
     const std::size_t nt = m.triangleCount();
     survivors.resize(nt + kCullSlack);
-    survivors.resize(cullTrianglesSimd(m.indices.data(), nt, tv, outcodes, 0, eye, outward, m.closed, 0, survivors.data(), small));
+    survivors.resize(cullTrianglesSimd(m.indices.data(), nt, tv, outcodes, 0, eye, outward, m.closed, 0, survivors.data()));
 }
 
 void transformPositions(const glm::mat4& clipFromObject, const glm::mat4& worldFromObj, const Mesh& m,

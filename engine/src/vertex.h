@@ -35,9 +35,9 @@ void transformPositions(const glm::mat4& clipFromObject, const glm::mat4& worldF
 bool triangleSurvives(const std::uint32_t idx[3], const TransformedVertex* tv, const unsigned* outcodes,
                       glm::vec3 eye, float outward, bool closed);
 // The indices of m's surviving triangles, in order, into survivors: in vectors (vertex_simd.h),
-// with triangleSurvives' floating-point operations in its order; `small` as cullTrianglesSimd.
+// with triangleSurvives' floating-point operations in its order.
 void cullTriangles(const Mesh& m, const TransformedVertex* tv, const unsigned* outcodes, glm::vec3 eye, float outward,
-                   std::vector<std::uint32_t>& survivors, const SmallTriangles& small = {});
+                   std::vector<std::uint32_t>& survivors);
 
 // Culling a mesh's clusters (MeshCluster) before any vertex work, for one view: its clip-from-object
 // transform (any view: the camera's, a shadow map face's), the eye and the draw's back-face sign.
