@@ -160,12 +160,32 @@ void Batch::flushTriangles(const FrameConstants& fc) {
 }
 
 void Batch::binTriangles(const FrameConstants& fc, std::size_t begin, std::size_t end) {
+    // Most triangles of a many-object frame lie inside one 64-pixel tile: one
+    // entry each, stored through a pointer into room made for the whole range at once (no
+    // push_back's capacity test an entry); a triangle over several tiles makes more room.
+    static_assert(kTileSize == 64, "tiles of 64 pixels: a pixel's tile is x >> 6");
+    constexpr int kTileShift = 6;
+    std::size_t n = binEntries.size();
+    binEntries.resize(n + (end - begin));
+    std::uint64_t* out = binEntries.data();
+    const std::uint64_t tilesX = std::uint64_t(fc.tilesX);
     for (std::size_t id = begin; id < end; ++id) {
         const RasterTriangle& rt = rasterTriangles[id];
-        for (int ty = rt.minY / kTileSize; ty <= rt.maxY / kTileSize; ++ty)
-            for (int tx = rt.minX / kTileSize; tx <= rt.maxX / kTileSize; ++tx)
-                binEntries.push_back(std::uint64_t(std::size_t(ty) * fc.tilesX + tx) << 32 | id);
+        // The bounds are inside the viewport (setupRasterTriangle), so never negative.
+        const int tx0 = rt.minX >> kTileShift, tx1 = rt.maxX >> kTileShift;
+        const int ty0 = rt.minY >> kTileShift, ty1 = rt.maxY >> kTileShift;
+        if ((tx0 ^ tx1) == 0 && (ty0 ^ ty1) == 0) {
+            out[n++] = (std::uint64_t(ty0) * tilesX + std::uint64_t(tx0)) << 32 | id;
+            continue;
+        }
+        const std::size_t tiles = std::size_t(tx1 - tx0 + 1) * std::size_t(ty1 - ty0 + 1);
+        binEntries.resize(binEntries.size() + tiles - 1);
+        out = binEntries.data();
+        for (int ty = ty0; ty <= ty1; ++ty)
+            for (int tx = tx0; tx <= tx1; ++tx)
+                out[n++] = (std::uint64_t(ty) * tilesX + std::uint64_t(tx)) << 32 | id;
     }
+    binEntries.resize(n);
 }
 
 // Whether the triangles of a draw's surviving clusters (clusterList) are about a pixel or less,
@@ -312,6 +332,16 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
     VertexShading(fc, o, m, st).shadeList(neededList.data(), neededList.size(), tv, varyings.data() + base,
                                           screen.data() + base, vlo);
 
+    // A draw whose triangles take the mesh's own texture coordinates (projection "uv": what
+    // triangleTexcoords gives is each vertex's uv scaled and offset) and no flat terms: each
+    // surviving vertex's coordinates made once, by slot, not three times a triangle.
+    const bool uvBySlot = prep.kind == TexKind::TriangleUv && o.texture.projection == Projection::Uv &&
+                          rs.shading != Shading::Flat;
+    if (uvBySlot) {
+        slotUvs.resize(neededList.size());
+        for (std::size_t k = 0; k < neededList.size(); ++k) slotUvs[k] = applyScaleOffset(o.texture, m.uvs[neededList[k]]);
+    }
+
     // Primitive stage: per-triangle terms, clip, emit. Most triangles of most draws need neither
     // flat terms nor their own texture coordinates, nor clipping: those go to the queue directly.
     const bool perTriangleTerms = rs.shading == Shading::Flat || prep.kind == TexKind::TriangleUv;
@@ -319,9 +349,15 @@ void Batch::drawObject(const FrameConstants& fc, const Object& o, const ObjectPr
         const std::uint32_t idx[3] = {m.indices[3 * k], m.indices[3 * k + 1], m.indices[3 * k + 2]};
         const unsigned c0 = outcodes[idx[0] - vlo], c1 = outcodes[idx[1] - vlo], c2 = outcodes[idx[2] - vlo];
         const std::uint32_t g[3] = {remap[idx[0] - vlo], remap[idx[1] - vlo], remap[idx[2] - vlo]};
-        if (!perTriangleTerms && (c0 | c1 | c2) == 0) {
-            // Neither texture coordinates nor flat terms: this draw's triangles have no side records.
-            queueIndices(g, prep.state);
+        if ((c0 | c1 | c2) == 0 && (!perTriangleTerms || uvBySlot)) {
+            // No flat terms, and no texture coordinates or the vertices' own: queued directly.
+            const int j = queueIndices(g, prep.state);
+            if (uvBySlot)
+                for (int i = 0; i < 3; ++i) {
+                    const glm::vec2 uv = slotUvs[g[i] - base];
+                    queue_.u[i][j] = uv.x;
+                    queue_.v[i][j] = uv.y;
+                }
             if (queue_.count == kSetupQueue) flushTriangles(fc);
             continue;
         }
