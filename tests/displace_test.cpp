@@ -16,6 +16,7 @@
 
 #include <glm/gtc/constants.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -96,7 +97,9 @@ std::size_t openEdges(const std::vector<Mesh>& meshes) {
 
 // Largest distance on screen, pixels, between the cut surface and the exact one at the
 // centroid and edge midpoints of every cut triangle (the exact point at the same uv).
-float screenError(const DisplacedSurface& s, const DisplaceView& v, std::string* where = nullptr) {
+// perPatch, where given: the largest error of each patch's triangles.
+float screenError(const DisplacedSurface& s, const DisplaceView& v, std::string* where = nullptr,
+                  std::map<std::uint32_t, float>* perPatch = nullptr) {
     float worst = 0;
     const auto px = [&](glm::vec3 p) {
         const glm::vec4 q = projectToScreen(v.camera, v.width, v.height, glm::vec3(v.worldFromObject * glm::vec4(p, 1)));
@@ -128,6 +131,10 @@ float screenError(const DisplacedSurface& s, const DisplaceView& v, std::string*
                     *where = buf;
                 }
                 worst = std::max(worst, e);
+                if (perPatch) {
+                    float& pe = (*perPatch)[s.patchOf(part)[t / 3]];
+                    pe = std::max(pe, e);
+                }
             }
         }
     }
@@ -188,6 +195,30 @@ TEST_CASE("the cut's error on screen stays under the tolerance, and a finer tole
         CHECK(s.stats().triangles > last);
         last = s.stats().triangles;
     }
+}
+
+TEST_CASE("the cut is no finer than the tolerance asks: its patches' errors come near it", "[displace]") {
+    // Each patch takes the coarsest count whose error bound is under the tolerance, on a ladder
+    // of counts about 1.19x apart: measured on screen, half the patches reach at least 0.39 of
+    // the tolerance (8 025 triangles, median 0.43; the old ladder 1.4x apart cut 10 726, median
+    // 0.34).
+    const Mesh base = buildMesh(Shape::Sphere, 16);
+    const DisplaceSource src = sphereOf(base, bumps(), 0.15f);
+    DisplacedSurface s(src);
+    const DisplaceView v = viewAt({0, -3.5f, 1}, 0.5f);
+    s.update(v);
+    std::string where;
+    std::map<std::uint32_t, float> perPatch;
+    const float worst = screenError(s, v, &where, &perPatch);
+    std::vector<float> errors;
+    for (const auto& [p, e] : perPatch) errors.push_back(e / v.tolerancePx);
+    std::sort(errors.begin(), errors.end());
+    const float median = errors[errors.size() / 2];
+    INFO(s.stats().triangles << " triangles, " << errors.size() << " patches, median error " << median
+                             << " of the tolerance, largest " << worst << " px at " << where);
+    CHECK(worst <= v.tolerancePx);
+    CHECK(median >= 0.39f);
+    CHECK(s.stats().triangles <= 8800);
 }
 
 TEST_CASE("a still view costs nothing, a small move keeps the cut, patches off screen or facing away are not cut", "[displace]") {
@@ -382,7 +413,13 @@ TEST_CASE("measure: triangles against the error they make, the bench sphere", "[
         s.update(v);
         const auto t1 = std::chrono::steady_clock::now();
         std::string where;
-        const float e = screenError(s, v, &where);
+        std::map<std::uint32_t, float> pe;
+        const float e = screenError(s, v, &where, &pe);
+        // How near each patch's error comes to the tolerance: a patch well under it is cut finer
+        // than the pixel error asks for.
+        int hb[10] = {};
+        for (const auto& [p, x] : pe) ++hb[std::min(9, int(10 * x / tol))];
+        for (int i = 0; i < 10; ++i) std::printf("  patches whose error is %.1f-%.1f of it: %d\n", i / 10.0, (i + 1) / 10.0, hb[i]);
         std::printf("tolerance %.2f: %zu triangles, %zu patches, error on screen %.3f px at %s\n", tol, s.stats().triangles,
                     s.stats().patchesVisible, e, where.c_str());
         DisplaceView moved = v;
