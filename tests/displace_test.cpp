@@ -200,8 +200,8 @@ TEST_CASE("the cut's error on screen stays under the tolerance, and a finer tole
 TEST_CASE("the cut is no finer than the tolerance asks: its patches' errors come near it", "[displace]") {
     // Each patch takes the coarsest count whose error bound is under the tolerance, on a ladder
     // of counts about 1.19x apart: measured on screen, half the patches reach at least 0.39 of
-    // the tolerance (8 025 triangles, median 0.43; the old ladder 1.4x apart cut 10 726, median
-    // 0.34).
+    // the tolerance (7 568 triangles, median 0.45; the old ladder 1.4x apart cut 10 726, median
+    // 0.34; the edge factor 2.5 at every count, 8 025, median 0.43).
     const Mesh base = buildMesh(Shape::Sphere, 16);
     const DisplaceSource src = sphereOf(base, bumps(), 0.15f);
     DisplacedSurface s(src);
@@ -218,7 +218,7 @@ TEST_CASE("the cut is no finer than the tolerance asks: its patches' errors come
                              << " of the tolerance, largest " << worst << " px at " << where);
     CHECK(worst <= v.tolerancePx);
     CHECK(median >= 0.39f);
-    CHECK(s.stats().triangles <= 8800);
+    CHECK(s.stats().triangles <= 7800);
 }
 
 TEST_CASE("a still view costs nothing, a small move keeps the cut, patches off screen or facing away are not cut", "[displace]") {

@@ -178,6 +178,10 @@ constexpr int kMaxFine = 64;
 constexpr float kKeep = 0.7f;
 constexpr float kRing = 1.6f;
 constexpr float kEdge = 2.5f;
+// An edge whose patches all take counts of at least kEdgeInnerFrom on their own: its chords'
+// deviation counts kEdgeInner times instead of kEdge (below).
+constexpr float kEdgeInner = 2.0f;
+constexpr int kEdgeInnerFrom = 5;
 
 enum class Eval : std::uint8_t { Flat, Sphere, CylinderSide };
 
@@ -230,6 +234,7 @@ struct EdgeRec {
     int fine = 1;  // points along it the error is sampled at (about two a texel)
     float length = 0;
     float err[kLevels];
+    float errInner[kLevels];  // the same with kEdgeInner for kEdge
     // The welded points of the count last cut: positions (1 .. L-1), and the normal of each side.
     int cutCount = 0;
     std::vector<glm::vec3> positions, normals;  // normals[(j - 1) * sides + s]
@@ -337,7 +342,7 @@ struct DisplacedSurface::Impl {
         return pt.uv[kl] * (1 - t) + pt.uv[kh] * t;
     }
     float patchError(Patch& pt, int level);
-    float edgeError(EdgeRec& e, int level);
+    float edgeError(EdgeRec& e, int level, bool inner);
     void cutEdge(EdgeRec& e, int count);
     // The welded position and per-side normals of points seen from several sides.
     void weldPoints(const std::vector<Point>& pts, glm::vec3& position, std::vector<glm::vec3>& normals,
@@ -478,6 +483,7 @@ void DisplacedSurface::Impl::build() {
     }
     for (EdgeRec& e : edges) {
         std::fill(e.err, e.err + kLevels, -1.0f);
+        std::fill(e.errInner, e.errInner + kLevels, -1.0f);
         const Patch& pt = patches[e.sides[0].patch];
         const int k = e.sides[0].k;
         const Point a = pointAt(pt, edgeBary(pt, k, 0), edgeUv(pt, k, 0));
@@ -728,8 +734,8 @@ float DisplacedSurface::Impl::patchError(Patch& pt, int level) {
 
 // The same along an edge: its chord at count n against the exact curve at M = n k points (about
 // two a texel), plus what the curve can do between those.
-float DisplacedSurface::Impl::edgeError(EdgeRec& e, int level) {
-    if (e.err[level] >= 0) return e.err[level];
+float DisplacedSurface::Impl::edgeError(EdgeRec& e, int level, bool inner) {
+    if (e.err[level] >= 0) return inner ? e.errInner[level] : e.err[level];
     const int n = kCounts[level];
     const int k = std::max(1, (e.fine + n - 1) / n), M = n * k;
     const float s = src.scale;
@@ -737,7 +743,7 @@ float DisplacedSurface::Impl::edgeError(EdgeRec& e, int level) {
     const glm::vec2 tex(float(f.width()), float(f.height()));
     const Patch& pt = patches[e.sides[0].patch];
     const int side = e.sides[0].k;
-    float worst = 0, prevDev = 0;  // prevDev: the deviation at the last sample
+    float worst = 0, worstInner = 0, prevDev = 0;  // prevDev: the deviation at the last sample
     const auto pointOf = [&](int j) {
         const float t = float(j) / float(M);
         return pointAt(pt, edgeBary(pt, side, t), edgeUv(pt, side, t));
@@ -760,6 +766,7 @@ float DisplacedSurface::Impl::edgeError(EdgeRec& e, int level) {
             const float here = s * std::min({hb.hi - hb.lo, hb.turn * h * 0.25f, (hb.kinkX + hb.kinkY) * h * 0.25f + hb.twist * h * h * 0.125f});
             // Sample by sample, as the patch's lattice triangles.
             worst = std::max(worst, kEdge * std::max(prevDev, d) + here);
+            worstInner = std::max(worstInner, kEdgeInner * std::max(prevDev, d) + here);
             prevDev = d;
             prev = x;
         }
@@ -770,7 +777,8 @@ float DisplacedSurface::Impl::edgeError(EdgeRec& e, int level) {
     // Twice the chord's deviation (the ring's triangles join these chords to the patch's inner
     // points: see chooseLevels), once what lies between the samples.
     e.err[level] = worst + bending;
-    return e.err[level];
+    e.errInner[level] = worstInner + bending;
+    return inner ? e.errInner[level] : e.err[level];
 }
 
 // ---- Levels for a view ---------------------------------------------------------------------
@@ -856,7 +864,17 @@ bool DisplacedSurface::Impl::chooseLevels(const DisplaceView& view, float tolera
                 // Stricter than the patches (edgeError counts its chords' deviation twice): the
                 // ring's triangles join an edge's points to the patch's inner points, so chords as
                 // long as the edge's segments run just inside it.
-                l = std::int8_t(pick([&](int lv) { return edgeError(e, lv) * ppu; }, capCount(e.radius * ppu),
+                // The factor on the chord's deviation stands for the ring's triangles that join the
+                // edge's points to the inner points. Under count 5 the inner side shrinks to a
+                // point or a small triangle (count 3: the centroid) and those triangles are long
+                // spokes: 2.5 (measured: at 1.6 everywhere, 6 of 2 705 patches of the bench sphere,
+                // all at count 3, passed 0.5 px by up to 27 %). From 5 on, where every patch beside
+                // the edge is cut that fine for its own error, 2 (measured on the bench sphere at
+                // 0.5-8 px: the largest error on screen stays as with 2.5, 0.48 px at 0.5 px; at
+                // 1.6 from count 4 on it passed 1 px by 2 %, and the test sphere's 0.25 px by 14 %).
+                bool fine = true;
+                for (const Side& sd : e.sides) fine = fine && (own[sd.patch] < 0 || kCounts[own[sd.patch]] >= kEdgeInnerFrom);
+                l = std::int8_t(pick([&](int lv) { return edgeError(e, lv, fine) * ppu; }, capCount(e.radius * ppu),
                                      tolerance, pt.edge[k] < edgeLevel.size() ? edgeLevel[pt.edge[k]] : -1));
             }
             inner = std::max(inner, int(l));
