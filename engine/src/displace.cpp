@@ -162,8 +162,11 @@ HeightField::Bounds HeightField::bounds(glm::vec2 lo, glm::vec2 hi) const {
 
 namespace {
 
-// Segment counts a patch or an edge is cut into, about 1.4x apart.
-constexpr int kCounts[] = {1, 2, 3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 91, 128, 181, 256};
+// Segment counts a patch or an edge is cut into: every count to 11, then about 1.19x apart (every
+// other one is the old ladder's 1.4x step). A patch's triangles grow as the count squared, so at
+// 1.4x a step the count that meets the tolerance overshot it by up to 2x in triangles; this
+// ladder cut the bench sphere's 61.8 k triangles to 55.4 k at 0.5 px, the error staying at 0.48.
+constexpr int kCounts[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 16, 19, 23, 27, 32, 38, 45, 54, 64, 76, 91, 108, 128, 152, 181, 215, 256};
 constexpr int kLevels = int(sizeof(kCounts) / sizeof(kCounts[0]));
 // The error of a cut is sampled on a finer lattice of about two points a texel (at most kMaxFine a
 // patch side): between those points the bilinear surface departs from its interpolation only by
@@ -174,6 +177,11 @@ constexpr int kMaxFine = 64;
 // under kKeep times the tolerance.
 constexpr float kKeep = 0.7f;
 constexpr float kRing = 1.6f;
+constexpr float kEdge = 2.5f;
+// An edge whose patches all take counts of at least kEdgeInnerFrom on their own: its chords'
+// deviation counts kEdgeInner times instead of kEdge (below).
+constexpr float kEdgeInner = 2.0f;
+constexpr int kEdgeInnerFrom = 5;
 
 enum class Eval : std::uint8_t { Flat, Sphere, CylinderSide };
 
@@ -226,6 +234,7 @@ struct EdgeRec {
     int fine = 1;  // points along it the error is sampled at (about two a texel)
     float length = 0;
     float err[kLevels];
+    float errInner[kLevels];  // the same with kEdgeInner for kEdge
     // The welded points of the count last cut: positions (1 .. L-1), and the normal of each side.
     int cutCount = 0;
     std::vector<glm::vec3> positions, normals;  // normals[(j - 1) * sides + s]
@@ -307,6 +316,7 @@ struct DisplacedSurface::Impl {
     std::vector<std::int8_t> patchOwn;               // the patches' own counts, before their edges'
     std::vector<glm::vec3> scratchQ;
     std::vector<glm::vec2> scratchTc, scratchUv;
+    std::vector<float> scratchDev;
 
     const HeightField& field() const { return *src.field; }
     glm::vec2 tcOf(glm::vec2 uv) const { return uv * src.texScale + src.texOffset; }
@@ -332,7 +342,7 @@ struct DisplacedSurface::Impl {
         return pt.uv[kl] * (1 - t) + pt.uv[kh] * t;
     }
     float patchError(Patch& pt, int level);
-    float edgeError(EdgeRec& e, int level);
+    float edgeError(EdgeRec& e, int level, bool inner);
     void cutEdge(EdgeRec& e, int count);
     // The welded position and per-side normals of points seen from several sides.
     void weldPoints(const std::vector<Point>& pts, glm::vec3& position, std::vector<glm::vec3>& normals,
@@ -473,6 +483,7 @@ void DisplacedSurface::Impl::build() {
     }
     for (EdgeRec& e : edges) {
         std::fill(e.err, e.err + kLevels, -1.0f);
+        std::fill(e.errInner, e.errInner + kLevels, -1.0f);
         const Patch& pt = patches[e.sides[0].patch];
         const int k = e.sides[0].k;
         const Point a = pointAt(pt, edgeBary(pt, k, 0), edgeUv(pt, k, 0));
@@ -637,7 +648,12 @@ void DisplacedSurface::Impl::weldPoints(const std::vector<Point>& pts, glm::vec3
 // (the cut, and the lattice's interpolation of the exact surface) differ most at lattice points.
 // The exact surface departs from the lattice's interpolation by at most what the height field
 // can do inside one lattice triangle (its gradient's turn times half its size, or its range) and
-// the base's own bending over that size; both are added.
+// the base's own bending over that size; both are added. They are added triangle by triangle:
+// within a lattice triangle the cut minus the lattice's interpolation is linear (both are), so it
+// is at most its largest value at the triangle's three points, and the whole error there at most
+// that plus the triangle's own between-points term. The largest of those sums over the lattice is
+// the bound (adding the largest deviation anywhere to the largest between-points term anywhere, as
+// before, counted peaks that lie in different places: 3.5 % more triangles on the bench sphere).
 float DisplacedSurface::Impl::patchError(Patch& pt, int level) {
     if (pt.err[level] >= 0) return pt.err[level];
     const int n = kCounts[level];
@@ -661,7 +677,8 @@ float DisplacedSurface::Impl::patchError(Patch& pt, int level) {
         }
     std::vector<glm::vec2>& tc = scratchTc;
     tc.resize(std::size_t((N + 1) * (N + 2) / 2));
-    float worst = 0;
+    std::vector<float>& dev = scratchDev;
+    dev.assign(tc.size(), 0.0f);  // at the cut's own points: 0
     const float invK = 1.0f / float(k);
     for (int B = 0; B <= N; ++B)
         for (int A = 0; A + B <= N; ++A) {
@@ -681,41 +698,44 @@ float DisplacedSurface::Impl::patchError(Patch& pt, int level) {
             // a texture coordinate's drift across the cut's triangle counts as the shift it is.
             const glm::vec3 exact = pointFrom(baseFromUv(pt, bary(N, A, B), uv)).q;
             tc[at(N, A, B)] = tcOf(uv);
-            worst = std::max(worst, glm::length(exact - chord));
+            dev[at(N, A, B)] = glm::length(exact - chord);
         }
     // Inside the lattice's triangles.
     const float size = pt.size / float(N);  // a lattice triangle's longest side, object units
     const float bending = 0.25f * pt.bend * size * size * (1 + s * (1 + size * pt.slopePerUnit * 4));
-    float inside = 0;
-    const auto lattice = [&](glm::vec2 t0, glm::vec2 t1, glm::vec2 t2) {
+    float worst = 0;
+    const auto lattice = [&](std::size_t i0, std::size_t i1, std::size_t i2) {
+        const glm::vec2 t0 = tc[i0], t1 = tc[i1], t2 = tc[i2];
+        float here = 0;
         const glm::vec2 lo = glm::min(t0, glm::min(t1, t2)), hi = glm::max(t0, glm::max(t1, t2));
         const float h = std::max({glm::length((t1 - t0) * tex), glm::length((t2 - t1) * tex), glm::length((t0 - t2) * tex)});
         const glm::vec2 span = (hi - lo) * tex;
         if (span.x < 1 && span.y < 1 && std::fabs(lo.x) < 1e6f && std::fabs(lo.y) < 1e6f) {
             // Under a texel: its box lies in the 2 x 2 cells from its lower corner's (the common case).
             const HeightField::Kinks& k = f.kinksNear(int(std::floor(lo.x * tex.x - 0.5f)), int(std::floor(lo.y * tex.y - 0.5f)));
-            inside = std::max(inside, s * ((k.kinkX + k.kinkY) * h * 0.25f + k.twist * h * h * 0.25f));
-            return;
+            here = s * ((k.kinkX + k.kinkY) * h * 0.25f + k.twist * h * h * 0.25f);
+        } else {
+            const HeightField::Bounds hb = f.bounds(lo, hi);
+            here = s * std::min({hb.hi - hb.lo, hb.turn * h * 0.5f, (hb.kinkX + hb.kinkY) * h * 0.25f + hb.twist * h * h * 0.25f});
         }
-        const HeightField::Bounds hb = f.bounds(lo, hi);
-        inside = std::max(inside, s * std::min({hb.hi - hb.lo, hb.turn * h * 0.5f, (hb.kinkX + hb.kinkY) * h * 0.25f + hb.twist * h * h * 0.25f}));
+        worst = std::max(worst, kRing * std::max({dev[i0], dev[i1], dev[i2]}) + here);
     };
     for (int b = 0; b < N; ++b)
         for (int a = 0; a + b < N; ++a) {
-            lattice(tc[at(N, a, b)], tc[at(N, a + 1, b)], tc[at(N, a, b + 1)]);
-            if (a + b + 2 <= N) lattice(tc[at(N, a + 1, b)], tc[at(N, a + 1, b + 1)], tc[at(N, a, b + 1)]);
+            lattice(at(N, a, b), at(N, a + 1, b), at(N, a, b + 1));
+            if (a + b + 2 <= N) lattice(at(N, a + 1, b), at(N, a + 1, b + 1), at(N, a, b + 1));
         }
     // The deviation counted 1.4 times: the ring's triangles (zipped to the edges' points) reach
     // from a corner or an edge point to the inner row, longer than the grid's (measured on the
     // bench sphere: up to 15 % over the grid's error without it).
-    pt.err[level] = kRing * worst + inside + bending;
+    pt.err[level] = worst + bending;
     return pt.err[level];
 }
 
 // The same along an edge: its chord at count n against the exact curve at M = n k points (about
 // two a texel), plus what the curve can do between those.
-float DisplacedSurface::Impl::edgeError(EdgeRec& e, int level) {
-    if (e.err[level] >= 0) return e.err[level];
+float DisplacedSurface::Impl::edgeError(EdgeRec& e, int level, bool inner) {
+    if (e.err[level] >= 0) return inner ? e.errInner[level] : e.err[level];
     const int n = kCounts[level];
     const int k = std::max(1, (e.fine + n - 1) / n), M = n * k;
     const float s = src.scale;
@@ -723,7 +743,7 @@ float DisplacedSurface::Impl::edgeError(EdgeRec& e, int level) {
     const glm::vec2 tex(float(f.width()), float(f.height()));
     const Patch& pt = patches[e.sides[0].patch];
     const int side = e.sides[0].k;
-    float worst = 0, inside = 0;
+    float worst = 0, worstInner = 0, prevDev = 0;  // prevDev: the deviation at the last sample
     const auto pointOf = [&](int j) {
         const float t = float(j) / float(M);
         return pointAt(pt, edgeBary(pt, side, t), edgeUv(pt, side, t));
@@ -733,16 +753,21 @@ float DisplacedSurface::Impl::edgeError(EdgeRec& e, int level) {
         const Point c1 = pointOf((seg + 1) * k);
         for (int j = 1; j <= k; ++j) {
             const Point x = j == k ? c1 : pointOf(seg * k + j);
+            float d = 0;
             if (j < k) {
                 const float w = float(j) / float(k);
                 const glm::vec2 uv = c0.uv + (c1.uv - c0.uv) * w;
                 const glm::vec3 exact = pointFrom(baseFromUv(pt, edgeBary(pt, side, float(seg * k + j) / float(M)), uv)).q;
-                worst = std::max(worst, glm::length(exact - (c0.q + (c1.q - c0.q) * w)));
+                d = glm::length(exact - (c0.q + (c1.q - c0.q) * w));
             }
             const glm::vec2 ta = tcOf(prev.uv), tb = tcOf(x.uv);
             const HeightField::Bounds hb = f.bounds(glm::min(ta, tb), glm::max(ta, tb));
             const float h = glm::length((tb - ta) * tex);
-            inside = std::max(inside, s * std::min({hb.hi - hb.lo, hb.turn * h * 0.25f, (hb.kinkX + hb.kinkY) * h * 0.25f + hb.twist * h * h * 0.125f}));
+            const float here = s * std::min({hb.hi - hb.lo, hb.turn * h * 0.25f, (hb.kinkX + hb.kinkY) * h * 0.25f + hb.twist * h * h * 0.125f});
+            // Sample by sample, as the patch's lattice triangles.
+            worst = std::max(worst, kEdge * std::max(prevDev, d) + here);
+            worstInner = std::max(worstInner, kEdgeInner * std::max(prevDev, d) + here);
+            prevDev = d;
             prev = x;
         }
         c0 = c1;
@@ -751,8 +776,9 @@ float DisplacedSurface::Impl::edgeError(EdgeRec& e, int level) {
     const float bending = 0.25f * pt.bend * size * size * (1 + s * (1 + size * pt.slopePerUnit * 4));
     // Twice the chord's deviation (the ring's triangles join these chords to the patch's inner
     // points: see chooseLevels), once what lies between the samples.
-    e.err[level] = 2.5f * worst + inside + bending;
-    return e.err[level];
+    e.err[level] = worst + bending;
+    e.errInner[level] = worstInner + bending;
+    return inner ? e.errInner[level] : e.err[level];
 }
 
 // ---- Levels for a view ---------------------------------------------------------------------
@@ -790,6 +816,9 @@ bool DisplacedSurface::Impl::chooseLevels(const DisplaceView& view, float tolera
     // last cut's count unless a coarser one is under kKeep times the tolerance: counts change
     // only when the view has moved the error well across a step (a fly-through does not cut
     // again at every frame, nor flicker between two counts), and the bound always holds.
+    // The search is linear: the errors are not monotone in the count (a count that lines its
+    // points up with the bumps can beat the next), and stepping two levels at a time, then back
+    // one, cut 60.7 k triangles on the bench sphere against the linear search's 53.8 k.
     const auto pick = [&](auto errorPx, int cap, float tol, int last) {
         int level = 0;
         while (level + 1 < kLevels && kCounts[level] < cap && errorPx(level) > tol) ++level;
@@ -835,7 +864,17 @@ bool DisplacedSurface::Impl::chooseLevels(const DisplaceView& view, float tolera
                 // Stricter than the patches (edgeError counts its chords' deviation twice): the
                 // ring's triangles join an edge's points to the patch's inner points, so chords as
                 // long as the edge's segments run just inside it.
-                l = std::int8_t(pick([&](int lv) { return edgeError(e, lv) * ppu; }, capCount(e.radius * ppu),
+                // The factor on the chord's deviation stands for the ring's triangles that join the
+                // edge's points to the inner points. Under count 5 the inner side shrinks to a
+                // point or a small triangle (count 3: the centroid) and those triangles are long
+                // spokes: 2.5 (measured: at 1.6 everywhere, 6 of 2 705 patches of the bench sphere,
+                // all at count 3, passed 0.5 px by up to 27 %). From 5 on, where every patch beside
+                // the edge is cut that fine for its own error, 2 (measured on the bench sphere at
+                // 0.5-8 px: the largest error on screen stays as with 2.5, 0.48 px at 0.5 px; at
+                // 1.6 from count 4 on it passed 1 px by 2 %, and the test sphere's 0.25 px by 14 %).
+                bool fine = true;
+                for (const Side& sd : e.sides) fine = fine && (own[sd.patch] < 0 || kCounts[own[sd.patch]] >= kEdgeInnerFrom);
+                l = std::int8_t(pick([&](int lv) { return edgeError(e, lv, fine) * ppu; }, capCount(e.radius * ppu),
                                      tolerance, pt.edge[k] < edgeLevel.size() ? edgeLevel[pt.edge[k]] : -1));
             }
             inner = std::max(inner, int(l));
