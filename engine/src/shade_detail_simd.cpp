@@ -79,7 +79,7 @@ HWY_INLINE FrameLanes frameLanes(D d, V3 nv, V3 e) {
 // The height field's levels as a vector of lanes reads them (HeightTexture::Tables): each lane's
 // level, broadcast where all lanes share it.
 struct HeightLevel {
-    VI w, h, offset;
+    VI w, h, offset, pairOffset;
     V wF, hF;
 };
 HWY_INLINE HeightLevel heightLevel(D d, const HeightTexture::Tables& ht, VI level) {
@@ -87,16 +87,31 @@ HWY_INLINE HeightLevel heightLevel(D d, const HeightTexture::Tables& ht, VI leve
     const std::int32_t first = hn::GetLane(level);
     if (hn::AllTrue(di, hn::Eq(level, hn::Set(di, first)))) {
         const std::size_t l = std::size_t(first);
-        return {hn::Set(di, ht.width[l]), hn::Set(di, ht.height[l]), hn::Set(di, ht.offset[l]), hn::Set(d, ht.widthF[l]),
-                hn::Set(d, ht.heightF[l])};
+        return {hn::Set(di, ht.width[l]), hn::Set(di, ht.height[l]), hn::Set(di, ht.offset[l]), hn::Set(di, ht.pairOffset[l]),
+                hn::Set(d, ht.widthF[l]), hn::Set(d, ht.heightF[l])};
     }
     return {hn::GatherIndex(di, ht.width.data(), level), hn::GatherIndex(di, ht.height.data(), level),
-            hn::GatherIndex(di, ht.offset.data(), level), hn::GatherIndex(d, ht.widthF.data(), level),
-            hn::GatherIndex(d, ht.heightF.data(), level)};
+            hn::GatherIndex(di, ht.offset.data(), level), hn::GatherIndex(di, ht.pairOffset.data(), level),
+            hn::GatherIndex(d, ht.widthF.data(), level), hn::GatherIndex(d, ht.heightF.data(), level)};
 }
+#if HWY_TARGET <= HWY_AVX2
+// Two adjacent floats a lane, base[index] and base[index + 1], as one 64-bit gather a half
+// vector: half the gathered elements of two 32-bit gathers.
+HWY_INLINE void pairAt(D d, const float* base, VI index, V& first, V& second) {
+    const hn::Half<DI> dh;
+    const hn::Repartition<std::int64_t, D> d64;
+    const VI bytes = hn::ShiftLeft<2>(index);
+    const auto* p = reinterpret_cast<const std::int64_t*>(base);
+    const V lo = hn::BitCast(d, hn::GatherOffset(d64, p, hn::PromoteTo(d64, hn::LowerHalf(dh, bytes))));
+    const V hi = hn::BitCast(d, hn::GatherOffset(d64, p, hn::PromoteTo(d64, hn::UpperHalf(dh, bytes))));
+    first = hn::ConcatEven(d, hi, lo);
+    second = hn::ConcatOdd(d, hi, lo);
+}
+#endif
 // HeightTexture::sampleLevel: bilinear, texel centres at (i + 0.5) / W, repeat addressing (powers
-// of two), the scalar operations in their order.
-HWY_INLINE V heightAt(D d, const float* g, const HeightLevel& l, V u, V v) {
+// of two), the scalar operations in their order. Where 64-bit gathers exist, a row's two texels
+// come from the padded rows (Tables::pairs) in one: the same values, so the same bits.
+HWY_INLINE V heightAt(D d, const HeightTexture::Tables& ht, const HeightLevel& l, V u, V v) {
     const DI di;
     const V limit = hn::Set(d, 1.0e9f), half = hn::Set(d, 0.5f);
     const auto cellOf = [&](V c, V size, VI& i, V& t) HWY_ATTR {
@@ -111,11 +126,22 @@ HWY_INLINE V heightAt(D d, const float* g, const HeightLevel& l, V u, V v) {
     cellOf(u, l.wF, ix, tx);
     cellOf(v, l.hF, iy, ty);
     const VI one = hn::Set(di, 1), mx = hn::Sub(l.w, one), my = hn::Sub(l.h, one);
-    const VI x0 = hn::And(ix, mx), x1 = hn::And(hn::Add(ix, one), mx);
+    const VI x0 = hn::And(ix, mx);
+#if HWY_TARGET <= HWY_AVX2
+    const VI stride = hn::Add(l.w, one);
+    const VI r0 = hn::Add(l.pairOffset, hn::Mul(hn::And(iy, my), stride));
+    const VI r1 = hn::Add(l.pairOffset, hn::Mul(hn::And(hn::Add(iy, one), my), stride));
+    V a, b, c, e;
+    pairAt(d, ht.pairs.data(), hn::Add(r0, x0), a, b);
+    pairAt(d, ht.pairs.data(), hn::Add(r1, x0), c, e);
+#else
+    const float* g = ht.g.data();
+    const VI x1 = hn::And(hn::Add(ix, one), mx);
     const VI r0 = hn::Add(l.offset, hn::Mul(hn::And(iy, my), l.w));
     const VI r1 = hn::Add(l.offset, hn::Mul(hn::And(hn::Add(iy, one), my), l.w));
     const V a = hn::GatherIndex(d, g, hn::Add(r0, x0)), b = hn::GatherIndex(d, g, hn::Add(r0, x1));
     const V c = hn::GatherIndex(d, g, hn::Add(r1, x0)), e = hn::GatherIndex(d, g, hn::Add(r1, x1));
+#endif
     const V top = hn::Add(a, hn::Mul(hn::Sub(b, a), tx));
     const V bottom = hn::Add(c, hn::Mul(hn::Sub(e, c), tx));
     return hn::Add(top, hn::Mul(hn::Sub(bottom, top), ty));
@@ -156,21 +182,21 @@ HWY_INLINE HeightLod heightLod(D d, const HeightTexture::Tables& ht, V dux, V dv
     return l;
 }
 // HeightTexture::sample: g at the lanes' fractional levels.
-HWY_INLINE V heightSample(D d, const float* g, const HeightLod& l, V u, V v) {
+HWY_INLINE V heightSample(D d, const HeightTexture::Tables& g, const HeightLod& l, V u, V v) {
     const V g0 = heightAt(d, g, l.lo, u, v);
     if (l.single) return g0;
     const V g1 = heightAt(d, g, l.hi, u, v);
     return hn::IfThenElse(hn::Gt(l.t, hn::Zero(d)), hn::Add(g0, hn::Mul(hn::Sub(g1, g0), l.t)), g0);
 }
 // HeightTexture::gradientLevel: central differences one texel of the level apart.
-HWY_INLINE void heightGradientAt(D d, const float* g, const HeightLevel& l, V u, V v, V& gu, V& gv) {
+HWY_INLINE void heightGradientAt(D d, const HeightTexture::Tables& g, const HeightLevel& l, V u, V v, V& gu, V& gv) {
     const V one = hn::Set(d, 1.0f), two = hn::Set(d, 2.0f);
     const V du = hn::Div(one, l.wF), dv = hn::Div(one, l.hF);
     gu = hn::Div(hn::Sub(heightAt(d, g, l, hn::Add(u, du), v), heightAt(d, g, l, hn::Sub(u, du), v)), hn::Mul(two, du));
     gv = hn::Div(hn::Sub(heightAt(d, g, l, u, hn::Add(v, dv)), heightAt(d, g, l, u, hn::Sub(v, dv))), hn::Mul(two, dv));
 }
 // HeightTexture::gradient: blended like heightSample.
-HWY_NOINLINE void heightGradient(D d, const float* g, const HeightLod& l, V u, V v, V& gu, V& gv) {
+HWY_NOINLINE void heightGradient(D d, const HeightTexture::Tables& g, const HeightLod& l, V u, V v, V& gu, V& gv) {
     heightGradientAt(d, g, l.lo, u, v, gu, gv);
     if (l.single) return;
     V hu, hv;
@@ -185,7 +211,7 @@ HWY_NOINLINE void heightGradient(D d, const float* g, const HeightLod& l, V u, V
 // volume's top, each lane until its first step at or under the field, refined between its last
 // two steps. The loop runs to the most steps a live lane takes; a lane that has stopped, or has
 // no more steps, keeps its result.
-HWY_NOINLINE void parallaxLanes(D d, const float* g, const HeightLod& hl, V du, V dv, int count, V& u, V& v) {
+HWY_NOINLINE void parallaxLanes(D d, const HeightTexture::Tables& g, const HeightLod& hl, V du, V dv, int count, V& u, V& v) {
     const V one = hn::Set(d, 1.0f), zero = hn::Zero(d), sixtyFour = hn::Set(d, 64.0f);
     const V tx = hn::Mul(du, hl.stepsW), ty = hn::Mul(dv, hl.stepsH);
     const V span = hn::Sqrt(hn::Add(hn::Mul(tx, tx), hn::Mul(ty, ty)));
@@ -374,12 +400,12 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
                     const V vz = hn::IfThenElse(hn::Lt(vz0, floorZ), floorZ, vz0);  // std::max(vz0, 0.05)
                     const V du = hn::Div(hn::Mul(hn::Div(vx, vz), vh), va_), dv = hn::Div(hn::Mul(hn::Div(vy, vz), vh), vb_);
                     const V u0 = mu, v0 = mv;
-                    parallaxLanes(d, ht->g.data(), hl, du, dv, count, mu, mv);
+                    parallaxLanes(d, *ht, hl, du, dv, count, mu, mv);
                     shiftU = hn::Sub(mu, u0), shiftV = hn::Sub(mv, v0);
                 }
                 // heightNormal at the march's uv, then the frame about it (reframe).
                 V gu, gv;
-                heightGradient(d, ht->g.data(), hl, mu, mv, gu, gv);
+                heightGradient(d, *ht, hl, mu, mv, gu, gv);
                 const V ku = hn::Div(hn::Mul(vh, gu), va_), kv = hn::Div(hn::Mul(vh, gv), vb_);
                 const V3 hnb = subScaled3<Arith::Exact>(subScaled3<Arith::Exact>(f.n, f.t, ku), f.b, kv);
                 const V nn = dot3<Arith::Exact>(hnb, hnb);

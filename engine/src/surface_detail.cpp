@@ -50,6 +50,22 @@ HeightTexture::HeightTexture(const HeightImage& image) {
                     0.25f * (at(x0, y0) + at(x1, y0) + at(x0, y1) + at(x1, y1));
             }
     }
+    // The rows padded for paired loads (Tables::pairs).
+    std::size_t padded = 0;
+    for (std::size_t l = 0; l < tables_.width.size(); ++l) {
+        tables_.pairOffset.push_back(std::int32_t(padded));
+        padded += std::size_t(tables_.width[l] + 1) * std::size_t(tables_.height[l]);
+    }
+    tables_.pairs.assign(padded, 0.0f);
+    for (std::size_t l = 0; l < tables_.width.size(); ++l) {
+        const std::size_t w = std::size_t(tables_.width[l]);
+        for (std::size_t y = 0; y < std::size_t(tables_.height[l]); ++y) {
+            const float* row = levels_[l].g + y * w;
+            float* to = tables_.pairs.data() + std::size_t(tables_.pairOffset[l]) + y * (w + 1);
+            std::copy(row, row + w, to);
+            to[w] = row[0];
+        }
+    }
 }
 
 float HeightTexture::lod(glm::vec2 duvdx, glm::vec2 duvdy) const {

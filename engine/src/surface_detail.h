@@ -47,6 +47,11 @@ public:
         std::vector<std::int32_t> width, height, offset;
         std::vector<float> widthF, heightF;
         bool pow2 = true;
+        // The same levels with each row one texel longer, its last a copy of its first, level l
+        // from pairOffset[l] with rows width + 1 apart: a bilinear sample's two texels of a row
+        // (x and x + 1, wrapped) are then adjacent, one 64-bit load (parallax's march).
+        std::vector<float> pairs;
+        std::vector<std::int32_t> pairOffset;
     };
     const Tables& tables() const { return tables_; }
 
