@@ -532,8 +532,9 @@ TEST_CASE("The SIMD detail kernel matches the scalar one on every dispatch targe
                         for (bool mirrored : {false, true})
                         for (bool same : {false, true}) {
                             if (mode == 0 && !normals) continue;  // no detail
-                            // one lookup for both textures: a textured draw with a normal map and no parallax shift
-                            if (same && (kind != TexKind::TriangleUv || !normals || mode == 2)) continue;
+                            // one lookup for both textures: a textured draw with a normal map (under parallax
+                            // both read at the shifted coordinates, where the shift keeps them bit for bit equal)
+                            if (same && (kind != TexKind::TriangleUv || !normals)) continue;
                             const bool shadowed = mirrored == (filter == Filter::Trilinear || filter == Filter::Bilinear);
                             DetailState ds;
                             ds.normalMap = normals ? &normalMap : nullptr;

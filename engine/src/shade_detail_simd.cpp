@@ -287,7 +287,7 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
     const bool shadowed = in.shadow && st.shadowed;
     const glm::vec3 ambient = mat.ka * in.light.ambient;
     const bool uvShift = Textured && Height && ds.parallax && st.projection == Projection::Uv;
-    const bool shareable = Textured && ds.normalMap && !(Height && ds.parallax) && sample::sameLevels(*st.texture, *ds.normalMap);
+    const bool shareable = Textured && ds.normalMap && sample::sameLevels(*st.texture, *ds.normalMap);
 
     // The maps' coordinates and the numerators of their screen derivatives (Gradient in
     // surface_detail.cpp), once per triangle.
