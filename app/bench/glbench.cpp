@@ -493,13 +493,14 @@ void main() {
         vec2 levelSize = max(vec2(1.0), floor(heightParams.xy / exp2(floor(lod))));
         int steps = int(clamp(ceil(length(shift * levelSize)), 2.0, 64.0));
         vec2 prevUv = mapUv + shift;
-        float prevD = 1.0 - textureLod(heightMap, prevUv, lod).r;
+        float level = floor(lod);   // the march reads the step's own level alone
+        float prevD = 1.0 - textureLod(heightMap, prevUv, level).r;
         vec2 hit = prevUv;
         if (prevD > 0.0) {
             for (int i = 1; i <= steps; ++i) {
                 float si = 1.0 - float(i) / float(steps);
                 vec2 uvi = mapUv + si * shift;
-                float di = si - textureLod(heightMap, uvi, lod).r;
+                float di = si - textureLod(heightMap, uvi, level).r;
                 if (di <= 0.0 || i == steps) {
                     hit = prevUv + (prevD / (prevD - di)) * (uvi - prevUv);
                     break;

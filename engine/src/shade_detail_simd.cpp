@@ -181,13 +181,6 @@ HWY_INLINE HeightLod heightLod(D d, const HeightTexture::Tables& ht, V dux, V dv
     l.stepsW = l.lo.wF, l.stepsH = l.lo.hF;
     return l;
 }
-// HeightTexture::sample: g at the lanes' fractional levels.
-HWY_INLINE V heightSample(D d, const HeightTexture::Tables& g, const HeightLod& l, V u, V v) {
-    const V g0 = heightAt(d, g, l.lo, u, v);
-    if (l.single) return g0;
-    const V g1 = heightAt(d, g, l.hi, u, v);
-    return hn::IfThenElse(hn::Gt(l.t, hn::Zero(d)), hn::Add(g0, hn::Mul(hn::Sub(g1, g0), l.t)), g0);
-}
 // HeightTexture::gradientLevel: central differences one texel of the level apart.
 HWY_INLINE void heightGradientAt(D d, const HeightTexture::Tables& g, const HeightLevel& l, V u, V v, V& gu, V& gv) {
     const V one = hn::Set(d, 1.0f), two = hn::Set(d, 2.0f);
@@ -195,7 +188,7 @@ HWY_INLINE void heightGradientAt(D d, const HeightTexture::Tables& g, const Heig
     gu = hn::Div(hn::Sub(heightAt(d, g, l, hn::Add(u, du), v), heightAt(d, g, l, hn::Sub(u, du), v)), hn::Mul(two, du));
     gv = hn::Div(hn::Sub(heightAt(d, g, l, u, hn::Add(v, dv)), heightAt(d, g, l, u, hn::Sub(v, dv))), hn::Mul(two, dv));
 }
-// HeightTexture::gradient: blended like heightSample.
+// HeightTexture::gradient: levels floor(lod) and the next blended by fract(lod).
 HWY_NOINLINE void heightGradient(D d, const HeightTexture::Tables& g, const HeightLod& l, V u, V v, V& gu, V& gv) {
     heightGradientAt(d, g, l.lo, u, v, gu, gv);
     if (l.single) return;
@@ -208,8 +201,8 @@ HWY_NOINLINE void heightGradient(D d, const HeightTexture::Tables& g, const Heig
 
 // parallaxUv (surface_detail.cpp) in lanes: the step count n from |delta| in texels of level
 // floor(lod), clamped to [2, 64] (lanes at or past `count` take 2), then the march from the
-// volume's top, each lane until its first step at or under the field, refined between its last
-// two steps. The loop runs to the most steps a live lane takes; a lane that has stopped, or has
+// volume's top through that level alone, each lane until its first step at or under the field,
+// refined between its last two steps. The loop runs to the most steps a live lane takes; a lane that has stopped, or has
 // no more steps, keeps its result.
 HWY_NOINLINE void parallaxLanes(D d, const HeightTexture::Tables& g, const HeightLod& hl, V du, V dv, int count, V& u, V& v) {
     const V one = hn::Set(d, 1.0f), zero = hn::Zero(d), sixtyFour = hn::Set(d, 64.0f);
@@ -221,7 +214,7 @@ HWY_NOINLINE void parallaxLanes(D d, const HeightTexture::Tables& g, const Heigh
     const int most = int(hn::GetLane(hn::MaxOfLanes(d, nF)));
 
     V prevU = hn::Add(u, du), prevV = hn::Add(v, dv);  // i = 0: the volume's top
-    V prevD = hn::Sub(one, heightSample(d, g, hl, prevU, prevV));
+    V prevD = hn::Sub(one, heightAt(d, g, hl.lo, prevU, prevV));  // level floor(lod) alone, as parallaxUv
     auto done = hn::Le(prevD, zero);
     V resU = hn::IfThenElse(done, prevU, u), resV = hn::IfThenElse(done, prevV, v);
     for (int i = 1; i <= most && !hn::AllTrue(d, done); ++i) {
@@ -230,7 +223,7 @@ HWY_NOINLINE void parallaxLanes(D d, const HeightTexture::Tables& g, const Heigh
         if (hn::AllFalse(d, live)) break;
         const V s = hn::Sub(one, hn::Div(fi, nF));
         const V atU = hn::Add(u, hn::Mul(du, s)), atV = hn::Add(v, hn::Mul(dv, s));
-        const V dd = hn::Sub(s, heightSample(d, g, hl, atU, atV));
+        const V dd = hn::Sub(s, heightAt(d, g, hl.lo, atU, atV));
         const auto hit = hn::And(live, hn::Le(dd, zero));
         const V w = hn::Div(prevD, hn::Sub(prevD, dd));
         resU = hn::IfThenElse(hit, hn::Add(prevU, hn::Mul(hn::Sub(atU, prevU), w)), resU);

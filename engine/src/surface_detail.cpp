@@ -286,13 +286,15 @@ glm::vec2 parallaxUv(const HeightTexture& height, const DetailTriangle& tri, con
     const glm::vec2 texels = delta * glm::vec2(float(height.width(level)), float(height.height(level)));
     const float span = std::sqrt(glm::dot(texels, texels));
     const int n = std::clamp(span < 64.0f ? int(std::ceil(span)) : 64, 2, 64);  // NaN takes 64, never UB
-    float prevD = 1.0f - height.sample(lod, uv + delta);  // i = 0: the volume's top
+    // The march reads the step's own level alone (the finer of the two the footprint blends: a
+    // step is one of its texels), half the texels of g_lod.
+    float prevD = 1.0f - height.sampleLevel(level, uv + delta);  // i = 0: the volume's top
     glm::vec2 prevUv = uv + delta;
     if (prevD <= 0) return prevUv;
     for (int i = 1; i <= n; ++i) {
         const float s = 1.0f - float(i) / float(n);
         const glm::vec2 at = uv + delta * s;
-        const float d = s - height.sample(lod, at);
+        const float d = s - height.sampleLevel(level, at);
         if (d <= 0) {
             const float w = prevD / (prevD - d);
             return prevUv + (at - prevUv) * w;

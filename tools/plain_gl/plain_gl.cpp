@@ -334,11 +334,12 @@ void main() {
         vec2 wl = max(vec2(1.0), floor(heightSet.xy / exp2(floor(lod))));
         int n = int(clamp(ceil(length(delta * wl)), 2.0, 64.0));
         vec2 lastUv = uv + delta, found = lastUv;
-        float lastD = 1.0 - textureLod(heightMap, lastUv, lod).r;
+        float level = floor(lod);   // the march reads the step's own level alone
+        float lastD = 1.0 - textureLod(heightMap, lastUv, level).r;
         for (int i = 1; i <= n && lastD > 0.0; ++i) {
             float si = 1.0 - float(i) / float(n);
             vec2 ui = uv + si * delta;
-            float di = si - textureLod(heightMap, ui, lod).r;
+            float di = si - textureLod(heightMap, ui, level).r;
             if (di <= 0.0) {
                 found = lastUv + lastD / (lastD - di) * (ui - lastUv);
                 break;
