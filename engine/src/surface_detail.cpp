@@ -50,6 +50,22 @@ HeightTexture::HeightTexture(const HeightImage& image) {
                     0.25f * (at(x0, y0) + at(x1, y0) + at(x0, y1) + at(x1, y1));
             }
     }
+    // The rows padded for paired loads (Tables::pairs).
+    std::size_t padded = 0;
+    for (std::size_t l = 0; l < tables_.width.size(); ++l) {
+        tables_.pairOffset.push_back(std::int32_t(padded));
+        padded += std::size_t(tables_.width[l] + 1) * std::size_t(tables_.height[l]);
+    }
+    tables_.pairs.assign(padded, 0.0f);
+    for (std::size_t l = 0; l < tables_.width.size(); ++l) {
+        const std::size_t w = std::size_t(tables_.width[l]);
+        for (std::size_t y = 0; y < std::size_t(tables_.height[l]); ++y) {
+            const float* row = levels_[l].g + y * w;
+            float* to = tables_.pairs.data() + std::size_t(tables_.pairOffset[l]) + y * (w + 1);
+            std::copy(row, row + w, to);
+            to[w] = row[0];
+        }
+    }
 }
 
 float HeightTexture::lod(glm::vec2 duvdx, glm::vec2 duvdy) const {
@@ -270,13 +286,15 @@ glm::vec2 parallaxUv(const HeightTexture& height, const DetailTriangle& tri, con
     const glm::vec2 texels = delta * glm::vec2(float(height.width(level)), float(height.height(level)));
     const float span = std::sqrt(glm::dot(texels, texels));
     const int n = std::clamp(span < 64.0f ? int(std::ceil(span)) : 64, 2, 64);  // NaN takes 64, never UB
-    float prevD = 1.0f - height.sample(lod, uv + delta);  // i = 0: the volume's top
+    // The march reads the step's own level alone (the finer of the two the footprint blends: a
+    // step is one of its texels), half the texels of g_lod.
+    float prevD = 1.0f - height.sampleLevel(level, uv + delta);  // i = 0: the volume's top
     glm::vec2 prevUv = uv + delta;
     if (prevD <= 0) return prevUv;
     for (int i = 1; i <= n; ++i) {
         const float s = 1.0f - float(i) / float(n);
         const glm::vec2 at = uv + delta * s;
-        const float d = s - height.sample(lod, at);
+        const float d = s - height.sampleLevel(level, at);
         if (d <= 0) {
             const float w = prevD / (prevD - d);
             return prevUv + (at - prevUv) * w;
