@@ -236,7 +236,6 @@ template <bool Textured, bool List, bool Height>
 void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int runCount, const std::int32_t* xs,
              const std::int32_t* ys, int listCount, const RunTarget& target, ShadeRunFn scalar) {
     const D d;
-    const DI di;
     const int lanes = int(hn::Lanes(d));
     const DrawState& st = in.states[t.state];
     const DetailState& ds = *st.detail;
@@ -256,7 +255,6 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
         return;
     }
     const Varyings* v[3] = {&in.varyings[t.v[0]], &in.varyings[t.v[1]], &in.varyings[t.v[2]]};
-    const float iw0 = t.invW[0], diw1 = t.invW[1] - iw0, diw2 = t.invW[2] - iw0;
     const bool footprint = Height || readsFootprint(in.filter);  // the height field's level reads it always
     const bool shadowed = in.shadow && st.shadowed;
     const glm::vec3 ambient = mat.ka * in.light.ambient;
@@ -290,18 +288,15 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
     const HeightTexture::Tables* ht = Height ? &ds.height->tables() : nullptr;
     const V vh = hn::Set(d, scales.h), va_ = hn::Set(d, scales.a), vb_ = hn::Set(d, scales.b);
 
-    const V vl1x = hn::Set(d, t.l1x), vl2x = hn::Set(d, t.l2x);
-    const V l1yc = hn::Set(d, t.l1y), l2yc = hn::Set(d, t.l2y), y0 = hn::Set(d, t.y0);
-    const V viw0 = hn::Set(d, iw0), vdiw1 = hn::Set(d, diw1), vdiw2 = hn::Set(d, diw2);
-    const V viw1 = hn::Set(d, iw0 + diw1), viw2 = hn::Set(d, iw0 + diw2);
-    const V half = hn::Set(d, 0.5f), x0 = hn::Set(d, t.x0), one = hn::Set(d, 1.0f), zero = hn::Zero(d);
+    const BaryLanes bl = baryLanes(d, t);
+    const V one = hn::Set(d, 1.0f), zero = hn::Zero(d);
     HWY_ALIGN float ua[kMaxLanes], va[kMaxLanes];
 
     for (int r = 0; r < (List ? 1 : runCount); ++r) {
         int xBegin = 0, n = listCount;
         std::uint32_t* out = target.color;
         glm::vec2* uvOut = target.uv;
-        V vl1y = zero, vl2y = zero;
+        BaryRow row = {zero, zero};
         if constexpr (!List) {
             const PixelRun& run = runs[r];
             xBegin = run.x, n = run.length;
@@ -315,25 +310,12 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
                 scalar(in, t, run.y, run.x, run.x + run.length, out, uvOut);
                 continue;
             }
-            const float py = float(run.y) + 0.5f - t.y0;
-            vl1y = hn::Set(d, t.l1y * py), vl2y = hn::Set(d, t.l2y * py);
+            row = baryRow(d, t, run.y);
         }
         for (int k = 0; k < n; k += lanes) {
             const int count = std::min(lanes, n - k);
-            V px, l1, l2;
-            if constexpr (List) {
-                px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::LoadU(di, xs + k)), half), x0);
-                const V pyv = hn::Sub(hn::Add(hn::ConvertTo(d, hn::LoadU(di, ys + k)), half), y0);
-                l1 = hn::Add(hn::Mul(vl1x, px), hn::Mul(l1yc, pyv));
-                l2 = hn::Add(hn::Mul(vl2x, px), hn::Mul(l2yc, pyv));
-            } else {
-                px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::Iota(di, xBegin + k)), half), x0);
-                l1 = hn::Add(hn::Mul(vl1x, px), vl1y);
-                l2 = hn::Add(hn::Mul(vl2x, px), vl2y);
-            }
-            const V invQ = hn::Div(one, hn::Add(hn::Add(viw0, hn::Mul(l1, vdiw1)), hn::Mul(l2, vdiw2)));
-            const V b1 = hn::Mul(hn::Mul(l1, viw1), invQ);
-            const V b2 = hn::Mul(hn::Mul(l2, viw2), invQ);
+            const Bary bc = baryAt<List>(d, bl, row, xs, ys, List ? k : xBegin + k);
+            const V invQ = bc.invQ, b1 = bc.b1, b2 = bc.b2;
             const V vqx = hn::Set(d, t.qx), vqy = hn::Set(d, t.qy);
 
             // With a height map the frame is the scalar one bit for bit (it steers the march).

@@ -13,6 +13,7 @@
 #include <hwy/highway.h>
 
 #include "lighting_simd-inl.h"
+#include "pipeline.h"
 
 #include <cstdint>
 #include <cstring>
@@ -55,6 +56,51 @@ HWY_INLINE Lerp3 lerpOf3(D d, glm::vec3 a, glm::vec3 b, glm::vec3 c) {
 template <Arith A = Arith::Exact>
 HWY_INLINE V3 at3(const Lerp3& l, V w1, V w2) {
     return {at<A>(l.x, w1, w2), at<A>(l.y, w1, w2), at<A>(l.z, w1, w2)};
+}
+
+// A triangle's perspective-correct barycentrics in vectors (TriangleFrame in shade.cpp), as the
+// SIMD kernels (shadeT) and the vector detail kernel (detailT) take them: the operands broadcast
+// once per triangle (baryLanes), a run's row once per run (baryRow), then per vector the scalar
+// kernel's operations: px = float(x) + 0.5 - x0, py likewise, l = lx * px + ly * py,
+// invQ = 1 / (iw0 + l1 diw1 + l2 diw2), b1 = l1 iw1 invQ, b2 = l2 iw2 invQ.
+struct BaryLanes {
+    V l1x, l2x, l1y, l2y, y0, iw0, diw1, diw2, iw1, iw2, half, x0, one;
+};
+HWY_INLINE BaryLanes baryLanes(D d, const Triangle& t) {
+    const float iw0 = t.invW[0], diw1 = t.invW[1] - iw0, diw2 = t.invW[2] - iw0;
+    return {hn::Set(d, t.l1x), hn::Set(d, t.l2x), hn::Set(d, t.l1y), hn::Set(d, t.l2y), hn::Set(d, t.y0),
+            hn::Set(d, iw0),   hn::Set(d, diw1),  hn::Set(d, diw2),  hn::Set(d, iw0 + diw1), hn::Set(d, iw0 + diw2),
+            hn::Set(d, 0.5f),  hn::Set(d, t.x0),  hn::Set(d, 1.0f)};
+}
+// A run's row y: ly * py for both barycentrics.
+struct BaryRow {
+    V l1, l2;
+};
+HWY_INLINE BaryRow baryRow(D d, const Triangle& t, int y) {
+    const float py = float(y) + 0.5f - t.y0;
+    return {hn::Set(d, t.l1y * py), hn::Set(d, t.l2y * py)};
+}
+struct Bary {
+    V invQ, b1, b2;
+};
+// The barycentrics of a vector of pixels: List, the pixels (xs[at + i], ys[at + i]) of a list;
+// else columns at, at + 1, ... of the run whose row is `row`.
+template <bool List>
+HWY_INLINE Bary baryAt(D d, const BaryLanes& b, const BaryRow& row, const std::int32_t* xs, const std::int32_t* ys, int at) {
+    const DI di;
+    V l1, l2;
+    if constexpr (List) {
+        const V px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::LoadU(di, xs + at)), b.half), b.x0);
+        const V pyv = hn::Sub(hn::Add(hn::ConvertTo(d, hn::LoadU(di, ys + at)), b.half), b.y0);
+        l1 = hn::Add(hn::Mul(b.l1x, px), hn::Mul(b.l1y, pyv));
+        l2 = hn::Add(hn::Mul(b.l2x, px), hn::Mul(b.l2y, pyv));
+    } else {
+        const V px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::Iota(di, at)), b.half), b.x0);
+        l1 = hn::Add(hn::Mul(b.l1x, px), row.l1);
+        l2 = hn::Add(hn::Mul(b.l2x, px), row.l2);
+    }
+    const V invQ = hn::Div(b.one, hn::Add(hn::Add(b.iw0, hn::Mul(l1, b.diw1)), hn::Mul(l2, b.diw2)));
+    return {invQ, hn::Mul(hn::Mul(l1, b.iw1), invQ), hn::Mul(hn::Mul(l2, b.iw2), invQ)};
 }
 
 // packColor: clamp to [0,1], * 255 + 0.5, truncate; RGBA8 with alpha 255.

@@ -1294,7 +1294,6 @@ template <Shading S, Albedo A, bool Bump, bool List>
 void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int runCount, const std::int32_t* xs,
             const std::int32_t* ys, int listCount, const RunTarget& target, ShadeRunFn scalar) {
     const D d;
-    const DI di;
     const int lanes = int(hn::Lanes(d));
     const DrawState& st = in.states[t.state];
     const Material& mat = st.material;
@@ -1308,11 +1307,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
     const TriangleTexcoords* tc = Uv ? &in.texcoords[&t - in.triangles] : nullptr;
     const glm::vec2 ax = Uv ? tc->uvOverWdx : glm::vec2(0), ay = Uv ? tc->uvOverWdy : glm::vec2(0);
 
-    const V vl1x = hn::Set(d, t.l1x), vl2x = hn::Set(d, t.l2x);
-    const V l1yc = hn::Set(d, t.l1y), l2yc = hn::Set(d, t.l2y), y0 = hn::Set(d, t.y0);  // a list's rows
-    const V viw0 = hn::Set(d, iw0), vdiw1 = hn::Set(d, diw1), vdiw2 = hn::Set(d, diw2);
-    const V viw1 = hn::Set(d, iw0 + diw1), viw2 = hn::Set(d, iw0 + diw2);
-    const V half = hn::Set(d, 0.5f), x0 = hn::Set(d, t.x0), one = hn::Set(d, 1.0f);
+    const BaryLanes bl = baryLanes(d, t);
     constexpr bool Textured = A == Albedo::Image || A == Albedo::Projected;
     const bool gather = Textured && st.texture->mipTables().pow2;
     // A projection's d(p)/dx and d(p)/dy numerators (PerspectiveGradient in shade.cpp), per triangle.
@@ -1343,7 +1338,7 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
         int xBegin = 0, n = listCount;
         std::uint32_t* out = target.color;
         glm::vec2* uvOut = target.uv;
-        V vl1y = hn::Zero(d), vl2y = hn::Zero(d);  // a run's row
+        BaryRow row = {hn::Zero(d), hn::Zero(d)};  // a run's row
         if constexpr (!List) {
             const PixelRun& run = runs[r];
             xBegin = run.x, n = run.length;
@@ -1354,26 +1349,12 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
                 scalar(in, t, run.y, run.x, run.x + run.length, out, uvOut);
                 continue;
             }
-            const float py = float(run.y) + 0.5f - t.y0;
-            vl1y = hn::Set(d, t.l1y * py), vl2y = hn::Set(d, t.l2y * py);
+            row = baryRow(d, t, run.y);
         }
         for (int k = 0; k < n; k += lanes) {
             const int count = std::min(lanes, n - k);
-            V px, l1, l2;
-            if constexpr (List) {
-                // As the scalar kernel: px = float(x) + 0.5 - x0, py likewise, l = lx * px + ly * py.
-                px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::LoadU(di, xs + k)), half), x0);
-                const V pyv = hn::Sub(hn::Add(hn::ConvertTo(d, hn::LoadU(di, ys + k)), half), y0);
-                l1 = hn::Add(hn::Mul(vl1x, px), hn::Mul(l1yc, pyv));
-                l2 = hn::Add(hn::Mul(vl2x, px), hn::Mul(l2yc, pyv));
-            } else {
-                px = hn::Sub(hn::Add(hn::ConvertTo(d, hn::Iota(di, xBegin + k)), half), x0);
-                l1 = hn::Add(hn::Mul(vl1x, px), vl1y);
-                l2 = hn::Add(hn::Mul(vl2x, px), vl2y);
-            }
-            const V invQ = hn::Div(one, hn::Add(hn::Add(viw0, hn::Mul(l1, vdiw1)), hn::Mul(l2, vdiw2)));
-            const V b1 = hn::Mul(hn::Mul(l1, viw1), invQ);
-            const V b2 = hn::Mul(hn::Mul(l2, viw2), invQ);
+            const Bary bc = baryAt<List>(d, bl, row, xs, ys, List ? k : xBegin + k);  // as the scalar kernel
+            const V invQ = bc.invQ, b1 = bc.b1, b2 = bc.b2;
 
             // The object-space point, blended once for what reads it: a projection, a solid texture
             // and the bump.
