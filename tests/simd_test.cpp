@@ -530,8 +530,12 @@ TEST_CASE("The SIMD detail kernel matches the scalar one on every dispatch targe
                 for (TexKind kind : {TexKind::None, TexKind::TriangleUv})
                     for (Filter filter : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear, Filter::Anisotropic})
                         for (bool mirrored : {false, true})
-                        for (bool same : {false, true}) {
+                        for (bool same : {false, true})
+                        for (bool flat : {false, true}) {
                             if (mode == 0 && !normals) continue;  // no detail
+                            // flat: one normal and tangent at every vertex (a plane's), the frame found
+                            // once a triangle; the kernel does so only without a height map or noise bump
+                            if (flat && (mode != 0 || filter == Filter::Nearest || filter == Filter::Anisotropic)) continue;
                             // one lookup for both textures: a textured draw with a normal map and no parallax shift
                             if (same && (kind != TexKind::TriangleUv || !normals || mode == 2)) continue;
                             const bool shadowed = mirrored == (filter == Filter::Trilinear || filter == Filter::Bilinear);
@@ -563,6 +567,10 @@ TEST_CASE("The SIMD detail kernel matches the scalar one on every dispatch targe
                             f.triangles(batch, 60);
                             // The tangents the vertices carry (encodeTangent): sigma -1 when mirrored.
                             for (Varyings& v : batch.varyings) v.specular = encodeTangent(f.unit(), mirrored ? -1.0f : 1.0f);
+                            if (flat) {
+                                const glm::vec3 n = f.unit(), tangent = batch.varyings[0].specular;
+                                for (Varyings& v : batch.varyings) v.normal = n, v.specular = tangent;
+                            }
                             ShadeInputs in = shadeInputs(batch, &st, light, filter);
                             if (shadowed) in.shadow = &lookup;
                             const ShadeKernel simd = selectSimdDetailKernel(kind);
@@ -575,7 +583,7 @@ TEST_CASE("The SIMD detail kernel matches the scalar one on every dispatch targe
                                                              pixels, differing);
                             INFO("target " << hwy::TargetName(target) << ", height mode " << mode << ", normal map " << normals
                                            << ", texture kind " << int(kind) << ", filter " << int(filter) << ", mirrored "
-                                           << mirrored << ", shadowed " << shadowed << ", noise bump " << st.bumpPerPixel << ", one lookup " << same << ": " << differing << " of " << pixels
+                                           << mirrored << ", shadowed " << shadowed << ", noise bump " << st.bumpPerPixel << ", one lookup " << same << ", flat " << flat << ": " << differing << " of " << pixels
                                            << " pixels differ, by up to " << worst);
                             CHECK(pixels > 500);
                             CHECK(worst <= 1);

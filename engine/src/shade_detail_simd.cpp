@@ -127,30 +127,49 @@ struct HeightLod {
     bool single;   // every lane has t = 0: lo alone
     V stepsW, stepsH;  // level floor(lod)'s size, for parallax's step count
 };
-HWY_INLINE HeightLod heightLod(D d, const HeightTexture::Tables& ht, V dux, V dvx, V duy, V dvy) {
+// exact: the level with the same libm log2 as the scalar kernel, lane by lane (what steers the
+// parallax march); else (bump, where the level only weighs the gradient's two levels, a
+// continuous blend) sample_simd-inl.h's vector log2, within 1e-7 of it: the libm call a lane
+// had been a fifth of the bump kernel's instructions (callgrind, default.json's six bump maps).
+HWY_INLINE HeightLod heightLod(D d, const HeightTexture::Tables& ht, V dux, V dvx, V duy, V dvy, bool exact = true) {
     const DI di;
     const int lanes = int(hn::Lanes(d));
     const V w0 = hn::Set(d, ht.widthF[0]), h0 = hn::Set(d, ht.heightF[0]);
     const V ax = hn::Mul(dux, w0), ay = hn::Mul(dvx, h0), bx = hn::Mul(duy, w0), by = hn::Mul(dvy, h0);
     const V fa = hn::Add(hn::Mul(ax, ax), hn::Mul(ay, ay)), fb = hn::Add(hn::Mul(bx, bx), hn::Mul(by, by));
     const V f2 = hn::IfThenElse(hn::Lt(fa, fb), fb, fa);  // std::max
-    HWY_ALIGN float f[kMaxLanes], t[kMaxLanes];
-    HWY_ALIGN std::int32_t lo[kMaxLanes], hi[kMaxLanes];
-    hn::Store(f2, d, f);
     const int last = int(ht.width.size()) - 1;
-    bool single = true;
-    for (int i = 0; i < lanes; ++i) {
-        // HeightTexture::lod and sample's split, with the same libm log2.
-        const float lod = f[i] > 1.0f ? std::min(0.5f * std::log2(f[i]), float(last)) : 0.0f;
-        lo[i] = int(lod);
-        t[i] = lod - float(lo[i]);
-        hi[i] = std::min(lo[i] + 1, last);
-        single = single && !(t[i] > 0);
-    }
     HeightLod l;
-    l.lo = heightLevel(d, ht, hn::Load(di, lo));
-    l.hi = single ? l.lo : heightLevel(d, ht, hn::Load(di, hi));
-    l.t = hn::Load(d, t);
+    VI lo, hi;
+    V t;
+    bool single = true;
+    if (!exact) {
+        // HeightTexture::lod: f2 > 1 ? min(0.5 log2 f2, last) : 0 (NaN takes 0), then the split.
+        const V zero = hn::Zero(d);
+        const V lod = hn::IfThenElse(hn::Gt(f2, hn::Set(d, 1.0f)),
+                                     hn::Min(hn::Mul(hn::Set(d, 0.5f), sample::log2Positive<Arith::Fused>(d, f2)), hn::Set(d, float(last))),
+                                     zero);
+        lo = hn::ConvertTo(di, lod);  // lod >= 0: truncation is int()
+        t = hn::Sub(lod, hn::ConvertTo(d, lo));
+        hi = hn::Min(hn::Add(lo, hn::Set(di, 1)), hn::Set(di, last));
+        single = hn::AllFalse(d, hn::Gt(t, zero));
+    } else {
+        HWY_ALIGN float f[kMaxLanes], ta[kMaxLanes];
+        HWY_ALIGN std::int32_t loA[kMaxLanes], hiA[kMaxLanes];
+        hn::Store(f2, d, f);
+        for (int i = 0; i < lanes; ++i) {
+            // HeightTexture::lod and sample's split, with the same libm log2.
+            const float lod = f[i] > 1.0f ? std::min(0.5f * std::log2(f[i]), float(last)) : 0.0f;
+            loA[i] = int(lod);
+            ta[i] = lod - float(loA[i]);
+            hiA[i] = std::min(loA[i] + 1, last);
+            single = single && !(ta[i] > 0);
+        }
+        lo = hn::Load(di, loA), hi = hn::Load(di, hiA), t = hn::Load(d, ta);
+    }
+    l.lo = heightLevel(d, ht, lo);
+    l.hi = single ? l.lo : heightLevel(d, ht, hi);
+    l.t = t;
     l.single = single;
     l.stepsW = l.lo.wF, l.stepsH = l.lo.hF;
     return l;
@@ -175,6 +194,49 @@ HWY_NOINLINE void heightGradient(D d, const float* g, const HeightLod& l, V u, V
     if (l.single) return;
     V hu, hv;
     heightGradientAt(d, g, l.hi, u, v, hu, hv);
+    const auto blend = hn::Gt(l.t, hn::Zero(d));
+    gu = hn::IfThenElse(blend, hn::Add(gu, hn::Mul(hn::Sub(hu, gu), l.t)), gu);
+    gv = hn::IfThenElse(blend, hn::Add(gv, hn::Mul(hn::Sub(hv, gv), l.t)), gv);
+}
+
+// HeightTexture::gradientLevel for `bump` (no march to steer: within a few ulps of it, not bit
+// for bit): its four bilinear samples one texel either side of uv share one cell, so the cell
+// is found once and the 12 texels around it read once (the four samples' 16 had taken four
+// cells' floor, wrap and address work), in the scalar sampler's blend order. Where the scalar
+// cell's 1e9 guard maps uv to texel 0, the four samples agree and the gradient is 0.
+HWY_INLINE void heightGradientShared(D d, const float* g, const HeightLevel& l, V u, V v, V& gu, V& gv) {
+    const DI di;
+    const V limit = hn::Set(d, 1.0e9f), half = hn::Set(d, 0.5f);
+    const V fx0 = hn::Sub(hn::Mul(u, l.wF), half), fy0 = hn::Sub(hn::Mul(v, l.hF), half);
+    const auto inRange = hn::And(hn::Lt(hn::Abs(fx0), limit), hn::Lt(hn::Abs(fy0), limit));
+    const V fx = hn::IfThenElseZero(inRange, fx0), fy = hn::IfThenElseZero(inRange, fy0);
+    const V flx = hn::Floor(fx), fly = hn::Floor(fy);
+    const V tx = hn::Sub(fx, flx), ty = hn::Sub(fy, fly);
+    const VI ix = hn::ConvertTo(di, flx), iy = hn::ConvertTo(di, fly);
+    const VI one = hn::Set(di, 1), two = hn::Set(di, 2), mx = hn::Sub(l.w, one), my = hn::Sub(l.h, one);
+    const VI cm = hn::And(hn::Sub(ix, one), mx), c0 = hn::And(ix, mx), c1 = hn::And(hn::Add(ix, one), mx),
+             c2 = hn::And(hn::Add(ix, two), mx);
+    const auto row = [&](VI y) HWY_ATTR { return hn::Add(l.offset, hn::Mul(hn::And(y, my), l.w)); };
+    const VI rm = row(hn::Sub(iy, one)), r0 = row(iy), r1 = row(hn::Add(iy, one)), r2 = row(hn::Add(iy, two));
+    const auto at = [&](VI r, VI c) HWY_ATTR { return hn::GatherIndex(d, g, hn::Add(r, c)); };
+    const auto lerp = [&](V a, V b, V w) HWY_ATTR { return hn::Add(a, hn::Mul(hn::Sub(b, a), w)); };
+    // Rows iy and iy + 1 at columns ix - 1 .. ix + 2: the samples at u -+ du.
+    const V a0 = at(r0, cm), a1 = at(r0, c0), a2 = at(r0, c1), a3 = at(r0, c2);
+    const V b0 = at(r1, cm), b1 = at(r1, c0), b2 = at(r1, c1), b3 = at(r1, c2);
+    const V gMinusU = lerp(lerp(a0, a1, tx), lerp(b0, b1, tx), ty), gPlusU = lerp(lerp(a2, a3, tx), lerp(b2, b3, tx), ty);
+    // Columns ix and ix + 1 at rows iy - 1 .. iy + 2: the samples at v -+ dv.
+    const V top = lerp(a1, a2, tx), bottom = lerp(b1, b2, tx);
+    const V gMinusV = lerp(lerp(at(rm, c0), at(rm, c1), tx), top, ty), gPlusV = lerp(bottom, lerp(at(r2, c0), at(r2, c1), tx), ty);
+    // / (2 du) with du = 1 / W: * W / 2.
+    gu = hn::IfThenElseZero(inRange, hn::Mul(hn::Sub(gPlusU, gMinusU), hn::Mul(half, l.wF)));
+    gv = hn::IfThenElseZero(inRange, hn::Mul(hn::Sub(gPlusV, gMinusV), hn::Mul(half, l.hF)));
+}
+// HeightTexture::gradient with heightGradientShared, for `bump`.
+HWY_NOINLINE void heightGradientBump(D d, const float* g, const HeightLod& l, V u, V v, V& gu, V& gv) {
+    heightGradientShared(d, g, l.lo, u, v, gu, gv);
+    if (l.single) return;
+    V hu, hv;
+    heightGradientShared(d, g, l.hi, u, v, hu, hv);
     const auto blend = hn::Gt(l.t, hn::Zero(d));
     gu = hn::IfThenElse(blend, hn::Add(gu, hn::Mul(hn::Sub(hu, gu), l.t)), gu);
     gv = hn::IfThenElse(blend, hn::Add(gv, hn::Mul(hn::Sub(hv, gv), l.t)), gv);
@@ -284,6 +346,23 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
         pax = d1 * t.l1x + d2 * t.l2x;
         pay = d1 * t.l1y + d2 * t.l2y;
     }
+    // A triangle whose three vertices carry one normal and one tangent (a plane, a cube's face, a
+    // cap) and no noise bump has one frame: found once, with the per-pixel operations at b = 0,
+    // which give each pixel's bits (a + 0 w1 + 0 w2 is a, but for a -0 component: those
+    // triangles take the per-pixel frame).
+    const auto same3 = [](const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+        for (int i = 0; i < 3; ++i)
+            if (!(a[i] == b[i] && a[i] == c[i]) || (a[i] == 0 && std::signbit(a[i]))) return false;
+        return true;
+    };
+    const bool flat = !Height && !noiseBump && same3(v[0]->normal, v[1]->normal, v[2]->normal) &&
+                      same3(v[0]->specular, v[1]->specular, v[2]->specular);
+    FrameLanes flatFrame{};
+    if (flat) {
+        const V z = hn::Zero(d);
+        flatFrame = frameLanes<Arith::Fused>(d, normalize3<Arith::Fused>(d, at3<Arith::Fused>(normalLerp, z, z)),
+                                             at3<Arith::Fused>(tangentLerp, z, z));
+    }
     const Lerp3 colorLerp = st.vertexColors ? lerpOf3(d, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse) : Lerp3{};
     const HeightTexture::Tables* ht = Height ? &ds.height->tables() : nullptr;
     const V vh = hn::Set(d, scales.h), va_ = hn::Set(d, scales.a), vb_ = hn::Set(d, scales.b);
@@ -321,20 +400,23 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
             // With a height map the frame is the scalar one bit for bit (it steers the march).
             constexpr Arith FA = Height ? Arith::Exact : Arith::Fused;
             const V3 world = at3<FA>(worldLerp, b1, b2);
-            V3 ng = normalize3<FA>(d, at3<FA>(normalLerp, b1, b2));
-            if (noiseBump) {
-                const V3 po = at3(objectLerp, b1, b2);
-                V3 pdx = {zero, zero, zero}, pdy = pdx;
-                if (st.proceduralFilter) {
-                    const V3 vax = set3(d, pax), vay = set3(d, pay);
-                    pdx = {hn::Mul(hn::Sub(vax.x, hn::Mul(po.x, vqx)), invQ), hn::Mul(hn::Sub(vax.y, hn::Mul(po.y, vqx)), invQ),
-                           hn::Mul(hn::Sub(vax.z, hn::Mul(po.z, vqx)), invQ)};
-                    pdy = {hn::Mul(hn::Sub(vay.x, hn::Mul(po.x, vqy)), invQ), hn::Mul(hn::Sub(vay.y, hn::Mul(po.y, vqy)), invQ),
-                           hn::Mul(hn::Sub(vay.z, hn::Mul(po.z, vqy)), invQ)};
+            FrameLanes f = flatFrame;
+            if (!flat) {
+                V3 ng = normalize3<FA>(d, at3<FA>(normalLerp, b1, b2));
+                if (noiseBump) {
+                    const V3 po = at3(objectLerp, b1, b2);
+                    V3 pdx = {zero, zero, zero}, pdy = pdx;
+                    if (st.proceduralFilter) {
+                        const V3 vax = set3(d, pax), vay = set3(d, pay);
+                        pdx = {hn::Mul(hn::Sub(vax.x, hn::Mul(po.x, vqx)), invQ), hn::Mul(hn::Sub(vax.y, hn::Mul(po.y, vqx)), invQ),
+                               hn::Mul(hn::Sub(vax.z, hn::Mul(po.z, vqx)), invQ)};
+                        pdy = {hn::Mul(hn::Sub(vay.x, hn::Mul(po.x, vqy)), invQ), hn::Mul(hn::Sub(vay.y, hn::Mul(po.y, vqy)), invQ),
+                               hn::Mul(hn::Sub(vay.z, hn::Mul(po.z, vqy)), invQ)};
+                    }
+                    ng = noiseBumpLanes(d, st, po, ng, pdx, pdy, Height);  // Exact where it steers the march
                 }
-                ng = noiseBumpLanes(d, st, po, ng, pdx, pdy, Height);  // Exact where it steers the march
+                f = frameLanes<FA>(d, ng, at3<FA>(tangentLerp, b1, b2));
             }
-            FrameLanes f = frameLanes<FA>(d, ng, at3<FA>(tangentLerp, b1, b2));
 
             // The maps' coordinates and their footprint.
             V mu = at(muLerp, b1, b2), mv = at(mvLerp, b1, b2);
@@ -347,7 +429,7 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
             }
             V shiftU = zero, shiftV = zero;
             if constexpr (Height) {
-                const HeightLod hl = heightLod(d, *ht, mdux, mdvx, mduy, mdvy);
+                const HeightLod hl = heightLod(d, *ht, mdux, mdvx, mduy, mdvy, ds.parallax);
                 if (ds.parallax) {
                     const V3 eye = set3(d, in.light.eye);
                     const V3 toEye = unitOr3<Arith::Exact>(d, sub3<Arith::Exact>(eye, world), f.n);
@@ -361,7 +443,8 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
                 }
                 // heightNormal at the march's uv, then the frame about it (reframe).
                 V gu, gv;
-                heightGradient(d, ht->g.data(), hl, mu, mv, gu, gv);
+                if (ds.parallax) heightGradient(d, ht->g.data(), hl, mu, mv, gu, gv);
+                else heightGradientBump(d, ht->g.data(), hl, mu, mv, gu, gv);
                 const V ku = hn::Div(hn::Mul(vh, gu), va_), kv = hn::Div(hn::Mul(vh, gv), vb_);
                 const V3 hnb = subScaled3<Arith::Exact>(subScaled3<Arith::Exact>(f.n, f.t, ku), f.b, kv);
                 const V nn = dot3<Arith::Exact>(hnb, hnb);
