@@ -188,16 +188,6 @@ HWY_INLINE void heightGradientAt(D d, const float* g, const HeightLevel& l, V u,
     gu = hn::Div(hn::Sub(heightAt(d, g, l, hn::Add(u, du), v), heightAt(d, g, l, hn::Sub(u, du), v)), hn::Mul(two, du));
     gv = hn::Div(hn::Sub(heightAt(d, g, l, u, hn::Add(v, dv)), heightAt(d, g, l, u, hn::Sub(v, dv))), hn::Mul(two, dv));
 }
-// HeightTexture::gradient: blended like heightSample.
-HWY_NOINLINE void heightGradient(D d, const float* g, const HeightLod& l, V u, V v, V& gu, V& gv) {
-    heightGradientAt(d, g, l.lo, u, v, gu, gv);
-    if (l.single) return;
-    V hu, hv;
-    heightGradientAt(d, g, l.hi, u, v, hu, hv);
-    const auto blend = hn::Gt(l.t, hn::Zero(d));
-    gu = hn::IfThenElse(blend, hn::Add(gu, hn::Mul(hn::Sub(hu, gu), l.t)), gu);
-    gv = hn::IfThenElse(blend, hn::Add(gv, hn::Mul(hn::Sub(hv, gv), l.t)), gv);
-}
 
 // HeightTexture::gradientLevel for `bump` (no march to steer: within a few ulps of it, not bit
 // for bit): its four bilinear samples one texel either side of uv share one cell, so the cell
@@ -231,12 +221,17 @@ HWY_INLINE void heightGradientShared(D d, const float* g, const HeightLevel& l, 
     gu = hn::IfThenElseZero(inRange, hn::Mul(hn::Sub(gPlusU, gMinusU), hn::Mul(half, l.wF)));
     gv = hn::IfThenElseZero(inRange, hn::Mul(hn::Sub(gPlusV, gMinusV), hn::Mul(half, l.hF)));
 }
-// HeightTexture::gradient with heightGradientShared, for `bump`.
-HWY_NOINLINE void heightGradientBump(D d, const float* g, const HeightLod& l, V u, V v, V& gu, V& gv) {
-    heightGradientShared(d, g, l.lo, u, v, gu, gv);
+// HeightTexture::gradient: blended like heightSample; shared (bump): each level's through
+// heightGradientShared.
+HWY_NOINLINE void heightGradient(D d, const float* g, const HeightLod& l, V u, V v, V& gu, V& gv, bool shared = false) {
+    const auto level = [&](const HeightLevel& lv, V& a, V& b) HWY_ATTR {
+        if (shared) heightGradientShared(d, g, lv, u, v, a, b);
+        else heightGradientAt(d, g, lv, u, v, a, b);
+    };
+    level(l.lo, gu, gv);
     if (l.single) return;
     V hu, hv;
-    heightGradientShared(d, g, l.hi, u, v, hu, hv);
+    level(l.hi, hu, hv);
     const auto blend = hn::Gt(l.t, hn::Zero(d));
     gu = hn::IfThenElse(blend, hn::Add(gu, hn::Mul(hn::Sub(hu, gu), l.t)), gu);
     gv = hn::IfThenElse(blend, hn::Add(gv, hn::Mul(hn::Sub(hv, gv), l.t)), gv);
@@ -443,8 +438,7 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
                 }
                 // heightNormal at the march's uv, then the frame about it (reframe).
                 V gu, gv;
-                if (ds.parallax) heightGradient(d, ht->g.data(), hl, mu, mv, gu, gv);
-                else heightGradientBump(d, ht->g.data(), hl, mu, mv, gu, gv);
+                heightGradient(d, ht->g.data(), hl, mu, mv, gu, gv, !ds.parallax);
                 const V ku = hn::Div(hn::Mul(vh, gu), va_), kv = hn::Div(hn::Mul(vh, gv), vb_);
                 const V3 hnb = subScaled3<Arith::Exact>(subScaled3<Arith::Exact>(f.n, f.t, ku), f.b, kv);
                 const V nn = dot3<Arith::Exact>(hnb, hnb);
