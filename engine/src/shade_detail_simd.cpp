@@ -408,7 +408,7 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
                         pdy = {hn::Mul(hn::Sub(vay.x, hn::Mul(po.x, vqy)), invQ), hn::Mul(hn::Sub(vay.y, hn::Mul(po.y, vqy)), invQ),
                                hn::Mul(hn::Sub(vay.z, hn::Mul(po.z, vqy)), invQ)};
                     }
-                    ng = noiseBumpLanes(d, st, po, ng, pdx, pdy, Height);  // Exact where it steers the march
+                    ng = noiseBumpLanes(d, st, po, ng, pdx, pdy, Height && ds.parallax);  // Exact where it steers the march
                 }
                 f = frameLanes<FA>(d, ng, at3<FA>(tangentLerp, b1, b2));
             }
