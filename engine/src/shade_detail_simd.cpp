@@ -38,7 +38,9 @@ namespace hn = hwy::HWY_NAMESPACE;
 // With one, everything up to the coordinates the parallax ray stops at and the height field's
 // normal is Exact too (the frame, the view vector, the level, each step's g, the refinement, the
 // gradient): the march takes the scalar kernel's steps and stops at its uv bit for bit, so a lane
-// never lands a step away from the scalar pixel; only the lighting after it is Fused.
+// never lands a step away from the scalar pixel; only the lighting after it is Fused. A height
+// map in `bump` mode steers no march: its level (the vector log2), its gradient (the four samples
+// from one cell) and the noise bump under it are within the kernel's tolerance, not bit for bit.
 HWY_INLINE V3 cross3(V3 a, V3 b) {
     return {hn::Sub(hn::Mul(a.y, b.z), hn::Mul(a.z, b.y)), hn::Sub(hn::Mul(a.z, b.x), hn::Mul(a.x, b.z)),
             hn::Sub(hn::Mul(a.x, b.y), hn::Mul(a.y, b.x))};
