@@ -39,8 +39,8 @@ namespace hn = hwy::HWY_NAMESPACE;
 // normal is Exact too (the frame, the view vector, the level, each step's g, the refinement, the
 // gradient): the march takes the scalar kernel's steps and stops at its uv bit for bit, so a lane
 // never lands a step away from the scalar pixel; only the lighting after it is Fused. A height
-// map in `bump` mode steers no march: its level (the vector log2), its gradient (the four samples
-// from one cell) and the noise bump under it are within the kernel's tolerance, not bit for bit.
+// map in `bump` mode steers no march: its level (the vector log2) and its gradient (the four
+// samples from one cell) are within the kernel's tolerance, not bit for bit.
 HWY_INLINE V3 cross3(V3 a, V3 b) {
     return {hn::Sub(hn::Mul(a.y, b.z), hn::Mul(a.z, b.y)), hn::Sub(hn::Mul(a.z, b.x), hn::Mul(a.x, b.z)),
             hn::Sub(hn::Mul(a.x, b.y), hn::Mul(a.y, b.x))};
@@ -410,7 +410,7 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
                         pdy = {hn::Mul(hn::Sub(vay.x, hn::Mul(po.x, vqy)), invQ), hn::Mul(hn::Sub(vay.y, hn::Mul(po.y, vqy)), invQ),
                                hn::Mul(hn::Sub(vay.z, hn::Mul(po.z, vqy)), invQ)};
                     }
-                    ng = noiseBumpLanes(d, st, po, ng, pdx, pdy, Height && ds.parallax);  // Exact where it steers the march
+                    ng = noiseBumpLanes(d, st, po, ng, pdx, pdy, Height);  // Exact where it steers the march
                 }
                 f = frameLanes<FA>(d, ng, at3<FA>(tangentLerp, b1, b2));
             }
