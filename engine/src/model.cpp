@@ -9,25 +9,30 @@
 #include <texview/texture.h>
 
 #include <glm/gtc/matrix_transform.hpp>
-#include <glm/gtx/hash.hpp>
 #include <meshoptimizer.h>
 #include <tiny_obj_loader.h>
 
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <istream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <streambuf>
+#include <system_error>
+#include <thread>
 #include <tuple>
-#include <unordered_map>
+#include <type_traits>
+#include <utility>
 
 namespace texview {
 
@@ -399,6 +404,48 @@ struct Corner {
 };
 constexpr std::uint32_t kNone = ~0u;
 
+// A job on a second thread beside the load's own (an OBJ's open-edge check beside level 0, a
+// level's clusters beside the simplification of the next): what it computes is the same as when
+// run in line, so the model does not depend on the threads. wait() joins and rethrows what the
+// job threw; the destructor joins too, so an exception on the loading thread cannot leave it
+// running. One core: run in line.
+class Background {
+public:
+    template <class F>
+    explicit Background(F&& f) {
+        if (std::thread::hardware_concurrency() <= 1) {
+            run(f);
+            return;
+        }
+        try {
+            thread_ = std::thread([this, f]() mutable { run(f); });
+        } catch (const std::system_error&) {  // no thread to be had: in line
+            run(f);
+        }
+    }
+    Background(const Background&) = delete;
+    Background& operator=(const Background&) = delete;
+    ~Background() {
+        if (thread_.joinable()) thread_.join();
+    }
+    void wait() {
+        if (thread_.joinable()) thread_.join();
+        if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+    }
+
+private:
+    template <class F>
+    void run(F& f) {
+        try {
+            f();
+        } catch (...) {
+            error_ = std::current_exception();
+        }
+    }
+    std::thread thread_;
+    std::exception_ptr error_;
+};
+
 struct Reader {
     const Scan* scan = nullptr;
     std::string label, dir;
@@ -545,10 +592,38 @@ struct Reader {
 // Some edge between positions (equal by value: files of unshared corners count as joined) has
 // one triangle.
 bool Reader::open() const {
-    std::unordered_map<glm::vec3, std::uint32_t> ids;
+    // Positions numbered by value (-0 as 0) through an open-addressed table of first occurrences,
+    // sized once: std::unordered_map's node per position and its rehashes were three quarters of
+    // this check (277 of 375 ms of thread time for the 1 M-triangle file's 500 k positions).
     std::vector<std::uint32_t> id(positions.size());
-    for (std::size_t i = 0; i < positions.size(); ++i)
-        id[i] = ids.emplace(positions[i] + glm::vec3(0.0f), std::uint32_t(ids.size())).first->second;  // -0 as 0
+    std::size_t slots = 16;
+    while (slots < 2 * positions.size()) slots *= 2;
+    std::vector<std::uint32_t> table(slots, kNone);  // index of the first position of each value
+    std::uint32_t distinct = 0;
+    const auto bits = [&](std::size_t i) {
+        const glm::vec3 p = positions[i] + glm::vec3(0.0f);  // -0 as 0: equal values, equal bits
+        std::array<std::uint32_t, 3> b;
+        std::memcpy(b.data(), &p, sizeof b);
+        return b;
+    };
+    for (std::size_t i = 0; i < positions.size(); ++i) {
+        const std::array<std::uint32_t, 3> b = bits(i);
+        std::uint64_t h = (std::uint64_t(b[0]) * 0x9E3779B97F4A7C15ull) ^ (std::uint64_t(b[1]) * 0xC2B2AE3D27D4EB4Full) ^
+                          (std::uint64_t(b[2]) * 0x165667B19E3779F9ull);
+        h ^= h >> 29;
+        for (std::size_t s = std::size_t(h) & (slots - 1);; s = (s + 1) & (slots - 1)) {
+            if (table[s] == kNone) {
+                table[s] = std::uint32_t(i);
+                id[i] = distinct++;
+                break;
+            }
+            if (bits(table[s]) == b) {
+                id[i] = id[table[s]];
+                break;
+            }
+        }
+    }
+    std::vector<std::uint32_t>().swap(table);
     // The edges (a < b) bucketed by a in two linear passes, then each bucket's few b sorted: a
     // sort of all 3 M edges of a 1 M-triangle file was a sixth of its loading.
     const auto forEachEdge = [&](auto&& f) {
@@ -560,12 +635,12 @@ bool Reader::open() const {
                 f(a, b);
             }
     };
-    std::vector<std::uint32_t> start(ids.size() + 1, 0);
+    std::vector<std::uint32_t> start(distinct + 1, 0);
     forEachEdge([&](std::uint32_t a, std::uint32_t) { ++start[a + 1]; });
-    for (std::size_t i = 0; i < ids.size(); ++i) start[i + 1] += start[i];
+    for (std::size_t i = 0; i < distinct; ++i) start[i + 1] += start[i];
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1), other(start.back());
     forEachEdge([&](std::uint32_t a, std::uint32_t b) { other[fill[a]++] = b; });
-    for (std::size_t a = 0; a < ids.size(); ++a) {
+    for (std::size_t a = 0; a < distinct; ++a) {
         const auto begin = other.begin() + std::ptrdiff_t(start[a]), end = other.begin() + std::ptrdiff_t(start[a + 1]);
         std::sort(begin, end);
         for (auto i = begin; i != end;) {
@@ -755,46 +830,47 @@ float cornerAngle(glm::vec3 a, glm::vec3 b, glm::vec3 c) {
     return std::acos(std::clamp(glm::dot(u, v) / (lu * lv), -1.0f, 1.0f));
 }
 
-Mesh toMesh(const std::vector<Vertex>& vs, std::vector<std::uint32_t> indices, bool colors) {
-    Mesh m;
-    m.positions.resize(vs.size());
-    m.normals.resize(vs.size());
-    m.uvs.resize(vs.size());
-    if (colors) m.colors.resize(vs.size());
-    for (std::size_t i = 0; i < vs.size(); ++i) {
-        m.positions[i] = vs[i].p;
-        m.normals[i] = vs[i].n;
-        m.uvs[i] = vs[i].uv;
-        if (colors) m.colors[i] = vs[i].color;
-    }
-    m.indices = std::move(indices);
-    m.closed = true;  // one-sided, as the closed primitives: back faces culled (docs/scene-format.md)
-    return m;
+// The clusters a draw culls by, in the order the mesh has been given (they keep the triangles'
+// order).
+void addClusters(Mesh& m) {
+    buildClusters(m);
+    m.clusters.shrink_to_fit();
 }
 
 // Vertex-cache order for the triangles, then the vertices in the order they are first used
-// (dropping those no triangle uses), then the clusters a draw culls by.
-Mesh optimisedMesh(std::vector<Vertex> vs, std::vector<std::uint32_t> indices, bool colors) {
-    if (indices.empty()) return toMesh({}, {}, colors);
-    meshopt_optimizeVertexCache(indices.data(), indices.data(), indices.size(), vs.size());
-    std::vector<Vertex> out(vs.size());
-    const std::size_t used =
-        meshopt_optimizeVertexFetch(out.data(), indices.data(), indices.size(), vs.data(), vs.size(), sizeof(Vertex));
-    out.resize(used);
-    Mesh m = toMesh(out, std::move(indices), colors);
-    buildClusters(m);  // in the order just made: the clusters keep the triangles' order
+// (dropping those no triangle uses), then (unless the caller adds them later) the clusters.
+// `vertexAt(i)` is vertex i of `vertexCount` before: each used one is read once, straight into
+// the mesh's arrays (meshopt_optimizeVertexFetch's order, without its copy of every vertex as a
+// record and the mesh's copy from that).
+template <class VertexAt>
+Mesh optimisedMesh(std::size_t vertexCount, VertexAt&& vertexAt, std::vector<std::uint32_t> indices, bool colors,
+                   bool clusters) {
+    Mesh m;
+    m.closed = true;  // one-sided, as the closed primitives: back faces culled (docs/scene-format.md)
+    if (indices.empty()) return m;
+    meshopt_optimizeVertexCache(indices.data(), indices.data(), indices.size(), vertexCount);
+    std::vector<std::uint32_t> remap(vertexCount);
+    const std::size_t used = meshopt_optimizeVertexFetchRemap(remap.data(), indices.data(), indices.size(), vertexCount);
+    meshopt_remapIndexBuffer(indices.data(), indices.data(), indices.size(), remap.data());
+    m.positions.resize(used);
+    m.normals.resize(used);
+    m.uvs.resize(used);
+    if (colors) m.colors.resize(used);
+    for (std::size_t i = 0; i < vertexCount; ++i) {
+        const std::uint32_t to = remap[i];
+        if (to == ~0u) continue;
+        const Vertex v = vertexAt(i);
+        m.positions[to] = v.p;
+        m.normals[to] = v.n;
+        m.uvs[to] = v.uv;
+        if (colors) m.colors[to] = v.color;
+    }
+    m.indices = std::move(indices);
     // The index lists were grown by push_back or cut from a longer one (simplification): their
     // spare capacity was a quarter of the 1 M-triangle model's memory.
     m.indices.shrink_to_fit();
-    m.clusters.shrink_to_fit();
+    if (clusters) addClusters(m);
     return m;
-}
-
-std::vector<Vertex> verticesOf(const Mesh& m) {
-    std::vector<Vertex> vs(m.positions.size());
-    for (std::size_t i = 0; i < vs.size(); ++i)
-        vs[i] = {m.positions[i], m.normals[i], m.uvs[i], m.colors.empty() ? glm::vec3(1) : m.colors[i]};
-    return vs;
 }
 
 // Triangles in groups joined by shared vertices: the regions between a part's creases and UV
@@ -878,7 +954,11 @@ ModelPart simplifiedPart(const ModelPart& part, float& errorObject) {
     }
     ModelPart coarse;
     coarse.material = part.material;
-    coarse.mesh = optimisedMesh(verticesOf(m), std::move(out), !m.colors.empty());
+    const bool colors = !m.colors.empty();
+    const auto vertexAt = [&m, colors](std::size_t i) {
+        return Vertex{m.positions[i], m.normals[i], m.uvs[i], colors ? m.colors[i] : glm::vec3(1)};
+    };
+    coarse.mesh = optimisedMesh(m.positions.size(), vertexAt, std::move(out), colors, false);  // clusters: buildLevels
     return coarse;
 }
 
@@ -888,7 +968,23 @@ constexpr double kLevelStall = 0.8;
 constexpr std::size_t kMinLevelTriangles = 64;
 constexpr int kMaxLevels = 16;
 
-void buildLevels(Model& model) {
+// The levels after the first. A level's clusters (buildClusters reads its positions and indices;
+// the next level's simplification reads them and its vertices, and never the clusters) are made
+// on a second thread while the next level is simplified: the same clusters as in line, off the
+// chain of simplifications that the load waits for. `level0Clusters`: level 0's are still to be
+// made too.
+void buildLevels(Model& model, bool level0Clusters) {
+    static_assert(std::is_nothrow_move_constructible_v<ModelLevel>,
+                  "the levels' parts must stay where they are (moved, never copied) while their clusters are made");
+    std::optional<Background> clusters;
+    const auto clustersBeside = [&](ModelLevel& level) {
+        if (clusters) clusters->wait();
+        clusters.reset();
+        clusters.emplace([parts = level.parts.data(), n = level.parts.size()] {
+            for (std::size_t i = 0; i < n; ++i) addClusters(parts[i].mesh);
+        });
+    };
+    if (level0Clusters) clustersBeside(model.levels.back());
     while (int(model.levels.size()) < kMaxLevels) {
         const ModelLevel& prev = model.levels.back();
         if (prev.triangles < kMinLevelTriangles) break;
@@ -906,10 +1002,16 @@ void buildLevels(Model& model) {
         // Each level simplifies the one before, so its distance from the file is at most the sum.
         next.errorObject = prev.errorObject + worst;
         model.levels.push_back(std::move(next));
+        clustersBeside(model.levels.back());
     }
+    if (clusters) clusters->wait();
 }
 
-Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
+// The model of what `r` read; `open` is Reader::open's answer, worked out on a second thread
+// beside level 0.
+Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg, bool& open) {
+    open = false;
+    Background openCheck([&r, &open] { open = r.open(); });  // reads r.positions and r.corners only
     Model model;
     model.creaseDeg = creaseDeg;
     model.textureDir = r.dir;
@@ -957,6 +1059,14 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
     std::vector<std::uint32_t> memoFace(pos.size(), kNone);
     std::vector<glm::vec3> memoNormal(pos.size());
     bool allUv = true, allNormals = true;
+    // The file's normals made unit once each, not once a corner (a position's normal is named by
+    // its six or so corners); zero where one has no length (its corners take the faces' normals).
+    std::vector<glm::vec3> unitNormal(r.normals.size());
+    for (std::size_t i = 0; i < unitNormal.size(); ++i) {
+        const glm::vec3 n = r.normals[i];
+        const float len = glm::length(n);
+        unitNormal[i] = !(len > 0) ? glm::vec3(0) : std::isfinite(len) ? n / len : glm::vec3(0, 0, 1);
+    }
     for (std::size_t f = 0; f < triangles; ++f) {
         const Corner* c = &r.corners[3 * f];
         const bool fileNormals = c[0].n != kNone && c[1].n != kNone && c[2].n != kNone;
@@ -968,9 +1078,8 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
             allUv = allUv && c[k].t != kNone;
             // OBJ's v runs up the image; texview's row 0 is the file's first (SPEC §4).
             v.uv = c[k].t != kNone ? glm::vec2(r.texcoords[c[k].t].x, 1.0f - r.texcoords[c[k].t].y) : glm::vec2(0);
-            glm::vec3 n(0);
-            if (fileNormals) n = r.normals[c[k].n];
-            if (!fileNormals || !(glm::length(n) > 0)) {
+            if (!fileNormals || (v.n = unitNormal[c[k].n]) == glm::vec3(0)) {
+                glm::vec3 n(0);
                 // The sum depends only on the position and this face's normal: faces of one normal
                 // in a row at a position (a polygon's fan, all at its first corner) reuse it, so a
                 // polygon of N corners is not N^2.
@@ -989,9 +1098,9 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
                     memoFace[pv] = std::uint32_t(f);
                     memoNormal[pv] = n;
                 }
+                const float len = glm::length(n);
+                v.n = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0, 0, 1);
             }
-            const float len = glm::length(n);
-            v.n = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0, 0, 1);
             std::uint32_t found = kNone;
             for (std::uint32_t e = head[c[k].v]; e != kNone; e = next[e])
                 if (vertMaterial[e] == r.triMaterial[f] && verts[e].n == v.n && verts[e].uv == v.uv) {
@@ -1026,7 +1135,10 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
         if (idx.empty()) continue;
         ModelPart part;
         part.material = m;
-        part.mesh = optimisedMesh(verts, std::move(idx), !scan.colors.empty());
+        // Without maps the clusters are made beside the next level (buildLevels); tangents may
+        // split vertices, so a model with maps has its clusters first, as it always did.
+        part.mesh = optimisedMesh(
+            verts.size(), [&verts](std::size_t i) { return verts[i]; }, std::move(idx), !scan.colors.empty(), model.hasUvs);
         // SPEC §8's frame, for the maps that read the file's texture coordinates (a model without
         // them takes no map: no tangents, and no time spent on them). May split a vertex where
         // two tangent spaces meet.
@@ -1034,9 +1146,10 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
         full.triangles += part.mesh.triangleCount();
         full.parts.push_back(std::move(part));
     }
+    openCheck.wait();
     // What the levels do not read goes before they are made (the load's peak was here: the
     // file's corners, the vertex splits and the normals' tables beside level 0).
-    for (auto* v : {&pos, &faceNormal, &memoNormal}) std::vector<glm::vec3>().swap(*v);
+    for (auto* v : {&pos, &faceNormal, &memoNormal, &unitNormal}) std::vector<glm::vec3>().swap(*v);
     for (auto* v : {&start, &around, &vertMaterial, &head, &next, &cornerVertex, &memoFace, &r.triMaterial})
         std::vector<std::uint32_t>().swap(*v);
     std::vector<Vertex>().swap(verts);
@@ -1044,8 +1157,9 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg) {
     std::vector<glm::vec3>().swap(r.positions);
     std::vector<glm::vec3>().swap(r.normals);
     std::vector<glm::vec2>().swap(r.texcoords);
+    model.levels.reserve(kMaxLevels);
     model.levels.push_back(std::move(full));
-    buildLevels(model);
+    buildLevels(model, !model.hasUvs);
     if (model.hasUvs)
         for (std::size_t l = 1; l < model.levels.size(); ++l)
             for (ModelPart& part : model.levels[l].parts) computeMikkTangents(part.mesh);
@@ -1076,8 +1190,8 @@ Result<Model> detail::buildModelFromSource(detail::ModelSource&& s, float crease
     r.warnings = std::move(s.warnings);
     // As for OBJ: a file wound against its own normals is turned around, an open one drawn two-sided.
     r.windWithNormals();
-    const bool open = r.open();
-    Result<Model> model = buildModel(r, scan, creaseDeg);
+    bool open = false;
+    Result<Model> model = buildModel(r, scan, creaseDeg, open);
     if (model) model->open = open;
     return model;
 }
@@ -1158,8 +1272,8 @@ Result<Model> parseModelText(const std::string& textAsWritten, std::string* owne
     r.warnUndefined();
     r.cutConcavePolygons();
     r.windWithNormals();
-    const bool open = r.open();
-    Result<Model> model = buildModel(r, scan, creaseDeg);
+    bool open = false;
+    Result<Model> model = buildModel(r, scan, creaseDeg, open);
     if (!model) return model;
     model->open = open;
     model->up = up == 'y' ? 'y' : 'z';
