@@ -94,6 +94,39 @@ TEST_CASE("clusters: consecutive triangles in index order, their bounds hold eve
     CHECK(!small.clusters.empty());
 }
 
+TEST_CASE("a loaded model's levels carry the clusters cut from their own triangles", "[cluster][model]") {
+    // The load makes each level's clusters on a second thread, beside the next level's
+    // simplification: they must be what buildClusters cuts from the finished level, on every
+    // level (the last included), and none where a level is under kMinClusteredTriangles.
+    const std::shared_ptr<const Model> model = displacedModel(48);
+    REQUIRE(model->levels.size() >= 4);
+    std::size_t clustered = 0;
+    for (std::size_t l = 0; l < model->levels.size(); ++l)
+        for (const ModelPart& part : model->levels[l].parts) {
+            INFO("level " << l);
+            Mesh again = part.mesh;
+            buildClusters(again);
+            REQUIRE(part.mesh.clusters.size() == again.clusters.size());
+            CHECK(part.mesh.clusters.empty() == (part.mesh.triangleCount() < kMinClusteredTriangles));
+            for (std::size_t c = 0; c < again.clusters.size(); ++c) {
+                const MeshCluster &a = part.mesh.clusters[c], &b = again.clusters[c];
+                CHECK(a.firstTriangle == b.firstTriangle);
+                CHECK(a.triangleCount == b.triangleCount);
+                CHECK(a.firstVertex == b.firstVertex);
+                CHECK(a.vertexEnd == b.vertexEnd);
+                CHECK(a.ownBegin == b.ownBegin);
+                CHECK(a.centre == b.centre);
+                CHECK(a.radius == b.radius);
+                CHECK(a.axis == b.axis);
+                CHECK(a.coneCos == b.coneCos);
+                CHECK(a.coneSin == b.coneSin);
+                CHECK(a.minHeight == b.minHeight);
+            }
+            clustered += !part.mesh.clusters.empty();
+        }
+    CHECK(clustered >= 3);  // 27 648, 13 824 and 6 912 triangles
+}
+
 TEST_CASE("cluster culling drops no triangle that per-triangle culling keeps on screen, over many views", "[cluster]") {
     const std::shared_ptr<const Model> model = displacedModel(30);
     const Mesh& m = model->levels[0].parts[0].mesh;

@@ -377,6 +377,48 @@ TEST_CASE("obj: an open mesh draws both sides, lit with the flipped normal insid
     CHECK(one.color == two.color);
 }
 
+TEST_CASE("obj: a mesh is open by its edges between positions equal in value, -0 as 0", "[model]") {
+    // A tetrahedron written as four faces of their own corners (12 positions, each equal in value
+    // to two others), one of them written with -0 where the others say 0: closed. Without one of
+    // its faces it is open, and so is a pair of faces sharing only a corner's value.
+    const auto tetra = [](bool all) {
+        const char* p[4] = {"0 0 0", "1 0 0", "0 1 0", "0 0 1"};
+        const char* minusZero = "-0 0 -0";
+        const int faces[4][3] = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}};
+        std::ostringstream s;
+        int n = 0;
+        for (int f = 0; f < (all ? 4 : 3); ++f) {
+            for (int k = 0; k < 3; ++k) s << "v " << (f == 3 && faces[f][k] == 0 ? minusZero : p[faces[f][k]]) << "\n";
+            s << "f " << n + 1 << " " << n + 2 << " " << n + 3 << "\n";
+            n += 3;
+        }
+        return s.str();
+    };
+    CHECK_FALSE(load(tetra(true)).open);
+    CHECK(load(tetra(false)).open);
+    CHECK(load("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 0\nv -1 0 0\nv 0 -1 0\nf 1 2 3\nf 4 5 6\n").open);
+    // Many positions of few values: the table's collisions and repeats (a closed sphere's
+    // corners, each written once a face).
+    std::istringstream sphere(test::sphereObj(24));
+    std::vector<std::string> v;
+    std::ostringstream unshared;
+    std::size_t n = 0;
+    for (std::string line; std::getline(sphere, line);) {
+        if (line.rfind("v ", 0) == 0) v.push_back(line);
+        if (line.rfind("f ", 0) != 0) continue;
+        std::istringstream f(line.substr(2));
+        std::string corner, face = "f";
+        while (f >> corner) {
+            unshared << v[std::size_t(std::stoul(corner.substr(0, corner.find('/')))) - 1] << "\n";
+            face += " " + std::to_string(++n);
+        }
+        unshared << face << "\n";
+    }
+    const Model welded = load(unshared.str());
+    CHECK(welded.levels[0].triangles == load(test::sphereObj(24)).levels[0].triangles);
+    CHECK_FALSE(welded.open);
+}
+
 TEST_CASE("obj: a file wound against its normals is turned around, with a warning", "[model]") {
     const Model inward = load(hemisphereObj(true, true), "bowl.obj");
     REQUIRE(inward.warnings.size() == 1);
