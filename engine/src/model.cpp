@@ -1031,18 +1031,34 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg, bool& ope
     std::vector<glm::vec3> pos(r.positions.size());
     for (std::size_t i = 0; i < pos.size(); ++i) pos[i] = (r.positions[i] - model.centre) / model.halfExtent;
 
+    // The file's normals made unit once each, not once a corner (a position's normal is named by
+    // its six or so corners); zero where one has no length (its corners take the faces' normals).
+    std::vector<glm::vec3> unitNormal(r.normals.size());
+    for (std::size_t i = 0; i < unitNormal.size(); ++i) {
+        const glm::vec3 n = r.normals[i];
+        const float len = glm::length(n);
+        unitNormal[i] = !(len > 0) ? glm::vec3(0) : std::isfinite(len) ? n / len : glm::vec3(0, 0, 1);
+    }
+    // Some corner takes its normal from the faces: a face without the file's normals at all three
+    // corners, or one of no length. Else (the 1 M-triangle file) the faces' normals and the tables
+    // below are never read, and not made.
+    bool faceNormals = false;
+    for (std::size_t f = 0; f < triangles && !faceNormals; ++f) {
+        const Corner* c = &r.corners[3 * f];
+        for (int k = 0; k < 3; ++k) faceNormals = faceNormals || c[k].n == kNone || unitNormal[c[k].n] == glm::vec3(0);
+    }
     // Face normals, and for each position the faces around it (compressed rows).
-    std::vector<glm::vec3> faceNormal(triangles);
-    std::vector<std::uint32_t> start(pos.size() + 1, 0), around(3 * triangles);
-    for (std::size_t f = 0; f < triangles; ++f) {
+    std::vector<glm::vec3> faceNormal(faceNormals ? triangles : 0);
+    std::vector<std::uint32_t> start(faceNormals ? pos.size() + 1 : 0, 0), around(faceNormals ? 3 * triangles : 0);
+    for (std::size_t f = 0; f < triangles && faceNormals; ++f) {
         const Corner* c = &r.corners[3 * f];
         const glm::vec3 n = glm::cross(pos[c[1].v] - pos[c[0].v], pos[c[2].v] - pos[c[0].v]);
         const float len = glm::length(n);
         faceNormal[f] = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0);
         for (int k = 0; k < 3; ++k) ++start[c[k].v + 1];
     }
-    for (std::size_t i = 0; i < pos.size(); ++i) start[i + 1] += start[i];
-    {
+    for (std::size_t i = 0; i < pos.size() && faceNormals; ++i) start[i + 1] += start[i];
+    if (faceNormals) {
         std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
         for (std::size_t f = 0; f < triangles; ++f)
             for (int k = 0; k < 3; ++k) around[fill[r.corners[3 * f + std::size_t(k)].v]++] = std::uint32_t(3 * f) + std::uint32_t(k);
@@ -1056,17 +1072,9 @@ Result<Model> buildModel(Reader& r, const Scan& scan, float creaseDeg, bool& ope
     std::vector<Vertex> verts;
     std::vector<std::uint32_t> vertMaterial, head(pos.size(), kNone), next;
     std::vector<std::uint32_t> cornerVertex(3 * triangles);
-    std::vector<std::uint32_t> memoFace(pos.size(), kNone);
-    std::vector<glm::vec3> memoNormal(pos.size());
+    std::vector<std::uint32_t> memoFace(faceNormals ? pos.size() : 0, kNone);
+    std::vector<glm::vec3> memoNormal(faceNormals ? pos.size() : 0);
     bool allUv = true, allNormals = true;
-    // The file's normals made unit once each, not once a corner (a position's normal is named by
-    // its six or so corners); zero where one has no length (its corners take the faces' normals).
-    std::vector<glm::vec3> unitNormal(r.normals.size());
-    for (std::size_t i = 0; i < unitNormal.size(); ++i) {
-        const glm::vec3 n = r.normals[i];
-        const float len = glm::length(n);
-        unitNormal[i] = !(len > 0) ? glm::vec3(0) : std::isfinite(len) ? n / len : glm::vec3(0, 0, 1);
-    }
     for (std::size_t f = 0; f < triangles; ++f) {
         const Corner* c = &r.corners[3 * f];
         const bool fileNormals = c[0].n != kNone && c[1].n != kNone && c[2].n != kNone;
