@@ -1539,35 +1539,69 @@ void shadeLanesT(const ShadeInputs* const* ins, const Triangle* const* tris, con
     constexpr bool Uv = A == Albedo::Image;
     const bool gather = Uv && st.texture->mipTables().pow2;
     const V half = hn::Set(d, 0.5f), one = hn::Set(d, 1.0f);
+    // The footprint's fields (Qx, Qy, Ax, Ay) only where the sampler reads them.
+    const bool gradients = Uv && !Exact && footprint;
+    // The fields a lane's triangle fills: the edge and depth terms, then the texture's, then the
+    // lighting's (flat: two terms; Gouraud: two blends; Phong: two or three blends).
+    const int lightFields = S == Shading::Flat ? 6 : S == Shading::Gouraud ? 18 : st.vertexColors ? 27 : 18;
     HWY_ALIGN Lanes f;
+    HWY_ALIGN std::int32_t slotOf[kMaxLanes];
     for (int k = 0; k < n; k += lanes) {
         const int count = std::min(lanes, n - k);
+        // A triangle's constants once per vector, not once per lane: consecutive jobs of one
+        // triangle (a run's pixels, an edge's samples) share a slot of f, and after the fill
+        // every field's slots are spread to the lanes with one table lookup. The values are the
+        // same floats, so the colours are the same bits.
+        int slot = -1;
+        const Triangle* lastT = nullptr;
+        const ShadeInputs* lastIn = nullptr;
         for (int i = 0; i < lanes; ++i) {
             const int j = k + std::min(i, count - 1);  // past the end: the last job again
+            if (tris[j] == lastT && ins[j] == lastIn) {
+                slotOf[i] = slot;
+                continue;
+            }
+            lastT = tris[j], lastIn = ins[j];
+            const int s = ++slot;
+            slotOf[i] = s;
             const Triangle& t = *tris[j];
             const ShadeInputs& tin = *ins[j];
             const Varyings* v[3] = {&tin.varyings[t.v[0]], &tin.varyings[t.v[1]], &tin.varyings[t.v[2]]};
             const float iw0 = t.invW[0], diw1 = t.invW[1] - iw0, diw2 = t.invW[2] - iw0;
-            f[L1x][i] = t.l1x, f[L1y][i] = t.l1y, f[L2x][i] = t.l2x, f[L2y][i] = t.l2y, f[X0][i] = t.x0, f[Y0][i] = t.y0;
-            f[Iw0][i] = iw0, f[Diw1][i] = diw1, f[Diw2][i] = diw2, f[Iw1][i] = iw0 + diw1, f[Iw2][i] = iw0 + diw2;
-            f[Qx][i] = t.qx, f[Qy][i] = t.qy;
+            f[L1x][s] = t.l1x, f[L1y][s] = t.l1y, f[L2x][s] = t.l2x, f[L2y][s] = t.l2y, f[X0][s] = t.x0, f[Y0][s] = t.y0;
+            f[Iw0][s] = iw0, f[Diw1][s] = diw1, f[Diw2][s] = diw2, f[Iw1][s] = iw0 + diw1, f[Iw2][s] = iw0 + diw2;
             if constexpr (Uv) {
                 const TriangleTexcoords& tc = tin.texcoords[&t - tin.triangles];
-                putBlend(f, U, i, tc.uv[0].x, tc.uv[1].x, tc.uv[2].x);
-                putBlend(f, Vv, i, tc.uv[0].y, tc.uv[1].y, tc.uv[2].y);
-                f[Ax][i] = tc.uvOverWdx.x, f[Ax + 1][i] = tc.uvOverWdx.y, f[Ay][i] = tc.uvOverWdy.x, f[Ay + 1][i] = tc.uvOverWdy.y;
+                putBlend(f, U, s, tc.uv[0].x, tc.uv[1].x, tc.uv[2].x);
+                putBlend(f, Vv, s, tc.uv[0].y, tc.uv[1].y, tc.uv[2].y);
+                if (gradients) {
+                    f[Qx][s] = t.qx, f[Qy][s] = t.qy;
+                    f[Ax][s] = tc.uvOverWdx.x, f[Ax + 1][s] = tc.uvOverWdx.y, f[Ay][s] = tc.uvOverWdy.x, f[Ay + 1][s] = tc.uvOverWdy.y;
+                }
             }
             if constexpr (S == Shading::Flat) {
                 const TriangleFlat& flat = tin.flats[&t - tin.triangles];
-                for (int c = 0; c < 3; ++c) f[Light + c][i] = flat.diffuse[c], f[Light + 3 + c][i] = flat.specular[c];
+                for (int c = 0; c < 3; ++c) f[Light + c][s] = flat.diffuse[c], f[Light + 3 + c][s] = flat.specular[c];
             } else if constexpr (S == Shading::Gouraud) {
-                putBlend3(f, Light, i, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse);
-                putBlend3(f, Light + 9, i, v[0]->specular, v[1]->specular, v[2]->specular);
+                putBlend3(f, Light, s, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse);
+                putBlend3(f, Light + 9, s, v[0]->specular, v[1]->specular, v[2]->specular);
             } else {
-                putBlend3(f, Light, i, v[0]->world, v[1]->world, v[2]->world);
-                putBlend3(f, Light + 9, i, v[0]->normal, v[1]->normal, v[2]->normal);
-                if (st.vertexColors) putBlend3(f, Light + 18, i, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse);
+                putBlend3(f, Light, s, v[0]->world, v[1]->world, v[2]->world);
+                putBlend3(f, Light + 9, s, v[0]->normal, v[1]->normal, v[2]->normal);
+                if (st.vertexColors) putBlend3(f, Light + 18, s, v[0]->diffuse, v[1]->diffuse, v[2]->diffuse);
             }
+        }
+        if (slot + 1 < lanes) {
+            const auto at = hn::IndicesFromVec(d, hn::Load(di, slotOf));
+            const auto spread = [&](int from, int to) HWY_ATTR {
+                for (int field = from; field < to; ++field) hn::Store(hn::TableLookupLanes(hn::Load(d, f[field]), at), d, f[field]);
+            };
+            spread(L1x, Qx);
+            if constexpr (Uv) {
+                spread(U, Ax);
+                if (gradients) spread(Qx, Qy + 1), spread(Ax, Ay + 2);
+            }
+            spread(Light, Light + lightFields);
         }
         const auto get = [&](int field) HWY_ATTR { return hn::Load(d, f[field]); };
         // Barycentrics as shadeT's List form.
