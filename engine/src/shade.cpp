@@ -461,10 +461,17 @@ inline void fill32(std::uint32_t* p, int x0, int x1, std::uint32_t value) {
     for (; x < x1; ++x) p[x] = value;
 }
 
-// Pixels [x0, x1) of the row starting at `row`: the background colour, and no object.
-inline void background(const ShadeTarget& target, std::size_t row, int x0, int x1) {
-    fill32(target.color + row, x0, x1, target.background);
-    fill32(reinterpret_cast<std::uint32_t*>(target.objectId) + row, x0, x1, ~0u);  // -1
+// p[x0, x1) = value for shadeTile's scan of a row, whose runs are short (sphere500's are a pixel
+// or three): whole stores of four while they end by `limit` (the tile's right edge), the lanes
+// past x1 being the pixels of the runs that come next in the row, which overwrite them; past
+// that, one at a time (fill32's tail loop had been a twentieth of shadeTile).
+inline void fillRun(std::uint32_t* p, int x0, int x1, int limit, std::uint32_t value) {
+    int x = x0;
+#if defined(__SSE2__)
+    const __m128i v = _mm_set1_epi32(int(value));
+    for (; x < x1 && x + 4 <= limit; x += 4) _mm_storeu_si128(reinterpret_cast<__m128i*>(p + x), v);
+#endif
+    for (; x < x1; ++x) p[x] = value;
 }
 
 }  // namespace
@@ -739,7 +746,8 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
             const std::uint32_t id = ids[x];
             const int end = runEnd(ids, x, target.x1);
             if (id == kNoTriangle) {
-                background(target, row, x, end);
+                fillRun(target.color + row, x, end, target.x1, target.background);
+                fillRun(reinterpret_cast<std::uint32_t*>(target.objectId) + row, x, end, target.x1, ~0u);  // no object
                 x = end;
                 continue;
             }
@@ -750,6 +758,14 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
                 const ShadeKernel& kernel = kernels[t.state];
                 const DrawState& st = in.states[t.state];
                 c = {id, std::uint32_t(st.objectIndex), -1, -1, &in, &t, &kernel};
+                // The kernels' first read of a textured triangle's coordinates had missed the
+                // cache (a third of the exact lanes kernel's time on sphere500-textured): asked
+                // for here, a chunk of the pool or the tile's scan before the kernel reads them.
+                if (in.texcoords) {
+                    const char* tc = reinterpret_cast<const char*>(in.texcoords + (id & localMask));
+                    __builtin_prefetch(tc);
+                    __builtin_prefetch(tc + sizeof(TriangleTexcoords) - 1);
+                }
                 // A triangle too small to fill a list has a run or two in the tile: shaded where
                 // it stands, not grouped (sphere500-textured: 6 % slower grouped).
                 if (kernel.pixels && spansRows(t, shortRun)) {
@@ -778,7 +794,7 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
             } else {
                 c.kernel->run(*c.in, *c.t, y, x, end, target.color + row + x, target.uv ? target.uv + row + x : nullptr);
             }
-            fill32(reinterpret_cast<std::uint32_t*>(target.objectId) + row, x, end, c.object);
+            fillRun(reinterpret_cast<std::uint32_t*>(target.objectId) + row, x, end, target.x1, c.object);
             shaded += std::size_t(end - x);
             x = end;
         }
