@@ -319,6 +319,19 @@ inline void padList(std::int32_t* xs, std::int32_t* ys, int n) {
 #endif
 }
 
+// dst[0, n) = src[0, n): fours, the last four ending at n (overlapping the one before), where
+// there are four; else one at a time.
+inline void copyRun(std::uint32_t* dst, const std::uint32_t* src, int n) {
+#if defined(__SSE2__)
+    if (n >= 4) {
+        for (int i = 0; i + 4 < n; i += 4) storeu4(dst + i, _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i)));
+        storeu4(dst + n - 4, _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + n - 4)));
+        return;
+    }
+#endif
+    for (int i = 0; i < n; ++i) dst[i] = src[i];
+}
+
 // shadeTile's pooled pixels of small triangles of one draw state, shaded a chunk at a time by the
 // state's exact kernel, each colour then stored to the tile: a chunk shaded as it fills, and the
 // last one by finish.
@@ -416,7 +429,15 @@ void shadeRuns(const ShadeTarget& target, const ShadeKernel* kernels, const Pixe
         // debug view of default.json differed from run to run on two threads).
         if (target.uv) std::fill(uv, uv + n, glm::vec2(0));
         kernel.pixels(in, t, xs, ys, n, out, target.uv ? uv : nullptr);
-        for (int k = 0; k < n; ++k) target.color[std::size_t(ys[k]) * target.stride + std::size_t(xs[k])] = out[k];
+        // The colours back a run at a time, in the list's order (a pixel at a time, each
+        // address from the list's x and y, had been a fourteenth of shadeTile on cube500-textured).
+        int k = 0;
+        for (int r = groups[gi].head; r >= 0; r = next[r]) {
+            const PixelRun& run = runs[r];
+            if (run.length >= shortRun) continue;
+            copyRun(target.color + std::size_t(run.y) * target.stride + run.x, out + k, run.length);
+            k += run.length;
+        }
         if (target.uv)
             for (int k = 0; k < n; ++k) target.uv[std::size_t(ys[k]) * target.stride + std::size_t(xs[k])] = uv[k];
     }
@@ -461,17 +482,10 @@ inline void fill32(std::uint32_t* p, int x0, int x1, std::uint32_t value) {
     for (; x < x1; ++x) p[x] = value;
 }
 
-// p[x0, x1) = value for shadeTile's scan of a row, whose runs are short (sphere500's are a pixel
-// or three): whole stores of four while they end by `limit` (the tile's right edge), the lanes
-// past x1 being the pixels of the runs that come next in the row, which overwrite them; past
-// that, one at a time (fill32's tail loop had been a twentieth of shadeTile).
-inline void fillRun(std::uint32_t* p, int x0, int x1, int limit, std::uint32_t value) {
-    int x = x0;
-#if defined(__SSE2__)
-    const __m128i v = _mm_set1_epi32(int(value));
-    for (; x < x1 && x + 4 <= limit; x += 4) _mm_storeu_si128(reinterpret_cast<__m128i*>(p + x), v);
-#endif
-    for (; x < x1; ++x) p[x] = value;
+// Pixels [x0, x1) of the row starting at `row`: the background colour, and no object.
+inline void background(const ShadeTarget& target, std::size_t row, int x0, int x1) {
+    fill32(target.color + row, x0, x1, target.background);
+    fill32(reinterpret_cast<std::uint32_t*>(target.objectId) + row, x0, x1, ~0u);  // -1
 }
 
 }  // namespace
@@ -746,8 +760,7 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
             const std::uint32_t id = ids[x];
             const int end = runEnd(ids, x, target.x1);
             if (id == kNoTriangle) {
-                fillRun(target.color + row, x, end, target.x1, target.background);
-                fillRun(reinterpret_cast<std::uint32_t*>(target.objectId) + row, x, end, target.x1, ~0u);  // no object
+                background(target, row, x, end);
                 x = end;
                 continue;
             }
@@ -794,7 +807,7 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
             } else {
                 c.kernel->run(*c.in, *c.t, y, x, end, target.color + row + x, target.uv ? target.uv + row + x : nullptr);
             }
-            fillRun(reinterpret_cast<std::uint32_t*>(target.objectId) + row, x, end, target.x1, c.object);
+            fill32(reinterpret_cast<std::uint32_t*>(target.objectId) + row, x, end, c.object);
             shaded += std::size_t(end - x);
             x = end;
         }
