@@ -319,19 +319,6 @@ inline void padList(std::int32_t* xs, std::int32_t* ys, int n) {
 #endif
 }
 
-// dst[0, n) = src[0, n): fours, the last four ending at n (overlapping the one before), where
-// there are four; else one at a time.
-inline void copyRun(std::uint32_t* dst, const std::uint32_t* src, int n) {
-#if defined(__SSE2__)
-    if (n >= 4) {
-        for (int i = 0; i + 4 < n; i += 4) storeu4(dst + i, _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i)));
-        storeu4(dst + n - 4, _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + n - 4)));
-        return;
-    }
-#endif
-    for (int i = 0; i < n; ++i) dst[i] = src[i];
-}
-
 // shadeTile's pooled pixels of small triangles of one draw state, shaded a chunk at a time by the
 // state's exact kernel, each colour then stored to the tile: a chunk shaded as it fills, and the
 // last one by finish.
@@ -429,15 +416,7 @@ void shadeRuns(const ShadeTarget& target, const ShadeKernel* kernels, const Pixe
         // debug view of default.json differed from run to run on two threads).
         if (target.uv) std::fill(uv, uv + n, glm::vec2(0));
         kernel.pixels(in, t, xs, ys, n, out, target.uv ? uv : nullptr);
-        // The colours back a run at a time, in the list's order (a pixel at a time, each
-        // address from the list's x and y, had been a fourteenth of shadeTile on cube500-textured).
-        int k = 0;
-        for (int r = groups[gi].head; r >= 0; r = next[r]) {
-            const PixelRun& run = runs[r];
-            if (run.length >= shortRun) continue;
-            copyRun(target.color + std::size_t(run.y) * target.stride + run.x, out + k, run.length);
-            k += run.length;
-        }
+        for (int k = 0; k < n; ++k) target.color[std::size_t(ys[k]) * target.stride + std::size_t(xs[k])] = out[k];
         if (target.uv)
             for (int k = 0; k < n; ++k) target.uv[std::size_t(ys[k]) * target.stride + std::size_t(xs[k])] = uv[k];
     }
