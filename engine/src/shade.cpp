@@ -750,6 +750,14 @@ std::size_t shadeTile(const ShadeInputs* inputs, int batchShift, const ShadeKern
                 const ShadeKernel& kernel = kernels[t.state];
                 const DrawState& st = in.states[t.state];
                 c = {id, std::uint32_t(st.objectIndex), -1, -1, &in, &t, &kernel};
+                // The kernels' first read of a textured triangle's coordinates had missed the
+                // cache (a third of the exact lanes kernel's time on sphere500-textured): asked
+                // for here, a chunk of the pool or the tile's scan before the kernel reads them.
+                if (in.texcoords) {
+                    const char* tc = reinterpret_cast<const char*>(in.texcoords + (id & localMask));
+                    __builtin_prefetch(tc);
+                    __builtin_prefetch(tc + sizeof(TriangleTexcoords) - 1);
+                }
                 // A triangle too small to fill a list has a run or two in the tile: shaded where
                 // it stands, not grouped (sphere500-textured: 6 % slower grouped).
                 if (kernel.pixels && spansRows(t, shortRun)) {
