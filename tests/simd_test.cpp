@@ -56,10 +56,12 @@ struct Fixture {
     // count random triangles, with random flat terms, through setup into one tile's batch; with
     // `size` > 0 each one's corners lie within `size` of a random point (in normalised device
     // units: 0.1 is about three pixels of the tile).
-    void triangles(Batch& batch, int count, float size = 0) {
+    void triangles(Batch& batch, int count, float size = 0, int samples = 1) {
         RenderSettings rs;
         FrameConstants fc;
         fc.width = fc.height = kSize;
+        fc.samples = samples;
+        fc.sampleMargin = samplePattern(samples).margin;
         fc.tilesX = 1;
         fc.settings = &rs;
         batch.reset(1);
@@ -1347,5 +1349,75 @@ TEST_CASE("the multisampled vector rasterizer fills the sample buffers exactly a
         bool wide = false;
         for (std::int64_t target : hwy::SupportedAndGeneratedTargets()) wide |= (target & (HWY_AVX2 | HWY_AVX3)) != 0;
         if (wide) CHECK(ran >= 1);
+    }
+}
+
+TEST_CASE("the vector rasterizer covers and depths as the scalar one at 1, 4 and 8 samples on every dispatch target",
+          "[simd][raster][msaa]") {
+    // Small triangles (a few pixels: the kernels that start a vector at a box's left pixel and mask
+    // the lanes past its right edge), mid-sized and large ones, over one tile whose frame row runs
+    // on past it (the next tile's pixels, which another thread draws) and whose sample buffer has
+    // more after it: every depth and id bit for bit the scalar path's (rasterizeTriangle1,
+    // rasterizeTriangleSamples), and nothing outside the tile written.
+    constexpr int kStride = kSize + 24, kRows = kSize + 2;
+    constexpr float kGuardDepth = std::numeric_limits<float>::max();  // any write there is nearer
+    constexpr std::uint32_t kGuardId = 0xdeadbeefu;
+    Fixture f;
+    const struct {
+        int count;
+        float size;
+    } sets[] = {{3000, 0.06f}, {600, 0.25f}, {40, 0.0f}};
+    for (int samples : {1, 4, 8})
+        for (const auto& set : sets) {
+        Batch batch;
+        f.triangles(batch, set.count, set.size, samples);
+        const std::uint32_t* list = batch.bin(0).data();
+        const std::size_t count = batch.bin(0).size();
+        REQUIRE(count > std::size_t(set.count) / 3);
+        const std::size_t sampleCount = std::size_t(kSize) * kSize * std::size_t(samples), guard = 64;
+        struct Buffers {
+            std::vector<float> depth, sampleDepth;
+            std::vector<std::uint32_t> ids, sampleIds;
+        };
+        const auto fresh = [&] {
+            Buffers b;
+            b.depth.assign(std::size_t(kStride) * kRows, kGuardDepth);
+            b.ids.assign(std::size_t(kStride) * kRows, kGuardId);
+            for (int y = 0; y < kSize; ++y)
+                for (int x = 0; x < kSize; ++x) {
+                    b.depth[std::size_t(y) * kStride + x] = std::numeric_limits<float>::infinity();
+                    b.ids[std::size_t(y) * kStride + x] = kNoTriangle;
+                }
+            b.sampleDepth.assign(sampleCount + guard, std::numeric_limits<float>::infinity());
+            b.sampleIds.assign(sampleCount + guard, kNoTriangle);
+            std::fill(b.sampleDepth.begin() + std::ptrdiff_t(sampleCount), b.sampleDepth.end(), kGuardDepth);
+            std::fill(b.sampleIds.begin() + std::ptrdiff_t(sampleCount), b.sampleIds.end(), kGuardId);
+            return b;
+        };
+        const auto targetOf = [&](Buffers& b) {
+            TileTarget t{0, 0, kSize, kSize, kStride, b.depth.data(), b.ids.data(), nullptr};
+            if (samples > 1) t.samples = samples, t.tile = {b.sampleDepth.data(), b.sampleIds.data()};
+            return t;
+        };
+        Buffers reference = fresh();
+        const TileTarget rt = targetOf(reference);
+        for (TileBoxes b{rt, batch.rasterTriangles.data(), list, count}; b.next();) {
+            if (samples == 1) rasterizeTriangle1(rt, *b.t, b.id, b.xs, b.xe, b.ys, b.ye);
+            else rasterizeTriangleSamples(rt, *b.t, b.id, b.xs, b.xe, b.ys, b.ye);
+        }
+        std::size_t covered = 0;
+        for (std::uint32_t id : samples == 1 ? reference.ids : reference.sampleIds) covered += id != kNoTriangle && id != kGuardId;
+        REQUIRE(covered > std::size_t(kSize) * kSize * std::size_t(samples) / 2);
+        for (std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+            hwy::SetSupportedTargetsForTest(target);
+            Buffers got = fresh();
+            rasterizeTile(targetOf(got), batch.rasterTriangles.data(), list, count, 0);
+            INFO("target " << hwy::TargetName(target) << ", samples " << samples);
+            CHECK(std::memcmp(got.depth.data(), reference.depth.data(), got.depth.size() * sizeof(float)) == 0);
+            CHECK(got.ids == reference.ids);
+            CHECK(std::memcmp(got.sampleDepth.data(), reference.sampleDepth.data(), got.sampleDepth.size() * sizeof(float)) == 0);
+            CHECK(got.sampleIds == reference.sampleIds);
+        }
+        hwy::SetSupportedTargetsForTest(0);
     }
 }

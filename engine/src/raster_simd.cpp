@@ -202,6 +202,45 @@ HWY_INLINE void rasterizeSmallSamples(const TileTarget& target, const RasterTria
     }
 }
 
+// A small multisampled box in whole vectors of P = L / S pixels, each row's first vector starting
+// at the box's left pixel (not at the tile's vector grid, which had split a 3-pixel row over two
+// vectors as often as not): a row of a box at most P wide is one vector. Lanes past the box's
+// right edge are masked, and the depths and ids are read and written through the covered lanes'
+// mask only (so a vector may reach past the tile's row, or its buffer's end, untouched). The same
+// tests and depths as the wide kernel: a lane's value does not depend on where its vector starts.
+template <class VI_, class VF_>
+HWY_INLINE void rasterizeSmallRows(const TileTarget& target, const RasterTriangle& t, std::uint32_t fullId,
+                                   const EdgeSteps& e, int S, int P, VI_ vLaneX, VI_ vLaneY, VF_ vSampleX,
+                                   VF_ vSampleY, VI_ vPixel, int xs, int xe, int ys, int ye) {
+    const DI di;
+    const DF df;
+    const DU du;
+    const int lanes = int(hn::Lanes(di));
+    VI off[3];
+    laneOffsets(di, t, vLaneX, vLaneY, off);
+    EdgeLanes<VI> l = edgeLanes(di, e, off, P);
+    const auto vzx = hn::Set(df, t.zx), vzy = hn::Set(df, t.zy), vzc = hn::Set(df, t.zc);
+    const auto vid = hn::Set(du, fullId);
+    const int w = xe - xs;
+    for (int y = ys; y < ye; ++y) {
+        const auto zRow = hn::Add(hn::Mul(vzy, hn::Add(hn::Set(df, float(y)), vSampleY)), vzc);
+        std::size_t at = (std::size_t(y - target.y0) * kTileSize + std::size_t(xs - target.x0)) * std::size_t(S);
+        VI edge[3] = {l.row[0], l.row[1], l.row[2]};
+        for (int k = 0; k < w; k += P, at += std::size_t(lanes)) {
+            const auto inside = hn::And(edgesInside(edge), hn::Lt(vPixel, hn::Set(di, w - k)));
+            stepEdges(edge, l.across);
+            if (hn::AllFalse(di, inside)) continue;
+            const auto x = hn::ConvertTo(df, hn::Add(hn::Set(di, xs + k), vPixel));
+            const auto z = hn::Add(hn::Mul(vzx, hn::Add(x, vSampleX)), zRow);
+            const auto in = hn::RebindMask(df, inside);
+            const auto nearer = hn::And(in, hn::Lt(z, hn::MaskedLoad(in, df, target.tile.depth + at)));
+            hn::BlendedStore(z, nearer, df, target.tile.depth + at);
+            hn::BlendedStore(vid, hn::RebindMask(du, nearer), du, target.tile.triangleId + at);
+        }
+        stepEdges(l.row, l.down);
+    }
+}
+
 template <int S>
 bool rasterizeTileSamplesT(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
                            std::size_t count, std::uint32_t idBase) {
@@ -243,7 +282,13 @@ bool rasterizeTileSamplesT(const TileTarget& target, const RasterTriangle* trian
             continue;
         }
         if (small) {
-            if constexpr (S * 4 <= HWY_MAX_BYTES) rasterizeSmallSamples<S>(target, t, fullId, e, c, b.xs, b.xe, b.ys, b.ye);
+            // Two pixels a vector or more (AVX2 at 4 samples, AVX-512 at 4 and 8), where masked loads
+            // and stores leave the masked lanes' memory alone (SSE4's MaskedLoad reads them all).
+            if (HWY_TARGET <= HWY_AVX2 && P >= 2)
+                rasterizeSmallRows(target, t, fullId, e, S, P, vLaneX, vLaneY, vSampleX, vSampleY, vPixel, b.xs, b.xe,
+                                   b.ys, b.ye);
+            else if constexpr (S * 4 <= HWY_MAX_BYTES)
+                rasterizeSmallSamples<S>(target, t, fullId, e, c, b.xs, b.xe, b.ys, b.ye);
             continue;
         }
         VI off[3];
