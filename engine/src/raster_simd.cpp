@@ -319,12 +319,81 @@ bool rasterizeTileSamplesT(const TileTarget& target, const RasterTriangle* trian
 // pixel's sample 0 (a table lookup), a pixel an edge where one differs; the samples of the rest
 // (all of them, without keepEdges) cleared with one store of far depth and one of kNoTriangle.
 // Sample 0's id and depth are copied to the frame a pixel at a time. Returns the edge count.
+// At 4 samples, L pixels a step: their samples de-interleaved into four vectors (sample s of
+// each pixel in vector s), so sample 0's ids and depths go to the frame with one store each and a
+// pixel is an edge where the four vectors' ids differ. The samples cleared with plain stores where
+// every pixel is whole (or nothing is kept), else through each pixel's mask spread over its four
+// lanes. The same frame, the same edges in the same order, the same cleared samples as below.
+HWY_INLINE int resolveFourT(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
+    const DU du;
+    const DF df;
+    const int lanes = int(hn::Lanes(du));
+    constexpr int kMaxLanes = HWY_MAX_BYTES / 4;
+    HWY_ALIGN std::int32_t spread[4][kMaxLanes];
+    for (int q = 0; q < 4; ++q)
+        for (int m = 0; m < lanes; ++m) spread[q][m] = (q * lanes + m) / 4;
+    const decltype(hn::SetTableIndices(du, spread[0])) pixelOf[4] = {
+        hn::SetTableIndices(du, spread[0]), hn::SetTableIndices(du, spread[1]), hn::SetTableIndices(du, spread[2]),
+        hn::SetTableIndices(du, spread[3])};
+    const auto far = hn::Set(df, std::numeric_limits<float>::infinity());
+    const auto none = hn::Set(du, kNoTriangle);
+    const int width = target.x1 - target.x0;
+    int n = 0;
+    for (int y = target.y0; y < target.y1; ++y) {
+        const std::size_t localRow = std::size_t(y - target.y0) * kTileSize;
+        std::uint32_t* ids = target.tile.triangleId + localRow * 4;
+        float* depth = target.tile.depth + localRow * 4;
+        std::uint32_t* pixelIds = target.triangleId + std::size_t(y) * target.stride + target.x0;
+        float* pixelDepth = target.depth + std::size_t(y) * target.stride + target.x0;
+        // Vectors past the tile's width (a partial tile) read and clear pixels no triangle reached.
+        for (int k = 0; k < width; k += lanes, ids += 4 * lanes, depth += 4 * lanes) {
+            hn::Vec<DU> i0, i1, i2, i3;
+            hn::LoadInterleaved4(du, ids, i0, i1, i2, i3);
+            hn::Vec<DF> z0, z1, z2, z3;
+            hn::LoadInterleaved4(df, depth, z0, z1, z2, z3);
+            const int m = std::min(lanes, width - k);
+            if (m == lanes) {
+                hn::StoreU(i0, du, pixelIds + k);
+                hn::StoreU(z0, df, pixelDepth + k);
+            } else {
+                hn::BlendedStore(i0, hn::FirstN(du, std::size_t(m)), du, pixelIds + k);
+                hn::BlendedStore(z0, hn::FirstN(df, std::size_t(m)), df, pixelDepth + k);
+            }
+            const auto same = hn::And(hn::And(hn::Eq(i0, i1), hn::Eq(i0, i2)), hn::Eq(i0, i3));
+            const bool whole = hn::AllTrue(du, same);
+            if (whole || !keepEdges) {
+                for (int q = 0; q < 4; ++q) {
+                    hn::StoreU(none, du, ids + q * lanes);
+                    hn::StoreU(far, df, depth + q * lanes);
+                }
+            } else {
+                const auto sameVec = hn::VecFromMask(du, same);
+                for (int q = 0; q < 4; ++q) {
+                    const auto clear = hn::MaskFromVec(hn::TableLookupLanes(sameVec, pixelOf[q]));
+                    hn::BlendedStore(none, clear, du, ids + q * lanes);
+                    hn::BlendedStore(far, hn::RebindMask(df, clear), df, depth + q * lanes);
+                }
+            }
+            if (whole) continue;
+            std::uint8_t bytes[8] = {};
+            hn::StoreMaskBits(du, hn::Not(same), bytes);
+            std::uint64_t bits;
+            std::memcpy(&bits, bytes, sizeof bits);
+            bits &= m == 64 ? ~0ull : (1ull << m) - 1;
+            for (; bits != 0; bits &= bits - 1)
+                edges[n++] = std::uint16_t(localRow + std::size_t(k + __builtin_ctzll(bits)));
+        }
+    }
+    return n;
+}
+
 template <int S>
 int resolveTileSamplesT(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
     const DU du;
     const DF df;
     const int lanes = int(hn::Lanes(du));
     if (lanes < S) return -1;
+    if constexpr (S == 4) return resolveFourT(target, edges, keepEdges);
     const int P = lanes / S;
     constexpr int kMaxLanes = HWY_MAX_BYTES / 4;
     HWY_ALIGN std::int32_t first[kMaxLanes];
