@@ -315,42 +315,72 @@ bool rasterizeTileSamplesT(const TileTarget& target, const RasterTriangle* trian
     return true;
 }
 
-// The resolve (resolveTileSamples in raster.cpp) L / S pixels a vector: each lane's id against its
-// pixel's sample 0 (a table lookup), a pixel an edge where one differs; the samples of the rest
-// (all of them, without keepEdges) cleared with one store of far depth and one of kNoTriangle.
-// Sample 0's id and depth are copied to the frame a pixel at a time. Returns the edge count.
-// At 4 samples, L pixels a step: their samples de-interleaved into four vectors (sample s of
-// each pixel in vector s), so sample 0's ids and depths go to the frame with one store each and a
-// pixel is an edge where the four vectors' ids differ. The samples cleared with plain stores where
-// every pixel is whole (or nothing is kept), else through each pixel's mask spread over its four
-// lanes. The same frame, the same edges in the same order, the same cleared samples as below.
-HWY_INLINE int resolveFourT(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
+#if HWY_TARGET != HWY_SCALAR  // one lane: the scalar loop
+// Sample 0 of L pixels and whether each pixel's S samples hold one id (all lanes set), from the
+// tile's S * L values at ids / depth. At 4 samples LoadInterleaved4 puts sample q of every pixel
+// in vector q; at 8, lane m of vector q is sample (m % 2) * 4 + q of pixel m / 2, of two loads of
+// L / 2 pixels, whose even lanes ConcatEven joins.
+template <int S, class VU_, class VF_>
+HWY_INLINE void firstSamples(const std::uint32_t* ids, const float* depth, VU_& id0, VF_& z0, VU_& whole) {
+    const DU du;
+    const DF df;
+    const auto quartet = [&](VU_ v0, VU_ v1, VU_ v2, VU_ v3) {
+        return hn::VecFromMask(du, hn::And(hn::And(hn::Eq(v0, v1), hn::Eq(v0, v2)), hn::Eq(v0, v3)));
+    };
+    VU_ a0, a1, a2, a3;
+    VF_ d0, d1, d2, d3;
+    hn::LoadInterleaved4(du, ids, a0, a1, a2, a3);
+    hn::LoadInterleaved4(df, depth, d0, d1, d2, d3);
+    if constexpr (S == 4) {
+        id0 = a0, z0 = d0, whole = quartet(a0, a1, a2, a3);
+    } else {
+        const int lanes = int(hn::Lanes(du));
+        VU_ b0, b1, b2, b3;
+        VF_ e0, e1, e2, e3;
+        hn::LoadInterleaved4(du, ids + 4 * lanes, b0, b1, b2, b3);
+        hn::LoadInterleaved4(df, depth + 4 * lanes, e0, e1, e2, e3);
+        // A pixel's two lanes: each quartet one id, and sample 4's the same as sample 0's.
+        const auto pixel = [&](VU_ v0, VU_ v1, VU_ v2, VU_ v3) {
+            const VU_ m = hn::And(quartet(v0, v1, v2, v3), hn::VecFromMask(du, hn::Eq(v0, hn::DupEven(v0))));
+            return hn::And(m, hn::Shuffle2301(m));
+        };
+        id0 = hn::ConcatEven(du, b0, a0);
+        z0 = hn::ConcatEven(df, e0, d0);
+        whole = hn::ConcatEven(du, pixel(b0, b1, b2, b3), pixel(a0, a1, a2, a3));
+    }
+}
+
+// L pixels a step: sample 0's ids and depths to the frame with one store each, a pixel an edge
+// where its samples' ids differ (firstSamples). The samples cleared with plain stores where every
+// pixel is whole (or nothing is kept), else through each pixel's mask spread over its S lanes (a
+// table lookup a vector). The frame, the edges in their order and the cleared samples of the
+// scalar loop (raster.cpp).
+template <int S>
+HWY_INLINE int resolveInterleavedT(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
     const DU du;
     const DF df;
     const int lanes = int(hn::Lanes(du));
     constexpr int kMaxLanes = HWY_MAX_BYTES / 4;
-    HWY_ALIGN std::int32_t spread[4][kMaxLanes];
-    for (int q = 0; q < 4; ++q)
-        for (int m = 0; m < lanes; ++m) spread[q][m] = (q * lanes + m) / 4;
-    const decltype(hn::SetTableIndices(du, spread[0])) pixelOf[4] = {
-        hn::SetTableIndices(du, spread[0]), hn::SetTableIndices(du, spread[1]), hn::SetTableIndices(du, spread[2]),
-        hn::SetTableIndices(du, spread[3])};
+    HWY_ALIGN std::int32_t spread[S][kMaxLanes];
+    for (int q = 0; q < S; ++q)
+        for (int m = 0; m < lanes; ++m) spread[q][m] = (q * lanes + m) / S;
+    decltype(hn::SetTableIndices(du, spread[0])) pixelOf[S];
+    for (int q = 0; q < S; ++q) pixelOf[q] = hn::SetTableIndices(du, spread[q]);
     const auto far = hn::Set(df, std::numeric_limits<float>::infinity());
     const auto none = hn::Set(du, kNoTriangle);
     const int width = target.x1 - target.x0;
     int n = 0;
     for (int y = target.y0; y < target.y1; ++y) {
         const std::size_t localRow = std::size_t(y - target.y0) * kTileSize;
-        std::uint32_t* ids = target.tile.triangleId + localRow * 4;
-        float* depth = target.tile.depth + localRow * 4;
+        std::uint32_t* ids = target.tile.triangleId + localRow * S;
+        float* depth = target.tile.depth + localRow * S;
         std::uint32_t* pixelIds = target.triangleId + std::size_t(y) * target.stride + target.x0;
         float* pixelDepth = target.depth + std::size_t(y) * target.stride + target.x0;
         // Vectors past the tile's width (a partial tile) read and clear pixels no triangle reached.
-        for (int k = 0; k < width; k += lanes, ids += 4 * lanes, depth += 4 * lanes) {
-            hn::Vec<DU> i0, i1, i2, i3;
-            hn::LoadInterleaved4(du, ids, i0, i1, i2, i3);
-            hn::Vec<DF> z0, z1, z2, z3;
-            hn::LoadInterleaved4(df, depth, z0, z1, z2, z3);
+        for (int k = 0; k < width; k += lanes, ids += S * lanes, depth += S * lanes) {
+            hn::Vec<DU> i0, sameVec;
+            hn::Vec<DF> z0;
+            firstSamples<S>(ids, depth, i0, z0, sameVec);
             const int m = std::min(lanes, width - k);
             if (m == lanes) {
                 hn::StoreU(i0, du, pixelIds + k);
@@ -359,16 +389,15 @@ HWY_INLINE int resolveFourT(const TileTarget& target, std::uint16_t* edges, bool
                 hn::BlendedStore(i0, hn::FirstN(du, std::size_t(m)), du, pixelIds + k);
                 hn::BlendedStore(z0, hn::FirstN(df, std::size_t(m)), df, pixelDepth + k);
             }
-            const auto same = hn::And(hn::And(hn::Eq(i0, i1), hn::Eq(i0, i2)), hn::Eq(i0, i3));
+            const auto same = hn::MaskFromVec(sameVec);
             const bool whole = hn::AllTrue(du, same);
             if (whole || !keepEdges) {
-                for (int q = 0; q < 4; ++q) {
+                for (int q = 0; q < S; ++q) {
                     hn::StoreU(none, du, ids + q * lanes);
                     hn::StoreU(far, df, depth + q * lanes);
                 }
             } else {
-                const auto sameVec = hn::VecFromMask(du, same);
-                for (int q = 0; q < 4; ++q) {
+                for (int q = 0; q < S; ++q) {
                     const auto clear = hn::MaskFromVec(hn::TableLookupLanes(sameVec, pixelOf[q]));
                     hn::BlendedStore(none, clear, du, ids + q * lanes);
                     hn::BlendedStore(far, hn::RebindMask(df, clear), df, depth + q * lanes);
@@ -387,62 +416,19 @@ HWY_INLINE int resolveFourT(const TileTarget& target, std::uint16_t* edges, bool
     return n;
 }
 
+#endif  // HWY_TARGET != HWY_SCALAR
+
+// The resolve (resolveTileSamples in raster.cpp) in vectors: -1 where a vector holds fewer lanes
+// than samples (SSE4 at 8), for the scalar loop. Returns the edge count.
 template <int S>
 int resolveTileSamplesT(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
-    const DU du;
-    const DF df;
-    const int lanes = int(hn::Lanes(du));
-    if (lanes < S) return -1;
-    if constexpr (S == 4) return resolveFourT(target, edges, keepEdges);
-    const int P = lanes / S;
-    constexpr int kMaxLanes = HWY_MAX_BYTES / 4;
-    HWY_ALIGN std::int32_t first[kMaxLanes];
-    for (int j = 0; j < lanes; ++j) first[j] = j / S * S;
-    const auto firstOf = hn::SetTableIndices(du, first);
-    const auto far = hn::Set(df, std::numeric_limits<float>::infinity());
-    const auto none = hn::Set(du, kNoTriangle);
-    constexpr unsigned kAll = (1u << S) - 1;
-    const int width = target.x1 - target.x0;
-    int n = 0;
-    for (int y = target.y0; y < target.y1; ++y) {
-        const std::size_t localRow = std::size_t(y - target.y0) * kTileSize;
-        std::uint32_t* ids = target.tile.triangleId + localRow * S;
-        float* depth = target.tile.depth + localRow * S;
-        std::uint32_t* pixelIds = target.triangleId + std::size_t(y) * target.stride + target.x0;
-        float* pixelDepth = target.depth + std::size_t(y) * target.stride + target.x0;
-        // Vectors past the tile's width (a partial tile) read and clear pixels no triangle reached.
-        for (int k = 0; k < width; k += P, ids += lanes, depth += lanes) {
-            for (int i = 0; i < P && k + i < width; ++i) {
-                pixelIds[k + i] = ids[i * S];
-                pixelDepth[k + i] = depth[i * S];
-            }
-            const auto v = hn::LoadU(du, ids);
-            const auto same = hn::Eq(v, hn::TableLookupLanes(v, firstOf));
-            const bool whole = hn::AllTrue(du, same);
-            if (whole || !keepEdges) {
-                hn::StoreU(none, du, ids);
-                hn::StoreU(far, df, depth);
-            }
-            if (whole) continue;
-            std::uint8_t bytes[8] = {};
-            hn::StoreMaskBits(du, same, bytes);
-            std::uint64_t bits;
-            std::memcpy(&bits, bytes, sizeof bits);
-            for (int i = 0; i < P; ++i) {
-                if (((bits >> (i * S)) & kAll) != kAll) {
-                    edges[n++] = std::uint16_t(localRow + std::size_t(k + i));
-                } else if (keepEdges) {
-                    if constexpr (S * 4 <= HWY_MAX_BYTES) {  // the pixel's S samples, one store each
-                        const hn::FixedTag<std::uint32_t, S> ds;
-                        const hn::Rebind<float, decltype(ds)> dfs;
-                        hn::StoreU(hn::Set(ds, kNoTriangle), ds, ids + i * S);
-                        hn::StoreU(hn::Set(dfs, std::numeric_limits<float>::infinity()), dfs, depth + i * S);
-                    }
-                }
-            }
-        }
-    }
-    return n;
+#if HWY_TARGET == HWY_SCALAR
+    (void)target, (void)edges, (void)keepEdges;
+    return -1;
+#else
+    if (int(hn::Lanes(DU())) < S) return -1;
+    return resolveInterleavedT<S>(target, edges, keepEdges);
+#endif
 }
 
 int resolveTileSamplesT4(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
