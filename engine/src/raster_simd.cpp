@@ -202,6 +202,45 @@ HWY_INLINE void rasterizeSmallSamples(const TileTarget& target, const RasterTria
     }
 }
 
+// A small multisampled box in whole vectors of P = L / S pixels, each row's first vector starting
+// at the box's left pixel (not at the tile's vector grid, which had split a 3-pixel row over two
+// vectors as often as not): a row of a box at most P wide is one vector. Lanes past the box's
+// right edge are masked, and the depths and ids are read and written through the covered lanes'
+// mask only (so a vector may reach past the tile's row, or its buffer's end, untouched). The same
+// tests and depths as the wide kernel: a lane's value does not depend on where its vector starts.
+template <class VI_, class VF_>
+HWY_INLINE void rasterizeSmallRows(const TileTarget& target, const RasterTriangle& t, std::uint32_t fullId,
+                                   const EdgeSteps& e, int S, int P, VI_ vLaneX, VI_ vLaneY, VF_ vSampleX,
+                                   VF_ vSampleY, VI_ vPixel, int xs, int xe, int ys, int ye) {
+    const DI di;
+    const DF df;
+    const DU du;
+    const int lanes = int(hn::Lanes(di));
+    VI off[3];
+    laneOffsets(di, t, vLaneX, vLaneY, off);
+    EdgeLanes<VI> l = edgeLanes(di, e, off, P);
+    const auto vzx = hn::Set(df, t.zx), vzy = hn::Set(df, t.zy), vzc = hn::Set(df, t.zc);
+    const auto vid = hn::Set(du, fullId);
+    const int w = xe - xs;
+    for (int y = ys; y < ye; ++y) {
+        const auto zRow = hn::Add(hn::Mul(vzy, hn::Add(hn::Set(df, float(y)), vSampleY)), vzc);
+        std::size_t at = (std::size_t(y - target.y0) * kTileSize + std::size_t(xs - target.x0)) * std::size_t(S);
+        VI edge[3] = {l.row[0], l.row[1], l.row[2]};
+        for (int k = 0; k < w; k += P, at += std::size_t(lanes)) {
+            const auto inside = hn::And(edgesInside(edge), hn::Lt(vPixel, hn::Set(di, w - k)));
+            stepEdges(edge, l.across);
+            if (hn::AllFalse(di, inside)) continue;
+            const auto x = hn::ConvertTo(df, hn::Add(hn::Set(di, xs + k), vPixel));
+            const auto z = hn::Add(hn::Mul(vzx, hn::Add(x, vSampleX)), zRow);
+            const auto in = hn::RebindMask(df, inside);
+            const auto nearer = hn::And(in, hn::Lt(z, hn::MaskedLoad(in, df, target.tile.depth + at)));
+            hn::BlendedStore(z, nearer, df, target.tile.depth + at);
+            hn::BlendedStore(vid, hn::RebindMask(du, nearer), du, target.tile.triangleId + at);
+        }
+        stepEdges(l.row, l.down);
+    }
+}
+
 template <int S>
 bool rasterizeTileSamplesT(const TileTarget& target, const RasterTriangle* triangles, const std::uint32_t* list,
                            std::size_t count, std::uint32_t idBase) {
@@ -243,7 +282,13 @@ bool rasterizeTileSamplesT(const TileTarget& target, const RasterTriangle* trian
             continue;
         }
         if (small) {
-            if constexpr (S * 4 <= HWY_MAX_BYTES) rasterizeSmallSamples<S>(target, t, fullId, e, c, b.xs, b.xe, b.ys, b.ye);
+            // Two pixels a vector or more (AVX2 at 4 samples, AVX-512 at 4 and 8), where masked loads
+            // and stores leave the masked lanes' memory alone (SSE4's MaskedLoad reads them all).
+            if (HWY_TARGET <= HWY_AVX2 && P >= 2)
+                rasterizeSmallRows(target, t, fullId, e, S, P, vLaneX, vLaneY, vSampleX, vSampleY, vPixel, b.xs, b.xe,
+                                   b.ys, b.ye);
+            else if constexpr (S * 4 <= HWY_MAX_BYTES)
+                rasterizeSmallSamples<S>(target, t, fullId, e, c, b.xs, b.xe, b.ys, b.ye);
             continue;
         }
         VI off[3];
@@ -270,24 +315,59 @@ bool rasterizeTileSamplesT(const TileTarget& target, const RasterTriangle* trian
     return true;
 }
 
-// The resolve (resolveTileSamples in raster.cpp) L / S pixels a vector: each lane's id against its
-// pixel's sample 0 (a table lookup), a pixel an edge where one differs; the samples of the rest
-// (all of them, without keepEdges) cleared with one store of far depth and one of kNoTriangle.
-// Sample 0's id and depth are copied to the frame a pixel at a time. Returns the edge count.
+#if HWY_TARGET != HWY_SCALAR  // one lane: the scalar loop
+// Sample 0 of L pixels and whether each pixel's S samples hold one id (all lanes set), from the
+// tile's S * L values at ids / depth. At 4 samples LoadInterleaved4 puts sample q of every pixel
+// in vector q; at 8, lane m of vector q is sample (m % 2) * 4 + q of pixel m / 2, of two loads of
+// L / 2 pixels, whose even lanes ConcatEven joins.
+template <int S, class VU_, class VF_>
+HWY_INLINE void firstSamples(const std::uint32_t* ids, const float* depth, VU_& id0, VF_& z0, VU_& whole) {
+    const DU du;
+    const DF df;
+    const auto quartet = [&](VU_ v0, VU_ v1, VU_ v2, VU_ v3) {
+        return hn::VecFromMask(du, hn::And(hn::And(hn::Eq(v0, v1), hn::Eq(v0, v2)), hn::Eq(v0, v3)));
+    };
+    VU_ a0, a1, a2, a3;
+    VF_ d0, d1, d2, d3;
+    hn::LoadInterleaved4(du, ids, a0, a1, a2, a3);
+    hn::LoadInterleaved4(df, depth, d0, d1, d2, d3);
+    if constexpr (S == 4) {
+        id0 = a0, z0 = d0, whole = quartet(a0, a1, a2, a3);
+    } else {
+        const int lanes = int(hn::Lanes(du));
+        VU_ b0, b1, b2, b3;
+        VF_ e0, e1, e2, e3;
+        hn::LoadInterleaved4(du, ids + 4 * lanes, b0, b1, b2, b3);
+        hn::LoadInterleaved4(df, depth + 4 * lanes, e0, e1, e2, e3);
+        // A pixel's two lanes: each quartet one id, and sample 4's the same as sample 0's.
+        const auto pixel = [&](VU_ v0, VU_ v1, VU_ v2, VU_ v3) {
+            const VU_ m = hn::And(quartet(v0, v1, v2, v3), hn::VecFromMask(du, hn::Eq(v0, hn::DupEven(v0))));
+            return hn::And(m, hn::Shuffle2301(m));
+        };
+        id0 = hn::ConcatEven(du, b0, a0);
+        z0 = hn::ConcatEven(df, e0, d0);
+        whole = hn::ConcatEven(du, pixel(b0, b1, b2, b3), pixel(a0, a1, a2, a3));
+    }
+}
+
+// L pixels a step: sample 0's ids and depths to the frame with one store each, a pixel an edge
+// where its samples' ids differ (firstSamples). The samples cleared with plain stores where every
+// pixel is whole (or nothing is kept), else through each pixel's mask spread over its S lanes (a
+// table lookup a vector). The frame, the edges in their order and the cleared samples of the
+// scalar loop (raster.cpp).
 template <int S>
-int resolveTileSamplesT(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
+HWY_INLINE int resolveInterleavedT(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
     const DU du;
     const DF df;
     const int lanes = int(hn::Lanes(du));
-    if (lanes < S) return -1;
-    const int P = lanes / S;
     constexpr int kMaxLanes = HWY_MAX_BYTES / 4;
-    HWY_ALIGN std::int32_t first[kMaxLanes];
-    for (int j = 0; j < lanes; ++j) first[j] = j / S * S;
-    const auto firstOf = hn::SetTableIndices(du, first);
+    HWY_ALIGN std::int32_t spread[S][kMaxLanes];
+    for (int q = 0; q < S; ++q)
+        for (int m = 0; m < lanes; ++m) spread[q][m] = (q * lanes + m) / S;
+    decltype(hn::SetTableIndices(du, spread[0])) pixelOf[S];
+    for (int q = 0; q < S; ++q) pixelOf[q] = hn::SetTableIndices(du, spread[q]);
     const auto far = hn::Set(df, std::numeric_limits<float>::infinity());
     const auto none = hn::Set(du, kNoTriangle);
-    constexpr unsigned kAll = (1u << S) - 1;
     const int width = target.x1 - target.x0;
     int n = 0;
     for (int y = target.y0; y < target.y1; ++y) {
@@ -297,38 +377,58 @@ int resolveTileSamplesT(const TileTarget& target, std::uint16_t* edges, bool kee
         std::uint32_t* pixelIds = target.triangleId + std::size_t(y) * target.stride + target.x0;
         float* pixelDepth = target.depth + std::size_t(y) * target.stride + target.x0;
         // Vectors past the tile's width (a partial tile) read and clear pixels no triangle reached.
-        for (int k = 0; k < width; k += P, ids += lanes, depth += lanes) {
-            for (int i = 0; i < P && k + i < width; ++i) {
-                pixelIds[k + i] = ids[i * S];
-                pixelDepth[k + i] = depth[i * S];
+        for (int k = 0; k < width; k += lanes, ids += S * lanes, depth += S * lanes) {
+            hn::Vec<DU> i0, sameVec;
+            hn::Vec<DF> z0;
+            firstSamples<S>(ids, depth, i0, z0, sameVec);
+            const int m = std::min(lanes, width - k);
+            if (m == lanes) {
+                hn::StoreU(i0, du, pixelIds + k);
+                hn::StoreU(z0, df, pixelDepth + k);
+            } else {
+                hn::BlendedStore(i0, hn::FirstN(du, std::size_t(m)), du, pixelIds + k);
+                hn::BlendedStore(z0, hn::FirstN(df, std::size_t(m)), df, pixelDepth + k);
             }
-            const auto v = hn::LoadU(du, ids);
-            const auto same = hn::Eq(v, hn::TableLookupLanes(v, firstOf));
+            const auto same = hn::MaskFromVec(sameVec);
             const bool whole = hn::AllTrue(du, same);
             if (whole || !keepEdges) {
-                hn::StoreU(none, du, ids);
-                hn::StoreU(far, df, depth);
+                for (int q = 0; q < S; ++q) {
+                    hn::StoreU(none, du, ids + q * lanes);
+                    hn::StoreU(far, df, depth + q * lanes);
+                }
+            } else {
+                for (int q = 0; q < S; ++q) {
+                    const auto clear = hn::MaskFromVec(hn::TableLookupLanes(sameVec, pixelOf[q]));
+                    hn::BlendedStore(none, clear, du, ids + q * lanes);
+                    hn::BlendedStore(far, hn::RebindMask(df, clear), df, depth + q * lanes);
+                }
             }
             if (whole) continue;
             std::uint8_t bytes[8] = {};
-            hn::StoreMaskBits(du, same, bytes);
+            hn::StoreMaskBits(du, hn::Not(same), bytes);
             std::uint64_t bits;
             std::memcpy(&bits, bytes, sizeof bits);
-            for (int i = 0; i < P; ++i) {
-                if (((bits >> (i * S)) & kAll) != kAll) {
-                    edges[n++] = std::uint16_t(localRow + std::size_t(k + i));
-                } else if (keepEdges) {
-                    if constexpr (S * 4 <= HWY_MAX_BYTES) {  // the pixel's S samples, one store each
-                        const hn::FixedTag<std::uint32_t, S> ds;
-                        const hn::Rebind<float, decltype(ds)> dfs;
-                        hn::StoreU(hn::Set(ds, kNoTriangle), ds, ids + i * S);
-                        hn::StoreU(hn::Set(dfs, std::numeric_limits<float>::infinity()), dfs, depth + i * S);
-                    }
-                }
-            }
+            bits &= m == 64 ? ~0ull : (1ull << m) - 1;
+            for (; bits != 0; bits &= bits - 1)
+                edges[n++] = std::uint16_t(localRow + std::size_t(k + __builtin_ctzll(bits)));
         }
     }
     return n;
+}
+
+#endif  // HWY_TARGET != HWY_SCALAR
+
+// The resolve (resolveTileSamples in raster.cpp) in vectors: -1 where a vector holds fewer lanes
+// than samples (SSE4 at 8), for the scalar loop. Returns the edge count.
+template <int S>
+int resolveTileSamplesT(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
+#if HWY_TARGET == HWY_SCALAR
+    (void)target, (void)edges, (void)keepEdges;
+    return -1;
+#else
+    if (int(hn::Lanes(DU())) < S) return -1;
+    return resolveInterleavedT<S>(target, edges, keepEdges);
+#endif
 }
 
 int resolveTileSamplesT4(const TileTarget& target, std::uint16_t* edges, bool keepEdges) {
