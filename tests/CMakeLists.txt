@@ -117,10 +117,25 @@ if(TEXVIEW_BUILD_APP)
     list(APPEND plain_gl_env "PLAIN_GL_WRAP=${PROJECT_SOURCE_DIR}/tools/sanitized_app.sh")
   endif()
   set_tests_properties(cli.glbench_cli PROPERTIES ENVIRONMENT "${plain_gl_env}")
+  # A script may do a costly step on a smaller input under the sanitizers, where it still runs
+  # the same code (glbench_cli's displacement map): TEXVIEW_SANITIZED says it is one.
+  if(TEXVIEW_SANITIZE)
+    foreach(script ${TEXVIEW_CLI_TESTS})
+      get_filename_component(name ${script} NAME_WE)
+      if(TEST cli.${name})
+        set_property(TEST cli.${name} APPEND PROPERTY ENVIRONMENT TEXVIEW_SANITIZED=1)
+      endif()
+    endforeach()
+  endif()
 endif()
 
-# The viewer's GL-free units (app/document.*, app/motion_quality.*) are tested here, without the app.
-target_sources(texview_tests PRIVATE ${PROJECT_SOURCE_DIR}/app/document.cpp ${PROJECT_SOURCE_DIR}/app/motion_quality.cpp)
+# The viewer's GL-free units (app/document.*, app/motion_quality.*) are tested here, without the
+# app: the objects the app links (app/CMakeLists.txt), or, where the app is not built, their sources.
+if(TARGET texview_app_units)
+  target_link_libraries(texview_tests PRIVATE texview_app_units)
+else()
+  target_sources(texview_tests PRIVATE ${PROJECT_SOURCE_DIR}/app/document.cpp ${PROJECT_SOURCE_DIR}/app/motion_quality.cpp)
+endif()
 target_include_directories(texview_tests PRIVATE ${PROJECT_SOURCE_DIR}/app)
 
 # Sanitizer build: the LeakSanitizer suppressions for the GL driver still let our own leaks fail.

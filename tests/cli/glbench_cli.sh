@@ -218,7 +218,18 @@ check "control: the parallax march is seen" test "$n" -gt "$((4 * limit))" -a "$
 # Displacement: GL draws the engine's own cut for the view (texview/displaced.h), so the two draw
 # the same triangles; the library's tiles height map on a sphere and a cube (hard edges, welded)
 # over a plain floor. Control: the engine without the displacement is far from GL's frame.
-cat >"$out/displace.json" <<'JSON'
+# Under the sanitizers (TEXVIEW_SANITIZED, set by tests/CMakeLists.txt) the map is that library
+# map at 128 x 128: the cut's error set-up reads the map at about two points a texel, and at 512 x
+# 512 this case's `render` and `bench --gl` (each builds it) took half the script's time under
+# ASan (320 of 610 s wall on the busy machine). The same code draws the same comparison (Release:
+# 1 pixel over the fuzz at 128, 0 at 512; the control 8337 and 8141 pixels, the limit 288); the
+# Release stage keeps the library's own 512 map.
+dmap=tiles_height.png
+if [ -n "${TEXVIEW_SANITIZED:-}" ]; then
+  dmap=tiles128_height.png
+  convert "$src/assets/textures/tiles_height.png" -resize 128x128 -depth 16 "$out/$dmap"
+fi
+cat >"$out/displace.json" <<JSON
 {
   "camera": {"position": [0.6, -6.5, 3.4], "target": [0, 0, -0.2], "fov_y_deg": 40},
   "light": {"position": [-4, -6, 8], "intensity": 1.1, "ambient": [0.12, 0.12, 0.14]},
@@ -227,9 +238,9 @@ cat >"$out/displace.json" <<'JSON'
     {"shape": "plane", "segments": 4, "position": [0, 0, -1], "scale": [5, 5, 1], "material": {"color": [0.8, 0.78, 0.74]}},
     {"shape": "cube", "segments": 2, "position": [-1.6, 0.3, 0], "rotation_deg": [0, 0, 30], "scale": [0.8, 0.8, 0.8],
      "material": {"color": [1, 1, 1], "ks": 0.4, "shininess": 32}, "texture": {"type": "image", "image": "uvgrid.png"},
-     "height_map": {"image": "tiles_height.png", "scale": 0.15, "mode": "displace"}},
+     "height_map": {"image": "$dmap", "scale": 0.15, "mode": "displace"}},
     {"shape": "sphere", "segments": 48, "position": [1.4, 0.4, 0], "material": {"color": [0.3, 0.6, 0.85], "ks": 0.6, "shininess": 64},
-     "texture": {"type": "none", "scale": [2, 1]}, "height_map": {"image": "tiles_height.png", "scale": 0.15, "mode": "displace"}}
+     "texture": {"type": "none", "scale": [2, 1]}, "height_map": {"image": "$dmap", "scale": 0.15, "mode": "displace"}}
   ]
 }
 JSON
