@@ -4,6 +4,12 @@
 # committed regression inputs everywhere (under ASan + UBSan in the sanitizer build).
 set(TEXVIEW_FUZZ_TARGETS scene camera_path image obj assimp)
 
+# The replay programs' shared main, compiled once for the five of them.
+if(NOT TEXVIEW_FUZZ)
+  add_library(texview_fuzz_replay_main OBJECT replay_main.cpp)
+  target_link_libraries(texview_fuzz_replay_main PRIVATE texview_options)
+endif()
+
 foreach(name ${TEXVIEW_FUZZ_TARGETS})
   if(TEXVIEW_FUZZ)
     set(exe fuzz_${name})
@@ -11,7 +17,8 @@ foreach(name ${TEXVIEW_FUZZ_TARGETS})
     target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
   else()
     set(exe fuzz_${name}_replay)
-    add_executable(${exe} ${name}_fuzz.cpp replay_main.cpp)
+    add_executable(${exe} ${name}_fuzz.cpp)
+    target_link_libraries(${exe} PRIVATE texview_fuzz_replay_main)
   endif()
   target_link_libraries(${exe} PRIVATE texview_engine)
   if(name STREQUAL "image")
