@@ -43,19 +43,3 @@ endif()
 
 add_subdirectory(texgen)
 add_subdirectory(modelgen)
-
-# The standard, glm and public engine headers most engine files include, parsed once for the
-# library instead of once a file: measured on six files (Release, busy machine, CPU s) 20.6 -> 17.3,
-# the header 4.3 once; about 14 CPU s of the 33 files' compile per build. Not for the vector kernels
-# (their -ffp-contract=off differs from the header's flags, and highway's per-target re-inclusion
-# wants its headers where the file puts them); not through ccache (the developers' build/, see
-# tests/CMakeLists.txt); not in the Debug build, which test.sh compiles as the check that each file
-# includes what it uses; not in the libFuzzer build.
-if(NOT CMAKE_CXX_COMPILER_LAUNCHER MATCHES "ccache" AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug" AND NOT TEXVIEW_FUZZ)
-  target_precompile_headers(texview_engine PRIVATE <algorithm> <cmath> <cstdint> <cstdlib> <cstring> <filesystem>
-    <functional> <limits> <map> <memory> <string> <unordered_map> <vector> <glm/glm.hpp>
-    <glm/gtc/matrix_transform.hpp> <glm/gtc/matrix_inverse.hpp> <glm/gtc/constants.hpp>
-    <texview/scene.h> <texview/texture.h> <texview/model.h> <texview/fileio.h>)
-  target_compile_options(texview_engine PRIVATE -Werror=invalid-pch)
-  set_source_files_properties(src/shade_simd.cpp ${TEXVIEW_ENGINE_KERNELS} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
-endif()
