@@ -174,7 +174,7 @@ void Batch::binTriangles(const FrameConstants& fc, std::size_t begin, std::size_
         // The bounds are inside the viewport (setupRasterTriangle), so never negative.
         const int tx0 = rt.minX >> kTileShift, tx1 = rt.maxX >> kTileShift;
         const int ty0 = rt.minY >> kTileShift, ty1 = rt.maxY >> kTileShift;
-        if ((tx0 ^ tx1) == 0 && (ty0 ^ ty1) == 0) {
+        if (tx0 == tx1 && ty0 == ty1) {
             out[n++] = (std::uint64_t(ty0) * tilesX + std::uint64_t(tx0)) << 32 | id;
             continue;
         }

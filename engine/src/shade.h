@@ -52,6 +52,12 @@ struct RunTarget {
     std::uint32_t* color;
     glm::vec2* uv;
     int stride, x0;
+    // Where run's first pixel lies.
+    std::size_t at(const PixelRun& run) const {
+        return std::size_t(run.y) * std::size_t(stride) + std::size_t(run.x - x0);
+    }
+    std::uint32_t* colorAt(const PixelRun& run) const { return color + at(run); }
+    glm::vec2* uvAt(const PixelRun& run) const { return uv ? uv + at(run) : nullptr; }
 };
 
 // Shades the runs[0..count) of one triangle into target, with the triangle's constants set up

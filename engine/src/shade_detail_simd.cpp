@@ -326,8 +326,7 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
         } else {
             for (int r = 0; r < runCount; ++r) {
                 const PixelRun& run = runs[r];
-                const std::size_t at = std::size_t(run.y) * std::size_t(target.stride) + std::size_t(run.x - target.x0);
-                scalar(in, t, run.y, run.x, run.x + run.length, target.color + at, target.uv ? target.uv + at : nullptr);
+                scalar(in, t, run.y, run.x, run.x + run.length, target.colorAt(run), target.uvAt(run));
             }
         }
         return;
@@ -395,9 +394,8 @@ void detailT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int
         if constexpr (!List) {
             const PixelRun& run = runs[r];
             xBegin = run.x, n = run.length;
-            const std::size_t at = std::size_t(run.y) * std::size_t(target.stride) + std::size_t(run.x - target.x0);
-            out = target.color + at;
-            uvOut = target.uv ? target.uv + at : nullptr;
+            out = target.colorAt(run);
+            uvOut = target.uvAt(run);
             // A run shorter than half a vector goes to the scalar kernel, as in shadeT: in vectors,
             // with the one-run entry too, default.json's six normal maps took 126.5 M Ir a frame
             // against 123.1 M so.

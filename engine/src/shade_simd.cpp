@@ -1342,9 +1342,8 @@ void shadeT(const ShadeInputs& in, const Triangle& t, const PixelRun* runs, int 
         if constexpr (!List) {
             const PixelRun& run = runs[r];
             xBegin = run.x, n = run.length;
-            const std::size_t at = std::size_t(run.y) * std::size_t(target.stride) + std::size_t(run.x - target.x0);
-            out = target.color + at;
-            uvOut = target.uv ? target.uv + at : nullptr;
+            out = target.colorAt(run);
+            uvOut = target.uvAt(run);
             if (n < lanes / 2) {  // see shadeRunsSimd
                 scalar(in, t, run.y, run.x, run.x + run.length, out, uvOut);
                 continue;
